@@ -1,0 +1,99 @@
+cmake_minimum_required(VERSION 3.20)
+project(p4pcal VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(P4PCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(P4PCAL_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+option(P4PCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+set(P4PCAL_WARNINGS -Wall -Wextra -Wpedantic)
+if(P4PCAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The seed's Table 1/2 design is shipped as data/zhu2018_table1.yaml and embedded in the
+# library from that one file, so the built-in default and the shipped file cannot drift.
+file(READ ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml P4PCAL_SEED_DESIGN_YAML)
+configure_file(${PROJECT_SOURCE_DIR}/src/seed_design.cc.in
+               ${PROJECT_BINARY_DIR}/generated/seed_design.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml)
+
+add_library(p4pcal
+  src/attitude.cc
+  src/budget.cc
+  src/camera.cc
+  src/closed_form.cc
+  src/design.cc
+  src/estimator.cc
+  src/io.cc
+  src/pose.cc
+  src/report.cc
+  src/target.cc
+  ${PROJECT_BINARY_DIR}/generated/seed_design.cc)
+add_library(p4pcal::p4pcal ALIAS p4pcal)
+target_include_directories(p4pcal PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(p4pcal
+  PUBLIC Eigen3::Eigen Ceres::ceres
+  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads)
+target_include_directories(p4pcal PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})
+set_target_properties(p4pcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(p4pcal_cli
+  tools/main.cc
+  tools/cli.cc
+  tools/cmd_budget.cc)
+set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
+target_link_libraries(p4pcal_cli PRIVATE p4pcal)
+target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})
+
+if(P4PCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(P4PCAL_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ is not built")
+  endif()
+endif()
+
+# Installation: headers, library, the p4pcal binary and a CMake package config.
+install(DIRECTORY include/p4pcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS p4pcal EXPORT p4pcalTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS p4pcal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT p4pcalTargets NAMESPACE p4pcal::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/p4pcalConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/p4pcalConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/p4pcalConfig.cmake
+              ${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
+install(FILES data/zhu2018_table1.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal)

@@ -1,0 +1,22 @@
+# Thin wrapper: every target installs what is missing, configures with Ninja (Release) and builds.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+
+.PHONY: deps configure build demo test sanitize install clean
+deps:
+	@./scripts/install-deps.sh
+configure: deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) >/dev/null
+build: configure
+	@cmake --build $(BUILD) -j $(JOBS)
+demo: build
+	@$(BUILD)/p4pcal budget
+test: build
+	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+sanitize:
+	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo"
+install: build
+	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
+clean:
+	rm -rf build build-asan

@@ -1,0 +1,83 @@
+// Camera intrinsics and the projection model (seed eq. 1-2 plus Brown-Conrady distortion).
+//
+//   k = (X_c / Z_c, Y_c / Z_c)                     normalized image coordinate (seed eq. 2)
+//   d = distort(k)                                  OpenCV's model, coefficients (k1 k2 p1 p2 k3)
+//   pixel = (fx * d_x + cx, fy * d_y + cy)          OpenCV pixel convention: integer
+//                                                   coordinates are pixel centres, origin at
+//                                                   the top-left pixel, x right, y down.
+#pragma once
+
+#include <array>
+
+#include <Eigen/Core>
+
+#include "p4pcal/error.h"
+
+namespace p4pcal {
+
+// Brown-Conrady distortion in OpenCV's coefficient order.
+struct Distortion {
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
+  bool IsZero() const { return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0; }
+};
+
+// The number of intrinsic parameters and their order in every parameter vector and
+// covariance: fx, fy, cx, cy (px), k1, k2, p1, p2, k3.
+inline constexpr int kNumIntrinsicParameters = 9;
+using IntrinsicParameters = std::array<double, kNumIntrinsicParameters>;
+
+struct Intrinsics {
+  double fx_px = 0.0;
+  double fy_px = 0.0;
+  double cx_px = 0.0;
+  double cy_px = 0.0;
+  int width_px = 0;
+  int height_px = 0;
+  Distortion distortion;
+
+  // From the lens focal length and the pixel pitch: fx = f / pixel_width.
+  static Intrinsics FromFocalLength(double focal_length_mm, double pixel_width_um,
+                                    double pixel_height_um, double cx_px, double cy_px,
+                                    int width_px, int height_px);
+
+  // Positive finite focal lengths and size, finite principal point and coefficients.
+  Status Validate() const;
+
+  IntrinsicParameters Parameters() const;
+  void SetParameters(const IntrinsicParameters& parameters);
+};
+
+// Applies the distortion to a normalized coordinate k (templated so Ceres Jets pass through).
+template <typename T>
+Eigen::Matrix<T, 2, 1> Distort(const T* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+  const T& k1 = parameters[4];
+  const T& k2 = parameters[5];
+  const T& p1 = parameters[6];
+  const T& p2 = parameters[7];
+  const T& k3 = parameters[8];
+  const T x = k(0), y = k(1);
+  const T r2 = x * x + y * y;
+  const T radial = T(1.0) + r2 * (k1 + r2 * (k2 + r2 * k3));
+  return Eigen::Matrix<T, 2, 1>(x * radial + T(2.0) * p1 * x * y + p2 * (r2 + T(2.0) * x * x),
+                                y * radial + p1 * (r2 + T(2.0) * y * y) + T(2.0) * p2 * x * y);
+}
+
+// Pixel of a normalized coordinate through the full model; `parameters` in the order above.
+template <typename T>
+Eigen::Matrix<T, 2, 1> PixelFromNormalized(const T* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+  const Eigen::Matrix<T, 2, 1> d = Distort(parameters, k);
+  return Eigen::Matrix<T, 2, 1>(parameters[0] * d(0) + parameters[2],
+                                parameters[1] * d(1) + parameters[3]);
+}
+
+Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k);
+
+// d pixel / d k at k (2x2), through the distortion.
+Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eigen::Vector2d& k);
+
+// Inverse of PixelFromNormalized: removes the distortion by Newton iteration. Fails, naming the
+// pixel, when the iteration does not converge (a pixel outside the model's invertible region).
+StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
+                                              const Eigen::Vector2d& pixel);
+
+}  // namespace p4pcal

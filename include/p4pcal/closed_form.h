@@ -1,0 +1,62 @@
+// The seed's closed-form P4P (eq. 7-11), generalised to n >= 4 coplanar points.
+//
+// With target points (X_i, Y_i, 0) and normalized image coordinates k_i (seed eq. 2), the
+// projection k = (R x + t) / (r6 X + r7 Y + Tz) is linear in
+//   h = (r0, r1, r3, r4, r6, r7, Tx, Ty) / Tz                       (seed eq. 7-8):
+//   X r0' + Y r1' - k_x X r6' - k_x Y r7' + Tx' = k_x
+//   X r3' + Y r4' - k_y X r6' - k_y Y r7' + Ty' = k_y
+// Solved by linear least squares after Hartley normalisation of both point sets (target
+// points centred on their centroid and scaled to mean distance sqrt(2), likewise the k_i), so
+// it stays well conditioned for hundreds of points; for 4 points it is the exact solution of
+// eq. 8-9. The scale 1/Tz comes from the unit norm of the first two rotation columns (their
+// geometric mean, so |r5| <= 1 always), the third column is their cross product (eq. 10).
+//
+//  - kPaper: R is that matrix as solved (not exactly orthonormal); azimuth from eq. 11.
+//  - kNearestRotation (`closed_form`): R is the rotation nearest to it (polar factor).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/error.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+enum class ClosedFormVariant { kPaper, kNearestRotation };
+
+struct ClosedFormOptions {
+  // Largest accepted condition number of the normalised linear system; above it the geometry
+  // is reported as degenerate (coincident or collinear image points, a target seen edge-on).
+  double max_condition_number = 1e8;
+  // Target points closer than this fraction of the target's extent count as duplicates, and a
+  // target whose second principal extent is below it as collinear.
+  double min_relative_separation = 1e-6;
+
+  Status Validate() const;
+};
+
+struct ClosedFormSolution {
+  Eigen::Matrix3d rotation;        // camera_from_target; see kPaper above
+  Eigen::Vector3d translation_mm;  // camera_from_target
+  double condition_number = 0.0;   // of the normalised linear system
+};
+
+// Solves camera_from_target from the undistorted normalized image coordinates of the target
+// points (same order as target.points_mm). Errors name the problem: fewer than 4 points,
+// counts that differ, non-finite values, duplicate or collinear target points, a degenerate
+// system (with its condition number), a point behind the camera.
+StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
+                                             const PlanarTarget& target,
+                                             const std::vector<Eigen::Vector2d>& normalized,
+                                             const ClosedFormOptions& options = {});
+
+// d(azimuth, pitch, roll [rad], tx, ty, tz [mm]) / d(k_x1, k_y1, k_x2, ...): 6 x 2n, by
+// automatic differentiation through the whole solver (normalisation, least squares, scale,
+// nearest rotation, attitude extraction). Inputs must be valid for SolveClosedForm.
+Eigen::Matrix<double, 6, Eigen::Dynamic> ClosedFormSensitivity(
+    ClosedFormVariant variant, const PlanarTarget& target,
+    const std::vector<Eigen::Vector2d>& normalized);
+
+}  // namespace p4pcal

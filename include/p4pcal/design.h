@@ -1,0 +1,37 @@
+// A system design: the camera, the target, the nominal poses and the error sources of a
+// calibration rig, as read from the YAML file documented in docs/config.md.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/attitude.h"
+#include "p4pcal/budget.h"
+#include "p4pcal/camera.h"
+#include "p4pcal/error.h"
+#include "p4pcal/estimator.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+struct SystemDesign {
+  Intrinsics camera;
+  PlanarTarget target;
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
+  std::vector<Attitude> attitudes;
+  ErrorSources errors;
+  std::vector<Estimator> estimators;
+};
+
+// Parses the YAML text of a design. `source` names it in error messages ("file.yaml").
+// Errors are one line naming the key, e.g. "file.yaml: camera.focal_length_mm: missing".
+StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std::string& source);
+StatusOr<SystemDesign> LoadSystemDesign(const std::string& path);
+
+// The seed's Tables 1 and 2 (the text of data/zhu2018_table1.yaml, built in).
+const std::string& SeedDesignYaml();
+SystemDesign SeedDesign();
+
+}  // namespace p4pcal

@@ -1,0 +1,58 @@
+// Errors as values: every library call that can fail on user input returns a Status or a
+// StatusOr<T> whose message is one line naming the offending item (file, key, point).
+// The library never prints, throws on user input, or aborts.
+#pragma once
+
+#include <cassert>
+#include <optional>
+#include <string>
+#include <utility>
+
+namespace p4pcal {
+
+class Status {
+ public:
+  Status() = default;
+  static Status Ok() { return Status(); }
+  static Status Error(std::string message) {
+    Status status;
+    status.ok_ = false;
+    status.message_ = std::move(message);
+    return status;
+  }
+  bool ok() const { return ok_; }
+  const std::string& message() const { return message_; }
+  // Returns a copy whose message is prefixed by `context: ` (e.g. a file name).
+  Status WithContext(const std::string& context) const {
+    return ok_ ? *this : Error(context + ": " + message_);
+  }
+
+ private:
+  bool ok_ = true;
+  std::string message_;
+};
+
+// A value or the reason there is none.
+template <typename T>
+class StatusOr {
+ public:
+  StatusOr(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
+  StatusOr(Status status) : status_(std::move(status)) {  // NOLINT
+    assert(!status_.ok() && "StatusOr needs an error status or a value");
+  }
+  bool ok() const { return value_.has_value(); }
+  const Status& status() const { return status_; }
+  const T& value() const& { return *value_; }
+  T& value() & { return *value_; }
+  T&& value() && { return std::move(*value_); }
+  const T& operator*() const& { return *value_; }
+  T& operator*() & { return *value_; }
+  const T* operator->() const { return &*value_; }
+  T* operator->() { return &*value_; }
+
+ private:
+  Status status_;
+  std::optional<T> value_;
+};
+
+}  // namespace p4pcal

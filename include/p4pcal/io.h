@@ -1,0 +1,23 @@
+// File helpers shared by the library's writers and the tools.
+#pragma once
+
+#include <string>
+
+#include "p4pcal/error.h"
+
+namespace p4pcal {
+
+// Writes `contents` to `path` whole or not at all: a temporary file in the same directory,
+// flushed, then renamed over `path`. On failure `path` is untouched and the error names it.
+Status WriteFileAtomically(const std::string& path, const std::string& contents);
+
+StatusOr<std::string> ReadFile(const std::string& path);
+
+// A CSV field, quoted when it contains a comma, quote or newline (RFC 4180).
+std::string CsvField(const std::string& field);
+// A number in the shortest form that reads back to the same double, after rounding to
+// `max_significant_digits` (17 keeps every double; 12 hides rounding such as 5.000000000000001
+// from a degree-radian-degree round trip).
+std::string FormatNumber(double value, int max_significant_digits = 17);
+
+}  // namespace p4pcal

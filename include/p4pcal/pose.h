@@ -1,0 +1,43 @@
+// The pose of a target in the camera frame, `camera_from_target` (seed eq. 3):
+//   x_camera = R * x_target + t      (t in the target's length unit, mm by convention)
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/attitude.h"
+#include "p4pcal/camera.h"
+#include "p4pcal/error.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+struct Pose {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
+
+  static Pose FromAttitude(const Attitude& attitude, const Eigen::Vector3d& translation_mm) {
+    return {RotationFromAttitude(attitude), translation_mm};
+  }
+  Eigen::Vector3d Apply(const Eigen::Vector3d& x_target) const {
+    return rotation * x_target + translation_mm;
+  }
+  Attitude attitude() const { return AttitudeFromRotation(rotation); }
+};
+
+// Pixels of the target points seen at `camera_from_target` through the full camera model.
+// Fails, naming the point, when a point is not in front of the camera.
+StatusOr<std::vector<Eigen::Vector2d>> ProjectTarget(const Intrinsics& camera,
+                                                     const Pose& camera_from_target,
+                                                     const PlanarTarget& target);
+
+// Normalized coordinates k (seed eq. 2) of the target points at `camera_from_target`.
+StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
+                                                            const PlanarTarget& target);
+
+// Undistorted normalized coordinates of observed pixels; fails naming the point.
+StatusOr<std::vector<Eigen::Vector2d>> NormalizedFromPixels(
+    const Intrinsics& camera, const std::vector<Eigen::Vector2d>& pixels);
+
+}  // namespace p4pcal

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the Debian packages p4pcal builds against, only those that are missing.
+# Idempotent; runs apt-get as root, through sudo otherwise.
+set -euo pipefail
+packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-dev
+          libyaml-cpp-dev libgflags-dev libgoogle-glog-dev libgtest-dev libgmock-dev
+          libbenchmark-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+echo "install-deps: installing ${missing[*]}" >&2
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,128 @@
+#include "p4pcal/budget.h"
+
+#include <cmath>
+#include <string>
+
+namespace p4pcal {
+namespace {
+
+// Each source is given as the pixel perturbations of its independent error parameters, each at
+// its stated size: the columns of `columns` (2n x m). The first-order value is their
+// root-sum-square for a random source and their signed sum for a systematic one; the worst
+// case is the sum of their absolute effects (every parameter's sign adverse).
+BudgetTerm Term(BudgetSource source, const Matrix6Xd& sensitivity, const Eigen::MatrixXd& columns) {
+  const Matrix6Xd effects = sensitivity * columns;
+  BudgetTerm term;
+  term.source = source;
+  term.first_order =
+      IsRandomSource(source) ? Vector6d(effects.rowwise().norm()) : Vector6d(effects.rowwise().sum());
+  term.worst_case = effects.cwiseAbs().rowwise().sum();
+  return term;
+}
+
+}  // namespace
+
+Status ErrorSources::Validate() const {
+  auto non_negative = [](double v, const char* key) {
+    if (!std::isfinite(v) || v < 0) {
+      return Status::Error(std::string("errors.") + key + ": must be a non-negative number");
+    }
+    return Status::Ok();
+  };
+  for (const auto& [value, key] :
+       {std::pair<double, const char*>{image_noise_px, "image_noise_px"},
+        {distortion_percent, "distortion_percent"},
+        {focal_length_percent, "focal_length_percent"},
+        {target_points_mm, "target_points_mm"}}) {
+    if (Status s = non_negative(value, key); !s.ok()) return s;
+  }
+  if (!principal_point_px.allFinite()) {
+    return Status::Error("errors.principal_point_px: must be finite");
+  }
+  return Status::Ok();
+}
+
+const char* BudgetSourceName(BudgetSource source) {
+  switch (source) {
+    case BudgetSource::kImageNoise: return "image_noise";
+    case BudgetSource::kDistortion: return "distortion";
+    case BudgetSource::kPrincipalPoint: return "principal_point";
+    case BudgetSource::kFocalLength: return "focal_length";
+    case BudgetSource::kTargetPoints: return "target_points";
+    case BudgetSource::kTotal: return "total";
+  }
+  return "total";
+}
+
+bool IsRandomSource(BudgetSource source) {
+  return source == BudgetSource::kImageNoise || source == BudgetSource::kTargetPoints;
+}
+
+const BudgetTerm& Budget::term(BudgetSource source) const {
+  for (const BudgetTerm& t : terms) {
+    if (t.source == source) return t;
+  }
+  return terms.back();
+}
+
+StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
+                               const PlanarTarget& target, const Pose& camera_from_target,
+                               const ErrorSources& errors) {
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  if (Status s = errors.Validate(); !s.ok()) return s;
+  StatusOr<std::vector<Eigen::Vector2d>> normalized =
+      NormalizedTargetImage(camera_from_target, target);
+  if (!normalized.ok()) return normalized.status();
+  std::vector<Eigen::Vector2d> pixels;
+  for (const Eigen::Vector2d& k : *normalized) pixels.push_back(PixelFromNormalized(camera, k));
+  StatusOr<Matrix6Xd> sensitivity = PoseSensitivity(estimator, camera, target, pixels);
+  if (!sensitivity.ok()) return sensitivity.status();
+  const Matrix6Xd& s = *sensitivity;
+
+  const int n = target.size();
+  const Eigen::Vector2d principal_point(camera.cx_px, camera.cy_px);
+  const double distortion = errors.distortion_percent / 100.0;
+  const double focal = errors.focal_length_percent / 100.0;
+  const double depth_mm = camera_from_target.translation_mm(2);
+  // Parameters: image noise, one per coordinate; distortion, its one fraction; principal
+  // point, (dcx, dcy); focal length, (dfx, dfy); target points, one per target coordinate.
+  const Eigen::MatrixXd noise = errors.image_noise_px * Eigen::MatrixXd::Identity(2 * n, 2 * n);
+  Eigen::MatrixXd distortion_shift(2 * n, 1), principal_point_shift = Eigen::MatrixXd::Zero(2 * n, 2);
+  Eigen::MatrixXd focal_shift = Eigen::MatrixXd::Zero(2 * n, 2);
+  Eigen::MatrixXd target_shift = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d from_center = pixels[i] - principal_point;
+    distortion_shift.block<2, 1>(2 * i, 0) = distortion * from_center;
+    for (int axis = 0; axis < 2; ++axis) {
+      principal_point_shift(2 * i + axis, axis) = -errors.principal_point_px(axis);
+      focal_shift(2 * i + axis, axis) = -focal * from_center(axis);
+    }
+    // Seed eq. 20: dk = dX / Tz, taken to pixels through the camera model at k_i.
+    target_shift.block<2, 2>(2 * i, 2 * i) =
+        PixelFromNormalizedJacobian(camera, (*normalized)[i]) * (errors.target_points_mm / depth_mm);
+  }
+
+  Budget budget;
+  budget.estimator = estimator;
+  budget.n_points = n;
+  budget.nominal_attitude = AttitudeFromRotation(camera_from_target.rotation);
+  budget.nominal_translation_mm = camera_from_target.translation_mm;
+  budget.terms = {
+      Term(BudgetSource::kImageNoise, s, noise),
+      Term(BudgetSource::kDistortion, s, distortion_shift),
+      Term(BudgetSource::kPrincipalPoint, s, principal_point_shift),
+      Term(BudgetSource::kFocalLength, s, focal_shift),
+      Term(BudgetSource::kTargetPoints, s, target_shift),
+  };
+  BudgetTerm total;
+  total.source = BudgetSource::kTotal;
+  for (const BudgetTerm& term : budget.terms) {
+    total.first_order += term.first_order.cwiseAbs2();
+    total.worst_case += term.worst_case;
+  }
+  total.first_order = total.first_order.cwiseSqrt();  // seed eq. 22
+  budget.terms.push_back(total);
+  return budget;
+}
+
+}  // namespace p4pcal

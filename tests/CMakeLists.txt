@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(P4PCAL_TESTS
+  attitude_test
+  budget_test
+  camera_test
+  closed_form_test
+  design_test
+  io_test
+  seed_reproduction_test
+  target_test
+  cli_test)
+foreach(name ${P4PCAL_TESTS})
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE p4pcal GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
+  target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${P4PCAL_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    P4PCAL_BINARY="$<TARGET_FILE:p4pcal_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+add_dependencies(cli_test p4pcal_cli)
+
+# Installs into a temporary prefix and builds a consumer project against it.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

@@ -1,0 +1,114 @@
+// The p4pcal binary as users and scripts meet it: exit codes, messages, files.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+#include "p4pcal/io.h"
+#include "p4pcal/report.h"
+
+namespace {
+
+struct RunResult {
+  int exit_code;
+  std::string output;  // stdout and stderr
+};
+
+RunResult P4pcal(const std::string& args) {
+  const std::string command = std::string(P4PCAL_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("p4pcal_cli_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+int CountLines(const std::string& text) {
+  int lines = 0;
+  for (char c : text) lines += c == '\n';
+  return lines;
+}
+
+TEST(Cli, BudgetWithoutArgumentsPrintsTheExtendedTable3) {
+  const RunResult run = P4pcal("budget");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  for (const char* expected : {"paper, 4 points: error in azimuth (deg)",
+                               "closed_form, 4 points: error in roll (deg)", "error in tz (mm)",
+                               "image_noise", "principal_point", "target_points", "total, worst case",
+                               "-0.00472"}) {
+    EXPECT_NE(run.output.find(expected), std::string::npos) << expected;
+  }
+}
+
+TEST(Cli, HelpListsEveryFlagWithItsUnit) {
+  const RunResult run = P4pcal("budget --help");
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* expected : {"--config", "--estimators", "--csv", "--output", "deg", "mm", "px"}) {
+    EXPECT_NE(run.output.find(expected), std::string::npos) << expected;
+  }
+  EXPECT_EQ(P4pcal("--help").exit_code, 0);
+  EXPECT_EQ(P4pcal("").exit_code, 2);
+  EXPECT_EQ(P4pcal("frobnicate").exit_code, 2);
+}
+
+TEST(Cli, CsvHasTheDocumentedHeaderAndOneRowPerEntry) {
+  const auto dir = TempDir("csv");
+  const std::string csv = (dir / "budget.csv").string(), yaml = (dir / "budget.yaml").string();
+  const RunResult run = P4pcal("budget --quiet --csv " + csv + " --output " + yaml);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(run.output.empty()) << run.output;
+  const std::string text = p4pcal::ReadFile(csv).value();
+  EXPECT_EQ(text.substr(0, text.find('\n')), p4pcal::kBudgetCsvHeader);
+  EXPECT_EQ(std::string(p4pcal::kBudgetCsvHeader),
+            "estimator,n_points,azimuth_deg,pitch_deg,roll_deg,quantity,source,first_order,"
+            "worst_case,unit");
+  // 2 estimators x 9 attitudes x 6 quantities x 6 sources, plus the header.
+  EXPECT_EQ(CountLines(text), 2 * 9 * 6 * 6 + 1);
+  EXPECT_NE(text.find("paper,4,5,3,3,azimuth,principal_point,-0.0047"), std::string::npos);
+  EXPECT_NE(p4pcal::ReadFile(yaml).value().find("budgets:"), std::string::npos);
+
+  const RunResult paper_only = P4pcal("budget --quiet --estimators paper --csv " + csv);
+  ASSERT_EQ(paper_only.exit_code, 0);
+  EXPECT_EQ(CountLines(p4pcal::ReadFile(csv).value()), 9 * 6 * 6 + 1);
+}
+
+TEST(Cli, BadInputGivesOneLineAndWritesNothing) {
+  const auto dir = TempDir("bad");
+  const std::string csv = (dir / "budget.csv").string();
+  ASSERT_TRUE(p4pcal::WriteFileAtomically(csv, "previous results\n").ok());
+  const std::string design = (dir / "design.yaml").string();
+  ASSERT_TRUE(p4pcal::WriteFileAtomically(design,
+                                          "camera: {fx_px: 1000, fy_px: 1000, principal_point_px: [320, 240]}\n"
+                                          "target: {type: square, side_mm: 100}\n"
+                                          "nominal: {translation_mm: [0, 0, 500], attitudes_deg: [[0, 0, 0]]}\n")
+                  .ok());
+  const RunResult run = P4pcal("budget --config " + design + " --csv " + csv);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.output.find("camera.resolution_px: missing"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find(design), std::string::npos);
+  EXPECT_EQ(CountLines(run.output), 1) << run.output;
+  EXPECT_EQ(p4pcal::ReadFile(csv).value(), "previous results\n");
+
+  EXPECT_EQ(P4pcal("budget --config /nonexistent.yaml").exit_code, 1);
+  const RunResult unknown = P4pcal("budget --estimators paper,magic");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("magic"), std::string::npos);
+  EXPECT_EQ(P4pcal("budget --no-such-flag").exit_code, 2);
+  EXPECT_EQ(P4pcal("budget --csv").exit_code, 2);
+  EXPECT_EQ(P4pcal("budget --csv /nonexistent-dir/x.csv --quiet").exit_code, 1);
+}
+
+}  // namespace

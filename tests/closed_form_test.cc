@@ -1,0 +1,189 @@
+#include "p4pcal/closed_form.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "p4pcal/estimator.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+using testing::MakeRng;
+
+std::vector<Eigen::Vector2d> Normalized(const Pose& pose, const PlanarTarget& target) {
+  return NormalizedTargetImage(pose, target).value();
+}
+
+// Noise-free data: the solution is exact up to rounding amplified by the system's condition
+// (<1e3 here), i.e. ~1e-13 rad; 1e-9 rad and 1e-6 mm at 3 m leave a wide margin.
+TEST(ClosedForm, ExactOnNoiseFreeData) {
+  auto rng = MakeRng("ExactOnNoiseFreeData");
+  const PlanarTarget targets[] = {MakeSquareTarget(450).value(), testing::Grid(9, 6, 50),
+                                  MakeAsymmetricCirclesTarget(4, 11, 40, false).value()};
+  for (const PlanarTarget& target : targets) {
+    for (int i = 0; i < 100; ++i) {
+      const Pose truth = testing::RandomPose(rng);
+      for (auto variant : {ClosedFormVariant::kPaper, ClosedFormVariant::kNearestRotation}) {
+        const StatusOr<ClosedFormSolution> s = SolveClosedForm(variant, target, Normalized(truth, target));
+        ASSERT_TRUE(s.ok()) << s.status().message();
+        EXPECT_LT((s->rotation - truth.rotation).norm(), 1e-9);
+        EXPECT_LT((s->translation_mm - truth.translation_mm).norm(), 1e-6);
+      }
+    }
+  }
+}
+
+// Seed eq. 8 written out literally for the 4-point square (unknowns K r0, K r1, K r3, K r4,
+// K r6, K r7, Tx/Tz, Ty/Tz with K = a / Tz), solved without normalisation: an independent
+// oracle for the `paper` azimuth of eq. 11.
+TEST(ClosedForm, PaperIsSeedEquation8ForTheSquare) {
+  auto rng = MakeRng("PaperIsSeedEquation8ForTheSquare");
+  const PlanarTarget square = MakeSquareTarget(450).value();
+  std::normal_distribution<double> noise(0, 0.3 / 6363.6);
+  const double sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Eigen::Vector2d> k = Normalized(testing::RandomPose(rng), square);
+    for (auto& p : k) p += Eigen::Vector2d(noise(rng), noise(rng));
+    Eigen::Matrix<double, 8, 8> a = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 8, 1> b;
+    for (int i = 0; i < 4; ++i) {
+      a.row(2 * i) << sx[i], sy[i], 0, 0, -k[i](0) * sx[i], -k[i](0) * sy[i], 1, 0;
+      a.row(2 * i + 1) << 0, 0, sx[i], sy[i], -k[i](1) * sx[i], -k[i](1) * sy[i], 0, 1;
+      b(2 * i) = k[i](0);
+      b(2 * i + 1) = k[i](1);
+    }
+    const Eigen::Matrix<double, 8, 1> u = a.fullPivLu().solve(b);
+    const double azimuth_eq11 = std::atan2(-u(2), u(3));  // -arctan(r3 / r4), K cancels
+    const StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kPaper, square, k);
+    ASSERT_TRUE(s.ok());
+    EXPECT_NEAR(AttitudeFromRotation(s->rotation).azimuth_rad, azimuth_eq11, 1e-12);
+    // Tx/Tz and Ty/Tz are scale-free as well.
+    EXPECT_NEAR(s->translation_mm(0) / s->translation_mm(2), u(6), 1e-12);
+    EXPECT_NEAR(s->translation_mm(1) / s->translation_mm(2), u(7), 1e-12);
+  }
+}
+
+// Hartley normalisation: 600 points far from the target origin (a 30x20 grid whose corner is
+// the origin, seen 20 m away) stay well conditioned and exact.
+TEST(ClosedForm, NormalisationKeepsLargeTargetsWellConditioned) {
+  const PlanarTarget target = MakeCheckerboardTarget(30, 20, 100, false).value();
+  const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(12, -8, 5), {-1500, -1000, 20000});
+  for (auto variant : {ClosedFormVariant::kPaper, ClosedFormVariant::kNearestRotation}) {
+    const StatusOr<ClosedFormSolution> s = SolveClosedForm(variant, target, Normalized(truth, target));
+    ASSERT_TRUE(s.ok()) << s.status().message();
+    EXPECT_LT(s->condition_number, 1e3);
+    EXPECT_LT((s->rotation - truth.rotation).norm(), 1e-9);
+    EXPECT_LT((s->translation_mm - truth.translation_mm).norm(), 1e-5);
+  }
+}
+
+TEST(ClosedForm, BadInputIsAnErrorNamingTheProblem) {
+  const PlanarTarget square = MakeSquareTarget(450).value();
+  const Pose pose = testing::SeedPose(5, 3, 3);
+  const std::vector<Eigen::Vector2d> k = Normalized(pose, square);
+  auto message = [](const StatusOr<ClosedFormSolution>& s) {
+    EXPECT_FALSE(s.ok());
+    return s.ok() ? std::string() : s.status().message();
+  };
+  const auto variant = ClosedFormVariant::kPaper;
+
+  PlanarTarget three = square;
+  three.points_mm.pop_back();
+  EXPECT_NE(message(SolveClosedForm(variant, three, {k[0], k[1], k[2]})).find("at least 4"),
+            std::string::npos);
+  EXPECT_NE(message(SolveClosedForm(variant, square, {k[0], k[1], k[2]})).find("3 image points"),
+            std::string::npos);
+
+  std::vector<Eigen::Vector2d> nan_k = k;
+  nan_k[2](1) = std::nan("");
+  EXPECT_NE(message(SolveClosedForm(variant, square, nan_k)).find("image point 3"), std::string::npos);
+
+  PlanarTarget duplicate = square;
+  duplicate.points_mm[3] = duplicate.points_mm[1];
+  EXPECT_NE(message(SolveClosedForm(variant, duplicate, k)).find("points 2 and 4 coincide"),
+            std::string::npos);
+
+  const PlanarTarget collinear =
+      MakePointsTarget({{0, 0}, {100, 0}, {200, 0}, {300, 1e-7}}).value();
+  EXPECT_NE(message(SolveClosedForm(variant, collinear, k)).find("collinear"), std::string::npos);
+
+  const std::vector<Eigen::Vector2d> same(4, k[0]);
+  EXPECT_NE(message(SolveClosedForm(variant, square, same)).find("condition number"),
+            std::string::npos);
+
+  // A large target tilted 80 deg whose far half lies behind the camera: the k of those points
+  // (X_c / Z_c with Z_c < 0) fit a homography whose solution puts them behind the camera.
+  const PlanarTarget big = MakeSquareTarget(4000).value();
+  const Pose tilted = Pose::FromAttitude(Attitude::FromDegrees(10, 80, 0), {0, 0, 1000});
+  std::vector<Eigen::Vector2d> mixed;
+  for (const Eigen::Vector2d& p : big.points_mm) {
+    const Eigen::Vector3d x = tilted.Apply({p(0), p(1), 0});
+    mixed.push_back(x.head<2>() / x(2));
+  }
+  EXPECT_NE(message(SolveClosedForm(variant, big, mixed)).find("behind the camera"),
+            std::string::npos);
+}
+
+// Automatic derivatives against central differences. The solver is smooth; with k ~ 0.1 and
+// h = 1e-7 the truncation error h^2/6 |q'''| is ~1e-14 |S| and rounding ~eps |q| / h ~ 1e-9
+// |q| (q up to 3000 mm for tz): 1e-6 of the largest entry of each row covers both.
+TEST(ClosedForm, SensitivityMatchesCentralDifferences) {
+  auto rng = MakeRng("SensitivityMatchesCentralDifferences");
+  const PlanarTarget targets[] = {MakeSquareTarget(450).value(), testing::Grid(5, 5, 100)};
+  for (const PlanarTarget& target : targets) {
+    for (int trial = 0; trial < 10; ++trial) {
+      const std::vector<Eigen::Vector2d> k = Normalized(testing::RandomPose(rng), target);
+      for (auto variant : {ClosedFormVariant::kPaper, ClosedFormVariant::kNearestRotation}) {
+        const Eigen::Matrix<double, 6, Eigen::Dynamic> s = ClosedFormSensitivity(variant, target, k);
+        auto quantities = [&](const std::vector<Eigen::Vector2d>& kk) {
+          const ClosedFormSolution sol = SolveClosedForm(variant, target, kk).value();
+          Vector6d q;
+          q << AttitudeFromRotation(sol.rotation).Vector(), sol.translation_mm;
+          return q;
+        };
+        const double h = 1e-7;
+        for (int j = 0; j < 2 * target.size(); ++j) {
+          std::vector<Eigen::Vector2d> plus = k, minus = k;
+          plus[j / 2](j % 2) += h;
+          minus[j / 2](j % 2) -= h;
+          const Vector6d numeric = (quantities(plus) - quantities(minus)) / (2 * h);
+          for (int q = 0; q < 6; ++q) {
+            EXPECT_NEAR(s(q, j), numeric(q), 1e-6 * s.row(q).cwiseAbs().maxCoeff())
+                << "quantity " << q << " input " << j;
+          }
+        }
+      }
+    }
+  }
+}
+
+// The orthonormal projection uses the constraint the seed's eq. 11 ignores. Measured over the
+// seed's nine attitudes with 0.3 px Gaussian noise (2000 seeded trials each): the mean-square
+// azimuth error of closed_form is lower; pitch and roll are the same to Monte Carlo precision.
+TEST(ClosedForm, MorePreciseThanPaperInAzimuth) {
+  const SystemDesign seed = testing::Seed();
+  auto rng = MakeRng("MorePreciseThanPaperInAzimuth");
+  std::normal_distribution<double> noise(0, 0.3);
+  double paper_sq = 0, closed_sq = 0;
+  for (const Attitude& attitude : seed.attitudes) {
+    const Pose truth = Pose::FromAttitude(attitude, seed.translation_mm);
+    const auto pixels = testing::Pixels(seed.camera, truth, seed.target);
+    for (int trial = 0; trial < 2000; ++trial) {
+      auto noisy = pixels;
+      for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+      const double paper = EstimatePose(Estimator::kPaper, seed.camera, seed.target, noisy)->attitude.azimuth_rad;
+      const double closed =
+          EstimatePose(Estimator::kClosedForm, seed.camera, seed.target, noisy)->attitude.azimuth_rad;
+      paper_sq += std::pow(paper - attitude.azimuth_rad, 2);
+      closed_sq += std::pow(closed - attitude.azimuth_rad, 2);
+    }
+  }
+  // Measured ratio ~0.64; the standard error of each mean square at 18000 trials is ~1 %, so
+  // a ratio below 0.8 is a real difference, not noise.
+  EXPECT_LT(closed_sq / paper_sq, 0.8);
+}
+
+}  // namespace
+}  // namespace p4pcal

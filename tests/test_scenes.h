@@ -1,0 +1,51 @@
+// Shared scenes for the tests: the seed's rig, grids, seeded random poses and noise.
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/attitude.h"
+#include "p4pcal/camera.h"
+#include "p4pcal/design.h"
+#include "p4pcal/pose.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal::testing {
+
+// A random stream per (test name, index): reproducible and independent of test order.
+inline std::mt19937_64 MakeRng(const std::string& name, uint64_t index = 0) {
+  uint64_t seed = 1469598103934665603ull;  // FNV-1a of the name
+  for (char c : name) seed = (seed ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return std::mt19937_64(seed ^ (index * 0x9E3779B97F4A7C15ull));
+}
+
+inline SystemDesign Seed() { return SeedDesign(); }
+
+inline Pose SeedPose(double azimuth_deg, double pitch_deg, double roll_deg) {
+  return Pose::FromAttitude(Attitude::FromDegrees(azimuth_deg, pitch_deg, roll_deg),
+                            Seed().translation_mm);
+}
+
+inline PlanarTarget Grid(int cols, int rows, double pitch_mm) {
+  return MakeCheckerboardTarget(cols, rows, pitch_mm).value();
+}
+
+// A pose looking at the target from 1.5-3 m, attitude within +-40 deg azimuth and +-25 deg
+// pitch and roll, target centre within the central part of the seed camera's view.
+inline Pose RandomPose(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> azimuth(-40, 40), tilt(-25, 25), depth(1500, 3000),
+      lateral(-150, 150);
+  return Pose::FromAttitude(Attitude::FromDegrees(azimuth(rng), tilt(rng), tilt(rng)),
+                            Eigen::Vector3d(lateral(rng), lateral(rng), depth(rng)));
+}
+
+inline std::vector<Eigen::Vector2d> Pixels(const Intrinsics& camera, const Pose& pose,
+                                           const PlanarTarget& target) {
+  return ProjectTarget(camera, pose, target).value();
+}
+
+}  // namespace p4pcal::testing

@@ -1,0 +1,56 @@
+// A small flag parser for the p4pcal subcommands: each subcommand owns its flags (no global
+// registry, so two subcommands may both have --config), and --help lists them with units.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "p4pcal/error.h"
+
+namespace p4pcal::cli {
+
+// Exit codes every subcommand uses.
+inline constexpr int kExitOk = 0;       // success (for batches: at least one item succeeded)
+inline constexpr int kExitFailure = 1;  // bad input file, no result, nothing succeeded
+inline constexpr int kExitUsage = 2;    // bad flags or arguments
+
+class FlagParser {
+ public:
+  FlagParser(std::string command, std::string summary);
+
+  // Each flag binds to a variable that holds its default; `help` says what and in which unit.
+  void AddString(const std::string& name, std::string* value, const std::string& help);
+  void AddInt(const std::string& name, int* value, const std::string& help);
+  void AddDouble(const std::string& name, double* value, const std::string& help);
+  void AddBool(const std::string& name, bool* value, const std::string& help);
+
+  // Parses --name=value, --name value and (bools) --name / --noname. Positional arguments go
+  // to `positional` when given, else are errors. Sets help_requested() on --help or -h.
+  Status Parse(const std::vector<std::string>& args, std::vector<std::string>* positional = nullptr);
+  bool help_requested() const { return help_requested_; }
+  bool WasSet(const std::string& name) const;
+  std::string Help() const;
+
+ private:
+  enum class Kind { kString, kInt, kDouble, kBool };
+  struct Flag {
+    std::string name;
+    Kind kind;
+    void* value;
+    std::string help;
+    std::string default_text;
+    bool set = false;
+  };
+  Flag* Find(const std::string& name);
+  Status Assign(Flag* flag, const std::string& text);
+
+  std::string command_;
+  std::string summary_;
+  std::vector<Flag> flags_;
+  bool help_requested_ = false;
+};
+
+// Prints "p4pcal <command>: <message>" on stderr and returns `code`.
+int Fail(const std::string& command, const std::string& message, int code);
+
+}  // namespace p4pcal::cli

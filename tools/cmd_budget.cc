@@ -1,0 +1,82 @@
+// p4pcal budget: the seed's first-order error budget (section 3) for a system design.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "p4pcal/budget.h"
+#include "p4pcal/design.h"
+#include "p4pcal/io.h"
+#include "p4pcal/report.h"
+
+namespace p4pcal::cli {
+
+int RunBudget(const std::vector<std::string>& args) {
+  std::string config, estimators, csv, output;
+  bool quiet = false;
+  FlagParser flags("budget",
+                   "Predicts, before a rig is built, how image noise (px), distortion (%),\n"
+                   "principal point error (px), focal length error (%) and target point error\n"
+                   "(mm) become errors in azimuth, pitch, roll (deg) and translation (mm), per\n"
+                   "estimator and nominal attitude. Without --config: the seed's Tables 1-2.");
+  flags.AddString("config", &config,
+                  "system-design YAML (docs/config.md); default: the built-in seed design, "
+                  "data/zhu2018_table1.yaml");
+  flags.AddString("estimators", &estimators,
+                  "comma-separated estimators overriding the file's list: paper, closed_form");
+  flags.AddString("csv", &csv,
+                  "write the budget as CSV here (angles in deg, translations in mm)");
+  flags.AddString("output", &output, "write the budget as YAML here");
+  flags.AddBool("quiet", &quiet, "do not print the table on stdout");
+  if (Status s = flags.Parse(args); !s.ok()) return Fail("budget", s.message(), kExitUsage);
+  if (flags.help_requested()) {
+    std::fputs(flags.Help().c_str(), stdout);
+    return kExitOk;
+  }
+
+  StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign())
+                                                 : LoadSystemDesign(config);
+  if (!design.ok()) return Fail("budget", design.status().message(), kExitFailure);
+  if (flags.WasSet("estimators")) {
+    StatusOr<std::vector<Estimator>> list = ParseEstimatorList(estimators);
+    if (!list.ok()) return Fail("budget", "--estimators: " + list.status().message(), kExitUsage);
+    design->estimators = *list;
+  }
+
+  std::vector<Budget> budgets;
+  for (Estimator estimator : design->estimators) {
+    for (size_t i = 0; i < design->attitudes.size(); ++i) {
+      const Pose nominal = Pose::FromAttitude(design->attitudes[i], design->translation_mm);
+      StatusOr<Budget> budget =
+          ComputeBudget(estimator, design->camera, design->target, nominal, design->errors);
+      if (!budget.ok()) {
+        return Fail("budget",
+                    "nominal.attitudes_deg[" + std::to_string(i) + "] (" + EstimatorName(estimator) +
+                        "): " + budget.status().message(),
+                    kExitFailure);
+      }
+      budgets.push_back(*budget);
+    }
+  }
+  // Files first, each whole or not at all; the table last.
+  if (!csv.empty()) {
+    if (Status s = WriteFileAtomically(csv, BudgetCsv(budgets)); !s.ok()) {
+      return Fail("budget", s.message(), kExitFailure);
+    }
+  }
+  if (!output.empty()) {
+    if (Status s = WriteFileAtomically(output, BudgetYaml(budgets)); !s.ok()) {
+      return Fail("budget", s.message(), kExitFailure);
+    }
+  }
+  if (!quiet) {
+    std::printf("p4pcal budget: %s, target %s\n\n",
+                config.empty() ? "built-in seed design (Zhu et al. 2018, Tables 1-2)"
+                               : config.c_str(),
+                design->target.Describe().c_str());
+    std::fputs(BudgetTable(budgets).c_str(), stdout);
+  }
+  return kExitOk;
+}
+
+}  // namespace p4pcal::cli

@@ -1,0 +1,13 @@
+// The subcommands' entry points; each returns a process exit code (cli.h).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cli.h"
+
+namespace p4pcal::cli {
+
+int RunBudget(const std::vector<std::string>& args);
+
+}  // namespace p4pcal::cli

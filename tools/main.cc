@@ -1,0 +1,48 @@
+// p4pcal: camera attitude calibration from planar targets, with honest uncertainty.
+// A table of subcommands, one cmd_<name>.cc each; the library does all the work.
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(const std::vector<std::string>& args);
+  const char* summary;
+};
+
+const Command kCommands[] = {
+    {"budget", &p4pcal::cli::RunBudget,
+     "first-order attitude error budget of a rig design (the seed's Table 3, extended)"},
+};
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out,
+               "usage: p4pcal <command> [flags]   (p4pcal <command> --help for its flags)\n\n"
+               "commands:\n");
+  for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return p4pcal::cli::kExitUsage;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(stdout);
+    return p4pcal::cli::kExitOk;
+  }
+  for (const Command& c : kCommands) {
+    if (name == c.name) return c.run(std::vector<std::string>(argv + 2, argv + argc));
+  }
+  std::fprintf(stderr, "p4pcal: unknown command '%s'\n", name.c_str());
+  PrintUsage(stderr);
+  return p4pcal::cli::kExitUsage;
+}
