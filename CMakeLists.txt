@@ -39,10 +39,12 @@ add_library(p4pcal
   src/budget.cc
   src/camera.cc
   src/closed_form.cc
+  src/covariance.cc
   src/design.cc
   src/estimator.cc
   src/io.cc
   src/pose.cc
+  src/refine.cc
   src/report.cc
   src/target.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc)

@@ -1,7 +1,10 @@
 #include "p4pcal/budget.h"
 
 #include <cmath>
+#include <cassert>
 #include <string>
+
+#include "p4pcal/covariance.h"
 
 namespace p4pcal {
 namespace {
@@ -49,19 +52,29 @@ const char* BudgetSourceName(BudgetSource source) {
     case BudgetSource::kPrincipalPoint: return "principal_point";
     case BudgetSource::kFocalLength: return "focal_length";
     case BudgetSource::kTargetPoints: return "target_points";
+    case BudgetSource::kTargetPointsSeed: return "target_points_seed";
     case BudgetSource::kTotal: return "total";
   }
   return "total";
 }
 
 bool IsRandomSource(BudgetSource source) {
-  return source == BudgetSource::kImageNoise || source == BudgetSource::kTargetPoints;
+  return source == BudgetSource::kImageNoise || source == BudgetSource::kTargetPoints ||
+         source == BudgetSource::kTargetPointsSeed;
+}
+
+bool Budget::has(BudgetSource source) const {
+  for (const BudgetTerm& t : terms) {
+    if (t.source == source) return true;
+  }
+  return false;
 }
 
 const BudgetTerm& Budget::term(BudgetSource source) const {
   for (const BudgetTerm& t : terms) {
     if (t.source == source) return t;
   }
+  assert(false && "Budget::term: source not in this budget");
   return terms.back();
 }
 
@@ -112,11 +125,21 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
       Term(BudgetSource::kDistortion, s, distortion_shift),
       Term(BudgetSource::kPrincipalPoint, s, principal_point_shift),
       Term(BudgetSource::kFocalLength, s, focal_shift),
-      Term(BudgetSource::kTargetPoints, s, target_shift),
   };
+  if (estimator == Estimator::kRefined) {
+    // Exact: the residuals' own dependence on the target coordinates.
+    StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, camera_from_target);
+    if (!lin.ok()) return lin.status();
+    budget.terms.push_back(Term(BudgetSource::kTargetPoints, lin->target_points,
+                                errors.target_points_mm * Eigen::MatrixXd::Identity(2 * n, 2 * n)));
+    budget.terms.push_back(Term(BudgetSource::kTargetPointsSeed, s, target_shift));
+  } else {
+    budget.terms.push_back(Term(BudgetSource::kTargetPoints, s, target_shift));
+  }
   BudgetTerm total;
   total.source = BudgetSource::kTotal;
   for (const BudgetTerm& term : budget.terms) {
+    if (term.source == BudgetSource::kTargetPointsSeed) continue;  // not a sixth source
     total.first_order += term.first_order.cwiseAbs2();
     total.worst_case += term.worst_case;
   }

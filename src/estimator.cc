@@ -3,6 +3,8 @@
 #include <sstream>
 
 #include "p4pcal/closed_form.h"
+#include "p4pcal/covariance.h"
+#include "p4pcal/refine.h"
 #include "p4pcal/pose.h"
 
 namespace p4pcal {
@@ -27,15 +29,16 @@ const char* EstimatorName(Estimator estimator) {
   switch (estimator) {
     case Estimator::kPaper: return "paper";
     case Estimator::kClosedForm: return "closed_form";
+    case Estimator::kRefined: return "refined";
   }
   return "closed_form";
 }
 
 StatusOr<Estimator> ParseEstimator(const std::string& name) {
-  for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm}) {
+  for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm, Estimator::kRefined}) {
     if (name == EstimatorName(e)) return e;
   }
-  return Status::Error("unknown estimator '" + name + "' (known: paper, closed_form)");
+  return Status::Error("unknown estimator '" + name + "' (known: paper, closed_form, refined)");
 }
 
 StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names) {
@@ -70,6 +73,13 @@ StatusOr<PoseEstimate> EstimatePose(Estimator estimator, const Intrinsics& camer
   estimate.estimator = estimator;
   estimate.rotation = solution->rotation;
   estimate.translation_mm = solution->translation_mm;
+  if (estimator == Estimator::kRefined) {
+    StatusOr<RefinedPose> refined = RefinePose(camera, target, pixels,
+                                               {solution->rotation, solution->translation_mm});
+    if (!refined.ok()) return refined.status();
+    estimate.rotation = refined->camera_from_target.rotation;
+    estimate.translation_mm = refined->camera_from_target.translation_mm;
+  }
   estimate.attitude = AttitudeFromRotation(solution->rotation);
   estimate.condition_number = solution->condition_number;
   return estimate;
@@ -78,6 +88,14 @@ StatusOr<PoseEstimate> EstimatePose(Estimator estimator, const Intrinsics& camer
 StatusOr<Matrix6Xd> PoseSensitivity(Estimator estimator, const Intrinsics& camera,
                                     const PlanarTarget& target,
                                     const std::vector<Eigen::Vector2d>& pixels) {
+  if (estimator == Estimator::kRefined) {
+    StatusOr<PoseEstimate> estimate = EstimatePose(estimator, camera, target, pixels);
+    if (!estimate.ok()) return estimate.status();
+    StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(
+        camera, target, {estimate->rotation, estimate->translation_mm});
+    if (!lin.ok()) return lin.status();
+    return lin->pixels;
+  }
   if (Status s = CheckCounts(target, pixels); !s.ok()) return s;
   StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
   if (!normalized.ok()) return normalized.status();

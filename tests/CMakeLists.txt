@@ -6,6 +6,8 @@ set(P4PCAL_TESTS
   budget_test
   camera_test
   closed_form_test
+  covariance_test
+  refine_test
   design_test
   io_test
   seed_reproduction_test
@@ -29,5 +31,6 @@ add_test(NAME install_consumer
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
     -DGENERATOR=${CMAKE_GENERATOR}
+    "-DCONSUMER_LINK_FLAGS=$<$<BOOL:${P4PCAL_SANITIZE}>:-fsanitize=address,undefined>"
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

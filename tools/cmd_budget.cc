@@ -23,7 +23,7 @@ int RunBudget(const std::vector<std::string>& args) {
                   "system-design YAML (docs/config.md); default: the built-in seed design, "
                   "data/zhu2018_table1.yaml");
   flags.AddString("estimators", &estimators,
-                  "comma-separated estimators overriding the file's list: paper, closed_form");
+                  "comma-separated estimators overriding the file's list: paper, closed_form, refined");
   flags.AddString("csv", &csv,
                   "write the budget as CSV here (angles in deg, translations in mm)");
   flags.AddString("output", &output, "write the budget as YAML here");

@@ -10,7 +10,9 @@
 //   focal_length     systematic  the model's fx, fy too large by a fraction p:
 //                                the same as moving observations by -p (x - c)   (eq. 18-19)
 //   target_points    random      every target coordinate off by sigma mm, taken
-//                                to the image as dk = dX / Tz (seed's approximation) (eq. 20-21)
+//                                to the image as dk = dX / Tz (seed's approximation) (eq. 20-21);
+//                                for `refined` the exact propagation -A G J_X dX instead, and
+//   target_points_seed           (refined only) the seed's approximation, not in the total
 //   total            eq. 22: root-sum-square of the five first-order values
 //
 // Each source has independent error parameters: image noise and target points one per
@@ -50,6 +52,7 @@ enum class BudgetSource {
   kPrincipalPoint,
   kFocalLength,
   kTargetPoints,
+  kTargetPointsSeed,  // refined only
   kTotal,
 };
 const char* BudgetSourceName(BudgetSource source);  // image_noise, distortion, ...
@@ -66,9 +69,11 @@ struct Budget {
   int n_points = 0;
   Attitude nominal_attitude;
   Eigen::Vector3d nominal_translation_mm = Eigen::Vector3d::Zero();
-  std::vector<BudgetTerm> terms;  // one per BudgetSource, in enum order, total last
+  // One per BudgetSource in enum order, total last; kTargetPointsSeed only for kRefined.
+  std::vector<BudgetTerm> terms;
 
-  const BudgetTerm& term(BudgetSource source) const;
+  bool has(BudgetSource source) const;
+  const BudgetTerm& term(BudgetSource source) const;  // requires has(source)
 };
 
 // The budget of `estimator` observing `target` at `camera_from_target` through `camera`.

@@ -18,12 +18,13 @@ namespace p4pcal {
 enum class Estimator {
   kPaper,       // the seed's eq. 7-11 as printed (closed_form.h, kPaper)
   kClosedForm,  // the same, projected onto the nearest rotation
+  kRefined,     // Ceres refinement of the reprojection error from closed_form (refine.h)
 };
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
-const char* EstimatorName(Estimator estimator);  // "paper", "closed_form"
+const char* EstimatorName(Estimator estimator);  // "paper", "closed_form", "refined"
 StatusOr<Estimator> ParseEstimator(const std::string& name);
 // A comma-separated list such as "paper,closed_form"; names the unknown entry on error.
 StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names);
@@ -39,7 +40,8 @@ struct PoseEstimate {
   Vector6d Quantities() const;
 };
 
-// Estimates camera_from_target from observed (distorted) pixels of the target points.
+// Estimates camera_from_target from observed (distorted) pixels of the target points
+// (kRefined with default RefineOptions; call RefinePose for options and the summary).
 StatusOr<PoseEstimate> EstimatePose(Estimator estimator, const Intrinsics& camera,
                                     const PlanarTarget& target,
                                     const std::vector<Eigen::Vector2d>& pixels);

@@ -1,5 +1,6 @@
 # Installs the build tree into WORK_DIR/prefix, then configures, builds and runs the consumer
-# project in this folder against it with find_package(p4pcal CONFIG).
+# project in this folder against it with find_package(p4pcal CONFIG). A sanitized build
+# passes CONSUMER_LINK_FLAGS so the consumer links the sanitizer runtimes.
 file(REMOVE_RECURSE ${WORK_DIR})
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix
                 RESULT_VARIABLE rc)
@@ -15,6 +16,7 @@ endforeach()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer/project
                         -B ${WORK_DIR}/build -G ${GENERATOR}
                         -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                        "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINK_FLAGS}"
                 RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "consumer configure failed: ${rc}")

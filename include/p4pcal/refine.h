@@ -1,0 +1,80 @@
+// Ceres refinement of camera_from_target over n >= 4 coplanar points.
+//
+// Minimises  sum_i rho(|(pixel(R, t; X_i) - x_i) / sigma_i|^2)  over the rotation, as an
+// OpenCV Rodrigues vector (angle-axis, 3 parameters; smooth everywhere below 180 deg), and the
+// translation t (mm): residuals are reprojection errors in pixels through the full camera
+// model, distortion included, each divided by its point's sigma (1 px when none is given).
+// Initialised by the caller (EstimatePose(kRefined) uses `closed_form`).
+//
+// A planar target admits a second, mirror pose (the two-fold ambiguity of planar pose; see
+// IPPE, Collins & Bartoli 2014): the target's normal reflected about the line of sight. It is
+// refined as well; the better of the two is returned as the pose and the other as the mirror.
+// The pose is flagged ambiguous when their chi-square difference is below 9 (3 sigma).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/camera.h"
+#include "p4pcal/error.h"
+#include "p4pcal/pose.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+enum class RobustLoss { kNone, kHuber, kCauchy };
+const char* RobustLossName(RobustLoss loss);
+StatusOr<RobustLoss> ParseRobustLoss(const std::string& name);  // none, huber, cauchy
+
+struct RefineOptions {
+  int max_iterations = 100;
+  double function_tolerance = 1e-14;
+  double gradient_tolerance = 1e-16;
+  double parameter_tolerance = 1e-14;
+  RobustLoss loss = RobustLoss::kNone;
+  double loss_scale_px = 1.0;  // Huber / Cauchy scale, px
+  // Image noise, px: fixed when > 0; when 0 it is estimated a posteriori from the residuals
+  // (sigma_hat^2 = SSR / (2n - 6)). Used for the ambiguity test and the covariance.
+  double pixel_sigma_px = 0.0;
+  bool refine_mirror = true;
+  double ambiguity_chi2 = 9.0;  // chi-square difference below which the pose is ambiguous
+
+  Status Validate() const;  // names the offending field
+};
+
+struct RefineSummary {
+  double initial_cost = 0.0;  // Ceres cost 1/2 sum r^2 (r in sigma units)
+  double final_cost = 0.0;
+  int iterations = 0;
+  std::string termination;  // CONVERGENCE, NO_CONVERGENCE, FAILURE
+  bool converged = false;
+  double rms_px = 0.0;  // RMS reprojection error, px
+  std::string message;
+};
+
+struct RefinedPose {
+  Pose camera_from_target;
+  RefineSummary summary;
+  bool has_mirror = false;
+  Pose mirror;                 // the other planar solution, refined
+  double mirror_cost = 0.0;    // its final Ceres cost
+  double mirror_rms_px = 0.0;
+  double chi2_difference = 0.0;  // (SSR_mirror - SSR) / sigma^2
+  bool ambiguous = false;
+  bool started_on_mirror = false;  // the start converged to the worse solution
+  double sigma_px = 0.0;           // sigma used for chi2 (given, or estimated)
+};
+
+// The mirror start: the target normal reflected about the line of sight to the target origin.
+Pose MirrorPose(const Pose& camera_from_target);
+
+// Refines `initial` against `pixels` (one per target point). `sigmas_px`, when given, weights
+// each point (one sigma per point, px); otherwise every point has options.pixel_sigma_px, or 1.
+StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& target,
+                                 const std::vector<Eigen::Vector2d>& pixels, const Pose& initial,
+                                 const RefineOptions& options = {},
+                                 const std::vector<double>* sigmas_px = nullptr);
+
+}  // namespace p4pcal

@@ -1,0 +1,213 @@
+#include "p4pcal/refine.h"
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include <ceres/ceres.h>
+
+#include "p4pcal/attitude.h"
+#include "projection.h"
+
+namespace p4pcal {
+namespace {
+
+using internal::kNumPoseParameters;
+
+// Whitened reprojection residual of one target point.
+struct ReprojectionResidual {
+  ReprojectionResidual(const IntrinsicParameters& intrinsics, const Eigen::Vector2d& target_xy,
+                       const Eigen::Vector2d& pixel, double sigma_px)
+      : intrinsics(intrinsics), target_xy(target_xy), pixel(pixel), inverse_sigma(1.0 / sigma_px) {}
+
+  template <typename T>
+  bool operator()(const T* pose, T* residual) const {
+    T k[kNumIntrinsicParameters];
+    for (int i = 0; i < kNumIntrinsicParameters; ++i) k[i] = T(intrinsics[i]);
+    const T xy[2] = {T(target_xy(0)), T(target_xy(1))};
+    T projected[2];
+    if (!internal::ProjectTargetPoint(pose, k, xy, projected)) return false;
+    residual[0] = (projected[0] - pixel(0)) * inverse_sigma;
+    residual[1] = (projected[1] - pixel(1)) * inverse_sigma;
+    return true;
+  }
+
+  IntrinsicParameters intrinsics;
+  Eigen::Vector2d target_xy;
+  Eigen::Vector2d pixel;
+  double inverse_sigma;
+};
+
+struct Solved {
+  Pose pose;
+  RefineSummary summary;
+  double ssr_px2 = 0.0;  // unweighted sum of squared residuals, px^2
+};
+
+std::array<double, kNumPoseParameters> PoseParameters(const Pose& pose) {
+  const Eigen::Vector3d rvec = RvecFromRotation(pose.rotation);
+  return {rvec(0), rvec(1), rvec(2), pose.translation_mm(0), pose.translation_mm(1),
+          pose.translation_mm(2)};
+}
+
+Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
+             const std::vector<Eigen::Vector2d>& pixels, const std::vector<double>& sigmas,
+             const Pose& start, const RefineOptions& options) {
+  std::array<double, kNumPoseParameters> x = PoseParameters(start);
+  ceres::Problem problem;
+  const IntrinsicParameters intrinsics = camera.Parameters();
+  for (int i = 0; i < target.size(); ++i) {
+    ceres::LossFunction* loss = nullptr;
+    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.loss_scale_px / sigmas[i]);
+    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale_px / sigmas[i]);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
+            new ReprojectionResidual(intrinsics, target.points_mm[i], pixels[i], sigmas[i])),
+        loss, x.data());
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+
+  Solved solved;
+  solved.pose.rotation = RotationFromRvec(Eigen::Vector3d(x[0], x[1], x[2]));
+  solved.pose.translation_mm = Eigen::Vector3d(x[3], x[4], x[5]);
+  solved.summary.initial_cost = summary.initial_cost;
+  solved.summary.final_cost = summary.final_cost;
+  solved.summary.iterations = static_cast<int>(summary.iterations.size());
+  solved.summary.termination = ceres::TerminationTypeToString(summary.termination_type);
+  solved.summary.converged = summary.termination_type == ceres::CONVERGENCE;
+  solved.summary.message = summary.message;
+  // Unweighted residuals for the RMS and sigma_hat.
+  for (int i = 0; i < target.size(); ++i) {
+    double projected[2];
+    const double xy[2] = {target.points_mm[i](0), target.points_mm[i](1)};
+    if (!internal::ProjectTargetPoint(x.data(), intrinsics.data(), xy, projected)) {
+      solved.summary.converged = false;
+      solved.summary.message = "target point " + std::to_string(i + 1) + " behind the camera";
+      solved.ssr_px2 = std::numeric_limits<double>::infinity();
+      break;
+    }
+    solved.ssr_px2 += std::pow(projected[0] - pixels[i](0), 2) + std::pow(projected[1] - pixels[i](1), 2);
+  }
+  solved.summary.rms_px = std::sqrt(solved.ssr_px2 / target.size());
+  return solved;
+}
+
+}  // namespace
+
+const char* RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kNone: return "none";
+    case RobustLoss::kHuber: return "huber";
+    case RobustLoss::kCauchy: return "cauchy";
+  }
+  return "none";
+}
+
+StatusOr<RobustLoss> ParseRobustLoss(const std::string& name) {
+  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
+    if (name == RobustLossName(l)) return l;
+  }
+  return Status::Error("unknown robust loss '" + name + "' (none, huber, cauchy)");
+}
+
+Status RefineOptions::Validate() const {
+  if (max_iterations < 1) return Status::Error("max_iterations must be at least 1");
+  if (!(function_tolerance >= 0) || !(gradient_tolerance >= 0) || !(parameter_tolerance >= 0)) {
+    return Status::Error("tolerances must be non-negative");
+  }
+  if (!(loss_scale_px > 0) || !std::isfinite(loss_scale_px)) {
+    return Status::Error("loss_scale_px must be positive");
+  }
+  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
+    return Status::Error("pixel_sigma_px must be non-negative (0: estimate)");
+  }
+  if (!(ambiguity_chi2 > 0)) return Status::Error("ambiguity_chi2 must be positive");
+  return Status::Ok();
+}
+
+Pose MirrorPose(const Pose& camera_from_target) {
+  const Eigen::Vector3d sight = camera_from_target.translation_mm.normalized();
+  const Eigen::Vector3d normal = camera_from_target.rotation.col(2);
+  const Eigen::Vector3d mirrored = 2.0 * normal.dot(sight) * sight - normal;
+  const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(normal, mirrored);
+  return {turn.toRotationMatrix() * camera_from_target.rotation, camera_from_target.translation_mm};
+}
+
+StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& target,
+                                 const std::vector<Eigen::Vector2d>& pixels, const Pose& initial,
+                                 const RefineOptions& options,
+                                 const std::vector<double>* sigmas_px) {
+  if (Status s = options.Validate(); !s.ok()) return s.WithContext("refine options");
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  const int n = target.size();
+  if (n < 4) return Status::Error("need at least 4 target points, got " + std::to_string(n));
+  if (static_cast<int>(pixels.size()) != n) {
+    return Status::Error("the target has " + std::to_string(n) + " points but " +
+                         std::to_string(pixels.size()) + " image points were given");
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!pixels[i].allFinite()) return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
+  }
+  if (!initial.rotation.allFinite() || !initial.translation_mm.allFinite()) {
+    return Status::Error("initial pose is not finite");
+  }
+  std::vector<double> sigmas(n, options.pixel_sigma_px > 0 ? options.pixel_sigma_px : 1.0);
+  if (sigmas_px != nullptr) {
+    if (static_cast<int>(sigmas_px->size()) != n) {
+      return Status::Error("need one sigma per point: " + std::to_string(sigmas_px->size()) +
+                           " given for " + std::to_string(n) + " points");
+    }
+    for (int i = 0; i < n; ++i) {
+      if (!((*sigmas_px)[i] > 0) || !std::isfinite((*sigmas_px)[i])) {
+        return Status::Error("sigma of point " + std::to_string(i + 1) + " must be positive");
+      }
+    }
+    sigmas = *sigmas_px;
+  }
+
+  Solved main = Solve(camera, target, pixels, sigmas, initial, options);
+  if (!std::isfinite(main.ssr_px2)) {
+    return Status::Error("refinement failed: " + main.summary.message);
+  }
+  RefinedPose result;
+  const int dof = 2 * n - 6;
+  if (options.refine_mirror) {
+    Solved mirror = Solve(camera, target, pixels, sigmas, MirrorPose(main.pose), options);
+    if (std::isfinite(mirror.ssr_px2)) {
+      if (mirror.summary.final_cost < main.summary.final_cost) {
+        std::swap(main, mirror);
+        result.started_on_mirror = true;
+      }
+      result.has_mirror = true;
+      result.mirror = mirror.pose;
+      result.mirror_cost = mirror.summary.final_cost;
+      result.mirror_rms_px = mirror.summary.rms_px;
+    }
+  }
+  result.camera_from_target = main.pose;
+  result.summary = main.summary;
+  // chi2 in units of the weights when sigmas are known, else of sigma_hat.
+  const bool known = options.pixel_sigma_px > 0 || sigmas_px != nullptr;
+  const double sigma_hat_sq = dof > 0 ? main.ssr_px2 / dof : 0.0;
+  result.sigma_px = known ? (sigmas_px ? 0.0 : options.pixel_sigma_px) : std::sqrt(sigma_hat_sq);
+  if (result.has_mirror) {
+    const double weighted_difference = 2.0 * (result.mirror_cost - main.summary.final_cost);
+    // With estimated sigma: (SSR_m - SSR) / sigma_hat^2 (weights were 1 px).
+    result.chi2_difference = known ? weighted_difference
+                                   : (sigma_hat_sq > 0 ? weighted_difference / sigma_hat_sq
+                                                       : std::numeric_limits<double>::infinity());
+    result.ambiguous = result.chi2_difference < options.ambiguity_chi2;
+  }
+  return result;
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,156 @@
+#include "p4pcal/refine.h"
+
+#include <gtest/gtest.h>
+
+#include "p4pcal/covariance.h"
+#include "p4pcal/estimator.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+double RotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle();
+}
+
+TEST(Refine, OptionsAreValidated) {
+  RefineOptions o;
+  EXPECT_TRUE(o.Validate().ok());
+  o.max_iterations = 0;
+  EXPECT_NE(o.Validate().message().find("max_iterations"), std::string::npos);
+  o = {};
+  o.loss_scale_px = -1;
+  EXPECT_NE(o.Validate().message().find("loss_scale_px"), std::string::npos);
+  o = {};
+  o.pixel_sigma_px = std::nan("");
+  EXPECT_FALSE(o.Validate().ok());
+  EXPECT_TRUE(ParseRobustLoss("huber").ok());
+  EXPECT_FALSE(ParseRobustLoss("tukey").ok());
+}
+
+// From the closed form and from starts 5 deg and 10 % of the distance off, at every seed
+// attitude; noise-free data, so convergence is to the truth (1e-9 rad, 1e-6 mm: the solver's
+// tolerances are 1e-14 relative).
+TEST(Refine, ConvergesFromPerturbedStarts) {
+  const SystemDesign seed = testing::Seed();
+  auto rng = testing::MakeRng("ConvergesFromPerturbedStarts");
+  std::uniform_real_distribution<double> unit(-1, 1);
+  for (const PlanarTarget& target : {seed.target, testing::Grid(9, 6, 50)}) {
+    for (const Attitude& attitude : seed.attitudes) {
+      const Pose truth = Pose::FromAttitude(attitude, seed.translation_mm);
+      const auto pixels = testing::Pixels(seed.camera, truth, target);
+      for (int trial = 0; trial < 4; ++trial) {
+        const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+        Pose start = truth;
+        start.rotation = Eigen::AngleAxisd(RadFromDeg(5), axis).toRotationMatrix() * truth.rotation;
+        start.translation_mm += 0.1 * truth.translation_mm.norm() *
+                                Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+        const StatusOr<RefinedPose> r = RefinePose(seed.camera, target, pixels, start);
+        ASSERT_TRUE(r.ok()) << r.status().message();
+        EXPECT_TRUE(r->summary.converged) << r->summary.message;
+        EXPECT_LT(RotationAngle(r->camera_from_target.rotation, truth.rotation), 1e-9);
+        EXPECT_LT((r->camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-6);
+        EXPECT_LT(r->summary.rms_px, 1e-8);
+        EXPECT_GE(r->summary.initial_cost, r->summary.final_cost);
+      }
+    }
+  }
+}
+
+TEST(Refine, StartOnTheMirrorBranchIsDetected) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(9, 6, 50);
+  const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(10, 25, -15), {100, 50, 1500});
+  const auto pixels = testing::Pixels(seed.camera, truth, grid);
+  RefineOptions options;
+  options.pixel_sigma_px = 0.3;
+  const StatusOr<RefinedPose> r = RefinePose(seed.camera, grid, pixels, MirrorPose(truth), options);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->started_on_mirror);
+  EXPECT_TRUE(r->has_mirror);
+  EXPECT_LT(RotationAngle(r->camera_from_target.rotation, truth.rotation), 1e-9);
+  EXPECT_FALSE(r->ambiguous);
+  EXPECT_GT(r->chi2_difference, 9.0);
+}
+
+// A small target nearly face-on and far away: both planar solutions explain 1 px noise.
+TEST(Refine, FlagsTheAmbiguityOfSmallFaceOnTargets) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget small = MakeSquareTarget(40).value();
+  const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(0, 2, 1), {0, 0, 5000});
+  auto pixels = testing::Pixels(seed.camera, truth, small);
+  auto rng = testing::MakeRng("FlagsTheAmbiguityOfSmallFaceOnTargets");
+  std::normal_distribution<double> noise(0, 1.0);
+  for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+  RefineOptions options;
+  options.pixel_sigma_px = 1.0;
+  const StatusOr<RefinedPose> r = RefinePose(seed.camera, small, pixels, truth, options);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->has_mirror);
+  EXPECT_TRUE(r->ambiguous) << "chi2 difference " << r->chi2_difference;
+}
+
+TEST(Refine, BadInputIsAnError) {
+  const SystemDesign seed = testing::Seed();
+  const auto pixels = testing::Pixels(seed.camera, testing::SeedPose(0, 0, 0), seed.target);
+  EXPECT_FALSE(RefinePose(seed.camera, seed.target, {pixels[0]}, testing::SeedPose(0, 0, 0)).ok());
+  auto nan_pixels = pixels;
+  nan_pixels[1](0) = std::nan("");
+  const auto r = RefinePose(seed.camera, seed.target, nan_pixels, testing::SeedPose(0, 0, 0));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("image point 2"), std::string::npos);
+  const std::vector<double> sigmas = {1, 1, 0, 1};
+  EXPECT_FALSE(RefinePose(seed.camera, seed.target, pixels, testing::SeedPose(0, 0, 0), {}, &sigmas).ok());
+}
+
+// The refined estimate at the seed's nine attitudes under Gaussian 0.3 px noise: the Monte
+// Carlo standard deviation of each angle is within 3 % of the Jacobian covariance's sigma
+// (standard error of a standard deviation at N = 20000 is 1/sqrt(2N) = 0.5 %; the
+// nonlinearity at 0.3 px is ~1e-3 relative), and the mean error is within 4 standard errors
+// (sigma / sqrt(N)) of zero. Efficiency: the RMS error over the Cramer-Rao bound (the same
+// covariance) is at most 1.02 for n = 4 and a 9x6 grid.
+TEST(RefineMonteCarlo, MatchesTheJacobianCovariance) {
+  const SystemDesign seed = testing::Seed();
+  RefineOptions options;
+  options.pixel_sigma_px = 0.3;
+  options.refine_mirror = false;  // the branch is not in question at these tilts
+  const int trials = 20000;
+  struct Case {
+    PlanarTarget target;
+    std::vector<Attitude> attitudes;
+  };
+  const Case cases[] = {{seed.target, seed.attitudes},
+                        {testing::Grid(9, 6, 50), {seed.attitudes[0], seed.attitudes[5]}}};
+  for (const Case& c : cases) {
+    for (size_t a = 0; a < c.attitudes.size(); ++a) {
+      const Pose truth = Pose::FromAttitude(c.attitudes[a], seed.translation_mm);
+      const auto pixels = testing::Pixels(seed.camera, truth, c.target);
+      const PoseCovariance cov =
+          ComputePoseCovariance(seed.camera, c.target, pixels, truth, 0.3).value();
+      auto rng = testing::MakeRng("RefineMonteCarlo", a + 100 * c.target.size());
+      std::normal_distribution<double> noise(0, 0.3);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = Eigen::Vector3d::Zero();
+      for (int t = 0; t < trials; ++t) {
+        auto noisy = pixels;
+        for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+        const RefinedPose r = RefinePose(seed.camera, c.target, noisy, truth, options).value();
+        Eigen::Vector3d error = AttitudeFromRotation(r.camera_from_target.rotation).Vector() -
+                                c.attitudes[a].Vector();
+        sum += error;
+        sum_sq += error.cwiseAbs2();
+      }
+      for (int q = 0; q < 3; ++q) {
+        const double sigma = std::sqrt(cov.quantities(q, q));
+        const double mean = sum(q) / trials;
+        const double std_dev = std::sqrt(sum_sq(q) / trials - mean * mean);
+        const double rms = std::sqrt(sum_sq(q) / trials);
+        EXPECT_NEAR(std_dev / sigma, 1.0, 0.03) << "n " << c.target.size() << " attitude " << a << " q " << q;
+        EXPECT_LT(std::abs(mean), 4 * sigma / std::sqrt(trials)) << "attitude " << a << " q " << q;
+        EXPECT_LE(rms / sigma, 1.02) << "n " << c.target.size() << " attitude " << a << " q " << q;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace p4pcal
