@@ -13,31 +13,8 @@ namespace p4pcal {
 namespace {
 
 using internal::kNumPoseParameters;
-
-// Unweighted reprojection residual (px) of one point, for ceres::Covariance.
-struct Residual {
-  Residual(const IntrinsicParameters& intrinsics, const Eigen::Vector2d& xy, double inverse_sigma)
-      : intrinsics(intrinsics), xy(xy), inverse_sigma(inverse_sigma) {}
-  template <typename T>
-  bool operator()(const T* pose, T* residual) const {
-    T k[kNumIntrinsicParameters];
-    for (int i = 0; i < kNumIntrinsicParameters; ++i) k[i] = T(intrinsics[i]);
-    const T target_xy[2] = {T(xy(0)), T(xy(1))};
-    if (!internal::ProjectTargetPoint(pose, k, target_xy, residual)) return false;
-    residual[0] *= T(inverse_sigma);  // the constant observation does not change J
-    residual[1] *= T(inverse_sigma);
-    return true;
-  }
-  IntrinsicParameters intrinsics;
-  Eigen::Vector2d xy;
-  double inverse_sigma;
-};
-
-std::array<double, kNumPoseParameters> Parameters(const Pose& pose) {
-  const Eigen::Vector3d rvec = RvecFromRotation(pose.rotation);
-  return {rvec(0), rvec(1), rvec(2), pose.translation_mm(0), pose.translation_mm(1),
-          pose.translation_mm(2)};
-}
+using internal::ReprojectionResidual;
+constexpr auto Parameters = internal::PoseParameters;
 
 // A = d(azimuth, pitch, roll, t) / d(rvec, t).
 Matrix6d AttitudeJacobian(const std::array<double, kNumPoseParameters>& x) {
@@ -157,9 +134,11 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
     ceres::Problem problem;
     const IntrinsicParameters intrinsics = camera.Parameters();
     for (int i = 0; i < n; ++i) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Residual, 2, kNumPoseParameters>(
-                                   new Residual(intrinsics, target.points_mm[i], 1.0 / cov.sigma_px)),
-                               nullptr, x.data());
+      // The observation is a constant: it does not change J.
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
+              new ReprojectionResidual(intrinsics, target.points_mm[i], pixels[i], cov.sigma_px)),
+          nullptr, x.data());
     }
     ceres::Covariance::Options options;
     options.algorithm_type = ceres::DENSE_SVD;

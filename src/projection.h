@@ -3,10 +3,14 @@
 // evaluate the camera model.
 #pragma once
 
+#include <array>
+
 #include <ceres/rotation.h>
 #include <Eigen/Core>
 
+#include "p4pcal/attitude.h"
 #include "p4pcal/camera.h"
+#include "p4pcal/pose.h"
 
 namespace p4pcal::internal {
 
@@ -27,5 +31,36 @@ bool ProjectTargetPoint(const T* pose, const T* intrinsics, const T* target_xy, 
   pixel[1] = p(1);
   return true;
 }
+
+// (rvec, t) of a pose.
+inline std::array<double, kNumPoseParameters> PoseParameters(const Pose& pose) {
+  const Eigen::Vector3d rvec = RvecFromRotation(pose.rotation);
+  return {rvec(0), rvec(1), rvec(2), pose.translation_mm(0), pose.translation_mm(1),
+          pose.translation_mm(2)};
+}
+
+// Whitened reprojection residual of one target point: (projection - pixel) / sigma.
+struct ReprojectionResidual {
+  ReprojectionResidual(const IntrinsicParameters& intrinsics, const Eigen::Vector2d& target_xy,
+                       const Eigen::Vector2d& pixel, double sigma_px)
+      : intrinsics(intrinsics), target_xy(target_xy), pixel(pixel), inverse_sigma(1.0 / sigma_px) {}
+
+  template <typename T>
+  bool operator()(const T* pose, T* residual) const {
+    T k[kNumIntrinsicParameters];
+    for (int i = 0; i < kNumIntrinsicParameters; ++i) k[i] = T(intrinsics[i]);
+    const T xy[2] = {T(target_xy(0)), T(target_xy(1))};
+    T projected[2];
+    if (!ProjectTargetPoint(pose, k, xy, projected)) return false;
+    residual[0] = (projected[0] - pixel(0)) * inverse_sigma;
+    residual[1] = (projected[1] - pixel(1)) * inverse_sigma;
+    return true;
+  }
+
+  IntrinsicParameters intrinsics;
+  Eigen::Vector2d target_xy;
+  Eigen::Vector2d pixel;
+  double inverse_sigma;
+};
 
 }  // namespace p4pcal::internal

@@ -13,42 +13,14 @@ namespace p4pcal {
 namespace {
 
 using internal::kNumPoseParameters;
-
-// Whitened reprojection residual of one target point.
-struct ReprojectionResidual {
-  ReprojectionResidual(const IntrinsicParameters& intrinsics, const Eigen::Vector2d& target_xy,
-                       const Eigen::Vector2d& pixel, double sigma_px)
-      : intrinsics(intrinsics), target_xy(target_xy), pixel(pixel), inverse_sigma(1.0 / sigma_px) {}
-
-  template <typename T>
-  bool operator()(const T* pose, T* residual) const {
-    T k[kNumIntrinsicParameters];
-    for (int i = 0; i < kNumIntrinsicParameters; ++i) k[i] = T(intrinsics[i]);
-    const T xy[2] = {T(target_xy(0)), T(target_xy(1))};
-    T projected[2];
-    if (!internal::ProjectTargetPoint(pose, k, xy, projected)) return false;
-    residual[0] = (projected[0] - pixel(0)) * inverse_sigma;
-    residual[1] = (projected[1] - pixel(1)) * inverse_sigma;
-    return true;
-  }
-
-  IntrinsicParameters intrinsics;
-  Eigen::Vector2d target_xy;
-  Eigen::Vector2d pixel;
-  double inverse_sigma;
-};
+using internal::PoseParameters;
+using internal::ReprojectionResidual;
 
 struct Solved {
   Pose pose;
   RefineSummary summary;
   double ssr_px2 = 0.0;  // unweighted sum of squared residuals, px^2
 };
-
-std::array<double, kNumPoseParameters> PoseParameters(const Pose& pose) {
-  const Eigen::Vector3d rvec = RvecFromRotation(pose.rotation);
-  return {rvec(0), rvec(1), rvec(2), pose.translation_mm(0), pose.translation_mm(1),
-          pose.translation_mm(2)};
-}
 
 Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
              const std::vector<Eigen::Vector2d>& pixels, const std::vector<double>& sigmas,
