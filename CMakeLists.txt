@@ -46,6 +46,7 @@ add_library(p4pcal
   src/pose.cc
   src/refine.cc
   src/report.cc
+  src/simulate.cc
   src/target.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc)
 add_library(p4pcal::p4pcal ALIAS p4pcal)
@@ -62,7 +63,8 @@ set_target_properties(p4pcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_executable(p4pcal_cli
   tools/main.cc
   tools/cli.cc
-  tools/cmd_budget.cc)
+  tools/cmd_budget.cc
+  tools/cmd_simulate.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
 target_link_libraries(p4pcal_cli PRIVATE p4pcal)
 target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})

@@ -11,6 +11,7 @@ set(P4PCAL_TESTS
   design_test
   io_test
   seed_reproduction_test
+  simulate_test
   target_test
   cli_test)
 foreach(name ${P4PCAL_TESTS})

@@ -18,6 +18,8 @@ struct Command {
 const Command kCommands[] = {
     {"budget", &p4pcal::cli::RunBudget,
      "first-order attitude error budget of a rig design (the seed's Table 3, extended)"},
+    {"simulate", &p4pcal::cli::RunSimulate,
+     "Monte Carlo of a rig design beside the budget's prediction, per source"},
 };
 
 void PrintUsage(std::FILE* out) {

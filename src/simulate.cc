@@ -1,0 +1,183 @@
+#include "p4pcal/simulate.h"
+
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "p4pcal/io.h"
+
+namespace p4pcal {
+namespace {
+
+uint64_t SplitMix(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+double Draw(NoiseModel model, double sigma, std::mt19937_64& rng) {
+  switch (model) {
+    case NoiseModel::kGaussian: return std::normal_distribution<double>(0.0, sigma)(rng);
+    case NoiseModel::kUniform:
+      return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(rng);
+    case NoiseModel::kRandomSign: return (rng() & 1) ? sigma : -sigma;
+  }
+  return 0.0;
+}
+
+// The sources a row can apply, alone or (kTotal) together.
+bool Applies(BudgetSource row, BudgetSource source) {
+  return row == BudgetSource::kTotal || row == source;
+}
+
+// One trial's error in q = (azimuth, pitch, roll, t); false if the estimate failed.
+bool Trial(const SystemDesign& d, const Pose& truth, Estimator estimator, BudgetSource row,
+           NoiseModel model, std::mt19937_64& rng, Vector6d* error) {
+  const ErrorSources& e = d.errors;
+  PlanarTarget observed_target = d.target;
+  if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
+    for (auto& p : observed_target.points_mm) {
+      p(0) += Draw(model, e.target_points_mm, rng);
+      p(1) += Draw(model, e.target_points_mm, rng);
+    }
+  }
+  StatusOr<std::vector<Eigen::Vector2d>> pixels = ProjectTarget(d.camera, truth, observed_target);
+  if (!pixels.ok()) return false;
+  const Eigen::Vector2d center(d.camera.cx_px, d.camera.cy_px);
+  for (auto& p : *pixels) {
+    if (Applies(row, BudgetSource::kDistortion)) p += e.distortion_percent / 100.0 * (p - center);
+    if (Applies(row, BudgetSource::kImageNoise) && e.image_noise_px > 0) {
+      p(0) += Draw(model, e.image_noise_px, rng);
+      p(1) += Draw(model, e.image_noise_px, rng);
+    }
+  }
+  Intrinsics model_camera = d.camera;
+  if (Applies(row, BudgetSource::kPrincipalPoint)) {
+    model_camera.cx_px += e.principal_point_px(0);
+    model_camera.cy_px += e.principal_point_px(1);
+  }
+  if (Applies(row, BudgetSource::kFocalLength)) {
+    model_camera.fx_px *= 1.0 + e.focal_length_percent / 100.0;
+    model_camera.fy_px *= 1.0 + e.focal_length_percent / 100.0;
+  }
+  StatusOr<PoseEstimate> estimate = EstimatePose(estimator, model_camera, d.target, *pixels);
+  if (!estimate.ok()) return false;
+  Vector6d truth_q;
+  truth_q << AttitudeFromRotation(truth.rotation).Vector(), truth.translation_mm;
+  *error = estimate->Quantities() - truth_q;
+  for (int q = 0; q < 3; ++q) (*error)(q) = std::remainder((*error)(q), 2 * kPi);
+  return true;
+}
+
+}  // namespace
+
+const char* NoiseModelName(NoiseModel model) {
+  switch (model) {
+    case NoiseModel::kGaussian: return "gaussian";
+    case NoiseModel::kUniform: return "uniform";
+    case NoiseModel::kRandomSign: return "random_sign";
+  }
+  return "gaussian";
+}
+
+StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) {
+  for (NoiseModel m : {NoiseModel::kGaussian, NoiseModel::kUniform, NoiseModel::kRandomSign}) {
+    if (name == NoiseModelName(m)) return m;
+  }
+  return Status::Error("unknown noise model '" + name + "' (gaussian, uniform, random_sign)");
+}
+
+Status SimulateOptions::Validate() const {
+  if (trials < 2) return Status::Error("trials must be at least 2");
+  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  return Status::Ok();
+}
+
+StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
+                                              const SimulateOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  const BudgetSource sources[] = {BudgetSource::kImageNoise, BudgetSource::kDistortion,
+                                  BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
+                                  BudgetSource::kTargetPoints, BudgetSource::kTotal};
+  std::vector<SimulationRow> rows;
+  const size_t total_rows = design.attitudes.size() * 6 * design.estimators.size();
+  for (size_t a = 0; a < design.attitudes.size(); ++a) {
+    const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
+    for (Estimator estimator : design.estimators) {
+      StatusOr<Budget> budget =
+          ComputeBudget(estimator, design.camera, design.target, truth, design.errors);
+      if (!budget.ok()) {
+        return budget.status().WithContext("nominal.attitudes_deg[" + std::to_string(a) + "]");
+      }
+      for (int s = 0; s < 6; ++s) {
+        const BudgetSource source = sources[s];
+        SimulationRow row;
+        row.estimator = estimator;
+        row.n_points = design.target.size();
+        row.attitude = design.attitudes[a];
+        row.source = source;
+        row.predicted = budget->term(source).first_order;
+        row.trials = IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
+        std::vector<Vector6d> errors(row.trials);
+        std::vector<char> ok(row.trials, 0);
+        std::atomic<int> next{0};
+        auto work = [&]() {
+          for (int t = next++; t < row.trials; t = next++) {
+            std::mt19937_64 rng(SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16)) ^
+                                SplitMix(static_cast<uint64_t>(t)));
+            ok[t] = Trial(design, truth, estimator, source, options.noise_model, rng, &errors[t]);
+          }
+        };
+        std::vector<std::thread> pool;
+        for (int i = 1; i < std::min(options.threads, row.trials); ++i) pool.emplace_back(work);
+        work();
+        for (auto& th : pool) th.join();
+        // Reduced in trial order: the same sums whatever the thread count.
+        int count = 0;
+        Vector6d sum = Vector6d::Zero(), sum_sq = Vector6d::Zero();
+        for (int t = 0; t < row.trials; ++t) {
+          if (!ok[t]) {
+            ++row.failures;
+            continue;
+          }
+          ++count;
+          sum += errors[t];
+          sum_sq += errors[t].cwiseAbs2();
+          row.max_abs = row.max_abs.cwiseMax(errors[t].cwiseAbs());
+        }
+        if (count > 0) {
+          row.mean = sum / count;
+          row.std_dev = (sum_sq / count - row.mean.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+        }
+        rows.push_back(row);
+        if (options.progress) options.progress(static_cast<double>(rows.size()) / total_rows);
+      }
+    }
+  }
+  return rows;
+}
+
+std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model) {
+  static const char* kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
+  std::ostringstream out;
+  out << kSimulationCsvHeader << "\n";
+  for (const SimulationRow& r : rows) {
+    for (int q = 0; q < 6; ++q) {
+      const double f = q < 3 ? DegFromRad(1.0) : 1.0;
+      out << EstimatorName(r.estimator) << ',' << r.n_points << ','
+          << FormatNumber(DegFromRad(r.attitude.azimuth_rad), 12) << ','
+          << FormatNumber(DegFromRad(r.attitude.pitch_rad), 12) << ','
+          << FormatNumber(DegFromRad(r.attitude.roll_rad), 12) << ',' << kNames[q] << ','
+          << BudgetSourceName(r.source) << ',' << NoiseModelName(model) << ',' << r.trials << ','
+          << FormatNumber(f * r.predicted(q)) << ',' << FormatNumber(f * r.mean(q)) << ','
+          << FormatNumber(f * r.std_dev(q)) << ',' << FormatNumber(f * r.max_abs(q)) << ','
+          << (q < 3 ? "deg" : "mm") << "\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace p4pcal
