@@ -42,7 +42,8 @@ TEST(Simulate, AgreesWithTheBudget) {
   options.trials = 4000;
   for (NoiseModel model : {NoiseModel::kGaussian, NoiseModel::kUniform, NoiseModel::kRandomSign}) {
     options.noise_model = model;
-    for (const SimulationRow& r : Simulate(SmallDesign(), options).value()) {
+    const std::vector<SimulationRow> rows = Simulate(SmallDesign(), options).value();
+    for (const SimulationRow& r : rows) {
       if (r.source == BudgetSource::kImageNoise) {
         EXPECT_NEAR(r.std_dev(0) / r.predicted(0), 1.0, 0.05) << NoiseModelName(model);
       } else if (r.source == BudgetSource::kPrincipalPoint) {
