@@ -80,7 +80,7 @@ StatusOr<PoseEstimate> EstimatePose(Estimator estimator, const Intrinsics& camer
     estimate.rotation = refined->camera_from_target.rotation;
     estimate.translation_mm = refined->camera_from_target.translation_mm;
   }
-  estimate.attitude = AttitudeFromRotation(solution->rotation);
+  estimate.attitude = AttitudeFromRotation(estimate.rotation);
   estimate.condition_number = solution->condition_number;
   return estimate;
 }

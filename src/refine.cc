@@ -154,7 +154,14 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   const int dof = 2 * n - 6;
   if (options.refine_mirror) {
     Solved mirror = Solve(camera, target, pixels, sigmas, MirrorPose(main.pose), options);
-    if (std::isfinite(mirror.ssr_px2)) {
+    // A mirror start that falls back into the same minimum means there is no second solution
+    // (small tilts relative to the noise): same rotation to 1e-7 rad and translation to 1e-7
+    // of the distance, far below any precision the data carry and far above the solver's.
+    const bool distinct =
+        Eigen::AngleAxisd(main.pose.rotation.transpose() * mirror.pose.rotation).angle() > 1e-7 ||
+        (main.pose.translation_mm - mirror.pose.translation_mm).norm() >
+            1e-7 * main.pose.translation_mm.norm();
+    if (std::isfinite(mirror.ssr_px2) && distinct) {
       if (mirror.summary.final_cost < main.summary.final_cost) {
         std::swap(main, mirror);
         result.started_on_mirror = true;

@@ -154,3 +154,45 @@ TEST(RefineMonteCarlo, MatchesTheJacobianCovariance) {
 
 }  // namespace
 }  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// EstimatePose(kRefined) reports the refined rotation and its attitude, not the start's.
+TEST(Refine, EstimatePoseReportsTheRefinedAttitude) {
+  const SystemDesign seed = testing::Seed();
+  auto rng = testing::MakeRng("EstimatePoseReportsTheRefinedAttitude");
+  std::normal_distribution<double> noise(0, 0.3);
+  auto pixels = testing::Pixels(seed.camera, testing::SeedPose(30, 5, 5), seed.target);
+  for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+  const PoseEstimate closed = EstimatePose(Estimator::kClosedForm, seed.camera, seed.target, pixels).value();
+  const PoseEstimate refined = EstimatePose(Estimator::kRefined, seed.camera, seed.target, pixels).value();
+  const RefinedPose direct =
+      RefinePose(seed.camera, seed.target, pixels, {closed.rotation, closed.translation_mm}).value();
+  EXPECT_LT((refined.rotation - direct.camera_from_target.rotation).norm(), 1e-12);
+  const Attitude expected = AttitudeFromRotation(direct.camera_from_target.rotation);
+  EXPECT_NEAR(refined.attitude.azimuth_rad, expected.azimuth_rad, 1e-12);
+  EXPECT_NEAR(refined.attitude.pitch_rad, expected.pitch_rad, 1e-12);
+  EXPECT_NEAR(refined.attitude.roll_rad, expected.roll_rad, 1e-12);
+  // With 0.3 px noise the refinement moves the closed form by ~0.01-0.1 deg.
+  EXPECT_GT(std::abs(refined.attitude.pitch_rad - closed.attitude.pitch_rad), 1e-7);
+}
+
+// At the seed's small tilts the mirror start returns to the same minimum: no second solution,
+// not ambiguous.
+TEST(Refine, NoDistinctMirrorAtSmallTilts) {
+  const SystemDesign seed = testing::Seed();
+  auto rng = testing::MakeRng("NoDistinctMirrorAtSmallTilts");
+  std::normal_distribution<double> noise(0, 0.3);
+  for (const Attitude& attitude : seed.attitudes) {
+    auto pixels = testing::Pixels(seed.camera, Pose::FromAttitude(attitude, seed.translation_mm), seed.target);
+    for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+    const PoseEstimate closed = EstimatePose(Estimator::kClosedForm, seed.camera, seed.target, pixels).value();
+    const RefinedPose r =
+        RefinePose(seed.camera, seed.target, pixels, {closed.rotation, closed.translation_mm}).value();
+    EXPECT_FALSE(r.ambiguous);
+  }
+}
+
+}  // namespace
+}  // namespace p4pcal

@@ -9,7 +9,9 @@
 // A planar target admits a second, mirror pose (the two-fold ambiguity of planar pose; see
 // IPPE, Collins & Bartoli 2014): the target's normal reflected about the line of sight. It is
 // refined as well; the better of the two is returned as the pose and the other as the mirror.
-// The pose is flagged ambiguous when their chi-square difference is below 9 (3 sigma).
+// When the mirror start falls back into the same minimum there is no second solution
+// (has_mirror = false). The pose is flagged ambiguous when a distinct mirror's chi-square
+// difference is below 9 (3 sigma).
 #pragma once
 
 #include <string>
@@ -57,7 +59,7 @@ struct RefineSummary {
 struct RefinedPose {
   Pose camera_from_target;
   RefineSummary summary;
-  bool has_mirror = false;
+  bool has_mirror = false;  // a second, distinct local minimum was found
   Pose mirror;                 // the other planar solution, refined
   double mirror_cost = 0.0;    // its final Ceres cost
   double mirror_rms_px = 0.0;
