@@ -1,5 +1,9 @@
 #include "p4pcal/simulate.h"
 
+#include <cstdio>
+
+#include "p4pcal/covariance.h"
+
 #include <gtest/gtest.h>
 
 #include "test_scenes.h"
@@ -56,6 +60,118 @@ TEST(Simulate, AgreesWithTheBudget) {
   SimulateOptions bad;
   bad.trials = 1;
   EXPECT_FALSE(Simulate(SmallDesign(), bad).ok());
+}
+
+}  // namespace
+}  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// Issue acceptance for the closed forms (the refined estimator's is in refine_test): at the
+// seed's nine attitudes, Gaussian 0.3 px, 20000 seeded trials, the Monte Carlo standard
+// deviation of azimuth, pitch and roll is within 3 % of the first-order prediction (standard
+// error 1/sqrt(2N) = 0.5 %) and the mean within 4 standard errors of zero. The RMS error over
+// the refined estimator's Cramer-Rao bound is printed, not asserted: it is expected above 1.
+TEST(SimulateAcceptance, ClosedFormsMatchTheirBudgetAtTheSeedAttitudes) {
+  SystemDesign design = testing::Seed();
+  design.errors = {};
+  design.errors.image_noise_px = 0.3;
+  const int trials = 20000;
+  for (size_t a = 0; a < design.attitudes.size(); ++a) {
+    const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
+    const auto pixels = testing::Pixels(design.camera, truth, design.target);
+    const Vector6d crb = ComputePoseCovariance(design.camera, design.target, pixels, truth, 0.3)
+                             .value().quantities.diagonal().cwiseSqrt();
+    for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm}) {
+      const Vector6d predicted = ComputeBudget(e, design.camera, design.target, truth, design.errors)
+                                     ->term(BudgetSource::kImageNoise).first_order;
+      auto rng = testing::MakeRng("ClosedFormsMatchTheirBudget", a * 10 + static_cast<int>(e));
+      std::normal_distribution<double> noise(0, 0.3);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = Eigen::Vector3d::Zero();
+      for (int t = 0; t < trials; ++t) {
+        auto noisy = pixels;
+        for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+        const Eigen::Vector3d error =
+            EstimatePose(e, design.camera, design.target, noisy)->attitude.Vector() -
+            design.attitudes[a].Vector();
+        sum += error;
+        sum_sq += error.cwiseAbs2();
+      }
+      for (int q = 0; q < 3; ++q) {
+        const double mean = sum(q) / trials;
+        const double std_dev = std::sqrt(sum_sq(q) / trials - mean * mean);
+        EXPECT_NEAR(std_dev / predicted(q), 1.0, 0.03)
+            << EstimatorName(e) << " attitude " << a << " quantity " << q;
+        EXPECT_LT(std::abs(mean), 4 * predicted(q) / std::sqrt(trials))
+            << EstimatorName(e) << " attitude " << a << " quantity " << q;
+        if (a == 5) {
+          std::printf("%-12s attitude (30,5,5) q%d: RMS / CRB = %.3f\n", EstimatorName(e), q,
+                      std::sqrt(sum_sq(q) / trials) / crb(q));
+        }
+      }
+    }
+  }
+}
+
+std::vector<SimulationRow> SystematicRows(std::vector<Estimator> estimators, double scale) {
+  SystemDesign design = testing::Seed();
+  design.estimators = std::move(estimators);
+  design.errors.image_noise_px = 0;
+  design.errors.target_points_mm = 0;
+  design.errors.principal_point_px *= scale;
+  design.errors.focal_length_percent *= scale;
+  design.errors.distortion_percent *= scale;
+  SimulateOptions options;
+  options.trials = 2;  // the random sources are zero here
+  return Simulate(design, options).value();
+}
+
+int CheckSystematic(const std::vector<SimulationRow>& rows) {
+  int checked = 0;
+  for (const SimulationRow& r : rows) {
+    if (IsRandomSource(r.source) || r.source == BudgetSource::kTotal) continue;
+    for (int q = 0; q < 6; ++q) {
+      const double floor = q < 3 ? RadFromDeg(1e-5) : 1e-4;
+      EXPECT_NEAR(r.mean(q), r.predicted(q), std::max(0.05 * std::abs(r.predicted(q)), floor))
+          << EstimatorName(r.estimator) << " " << BudgetSourceName(r.source) << " q" << q
+          << " attitude " << DegFromRad(r.attitude.azimuth_rad);
+      ++checked;
+    }
+  }
+  return checked;
+}
+
+// Systematic sources: the simulated bias (one exact trial) agrees with the first-order
+// prediction within 5 % or 1e-5 deg (1e-4 mm) at every seed attitude: for the closed forms at
+// the seed's error sizes (10 px, 1 %, 0.1 %).
+TEST(SimulateAcceptance, SystematicBiasMatchesFirstOrderForTheClosedForms) {
+  EXPECT_EQ(CheckSystematic(SystematicRows({Estimator::kPaper, Estimator::kClosedForm}, 1.0)),
+            9 * 2 * 3 * 6);
+}
+
+// The refined estimator cannot absorb a principal point or focal error exactly (a rigid pose
+// leaves residuals), so its bias has a second-order part: at the seed's 10 px it reaches
+// ~6e-4 deg in the small components (docs/beyond-four-points.md). At a tenth of the seed's
+// errors the criterion holds, and the departure from first order scales as the square of the
+// error (ratio 100 for a factor 10), which is what makes it second order.
+TEST(SimulateAcceptance, RefinedBiasIsFirstOrderPlusASecondOrderRemainder) {
+  EXPECT_EQ(CheckSystematic(SystematicRows({Estimator::kRefined}, 0.1)), 9 * 3 * 6);
+  const auto large = SystematicRows({Estimator::kRefined}, 1.0);
+  const auto small = SystematicRows({Estimator::kRefined}, 0.1);
+  ASSERT_EQ(large.size(), small.size());
+  int ratios = 0;
+  for (size_t i = 0; i < large.size(); ++i) {
+    if (large[i].source != BudgetSource::kPrincipalPoint) continue;
+    for (int q = 0; q < 3; ++q) {
+      const double big = std::abs(large[i].mean(q) - large[i].predicted(q));
+      const double tiny = std::abs(small[i].mean(q) - small[i].predicted(q));
+      if (big < RadFromDeg(1e-4)) continue;  // too small to measure a ratio
+      EXPECT_NEAR(big / tiny, 100.0, 15.0) << "attitude row " << i << " q" << q;
+      ++ratios;
+    }
+  }
+  EXPECT_GE(ratios, 4);
 }
 
 }  // namespace
