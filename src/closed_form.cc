@@ -83,16 +83,16 @@ void Solve(ClosedFormVariant variant, const PlanarTarget& target,
     b(2 * i) = k(0);
     b(2 * i + 1) = k(1);
   }
+  // Column-pivoted Householder QR; its R's diagonal ratio |r_00| / |r_77| estimates the
+  // condition number of the design matrix (rank-revealing, within a modest factor of the
+  // SVD's ratio), enough to tell a well-posed system (~10-1e3) from a degenerate one.
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<T, Eigen::Dynamic, 8>> qr(a);
   if (condition_number != nullptr) {
-    Eigen::Matrix<double, Eigen::Dynamic, 8> a_value(2 * n, 8);
-    for (int r = 0; r < 2 * n; ++r) {
-      for (int c = 0; c < 8; ++c) a_value(r, c) = ScalarPart(a(r, c));
-    }
-    const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 8>> svd(a_value);
-    const auto& s = svd.singularValues();
-    *condition_number = s(7) > 0 ? s(0) / s(7) : std::numeric_limits<double>::infinity();
+    const double r_first = std::abs(ScalarPart(qr.matrixR()(0, 0)));
+    const double r_last = std::abs(ScalarPart(qr.matrixR()(7, 7)));
+    *condition_number = r_last > 0 ? r_first / r_last : std::numeric_limits<double>::infinity();
   }
-  const Eigen::Matrix<T, 8, 1> h = a.colPivHouseholderQr().solve(b);
+  const Eigen::Matrix<T, 8, 1> h = qr.solve(b);
   Mat3<T> homography_normalized;
   homography_normalized << h(0), h(1), h(6), h(2), h(3), h(7), h(4), h(5), T(1.0);
   const Mat3<T> homography =

@@ -98,9 +98,22 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
     return Status::Error("pixel sigma must be non-negative (0: estimate)");
   }
-  StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, optimum);
-  if (!lin.ok()) return lin.status();
-
+  // Residuals (px) and J = d residual / d(rvec, t) at the optimum, from the cost the
+  // refinement minimises.
+  const IntrinsicParameters intrinsics = camera.Parameters();
+  std::vector<ReprojectionResidual> points;
+  for (int i = 0; i < n; ++i) points.emplace_back(intrinsics, target.points_mm[i], pixels[i], 1.0);
+  std::array<double, kNumPoseParameters> x = Parameters(optimum);
+  Eigen::VectorXd residuals(2 * n);
+  Eigen::Matrix<double, Eigen::Dynamic, kNumPoseParameters, Eigen::RowMajor> jacobian(2 * n, kNumPoseParameters);
+  {
+    const internal::AllPointsCost cost(points);
+    const double* parameters[1] = {x.data()};
+    double* jacobians[1] = {jacobian.data()};
+    if (!cost.Evaluate(parameters, residuals.data(), jacobians)) {
+      return Status::Error("a target point is behind the camera at the given pose");
+    }
+  }
   PoseCovariance cov;
   cov.degrees_of_freedom = 2 * n - 6;
   if (pixel_sigma_px > 0) {
@@ -110,36 +123,24 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
       return Status::Error("cannot estimate the pixel sigma with " +
                            std::to_string(cov.degrees_of_freedom) + " degrees of freedom");
     }
-    const std::array<double, kNumPoseParameters> x = Parameters(optimum);
-    const IntrinsicParameters intrinsics = camera.Parameters();
-    double ssr = 0;
-    for (int i = 0; i < n; ++i) {
-      double p[2];
-      const double xy[2] = {target.points_mm[i](0), target.points_mm[i](1)};
-      internal::ProjectTargetPoint(x.data(), intrinsics.data(), xy, p);
-      ssr += std::pow(p[0] - pixels[i](0), 2) + std::pow(p[1] - pixels[i](1), 2);
-    }
-    cov.sigma_px = std::sqrt(ssr / cov.degrees_of_freedom);
+    cov.sigma_px = std::sqrt(residuals.squaredNorm() / cov.degrees_of_freedom);
     cov.sigma_estimated = true;
   }
-  const Matrix6d normal = lin->jacobian.transpose() * lin->jacobian;
+  const Matrix6d normal = jacobian.transpose() * jacobian;
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(normal);
   cov.condition_number = eigen.eigenvalues()(5) / eigen.eigenvalues()(0);
+  if (!(eigen.eigenvalues()(0) > 0) || !(cov.condition_number < 1e14)) {
+    return Status::Error("degenerate geometry: J^T J has condition number " +
+                         std::to_string(cov.condition_number));
+  }
 
   if (method == CovarianceMethod::kEigen) {
     cov.parameters = cov.sigma_px * cov.sigma_px * normal.inverse();
   } else {
-    // ceres::Covariance on the problem with residuals whitened by sigma.
-    std::array<double, kNumPoseParameters> x = Parameters(optimum);
+    // ceres::Covariance on the same cost with residuals whitened by sigma.
+    for (auto& p : points) p.inverse_sigma = 1.0 / cov.sigma_px;
     ceres::Problem problem;
-    const IntrinsicParameters intrinsics = camera.Parameters();
-    for (int i = 0; i < n; ++i) {
-      // The observation is a constant: it does not change J.
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
-              new ReprojectionResidual(intrinsics, target.points_mm[i], pixels[i], cov.sigma_px)),
-          nullptr, x.data());
-    }
+    problem.AddResidualBlock(new internal::AllPointsCost(std::move(points)), nullptr, x.data());
     ceres::Covariance::Options options;
     options.algorithm_type = ceres::DENSE_SVD;
     options.null_space_rank = 0;
@@ -155,7 +156,8 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
     covariance.GetCovarianceBlock(x.data(), x.data(), c.data());
     cov.parameters = c;
   }
-  cov.quantities = lin->attitude_jacobian * cov.parameters * lin->attitude_jacobian.transpose();
+  const Matrix6d a = AttitudeJacobian(x);
+  cov.quantities = a * cov.parameters * a.transpose();
   return cov;
 }
 

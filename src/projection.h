@@ -4,7 +4,10 @@
 #pragma once
 
 #include <array>
+#include <utility>
+#include <vector>
 
+#include <ceres/ceres.h>
 #include <ceres/rotation.h>
 #include <Eigen/Core>
 
@@ -18,18 +21,31 @@ namespace p4pcal::internal {
 inline constexpr int kNumPoseParameters = 6;
 
 // Pixel of target point (X, Y, 0). Returns false when the point is not in front of the camera.
-template <typename T>
-bool ProjectTargetPoint(const T* pose, const T* intrinsics, const T* target_xy, T* pixel) {
-  const T point[3] = {target_xy[0], target_xy[1], T(0.0)};
+// Pixel of target point (X, Y, 0) seen with rotation `r` (row-major 3x3) and translation `t`.
+template <typename T, typename P = T>
+bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, const T* target_xy, T* pixel) {
   T camera[3];
-  ceres::AngleAxisRotatePoint(pose, point, camera);
-  for (int i = 0; i < 3; ++i) camera[i] += pose[3 + i];
+  for (int i = 0; i < 3; ++i) camera[i] = r[3 * i] * target_xy[0] + r[3 * i + 1] * target_xy[1] + t[i];
   if (!(camera[2] > T(0.0))) return false;
   const Eigen::Matrix<T, 2, 1> k(camera[0] / camera[2], camera[1] / camera[2]);
-  const Eigen::Matrix<T, 2, 1> p = PixelFromNormalized(intrinsics, k);
+  const Eigen::Matrix<T, 2, 1> p = PixelFromNormalized<T, P>(intrinsics, k);
   pixel[0] = p(0);
   pixel[1] = p(1);
   return true;
+}
+
+// The rotation of a pose's rvec, row-major.
+template <typename T>
+void RotationOfPose(const T* pose, T* r) {
+  ceres::AngleAxisToRotationMatrix(pose, ceres::RowMajorAdapter3x3(r));
+}
+
+// The intrinsics may be plain doubles (P = double) while the pose carries Jets.
+template <typename T, typename P = T>
+bool ProjectTargetPoint(const T* pose, const P* intrinsics, const T* target_xy, T* pixel) {
+  T r[9];
+  RotationOfPose(pose, r);
+  return ProjectWithRotation<T, P>(r, pose + 3, intrinsics, target_xy, pixel);
 }
 
 // (rvec, t) of a pose.
@@ -47,11 +63,17 @@ struct ReprojectionResidual {
 
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
-    T k[kNumIntrinsicParameters];
-    for (int i = 0; i < kNumIntrinsicParameters; ++i) k[i] = T(intrinsics[i]);
+    T r[9];
+    RotationOfPose(pose, r);
+    return WithRotation(r, pose + 3, residual);
+  }
+
+  // The same with the pose's rotation already computed (one rotation for many points).
+  template <typename T>
+  bool WithRotation(const T* r, const T* t, T* residual) const {
     const T xy[2] = {T(target_xy(0)), T(target_xy(1))};
     T projected[2];
-    if (!ProjectTargetPoint(pose, k, xy, projected)) return false;
+    if (!ProjectWithRotation<T, double>(r, t, intrinsics.data(), xy, projected)) return false;
     residual[0] = (projected[0] - pixel(0)) * inverse_sigma;
     residual[1] = (projected[1] - pixel(1)) * inverse_sigma;
     return true;
@@ -61,6 +83,49 @@ struct ReprojectionResidual {
   Eigen::Vector2d target_xy;
   Eigen::Vector2d pixel;
   double inverse_sigma;
+};
+
+// All points' residuals in one block: the per-point functors evaluated with Jets, so one
+// Ceres block replaces n (Ceres' per-block overhead dominates for small targets). Used when
+// no robust loss is requested; a robust loss needs one block per point.
+class AllPointsCost : public ceres::CostFunction {
+ public:
+  explicit AllPointsCost(std::vector<ReprojectionResidual> points) : points_(std::move(points)) {
+    set_num_residuals(2 * static_cast<int>(points_.size()));
+    mutable_parameter_block_sizes()->push_back(kNumPoseParameters);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (jacobians == nullptr || jacobians[0] == nullptr) {
+      double r[9];
+      RotationOfPose(parameters[0], r);
+      for (size_t p = 0; p < points_.size(); ++p) {
+        if (!points_[p].WithRotation(r, parameters[0] + 3, residuals + 2 * p)) return false;
+      }
+      return true;
+    }
+    using Jet = ceres::Jet<double, kNumPoseParameters>;
+    Jet pose[kNumPoseParameters];
+    for (int i = 0; i < kNumPoseParameters; ++i) pose[i] = Jet(parameters[0][i], i);
+    Jet r[9];
+    RotationOfPose(pose, r);
+    for (size_t p = 0; p < points_.size(); ++p) {
+      Jet residual[2];
+      if (!points_[p].WithRotation(r, pose + 3, residual)) return false;
+      for (int axis = 0; axis < 2; ++axis) {
+        const size_t row = 2 * p + axis;
+        residuals[row] = residual[axis].a;
+        for (int c = 0; c < kNumPoseParameters; ++c) {
+          jacobians[0][row * kNumPoseParameters + c] = residual[axis].v(c);
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::vector<ReprojectionResidual> points_;
 };
 
 }  // namespace p4pcal::internal

@@ -28,14 +28,23 @@ Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
   std::array<double, kNumPoseParameters> x = PoseParameters(start);
   ceres::Problem problem;
   const IntrinsicParameters intrinsics = camera.Parameters();
+  std::vector<ReprojectionResidual> points;
   for (int i = 0; i < target.size(); ++i) {
-    ceres::LossFunction* loss = nullptr;
-    if (options.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(options.loss_scale_px / sigmas[i]);
-    if (options.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale_px / sigmas[i]);
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
-            new ReprojectionResidual(intrinsics, target.points_mm[i], pixels[i], sigmas[i])),
-        loss, x.data());
+    points.emplace_back(intrinsics, target.points_mm[i], pixels[i], sigmas[i]);
+  }
+  if (options.loss == RobustLoss::kNone) {
+    problem.AddResidualBlock(new internal::AllPointsCost(std::move(points)), nullptr, x.data());
+  } else {
+    for (int i = 0; i < target.size(); ++i) {
+      const double scale = options.loss_scale_px / sigmas[i];  // in whitened units
+      ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
+                                      ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(scale))
+                                      : new ceres::CauchyLoss(scale);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
+              new ReprojectionResidual(points[i])),
+          loss, x.data());
+    }
   }
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
@@ -155,12 +164,13 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   if (options.refine_mirror) {
     Solved mirror = Solve(camera, target, pixels, sigmas, MirrorPose(main.pose), options);
     // A mirror start that falls back into the same minimum means there is no second solution
-    // (small tilts relative to the noise): same rotation to 1e-7 rad and translation to 1e-7
-    // of the distance, far below any precision the data carry and far above the solver's.
+    // (small tilts relative to the noise): same rotation to 1e-6 rad and translation to 1e-6
+    // of the distance, far below any precision the data carry (>= 1e-5 rad at 0.01 px) and
+    // far above the solver's convergence (~1e-9 rad at the default tolerances).
     const bool distinct =
-        Eigen::AngleAxisd(main.pose.rotation.transpose() * mirror.pose.rotation).angle() > 1e-7 ||
+        Eigen::AngleAxisd(main.pose.rotation.transpose() * mirror.pose.rotation).angle() > 1e-6 ||
         (main.pose.translation_mm - mirror.pose.translation_mm).norm() >
-            1e-7 * main.pose.translation_mm.norm();
+            1e-6 * main.pose.translation_mm.norm();
     if (std::isfinite(mirror.ssr_px2) && distinct) {
       if (mirror.summary.final_cost < main.summary.final_cost) {
         std::swap(main, mirror);

@@ -47,25 +47,27 @@ struct Intrinsics {
   void SetParameters(const IntrinsicParameters& parameters);
 };
 
-// Applies the distortion to a normalized coordinate k (templated so Ceres Jets pass through).
-template <typename T>
-Eigen::Matrix<T, 2, 1> Distort(const T* parameters, const Eigen::Matrix<T, 2, 1>& k) {
-  const T& k1 = parameters[4];
-  const T& k2 = parameters[5];
-  const T& p1 = parameters[6];
-  const T& p2 = parameters[7];
-  const T& k3 = parameters[8];
+// Applies the distortion to a normalized coordinate k (templated so Ceres Jets pass through;
+// the parameters may be plain doubles while k carries derivatives).
+template <typename T, typename P = T>
+Eigen::Matrix<T, 2, 1> Distort(const P* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+  const P& k1 = parameters[4];
+  const P& k2 = parameters[5];
+  const P& p1 = parameters[6];
+  const P& p2 = parameters[7];
+  const P& k3 = parameters[8];
   const T x = k(0), y = k(1);
   const T r2 = x * x + y * y;
   const T radial = T(1.0) + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return Eigen::Matrix<T, 2, 1>(x * radial + T(2.0) * p1 * x * y + p2 * (r2 + T(2.0) * x * x),
-                                y * radial + p1 * (r2 + T(2.0) * y * y) + T(2.0) * p2 * x * y);
+  const T xy2 = T(2.0) * x * y;
+  return Eigen::Matrix<T, 2, 1>(x * radial + p1 * xy2 + p2 * (r2 + T(2.0) * x * x),
+                                y * radial + p1 * (r2 + T(2.0) * y * y) + p2 * xy2);
 }
 
 // Pixel of a normalized coordinate through the full model; `parameters` in the order above.
-template <typename T>
-Eigen::Matrix<T, 2, 1> PixelFromNormalized(const T* parameters, const Eigen::Matrix<T, 2, 1>& k) {
-  const Eigen::Matrix<T, 2, 1> d = Distort(parameters, k);
+template <typename T, typename P = T>
+Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+  const Eigen::Matrix<T, 2, 1> d = Distort<T, P>(parameters, k);
   return Eigen::Matrix<T, 2, 1>(parameters[0] * d(0) + parameters[2],
                                 parameters[1] * d(1) + parameters[3]);
 }

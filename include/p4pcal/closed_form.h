@@ -40,7 +40,7 @@ struct ClosedFormOptions {
 struct ClosedFormSolution {
   Eigen::Matrix3d rotation;        // camera_from_target; see kPaper above
   Eigen::Vector3d translation_mm;  // camera_from_target
-  double condition_number = 0.0;   // of the normalised linear system
+  double condition_number = 0.0;   // of the normalised linear system (QR estimate)
 };
 
 // Solves camera_from_target from the undistorted normalized image coordinates of the target

@@ -32,9 +32,10 @@ StatusOr<RobustLoss> ParseRobustLoss(const std::string& name);  // none, huber, 
 
 struct RefineOptions {
   int max_iterations = 100;
-  double function_tolerance = 1e-14;
-  double gradient_tolerance = 1e-16;
-  double parameter_tolerance = 1e-14;
+  // Far below any noise (a relative step of 1e-12 is 2e-9 mm at 2 m), far above rounding.
+  double function_tolerance = 1e-12;
+  double gradient_tolerance = 1e-14;
+  double parameter_tolerance = 1e-12;
   RobustLoss loss = RobustLoss::kNone;
   double loss_scale_px = 1.0;  // Huber / Cauchy scale, px
   // Image noise, px: fixed when > 0; when 0 it is estimated a posteriori from the residuals

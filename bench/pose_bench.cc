@@ -1,0 +1,146 @@
+// Per-call cost of p4pcal's estimators against OpenCV's solvePnP on the same points, and
+// Monte Carlo throughput. Names: Pose/<method>/<target>, target in {square4, grid9x6};
+// Simulate/<estimator>/threads:<T>. Run with --benchmark_format=json for machine output.
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+
+#include "p4pcal/covariance.h"
+#include "p4pcal/design.h"
+#include "p4pcal/estimator.h"
+#include "p4pcal/simulate.h"
+
+namespace {
+
+using namespace p4pcal;
+
+struct Scene {
+  Intrinsics camera;
+  PlanarTarget target;
+  std::vector<std::vector<Eigen::Vector2d>> observations;  // noisy, 0.3 px
+  std::vector<cv::Point3d> object_cv;
+  std::vector<std::vector<cv::Point2d>> image_cv;
+  cv::Matx33d k_cv;
+};
+
+// The seed camera at (30, 5, 5) deg, T = (100, 100, 2000) mm; 64 noise draws to cycle through.
+Scene MakeScene(bool grid, bool ippe_square_order = false) {
+  const SystemDesign seed = SeedDesign();
+  Scene s;
+  s.camera = seed.camera;
+  s.target = grid ? MakeCheckerboardTarget(9, 6, 50).value() : seed.target;
+  if (ippe_square_order) {
+    // OpenCV's IPPE_SQUARE order: (-a, a), (a, a), (a, -a), (-a, -a) = seed points 4, 3, 2, 1.
+    std::swap(s.target.points_mm[0], s.target.points_mm[3]);
+    std::swap(s.target.points_mm[1], s.target.points_mm[2]);
+  }
+  const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(30, 5, 5), seed.translation_mm);
+  const std::vector<Eigen::Vector2d> pixels = ProjectTarget(s.camera, truth, s.target).value();
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> noise(0, 0.3);
+  for (int i = 0; i < 64; ++i) {
+    auto noisy = pixels;
+    for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+    s.observations.push_back(noisy);
+    std::vector<cv::Point2d> cv_points;
+    for (const auto& p : noisy) cv_points.emplace_back(p(0), p(1));
+    s.image_cv.push_back(cv_points);
+  }
+  for (const auto& p : s.target.points_mm) s.object_cv.emplace_back(p(0), p(1), 0.0);
+  s.k_cv = cv::Matx33d(s.camera.fx_px, 0, s.camera.cx_px, 0, s.camera.fy_px, s.camera.cy_px, 0, 0, 1);
+  return s;
+}
+
+const Scene& GetScene(int target, bool ippe_square_order = false) {
+  static const Scene scenes[3] = {MakeScene(false), MakeScene(true), MakeScene(false, true)};
+  return scenes[ippe_square_order ? 2 : target];
+}
+
+void BM_P4pcal(benchmark::State& state, Estimator estimator, bool covariance, int target) {
+  const Scene& s = GetScene(target);
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& obs = s.observations[i++ % s.observations.size()];
+    StatusOr<PoseEstimate> e = EstimatePose(estimator, s.camera, s.target, obs);
+    if (covariance) {
+      StatusOr<PoseCovariance> c = ComputePoseCovariance(
+          s.camera, s.target, obs, {e->rotation, e->translation_mm}, 0.3);
+      benchmark::DoNotOptimize(c);
+    }
+    benchmark::DoNotOptimize(e);
+  }
+}
+
+void BM_OpenCv(benchmark::State& state, int flags, int target) {
+  const Scene& s = GetScene(target, flags == cv::SOLVEPNP_IPPE_SQUARE);
+  size_t i = 0;
+  cv::Mat rvec, tvec;
+  for (auto _ : state) {
+    cv::solvePnP(s.object_cv, s.image_cv[i++ % s.image_cv.size()], s.k_cv, cv::noArray(), rvec,
+                 tvec, false, flags);
+    benchmark::DoNotOptimize(rvec.data);
+  }
+}
+
+void BM_OpenCvRefineLm(benchmark::State& state, int target) {
+  const Scene& s = GetScene(target);
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& image = s.image_cv[i++ % s.image_cv.size()];
+    cv::Mat rvec, tvec;
+    cv::solvePnP(s.object_cv, image, s.k_cv, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE);
+    cv::solvePnPRefineLM(s.object_cv, image, s.k_cv, cv::noArray(), rvec, tvec);
+    benchmark::DoNotOptimize(rvec.data);
+  }
+}
+
+void BM_Simulate(benchmark::State& state, Estimator estimator) {
+  SystemDesign design = SeedDesign();
+  design.attitudes = {design.attitudes[5]};
+  design.estimators = {estimator};
+  design.errors = {};
+  design.errors.image_noise_px = 0.3;
+  SimulateOptions options;
+  options.trials = 2000;
+  options.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(Simulate(design, options));
+  // Trials per row: image_noise, target_points and total run `trials`, the three systematic 1.
+  state.SetItemsProcessed(state.iterations() * (3 * options.trials + 3));
+}
+
+void Register() {
+  const char* targets[2] = {"square4", "grid9x6"};
+  for (int t = 0; t < 2; ++t) {
+    const std::string suffix = std::string("/") + targets[t];
+    benchmark::RegisterBenchmark(("Pose/paper" + suffix).c_str(), BM_P4pcal, Estimator::kPaper, false, t);
+    benchmark::RegisterBenchmark(("Pose/closed_form" + suffix).c_str(), BM_P4pcal, Estimator::kClosedForm, false, t);
+    benchmark::RegisterBenchmark(("Pose/refined" + suffix).c_str(), BM_P4pcal, Estimator::kRefined, false, t);
+    benchmark::RegisterBenchmark(("Pose/refined_cov" + suffix).c_str(), BM_P4pcal, Estimator::kRefined, true, t);
+    if (t == 0) {
+      benchmark::RegisterBenchmark(("Pose/opencv_ippe_square" + suffix).c_str(), BM_OpenCv,
+                                   static_cast<int>(cv::SOLVEPNP_IPPE_SQUARE), t);
+    }
+    benchmark::RegisterBenchmark(("Pose/opencv_ippe" + suffix).c_str(), BM_OpenCv, static_cast<int>(cv::SOLVEPNP_IPPE), t);
+    benchmark::RegisterBenchmark(("Pose/opencv_sqpnp" + suffix).c_str(), BM_OpenCv, static_cast<int>(cv::SOLVEPNP_SQPNP), t);
+    benchmark::RegisterBenchmark(("Pose/opencv_iterative" + suffix).c_str(), BM_OpenCv, static_cast<int>(cv::SOLVEPNP_ITERATIVE), t);
+    benchmark::RegisterBenchmark(("Pose/opencv_refine_lm" + suffix).c_str(), BM_OpenCvRefineLm, t);
+  }
+  for (Estimator e : {Estimator::kPaper, Estimator::kRefined}) {
+    benchmark::RegisterBenchmark((std::string("Simulate/") + EstimatorName(e)).c_str(), BM_Simulate, e)
+        ->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Register();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
