@@ -64,7 +64,8 @@ add_executable(p4pcal_cli
   tools/main.cc
   tools/cli.cc
   tools/cmd_budget.cc
-  tools/cmd_simulate.cc)
+  tools/cmd_simulate.cc
+  tools/cmd_compare_targets.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
 target_link_libraries(p4pcal_cli PRIVATE p4pcal)
 target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})

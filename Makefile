@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize install clean
+.PHONY: deps configure build demo test sanitize install clean beyond-four-points
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -16,6 +16,9 @@ test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:
 	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
+beyond-four-points: build
+	@$(BUILD)/p4pcal compare-targets --config data/beyond_four_points.yaml --trials 4000 --threads $(JOBS) \
+	  --markdown docs/beyond-four-points.md --svg docs/beyond-four-points.svg
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 clean:

@@ -145,19 +145,19 @@ Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera) 
   return Status::Ok();
 }
 
-Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target) {
-  if (Status s = r.CheckMap(node, "target",
-                            {"type", "side_mm", "cols", "rows", "pitch_mm", "points_mm",
-                             "marker_diameter_mm", "centered"});
-      !s.ok()) {
-    return s;
-  }
+// `key` is the node's path ("target", "alternative_targets[2]"); `extra` keys are allowed too.
+Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target,
+                   const std::string& key = "target", const std::set<std::string>& extra = {}) {
+  std::set<std::string> allowed = {"type", "side_mm", "cols", "rows", "pitch_mm", "points_mm",
+                                   "marker_diameter_mm", "centered"};
+  allowed.insert(extra.begin(), extra.end());
+  if (Status s = r.CheckMap(node, key, allowed); !s.ok()) return s;
   const YAML::Node type_node = node["type"];
-  if (!type_node.IsDefined() || !type_node.IsScalar()) return r.Error("target.type", "missing");
+  if (!type_node.IsDefined() || !type_node.IsScalar()) return r.Error(key + ".type", "missing");
   const std::string type = type_node.Scalar();
   double marker_mm = 0;
   if (node["marker_diameter_mm"].IsDefined()) {
-    if (Status s = r.Number(node["marker_diameter_mm"], "target.marker_diameter_mm", &marker_mm);
+    if (Status s = r.Number(node["marker_diameter_mm"], key + ".marker_diameter_mm", &marker_mm);
         !s.ok()) {
       return s;
     }
@@ -165,20 +165,20 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
   StatusOr<PlanarTarget> made = Status::Error("unset");
   if (type == "square") {
     double side = 0;
-    if (Status s = r.PositiveNumber(node["side_mm"], "target.side_mm", &side); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["side_mm"], key + ".side_mm", &side); !s.ok()) return s;
     made = MakeSquareTarget(side, marker_mm);
   } else if (type == "checkerboard" || type == "circles" || type == "acircles") {
     int cols = 0, rows = 0;
     double pitch = 0;
     bool centered = true;
-    if (Status s = r.Integer(node["cols"], "target.cols", &cols); !s.ok()) return s;
-    if (Status s = r.Integer(node["rows"], "target.rows", &rows); !s.ok()) return s;
-    if (Status s = r.PositiveNumber(node["pitch_mm"], "target.pitch_mm", &pitch); !s.ok()) return s;
+    if (Status s = r.Integer(node["cols"], key + ".cols", &cols); !s.ok()) return s;
+    if (Status s = r.Integer(node["rows"], key + ".rows", &rows); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["pitch_mm"], key + ".pitch_mm", &pitch); !s.ok()) return s;
     if (node["centered"].IsDefined()) {
       try {
         centered = node["centered"].as<bool>();
       } catch (const YAML::Exception&) {
-        return r.Error("target.centered", "must be true or false");
+        return r.Error(key + ".centered", "must be true or false");
       }
     }
     made = type == "checkerboard" ? MakeCheckerboardTarget(cols, rows, pitch, centered)
@@ -187,12 +187,12 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
     if (made.ok()) made->marker_diameter_mm = marker_mm;
   } else if (type == "points") {
     const YAML::Node points = node["points_mm"];
-    if (!points.IsDefined()) return r.Error("target.points_mm", "missing");
-    if (!points.IsSequence()) return r.Error("target.points_mm", "must be a list of [x, y]");
+    if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
+    if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
     std::vector<Eigen::Vector2d> list;
     for (size_t i = 0; i < points.size(); ++i) {
       std::vector<double> xy;
-      if (Status s = r.Numbers(points[i], "target.points_mm[" + std::to_string(i) + "]", 2, &xy);
+      if (Status s = r.Numbers(points[i], key + ".points_mm[" + std::to_string(i) + "]", 2, &xy);
           !s.ok()) {
         return s;
       }
@@ -201,10 +201,10 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
     made = MakePointsTarget(std::move(list));
     if (made.ok()) made->marker_diameter_mm = marker_mm;
   } else {
-    return r.Error("target.type",
+    return r.Error(key + ".type",
                    "unknown type '" + type + "' (square, checkerboard, circles, acircles, points)");
   }
-  if (!made.ok()) return r.Error("target", made.status().message());
+  if (!made.ok()) return r.Error(key, made.status().message());
   *target = std::move(*made);
   return Status::Ok();
 }
@@ -260,6 +260,23 @@ Status ParseErrors(const Reader& r, const YAML::Node& node, ErrorSources* errors
   return Status::Ok();
 }
 
+Status ParseAlternativeTargets(const Reader& r, const YAML::Node& node,
+                               std::vector<TargetVariant>* variants) {
+  if (!node.IsDefined()) return Status::Ok();
+  if (!node.IsSequence()) return r.Error("alternative_targets", "must be a list of targets");
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string key = "alternative_targets[" + std::to_string(i) + "]";
+    TargetVariant variant;
+    if (Status s = ParseTarget(r, node[i], &variant.target, key, {"group"}); !s.ok()) return s;
+    if (node[i]["group"].IsDefined()) {
+      if (!node[i]["group"].IsScalar()) return r.Error(key + ".group", "must be a name");
+      variant.group = node[i]["group"].Scalar();
+    }
+    variants->push_back(std::move(variant));
+  }
+  return Status::Ok();
+}
+
 Status ParseEstimators(const Reader& r, const YAML::Node& node, std::vector<Estimator>* list) {
   if (!node.IsDefined()) {
     *list = {Estimator::kPaper, Estimator::kClosedForm};
@@ -285,7 +302,8 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
   try {
     const YAML::Node root = YAML::Load(yaml_text);
     if (Status s = r.CheckMap(root, "",
-                              {"description", "camera", "target", "nominal", "errors", "estimators"});
+                              {"description", "camera", "target", "nominal", "errors", "estimators",
+                               "alternative_targets"});
         !s.ok()) {
       return s;
     }
@@ -299,6 +317,10 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
     if (Status s = ParseNominal(r, root["nominal"], &design); !s.ok()) return s;
     if (Status s = ParseErrors(r, root["errors"], &design.errors); !s.ok()) return s;
     if (Status s = ParseEstimators(r, root["estimators"], &design.estimators); !s.ok()) return s;
+    if (Status s = ParseAlternativeTargets(r, root["alternative_targets"], &design.alternative_targets);
+        !s.ok()) {
+      return s;
+    }
     return design;
   } catch (const YAML::Exception& e) {
     // Syntax errors carry their own line and column.

@@ -93,17 +93,25 @@ StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) {
 Status SimulateOptions::Validate() const {
   if (trials < 2) return Status::Error("trials must be at least 2");
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  for (BudgetSource s : sources) {
+    if (s == BudgetSource::kTargetPointsSeed) {
+      return Status::Error("target_points_seed is a prediction, not a source to simulate");
+    }
+  }
   return Status::Ok();
 }
 
 StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
                                               const SimulateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  const BudgetSource sources[] = {BudgetSource::kImageNoise, BudgetSource::kDistortion,
-                                  BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
-                                  BudgetSource::kTargetPoints, BudgetSource::kTotal};
+  std::vector<BudgetSource> sources = options.sources;
+  if (sources.empty()) {
+    sources = {BudgetSource::kImageNoise,     BudgetSource::kDistortion,
+               BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
+               BudgetSource::kTargetPoints,   BudgetSource::kTotal};
+  }
   std::vector<SimulationRow> rows;
-  const size_t total_rows = design.attitudes.size() * 6 * design.estimators.size();
+  const size_t total_rows = design.attitudes.size() * sources.size() * design.estimators.size();
   for (size_t a = 0; a < design.attitudes.size(); ++a) {
     const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
     for (Estimator estimator : design.estimators) {
@@ -112,8 +120,8 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
       if (!budget.ok()) {
         return budget.status().WithContext("nominal.attitudes_deg[" + std::to_string(a) + "]");
       }
-      for (int s = 0; s < 6; ++s) {
-        const BudgetSource source = sources[s];
+      for (const BudgetSource source : sources) {
+        const int s = static_cast<int>(source);  // the stream id: stable whatever the list
         SimulationRow row;
         row.estimator = estimator;
         row.n_points = design.target.size();

@@ -13,7 +13,8 @@ set(P4PCAL_TESTS
   seed_reproduction_test
   simulate_test
   target_test
-  cli_test)
+  cli_test
+  cli_more_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE p4pcal GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
@@ -25,6 +26,7 @@ foreach(name ${P4PCAL_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 add_dependencies(cli_test p4pcal_cli)
+add_dependencies(cli_more_test p4pcal_cli)
 
 # Installs into a temporary prefix and builds a consumer project against it.
 add_test(NAME install_consumer

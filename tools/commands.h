@@ -10,5 +10,6 @@ namespace p4pcal::cli {
 
 int RunBudget(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
+int RunCompareTargets(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

@@ -20,13 +20,15 @@ const Command kCommands[] = {
      "first-order attitude error budget of a rig design (the seed's Table 3, extended)"},
     {"simulate", &p4pcal::cli::RunSimulate,
      "Monte Carlo of a rig design beside the budget's prediction, per source"},
+    {"compare-targets", &p4pcal::cli::RunCompareTargets,
+     "attitude precision of alternative targets (e.g. 4 points against grids), plotted"},
 };
 
 void PrintUsage(std::FILE* out) {
   std::fprintf(out,
                "usage: p4pcal <command> [flags]   (p4pcal <command> --help for its flags)\n\n"
                "commands:\n");
-  for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+  for (const Command& c : kCommands) std::fprintf(out, "  %-16s %s\n", c.name, c.summary);
 }
 
 }  // namespace

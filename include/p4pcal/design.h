@@ -16,6 +16,12 @@
 
 namespace p4pcal {
 
+// A target to compare against the design's own, with the name of the series it belongs to.
+struct TargetVariant {
+  std::string group;
+  PlanarTarget target;
+};
+
 struct SystemDesign {
   Intrinsics camera;
   PlanarTarget target;
@@ -23,6 +29,7 @@ struct SystemDesign {
   std::vector<Attitude> attitudes;
   ErrorSources errors;
   std::vector<Estimator> estimators;
+  std::vector<TargetVariant> alternative_targets;  // optional; for `p4pcal compare-targets`
 };
 
 // Parses the YAML text of a design. `source` names it in error messages ("file.yaml").

@@ -30,6 +30,8 @@ struct SimulateOptions {
   uint64_t seed = 1;
   int threads = 1;
   NoiseModel noise_model = NoiseModel::kGaussian;
+  // The rows to simulate; empty: every source alone and all together (kTotal).
+  std::vector<BudgetSource> sources;
   // Called from the calling thread with the fraction done, in [0, 1].
   std::function<void(double)> progress;
 
