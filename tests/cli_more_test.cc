@@ -9,35 +9,17 @@
 #include <sys/wait.h>
 
 #include "p4pcal/io.h"
+#include "test_cli.h"
 #include "p4pcal/simulate.h"
 
 namespace {
 
-struct RunResult {
-  int exit_code;
-  std::string output;
-};
-
-RunResult P4pcal(const std::string& args) {
-  const std::string command = std::string(P4PCAL_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-std::string TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("p4pcal_cli_more_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
+using p4pcal::testing::P4pcal;
+using p4pcal::testing::RunResult;
+using p4pcal::testing::TempDir;
 
 TEST(CliSimulate, CsvHeaderAndReproducibility) {
-  const std::string dir = TempDir("simulate");
+  const std::string dir = TempDir("simulate").string();
   const RunResult a = P4pcal("simulate --trials 200 --estimators paper --threads 1 --csv " + dir + "/a.csv");
   ASSERT_EQ(a.exit_code, 0) << a.output;
   const RunResult b = P4pcal("simulate --trials 200 --estimators paper --threads 2 --csv " + dir + "/b.csv");
@@ -62,7 +44,7 @@ TEST(CliSimulate, FlagsAreChecked) {
 }
 
 TEST(CliCompareTargets, WritesMarkdownAndSvg) {
-  const std::string dir = TempDir("compare");
+  const std::string dir = TempDir("compare").string();
   const RunResult r = P4pcal("compare-targets --config " P4PCAL_SOURCE_DIR
                              "/data/beyond_four_points.yaml --trials 100 --markdown " + dir +
                              "/b.md --svg " + dir + "/b.svg");

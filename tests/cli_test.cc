@@ -9,32 +9,14 @@
 #include <sys/wait.h>
 
 #include "p4pcal/io.h"
+#include "test_cli.h"
 #include "p4pcal/report.h"
 
 namespace {
 
-struct RunResult {
-  int exit_code;
-  std::string output;  // stdout and stderr
-};
-
-RunResult P4pcal(const std::string& args) {
-  const std::string command = std::string(P4PCAL_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string output;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("p4pcal_cli_test_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using p4pcal::testing::P4pcal;
+using p4pcal::testing::RunResult;
+using p4pcal::testing::TempDir;
 
 int CountLines(const std::string& text) {
   int lines = 0;
