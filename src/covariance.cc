@@ -106,13 +106,9 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   std::array<double, kNumPoseParameters> x = Parameters(optimum);
   Eigen::VectorXd residuals(2 * n);
   Eigen::Matrix<double, Eigen::Dynamic, kNumPoseParameters, Eigen::RowMajor> jacobian(2 * n, kNumPoseParameters);
-  {
-    const internal::AllPointsCost cost(points);
-    const double* parameters[1] = {x.data()};
-    double* jacobians[1] = {jacobian.data()};
-    if (!cost.Evaluate(parameters, residuals.data(), jacobians)) {
-      return Status::Error("a target point is behind the camera at the given pose");
-    }
+  internal::AllPointsResiduals all(std::move(points));
+  if (!all.Evaluate(x.data(), residuals.data(), jacobian.data(), true)) {
+    return Status::Error("a target point is behind the camera at the given pose");
   }
   PoseCovariance cov;
   cov.degrees_of_freedom = 2 * n - 6;
@@ -138,9 +134,9 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
     cov.parameters = cov.sigma_px * cov.sigma_px * normal.inverse();
   } else {
     // ceres::Covariance on the same cost with residuals whitened by sigma.
-    for (auto& p : points) p.inverse_sigma = 1.0 / cov.sigma_px;
+    for (auto& p : all.points()) p.inverse_sigma = 1.0 / cov.sigma_px;
     ceres::Problem problem;
-    problem.AddResidualBlock(new internal::AllPointsCost(std::move(points)), nullptr, x.data());
+    problem.AddResidualBlock(new internal::AllPointsCost(std::move(all)), nullptr, x.data());
     ceres::Covariance::Options options;
     options.algorithm_type = ceres::DENSE_SVD;
     options.null_space_rank = 0;

@@ -85,47 +85,83 @@ struct ReprojectionResidual {
   double inverse_sigma;
 };
 
-// All points' residuals in one block: the per-point functors evaluated with Jets, so one
-// Ceres block replaces n (Ceres' per-block overhead dominates for small targets). Used when
-// no robust loss is requested; a robust loss needs one block per point.
-class AllPointsCost : public ceres::CostFunction {
+// All points' residuals of one pose, with the per-point functors evaluated with Jets (one
+// rotation matrix per evaluation). The Jacobian d residual / d(rvec, t) is written row-major
+// (Ceres' CostFunction layout) or column-major (ceres::TinySolver's).
+class AllPointsResiduals {
  public:
-  explicit AllPointsCost(std::vector<ReprojectionResidual> points) : points_(std::move(points)) {
-    set_num_residuals(2 * static_cast<int>(points_.size()));
-    mutable_parameter_block_sizes()->push_back(kNumPoseParameters);
-  }
+  explicit AllPointsResiduals(std::vector<ReprojectionResidual> points) : points_(std::move(points)) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    if (jacobians == nullptr || jacobians[0] == nullptr) {
+  int size() const { return 2 * static_cast<int>(points_.size()); }
+
+  // False when a point is not in front of the camera.
+  bool Evaluate(const double* x, double* residuals, double* jacobian, bool row_major) const {
+    if (jacobian == nullptr) {
       double r[9];
-      RotationOfPose(parameters[0], r);
+      RotationOfPose(x, r);
       for (size_t p = 0; p < points_.size(); ++p) {
-        if (!points_[p].WithRotation(r, parameters[0] + 3, residuals + 2 * p)) return false;
+        if (!points_[p].WithRotation(r, x + 3, residuals + 2 * p)) return false;
       }
       return true;
     }
     using Jet = ceres::Jet<double, kNumPoseParameters>;
     Jet pose[kNumPoseParameters];
-    for (int i = 0; i < kNumPoseParameters; ++i) pose[i] = Jet(parameters[0][i], i);
+    for (int i = 0; i < kNumPoseParameters; ++i) pose[i] = Jet(x[i], i);
     Jet r[9];
     RotationOfPose(pose, r);
+    const int rows = size();
     for (size_t p = 0; p < points_.size(); ++p) {
       Jet residual[2];
       if (!points_[p].WithRotation(r, pose + 3, residual)) return false;
       for (int axis = 0; axis < 2; ++axis) {
-        const size_t row = 2 * p + axis;
+        const int row = 2 * static_cast<int>(p) + axis;
         residuals[row] = residual[axis].a;
         for (int c = 0; c < kNumPoseParameters; ++c) {
-          jacobians[0][row * kNumPoseParameters + c] = residual[axis].v(c);
+          jacobian[row_major ? row * kNumPoseParameters + c : c * rows + row] = residual[axis].v(c);
         }
       }
     }
     return true;
   }
 
+  std::vector<ReprojectionResidual>& points() { return points_; }
+
  private:
   std::vector<ReprojectionResidual> points_;
+};
+
+// The same as one Ceres residual block (for ceres::Problem and ceres::Covariance).
+class AllPointsCost : public ceres::CostFunction {
+ public:
+  explicit AllPointsCost(AllPointsResiduals residuals) : residuals_(std::move(residuals)) {
+    set_num_residuals(residuals_.size());
+    mutable_parameter_block_sizes()->push_back(kNumPoseParameters);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    return residuals_.Evaluate(parameters[0], residuals,
+                               jacobians == nullptr ? nullptr : jacobians[0], true);
+  }
+
+ private:
+  AllPointsResiduals residuals_;
+};
+
+// The same for ceres::TinySolver, Ceres' dense Levenberg-Marquardt for small problems. A
+// point behind the camera makes every residual huge, so the solver rejects that step.
+struct TinyPoseFunction {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = kNumPoseParameters };
+  const AllPointsResiduals* residuals;
+  int NumResiduals() const { return residuals->size(); }
+  bool operator()(const double* x, double* r, double* jacobian) const {
+    if (residuals->Evaluate(x, r, jacobian, false)) return true;
+    for (int i = 0; i < NumResiduals(); ++i) r[i] = 1e150;
+    if (jacobian != nullptr) {
+      for (int i = 0; i < NumResiduals() * kNumPoseParameters; ++i) jacobian[i] = 0.0;
+    }
+    return false;
+  }
 };
 
 }  // namespace p4pcal::internal

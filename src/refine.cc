@@ -5,6 +5,7 @@
 #include <string>
 
 #include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
 
 #include "p4pcal/attitude.h"
 #include "projection.h"
@@ -22,19 +23,51 @@ struct Solved {
   double ssr_px2 = 0.0;  // unweighted sum of squared residuals, px^2
 };
 
+const char* TinyStatusName(int status) {
+  using Tiny = ceres::TinySolver<internal::TinyPoseFunction>;
+  switch (status) {
+    case Tiny::GRADIENT_TOO_SMALL: return "gradient tolerance reached";
+    case Tiny::RELATIVE_STEP_SIZE_TOO_SMALL: return "parameter tolerance reached";
+    case Tiny::COST_TOO_SMALL: return "cost below threshold";
+    case Tiny::COST_CHANGE_TOO_SMALL: return "function tolerance reached";
+    case Tiny::HIT_MAX_ITERATIONS: return "maximum number of iterations reached";
+  }
+  return "unknown";
+}
+
+// Least squares (no robust loss): ceres::TinySolver on all points at once, a few microseconds
+// per solve. With a robust loss: a ceres::Problem with one residual block (and loss) per point.
 Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
              const std::vector<Eigen::Vector2d>& pixels, const std::vector<double>& sigmas,
              const Pose& start, const RefineOptions& options) {
   std::array<double, kNumPoseParameters> x = PoseParameters(start);
-  ceres::Problem problem;
   const IntrinsicParameters intrinsics = camera.Parameters();
   std::vector<ReprojectionResidual> points;
   for (int i = 0; i < target.size(); ++i) {
     points.emplace_back(intrinsics, target.points_mm[i], pixels[i], sigmas[i]);
   }
+  RefineSummary run;
   if (options.loss == RobustLoss::kNone) {
-    problem.AddResidualBlock(new internal::AllPointsCost(std::move(points)), nullptr, x.data());
+    const internal::AllPointsResiduals residuals(std::move(points));
+    const internal::TinyPoseFunction function{&residuals};
+    using Tiny = ceres::TinySolver<internal::TinyPoseFunction>;
+    Tiny solver;
+    solver.options.max_num_iterations = options.max_iterations;
+    solver.options.gradient_tolerance = options.gradient_tolerance;
+    solver.options.parameter_tolerance = options.parameter_tolerance;
+    // TinySolver's function tolerance is absolute; the cost is ~n at the optimum in sigma units.
+    solver.options.function_tolerance = options.function_tolerance * target.size();
+    Tiny::Parameters parameters = Eigen::Map<const Tiny::Parameters>(x.data());
+    const Tiny::Summary& summary = solver.Solve(function, &parameters);
+    Eigen::Map<Tiny::Parameters>(x.data()) = parameters;
+    run.initial_cost = summary.initial_cost;
+    run.final_cost = summary.final_cost;
+    run.iterations = summary.iterations;
+    run.converged = summary.status != Tiny::HIT_MAX_ITERATIONS;
+    run.termination = run.converged ? "CONVERGENCE" : "NO_CONVERGENCE";
+    run.message = TinyStatusName(summary.status);
   } else {
+    ceres::Problem problem;
     for (int i = 0; i < target.size(); ++i) {
       const double scale = options.loss_scale_px / sigmas[i];  // in whitened units
       ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
@@ -45,27 +78,28 @@ Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
               new ReprojectionResidual(points[i])),
           loss, x.data());
     }
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.max_num_iterations = options.max_iterations;
+    solver_options.function_tolerance = options.function_tolerance;
+    solver_options.gradient_tolerance = options.gradient_tolerance;
+    solver_options.parameter_tolerance = options.parameter_tolerance;
+    solver_options.num_threads = 1;
+    solver_options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, &problem, &summary);
+    run.initial_cost = summary.initial_cost;
+    run.final_cost = summary.final_cost;
+    run.iterations = static_cast<int>(summary.iterations.size());
+    run.termination = ceres::TerminationTypeToString(summary.termination_type);
+    run.converged = summary.termination_type == ceres::CONVERGENCE;
+    run.message = summary.message;
   }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.gradient_tolerance = options.gradient_tolerance;
-  solver_options.parameter_tolerance = options.parameter_tolerance;
-  solver_options.num_threads = 1;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
 
   Solved solved;
   solved.pose.rotation = RotationFromRvec(Eigen::Vector3d(x[0], x[1], x[2]));
   solved.pose.translation_mm = Eigen::Vector3d(x[3], x[4], x[5]);
-  solved.summary.initial_cost = summary.initial_cost;
-  solved.summary.final_cost = summary.final_cost;
-  solved.summary.iterations = static_cast<int>(summary.iterations.size());
-  solved.summary.termination = ceres::TerminationTypeToString(summary.termination_type);
-  solved.summary.converged = summary.termination_type == ceres::CONVERGENCE;
-  solved.summary.message = summary.message;
+  solved.summary = run;
   // Unweighted residuals for the RMS and sigma_hat.
   for (int i = 0; i < target.size(); ++i) {
     double projected[2];

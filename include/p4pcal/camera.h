@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -56,6 +57,10 @@ Eigen::Matrix<T, 2, 1> Distort(const P* parameters, const Eigen::Matrix<T, 2, 1>
   const P& p1 = parameters[6];
   const P& p2 = parameters[7];
   const P& k3 = parameters[8];
+  if constexpr (std::is_same_v<P, double>) {
+    // Constant coefficients that are all zero: the identity (most rigs' designs).
+    if (k1 == 0.0 && k2 == 0.0 && p1 == 0.0 && p2 == 0.0 && k3 == 0.0) return k;
+  }
   const T x = k(0), y = k(1);
   const T r2 = x * x + y * y;
   const T radial = T(1.0) + r2 * (k1 + r2 * (k2 + r2 * k3));
