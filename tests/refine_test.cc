@@ -196,3 +196,61 @@ TEST(Refine, NoDistinctMirrorAtSmallTilts) {
 
 }  // namespace
 }  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// The robust path (ceres::Problem, one block and loss per point) and the least-squares path
+// (ceres::TinySolver) minimise the same cost when the loss scale is far above every residual:
+// Huber is then exactly quadratic, so both converge to the same pose, each to its parameter
+// tolerance: steps below 1e-12 |x| with |x| ~ 2000 (mm) stop them, ~2e-9 in rvec each, so the
+// two agree to 1e-8 rad and 1e-6 mm.
+TEST(Refine, RobustAndLeastSquaresPathsAgreeWithoutOutliers) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(9, 6, 50);
+  const Pose truth = testing::SeedPose(30, 5, 5);
+  auto pixels = testing::Pixels(seed.camera, truth, grid);
+  auto rng = testing::MakeRng("RobustAndLeastSquaresPathsAgree");
+  std::normal_distribution<double> noise(0, 0.3);
+  for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+  RefineOptions plain, huber;
+  huber.loss = RobustLoss::kHuber;
+  huber.loss_scale_px = 1e6;
+  const RefinedPose a = RefinePose(seed.camera, grid, pixels, truth, plain).value();
+  const RefinedPose b = RefinePose(seed.camera, grid, pixels, truth, huber).value();
+  EXPECT_LT(RotationAngle(a.camera_from_target.rotation, b.camera_from_target.rotation), 1e-8);
+  EXPECT_LT((a.camera_from_target.translation_mm - b.camera_from_target.translation_mm).norm(), 1e-6);
+  EXPECT_NEAR(a.summary.rms_px, b.summary.rms_px, 1e-9);
+}
+
+// One corner 30 px off: least squares is pulled away, Huber and Cauchy at 1 px are not. The
+// outlier moves the least-squares azimuth by ~0.05 deg; robust fits stay within 4 sigma
+// (sigma ~0.006 deg for this grid at 0.3 px).
+TEST(Refine, RobustLossesResistAnOutlier) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(9, 6, 50);
+  const Pose truth = testing::SeedPose(30, 5, 5);
+  auto pixels = testing::Pixels(seed.camera, truth, grid);
+  auto rng = testing::MakeRng("RobustLossesResistAnOutlier");
+  std::normal_distribution<double> noise(0, 0.3);
+  for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+  pixels[0] += Eigen::Vector2d(30, -30);
+  const double sigma = std::sqrt(
+      ComputePoseCovariance(seed.camera, grid, testing::Pixels(seed.camera, truth, grid), truth, 0.3)
+          .value().quantities(0, 0));
+  auto azimuth_error = [&](RobustLoss loss) {
+    RefineOptions o;
+    o.loss = loss;
+    o.loss_scale_px = 1.0;
+    const RefinedPose r = RefinePose(seed.camera, grid, pixels, truth, o).value();
+    EXPECT_TRUE(r.summary.converged) << RobustLossName(loss) << ": " << r.summary.message;
+    return std::abs(AttitudeFromRotation(r.camera_from_target.rotation).azimuth_rad -
+                    truth.attitude().azimuth_rad);
+  };
+  EXPECT_GT(azimuth_error(RobustLoss::kNone), 6 * sigma);
+  EXPECT_LT(azimuth_error(RobustLoss::kHuber), 4 * sigma);
+  EXPECT_LT(azimuth_error(RobustLoss::kCauchy), 4 * sigma);
+}
+
+}  // namespace
+}  // namespace p4pcal
