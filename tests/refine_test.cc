@@ -108,12 +108,12 @@ TEST(Refine, BadInputIsAnError) {
 // (standard error of a standard deviation at N = 20000 is 1/sqrt(2N) = 0.5 %; the
 // nonlinearity at 0.3 px is ~1e-3 relative), and the mean error is within 4 standard errors
 // (sigma / sqrt(N)) of zero. Efficiency: the RMS error over the Cramer-Rao bound (the same
-// covariance) is at most 1.02 for n = 4 and a 9x6 grid.
+// covariance) is at most 1.02 for n = 4 and a 9x6 grid. Started from the closed form, with the
+// mirror refined as in EstimatePose.
 TEST(RefineMonteCarlo, MatchesTheJacobianCovariance) {
   const SystemDesign seed = testing::Seed();
   RefineOptions options;
   options.pixel_sigma_px = 0.3;
-  options.refine_mirror = false;  // the branch is not in question at these tilts
   const int trials = 20000;
   struct Case {
     PlanarTarget target;
@@ -133,7 +133,10 @@ TEST(RefineMonteCarlo, MatchesTheJacobianCovariance) {
       for (int t = 0; t < trials; ++t) {
         auto noisy = pixels;
         for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
-        const RefinedPose r = RefinePose(seed.camera, c.target, noisy, truth, options).value();
+        // The whole pipeline: closed form, refinement and the mirror check.
+        const PoseEstimate start = EstimatePose(Estimator::kClosedForm, seed.camera, c.target, noisy).value();
+        const RefinedPose r =
+            RefinePose(seed.camera, c.target, noisy, {start.rotation, start.translation_mm}, options).value();
         Eigen::Vector3d error = AttitudeFromRotation(r.camera_from_target.rotation).Vector() -
                                 c.attitudes[a].Vector();
         sum += error;
