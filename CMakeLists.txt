@@ -38,25 +38,30 @@ add_library(p4pcal
   src/attitude.cc
   src/budget.cc
   src/camera.cc
+  src/camera_file.cc
   src/closed_form.cc
   src/covariance.cc
   src/design.cc
+  src/detect.cc
   src/estimator.cc
+  src/image_pose.cc
   src/io.cc
   src/pose.cc
   src/refine.cc
   src/report.cc
   src/simulate.cc
   src/target.cc
+  src/yaml_sections.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc)
 add_library(p4pcal::p4pcal ALIAS p4pcal)
 target_include_directories(p4pcal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(p4pcal
-  PUBLIC Eigen3::Eigen Ceres::ceres
+  PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
   PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads)
-target_include_directories(p4pcal PRIVATE ${OpenCV_INCLUDE_DIRS})
+# detect.h takes cv::Mat: OpenCV's headers are part of the public interface.
+target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})
 set_target_properties(p4pcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -65,9 +70,10 @@ add_executable(p4pcal_cli
   tools/cli.cc
   tools/cmd_budget.cc
   tools/cmd_simulate.cc
-  tools/cmd_compare_targets.cc)
+  tools/cmd_compare_targets.cc
+  tools/cmd_pose.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
-target_link_libraries(p4pcal_cli PRIVATE p4pcal)
+target_link_libraries(p4pcal_cli PRIVATE p4pcal ${OpenCV_LIBS})
 target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})
 
 if(P4PCAL_BUILD_TESTS)

@@ -12,6 +12,10 @@ build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 demo: build
 	@$(BUILD)/p4pcal budget
+	@echo
+	@echo "p4pcal pose on the real chessboard set (data/opencv-chessboard-9x6-left):"
+	@$(BUILD)/p4pcal pose --camera data/opencv-chessboard-9x6-left/camera.yaml \
+	  --target checkerboard:9x6:25 --images data/opencv-chessboard-9x6-left --threads $(JOBS)
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:

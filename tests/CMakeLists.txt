@@ -5,10 +5,12 @@ set(P4PCAL_TESTS
   attitude_test
   budget_test
   camera_test
+  camera_file_test
   closed_form_test
   covariance_test
   refine_test
   design_test
+  image_pose_test
   io_test
   seed_reproduction_test
   simulate_test

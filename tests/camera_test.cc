@@ -8,11 +8,7 @@
 namespace p4pcal {
 namespace {
 
-Intrinsics DistortedCamera() {
-  Intrinsics camera = Intrinsics::FromFocalLength(8.0, 3.45, 3.45, 1231.7, 1019.2, 2448, 2048);
-  camera.distortion = {-0.21, 0.09, 0.0012, -0.0008, -0.015};
-  return camera;
-}
+using testing::DistortedCamera;
 
 TEST(Camera, FromFocalLengthAndPixelSize) {
   const Intrinsics c = Intrinsics::FromFocalLength(35, 5.5, 5.5, 1024.5, 1024.5, 4096, 4096);

@@ -25,6 +25,13 @@ inline std::mt19937_64 MakeRng(const std::string& name, uint64_t index = 0) {
 
 inline SystemDesign Seed() { return SeedDesign(); }
 
+// A machine-vision camera (8 mm lens, 3.45 um pixels, 2448 x 2048) with strong distortion.
+inline Intrinsics DistortedCamera() {
+  Intrinsics camera = Intrinsics::FromFocalLength(8.0, 3.45, 3.45, 1231.7, 1019.2, 2448, 2048);
+  camera.distortion = {-0.21, 0.09, 0.0012, -0.0008, -0.015};
+  return camera;
+}
+
 inline Pose SeedPose(double azimuth_deg, double pitch_deg, double roll_deg) {
   return Pose::FromAttitude(Attitude::FromDegrees(azimuth_deg, pitch_deg, roll_deg),
                             Seed().translation_mm);

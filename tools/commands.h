@@ -11,5 +11,6 @@ namespace p4pcal::cli {
 int RunBudget(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
 int RunCompareTargets(const std::vector<std::string>& args);
+int RunPose(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

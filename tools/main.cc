@@ -20,6 +20,8 @@ const Command kCommands[] = {
      "first-order attitude error budget of a rig design (the seed's Table 3, extended)"},
     {"simulate", &p4pcal::cli::RunSimulate,
      "Monte Carlo of a rig design beside the budget's prediction, per source"},
+    {"pose", &p4pcal::cli::RunPose,
+     "attitude, translation and their uncertainty for each image of a planar target"},
     {"compare-targets", &p4pcal::cli::RunCompareTargets,
      "attitude precision of alternative targets (e.g. 4 points against grids), plotted"},
 };

@@ -41,6 +41,20 @@ StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double pi
 // Arbitrary points, taken as given (not re-centred). At least 4, all finite.
 StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm);
 
-const char* TargetTypeName(TargetType type);  // square, checkerboard, circles, acircles, points
+const char* TargetTypeName(TargetType type);
+
+// A target from a spec string, as the tools take it:
+//   checkerboard:COLSxROWS:PITCH_MM   inner corners, e.g. checkerboard:9x6:25
+//   circles:COLSxROWS:PITCH_MM        symmetric circle grid
+//   acircles:COLSxROWS:PITCH_MM       asymmetric circle grid, OpenCV's convention
+//   square:SIDE_MM[:MARKER_DIAMETER_MM]  the seed's 4-marker square
+// or the path of a YAML file with a `target:` map (docs/config.md). Grids from spec strings are
+// not centred: point 1 is the origin, as OpenCV's samples place it.
+StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec);
+
+inline constexpr const char* kTargetSpecHelp =
+    "checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
+    "acircles:COLSxROWS:PITCH_MM (OpenCV asymmetric grid), square:SIDE_MM[:MARKER_DIAMETER_MM], "
+    "or a YAML file with a target: map";  // square, checkerboard, circles, acircles, points
 
 }  // namespace p4pcal

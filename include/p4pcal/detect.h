@@ -1,0 +1,67 @@
+// Target detection in images: the pixels of a target's points, in the target's numbering.
+//
+// Checkerboards (inner corners, cols x rows): OpenCV's findChessboardCornersSB, or the classic
+// findChessboardCorners followed by cornerSubPix with a window sized per corner from the
+// local square size (a fraction of the distance to the nearest grid neighbour), so that no
+// window reaches across the board's outer edge (one square beyond the outermost corners).
+//
+// Ordering: OpenCV returns a board's corners row by row but may start at either end (and, for
+// a square board, run down the columns). p4pcal makes the order consistent: for square boards
+// the target's axes are made right-handed in the image (x right, y down), and point 1 is the
+// end of the sequence nearer the image's top-left corner (smaller x + y). A symmetric board
+// seen from the front thus always gets the same numbering; its 180-degree twin pose is not
+// distinguishable from the image and is not reported.
+//
+// Circle grids and the seed's 4-marker square are not detected yet (kUnsupported).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "p4pcal/error.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+enum class DetectionStatus {
+  kOk,
+  kNotFound,       // the target is not in the image
+  kUnreadable,     // not an image, corrupt, empty
+  kTooFewPoints,   // fewer points found than the target has
+  kSizeMismatch,   // the image size differs from the camera file's
+  kUnsupported,    // no detector for this target type yet
+  kEstimationFailed,  // detected, but the pose could not be estimated
+};
+const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unreadable, ...
+
+// kAuto: classic first, then SB. On the real set in data/opencv-chessboard-9x6-left the classic
+// detector with per-corner windows fits its views to 0.15-0.23 px RMS against 0.20-0.36 px for
+// findChessboardCornersSB (same camera file); SB finds boards the classic detector misses.
+enum class ChessboardDetector { kAuto, kSectorBased, kClassic };
+
+struct DetectOptions {
+  ChessboardDetector chessboard = ChessboardDetector::kAuto;
+  // cornerSubPix half-window as a fraction of the local square size (classic detector). 0.3:
+  // at 0.4 the outermost corner of the real view left02 (strong foreshortening) moved 2.3 px;
+  // at 0.3 and below every corner is within 0.6 px of the sector-based detector's pose.
+  double window_fraction = 0.3;
+  int min_window_px = 2;
+
+  Status Validate() const;
+};
+
+struct Detection {
+  DetectionStatus status = DetectionStatus::kNotFound;
+  std::string message;
+  std::vector<Eigen::Vector2d> pixels;  // one per target point, in target order
+  std::string method;                   // "sb", "classic"
+};
+
+// Detects `target` in an 8-bit grey or colour image.
+Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
+                       const DetectOptions& options = {});
+
+}  // namespace p4pcal

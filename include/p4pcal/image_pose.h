@@ -1,0 +1,70 @@
+// Images in, attitude with uncertainty out: detection, closed form, refinement and covariance
+// for each image of a batch. A bad image gets its status and reason; the others are unaffected.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "p4pcal/camera.h"
+#include "p4pcal/covariance.h"
+#include "p4pcal/detect.h"
+#include "p4pcal/error.h"
+#include "p4pcal/estimator.h"
+#include "p4pcal/refine.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+struct ImagePoseOptions {
+  Estimator estimator = Estimator::kRefined;
+  // Image noise for the covariance, px: > 0 fixes it; 0 ("auto") estimates it from each view's
+  // residuals when it has at least `min_dof_for_sigma` degrees of freedom (2n - 6), and uses
+  // `fallback_sigma_px` otherwise (the 4-point target has 2), saying so in the message.
+  double pixel_sigma_px = 0.0;
+  int min_dof_for_sigma = 10;
+  double fallback_sigma_px = 0.3;
+  DetectOptions detect;
+  RefineOptions refine;
+  int threads = 1;
+  std::function<void(int done, int total)> progress;  // called from the calling thread
+
+  Status Validate() const;
+};
+
+struct ImagePose {
+  std::string image;
+  DetectionStatus status = DetectionStatus::kNotFound;
+  std::string message;
+  Detection detection;
+  PoseEstimate estimate;        // valid when status == kOk
+  bool has_covariance = false;
+  // quantities: the chosen estimator's covariance (refined: the Jacobian covariance; paper and
+  // closed_form: sigma^2 S S^T, their first-order propagation); parameters: the refined pose's.
+  PoseCovariance covariance;
+  RefinedPose refined;          // refinement details (mirror, summary), for kRefined
+  double rms_px = 0.0;          // RMS reprojection error of the estimate
+  std::vector<Eigen::Vector2d> reprojected;  // target points reprojected at the estimate
+};
+
+// Image files named by `paths`: files, directories (their images, sorted) or glob patterns.
+// Fails, naming it, for a path that matches nothing.
+StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::string>& paths);
+
+ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
+                            const PlanarTarget& target, const ImagePoseOptions& options);
+
+// One result per path, in input order whatever options.threads.
+std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_paths,
+                                          const Intrinsics& camera, const PlanarTarget& target,
+                                          const ImagePoseOptions& options);
+
+inline constexpr const char* kPoseCsvHeader =
+    "image,status,n_points,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,sigma_azimuth_deg,"
+    "sigma_pitch_deg,sigma_roll_deg,sigma_tx_mm,sigma_ty_mm,sigma_tz_mm,rms_px,rvec_x,rvec_y,"
+    "rvec_z,ambiguous,message";
+std::string ImagePosesCsv(const std::vector<ImagePose>& poses);
+// Adds the full 6x6 covariance, the detected points and the mirror solution.
+std::string ImagePosesYaml(const std::vector<ImagePose>& poses);
+
+}  // namespace p4pcal

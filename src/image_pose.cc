@@ -1,0 +1,280 @@
+#include "p4pcal/image_pose.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <thread>
+
+#include <glob.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "p4pcal/io.h"
+
+namespace p4pcal {
+namespace {
+
+bool IsImageFile(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* e : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".pbm", ".webp"}) {
+    if (ext == e) return true;
+  }
+  return false;
+}
+
+ImagePose Failed(ImagePose pose, DetectionStatus status, const std::string& message) {
+  pose.status = status;
+  pose.message = message;
+  return pose;
+}
+
+}  // namespace
+
+Status ImagePoseOptions::Validate() const {
+  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
+    return Status::Error("pixel sigma must be a positive number of px, or auto");
+  }
+  if (!(fallback_sigma_px > 0)) return Status::Error("fallback sigma must be positive");
+  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (Status s = detect.Validate(); !s.ok()) return s;
+  return refine.Validate();
+}
+
+StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> images;
+  for (const std::string& path : paths) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+      std::vector<std::string> found;
+      for (const auto& entry : fs::directory_iterator(path, ec)) {
+        if (entry.is_regular_file() && IsImageFile(entry.path())) found.push_back(entry.path().string());
+      }
+      if (found.empty()) return Status::Error(path + ": directory has no images");
+      std::sort(found.begin(), found.end());
+      images.insert(images.end(), found.begin(), found.end());
+    } else if (fs::exists(path, ec)) {
+      images.push_back(path);
+    } else if (path.find_first_of("*?[") != std::string::npos) {
+      glob_t matches{};
+      const int rc = glob(path.c_str(), 0, nullptr, &matches);
+      std::vector<std::string> found;
+      for (size_t i = 0; rc == 0 && i < matches.gl_pathc; ++i) found.push_back(matches.gl_pathv[i]);
+      globfree(&matches);
+      if (found.empty()) return Status::Error(path + ": pattern matches no file");
+      std::sort(found.begin(), found.end());
+      images.insert(images.end(), found.begin(), found.end());
+    } else {
+      return Status::Error(path + ": no such file or directory");
+    }
+  }
+  return images;
+}
+
+ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
+                            const PlanarTarget& target, const ImagePoseOptions& options) {
+  ImagePose pose;
+  pose.image = image_path;
+  StatusOr<std::string> bytes = ReadFile(image_path);
+  if (!bytes.ok()) return Failed(pose, DetectionStatus::kUnreadable, bytes.status().message());
+  if (bytes->empty()) return Failed(pose, DetectionStatus::kUnreadable, "empty file");
+  // A JPEG without its end-of-image marker is truncated: libjpeg would decode it partly (and
+  // warn on stderr), so it is refused here with a clear reason.
+  const bool jpeg = bytes->size() >= 2 && static_cast<unsigned char>((*bytes)[0]) == 0xFF &&
+                    static_cast<unsigned char>((*bytes)[1]) == 0xD8;
+  if (jpeg) {
+    const size_t tail = bytes->size() > 64 ? bytes->size() - 64 : 0;
+    if (bytes->find("\xFF\xD9", tail) == std::string::npos) {
+      return Failed(pose, DetectionStatus::kUnreadable, "truncated JPEG (no end-of-image marker)");
+    }
+  }
+  cv::Mat image;
+  try {
+    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes->size()), CV_8U, bytes->data()), cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    return Failed(pose, DetectionStatus::kUnreadable, std::string("cannot decode: ") + e.err);
+  }
+  if (image.empty()) {
+    return Failed(pose, DetectionStatus::kUnreadable, "cannot decode: not an image format OpenCV reads");
+  }
+  if (image.cols != camera.width_px || image.rows != camera.height_px) {
+    return Failed(pose, DetectionStatus::kSizeMismatch,
+                  "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                      ", camera file says " + std::to_string(camera.width_px) + "x" +
+                      std::to_string(camera.height_px));
+  }
+  pose.detection = DetectTarget(image, target, options.detect);
+  if (pose.detection.status != DetectionStatus::kOk) {
+    return Failed(pose, pose.detection.status, pose.detection.message);
+  }
+  const std::vector<Eigen::Vector2d>& pixels = pose.detection.pixels;
+  // The chosen estimator; the refinement always runs: it gives the residuals for the pixel
+  // sigma, the mirror check, and (for `refined`) the pose.
+  StatusOr<PoseEstimate> estimate = EstimatePose(
+      options.estimator == Estimator::kRefined ? Estimator::kClosedForm : options.estimator, camera,
+      target, pixels);
+  if (!estimate.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, estimate.status().message());
+  const PoseEstimate closed_form = *estimate;
+  StatusOr<RefinedPose> refined = RefinePose(
+      camera, target, pixels, {NearestRotation(closed_form.rotation), closed_form.translation_mm},
+      options.refine);
+  if (!refined.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, refined.status().message());
+  pose.refined = *refined;
+  pose.estimate = closed_form;
+  if (options.estimator == Estimator::kRefined) {
+    pose.estimate.estimator = Estimator::kRefined;
+    pose.estimate.rotation = refined->camera_from_target.rotation;
+    pose.estimate.translation_mm = refined->camera_from_target.translation_mm;
+    pose.estimate.attitude = AttitudeFromRotation(pose.estimate.rotation);
+  }
+  // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
+  const Pose at{NearestRotation(pose.estimate.rotation), pose.estimate.translation_mm};
+  StatusOr<std::vector<Eigen::Vector2d>> reprojected = ProjectTarget(camera, at, target);
+  if (reprojected.ok()) {
+    pose.reprojected = *reprojected;
+    double ssr = 0;
+    for (size_t i = 0; i < pixels.size(); ++i) ssr += (pose.reprojected[i] - pixels[i]).squaredNorm();
+    pose.rms_px = std::sqrt(ssr / pixels.size());
+  }
+  // Covariance: the Jacobian covariance at the refined optimum (sigma given, estimated from its
+  // residuals, or the fallback); for the closed forms their own first-order propagation
+  // sigma^2 S S^T with S = d(quantities)/d(pixels).
+  const int dof = 2 * target.size() - 6;
+  double sigma = options.pixel_sigma_px;
+  std::string note;
+  if (sigma == 0.0 && dof < options.min_dof_for_sigma) {
+    sigma = options.fallback_sigma_px;
+    note = "; pixel sigma " + FormatNumber(sigma) + " px assumed (" + std::to_string(dof) +
+           " degrees of freedom are too few to estimate it)";
+  }
+  StatusOr<PoseCovariance> cov =
+      ComputePoseCovariance(camera, target, pixels, refined->camera_from_target, sigma);
+  if (cov.ok() && options.estimator != Estimator::kRefined) {
+    StatusOr<Matrix6Xd> s = PoseSensitivity(options.estimator, camera, target, pixels);
+    if (s.ok()) {
+      cov->quantities = cov->sigma_px * cov->sigma_px * (*s) * s->transpose();
+    } else {
+      cov = s.status();
+    }
+  }
+  if (cov.ok()) {
+    pose.has_covariance = true;
+    pose.covariance = *cov;
+    if (cov->sigma_estimated) note = "; pixel sigma " + FormatNumber(cov->sigma_px, 4) + " px estimated";
+  } else {
+    note = "; no covariance: " + cov.status().message();
+  }
+  pose.status = DetectionStatus::kOk;
+  pose.message = pose.detection.message + note;
+  if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
+                                               FormatNumber(pose.refined.chi2_difference, 3) + ")";
+  return pose;
+}
+
+std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_paths,
+                                          const Intrinsics& camera, const PlanarTarget& target,
+                                          const ImagePoseOptions& options) {
+  const int n = static_cast<int>(image_paths.size());
+  std::vector<ImagePose> poses(n);
+  std::atomic<int> next{0}, done{0};
+  auto work = [&]() {
+    for (int i = next++; i < n; i = next++) {
+      poses[i] = EstimateImagePose(image_paths[i], camera, target, options);
+      ++done;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(options.threads, n); ++t) pool.emplace_back(work);
+  if (options.progress && pool.empty()) {
+    for (int i = next++; i < n; i = next++) {
+      poses[i] = EstimateImagePose(image_paths[i], camera, target, options);
+      options.progress(++done, n);
+    }
+  } else {
+    work();
+  }
+  for (auto& t : pool) t.join();
+  if (options.progress && !pool.empty()) options.progress(n, n);
+  return poses;
+}
+
+std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
+  std::ostringstream out;
+  out << kPoseCsvHeader << "\n";
+  for (const ImagePose& p : poses) {
+    out << CsvField(p.image) << ',' << DetectionStatusName(p.status) << ','
+        << (p.status == DetectionStatus::kOk ? std::to_string(p.detection.pixels.size()) : "0");
+    if (p.status == DetectionStatus::kOk) {
+      const Attitude& a = p.estimate.attitude;
+      const Eigen::Vector3d& t = p.estimate.translation_mm;
+      out << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ',' << FormatNumber(DegFromRad(a.pitch_rad))
+          << ',' << FormatNumber(DegFromRad(a.roll_rad)) << ',' << FormatNumber(t(0)) << ','
+          << FormatNumber(t(1)) << ',' << FormatNumber(t(2));
+      if (p.has_covariance) {
+        const Vector6d s = p.covariance.Sigmas();
+        for (int q = 0; q < 6; ++q) out << ',' << FormatNumber(q < 3 ? DegFromRad(s(q)) : s(q));
+      } else {
+        out << ",,,,,,";
+      }
+      const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.rotation));
+      out << ',' << FormatNumber(p.rms_px) << ',' << FormatNumber(rvec(0)) << ',' << FormatNumber(rvec(1))
+          << ',' << FormatNumber(rvec(2)) << ',' << (p.refined.ambiguous ? "true" : "false");
+    } else {
+      out << ",,,,,,,,,,,,,,,,,";
+    }
+    out << ',' << CsvField(p.message) << "\n";
+  }
+  return out.str();
+}
+
+std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
+  std::ostringstream out;
+  out << "# p4pcal pose: camera_from_target per image; angles in deg, lengths in mm.\n"
+         "# covariance order: azimuth, pitch, roll [deg], tx, ty, tz [mm]\n"
+         "images:\n";
+  for (const ImagePose& p : poses) {
+    out << "  - image: \"" << p.image << "\"\n"
+        << "    status: " << DetectionStatusName(p.status) << "\n"
+        << "    message: \"" << p.message << "\"\n";
+    if (p.status != DetectionStatus::kOk) continue;
+    const Attitude& a = p.estimate.attitude;
+    out << "    estimator: " << EstimatorName(p.estimate.estimator) << "\n"
+        << "    attitude_deg: [" << FormatNumber(DegFromRad(a.azimuth_rad)) << ", "
+        << FormatNumber(DegFromRad(a.pitch_rad)) << ", " << FormatNumber(DegFromRad(a.roll_rad)) << "]\n"
+        << "    translation_mm: [" << FormatNumber(p.estimate.translation_mm(0)) << ", "
+        << FormatNumber(p.estimate.translation_mm(1)) << ", " << FormatNumber(p.estimate.translation_mm(2)) << "]\n"
+        << "    rms_px: " << FormatNumber(p.rms_px) << "\n";
+    if (p.has_covariance) {
+      Matrix6d c = p.covariance.quantities;
+      for (int i = 0; i < 6; ++i) {
+        for (int j = 0; j < 6; ++j) c(i, j) *= (i < 3 ? DegFromRad(1.0) : 1.0) * (j < 3 ? DegFromRad(1.0) : 1.0);
+      }
+      out << "    pixel_sigma_px: " << FormatNumber(p.covariance.sigma_px) << "\n"
+          << "    pixel_sigma_estimated: " << (p.covariance.sigma_estimated ? "true" : "false") << "\n"
+          << "    degrees_of_freedom: " << p.covariance.degrees_of_freedom << "\n"
+          << "    covariance:\n";
+      for (int i = 0; i < 6; ++i) {
+        out << "      - [";
+        for (int j = 0; j < 6; ++j) out << (j ? ", " : "") << FormatNumber(c(i, j));
+        out << "]\n";
+      }
+    }
+    out << "    ambiguous: " << (p.refined.ambiguous ? "true" : "false") << "\n";
+    if (p.refined.has_mirror) {
+      const Attitude m = AttitudeFromRotation(p.refined.mirror.rotation);
+      out << "    mirror:\n      attitude_deg: [" << FormatNumber(DegFromRad(m.azimuth_rad)) << ", "
+          << FormatNumber(DegFromRad(m.pitch_rad)) << ", " << FormatNumber(DegFromRad(m.roll_rad)) << "]\n"
+          << "      rms_px: " << FormatNumber(p.refined.mirror_rms_px) << "\n"
+          << "      chi2_difference: " << FormatNumber(p.refined.chi2_difference) << "\n";
+    }
+    out << "    points_px:\n";
+    for (const Eigen::Vector2d& px : p.detection.pixels) {
+      out << "      - [" << FormatNumber(px(0)) << ", " << FormatNumber(px(1)) << "]\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace p4pcal

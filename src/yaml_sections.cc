@@ -1,0 +1,118 @@
+#include "yaml_sections.h"
+
+namespace p4pcal::internal {
+
+Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
+                   const std::string& key) {
+  if (Status s = r.CheckMap(node, key,
+                            {"focal_length_mm", "pixel_size_um", "fx_px", "fy_px",
+                             "principal_point_px", "resolution_px", "distortion"});
+      !s.ok()) {
+    return s;
+  }
+  const bool has_mm = node["focal_length_mm"].IsDefined();
+  const bool has_px = node["fx_px"].IsDefined() || node["fy_px"].IsDefined();
+  if (has_mm == has_px) {
+    return r.Error(key, "give either focal_length_mm with pixel_size_um, or fx_px and fy_px");
+  }
+  if (has_mm) {
+    double focal_mm = 0;
+    Eigen::Vector2d pixel_um;
+    if (Status s = r.PositiveNumber(node["focal_length_mm"], key + ".focal_length_mm", &focal_mm);
+        !s.ok()) {
+      return s;
+    }
+    if (Status s = r.Pair(node["pixel_size_um"], key + ".pixel_size_um", &pixel_um); !s.ok()) {
+      return s;
+    }
+    if (!(pixel_um.minCoeff() > 0)) return r.Error(key + ".pixel_size_um", "must be positive");
+    camera->fx_px = focal_mm * 1000.0 / pixel_um(0);
+    camera->fy_px = focal_mm * 1000.0 / pixel_um(1);
+  } else {
+    if (Status s = r.PositiveNumber(node["fx_px"], key + ".fx_px", &camera->fx_px); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["fy_px"], key + ".fy_px", &camera->fy_px); !s.ok()) return s;
+  }
+  std::vector<double> v;
+  if (Status s = r.Numbers(node["principal_point_px"], key + ".principal_point_px", 2, &v); !s.ok()) {
+    return s;
+  }
+  camera->cx_px = v[0];
+  camera->cy_px = v[1];
+  if (Status s = r.Numbers(node["resolution_px"], key + ".resolution_px", 2, &v); !s.ok()) return s;
+  if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]) || v[0] < 1 || v[1] < 1 ||
+      v[0] > 1e6 || v[1] > 1e6) {
+    return r.Error(key + ".resolution_px", "must be two positive integers");
+  }
+  camera->width_px = static_cast<int>(v[0]);
+  camera->height_px = static_cast<int>(v[1]);
+  if (node["distortion"].IsDefined()) {
+    if (Status s = r.Numbers(node["distortion"], key + ".distortion", 5, &v); !s.ok()) return s;
+    camera->distortion = {v[0], v[1], v[2], v[3], v[4]};
+  }
+  return Status::Ok();
+}
+
+Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target,
+                   const std::string& key, const std::set<std::string>& extra) {
+  std::set<std::string> allowed = {"type", "side_mm", "cols", "rows", "pitch_mm", "points_mm",
+                                   "marker_diameter_mm", "centered"};
+  allowed.insert(extra.begin(), extra.end());
+  if (Status s = r.CheckMap(node, key, allowed); !s.ok()) return s;
+  const YAML::Node type_node = node["type"];
+  if (!type_node.IsDefined() || !type_node.IsScalar()) return r.Error(key + ".type", "missing");
+  const std::string type = type_node.Scalar();
+  double marker_mm = 0;
+  if (node["marker_diameter_mm"].IsDefined()) {
+    if (Status s = r.Number(node["marker_diameter_mm"], key + ".marker_diameter_mm", &marker_mm);
+        !s.ok()) {
+      return s;
+    }
+  }
+  StatusOr<PlanarTarget> made = Status::Error("unset");
+  if (type == "square") {
+    double side = 0;
+    if (Status s = r.PositiveNumber(node["side_mm"], key + ".side_mm", &side); !s.ok()) return s;
+    made = MakeSquareTarget(side, marker_mm);
+  } else if (type == "checkerboard" || type == "circles" || type == "acircles") {
+    int cols = 0, rows = 0;
+    double pitch = 0;
+    bool centered = true;
+    if (Status s = r.Integer(node["cols"], key + ".cols", &cols); !s.ok()) return s;
+    if (Status s = r.Integer(node["rows"], key + ".rows", &rows); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["pitch_mm"], key + ".pitch_mm", &pitch); !s.ok()) return s;
+    if (node["centered"].IsDefined()) {
+      try {
+        centered = node["centered"].as<bool>();
+      } catch (const YAML::Exception&) {
+        return r.Error(key + ".centered", "must be true or false");
+      }
+    }
+    made = type == "checkerboard" ? MakeCheckerboardTarget(cols, rows, pitch, centered)
+           : type == "circles"    ? MakeCirclesTarget(cols, rows, pitch, centered)
+                                  : MakeAsymmetricCirclesTarget(cols, rows, pitch, centered);
+    if (made.ok()) made->marker_diameter_mm = marker_mm;
+  } else if (type == "points") {
+    const YAML::Node points = node["points_mm"];
+    if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
+    if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
+    std::vector<Eigen::Vector2d> list;
+    for (size_t i = 0; i < points.size(); ++i) {
+      std::vector<double> xy;
+      if (Status s = r.Numbers(points[i], key + ".points_mm[" + std::to_string(i) + "]", 2, &xy);
+          !s.ok()) {
+        return s;
+      }
+      list.emplace_back(xy[0], xy[1]);
+    }
+    made = MakePointsTarget(std::move(list));
+    if (made.ok()) made->marker_diameter_mm = marker_mm;
+  } else {
+    return r.Error(key + ".type",
+                   "unknown type '" + type + "' (square, checkerboard, circles, acircles, points)");
+  }
+  if (!made.ok()) return r.Error(key, made.status().message());
+  *target = std::move(*made);
+  return Status::Ok();
+}
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,136 @@
+#include "p4pcal/camera_file.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+
+#include "p4pcal/io.h"
+#include "p4pcal/target.h"
+#include "test_cli.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+Intrinsics Sample() { return testing::DistortedCamera(); }
+
+void ExpectSame(const Intrinsics& a, const Intrinsics& b) {
+  EXPECT_EQ(a.fx_px, b.fx_px);
+  EXPECT_EQ(a.fy_px, b.fy_px);
+  EXPECT_EQ(a.cx_px, b.cx_px);
+  EXPECT_EQ(a.cy_px, b.cy_px);
+  EXPECT_EQ(a.width_px, b.width_px);
+  EXPECT_EQ(a.height_px, b.height_px);
+  EXPECT_EQ(a.distortion.k1, b.distortion.k1);
+  EXPECT_EQ(a.distortion.k3, b.distortion.k3);
+  EXPECT_EQ(a.distortion.p2, b.distortion.p2);
+}
+
+// What OpenCV's own FileStorage writes, p4pcal reads; what p4pcal writes, OpenCV reads.
+TEST(CameraFile, OpenCvFileStorageBothWays) {
+  const Intrinsics c = Sample();
+  cv::FileStorage out(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  out << "image_width" << c.width_px << "image_height" << c.height_px;
+  out << "camera_matrix" << cv::Mat(cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1));
+  out << "distortion_coefficients"
+      << cv::Mat(cv::Matx<double, 5, 1>(c.distortion.k1, c.distortion.k2, c.distortion.p1, c.distortion.p2, c.distortion.k3));
+  const std::string written_by_opencv = out.releaseAndGetString();
+  ExpectSame(ParseCameraFile(written_by_opencv, "opencv.yaml").value(), c);
+
+  cv::FileStorage in(OpenCvCameraYaml(c), cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  ASSERT_TRUE(in.isOpened());
+  cv::Mat k, d;
+  in["camera_matrix"] >> k;
+  in["distortion_coefficients"] >> d;
+  EXPECT_EQ(k.at<double>(0, 0), c.fx_px);
+  EXPECT_EQ(k.at<double>(1, 2), c.cy_px);
+  EXPECT_EQ(d.at<double>(4), c.distortion.k3);
+  EXPECT_EQ(static_cast<int>(in["image_width"]), c.width_px);
+  ExpectSame(ParseCameraFile(OpenCvCameraYaml(c), "p4pcal.yaml").value(), c);
+}
+
+TEST(CameraFile, RosCameraInfoAndOwnFormat) {
+  const std::string ros = R"(image_width: 640
+image_height: 480
+camera_name: narrow_stereo
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [531.9, 0, 342.0, 0, 531.8, 233.1, 0, 0, 1]
+distortion_model: plumb_bob
+distortion_coefficients:
+  rows: 1
+  cols: 5
+  data: [-0.31, 0.16, 0.0009, 0.0004, -0.024]
+rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}
+)";
+  const Intrinsics r = ParseCameraFile(ros, "ros.yaml").value();
+  EXPECT_EQ(r.fx_px, 531.9);
+  EXPECT_EQ(r.cy_px, 233.1);
+  EXPECT_EQ(r.distortion.k3, -0.024);
+  EXPECT_EQ(r.height_px, 480);
+  const std::string own = "camera: {fx_px: 531.9, fy_px: 531.8, principal_point_px: [342, 233.1], "
+                          "resolution_px: [640, 480], distortion: [-0.31, 0.16, 0, 0, 0]}\n";
+  const Intrinsics o = ParseCameraFile(own, "own.yaml").value();
+  EXPECT_EQ(o.fy_px, 531.8);
+  EXPECT_EQ(o.distortion.k2, 0.16);
+}
+
+TEST(CameraFile, ErrorsNameFileAndKey) {
+  const Intrinsics c = Sample();
+  std::string missing = OpenCvCameraYaml(c);
+  missing.erase(missing.find("image_height"), missing.find("camera_matrix") - missing.find("image_height"));
+  const std::pair<std::string, std::string> cases[] = {
+      {missing, "cam.yaml: image_height: missing"},
+      {"image_width: 640\nimage_height: 480\n", "not a camera file"},
+      {"camera_matrix: {data: [1, 0, 0, 0, 1, 0, 0, 0]}\n", "camera_matrix.data: must be a list of 9"},
+      {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [500, 0, 320, 0, 500, 240, 0, 0, 1]}\n"
+       "distortion_coefficients: {data: [0, 0, 0, 0, 0, 0.1, 0, 0]}\n",
+       "coefficient 6 is not zero"},
+      {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [500, 3, 320, 0, 500, 240, 0, 0, 1]}\n",
+       "skew"},
+      {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [-5, 0, 320, 0, 500, 240, 0, 0, 1]}\n", "fx"},
+      {"%YAML:1.0\n---\nimage_width: [", "cam.yaml"},
+  };
+  for (const auto& [text, expected] : cases) {
+    const StatusOr<Intrinsics> r = ParseCameraFile(text, "cam.yaml");
+    ASSERT_FALSE(r.ok()) << expected;
+    EXPECT_NE(r.status().message().find(expected), std::string::npos) << r.status().message();
+    EXPECT_EQ(r.status().message().find('\n'), std::string::npos);
+  }
+  EXPECT_FALSE(LoadCameraFile("/nonexistent/cam.yaml").ok());
+}
+
+TEST(CameraFile, SaveIsAtomicAndReadable) {
+  const std::string dir = p4pcal::testing::TempDir("camera_file").string();
+  ASSERT_TRUE(SaveCameraFile(dir + "/cam.yaml", Sample()).ok());
+  ExpectSame(LoadCameraFile(dir + "/cam.yaml").value(), Sample());
+  Intrinsics bad = Sample();
+  bad.fx_px = 0;
+  EXPECT_FALSE(SaveCameraFile(dir + "/bad.yaml", bad).ok());
+}
+
+TEST(TargetSpec, StringsAndFiles) {
+  const PlanarTarget c = ParseTargetSpec("checkerboard:9x6:25").value();
+  EXPECT_EQ(c.type, TargetType::kCheckerboard);
+  EXPECT_EQ(c.size(), 54);
+  EXPECT_EQ(c.points_mm[10], Eigen::Vector2d(25, 25));
+  EXPECT_EQ(ParseTargetSpec("acircles:4x11:20").value().points_mm[4], Eigen::Vector2d(20, 20));
+  EXPECT_EQ(ParseTargetSpec("circles:4x4:10").value().size(), 16);
+  const PlanarTarget s = ParseTargetSpec("square:450:30").value();
+  EXPECT_EQ(s.points_mm[2], Eigen::Vector2d(225, 225));
+  EXPECT_EQ(s.marker_diameter_mm, 30);
+  for (const char* bad : {"checkerboard:9x6", "checkerboard:9y6:25", "checkerboard:1x6:25",
+                          "square:-3", "circles:4x4:abc", "hexagon:3", ""}) {
+    EXPECT_FALSE(ParseTargetSpec(bad).ok()) << bad;
+  }
+  const std::string dir = p4pcal::testing::TempDir("target_spec").string();
+  ASSERT_TRUE(WriteFileAtomically(dir + "/t.yaml", "target: {type: points, points_mm: [[0,0],[1,0],[1,1],[0,1]]}\n").ok());
+  EXPECT_EQ(ParseTargetSpec(dir + "/t.yaml").value().size(), 4);
+  ASSERT_TRUE(WriteFileAtomically(dir + "/bad.yaml", "target: {type: square}\n").ok());
+  const StatusOr<PlanarTarget> bad = ParseTargetSpec(dir + "/bad.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("target.side_mm: missing"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace p4pcal

@@ -1,0 +1,147 @@
+#include "p4pcal/image_pose.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "p4pcal/camera_file.h"
+#include "p4pcal/io.h"
+#include "test_cli.h"
+
+namespace p4pcal {
+namespace {
+
+const std::string kSet = P4PCAL_SOURCE_DIR "/data/opencv-chessboard-9x6-left";
+
+Intrinsics SetCamera() { return LoadCameraFile(kSet + "/camera.yaml").value(); }
+PlanarTarget Board() { return ParseTargetSpec("checkerboard:9x6:25").value(); }
+
+std::vector<std::string> SetImages() { return ExpandImagePaths({kSet}).value(); }
+
+TEST(ImagePose, ExpandsDirectoriesAndGlobsSorted) {
+  const std::vector<std::string> all = SetImages();
+  ASSERT_EQ(all.size(), 13u);
+  EXPECT_TRUE(std::is_sorted(all.begin(), all.end()));
+  EXPECT_EQ(ExpandImagePaths({kSet + "/left1*.jpg"}).value().size(), 4u);
+  const auto empty_dir = p4pcal::testing::TempDir("no_images");
+  const StatusOr<std::vector<std::string>> none = ExpandImagePaths({empty_dir.string()});
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("has no images"), std::string::npos);
+  EXPECT_FALSE(ExpandImagePaths({kSet + "/*.png"}).ok());
+  EXPECT_FALSE(ExpandImagePaths({"/nonexistent.jpg"}).ok());
+}
+
+// On the real set, with the shipped camera file: every view succeeds, and the attitude is
+// OpenCV solvePnP's (ITERATIVE) on the same corners within 1e-4 deg: both minimise the same
+// reprojection error through the same distortion model.
+TEST(ImagePose, RealSetMatchesOpenCvSolvePnP) {
+  const Intrinsics camera = SetCamera();
+  const PlanarTarget board = Board();
+  const std::vector<ImagePose> poses = EstimateImagePoses(SetImages(), camera, board, {});
+  const cv::Matx33d k(camera.fx_px, 0, camera.cx_px, 0, camera.fy_px, camera.cy_px, 0, 0, 1);
+  const std::vector<double> dist = {camera.distortion.k1, camera.distortion.k2, camera.distortion.p1,
+                                    camera.distortion.p2, camera.distortion.k3};
+  std::vector<cv::Point3d> object;
+  for (const auto& p : board.points_mm) object.emplace_back(p(0), p(1), 0);
+  for (const ImagePose& p : poses) {
+    ASSERT_EQ(p.status, DetectionStatus::kOk) << p.image << ": " << p.message;
+    std::vector<cv::Point2d> image;
+    for (const auto& px : p.detection.pixels) image.emplace_back(px(0), px(1));
+    cv::Vec3d rvec, tvec;
+    cv::solvePnP(object, image, k, dist, rvec, tvec, false, cv::SOLVEPNP_ITERATIVE);
+    const Attitude expected = AttitudeFromRotation(RotationFromRvec({rvec[0], rvec[1], rvec[2]}));
+    EXPECT_NEAR(DegFromRad(p.estimate.attitude.azimuth_rad), DegFromRad(expected.azimuth_rad), 1e-4) << p.image;
+    EXPECT_NEAR(DegFromRad(p.estimate.attitude.pitch_rad), DegFromRad(expected.pitch_rad), 1e-4) << p.image;
+    EXPECT_NEAR(DegFromRad(p.estimate.attitude.roll_rad), DegFromRad(expected.roll_rad), 1e-4) << p.image;
+    EXPECT_LT(p.rms_px, 0.5) << p.image;
+    EXPECT_TRUE(p.has_covariance);
+    EXPECT_TRUE(p.covariance.sigma_estimated);
+  }
+}
+
+// The views whose outermost corners defeat an 11x11 cornerSubPix window: with per-corner
+// windows every corner fits the refined pose within 1 px (with the fixed 11x11 window the
+// worst corners are 2.8 and 4.9 px off).
+TEST(ImagePose, EdgeCornersOfLeft02AndLeft13) {
+  const Intrinsics camera = SetCamera();
+  ImagePoseOptions options;
+  options.detect.chessboard = ChessboardDetector::kClassic;
+  for (const char* name : {"/left02.jpg", "/left13.jpg"}) {
+    const ImagePose p = EstimateImagePose(kSet + name, camera, Board(), options);
+    ASSERT_EQ(p.status, DetectionStatus::kOk) << p.message;
+    for (size_t i = 0; i < p.reprojected.size(); ++i) {
+      EXPECT_LT((p.reprojected[i] - p.detection.pixels[i]).norm(), 1.0) << name << " corner " << i + 1;
+    }
+  }
+}
+
+TEST(ImagePose, ThreadsKeepOrderAndResults) {
+  const Intrinsics camera = SetCamera();
+  ImagePoseOptions two;
+  two.threads = 2;
+  const auto a = EstimateImagePoses(SetImages(), camera, Board(), {});
+  const auto b = EstimateImagePoses(SetImages(), camera, Board(), two);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].image, b[i].image);
+    EXPECT_EQ(a[i].estimate.rotation, b[i].estimate.rotation);
+  }
+}
+
+// Each bad input gets its status and reason; the good image among them is unaffected.
+TEST(ImagePose, BadImagesAreReportedAndTheBatchGoesOn) {
+  const auto dir = p4pcal::testing::TempDir("bad_images");
+  const std::string good = kSet + "/left01.jpg";
+  const std::string jpeg = ReadFile(good).value();
+  ASSERT_TRUE(WriteFileAtomically((dir / "corrupt.jpg").string(), jpeg.substr(0, jpeg.size() / 3)).ok());
+  ASSERT_TRUE(WriteFileAtomically((dir / "empty.png").string(), "").ok());
+  ASSERT_TRUE(WriteFileAtomically((dir / "text.png").string(), "this is not a PNG\n").ok());
+  cv::imwrite((dir / "blank.png").string(), cv::Mat(480, 640, CV_8U, cv::Scalar(200)));
+  cv::imwrite((dir / "small.png").string(), cv::Mat(240, 320, CV_8U, cv::Scalar(200)));
+  const std::vector<std::string> images = {
+      (dir / "corrupt.jpg").string(), (dir / "empty.png").string(), good, (dir / "text.png").string(),
+      (dir / "blank.png").string(), (dir / "small.png").string()};
+  const Intrinsics camera = SetCamera();
+  const auto poses = EstimateImagePoses(images, camera, Board(), {});
+  ASSERT_EQ(poses.size(), images.size());
+  const ImagePose alone = EstimateImagePose(good, camera, Board(), {});
+  EXPECT_EQ(poses[2].status, DetectionStatus::kOk);
+  EXPECT_EQ(poses[2].estimate.rotation, alone.estimate.rotation);
+  EXPECT_EQ(poses[0].status, DetectionStatus::kUnreadable);
+  EXPECT_NE(poses[0].message.find("truncated JPEG"), std::string::npos);
+  EXPECT_NE(poses[1].message.find("empty file"), std::string::npos);
+  EXPECT_EQ(poses[1].status, DetectionStatus::kUnreadable);
+  EXPECT_EQ(poses[3].status, DetectionStatus::kUnreadable);
+  EXPECT_EQ(poses[4].status, DetectionStatus::kNotFound);
+  EXPECT_EQ(poses[5].status, DetectionStatus::kSizeMismatch);
+  EXPECT_NE(poses[5].message.find("320x240"), std::string::npos);
+  for (const ImagePose& p : poses) EXPECT_FALSE(p.message.empty()) << p.image;
+  // The CSV keeps every row, with the documented header.
+  const std::string csv = ImagePosesCsv(poses);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), kPoseCsvHeader);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+  EXPECT_NE(ImagePosesYaml(poses).find("covariance:"), std::string::npos);
+}
+
+TEST(ImagePose, CovarianceOfTheChosenEstimator) {
+  const Intrinsics camera = SetCamera();
+  ImagePoseOptions paper;
+  paper.estimator = Estimator::kPaper;
+  paper.pixel_sigma_px = 0.2;
+  ImagePoseOptions refined = paper;
+  refined.estimator = Estimator::kRefined;
+  const ImagePose a = EstimateImagePose(kSet + "/left03.jpg", camera, Board(), paper);
+  const ImagePose b = EstimateImagePose(kSet + "/left03.jpg", camera, Board(), refined);
+  ASSERT_TRUE(a.has_covariance && b.has_covariance);
+  EXPECT_EQ(a.covariance.sigma_px, 0.2);
+  EXPECT_FALSE(a.covariance.sigma_estimated);
+  // The refined covariance is the Cramer-Rao bound: no unbiased linear estimator does better.
+  for (int q = 0; q < 6; ++q) EXPECT_GE(a.covariance.quantities(q, q), b.covariance.quantities(q, q) * (1 - 1e-9));
+}
+
+}  // namespace
+}  // namespace p4pcal

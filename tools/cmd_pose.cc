@@ -1,0 +1,172 @@
+// p4pcal pose: per image of a target, the seed's attitude, the translation and their
+// uncertainty.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "commands.h"
+#include "p4pcal/camera_file.h"
+#include "p4pcal/image_pose.h"
+#include "p4pcal/io.h"
+
+namespace p4pcal::cli {
+namespace {
+
+// Detected points (green), reprojected points (red) and residuals magnified `gain` times
+// (yellow), written as DIR/<image stem>_overlay.png, whole or not at all.
+Status SaveOverlay(const ImagePose& pose, const std::string& dir, double gain) {
+  cv::Mat image = cv::imread(pose.image, cv::IMREAD_COLOR);
+  if (image.empty()) return Status::Error(pose.image + ": cannot read for the overlay");
+  const int r = std::max(2, image.cols / 400);
+  for (size_t i = 0; i < pose.detection.pixels.size(); ++i) {
+    const cv::Point2d d(pose.detection.pixels[i](0), pose.detection.pixels[i](1));
+    cv::circle(image, d, r + 1, cv::Scalar(0, 200, 0), 1, cv::LINE_AA);
+    if (i < pose.reprojected.size()) {
+      const cv::Point2d p(pose.reprojected[i](0), pose.reprojected[i](1));
+      cv::drawMarker(image, p, cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 2 * r + 2, 1, cv::LINE_AA);
+      cv::line(image, d, d + gain * (d - p), cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
+    }
+  }
+  const std::string label = "rms " + FormatNumber(pose.rms_px, 3) + " px, residuals x" + FormatNumber(gain);
+  cv::putText(image, label, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
+  const std::filesystem::path stem = std::filesystem::path(pose.image).stem();
+  const std::string path = (std::filesystem::path(dir) / (stem.string() + "_overlay.png")).string();
+  const std::string temp = path + ".tmp.png";
+  try {
+    if (!cv::imwrite(temp, image)) return Status::Error(path + ": cannot write");
+  } catch (const cv::Exception& e) {
+    return Status::Error(path + ": " + e.err);
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    return Status::Error(path + ": cannot replace");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+int RunPose(const std::vector<std::string>& args) {
+  std::string camera_path, target_spec, images, csv, output, sigma_text = "auto", estimator = "refined",
+                                                              overlays, detector = "auto";
+  int threads = 1;
+  double fallback_sigma = 0.3, gain = 50;
+  bool quiet = false;
+  FlagParser flags("pose",
+                   "Per image of a planar target: detection, closed form, refinement and covariance:\n"
+                   "the seed's azimuth, pitch, roll (deg), the translation of camera_from_target (in\n"
+                   "the target's unit, mm) and their 1-sigma, the RMS reprojection error (px).\n"
+                   "Images: files, directories (sorted) or quoted glob patterns, after --images.\n"
+                   "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
+                   "Exit status: 0 when at least one image succeeded, 1 when none did.");
+  flags.AddString("camera", &camera_path, "camera file: OpenCV FileStorage YAML, ROS camera_info YAML or p4pcal YAML (required)");
+  flags.AddString("target", &target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
+  flags.AddString("images", &images, "image file, directory or glob; more may follow as plain arguments (required)");
+  flags.AddString("csv", &csv, "write one row per image here (angles deg, lengths mm, px)");
+  flags.AddString("output", &output, "write YAML with the full 6x6 covariance, points and mirror pose here");
+  flags.AddString("pixel-sigma", &sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
+  flags.AddDouble("fallback-sigma", &fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
+  flags.AddString("estimator", &estimator, "refined, closed_form or paper");
+  flags.AddString("detector", &detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags.AddInt("threads", &threads, "worker threads (results keep the input order)");
+  flags.AddString("save-overlays", &overlays, "directory for overlays: detected, reprojected, residuals magnified");
+  flags.AddDouble("overlay-gain", &gain, "residual magnification in overlays");
+  flags.AddBool("quiet", &quiet, "no summary on stdout");
+  std::vector<std::string> more_images;
+  if (Status s = flags.Parse(args, &more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
+  if (flags.help_requested()) {
+    std::fputs(flags.Help().c_str(), stdout);
+    return kExitOk;
+  }
+  if (camera_path.empty() || target_spec.empty() || (images.empty() && more_images.empty())) {
+    return Fail("pose", "--camera, --target and --images are required (see p4pcal pose --help)", kExitUsage);
+  }
+  ImagePoseOptions options;
+  options.threads = threads;
+  options.fallback_sigma_px = fallback_sigma;
+  if (sigma_text != "auto") {
+    char* end = nullptr;
+    options.pixel_sigma_px = std::strtod(sigma_text.c_str(), &end);
+    if (sigma_text.empty() || *end != '\0' || !(options.pixel_sigma_px > 0)) {
+      return Fail("pose", "--pixel-sigma: expected a positive number of px or auto, got '" + sigma_text + "'", kExitUsage);
+    }
+  }
+  StatusOr<Estimator> e = ParseEstimator(estimator);
+  if (!e.ok()) return Fail("pose", "--estimator: " + e.status().message(), kExitUsage);
+  options.estimator = *e;
+  if (detector == "sb") {
+    options.detect.chessboard = ChessboardDetector::kSectorBased;
+  } else if (detector == "classic") {
+    options.detect.chessboard = ChessboardDetector::kClassic;
+  } else if (detector != "auto") {
+    return Fail("pose", "--detector: expected auto, sb or classic, got '" + detector + "'", kExitUsage);
+  }
+  if (Status s = options.Validate(); !s.ok()) return Fail("pose", s.message(), kExitUsage);
+
+  StatusOr<Intrinsics> camera = LoadCameraFile(camera_path);
+  if (!camera.ok()) return Fail("pose", camera.status().message(), kExitFailure);
+  StatusOr<PlanarTarget> target = ParseTargetSpec(target_spec);
+  if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
+  std::vector<std::string> paths = more_images;
+  if (!images.empty()) paths.insert(paths.begin(), images);
+  StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
+  if (!files.ok()) return Fail("pose", files.status().message(), kExitFailure);
+  if (!overlays.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(overlays, ec);
+    if (ec) return Fail("pose", overlays + ": cannot create directory: " + ec.message(), kExitFailure);
+  }
+  if (isatty(STDERR_FILENO)) {
+    options.progress = [](int done, int total) {
+      std::fprintf(stderr, "\rp4pcal pose: %d / %d images", done, total);
+      if (done == total) std::fputc('\n', stderr);
+      std::fflush(stderr);
+    };
+  }
+  const std::vector<ImagePose> poses = EstimateImagePoses(*files, *camera, *target, options);
+
+  int succeeded = 0;
+  for (const ImagePose& p : poses) {
+    if (p.status != DetectionStatus::kOk) {
+      std::fprintf(stderr, "p4pcal pose: %s: %s: %s\n", p.image.c_str(), DetectionStatusName(p.status),
+                   p.message.c_str());
+      continue;
+    }
+    ++succeeded;
+    if (!overlays.empty()) {
+      if (Status s = SaveOverlay(p, overlays, gain); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
+    }
+  }
+  if (!csv.empty()) {
+    if (Status s = WriteFileAtomically(csv, ImagePosesCsv(poses)); !s.ok()) return Fail("pose", s.message(), kExitFailure);
+  }
+  if (!output.empty()) {
+    if (Status s = WriteFileAtomically(output, ImagePosesYaml(poses)); !s.ok()) return Fail("pose", s.message(), kExitFailure);
+  }
+  if (!quiet) {
+    std::printf("%-28s %-14s %9s %9s %9s %9s %9s %9s %8s\n", "image", "status", "azimuth", "pitch", "roll",
+                "sigma_az", "sigma_pi", "sigma_ro", "rms_px");
+    for (const ImagePose& p : poses) {
+      const std::string name = std::filesystem::path(p.image).filename().string();
+      if (p.status != DetectionStatus::kOk) {
+        std::printf("%-28s %-14s\n", name.c_str(), DetectionStatusName(p.status));
+        continue;
+      }
+      const Attitude& a = p.estimate.attitude;
+      const Vector6d s = p.has_covariance ? p.covariance.Sigmas() : Vector6d::Zero();
+      std::printf("%-28s %-14s %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", name.c_str(), "ok",
+                  DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad),
+                  DegFromRad(s(0)), DegFromRad(s(1)), DegFromRad(s(2)), p.rms_px);
+    }
+    std::printf("%d of %zu images succeeded (angles and sigmas in deg)\n", succeeded, poses.size());
+  }
+  return succeeded > 0 ? kExitOk : kExitFailure;
+}
+
+}  // namespace p4pcal::cli
