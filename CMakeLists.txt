@@ -16,7 +16,7 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -48,6 +48,7 @@ add_library(p4pcal
   src/io.cc
   src/pose.cc
   src/refine.cc
+  src/render.cc
   src/report.cc
   src/simulate.cc
   src/target.cc
@@ -71,7 +72,8 @@ add_executable(p4pcal_cli
   tools/cmd_budget.cc
   tools/cmd_simulate.cc
   tools/cmd_compare_targets.cc
-  tools/cmd_pose.cc)
+  tools/cmd_pose.cc
+  tools/cmd_render.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
 target_link_libraries(p4pcal_cli PRIVATE p4pcal ${OpenCV_LIBS})
 target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize install clean beyond-four-points
+.PHONY: deps configure build demo test sanitize install clean beyond-four-points seed-square-data
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -16,6 +16,10 @@ demo: build
 	@echo "p4pcal pose on the real chessboard set (data/opencv-chessboard-9x6-left):"
 	@$(BUILD)/p4pcal pose --camera data/opencv-chessboard-9x6-left/camera.yaml \
 	  --target checkerboard:9x6:25 --images data/opencv-chessboard-9x6-left --threads $(JOBS)
+	@echo
+	@echo "p4pcal pose on the seed's 4-marker square rendered at the Table 4 attitudes (data/seed-square-table4):"
+	@$(BUILD)/p4pcal pose --camera data/seed-square-table4/camera.yaml --target square:450:40 \
+	  --images data/seed-square-table4 --pixel-sigma 0.3 --threads $(JOBS)
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:
@@ -23,6 +27,9 @@ sanitize:
 beyond-four-points: build
 	@$(BUILD)/p4pcal compare-targets --config data/beyond_four_points.yaml --trials 4000 --threads $(JOBS) \
 	  --markdown docs/beyond-four-points.md --svg docs/beyond-four-points.svg
+seed-square-data: build
+	@$(BUILD)/p4pcal render --config data/seed_square_table4.yaml --output-dir data/seed-square-table4 \
+	  --blur 0.7 --prefix table4_ >/dev/null
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 clean:

@@ -1,7 +1,10 @@
 #include "p4pcal/detect.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include <opencv2/features2d.hpp>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -89,6 +92,250 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
   return d;
 }
 
+// Grey-level percentiles of the pixels within `radius` of `c`.
+void Levels(const cv::Mat& gray, const Eigen::Vector2d& c, double radius, double* dark, double* light) {
+  std::vector<unsigned char> values;
+  const int r = static_cast<int>(std::ceil(radius));
+  for (int y = static_cast<int>(c(1)) - r; y <= static_cast<int>(c(1)) + r; ++y) {
+    for (int x = static_cast<int>(c(0)) - r; x <= static_cast<int>(c(0)) + r; ++x) {
+      if (x < 0 || y < 0 || x >= gray.cols || y >= gray.rows) continue;
+      if ((Eigen::Vector2d(x, y) - c).norm() <= radius) values.push_back(gray.at<unsigned char>(y, x));
+    }
+  }
+  if (values.empty()) {
+    *dark = 0;
+    *light = 255;
+    return;
+  }
+  std::sort(values.begin(), values.end());
+  *dark = values[values.size() / 20];
+  *light = values[values.size() - 1 - values.size() / 20];
+}
+
+// The grey-level centroid of the blob near `guess`, within a disc of `roi` px around the
+// current estimate (re-centred until it settles, so a background-level error does not pull the
+// centroid towards the first guess). Weights: darkness (or brightness) relative to the local
+// dark and light levels, clamped to [0, 1].
+bool Centroid(const cv::Mat& gray, Eigen::Vector2d guess, double roi, bool dark_blob, Eigen::Vector2d* centre) {
+  double dark = 0, light = 0;
+  Levels(gray, guess, roi, &dark, &light);
+  if (!(light - dark > 10)) return false;  // no contrast
+  Eigen::Vector2d c = guess;
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    double sw = 0;
+    Eigen::Vector2d sx = Eigen::Vector2d::Zero();
+    const int r = static_cast<int>(std::ceil(roi));
+    for (int y = static_cast<int>(std::round(c(1))) - r; y <= static_cast<int>(std::round(c(1))) + r; ++y) {
+      for (int x = static_cast<int>(std::round(c(0))) - r; x <= static_cast<int>(std::round(c(0))) + r; ++x) {
+        if (x < 0 || y < 0 || x >= gray.cols || y >= gray.rows) continue;
+        if ((Eigen::Vector2d(x, y) - c).norm() > roi) continue;
+        const double v = gray.at<unsigned char>(y, x);
+        const double w = std::clamp(dark_blob ? (light - v) / (light - dark) : (v - dark) / (light - dark), 0.0, 1.0);
+        sw += w;
+        sx += w * Eigen::Vector2d(x, y);
+      }
+    }
+    if (!(sw > 0)) return false;
+    const Eigen::Vector2d next = sx / sw;
+    const double step = (next - c).norm();
+    c = next;
+    if (step < 1e-4) break;
+  }
+  *centre = c;
+  return (c - guess).norm() < roi;
+}
+
+// The centre of the ellipse fitted to the blob's sub-pixel iso-contour at the mid grey level
+// (marching squares with linear interpolation) within `roi` px of the centroid.
+bool EllipseCentre(const cv::Mat& gray, const Eigen::Vector2d& guess, double roi, bool dark_blob,
+                   Eigen::Vector2d* centre) {
+  Eigen::Vector2d c;
+  if (!Centroid(gray, guess, roi, dark_blob, &c)) return false;
+  double dark = 0, light = 0;
+  Levels(gray, c, roi, &dark, &light);
+  const double level = 0.5 * (dark + light);
+  std::vector<cv::Point2f> edge;
+  const int r = static_cast<int>(std::ceil(roi));
+  const int x0 = static_cast<int>(c(0)), y0 = static_cast<int>(c(1));
+  for (int y = y0 - r; y < y0 + r; ++y) {
+    for (int x = x0 - r; x < x0 + r; ++x) {
+      if (x < 0 || y < 0 || x + 1 >= gray.cols || y + 1 >= gray.rows) continue;
+      const double v = gray.at<unsigned char>(y, x);
+      const double right = gray.at<unsigned char>(y, x + 1), down = gray.at<unsigned char>(y + 1, x);
+      if ((v - level) * (right - level) < 0) {
+        const cv::Point2f p(static_cast<float>(x + (level - v) / (right - v)), static_cast<float>(y));
+        if (cv::norm(p - cv::Point2f(c(0), c(1))) < roi) edge.push_back(p);
+      }
+      if ((v - level) * (down - level) < 0) {
+        const cv::Point2f p(static_cast<float>(x), static_cast<float>(y + (level - v) / (down - v)));
+        if (cv::norm(p - cv::Point2f(c(0), c(1))) < roi) edge.push_back(p);
+      }
+    }
+  }
+  if (edge.size() < 6) return false;
+  const cv::RotatedRect e = cv::fitEllipseDirect(edge);
+  *centre = Eigen::Vector2d(e.center.x, e.center.y);
+  return (*centre - c).norm() < roi;
+}
+
+// Re-measures every blob centre within a disc of 0.45 times its distance to the nearest
+// neighbour, or of `max_roi_px` if smaller (a blob's own size, where known).
+bool MeasureCentres(const cv::Mat& gray, bool dark_blobs, CircleCentre method, std::vector<Eigen::Vector2d>* centres,
+                    const std::vector<double>& max_roi_px = {}) {
+  const std::vector<Eigen::Vector2d> coarse = *centres;
+  for (size_t i = 0; i < coarse.size(); ++i) {
+    double nearest = 1e30;
+    for (size_t j = 0; j < coarse.size(); ++j) {
+      if (j != i) nearest = std::min(nearest, (coarse[j] - coarse[i]).norm());
+    }
+    const double roi = std::min(0.45 * nearest, max_roi_px.empty() ? 1e30 : max_roi_px[i]);
+    const bool ok = method == CircleCentre::kCentroid ? Centroid(gray, coarse[i], roi, dark_blobs, &(*centres)[i])
+                                                      : EllipseCentre(gray, coarse[i], roi, dark_blobs, &(*centres)[i]);
+    if (!ok) return false;
+  }
+  return true;
+}
+
+// OpenCV's blob detector for blobs up to 1/16 of the image (larger "blobs" are the background
+// around the plate, which would confuse the layout); `strict` (the square's markers among
+// clutter) adds a circularity filter. Stricter filters for the grids lost views at 35-50 deg
+// tilt that OpenCV's defaults find.
+cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bool strict) {
+  cv::SimpleBlobDetector::Params params;
+  params.blobColor = dark ? 0 : 255;
+  params.minArea = 8;
+  params.maxArea = static_cast<float>(image.total()) / 16;
+  if (strict) {
+    params.filterByCircularity = true;
+    params.minCircularity = 0.6f;
+    params.minInertiaRatio = 0.05f;
+    params.minConvexity = 0.85f;
+  }
+  return cv::SimpleBlobDetector::create(params);
+}
+
+const char* CentreMethodName(CircleCentre m) { return m == CircleCentre::kCentroid ? "centroid" : "ellipse_fit"; }
+
+// Measures the centres of blobs found at `coarse` (see MeasureCentres) into a detection.
+Detection MeasuredBlobs(const cv::Mat& gray, bool dark, const DetectOptions& options, std::vector<Eigen::Vector2d> coarse,
+                        const std::vector<double>& max_roi_px, const std::string& what) {
+  Detection d;
+  d.pixels = std::move(coarse);
+  if (!MeasureCentres(gray, dark, options.circle_centre, &d.pixels, max_roi_px)) {
+    d.status = DetectionStatus::kNotFound;
+    d.message = what + " centres could not be measured (no contrast)";
+    d.pixels.clear();
+    return d;
+  }
+  d.status = DetectionStatus::kOk;
+  d.method = CentreMethodName(options.circle_centre);
+  d.circles = true;
+  d.message = what + " centres by " + d.method;
+  return d;
+}
+
+Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
+  Detection d;
+  const bool asymmetric = target.type == TargetType::kAsymmetricCircles;
+  std::vector<cv::Point2f> centres;
+  const bool found = cv::findCirclesGrid(gray, cv::Size(target.cols, target.rows), centres,
+                                         asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID,
+                                         BlobDetector(gray, true, false));
+  if (!found || static_cast<int>(centres.size()) != target.size()) {
+    d.status = DetectionStatus::kNotFound;
+    d.message = std::string("no ") + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " " +
+                TargetTypeName(target.type) + " grid found";
+    return d;
+  }
+  if (!asymmetric) CanonicalOrder(target.cols, target.rows, &centres);
+  std::vector<Eigen::Vector2d> coarse;
+  for (const cv::Point2f& c : centres) coarse.emplace_back(c.x, c.y);
+  return MeasuredBlobs(gray, true, options, std::move(coarse), {}, "circle");
+}
+
+// The seed's 4-marker square among clutter (detect.h).
+Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
+  Detection d;
+  std::vector<cv::KeyPoint> blobs;
+  BlobDetector(gray, false, true)->detect(gray, blobs);
+  const double expected_ratio =
+      target.marker_diameter_mm > 0 ? target.marker_diameter_mm / target.pitch_mm : 0.0;  // diameter / side
+  // Among the convex quadrilaterals of similar blobs, the one whose blobs are most alike and
+  // whose blob size best matches the side (when the marker diameter is known), else the largest.
+  double best_score = 1e30;
+  std::array<int, 4> best{};
+  const int n = static_cast<int>(std::min<size_t>(blobs.size(), 40));
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      for (int c = b + 1; c < n; ++c) {
+        for (int e = c + 1; e < n; ++e) {
+          const int idx[4] = {a, b, c, e};
+          double smin = 1e30, smax = 0;
+          cv::Point2f mean(0, 0);
+          for (int i : idx) {
+            smin = std::min<double>(smin, blobs[i].size);
+            smax = std::max<double>(smax, blobs[i].size);
+            mean += blobs[i].pt * 0.25f;
+          }
+          if (smax > 1.6 * smin) continue;  // markers of one size (foreshortening < 1.6x)
+          std::array<int, 4> order = {a, b, c, e};
+          std::sort(order.begin(), order.end(), [&](int i, int j) {
+            const cv::Point2f u = blobs[i].pt - mean, v = blobs[j].pt - mean;
+            return std::atan2(u.y, u.x) < std::atan2(v.y, v.x);
+          });
+          // Convex, clockwise in the image (angles increase with y down).
+          bool convex = true;
+          double area = 0, side = 0;
+          for (int k = 0; k < 4; ++k) {
+            const cv::Point2f p = blobs[order[k]].pt, q = blobs[order[(k + 1) % 4]].pt, r = blobs[order[(k + 2) % 4]].pt;
+            const cv::Point2f u = q - p, v = r - q;
+            if (u.x * v.y - u.y * v.x <= 0) convex = false;
+            area += 0.5 * (p.x * q.y - q.x * p.y);
+            side += 0.25 * cv::norm(u);
+          }
+          if (!convex || !(area > 0)) continue;
+          double score = -area;
+          if (expected_ratio > 0) {
+            const double ratio = 0.5 * (smin + smax) / side;
+            if (ratio < 0.6 * expected_ratio || ratio > 1.6 * expected_ratio) continue;
+            score = std::abs(std::log(ratio / expected_ratio)) + std::log(smax / smin);
+          }
+          if (score < best_score) {
+            best_score = score;
+            best = order;
+          }
+        }
+      }
+    }
+  }
+  if (best_score == 1e30) {
+    d.status = blobs.size() < 4 ? DetectionStatus::kTooFewPoints : DetectionStatus::kNotFound;
+    d.message = "no four markers forming the square (" + std::to_string(blobs.size()) + " bright blobs)";
+    return d;
+  }
+  // Point 1 nearest the top-left direction (-135 deg with y down), then clockwise.
+  cv::Point2f mean(0, 0);
+  for (int i : best) mean += blobs[i].pt * 0.25f;
+  int first = 0;
+  double best_angle = 1e30;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2f u = blobs[best[k]].pt - mean;
+    const double diff = std::abs(std::remainder(std::atan2(u.y, u.x) + 0.75 * kPi, 2 * kPi));
+    if (diff < best_angle) {
+      best_angle = diff;
+      first = k;
+    }
+  }
+  std::vector<double> roi;
+  std::vector<Eigen::Vector2d> coarse;
+  for (int k = 0; k < 4; ++k) {
+    const cv::KeyPoint& blob = blobs[best[(first + k) % 4]];
+    coarse.emplace_back(blob.pt.x, blob.pt.y);
+    roi.push_back(1.0 * blob.size);  // twice the blob's radius
+  }
+  return MeasuredBlobs(gray, false, options, std::move(coarse), roi, "marker");
+}
+
 }  // namespace
 
 const char* DetectionStatusName(DetectionStatus status) {
@@ -132,6 +379,10 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
   }
   try {
     if (target.type == TargetType::kCheckerboard) return DetectChessboard(gray, target, options);
+    if (target.type == TargetType::kCircles || target.type == TargetType::kAsymmetricCircles) {
+      return DetectCircleGrid(gray, target, options);
+    }
+    if (target.type == TargetType::kSquare) return DetectSquareMarkers(gray, target, options);
   } catch (const cv::Exception& e) {
     d.status = DetectionStatus::kNotFound;
     d.message = std::string("OpenCV: ") + e.err;
@@ -140,6 +391,49 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
   d.status = DetectionStatus::kUnsupported;
   d.message = std::string("no detector for ") + TargetTypeName(target.type) + " targets yet";
   return d;
+}
+
+StatusOr<std::vector<Eigen::Vector2d>> CircleCentreBias(const Intrinsics& camera, const PlanarTarget& target,
+                                                        const Pose& camera_from_target, CircleCentre method) {
+  const double radius = MarkerRadiusMm(target);
+  if (!(radius > 0)) return Status::Error("the target has no circles");
+  constexpr int kOutline = 360;
+  std::vector<Eigen::Vector2d> bias;
+  for (int i = 0; i < target.size(); ++i) {
+    const Eigen::Vector2d& c = target.points_mm[i];
+    std::vector<Eigen::Vector2d> outline;
+    for (int k = 0; k < kOutline; ++k) {
+      const double theta = 2 * kPi * k / kOutline;
+      const Eigen::Vector3d x = camera_from_target.Apply({c(0) + radius * std::cos(theta), c(1) + radius * std::sin(theta), 0});
+      if (!(x(2) > 0)) return Status::Error("circle " + std::to_string(i + 1) + " is not in front of the camera");
+      outline.push_back(PixelFromNormalized(camera, Eigen::Vector2d(x.head<2>() / x(2))));
+    }
+    const Eigen::Vector3d xc = camera_from_target.Apply({c(0), c(1), 0});
+    const Eigen::Vector2d centre_image = PixelFromNormalized(camera, Eigen::Vector2d(xc.head<2>() / xc(2)));
+    Eigen::Vector2d measured;
+    if (method == CircleCentre::kCentroid) {  // area centroid of the outline polygon
+      double area = 0;
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      for (int k = 0; k < kOutline; ++k) {
+        const Eigen::Vector2d& p = outline[k];
+        const Eigen::Vector2d& q = outline[(k + 1) % kOutline];
+        const double cross = p(0) * q(1) - q(0) * p(1);
+        area += cross;
+        sum += (p + q) * cross;
+      }
+      measured = sum / (3.0 * area);
+    } else {
+      std::vector<cv::Point2f> points;
+      for (const auto& p : outline) points.emplace_back(static_cast<float>(p(0)), static_cast<float>(p(1)));
+      // Centre relative to the first point keeps float precision for large images.
+      const cv::Point2f origin = points.front();
+      for (auto& p : points) p -= origin;
+      const cv::RotatedRect e = cv::fitEllipseDirect(points);
+      measured = Eigen::Vector2d(e.center.x + origin.x, e.center.y + origin.y);
+    }
+    bias.push_back(centre_image - measured);
+  }
+  return bias;
 }
 
 }  // namespace p4pcal

@@ -109,7 +109,27 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   if (pose.detection.status != DetectionStatus::kOk) {
     return Failed(pose, pose.detection.status, pose.detection.message);
   }
-  const std::vector<Eigen::Vector2d>& pixels = pose.detection.pixels;
+  // Circle centres: remove the perspective bias, iterating with the pose (detect.h).
+  pose.points_px = pose.detection.pixels;
+  if (pose.detection.circles) {
+    for (int iteration = 0; iteration < 5; ++iteration) {
+      StatusOr<PoseEstimate> start = EstimatePose(Estimator::kRefined, camera, target, pose.points_px);
+      if (!start.ok()) break;
+      StatusOr<std::vector<Eigen::Vector2d>> bias = CircleCentreBias(
+          camera, target, {start->rotation, start->translation_mm}, options.detect.circle_centre);
+      if (!bias.ok()) break;
+      double change = 0;
+      pose.circle_bias_px = 0;
+      for (size_t i = 0; i < bias->size(); ++i) {
+        const Eigen::Vector2d corrected = pose.detection.pixels[i] + (*bias)[i];
+        change = std::max(change, (corrected - pose.points_px[i]).norm());
+        pose.circle_bias_px = std::max(pose.circle_bias_px, (*bias)[i].norm());
+        pose.points_px[i] = corrected;
+      }
+      if (change < 1e-5) break;
+    }
+  }
+  const std::vector<Eigen::Vector2d>& pixels = pose.points_px;
   // The chosen estimator; the refinement always runs: it gives the residuals for the pixel
   // sigma, the mirror check, and (for `refined`) the pose.
   StatusOr<PoseEstimate> estimate = EstimatePose(
@@ -166,6 +186,9 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   } else {
     note = "; no covariance: " + cov.status().message();
   }
+  if (pose.detection.circles) {
+    note += "; perspective bias of circle centres removed (largest " + FormatNumber(pose.circle_bias_px, 3) + " px)";
+  }
   pose.status = DetectionStatus::kOk;
   pose.message = pose.detection.message + note;
   if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
@@ -205,7 +228,7 @@ std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
   out << kPoseCsvHeader << "\n";
   for (const ImagePose& p : poses) {
     out << CsvField(p.image) << ',' << DetectionStatusName(p.status) << ','
-        << (p.status == DetectionStatus::kOk ? std::to_string(p.detection.pixels.size()) : "0");
+        << (p.status == DetectionStatus::kOk ? std::to_string(p.points_px.size()) : "0");
     if (p.status == DetectionStatus::kOk) {
       const Attitude& a = p.estimate.attitude;
       const Eigen::Vector3d& t = p.estimate.translation_mm;
@@ -269,8 +292,8 @@ std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
           << "      rms_px: " << FormatNumber(p.refined.mirror_rms_px) << "\n"
           << "      chi2_difference: " << FormatNumber(p.refined.chi2_difference) << "\n";
     }
-    out << "    points_px:\n";
-    for (const Eigen::Vector2d& px : p.detection.pixels) {
+    out << "    points_px:  # as used for the pose (circle centres with the perspective bias removed)\n";
+    for (const Eigen::Vector2d& px : p.points_px) {
       out << "      - [" << FormatNumber(px(0)) << ", " << FormatNumber(px(1)) << "]\n";
     }
   }

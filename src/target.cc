@@ -56,6 +56,18 @@ const char* TargetTypeName(TargetType type) {
   return "points";
 }
 
+double MarkerRadiusMm(const PlanarTarget& target) {
+  switch (target.type) {
+    case TargetType::kCircles:
+    case TargetType::kAsymmetricCircles:
+      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.pitch_mm / 4;
+    case TargetType::kSquare:
+      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.pitch_mm / 20;
+    default:
+      return 0.0;
+  }
+}
+
 std::string PlanarTarget::Describe() const {
   std::ostringstream out;
   out << TargetTypeName(type);

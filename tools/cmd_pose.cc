@@ -24,8 +24,8 @@ Status SaveOverlay(const ImagePose& pose, const std::string& dir, double gain) {
   cv::Mat image = cv::imread(pose.image, cv::IMREAD_COLOR);
   if (image.empty()) return Status::Error(pose.image + ": cannot read for the overlay");
   const int r = std::max(2, image.cols / 400);
-  for (size_t i = 0; i < pose.detection.pixels.size(); ++i) {
-    const cv::Point2d d(pose.detection.pixels[i](0), pose.detection.pixels[i](1));
+  for (size_t i = 0; i < pose.points_px.size(); ++i) {
+    const cv::Point2d d(pose.points_px[i](0), pose.points_px[i](1));
     cv::circle(image, d, r + 1, cv::Scalar(0, 200, 0), 1, cv::LINE_AA);
     if (i < pose.reprojected.size()) {
       const cv::Point2d p(pose.reprojected[i](0), pose.reprojected[i](1));

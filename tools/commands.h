@@ -12,5 +12,6 @@ int RunBudget(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
 int RunCompareTargets(const std::vector<std::string>& args);
 int RunPose(const std::vector<std::string>& args);
+int RunRender(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

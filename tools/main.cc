@@ -22,6 +22,8 @@ const Command kCommands[] = {
      "Monte Carlo of a rig design beside the budget's prediction, per source"},
     {"pose", &p4pcal::cli::RunPose,
      "attitude, translation and their uncertainty for each image of a planar target"},
+    {"render", &p4pcal::cli::RunRender,
+     "images of a target at a design's nominal poses, with ground truth"},
     {"compare-targets", &p4pcal::cli::RunCompareTargets,
      "attitude precision of alternative targets (e.g. 4 points against grids), plotted"},
 };

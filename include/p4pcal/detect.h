@@ -12,7 +12,19 @@
 // seen from the front thus always gets the same numbering; its 180-degree twin pose is not
 // distinguishable from the image and is not reported.
 //
-// Circle grids and the seed's 4-marker square are not detected yet (kUnsupported).
+// Circle grids (dark disks on light; symmetric, or asymmetric in OpenCV's convention): the
+// layout from cv::findCirclesGrid, then each centre measured by a grey-level centroid (the
+// seed's "centroid method") or an ellipse fit to the sub-pixel iso-contour. The image of a
+// circle's centre is not the centre of its image ellipse (perspective; OpenCV issue #7312):
+// the pose-dependent offset is computed by projecting the circle's outline through the full
+// camera model and is removed by CorrectCircleCentres, iterating with the pose.
+//
+// The seed's square (light circular markers on a dark plate, section 4.3): bright blobs among
+// clutter; of the convex quadrilaterals of blobs within 1.6x of one size, the one whose blobs
+// are most alike and whose size best matches the side (when the marker diameter is known;
+// otherwise the largest) is taken; numbered 1-4 from
+// geometry: clockwise in the image (x right, y down) with point 1 the one nearest the
+// top-left direction from their centre, which holds for in-plane rotations within +-45 deg.
 #pragma once
 
 #include <string>
@@ -21,7 +33,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "p4pcal/camera.h"
 #include "p4pcal/error.h"
+#include "p4pcal/pose.h"
 #include "p4pcal/target.h"
 
 namespace p4pcal {
@@ -42,6 +56,8 @@ const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unre
 // findChessboardCornersSB (same camera file); SB finds boards the classic detector misses.
 enum class ChessboardDetector { kAuto, kSectorBased, kClassic };
 
+enum class CircleCentre { kCentroid, kEllipseFit };
+
 struct DetectOptions {
   ChessboardDetector chessboard = ChessboardDetector::kAuto;
   // cornerSubPix half-window as a fraction of the local square size (classic detector). 0.3:
@@ -49,6 +65,9 @@ struct DetectOptions {
   // at 0.3 and below every corner is within 0.6 px of the sector-based detector's pose.
   double window_fraction = 0.3;
   int min_window_px = 2;
+  // Ellipse fit by default: on rendered views (blur 0.7 px, noise 2 DN, 30-50 deg tilt) it is
+  // 0.009 px RMS after the bias correction against 0.010-0.026 px for the centroid.
+  CircleCentre circle_centre = CircleCentre::kEllipseFit;
 
   Status Validate() const;
 };
@@ -57,11 +76,19 @@ struct Detection {
   DetectionStatus status = DetectionStatus::kNotFound;
   std::string message;
   std::vector<Eigen::Vector2d> pixels;  // one per target point, in target order
-  std::string method;                   // "sb", "classic"
+  std::string method;                   // "sb", "classic", "centroid", "ellipse_fit"
+  bool circles = false;                 // centres of circles: CorrectCircleCentres applies
 };
 
 // Detects `target` in an 8-bit grey or colour image.
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
                        const DetectOptions& options = {});
+
+// The perspective bias of measured circle centres at `camera_from_target`: for each circle, the
+// true image of its centre minus what the measurement method returns for the image of the
+// whole disk (its area centroid, or the centre of the ellipse fitted to its outline), both
+// through the full camera model. Add it to the measured centres.
+StatusOr<std::vector<Eigen::Vector2d>> CircleCentreBias(const Intrinsics& camera, const PlanarTarget& target,
+                                                        const Pose& camera_from_target, CircleCentre method);
 
 }  // namespace p4pcal

@@ -36,7 +36,9 @@ struct ImagePose {
   std::string image;
   DetectionStatus status = DetectionStatus::kNotFound;
   std::string message;
-  Detection detection;
+  Detection detection;                   // as measured
+  std::vector<Eigen::Vector2d> points_px;  // as used: circle centres with the perspective bias removed
+  double circle_bias_px = 0.0;             // largest bias removed (circles only)
   PoseEstimate estimate;        // valid when status == kOk
   bool has_covariance = false;
   // quantities: the chosen estimator's covariance (refined: the Jacobian covariance; paper and

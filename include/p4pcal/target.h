@@ -43,6 +43,11 @@ StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm);
 
 const char* TargetTypeName(TargetType type);
 
+// The radius of a circle-grid circle or of the square's markers, mm: half marker_diameter_mm,
+// or by default a quarter of the pitch (grids) or a twentieth of the side (square). 0 for
+// checkerboards and point lists.
+double MarkerRadiusMm(const PlanarTarget& target);
+
 // A target from a spec string, as the tools take it:
 //   checkerboard:COLSxROWS:PITCH_MM   inner corners, e.g. checkerboard:9x6:25
 //   circles:COLSxROWS:PITCH_MM        symmetric circle grid

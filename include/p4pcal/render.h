@@ -1,0 +1,53 @@
+// Images of a target with known truth, through the full camera model (distortion included):
+// for tests, and for users checking a rig design before building it.
+//
+// Each pixel is the area average of the target's reflectance over the pixel (OpenCV pixel
+// convention: pixel (u, v) covers [u - 1/2, u + 1/2] x [v - 1/2, v + 1/2]), by supersampling
+// `supersampling` x `supersampling` points wherever an edge of the pattern passes within a
+// pixel's footprint (uniform pixels take their single value). Then an optional Gaussian blur
+// (the lens), Gaussian sensor noise in DN, and rounding to 8 bits.
+//
+// Patterns: checkerboards (the inner corners are the target points, with one square of light
+// border beyond the outer squares); circle grids (dark disks on light); the seed's square
+// (light disks on a dark plate); disk radii from MarkerRadiusMm (target.h). Everything else
+// is mid-grey.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "p4pcal/camera.h"
+#include "p4pcal/error.h"
+#include "p4pcal/pose.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+struct RenderOptions {
+  int supersampling = 8;      // per axis, at edge pixels
+  double blur_sigma_px = 0.0;  // Gaussian blur after sampling
+  double noise_dn = 0.0;       // sensor noise 1-sigma, DN
+  double dark_dn = 30.0;
+  double light_dn = 220.0;
+  double background_dn = 128.0;
+  uint64_t seed = 1;           // noise stream
+
+  Status Validate() const;
+};
+
+struct RenderedImage {
+  cv::Mat image;                          // 8-bit grey, camera size
+  std::vector<Eigen::Vector2d> truth_px;  // true image of every target point (circles: of the centre)
+};
+
+StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarget& target,
+                                     const Pose& camera_from_target, const RenderOptions& options = {});
+
+// The ground truth of a rendered image as YAML: pose, attitude (deg) and true points (px).
+std::string RenderTruthYaml(const std::string& image, const Pose& camera_from_target,
+                            const std::vector<Eigen::Vector2d>& truth_px);
+
+}  // namespace p4pcal

@@ -1,0 +1,85 @@
+// p4pcal render: images of a target at a design's nominal poses, with their ground truth.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "commands.h"
+#include "p4pcal/camera_file.h"
+#include "p4pcal/design.h"
+#include "p4pcal/io.h"
+#include "p4pcal/render.h"
+
+namespace p4pcal::cli {
+
+int RunRender(const std::vector<std::string>& args) {
+  std::string config, camera_path, target_spec, output_dir, prefix = "view";
+  RenderOptions options;
+  int seed = 1;
+  FlagParser flags("render",
+                   "Renders the target of a system design (docs/config.md) at each of its nominal\n"
+                   "attitudes (deg) and translation (mm) through the full camera model, with\n"
+                   "area-coverage antialiasing, and writes DIR/<prefix>NN.png with DIR/<prefix>NN.yaml\n"
+                   "(the pose and the true pixel of every target point; circles: of the centre), and\n"
+                   "DIR/camera.yaml (OpenCV FileStorage) for p4pcal pose.\n"
+                   "Without --config: the seed's design (Table 1 camera, 450 mm square).");
+  flags.AddString("config", &config, "system-design YAML; default: the built-in seed design");
+  flags.AddString("camera", &camera_path, "camera file overriding the design's camera (OpenCV/ROS/p4pcal YAML)");
+  flags.AddString("target", &target_spec, "target spec overriding the design's target: " + std::string(kTargetSpecHelp));
+  flags.AddString("output-dir", &output_dir, "directory for the images and truth files (required)");
+  flags.AddString("prefix", &prefix, "file name prefix");
+  flags.AddInt("supersampling", &options.supersampling, "samples per axis in pixels an edge crosses");
+  flags.AddDouble("blur", &options.blur_sigma_px, "Gaussian blur sigma, px");
+  flags.AddDouble("noise", &options.noise_dn, "sensor noise sigma, DN (8-bit)");
+  flags.AddInt("seed", &seed, "noise seed (view i uses seed + i)");
+  if (Status s = flags.Parse(args); !s.ok()) return Fail("render", s.message(), kExitUsage);
+  if (flags.help_requested()) {
+    std::fputs(flags.Help().c_str(), stdout);
+    return kExitOk;
+  }
+  if (output_dir.empty()) return Fail("render", "--output-dir is required", kExitUsage);
+  if (Status s = options.Validate(); !s.ok()) return Fail("render", s.message(), kExitUsage);
+  StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(config);
+  if (!design.ok()) return Fail("render", design.status().message(), kExitFailure);
+  if (!camera_path.empty()) {
+    StatusOr<Intrinsics> camera = LoadCameraFile(camera_path);
+    if (!camera.ok()) return Fail("render", camera.status().message(), kExitFailure);
+    design->camera = *camera;
+  }
+  if (!target_spec.empty()) {
+    StatusOr<PlanarTarget> target = ParseTargetSpec(target_spec);
+    if (!target.ok()) return Fail("render", "--target: " + target.status().message(), kExitUsage);
+    design->target = *target;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(output_dir, ec);
+  if (ec) return Fail("render", output_dir + ": cannot create directory: " + ec.message(), kExitFailure);
+  const std::string camera_out = (std::filesystem::path(output_dir) / "camera.yaml").string();
+  if (Status s = SaveCameraFile(camera_out, design->camera); !s.ok()) return Fail("render", s.message(), kExitFailure);
+  for (size_t i = 0; i < design->attitudes.size(); ++i) {
+    const Pose pose = Pose::FromAttitude(design->attitudes[i], design->translation_mm);
+    options.seed = static_cast<uint64_t>(seed) + i;
+    StatusOr<RenderedImage> image = RenderTarget(design->camera, design->target, pose, options);
+    if (!image.ok()) {
+      return Fail("render", "nominal.attitudes_deg[" + std::to_string(i) + "]: " + image.status().message(), kExitFailure);
+    }
+    char name[64];
+    std::snprintf(name, sizeof(name), "%s%02zu", prefix.c_str(), i + 1);
+    const std::string png = (std::filesystem::path(output_dir) / (std::string(name) + ".png")).string();
+    const std::string temp = png + ".tmp.png";
+    if (!cv::imwrite(temp, image->image) || std::rename(temp.c_str(), png.c_str()) != 0) {
+      std::remove(temp.c_str());
+      return Fail("render", png + ": cannot write", kExitFailure);
+    }
+    const std::string yaml = (std::filesystem::path(output_dir) / (std::string(name) + ".yaml")).string();
+    if (Status s = WriteFileAtomically(yaml, RenderTruthYaml(std::string(name) + ".png", pose, image->truth_px)); !s.ok()) {
+      return Fail("render", s.message(), kExitFailure);
+    }
+    std::printf("%s\n", png.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace p4pcal::cli
