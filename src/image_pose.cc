@@ -202,24 +202,20 @@ std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_
   const int n = static_cast<int>(image_paths.size());
   std::vector<ImagePose> poses(n);
   std::atomic<int> next{0}, done{0};
-  auto work = [&]() {
+  int reported = 0;
+  // Workers and the calling thread share the images; only the calling thread reports progress.
+  auto work = [&](bool report) {
     for (int i = next++; i < n; i = next++) {
       poses[i] = EstimateImagePose(image_paths[i], camera, target, options);
-      ++done;
+      const int finished = ++done;
+      if (report && options.progress) options.progress(reported = finished, n);
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(options.threads, n); ++t) pool.emplace_back(work);
-  if (options.progress && pool.empty()) {
-    for (int i = next++; i < n; i = next++) {
-      poses[i] = EstimateImagePose(image_paths[i], camera, target, options);
-      options.progress(++done, n);
-    }
-  } else {
-    work();
-  }
+  for (int t = 1; t < std::min(options.threads, n); ++t) pool.emplace_back(work, false);
+  work(true);
   for (auto& t : pool) t.join();
-  if (options.progress && !pool.empty()) options.progress(n, n);
+  if (options.progress && n > 0 && reported != n) options.progress(n, n);
   return poses;
 }
 

@@ -221,7 +221,8 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   // chi2 in units of the weights when sigmas are known, else of sigma_hat.
   const bool known = options.pixel_sigma_px > 0 || sigmas_px != nullptr;
   const double sigma_hat_sq = dof > 0 ? main.ssr_px2 / dof : 0.0;
-  result.sigma_px = known ? (sigmas_px ? 0.0 : options.pixel_sigma_px) : std::sqrt(sigma_hat_sq);
+  // The given sigma; 0 for per-point sigmas (no single value); else the estimate.
+  result.sigma_px = sigmas_px != nullptr ? 0.0 : known ? options.pixel_sigma_px : std::sqrt(sigma_hat_sq);
   if (result.has_mirror) {
     const double weighted_difference = 2.0 * (result.mirror_cost - main.summary.final_cost);
     // With estimated sigma: (SSR_m - SSR) / sigma_hat^2 (weights were 1 px).

@@ -1,0 +1,117 @@
+// Detection per image against the bare OpenCV functions, and batch throughput of the pose
+// pipeline. Names: Detect/<target>/<p4pcal|opencv_...>, Batch/pose/threads:<T>.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "p4pcal/camera_file.h"
+#include "p4pcal/design.h"
+#include "p4pcal/detect.h"
+#include "p4pcal/image_pose.h"
+#include "p4pcal/render.h"
+
+namespace {
+
+using namespace p4pcal;
+
+const std::string kSet = P4PCAL_SOURCE_DIR "/data/opencv-chessboard-9x6-left";
+
+struct Images {
+  cv::Mat chessboard;  // real, 640x480
+  cv::Mat circles;     // rendered 7x5 circles, 1280x960, 40 deg tilt
+  cv::Mat square;      // rendered seed square, 4096x4096
+  PlanarTarget board, grid, seed_square;
+};
+
+const Images& Get() {
+  static const Images images = [] {
+    Images im;
+    im.chessboard = cv::imread(kSet + "/left01.jpg", cv::IMREAD_GRAYSCALE);
+    im.board = MakeCheckerboardTarget(9, 6, 25, false).value();
+    Intrinsics c;
+    c.fx_px = c.fy_px = 1400;
+    c.cx_px = 639.5;
+    c.cy_px = 479.5;
+    c.width_px = 1280;
+    c.height_px = 960;
+    im.grid = MakeCirclesTarget(7, 5, 30).value();
+    RenderOptions o;
+    o.blur_sigma_px = 0.7;
+    o.noise_dn = 2;
+    im.circles = RenderTarget(c, im.grid, Pose::FromAttitude(Attitude::FromDegrees(10, 40, 5), {0, 0, 600}), o)->image;
+    const SystemDesign seed = SeedDesign();
+    im.seed_square = MakeSquareTarget(450, 40).value();
+    im.square = RenderTarget(seed.camera, im.seed_square, Pose::FromAttitude(Attitude::FromDegrees(30, 5, 5), seed.translation_mm), o)->image;
+    return im;
+  }();
+  return images;
+}
+
+void BM_P4pcal(benchmark::State& state, int which) {
+  const Images& im = Get();
+  const cv::Mat& image = which == 0 ? im.chessboard : which == 1 ? im.circles : im.square;
+  const PlanarTarget& target = which == 0 ? im.board : which == 1 ? im.grid : im.seed_square;
+  for (auto _ : state) benchmark::DoNotOptimize(DetectTarget(image, target));
+}
+
+void BM_OpenCvChessboard(benchmark::State& state, bool sb) {
+  const Images& im = Get();
+  for (auto _ : state) {
+    std::vector<cv::Point2f> corners;
+    if (sb) {
+      cv::findChessboardCornersSB(im.chessboard, cv::Size(9, 6), corners);
+    } else {
+      cv::findChessboardCorners(im.chessboard, cv::Size(9, 6), corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      cv::cornerSubPix(im.chessboard, corners, cv::Size(11, 11), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001));
+    }
+    benchmark::DoNotOptimize(corners.data());
+  }
+}
+
+void BM_OpenCvCircles(benchmark::State& state) {
+  const Images& im = Get();
+  for (auto _ : state) {
+    std::vector<cv::Point2f> centres;
+    cv::findCirclesGrid(im.circles, cv::Size(7, 5), centres);
+    benchmark::DoNotOptimize(centres.data());
+  }
+}
+
+void BM_OpenCvBlobs(benchmark::State& state) {
+  const Images& im = Get();
+  cv::SimpleBlobDetector::Params params;
+  params.blobColor = 255;
+  params.maxArea = 1e6;
+  const auto detector = cv::SimpleBlobDetector::create(params);
+  for (auto _ : state) {
+    std::vector<cv::KeyPoint> blobs;
+    detector->detect(im.square, blobs);
+    benchmark::DoNotOptimize(blobs.data());
+  }
+}
+
+void BM_Batch(benchmark::State& state) {
+  const Intrinsics camera = LoadCameraFile(kSet + "/camera.yaml").value();
+  const std::vector<std::string> images = ExpandImagePaths({kSet}).value();
+  ImagePoseOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(EstimateImagePoses(images, camera, Get().board, options));
+  state.SetItemsProcessed(state.iterations() * images.size());
+}
+
+BENCHMARK_CAPTURE(BM_P4pcal, checkerboard, 0)->Name("Detect/checkerboard/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvChessboard, classic, false)->Name("Detect/checkerboard/opencv_classic_subpix11")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvChessboard, sb, true)->Name("Detect/checkerboard/opencv_sb")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcal, circles, 1)->Name("Detect/circles7x5/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvCircles)->Name("Detect/circles7x5/opencv_findcirclesgrid")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcal, square, 2)->Name("Detect/seed_square/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvBlobs)->Name("Detect/seed_square/opencv_blobs")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Batch)->Name("Batch/pose")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
