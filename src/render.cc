@@ -145,12 +145,12 @@ StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarge
   // it: the edge distance exceeds the square's footprint on the target (twice the distance to
   // its corners, generously). Returns false where it is not uniform.
   auto uniform = [&](double x, double y, double half, double* value) {
-    Eigen::Vector2d centre;
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
     const bool centre_hits = target_point(x, y, &centre);
     double footprint = 0;
     const double dx[4] = {-half, half, -half, half}, dy[4] = {-half, -half, half, half};
     for (int c = 0; c < 4; ++c) {
-      Eigen::Vector2d corner;
+      Eigen::Vector2d corner = Eigen::Vector2d::Zero();
       if (target_point(x + dx[c], y + dy[c], &corner) != centre_hits) return false;  // the horizon
       if (centre_hits) footprint = std::max(footprint, 2.0 * (corner - centre).norm());
     }

@@ -65,6 +65,12 @@ TEST(Cli, CsvHasTheDocumentedHeaderAndOneRowPerEntry) {
   const RunResult paper_only = P4pcal("budget --quiet --estimators paper --csv " + csv);
   ASSERT_EQ(paper_only.exit_code, 0);
   EXPECT_EQ(CountLines(p4pcal::ReadFile(csv).value()), 9 * 6 * 6 + 1);
+
+  // refined adds the seed's target-point approximation beside the exact row: 7 sources.
+  ASSERT_EQ(P4pcal("budget --quiet --estimators refined --csv " + csv).exit_code, 0);
+  const std::string refined = p4pcal::ReadFile(csv).value();
+  EXPECT_EQ(CountLines(refined), 9 * 6 * 7 + 1);
+  EXPECT_NE(refined.find("refined,4,0,0,0,azimuth,target_points_seed,"), std::string::npos);
 }
 
 TEST(Cli, BadInputGivesOneLineAndWritesNothing) {
