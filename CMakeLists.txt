@@ -37,6 +37,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 add_library(p4pcal
   src/attitude.cc
   src/budget.cc
+  src/calibrate.cc
   src/camera.cc
   src/camera_file.cc
   src/closed_form.cc

@@ -11,7 +11,21 @@ namespace {
 
 bool Finite(double x) { return std::isfinite(x); }
 
+constexpr const char* kParameterNames[kNumIntrinsicParameters] = {
+    "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+
 }  // namespace
+
+const char* IntrinsicParameterName(int index) {
+  return index >= 0 && index < kNumIntrinsicParameters ? kParameterNames[index] : "?";
+}
+
+int IntrinsicParameterIndex(const std::string& name) {
+  for (int i = 0; i < kNumIntrinsicParameters; ++i) {
+    if (name == kParameterNames[i]) return i;
+  }
+  return -1;
+}
 
 Intrinsics Intrinsics::FromFocalLength(double focal_length_mm, double pixel_width_um,
                                        double pixel_height_um, double cx_px, double cy_px,
@@ -32,15 +46,16 @@ Status Intrinsics::Validate() const {
   if (!Finite(cx_px) || !Finite(cy_px)) return Status::Error("principal point must be finite");
   if (width_px <= 0 || height_px <= 0) return Status::Error("image size must be positive");
   const Distortion& d = distortion;
-  if (!Finite(d.k1) || !Finite(d.k2) || !Finite(d.p1) || !Finite(d.p2) || !Finite(d.k3)) {
+  if (!Finite(d.k1) || !Finite(d.k2) || !Finite(d.p1) || !Finite(d.p2) || !Finite(d.k3) ||
+      !Finite(d.k4) || !Finite(d.k5) || !Finite(d.k6)) {
     return Status::Error("distortion coefficients must be finite");
   }
   return Status::Ok();
 }
 
 IntrinsicParameters Intrinsics::Parameters() const {
-  return {fx_px,         fy_px,         cx_px,         cy_px,        distortion.k1,
-          distortion.k2, distortion.p1, distortion.p2, distortion.k3};
+  const Distortion& d = distortion;
+  return {fx_px, fy_px, cx_px, cy_px, d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6};
 }
 
 void Intrinsics::SetParameters(const IntrinsicParameters& p) {
@@ -48,7 +63,7 @@ void Intrinsics::SetParameters(const IntrinsicParameters& p) {
   fy_px = p[1];
   cx_px = p[2];
   cy_px = p[3];
-  distortion = {p[4], p[5], p[6], p[7], p[8]};
+  distortion = {p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
 }
 
 Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k) {

@@ -32,6 +32,10 @@ Matrix6d AttitudeJacobian(const std::array<double, kNumPoseParameters>& x) {
 
 }  // namespace
 
+Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target) {
+  return AttitudeJacobian(Parameters(camera_from_target));
+}
+
 Matrix6d PoseCovariance::Correlation() const {
   const Vector6d s = Sigmas();
   Matrix6d c;
@@ -159,7 +163,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
 
 StatusOr<Matrix6d> PropagateIntrinsicsCovariance(
     const Intrinsics& camera, const PlanarTarget& target, const Pose& optimum,
-    const Eigen::Matrix<double, kNumIntrinsicParameters, kNumIntrinsicParameters>& intrinsics_covariance) {
+    const IntrinsicsCovariance& intrinsics_covariance) {
   if (!intrinsics_covariance.allFinite()) return Status::Error("intrinsics covariance is not finite");
   StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, optimum);
   if (!lin.ok()) return lin.status();

@@ -4,6 +4,7 @@ include(GoogleTest)
 set(P4PCAL_TESTS
   attitude_test
   budget_test
+  calibrate_test
   camera_test
   camera_file_test
   closed_form_test

@@ -84,8 +84,8 @@ TEST(CameraFile, ErrorsNameFileAndKey) {
       {"image_width: 640\nimage_height: 480\n", "not a camera file"},
       {"camera_matrix: {data: [1, 0, 0, 0, 1, 0, 0, 0]}\n", "camera_matrix.data: must be a list of 9"},
       {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [500, 0, 320, 0, 500, 240, 0, 0, 1]}\n"
-       "distortion_coefficients: {data: [0, 0, 0, 0, 0, 0.1, 0, 0]}\n",
-       "coefficient 6 is not zero"},
+       "distortion_coefficients: {data: [0, 0, 0, 0, 0, 0.1, 0, 0, 0.2, 0, 0, 0]}\n",
+       "coefficient 9 is not zero"},
       {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [500, 3, 320, 0, 500, 240, 0, 0, 1]}\n",
        "skew"},
       {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [-5, 0, 320, 0, 500, 240, 0, 0, 1]}\n", "fx"},

@@ -137,7 +137,7 @@ TEST(Covariance, SensitivitiesMatchCentralDifferences) {
 TEST(Covariance, IntrinsicsCovarianceIsPropagated) {
   const SystemDesign seed = testing::Seed();
   const Pose pose = testing::SeedPose(30, 5, 5);
-  Eigen::Matrix<double, 9, 9> cov_i = Eigen::Matrix<double, 9, 9>::Zero();
+  IntrinsicsCovariance cov_i = IntrinsicsCovariance::Zero();
   cov_i(2, 2) = cov_i(3, 3) = 100.0;  // 10 px principal point sigma
   const Matrix6d added = PropagateIntrinsicsCovariance(seed.camera, seed.target, pose, cov_i).value();
   // Against the budget's principal point row for `refined`: the RSS of the two signed

@@ -1,26 +1,60 @@
 // Camera files users already have, read and written:
 //  - OpenCV FileStorage YAML (`%YAML:1.0`, `camera_matrix` and `distortion_coefficients` as
 //    `!!opencv-matrix`, `image_width`, `image_height`), as OpenCV's calibration sample writes;
+//    `p4pcal calibrate` adds its calibration record (CameraCalibrationInfo) under its own keys;
 //  - ROS `camera_info` YAML (camera_calibration_parsers: `image_width`, `image_height`,
-//    `camera_matrix: {rows, cols, data}`, `distortion_model: plumb_bob`,
-//    `distortion_coefficients: {rows, cols, data}`);
+//    `camera_matrix: {rows, cols, data}`, `distortion_model: plumb_bob` or
+//    `rational_polynomial`, `distortion_coefficients: {rows, cols, data}`);
 //  - p4pcal's own YAML: a `camera:` map with the keys of docs/config.md.
-// Written as OpenCV FileStorage YAML. Distortion beyond OpenCV's first five coefficients
-// (rational, thin prism, tilt) is an error unless those extra coefficients are zero.
+// Distortion: OpenCV's 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]); the thin-prism
+// and tilt coefficients of 12- and 14-element vectors are an error unless they are zero.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "p4pcal/camera.h"
 #include "p4pcal/error.h"
 
 namespace p4pcal {
 
+// What `p4pcal calibrate` writes beside the intrinsics, under these key names.
+struct CameraCalibrationInfo {
+  std::string model;                       // pinhole, opencv4, opencv5, opencv8
+  double avg_reprojection_error_px = 0.0;  // RMS per point (OpenCV's definition)
+  double pixel_sigma_px = 0.0;             // the sigma the covariance is scaled by
+  int n_views = 0;
+  int n_points = 0;
+  std::vector<std::string> intrinsics_names;  // camera.h names, e.g. fx fy cx cy k1 k2 p1 p2 k3
+  Eigen::MatrixXd intrinsics_covariance;      // in intrinsics_names order (px, unitless)
+
+  // Standard deviations in intrinsics_names order.
+  Eigen::VectorXd StdDev() const { return intrinsics_covariance.diagonal().cwiseMax(0.0).cwiseSqrt(); }
+  // The covariance in camera.h's 12-parameter order; parameters not named have zero rows.
+  IntrinsicsCovariance FullCovariance() const;
+};
+
+struct CameraFile {
+  Intrinsics camera;
+  std::optional<CameraCalibrationInfo> calibration;  // present when the file carries a covariance
+};
+
 // Errors are one line naming the file and the key ("cam.yaml: camera_matrix: missing").
+StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, const std::string& source);
+StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path);
 StatusOr<Intrinsics> ParseCameraFile(const std::string& text, const std::string& source);
 StatusOr<Intrinsics> LoadCameraFile(const std::string& path);
 
-std::string OpenCvCameraYaml(const Intrinsics& camera);
-Status SaveCameraFile(const std::string& path, const Intrinsics& camera);  // atomic
+// OpenCV FileStorage YAML (written by cv::FileStorage), with the calibration record when given.
+// The distortion vector has 5 coefficients, or 8 when k4..k6 are not all zero (or `info`
+// names k4).
+std::string OpenCvCameraYaml(const Intrinsics& camera, const CameraCalibrationInfo* info = nullptr);
+// ROS camera_info YAML (camera_calibration_parsers' layout), `camera_name` as given.
+std::string RosCameraInfoYaml(const Intrinsics& camera, const std::string& camera_name);
+Status SaveCameraFile(const std::string& path, const Intrinsics& camera,
+                      const CameraCalibrationInfo* info = nullptr);  // atomic
 
 }  // namespace p4pcal

@@ -38,6 +38,9 @@ struct PoseCovariance {
   Matrix6d Correlation() const;
 };
 
+// A = d(azimuth, pitch, roll, tx, ty, tz) / d(rvec, t) at a pose: Cov(q) = A Cov(rvec, t) A^T.
+Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target);
+
 // Covariance at `optimum` (a refined pose for `pixels`). `pixel_sigma_px` > 0 fixes sigma;
 // 0 estimates it a posteriori (needs 2n - 6 > 0). Errors: degenerate geometry (rank-deficient
 // J, reported with its condition number), no degrees of freedom to estimate sigma.
@@ -50,7 +53,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
 struct RefinedSensitivity {
   Matrix6Xd pixels;         // dq / d(x1, y1, ..., xn, yn)
   Matrix6Xd target_points;  // dq / d(X1, Y1, ..., Xn, Yn)  (exact)
-  Eigen::Matrix<double, 6, kNumIntrinsicParameters> intrinsics;  // dq / d(fx, fy, cx, cy, k1..k3)
+  Eigen::Matrix<double, 6, kNumIntrinsicParameters> intrinsics;  // dq / d(fx, fy, cx, cy, k1..k6)
   Eigen::MatrixXd jacobian;  // d(residual) / d(rvec, t), 2n x 6
   Matrix6d attitude_jacobian;  // A = dq / d(rvec, t)
 };
@@ -58,10 +61,10 @@ StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
                                                   const PlanarTarget& target,
                                                   const Pose& optimum);
 
-// The pose covariance (q order) that an intrinsics covariance (9x9, order of camera.h)
+// The pose covariance (q order) that an intrinsics covariance (12x12, order of camera.h)
 // adds: S_I Cov_I S_I^T. Add it to PoseCovariance::quantities for the total.
 StatusOr<Matrix6d> PropagateIntrinsicsCovariance(
     const Intrinsics& camera, const PlanarTarget& target, const Pose& optimum,
-    const Eigen::Matrix<double, kNumIntrinsicParameters, kNumIntrinsicParameters>& intrinsics_covariance);
+    const IntrinsicsCovariance& intrinsics_covariance);
 
 }  // namespace p4pcal
