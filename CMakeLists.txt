@@ -38,12 +38,15 @@ add_library(p4pcal
   src/attitude.cc
   src/budget.cc
   src/calibrate.cc
+  src/calibration_report.cc
   src/camera.cc
   src/camera_file.cc
   src/closed_form.cc
+  src/corners_file.cc
   src/covariance.cc
   src/design.cc
   src/detect.cc
+  src/detect_files.cc
   src/estimator.cc
   src/image_pose.cc
   src/io.cc
@@ -71,6 +74,7 @@ add_executable(p4pcal_cli
   tools/main.cc
   tools/cli.cc
   tools/cmd_budget.cc
+  tools/cmd_calibrate.cc
   tools/cmd_simulate.cc
   tools/cmd_compare_targets.cc
   tools/cmd_pose.cc

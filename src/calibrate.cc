@@ -5,6 +5,7 @@
 #include <memory>
 #include <numeric>
 #include <set>
+#include <sstream>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -595,7 +596,12 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
     const CalibrationView& in = views[v];
     CalibratedView& out = result.views[v];
     out.name = in.name;
+    out.status = in.status;
+    out.message = in.message;
+    if (in.status != "ok") continue;
+    out.status = "not_used";
     out.residuals_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    out.points_px = out.residuals_px;
     if (static_cast<int>(in.pixels_px.size()) != target.size()) {
       out.message = "has " + std::to_string(in.pixels_px.size()) + " points, the target " + std::to_string(target.size());
       continue;
@@ -625,6 +631,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
       continue;
     }
     out.used = true;
+    out.status = "ok";
     problem.view.push_back(static_cast<int>(v));
     problem.points.push_back(std::move(p));
     homographies.push_back(h);
@@ -633,7 +640,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   if (usable < 3) {
     std::string why;
     for (const CalibratedView& v : result.views) {
-      if (!v.used && !v.message.empty()) {
+      if (!v.used && v.status == "not_used") {
         why = " (" + v.name + ": " + v.message + ")";
         break;
       }
@@ -725,6 +732,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
         if (problem.points[v].size() >= 4) continue;
         CalibratedView& out = result.views[problem.view[v]];
         out.used = false;
+        out.status = "not_used";
         out.message = "fewer than 4 points left after outlier rejection";
         problem.points.erase(problem.points.begin() + v);
         problem.poses.erase(problem.poses.begin() + v);
@@ -796,6 +804,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
     for (int i = 0; i < p.size(); ++i) {
       const Eigen::Vector2d r = j.residuals.segment<2>(2 * i) / p.inverse_sigma[i];
       out.residuals_px[p.index[i]] = r;
+      out.points_px[p.index[i]] = p.pixels_px[i];
       view_ssr += r.squaredNorm();
     }
     out.n_points = p.size();
@@ -816,6 +825,25 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
         options.uncertainty_grid_rows));
   }
   return result;
+}
+
+std::string CalibrationViewsCsv(const Calibration& c) {
+  std::ostringstream out;
+  out << kCalibrationCsvHeader << "\n";
+  for (const CalibratedView& v : c.views) {
+    out << CsvField(v.name) << ',' << v.status << ',' << v.n_points << ',' << v.outliers.size() << ',';
+    if (v.used) {
+      const Attitude a = v.camera_from_target.attitude();
+      const Eigen::Vector3d& t = v.camera_from_target.translation_mm;
+      out << FormatNumber(v.rms_px) << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ','
+          << FormatNumber(DegFromRad(a.pitch_rad)) << ',' << FormatNumber(DegFromRad(a.roll_rad)) << ','
+          << FormatNumber(t(0)) << ',' << FormatNumber(t(1)) << ',' << FormatNumber(t(2));
+    } else {
+      out << ",,,,,,";
+    }
+    out << ',' << CsvField(v.message) << "\n";
+  }
+  return out.str();
 }
 
 }  // namespace p4pcal

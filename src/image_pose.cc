@@ -1,16 +1,14 @@
 #include "p4pcal/image_pose.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
-#include <thread>
 
 #include <glob.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "p4pcal/io.h"
+#include "parallel.h"
 
 namespace p4pcal {
 namespace {
@@ -77,35 +75,7 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
                             const PlanarTarget& target, const ImagePoseOptions& options) {
   ImagePose pose;
   pose.image = image_path;
-  StatusOr<std::string> bytes = ReadFile(image_path);
-  if (!bytes.ok()) return Failed(pose, DetectionStatus::kUnreadable, bytes.status().message());
-  if (bytes->empty()) return Failed(pose, DetectionStatus::kUnreadable, "empty file");
-  // A JPEG without its end-of-image marker is truncated: libjpeg would decode it partly (and
-  // warn on stderr), so it is refused here with a clear reason.
-  const bool jpeg = bytes->size() >= 2 && static_cast<unsigned char>((*bytes)[0]) == 0xFF &&
-                    static_cast<unsigned char>((*bytes)[1]) == 0xD8;
-  if (jpeg) {
-    const size_t tail = bytes->size() > 64 ? bytes->size() - 64 : 0;
-    if (bytes->find("\xFF\xD9", tail) == std::string::npos) {
-      return Failed(pose, DetectionStatus::kUnreadable, "truncated JPEG (no end-of-image marker)");
-    }
-  }
-  cv::Mat image;
-  try {
-    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes->size()), CV_8U, bytes->data()), cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    return Failed(pose, DetectionStatus::kUnreadable, std::string("cannot decode: ") + e.err);
-  }
-  if (image.empty()) {
-    return Failed(pose, DetectionStatus::kUnreadable, "cannot decode: not an image format OpenCV reads");
-  }
-  if (image.cols != camera.width_px || image.rows != camera.height_px) {
-    return Failed(pose, DetectionStatus::kSizeMismatch,
-                  "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                      ", camera file says " + std::to_string(camera.width_px) + "x" +
-                      std::to_string(camera.height_px));
-  }
-  pose.detection = DetectTarget(image, target, options.detect);
+  pose.detection = DetectTargetInFile(image_path, target, options.detect, camera.width_px, camera.height_px);
   if (pose.detection.status != DetectionStatus::kOk) {
     return Failed(pose, pose.detection.status, pose.detection.message);
   }
@@ -199,23 +169,10 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
 std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_paths,
                                           const Intrinsics& camera, const PlanarTarget& target,
                                           const ImagePoseOptions& options) {
-  const int n = static_cast<int>(image_paths.size());
-  std::vector<ImagePose> poses(n);
-  std::atomic<int> next{0}, done{0};
-  int reported = 0;
-  // Workers and the calling thread share the images; only the calling thread reports progress.
-  auto work = [&](bool report) {
-    for (int i = next++; i < n; i = next++) {
-      poses[i] = EstimateImagePose(image_paths[i], camera, target, options);
-      const int finished = ++done;
-      if (report && options.progress) options.progress(reported = finished, n);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(options.threads, n); ++t) pool.emplace_back(work, false);
-  work(true);
-  for (auto& t : pool) t.join();
-  if (options.progress && n > 0 && reported != n) options.progress(n, n);
+  std::vector<ImagePose> poses(image_paths.size());
+  internal::ParallelFor(
+      static_cast<int>(image_paths.size()), options.threads,
+      [&](int i) { poses[i] = EstimateImagePose(image_paths[i], camera, target, options); }, options.progress);
   return poses;
 }
 

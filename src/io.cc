@@ -15,7 +15,10 @@
 
 namespace p4pcal {
 
-Status WriteFileAtomically(const std::string& path, const std::string& contents) {
+namespace {
+
+// Writes `contents` to a new temporary beside `path`; its name in *temp_path.
+Status WriteTemporary(const std::string& path, const std::string& contents, std::string* temp_path_out) {
   std::vector<char> temp(path.begin(), path.end());
   const std::string suffix = ".tmp.XXXXXX";
   temp.insert(temp.end(), suffix.begin(), suffix.end());
@@ -44,11 +47,49 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
     std::remove(temp_path.c_str());
     return Status::Error(path + ": write failed: " + reason);
   }
-  if (std::rename(temp_path.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(temp_path.c_str());
-    return Status::Error(path + ": cannot replace file: " + reason);
+  *temp_path_out = temp_path;
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status WriteFileAtomically(const std::string& path, const std::string& contents) {
+  return WriteFilesAtomically({{path, contents}});
+}
+
+Status WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::string> temps;
+  auto remove_all = [&](size_t from) {
+    for (size_t i = from; i < temps.size(); ++i) std::remove(temps[i].c_str());
+  };
+  for (const auto& [path, contents] : files) {
+    std::string temp;
+    if (Status s = WriteTemporary(path, contents, &temp); !s.ok()) {
+      remove_all(0);
+      return s;
+    }
+    temps.push_back(temp);
   }
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string& path = files[i].first;
+    const std::string& temp_path = temps[i];
+    if (std::rename(temp_path.c_str(), path.c_str()) != 0) {
+      const std::string reason = std::strerror(errno);
+      remove_all(i);
+      return Status::Error(path + ": cannot replace file: " + reason);
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckOutputPath(const std::string& path) {
+  if (path.empty()) return Status::Error("empty output path");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Status::Error(path + ": is a directory, not a file");
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return Status::Error(path + ": directory " + dir + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) return Status::Error(path + ": directory " + dir + " is not writable");
   return Status::Ok();
 }
 

@@ -33,7 +33,7 @@ std::vector<CalibrationView> RealViews(const PlanarTarget& board) {
   for (const std::string& f : files) {
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), board);
     EXPECT_EQ(d.status, DetectionStatus::kOk) << f;
-    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}});
+    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, "ok", ""});
   }
   return views;
 }

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "p4pcal/io.h"
 
 namespace p4pcal::cli {
@@ -137,6 +139,42 @@ std::string FlagParser::Help() const {
 int Fail(const std::string& command, const std::string& message, int code) {
   std::fprintf(stderr, "p4pcal %s: %s\n", command.c_str(), message.c_str());
   return code;
+}
+
+Status ParsePixelSigma(const std::string& text, double* sigma_px) {
+  if (text == "auto") {
+    *sigma_px = 0.0;
+    return Status::Ok();
+  }
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(value > 0) || !std::isfinite(value)) {
+    return Status::Error("--pixel-sigma: expected a positive number of px or auto, got '" + text + "'");
+  }
+  *sigma_px = value;
+  return Status::Ok();
+}
+
+Status ParseChessboardDetector(const std::string& text, ChessboardDetector* detector) {
+  if (text == "auto") {
+    *detector = ChessboardDetector::kAuto;
+  } else if (text == "sb") {
+    *detector = ChessboardDetector::kSectorBased;
+  } else if (text == "classic") {
+    *detector = ChessboardDetector::kClassic;
+  } else {
+    return Status::Error("--detector: expected auto, sb or classic, got '" + text + "'");
+  }
+  return Status::Ok();
+}
+
+std::function<void(int, int)> TerminalProgress(const std::string& command, const std::string& noun) {
+  if (!isatty(STDERR_FILENO)) return nullptr;
+  return [command, noun](int done, int total) {
+    std::fprintf(stderr, "\rp4pcal %s: %d / %d %s", command.c_str(), done, total, noun.c_str());
+    if (done == total) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  };
 }
 
 }  // namespace p4pcal::cli

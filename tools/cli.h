@@ -2,9 +2,11 @@
 // registry, so two subcommands may both have --config), and --help lists them with units.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "p4pcal/detect.h"
 #include "p4pcal/error.h"
 
 namespace p4pcal::cli {
@@ -52,5 +54,12 @@ class FlagParser {
 
 // Prints "p4pcal <command>: <message>" on stderr and returns `code`.
 int Fail(const std::string& command, const std::string& message, int code);
+
+// --pixel-sigma: "auto" is 0 (estimated), else a positive number of px.
+Status ParsePixelSigma(const std::string& text, double* sigma_px);
+// --detector: auto, sb or classic.
+Status ParseChessboardDetector(const std::string& text, ChessboardDetector* detector);
+// A progress line on stderr for `noun` ("images") when stderr is a terminal; none otherwise.
+std::function<void(int, int)> TerminalProgress(const std::string& command, const std::string& noun);
 
 }  // namespace p4pcal::cli

@@ -90,22 +90,12 @@ int RunPose(const std::vector<std::string>& args) {
   ImagePoseOptions options;
   options.threads = threads;
   options.fallback_sigma_px = fallback_sigma;
-  if (sigma_text != "auto") {
-    char* end = nullptr;
-    options.pixel_sigma_px = std::strtod(sigma_text.c_str(), &end);
-    if (sigma_text.empty() || *end != '\0' || !(options.pixel_sigma_px > 0)) {
-      return Fail("pose", "--pixel-sigma: expected a positive number of px or auto, got '" + sigma_text + "'", kExitUsage);
-    }
-  }
+  if (Status s = ParsePixelSigma(sigma_text, &options.pixel_sigma_px); !s.ok()) return Fail("pose", s.message(), kExitUsage);
   StatusOr<Estimator> e = ParseEstimator(estimator);
   if (!e.ok()) return Fail("pose", "--estimator: " + e.status().message(), kExitUsage);
   options.estimator = *e;
-  if (detector == "sb") {
-    options.detect.chessboard = ChessboardDetector::kSectorBased;
-  } else if (detector == "classic") {
-    options.detect.chessboard = ChessboardDetector::kClassic;
-  } else if (detector != "auto") {
-    return Fail("pose", "--detector: expected auto, sb or classic, got '" + detector + "'", kExitUsage);
+  if (Status s = ParseChessboardDetector(detector, &options.detect.chessboard); !s.ok()) {
+    return Fail("pose", s.message(), kExitUsage);
   }
   if (Status s = options.Validate(); !s.ok()) return Fail("pose", s.message(), kExitUsage);
 
@@ -122,13 +112,7 @@ int RunPose(const std::vector<std::string>& args) {
     std::filesystem::create_directories(overlays, ec);
     if (ec) return Fail("pose", overlays + ": cannot create directory: " + ec.message(), kExitFailure);
   }
-  if (isatty(STDERR_FILENO)) {
-    options.progress = [](int done, int total) {
-      std::fprintf(stderr, "\rp4pcal pose: %d / %d images", done, total);
-      if (done == total) std::fputc('\n', stderr);
-      std::fflush(stderr);
-    };
-  }
+  options.progress = TerminalProgress("pose", "images");
   const std::vector<ImagePose> poses = EstimateImagePoses(*files, *camera, *target, options);
 
   int succeeded = 0;

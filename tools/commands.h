@@ -9,6 +9,7 @@
 namespace p4pcal::cli {
 
 int RunBudget(const std::vector<std::string>& args);
+int RunCalibrate(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
 int RunCompareTargets(const std::vector<std::string>& args);
 int RunPose(const std::vector<std::string>& args);

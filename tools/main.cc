@@ -20,6 +20,8 @@ const Command kCommands[] = {
      "first-order attitude error budget of a rig design (the seed's Table 3, extended)"},
     {"simulate", &p4pcal::cli::RunSimulate,
      "Monte Carlo of a rig design beside the budget's prediction, per source"},
+    {"calibrate", &p4pcal::cli::RunCalibrate,
+     "intrinsics and their covariance from images (or corners) of a planar target"},
     {"pose", &p4pcal::cli::RunPose,
      "attitude, translation and their uncertainty for each image of a planar target"},
     {"render", &p4pcal::cli::RunRender,

@@ -51,6 +51,10 @@ struct CalibrationView {
   // Relative sigma of each point (1 = the common sigma; a corners file's level L gives 2^L);
   // 0 or negative: the point is not used. Empty: every point used with 1.
   std::vector<double> relative_sigma;
+  // Anything but "ok" (e.g. a detection status such as "not_found"): the view has no points and
+  // is only listed in the result, with `message`.
+  std::string status = "ok";
+  std::string message;
 };
 
 struct CalibrateOptions {
@@ -76,14 +80,16 @@ struct CalibrateOptions {
 
 struct CalibratedView {
   std::string name;
-  bool used = false;      // false: not usable (message says why), not in the solve
+  bool used = false;      // false: not in the solve (status and message say why)
+  std::string status;     // "ok", the input's status, or "not_used"
   std::string message;
   Pose camera_from_target;
   int n_points = 0;       // points used in the final solve
   std::vector<int> outliers;  // target point indices (0-based) dropped as outliers
   double rms_px = 0.0;    // over the points used
   Matrix6d covariance = Matrix6d::Zero();  // (azimuth, pitch, roll [rad], tx, ty, tz [mm]), intrinsics included
-  std::vector<Eigen::Vector2d> residuals_px;  // projection - observation, per target point (NaN if unused)
+  std::vector<Eigen::Vector2d> points_px;     // observations, per target point (NaN if not used)
+  std::vector<Eigen::Vector2d> residuals_px;  // projection - observation, per target point (NaN if not used)
 };
 
 // Standard deviation (px, along the worst direction) of where a point at `range_mm` from the
@@ -134,5 +140,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
 
 inline constexpr const char* kCalibrationCsvHeader =
     "image,status,n_points,n_outliers,rms_px,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,message";
+// One row per view (angles deg, lengths mm, px), in input order.
+std::string CalibrationViewsCsv(const Calibration& calibration);
 
 }  // namespace p4pcal

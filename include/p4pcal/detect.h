@@ -27,7 +27,9 @@
 // top-left direction from their centre, which holds for in-plane rotations within +-45 deg.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -83,6 +85,21 @@ struct Detection {
 // Detects `target` in an 8-bit grey or colour image.
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
                        const DetectOptions& options = {});
+
+// Reads and decodes an image file (8-bit grey) and detects `target` in it. kUnreadable for a
+// file that cannot be read or decoded (a truncated JPEG included), kSizeMismatch when
+// expected_width_px > 0 and the image is of another size; the message says why.
+Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target,
+                             const DetectOptions& options = {}, int expected_width_px = 0,
+                             int expected_height_px = 0);
+
+// The same for many files on `threads` threads, one result per path in input order;
+// `progress`, when set, is called from the calling thread after each image it finishes.
+// `sizes`, when not null, receives each image's (width, height) (0, 0 when unreadable).
+std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths, const PlanarTarget& target,
+                                           const DetectOptions& options, int threads,
+                                           const std::function<void(int done, int total)>& progress = nullptr,
+                                           std::vector<std::pair<int, int>>* sizes = nullptr);
 
 // The perspective bias of measured circle centres at `camera_from_target`: for each circle, the
 // true image of its centre minus what the measurement method returns for the image of the

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "p4pcal/error.h"
 
@@ -10,6 +12,16 @@ namespace p4pcal {
 // Writes `contents` to `path` whole or not at all: a temporary file in the same directory,
 // flushed, then renamed over `path`. On failure `path` is untouched and the error names it.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
+
+// Several files, whole or not at all: every temporary is written first, then all are renamed.
+// On failure no named file has changed (a failed rename removes the remaining temporaries;
+// renames already done cannot be undone, but only a concurrent change of the directory makes a
+// rename fail once its temporary is written beside it).
+Status WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& path_and_contents);
+
+// Whether `path` can be written as an output, checked before any work: its directory exists
+// and is writable, and the path is not a directory. The error names the path.
+Status CheckOutputPath(const std::string& path);
 
 StatusOr<std::string> ReadFile(const std::string& path);
 
