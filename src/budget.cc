@@ -148,4 +148,11 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
   return budget;
 }
 
+void SetIntrinsicErrorsFromCovariance(const Intrinsics& calibrated, const IntrinsicsCovariance& covariance,
+                                      ErrorSources* errors) {
+  auto sd = [&](int i) { return std::sqrt(std::max(0.0, covariance(i, i))); };
+  errors->principal_point_px = Eigen::Vector2d(sd(2), sd(3));
+  errors->focal_length_percent = 100.0 * std::max(sd(0) / calibrated.fx_px, sd(1) / calibrated.fy_px);
+}
+
 }  // namespace p4pcal

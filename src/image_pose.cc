@@ -7,6 +7,8 @@
 
 #include <glob.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include "p4pcal/io.h"
 #include "parallel.h"
 
@@ -152,7 +154,20 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   if (cov.ok()) {
     pose.has_covariance = true;
     pose.covariance = *cov;
-    if (cov->sigma_estimated) note = "; pixel sigma " + FormatNumber(cov->sigma_px, 4) + " px estimated";
+    pose.pixels_covariance = cov->quantities;
+    if (options.intrinsics_covariance) {
+      StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, refined->camera_from_target,
+                                                               *options.intrinsics_covariance);
+      if (added.ok()) {
+        pose.has_intrinsics_covariance = true;
+        pose.intrinsics_covariance = *added;
+        pose.covariance.quantities += *added;
+      } else {
+        note += "; intrinsics covariance not propagated: " + added.status().message();
+      }
+    }
+    if (cov->sigma_estimated) note = "; pixel sigma " + FormatNumber(cov->sigma_px, 4) + " px estimated" + note;
+    if (pose.has_intrinsics_covariance) note += "; intrinsics covariance included";
   } else {
     note = "; no covariance: " + cov.status().message();
   }
@@ -205,52 +220,71 @@ std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
   return out.str();
 }
 
-std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
-  std::ostringstream out;
-  out << "# p4pcal pose: camera_from_target per image; angles in deg, lengths in mm.\n"
-         "# covariance order: azimuth, pitch, roll [deg], tx, ty, tz [mm]\n"
-         "images:\n";
-  for (const ImagePose& p : poses) {
-    out << "  - image: \"" << p.image << "\"\n"
-        << "    status: " << DetectionStatusName(p.status) << "\n"
-        << "    message: \"" << p.message << "\"\n";
-    if (p.status != DetectionStatus::kOk) continue;
-    const Attitude& a = p.estimate.attitude;
-    out << "    estimator: " << EstimatorName(p.estimate.estimator) << "\n"
-        << "    attitude_deg: [" << FormatNumber(DegFromRad(a.azimuth_rad)) << ", "
-        << FormatNumber(DegFromRad(a.pitch_rad)) << ", " << FormatNumber(DegFromRad(a.roll_rad)) << "]\n"
-        << "    translation_mm: [" << FormatNumber(p.estimate.translation_mm(0)) << ", "
-        << FormatNumber(p.estimate.translation_mm(1)) << ", " << FormatNumber(p.estimate.translation_mm(2)) << "]\n"
-        << "    rms_px: " << FormatNumber(p.rms_px) << "\n";
-    if (p.has_covariance) {
-      Matrix6d c = p.covariance.quantities;
-      for (int i = 0; i < 6; ++i) {
-        for (int j = 0; j < 6; ++j) c(i, j) *= (i < 3 ? DegFromRad(1.0) : 1.0) * (j < 3 ? DegFromRad(1.0) : 1.0);
-      }
-      out << "    pixel_sigma_px: " << FormatNumber(p.covariance.sigma_px) << "\n"
-          << "    pixel_sigma_estimated: " << (p.covariance.sigma_estimated ? "true" : "false") << "\n"
-          << "    degrees_of_freedom: " << p.covariance.degrees_of_freedom << "\n"
-          << "    covariance:\n";
-      for (int i = 0; i < 6; ++i) {
-        out << "      - [";
-        for (int j = 0; j < 6; ++j) out << (j ? ", " : "") << FormatNumber(c(i, j));
-        out << "]\n";
-      }
-    }
-    out << "    ambiguous: " << (p.refined.ambiguous ? "true" : "false") << "\n";
-    if (p.refined.has_mirror) {
-      const Attitude m = AttitudeFromRotation(p.refined.mirror.rotation);
-      out << "    mirror:\n      attitude_deg: [" << FormatNumber(DegFromRad(m.azimuth_rad)) << ", "
-          << FormatNumber(DegFromRad(m.pitch_rad)) << ", " << FormatNumber(DegFromRad(m.roll_rad)) << "]\n"
-          << "      rms_px: " << FormatNumber(p.refined.mirror_rms_px) << "\n"
-          << "      chi2_difference: " << FormatNumber(p.refined.chi2_difference) << "\n";
-    }
-    out << "    points_px:  # as used for the pose (circle centres with the perspective bias removed)\n";
-    for (const Eigen::Vector2d& px : p.points_px) {
-      out << "      - [" << FormatNumber(px(0)) << ", " << FormatNumber(px(1)) << "]\n";
-    }
+namespace {
+
+// A 6x6 q-order covariance in deg and mm, as rows.
+void EmitCovariance(YAML::Emitter& out, const char* key, const Matrix6d& q) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+  for (int i = 0; i < 6; ++i) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (int j = 0; j < 6; ++j) out << q(i, j) * (i < 3 ? DegFromRad(1.0) : 1.0) * (j < 3 ? DegFromRad(1.0) : 1.0);
+    out << YAML::EndSeq;
   }
-  return out.str();
+  out << YAML::EndSeq;
+}
+
+void EmitTriple(YAML::Emitter& out, const char* key, double a, double b, double c) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << a << b << c << YAML::EndSeq;
+}
+
+}  // namespace
+
+std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("p4pcal pose: camera_from_target per image; angles in deg, lengths in mm") << YAML::Newline
+      << YAML::Comment("covariance order: azimuth, pitch, roll [deg], tx, ty, tz [mm]; covariance is the total,") << YAML::Newline
+      << YAML::Comment("covariance_pixels the image-noise share, covariance_intrinsics the intrinsics' share");
+  out << YAML::BeginMap << YAML::Key << "images" << YAML::Value << YAML::BeginSeq;
+  for (const ImagePose& p : poses) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << p.image;
+    out << YAML::Key << "status" << YAML::Value << DetectionStatusName(p.status);
+    out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << p.message;
+    if (p.status == DetectionStatus::kOk) {
+      const Attitude& a = p.estimate.attitude;
+      const Eigen::Vector3d& t = p.estimate.translation_mm;
+      out << YAML::Key << "estimator" << YAML::Value << EstimatorName(p.estimate.estimator);
+      EmitTriple(out, "attitude_deg", DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad));
+      EmitTriple(out, "translation_mm", t(0), t(1), t(2));
+      out << YAML::Key << "rms_px" << YAML::Value << p.rms_px;
+      if (p.has_covariance) {
+        out << YAML::Key << "pixel_sigma_px" << YAML::Value << p.covariance.sigma_px;
+        out << YAML::Key << "pixel_sigma_estimated" << YAML::Value << p.covariance.sigma_estimated;
+        out << YAML::Key << "degrees_of_freedom" << YAML::Value << p.covariance.degrees_of_freedom;
+        EmitCovariance(out, "covariance", p.covariance.quantities);
+        EmitCovariance(out, "covariance_pixels", p.pixels_covariance);
+        if (p.has_intrinsics_covariance) EmitCovariance(out, "covariance_intrinsics", p.intrinsics_covariance);
+      }
+      out << YAML::Key << "ambiguous" << YAML::Value << p.refined.ambiguous;
+      if (p.refined.has_mirror) {
+        const Attitude m = AttitudeFromRotation(p.refined.mirror.rotation);
+        out << YAML::Key << "mirror" << YAML::Value << YAML::BeginMap;
+        EmitTriple(out, "attitude_deg", DegFromRad(m.azimuth_rad), DegFromRad(m.pitch_rad), DegFromRad(m.roll_rad));
+        out << YAML::Key << "rms_px" << YAML::Value << p.refined.mirror_rms_px;
+        out << YAML::Key << "chi2_difference" << YAML::Value << p.refined.chi2_difference;
+        out << YAML::EndMap;
+      }
+      out << YAML::Key << "points_px" << YAML::Value << YAML::BeginSeq;
+      for (const Eigen::Vector2d& px : p.points_px) {
+        out << YAML::Flow << YAML::BeginSeq << px(0) << px(1) << YAML::EndSeq;
+      }
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace p4pcal

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "p4pcal/budget.h"
+#include "p4pcal/camera_file.h"
 #include "p4pcal/design.h"
 #include "p4pcal/io.h"
 #include "p4pcal/report.h"
@@ -12,7 +13,7 @@
 namespace p4pcal::cli {
 
 int RunBudget(const std::vector<std::string>& args) {
-  std::string config, estimators, csv, output;
+  std::string config, estimators, csv, output, camera_path;
   bool quiet = false;
   FlagParser flags("budget",
                    "Predicts, before a rig is built, how image noise (px), distortion (%),\n"
@@ -24,6 +25,9 @@ int RunBudget(const std::vector<std::string>& args) {
                   "data/zhu2018_table1.yaml");
   flags.AddString("estimators", &estimators,
                   "comma-separated estimators overriding the file's list: paper, closed_form, refined");
+  flags.AddString("camera", &camera_path,
+                  "camera file from p4pcal calibrate: its standard deviations of cx, cy (px) and fx, fy (%) "
+                  "replace the design's principal_point_px and focal_length_percent errors");
   flags.AddString("csv", &csv,
                   "write the budget as CSV here (angles in deg, translations in mm)");
   flags.AddString("output", &output, "write the budget as YAML here");
@@ -43,6 +47,23 @@ int RunBudget(const std::vector<std::string>& args) {
     design->estimators = *list;
   }
 
+  std::string measured;
+  if (!camera_path.empty()) {
+    StatusOr<CameraFile> camera = LoadCameraFileWithCalibration(camera_path);
+    if (!camera.ok()) return Fail("budget", camera.status().message(), kExitFailure);
+    if (!camera->calibration) {
+      return Fail("budget", camera_path + ": intrinsics_covariance: missing (write the file with p4pcal calibrate)", kExitFailure);
+    }
+    SetIntrinsicErrorsFromCovariance(camera->camera, camera->calibration->FullCovariance(), &design->errors);
+    measured = "principal point error (" + FormatNumber(design->errors.principal_point_px(0), 3) + ", " +
+               FormatNumber(design->errors.principal_point_px(1), 3) + ") px and focal length error " +
+               FormatNumber(design->errors.focal_length_percent, 3) + " % measured by the calibration in " + camera_path;
+  }
+  for (const std::string* path : {&csv, &output}) {
+    if (path->empty()) continue;
+    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("budget", s.message(), kExitFailure);
+  }
+
   std::vector<Budget> budgets;
   for (Estimator estimator : design->estimators) {
     for (size_t i = 0; i < design->attitudes.size(); ++i) {
@@ -58,22 +79,17 @@ int RunBudget(const std::vector<std::string>& args) {
       budgets.push_back(*budget);
     }
   }
-  // Files first, each whole or not at all; the table last.
-  if (!csv.empty()) {
-    if (Status s = WriteFileAtomically(csv, BudgetCsv(budgets)); !s.ok()) {
-      return Fail("budget", s.message(), kExitFailure);
-    }
-  }
-  if (!output.empty()) {
-    if (Status s = WriteFileAtomically(output, BudgetYaml(budgets)); !s.ok()) {
-      return Fail("budget", s.message(), kExitFailure);
-    }
-  }
+  // Files first, all whole or none at all; the table last.
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!csv.empty()) files.emplace_back(csv, BudgetCsv(budgets));
+  if (!output.empty()) files.emplace_back(output, BudgetYaml(budgets));
+  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail("budget", s.message(), kExitFailure);
   if (!quiet) {
     std::printf("p4pcal budget: %s, target %s\n\n",
                 config.empty() ? "built-in seed design (Zhu et al. 2018, Tables 1-2)"
                                : config.c_str(),
                 design->target.Describe().c_str());
+    if (!measured.empty()) std::printf("%s\n\n", measured.c_str());
     std::fputs(BudgetTable(budgets).c_str(), stdout);
   }
   return kExitOk;

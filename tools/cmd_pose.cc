@@ -54,7 +54,8 @@ Status SaveOverlay(const ImagePose& pose, const std::string& dir, double gain) {
 
 int RunPose(const std::vector<std::string>& args) {
   std::string camera_path, target_spec, images, csv, output, sigma_text = "auto", estimator = "refined",
-                                                              overlays, detector = "auto";
+                                                              overlays, detector = "auto",
+              intrinsics_covariance = "on";
   int threads = 1;
   double fallback_sigma = 0.3, gain = 50;
   bool quiet = false;
@@ -73,6 +74,8 @@ int RunPose(const std::vector<std::string>& args) {
   flags.AddString("pixel-sigma", &sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
   flags.AddDouble("fallback-sigma", &fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
   flags.AddString("estimator", &estimator, "refined, closed_form or paper");
+  flags.AddString("intrinsics-covariance", &intrinsics_covariance,
+                  "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
   flags.AddString("detector", &detector, "checkerboard detector: auto (classic, then SB), sb or classic");
   flags.AddInt("threads", &threads, "worker threads (results keep the input order)");
   flags.AddString("save-overlays", &overlays, "directory for overlays: detected, reprojected, residuals magnified");
@@ -99,8 +102,15 @@ int RunPose(const std::vector<std::string>& args) {
   }
   if (Status s = options.Validate(); !s.ok()) return Fail("pose", s.message(), kExitUsage);
 
-  StatusOr<Intrinsics> camera = LoadCameraFile(camera_path);
-  if (!camera.ok()) return Fail("pose", camera.status().message(), kExitFailure);
+  if (intrinsics_covariance != "on" && intrinsics_covariance != "off") {
+    return Fail("pose", "--intrinsics-covariance: expected on or off, got '" + intrinsics_covariance + "'", kExitUsage);
+  }
+  StatusOr<CameraFile> camera_file = LoadCameraFileWithCalibration(camera_path);
+  if (!camera_file.ok()) return Fail("pose", camera_file.status().message(), kExitFailure);
+  const Intrinsics* camera = &camera_file->camera;
+  if (camera_file->calibration && intrinsics_covariance == "on") {
+    options.intrinsics_covariance = camera_file->calibration->FullCovariance();
+  }
   StatusOr<PlanarTarget> target = ParseTargetSpec(target_spec);
   if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
   std::vector<std::string> paths = more_images;

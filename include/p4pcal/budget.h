@@ -76,6 +76,12 @@ struct Budget {
   const BudgetTerm& term(BudgetSource source) const;  // requires has(source)
 };
 
+// Measured rather than assumed intrinsic errors: the principal-point error (dcx, dcy) from the
+// calibration's standard deviations of cx and cy (px), the focal-length error from the larger
+// relative standard deviation of fx and fy (%). `covariance` in camera.h order.
+void SetIntrinsicErrorsFromCovariance(const Intrinsics& calibrated, const IntrinsicsCovariance& covariance,
+                                      ErrorSources* errors);
+
 // The budget of `estimator` observing `target` at `camera_from_target` through `camera`.
 StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
                                const PlanarTarget& target, const Pose& camera_from_target,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct ImagePoseOptions {
   double pixel_sigma_px = 0.0;
   int min_dof_for_sigma = 10;
   double fallback_sigma_px = 0.3;
+  // The covariance of the camera's intrinsics (camera.h order), e.g. from `p4pcal calibrate`:
+  // when set, its first-order effect on each pose, S_I Cov_I S_I^T with S_I = d(pose)/d(intrinsics)
+  // at the view's points (covariance.h), is added to the pose covariance.
+  std::optional<IntrinsicsCovariance> intrinsics_covariance;
   DetectOptions detect;
   RefineOptions refine;
   int threads = 1;
@@ -41,9 +46,13 @@ struct ImagePose {
   double circle_bias_px = 0.0;             // largest bias removed (circles only)
   PoseEstimate estimate;        // valid when status == kOk
   bool has_covariance = false;
-  // quantities: the chosen estimator's covariance (refined: the Jacobian covariance; paper and
-  // closed_form: sigma^2 S S^T, their first-order propagation); parameters: the refined pose's.
+  // quantities: the total, image noise plus (when given) the intrinsics' share. The image-noise
+  // share is the chosen estimator's (refined: the Jacobian covariance; paper and closed_form:
+  // sigma^2 S S^T, their first-order propagation); parameters: the refined pose's, image noise only.
   PoseCovariance covariance;
+  Matrix6d pixels_covariance = Matrix6d::Zero();      // the image-noise share (q order)
+  bool has_intrinsics_covariance = false;
+  Matrix6d intrinsics_covariance = Matrix6d::Zero();  // the intrinsics' share (q order)
   RefinedPose refined;          // refinement details (mirror, summary), for kRefined
   double rms_px = 0.0;          // RMS reprojection error of the estimate
   std::vector<Eigen::Vector2d> reprojected;  // target points reprojected at the estimate
