@@ -240,10 +240,12 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     normal.v_inverse.push_back(vi);
     normal.ssr += j.residuals.squaredNorm();
   }
-  // Observability: S in correlation form (unit diagonal); an eigenvalue below 1e-10 of the
+  // Observability: S in correlation form (unit diagonal); an eigenvalue below 1e-13 of the
   // largest is a direction the data do not determine. Exactly degenerate sets (every view
-  // parallel to the image plane: focal length against distance) give ~1e-16; real calibrations
-  // with k1 k2 k3 strongly correlated stay above 1e-7.
+  // parallel to the image plane: focal length against distance) leave rounding, ~1e-16;
+  // determined but strongly correlated sets stay far above: the real 9x6 set gives 7e-4 with
+  // opencv5 and 2.5e-10 with opencv8 (numerator and denominator of the rational model nearly
+  // cancel), a 100-degree synthetic lens with opencv8 7e-11.
   const Eigen::VectorXd d = normal.schur.diagonal();
   for (int c = 0; c < g; ++c) {
     if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c]));
@@ -251,7 +253,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   const Eigen::VectorXd scale = d.cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd correlation = scale.asDiagonal() * normal.schur * scale.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation);
-  if (eigen.info() != Eigen::Success || !(eigen.eigenvalues()(0) > 1e-10 * eigen.eigenvalues()(g - 1))) {
+  if (eigen.info() != Eigen::Success || !(eigen.eigenvalues()(0) > 1e-13 * eigen.eigenvalues()(g - 1))) {
     std::string names;
     const Eigen::VectorXd null = eigen.eigenvectors().col(0);
     for (int c = 0; c < g; ++c) {
@@ -525,6 +527,9 @@ Status CalibrateOptions::Validate() const {
     return Status::Error("uncertainty grid must have 1..1000 cells per axis");
   }
   if (!(uncertainty_range_mm >= 0)) return Status::Error("uncertainty range must be >= 0 mm (0: median view range)");
+  if (initial) {
+    if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
+  }
   const std::vector<int> model_parameters = ModelParameters(model);
   for (const std::string& name : fixed) {
     const int index = IntrinsicParameterIndex(name);
@@ -657,6 +662,26 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
   double best_rms = std::numeric_limits<double>::infinity();
   Problem best = problem;
+  if (options.initial) {
+    starts.clear();
+    Problem candidate = problem;
+    const IntrinsicParameters p = options.initial->Parameters();
+    std::copy(p.begin(), p.end(), candidate.intrinsics.begin());
+    if (options.fix_principal_point) {
+      candidate.intrinsics[2] = cx0;
+      candidate.intrinsics[3] = cy0;
+    }
+    for (int i = 4; i < kIntr; ++i) {  // distortion outside the model or held: zero
+      if (!problem.free[i] && (i >= static_cast<int>(result.parameters.size()) ||
+                               (options.zero_tangent && (i == 6 || i == 7)))) {
+        candidate.intrinsics[i] = 0.0;
+      }
+    }
+    candidate.aspect = p[1] / p[0];
+    best_rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    best = std::move(candidate);
+    result.start = "given";
+  }
   for (auto& [name, start] : starts) {
     if (!start.ok) continue;
     if (options.fix_aspect_ratio) start.fx = start.fy = (start.fx + start.fy) / 2;
@@ -677,8 +702,8 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
     }
   }
   if (!std::isfinite(best_rms)) {
-    return Status::Error("no closed-form start: the views' homographies give no valid focal length "
-                         "(degenerate set of views: every view parallel to the image plane?)");
+    return Status::Error("degenerate set of views: the homographies do not determine the focal length fx, fy "
+                         "(every view parallel to the image plane? tilt the target in some views)");
   }
   problem = std::move(best);
 

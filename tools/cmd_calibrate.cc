@@ -152,7 +152,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   flags.AddString("output", &output, "camera file to write, OpenCV FileStorage YAML (required)");
   flags.AddString("ros", &ros, "also write a ROS camera_info YAML here");
   flags.AddString("model", &model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3) or opencv8 (+k4 k5 k6, rational)");
-  flags.AddBool("fix-aspect-ratio", &fix_aspect, "hold fy / fx at its start (1 unless Zhang's start says otherwise)");
+  flags.AddBool("fix-aspect-ratio", &fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags.AddBool("fix-principal-point", &fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
   flags.AddBool("zero-tangent", &zero_tangent, "hold p1 = p2 = 0");
   flags.AddString("fix", &fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6");

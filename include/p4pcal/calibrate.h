@@ -21,6 +21,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,7 +60,11 @@ struct CalibrationView {
 
 struct CalibrateOptions {
   CameraModel model = CameraModel::kOpenCv5;
-  bool fix_aspect_ratio = false;     // fy / fx held at its start (OpenCV's CALIB_FIX_ASPECT_RATIO)
+  // A start instead of the closed form (OpenCV's CALIB_USE_INTRINSIC_GUESS): its intrinsics,
+  // distortion included; the views' poses still come from the closed form at it.
+  std::optional<Intrinsics> initial;
+  bool fix_aspect_ratio = false;     // fy / fx held at its start: 1, or the initial camera's
+                                     // (OpenCV's CALIB_FIX_ASPECT_RATIO with a unit or given matrix)
   bool fix_principal_point = false;  // (cx, cy) held at the image centre
   bool zero_tangent = false;         // p1 = p2 = 0
   std::vector<std::string> fixed;    // parameter names held at their start (distortion: 0)
