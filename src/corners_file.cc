@@ -27,7 +27,11 @@ StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text
   auto where = [&](int line) { return source + ":" + std::to_string(line) + ": "; };
   auto close = [&](int line) -> Status {
     if (images.empty()) return Status::Ok();
-    const CornersFileImage& last = images.back();
+    CornersFileImage& last = images.back();
+    if (!last.detected) {
+      last.view.pixels_px.clear();
+      last.view.relative_sigma.clear();
+    }
     const int n = static_cast<int>(last.view.pixels_px.size());
     if (last.detected && n != points_per_image) {
       return Status::Error(where(line) + "image " + last.filename + " has " + std::to_string(n) +
@@ -50,7 +54,9 @@ StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text
     if (f.size() != 3 && f.size() != 4) {
       return Status::Error(where(number) + "expected 'filename x y level', got " + std::to_string(f.size()) + " fields");
     }
-    const bool none = f[1] == "-" && f[2] == "-" && (f.size() == 3 || f[3] == "-");
+    // A row of dashes starting an image's block is "no detection" when the block has no other
+    // row, else its first point, ignored.
+    const bool dashes = f[1] == "-" && f[2] == "-" && (f.size() == 3 || f[3] == "-");
     const bool same = !images.empty() && images.back().filename == f[0];
     if (!same) {
       if (Status s = close(number); !s.ok()) return s;
@@ -58,18 +64,17 @@ StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text
       CornersFileImage image;
       image.filename = f[0];
       image.view.name = f[0];
-      image.detected = !none;
+      image.detected = !dashes;
       images.push_back(std::move(image));
-      if (none) continue;
-    } else if (none || !images.back().detected) {
-      return Status::Error(where(number) + "image " + f[0] + " has a row of dashes (no detection) among its corners");
+    } else {
+      images.back().detected = true;
     }
     CornersFileImage& image = images.back();
     if (static_cast<int>(image.view.pixels_px.size()) >= points_per_image) {
       return Status::Error(where(number) + "image " + f[0] + " has more than " + std::to_string(points_per_image) +
                            " corners (the target's count)");
     }
-    const bool ignored = f.size() == 4 && f[3] == "-";
+    const bool ignored = dashes || (f.size() == 4 && f[3] == "-");
     double x = std::numeric_limits<double>::quiet_NaN(), y = x, level = 0;
     if (!(ignored && f[1] == "-" && f[2] == "-")) {
       if (!ParseNumber(f[1], &x) || !ParseNumber(f[2], &y)) {
@@ -104,8 +109,13 @@ std::string CornersFileText(const std::vector<CornersFileImage>& images) {
     }
     for (size_t i = 0; i < image.view.pixels_px.size(); ++i) {
       const double s = image.view.relative_sigma.empty() ? 1.0 : image.view.relative_sigma[i];
-      out << image.filename << ' ' << FormatNumber(image.view.pixels_px[i](0)) << ' '
-          << FormatNumber(image.view.pixels_px[i](1)) << ' ' << (s > 0 ? FormatNumber(std::log2(s), 12) : "-") << "\n";
+      const Eigen::Vector2d& p = image.view.pixels_px[i];
+      if (!(s > 0) || !p.allFinite()) {
+        out << image.filename << " - - -\n";  // an ignored point
+        continue;
+      }
+      out << image.filename << ' ' << FormatNumber(p(0)) << ' ' << FormatNumber(p(1)) << ' '
+          << FormatNumber(std::log2(s), 12) << "\n";
     }
   }
   return out.str();

@@ -1,6 +1,7 @@
 #include "p4pcal/camera_file.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "p4pcal/io.h"
@@ -130,6 +131,44 @@ TEST(TargetSpec, StringsAndFiles) {
   const StatusOr<PlanarTarget> bad = ParseTargetSpec(dir + "/bad.yaml");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("target.side_mm: missing"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// OpenCV's rational model (8 coefficients) through every format, and the ROS layout.
+TEST(CameraFile, RationalModelRoundTrips) {
+  Intrinsics c;
+  c.fx_px = 800.5;
+  c.fy_px = 801.25;
+  c.cx_px = 640.1;
+  c.cy_px = 359.7;
+  c.width_px = 1280;
+  c.height_px = 720;
+  c.distortion = {0.1, 0.01, 0.0003, -0.0002, 0.002, 0.5, 0.02, 0.001};
+  for (const std::string& text : {OpenCvCameraYaml(c), RosCameraInfoYaml(c, "wide")}) {
+    const Intrinsics back = ParseCameraFile(text, "cam.yaml").value();
+    EXPECT_EQ(back.Parameters(), c.Parameters()) << text;
+    EXPECT_EQ(back.width_px, 1280);
+  }
+  EXPECT_NE(RosCameraInfoYaml(c, "wide").find("rational_polynomial"), std::string::npos);
+  cv::FileStorage fs(OpenCvCameraYaml(c), cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  cv::Mat d;
+  fs["distortion_coefficients"] >> d;
+  EXPECT_EQ(d.total(), 8u);
+  // The rational model projects as OpenCV does.
+  std::vector<cv::Point3d> object = {{0.3, -0.2, 1.0}, {-0.9, 0.5, 1.0}};
+  std::vector<cv::Point2d> opencv;
+  const cv::Matx33d k(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
+  cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, opencv);
+  for (size_t i = 0; i < object.size(); ++i) {
+    const Eigen::Vector2d p = PixelFromNormalized(c, Eigen::Vector2d(object[i].x, object[i].y));
+    EXPECT_NEAR(p(0), opencv[i].x, 1e-9);
+    EXPECT_NEAR(p(1), opencv[i].y, 1e-9);
+  }
 }
 
 }  // namespace

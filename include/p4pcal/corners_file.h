@@ -3,10 +3,11 @@
 //   # filename x y level
 //   img0.png 1204.31 860.25 0        one row per target point, in target order (row-major),
 //   img0.png 1251.70 861.02 -        a point to ignore: level '-' (its x y may be '-' too)
-//   img1.png - - -                   an image without a detection: one row of dashes
+//   img1.png - - -                   an image without a detection: its only row, dashes
 //
 // `level` is mrcal's decimation level: the point's sigma is 2^level times the common sigma
-// (level 0 = full weight). Rows of an image are contiguous. Lines starting with '#' and blank
+// (level 0 = full weight). Rows of an image are contiguous. File names cannot contain
+// whitespace (the format's fields are separated by it). Lines starting with '#' and blank
 // lines are skipped; a data line has 3 fields (level 0) or 4.
 #pragma once
 

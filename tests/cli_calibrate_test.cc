@@ -1,0 +1,268 @@
+// p4pcal calibrate as users and scripts meet it, and the calibration carried into pose and budget.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/budget.h"
+#include "p4pcal/camera_file.h"
+#include "p4pcal/corners_file.h"
+#include "p4pcal/design.h"
+#include "p4pcal/io.h"
+#include "test_cli.h"
+
+namespace {
+
+using p4pcal::testing::P4pcal;
+using p4pcal::testing::RunResult;
+using p4pcal::testing::TempDir;
+
+const std::string kSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+void Write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
+
+TEST(CliCalibrate, RealSetWritesEveryOutput) {
+  const std::string dir = TempDir("calibrate_real").string();
+  const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir +
+                             "/cam.yaml --csv " + dir + "/views.csv --ros " + dir + "/ros.yaml --report " + dir +
+                             "/report --save-corners " + dir + "/corners.vnl --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("13 of 13 views"), std::string::npos) << r.output;
+  // OpenCV reads the camera file; p4pcal reads its covariance.
+  cv::FileStorage fs(dir + "/cam.yaml", cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k, d, sd, cov;
+  fs["camera_matrix"] >> k;
+  fs["distortion_coefficients"] >> d;
+  fs["intrinsics_std_dev"] >> sd;
+  fs["intrinsics_covariance"] >> cov;
+  EXPECT_EQ(k.rows, 3);
+  EXPECT_EQ(d.total(), 5u);
+  EXPECT_EQ(sd.total(), 9u);
+  EXPECT_EQ(cov.rows, 9);
+  EXPECT_EQ(static_cast<int>(fs["n_points"]), 13 * 54);
+  EXPECT_NEAR(static_cast<double>(fs["avg_reprojection_error"]), 0.1765, 5e-4);
+  const p4pcal::CameraFile cam = p4pcal::LoadCameraFileWithCalibration(dir + "/cam.yaml").value();
+  ASSERT_TRUE(cam.calibration.has_value());
+  EXPECT_EQ(cam.calibration->intrinsics_names.size(), 9u);
+  // The ROS file parses as a camera file with the same intrinsics.
+  const p4pcal::Intrinsics ros = p4pcal::LoadCameraFile(dir + "/ros.yaml").value();
+  EXPECT_EQ(ros.fx_px, cam.camera.fx_px);
+  EXPECT_EQ(ros.distortion.k3, cam.camera.distortion.k3);
+  EXPECT_EQ(YAML::LoadFile(dir + "/ros.yaml")["distortion_model"].as<std::string>(), "plumb_bob");
+  // The views CSV: the exact header, one row per image.
+  const std::vector<std::string> csv = Lines(p4pcal::ReadFile(dir + "/views.csv").value());
+  ASSERT_EQ(csv.size(), 14u);
+  EXPECT_EQ(csv[0], "image,status,n_points,n_outliers,rms_px,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,message");
+  EXPECT_NE(csv[1].find("left01.jpg,ok,54,0,"), std::string::npos) << csv[1];
+  // The report: every picture linked from report.md, each an SVG.
+  const std::string md = p4pcal::ReadFile(dir + "/report/report.md").value();
+  for (const char* name : {"residuals.svg", "residual_histogram.svg", "coverage.svg", "projection_uncertainty.svg",
+                           "view_rms.svg"}) {
+    EXPECT_NE(md.find(name), std::string::npos) << name;
+    EXPECT_EQ(p4pcal::ReadFile(dir + "/report/" + name).value().rfind("<svg", 0), 0u) << name;
+  }
+  // The saved corners calibrate to the same camera.
+  const RunResult again = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir +
+                                 "/corners.vnl --image-size 640x480 --output " + dir + "/cam2.yaml");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  const p4pcal::Intrinsics cam2 = p4pcal::LoadCameraFile(dir + "/cam2.yaml").value();
+  EXPECT_NEAR(cam2.fx_px, cam.camera.fx_px, 1e-6);
+  EXPECT_NEAR(cam2.distortion.k1, cam.camera.distortion.k1, 1e-8);
+}
+
+TEST(CliCalibrate, FailedViewsAreListedAndTheRestCalibrates) {
+  const std::string dir = TempDir("calibrate_failed").string();
+  for (const char* name : {"left01.jpg", "left02.jpg", "left03.jpg", "left04.jpg"}) {
+    std::filesystem::copy_file(kSet + "/" + name, dir + "/" + name);
+  }
+  cv::imwrite(dir + "/blank.png", cv::Mat(480, 640, CV_8U, cv::Scalar(128)));
+  Write(dir + "/broken.png", "not an image");
+  const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + dir + " --output " + dir +
+                             "/cam.yaml --csv " + dir + "/v.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("blank.png: not_found"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("broken.png: unreadable"), std::string::npos) << r.output;
+  const std::string csv = p4pcal::ReadFile(dir + "/v.csv").value();
+  EXPECT_NE(csv.find("blank.png,not_found,0,0,"), std::string::npos) << csv;
+  EXPECT_NE(r.output.find("4 of 6 views"), std::string::npos) << r.output;
+}
+
+TEST(CliCalibrate, BadInputIsRefusedWithItsReason) {
+  const std::string dir = TempDir("calibrate_bad").string();
+  const std::string out = " --output " + dir + "/cam.yaml";
+  // Fewer than 3 usable views.
+  RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + "/left01.jpg " + kSet +
+                       "/left02.jpg" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("at least 3"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cam.yaml"));
+  // Images of different sizes.
+  cv::Mat big = cv::imread(kSet + "/left03.jpg");
+  cv::resize(big, big, cv::Size(800, 600));
+  cv::imwrite(dir + "/big.png", big);
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " " + dir + "/big.png" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("big.png: image is 800x600"), std::string::npos) << r.output;
+  // A malformed corners file names its line.
+  Write(dir + "/c.vnl", "# filename x y level\na.png 1 2 0\na.png 3 x 0\n");
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/c.vnl --image-size 640x480" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("c.vnl:3:"), std::string::npos) << r.output;
+  // A model flag that fixes everything.
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model pinhole --fix fx,cx,cy --fix-aspect-ratio" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("held fixed"), std::string::npos) << r.output;
+  // A degenerate set: every view parallel to the image plane (corners of a synthetic camera).
+  std::ostringstream parallel;
+  parallel << "# filename x y level\n";
+  for (int v = 0; v < 5; ++v) {
+    const double z = 600 + 50 * v, c = std::cos(0.3 * v), s = std::sin(0.3 * v);
+    for (int row = 0; row < 6; ++row) {
+      for (int col = 0; col < 9; ++col) {
+        const double x = col * 25.0 - 100, y = row * 25.0 - 62;
+        parallel << "p" << v << ".png " << 500 * (c * x - s * y) / z + 320 << " " << 500 * (s * x + c * y) / z + 240 << " 0\n";
+      }
+    }
+  }
+  Write(dir + "/parallel.vnl", parallel.str());
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/parallel.vnl --image-size 640x480" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("degenerate"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fx"), std::string::npos) << r.output;
+  // Collinear points: only the first row of every view.
+  std::ostringstream row;
+  row << "# filename x y level\n";
+  for (const std::string& line : Lines(p4pcal::ReadFile(dir + "/parallel.vnl").value())) {
+    if (line[0] == '#') continue;
+    static int index = 0;
+    row << (index++ % 54 < 9 ? line : line.substr(0, line.rfind(' ')) + " -") << "\n";
+  }
+  Write(dir + "/row.vnl", row.str());
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/row.vnl --image-size 640x480" + out);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("collinear"), std::string::npos) << r.output;
+  // Flags.
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model fisheye" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --fix k9" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl --image-size 640" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --outlier-sigma 0.5" + out).exit_code, 2);
+  // An output that cannot be written is refused before any work.
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output /nonexistent/cam.yaml");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("/nonexistent"), std::string::npos) << r.output;
+  const RunResult help = P4pcal("calibrate --help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* flag : {"--model", "--fix-aspect-ratio", "--fix-principal-point", "--zero-tangent", "--fix",
+                           "--outlier-sigma", "--pixel-sigma", "--csv", "--report", "--threads", "--detector",
+                           "--corners", "--image-size", "--board-warp", "--ros"}) {
+    EXPECT_NE(help.output.find(flag), std::string::npos) << flag;
+  }
+}
+
+TEST(CliCalibrate, PoseCarriesTheIntrinsicsCovariance) {
+  const std::string dir = TempDir("calibrate_pose").string();
+  ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, 0);
+  const std::string pose = "pose --camera " + dir + "/cam.yaml --target checkerboard:9x6:25 --images " + kSet +
+                           "/left01.jpg --pixel-sigma 0.2 ";
+  ASSERT_EQ(P4pcal(pose + "--output " + dir + "/with.yaml --csv " + dir + "/with.csv").exit_code, 0);
+  ASSERT_EQ(P4pcal(pose + "--intrinsics-covariance off --output " + dir + "/without.yaml").exit_code, 0);
+  const YAML::Node with = YAML::LoadFile(dir + "/with.yaml")["images"][0];
+  const YAML::Node without = YAML::LoadFile(dir + "/without.yaml")["images"][0];
+  ASSERT_TRUE(with["covariance_intrinsics"].IsDefined());
+  EXPECT_FALSE(without["covariance_intrinsics"].IsDefined());
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) {
+      const double total = with["covariance"][i][j].as<double>();
+      const double parts = with["covariance_pixels"][i][j].as<double>() + with["covariance_intrinsics"][i][j].as<double>();
+      EXPECT_NEAR(total, parts, 1e-12 * (std::abs(total) + 1e-12));
+      EXPECT_EQ(with["covariance_pixels"][i][j].as<double>(), without["covariance"][i][j].as<double>());
+    }
+    // The intrinsics add variance to every quantity.
+    EXPECT_GT(with["covariance"][i][i].as<double>(), without["covariance"][i][i].as<double>());
+  }
+  // The CSV's sigma columns are the total.
+  const std::vector<std::string> csv = Lines(p4pcal::ReadFile(dir + "/with.csv").value());
+  std::vector<std::string> fields;
+  std::stringstream row(csv[1]);
+  for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+  EXPECT_NEAR(std::stod(fields[9]), std::sqrt(with["covariance"][0][0].as<double>()), 1e-9);
+}
+
+TEST(CliCalibrate, BudgetTakesMeasuredIntrinsicErrors) {
+  const std::string dir = TempDir("calibrate_budget").string();
+  ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, 0);
+  const RunResult r = P4pcal("budget --camera " + dir + "/cam.yaml --estimators refined --csv " + dir + "/b.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("measured by the calibration"), std::string::npos) << r.output;
+  // Against the library with those error sizes.
+  const p4pcal::CameraFile cam = p4pcal::LoadCameraFileWithCalibration(dir + "/cam.yaml").value();
+  p4pcal::SystemDesign seed = p4pcal::SeedDesign();
+  p4pcal::SetIntrinsicErrorsFromCovariance(cam.camera, cam.calibration->FullCovariance(), &seed.errors);
+  const double sd_cx = std::sqrt(cam.calibration->FullCovariance()(2, 2));
+  EXPECT_EQ(seed.errors.principal_point_px(0), sd_cx);
+  const p4pcal::Pose pose = p4pcal::Pose::FromAttitude(seed.attitudes[0], seed.translation_mm);
+  const p4pcal::Budget b = p4pcal::ComputeBudget(p4pcal::Estimator::kRefined, seed.camera, seed.target, pose, seed.errors).value();
+  const std::string csv = p4pcal::ReadFile(dir + "/b.csv").value();
+  const std::string expected = ",tx,principal_point," +
+                               p4pcal::FormatNumber(b.term(p4pcal::BudgetSource::kPrincipalPoint).first_order(3));
+  EXPECT_NE(csv.find(expected), std::string::npos) << expected;
+  // A camera file without a covariance is refused.
+  const RunResult plain = P4pcal("budget --camera " + kSet + "/camera.yaml");
+  EXPECT_EQ(plain.exit_code, 1);
+  EXPECT_NE(plain.output.find("intrinsics_covariance: missing"), std::string::npos) << plain.output;
+}
+
+TEST(CornersFile, ParsesMrcalsFormatAndNamesBadLines) {
+  const std::string text =
+      "# filename x y level\n"
+      "a.png 1 2 0\na.png 3 4 1\na.png - - -\na.png 7 8 -\n"
+      "b.png - - -\n"
+      "c.png 1.5 2.5\nc.png 3 4\nc.png 5 6\nc.png 7 8\n";
+  const auto images = p4pcal::ParseCornersFile(text, "c.vnl", 4).value();
+  ASSERT_EQ(images.size(), 3u);
+  EXPECT_TRUE(images[0].detected);
+  EXPECT_EQ(images[0].view.relative_sigma, (std::vector<double>{1, 2, 0, 0}));
+  EXPECT_EQ(images[0].view.pixels_px[1], Eigen::Vector2d(3, 4));
+  EXPECT_FALSE(images[1].detected);
+  EXPECT_EQ(images[2].view.pixels_px[0], Eigen::Vector2d(1.5, 2.5));
+  // Written and read back.
+  const auto back = p4pcal::ParseCornersFile(p4pcal::CornersFileText(images), "w", 4).value();
+  EXPECT_EQ(back[0].view.relative_sigma, images[0].view.relative_sigma);
+  EXPECT_EQ(back[2].view.pixels_px[3], images[2].view.pixels_px[3]);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"a.png 1 2 0\na.png 1 2 0 9\n", "c.vnl:2: expected"},
+      {"a.png 1 2 0\na.png 1 2 0\na.png 1 2 0\n", "has 3 corners"},
+      {"a.png 1 2 0\na.png 1 2 0\na.png 1 2 0\na.png 1 2 0\nb.png - - -\na.png 1 2 0\n", "c.vnl:6: image a.png appears in two"},
+      {"a.png 1 2 0\na.png 1 2 0\na.png 1 2 0\na.png 1 2 0\na.png 1 2 0\n", "c.vnl:5: image a.png has more than 4"},
+      {"a.png 1 2 -3\n", "c.vnl:1: level"},
+      {"a.png 1 nan 0\n", "c.vnl:1: x and y"},
+      {"# only a comment\n", "no corners"},
+  };
+  for (const auto& [input, expected] : bad) {
+    const auto r = p4pcal::ParseCornersFile(input, "c.vnl", 4);
+    ASSERT_FALSE(r.ok()) << input;
+    EXPECT_NE(r.status().message().find(expected), std::string::npos) << r.status().message();
+  }
+}
+
+}  // namespace
