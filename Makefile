@@ -11,10 +11,16 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 demo: build
+	@mkdir -p $(BUILD)/demo
 	@$(BUILD)/p4pcal budget
 	@echo
-	@echo "p4pcal pose on the real chessboard set (data/opencv-chessboard-9x6-left):"
-	@$(BUILD)/p4pcal pose --camera data/opencv-chessboard-9x6-left/camera.yaml \
+	@echo "p4pcal calibrate on the real chessboard set (data/opencv-chessboard-9x6-left):"
+	@$(BUILD)/p4pcal calibrate --target checkerboard:9x6:25 --images data/opencv-chessboard-9x6-left \
+	  --output $(BUILD)/demo/left-camera.yaml --csv $(BUILD)/demo/left-views.csv --report $(BUILD)/demo/report \
+	  --threads $(JOBS)
+	@echo
+	@echo "p4pcal pose on the same set with that camera (intrinsics covariance included in the sigmas):"
+	@$(BUILD)/p4pcal pose --camera $(BUILD)/demo/left-camera.yaml \
 	  --target checkerboard:9x6:25 --images data/opencv-chessboard-9x6-left --threads $(JOBS)
 	@echo
 	@echo "p4pcal pose on the seed's 4-marker square rendered at the Table 4 attitudes (data/seed-square-table4):"

@@ -8,3 +8,9 @@ target_link_libraries(detect_bench PRIVATE p4pcal benchmark::benchmark ${OpenCV_
 target_include_directories(detect_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(detect_bench PRIVATE ${P4PCAL_WARNINGS})
 target_compile_definitions(detect_bench PRIVATE P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(calibrate_bench calibrate_bench.cc)
+target_link_libraries(calibrate_bench PRIVATE p4pcal benchmark::benchmark ${OpenCV_LIBS})
+target_include_directories(calibrate_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(calibrate_bench PRIVATE ${P4PCAL_WARNINGS})
+target_compile_definitions(calibrate_bench PRIVATE P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,7 @@
 #include "p4pcal/calibrate.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -567,6 +568,9 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
                                 const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (width_px <= 0 || height_px <= 0) return Status::Error("image size must be positive");
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
   if (target.size() < 4) return Status::Error("the target has fewer than 4 points");
   Calibration result;
   result.model = options.model;
@@ -771,6 +775,8 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   }
 
   // The uncertainty.
+  result.solve_seconds = seconds(started);
+  const Clock::time_point uncertainty_started = Clock::now();
   StatusOr<Normal> normal = BuildNormal(problem);
   if (!normal.ok()) return normal.status();
   result.n_points = problem.NumPoints();
@@ -849,6 +855,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
         problem, *normal, result.camera, result.sigma_px, r, options.uncertainty_grid_cols,
         options.uncertainty_grid_rows));
   }
+  result.uncertainty_seconds = seconds(uncertainty_started);
   return result;
 }
 

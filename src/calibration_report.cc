@@ -189,25 +189,34 @@ std::string Uncertainty(const Calibration& c) {
   const double s = ImageScale(c.camera);
   double lo = INFINITY, hi = 0;
   for (double v : u.sigma_px) {
-    if (std::isfinite(v)) {
+    if (std::isfinite(v) && v > 0) {
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
   }
   Svg svg(c.camera.width_px * s, c.camera.height_px * s,
-          "Projection uncertainty (px, worst direction) at " + N(u.range_mm) + " mm: " + N(lo) + " .. " + N(hi));
+          "Projection uncertainty (px, worst direction) at " + FormatNumber(u.range_mm, 4) + " mm: " +
+              FormatNumber(lo, 3) + " .. " + FormatNumber(hi, 3) + " px; contours 1-2-5");
+  // Colour on a log scale (the corners outside the data are orders of magnitude above the centre).
+  const double log_lo = std::log(std::max(lo, 1e-12)), log_hi = std::log(std::max(hi, 1e-12));
   const double cw = c.camera.width_px * s / u.cols, ch = c.camera.height_px * s / u.rows;
   for (int r = 0; r < u.rows; ++r) {
     for (int col = 0; col < u.cols; ++col) {
       const double v = u.sigma_px[r * u.cols + col];
-      svg.Rect(col * cw, r * ch, cw + 0.5, ch + 0.5, std::isfinite(v) ? Heat(hi > lo ? (v - lo) / (hi - lo) : 0) : "#ccc");
+      const double t = log_hi > log_lo && v > 0 ? (std::log(v) - log_lo) / (log_hi - log_lo) : 0;
+      svg.Rect(col * cw, r * ch, cw + 0.5, ch + 0.5, std::isfinite(v) ? Heat(t) : "#ccc");
     }
   }
-  for (int k = 1; k <= 4; ++k) Contour(&svg, u, lo + (hi - lo) * k / 5, s, s);
-  for (int r = 0; r < u.rows; r += 2) {
-    for (int col = 0; col < u.cols; col += 2) {
+  for (double decade = 1e-4; decade < 1e4; decade *= 10) {
+    for (double m : {1.0, 2.0, 5.0}) {
+      if (m * decade > lo && m * decade < hi) Contour(&svg, u, m * decade, s, s);
+    }
+  }
+  const int step = std::max(1, u.cols / 8);
+  for (int r = step / 2; r < u.rows; r += step) {
+    for (int col = step / 2; col < u.cols; col += step) {
       const double v = u.sigma_px[r * u.cols + col];
-      if (std::isfinite(v)) svg.Text((col + 0.5) * cw, (r + 0.5) * ch + 4, N(v), "middle");
+      if (std::isfinite(v)) svg.Text((col + 0.5) * cw, (r + 0.5) * ch + 4, FormatNumber(v, 2), "middle");
     }
   }
   svg.Frame();

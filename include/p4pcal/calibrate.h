@@ -76,8 +76,8 @@ struct CalibrateOptions {
   int threads = 1;
   // The projection-uncertainty grid: cells across the image, and the range of the points
   // (mm from the camera; 0: the median distance of the views' target origins).
-  int uncertainty_grid_cols = 16;
-  int uncertainty_grid_rows = 12;
+  int uncertainty_grid_cols = 32;
+  int uncertainty_grid_rows = 24;
   double uncertainty_range_mm = 0.0;
 
   Status Validate() const;  // names the offending field or parameter
@@ -128,7 +128,9 @@ struct Calibration {
   std::vector<CalibratedView> views;  // one per input view, in input order
   std::vector<ProjectionUncertainty> projection_uncertainty;  // at the range, then at infinity
   int iterations = 0;
-  std::string start;            // which closed-form start was kept
+  std::string start;            // which start was kept: zhang, zhang_centred_principal_point, given
+  double solve_seconds = 0.0;        // wall time of the start and the solves
+  double uncertainty_seconds = 0.0;  // of the covariances and the projection-uncertainty grids
 
   Eigen::VectorXd StdDev() const;  // per entry of `parameters`
   // The calibration record camera files carry (camera_file.h).

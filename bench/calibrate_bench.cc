@@ -1,0 +1,162 @@
+// Intrinsic calibration, the solve alone (detection excluded), against cv::calibrateCamera on
+// the same corners with the same model (opencv5: OpenCV's default flags). Names:
+//   Calibrate/<p4pcal|opencv|opencv_extended>/<left13|synthetic120>
+// left13: the real 9x6 set's corners (p4pcal's detector); synthetic120: 120 views of a 9x6
+// board by a 1280x960 camera with distortion, 0.3 px noise. p4pcal's time includes its
+// covariance and projection-uncertainty grids (counter `uncertainty_share`); OpenCV's
+// calibrateCamera returns no uncertainty, calibrateCameraExtended its standard deviations.
+// Every p4pcal result is checked against OpenCV's outside the timed loop.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "p4pcal/calibrate.h"
+#include "p4pcal/detect.h"
+
+namespace {
+
+using namespace p4pcal;
+
+struct Set {
+  PlanarTarget board;
+  int width = 0, height = 0;
+  std::vector<CalibrationView> views;
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+};
+
+void FillOpenCv(Set* s) {
+  for (const CalibrationView& v : s->views) {
+    s->object.emplace_back();
+    s->image.emplace_back();
+    for (int i = 0; i < s->board.size(); ++i) {
+      s->object.back().emplace_back(s->board.points_mm[i](0), s->board.points_mm[i](1), 0.f);
+      s->image.back().emplace_back(v.pixels_px[i](0), v.pixels_px[i](1));
+    }
+  }
+}
+
+Set Left13() {
+  Set s;
+  s.board = MakeCheckerboardTarget(9, 6, 25).value();
+  s.width = 640;
+  s.height = 480;
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left")) {
+    if (e.path().extension() == ".jpg") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
+    const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), s.board);
+    if (d.status == DetectionStatus::kOk) s.views.push_back({f, d.pixels, {}, "ok", ""});
+  }
+  FillOpenCv(&s);
+  return s;
+}
+
+Set Synthetic(int count) {
+  Set s;
+  s.board = MakeCheckerboardTarget(9, 6, 30).value();
+  Intrinsics camera;
+  camera.fx_px = 1000;
+  camera.fy_px = 1002;
+  camera.cx_px = 645.3;
+  camera.cy_px = 478.1;
+  camera.width_px = s.width = 1280;
+  camera.height_px = s.height = 960;
+  camera.distortion = {-0.25, 0.08, 0.0008, -0.0005, -0.01};
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> tilt(-35, 35), spin(-30, 30), depth(500, 900), unit(-1, 1);
+  std::normal_distribution<double> noise(0, 0.3);
+  while (static_cast<int>(s.views.size()) < count) {
+    const double z = depth(rng);
+    const Pose pose{(Eigen::AngleAxisd(tilt(rng) * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(tilt(rng) * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(spin(rng) * M_PI / 180, Eigen::Vector3d::UnitZ()))
+                        .toRotationMatrix(),
+                    Eigen::Vector3d(unit(rng) * 0.45 * z * 1.28, unit(rng) * 0.45 * z * 0.96, z)};
+    StatusOr<std::vector<Eigen::Vector2d>> px = ProjectTarget(camera, pose, s.board);
+    if (!px.ok()) continue;
+    bool inside = true;
+    for (Eigen::Vector2d& p : *px) {
+      inside = inside && p(0) > 20 && p(1) > 20 && p(0) < 1259 && p(1) < 939;
+      p += Eigen::Vector2d(noise(rng), noise(rng));
+    }
+    if (inside) s.views.push_back({"synthetic", *px, {}, "ok", ""});
+  }
+  FillOpenCv(&s);
+  return s;
+}
+
+const Set& GetSet(int which) {
+  static const Set sets[2] = {Left13(), Synthetic(120)};
+  return sets[which];
+}
+
+double OpenCv(const Set& s, cv::Mat* k, cv::Mat* dist, bool extended) {
+  std::vector<cv::Mat> rvecs, tvecs;
+  if (!extended) return cv::calibrateCamera(s.object, s.image, cv::Size(s.width, s.height), *k, *dist, rvecs, tvecs);
+  cv::Mat sd_i, sd_e, errors;
+  return cv::calibrateCamera(s.object, s.image, cv::Size(s.width, s.height), *k, *dist, rvecs, tvecs, sd_i, sd_e,
+                             errors);
+}
+
+void BM_P4pcal(benchmark::State& state) {
+  const Set& s = GetSet(static_cast<int>(state.range(0)));
+  // Outside the timed loop: the same minimum as OpenCV (whose default stop is 30 iterations:
+  // it may stop a little short, so the RMS agrees to 1e-5 relative, the intrinsics well within
+  // a standard deviation).
+  {
+    const Calibration c = Calibrate(s.board, s.width, s.height, s.views).value();
+    cv::Mat k, d;
+    const double rms = OpenCv(s, &k, &d, false);
+    if (std::abs(c.rms_px - rms) > 1e-5 * rms || std::abs(c.camera.fx_px - k.at<double>(0, 0)) > c.StdDev()(0)) {
+      std::fprintf(stderr, "calibrate_bench: p4pcal (rms %.9g, fx %.9g) differs from OpenCV (rms %.9g, fx %.9g)\n",
+                   c.rms_px, c.camera.fx_px, rms, k.at<double>(0, 0));
+      std::abort();
+    }
+  }
+  double total = 0, uncertainty = 0;
+  for (auto _ : state) {
+    const StatusOr<Calibration> c = Calibrate(s.board, s.width, s.height, s.views);
+    benchmark::DoNotOptimize(c.ok());
+    total += c->solve_seconds + c->uncertainty_seconds;
+    uncertainty += c->uncertainty_seconds;
+  }
+  state.counters["uncertainty_share"] = uncertainty / total;
+}
+
+void BM_OpenCv(benchmark::State& state) {
+  const Set& s = GetSet(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    cv::Mat k, d;
+    benchmark::DoNotOptimize(OpenCv(s, &k, &d, false));
+  }
+}
+
+void BM_OpenCvExtended(benchmark::State& state) {
+  const Set& s = GetSet(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    cv::Mat k, d;
+    benchmark::DoNotOptimize(OpenCv(s, &k, &d, true));
+  }
+}
+
+void Sets(benchmark::internal::Benchmark* b) { b->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond); }
+
+}  // namespace
+
+BENCHMARK(BM_P4pcal)->Name("Calibrate/p4pcal")->Apply(Sets);
+BENCHMARK(BM_OpenCv)->Name("Calibrate/opencv")->Apply(Sets);
+BENCHMARK(BM_OpenCvExtended)->Name("Calibrate/opencv_extended")->Apply(Sets);
+BENCHMARK_MAIN();
