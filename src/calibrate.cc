@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <set>
@@ -487,6 +488,240 @@ double SquaredSum(const std::vector<std::vector<double>>& norms) {
   return ssr;
 }
 
+// The views' usable points (with mrcal's warp basis over the board's extent) into `problem`,
+// each input view's status into `out`; the homography of each usable view.
+std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
+                                          Problem* problem, std::vector<CalibratedView>* out_views) {
+  Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
+  for (const Eigen::Vector2d& p : target.points_mm) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector2d half = ((hi - lo) / 2).cwiseMax(1e-300);
+  const Eigen::Vector2d mid = (hi + lo) / 2;
+  out_views->resize(views.size());
+  std::vector<Eigen::Matrix3d> homographies;
+  for (size_t v = 0; v < views.size(); ++v) {
+    const CalibrationView& in = views[v];
+    CalibratedView& out = (*out_views)[v];
+    out.name = in.name;
+    out.status = in.status;
+    out.message = in.message;
+    if (in.status != "ok") continue;
+    out.status = "not_used";
+    out.residuals_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    out.points_px = out.residuals_px;
+    if (static_cast<int>(in.pixels_px.size()) != target.size()) {
+      out.message = "has " + std::to_string(in.pixels_px.size()) + " points, the target " + std::to_string(target.size());
+      continue;
+    }
+    if (!in.relative_sigma.empty() && in.relative_sigma.size() != in.pixels_px.size()) {
+      out.message = "relative sigmas do not match the points";
+      continue;
+    }
+    ViewPoints p;
+    for (int i = 0; i < target.size(); ++i) {
+      const double s = in.relative_sigma.empty() ? 1.0 : in.relative_sigma[i];
+      if (!(s > 0) || !std::isfinite(s) || !in.pixels_px[i].allFinite()) continue;
+      const Eigen::Vector2d xr = (target.points_mm[i] - mid).cwiseQuotient(half);
+      p.index.push_back(i);
+      p.xy_mm.push_back(target.points_mm[i]);
+      p.warp_basis.emplace_back(1 - xr(0) * xr(0), 1 - xr(1) * xr(1));
+      p.pixels_px.push_back(in.pixels_px[i]);
+      p.inverse_sigma.push_back(1.0 / s);
+    }
+    if (p.size() < 4) {
+      out.message = "fewer than 4 usable points";
+      continue;
+    }
+    const Eigen::Matrix3d h = Homography(p);
+    if (h.isZero()) {
+      out.message = "degenerate points (collinear?): no homography";
+      continue;
+    }
+    out.used = true;
+    out.status = "ok";
+    problem->view.push_back(static_cast<int>(v));
+    problem->points.push_back(std::move(p));
+    homographies.push_back(h);
+  }
+  return homographies;
+}
+
+// The start: Zhang with the principal point free and at the centre (the better one is kept), or
+// the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
+Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
+                   int height_px, Problem* problem, std::string* start_name) {
+  const int model_size = static_cast<int>(ModelParameters(options.model).size());
+  const double cx0 = (width_px - 1) / 2.0, cy0 = (height_px - 1) / 2.0;
+  std::vector<std::pair<std::string, Start>> starts;
+  if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
+  starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
+  double best_rms = std::numeric_limits<double>::infinity();
+  Problem best = *problem;
+  if (options.initial) {
+    starts.clear();
+    Problem candidate = *problem;
+    const IntrinsicParameters p = options.initial->Parameters();
+    std::copy(p.begin(), p.end(), candidate.intrinsics.begin());
+    if (options.fix_principal_point) {
+      candidate.intrinsics[2] = cx0;
+      candidate.intrinsics[3] = cy0;
+    }
+    for (int i = 4; i < kIntr; ++i) {  // distortion outside the model or held: zero
+      if (!problem->free[i] && (i >= static_cast<int>(model_size) ||
+                               (options.zero_tangent && (i == 6 || i == 7)))) {
+        candidate.intrinsics[i] = 0.0;
+      }
+    }
+    candidate.aspect = p[1] / p[0];
+    best_rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    best = std::move(candidate);
+    *start_name = "given";
+  }
+  for (auto& [name, start] : starts) {
+    if (!start.ok) continue;
+    if (options.fix_aspect_ratio) start.fx = start.fy = (start.fx + start.fy) / 2;
+    // A principal point outside the image is not a start worth refining.
+    if (start.cx < 0 || start.cx > width_px - 1 || start.cy < 0 || start.cy > height_px - 1) continue;
+    Problem candidate = *problem;
+    candidate.intrinsics.fill(0.0);
+    candidate.intrinsics[0] = start.fx;
+    candidate.intrinsics[1] = start.fy;
+    candidate.intrinsics[2] = start.cx;
+    candidate.intrinsics[3] = start.cy;
+    candidate.aspect = start.fy / start.fx;
+    const double rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    if (rms < best_rms) {
+      best_rms = rms;
+      best = std::move(candidate);
+      *start_name = name;
+    }
+  }
+  if (!std::isfinite(best_rms)) {
+    return Status::Error("degenerate set of views: the homographies do not determine the focal length fx, fy "
+                         "(every view parallel to the image plane? tilt the target in some views)");
+  }
+  *problem = std::move(best);
+  return Status::Ok();
+}
+
+// Outlier passes: points beyond K sigma leave the solve (listed per view), which is re-solved,
+// until none is left or the passes run out. A view left with fewer than 4 points leaves too.
+Status RejectOutliers(const CalibrateOptions& options, int n_global, Problem* problem, Calibration* result,
+                      const std::function<Status()>& solve) {
+  auto dof = [&] { return 2 * problem->NumPoints() - n_global - kPose * static_cast<int>(problem->points.size()); };
+    for (int pass = 0; pass < options.max_outlier_passes; ++pass) {
+      const std::vector<std::vector<double>> norms = ResidualNorms(*problem);
+      if (dof() <= 0) break;
+      const double sigma = options.pixel_sigma_px > 0 ? 1.0 : std::sqrt(SquaredSum(norms) / dof());
+      // With a given sigma the whitened residuals are in px: compare with K * sigma px.
+      const double limit = options.outlier_sigma * (options.pixel_sigma_px > 0 ? options.pixel_sigma_px : sigma);
+      int dropped = 0;
+      for (size_t v = 0; v < problem->points.size(); ++v) {
+        ViewPoints& p = problem->points[v];
+        ViewPoints kept;
+        for (int i = 0; i < p.size(); ++i) {
+          if (norms[v][i] > limit) {
+            result->views[problem->view[v]].outliers.push_back(p.index[i]);
+            ++dropped;
+            continue;
+          }
+          kept.index.push_back(p.index[i]);
+          kept.xy_mm.push_back(p.xy_mm[i]);
+          kept.warp_basis.push_back(p.warp_basis[i]);
+          kept.pixels_px.push_back(p.pixels_px[i]);
+          kept.inverse_sigma.push_back(p.inverse_sigma[i]);
+        }
+        p = std::move(kept);
+      }
+      // A view left with fewer than 4 points no longer fixes its pose: it leaves the solve.
+      for (size_t v = problem->points.size(); v-- > 0;) {
+        if (problem->points[v].size() >= 4) continue;
+        CalibratedView& out = result->views[problem->view[v]];
+        out.used = false;
+        out.status = "not_used";
+        out.message = "fewer than 4 points left after outlier rejection";
+        problem->points.erase(problem->points.begin() + v);
+        problem->poses.erase(problem->poses.begin() + v);
+        problem->view.erase(problem->view.begin() + v);
+      }
+      if (problem->points.size() < 3) return Status::Error("fewer than 3 views left after outlier rejection");
+      result->n_outliers += dropped;
+      if (dropped == 0) break;
+      if (Status s = solve(); !s.ok()) return s;
+    }
+  return Status::Ok();
+}
+
+// Per view: pose, its covariance with the intrinsics' share, residuals in px; the RMS.
+void FillViews(const Problem& problem, const Normal& normal, double s2, Calibration* result) {
+  double ssr_px = 0;
+  ViewJacobian j;
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    CalibratedView& out = result->views[problem.view[v]];
+    const std::array<double, kPose>& x = problem.poses[v];
+    const Eigen::Vector3d rvec(x[0], x[1], x[2]);
+    out.camera_from_target = {RotationFromRvec(rvec), Eigen::Vector3d(x[3], x[4], x[5])};
+    const Eigen::Matrix<double, 6, 6>& vi = normal.v_inverse[v];
+    const Eigen::MatrixXd wv = normal.w[v].transpose();  // 6 x g
+    const Matrix6d cov_pose = s2 * (vi + vi * wv * normal.schur_inverse * wv.transpose() * vi);
+    const Matrix6d a = PoseQuantitiesJacobian(out.camera_from_target);
+    out.covariance = a * cov_pose * a.transpose();
+    Linearize(problem, v, &j);
+    const ViewPoints& p = problem.points[v];
+    double view_ssr = 0;
+    for (int i = 0; i < p.size(); ++i) {
+      const Eigen::Vector2d r = j.residuals.segment<2>(2 * i) / p.inverse_sigma[i];
+      out.residuals_px[p.index[i]] = r;
+      out.points_px[p.index[i]] = p.pixels_px[i];
+      view_ssr += r.squaredNorm();
+    }
+    out.n_points = p.size();
+    out.rms_px = std::sqrt(view_ssr / p.size());
+    ssr_px += view_ssr;
+    if (!out.outliers.empty()) {
+      out.message = std::to_string(out.outliers.size()) + " outlier" + (out.outliers.size() == 1 ? "" : "s") + " dropped (points";
+      for (int i : out.outliers) out.message += " " + std::to_string(i + 1);
+      out.message += ")";
+    }
+  }
+  result->rms_px = std::sqrt(ssr_px / result->n_points);
+
+}
+
+// Per camera.h parameter: estimated (in the model, not held by a flag or by name).
+std::vector<bool> FreeParameters(const CalibrateOptions& options) {
+  std::vector<bool> free(kIntr, false);
+  for (int i : ModelParameters(options.model)) free[i] = true;
+  if (options.fix_aspect_ratio) free[1] = false;  // fy = aspect fx
+  if (options.fix_principal_point) free[2] = free[3] = false;
+  if (options.zero_tangent) free[6] = free[7] = false;
+  for (const std::string& name : options.fixed) free[IntrinsicParameterIndex(name)] = false;
+  return free;
+}
+
+// sigma^2 S^-1 into the intrinsics' (camera.h order) and the warp's covariance.
+void FillCovariance(const Problem& problem, const Normal& normal, double s2, Calibration* result) {
+  const Eigen::MatrixXd cov_g = s2 * normal.schur_inverse;
+  const std::vector<int>& columns = normal.columns;
+  for (size_t a = 0; a < columns.size(); ++a) {
+    for (size_t b = 0; b < columns.size(); ++b) {
+      if (columns[a] < kIntr && columns[b] < kIntr) {
+        result->covariance(columns[a], columns[b]) = cov_g(a, b);
+      } else if (columns[a] >= kIntr && columns[b] >= kIntr) {
+        result->board_warp_covariance(columns[a] - kIntr, columns[b] - kIntr) = cov_g(a, b);
+      }
+    }
+  }
+  if (problem.fix_aspect) {  // fy = aspect * fx
+    result->covariance.row(1) = problem.aspect * result->covariance.row(0);
+    result->covariance.col(1) = problem.aspect * result->covariance.col(0);
+  }
+  for (int i : result->parameters) result->free.push_back(problem.free[i]);
+  if (problem.fix_aspect) result->free[1] = true;  // estimated, through fx
+}
+
 }  // namespace
 
 const char* CameraModelName(CameraModel model) {
@@ -576,75 +811,15 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   result.model = options.model;
   result.parameters = ModelParameters(options.model);
 
-  // Which parameters are estimated.
   Problem problem;
-  problem.free.assign(kIntr, false);
-  for (int i : result.parameters) problem.free[i] = true;
+  problem.free = FreeParameters(options);
   problem.fix_aspect = options.fix_aspect_ratio;
-  problem.board_warp = false;
-  if (options.fix_aspect_ratio) problem.free[1] = false;
-  if (options.fix_principal_point) problem.free[2] = problem.free[3] = false;
-  if (options.zero_tangent) problem.free[6] = problem.free[7] = false;
-  for (const std::string& name : options.fixed) problem.free[IntrinsicParameterIndex(name)] = false;
   if (problem.FreeIntrinsics() == 0) {
     return Status::Error(std::string("every parameter of the ") + CameraModelName(options.model) +
                          " model is held fixed: nothing to calibrate");
   }
 
-  // The usable views' points, with mrcal's warp basis over the board's extent.
-  Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
-  for (const Eigen::Vector2d& p : target.points_mm) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const Eigen::Vector2d half = ((hi - lo) / 2).cwiseMax(1e-300);
-  const Eigen::Vector2d mid = (hi + lo) / 2;
-  result.views.resize(views.size());
-  std::vector<Eigen::Matrix3d> homographies;
-  for (size_t v = 0; v < views.size(); ++v) {
-    const CalibrationView& in = views[v];
-    CalibratedView& out = result.views[v];
-    out.name = in.name;
-    out.status = in.status;
-    out.message = in.message;
-    if (in.status != "ok") continue;
-    out.status = "not_used";
-    out.residuals_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
-    out.points_px = out.residuals_px;
-    if (static_cast<int>(in.pixels_px.size()) != target.size()) {
-      out.message = "has " + std::to_string(in.pixels_px.size()) + " points, the target " + std::to_string(target.size());
-      continue;
-    }
-    if (!in.relative_sigma.empty() && in.relative_sigma.size() != in.pixels_px.size()) {
-      out.message = "relative sigmas do not match the points";
-      continue;
-    }
-    ViewPoints p;
-    for (int i = 0; i < target.size(); ++i) {
-      const double s = in.relative_sigma.empty() ? 1.0 : in.relative_sigma[i];
-      if (!(s > 0) || !std::isfinite(s) || !in.pixels_px[i].allFinite()) continue;
-      const Eigen::Vector2d xr = (target.points_mm[i] - mid).cwiseQuotient(half);
-      p.index.push_back(i);
-      p.xy_mm.push_back(target.points_mm[i]);
-      p.warp_basis.emplace_back(1 - xr(0) * xr(0), 1 - xr(1) * xr(1));
-      p.pixels_px.push_back(in.pixels_px[i]);
-      p.inverse_sigma.push_back(1.0 / s);
-    }
-    if (p.size() < 4) {
-      out.message = "fewer than 4 usable points";
-      continue;
-    }
-    const Eigen::Matrix3d h = Homography(p);
-    if (h.isZero()) {
-      out.message = "degenerate points (collinear?): no homography";
-      continue;
-    }
-    out.used = true;
-    out.status = "ok";
-    problem.view.push_back(static_cast<int>(v));
-    problem.points.push_back(std::move(p));
-    homographies.push_back(h);
-  }
+  const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, &problem, &result.views);
   const int usable = static_cast<int>(problem.points.size());
   if (usable < 3) {
     std::string why;
@@ -659,57 +834,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   }
   problem.poses.resize(usable);
 
-  // The start: Zhang with the principal point free and at the centre; the better one is kept.
-  const double cx0 = (width_px - 1) / 2.0, cy0 = (height_px - 1) / 2.0;
-  std::vector<std::pair<std::string, Start>> starts;
-  if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
-  starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
-  double best_rms = std::numeric_limits<double>::infinity();
-  Problem best = problem;
-  if (options.initial) {
-    starts.clear();
-    Problem candidate = problem;
-    const IntrinsicParameters p = options.initial->Parameters();
-    std::copy(p.begin(), p.end(), candidate.intrinsics.begin());
-    if (options.fix_principal_point) {
-      candidate.intrinsics[2] = cx0;
-      candidate.intrinsics[3] = cy0;
-    }
-    for (int i = 4; i < kIntr; ++i) {  // distortion outside the model or held: zero
-      if (!problem.free[i] && (i >= static_cast<int>(result.parameters.size()) ||
-                               (options.zero_tangent && (i == 6 || i == 7)))) {
-        candidate.intrinsics[i] = 0.0;
-      }
-    }
-    candidate.aspect = p[1] / p[0];
-    best_rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
-    best = std::move(candidate);
-    result.start = "given";
-  }
-  for (auto& [name, start] : starts) {
-    if (!start.ok) continue;
-    if (options.fix_aspect_ratio) start.fx = start.fy = (start.fx + start.fy) / 2;
-    // A principal point outside the image is not a start worth refining.
-    if (start.cx < 0 || start.cx > width_px - 1 || start.cy < 0 || start.cy > height_px - 1) continue;
-    Problem candidate = problem;
-    candidate.intrinsics.fill(0.0);
-    candidate.intrinsics[0] = start.fx;
-    candidate.intrinsics[1] = start.fy;
-    candidate.intrinsics[2] = start.cx;
-    candidate.intrinsics[3] = start.cy;
-    candidate.aspect = start.fy / start.fx;
-    const double rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
-    if (rms < best_rms) {
-      best_rms = rms;
-      best = std::move(candidate);
-      result.start = name;
-    }
-  }
-  if (!std::isfinite(best_rms)) {
-    return Status::Error("degenerate set of views: the homographies do not determine the focal length fx, fy "
-                         "(every view parallel to the image plane? tilt the target in some views)");
-  }
-  problem = std::move(best);
+  if (Status s = ChooseStart(options, homographies, width_px, height_px, &problem, &result.start); !s.ok()) return s;
 
   // The solve: the rational model in two stages, then the warp, then the outlier passes.
   auto solve = [&](const std::vector<bool>& free) -> Status {
@@ -730,47 +855,9 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
     if (Status s = solve(problem.free); !s.ok()) return s;
   }
   const int n_global = problem.FreeIntrinsics() + (problem.board_warp ? kWarp : 0);
-  auto dof = [&] { return 2 * problem.NumPoints() - n_global - kPose * static_cast<int>(problem.points.size()); };
   if (options.outlier_sigma > 0) {
-    for (int pass = 0; pass < options.max_outlier_passes; ++pass) {
-      const std::vector<std::vector<double>> norms = ResidualNorms(problem);
-      if (dof() <= 0) break;
-      const double sigma = options.pixel_sigma_px > 0 ? 1.0 : std::sqrt(SquaredSum(norms) / dof());
-      // With a given sigma the whitened residuals are in px: compare with K * sigma px.
-      const double limit = options.outlier_sigma * (options.pixel_sigma_px > 0 ? options.pixel_sigma_px : sigma);
-      int dropped = 0;
-      for (size_t v = 0; v < problem.points.size(); ++v) {
-        ViewPoints& p = problem.points[v];
-        ViewPoints kept;
-        for (int i = 0; i < p.size(); ++i) {
-          if (norms[v][i] > limit) {
-            result.views[problem.view[v]].outliers.push_back(p.index[i]);
-            ++dropped;
-            continue;
-          }
-          kept.index.push_back(p.index[i]);
-          kept.xy_mm.push_back(p.xy_mm[i]);
-          kept.warp_basis.push_back(p.warp_basis[i]);
-          kept.pixels_px.push_back(p.pixels_px[i]);
-          kept.inverse_sigma.push_back(p.inverse_sigma[i]);
-        }
-        p = std::move(kept);
-      }
-      // A view left with fewer than 4 points no longer fixes its pose: it leaves the solve.
-      for (size_t v = problem.points.size(); v-- > 0;) {
-        if (problem.points[v].size() >= 4) continue;
-        CalibratedView& out = result.views[problem.view[v]];
-        out.used = false;
-        out.status = "not_used";
-        out.message = "fewer than 4 points left after outlier rejection";
-        problem.points.erase(problem.points.begin() + v);
-        problem.poses.erase(problem.poses.begin() + v);
-        problem.view.erase(problem.view.begin() + v);
-      }
-      if (problem.points.size() < 3) return Status::Error("fewer than 3 views left after outlier rejection");
-      result.n_outliers += dropped;
-      if (dropped == 0) break;
-      if (Status s = solve(problem.free); !s.ok()) return s;
+    if (Status s = RejectOutliers(options, n_global, &problem, &result, [&] { return solve(problem.free); }); !s.ok()) {
+      return s;
     }
   }
 
@@ -794,60 +881,14 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
     result.sigma_estimated = true;
   }
   const double s2 = result.sigma_px * result.sigma_px;
-  const Eigen::MatrixXd cov_g = s2 * normal->schur_inverse;
-  const std::vector<int>& columns = normal->columns;
-  for (size_t a = 0; a < columns.size(); ++a) {
-    for (size_t b = 0; b < columns.size(); ++b) {
-      if (columns[a] < kIntr && columns[b] < kIntr) {
-        result.covariance(columns[a], columns[b]) = cov_g(a, b);
-      } else if (columns[a] >= kIntr && columns[b] >= kIntr) {
-        result.board_warp_covariance(columns[a] - kIntr, columns[b] - kIntr) = cov_g(a, b);
-      }
-    }
-  }
-  if (problem.fix_aspect) {  // fy = aspect * fx
-    result.covariance.row(1) = problem.aspect * result.covariance.row(0);
-    result.covariance.col(1) = problem.aspect * result.covariance.col(0);
-  }
+  FillCovariance(problem, *normal, s2, &result);
   result.camera = problem.Camera(width_px, height_px);
   result.board_warp_mm = Eigen::Vector2d(problem.warp[0], problem.warp[1]);
-  for (int i : result.parameters) result.free.push_back(problem.free[i]);
-  if (problem.fix_aspect) result.free[1] = true;  // estimated, through fx
-
-  // Per view: pose, its covariance with the intrinsics' share, residuals in px.
+  FillViews(problem, *normal, s2, &result);
   std::vector<double> ranges;
-  double ssr_px = 0;
-  ViewJacobian j;
-  for (size_t v = 0; v < problem.points.size(); ++v) {
-    CalibratedView& out = result.views[problem.view[v]];
-    const std::array<double, kPose>& x = problem.poses[v];
-    const Eigen::Vector3d rvec(x[0], x[1], x[2]);
-    out.camera_from_target = {RotationFromRvec(rvec), Eigen::Vector3d(x[3], x[4], x[5])};
-    ranges.push_back(out.camera_from_target.translation_mm.norm());
-    const Eigen::Matrix<double, 6, 6>& vi = normal->v_inverse[v];
-    const Eigen::MatrixXd wv = normal->w[v].transpose();  // 6 x g
-    const Matrix6d cov_pose = s2 * (vi + vi * wv * normal->schur_inverse * wv.transpose() * vi);
-    const Matrix6d a = PoseQuantitiesJacobian(out.camera_from_target);
-    out.covariance = a * cov_pose * a.transpose();
-    Linearize(problem, v, &j);
-    const ViewPoints& p = problem.points[v];
-    double view_ssr = 0;
-    for (int i = 0; i < p.size(); ++i) {
-      const Eigen::Vector2d r = j.residuals.segment<2>(2 * i) / p.inverse_sigma[i];
-      out.residuals_px[p.index[i]] = r;
-      out.points_px[p.index[i]] = p.pixels_px[i];
-      view_ssr += r.squaredNorm();
-    }
-    out.n_points = p.size();
-    out.rms_px = std::sqrt(view_ssr / p.size());
-    ssr_px += view_ssr;
-    if (!out.outliers.empty()) {
-      out.message = std::to_string(out.outliers.size()) + " outlier" + (out.outliers.size() == 1 ? "" : "s") + " dropped (points";
-      for (int i : out.outliers) out.message += " " + std::to_string(i + 1);
-      out.message += ")";
-    }
+  for (const CalibratedView& v : result.views) {
+    if (v.used) ranges.push_back(v.camera_from_target.translation_mm.norm());
   }
-  result.rms_px = std::sqrt(ssr_px / result.n_points);
 
   const double range = options.uncertainty_range_mm > 0 ? options.uncertainty_range_mm : Median(ranges);
   for (double r : {range, std::numeric_limits<double>::infinity()}) {
