@@ -9,12 +9,14 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/calib3d.hpp>
@@ -111,13 +113,15 @@ double OpenCv(const Set& s, cv::Mat* k, cv::Mat* dist, bool extended) {
                              errors);
 }
 
-void BM_P4pcal(benchmark::State& state) {
-  const Set& s = GetSet(static_cast<int>(state.range(0)));
+void BM_P4pcal(benchmark::State& state, int set) {
+  const Set& s = GetSet(set);
   // Outside the timed loop: the same minimum as OpenCV (whose default stop is 30 iterations:
   // it may stop a little short, so the RMS agrees to 1e-5 relative, the intrinsics well within
   // a standard deviation).
   {
+    const auto first = std::chrono::steady_clock::now();
     const Calibration c = Calibrate(s.board, s.width, s.height, s.views).value();
+    state.counters["first_call_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
     cv::Mat k, d;
     const double rms = OpenCv(s, &k, &d, false);
     if (std::abs(c.rms_px - rms) > 1e-5 * rms || std::abs(c.camera.fx_px - k.at<double>(0, 0)) > c.StdDev()(0)) {
@@ -136,27 +140,42 @@ void BM_P4pcal(benchmark::State& state) {
   state.counters["uncertainty_share"] = uncertainty / total;
 }
 
-void BM_OpenCv(benchmark::State& state) {
-  const Set& s = GetSet(static_cast<int>(state.range(0)));
+void BM_OpenCv(benchmark::State& state, int set) {
+  const Set& s = GetSet(set);
+  {
+    const auto first = std::chrono::steady_clock::now();
+    cv::Mat k, d;
+    OpenCv(s, &k, &d, false);
+    state.counters["first_call_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
+  }
   for (auto _ : state) {
     cv::Mat k, d;
     benchmark::DoNotOptimize(OpenCv(s, &k, &d, false));
   }
 }
 
-void BM_OpenCvExtended(benchmark::State& state) {
-  const Set& s = GetSet(static_cast<int>(state.range(0)));
+void BM_OpenCvExtended(benchmark::State& state, int set) {
+  const Set& s = GetSet(set);
   for (auto _ : state) {
     cv::Mat k, d;
     benchmark::DoNotOptimize(OpenCv(s, &k, &d, true));
   }
 }
 
-void Sets(benchmark::internal::Benchmark* b) { b->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond); }
-
 }  // namespace
 
-BENCHMARK(BM_P4pcal)->Name("Calibrate/p4pcal")->Apply(Sets);
-BENCHMARK(BM_OpenCv)->Name("Calibrate/opencv")->Apply(Sets);
-BENCHMARK(BM_OpenCvExtended)->Name("Calibrate/opencv_extended")->Apply(Sets);
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  const std::pair<const char*, void (*)(benchmark::State&, int)> methods[] = {
+      {"p4pcal", BM_P4pcal}, {"opencv", BM_OpenCv}, {"opencv_extended", BM_OpenCvExtended}};
+  const char* sets[] = {"left13", "synthetic120"};
+  for (const auto& [method, function] : methods) {
+    for (int set = 0; set < 2; ++set) {
+      benchmark::RegisterBenchmark((std::string("Calibrate/") + method + "/" + sets[set]).c_str(),
+                                   [function = function, set](benchmark::State& state) { function(state, set); })
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  return 0;
+}

@@ -219,6 +219,12 @@ int RunCalibrate(const std::vector<std::string>& args) {
     if (!images.empty()) paths.insert(paths.begin(), images);
     StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
     if (!files.ok()) return Fail(kCommand, files.status().message(), kExitFailure);
+    for (const std::string& f : *files) {
+      if (!save_corners.empty() && f.find_first_of(" \t\n\r") != std::string::npos) {
+        return Fail(kCommand, f + ": --save-corners: the corners-cache format cannot hold a file name with whitespace",
+                    kExitFailure);
+      }
+    }
     if (Status s = ViewsFromImages(*files, *target, detect, threads, &views, &width, &height); !s.ok()) {
       return Fail(kCommand, s.message(), kExitFailure);
     }
