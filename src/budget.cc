@@ -1,7 +1,6 @@
 #include "p4pcal/budget.h"
 
 #include <cmath>
-#include <cassert>
 #include <string>
 
 #include "p4pcal/covariance.h"
@@ -74,8 +73,7 @@ const BudgetTerm& Budget::term(BudgetSource source) const {
   for (const BudgetTerm& t : terms) {
     if (t.source == source) return t;
   }
-  assert(false && "Budget::term: source not in this budget");
-  return terms.back();
+  ContractViolation("Budget::term: source not in this budget", BudgetSourceName(source));
 }
 
 StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,

@@ -807,6 +807,9 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   const Clock::time_point started = Clock::now();
   auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
   if (target.size() < 4) return Status::Error("the target has fewer than 4 points");
+  for (int i = 0; i < target.size(); ++i) {
+    if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
+  }
   Calibration result;
   result.model = options.model;
   result.parameters = ModelParameters(options.model);

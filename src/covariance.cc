@@ -102,6 +102,12 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
     return Status::Error("pixel sigma must be non-negative (0: estimate)");
   }
+  for (int i = 0; i < n; ++i) {
+    if (!pixels[i].allFinite()) return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
+    if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
+  }
+  if (!optimum.rotation.allFinite() || !optimum.translation_mm.allFinite()) return Status::Error("the pose is not finite");
+  if (Status s = camera.Validate(); !s.ok()) return s;
   // Residuals (px) and J = d residual / d(rvec, t) at the optimum, from the cost the
   // refinement minimises.
   const IntrinsicParameters intrinsics = camera.Parameters();
@@ -165,6 +171,10 @@ StatusOr<Matrix6d> PropagateIntrinsicsCovariance(
     const Intrinsics& camera, const PlanarTarget& target, const Pose& optimum,
     const IntrinsicsCovariance& intrinsics_covariance) {
   if (!intrinsics_covariance.allFinite()) return Status::Error("intrinsics covariance is not finite");
+  if (!optimum.rotation.allFinite() || !optimum.translation_mm.allFinite()) return Status::Error("the pose is not finite");
+  for (int i = 0; i < target.size(); ++i) {
+    if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
+  }
   StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, optimum);
   if (!lin.ok()) return lin.status();
   return Matrix6d(lin->intrinsics * intrinsics_covariance * lin->intrinsics.transpose());

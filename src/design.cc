@@ -144,9 +144,8 @@ StatusOr<SystemDesign> LoadSystemDesign(const std::string& path) {
 }
 
 SystemDesign SeedDesign() {
-  // The built-in text is parsed by a test at build time; it cannot fail at run time.
+  // The built-in text is parsed by a test; should it ever fail, value() aborts naming why.
   StatusOr<SystemDesign> design = ParseSystemDesign(SeedDesignYaml(), "built-in seed design");
-  assert(design.ok());
   return std::move(design).value();
 }
 

@@ -1,4 +1,5 @@
 // Detection from image files: reading, decoding and the size check, one image or a batch.
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,9 +20,41 @@ Detection Failed(DetectionStatus status, const std::string& message) {
   return d;
 }
 
+uint32_t BigEndian(const std::string& b, size_t at, int bytes) {
+  uint32_t v = 0;
+  for (int i = 0; i < bytes; ++i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
+  return v;
+}
+
+// The size a PNG or JPEG header declares, read before any decoding (0 x 0 when the format is
+// another or the header is not found: the decoder then decides).
+std::pair<long long, long long> HeaderSize(const std::string& b) {
+  if (b.size() >= 24 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0 && b.compare(12, 4, "IHDR") == 0) {
+    return {BigEndian(b, 16, 4), BigEndian(b, 20, 4)};
+  }
+  if (b.size() >= 4 && static_cast<unsigned char>(b[0]) == 0xFF && static_cast<unsigned char>(b[1]) == 0xD8) {
+    size_t at = 2;
+    while (at + 9 < b.size()) {
+      if (static_cast<unsigned char>(b[at]) != 0xFF) return {0, 0};
+      const unsigned char marker = static_cast<unsigned char>(b[at + 1]);
+      if (marker == 0xFF) {  // fill byte
+        ++at;
+        continue;
+      }
+      const uint32_t length = BigEndian(b, at + 2, 2);
+      // Start of frame: every SOFn except DHT (C4), JPG (C8) and DAC (CC).
+      if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {
+        return {BigEndian(b, at + 7, 2), BigEndian(b, at + 5, 2)};
+      }
+      at += 2 + length;
+    }
+  }
+  return {0, 0};
+}
+
 Detection Detect(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
                  int expected_width, int expected_height, std::pair<int, int>* size) {
-  StatusOr<std::string> bytes = ReadFile(path);
+  StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
   if (!bytes.ok()) return Failed(DetectionStatus::kUnreadable, bytes.status().message());
   if (bytes->empty()) return Failed(DetectionStatus::kUnreadable, "empty file");
   // A JPEG without its end-of-image marker is truncated: libjpeg would decode it partly (and
@@ -33,6 +66,20 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
     if (bytes->find("\xFF\xD9", tail) == std::string::npos) {
       return Failed(DetectionStatus::kUnreadable, "truncated JPEG (no end-of-image marker)");
     }
+  }
+  // The declared size is checked before decoding: a header claiming 30000 x 30000 px is not
+  // decoded to find out.
+  const auto [declared_width, declared_height] = HeaderSize(*bytes);
+  if (declared_width * declared_height > kMaxImagePixels) {
+    return Failed(DetectionStatus::kUnreadable, "image header declares " + std::to_string(declared_width) + "x" +
+                                                    std::to_string(declared_height) + " px, more than the limit of " +
+                                                    std::to_string(kMaxImagePixels) + " pixels");
+  }
+  if (expected_width > 0 && declared_width > 0 &&
+      (declared_width != expected_width || declared_height != expected_height)) {
+    return Failed(DetectionStatus::kSizeMismatch,
+                  "image is " + std::to_string(declared_width) + "x" + std::to_string(declared_height) +
+                      ", camera file says " + std::to_string(expected_width) + "x" + std::to_string(expected_height));
   }
   cv::Mat image;
   try {

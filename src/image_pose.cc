@@ -55,7 +55,7 @@ StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::strin
       if (found.empty()) return Status::Error(path + ": directory has no images");
       std::sort(found.begin(), found.end());
       images.insert(images.end(), found.begin(), found.end());
-    } else if (fs::exists(path, ec)) {
+    } else if (fs::exists(path, ec)) {  // a failure other than "no such file" stays in ec (a link loop)
       images.push_back(path);
     } else if (path.find_first_of("*?[") != std::string::npos) {
       glob_t matches{};
@@ -67,7 +67,7 @@ StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::strin
       std::sort(found.begin(), found.end());
       images.insert(images.end(), found.begin(), found.end());
     } else {
-      return Status::Error(path + ": no such file or directory");
+      return Status::Error(path + ": " + (ec ? ec.message() : std::string("no such file or directory")));
     }
   }
   return images;

@@ -18,7 +18,7 @@ namespace p4pcal {
 namespace {
 
 // Writes `contents` to a new temporary beside `path`; its name in *temp_path.
-Status WriteTemporary(const std::string& path, const std::string& contents, std::string* temp_path_out) {
+Status WriteTemporary(const std::string& path, const std::string& contents, mode_t mode, std::string* temp_path_out) {
   std::vector<char> temp(path.begin(), path.end());
   const std::string suffix = ".tmp.XXXXXX";
   temp.insert(temp.end(), suffix.begin(), suffix.end());
@@ -38,10 +38,7 @@ Status WriteTemporary(const std::string& path, const std::string& contents, std:
     }
     written += static_cast<size_t>(n);
   }
-  // Permissions as an ordinary new file (mkstemp creates 0600).
-  const mode_t mask = umask(0);
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
+  fchmod(fd, mode);  // mkstemp creates 0600
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const std::string reason = std::strerror(errno);
     std::remove(temp_path.c_str());
@@ -57,49 +54,153 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
   return WriteFilesAtomically({{path, contents}});
 }
 
+namespace {
+
+// Where an output really goes: through symbolic links to their final target (a dangling link's
+// target is created), with the mode to give it (an existing file's own, else 0666 less the
+// umask), or a character device (/dev/stdout, /dev/null) written in place, never replaced.
+struct OutputTarget {
+  std::string path;
+  bool device = false;
+  mode_t mode = 0644;
+};
+
+StatusOr<OutputTarget> ResolveOutput(const std::string& path) {
+  OutputTarget out;
+  out.path = path;
+  for (int hops = 0;; ++hops) {
+    struct stat st {};
+    if (::lstat(out.path.c_str(), &st) != 0) {
+      if (errno != ENOENT) return Status::Error(path + ": " + std::strerror(errno));
+      const mode_t mask = umask(0);
+      umask(mask);
+      out.mode = 0666 & ~mask;
+      return out;
+    }
+    if (S_ISLNK(st.st_mode)) {
+      if (hops >= 40) return Status::Error(path + ": too many levels of symbolic links");
+      std::vector<char> target(4096);
+      const ssize_t n = ::readlink(out.path.c_str(), target.data(), target.size() - 1);
+      if (n < 0) return Status::Error(path + ": " + std::strerror(errno));
+      std::string next(target.data(), static_cast<size_t>(n));
+      const size_t slash = out.path.find_last_of('/');
+      if (next[0] != '/' && slash != std::string::npos) next = out.path.substr(0, slash + 1) + next;
+      out.path = next;
+      continue;
+    }
+    if (S_ISCHR(st.st_mode)) {
+      out.device = true;
+      return out;
+    }
+    if (!S_ISREG(st.st_mode)) return Status::Error(path + ": exists and is not a regular file");
+    out.mode = st.st_mode & 07777;
+    return out;
+  }
+}
+
+Status WriteDevice(const OutputTarget& target, const std::string& name, const std::string& contents) {
+  const int fd = ::open(target.path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return Status::Error(name + ": cannot open: " + std::strerror(errno));
+  size_t written = 0;
+  while (written < contents.size()) {
+    const ssize_t n = ::write(fd, contents.data() + written, contents.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string reason = std::strerror(errno);
+      ::close(fd);
+      return Status::Error(name + ": write failed: " + reason);
+    }
+    written += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files) {
-  std::vector<std::string> temps;
-  auto remove_all = [&](size_t from) {
-    for (size_t i = from; i < temps.size(); ++i) std::remove(temps[i].c_str());
-  };
+  std::vector<OutputTarget> targets;
   for (const auto& [path, contents] : files) {
-    std::string temp;
-    if (Status s = WriteTemporary(path, contents, &temp); !s.ok()) {
+    StatusOr<OutputTarget> t = ResolveOutput(path);
+    if (!t.ok()) return t.status();
+    targets.push_back(*t);
+  }
+  std::vector<std::string> temps(files.size());
+  auto remove_all = [&](size_t from) {
+    for (size_t i = from; i < temps.size(); ++i) {
+      if (!temps[i].empty()) std::remove(temps[i].c_str());
+    }
+  };
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (targets[i].device) continue;
+    if (Status s = WriteTemporary(targets[i].path, files[i].second, targets[i].mode, &temps[i]); !s.ok()) {
       remove_all(0);
       return s;
     }
-    temps.push_back(temp);
   }
   for (size_t i = 0; i < files.size(); ++i) {
-    const std::string& path = files[i].first;
-    const std::string& temp_path = temps[i];
-    if (std::rename(temp_path.c_str(), path.c_str()) != 0) {
+    if (targets[i].device) {
+      if (Status s = WriteDevice(targets[i], files[i].first, files[i].second); !s.ok()) {
+        remove_all(i);
+        return s;
+      }
+      continue;
+    }
+    if (std::rename(temps[i].c_str(), targets[i].path.c_str()) != 0) {
       const std::string reason = std::strerror(errno);
       remove_all(i);
-      return Status::Error(path + ": cannot replace file: " + reason);
+      return Status::Error(files[i].first + ": cannot replace file: " + reason);
     }
+    temps[i].clear();
   }
   return Status::Ok();
 }
 
-Status CheckOutputPath(const std::string& path) {
-  if (path.empty()) return Status::Error("empty output path");
+Status CheckOutputPath(const std::string& path_given) {
+  if (path_given.empty()) return Status::Error("empty output path");
+  StatusOr<OutputTarget> target = ResolveOutput(path_given);
+  if (!target.ok()) return target.status();
+  if (target->device) return Status::Ok();
+  const std::string& path = target->path;
   struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Status::Error(path + ": is a directory, not a file");
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Status::Error(path_given + ": is a directory, not a file");
   const size_t slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return Status::Error(path + ": directory " + dir + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) return Status::Error(path + ": directory " + dir + " is not writable");
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return Status::Error(path_given + ": directory " + dir + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) return Status::Error(path_given + ": directory " + dir + " is not writable");
   return Status::Ok();
 }
 
-StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Status::Error(path + ": read failed");
-  return text.str();
+StatusOr<std::string> ReadFile(const std::string& path, long long max_bytes) {
+  // Opened without blocking (a FIFO would wait for a writer), then checked to be a regular file.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return Status::Error(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return Status::Error(path + ": not a regular file");
+  }
+  if (st.st_size > max_bytes) {
+    ::close(fd);
+    return Status::Error(path + ": " + std::to_string(st.st_size) + " bytes is more than the limit of " +
+                         std::to_string(max_bytes) + " bytes for this input");
+  }
+  std::string text(static_cast<size_t>(st.st_size), '\0');
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::read(fd, &text[done], text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::string reason = std::strerror(errno);
+      ::close(fd);
+      return Status::Error(path + ": read failed: " + reason);
+    }
+    if (n == 0) break;  // shrunk while reading
+    done += static_cast<size_t>(n);
+  }
+  ::close(fd);
+  text.resize(done);
+  return text;
 }
 
 std::string CsvField(const std::string& field) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "p4pcal/io.h"
 
@@ -82,15 +83,18 @@ class Pattern {
 
 Status RenderOptions::Validate() const {
   if (supersampling < 1 || supersampling > 64) return Status::Error("supersampling must be in 1..64");
-  if (!(blur_sigma_px >= 0) || !(noise_dn >= 0)) return Status::Error("blur and noise must be non-negative");
+  if (!(blur_sigma_px >= 0 && blur_sigma_px <= kMaxBlurSigmaPx)) {
+    return Status::Error("blur must be in 0.." + FormatNumber(kMaxBlurSigmaPx) + " px");
+  }
+  if (!(noise_dn >= 0 && noise_dn <= 255)) return Status::Error("noise must be in 0..255 DN");
   for (double v : {dark_dn, light_dn, background_dn}) {
     if (!(v >= 0 && v <= 255)) return Status::Error("grey levels must be in 0..255 DN");
   }
   return Status::Ok();
 }
 
-StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarget& target,
-                                     const Pose& camera_from_target, const RenderOptions& options) {
+static StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const PlanarTarget& target,
+                                               const Pose& camera_from_target, const RenderOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
   if (camera.width_px > 20000 || camera.height_px > 20000) return Status::Error("image too large to render");
@@ -205,20 +209,36 @@ StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarge
   return out;
 }
 
+StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarget& target,
+                                     const Pose& camera_from_target, const RenderOptions& options) {
+  try {
+    return RenderUnguarded(camera, target, camera_from_target, options);
+  } catch (const std::bad_alloc&) {
+    return Status::Error("out of memory rendering " + std::to_string(camera.width_px) + "x" +
+                         std::to_string(camera.height_px) + " px");
+  } catch (const std::exception& e) {
+    return Status::Error(std::string("cannot render: ") + e.what());
+  }
+}
+
 std::string RenderTruthYaml(const std::string& image, const Pose& camera_from_target,
                             const std::vector<Eigen::Vector2d>& truth_px) {
-  std::ostringstream out;
   const Attitude a = AttitudeFromRotation(camera_from_target.rotation);
   const Eigen::Vector3d& t = camera_from_target.translation_mm;
   const Eigen::Vector3d rvec = RvecFromRotation(camera_from_target.rotation);
-  out << "image: \"" << image << "\"\n"
-      << "attitude_deg: [" << FormatNumber(DegFromRad(a.azimuth_rad)) << ", " << FormatNumber(DegFromRad(a.pitch_rad))
-      << ", " << FormatNumber(DegFromRad(a.roll_rad)) << "]\n"
-      << "translation_mm: [" << FormatNumber(t(0)) << ", " << FormatNumber(t(1)) << ", " << FormatNumber(t(2)) << "]\n"
-      << "rvec: [" << FormatNumber(rvec(0)) << ", " << FormatNumber(rvec(1)) << ", " << FormatNumber(rvec(2)) << "]\n"
-      << "points_px:\n";
-  for (const auto& p : truth_px) out << "  - [" << FormatNumber(p(0)) << ", " << FormatNumber(p(1)) << "]\n";
-  return out.str();
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  auto triple = [&](const char* key, double x, double y, double z) {
+    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << x << y << z << YAML::EndSeq;
+  };
+  out << YAML::BeginMap << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << image;
+  triple("attitude_deg", DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad));
+  triple("translation_mm", t(0), t(1), t(2));
+  triple("rvec", rvec(0), rvec(1), rvec(2));
+  out << YAML::Key << "points_px" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : truth_px) out << YAML::Flow << YAML::BeginSeq << p(0) << p(1) << YAML::EndSeq;
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace p4pcal

@@ -1,12 +1,11 @@
 #include "p4pcal/simulate.h"
 
-#include <atomic>
 #include <cmath>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "p4pcal/io.h"
+#include "parallel.h"
 
 namespace p4pcal {
 namespace {
@@ -92,6 +91,9 @@ StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) {
 
 Status SimulateOptions::Validate() const {
   if (trials < 2) return Status::Error("trials must be at least 2");
+  if (trials > kMaxSimulationTrials) {
+    return Status::Error("trials must be at most " + std::to_string(kMaxSimulationTrials) + " (p4pcal's cap per row)");
+  }
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
   for (BudgetSource s : sources) {
     if (s == BudgetSource::kTargetPointsSeed) {
@@ -129,36 +131,36 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
         row.source = source;
         row.predicted = budget->term(source).first_order;
         row.trials = IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
-        std::vector<Vector6d> errors(row.trials);
-        std::vector<char> ok(row.trials, 0);
-        std::atomic<int> next{0};
-        auto work = [&]() {
-          for (int t = next++; t < row.trials; t = next++) {
+        // In chunks of a fixed size, each run on the threads and reduced in trial order
+        // (Welford's update): bounded memory, and the same numbers whatever the thread count.
+        constexpr int kChunk = 4096;
+        std::vector<Vector6d> errors(std::min(kChunk, row.trials));
+        std::vector<char> ok(errors.size(), 0);
+        int count = 0;
+        Vector6d mean = Vector6d::Zero(), m2 = Vector6d::Zero();
+        for (int first = 0; first < row.trials; first += kChunk) {
+          const int size = std::min(kChunk, row.trials - first);
+          internal::ParallelFor(size, options.threads, [&](int i) {
+            const int t = first + i;
             std::mt19937_64 rng(SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16)) ^
                                 SplitMix(static_cast<uint64_t>(t)));
-            ok[t] = Trial(design, truth, estimator, source, options.noise_model, rng, &errors[t]);
+            ok[i] = Trial(design, truth, estimator, source, options.noise_model, rng, &errors[i]);
+          });
+          for (int i = 0; i < size; ++i) {
+            if (!ok[i]) {
+              ++row.failures;
+              continue;
+            }
+            ++count;
+            const Vector6d delta = errors[i] - mean;
+            mean += delta / count;
+            m2 += delta.cwiseProduct(errors[i] - mean);
+            row.max_abs = row.max_abs.cwiseMax(errors[i].cwiseAbs());
           }
-        };
-        std::vector<std::thread> pool;
-        for (int i = 1; i < std::min(options.threads, row.trials); ++i) pool.emplace_back(work);
-        work();
-        for (auto& th : pool) th.join();
-        // Reduced in trial order: the same sums whatever the thread count.
-        int count = 0;
-        Vector6d sum = Vector6d::Zero(), sum_sq = Vector6d::Zero();
-        for (int t = 0; t < row.trials; ++t) {
-          if (!ok[t]) {
-            ++row.failures;
-            continue;
-          }
-          ++count;
-          sum += errors[t];
-          sum_sq += errors[t].cwiseAbs2();
-          row.max_abs = row.max_abs.cwiseMax(errors[t].cwiseAbs());
         }
         if (count > 0) {
-          row.mean = sum / count;
-          row.std_dev = (sum_sq / count - row.mean.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
+          row.mean = mean;
+          row.std_dev = (m2 / count).cwiseMax(0.0).cwiseSqrt();
         }
         rows.push_back(row);
         if (options.progress) options.progress(static_cast<double>(rows.size()) / total_rows);

@@ -20,7 +20,12 @@ void Center(std::vector<Eigen::Vector2d>* points) {
 
 Status CheckGrid(int cols, int rows, double pitch_mm) {
   if (cols < 2 || rows < 2) return Status::Error("a grid needs at least 2 columns and 2 rows");
-  if (cols * rows < 4) return Status::Error("a grid needs at least 4 points");
+  const long long points = static_cast<long long>(cols) * rows;
+  if (points > kMaxTargetPoints) {
+    return Status::Error(std::to_string(cols) + " x " + std::to_string(rows) + " = " + std::to_string(points) +
+                         " points is more than the largest supported target (" + std::to_string(kMaxTargetPoints) +
+                         " points)");
+  }
   if (!std::isfinite(pitch_mm) || pitch_mm <= 0) {
     return Status::Error("pitch_mm must be positive and finite");
   }
@@ -119,6 +124,10 @@ StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double pi
 
 StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm) {
   if (points_mm.size() < 4) return Status::Error("a target needs at least 4 points");
+  if (static_cast<long long>(points_mm.size()) > kMaxTargetPoints) {
+    return Status::Error(std::to_string(points_mm.size()) + " points is more than the largest supported target (" +
+                         std::to_string(kMaxTargetPoints) + " points)");
+  }
   for (size_t i = 0; i < points_mm.size(); ++i) {
     if (!points_mm[i].allFinite()) {
       return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
@@ -173,8 +182,16 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
     }
     double cols = 0, rows = 0;
     if (!PositiveNumber(size[0], &cols) || !PositiveNumber(size[1], &rows) || cols != std::floor(cols) ||
-        rows != std::floor(rows) || cols > 1000 || rows > 1000) {
+        rows != std::floor(rows)) {
       return bad("COLS and ROWS must be positive integers");
+    }
+    if (cols * rows > static_cast<double>(kMaxTargetPoints)) {
+      return bad(size[0] + " x " + size[1] + " points is more than the largest supported target (" +
+                 std::to_string(kMaxTargetPoints) + " points)");
+    }
+    // OpenCV's chessboard detectors need at least 3 inner corners each way.
+    if (kind == "checkerboard" && (cols < 3 || rows < 3)) {
+      return bad("a checkerboard needs at least 3 x 3 inner corners to be detected");
     }
     StatusOr<PlanarTarget> t =
         kind == "checkerboard" ? MakeCheckerboardTarget(int(cols), int(rows), pitch, false)

@@ -95,6 +95,10 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
     const YAML::Node points = node["points_mm"];
     if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
     if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
+    if (static_cast<long long>(points.size()) > kMaxTargetPoints) {
+      return r.Error(key + ".points_mm", std::to_string(points.size()) + " points is more than the largest supported target (" +
+                                             std::to_string(kMaxTargetPoints) + " points)");
+    }
     std::vector<Eigen::Vector2d> list;
     for (size_t i = 0; i < points.size(); ++i) {
       std::vector<double> xy;

@@ -10,6 +10,7 @@ set(P4PCAL_TESTS
   closed_form_test
   covariance_test
   refine_test
+  reliability_test
   render_detect_test
   design_test
   image_pose_test

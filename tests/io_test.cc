@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <sys/stat.h>
+
 namespace p4pcal {
 namespace {
 
@@ -53,6 +55,53 @@ TEST(Io, CsvFieldsAreQuotedWhenNeeded) {
   EXPECT_EQ(CsvField("plain"), "plain");
   EXPECT_EQ(CsvField("a,b"), "\"a,b\"");
   EXPECT_EQ(CsvField("say \"hi\""), "\"say \"\"hi\"\"\"");
+}
+
+// Issue 8, section 3: the writer went around symbolic links, replaced devices and reset modes.
+TEST(Io, WritesThroughLinksKeepsModesAndNeverReplacesDevices) {
+  const auto dir = TempDir("links");
+  const std::string real = (dir / "real.csv").string(), link = (dir / "link.csv").string();
+  ASSERT_TRUE(WriteFileAtomically(real, "old\n").ok());
+  std::filesystem::create_symlink("real.csv", link);
+  ASSERT_TRUE(WriteFileAtomically(link, "new\n").ok());
+  EXPECT_TRUE(std::filesystem::is_symlink(link));
+  EXPECT_EQ(ReadFile(real).value(), "new\n");
+  // A dangling link creates its target.
+  std::filesystem::create_symlink("later.csv", dir / "dangling.csv");
+  ASSERT_TRUE(WriteFileAtomically((dir / "dangling.csv").string(), "x").ok());
+  EXPECT_EQ(ReadFile((dir / "later.csv").string()).value(), "x");
+  // The mode of an existing file is kept.
+  std::filesystem::permissions(real, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  ASSERT_TRUE(WriteFileAtomically(real, "again\n").ok());
+  EXPECT_EQ(std::filesystem::status(real).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  // A character device is written in place, not replaced by a regular file.
+  ASSERT_TRUE(WriteFileAtomically("/dev/null", "discarded").ok());
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
+  // A FIFO is refused as an output and as an input (without blocking).
+  const std::string fifo = (dir / "fifo").string();
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(WriteFileAtomically(fifo, "x").message().find("not a regular file"), std::string::npos);
+  EXPECT_NE(ReadFile(fifo).status().message().find("not a regular file"), std::string::npos);
+  EXPECT_NE(ReadFile("/dev/zero").status().message().find("not a regular file"), std::string::npos);
+  // Inputs have a size cap.
+  ASSERT_TRUE(WriteFileAtomically((dir / "big").string(), std::string(2000, 'x')).ok());
+  EXPECT_NE(ReadFile((dir / "big").string(), 1000).status().message().find("more than the limit"), std::string::npos);
+  EXPECT_TRUE(CheckOutputPath("/dev/stdout").ok());
+  EXPECT_FALSE(CheckOutputPath((dir / "nodir" / "x").string()).ok());
+  EXPECT_FALSE(CheckOutputPath(dir.string()).ok());
+}
+
+// A set of files: when one cannot be written, none is replaced.
+TEST(Io, FileSetsAreWrittenAllOrNothing) {
+  const auto dir = TempDir("sets");
+  const std::string a = (dir / "a.csv").string();
+  ASSERT_TRUE(WriteFileAtomically(a, "before\n").ok());
+  EXPECT_FALSE(WriteFilesAtomically({{a, "after\n"}, {"/nonexistent/b.csv", "x"}}).ok());
+  EXPECT_EQ(ReadFile(a).value(), "before\n");
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 1);
 }
 
 }  // namespace

@@ -38,6 +38,7 @@ int RunBudget(const std::vector<std::string>& args) {
     return kExitOk;
   }
 
+  if (flags.WasSet("config") && config.empty()) return Fail("budget", "--config: empty file name", kExitUsage);
   StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign())
                                                  : LoadSystemDesign(config);
   if (!design.ok()) return Fail("budget", design.status().message(), kExitFailure);

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.h"
@@ -138,6 +139,10 @@ int RunCompareTargets(const std::vector<std::string>& args) {
     return kExitOk;
   }
   if (config.empty()) return Fail("compare-targets", "--config is required", kExitUsage);
+  for (const std::string* path : {&markdown, &svg_path, &csv}) {
+    if (path->empty()) continue;
+    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("compare-targets", s.message(), kExitFailure);
+  }
   StatusOr<SystemDesign> design = LoadSystemDesign(config);
   if (!design.ok()) return Fail("compare-targets", design.status().message(), kExitFailure);
   if (design->alternative_targets.empty()) {
@@ -236,21 +241,11 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   if (!svg_path.empty()) {
     md << "![sigma against n](" << svg_path.substr(svg_path.find_last_of('/') + 1) << ")\n";
   }
-  if (!markdown.empty()) {
-    if (Status s = WriteFileAtomically(markdown, md.str()); !s.ok()) {
-      return Fail("compare-targets", s.message(), kExitFailure);
-    }
-  }
-  if (!svg_path.empty()) {
-    if (Status s = WriteFileAtomically(svg_path, Svg(entries, groups)); !s.ok()) {
-      return Fail("compare-targets", s.message(), kExitFailure);
-    }
-  }
-  if (!csv.empty()) {
-    if (Status s = WriteFileAtomically(csv, SimulationCsv(all_rows, options.noise_model)); !s.ok()) {
-      return Fail("compare-targets", s.message(), kExitFailure);
-    }
-  }
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!markdown.empty()) files.emplace_back(markdown, md.str());
+  if (!svg_path.empty()) files.emplace_back(svg_path, Svg(entries, groups));
+  if (!csv.empty()) files.emplace_back(csv, SimulationCsv(all_rows, options.noise_model));
+  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail("compare-targets", s.message(), kExitFailure);
   if (markdown.empty()) std::fputs(md.str().c_str(), stdout);
   return kExitOk;
 }

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unistd.h>
@@ -105,6 +106,10 @@ int RunPose(const std::vector<std::string>& args) {
   if (intrinsics_covariance != "on" && intrinsics_covariance != "off") {
     return Fail("pose", "--intrinsics-covariance: expected on or off, got '" + intrinsics_covariance + "'", kExitUsage);
   }
+  for (const std::string* path : {&csv, &output}) {
+    if (path->empty()) continue;
+    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("pose", s.message(), kExitFailure);
+  }
   StatusOr<CameraFile> camera_file = LoadCameraFileWithCalibration(camera_path);
   if (!camera_file.ok()) return Fail("pose", camera_file.status().message(), kExitFailure);
   const Intrinsics* camera = &camera_file->camera;
@@ -137,12 +142,10 @@ int RunPose(const std::vector<std::string>& args) {
       if (Status s = SaveOverlay(p, overlays, gain); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
     }
   }
-  if (!csv.empty()) {
-    if (Status s = WriteFileAtomically(csv, ImagePosesCsv(poses)); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  }
-  if (!output.empty()) {
-    if (Status s = WriteFileAtomically(output, ImagePosesYaml(poses)); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  }
+  std::vector<std::pair<std::string, std::string>> outputs;
+  if (!csv.empty()) outputs.emplace_back(csv, ImagePosesCsv(poses));
+  if (!output.empty()) outputs.emplace_back(output, ImagePosesYaml(poses));
+  if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail("pose", s.message(), kExitFailure);
   if (!quiet) {
     std::printf("%-28s %-14s %9s %9s %9s %9s %9s %9s %8s\n", "image", "status", "azimuth", "pitch", "roll",
                 "sigma_az", "sigma_pi", "sigma_ro", "rms_px");

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
@@ -41,6 +42,7 @@ int RunRender(const std::vector<std::string>& args) {
   }
   if (output_dir.empty()) return Fail("render", "--output-dir is required", kExitUsage);
   if (Status s = options.Validate(); !s.ok()) return Fail("render", s.message(), kExitUsage);
+  if (flags.WasSet("config") && config.empty()) return Fail("render", "--config: empty file name", kExitUsage);
   StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(config);
   if (!design.ok()) return Fail("render", design.status().message(), kExitFailure);
   if (!camera_path.empty()) {
@@ -53,11 +55,20 @@ int RunRender(const std::vector<std::string>& args) {
     if (!target.ok()) return Fail("render", "--target: " + target.status().message(), kExitUsage);
     design->target = *target;
   }
+  // The prefix names files inside the output directory: no path of its own, a bounded length.
+  if (prefix.size() > 200 || prefix.find('/') != std::string::npos || prefix.find("..") != std::string::npos ||
+      prefix.find('\0') != std::string::npos) {
+    return Fail("render", "--prefix: must be a plain file-name prefix (no '/', no '..', at most 200 characters)", kExitUsage);
+  }
   std::error_code ec;
   std::filesystem::create_directories(output_dir, ec);
   if (ec) return Fail("render", output_dir + ": cannot create directory: " + ec.message(), kExitFailure);
-  const std::string camera_out = (std::filesystem::path(output_dir) / "camera.yaml").string();
-  if (Status s = SaveCameraFile(camera_out, design->camera); !s.ok()) return Fail("render", s.message(), kExitFailure);
+  // Every view is rendered and encoded first; the files are written together at the end, all
+  // or none.
+  const std::filesystem::path dir(output_dir);
+  std::vector<std::pair<std::string, std::string>> files = {
+      {(dir / "camera.yaml").string(), OpenCvCameraYaml(design->camera)}};
+  std::vector<std::string> written;
   for (size_t i = 0; i < design->attitudes.size(); ++i) {
     const Pose pose = Pose::FromAttitude(design->attitudes[i], design->translation_mm);
     options.seed = static_cast<uint64_t>(seed) + i;
@@ -65,20 +76,20 @@ int RunRender(const std::vector<std::string>& args) {
     if (!image.ok()) {
       return Fail("render", "nominal.attitudes_deg[" + std::to_string(i) + "]: " + image.status().message(), kExitFailure);
     }
-    char name[64];
-    std::snprintf(name, sizeof(name), "%s%02zu", prefix.c_str(), i + 1);
-    const std::string png = (std::filesystem::path(output_dir) / (std::string(name) + ".png")).string();
-    const std::string temp = png + ".tmp.png";
-    if (!cv::imwrite(temp, image->image) || std::rename(temp.c_str(), png.c_str()) != 0) {
-      std::remove(temp.c_str());
-      return Fail("render", png + ": cannot write", kExitFailure);
+    const std::string number = std::to_string(i + 1);
+    const std::string name = prefix + (number.size() < 2 ? "0" : "") + number;
+    std::vector<unsigned char> png;
+    try {
+      if (!cv::imencode(".png", image->image, png)) return Fail("render", name + ".png: cannot encode", kExitFailure);
+    } catch (const cv::Exception& e) {
+      return Fail("render", name + ".png: cannot encode: " + e.err, kExitFailure);
     }
-    const std::string yaml = (std::filesystem::path(output_dir) / (std::string(name) + ".yaml")).string();
-    if (Status s = WriteFileAtomically(yaml, RenderTruthYaml(std::string(name) + ".png", pose, image->truth_px)); !s.ok()) {
-      return Fail("render", s.message(), kExitFailure);
-    }
-    std::printf("%s\n", png.c_str());
+    files.emplace_back((dir / (name + ".png")).string(), std::string(png.begin(), png.end()));
+    files.emplace_back((dir / (name + ".yaml")).string(), RenderTruthYaml(name + ".png", pose, image->truth_px));
+    written.push_back(files[files.size() - 2].first);
   }
+  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail("render", s.message(), kExitFailure);
+  for (const std::string& png : written) std::printf("%s\n", png.c_str());
   return kExitOk;
 }
 

@@ -44,6 +44,10 @@ int RunSimulate(const std::vector<std::string>& args) {
   options.noise_model = *model;
   if (Status s = options.Validate(); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
 
+  if (!csv.empty()) {
+    if (Status s = CheckOutputPath(csv); !s.ok()) return Fail("simulate", s.message(), kExitFailure);
+  }
+  if (flags.WasSet("config") && config.empty()) return Fail("simulate", "--config: empty file name", kExitUsage);
   StatusOr<SystemDesign> design =
       config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(config);
   if (!design.ok()) return Fail("simulate", design.status().message(), kExitFailure);

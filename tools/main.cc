@@ -1,7 +1,10 @@
 // p4pcal: camera attitude calibration from planar targets, with honest uncertainty.
 // A table of subcommands, one cmd_<name>.cc each; the library does all the work.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -40,6 +43,9 @@ void PrintUsage(std::FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenCV's own ceiling on decoded image size, for formats whose header p4pcal does not read
+  // first (detect.h): the same 2^28 px. A value the user set in the environment is kept.
+  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "268435456", 0);
   if (argc < 2) {
     PrintUsage(stderr);
     return p4pcal::cli::kExitUsage;
@@ -50,7 +56,17 @@ int main(int argc, char** argv) {
     return p4pcal::cli::kExitOk;
   }
   for (const Command& c : kCommands) {
-    if (name == c.name) return c.run(std::vector<std::string>(argv + 2, argv + argc));
+    if (name != c.name) continue;
+    // The library returns errors as values; anything thrown all the same (an allocation that
+    // cannot be met, a third-party library's exception) ends the command with one line, not an abort.
+    try {
+      return c.run(std::vector<std::string>(argv + 2, argv + argc));
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "p4pcal %s: out of memory\n", c.name);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "p4pcal %s: internal error: %s\n", c.name, e.what());
+    }
+    return p4pcal::cli::kExitFailure;
   }
   std::fprintf(stderr, "p4pcal: unknown command '%s'\n", name.c_str());
   PrintUsage(stderr);

@@ -86,9 +86,14 @@ struct Detection {
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
                        const DetectOptions& options = {});
 
+// The largest image DetectTargetInFile decodes (2^28 px, e.g. 16384 x 16384).
+inline constexpr long long kMaxImagePixels = 1ll << 28;
+
 // Reads and decodes an image file (8-bit grey) and detects `target` in it. kUnreadable for a
-// file that cannot be read or decoded (a truncated JPEG included), kSizeMismatch when
-// expected_width_px > 0 and the image is of another size; the message says why.
+// file that cannot be read or decoded (a truncated JPEG included; a PNG or JPEG whose header
+// declares more than kMaxImagePixels, refused before decoding), kSizeMismatch when
+// expected_width_px > 0 and the image is of another size (from the header when it says); the
+// message says why.
 Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target,
                              const DetectOptions& options = {}, int expected_width_px = 0,
                              int expected_height_px = 0);

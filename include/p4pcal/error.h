@@ -3,12 +3,19 @@
 // The library never prints, throws on user input, or aborts.
 #pragma once
 
-#include <cassert>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 #include <utility>
 
 namespace p4pcal {
+
+// A broken programming contract (not bad input): says what on stderr and aborts, in every build.
+[[noreturn]] inline void ContractViolation(const char* what, const std::string& detail = "") {
+  std::fprintf(stderr, "p4pcal: contract violation: %s%s%s\n", what, detail.empty() ? "" : ": ", detail.c_str());
+  std::abort();
+}
 
 class Status {
  public:
@@ -38,19 +45,24 @@ class StatusOr {
  public:
   StatusOr(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
   StatusOr(Status status) : status_(std::move(status)) {  // NOLINT
-    assert(!status_.ok() && "StatusOr needs an error status or a value");
+    if (status_.ok()) ContractViolation("StatusOr made from an OK status without a value");
   }
   bool ok() const { return value_.has_value(); }
   const Status& status() const { return status_; }
-  const T& value() const& { return *value_; }
-  T& value() & { return *value_; }
-  T&& value() && { return std::move(*value_); }
-  const T& operator*() const& { return *value_; }
-  T& operator*() & { return *value_; }
-  const T* operator->() const { return &*value_; }
-  T* operator->() { return &*value_; }
+  // The value; on an error a contract violation (abort naming the error), in every build.
+  const T& value() const& { return Checked(), *value_; }
+  T& value() & { return Checked(), *value_; }
+  T&& value() && { return Checked(), std::move(*value_); }
+  const T& operator*() const& { return Checked(), *value_; }
+  T& operator*() & { return Checked(), *value_; }
+  const T* operator->() const { return Checked(), &*value_; }
+  T* operator->() { return Checked(), &*value_; }
 
  private:
+  void Checked() const {
+    if (!value_.has_value()) ContractViolation("StatusOr::value() on an error", status_.message());
+  }
+
   Status status_;
   std::optional<T> value_;
 };

@@ -26,10 +26,12 @@
 
 namespace p4pcal {
 
+inline constexpr double kMaxBlurSigmaPx = 50.0;  // a lens blur beyond this is no image of a target
+
 struct RenderOptions {
   int supersampling = 8;      // per axis, at edge pixels
-  double blur_sigma_px = 0.0;  // Gaussian blur after sampling
-  double noise_dn = 0.0;       // sensor noise 1-sigma, DN
+  double blur_sigma_px = 0.0;  // Gaussian blur after sampling, 0..kMaxBlurSigmaPx
+  double noise_dn = 0.0;       // sensor noise 1-sigma, DN, 0..255
   double dark_dn = 30.0;
   double light_dn = 220.0;
   double background_dn = 128.0;

@@ -25,8 +25,11 @@ enum class NoiseModel { kGaussian, kUniform, kRandomSign };
 const char* NoiseModelName(NoiseModel model);  // gaussian, uniform, random_sign
 StatusOr<NoiseModel> ParseNoiseModel(const std::string& name);
 
+// The most trials one row may have (at ~1 M trials/s, about 2 minutes a row).
+inline constexpr int kMaxSimulationTrials = 100000000;
+
 struct SimulateOptions {
-  int trials = 10000;
+  int trials = 10000;  // 2 .. kMaxSimulationTrials
   uint64_t seed = 1;
   int threads = 1;
   NoiseModel noise_model = NoiseModel::kGaussian;

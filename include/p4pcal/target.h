@@ -13,6 +13,10 @@ namespace p4pcal {
 
 enum class TargetType { kSquare, kCheckerboard, kCircles, kAsymmetricCircles, kPoints };
 
+// The largest target p4pcal supports, in points: every constructor and reader refuses more
+// (the first-order budget's cost grows with the square of the count).
+inline constexpr long long kMaxTargetPoints = 10000;
+
 struct PlanarTarget {
   TargetType type = TargetType::kPoints;
   std::vector<Eigen::Vector2d> points_mm;  // (X, Y) in the target plane; Z = 0

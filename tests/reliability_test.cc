@@ -1,0 +1,84 @@
+// Issue 8's acceptance list for the library: each input here once crashed, hung or passed
+// silently; each now gets an error that names it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "p4pcal/budget.h"
+#include "p4pcal/camera_file.h"
+#include "p4pcal/covariance.h"
+#include "p4pcal/render.h"
+#include "p4pcal/simulate.h"
+#include "p4pcal/target.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+TEST(Reliability, HostileCameraFileIsAnErrorNotAnAbort) {
+  // 28 bytes that made OpenCV's FileStorage throw std::length_error.
+  const StatusOr<Intrinsics> c = ParseCameraFile("%YAML:1.0\nk:\n   a: 3\n   : [ 1 ]\n", "c.yaml");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("c.yaml"), std::string::npos) << c.status().message();
+}
+
+TEST(Reliability, TargetSizesAreCheckedIn64BitsAgainstTheCap) {
+  for (const auto& [cols, rows] : {std::pair{70000, 70000}, {40000, 40000}, {1000000, 1000000}, {101, 100}}) {
+    const StatusOr<PlanarTarget> t = MakeCheckerboardTarget(cols, rows, 1.0);
+    ASSERT_FALSE(t.ok()) << cols;
+    EXPECT_NE(t.status().message().find("largest supported target (10000 points)"), std::string::npos)
+        << t.status().message();
+  }
+  EXPECT_TRUE(MakeCheckerboardTarget(100, 100, 1.0).ok());
+  const StatusOr<PlanarTarget> spec = ParseTargetSpec("checkerboard:40000x40000:1");
+  ASSERT_FALSE(spec.ok());
+  EXPECT_NE(spec.status().message().find("largest supported target"), std::string::npos) << spec.status().message();
+  EXPECT_NE(ParseTargetSpec("checkerboard:2x2:25").status().message().find("at least 3 x 3"), std::string::npos);
+  EXPECT_FALSE(MakePointsTarget(std::vector<Eigen::Vector2d>(kMaxTargetPoints + 1, Eigen::Vector2d(1, 2))).ok());
+}
+
+TEST(Reliability, CovarianceRefusesNonFiniteInput) {
+  const SystemDesign seed = testing::Seed();
+  const Pose pose = testing::SeedPose(30, 5, 5);
+  std::vector<Eigen::Vector2d> pixels = testing::Pixels(seed.camera, pose, seed.target);
+  for (double bad : {std::numeric_limits<double>::infinity(), std::nan("")}) {
+    std::vector<Eigen::Vector2d> p = pixels;
+    p[2](1) = bad;
+    for (CovarianceMethod m : {CovarianceMethod::kCeres, CovarianceMethod::kEigen}) {
+      const StatusOr<PoseCovariance> c = ComputePoseCovariance(seed.camera, seed.target, p, pose, 0.3, m);
+      ASSERT_FALSE(c.ok());
+      EXPECT_NE(c.status().message().find("image point 3"), std::string::npos) << c.status().message();
+    }
+  }
+}
+
+TEST(Reliability, SimulationTrialsAreCapped) {
+  SimulateOptions options;
+  options.trials = 2147483647;
+  const Status s = options.Validate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("at most 100000000"), std::string::npos) << s.message();
+}
+
+TEST(Reliability, RenderBlurIsBounded) {
+  RenderOptions options;
+  for (double blur : {1e300, 1e6, 51.0, -1.0, std::nan("")}) {
+    options.blur_sigma_px = blur;
+    EXPECT_FALSE(options.Validate().ok()) << blur;
+  }
+  options.blur_sigma_px = 50;
+  EXPECT_TRUE(options.Validate().ok());
+}
+
+TEST(ReliabilityDeathTest, ContractViolationsFailLoudlyInEveryBuild) {
+  const StatusOr<int> error = Status::Error("the reason");
+  EXPECT_DEATH((void)error.value(), "StatusOr::value\\(\\) on an error: the reason");
+  Budget empty;
+  EXPECT_DEATH((void)empty.term(BudgetSource::kTotal), "Budget::term");
+}
+
+}  // namespace
+}  // namespace p4pcal
