@@ -92,6 +92,7 @@ StatusOr<OutputTarget> ResolveOutput(const std::string& path) {
       out.device = true;
       return out;
     }
+    if (S_ISDIR(st.st_mode)) return Status::Error(path + ": is a directory, not a file");
     if (!S_ISREG(st.st_mode)) return Status::Error(path + ": exists and is not a regular file");
     out.mode = st.st_mode & 07777;
     return out;

@@ -20,7 +20,8 @@ set(P4PCAL_TESTS
   target_test
   cli_test
   cli_more_test
-  cli_calibrate_test)
+  cli_calibrate_test
+  cli_reliability_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE p4pcal GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
@@ -35,6 +36,8 @@ add_dependencies(cli_test p4pcal_cli)
 add_dependencies(cli_more_test p4pcal_cli)
 add_dependencies(cli_calibrate_test p4pcal_cli)
 target_link_libraries(cli_calibrate_test PRIVATE yaml-cpp)
+add_dependencies(cli_reliability_test p4pcal_cli)
+target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
 
 # Installs into a temporary prefix and builds a consumer project against it.
 add_test(NAME install_consumer

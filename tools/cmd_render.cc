@@ -60,9 +60,6 @@ int RunRender(const std::vector<std::string>& args) {
       prefix.find('\0') != std::string::npos) {
     return Fail("render", "--prefix: must be a plain file-name prefix (no '/', no '..', at most 200 characters)", kExitUsage);
   }
-  std::error_code ec;
-  std::filesystem::create_directories(output_dir, ec);
-  if (ec) return Fail("render", output_dir + ": cannot create directory: " + ec.message(), kExitFailure);
   // Every view is rendered and encoded first; the files are written together at the end, all
   // or none.
   const std::filesystem::path dir(output_dir);
@@ -88,6 +85,9 @@ int RunRender(const std::vector<std::string>& args) {
     files.emplace_back((dir / (name + ".yaml")).string(), RenderTruthYaml(name + ".png", pose, image->truth_px));
     written.push_back(files[files.size() - 2].first);
   }
+  std::error_code ec;
+  std::filesystem::create_directories(output_dir, ec);
+  if (ec) return Fail("render", output_dir + ": cannot create directory: " + ec.message(), kExitFailure);
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail("render", s.message(), kExitFailure);
   for (const std::string& png : written) std::printf("%s\n", png.c_str());
   return kExitOk;

@@ -1,0 +1,160 @@
+// Issue 8's acceptance list as a hostile user meets the tool: each command here once aborted,
+// hung, lost a file or exited 0 with nonsense. Each now exits non-zero with one line naming why,
+// and leaves earlier outputs as they were.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <sys/stat.h>
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/io.h"
+#include "test_cli.h"
+
+namespace {
+
+using p4pcal::testing::P4pcal;
+using p4pcal::testing::RunResult;
+using p4pcal::testing::TempDir;
+
+const std::string kSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
+
+void Write(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+// One line, p4pcal's own, and a non-zero exit that is not a crash (a signal gives -1).
+void ExpectCleanFailure(const RunResult& r, int code, const std::string& needle) {
+  EXPECT_EQ(r.exit_code, code) << r.output;
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_EQ(r.output.rfind("p4pcal ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << r.output;
+}
+
+TEST(CliReliability, HostileCameraFileIsOneLine) {
+  const std::string dir = TempDir("rel_camera").string();
+  Write(dir + "/c.yaml", "%YAML:1.0\nk:\n   a: 3\n   : [ 1 ]\n");
+  ExpectCleanFailure(P4pcal("pose --camera " + dir + "/c.yaml --target checkerboard:9x6:25 --images " + kSet), 1,
+                     "c.yaml");
+  ExpectCleanFailure(P4pcal("render --camera " + dir + "/c.yaml --output-dir " + dir + "/out"), 1, "c.yaml");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out/camera.yaml"));
+  ExpectCleanFailure(P4pcal("pose --camera /dev/zero --target checkerboard:9x6:25 --images " + kSet), 1,
+                     "not a regular file");
+  ExpectCleanFailure(P4pcal("simulate --config /dev/zero"), 1, "not a regular file");
+}
+
+TEST(CliReliability, HugeTargetsAndTrialsAreRefusedQuickly) {
+  const std::string dir = TempDir("rel_sizes").string();
+  std::string design = p4pcal::ReadFile(std::string(P4PCAL_SOURCE_DIR) + "/data/zhu2018_table1.yaml").value();
+  design.replace(design.find("  type: square\n  side_mm: 450\n"), 29, "  type: checkerboard\n  cols: 40000\n  rows: 40000\n  pitch_mm: 1\n");
+  Write(dir + "/big.yaml", design);
+  const auto start = std::chrono::steady_clock::now();
+  ExpectCleanFailure(P4pcal("budget --config " + dir + "/big.yaml"), 1, "largest supported target");
+  ExpectCleanFailure(P4pcal("simulate --trials 2147483647"), 2, "at most 100000000");
+  ExpectCleanFailure(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:2000x2000:1 --images " + kSet),
+                     2, "largest supported target");
+  ExpectCleanFailure(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:2x2:25 --images " + kSet), 2,
+                     "at least 3 x 3");
+  // Each was minutes (or an abort after ~50 s); now refused before any work.
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 20.0);
+}
+
+TEST(CliReliability, RenderRefusesBadBlurAndPrefixAndLeavesNothing) {
+  const std::string dir = TempDir("rel_render").string();
+  for (const char* blur : {"1e300", "1e6"}) {
+    ExpectCleanFailure(P4pcal("render --blur " + std::string(blur) + " --output-dir " + dir + "/b"), 2, "blur");
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir + "/b/camera.yaml"));
+  ExpectCleanFailure(P4pcal("render --prefix ../x --output-dir " + dir + "/p"), 2, "--prefix");
+  ExpectCleanFailure(P4pcal("render --prefix " + std::string(300, 'a') + " --output-dir " + dir + "/p"), 2, "--prefix");
+  // A prefix of 100 characters: nine distinct views, not one file written nine times.
+  const std::string prefix(100, 'v');
+  ASSERT_EQ(P4pcal("render --prefix " + prefix + " --supersampling 1 --output-dir " + dir + "/long").exit_code, 0);
+  int pngs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/long")) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, 9);
+  // An attitude behind the camera: no camera.yaml and no view left behind.
+  std::string design = p4pcal::ReadFile(std::string(P4PCAL_SOURCE_DIR) + "/data/zhu2018_table1.yaml").value();
+  design.replace(design.find("    - [-30, -5, -5]"), 19, "    - [0, 180, 0]");
+  Write(dir + "/behind.yaml", design);
+  const RunResult behind = P4pcal("render --config " + dir + "/behind.yaml --supersampling 1 --output-dir " + dir + "/behind");
+  EXPECT_EQ(behind.exit_code, 1) << behind.output;
+  EXPECT_TRUE(!std::filesystem::exists(dir + "/behind") || std::filesystem::is_empty(dir + "/behind"));
+}
+
+TEST(CliReliability, FailedCommandsKeepEarlierOutputs) {
+  const std::string dir = TempDir("rel_outputs").string();
+  const std::string config = std::string(P4PCAL_SOURCE_DIR) + "/data/beyond_four_points.yaml";
+  Write(dir + "/ct.md", "earlier\n");
+  ExpectCleanFailure(P4pcal("compare-targets --config " + config + " --trials 100 --markdown " + dir +
+                            "/ct.md --svg /nonexistent/x.svg"),
+                     1, "/nonexistent/x.svg");
+  EXPECT_EQ(p4pcal::ReadFile(dir + "/ct.md").value(), "earlier\n");
+  Write(dir + "/a.csv", "earlier\n");
+  ExpectCleanFailure(P4pcal("budget --csv " + dir + "/a.csv --output " + dir), 1, "is a directory");
+  EXPECT_EQ(p4pcal::ReadFile(dir + "/a.csv").value(), "earlier\n");
+  // A CSV through a symbolic link replaces the target, keeps the link and the mode.
+  Write(dir + "/real.csv", "earlier\n");
+  chmod((dir + "/real.csv").c_str(), 0600);
+  std::filesystem::create_symlink("real.csv", dir + "/link.csv");
+  ASSERT_EQ(P4pcal("budget --quiet --csv " + dir + "/link.csv").exit_code, 0);
+  EXPECT_TRUE(std::filesystem::is_symlink(dir + "/link.csv"));
+  EXPECT_NE(p4pcal::ReadFile(dir + "/real.csv").value(), "earlier\n");
+  struct stat st {};
+  stat((dir + "/real.csv").c_str(), &st);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  ASSERT_EQ(P4pcal("budget --quiet --csv /dev/null").exit_code, 0);
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
+  ExpectCleanFailure(P4pcal("budget --config="), 2, "--config");
+}
+
+TEST(CliReliability, ImagesThatAreNotFilesOrLieAboutTheirSize) {
+  const std::string dir = TempDir("rel_images").string();
+  ASSERT_EQ(mkfifo((dir + "/fifo.png").c_str(), 0600), 0);
+  const RunResult fifo =
+      P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + dir + "/fifo.png");
+  EXPECT_EQ(fifo.exit_code, 1);
+  EXPECT_NE(fifo.output.find("not a regular file"), std::string::npos) << fifo.output;
+  // A PNG whose header claims 30000 x 30000 px: refused from the header, not decoded.
+  std::string png = p4pcal::ReadFile(std::string(P4PCAL_SOURCE_DIR) + "/data/seed-square-table4/table4_01.png",
+                                     p4pcal::kMaxImageFileBytes)
+                        .value();
+  for (int offset : {16, 20}) {  // IHDR width, height (big-endian): 30000 = 0x7530
+    png[offset] = 0;
+    png[offset + 1] = 0;
+    png[offset + 2] = 0x75;
+    png[offset + 3] = 0x30;
+  }
+  Write(dir + "/huge.png", png);
+  const auto start = std::chrono::steady_clock::now();
+  const RunResult huge = P4pcal("pose --camera " + std::string(P4PCAL_SOURCE_DIR) +
+                                "/data/seed-square-table4/camera.yaml --target square:450:40 --images " + dir + "/huge.png");
+  EXPECT_EQ(huge.exit_code, 1);
+  EXPECT_NE(huge.output.find("more than the limit"), std::string::npos) << huge.output;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  // A symbolic-link loop is named as one.
+  std::filesystem::create_symlink("loop.png", dir + "/loop.png");
+  const RunResult loop =
+      P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + dir + "/loop.png");
+  EXPECT_EQ(loop.exit_code, 1);
+  EXPECT_NE(loop.output.find("symbolic links"), std::string::npos) << loop.output;
+}
+
+TEST(CliReliability, PoseYamlWithHostileImageNamesParsesBack) {
+  const std::string dir = TempDir("rel_yaml").string();
+  const std::string name = dir + "/we\"ird\\name.jpg";
+  std::filesystem::copy_file(kSet + "/left01.jpg", name);
+  ASSERT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images '" + name +
+                   "' --output " + dir + "/p.yaml")
+                .exit_code,
+            0);
+  const YAML::Node root = YAML::LoadFile(dir + "/p.yaml");
+  EXPECT_EQ(root["images"][0]["image"].as<std::string>(), name);
+  EXPECT_EQ(root["images"][0]["status"].as<std::string>(), "ok");
+}
+
+}  // namespace
