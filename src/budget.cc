@@ -4,6 +4,7 @@
 #include <string>
 
 #include "p4pcal/covariance.h"
+#include "p4pcal/io.h"
 
 namespace p4pcal {
 namespace {
@@ -86,6 +87,16 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
   if (!normalized.ok()) return normalized.status();
   std::vector<Eigen::Vector2d> pixels;
   for (const Eigen::Vector2d& k : *normalized) pixels.push_back(PixelFromNormalized(camera, k));
+  // A budget for points the camera does not see is no budget: every point must image inside the
+  // sensor (OpenCV's convention: [-0.5, size - 0.5]).
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const Eigen::Vector2d& p = pixels[i];
+    if (!(p(0) >= -0.5 && p(1) >= -0.5 && p(0) <= camera.width_px - 0.5 && p(1) <= camera.height_px - 0.5)) {
+      return Status::Error("target point " + std::to_string(i + 1) + " images at (" + FormatNumber(p(0), 6) + ", " +
+                           FormatNumber(p(1), 6) + ") px, outside the " + std::to_string(camera.width_px) + "x" +
+                           std::to_string(camera.height_px) + " image");
+    }
+  }
   StatusOr<Matrix6Xd> sensitivity = PoseSensitivity(estimator, camera, target, pixels);
   if (!sensitivity.ok()) return sensitivity.status();
   const Matrix6Xd& s = *sensitivity;
@@ -143,6 +154,12 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
   }
   total.first_order = total.first_order.cwiseSqrt();  // seed eq. 22
   budget.terms.push_back(total);
+  for (const BudgetTerm& term : budget.terms) {
+    if (!term.first_order.allFinite() || !term.worst_case.allFinite()) {
+      return Status::Error(std::string("the ") + BudgetSourceName(term.source) +
+                           " term is not finite: the error sizes are beyond any first-order budget");
+    }
+  }
   return budget;
 }
 

@@ -6,6 +6,8 @@
 #include <ceres/jet.h>
 #include <Eigen/LU>
 
+#include "p4pcal/io.h"
+
 namespace p4pcal {
 namespace {
 
@@ -111,8 +113,8 @@ StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
     k -= jacobian.inverse() * residual;
     if (!k.allFinite()) break;
   }
-  return Status::Error("cannot undistort pixel (" + std::to_string(pixel(0)) + ", " +
-                       std::to_string(pixel(1)) + "): outside the distortion model's range");
+  return Status::Error("cannot undistort pixel (" + FormatNumber(pixel(0), 6) + ", " +
+                       FormatNumber(pixel(1), 6) + "): outside the distortion model's range");
 }
 
 }  // namespace p4pcal

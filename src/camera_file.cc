@@ -136,7 +136,9 @@ StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& sourc
   const internal::Reader r(source);
   Intrinsics camera;
   try {
-    const YAML::Node root = YAML::Load(text);
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(text, source);
+    if (!document.ok()) return document.status();
+    const YAML::Node root = *document;
     if (!root.IsMap()) return Status::Error(source + ": not a camera file (expected a YAML map)");
     if (root["camera"].IsDefined()) {  // p4pcal
       if (Status s = internal::ParseCamera(r, root["camera"], &camera); !s.ok()) return s;

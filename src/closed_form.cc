@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "p4pcal/attitude.h"
+#include "p4pcal/io.h"
 
 namespace p4pcal {
 namespace {
@@ -164,7 +165,7 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   }
   if (minor < min_separation) {
     return Status::Error("target points are collinear (extent ratio " +
-                         std::to_string(minor / major) + ")");
+                         FormatNumber(minor / major, 6) + ")");
   }
 
   ClosedFormSolution solution;
@@ -173,8 +174,8 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   if (!(solution.condition_number <= options.max_condition_number) ||
       !solution.rotation.allFinite() || !solution.translation_mm.allFinite()) {
     return Status::Error("degenerate geometry: condition number " +
-                         std::to_string(solution.condition_number) + " exceeds " +
-                         std::to_string(options.max_condition_number) +
+                         FormatNumber(solution.condition_number, 6) + " exceeds " +
+                         FormatNumber(options.max_condition_number, 6) +
                          " (coincident or collinear image points, or a target seen edge-on)");
   }
   for (int i = 0; i < n; ++i) {
@@ -183,7 +184,7 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
     if (!(depth > 0)) {
       return Status::Error("target point " + std::to_string(i + 1) +
                            " is behind the camera in the solution (depth " +
-                           std::to_string(depth) + " mm)");
+                           FormatNumber(depth, 6) + " mm)");
     }
   }
   return solution;

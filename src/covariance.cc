@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 
 #include "p4pcal/attitude.h"
+#include "p4pcal/io.h"
 #include "projection.h"
 
 namespace p4pcal {
@@ -28,6 +29,12 @@ Matrix6d AttitudeJacobian(const std::array<double, kNumPoseParameters>& x) {
   for (int q = 0; q < 3; ++q) a.row(q) = angles(q).v.transpose();
   a.block<3, 3>(3, 3).setIdentity();
   return a;
+}
+
+// J^T J singular (a zero or, by rounding, negative smallest eigenvalue) or ill-conditioned.
+std::string DegenerateMessage(double smallest_eigenvalue, double condition) {
+  if (!(smallest_eigenvalue > 0)) return "degenerate geometry: J^T J is singular (the pose is not determined)";
+  return "degenerate geometry: J^T J has condition number " + FormatNumber(condition, 6);
 }
 
 }  // namespace
@@ -76,8 +83,7 @@ StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(normal);
   const double condition = eigen.eigenvalues()(5) / eigen.eigenvalues()(0);
   if (!(eigen.eigenvalues()(0) > 0) || !(condition < 1e14)) {
-    return Status::Error("degenerate geometry: J^T J has condition number " +
-                         std::to_string(condition));
+    return Status::Error(DegenerateMessage(eigen.eigenvalues()(0), condition));
   }
   RefinedSensitivity s;
   s.jacobian = j_pose;
@@ -136,8 +142,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(normal);
   cov.condition_number = eigen.eigenvalues()(5) / eigen.eigenvalues()(0);
   if (!(eigen.eigenvalues()(0) > 0) || !(cov.condition_number < 1e14)) {
-    return Status::Error("degenerate geometry: J^T J has condition number " +
-                         std::to_string(cov.condition_number));
+    return Status::Error(DegenerateMessage(eigen.eigenvalues()(0), cov.condition_number));
   }
 
   if (method == CovarianceMethod::kEigen) {
@@ -156,7 +161,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
     const std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
     if (!covariance.Compute(blocks, &problem)) {
       return Status::Error("degenerate geometry: covariance is rank-deficient (condition number " +
-                           std::to_string(cov.condition_number) + ")");
+                           FormatNumber(cov.condition_number, 6) + ")");
     }
     Eigen::Matrix<double, 6, 6, Eigen::RowMajor> c;
     covariance.GetCovarianceBlock(x.data(), x.data(), c.data());

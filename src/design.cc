@@ -35,6 +35,7 @@ Status ParseNominal(const Reader& r, const YAML::Node& node, SystemDesign* desig
     const std::string key = "nominal.attitudes_deg[" + std::to_string(i) + "]";
     if (Status s = r.Numbers(attitudes[i], key, 3, &v); !s.ok()) return s;
     if (std::abs(v[1]) >= 90) return r.Error(key, "pitch must be within (-90, 90) deg");
+    if (std::abs(v[0]) > 360 || std::abs(v[2]) > 360) return r.Error(key, "azimuth and roll must be within [-360, 360] deg");
     design->attitudes.push_back(Attitude::FromDegrees(v[0], v[1], v[2]));
   }
   return Status::Ok();
@@ -109,7 +110,9 @@ Status ParseEstimators(const Reader& r, const YAML::Node& node, std::vector<Esti
 StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std::string& source) {
   const Reader r(source);
   try {
-    const YAML::Node root = YAML::Load(yaml_text);
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(yaml_text, source);
+    if (!document.ok()) return document.status();
+    const YAML::Node root = *document;
     if (Status s = r.CheckMap(root, "",
                               {"description", "camera", "target", "nominal", "errors", "estimators",
                                "alternative_targets"});

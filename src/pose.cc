@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "p4pcal/io.h"
+
 namespace p4pcal {
 
 StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
@@ -13,7 +15,7 @@ StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_
     const Eigen::Vector3d x_camera = camera_from_target.Apply({p(0), p(1), 0.0});
     if (!(x_camera(2) > 0.0)) {
       return Status::Error("target point " + std::to_string(i + 1) +
-                           " is not in front of the camera (Z_c = " + std::to_string(x_camera(2)) +
+                           " is not in front of the camera (Z_c = " + FormatNumber(x_camera(2), 6) +
                            " mm)");
     }
     normalized.push_back(x_camera.head<2>() / x_camera(2));

@@ -206,7 +206,9 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
                          ") nor a readable file");
   }
   try {
-    const YAML::Node root = YAML::Load(*text);
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(*text, spec);
+    if (!document.ok()) return document.status();
+    const YAML::Node root = *document;
     if (!root.IsMap() || !root["target"].IsDefined()) {
       return Status::Error(spec + ": target: missing");
     }

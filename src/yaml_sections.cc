@@ -119,4 +119,39 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
   return Status::Ok();
 }
 
+namespace {
+
+Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int depth) {
+  if (depth > 256) return Status::Error(source + ": nested more than 256 levels deep");
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "(a non-scalar key)";
+      if (!seen.insert(key).second) {
+        return Status::Error(source + ": line " + std::to_string(entry.first.Mark().line + 1) + ": key '" + key +
+                             "' appears twice in the same map");
+      }
+      if (Status s = CheckDuplicateKeys(entry.second, source, depth + 1); !s.ok()) return s;
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) {
+      if (Status s = CheckDuplicateKeys(item, source, depth + 1); !s.ok()) return s;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source) {
+  const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+  if (documents.size() > 1) {
+    return Status::Error(source + ": line " + std::to_string(documents[1].Mark().line + 1) +
+                         ": a second YAML document (one file holds one)");
+  }
+  const YAML::Node root = documents.empty() ? YAML::Node() : documents[0];
+  if (Status s = CheckDuplicateKeys(root, source, 0); !s.ok()) return s;
+  return root;
+}
+
 }  // namespace p4pcal::internal

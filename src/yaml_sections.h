@@ -105,6 +105,11 @@ inline Status YamlError(const std::string& source, const YAML::Exception& e) {
   return Status::Error(source + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
 }
 
+// The one YAML document of `text`. Duplicate keys in any map (yaml-cpp keeps the first
+// silently) and a second document are errors naming the line. Throws YAML::Exception on a
+// syntax error, as YAML::Load does.
+StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source);
+
 // The camera map (keys of docs/config.md `camera.*`) at `key`.
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
                    const std::string& key = "camera");

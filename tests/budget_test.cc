@@ -60,7 +60,7 @@ TEST(Budget, SystematicSourcesMatchTheEstimatorRunWithTheError) {
   errors.distortion_percent = 0.1;
   auto rng = testing::MakeRng("SystematicSourcesMatchTheEstimatorRunWithTheError");
   for (int trial = 0; trial < 5; ++trial) {
-    const Pose truth = testing::RandomPose(rng);
+    const Pose truth = testing::RandomPoseInView(rng, seed.camera, seed.target);
     const auto pixels = testing::Pixels(seed.camera, truth, seed.target);
     for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm}) {
       const Budget b = ComputeBudget(e, seed.camera, seed.target, truth, errors).value();

@@ -82,7 +82,7 @@ TEST(Covariance, DegenerateGeometryIsReported) {
   const auto pixels = testing::Pixels(seed.camera, pose, line);
   const StatusOr<PoseCovariance> cov = ComputePoseCovariance(seed.camera, line, pixels, pose, 0.3);
   ASSERT_FALSE(cov.ok());
-  EXPECT_NE(cov.status().message().find("condition number"), std::string::npos);
+  EXPECT_NE(cov.status().message().find("degenerate geometry"), std::string::npos) << cov.status().message();
 }
 
 // Linearisation against central differences of the refinement itself. h = 1e-3 px, 1e-3 mm and

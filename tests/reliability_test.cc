@@ -10,6 +10,7 @@
 #include "p4pcal/budget.h"
 #include "p4pcal/camera_file.h"
 #include "p4pcal/covariance.h"
+#include "p4pcal/design.h"
 #include "p4pcal/render.h"
 #include "p4pcal/simulate.h"
 #include "p4pcal/target.h"
@@ -71,6 +72,58 @@ TEST(Reliability, RenderBlurIsBounded) {
   }
   options.blur_sigma_px = 50;
   EXPECT_TRUE(options.Validate().ok());
+}
+
+// Section 4: what was accepted silently, or answered with the wrong cause.
+std::string SeedWith(const std::string& from, const std::string& to) {
+  std::string text = SeedDesignYaml();
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+TEST(Reliability, DuplicateKeysAndSecondDocumentsNameTheLine) {
+  StatusOr<SystemDesign> d = ParseSystemDesign(SeedWith("  focal_length_mm: 35\n", "  focal_length_mm: 35\n  focal_length_mm: 0\n"), "d.yaml");
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.status().message().find("d.yaml: line 12: key 'focal_length_mm' appears twice"), std::string::npos)
+      << d.status().message();
+  d = ParseSystemDesign(SeedWith("target:\n", "camera:\n  focal_length_mm: 20\ntarget:\n"), "d.yaml");
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.status().message().find("key 'camera' appears twice"), std::string::npos) << d.status().message();
+  d = ParseSystemDesign(SeedDesignYaml() + "---\ncamera: {}\n", "d.yaml");
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.status().message().find("a second YAML document"), std::string::npos) << d.status().message();
+  const StatusOr<Intrinsics> c = ParseCameraFile(
+      "camera_matrix: {data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\nimage_width: 10\nimage_width: 20\nimage_height: 10\n", "c.yaml");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("image_width' appears twice"), std::string::npos) << c.status().message();
+}
+
+TEST(Reliability, BudgetsOfUnseenTargetsOrInfiniteErrorsAreRefused) {
+  const Estimator e = Estimator::kPaper;
+  auto budget = [&](const std::string& from, const std::string& to) -> Status {
+    StatusOr<SystemDesign> d = ParseSystemDesign(SeedWith(from, to), "d.yaml");
+    if (!d.ok()) return d.status();
+    return ComputeBudget(e, d->camera, d->target, Pose::FromAttitude(d->attitudes[0], d->translation_mm), d->errors)
+        .status();
+  };
+  Status s = budget("resolution_px: [4096, 4096]", "resolution_px: [1, 1]");
+  EXPECT_NE(s.message().find("outside the 1x1 image"), std::string::npos) << s.message();
+  s = budget("translation_mm: [100, 100, 2000]", "translation_mm: [5000, 100, 2000]");
+  EXPECT_NE(s.message().find("outside the 4096x4096 image"), std::string::npos) << s.message();
+  s = budget("image_noise_px: 0.3", "image_noise_px: 1e300");
+  EXPECT_NE(s.message().find("not finite"), std::string::npos) << s.message();
+  s = budget("    - [0, 0, 0]", "    - [1e300, 0, 0]");
+  EXPECT_NE(s.message().find("within [-360, 360] deg"), std::string::npos) << s.message();
+  // A huge square was "all target points coincide": it is a target outside the image.
+  s = budget("side_mm: 450", "side_mm: 1e12");
+  EXPECT_NE(s.message().find("outside the 4096x4096 image"), std::string::npos) << s.message();
+  // Numbers in messages are short (a 1e300 coefficient printed 300 digits).
+  Intrinsics camera = testing::Seed().camera;
+  camera.distortion.k1 = 1e300;
+  const StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, Eigen::Vector2d(1e300, 5));
+  ASSERT_FALSE(k.ok());
+  EXPECT_LT(k.status().message().size(), 120u) << k.status().message();
 }
 
 TEST(ReliabilityDeathTest, ContractViolationsFailLoudlyInEveryBuild) {

@@ -50,6 +50,21 @@ inline Pose RandomPose(std::mt19937_64& rng) {
                             Eigen::Vector3d(lateral(rng), lateral(rng), depth(rng)));
 }
 
+// RandomPose, drawn again until every target point images inside the camera's sensor (a budget
+// is only defined for a target the camera sees).
+inline Pose RandomPoseInView(std::mt19937_64& rng, const Intrinsics& camera, const PlanarTarget& target) {
+  for (;;) {
+    const Pose pose = RandomPose(rng);
+    StatusOr<std::vector<Eigen::Vector2d>> px = ProjectTarget(camera, pose, target);
+    if (!px.ok()) continue;
+    bool inside = true;
+    for (const Eigen::Vector2d& p : *px) {
+      inside = inside && p(0) >= 0 && p(1) >= 0 && p(0) <= camera.width_px - 1 && p(1) <= camera.height_px - 1;
+    }
+    if (inside) return pose;
+  }
+}
+
 inline std::vector<Eigen::Vector2d> Pixels(const Intrinsics& camera, const Pose& pose,
                                            const PlanarTarget& target) {
   return ProjectTarget(camera, pose, target).value();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -160,6 +161,7 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   const double noise_px = base.errors.image_noise_px;
   base.errors = {};
   base.errors.image_noise_px = noise_px;
+  const std::function<void(int, int)> progress = TerminalProgress("compare-targets", "targets");
   std::vector<Entry> entries;
   std::vector<std::string> groups;
   std::vector<SimulationRow> all_rows;
@@ -176,10 +178,8 @@ int RunCompareTargets(const std::vector<std::string>& args) {
     if (std::find(groups.begin(), groups.end(), v.group) == groups.end()) groups.push_back(v.group);
     entries.push_back({v.group, v.target, Extent(v.target), *rows});
     all_rows.insert(all_rows.end(), rows->begin(), rows->end());
-    std::fprintf(stderr, "\rp4pcal compare-targets: %zu / %zu targets", i + 1,
-                 design->alternative_targets.size());
+    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(design->alternative_targets.size()));
   }
-  std::fputc('\n', stderr);
 
   const Attitude& a = base.attitudes.front();
   std::ostringstream md;
