@@ -238,9 +238,16 @@ Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, cons
   Detection d;
   const bool asymmetric = target.type == TargetType::kAsymmetricCircles;
   std::vector<cv::Point2f> centres;
-  const bool found = cv::findCirclesGrid(gray, cv::Size(target.cols, target.rows), centres,
-                                         asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID,
-                                         BlobDetector(gray, true, false));
+  const cv::Size size(target.cols, target.rows);
+  const int flags = asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
+  bool found = cv::findCirclesGrid(gray, size, centres, flags, BlobDetector(gray, true, false));
+  // Then OpenCV's own default blob detector: p4pcal never finds fewer grids than the bare call.
+  // On the real 4x11 set in data/circles-asym-4x11-left (dark background, hands on the plate) the
+  // tuned detector's small-blob noise broke the layout of 8 of 25 views that the default finds.
+  if (!found || static_cast<int>(centres.size()) != target.size()) {
+    centres.clear();
+    found = cv::findCirclesGrid(gray, size, centres, flags);
+  }
   if (!found || static_cast<int>(centres.size()) != target.size()) {
     d.status = DetectionStatus::kNotFound;
     d.message = std::string("no ") + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " " +

@@ -13,6 +13,7 @@ set(P4PCAL_TESTS
   reliability_test
   render_detect_test
   design_test
+  detect_real_test
   image_pose_test
   io_test
   seed_reproduction_test

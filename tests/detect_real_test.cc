@@ -1,0 +1,107 @@
+// Detection never finds fewer views than the bare OpenCV call with its default parameters, on
+// the real sets in data/ and on rendered views with clutter and noise (issue 8, section 5).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "p4pcal/detect.h"
+#include "p4pcal/image_pose.h"
+#include "p4pcal/camera_file.h"
+#include "p4pcal/render.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+std::vector<std::string> Images(const std::string& set) {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(P4PCAL_SOURCE_DIR) + "/data/" + set)) {
+    if (e.path().extension() == ".jpg") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+bool BareOpenCv(const cv::Mat& gray, const PlanarTarget& target) {
+  std::vector<cv::Point2f> points;
+  const cv::Size size(target.cols, target.rows);
+  switch (target.type) {
+    case TargetType::kCheckerboard: return cv::findChessboardCorners(gray, size, points);
+    case TargetType::kCircles: return cv::findCirclesGrid(gray, size, points, cv::CALIB_CB_SYMMETRIC_GRID);
+    case TargetType::kAsymmetricCircles: return cv::findCirclesGrid(gray, size, points, cv::CALIB_CB_ASYMMETRIC_GRID);
+    default: return false;
+  }
+}
+
+TEST(DetectReal, NeverFewerViewsThanBareOpenCvOnTheRealSets) {
+  const std::pair<const char*, PlanarTarget> sets[] = {
+      {"circles-asym-4x11-left", MakeAsymmetricCirclesTarget(4, 11, 20, false).value()},
+      {"opencv-chessboard-9x6-left", MakeCheckerboardTarget(9, 6, 25, false).value()}};
+  for (const auto& [set, target] : sets) {
+    int ours = 0, bare = 0;
+    for (const std::string& f : Images(set)) {
+      const cv::Mat gray = cv::imread(f, cv::IMREAD_GRAYSCALE);
+      const bool b = BareOpenCv(gray, target);
+      const bool o = DetectTarget(gray, target).status == DetectionStatus::kOk;
+      EXPECT_TRUE(o || !b) << f << ": OpenCV finds it, p4pcal does not";
+      ours += o;
+      bare += b;
+    }
+    std::printf("%s: p4pcal %d, bare OpenCV %d views\n", set, ours, bare);
+    EXPECT_GE(ours, bare) << set;
+  }
+  // The whole pose pipeline on the circle set (the issue's failure: 17 of 25).
+  const Intrinsics camera =
+      LoadCameraFile(std::string(P4PCAL_SOURCE_DIR) + "/data/circles-asym-4x11-left/camera.yaml").value();
+  const std::vector<ImagePose> poses = EstimateImagePoses(Images("circles-asym-4x11-left"), camera,
+                                                          MakeAsymmetricCirclesTarget(4, 11, 20, false).value(), {});
+  const int ok = static_cast<int>(std::count_if(poses.begin(), poses.end(),
+                                                [](const ImagePose& p) { return p.status == DetectionStatus::kOk; }));
+  EXPECT_EQ(ok, 25);
+}
+
+// Rendered circle grids with sensor noise and clutter (small dark specks and large dark shapes
+// around the plate, as hands and background give): p4pcal finds every view the bare call finds.
+TEST(DetectReal, NeverFewerViewsThanBareOpenCvOnClutteredRenders) {
+  Intrinsics camera = Intrinsics::FromFocalLength(8, 4.8, 4.8, 639.5, 479.5, 1280, 960);
+  const PlanarTarget grids[] = {MakeAsymmetricCirclesTarget(4, 11, 20).value(), MakeCirclesTarget(7, 5, 30).value()};
+  std::mt19937_64 rng = testing::MakeRng("ClutteredCircleGrids");
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const PlanarTarget& grid : grids) {
+    int ours = 0, bare = 0;
+    for (int i = 0; i < 12; ++i) {
+      const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(20 * u(rng), 30 * u(rng), 30 * u(rng)),
+                                           {30 * u(rng), 30 * u(rng), 700});
+      RenderOptions options;
+      options.blur_sigma_px = 0.8;
+      options.noise_dn = 4;
+      options.seed = 50 + i;
+      StatusOr<RenderedImage> r = RenderTarget(camera, grid, pose, options);
+      ASSERT_TRUE(r.ok()) << r.status().message();
+      cv::Mat image = r->image;
+      for (int k = 0; k < 40; ++k) {  // specks of 2-4 px anywhere, and a few large dark blobs near the edges
+        const cv::Point c(static_cast<int>(640 + 630 * u(rng)), static_cast<int>(480 + 470 * u(rng)));
+        cv::circle(image, c, k < 36 ? 1 + k % 3 : 40, cv::Scalar(20), cv::FILLED);
+      }
+      const bool b = BareOpenCv(image, grid);
+      const bool o = DetectTarget(image, grid).status == DetectionStatus::kOk;
+      EXPECT_TRUE(o || !b) << TargetTypeName(grid.type) << " view " << i;
+      ours += o;
+      bare += b;
+    }
+    std::printf("%s rendered with clutter: p4pcal %d, bare OpenCV %d of 12\n", TargetTypeName(grid.type), ours, bare);
+    EXPECT_GE(ours, bare);
+    EXPECT_GT(bare, 0);  // the scene is one OpenCV can solve at all
+  }
+}
+
+}  // namespace
+}  // namespace p4pcal
