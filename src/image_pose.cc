@@ -109,9 +109,21 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
       target, pixels);
   if (!estimate.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, estimate.status().message());
   const PoseEstimate closed_form = *estimate;
+  // One sigma for the pose: the given one, or estimated from the residuals when there are
+  // enough degrees of freedom, else the fallback; the mirror's chi-square and the covariance
+  // both use it.
+  const int dof = 2 * target.size() - 6;
+  double sigma = options.pixel_sigma_px;
+  std::string note;
+  if (sigma == 0.0 && dof < options.min_dof_for_sigma) {
+    sigma = options.fallback_sigma_px;
+    note = "; pixel sigma " + FormatNumber(sigma) + " px assumed (" + std::to_string(dof) +
+           " degrees of freedom are too few to estimate it)";
+  }
+  RefineOptions refine = options.refine;
+  refine.pixel_sigma_px = sigma;
   StatusOr<RefinedPose> refined = RefinePose(
-      camera, target, pixels, {NearestRotation(closed_form.rotation), closed_form.translation_mm},
-      options.refine);
+      camera, target, pixels, {NearestRotation(closed_form.rotation), closed_form.translation_mm}, refine);
   if (!refined.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, refined.status().message());
   pose.refined = *refined;
   pose.estimate = closed_form;
@@ -133,14 +145,6 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   // Covariance: the Jacobian covariance at the refined optimum (sigma given, estimated from its
   // residuals, or the fallback); for the closed forms their own first-order propagation
   // sigma^2 S S^T with S = d(quantities)/d(pixels).
-  const int dof = 2 * target.size() - 6;
-  double sigma = options.pixel_sigma_px;
-  std::string note;
-  if (sigma == 0.0 && dof < options.min_dof_for_sigma) {
-    sigma = options.fallback_sigma_px;
-    note = "; pixel sigma " + FormatNumber(sigma) + " px assumed (" + std::to_string(dof) +
-           " degrees of freedom are too few to estimate it)";
-  }
   StatusOr<PoseCovariance> cov =
       ComputePoseCovariance(camera, target, pixels, refined->camera_from_target, sigma);
   if (cov.ok() && options.estimator != Estimator::kRefined) {
@@ -178,6 +182,10 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   pose.message = pose.detection.message + note;
   if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
                                                FormatNumber(pose.refined.chi2_difference, 3) + ")";
+  AttitudeFromRotation(NearestRotation(pose.estimate.rotation), &pose.near_gimbal_limit, kGimbalReportCosine);
+  if (pose.near_gimbal_limit) {
+    pose.message += "; pitch within 1 deg of +-90: azimuth and roll are not separately determined (gimbal limit)";
+  }
   return pose;
 }
 
@@ -267,6 +275,7 @@ std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
         if (p.has_intrinsics_covariance) EmitCovariance(out, "covariance_intrinsics", p.intrinsics_covariance);
       }
       out << YAML::Key << "ambiguous" << YAML::Value << p.refined.ambiguous;
+      out << YAML::Key << "near_gimbal_limit" << YAML::Value << p.near_gimbal_limit;
       if (p.refined.has_mirror) {
         const Attitude m = AttitudeFromRotation(p.refined.mirror.rotation);
         out << YAML::Key << "mirror" << YAML::Value << YAML::BeginMap;

@@ -157,4 +157,37 @@ TEST(CliReliability, PoseYamlWithHostileImageNamesParsesBack) {
   EXPECT_EQ(root["images"][0]["status"].as<std::string>(), "ok");
 }
 
+// Section 6: the mirror's chi-square uses the pose's one sigma (given, or the fallback for the
+// 4-point square's 2 degrees of freedom), not a sigma estimated from those 2.
+TEST(CliReliability, AmbiguityTestUsesThePosesSigma) {
+  const std::string dir = TempDir("rel_sigma").string();
+  // A 100 mm square at 3 m, 9 deg tilt: a distinct mirror (at the seed's 450 mm, 2 m, 5 deg there is none).
+  std::string design = p4pcal::ReadFile(std::string(P4PCAL_SOURCE_DIR) + "/data/seed_square_table4.yaml").value();
+  const size_t list = design.find("  attitudes_deg:"), errors = design.find("errors:");
+  ASSERT_TRUE(list != std::string::npos && errors != std::string::npos);
+  design.replace(list, errors - list, "  attitudes_deg:\n    - [20, 9, 4.5]\n");
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"side_mm: 450", "side_mm: 100"},
+                                 {"marker_diameter_mm: 40", "marker_diameter_mm: 10"},
+                                 {"translation_mm: [100, 100, 2000]", "translation_mm: [40, -30, 3000]"}}) {
+    ASSERT_NE(design.find(from), std::string::npos) << from;
+    design.replace(design.find(from), from.size(), to);
+  }
+  Write(dir + "/d.yaml", design);
+  ASSERT_EQ(P4pcal("render --config " + dir + "/d.yaml --blur 0.7 --output-dir " + dir + "/r").exit_code, 0);
+  const std::string set = dir + "/r";
+  for (const std::string sigma : {"0.3", "auto"}) {
+    ASSERT_EQ(P4pcal("pose --camera " + set + "/camera.yaml --target square:100:10 --images " + set +
+                     "/view01.png --pixel-sigma " + sigma + " --output " + dir + "/p.yaml")
+                  .exit_code,
+              0);
+    const YAML::Node p = YAML::LoadFile(dir + "/p.yaml")["images"][0];
+    EXPECT_EQ(p["pixel_sigma_px"].as<double>(), 0.3) << sigma;
+    ASSERT_TRUE(p["mirror"].IsDefined());
+    const double rms = p["rms_px"].as<double>(), mirror = p["mirror"]["rms_px"].as<double>();
+    const double chi2 = 4 * (mirror * mirror - rms * rms) / (0.3 * 0.3);
+    EXPECT_NEAR(p["mirror"]["chi2_difference"].as<double>(), chi2, 1e-6 * chi2 + 1e-9) << sigma;
+    EXPECT_FALSE(p["near_gimbal_limit"].as<bool>());
+  }
+}
+
 }  // namespace

@@ -257,3 +257,56 @@ TEST(Refine, RobustLossesResistAnOutlier) {
 
 }  // namespace
 }  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// The ambiguity flag against its stated significance (issue 8, section 6), with the sigma known
+// (as EstimateImagePose now passes it). For the mirror hypothesis at offset d from the truth in
+// whitened observation space, delta^2 = |P d|^2 (the mirror's chi-square on noise-free pixels),
+// the chi-square difference is Delta = delta^2 + 2 delta z, z ~ N(0, 1), to first order. The flag
+// (|Delta| < 9) then fires with probability Phi((9 - delta^2) / 2 delta) - Phi((-9 - delta^2) / 2 delta),
+// and the estimate is the wrong solution yet unflagged (a miss) with Phi((-9 - delta^2) / 2 delta),
+// at most Phi(-3) = 0.135 %. Tolerance: 4 binomial standard errors over 2000 trials, plus 0.03
+// for the first-order model (its error at these separations, by the largest delta's rate).
+TEST(RefineMonteCarlo, AmbiguityFlagMatchesItsSignificance) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget square = MakeSquareTarget(100).value();
+  const double sigma = 0.3;
+  RefineOptions options;
+  options.pixel_sigma_px = sigma;
+  auto phi = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+  for (double tilt : {6.0, 9.0, 12.0}) {
+    const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(20, tilt, 0.5 * tilt), Eigen::Vector3d(40, -30, 3000));
+    const std::vector<Eigen::Vector2d> exact = testing::Pixels(seed.camera, truth, square);
+    // delta^2: the mirror refined against the noise-free pixels.
+    const RefinedPose clean = RefinePose(seed.camera, square, exact, truth, options).value();
+    ASSERT_TRUE(clean.has_mirror) << tilt;
+    const double delta2 = clean.chi2_difference, delta = std::sqrt(delta2);
+    const double flag_rate = phi((9 - delta2) / (2 * delta)) - phi((-9 - delta2) / (2 * delta));
+    const double miss_rate = phi((-9 - delta2) / (2 * delta));
+    auto rng = testing::MakeRng("AmbiguityFlag", static_cast<uint64_t>(tilt));
+    std::normal_distribution<double> noise(0, sigma);
+    const int trials = 2000;
+    int flagged = 0, missed = 0;
+    for (int t = 0; t < trials; ++t) {
+      std::vector<Eigen::Vector2d> px = exact;
+      for (auto& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+      const RefinedPose r = RefinePose(seed.camera, square, px, truth, options).value();
+      flagged += r.ambiguous;
+      // The wrong solution: its rotation farther from the truth than the mirror's.
+      const bool wrong = r.has_mirror && Eigen::AngleAxisd(r.camera_from_target.rotation.transpose() * truth.rotation).angle() >
+                                             Eigen::AngleAxisd(r.mirror.rotation.transpose() * truth.rotation).angle();
+      missed += wrong && !r.ambiguous;
+    }
+    const double rate = static_cast<double>(flagged) / trials;
+    const double se = std::sqrt(flag_rate * (1 - flag_rate) / trials);
+    std::printf("tilt %.0f deg: delta^2 %.2f, flagged %.4f (predicted %.4f), missed %.4f (predicted %.5f)\n", tilt,
+                delta2, rate, flag_rate, static_cast<double>(missed) / trials, miss_rate);
+    EXPECT_NEAR(rate, flag_rate, 4 * se + 0.03) << tilt;
+    EXPECT_LE(static_cast<double>(missed) / trials, miss_rate + 4 * std::sqrt(0.00135 / trials) + 1e-9) << tilt;
+  }
+}
+
+}  // namespace
+}  // namespace p4pcal

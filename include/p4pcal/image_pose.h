@@ -17,11 +17,14 @@
 
 namespace p4pcal {
 
+inline constexpr double kGimbalReportCosine = 0.0174524;  // cos(89 deg)
+
 struct ImagePoseOptions {
   Estimator estimator = Estimator::kRefined;
-  // Image noise for the covariance, px: > 0 fixes it; 0 ("auto") estimates it from each view's
-  // residuals when it has at least `min_dof_for_sigma` degrees of freedom (2n - 6), and uses
-  // `fallback_sigma_px` otherwise (the 4-point target has 2), saying so in the message.
+  // Image noise, px: > 0 fixes it; 0 ("auto") estimates it from each view's residuals when it
+  // has at least `min_dof_for_sigma` degrees of freedom (2n - 6), and uses `fallback_sigma_px`
+  // otherwise (the 4-point target has 2), saying so in the message. The same sigma goes to the
+  // covariance and to the mirror's chi-square test (refine.pixel_sigma_px is replaced by it).
   double pixel_sigma_px = 0.0;
   int min_dof_for_sigma = 10;
   double fallback_sigma_px = 0.3;
@@ -55,6 +58,9 @@ struct ImagePose {
   Matrix6d intrinsics_covariance = Matrix6d::Zero();  // the intrinsics' share (q order)
   RefinedPose refined;          // refinement details (mirror, summary), for kRefined
   double rms_px = 0.0;          // RMS reprojection error of the estimate
+  // |pitch| within 1 deg of 90 (cos(pitch) < kGimbalReportCosine): azimuth and roll are not
+  // separately determined; said in `message` and the YAML.
+  bool near_gimbal_limit = false;
   std::vector<Eigen::Vector2d> reprojected;  // target points reprojected at the estimate
 };
 
