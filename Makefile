@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize install clean beyond-four-points seed-square-data
+.PHONY: deps configure build demo test sanitize fuzz install clean beyond-four-points seed-square-data
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -30,6 +30,21 @@ test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:
 	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
+# libFuzzer targets (clang, ASan + UBSan) on their seed corpora for FUZZ_RUNS runs each; new
+# inputs go to build-fuzz/corpus/, crashes to build-fuzz/crash-* (then add them to the corpus).
+FUZZ_RUNS ?= 2000
+FUZZ_TARGETS = design camera_file target_spec corners_file image_detect
+fuzz: deps
+	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS=-O1 \
+	  -DP4PCAL_FUZZ=ON -DP4PCAL_BUILD_TESTS=OFF -DP4PCAL_BUILD_BENCH=OFF >/dev/null
+	@cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p build-fuzz/corpus/$$t; \
+	  build-fuzz/tests/fuzz/fuzz_$$t -runs=$(FUZZ_RUNS) -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
+	    -artifact_prefix=build-fuzz/crash-$$t- build-fuzz/corpus/$$t tests/fuzz/corpus/$$t 2>build-fuzz/fuzz_$$t.log \
+	    || { tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
+	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs' build-fuzz/fuzz_$$t.log)"; \
+	done
 beyond-four-points: build
 	@$(BUILD)/p4pcal compare-targets --config data/beyond_four_points.yaml --trials 4000 --threads $(JOBS) \
 	  --markdown docs/beyond-four-points.md --svg docs/beyond-four-points.svg
@@ -39,4 +54,4 @@ seed-square-data: build
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-fuzz

@@ -34,6 +34,26 @@ Status FromCoefficients(const std::vector<double>& c, const std::string& source,
   return Status::Ok();
 }
 
+// An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
+// malformed `rows` once asked for 48 GB).
+Status ReadMatrix(const cv::FileStorage& fs, const char* key, long long max_elements, const std::string& source,
+                  cv::Mat* out) {
+  const cv::FileNode node = fs[key];
+  if (!node.isMap()) return Error(source, key, "must be an !!opencv-matrix (rows, cols, dt, data)");
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!rows.isInt() || !cols.isInt()) return Error(source, key, "rows and cols must be integers");
+  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
+  if (r < 1 || c < 1 || r * c > max_elements) {
+    return Error(source, key, "must have 1 to " + std::to_string(max_elements) + " elements");
+  }
+  if (!data.isSeq() || static_cast<long long>(data.size()) != r * c) {
+    return Error(source, key, "data must hold rows x cols = " + std::to_string(r * c) + " numbers");
+  }
+  node >> *out;
+  if (out->empty()) return Error(source, key, "cannot be read as a matrix");
+  return Status::Ok();
+}
+
 // The calibration record of a p4pcal calibrate file, when it has `intrinsics_covariance`.
 Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
                            std::optional<CameraCalibrationInfo>* out) {
@@ -53,7 +73,10 @@ Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
     info.intrinsics_names.push_back(text);
   }
   cv::Mat c;
-  fs["intrinsics_covariance"] >> c;
+  if (Status s = ReadMatrix(fs, "intrinsics_covariance", kNumIntrinsicParameters * kNumIntrinsicParameters, source, &c);
+      !s.ok()) {
+    return s;
+  }
   const int n = static_cast<int>(info.intrinsics_names.size());
   if (c.rows != n || c.cols != n) {
     return Error(source, "intrinsics_covariance",
@@ -105,12 +128,12 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
       if (fs[key].empty()) return Error(source, key, "missing");
     }
     cv::Mat k, d;
-    fs["camera_matrix"] >> k;
+    if (Status s = ReadMatrix(fs, "camera_matrix", 9, source, &k); !s.ok()) return s;
     if (k.rows != 3 || k.cols != 3) return Error(source, "camera_matrix", "must be 3x3");
     k.convertTo(k, CV_64F);
     if (Status s = FromMatrix(k.ptr<double>(), source, "camera_matrix", &camera); !s.ok()) return s;
     if (!fs["distortion_coefficients"].empty()) {
-      fs["distortion_coefficients"] >> d;
+      if (Status s = ReadMatrix(fs, "distortion_coefficients", 14, source, &d); !s.ok()) return s;
       d.convertTo(d, CV_64F);
       std::vector<double> c(d.begin<double>(), d.end<double>());
       if (Status s = FromCoefficients(c, source, "distortion_coefficients", &camera.distortion); !s.ok()) {

@@ -26,6 +26,16 @@ TEST(Reliability, HostileCameraFileIsAnErrorNotAnAbort) {
   EXPECT_NE(c.status().message().find("c.yaml"), std::string::npos) << c.status().message();
 }
 
+// Every input the fuzzers found (tests/fuzz/corpus/*/regression_*) is an error, not a crash.
+TEST(Reliability, FuzzerRegressions) {
+  const std::string dir = std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/camera_file/";
+  // `rows:p1`: OpenCV read the matrix as 0xc00000030 bytes.
+  const StatusOr<CameraFile> rows = LoadCameraFileWithCalibration(dir + "regression_rows_not_int.yaml");
+  ASSERT_FALSE(rows.ok());
+  EXPECT_NE(rows.status().message().find("camera_matrix: rows and cols must be integers"), std::string::npos)
+      << rows.status().message();
+}
+
 TEST(Reliability, TargetSizesAreCheckedIn64BitsAgainstTheCap) {
   for (const auto& [cols, rows] : {std::pair{70000, 70000}, {40000, 40000}, {1000000, 1000000}, {101, 100}}) {
     const StatusOr<PlanarTarget> t = MakeCheckerboardTarget(cols, rows, 1.0);
