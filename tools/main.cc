@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/utils/logger.hpp>
+
 #include "commands.h"
 
 namespace {
@@ -46,6 +48,8 @@ int main(int argc, char** argv) {
   // OpenCV's own ceiling on decoded image size, for formats whose header p4pcal does not read
   // first (detect.h): the same 2^28 px. A value the user set in the environment is kept.
   setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "268435456", 0);
+  // p4pcal says what went wrong in its own one line; OpenCV's log lines would precede it.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   if (argc < 2) {
     PrintUsage(stderr);
     return p4pcal::cli::kExitUsage;
