@@ -5,6 +5,8 @@
 #include <map>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "p4pcal/io.h"
 
 namespace p4pcal {
@@ -51,34 +53,38 @@ std::string BudgetCsv(const std::vector<Budget>& budgets) {
 }
 
 std::string BudgetYaml(const std::vector<Budget>& budgets) {
-  std::ostringstream out;
-  out << "# p4pcal first-order error budget; angles in deg, translations in mm\n";
-  out << "budgets:\n";
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("p4pcal first-order error budget; angles in deg, translations in mm");
+  out << YAML::BeginMap << YAML::Key << "budgets" << YAML::Value << YAML::BeginSeq;
   for (const Budget& budget : budgets) {
     const Attitude& a = budget.nominal_attitude;
     const Eigen::Vector3d& t = budget.nominal_translation_mm;
-    out << "  - estimator: " << EstimatorName(budget.estimator) << "\n"
-        << "    n_points: " << budget.n_points << "\n"
-        << "    attitude_deg: [" << AngleDeg(a.azimuth_rad) << ", " << AngleDeg(a.pitch_rad) << ", "
-        << AngleDeg(a.roll_rad)
-        << "]\n"
-        << "    translation_mm: [" << FormatNumber(t(0)) << ", " << FormatNumber(t(1)) << ", "
-        << FormatNumber(t(2)) << "]\n"
-        << "    sources:\n";
+    out << YAML::BeginMap;
+    out << YAML::Key << "estimator" << YAML::Value << EstimatorName(budget.estimator);
+    out << YAML::Key << "n_points" << YAML::Value << budget.n_points;
+    out << YAML::Key << "attitude_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << std::stod(AngleDeg(a.azimuth_rad)) << std::stod(AngleDeg(a.pitch_rad)) << std::stod(AngleDeg(a.roll_rad))
+        << YAML::EndSeq;
+    out << YAML::Key << "translation_mm" << YAML::Value << YAML::Flow << YAML::BeginSeq << t(0) << t(1) << t(2)
+        << YAML::EndSeq;
+    out << YAML::Key << "sources" << YAML::Value << YAML::BeginMap;
     for (const BudgetTerm& term : budget.terms) {
-      out << "      " << BudgetSourceName(term.source) << ":\n";
+      out << YAML::Key << BudgetSourceName(term.source) << YAML::Value << YAML::BeginMap;
       for (const char* kind : {"first_order", "worst_case"}) {
         const Vector6d& v = std::string(kind) == "first_order" ? term.first_order : term.worst_case;
-        out << "        " << kind << ": {";
+        out << YAML::Key << kind << YAML::Value << YAML::Flow << YAML::BeginMap;
         for (int q = 0; q < 6; ++q) {
-          out << (q ? ", " : "") << kQuantityNames[q] << "_" << Unit(q) << ": "
-              << FormatNumber(ToOutput(q, v(q)));
+          out << YAML::Key << std::string(kQuantityNames[q]) + "_" + Unit(q) << YAML::Value << ToOutput(q, v(q));
         }
-        out << "}\n";
+        out << YAML::EndMap;
       }
+      out << YAML::EndMap;
     }
+    out << YAML::EndMap << YAML::EndMap;
   }
-  return out.str();
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 std::string BudgetTable(const std::vector<Budget>& budgets) {

@@ -37,6 +37,7 @@ add_dependencies(cli_test p4pcal_cli)
 add_dependencies(cli_more_test p4pcal_cli)
 add_dependencies(cli_calibrate_test p4pcal_cli)
 target_link_libraries(cli_calibrate_test PRIVATE yaml-cpp)
+target_link_libraries(cli_test PRIVATE yaml-cpp)
 add_dependencies(cli_reliability_test p4pcal_cli)
 target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
 

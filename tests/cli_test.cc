@@ -1,5 +1,6 @@
 // The p4pcal binary as users and scripts meet it: exit codes, messages, files.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <cstdio>
@@ -60,7 +61,12 @@ TEST(Cli, CsvHasTheDocumentedHeaderAndOneRowPerEntry) {
   // 2 estimators x 9 attitudes x 6 quantities x 6 sources, plus the header.
   EXPECT_EQ(CountLines(text), 2 * 9 * 6 * 6 + 1);
   EXPECT_NE(text.find("paper,4,5,3,3,azimuth,principal_point,-0.0047"), std::string::npos);
-  EXPECT_NE(p4pcal::ReadFile(yaml).value().find("budgets:"), std::string::npos);
+  // The YAML parses back: 2 estimators x 9 attitudes, the seed's (5, 3, 3) principal-point row.
+  const YAML::Node budgets = YAML::LoadFile(yaml)["budgets"];
+  ASSERT_EQ(budgets.size(), 18u);
+  EXPECT_EQ(budgets[1]["estimator"].as<std::string>(), "paper");
+  EXPECT_EQ(budgets[1]["attitude_deg"][0].as<double>(), 5.0);
+  EXPECT_NEAR(budgets[1]["sources"]["principal_point"]["first_order"]["azimuth_deg"].as<double>(), -0.0047, 5e-5);
 
   const RunResult paper_only = P4pcal("budget --quiet --estimators paper --csv " + csv);
   ASSERT_EQ(paper_only.exit_code, 0);
