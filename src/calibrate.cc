@@ -777,6 +777,17 @@ Status CalibrateOptions::Validate() const {
   return Status::Ok();
 }
 
+std::pair<double, double> ProjectionUncertainty::Range() const {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (double v : sigma_px) {
+    if (std::isfinite(v)) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  return {lo, hi};
+}
+
 Eigen::VectorXd Calibration::StdDev() const {
   Eigen::VectorXd s(parameters.size());
   for (size_t i = 0; i < parameters.size(); ++i) s(i) = std::sqrt(std::max(0.0, covariance(parameters[i], parameters[i])));

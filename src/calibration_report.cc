@@ -187,13 +187,7 @@ void Contour(Svg* svg, const ProjectionUncertainty& u, double level, double sx, 
 std::string Uncertainty(const Calibration& c) {
   const ProjectionUncertainty& u = c.projection_uncertainty.front();
   const double s = ImageScale(c.camera);
-  double lo = INFINITY, hi = 0;
-  for (double v : u.sigma_px) {
-    if (std::isfinite(v) && v > 0) {
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  }
+  const auto [lo, hi] = u.Range();
   Svg svg(c.camera.width_px * s, c.camera.height_px * s,
           "Projection uncertainty (px, worst direction) at " + FormatNumber(u.range_mm, 4) + " mm: " +
               FormatNumber(lo, 3) + " .. " + FormatNumber(hi, 3) + " px; contours 1-2-5");
@@ -272,13 +266,7 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   }
   md << "\nProjection uncertainty (worst direction, px):";
   for (const ProjectionUncertainty& u : c.projection_uncertainty) {
-    double lo = INFINITY, hi = 0;
-    for (double v : u.sigma_px) {
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
+    const auto [lo, hi] = u.Range();
     md << " " << (std::isfinite(u.range_mm) ? "at " + N(u.range_mm) + " mm" : std::string("at infinity")) << " "
        << N(lo) << " .. " << N(hi) << ";";
   }

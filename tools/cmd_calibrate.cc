@@ -118,13 +118,7 @@ void PrintSummary(const Calibration& c) {
                 c.rms_without_warp_px);
   }
   for (const ProjectionUncertainty& u : c.projection_uncertainty) {
-    double lo = INFINITY, hi = 0;
-    for (double v : u.sigma_px) {
-      if (std::isfinite(v)) {
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
+    const auto [lo, hi] = u.Range();
     std::printf("projection uncertainty %s: %.3g .. %.3g px\n",
                 std::isfinite(u.range_mm) ? ("at " + FormatNumber(u.range_mm, 4) + " mm").c_str() : "at infinity", lo, hi);
   }

@@ -23,6 +23,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -106,6 +107,9 @@ struct ProjectionUncertainty {
   int cols = 0, rows = 0;
   std::vector<Eigen::Vector2d> pixels_px;  // cell centres, row-major
   std::vector<double> sigma_px;            // NaN where the model cannot unproject the pixel
+
+  // The smallest and largest finite sigma_px (infinity and 0 when there is none).
+  std::pair<double, double> Range() const;
 };
 
 struct Calibration {
