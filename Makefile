@@ -33,6 +33,7 @@ sanitize:
 # libFuzzer targets (clang, ASan + UBSan) on their seed corpora for FUZZ_RUNS runs each; new
 # inputs go to build-fuzz/corpus/, crashes to build-fuzz/crash-* (then add them to the corpus).
 FUZZ_RUNS ?= 2000
+FUZZ_SEED ?= 1  # fixed, so that a CI run is reproducible; FUZZ_SEED=0 lets libFuzzer pick one
 FUZZ_TARGETS = design camera_file target_spec corners_file image_detect
 fuzz: deps
 	@cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS=-O1 \
@@ -40,7 +41,8 @@ fuzz: deps
 	@cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p build-fuzz/corpus/$$t; \
-	  build-fuzz/tests/fuzz/fuzz_$$t -runs=$(FUZZ_RUNS) -max_len=16384 -rss_limit_mb=2048 -timeout=20 \
+	  timeout 900 build-fuzz/tests/fuzz/fuzz_$$t -seed=$(FUZZ_SEED) -runs=$(FUZZ_RUNS) -max_len=16384 -rss_limit_mb=2048 \
+	    -malloc_limit_mb=512 -timeout=20 \
 	    -artifact_prefix=build-fuzz/crash-$$t- build-fuzz/corpus/$$t tests/fuzz/corpus/$$t 2>build-fuzz/fuzz_$$t.log \
 	    || { tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
 	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs' build-fuzz/fuzz_$$t.log)"; \

@@ -121,8 +121,16 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
 
 namespace {
 
-Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int depth) {
+// Aliases let a short file name a tree of any size, and yaml-cpp's nodes grow its memory with
+// every visit: the walk stops after a fixed number of nodes (a 10 000-point target is ~30 000).
+constexpr long kMaxVisitedNodes = 200000;
+
+Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int depth, long* visited) {
   if (depth > 256) return Status::Error(source + ": nested more than 256 levels deep");
+  if (++*visited > kMaxVisitedNodes) {
+    return Status::Error(source + ": more than " + std::to_string(kMaxVisitedNodes) +
+                         " YAML nodes (aliases included): not a p4pcal file");
+  }
   if (node.IsMap()) {
     std::set<std::string> seen;
     for (const auto& entry : node) {
@@ -131,11 +139,11 @@ Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int
         return Status::Error(source + ": line " + std::to_string(entry.first.Mark().line + 1) + ": key '" + key +
                              "' appears twice in the same map");
       }
-      if (Status s = CheckDuplicateKeys(entry.second, source, depth + 1); !s.ok()) return s;
+      if (Status s = CheckDuplicateKeys(entry.second, source, depth + 1, visited); !s.ok()) return s;
     }
   } else if (node.IsSequence()) {
     for (const auto& item : node) {
-      if (Status s = CheckDuplicateKeys(item, source, depth + 1); !s.ok()) return s;
+      if (Status s = CheckDuplicateKeys(item, source, depth + 1, visited); !s.ok()) return s;
     }
   }
   return Status::Ok();
@@ -150,7 +158,8 @@ StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::stri
                          ": a second YAML document (one file holds one)");
   }
   const YAML::Node root = documents.empty() ? YAML::Node() : documents[0];
-  if (Status s = CheckDuplicateKeys(root, source, 0); !s.ok()) return s;
+  long visited = 0;
+  if (Status s = CheckDuplicateKeys(root, source, 0, &visited); !s.ok()) return s;
   return root;
 }
 

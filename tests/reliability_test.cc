@@ -34,6 +34,11 @@ TEST(Reliability, FuzzerRegressions) {
   ASSERT_FALSE(rows.ok());
   EXPECT_NE(rows.status().message().find("camera_matrix: rows and cols must be integers"), std::string::npos)
       << rows.status().message();
+  // An alias bomb (10^9 nodes from 9 lines): the duplicate-key walk grew yaml-cpp's memory past 2 GB.
+  const std::string bomb = std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/design/regression_alias_bomb.yaml";
+  const StatusOr<SystemDesign> design = LoadSystemDesign(bomb);
+  ASSERT_FALSE(design.ok());
+  EXPECT_NE(design.status().message().find("more than 200000 YAML nodes"), std::string::npos) << design.status().message();
 }
 
 TEST(Reliability, TargetSizesAreCheckedIn64BitsAgainstTheCap) {
