@@ -30,9 +30,12 @@ test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:
 	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
-# libFuzzer targets (clang, ASan + UBSan) on their seed corpora for FUZZ_RUNS runs each; new
-# inputs go to build-fuzz/corpus/, crashes to build-fuzz/crash-* (then add them to the corpus).
+# libFuzzer targets (clang, ASan + UBSan) on their seed corpora: every corpus input is replayed,
+# then FUZZ_RUNS mutations run, for at most FUZZ_SECONDS each. New inputs go to build-fuzz/corpus/,
+# crashes to build-fuzz/crash-* (then add them to tests/fuzz/corpus/ as regression_*). The outer
+# timeout kills a run whose own limits cannot fire (a deadlock in libFuzzer's death callback).
 FUZZ_RUNS ?= 2000
+FUZZ_SECONDS ?= 120
 FUZZ_SEED ?= 1  # fixed, so that a CI run is reproducible; FUZZ_SEED=0 lets libFuzzer pick one
 FUZZ_TARGETS = design camera_file target_spec corners_file image_detect
 fuzz: deps
@@ -41,11 +44,12 @@ fuzz: deps
 	@cmake --build build-fuzz -j $(JOBS) --target $(addprefix fuzz_,$(FUZZ_TARGETS))
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p build-fuzz/corpus/$$t; \
-	  timeout 900 build-fuzz/tests/fuzz/fuzz_$$t -seed=$(FUZZ_SEED) -runs=$(FUZZ_RUNS) -max_len=16384 -rss_limit_mb=2048 \
-	    -malloc_limit_mb=512 -timeout=20 \
+	  echo "fuzz_$$t: $(FUZZ_RUNS) runs, at most $(FUZZ_SECONDS) s"; \
+	  timeout -k 10 $$(( $(FUZZ_SECONDS) + 120 )) build-fuzz/tests/fuzz/fuzz_$$t -seed=$(FUZZ_SEED) -runs=$(FUZZ_RUNS) \
+	    -max_total_time=$(FUZZ_SECONDS) -max_len=16384 -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=20 \
 	    -artifact_prefix=build-fuzz/crash-$$t- build-fuzz/corpus/$$t tests/fuzz/corpus/$$t 2>build-fuzz/fuzz_$$t.log \
-	    || { tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
-	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs' build-fuzz/fuzz_$$t.log)"; \
+	    || { echo "fuzz_$$t failed (exit $$?):"; tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
+	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs in [0-9]* second(s)' build-fuzz/fuzz_$$t.log)"; \
 	done
 beyond-four-points: build
 	@$(BUILD)/p4pcal compare-targets --config data/beyond_four_points.yaml --trials 4000 --threads $(JOBS) \

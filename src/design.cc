@@ -70,7 +70,8 @@ Status ParseErrors(const Reader& r, const YAML::Node& node, ErrorSources* errors
   return Status::Ok();
 }
 
-Status ParseAlternativeTargets(const Reader& r, const YAML::Node& node,
+// `points` counts the design's target points so far (the main target's on entry).
+Status ParseAlternativeTargets(const Reader& r, const YAML::Node& node, long long points,
                                std::vector<TargetVariant>* variants) {
   if (!node.IsDefined()) return Status::Ok();
   if (!node.IsSequence()) return r.Error("alternative_targets", "must be a list of targets");
@@ -78,6 +79,11 @@ Status ParseAlternativeTargets(const Reader& r, const YAML::Node& node,
     const std::string key = "alternative_targets[" + std::to_string(i) + "]";
     TargetVariant variant;
     if (Status s = ParseTarget(r, node[i], &variant.target, key, {"group"}); !s.ok()) return s;
+    points += variant.target.size();
+    if (points > kMaxDesignTargetPoints) {
+      return r.Error(key, "the design's targets hold more than " + std::to_string(kMaxDesignTargetPoints) +
+                              " points together, the most one design supports");
+    }
     if (node[i]["group"].IsDefined()) {
       if (!node[i]["group"].IsScalar()) return r.Error(key + ".group", "must be a name");
       variant.group = node[i]["group"].Scalar();
@@ -129,7 +135,8 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
     if (Status s = ParseNominal(r, root["nominal"], &design); !s.ok()) return s;
     if (Status s = ParseErrors(r, root["errors"], &design.errors); !s.ok()) return s;
     if (Status s = ParseEstimators(r, root["estimators"], &design.estimators); !s.ok()) return s;
-    if (Status s = ParseAlternativeTargets(r, root["alternative_targets"], &design.alternative_targets);
+    if (Status s = ParseAlternativeTargets(r, root["alternative_targets"], design.target.size(),
+                                           &design.alternative_targets);
         !s.ok()) {
       return s;
     }

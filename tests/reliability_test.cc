@@ -39,6 +39,14 @@ TEST(Reliability, FuzzerRegressions) {
   const StatusOr<SystemDesign> design = LoadSystemDesign(bomb);
   ASSERT_FALSE(design.ok());
   EXPECT_NE(design.status().message().find("more than 200000 YAML nodes"), std::string::npos) << design.status().message();
+  // 2000 aliases of one 100 x 100 checkerboard as alternative targets (8 KB): 20 M points, 6.6 GB
+  // and 500 s of `budget` before the design-wide cap.
+  const StatusOr<SystemDesign> targets = LoadSystemDesign(
+      std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/design/regression_alternative_targets_bomb.yaml");
+  ASSERT_FALSE(targets.ok());
+  EXPECT_NE(targets.status().message().find("alternative_targets[9]: the design's targets hold more than 100000 points"),
+            std::string::npos)
+      << targets.status().message();
 }
 
 TEST(Reliability, TargetSizesAreCheckedIn64BitsAgainstTheCap) {

@@ -22,6 +22,10 @@ struct TargetVariant {
   PlanarTarget target;
 };
 
+// The most target points one design may hold, its target and alternative targets together (ten
+// of the largest supported targets): aliases let a few lines name thousands of large targets.
+inline constexpr long long kMaxDesignTargetPoints = 10 * kMaxTargetPoints;
+
 struct SystemDesign {
   Intrinsics camera;
   PlanarTarget target;
