@@ -52,6 +52,7 @@ add_library(p4pcal
   src/closed_form.cc
   src/corners_file.cc
   src/covariance.cc
+  src/sensitivity.cc
   src/design.cc
   src/detect.cc
   src/detect_files.cc

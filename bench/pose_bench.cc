@@ -64,10 +64,10 @@ void BM_P4pcal(benchmark::State& state, Estimator estimator, bool covariance, in
   size_t i = 0;
   for (auto _ : state) {
     const auto& obs = s.observations[i++ % s.observations.size()];
-    StatusOr<PoseEstimate> e = EstimatePose(estimator, s.camera, s.target, obs);
+    StatusOr<PoseEstimate> e = EstimatePose(s.camera, s.target, obs, EstimatorOptionsFor(estimator));
     if (covariance) {
       StatusOr<PoseCovariance> c = ComputePoseCovariance(
-          s.camera, s.target, obs, {e->rotation, e->translation_mm}, 0.3);
+          s.camera, s.target, obs, e->camera_from_target, 0.3);
       benchmark::DoNotOptimize(c);
     }
     benchmark::DoNotOptimize(e);

@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <string>
+#include <vector>
 
-#include "p4pcal/covariance.h"
+#include <Eigen/SparseCore>
+
+#include "p4pcal/sensitivity.h"
 #include "p4pcal/io.h"
 
 namespace p4pcal {
@@ -13,7 +16,9 @@ namespace {
 // its stated size: the columns of `columns` (2n x m). The first-order value is their
 // root-sum-square for a random source and their signed sum for a systematic one; the worst
 // case is the sum of their absolute effects (every parameter's sign adverse).
-BudgetTerm Term(BudgetSource source, const Matrix6Xd& sensitivity, const Eigen::MatrixXd& columns) {
+// `columns` is sparse: image noise and target points perturb one coordinate per parameter, so
+// that a term costs O(n).
+BudgetTerm Term(BudgetSource source, const Matrix6Xd& sensitivity, const Eigen::SparseMatrix<double>& columns) {
   const Matrix6Xd effects = sensitivity * columns;
   BudgetTerm term;
   term.source = source;
@@ -108,21 +113,26 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
   const double depth_mm = camera_from_target.translation_mm(2);
   // Parameters: image noise, one per coordinate; distortion, its one fraction; principal
   // point, (dcx, dcy); focal length, (dfx, dfy); target points, one per target coordinate.
-  const Eigen::MatrixXd noise = errors.image_noise_px * Eigen::MatrixXd::Identity(2 * n, 2 * n);
-  Eigen::MatrixXd distortion_shift(2 * n, 1), principal_point_shift = Eigen::MatrixXd::Zero(2 * n, 2);
-  Eigen::MatrixXd focal_shift = Eigen::MatrixXd::Zero(2 * n, 2);
-  Eigen::MatrixXd target_shift = Eigen::MatrixXd::Zero(2 * n, 2 * n);
+  std::vector<Eigen::Triplet<double>> noise, distortion_shift, principal_point_shift, focal_shift, target_shift;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d from_center = pixels[i] - principal_point;
-    distortion_shift.block<2, 1>(2 * i, 0) = distortion * from_center;
-    for (int axis = 0; axis < 2; ++axis) {
-      principal_point_shift(2 * i + axis, axis) = -errors.principal_point_px(axis);
-      focal_shift(2 * i + axis, axis) = -focal * from_center(axis);
-    }
     // Seed eq. 20: dk = dX / Tz, taken to pixels through the camera model at k_i.
-    target_shift.block<2, 2>(2 * i, 2 * i) =
+    const Eigen::Matrix2d target_block =
         PixelFromNormalizedJacobian(camera, (*normalized)[i]) * (errors.target_points_mm / depth_mm);
+    for (int axis = 0; axis < 2; ++axis) {
+      const int row = 2 * i + axis;
+      noise.emplace_back(row, row, errors.image_noise_px);
+      distortion_shift.emplace_back(row, 0, distortion * from_center(axis));
+      principal_point_shift.emplace_back(row, axis, -errors.principal_point_px(axis));
+      focal_shift.emplace_back(row, axis, -focal * from_center(axis));
+      for (int c = 0; c < 2; ++c) target_shift.emplace_back(row, 2 * i + c, target_block(axis, c));
+    }
   }
+  auto sparse = [&](int cols, const std::vector<Eigen::Triplet<double>>& entries) {
+    Eigen::SparseMatrix<double> m(2 * n, cols);
+    m.setFromTriplets(entries.begin(), entries.end());
+    return m;
+  };
 
   Budget budget;
   budget.estimator = estimator;
@@ -130,20 +140,21 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
   budget.nominal_attitude = AttitudeFromRotation(camera_from_target.rotation);
   budget.nominal_translation_mm = camera_from_target.translation_mm;
   budget.terms = {
-      Term(BudgetSource::kImageNoise, s, noise),
-      Term(BudgetSource::kDistortion, s, distortion_shift),
-      Term(BudgetSource::kPrincipalPoint, s, principal_point_shift),
-      Term(BudgetSource::kFocalLength, s, focal_shift),
+      Term(BudgetSource::kImageNoise, s, sparse(2 * n, noise)),
+      Term(BudgetSource::kDistortion, s, sparse(1, distortion_shift)),
+      Term(BudgetSource::kPrincipalPoint, s, sparse(2, principal_point_shift)),
+      Term(BudgetSource::kFocalLength, s, sparse(2, focal_shift)),
   };
   if (estimator == Estimator::kRefined) {
     // Exact: the residuals' own dependence on the target coordinates.
     StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, camera_from_target);
     if (!lin.ok()) return lin.status();
-    budget.terms.push_back(Term(BudgetSource::kTargetPoints, lin->target_points,
-                                errors.target_points_mm * Eigen::MatrixXd::Identity(2 * n, 2 * n)));
-    budget.terms.push_back(Term(BudgetSource::kTargetPointsSeed, s, target_shift));
+    std::vector<Eigen::Triplet<double>> target_noise;
+    for (int row = 0; row < 2 * n; ++row) target_noise.emplace_back(row, row, errors.target_points_mm);
+    budget.terms.push_back(Term(BudgetSource::kTargetPoints, lin->target_points, sparse(2 * n, target_noise)));
+    budget.terms.push_back(Term(BudgetSource::kTargetPointsSeed, s, sparse(2 * n, target_shift)));
   } else {
-    budget.terms.push_back(Term(BudgetSource::kTargetPoints, s, target_shift));
+    budget.terms.push_back(Term(BudgetSource::kTargetPoints, s, sparse(2 * n, target_shift)));
   }
   BudgetTerm total;
   total.source = BudgetSource::kTotal;

@@ -1,8 +1,12 @@
 #include "p4pcal/closed_form.h"
+#include "p4pcal/sensitivity.h"
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
+#include <unordered_map>
+#include <utility>
 
 #include <ceres/jet.h>
 #include <Eigen/Dense>
@@ -14,91 +18,110 @@ namespace p4pcal {
 namespace {
 
 template <typename T>
-using Vec2 = Eigen::Matrix<T, 2, 1>;
-template <typename T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
 
-// |v|, with a zero derivative at v = 0 (where sqrt's is infinite) so Jets stay finite when a
-// point sits exactly at the centroid.
-template <typename T>
-T SafeNorm(const Vec2<T>& v) {
-  using std::sqrt;
-  const T squared = v.squaredNorm();
-  return ScalarPart(squared) > 0.0 ? sqrt(squared) : T(0.0);
-}
-
-// Hartley normalisation: centroid to the origin, mean distance to sqrt(2).
-template <typename T>
-Mat3<T> NormalizingTransform(const std::vector<Vec2<T>>& points) {
-  Vec2<T> mean = Vec2<T>::Zero();
+// Hartley normalisation: centroid to the origin, mean distance to sqrt(2): k' = s (k - c),
+// returned as (s, c_x, c_y).
+Eigen::Vector3d Normalization(const std::vector<Eigen::Vector2d>& points) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : points) mean += p;
-  mean /= T(static_cast<double>(points.size()));
-  T mean_distance(0.0);
-  for (const auto& p : points) mean_distance += SafeNorm<T>(p - mean);
-  mean_distance /= T(static_cast<double>(points.size()));
-  const T scale = T(std::sqrt(2.0)) / mean_distance;
-  Mat3<T> transform = Mat3<T>::Identity();
-  transform(0, 0) = scale;
-  transform(1, 1) = scale;
-  transform(0, 2) = -scale * mean(0);
-  transform(1, 2) = -scale * mean(1);
-  return transform;
+  mean /= static_cast<double>(points.size());
+  double mean_distance = 0.0;
+  for (const auto& p : points) mean_distance += (p - mean).norm();
+  mean_distance /= static_cast<double>(points.size());
+  return {std::sqrt(2.0) / mean_distance, mean(0), mean(1)};
 }
 
-template <typename T>
-Vec2<T> Apply(const Mat3<T>& transform, const Vec2<T>& p) {
-  return Vec2<T>(transform(0, 0) * p(0) + transform(0, 2), transform(1, 1) * p(1) + transform(1, 2));
+// The rows of seed eq. 8 for one point: target point u (normalised), image point k, unknowns
+// (r0, r1, r3, r4, r6, r7, Tx, Ty) / Tz in the seed's order.
+void EquationRows(const Eigen::Vector2d& u, const Eigen::Vector2d& k, Eigen::Matrix<double, 8, 1>* row_x,
+                  Eigen::Matrix<double, 8, 1>* row_y) {
+  *row_x << u(0), u(1), 0.0, 0.0, -k(0) * u(0), -k(0) * u(1), 1.0, 0.0;
+  *row_y << 0.0, 0.0, u(0), u(1), -k(1) * u(0), -k(1) * u(1), 0.0, 1.0;
 }
 
-template <typename T>
-Mat3<T> InverseOfNormalizing(const Mat3<T>& transform) {
-  Mat3<T> inverse = Mat3<T>::Identity();
-  inverse(0, 0) = T(1.0) / transform(0, 0);
-  inverse(1, 1) = T(1.0) / transform(1, 1);
-  inverse(0, 2) = -transform(0, 2) / transform(0, 0);
-  inverse(1, 2) = -transform(1, 2) / transform(1, 1);
-  return inverse;
+// The homography of the unknowns h, image points in the frame of `image` (s, c): mapping the
+// normalised target point u to k up to scale.
+Eigen::Matrix3d HomographyOf(const Eigen::Matrix<double, 8, 1>& h) {
+  Eigen::Matrix3d g;
+  g << h(0), h(1), h(6), h(2), h(3), h(7), h(4), h(5), 1.0;
+  return g;
 }
 
-// The solver of closed_form.h for scalars or Jets: the least-squares solution of seed eq. 8 in
-// normalised coordinates, mapped back, then scale, third column and (optionally) the nearest
-// rotation. `condition_number` (if given) is that of the normalised design matrix.
-template <typename T>
-void Solve(ClosedFormVariant variant, const PlanarTarget& target,
-           const std::vector<Vec2<T>>& normalized, Mat3<T>* rotation,
-           Eigen::Matrix<T, 3, 1>* translation, double* condition_number) {
+// The least-squares solution of seed eq. 8 with both point sets normalised: G maps the
+// normalised target point u to the raw normalized image coordinates k (up to scale). The
+// image normalisation only rescales every residual by s (its rows' third element is
+// unchanged), so G is also the least-squares solution in raw k, which the sensitivity uses.
+// The 8 x 8 normal equations are accumulated without allocation and solved by LDLT; when they
+// are too ill-conditioned for that (cond(A) > 1e4, cond(A^T A) > 1e8: digits lost), the 2n x 8
+// system is solved again by column-pivoted QR.
+struct LinearSolution {
+  Eigen::Matrix3d image_from_target;  // G (raw k from normalised u)
+  Eigen::Vector3d target_normalization;  // (s, c_x, c_y) of the target points
+  double condition_number = 0.0;       // of the normalised design matrix A (an estimate)
+};
+
+LinearSolution SolveLinear(const PlanarTarget& target, const std::vector<Eigen::Vector2d>& normalized) {
   const int n = target.size();
-  std::vector<Vec2<T>> target_points(n);
-  for (int i = 0; i < n; ++i) target_points[i] = target.points_mm[i].cast<T>();
-  const Mat3<T> target_normalizing = NormalizingTransform(target_points);
-  const Mat3<T> image_normalizing = NormalizingTransform(normalized);
-
-  // Unknowns in the seed's order (r0, r1, r3, r4, r6, r7, Tx, Ty) / Tz, in normalised frames.
-  Eigen::Matrix<T, Eigen::Dynamic, 8> a(2 * n, 8);
-  Eigen::Matrix<T, Eigen::Dynamic, 1> b(2 * n);
+  LinearSolution solution;
+  solution.target_normalization = Normalization(target.points_mm);
+  const Eigen::Vector3d image = Normalization(normalized);
+  const Eigen::Vector3d& tn = solution.target_normalization;
+  auto u_of = [&](int i) { return Eigen::Vector2d(tn(0) * (target.points_mm[i] - tn.tail<2>())); };
+  auto k_of = [&](int i) { return Eigen::Vector2d(image(0) * (normalized[i] - image.tail<2>())); };
+  Eigen::Matrix<double, 8, 8> normal = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> rhs = Eigen::Matrix<double, 8, 1>::Zero(), row_x, row_y;
   for (int i = 0; i < n; ++i) {
-    const Vec2<T> u = Apply(target_normalizing, target_points[i]);
-    const Vec2<T> k = Apply(image_normalizing, normalized[i]);
-    a.row(2 * i) << u(0), u(1), T(0.0), T(0.0), -k(0) * u(0), -k(0) * u(1), T(1.0), T(0.0);
-    a.row(2 * i + 1) << T(0.0), T(0.0), u(0), u(1), -k(1) * u(0), -k(1) * u(1), T(0.0), T(1.0);
-    b(2 * i) = k(0);
-    b(2 * i + 1) = k(1);
+    const Eigen::Vector2d k = k_of(i);
+    EquationRows(u_of(i), k, &row_x, &row_y);
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_x);
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_y);
+    rhs += k(0) * row_x + k(1) * row_y;
   }
-  // Column-pivoted Householder QR; its R's diagonal ratio |r_00| / |r_77| estimates the
-  // condition number of the design matrix (rank-revealing, within a modest factor of the
-  // SVD's ratio), enough to tell a well-posed system (~10-1e3) from a degenerate one.
-  const Eigen::ColPivHouseholderQR<Eigen::Matrix<T, Eigen::Dynamic, 8>> qr(a);
-  if (condition_number != nullptr) {
-    const double r_first = std::abs(ScalarPart(qr.matrixR()(0, 0)));
-    const double r_last = std::abs(ScalarPart(qr.matrixR()(7, 7)));
-    *condition_number = r_last > 0 ? r_first / r_last : std::numeric_limits<double>::infinity();
+  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
+  // Diagonally pivoted LDLT: sqrt(max D / min D) estimates cond(A) as the pivoted QR's
+  // |R_00 / R_77| does, enough to tell a well-posed system (~10-1e3) from a degenerate one.
+  const Eigen::Matrix<double, 8, 1> d = ldlt.vectorD().cwiseAbs();
+  solution.condition_number = d.minCoeff() > 0 ? std::sqrt(d.maxCoeff() / d.minCoeff())
+                                               : std::numeric_limits<double>::infinity();
+  Eigen::Matrix<double, 8, 1> h;
+  if (solution.condition_number < 1e4) {
+    h = ldlt.solve(rhs);
+  } else {
+    Eigen::Matrix<double, Eigen::Dynamic, 8> a(2 * n, 8);
+    Eigen::VectorXd b(2 * n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d k = k_of(i);
+      EquationRows(u_of(i), k, &row_x, &row_y);
+      a.row(2 * i) = row_x.transpose();
+      a.row(2 * i + 1) = row_y.transpose();
+      b.segment<2>(2 * i) = k;
+    }
+    const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 8>> qr(a);
+    const double r_first = std::abs(qr.matrixR()(0, 0)), r_last = std::abs(qr.matrixR()(7, 7));
+    solution.condition_number = r_last > 0 ? r_first / r_last : std::numeric_limits<double>::infinity();
+    h = qr.solve(b);
   }
-  const Eigen::Matrix<T, 8, 1> h = qr.solve(b);
-  Mat3<T> homography_normalized;
-  homography_normalized << h(0), h(1), h(6), h(2), h(3), h(7), h(4), h(5), T(1.0);
-  const Mat3<T> homography =
-      InverseOfNormalizing(image_normalizing) * homography_normalized * target_normalizing;
+  // G = T_image^-1 H_normalised: k = k'/s + c.
+  Eigen::Matrix3d image_inverse = Eigen::Matrix3d::Identity();
+  image_inverse(0, 0) = image_inverse(1, 1) = 1.0 / image(0);
+  image_inverse(0, 2) = image(1);
+  image_inverse(1, 2) = image(2);
+  solution.image_from_target = image_inverse * HomographyOf(h);
+  return solution;
+}
 
+// camera_from_target from G (for scalars or Jets): the homography mapped back to target
+// millimetres, then the scale, third column and (optionally) the nearest rotation.
+template <typename T>
+void PoseFromHomography(ClosedFormVariant variant, const Mat3<T>& image_from_target,
+                        const Eigen::Vector3d& target_normalization, Mat3<T>* rotation,
+                        Eigen::Matrix<T, 3, 1>* translation) {
+  Mat3<T> target_normalizing = Mat3<T>::Identity();
+  target_normalizing(0, 0) = target_normalizing(1, 1) = T(target_normalization(0));
+  target_normalizing(0, 2) = T(-target_normalization(0) * target_normalization(1));
+  target_normalizing(1, 2) = T(-target_normalization(0) * target_normalization(2));
+  const Mat3<T> homography = image_from_target * target_normalizing;
   // homography ~ [r_col0, r_col1, t] up to a positive scale: its (3,3)-normalised form maps the
   // target centroid to depth ratio 1 > 0, the seed's choice of dividing by Tz for a centred
   // target.
@@ -111,6 +134,30 @@ void Solve(ClosedFormVariant variant, const PlanarTarget& target,
   m.col(2) = m.col(0).cross(m.col(1));  // seed eq. 10
   *translation = homography.col(2) / scale;
   *rotation = variant == ClosedFormVariant::kPaper ? m : NearestRotation(m);
+}
+
+// Target points closer than `separation` to another: the first such pair (1-based), or none.
+// A hash grid of cells `separation` wide: each point is compared with its cell's and the eight
+// neighbours' points, O(n) for any target.
+std::optional<std::pair<int, int>> CoincidentPoints(const std::vector<Eigen::Vector2d>& points, double separation) {
+  std::unordered_map<long long, std::vector<int>> cells;
+  auto cell_of = [&](double v) { return static_cast<long long>(std::floor(v / separation)); };
+  // Cell indices stay below 2^31 in magnitude: the separation is 1e-6 of the extent or more.
+  auto key = [](long long x, long long y) { return (x << 32) ^ (y & 0xffffffffLL); };
+  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
+    const long long cx = cell_of(points[i](0)), cy = cell_of(points[i](1));
+    for (long long dx = -1; dx <= 1; ++dx) {
+      for (long long dy = -1; dy <= 1; ++dy) {
+        const auto found = cells.find(key(cx + dx, cy + dy));
+        if (found == cells.end()) continue;
+        for (int j : found->second) {
+          if ((points[i] - points[j]).norm() < separation) return std::pair{j + 1, i + 1};
+        }
+      }
+    }
+    cells[key(cx, cy)].push_back(i);
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -132,10 +179,7 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   if (n < 4) {
     return Status::Error("need at least 4 target points, got " + std::to_string(n));
   }
-  if (static_cast<int>(normalized.size()) != n) {
-    return Status::Error("the target has " + std::to_string(n) + " points but " +
-                         std::to_string(normalized.size()) + " image points were given");
-  }
+  if (Status s = CheckImagePointCount(target, normalized.size()); !s.ok()) return s;
   for (int i = 0; i < n; ++i) {
     if (!target.points_mm[i].allFinite()) {
       return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
@@ -155,22 +199,23 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   const double minor = std::sqrt(std::max(principal.eigenvalues()(0), 0.0));
   if (!(major > 0)) return Status::Error("all target points coincide");
   const double min_separation = options.min_relative_separation * major;
-  for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
-      if ((target.points_mm[i] - target.points_mm[j]).norm() < min_separation) {
-        return Status::Error("target points " + std::to_string(i + 1) + " and " +
-                             std::to_string(j + 1) + " coincide");
-      }
-    }
+  // Relative to the centroid, so that the grid's cell indices stay small.
+  std::vector<Eigen::Vector2d> centred(n);
+  for (int i = 0; i < n; ++i) centred[i] = target.points_mm[i] - mean;
+  if (const auto pair = CoincidentPoints(centred, min_separation)) {
+    return Status::Error("target points " + std::to_string(pair->first) + " and " + std::to_string(pair->second) +
+                         " coincide");
   }
   if (minor < min_separation) {
     return Status::Error("target points are collinear (extent ratio " +
                          FormatNumber(minor / major, 6) + ")");
   }
 
+  const LinearSolution linear = SolveLinear(target, normalized);
   ClosedFormSolution solution;
-  Solve(variant, target, normalized, &solution.rotation, &solution.translation_mm,
-        &solution.condition_number);
+  PoseFromHomography<double>(variant, linear.image_from_target, linear.target_normalization, &solution.rotation,
+                             &solution.translation_mm);
+  solution.condition_number = linear.condition_number;
   if (!(solution.condition_number <= options.max_condition_number) ||
       !solution.rotation.allFinite() || !solution.translation_mm.allFinite()) {
     return Status::Error("degenerate geometry: condition number " +
@@ -190,33 +235,54 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   return solution;
 }
 
-Eigen::Matrix<double, 6, Eigen::Dynamic> ClosedFormSensitivity(
-    ClosedFormVariant variant, const PlanarTarget& target,
-    const std::vector<Eigen::Vector2d>& normalized) {
-  // Forward-mode differentiation in chunks of kStride inputs.
-  constexpr int kStride = 8;
-  using Jet = ceres::Jet<double, kStride>;
+Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& target,
+                                const std::vector<Eigen::Vector2d>& normalized) {
+  // q = Phi(g) with g the 8 unknowns of G, which solves N g = sum_j a_j b_j in raw k
+  // (SolveLinear). By the implicit-function theorem, with r_j = a_j . g - b_j and e = d a / d k
+  // of one row, dg/dk = -N^-1 (e r + a (e . g - 1)) for that row's k: O(1) per point.
   const int n = target.size();
-  const int inputs = 2 * n;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> sensitivity(6, inputs);
-  for (int start = 0; start < inputs; start += kStride) {
-    std::vector<Vec2<Jet>> k(n);
-    for (int i = 0; i < n; ++i) {
-      for (int axis = 0; axis < 2; ++axis) {
-        k[i](axis) = Jet(normalized[i](axis));
-        const int input = 2 * i + axis;
-        if (input >= start && input < start + kStride) k[i](axis).v(input - start) = 1.0;
-      }
-    }
-    Mat3<Jet> rotation;
-    Eigen::Matrix<Jet, 3, 1> translation;
-    Solve(variant, target, k, &rotation, &translation, nullptr);
-    const Eigen::Matrix<Jet, 3, 1> angles = AttitudeAnglesFromRotation(rotation);
-    for (int d = 0; d < kStride && start + d < inputs; ++d) {
-      for (int q = 0; q < 3; ++q) {
-        sensitivity(q, start + d) = angles(q).v(d);
-        sensitivity(3 + q, start + d) = translation(q).v(d);
-      }
+  const LinearSolution linear = SolveLinear(target, normalized);
+  const Eigen::Matrix3d& g_matrix = linear.image_from_target;
+  Eigen::Matrix<double, 8, 1> g;
+  g << g_matrix(0, 0), g_matrix(0, 1), g_matrix(1, 0), g_matrix(1, 1), g_matrix(2, 0), g_matrix(2, 1),
+      g_matrix(0, 2), g_matrix(1, 2);
+  const Eigen::Vector3d& tn = linear.target_normalization;
+  std::vector<Eigen::Vector2d> u(n);
+  Eigen::Matrix<double, 8, 8> normal = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> row_x, row_y;
+  for (int i = 0; i < n; ++i) {
+    u[i] = tn(0) * (target.points_mm[i] - tn.tail<2>());
+    EquationRows(u[i], normalized[i], &row_x, &row_y);
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_x);
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_y);
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
+  // d Phi / d g by forward-mode differentiation over the 8 unknowns.
+  using Jet = ceres::Jet<double, 8>;
+  Mat3<Jet> g_jet;
+  g_jet << Jet(g(0), 0), Jet(g(1), 1), Jet(g(6), 6), Jet(g(2), 2), Jet(g(3), 3), Jet(g(7), 7), Jet(g(4), 4),
+      Jet(g(5), 5), Jet(1.0);
+  Mat3<Jet> rotation;
+  Eigen::Matrix<Jet, 3, 1> translation;
+  PoseFromHomography<Jet>(variant, g_jet, tn, &rotation, &translation);
+  const Eigen::Matrix<Jet, 3, 1> angles = AttitudeAnglesFromRotation(rotation);
+  Eigen::Matrix<double, 6, 8> d_phi;
+  for (int q = 0; q < 3; ++q) {
+    d_phi.row(q) = angles(q).v.transpose();
+    d_phi.row(3 + q) = translation(q).v.transpose();
+  }
+  // -dPhi/dg N^-1, once: each point then costs two 8-vectors.
+  const Eigen::Matrix<double, 6, 8> response = -ldlt.solve(d_phi.transpose()).transpose();
+  Matrix6Xd sensitivity(6, 2 * n);
+  for (int i = 0; i < n; ++i) {
+    EquationRows(u[i], normalized[i], &row_x, &row_y);
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::Matrix<double, 8, 1>& a = axis == 0 ? row_x : row_y;
+      Eigen::Matrix<double, 8, 1> e = Eigen::Matrix<double, 8, 1>::Zero();
+      e(4) = -u[i](0);
+      e(5) = -u[i](1);
+      const double r = a.dot(g) - normalized[i](axis);
+      sensitivity.col(2 * i + axis) = response * (e * r + a * (e.dot(g) - 1.0));
     }
   }
   return sensitivity;

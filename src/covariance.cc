@@ -1,6 +1,8 @@
 #include "p4pcal/covariance.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include <ceres/ceres.h>
@@ -8,6 +10,7 @@
 
 #include "p4pcal/attitude.h"
 #include "p4pcal/io.h"
+#include "p4pcal/sensitivity.h"
 #include "projection.h"
 
 namespace p4pcal {
@@ -31,12 +34,6 @@ Matrix6d AttitudeJacobian(const std::array<double, kNumPoseParameters>& x) {
   return a;
 }
 
-// J^T J singular (a zero or, by rounding, negative smallest eigenvalue) or ill-conditioned.
-std::string DegenerateMessage(double smallest_eigenvalue, double condition) {
-  if (!(smallest_eigenvalue > 0)) return "degenerate geometry: J^T J is singular (the pose is not determined)";
-  return "degenerate geometry: J^T J has condition number " + FormatNumber(condition, 6);
-}
-
 }  // namespace
 
 Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target) {
@@ -52,62 +49,54 @@ Matrix6d PoseCovariance::Correlation() const {
   return c;
 }
 
-StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
-                                                  const PlanarTarget& target,
-                                                  const Pose& optimum) {
-  // One Jet over (pose 6, intrinsics 9, target point 2) per point.
-  constexpr int kPose = kNumPoseParameters, kIntr = kNumIntrinsicParameters;
-  using Jet = ceres::Jet<double, kPose + kIntr + 2>;
-  const int n = target.size();
-  const std::array<double, kPose> x = Parameters(optimum);
-  const IntrinsicParameters intrinsics = camera.Parameters();
-  Jet pose[kPose], k[kIntr];
-  for (int i = 0; i < kPose; ++i) pose[i] = Jet(x[i], i);
-  for (int i = 0; i < kIntr; ++i) k[i] = Jet(intrinsics[i], kPose + i);
-  Eigen::MatrixXd j_pose(2 * n, kPose), j_intrinsics(2 * n, kIntr);
-  Eigen::MatrixXd j_target = Eigen::MatrixXd::Zero(2 * n, 2 * n);
-  for (int i = 0; i < n; ++i) {
-    const Jet xy[2] = {Jet(target.points_mm[i](0), kPose + kIntr),
-                       Jet(target.points_mm[i](1), kPose + kIntr + 1)};
-    Jet pixel[2];
-    if (!internal::ProjectTargetPoint(pose, k, xy, pixel)) {
-      return Status::Error("target point " + std::to_string(i + 1) + " is behind the camera");
+Status CovarianceOptions::Validate(int n_points) const {
+  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
+    return Status::Error("pixel sigma must be non-negative (0: estimate)");
+  }
+  if (!point_sigmas_px.empty()) {
+    if (pixel_sigma_px > 0) return Status::Error("give one pixel sigma or per-point sigmas, not both");
+    if (static_cast<int>(point_sigmas_px.size()) != n_points) {
+      return Status::Error("need one sigma per point: " + std::to_string(point_sigmas_px.size()) +
+                           " given for " + std::to_string(n_points) + " points");
     }
-    for (int axis = 0; axis < 2; ++axis) {
-      j_pose.row(2 * i + axis) = pixel[axis].v.head<kPose>().transpose();
-      j_intrinsics.row(2 * i + axis) = pixel[axis].v.segment<kIntr>(kPose).transpose();
-      j_target.block<1, 2>(2 * i + axis, 2 * i) = pixel[axis].v.tail<2>().transpose();
+    for (int i = 0; i < n_points; ++i) {
+      if (!(point_sigmas_px[i] > 0) || !std::isfinite(point_sigmas_px[i])) {
+        return Status::Error("sigma of point " + std::to_string(i + 1) + " must be positive");
+      }
     }
   }
-  const Matrix6d normal = j_pose.transpose() * j_pose;
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(normal);
-  const double condition = eigen.eigenvalues()(5) / eigen.eigenvalues()(0);
-  if (!(eigen.eigenvalues()(0) > 0) || !(condition < 1e14)) {
-    return Status::Error(DegenerateMessage(eigen.eigenvalues()(0), condition));
+  if (!(loss_scale_px > 0) || !std::isfinite(loss_scale_px)) return Status::Error("loss scale must be positive");
+  return Status::Ok();
+}
+
+CovarianceOptions CovarianceOptionsFor(const RefineOptions& refine, const std::vector<double>* point_sigmas_px) {
+  CovarianceOptions options;
+  options.loss = refine.loss;
+  options.loss_scale_px = refine.loss_scale_px;
+  if (point_sigmas_px != nullptr) {
+    options.point_sigmas_px = *point_sigmas_px;
+  } else {
+    options.pixel_sigma_px = refine.pixel_sigma_px;
   }
-  RefinedSensitivity s;
-  s.jacobian = j_pose;
-  s.attitude_jacobian = AttitudeJacobian(x);
-  // G = (J^T J)^-1 J^T by a solve, not an explicit inverse.
-  const Eigen::MatrixXd g = normal.ldlt().solve(j_pose.transpose());
-  s.pixels = s.attitude_jacobian * g;
-  s.target_points = -s.pixels * j_target;
-  s.intrinsics = -s.pixels * j_intrinsics;
-  return s;
+  return options;
 }
 
 StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const PlanarTarget& target,
                                                const std::vector<Eigen::Vector2d>& pixels,
                                                const Pose& optimum, double pixel_sigma_px,
                                                CovarianceMethod method) {
+  CovarianceOptions options;
+  options.pixel_sigma_px = pixel_sigma_px;
+  options.method = method;
+  return ComputePoseCovariance(camera, target, pixels, optimum, options);
+}
+
+StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const PlanarTarget& target,
+                                               const std::vector<Eigen::Vector2d>& pixels,
+                                               const Pose& optimum, const CovarianceOptions& options) {
   const int n = target.size();
-  if (static_cast<int>(pixels.size()) != n) {
-    return Status::Error("the target has " + std::to_string(n) + " points but " +
-                         std::to_string(pixels.size()) + " image points were given");
-  }
-  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
-    return Status::Error("pixel sigma must be non-negative (0: estimate)");
-  }
+  if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
+  if (Status s = options.Validate(n); !s.ok()) return s;
   for (int i = 0; i < n; ++i) {
     if (!pixels[i].allFinite()) return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
     if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
@@ -126,38 +115,73 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   if (!all.Evaluate(x.data(), residuals.data(), jacobian.data(), true)) {
     return Status::Error("a target point is behind the camera at the given pose");
   }
+  // Each point's sigma: given per point, the one given sigma, or 1 px until s is estimated.
+  const bool per_point = !options.point_sigmas_px.empty();
+  const bool known = per_point || options.pixel_sigma_px > 0;
+  auto sigma_of = [&](int i) { return per_point ? options.point_sigmas_px[i] : known ? options.pixel_sigma_px : 1.0; };
   PoseCovariance cov;
   cov.degrees_of_freedom = 2 * n - 6;
-  if (pixel_sigma_px > 0) {
-    cov.sigma_px = pixel_sigma_px;
+  double scale = 1.0;  // s
+  if (known) {
+    cov.sigma_px = per_point ? 0.0 : options.pixel_sigma_px;
   } else {
     if (cov.degrees_of_freedom <= 0) {
       return Status::Error("cannot estimate the pixel sigma with " +
                            std::to_string(cov.degrees_of_freedom) + " degrees of freedom");
     }
-    cov.sigma_px = std::sqrt(residuals.squaredNorm() / cov.degrees_of_freedom);
+    if (options.loss == RobustLoss::kNone) {
+      scale = std::sqrt(residuals.squaredNorm() / cov.degrees_of_freedom);
+    } else {
+      // A robust scale: 1.4826 x the median absolute residual coordinate is sigma for Gaussian
+      // noise whatever the outliers (up to half), with the least-squares dof correction.
+      std::vector<double> absolute(residuals.data(), residuals.data() + residuals.size());
+      for (double& a : absolute) a = std::abs(a);
+      std::nth_element(absolute.begin(), absolute.begin() + n, absolute.end());
+      scale = 1.4826 * absolute[n] * std::sqrt(2.0 * n / cov.degrees_of_freedom);
+    }
+    cov.sigma_px = scale;
     cov.sigma_estimated = true;
   }
-  const Matrix6d normal = jacobian.transpose() * jacobian;
-  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(normal);
+  // H and B with J whitened by each point's sigma times s: s^2 H^-1 B H^-1 = h^-1 b h^-1.
+  std::unique_ptr<ceres::LossFunction> loss;
+  Matrix6d h = Matrix6d::Zero(), b = Matrix6d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const double sigma = sigma_of(i) * scale;
+    const Eigen::Matrix<double, 2, 6> j = jacobian.middleRows<2>(2 * i) / sigma;
+    Eigen::Matrix2d m = Eigen::Matrix2d::Identity();
+    if (options.loss != RobustLoss::kNone) {
+      // The refinement's loss on residuals in units of sigma_of(i) (refine.cc), here of sigma.
+      const double loss_scale = options.loss_scale_px / sigma_of(i);
+      loss.reset(options.loss == RobustLoss::kHuber ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(loss_scale))
+                                                    : new ceres::CauchyLoss(loss_scale));
+      const Eigen::Vector2d z = residuals.segment<2>(2 * i) / sigma_of(i);
+      double rho[3];
+      loss->Evaluate(z.squaredNorm(), rho);
+      m = rho[1] * Eigen::Matrix2d::Identity() + 2.0 * rho[2] * z * z.transpose();  // d(rho' z) / dz
+    }
+    h += j.transpose() * m * j;
+    b += j.transpose() * m * m * j;
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(h);
   cov.condition_number = eigen.eigenvalues()(5) / eigen.eigenvalues()(0);
   if (!(eigen.eigenvalues()(0) > 0) || !(cov.condition_number < 1e14)) {
-    return Status::Error(DegenerateMessage(eigen.eigenvalues()(0), cov.condition_number));
+    return Status::Error(internal::DegenerateMessage(eigen.eigenvalues()(0), cov.condition_number));
   }
 
-  if (method == CovarianceMethod::kEigen) {
-    cov.parameters = cov.sigma_px * cov.sigma_px * normal.inverse();
+  if (options.loss != RobustLoss::kNone || options.method == CovarianceMethod::kEigen) {
+    const Matrix6d h_inverse = h.inverse();
+    cov.parameters = options.loss == RobustLoss::kNone ? h_inverse : Matrix6d(h_inverse * b * h_inverse);
   } else {
-    // ceres::Covariance on the same cost with residuals whitened by sigma.
-    for (auto& p : all.points()) p.inverse_sigma = 1.0 / cov.sigma_px;
+    // ceres::Covariance on the same cost with residuals whitened by each point's sigma.
+    for (int i = 0; i < n; ++i) all.points()[i].inverse_sigma = 1.0 / (sigma_of(i) * scale);
     ceres::Problem problem;
     problem.AddResidualBlock(new internal::AllPointsCost(std::move(all)), nullptr, x.data());
-    ceres::Covariance::Options options;
-    options.algorithm_type = ceres::DENSE_SVD;
-    options.null_space_rank = 0;
-    options.min_reciprocal_condition_number = 1e-14;
-    options.num_threads = 1;
-    ceres::Covariance covariance(options);
+    ceres::Covariance::Options ceres_options;
+    ceres_options.algorithm_type = ceres::DENSE_SVD;
+    ceres_options.null_space_rank = 0;
+    ceres_options.min_reciprocal_condition_number = 1e-14;
+    ceres_options.num_threads = 1;
+    ceres::Covariance covariance(ceres_options);
     const std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
     if (!covariance.Compute(blocks, &problem)) {
       return Status::Error("degenerate geometry: covariance is rank-deficient (condition number " +

@@ -2,28 +2,9 @@
 
 #include <sstream>
 
-#include "p4pcal/closed_form.h"
-#include "p4pcal/covariance.h"
-#include "p4pcal/refine.h"
-#include "p4pcal/pose.h"
+#include "p4pcal/sensitivity.h"
 
 namespace p4pcal {
-namespace {
-
-ClosedFormVariant VariantOf(Estimator estimator) {
-  return estimator == Estimator::kPaper ? ClosedFormVariant::kPaper
-                                        : ClosedFormVariant::kNearestRotation;
-}
-
-Status CheckCounts(const PlanarTarget& target, const std::vector<Eigen::Vector2d>& pixels) {
-  if (static_cast<int>(pixels.size()) != target.size()) {
-    return Status::Error("the target has " + std::to_string(target.size()) + " points but " +
-                         std::to_string(pixels.size()) + " image points were given");
-  }
-  return Status::Ok();
-}
-
-}  // namespace
 
 const char* EstimatorName(Estimator estimator) {
   switch (estimator) {
@@ -56,63 +37,85 @@ StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names) {
 
 Vector6d PoseEstimate::Quantities() const {
   Vector6d q;
-  q << attitude.Vector(), translation_mm;
+  q << attitude.Vector(), camera_from_target.translation_mm;
   return q;
 }
 
-StatusOr<PoseEstimate> EstimatePose(Estimator estimator, const Intrinsics& camera,
-                                    const PlanarTarget& target,
-                                    const std::vector<Eigen::Vector2d>& pixels) {
-  if (Status s = CheckCounts(target, pixels); !s.ok()) return s;
+ClosedFormVariant ClosedFormVariantOf(Estimator estimator) {
+  return estimator == Estimator::kPaper ? ClosedFormVariant::kPaper : ClosedFormVariant::kNearestRotation;
+}
+
+Status EstimatorOptions::Validate() const {
+  if (Status s = closed_form.Validate(); !s.ok()) return s.WithContext("closed-form options");
+  if (Status s = refine.Validate(); !s.ok()) return s.WithContext("refine options");
+  if (!point_sigmas_px.empty() && refine.pixel_sigma_px > 0) {
+    return Status::Error("give one pixel sigma or per-point sigmas, not both");
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+// The closed forms' covariance S Sigma S^T, Sigma the pixels' (one sigma, or one per point).
+StatusOr<Matrix6d> ClosedFormCovariance(Estimator estimator, const Intrinsics& camera, const PlanarTarget& target,
+                                        const std::vector<Eigen::Vector2d>& pixels,
+                                        const std::vector<double>& point_sigmas_px, double sigma_px) {
+  StatusOr<Matrix6Xd> s = PoseSensitivity(estimator, camera, target, pixels);
+  if (!s.ok()) return s.status();
+  Eigen::VectorXd variances(2 * target.size());
+  for (int i = 0; i < target.size(); ++i) {
+    const double sigma = point_sigmas_px.empty() ? sigma_px : point_sigmas_px[i];
+    variances.segment<2>(2 * i).setConstant(sigma * sigma);
+  }
+  return Matrix6d(*s * variances.asDiagonal() * s->transpose());
+}
+
+}  // namespace
+
+StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget& target,
+                                    const std::vector<Eigen::Vector2d>& pixels,
+                                    const EstimatorOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
   StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
   if (!normalized.ok()) return normalized.status();
   StatusOr<ClosedFormSolution> solution =
-      SolveClosedForm(VariantOf(estimator), target, *normalized);
+      SolveClosedForm(ClosedFormVariantOf(options.estimator), target, *normalized, options.closed_form);
   if (!solution.ok()) return solution.status();
   PoseEstimate estimate;
-  estimate.estimator = estimator;
-  estimate.rotation = solution->rotation;
-  estimate.translation_mm = solution->translation_mm;
-  if (estimator == Estimator::kRefined) {
-    StatusOr<RefinedPose> refined = RefinePose(camera, target, pixels,
-                                               {solution->rotation, solution->translation_mm});
-    if (!refined.ok()) return refined.status();
-    estimate.rotation = refined->camera_from_target.rotation;
-    estimate.translation_mm = refined->camera_from_target.translation_mm;
-  }
-  estimate.attitude = AttitudeFromRotation(estimate.rotation);
+  estimate.estimator = options.estimator;
+  estimate.camera_from_target = {solution->rotation, solution->translation_mm};
   estimate.condition_number = solution->condition_number;
+  const std::vector<double>* point_sigmas = options.point_sigmas_px.empty() ? nullptr : &options.point_sigmas_px;
+  if (options.estimator == Estimator::kRefined || options.covariance) {
+    StatusOr<RefinedPose> refined = RefinePose(camera, target, pixels,
+                                               {NearestRotation(solution->rotation), solution->translation_mm},
+                                               options.refine, point_sigmas);
+    if (!refined.ok()) return refined.status();
+    if (options.estimator == Estimator::kRefined) estimate.camera_from_target = refined->camera_from_target;
+    estimate.refined = std::move(*refined);
+  }
+  estimate.attitude = AttitudeFromRotation(estimate.camera_from_target.rotation);
+  if (options.covariance) {
+    StatusOr<PoseCovariance> covariance =
+        ComputePoseCovariance(camera, target, pixels, estimate.refined->camera_from_target,
+                              CovarianceOptionsFor(options.refine, point_sigmas));
+    if (covariance.ok() && options.estimator != Estimator::kRefined) {
+      StatusOr<Matrix6d> closed = ClosedFormCovariance(options.estimator, camera, target, pixels,
+                                                       options.point_sigmas_px, covariance->sigma_px);
+      if (closed.ok()) {
+        covariance->quantities = *closed;
+      } else {
+        covariance = closed.status();
+      }
+    }
+    if (covariance.ok()) {
+      estimate.covariance = *covariance;
+    } else {
+      estimate.covariance_error = covariance.status().message();
+    }
+  }
   return estimate;
-}
-
-StatusOr<Matrix6Xd> PoseSensitivity(Estimator estimator, const Intrinsics& camera,
-                                    const PlanarTarget& target,
-                                    const std::vector<Eigen::Vector2d>& pixels) {
-  if (estimator == Estimator::kRefined) {
-    StatusOr<PoseEstimate> estimate = EstimatePose(estimator, camera, target, pixels);
-    if (!estimate.ok()) return estimate.status();
-    StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(
-        camera, target, {estimate->rotation, estimate->translation_mm});
-    if (!lin.ok()) return lin.status();
-    return lin->pixels;
-  }
-  if (Status s = CheckCounts(target, pixels); !s.ok()) return s;
-  StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
-  if (!normalized.ok()) return normalized.status();
-  // Validates the geometry before differentiating.
-  if (StatusOr<ClosedFormSolution> s = SolveClosedForm(VariantOf(estimator), target, *normalized);
-      !s.ok()) {
-    return s.status();
-  }
-  const Matrix6Xd d_quantities_d_k = ClosedFormSensitivity(VariantOf(estimator), target, *normalized);
-  // Chain rule through the undistortion: dk/dx = (dx/dk)^-1 per point.
-  Matrix6Xd sensitivity(6, 2 * target.size());
-  for (int i = 0; i < target.size(); ++i) {
-    const Eigen::Matrix2d d_k_d_pixel =
-        PixelFromNormalizedJacobian(camera, (*normalized)[i]).inverse();
-    sensitivity.middleCols<2>(2 * i) = d_quantities_d_k.middleCols<2>(2 * i) * d_k_d_pixel;
-  }
-  return sensitivity;
 }
 
 }  // namespace p4pcal

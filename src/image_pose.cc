@@ -73,6 +73,45 @@ StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::strin
   return images;
 }
 
+namespace {
+
+// Circle centres: the perspective bias removed, iterating with the pose (detect.h); the
+// refinement in the loop skips the mirror, which the final estimate tests once.
+void RemoveCircleBias(const Intrinsics& camera, const PlanarTarget& target, const ImagePoseOptions& options,
+                      ImagePose* pose) {
+  EstimatorOptions loop;
+  loop.refine = options.refine;
+  loop.refine.refine_mirror = false;
+  for (int iteration = 0; iteration < 5; ++iteration) {
+    StatusOr<PoseEstimate> start = EstimatePose(camera, target, pose->points_px, loop);
+    if (!start.ok()) break;
+    StatusOr<std::vector<Eigen::Vector2d>> bias =
+        CircleCentreBias(camera, target, start->camera_from_target, options.detect.circle_centre);
+    if (!bias.ok()) break;
+    double change = 0;
+    pose->circle_bias_px = 0;
+    for (size_t i = 0; i < bias->size(); ++i) {
+      const Eigen::Vector2d corrected = pose->detection.pixels[i] + (*bias)[i];
+      change = std::max(change, (corrected - pose->points_px[i]).norm());
+      pose->circle_bias_px = std::max(pose->circle_bias_px, (*bias)[i].norm());
+      pose->points_px[i] = corrected;
+    }
+    if (change < 1e-5) break;
+  }
+}
+
+// The one sigma of a view: the given one, or estimated from the residuals when there are enough
+// degrees of freedom (0 here), else the fallback, with a note saying so.
+double ViewSigma(const PlanarTarget& target, const ImagePoseOptions& options, std::string* note) {
+  const int dof = 2 * target.size() - 6;
+  if (options.pixel_sigma_px > 0 || dof >= options.min_dof_for_sigma) return options.pixel_sigma_px;
+  *note = "; pixel sigma " + FormatNumber(options.fallback_sigma_px) + " px assumed (" + std::to_string(dof) +
+          " degrees of freedom are too few to estimate it)";
+  return options.fallback_sigma_px;
+}
+
+}  // namespace
+
 ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
                             const PlanarTarget& target, const ImagePoseOptions& options) {
   ImagePose pose;
@@ -81,60 +120,24 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   if (pose.detection.status != DetectionStatus::kOk) {
     return Failed(pose, pose.detection.status, pose.detection.message);
   }
-  // Circle centres: remove the perspective bias, iterating with the pose (detect.h).
   pose.points_px = pose.detection.pixels;
-  if (pose.detection.circles) {
-    for (int iteration = 0; iteration < 5; ++iteration) {
-      StatusOr<PoseEstimate> start = EstimatePose(Estimator::kRefined, camera, target, pose.points_px);
-      if (!start.ok()) break;
-      StatusOr<std::vector<Eigen::Vector2d>> bias = CircleCentreBias(
-          camera, target, {start->rotation, start->translation_mm}, options.detect.circle_centre);
-      if (!bias.ok()) break;
-      double change = 0;
-      pose.circle_bias_px = 0;
-      for (size_t i = 0; i < bias->size(); ++i) {
-        const Eigen::Vector2d corrected = pose.detection.pixels[i] + (*bias)[i];
-        change = std::max(change, (corrected - pose.points_px[i]).norm());
-        pose.circle_bias_px = std::max(pose.circle_bias_px, (*bias)[i].norm());
-        pose.points_px[i] = corrected;
-      }
-      if (change < 1e-5) break;
-    }
-  }
+  if (pose.detection.circles) RemoveCircleBias(camera, target, options, &pose);
   const std::vector<Eigen::Vector2d>& pixels = pose.points_px;
-  // The chosen estimator; the refinement always runs: it gives the residuals for the pixel
-  // sigma, the mirror check, and (for `refined`) the pose.
-  StatusOr<PoseEstimate> estimate = EstimatePose(
-      options.estimator == Estimator::kRefined ? Estimator::kClosedForm : options.estimator, camera,
-      target, pixels);
-  if (!estimate.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, estimate.status().message());
-  const PoseEstimate closed_form = *estimate;
-  // One sigma for the pose: the given one, or estimated from the residuals when there are
-  // enough degrees of freedom, else the fallback; the mirror's chi-square and the covariance
-  // both use it.
-  const int dof = 2 * target.size() - 6;
-  double sigma = options.pixel_sigma_px;
+  // The chosen estimator with its covariance; the refinement runs for every estimator (the
+  // residuals for the pixel sigma, the mirror test). One sigma for the mirror's chi-square and
+  // the covariance.
   std::string note;
-  if (sigma == 0.0 && dof < options.min_dof_for_sigma) {
-    sigma = options.fallback_sigma_px;
-    note = "; pixel sigma " + FormatNumber(sigma) + " px assumed (" + std::to_string(dof) +
-           " degrees of freedom are too few to estimate it)";
-  }
-  RefineOptions refine = options.refine;
-  refine.pixel_sigma_px = sigma;
-  StatusOr<RefinedPose> refined = RefinePose(
-      camera, target, pixels, {NearestRotation(closed_form.rotation), closed_form.translation_mm}, refine);
-  if (!refined.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, refined.status().message());
-  pose.refined = *refined;
-  pose.estimate = closed_form;
-  if (options.estimator == Estimator::kRefined) {
-    pose.estimate.estimator = Estimator::kRefined;
-    pose.estimate.rotation = refined->camera_from_target.rotation;
-    pose.estimate.translation_mm = refined->camera_from_target.translation_mm;
-    pose.estimate.attitude = AttitudeFromRotation(pose.estimate.rotation);
-  }
+  EstimatorOptions estimator;
+  estimator.estimator = options.estimator;
+  estimator.refine = options.refine;
+  estimator.refine.pixel_sigma_px = ViewSigma(target, options, &note);
+  estimator.covariance = true;
+  StatusOr<PoseEstimate> estimate = EstimatePose(camera, target, pixels, estimator);
+  if (!estimate.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, estimate.status().message());
+  pose.estimate = *estimate;
+  pose.refined = *estimate->refined;
   // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
-  const Pose at{NearestRotation(pose.estimate.rotation), pose.estimate.translation_mm};
+  const Pose at{NearestRotation(pose.estimate.camera_from_target.rotation), pose.estimate.camera_from_target.translation_mm};
   StatusOr<std::vector<Eigen::Vector2d>> reprojected = ProjectTarget(camera, at, target);
   if (reprojected.ok()) {
     pose.reprojected = *reprojected;
@@ -142,25 +145,12 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
     for (size_t i = 0; i < pixels.size(); ++i) ssr += (pose.reprojected[i] - pixels[i]).squaredNorm();
     pose.rms_px = std::sqrt(ssr / pixels.size());
   }
-  // Covariance: the Jacobian covariance at the refined optimum (sigma given, estimated from its
-  // residuals, or the fallback); for the closed forms their own first-order propagation
-  // sigma^2 S S^T with S = d(quantities)/d(pixels).
-  StatusOr<PoseCovariance> cov =
-      ComputePoseCovariance(camera, target, pixels, refined->camera_from_target, sigma);
-  if (cov.ok() && options.estimator != Estimator::kRefined) {
-    StatusOr<Matrix6Xd> s = PoseSensitivity(options.estimator, camera, target, pixels);
-    if (s.ok()) {
-      cov->quantities = cov->sigma_px * cov->sigma_px * (*s) * s->transpose();
-    } else {
-      cov = s.status();
-    }
-  }
-  if (cov.ok()) {
+  if (estimate->covariance) {
     pose.has_covariance = true;
-    pose.covariance = *cov;
-    pose.pixels_covariance = cov->quantities;
+    pose.covariance = *estimate->covariance;
+    pose.pixels_covariance = pose.covariance.quantities;
     if (options.intrinsics_covariance) {
-      StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, refined->camera_from_target,
+      StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, pose.refined.camera_from_target,
                                                                *options.intrinsics_covariance);
       if (added.ok()) {
         pose.has_intrinsics_covariance = true;
@@ -170,10 +160,10 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
         note += "; intrinsics covariance not propagated: " + added.status().message();
       }
     }
-    if (cov->sigma_estimated) note = "; pixel sigma " + FormatNumber(cov->sigma_px, 4) + " px estimated" + note;
+    if (pose.covariance.sigma_estimated) note = "; pixel sigma " + FormatNumber(pose.covariance.sigma_px, 4) + " px estimated" + note;
     if (pose.has_intrinsics_covariance) note += "; intrinsics covariance included";
   } else {
-    note = "; no covariance: " + cov.status().message();
+    note = "; no covariance: " + estimate->covariance_error;
   }
   if (pose.detection.circles) {
     note += "; perspective bias of circle centres removed (largest " + FormatNumber(pose.circle_bias_px, 3) + " px)";
@@ -182,7 +172,7 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   pose.message = pose.detection.message + note;
   if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
                                                FormatNumber(pose.refined.chi2_difference, 3) + ")";
-  AttitudeFromRotation(NearestRotation(pose.estimate.rotation), &pose.near_gimbal_limit, kGimbalReportCosine);
+  AttitudeFromRotation(at.rotation, &pose.near_gimbal_limit, kGimbalReportCosine);
   if (pose.near_gimbal_limit) {
     pose.message += "; pitch within 1 deg of +-90: azimuth and roll are not separately determined (gimbal limit)";
   }
@@ -207,7 +197,7 @@ std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
         << (p.status == DetectionStatus::kOk ? std::to_string(p.points_px.size()) : "0");
     if (p.status == DetectionStatus::kOk) {
       const Attitude& a = p.estimate.attitude;
-      const Eigen::Vector3d& t = p.estimate.translation_mm;
+      const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
       out << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ',' << FormatNumber(DegFromRad(a.pitch_rad))
           << ',' << FormatNumber(DegFromRad(a.roll_rad)) << ',' << FormatNumber(t(0)) << ','
           << FormatNumber(t(1)) << ',' << FormatNumber(t(2));
@@ -217,7 +207,7 @@ std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
       } else {
         out << ",,,,,,";
       }
-      const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.rotation));
+      const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.camera_from_target.rotation));
       out << ',' << FormatNumber(p.rms_px) << ',' << FormatNumber(rvec(0)) << ',' << FormatNumber(rvec(1))
           << ',' << FormatNumber(rvec(2)) << ',' << (p.refined.ambiguous ? "true" : "false");
     } else {
@@ -261,7 +251,7 @@ std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
     out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << p.message;
     if (p.status == DetectionStatus::kOk) {
       const Attitude& a = p.estimate.attitude;
-      const Eigen::Vector3d& t = p.estimate.translation_mm;
+      const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
       out << YAML::Key << "estimator" << YAML::Value << EstimatorName(p.estimate.estimator);
       EmitTriple(out, "attitude_deg", DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad));
       EmitTriple(out, "translation_mm", t(0), t(1), t(2));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -13,9 +14,16 @@
 
 #include "p4pcal/attitude.h"
 #include "p4pcal/camera.h"
+#include "p4pcal/io.h"
 #include "p4pcal/pose.h"
 
 namespace p4pcal::internal {
+
+// J^T J singular (a zero or, by rounding, negative smallest eigenvalue) or ill-conditioned.
+inline std::string DegenerateMessage(double smallest_eigenvalue, double condition) {
+  if (!(smallest_eigenvalue > 0)) return "degenerate geometry: J^T J is singular (the pose is not determined)";
+  return "degenerate geometry: J^T J has condition number " + FormatNumber(condition, 6);
+}
 
 // Number of pose parameters: rvec (OpenCV Rodrigues vector of camera_from_target), t (mm).
 inline constexpr int kNumPoseParameters = 6;

@@ -165,10 +165,7 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
   const int n = target.size();
   if (n < 4) return Status::Error("need at least 4 target points, got " + std::to_string(n));
-  if (static_cast<int>(pixels.size()) != n) {
-    return Status::Error("the target has " + std::to_string(n) + " points but " +
-                         std::to_string(pixels.size()) + " image points were given");
-  }
+  if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
   for (int i = 0; i < n; ++i) {
     if (!pixels[i].allFinite()) return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
   }

@@ -62,7 +62,7 @@ bool Trial(const SystemDesign& d, const Pose& truth, Estimator estimator, Budget
     model_camera.fx_px *= 1.0 + e.focal_length_percent / 100.0;
     model_camera.fy_px *= 1.0 + e.focal_length_percent / 100.0;
   }
-  StatusOr<PoseEstimate> estimate = EstimatePose(estimator, model_camera, d.target, *pixels);
+  StatusOr<PoseEstimate> estimate = EstimatePose(model_camera, d.target, *pixels, EstimatorOptionsFor(estimator));
   if (!estimate.ok()) return false;
   Vector6d truth_q;
   truth_q << AttitudeFromRotation(truth.rotation).Vector(), truth.translation_mm;

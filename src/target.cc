@@ -220,4 +220,10 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
   }
 }
 
+Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points) {
+  if (n_image_points == static_cast<size_t>(target.size())) return Status::Ok();
+  return Status::Error("the target has " + std::to_string(target.size()) + " points but " +
+                       std::to_string(n_image_points) + " image points were given");
+}
+
 }  // namespace p4pcal

@@ -1,5 +1,10 @@
 #include "yaml_sections.h"
 
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 namespace p4pcal::internal {
 
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
@@ -149,15 +154,40 @@ Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int
   return Status::Ok();
 }
 
+// Only where each document starts: enough to tell whether a file holds a second one.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+  std::vector<YAML::Mark> starts;
+};
+
 }  // namespace
 
 StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source) {
-  const std::vector<YAML::Node> documents = YAML::LoadAll(text);
-  if (documents.size() > 1) {
-    return Status::Error(source + ": line " + std::to_string(documents[1].Mark().line + 1) +
+  // Not YAML::LoadAll: in yaml-cpp 0.7 it loops forever, allocating, on some malformed input
+  // (yaml-cpp PR 1319: a document with an error that consumes no token is returned again and
+  // again; a 913-byte design took 22 GB). Parsing stops after the second document's start.
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  DocumentStarts documents;
+  if (parser.HandleNextDocument(documents) && parser.HandleNextDocument(documents)) {
+    // yaml-cpp's phantom second document, where the first consumed nothing it could parse.
+    if (documents.starts.size() < 2 || documents.starts[1].pos <= documents.starts[0].pos) {
+      return Status::Error(source + ": line " + std::to_string(documents.starts.front().line + 1) + ": not valid YAML");
+    }
+    return Status::Error(source + ": line " + std::to_string(documents.starts.back().line + 1) +
                          ": a second YAML document (one file holds one)");
   }
-  const YAML::Node root = documents.empty() ? YAML::Node() : documents[0];
+  const YAML::Node root = YAML::Load(text);
   long visited = 0;
   if (Status s = CheckDuplicateKeys(root, source, 0, &visited); !s.ok()) return s;
   return root;

@@ -9,6 +9,7 @@ set(P4PCAL_TESTS
   camera_file_test
   closed_form_test
   covariance_test
+  estimator_test
   refine_test
   reliability_test
   render_detect_test

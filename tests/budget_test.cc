@@ -4,7 +4,9 @@
 
 #include <tuple>
 
+#include "p4pcal/covariance.h"
 #include "p4pcal/estimator.h"
+#include "p4pcal/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {
@@ -18,7 +20,7 @@ Intrinsics DistortedSeedCamera() {
 
 Vector6d Quantities(Estimator e, const Intrinsics& camera, const PlanarTarget& target,
                     const std::vector<Eigen::Vector2d>& pixels) {
-  return EstimatePose(e, camera, target, pixels).value().Quantities();
+  return EstimatePose(camera, target, pixels, EstimatorOptionsFor(e)).value().Quantities();
 }
 
 // Sensitivity to pixels through a distorted camera (undistortion chained in) against central
@@ -165,6 +167,24 @@ TEST(Budget, InvalidSourcesAndPosesAreErrors) {
   EXPECT_NE(b.status().message().find("image_noise_px"), std::string::npos);
   const Pose behind = Pose::FromAttitude({}, {0, 0, -2000});
   EXPECT_FALSE(ComputeBudget(Estimator::kPaper, seed.camera, seed.target, behind, {}).ok());
+}
+
+// The largest supported target (100 x 100 points over the seed square's 450 mm): the budget
+// is computed in O(n) (issue 9: it took 226 s), and refined's image-noise row is exactly the
+// covariance's sigma (sigma^2 A G G^T A^T = sigma^2 A (J^T J)^-1 A^T), to rounding of a sum over
+// 20 000 residuals (1e-9 relative).
+TEST(Budget, LargestTargetImageNoiseRowIsTheCovariance) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(100, 100, 450.0 / 99);
+  const Pose pose = testing::SeedPose(30, 5, 5);
+  ErrorSources errors;
+  errors.image_noise_px = 0.3;
+  const Budget refined = ComputeBudget(Estimator::kRefined, seed.camera, grid, pose, errors).value();
+  const PoseCovariance cov =
+      ComputePoseCovariance(seed.camera, grid, testing::Pixels(seed.camera, pose, grid), pose, 0.3).value();
+  const Vector6d& row = refined.term(BudgetSource::kImageNoise).first_order;
+  for (int q = 0; q < 6; ++q) EXPECT_NEAR(row(q), cov.Sigmas()(q), 1e-9 * cov.Sigmas()(q)) << q;
+  ASSERT_TRUE(ComputeBudget(Estimator::kClosedForm, seed.camera, grid, pose, errors).ok());
 }
 
 }  // namespace

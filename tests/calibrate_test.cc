@@ -282,11 +282,11 @@ TEST(Calibrate, ReportedUncertaintyMatchesMonteCarlo) {
     square += e.cwiseProduct(e);
     reported += c.StdDev();
     nees += e.dot(c.covariance.topLeftCorner(n, n).ldlt().solve(e));
-    const PoseEstimate pose = EstimatePose(Estimator::kRefined, c.camera, scene.board, probe_px).value();
+    const PoseEstimate pose = EstimatePose(c.camera, scene.board, probe_px, EstimatorOptionsFor(Estimator::kRefined)).value();
     const Eigen::Vector3d a(pose.attitude.azimuth_rad, pose.attitude.pitch_rad, pose.attitude.roll_rad);
     probe_mean += a;
     probe_square += a.cwiseProduct(a);
-    const Pose at{pose.rotation, pose.translation_mm};
+    const Pose at = pose.camera_from_target;
     probe_predicted += PropagateIntrinsicsCovariance(c.camera, scene.board, at, c.covariance).value().diagonal().head<3>();
     for (int cell = 0; cell < cells; ++cell) {
       Eigen::Vector3d p = Eigen::Vector3d::Zero();

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include "p4pcal/estimator.h"
+#include "p4pcal/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {
@@ -126,14 +127,16 @@ TEST(ClosedForm, BadInputIsAnErrorNamingTheProblem) {
             std::string::npos);
 }
 
-// Automatic derivatives against central differences. The solver is smooth; with k ~ 0.1 and
+// Implicit-function derivatives against central differences. The solver is smooth; with k ~ 0.1 and
 // h = 1e-7 the truncation error h^2/6 |q'''| is ~1e-14 |S| and rounding ~eps |q| / h ~ 1e-9
 // |q| (q up to 3000 mm for tz): 1e-6 of the largest entry of each row covers both.
 TEST(ClosedForm, SensitivityMatchesCentralDifferences) {
   auto rng = MakeRng("SensitivityMatchesCentralDifferences");
-  const PlanarTarget targets[] = {MakeSquareTarget(450).value(), testing::Grid(5, 5, 100)};
+  // The 100 x 100 grid (the largest supported target) checks every 997th input only.
+  const PlanarTarget targets[] = {MakeSquareTarget(450).value(), testing::Grid(5, 5, 100), testing::Grid(100, 100, 4.5)};
   for (const PlanarTarget& target : targets) {
-    for (int trial = 0; trial < 10; ++trial) {
+    const int stride = target.size() > 1000 ? 997 : 1;
+    for (int trial = 0; trial < (target.size() > 1000 ? 2 : 10); ++trial) {
       const std::vector<Eigen::Vector2d> k = Normalized(testing::RandomPose(rng), target);
       for (auto variant : {ClosedFormVariant::kPaper, ClosedFormVariant::kNearestRotation}) {
         const Eigen::Matrix<double, 6, Eigen::Dynamic> s = ClosedFormSensitivity(variant, target, k);
@@ -143,15 +146,17 @@ TEST(ClosedForm, SensitivityMatchesCentralDifferences) {
           q << AttitudeFromRotation(sol.rotation).Vector(), sol.translation_mm;
           return q;
         };
-        const double h = 1e-7;
-        for (int j = 0; j < 2 * target.size(); ++j) {
+        // 10 000 points: each moves q by ~1/n as much, so rounding (sqrt(2n) eps |q| / h over the
+        // 20 000-term sums) needs h = 1e-4; its truncation h^2/6 |q'''| is as small relative to S.
+        const double h = target.size() > 1000 ? 1e-4 : 1e-7;
+        for (int j = 0; j < 2 * target.size(); j += stride) {
           std::vector<Eigen::Vector2d> plus = k, minus = k;
           plus[j / 2](j % 2) += h;
           minus[j / 2](j % 2) -= h;
           const Vector6d numeric = (quantities(plus) - quantities(minus)) / (2 * h);
           for (int q = 0; q < 6; ++q) {
             EXPECT_NEAR(s(q, j), numeric(q), 1e-6 * s.row(q).cwiseAbs().maxCoeff())
-                << "quantity " << q << " input " << j;
+                << "quantity " << q << " input " << j << " of " << target.size() << " points";
           }
         }
       }
@@ -173,9 +178,9 @@ TEST(ClosedForm, MorePreciseThanPaperInAzimuth) {
     for (int trial = 0; trial < 2000; ++trial) {
       auto noisy = pixels;
       for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
-      const double paper = EstimatePose(Estimator::kPaper, seed.camera, seed.target, noisy)->attitude.azimuth_rad;
+      const double paper = EstimatePose(seed.camera, seed.target, noisy, EstimatorOptionsFor(Estimator::kPaper))->attitude.azimuth_rad;
       const double closed =
-          EstimatePose(Estimator::kClosedForm, seed.camera, seed.target, noisy)->attitude.azimuth_rad;
+          EstimatePose(seed.camera, seed.target, noisy, EstimatorOptionsFor(Estimator::kClosedForm))->attitude.azimuth_rad;
       paper_sq += std::pow(paper - attitude.azimuth_rad, 2);
       closed_sq += std::pow(closed - attitude.azimuth_rad, 2);
     }

@@ -5,6 +5,7 @@
 
 #include "p4pcal/estimator.h"
 #include "p4pcal/refine.h"
+#include "p4pcal/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {
@@ -152,6 +153,125 @@ TEST(Covariance, IntrinsicsCovarianceIsPropagated) {
   EXPECT_NEAR(std::sqrt(added(0, 0)), std::hypot(ax, ay), 1e-9 * std::hypot(ax, ay));
   EXPECT_FALSE(PropagateIntrinsicsCovariance(seed.camera, seed.target, pose,
                                              cov_i * std::nan("")).ok());
+}
+
+// Per-trial refinement of noisy pixels, and the sample covariance of the pose quantities.
+Matrix6d MonteCarloCovariance(const Intrinsics& camera, const PlanarTarget& target, const Pose& truth,
+                              const std::vector<Eigen::Vector2d>& mean_pixels, const std::vector<double>& sigmas_px,
+                              const RefineOptions& options, bool per_point, int trials, const std::string& name) {
+  auto rng = testing::MakeRng(name);
+  std::normal_distribution<double> unit(0, 1);
+  std::vector<Vector6d> q(trials);
+  Vector6d mean = Vector6d::Zero();
+  for (int t = 0; t < trials; ++t) {
+    auto noisy = mean_pixels;
+    for (int i = 0; i < target.size(); ++i) noisy[i] += sigmas_px[i] * Eigen::Vector2d(unit(rng), unit(rng));
+    const Pose r =
+        RefinePose(camera, target, noisy, truth, options, per_point ? &sigmas_px : nullptr).value().camera_from_target;
+    q[t] << AttitudeFromRotation(r.rotation).Vector(), r.translation_mm;
+    mean += q[t] / trials;
+  }
+  Matrix6d cov = Matrix6d::Zero();
+  for (const Vector6d& v : q) cov += (v - mean) * (v - mean).transpose() / (trials - 1);
+  return cov;
+}
+
+// Issue 8: the covariance is weighted as the refinement is. Half the grid at 0.1 px, half at
+// 1.0 px: the weighted covariance matches ceres::Covariance (1e-9, as above) and a Monte Carlo of
+// the weighted refinement. A sample variance of N = 2000 draws has relative standard error
+// sqrt(2 / N) = 3.2 %: 4 of them (12.6 %) is the tolerance; the unweighted covariance (one sigma,
+// the RMS of the two) is off by far more than that, so the test tells the two apart.
+TEST(Covariance, PerPointSigmasWeightTheCovarianceAsTheRefinement) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(9, 6, 50);
+  const Pose truth = testing::SeedPose(25, 10, -5);
+  const auto pixels = testing::Pixels(seed.camera, truth, grid);
+  std::vector<double> sigmas(grid.size());
+  for (int i = 0; i < grid.size(); ++i) sigmas[i] = grid.points_mm[i](0) < 0 ? 0.1 : 1.0;
+  CovarianceOptions options;
+  options.point_sigmas_px = sigmas;
+  const PoseCovariance ceres_cov = ComputePoseCovariance(seed.camera, grid, pixels, truth, options).value();
+  options.method = CovarianceMethod::kEigen;
+  const PoseCovariance eigen_cov = ComputePoseCovariance(seed.camera, grid, pixels, truth, options).value();
+  EXPECT_LT((ceres_cov.quantities - eigen_cov.quantities).norm(), 1e-9 * eigen_cov.quantities.norm());
+  EXPECT_FALSE(ceres_cov.sigma_estimated);
+  EXPECT_EQ(ceres_cov.sigma_px, 0.0);
+  RefineOptions refine;
+  refine.refine_mirror = false;
+  const int trials = 2000;
+  const Matrix6d measured = MonteCarloCovariance(seed.camera, grid, truth, pixels, sigmas, refine, true, trials,
+                                                 "PerPointSigmasWeightTheCovariance");
+  const double tolerance = 4 * std::sqrt(2.0 / trials);
+  const PoseCovariance unweighted =
+      ComputePoseCovariance(seed.camera, grid, pixels, truth, std::sqrt((0.01 + 1.0) / 2)).value();
+  double largest_unweighted_error = 0;
+  for (int q = 0; q < 6; ++q) {
+    EXPECT_NEAR(measured(q, q) / ceres_cov.quantities(q, q), 1.0, tolerance) << "quantity " << q;
+    largest_unweighted_error = std::max(largest_unweighted_error, std::abs(unweighted.quantities(q, q) / ceres_cov.quantities(q, q) - 1));
+  }
+  EXPECT_GT(largest_unweighted_error, 3 * tolerance);
+  // Contradictory or wrong-sized options are errors naming them.
+  options.pixel_sigma_px = 0.3;
+  EXPECT_NE(ComputePoseCovariance(seed.camera, grid, pixels, truth, options).status().message().find("not both"),
+            std::string::npos);
+  options.pixel_sigma_px = 0;
+  options.point_sigmas_px.pop_back();
+  EXPECT_NE(ComputePoseCovariance(seed.camera, grid, pixels, truth, options).status().message().find("one sigma per point"),
+            std::string::npos);
+}
+
+// Issue 8: with a robust loss the covariance is the M-estimator's (sandwich) one. Twelve of the
+// 54 points carry gross errors (8-15 px): Huber at 1 px = 3.3 sigma nearly ignores them, so the
+// pose is as precise as from the 42 good points, and the least-squares covariance of all 54
+// (under-stated by ~54/42 in variance) would fail. N = 4000 trials: 4 standard errors of a
+// sample variance are 4 sqrt(2 / N) = 8.9 %; the linearisation about the noise-free optimum adds
+// O(sigma / outlier) = 3 % at most (the outliers' weight k/|z| varies with their noise).
+TEST(Covariance, RobustLossCovarianceMatchesMonteCarloWithOutliers) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(9, 6, 50);
+  const Pose truth = testing::SeedPose(-20, 8, 12);
+  auto pixels = testing::Pixels(seed.camera, truth, grid);
+  auto rng = testing::MakeRng("RobustLossOutliers");
+  std::uniform_real_distribution<double> size(8, 15), angle(0, 2 * kPi);
+  for (int i = 0; i < grid.size(); i += 4) {
+    if (i / 4 >= 12) break;
+    const double a = angle(rng);
+    pixels[i] += size(rng) * Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+  RefineOptions refine;
+  refine.refine_mirror = false;
+  refine.loss = RobustLoss::kHuber;
+  refine.loss_scale_px = 1.0;
+  refine.pixel_sigma_px = 0.3;
+  const Pose optimum = RefinePose(seed.camera, grid, pixels, truth, refine).value().camera_from_target;
+  const PoseCovariance robust =
+      ComputePoseCovariance(seed.camera, grid, pixels, optimum, CovarianceOptionsFor(refine)).value();
+  const int trials = 4000;
+  const Matrix6d measured = MonteCarloCovariance(seed.camera, grid, truth, pixels, std::vector<double>(grid.size(), 0.3),
+                                                 refine, false, trials, "RobustLossCovariance");
+  const double tolerance = 4 * std::sqrt(2.0 / trials) + 0.03;
+  const PoseCovariance least_squares = ComputePoseCovariance(seed.camera, grid, pixels, optimum, 0.3).value();
+  double largest_least_squares_error = 0;
+  for (int q = 0; q < 6; ++q) {
+    EXPECT_NEAR(measured(q, q) / robust.quantities(q, q), 1.0, tolerance) << "quantity " << q;
+    largest_least_squares_error =
+        std::max(largest_least_squares_error, std::abs(least_squares.quantities(q, q) / measured(q, q) - 1));
+  }
+  EXPECT_GT(largest_least_squares_error, tolerance);
+  // The robust scale: 1.4826 MAD of the residual coordinates. With the 24 outlier coordinates
+  // of 108 above the median, the median is the 0.64 quantile of the 84 good |r|, 0.92 sigma:
+  // sigma_hat = 1.36 sigma x the dof factor 1.03 (+-7 % for 84 draws); least squares would
+  // give the outliers' RMS, ~5 sigma.
+  auto noisy = pixels;
+  std::normal_distribution<double> noise(0, 0.3);
+  for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+  RefineOptions estimate = refine;
+  estimate.pixel_sigma_px = 0;
+  estimate.loss_scale_px = 0.3 * 3.3;  // the same loss in px: the residuals are weighted by 1 px
+  const Pose at = RefinePose(seed.camera, grid, noisy, truth, estimate).value().camera_from_target;
+  const PoseCovariance scale = ComputePoseCovariance(seed.camera, grid, noisy, at, CovarianceOptionsFor(estimate)).value();
+  EXPECT_TRUE(scale.sigma_estimated);
+  EXPECT_NEAR(scale.sigma_px / 0.3, 1.36 * 1.03, 3 * 0.07 * 1.4);
 }
 
 }  // namespace

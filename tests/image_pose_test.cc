@@ -88,7 +88,7 @@ TEST(ImagePose, ThreadsKeepOrderAndResults) {
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].image, b[i].image);
-    EXPECT_EQ(a[i].estimate.rotation, b[i].estimate.rotation);
+    EXPECT_EQ(a[i].estimate.camera_from_target.rotation, b[i].estimate.camera_from_target.rotation);
   }
 }
 
@@ -110,7 +110,7 @@ TEST(ImagePose, BadImagesAreReportedAndTheBatchGoesOn) {
   ASSERT_EQ(poses.size(), images.size());
   const ImagePose alone = EstimateImagePose(good, camera, Board(), {});
   EXPECT_EQ(poses[2].status, DetectionStatus::kOk);
-  EXPECT_EQ(poses[2].estimate.rotation, alone.estimate.rotation);
+  EXPECT_EQ(poses[2].estimate.camera_from_target.rotation, alone.estimate.camera_from_target.rotation);
   EXPECT_EQ(poses[0].status, DetectionStatus::kUnreadable);
   EXPECT_NE(poses[0].message.find("truncated JPEG"), std::string::npos);
   EXPECT_NE(poses[1].message.find("empty file"), std::string::npos);

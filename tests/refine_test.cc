@@ -134,9 +134,9 @@ TEST(RefineMonteCarlo, MatchesTheJacobianCovariance) {
         auto noisy = pixels;
         for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
         // The whole pipeline: closed form, refinement and the mirror check.
-        const PoseEstimate start = EstimatePose(Estimator::kClosedForm, seed.camera, c.target, noisy).value();
+        const PoseEstimate start = EstimatePose(seed.camera, c.target, noisy, EstimatorOptionsFor(Estimator::kClosedForm)).value();
         const RefinedPose r =
-            RefinePose(seed.camera, c.target, noisy, {start.rotation, start.translation_mm}, options).value();
+            RefinePose(seed.camera, c.target, noisy, start.camera_from_target, options).value();
         Eigen::Vector3d error = AttitudeFromRotation(r.camera_from_target.rotation).Vector() -
                                 c.attitudes[a].Vector();
         sum += error;
@@ -168,11 +168,11 @@ TEST(Refine, EstimatePoseReportsTheRefinedAttitude) {
   std::normal_distribution<double> noise(0, 0.3);
   auto pixels = testing::Pixels(seed.camera, testing::SeedPose(30, 5, 5), seed.target);
   for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
-  const PoseEstimate closed = EstimatePose(Estimator::kClosedForm, seed.camera, seed.target, pixels).value();
-  const PoseEstimate refined = EstimatePose(Estimator::kRefined, seed.camera, seed.target, pixels).value();
+  const PoseEstimate closed = EstimatePose(seed.camera, seed.target, pixels, EstimatorOptionsFor(Estimator::kClosedForm)).value();
+  const PoseEstimate refined = EstimatePose(seed.camera, seed.target, pixels, EstimatorOptionsFor(Estimator::kRefined)).value();
   const RefinedPose direct =
-      RefinePose(seed.camera, seed.target, pixels, {closed.rotation, closed.translation_mm}).value();
-  EXPECT_LT((refined.rotation - direct.camera_from_target.rotation).norm(), 1e-12);
+      RefinePose(seed.camera, seed.target, pixels, closed.camera_from_target).value();
+  EXPECT_LT((refined.camera_from_target.rotation - direct.camera_from_target.rotation).norm(), 1e-12);
   const Attitude expected = AttitudeFromRotation(direct.camera_from_target.rotation);
   EXPECT_NEAR(refined.attitude.azimuth_rad, expected.azimuth_rad, 1e-12);
   EXPECT_NEAR(refined.attitude.pitch_rad, expected.pitch_rad, 1e-12);
@@ -190,9 +190,9 @@ TEST(Refine, NoDistinctMirrorAtSmallTilts) {
   for (const Attitude& attitude : seed.attitudes) {
     auto pixels = testing::Pixels(seed.camera, Pose::FromAttitude(attitude, seed.translation_mm), seed.target);
     for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
-    const PoseEstimate closed = EstimatePose(Estimator::kClosedForm, seed.camera, seed.target, pixels).value();
+    const PoseEstimate closed = EstimatePose(seed.camera, seed.target, pixels, EstimatorOptionsFor(Estimator::kClosedForm)).value();
     const RefinedPose r =
-        RefinePose(seed.camera, seed.target, pixels, {closed.rotation, closed.translation_mm}).value();
+        RefinePose(seed.camera, seed.target, pixels, closed.camera_from_target).value();
     EXPECT_FALSE(r.ambiguous);
   }
 }

@@ -44,6 +44,14 @@ TEST(Reliability, FuzzerRegressions) {
   const StatusOr<SystemDesign> targets = LoadSystemDesign(
       std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/design/regression_alternative_targets_bomb.yaml");
   ASSERT_FALSE(targets.ok());
+  // 913 bytes on which yaml-cpp 0.7's LoadAll loops forever, allocating (22 GB in 111 s), and a
+  // lone comma, its shortest form (yaml-cpp PR 1319).
+  const StatusOr<SystemDesign> loop = LoadSystemDesign(
+      std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/design/regression_loadall_loop.yaml");
+  ASSERT_FALSE(loop.ok());
+  EXPECT_NE(loop.status().message().find("regression_loadall_loop.yaml: line 11:"), std::string::npos)
+      << loop.status().message();
+  EXPECT_EQ(ParseSystemDesign(",\n", "comma.yaml").status().message(), "comma.yaml: line 1: not valid YAML");
   EXPECT_NE(targets.status().message().find("alternative_targets[9]: the design's targets hold more than 100000 points"),
             std::string::npos)
       << targets.status().message();

@@ -105,8 +105,8 @@ CircleResult CircleGridError(const PlanarTarget& target, CircleCentre method, co
     const Detection d = DetectTarget(r.image, target, detect);
     if (d.status != DetectionStatus::kOk) continue;
     ++found;
-    const PoseEstimate e = EstimatePose(Estimator::kRefined, camera, target, d.pixels).value();
-    const auto bias = CircleCentreBias(camera, target, {e.rotation, e.translation_mm}, method).value();
+    const PoseEstimate e = EstimatePose(camera, target, d.pixels, EstimatorOptionsFor(Estimator::kRefined)).value();
+    const auto bias = CircleCentreBias(camera, target, e.camera_from_target, method).value();
     for (int k = 0; k < target.size(); ++k) {
       raw += (d.pixels[k] - r.truth_px[k]).squaredNorm();
       corrected += (d.pixels[k] + bias[k] - r.truth_px[k]).squaredNorm();
@@ -152,8 +152,8 @@ TEST(RenderDetect, SeedSquareMarkersAtTable4Attitudes) {
     cv::rectangle(r.image, cv::Rect(3500, 3500, 120, 60), cv::Scalar(240), -1);
     const Detection d = DetectTarget(r.image, square);
     ASSERT_EQ(d.status, DetectionStatus::kOk) << "attitude " << i << ": " << d.message;
-    const PoseEstimate e = EstimatePose(Estimator::kRefined, seed.camera, square, d.pixels).value();
-    const auto bias = CircleCentreBias(seed.camera, square, {e.rotation, e.translation_mm}, DetectOptions{}.circle_centre).value();
+    const PoseEstimate e = EstimatePose(seed.camera, square, d.pixels, EstimatorOptionsFor(Estimator::kRefined)).value();
+    const auto bias = CircleCentreBias(seed.camera, square, e.camera_from_target, DetectOptions{}.circle_centre).value();
     for (int k = 0; k < 4; ++k) {
       sum_sq += (d.pixels[k] + bias[k] - r.truth_px[k]).squaredNorm();
       ++n;

@@ -4,6 +4,7 @@
 
 #include "p4pcal/budget.h"
 #include "p4pcal/estimator.h"
+#include "p4pcal/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {
@@ -32,8 +33,8 @@ TEST(SeedSection42, ImagePoints) {
 
 TEST(SeedSection42, PerturbedAzimuths) {
   const SystemDesign seed = Seed();
-  const auto max = EstimatePose(Estimator::kPaper, seed.camera, seed.target, kMaximumPattern);
-  const auto min = EstimatePose(Estimator::kPaper, seed.camera, seed.target, kMinimumPattern);
+  const auto max = EstimatePose(seed.camera, seed.target, kMaximumPattern, EstimatorOptionsFor(Estimator::kPaper));
+  const auto min = EstimatePose(seed.camera, seed.target, kMinimumPattern, EstimatorOptionsFor(Estimator::kPaper));
   ASSERT_TRUE(max.ok() && min.ok());
   // Printed to 4 decimals.
   EXPECT_NEAR(DegFromRad(max->attitude.azimuth_rad), 30.0303, 5e-5);
@@ -134,7 +135,7 @@ TEST(SeedMonteCarlo, RandomSignNoiseMatchesRss) {
         p(1) += sign(rng) ? 0.3 : -0.3;
       }
       const double error =
-          EstimatePose(Estimator::kPaper, seed.camera, seed.target, noisy)->attitude.azimuth_rad -
+          EstimatePose(seed.camera, seed.target, noisy, EstimatorOptionsFor(Estimator::kPaper))->attitude.azimuth_rad -
           seed.attitudes[c].azimuth_rad;
       sum += error;
       sum_sq += error * error;

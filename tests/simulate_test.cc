@@ -93,7 +93,7 @@ TEST(SimulateAcceptance, ClosedFormsMatchTheirBudgetAtTheSeedAttitudes) {
         auto noisy = pixels;
         for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
         const Eigen::Vector3d error =
-            EstimatePose(e, design.camera, design.target, noisy)->attitude.Vector() -
+            EstimatePose(design.camera, design.target, noisy, EstimatorOptionsFor(e))->attitude.Vector() -
             design.attitudes[a].Vector();
         sum += error;
         sum_sq += error.cwiseAbs2();

@@ -7,8 +7,9 @@
 //   X r3' + Y r4' - k_y X r6' - k_y Y r7' + Ty' = k_y
 // Solved by linear least squares after Hartley normalisation of both point sets (target
 // points centred on their centroid and scaled to mean distance sqrt(2), likewise the k_i), so
-// it stays well conditioned for hundreds of points; for 4 points it is the exact solution of
-// eq. 8-9. The scale 1/Tz comes from the unit norm of the first two rotation columns (their
+// it stays well conditioned for thousands of points: the 8 x 8 normal equations, accumulated
+// without allocation (column-pivoted QR of the 2n x 8 system when they are ill-conditioned);
+// for 4 points it is the exact solution of eq. 8-9. The scale 1/Tz comes from the unit norm of the first two rotation columns (their
 // geometric mean, so |r5| <= 1 always), the third column is their cross product (eq. 10).
 //
 //  - kPaper: R is that matrix as solved (not exactly orthonormal); azimuth from eq. 11.
@@ -40,7 +41,7 @@ struct ClosedFormOptions {
 struct ClosedFormSolution {
   Eigen::Matrix3d rotation;        // camera_from_target; see kPaper above
   Eigen::Vector3d translation_mm;  // camera_from_target
-  double condition_number = 0.0;   // of the normalised linear system (QR estimate)
+  double condition_number = 0.0;   // of the normalised linear system (LDLT or QR estimate)
 };
 
 // Solves camera_from_target from the undistorted normalized image coordinates of the target
@@ -51,12 +52,5 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
                                              const PlanarTarget& target,
                                              const std::vector<Eigen::Vector2d>& normalized,
                                              const ClosedFormOptions& options = {});
-
-// d(azimuth, pitch, roll [rad], tx, ty, tz [mm]) / d(k_x1, k_y1, k_x2, ...): 6 x 2n, by
-// automatic differentiation through the whole solver (normalisation, least squares, scale,
-// nearest rotation, attitude extraction). Inputs must be valid for SolveClosedForm.
-Eigen::Matrix<double, 6, Eigen::Dynamic> ClosedFormSensitivity(
-    ClosedFormVariant variant, const PlanarTarget& target,
-    const std::vector<Eigen::Vector2d>& normalized);
 
 }  // namespace p4pcal

@@ -1,13 +1,16 @@
-// The covariance of a refined pose from the problem Jacobian, its transformation to the
-// seed's attitude and translation, and the first-order sensitivities of the refined estimator.
+// The covariance of a refined pose from the problem Jacobian, and its transformation to the
+// seed's attitude and translation.
 //
-// With J = d(residual)/d(rvec, t) at the optimum (residuals in px):
-//   Cov(rvec, t) = sigma^2 (J^T J)^-1,  sigma given, or sigma_hat^2 = SSR / (2n - 6)
-//   Cov(q) = A Cov(rvec, t) A^T,  q = (azimuth, pitch, roll [rad], tx, ty, tz [mm]),
-//   A = dq/d(rvec, t)   (the Jacobian of the attitude extraction).
-// The refined estimate responds to a change dx of the observations by
-//   dq = A G dx,  G = (J^T J)^-1 J^T,
-// to target points by dq = -A G J_X dX and to intrinsics by dq = -A G J_I dI.
+// With J_i = d(residual_i)/d(rvec, t) at the optimum, residuals whitened by each point's sigma
+// (z_i = r_i / sigma_i), and M_i the loss's weight of point i (the identity without a loss):
+//   H = sum J_i^T M_i J_i,  B = sum J_i^T M_i^2 J_i,  Cov(rvec, t) = s^2 H^-1 B H^-1
+// which is s^2 (J^T W J)^-1, W = diag(1 / sigma_i^2), without a robust loss. For a robust loss
+// rho(|z|^2), M_i = rho' I + 2 rho'' z_i z_i^T: the first-order response of the M-estimator to
+// Gaussian noise (the sandwich form; an outlier in Huber's linear range counts only across its
+// residual, with weight k / |z|).  s = 1 when the sigmas are given; otherwise s is estimated:
+// s^2 = SSR / (2n - 6) without a loss, and 1.4826 MAD(r) sqrt(2n / (2n - 6)) (a robust scale)
+// with one.   Cov(q) = A Cov(rvec, t) A^T,  q = (azimuth, pitch, roll [rad], tx, ty, tz [mm]),
+// A = dq/d(rvec, t) (the Jacobian of the attitude extraction).
 #pragma once
 
 #include <vector>
@@ -16,21 +19,37 @@
 
 #include "p4pcal/camera.h"
 #include "p4pcal/error.h"
-#include "p4pcal/estimator.h"
 #include "p4pcal/pose.h"
+#include "p4pcal/refine.h"
 #include "p4pcal/target.h"
 
 namespace p4pcal {
 
-using Matrix6d = Eigen::Matrix<double, 6, 6>;
+// ceres::Covariance, or the explicit (J^T W J)^-1 (with a robust loss both give the sandwich,
+// computed explicitly: ceres::Covariance has no sandwich form).
+enum class CovarianceMethod { kCeres, kEigen };
 
-enum class CovarianceMethod { kCeres, kEigen };  // ceres::Covariance, or explicit (J^T J)^-1
+struct CovarianceOptions {
+  // Image noise, px: > 0 given; 0 estimated from the residuals (needs 2n - 6 > 0).
+  double pixel_sigma_px = 0.0;
+  // One known sigma per point, px (then pixel_sigma_px must be 0); empty: all points alike.
+  std::vector<double> point_sigmas_px;
+  RobustLoss loss = RobustLoss::kNone;  // the loss the pose was refined with (refine.h)
+  double loss_scale_px = 1.0;
+  CovarianceMethod method = CovarianceMethod::kCeres;
+
+  Status Validate(int n_points) const;  // names the offending field or point
+};
+
+// The weighting of a refinement, for the covariance of its result.
+CovarianceOptions CovarianceOptionsFor(const RefineOptions& refine,
+                                       const std::vector<double>* point_sigmas_px = nullptr);
 
 struct PoseCovariance {
   Matrix6d parameters = Matrix6d::Zero();  // (rvec, t) of camera_from_target
   Matrix6d quantities = Matrix6d::Zero();  // (azimuth, pitch, roll [rad], tx, ty, tz [mm])
-  double sigma_px = 0.0;
-  bool sigma_estimated = false;  // sigma_hat from the residuals, not given
+  double sigma_px = 0.0;          // the one sigma (given or estimated); 0 for per-point sigmas
+  bool sigma_estimated = false;  // estimated from the residuals, not given
   int degrees_of_freedom = 0;    // 2n - 6
   double condition_number = 0.0;  // of J^T J
 
@@ -41,25 +60,17 @@ struct PoseCovariance {
 // A = d(azimuth, pitch, roll, tx, ty, tz) / d(rvec, t) at a pose: Cov(q) = A Cov(rvec, t) A^T.
 Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target);
 
-// Covariance at `optimum` (a refined pose for `pixels`). `pixel_sigma_px` > 0 fixes sigma;
-// 0 estimates it a posteriori (needs 2n - 6 > 0). Errors: degenerate geometry (rank-deficient
-// J, reported with its condition number), no degrees of freedom to estimate sigma.
+// Covariance at `optimum` (a refined pose for `pixels`). Errors: degenerate geometry
+// (rank-deficient H, reported with its condition number), no degrees of freedom to estimate
+// sigma, non-finite input (naming the point).
+StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const PlanarTarget& target,
+                                               const std::vector<Eigen::Vector2d>& pixels,
+                                               const Pose& optimum, const CovarianceOptions& options);
+// The same with one sigma for every point (0: estimated) and no loss.
 StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const PlanarTarget& target,
                                                const std::vector<Eigen::Vector2d>& pixels,
                                                const Pose& optimum, double pixel_sigma_px,
                                                CovarianceMethod method = CovarianceMethod::kCeres);
-
-// The linearisation of the refined estimator at `optimum`.
-struct RefinedSensitivity {
-  Matrix6Xd pixels;         // dq / d(x1, y1, ..., xn, yn)
-  Matrix6Xd target_points;  // dq / d(X1, Y1, ..., Xn, Yn)  (exact)
-  Eigen::Matrix<double, 6, kNumIntrinsicParameters> intrinsics;  // dq / d(fx, fy, cx, cy, k1..k6)
-  Eigen::MatrixXd jacobian;  // d(residual) / d(rvec, t), 2n x 6
-  Matrix6d attitude_jacobian;  // A = dq / d(rvec, t)
-};
-StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
-                                                  const PlanarTarget& target,
-                                                  const Pose& optimum);
 
 // The pose covariance (q order) that an intrinsics covariance (12x12, order of camera.h)
 // adds: S_I Cov_I S_I^T. Add it to PoseCovariance::quantities for the total.

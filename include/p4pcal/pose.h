@@ -13,6 +13,11 @@
 
 namespace p4pcal {
 
+// Pose quantities q = (azimuth, pitch, roll [rad], tx, ty, tz [mm]) and their matrices.
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
 struct Pose {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();

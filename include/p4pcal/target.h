@@ -66,4 +66,7 @@ inline constexpr const char* kTargetSpecHelp =
     "acircles:COLSxROWS:PITCH_MM (OpenCV asymmetric grid), square:SIDE_MM[:MARKER_DIAMETER_MM], "
     "or a YAML file with a target: map";  // square, checkerboard, circles, acircles, points
 
+// One image point per target point: an error naming both counts otherwise.
+Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points);
+
 }  // namespace p4pcal
