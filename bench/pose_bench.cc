@@ -8,9 +8,11 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "p4pcal/closed_form.h"
 #include "p4pcal/covariance.h"
 #include "p4pcal/design.h"
 #include "p4pcal/estimator.h"
+#include "p4pcal/refine.h"
 #include "p4pcal/simulate.h"
 
 namespace {
@@ -59,17 +61,40 @@ const Scene& GetScene(int target, bool ippe_square_order = false) {
   return scenes[ippe_square_order ? 2 : target];
 }
 
+// The benchmarked call's result against the reference path, outside the timed loop: the same
+// pose (1e-9) and, with the covariance, ceres::Covariance's (1e-9 relative), so that speed never
+// silently changes an answer.
+bool MatchesReference(const Scene& s, const EstimatorOptions& options, const std::vector<Eigen::Vector2d>& obs) {
+  const StatusOr<PoseEstimate> fast = EstimatePose(s.camera, s.target, obs, options);
+  const ClosedFormSolution closed =
+      SolveClosedForm(ClosedFormVariantOf(options.estimator), s.target, NormalizedFromPixels(s.camera, obs).value()).value();
+  Pose reference{closed.rotation, closed.translation_mm};
+  if (options.estimator == Estimator::kRefined) {
+    reference = RefinePose(s.camera, s.target, obs, {NearestRotation(closed.rotation), closed.translation_mm})
+                    .value().camera_from_target;
+  }
+  if (!fast.ok() || (fast->camera_from_target.rotation - reference.rotation).norm() > 1e-9 ||
+      (fast->camera_from_target.translation_mm - reference.translation_mm).norm() > 1e-9 * reference.translation_mm.norm()) {
+    return false;
+  }
+  if (!options.covariance) return true;
+  const PoseCovariance ceres_cov =
+      ComputePoseCovariance(s.camera, s.target, obs, reference, 0.3, CovarianceMethod::kCeres).value();
+  return fast->covariance && (fast->covariance->quantities - ceres_cov.quantities).norm() < 1e-9 * ceres_cov.quantities.norm();
+}
+
 void BM_P4pcal(benchmark::State& state, Estimator estimator, bool covariance, int target) {
   const Scene& s = GetScene(target);
+  EstimatorOptions options = EstimatorOptionsFor(estimator);
+  options.covariance = covariance;
+  options.refine.pixel_sigma_px = 0.3;
+  if (!MatchesReference(s, options, s.observations[0])) {
+    state.SkipWithError("the result differs from the reference path");
+    return;
+  }
   size_t i = 0;
   for (auto _ : state) {
-    const auto& obs = s.observations[i++ % s.observations.size()];
-    StatusOr<PoseEstimate> e = EstimatePose(s.camera, s.target, obs, EstimatorOptionsFor(estimator));
-    if (covariance) {
-      StatusOr<PoseCovariance> c = ComputePoseCovariance(
-          s.camera, s.target, obs, e->camera_from_target, 0.3);
-      benchmark::DoNotOptimize(c);
-    }
+    StatusOr<PoseEstimate> e = EstimatePose(s.camera, s.target, s.observations[i++ % s.observations.size()], options);
     benchmark::DoNotOptimize(e);
   }
 }

@@ -1,11 +1,11 @@
 #include "p4pcal/closed_form.h"
 #include "p4pcal/sensitivity.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
-#include <unordered_map>
 #include <utility>
 
 #include <ceres/jet.h>
@@ -74,8 +74,7 @@ LinearSolution SolveLinear(const PlanarTarget& target, const std::vector<Eigen::
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d k = k_of(i);
     EquationRows(u_of(i), k, &row_x, &row_y);
-    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_x);
-    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_y);
+    normal.noalias() += row_x * row_x.transpose() + row_y * row_y.transpose();
     rhs += k(0) * row_x + k(1) * row_y;
   }
   const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
@@ -136,26 +135,31 @@ void PoseFromHomography(ClosedFormVariant variant, const Mat3<T>& image_from_tar
   *rotation = variant == ClosedFormVariant::kPaper ? m : NearestRotation(m);
 }
 
-// Target points closer than `separation` to another: the first such pair (1-based), or none.
-// A hash grid of cells `separation` wide: each point is compared with its cell's and the eight
-// neighbours' points, O(n) for any target.
+// Target points closer than `separation` to another: the first such pair found (1-based), or
+// none. The points sorted by cell of a grid `separation` wide: a close pair lies in the same or
+// adjacent cells, found by three binary searches per point, O(n log n) for any target with
+// one allocation.
 std::optional<std::pair<int, int>> CoincidentPoints(const std::vector<Eigen::Vector2d>& points, double separation) {
-  std::unordered_map<long long, std::vector<int>> cells;
-  auto cell_of = [&](double v) { return static_cast<long long>(std::floor(v / separation)); };
-  // Cell indices stay below 2^31 in magnitude: the separation is 1e-6 of the extent or more.
-  auto key = [](long long x, long long y) { return (x << 32) ^ (y & 0xffffffffLL); };
-  for (int i = 0; i < static_cast<int>(points.size()); ++i) {
-    const long long cx = cell_of(points[i](0)), cy = cell_of(points[i](1));
+  struct Cell {
+    long long x, y;
+    int index;
+    bool operator<(const Cell& o) const { return x != o.x ? x < o.x : y < o.y; }
+  };
+  std::vector<Cell> cells(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    cells[i] = {static_cast<long long>(std::floor(points[i](0) / separation)),
+                static_cast<long long>(std::floor(points[i](1) / separation)), static_cast<int>(i)};
+  }
+  std::sort(cells.begin(), cells.end());
+  for (const Cell& c : cells) {
     for (long long dx = -1; dx <= 1; ++dx) {
-      for (long long dy = -1; dy <= 1; ++dy) {
-        const auto found = cells.find(key(cx + dx, cy + dy));
-        if (found == cells.end()) continue;
-        for (int j : found->second) {
-          if ((points[i] - points[j]).norm() < separation) return std::pair{j + 1, i + 1};
+      for (auto it = std::lower_bound(cells.begin(), cells.end(), Cell{c.x + dx, c.y - 1, 0});
+           it != cells.end() && it->x == c.x + dx && it->y <= c.y + 1; ++it) {
+        if (it->index > c.index && (points[it->index] - points[c.index]).norm() < separation) {
+          return std::pair{c.index + 1, it->index + 1};
         }
       }
     }
-    cells[key(cx, cy)].push_back(i);
   }
   return std::nullopt;
 }
@@ -253,8 +257,7 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
   for (int i = 0; i < n; ++i) {
     u[i] = tn(0) * (target.points_mm[i] - tn.tail<2>());
     EquationRows(u[i], normalized[i], &row_x, &row_y);
-    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_x);
-    normal.selfadjointView<Eigen::Lower>().rankUpdate(row_y);
+    normal.noalias() += row_x * row_x.transpose() + row_y * row_y.transpose();
   }
   const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
   // d Phi / d g by forward-mode differentiation over the 8 unknowns.

@@ -116,6 +116,25 @@ Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
   return solved;
 }
 
+// 1/2 sum |r_i / sigma_i|^2 at `pose` (least squares; the mirror test's start), inf when a point
+// is not in front of the camera.
+double WeightedCost(const Intrinsics& camera, const PlanarTarget& target, const std::vector<Eigen::Vector2d>& pixels,
+                    const std::vector<double>& sigmas, const Pose& pose) {
+  const std::array<double, kNumPoseParameters> x = PoseParameters(pose);
+  const IntrinsicParameters intrinsics = camera.Parameters();
+  double cost = 0;
+  for (int i = 0; i < target.size(); ++i) {
+    double projected[2];
+    const double xy[2] = {target.points_mm[i](0), target.points_mm[i](1)};
+    if (!internal::ProjectTargetPoint(x.data(), intrinsics.data(), xy, projected)) {
+      return std::numeric_limits<double>::infinity();
+    }
+    cost += 0.5 * (std::pow(projected[0] - pixels[i](0), 2) + std::pow(projected[1] - pixels[i](1), 2)) /
+            (sigmas[i] * sigmas[i]);
+  }
+  return cost;
+}
+
 }  // namespace
 
 const char* RobustLossName(RobustLoss loss) {
@@ -146,6 +165,9 @@ Status RefineOptions::Validate() const {
     return Status::Error("pixel_sigma_px must be non-negative (0: estimate)");
   }
   if (!(ambiguity_chi2 > 0)) return Status::Error("ambiguity_chi2 must be positive");
+  if (!(mirror_contender_chi2 >= ambiguity_chi2)) {
+    return Status::Error("mirror_contender_chi2 must be at least ambiguity_chi2");
+  }
   return Status::Ok();
 }
 
@@ -192,8 +214,20 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   }
   RefinedPose result;
   const int dof = 2 * n - 6;
-  if (options.refine_mirror) {
-    Solved mirror = Solve(camera, target, pixels, sigmas, MirrorPose(main.pose), options);
+  // chi2 in units of the weights when sigmas are known, else of sigma_hat.
+  const bool known = options.pixel_sigma_px > 0 || sigmas_px != nullptr;
+  const double sigma_hat_sq = dof > 0 ? main.ssr_px2 / dof : 0.0;
+  auto chi2_above_main = [&](double cost) {
+    const double weighted_difference = 2.0 * (cost - main.summary.final_cost);
+    return known ? weighted_difference
+                 : (sigma_hat_sq > 0 ? weighted_difference / sigma_hat_sq : std::numeric_limits<double>::infinity());
+  };
+  const Pose mirror_start = MirrorPose(main.pose);
+  result.mirror_start_chi2 = chi2_above_main(WeightedCost(camera, target, pixels, sigmas, mirror_start));
+  // (With a robust loss the start's least-squares cost does not compare with the optimum's.)
+  if (options.refine_mirror &&
+      (options.loss != RobustLoss::kNone || result.mirror_start_chi2 < options.mirror_contender_chi2)) {
+    Solved mirror = Solve(camera, target, pixels, sigmas, mirror_start, options);
     // A mirror start that falls back into the same minimum means there is no second solution
     // (small tilts relative to the noise): same rotation to 1e-6 rad and translation to 1e-6
     // of the distance, far below any precision the data carry (>= 1e-5 rad at 0.01 px) and
@@ -215,17 +249,11 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   }
   result.camera_from_target = main.pose;
   result.summary = main.summary;
-  // chi2 in units of the weights when sigmas are known, else of sigma_hat.
-  const bool known = options.pixel_sigma_px > 0 || sigmas_px != nullptr;
-  const double sigma_hat_sq = dof > 0 ? main.ssr_px2 / dof : 0.0;
   // The given sigma; 0 for per-point sigmas (no single value); else the estimate.
   result.sigma_px = sigmas_px != nullptr ? 0.0 : known ? options.pixel_sigma_px : std::sqrt(sigma_hat_sq);
   if (result.has_mirror) {
-    const double weighted_difference = 2.0 * (result.mirror_cost - main.summary.final_cost);
     // With estimated sigma: (SSR_m - SSR) / sigma_hat^2 (weights were 1 px).
-    result.chi2_difference = known ? weighted_difference
-                                   : (sigma_hat_sq > 0 ? weighted_difference / sigma_hat_sq
-                                                       : std::numeric_limits<double>::infinity());
+    result.chi2_difference = chi2_above_main(result.mirror_cost);
     result.ambiguous = result.chi2_difference < options.ambiguity_chi2;
   }
   return result;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "p4pcal/covariance.h"
 #include "p4pcal/estimator.h"
 #include "test_scenes.h"
@@ -88,6 +90,40 @@ TEST(Refine, FlagsTheAmbiguityOfSmallFaceOnTargets) {
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(r->has_mirror);
   EXPECT_TRUE(r->ambiguous) << "chi2 difference " << r->chi2_difference;
+}
+
+// The mirror is refined only when its start is a contender (issue 9: half the cost of a
+// clear pose). Over 3000 seeded views of 4 to 54 points, 0.5 to 20 m away at up to 60 deg,
+// the shortcut changes neither the pose nor any ambiguity flag against refining every mirror.
+TEST(Refine, MirrorShortcutNeverHidesAnAmbiguity) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget targets[] = {seed.target, testing::Grid(9, 6, 50), testing::Grid(3, 3, 20)};
+  auto rng = testing::MakeRng("MirrorShortcut");
+  std::normal_distribution<double> noise(0, 0.3);
+  std::uniform_real_distribution<double> depth(500, 20000), azimuth(-60, 60), tilt(-40, 40);
+  RefineOptions fast, full;
+  fast.pixel_sigma_px = full.pixel_sigma_px = 0.3;
+  full.mirror_contender_chi2 = std::numeric_limits<double>::infinity();
+  int skipped = 0, ambiguous = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const PlanarTarget& target = targets[trial % 3];
+    const Pose truth =
+        Pose::FromAttitude(Attitude::FromDegrees(azimuth(rng), tilt(rng), tilt(rng)), Eigen::Vector3d(0, 0, depth(rng)));
+    StatusOr<std::vector<Eigen::Vector2d>> pixels = ProjectTarget(seed.camera, truth, target);
+    if (!pixels.ok()) continue;
+    for (auto& p : *pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+    const StatusOr<RefinedPose> a = RefinePose(seed.camera, target, *pixels, truth, fast);
+    const StatusOr<RefinedPose> b = RefinePose(seed.camera, target, *pixels, truth, full);
+    ASSERT_EQ(a.ok(), b.ok());
+    if (!a.ok()) continue;
+    EXPECT_EQ(a->ambiguous, b->ambiguous) << trial;
+    EXPECT_LT((a->camera_from_target.rotation - b->camera_from_target.rotation).norm(), 1e-12) << trial;
+    skipped += b->has_mirror && !a->has_mirror;
+    ambiguous += b->ambiguous;
+  }
+  // Both kinds occur, or the test proves nothing.
+  EXPECT_GT(skipped, 300);
+  EXPECT_GT(ambiguous, 300);
 }
 
 TEST(Refine, BadInputIsAnError) {

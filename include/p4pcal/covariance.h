@@ -25,8 +25,9 @@
 
 namespace p4pcal {
 
-// ceres::Covariance, or the explicit (J^T W J)^-1 (with a robust loss both give the sandwich,
-// computed explicitly: ceres::Covariance has no sandwich form).
+// ceres::Covariance, or the explicit (J^T W J)^-1 (equal to 1e-9, covariance_test; the default,
+// 10x faster). With a robust loss both give the sandwich, computed explicitly: ceres::Covariance
+// has no sandwich form.
 enum class CovarianceMethod { kCeres, kEigen };
 
 struct CovarianceOptions {
@@ -36,7 +37,7 @@ struct CovarianceOptions {
   std::vector<double> point_sigmas_px;
   RobustLoss loss = RobustLoss::kNone;  // the loss the pose was refined with (refine.h)
   double loss_scale_px = 1.0;
-  CovarianceMethod method = CovarianceMethod::kCeres;
+  CovarianceMethod method = CovarianceMethod::kEigen;
 
   Status Validate(int n_points) const;  // names the offending field or point
 };
@@ -70,7 +71,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
 StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const PlanarTarget& target,
                                                const std::vector<Eigen::Vector2d>& pixels,
                                                const Pose& optimum, double pixel_sigma_px,
-                                               CovarianceMethod method = CovarianceMethod::kCeres);
+                                               CovarianceMethod method = CovarianceMethod::kEigen);
 
 // The pose covariance (q order) that an intrinsics covariance (12x12, order of camera.h)
 // adds: S_I Cov_I S_I^T. Add it to PoseCovariance::quantities for the total.

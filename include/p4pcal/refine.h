@@ -10,9 +10,9 @@
 //
 // A planar target admits a second, mirror pose (the two-fold ambiguity of planar pose; see
 // IPPE, Collins & Bartoli 2014): the target's normal reflected about the line of sight. It is
-// refined as well; the better of the two is returned as the pose and the other as the mirror.
-// When the mirror start falls back into the same minimum there is no second solution
-// (has_mirror = false). The pose is flagged ambiguous when a distinct mirror's chi-square
+// refined as well, when its start is a contender (RefineOptions::mirror_contender_chi2); the
+// better of the two is returned as the pose and the other as the mirror. When the mirror start
+// falls back into the same minimum there is no second solution (has_mirror = false). The pose is flagged ambiguous when a distinct mirror's chi-square
 // difference is below 9 (3 sigma).
 #pragma once
 
@@ -45,6 +45,11 @@ struct RefineOptions {
   double pixel_sigma_px = 0.0;
   bool refine_mirror = true;
   double ambiguity_chi2 = 9.0;  // chi-square difference below which the pose is ambiguous
+  // The mirror is refined only when its start (MirrorPose of the pose) is within this
+  // chi-square of the pose: 100 x ambiguity_chi2. Refinement lowers a mirror start's chi-square
+  // difference, but in 19 000 simulated views (4-54 points, 0.5-20 m, +-60 deg) never from more
+  // than 46 to below 9, nor by more than 28x when it ended in [1, 100).
+  double mirror_contender_chi2 = 900.0;
 
   Status Validate() const;  // names the offending field
 };
@@ -62,7 +67,10 @@ struct RefineSummary {
 struct RefinedPose {
   Pose camera_from_target;
   RefineSummary summary;
-  bool has_mirror = false;  // a second, distinct local minimum was found
+  bool has_mirror = false;  // a second, distinct local minimum was found (and refined)
+  // The mirror start's chi-square above the pose (units as chi2_difference): when it is at or
+  // above mirror_contender_chi2 the mirror is not refined and has_mirror is false.
+  double mirror_start_chi2 = 0.0;
   Pose mirror;                 // the other planar solution, refined
   double mirror_cost = 0.0;    // its final Ceres cost
   double mirror_rms_px = 0.0;
