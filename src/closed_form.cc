@@ -138,13 +138,22 @@ void PoseFromHomography(ClosedFormVariant variant, const Mat3<T>& image_from_tar
 // Target points closer than `separation` to another: the first such pair found (1-based), or
 // none. The points sorted by cell of a grid `separation` wide: a close pair lies in the same or
 // adjacent cells, found by three binary searches per point, O(n log n) for any target with
-// one allocation.
+// one allocation (up to 16 points, all pairs).
 std::optional<std::pair<int, int>> CoincidentPoints(const std::vector<Eigen::Vector2d>& points, double separation) {
   struct Cell {
     long long x, y;
     int index;
     bool operator<(const Cell& o) const { return x != o.x ? x < o.x : y < o.y; }
   };
+  // Few points (the 4-point square): every pair directly, without allocating.
+  if (points.size() <= 16) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      for (size_t j = i + 1; j < points.size(); ++j) {
+        if ((points[i] - points[j]).norm() < separation) return std::pair{static_cast<int>(i) + 1, static_cast<int>(j) + 1};
+      }
+    }
+    return std::nullopt;
+  }
   std::vector<Cell> cells(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     cells[i] = {static_cast<long long>(std::floor(points[i](0) / separation)),

@@ -17,15 +17,33 @@ uint64_t SplitMix(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-double Draw(NoiseModel model, double sigma, std::mt19937_64& rng) {
-  switch (model) {
-    case NoiseModel::kGaussian: return std::normal_distribution<double>(0.0, sigma)(rng);
-    case NoiseModel::kUniform:
-      return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(rng);
-    case NoiseModel::kRandomSign: return (rng() & 1) ? sigma : -sigma;
+// One trial's random stream: SplitMix64 (Steele, Lea & Flood 2014) from the trial's seed, a
+// UniformRandomBitGenerator that costs one add and three multiply-xor-shifts per draw and
+// nothing to seed (a std::mt19937_64 per trial spent a third of the Monte Carlo seeding its
+// 312-word state). Gaussian draws come from one distribution per trial, which uses both values
+// of each Marsaglia pair.
+class TrialNoise {
+ public:
+  using result_type = uint64_t;
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  explicit TrialNoise(uint64_t seed) : state_(seed) {}
+  result_type operator()() { return SplitMix(state_ += 0x9E3779B97F4A7C15ull); }
+
+  double Draw(NoiseModel model, double sigma) {
+    switch (model) {
+      case NoiseModel::kGaussian: return sigma * unit_(*this);
+      case NoiseModel::kUniform:
+        return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(*this);
+      case NoiseModel::kRandomSign: return ((*this)() & 1) ? sigma : -sigma;
+    }
+    return 0.0;
   }
-  return 0.0;
-}
+
+ private:
+  uint64_t state_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+};
 
 // The sources a row can apply, alone or (kTotal) together.
 bool Applies(BudgetSource row, BudgetSource source) {
@@ -34,13 +52,13 @@ bool Applies(BudgetSource row, BudgetSource source) {
 
 // One trial's error in q = (azimuth, pitch, roll, t); false if the estimate failed.
 bool Trial(const SystemDesign& d, const Pose& truth, Estimator estimator, BudgetSource row,
-           NoiseModel model, std::mt19937_64& rng, Vector6d* error) {
+           NoiseModel model, TrialNoise& noise, Vector6d* error) {
   const ErrorSources& e = d.errors;
   PlanarTarget observed_target = d.target;
   if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
     for (auto& p : observed_target.points_mm) {
-      p(0) += Draw(model, e.target_points_mm, rng);
-      p(1) += Draw(model, e.target_points_mm, rng);
+      p(0) += noise.Draw(model, e.target_points_mm);
+      p(1) += noise.Draw(model, e.target_points_mm);
     }
   }
   StatusOr<std::vector<Eigen::Vector2d>> pixels = ProjectTarget(d.camera, truth, observed_target);
@@ -49,8 +67,8 @@ bool Trial(const SystemDesign& d, const Pose& truth, Estimator estimator, Budget
   for (auto& p : *pixels) {
     if (Applies(row, BudgetSource::kDistortion)) p += e.distortion_percent / 100.0 * (p - center);
     if (Applies(row, BudgetSource::kImageNoise) && e.image_noise_px > 0) {
-      p(0) += Draw(model, e.image_noise_px, rng);
-      p(1) += Draw(model, e.image_noise_px, rng);
+      p(0) += noise.Draw(model, e.image_noise_px);
+      p(1) += noise.Draw(model, e.image_noise_px);
     }
   }
   Intrinsics model_camera = d.camera;
@@ -142,9 +160,9 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
           const int size = std::min(kChunk, row.trials - first);
           internal::ParallelFor(size, options.threads, [&](int i) {
             const int t = first + i;
-            std::mt19937_64 rng(SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16)) ^
-                                SplitMix(static_cast<uint64_t>(t)));
-            ok[i] = Trial(design, truth, estimator, source, options.noise_model, rng, &errors[i]);
+            TrialNoise noise(SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16)) ^
+                             SplitMix(static_cast<uint64_t>(t)));
+            ok[i] = Trial(design, truth, estimator, source, options.noise_model, noise, &errors[i]);
           });
           for (int i = 0; i < size; ++i) {
             if (!ok[i]) {

@@ -141,19 +141,40 @@ TEST(Budget, ZeroErrorsGiveZeroBudget) {
   EXPECT_EQ(b.terms.back().source, BudgetSource::kTotal);
 }
 
-TEST(Budget, ScalesLinearlyWithEachSource) {
+// The first-order terms are the derivative they claim to be: a principal point error of 0.01 px
+// (a thousandth of the seed's) or a focal error of 0.001 % moves every estimator's estimate from
+// the exact pixels by the budget's signed first-order value. The remainder is second order: under
+// 5 % of the largest effect of its unit (rad or mm) at the seed's full sizes (simulate_test), so
+// under 5e-5 of it here. Tolerance: 1e-3 of that largest effect, plus 1e-10 for rounding.
+TEST(Budget, FirstOrderTermsAreTheDerivativeOfTheEstimate) {
   const SystemDesign seed = testing::Seed();
-  ErrorSources one = seed.errors, two = seed.errors;
-  two.image_noise_px *= 2;
-  two.principal_point_px *= 2;
-  two.target_points_mm *= 2;
   const Pose pose = testing::SeedPose(30, 5, 5);
-  const Budget a = ComputeBudget(Estimator::kPaper, seed.camera, seed.target, pose, one).value();
-  const Budget b = ComputeBudget(Estimator::kPaper, seed.camera, seed.target, pose, two).value();
-  for (BudgetSource s : {BudgetSource::kImageNoise, BudgetSource::kPrincipalPoint,
-                         BudgetSource::kTargetPoints}) {
-    EXPECT_LT((b.term(s).first_order - 2 * a.term(s).first_order).norm(),
-              1e-12 * a.term(s).first_order.norm());
+  const auto pixels = testing::Pixels(seed.camera, pose, seed.target);
+  for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm, Estimator::kRefined}) {
+    const Vector6d at = EstimatePose(seed.camera, seed.target, pixels, EstimatorOptionsFor(e)).value().Quantities();
+    ErrorSources pp, focal;
+    pp.principal_point_px = {0.01, -0.01};
+    focal.focal_length_percent = 0.001;
+    Intrinsics shifted = seed.camera, scaled = seed.camera;
+    shifted.cx_px += 0.01;
+    shifted.cy_px -= 0.01;
+    scaled.fx_px *= 1.00001;
+    scaled.fy_px *= 1.00001;
+    const Vector6d moved_pp =
+        EstimatePose(shifted, seed.target, pixels, EstimatorOptionsFor(e)).value().Quantities() - at;
+    const Vector6d moved_focal =
+        EstimatePose(scaled, seed.target, pixels, EstimatorOptionsFor(e)).value().Quantities() - at;
+    const Vector6d predicted_pp =
+        ComputeBudget(e, seed.camera, seed.target, pose, pp)->term(BudgetSource::kPrincipalPoint).first_order;
+    const Vector6d predicted_focal =
+        ComputeBudget(e, seed.camera, seed.target, pose, focal)->term(BudgetSource::kFocalLength).first_order;
+    auto largest = [](const Vector6d& v, int q) { return v.segment<3>(q < 3 ? 0 : 3).cwiseAbs().maxCoeff(); };
+    for (int q = 0; q < 6; ++q) {
+      EXPECT_NEAR(moved_pp(q), predicted_pp(q), 1e-3 * largest(predicted_pp, q) + 1e-10) << EstimatorName(e) << " q" << q;
+      EXPECT_NEAR(moved_focal(q), predicted_focal(q), 1e-3 * largest(predicted_focal, q) + 1e-10)
+          << EstimatorName(e) << " q" << q;
+    }
+    EXPECT_GT(predicted_pp.cwiseAbs().maxCoeff(), 1e-3);  // an effect to test (tx, ty in mm)
   }
 }
 

@@ -60,6 +60,15 @@ TEST(ClosedForm, PaperIsSeedEquation8ForTheSquare) {
     const StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kPaper, square, k);
     ASSERT_TRUE(s.ok());
     EXPECT_NEAR(AttitudeFromRotation(s->rotation).azimuth_rad, azimuth_eq11, 1e-12);
+    // Pitch and roll depend on K: with closed_form.h's choice, K = sqrt(|c0| |c1|) of the
+    // columns (K r0, K r3, K r6) and (K r1, K r4, K r7) of eq. 9's solution (r6, r7 come scaled
+    // by K^2 / K = K as well: the unknowns are K r_j except Tx/Tz, Ty/Tz), then eq. 10's cross
+    // product and attitude.h's element formulas: pitch = asin(r5), roll = atan2(r2, r8).
+    const Eigen::Vector3d c0(u(0), u(2), u(4)), c1(u(1), u(3), u(5));
+    const double scale = std::sqrt(c0.norm() * c1.norm());
+    const Eigen::Vector3d r_col2 = (c0 / scale).cross(c1 / scale);  // (r2, r5, r8)
+    EXPECT_NEAR(AttitudeFromRotation(s->rotation).pitch_rad, std::asin(r_col2(1)), 1e-12);
+    EXPECT_NEAR(AttitudeFromRotation(s->rotation).roll_rad, std::atan2(r_col2(0), r_col2(2)), 1e-12);
     // Tx/Tz and Ty/Tz are scale-free as well.
     EXPECT_NEAR(s->translation_mm(0) / s->translation_mm(2), u(6), 1e-12);
     EXPECT_NEAR(s->translation_mm(1) / s->translation_mm(2), u(7), 1e-12);

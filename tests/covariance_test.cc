@@ -49,30 +49,76 @@ TEST(Covariance, CeresMatchesExplicitInverse) {
   }
 }
 
-TEST(Covariance, APosterioriSigmaAndCorrelation) {
+// sigma_hat from 176 - 6 = 170 degrees of freedom: relative standard error 1/sqrt(2 * 170) =
+// 5.4 %, 4 of them around the true 0.3 px; a fixed sigma scales the covariance as sigma^2.
+TEST(Covariance, APosterioriSigma) {
   const SystemDesign seed = testing::Seed();
   const Scene s = NoisyScene(testing::Grid(11, 8, 40), "APosterioriSigmaAndCorrelation");
   const PoseCovariance cov = ComputePoseCovariance(seed.camera, s.target, s.pixels, s.optimum, 0.0).value();
-  // sigma_hat from 176 - 6 = 170 degrees of freedom: relative standard error 1/sqrt(2 * 170)
-  // = 5.4 %; 4 standard errors around the true 0.3 px.
   EXPECT_NEAR(cov.sigma_px, 0.3, 4 * 0.054 * 0.3);
-  const Matrix6d corr = cov.Correlation();
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_NEAR(corr(i, i), 1.0, 1e-12);
-    for (int j = 0; j < 6; ++j) EXPECT_LE(std::abs(corr(i, j)), 1.0 + 1e-12);
-  }
   const PoseCovariance fixed = ComputePoseCovariance(seed.camera, s.target, s.pixels, s.optimum, 0.6).value();
   EXPECT_LT((fixed.quantities - 4.0 * ComputePoseCovariance(seed.camera, s.target, s.pixels,
                                                             s.optimum, 0.3).value().quantities).norm(),
             1e-12 * fixed.quantities.norm());
 }
 
-TEST(Covariance, FourPointsCannotEstimateSigmaWithoutDegreesOfFreedomButTwoAreEnough) {
+// The predicted correlations are the measured ones: over 4000 seeded refinements of the seed
+// square at (30, 5, 5) deg (correlations up to 0.69 in magnitude), each sample correlation
+// has standard error (1 - rho^2) / sqrt(N); 4 of them, plus 0.01 for the linearisation.
+TEST(Covariance, CorrelationsMatchMonteCarlo) {
   const SystemDesign seed = testing::Seed();
-  const Scene s = NoisyScene(seed.target, "FourPoints");
-  const StatusOr<PoseCovariance> cov = ComputePoseCovariance(seed.camera, s.target, s.pixels, s.optimum, 0.0);
-  ASSERT_TRUE(cov.ok());
-  EXPECT_EQ(cov->degrees_of_freedom, 2);
+  const Pose truth = testing::SeedPose(30, 5, 5);
+  const auto pixels = testing::Pixels(seed.camera, truth, seed.target);
+  const Matrix6d predicted = ComputePoseCovariance(seed.camera, seed.target, pixels, truth, 0.3).value().Correlation();
+  auto rng = testing::MakeRng("CorrelationsMatchMonteCarlo");
+  std::normal_distribution<double> noise(0, 0.3);
+  const int trials = 4000;
+  std::vector<Vector6d> q(trials);
+  Vector6d mean = Vector6d::Zero();
+  for (int t = 0; t < trials; ++t) {
+    auto noisy = pixels;
+    for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+    q[t] = EstimatePose(seed.camera, seed.target, noisy).value().Quantities();
+    mean += q[t] / trials;
+  }
+  Matrix6d cov = Matrix6d::Zero();
+  for (const Vector6d& v : q) cov += (v - mean) * (v - mean).transpose() / (trials - 1);
+  double strongest = 0;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = i + 1; j < 6; ++j) {
+      const double measured = cov(i, j) / std::sqrt(cov(i, i) * cov(j, j));
+      const double rho = predicted(i, j);
+      EXPECT_NEAR(measured, rho, 4 * (1 - rho * rho) / std::sqrt(trials) + 0.01) << i << "," << j;
+      strongest = std::max(strongest, std::abs(rho));
+    }
+  }
+  EXPECT_GT(strongest, 0.5);  // a coupling strong enough to be tested
+}
+
+// Four points leave 2n - 6 = 2 degrees of freedom: SSR / sigma^2 at the optimum is chi-square
+// with 2, whose mean is 2 and whose 95 % point is 5.99. Over 4000 seeded trials the mean is
+// 2 +- 4 x 2 / sqrt(4000) and the exceedance 5 % +- 4 x 0.34 %.
+TEST(Covariance, FourPointsLeaveTwoDegreesOfFreedom) {
+  const SystemDesign seed = testing::Seed();
+  const Pose truth = testing::SeedPose(20, 8, -4);
+  const auto pixels = testing::Pixels(seed.camera, truth, seed.target);
+  auto rng = testing::MakeRng("FourPointsLeaveTwoDegreesOfFreedom");
+  std::normal_distribution<double> noise(0, 0.3);
+  const int trials = 4000;
+  double sum = 0;
+  int above = 0;
+  for (int t = 0; t < trials; ++t) {
+    auto noisy = pixels;
+    for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+    const Pose optimum = EstimatePose(seed.camera, seed.target, noisy).value().camera_from_target;
+    const PoseCovariance cov = ComputePoseCovariance(seed.camera, seed.target, noisy, optimum, 0.0).value();
+    ASSERT_EQ(cov.degrees_of_freedom, 2);
+    const double chi2 = cov.sigma_px * cov.sigma_px * cov.degrees_of_freedom / (0.3 * 0.3);
+    sum += chi2;
+    above += chi2 > 5.991;
+  }
+  EXPECT_NEAR(sum / trials, 2.0, 4 * 2.0 / std::sqrt(trials));
+  EXPECT_NEAR(static_cast<double>(above) / trials, 0.05, 4 * std::sqrt(0.05 * 0.95 / trials));
 }
 
 TEST(Covariance, DegenerateGeometryIsReported) {

@@ -2,6 +2,8 @@
 // the honesty of the reported covariance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "p4pcal/detect.h"
 #include "p4pcal/estimator.h"
 #include "p4pcal/image_pose.h"
@@ -191,6 +193,7 @@ TEST(RenderDetect, ReportedCovarianceIsHonest) {
   std::uniform_real_distribution<double> u(-1, 1);
   double sum = 0;
   int n = 0;
+  std::vector<double> nees;
   for (int i = 0; i < 120; ++i) {
     const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(25 * u(rng), 25 * u(rng), 25 * u(rng)),
                                           {15 * u(rng), 10 * u(rng), 450 + 60 * u(rng)});
@@ -203,12 +206,25 @@ TEST(RenderDetect, ReportedCovarianceIsHonest) {
     Vector6d truth_q;
     truth_q << truth.attitude().Vector(), truth.translation_mm;
     const Vector6d e = p.estimate.Quantities() - truth_q;
-    sum += e.dot(p.covariance.quantities.ldlt().solve(e));
+    nees.push_back(e.dot(p.covariance.quantities.ldlt().solve(e)));
+    sum += nees.back();
     ++n;
   }
   const double mean = sum / n;
   std::printf("mean 6-DOF normalised squared error %.3f over %d views (6 expected)\n", mean, n);
   EXPECT_NEAR(mean, 6.0, 0.15 * 6.0);
+  // The whole distribution, not only its mean: Kolmogorov-Smirnov against chi-square with 6
+  // degrees of freedom, CDF 1 - exp(-x/2) (1 + x/2 + x^2/8). At the 1 % level the critical
+  // distance for n = 120 is 1.628 / sqrt(120) = 0.149.
+  std::sort(nees.begin(), nees.end());
+  double ks = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = nees[i];
+    const double cdf = 1 - std::exp(-x / 2) * (1 + x / 2 + x * x / 8);
+    ks = std::max({ks, std::abs(cdf - static_cast<double>(i) / n), std::abs(cdf - static_cast<double>(i + 1) / n)});
+  }
+  std::printf("Kolmogorov-Smirnov distance to chi-square(6): %.3f (1 %% critical 0.149)\n", ks);
+  EXPECT_LT(ks, 1.628 / std::sqrt(n));
 }
 
 }  // namespace

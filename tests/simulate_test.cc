@@ -68,48 +68,38 @@ TEST(Simulate, AgreesWithTheBudget) {
 namespace p4pcal {
 namespace {
 
-// Issue acceptance for the closed forms (the refined estimator's is in refine_test): at the
-// seed's nine attitudes, Gaussian 0.3 px, 20000 seeded trials, the Monte Carlo standard
-// deviation of azimuth, pitch and roll is within 3 % of the first-order prediction (standard
-// error 1/sqrt(2N) = 0.5 %) and the mean within 4 standard errors of zero. The RMS error over
-// the refined estimator's Cramer-Rao bound is printed, not asserted: it is expected above 1.
+// Issue acceptance for the closed forms (the refined estimator's is in refine_test), through
+// Simulate() itself: at the seed's nine attitudes, Gaussian 0.3 px and a (10, 10) px principal
+// point error, 20000 seeded trials. The image_noise row's standard deviation of all six
+// quantities is within 3 % of the first-order prediction (standard error 1/sqrt(2N) = 0.5 %)
+// and its mean within 4 standard errors of zero; the total row (both sources in every trial)
+// has the image noise's spread (3 %) around the principal point's first-order bias (5 % of it,
+// as CheckSystematic, plus 4 standard errors of the mean).
 TEST(SimulateAcceptance, ClosedFormsMatchTheirBudgetAtTheSeedAttitudes) {
   SystemDesign design = testing::Seed();
   design.errors = {};
   design.errors.image_noise_px = 0.3;
-  const int trials = 20000;
-  for (size_t a = 0; a < design.attitudes.size(); ++a) {
-    const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
-    const auto pixels = testing::Pixels(design.camera, truth, design.target);
-    const Vector6d crb = ComputePoseCovariance(design.camera, design.target, pixels, truth, 0.3)
-                             .value().quantities.diagonal().cwiseSqrt();
-    for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm}) {
-      const Vector6d predicted = ComputeBudget(e, design.camera, design.target, truth, design.errors)
-                                     ->term(BudgetSource::kImageNoise).first_order;
-      auto rng = testing::MakeRng("ClosedFormsMatchTheirBudget", a * 10 + static_cast<int>(e));
-      std::normal_distribution<double> noise(0, 0.3);
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum_sq = Eigen::Vector3d::Zero();
-      for (int t = 0; t < trials; ++t) {
-        auto noisy = pixels;
-        for (auto& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
-        const Eigen::Vector3d error =
-            EstimatePose(design.camera, design.target, noisy, EstimatorOptionsFor(e))->attitude.Vector() -
-            design.attitudes[a].Vector();
-        sum += error;
-        sum_sq += error.cwiseAbs2();
-      }
-      for (int q = 0; q < 3; ++q) {
-        const double mean = sum(q) / trials;
-        const double std_dev = std::sqrt(sum_sq(q) / trials - mean * mean);
-        EXPECT_NEAR(std_dev / predicted(q), 1.0, 0.03)
-            << EstimatorName(e) << " attitude " << a << " quantity " << q;
-        EXPECT_LT(std::abs(mean), 4 * predicted(q) / std::sqrt(trials))
-            << EstimatorName(e) << " attitude " << a << " quantity " << q;
-        if (a == 5) {
-          std::printf("%-12s attitude (30,5,5) q%d: RMS / CRB = %.3f\n", EstimatorName(e), q,
-                      std::sqrt(sum_sq(q) / trials) / crb(q));
-        }
-      }
+  design.errors.principal_point_px = {10, 10};
+  design.estimators = {Estimator::kPaper, Estimator::kClosedForm};
+  SimulateOptions options;
+  options.trials = 20000;
+  options.threads = 2;
+  options.sources = {BudgetSource::kImageNoise, BudgetSource::kPrincipalPoint, BudgetSource::kTotal};
+  const std::vector<SimulationRow> rows = Simulate(design, options).value();
+  ASSERT_EQ(rows.size(), 9u * 2 * 3);
+  for (size_t i = 0; i < rows.size(); i += 3) {
+    const SimulationRow &noise = rows[i], &bias = rows[i + 1], &total = rows[i + 2];
+    ASSERT_EQ(noise.source, BudgetSource::kImageNoise);
+    ASSERT_EQ(total.source, BudgetSource::kTotal);
+    const std::string where = std::string(EstimatorName(noise.estimator)) + " azimuth " +
+                              std::to_string(DegFromRad(noise.attitude.azimuth_rad));
+    EXPECT_EQ(noise.failures + total.failures, 0) << where;
+    for (int q = 0; q < 6; ++q) {
+      const double se = noise.predicted(q) / std::sqrt(options.trials);
+      EXPECT_NEAR(noise.std_dev(q) / noise.predicted(q), 1.0, 0.03) << where << " q" << q;
+      EXPECT_LT(std::abs(noise.mean(q)), 4 * se) << where << " q" << q;
+      EXPECT_NEAR(total.std_dev(q) / noise.predicted(q), 1.0, 0.03) << where << " q" << q;
+      EXPECT_NEAR(total.mean(q), bias.predicted(q), 0.05 * std::abs(bias.predicted(q)) + 4 * se) << where << " q" << q;
     }
   }
 }
