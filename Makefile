@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize fuzz install clean beyond-four-points seed-square-data
+.PHONY: deps configure build demo test sanitize tsan fuzz install clean beyond-four-points seed-square-data
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -30,6 +30,17 @@ test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:
 	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
+# The threaded paths (Monte Carlo, batch pose, batch detection for calibrate) under ThreadSanitizer:
+# a third build of just those tests, whose threaded cases run with halt_on_error.
+TSAN_TESTS = simulate_test image_pose_test detect_real_test
+tsan: deps
+	@cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DP4PCAL_TSAN=ON \
+	  -DP4PCAL_BUILD_BENCH=OFF >/dev/null
+	@cmake --build build-tsan -j $(JOBS) --target $(TSAN_TESTS)
+	@export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"; \
+	  build-tsan/tests/simulate_test --gtest_filter='Simulate.*:SimulateAcceptance.ClosedForms*' && \
+	  build-tsan/tests/image_pose_test --gtest_filter='ImagePose.ThreadsKeepOrderAndResults:ImagePose.BadImages*' && \
+	  build-tsan/tests/detect_real_test --gtest_filter='DetectReal.ThreadsKeepOrderAndResults'
 # libFuzzer targets (clang, ASan + UBSan) on their seed corpora: every corpus input is replayed,
 # then FUZZ_RUNS mutations run, for at most FUZZ_SECONDS each. New inputs go to build-fuzz/corpus/,
 # crashes to build-fuzz/crash-* (then add them to tests/fuzz/corpus/ as regression_*). The outer
@@ -60,4 +71,4 @@ seed-square-data: build
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 clean:
-	rm -rf build build-asan build-fuzz
+	rm -rf build build-asan build-tsan build-fuzz

@@ -103,5 +103,28 @@ TEST(DetectReal, NeverFewerViewsThanBareOpenCvOnClutteredRenders) {
   }
 }
 
+// The batch detector on two threads gives, image for image, what one thread gives (and runs
+// under ThreadSanitizer in CI: make tsan); progress counts rise to the total.
+TEST(DetectReal, ThreadsKeepOrderAndResults) {
+  const std::vector<std::string> files = Images("opencv-chessboard-9x6-left");
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
+  std::vector<int> progress;
+  const std::vector<Detection> one = DetectTargetInFiles(files, board, {}, 1);
+  const std::vector<Detection> two =
+      DetectTargetInFiles(files, board, {}, 2, [&](int done, int total) { progress.push_back(done * 1000 + total); });
+  ASSERT_EQ(one.size(), files.size());
+  ASSERT_EQ(two.size(), files.size());
+  for (size_t i = 0; i < files.size(); ++i) {
+    EXPECT_EQ(one[i].status, two[i].status) << files[i];
+    EXPECT_EQ(one[i].pixels, two[i].pixels) << files[i];
+  }
+  ASSERT_FALSE(progress.empty());
+  for (size_t i = 0; i < progress.size(); ++i) {
+    EXPECT_EQ(progress[i] % 1000, static_cast<int>(files.size()));
+    if (i > 0) EXPECT_GT(progress[i], progress[i - 1]);
+  }
+  EXPECT_EQ(progress.back() / 1000, static_cast<int>(files.size()));
+}
+
 }  // namespace
 }  // namespace p4pcal
