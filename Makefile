@@ -31,13 +31,14 @@ test: build
 sanitize:
 	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
 # The threaded paths (Monte Carlo, batch pose, batch detection for calibrate) under ThreadSanitizer:
-# a third build of just those tests, whose threaded cases run with halt_on_error.
+# a third build of just those tests, whose threaded cases run with halt_on_error. OpenCV and TBB
+# are not built with TSan: tests/tsan.supp says what is suppressed there and why.
 TSAN_TESTS = simulate_test image_pose_test detect_real_test
 tsan: deps
 	@cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DP4PCAL_TSAN=ON \
 	  -DP4PCAL_BUILD_BENCH=OFF >/dev/null
 	@cmake --build build-tsan -j $(JOBS) --target $(TSAN_TESTS)
-	@export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"; \
+	@export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tests/tsan.supp"; \
 	  build-tsan/tests/simulate_test --gtest_filter='Simulate.*:SimulateAcceptance.ClosedForms*' && \
 	  build-tsan/tests/image_pose_test --gtest_filter='ImagePose.ThreadsKeepOrderAndResults:ImagePose.BadImages*' && \
 	  build-tsan/tests/detect_real_test --gtest_filter='DetectReal.ThreadsKeepOrderAndResults'

@@ -33,7 +33,7 @@ BudgetTerm Term(BudgetSource source, const Matrix6Xd& sensitivity, const Eigen::
 Status ErrorSources::Validate() const {
   auto non_negative = [](double v, const char* key) {
     if (!std::isfinite(v) || v < 0) {
-      return Status::Error(std::string("errors.") + key + ": must be a non-negative number");
+      return Status::Error(std::string(key) + " must be a non-negative number");
     }
     return Status::Ok();
   };
@@ -45,7 +45,7 @@ Status ErrorSources::Validate() const {
     if (Status s = non_negative(value, key); !s.ok()) return s;
   }
   if (!principal_point_px.allFinite()) {
-    return Status::Error("errors.principal_point_px: must be finite");
+    return Status::Error("principal_point_px must be finite");
   }
   return Status::Ok();
 }
@@ -86,7 +86,7 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
                                const PlanarTarget& target, const Pose& camera_from_target,
                                const ErrorSources& errors) {
   if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
-  if (Status s = errors.Validate(); !s.ok()) return s;
+  if (Status s = errors.Validate(); !s.ok()) return s.WithContext("error sources");
   StatusOr<std::vector<Eigen::Vector2d>> normalized =
       NormalizedTargetImage(camera_from_target, target);
   if (!normalized.ok()) return normalized.status();

@@ -889,7 +889,7 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   } else {
     if (result.degrees_of_freedom <= 0) {
       return Status::Error("cannot estimate the pixel sigma: " + std::to_string(result.degrees_of_freedom) +
-                           " degrees of freedom (give --pixel-sigma or more views)");
+                           " degrees of freedom (give a pixel sigma or more views)");
     }
     result.sigma_px = std::sqrt(ssr / result.degrees_of_freedom);
     result.sigma_estimated = true;

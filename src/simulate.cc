@@ -138,7 +138,7 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
       StatusOr<Budget> budget =
           ComputeBudget(estimator, design.camera, design.target, truth, design.errors);
       if (!budget.ok()) {
-        return budget.status().WithContext("nominal.attitudes_deg[" + std::to_string(a) + "]");
+        return budget.status().WithContext("attitude " + std::to_string(a + 1) + " of the design");
       }
       for (const BudgetSource source : sources) {
         const int s = static_cast<int>(source);  // the stream id: stable whatever the list
