@@ -60,6 +60,10 @@ add_library(p4pcal
   src/sensitivity.cc
   src/design.cc
   src/detect.cc
+  src/detect_blobs.cc
+  src/detect_chessboard.cc
+  src/detect_circles.cc
+  src/detect_square.cc
   src/detect_files.cc
   src/estimator.cc
   src/image_pose.cc

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize tsan fuzz install clean beyond-four-points seed-square-data
+.PHONY: deps configure build demo test sanitize tsan fuzz bench install clean beyond-four-points seed-square-data
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -63,6 +63,15 @@ fuzz: deps
 	    || { echo "fuzz_$$t failed (exit $$?):"; tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
 	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs in [0-9]* second(s)' build-fuzz/fuzz_$$t.log)"; \
 	done
+# Every benchmark, 3 repetitions, then docs/performance.md from their JSON (about 10 minutes).
+BENCH_FLAGS = --benchmark_repetitions=3 --benchmark_format=json
+bench: build
+	@mkdir -p $(BUILD)/bench-results
+	@for b in pose detect calibrate; do echo "$${b}_bench ..."; \
+	  $(BUILD)/bench/$${b}_bench $(BENCH_FLAGS) --benchmark_out=$(BUILD)/bench-results/$$b.json >/dev/null || exit 1; done
+	@python3 bench/performance_md.py $(BUILD)/bench-results/pose.json $(BUILD)/bench-results/detect.json \
+	  $(BUILD)/bench-results/calibrate.json docs/performance.md
+	@echo "docs/performance.md regenerated"
 beyond-four-points: build
 	@$(BUILD)/p4pcal compare-targets --config data/beyond_four_points.yaml --trials 4000 --threads $(JOBS) \
 	  --markdown docs/beyond-four-points.md --svg docs/beyond-four-points.svg

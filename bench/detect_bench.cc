@@ -1,5 +1,7 @@
 // Detection per image against the bare OpenCV functions, and batch throughput of the pose
-// pipeline. Names: Detect/<target>/<p4pcal|opencv_...>, Batch/pose/threads:<T>.
+// pipeline. Names: Cold/<target>/p4pcal (the first call in the process), Detect/<target>/
+// <p4pcal|opencv_...>, Batch/pose/threads:<T>, Batch/seed_square_pose/threads:<T> against
+// Batch/seed_square_opencv_blobs.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/calib3d.hpp>
@@ -54,6 +56,20 @@ void BM_P4pcal(benchmark::State& state, int which) {
   const Images& im = Get();
   const cv::Mat& image = which == 0 ? im.chessboard : which == 1 ? im.circles : im.square;
   const PlanarTarget& target = which == 0 ? im.board : which == 1 ? im.grid : im.seed_square;
+  // Outside the timed loop: the detection succeeds with every point, or the figure means nothing.
+  const Detection check = DetectTarget(image, target);
+  if (check.status != DetectionStatus::kOk || static_cast<int>(check.pixels.size()) != target.size()) {
+    state.SkipWithError(("detection failed: " + check.message).c_str());
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(DetectTarget(image, target));
+}
+
+// The first detection in the process, apart (OpenCV's lazy initialisation, first allocations).
+void BM_Cold(benchmark::State& state, int which) {
+  const Images& im = Get();
+  const cv::Mat& image = which == 0 ? im.chessboard : which == 1 ? im.circles : im.square;
+  const PlanarTarget& target = which == 0 ? im.board : which == 1 ? im.grid : im.seed_square;
   for (auto _ : state) benchmark::DoNotOptimize(DetectTarget(image, target));
 }
 
@@ -94,6 +110,44 @@ void BM_OpenCvBlobs(benchmark::State& state) {
   }
 }
 
+const std::string kSeedSet = P4PCAL_SOURCE_DIR "/data/seed-square-table4";
+
+// `pose` over the nine 4096 x 4096 seed-square images (decoding included), against nine bare
+// blob detections on the decoded images (decoding excluded).
+void BM_SeedBatch(benchmark::State& state) {
+  const Intrinsics camera = LoadCameraFile(kSeedSet + "/camera.yaml").value();
+  const std::vector<std::string> images = ExpandImagePaths({kSeedSet}).value();
+  ImagePoseOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  options.pixel_sigma_px = 0.3;
+  const PlanarTarget square = MakeSquareTarget(450, 40).value();
+  for (const ImagePose& p : EstimateImagePoses(images, camera, square, options)) {
+    if (p.status != DetectionStatus::kOk) {
+      state.SkipWithError((p.image + ": " + p.message).c_str());
+      return;
+    }
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(EstimateImagePoses(images, camera, square, options));
+  state.SetItemsProcessed(state.iterations() * images.size());
+}
+
+void BM_SeedBlobs(benchmark::State& state) {
+  std::vector<cv::Mat> decoded;
+  for (const std::string& path : ExpandImagePaths({kSeedSet}).value()) decoded.push_back(cv::imread(path, cv::IMREAD_GRAYSCALE));
+  cv::SimpleBlobDetector::Params params;
+  params.blobColor = 255;
+  params.maxArea = 1e6;
+  const auto detector = cv::SimpleBlobDetector::create(params);
+  for (auto _ : state) {
+    for (const cv::Mat& image : decoded) {
+      std::vector<cv::KeyPoint> blobs;
+      detector->detect(image, blobs);
+      benchmark::DoNotOptimize(blobs.data());
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * decoded.size());
+}
+
 void BM_Batch(benchmark::State& state) {
   const Intrinsics camera = LoadCameraFile(kSet + "/camera.yaml").value();
   const std::vector<std::string> images = ExpandImagePaths({kSet}).value();
@@ -103,6 +157,9 @@ void BM_Batch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * images.size());
 }
 
+BENCHMARK_CAPTURE(BM_Cold, square, 2)->Name("Cold/seed_square/p4pcal")->Iterations(1)->Repetitions(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, checkerboard, 0)->Name("Cold/checkerboard/p4pcal")->Iterations(1)->Repetitions(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Cold, circles, 1)->Name("Cold/circles7x5/p4pcal")->Iterations(1)->Repetitions(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_P4pcal, checkerboard, 0)->Name("Detect/checkerboard/p4pcal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OpenCvChessboard, classic, false)->Name("Detect/checkerboard/opencv_classic_subpix11")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OpenCvChessboard, sb, true)->Name("Detect/checkerboard/opencv_sb")->Unit(benchmark::kMillisecond);
@@ -110,6 +167,8 @@ BENCHMARK_CAPTURE(BM_P4pcal, circles, 1)->Name("Detect/circles7x5/p4pcal")->Unit
 BENCHMARK(BM_OpenCvCircles)->Name("Detect/circles7x5/opencv_findcirclesgrid")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_P4pcal, square, 2)->Name("Detect/seed_square/p4pcal")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvBlobs)->Name("Detect/seed_square/opencv_blobs")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SeedBatch)->Name("Batch/seed_square_pose")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SeedBlobs)->Name("Batch/seed_square_opencv_blobs")->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Batch)->Name("Batch/pose")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "p4pcal/budget.h"
 #include "p4pcal/closed_form.h"
 #include "p4pcal/covariance.h"
 #include "p4pcal/design.h"
@@ -68,9 +69,9 @@ bool MatchesReference(const Scene& s, const EstimatorOptions& options, const std
   const StatusOr<PoseEstimate> fast = EstimatePose(s.camera, s.target, obs, options);
   const ClosedFormSolution closed =
       SolveClosedForm(ClosedFormVariantOf(options.estimator), s.target, NormalizedFromPixels(s.camera, obs).value()).value();
-  Pose reference{closed.rotation, closed.translation_mm};
+  Pose reference = closed.camera_from_target;
   if (options.estimator == Estimator::kRefined) {
-    reference = RefinePose(s.camera, s.target, obs, {NearestRotation(closed.rotation), closed.translation_mm})
+    reference = RefinePose(s.camera, s.target, obs, {NearestRotation(closed.camera_from_target.rotation), closed.camera_from_target.translation_mm})
                     .value().camera_from_target;
   }
   if (!fast.ok() || (fast->camera_from_target.rotation - reference.rotation).norm() > 1e-9 ||
@@ -136,7 +137,28 @@ void BM_Simulate(benchmark::State& state, Estimator estimator) {
   state.SetItemsProcessed(state.iterations() * (3 * options.trials + 3));
 }
 
+// The budget of a target of `side` x `side` points over the seed square's 450 mm extent (n = 4:
+// the seed square itself), one attitude: linear in n (sensitivity.h); Google Benchmark fits the
+// O(n) coefficient (Budget/<estimator>_BigO) and its RMS.
+void BM_Budget(benchmark::State& state, Estimator estimator) {
+  const SystemDesign seed = SeedDesign();
+  const int side = static_cast<int>(state.range(0));
+  const PlanarTarget target = side == 2 ? seed.target : MakeCheckerboardTarget(side, side, 450.0 / (side - 1)).value();
+  const Pose pose = Pose::FromAttitude(seed.attitudes[5], seed.translation_mm);
+  if (!ComputeBudget(estimator, seed.camera, target, pose, seed.errors).ok()) {
+    state.SkipWithError("budget failed");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(ComputeBudget(estimator, seed.camera, target, pose, seed.errors));
+  state.SetComplexityN(target.size());
+}
+
 void Register() {
+  for (Estimator e : {Estimator::kClosedForm, Estimator::kRefined}) {
+    benchmark::RegisterBenchmark((std::string("Budget/") + EstimatorName(e)).c_str(), BM_Budget, e)
+        ->ArgName("side")->Arg(2)->Arg(4)->Arg(10)->Arg(30)->Arg(100)->Complexity(benchmark::oN)
+        ->Unit(benchmark::kMillisecond);
+  }
   const char* targets[2] = {"square4", "grid9x6"};
   for (int t = 0; t < 2; ++t) {
     const std::string suffix = std::string("/") + targets[t];

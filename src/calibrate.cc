@@ -376,8 +376,8 @@ double StartPoses(const Intrinsics& camera, Problem* problem) {
     }
     StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kNearestRotation, sub, normalized);
     if (!s.ok()) return std::numeric_limits<double>::infinity();
-    problem->poses[v] = internal::PoseParameters({s->rotation, s->translation_mm});
-    StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, {s->rotation, s->translation_mm}, sub);
+    problem->poses[v] = internal::PoseParameters(s->camera_from_target);
+    StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, s->camera_from_target, sub);
     if (!projected.ok()) return std::numeric_limits<double>::infinity();
     for (int i = 0; i < p.size(); ++i) ssr += ((*projected)[i] - p.pixels_px[i]).squaredNorm();
     n += p.size();

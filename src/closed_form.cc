@@ -226,11 +226,11 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
 
   const LinearSolution linear = SolveLinear(target, normalized);
   ClosedFormSolution solution;
-  PoseFromHomography<double>(variant, linear.image_from_target, linear.target_normalization, &solution.rotation,
-                             &solution.translation_mm);
+  PoseFromHomography<double>(variant, linear.image_from_target, linear.target_normalization, &solution.camera_from_target.rotation,
+                             &solution.camera_from_target.translation_mm);
   solution.condition_number = linear.condition_number;
   if (!(solution.condition_number <= options.max_condition_number) ||
-      !solution.rotation.allFinite() || !solution.translation_mm.allFinite()) {
+      !solution.camera_from_target.rotation.allFinite() || !solution.camera_from_target.translation_mm.allFinite()) {
     return Status::Error("degenerate geometry: condition number " +
                          FormatNumber(solution.condition_number, 6) + " exceeds " +
                          FormatNumber(options.max_condition_number, 6) +
@@ -238,7 +238,7 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   }
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d& p = target.points_mm[i];
-    const double depth = solution.rotation.row(2).head<2>().dot(p) + solution.translation_mm(2);
+    const double depth = solution.camera_from_target.rotation.row(2).head<2>().dot(p) + solution.camera_from_target.translation_mm(2);
     if (!(depth > 0)) {
       return Status::Error("target point " + std::to_string(i + 1) +
                            " is behind the camera in the solution (depth " +

@@ -84,12 +84,12 @@ StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget
   if (!solution.ok()) return solution.status();
   PoseEstimate estimate;
   estimate.estimator = options.estimator;
-  estimate.camera_from_target = {solution->rotation, solution->translation_mm};
+  estimate.camera_from_target = solution->camera_from_target;
   estimate.condition_number = solution->condition_number;
   const std::vector<double>* point_sigmas = options.point_sigmas_px.empty() ? nullptr : &options.point_sigmas_px;
   if (options.estimator == Estimator::kRefined || options.covariance) {
     StatusOr<RefinedPose> refined = RefinePose(camera, target, pixels,
-                                               {NearestRotation(solution->rotation), solution->translation_mm},
+                                               {NearestRotation(solution->camera_from_target.rotation), solution->camera_from_target.translation_mm},
                                                options.refine, point_sigmas);
     if (!refined.ok()) return refined.status();
     if (options.estimator == Estimator::kRefined) estimate.camera_from_target = refined->camera_from_target;

@@ -22,11 +22,11 @@ class Pattern {
       pitch_ = target.points_mm[1](0) - target.points_mm[0](0);
     } else if (target.type == TargetType::kSquare) {
       radius_ = MarkerRadiusMm(target);
-      const double a = target.pitch_mm / 2 + 3 * radius_;
+      const double a = target.spacing_mm / 2 + 3 * radius_;
       plate_lo_ = Eigen::Vector2d(-a, -a);
       plate_hi_ = Eigen::Vector2d(a, a);
     } else {
-      const double pitch = target.pitch_mm;
+      const double pitch = target.spacing_mm;
       radius_ = MarkerRadiusMm(target);
       plate_lo_ = target.points_mm.front();
       plate_hi_ = plate_lo_;

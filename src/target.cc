@@ -18,7 +18,7 @@ void Center(std::vector<Eigen::Vector2d>* points) {
   for (auto& p : *points) p -= mean;
 }
 
-Status CheckGrid(int cols, int rows, double pitch_mm) {
+Status CheckGrid(int cols, int rows, double spacing_mm) {
   if (cols < 2 || rows < 2) return Status::Error("a grid needs at least 2 columns and 2 rows");
   const long long points = static_cast<long long>(cols) * rows;
   if (points > kMaxTargetPoints) {
@@ -26,23 +26,23 @@ Status CheckGrid(int cols, int rows, double pitch_mm) {
                          " points is more than the largest supported target (" + std::to_string(kMaxTargetPoints) +
                          " points)");
   }
-  if (!std::isfinite(pitch_mm) || pitch_mm <= 0) {
-    return Status::Error("pitch_mm must be positive and finite");
+  if (!std::isfinite(spacing_mm) || spacing_mm <= 0) {
+    return Status::Error("grid spacing must be positive and finite");
   }
   return Status::Ok();
 }
 
 // Row-major grid: point (row i, col j) at position(i, j).
 template <typename Position>
-PlanarTarget MakeGrid(TargetType type, int cols, int rows, double pitch_mm, bool centered,
+PlanarTarget MakeGrid(TargetType type, int cols, int rows, double spacing_mm, bool centered,
                       Position position) {
   PlanarTarget target;
   target.type = type;
   target.cols = cols;
   target.rows = rows;
-  target.pitch_mm = pitch_mm;
+  target.spacing_mm = spacing_mm;
   for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) target.points_mm.push_back(position(i, j) * pitch_mm);
+    for (int j = 0; j < cols; ++j) target.points_mm.push_back(position(i, j) * spacing_mm);
   }
   if (centered) Center(&target.points_mm);
   return target;
@@ -65,9 +65,9 @@ double MarkerRadiusMm(const PlanarTarget& target) {
   switch (target.type) {
     case TargetType::kCircles:
     case TargetType::kAsymmetricCircles:
-      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.pitch_mm / 4;
+      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.spacing_mm / 4;
     case TargetType::kSquare:
-      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.pitch_mm / 20;
+      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.spacing_mm / 20;
     default:
       return 0.0;
   }
@@ -77,11 +77,11 @@ std::string PlanarTarget::Describe() const {
   std::ostringstream out;
   out << TargetTypeName(type);
   if (type == TargetType::kSquare) {
-    out << ", side " << pitch_mm << " mm";
+    out << ", side " << spacing_mm << " mm";
   } else if (type == TargetType::kPoints) {
     out << ", " << size() << " points";
   } else {
-    out << " " << cols << "x" << rows << ", pitch " << pitch_mm << " mm";
+    out << " " << cols << "x" << rows << ", pitch " << spacing_mm << " mm";
   }
   return out.str();
 }
@@ -96,29 +96,29 @@ StatusOr<PlanarTarget> MakeSquareTarget(double side_mm, double marker_diameter_m
   const double a = side_mm / 2.0;
   PlanarTarget target;
   target.type = TargetType::kSquare;
-  target.pitch_mm = side_mm;
+  target.spacing_mm = side_mm;
   target.marker_diameter_mm = marker_diameter_mm;
   target.points_mm = {{-a, -a}, {a, -a}, {a, a}, {-a, a}};
   return target;
 }
 
-StatusOr<PlanarTarget> MakeCheckerboardTarget(int cols, int rows, double pitch_mm,
+StatusOr<PlanarTarget> MakeCheckerboardTarget(int cols, int rows, double spacing_mm,
                                               bool centered) {
-  if (Status s = CheckGrid(cols, rows, pitch_mm); !s.ok()) return s;
-  return MakeGrid(TargetType::kCheckerboard, cols, rows, pitch_mm, centered,
+  if (Status s = CheckGrid(cols, rows, spacing_mm); !s.ok()) return s;
+  return MakeGrid(TargetType::kCheckerboard, cols, rows, spacing_mm, centered,
                   [](int i, int j) { return Eigen::Vector2d(j, i); });
 }
 
-StatusOr<PlanarTarget> MakeCirclesTarget(int cols, int rows, double pitch_mm, bool centered) {
-  if (Status s = CheckGrid(cols, rows, pitch_mm); !s.ok()) return s;
-  return MakeGrid(TargetType::kCircles, cols, rows, pitch_mm, centered,
+StatusOr<PlanarTarget> MakeCirclesTarget(int cols, int rows, double spacing_mm, bool centered) {
+  if (Status s = CheckGrid(cols, rows, spacing_mm); !s.ok()) return s;
+  return MakeGrid(TargetType::kCircles, cols, rows, spacing_mm, centered,
                   [](int i, int j) { return Eigen::Vector2d(j, i); });
 }
 
-StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double pitch_mm,
+StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double spacing_mm,
                                                    bool centered) {
-  if (Status s = CheckGrid(cols, rows, pitch_mm); !s.ok()) return s;
-  return MakeGrid(TargetType::kAsymmetricCircles, cols, rows, pitch_mm, centered,
+  if (Status s = CheckGrid(cols, rows, spacing_mm); !s.ok()) return s;
+  return MakeGrid(TargetType::kAsymmetricCircles, cols, rows, spacing_mm, centered,
                   [](int i, int j) { return Eigen::Vector2d(2 * j + i % 2, i); });
 }
 

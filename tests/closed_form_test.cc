@@ -29,8 +29,8 @@ TEST(ClosedForm, ExactOnNoiseFreeData) {
       for (auto variant : {ClosedFormVariant::kPaper, ClosedFormVariant::kNearestRotation}) {
         const StatusOr<ClosedFormSolution> s = SolveClosedForm(variant, target, Normalized(truth, target));
         ASSERT_TRUE(s.ok()) << s.status().message();
-        EXPECT_LT((s->rotation - truth.rotation).norm(), 1e-9);
-        EXPECT_LT((s->translation_mm - truth.translation_mm).norm(), 1e-6);
+        EXPECT_LT((s->camera_from_target.rotation - truth.rotation).norm(), 1e-9);
+        EXPECT_LT((s->camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-6);
       }
     }
   }
@@ -59,7 +59,7 @@ TEST(ClosedForm, PaperIsSeedEquation8ForTheSquare) {
     const double azimuth_eq11 = std::atan2(-u(2), u(3));  // -arctan(r3 / r4), K cancels
     const StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kPaper, square, k);
     ASSERT_TRUE(s.ok());
-    EXPECT_NEAR(AttitudeFromRotation(s->rotation).azimuth_rad, azimuth_eq11, 1e-12);
+    EXPECT_NEAR(AttitudeFromRotation(s->camera_from_target.rotation).azimuth_rad, azimuth_eq11, 1e-12);
     // Pitch and roll depend on K: with closed_form.h's choice, K = sqrt(|c0| |c1|) of the
     // columns (K r0, K r3, K r6) and (K r1, K r4, K r7) of eq. 9's solution (r6, r7 come scaled
     // by K^2 / K = K as well: the unknowns are K r_j except Tx/Tz, Ty/Tz), then eq. 10's cross
@@ -67,11 +67,11 @@ TEST(ClosedForm, PaperIsSeedEquation8ForTheSquare) {
     const Eigen::Vector3d c0(u(0), u(2), u(4)), c1(u(1), u(3), u(5));
     const double scale = std::sqrt(c0.norm() * c1.norm());
     const Eigen::Vector3d r_col2 = (c0 / scale).cross(c1 / scale);  // (r2, r5, r8)
-    EXPECT_NEAR(AttitudeFromRotation(s->rotation).pitch_rad, std::asin(r_col2(1)), 1e-12);
-    EXPECT_NEAR(AttitudeFromRotation(s->rotation).roll_rad, std::atan2(r_col2(0), r_col2(2)), 1e-12);
+    EXPECT_NEAR(AttitudeFromRotation(s->camera_from_target.rotation).pitch_rad, std::asin(r_col2(1)), 1e-12);
+    EXPECT_NEAR(AttitudeFromRotation(s->camera_from_target.rotation).roll_rad, std::atan2(r_col2(0), r_col2(2)), 1e-12);
     // Tx/Tz and Ty/Tz are scale-free as well.
-    EXPECT_NEAR(s->translation_mm(0) / s->translation_mm(2), u(6), 1e-12);
-    EXPECT_NEAR(s->translation_mm(1) / s->translation_mm(2), u(7), 1e-12);
+    EXPECT_NEAR(s->camera_from_target.translation_mm(0) / s->camera_from_target.translation_mm(2), u(6), 1e-12);
+    EXPECT_NEAR(s->camera_from_target.translation_mm(1) / s->camera_from_target.translation_mm(2), u(7), 1e-12);
   }
 }
 
@@ -84,8 +84,8 @@ TEST(ClosedForm, NormalisationKeepsLargeTargetsWellConditioned) {
     const StatusOr<ClosedFormSolution> s = SolveClosedForm(variant, target, Normalized(truth, target));
     ASSERT_TRUE(s.ok()) << s.status().message();
     EXPECT_LT(s->condition_number, 1e3);
-    EXPECT_LT((s->rotation - truth.rotation).norm(), 1e-9);
-    EXPECT_LT((s->translation_mm - truth.translation_mm).norm(), 1e-5);
+    EXPECT_LT((s->camera_from_target.rotation - truth.rotation).norm(), 1e-9);
+    EXPECT_LT((s->camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-5);
   }
 }
 
@@ -152,7 +152,7 @@ TEST(ClosedForm, SensitivityMatchesCentralDifferences) {
         auto quantities = [&](const std::vector<Eigen::Vector2d>& kk) {
           const ClosedFormSolution sol = SolveClosedForm(variant, target, kk).value();
           Vector6d q;
-          q << AttitudeFromRotation(sol.rotation).Vector(), sol.translation_mm;
+          q << AttitudeFromRotation(sol.camera_from_target.rotation).Vector(), sol.camera_from_target.translation_mm;
           return q;
         };
         // 10 000 points: each moves q by ~1/n as much, so rounding (sqrt(2n) eps |q| / h over the

@@ -121,7 +121,9 @@ TEST(DetectReal, ThreadsKeepOrderAndResults) {
   ASSERT_FALSE(progress.empty());
   for (size_t i = 0; i < progress.size(); ++i) {
     EXPECT_EQ(progress[i] % 1000, static_cast<int>(files.size()));
-    if (i > 0) EXPECT_GT(progress[i], progress[i - 1]);
+    if (i > 0) {
+      EXPECT_GT(progress[i], progress[i - 1]);
+    }
   }
   EXPECT_EQ(progress.back() / 1000, static_cast<int>(files.size()));
 }

@@ -37,8 +37,8 @@ inline Pose SeedPose(double azimuth_deg, double pitch_deg, double roll_deg) {
                             Seed().translation_mm);
 }
 
-inline PlanarTarget Grid(int cols, int rows, double pitch_mm) {
-  return MakeCheckerboardTarget(cols, rows, pitch_mm).value();
+inline PlanarTarget Grid(int cols, int rows, double spacing_mm) {
+  return MakeCheckerboardTarget(cols, rows, spacing_mm).value();
 }
 
 // A pose looking at the target from 1.5-3 m, attitude within +-40 deg azimuth and +-25 deg

@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "p4pcal/error.h"
+#include "p4pcal/pose.h"
 #include "p4pcal/target.h"
 
 namespace p4pcal {
@@ -39,8 +40,7 @@ struct ClosedFormOptions {
 };
 
 struct ClosedFormSolution {
-  Eigen::Matrix3d rotation;        // camera_from_target; see kPaper above
-  Eigen::Vector3d translation_mm;  // camera_from_target
+  Pose camera_from_target;         // for kPaper the rotation is not exactly orthonormal (above)
   double condition_number = 0.0;   // of the normalised linear system (LDLT or QR estimate)
 };
 

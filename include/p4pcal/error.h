@@ -52,7 +52,8 @@ class StatusOr {
   // The value; on an error a contract violation (abort naming the error), in every build.
   const T& value() const& { return Checked(), *value_; }
   T& value() & { return Checked(), *value_; }
-  T&& value() && { return Checked(), std::move(*value_); }
+  // By value from a temporary, so that `for (auto& x : F().value())` does not dangle.
+  T value() && { return Checked(), std::move(*value_); }
   const T& operator*() const& { return Checked(), *value_; }
   T& operator*() & { return Checked(), *value_; }
   const T* operator->() const { return Checked(), &*value_; }

@@ -21,7 +21,7 @@ struct PlanarTarget {
   TargetType type = TargetType::kPoints;
   std::vector<Eigen::Vector2d> points_mm;  // (X, Y) in the target plane; Z = 0
   int cols = 0, rows = 0;                  // grids only
-  double pitch_mm = 0.0;                   // grids only; the square's side for kSquare
+  double spacing_mm = 0.0;                 // point spacing of a grid (a design's pitch_mm); the side for kSquare
   double marker_diameter_mm = 0.0;         // circles and the square's markers; 0 if unknown
 
   int size() const { return static_cast<int>(points_mm.size()); }
@@ -36,11 +36,11 @@ StatusOr<PlanarTarget> MakeSquareTarget(double side_mm, double marker_diameter_m
 // Checkerboard inner corners and symmetric circles at (j * pitch, i * pitch); asymmetric
 // circles at ((2 j + i mod 2) * pitch, i * pitch), as OpenCV's calibration sample. With
 // `centered` the grid is shifted so that its points' centroid is the target origin.
-StatusOr<PlanarTarget> MakeCheckerboardTarget(int cols, int rows, double pitch_mm,
+StatusOr<PlanarTarget> MakeCheckerboardTarget(int cols, int rows, double spacing_mm,
                                               bool centered = true);
-StatusOr<PlanarTarget> MakeCirclesTarget(int cols, int rows, double pitch_mm,
+StatusOr<PlanarTarget> MakeCirclesTarget(int cols, int rows, double spacing_mm,
                                          bool centered = true);
-StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double pitch_mm,
+StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double spacing_mm,
                                                    bool centered = true);
 // Arbitrary points, taken as given (not re-centred). At least 4, all finite.
 StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm);

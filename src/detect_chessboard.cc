@@ -1,0 +1,94 @@
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "detect_internal.h"
+
+namespace p4pcal::internal {
+namespace {
+
+// cornerSubPix per corner with a half-window of `fraction` of the distance to its nearest grid
+// neighbour: inside the board's outer squares for every corner.
+void RefineCorners(const cv::Mat& gray, int cols, int rows, const DetectOptions& options,
+                   std::vector<cv::Point2f>* corners) {
+  const std::vector<cv::Point2f> coarse = *corners;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) {
+      double nearest = 1e30;
+      const cv::Point2f p = coarse[i * cols + j];
+      const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
+      for (int k = 0; k < 4; ++k) {
+        const int ii = i + di[k], jj = j + dj[k];
+        if (ii < 0 || jj < 0 || ii >= rows || jj >= cols) continue;
+        nearest = std::min(nearest, cv::norm(coarse[ii * cols + jj] - p));
+      }
+      const int half = std::max(options.min_window_px, static_cast<int>(options.window_fraction * nearest));
+      std::vector<cv::Point2f> one = {p};
+      cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+      (*corners)[i * cols + j] = one[0];
+    }
+  }
+}
+
+}  // namespace
+
+Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
+  Detection d;
+  const cv::Size size(target.cols, target.rows);
+  std::vector<cv::Point2f> corners;
+  bool found = false;
+  // kAuto: classic first (more accurate where it finds the board, see detect.h), then SB.
+  if (options.chessboard != ChessboardDetector::kSectorBased) {
+    found = cv::findChessboardCorners(gray, size, corners,
+                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    if (found) {
+      RefineCorners(gray, target.cols, target.rows, options, &corners);
+      d.method = "classic";
+    }
+  }
+  if (!found && options.chessboard != ChessboardDetector::kClassic) {
+    corners.clear();
+    found = cv::findChessboardCornersSB(
+        gray, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+    if (found) d.method = "sb";
+  }
+  if (!found) {
+    d.status = DetectionStatus::kNotFound;
+    d.message = "no " + std::to_string(target.cols) + "x" + std::to_string(target.rows) +
+                " checkerboard found";
+    return d;
+  }
+  if (static_cast<int>(corners.size()) != target.size()) {
+    d.status = DetectionStatus::kTooFewPoints;
+    d.message = "found " + std::to_string(corners.size()) + " of " + std::to_string(target.size()) + " corners";
+    return d;
+  }
+  CanonicalOrder(target.cols, target.rows, &corners);
+  for (const cv::Point2f& c : corners) d.pixels.emplace_back(c.x, c.y);
+  d.status = DetectionStatus::kOk;
+  d.message = "checkerboard corners by " + d.method;
+  return d;
+}
+
+// Consistent numbering (detect.h): right-handed axes for square boards, point 1 nearer the
+// image's top-left.
+void CanonicalOrder(int cols, int rows, std::vector<cv::Point2f>* corners) {
+  auto at = [&](int i, int j) { return (*corners)[i * cols + j]; };
+  if (cols == rows) {
+    const cv::Point2f x = at(0, 1) - at(0, 0), y = at(1, 0) - at(0, 0);
+    if (x.x * y.y - x.y * y.x < 0) {  // transpose: run along the other axis
+      std::vector<cv::Point2f> t(corners->size());
+      for (int i = 0; i < rows; ++i) {
+        for (int j = 0; j < cols; ++j) t[i * cols + j] = at(j, i);
+      }
+      *corners = t;
+    }
+  }
+  const cv::Point2f first = corners->front(), last = corners->back();
+  if (first.x + first.y > last.x + last.y) std::reverse(corners->begin(), corners->end());
+}
+
+}  // namespace p4pcal::internal

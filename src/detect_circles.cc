@@ -1,0 +1,33 @@
+#include <opencv2/calib3d.hpp>
+
+#include "detect_internal.h"
+
+namespace p4pcal::internal {
+
+Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
+  Detection d;
+  const bool asymmetric = target.type == TargetType::kAsymmetricCircles;
+  std::vector<cv::Point2f> centres;
+  const cv::Size size(target.cols, target.rows);
+  const int flags = asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
+  bool found = cv::findCirclesGrid(gray, size, centres, flags, BlobDetector(gray, true, false));
+  // Then OpenCV's own default blob detector: p4pcal never finds fewer grids than the bare call.
+  // On the real 4x11 set in data/circles-asym-4x11-left (dark background, hands on the plate) the
+  // tuned detector's small-blob noise broke the layout of 8 of 25 views that the default finds.
+  if (!found || static_cast<int>(centres.size()) != target.size()) {
+    centres.clear();
+    found = cv::findCirclesGrid(gray, size, centres, flags);
+  }
+  if (!found || static_cast<int>(centres.size()) != target.size()) {
+    d.status = DetectionStatus::kNotFound;
+    d.message = std::string("no ") + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " " +
+                TargetTypeName(target.type) + " grid found";
+    return d;
+  }
+  if (!asymmetric) CanonicalOrder(target.cols, target.rows, &centres);
+  std::vector<Eigen::Vector2d> coarse;
+  for (const cv::Point2f& c : centres) coarse.emplace_back(c.x, c.y);
+  return MeasuredBlobs(gray, true, options, std::move(coarse), {}, "circle");
+}
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,35 @@
+// Private: the detectors of detect.h, one file per target family (detect_chessboard.cc,
+// detect_circles.cc, detect_square.cc), and the blob-centre measurement the last two share
+// (detect_blobs.cc). DetectTarget (detect.cc) dispatches on the target type.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+#include "p4pcal/detect.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal::internal {
+
+// The detectors, on an 8-bit gray image.
+Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
+Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
+Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
+
+// Consistent numbering (detect.h) of a cols x rows grid of points in row-major order.
+void CanonicalOrder(int cols, int rows, std::vector<cv::Point2f>* corners);
+
+// OpenCV's blob detector for blobs up to 1/16 of the image; `strict` adds shape filters.
+cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bool strict);
+
+// The centres of blobs found at `coarse`, measured by options.circle_centre within a disc of
+// 0.45 times the distance to the nearest neighbour (or `max_roi_px` per blob, if smaller), as a
+// detection whose messages name the blobs `what`.
+Detection MeasuredBlobs(const cv::Mat& gray, bool dark, const DetectOptions& options, std::vector<Eigen::Vector2d> coarse,
+                        const std::vector<double>& max_roi_px, const std::string& what);
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,143 @@
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include <opencv2/imgproc.hpp>
+
+#include "detect_internal.h"
+#include "p4pcal/attitude.h"
+
+namespace p4pcal::internal {
+namespace {
+
+// Bright blobs found fast: one Otsu threshold of the image reduced to at most 1024 px on its long
+// side (INTER_AREA), its 8-connected components kept when they fill at least 40 % of their box
+// (an ellipse fills pi/4 = 79 % aligned, 47 % at 45 deg with aspect 3), do not touch the border,
+// and are between 8 px (full resolution) and 1/16 of the image. SimpleBlobDetector thresholds
+// the full image at 18 levels instead (300 ms at 4096 x 4096); the centres are measured at full
+// resolution afterwards either way.
+std::vector<cv::KeyPoint> FastBrightBlobs(const cv::Mat& gray) {
+  const double scale = std::min(1.0, 1024.0 / std::max(gray.cols, gray.rows));
+  cv::Mat small = gray;
+  if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::Mat mask, labels, stats, centroids;
+  cv::threshold(small, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<cv::KeyPoint> blobs;
+  const double min_area = std::max(3.0, 8.0 * scale * scale), max_area = small.total() / 16.0;
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < min_area || area > max_area || area < 0.4 * w * h) continue;
+    if (x == 0 || y == 0 || x + w == small.cols || y + h == small.rows) continue;
+    // Pixel centres: full-resolution x = (x_small + 0.5) / scale - 0.5.
+    const cv::Point2f centre(static_cast<float>((centroids.at<double>(i, 0) + 0.5) / scale - 0.5),
+                             static_cast<float>((centroids.at<double>(i, 1) + 0.5) / scale - 0.5));
+    blobs.emplace_back(centre, static_cast<float>(2.0 * std::sqrt(area / kPi) / scale));
+  }
+  // The largest first, as the search below looks at the first 40.
+  std::sort(blobs.begin(), blobs.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.size > b.size; });
+  return blobs;
+}
+
+// Among the convex quadrilaterals of similar blobs (the first 40), the one whose blobs are most
+// alike and whose blob size best matches the side (when `expected_ratio`, the marker diameter
+// over the side, is known), else the largest; in clockwise image order.
+std::optional<std::array<int, 4>> FindSquare(const std::vector<cv::KeyPoint>& blobs, double expected_ratio) {
+  double best_score = 1e30;
+  std::optional<std::array<int, 4>> best;
+  const int n = static_cast<int>(std::min<size_t>(blobs.size(), 40));
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      for (int c = b + 1; c < n; ++c) {
+        for (int e = c + 1; e < n; ++e) {
+          const int idx[4] = {a, b, c, e};
+          double smin = 1e30, smax = 0;
+          cv::Point2f mean(0, 0);
+          for (int i : idx) {
+            smin = std::min<double>(smin, blobs[i].size);
+            smax = std::max<double>(smax, blobs[i].size);
+            mean += blobs[i].pt * 0.25f;
+          }
+          if (smax > 1.6 * smin) continue;  // markers of one size (foreshortening < 1.6x)
+          std::array<int, 4> order = {a, b, c, e};
+          std::sort(order.begin(), order.end(), [&](int i, int j) {
+            const cv::Point2f u = blobs[i].pt - mean, v = blobs[j].pt - mean;
+            return std::atan2(u.y, u.x) < std::atan2(v.y, v.x);
+          });
+          // Convex, clockwise in the image (angles increase with y down).
+          bool convex = true;
+          double area = 0, side = 0;
+          for (int k = 0; k < 4; ++k) {
+            const cv::Point2f p = blobs[order[k]].pt, q = blobs[order[(k + 1) % 4]].pt, r = blobs[order[(k + 2) % 4]].pt;
+            const cv::Point2f u = q - p, v = r - q;
+            if (u.x * v.y - u.y * v.x <= 0) convex = false;
+            area += 0.5 * (p.x * q.y - q.x * p.y);
+            side += 0.25 * cv::norm(u);
+          }
+          if (!convex || !(area > 0)) continue;
+          double score = -area;
+          if (expected_ratio > 0) {
+            const double ratio = 0.5 * (smin + smax) / side;
+            if (ratio < 0.6 * expected_ratio || ratio > 1.6 * expected_ratio) continue;
+            score = std::abs(std::log(ratio / expected_ratio)) + std::log(smax / smin);
+          }
+          if (score < best_score) {
+            best_score = score;
+            best = order;
+          }
+        }
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// The seed's 4-marker square among clutter (detect.h): the fast blobs first, OpenCV's
+// multi-threshold blob detector when they hold no square (uneven light that one threshold
+// cannot split), so the square is found whenever SimpleBlobDetector finds it.
+Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
+  const double expected_ratio =
+      target.marker_diameter_mm > 0 ? target.marker_diameter_mm / target.spacing_mm : 0.0;  // diameter / side
+  std::vector<cv::KeyPoint> blobs = FastBrightBlobs(gray);
+  std::optional<std::array<int, 4>> square = FindSquare(blobs, expected_ratio);
+  if (!square) {
+    blobs.clear();
+    BlobDetector(gray, false, true)->detect(gray, blobs);
+    square = FindSquare(blobs, expected_ratio);
+  }
+  if (!square) {
+    Detection d;
+    d.status = blobs.size() < 4 ? DetectionStatus::kTooFewPoints : DetectionStatus::kNotFound;
+    d.message = "no four markers forming the square (" + std::to_string(blobs.size()) + " bright blobs)";
+    return d;
+  }
+  // Point 1 nearest the top-left direction (-135 deg with y down), then clockwise.
+  const std::array<int, 4>& best = *square;
+  cv::Point2f mean(0, 0);
+  for (int i : best) mean += blobs[i].pt * 0.25f;
+  int first = 0;
+  double best_angle = 1e30;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2f u = blobs[best[k]].pt - mean;
+    const double diff = std::abs(std::remainder(std::atan2(u.y, u.x) + 0.75 * kPi, 2 * kPi));
+    if (diff < best_angle) {
+      best_angle = diff;
+      first = k;
+    }
+  }
+  std::vector<double> roi;
+  std::vector<Eigen::Vector2d> coarse;
+  for (int k = 0; k < 4; ++k) {
+    const cv::KeyPoint& blob = blobs[best[(first + k) % 4]];
+    coarse.emplace_back(blob.pt.x, blob.pt.y);
+    roi.push_back(1.0 * blob.size);  // twice the blob's radius
+  }
+  return MeasuredBlobs(gray, false, options, std::move(coarse), roi, "marker");
+}
+
+}  // namespace p4pcal::internal
