@@ -21,6 +21,9 @@ find_package(Ceres REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+# libjpeg directly for JPEG files: its warnings become p4pcal's message instead of stderr text
+# (OpenCV 4.6 leaves libjpeg's default message handler in place).
+find_package(JPEG REQUIRED)
 
 set(P4PCAL_WARNINGS -Wall -Wextra -Wpedantic)
 if(P4PCAL_FUZZ)
@@ -82,7 +85,7 @@ target_include_directories(p4pcal PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(p4pcal
   PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
-  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads)
+  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG)
 # detect.h takes cv::Mat: OpenCV's headers are part of the public interface.
 target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})

@@ -40,6 +40,16 @@ void EquationRows(const Eigen::Vector2d& u, const Eigen::Vector2d& k, Eigen::Mat
   *row_y << 0.0, 0.0, u(0), u(1), -k(1) * u(0), -k(1) * u(1), 0.0, 1.0;
 }
 
+// Adds the two rows' outer products to the upper triangle of the normal matrix (call
+// Symmetrize once after the last point): 72 multiply-adds, no temporaries.
+using Matrix8d = Eigen::Matrix<double, 8, 8>;
+void AccumulateNormal(const Eigen::Matrix<double, 8, 1>& row_x, const Eigen::Matrix<double, 8, 1>& row_y, Matrix8d* normal) {
+  for (int c = 0; c < 8; ++c) {
+    for (int r = 0; r <= c; ++r) (*normal)(r, c) += row_x(r) * row_x(c) + row_y(r) * row_y(c);
+  }
+}
+void Symmetrize(Matrix8d* normal) { normal->triangularView<Eigen::StrictlyLower>() = normal->transpose(); }
+
 // The homography of the unknowns h, image points in the frame of `image` (s, c): mapping the
 // normalised target point u to k up to scale.
 Eigen::Matrix3d HomographyOf(const Eigen::Matrix<double, 8, 1>& h) {
@@ -74,9 +84,10 @@ LinearSolution SolveLinear(const PlanarTarget& target, const std::vector<Eigen::
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d k = k_of(i);
     EquationRows(u_of(i), k, &row_x, &row_y);
-    normal.noalias() += row_x * row_x.transpose() + row_y * row_y.transpose();
+    AccumulateNormal(row_x, row_y, &normal);
     rhs += k(0) * row_x + k(1) * row_y;
   }
+  Symmetrize(&normal);
   const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
   // Diagonally pivoted LDLT: sqrt(max D / min D) estimates cond(A) as the pivoted QR's
   // |R_00 / R_77| does, enough to tell a well-posed system (~10-1e3) from a degenerate one.
@@ -266,8 +277,9 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
   for (int i = 0; i < n; ++i) {
     u[i] = tn(0) * (target.points_mm[i] - tn.tail<2>());
     EquationRows(u[i], normalized[i], &row_x, &row_y);
-    normal.noalias() += row_x * row_x.transpose() + row_y * row_y.transpose();
+    AccumulateNormal(row_x, row_y, &normal);
   }
+  Symmetrize(&normal);
   const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
   // d Phi / d g by forward-mode differentiation over the 8 unknowns.
   using Jet = ceres::Jet<double, 8>;

@@ -12,6 +12,22 @@ using internal::DetectChessboard;
 using internal::DetectCircleGrid;
 using internal::DetectSquareMarkers;
 
+const char* ChessboardDetectorName(ChessboardDetector detector) {
+  switch (detector) {
+    case ChessboardDetector::kAuto: return "auto";
+    case ChessboardDetector::kSectorBased: return "sb";
+    case ChessboardDetector::kClassic: return "classic";
+  }
+  return "auto";
+}
+
+StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name) {
+  for (ChessboardDetector d : {ChessboardDetector::kAuto, ChessboardDetector::kSectorBased, ChessboardDetector::kClassic}) {
+    if (name == ChessboardDetectorName(d)) return d;
+  }
+  return Status::Error("unknown chessboard detector '" + name + "' (auto, sb, classic)");
+}
+
 const char* DetectionStatusName(DetectionStatus status) {
   switch (status) {
     case DetectionStatus::kOk: return "ok";

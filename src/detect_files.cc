@@ -4,6 +4,11 @@
 #include <utility>
 #include <vector>
 
+#include <cstdio>
+#include <csetjmp>
+
+#include <jpeglib.h>
+#include <jerror.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "p4pcal/detect.h"
@@ -52,6 +57,66 @@ std::pair<long long, long long> HeaderSize(const std::string& b) {
   return {0, 0};
 }
 
+// libjpeg's error manager with p4pcal's handlers: an error jumps back to the decoder instead of
+// exiting, and warnings are kept (the first one's text) instead of printed on stderr. Plain data
+// only: it lives across setjmp.
+struct JpegMessages {
+  jpeg_error_mgr manager;
+  std::jmp_buf jump;
+  char first_warning[JMSG_LENGTH_MAX];  // the first warning, or the first that lost data
+  bool data_lost;  // a warning that means missing or skipped image data
+};
+
+void JpegError(j_common_ptr info) { std::longjmp(reinterpret_cast<JpegMessages*>(info->err)->jump, 1); }
+
+// Every warning (level -1; trace messages, level > 0, are ignored), not only the first as
+// libjpeg's default handler does: a later one may be the one that means data was lost.
+void JpegWarning(j_common_ptr info, int level) {
+  if (level >= 0) return;
+  JpegMessages* messages = reinterpret_cast<JpegMessages*>(info->err);
+  const int code = info->err->msg_code;
+  const bool lost = code == JWRN_HIT_MARKER || code == JWRN_JPEG_EOF || code == JWRN_MUST_RESYNC;
+  if (messages->first_warning[0] == 0 || (lost && !messages->data_lost)) {
+    info->err->format_message(info, messages->first_warning);
+  }
+  messages->data_lost = messages->data_lost || lost;
+  ++info->err->num_warnings;
+}
+
+// A JPEG decoded to 8-bit gray by libjpeg itself, into *image. The outcome: decoded cleanly,
+// decoded with data lost (a corrupt file: `warning` says how), decoded with another warning, or
+// not decoded (`warning` holds libjpeg's error; OpenCV's decoder may still read it, a CMYK file).
+enum class JpegOutcome { kClean, kDataLost, kWarning, kFailed };
+JpegOutcome DecodeJpeg(const std::string& bytes, cv::Mat* image, std::string* warning) {
+  JpegMessages messages{};
+  jpeg_decompress_struct info{};
+  info.err = jpeg_std_error(&messages.manager);
+  messages.manager.error_exit = JpegError;
+  messages.manager.emit_message = JpegWarning;
+  if (setjmp(messages.jump)) {
+    char text[JMSG_LENGTH_MAX];
+    info.err->format_message(reinterpret_cast<j_common_ptr>(&info), text);
+    *warning = text;
+    jpeg_destroy_decompress(&info);
+    return JpegOutcome::kFailed;
+  }
+  jpeg_create_decompress(&info);
+  jpeg_mem_src(&info, reinterpret_cast<const unsigned char*>(bytes.data()), static_cast<unsigned long>(bytes.size()));
+  jpeg_read_header(&info, TRUE);
+  info.out_color_space = JCS_GRAYSCALE;
+  jpeg_start_decompress(&info);
+  image->create(static_cast<int>(info.output_height), static_cast<int>(info.output_width), CV_8UC1);
+  while (info.output_scanline < info.output_height) {
+    JSAMPROW row = image->ptr(static_cast<int>(info.output_scanline));
+    jpeg_read_scanlines(&info, &row, 1);
+  }
+  jpeg_finish_decompress(&info);
+  jpeg_destroy_decompress(&info);
+  *warning = messages.first_warning;
+  if (messages.data_lost) return JpegOutcome::kDataLost;
+  return warning->empty() ? JpegOutcome::kClean : JpegOutcome::kWarning;
+}
+
 Detection Detect(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
                  int expected_width, int expected_height, std::pair<int, int>* size) {
   StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
@@ -82,8 +147,20 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
                       ", camera file says " + std::to_string(expected_width) + "x" + std::to_string(expected_height));
   }
   cv::Mat image;
+  std::string jpeg_note;
+  if (jpeg) {
+    std::string warning;
+    switch (DecodeJpeg(*bytes, &image, &warning)) {
+      case JpegOutcome::kDataLost: return Failed(DetectionStatus::kUnreadable, "corrupt JPEG: " + warning);
+      case JpegOutcome::kWarning: jpeg_note = "; JPEG: " + warning; break;
+      case JpegOutcome::kFailed: image.release(); break;  // OpenCV's decoder tries below
+      case JpegOutcome::kClean: break;
+    }
+  }
   try {
-    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes->size()), CV_8U, bytes->data()), cv::IMREAD_GRAYSCALE);
+    if (image.empty()) {
+      image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes->size()), CV_8U, bytes->data()), cv::IMREAD_GRAYSCALE);
+    }
   } catch (const cv::Exception& e) {
     return Failed(DetectionStatus::kUnreadable, std::string("cannot decode: ") + e.err);
   }
@@ -94,7 +171,9 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
                   "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
                       ", camera file says " + std::to_string(expected_width) + "x" + std::to_string(expected_height));
   }
-  return DetectTarget(image, target, options);
+  Detection detection = DetectTarget(image, target, options);
+  detection.message += jpeg_note;
+  return detection;
 }
 
 }  // namespace

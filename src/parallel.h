@@ -1,6 +1,6 @@
-// Private: the one thread loop of the library. Items are taken in order by the calling thread
-// and `threads - 1` workers; only the calling thread reports progress, after each item it
-// finishes, with the count finished so far (and once more at the end when it missed the last).
+// Private: the one thread loop of the library. Items are taken in order, in blocks, by the
+// calling thread and `threads - 1` workers; only the calling thread reports progress, after each
+// block it finishes, with the count finished so far (and once more at the end when it missed it).
 #pragma once
 
 #include <algorithm>
@@ -13,12 +13,16 @@ namespace p4pcal::internal {
 
 inline void ParallelFor(int n, int threads, const std::function<void(int)>& body,
                         const std::function<void(int done, int total)>& progress = nullptr) {
+  // Items are handed out in blocks of about 1/8 of a thread's share (1 for a batch of images):
+  // per-item atomics on shared counters cost as much as a Monte Carlo trial on another core.
+  const int block = std::max(1, n / (8 * std::max(threads, 1)));
   std::atomic<int> next{0}, done{0};
   int reported = 0;
   auto work = [&](bool report) {
-    for (int i = next++; i < n; i = next++) {
-      body(i);
-      const int finished = ++done;
+    for (int first = next.fetch_add(block); first < n; first = next.fetch_add(block)) {
+      const int last = std::min(n, first + block);
+      for (int i = first; i < last; ++i) body(i);
+      const int finished = done.fetch_add(last - first) + (last - first);
       if (report && progress) progress(reported = finished, n);
     }
   };

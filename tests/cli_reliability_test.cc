@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <sys/stat.h>
@@ -142,6 +143,27 @@ TEST(CliReliability, ImagesThatAreNotFilesOrLieAboutTheirSize) {
       P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + dir + "/loop.png");
   EXPECT_EQ(loop.exit_code, 1);
   EXPECT_NE(loop.output.find("symbolic links"), std::string::npos) << loop.output;
+}
+
+// Issue 8: libjpeg's warnings reached stderr before p4pcal's line. A JPEG cut in the middle of
+// its entropy-coded data but ending in its end-of-image marker: one line per image, p4pcal's
+// own, naming the corruption; libjpeg's own text only inside it. A clean JPEG decodes as before.
+TEST(CliReliability, CorruptJpegIsOneLineOfP4pcals) {
+  const std::string dir = TempDir("rel_jpeg").string();
+  const std::string jpeg = p4pcal::ReadFile(kSet + "/left01.jpg").value();
+  Write(dir + "/cut.jpg", jpeg.substr(0, jpeg.size() / 2) + jpeg.substr(jpeg.size() - 2));
+  const RunResult cut = P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + dir +
+                               "/cut.jpg " + kSet + "/left02.jpg --csv " + dir + "/poses.csv");
+  EXPECT_EQ(cut.exit_code, 0) << cut.output;  // a batch with one good image succeeds
+  EXPECT_NE(cut.output.find("corrupt JPEG: Corrupt JPEG data: premature end of data segment"), std::string::npos)
+      << cut.output;
+  std::istringstream lines(cut.output);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_NE(line.rfind("Corrupt JPEG data", 0), 0u) << "libjpeg's own line on stderr: " << line;
+  }
+  const std::string csv = p4pcal::ReadFile(dir + "/poses.csv").value();
+  EXPECT_NE(csv.find("cut.jpg,unreadable"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("left02.jpg,ok"), std::string::npos) << csv;
 }
 
 TEST(CliReliability, PoseYamlWithHostileImageNamesParsesBack) {

@@ -208,11 +208,13 @@ TEST(Refine, EstimatePoseReportsTheRefinedAttitude) {
   const PoseEstimate refined = EstimatePose(seed.camera, seed.target, pixels, EstimatorOptionsFor(Estimator::kRefined)).value();
   const RefinedPose direct =
       RefinePose(seed.camera, seed.target, pixels, closed.camera_from_target).value();
-  EXPECT_LT((refined.camera_from_target.rotation - direct.camera_from_target.rotation).norm(), 1e-12);
+  // The same minimum from starts that differ by rounding (EstimatePose re-orthonormalises the
+  // start): equal to the solver's convergence, ~1e-9 rad at the default tolerances; 1e-8 allowed.
+  EXPECT_LT((refined.camera_from_target.rotation - direct.camera_from_target.rotation).norm(), 1e-8);
   const Attitude expected = AttitudeFromRotation(direct.camera_from_target.rotation);
-  EXPECT_NEAR(refined.attitude.azimuth_rad, expected.azimuth_rad, 1e-12);
-  EXPECT_NEAR(refined.attitude.pitch_rad, expected.pitch_rad, 1e-12);
-  EXPECT_NEAR(refined.attitude.roll_rad, expected.roll_rad, 1e-12);
+  EXPECT_NEAR(refined.attitude.azimuth_rad, expected.azimuth_rad, 1e-8);
+  EXPECT_NEAR(refined.attitude.pitch_rad, expected.pitch_rad, 1e-8);
+  EXPECT_NEAR(refined.attitude.roll_rad, expected.roll_rad, 1e-8);
   // With 0.3 px noise the refinement moves the closed form by ~0.01-0.1 deg.
   EXPECT_GT(std::abs(refined.attitude.pitch_rad - closed.attitude.pitch_rad), 1e-7);
 }

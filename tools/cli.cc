@@ -155,19 +155,6 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px) {
   return Status::Ok();
 }
 
-Status ParseChessboardDetector(const std::string& text, ChessboardDetector* detector) {
-  if (text == "auto") {
-    *detector = ChessboardDetector::kAuto;
-  } else if (text == "sb") {
-    *detector = ChessboardDetector::kSectorBased;
-  } else if (text == "classic") {
-    *detector = ChessboardDetector::kClassic;
-  } else {
-    return Status::Error("--detector: expected auto, sb or classic, got '" + text + "'");
-  }
-  return Status::Ok();
-}
-
 std::function<void(int, int)> TerminalProgress(const std::string& command, const std::string& noun) {
   if (!isatty(STDERR_FILENO)) return nullptr;
   return [command, noun](int done, int total) {

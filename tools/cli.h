@@ -57,8 +57,6 @@ int Fail(const std::string& command, const std::string& message, int code);
 
 // --pixel-sigma: "auto" is 0 (estimated), else a positive number of px.
 Status ParsePixelSigma(const std::string& text, double* sigma_px);
-// --detector: auto, sb or classic.
-Status ParseChessboardDetector(const std::string& text, ChessboardDetector* detector);
 // A progress line on stderr for `noun` ("images") when stderr is a terminal; none otherwise.
 std::function<void(int, int)> TerminalProgress(const std::string& command, const std::string& noun);
 

@@ -186,7 +186,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (Status s = ParsePixelSigma(sigma_text, &options.pixel_sigma_px); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   DetectOptions detect;
-  if (Status s = ParseChessboardDetector(detector, &detect.chessboard); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(detector);
+  if (!chessboard.ok()) return Fail(kCommand, "--detector: " + chessboard.status().message(), kExitUsage);
+  detect.chessboard = *chessboard;
   int width = 0, height = 0;
   if (!image_size.empty()) {
     if (Status s = ParseImageSize(image_size, &width, &height); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);

@@ -98,9 +98,9 @@ int RunPose(const std::vector<std::string>& args) {
   StatusOr<Estimator> e = ParseEstimator(estimator);
   if (!e.ok()) return Fail("pose", "--estimator: " + e.status().message(), kExitUsage);
   options.estimator = *e;
-  if (Status s = ParseChessboardDetector(detector, &options.detect.chessboard); !s.ok()) {
-    return Fail("pose", s.message(), kExitUsage);
-  }
+  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(detector);
+  if (!chessboard.ok()) return Fail("pose", "--detector: " + chessboard.status().message(), kExitUsage);
+  options.detect.chessboard = *chessboard;
   if (Status s = options.Validate(); !s.ok()) return Fail("pose", s.message(), kExitUsage);
 
   if (intrinsics_covariance != "on" && intrinsics_covariance != "off") {

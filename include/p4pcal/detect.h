@@ -57,6 +57,8 @@ const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unre
 // detector with per-corner windows fits its views to 0.15-0.23 px RMS against 0.20-0.36 px for
 // findChessboardCornersSB (same camera file); SB finds boards the classic detector misses.
 enum class ChessboardDetector { kAuto, kSectorBased, kClassic };
+const char* ChessboardDetectorName(ChessboardDetector detector);  // auto, sb, classic
+StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name);
 
 enum class CircleCentre { kCentroid, kEllipseFit };
 
