@@ -21,9 +21,10 @@ find_package(Ceres REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
-# libjpeg directly for JPEG files: its warnings become p4pcal's message instead of stderr text
-# (OpenCV 4.6 leaves libjpeg's default message handler in place).
+# libjpeg and libpng directly for JPEG and 8-bit PNG files: their warnings and errors become
+# p4pcal's message instead of stderr text (OpenCV 4.6 leaves their default handlers in place).
 find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
 
 set(P4PCAL_WARNINGS -Wall -Wextra -Wpedantic)
 if(P4PCAL_FUZZ)
@@ -85,7 +86,7 @@ target_include_directories(p4pcal PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(p4pcal
   PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
-  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG)
+  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG)
 # detect.h takes cv::Mat: OpenCV's headers are part of the public interface.
 target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})

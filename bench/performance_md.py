@@ -13,13 +13,19 @@ def load(path):
     with open(path) as f:
         data = json.load(f)
     medians, singles = {}, {}
+    runs = {}  # every repetition, by run name
     for b in data["benchmarks"]:
+        if b.get("run_type") == "iteration":
+            runs.setdefault(b["run_name"], []).append(b)
         if b.get("aggregate_name") == "median":
             medians[b["run_name"]] = b
         elif b.get("run_type") == "iteration" and b.get("repetitions", 1) == 1:
             singles[b["run_name"]] = b
         elif b.get("run_type") == "aggregate" and b.get("aggregate_name") in ("BigO", "RMS"):
             medians[b["name"]] = b
+    # The fastest repetition, for a baseline whose repetitions disagree (see the batch section).
+    for name, bs in runs.items():
+        medians[name + "@fastest"] = min(bs, key=lambda b: b["real_time"])
     return data["context"], medians, singles
 
 
@@ -128,7 +134,7 @@ def main(pose_json, detect_json, calibrate_json, output):
     w("## Batch pose (detection + pose + covariance, real time)\n")
     w("| set | threads | images/s | against |")
     w("|---|---|---|---|")
-    blobs = detect.get("Batch/seed_square_opencv_blobs/real_time")
+    blobs = detect.get("Batch/seed_square_opencv_blobs/real_time@fastest")
     for t in (1, 2):
         b = detect[f"Batch/pose/threads:{t}/real_time"]
         w(f"| 13 real 640x480 chessboard views | {t} | {b['items_per_second']:.0f} | floor 400 at 2 threads: "
@@ -138,12 +144,17 @@ def main(pose_json, detect_json, calibrate_json, output):
         b = detect[f"Batch/seed_square_pose/threads:{t}/real_time"]
         ratio = us(b, True) / us(blobs, True) if blobs else float("nan")
         w(f"| nine 4096x4096 seed-square images (decoding included) | {t} | {b['items_per_second']:.1f} | "
-          f"{ratio:.2f} x nine bare blob detections on the decoded images |")
+          f"{ratio:.2f} x nine bare blob detections on the decoded images (fastest repetition)"
+          + (f": {'met' if ratio <= 1 else 'NOT met'} |" if t == 2 else " |"))
     w("")
-    w("On the chessboard set detection is the limit: OpenCV's `findChessboardCorners` (its contour and")
-    w("quad search) and `cornerSubPix` take about 90 % of a view's time on one thread (perf); JPEG")
-    w("decoding 5 %, the pose, its mirror test and covariance under 1 %. p4pcal's own share cannot")
-    w("lift the batch above ~300 images/s on 2 cores without a faster chessboard detector.\n")
+    w("The nine bare `SimpleBlobDetector::detect` calls are compared at their fastest repetition (floor:")
+    w("p4pcal no slower at 2 threads). Their repetitions disagree from run to run, from 0.36 s to 11 s for")
+    w(f"the nine (the median of this run: {us(detect['Batch/seed_square_opencv_blobs/real_time'], True) / 1e3:.0f} ms), unexplained; the fastest is the")
+    w("comparison least favourable to p4pcal. PNG decoding (libpng and zlib) is most of p4pcal's time")
+    w("here (profile below), and the blob detections start from decoded images.\n")
+    w("On the chessboard set detection is the limit (see the profile below): OpenCV's")
+    w("`findChessboardCorners` and `cornerSubPix` take most of a view's time and p4pcal's own share is")
+    w("below 2 %, so the batch cannot pass ~300 images/s on 2 cores without a faster chessboard detector.\n")
 
     w("## Intrinsic calibration, the solve alone (ms, CPU time)\n")
     w("Detection excluded: both solvers get the same corners (left13: the real 9x6 set's 13 views as p4pcal")
@@ -163,15 +174,25 @@ def main(pose_json, detect_json, calibrate_json, output):
     w("Ceres' dense Schur complement over the views' poses, linear in the number of views; OpenCV 4.6's")
     w("`calibrateCamera` solves the full normal equations, cubic in it.\n")
 
-    w("## Where the time goes (perf, one thread)\n")
-    w("- `Pose/refined_cov/grid9x6`: the projection with its Jacobian by Jets 27 %, TinySolver's J^T J and")
-    w("  step 25 %, the closed-form start 10 %, the covariance 8 %. The remaining limit is the Jacobian of the")
-    w("  projection (analytic derivatives would halve it).")
-    w("- `Pose/closed_form/grid9x6`: the 8 x 8 normal equations and their LDLT 45 %, the undistortion and")
-    w("  normalisation 15 %, the target's geometry checks (principal axes, coincident points) 15 %.")
-    w("- `Simulate/paper`: the closed-form solve 55 %, the trial's projection and noise 25 %; the target's")
-    w("  checks, repeated every trial, 10 %.")
-    w("- `Batch/pose`: OpenCV's chessboard detector ~90 % (above).\n")
+    w("## Where the time goes (perf record, one thread)\n")
+    w("Shares of samples by function, measured with `perf record -g` on the benchmark named, 2026-12-12:\n")
+    w("- `Pose/closed_form/grid9x6` (before the last step, normal equations by Eigen's outer product):")
+    w("  the 8 x 8 normal equations 26 %, the coincident-point check of the target 29 %, the two")
+    w("  normalisations 7 %, undistortion 8 %, the nearest rotation 4 %, LDLT 5 %. Accumulating only the")
+    w("  upper triangle took it from 5.3 to 3.8 µs; the target's own checks (principal axes, coincident")
+    w("  points), repeated on every call, are now the largest share.")
+    w("- `Pose/refined_cov/grid9x6` (before the mirror shortcut): the projection with its Jacobian by Jets")
+    w("  20 %, TinySolver's J^T J (a dynamic-size product) 13 % and step 12 %, the covariance 4 %. The")
+    w("  remaining limit is the Jacobian of the projection, by Jets rather than analytic.")
+    w("- `Simulate/paper`: before SplitMix64, seeding a `std::mt19937_64` per trial was 34 %; now the")
+    w("  closed-form solve (LDLT 8 x 8, normal equations, checks) is about 55 % and the trial's projection")
+    w("  and noise about 25 %. At about 0.9 µs a trial, 3 M trials/s on 2 cores needs the per-trial cost")
+    w("  halved: the floor is not met.")
+    w("- `p4pcal pose` on the nine seed-square PNGs: libpng and zlib 54 %, the kernel (page faults of the")
+    w("  16 Mpx buffers) 13 %, detection (OpenCV imgproc 12 %, p4pcal 5 %). Decoding is the limit, and the")
+    w("  bare blob detections it is compared with start from decoded images.")
+    w("- `p4pcal pose` on the real chessboard set: OpenCV 67 % (imgproc 56 %, calib3d 5 %, core 5 %), the")
+    w("  kernel 12 %, libjpeg 5 %, p4pcal's pose, mirror test and covariance below 2 %.\n")
     with open(output, "w") as f:
         f.write("\n".join(out))
 

@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-dev
           libyaml-cpp-dev libgflags-dev libgoogle-glog-dev libgtest-dev libgmock-dev
-          libbenchmark-dev libjpeg-dev clang libclang-rt-14-dev python3)
+          libbenchmark-dev libjpeg-dev libpng-dev clang libclang-rt-14-dev python3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

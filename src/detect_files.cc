@@ -9,6 +9,8 @@
 
 #include <jpeglib.h>
 #include <jerror.h>
+#include <png.h>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "p4pcal/detect.h"
@@ -117,6 +119,37 @@ JpegOutcome DecodeJpeg(const std::string& bytes, cv::Mat* image, std::string* wa
   return warning->empty() ? JpegOutcome::kClean : JpegOutcome::kWarning;
 }
 
+// An 8-bit PNG (gray, colour or palette) decoded by libpng's simplified API, whose errors and
+// warnings come back as text instead of being printed: decoded, corrupt (`error` says why), or
+// left to OpenCV's decoder (16-bit samples, which OpenCV reduces to 8 bits its own way).
+enum class PngOutcome { kDecoded, kCorrupt, kNotHandled };
+PngOutcome DecodePng(const std::string& bytes, cv::Mat* image, std::string* error) {
+  png_image png{};
+  png.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&png, bytes.data(), bytes.size())) {
+    *error = png.message;
+    return PngOutcome::kCorrupt;
+  }
+  if (png.format & PNG_FORMAT_FLAG_LINEAR) {
+    png_image_free(&png);
+    return PngOutcome::kNotHandled;
+  }
+  const bool color = (png.format & PNG_FORMAT_FLAG_COLOR) != 0;
+  png.format = color ? PNG_FORMAT_BGR : PNG_FORMAT_GRAY;
+  cv::Mat decoded(static_cast<int>(png.height), static_cast<int>(png.width), color ? CV_8UC3 : CV_8UC1);
+  if (!png_image_finish_read(&png, nullptr, decoded.data, static_cast<png_int_32>(decoded.step[0]), nullptr)) {
+    *error = png.message;
+    png_image_free(&png);
+    return PngOutcome::kCorrupt;
+  }
+  if (color) {
+    cv::cvtColor(decoded, *image, cv::COLOR_BGR2GRAY);
+  } else {
+    *image = decoded;
+  }
+  return PngOutcome::kDecoded;
+}
+
 Detection Detect(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
                  int expected_width, int expected_height, std::pair<int, int>* size) {
   StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
@@ -148,6 +181,13 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
   }
   cv::Mat image;
   std::string jpeg_note;
+  const bool png = bytes->compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+  if (png) {
+    std::string error;
+    if (DecodePng(*bytes, &image, &error) == PngOutcome::kCorrupt) {
+      return Failed(DetectionStatus::kUnreadable, "corrupt PNG: " + error);
+    }
+  }
   if (jpeg) {
     std::string warning;
     switch (DecodeJpeg(*bytes, &image, &warning)) {

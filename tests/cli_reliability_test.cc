@@ -145,10 +145,10 @@ TEST(CliReliability, ImagesThatAreNotFilesOrLieAboutTheirSize) {
   EXPECT_NE(loop.output.find("symbolic links"), std::string::npos) << loop.output;
 }
 
-// Issue 8: libjpeg's warnings reached stderr before p4pcal's line. A JPEG cut in the middle of
+// Issue 8: libjpeg's and libpng's messages reached stderr before p4pcal's line. A JPEG cut in the middle of
 // its entropy-coded data but ending in its end-of-image marker: one line per image, p4pcal's
 // own, naming the corruption; libjpeg's own text only inside it. A clean JPEG decodes as before.
-TEST(CliReliability, CorruptJpegIsOneLineOfP4pcals) {
+TEST(CliReliability, CorruptImagesAreOneLineOfP4pcals) {
   const std::string dir = TempDir("rel_jpeg").string();
   const std::string jpeg = p4pcal::ReadFile(kSet + "/left01.jpg").value();
   Write(dir + "/cut.jpg", jpeg.substr(0, jpeg.size() / 2) + jpeg.substr(jpeg.size() - 2));
@@ -164,6 +164,19 @@ TEST(CliReliability, CorruptJpegIsOneLineOfP4pcals) {
   const std::string csv = p4pcal::ReadFile(dir + "/poses.csv").value();
   EXPECT_NE(csv.find("cut.jpg,unreadable"), std::string::npos) << csv;
   EXPECT_NE(csv.find("left02.jpg,ok"), std::string::npos) << csv;
+  // The same for PNG: libpng printed "libpng error: IDAT: ..." and OpenCV's decoder then said
+  // "not an image format OpenCV reads". A PNG with garbled compressed data and one cut short.
+  const std::string seed = std::string(P4PCAL_SOURCE_DIR) + "/data/seed-square-table4";
+  std::string png = p4pcal::ReadFile(seed + "/table4_01.png", p4pcal::kMaxImageFileBytes).value();
+  Write(dir + "/short.png", png.substr(0, png.size() / 2));
+  for (size_t i = png.size() / 2; i < png.size() / 2 + 200; ++i) png[i] = static_cast<char>(png[i] ^ 0x5a);
+  Write(dir + "/garbled.png", png);
+  const RunResult bad_png = P4pcal("pose --camera " + seed + "/camera.yaml --target square:450:40 --images " + dir +
+                                   "/garbled.png " + dir + "/short.png " + seed + "/table4_02.png");
+  EXPECT_EQ(bad_png.exit_code, 0) << bad_png.output;
+  EXPECT_NE(bad_png.output.find("garbled.png: unreadable: corrupt PNG: "), std::string::npos) << bad_png.output;
+  EXPECT_NE(bad_png.output.find("short.png: unreadable: corrupt PNG: "), std::string::npos) << bad_png.output;
+  EXPECT_EQ(bad_png.output.find("libpng"), std::string::npos) << bad_png.output;
 }
 
 TEST(CliReliability, PoseYamlWithHostileImageNamesParsesBack) {
