@@ -119,10 +119,11 @@ JpegOutcome DecodeJpeg(const std::string& bytes, cv::Mat* image, std::string* wa
   return warning->empty() ? JpegOutcome::kClean : JpegOutcome::kWarning;
 }
 
-// An 8-bit PNG (gray, colour or palette) decoded by libpng's simplified API, whose errors and
-// warnings come back as text instead of being printed: decoded, corrupt (`error` says why), or
-// left to OpenCV's decoder (16-bit samples, which OpenCV reduces to 8 bits its own way).
-enum class PngOutcome { kDecoded, kCorrupt, kNotHandled };
+// A PNG decoded by libpng's simplified API, whose errors and warnings come back as text instead
+// of being printed. 8-bit files (gray, colour, palette) are read as 8-bit gray or BGR; 16-bit
+// ones as linear 16-bit gray or RGB (their samples as stored), reduced to their high byte as
+// OpenCV's 8-bit read does. Colour becomes gray by cv::cvtColor.
+enum class PngOutcome { kDecoded, kCorrupt };
 PngOutcome DecodePng(const std::string& bytes, cv::Mat* image, std::string* error) {
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
@@ -130,24 +131,39 @@ PngOutcome DecodePng(const std::string& bytes, cv::Mat* image, std::string* erro
     *error = png.message;
     return PngOutcome::kCorrupt;
   }
-  if (png.format & PNG_FORMAT_FLAG_LINEAR) {
-    png_image_free(&png);
-    return PngOutcome::kNotHandled;
-  }
   const bool color = (png.format & PNG_FORMAT_FLAG_COLOR) != 0;
-  png.format = color ? PNG_FORMAT_BGR : PNG_FORMAT_GRAY;
-  cv::Mat decoded(static_cast<int>(png.height), static_cast<int>(png.width), color ? CV_8UC3 : CV_8UC1);
-  if (!png_image_finish_read(&png, nullptr, decoded.data, static_cast<png_int_32>(decoded.step[0]), nullptr)) {
+  const bool wide = (png.format & PNG_FORMAT_FLAG_LINEAR) != 0;  // 16-bit samples
+  png.format = wide ? (color ? PNG_FORMAT_LINEAR_RGB : PNG_FORMAT_LINEAR_Y) : (color ? PNG_FORMAT_BGR : PNG_FORMAT_GRAY);
+  cv::Mat decoded(static_cast<int>(png.height), static_cast<int>(png.width),
+                  CV_MAKETYPE(wide ? CV_16U : CV_8U, color ? 3 : 1));
+  // The row stride in components (libpng's unit), not bytes.
+  const png_int_32 stride = static_cast<png_int_32>(decoded.step[0] / decoded.elemSize1());
+  if (!png_image_finish_read(&png, nullptr, decoded.data, stride, nullptr)) {
     *error = png.message;
     png_image_free(&png);
     return PngOutcome::kCorrupt;
   }
-  if (color) {
-    cv::cvtColor(decoded, *image, cv::COLOR_BGR2GRAY);
-  } else {
-    *image = decoded;
+  if (color) cv::cvtColor(decoded, decoded, wide ? cv::COLOR_RGB2GRAY : cv::COLOR_BGR2GRAY);
+  if (wide) {  // the high byte, as libpng's strip_16 in OpenCV's decoder
+    cv::Mat high(decoded.size(), CV_8UC1);
+    for (int y = 0; y < decoded.rows; ++y) {
+      const uint16_t* in = decoded.ptr<uint16_t>(y);
+      unsigned char* out = high.ptr<unsigned char>(y);
+      for (int x = 0; x < decoded.cols; ++x) out[x] = static_cast<unsigned char>(in[x] >> 8);
+    }
+    decoded = high;
   }
+  *image = decoded;
   return PngOutcome::kDecoded;
+}
+
+// The format a file's first bytes name, for the message when OpenCV's decoder reads nothing.
+std::string SignatureName(const std::string& b) {
+  if (b.compare(0, 4, "II*\0", 4) == 0 || b.compare(0, 4, "MM\0*", 4) == 0) return "TIFF";
+  if (b.compare(0, 2, "BM") == 0) return "BMP";
+  if (b.compare(0, 4, "RIFF") == 0 && b.compare(8, 4, "WEBP") == 0) return "WebP";
+  if (b.size() > 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return "PNM";
+  return "";
 }
 
 Detection Detect(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
@@ -204,7 +220,11 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
   } catch (const cv::Exception& e) {
     return Failed(DetectionStatus::kUnreadable, std::string("cannot decode: ") + e.err);
   }
-  if (image.empty()) return Failed(DetectionStatus::kUnreadable, "cannot decode: not an image format OpenCV reads");
+  if (image.empty()) {
+    const std::string format = SignatureName(*bytes);
+    return Failed(DetectionStatus::kUnreadable, format.empty() ? "cannot decode: not an image format OpenCV reads"
+                                                               : "corrupt " + format + ": OpenCV's decoder read no image");
+  }
   if (size != nullptr) *size = {image.cols, image.rows};
   if (expected_width > 0 && (image.cols != expected_width || image.rows != expected_height)) {
     return Failed(DetectionStatus::kSizeMismatch,

@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sys/stat.h>
 #include <yaml-cpp/yaml.h>
 
@@ -177,6 +179,23 @@ TEST(CliReliability, CorruptImagesAreOneLineOfP4pcals) {
   EXPECT_NE(bad_png.output.find("garbled.png: unreadable: corrupt PNG: "), std::string::npos) << bad_png.output;
   EXPECT_NE(bad_png.output.find("short.png: unreadable: corrupt PNG: "), std::string::npos) << bad_png.output;
   EXPECT_EQ(bad_png.output.find("libpng"), std::string::npos) << bad_png.output;
+  // A 16-bit PNG with garbled data, and a TIFF cut short (OpenCV's TIFF decoder prints nothing but
+  // said "not an image format OpenCV reads").
+  cv::Mat wide(480, 640, CV_16U);
+  cv::randu(wide, 0, 65535);
+  ASSERT_TRUE(cv::imwrite(dir + "/wide.png", wide));
+  std::string wide_png = p4pcal::ReadFile(dir + "/wide.png").value();
+  for (size_t i = wide_png.size() / 2; i < wide_png.size() / 2 + 200; ++i) wide_png[i] = static_cast<char>(wide_png[i] ^ 0x5a);
+  Write(dir + "/wide.png", wide_png);
+  ASSERT_TRUE(cv::imwrite(dir + "/full.tif", cv::Mat(480, 640, CV_8U, cv::Scalar(90))));
+  const std::string tiff = p4pcal::ReadFile(dir + "/full.tif").value();
+  Write(dir + "/cut.tif", tiff.substr(0, tiff.size() / 3));
+  const RunResult others = P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + dir +
+                                  "/wide.png " + dir + "/cut.tif " + kSet + "/left01.jpg");
+  EXPECT_NE(others.output.find("wide.png: unreadable: corrupt PNG: "), std::string::npos) << others.output;
+  EXPECT_NE(others.output.find("cut.tif: unreadable: corrupt TIFF"), std::string::npos) << others.output;
+  EXPECT_EQ(others.output.find("libpng"), std::string::npos) << others.output;
+  EXPECT_EQ(others.output.find("TIFFRead"), std::string::npos) << others.output;
 }
 
 TEST(CliReliability, PoseYamlWithHostileImageNamesParsesBack) {

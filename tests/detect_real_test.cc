@@ -16,6 +16,7 @@
 #include "p4pcal/image_pose.h"
 #include "p4pcal/camera_file.h"
 #include "p4pcal/render.h"
+#include "test_cli.h"
 #include "test_scenes.h"
 
 namespace p4pcal {
@@ -126,6 +127,28 @@ TEST(DetectReal, ThreadsKeepOrderAndResults) {
     }
   }
   EXPECT_EQ(progress.back() / 1000, static_cast<int>(files.size()));
+}
+
+// PNGs are decoded by libpng itself (for its messages): 8- and 16-bit, gray and colour files of one
+// image give OpenCV's gray values (16-bit reduced to the high byte, colour by cvtColor of equal
+// channels) and so the same corners, to the bit.
+TEST(DetectReal, PngDepthsAndColoursDecodeAlike) {
+  const auto dir = testing::TempDir("png_depths");
+  const cv::Mat gray = cv::imread(Images("opencv-chessboard-9x6-left")[0], cv::IMREAD_GRAYSCALE);
+  cv::Mat wide, colour, wide_colour;
+  gray.convertTo(wide, CV_16U, 257.0);
+  cv::cvtColor(gray, colour, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(wide, wide_colour, cv::COLOR_GRAY2BGR);
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
+  std::vector<Detection> found;
+  for (const auto& [name, image] : {std::pair{"gray8", gray}, {"gray16", wide}, {"bgr8", colour}, {"bgr16", wide_colour}}) {
+    const std::string path = (dir / (std::string(name) + ".png")).string();
+    ASSERT_TRUE(cv::imwrite(path, image)) << name;
+    found.push_back(DetectTargetInFile(path, board, {}));
+    ASSERT_EQ(found.back().status, DetectionStatus::kOk) << name << ": " << found.back().message;
+  }
+  const Detection direct = DetectTarget(gray, board);
+  for (const Detection& d : found) EXPECT_EQ(d.pixels, direct.pixels);
 }
 
 }  // namespace
