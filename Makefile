@@ -45,7 +45,7 @@ tsan: deps
 # libFuzzer targets (clang, ASan + UBSan) on their seed corpora: every corpus input is replayed,
 # then FUZZ_RUNS mutations run, for at most FUZZ_SECONDS each. New inputs go to build-fuzz/corpus/,
 # crashes to build-fuzz/crash-* (then add them to tests/fuzz/corpus/ as regression_*). The outer
-# timeout kills a run whose own limits cannot fire (a deadlock in libFuzzer's death callback).
+# timeout kills a run whose own limits cannot fire (seen: a run hung after its out-of-memory report).
 FUZZ_RUNS ?= 2000
 FUZZ_SECONDS ?= 120
 FUZZ_SEED ?= 1  # fixed, so that a CI run is reproducible; FUZZ_SEED=0 lets libFuzzer pick one
