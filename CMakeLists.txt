@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.20)
-project(p4pcal VERSION 0.1.0 LANGUAGES CXX)
+# The one version number: the library (p4pcal::Version(), version.h), `p4pcal --version`, the
+# Python module's __version__, the CMake and pkg-config packages and the Debian package.
+project(p4pcal VERSION 0.2.0 LANGUAGES CXX
+        DESCRIPTION "Camera attitude and intrinsic calibration from planar targets, with honest uncertainty")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -13,6 +16,7 @@ option(P4PCAL_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 option(P4PCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(P4PCAL_TSAN "Build with ThreadSanitizer (the threaded tests: make tsan)" OFF)
 option(P4PCAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan and UBSan)" OFF)
+option(P4PCAL_PYTHON "Build the Python module (python/, pybind11) when pybind11 is found" ON)
 
 include(GNUInstallDirs)
 
@@ -50,12 +54,14 @@ configure_file(${PROJECT_SOURCE_DIR}/src/seed_design.cc.in
                ${PROJECT_BINARY_DIR}/generated/seed_design.cc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml)
+configure_file(${PROJECT_SOURCE_DIR}/src/version.cc.in ${PROJECT_BINARY_DIR}/generated/version.cc @ONLY)
 
 add_library(p4pcal
   src/attitude.cc
   src/budget.cc
   src/calibrate.cc
   src/calibration_report.cc
+  src/calibration_views.cc
   src/camera.cc
   src/camera_file.cc
   src/closed_form.cc
@@ -79,7 +85,8 @@ add_library(p4pcal
   src/simulate.cc
   src/target.cc
   src/yaml_sections.cc
-  ${PROJECT_BINARY_DIR}/generated/seed_design.cc)
+  ${PROJECT_BINARY_DIR}/generated/seed_design.cc
+  ${PROJECT_BINARY_DIR}/generated/version.cc)
 add_library(p4pcal::p4pcal ALIAS p4pcal)
 target_include_directories(p4pcal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
@@ -107,6 +114,11 @@ target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})
 
 if(P4PCAL_BUILD_TESTS)
   enable_testing()
+endif()
+if(P4PCAL_PYTHON)
+  add_subdirectory(python)  # before tests/: the package test imports the module it builds
+endif()
+if(P4PCAL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(P4PCAL_FUZZ)
@@ -140,3 +152,45 @@ install(FILES ${PROJECT_BINARY_DIR}/p4pcalConfig.cmake
               ${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
 install(FILES data/zhu2018_table1.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal)
+
+# pkg-config beside the CMake package, for Makefile users: relocatable (its prefix is found from
+# its own directory), so the same file serves `cmake --install --prefix` and the Debian package.
+file(RELATIVE_PATH P4PCAL_PC_PREFIX_FROM_PCFILEDIR /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(cmake/p4pcal.pc.in ${PROJECT_BINARY_DIR}/p4pcal.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/p4pcal.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# bash completion, read from the tool itself (tools/shell/p4pcal.bash).
+install(FILES tools/shell/p4pcal.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME p4pcal)
+
+# Man pages from the --help texts (help2man), at build time: p4pcal(1) and p4pcal-<command>(1).
+find_program(HELP2MAN help2man)
+if(HELP2MAN)
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/p4pcal.1
+    COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:p4pcal_cli> -DHELP2MAN=${HELP2MAN}
+            -DOUTPUT_DIR=${PROJECT_BINARY_DIR}/man -P ${PROJECT_SOURCE_DIR}/cmake/man_pages.cmake
+    DEPENDS p4pcal_cli ${PROJECT_SOURCE_DIR}/cmake/man_pages.cmake
+    COMMENT "Man pages from p4pcal --help (help2man)")
+  add_custom_target(p4pcal_man ALL DEPENDS ${PROJECT_BINARY_DIR}/man/p4pcal.1)
+  install(DIRECTORY ${PROJECT_BINARY_DIR}/man/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 FILES_MATCHING PATTERN "*.1")
+else()
+  message(STATUS "help2man not found: no man pages")
+endif()
+
+# `make package`: one Debian package with the tool, the library, the headers, the CMake and
+# pkg-config packages, the Python module, the man pages and the completion. Runtime library
+# dependencies come from dpkg-shlibdeps; the -dev packages are what the headers and the static
+# library need to be used.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME p4pcal)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY ${PROJECT_DESCRIPTION})
+set(CPACK_PACKAGE_CONTACT "p4pcal developers <p4pcal@users.noreply.github.com>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "python3, python3-numpy, libceres-dev, libeigen3-dev, libopencv-dev, libyaml-cpp-dev, libjpeg-dev, libpng-dev")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-opencv, python3-pandas")
+include(CPack)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize tsan fuzz bench install clean beyond-four-points seed-square-data
+.PHONY: deps configure build demo test sanitize tsan fuzz bench install package clean beyond-four-points seed-square-data
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -29,7 +29,7 @@ demo: build
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 sanitize:
-	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
+	@$(MAKE) --no-print-directory test BUILD=build-asan CMAKE_FLAGS="-DP4PCAL_SANITIZE=ON -DP4PCAL_BUILD_BENCH=OFF -DP4PCAL_PYTHON=OFF -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1"
 # The threaded paths (Monte Carlo, batch pose, batch detection for calibrate) under ThreadSanitizer:
 # a third build of just those tests, whose threaded cases run with halt_on_error. OpenCV and TBB
 # are not built with TSan: tests/tsan.supp says what is suppressed there and why.
@@ -80,5 +80,8 @@ seed-square-data: build
 	  --blur 0.7 --prefix table4_ >/dev/null
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
+# The Debian package (CPack): build/p4pcal_<version>_<arch>.deb; install it with apt install ./<file>.
+package: build
+	@cd $(BUILD) && cpack -G DEB | tail -1
 clean:
 	rm -rf build build-asan build-tsan build-fuzz

@@ -12,7 +12,7 @@ namespace p4pcal {
 namespace {
 
 Status Error(const std::string& source, const std::string& key, const std::string& what) {
-  return Status::Error(source + ": " + key + ": " + what);
+  return Status::Error((source.empty() ? "" : source + ": ") + key + ": " + what);
 }
 
 // The first eight coefficients of an OpenCV/ROS distortion vector; the rest must be zero.
@@ -273,6 +273,23 @@ bool WantsEight(const Intrinsics& c, const CameraCalibrationInfo* info) {
 }
 
 }  // namespace
+
+StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
+                                          const std::vector<double>& distortion_coefficients, int width_px,
+                                          int height_px) {
+  Intrinsics camera;
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> k = camera_matrix;
+  if (Status s = FromMatrix(k.data(), "", "K", &camera); !s.ok()) return s;
+  if (Status s = FromCoefficients(distortion_coefficients, "", "dist", &camera.distortion); !s.ok()) return s;
+  camera.width_px = width_px;
+  camera.height_px = height_px;
+  if (Status s = camera.Validate(); !s.ok()) return s;
+  return camera;
+}
+
+std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera) {
+  return Coefficients(camera, camera.distortion.IsRational());
+}
 
 std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);

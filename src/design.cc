@@ -153,6 +153,22 @@ StatusOr<SystemDesign> LoadSystemDesign(const std::string& path) {
   return ParseSystemDesign(*text, path);
 }
 
+StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design) {
+  std::vector<Budget> budgets;
+  for (Estimator estimator : design.estimators) {
+    for (size_t i = 0; i < design.attitudes.size(); ++i) {
+      const Pose nominal = Pose::FromAttitude(design.attitudes[i], design.translation_mm);
+      StatusOr<Budget> budget = ComputeBudget(estimator, design.camera, design.target, nominal, design.errors);
+      if (!budget.ok()) {
+        return Status::Error("nominal.attitudes_deg[" + std::to_string(i) + "] (" + EstimatorName(estimator) +
+                             "): " + budget.status().message());
+      }
+      budgets.push_back(std::move(*budget));
+    }
+  }
+  return budgets;
+}
+
 SystemDesign SeedDesign() {
   // The built-in text is parsed by a test; should it ever fail, value() aborts naming why.
   StatusOr<SystemDesign> design = ParseSystemDesign(SeedDesignYaml(), "built-in seed design");

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <utility>
 
 #include <glob.h>
 
@@ -114,9 +115,16 @@ double ViewSigma(const PlanarTarget& target, const ImagePoseOptions& options, st
 
 ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
                             const PlanarTarget& target, const ImagePoseOptions& options) {
+  return PoseFromDetection(camera, target,
+                           DetectTargetInFile(image_path, target, options.detect, camera.width_px, camera.height_px),
+                           options, image_path);
+}
+
+ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target, Detection detection,
+                            const ImagePoseOptions& options, const std::string& image) {
   ImagePose pose;
-  pose.image = image_path;
-  pose.detection = DetectTargetInFile(image_path, target, options.detect, camera.width_px, camera.height_px);
+  pose.image = image;
+  pose.detection = std::move(detection);
   if (pose.detection.status != DetectionStatus::kOk) {
     return Failed(pose, pose.detection.status, pose.detection.message);
   }
@@ -169,7 +177,8 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
     note += "; perspective bias of circle centres removed (largest " + FormatNumber(pose.circle_bias_px, 3) + " px)";
   }
   pose.status = DetectionStatus::kOk;
-  pose.message = pose.detection.message + note;
+  pose.message = pose.detection.message.empty() && note.rfind("; ", 0) == 0 ? note.substr(2)
+                                                                           : pose.detection.message + note;
   if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
                                                FormatNumber(pose.refined.chi2_difference, 3) + ")";
   AttitudeFromRotation(at.rotation, &pose.near_gimbal_limit, kGimbalReportCosine);

@@ -121,6 +121,15 @@ Status SimulateOptions::Validate() const {
   return Status::Ok();
 }
 
+namespace {
+
+// Random sources and all together draw `trials`; a systematic source is one fixed offset.
+int TrialCount(BudgetSource source, const SimulateOptions& options) {
+  return IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
+}
+
+}  // namespace
+
 StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
                                               const SimulateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
@@ -131,7 +140,11 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
                BudgetSource::kTargetPoints,   BudgetSource::kTotal};
   }
   std::vector<SimulationRow> rows;
-  const size_t total_rows = design.attitudes.size() * sources.size() * design.estimators.size();
+  long long trials_per_attitude_and_estimator = 0;
+  for (const BudgetSource source : sources) trials_per_attitude_and_estimator += TrialCount(source, options);
+  const long long total_trials = trials_per_attitude_and_estimator *
+                                 static_cast<long long>(design.attitudes.size() * design.estimators.size());
+  long long done_trials = 0;
   for (size_t a = 0; a < design.attitudes.size(); ++a) {
     const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
     for (Estimator estimator : design.estimators) {
@@ -148,7 +161,7 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
         row.attitude = design.attitudes[a];
         row.source = source;
         row.predicted = budget->term(source).first_order;
-        row.trials = IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
+        row.trials = TrialCount(source, options);
         // In chunks of a fixed size, each run on the threads and reduced in trial order
         // (Welford's update): bounded memory, and the same numbers whatever the thread count.
         constexpr int kChunk = 4096;
@@ -175,13 +188,14 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
             m2 += delta.cwiseProduct(errors[i] - mean);
             row.max_abs = row.max_abs.cwiseMax(errors[i].cwiseAbs());
           }
+          done_trials += size;
+          if (options.progress) options.progress(done_trials, total_trials);
         }
         if (count > 0) {
           row.mean = mean;
           row.std_dev = (m2 / count).cwiseMax(0.0).cwiseSqrt();
         }
         rows.push_back(row);
-        if (options.progress) options.progress(static_cast<double>(rows.size()) / total_rows);
       }
     }
   }

@@ -23,7 +23,8 @@ set(P4PCAL_TESTS
   cli_test
   cli_more_test
   cli_calibrate_test
-  cli_reliability_test)
+  cli_reliability_test
+  cli_shell_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE p4pcal GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
@@ -42,12 +43,22 @@ target_link_libraries(cli_test PRIVATE yaml-cpp)
 add_dependencies(cli_reliability_test p4pcal_cli)
 target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
 
-# Installs into a temporary prefix and builds a consumer project against it.
-add_test(NAME install_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
-    -DGENERATOR=${CMAKE_GENERATOR}
-    "-DCONSUMER_LINK_FLAGS=$<$<BOOL:${P4PCAL_SANITIZE}>:-fsanitize=address,undefined>"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+# Installs into a temporary prefix (and, in a plain build, packages and unpacks the .deb), then
+# builds a consumer project against it with CMake and with pkg-config (install_consumer/run.cmake).
+set(P4PCAL_CONSUMER_MODES install)
+find_program(P4PCAL_DPKG_DEB dpkg-deb)
+if(P4PCAL_DPKG_DEB AND NOT P4PCAL_SANITIZE)
+  list(APPEND P4PCAL_CONSUMER_MODES package)
+endif()
+foreach(mode ${P4PCAL_CONSUMER_MODES})
+  add_test(NAME ${mode}_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DMODE=${mode} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${mode}_consumer
+      -DGENERATOR=${CMAKE_GENERATOR} -DVERSION=${PROJECT_VERSION} -DCXX=${CMAKE_CXX_COMPILER}
+      -DCPACK=${CMAKE_CPACK_COMMAND} "-DPYTHON=$<$<TARGET_EXISTS:p4pcal_python>:${P4PCAL_PYTHON_INTERPRETER}>"
+      "-DCONSUMER_LINK_FLAGS=$<$<BOOL:${P4PCAL_SANITIZE}>:-fsanitize=address,undefined>"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+  set_tests_properties(${mode}_consumer PROPERTIES TIMEOUT 900)
+endforeach()
+add_dependencies(cli_shell_test p4pcal_cli)

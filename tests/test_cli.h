@@ -14,9 +14,9 @@ struct RunResult {
   std::string output;  // stdout and stderr
 };
 
-inline RunResult P4pcal(const std::string& args) {
-  const std::string command = std::string(P4PCAL_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
+// Runs a shell command line; its stdout and stderr together.
+inline RunResult Shell(const std::string& command_line) {
+  FILE* pipe = popen((command_line + " 2>&1").c_str(), "r");
   std::string output;
   std::array<char, 4096> buffer;
   size_t n;
@@ -24,6 +24,8 @@ inline RunResult P4pcal(const std::string& args) {
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
+
+inline RunResult P4pcal(const std::string& args) { return Shell(std::string(P4PCAL_BINARY) + " " + args); }
 
 // A fresh, empty directory for one test's files.
 inline std::filesystem::path TempDir(const std::string& name) {

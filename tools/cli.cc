@@ -1,6 +1,8 @@
 #include "cli.h"
 
 #include <cerrno>
+#include <chrono>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +11,7 @@
 #include <unistd.h>
 
 #include "p4pcal/io.h"
+#include "p4pcal/version.h"
 
 namespace p4pcal::cli {
 
@@ -89,6 +92,10 @@ Status FlagParser::Parse(const std::vector<std::string>& args,
       help_requested_ = true;
       continue;
     }
+    if (arg == "--version") {
+      help_requested_ = version_requested_ = true;
+      continue;
+    }
     if (arg.rfind("--", 0) != 0 || arg == "--") {
       if (positional == nullptr) return Status::Error("unexpected argument '" + arg + "'");
       positional->push_back(arg);
@@ -131,9 +138,20 @@ std::string FlagParser::Help() const {
     if (!flag.default_text.empty()) out << " (default: " << flag.default_text << ")";
     out << "\n";
   }
-  out << "  --help\n      this text\n\n"
-      << "exit status: 0 success, 1 bad input or no result, 2 bad flags or arguments\n";
+  out << "  --help\n      this text\n"
+      << "  --version\n      the version of p4pcal\n\n"
+      << "exit status: 0 success, 1 bad input or no result, 2 bad flags or arguments\n\n"
+      << "p4pcal " << Version() << "\n";
   return out.str();
+}
+
+int FlagParser::PrintHelp() const {
+  if (version_requested_) {
+    std::printf("p4pcal %s %s\n", command_.c_str(), Version());
+  } else {
+    std::fputs(Help().c_str(), stdout);
+  }
+  return kExitOk;
 }
 
 int Fail(const std::string& command, const std::string& message, int code) {
@@ -155,12 +173,49 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px) {
   return Status::Ok();
 }
 
-std::function<void(int, int)> TerminalProgress(const std::string& command, const std::string& noun) {
-  if (!isatty(STDERR_FILENO)) return nullptr;
-  return [command, noun](int done, int total) {
-    std::fprintf(stderr, "\rp4pcal %s: %d / %d %s", command.c_str(), done, total, noun.c_str());
-    if (done == total) std::fputc('\n', stderr);
+namespace {
+
+// One progress line, rewritten in place: what is done, the rate and the time left, at most ten
+// times a second (and always at the end).
+class ProgressLine {
+ public:
+  explicit ProgressLine(std::string command) : command_(std::move(command)), start_(Clock::now()) {}
+
+  // `done_text` such as "12 / 100 images"; `fraction` in [0, 1]; `rate_text` such as "35.2 images/s".
+  void Show(double fraction, const std::string& done_text, double done_units, const std::string& unit) {
+    const Clock::time_point now = Clock::now();
+    const bool finished = fraction >= 1.0;
+    if (!finished && shown_ && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    shown_ = true;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    std::string line = "\rp4pcal " + command_ + ": " + done_text;
+    if (elapsed > 0 && done_units > 0) {
+      line += ", " + FormatNumber(done_units / elapsed, 3) + " " + unit + "/s";
+      if (!finished && fraction > 0) line += ", " + FormatNumber(elapsed * (1 - fraction) / fraction, 2) + " s left";
+      if (finished) line += ", " + FormatNumber(elapsed, 3) + " s";
+    }
+    line += "\x1b[K";  // clear what a longer earlier line left
+    std::fputs(line.c_str(), stderr);
+    if (finished) std::fputc('\n', stderr);
     std::fflush(stderr);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  std::string command_;
+  Clock::time_point start_, last_;
+  bool shown_ = false;
+};
+
+}  // namespace
+
+std::function<void(long long, long long)> TerminalProgress(const std::string& command, const std::string& noun) {
+  if (!isatty(STDERR_FILENO)) return nullptr;
+  auto line = std::make_shared<ProgressLine>(command);
+  return [line, noun](long long done, long long total) {
+    line->Show(total > 0 ? static_cast<double>(done) / total : 1.0,
+               std::to_string(done) + " / " + std::to_string(total) + " " + noun, static_cast<double>(done), noun);
   };
 }
 

@@ -27,9 +27,12 @@ class FlagParser {
   void AddBool(const std::string& name, bool* value, const std::string& help);
 
   // Parses --name=value, --name value and (bools) --name / --noname. Positional arguments go
-  // to `positional` when given, else are errors. Sets help_requested() on --help or -h.
+  // to `positional` when given, else are errors. Sets help_requested() on --help, -h or
+  // --version.
   Status Parse(const std::vector<std::string>& args, std::vector<std::string>* positional = nullptr);
   bool help_requested() const { return help_requested_; }
+  // Prints the help (or, for --version, "p4pcal <command> <version>") on stdout; returns kExitOk.
+  int PrintHelp() const;
   bool WasSet(const std::string& name) const;
   std::string Help() const;
 
@@ -50,6 +53,7 @@ class FlagParser {
   std::string summary_;
   std::vector<Flag> flags_;
   bool help_requested_ = false;
+  bool version_requested_ = false;
 };
 
 // Prints "p4pcal <command>: <message>" on stderr and returns `code`.
@@ -57,7 +61,8 @@ int Fail(const std::string& command, const std::string& message, int code);
 
 // --pixel-sigma: "auto" is 0 (estimated), else a positive number of px.
 Status ParsePixelSigma(const std::string& text, double* sigma_px);
-// A progress line on stderr for `noun` ("images") when stderr is a terminal; none otherwise.
-std::function<void(int, int)> TerminalProgress(const std::string& command, const std::string& noun);
-
+// A progress line on stderr when it is a terminal: count, rate and time left ("12 / 100 images,
+// 35.2 images/s, 2.5 s left"); null (silent) when stderr is not a terminal. Called from one thread.
+std::function<void(long long done, long long total)> TerminalProgress(const std::string& command,
+                                                                      const std::string& noun);
 }  // namespace p4pcal::cli

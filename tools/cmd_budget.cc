@@ -33,10 +33,7 @@ int RunBudget(const std::vector<std::string>& args) {
   flags.AddString("output", &output, "write the budget as YAML here");
   flags.AddBool("quiet", &quiet, "do not print the table on stdout");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("budget", s.message(), kExitUsage);
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (flags.help_requested()) return flags.PrintHelp();
 
   if (flags.WasSet("config") && config.empty()) return Fail("budget", "--config: empty file name", kExitUsage);
   StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign())
@@ -65,21 +62,9 @@ int RunBudget(const std::vector<std::string>& args) {
     if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("budget", s.message(), kExitFailure);
   }
 
-  std::vector<Budget> budgets;
-  for (Estimator estimator : design->estimators) {
-    for (size_t i = 0; i < design->attitudes.size(); ++i) {
-      const Pose nominal = Pose::FromAttitude(design->attitudes[i], design->translation_mm);
-      StatusOr<Budget> budget =
-          ComputeBudget(estimator, design->camera, design->target, nominal, design->errors);
-      if (!budget.ok()) {
-        return Fail("budget",
-                    "nominal.attitudes_deg[" + std::to_string(i) + "] (" + EstimatorName(estimator) +
-                        "): " + budget.status().message(),
-                    kExitFailure);
-      }
-      budgets.push_back(*budget);
-    }
-  }
+  StatusOr<std::vector<Budget>> computed = ComputeDesignBudgets(*design);
+  if (!computed.ok()) return Fail("budget", computed.status().message(), kExitFailure);
+  const std::vector<Budget>& budgets = *computed;
   // Files first, all whole or none at all; the table last.
   std::vector<std::pair<std::string, std::string>> files;
   if (!csv.empty()) files.emplace_back(csv, BudgetCsv(budgets));

@@ -11,6 +11,7 @@
 #include "p4pcal/attitude.h"
 #include "p4pcal/calibrate.h"
 #include "p4pcal/calibration_report.h"
+#include "p4pcal/calibration_views.h"
 #include "p4pcal/camera_file.h"
 #include "p4pcal/corners_file.h"
 #include "p4pcal/detect.h"
@@ -45,53 +46,6 @@ Status ParseImageSize(const std::string& text, int* width, int* height) {
     }
   }
   return Status::Error("--image-size: expected WIDTHxHEIGHT in px (each 1..100000), got '" + text + "'");
-}
-
-// Views from image files: detection on `threads` threads, progress on a terminal. Every image
-// must have one size (one camera); a failed detection is a listed view without points.
-Status ViewsFromImages(const std::vector<std::string>& files, const PlanarTarget& target, const DetectOptions& detect,
-                       int threads, std::vector<CalibrationView>* views, int* width, int* height) {
-  std::vector<std::pair<int, int>> sizes;
-  const std::vector<Detection> detections =
-      DetectTargetInFiles(files, target, detect, threads, TerminalProgress(kCommand, "images"), &sizes);
-  *width = *height = 0;
-  for (size_t i = 0; i < files.size(); ++i) {
-    if (sizes[i].first == 0) continue;
-    if (*width == 0) {
-      *width = sizes[i].first;
-      *height = sizes[i].second;
-    } else if (sizes[i] != std::make_pair(*width, *height)) {
-      return Status::Error(files[i] + ": image is " + std::to_string(sizes[i].first) + "x" +
-                           std::to_string(sizes[i].second) + ", earlier images are " + std::to_string(*width) + "x" +
-                           std::to_string(*height) + " (one calibration is one camera)");
-    }
-  }
-  for (size_t i = 0; i < files.size(); ++i) {
-    CalibrationView view;
-    view.name = files[i];
-    if (detections[i].status == DetectionStatus::kOk) {
-      view.pixels_px = detections[i].pixels;
-    } else {
-      view.status = DetectionStatusName(detections[i].status);
-      view.message = detections[i].message;
-    }
-    views->push_back(std::move(view));
-  }
-  if (*width == 0) return Status::Error("no image could be read");
-  return Status::Ok();
-}
-
-Status ViewsFromCorners(const std::string& path, const PlanarTarget& target, std::vector<CalibrationView>* views) {
-  StatusOr<std::vector<CornersFileImage>> images = LoadCornersFile(path, target.size());
-  if (!images.ok()) return images.status();
-  for (CornersFileImage& image : *images) {
-    if (!image.detected) {
-      image.view.status = "not_found";
-      image.view.message = "no detection in the corners file";
-    }
-    views->push_back(std::move(image.view));
-  }
-  return Status::Ok();
 }
 
 void PrintSummary(const Calibration& c) {
@@ -161,10 +115,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   flags.AddBool("quiet", &quiet, "no summary on stdout");
   std::vector<std::string> more_images;
   if (Status s = flags.Parse(args, &more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (flags.help_requested()) return flags.PrintHelp();
   const bool from_images = !images.empty() || !more_images.empty();
   if (target_spec.empty() || output.empty() || from_images == !corners.empty()) {
     return Fail(kCommand, "--target, --output and one of --images or --corners are required (see p4pcal calibrate --help)",
@@ -221,11 +172,16 @@ int RunCalibrate(const std::vector<std::string>& args) {
                     kExitFailure);
       }
     }
-    if (Status s = ViewsFromImages(*files, *target, detect, threads, &views, &width, &height); !s.ok()) {
-      return Fail(kCommand, s.message(), kExitFailure);
-    }
-  } else if (Status s = ViewsFromCorners(corners, *target, &views); !s.ok()) {
-    return Fail(kCommand, s.message(), kExitFailure);
+    StatusOr<CalibrationInput> input =
+        CalibrationViewsFromImages(*files, *target, detect, threads, TerminalProgress(kCommand, "images"));
+    if (!input.ok()) return Fail(kCommand, input.status().message(), kExitFailure);
+    views = std::move(input->views);
+    width = input->width_px;
+    height = input->height_px;
+  } else {
+    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(corners, *target);
+    if (!read.ok()) return Fail(kCommand, read.status().message(), kExitFailure);
+    views = std::move(*read);
   }
   for (const CalibrationView& v : views) {
     if (v.status != "ok") std::fprintf(stderr, "p4pcal calibrate: %s: %s: %s\n", v.name.c_str(), v.status.c_str(), v.message.c_str());

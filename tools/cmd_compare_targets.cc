@@ -135,10 +135,7 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   flags.AddString("svg", &svg_path, "write an SVG plot of sigma (deg) against n here");
   flags.AddString("csv", &csv, "write all rows as CSV here (the simulate header)");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("compare-targets", s.message(), kExitUsage);
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (flags.help_requested()) return flags.PrintHelp();
   if (config.empty()) return Fail("compare-targets", "--config is required", kExitUsage);
   for (const std::string* path : {&markdown, &svg_path, &csv}) {
     if (path->empty()) continue;
@@ -161,7 +158,7 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   const double noise_px = base.errors.image_noise_px;
   base.errors = {};
   base.errors.image_noise_px = noise_px;
-  const std::function<void(int, int)> progress = TerminalProgress("compare-targets", "targets");
+  const auto progress = TerminalProgress("compare-targets", "targets");
   std::vector<Entry> entries;
   std::vector<std::string> groups;
   std::vector<SimulationRow> all_rows;
@@ -178,7 +175,7 @@ int RunCompareTargets(const std::vector<std::string>& args) {
     if (std::find(groups.begin(), groups.end(), v.group) == groups.end()) groups.push_back(v.group);
     entries.push_back({v.group, v.target, Extent(v.target), *rows});
     all_rows.insert(all_rows.end(), rows->begin(), rows->end());
-    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(design->alternative_targets.size()));
+    if (progress) progress(static_cast<long long>(i + 1), static_cast<long long>(design->alternative_targets.size()));
   }
 
   const Attitude& a = base.attitudes.front();

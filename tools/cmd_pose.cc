@@ -84,10 +84,7 @@ int RunPose(const std::vector<std::string>& args) {
   flags.AddBool("quiet", &quiet, "no summary on stdout");
   std::vector<std::string> more_images;
   if (Status s = flags.Parse(args, &more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (flags.help_requested()) return flags.PrintHelp();
   if (camera_path.empty() || target_spec.empty() || (images.empty() && more_images.empty())) {
     return Fail("pose", "--camera, --target and --images are required (see p4pcal pose --help)", kExitUsage);
   }

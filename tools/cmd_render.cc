@@ -36,10 +36,7 @@ int RunRender(const std::vector<std::string>& args) {
   flags.AddDouble("noise", &options.noise_dn, "sensor noise sigma, DN (8-bit)");
   flags.AddInt("seed", &seed, "noise seed (view i uses seed + i)");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("render", s.message(), kExitUsage);
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (flags.help_requested()) return flags.PrintHelp();
   if (output_dir.empty()) return Fail("render", "--output-dir is required", kExitUsage);
   if (Status s = options.Validate(); !s.ok()) return Fail("render", s.message(), kExitUsage);
   if (flags.WasSet("config") && config.empty()) return Fail("render", "--config: empty file name", kExitUsage);

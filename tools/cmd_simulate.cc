@@ -31,10 +31,7 @@ int RunSimulate(const std::vector<std::string>& args) {
                   "gaussian, uniform or random_sign (+-sigma), all with the design's sigma (px, mm)");
   flags.AddString("csv", &csv, "write the results as CSV here (angles in deg, translations in mm)");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
-  if (flags.help_requested()) {
-    std::fputs(flags.Help().c_str(), stdout);
-    return kExitOk;
-  }
+  if (flags.help_requested()) return flags.PrintHelp();
   SimulateOptions options;
   options.trials = trials;
   options.seed = static_cast<uint64_t>(seed);
@@ -56,13 +53,7 @@ int RunSimulate(const std::vector<std::string>& args) {
     if (!list.ok()) return Fail("simulate", "--estimators: " + list.status().message(), kExitUsage);
     design->estimators = *list;
   }
-  if (isatty(STDERR_FILENO)) {
-    options.progress = [](double fraction) {
-      std::fprintf(stderr, "\rp4pcal simulate: %5.1f %%", 100.0 * fraction);
-      if (fraction >= 1.0) std::fputc('\n', stderr);
-      std::fflush(stderr);
-    };
-  }
+  options.progress = TerminalProgress("simulate", "trials");
   StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, options);
   if (!rows.ok()) return Fail("simulate", rows.status().message(), kExitFailure);
   if (!csv.empty()) {

@@ -11,6 +11,7 @@
 #include <opencv2/core/utils/logger.hpp>
 
 #include "commands.h"
+#include "p4pcal/version.h"
 
 namespace {
 
@@ -37,9 +38,15 @@ const Command kCommands[] = {
 
 void PrintUsage(std::FILE* out) {
   std::fprintf(out,
-               "usage: p4pcal <command> [flags]   (p4pcal <command> --help for its flags)\n\n"
+               "usage: p4pcal <command> [flags]   (p4pcal <command> --help for its flags)\n"
+               "       p4pcal --version\n\n"
+               "Camera attitude and intrinsic calibration from planar targets, with the uncertainty of\n"
+               "every result (Zhu et al. 2018's closed-form P4P and error budget, refined over n points).\n\n"
                "commands:\n");
   for (const Command& c : kCommands) std::fprintf(out, "  %-16s %s\n", c.name, c.summary);
+  std::fprintf(out,
+               "\nexit status: 0 success, 1 bad input or no result, 2 bad flags or arguments\n\n"
+               "p4pcal %s\n", p4pcal::Version());
 }
 
 }  // namespace
@@ -57,6 +64,14 @@ int main(int argc, char** argv) {
   const std::string name = argv[1];
   if (name == "--help" || name == "-h" || name == "help") {
     PrintUsage(stdout);
+    return p4pcal::cli::kExitOk;
+  }
+  if (name == "--commands") {  // for shell completion and the man pages' build: "name<TAB>summary" lines
+    for (const Command& c : kCommands) std::printf("%s\t%s\n", c.name, c.summary);
+    return p4pcal::cli::kExitOk;
+  }
+  if (name == "--version" || name == "-V") {
+    std::printf("p4pcal %s\n", p4pcal::Version());
     return p4pcal::cli::kExitOk;
   }
   for (const Command& c : kCommands) {

@@ -48,6 +48,15 @@ StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path);
 StatusOr<Intrinsics> ParseCameraFile(const std::string& text, const std::string& source);
 StatusOr<Intrinsics> LoadCameraFile(const std::string& path);
 
+// A camera from OpenCV's camera matrix K ([fx 0 cx; 0 fy cy; 0 0 1], px) and distortion vector
+// (4, 5, 8, 12 or 14 coefficients as above), image size in px. Errors name "K" or "dist", or say
+// what Intrinsics::Validate found.
+StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
+                                          const std::vector<double>& distortion_coefficients, int width_px,
+                                          int height_px);
+// OpenCV's distortion vector of a camera: k1 k2 p1 p2 k3, and k4 k5 k6 when they are not all zero.
+std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera);
+
 // OpenCV FileStorage YAML (written by cv::FileStorage), with the calibration record when given.
 // The distortion vector has 5 coefficients, or 8 when k4..k6 are not all zero (or `info`
 // names k4).

@@ -41,6 +41,10 @@ struct SystemDesign {
 StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std::string& source);
 StatusOr<SystemDesign> LoadSystemDesign(const std::string& path);
 
+// The budget (budget.h) of each of the design's estimators at each nominal attitude, estimators
+// outer. An error names the attitude ("nominal.attitudes_deg[2] (refined): ...").
+StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design);
+
 // The seed's Tables 1 and 2 (the text of data/zhu2018_table1.yaml, built in).
 const std::string& SeedDesignYaml();
 SystemDesign SeedDesign();

@@ -70,6 +70,12 @@ StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::strin
 
 ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
                             const PlanarTarget& target, const ImagePoseOptions& options);
+// The steps of EstimateImagePose after detection, for a detection made by DetectTarget or
+// elsewhere (pixels in target order; `circles` set for measured circle centres, whose
+// perspective bias is then removed). A detection whose status is not kOk is returned as the
+// result's status; `image` names the view in the result.
+ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target, Detection detection,
+                            const ImagePoseOptions& options, const std::string& image = "");
 
 // One result per path, in input order whatever options.threads.
 std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_paths,

@@ -35,8 +35,8 @@ struct SimulateOptions {
   NoiseModel noise_model = NoiseModel::kGaussian;
   // The rows to simulate; empty: every source alone and all together (kTotal).
   std::vector<BudgetSource> sources;
-  // Called from the calling thread with the fraction done, in [0, 1].
-  std::function<void(double)> progress;
+  // Called from the calling thread after each block of trials with the trials done and in all.
+  std::function<void(long long done, long long total)> progress;
 
   Status Validate() const;
 };

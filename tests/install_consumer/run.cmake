@@ -1,32 +1,91 @@
-# Installs the build tree into WORK_DIR/prefix, then configures, builds and runs the consumer
-# project in this folder against it with find_package(p4pcal CONFIG). A sanitized build
-# passes CONSUMER_LINK_FLAGS so the consumer links the sanitizer runtimes.
+# Installs p4pcal into a temporary root and builds the consumer project in this folder against
+# it, twice: with find_package(p4pcal CONFIG) and with pkg-config (as a Makefile would). MODE:
+#   install  `cmake --install` into WORK_DIR/prefix
+#   package  the Debian package (cpack -G DEB), unpacked with `dpkg -x` into WORK_DIR/root; then
+#            also the packaged tool's --version, its man page and completion, and the Python import.
+# A sanitized build passes CONSUMER_LINK_FLAGS so the consumer links the sanitizer runtimes.
 file(REMOVE_RECURSE ${WORK_DIR})
-execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix
-                RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "cmake --install failed: ${rc}")
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+endfunction()
+
+if(MODE STREQUAL "package")
+  run(${CPACK} -G DEB -B ${WORK_DIR}/package --config ${BINARY_DIR}/CPackConfig.cmake)
+  file(GLOB debs ${WORK_DIR}/package/p4pcal_*.deb)
+  list(LENGTH debs n)
+  if(NOT n EQUAL 1)
+    message(FATAL_ERROR "expected one .deb in ${WORK_DIR}/package, found: ${debs}")
+  endif()
+  run(dpkg-deb --field ${debs} Depends)
+  message(STATUS "Depends: ${out}")
+  foreach(needed libceres-dev libopencv-dev python3-numpy libc6)
+    if(NOT out MATCHES "${needed}")
+      message(FATAL_ERROR "the package does not depend on ${needed}: ${out}")
+    endif()
+  endforeach()
+  run(dpkg -x ${debs} ${WORK_DIR}/root)
+  set(prefix ${WORK_DIR}/root/usr)
+else()
+  run(${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${WORK_DIR}/prefix)
+  set(prefix ${WORK_DIR}/prefix)
 endif()
-foreach(path include/p4pcal/budget.h bin/p4pcal lib/cmake/p4pcal/p4pcalConfig.cmake
-             lib/cmake/p4pcal/p4pcalConfigVersion.cmake)
-  if(NOT EXISTS ${WORK_DIR}/prefix/${path})
+
+file(GLOB_RECURSE pc_files ${prefix}/*/p4pcal.pc)
+foreach(path include/p4pcal/budget.h include/p4pcal/version.h bin/p4pcal lib/cmake/p4pcal/p4pcalConfig.cmake
+             lib/cmake/p4pcal/p4pcalConfigVersion.cmake share/bash-completion/completions/p4pcal)
+  if(NOT EXISTS ${prefix}/${path})
     message(FATAL_ERROR "not installed: ${path}")
   endif()
 endforeach()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer/project
-                        -B ${WORK_DIR}/build -G ${GENERATOR}
-                        -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
-                        "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINK_FLAGS}"
-                RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "consumer configure failed: ${rc}")
+if(NOT pc_files)
+  message(FATAL_ERROR "not installed: p4pcal.pc")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "consumer build failed: ${rc}")
+
+# find_package(p4pcal CONFIG)
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install_consumer/project -B ${WORK_DIR}/build -G ${GENERATOR}
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DP4PCAL_EXPECTED_VERSION=${VERSION}
+    "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINK_FLAGS}")
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+run(${WORK_DIR}/build/consumer)
+message(STATUS "CMake consumer: ${out}")
+
+# pkg-config, as a Makefile would use it: c++ $(pkg-config --cflags --libs p4pcal)
+get_filename_component(pc_dir ${pc_files} DIRECTORY)
+set(ENV{PKG_CONFIG_PATH} ${pc_dir})
+run(pkg-config --modversion p4pcal)
+string(STRIP "${out}" pc_version)
+if(NOT pc_version STREQUAL VERSION)
+  message(FATAL_ERROR "pkg-config says p4pcal ${pc_version}, the build is ${VERSION}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc OUTPUT_VARIABLE out)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "consumer run failed: ${rc}\n${out}")
+run(pkg-config --cflags --libs p4pcal)
+separate_arguments(pc_flags UNIX_COMMAND "${out}")
+separate_arguments(link_flags UNIX_COMMAND "${CONSUMER_LINK_FLAGS}")
+run(${CXX} -std=c++17 -O1 ${SOURCE_DIR}/tests/install_consumer/project/main.cc -o ${WORK_DIR}/consumer_pc
+    ${pc_flags} ${link_flags})
+run(${WORK_DIR}/consumer_pc)
+message(STATUS "pkg-config consumer: ${out}")
+
+if(MODE STREQUAL "package")
+  run(${prefix}/bin/p4pcal --version)
+  if(NOT out STREQUAL "p4pcal ${VERSION}\n")
+    message(FATAL_ERROR "packaged p4pcal --version: ${out}")
+  endif()
+  foreach(page p4pcal p4pcal-pose p4pcal-calibrate)
+    if(NOT EXISTS ${prefix}/share/man/man1/${page}.1)
+      message(FATAL_ERROR "no man page ${page}.1 in the package")
+    endif()
+  endforeach()
+  if(PYTHON)
+    set(ENV{PYTHONPATH} ${prefix}/lib/python3/dist-packages)
+    # (no semicolon: it would split the argument in CMake)
+    run(${PYTHON} -c "print(__import__('p4pcal').__version__, __import__('p4pcal').__file__)")
+    if(NOT out MATCHES "^${VERSION} ${prefix}/lib/python3/dist-packages/p4pcal")
+      message(FATAL_ERROR "the packaged Python module: ${out}")
+    endif()
+    message(STATUS "Python: ${out}")
+  endif()
 endif()
-message(STATUS "consumer: ${out}")

@@ -1,8 +1,11 @@
-// A metrology program linking the installed p4pcal: the seed's zero-attitude budget.
+// A metrology program linking the installed p4pcal: the seed's zero-attitude budget, and the
+// version it was built against.
 #include <cstdio>
+#include <cstring>
 
 #include "p4pcal/budget.h"
 #include "p4pcal/design.h"
+#include "p4pcal/version.h"
 
 int main() {
   const p4pcal::SystemDesign design = p4pcal::SeedDesign();
@@ -16,6 +19,6 @@ int main() {
   }
   const double sigma_deg =
       p4pcal::DegFromRad(budget->term(p4pcal::BudgetSource::kImageNoise).first_order(0));
-  std::printf("azimuth image-noise sigma %.5f deg\n", sigma_deg);
-  return sigma_deg > 0 ? 0 : 1;
+  std::printf("p4pcal %s: azimuth image-noise sigma %.5f deg\n", p4pcal::Version(), sigma_deg);
+  return sigma_deg > 0 && std::strlen(p4pcal::Version()) > 0 ? 0 : 1;
 }

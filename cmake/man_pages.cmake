@@ -1,0 +1,47 @@
+# Writes the man pages, one per command, from the tool's own --help and --version texts with
+# help2man: p4pcal.1 and p4pcal-<command>.1 for each line of `p4pcal --commands` ("name<TAB>
+# summary"). Run at build time:
+#   cmake -DTOOL=path/to/p4pcal -DHELP2MAN=path/to/help2man -DOUTPUT_DIR=dir -P man_pages.cmake
+file(MAKE_DIRECTORY ${OUTPUT_DIR})
+execute_process(COMMAND ${TOOL} --commands OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${TOOL} --commands failed: ${rc}")
+endif()
+string(REPLACE ";" "," listing "${listing}")
+string(REPLACE "\n" ";" lines "${listing}")
+set(commands "")
+set(see_also "")
+foreach(line ${lines})
+  string(FIND "${line}" "\t" tab)
+  if(tab GREATER 0)
+    string(SUBSTRING "${line}" 0 ${tab} command)
+    math(EXPR after "${tab} + 1")
+    string(SUBSTRING "${line}" ${after} -1 summary)
+    list(APPEND commands ${command})
+    set(summary_${command} "${summary}")
+    string(APPEND see_also ".BR p4pcal-${command} (1),\n")
+  endif()
+endforeach()
+set(include_file ${OUTPUT_DIR}/see_also.h2m)
+file(WRITE ${include_file} "[SEE ALSO]\n.BR p4pcal (1),\n${see_also}and docs/ in the source tree (conventions.md, config.md).\n")
+# One page; a command's page is retitled p4pcal-<command> (help2man names it after the binary).
+function(write_page page name)
+  set(output ${OUTPUT_DIR}/${page}.1)
+  execute_process(COMMAND ${HELP2MAN} --no-info --no-discard-stderr --section=1 --source=p4pcal
+                          --include=${include_file} "--name=${name}" --output=${output} ${ARGN} ${TOOL}
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "help2man for ${output} failed: ${rc} ${err}")
+  endif()
+  file(READ ${output} text)
+  string(TOUPPER ${page} title)
+  string(REGEX REPLACE "\n\\.TH P4PCAL " "\n.TH ${title} " text "${text}")
+  string(REGEX REPLACE "\n\\.SH NAME\np4pcal " "\n.SH NAME\n${page} " text "${text}")
+  file(WRITE ${output} "${text}")
+endfunction()
+write_page(p4pcal "camera attitude and intrinsic calibration from planar targets, with uncertainty")
+foreach(command ${commands})
+  write_page(p4pcal-${command} "${summary_${command}}"
+             "--help-option=${command} --help" "--version-option=${command} --version")
+endforeach()
+file(REMOVE ${include_file})

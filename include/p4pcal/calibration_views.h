@@ -1,0 +1,35 @@
+// The views a calibration starts from: detections in image files, or a corners file made
+// elsewhere (corners_file.h). `p4pcal calibrate` and the Python module both read them here.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "p4pcal/calibrate.h"
+#include "p4pcal/detect.h"
+#include "p4pcal/error.h"
+#include "p4pcal/target.h"
+
+namespace p4pcal {
+
+struct CalibrationInput {
+  std::vector<CalibrationView> views;  // one per image, in input order
+  int width_px = 0, height_px = 0;     // the images' common size
+};
+
+// Detects `target` in each file on `threads` threads (`progress`, when set, is called from the
+// calling thread after each image). A failed detection is a view with its status and message
+// and no points. Every readable image must have the same size (one calibration is one camera):
+// an error naming the first that differs; also an error when no image could be read.
+StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
+                                                      const PlanarTarget& target, const DetectOptions& detect,
+                                                      int threads,
+                                                      const std::function<void(int done, int total)>& progress = nullptr);
+
+// The views of a corners file (corners_file.h); an image without a detection is a view with
+// status "not_found". Errors name the file and the line.
+StatusOr<std::vector<CalibrationView>> CalibrationViewsFromCornersFile(const std::string& path,
+                                                                       const PlanarTarget& target);
+
+}  // namespace p4pcal

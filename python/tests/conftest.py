@@ -1,0 +1,55 @@
+"""Shared fixtures: the source tree, the p4pcal binary (the C++ results the bindings are checked
+against) and the real chessboard set in data/. ctest sets P4PCAL_SOURCE_DIR, P4PCAL_BINARY and
+PYTHONPATH (python/CMakeLists.txt)."""
+import csv
+import io
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+SOURCE_DIR = pathlib.Path(os.environ.get("P4PCAL_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
+BINARY = os.environ.get("P4PCAL_BINARY", "p4pcal")
+CHESSBOARD = SOURCE_DIR / "data" / "opencv-chessboard-9x6-left"
+TARGET_SPEC = "checkerboard:9x6:25"
+
+
+def run_cli(*args, check=True):
+    """Runs the p4pcal tool; returns (exit code, stdout, stderr)."""
+    done = subprocess.run([BINARY, *map(str, args)], capture_output=True, text=True)
+    if check and done.returncode != 0:
+        raise AssertionError(f"p4pcal {' '.join(map(str, args))} exited {done.returncode}: {done.stderr}")
+    return done.returncode, done.stdout, done.stderr
+
+
+def read_csv(path):
+    """(header, rows as dicts of strings) of a CSV the tool wrote."""
+    text = pathlib.Path(path).read_text()
+    reader = csv.DictReader(io.StringIO(text))
+    return reader.fieldnames, list(reader)
+
+
+def same_cell(value, text):
+    """Whether a binding's row value is the CSV cell `text` (numbers to the last bit: both come from
+    the same double printed in its shortest round-trip form)."""
+    if text == "":
+        return value is None
+    if isinstance(value, bool):
+        return text == ("true" if value else "false")
+    if isinstance(value, (int, float)):
+        return float(text) == float(value)
+    return value == text
+
+
+def assert_rows_equal(rows, header, cli_rows):
+    assert len(rows) == len(cli_rows)
+    for row, cli_row in zip(rows, cli_rows):
+        assert list(row.keys()) == header
+        for key in header:
+            assert same_cell(row[key], cli_row[key]), (key, row[key], cli_row[key])
+
+
+@pytest.fixture(scope="session")
+def chessboard_images():
+    return sorted(str(p) for p in CHESSBOARD.glob("left*.jpg"))

@@ -1,0 +1,93 @@
+"""calibrate against the C++ tool on the real chessboard set, and the calibrated camera carried on."""
+import cv2
+import numpy as np
+import pytest
+
+import p4pcal
+from conftest import TARGET_SPEC, assert_rows_equal, read_csv, run_cli
+
+
+@pytest.fixture(scope="module")
+def target():
+    return p4pcal.target(TARGET_SPEC)
+
+
+@pytest.fixture(scope="module")
+def calibration(target, chessboard_images):
+    # One thread, as the tool's default: the same sums in the same order, so the same numbers.
+    return p4pcal.calibrate(target, chessboard_images, threads=1)
+
+
+@pytest.fixture(scope="module")
+def cli_calibration(tmp_path_factory, chessboard_images):
+    out = tmp_path_factory.mktemp("calibrate")
+    run_cli("calibrate", "--target", TARGET_SPEC, "--output", out / "camera.yaml", "--csv", out / "views.csv",
+            "--quiet", *chessboard_images)
+    return out
+
+
+def test_calibration_is_the_tools(calibration, cli_calibration):
+    fs = cv2.FileStorage(str(cli_calibration / "camera.yaml"), cv2.FILE_STORAGE_READ)
+    # One solve on the same corners: the same numbers to the file's precision (17 digits).
+    np.testing.assert_allclose(calibration.camera.K, fs.getNode("camera_matrix").mat(), rtol=1e-12)
+    np.testing.assert_allclose(calibration.camera.dist, fs.getNode("distortion_coefficients").mat().ravel(),
+                               rtol=1e-10, atol=1e-15)
+    names = [fs.getNode("intrinsics_names").at(i).string() for i in range(fs.getNode("intrinsics_names").size())]
+    assert calibration.intrinsics_names == names
+    std_dev = fs.getNode("intrinsics_std_dev").mat().ravel()
+    np.testing.assert_allclose([calibration.intrinsics_std_dev[n] for n in names], std_dev, rtol=1e-10)
+    # cv::FileStorage prints 16 significant digits: compared as correlations to 1e-14.
+    covariance, cli_covariance = calibration.intrinsics_covariance, fs.getNode("intrinsics_covariance").mat()
+    scale = np.sqrt(np.outer(np.diag(cli_covariance), np.diag(cli_covariance)))
+    assert np.all(np.abs(covariance - cli_covariance) <= 1e-14 * scale)
+    assert calibration.rms_px == pytest.approx(fs.getNode("avg_reprojection_error").real(), rel=1e-12)
+    header, cli_rows = read_csv(cli_calibration / "views.csv")
+    assert_rows_equal(calibration.views, header, cli_rows)
+
+
+def test_calibration_from_given_views_is_the_same(target, calibration, chessboard_images):
+    views = [p4pcal.detect(cv2.imread(p), target) for p in chessboard_images]
+    views[3] = None  # a view without detection is listed and left out
+    from_views = p4pcal.calibrate(target, views=views, image_size=(640, 480))
+    assert [v["status"] for v in from_views.views].count("not_found") == 1
+    # One view fewer: the same camera within its standard deviation, not to the bit.
+    for name, value in calibration.intrinsics.items():
+        assert abs(from_views.intrinsics[name] - value) < 2 * calibration.intrinsics_std_dev[name], name
+
+
+def test_calibrated_camera_carries_its_covariance_into_poses(target, calibration, chessboard_images, tmp_path):
+    path = tmp_path / "camera.yaml"
+    calibration.camera.save(str(path))
+    camera = p4pcal.load_camera(str(path))
+    assert camera.intrinsics_names == calibration.intrinsics_names
+    np.testing.assert_allclose(camera.intrinsics_covariance, calibration.intrinsics_covariance, rtol=1e-12)
+    pixels = p4pcal.detect(cv2.imread(chessboard_images[0]), target)
+    pose = p4pcal.estimate_pose(camera, target, pixels)
+    np.testing.assert_allclose(pose.covariance, pose.covariance_pixels + pose.covariance_intrinsics, rtol=1e-12)
+    without = p4pcal.estimate_pose(camera, target, pixels, intrinsics_covariance=False)
+    assert without.covariance_intrinsics is None
+    np.testing.assert_allclose(without.covariance, pose.covariance_pixels, rtol=1e-12)
+    # The budget takes the measured intrinsic errors from such a camera, as `budget --camera`.
+    code, _, _ = run_cli("budget", "--quiet", "--camera", path, "--csv", tmp_path / "b.csv")
+    header, cli_rows = read_csv(tmp_path / "b.csv")
+    assert_rows_equal(p4pcal.budget(p4pcal.seed_design(), camera=camera), header, cli_rows)
+
+
+def test_projection_uncertainty_grids(calibration):
+    grids = calibration.projection_uncertainty
+    assert len(grids) == 2 and np.isinf(grids[1]["range_mm"])
+    sigma = grids[0]["sigma_px"]
+    assert sigma.shape == (24, 32) and np.nanmin(sigma) > 0
+
+
+def test_bad_calibration_input_is_an_error(target, chessboard_images):
+    with pytest.raises(p4pcal.Error, match="3"):
+        p4pcal.calibrate(target, chessboard_images[:2])
+    with pytest.raises(ValueError, match="exactly one"):
+        p4pcal.calibrate(target)
+    with pytest.raises(ValueError, match="image_size"):
+        p4pcal.calibrate(target, views=[np.zeros((54, 2))] * 3)
+    with pytest.raises(p4pcal.Error, match="model"):
+        p4pcal.calibrate(target, chessboard_images, model="fisheye")
+    with pytest.raises(p4pcal.Error, match="view 1: .*54 points but 4"):
+        p4pcal.calibrate(target, views=[np.zeros((54, 2)), np.zeros((4, 2))], image_size=(640, 480))

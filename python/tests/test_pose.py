@@ -1,0 +1,169 @@
+"""estimate_pose, detect and pose_images against the C++ tool on the real chessboard set, against
+cv2.solvePnP on the same pixels, and their error mapping, shapes and GIL."""
+import threading
+import time
+
+import cv2
+import numpy as np
+import pytest
+
+import p4pcal
+from conftest import CHESSBOARD, TARGET_SPEC, assert_rows_equal, read_csv, run_cli
+
+CAMERA = str(CHESSBOARD / "camera.yaml")
+
+
+@pytest.fixture(scope="module")
+def camera():
+    return p4pcal.load_camera(CAMERA)
+
+
+@pytest.fixture(scope="module")
+def target():
+    return p4pcal.target(TARGET_SPEC)
+
+
+@pytest.fixture(scope="module")
+def cli_poses(tmp_path_factory, chessboard_images):
+    csv_path = tmp_path_factory.mktemp("pose") / "poses.csv"
+    run_cli("pose", "--camera", CAMERA, "--target", TARGET_SPEC, "--csv", csv_path, *chessboard_images)
+    return read_csv(csv_path)
+
+
+def test_pose_images_rows_are_the_tools_csv(camera, target, chessboard_images, cli_poses):
+    header, cli_rows = cli_poses
+    rows = p4pcal.pose_images(camera, target, chessboard_images, threads=2)
+    assert_rows_equal(rows, header, cli_rows)
+
+
+def test_pose_images_takes_a_directory_and_threads_change_nothing(camera, target, chessboard_images):
+    one = p4pcal.pose_images(camera, target, str(CHESSBOARD), threads=1)
+    two = p4pcal.pose_images(camera, target, [str(CHESSBOARD)], threads=2)
+    assert [r["image"] for r in one] == chessboard_images
+    assert one == two
+
+
+def test_pandas_takes_the_rows_with_the_csv_columns(camera, target, chessboard_images, cli_poses):
+    pandas = pytest.importorskip("pandas")
+    frame = pandas.DataFrame(p4pcal.pose_images(camera, target, chessboard_images[:3]))
+    assert list(frame.columns) == cli_poses[0]
+    assert frame["n_points"].dtype.kind == "i" and frame["ambiguous"].dtype == bool
+
+
+def test_estimate_pose_on_detected_pixels_is_the_tools_pose(camera, target, chessboard_images, cli_poses):
+    _, cli_rows = cli_poses
+    for path, cli in zip(chessboard_images, cli_rows):
+        pixels = p4pcal.detect(cv2.imread(path, cv2.IMREAD_GRAYSCALE), target)
+        assert pixels.shape == (54, 2) and pixels.dtype == np.float64
+        pose = p4pcal.estimate_pose(camera, target, pixels)
+        # The same pixels through the same code: equal to the CSV's shortest round-trip digits.
+        # cv2.imread and p4pcal's libjpeg decode are the same libjpeg-turbo; 1e-9 allows for a
+        # last-bit difference in the decoded image's corner refinement.
+        expected = [float(cli[k]) for k in ("azimuth_deg", "pitch_deg", "roll_deg")]
+        np.testing.assert_allclose(pose.attitude_deg, expected, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(pose.translation_mm, [float(cli[k]) for k in ("tx_mm", "ty_mm", "tz_mm")],
+                                   rtol=0, atol=1e-9)
+        sigma = [float(cli["sigma_" + k]) for k in ("azimuth_deg", "pitch_deg", "roll_deg", "tx_mm", "ty_mm", "tz_mm")]
+        np.testing.assert_allclose(pose.sigma, sigma, rtol=1e-9)
+        np.testing.assert_allclose(pose.rvec, [float(cli[k]) for k in ("rvec_x", "rvec_y", "rvec_z")], atol=1e-12)
+        assert pose.rms_px == pytest.approx(float(cli["rms_px"]), rel=1e-9)
+        assert pose.ambiguous == (cli["ambiguous"] == "true")
+
+
+def test_estimate_pose_agrees_with_solvepnp(camera, target, chessboard_images):
+    # Both minimise the same reprojection error through the same distortion model: their optima
+    # differ by the solvers' stopping rules only. 1e-3 sigma is far below anything the data can
+    # tell apart and far above double rounding; a wrong frame, sign or unit is many sigma.
+    for path in chessboard_images:
+        pixels = p4pcal.detect(cv2.imread(path), target)  # BGR, as cv2.imread gives
+        pose = p4pcal.estimate_pose(camera, target, pixels)
+        ok, rvec, tvec = cv2.solvePnP(target.points_mm, pixels, camera.K, camera.dist, flags=cv2.SOLVEPNP_ITERATIVE)
+        assert ok
+        ok, rvec, tvec = cv2.solvePnP(target.points_mm, pixels, camera.K, camera.dist, rvec, tvec,
+                                      useExtrinsicGuess=True, flags=cv2.SOLVEPNP_ITERATIVE)
+        sigma_t = pose.sigma[3:]
+        assert np.all(np.abs(tvec.ravel() - pose.translation_mm) < 1e-3 * sigma_t), path
+        # rvec difference as an angle, against the smallest attitude sigma (deg -> rad).
+        delta = cv2.Rodrigues(cv2.Rodrigues(rvec)[0].T @ pose.rotation)[0]
+        assert np.linalg.norm(delta) < 1e-3 * np.radians(pose.sigma[:3].min()), path
+
+
+def test_covariance_is_symmetric_with_sigma_its_diagonal(camera, target, chessboard_images):
+    pixels = p4pcal.detect(cv2.imread(chessboard_images[0]), target)
+    pose = p4pcal.estimate_pose(camera, target, pixels, pixel_sigma=0.25)
+    assert pose.covariance.shape == (6, 6)
+    # A C A^T in floating point: symmetric to rounding.
+    np.testing.assert_allclose(pose.covariance, pose.covariance.T, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(pose.sigma, np.sqrt(np.diag(pose.covariance)), rtol=1e-15)
+    assert pose.pixel_sigma_px == 0.25 and "estimated" not in pose.message
+    # A covariance scales with sigma^2: at 0.5 px four times that at 0.25 px.
+    doubled = p4pcal.estimate_pose(camera, target, pixels, pixel_sigma=0.5)
+    np.testing.assert_allclose(doubled.covariance, 4 * pose.covariance, rtol=1e-12)
+    assert pose.covariance_intrinsics is None  # the camera file has no covariance
+
+
+@pytest.mark.parametrize("estimator", ["paper", "closed_form", "refined"])
+def test_every_estimator_is_reachable(camera, target, chessboard_images, estimator):
+    pixels = p4pcal.detect(cv2.imread(chessboard_images[0]), target)
+    pose = p4pcal.estimate_pose(camera, target, pixels, estimator=estimator)
+    assert pose.estimator == estimator
+    refined = p4pcal.estimate_pose(camera, target, pixels)
+    # The closed forms are within a few of their sigma of the refined optimum on real corners.
+    assert np.all(np.abs(pose.attitude_deg - refined.attitude_deg) < 5 * pose.sigma[:3])
+
+
+def test_errors_map_to_exceptions(camera, target, tmp_path):
+    with pytest.raises(p4pcal.DetectionError) as error:
+        p4pcal.detect(np.full((480, 640), 128, np.uint8), target)
+    assert error.value.status == "not_found" and "9x6" in error.value.reason
+    assert isinstance(error.value, p4pcal.Error) and isinstance(error.value, RuntimeError)
+    with pytest.raises(p4pcal.Error, match="54 points but 10 image points"):
+        p4pcal.estimate_pose(camera, target, np.zeros((10, 2)))
+    with pytest.raises(p4pcal.Error, match="estimator"):
+        p4pcal.estimate_pose(camera, target, np.zeros((54, 2)), estimator="fastest")
+    with pytest.raises(ValueError, match="^pixel_sigma: "):
+        p4pcal.estimate_pose(camera, target, np.zeros((54, 2)), pixel_sigma=-1)
+    with pytest.raises(p4pcal.Error, match="no_such_dir"):
+        p4pcal.pose_images(camera, target, [str(tmp_path / "no_such_dir")])
+
+
+def test_a_bad_image_in_a_batch_is_reported_and_the_rest_go_on(camera, target, chessboard_images, tmp_path):
+    corrupt = tmp_path / "corrupt.jpg"
+    corrupt.write_bytes(open(chessboard_images[0], "rb").read()[:2000])
+    rows = p4pcal.pose_images(camera, target, [chessboard_images[0], str(corrupt), chessboard_images[1]])
+    assert [r["status"] for r in rows] == ["ok", "unreadable", "ok"]
+    assert "JPEG" in rows[1]["message"] and rows[1]["azimuth_deg"] is None
+    poses = p4pcal.pose_images(camera, target, [str(corrupt)], as_rows=False)
+    assert not poses[0].ok and poses[0].status == "unreadable"
+    with pytest.raises(p4pcal.Error, match="corrupt.jpg: unreadable"):
+        poses[0].attitude_deg
+
+
+def test_shapes_and_dtypes_are_checked(camera, target):
+    with pytest.raises(ValueError, match="^pixels: .*shape \\(54, 3\\)"):
+        p4pcal.estimate_pose(camera, target, np.zeros((54, 3)))
+    with pytest.raises(ValueError, match="^pixels: .*shape \\(108,\\)"):
+        p4pcal.estimate_pose(camera, target, np.zeros(108))
+    with pytest.raises(ValueError, match="^image: .*uint8.*float64"):
+        p4pcal.detect(np.zeros((480, 640)), target)
+    with pytest.raises(ValueError, match="^image: .*shape \\(480, 640, 2\\)"):
+        p4pcal.detect(np.zeros((480, 640, 2), np.uint8), target)
+
+
+def test_the_gil_is_released_during_a_long_call(camera, target, chessboard_images):
+    # A batch runs in a worker thread; the main thread sleeps a little and then notes when it woke.
+    # Holding the GIL, the worker would keep the main thread asleep until its call returned; with
+    # the GIL released the main thread wakes while the batch is still running. The batch (13 images
+    # eight times, about half a second) is long against the 50 ms sleep.
+    finished = {}
+
+    def batch():
+        p4pcal.pose_images(camera, target, chessboard_images * 8, threads=1)
+        finished["at"] = time.perf_counter()
+
+    worker = threading.Thread(target=batch)
+    worker.start()
+    time.sleep(0.05)
+    woke = time.perf_counter()
+    worker.join()
+    assert woke < finished["at"] - 0.1, "the main thread did not run during pose_images"
