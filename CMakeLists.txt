@@ -84,6 +84,7 @@ add_library(p4pcal
   src/report.cc
   src/simulate.cc
   src/target.cc
+  src/target_comparison.cc
   src/yaml_sections.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   ${PROJECT_BINARY_DIR}/generated/version.cc)

@@ -122,7 +122,7 @@ void BM_SeedBatch(benchmark::State& state) {
   options.pixel_sigma_px = 0.3;
   const PlanarTarget square = MakeSquareTarget(450, 40).value();
   for (const ImagePose& p : EstimateImagePoses(images, camera, square, options)) {
-    if (p.status != DetectionStatus::kOk) {
+    if (!p.ok()) {
       state.SkipWithError((p.image + ": " + p.message).c_str());
       return;
     }

@@ -255,9 +255,9 @@ struct Design {
 struct PoseResult {
   ImagePose pose;
 
-  bool ok() const { return pose.status == DetectionStatus::kOk; }
+  bool ok() const { return pose.ok(); }
   void RequireOk() const {
-    if (!ok()) throw StatusError(pose.image + ": " + DetectionStatusName(pose.status) + ": " + pose.message);
+    if (!ok()) throw StatusError(pose.image + ": " + pose.StatusName() + ": " + pose.message);
   }
   Eigen::Vector3d Attitude() const {
     const auto& a = pose.estimate.attitude;
@@ -562,7 +562,8 @@ PYBIND11_MODULE(p4pcal, m) {
   py::class_<PoseResult>(m, "Pose", "A pose camera_from_target with its uncertainty (angles deg, lengths mm).")
       .def_property_readonly("ok", &PoseResult::ok)
       .def_property_readonly("image", [](const PoseResult& r) { return r.pose.image; })
-      .def_property_readonly("status", [](const PoseResult& r) { return DetectionStatusName(r.pose.status); })
+      .def_property_readonly("status", [](const PoseResult& r) { return r.pose.StatusName(); },
+                             "ok, the detection's status (not_found, unreadable, ...) or estimation_failed")
       .def_property_readonly("message", [](const PoseResult& r) { return r.pose.message; })
       .def_property_readonly("estimator", [](const PoseResult& r) { return EstimatorName(r.pose.estimate.estimator); })
       .def_property_readonly("attitude_deg", [](const PoseResult& r) { r.RequireOk(); return ToVector(r.Attitude()); },
@@ -600,7 +601,7 @@ PYBIND11_MODULE(p4pcal, m) {
       .def_property_readonly("reprojected_px", [](const PoseResult& r) { return PointsArray(r.pose.reprojected); },
                              "the target points reprojected at the estimate, n x 2")
       .def("__repr__", [](const PoseResult& r) {
-        if (!r.ok()) return "<p4pcal.Pose " + std::string(DetectionStatusName(r.pose.status)) + ": " + r.pose.message + ">";
+        if (!r.ok()) return "<p4pcal.Pose " + std::string(r.pose.StatusName()) + ": " + r.pose.message + ">";
         const Eigen::Vector3d a = r.Attitude();
         const Eigen::Vector3d& t = r.pose.estimate.camera_from_target.translation_mm;
         return "<p4pcal.Pose attitude_deg=(" + FormatNumber(a(0), 7) + ", " + FormatNumber(a(1), 7) + ", " +

@@ -14,7 +14,7 @@
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 
-#include "p4pcal/closed_form.h"
+#include "p4pcal/estimator.h"
 #include "p4pcal/io.h"
 #include "projection.h"
 
@@ -368,13 +368,8 @@ double StartPoses(const Intrinsics& camera, Problem* problem) {
     PlanarTarget sub;
     sub.type = TargetType::kPoints;
     sub.points_mm = p.xy_mm;
-    std::vector<Eigen::Vector2d> normalized;
-    for (const Eigen::Vector2d& px : p.pixels_px) {
-      StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, px);
-      if (!k.ok()) return std::numeric_limits<double>::infinity();
-      normalized.push_back(*k);
-    }
-    StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kNearestRotation, sub, normalized);
+    // The start `pose` uses: the one pose entry point with the closed form (estimator.h).
+    StatusOr<PoseEstimate> s = EstimatePose(camera, sub, p.pixels_px, EstimatorOptionsFor(Estimator::kClosedForm));
     if (!s.ok()) return std::numeric_limits<double>::infinity();
     problem->poses[v] = internal::PoseParameters(s->camera_from_target);
     StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, s->camera_from_target, sub);

@@ -36,7 +36,6 @@ const char* DetectionStatusName(DetectionStatus status) {
     case DetectionStatus::kTooFewPoints: return "too_few_points";
     case DetectionStatus::kSizeMismatch: return "size_mismatch";
     case DetectionStatus::kUnsupported: return "unsupported";
-    case DetectionStatus::kEstimationFailed: return "estimation_failed";
   }
   return "unknown";
 }

@@ -25,7 +25,7 @@ bool IsImageFile(const std::filesystem::path& p) {
   return false;
 }
 
-ImagePose Failed(ImagePose pose, DetectionStatus status, const std::string& message) {
+ImagePose Failed(ImagePose pose, PoseStatus status, const std::string& message) {
   pose.status = status;
   pose.message = message;
   return pose;
@@ -41,6 +41,15 @@ Status ImagePoseOptions::Validate() const {
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
   if (Status s = detect.Validate(); !s.ok()) return s;
   return refine.Validate();
+}
+
+const char* ImagePose::StatusName() const {
+  switch (status) {
+    case PoseStatus::kOk: return "ok";
+    case PoseStatus::kDetectionFailed: return DetectionStatusName(detection.status);
+    case PoseStatus::kEstimationFailed: return "estimation_failed";
+  }
+  return "unknown";
 }
 
 StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::string>& paths) {
@@ -126,7 +135,7 @@ ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target
   pose.image = image;
   pose.detection = std::move(detection);
   if (pose.detection.status != DetectionStatus::kOk) {
-    return Failed(pose, pose.detection.status, pose.detection.message);
+    return Failed(pose, PoseStatus::kDetectionFailed, pose.detection.message);
   }
   pose.points_px = pose.detection.pixels;
   if (pose.detection.circles) RemoveCircleBias(camera, target, options, &pose);
@@ -141,7 +150,7 @@ ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target
   estimator.refine.pixel_sigma_px = ViewSigma(target, options, &note);
   estimator.covariance = true;
   StatusOr<PoseEstimate> estimate = EstimatePose(camera, target, pixels, estimator);
-  if (!estimate.ok()) return Failed(pose, DetectionStatus::kEstimationFailed, estimate.status().message());
+  if (!estimate.ok()) return Failed(pose, PoseStatus::kEstimationFailed, estimate.status().message());
   pose.estimate = *estimate;
   pose.refined = *estimate->refined;
   // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
@@ -176,7 +185,7 @@ ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target
   if (pose.detection.circles) {
     note += "; perspective bias of circle centres removed (largest " + FormatNumber(pose.circle_bias_px, 3) + " px)";
   }
-  pose.status = DetectionStatus::kOk;
+  pose.status = PoseStatus::kOk;
   pose.message = pose.detection.message.empty() && note.rfind("; ", 0) == 0 ? note.substr(2)
                                                                            : pose.detection.message + note;
   if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
@@ -202,9 +211,8 @@ std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
   std::ostringstream out;
   out << kPoseCsvHeader << "\n";
   for (const ImagePose& p : poses) {
-    out << CsvField(p.image) << ',' << DetectionStatusName(p.status) << ','
-        << (p.status == DetectionStatus::kOk ? std::to_string(p.points_px.size()) : "0");
-    if (p.status == DetectionStatus::kOk) {
+    out << CsvField(p.image) << ',' << p.StatusName() << ',' << (p.ok() ? std::to_string(p.points_px.size()) : "0");
+    if (p.ok()) {
       const Attitude& a = p.estimate.attitude;
       const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
       out << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ',' << FormatNumber(DegFromRad(a.pitch_rad))
@@ -256,9 +264,9 @@ std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
   for (const ImagePose& p : poses) {
     out << YAML::BeginMap;
     out << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << p.image;
-    out << YAML::Key << "status" << YAML::Value << DetectionStatusName(p.status);
+    out << YAML::Key << "status" << YAML::Value << p.StatusName();
     out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << p.message;
-    if (p.status == DetectionStatus::kOk) {
+    if (p.ok()) {
       const Attitude& a = p.estimate.attitude;
       const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
       out << YAML::Key << "estimator" << YAML::Value << EstimatorName(p.estimate.estimator);

@@ -93,53 +93,61 @@ Status RenderOptions::Validate() const {
   return Status::Ok();
 }
 
-static StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const PlanarTarget& target,
-                                               const Pose& camera_from_target, const RenderOptions& options) {
-  if (Status s = options.Validate(); !s.ok()) return s;
-  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
-  if (camera.width_px > 20000 || camera.height_px > 20000) return Status::Error("image too large to render");
-  RenderedImage out;
-  StatusOr<std::vector<Eigen::Vector2d>> truth = ProjectTarget(camera, camera_from_target, target);
-  if (!truth.ok()) return truth.status();
-  out.truth_px = *truth;
-  const int w = camera.width_px, h = camera.height_px;
+namespace {
+
+// Where the ray through an image position meets the target plane.
+class RayToTarget {
+ public:
   // Undistorted normalized coordinates at pixel corners (u - 1/2, v - 1/2): by Newton on a grid
   // every kStep pixels, interpolated bilinearly in between and inside pixels. Without
   // distortion the map is affine and interpolation exact; with it the error grows as kStep^2:
   // measured against Newton at random points, at most 9e-4 px with kStep = 4 and so ~2.3e-4 px
   // with 2 for a strongly distorted camera (k1 = -0.21): 100 times below the 0.03 px that
   // detection is held to.
-  constexpr int kStep = 2;
-  const int gw = (w + kStep) / kStep + 1, gh = (h + kStep) / kStep + 1;
-  std::vector<Eigen::Vector2d> grid(static_cast<size_t>(gw) * gh);
-  for (int j = 0; j < gh; ++j) {
-    for (int i = 0; i < gw; ++i) {
-      StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, {i * kStep - 0.5, j * kStep - 0.5});
-      grid[j * gw + i] = k.ok() ? *k : Eigen::Vector2d(NAN, NAN);
+  RayToTarget(const Intrinsics& camera, const Pose& camera_from_target)
+      : gw_((camera.width_px + kStep) / kStep + 1), gh_((camera.height_px + kStep) / kStep + 1),
+        grid_(static_cast<size_t>(gw_) * gh_) {
+    for (int j = 0; j < gh_; ++j) {
+      for (int i = 0; i < gw_; ++i) {
+        StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, {i * kStep - 0.5, j * kStep - 0.5});
+        grid_[j * gw_ + i] = k.ok() ? *k : Eigen::Vector2d(NAN, NAN);
+      }
     }
+    Eigen::Matrix3d hom;
+    hom << camera_from_target.rotation.col(0), camera_from_target.rotation.col(1), camera_from_target.translation_mm;
+    inv_ = hom.inverse();
   }
+
   // k at any image position (x, y) (pixel-centre coordinates), interpolated on the grid.
-  auto k_at = [&](double x, double y) {
-    const double gx = std::clamp((x + 0.5) / kStep, 0.0, gw - 1.000001);
-    const double gy = std::clamp((y + 0.5) / kStep, 0.0, gh - 1.000001);
+  Eigen::Vector2d KAt(double x, double y) const {
+    const double gx = std::clamp((x + 0.5) / kStep, 0.0, gw_ - 1.000001);
+    const double gy = std::clamp((y + 0.5) / kStep, 0.0, gh_ - 1.000001);
     const int i = static_cast<int>(gx), j = static_cast<int>(gy);
     const double a = gx - i, b = gy - j;
-    return Eigen::Vector2d((1 - a) * (1 - b) * grid[j * gw + i] + a * (1 - b) * grid[j * gw + i + 1] +
-                           (1 - a) * b * grid[(j + 1) * gw + i] + a * b * grid[(j + 1) * gw + i + 1]);
-  };
+    return Eigen::Vector2d((1 - a) * (1 - b) * grid_[j * gw_ + i] + a * (1 - b) * grid_[j * gw_ + i + 1] +
+                           (1 - a) * b * grid_[(j + 1) * gw_ + i] + a * b * grid_[(j + 1) * gw_ + i + 1]);
+  }
   // Target coordinates of a ray: X ~ H^-1 (k, 1) with H = [r1 r2 t]; rays that meet the plane
   // behind the camera see background.
-  Eigen::Matrix3d hom;
-  hom << camera_from_target.rotation.col(0), camera_from_target.rotation.col(1), camera_from_target.translation_mm;
-  const Eigen::Matrix3d inv = hom.inverse();
-  auto target_point = [&](double x, double y, Eigen::Vector2d* X) {
-    const Eigen::Vector2d k = k_at(x, y);
-    const Eigen::Vector3d p = inv * Eigen::Vector3d(k(0), k(1), 1.0);
+  bool TargetPoint(double x, double y, Eigen::Vector2d* X) const {
+    const Eigen::Vector2d k = KAt(x, y);
+    const Eigen::Vector3d p = inv_ * Eigen::Vector3d(k(0), k(1), 1.0);
     if (!(p(2) > 0) || !p.allFinite()) return false;  // depth along the ray must be positive
     *X = p.head<2>() / p(2);
     return true;
-  };
-  const Pattern pattern(target);
+  }
+
+ private:
+  static constexpr int kStep = 2;
+  int gw_, gh_;
+  std::vector<Eigen::Vector2d> grid_;
+  Eigen::Matrix3d inv_;
+};
+
+// The image in DN (float), before blur and noise: each pixel the mean of its supersamples, a
+// whole block or pixel at once where the pattern is uniform over it.
+cv::Mat ShadeDn(const RayToTarget& rays, const Pattern& pattern, const RenderOptions& options, int w, int h) {
+  const auto target_point = [&](double x, double y, Eigen::Vector2d* X) { return rays.TargetPoint(x, y, X); };
   // Reflectance label (0 dark, 1 light, 0.5 background) to DN; pixels average DN, not labels.
   auto dn_of = [&](double label) {
     return label == 0.0 ? options.dark_dn : label == 1.0 ? options.light_dn : options.background_dn;
@@ -198,16 +206,39 @@ static StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const P
       }
     }
   }
+  return dn;
+}
+
+// Optical blur and sensor noise, in place.
+void AddBlurAndNoise(const RenderOptions& options, cv::Mat& dn) {
   if (options.blur_sigma_px > 0) cv::GaussianBlur(dn, dn, cv::Size(0, 0), options.blur_sigma_px);
   if (options.noise_dn > 0) {
-    cv::Mat noise(h, w, CV_32F);
+    cv::Mat noise(dn.rows, dn.cols, CV_32F);
     cv::RNG rng(options.seed);
     rng.fill(noise, cv::RNG::NORMAL, 0.0, options.noise_dn);
     dn += noise;
   }
+}
+
+StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const PlanarTarget& target,
+                                        const Pose& camera_from_target, const RenderOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  if (camera.width_px > 20000 || camera.height_px > 20000) return Status::Error("image too large to render");
+  RenderedImage out;
+  StatusOr<std::vector<Eigen::Vector2d>> truth = ProjectTarget(camera, camera_from_target, target);
+  if (!truth.ok()) return truth.status();
+  out.truth_px = *truth;
+  const int w = camera.width_px, h = camera.height_px;
+  const RayToTarget rays(camera, camera_from_target);
+  const Pattern pattern(target);
+  cv::Mat dn = ShadeDn(rays, pattern, options, w, h);
+  AddBlurAndNoise(options, dn);
   dn.convertTo(out.image, CV_8U);  // rounds and saturates to 0..255
   return out;
 }
+
+}  // namespace
 
 StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarget& target,
                                      const Pose& camera_from_target, const RenderOptions& options) {

@@ -164,7 +164,7 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
   const bool grid = kind == "checkerboard" || kind == "circles" || kind == "acircles";
   if (grid || kind == "square") {
     auto bad = [&](const std::string& why) {
-      return Status::Error("target spec '" + spec + "': " + why + " (" + kTargetSpecHelp + ")");
+      return Status::Error("target spec '" + spec + "': " + why);
     };
     if (kind == "square") {
       double side = 0, marker = 0;
@@ -202,8 +202,9 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
   // A YAML target file.
   StatusOr<std::string> text = ReadFile(spec);
   if (!text.ok()) {
-    return Status::Error("target spec '" + spec + "' is neither a spec string (" + kTargetSpecHelp +
-                         ") nor a readable file");
+    return Status::Error("target spec '" + spec +
+                         "' is neither a spec string (checkerboard:, circles:, acircles:, square:) nor a readable file: " +
+                         text.status().message());
   }
   try {
     StatusOr<YAML::Node> document = internal::LoadSingleDocument(*text, spec);

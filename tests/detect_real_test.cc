@@ -65,7 +65,7 @@ TEST(DetectReal, NeverFewerViewsThanBareOpenCvOnTheRealSets) {
   const std::vector<ImagePose> poses = EstimateImagePoses(Images("circles-asym-4x11-left"), camera,
                                                           MakeAsymmetricCirclesTarget(4, 11, 20, false).value(), {});
   const int ok = static_cast<int>(std::count_if(poses.begin(), poses.end(),
-                                                [](const ImagePose& p) { return p.status == DetectionStatus::kOk; }));
+                                                [](const ImagePose& p) { return p.ok(); }));
   EXPECT_EQ(ok, 25);
 }
 

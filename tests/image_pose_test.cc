@@ -48,7 +48,7 @@ TEST(ImagePose, RealSetMatchesOpenCvSolvePnP) {
   std::vector<cv::Point3d> object;
   for (const auto& p : board.points_mm) object.emplace_back(p(0), p(1), 0);
   for (const ImagePose& p : poses) {
-    ASSERT_EQ(p.status, DetectionStatus::kOk) << p.image << ": " << p.message;
+    ASSERT_TRUE(p.ok()) << p.image << ": " << p.message;
     std::vector<cv::Point2d> image;
     for (const auto& px : p.detection.pixels) image.emplace_back(px(0), px(1));
     cv::Vec3d rvec, tvec;
@@ -72,7 +72,7 @@ TEST(ImagePose, EdgeCornersOfLeft02AndLeft13) {
   options.detect.chessboard = ChessboardDetector::kClassic;
   for (const char* name : {"/left02.jpg", "/left13.jpg"}) {
     const ImagePose p = EstimateImagePose(kSet + name, camera, Board(), options);
-    ASSERT_EQ(p.status, DetectionStatus::kOk) << p.message;
+    ASSERT_TRUE(p.ok()) << p.message;
     for (size_t i = 0; i < p.reprojected.size(); ++i) {
       EXPECT_LT((p.reprojected[i] - p.detection.pixels[i]).norm(), 1.0) << name << " corner " << i + 1;
     }
@@ -92,6 +92,29 @@ TEST(ImagePose, ThreadsKeepOrderAndResults) {
   }
 }
 
+// A detection from which no pose can be estimated is its own status, not a detection status
+// (issue 9: kEstimationFailed left DetectionStatus): the detection stays "ok".
+TEST(ImagePose, EstimationFailureIsNotADetectionStatus) {
+  Detection detection;
+  detection.status = DetectionStatus::kOk;
+  detection.pixels.assign(Board().size(), Eigen::Vector2d(320, 240));  // every point on one pixel
+  const ImagePose pose = PoseFromDetection(SetCamera(), Board(), detection, {}, "one_pixel");
+  EXPECT_FALSE(pose.ok());
+  EXPECT_EQ(pose.status, PoseStatus::kEstimationFailed);
+  EXPECT_EQ(pose.detection.status, DetectionStatus::kOk);
+  EXPECT_STREQ(pose.StatusName(), "estimation_failed");
+  EXPECT_FALSE(pose.message.empty());
+  const std::string csv = ImagePosesCsv({pose});
+  EXPECT_NE(csv.find("\none_pixel,estimation_failed,0,"), std::string::npos) << csv;
+  // A detection that failed keeps its own status name.
+  detection.status = DetectionStatus::kNotFound;
+  detection.message = "no board";
+  const ImagePose missed = PoseFromDetection(SetCamera(), Board(), detection, {});
+  EXPECT_EQ(missed.status, PoseStatus::kDetectionFailed);
+  EXPECT_STREQ(missed.StatusName(), "not_found");
+  EXPECT_EQ(missed.message, "no board");
+}
+
 // Each bad input gets its status and reason; the good image among them is unaffected.
 TEST(ImagePose, BadImagesAreReportedAndTheBatchGoesOn) {
   const auto dir = p4pcal::testing::TempDir("bad_images");
@@ -109,15 +132,15 @@ TEST(ImagePose, BadImagesAreReportedAndTheBatchGoesOn) {
   const auto poses = EstimateImagePoses(images, camera, Board(), {});
   ASSERT_EQ(poses.size(), images.size());
   const ImagePose alone = EstimateImagePose(good, camera, Board(), {});
-  EXPECT_EQ(poses[2].status, DetectionStatus::kOk);
+  EXPECT_TRUE(poses[2].ok());
   EXPECT_EQ(poses[2].estimate.camera_from_target.rotation, alone.estimate.camera_from_target.rotation);
-  EXPECT_EQ(poses[0].status, DetectionStatus::kUnreadable);
+  EXPECT_EQ(poses[0].detection.status, DetectionStatus::kUnreadable);
   EXPECT_NE(poses[0].message.find("truncated JPEG"), std::string::npos);
   EXPECT_NE(poses[1].message.find("empty file"), std::string::npos);
-  EXPECT_EQ(poses[1].status, DetectionStatus::kUnreadable);
-  EXPECT_EQ(poses[3].status, DetectionStatus::kUnreadable);
-  EXPECT_EQ(poses[4].status, DetectionStatus::kNotFound);
-  EXPECT_EQ(poses[5].status, DetectionStatus::kSizeMismatch);
+  EXPECT_EQ(poses[1].detection.status, DetectionStatus::kUnreadable);
+  EXPECT_EQ(poses[3].detection.status, DetectionStatus::kUnreadable);
+  EXPECT_EQ(poses[4].detection.status, DetectionStatus::kNotFound);
+  EXPECT_EQ(poses[5].detection.status, DetectionStatus::kSizeMismatch);
   EXPECT_NE(poses[5].message.find("320x240"), std::string::npos);
   for (const ImagePose& p : poses) EXPECT_FALSE(p.message.empty()) << p.image;
   // The CSV keeps every row, with the documented header.

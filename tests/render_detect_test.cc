@@ -201,7 +201,7 @@ TEST(RenderDetect, ReportedCovarianceIsHonest) {
     const std::string path = (dir / ("view" + std::to_string(i) + ".png")).string();
     ASSERT_TRUE(cv::imwrite(path, r.image));
     const ImagePose p = EstimateImagePose(path, camera, board, {});
-    ASSERT_EQ(p.status, DetectionStatus::kOk) << "view " << i << ": " << p.message;
+    ASSERT_TRUE(p.ok()) << "view " << i << ": " << p.message;
     ASSERT_TRUE(p.has_covariance);
     Vector6d truth_q;
     truth_q << truth.attitude().Vector(), truth.translation_mm;

@@ -51,15 +51,72 @@ Status SaveOverlay(const ImagePose& pose, const std::string& dir, double gain) {
   return Status::Ok();
 }
 
-}  // namespace
 
-int RunPose(const std::vector<std::string>& args) {
-  std::string camera_path, target_spec, images, csv, output, sigma_text = "auto", estimator = "refined",
-                                                              overlays, detector = "auto",
-              intrinsics_covariance = "on";
+// The flags' values, as given.
+struct PoseFlags {
+  std::string camera_path, target_spec, images, csv, output, sigma_text = "auto", estimator = "refined", overlays,
+      detector = "auto", intrinsics_covariance = "on";
   int threads = 1;
   double fallback_sigma = 0.3, gain = 50;
   bool quiet = false;
+  std::vector<std::string> more_images;
+};
+
+// The estimation options from the flags; a usage error names the flag.
+Status OptionsFromFlags(const PoseFlags& f, ImagePoseOptions* options) {
+  options->threads = f.threads;
+  options->fallback_sigma_px = f.fallback_sigma;
+  if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
+  StatusOr<Estimator> e = ParseEstimator(f.estimator);
+  if (!e.ok()) return e.status().WithContext("--estimator");
+  options->estimator = *e;
+  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
+  if (!chessboard.ok()) return chessboard.status().WithContext("--detector");
+  options->detect.chessboard = *chessboard;
+  if (f.intrinsics_covariance != "on" && f.intrinsics_covariance != "off") {
+    return Status::Error("--intrinsics-covariance: expected on or off, got '" + f.intrinsics_covariance + "'");
+  }
+  return options->Validate();
+}
+
+// Failed images on stderr, overlays of the others; the number that succeeded.
+int ReportImages(const std::vector<ImagePose>& poses, const PoseFlags& f) {
+  int succeeded = 0;
+  for (const ImagePose& p : poses) {
+    if (!p.ok()) {
+      std::fprintf(stderr, "p4pcal pose: %s: %s: %s\n", p.image.c_str(), p.StatusName(), p.message.c_str());
+      continue;
+    }
+    ++succeeded;
+    if (!f.overlays.empty()) {
+      if (Status s = SaveOverlay(p, f.overlays, f.gain); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
+    }
+  }
+  return succeeded;
+}
+
+void PrintTable(const std::vector<ImagePose>& poses, int succeeded) {
+  std::printf("%-28s %-14s %9s %9s %9s %9s %9s %9s %8s\n", "image", "status", "azimuth", "pitch", "roll", "sigma_az",
+              "sigma_pi", "sigma_ro", "rms_px");
+  for (const ImagePose& p : poses) {
+    const std::string name = std::filesystem::path(p.image).filename().string();
+    if (!p.ok()) {
+      std::printf("%-28s %-14s\n", name.c_str(), p.StatusName());
+      continue;
+    }
+    const Attitude& a = p.estimate.attitude;
+    const Vector6d s = p.has_covariance ? p.covariance.Sigmas() : Vector6d::Zero();
+    std::printf("%-28s %-14s %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", name.c_str(), "ok",
+                DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad), DegFromRad(s(0)),
+                DegFromRad(s(1)), DegFromRad(s(2)), p.rms_px);
+  }
+  std::printf("%d of %zu images succeeded (angles and sigmas in deg)\n", succeeded, poses.size());
+}
+
+}  // namespace
+
+int RunPose(const std::vector<std::string>& args) {
+  PoseFlags f;
   FlagParser flags("pose",
                    "Per image of a planar target: detection, closed form, refinement and covariance:\n"
                    "the seed's azimuth, pitch, roll (deg), the translation of camera_from_target (in\n"
@@ -67,99 +124,57 @@ int RunPose(const std::vector<std::string>& args) {
                    "Images: files, directories (sorted) or quoted glob patterns, after --images.\n"
                    "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
                    "Exit status: 0 when at least one image succeeded, 1 when none did.");
-  flags.AddString("camera", &camera_path, "camera file: OpenCV FileStorage YAML, ROS camera_info YAML or p4pcal YAML (required)");
-  flags.AddString("target", &target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
-  flags.AddString("images", &images, "image file, directory or glob; more may follow as plain arguments (required)");
-  flags.AddString("csv", &csv, "write one row per image here (angles deg, lengths mm, px)");
-  flags.AddString("output", &output, "write YAML with the full 6x6 covariance, points and mirror pose here");
-  flags.AddString("pixel-sigma", &sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
-  flags.AddDouble("fallback-sigma", &fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
-  flags.AddString("estimator", &estimator, "refined, closed_form or paper");
-  flags.AddString("intrinsics-covariance", &intrinsics_covariance,
+  flags.AddString("camera", &f.camera_path, "camera file: OpenCV FileStorage YAML, ROS camera_info YAML or p4pcal YAML (required)");
+  flags.AddString("target", &f.target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
+  flags.AddString("images", &f.images, "image file, directory or glob; more may follow as plain arguments (required)");
+  flags.AddString("csv", &f.csv, "write one row per image here (angles deg, lengths mm, px)");
+  flags.AddString("output", &f.output, "write YAML with the full 6x6 covariance, points and mirror pose here");
+  flags.AddString("pixel-sigma", &f.sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
+  flags.AddDouble("fallback-sigma", &f.fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
+  flags.AddString("estimator", &f.estimator, "refined, closed_form or paper");
+  flags.AddString("intrinsics-covariance", &f.intrinsics_covariance,
                   "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
-  flags.AddString("detector", &detector, "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags.AddInt("threads", &threads, "worker threads (results keep the input order)");
-  flags.AddString("save-overlays", &overlays, "directory for overlays: detected, reprojected, residuals magnified");
-  flags.AddDouble("overlay-gain", &gain, "residual magnification in overlays");
-  flags.AddBool("quiet", &quiet, "no summary on stdout");
-  std::vector<std::string> more_images;
-  if (Status s = flags.Parse(args, &more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
+  flags.AddString("detector", &f.detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags.AddInt("threads", &f.threads, "worker threads (results keep the input order)");
+  flags.AddString("save-overlays", &f.overlays, "directory for overlays: detected, reprojected, residuals magnified");
+  flags.AddDouble("overlay-gain", &f.gain, "residual magnification in overlays");
+  flags.AddBool("quiet", &f.quiet, "no summary on stdout");
+  if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
-  if (camera_path.empty() || target_spec.empty() || (images.empty() && more_images.empty())) {
+  if (f.camera_path.empty() || f.target_spec.empty() || (f.images.empty() && f.more_images.empty())) {
     return Fail("pose", "--camera, --target and --images are required (see p4pcal pose --help)", kExitUsage);
   }
   ImagePoseOptions options;
-  options.threads = threads;
-  options.fallback_sigma_px = fallback_sigma;
-  if (Status s = ParsePixelSigma(sigma_text, &options.pixel_sigma_px); !s.ok()) return Fail("pose", s.message(), kExitUsage);
-  StatusOr<Estimator> e = ParseEstimator(estimator);
-  if (!e.ok()) return Fail("pose", "--estimator: " + e.status().message(), kExitUsage);
-  options.estimator = *e;
-  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(detector);
-  if (!chessboard.ok()) return Fail("pose", "--detector: " + chessboard.status().message(), kExitUsage);
-  options.detect.chessboard = *chessboard;
-  if (Status s = options.Validate(); !s.ok()) return Fail("pose", s.message(), kExitUsage);
-
-  if (intrinsics_covariance != "on" && intrinsics_covariance != "off") {
-    return Fail("pose", "--intrinsics-covariance: expected on or off, got '" + intrinsics_covariance + "'", kExitUsage);
-  }
-  for (const std::string* path : {&csv, &output}) {
+  if (Status s = OptionsFromFlags(f, &options); !s.ok()) return Fail("pose", s.message(), kExitUsage);
+  for (const std::string* path : {&f.csv, &f.output}) {
     if (path->empty()) continue;
     if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("pose", s.message(), kExitFailure);
   }
-  StatusOr<CameraFile> camera_file = LoadCameraFileWithCalibration(camera_path);
+  StatusOr<CameraFile> camera_file = LoadCameraFileWithCalibration(f.camera_path);
   if (!camera_file.ok()) return Fail("pose", camera_file.status().message(), kExitFailure);
-  const Intrinsics* camera = &camera_file->camera;
-  if (camera_file->calibration && intrinsics_covariance == "on") {
+  if (camera_file->calibration && f.intrinsics_covariance == "on") {
     options.intrinsics_covariance = camera_file->calibration->FullCovariance();
   }
-  StatusOr<PlanarTarget> target = ParseTargetSpec(target_spec);
+  StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
-  std::vector<std::string> paths = more_images;
-  if (!images.empty()) paths.insert(paths.begin(), images);
+  std::vector<std::string> paths = f.more_images;
+  if (!f.images.empty()) paths.insert(paths.begin(), f.images);
   StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
   if (!files.ok()) return Fail("pose", files.status().message(), kExitFailure);
-  if (!overlays.empty()) {
+  if (!f.overlays.empty()) {
     std::error_code ec;
-    std::filesystem::create_directories(overlays, ec);
-    if (ec) return Fail("pose", overlays + ": cannot create directory: " + ec.message(), kExitFailure);
+    std::filesystem::create_directories(f.overlays, ec);
+    if (ec) return Fail("pose", f.overlays + ": cannot create directory: " + ec.message(), kExitFailure);
   }
   options.progress = TerminalProgress("pose", "images");
-  const std::vector<ImagePose> poses = EstimateImagePoses(*files, *camera, *target, options);
+  const std::vector<ImagePose> poses = EstimateImagePoses(*files, camera_file->camera, *target, options);
 
-  int succeeded = 0;
-  for (const ImagePose& p : poses) {
-    if (p.status != DetectionStatus::kOk) {
-      std::fprintf(stderr, "p4pcal pose: %s: %s: %s\n", p.image.c_str(), DetectionStatusName(p.status),
-                   p.message.c_str());
-      continue;
-    }
-    ++succeeded;
-    if (!overlays.empty()) {
-      if (Status s = SaveOverlay(p, overlays, gain); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
-    }
-  }
+  const int succeeded = ReportImages(poses, f);
   std::vector<std::pair<std::string, std::string>> outputs;
-  if (!csv.empty()) outputs.emplace_back(csv, ImagePosesCsv(poses));
-  if (!output.empty()) outputs.emplace_back(output, ImagePosesYaml(poses));
+  if (!f.csv.empty()) outputs.emplace_back(f.csv, ImagePosesCsv(poses));
+  if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(poses));
   if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  if (!quiet) {
-    std::printf("%-28s %-14s %9s %9s %9s %9s %9s %9s %8s\n", "image", "status", "azimuth", "pitch", "roll",
-                "sigma_az", "sigma_pi", "sigma_ro", "rms_px");
-    for (const ImagePose& p : poses) {
-      const std::string name = std::filesystem::path(p.image).filename().string();
-      if (p.status != DetectionStatus::kOk) {
-        std::printf("%-28s %-14s\n", name.c_str(), DetectionStatusName(p.status));
-        continue;
-      }
-      const Attitude& a = p.estimate.attitude;
-      const Vector6d s = p.has_covariance ? p.covariance.Sigmas() : Vector6d::Zero();
-      std::printf("%-28s %-14s %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", name.c_str(), "ok",
-                  DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad),
-                  DegFromRad(s(0)), DegFromRad(s(1)), DegFromRad(s(2)), p.rms_px);
-    }
-    std::printf("%d of %zu images succeeded (angles and sigmas in deg)\n", succeeded, poses.size());
-  }
+  if (!f.quiet) PrintTable(poses, succeeded);
   return succeeded > 0 ? kExitOk : kExitFailure;
 }
 

@@ -49,7 +49,6 @@ enum class DetectionStatus {
   kTooFewPoints,   // fewer points found than the target has
   kSizeMismatch,   // the image size differs from the camera file's
   kUnsupported,    // no detector for this target type yet
-  kEstimationFailed,  // detected, but the pose could not be estimated
 };
 const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unreadable, ...
 

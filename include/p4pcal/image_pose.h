@@ -40,9 +40,13 @@ struct ImagePoseOptions {
   Status Validate() const;
 };
 
+// What became of one image: a pose, a failed detection (ImagePose::detection.status says how),
+// or a detection from which no pose could be estimated.
+enum class PoseStatus { kOk, kDetectionFailed, kEstimationFailed };
+
 struct ImagePose {
   std::string image;
-  DetectionStatus status = DetectionStatus::kNotFound;
+  PoseStatus status = PoseStatus::kDetectionFailed;
   std::string message;
   Detection detection;                   // as measured
   std::vector<Eigen::Vector2d> points_px;  // as used: circle centres with the perspective bias removed
@@ -62,6 +66,11 @@ struct ImagePose {
   // separately determined; said in `message` and the YAML.
   bool near_gimbal_limit = false;
   std::vector<Eigen::Vector2d> reprojected;  // target points reprojected at the estimate
+
+  bool ok() const { return status == PoseStatus::kOk; }
+  // "ok", the detection's status ("not_found", "unreadable", ...; detect.h) or
+  // "estimation_failed": the CSV's and YAML's status.
+  const char* StatusName() const;
 };
 
 // Image files named by `paths`: files, directories (their images, sorted) or glob patterns.
