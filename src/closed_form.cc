@@ -40,15 +40,111 @@ void EquationRows(const Eigen::Vector2d& u, const Eigen::Vector2d& k, Eigen::Mat
   *row_y << 0.0, 0.0, u(0), u(1), -k(1) * u(0), -k(1) * u(1), 0.0, 1.0;
 }
 
-// Adds the two rows' outer products to the upper triangle of the normal matrix (call
-// Symmetrize once after the last point): 72 multiply-adds, no temporaries.
 using Matrix8d = Eigen::Matrix<double, 8, 8>;
-void AccumulateNormal(const Eigen::Matrix<double, 8, 1>& row_x, const Eigen::Matrix<double, 8, 1>& row_y, Matrix8d* normal) {
-  for (int c = 0; c < 8; ++c) {
-    for (int r = 0; r <= c; ++r) (*normal)(r, c) += row_x(r) * row_x(c) + row_y(r) * row_y(c);
+using Vector8d = Eigen::Matrix<double, 8, 1>;
+
+// The normal equations N h = r of seed eq. 8 over all points, from the rows' structure: with
+// u = (x, y), k = (a, b) and w = a^2 + b^2 the rows are (x, y, 0, 0, -a x, -a y, 1, 0) and
+// (0, 0, x, y, -b x, -b y, 0, 1), so N is made of 21 sums of monomials (a dozen multiply-adds
+// per point instead of the 72 of two dense outer products) and has structural zeros.
+struct NormalEquations {
+  Matrix8d n = Matrix8d::Zero();
+  Vector8d r = Vector8d::Zero();
+};
+class NormalAccumulator {
+ public:
+  void Add(const Eigen::Vector2d& u, const Eigen::Vector2d& k) {
+    const double x = u(0), y = u(1), a = k(0), b = k(1), w = a * a + b * b;
+    const double xx = x * x, xy = x * y, yy = y * y;
+    s_[0] += xx, s_[1] += xy, s_[2] += yy, s_[3] += x, s_[4] += y;
+    s_[5] += a * xx, s_[6] += a * xy, s_[7] += a * yy, s_[8] += b * xx, s_[9] += b * xy, s_[10] += b * yy;
+    s_[11] += w * xx, s_[12] += w * xy, s_[13] += w * yy, s_[14] += a * x, s_[15] += a * y;
+    s_[16] += b * x, s_[17] += b * y, s_[18] += a, s_[19] += b, s_[20] += w * x, s_[21] += w * y;
+    ++count_;
   }
-}
-void Symmetrize(Matrix8d* normal) { normal->triangularView<Eigen::StrictlyLower>() = normal->transpose(); }
+  NormalEquations Equations() const {
+    NormalEquations e;
+    Matrix8d& n = e.n;
+    n(0, 0) = n(2, 2) = s_[0];
+    n(0, 1) = n(2, 3) = s_[1];
+    n(1, 1) = n(3, 3) = s_[2];
+    n(0, 4) = -s_[5], n(0, 5) = -s_[6], n(1, 4) = -s_[6], n(1, 5) = -s_[7];
+    n(2, 4) = -s_[8], n(2, 5) = -s_[9], n(3, 4) = -s_[9], n(3, 5) = -s_[10];
+    n(4, 4) = s_[11], n(4, 5) = s_[12], n(5, 5) = s_[13];
+    n(0, 6) = n(2, 7) = s_[3];
+    n(1, 6) = n(3, 7) = s_[4];
+    n(4, 6) = -s_[14], n(5, 6) = -s_[15], n(4, 7) = -s_[16], n(5, 7) = -s_[17];
+    n(6, 6) = n(7, 7) = count_;
+    n.triangularView<Eigen::StrictlyLower>() = n.transpose();
+    e.r << s_[14], s_[15], s_[16], s_[17], -s_[20], -s_[21], s_[18], s_[19];
+    return e;
+  }
+
+ private:
+  double s_[22] = {};
+  double count_ = 0;
+};
+
+// P S P^T = L D L^T with symmetric pivoting on the largest remaining diagonal, as Eigen's LDLT
+// pivots, for a fixed small size (Eigen's loop works on dynamic-size blocks: a third of a
+// 4-point solve). Zero pivots are kept as zero.
+template <int N>
+class SmallLdlt {
+ public:
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Vector = Eigen::Matrix<double, N, 1>;
+  explicit SmallLdlt(const Matrix& a) : m_(a) {
+    for (int i = 0; i < N; ++i) perm_[i] = i;
+    for (int k = 0; k < N; ++k) {
+      int p = k;
+      for (int i = k + 1; i < N; ++i) {
+        if (std::abs(m_(i, i)) > std::abs(m_(p, p))) p = i;
+      }
+      if (p != k) {
+        m_.row(k).swap(m_.row(p));
+        m_.col(k).swap(m_.col(p));
+        std::swap(perm_[k], perm_[p]);
+      }
+      const double d = m_(k, k);
+      const double inverse = d != 0.0 ? 1.0 / d : 0.0;
+      for (int i = k + 1; i < N; ++i) {
+        const double lik = m_(i, k) * inverse;
+        for (int j = k + 1; j < N; ++j) m_(i, j) -= lik * m_(k, j);  // the whole trailing block
+        m_(i, k) = lik;
+      }
+    }
+  }
+  // sqrt(max |D| / min |D|): for S = A^T A an estimate of cond(A), as the pivoted QR's
+  // |R_00 / R_77| is (the same pivoting as Eigen's LDLT, so the same estimate).
+  double ConditionEstimate() const {
+    const Vector d = m_.diagonal().cwiseAbs();
+    return d.minCoeff() > 0 ? std::sqrt(d.maxCoeff() / d.minCoeff()) : std::numeric_limits<double>::infinity();
+  }
+  Vector Solve(const Vector& b) const {
+    Vector z;
+    for (int i = 0; i < N; ++i) z(i) = b(perm_[i]);
+    for (int i = 0; i < N; ++i) {
+      for (int j = 0; j < i; ++j) z(i) -= m_(i, j) * z(j);
+    }
+    for (int i = 0; i < N; ++i) z(i) = m_(i, i) != 0.0 ? z(i) / m_(i, i) : 0.0;
+    for (int i = N - 1; i >= 0; --i) {
+      for (int j = i + 1; j < N; ++j) z(i) -= m_(j, i) * z(j);
+    }
+    Vector x;
+    for (int i = 0; i < N; ++i) x(perm_[i]) = z(i);
+    return x;
+  }
+  template <int C>
+  Eigen::Matrix<double, N, C> Solve(const Eigen::Matrix<double, N, C>& b) const {
+    Eigen::Matrix<double, N, C> x;
+    for (int c = 0; c < C; ++c) x.col(c) = Solve(Vector(b.col(c)));
+    return x;
+  }
+
+ private:
+  Matrix m_;  // L below the diagonal (unit diagonal implied), D on it
+  int perm_[N];
+};
 
 // The homography of the unknowns h, image points in the frame of `image` (s, c): mapping the
 // normalised target point u to k up to scale.
@@ -79,25 +175,18 @@ LinearSolution SolveLinear(const PlanarTarget& target, const std::vector<Eigen::
   const Eigen::Vector3d& tn = solution.target_normalization;
   auto u_of = [&](int i) { return Eigen::Vector2d(tn(0) * (target.points_mm[i] - tn.tail<2>())); };
   auto k_of = [&](int i) { return Eigen::Vector2d(image(0) * (normalized[i] - image.tail<2>())); };
-  Eigen::Matrix<double, 8, 8> normal = Eigen::Matrix<double, 8, 8>::Zero();
-  Eigen::Matrix<double, 8, 1> rhs = Eigen::Matrix<double, 8, 1>::Zero(), row_x, row_y;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d k = k_of(i);
-    EquationRows(u_of(i), k, &row_x, &row_y);
-    AccumulateNormal(row_x, row_y, &normal);
-    rhs += k(0) * row_x + k(1) * row_y;
-  }
-  Symmetrize(&normal);
-  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
+  NormalAccumulator accumulator;
+  for (int i = 0; i < n; ++i) accumulator.Add(u_of(i), k_of(i));
+  const NormalEquations equations = accumulator.Equations();
   // Diagonally pivoted LDLT: sqrt(max D / min D) estimates cond(A) as the pivoted QR's
   // |R_00 / R_77| does, enough to tell a well-posed system (~10-1e3) from a degenerate one.
-  const Eigen::Matrix<double, 8, 1> d = ldlt.vectorD().cwiseAbs();
-  solution.condition_number = d.minCoeff() > 0 ? std::sqrt(d.maxCoeff() / d.minCoeff())
-                                               : std::numeric_limits<double>::infinity();
+  const SmallLdlt<8> ldlt(equations.n);
+  solution.condition_number = ldlt.ConditionEstimate();
   Eigen::Matrix<double, 8, 1> h;
   if (solution.condition_number < 1e4) {
-    h = ldlt.solve(rhs);
+    h = ldlt.Solve(equations.r);
   } else {
+    Eigen::Matrix<double, 8, 1> row_x, row_y;
     Eigen::Matrix<double, Eigen::Dynamic, 8> a(2 * n, 8);
     Eigen::VectorXd b(2 * n);
     for (int i = 0; i < n; ++i) {
@@ -194,23 +283,11 @@ Status ClosedFormOptions::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
-                                             const PlanarTarget& target,
-                                             const std::vector<Eigen::Vector2d>& normalized,
-                                             const ClosedFormOptions& options) {
-  if (Status s = options.Validate(); !s.ok()) return s;
+Status CheckTargetGeometry(const PlanarTarget& target, double min_relative_separation) {
   const int n = target.size();
-  if (n < 4) {
-    return Status::Error("need at least 4 target points, got " + std::to_string(n));
-  }
-  if (Status s = CheckImagePointCount(target, normalized.size()); !s.ok()) return s;
+  if (n < 4) return Status::Error("need at least 4 target points, got " + std::to_string(n));
   for (int i = 0; i < n; ++i) {
-    if (!target.points_mm[i].allFinite()) {
-      return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
-    }
-    if (!normalized[i].allFinite()) {
-      return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
-    }
+    if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
   }
   // Target geometry: extent from the principal axes of the centred points.
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -222,7 +299,7 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
   const double major = std::sqrt(std::max(principal.eigenvalues()(1), 0.0));
   const double minor = std::sqrt(std::max(principal.eigenvalues()(0), 0.0));
   if (!(major > 0)) return Status::Error("all target points coincide");
-  const double min_separation = options.min_relative_separation * major;
+  const double min_separation = min_relative_separation * major;
   // Relative to the centroid, so that the grid's cell indices stay small.
   std::vector<Eigen::Vector2d> centred(n);
   for (int i = 0; i < n; ++i) centred[i] = target.points_mm[i] - mean;
@@ -234,7 +311,27 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
     return Status::Error("target points are collinear (extent ratio " +
                          FormatNumber(minor / major, 6) + ")");
   }
+  return Status::Ok();
+}
 
+StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
+                                             const PlanarTarget& target,
+                                             const std::vector<Eigen::Vector2d>& normalized,
+                                             const ClosedFormOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  const int n = target.size();
+  if (n < 4) {
+    return Status::Error("need at least 4 target points, got " + std::to_string(n));
+  }
+  if (Status s = CheckImagePointCount(target, normalized.size()); !s.ok()) return s;
+  for (int i = 0; i < n; ++i) {
+    if (!normalized[i].allFinite()) {
+      return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
+    }
+  }
+  if (!options.target_checked) {
+    if (Status s = CheckTargetGeometry(target, options.min_relative_separation); !s.ok()) return s;
+  }
   const LinearSolution linear = SolveLinear(target, normalized);
   ClosedFormSolution solution;
   PoseFromHomography<double>(variant, linear.image_from_target, linear.target_normalization, &solution.camera_from_target.rotation,
@@ -272,15 +369,13 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
       g_matrix(0, 2), g_matrix(1, 2);
   const Eigen::Vector3d& tn = linear.target_normalization;
   std::vector<Eigen::Vector2d> u(n);
-  Eigen::Matrix<double, 8, 8> normal = Eigen::Matrix<double, 8, 8>::Zero();
-  Eigen::Matrix<double, 8, 1> row_x, row_y;
+  NormalAccumulator accumulator;
   for (int i = 0; i < n; ++i) {
     u[i] = tn(0) * (target.points_mm[i] - tn.tail<2>());
-    EquationRows(u[i], normalized[i], &row_x, &row_y);
-    AccumulateNormal(row_x, row_y, &normal);
+    accumulator.Add(u[i], normalized[i]);
   }
-  Symmetrize(&normal);
-  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>, Eigen::Lower> ldlt(normal);
+  const SmallLdlt<8> ldlt(accumulator.Equations().n);
+  Eigen::Matrix<double, 8, 1> row_x, row_y;
   // d Phi / d g by forward-mode differentiation over the 8 unknowns.
   using Jet = ceres::Jet<double, 8>;
   Mat3<Jet> g_jet;
@@ -296,7 +391,7 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
     d_phi.row(3 + q) = translation(q).v.transpose();
   }
   // -dPhi/dg N^-1, once: each point then costs two 8-vectors.
-  const Eigen::Matrix<double, 6, 8> response = -ldlt.solve(d_phi.transpose()).transpose();
+  const Eigen::Matrix<double, 6, 8> response = -ldlt.Solve<6>(d_phi.transpose()).transpose();
   Matrix6Xd sensitivity(6, 2 * n);
   for (int i = 0; i < n; ++i) {
     EquationRows(u[i], normalized[i], &row_x, &row_y);

@@ -17,11 +17,66 @@ uint64_t SplitMix(uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// Standard normal deviates by Marsaglia & Tsang's ziggurat (J. Stat. Softw. 5(8), 2000), 256
+// layers in double precision: 99% of draws cost one 64-bit draw, a multiply and a compare, where
+// std::normal_distribution's polar method spent a logarithm and a square root on every pair (a
+// fifth of a Monte Carlo trial). Exact in distribution: the layers cover the density, the
+// wedges are accepted against the density itself and the tail (|x| > R) is sampled exactly.
+class Ziggurat {
+ public:
+  static const Ziggurat& Tables() {
+    static const Ziggurat tables;
+    return tables;
+  }
+
+  template <typename Engine>
+  double operator()(Engine& engine) const {
+    for (;;) {
+      const uint64_t bits = engine();
+      const int i = static_cast<int>(bits & 0xff);
+      const double u = 2.0 * static_cast<double>(bits >> 11) * 0x1.0p-53 - 1.0;  // [-1, 1)
+      const double x = u * x_[i];
+      if (std::abs(x) < x_[i + 1]) return x;  // inside the layer's rectangle under the next one
+      if (i == 0) return Tail(engine, u < 0);
+      const double y = f_[i + 1] + (f_[i] - f_[i + 1]) * Uniform(engine);
+      if (y < std::exp(-0.5 * x * x)) return x;
+    }
+  }
+
+ private:
+  static constexpr double kR = 3.6541528853610088;       // where the tail starts
+  static constexpr double kArea = 0.00492867323399;     // of each layer (unnormalised density)
+
+  Ziggurat() {
+    const auto f = [](double x) { return std::exp(-0.5 * x * x); };
+    x_[0] = kArea / f(kR);  // the base layer: a rectangle of the same area, the tail beyond R
+    x_[1] = kR;
+    for (int i = 2; i < 256; ++i) x_[i] = std::sqrt(-2.0 * std::log(kArea / x_[i - 1] + f(x_[i - 1])));
+    x_[256] = 0.0;
+    for (int i = 0; i <= 256; ++i) f_[i] = f(x_[i]);
+  }
+  template <typename Engine>
+  static double Uniform(Engine& engine) {
+    return static_cast<double>(engine() >> 11) * 0x1.0p-53;  // [0, 1)
+  }
+  // Marsaglia's tail method: R + x with x ~ Exp(R), accepted with probability exp(-x^2 / 2).
+  template <typename Engine>
+  static double Tail(Engine& engine, bool negative) {
+    for (;;) {
+      const double x = -std::log1p(-Uniform(engine)) / kR;
+      const double y = -std::log1p(-Uniform(engine));
+      if (2.0 * y >= x * x) return negative ? -(kR + x) : kR + x;
+    }
+  }
+
+  double x_[257];
+  double f_[257];
+};
+
 // One trial's random stream: SplitMix64 (Steele, Lea & Flood 2014) from the trial's seed, a
 // UniformRandomBitGenerator that costs one add and three multiply-xor-shifts per draw and
 // nothing to seed (a std::mt19937_64 per trial spent a third of the Monte Carlo seeding its
-// 312-word state). Gaussian draws come from one distribution per trial, which uses both values
-// of each Marsaglia pair.
+// 312-word state). Gaussian draws by the ziggurat above.
 class TrialNoise {
  public:
   using result_type = uint64_t;
@@ -32,7 +87,7 @@ class TrialNoise {
 
   double Draw(NoiseModel model, double sigma) {
     switch (model) {
-      case NoiseModel::kGaussian: return sigma * unit_(*this);
+      case NoiseModel::kGaussian: return sigma * Ziggurat::Tables()(*this);
       case NoiseModel::kUniform:
         return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(*this);
       case NoiseModel::kRandomSign: return ((*this)() & 1) ? sigma : -sigma;
@@ -42,7 +97,6 @@ class TrialNoise {
 
  private:
   uint64_t state_;
-  std::normal_distribution<double> unit_{0.0, 1.0};
 };
 
 // The sources a row can apply, alone or (kTotal) together.
@@ -51,17 +105,29 @@ bool Applies(BudgetSource row, BudgetSource source) {
 }
 
 // One trial's error in q = (azimuth, pitch, roll, t); false if the estimate failed.
-bool Trial(const SystemDesign& d, const Pose& truth, Estimator estimator, BudgetSource row,
-           NoiseModel model, TrialNoise& noise, Vector6d* error) {
+// An angle difference in (-pi, pi]: errors are small, so at most one turn off.
+double WrapAngle(double a) {
+  if (a > kPi) return a - 2 * kPi;
+  if (a <= -kPi) return a + 2 * kPi;
+  return a;
+}
+
+// One trial: observations of `truth` with the row's errors applied, estimated; the error of
+// the estimate in `error` (q order). The target is copied only when its points are perturbed.
+bool Trial(const SystemDesign& d, const Pose& truth, const Vector6d& truth_q, const EstimatorOptions& estimator,
+           BudgetSource row, NoiseModel model, TrialNoise& noise, Vector6d* error) {
   const ErrorSources& e = d.errors;
-  PlanarTarget observed_target = d.target;
+  StatusOr<std::vector<Eigen::Vector2d>> pixels = Status::Error("");
   if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
+    PlanarTarget observed_target = d.target;
     for (auto& p : observed_target.points_mm) {
       p(0) += noise.Draw(model, e.target_points_mm);
       p(1) += noise.Draw(model, e.target_points_mm);
     }
+    pixels = ProjectTarget(d.camera, truth, observed_target);
+  } else {
+    pixels = ProjectTarget(d.camera, truth, d.target);
   }
-  StatusOr<std::vector<Eigen::Vector2d>> pixels = ProjectTarget(d.camera, truth, observed_target);
   if (!pixels.ok()) return false;
   const Eigen::Vector2d center(d.camera.cx_px, d.camera.cy_px);
   for (auto& p : *pixels) {
@@ -80,12 +146,10 @@ bool Trial(const SystemDesign& d, const Pose& truth, Estimator estimator, Budget
     model_camera.fx_px *= 1.0 + e.focal_length_percent / 100.0;
     model_camera.fy_px *= 1.0 + e.focal_length_percent / 100.0;
   }
-  StatusOr<PoseEstimate> estimate = EstimatePose(model_camera, d.target, *pixels, EstimatorOptionsFor(estimator));
+  StatusOr<PoseEstimate> estimate = EstimatePose(model_camera, d.target, *pixels, estimator);
   if (!estimate.ok()) return false;
-  Vector6d truth_q;
-  truth_q << AttitudeFromRotation(truth.rotation).Vector(), truth.translation_mm;
   *error = estimate->Quantities() - truth_q;
-  for (int q = 0; q < 3; ++q) (*error)(q) = std::remainder((*error)(q), 2 * kPi);
+  for (int q = 0; q < 3; ++q) (*error)(q) = WrapAngle((*error)(q));
   return true;
 }
 
@@ -139,6 +203,8 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
                BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
                BudgetSource::kTargetPoints,   BudgetSource::kTotal};
   }
+  // The target estimated against is the same in every trial: its geometry is checked once.
+  if (Status s = CheckTargetGeometry(design.target); !s.ok()) return s.WithContext("target");
   std::vector<SimulationRow> rows;
   long long trials_per_attitude_and_estimator = 0;
   for (const BudgetSource source : sources) trials_per_attitude_and_estimator += TrialCount(source, options);
@@ -147,7 +213,11 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
   long long done_trials = 0;
   for (size_t a = 0; a < design.attitudes.size(); ++a) {
     const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
+    Vector6d truth_q;
+    truth_q << AttitudeFromRotation(truth.rotation).Vector(), truth.translation_mm;
     for (Estimator estimator : design.estimators) {
+      EstimatorOptions estimator_options = EstimatorOptionsFor(estimator);
+      estimator_options.closed_form.target_checked = true;
       StatusOr<Budget> budget =
           ComputeBudget(estimator, design.camera, design.target, truth, design.errors);
       if (!budget.ok()) {
@@ -164,7 +234,7 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
         row.trials = TrialCount(source, options);
         // In chunks of a fixed size, each run on the threads and reduced in trial order
         // (Welford's update): bounded memory, and the same numbers whatever the thread count.
-        constexpr int kChunk = 4096;
+        constexpr int kChunk = 65536;
         std::vector<Vector6d> errors(std::min(kChunk, row.trials));
         std::vector<char> ok(errors.size(), 0);
         int count = 0;
@@ -175,7 +245,7 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
             const int t = first + i;
             TrialNoise noise(SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16)) ^
                              SplitMix(static_cast<uint64_t>(t)));
-            ok[i] = Trial(design, truth, estimator, source, options.noise_model, noise, &errors[i]);
+            ok[i] = Trial(design, truth, truth_q, estimator_options, source, options.noise_model, noise, &errors[i]);
           });
           for (int i = 0; i < size; ++i) {
             if (!ok[i]) {

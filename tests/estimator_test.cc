@@ -61,8 +61,9 @@ TEST(Estimator, CovarianceIsTheOneOfCovarianceAndSensitivity) {
   }
 }
 
-// Per-point sigmas weight the refinement: the estimate is RefinePose's with those sigmas, and
-// differs from the unweighted one by far more than the solver's convergence (1e-9 rad).
+// Per-point sigmas weight the refinement: the estimate is RefinePose's with those sigmas from
+// the same closed-form start (the same computation: equal to 1e-12), and differs from the
+// unweighted one by far more than the solver's convergence (1e-9 rad).
 TEST(Estimator, PointSigmasWeightTheRefinement) {
   const SystemDesign seed = testing::Seed();
   const PlanarTarget grid = testing::Grid(9, 6, 50);
@@ -71,9 +72,10 @@ TEST(Estimator, PointSigmasWeightTheRefinement) {
   for (int i = 0; i < grid.size(); ++i) options.point_sigmas_px.push_back(i % 2 == 0 ? 0.1 : 2.0);
   const PoseEstimate weighted = EstimatePose(seed.camera, grid, pixels, options).value();
   const PoseEstimate plain = EstimatePose(seed.camera, grid, pixels).value();
+  const PoseEstimate start = EstimatePose(seed.camera, grid, pixels, EstimatorOptionsFor(Estimator::kClosedForm)).value();
   const RefinedPose direct =
-      RefinePose(seed.camera, grid, pixels, plain.camera_from_target, {}, &options.point_sigmas_px).value();
-  EXPECT_LT((weighted.camera_from_target.rotation - direct.camera_from_target.rotation).norm(), 1e-9);
+      RefinePose(seed.camera, grid, pixels, start.camera_from_target, {}, &options.point_sigmas_px).value();
+  EXPECT_LT((weighted.camera_from_target.rotation - direct.camera_from_target.rotation).norm(), 1e-12);
   EXPECT_GT((weighted.camera_from_target.rotation - plain.camera_from_target.rotation).norm(), 1e-6);
   options.refine.pixel_sigma_px = 0.3;
   EXPECT_NE(EstimatePose(seed.camera, grid, pixels, options).status().message().find("not both"), std::string::npos);

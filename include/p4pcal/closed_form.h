@@ -35,6 +35,10 @@ struct ClosedFormOptions {
   // Target points closer than this fraction of the target's extent count as duplicates, and a
   // target whose second principal extent is below it as collinear.
   double min_relative_separation = 1e-6;
+  // The caller has checked the target with CheckTargetGeometry (at this min_relative_separation),
+  // once for a batch over one target (Monte Carlo trials, many views): the per-call check of its
+  // points is skipped. The image points are still checked.
+  bool target_checked = false;
 
   Status Validate() const;
 };
@@ -43,6 +47,10 @@ struct ClosedFormSolution {
   Pose camera_from_target;         // for kPaper the rotation is not exactly orthonormal (above)
   double condition_number = 0.0;   // of the normalised linear system (LDLT or QR estimate)
 };
+
+// The target's own geometry, as every solve checks it unless told it is checked: at least 4
+// finite points, none coinciding with another and not all collinear (relative to its extent).
+Status CheckTargetGeometry(const PlanarTarget& target, double min_relative_separation = 1e-6);
 
 // Solves camera_from_target from the undistorted normalized image coordinates of the target
 // points (same order as target.points_mm). Errors name the problem: fewer than 4 points,
