@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "detect_internal.h"
+#include "p4pcal/attitude.h"
 
 namespace p4pcal::internal {
 namespace {
@@ -120,6 +121,55 @@ const char* CentreMethodName(CircleCentre m) { return m == CircleCentre::kCentro
 // around the plate, which would confuse the layout); `strict` (the square's markers among
 // clutter) adds a circularity filter. Stricter filters for the grids lost views at 35-50 deg
 // tilt that OpenCV's defaults find.
+// Blobs found fast (bright ones, or dark with `dark`): one Otsu threshold of the image reduced to at most 1024 px on its long
+// side (INTER_AREA), its 8-connected components kept when they fill at least 40 % of their box
+// (an ellipse fills pi/4 = 79 % aligned, 47 % at 45 deg with aspect 3), do not touch the border,
+// and are between 8 px (full resolution) and 1/16 of the image. SimpleBlobDetector thresholds
+// the full image at 18 levels instead (300 ms at 4096 x 4096); the centres are measured at full
+// resolution afterwards either way.
+std::vector<cv::KeyPoint> FastBlobs(const cv::Mat& gray, bool dark) {
+  const double scale = std::min(1.0, 1024.0 / std::max(gray.cols, gray.rows));
+  cv::Mat small = gray;
+  if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
+  cv::Mat mask, labels, stats, centroids;
+  cv::threshold(small, mask, 0, 255, (dark ? cv::THRESH_BINARY_INV : cv::THRESH_BINARY) | cv::THRESH_OTSU);
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<cv::KeyPoint> blobs;
+  const double min_area = std::max(3.0, 8.0 * scale * scale), max_area = small.total() / 16.0;
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < min_area || area > max_area || area < 0.4 * w * h) continue;
+    if (x == 0 || y == 0 || x + w == small.cols || y + h == small.rows) continue;
+    // Pixel centres: full-resolution x = (x_small + 0.5) / scale - 0.5.
+    const cv::Point2f centre(static_cast<float>((centroids.at<double>(i, 0) + 0.5) / scale - 0.5),
+                             static_cast<float>((centroids.at<double>(i, 1) + 0.5) / scale - 0.5));
+    blobs.emplace_back(centre, static_cast<float>(2.0 * std::sqrt(area / kPi) / scale));
+  }
+  // The largest first (the square's search looks at the first 40).
+  std::sort(blobs.begin(), blobs.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.size > b.size; });
+  return blobs;
+}
+
+namespace {
+
+// FastBlobs as the blob detector cv::findCirclesGrid takes.
+class FastBlobDetector : public cv::Feature2D {
+ public:
+  explicit FastBlobDetector(bool dark) : dark_(dark) {}
+  void detect(cv::InputArray image, std::vector<cv::KeyPoint>& keypoints, cv::InputArray = cv::noArray()) override {
+    keypoints = FastBlobs(image.getMat(), dark_);
+  }
+
+ private:
+  bool dark_;
+};
+
+}  // namespace
+
+cv::Ptr<cv::Feature2D> FastBlobFeatureDetector(bool dark) { return cv::makePtr<FastBlobDetector>(dark); }
+
 cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bool strict) {
   cv::SimpleBlobDetector::Params params;
   params.blobColor = dark ? 0 : 255;

@@ -10,15 +10,20 @@ Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, cons
   std::vector<cv::Point2f> centres;
   const cv::Size size(target.cols, target.rows);
   const int flags = asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
-  bool found = cv::findCirclesGrid(gray, size, centres, flags, BlobDetector(gray, true, false));
-  // Then OpenCV's own default blob detector: p4pcal never finds fewer grids than the bare call.
-  // On the real 4x11 set in data/circles-asym-4x11-left (dark background, hands on the plate) the
-  // tuned detector's small-blob noise broke the layout of 8 of 25 views that the default finds.
-  if (!found || static_cast<int>(centres.size()) != target.size()) {
+  // Blob detectors from the fastest: one Otsu threshold (FastBlobs), the tuned multi-threshold
+  // detector, then OpenCV's own default, so that p4pcal never finds fewer grids than the bare
+  // call. On the real 4x11 set in data/circles-asym-4x11-left (dark background, hands on the
+  // plate) the tuned detector's small-blob noise broke the layout of 8 of 25 views that the
+  // default finds; findCirclesGrid checks the layout, so a detector that misses only costs time.
+  const auto found_with = [&](const cv::Ptr<cv::Feature2D>& detector) {
     centres.clear();
-    found = cv::findCirclesGrid(gray, size, centres, flags);
-  }
-  if (!found || static_cast<int>(centres.size()) != target.size()) {
+    const bool found = detector ? cv::findCirclesGrid(gray, size, centres, flags, detector)
+                                : cv::findCirclesGrid(gray, size, centres, flags);
+    return found && static_cast<int>(centres.size()) == target.size();
+  };
+  const bool found = found_with(FastBlobFeatureDetector(true)) || found_with(BlobDetector(gray, true, false)) ||
+                     found_with(nullptr);
+  if (!found) {
     d.status = DetectionStatus::kNotFound;
     d.message = std::string("no ") + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " " +
                 TargetTypeName(target.type) + " grid found";

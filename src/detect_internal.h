@@ -23,6 +23,11 @@ Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, c
 // Consistent numbering (detect.h) of a cols x rows grid of points in row-major order.
 void CanonicalOrder(int cols, int rows, std::vector<cv::Point2f>* corners);
 
+// Blobs by one Otsu threshold and connected components (detect_blobs.cc), largest first, and
+// the same as a detector for cv::findCirclesGrid.
+std::vector<cv::KeyPoint> FastBlobs(const cv::Mat& gray, bool dark);
+cv::Ptr<cv::Feature2D> FastBlobFeatureDetector(bool dark);
+
 // OpenCV's blob detector for blobs up to 1/16 of the image; `strict` adds shape filters.
 cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bool strict);
 

@@ -11,37 +11,6 @@
 namespace p4pcal::internal {
 namespace {
 
-// Bright blobs found fast: one Otsu threshold of the image reduced to at most 1024 px on its long
-// side (INTER_AREA), its 8-connected components kept when they fill at least 40 % of their box
-// (an ellipse fills pi/4 = 79 % aligned, 47 % at 45 deg with aspect 3), do not touch the border,
-// and are between 8 px (full resolution) and 1/16 of the image. SimpleBlobDetector thresholds
-// the full image at 18 levels instead (300 ms at 4096 x 4096); the centres are measured at full
-// resolution afterwards either way.
-std::vector<cv::KeyPoint> FastBrightBlobs(const cv::Mat& gray) {
-  const double scale = std::min(1.0, 1024.0 / std::max(gray.cols, gray.rows));
-  cv::Mat small = gray;
-  if (scale < 1.0) cv::resize(gray, small, cv::Size(), scale, scale, cv::INTER_AREA);
-  cv::Mat mask, labels, stats, centroids;
-  cv::threshold(small, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  std::vector<cv::KeyPoint> blobs;
-  const double min_area = std::max(3.0, 8.0 * scale * scale), max_area = small.total() / 16.0;
-  for (int i = 1; i < n; ++i) {
-    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
-    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
-    const double area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area || area > max_area || area < 0.4 * w * h) continue;
-    if (x == 0 || y == 0 || x + w == small.cols || y + h == small.rows) continue;
-    // Pixel centres: full-resolution x = (x_small + 0.5) / scale - 0.5.
-    const cv::Point2f centre(static_cast<float>((centroids.at<double>(i, 0) + 0.5) / scale - 0.5),
-                             static_cast<float>((centroids.at<double>(i, 1) + 0.5) / scale - 0.5));
-    blobs.emplace_back(centre, static_cast<float>(2.0 * std::sqrt(area / kPi) / scale));
-  }
-  // The largest first, as the search below looks at the first 40.
-  std::sort(blobs.begin(), blobs.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.size > b.size; });
-  return blobs;
-}
-
 // Among the convex quadrilaterals of similar blobs (the first 40), the one whose blobs are most
 // alike and whose blob size best matches the side (when `expected_ratio`, the marker diameter
 // over the side, is known), else the largest; in clockwise image order.
@@ -103,7 +72,7 @@ std::optional<std::array<int, 4>> FindSquare(const std::vector<cv::KeyPoint>& bl
 Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
   const double expected_ratio =
       target.marker_diameter_mm > 0 ? target.marker_diameter_mm / target.spacing_mm : 0.0;  // diameter / side
-  std::vector<cv::KeyPoint> blobs = FastBrightBlobs(gray);
+  std::vector<cv::KeyPoint> blobs = FastBlobs(gray, false);
   std::optional<std::array<int, 4>> square = FindSquare(blobs, expected_ratio);
   if (!square) {
     blobs.clear();
