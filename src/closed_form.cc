@@ -45,8 +45,8 @@ using Vector8d = Eigen::Matrix<double, 8, 1>;
 
 // The normal equations N h = r of seed eq. 8 over all points, from the rows' structure: with
 // u = (x, y), k = (a, b) and w = a^2 + b^2 the rows are (x, y, 0, 0, -a x, -a y, 1, 0) and
-// (0, 0, x, y, -b x, -b y, 0, 1), so N is made of 21 sums of monomials (a dozen multiply-adds
-// per point instead of the 72 of two dense outer products) and has structural zeros.
+// (0, 0, x, y, -b x, -b y, 0, 1), so N and r are made of 22 sums of monomials (about twenty
+// multiply-adds per point instead of the 72 of two dense outer products), N with structural zeros.
 struct NormalEquations {
   Matrix8d n = Matrix8d::Zero();
   Vector8d r = Vector8d::Zero();

@@ -166,9 +166,28 @@ class FastBlobDetector : public cv::Feature2D {
   bool dark_;
 };
 
+// Another detector's blobs, or none when it finds more than `max_blobs`: on sensor noise the tuned
+// SimpleBlobDetector finds 5000 blobs in 1280 x 960, and findCirclesGrid then ran for minutes.
+class CappedBlobDetector : public cv::Feature2D {
+ public:
+  CappedBlobDetector(cv::Ptr<cv::Feature2D> inner, size_t max_blobs) : inner_(std::move(inner)), max_(max_blobs) {}
+  void detect(cv::InputArray image, std::vector<cv::KeyPoint>& keypoints, cv::InputArray mask = cv::noArray()) override {
+    inner_->detect(image, keypoints, mask);
+    if (keypoints.size() > max_) keypoints.clear();
+  }
+
+ private:
+  cv::Ptr<cv::Feature2D> inner_;
+  size_t max_;
+};
+
 }  // namespace
 
 cv::Ptr<cv::Feature2D> FastBlobFeatureDetector(bool dark) { return cv::makePtr<FastBlobDetector>(dark); }
+
+cv::Ptr<cv::Feature2D> CappedBlobs(cv::Ptr<cv::Feature2D> detector, size_t max_blobs) {
+  return cv::makePtr<CappedBlobDetector>(std::move(detector), max_blobs);
+}
 
 cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bool strict) {
   cv::SimpleBlobDetector::Params params;

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <opencv2/calib3d.hpp>
 
 #include "detect_internal.h"
@@ -15,14 +17,16 @@ Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, cons
   // call. On the real 4x11 set in data/circles-asym-4x11-left (dark background, hands on the
   // plate) the tuned detector's small-blob noise broke the layout of 8 of 25 views that the
   // default finds; findCirclesGrid checks the layout, so a detector that misses only costs time.
+  // Each detector's blobs are capped: more than 20 per grid point (at least 1000) is noise or
+  // clutter in which no grid is found, and findCirclesGrid's search over them took minutes.
+  const size_t max_blobs = std::max<size_t>(1000, 20 * static_cast<size_t>(target.size()));
   const auto found_with = [&](const cv::Ptr<cv::Feature2D>& detector) {
     centres.clear();
-    const bool found = detector ? cv::findCirclesGrid(gray, size, centres, flags, detector)
-                                : cv::findCirclesGrid(gray, size, centres, flags);
+    const bool found = cv::findCirclesGrid(gray, size, centres, flags, CappedBlobs(detector, max_blobs));
     return found && static_cast<int>(centres.size()) == target.size();
   };
   const bool found = found_with(FastBlobFeatureDetector(true)) || found_with(BlobDetector(gray, true, false)) ||
-                     found_with(nullptr);
+                     found_with(cv::SimpleBlobDetector::create());
   if (!found) {
     d.status = DetectionStatus::kNotFound;
     d.message = std::string("no ") + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " " +

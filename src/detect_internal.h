@@ -27,6 +27,9 @@ void CanonicalOrder(int cols, int rows, std::vector<cv::Point2f>* corners);
 // the same as a detector for cv::findCirclesGrid.
 std::vector<cv::KeyPoint> FastBlobs(const cv::Mat& gray, bool dark);
 cv::Ptr<cv::Feature2D> FastBlobFeatureDetector(bool dark);
+// `detector`'s blobs, or none when there are more than `max_blobs` (clutter or noise that would
+// keep cv::findCirclesGrid searching for minutes).
+cv::Ptr<cv::Feature2D> CappedBlobs(cv::Ptr<cv::Feature2D> detector, size_t max_blobs);
 
 // OpenCV's blob detector for blobs up to 1/16 of the image; `strict` adds shape filters.
 cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bool strict);

@@ -7,10 +7,13 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "p4pcal/budget.h"
 #include "p4pcal/camera_file.h"
 #include "p4pcal/covariance.h"
 #include "p4pcal/design.h"
+#include "p4pcal/detect.h"
 #include "p4pcal/render.h"
 #include "p4pcal/simulate.h"
 #include "p4pcal/target.h"
@@ -27,6 +30,19 @@ TEST(Reliability, HostileCameraFileIsAnErrorNotAnAbort) {
 }
 
 // Every input the fuzzers found (tests/fuzz/corpus/*/regression_*) is an error, not a crash.
+// Sensor noise where a circle grid is sought: OpenCV's tuned blob detector finds ~5000 blobs in
+// it, and findCirclesGrid's search over them ran for minutes (found after issue 10 by timing
+// detection on noise). Each detector's blobs are now capped; the grid is simply not found.
+TEST(Reliability, CircleGridInNoiseIsNotFoundPromptly) {
+  cv::Mat noise(960, 1280, CV_8U);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  for (const char* spec : {"acircles:4x11:20", "circles:7x5:30"}) {
+    const Detection d = DetectTarget(noise, ParseTargetSpec(spec).value());
+    EXPECT_EQ(d.status, DetectionStatus::kNotFound) << spec << ": " << d.message;
+  }
+}
+
 TEST(Reliability, FuzzerRegressions) {
   const std::string dir = std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/camera_file/";
   // `rows:p1`: OpenCV read the matrix as 0xc00000030 bytes.
