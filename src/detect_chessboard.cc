@@ -7,30 +7,63 @@
 #include "detect_internal.h"
 
 namespace p4pcal::internal {
+
 namespace {
 
-// cornerSubPix per corner with a half-window of `fraction` of the distance to its nearest grid
-// neighbour: inside the board's outer squares for every corner.
-void RefineCorners(const cv::Mat& gray, int cols, int rows, const DetectOptions& options,
-                   std::vector<cv::Point2f>* corners) {
-  const std::vector<cv::Point2f> coarse = *corners;
+// The half-window of each corner: options.window_fraction of the distance to its nearest grid
+// neighbour, at least options.min_window_px.
+std::vector<int> HalfWindows(const std::vector<cv::Point2f>& corners, int cols, int rows, const DetectOptions& options) {
+  std::vector<int> half(corners.size());
   for (int i = 0; i < rows; ++i) {
     for (int j = 0; j < cols; ++j) {
       double nearest = 1e30;
-      const cv::Point2f p = coarse[i * cols + j];
+      const cv::Point2f p = corners[i * cols + j];
       const int di[4] = {-1, 1, 0, 0}, dj[4] = {0, 0, -1, 1};
       for (int k = 0; k < 4; ++k) {
         const int ii = i + di[k], jj = j + dj[k];
         if (ii < 0 || jj < 0 || ii >= rows || jj >= cols) continue;
-        nearest = std::min(nearest, cv::norm(coarse[ii * cols + jj] - p));
+        nearest = std::min(nearest, cv::norm(corners[ii * cols + jj] - p));
       }
-      const int half = std::max(options.min_window_px, static_cast<int>(options.window_fraction * nearest));
-      std::vector<cv::Point2f> one = {p};
-      cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
-      (*corners)[i * cols + j] = one[0];
+      half[i * cols + j] = std::max(options.min_window_px, static_cast<int>(options.window_fraction * nearest));
     }
   }
+  return half;
+}
+
+}  // namespace
+
+// Two passes: windows from the coarse corners, then, for the corners whose window the refined
+// grid changes, once more with that window. The result then does not depend on which coarse
+// detection it started from (they differ by a pixel or so, enough to change an integer window).
+void RefineChessboardCorners(const cv::Mat& gray, int cols, int rows, const DetectOptions& options,
+                             std::vector<cv::Point2f>* corners) {
+  const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4);
+  std::vector<int> used(corners->size(), -1);
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<int> half = HalfWindows(*corners, cols, rows, options);
+    for (size_t i = 0; i < corners->size(); ++i) {
+      if (half[i] == used[i]) continue;
+      std::vector<cv::Point2f> one = {(*corners)[i]};
+      cv::cornerSubPix(gray, one, cv::Size(half[i], half[i]), cv::Size(-1, -1), stop);
+      (*corners)[i] = one[0];
+      used[i] = half[i];
+    }
+  }
+}
+
+namespace {
+
+// OpenCV's classic detector, cheapest binarisation first. Flags 0 (its histogram binarisation,
+// then one global threshold near the image mean) finds a well-lit board in about half the time of
+// its default flags on the real set's harder views; the default flags (adaptive thresholds on the
+// equalised image) follow for uneven lighting. Both coarse results converge to the same corners
+// in RefineChessboardCorners, so the order changes the time, not the answer (detect_real_test).
+bool FindClassicChessboard(const cv::Mat& gray, cv::Size size, std::vector<cv::Point2f>* corners) {
+  for (const int flags : {0, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE}) {
+    corners->clear();
+    if (cv::findChessboardCorners(gray, size, *corners, flags)) return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -42,10 +75,9 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
   bool found = false;
   // kAuto: classic first (more accurate where it finds the board, see detect.h), then SB.
   if (options.chessboard != ChessboardDetector::kSectorBased) {
-    found = cv::findChessboardCorners(gray, size, corners,
-                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    found = FindClassicChessboard(gray, size, &corners);
     if (found) {
-      RefineCorners(gray, target.cols, target.rows, options, &corners);
+      RefineChessboardCorners(gray, target.cols, target.rows, options, &corners);
       d.method = "classic";
     }
   }

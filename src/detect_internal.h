@@ -20,6 +20,12 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
 Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 
+// cornerSubPix on each of a cols x rows grid of corners, with a half-window of
+// options.window_fraction of the distance to its nearest grid neighbour (at least
+// options.min_window_px): inside the board's outer squares for every corner.
+void RefineChessboardCorners(const cv::Mat& gray, int cols, int rows, const DetectOptions& options,
+                             std::vector<cv::Point2f>* corners);
+
 // Consistent numbering (detect.h) of a cols x rows grid of points in row-major order.
 void CanonicalOrder(int cols, int rows, std::vector<cv::Point2f>* corners);
 

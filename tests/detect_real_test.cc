@@ -18,6 +18,7 @@
 #include "p4pcal/render.h"
 #include "test_cli.h"
 #include "test_scenes.h"
+#include "../src/detect_internal.h"
 
 namespace p4pcal {
 namespace {
@@ -102,6 +103,49 @@ TEST(DetectReal, NeverFewerViewsThanBareOpenCvOnClutteredRenders) {
     EXPECT_GE(ours, bare);
     EXPECT_GT(bare, 0);  // the scene is one OpenCV can solve at all
   }
+}
+
+// The classic chessboard detector tries OpenCV's cheapest binarisation (flags 0) before its
+// default flags: the corners must not depend on which of the two found the board. On every real
+// view, and on the same views darkened towards the right (a gradient that defeats the global
+// threshold on some), p4pcal's corners equal those refined from OpenCV's default-flag result.
+// Tolerance 1e-3 px: both refinements end with the same windows (those of the refined grid) and
+// stop at a 1e-4 px step of cornerSubPix's fixed-point iteration, a few steps from its fixed
+// point. (Windows from the coarse corners alone, which differ by a pixel or so, change an integer
+// half-window on some corners and the corner by up to 0.04 px: this test's first failure.)
+TEST(DetectReal, ChessboardCornersDoNotDependOnWhichBinarisationFoundThem) {
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
+  const cv::Size size(board.cols, board.rows);
+  int default_only = 0, views = 0;
+  double worst = 0;
+  for (const std::string& f : Images("opencv-chessboard-9x6-left")) {
+    const cv::Mat original = cv::imread(f, cv::IMREAD_GRAYSCALE);
+    for (const double darkening : {0.0, 0.85}) {
+      cv::Mat gray = original.clone();
+      for (int x = 0; x < gray.cols; ++x) {
+        const double s = darkening * x / (gray.cols - 1);
+        gray.col(x).convertTo(gray.col(x), CV_8U, 1 - s, 40 * s);
+      }
+      std::vector<cv::Point2f> reference, quick;
+      if (!cv::findChessboardCorners(gray, size, reference)) continue;
+      default_only += !cv::findChessboardCorners(gray, size, quick, 0);
+      internal::RefineChessboardCorners(gray, board.cols, board.rows, DetectOptions{}, &reference);
+      internal::CanonicalOrder(board.cols, board.rows, &reference);
+      const Detection d = DetectTarget(gray, board);
+      ASSERT_EQ(d.status, DetectionStatus::kOk) << f << " darkening " << darkening << ": " << d.message;
+      ASSERT_EQ(d.method, "classic") << f;
+      ++views;
+      for (size_t i = 0; i < reference.size(); ++i) {
+        const double e = (d.pixels[i] - Eigen::Vector2d(reference[i].x, reference[i].y)).norm();
+        worst = std::max(worst, e);
+        EXPECT_LT(e, 1e-3) << f << " darkening " << darkening << " corner " << i + 1;
+      }
+    }
+  }
+  std::printf("%d views, %d found only by the default flags, worst corner difference %.2g px\n", views,
+              default_only, worst);
+  EXPECT_EQ(views, 26);
+  EXPECT_GT(default_only, 0);  // the fallback is exercised
 }
 
 // The batch detector on two threads gives, image for image, what one thread gives (and runs
