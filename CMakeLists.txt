@@ -29,6 +29,10 @@ find_package(Threads REQUIRED)
 # p4pcal's message instead of stderr text (OpenCV 4.6 leaves their default handlers in place).
 find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
+# libdeflate inflates 8-bit gray PNGs (src/png_gray.cc): 7x zlib's inflate on large, highly
+# compressible images, where decoding was most of `pose` (Debian's 1.14 has no CMake package).
+find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
 
 set(P4PCAL_WARNINGS -Wall -Wextra -Wpedantic)
 if(P4PCAL_FUZZ)
@@ -78,6 +82,7 @@ add_library(p4pcal
   src/estimator.cc
   src/image_pose.cc
   src/io.cc
+  src/png_gray.cc
   src/pose.cc
   src/refine.cc
   src/render.cc
@@ -94,7 +99,8 @@ target_include_directories(p4pcal PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(p4pcal
   PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
-  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG)
+  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG ${LIBDEFLATE_LIBRARY})
+target_include_directories(p4pcal PRIVATE ${LIBDEFLATE_INCLUDE_DIR})
 # detect.h takes cv::Mat: OpenCV's headers are part of the public interface.
 target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})
@@ -192,6 +198,6 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "python3, python3-numpy, libceres-dev, libeigen3-dev, libopencv-dev, libyaml-cpp-dev, libjpeg-dev, libpng-dev")
+    "python3, python3-numpy, libceres-dev, libeigen3-dev, libopencv-dev, libyaml-cpp-dev, libjpeg-dev, libpng-dev, libdeflate-dev")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-opencv, python3-pandas")
 include(CPack)

@@ -4,7 +4,7 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-dev
           libyaml-cpp-dev libgflags-dev libgoogle-glog-dev libgtest-dev libgmock-dev
-          libbenchmark-dev libjpeg-dev libpng-dev clang libclang-rt-14-dev python3
+          libbenchmark-dev libjpeg-dev libpng-dev libdeflate-dev clang libclang-rt-14-dev python3
           # the Python module and its tests (python/), the man pages, the .deb (dpkg-shlibdeps)
           python3-dev pybind11-dev python3-numpy python3-pytest python3-opencv python3-pandas
           help2man dpkg-dev)

@@ -15,7 +15,9 @@
 
 #include "p4pcal/detect.h"
 #include "p4pcal/io.h"
+#include "detect_internal.h"
 #include "parallel.h"
+#include "png_gray.h"
 
 namespace p4pcal {
 namespace {
@@ -166,8 +168,13 @@ std::string SignatureName(const std::string& b) {
   return "";
 }
 
-Detection Detect(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
-                 int expected_width, int expected_height, std::pair<int, int>* size) {
+}  // namespace
+
+namespace internal {
+
+Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
+                             int expected_width, int expected_height, DecodeBuffers* buffers,
+                             std::pair<int, int>* size) {
   StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
   if (!bytes.ok()) return Failed(DetectionStatus::kUnreadable, bytes.status().message());
   if (bytes->empty()) return Failed(DetectionStatus::kUnreadable, "empty file");
@@ -198,7 +205,7 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
   cv::Mat image;
   std::string jpeg_note;
   const bool png = bytes->compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
-  if (png) {
+  if (png && !DecodeGrayPng(*bytes, &buffers->png, &image)) {
     std::string error;
     if (DecodePng(*bytes, &image, &error) == PngOutcome::kCorrupt) {
       return Failed(DetectionStatus::kUnreadable, "corrupt PNG: " + error);
@@ -206,11 +213,11 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
   }
   if (jpeg) {
     std::string warning;
-    switch (DecodeJpeg(*bytes, &image, &warning)) {
+    switch (DecodeJpeg(*bytes, &buffers->jpeg, &warning)) {
       case JpegOutcome::kDataLost: return Failed(DetectionStatus::kUnreadable, "corrupt JPEG: " + warning);
-      case JpegOutcome::kWarning: jpeg_note = "; JPEG: " + warning; break;
-      case JpegOutcome::kFailed: image.release(); break;  // OpenCV's decoder tries below
-      case JpegOutcome::kClean: break;
+      case JpegOutcome::kWarning: jpeg_note = "; JPEG: " + warning; image = buffers->jpeg; break;
+      case JpegOutcome::kFailed: break;  // OpenCV's decoder tries below
+      case JpegOutcome::kClean: image = buffers->jpeg; break;
     }
   }
   try {
@@ -236,11 +243,12 @@ Detection Detect(const std::string& path, const PlanarTarget& target, const Dete
   return detection;
 }
 
-}  // namespace
+}  // namespace internal
 
 Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
                              int expected_width_px, int expected_height_px) {
-  return Detect(path, target, options, expected_width_px, expected_height_px, nullptr);
+  internal::DecodeBuffers buffers;
+  return internal::DetectTargetInFile(path, target, options, expected_width_px, expected_height_px, &buffers);
 }
 
 std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths, const PlanarTarget& target,
@@ -249,9 +257,13 @@ std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths
                                            std::vector<std::pair<int, int>>* sizes) {
   std::vector<Detection> detections(paths.size());
   std::vector<std::pair<int, int>> found(paths.size(), {0, 0});
+  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers.
   internal::ParallelFor(
       static_cast<int>(paths.size()), threads,
-      [&](int i) { detections[i] = Detect(paths[i], target, options, 0, 0, &found[i]); }, progress);
+      [&, buffers = internal::DecodeBuffers{}](int i) mutable {
+        detections[i] = internal::DetectTargetInFile(paths[i], target, options, 0, 0, &buffers, &found[i]);
+      },
+      progress);
   if (sizes != nullptr) *sizes = std::move(found);
   return detections;
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,5 +46,17 @@ cv::Ptr<cv::SimpleBlobDetector> BlobDetector(const cv::Mat& image, bool dark, bo
 // detection whose messages name the blobs `what`.
 Detection MeasuredBlobs(const cv::Mat& gray, bool dark, const DetectOptions& options, std::vector<Eigen::Vector2d> coarse,
                         const std::vector<double>& max_roi_px, const std::string& what);
+
+// Image files. The memory one thread's decoding keeps from image to image of a batch: a large
+// image's buffers, allocated afresh for each, cost more in page faults than its decoding.
+struct DecodeBuffers {
+  cv::Mat png;   // the inflated PNG rows (png_gray.h)
+  cv::Mat jpeg;  // the decoded JPEG
+};
+// DetectTargetInFile (detect.h) with the thread's buffers; *size (when not null) gets the decoded
+// image's width and height.
+Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
+                             int expected_width_px, int expected_height_px, DecodeBuffers* buffers,
+                             std::pair<int, int>* size = nullptr);
 
 }  // namespace p4pcal::internal

@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/io.h"
+#include "detect_internal.h"
 #include "parallel.h"
 
 namespace p4pcal {
@@ -122,11 +123,22 @@ double ViewSigma(const PlanarTarget& target, const ImagePoseOptions& options, st
 
 }  // namespace
 
+namespace {
+
+ImagePose PoseFromFile(const std::string& image_path, const Intrinsics& camera, const PlanarTarget& target,
+                       const ImagePoseOptions& options, internal::DecodeBuffers* buffers) {
+  return PoseFromDetection(camera, target,
+                           internal::DetectTargetInFile(image_path, target, options.detect, camera.width_px,
+                                                        camera.height_px, buffers),
+                           options, image_path);
+}
+
+}  // namespace
+
 ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
                             const PlanarTarget& target, const ImagePoseOptions& options) {
-  return PoseFromDetection(camera, target,
-                           DetectTargetInFile(image_path, target, options.detect, camera.width_px, camera.height_px),
-                           options, image_path);
+  internal::DecodeBuffers buffers;
+  return PoseFromFile(image_path, camera, target, options, &buffers);
 }
 
 ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target, Detection detection,
@@ -201,9 +213,13 @@ std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_
                                           const Intrinsics& camera, const PlanarTarget& target,
                                           const ImagePoseOptions& options) {
   std::vector<ImagePose> poses(image_paths.size());
+  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers.
   internal::ParallelFor(
       static_cast<int>(image_paths.size()), options.threads,
-      [&](int i) { poses[i] = EstimateImagePose(image_paths[i], camera, target, options); }, options.progress);
+      [&, buffers = internal::DecodeBuffers{}](int i) mutable {
+        poses[i] = PoseFromFile(image_paths[i], camera, target, options, &buffers);
+      },
+      options.progress);
   return poses;
 }
 

@@ -17,6 +17,7 @@ set(P4PCAL_TESTS
   detect_real_test
   image_pose_test
   io_test
+  png_test
   seed_reproduction_test
   simulate_test
   target_test
@@ -35,6 +36,7 @@ foreach(name ${P4PCAL_TESTS})
     P4PCAL_BINARY="$<TARGET_FILE:p4pcal_cli>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+target_link_libraries(png_test PRIVATE PNG::PNG)
 add_dependencies(cli_test p4pcal_cli)
 add_dependencies(cli_more_test p4pcal_cli)
 add_dependencies(cli_calibrate_test p4pcal_cli)
