@@ -191,7 +191,9 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
   // The declared size is checked before decoding: a header claiming 30000 x 30000 px is not
   // decoded to find out.
   const auto [declared_width, declared_height] = HeaderSize(*bytes);
-  if (declared_width * declared_height > kMaxImagePixels) {
+  // (Each side first: two 32-bit PNG sides overflow a 64-bit product.)
+  if (declared_width > kMaxImagePixels || declared_height > kMaxImagePixels ||
+      declared_width * declared_height > kMaxImagePixels) {
     return Failed(DetectionStatus::kUnreadable, "image header declares " + std::to_string(declared_width) + "x" +
                                                     std::to_string(declared_height) + " px, more than the limit of " +
                                                     std::to_string(kMaxImagePixels) + " pixels");

@@ -210,5 +210,21 @@ TEST(Png, OtherFormatsAndFaultsAreLeftToLibpng) {
   }
 }
 
+// The fuzzer's input (tests/fuzz/corpus/image_detect/regression_png_sides_overflow.png): an IHDR
+// declaring 4244635567 x 4294967235 px overflowed the 64-bit product of the size check (UBSan);
+// it is refused from the header like any other image above the limit.
+TEST(Png, HugeDeclaredSidesAreRefusedFromTheHeader) {
+  const std::string bytes =
+      ReadFile(std::string(P4PCAL_SOURCE_DIR) + "/tests/fuzz/corpus/image_detect/regression_png_sides_overflow.png",
+               1 << 20)
+          .value();
+  const auto dir = testing::TempDir("png_huge_sides");
+  const std::string path = (dir / "huge.png").string();
+  ASSERT_TRUE(WriteFileAtomically(path, bytes).ok());
+  const Detection d = DetectTargetInFile(path, MakeCheckerboardTarget(4, 3, 10).value(), {});
+  EXPECT_EQ(d.status, DetectionStatus::kUnreadable);
+  EXPECT_NE(d.message.find("declares 4244635567x4294967235 px, more than the limit"), std::string::npos) << d.message;
+}
+
 }  // namespace
 }  // namespace p4pcal
