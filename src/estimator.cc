@@ -88,9 +88,13 @@ StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget
   estimate.condition_number = solution->condition_number;
   const std::vector<double>* point_sigmas = options.point_sigmas_px.empty() ? nullptr : &options.point_sigmas_px;
   if (options.estimator == Estimator::kRefined || options.covariance) {
-    StatusOr<RefinedPose> refined = RefinePose(camera, target, pixels,
-                                               {NearestRotation(solution->camera_from_target.rotation), solution->camera_from_target.translation_mm},
-                                               options.refine, point_sigmas);
+    // The closed form's rotation (nearest rotation already, but for `paper`) starts it.
+    const Eigen::Matrix3d& start = solution->camera_from_target.rotation;
+    StatusOr<RefinedPose> refined =
+        RefinePose(camera, target, pixels,
+                   {options.estimator == Estimator::kPaper ? NearestRotation(start) : start,
+                    solution->camera_from_target.translation_mm},
+                   options.refine, point_sigmas);
     if (!refined.ok()) return refined.status();
     if (options.estimator == Estimator::kRefined) estimate.camera_from_target = refined->camera_from_target;
     estimate.refined = std::move(*refined);

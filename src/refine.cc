@@ -1,11 +1,12 @@
 #include "p4pcal/refine.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
 #include <ceres/ceres.h>
-#include <ceres/tiny_solver.h>
 
 #include "p4pcal/attitude.h"
 #include "projection.h"
@@ -23,59 +24,185 @@ struct Solved {
   double ssr_px2 = 0.0;  // unweighted sum of squared residuals, px^2
 };
 
-const char* TinyStatusName(int status) {
-  using Tiny = ceres::TinySolver<internal::TinyPoseFunction>;
+// Levenberg-Marquardt as ceres::TinySolver (Ceres 2.1, tiny_solver.h) runs it: Jacobi scaling
+// of the columns fixed at the start, damping u * clamp(diag J^T J), u from the gain ratio, and
+// its stopping rules; here on normal equations accumulated point by point in fixed size
+// (AllPointsResiduals::Accumulate, the Jacobian analytic), so nothing of size n is stored or
+// allocated. A step that puts a point behind the camera is rejected.
+enum class LmStatus { kGradientTooSmall, kStepTooSmall, kCostTooSmall, kCostChangeTooSmall, kMaxIterations, kNotEvaluated };
+
+const char* LmStatusName(LmStatus status) {
   switch (status) {
-    case Tiny::GRADIENT_TOO_SMALL: return "gradient tolerance reached";
-    case Tiny::RELATIVE_STEP_SIZE_TOO_SMALL: return "parameter tolerance reached";
-    case Tiny::COST_TOO_SMALL: return "cost below threshold";
-    case Tiny::COST_CHANGE_TOO_SMALL: return "function tolerance reached";
-    case Tiny::HIT_MAX_ITERATIONS: return "maximum number of iterations reached";
+    case LmStatus::kGradientTooSmall: return "gradient tolerance reached";
+    case LmStatus::kStepTooSmall: return "parameter tolerance reached";
+    case LmStatus::kCostTooSmall: return "cost below threshold";
+    case LmStatus::kCostChangeTooSmall: return "function tolerance reached";
+    case LmStatus::kMaxIterations: return "maximum number of iterations reached";
+    case LmStatus::kNotEvaluated: return "a target point is behind the camera at the start";
   }
   return "unknown";
 }
 
-// Least squares (no robust loss): ceres::TinySolver on all points at once, a few microseconds
-// per solve. With a robust loss: a ceres::Problem with one residual block (and loss) per point.
-Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
-             const std::vector<Eigen::Vector2d>& pixels, const std::vector<double>& sigmas,
-             const Pose& start, const RefineOptions& options) {
-  std::array<double, kNumPoseParameters> x = PoseParameters(start);
-  const IntrinsicParameters intrinsics = camera.Parameters();
-  std::vector<ReprojectionResidual> points;
-  for (int i = 0; i < target.size(); ++i) {
-    points.emplace_back(intrinsics, target.points_mm[i], pixels[i], sigmas[i]);
+// x = A^-1 b for a symmetric positive definite 6 x 6 A, by an unpivoted LDL^T in fixed-size
+// loops the compiler unrolls (Eigen's LLT runs dynamic-size blocks here, 15 % of a refined Monte
+// Carlo trial); false when A is not positive definite.
+bool SolveCholesky6(const Matrix6d& a, const Vector6d& b, Vector6d* x) {
+  // A = L D L^T with unit L: no square roots, one division per column.
+  double l[6][6], d[6], inverse_d[6];
+  for (int j = 0; j < 6; ++j) {
+    double ld[6];  // row j of L D
+    double dj = a(j, j);
+    for (int k = 0; k < j; ++k) {
+      ld[k] = l[j][k] * d[k];
+      dj -= l[j][k] * ld[k];
+    }
+    if (!(dj > 0)) return false;
+    d[j] = dj;
+    inverse_d[j] = 1.0 / dj;
+    for (int i = j + 1; i < 6; ++i) {
+      double v = a(i, j);
+      for (int k = 0; k < j; ++k) v -= l[i][k] * ld[k];
+      l[i][j] = v * inverse_d[j];
+    }
   }
+  double y[6];
+  for (int i = 0; i < 6; ++i) {
+    double v = b(i);
+    for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
+    y[i] = v;
+  }
+  for (int i = 5; i >= 0; --i) {
+    double v = y[i] * inverse_d[i];
+    for (int k = i + 1; k < 6; ++k) v -= l[k][i] * (*x)(k);
+    (*x)(i) = v;
+  }
+  return true;
+}
+
+struct LmSummary {
+  double initial_cost = std::numeric_limits<double>::infinity();
+  double final_cost = std::numeric_limits<double>::infinity();
+  int iterations = 0;
+  LmStatus status = LmStatus::kMaxIterations;
+};
+
+LmSummary LevenbergMarquardt(const internal::AllPointsResiduals& residuals, const RefineOptions& options,
+                             double function_tolerance, Vector6d* x) {
+  constexpr double kCostThreshold = std::numeric_limits<double>::epsilon();  // TinySolver's default
+  LmSummary summary;
+  internal::NormalEquations normal;
+  if (!residuals.Accumulate(x->data(), &normal)) {
+    summary.status = LmStatus::kNotEvaluated;
+    return summary;
+  }
+  // Column norms of J are the square roots of J^T J's diagonal.
+  const Vector6d scaling = (1.0 + normal.jtj.diagonal().array().sqrt()).inverse();
+  Matrix6d jtj;  // of the scaled Jacobian
+  Vector6d g;    // -J^T r, scaled
+  double cost = 0;
+  auto update = [&] {
+    jtj = scaling.asDiagonal() * normal.jtj * scaling.asDiagonal();
+    g = -(scaling.array() * normal.jtr.array()).matrix();
+    cost = normal.cost;
+  };
+  update();
+  summary.initial_cost = summary.final_cost = cost;
+  if (g.cwiseAbs().maxCoeff() < options.gradient_tolerance) {
+    summary.status = LmStatus::kGradientTooSmall;
+    return summary;
+  }
+  double u = 1.0 / 1e4, v = 2;  // 1 / TinySolver's initial trust-region radius
+  // The damped matrix is positive definite by the damping; TinySolver factors it by a pivoting
+  // LDLT, the same solution to rounding. A failure is a rejected step.
+  for (summary.iterations = 1; summary.iterations < options.max_iterations; ++summary.iterations) {
+    Matrix6d damped = jtj;
+    for (int i = 0; i < 6; ++i) {
+      const double lm = std::sqrt(u * std::min(std::max(jtj(i, i), 1e-6), 1e32));
+      damped(i, i) += lm * lm;
+    }
+    Vector6d step;
+    if (!SolveCholesky6(damped, g, &step)) {
+      u *= v;
+      v *= 2;
+      continue;
+    }
+    const Vector6d dx = scaling.asDiagonal() * step;
+    if (dx.norm() < options.parameter_tolerance * (x->norm() + options.parameter_tolerance)) {
+      summary.status = LmStatus::kStepTooSmall;
+      break;
+    }
+    const Vector6d x_new = *x + dx;
+    // The normal equations at the new point with its cost, in one pass: steps are rarely
+    // rejected near the optimum, where the refinement starts.
+    internal::NormalEquations at_new;
+    const double cost_new =
+        residuals.Accumulate(x_new.data(), &at_new) ? at_new.cost : std::numeric_limits<double>::infinity();
+    const double cost_change = 2 * cost - 2 * cost_new;
+    const double model_cost_change = step.dot(2 * g - jtj * step);
+    const double rho = cost_change / model_cost_change;
+    if (rho > 0) {
+      *x = x_new;
+      if (std::abs(cost_change) < function_tolerance) {
+        cost = cost_new;
+        summary.status = LmStatus::kCostChangeTooSmall;
+        break;
+      }
+      normal = at_new;
+      update();
+      if (g.cwiseAbs().maxCoeff() < options.gradient_tolerance) {
+        summary.status = LmStatus::kGradientTooSmall;
+        break;
+      }
+      if (cost < kCostThreshold) {
+        summary.status = LmStatus::kCostTooSmall;
+        break;
+      }
+      const double t = 2 * rho - 1;
+      u *= std::max(1.0 / 3.0, 1.0 - t * t * t);
+      v = 2;
+    } else {
+      if (std::abs(cost_change) < function_tolerance) {
+        summary.status = LmStatus::kCostChangeTooSmall;
+        break;
+      }
+      u *= v;
+      v *= 2;
+    }
+  }
+  summary.final_cost = cost;
+  return summary;
+}
+
+// Least squares (no robust loss): LevenbergMarquardt above on all points at once, a few
+// microseconds per solve. With a robust loss: a ceres::Problem with one residual block (and loss) per point.
+// `residuals`: every point's, whitened by its sigma.
+Solved Solve(const internal::AllPointsResiduals& residuals, const Pose& start, const RefineOptions& options) {
+  std::array<double, kNumPoseParameters> x = PoseParameters(start);
+  const int n = residuals.size() / 2;
   RefineSummary run;
   if (options.loss == RobustLoss::kNone) {
-    const internal::AllPointsResiduals residuals(std::move(points));
-    const internal::TinyPoseFunction function{&residuals};
-    using Tiny = ceres::TinySolver<internal::TinyPoseFunction>;
-    Tiny solver;
-    solver.options.max_num_iterations = options.max_iterations;
-    solver.options.gradient_tolerance = options.gradient_tolerance;
-    solver.options.parameter_tolerance = options.parameter_tolerance;
-    // TinySolver's function tolerance is absolute; the cost is ~n at the optimum in sigma units.
-    solver.options.function_tolerance = options.function_tolerance * target.size();
-    Tiny::Parameters parameters = Eigen::Map<const Tiny::Parameters>(x.data());
-    const Tiny::Summary& summary = solver.Solve(function, &parameters);
-    Eigen::Map<Tiny::Parameters>(x.data()) = parameters;
+    // The cost is ~n at the optimum in sigma units: the function tolerance is relative to it
+    // (TinySolver's, whose rules these are, is absolute).
+    Vector6d parameters = Eigen::Map<const Vector6d>(x.data());
+    const LmSummary summary =
+        LevenbergMarquardt(residuals, options, options.function_tolerance * n, &parameters);
+    Eigen::Map<Vector6d>(x.data()) = parameters;
     run.initial_cost = summary.initial_cost;
     run.final_cost = summary.final_cost;
     run.iterations = summary.iterations;
-    run.converged = summary.status != Tiny::HIT_MAX_ITERATIONS;
+    run.converged = summary.status != LmStatus::kMaxIterations && summary.status != LmStatus::kNotEvaluated;
     run.termination = run.converged ? "CONVERGENCE" : "NO_CONVERGENCE";
-    run.message = TinyStatusName(summary.status);
+    run.message = LmStatusName(summary.status);
   } else {
     ceres::Problem problem;
-    for (int i = 0; i < target.size(); ++i) {
-      const double scale = options.loss_scale_px / sigmas[i];  // in whitened units
+    for (const ReprojectionResidual& point : residuals.points()) {
+      const double scale = options.loss_scale_px * point.inverse_sigma;  // in whitened units
       ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
                                       ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(scale))
                                       : new ceres::CauchyLoss(scale);
       problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
-              new ReprojectionResidual(points[i])),
+              new ReprojectionResidual(point)),
           loss, x.data());
     }
     ceres::Solver::Options solver_options;
@@ -101,38 +228,14 @@ Solved Solve(const Intrinsics& camera, const PlanarTarget& target,
   solved.pose.translation_mm = Eigen::Vector3d(x[3], x[4], x[5]);
   solved.summary = run;
   // Unweighted residuals for the RMS and sigma_hat.
-  for (int i = 0; i < target.size(); ++i) {
-    double projected[2];
-    const double xy[2] = {target.points_mm[i](0), target.points_mm[i](1)};
-    if (!internal::ProjectTargetPoint(x.data(), intrinsics.data(), xy, projected)) {
-      solved.summary.converged = false;
-      solved.summary.message = "target point " + std::to_string(i + 1) + " behind the camera";
-      solved.ssr_px2 = std::numeric_limits<double>::infinity();
-      break;
-    }
-    solved.ssr_px2 += std::pow(projected[0] - pixels[i](0), 2) + std::pow(projected[1] - pixels[i](1), 2);
+  int behind = -1;
+  solved.ssr_px2 = residuals.PixelSquaredError(x.data(), &behind);
+  if (behind >= 0) {
+    solved.summary.converged = false;
+    solved.summary.message = "target point " + std::to_string(behind + 1) + " behind the camera";
   }
-  solved.summary.rms_px = std::sqrt(solved.ssr_px2 / target.size());
+  solved.summary.rms_px = std::sqrt(solved.ssr_px2 / n);
   return solved;
-}
-
-// 1/2 sum |r_i / sigma_i|^2 at `pose` (least squares; the mirror test's start), inf when a point
-// is not in front of the camera.
-double WeightedCost(const Intrinsics& camera, const PlanarTarget& target, const std::vector<Eigen::Vector2d>& pixels,
-                    const std::vector<double>& sigmas, const Pose& pose) {
-  const std::array<double, kNumPoseParameters> x = PoseParameters(pose);
-  const IntrinsicParameters intrinsics = camera.Parameters();
-  double cost = 0;
-  for (int i = 0; i < target.size(); ++i) {
-    double projected[2];
-    const double xy[2] = {target.points_mm[i](0), target.points_mm[i](1)};
-    if (!internal::ProjectTargetPoint(x.data(), intrinsics.data(), xy, projected)) {
-      return std::numeric_limits<double>::infinity();
-    }
-    cost += 0.5 * (std::pow(projected[0] - pixels[i](0), 2) + std::pow(projected[1] - pixels[i](1), 2)) /
-            (sigmas[i] * sigmas[i]);
-  }
-  return cost;
 }
 
 }  // namespace
@@ -208,7 +311,12 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
     sigmas = *sigmas_px;
   }
 
-  Solved main = Solve(camera, target, pixels, sigmas, initial, options);
+  std::vector<ReprojectionResidual> points;
+  points.reserve(n);
+  const IntrinsicParameters intrinsics = camera.Parameters();
+  for (int i = 0; i < n; ++i) points.emplace_back(intrinsics, target.points_mm[i], pixels[i], sigmas[i]);
+  const internal::AllPointsResiduals residuals(std::move(points));
+  Solved main = Solve(residuals, initial, options);
   if (!std::isfinite(main.ssr_px2)) {
     return Status::Error("refinement failed: " + main.summary.message);
   }
@@ -223,11 +331,14 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
                  : (sigma_hat_sq > 0 ? weighted_difference / sigma_hat_sq : std::numeric_limits<double>::infinity());
   };
   const Pose mirror_start = MirrorPose(main.pose);
-  result.mirror_start_chi2 = chi2_above_main(WeightedCost(camera, target, pixels, sigmas, mirror_start));
+  // 1/2 sum |r_i / sigma_i|^2 at the mirror's start (least squares), inf when a point is behind.
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> mirror_rotation = mirror_start.rotation;
+  result.mirror_start_chi2 =
+      chi2_above_main(residuals.CostWithRotation(mirror_rotation.data(), mirror_start.translation_mm.data()));
   // (With a robust loss the start's least-squares cost does not compare with the optimum's.)
   if (options.refine_mirror &&
       (options.loss != RobustLoss::kNone || result.mirror_start_chi2 < options.mirror_contender_chi2)) {
-    Solved mirror = Solve(camera, target, pixels, sigmas, mirror_start, options);
+    Solved mirror = Solve(residuals, mirror_start, options);
     // A mirror start that falls back into the same minimum means there is no second solution
     // (small tilts relative to the noise): same rotation to 1e-6 rad and translation to 1e-6
     // of the distance, far below any precision the data carry (>= 1e-5 rad at 0.01 px) and

@@ -4,8 +4,11 @@
 
 #include <limits>
 
+#include <ceres/tiny_solver.h>
+
 #include "p4pcal/covariance.h"
 #include "p4pcal/estimator.h"
+#include "../src/projection.h"
 #include "test_scenes.h"
 
 namespace p4pcal {
@@ -57,6 +60,163 @@ TEST(Refine, ConvergesFromPerturbedStarts) {
       }
     }
   }
+}
+
+// The residuals of n points at (rvec, t), with their Jacobian analytic, by Jets and by central
+// differences, on cameras with and without distortion, at rotations from 1e-9 rad (the series
+// branch of J_l) to 3 rad.
+struct JacobianCase {
+  internal::AllPointsResiduals residuals;
+  std::array<double, 6> x;
+};
+
+std::vector<JacobianCase> JacobianCases() {
+  auto rng = testing::MakeRng("AnalyticJacobian");
+  std::uniform_real_distribution<double> unit(-1, 1);
+  Intrinsics rational = testing::DistortedCamera();
+  rational.distortion.k4 = 0.05;
+  rational.distortion.k5 = -0.01;
+  rational.distortion.k6 = 0.002;
+  std::vector<JacobianCase> cases;
+  for (const Intrinsics& camera : {testing::Seed().camera, testing::DistortedCamera(), rational}) {
+    const PlanarTarget target = testing::Grid(5, 4, 40);
+    for (const double angle : {1e-9, 1e-4, 5e-3, 0.02, 0.7, 3.0}) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+      // Seen from 900 mm along the target's normal, so every point is in front at any angle.
+      const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+      const Eigen::Vector3d t = r * Eigen::Vector3d(-80, -60, 0) + Eigen::Vector3d(10 * unit(rng), 10 * unit(rng), 900);
+      const Pose pose{r, t};
+      const std::vector<Eigen::Vector2d> pixels = testing::Pixels(camera, pose, target);
+      std::vector<internal::ReprojectionResidual> points;
+      for (int i = 0; i < target.size(); ++i) {
+        points.emplace_back(camera.Parameters(), target.points_mm[i],
+                            pixels[i] + Eigen::Vector2d(unit(rng), unit(rng)), 0.3);
+      }
+      const Eigen::Vector3d w = angle * axis;  // the rvec, exactly (RvecFromRotation would round)
+      cases.push_back({internal::AllPointsResiduals(std::move(points)), {w(0), w(1), w(2), t(0), t(1), t(2)}});
+    }
+  }
+  return cases;
+}
+
+using RowJacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+
+// Analytic against Jets: the same derivative by two routes, equal to rounding. Tolerance 1e-9
+// of the Jacobian's largest entry: a few hundred operations each at 1e-16 relative, and J_l's
+// closed form, whose (a - sin a) / a^3 keeps 1e-16 / a^2 relative (at most 2.5e-12 at a = 0.02);
+// plus a = |rvec|: below a = 1.5e-8 Ceres' rotation is I + [rvec]x, whose Jet derivative departs
+// from the exact one (the analytic) by O(a).
+TEST(RefineJacobian, AnalyticEqualsJets) {
+  for (const JacobianCase& c : JacobianCases()) {
+    const int m = c.residuals.size();
+    Eigen::VectorXd r_analytic(m), r_jets(m);
+    RowJacobian analytic(m, 6), jets(m, 6);
+    ASSERT_TRUE(c.residuals.Evaluate(c.x.data(), r_analytic.data(), analytic.data(), true));
+    ASSERT_TRUE(c.residuals.EvaluateWithJets(c.x.data(), r_jets.data(), jets.data(), true));
+    EXPECT_LT((r_analytic - r_jets).cwiseAbs().maxCoeff(), 1e-12 * (1 + r_jets.cwiseAbs().maxCoeff()));
+    const double angle = Eigen::Vector3d(c.x[0], c.x[1], c.x[2]).norm();
+    EXPECT_LT((analytic - jets).cwiseAbs().maxCoeff(), (1e-9 + angle) * jets.cwiseAbs().maxCoeff())
+        << "rvec " << c.x[0] << " " << c.x[1] << " " << c.x[2];
+  }
+}
+
+// Analytic against central differences with step h = 1e-6 (rad, mm): truncation error h^2/6
+// times the third derivative, rounding 1e-16 |r| / h; together below 1e-6 of the largest entry
+// for residuals of a few hundred (0.3 px whitening, pixels near 1e3).
+TEST(RefineJacobian, AnalyticEqualsCentralDifferences) {
+  for (const JacobianCase& c : JacobianCases()) {
+    const int m = c.residuals.size();
+    Eigen::VectorXd r(m), plus(m), minus(m);
+    RowJacobian analytic(m, 6);
+    ASSERT_TRUE(c.residuals.Evaluate(c.x.data(), r.data(), analytic.data(), true));
+    RowJacobian numeric(m, 6);
+    const double h = 1e-6;
+    for (int k = 0; k < 6; ++k) {
+      std::array<double, 6> xp = c.x, xm = c.x;
+      xp[k] += h;
+      xm[k] -= h;
+      ASSERT_TRUE(c.residuals.Evaluate(xp.data(), plus.data(), nullptr, true));
+      ASSERT_TRUE(c.residuals.Evaluate(xm.data(), minus.data(), nullptr, true));
+      numeric.col(k) = (plus - minus) / (2 * h);
+    }
+    EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-6 * analytic.cwiseAbs().maxCoeff())
+        << "rvec " << c.x[0] << " " << c.x[1] << " " << c.x[2];
+  }
+}
+
+// The accumulated normal equations are J^T J, J^T r and |r|^2 / 2 of the stored Jacobian.
+TEST(RefineJacobian, AccumulatedNormalEquationsEqualTheStoredJacobians) {
+  for (const JacobianCase& c : JacobianCases()) {
+    const int m = c.residuals.size();
+    Eigen::VectorXd r(m);
+    RowJacobian j(m, 6);
+    ASSERT_TRUE(c.residuals.Evaluate(c.x.data(), r.data(), j.data(), true));
+    internal::NormalEquations normal;
+    ASSERT_TRUE(c.residuals.Accumulate(c.x.data(), &normal));
+    const Matrix6d jtj = j.transpose() * j;
+    EXPECT_LT((normal.jtj - jtj).cwiseAbs().maxCoeff(), 1e-12 * jtj.cwiseAbs().maxCoeff());
+    EXPECT_LT((normal.jtr - j.transpose() * r).cwiseAbs().maxCoeff(), 1e-12 * (j.transpose() * r).cwiseAbs().maxCoeff());
+    EXPECT_NEAR(normal.cost, 0.5 * r.squaredNorm(), 1e-12 * r.squaredNorm());
+    EXPECT_NEAR(c.residuals.Cost(c.x.data()), normal.cost, 1e-12 * normal.cost);
+  }
+}
+
+// The refinement runs ceres::TinySolver's iteration on accumulated normal equations: from the
+// same starts, on the seed's square and a 9 x 6 grid with noise and distortion, it reaches
+// TinySolver's minimum (on the Jet residuals) in the same number of iterations. Tolerance: both
+// stop within the parameter tolerance (1e-8 of |x|) of one minimum; 1e-7 rad and 1e-7 of the
+// distance allow for two stopping points on either side of it.
+struct TinyJets {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 6 };
+  const internal::AllPointsResiduals* residuals;
+  int NumResiduals() const { return residuals->size(); }
+  bool operator()(const double* x, double* r, double* j) const { return residuals->EvaluateWithJets(x, r, j, false); }
+};
+
+TEST(Refine, SameMinimumAndIterationsAsCeresTinySolver) {
+  auto rng = testing::MakeRng("SameAsTinySolver");
+  std::normal_distribution<double> noise(0, 0.3);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  int same_iterations = 0, runs = 0;
+  for (const Intrinsics& camera : {testing::Seed().camera, testing::DistortedCamera()}) {
+    for (const PlanarTarget& target : {testing::Seed().target, testing::Grid(9, 6, 25)}) {
+      for (int trial = 0; trial < 25; ++trial) {
+        const Pose truth = testing::RandomPoseInView(rng, camera, target);
+        std::vector<Eigen::Vector2d> pixels = testing::Pixels(camera, truth, target);
+        for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+        Pose start = truth;
+        start.rotation = Eigen::AngleAxisd(RadFromDeg(2), Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized())
+                             .toRotationMatrix() * truth.rotation;
+        start.translation_mm *= 1.02;
+        RefineOptions options;
+        options.refine_mirror = false;
+        const StatusOr<RefinedPose> ours = RefinePose(camera, target, pixels, start, options);
+        ASSERT_TRUE(ours.ok()) << ours.status().message();
+        std::vector<internal::ReprojectionResidual> points;
+        for (int i = 0; i < target.size(); ++i) points.emplace_back(camera.Parameters(), target.points_mm[i], pixels[i], 1.0);
+        const internal::AllPointsResiduals residuals(std::move(points));
+        ceres::TinySolver<TinyJets> tiny;
+        tiny.options.max_num_iterations = options.max_iterations;
+        tiny.options.gradient_tolerance = options.gradient_tolerance;
+        tiny.options.parameter_tolerance = options.parameter_tolerance;
+        tiny.options.function_tolerance = options.function_tolerance * target.size();
+        const std::array<double, 6> x0 = internal::PoseParameters(start);
+        Eigen::Matrix<double, 6, 1> x = Eigen::Map<const Eigen::Matrix<double, 6, 1>>(x0.data());
+        const auto& summary = tiny.Solve(TinyJets{&residuals}, &x);
+        const Pose theirs{RotationFromRvec(x.head<3>()), x.tail<3>()};
+        EXPECT_LT(RotationAngle(ours->camera_from_target.rotation, theirs.rotation), 1e-7);
+        EXPECT_LT((ours->camera_from_target.translation_mm - theirs.translation_mm).norm(),
+                  1e-7 * theirs.translation_mm.norm());
+        EXPECT_NEAR(ours->summary.final_cost, summary.final_cost, 1e-9 * (1 + summary.final_cost));
+        same_iterations += ours->summary.iterations == summary.iterations;
+        ++runs;
+      }
+    }
+  }
+  // Rounding may move a stopping test by one iteration on a rare run, never on most.
+  std::printf("%d of %d runs in the same number of iterations\n", same_iterations, runs);
+  EXPECT_GE(same_iterations, runs * 9 / 10);
 }
 
 TEST(Refine, StartOnTheMirrorBranchIsDetected) {

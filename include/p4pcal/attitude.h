@@ -10,6 +10,8 @@
 //   azimuth = atan2(-r3, r4), pitch = asin(r5), roll = atan2(r2, r8).
 #pragma once
 
+#include <type_traits>
+
 #include <cmath>
 
 #include <Eigen/Core>
@@ -105,8 +107,9 @@ Eigen::Matrix<T, 3, 3> NearestRotation(const Eigen::Matrix<T, 3, 3>& m) {
     }
     x = next;
     // Quadratic convergence: once the value has converged, a few more steps converge the
-    // derivative parts of a Jet as well.
+    // derivative parts of a Jet as well (a double has none: the next step would repeat it).
     if (change < 1e-30) ++extra;
+    if (extra > 0 && std::is_same_v<T, double>) break;
   }
   return x;
 }

@@ -4,9 +4,11 @@
 // OpenCV Rodrigues vector (angle-axis, 3 parameters; smooth everywhere below 180 deg), and the
 // translation t (mm): residuals are reprojection errors in pixels through the full camera
 // model, distortion included, each divided by its point's sigma (1 px when none is given).
-// Initialised by the caller (EstimatePose(kRefined) uses `closed_form`). Solved with Ceres:
-// ceres::TinySolver (dense Levenberg-Marquardt, all points in one residual vector) for plain
-// least squares, a ceres::Problem with one residual block and loss per point for a robust loss.
+// Initialised by the caller (EstimatePose(kRefined) uses `closed_form`). Plain least squares:
+// the Levenberg-Marquardt iteration of ceres::TinySolver (its damping and stopping rules) on
+// 6 x 6 normal equations accumulated point by point, with the Jacobian analytic (tested against
+// Ceres Jets and finite differences); a robust loss: a ceres::Problem with one residual block
+// and loss per point.
 //
 // A planar target admits a second, mirror pose (the two-fold ambiguity of planar pose; see
 // IPPE, Collins & Bartoli 2014): the target's normal reflected about the line of sight. It is
