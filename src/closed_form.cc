@@ -94,6 +94,8 @@ class SmallLdlt {
   using Matrix = Eigen::Matrix<double, N, N>;
   using Vector = Eigen::Matrix<double, N, 1>;
   explicit SmallLdlt(const Matrix& a) : m_(a) {
+    // On the lower triangle only (half the updates of the whole trailing block), the pivot being
+    // the largest remaining diagonal element, swapped in symmetrically.
     for (int i = 0; i < N; ++i) perm_[i] = i;
     for (int k = 0; k < N; ++k) {
       int p = k;
@@ -101,17 +103,18 @@ class SmallLdlt {
         if (std::abs(m_(i, i)) > std::abs(m_(p, p))) p = i;
       }
       if (p != k) {
-        m_.row(k).swap(m_.row(p));
-        m_.col(k).swap(m_.col(p));
+        SwapSymmetric(k, p);
         std::swap(perm_[k], perm_[p]);
       }
       const double d = m_(k, k);
       const double inverse = d != 0.0 ? 1.0 / d : 0.0;
-      for (int i = k + 1; i < N; ++i) {
-        const double lik = m_(i, k) * inverse;
-        for (int j = k + 1; j < N; ++j) m_(i, j) -= lik * m_(k, j);  // the whole trailing block
-        m_(i, k) = lik;
+      double w[N];  // column k below the diagonal, before scaling: d times L's column
+      for (int i = k + 1; i < N; ++i) w[i] = m_(i, k);
+      for (int j = k + 1; j < N; ++j) {
+        const double ljk = w[j] * inverse;
+        for (int i = j; i < N; ++i) m_(i, j) -= w[i] * ljk;
       }
+      for (int i = k + 1; i < N; ++i) m_(i, k) = w[i] * inverse;
     }
   }
   // sqrt(max |D| / min |D|): for S = A^T A an estimate of cond(A), as the pivoted QR's
@@ -142,7 +145,15 @@ class SmallLdlt {
   }
 
  private:
-  Matrix m_;  // L below the diagonal (unit diagonal implied), D on it
+  // Rows and columns k < p of the symmetric matrix whose lower triangle m_ holds, exchanged.
+  void SwapSymmetric(int k, int p) {
+    std::swap(m_(k, k), m_(p, p));
+    for (int j = 0; j < k; ++j) std::swap(m_(k, j), m_(p, j));
+    for (int i = k + 1; i < p; ++i) std::swap(m_(i, k), m_(p, i));
+    for (int i = p + 1; i < N; ++i) std::swap(m_(i, k), m_(i, p));
+  }
+
+  Matrix m_;  // L below the diagonal (unit diagonal implied), D on it; above it unused
   int perm_[N];
 };
 
