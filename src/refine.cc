@@ -46,7 +46,7 @@ const char* LmStatusName(LmStatus status) {
 // x = A^-1 b for a symmetric positive definite 6 x 6 A, by an unpivoted LDL^T in fixed-size
 // loops the compiler unrolls (Eigen's LLT runs dynamic-size blocks here, 15 % of a refined Monte
 // Carlo trial); false when A is not positive definite.
-bool SolveCholesky6(const Matrix6d& a, const Vector6d& b, Vector6d* x) {
+bool SolveLdlt6(const Matrix6d& a, const Vector6d& b, Vector6d* x) {
   // A = L D L^T with unit L: no square roots, one division per column.
   double l[6][6], d[6], inverse_d[6];
   for (int j = 0; j < 6; ++j) {
@@ -121,7 +121,7 @@ LmSummary LevenbergMarquardt(const internal::AllPointsResiduals& residuals, cons
       damped(i, i) += lm * lm;
     }
     Vector6d step;
-    if (!SolveCholesky6(damped, g, &step)) {
+    if (!SolveLdlt6(damped, g, &step)) {
       u *= v;
       v *= 2;
       continue;
