@@ -40,17 +40,16 @@ void EquationRows(const Eigen::Vector2d& u, const Eigen::Vector2d& k, Eigen::Mat
   *row_y << 0.0, 0.0, u(0), u(1), -k(1) * u(0), -k(1) * u(1), 0.0, 1.0;
 }
 
-using Matrix8d = Eigen::Matrix<double, 8, 8>;
 using Vector8d = Eigen::Matrix<double, 8, 1>;
 
 // The normal equations N h = r of seed eq. 8 over all points, from the rows' structure: with
-// u = (x, y), k = (a, b) and w = a^2 + b^2 the rows are (x, y, 0, 0, -a x, -a y, 1, 0) and
-// (0, 0, x, y, -b x, -b y, 0, 1), so N and r are made of 22 sums of monomials (about twenty
-// multiply-adds per point instead of the 72 of two dense outer products), N with structural zeros.
-struct NormalEquations {
-  Matrix8d n = Matrix8d::Zero();
-  Vector8d r = Vector8d::Zero();
-};
+// u = (x, y), k = (a, b), w = a^2 + b^2 and f = (x, y, 1) the rows are (x, y, 0, 0, -a x, -a y, 1, 0)
+// and (0, 0, x, y, -b x, -b y, 0, 1). In the order X = (h0, h1, h6), Y = (h2, h3, h7),
+// Z = (h4, h5) the x-rows touch X and Z only, the y-rows Y and Z only, so
+//   N = [P 0 -Qa; 0 P -Qb; -Qa^T -Qb^T W],  P = sum f f^T (the same for both image axes),
+//   Qa = sum a f (x, y), Qb = sum b f (x, y), W = sum w (x, y)^T (x, y),
+//   r = (sum a f; sum b f; -sum w (x, y)),
+// made of 22 sums of monomials (about twenty multiply-adds per point).
 class NormalAccumulator {
  public:
   void Add(const Eigen::Vector2d& u, const Eigen::Vector2d& k) {
@@ -62,22 +61,26 @@ class NormalAccumulator {
     s_[16] += b * x, s_[17] += b * y, s_[18] += a, s_[19] += b, s_[20] += w * x, s_[21] += w * y;
     ++count_;
   }
-  NormalEquations Equations() const {
-    NormalEquations e;
-    Matrix8d& n = e.n;
-    n(0, 0) = n(2, 2) = s_[0];
-    n(0, 1) = n(2, 3) = s_[1];
-    n(1, 1) = n(3, 3) = s_[2];
-    n(0, 4) = -s_[5], n(0, 5) = -s_[6], n(1, 4) = -s_[6], n(1, 5) = -s_[7];
-    n(2, 4) = -s_[8], n(2, 5) = -s_[9], n(3, 4) = -s_[9], n(3, 5) = -s_[10];
-    n(4, 4) = s_[11], n(4, 5) = s_[12], n(5, 5) = s_[13];
-    n(0, 6) = n(2, 7) = s_[3];
-    n(1, 6) = n(3, 7) = s_[4];
-    n(4, 6) = -s_[14], n(5, 6) = -s_[15], n(4, 7) = -s_[16], n(5, 7) = -s_[17];
-    n(6, 6) = n(7, 7) = count_;
-    n.triangularView<Eigen::StrictlyLower>() = n.transpose();
-    e.r << s_[14], s_[15], s_[16], s_[17], -s_[20], -s_[21], s_[18], s_[19];
-    return e;
+  Eigen::Matrix3d P() const {
+    Eigen::Matrix3d p;
+    p << s_[0], s_[1], s_[3], s_[1], s_[2], s_[4], s_[3], s_[4], count_;
+    return p;
+  }
+  // Qa and Qb side by side.
+  Eigen::Matrix<double, 3, 4> Q() const {
+    Eigen::Matrix<double, 3, 4> q;
+    q << s_[5], s_[6], s_[8], s_[9], s_[6], s_[7], s_[9], s_[10], s_[14], s_[15], s_[16], s_[17];
+    return q;
+  }
+  Eigen::Matrix2d W() const {
+    Eigen::Matrix2d w;
+    w << s_[11], s_[12], s_[12], s_[13];
+    return w;
+  }
+  Vector8d R() const {
+    Vector8d r;
+    r << s_[14], s_[15], s_[16], s_[17], -s_[20], -s_[21], s_[18], s_[19];
+    return r;
   }
 
  private:
@@ -85,76 +88,83 @@ class NormalAccumulator {
   double count_ = 0;
 };
 
-// P S P^T = L D L^T with symmetric pivoting on the largest remaining diagonal, as Eigen's LDLT
-// pivots, for a fixed small size (Eigen's loop works on dynamic-size blocks: a third of a
-// 4-point solve). Zero pivots are kept as zero.
-template <int N>
-class SmallLdlt {
+// N^-1 by block elimination of NormalAccumulator's structure: P inverted once (it serves both
+// image axes), then the 2 x 2 Schur complement S = W - Qa^T P^-1 Qa - Qb^T P^-1 Qb inverted;
+// both small inverses by their adjugates, so that a solve is products only. This is Gaussian
+// elimination of N in the order (X, Y, Z); N is positive definite, so the order is stable. About
+// a fifth of the work of the pivoted 8 x 8 LDL^T it replaced, which ignored the zero blocks
+// (46 % of a `paper` Monte Carlo trial). A singular block leaves its inverse zero, and the
+// condition estimate infinite.
+class NormalSolver {
  public:
-  using Matrix = Eigen::Matrix<double, N, N>;
-  using Vector = Eigen::Matrix<double, N, 1>;
-  explicit SmallLdlt(const Matrix& a) : m_(a) {
-    // On the lower triangle only (half the updates of the whole trailing block), the pivot being
-    // the largest remaining diagonal element, swapped in symmetrically.
-    for (int i = 0; i < N; ++i) perm_[i] = i;
-    for (int k = 0; k < N; ++k) {
-      int p = k;
-      for (int i = k + 1; i < N; ++i) {
-        if (std::abs(m_(i, i)) > std::abs(m_(p, p))) p = i;
-      }
-      if (p != k) {
-        SwapSymmetric(k, p);
-        std::swap(perm_[k], perm_[p]);
-      }
-      const double d = m_(k, k);
-      const double inverse = d != 0.0 ? 1.0 / d : 0.0;
-      double w[N];  // column k below the diagonal, before scaling: d times L's column
-      for (int i = k + 1; i < N; ++i) w[i] = m_(i, k);
-      for (int j = k + 1; j < N; ++j) {
-        const double ljk = w[j] * inverse;
-        for (int i = j; i < N; ++i) m_(i, j) -= w[i] * ljk;
-      }
-      for (int i = k + 1; i < N; ++i) m_(i, k) = w[i] * inverse;
+  explicit NormalSolver(const NormalAccumulator& sums) : q_(sums.Q()) {
+    const Eigen::Matrix3d p = sums.P();
+    Eigen::Matrix3d adjugate;
+    adjugate(0, 0) = p(1, 1) * p(2, 2) - p(1, 2) * p(1, 2);
+    adjugate(0, 1) = adjugate(1, 0) = p(0, 2) * p(1, 2) - p(0, 1) * p(2, 2);
+    adjugate(0, 2) = adjugate(2, 0) = p(0, 1) * p(1, 2) - p(0, 2) * p(1, 1);
+    adjugate(1, 1) = p(0, 0) * p(2, 2) - p(0, 2) * p(0, 2);
+    adjugate(1, 2) = adjugate(2, 1) = p(0, 1) * p(0, 2) - p(0, 0) * p(1, 2);
+    adjugate(2, 2) = p(0, 0) * p(1, 1) - p(0, 1) * p(0, 1);
+    const double det_p = p(0, 0) * adjugate(0, 0) + p(0, 1) * adjugate(0, 1) + p(0, 2) * adjugate(0, 2);
+    // The pivots of P's LDL^T pivoted on the largest remaining diagonal: the largest diagonal
+    // p_ii, then the largest 2 x 2 minor containing it over p_ii (the next Schur complement's
+    // diagonal), then det P over that minor.
+    int i = 0;
+    for (int k = 1; k < 3; ++k) i = p(k, k) > p(i, i) ? k : i;
+    double minor = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      if (k != i) minor = std::max(minor, adjugate(3 - i - k, 3 - i - k));  // the minor of rows {i, k}
     }
+    pivots_ << p(i, i), minor / p(i, i), det_p / minor, 0.0, 0.0;
+    p_inverse_ = Positive(pivots_.head<3>()) ? Eigen::Matrix3d(adjugate / det_p) : Eigen::Matrix3d::Zero();
+    p_inverse_q_ = p_inverse_ * q_;
+    const Eigen::Matrix2d s = sums.W() - q_.leftCols<2>().transpose() * p_inverse_q_.leftCols<2>() -
+                              q_.rightCols<2>().transpose() * p_inverse_q_.rightCols<2>();
+    const double det_s = s(0, 0) * s(1, 1) - s(0, 1) * s(1, 0);
+    pivots_(3) = std::max(s(0, 0), s(1, 1));
+    pivots_(4) = det_s / pivots_(3);
+    s_inverse_ << s(1, 1), -s(0, 1), -s(1, 0), s(0, 0);
+    s_inverse_ = Positive(pivots_) ? Eigen::Matrix2d(s_inverse_ / det_s) : Eigen::Matrix2d::Zero();
   }
-  // sqrt(max |D| / min |D|): for S = A^T A an estimate of cond(A), as the pivoted QR's
-  // |R_00 / R_77| is (the same pivoting as Eigen's LDLT, so the same estimate).
+  // sqrt(max / min) of the pivots of N's elimination (P's twice, then S's, each pivoted on its
+  // largest remaining diagonal): for N = A^T A an
+  // estimate of cond(A) from below, as a pivoted QR's |R_00 / R_77| is, enough to tell a
+  // well-posed system (~1-1e3) from a degenerate one (a zero pivot: N singular).
   double ConditionEstimate() const {
-    const Vector d = m_.diagonal().cwiseAbs();
-    return d.minCoeff() > 0 ? std::sqrt(d.maxCoeff() / d.minCoeff()) : std::numeric_limits<double>::infinity();
+    return Positive(pivots_) ? std::sqrt(pivots_.maxCoeff() / pivots_.minCoeff())
+                             : std::numeric_limits<double>::infinity();
   }
-  Vector Solve(const Vector& b) const {
-    Vector z;
-    for (int i = 0; i < N; ++i) z(i) = b(perm_[i]);
-    for (int i = 0; i < N; ++i) {
-      for (int j = 0; j < i; ++j) z(i) -= m_(i, j) * z(j);
-    }
-    for (int i = 0; i < N; ++i) z(i) = m_(i, i) != 0.0 ? z(i) / m_(i, i) : 0.0;
-    for (int i = N - 1; i >= 0; --i) {
-      for (int j = i + 1; j < N; ++j) z(i) -= m_(j, i) * z(j);
-    }
-    Vector x;
-    for (int i = 0; i < N; ++i) x(perm_[i]) = z(i);
-    return x;
+  // N^-1 b, b in h's order.
+  Vector8d Solve(const Vector8d& b) const {
+    const Eigen::Vector3d y_x = p_inverse_ * Eigen::Vector3d(b(0), b(1), b(6));
+    const Eigen::Vector3d y_y = p_inverse_ * Eigen::Vector3d(b(2), b(3), b(7));
+    const Eigen::Vector2d z = s_inverse_ * (Eigen::Vector2d(b(4), b(5)) + q_.leftCols<2>().transpose() * y_x +
+                                            q_.rightCols<2>().transpose() * y_y);
+    const Eigen::Vector3d x = y_x + p_inverse_q_.leftCols<2>() * z;
+    const Eigen::Vector3d y = y_y + p_inverse_q_.rightCols<2>() * z;
+    Vector8d h;
+    h << x(0), x(1), y(0), y(1), z(0), z(1), x(2), y(2);
+    return h;
   }
   template <int C>
-  Eigen::Matrix<double, N, C> Solve(const Eigen::Matrix<double, N, C>& b) const {
-    Eigen::Matrix<double, N, C> x;
-    for (int c = 0; c < C; ++c) x.col(c) = Solve(Vector(b.col(c)));
+  Eigen::Matrix<double, 8, C> Solve(const Eigen::Matrix<double, 8, C>& b) const {
+    Eigen::Matrix<double, 8, C> x;
+    for (int c = 0; c < C; ++c) x.col(c) = Solve(Vector8d(b.col(c)));
     return x;
   }
 
  private:
-  // Rows and columns k < p of the symmetric matrix whose lower triangle m_ holds, exchanged.
-  void SwapSymmetric(int k, int p) {
-    std::swap(m_(k, k), m_(p, p));
-    for (int j = 0; j < k; ++j) std::swap(m_(k, j), m_(p, j));
-    for (int i = k + 1; i < p; ++i) std::swap(m_(i, k), m_(p, i));
-    for (int i = p + 1; i < N; ++i) std::swap(m_(i, k), m_(i, p));
+  template <typename V>
+  static bool Positive(const V& pivots) {
+    return (pivots.array() > 0.0).all() && pivots.allFinite();
   }
 
-  Matrix m_;  // L below the diagonal (unit diagonal implied), D on it; above it unused
-  int perm_[N];
+  Eigen::Matrix<double, 3, 4> q_;            // Qa, Qb
+  Eigen::Matrix3d p_inverse_;
+  Eigen::Matrix<double, 3, 4> p_inverse_q_;  // P^-1 Qa, P^-1 Qb
+  Eigen::Matrix2d s_inverse_;
+  Eigen::Matrix<double, 5, 1> pivots_;       // P's three, S's two
 };
 
 // The homography of the unknowns h, image points in the frame of `image` (s, c): mapping the
@@ -169,9 +179,9 @@ Eigen::Matrix3d HomographyOf(const Eigen::Matrix<double, 8, 1>& h) {
 // normalised target point u to the raw normalized image coordinates k (up to scale). The
 // image normalisation only rescales every residual by s (its rows' third element is
 // unchanged), so G is also the least-squares solution in raw k, which the sensitivity uses.
-// The 8 x 8 normal equations are accumulated without allocation and solved by LDLT; when they
-// are too ill-conditioned for that (cond(A) > 1e4, cond(A^T A) > 1e8: digits lost), the 2n x 8
-// system is solved again by column-pivoted QR.
+// The 8 x 8 normal equations are accumulated without allocation and solved by block
+// elimination (NormalSolver); when they are too ill-conditioned for that (cond(A) > 1e4,
+// cond(A^T A) > 1e8: digits lost), the 2n x 8 system is solved again by column-pivoted QR.
 struct LinearSolution {
   Eigen::Matrix3d image_from_target;  // G (raw k from normalised u)
   Eigen::Vector3d target_normalization;  // (s, c_x, c_y) of the target points
@@ -188,14 +198,11 @@ LinearSolution SolveLinear(const PlanarTarget& target, const std::vector<Eigen::
   auto k_of = [&](int i) { return Eigen::Vector2d(image(0) * (normalized[i] - image.tail<2>())); };
   NormalAccumulator accumulator;
   for (int i = 0; i < n; ++i) accumulator.Add(u_of(i), k_of(i));
-  const NormalEquations equations = accumulator.Equations();
-  // Diagonally pivoted LDLT: sqrt(max D / min D) estimates cond(A) as the pivoted QR's
-  // |R_00 / R_77| does, enough to tell a well-posed system (~10-1e3) from a degenerate one.
-  const SmallLdlt<8> ldlt(equations.n);
-  solution.condition_number = ldlt.ConditionEstimate();
+  const NormalSolver solver(accumulator);
+  solution.condition_number = solver.ConditionEstimate();
   Eigen::Matrix<double, 8, 1> h;
   if (solution.condition_number < 1e4) {
-    h = ldlt.Solve(equations.r);
+    h = solver.Solve(accumulator.R());
   } else {
     Eigen::Matrix<double, 8, 1> row_x, row_y;
     Eigen::Matrix<double, Eigen::Dynamic, 8> a(2 * n, 8);
@@ -385,7 +392,7 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
     u[i] = tn(0) * (target.points_mm[i] - tn.tail<2>());
     accumulator.Add(u[i], normalized[i]);
   }
-  const SmallLdlt<8> ldlt(accumulator.Equations().n);
+  const NormalSolver solver(accumulator);
   Eigen::Matrix<double, 8, 1> row_x, row_y;
   // d Phi / d g by forward-mode differentiation over the 8 unknowns.
   using Jet = ceres::Jet<double, 8>;
@@ -402,7 +409,7 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
     d_phi.row(3 + q) = translation(q).v.transpose();
   }
   // -dPhi/dg N^-1, once: each point then costs two 8-vectors.
-  const Eigen::Matrix<double, 6, 8> response = -ldlt.Solve<6>(d_phi.transpose()).transpose();
+  const Eigen::Matrix<double, 6, 8> response = -solver.Solve<6>(d_phi.transpose()).transpose();
   Matrix6Xd sensitivity(6, 2 * n);
   for (int i = 0; i < n; ++i) {
     EquationRows(u[i], normalized[i], &row_x, &row_y);

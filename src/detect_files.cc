@@ -259,13 +259,14 @@ std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths
                                            std::vector<std::pair<int, int>>* sizes) {
   std::vector<Detection> detections(paths.size());
   std::vector<std::pair<int, int>> found(paths.size(), {0, 0});
-  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers.
+  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers; images
+  // are taken one at a time, their costs differ by orders of magnitude.
   internal::ParallelFor(
       static_cast<int>(paths.size()), threads,
       [&, buffers = internal::DecodeBuffers{}](int i) mutable {
         detections[i] = internal::DetectTargetInFile(paths[i], target, options, 0, 0, &buffers, &found[i]);
       },
-      progress);
+      progress, /*max_block=*/1);
   if (sizes != nullptr) *sizes = std::move(found);
   return detections;
 }

@@ -213,13 +213,14 @@ std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_
                                           const Intrinsics& camera, const PlanarTarget& target,
                                           const ImagePoseOptions& options) {
   std::vector<ImagePose> poses(image_paths.size());
-  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers.
+  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers; images
+  // are taken one at a time, their costs differ by orders of magnitude.
   internal::ParallelFor(
       static_cast<int>(image_paths.size()), options.threads,
       [&, buffers = internal::DecodeBuffers{}](int i) mutable {
         poses[i] = PoseFromFile(image_paths[i], camera, target, options, &buffers);
       },
-      options.progress);
+      options.progress, /*max_block=*/1);
   return poses;
 }
 

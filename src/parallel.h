@@ -7,17 +7,24 @@
 
 #include <algorithm>
 #include <atomic>
+#include <climits>
 #include <functional>
 #include <thread>
 #include <vector>
 
 namespace p4pcal::internal {
 
+// Guided self-scheduling (Polychronopoulos & Kuck 1987): each grab takes a quarter of a thread's
+// share of what is left, at most `max_block` items. The blocks shrink as the work runs out, so
+// the threads finish within about one item of each other (fixed blocks of 1/8 of a share left a
+// thread idle for up to a block at the end of each Monte Carlo batch, and a fixed small block paid
+// a shared atomic per few trials); about 4 * threads * ln(n) grabs in all. Callers whose items
+// take very different times (images) pass max_block = 1.
 inline void ParallelFor(int n, int threads, const std::function<void(int)>& body,
-                        const std::function<void(int done, int total)>& progress = nullptr) {
-  // Items are handed out in blocks of about 1/8 of a thread's share (1 for a batch of images):
-  // per-item atomics on shared counters cost as much as a Monte Carlo trial on another core.
-  const int block = std::max(1, n / (8 * std::max(threads, 1)));
+                        const std::function<void(int done, int total)>& progress = nullptr,
+                        int max_block = INT_MAX) {
+  threads = std::max(threads, 1);
+  max_block = std::max(max_block, 1);
   std::atomic<int> next{0}, done{0};
   int reported = 0;
   auto work = [&](bool report) {
@@ -25,8 +32,14 @@ inline void ParallelFor(int n, int threads, const std::function<void(int)>& body
     // thread allocated, not beside the calling thread's allocations, whose writes made a worker's
     // reads of a shared closure miss in cache (an eighth of a Monte Carlo run on two threads).
     const std::function<void(int)> local_body = body;
-    for (int first = next.fetch_add(block); first < n; first = next.fetch_add(block)) {
-      const int last = std::min(n, first + block);
+    for (;;) {
+      int first = next.load(std::memory_order_relaxed);
+      int last = first;
+      do {
+        if (first >= n) break;
+        last = first + std::min(max_block, std::max(1, (n - first) / (4 * threads)));
+      } while (!next.compare_exchange_weak(first, last, std::memory_order_relaxed));
+      if (first >= n) break;
       for (int i = first; i < last; ++i) local_body(i);
       const int finished = done.fetch_add(last - first) + (last - first);
       if (report && progress) progress(reported = finished, n);

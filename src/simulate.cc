@@ -1,5 +1,6 @@
 #include "p4pcal/simulate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -194,6 +195,33 @@ int TrialCount(BudgetSource source, const SimulateOptions& options) {
 
 }  // namespace
 
+namespace {
+
+// What a row's trials read besides the design, and where they sit in the run's one sequence of
+// trials (rows in output order, each row's trials in order).
+struct RowTrials {
+  Pose truth;
+  Vector6d truth_q;
+  EstimatorOptions estimator;
+  BudgetSource source = BudgetSource::kTotal;
+  uint64_t seed = 0;
+  long long first = 0;  // the row's first trial in the run's sequence
+};
+
+// Welford's running mean and second moment, updated in trial order.
+struct RunningMoments {
+  int count = 0;
+  Vector6d mean = Vector6d::Zero(), m2 = Vector6d::Zero();
+  void Add(const Vector6d& x) {
+    ++count;
+    const Vector6d delta = x - mean;
+    mean += delta / count;
+    m2 += delta.cwiseProduct(x - mean);
+  }
+};
+
+}  // namespace
+
 StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
                                               const SimulateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
@@ -205,12 +233,12 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
   }
   // The target estimated against is the same in every trial: its geometry is checked once.
   if (Status s = CheckTargetGeometry(design.target); !s.ok()) return s.WithContext("target");
+  // Every row and its prediction first; then all trials of all rows as one sequence, so that the
+  // threads start once per chunk of that sequence, not once per row (a thread's start and its
+  // cold caches cost a tenth of a row of 2000 closed-form trials on two threads).
   std::vector<SimulationRow> rows;
-  long long trials_per_attitude_and_estimator = 0;
-  for (const BudgetSource source : sources) trials_per_attitude_and_estimator += TrialCount(source, options);
-  const long long total_trials = trials_per_attitude_and_estimator *
-                                 static_cast<long long>(design.attitudes.size() * design.estimators.size());
-  long long done_trials = 0;
+  std::vector<RowTrials> row_trials;
+  long long total_trials = 0;
   for (size_t a = 0; a < design.attitudes.size(); ++a) {
     const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
     Vector6d truth_q;
@@ -232,49 +260,57 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
         row.source = source;
         row.predicted = budget->term(source).first_order;
         row.trials = TrialCount(source, options);
-        // In chunks of a fixed size, each run on the threads and reduced in trial order
-        // (Welford's update): bounded memory, and the same numbers whatever the thread count.
-        constexpr int kChunk = 65536;
-        std::vector<Vector6d> errors(std::min(kChunk, row.trials));
-        std::vector<char> ok(errors.size(), 0);
-        int count = 0;
-        Vector6d mean = Vector6d::Zero(), m2 = Vector6d::Zero();
-        for (int first = 0; first < row.trials; first += kChunk) {
-          const int size = std::min(kChunk, row.trials - first);
-          // Everything a trial reads by value, outputs by raw pointer: a worker reading the
-          // caller's variables (and the design's points) through references shared cache lines
-          // with the calling thread's writes; on two threads that cost a sixth of the run, and the
-          // copies (per chunk and thread) nothing measurable.
-          const uint64_t row_seed = SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16));
-          const NoiseModel model = options.noise_model;
-          Vector6d* const error_out = errors.data();
-          char* const ok_out = ok.data();
-          internal::ParallelFor(size, options.threads, [design, truth, truth_q, estimator_options, source, model,
-                                                        row_seed, first, error_out, ok_out](int i) {
-            TrialNoise noise(row_seed ^ SplitMix(static_cast<uint64_t>(first + i)));
-            ok_out[i] = Trial(design, truth, truth_q, estimator_options, source, model, noise, &error_out[i]);
-          });
-          for (int i = 0; i < size; ++i) {
-            if (!ok[i]) {
-              ++row.failures;
-              continue;
-            }
-            ++count;
-            const Vector6d delta = errors[i] - mean;
-            mean += delta / count;
-            m2 += delta.cwiseProduct(errors[i] - mean);
-            row.max_abs = row.max_abs.cwiseMax(errors[i].cwiseAbs());
-          }
-          done_trials += size;
-          if (options.progress) options.progress(done_trials, total_trials);
-        }
-        if (count > 0) {
-          row.mean = mean;
-          row.std_dev = (m2 / count).cwiseMax(0.0).cwiseSqrt();
-        }
         rows.push_back(row);
+        const uint64_t row_seed = SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16));
+        row_trials.push_back({truth, truth_q, estimator_options, source, row_seed, total_trials});
+        total_trials += row.trials;
       }
     }
+  }
+  // In chunks of a fixed size, each run on the threads and reduced in trial order: bounded
+  // memory, and the same numbers whatever the thread count.
+  constexpr long long kChunk = 65536;
+  std::vector<Vector6d> errors(static_cast<size_t>(std::min(kChunk, total_trials)));
+  std::vector<char> ok(errors.size(), 0);
+  std::vector<RunningMoments> moments(rows.size());
+  size_t reduce_row = 0;
+  for (long long chunk = 0; chunk < total_trials; chunk += kChunk) {
+    const int size = static_cast<int>(std::min(kChunk, total_trials - chunk));
+    // Everything a trial reads by value, outputs by raw pointer: a worker reading the caller's
+    // variables (and the design's points) through references shared cache lines with the
+    // calling thread's writes; on two threads that cost a sixth of the run, and the copies (per
+    // chunk and thread) nothing measurable.
+    const NoiseModel model = options.noise_model;
+    Vector6d* const error_out = errors.data();
+    char* const ok_out = ok.data();
+    internal::ParallelFor(
+        size, options.threads,
+        [design, row_trials, model, chunk, error_out, ok_out](int i) {
+          const long long trial = chunk + i;
+          const auto next_row = std::upper_bound(row_trials.begin(), row_trials.end(), trial,
+                                                 [](long long t, const RowTrials& r) { return t < r.first; });
+          const RowTrials& r = *(next_row - 1);
+          TrialNoise noise(r.seed ^ SplitMix(static_cast<uint64_t>(trial - r.first)));
+          ok_out[i] = Trial(design, r.truth, r.truth_q, r.estimator, r.source, model, noise, &error_out[i]);
+        },
+        [&](int done, int) {
+          if (options.progress) options.progress(chunk + done, total_trials);
+        });
+    for (int i = 0; i < size; ++i) {
+      while (chunk + i >= row_trials[reduce_row].first + rows[reduce_row].trials) ++reduce_row;
+      SimulationRow& row = rows[reduce_row];
+      if (!ok[i]) {
+        ++row.failures;
+        continue;
+      }
+      moments[reduce_row].Add(errors[i]);
+      row.max_abs = row.max_abs.cwiseMax(errors[i].cwiseAbs());
+    }
+  }
+  for (size_t r = 0; r < rows.size(); ++r) {
+    if (moments[r].count == 0) continue;
+    rows[r].mean = moments[r].mean;
+    rows[r].std_dev = (moments[r].m2 / moments[r].count).cwiseMax(0.0).cwiseSqrt();
   }
   return rows;
 }

@@ -75,6 +75,63 @@ TEST(ClosedForm, PaperIsSeedEquation8ForTheSquare) {
   }
 }
 
+// Eq. 8 over n points as the least-squares problem it is, in target millimetres about the
+// target's centroid (over its extent) and raw normalised image coordinates, solved by Eigen's
+// column-pivoted QR: an oracle independent of the normalisation, the normal equations and their
+// block elimination. Eq. 8 fixes the homography's element at the target origin to 1: with the
+// origin at the centroid, as the closed form's normalisation puts it, a uniform scale of either
+// point set scales every residual by one constant, so both solve the same problem (a shifted
+// origin would weight the residuals differently). Tolerance: the normal equations lose
+// cond(A)^2 eps ~ 1e-10 relative at the condition numbers asserted (< 1e3; QR takes over from
+// 1e4), applied to rotation elements and Tx/Tz ~ 1; 1e-8 leaves margin. Views from frontal to 85
+// degrees of tilt, 0.3 px of noise at f = 6364 px.
+TEST(ClosedForm, LeastSquaresOfEquation8OnNoisyTargets) {
+  auto rng = MakeRng("LeastSquaresOfEquation8OnNoisyTargets");
+  std::normal_distribution<double> noise(0, 0.3 / 6363.6);
+  std::uniform_real_distribution<double> angle(-1, 1);
+  const PlanarTarget targets[] = {MakeSquareTarget(450).value(), testing::Grid(9, 6, 50),
+                                  MakeAsymmetricCirclesTarget(4, 11, 40, false).value(),
+                                  MakeCheckerboardTarget(30, 20, 10, false).value()};
+  for (const PlanarTarget& target : targets) {
+    const int n = target.size();
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (const auto& p : target.points_mm) centroid += p / n;
+    double extent = 0;
+    for (const auto& p : target.points_mm) extent = std::max(extent, (p - centroid).cwiseAbs().maxCoeff());
+    for (int trial = 0; trial < 50; ++trial) {
+      const double tilt_deg = 85.0 * trial / 49;
+      const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(30 * angle(rng), tilt_deg, 20 * angle(rng)),
+                                           {100 * angle(rng), 100 * angle(rng), 2000});
+      std::vector<Eigen::Vector2d> k = Normalized(pose, target);
+      for (auto& p : k) p += Eigen::Vector2d(noise(rng), noise(rng));
+      Eigen::MatrixXd a(2 * n, 8);
+      Eigen::VectorXd b(2 * n);
+      for (int i = 0; i < n; ++i) {
+        const double x = (target.points_mm[i](0) - centroid(0)) / extent;
+        const double y = (target.points_mm[i](1) - centroid(1)) / extent;
+        a.row(2 * i) << x, y, 0, 0, -k[i](0) * x, -k[i](0) * y, 1, 0;
+        a.row(2 * i + 1) << 0, 0, x, y, -k[i](1) * x, -k[i](1) * y, 0, 1;
+        b.segment<2>(2 * i) = k[i];
+      }
+      const Eigen::VectorXd u = a.colPivHouseholderQr().solve(b);
+      const StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kPaper, target, k);
+      ASSERT_TRUE(s.ok()) << s.status().message();
+      ASSERT_LT(s->condition_number, 1e3) << "tilt " << tilt_deg;
+      // The homography's columns up to their common scale, compared as the pose they give.
+      const Eigen::Vector3d c0(u(0), u(2), u(4)), c1(u(1), u(3), u(5));
+      const double scale = std::sqrt(c0.norm() * c1.norm());
+      const Eigen::Vector3d r0 = c0 / scale, r1 = c1 / scale;
+      const Eigen::Matrix3d& r = s->camera_from_target.rotation;
+      // The translation to the centroid, whose Tx/Tz and Ty/Tz eq. 8 solves for.
+      const Eigen::Vector3d t = r.leftCols<2>() * centroid + s->camera_from_target.translation_mm;
+      EXPECT_LT((r.col(0) - r0).norm(), 1e-8) << "tilt " << tilt_deg << ", " << n << " points";
+      EXPECT_LT((r.col(1) - r1).norm(), 1e-8) << "tilt " << tilt_deg << ", " << n << " points";
+      EXPECT_NEAR(t(0) / t(2), u(6), 1e-8);
+      EXPECT_NEAR(t(1) / t(2), u(7), 1e-8);
+    }
+  }
+}
+
 // Hartley normalisation: 600 points far from the target origin (a 30x20 grid whose corner is
 // the origin, seen 20 m away) stay well conditioned and exact.
 TEST(ClosedForm, NormalisationKeepsLargeTargetsWellConditioned) {

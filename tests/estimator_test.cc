@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "p4pcal/covariance.h"
+#include "p4pcal/io.h"
 #include "p4pcal/refine.h"
 #include "p4pcal/sensitivity.h"
 #include "test_scenes.h"
@@ -25,11 +26,16 @@ TEST(Estimator, ClosedFormOptionsReachTheSolver) {
   const SystemDesign seed = testing::Seed();
   const auto pixels = testing::Pixels(seed.camera, testing::SeedPose(30, 5, 5), seed.target);
   EstimatorOptions options = EstimatorOptionsFor(Estimator::kClosedForm);
-  ASSERT_TRUE(EstimatePose(seed.camera, seed.target, pixels, options).ok());
-  options.closed_form.max_condition_number = 1.5;  // any real system exceeds it
+  const StatusOr<PoseEstimate> accepted = EstimatePose(seed.camera, seed.target, pixels, options);
+  ASSERT_TRUE(accepted.ok());
+  ASSERT_GT(accepted->condition_number, 1.0);  // sqrt of a ratio of pivots, > 1 unless all are equal
+  // A limit just below this system's condition number refuses it.
+  options.closed_form.max_condition_number = 1.0 + (accepted->condition_number - 1.0) / 2;
   const StatusOr<PoseEstimate> refused = EstimatePose(seed.camera, seed.target, pixels, options);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("exceeds 1.5"), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("exceeds " + FormatNumber(options.closed_form.max_condition_number, 6)),
+            std::string::npos)
+      << refused.status().message();
   options.closed_form.max_condition_number = 0.5;
   EXPECT_NE(EstimatePose(seed.camera, seed.target, pixels, options).status().message().find("closed-form options"),
             std::string::npos);

@@ -45,7 +45,10 @@ struct ClosedFormOptions {
 
 struct ClosedFormSolution {
   Pose camera_from_target;         // for kPaper the rotation is not exactly orthonormal (above)
-  double condition_number = 0.0;   // of the normalised linear system (LDLT or QR estimate)
+  // cond(A) of the normalised 2n x 8 system of eq. 8, estimated from below: sqrt(max / min) of
+  // the pivots of its normal equations' block LDL^T (about 0.4-0.8 of the SVD's value, which it
+  // follows linearly into degeneracy), or |R_00 / R_77| of a pivoted QR above 1e4.
+  double condition_number = 0.0;
 };
 
 // The target's own geometry, as every solve checks it unless told it is checked: at least 4
