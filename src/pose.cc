@@ -6,10 +6,15 @@
 
 namespace p4pcal {
 
-StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
-                                                            const PlanarTarget& target) {
-  std::vector<Eigen::Vector2d> normalized;
-  normalized.reserve(target.points_mm.size());
+namespace {
+
+// The normalised image of every target point, each passed through `map` into one vector; the
+// error names the first point not in front of the camera.
+template <typename Map>
+StatusOr<std::vector<Eigen::Vector2d>> MapTargetImage(const Pose& camera_from_target, const PlanarTarget& target,
+                                                      Map map) {
+  std::vector<Eigen::Vector2d> image;
+  image.reserve(target.points_mm.size());
   for (int i = 0; i < target.size(); ++i) {
     const Eigen::Vector2d& p = target.points_mm[i];
     const Eigen::Vector3d x_camera = camera_from_target.Apply({p(0), p(1), 0.0});
@@ -18,21 +23,23 @@ StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_
                            " is not in front of the camera (Z_c = " + FormatNumber(x_camera(2), 6) +
                            " mm)");
     }
-    normalized.push_back(x_camera.head<2>() / x_camera(2));
+    image.push_back(map(Eigen::Vector2d(x_camera.head<2>() / x_camera(2))));
   }
-  return normalized;
+  return image;
+}
+
+}  // namespace
+
+StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
+                                                            const PlanarTarget& target) {
+  return MapTargetImage(camera_from_target, target, [](const Eigen::Vector2d& k) { return k; });
 }
 
 StatusOr<std::vector<Eigen::Vector2d>> ProjectTarget(const Intrinsics& camera,
                                                      const Pose& camera_from_target,
                                                      const PlanarTarget& target) {
-  StatusOr<std::vector<Eigen::Vector2d>> normalized =
-      NormalizedTargetImage(camera_from_target, target);
-  if (!normalized.ok()) return normalized.status();
-  std::vector<Eigen::Vector2d> pixels;
-  pixels.reserve(normalized->size());
-  for (const Eigen::Vector2d& k : *normalized) pixels.push_back(PixelFromNormalized(camera, k));
-  return pixels;
+  return MapTargetImage(camera_from_target, target,
+                        [&camera](const Eigen::Vector2d& k) { return PixelFromNormalized(camera, k); });
 }
 
 StatusOr<std::vector<Eigen::Vector2d>> NormalizedFromPixels(

@@ -44,10 +44,54 @@ bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, const T* t
   return true;
 }
 
-// The rotation of a pose's rvec, row-major.
+// The rotation of a pose's rvec, row-major (for Jets: Ceres' Rodrigues formula).
 template <typename T>
 void RotationOfPose(const T* pose, T* r) {
   ceres::AngleAxisToRotationMatrix(pose, ceres::RowMajorAdapter3x3(r));
+}
+
+// With w = rvec, a = |w| and K = [w]x: exp(K) = I + (sin a / a) K + c1 K^2 and the left Jacobian
+// of SO(3) J_l = I + c1 K + c2 K^2, c1 = (1 - cos a) / a^2, c2 = (a - sin a) / a^3, from one
+// sine and cosine of a / 2 (1 - cos a = 2 sin^2(a / 2) without cancellation). Below a = 1e-2 the
+// series to a^4 (the next terms are below 3e-18), where (a - sin a) / a^3 would lose digits.
+struct RodriguesCoefficients {
+  double sin_a_over_a, c1, c2;
+};
+
+inline RodriguesCoefficients RodriguesOf(const Eigen::Vector3d& w) {
+  const double a2 = w.squaredNorm(), a = std::sqrt(a2);
+  RodriguesCoefficients c;
+  if (a < 1e-2) {
+    c.c1 = 0.5 - a2 / 24.0 + a2 * a2 / 720.0;
+    c.c2 = 1.0 / 6.0 - a2 / 120.0 + a2 * a2 / 5040.0;
+    c.sin_a_over_a = 1.0 - a2 * c.c2;
+  } else {
+    const double half_sin = std::sin(0.5 * a), half_cos = std::cos(0.5 * a);
+    const double sin_a = 2.0 * half_sin * half_cos;
+    c.c1 = 2.0 * half_sin * half_sin / a2;
+    c.c2 = (a - sin_a) / (a2 * a);
+    c.sin_a_over_a = sin_a / a;
+  }
+  return c;
+}
+
+// exp([w]x) row-major from its coefficients: I + (sin a / a) K + c1 (w w^T - a^2 I).
+inline void RotationFromRodrigues(const Eigen::Vector3d& w, const RodriguesCoefficients& c, double* r) {
+  const double a2 = w.squaredNorm();
+  const double s0 = c.sin_a_over_a * w(0), s1 = c.sin_a_over_a * w(1), s2 = c.sin_a_over_a * w(2);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r[3 * i + j] = c.c1 * w(i) * w(j) + (i == j ? 1.0 - c.c1 * a2 : 0.0);
+  }
+  r[1] -= s2, r[3] += s2;
+  r[2] += s1, r[6] -= s1;
+  r[5] -= s0, r[7] += s0;
+}
+
+// For doubles: RodriguesOf's, so that the rotation and its left Jacobian share one sincos and
+// agree with each other to rounding.
+inline void RotationOfPose(const double* pose, double* r) {
+  const Eigen::Vector3d w(pose[0], pose[1], pose[2]);
+  RotationFromRodrigues(w, RodriguesOf(w), r);
 }
 
 // The intrinsics may be plain doubles (P = double) while the pose carries Jets.
@@ -68,25 +112,14 @@ struct RotationWithJacobian {
 
 inline RotationWithJacobian RotationAndJacobianOfPose(const double* pose) {
   RotationWithJacobian r;
-  double m[9];
-  RotationOfPose(pose, m);
-  r.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m);
   const Eigen::Vector3d w(pose[0], pose[1], pose[2]);
-  const double a2 = w.squaredNorm(), a = std::sqrt(a2);
-  // Below a = 1e-2 the series (to a^4; the next terms are below 3e-18), above it the closed form,
-  // whose (a - sin a) / a^3 loses digits to cancellation for small a.
-  double c1, c2;
-  if (a < 1e-2) {
-    c1 = 0.5 - a2 / 24.0 + a2 * a2 / 720.0;
-    c2 = 1.0 / 6.0 - a2 / 120.0 + a2 * a2 / 5040.0;
-  } else {
-    const double half_sin = std::sin(0.5 * a);
-    c1 = 2.0 * half_sin * half_sin / a2;
-    c2 = (a - std::sin(a)) / (a2 * a);
-  }
+  const RodriguesCoefficients c = RodriguesOf(w);
+  double m[9];
+  RotationFromRodrigues(w, c, m);
+  r.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m);
   Eigen::Matrix3d skew;
   skew << 0, -w(2), w(1), w(2), 0, -w(0), -w(1), w(0), 0;
-  r.left_jacobian = Eigen::Matrix3d::Identity() + c1 * skew + c2 * skew * skew;
+  r.left_jacobian = Eigen::Matrix3d::Identity() + c.c1 * skew + c.c2 * skew * skew;
   return r;
 }
 
@@ -96,6 +129,7 @@ struct NormalEquations {
   Matrix6d jtj = Matrix6d::Zero();
   Vector6d jtr = Vector6d::Zero();
   double cost = 0.0;
+  double pixel_squared_error = 0.0;  // sum |projection - pixel|^2, px^2 (not whitened)
 };
 
 // (rvec, t) of a pose.
@@ -246,7 +280,7 @@ class AllPointsResiduals {
     const RotationWithJacobian r = RotationAndJacobianOfPose(x);
     Matrix6d m = Matrix6d::Zero();
     Vector6d v = Vector6d::Zero();
-    double cost = 0.0;
+    double cost = 0.0, pixel_squared_error = 0.0;
     Eigen::Matrix<double, 2, kNumPoseParameters> l;
     double residual[2];
     for (const ReprojectionResidual& point : points_) {
@@ -255,7 +289,9 @@ class AllPointsResiduals {
         for (int i = 0; i <= j; ++i) m(i, j) += l(0, i) * l(0, j) + l(1, i) * l(1, j);
         v(j) += l(0, j) * residual[0] + l(1, j) * residual[1];
       }
-      cost += 0.5 * (residual[0] * residual[0] + residual[1] * residual[1]);
+      const double whitened = residual[0] * residual[0] + residual[1] * residual[1];
+      cost += 0.5 * whitened;
+      pixel_squared_error += whitened / (point.inverse_sigma * point.inverse_sigma);
     }
     m.triangularView<Eigen::StrictlyLower>() = m.transpose();
     const Eigen::Matrix3d& jl = r.left_jacobian;
@@ -266,6 +302,7 @@ class AllPointsResiduals {
     normal->jtr.head<3>() = jl.transpose() * v.head<3>();
     normal->jtr.tail<3>() = v.tail<3>();
     normal->cost = cost;
+    normal->pixel_squared_error = pixel_squared_error;
     return true;
   }
 

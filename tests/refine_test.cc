@@ -99,6 +99,31 @@ std::vector<JacobianCase> JacobianCases() {
   return cases;
 }
 
+// The rotation of a double rvec (one sincos of a / 2, shared with J_l) against Ceres' Rodrigues
+// formula for Jets and Eigen's AngleAxis, at angles from 0 through the series' switch at 1e-2 to
+// near pi: equal to 2e-15 per element. Each element sums at most three terms of magnitude <= 2
+// (1 - cos a <= 2), each from about two roundings of 1.1e-16 relative: 1.3e-15 for either side, no
+// cancellation (1 - cos a = 2 sin^2(a / 2)). Below a ~ 1.5e-8 Ceres' formula is I + [rvec]x, off
+// the exact rotation by a^2 / 2 < 1.2e-16, within the same bound.
+TEST(RefineJacobian, RotationOfPoseIsRodrigues) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.8, 0.52).normalized();
+  for (double a : {0.0, 1e-12, 1e-8, 1e-4, 0.00999999, 0.01, 0.0100001, 0.5, 2.0, 3.0, kPi - 1e-6}) {
+    const Eigen::Vector3d w = a * axis;
+    double r[9];
+    internal::RotationOfPose(w.data(), r);
+    const Eigen::Matrix3d ours = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r);
+    using Jet = ceres::Jet<double, 1>;
+    const Jet w_jet[3] = {Jet(w(0)), Jet(w(1)), Jet(w(2))};
+    Jet r_jet[9];
+    internal::RotationOfPose(w_jet, r_jet);
+    Eigen::Matrix3d ceres_rotation;
+    for (int i = 0; i < 9; ++i) ceres_rotation(i / 3, i % 3) = r_jet[i].a;
+    const Eigen::Matrix3d eigen_rotation = Eigen::AngleAxisd(a, axis).toRotationMatrix();
+    EXPECT_LT((ours - ceres_rotation).cwiseAbs().maxCoeff(), 2e-15) << "angle " << a;
+    EXPECT_LT((ours - eigen_rotation).cwiseAbs().maxCoeff(), 2e-15) << "angle " << a;
+  }
+}
+
 using RowJacobian = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
 
 // Analytic against Jets: the same derivative by two routes, equal to rounding. Tolerance 1e-9
