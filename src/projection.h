@@ -125,11 +125,13 @@ inline RotationWithJacobian RotationAndJacobianOfPose(const double* pose) {
 
 // The normal equations of whitened residuals at a pose: J^T J, J^T r and r^T r / 2, J =
 // d residual / d(rvec, t), accumulated point by point.
+// Accumulate writes every field (left uninitialised here: the refinement's buffers are filled
+// before they are read, and zeroing them was a twentieth of its loop).
 struct NormalEquations {
-  Matrix6d jtj = Matrix6d::Zero();
-  Vector6d jtr = Vector6d::Zero();
-  double cost = 0.0;
-  double pixel_squared_error = 0.0;  // sum |projection - pixel|^2, px^2 (not whitened)
+  Matrix6d jtj;
+  Vector6d jtr;
+  double cost;
+  double pixel_squared_error;  // sum |projection - pixel|^2, px^2 (not whitened)
 };
 
 // (rvec, t) of a pose.

@@ -78,13 +78,15 @@ bool SolveLdlt6(const Matrix6d& a, const Vector6d& b, Vector6d* x) {
     for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
     y[i] = v;
   }
+  double z[6];  // x, in locals the compiler keeps in registers
 #pragma GCC unroll 6
   for (int i = 5; i >= 0; --i) {
     double v = y[i] * inverse_d[i];
 #pragma GCC unroll 6
-    for (int k = i + 1; k < 6; ++k) v -= l[k][i] * (*x)(k);
-    (*x)(i) = v;
+    for (int k = i + 1; k < 6; ++k) v -= l[k][i] * z[k];
+    z[i] = v;
   }
+  *x = Eigen::Map<const Vector6d>(z);
   return true;
 }
 
@@ -131,11 +133,9 @@ LmSummary LevenbergMarquardt(const internal::AllPointsResiduals& residuals, cons
   // The damped matrix is positive definite by the damping; TinySolver factors it by a pivoting
   // LDLT, the same solution to rounding. A failure is a rejected step.
   for (summary.iterations = 1; summary.iterations < options.max_iterations; ++summary.iterations) {
+    // TinySolver adds the square of sqrt(u clamp(diagonal)): the same to an ulp, without the root.
     Matrix6d damped = jtj;
-    for (int i = 0; i < 6; ++i) {
-      const double lm = std::sqrt(u * std::min(std::max(jtj(i, i), 1e-6), 1e32));
-      damped(i, i) += lm * lm;
-    }
+    for (int i = 0; i < 6; ++i) damped(i, i) += u * std::min(std::max(jtj(i, i), 1e-6), 1e32);
     Vector6d step;
     if (!SolveLdlt6(damped, g, &step)) {
       u *= v;
