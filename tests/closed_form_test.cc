@@ -132,6 +132,54 @@ TEST(ClosedForm, LeastSquaresOfEquation8OnNoisyTargets) {
   }
 }
 
+// The condition estimate against the SVD of the normalised design matrix A (Hartley
+// normalisation of both point sets, as the closed form normalises them): the pivots of any
+// LDL^T of the positive definite N = A^T A lie within [lambda_min(N), lambda_max(N)], so the
+// estimate sqrt(max / min pivot) never exceeds cond(A) (1e-9 relative for rounding). It must also
+// grow with cond(A), or it could not refuse a degenerate view: the square seen from frontal to
+// 89.99 deg takes cond(A) from 2.6 to 1.2e4 (a 54-point grid stays near 4.5 there: its many
+// points keep the normalised system well posed), and the estimate must rise at each step and
+// pass 1e3, a twelfth of cond(A), at the end.
+TEST(ClosedForm, ConditionEstimateIsALowerBoundThatFollowsDegeneracy) {
+  const PlanarTarget targets[] = {MakeSquareTarget(450).value(), testing::Grid(9, 6, 50)};
+  auto normalization = [](const std::vector<Eigen::Vector2d>& points) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : points) mean += p / static_cast<double>(points.size());
+    double distance = 0;
+    for (const auto& p : points) distance += (p - mean).norm() / static_cast<double>(points.size());
+    return std::make_pair(mean, std::sqrt(2.0) / distance);
+  };
+  for (const PlanarTarget& target : targets) {
+    double previous = 0;
+    for (double tilt_deg : {0.0, 60.0, 85.0, 89.0, 89.9, 89.99}) {
+      const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(10, tilt_deg, 5), {0, 0, 1500});
+      const std::vector<Eigen::Vector2d> k = Normalized(pose, target);
+      const auto [target_mean, target_scale] = normalization(target.points_mm);
+      const auto [image_mean, image_scale] = normalization(k);
+      const int n = target.size();
+      Eigen::MatrixXd a(2 * n, 8);
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector2d u = target_scale * (target.points_mm[i] - target_mean);
+        const Eigen::Vector2d kk = image_scale * (k[i] - image_mean);
+        a.row(2 * i) << u(0), u(1), 0, 0, -kk(0) * u(0), -kk(0) * u(1), 1, 0;
+        a.row(2 * i + 1) << 0, 0, u(0), u(1), -kk(1) * u(0), -kk(1) * u(1), 0, 1;
+      }
+      const Eigen::VectorXd singular = Eigen::JacobiSVD<Eigen::MatrixXd>(a).singularValues();
+      const double condition = singular(0) / singular(7);
+      const StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariant::kPaper, target, k);
+      ASSERT_TRUE(s.ok()) << s.status().message();
+      EXPECT_LE(s->condition_number, condition * (1 + 1e-9)) << "tilt " << tilt_deg << ", " << n << " points";
+      if (n == 4) {
+        EXPECT_GT(s->condition_number, previous) << "tilt " << tilt_deg;
+      }
+      previous = s->condition_number;
+    }
+    if (target.size() == 4) {
+      EXPECT_GT(previous, 1e3);
+    }
+  }
+}
+
 // Hartley normalisation: 600 points far from the target origin (a 30x20 grid whose corner is
 // the origin, seen 20 m away) stay well conditioned and exact.
 TEST(ClosedForm, NormalisationKeepsLargeTargetsWellConditioned) {

@@ -46,7 +46,7 @@ struct ClosedFormOptions {
 struct ClosedFormSolution {
   Pose camera_from_target;         // for kPaper the rotation is not exactly orthonormal (above)
   // cond(A) of the normalised 2n x 8 system of eq. 8, estimated from below: sqrt(max / min) of
-  // the pivots of its normal equations' block LDL^T (about 0.4-0.8 of the SVD's value, which it
+  // the pivots of its normal equations' block LDL^T (about 0.4-0.6 of the SVD's value, which it
   // follows linearly into degeneracy), or |R_00 / R_77| of a pivoted QR above 1e4.
   double condition_number = 0.0;
 };
