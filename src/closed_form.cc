@@ -128,9 +128,9 @@ class NormalSolver {
     s_inverse_ = Positive(pivots_) ? Eigen::Matrix2d(s_inverse_ / det_s) : Eigen::Matrix2d::Zero();
   }
   // sqrt(max / min) of the pivots of N's elimination (P's twice, then S's, each pivoted on its
-  // largest remaining diagonal): for N = A^T A an
-  // estimate of cond(A) from below, as a pivoted QR's |R_00 / R_77| is, enough to tell a
-  // well-posed system (~1-1e3) from a degenerate one (a zero pivot: N singular).
+  // largest remaining diagonal): for N = A^T A an estimate of cond(A) from below, as a pivoted
+  // QR's |R_00 / R_77| is, enough to tell a well-posed system (~1-1e3) from a degenerate one (a
+  // zero pivot: N singular).
   double ConditionEstimate() const {
     return Positive(pivots_) ? std::sqrt(pivots_.maxCoeff() / pivots_.minCoeff())
                              : std::numeric_limits<double>::infinity();

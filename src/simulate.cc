@@ -193,10 +193,6 @@ int TrialCount(BudgetSource source, const SimulateOptions& options) {
   return IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
 }
 
-}  // namespace
-
-namespace {
-
 // What a row's trials read besides the design, and where they sit in the run's one sequence of
 // trials (rows in output order, each row's trials in order).
 struct RowTrials {
