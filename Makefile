@@ -46,6 +46,9 @@ tsan: deps
 # then FUZZ_RUNS mutations run, for at most FUZZ_SECONDS each. New inputs go to build-fuzz/corpus/,
 # crashes to build-fuzz/crash-* (then add them to tests/fuzz/corpus/ as regression_*). The outer
 # timeout kills a run whose own limits cannot fire (seen: a run hung after its out-of-memory report).
+# A target with a dictionary (tests/fuzz/<target>.dict: the image signatures) uses it: with it and
+# the corpus's signature stubs, the pre-fix fuzz_image_detect found issue 16's 4-byte "RIFF" crash
+# in 252 runs (2 s); without them, not in 16 509 runs (180 s).
 FUZZ_RUNS ?= 2000
 FUZZ_SECONDS ?= 120
 FUZZ_SEED ?= 1  # fixed, so that a CI run is reproducible; FUZZ_SEED=0 lets libFuzzer pick one
@@ -59,6 +62,7 @@ fuzz: deps
 	  echo "fuzz_$$t: $(FUZZ_RUNS) runs, at most $(FUZZ_SECONDS) s"; \
 	  timeout -k 10 $$(( $(FUZZ_SECONDS) + 120 )) build-fuzz/tests/fuzz/fuzz_$$t -seed=$(FUZZ_SEED) -runs=$(FUZZ_RUNS) \
 	    -max_total_time=$(FUZZ_SECONDS) -max_len=16384 -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=20 \
+	    $$( [ -f tests/fuzz/$$t.dict ] && echo -dict=tests/fuzz/$$t.dict ) \
 	    -artifact_prefix=build-fuzz/crash-$$t- build-fuzz/corpus/$$t tests/fuzz/corpus/$$t 2>build-fuzz/fuzz_$$t.log \
 	    || { echo "fuzz_$$t failed (exit $$?):"; tail -40 build-fuzz/fuzz_$$t.log; exit 1; }; \
 	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs in [0-9]* second(s)' build-fuzz/fuzz_$$t.log)"; \

@@ -486,6 +486,9 @@ PYBIND11_MODULE(p4pcal, m) {
       "result.\n\nAngles in degrees and lengths in mm at this interface; pose quantities and covariances in the "
       "order (azimuth, pitch, roll, tx, ty, tz) of docs/conventions.md.";
   m.attr("__version__") = Version();
+  // The tool's caps: OpenCV's decoded-image ceiling as the CLI sets it (detect.h); it takes effect
+  // unless OpenCV decoded an image in this process before (cv2.imread before import p4pcal).
+  LimitOpenCvImageSize();
 
   static py::exception<StatusError> error(m, "Error", PyExc_RuntimeError);
   error.doc() = "A p4pcal call failed on its input; the message names the file, key, point or image.";

@@ -31,21 +31,24 @@ BudgetTerm Term(BudgetSource source, const Matrix6Xd& sensitivity, const Eigen::
 }  // namespace
 
 Status ErrorSources::Validate() const {
-  auto non_negative = [](double v, const char* key) {
-    if (!std::isfinite(v) || v < 0) {
-      return Status::Error(std::string(key) + " must be a non-negative number");
-    }
-    return Status::Ok();
+  struct Limit {
+    double value;
+    const char* key;
+    double max;
+    const char* unit;
   };
-  for (const auto& [value, key] :
-       {std::pair<double, const char*>{image_noise_px, "image_noise_px"},
-        {distortion_percent, "distortion_percent"},
-        {focal_length_percent, "focal_length_percent"},
-        {target_points_mm, "target_points_mm"}}) {
-    if (Status s = non_negative(value, key); !s.ok()) return s;
-  }
-  if (!principal_point_px.allFinite()) {
-    return Status::Error("principal_point_px must be finite");
+  for (const Limit& l : {Limit{image_noise_px, "image_noise_px", kMaxImageNoisePx, "px"},
+                         Limit{distortion_percent, "distortion_percent", kMaxDistortionPercent, "%"},
+                         Limit{focal_length_percent, "focal_length_percent", kMaxFocalLengthPercent, "%"},
+                         Limit{target_points_mm, "target_points_mm", kMaxTargetPointErrorMm, "mm"},
+                         Limit{std::abs(principal_point_px(0)), "principal_point_px", kMaxPrincipalPointErrorPx, "px"},
+                         Limit{std::abs(principal_point_px(1)), "principal_point_px", kMaxPrincipalPointErrorPx, "px"}}) {
+    if (!std::isfinite(l.value) || l.value < 0) return Status::Error(std::string(l.key) + " must be a non-negative number");
+    if (l.value > l.max) {
+      return Status::Error(std::string(l.key) + " " + FormatNumber(l.value, 6) + " " + l.unit +
+                           " is beyond physical sense: at most " + FormatNumber(l.max) + " " + l.unit +
+                           " (docs/config.md)");
+    }
   }
   return Status::Ok();
 }

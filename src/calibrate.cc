@@ -8,6 +8,7 @@
 #include <numeric>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -162,7 +163,8 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
   options.function_tolerance = 1e-12;
   options.gradient_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;
-  options.num_threads = threads;
+  // At most the machine's cores: Ceres bounds it so itself, but warns on stderr through glog.
+  options.num_threads = std::max(1, std::min<int>(threads, static_cast<int>(std::thread::hardware_concurrency())));
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &ceres_problem, &summary);
@@ -485,6 +487,25 @@ double SquaredSum(const std::vector<std::vector<double>>& norms) {
 
 // The views' usable points (with mrcal's warp basis over the board's extent) into `problem`,
 // each input view's status into `out`; the homography of each usable view.
+// A view's points must span at least this (px): fewer cannot hold four resolved detections, and
+// the corners of a whole image scaled by 1e-9 were taken for a camera of fx = 5e-7 px.
+constexpr double kMinViewSpanPx = 4.0;
+// Two views whose every point agrees within this (px) are one image read twice: detections of
+// two exposures differ by their noise, at least 0.01 px for any detector.
+constexpr double kSameViewPx = 1e-3;
+
+// The index in problem->points of a used view with the same detections as `p`, or -1.
+int SameDetections(const Problem& problem, const ViewPoints& p) {
+  for (size_t u = 0; u < problem.points.size(); ++u) {
+    const ViewPoints& q = problem.points[u];
+    if (q.index != p.index) continue;
+    bool same = true;
+    for (int i = 0; same && i < p.size(); ++i) same = (q.pixels_px[i] - p.pixels_px[i]).cwiseAbs().maxCoeff() <= kSameViewPx;
+    if (same) return static_cast<int>(u);
+  }
+  return -1;
+}
+
 std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                           Problem* problem, std::vector<CalibratedView>* out_views) {
   Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
@@ -527,6 +548,21 @@ std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std:
     }
     if (p.size() < 4) {
       out.message = "fewer than 4 usable points";
+      continue;
+    }
+    Eigen::Vector2d lo_px = p.pixels_px[0], hi_px = p.pixels_px[0];
+    for (const Eigen::Vector2d& x : p.pixels_px) {
+      lo_px = lo_px.cwiseMin(x);
+      hi_px = hi_px.cwiseMax(x);
+    }
+    if ((hi_px - lo_px).maxCoeff() < kMinViewSpanPx) {
+      out.message = "its " + std::to_string(p.size()) + " points span only " + FormatNumber((hi_px - lo_px).maxCoeff(), 3) +
+                    " px: no detector resolves them within " + FormatNumber(kMinViewSpanPx) + " px (are they in pixels?)";
+      continue;
+    }
+    if (const int copy = SameDetections(*problem, p); copy >= 0) {
+      out.message = "the same detections as " + views[problem->view[copy]].name +
+                    " (a copy of one view adds no information, and would count its noise twice)";
       continue;
     }
     const Eigen::Matrix3d h = Homography(p);
@@ -748,9 +784,7 @@ Status CalibrateOptions::Validate() const {
   if (!(outlier_sigma >= 0) || !std::isfinite(outlier_sigma)) return Status::Error("outlier sigma must be >= 0 (0: off)");
   if (outlier_sigma > 0 && outlier_sigma < 1) return Status::Error("outlier sigma must be at least 1 (or 0: off)");
   if (max_outlier_passes < 1 || max_outlier_passes > 100) return Status::Error("outlier passes must be in 1..100");
-  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
-    return Status::Error("pixel sigma must be a positive number of px, or 0 (estimate)");
-  }
+  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
   if (max_iterations < 1 || max_iterations > 100000) return Status::Error("max iterations must be in 1..100000");
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
   if (uncertainty_grid_cols < 1 || uncertainty_grid_rows < 1 || uncertainty_grid_cols > 1000 ||
@@ -805,10 +839,50 @@ CameraCalibrationInfo Calibration::Info() const {
   return info;
 }
 
+namespace {
+
+Status CheckImageSize(int width_px, int height_px) {
+  if (width_px <= 0 || height_px <= 0 || width_px > kMaxImagePixels || height_px > kMaxImagePixels ||
+      static_cast<long long>(width_px) * height_px > kMaxImagePixels) {
+    return Status::Error("image size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+                         " px: each side must be positive and the image at most " + std::to_string(kMaxImagePixels) +
+                         " px");
+  }
+  return Status::Ok();
+}
+
+// A point may lie this far (px) beyond the image's edge: sub-pixel refinement moves a corner by
+// a fraction of a pixel; a point further out was measured in another image size or unit.
+constexpr double kImageMarginPx = 1.0;
+
+// Every point a view uses lies on the image (pixel centres at integers: the image covers
+// [-0.5, width - 0.5] x [-0.5, height - 0.5]), within kImageMarginPx.
+Status CheckPointsInImage(const std::vector<CalibrationView>& views, int width_px, int height_px) {
+  const double lo = -0.5 - kImageMarginPx;
+  for (const CalibrationView& view : views) {
+    if (view.status != "ok") continue;
+    for (size_t i = 0; i < view.pixels_px.size(); ++i) {
+      const Eigen::Vector2d& x = view.pixels_px[i];
+      const bool used = view.relative_sigma.empty() || (i < view.relative_sigma.size() && view.relative_sigma[i] > 0);
+      if (!used || !x.allFinite()) continue;
+      if (x(0) < lo || x(1) < lo || x(0) > width_px - 0.5 + kImageMarginPx || x(1) > height_px - 0.5 + kImageMarginPx) {
+        return Status::Error(view.name + ": point " + std::to_string(i + 1) + " at (" + FormatNumber(x(0), 6) + ", " +
+                             FormatNumber(x(1), 6) + ") px is outside the " + std::to_string(width_px) + "x" +
+                             std::to_string(height_px) + " px image (by more than " + FormatNumber(kImageMarginPx) +
+                             " px): is the image size right, and are the points in pixels?");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
                                 const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  if (width_px <= 0 || height_px <= 0) return Status::Error("image size must be positive");
+  if (Status s = CheckImageSize(width_px, height_px); !s.ok()) return s;
+  if (Status s = CheckPointsInImage(views, width_px, height_px); !s.ok()) return s;
   using Clock = std::chrono::steady_clock;
   const Clock::time_point started = Clock::now();
   auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
@@ -892,6 +966,10 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   const double s2 = result.sigma_px * result.sigma_px;
   FillCovariance(problem, *normal, s2, &result);
   result.camera = problem.Camera(width_px, height_px);
+  if (Status s = result.camera.Validate(); !s.ok()) {
+    return Status::Error("the calibrated camera is not a camera: " + s.message() +
+                         " (are the points in pixels, of images of this size?)");
+  }
   result.board_warp_mm = Eigen::Vector2d(problem.warp[0], problem.warp[1]);
   FillViews(problem, *normal, s2, &result);
   std::vector<double> ranges;

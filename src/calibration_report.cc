@@ -237,11 +237,11 @@ std::string ViewRms(const Calibration& c) {
 
 std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarget& target) {
   double gain = 1;
-  std::vector<ReportFile> files = {{"residuals.svg", Residuals(c, &gain)},
-                                   {"residual_histogram.svg", Histogram(c)},
-                                   {"coverage.svg", Coverage(c)},
-                                   {"projection_uncertainty.svg", Uncertainty(c)},
-                                   {"view_rms.svg", ViewRms(c)}};
+  std::vector<ReportFile> files = {{kCalibrationReportFiles[0], Residuals(c, &gain)},
+                                   {kCalibrationReportFiles[1], Histogram(c)},
+                                   {kCalibrationReportFiles[2], Coverage(c)},
+                                   {kCalibrationReportFiles[3], Uncertainty(c)},
+                                   {kCalibrationReportFiles[4], ViewRms(c)}};
   std::ostringstream md;
   int used = 0;
   for (const CalibratedView& v : c.views) used += v.used ? 1 : 0;
@@ -272,7 +272,7 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   }
   md << "\n\n![residuals](residuals.svg)\n\n![histogram](residual_histogram.svg)\n\n![coverage](coverage.svg)\n\n"
      << "![projection uncertainty](projection_uncertainty.svg)\n\n![per-view RMS](view_rms.svg)\n";
-  files.push_back({"report.md", md.str()});
+  files.push_back({kCalibrationReportFiles[5], md.str()});
   return files;
 }
 

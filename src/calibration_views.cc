@@ -1,5 +1,6 @@
 #include "p4pcal/calibration_views.h"
 
+#include <map>
 #include <utility>
 
 #include "p4pcal/corners_file.h"
@@ -13,18 +14,27 @@ StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::str
   std::vector<std::pair<int, int>> sizes;
   const std::vector<Detection> detections = DetectTargetInFiles(files, target, detect, threads, progress, &sizes);
   CalibrationInput input;
+  // The camera's image size is the most common one among the images where the target was found
+  // (the first such on a tie): an image without the target (a stray thumbnail) only gets its
+  // status, whatever its size; one with the target in another size is an error naming it.
+  std::map<std::pair<int, int>, int> count;
+  std::pair<int, int> size{0, 0};
   for (size_t i = 0; i < files.size(); ++i) {
-    if (sizes[i].first == 0) continue;
-    if (input.width_px == 0) {
-      input.width_px = sizes[i].first;
-      input.height_px = sizes[i].second;
-    } else if (sizes[i] != std::make_pair(input.width_px, input.height_px)) {
+    if (detections[i].status != DetectionStatus::kOk) continue;
+    if (++count[sizes[i]] > count[size] || size.first == 0) size = sizes[i];
+  }
+  for (size_t i = 0; i < files.size() && size.first == 0; ++i) size = sizes[i];  // none found: any read size
+  if (size.first == 0) return Status::Error("no image could be read");
+  input.width_px = size.first;
+  input.height_px = size.second;
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (detections[i].status == DetectionStatus::kOk && sizes[i] != size) {
       return Status::Error(files[i] + ": image is " + std::to_string(sizes[i].first) + "x" +
-                           std::to_string(sizes[i].second) + ", earlier images are " + std::to_string(input.width_px) +
-                           "x" + std::to_string(input.height_px) + " (one calibration is one camera)");
+                           std::to_string(sizes[i].second) + ", the other images with the target are " +
+                           std::to_string(size.first) + "x" + std::to_string(size.second) +
+                           " (one calibration is one camera)");
     }
   }
-  if (input.width_px == 0) return Status::Error("no image could be read");
   for (size_t i = 0; i < files.size(); ++i) {
     CalibrationView view;
     view.name = files[i];

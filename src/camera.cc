@@ -43,10 +43,14 @@ Intrinsics Intrinsics::FromFocalLength(double focal_length_mm, double pixel_widt
 }
 
 Status Intrinsics::Validate() const {
-  if (!Finite(fx_px) || fx_px <= 0) return Status::Error("fx must be positive and finite");
-  if (!Finite(fy_px) || fy_px <= 0) return Status::Error("fy must be positive and finite");
+  // A focal length below one pixel is no camera: a pixel would span more than 45 deg.
+  if (!Finite(fx_px) || !(fx_px >= 1)) return Status::Error("fx " + FormatNumber(fx_px, 6) + " px: must be at least 1 px and finite");
+  if (!Finite(fy_px) || !(fy_px >= 1)) return Status::Error("fy " + FormatNumber(fy_px, 6) + " px: must be at least 1 px and finite");
   if (!Finite(cx_px) || !Finite(cy_px)) return Status::Error("principal point must be finite");
-  if (width_px <= 0 || height_px <= 0) return Status::Error("image size must be positive");
+  if (width_px <= 0 || height_px <= 0 || static_cast<long long>(width_px) * height_px > kMaxImagePixels) {
+    return Status::Error("image size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+                         " px: each side must be positive and the image at most " + std::to_string(kMaxImagePixels) + " px");
+  }
   const Distortion& d = distortion;
   if (!Finite(d.k1) || !Finite(d.k2) || !Finite(d.p1) || !Finite(d.p2) || !Finite(d.k3) ||
       !Finite(d.k4) || !Finite(d.k5) || !Finite(d.k6)) {

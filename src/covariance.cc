@@ -50,9 +50,7 @@ Matrix6d PoseCovariance::Correlation() const {
 }
 
 Status CovarianceOptions::Validate(int n_points) const {
-  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
-    return Status::Error("pixel sigma must be non-negative (0: estimate)");
-  }
+  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
   if (!point_sigmas_px.empty()) {
     if (pixel_sigma_px > 0) return Status::Error("give one pixel sigma or per-point sigmas, not both");
     if (static_cast<int>(point_sigmas_px.size()) != n_points) {
@@ -60,8 +58,8 @@ Status CovarianceOptions::Validate(int n_points) const {
                            " given for " + std::to_string(n_points) + " points");
     }
     for (int i = 0; i < n_points; ++i) {
-      if (!(point_sigmas_px[i] > 0) || !std::isfinite(point_sigmas_px[i])) {
-        return Status::Error("sigma of point " + std::to_string(i + 1) + " must be positive");
+      if (Status s = CheckPixelSigma(point_sigmas_px[i], "sigma of point " + std::to_string(i + 1), false); !s.ok()) {
+        return s;
       }
     }
   }
@@ -101,7 +99,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
     if (!pixels[i].allFinite()) return Status::Error("image point " + std::to_string(i + 1) + " is not finite");
     if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
   }
-  if (!optimum.rotation.allFinite() || !optimum.translation_mm.allFinite()) return Status::Error("the pose is not finite");
+  if (Status s = optimum.Validate(); !s.ok()) return s;
   if (Status s = camera.Validate(); !s.ok()) return s;
   // Residuals (px) and J = d residual / d(rvec, t) at the optimum, from the cost the
   // refinement minimises.

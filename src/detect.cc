@@ -1,12 +1,35 @@
 #include "p4pcal/detect.h"
 
+#include <algorithm>
 #include <cmath>
+#include <new>
 
 #include <opencv2/imgproc.hpp>
 
 #include "detect_internal.h"
 
 namespace p4pcal {
+
+namespace internal {
+
+cv::Mat SearchImage(const cv::Mat& gray, double* scale) {
+  const double pixels = static_cast<double>(gray.cols) * gray.rows;
+  *scale = 1.0;
+  if (pixels <= static_cast<double>(kMaxSearchPixels)) return gray;
+  const double s = std::sqrt(static_cast<double>(kMaxSearchPixels) / pixels);
+  cv::Mat reduced;
+  cv::resize(gray, reduced, cv::Size(std::max(1, static_cast<int>(gray.cols * s)), std::max(1, static_cast<int>(gray.rows * s))),
+             0, 0, cv::INTER_AREA);
+  *scale = static_cast<double>(reduced.cols) / gray.cols;
+  return reduced;
+}
+
+cv::Point2f AtFullResolution(const cv::Point2f& reduced, double scale) {
+  const cv::Point2f half(0.5f, 0.5f);
+  return (reduced + half) / static_cast<float>(scale) - half;
+}
+
+}  // namespace internal
 
 using internal::DetectChessboard;
 using internal::DetectCircleGrid;
@@ -36,6 +59,7 @@ const char* DetectionStatusName(DetectionStatus status) {
     case DetectionStatus::kTooFewPoints: return "too_few_points";
     case DetectionStatus::kSizeMismatch: return "size_mismatch";
     case DetectionStatus::kUnsupported: return "unsupported";
+    case DetectionStatus::kFailed: return "failed";
   }
   return "unknown";
 }
@@ -60,21 +84,27 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
     d.message = "not an 8-bit image";
     return d;
   }
-  cv::Mat gray;
-  if (image.channels() == 1) {
-    gray = image;
-  } else {
-    cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
-  }
+  // Nothing is thrown (detect.h): an allocation that cannot be met is kFailed, any other OpenCV
+  // error on this image kNotFound with OpenCV's reason.
   try {
+    cv::Mat gray;
+    if (image.channels() == 1) {
+      gray = image;
+    } else {
+      cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    }
     if (target.type == TargetType::kCheckerboard) return DetectChessboard(gray, target, options);
     if (target.type == TargetType::kCircles || target.type == TargetType::kAsymmetricCircles) {
       return DetectCircleGrid(gray, target, options);
     }
     if (target.type == TargetType::kSquare) return DetectSquareMarkers(gray, target, options);
+  } catch (const std::bad_alloc&) {
+    d.status = DetectionStatus::kFailed;
+    d.message = internal::kOutOfMemory;
+    return d;
   } catch (const cv::Exception& e) {
-    d.status = DetectionStatus::kNotFound;
-    d.message = std::string("OpenCV: ") + e.err;
+    d.status = e.code == cv::Error::StsNoMem ? DetectionStatus::kFailed : DetectionStatus::kNotFound;
+    d.message = e.code == cv::Error::StsNoMem ? std::string(internal::kOutOfMemory) : std::string("OpenCV: ") + e.err;
     return d;
   }
   d.status = DetectionStatus::kUnsupported;

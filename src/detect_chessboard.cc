@@ -58,10 +58,14 @@ namespace {
 // its default flags on the real set's harder views; the default flags (adaptive thresholds on the
 // equalised image) follow for uneven lighting. Both coarse results converge to the same corners
 // in RefineChessboardCorners, so the order changes the time, not the answer (detect_real_test).
+// CALIB_CB_FAST_CHECK first looks for chessboard corners at all and returns at once when there
+// are none: without it the adaptive pass links quads whose count grows with the image's texture,
+// and its time with a power of it (measured on uniform noise: 3.4 s at 640 x 480, 39 s at
+// 1024 x 768; with it 0.05 s and 0.26 s). It finds all 13 real views as before.
 bool FindClassicChessboard(const cv::Mat& gray, cv::Size size, std::vector<cv::Point2f>* corners) {
   for (const int flags : {0, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE}) {
     corners->clear();
-    if (cv::findChessboardCorners(gray, size, *corners, flags)) return true;
+    if (cv::findChessboardCorners(gray, size, *corners, flags | cv::CALIB_CB_FAST_CHECK)) return true;
   }
   return false;
 }
@@ -72,19 +76,18 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
   Detection d;
   const cv::Size size(target.cols, target.rows);
   std::vector<cv::Point2f> corners;
+  double scale = 1.0;
+  const cv::Mat search = SearchImage(gray, &scale);
   bool found = false;
   // kAuto: classic first (more accurate where it finds the board, see detect.h), then SB.
   if (options.chessboard != ChessboardDetector::kSectorBased) {
-    found = FindClassicChessboard(gray, size, &corners);
-    if (found) {
-      RefineChessboardCorners(gray, target.cols, target.rows, options, &corners);
-      d.method = "classic";
-    }
+    found = FindClassicChessboard(search, size, &corners);
+    if (found) d.method = "classic";
   }
   if (!found && options.chessboard != ChessboardDetector::kClassic) {
     corners.clear();
     found = cv::findChessboardCornersSB(
-        gray, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
+        search, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     if (found) d.method = "sb";
   }
   if (!found) {
@@ -97,6 +100,14 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
     d.status = DetectionStatus::kTooFewPoints;
     d.message = "found " + std::to_string(corners.size()) + " of " + std::to_string(target.size()) + " corners";
     return d;
+  }
+  if (scale < 1.0) {
+    // Refined at full resolution, whichever detector found the board.
+    for (cv::Point2f& c : corners) c = AtFullResolution(c, scale);
+    d.method += " on a " + std::to_string(search.cols) + "x" + std::to_string(search.rows) + " reduction";
+  }
+  if (d.method.rfind("classic", 0) == 0 || scale < 1.0) {
+    RefineChessboardCorners(gray, target.cols, target.rows, options, &corners);
   }
   CanonicalOrder(target.cols, target.rows, &corners);
   for (const cv::Point2f& c : corners) d.pixels.emplace_back(c.x, c.y);

@@ -19,14 +19,19 @@ Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, cons
   // default finds; findCirclesGrid checks the layout, so a detector that misses only costs time.
   // Each detector's blobs are capped: more than 20 per grid point (at least 1000) is noise or
   // clutter in which no grid is found, and findCirclesGrid's search over them took minutes.
+  // The search runs on at most kMaxSearchPixels (detect.h); the centres are measured at full
+  // resolution.
   const size_t max_blobs = std::max<size_t>(1000, 20 * static_cast<size_t>(target.size()));
+  double scale = 1.0;
+  const cv::Mat search = SearchImage(gray, &scale);
   const auto found_with = [&](const cv::Ptr<cv::Feature2D>& detector) {
     centres.clear();
-    const bool found = cv::findCirclesGrid(gray, size, centres, flags, CappedBlobs(detector, max_blobs));
+    const bool found = cv::findCirclesGrid(search, size, centres, flags, CappedBlobs(detector, max_blobs));
     return found && static_cast<int>(centres.size()) == target.size();
   };
-  const bool found = found_with(FastBlobFeatureDetector(true)) || found_with(BlobDetector(gray, true, false)) ||
+  const bool found = found_with(FastBlobFeatureDetector(true)) || found_with(BlobDetector(search, true, false)) ||
                      found_with(cv::SimpleBlobDetector::create());
+  for (cv::Point2f& c : centres) c = AtFullResolution(c, scale);
   if (!found) {
     d.status = DetectionStatus::kNotFound;
     d.message = std::string("no ") + std::to_string(target.cols) + "x" + std::to_string(target.rows) + " " +

@@ -1,11 +1,14 @@
 // Detection from image files: reading, decoding and the size check, one image or a batch.
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <cstdio>
 #include <csetjmp>
+#include <iostream>
+#include <mutex>
 
 #include <jpeglib.h>
 #include <jerror.h>
@@ -159,25 +162,104 @@ PngOutcome DecodePng(const std::string& bytes, cv::Mat* image, std::string* erro
   return PngOutcome::kDecoded;
 }
 
+// Whether `b` holds `text` at `at` (false, not an exception, when `b` is shorter).
+bool HasAt(const std::string& b, size_t at, const char* text, size_t n) {
+  return b.size() >= at + n && b.compare(at, n, text, n) == 0;
+}
+
 // The format a file's first bytes name, for the message when OpenCV's decoder reads nothing.
 std::string SignatureName(const std::string& b) {
-  if (b.compare(0, 4, "II*\0", 4) == 0 || b.compare(0, 4, "MM\0*", 4) == 0) return "TIFF";
-  if (b.compare(0, 2, "BM") == 0) return "BMP";
-  if (b.compare(0, 4, "RIFF") == 0 && b.compare(8, 4, "WEBP") == 0) return "WebP";
-  if (b.size() > 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '6') return "PNM";
+  if (HasAt(b, 0, "II*\0", 4) || HasAt(b, 0, "MM\0*", 4)) return "TIFF";
+  if (HasAt(b, 0, "BM", 2)) return "BMP";
+  if (HasAt(b, 0, "RIFF", 4) && HasAt(b, 8, "WEBP", 4)) return "WebP";
+  if (b.size() > 2 && b[0] == 'P' && b[1] >= '1' && b[1] <= '7') return "PNM";
+  if (HasAt(b, 0, "v/1\x01", 4)) return "OpenEXR";
+  if (HasAt(b, 0, "GIF8", 4)) return "GIF";
   return "";
+}
+
+// What the decoders read, for the message on a file they cannot.
+constexpr const char* kReadableFormats =
+    "PNG, JPEG, TIFF, BMP, PNM (PGM, PPM), WebP, OpenEXR, 8 or 16 bits per sample, gray or colour";
+
+// OpenCV 4.6's imdecode prints its decoders' exceptions ("imdecode_(''): can't read header")
+// on std::cerr, not through its logger. While any thread is in OpenCV's decoder, std::cerr has
+// no buffer (its output is dropped); the last one out gives it back. Only OpenCV writes std::cerr
+// there; a caller's own std::cerr output during a decode would be dropped too.
+class SilentCerr {
+ public:
+  SilentCerr() {
+    std::lock_guard<std::mutex> lock(Mutex());
+    if (Depth()++ == 0) Saved() = std::cerr.rdbuf(nullptr);
+  }
+  ~SilentCerr() {
+    std::lock_guard<std::mutex> lock(Mutex());
+    if (--Depth() == 0) {
+      std::cerr.rdbuf(Saved());
+      std::cerr.clear();
+    }
+  }
+  SilentCerr(const SilentCerr&) = delete;
+  SilentCerr& operator=(const SilentCerr&) = delete;
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& Depth() {
+    static int depth = 0;
+    return depth;
+  }
+  static std::streambuf*& Saved() {
+    static std::streambuf* saved = nullptr;
+    return saved;
+  }
+};
+
+// A file OpenCV's decoders take (TIFF, BMP, PNM, WebP, EXR, a JPEG libjpeg refused), to 8-bit
+// gray: as stored when it has 8 or 16 bits (16: the high byte, as OpenCV's gray read), else
+// refused with what it is; "" and *image filled when decoded.
+std::string DecodeWithOpenCv(const std::string& bytes, cv::Mat* image) {
+  const SilentCerr silent;
+  const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+  try {
+    *image = cv::imdecode(buffer, cv::IMREAD_GRAYSCALE);
+    if (!image->empty()) return "";
+    // A valid file of a depth the gray read refuses (32-bit float TIFF, EXR): said as such.
+    const cv::Mat any = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+    const std::string format = SignatureName(bytes);
+    if (!any.empty()) {
+      const int depth = any.depth();
+      const std::string what = depth == CV_32F ? "32-bit float" : depth == CV_64F ? "64-bit float"
+                               : depth == CV_32S ? "32-bit integer" : "unusual";
+      return "unsupported image: " + what + " samples" + (format.empty() ? "" : " (" + format + ")") +
+             "; p4pcal reads " + kReadableFormats;
+    }
+    if (format.empty()) return std::string("cannot decode: not an image format p4pcal reads (") + kReadableFormats + ")";
+    if (format == "GIF") return std::string("unsupported image format: GIF (p4pcal reads ") + kReadableFormats + ")";
+    return "corrupt " + format + ": the decoder read no image";
+  } catch (const cv::Exception& e) {
+    return std::string("cannot decode: ") + e.err;
+  }
 }
 
 }  // namespace
 
 namespace internal {
 
-Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
-                             int expected_width, int expected_height, DecodeBuffers* buffers,
-                             std::pair<int, int>* size) {
+namespace {
+
+Detection DetectTargetInFileOrThrow(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
+                                    int expected_width, int expected_height, DecodeBuffers* buffers,
+                                    std::pair<int, int>* size) {
   StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
   if (!bytes.ok()) return Failed(DetectionStatus::kUnreadable, bytes.status().message());
   if (bytes->empty()) return Failed(DetectionStatus::kUnreadable, "empty file");
+  if (bytes->size() < 8) {
+    return Failed(DetectionStatus::kUnreadable, "cannot decode: " + std::to_string(bytes->size()) +
+                                                    " bytes is too short to be an image");
+  }
   // A JPEG without its end-of-image marker is truncated: libjpeg would decode it partly (and
   // warn on stderr), so it is refused here with a clear reason.
   const bool jpeg = bytes->size() >= 2 && static_cast<unsigned char>((*bytes)[0]) == 0xFF &&
@@ -222,17 +304,10 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
       case JpegOutcome::kClean: image = buffers->jpeg; break;
     }
   }
-  try {
-    if (image.empty()) {
-      image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes->size()), CV_8U, bytes->data()), cv::IMREAD_GRAYSCALE);
-    }
-  } catch (const cv::Exception& e) {
-    return Failed(DetectionStatus::kUnreadable, std::string("cannot decode: ") + e.err);
-  }
   if (image.empty()) {
-    const std::string format = SignatureName(*bytes);
-    return Failed(DetectionStatus::kUnreadable, format.empty() ? "cannot decode: not an image format OpenCV reads"
-                                                               : "corrupt " + format + ": OpenCV's decoder read no image");
+    if (std::string error = DecodeWithOpenCv(*bytes, &image); !error.empty()) {
+      return Failed(DetectionStatus::kUnreadable, error);
+    }
   }
   if (size != nullptr) *size = {image.cols, image.rows};
   if (expected_width > 0 && (image.cols != expected_width || image.rows != expected_height)) {
@@ -245,7 +320,34 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
   return detection;
 }
 
+}  // namespace
+
+Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
+                             int expected_width, int expected_height, DecodeBuffers* buffers,
+                             std::pair<int, int>* size) {
+  // One image's failure, whatever it is, is that image's status: the batch goes on. The buffers
+  // may hold a half-decoded image; they are dropped so that the next image starts clean.
+  auto failed = [&](const std::string& why) {
+    *buffers = DecodeBuffers{};
+    return Failed(DetectionStatus::kFailed, why);
+  };
+  try {
+    return DetectTargetInFileOrThrow(path, target, options, expected_width, expected_height, buffers, size);
+  } catch (const std::bad_alloc&) {
+    return failed(kOutOfMemory);
+  } catch (const cv::Exception& e) {
+    if (e.code == cv::Error::StsNoMem) {
+      return failed(kOutOfMemory);
+    }
+    return failed(std::string("OpenCV failed on this image: ") + e.err);
+  } catch (const std::exception& e) {
+    return failed(std::string("internal error on this image: ") + e.what());
+  }
+}
+
 }  // namespace internal
+
+void LimitOpenCvImageSize() { setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxImagePixels).c_str(), 0); }
 
 Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
                              int expected_width_px, int expected_height_px) {

@@ -16,10 +16,19 @@
 
 namespace p4pcal::internal {
 
+// The reason of a kFailed detection that ran out of memory.
+inline constexpr const char* kOutOfMemory = "out of memory while decoding or detecting (free memory, or use fewer --threads)";
+
 // The detectors, on an 8-bit gray image.
 Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
+
+// The image a detector searches: `gray` itself up to kMaxSearchPixels (detect.h), else its
+// area-averaged reduction to that many pixels; *scale = reduced / full size.
+cv::Mat SearchImage(const cv::Mat& gray, double* scale);
+// A point of the search image at full resolution (pixel centres: x + 0.5 scales).
+cv::Point2f AtFullResolution(const cv::Point2f& reduced, double scale);
 
 // cornerSubPix on each of a cols x rows grid of corners, with a half-window of
 // options.window_fraction of the distance to its nearest grid neighbour (at least

@@ -74,9 +74,15 @@ Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, c
       target.marker_diameter_mm > 0 ? target.marker_diameter_mm / target.spacing_mm : 0.0;  // diameter / side
   std::vector<cv::KeyPoint> blobs = FastBlobs(gray, false);
   std::optional<std::array<int, 4>> square = FindSquare(blobs, expected_ratio);
-  if (!square) {
+  if (!square) {  // on at most kMaxSearchPixels (detect.h); the centres are measured at full resolution
     blobs.clear();
-    BlobDetector(gray, false, true)->detect(gray, blobs);
+    double scale = 1.0;
+    const cv::Mat search = SearchImage(gray, &scale);
+    BlobDetector(search, false, true)->detect(search, blobs);
+    for (cv::KeyPoint& blob : blobs) {
+      blob.pt = AtFullResolution(blob.pt, scale);
+      blob.size /= static_cast<float>(scale);
+    }
     square = FindSquare(blobs, expected_ratio);
   }
   if (!square) {

@@ -1,7 +1,12 @@
 #include "p4pcal/estimator.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
+#include "p4pcal/io.h"
 #include "p4pcal/sensitivity.h"
 
 namespace p4pcal {
@@ -72,11 +77,40 @@ StatusOr<Matrix6d> ClosedFormCovariance(Estimator estimator, const Intrinsics& c
 
 }  // namespace
 
+namespace {
+
+// Image points on one line (their spread across it at most kCollinearRatio of the spread along
+// it) are a target seen edge-on, whatever the target: no pose follows from them, though a closed
+// form still returns numbers (54 collinear pixels gave pitch -89.3 deg). 1e-6 of a 1000 px board
+// is 0.001 px, below any detector's noise, so a view that is merely steep passes (the 450 mm
+// square at 89.99 deg of tilt still spreads 0.08 px across).
+constexpr double kCollinearRatio = 1e-6;
+
+Status CheckNotCollinear(const std::vector<Eigen::Vector2d>& pixels) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& x : pixels) mean += x;
+  mean /= static_cast<double>(pixels.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2d& x : pixels) scatter += (x - mean) * (x - mean).transpose();
+  const Eigen::Vector2d eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues();  // ascending
+  const double across = std::sqrt(std::max(0.0, eigenvalues(0)) / pixels.size());
+  const double along = std::sqrt(std::max(0.0, eigenvalues(1)) / pixels.size());
+  if (across <= kCollinearRatio * along) {
+    return Status::Error("the " + std::to_string(pixels.size()) + " image points lie on one line (RMS spread " +
+                         FormatNumber(across, 3) + " px across it, " + FormatNumber(along, 4) +
+                         " px along): the target is seen edge-on and the pose is not determined");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget& target,
                                     const std::vector<Eigen::Vector2d>& pixels,
                                     const EstimatorOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
+  if (Status s = CheckNotCollinear(pixels); !s.ok()) return s;
   StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
   if (!normalized.ok()) return normalized.status();
   StatusOr<ClosedFormSolution> solution =

@@ -35,10 +35,8 @@ ImagePose Failed(ImagePose pose, PoseStatus status, const std::string& message) 
 }  // namespace
 
 Status ImagePoseOptions::Validate() const {
-  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
-    return Status::Error("pixel sigma must be a positive number of px, or auto");
-  }
-  if (!(fallback_sigma_px > 0)) return Status::Error("fallback sigma must be positive");
+  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
+  if (Status s = CheckPixelSigma(fallback_sigma_px, "fallback sigma", false); !s.ok()) return s;
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
   if (Status s = detect.Validate(); !s.ok()) return s;
   return refine.Validate();
@@ -125,12 +123,21 @@ double ViewSigma(const PlanarTarget& target, const ImagePoseOptions& options, st
 
 namespace {
 
+// Detection never throws (detect.h); the estimation's only exception is an allocation that
+// cannot be met, which is this image's failure, not the batch's end.
 ImagePose PoseFromFile(const std::string& image_path, const Intrinsics& camera, const PlanarTarget& target,
                        const ImagePoseOptions& options, internal::DecodeBuffers* buffers) {
-  return PoseFromDetection(camera, target,
-                           internal::DetectTargetInFile(image_path, target, options.detect, camera.width_px,
-                                                        camera.height_px, buffers),
-                           options, image_path);
+  Detection detection = internal::DetectTargetInFile(image_path, target, options.detect, camera.width_px,
+                                                     camera.height_px, buffers);
+  try {
+    return PoseFromDetection(camera, target, std::move(detection), options, image_path);
+  } catch (const std::exception& e) {
+    ImagePose pose;
+    pose.image = image_path;
+    const bool memory = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
+    return Failed(pose, PoseStatus::kEstimationFailed,
+                  memory ? "out of memory while estimating the pose" : std::string("internal error: ") + e.what());
+  }
 }
 
 }  // namespace

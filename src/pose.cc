@@ -1,5 +1,6 @@
 #include "p4pcal/pose.h"
 
+#include <cmath>
 #include <string>
 
 #include "p4pcal/io.h"
@@ -13,6 +14,7 @@ namespace {
 template <typename Map>
 StatusOr<std::vector<Eigen::Vector2d>> MapTargetImage(const Pose& camera_from_target, const PlanarTarget& target,
                                                       Map map) {
+  if (Status s = camera_from_target.Validate(); !s.ok()) return s;
   std::vector<Eigen::Vector2d> image;
   image.reserve(target.points_mm.size());
   for (int i = 0; i < target.size(); ++i) {
@@ -29,6 +31,18 @@ StatusOr<std::vector<Eigen::Vector2d>> MapTargetImage(const Pose& camera_from_ta
 }
 
 }  // namespace
+
+Status Pose::Validate() const {
+  if (!rotation.allFinite()) return Status::Error("camera_from_target rotation is not finite");
+  if (!translation_mm.allFinite()) return Status::Error("camera_from_target translation is not finite");
+  const double orthogonality = (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double det = rotation.determinant();
+  if (!(orthogonality <= kRotationTolerance) || !(std::abs(det - 1) <= kRotationTolerance)) {
+    return Status::Error("camera_from_target rotation is not a rotation (|R^T R - I| = " + FormatNumber(orthogonality, 3) +
+                         ", det R = " + FormatNumber(det, 6) + ")");
+  }
+  return Status::Ok();
+}
 
 StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
                                                             const PlanarTarget& target) {

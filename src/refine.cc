@@ -9,6 +9,7 @@
 #include <ceres/ceres.h>
 
 #include "p4pcal/attitude.h"
+#include "p4pcal/io.h"
 #include "projection.h"
 
 namespace p4pcal {
@@ -260,6 +261,13 @@ StatusOr<RobustLoss> ParseRobustLoss(const std::string& name) {
   return Status::Error("unknown robust loss '" + name + "' (none, huber, cauchy)");
 }
 
+Status CheckPixelSigma(double sigma_px, const std::string& what, bool zero_estimates) {
+  if (zero_estimates && sigma_px == 0) return Status::Ok();
+  if (sigma_px >= kMinPixelSigmaPx && sigma_px <= kMaxPixelSigmaPx) return Status::Ok();
+  return Status::Error(what + " " + FormatNumber(sigma_px, 6) + " px is outside [" + FormatNumber(kMinPixelSigmaPx) + ", " +
+                       FormatNumber(kMaxPixelSigmaPx) + "] px" + (zero_estimates ? " (0: estimate it)" : ""));
+}
+
 Status RefineOptions::Validate() const {
   if (max_iterations < 1) return Status::Error("max_iterations must be at least 1");
   if (!(function_tolerance >= 0) || !(gradient_tolerance >= 0) || !(parameter_tolerance >= 0)) {
@@ -268,9 +276,7 @@ Status RefineOptions::Validate() const {
   if (!(loss_scale_px > 0) || !std::isfinite(loss_scale_px)) {
     return Status::Error("loss_scale_px must be positive");
   }
-  if (!(pixel_sigma_px >= 0) || !std::isfinite(pixel_sigma_px)) {
-    return Status::Error("pixel_sigma_px must be non-negative (0: estimate)");
-  }
+  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel_sigma_px"); !s.ok()) return s;
   if (!(ambiguity_chi2 > 0)) return Status::Error("ambiguity_chi2 must be positive");
   if (!(mirror_contender_chi2 >= ambiguity_chi2)) {
     return Status::Error("mirror_contender_chi2 must be at least ambiguity_chi2");
@@ -307,8 +313,8 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
                            " given for " + std::to_string(n) + " points");
     }
     for (int i = 0; i < n; ++i) {
-      if (!((*sigmas_px)[i] > 0) || !std::isfinite((*sigmas_px)[i])) {
-        return Status::Error("sigma of point " + std::to_string(i + 1) + " must be positive");
+      if (Status s = CheckPixelSigma((*sigmas_px)[i], "sigma of point " + std::to_string(i + 1), false); !s.ok()) {
+        return s;
       }
     }
   }

@@ -224,6 +224,7 @@ StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const PlanarTa
                                         const Pose& camera_from_target, const RenderOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  if (Status s = camera_from_target.Validate(); !s.ok()) return s;
   if (camera.width_px > 20000 || camera.height_px > 20000) return Status::Error("image too large to render");
   RenderedImage out;
   StatusOr<std::vector<Eigen::Vector2d>> truth = ProjectTarget(camera, camera_from_target, target);

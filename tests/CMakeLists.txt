@@ -17,6 +17,7 @@ set(P4PCAL_TESTS
   detect_real_test
   image_pose_test
   io_test
+  hostile_input_test
   png_test
   seed_reproduction_test
   simulate_test
@@ -25,6 +26,7 @@ set(P4PCAL_TESTS
   cli_more_test
   cli_calibrate_test
   cli_reliability_test
+  cli_hostile_test
   cli_shell_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
@@ -43,6 +45,7 @@ add_dependencies(cli_calibrate_test p4pcal_cli)
 target_link_libraries(cli_calibrate_test PRIVATE yaml-cpp)
 target_link_libraries(cli_test PRIVATE yaml-cpp)
 add_dependencies(cli_reliability_test p4pcal_cli)
+add_dependencies(cli_hostile_test p4pcal_cli)
 target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
 
 # Installs into a temporary prefix (and, in a plain build, packages and unpacks the .deb), then

@@ -5,7 +5,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 namespace p4pcal {
 namespace {
@@ -78,11 +80,21 @@ TEST(Io, WritesThroughLinksKeepsModesAndNeverReplacesDevices) {
   // A character device is written in place, not replaced by a regular file.
   ASSERT_TRUE(WriteFileAtomically("/dev/null", "discarded").ok());
   EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
-  // A FIFO is refused as an output and as an input (without blocking).
+  // A FIFO nobody reads is refused as an output without blocking, and refused as an input; with
+  // a reader (/dev/stdout of a pipeline) it is written in place (issue 16: `--csv /dev/stdout |`
+  // tried to create a file named "pipe:[...]").
   const std::string fifo = (dir / "fifo").string();
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
-  EXPECT_NE(WriteFileAtomically(fifo, "x").message().find("not a regular file"), std::string::npos);
+  EXPECT_NE(WriteFileAtomically(fifo, "x").message().find("a pipe with no reader"), std::string::npos);
   EXPECT_NE(ReadFile(fifo).status().message().find("not a regular file"), std::string::npos);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  ASSERT_GE(reader, 0);
+  ASSERT_TRUE(WriteFileAtomically(fifo, "through").ok());
+  char got[16] = {};
+  EXPECT_EQ(::read(reader, got, sizeof(got)), 7);
+  EXPECT_STREQ(got, "through");
+  ::close(reader);
+  EXPECT_TRUE(std::filesystem::is_fifo(fifo));
   EXPECT_NE(ReadFile("/dev/zero").status().message().find("not a regular file"), std::string::npos);
   // Inputs have a size cap.
   ASSERT_TRUE(WriteFileAtomically((dir / "big").string(), std::string(2000, 'x')).ok());

@@ -158,8 +158,9 @@ TEST(Reliability, BudgetsOfUnseenTargetsOrInfiniteErrorsAreRefused) {
   EXPECT_NE(s.message().find("outside the 1x1 image"), std::string::npos) << s.message();
   s = budget("translation_mm: [100, 100, 2000]", "translation_mm: [5000, 100, 2000]");
   EXPECT_NE(s.message().find("outside the 4096x4096 image"), std::string::npos) << s.message();
+  // An error size beyond physical sense is refused before any arithmetic (issue 16).
   s = budget("image_noise_px: 0.3", "image_noise_px: 1e300");
-  EXPECT_NE(s.message().find("not finite"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("image_noise_px 1e+300 px is beyond physical sense"), std::string::npos) << s.message();
   s = budget("    - [0, 0, 0]", "    - [1e300, 0, 0]");
   EXPECT_NE(s.message().find("within [-360, 360] deg"), std::string::npos) << s.message();
   // A huge square was "all target points coincide": it is a target outside the image.

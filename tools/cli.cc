@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "p4pcal/io.h"
+#include "p4pcal/refine.h"
 #include "p4pcal/version.h"
 
 namespace p4pcal::cli {
@@ -169,6 +170,7 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px) {
   if (text.empty() || *end != '\0' || !(value > 0) || !std::isfinite(value)) {
     return Status::Error("--pixel-sigma: expected a positive number of px or auto, got '" + text + "'");
   }
+  if (Status s = CheckPixelSigma(value, "--pixel-sigma", false); !s.ok()) return s;
   *sigma_px = value;
   return Status::Ok();
 }

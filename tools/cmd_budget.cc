@@ -57,9 +57,11 @@ int RunBudget(const std::vector<std::string>& args) {
                FormatNumber(design->errors.principal_point_px(1), 3) + ") px and focal length error " +
                FormatNumber(design->errors.focal_length_percent, 3) + " % measured by the calibration in " + camera_path;
   }
-  for (const std::string* path : {&csv, &output}) {
-    if (path->empty()) continue;
-    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("budget", s.message(), kExitFailure);
+  std::vector<NamedFile> outputs;
+  if (!csv.empty()) outputs.push_back({"--csv", csv});
+  if (!output.empty()) outputs.push_back({"--output", output});
+  if (Status s = CheckOutputFiles({{"--config", config}, {"--camera", camera_path}}, outputs); !s.ok()) {
+    return Fail("budget", s.message(), kExitFailure);
   }
 
   StatusOr<std::vector<Budget>> computed = ComputeDesignBudgets(*design);

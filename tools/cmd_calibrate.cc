@@ -117,7 +117,11 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (Status s = flags.Parse(args, &more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   const bool from_images = !images.empty() || !more_images.empty();
-  if (target_spec.empty() || output.empty() || from_images == !corners.empty()) {
+  if (from_images && !corners.empty()) {
+    return Fail(kCommand, "--images and --corners exclude each other: give the images, or the corners detected in them",
+                kExitUsage);
+  }
+  if (target_spec.empty() || output.empty() || (!from_images && corners.empty())) {
     return Fail(kCommand, "--target, --output and one of --images or --corners are required (see p4pcal calibrate --help)",
                 kExitUsage);
   }
@@ -144,11 +148,22 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!image_size.empty()) {
     if (Status s = ParseImageSize(image_size, &width, &height); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   }
-  // Every output is checked before any work, and all are written together at the end.
-  for (const std::string* path : {&output, &ros, &csv, &save_corners}) {
-    if (path->empty()) continue;
-    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  std::vector<std::string> image_files;
+  if (from_images) {
+    std::vector<std::string> paths = more_images;
+    if (!images.empty()) paths.insert(paths.begin(), images);
+    StatusOr<std::vector<std::string>> expanded = ExpandImagePaths(paths);
+    if (!expanded.ok()) return Fail(kCommand, expanded.status().message(), kExitFailure);
+    image_files = std::move(*expanded);
   }
+  // Every output is checked before any work (writable, neither an input nor another output), and
+  // all are written together at the end.
+  std::vector<NamedFile> inputs = {{"--target", target_spec}, {"--corners", corners}};
+  for (const std::string& image : image_files) inputs.push_back({"--images", image});
+  std::vector<NamedFile> outputs = {{"--output", output}};
+  if (!ros.empty()) outputs.push_back({"--ros", ros});
+  if (!csv.empty()) outputs.push_back({"--csv", csv});
+  if (!save_corners.empty()) outputs.push_back({"--save-corners", save_corners});
   if (!report.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(report, ec);
@@ -156,24 +171,24 @@ int RunCalibrate(const std::vector<std::string>& args) {
       return Fail(kCommand, report + ": cannot create the report directory" + (ec ? ": " + ec.message() : std::string()),
                   kExitFailure);
     }
+    for (const char* name : kCalibrationReportFiles) {
+      outputs.push_back({"--report", (std::filesystem::path(report) / name).string()});
+    }
   }
+  if (Status s = CheckOutputFiles(inputs, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   StatusOr<PlanarTarget> target = ParseTargetSpec(target_spec);
   if (!target.ok()) return Fail(kCommand, "--target: " + target.status().message(), kExitUsage);
 
   std::vector<CalibrationView> views;
   if (from_images) {
-    std::vector<std::string> paths = more_images;
-    if (!images.empty()) paths.insert(paths.begin(), images);
-    StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
-    if (!files.ok()) return Fail(kCommand, files.status().message(), kExitFailure);
-    for (const std::string& f : *files) {
+    for (const std::string& f : image_files) {
       if (!save_corners.empty() && f.find_first_of(" \t\n\r") != std::string::npos) {
         return Fail(kCommand, f + ": --save-corners: the corners-cache format cannot hold a file name with whitespace",
                     kExitFailure);
       }
     }
     StatusOr<CalibrationInput> input =
-        CalibrationViewsFromImages(*files, *target, detect, threads, TerminalProgress(kCommand, "images"));
+        CalibrationViewsFromImages(image_files, *target, detect, threads, TerminalProgress(kCommand, "images"));
     if (!input.ok()) return Fail(kCommand, input.status().message(), kExitFailure);
     views = std::move(input->views);
     width = input->width_px;

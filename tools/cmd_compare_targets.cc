@@ -33,10 +33,11 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   if (Status s = flags.Parse(args); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   if (config.empty()) return Fail(kCommand, "--config is required", kExitUsage);
-  for (const std::string* path : {&markdown, &svg_path, &csv}) {
-    if (path->empty()) continue;
-    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  }
+  std::vector<NamedFile> outputs;
+  if (!markdown.empty()) outputs.push_back({"--markdown", markdown});
+  if (!svg_path.empty()) outputs.push_back({"--svg", svg_path});
+  if (!csv.empty()) outputs.push_back({"--csv", csv});
+  if (Status s = CheckOutputFiles({{"--config", config}}, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   SimulateOptions options;
   options.trials = trials;
   options.seed = static_cast<uint64_t>(seed);

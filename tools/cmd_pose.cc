@@ -146,10 +146,6 @@ int RunPose(const std::vector<std::string>& args) {
   }
   ImagePoseOptions options;
   if (Status s = OptionsFromFlags(f, &options); !s.ok()) return Fail("pose", s.message(), kExitUsage);
-  for (const std::string* path : {&f.csv, &f.output}) {
-    if (path->empty()) continue;
-    if (Status s = CheckOutputPath(*path); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  }
   StatusOr<CameraFile> camera_file = LoadCameraFileWithCalibration(f.camera_path);
   if (!camera_file.ok()) return Fail("pose", camera_file.status().message(), kExitFailure);
   if (camera_file->calibration && f.intrinsics_covariance == "on") {
@@ -161,6 +157,13 @@ int RunPose(const std::vector<std::string>& args) {
   if (!f.images.empty()) paths.insert(paths.begin(), f.images);
   StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
   if (!files.ok()) return Fail("pose", files.status().message(), kExitFailure);
+  // Every output is checked before any work: writable, and neither an input nor another output.
+  std::vector<NamedFile> inputs = {{"--camera", f.camera_path}, {"--target", f.target_spec}};
+  for (const std::string& image : *files) inputs.push_back({"--images", image});
+  std::vector<NamedFile> output_files;
+  if (!f.csv.empty()) output_files.push_back({"--csv", f.csv});
+  if (!f.output.empty()) output_files.push_back({"--output", f.output});
+  if (Status s = CheckOutputFiles(inputs, output_files); !s.ok()) return Fail("pose", s.message(), kExitFailure);
   if (!f.overlays.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(f.overlays, ec);

@@ -85,6 +85,12 @@ int RunRender(const std::vector<std::string>& args) {
   std::error_code ec;
   std::filesystem::create_directories(output_dir, ec);
   if (ec) return Fail("render", output_dir + ": cannot create directory: " + ec.message(), kExitFailure);
+  std::vector<NamedFile> outputs;
+  for (const auto& file : files) outputs.push_back({"--output-dir", file.first});
+  if (Status s = CheckOutputFiles({{"--config", config}, {"--camera", camera_path}, {"--target", target_spec}}, outputs);
+      !s.ok()) {
+    return Fail("render", s.message(), kExitFailure);
+  }
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail("render", s.message(), kExitFailure);
   for (const std::string& png : written) std::printf("%s\n", png.c_str());
   return kExitOk;

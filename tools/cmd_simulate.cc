@@ -42,7 +42,9 @@ int RunSimulate(const std::vector<std::string>& args) {
   if (Status s = options.Validate(); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
 
   if (!csv.empty()) {
-    if (Status s = CheckOutputPath(csv); !s.ok()) return Fail("simulate", s.message(), kExitFailure);
+    if (Status s = CheckOutputFiles({{"--config", config}}, {{"--csv", csv}}); !s.ok()) {
+      return Fail("simulate", s.message(), kExitFailure);
+    }
   }
   if (flags.WasSet("config") && config.empty()) return Fail("simulate", "--config: empty file name", kExitUsage);
   StatusOr<SystemDesign> design =

@@ -11,6 +11,8 @@
 #include <opencv2/core/utils/logger.hpp>
 
 #include "commands.h"
+#include "p4pcal/detect.h"
+#include "p4pcal/io.h"
 #include "p4pcal/version.h"
 
 namespace {
@@ -54,7 +56,7 @@ void PrintUsage(std::FILE* out) {
 int main(int argc, char** argv) {
   // OpenCV's own ceiling on decoded image size, for formats whose header p4pcal does not read
   // first (detect.h): the same 2^28 px. A value the user set in the environment is kept.
-  setenv("OPENCV_IO_MAX_IMAGE_PIXELS", "268435456", 0);
+  p4pcal::LimitOpenCvImageSize();
   // p4pcal says what went wrong in its own one line; OpenCV's log lines would precede it.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   if (argc < 2) {
@@ -76,6 +78,10 @@ int main(int argc, char** argv) {
   }
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
+    using p4pcal::InstallTerminationHandlers;
+    // A signal that would end the process says so in one line and waits for a write in progress
+    // (io.h): every output is whole or as it was.
+    InstallTerminationHandlers(("p4pcal " + name).c_str());
     // The library returns errors as values; anything thrown all the same (an allocation that
     // cannot be met, a third-party library's exception) ends the command with one line, not an abort.
     try {

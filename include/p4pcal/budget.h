@@ -35,6 +35,16 @@
 
 namespace p4pcal {
 
+// The largest error sizes a design may give: beyond them no image holds the target (noise, a
+// principal point off by more than a large sensor), the lens model is no lens (a radial
+// displacement beyond the distance itself, a focal length off by all of it) or the target is no
+// target (its points misplaced by a metre).
+inline constexpr double kMaxImageNoisePx = kMaxPixelSigmaPx;  // refine.h
+inline constexpr double kMaxDistortionPercent = 100.0;
+inline constexpr double kMaxPrincipalPointErrorPx = 1e4;
+inline constexpr double kMaxFocalLengthPercent = 100.0;
+inline constexpr double kMaxTargetPointErrorMm = 1e3;
+
 struct ErrorSources {
   double image_noise_px = 0.0;       // 1-sigma (or half-range) per image coordinate
   double distortion_percent = 0.0;   // radial displacement, % of distance from (cx, cy)
@@ -42,7 +52,8 @@ struct ErrorSources {
   double focal_length_percent = 0.0;  // dF / F, % (same for fx and fy)
   double target_points_mm = 0.0;      // 1-sigma per target coordinate (X and Y)
 
-  // All finite; sigmas and the distortion and focal fractions non-negative. Names the key.
+  // All finite, non-negative (the principal point's magnitude) and within physical sense (the
+  // limits below, docs/config.md). Names the key.
   Status Validate() const;
 };
 

@@ -20,6 +20,11 @@ struct ReportFile {
   std::string contents;
 };
 
+// The files CalibrationReport writes, in its order: known before any work, so that a command can
+// check them as outputs first.
+inline constexpr const char* kCalibrationReportFiles[] = {"residuals.svg", "residual_histogram.svg", "coverage.svg",
+                                                          "projection_uncertainty.svg", "view_rms.svg", "report.md"};
+
 std::vector<ReportFile> CalibrationReport(const Calibration& calibration, const PlanarTarget& target);
 
 }  // namespace p4pcal

@@ -20,8 +20,9 @@ struct CalibrationInput {
 
 // Detects `target` in each file on `threads` threads (`progress`, when set, is called from the
 // calling thread after each image). A failed detection is a view with its status and message
-// and no points. Every readable image must have the same size (one calibration is one camera):
-// an error naming the first that differs; also an error when no image could be read.
+// and no points. The image size is the most common among the images where the target was found;
+// an image with the target in another size is an error naming it (one calibration is one camera),
+// one without it keeps its own status. An error too when no image could be read.
 StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
                                                       const PlanarTarget& target, const DetectOptions& detect,
                                                       int threads,

@@ -42,6 +42,10 @@ const char* IntrinsicParameterName(int index);
 // The index of a name above; -1 when it is none of them.
 int IntrinsicParameterIndex(const std::string& name);
 
+// The largest image p4pcal takes, px (2^28, e.g. 16384 x 16384): a camera's image size, an image
+// decoded for detection, a calibration's image size.
+inline constexpr long long kMaxImagePixels = 1ll << 28;
+
 struct Intrinsics {
   double fx_px = 0.0;
   double fy_px = 0.0;
@@ -56,7 +60,8 @@ struct Intrinsics {
                                     double pixel_height_um, double cx_px, double cy_px,
                                     int width_px, int height_px);
 
-  // Positive finite focal lengths and size, finite principal point and coefficients.
+  // Focal lengths of at least 1 px, finite; an image size of positive sides and at most
+  // kMaxImagePixels; finite principal point and coefficients. Names the field.
   Status Validate() const;
 
   IntrinsicParameters Parameters() const;

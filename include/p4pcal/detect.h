@@ -49,6 +49,7 @@ enum class DetectionStatus {
   kTooFewPoints,   // fewer points found than the target has
   kSizeMismatch,   // the image size differs from the camera file's
   kUnsupported,    // no detector for this target type yet
+  kFailed,         // decoding or detection could not finish (out of memory); the message says why
 };
 const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unreadable, ...
 
@@ -87,14 +88,28 @@ struct Detection {
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
                        const DetectOptions& options = {});
 
-// The largest image DetectTargetInFile decodes (2^28 px, e.g. 16384 x 16384).
-inline constexpr long long kMaxImagePixels = 1ll << 28;
+// The largest image DetectTargetInFile decodes: kMaxImagePixels (camera.h). PNG and JPEG headers
+// are read first; other formats are decoded by OpenCV, whose own ceiling
+// (OPENCV_IO_MAX_IMAGE_PIXELS, read once, when it decodes its first image) this sets to the same
+// value unless the environment already sets it. The tool and the Python module call it first.
+void LimitOpenCvImageSize();
+// Every target is searched for in at most this many pixels (2^20, e.g. 1182 x 887): a larger
+// image is reduced (area average) for the search, and the points found are then measured at full
+// resolution (corner refinement, blob centres). The search's time so has a bound whatever the
+// image, and the rest of detection is linear in the pixels (decoding, the reduction, the
+// measurement's windows). On an image holding no target (uniform, or noise) it is at most a few
+// seconds on this project's 2-core machine at 16384 x 16384 (docs/reliability.md has the figures;
+// OpenCV's own chessboard call took 39 s on 1024 x 768 noise). A target must then be large
+// enough to be found in the reduction: circles at least about 8 px across in it (16384 x 16384:
+// 128 px in the image), a chessboard's squares a few px.
+inline constexpr long long kMaxSearchPixels = 1ll << 20;
 
 // Reads and decodes an image file (8-bit grey) and detects `target` in it. kUnreadable for a
 // file that cannot be read or decoded (a truncated JPEG included; a PNG or JPEG whose header
 // declares more than kMaxImagePixels, refused before decoding), kSizeMismatch when
 // expected_width_px > 0 and the image is of another size (from the header when it says); the
-// message says why.
+// message says why. Nothing is thrown: an allocation that cannot be met (or any exception of a
+// third-party library) is kFailed with its reason, so that a batch goes on.
 Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target,
                              const DetectOptions& options = {}, int expected_width_px = 0,
                              int expected_height_px = 0);

@@ -12,8 +12,9 @@ namespace p4pcal {
 // Writes `contents` to `path` whole or not at all: a temporary file in the same directory,
 // flushed, then renamed over `path`. On failure `path` is untouched and the error names it.
 // A symbolic link is written through (its target replaced, the link kept), an existing file
-// keeps its mode, a character device (/dev/stdout, /dev/null) is written in place, and any other
-// non-regular file (a directory, a FIFO, a socket) is refused.
+// keeps its mode, a character device (/dev/null, a terminal) or a pipe with a reader (/dev/stdout
+// of a pipeline) is written in place, a pipe without one is an error (never a wait), and any
+// other non-regular file (a directory, a socket) is refused.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
 
 // Several files, whole or not at all: every temporary is written first, then all are renamed.
@@ -26,8 +27,35 @@ Status WriteFilesAtomically(const std::vector<std::pair<std::string, std::string
 // and is writable, and the path is not a directory. The error names the path.
 Status CheckOutputPath(const std::string& path);
 
+// A file a command reads or writes, with what named it (a flag such as "--csv"), for messages.
+struct NamedFile {
+  std::string name;
+  std::string path;
+};
+
+// Checked before any work: every output can be written (CheckOutputPath), no output is one of
+// the inputs, and no two outputs are one file, so that nothing a command reads or writes is
+// clobbered by another of its outputs. One file: the same device and inode where the file exists
+// (links and other spellings of the path followed), else the same resolved path. A character
+// device (/dev/stdout, /dev/null) is never a collision. The error names both flags and the path.
+Status CheckOutputFiles(const std::vector<NamedFile>& inputs, const std::vector<NamedFile>& outputs);
+
+// Signals. While WriteFilesAtomically runs, SIGXFSZ and SIGPIPE raised by its own writes are
+// held in the writing thread and taken as write errors (a file-size limit, `ulimit -f`, is
+// "File too large" and the temporaries are removed), never the end of the process.
+// InstallTerminationHandlers (for a program, the tool calls it first) handles every other signal
+// that ends a process by default and can be caught: SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGALRM,
+// SIGUSR1, SIGUSR2, SIGPIPE, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF. Outside a write the process
+// ends at once with one line "<program>: stopped by SIG...: no output was written" on stderr
+// (no temporary exists then); during a write the signal is held until the whole set is renamed,
+// then the process ends with "...: stopped by SIG... after writing its outputs". Either way the
+// default action follows (the exit status says which signal). SIGKILL and SIGSTOP cannot be caught:
+// a SIGKILL during a write can leave a temporary `<output>.tmp.XXXXXX`, never a partial output.
+void InstallTerminationHandlers(const char* program);
+
 // Inputs are regular files (a FIFO, device or directory is refused, not read) of at most
-// `max_bytes`; symbolic links are followed. Errors name the path and the reason.
+// `max_bytes`, read to their end (a file whose size the kernel reports as 0, /proc/..., is read
+// whole); symbolic links are followed. Errors name the path and the reason.
 inline constexpr long long kMaxTextFileBytes = 64ll << 20;  // camera, design, target, corners files
 inline constexpr long long kMaxImageFileBytes = 1ll << 30;
 StatusOr<std::string> ReadFile(const std::string& path, long long max_bytes = kMaxTextFileBytes);

@@ -29,7 +29,14 @@ struct Pose {
     return rotation * x_target + translation_mm;
   }
   Attitude attitude() const { return AttitudeFromRotation(rotation); }
+
+  // A rotation (finite, R^T R = I and det R = 1 within kRotationTolerance) and a finite
+  // translation; the error says which fails. Every public function that takes a Pose checks it.
+  Status Validate() const;
 };
+// How far R^T R may be from I (largest element) and det R from 1: a rotation written with 7
+// significant digits passes, a scaled or sheared matrix does not.
+inline constexpr double kRotationTolerance = 1e-6;
 
 // Pixels of the target points seen at `camera_from_target` through the full camera model.
 // Fails, naming the point, when a point is not in front of the camera.

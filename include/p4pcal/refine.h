@@ -34,6 +34,14 @@ enum class RobustLoss { kNone, kHuber, kCauchy };
 const char* RobustLossName(RobustLoss loss);
 StatusOr<RobustLoss> ParseRobustLoss(const std::string& name);  // none, huber, cauchy
 
+// The image noise p4pcal accepts, px: below 1e-6 px no detector measures, above 1e3 px no image
+// holds a target (and a covariance scaled by sigma^2 underflows to 0 or overflows to infinity).
+inline constexpr double kMinPixelSigmaPx = 1e-6;
+inline constexpr double kMaxPixelSigmaPx = 1e3;
+// Ok for a sigma in [kMinPixelSigmaPx, kMaxPixelSigmaPx], or 0 (estimate) when `zero_estimates`;
+// else an error naming `what` ("pixel sigma", "sigma of point 3") and the range.
+Status CheckPixelSigma(double sigma_px, const std::string& what, bool zero_estimates = true);
+
 struct RefineOptions {
   int max_iterations = 100;
   // Far below any noise (a relative step of 1e-12 is 2e-9 mm at 2 m), far above rounding.

@@ -47,7 +47,7 @@ def test_from_opencv_names_the_bad_argument():
         p4pcal.Camera.from_opencv(K, np.zeros(3), (640, 480))
     with pytest.raises(ValueError, match="^image_size: "):
         p4pcal.Camera.from_opencv(K, np.zeros(5), (0, 480))
-    with pytest.raises(p4pcal.Error, match="fx must be positive"):
+    with pytest.raises(p4pcal.Error, match="fx -1 px: must be at least 1 px"):
         p4pcal.Camera.from_opencv(np.diag([-1.0, 1.0, 1.0]), np.zeros(5), (640, 480))
 
 

@@ -3,10 +3,9 @@
 #include <cstdint>
 #include <string>
 
-#include "p4pcal/camera_file.h"
+#include "fuzz_entries.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  (void)p4pcal::ParseCameraFileWithCalibration(text, "fuzz.yaml");
+  p4pcal::fuzz::CameraFile(std::string(reinterpret_cast<const char*>(data), size));
   return 0;
 }

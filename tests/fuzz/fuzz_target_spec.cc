@@ -4,11 +4,9 @@
 #include <cstdint>
 #include <string>
 
-#include "p4pcal/target.h"
+#include "fuzz_entries.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string spec(reinterpret_cast<const char*>(data), size);
-  if (spec.find('/') != std::string::npos || spec.find('\0') != std::string::npos) return 0;
-  (void)p4pcal::ParseTargetSpec(spec);
+  p4pcal::fuzz::TargetSpec(std::string(reinterpret_cast<const char*>(data), size));
   return 0;
 }
