@@ -67,6 +67,8 @@ Status ParseErrors(const Reader& r, const YAML::Node& node, ErrorSources* errors
       return s;
     }
   }
+  // The limits of physical sense (budget.h), named by the file and the section's key.
+  if (Status s = errors->Validate(); !s.ok()) return r.Error("errors", s.message());
   return Status::Ok();
 }
 
