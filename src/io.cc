@@ -37,7 +37,6 @@ const char* SignalName(int sig) {
     case SIGALRM: return "SIGALRM";
     case SIGUSR1: return "SIGUSR1";
     case SIGUSR2: return "SIGUSR2";
-    case SIGPIPE: return "SIGPIPE";
     case SIGXCPU: return "SIGXCPU";
     case SIGXFSZ: return "SIGXFSZ";
     case SIGVTALRM: return "SIGVTALRM";
@@ -46,8 +45,10 @@ const char* SignalName(int sig) {
   }
 }
 
-constexpr int kTerminationSignals[] = {SIGHUP,  SIGINT,  SIGQUIT, SIGTERM, SIGALRM,   SIGUSR1,
-                                       SIGUSR2, SIGPIPE, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF};
+// SIGPIPE is left to its default: `p4pcal budget | head` ends quietly, as other tools do (a write
+// of output files blocks it in its thread and takes EPIPE as an error instead).
+constexpr int kTerminationSignals[] = {SIGHUP,  SIGINT,  SIGQUIT, SIGTERM, SIGALRM,  SIGUSR1,
+                                       SIGUSR2, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF};
 
 void WriteStderr(const char* text) {
   size_t n = 0;

@@ -51,6 +51,22 @@ void PrintUsage(std::FILE* out) {
                "p4pcal %s\n", p4pcal::Version());
 }
 
+// The inputs a command was given (the flags that name input files), for the last-resort message:
+// "--images DIR, --camera FILE".
+std::string InputsOf(const std::vector<std::string>& args) {
+  std::string inputs;
+  for (size_t i = 0; i < args.size(); ++i) {
+    for (const char* flag : {"--images", "--corners", "--camera", "--config", "--target"}) {
+      const std::string f = flag;
+      std::string value;
+      if (args[i] == f && i + 1 < args.size()) value = args[i + 1];
+      if (args[i].rfind(f + "=", 0) == 0) value = args[i].substr(f.size() + 1);
+      if (!value.empty()) inputs += (inputs.empty() ? "" : ", ") + f + " " + value;
+    }
+  }
+  return inputs;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -84,12 +100,17 @@ int main(int argc, char** argv) {
     InstallTerminationHandlers(("p4pcal " + name).c_str());
     // The library returns errors as values; anything thrown all the same (an allocation that
     // cannot be met, a third-party library's exception) ends the command with one line, not an abort.
+    // The library catches what it can where it can name the input (an image of a batch); this
+    // names the command's inputs.
+    const std::vector<std::string> args(argv + 2, argv + argc);
+    const std::string inputs = InputsOf(args);
+    const std::string on = inputs.empty() ? "" : " (working on " + inputs + ")";
     try {
-      return c.run(std::vector<std::string>(argv + 2, argv + argc));
+      return c.run(args);
     } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "p4pcal %s: out of memory\n", c.name);
+      std::fprintf(stderr, "p4pcal %s: out of memory%s\n", c.name, on.c_str());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "p4pcal %s: internal error: %s\n", c.name, e.what());
+      std::fprintf(stderr, "p4pcal %s: internal error: %s%s\n", c.name, e.what(), on.c_str());
     }
     return p4pcal::cli::kExitFailure;
   }

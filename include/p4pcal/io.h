@@ -45,7 +45,8 @@ Status CheckOutputFiles(const std::vector<NamedFile>& inputs, const std::vector<
 // "File too large" and the temporaries are removed), never the end of the process.
 // InstallTerminationHandlers (for a program, the tool calls it first) handles every other signal
 // that ends a process by default and can be caught: SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGALRM,
-// SIGUSR1, SIGUSR2, SIGPIPE, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF. Outside a write the process
+// SIGUSR1, SIGUSR2, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF (SIGPIPE keeps its quiet default, as in
+// `p4pcal budget | head`; a write's own EPIPE is an error, above). Outside a write the process
 // ends at once with one line "<program>: stopped by SIG...: no output was written" on stderr
 // (no temporary exists then); during a write the signal is held until the whole set is renamed,
 // then the process ends with "...: stopped by SIG... after writing its outputs". Either way the
