@@ -91,6 +91,28 @@ TEST(HostileInput, NoExceptionLeavesTheLibraryOnTheFuzzCorpora) {
   EXPECT_GE(inputs, 25);
 }
 
+// Issue 16's findings as regression inputs of the corpora: each a named error from its parser.
+TEST(HostileInput, CorpusRegressionsAreNamedErrors) {
+  const std::string corpus = kSource + "/tests/fuzz/corpus/";
+  EXPECT_TRUE(Contains(LoadSystemDesign(corpus + "design/regression_image_noise_1e10.yaml").status(),
+                       "errors: image_noise_px 10000000000 px is beyond physical sense"));
+  EXPECT_TRUE(Contains(LoadCameraFile(corpus + "camera_file/regression_focal_below_a_pixel.yaml").status(),
+                       "fx 0.5 px: must be at least 1 px"));
+  EXPECT_TRUE(Contains(LoadCameraFile(corpus + "camera_file/regression_width_int_max.yaml").status(), "at most 268435456 px"));
+  const PlanarTarget board = MakeCheckerboardTarget(4, 3, 10).value();
+  for (const auto& [file, why] : std::vector<std::pair<std::string, std::string>>{
+           {"regression_point_far_outside.vnl", "img1.png: point 7 at (-500000, 150) px is outside the 640x480 px image"},
+           {"regression_points_scaled_1e-9.vnl", "points span only"}}) {
+    const std::vector<CalibrationView> views = CalibrationViewsFromCornersFile(corpus + "corners_file/" + file, board).value();
+    EXPECT_TRUE(Contains(Calibrate(board, 640, 480, views).status(), why)) << file;
+  }
+  DetectOptions options;
+  EXPECT_EQ(DetectTargetInFile(corpus + "image_detect/regression_riff_4_bytes", Board(), options).status,
+            DetectionStatus::kUnreadable);
+  EXPECT_EQ(DetectTargetInFile(corpus + "image_detect/regression_riff_7_bytes", Board(), options).status,
+            DetectionStatus::kUnreadable);
+}
+
 // Issue 16: a 4-byte file holding "RIFF" threw std::out_of_range from the signature check, and
 // ended `pose --images DIR` with "internal error".
 TEST(HostileInput, ShortFilesAreUnreadableNotExceptions) {

@@ -167,3 +167,24 @@ def test_the_gil_is_released_during_a_long_call(camera, target, chessboard_image
     woke = time.perf_counter()
     worker.join()
     assert woke < finished["at"] - 0.1, "the main thread did not run during pose_images"
+
+
+def test_nonsense_is_refused_as_in_the_tool(camera, target):
+    # Issue 16: 54 collinear pixels gave pitch -89.3 deg; pixel sigmas outside [1e-6, 1e3] px gave
+    # infinite or zero covariances.
+    line = np.stack([100 + 7.0 * np.arange(54), 50 + 3.0 * np.arange(54)], axis=1)
+    with pytest.raises(p4pcal.Error, match="the 54 image points lie on one line"):
+        p4pcal.estimate_pose(camera, target, line)
+    grid = np.stack(np.meshgrid(100 + 20.0 * np.arange(9), 100 + 20.0 * np.arange(6)), axis=2).reshape(54, 2)
+    for sigma in (1e300, 1e-300):
+        with pytest.raises(p4pcal.Error, match=r"outside \[1e-06, 1000\] px"):
+            p4pcal.estimate_pose(camera, target, grid, pixel_sigma=sigma)
+
+
+def test_a_short_file_in_a_batch_is_its_own_status(camera, target, chessboard_images, tmp_path):
+    # Issue 16: a 4-byte "RIFF" file threw std::out_of_range and ended the batch.
+    stub = tmp_path / "stub.jpg"
+    stub.write_bytes(b"RIFF")
+    rows = p4pcal.pose_images(camera, target, [chessboard_images[0], str(stub)])
+    assert [r["status"] for r in rows] == ["ok", "unreadable"]
+    assert "too short to be an image" in rows[1]["message"]
