@@ -4,7 +4,6 @@
 #include <cmath>
 #include <sstream>
 
-#include <Eigen/Eigenvalues>
 
 #include "p4pcal/io.h"
 #include "p4pcal/sensitivity.h"
@@ -82,19 +81,25 @@ namespace {
 // Image points on one line (their spread across it at most kCollinearRatio of the spread along
 // it) are a target seen edge-on, whatever the target: no pose follows from them, though a closed
 // form still returns numbers (54 collinear pixels gave pitch -89.3 deg). 1e-6 of a 1000 px board
-// is 0.001 px, below any detector's noise, so a view that is merely steep passes (the 450 mm
-// square at 89.99 deg of tilt still spreads 0.08 px across).
+// is 0.001 px, below any detector's noise, so a view that is merely steep passes by far (the
+// seed's square at pitch 89.99 deg spreads 36 px across its 731 px, a ratio of 0.05).
 constexpr double kCollinearRatio = 1e-6;
 
 Status CheckNotCollinear(const std::vector<Eigen::Vector2d>& pixels) {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& x : pixels) mean += x;
   mean /= static_cast<double>(pixels.size());
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (const Eigen::Vector2d& x : pixels) scatter += (x - mean) * (x - mean).transpose();
-  const Eigen::Vector2d eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues();  // ascending
-  const double across = std::sqrt(std::max(0.0, eigenvalues(0)) / pixels.size());
-  const double along = std::sqrt(std::max(0.0, eigenvalues(1)) / pixels.size());
+  double sxx = 0, sxy = 0, syy = 0;  // the scatter matrix [sxx sxy; sxy syy]
+  for (const Eigen::Vector2d& x : pixels) {
+    const Eigen::Vector2d d = x - mean;
+    sxx += d(0) * d(0);
+    sxy += d(0) * d(1);
+    syy += d(1) * d(1);
+  }
+  // Its eigenvalues in closed form (the per-trial cost of a Monte Carlo matters): m +- r.
+  const double m = (sxx + syy) / 2, r = std::hypot((sxx - syy) / 2, sxy);
+  const double across = std::sqrt(std::max(0.0, m - r) / pixels.size());
+  const double along = std::sqrt(std::max(0.0, m + r) / pixels.size());
   if (across <= kCollinearRatio * along) {
     return Status::Error("the " + std::to_string(pixels.size()) + " image points lie on one line (RMS spread " +
                          FormatNumber(across, 3) + " px across it, " + FormatNumber(along, 4) +

@@ -67,7 +67,7 @@ void StopBySignal(int sig, bool after_write) {
   WriteStderr(g_program);
   WriteStderr(": stopped by ");
   WriteStderr(SignalName(sig));
-  WriteStderr(after_write ? " after writing its outputs whole\n" : ": no output was changed\n");
+  WriteStderr(after_write ? " after its write: every output is whole or as it was\n" : ": no output was changed\n");
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
@@ -76,9 +76,18 @@ void TerminationHandler(int sig) {
   // Held first, then the count read (both sequentially consistent): either the writer sees the
   // held signal before it creates a temporary, or this handler sees the write and leaves the end
   // to the writer.
+  // A second signal while one is held ends the process at once: a write that cannot finish (a
+  // pipe nobody drains) must not make the process unstoppable.
   int none = 0;
-  g_held_signal.compare_exchange_strong(none, sig);
-  if (g_writes_in_progress.load() == 0) StopBySignal(sig, false);
+  const bool first = g_held_signal.compare_exchange_strong(none, sig);
+  if (g_writes_in_progress.load() == 0) {
+    StopBySignal(sig, false);
+  } else if (!first) {
+    WriteStderr(g_program);
+    WriteStderr(": a second signal during the write: stopping now (a temporary <output>.tmp.* may remain)\n");
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+  }
 }
 
 // A write of output files: termination signals are held until it ends (see
@@ -234,7 +243,7 @@ Status WriteDevice(const OutputTarget& target, const std::string& name, const st
 
 // What makes two paths one file: "d<device>:<inode>" where it exists (links followed), else
 // "p<resolved directory>/<name>" (a dangling link followed to where it would create the file);
-// empty for a character device, which is written in place and never collides.
+// empty for a character device or a pipe, which is written in place and never collides.
 std::string FileIdentity(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0) {

@@ -131,7 +131,7 @@ TEST(CliHostile, SignalsEndTheCommandWithWholeOutputsOrNone) {
             std::to_string(whole_csv.size()) + " <&3 > " + (dir / "got.csv").string() + "; wait $p; echo status $?)");
   EXPECT_EQ(r.output.rfind("1\n", 0), 0u) << r.output;  // its temporary existed while the pipe was full
   EXPECT_TRUE(Has(r, "status 143")) << r.output;
-  EXPECT_EQ(Read(dir / "err.txt"), "p4pcal budget: stopped by SIGTERM after writing its outputs whole\n");
+  EXPECT_EQ(Read(dir / "err.txt"), "p4pcal budget: stopped by SIGTERM after its write: every output is whole or as it was\n");
   EXPECT_EQ(Read(dir / "got.csv"), whole_csv);
   EXPECT_EQ(Read(yaml), P4pcal(budget + " --output /dev/stdout").output);
   EXPECT_EQ(Temporaries(dir), 0);

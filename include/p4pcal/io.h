@@ -37,7 +37,8 @@ struct NamedFile {
 // the inputs, and no two outputs are one file, so that nothing a command reads or writes is
 // clobbered by another of its outputs. One file: the same device and inode where the file exists
 // (links and other spellings of the path followed), else the same resolved path. A character
-// device (/dev/stdout, /dev/null) is never a collision. The error names both flags and the path.
+// device or a pipe (/dev/null, /dev/stdout) is never a collision. The error names both flags and
+// the paths.
 Status CheckOutputFiles(const std::vector<NamedFile>& inputs, const std::vector<NamedFile>& outputs);
 
 // Signals. While WriteFilesAtomically runs, SIGXFSZ and SIGPIPE raised by its own writes are
@@ -47,9 +48,11 @@ Status CheckOutputFiles(const std::vector<NamedFile>& inputs, const std::vector<
 // that ends a process by default and can be caught: SIGHUP, SIGINT, SIGQUIT, SIGTERM, SIGALRM,
 // SIGUSR1, SIGUSR2, SIGXCPU, SIGXFSZ, SIGVTALRM, SIGPROF (SIGPIPE keeps its quiet default, as in
 // `p4pcal budget | head`; a write's own EPIPE is an error, above). Outside a write the process
-// ends at once with one line "<program>: stopped by SIG...: no output was written" on stderr
-// (no temporary exists then); during a write the signal is held until the whole set is renamed,
-// then the process ends with "...: stopped by SIG... after writing its outputs". Either way the
+// ends at once with one line "<program>: stopped by SIG...: no output was changed" on stderr
+// (no temporary exists then); during a write the signal is held until the whole set is renamed
+// (or the write has failed and removed its temporaries), then the process ends with "...: stopped
+// by SIG... after its write: every output is whole or as it was"; a second signal while one is
+// held ends it at once (a write into a pipe nobody drains must not make it unstoppable). Either way the
 // default action follows (the exit status says which signal). SIGKILL and SIGSTOP cannot be caught:
 // a SIGKILL during a write can leave a temporary `<output>.tmp.XXXXXX`, never a partial output.
 void InstallTerminationHandlers(const char* program);
