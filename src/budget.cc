@@ -85,7 +85,9 @@ const BudgetTerm& Budget::term(BudgetSource source) const {
   ContractViolation("Budget::term: source not in this budget", BudgetSourceName(source));
 }
 
-StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
+namespace {
+
+StatusOr<Budget> ComputeBudgetOrThrow(Estimator estimator, const Intrinsics& camera,
                                const PlanarTarget& target, const Pose& camera_from_target,
                                const ErrorSources& errors) {
   if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
@@ -175,6 +177,16 @@ StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
     }
   }
   return budget;
+}
+
+}  // namespace
+
+StatusOr<Budget> ComputeBudget(Estimator estimator, const Intrinsics& camera,
+                               const PlanarTarget& target, const Pose& camera_from_target,
+                               const ErrorSources& errors) {
+  return NoThrow("budget", [&]() -> StatusOr<Budget> {
+    return ComputeBudgetOrThrow(estimator, camera, target, camera_from_target, errors);
+  });
 }
 
 void SetIntrinsicErrorsFromCovariance(const Intrinsics& calibrated, const IntrinsicsCovariance& covariance,

@@ -878,7 +878,9 @@ Status CheckPointsInImage(const std::vector<CalibrationView>& views, int width_p
 
 }  // namespace
 
-StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
+namespace {
+
+StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px, int height_px,
                                 const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = CheckImageSize(width_px, height_px); !s.ok()) return s;
@@ -985,6 +987,15 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
   }
   result.uncertainty_seconds = seconds(uncertainty_started);
   return result;
+}
+
+}  // namespace
+
+StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
+                                const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
+  return NoThrow("calibration", [&]() -> StatusOr<Calibration> {
+    return CalibrateOrThrow(target, width_px, height_px, views, options);
+  });
 }
 
 std::string CalibrationViewsCsv(const Calibration& c) {

@@ -155,7 +155,9 @@ StatusOr<SystemDesign> LoadSystemDesign(const std::string& path) {
   return ParseSystemDesign(*text, path);
 }
 
-StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design) {
+namespace {
+
+StatusOr<std::vector<Budget>> ComputeDesignBudgetsOrThrow(const SystemDesign& design) {
   std::vector<Budget> budgets;
   for (Estimator estimator : design.estimators) {
     for (size_t i = 0; i < design.attitudes.size(); ++i) {
@@ -169,6 +171,14 @@ StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design) {
     }
   }
   return budgets;
+}
+
+}  // namespace
+
+StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design) {
+  return NoThrow("budget", [&]() -> StatusOr<std::vector<Budget>> {
+    return ComputeDesignBudgetsOrThrow(design);
+  });
 }
 
 SystemDesign SeedDesign() {

@@ -110,7 +110,9 @@ Status CheckNotCollinear(const std::vector<Eigen::Vector2d>& pixels) {
 
 }  // namespace
 
-StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget& target,
+namespace {
+
+StatusOr<PoseEstimate> EstimatePoseOrThrow(const Intrinsics& camera, const PlanarTarget& target,
                                     const std::vector<Eigen::Vector2d>& pixels,
                                     const EstimatorOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
@@ -159,6 +161,16 @@ StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget
     }
   }
   return estimate;
+}
+
+}  // namespace
+
+StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget& target,
+                                    const std::vector<Eigen::Vector2d>& pixels,
+                                    const EstimatorOptions& options) {
+  return NoThrow("pose estimate", [&]() -> StatusOr<PoseEstimate> {
+    return EstimatePoseOrThrow(camera, target, pixels, options);
+  });
 }
 
 }  // namespace p4pcal

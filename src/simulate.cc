@@ -218,7 +218,9 @@ struct RunningMoments {
 
 }  // namespace
 
-StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
+namespace {
+
+StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
                                               const SimulateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   std::vector<BudgetSource> sources = options.sources;
@@ -309,6 +311,15 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
     rows[r].std_dev = (moments[r].m2 / moments[r].count).cwiseMax(0.0).cwiseSqrt();
   }
   return rows;
+}
+
+}  // namespace
+
+StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
+                                              const SimulateOptions& options) {
+  return NoThrow("simulation", [&]() -> StatusOr<std::vector<SimulationRow>> {
+    return SimulateOrThrow(design, options);
+  });
 }
 
 std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model) {

@@ -147,7 +147,9 @@ std::vector<SimulationRow> TargetComparison::Rows() const {
   return rows;
 }
 
-StatusOr<TargetComparison> CompareTargets(const SystemDesign& design, SimulateOptions options,
+namespace {
+
+StatusOr<TargetComparison> CompareTargetsOrThrow(const SystemDesign& design, SimulateOptions options,
                                           const std::function<void(long long done, long long total)>& progress) {
   if (design.alternative_targets.empty()) return Status::Error("alternative_targets: missing or empty");
   options.sources = {BudgetSource::kImageNoise};
@@ -172,6 +174,15 @@ StatusOr<TargetComparison> CompareTargets(const SystemDesign& design, SimulateOp
     if (progress) progress(static_cast<long long>(i + 1), total);
   }
   return c;
+}
+
+}  // namespace
+
+StatusOr<TargetComparison> CompareTargets(const SystemDesign& design, SimulateOptions options,
+                                          const std::function<void(long long done, long long total)>& progress) {
+  return NoThrow("target comparison", [&]() -> StatusOr<TargetComparison> {
+    return CompareTargetsOrThrow(design, options, progress);
+  });
 }
 
 std::string TargetComparisonMarkdown(const TargetComparison& c, const std::string& design_name,

@@ -1,10 +1,12 @@
 // Errors as values: every library call that can fail on user input returns a Status or a
 // StatusOr<T> whose message is one line naming the offending item (file, key, point).
-// The library never prints, throws on user input, or aborts.
+// The library never prints, throws, or aborts on user input.
 #pragma once
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
+#include <new>
 #include <optional>
 #include <string>
 #include <utility>
@@ -67,5 +69,20 @@ class StatusOr {
   Status status_;
   std::optional<T> value_;
 };
+
+// Runs `body` (which returns a Status or a StatusOr) and returns what it throws as an error: an
+// allocation that cannot be met ("<what>: out of memory") or a third-party library's exception
+// ("<what>: internal error: ..."). The heavy public entries (Calibrate, Simulate, the budgets,
+// CompareTargets, EstimatePose) run through it, so that no exception leaves the library.
+template <typename F>
+auto NoThrow(const char* what, F&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return Status::Error(std::string(what) + ": out of memory");
+  } catch (const std::exception& e) {
+    return Status::Error(std::string(what) + ": internal error: " + e.what());
+  }
+}
 
 }  // namespace p4pcal
