@@ -58,14 +58,16 @@ namespace {
 // its default flags on the real set's harder views; the default flags (adaptive thresholds on the
 // equalised image) follow for uneven lighting. Both coarse results converge to the same corners
 // in RefineChessboardCorners, so the order changes the time, not the answer (detect_real_test).
-// CALIB_CB_FAST_CHECK first looks for chessboard corners at all and returns at once when there
-// are none: without it the adaptive pass links quads whose count grows with the image's texture,
-// and its time with a power of it (measured on uniform noise: 3.4 s at 640 x 480, 39 s at
-// 1024 x 768; with it 0.05 s and 0.26 s). It finds all 13 real views as before.
+// The adaptive pass runs with CALIB_CB_FAST_CHECK, which first looks for chessboard corners at
+// all and returns at once when there are none: without it that pass links quads whose count
+// grows with the image's texture, and its time with a power of it (measured on uniform noise:
+// 3.4 s at 640 x 480, 39 s at 1024 x 768; with it 0.05 s and 0.26 s). The flags-0 pass needs no
+// check (6 ms on 1024 x 768 noise), and there the check would cost more than the detection it
+// guards (left01: 4.2 ms a call with it on both passes against 1.45 ms).
 bool FindClassicChessboard(const cv::Mat& gray, cv::Size size, std::vector<cv::Point2f>* corners) {
-  for (const int flags : {0, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE}) {
+  for (const int flags : {0, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK}) {
     corners->clear();
-    if (cv::findChessboardCorners(gray, size, *corners, flags | cv::CALIB_CB_FAST_CHECK)) return true;
+    if (cv::findChessboardCorners(gray, size, *corners, flags)) return true;
   }
   return false;
 }

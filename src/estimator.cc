@@ -96,16 +96,15 @@ Status CheckNotCollinear(const std::vector<Eigen::Vector2d>& pixels) {
     sxy += d(0) * d(1);
     syy += d(1) * d(1);
   }
-  // Its eigenvalues in closed form (the per-trial cost of a Monte Carlo matters): m +- r.
-  const double m = (sxx + syy) / 2, r = std::hypot((sxx - syy) / 2, sxy);
+  // Its eigenvalues in closed form, m -+ r, compared squared (no root on the path a Monte Carlo
+  // trial takes; the values are sums of squared pixels, far from overflow).
+  const double m = (sxx + syy) / 2, half = (sxx - syy) / 2, r = std::sqrt(half * half + sxy * sxy);
+  if (!(m - r <= kCollinearRatio * kCollinearRatio * (m + r))) return Status::Ok();
   const double across = std::sqrt(std::max(0.0, m - r) / pixels.size());
   const double along = std::sqrt(std::max(0.0, m + r) / pixels.size());
-  if (across <= kCollinearRatio * along) {
-    return Status::Error("the " + std::to_string(pixels.size()) + " image points lie on one line (RMS spread " +
-                         FormatNumber(across, 3) + " px across it, " + FormatNumber(along, 4) +
-                         " px along): the target is seen edge-on and the pose is not determined");
-  }
-  return Status::Ok();
+  return Status::Error("the " + std::to_string(pixels.size()) + " image points lie on one line (RMS spread " +
+                       FormatNumber(across, 3) + " px across it, " + FormatNumber(along, 4) +
+                       " px along): the target is seen edge-on and the pose is not determined");
 }
 
 }  // namespace

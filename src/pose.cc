@@ -33,15 +33,16 @@ StatusOr<std::vector<Eigen::Vector2d>> MapTargetImage(const Pose& camera_from_ta
 }  // namespace
 
 Status Pose::Validate() const {
-  if (!rotation.allFinite()) return Status::Error("camera_from_target rotation is not finite");
-  if (!translation_mm.allFinite()) return Status::Error("camera_from_target translation is not finite");
+  // Products only on the passing path (a Monte Carlo trial projects through it); NaN fails every
+  // comparison below.
   const double orthogonality = (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   const double det = rotation.determinant();
-  if (!(orthogonality <= kRotationTolerance) || !(std::abs(det - 1) <= kRotationTolerance)) {
-    return Status::Error("camera_from_target rotation is not a rotation (|R^T R - I| = " + FormatNumber(orthogonality, 3) +
-                         ", det R = " + FormatNumber(det, 6) + ")");
-  }
-  return Status::Ok();
+  const bool rotation_ok = orthogonality <= kRotationTolerance && std::abs(det - 1) <= kRotationTolerance;
+  if (rotation_ok && translation_mm.allFinite()) return Status::Ok();
+  if (!rotation.allFinite()) return Status::Error("camera_from_target rotation is not finite");
+  if (!translation_mm.allFinite()) return Status::Error("camera_from_target translation is not finite");
+  return Status::Error("camera_from_target rotation is not a rotation (|R^T R - I| = " + FormatNumber(orthogonality, 3) +
+                       ", det R = " + FormatNumber(det, 6) + ")");
 }
 
 StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
