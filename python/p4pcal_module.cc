@@ -560,7 +560,9 @@ PYBIND11_MODULE(p4pcal, m) {
       .def("__len__", [](const Target& t) { return t.target.size(); })
       .def("__repr__", [](const Target& t) { return "<p4pcal.Target " + t.target.Describe() + ">"; });
   m.def("target", [](const std::string& spec) { return Target{Take(ParseTargetSpec(spec))}; }, py::arg("spec"),
-        (std::string("target(spec) -> Target: ") + kTargetSpecHelp + " (lengths in mm).").c_str());
+        "target(spec) -> Target: checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
+        "acircles:COLSxROWS:PITCH_MM, square:SIDE_MM[:MARKER_DIAMETER_MM], or a YAML target file (lengths in mm; "
+        "docs/config.md).");
 
   py::class_<PoseResult>(m, "Pose", "A pose camera_from_target with its uncertainty (angles deg, lengths mm).")
       .def_property_readonly("ok", &PoseResult::ok)

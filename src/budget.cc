@@ -8,6 +8,7 @@
 
 #include "p4pcal/sensitivity.h"
 #include "p4pcal/io.h"
+#include "p4pcal/names.h"
 
 namespace p4pcal {
 namespace {
@@ -53,18 +54,17 @@ Status ErrorSources::Validate() const {
   return Status::Ok();
 }
 
-const char* BudgetSourceName(BudgetSource source) {
-  switch (source) {
-    case BudgetSource::kImageNoise: return "image_noise";
-    case BudgetSource::kDistortion: return "distortion";
-    case BudgetSource::kPrincipalPoint: return "principal_point";
-    case BudgetSource::kFocalLength: return "focal_length";
-    case BudgetSource::kTargetPoints: return "target_points";
-    case BudgetSource::kTargetPointsSeed: return "target_points_seed";
-    case BudgetSource::kTotal: return "total";
-  }
-  return "total";
-}
+constexpr NamedValue<BudgetSource> kBudgetSourceNames[] = {
+    {BudgetSource::kImageNoise, "image_noise"},
+    {BudgetSource::kDistortion, "distortion"},
+    {BudgetSource::kPrincipalPoint, "principal_point"},
+    {BudgetSource::kFocalLength, "focal_length"},
+    {BudgetSource::kTargetPoints, "target_points"},
+    {BudgetSource::kTargetPointsSeed, "target_points_seed"},
+    {BudgetSource::kTotal, "total"},
+};
+
+const char* BudgetSourceName(BudgetSource value) { return NameOf(kBudgetSourceNames, value); }
 
 bool IsRandomSource(BudgetSource source) {
   return source == BudgetSource::kImageNoise || source == BudgetSource::kTargetPoints ||

@@ -17,6 +17,7 @@
 
 #include "p4pcal/estimator.h"
 #include "p4pcal/io.h"
+#include "p4pcal/names.h"
 #include "projection.h"
 
 namespace p4pcal {
@@ -755,22 +756,16 @@ void FillCovariance(const Problem& problem, const Normal& normal, double s2, Cal
 
 }  // namespace
 
-const char* CameraModelName(CameraModel model) {
-  switch (model) {
-    case CameraModel::kPinhole: return "pinhole";
-    case CameraModel::kOpenCv4: return "opencv4";
-    case CameraModel::kOpenCv5: return "opencv5";
-    case CameraModel::kOpenCv8: return "opencv8";
-  }
-  return "?";
-}
+constexpr NamedValue<CameraModel> kCameraModelNames[] = {
+    {CameraModel::kPinhole, "pinhole"},
+    {CameraModel::kOpenCv4, "opencv4"},
+    {CameraModel::kOpenCv5, "opencv5"},
+    {CameraModel::kOpenCv8, "opencv8"},
+};
 
-StatusOr<CameraModel> ParseCameraModel(const std::string& name) {
-  for (CameraModel m : {CameraModel::kPinhole, CameraModel::kOpenCv4, CameraModel::kOpenCv5, CameraModel::kOpenCv8}) {
-    if (name == CameraModelName(m)) return m;
-  }
-  return Status::Error("unknown camera model '" + name + "' (pinhole, opencv4, opencv5, opencv8)");
-}
+const char* CameraModelName(CameraModel value) { return NameOf(kCameraModelNames, value); }
+
+StatusOr<CameraModel> ParseCameraModel(const std::string& name) { return ParseName(kCameraModelNames, name, "camera model"); }
 
 std::vector<int> ModelParameters(CameraModel model) {
   const int count = model == CameraModel::kPinhole ? 4 : model == CameraModel::kOpenCv4 ? 8

@@ -1,5 +1,4 @@
 #include "p4pcal/closed_form.h"
-#include "p4pcal/sensitivity.h"
 
 #include <algorithm>
 #include <cmath>

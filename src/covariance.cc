@@ -20,25 +20,7 @@ using internal::kNumPoseParameters;
 using internal::ReprojectionResidual;
 constexpr auto Parameters = internal::PoseParameters;
 
-// A = d(azimuth, pitch, roll, t) / d(rvec, t).
-Matrix6d AttitudeJacobian(const std::array<double, kNumPoseParameters>& x) {
-  using Jet = ceres::Jet<double, kNumPoseParameters>;
-  Jet rvec[3];
-  for (int i = 0; i < 3; ++i) rvec[i] = Jet(x[i], i);
-  Eigen::Matrix<Jet, 3, 3, Eigen::RowMajor> r;
-  ceres::AngleAxisToRotationMatrix(rvec, ceres::RowMajorAdapter3x3(r.data()));
-  const Eigen::Matrix<Jet, 3, 1> angles = AttitudeAnglesFromRotation(Eigen::Matrix<Jet, 3, 3>(r));
-  Matrix6d a = Matrix6d::Zero();
-  for (int q = 0; q < 3; ++q) a.row(q) = angles(q).v.transpose();
-  a.block<3, 3>(3, 3).setIdentity();
-  return a;
-}
-
 }  // namespace
-
-Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target) {
-  return AttitudeJacobian(Parameters(camera_from_target));
-}
 
 Matrix6d PoseCovariance::Correlation() const {
   const Vector6d s = Sigmas();
@@ -189,7 +171,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
     covariance.GetCovarianceBlock(x.data(), x.data(), c.data());
     cov.parameters = c;
   }
-  const Matrix6d a = AttitudeJacobian(x);
+  const Matrix6d a = PoseQuantitiesJacobian(optimum);
   cov.quantities = a * cov.parameters * a.transpose();
   return cov;
 }

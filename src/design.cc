@@ -164,8 +164,8 @@ StatusOr<std::vector<Budget>> ComputeDesignBudgetsOrThrow(const SystemDesign& de
       const Pose nominal = Pose::FromAttitude(design.attitudes[i], design.translation_mm);
       StatusOr<Budget> budget = ComputeBudget(estimator, design.camera, design.target, nominal, design.errors);
       if (!budget.ok()) {
-        return Status::Error("nominal.attitudes_deg[" + std::to_string(i) + "] (" + EstimatorName(estimator) +
-                             "): " + budget.status().message());
+        return Status::Error("attitude " + std::to_string(i + 1) + " of " + std::to_string(design.attitudes.size()) +
+                             " (" + EstimatorName(estimator) + "): " + budget.status().message());
       }
       budgets.push_back(std::move(*budget));
     }

@@ -1,4 +1,5 @@
 #include "p4pcal/detect.h"
+#include "p4pcal/names.h"
 
 #include <algorithm>
 #include <cmath>
@@ -35,34 +36,27 @@ using internal::DetectChessboard;
 using internal::DetectCircleGrid;
 using internal::DetectSquareMarkers;
 
-const char* ChessboardDetectorName(ChessboardDetector detector) {
-  switch (detector) {
-    case ChessboardDetector::kAuto: return "auto";
-    case ChessboardDetector::kSectorBased: return "sb";
-    case ChessboardDetector::kClassic: return "classic";
-  }
-  return "auto";
-}
+constexpr NamedValue<ChessboardDetector> kChessboardDetectorNames[] = {
+    {ChessboardDetector::kAuto, "auto"},
+    {ChessboardDetector::kSectorBased, "sb"},
+    {ChessboardDetector::kClassic, "classic"},
+};
 
-StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name) {
-  for (ChessboardDetector d : {ChessboardDetector::kAuto, ChessboardDetector::kSectorBased, ChessboardDetector::kClassic}) {
-    if (name == ChessboardDetectorName(d)) return d;
-  }
-  return Status::Error("unknown chessboard detector '" + name + "' (auto, sb, classic)");
-}
+const char* ChessboardDetectorName(ChessboardDetector value) { return NameOf(kChessboardDetectorNames, value); }
 
-const char* DetectionStatusName(DetectionStatus status) {
-  switch (status) {
-    case DetectionStatus::kOk: return "ok";
-    case DetectionStatus::kNotFound: return "not_found";
-    case DetectionStatus::kUnreadable: return "unreadable";
-    case DetectionStatus::kTooFewPoints: return "too_few_points";
-    case DetectionStatus::kSizeMismatch: return "size_mismatch";
-    case DetectionStatus::kUnsupported: return "unsupported";
-    case DetectionStatus::kFailed: return "failed";
-  }
-  return "unknown";
-}
+StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name) { return ParseName(kChessboardDetectorNames, name, "chessboard detector"); }
+
+constexpr NamedValue<DetectionStatus> kDetectionStatusNames[] = {
+    {DetectionStatus::kOk, "ok"},
+    {DetectionStatus::kNotFound, "not_found"},
+    {DetectionStatus::kUnreadable, "unreadable"},
+    {DetectionStatus::kTooFewPoints, "too_few_points"},
+    {DetectionStatus::kSizeMismatch, "size_mismatch"},
+    {DetectionStatus::kUnsupported, "unsupported"},
+    {DetectionStatus::kFailed, "failed"},
+};
+
+const char* DetectionStatusName(DetectionStatus value) { return NameOf(kDetectionStatusNames, value); }
 
 Status DetectOptions::Validate() const {
   if (!(window_fraction > 0 && window_fraction < 0.5)) {

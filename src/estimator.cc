@@ -6,25 +6,20 @@
 
 
 #include "p4pcal/io.h"
+#include "p4pcal/names.h"
 #include "p4pcal/sensitivity.h"
 
 namespace p4pcal {
 
-const char* EstimatorName(Estimator estimator) {
-  switch (estimator) {
-    case Estimator::kPaper: return "paper";
-    case Estimator::kClosedForm: return "closed_form";
-    case Estimator::kRefined: return "refined";
-  }
-  return "closed_form";
-}
+constexpr NamedValue<Estimator> kEstimatorNames[] = {
+    {Estimator::kPaper, "paper"},
+    {Estimator::kClosedForm, "closed_form"},
+    {Estimator::kRefined, "refined"},
+};
 
-StatusOr<Estimator> ParseEstimator(const std::string& name) {
-  for (Estimator e : {Estimator::kPaper, Estimator::kClosedForm, Estimator::kRefined}) {
-    if (name == EstimatorName(e)) return e;
-  }
-  return Status::Error("unknown estimator '" + name + "' (known: paper, closed_form, refined)");
-}
+const char* EstimatorName(Estimator value) { return NameOf(kEstimatorNames, value); }
+
+StatusOr<Estimator> ParseEstimator(const std::string& name) { return ParseName(kEstimatorNames, name, "estimator"); }
 
 StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names) {
   std::vector<Estimator> estimators;
@@ -64,7 +59,7 @@ namespace {
 StatusOr<Matrix6d> ClosedFormCovariance(Estimator estimator, const Intrinsics& camera, const PlanarTarget& target,
                                         const std::vector<Eigen::Vector2d>& pixels,
                                         const std::vector<double>& point_sigmas_px, double sigma_px) {
-  StatusOr<Matrix6Xd> s = PoseSensitivity(estimator, camera, target, pixels);
+  StatusOr<Matrix6Xd> s = ClosedFormPixelSensitivity(ClosedFormVariantOf(estimator), camera, target, pixels);
   if (!s.ok()) return s.status();
   Eigen::VectorXd variances(2 * target.size());
   for (int i = 0; i < target.size(); ++i) {
@@ -170,6 +165,18 @@ StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget
   return NoThrow("pose estimate", [&]() -> StatusOr<PoseEstimate> {
     return EstimatePoseOrThrow(camera, target, pixels, options);
   });
+}
+
+StatusOr<Matrix6Xd> PoseSensitivity(Estimator estimator, const Intrinsics& camera, const PlanarTarget& target,
+                                    const std::vector<Eigen::Vector2d>& pixels) {
+  if (estimator != Estimator::kRefined) {
+    return ClosedFormPixelSensitivity(ClosedFormVariantOf(estimator), camera, target, pixels);
+  }
+  StatusOr<PoseEstimate> estimate = EstimatePose(camera, target, pixels);
+  if (!estimate.ok()) return estimate.status();
+  StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, estimate->camera_from_target);
+  if (!lin.ok()) return lin.status();
+  return lin->pixels;
 }
 
 }  // namespace p4pcal

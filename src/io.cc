@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <climits>
 #include <cmath>
 #include <csignal>
@@ -426,19 +427,25 @@ std::string CsvField(const std::string& field) {
 }
 
 std::string FormatNumber(double value, int max_significant_digits) {
+  // std::to_chars and std::from_chars: the same digits as printf's %g, whatever the C locale.
   char buffer[64];
-  char rounded[64];
-  std::snprintf(rounded, sizeof(rounded), "%.*g", max_significant_digits, value);
-  value = std::strtod(rounded, nullptr);
-  if (value == std::floor(value) && std::abs(value) < 1e15) {
-    std::snprintf(buffer, sizeof(buffer), "%.0f", value);
-    return buffer;
+  auto print = [&buffer](double x, std::chars_format format, int precision) {
+    return std::string(buffer, std::to_chars(buffer, buffer + sizeof(buffer), x, format, precision).ptr);
+  };
+  const std::string rounded = print(value, std::chars_format::general, max_significant_digits);
+  if (!std::isfinite(value)) return rounded;  // inf, -inf, nan
+  if (std::from_chars(rounded.data(), rounded.data() + rounded.size(), value).ec != std::errc()) {
+    return rounded;  // rounding carried past the largest double
   }
-  for (int precision = 1; precision <= max_significant_digits; ++precision) {
-    std::snprintf(buffer, sizeof(buffer), "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
+  if (value == std::floor(value) && std::abs(value) < 1e15) return print(value, std::chars_format::fixed, 0);
+  // The fewest significant digits that read back as the rounded value.
+  for (int precision = 1; precision < max_significant_digits; ++precision) {
+    const std::string shorter = print(value, std::chars_format::general, precision);
+    double read = 0;
+    std::from_chars(shorter.data(), shorter.data() + shorter.size(), read);
+    if (read == value) return shorter;
   }
-  return buffer;
+  return rounded;
 }
 
 }  // namespace p4pcal

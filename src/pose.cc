@@ -4,6 +4,7 @@
 #include <string>
 
 #include "p4pcal/io.h"
+#include "projection.h"
 
 namespace p4pcal {
 
@@ -67,6 +68,21 @@ StatusOr<std::vector<Eigen::Vector2d>> NormalizedFromPixels(
     normalized.push_back(*k);
   }
   return normalized;
+}
+
+Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target) {
+  constexpr int kPose = internal::kNumPoseParameters;
+  using Jet = ceres::Jet<double, kPose>;
+  const std::array<double, kPose> x = internal::PoseParameters(camera_from_target);
+  Jet rvec[3];
+  for (int i = 0; i < 3; ++i) rvec[i] = Jet(x[i], i);
+  Eigen::Matrix<Jet, 3, 3, Eigen::RowMajor> r;
+  ceres::AngleAxisToRotationMatrix(rvec, ceres::RowMajorAdapter3x3(r.data()));
+  const Eigen::Matrix<Jet, 3, 1> angles = AttitudeAnglesFromRotation(Eigen::Matrix<Jet, 3, 3>(r));
+  Matrix6d a = Matrix6d::Zero();
+  for (int q = 0; q < 3; ++q) a.row(q) = angles(q).v.transpose();
+  a.block<3, 3>(3, 3).setIdentity();  // the translation is its own quantity
+  return a;
 }
 
 }  // namespace p4pcal

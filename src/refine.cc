@@ -10,6 +10,7 @@
 
 #include "p4pcal/attitude.h"
 #include "p4pcal/io.h"
+#include "p4pcal/names.h"
 #include "projection.h"
 
 namespace p4pcal {
@@ -195,7 +196,9 @@ Solved Solve(const internal::AllPointsResiduals& residuals, const Pose& start, c
     run.final_cost = summary.final_cost;
     run.iterations = summary.iterations;
     run.converged = summary.status != LmStatus::kMaxIterations && summary.status != LmStatus::kNotEvaluated;
-    run.termination = run.converged ? "CONVERGENCE" : "NO_CONVERGENCE";
+    run.termination = summary.status == LmStatus::kNotEvaluated ? RefineTermination::kFailure
+                      : run.converged                         ? RefineTermination::kConvergence
+                                                              : RefineTermination::kNoConvergence;
     run.message = LmStatusName(summary.status);
     lm_pixel_squared_error = summary.final_pixel_squared_error;
   } else {
@@ -223,8 +226,10 @@ Solved Solve(const internal::AllPointsResiduals& residuals, const Pose& start, c
     run.initial_cost = summary.initial_cost;
     run.final_cost = summary.final_cost;
     run.iterations = static_cast<int>(summary.iterations.size());
-    run.termination = ceres::TerminationTypeToString(summary.termination_type);
     run.converged = summary.termination_type == ceres::CONVERGENCE;
+    run.termination = run.converged ? RefineTermination::kConvergence
+                      : summary.termination_type == ceres::NO_CONVERGENCE ? RefineTermination::kNoConvergence
+                                                                          : RefineTermination::kFailure;
     run.message = summary.message;
   }
 
@@ -237,6 +242,7 @@ Solved Solve(const internal::AllPointsResiduals& residuals, const Pose& start, c
                                                           : residuals.PixelSquaredError(x.data(), &behind);
   if (behind >= 0) {
     solved.summary.converged = false;
+    solved.summary.termination = RefineTermination::kFailure;
     solved.summary.message = "target point " + std::to_string(behind + 1) + " behind the camera";
   }
   solved.summary.rms_px = std::sqrt(solved.ssr_px2 / n);
@@ -245,21 +251,23 @@ Solved Solve(const internal::AllPointsResiduals& residuals, const Pose& start, c
 
 }  // namespace
 
-const char* RobustLossName(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kNone: return "none";
-    case RobustLoss::kHuber: return "huber";
-    case RobustLoss::kCauchy: return "cauchy";
-  }
-  return "none";
-}
+constexpr NamedValue<RobustLoss> kRobustLossNames[] = {
+    {RobustLoss::kNone, "none"},
+    {RobustLoss::kHuber, "huber"},
+    {RobustLoss::kCauchy, "cauchy"},
+};
 
-StatusOr<RobustLoss> ParseRobustLoss(const std::string& name) {
-  for (RobustLoss l : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
-    if (name == RobustLossName(l)) return l;
-  }
-  return Status::Error("unknown robust loss '" + name + "' (none, huber, cauchy)");
-}
+const char* RobustLossName(RobustLoss value) { return NameOf(kRobustLossNames, value); }
+
+constexpr NamedValue<RefineTermination> kRefineTerminationNames[] = {
+    {RefineTermination::kConvergence, "convergence"},
+    {RefineTermination::kNoConvergence, "no_convergence"},
+    {RefineTermination::kFailure, "failure"},
+};
+
+const char* RefineTerminationName(RefineTermination value) { return NameOf(kRefineTerminationNames, value); }
+
+StatusOr<RobustLoss> ParseRobustLoss(const std::string& name) { return ParseName(kRobustLossNames, name, "robust loss"); }
 
 Status CheckPixelSigma(double sigma_px, const std::string& what, bool zero_estimates) {
   if (zero_estimates && sigma_px == 0) return Status::Ok();

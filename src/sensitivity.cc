@@ -5,7 +5,6 @@
 #include <ceres/ceres.h>
 #include <Eigen/Dense>
 
-#include "p4pcal/covariance.h"
 #include "projection.h"
 
 namespace p4pcal {
@@ -57,25 +56,18 @@ StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
   return s;
 }
 
-StatusOr<Matrix6Xd> PoseSensitivity(Estimator estimator, const Intrinsics& camera,
-                                    const PlanarTarget& target,
-                                    const std::vector<Eigen::Vector2d>& pixels) {
-  if (estimator == Estimator::kRefined) {
-    StatusOr<PoseEstimate> estimate = EstimatePose(camera, target, pixels);
-    if (!estimate.ok()) return estimate.status();
-    StatusOr<RefinedSensitivity> lin = LinearizeRefinedPose(camera, target, estimate->camera_from_target);
-    if (!lin.ok()) return lin.status();
-    return lin->pixels;
-  }
+StatusOr<Matrix6Xd> ClosedFormPixelSensitivity(ClosedFormVariant variant, const Intrinsics& camera,
+                                               const PlanarTarget& target,
+                                               const std::vector<Eigen::Vector2d>& pixels) {
   if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
   StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
   if (!normalized.ok()) return normalized.status();
   // Validates the geometry before differentiating.
-  if (StatusOr<ClosedFormSolution> s = SolveClosedForm(ClosedFormVariantOf(estimator), target, *normalized);
+  if (StatusOr<ClosedFormSolution> s = SolveClosedForm(variant, target, *normalized);
       !s.ok()) {
     return s.status();
   }
-  const Matrix6Xd d_quantities_d_k = ClosedFormSensitivity(ClosedFormVariantOf(estimator), target, *normalized);
+  const Matrix6Xd d_quantities_d_k = ClosedFormSensitivity(variant, target, *normalized);
   // Chain rule through the undistortion: dk/dx = (dx/dk)^-1 per point.
   Matrix6Xd sensitivity(6, 2 * target.size());
   for (int i = 0; i < target.size(); ++i) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "p4pcal/io.h"
+#include "p4pcal/names.h"
 #include "parallel.h"
 
 namespace p4pcal {
@@ -156,21 +157,15 @@ bool Trial(const SystemDesign& d, const Pose& truth, const Vector6d& truth_q, co
 
 }  // namespace
 
-const char* NoiseModelName(NoiseModel model) {
-  switch (model) {
-    case NoiseModel::kGaussian: return "gaussian";
-    case NoiseModel::kUniform: return "uniform";
-    case NoiseModel::kRandomSign: return "random_sign";
-  }
-  return "gaussian";
-}
+constexpr NamedValue<NoiseModel> kNoiseModelNames[] = {
+    {NoiseModel::kGaussian, "gaussian"},
+    {NoiseModel::kUniform, "uniform"},
+    {NoiseModel::kRandomSign, "random_sign"},
+};
 
-StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) {
-  for (NoiseModel m : {NoiseModel::kGaussian, NoiseModel::kUniform, NoiseModel::kRandomSign}) {
-    if (name == NoiseModelName(m)) return m;
-  }
-  return Status::Error("unknown noise model '" + name + "' (gaussian, uniform, random_sign)");
-}
+const char* NoiseModelName(NoiseModel value) { return NameOf(kNoiseModelNames, value); }
+
+StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) { return ParseName(kNoiseModelNames, name, "noise model"); }
 
 Status SimulateOptions::Validate() const {
   if (trials < 2) return Status::Error("trials must be at least 2");

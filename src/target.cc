@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "p4pcal/io.h"
+#include "p4pcal/names.h"
 #include "yaml_sections.h"
 
 namespace p4pcal {
@@ -50,16 +51,18 @@ PlanarTarget MakeGrid(TargetType type, int cols, int rows, double spacing_mm, bo
 
 }  // namespace
 
-const char* TargetTypeName(TargetType type) {
-  switch (type) {
-    case TargetType::kSquare: return "square";
-    case TargetType::kCheckerboard: return "checkerboard";
-    case TargetType::kCircles: return "circles";
-    case TargetType::kAsymmetricCircles: return "acircles";
-    case TargetType::kPoints: return "points";
-  }
-  return "points";
-}
+constexpr NamedValue<TargetType> kTargetTypeNames[] = {
+    {TargetType::kSquare, "square"},
+    {TargetType::kCheckerboard, "checkerboard"},
+    {TargetType::kCircles, "circles"},
+    {TargetType::kAsymmetricCircles, "acircles"},
+    {TargetType::kPoints, "points"},
+};
+
+const char* TargetTypeName(TargetType value) { return NameOf(kTargetTypeNames, value); }
+
+// "type": the key a target file names it by (target.type).
+StatusOr<TargetType> ParseTargetType(const std::string& name) { return ParseName(kTargetTypeNames, name, "type"); }
 
 double MarkerRadiusMm(const PlanarTarget& target) {
   switch (target.type) {

@@ -65,7 +65,8 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
   if (Status s = r.CheckMap(node, key, allowed); !s.ok()) return s;
   const YAML::Node type_node = node["type"];
   if (!type_node.IsDefined() || !type_node.IsScalar()) return r.Error(key + ".type", "missing");
-  const std::string type = type_node.Scalar();
+  const StatusOr<TargetType> type = ParseTargetType(type_node.Scalar());
+  if (!type.ok()) return r.Error(key + ".type", type.status().message());
   double marker_mm = 0;
   if (node["marker_diameter_mm"].IsDefined()) {
     if (Status s = r.Number(node["marker_diameter_mm"], key + ".marker_diameter_mm", &marker_mm);
@@ -74,11 +75,11 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
     }
   }
   StatusOr<PlanarTarget> made = Status::Error("unset");
-  if (type == "square") {
+  if (*type == TargetType::kSquare) {
     double side = 0;
     if (Status s = r.PositiveNumber(node["side_mm"], key + ".side_mm", &side); !s.ok()) return s;
     made = MakeSquareTarget(side, marker_mm);
-  } else if (type == "checkerboard" || type == "circles" || type == "acircles") {
+  } else if (*type != TargetType::kPoints) {
     int cols = 0, rows = 0;
     double pitch = 0;
     bool centered = true;
@@ -92,11 +93,11 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
         return r.Error(key + ".centered", "must be true or false");
       }
     }
-    made = type == "checkerboard" ? MakeCheckerboardTarget(cols, rows, pitch, centered)
-           : type == "circles"    ? MakeCirclesTarget(cols, rows, pitch, centered)
-                                  : MakeAsymmetricCirclesTarget(cols, rows, pitch, centered);
+    made = *type == TargetType::kCheckerboard ? MakeCheckerboardTarget(cols, rows, pitch, centered)
+           : *type == TargetType::kCircles    ? MakeCirclesTarget(cols, rows, pitch, centered)
+                                              : MakeAsymmetricCirclesTarget(cols, rows, pitch, centered);
     if (made.ok()) made->marker_diameter_mm = marker_mm;
-  } else if (type == "points") {
+  } else {
     const YAML::Node points = node["points_mm"];
     if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
     if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
@@ -115,9 +116,6 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
     }
     made = MakePointsTarget(std::move(list));
     if (made.ok()) made->marker_diameter_mm = marker_mm;
-  } else {
-    return r.Error(key + ".type",
-                   "unknown type '" + type + "' (square, checkerboard, circles, acircles, points)");
   }
   if (!made.ok()) return r.Error(key, made.status().message());
   *target = std::move(*made);

@@ -38,17 +38,13 @@ Status SaveOverlay(const ImagePose& pose, const std::string& dir, double gain) {
   cv::putText(image, label, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
   const std::filesystem::path stem = std::filesystem::path(pose.image).stem();
   const std::string path = (std::filesystem::path(dir) / (stem.string() + "_overlay.png")).string();
-  const std::string temp = path + ".tmp.png";
+  std::vector<unsigned char> png;
   try {
-    if (!cv::imwrite(temp, image)) return Status::Error(path + ": cannot write");
+    if (!cv::imencode(".png", image, png)) return Status::Error(path + ": cannot encode the overlay");
   } catch (const cv::Exception& e) {
     return Status::Error(path + ": " + e.err);
   }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return Status::Error(path + ": cannot replace");
-  }
-  return Status::Ok();
+  return WriteFilesAtomically({{path, std::string(png.begin(), png.end())}});
 }
 
 

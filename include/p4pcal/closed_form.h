@@ -64,4 +64,10 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
                                              const std::vector<Eigen::Vector2d>& normalized,
                                              const ClosedFormOptions& options = {});
 
+// The closed form's dq / d(k_x1, k_y1, k_x2, ...) of the undistorted normalized coordinates,
+// q = (azimuth, pitch, roll, tx, ty, tz): 6 x 2n, by the implicit-function theorem on eq. 8
+// (sensitivity.h). Inputs must be valid for SolveClosedForm.
+Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& target,
+                                const std::vector<Eigen::Vector2d>& normalized);
+
 }  // namespace p4pcal

@@ -58,9 +58,6 @@ struct PoseCovariance {
   Matrix6d Correlation() const;
 };
 
-// A = d(azimuth, pitch, roll, tx, ty, tz) / d(rvec, t) at a pose: Cov(q) = A Cov(rvec, t) A^T.
-Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target);
-
 // Covariance at `optimum` (a refined pose for `pixels`). Errors: degenerate geometry
 // (rank-deficient H, reported with its condition number), no degrees of freedom to estimate
 // sigma, non-finite input (naming the point).

@@ -79,4 +79,11 @@ StatusOr<PoseEstimate> EstimatePose(const Intrinsics& camera, const PlanarTarget
                                     const std::vector<Eigen::Vector2d>& pixels,
                                     const EstimatorOptions& options = {});
 
+// d(azimuth, pitch, roll, tx, ty, tz) / d(x_1, y_1, x_2, y_2, ...) of the observed pixels for
+// `estimator`, at those observations (for kRefined: at the refined optimum of them): 6 x 2n.
+// The closed forms by ClosedFormPixelSensitivity, kRefined by LinearizeRefinedPose
+// (sensitivity.h).
+StatusOr<Matrix6Xd> PoseSensitivity(Estimator estimator, const Intrinsics& camera, const PlanarTarget& target,
+                                    const std::vector<Eigen::Vector2d>& pixels);
+
 }  // namespace p4pcal

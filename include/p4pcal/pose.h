@@ -44,6 +44,10 @@ StatusOr<std::vector<Eigen::Vector2d>> ProjectTarget(const Intrinsics& camera,
                                                      const Pose& camera_from_target,
                                                      const PlanarTarget& target);
 
+// A = d(azimuth, pitch, roll, tx, ty, tz) / d(rvec, t) at a pose (rvec its angle-axis vector):
+// Cov(q) = A Cov(rvec, t) A^T. Differentiated by Jets through the attitude extraction.
+Matrix6d PoseQuantitiesJacobian(const Pose& camera_from_target);
+
 // Normalized coordinates k (seed eq. 2) of the target points at `camera_from_target`.
 StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_from_target,
                                                             const PlanarTarget& target);

@@ -64,12 +64,18 @@ struct RefineOptions {
   Status Validate() const;  // names the offending field
 };
 
+// How a refinement ended: kConvergence at a tolerance, kNoConvergence at the iteration limit,
+// kFailure when it could not be evaluated (a point behind the camera at the start) or Ceres
+// failed.
+enum class RefineTermination { kConvergence, kNoConvergence, kFailure };
+const char* RefineTerminationName(RefineTermination termination);  // convergence, no_convergence, failure
+
 struct RefineSummary {
   double initial_cost = 0.0;  // Ceres cost 1/2 sum r^2 (r in sigma units)
   double final_cost = 0.0;
   int iterations = 0;
-  std::string termination;  // CONVERGENCE, NO_CONVERGENCE, FAILURE
-  bool converged = false;
+  RefineTermination termination = RefineTermination::kFailure;
+  bool converged = false;  // termination == kConvergence
   double rms_px = 0.0;  // RMS reprojection error, px
   std::string message;
 };

@@ -19,21 +19,17 @@
 #include "p4pcal/camera.h"
 #include "p4pcal/closed_form.h"
 #include "p4pcal/error.h"
-#include "p4pcal/estimator.h"
 #include "p4pcal/pose.h"
 #include "p4pcal/target.h"
 
 namespace p4pcal {
 
-// d(azimuth, pitch, roll, tx, ty, tz) / d(x_1, y_1, x_2, y_2, ...) of the observed pixels, at
-// those observations (for kRefined: at the refined optimum of them): 6 x 2n.
-StatusOr<Matrix6Xd> PoseSensitivity(Estimator estimator, const Intrinsics& camera, const PlanarTarget& target,
-                                    const std::vector<Eigen::Vector2d>& pixels);
-
-// The closed form's dq / d(k_x1, k_y1, k_x2, ...) of the undistorted normalized coordinates:
-// 6 x 2n. Inputs must be valid for SolveClosedForm.
-Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& target,
-                                const std::vector<Eigen::Vector2d>& normalized);
+// The closed form's d(azimuth, pitch, roll, tx, ty, tz) / d(x_1, y_1, x_2, y_2, ...) of the
+// observed pixels, through the undistortion (dk/dx = (dx/dk)^-1 per point): 6 x 2n. The
+// estimator-level dispatch over both kinds is PoseSensitivity (estimator.h).
+StatusOr<Matrix6Xd> ClosedFormPixelSensitivity(ClosedFormVariant variant, const Intrinsics& camera,
+                                               const PlanarTarget& target,
+                                               const std::vector<Eigen::Vector2d>& pixels);
 
 // The linearisation of the refined estimator at `optimum`.
 struct RefinedSensitivity {

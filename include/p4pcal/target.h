@@ -45,7 +45,8 @@ StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double sp
 // Arbitrary points, taken as given (not re-centred). At least 4, all finite.
 StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm);
 
-const char* TargetTypeName(TargetType type);
+const char* TargetTypeName(TargetType type);  // square, checkerboard, circles, acircles, points
+StatusOr<TargetType> ParseTargetType(const std::string& name);
 
 // The radius of a circle-grid circle or of the square's markers, mm: half marker_diameter_mm,
 // or by default a quarter of the pitch (grids) or a twentieth of the side (square). 0 for
@@ -60,11 +61,6 @@ double MarkerRadiusMm(const PlanarTarget& target);
 // or the path of a YAML file with a `target:` map (docs/config.md). Grids from spec strings are
 // not centred: point 1 is the origin, as OpenCV's samples place it.
 StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec);
-
-inline constexpr const char* kTargetSpecHelp =
-    "checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
-    "acircles:COLSxROWS:PITCH_MM (OpenCV asymmetric grid), square:SIDE_MM[:MARKER_DIAMETER_MM], "
-    "or a YAML file with a target: map";  // square, checkerboard, circles, acircles, points
 
 // One image point per target point: an error naming both counts otherwise.
 Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points);
