@@ -1,11 +1,11 @@
 cmake_minimum_required(VERSION 3.20)
 # The one version number: the library (p4pcal::Version(), version.h), `p4pcal --version`, the
 # Python module's __version__, the CMake and pkg-config packages and the Debian package.
-project(p4pcal VERSION 0.2.0 LANGUAGES CXX
+project(p4pcal VERSION 0.3.0 LANGUAGES CXX
         DESCRIPTION "Camera attitude and intrinsic calibration from planar targets, with honest uncertainty")
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# C++17 is a usage requirement of the library (target_compile_features in src/), so everything
+# that links it, here or in a consumer's project, compiles as C++17.
 set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -29,10 +29,12 @@ find_package(Threads REQUIRED)
 # p4pcal's message instead of stderr text (OpenCV 4.6 leaves their default handlers in place).
 find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
-# libdeflate inflates 8-bit gray PNGs (src/png_gray.cc): 7x zlib's inflate on large, highly
-# compressible images, where decoding was most of `pose` (Debian's 1.14 has no CMake package).
-find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
-find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
+# libdeflate inflates 8-bit gray PNGs (src/vision/png_gray.cc): 7x zlib's inflate on large,
+# highly compressible images, where decoding was most of `pose`. Debian's 1.14 has no CMake
+# package: cmake/FindLibdeflate.cmake makes the imported target Libdeflate::Libdeflate (installed
+# with p4pcal's package, which finds it again with find_dependency).
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(Libdeflate REQUIRED)
 
 set(P4PCAL_WARNINGS -Wall -Wextra -Wpedantic)
 if(P4PCAL_FUZZ)
@@ -51,60 +53,7 @@ if(P4PCAL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The seed's Table 1/2 design is shipped as data/zhu2018_table1.yaml and embedded in the
-# library from that one file, so the built-in default and the shipped file cannot drift.
-file(READ ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml P4PCAL_SEED_DESIGN_YAML)
-configure_file(${PROJECT_SOURCE_DIR}/src/seed_design.cc.in
-               ${PROJECT_BINARY_DIR}/generated/seed_design.cc @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml)
-configure_file(${PROJECT_SOURCE_DIR}/src/version.cc.in ${PROJECT_BINARY_DIR}/generated/version.cc @ONLY)
-
-add_library(p4pcal
-  src/attitude.cc
-  src/budget.cc
-  src/calibrate.cc
-  src/calibration_report.cc
-  src/calibration_views.cc
-  src/camera.cc
-  src/camera_file.cc
-  src/closed_form.cc
-  src/corners_file.cc
-  src/covariance.cc
-  src/sensitivity.cc
-  src/design.cc
-  src/detect.cc
-  src/detect_blobs.cc
-  src/detect_chessboard.cc
-  src/detect_circles.cc
-  src/detect_square.cc
-  src/detect_files.cc
-  src/estimator.cc
-  src/image_pose.cc
-  src/io.cc
-  src/png_gray.cc
-  src/pose.cc
-  src/refine.cc
-  src/render.cc
-  src/report.cc
-  src/simulate.cc
-  src/target.cc
-  src/target_comparison.cc
-  src/yaml_sections.cc
-  ${PROJECT_BINARY_DIR}/generated/seed_design.cc
-  ${PROJECT_BINARY_DIR}/generated/version.cc)
-add_library(p4pcal::p4pcal ALIAS p4pcal)
-target_include_directories(p4pcal PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(p4pcal
-  PUBLIC Eigen3::Eigen Ceres::ceres opencv_core
-  PRIVATE yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG ${LIBDEFLATE_LIBRARY})
-target_include_directories(p4pcal PRIVATE ${LIBDEFLATE_INCLUDE_DIR})
-# detect.h takes cv::Mat: OpenCV's headers are part of the public interface.
-target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
-target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})
-set_target_properties(p4pcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_subdirectory(src)  # the library, layer by layer (docs/architecture.md)
 
 add_executable(p4pcal_cli
   tools/main.cc
@@ -157,6 +106,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/p4pcalConfig.cmake
               ${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
+              cmake/FindLibdeflate.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
 install(FILES data/zhu2018_table1.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal)
 

@@ -22,8 +22,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "p4pcal/calibrate.h"
-#include "p4pcal/detect.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/vision/detect.h"
 
 namespace {
 

@@ -9,11 +9,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "p4pcal/camera_file.h"
-#include "p4pcal/design.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/image_pose.h"
-#include "p4pcal/render.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
+#include "p4pcal/vision/render.h"
 
 namespace {
 

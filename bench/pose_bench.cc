@@ -8,13 +8,14 @@
 
 #include <opencv2/calib3d.hpp>
 
-#include "p4pcal/budget.h"
-#include "p4pcal/closed_form.h"
-#include "p4pcal/covariance.h"
-#include "p4pcal/design.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/refine.h"
-#include "p4pcal/simulate.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/analysis/simulate.h"
+#include "p4pcal/estimators/closed_form.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/refine.h"
+#include "p4pcal/formats/design_file.h"
 
 namespace {
 

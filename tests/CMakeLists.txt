@@ -30,7 +30,8 @@ set(P4PCAL_TESTS
   cli_shell_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE p4pcal GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
+  # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
+  target_link_libraries(${name} PRIVATE p4pcal Ceres::ceres GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
   target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${P4PCAL_WARNINGS})
   target_compile_definitions(${name} PRIVATE
@@ -47,6 +48,12 @@ target_link_libraries(cli_test PRIVATE yaml-cpp)
 add_dependencies(cli_reliability_test p4pcal_cli)
 add_dependencies(cli_hostile_test p4pcal_cli)
 target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
+
+# The source tree's rules (layers, includes, file and function lengths: docs/architecture.md),
+# and a self-test that they catch violations planted for it.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME structure COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/structure_test.py ${PROJECT_SOURCE_DIR})
+add_test(NAME structure_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/structure_test.py --self-test)
 
 # Installs into a temporary prefix (and, in a plain build, packages and unpacks the .deb), then
 # builds a consumer project against it with CMake and with pkg-config (install_consumer/run.cmake).

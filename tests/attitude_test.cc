@@ -1,4 +1,4 @@
-#include "p4pcal/attitude.h"
+#include "p4pcal/base/attitude.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>

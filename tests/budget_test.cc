@@ -1,12 +1,12 @@
-#include "p4pcal/budget.h"
+#include "p4pcal/analysis/budget.h"
 
 #include <gtest/gtest.h>
 
 #include <tuple>
 
-#include "p4pcal/covariance.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/sensitivity.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

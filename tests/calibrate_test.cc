@@ -15,13 +15,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "p4pcal/calibrate.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/covariance.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/refine.h"
-#include "p4pcal/render.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/refine.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/render.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

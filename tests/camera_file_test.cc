@@ -1,11 +1,12 @@
-#include "p4pcal/camera_file.h"
+#include "p4pcal/formats/camera_file.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
-#include "p4pcal/io.h"
-#include "p4pcal/target.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/formats/target_spec.h"
 #include "test_cli.h"
 #include "test_scenes.h"
 

@@ -1,4 +1,4 @@
-#include "p4pcal/camera.h"
+#include "p4pcal/base/camera.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>

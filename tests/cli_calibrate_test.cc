@@ -14,11 +14,12 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "p4pcal/budget.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/corners_file.h"
-#include "p4pcal/design.h"
-#include "p4pcal/io.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/corners_file.h"
+#include "p4pcal/formats/design_file.h"
 #include "test_cli.h"
 
 namespace {

@@ -13,7 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
 #include "test_cli.h"
 
 namespace {

@@ -8,9 +8,9 @@
 #include <string>
 #include <sys/wait.h>
 
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
 #include "test_cli.h"
-#include "p4pcal/simulate.h"
+#include "p4pcal/analysis/simulate.h"
 
 namespace {
 

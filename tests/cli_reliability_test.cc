@@ -15,7 +15,7 @@
 #include <sys/stat.h>
 #include <yaml-cpp/yaml.h>
 
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
 #include "test_cli.h"
 
 namespace {

@@ -6,8 +6,8 @@
 #include <regex>
 #include <string>
 
-#include "p4pcal/io.h"
-#include "p4pcal/version.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/version.h"
 #include "test_cli.h"
 
 namespace {

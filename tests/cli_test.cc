@@ -9,9 +9,9 @@
 #include <string>
 #include <sys/wait.h>
 
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
 #include "test_cli.h"
-#include "p4pcal/report.h"
+#include "p4pcal/formats/budget_report.h"
 
 namespace {
 

@@ -1,11 +1,11 @@
-#include "p4pcal/closed_form.h"
+#include "p4pcal/estimators/closed_form.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 
-#include "p4pcal/estimator.h"
-#include "p4pcal/sensitivity.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

@@ -1,8 +1,9 @@
-#include "p4pcal/design.h"
+#include "p4pcal/analysis/design.h"
 
 #include <gtest/gtest.h>
 
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/design_file.h"
 
 namespace p4pcal {
 namespace {

@@ -12,13 +12,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "p4pcal/detect.h"
-#include "p4pcal/image_pose.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/render.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
+#include "p4pcal/vision/render.h"
 #include "test_cli.h"
 #include "test_scenes.h"
-#include "../src/detect_internal.h"
+#include "../src/vision/detect_internal.h"
 
 namespace p4pcal {
 namespace {

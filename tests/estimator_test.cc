@@ -1,13 +1,13 @@
 // The one pose entry point (issue 9): every option reaches the stage it belongs to, and the
 // covariance it returns is the one covariance.h and sensitivity.h give for the same inputs.
-#include "p4pcal/estimator.h"
+#include "p4pcal/estimators/estimator.h"
 
 #include <gtest/gtest.h>
 
-#include "p4pcal/covariance.h"
-#include "p4pcal/io.h"
-#include "p4pcal/refine.h"
-#include "p4pcal/sensitivity.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/refine.h"
+#include "p4pcal/estimators/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

@@ -16,16 +16,18 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fuzz/fuzz_entries.h"
-#include "p4pcal/budget.h"
-#include "p4pcal/calibrate.h"
-#include "p4pcal/calibration_views.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/image_pose.h"
-#include "p4pcal/io.h"
-#include "p4pcal/pose.h"
-#include "p4pcal/render.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
+#include "p4pcal/vision/render.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

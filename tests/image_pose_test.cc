@@ -1,4 +1,4 @@
-#include "p4pcal/image_pose.h"
+#include "p4pcal/vision/image_pose.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "p4pcal/camera_file.h"
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/pose_report.h"
+#include "p4pcal/formats/target_spec.h"
 #include "test_cli.h"
 
 namespace p4pcal {

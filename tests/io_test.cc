@@ -1,4 +1,4 @@
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// The fast 8-bit gray PNG decoder (src/png_gray.cc) against libpng through OpenCV, to the bit:
+// The fast 8-bit gray PNG decoder (src/vision/png_gray.cc) against libpng through OpenCV, to the bit:
 // every filter type libpng writes, odd sizes, a stream split over many IDAT chunks, the seed's
 // 4096 x 4096 renders; and every PNG it must leave to libpng (colour, 16-bit, gamma, palette,
 // interlaced, corrupt) is left to it, so detection gives libpng's result and message.
@@ -14,10 +14,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "../src/png_gray.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/io.h"
-#include "p4pcal/target.h"
+#include "../src/vision/png_gray.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/vision/detect.h"
 #include "test_cli.h"
 
 namespace p4pcal {

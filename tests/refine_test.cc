@@ -1,4 +1,4 @@
-#include "p4pcal/refine.h"
+#include "p4pcal/estimators/refine.h"
 
 #include <gtest/gtest.h>
 
@@ -6,9 +6,9 @@
 
 #include <ceres/tiny_solver.h>
 
-#include "p4pcal/covariance.h"
-#include "p4pcal/estimator.h"
-#include "../src/projection.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/estimator.h"
+#include "../src/base/projection.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

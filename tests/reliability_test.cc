@@ -9,14 +9,16 @@
 
 #include <opencv2/core.hpp>
 
-#include "p4pcal/budget.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/covariance.h"
-#include "p4pcal/design.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/render.h"
-#include "p4pcal/simulate.h"
-#include "p4pcal/target.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/analysis/simulate.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/render.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 
-#include "p4pcal/detect.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/image_pose.h"
-#include "p4pcal/render.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
+#include "p4pcal/vision/render.h"
 
 #include <opencv2/imgproc.hpp>
 #include "test_cli.h"

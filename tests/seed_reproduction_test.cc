@@ -2,9 +2,9 @@
 // the rows of Table 3 that do not follow from the paper's own equations.
 #include <gtest/gtest.h>
 
-#include "p4pcal/budget.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/sensitivity.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/sensitivity.h"
 #include "test_scenes.h"
 
 namespace p4pcal {

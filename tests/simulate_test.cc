@@ -1,8 +1,8 @@
-#include "p4pcal/simulate.h"
+#include "p4pcal/analysis/simulate.h"
 
 #include <cstdio>
 
-#include "p4pcal/covariance.h"
+#include "p4pcal/estimators/covariance.h"
 
 #include <gtest/gtest.h>
 

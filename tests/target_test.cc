@@ -1,4 +1,4 @@
-#include "p4pcal/target.h"
+#include "p4pcal/base/target.h"
 
 #include <gtest/gtest.h>
 

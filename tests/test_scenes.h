@@ -8,11 +8,12 @@
 
 #include <Eigen/Core>
 
-#include "p4pcal/attitude.h"
-#include "p4pcal/camera.h"
-#include "p4pcal/design.h"
-#include "p4pcal/pose.h"
-#include "p4pcal/target.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/attitude.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/formats/design_file.h"
 
 namespace p4pcal::testing {
 

@@ -10,9 +10,9 @@
 
 #include <unistd.h>
 
-#include "p4pcal/io.h"
-#include "p4pcal/refine.h"
-#include "p4pcal/version.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/version.h"
+#include "p4pcal/estimators/refine.h"
 
 namespace p4pcal::cli {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "p4pcal/detect.h"
-#include "p4pcal/error.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/vision/detect.h"
 
 namespace p4pcal::cli {
 

@@ -4,11 +4,12 @@
 #include <vector>
 
 #include "commands.h"
-#include "p4pcal/budget.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/design.h"
-#include "p4pcal/io.h"
-#include "p4pcal/report.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/budget_report.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/design_file.h"
 
 namespace p4pcal::cli {
 

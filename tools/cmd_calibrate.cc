@@ -8,15 +8,16 @@
 #include <vector>
 
 #include "commands.h"
-#include "p4pcal/attitude.h"
-#include "p4pcal/calibrate.h"
-#include "p4pcal/calibration_report.h"
-#include "p4pcal/calibration_views.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/corners_file.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/image_pose.h"
-#include "p4pcal/io.h"
+#include "p4pcal/base/attitude.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/formats/calibration_report.h"
+#include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/corners_file.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
 
 namespace p4pcal::cli {
 namespace {

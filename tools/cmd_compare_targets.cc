@@ -7,10 +7,13 @@
 #include <vector>
 
 #include "commands.h"
-#include "p4pcal/design.h"
-#include "p4pcal/io.h"
-#include "p4pcal/simulate.h"
-#include "p4pcal/target_comparison.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/analysis/simulate.h"
+#include "p4pcal/analysis/target_comparison.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/simulation_report.h"
+#include "p4pcal/formats/target_comparison_report.h"
 
 namespace p4pcal::cli {
 

@@ -12,9 +12,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/image_pose.h"
-#include "p4pcal/io.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/pose_report.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/image_pose.h"
 
 namespace p4pcal::cli {
 namespace {

@@ -8,10 +8,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/design.h"
-#include "p4pcal/io.h"
-#include "p4pcal/render.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/render_truth.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/render.h"
 
 namespace p4pcal::cli {
 

@@ -11,9 +11,9 @@
 #include <opencv2/core/utils/logger.hpp>
 
 #include "commands.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/io.h"
-#include "p4pcal/version.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/version.h"
+#include "p4pcal/vision/detect.h"
 
 namespace {
 

@@ -10,13 +10,15 @@
 
 #include <unistd.h>
 
-#include "p4pcal/calibrate.h"
-#include "p4pcal/camera_file.h"
-#include "p4pcal/corners_file.h"
-#include "p4pcal/design.h"
-#include "p4pcal/detect.h"
-#include "p4pcal/estimator.h"
-#include "p4pcal/target.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/corners_file.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
 
 namespace p4pcal::fuzz {
 

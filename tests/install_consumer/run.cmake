@@ -35,7 +35,8 @@ else()
 endif()
 
 file(GLOB_RECURSE pc_files ${prefix}/*/p4pcal.pc)
-foreach(path include/p4pcal/budget.h include/p4pcal/version.h bin/p4pcal lib/cmake/p4pcal/p4pcalConfig.cmake
+foreach(path include/p4pcal/analysis/budget.h include/p4pcal/base/version.h bin/p4pcal lib/cmake/p4pcal/p4pcalConfig.cmake
+             lib/cmake/p4pcal/FindLibdeflate.cmake
              lib/cmake/p4pcal/p4pcalConfigVersion.cmake share/bash-completion/completions/p4pcal)
   if(NOT EXISTS ${prefix}/${path})
     message(FATAL_ERROR "not installed: ${path}")

@@ -3,9 +3,10 @@
 #include <cstdio>
 #include <cstring>
 
-#include "p4pcal/budget.h"
-#include "p4pcal/design.h"
-#include "p4pcal/version.h"
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/version.h"
+#include "p4pcal/formats/design_file.h"
 
 int main() {
   const p4pcal::SystemDesign design = p4pcal::SeedDesign();

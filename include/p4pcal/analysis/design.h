@@ -1,0 +1,43 @@
+// A system design: the camera, the target, the nominal poses and the error sources of a
+// calibration rig (read from the YAML file of docs/config.md by formats/design_file.h).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/analysis/budget.h"
+#include "p4pcal/base/attitude.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/estimators/estimator.h"
+
+namespace p4pcal {
+
+// A target to compare against the design's own, with the name of the series it belongs to.
+struct TargetVariant {
+  std::string group;
+  PlanarTarget target;
+};
+
+// The most target points one design may hold, its target and alternative targets together (ten
+// of the largest supported targets): aliases let a few lines name thousands of large targets.
+inline constexpr long long kMaxDesignTargetPoints = 10 * kMaxTargetPoints;
+
+struct SystemDesign {
+  Intrinsics camera;
+  PlanarTarget target;
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
+  std::vector<Attitude> attitudes;
+  ErrorSources errors;
+  std::vector<Estimator> estimators;
+  std::vector<TargetVariant> alternative_targets;  // optional; for `p4pcal compare-targets`
+};
+
+// The budget (budget.h) of each of the design's estimators at each nominal attitude, estimators
+// outer. An error names the attitude ("attitude 3 of 4 (refined): ...").
+StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design);
+
+}  // namespace p4pcal

@@ -1,0 +1,119 @@
+// Camera intrinsics and the projection model (seed eq. 1-2 plus Brown-Conrady distortion).
+//
+//   k = (X_c / Z_c, Y_c / Z_c)                     normalized image coordinate (seed eq. 2)
+//   d = distort(k)                                  OpenCV's model, coefficients
+//                                                   (k1 k2 p1 p2 k3 k4 k5 k6): radial
+//                                                   (1 + k1 r^2 + k2 r^4 + k3 r^6) /
+//                                                   (1 + k4 r^2 + k5 r^4 + k6 r^6), tangential p1 p2
+//   pixel = (fx * d_x + cx, fy * d_y + cy)          OpenCV pixel convention: integer
+//                                                   coordinates are pixel centres, origin at
+//                                                   the top-left pixel, x right, y down.
+#pragma once
+
+#include <array>
+#include <string>
+#include <type_traits>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/error.h"
+
+namespace p4pcal {
+
+// Brown-Conrady distortion in OpenCV's coefficient order, with OpenCV's rational model
+// (k4 k5 k6 in the denominator; all zero for the usual five-coefficient model).
+struct Distortion {
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
+  double k4 = 0.0, k5 = 0.0, k6 = 0.0;
+  bool IsZero() const {
+    return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0 && k4 == 0 && k5 == 0 && k6 == 0;
+  }
+  bool IsRational() const { return k4 != 0 || k5 != 0 || k6 != 0; }
+};
+
+// The number of intrinsic parameters and their order in every parameter vector and
+// covariance: fx, fy, cx, cy (px), k1, k2, p1, p2, k3, k4, k5, k6 (OpenCV's order).
+inline constexpr int kNumIntrinsicParameters = 12;
+using IntrinsicParameters = std::array<double, kNumIntrinsicParameters>;
+using IntrinsicsCovariance = Eigen::Matrix<double, kNumIntrinsicParameters, kNumIntrinsicParameters>;
+
+// "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6" (index in the order above).
+const char* IntrinsicParameterName(int index);
+// The index of a name above; -1 when it is none of them.
+int IntrinsicParameterIndex(const std::string& name);
+
+// The largest image p4pcal takes, px (2^28, e.g. 16384 x 16384): a camera's image size, an image
+// decoded for detection, a calibration's image size.
+inline constexpr long long kMaxImagePixels = 1ll << 28;
+
+struct Intrinsics {
+  double fx_px = 0.0;
+  double fy_px = 0.0;
+  double cx_px = 0.0;
+  double cy_px = 0.0;
+  int width_px = 0;
+  int height_px = 0;
+  Distortion distortion;
+
+  // From the lens focal length and the pixel pitch: fx = f / pixel_width.
+  static Intrinsics FromFocalLength(double focal_length_mm, double pixel_width_um,
+                                    double pixel_height_um, double cx_px, double cy_px,
+                                    int width_px, int height_px);
+
+  // Focal lengths of at least 1 px, finite; an image size of positive sides and at most
+  // kMaxImagePixels; finite principal point and coefficients. Names the field.
+  Status Validate() const;
+
+  IntrinsicParameters Parameters() const;
+  void SetParameters(const IntrinsicParameters& parameters);
+};
+
+// Applies the distortion to a normalized coordinate k (templated so Ceres Jets pass through;
+// the parameters may be plain doubles while k carries derivatives).
+template <typename T, typename P = T>
+Eigen::Matrix<T, 2, 1> Distort(const P* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+  const P& k1 = parameters[4];
+  const P& k2 = parameters[5];
+  const P& p1 = parameters[6];
+  const P& p2 = parameters[7];
+  const P& k3 = parameters[8];
+  const P& k4 = parameters[9];
+  const P& k5 = parameters[10];
+  const P& k6 = parameters[11];
+  bool rational = true;
+  if constexpr (std::is_same_v<P, double>) {
+    // Constant coefficients that are all zero: the identity (most rigs' designs).
+    if (k1 == 0.0 && k2 == 0.0 && p1 == 0.0 && p2 == 0.0 && k3 == 0.0 && k4 == 0.0 &&
+        k5 == 0.0 && k6 == 0.0) {
+      return k;
+    }
+    rational = k4 != 0.0 || k5 != 0.0 || k6 != 0.0;
+  }
+  const T x = k(0), y = k(1);
+  const T r2 = x * x + y * y;
+  T radial = T(1.0) + r2 * (k1 + r2 * (k2 + r2 * k3));
+  if (rational) radial /= T(1.0) + r2 * (k4 + r2 * (k5 + r2 * k6));
+  const T xy2 = T(2.0) * x * y;
+  return Eigen::Matrix<T, 2, 1>(x * radial + p1 * xy2 + p2 * (r2 + T(2.0) * x * x),
+                                y * radial + p1 * (r2 + T(2.0) * y * y) + p2 * xy2);
+}
+
+// Pixel of a normalized coordinate through the full model; `parameters` in the order above.
+template <typename T, typename P = T>
+Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+  const Eigen::Matrix<T, 2, 1> d = Distort<T, P>(parameters, k);
+  return Eigen::Matrix<T, 2, 1>(parameters[0] * d(0) + parameters[2],
+                                parameters[1] * d(1) + parameters[3]);
+}
+
+Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k);
+
+// d pixel / d k at k (2x2), through the distortion.
+Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eigen::Vector2d& k);
+
+// Inverse of PixelFromNormalized: removes the distortion by Newton iteration. Fails, naming the
+// pixel, when the iteration does not converge (a pixel outside the model's invertible region).
+StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
+                                              const Eigen::Vector2d& pixel);
+
+}  // namespace p4pcal

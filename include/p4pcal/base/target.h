@@ -1,0 +1,59 @@
+// Planar targets: numbered points in the target's Z = 0 plane, in mm (or the target's length
+// unit). Point i of the list is target point number i + 1.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/error.h"
+
+namespace p4pcal {
+
+enum class TargetType { kSquare, kCheckerboard, kCircles, kAsymmetricCircles, kPoints };
+
+// The largest target p4pcal supports, in points: every constructor and reader refuses more
+// (the first-order budget's cost grows with the square of the count).
+inline constexpr long long kMaxTargetPoints = 10000;
+
+struct PlanarTarget {
+  TargetType type = TargetType::kPoints;
+  std::vector<Eigen::Vector2d> points_mm;  // (X, Y) in the target plane; Z = 0
+  int cols = 0, rows = 0;                  // grids only
+  double spacing_mm = 0.0;                 // point spacing of a grid (a design's pitch_mm); the side for kSquare
+  double marker_diameter_mm = 0.0;         // circles and the square's markers; 0 if unknown
+
+  int size() const { return static_cast<int>(points_mm.size()); }
+  // A short human-readable description, e.g. "checkerboard 9x6, pitch 25 mm".
+  std::string Describe() const;
+};
+
+// The seed's 4-point square (Table 1): 1 (-a,-a), 2 (+a,-a), 3 (+a,+a), 4 (-a,+a), a = side/2.
+StatusOr<PlanarTarget> MakeSquareTarget(double side_mm, double marker_diameter_mm = 0.0);
+
+// Grids in OpenCV's point order (row-major: point (row i, col j) is number i * cols + j + 1).
+// Checkerboard inner corners and symmetric circles at (j * pitch, i * pitch); asymmetric
+// circles at ((2 j + i mod 2) * pitch, i * pitch), as OpenCV's calibration sample. With
+// `centered` the grid is shifted so that its points' centroid is the target origin.
+StatusOr<PlanarTarget> MakeCheckerboardTarget(int cols, int rows, double spacing_mm,
+                                              bool centered = true);
+StatusOr<PlanarTarget> MakeCirclesTarget(int cols, int rows, double spacing_mm,
+                                         bool centered = true);
+StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double spacing_mm,
+                                                   bool centered = true);
+// Arbitrary points, taken as given (not re-centred). At least 4, all finite.
+StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm);
+
+const char* TargetTypeName(TargetType type);  // square, checkerboard, circles, acircles, points
+StatusOr<TargetType> ParseTargetType(const std::string& name);
+
+// The radius of a circle-grid circle or of the square's markers, mm: half marker_diameter_mm,
+// or by default a quarter of the pitch (grids) or a twentieth of the side (square). 0 for
+// checkerboards and point lists.
+double MarkerRadiusMm(const PlanarTarget& target);
+
+// One image point per target point: an error naming both counts otherwise.
+Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points);
+
+}  // namespace p4pcal

@@ -1,0 +1,152 @@
+// Intrinsic calibration from views of a planar target, with the uncertainty of every result.
+//
+// Start: Zhang's closed form from the per-view homographies (zero skew), and the same with the
+// principal point at the image centre ((w - 1) / 2, (h - 1) / 2, OpenCV's start); the one whose
+// views reproject better is kept. Each view's pose then comes from p4pcal's closed form
+// (closed_form.h) on the normalised points, as `pose` starts. Then one Ceres problem over the
+// intrinsics, the optional board warp and every view's pose (rvec, t), Levenberg-Marquardt with
+// the dense Schur complement (the poses are eliminated: views are independent given the
+// intrinsics). The rational model is solved in two stages (k1 k2 p1 p2 first, then all), which
+// keeps wide-angle lenses out of the local minima a single stage from zero distortion finds.
+//
+// Residuals: reprojection errors in px, point i divided by its relative sigma s_i (1, or
+// 2^level from a corners file). Uncertainty:
+//   sigma^2   given, or estimated  SSR / (2N - P),  N points used, P free parameters in all
+//             (free intrinsics + 2 for the warp + 6 per view); docs/conventions.md.
+//   Cov(intrinsics, warp) = sigma^2 S^-1, S = U - sum_i W_i V_i^-1 W_i^T  (the poses marginalised)
+//   Cov(pose_i) = sigma^2 (V_i^-1 + V_i^-1 W_i^T S^-1 W_i V_i^-1)          (intrinsics included)
+// with U, W_i, V_i the blocks of J^T J. A parameter combination that the data cannot determine
+// (S singular in correlation form, e.g. every view parallel to the image plane: the focal
+// length) is an error naming the parameters, not an inverted matrix.
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibration_record.h"
+
+namespace p4pcal {
+
+// Camera models in OpenCV's parameter order and meaning (camera.h):
+//   pinhole  fx fy cx cy;  opencv4  + k1 k2 p1 p2;  opencv5  + k3 (OpenCV's default);
+//   opencv8  + k4 k5 k6 (CALIB_RATIONAL_MODEL).
+enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8 };
+const char* CameraModelName(CameraModel model);
+StatusOr<CameraModel> ParseCameraModel(const std::string& name);
+// Indices (camera.h order) of the model's parameters.
+std::vector<int> ModelParameters(CameraModel model);
+
+// One view of the target: a pixel per target point, in target order.
+struct CalibrationView {
+  std::string name;                   // image path or label, for reports
+  std::vector<Eigen::Vector2d> pixels_px;
+  // Relative sigma of each point (1 = the common sigma; a corners file's level L gives 2^L);
+  // 0 or negative: the point is not used. Empty: every point used with 1.
+  std::vector<double> relative_sigma;
+  // Anything but "ok" (e.g. a detection status such as "not_found"): the view has no points and
+  // is only listed in the result, with `message`.
+  std::string status = "ok";
+  std::string message;
+};
+
+struct CalibrateOptions {
+  CameraModel model = CameraModel::kOpenCv5;
+  // A start instead of the closed form (OpenCV's CALIB_USE_INTRINSIC_GUESS): its intrinsics,
+  // distortion included; the views' poses still come from the closed form at it.
+  std::optional<Intrinsics> initial;
+  bool fix_aspect_ratio = false;     // fy / fx held at its start: 1, or the initial camera's
+                                     // (OpenCV's CALIB_FIX_ASPECT_RATIO with a unit or given matrix)
+  bool fix_principal_point = false;  // (cx, cy) held at the image centre
+  bool zero_tangent = false;         // p1 = p2 = 0
+  std::vector<std::string> fixed;    // parameter names held at their start (distortion: 0)
+  bool board_warp = false;           // mrcal's board flatness model (two parabolas, mm)
+  double outlier_sigma = 0.0;        // K > 0: drop points beyond K sigma, re-solve; 0: off
+  int max_outlier_passes = 10;
+  double pixel_sigma_px = 0.0;       // > 0: fixed; 0: estimated from the residuals
+  int max_iterations = 200;
+  int threads = 1;
+  // The projection-uncertainty grid: cells across the image, and the range of the points
+  // (mm from the camera; 0: the median distance of the views' target origins).
+  int uncertainty_grid_cols = 32;
+  int uncertainty_grid_rows = 24;
+  double uncertainty_range_mm = 0.0;
+
+  Status Validate() const;  // names the offending field or parameter
+};
+
+struct CalibratedView {
+  std::string name;
+  bool used = false;      // false: not in the solve (status and message say why)
+  std::string status;     // "ok", the input's status, or "not_used"
+  std::string message;
+  Pose camera_from_target;
+  int n_points = 0;       // points used in the final solve
+  std::vector<int> outliers;  // target point indices (0-based) dropped as outliers
+  double rms_px = 0.0;    // over the points used
+  Matrix6d covariance = Matrix6d::Zero();  // (azimuth, pitch, roll [rad], tx, ty, tz [mm]), intrinsics included
+  std::vector<Eigen::Vector2d> points_px;     // observations, per target point (NaN if not used)
+  std::vector<Eigen::Vector2d> residuals_px;  // projection - observation, per target point (NaN if not used)
+};
+
+// Standard deviation (px, along the worst direction) of where a point at `range_mm` from the
+// camera projects, over a grid of pixels, in the spirit of mrcal: the point is held fixed in
+// the frames of the calibration views (their mean), so that the intrinsics' error and the
+// poses' correlated error are both counted. range_mm = infinity: directions only.
+struct ProjectionUncertainty {
+  double range_mm = 0.0;
+  int cols = 0, rows = 0;
+  std::vector<Eigen::Vector2d> pixels_px;  // cell centres, row-major
+  std::vector<double> sigma_px;            // NaN where the model cannot unproject the pixel
+
+  // The smallest and largest finite sigma_px (infinity and 0 when there is none).
+  std::pair<double, double> Range() const;
+};
+
+struct Calibration {
+  CameraModel model = CameraModel::kOpenCv5;
+  Intrinsics camera;
+  std::vector<int> parameters;     // ModelParameters(model)
+  std::vector<bool> free;          // per entry of `parameters`: estimated (false: held)
+  IntrinsicsCovariance covariance = IntrinsicsCovariance::Zero();  // camera.h order, sigma^2 scaled
+  Eigen::Vector2d board_warp_mm = Eigen::Vector2d::Zero();  // (k_x, k_y) when board_warp
+  Eigen::Matrix2d board_warp_covariance = Eigen::Matrix2d::Zero();
+  double rms_without_warp_px = 0.0;  // the same solve without the warp (board_warp only)
+
+  double rms_px = 0.0;          // sqrt(SSR / N) in px: OpenCV's avg_reprojection_error
+  double sigma_px = 0.0;        // sigma the covariance is scaled by
+  bool sigma_estimated = false;
+  int n_points = 0;             // N
+  int n_parameters = 0;         // P
+  int degrees_of_freedom = 0;   // 2N - P
+  int n_outliers = 0;
+  std::vector<CalibratedView> views;  // one per input view, in input order
+  std::vector<ProjectionUncertainty> projection_uncertainty;  // at the range, then at infinity
+  int iterations = 0;
+  std::string start;            // which start was kept: zhang, zhang_centred_principal_point, given
+  double solve_seconds = 0.0;        // wall time of the start and the solves
+  double uncertainty_seconds = 0.0;  // of the covariances and the projection-uncertainty grids
+
+  Eigen::VectorXd StdDev() const;  // per entry of `parameters`
+  // The calibration record camera files carry (calibration_record.h).
+  CameraCalibrationInfo Info() const;
+};
+
+// Calibrates from `views` of `target` in images of width x height px. Views that cannot be used
+// (fewer than 4 points, collinear points, no closed-form pose) are reported in the result and
+// left out; fewer than 3 usable views, a degenerate set or a model whose every parameter is held
+// is an error.
+StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
+                                const std::vector<CalibrationView>& views,
+                                const CalibrateOptions& options = {});
+
+
+}  // namespace p4pcal

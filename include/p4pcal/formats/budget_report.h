@@ -1,0 +1,22 @@
+// Budgets as CSV, YAML and a readable table shaped like the seed's Table 3.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "p4pcal/analysis/budget.h"
+
+namespace p4pcal {
+
+// The exact CSV header of `p4pcal budget --csv`.
+inline constexpr const char* kBudgetCsvHeader =
+    "estimator,n_points,azimuth_deg,pitch_deg,roll_deg,quantity,source,first_order,"
+    "worst_case,unit";
+
+// One row per (budget, quantity, source); angles in degrees, translations in mm.
+std::string BudgetCsv(const std::vector<Budget>& budgets);
+std::string BudgetYaml(const std::vector<Budget>& budgets);
+// For each estimator and quantity, sources down and attitudes across (the seed's Table 3).
+std::string BudgetTable(const std::vector<Budget>& budgets);
+
+}  // namespace p4pcal

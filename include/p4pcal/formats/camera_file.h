@@ -1,0 +1,54 @@
+// Camera files users already have, read and written:
+//  - OpenCV FileStorage YAML (`%YAML:1.0`, `camera_matrix` and `distortion_coefficients` as
+//    `!!opencv-matrix`, `image_width`, `image_height`), as OpenCV's calibration sample writes;
+//    `p4pcal calibrate` adds its calibration record (CameraCalibrationInfo) under its own keys;
+//  - ROS `camera_info` YAML (camera_calibration_parsers: `image_width`, `image_height`,
+//    `camera_matrix: {rows, cols, data}`, `distortion_model: plumb_bob` or
+//    `rational_polynomial`, `distortion_coefficients: {rows, cols, data}`);
+//  - p4pcal's own YAML: a `camera:` map with the keys of docs/config.md.
+// Distortion: OpenCV's 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]); the thin-prism
+// and tilt coefficients of 12- and 14-element vectors are an error unless they are zero.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/calibration/calibration_record.h"
+
+namespace p4pcal {
+
+struct CameraFile {
+  Intrinsics camera;
+  std::optional<CameraCalibrationInfo> calibration;  // present when the file carries a covariance
+};
+
+// Errors are one line naming the file and the key ("cam.yaml: camera_matrix: missing").
+StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, const std::string& source);
+StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path);
+StatusOr<Intrinsics> ParseCameraFile(const std::string& text, const std::string& source);
+StatusOr<Intrinsics> LoadCameraFile(const std::string& path);
+
+// A camera from OpenCV's camera matrix K ([fx 0 cx; 0 fy cy; 0 0 1], px) and distortion vector
+// (4, 5, 8, 12 or 14 coefficients as above), image size in px. Errors name "K" or "dist", or say
+// what Intrinsics::Validate found.
+StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
+                                          const std::vector<double>& distortion_coefficients, int width_px,
+                                          int height_px);
+// OpenCV's distortion vector of a camera: k1 k2 p1 p2 k3, and k4 k5 k6 when they are not all zero.
+std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera);
+
+// OpenCV FileStorage YAML (written by cv::FileStorage), with the calibration record when given.
+// The distortion vector has 5 coefficients, or 8 when k4..k6 are not all zero (or `info`
+// names k4).
+std::string OpenCvCameraYaml(const Intrinsics& camera, const CameraCalibrationInfo* info = nullptr);
+// ROS camera_info YAML (camera_calibration_parsers' layout), `camera_name` as given.
+std::string RosCameraInfoYaml(const Intrinsics& camera, const std::string& camera_name);
+Status SaveCameraFile(const std::string& path, const Intrinsics& camera,
+                      const CameraCalibrationInfo* info = nullptr);  // atomic
+
+}  // namespace p4pcal

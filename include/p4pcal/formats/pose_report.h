@@ -1,0 +1,20 @@
+// The poses of a batch of images (vision/image_pose.h) as CSV, one row per image, and as YAML
+// with the full covariance, the detected points and the mirror solution.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "p4pcal/vision/image_pose.h"
+
+namespace p4pcal {
+
+inline constexpr const char* kPoseCsvHeader =
+    "image,status,n_points,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,sigma_azimuth_deg,"
+    "sigma_pitch_deg,sigma_roll_deg,sigma_tx_mm,sigma_ty_mm,sigma_tz_mm,rms_px,rvec_x,rvec_y,"
+    "rvec_z,ambiguous,message";
+std::string ImagePosesCsv(const std::vector<ImagePose>& poses);
+// Adds the full 6x6 covariance, the detected points and the mirror solution.
+std::string ImagePosesYaml(const std::vector<ImagePose>& poses);
+
+}  // namespace p4pcal

@@ -1,0 +1,21 @@
+// A target comparison (analysis/target_comparison.h) as a Markdown report and an SVG plot.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "p4pcal/analysis/target_comparison.h"
+
+namespace p4pcal {
+
+// The report: what was compared, per group a table of predicted and Monte Carlo sigmas (deg),
+// the slopes of log sigma against log n, and what they mean. `design_name` names the design in
+// the text (e.g. its file), `generated_by` the command that regenerates the report, `plot_file`
+// (may be empty) the SVG it links.
+std::string TargetComparisonMarkdown(const TargetComparison& comparison, const std::string& design_name,
+                                     const std::string& generated_by, const std::string& plot_file);
+// Sigma (deg) of azimuth and pitch against n on log-log axes: refined covariance (lines), paper
+// budget (dashed), refined Monte Carlo (dots).
+std::string TargetComparisonSvg(const TargetComparison& comparison);
+
+}  // namespace p4pcal

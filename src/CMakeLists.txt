@@ -1,0 +1,85 @@
+# The library, one list per layer in layer order (docs/architecture.md): a file of a layer
+# includes headers of its own layer and of the layers before it only (tests/structure_test.py).
+
+# The seed's Table 1/2 design is shipped as data/zhu2018_table1.yaml and embedded in the
+# library from that one file, so the built-in default and the shipped file cannot drift.
+file(READ ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml P4PCAL_SEED_DESIGN_YAML)
+configure_file(formats/seed_design.cc.in ${PROJECT_BINARY_DIR}/generated/seed_design.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/zhu2018_table1.yaml)
+configure_file(base/version.cc.in ${PROJECT_BINARY_DIR}/generated/version.cc @ONLY)
+
+# Status, files, attitude, camera models, targets, poses, the projection core, the thread loop.
+set(P4PCAL_BASE_SOURCES
+  base/attitude.cc
+  base/camera.cc
+  base/io.cc
+  base/pose.cc
+  base/target.cc
+  ${PROJECT_BINARY_DIR}/generated/version.cc)
+# Closed form -> refinement -> sensitivity -> covariance -> EstimatePose.
+set(P4PCAL_ESTIMATORS_SOURCES
+  estimators/closed_form.cc
+  estimators/refine.cc
+  estimators/sensitivity.cc
+  estimators/covariance.cc
+  estimators/estimator.cc)
+# Image decoding, detection per target family, render, the pose of an image.
+set(P4PCAL_VISION_SOURCES
+  vision/png_gray.cc
+  vision/detect.cc
+  vision/detect_blobs.cc
+  vision/detect_chessboard.cc
+  vision/detect_circles.cc
+  vision/detect_square.cc
+  vision/detect_files.cc
+  vision/render.cc
+  vision/image_pose.cc)
+# Intrinsic calibration in its parts.
+set(P4PCAL_CALIBRATION_SOURCES
+  calibration/views.cc
+  calibration/start.cc
+  calibration/solve.cc
+  calibration/normal_equations.cc
+  calibration/outliers.cc
+  calibration/projection_uncertainty.cc
+  calibration/calibrate.cc
+  calibration/calibration_record.cc)
+# The first-order budget, designs, Monte Carlo, target comparison.
+set(P4PCAL_ANALYSIS_SOURCES
+  analysis/budget.cc
+  analysis/design.cc
+  analysis/simulate.cc
+  analysis/target_comparison.cc)
+# Every reader and writer: YAML, camera files, corners files, CSV, SVG, Markdown.
+set(P4PCAL_FORMATS_SOURCES
+  formats/yaml_sections.cc
+  formats/target_spec.cc
+  formats/design_file.cc
+  ${PROJECT_BINARY_DIR}/generated/seed_design.cc
+  formats/camera_file.cc
+  formats/corners_file.cc
+  formats/calibration_views.cc
+  formats/calibration_report.cc
+  formats/budget_report.cc
+  formats/pose_report.cc
+  formats/simulation_report.cc
+  formats/target_comparison_report.cc
+  formats/render_truth.cc)
+
+add_library(p4pcal
+  ${P4PCAL_BASE_SOURCES} ${P4PCAL_ESTIMATORS_SOURCES} ${P4PCAL_VISION_SOURCES}
+  ${P4PCAL_CALIBRATION_SOURCES} ${P4PCAL_ANALYSIS_SOURCES} ${P4PCAL_FORMATS_SOURCES})
+add_library(p4pcal::p4pcal ALIAS p4pcal)
+target_compile_features(p4pcal PUBLIC cxx_std_17)
+target_include_directories(p4pcal
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # private headers as "<layer>/name.h"
+# Eigen and OpenCV's core are in the public headers (detect.h and render.h take cv::Mat); Ceres,
+# yaml-cpp, the other OpenCV modules and the image decoders only in src/.
+target_link_libraries(p4pcal
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE Ceres::ceres yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG Libdeflate::Libdeflate)
+# OpenCV 4.6's imported targets carry no include directories.
+target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
+target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})
+set_target_properties(p4pcal PROPERTIES POSITION_INDEPENDENT_CODE ON)

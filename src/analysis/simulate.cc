@@ -1,0 +1,321 @@
+#include "p4pcal/analysis/simulate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/names.h"
+#include "base/parallel.h"
+
+namespace p4pcal {
+namespace {
+
+uint64_t SplitMix(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// Standard normal deviates by Marsaglia & Tsang's ziggurat (J. Stat. Softw. 5(8), 2000), 256
+// layers in double precision: 99% of draws cost one 64-bit draw, a multiply and a compare, where
+// std::normal_distribution's polar method spent a logarithm and a square root on every pair (a
+// fifth of a Monte Carlo trial). Exact in distribution: the layers cover the density, the
+// wedges are accepted against the density itself and the tail (|x| > R) is sampled exactly.
+class Ziggurat {
+ public:
+  static const Ziggurat& Tables() {
+    static const Ziggurat tables;
+    return tables;
+  }
+
+  template <typename Engine>
+  double operator()(Engine& engine) const {
+    for (;;) {
+      const uint64_t bits = engine();
+      const int i = static_cast<int>(bits & 0xff);
+      const double u = 2.0 * static_cast<double>(bits >> 11) * 0x1.0p-53 - 1.0;  // [-1, 1)
+      const double x = u * x_[i];
+      if (std::abs(x) < x_[i + 1]) return x;  // inside the layer's rectangle under the next one
+      if (i == 0) return Tail(engine, u < 0);
+      const double y = f_[i + 1] + (f_[i] - f_[i + 1]) * Uniform(engine);
+      if (y < std::exp(-0.5 * x * x)) return x;
+    }
+  }
+
+ private:
+  static constexpr double kR = 3.6541528853610088;       // where the tail starts
+  static constexpr double kArea = 0.00492867323399;     // of each layer (unnormalised density)
+
+  Ziggurat() {
+    const auto f = [](double x) { return std::exp(-0.5 * x * x); };
+    x_[0] = kArea / f(kR);  // the base layer: a rectangle of the same area, the tail beyond R
+    x_[1] = kR;
+    for (int i = 2; i < 256; ++i) x_[i] = std::sqrt(-2.0 * std::log(kArea / x_[i - 1] + f(x_[i - 1])));
+    x_[256] = 0.0;
+    for (int i = 0; i <= 256; ++i) f_[i] = f(x_[i]);
+  }
+  template <typename Engine>
+  static double Uniform(Engine& engine) {
+    return static_cast<double>(engine() >> 11) * 0x1.0p-53;  // [0, 1)
+  }
+  // Marsaglia's tail method: R + x with x ~ Exp(R), accepted with probability exp(-x^2 / 2).
+  template <typename Engine>
+  static double Tail(Engine& engine, bool negative) {
+    for (;;) {
+      const double x = -std::log1p(-Uniform(engine)) / kR;
+      const double y = -std::log1p(-Uniform(engine));
+      if (2.0 * y >= x * x) return negative ? -(kR + x) : kR + x;
+    }
+  }
+
+  double x_[257];
+  double f_[257];
+};
+
+// One trial's random stream: SplitMix64 (Steele, Lea & Flood 2014) from the trial's seed, a
+// UniformRandomBitGenerator that costs one add and three multiply-xor-shifts per draw and
+// nothing to seed (a std::mt19937_64 per trial spent a third of the Monte Carlo seeding its
+// 312-word state). Gaussian draws by the ziggurat above.
+class TrialNoise {
+ public:
+  using result_type = uint64_t;
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  explicit TrialNoise(uint64_t seed) : state_(seed) {}
+  result_type operator()() { return SplitMix(state_ += 0x9E3779B97F4A7C15ull); }
+
+  double Draw(NoiseModel model, double sigma) {
+    switch (model) {
+      case NoiseModel::kGaussian: return sigma * Ziggurat::Tables()(*this);
+      case NoiseModel::kUniform:
+        return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(*this);
+      case NoiseModel::kRandomSign: return ((*this)() & 1) ? sigma : -sigma;
+    }
+    return 0.0;
+  }
+
+ private:
+  uint64_t state_;
+};
+
+// The sources a row can apply, alone or (kTotal) together.
+bool Applies(BudgetSource row, BudgetSource source) {
+  return row == BudgetSource::kTotal || row == source;
+}
+
+// One trial's error in q = (azimuth, pitch, roll, t); false if the estimate failed.
+// An angle difference in (-pi, pi]: errors are small, so at most one turn off.
+double WrapAngle(double a) {
+  if (a > kPi) return a - 2 * kPi;
+  if (a <= -kPi) return a + 2 * kPi;
+  return a;
+}
+
+// One trial: observations of `truth` with the row's errors applied, estimated; the error of
+// the estimate in `error` (q order). The target is copied only when its points are perturbed.
+bool Trial(const SystemDesign& d, const Pose& truth, const Vector6d& truth_q, const EstimatorOptions& estimator,
+           BudgetSource row, NoiseModel model, TrialNoise& noise, Vector6d* error) {
+  const ErrorSources& e = d.errors;
+  StatusOr<std::vector<Eigen::Vector2d>> pixels = Status::Error("");
+  if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
+    PlanarTarget observed_target = d.target;
+    for (auto& p : observed_target.points_mm) {
+      p(0) += noise.Draw(model, e.target_points_mm);
+      p(1) += noise.Draw(model, e.target_points_mm);
+    }
+    pixels = ProjectTarget(d.camera, truth, observed_target);
+  } else {
+    pixels = ProjectTarget(d.camera, truth, d.target);
+  }
+  if (!pixels.ok()) return false;
+  const Eigen::Vector2d center(d.camera.cx_px, d.camera.cy_px);
+  for (auto& p : *pixels) {
+    if (Applies(row, BudgetSource::kDistortion)) p += e.distortion_percent / 100.0 * (p - center);
+    if (Applies(row, BudgetSource::kImageNoise) && e.image_noise_px > 0) {
+      p(0) += noise.Draw(model, e.image_noise_px);
+      p(1) += noise.Draw(model, e.image_noise_px);
+    }
+  }
+  Intrinsics model_camera = d.camera;
+  if (Applies(row, BudgetSource::kPrincipalPoint)) {
+    model_camera.cx_px += e.principal_point_px(0);
+    model_camera.cy_px += e.principal_point_px(1);
+  }
+  if (Applies(row, BudgetSource::kFocalLength)) {
+    model_camera.fx_px *= 1.0 + e.focal_length_percent / 100.0;
+    model_camera.fy_px *= 1.0 + e.focal_length_percent / 100.0;
+  }
+  StatusOr<PoseEstimate> estimate = EstimatePose(model_camera, d.target, *pixels, estimator);
+  if (!estimate.ok()) return false;
+  *error = estimate->Quantities() - truth_q;
+  for (int q = 0; q < 3; ++q) (*error)(q) = WrapAngle((*error)(q));
+  return true;
+}
+
+}  // namespace
+
+constexpr NamedValue<NoiseModel> kNoiseModelNames[] = {
+    {NoiseModel::kGaussian, "gaussian"},
+    {NoiseModel::kUniform, "uniform"},
+    {NoiseModel::kRandomSign, "random_sign"},
+};
+
+const char* NoiseModelName(NoiseModel value) { return NameOf(kNoiseModelNames, value); }
+
+StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) { return ParseName(kNoiseModelNames, name, "noise model"); }
+
+Status SimulateOptions::Validate() const {
+  if (trials < 2) return Status::Error("trials must be at least 2");
+  if (trials > kMaxSimulationTrials) {
+    return Status::Error("trials must be at most " + std::to_string(kMaxSimulationTrials) + " (p4pcal's cap per row)");
+  }
+  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  for (BudgetSource s : sources) {
+    if (s == BudgetSource::kTargetPointsSeed) {
+      return Status::Error("target_points_seed is a prediction, not a source to simulate");
+    }
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+// Random sources and all together draw `trials`; a systematic source is one fixed offset.
+int TrialCount(BudgetSource source, const SimulateOptions& options) {
+  return IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
+}
+
+// What a row's trials read besides the design, and where they sit in the run's one sequence of
+// trials (rows in output order, each row's trials in order).
+struct RowTrials {
+  Pose truth;
+  Vector6d truth_q;
+  EstimatorOptions estimator;
+  BudgetSource source = BudgetSource::kTotal;
+  uint64_t seed = 0;
+  long long first = 0;  // the row's first trial in the run's sequence
+};
+
+// Welford's running mean and second moment, updated in trial order.
+struct RunningMoments {
+  int count = 0;
+  Vector6d mean = Vector6d::Zero(), m2 = Vector6d::Zero();
+  void Add(const Vector6d& x) {
+    ++count;
+    const Vector6d delta = x - mean;
+    mean += delta / count;
+    m2 += delta.cwiseProduct(x - mean);
+  }
+};
+
+}  // namespace
+
+namespace {
+
+StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
+                                              const SimulateOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  std::vector<BudgetSource> sources = options.sources;
+  if (sources.empty()) {
+    sources = {BudgetSource::kImageNoise,     BudgetSource::kDistortion,
+               BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
+               BudgetSource::kTargetPoints,   BudgetSource::kTotal};
+  }
+  // The target estimated against is the same in every trial: its geometry is checked once.
+  if (Status s = CheckTargetGeometry(design.target); !s.ok()) return s.WithContext("target");
+  // Every row and its prediction first; then all trials of all rows as one sequence, so that the
+  // threads start once per chunk of that sequence, not once per row (a thread's start and its
+  // cold caches cost a tenth of a row of 2000 closed-form trials on two threads).
+  std::vector<SimulationRow> rows;
+  std::vector<RowTrials> row_trials;
+  long long total_trials = 0;
+  for (size_t a = 0; a < design.attitudes.size(); ++a) {
+    const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
+    Vector6d truth_q;
+    truth_q << AttitudeFromRotation(truth.rotation).Vector(), truth.translation_mm;
+    for (Estimator estimator : design.estimators) {
+      EstimatorOptions estimator_options = EstimatorOptionsFor(estimator);
+      estimator_options.closed_form.target_checked = true;
+      StatusOr<Budget> budget =
+          ComputeBudget(estimator, design.camera, design.target, truth, design.errors);
+      if (!budget.ok()) {
+        return budget.status().WithContext("attitude " + std::to_string(a + 1) + " of the design");
+      }
+      for (const BudgetSource source : sources) {
+        const int s = static_cast<int>(source);  // the stream id: stable whatever the list
+        SimulationRow row;
+        row.estimator = estimator;
+        row.n_points = design.target.size();
+        row.attitude = design.attitudes[a];
+        row.source = source;
+        row.predicted = budget->term(source).first_order;
+        row.trials = TrialCount(source, options);
+        rows.push_back(row);
+        const uint64_t row_seed = SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16));
+        row_trials.push_back({truth, truth_q, estimator_options, source, row_seed, total_trials});
+        total_trials += row.trials;
+      }
+    }
+  }
+  // In chunks of a fixed size, each run on the threads and reduced in trial order: bounded
+  // memory, and the same numbers whatever the thread count.
+  constexpr long long kChunk = 65536;
+  std::vector<Vector6d> errors(static_cast<size_t>(std::min(kChunk, total_trials)));
+  std::vector<char> ok(errors.size(), 0);
+  std::vector<RunningMoments> moments(rows.size());
+  size_t reduce_row = 0;
+  for (long long chunk = 0; chunk < total_trials; chunk += kChunk) {
+    const int size = static_cast<int>(std::min(kChunk, total_trials - chunk));
+    // Everything a trial reads by value, outputs by raw pointer: a worker reading the caller's
+    // variables (and the design's points) through references shared cache lines with the
+    // calling thread's writes; on two threads that cost a sixth of the run, and the copies (per
+    // chunk and thread) nothing measurable.
+    const NoiseModel model = options.noise_model;
+    Vector6d* const error_out = errors.data();
+    char* const ok_out = ok.data();
+    internal::ParallelFor(
+        size, options.threads,
+        [design, row_trials, model, chunk, error_out, ok_out](int i) {
+          const long long trial = chunk + i;
+          const auto next_row = std::upper_bound(row_trials.begin(), row_trials.end(), trial,
+                                                 [](long long t, const RowTrials& r) { return t < r.first; });
+          const RowTrials& r = *(next_row - 1);
+          TrialNoise noise(r.seed ^ SplitMix(static_cast<uint64_t>(trial - r.first)));
+          ok_out[i] = Trial(design, r.truth, r.truth_q, r.estimator, r.source, model, noise, &error_out[i]);
+        },
+        [&](int done, int) {
+          if (options.progress) options.progress(chunk + done, total_trials);
+        });
+    for (int i = 0; i < size; ++i) {
+      while (chunk + i >= row_trials[reduce_row].first + rows[reduce_row].trials) ++reduce_row;
+      SimulationRow& row = rows[reduce_row];
+      if (!ok[i]) {
+        ++row.failures;
+        continue;
+      }
+      moments[reduce_row].Add(errors[i]);
+      row.max_abs = row.max_abs.cwiseMax(errors[i].cwiseAbs());
+    }
+  }
+  for (size_t r = 0; r < rows.size(); ++r) {
+    if (moments[r].count == 0) continue;
+    rows[r].mean = moments[r].mean;
+    rows[r].std_dev = (moments[r].m2 / moments[r].count).cwiseMax(0.0).cwiseSqrt();
+  }
+  return rows;
+}
+
+}  // namespace
+
+StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
+                                              const SimulateOptions& options) {
+  return NoThrow("simulation", [&]() -> StatusOr<std::vector<SimulationRow>> {
+    return SimulateOrThrow(design, options);
+  });
+}
+
+
+}  // namespace p4pcal

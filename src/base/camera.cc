@@ -1,0 +1,124 @@
+#include "p4pcal/base/camera.h"
+
+#include <cmath>
+#include <string>
+
+#include <ceres/jet.h>
+#include <Eigen/LU>
+
+#include "p4pcal/base/io.h"
+
+namespace p4pcal {
+namespace {
+
+bool Finite(double x) { return std::isfinite(x); }
+
+constexpr const char* kParameterNames[kNumIntrinsicParameters] = {
+    "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6"};
+
+}  // namespace
+
+const char* IntrinsicParameterName(int index) {
+  return index >= 0 && index < kNumIntrinsicParameters ? kParameterNames[index] : "?";
+}
+
+int IntrinsicParameterIndex(const std::string& name) {
+  for (int i = 0; i < kNumIntrinsicParameters; ++i) {
+    if (name == kParameterNames[i]) return i;
+  }
+  return -1;
+}
+
+Intrinsics Intrinsics::FromFocalLength(double focal_length_mm, double pixel_width_um,
+                                       double pixel_height_um, double cx_px, double cy_px,
+                                       int width_px, int height_px) {
+  Intrinsics camera;
+  camera.fx_px = focal_length_mm * 1000.0 / pixel_width_um;
+  camera.fy_px = focal_length_mm * 1000.0 / pixel_height_um;
+  camera.cx_px = cx_px;
+  camera.cy_px = cy_px;
+  camera.width_px = width_px;
+  camera.height_px = height_px;
+  return camera;
+}
+
+Status Intrinsics::Validate() const {
+  // A focal length below one pixel is no camera: a pixel would span more than 45 deg.
+  if (!Finite(fx_px) || !(fx_px >= 1)) return Status::Error("fx " + FormatNumber(fx_px, 6) + " px: must be at least 1 px and finite");
+  if (!Finite(fy_px) || !(fy_px >= 1)) return Status::Error("fy " + FormatNumber(fy_px, 6) + " px: must be at least 1 px and finite");
+  if (!Finite(cx_px) || !Finite(cy_px)) return Status::Error("principal point must be finite");
+  if (width_px <= 0 || height_px <= 0 || static_cast<long long>(width_px) * height_px > kMaxImagePixels) {
+    return Status::Error("image size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+                         " px: each side must be positive and the image at most " + std::to_string(kMaxImagePixels) + " px");
+  }
+  const Distortion& d = distortion;
+  if (!Finite(d.k1) || !Finite(d.k2) || !Finite(d.p1) || !Finite(d.p2) || !Finite(d.k3) ||
+      !Finite(d.k4) || !Finite(d.k5) || !Finite(d.k6)) {
+    return Status::Error("distortion coefficients must be finite");
+  }
+  return Status::Ok();
+}
+
+IntrinsicParameters Intrinsics::Parameters() const {
+  const Distortion& d = distortion;
+  return {fx_px, fy_px, cx_px, cy_px, d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6};
+}
+
+void Intrinsics::SetParameters(const IntrinsicParameters& p) {
+  fx_px = p[0];
+  fy_px = p[1];
+  cx_px = p[2];
+  cy_px = p[3];
+  distortion = {p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
+}
+
+Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k) {
+  const IntrinsicParameters p = camera.Parameters();
+  return PixelFromNormalized(p.data(), k);
+}
+
+Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eigen::Vector2d& k) {
+  using Jet = ceres::Jet<double, 2>;
+  const IntrinsicParameters p = camera.Parameters();
+  Jet pj[kNumIntrinsicParameters];
+  for (int i = 0; i < kNumIntrinsicParameters; ++i) pj[i] = Jet(p[i]);
+  const Eigen::Matrix<Jet, 2, 1> kj(Jet(k(0), 0), Jet(k(1), 1));
+  const Eigen::Matrix<Jet, 2, 1> pixel = PixelFromNormalized(pj, kj);
+  Eigen::Matrix2d jacobian;
+  jacobian.row(0) = pixel(0).v.transpose();
+  jacobian.row(1) = pixel(1).v.transpose();
+  return jacobian;
+}
+
+StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
+                                              const Eigen::Vector2d& pixel) {
+  if (!pixel.allFinite()) return Status::Error("pixel coordinate is not finite");
+  const Eigen::Vector2d distorted((pixel(0) - camera.cx_px) / camera.fx_px,
+                                  (pixel(1) - camera.cy_px) / camera.fy_px);
+  if (camera.distortion.IsZero()) return distorted;
+  // Newton's method on distort(k) = distorted, from k = distorted. Converges quadratically in
+  // the model's invertible region; the tolerance is far below any pixel noise (1e-14 in k is
+  // < 1e-10 px for any focal length under 1e4 px).
+  Eigen::Vector2d k = distorted;
+  const IntrinsicParameters p = camera.Parameters();
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const Eigen::Vector2d residual = Distort(p.data(), k) - distorted;
+    Eigen::Matrix2d jacobian = PixelFromNormalizedJacobian(camera, k);
+    jacobian.row(0) /= camera.fx_px;
+    jacobian.row(1) /= camera.fy_px;
+    const double det = jacobian.determinant();
+    if (residual.norm() < 1e-14 * (1.0 + distorted.norm())) {
+      // A root where the model folds over (det <= 0) or points the other way is spurious:
+      // the pixel lies beyond the radius the distortion model can reach.
+      if (det > 0 && k.dot(distorted) >= 0) return k;
+      break;
+    }
+    if (!(std::abs(det) > 1e-12)) break;
+    k -= jacobian.inverse() * residual;
+    if (!k.allFinite()) break;
+  }
+  return Status::Error("cannot undistort pixel (" + FormatNumber(pixel(0), 6) + ", " +
+                       FormatNumber(pixel(1), 6) + "): outside the distortion model's range");
+}
+
+}  // namespace p4pcal

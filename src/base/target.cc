@@ -1,0 +1,150 @@
+#include "p4pcal/base/target.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <utility>
+
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/names.h"
+
+namespace p4pcal {
+namespace {
+
+void Center(std::vector<Eigen::Vector2d>* points) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : *points) mean += p;
+  mean /= static_cast<double>(points->size());
+  for (auto& p : *points) p -= mean;
+}
+
+Status CheckGrid(int cols, int rows, double spacing_mm) {
+  if (cols < 2 || rows < 2) return Status::Error("a grid needs at least 2 columns and 2 rows");
+  const long long points = static_cast<long long>(cols) * rows;
+  if (points > kMaxTargetPoints) {
+    return Status::Error(std::to_string(cols) + " x " + std::to_string(rows) + " = " + std::to_string(points) +
+                         " points is more than the largest supported target (" + std::to_string(kMaxTargetPoints) +
+                         " points)");
+  }
+  if (!std::isfinite(spacing_mm) || spacing_mm <= 0) {
+    return Status::Error("grid spacing must be positive and finite");
+  }
+  return Status::Ok();
+}
+
+// Row-major grid: point (row i, col j) at position(i, j).
+template <typename Position>
+PlanarTarget MakeGrid(TargetType type, int cols, int rows, double spacing_mm, bool centered,
+                      Position position) {
+  PlanarTarget target;
+  target.type = type;
+  target.cols = cols;
+  target.rows = rows;
+  target.spacing_mm = spacing_mm;
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) target.points_mm.push_back(position(i, j) * spacing_mm);
+  }
+  if (centered) Center(&target.points_mm);
+  return target;
+}
+
+}  // namespace
+
+constexpr NamedValue<TargetType> kTargetTypeNames[] = {
+    {TargetType::kSquare, "square"},
+    {TargetType::kCheckerboard, "checkerboard"},
+    {TargetType::kCircles, "circles"},
+    {TargetType::kAsymmetricCircles, "acircles"},
+    {TargetType::kPoints, "points"},
+};
+
+const char* TargetTypeName(TargetType value) { return NameOf(kTargetTypeNames, value); }
+
+// "type": the key a target file names it by (target.type).
+StatusOr<TargetType> ParseTargetType(const std::string& name) { return ParseName(kTargetTypeNames, name, "type"); }
+
+double MarkerRadiusMm(const PlanarTarget& target) {
+  switch (target.type) {
+    case TargetType::kCircles:
+    case TargetType::kAsymmetricCircles:
+      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.spacing_mm / 4;
+    case TargetType::kSquare:
+      return target.marker_diameter_mm > 0 ? target.marker_diameter_mm / 2 : target.spacing_mm / 20;
+    default:
+      return 0.0;
+  }
+}
+
+std::string PlanarTarget::Describe() const {
+  std::ostringstream out;
+  out << TargetTypeName(type);
+  if (type == TargetType::kSquare) {
+    out << ", side " << spacing_mm << " mm";
+  } else if (type == TargetType::kPoints) {
+    out << ", " << size() << " points";
+  } else {
+    out << " " << cols << "x" << rows << ", pitch " << spacing_mm << " mm";
+  }
+  return out.str();
+}
+
+StatusOr<PlanarTarget> MakeSquareTarget(double side_mm, double marker_diameter_mm) {
+  if (!std::isfinite(side_mm) || side_mm <= 0) {
+    return Status::Error("side_mm must be positive and finite");
+  }
+  if (!std::isfinite(marker_diameter_mm) || marker_diameter_mm < 0) {
+    return Status::Error("marker diameter must be non-negative and finite");
+  }
+  const double a = side_mm / 2.0;
+  PlanarTarget target;
+  target.type = TargetType::kSquare;
+  target.spacing_mm = side_mm;
+  target.marker_diameter_mm = marker_diameter_mm;
+  target.points_mm = {{-a, -a}, {a, -a}, {a, a}, {-a, a}};
+  return target;
+}
+
+StatusOr<PlanarTarget> MakeCheckerboardTarget(int cols, int rows, double spacing_mm,
+                                              bool centered) {
+  if (Status s = CheckGrid(cols, rows, spacing_mm); !s.ok()) return s;
+  return MakeGrid(TargetType::kCheckerboard, cols, rows, spacing_mm, centered,
+                  [](int i, int j) { return Eigen::Vector2d(j, i); });
+}
+
+StatusOr<PlanarTarget> MakeCirclesTarget(int cols, int rows, double spacing_mm, bool centered) {
+  if (Status s = CheckGrid(cols, rows, spacing_mm); !s.ok()) return s;
+  return MakeGrid(TargetType::kCircles, cols, rows, spacing_mm, centered,
+                  [](int i, int j) { return Eigen::Vector2d(j, i); });
+}
+
+StatusOr<PlanarTarget> MakeAsymmetricCirclesTarget(int cols, int rows, double spacing_mm,
+                                                   bool centered) {
+  if (Status s = CheckGrid(cols, rows, spacing_mm); !s.ok()) return s;
+  return MakeGrid(TargetType::kAsymmetricCircles, cols, rows, spacing_mm, centered,
+                  [](int i, int j) { return Eigen::Vector2d(2 * j + i % 2, i); });
+}
+
+StatusOr<PlanarTarget> MakePointsTarget(std::vector<Eigen::Vector2d> points_mm) {
+  if (points_mm.size() < 4) return Status::Error("a target needs at least 4 points");
+  if (static_cast<long long>(points_mm.size()) > kMaxTargetPoints) {
+    return Status::Error(std::to_string(points_mm.size()) + " points is more than the largest supported target (" +
+                         std::to_string(kMaxTargetPoints) + " points)");
+  }
+  for (size_t i = 0; i < points_mm.size(); ++i) {
+    if (!points_mm[i].allFinite()) {
+      return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
+    }
+  }
+  PlanarTarget target;
+  target.type = TargetType::kPoints;
+  target.points_mm = std::move(points_mm);
+  return target;
+}
+
+Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points) {
+  if (n_image_points == static_cast<size_t>(target.size())) return Status::Ok();
+  return Status::Error("the target has " + std::to_string(target.size()) + " points but " +
+                       std::to_string(n_image_points) + " image points were given");
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,216 @@
+#include "p4pcal/calibration/calibrate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/names.h"
+#include "p4pcal/estimators/estimator.h"
+#include "base/projection.h"
+#include "calibration/problem.h"
+
+namespace p4pcal {
+using namespace internal;  // the steps of calibration/problem.h
+
+namespace {
+
+// Per camera.h parameter: estimated (in the model, not held by a flag or by name).
+std::vector<bool> FreeParameters(const CalibrateOptions& options) {
+  std::vector<bool> free(kIntr, false);
+  for (int i : ModelParameters(options.model)) free[i] = true;
+  if (options.fix_aspect_ratio) free[1] = false;  // fy = aspect fx
+  if (options.fix_principal_point) free[2] = free[3] = false;
+  if (options.zero_tangent) free[6] = free[7] = false;
+  for (const std::string& name : options.fixed) free[IntrinsicParameterIndex(name)] = false;
+  return free;
+}
+
+}  // namespace
+
+constexpr NamedValue<CameraModel> kCameraModelNames[] = {
+    {CameraModel::kPinhole, "pinhole"},
+    {CameraModel::kOpenCv4, "opencv4"},
+    {CameraModel::kOpenCv5, "opencv5"},
+    {CameraModel::kOpenCv8, "opencv8"},
+};
+
+const char* CameraModelName(CameraModel value) { return NameOf(kCameraModelNames, value); }
+
+StatusOr<CameraModel> ParseCameraModel(const std::string& name) { return ParseName(kCameraModelNames, name, "camera model"); }
+
+std::vector<int> ModelParameters(CameraModel model) {
+  const int count = model == CameraModel::kPinhole ? 4 : model == CameraModel::kOpenCv4 ? 8
+                    : model == CameraModel::kOpenCv5 ? 9 : 12;
+  std::vector<int> indices(count);
+  std::iota(indices.begin(), indices.end(), 0);
+  return indices;
+}
+
+Status CalibrateOptions::Validate() const {
+  if (!(outlier_sigma >= 0) || !std::isfinite(outlier_sigma)) return Status::Error("outlier sigma must be >= 0 (0: off)");
+  if (outlier_sigma > 0 && outlier_sigma < 1) return Status::Error("outlier sigma must be at least 1 (or 0: off)");
+  if (max_outlier_passes < 1 || max_outlier_passes > 100) return Status::Error("outlier passes must be in 1..100");
+  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
+  if (max_iterations < 1 || max_iterations > 100000) return Status::Error("max iterations must be in 1..100000");
+  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (uncertainty_grid_cols < 1 || uncertainty_grid_rows < 1 || uncertainty_grid_cols > 1000 ||
+      uncertainty_grid_rows > 1000) {
+    return Status::Error("uncertainty grid must have 1..1000 cells per axis");
+  }
+  if (!(uncertainty_range_mm >= 0)) return Status::Error("uncertainty range must be >= 0 mm (0: median view range)");
+  if (initial) {
+    if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
+  }
+  const std::vector<int> model_parameters = ModelParameters(model);
+  for (const std::string& name : fixed) {
+    const int index = IntrinsicParameterIndex(name);
+    if (index < 0) return Status::Error("cannot fix '" + name + "': not a parameter name (fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6)");
+    if (index >= static_cast<int>(model_parameters.size())) {
+      return Status::Error("cannot fix '" + name + "': the " + CameraModelName(model) + " model has no such parameter");
+    }
+  }
+  return Status::Ok();
+}
+
+
+Eigen::VectorXd Calibration::StdDev() const {
+  Eigen::VectorXd s(parameters.size());
+  for (size_t i = 0; i < parameters.size(); ++i) s(i) = std::sqrt(std::max(0.0, covariance(parameters[i], parameters[i])));
+  return s;
+}
+
+
+namespace {
+
+StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px, int height_px,
+                                const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = CheckImageSize(width_px, height_px); !s.ok()) return s;
+  if (Status s = CheckPointsInImage(views, width_px, height_px); !s.ok()) return s;
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
+  if (target.size() < 4) return Status::Error("the target has fewer than 4 points");
+  for (int i = 0; i < target.size(); ++i) {
+    if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
+  }
+  Calibration result;
+  result.model = options.model;
+  result.parameters = ModelParameters(options.model);
+
+  Problem problem;
+  problem.free = FreeParameters(options);
+  problem.fix_aspect = options.fix_aspect_ratio;
+  if (problem.FreeIntrinsics() == 0) {
+    return Status::Error(std::string("every parameter of the ") + CameraModelName(options.model) +
+                         " model is held fixed: nothing to calibrate");
+  }
+
+  const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, &problem, &result.views);
+  const int usable = static_cast<int>(problem.points.size());
+  if (usable < 3) {
+    std::string why;
+    for (const CalibratedView& v : result.views) {
+      if (!v.used && v.status == "not_used") {
+        why = " (" + v.name + ": " + v.message + ")";
+        break;
+      }
+    }
+    return Status::Error("only " + std::to_string(usable) + " usable view" + (usable == 1 ? "" : "s") +
+                         " of " + std::to_string(views.size()) + ": calibration needs at least 3" + why);
+  }
+  problem.poses.resize(usable);
+
+  if (Status s = ChooseStart(options, homographies, width_px, height_px, &problem, &result.start); !s.ok()) return s;
+
+  // The solve: the rational model in two stages, then the warp, then the outlier passes.
+  auto solve = [&](const std::vector<bool>& free) -> Status {
+    const SolveSummary s = Solve(&problem, free, options.max_iterations, options.threads);
+    result.iterations += s.iterations;
+    if (!s.usable) return Status::Error("the solver failed: " + s.message);
+    return Status::Ok();
+  };
+  if (options.model == CameraModel::kOpenCv8) {
+    std::vector<bool> stage = problem.free;
+    for (int i = 8; i < kIntr; ++i) stage[i] = false;
+    if (Status s = solve(stage); !s.ok()) return s;
+  }
+  if (Status s = solve(problem.free); !s.ok()) return s;
+  if (options.board_warp) {
+    result.rms_without_warp_px = std::sqrt(SquaredSum(ResidualNorms(problem)) / problem.NumPoints());
+    problem.board_warp = true;
+    if (Status s = solve(problem.free); !s.ok()) return s;
+  }
+  const int n_global = problem.FreeIntrinsics() + (problem.board_warp ? kWarp : 0);
+  if (options.outlier_sigma > 0) {
+    if (Status s = RejectOutliers(options, n_global, &problem, &result, [&] { return solve(problem.free); }); !s.ok()) {
+      return s;
+    }
+  }
+
+  // The uncertainty.
+  result.solve_seconds = seconds(started);
+  const Clock::time_point uncertainty_started = Clock::now();
+  StatusOr<Normal> normal = BuildNormal(problem);
+  if (!normal.ok()) return normal.status();
+  result.n_points = problem.NumPoints();
+  result.n_parameters = n_global + kPose * static_cast<int>(problem.points.size());
+  result.degrees_of_freedom = 2 * result.n_points - result.n_parameters;
+  const double ssr = normal->ssr;  // whitened
+  if (options.pixel_sigma_px > 0) {
+    result.sigma_px = options.pixel_sigma_px;
+  } else {
+    if (result.degrees_of_freedom <= 0) {
+      return Status::Error("cannot estimate the pixel sigma: " + std::to_string(result.degrees_of_freedom) +
+                           " degrees of freedom (give a pixel sigma or more views)");
+    }
+    result.sigma_px = std::sqrt(ssr / result.degrees_of_freedom);
+    result.sigma_estimated = true;
+  }
+  const double s2 = result.sigma_px * result.sigma_px;
+  FillCovariance(problem, *normal, s2, &result);
+  result.camera = problem.Camera(width_px, height_px);
+  if (Status s = result.camera.Validate(); !s.ok()) {
+    return Status::Error("the calibrated camera is not a camera: " + s.message() +
+                         " (are the points in pixels, of images of this size?)");
+  }
+  result.board_warp_mm = Eigen::Vector2d(problem.warp[0], problem.warp[1]);
+  FillViews(problem, *normal, s2, &result);
+  std::vector<double> ranges;
+  for (const CalibratedView& v : result.views) {
+    if (v.used) ranges.push_back(v.camera_from_target.translation_mm.norm());
+  }
+
+  const double range = options.uncertainty_range_mm > 0 ? options.uncertainty_range_mm : Median(ranges);
+  for (double r : {range, std::numeric_limits<double>::infinity()}) {
+    result.projection_uncertainty.push_back(ProjectionUncertaintyGrid(
+        problem, *normal, result.camera, result.sigma_px, r, options.uncertainty_grid_cols,
+        options.uncertainty_grid_rows));
+  }
+  result.uncertainty_seconds = seconds(uncertainty_started);
+  return result;
+}
+
+}  // namespace
+
+StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
+                                const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
+  return NoThrow("calibration", [&]() -> StatusOr<Calibration> {
+    return CalibrateOrThrow(target, width_px, height_px, views, options);
+  });
+}
+
+
+}  // namespace p4pcal

@@ -1,0 +1,35 @@
+#include "p4pcal/calibration/calibration_record.h"
+
+#include "p4pcal/calibration/calibrate.h"
+
+namespace p4pcal {
+
+IntrinsicsCovariance CameraCalibrationInfo::FullCovariance() const {
+  IntrinsicsCovariance full = IntrinsicsCovariance::Zero();
+  const int n = static_cast<int>(intrinsics_names.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      full(IntrinsicParameterIndex(intrinsics_names[i]), IntrinsicParameterIndex(intrinsics_names[j])) =
+          intrinsics_covariance(i, j);
+    }
+  }
+  return full;
+}
+
+CameraCalibrationInfo Calibration::Info() const {
+  CameraCalibrationInfo info;
+  info.model = CameraModelName(model);
+  info.avg_reprojection_error_px = rms_px;
+  info.pixel_sigma_px = sigma_px;
+  info.n_points = n_points;
+  for (const CalibratedView& v : views) info.n_views += v.used ? 1 : 0;
+  const int n = static_cast<int>(parameters.size());
+  info.intrinsics_covariance.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    info.intrinsics_names.push_back(IntrinsicParameterName(parameters[i]));
+    for (int j = 0; j < n; ++j) info.intrinsics_covariance(i, j) = covariance(parameters[i], parameters[j]);
+  }
+  return info;
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,148 @@
+// The normal equations in Schur form, and from them every covariance of a calibration (calibrate.h).
+#include "calibration/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <numeric>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "p4pcal/base/io.h"
+
+namespace p4pcal::internal {
+
+// The global parameters g of the covariance: the free intrinsics, then the warp when fitted.
+std::vector<int> GlobalColumns(const Problem& problem) {
+  std::vector<int> columns;
+  for (int i = 0; i < kIntr; ++i) {
+    if (problem.free[i]) columns.push_back(i);
+  }
+  if (problem.board_warp) columns.insert(columns.end(), {kIntr, kIntr + 1});
+  return columns;
+}
+
+std::string ColumnName(int column) {
+  return column < kIntr ? IntrinsicParameterName(column) : (column == kIntr ? "warp_x" : "warp_y");
+}
+
+StatusOr<Normal> BuildNormal(const Problem& problem) {
+  Normal normal;
+  normal.columns = GlobalColumns(problem);
+  const int g = static_cast<int>(normal.columns.size());
+  normal.u = Eigen::MatrixXd::Zero(g, g);
+  normal.schur = Eigen::MatrixXd::Zero(g, g);
+  ViewJacobian j;
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    if (!Linearize(problem, v, &j)) {
+      return Status::Error("a target point is behind the camera in view " + std::to_string(problem.view[v] + 1));
+    }
+    Eigen::MatrixXd jg(j.residuals.size(), g);
+    for (int c = 0; c < g; ++c) {
+      const int col = normal.columns[c];
+      if (col < kIntr) {
+        jg.col(c) = j.intrinsics.col(col);
+      } else {
+        jg.col(c) = j.warp.col(col - kIntr);
+      }
+    }
+    const Eigen::Matrix<double, 6, 6> vv = j.pose.transpose() * j.pose;
+    Eigen::Matrix<double, 6, 6> vi = vv.inverse();
+    if (!vi.allFinite()) return Status::Error("the pose of view " + std::to_string(problem.view[v] + 1) + " is not determined");
+    const Eigen::MatrixXd w = jg.transpose() * j.pose;
+    normal.u += jg.transpose() * jg;
+    normal.schur += jg.transpose() * jg - w * vi * w.transpose();
+    normal.w.push_back(w);
+    normal.v_inverse.push_back(vi);
+    normal.ssr += j.residuals.squaredNorm();
+  }
+  // Observability: S in correlation form (unit diagonal); an eigenvalue below 1e-13 of the
+  // largest is a direction the data do not determine. Exactly degenerate sets (every view
+  // parallel to the image plane: focal length against distance) leave rounding, ~1e-16;
+  // determined but strongly correlated sets stay far above: the real 9x6 set gives 7e-4 with
+  // opencv5 and 2.5e-10 with opencv8 (numerator and denominator of the rational model nearly
+  // cancel), a 100-degree synthetic lens with opencv8 7e-11.
+  const Eigen::VectorXd d = normal.schur.diagonal();
+  for (int c = 0; c < g; ++c) {
+    if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c]));
+  }
+  const Eigen::VectorXd scale = d.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd correlation = scale.asDiagonal() * normal.schur * scale.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation);
+  if (eigen.info() != Eigen::Success || !(eigen.eigenvalues()(0) > 1e-13 * eigen.eigenvalues()(g - 1))) {
+    std::string names;
+    const Eigen::VectorXd null = eigen.eigenvectors().col(0);
+    for (int c = 0; c < g; ++c) {
+      if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c]);
+    }
+    return Status::Error("degenerate set of views: the data cannot determine " + names +
+                         " (e.g. every view parallel to the image plane leaves the focal length "
+                         "unobservable; tilt the target in some views)");
+  }
+  normal.schur_inverse = normal.schur.inverse();
+  return normal;
+}
+
+// Per view: pose, its covariance with the intrinsics' share, residuals in px; the RMS.
+void FillViews(const Problem& problem, const Normal& normal, double s2, Calibration* result) {
+  double ssr_px = 0;
+  ViewJacobian j;
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    CalibratedView& out = result->views[problem.view[v]];
+    const std::array<double, kPose>& x = problem.poses[v];
+    const Eigen::Vector3d rvec(x[0], x[1], x[2]);
+    out.camera_from_target = {RotationFromRvec(rvec), Eigen::Vector3d(x[3], x[4], x[5])};
+    const Eigen::Matrix<double, 6, 6>& vi = normal.v_inverse[v];
+    const Eigen::MatrixXd wv = normal.w[v].transpose();  // 6 x g
+    const Matrix6d cov_pose = s2 * (vi + vi * wv * normal.schur_inverse * wv.transpose() * vi);
+    const Matrix6d a = PoseQuantitiesJacobian(out.camera_from_target);
+    out.covariance = a * cov_pose * a.transpose();
+    Linearize(problem, v, &j);
+    const ViewPoints& p = problem.points[v];
+    double view_ssr = 0;
+    for (int i = 0; i < p.size(); ++i) {
+      const Eigen::Vector2d r = j.residuals.segment<2>(2 * i) / p.inverse_sigma[i];
+      out.residuals_px[p.index[i]] = r;
+      out.points_px[p.index[i]] = p.pixels_px[i];
+      view_ssr += r.squaredNorm();
+    }
+    out.n_points = p.size();
+    out.rms_px = std::sqrt(view_ssr / p.size());
+    ssr_px += view_ssr;
+    if (!out.outliers.empty()) {
+      out.message = std::to_string(out.outliers.size()) + " outlier" + (out.outliers.size() == 1 ? "" : "s") + " dropped (points";
+      for (int i : out.outliers) out.message += " " + std::to_string(i + 1);
+      out.message += ")";
+    }
+  }
+  result->rms_px = std::sqrt(ssr_px / result->n_points);
+
+}
+
+// sigma^2 S^-1 into the intrinsics' (camera.h order) and the warp's covariance.
+void FillCovariance(const Problem& problem, const Normal& normal, double s2, Calibration* result) {
+  const Eigen::MatrixXd cov_g = s2 * normal.schur_inverse;
+  const std::vector<int>& columns = normal.columns;
+  for (size_t a = 0; a < columns.size(); ++a) {
+    for (size_t b = 0; b < columns.size(); ++b) {
+      if (columns[a] < kIntr && columns[b] < kIntr) {
+        result->covariance(columns[a], columns[b]) = cov_g(a, b);
+      } else if (columns[a] >= kIntr && columns[b] >= kIntr) {
+        result->board_warp_covariance(columns[a] - kIntr, columns[b] - kIntr) = cov_g(a, b);
+      }
+    }
+  }
+  if (problem.fix_aspect) {  // fy = aspect * fx
+    result->covariance.row(1) = problem.aspect * result->covariance.row(0);
+    result->covariance.col(1) = problem.aspect * result->covariance.col(0);
+  }
+  for (int i : result->parameters) result->free.push_back(problem.free[i]);
+  if (problem.fix_aspect) result->free[1] = true;  // estimated, through fx
+}
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,138 @@
+// The state of one intrinsic calibration and the steps that work on it, shared by the files of
+// src/calibration/: the solve (solve.cc), the Schur normal equations and covariance
+// (normal_equations.cc), Zhang's start (start.cc), outlier passes (outliers.cc), the views'
+// checks and collection (views.cc) and the projection-uncertainty grid
+// (projection_uncertainty.cc). calibrate.cc runs them in order (calibrate.h says the math).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "base/projection.h"
+
+namespace p4pcal::internal {
+
+constexpr int kIntr = kNumIntrinsicParameters;
+constexpr int kPose = internal::kNumPoseParameters;
+constexpr int kWarp = 2;
+
+// A view's points as the solve uses them: target (X, Y), the warp basis of mrcal's board model
+// (1 - x_r^2, 1 - y_r^2 with x_r, y_r the point's position scaled to [-1, 1] across the board),
+// the observation and 1 / s_i.
+struct ViewPoints {
+  std::vector<int> index;  // target point index of each entry
+  std::vector<Eigen::Vector2d> xy_mm, warp_basis, pixels_px;
+  std::vector<double> inverse_sigma;
+  int size() const { return static_cast<int>(index.size()); }
+};
+
+// The state of the solve: intrinsics, warp, and the usable views' poses and points.
+struct Problem {
+  std::array<double, kIntr> intrinsics{};
+  std::array<double, kWarp> warp{};
+  std::vector<int> view;  // input view index of each usable view
+  std::vector<std::array<double, kPose>> poses;
+  std::vector<ViewPoints> points;
+  std::vector<bool> free;  // per camera.h parameter: estimated
+  bool fix_aspect = false;
+  double aspect = 1.0;
+  bool board_warp = false;
+
+  int FreeIntrinsics() const { return static_cast<int>(std::count(free.begin(), free.end(), true)); }
+  int NumPoints() const {
+    int n = 0;
+    for (const ViewPoints& p : points) n += p.size();
+    return n;
+  }
+  Intrinsics Camera(int width, int height) const {
+    Intrinsics c;
+    IntrinsicParameters p;
+    std::copy(intrinsics.begin(), intrinsics.end(), p.begin());
+    if (fix_aspect) p[1] = p[0] * aspect;
+    c.SetParameters(p);
+    c.width_px = width;
+    c.height_px = height;
+    return c;
+  }
+};
+
+struct SolveSummary {
+  int iterations = 0;
+  bool usable = false;
+  std::string message;
+};
+
+// Per view: J = d(whitened residuals) / d(intrinsics 12, pose 6, warp 2) and the residuals.
+struct ViewJacobian {
+  Eigen::Matrix<double, Eigen::Dynamic, kIntr, Eigen::RowMajor> intrinsics;
+  Eigen::Matrix<double, Eigen::Dynamic, kPose, Eigen::RowMajor> pose;
+  Eigen::Matrix<double, Eigen::Dynamic, kWarp, Eigen::RowMajor> warp;
+  Eigen::VectorXd residuals;
+};
+
+// The normal equations in Schur form: U (g x g), and per view W_i (g x 6) and V_i^-1.
+struct Normal {
+  std::vector<int> columns;
+  Eigen::MatrixXd u, schur, schur_inverse;
+  std::vector<Eigen::MatrixXd> w;
+  std::vector<Eigen::Matrix<double, 6, 6>> v_inverse;
+  double ssr = 0.0;
+};
+
+// The median of `values` (copied: nth_element reorders them).
+inline double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+// solve.cc: Levenberg-Marquardt over the free parameters (Ceres, dense Schur).
+SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads);
+
+// The Jacobian of view v at the current state; false when a point is behind the camera.
+bool Linearize(const Problem& problem, size_t v, ViewJacobian* j);
+
+// Whitened residual norms of every point, per view (infinite where a view cannot be evaluated),
+// and the sum of their squares.
+std::vector<std::vector<double>> ResidualNorms(const Problem& problem);
+double SquaredSum(const std::vector<std::vector<double>>& norms);
+
+// normal_equations.cc:
+std::vector<int> GlobalColumns(const Problem& problem);
+std::string ColumnName(int column);
+StatusOr<Normal> BuildNormal(const Problem& problem);
+void FillViews(const Problem& problem, const Normal& normal, double s2, Calibration* result);
+void FillCovariance(const Problem& problem, const Normal& normal, double s2, Calibration* result);
+
+// start.cc:
+// Homography target (X, Y) -> pixel of one view, or empty when the points are degenerate.
+Eigen::Matrix3d Homography(const ViewPoints& p);
+double StartPoses(const Intrinsics& camera, Problem* problem);
+Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
+                   int height_px, Problem* problem, std::string* start_name);
+
+// projection_uncertainty.cc:
+ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const Normal& normal,
+                                                const Intrinsics& camera, double sigma, double range_mm,
+                                                int cols, int rows);
+
+// outliers.cc:
+Status RejectOutliers(const CalibrateOptions& options, int n_global, Problem* problem, Calibration* result,
+                      const std::function<Status()>& solve);
+
+// views.cc:
+std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
+                                          Problem* problem, std::vector<CalibratedView>* out_views);
+Status CheckImageSize(int width_px, int height_px);
+Status CheckPointsInImage(const std::vector<CalibrationView>& views, int width_px, int height_px);
+
+}  // namespace p4pcal::internal

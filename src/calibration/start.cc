@@ -1,0 +1,196 @@
+// The start of a calibration: Zhang's closed form from the views' homographies, or the given camera.
+#include "calibration/problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <numeric>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+
+#include "p4pcal/estimators/estimator.h"
+
+#include "p4pcal/base/io.h"
+
+namespace p4pcal::internal {
+
+// Homography target (X, Y) -> pixel of one view, or empty when the points are degenerate.
+Eigen::Matrix3d Homography(const ViewPoints& p) {
+  std::vector<cv::Point2d> from, to;
+  for (int i = 0; i < p.size(); ++i) {
+    from.emplace_back(p.xy_mm[i](0), p.xy_mm[i](1));
+    to.emplace_back(p.pixels_px[i](0), p.pixels_px[i](1));
+  }
+  cv::Mat h;
+  try {
+    h = cv::findHomography(from, to, 0);
+  } catch (const cv::Exception&) {
+    return Eigen::Matrix3d::Zero();
+  }
+  if (h.empty()) return Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m(r, c) = h.at<double>(r, c);
+  }
+  return m;
+}
+
+namespace {
+
+// Zhang's constraints h1^T B h2 = 0, h1^T B h1 - h2^T B h2 = 0 for B = K^-T K^-1 (zero skew).
+// With the principal point free: b = (B11, B22, B13, B23, B33) from the null vector. With it held
+// at `centre`: (1/fx^2, 1/fy^2) by least squares on the shifted homographies (OpenCV's start).
+struct Start {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  bool ok = false;
+};
+
+Start ZhangFull(const std::vector<Eigen::Matrix3d>& homographies) {
+  Eigen::MatrixXd a(2 * homographies.size(), 5);
+  auto v = [](const Eigen::Matrix3d& h, int i, int j) {
+    const Eigen::Vector3d hi = h.col(i), hj = h.col(j);
+    return Eigen::Matrix<double, 1, 5>(hi(0) * hj(0), hi(1) * hj(1), hi(2) * hj(0) + hi(0) * hj(2),
+                                       hi(2) * hj(1) + hi(1) * hj(2), hi(2) * hj(2));
+  };
+  for (size_t k = 0; k < homographies.size(); ++k) {
+    const Eigen::Matrix3d h = homographies[k] / homographies[k].norm();
+    a.row(2 * k) = v(h, 0, 1);
+    a.row(2 * k + 1) = v(h, 0, 0) - v(h, 1, 1);
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
+  const Eigen::VectorXd b = svd.matrixV().col(4);
+  Start s;
+  if (b(0) == 0 || b(1) == 0) return s;
+  s.cx = -b(2) / b(0);
+  s.cy = -b(3) / b(1);
+  const double lambda = b(4) - b(2) * b(2) / b(0) - b(3) * b(3) / b(1);
+  const double fx2 = lambda / b(0), fy2 = lambda / b(1);
+  if (!(fx2 > 0) || !(fy2 > 0)) return s;
+  s.fx = std::sqrt(fx2);
+  s.fy = std::sqrt(fy2);
+  s.ok = std::isfinite(s.fx) && std::isfinite(s.fy) && std::isfinite(s.cx) && std::isfinite(s.cy);
+  return s;
+}
+
+Start ZhangCentred(const std::vector<Eigen::Matrix3d>& homographies, double cx, double cy, bool same_focal) {
+  Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
+  shift(0, 2) = -cx;
+  shift(1, 2) = -cy;
+  Eigen::MatrixXd a(2 * homographies.size(), 2);
+  Eigen::VectorXd rhs(2 * homographies.size());
+  for (size_t k = 0; k < homographies.size(); ++k) {
+    Eigen::Matrix3d h = shift * homographies[k];
+    h /= h.norm();
+    const Eigen::Vector3d h1 = h.col(0), h2 = h.col(1);
+    a.row(2 * k) << h1(0) * h2(0), h1(1) * h2(1);
+    rhs(2 * k) = -h1(2) * h2(2);
+    a.row(2 * k + 1) << h1(0) * h1(0) - h2(0) * h2(0), h1(1) * h1(1) - h2(1) * h2(1);
+    rhs(2 * k + 1) = -(h1(2) * h1(2) - h2(2) * h2(2));
+  }
+  Start s;
+  s.cx = cx;
+  s.cy = cy;
+  if (same_focal) {
+    const Eigen::VectorXd col = a.col(0) + a.col(1);
+    const double inv_f2 = col.dot(rhs) / col.squaredNorm();
+    if (!(inv_f2 > 0)) return s;
+    s.fx = s.fy = 1.0 / std::sqrt(inv_f2);
+  } else {
+    const Eigen::Vector2d x = a.colPivHouseholderQr().solve(rhs);
+    if (!(x(0) > 0) || !(x(1) > 0)) return s;
+    s.fx = 1.0 / std::sqrt(x(0));
+    s.fy = 1.0 / std::sqrt(x(1));
+  }
+  s.ok = std::isfinite(s.fx) && std::isfinite(s.fy);
+  return s;
+}
+
+}  // namespace
+
+// Each view's pose by the closed form at `camera`, and the RMS reprojection error of them all
+// (infinite when a view has no pose).
+double StartPoses(const Intrinsics& camera, Problem* problem) {
+  double ssr = 0;
+  int n = 0;
+  for (size_t v = 0; v < problem->points.size(); ++v) {
+    const ViewPoints& p = problem->points[v];
+    PlanarTarget sub;
+    sub.type = TargetType::kPoints;
+    sub.points_mm = p.xy_mm;
+    // The start `pose` uses: the one pose entry point with the closed form (estimator.h).
+    StatusOr<PoseEstimate> s = EstimatePose(camera, sub, p.pixels_px, EstimatorOptionsFor(Estimator::kClosedForm));
+    if (!s.ok()) return std::numeric_limits<double>::infinity();
+    problem->poses[v] = internal::PoseParameters(s->camera_from_target);
+    StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, s->camera_from_target, sub);
+    if (!projected.ok()) return std::numeric_limits<double>::infinity();
+    for (int i = 0; i < p.size(); ++i) ssr += ((*projected)[i] - p.pixels_px[i]).squaredNorm();
+    n += p.size();
+  }
+  return std::sqrt(ssr / std::max(n, 1));
+}
+
+// The start: Zhang with the principal point free and at the centre (the better one is kept), or
+// the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
+Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
+                   int height_px, Problem* problem, std::string* start_name) {
+  const int model_size = static_cast<int>(ModelParameters(options.model).size());
+  const double cx0 = (width_px - 1) / 2.0, cy0 = (height_px - 1) / 2.0;
+  std::vector<std::pair<std::string, Start>> starts;
+  if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
+  starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
+  double best_rms = std::numeric_limits<double>::infinity();
+  Problem best = *problem;
+  if (options.initial) {
+    starts.clear();
+    Problem candidate = *problem;
+    const IntrinsicParameters p = options.initial->Parameters();
+    std::copy(p.begin(), p.end(), candidate.intrinsics.begin());
+    if (options.fix_principal_point) {
+      candidate.intrinsics[2] = cx0;
+      candidate.intrinsics[3] = cy0;
+    }
+    for (int i = 4; i < kIntr; ++i) {  // distortion outside the model or held: zero
+      if (!problem->free[i] && (i >= static_cast<int>(model_size) ||
+                               (options.zero_tangent && (i == 6 || i == 7)))) {
+        candidate.intrinsics[i] = 0.0;
+      }
+    }
+    candidate.aspect = p[1] / p[0];
+    best_rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    best = std::move(candidate);
+    *start_name = "given";
+  }
+  for (auto& [name, start] : starts) {
+    if (!start.ok) continue;
+    if (options.fix_aspect_ratio) start.fx = start.fy = (start.fx + start.fy) / 2;
+    // A principal point outside the image is not a start worth refining.
+    if (start.cx < 0 || start.cx > width_px - 1 || start.cy < 0 || start.cy > height_px - 1) continue;
+    Problem candidate = *problem;
+    candidate.intrinsics.fill(0.0);
+    candidate.intrinsics[0] = start.fx;
+    candidate.intrinsics[1] = start.fy;
+    candidate.intrinsics[2] = start.cx;
+    candidate.intrinsics[3] = start.cy;
+    candidate.aspect = start.fy / start.fx;
+    const double rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    if (rms < best_rms) {
+      best_rms = rms;
+      best = std::move(candidate);
+      *start_name = name;
+    }
+  }
+  if (!std::isfinite(best_rms)) {
+    return Status::Error("degenerate set of views: the homographies do not determine the focal length fx, fy "
+                         "(every view parallel to the image plane? tilt the target in some views)");
+  }
+  *problem = std::move(best);
+  return Status::Ok();
+}
+
+}  // namespace p4pcal::internal

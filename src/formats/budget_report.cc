@@ -1,0 +1,139 @@
+#include "p4pcal/formats/budget_report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/base/io.h"
+
+namespace p4pcal {
+namespace {
+
+constexpr const char* kQuantityNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
+
+bool IsAngle(int quantity) { return quantity < 3; }
+const char* Unit(int quantity) { return IsAngle(quantity) ? "deg" : "mm"; }
+double ToOutput(int quantity, double value) {
+  return IsAngle(quantity) ? DegFromRad(value) : value;
+}
+
+// A nominal angle in degrees to 12 significant digits (hides the last-bit rounding of the
+// degree -> radian -> rotation -> radian -> degree round trip).
+std::string AngleDeg(double rad) { return FormatNumber(DegFromRad(rad), 12); }
+
+std::string Fixed(double value, int decimals) {
+  char buffer[64];
+  // No "-0.00000": a value that rounds to zero prints as zero.
+  if (std::abs(value) < 0.5 * std::pow(10.0, -decimals)) value = 0.0;
+  std::snprintf(buffer, sizeof(buffer), "%10.*f", decimals, value);
+  return buffer;
+}
+
+}  // namespace
+
+std::string BudgetCsv(const std::vector<Budget>& budgets) {
+  std::ostringstream out;
+  out << kBudgetCsvHeader << "\n";
+  for (const Budget& budget : budgets) {
+    const Attitude& a = budget.nominal_attitude;
+    for (int q = 0; q < 6; ++q) {
+      for (const BudgetTerm& term : budget.terms) {
+        out << EstimatorName(budget.estimator) << ',' << budget.n_points << ','
+            << AngleDeg(a.azimuth_rad) << ',' << AngleDeg(a.pitch_rad) << ',' << AngleDeg(a.roll_rad)
+            << ',' << kQuantityNames[q] << ',' << BudgetSourceName(term.source) << ','
+            << FormatNumber(ToOutput(q, term.first_order(q))) << ','
+            << FormatNumber(ToOutput(q, term.worst_case(q))) << ',' << Unit(q) << "\n";
+      }
+    }
+  }
+  return out.str();
+}
+
+std::string BudgetYaml(const std::vector<Budget>& budgets) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("p4pcal first-order error budget; angles in deg, translations in mm");
+  out << YAML::BeginMap << YAML::Key << "budgets" << YAML::Value << YAML::BeginSeq;
+  for (const Budget& budget : budgets) {
+    const Attitude& a = budget.nominal_attitude;
+    const Eigen::Vector3d& t = budget.nominal_translation_mm;
+    out << YAML::BeginMap;
+    out << YAML::Key << "estimator" << YAML::Value << EstimatorName(budget.estimator);
+    out << YAML::Key << "n_points" << YAML::Value << budget.n_points;
+    out << YAML::Key << "attitude_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << std::stod(AngleDeg(a.azimuth_rad)) << std::stod(AngleDeg(a.pitch_rad)) << std::stod(AngleDeg(a.roll_rad))
+        << YAML::EndSeq;
+    out << YAML::Key << "translation_mm" << YAML::Value << YAML::Flow << YAML::BeginSeq << t(0) << t(1) << t(2)
+        << YAML::EndSeq;
+    out << YAML::Key << "sources" << YAML::Value << YAML::BeginMap;
+    for (const BudgetTerm& term : budget.terms) {
+      out << YAML::Key << BudgetSourceName(term.source) << YAML::Value << YAML::BeginMap;
+      for (const char* kind : {"first_order", "worst_case"}) {
+        const Vector6d& v = std::string(kind) == "first_order" ? term.first_order : term.worst_case;
+        out << YAML::Key << kind << YAML::Value << YAML::Flow << YAML::BeginMap;
+        for (int q = 0; q < 6; ++q) {
+          out << YAML::Key << std::string(kQuantityNames[q]) + "_" + Unit(q) << YAML::Value << ToOutput(q, v(q));
+        }
+        out << YAML::EndMap;
+      }
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string BudgetTable(const std::vector<Budget>& budgets) {
+  // Group by (estimator, n_points) in order of first appearance.
+  std::vector<std::vector<const Budget*>> groups;
+  std::map<std::pair<int, int>, size_t> index;
+  for (const Budget& b : budgets) {
+    const auto key = std::make_pair(static_cast<int>(b.estimator), b.n_points);
+    auto [it, inserted] = index.emplace(key, groups.size());
+    if (inserted) groups.emplace_back();
+    groups[it->second].push_back(&b);
+  }
+  std::ostringstream out;
+  for (const auto& group : groups) {
+    const Budget& first = *group.front();
+    for (int q = 0; q < 6; ++q) {
+      const int decimals = IsAngle(q) ? 5 : 4;
+      out << EstimatorName(first.estimator) << ", " << first.n_points << " points: error in "
+          << kQuantityNames[q] << " (" << Unit(q) << ")\n";
+      const char* angle_rows[3] = {"A_Z (deg)", "A_X (deg)", "A_Y (deg)"};
+      for (int r = 0; r < 3; ++r) {
+        char label[32];
+        std::snprintf(label, sizeof(label), "  %-20s", angle_rows[r]);
+        out << label;
+        for (const Budget* b : group) {
+          out << Fixed(DegFromRad(b->nominal_attitude.Vector()(r)), 1);
+        }
+        out << "\n";
+      }
+      for (const BudgetTerm& term : first.terms) {
+        char label[32];
+        std::snprintf(label, sizeof(label), "  %-20s", BudgetSourceName(term.source));
+        out << label;
+        for (const Budget* b : group) {
+          out << Fixed(ToOutput(q, b->term(term.source).first_order(q)), decimals);
+        }
+        out << "\n";
+      }
+      out << "  total, worst case   ";
+      for (const Budget* b : group) {
+        out << Fixed(ToOutput(q, b->term(BudgetSource::kTotal).worst_case(q)), decimals);
+      }
+      out << "\n\n";
+    }
+  }
+  out << "first order: root-sum-square for random sources (image_noise, target_points), signed\n"
+         "sum for systematic ones; total = root-sum-square of the five (seed eq. 22). Worst\n"
+         "case: every term's sign adverse, summed.\n";
+  return out.str();
+}
+
+}  // namespace p4pcal

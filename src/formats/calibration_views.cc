@@ -1,0 +1,67 @@
+#include "p4pcal/formats/calibration_views.h"
+
+#include <map>
+#include <utility>
+
+#include "p4pcal/formats/corners_file.h"
+
+namespace p4pcal {
+
+StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
+                                                      const PlanarTarget& target, const DetectOptions& detect,
+                                                      int threads,
+                                                      const std::function<void(int done, int total)>& progress) {
+  std::vector<std::pair<int, int>> sizes;
+  const std::vector<Detection> detections = DetectTargetInFiles(files, target, detect, threads, progress, &sizes);
+  CalibrationInput input;
+  // The camera's image size is the most common one among the images where the target was found
+  // (the first such on a tie): an image without the target (a stray thumbnail) only gets its
+  // status, whatever its size; one with the target in another size is an error naming it.
+  std::map<std::pair<int, int>, int> count;
+  std::pair<int, int> size{0, 0};
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (detections[i].status != DetectionStatus::kOk) continue;
+    if (++count[sizes[i]] > count[size] || size.first == 0) size = sizes[i];
+  }
+  for (size_t i = 0; i < files.size() && size.first == 0; ++i) size = sizes[i];  // none found: any read size
+  if (size.first == 0) return Status::Error("no image could be read");
+  input.width_px = size.first;
+  input.height_px = size.second;
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (detections[i].status == DetectionStatus::kOk && sizes[i] != size) {
+      return Status::Error(files[i] + ": image is " + std::to_string(sizes[i].first) + "x" +
+                           std::to_string(sizes[i].second) + ", the other images with the target are " +
+                           std::to_string(size.first) + "x" + std::to_string(size.second) +
+                           " (one calibration is one camera)");
+    }
+  }
+  for (size_t i = 0; i < files.size(); ++i) {
+    CalibrationView view;
+    view.name = files[i];
+    if (detections[i].status == DetectionStatus::kOk) {
+      view.pixels_px = detections[i].pixels;
+    } else {
+      view.status = DetectionStatusName(detections[i].status);
+      view.message = detections[i].message;
+    }
+    input.views.push_back(std::move(view));
+  }
+  return input;
+}
+
+StatusOr<std::vector<CalibrationView>> CalibrationViewsFromCornersFile(const std::string& path,
+                                                                       const PlanarTarget& target) {
+  StatusOr<std::vector<CornersFileImage>> images = LoadCornersFile(path, target.size());
+  if (!images.ok()) return images.status();
+  std::vector<CalibrationView> views;
+  for (CornersFileImage& image : *images) {
+    if (!image.detected) {
+      image.view.status = "not_found";
+      image.view.message = "no detection in the corners file";
+    }
+    views.push_back(std::move(image.view));
+  }
+  return views;
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,338 @@
+#include "p4pcal/formats/camera_file.h"
+
+#include <sstream>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "p4pcal/base/io.h"
+#include "formats/yaml_sections.h"
+
+namespace p4pcal {
+namespace {
+
+Status Error(const std::string& source, const std::string& key, const std::string& what) {
+  return Status::Error((source.empty() ? "" : source + ": ") + key + ": " + what);
+}
+
+// The first eight coefficients of an OpenCV/ROS distortion vector; the rest must be zero.
+Status FromCoefficients(const std::vector<double>& c, const std::string& source,
+                        const std::string& key, Distortion* d) {
+  if (!(c.empty() || c.size() == 4 || c.size() == 5 || c.size() == 8 || c.size() == 12 ||
+        c.size() == 14)) {
+    return Error(source, key, "expected 4, 5, 8, 12 or 14 coefficients, got " + std::to_string(c.size()));
+  }
+  for (size_t i = 8; i < c.size(); ++i) {
+    if (c[i] != 0.0) {
+      return Error(source, key, "coefficient " + std::to_string(i + 1) +
+                                    " is not zero: only k1 k2 p1 p2 k3 k4 k5 k6 are supported");
+    }
+  }
+  std::vector<double> eight(8, 0.0);
+  for (size_t i = 0; i < std::min<size_t>(8, c.size()); ++i) eight[i] = c[i];
+  *d = {eight[0], eight[1], eight[2], eight[3], eight[4], eight[5], eight[6], eight[7]};
+  return Status::Ok();
+}
+
+// An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
+// malformed `rows` once asked for 48 GB).
+Status ReadMatrix(const cv::FileStorage& fs, const char* key, long long max_elements, const std::string& source,
+                  cv::Mat* out) {
+  const cv::FileNode node = fs[key];
+  if (!node.isMap()) return Error(source, key, "must be an !!opencv-matrix (rows, cols, dt, data)");
+  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+  if (!rows.isInt() || !cols.isInt()) return Error(source, key, "rows and cols must be integers");
+  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
+  if (r < 1 || c < 1 || r * c > max_elements) {
+    return Error(source, key, "must have 1 to " + std::to_string(max_elements) + " elements");
+  }
+  if (!data.isSeq() || static_cast<long long>(data.size()) != r * c) {
+    return Error(source, key, "data must hold rows x cols = " + std::to_string(r * c) + " numbers");
+  }
+  node >> *out;
+  if (out->empty()) return Error(source, key, "cannot be read as a matrix");
+  return Status::Ok();
+}
+
+// The calibration record of a p4pcal calibrate file, when it has `intrinsics_covariance`.
+Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
+                           std::optional<CameraCalibrationInfo>* out) {
+  if (fs["intrinsics_covariance"].empty()) return Status::Ok();
+  CameraCalibrationInfo info;
+  const cv::FileNode names = fs["intrinsics_names"];
+  if (!names.isSeq()) return Error(source, "intrinsics_names", "missing or not a sequence of names");
+  for (const cv::FileNode& name : names) {
+    if (!name.isString()) return Error(source, "intrinsics_names", "every entry must be a name");
+    const std::string text = name.string();
+    if (IntrinsicParameterIndex(text) < 0) {
+      return Error(source, "intrinsics_names", "unknown parameter '" + text + "'");
+    }
+    for (const std::string& seen : info.intrinsics_names) {
+      if (seen == text) return Error(source, "intrinsics_names", "'" + text + "' appears twice");
+    }
+    info.intrinsics_names.push_back(text);
+  }
+  cv::Mat c;
+  if (Status s = ReadMatrix(fs, "intrinsics_covariance", kNumIntrinsicParameters * kNumIntrinsicParameters, source, &c);
+      !s.ok()) {
+    return s;
+  }
+  const int n = static_cast<int>(info.intrinsics_names.size());
+  if (c.rows != n || c.cols != n) {
+    return Error(source, "intrinsics_covariance",
+                 "must be " + std::to_string(n) + "x" + std::to_string(n) + " (one row per intrinsics_names entry)");
+  }
+  c.convertTo(c, CV_64F);
+  info.intrinsics_covariance.resize(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) info.intrinsics_covariance(i, j) = c.at<double>(i, j);
+  }
+  if (!info.intrinsics_covariance.allFinite()) return Error(source, "intrinsics_covariance", "must be finite");
+  for (int i = 0; i < n; ++i) {
+    if (info.intrinsics_covariance(i, i) < 0) {
+      return Error(source, "intrinsics_covariance", "negative variance of " + info.intrinsics_names[i]);
+    }
+  }
+  if ((info.intrinsics_covariance - info.intrinsics_covariance.transpose()).cwiseAbs().maxCoeff() >
+      1e-9 * info.intrinsics_covariance.cwiseAbs().maxCoeff()) {
+    return Error(source, "intrinsics_covariance", "must be symmetric");
+  }
+  if (!fs["model"].empty() && fs["model"].isString()) info.model = fs["model"].string();
+  if (!fs["avg_reprojection_error"].empty()) info.avg_reprojection_error_px = static_cast<double>(fs["avg_reprojection_error"]);
+  if (!fs["pixel_sigma"].empty()) info.pixel_sigma_px = static_cast<double>(fs["pixel_sigma"]);
+  if (!fs["n_views"].empty()) info.n_views = static_cast<int>(fs["n_views"]);
+  if (!fs["n_points"].empty()) info.n_points = static_cast<int>(fs["n_points"]);
+  *out = std::move(info);
+  return Status::Ok();
+}
+
+Status FromMatrix(const double* k, const std::string& source, const std::string& key,
+                  Intrinsics* camera) {
+  if (k[1] != 0.0 || k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0 || k[8] != 1.0) {
+    return Error(source, key, "expected [fx 0 cx; 0 fy cy; 0 0 1] (skew is not supported)");
+  }
+  camera->fx_px = k[0];
+  camera->cx_px = k[2];
+  camera->fy_px = k[4];
+  camera->cy_px = k[5];
+  return Status::Ok();
+}
+
+StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& source) {
+  CameraFile file;
+  Intrinsics& camera = file.camera;
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened()) return Status::Error(source + ": not a readable OpenCV FileStorage file");
+    for (const char* key : {"camera_matrix", "image_width", "image_height"}) {
+      if (fs[key].empty()) return Error(source, key, "missing");
+    }
+    cv::Mat k, d;
+    if (Status s = ReadMatrix(fs, "camera_matrix", 9, source, &k); !s.ok()) return s;
+    if (k.rows != 3 || k.cols != 3) return Error(source, "camera_matrix", "must be 3x3");
+    k.convertTo(k, CV_64F);
+    if (Status s = FromMatrix(k.ptr<double>(), source, "camera_matrix", &camera); !s.ok()) return s;
+    if (!fs["distortion_coefficients"].empty()) {
+      if (Status s = ReadMatrix(fs, "distortion_coefficients", 14, source, &d); !s.ok()) return s;
+      d.convertTo(d, CV_64F);
+      std::vector<double> c(d.begin<double>(), d.end<double>());
+      if (Status s = FromCoefficients(c, source, "distortion_coefficients", &camera.distortion); !s.ok()) {
+        return s;
+      }
+    }
+    if (!fs["image_width"].isInt() || !fs["image_height"].isInt()) {
+      return Error(source, "image_width", "image_width and image_height must be integers");
+    }
+    camera.width_px = static_cast<int>(fs["image_width"]);
+    camera.height_px = static_cast<int>(fs["image_height"]);
+    if (Status s = ReadCalibrationInfo(fs, source, &file.calibration); !s.ok()) return s;
+  } catch (const cv::Exception& e) {
+    return Status::Error(source + ": " + e.err);
+  } catch (const std::exception& e) {
+    return Status::Error(source + ": not a readable OpenCV FileStorage file (" + e.what() + ")");
+  }
+  if (Status s = camera.Validate(); !s.ok()) return Status::Error(source + ": " + s.message());
+  return file;
+}
+
+StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& source) {
+  const internal::Reader r(source);
+  Intrinsics camera;
+  try {
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(text, source);
+    if (!document.ok()) return document.status();
+    const YAML::Node root = *document;
+    if (!root.IsMap()) return Status::Error(source + ": not a camera file (expected a YAML map)");
+    if (root["camera"].IsDefined()) {  // p4pcal
+      if (Status s = internal::ParseCamera(r, root["camera"], &camera); !s.ok()) return s;
+    } else if (root["camera_matrix"].IsDefined()) {  // ROS camera_info
+      std::vector<double> k, d;
+      if (!root["camera_matrix"].IsMap()) return Error(source, "camera_matrix", "must be a map with data: [...]");
+      if (Status s = r.Numbers(root["camera_matrix"]["data"], "camera_matrix.data", 9, &k); !s.ok()) {
+        return s;
+      }
+      if (Status s = FromMatrix(k.data(), source, "camera_matrix", &camera); !s.ok()) return s;
+      if (root["distortion_model"].IsDefined() && root["distortion_model"].IsScalar()) {
+        const std::string model = root["distortion_model"].as<std::string>();
+        if (model != "plumb_bob" && model != "rational_polynomial") {
+          return Error(source, "distortion_model",
+                       "'" + model + "' is not supported (plumb_bob, rational_polynomial)");
+        }
+      }
+      const YAML::Node block = root["distortion_coefficients"];
+      if (block.IsDefined()) {
+        if (!block.IsMap() || !block["data"].IsDefined() || !block["data"].IsSequence()) {
+          return Error(source, "distortion_coefficients", "must be a map with data: [...]");
+        }
+        const YAML::Node coefficients = block["data"];
+        for (size_t i = 0; i < coefficients.size(); ++i) {
+          double v = 0;
+          if (Status s = r.Number(coefficients[i], "distortion_coefficients.data[" + std::to_string(i) + "]", &v);
+              !s.ok()) {
+            return s;
+          }
+          d.push_back(v);
+        }
+      }
+      if (Status s = FromCoefficients(d, source, "distortion_coefficients", &camera.distortion); !s.ok()) {
+        return s;
+      }
+      int width = 0, height = 0;
+      if (Status s = r.Integer(root["image_width"], "image_width", &width); !s.ok()) return s;
+      if (Status s = r.Integer(root["image_height"], "image_height", &height); !s.ok()) return s;
+      camera.width_px = width;
+      camera.height_px = height;
+    } else {
+      return Status::Error(source + ": not a camera file (no camera_matrix or camera key)");
+    }
+  } catch (const YAML::Exception& e) {
+    return internal::YamlError(source, e);
+  } catch (const std::exception& e) {
+    return Status::Error(source + ": not a readable camera file (" + e.what() + ")");
+  }
+  if (Status s = camera.Validate(); !s.ok()) return Status::Error(source + ": " + s.message());
+  return camera;
+}
+
+}  // namespace
+
+StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, const std::string& source) {
+  const bool opencv = text.rfind("%YAML:1.", 0) == 0 || text.find("!!opencv-matrix") != std::string::npos;
+  if (opencv) return ParseOpenCv(text, source);
+  StatusOr<Intrinsics> camera = ParseYaml(text, source);
+  if (!camera.ok()) return camera.status();
+  return CameraFile{*camera, std::nullopt};
+}
+
+StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path) {
+  StatusOr<std::string> text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  return ParseCameraFileWithCalibration(*text, path);
+}
+
+StatusOr<Intrinsics> ParseCameraFile(const std::string& text, const std::string& source) {
+  StatusOr<CameraFile> file = ParseCameraFileWithCalibration(text, source);
+  if (!file.ok()) return file.status();
+  return file->camera;
+}
+
+StatusOr<Intrinsics> LoadCameraFile(const std::string& path) {
+  StatusOr<CameraFile> file = LoadCameraFileWithCalibration(path);
+  if (!file.ok()) return file.status();
+  return file->camera;
+}
+
+namespace {
+
+std::vector<double> Coefficients(const Intrinsics& c, bool eight) {
+  const Distortion& d = c.distortion;
+  std::vector<double> v = {d.k1, d.k2, d.p1, d.p2, d.k3};
+  if (eight) v.insert(v.end(), {d.k4, d.k5, d.k6});
+  return v;
+}
+
+bool WantsEight(const Intrinsics& c, const CameraCalibrationInfo* info) {
+  if (c.distortion.IsRational()) return true;
+  if (info == nullptr) return false;
+  for (const std::string& n : info->intrinsics_names) {
+    if (n == "k4" || n == "k5" || n == "k6") return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
+                                          const std::vector<double>& distortion_coefficients, int width_px,
+                                          int height_px) {
+  Intrinsics camera;
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> k = camera_matrix;
+  if (Status s = FromMatrix(k.data(), "", "K", &camera); !s.ok()) return s;
+  if (Status s = FromCoefficients(distortion_coefficients, "", "dist", &camera.distortion); !s.ok()) return s;
+  camera.width_px = width_px;
+  camera.height_px = height_px;
+  if (Status s = camera.Validate(); !s.ok()) return s;
+  return camera;
+}
+
+std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera) {
+  return Coefficients(camera, camera.distortion.IsRational());
+}
+
+std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info) {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  fs << "image_width" << c.width_px << "image_height" << c.height_px;
+  fs << "camera_matrix" << cv::Mat(cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1));
+  const std::vector<double> d = Coefficients(c, WantsEight(c, info));
+  fs << "distortion_coefficients" << cv::Mat(d, true).reshape(1, 1);
+  if (info != nullptr) {
+    fs << "model" << info->model;
+    fs << "avg_reprojection_error" << info->avg_reprojection_error_px;
+    fs << "pixel_sigma" << info->pixel_sigma_px;
+    fs << "n_views" << info->n_views << "n_points" << info->n_points;
+    fs << "intrinsics_names" << "[";
+    for (const std::string& n : info->intrinsics_names) fs << n;
+    fs << "]";
+    const int n = static_cast<int>(info->intrinsics_names.size());
+    cv::Mat sd(1, n, CV_64F), cov(n, n, CV_64F);
+    const Eigen::VectorXd s = info->StdDev();
+    for (int i = 0; i < n; ++i) {
+      sd.at<double>(i) = s(i);
+      for (int j = 0; j < n; ++j) cov.at<double>(i, j) = info->intrinsics_covariance(i, j);
+    }
+    fs << "intrinsics_std_dev" << sd << "intrinsics_covariance" << cov;
+  }
+  return fs.releaseAndGetString();
+}
+
+std::string RosCameraInfoYaml(const Intrinsics& c, const std::string& camera_name) {
+  const bool eight = c.distortion.IsRational();
+  const std::vector<double> d = Coefficients(c, eight);
+  auto matrix = [](YAML::Emitter& out, const char* key, int rows, int cols, const std::vector<double>& data) {
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap << YAML::Key << "rows" << YAML::Value << rows
+        << YAML::Key << "cols" << YAML::Value << cols << YAML::Key << "data" << YAML::Value << YAML::Flow
+        << YAML::BeginSeq;
+    for (double v : data) out << v;
+    out << YAML::EndSeq << YAML::EndMap;
+  };
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap;
+  out << YAML::Key << "image_width" << YAML::Value << c.width_px;
+  out << YAML::Key << "image_height" << YAML::Value << c.height_px;
+  out << YAML::Key << "camera_name" << YAML::Value << camera_name;
+  matrix(out, "camera_matrix", 3, 3, {c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1});
+  out << YAML::Key << "distortion_model" << YAML::Value << (eight ? "rational_polynomial" : "plumb_bob");
+  matrix(out, "distortion_coefficients", 1, static_cast<int>(d.size()), d);
+  matrix(out, "rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
+  matrix(out, "projection_matrix", 3, 4, {c.fx_px, 0, c.cx_px, 0, 0, c.fy_px, c.cy_px, 0, 0, 0, 1, 0});
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+Status SaveCameraFile(const std::string& path, const Intrinsics& camera, const CameraCalibrationInfo* info) {
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext(path);
+  return WriteFileAtomically(path, OpenCvCameraYaml(camera, info));
+}
+
+}  // namespace p4pcal

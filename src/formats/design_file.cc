@@ -1,0 +1,164 @@
+#include "p4pcal/formats/design_file.h"
+
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/base/io.h"
+#include "formats/yaml_sections.h"
+
+namespace p4pcal {
+namespace {
+
+using internal::ParseCamera;
+using internal::ParseTarget;
+using internal::Reader;
+
+
+Status ParseNominal(const Reader& r, const YAML::Node& node, SystemDesign* design) {
+  if (Status s = r.CheckMap(node, "nominal", {"translation_mm", "attitudes_deg"}); !s.ok()) return s;
+  std::vector<double> v;
+  if (Status s = r.Numbers(node["translation_mm"], "nominal.translation_mm", 3, &v); !s.ok()) {
+    return s;
+  }
+  design->translation_mm = Eigen::Vector3d(v[0], v[1], v[2]);
+  if (!(v[2] > 0)) return r.Error("nominal.translation_mm[2]", "Tz must be positive");
+  const YAML::Node attitudes = node["attitudes_deg"];
+  if (!attitudes.IsDefined()) return r.Error("nominal.attitudes_deg", "missing");
+  if (!attitudes.IsSequence() || attitudes.size() == 0) {
+    return r.Error("nominal.attitudes_deg", "must be a non-empty list of [azimuth, pitch, roll]");
+  }
+  for (size_t i = 0; i < attitudes.size(); ++i) {
+    const std::string key = "nominal.attitudes_deg[" + std::to_string(i) + "]";
+    if (Status s = r.Numbers(attitudes[i], key, 3, &v); !s.ok()) return s;
+    if (std::abs(v[1]) >= 90) return r.Error(key, "pitch must be within (-90, 90) deg");
+    if (std::abs(v[0]) > 360 || std::abs(v[2]) > 360) return r.Error(key, "azimuth and roll must be within [-360, 360] deg");
+    design->attitudes.push_back(Attitude::FromDegrees(v[0], v[1], v[2]));
+  }
+  return Status::Ok();
+}
+
+Status ParseErrors(const Reader& r, const YAML::Node& node, ErrorSources* errors) {
+  if (!node.IsDefined()) return Status::Ok();  // every source defaults to zero
+  if (Status s = r.CheckMap(node, "errors",
+                            {"image_noise_px", "distortion_percent", "principal_point_px",
+                             "focal_length_percent", "target_points_mm"});
+      !s.ok()) {
+    return s;
+  }
+  const std::pair<const char*, double*> scalars[] = {
+      {"image_noise_px", &errors->image_noise_px},
+      {"distortion_percent", &errors->distortion_percent},
+      {"focal_length_percent", &errors->focal_length_percent},
+      {"target_points_mm", &errors->target_points_mm}};
+  for (const auto& [key, value] : scalars) {
+    if (!node[key].IsDefined()) continue;
+    const std::string path = std::string("errors.") + key;
+    if (Status s = r.Number(node[key], path, value); !s.ok()) return s;
+    if (*value < 0) return r.Error(path, "must not be negative");
+  }
+  if (node["principal_point_px"].IsDefined()) {
+    if (Status s = r.Pair(node["principal_point_px"], "errors.principal_point_px",
+                          &errors->principal_point_px);
+        !s.ok()) {
+      return s;
+    }
+  }
+  // The limits of physical sense (budget.h), named by the file and the section's key.
+  if (Status s = errors->Validate(); !s.ok()) return r.Error("errors", s.message());
+  return Status::Ok();
+}
+
+// `points` counts the design's target points so far (the main target's on entry).
+Status ParseAlternativeTargets(const Reader& r, const YAML::Node& node, long long points,
+                               std::vector<TargetVariant>* variants) {
+  if (!node.IsDefined()) return Status::Ok();
+  if (!node.IsSequence()) return r.Error("alternative_targets", "must be a list of targets");
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string key = "alternative_targets[" + std::to_string(i) + "]";
+    TargetVariant variant;
+    if (Status s = ParseTarget(r, node[i], &variant.target, key, {"group"}); !s.ok()) return s;
+    points += variant.target.size();
+    if (points > kMaxDesignTargetPoints) {
+      return r.Error(key, "the design's targets hold more than " + std::to_string(kMaxDesignTargetPoints) +
+                              " points together, the most one design supports");
+    }
+    if (node[i]["group"].IsDefined()) {
+      if (!node[i]["group"].IsScalar()) return r.Error(key + ".group", "must be a name");
+      variant.group = node[i]["group"].Scalar();
+    }
+    variants->push_back(std::move(variant));
+  }
+  return Status::Ok();
+}
+
+Status ParseEstimators(const Reader& r, const YAML::Node& node, std::vector<Estimator>* list) {
+  if (!node.IsDefined()) {
+    *list = {Estimator::kPaper, Estimator::kClosedForm};
+    return Status::Ok();
+  }
+  if (!node.IsSequence() || node.size() == 0) {
+    return r.Error("estimators", "must be a non-empty list such as [paper, closed_form]");
+  }
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string key = "estimators[" + std::to_string(i) + "]";
+    if (!node[i].IsScalar()) return r.Error(key, "must be an estimator name");
+    StatusOr<Estimator> e = ParseEstimator(node[i].Scalar());
+    if (!e.ok()) return r.Error(key, e.status().message());
+    list->push_back(*e);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std::string& source) {
+  const Reader r(source);
+  try {
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(yaml_text, source);
+    if (!document.ok()) return document.status();
+    const YAML::Node root = *document;
+    if (Status s = r.CheckMap(root, "",
+                              {"description", "camera", "target", "nominal", "errors", "estimators",
+                               "alternative_targets"});
+        !s.ok()) {
+      return s;
+    }
+    SystemDesign design;
+    for (const char* section : {"camera", "target", "nominal"}) {
+      if (!root[section].IsDefined()) return r.Error(section, "missing");
+    }
+    if (Status s = ParseCamera(r, root["camera"], &design.camera); !s.ok()) return s;
+    if (Status s = design.camera.Validate(); !s.ok()) return r.Error("camera", s.message());
+    if (Status s = ParseTarget(r, root["target"], &design.target); !s.ok()) return s;
+    if (Status s = ParseNominal(r, root["nominal"], &design); !s.ok()) return s;
+    if (Status s = ParseErrors(r, root["errors"], &design.errors); !s.ok()) return s;
+    if (Status s = ParseEstimators(r, root["estimators"], &design.estimators); !s.ok()) return s;
+    if (Status s = ParseAlternativeTargets(r, root["alternative_targets"], design.target.size(),
+                                           &design.alternative_targets);
+        !s.ok()) {
+      return s;
+    }
+    return design;
+  } catch (const YAML::Exception& e) {
+    // Syntax errors carry their own line and column.
+    return internal::YamlError(source, e);
+  }
+}
+
+StatusOr<SystemDesign> LoadSystemDesign(const std::string& path) {
+  StatusOr<std::string> text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  return ParseSystemDesign(*text, path);
+}
+
+SystemDesign SeedDesign() {
+  // The built-in text is parsed by a test; should it ever fail, value() aborts naming why.
+  StatusOr<SystemDesign> design = ParseSystemDesign(SeedDesignYaml(), "built-in seed design");
+  return std::move(design).value();
+}
+
+}  // namespace p4pcal

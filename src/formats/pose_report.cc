@@ -1,0 +1,110 @@
+#include "p4pcal/formats/pose_report.h"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/base/attitude.h"
+#include "p4pcal/base/io.h"
+
+namespace p4pcal {
+
+std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
+  std::ostringstream out;
+  out << kPoseCsvHeader << "\n";
+  for (const ImagePose& p : poses) {
+    out << CsvField(p.image) << ',' << p.StatusName() << ',' << (p.ok() ? std::to_string(p.points_px.size()) : "0");
+    if (p.ok()) {
+      const Attitude& a = p.estimate.attitude;
+      const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
+      out << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ',' << FormatNumber(DegFromRad(a.pitch_rad))
+          << ',' << FormatNumber(DegFromRad(a.roll_rad)) << ',' << FormatNumber(t(0)) << ','
+          << FormatNumber(t(1)) << ',' << FormatNumber(t(2));
+      if (p.has_covariance) {
+        const Vector6d s = p.covariance.Sigmas();
+        for (int q = 0; q < 6; ++q) out << ',' << FormatNumber(q < 3 ? DegFromRad(s(q)) : s(q));
+      } else {
+        out << ",,,,,,";
+      }
+      const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.camera_from_target.rotation));
+      out << ',' << FormatNumber(p.rms_px) << ',' << FormatNumber(rvec(0)) << ',' << FormatNumber(rvec(1))
+          << ',' << FormatNumber(rvec(2)) << ',' << (p.refined.ambiguous ? "true" : "false");
+    } else {
+      out << ",,,,,,,,,,,,,,,,,";
+    }
+    out << ',' << CsvField(p.message) << "\n";
+  }
+  return out.str();
+}
+
+namespace {
+
+// A 6x6 q-order covariance in deg and mm, as rows.
+void EmitCovariance(YAML::Emitter& out, const char* key, const Matrix6d& q) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginSeq;
+  for (int i = 0; i < 6; ++i) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (int j = 0; j < 6; ++j) out << q(i, j) * (i < 3 ? DegFromRad(1.0) : 1.0) * (j < 3 ? DegFromRad(1.0) : 1.0);
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndSeq;
+}
+
+void EmitTriple(YAML::Emitter& out, const char* key, double a, double b, double c) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << a << b << c << YAML::EndSeq;
+}
+
+}  // namespace
+
+std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("p4pcal pose: camera_from_target per image; angles in deg, lengths in mm") << YAML::Newline
+      << YAML::Comment("covariance order: azimuth, pitch, roll [deg], tx, ty, tz [mm]; covariance is the total,") << YAML::Newline
+      << YAML::Comment("covariance_pixels the image-noise share, covariance_intrinsics the intrinsics' share");
+  out << YAML::BeginMap << YAML::Key << "images" << YAML::Value << YAML::BeginSeq;
+  for (const ImagePose& p : poses) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "image" << YAML::Value << YAML::DoubleQuoted << p.image;
+    out << YAML::Key << "status" << YAML::Value << p.StatusName();
+    out << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << p.message;
+    if (p.ok()) {
+      const Attitude& a = p.estimate.attitude;
+      const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
+      out << YAML::Key << "estimator" << YAML::Value << EstimatorName(p.estimate.estimator);
+      EmitTriple(out, "attitude_deg", DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad));
+      EmitTriple(out, "translation_mm", t(0), t(1), t(2));
+      out << YAML::Key << "rms_px" << YAML::Value << p.rms_px;
+      if (p.has_covariance) {
+        out << YAML::Key << "pixel_sigma_px" << YAML::Value << p.covariance.sigma_px;
+        out << YAML::Key << "pixel_sigma_estimated" << YAML::Value << p.covariance.sigma_estimated;
+        out << YAML::Key << "degrees_of_freedom" << YAML::Value << p.covariance.degrees_of_freedom;
+        EmitCovariance(out, "covariance", p.covariance.quantities);
+        EmitCovariance(out, "covariance_pixels", p.pixels_covariance);
+        if (p.has_intrinsics_covariance) EmitCovariance(out, "covariance_intrinsics", p.intrinsics_covariance);
+      }
+      out << YAML::Key << "ambiguous" << YAML::Value << p.refined.ambiguous;
+      out << YAML::Key << "near_gimbal_limit" << YAML::Value << p.near_gimbal_limit;
+      if (p.refined.has_mirror) {
+        const Attitude m = AttitudeFromRotation(p.refined.mirror.rotation);
+        out << YAML::Key << "mirror" << YAML::Value << YAML::BeginMap;
+        EmitTriple(out, "attitude_deg", DegFromRad(m.azimuth_rad), DegFromRad(m.pitch_rad), DegFromRad(m.roll_rad));
+        out << YAML::Key << "rms_px" << YAML::Value << p.refined.mirror_rms_px;
+        out << YAML::Key << "chi2_difference" << YAML::Value << p.refined.chi2_difference;
+        out << YAML::EndMap;
+      }
+      out << YAML::Key << "points_px" << YAML::Value << YAML::BeginSeq;
+      for (const Eigen::Vector2d& px : p.points_px) {
+        out << YAML::Flow << YAML::BeginSeq << px(0) << px(1) << YAML::EndSeq;
+      }
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,194 @@
+#include "formats/yaml_sections.h"
+
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
+namespace p4pcal::internal {
+
+Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
+                   const std::string& key) {
+  if (Status s = r.CheckMap(node, key,
+                            {"focal_length_mm", "pixel_size_um", "fx_px", "fy_px",
+                             "principal_point_px", "resolution_px", "distortion"});
+      !s.ok()) {
+    return s;
+  }
+  const bool has_mm = node["focal_length_mm"].IsDefined();
+  const bool has_px = node["fx_px"].IsDefined() || node["fy_px"].IsDefined();
+  if (has_mm == has_px) {
+    return r.Error(key, "give either focal_length_mm with pixel_size_um, or fx_px and fy_px");
+  }
+  if (has_mm) {
+    double focal_mm = 0;
+    Eigen::Vector2d pixel_um;
+    if (Status s = r.PositiveNumber(node["focal_length_mm"], key + ".focal_length_mm", &focal_mm);
+        !s.ok()) {
+      return s;
+    }
+    if (Status s = r.Pair(node["pixel_size_um"], key + ".pixel_size_um", &pixel_um); !s.ok()) {
+      return s;
+    }
+    if (!(pixel_um.minCoeff() > 0)) return r.Error(key + ".pixel_size_um", "must be positive");
+    camera->fx_px = focal_mm * 1000.0 / pixel_um(0);
+    camera->fy_px = focal_mm * 1000.0 / pixel_um(1);
+  } else {
+    if (Status s = r.PositiveNumber(node["fx_px"], key + ".fx_px", &camera->fx_px); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["fy_px"], key + ".fy_px", &camera->fy_px); !s.ok()) return s;
+  }
+  std::vector<double> v;
+  if (Status s = r.Numbers(node["principal_point_px"], key + ".principal_point_px", 2, &v); !s.ok()) {
+    return s;
+  }
+  camera->cx_px = v[0];
+  camera->cy_px = v[1];
+  if (Status s = r.Numbers(node["resolution_px"], key + ".resolution_px", 2, &v); !s.ok()) return s;
+  if (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]) || v[0] < 1 || v[1] < 1 ||
+      v[0] > 1e6 || v[1] > 1e6) {
+    return r.Error(key + ".resolution_px", "must be two positive integers");
+  }
+  camera->width_px = static_cast<int>(v[0]);
+  camera->height_px = static_cast<int>(v[1]);
+  if (node["distortion"].IsDefined()) {
+    if (Status s = r.Numbers(node["distortion"], key + ".distortion", 5, &v); !s.ok()) return s;
+    camera->distortion = {v[0], v[1], v[2], v[3], v[4]};
+  }
+  return Status::Ok();
+}
+
+Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target,
+                   const std::string& key, const std::set<std::string>& extra) {
+  std::set<std::string> allowed = {"type", "side_mm", "cols", "rows", "pitch_mm", "points_mm",
+                                   "marker_diameter_mm", "centered"};
+  allowed.insert(extra.begin(), extra.end());
+  if (Status s = r.CheckMap(node, key, allowed); !s.ok()) return s;
+  const YAML::Node type_node = node["type"];
+  if (!type_node.IsDefined() || !type_node.IsScalar()) return r.Error(key + ".type", "missing");
+  const StatusOr<TargetType> type = ParseTargetType(type_node.Scalar());
+  if (!type.ok()) return r.Error(key + ".type", type.status().message());
+  double marker_mm = 0;
+  if (node["marker_diameter_mm"].IsDefined()) {
+    if (Status s = r.Number(node["marker_diameter_mm"], key + ".marker_diameter_mm", &marker_mm);
+        !s.ok()) {
+      return s;
+    }
+  }
+  StatusOr<PlanarTarget> made = Status::Error("unset");
+  if (*type == TargetType::kSquare) {
+    double side = 0;
+    if (Status s = r.PositiveNumber(node["side_mm"], key + ".side_mm", &side); !s.ok()) return s;
+    made = MakeSquareTarget(side, marker_mm);
+  } else if (*type != TargetType::kPoints) {
+    int cols = 0, rows = 0;
+    double pitch = 0;
+    bool centered = true;
+    if (Status s = r.Integer(node["cols"], key + ".cols", &cols); !s.ok()) return s;
+    if (Status s = r.Integer(node["rows"], key + ".rows", &rows); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["pitch_mm"], key + ".pitch_mm", &pitch); !s.ok()) return s;
+    if (node["centered"].IsDefined()) {
+      try {
+        centered = node["centered"].as<bool>();
+      } catch (const YAML::Exception&) {
+        return r.Error(key + ".centered", "must be true or false");
+      }
+    }
+    made = *type == TargetType::kCheckerboard ? MakeCheckerboardTarget(cols, rows, pitch, centered)
+           : *type == TargetType::kCircles    ? MakeCirclesTarget(cols, rows, pitch, centered)
+                                              : MakeAsymmetricCirclesTarget(cols, rows, pitch, centered);
+    if (made.ok()) made->marker_diameter_mm = marker_mm;
+  } else {
+    const YAML::Node points = node["points_mm"];
+    if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
+    if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
+    if (static_cast<long long>(points.size()) > kMaxTargetPoints) {
+      return r.Error(key + ".points_mm", std::to_string(points.size()) + " points is more than the largest supported target (" +
+                                             std::to_string(kMaxTargetPoints) + " points)");
+    }
+    std::vector<Eigen::Vector2d> list;
+    for (size_t i = 0; i < points.size(); ++i) {
+      std::vector<double> xy;
+      if (Status s = r.Numbers(points[i], key + ".points_mm[" + std::to_string(i) + "]", 2, &xy);
+          !s.ok()) {
+        return s;
+      }
+      list.emplace_back(xy[0], xy[1]);
+    }
+    made = MakePointsTarget(std::move(list));
+    if (made.ok()) made->marker_diameter_mm = marker_mm;
+  }
+  if (!made.ok()) return r.Error(key, made.status().message());
+  *target = std::move(*made);
+  return Status::Ok();
+}
+
+namespace {
+
+// Aliases let a short file name a tree of any size, and yaml-cpp's nodes grow its memory with
+// every visit: the walk stops after a fixed number of nodes (a 10 000-point target is ~30 000).
+constexpr long kMaxVisitedNodes = 200000;
+
+Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int depth, long* visited) {
+  if (depth > 256) return Status::Error(source + ": nested more than 256 levels deep");
+  if (++*visited > kMaxVisitedNodes) {
+    return Status::Error(source + ": more than " + std::to_string(kMaxVisitedNodes) +
+                         " YAML nodes (aliases included): not a p4pcal file");
+  }
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : "(a non-scalar key)";
+      if (!seen.insert(key).second) {
+        return Status::Error(source + ": line " + std::to_string(entry.first.Mark().line + 1) + ": key '" + key +
+                             "' appears twice in the same map");
+      }
+      if (Status s = CheckDuplicateKeys(entry.second, source, depth + 1, visited); !s.ok()) return s;
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) {
+      if (Status s = CheckDuplicateKeys(item, source, depth + 1, visited); !s.ok()) return s;
+    }
+  }
+  return Status::Ok();
+}
+
+// Only where each document starts: enough to tell whether a file holds a second one.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+  std::vector<YAML::Mark> starts;
+};
+
+}  // namespace
+
+StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source) {
+  // Not YAML::LoadAll: in yaml-cpp 0.7 it loops forever, allocating, on some malformed input
+  // (yaml-cpp PR 1319: a document with an error that consumes no token is returned again and
+  // again; a 913-byte design took 22 GB). Parsing stops after the second document's start.
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  DocumentStarts documents;
+  if (parser.HandleNextDocument(documents) && parser.HandleNextDocument(documents)) {
+    // yaml-cpp's phantom second document, where the first consumed nothing it could parse.
+    if (documents.starts.size() < 2 || documents.starts[1].pos <= documents.starts[0].pos) {
+      return Status::Error(source + ": line " + std::to_string(documents.starts.front().line + 1) + ": not valid YAML");
+    }
+    return Status::Error(source + ": line " + std::to_string(documents.starts.back().line + 1) +
+                         ": a second YAML document (one file holds one)");
+  }
+  const YAML::Node root = YAML::Load(text);
+  long visited = 0;
+  if (Status s = CheckDuplicateKeys(root, source, 0, &visited); !s.ok()) return s;
+  return root;
+}
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,152 @@
+#include "p4pcal/vision/detect.h"
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+
+#include <opencv2/imgproc.hpp>
+
+#include "p4pcal/base/names.h"
+#include "vision/detect_internal.h"
+
+namespace p4pcal {
+
+namespace internal {
+
+cv::Mat SearchImage(const cv::Mat& gray, double* scale) {
+  const double pixels = static_cast<double>(gray.cols) * gray.rows;
+  *scale = 1.0;
+  if (pixels <= static_cast<double>(kMaxSearchPixels)) return gray;
+  const double s = std::sqrt(static_cast<double>(kMaxSearchPixels) / pixels);
+  cv::Mat reduced;
+  cv::resize(gray, reduced, cv::Size(std::max(1, static_cast<int>(gray.cols * s)), std::max(1, static_cast<int>(gray.rows * s))),
+             0, 0, cv::INTER_AREA);
+  *scale = static_cast<double>(reduced.cols) / gray.cols;
+  return reduced;
+}
+
+cv::Point2f AtFullResolution(const cv::Point2f& reduced, double scale) {
+  const cv::Point2f half(0.5f, 0.5f);
+  return (reduced + half) / static_cast<float>(scale) - half;
+}
+
+}  // namespace internal
+
+using internal::DetectChessboard;
+using internal::DetectCircleGrid;
+using internal::DetectSquareMarkers;
+
+constexpr NamedValue<ChessboardDetector> kChessboardDetectorNames[] = {
+    {ChessboardDetector::kAuto, "auto"},
+    {ChessboardDetector::kSectorBased, "sb"},
+    {ChessboardDetector::kClassic, "classic"},
+};
+
+const char* ChessboardDetectorName(ChessboardDetector value) { return NameOf(kChessboardDetectorNames, value); }
+
+StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name) { return ParseName(kChessboardDetectorNames, name, "chessboard detector"); }
+
+constexpr NamedValue<DetectionStatus> kDetectionStatusNames[] = {
+    {DetectionStatus::kOk, "ok"},
+    {DetectionStatus::kNotFound, "not_found"},
+    {DetectionStatus::kUnreadable, "unreadable"},
+    {DetectionStatus::kTooFewPoints, "too_few_points"},
+    {DetectionStatus::kSizeMismatch, "size_mismatch"},
+    {DetectionStatus::kUnsupported, "unsupported"},
+    {DetectionStatus::kFailed, "failed"},
+};
+
+const char* DetectionStatusName(DetectionStatus value) { return NameOf(kDetectionStatusNames, value); }
+
+Status DetectOptions::Validate() const {
+  if (!(window_fraction > 0 && window_fraction < 0.5)) {
+    return Status::Error("window_fraction must be in (0, 0.5) so windows stay inside the board");
+  }
+  if (min_window_px < 1) return Status::Error("min_window_px must be at least 1");
+  return Status::Ok();
+}
+
+Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const DetectOptions& options) {
+  Detection d;
+  if (Status s = options.Validate(); !s.ok()) {
+    d.status = DetectionStatus::kUnsupported;
+    d.message = s.message();
+    return d;
+  }
+  if (image.empty() || image.depth() != CV_8U) {
+    d.status = DetectionStatus::kUnreadable;
+    d.message = "not an 8-bit image";
+    return d;
+  }
+  // Nothing is thrown (detect.h): an allocation that cannot be met is kFailed, any other OpenCV
+  // error on this image kNotFound with OpenCV's reason.
+  try {
+    cv::Mat gray;
+    if (image.channels() == 1) {
+      gray = image;
+    } else {
+      cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+    }
+    if (target.type == TargetType::kCheckerboard) return DetectChessboard(gray, target, options);
+    if (target.type == TargetType::kCircles || target.type == TargetType::kAsymmetricCircles) {
+      return DetectCircleGrid(gray, target, options);
+    }
+    if (target.type == TargetType::kSquare) return DetectSquareMarkers(gray, target, options);
+  } catch (const std::bad_alloc&) {
+    d.status = DetectionStatus::kFailed;
+    d.message = internal::kOutOfMemory;
+    return d;
+  } catch (const cv::Exception& e) {
+    d.status = e.code == cv::Error::StsNoMem ? DetectionStatus::kFailed : DetectionStatus::kNotFound;
+    d.message = e.code == cv::Error::StsNoMem ? std::string(internal::kOutOfMemory) : std::string("OpenCV: ") + e.err;
+    return d;
+  }
+  d.status = DetectionStatus::kUnsupported;
+  d.message = std::string("no detector for ") + TargetTypeName(target.type) + " targets yet";
+  return d;
+}
+
+StatusOr<std::vector<Eigen::Vector2d>> CircleCentreBias(const Intrinsics& camera, const PlanarTarget& target,
+                                                        const Pose& camera_from_target, CircleCentre method) {
+  const double radius = MarkerRadiusMm(target);
+  if (!(radius > 0)) return Status::Error("the target has no circles");
+  constexpr int kOutline = 360;
+  std::vector<Eigen::Vector2d> bias;
+  for (int i = 0; i < target.size(); ++i) {
+    const Eigen::Vector2d& c = target.points_mm[i];
+    std::vector<Eigen::Vector2d> outline;
+    for (int k = 0; k < kOutline; ++k) {
+      const double theta = 2 * kPi * k / kOutline;
+      const Eigen::Vector3d x = camera_from_target.Apply({c(0) + radius * std::cos(theta), c(1) + radius * std::sin(theta), 0});
+      if (!(x(2) > 0)) return Status::Error("circle " + std::to_string(i + 1) + " is not in front of the camera");
+      outline.push_back(PixelFromNormalized(camera, Eigen::Vector2d(x.head<2>() / x(2))));
+    }
+    const Eigen::Vector3d xc = camera_from_target.Apply({c(0), c(1), 0});
+    const Eigen::Vector2d centre_image = PixelFromNormalized(camera, Eigen::Vector2d(xc.head<2>() / xc(2)));
+    Eigen::Vector2d measured;
+    if (method == CircleCentre::kCentroid) {  // area centroid of the outline polygon
+      double area = 0;
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      for (int k = 0; k < kOutline; ++k) {
+        const Eigen::Vector2d& p = outline[k];
+        const Eigen::Vector2d& q = outline[(k + 1) % kOutline];
+        const double cross = p(0) * q(1) - q(0) * p(1);
+        area += cross;
+        sum += (p + q) * cross;
+      }
+      measured = sum / (3.0 * area);
+    } else {
+      std::vector<cv::Point2f> points;
+      for (const auto& p : outline) points.emplace_back(static_cast<float>(p(0)), static_cast<float>(p(1)));
+      // Centre relative to the first point keeps float precision for large images.
+      const cv::Point2f origin = points.front();
+      for (auto& p : points) p -= origin;
+      const cv::RotatedRect e = cv::fitEllipseDirect(points);
+      measured = Eigen::Vector2d(e.center.x + origin.x, e.center.y + origin.y);
+    }
+    bias.push_back(centre_image - measured);
+  }
+  return bias;
+}
+
+}  // namespace p4pcal

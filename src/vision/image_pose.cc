@@ -1,0 +1,235 @@
+#include "p4pcal/vision/image_pose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <utility>
+
+#include <glob.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/base/io.h"
+#include "vision/detect_internal.h"
+#include "base/parallel.h"
+
+namespace p4pcal {
+namespace {
+
+bool IsImageFile(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  for (const char* e : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".pbm", ".webp"}) {
+    if (ext == e) return true;
+  }
+  return false;
+}
+
+ImagePose Failed(ImagePose pose, PoseStatus status, const std::string& message) {
+  pose.status = status;
+  pose.message = message;
+  return pose;
+}
+
+}  // namespace
+
+Status ImagePoseOptions::Validate() const {
+  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
+  if (Status s = CheckPixelSigma(fallback_sigma_px, "fallback sigma", false); !s.ok()) return s;
+  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (Status s = detect.Validate(); !s.ok()) return s;
+  return refine.Validate();
+}
+
+const char* ImagePose::StatusName() const {
+  switch (status) {
+    case PoseStatus::kOk: return "ok";
+    case PoseStatus::kDetectionFailed: return DetectionStatusName(detection.status);
+    case PoseStatus::kEstimationFailed: return "estimation_failed";
+  }
+  return "unknown";
+}
+
+StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::string>& paths) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> images;
+  for (const std::string& path : paths) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+      std::vector<std::string> found;
+      for (const auto& entry : fs::directory_iterator(path, ec)) {
+        if (entry.is_regular_file() && IsImageFile(entry.path())) found.push_back(entry.path().string());
+      }
+      if (found.empty()) return Status::Error(path + ": directory has no images");
+      std::sort(found.begin(), found.end());
+      images.insert(images.end(), found.begin(), found.end());
+    } else if (fs::exists(path, ec)) {  // a failure other than "no such file" stays in ec (a link loop)
+      images.push_back(path);
+    } else if (path.find_first_of("*?[") != std::string::npos) {
+      glob_t matches{};
+      const int rc = glob(path.c_str(), 0, nullptr, &matches);
+      std::vector<std::string> found;
+      for (size_t i = 0; rc == 0 && i < matches.gl_pathc; ++i) found.push_back(matches.gl_pathv[i]);
+      globfree(&matches);
+      if (found.empty()) return Status::Error(path + ": pattern matches no file");
+      std::sort(found.begin(), found.end());
+      images.insert(images.end(), found.begin(), found.end());
+    } else {
+      return Status::Error(path + ": " + (ec ? ec.message() : std::string("no such file or directory")));
+    }
+  }
+  return images;
+}
+
+namespace {
+
+// Circle centres: the perspective bias removed, iterating with the pose (detect.h); the
+// refinement in the loop skips the mirror, which the final estimate tests once.
+void RemoveCircleBias(const Intrinsics& camera, const PlanarTarget& target, const ImagePoseOptions& options,
+                      ImagePose* pose) {
+  EstimatorOptions loop;
+  loop.refine = options.refine;
+  loop.refine.refine_mirror = false;
+  for (int iteration = 0; iteration < 5; ++iteration) {
+    StatusOr<PoseEstimate> start = EstimatePose(camera, target, pose->points_px, loop);
+    if (!start.ok()) break;
+    StatusOr<std::vector<Eigen::Vector2d>> bias =
+        CircleCentreBias(camera, target, start->camera_from_target, options.detect.circle_centre);
+    if (!bias.ok()) break;
+    double change = 0;
+    pose->circle_bias_px = 0;
+    for (size_t i = 0; i < bias->size(); ++i) {
+      const Eigen::Vector2d corrected = pose->detection.pixels[i] + (*bias)[i];
+      change = std::max(change, (corrected - pose->points_px[i]).norm());
+      pose->circle_bias_px = std::max(pose->circle_bias_px, (*bias)[i].norm());
+      pose->points_px[i] = corrected;
+    }
+    if (change < 1e-5) break;
+  }
+}
+
+// The one sigma of a view: the given one, or estimated from the residuals when there are enough
+// degrees of freedom (0 here), else the fallback, with a note saying so.
+double ViewSigma(const PlanarTarget& target, const ImagePoseOptions& options, std::string* note) {
+  const int dof = 2 * target.size() - 6;
+  if (options.pixel_sigma_px > 0 || dof >= options.min_dof_for_sigma) return options.pixel_sigma_px;
+  *note = "; pixel sigma " + FormatNumber(options.fallback_sigma_px) + " px assumed (" + std::to_string(dof) +
+          " degrees of freedom are too few to estimate it)";
+  return options.fallback_sigma_px;
+}
+
+}  // namespace
+
+namespace {
+
+// Detection never throws (detect.h); the estimation's only exception is an allocation that
+// cannot be met, which is this image's failure, not the batch's end.
+ImagePose PoseFromFile(const std::string& image_path, const Intrinsics& camera, const PlanarTarget& target,
+                       const ImagePoseOptions& options, internal::DecodeBuffers* buffers) {
+  Detection detection = internal::DetectTargetInFile(image_path, target, options.detect, camera.width_px,
+                                                     camera.height_px, buffers);
+  try {
+    return PoseFromDetection(camera, target, std::move(detection), options, image_path);
+  } catch (const std::exception& e) {
+    ImagePose pose;
+    pose.image = image_path;
+    const bool memory = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
+    return Failed(pose, PoseStatus::kEstimationFailed,
+                  memory ? "out of memory while estimating the pose" : std::string("internal error: ") + e.what());
+  }
+}
+
+}  // namespace
+
+ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& camera,
+                            const PlanarTarget& target, const ImagePoseOptions& options) {
+  internal::DecodeBuffers buffers;
+  return PoseFromFile(image_path, camera, target, options, &buffers);
+}
+
+ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target, Detection detection,
+                            const ImagePoseOptions& options, const std::string& image) {
+  ImagePose pose;
+  pose.image = image;
+  pose.detection = std::move(detection);
+  if (pose.detection.status != DetectionStatus::kOk) {
+    return Failed(pose, PoseStatus::kDetectionFailed, pose.detection.message);
+  }
+  pose.points_px = pose.detection.pixels;
+  if (pose.detection.circles) RemoveCircleBias(camera, target, options, &pose);
+  const std::vector<Eigen::Vector2d>& pixels = pose.points_px;
+  // The chosen estimator with its covariance; the refinement runs for every estimator (the
+  // residuals for the pixel sigma, the mirror test). One sigma for the mirror's chi-square and
+  // the covariance.
+  std::string note;
+  EstimatorOptions estimator;
+  estimator.estimator = options.estimator;
+  estimator.refine = options.refine;
+  estimator.refine.pixel_sigma_px = ViewSigma(target, options, &note);
+  estimator.covariance = true;
+  StatusOr<PoseEstimate> estimate = EstimatePose(camera, target, pixels, estimator);
+  if (!estimate.ok()) return Failed(pose, PoseStatus::kEstimationFailed, estimate.status().message());
+  pose.estimate = *estimate;
+  pose.refined = *estimate->refined;
+  // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
+  const Pose at{NearestRotation(pose.estimate.camera_from_target.rotation), pose.estimate.camera_from_target.translation_mm};
+  StatusOr<std::vector<Eigen::Vector2d>> reprojected = ProjectTarget(camera, at, target);
+  if (reprojected.ok()) {
+    pose.reprojected = *reprojected;
+    double ssr = 0;
+    for (size_t i = 0; i < pixels.size(); ++i) ssr += (pose.reprojected[i] - pixels[i]).squaredNorm();
+    pose.rms_px = std::sqrt(ssr / pixels.size());
+  }
+  if (estimate->covariance) {
+    pose.has_covariance = true;
+    pose.covariance = *estimate->covariance;
+    pose.pixels_covariance = pose.covariance.quantities;
+    if (options.intrinsics_covariance) {
+      StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, pose.refined.camera_from_target,
+                                                               *options.intrinsics_covariance);
+      if (added.ok()) {
+        pose.has_intrinsics_covariance = true;
+        pose.intrinsics_covariance = *added;
+        pose.covariance.quantities += *added;
+      } else {
+        note += "; intrinsics covariance not propagated: " + added.status().message();
+      }
+    }
+    if (pose.covariance.sigma_estimated) note = "; pixel sigma " + FormatNumber(pose.covariance.sigma_px, 4) + " px estimated" + note;
+    if (pose.has_intrinsics_covariance) note += "; intrinsics covariance included";
+  } else {
+    note = "; no covariance: " + estimate->covariance_error;
+  }
+  if (pose.detection.circles) {
+    note += "; perspective bias of circle centres removed (largest " + FormatNumber(pose.circle_bias_px, 3) + " px)";
+  }
+  pose.status = PoseStatus::kOk;
+  pose.message = pose.detection.message.empty() && note.rfind("; ", 0) == 0 ? note.substr(2)
+                                                                           : pose.detection.message + note;
+  if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
+                                               FormatNumber(pose.refined.chi2_difference, 3) + ")";
+  AttitudeFromRotation(at.rotation, &pose.near_gimbal_limit, kGimbalReportCosine);
+  if (pose.near_gimbal_limit) {
+    pose.message += "; pitch within 1 deg of +-90: azimuth and roll are not separately determined (gimbal limit)";
+  }
+  return pose;
+}
+
+std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_paths,
+                                          const Intrinsics& camera, const PlanarTarget& target,
+                                          const ImagePoseOptions& options) {
+  std::vector<ImagePose> poses(image_paths.size());
+  // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers; images
+  // are taken one at a time, their costs differ by orders of magnitude.
+  internal::ParallelFor(
+      static_cast<int>(image_paths.size()), options.threads,
+      [&, buffers = internal::DecodeBuffers{}](int i) mutable {
+        poses[i] = PoseFromFile(image_paths[i], camera, target, options, &buffers);
+      },
+      options.progress, /*max_block=*/1);
+  return poses;
+}
+
+
+}  // namespace p4pcal

@@ -1,0 +1,257 @@
+#include "p4pcal/vision/render.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/base/io.h"
+
+namespace p4pcal {
+namespace {
+
+// The pattern in target coordinates: reflectance in [0, 1] (0 dark, 1 light, 0.5 outside) and
+// the distance (mm) from (x, y) to the nearest edge of the pattern.
+class Pattern {
+ public:
+  Pattern(const PlanarTarget& target) : target_(target) {
+    if (target.type == TargetType::kCheckerboard) {
+      origin_ = target.points_mm.front();
+      pitch_ = target.points_mm[1](0) - target.points_mm[0](0);
+    } else if (target.type == TargetType::kSquare) {
+      radius_ = MarkerRadiusMm(target);
+      const double a = target.spacing_mm / 2 + 3 * radius_;
+      plate_lo_ = Eigen::Vector2d(-a, -a);
+      plate_hi_ = Eigen::Vector2d(a, a);
+    } else {
+      const double pitch = target.spacing_mm;
+      radius_ = MarkerRadiusMm(target);
+      plate_lo_ = target.points_mm.front();
+      plate_hi_ = plate_lo_;
+      for (const auto& p : target.points_mm) {
+        plate_lo_ = plate_lo_.cwiseMin(p);
+        plate_hi_ = plate_hi_.cwiseMax(p);
+      }
+      plate_lo_ -= Eigen::Vector2d::Constant(pitch);
+      plate_hi_ += Eigen::Vector2d::Constant(pitch);
+    }
+  }
+
+  double Value(const Eigen::Vector2d& x, double* edge_distance) const {
+    if (target_.type == TargetType::kCheckerboard) {
+      // Squares (i, j) span origin + [i, i + 1] x [j, j + 1] pitch: the board is i in [-1, cols - 1],
+      // j in [-1, rows - 1]; one light square of plate around it; background beyond.
+      const Eigen::Vector2d u = (x - origin_) / pitch_;
+      const double fi = std::floor(u(0)), fj = std::floor(u(1));
+      const int cols = target_.cols, rows = target_.rows;
+      // Distance (in pitches, a lower bound outside) from u to the rectangle [lo, hi]'s outline.
+      auto outline = [&](double lo_x, double lo_y, double hi_x, double hi_y) {
+        return std::min({std::abs(u(0) - lo_x), std::abs(u(0) - hi_x), std::abs(u(1) - lo_y), std::abs(u(1) - hi_y)});
+      };
+      const bool board = fi >= -1 && fi <= cols - 1 && fj >= -1 && fj <= rows - 1;
+      const bool plate = fi >= -2 && fi <= cols && fj >= -2 && fj <= rows;
+      const double plate_edge = outline(-2, -2, cols + 1, rows + 1);
+      if (board) {
+        const double du = std::min(u(0) - fi, fi + 1 - u(0)), dv = std::min(u(1) - fj, fj + 1 - u(1));
+        *edge_distance = std::min(du, dv) * pitch_;
+        return (static_cast<long>(fi + fj) % 2 == 0) ? 0.0 : 1.0;
+      }
+      *edge_distance = (plate ? std::min(plate_edge, outline(-1, -1, cols, rows)) : plate_edge) * pitch_;
+      return plate ? 1.0 : 0.5;
+    }
+    const bool inside_plate = (x.array() >= plate_lo_.array()).all() && (x.array() <= plate_hi_.array()).all();
+    double nearest = 1e300;
+    for (const auto& c : target_.points_mm) nearest = std::min(nearest, (x - c).norm());
+    const double plate_edge = std::min((x - plate_lo_).cwiseAbs().minCoeff(), (x - plate_hi_).cwiseAbs().minCoeff());
+    *edge_distance = std::min(std::abs(nearest - radius_), plate_edge);
+    if (!inside_plate) return 0.5;
+    const bool disk = nearest < radius_;
+    if (target_.type == TargetType::kSquare) return disk ? 1.0 : 0.0;
+    return disk ? 0.0 : 1.0;
+  }
+
+ private:
+  const PlanarTarget& target_;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double pitch_ = 1.0, radius_ = 0.0;
+  Eigen::Vector2d plate_lo_ = Eigen::Vector2d::Zero(), plate_hi_ = Eigen::Vector2d::Zero();
+};
+
+}  // namespace
+
+Status RenderOptions::Validate() const {
+  if (supersampling < 1 || supersampling > 64) return Status::Error("supersampling must be in 1..64");
+  if (!(blur_sigma_px >= 0 && blur_sigma_px <= kMaxBlurSigmaPx)) {
+    return Status::Error("blur must be in 0.." + FormatNumber(kMaxBlurSigmaPx) + " px");
+  }
+  if (!(noise_dn >= 0 && noise_dn <= 255)) return Status::Error("noise must be in 0..255 DN");
+  for (double v : {dark_dn, light_dn, background_dn}) {
+    if (!(v >= 0 && v <= 255)) return Status::Error("grey levels must be in 0..255 DN");
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+// Where the ray through an image position meets the target plane.
+class RayToTarget {
+ public:
+  // Undistorted normalized coordinates at pixel corners (u - 1/2, v - 1/2): by Newton on a grid
+  // every kStep pixels, interpolated bilinearly in between and inside pixels. Without
+  // distortion the map is affine and interpolation exact; with it the error grows as kStep^2:
+  // measured against Newton at random points, at most 9e-4 px with kStep = 4 and so ~2.3e-4 px
+  // with 2 for a strongly distorted camera (k1 = -0.21): 100 times below the 0.03 px that
+  // detection is held to.
+  RayToTarget(const Intrinsics& camera, const Pose& camera_from_target)
+      : gw_((camera.width_px + kStep) / kStep + 1), gh_((camera.height_px + kStep) / kStep + 1),
+        grid_(static_cast<size_t>(gw_) * gh_) {
+    for (int j = 0; j < gh_; ++j) {
+      for (int i = 0; i < gw_; ++i) {
+        StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, {i * kStep - 0.5, j * kStep - 0.5});
+        grid_[j * gw_ + i] = k.ok() ? *k : Eigen::Vector2d(NAN, NAN);
+      }
+    }
+    Eigen::Matrix3d hom;
+    hom << camera_from_target.rotation.col(0), camera_from_target.rotation.col(1), camera_from_target.translation_mm;
+    inv_ = hom.inverse();
+  }
+
+  // k at any image position (x, y) (pixel-centre coordinates), interpolated on the grid.
+  Eigen::Vector2d KAt(double x, double y) const {
+    const double gx = std::clamp((x + 0.5) / kStep, 0.0, gw_ - 1.000001);
+    const double gy = std::clamp((y + 0.5) / kStep, 0.0, gh_ - 1.000001);
+    const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+    const double a = gx - i, b = gy - j;
+    return Eigen::Vector2d((1 - a) * (1 - b) * grid_[j * gw_ + i] + a * (1 - b) * grid_[j * gw_ + i + 1] +
+                           (1 - a) * b * grid_[(j + 1) * gw_ + i] + a * b * grid_[(j + 1) * gw_ + i + 1]);
+  }
+  // Target coordinates of a ray: X ~ H^-1 (k, 1) with H = [r1 r2 t]; rays that meet the plane
+  // behind the camera see background.
+  bool TargetPoint(double x, double y, Eigen::Vector2d* X) const {
+    const Eigen::Vector2d k = KAt(x, y);
+    const Eigen::Vector3d p = inv_ * Eigen::Vector3d(k(0), k(1), 1.0);
+    if (!(p(2) > 0) || !p.allFinite()) return false;  // depth along the ray must be positive
+    *X = p.head<2>() / p(2);
+    return true;
+  }
+
+ private:
+  static constexpr int kStep = 2;
+  int gw_, gh_;
+  std::vector<Eigen::Vector2d> grid_;
+  Eigen::Matrix3d inv_;
+};
+
+// The image in DN (float), before blur and noise: each pixel the mean of its supersamples, a
+// whole block or pixel at once where the pattern is uniform over it.
+cv::Mat ShadeDn(const RayToTarget& rays, const Pattern& pattern, const RenderOptions& options, int w, int h) {
+  const auto target_point = [&](double x, double y, Eigen::Vector2d* X) { return rays.TargetPoint(x, y, X); };
+  // Reflectance label (0 dark, 1 light, 0.5 background) to DN; pixels average DN, not labels.
+  auto dn_of = [&](double label) {
+    return label == 0.0 ? options.dark_dn : label == 1.0 ? options.light_dn : options.background_dn;
+  };
+  const int n = options.supersampling;
+  // The value at (x, y) if the pattern is uniform over a square of half-size `half` px around
+  // it: the edge distance exceeds the square's footprint on the target (twice the distance to
+  // its corners, generously). Returns false where it is not uniform.
+  auto uniform = [&](double x, double y, double half, double* value) {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    const bool centre_hits = target_point(x, y, &centre);
+    double footprint = 0;
+    const double dx[4] = {-half, half, -half, half}, dy[4] = {-half, -half, half, half};
+    for (int c = 0; c < 4; ++c) {
+      Eigen::Vector2d corner = Eigen::Vector2d::Zero();
+      if (target_point(x + dx[c], y + dy[c], &corner) != centre_hits) return false;  // the horizon
+      if (centre_hits) footprint = std::max(footprint, 2.0 * (corner - centre).norm());
+    }
+    if (!centre_hits) {
+      *value = options.background_dn;
+      return true;
+    }
+    double edge = 0;
+    *value = dn_of(pattern.Value(centre, &edge));
+    return edge > footprint;
+  };
+  cv::Mat dn(h, w, CV_32F);
+  constexpr int kBlock = 8;  // blocks of pixels that lie wholly on one colour are filled at once
+  for (int by = 0; by < h; by += kBlock) {
+    for (int bx = 0; bx < w; bx += kBlock) {
+      const int bw = std::min(kBlock, w - bx), bh = std::min(kBlock, h - by);
+      double block_value = 0;
+      if (uniform(bx + 0.5 * (bw - 1), by + 0.5 * (bh - 1), 0.5 * std::max(bw, bh), &block_value)) {
+        dn(cv::Rect(bx, by, bw, bh)).setTo(block_value);
+        continue;
+      }
+      for (int v = by; v < by + bh; ++v) {
+        for (int u = bx; u < bx + bw; ++u) {
+          double pixel_value = 0;
+          if (uniform(u, v, 0.5, &pixel_value)) {
+            dn.at<float>(v, u) = static_cast<float>(pixel_value);
+            continue;
+          }
+          double sum = 0;
+          for (int j = 0; j < n; ++j) {
+            for (int i = 0; i < n; ++i) {
+              Eigen::Vector2d X;
+              double unused = 0;
+              sum += target_point(u - 0.5 + (i + 0.5) / n, v - 0.5 + (j + 0.5) / n, &X)
+                         ? dn_of(pattern.Value(X, &unused))
+                         : options.background_dn;
+            }
+          }
+          dn.at<float>(v, u) = static_cast<float>(sum / (n * n));
+        }
+      }
+    }
+  }
+  return dn;
+}
+
+// Optical blur and sensor noise, in place.
+void AddBlurAndNoise(const RenderOptions& options, cv::Mat& dn) {
+  if (options.blur_sigma_px > 0) cv::GaussianBlur(dn, dn, cv::Size(0, 0), options.blur_sigma_px);
+  if (options.noise_dn > 0) {
+    cv::Mat noise(dn.rows, dn.cols, CV_32F);
+    cv::RNG rng(options.seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, options.noise_dn);
+    dn += noise;
+  }
+}
+
+StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const PlanarTarget& target,
+                                        const Pose& camera_from_target, const RenderOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  if (Status s = camera_from_target.Validate(); !s.ok()) return s;
+  if (camera.width_px > 20000 || camera.height_px > 20000) return Status::Error("image too large to render");
+  RenderedImage out;
+  StatusOr<std::vector<Eigen::Vector2d>> truth = ProjectTarget(camera, camera_from_target, target);
+  if (!truth.ok()) return truth.status();
+  out.truth_px = *truth;
+  const int w = camera.width_px, h = camera.height_px;
+  const RayToTarget rays(camera, camera_from_target);
+  const Pattern pattern(target);
+  cv::Mat dn = ShadeDn(rays, pattern, options, w, h);
+  AddBlurAndNoise(options, dn);
+  dn.convertTo(out.image, CV_8U);  // rounds and saturates to 0..255
+  return out;
+}
+
+}  // namespace
+
+StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarget& target,
+                                     const Pose& camera_from_target, const RenderOptions& options) {
+  try {
+    return RenderUnguarded(camera, target, camera_from_target, options);
+  } catch (const std::bad_alloc&) {
+    return Status::Error("out of memory rendering " + std::to_string(camera.width_px) + "x" +
+                         std::to_string(camera.height_px) + " px");
+  } catch (const std::exception& e) {
+    return Status::Error(std::string("cannot render: ") + e.what());
+  }
+}
+
+
+}  // namespace p4pcal
