@@ -13,15 +13,18 @@ set(P4PCAL_BASE_SOURCES
   base/attitude.cc
   base/camera.cc
   base/io.cc
+  base/signals.cc
   base/pose.cc
   base/target.cc
   ${PROJECT_BINARY_DIR}/generated/version.cc)
 # Closed form -> refinement -> sensitivity -> covariance -> EstimatePose.
 set(P4PCAL_ESTIMATORS_SOURCES
   estimators/closed_form.cc
+  estimators/levenberg_marquardt.cc
   estimators/refine.cc
   estimators/sensitivity.cc
   estimators/covariance.cc
+  estimators/estimator_names.cc
   estimators/estimator.cc)
 # Image decoding, detection per target family, render, the pose of an image.
 set(P4PCAL_VISION_SOURCES

@@ -7,9 +7,8 @@
 3. The CLI (tools/), the benchmarks and the Python module include public headers only (tests may
    test a private header, by its path in src/).
 4. No library or CLI file over MAX_FILE_LINES lines, no function body over MAX_FUNCTION_LINES
-   (from the line of its opening brace to that of its closing one), except the files and
-   functions listed in LONG_FILES and LONG_FUNCTIONS with their length at most: lists that may
-   only shrink (a listed one that grew, or fell within the limit and is still listed, fails too).
+   (from the line of its opening brace to that of its closing one). The Python binding (python/)
+   and the tests are not held to these.
 
 Usage: structure_test.py SOURCE_DIR. Exit 0 when every rule holds, else 1 with one line per
 violation naming the file, the line and the rule.
@@ -21,37 +20,6 @@ import sys
 LAYERS = ["base", "estimators", "vision", "calibration", "analysis", "formats"]
 MAX_FILE_LINES = 400
 MAX_FUNCTION_LINES = 60
-# (file, function name): its length when issue 17 left it over the limit. Shrink, never grow.
-LONG_FUNCTIONS = {
-    ("src/analysis/budget.cc", "ComputeBudgetOrThrow"): 89,
-    ("src/analysis/simulate.cc", "SimulateOrThrow"): 91,
-    ("src/calibration/calibrate.cc", "CalibrateOrThrow"): 107,
-    ("src/calibration/projection_uncertainty.cc", "ProjectionUncertaintyGrid"): 69,
-    ("src/calibration/views.cc", "CollectViews"): 71,
-    ("src/estimators/covariance.cc", "ComputePoseCovariance"): 102,
-    ("src/estimators/refine.cc", "LevenbergMarquardt"): 73,
-    ("src/estimators/refine.cc", "RefinePose"): 86,
-    ("src/estimators/refine.cc", "Solve"): 70,
-    ("src/formats/corners_file.cc", "ParseCornersFile"): 72,
-    ("src/formats/target_comparison_report.cc", "TargetComparisonSvg"): 68,
-    ("src/formats/target_spec.cc", "ParseTargetSpec"): 62,
-    ("src/formats/yaml_sections.cc", "ParseTarget"): 63,
-    ("src/vision/detect_files.cc", "DetectTargetInFileOrThrow"): 67,
-    ("src/vision/image_pose.cc", "PoseFromDetection"): 66,
-    ("src/vision/png_gray.cc", "DecodeGrayPng"): 65,
-    ("src/vision/render.cc", "ShadeDn"): 62,
-    ("tools/cmd_budget.cc", "RunBudget"): 70,
-    ("tools/cmd_calibrate.cc", "RunCalibrate"): 148,
-    ("tools/cmd_pose.cc", "RunPose"): 65,
-    ("tools/cmd_render.cc", "RunRender"): 80,
-    ("tools/cmd_simulate.cc", "RunSimulate"): 70,
-}
-# Files issue 17 left over the limit, with their length then. Shrink, never grow.
-LONG_FILES = {
-    "src/base/io.cc": 451,
-    "src/estimators/closed_form.cc": 427,
-}
-
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
@@ -138,10 +106,8 @@ def source_files(root, folders, extensions=(".h", ".cc")):
                     yield os.path.relpath(os.path.join(directory, name), root)
 
 
-def check(root, long_files=None, long_functions=None):
+def check(root):
     """Every violation of the rules in `root`, one line each."""
-    long_files = LONG_FILES if long_files is None else long_files
-    long_functions = LONG_FUNCTIONS if long_functions is None else long_functions
     errors = []
     library = list(source_files(root, ["include/p4pcal", "src"]))
     for path in library:
@@ -176,34 +142,14 @@ def check(root, long_files=None, long_functions=None):
                 layer, is_public = layer_of_include(m.group(1))
                 if layer is not None and not is_public:
                     errors.append(f"{path}:{number}: includes the library's private \"{m.group(1)}\"")
-    seen = set()
     for path in library + list(source_files(root, ["tools"])):
         text = open(os.path.join(root, path), encoding="utf-8").read()
         lines = text.count("\n")
-        allowed_lines = long_files.get(path)
-        if allowed_lines is not None:
-            if lines > allowed_lines:
-                errors.append(f"{path}: grew to {lines} lines (listed at {allowed_lines})")
-            elif lines <= MAX_FILE_LINES:
-                errors.append(f"{path}: {lines} lines now: take it off LONG_FILES")
-        elif lines > MAX_FILE_LINES:
+        if lines > MAX_FILE_LINES:
             errors.append(f"{path}: {lines} lines (at most {MAX_FILE_LINES})")
-        longest = {}  # overloads: the longest of a name counts
         for name, first, length in functions(text):
-            if length > longest.get(name, (0, 0))[1]:
-                longest[name] = (first, length)
-        for name, (first, length) in longest.items():
-            allowed = long_functions.get((path, name))
-            if allowed is not None:
-                seen.add((path, name))
-                if length > allowed:
-                    errors.append(f"{path}:{first}: {name} grew to {length} lines (listed at {allowed})")
-                elif length <= MAX_FUNCTION_LINES:
-                    errors.append(f"{path}:{first}: {name} is {length} lines now: take it off LONG_FUNCTIONS")
-            elif length > MAX_FUNCTION_LINES:
+            if length > MAX_FUNCTION_LINES:
                 errors.append(f"{path}:{first}: {name} is {length} lines (at most {MAX_FUNCTION_LINES})")
-    for path, name in sorted(set(long_functions) - seen):
-        errors.append(f"{path}: {name} is listed in LONG_FUNCTIONS but not found")
     return errors
 
 
@@ -225,7 +171,7 @@ def self_test():
         for path, text in planted.items():
             os.makedirs(os.path.dirname(os.path.join(root, path)), exist_ok=True)
             open(os.path.join(root, path), "w").write(text)
-        errors = check(root, {}, {})
+        errors = check(root)
     missing = [e for e in expected if not any(error.startswith(e + ":") for error in errors)]
     extra = [error for error in errors if not any(error.startswith(e + ":") for e in expected)]
     for e in missing:

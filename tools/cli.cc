@@ -13,6 +13,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/estimators/refine.h"
+#include "p4pcal/formats/design_file.h"
 
 namespace p4pcal::cli {
 
@@ -153,6 +154,20 @@ int FlagParser::PrintHelp() const {
     std::fputs(Help().c_str(), stdout);
   }
   return kExitOk;
+}
+
+StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const std::string& config,
+                                       const std::string& estimators, int* exit_code) {
+  *exit_code = kExitUsage;
+  if (flags.WasSet("config") && config.empty()) return Status::Error("--config: empty file name");
+  *exit_code = kExitFailure;
+  StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(config);
+  if (!design.ok() || !flags.WasSet("estimators")) return design;
+  *exit_code = kExitUsage;
+  StatusOr<std::vector<Estimator>> list = ParseEstimatorList(estimators);
+  if (!list.ok()) return list.status().WithContext("--estimators");
+  design->estimators = *list;
+  return design;
 }
 
 int Fail(const std::string& command, const std::string& message, int code) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/analysis/design.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/vision/detect.h"
 
@@ -71,4 +72,10 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px);
 // 35.2 images/s, 2.5 s left"); null (silent) when stderr is not a terminal. Called from one thread.
 std::function<void(long long done, long long total)> TerminalProgress(const std::string& command,
                                                                       const std::string& noun);
+
+// The design of --config (the built-in seed design without it), with the estimators of
+// --estimators when that flag is set. On error *exit_code says usage (an empty --config, a bad
+// estimator list) or failure (a file that cannot be read).
+StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const std::string& config,
+                                       const std::string& estimators, int* exit_code);
 }  // namespace p4pcal::cli

@@ -9,9 +9,26 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/budget_report.h"
 #include "p4pcal/formats/camera_file.h"
-#include "p4pcal/formats/design_file.h"
 
 namespace p4pcal::cli {
+
+namespace {
+
+// The principal point and focal length errors of the design from the intrinsics covariance in a
+// camera file written by p4pcal calibrate; a sentence saying so.
+StatusOr<std::string> ApplyCalibratedCamera(const std::string& camera_path, SystemDesign* design) {
+  StatusOr<CameraFile> camera = LoadCameraFileWithCalibration(camera_path);
+  if (!camera.ok()) return camera.status();
+  if (!camera->calibration) {
+    return Status::Error(camera_path + ": intrinsics_covariance: missing (write the file with p4pcal calibrate)");
+  }
+  SetIntrinsicErrorsFromCovariance(camera->camera, camera->calibration->FullCovariance(), &design->errors);
+  return "principal point error (" + FormatNumber(design->errors.principal_point_px(0), 3) + ", " +
+         FormatNumber(design->errors.principal_point_px(1), 3) + ") px and focal length error " +
+         FormatNumber(design->errors.focal_length_percent, 3) + " % measured by the calibration in " + camera_path;
+}
+
+}  // namespace
 
 int RunBudget(const std::vector<std::string>& args) {
   std::string config, estimators, csv, output, camera_path;
@@ -36,27 +53,14 @@ int RunBudget(const std::vector<std::string>& args) {
   if (Status s = flags.Parse(args); !s.ok()) return Fail("budget", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
 
-  if (flags.WasSet("config") && config.empty()) return Fail("budget", "--config: empty file name", kExitUsage);
-  StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign())
-                                                 : LoadSystemDesign(config);
-  if (!design.ok()) return Fail("budget", design.status().message(), kExitFailure);
-  if (flags.WasSet("estimators")) {
-    StatusOr<std::vector<Estimator>> list = ParseEstimatorList(estimators);
-    if (!list.ok()) return Fail("budget", "--estimators: " + list.status().message(), kExitUsage);
-    design->estimators = *list;
-  }
-
+  int exit_code = kExitFailure;
+  StatusOr<SystemDesign> design = DesignFromFlags(flags, config, estimators, &exit_code);
+  if (!design.ok()) return Fail("budget", design.status().message(), exit_code);
   std::string measured;
   if (!camera_path.empty()) {
-    StatusOr<CameraFile> camera = LoadCameraFileWithCalibration(camera_path);
-    if (!camera.ok()) return Fail("budget", camera.status().message(), kExitFailure);
-    if (!camera->calibration) {
-      return Fail("budget", camera_path + ": intrinsics_covariance: missing (write the file with p4pcal calibrate)", kExitFailure);
-    }
-    SetIntrinsicErrorsFromCovariance(camera->camera, camera->calibration->FullCovariance(), &design->errors);
-    measured = "principal point error (" + FormatNumber(design->errors.principal_point_px(0), 3) + ", " +
-               FormatNumber(design->errors.principal_point_px(1), 3) + ") px and focal length error " +
-               FormatNumber(design->errors.focal_length_percent, 3) + " % measured by the calibration in " + camera_path;
+    StatusOr<std::string> applied = ApplyCalibratedCamera(camera_path, &*design);
+    if (!applied.ok()) return Fail("budget", applied.status().message(), kExitFailure);
+    measured = *applied;
   }
   std::vector<NamedFile> outputs;
   if (!csv.empty()) outputs.push_back({"--csv", csv});

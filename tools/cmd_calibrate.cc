@@ -79,14 +79,151 @@ void PrintSummary(const Calibration& c) {
   }
 }
 
-}  // namespace
-
-int RunCalibrate(const std::vector<std::string>& args) {
-  std::string target_spec, images, corners, image_size, output, model = "opencv5", fixed, sigma_text = "auto",
-                                                                csv, report, detector = "auto", ros, save_corners;
+// The flags' values, as given.
+struct CalibrateFlags {
+  std::string target_spec, images, corners, image_size, output, model = "opencv5", fixed, sigma_text = "auto", csv,
+      report, detector = "auto", ros, save_corners;
   bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, quiet = false;
   double outlier_sigma = 0;
   int threads = 1;
+  std::vector<std::string> more_images;  // plain arguments after the flags
+
+  bool from_images() const { return !images.empty() || !more_images.empty(); }
+};
+
+void AddFlags(FlagParser* flags, CalibrateFlags* f) {
+  flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
+  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
+  flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
+  flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px");
+  flags->AddString("output", &f->output, "camera file to write, OpenCV FileStorage YAML (required)");
+  flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here");
+  flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3) or opencv8 (+k4 k5 k6, rational)");
+  flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
+  flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
+  flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
+  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6");
+  flags->AddBool("board-warp", &f->warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
+  flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off");
+  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)");
+  flags->AddString("csv", &f->csv, "write one row per view here (angles deg, lengths mm, px)");
+  flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
+  flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
+  flags->AddInt("threads", &f->threads, "worker threads for detection and the solve");
+  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+}
+
+// Which flags go together; a usage error naming them otherwise.
+Status CheckFlagCombination(const CalibrateFlags& f) {
+  if (f.from_images() && !f.corners.empty()) {
+    return Status::Error("--images and --corners exclude each other: give the images, or the corners detected in them");
+  }
+  if (f.target_spec.empty() || f.output.empty() || (!f.from_images() && f.corners.empty())) {
+    return Status::Error("--target, --output and one of --images or --corners are required (see p4pcal calibrate --help)");
+  }
+  if (!f.corners.empty() && f.image_size.empty()) return Status::Error("--corners needs --image-size WIDTHxHEIGHT");
+  if (f.from_images() && !f.image_size.empty()) return Status::Error("--image-size goes with --corners (images carry their size)");
+  return Status::Ok();
+}
+
+Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOptions* detect) {
+  StatusOr<CameraModel> m = ParseCameraModel(f.model);
+  if (!m.ok()) return m.status().WithContext("--model");
+  options->model = *m;
+  options->fix_aspect_ratio = f.fix_aspect;
+  options->fix_principal_point = f.fix_pp;
+  options->zero_tangent = f.zero_tangent;
+  options->fixed = SplitList(f.fixed);
+  options->board_warp = f.warp;
+  options->outlier_sigma = f.outlier_sigma;
+  options->threads = f.threads;
+  if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
+  if (Status s = options->Validate(); !s.ok()) return s;
+  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
+  if (!chessboard.ok()) return chessboard.status().WithContext("--detector");
+  detect->chessboard = *chessboard;
+  return Status::Ok();
+}
+
+// Every output is checked before any work (writable, neither an input nor another output), and
+// all are written together at the end. Creates the report directory.
+Status CheckOutputs(const CalibrateFlags& f, const std::vector<std::string>& image_files) {
+  std::vector<NamedFile> inputs = {{"--target", f.target_spec}, {"--corners", f.corners}};
+  for (const std::string& image : image_files) inputs.push_back({"--images", image});
+  std::vector<NamedFile> outputs = {{"--output", f.output}};
+  if (!f.ros.empty()) outputs.push_back({"--ros", f.ros});
+  if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
+  if (!f.save_corners.empty()) outputs.push_back({"--save-corners", f.save_corners});
+  if (!f.report.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.report, ec);
+    if (ec || !std::filesystem::is_directory(f.report)) {
+      return Status::Error(f.report + ": cannot create the report directory" + (ec ? ": " + ec.message() : std::string()));
+    }
+    for (const char* name : kCalibrationReportFiles) {
+      outputs.push_back({"--report", (std::filesystem::path(f.report) / name).string()});
+    }
+  }
+  if (!f.save_corners.empty()) {
+    for (const std::string& image : image_files) {
+      if (image.find_first_of(" \t\n\r") != std::string::npos) {
+        return Status::Error(image + ": --save-corners: the corners-cache format cannot hold a file name with whitespace");
+      }
+    }
+  }
+  return CheckOutputFiles(inputs, outputs);
+}
+
+// The views, from the images (detected, with their common size) or from the corners file; the
+// views that could not be used are reported on stderr.
+StatusOr<std::vector<CalibrationView>> ReadViews(const CalibrateFlags& f, const std::vector<std::string>& image_files,
+                                                 const PlanarTarget& target, const DetectOptions& detect, int* width,
+                                                 int* height) {
+  std::vector<CalibrationView> views;
+  if (f.from_images()) {
+    StatusOr<CalibrationInput> input =
+        CalibrationViewsFromImages(image_files, target, detect, f.threads, TerminalProgress(kCommand, "images"));
+    if (!input.ok()) return input.status();
+    views = std::move(input->views);
+    *width = input->width_px;
+    *height = input->height_px;
+  } else {
+    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(f.corners, target);
+    if (!read.ok()) return read.status();
+    views = std::move(*read);
+  }
+  for (const CalibrationView& v : views) {
+    if (v.status != "ok") std::fprintf(stderr, "p4pcal calibrate: %s: %s: %s\n", v.name.c_str(), v.status.c_str(), v.message.c_str());
+  }
+  return views;
+}
+
+// Every output file's path and contents.
+std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlags& f, const Calibration& c,
+                                                             const PlanarTarget& target,
+                                                             const std::vector<CalibrationView>& views) {
+  const CameraCalibrationInfo info = c.Info();
+  std::vector<std::pair<std::string, std::string>> files = {{f.output, OpenCvCameraYaml(c.camera, &info)}};
+  if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()));
+  if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));
+  if (!f.save_corners.empty()) {
+    std::vector<CornersFileImage> detected;
+    for (const CalibrationView& v : views) detected.push_back({v.name, v.status == "ok", v});
+    files.emplace_back(f.save_corners, CornersFileText(detected));
+  }
+  if (!f.report.empty()) {
+    for (const ReportFile& file : CalibrationReport(c, target)) {
+      files.emplace_back((std::filesystem::path(f.report) / file.name).string(), file.contents);
+    }
+  }
+  return files;
+}
+
+}  // namespace
+
+int RunCalibrate(const std::vector<std::string>& args) {
+  CalibrateFlags f;
   FlagParser flags(kCommand,
                    "Intrinsic calibration from images of a planar target: Zhang's closed-form start, one\n"
                    "Ceres problem over the intrinsics and every view's pose, and the intrinsics' covariance\n"
@@ -94,139 +231,39 @@ int RunCalibrate(const std::vector<std::string>& args) {
                    "and cv::FileStorage read, with the covariance that `pose` and `budget` carry on.\n"
                    "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
                    "Exit status: 0 calibrated; 1 nothing could be calibrated (reason on stderr); 2 bad flags.");
-  flags.AddString("target", &target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
-  flags.AddString("images", &images, "image file, directory or glob; more may follow as plain arguments");
-  flags.AddString("corners", &corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
-  flags.AddString("image-size", &image_size, "with --corners: WIDTHxHEIGHT of the images, px");
-  flags.AddString("output", &output, "camera file to write, OpenCV FileStorage YAML (required)");
-  flags.AddString("ros", &ros, "also write a ROS camera_info YAML here");
-  flags.AddString("model", &model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3) or opencv8 (+k4 k5 k6, rational)");
-  flags.AddBool("fix-aspect-ratio", &fix_aspect, "hold fy = fx (aspect ratio 1)");
-  flags.AddBool("fix-principal-point", &fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
-  flags.AddBool("zero-tangent", &zero_tangent, "hold p1 = p2 = 0");
-  flags.AddString("fix", &fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6");
-  flags.AddBool("board-warp", &warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
-  flags.AddDouble("outlier-sigma", &outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off");
-  flags.AddString("pixel-sigma", &sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)");
-  flags.AddString("csv", &csv, "write one row per view here (angles deg, lengths mm, px)");
-  flags.AddString("report", &report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
-  flags.AddString("save-corners", &save_corners, "write the detections in mrcal's corners-cache format here");
-  flags.AddInt("threads", &threads, "worker threads for detection and the solve");
-  flags.AddString("detector", &detector, "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags.AddBool("quiet", &quiet, "no summary on stdout");
-  std::vector<std::string> more_images;
-  if (Status s = flags.Parse(args, &more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  AddFlags(&flags, &f);
+  if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
-  const bool from_images = !images.empty() || !more_images.empty();
-  if (from_images && !corners.empty()) {
-    return Fail(kCommand, "--images and --corners exclude each other: give the images, or the corners detected in them",
-                kExitUsage);
-  }
-  if (target_spec.empty() || output.empty() || (!from_images && corners.empty())) {
-    return Fail(kCommand, "--target, --output and one of --images or --corners are required (see p4pcal calibrate --help)",
-                kExitUsage);
-  }
-  if (!corners.empty() && image_size.empty()) return Fail(kCommand, "--corners needs --image-size WIDTHxHEIGHT", kExitUsage);
-  if (from_images && !image_size.empty()) return Fail(kCommand, "--image-size goes with --corners (images carry their size)", kExitUsage);
+  if (Status s = CheckFlagCombination(f); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   CalibrateOptions options;
-  StatusOr<CameraModel> m = ParseCameraModel(model);
-  if (!m.ok()) return Fail(kCommand, "--model: " + m.status().message(), kExitUsage);
-  options.model = *m;
-  options.fix_aspect_ratio = fix_aspect;
-  options.fix_principal_point = fix_pp;
-  options.zero_tangent = zero_tangent;
-  options.fixed = SplitList(fixed);
-  options.board_warp = warp;
-  options.outlier_sigma = outlier_sigma;
-  options.threads = threads;
-  if (Status s = ParsePixelSigma(sigma_text, &options.pixel_sigma_px); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   DetectOptions detect;
-  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(detector);
-  if (!chessboard.ok()) return Fail(kCommand, "--detector: " + chessboard.status().message(), kExitUsage);
-  detect.chessboard = *chessboard;
+  if (Status s = ParseOptions(f, &options, &detect); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   int width = 0, height = 0;
-  if (!image_size.empty()) {
-    if (Status s = ParseImageSize(image_size, &width, &height); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  if (!f.image_size.empty()) {
+    if (Status s = ParseImageSize(f.image_size, &width, &height); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   }
   std::vector<std::string> image_files;
-  if (from_images) {
-    std::vector<std::string> paths = more_images;
-    if (!images.empty()) paths.insert(paths.begin(), images);
+  if (f.from_images()) {
+    std::vector<std::string> paths = f.more_images;
+    if (!f.images.empty()) paths.insert(paths.begin(), f.images);
     StatusOr<std::vector<std::string>> expanded = ExpandImagePaths(paths);
     if (!expanded.ok()) return Fail(kCommand, expanded.status().message(), kExitFailure);
     image_files = std::move(*expanded);
   }
-  // Every output is checked before any work (writable, neither an input nor another output), and
-  // all are written together at the end.
-  std::vector<NamedFile> inputs = {{"--target", target_spec}, {"--corners", corners}};
-  for (const std::string& image : image_files) inputs.push_back({"--images", image});
-  std::vector<NamedFile> outputs = {{"--output", output}};
-  if (!ros.empty()) outputs.push_back({"--ros", ros});
-  if (!csv.empty()) outputs.push_back({"--csv", csv});
-  if (!save_corners.empty()) outputs.push_back({"--save-corners", save_corners});
-  if (!report.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(report, ec);
-    if (ec || !std::filesystem::is_directory(report)) {
-      return Fail(kCommand, report + ": cannot create the report directory" + (ec ? ": " + ec.message() : std::string()),
-                  kExitFailure);
-    }
-    for (const char* name : kCalibrationReportFiles) {
-      outputs.push_back({"--report", (std::filesystem::path(report) / name).string()});
-    }
-  }
-  if (Status s = CheckOutputFiles(inputs, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  StatusOr<PlanarTarget> target = ParseTargetSpec(target_spec);
+  if (Status s = CheckOutputs(f, image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail(kCommand, "--target: " + target.status().message(), kExitUsage);
-
-  std::vector<CalibrationView> views;
-  if (from_images) {
-    for (const std::string& f : image_files) {
-      if (!save_corners.empty() && f.find_first_of(" \t\n\r") != std::string::npos) {
-        return Fail(kCommand, f + ": --save-corners: the corners-cache format cannot hold a file name with whitespace",
-                    kExitFailure);
-      }
-    }
-    StatusOr<CalibrationInput> input =
-        CalibrationViewsFromImages(image_files, *target, detect, threads, TerminalProgress(kCommand, "images"));
-    if (!input.ok()) return Fail(kCommand, input.status().message(), kExitFailure);
-    views = std::move(input->views);
-    width = input->width_px;
-    height = input->height_px;
-  } else {
-    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(corners, *target);
-    if (!read.ok()) return Fail(kCommand, read.status().message(), kExitFailure);
-    views = std::move(*read);
-  }
-  for (const CalibrationView& v : views) {
-    if (v.status != "ok") std::fprintf(stderr, "p4pcal calibrate: %s: %s: %s\n", v.name.c_str(), v.status.c_str(), v.message.c_str());
-  }
-
-  StatusOr<Calibration> c = Calibrate(*target, width, height, views, options);
+  StatusOr<std::vector<CalibrationView>> views = ReadViews(f, image_files, *target, detect, &width, &height);
+  if (!views.ok()) return Fail(kCommand, views.status().message(), kExitFailure);
+  StatusOr<Calibration> c = Calibrate(*target, width, height, *views, options);
   if (!c.ok()) return Fail(kCommand, c.status().message(), kExitFailure);
   for (const CalibratedView& v : c->views) {
     if (v.status == "not_used") std::fprintf(stderr, "p4pcal calibrate: %s: not used: %s\n", v.name.c_str(), v.message.c_str());
   }
-
-  const CameraCalibrationInfo info = c->Info();
-  std::vector<std::pair<std::string, std::string>> files = {{output, OpenCvCameraYaml(c->camera, &info)}};
-  if (!ros.empty()) files.emplace_back(ros, RosCameraInfoYaml(c->camera, std::filesystem::path(output).stem().string()));
-  if (!csv.empty()) files.emplace_back(csv, CalibrationViewsCsv(*c));
-  if (!save_corners.empty()) {
-    std::vector<CornersFileImage> detected;
-    for (const CalibrationView& v : views) {
-      detected.push_back({v.name, v.status == "ok", v});
-    }
-    files.emplace_back(save_corners, CornersFileText(detected));
+  if (Status s = WriteFilesAtomically(OutputFiles(f, *c, *target, *views)); !s.ok()) {
+    return Fail(kCommand, s.message(), kExitFailure);
   }
-  if (!report.empty()) {
-    for (const ReportFile& f : CalibrationReport(*c, *target)) {
-      files.emplace_back((std::filesystem::path(report) / f.name).string(), f.contents);
-    }
-  }
-  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  if (!quiet) PrintSummary(*c);
+  if (!f.quiet) PrintSummary(*c);
   return kExitOk;
 }
 

@@ -111,6 +111,41 @@ void PrintTable(const std::vector<ImagePose>& poses, int succeeded) {
   std::printf("%d of %zu images succeeded (angles and sigmas in deg)\n", succeeded, poses.size());
 }
 
+void AddFlags(FlagParser* flags, PoseFlags* f) {
+  flags->AddString("camera", &f->camera_path, "camera file: OpenCV FileStorage YAML, ROS camera_info YAML or p4pcal YAML (required)");
+  flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
+  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments (required)");
+  flags->AddString("csv", &f->csv, "write one row per image here (angles deg, lengths mm, px)");
+  flags->AddString("output", &f->output, "write YAML with the full 6x6 covariance, points and mirror pose here");
+  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
+  flags->AddDouble("fallback-sigma", &f->fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
+  flags->AddString("estimator", &f->estimator, "refined, closed_form or paper");
+  flags->AddString("intrinsics-covariance", &f->intrinsics_covariance,
+                   "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
+  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddInt("threads", &f->threads, "worker threads (results keep the input order)");
+  flags->AddString("save-overlays", &f->overlays, "directory for overlays: detected, reprojected, residuals magnified");
+  flags->AddDouble("overlay-gain", &f->gain, "residual magnification in overlays");
+  flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+}
+
+// Every output is checked before any work: writable, and neither an input nor another output.
+// Creates the overlay directory.
+Status CheckOutputs(const PoseFlags& f, const std::vector<std::string>& image_files) {
+  std::vector<NamedFile> inputs = {{"--camera", f.camera_path}, {"--target", f.target_spec}};
+  for (const std::string& image : image_files) inputs.push_back({"--images", image});
+  std::vector<NamedFile> output_files;
+  if (!f.csv.empty()) output_files.push_back({"--csv", f.csv});
+  if (!f.output.empty()) output_files.push_back({"--output", f.output});
+  if (Status s = CheckOutputFiles(inputs, output_files); !s.ok()) return s;
+  if (!f.overlays.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.overlays, ec);
+    if (ec) return Status::Error(f.overlays + ": cannot create directory: " + ec.message());
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 int RunPose(const std::vector<std::string>& args) {
@@ -122,21 +157,7 @@ int RunPose(const std::vector<std::string>& args) {
                    "Images: files, directories (sorted) or quoted glob patterns, after --images.\n"
                    "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
                    "Exit status: 0 when at least one image succeeded, 1 when none did.");
-  flags.AddString("camera", &f.camera_path, "camera file: OpenCV FileStorage YAML, ROS camera_info YAML or p4pcal YAML (required)");
-  flags.AddString("target", &f.target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
-  flags.AddString("images", &f.images, "image file, directory or glob; more may follow as plain arguments (required)");
-  flags.AddString("csv", &f.csv, "write one row per image here (angles deg, lengths mm, px)");
-  flags.AddString("output", &f.output, "write YAML with the full 6x6 covariance, points and mirror pose here");
-  flags.AddString("pixel-sigma", &f.sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
-  flags.AddDouble("fallback-sigma", &f.fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
-  flags.AddString("estimator", &f.estimator, "refined, closed_form or paper");
-  flags.AddString("intrinsics-covariance", &f.intrinsics_covariance,
-                  "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
-  flags.AddString("detector", &f.detector, "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags.AddInt("threads", &f.threads, "worker threads (results keep the input order)");
-  flags.AddString("save-overlays", &f.overlays, "directory for overlays: detected, reprojected, residuals magnified");
-  flags.AddDouble("overlay-gain", &f.gain, "residual magnification in overlays");
-  flags.AddBool("quiet", &f.quiet, "no summary on stdout");
+  AddFlags(&flags, &f);
   if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   if (f.camera_path.empty() || f.target_spec.empty() || (f.images.empty() && f.more_images.empty())) {
@@ -155,18 +176,7 @@ int RunPose(const std::vector<std::string>& args) {
   if (!f.images.empty()) paths.insert(paths.begin(), f.images);
   StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
   if (!files.ok()) return Fail("pose", files.status().message(), kExitFailure);
-  // Every output is checked before any work: writable, and neither an input nor another output.
-  std::vector<NamedFile> inputs = {{"--camera", f.camera_path}, {"--target", f.target_spec}};
-  for (const std::string& image : *files) inputs.push_back({"--images", image});
-  std::vector<NamedFile> output_files;
-  if (!f.csv.empty()) output_files.push_back({"--csv", f.csv});
-  if (!f.output.empty()) output_files.push_back({"--output", f.output});
-  if (Status s = CheckOutputFiles(inputs, output_files); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  if (!f.overlays.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(f.overlays, ec);
-    if (ec) return Fail("pose", f.overlays + ": cannot create directory: " + ec.message(), kExitFailure);
-  }
+  if (Status s = CheckOutputs(f, *files); !s.ok()) return Fail("pose", s.message(), kExitFailure);
   options.progress = TerminalProgress("pose", "images");
   const std::vector<ImagePose> poses = EstimateImagePoses(*files, camera_file->camera, *target, options);
 

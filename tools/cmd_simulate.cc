@@ -9,10 +9,34 @@
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/io.h"
-#include "p4pcal/formats/design_file.h"
 #include "p4pcal/formats/simulation_report.h"
 
 namespace p4pcal::cli {
+
+namespace {
+
+// The rows as a table on stdout: angles in deg.
+void PrintRows(const std::vector<SimulationRow>& rows) {
+  std::printf("%-12s %-22s %-16s %7s %-8s %12s %12s %12s %12s\n", "estimator", "attitude (deg)",
+              "source", "trials", "quantity", "predicted", "mc_mean", "mc_std", "mc_max_abs");
+  for (const SimulationRow& r : rows) {
+    char attitude[64];
+    std::snprintf(attitude, sizeof(attitude), "(%g, %g, %g)", DegFromRad(r.attitude.azimuth_rad),
+                  DegFromRad(r.attitude.pitch_rad), DegFromRad(r.attitude.roll_rad));
+    const char* names[3] = {"azimuth", "pitch", "roll"};
+    for (int q = 0; q < 3; ++q) {
+      std::printf("%-12s %-22s %-16s %7d %-8s %12.6f %12.6f %12.6f %12.6f\n",
+                  EstimatorName(r.estimator), attitude, BudgetSourceName(r.source), r.trials,
+                  names[q], DegFromRad(r.predicted(q)), DegFromRad(r.mean(q)),
+                  DegFromRad(r.std_dev(q)), DegFromRad(r.max_abs(q)));
+    }
+    if (r.failures > 0) {
+      std::printf("  note: %d trials failed to estimate and are excluded\n", r.failures);
+    }
+  }
+}
+
+}  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
   std::string config, estimators, noise_model = "gaussian", csv;
@@ -48,15 +72,9 @@ int RunSimulate(const std::vector<std::string>& args) {
       return Fail("simulate", s.message(), kExitFailure);
     }
   }
-  if (flags.WasSet("config") && config.empty()) return Fail("simulate", "--config: empty file name", kExitUsage);
-  StatusOr<SystemDesign> design =
-      config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(config);
-  if (!design.ok()) return Fail("simulate", design.status().message(), kExitFailure);
-  if (flags.WasSet("estimators")) {
-    StatusOr<std::vector<Estimator>> list = ParseEstimatorList(estimators);
-    if (!list.ok()) return Fail("simulate", "--estimators: " + list.status().message(), kExitUsage);
-    design->estimators = *list;
-  }
+  int exit_code = kExitFailure;
+  StatusOr<SystemDesign> design = DesignFromFlags(flags, config, estimators, &exit_code);
+  if (!design.ok()) return Fail("simulate", design.status().message(), exit_code);
   options.progress = TerminalProgress("simulate", "trials");
   StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, options);
   if (!rows.ok()) return Fail("simulate", rows.status().message(), kExitFailure);
@@ -65,23 +83,7 @@ int RunSimulate(const std::vector<std::string>& args) {
       return Fail("simulate", s.message(), kExitFailure);
     }
   }
-  std::printf("%-12s %-22s %-16s %7s %-8s %12s %12s %12s %12s\n", "estimator", "attitude (deg)",
-              "source", "trials", "quantity", "predicted", "mc_mean", "mc_std", "mc_max_abs");
-  for (const SimulationRow& r : *rows) {
-    char attitude[64];
-    std::snprintf(attitude, sizeof(attitude), "(%g, %g, %g)", DegFromRad(r.attitude.azimuth_rad),
-                  DegFromRad(r.attitude.pitch_rad), DegFromRad(r.attitude.roll_rad));
-    const char* names[3] = {"azimuth", "pitch", "roll"};
-    for (int q = 0; q < 3; ++q) {
-      std::printf("%-12s %-22s %-16s %7d %-8s %12.6f %12.6f %12.6f %12.6f\n",
-                  EstimatorName(r.estimator), attitude, BudgetSourceName(r.source), r.trials,
-                  names[q], DegFromRad(r.predicted(q)), DegFromRad(r.mean(q)),
-                  DegFromRad(r.std_dev(q)), DegFromRad(r.max_abs(q)));
-    }
-    if (r.failures > 0) {
-      std::printf("  note: %d trials failed to estimate and are excluded\n", r.failures);
-    }
-  }
+  PrintRows(*rows);
   return kExitOk;
 }
 

@@ -8,6 +8,7 @@
 
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/estimators/estimator.h"
 #include "p4pcal/estimators/sensitivity.h"
 
 namespace p4pcal {
@@ -87,18 +88,12 @@ const BudgetTerm& Budget::term(BudgetSource source) const {
 
 namespace {
 
-StatusOr<Budget> ComputeBudgetOrThrow(Estimator estimator, const Intrinsics& camera,
-                               const PlanarTarget& target, const Pose& camera_from_target,
-                               const ErrorSources& errors) {
-  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
-  if (Status s = errors.Validate(); !s.ok()) return s.WithContext("error sources");
-  StatusOr<std::vector<Eigen::Vector2d>> normalized =
-      NormalizedTargetImage(camera_from_target, target);
-  if (!normalized.ok()) return normalized.status();
+// The pixels of the target's normalized image; an error when a point images outside the sensor
+// (OpenCV's convention: [-0.5, size - 0.5]): a budget for points the camera does not see is none.
+StatusOr<std::vector<Eigen::Vector2d>> VisiblePixels(const Intrinsics& camera,
+                                                     const std::vector<Eigen::Vector2d>& normalized) {
   std::vector<Eigen::Vector2d> pixels;
-  for (const Eigen::Vector2d& k : *normalized) pixels.push_back(PixelFromNormalized(camera, k));
-  // A budget for points the camera does not see is no budget: every point must image inside the
-  // sensor (OpenCV's convention: [-0.5, size - 0.5]).
+  for (const Eigen::Vector2d& k : normalized) pixels.push_back(PixelFromNormalized(camera, k));
   for (size_t i = 0; i < pixels.size(); ++i) {
     const Eigen::Vector2d& p = pixels[i];
     if (!(p(0) >= -0.5 && p(1) >= -0.5 && p(0) <= camera.width_px - 0.5 && p(1) <= camera.height_px - 0.5)) {
@@ -107,48 +102,91 @@ StatusOr<Budget> ComputeBudgetOrThrow(Estimator estimator, const Intrinsics& cam
                            std::to_string(camera.height_px) + " image");
     }
   }
-  StatusOr<Matrix6Xd> sensitivity = PoseSensitivity(estimator, camera, target, pixels);
-  if (!sensitivity.ok()) return sensitivity.status();
-  const Matrix6Xd& s = *sensitivity;
+  return pixels;
+}
 
-  const int n = target.size();
+// How each error source moves the pixels (2n rows): image noise, one parameter per coordinate;
+// distortion, its one fraction; principal point, (dcx, dcy); focal length, (dfx, dfy); target
+// points, one per target coordinate (seed eq. 20: dk = dX / Tz, taken to pixels through the
+// camera model at k_i).
+struct PixelShifts {
+  std::vector<Eigen::Triplet<double>> noise, distortion, principal_point, focal, target;
+};
+
+PixelShifts ShiftsOfErrors(const Intrinsics& camera, const ErrorSources& errors,
+                           const std::vector<Eigen::Vector2d>& pixels, const std::vector<Eigen::Vector2d>& normalized,
+                           double depth_mm) {
   const Eigen::Vector2d principal_point(camera.cx_px, camera.cy_px);
   const double distortion = errors.distortion_percent / 100.0;
   const double focal = errors.focal_length_percent / 100.0;
-  const double depth_mm = camera_from_target.translation_mm(2);
-  // Parameters: image noise, one per coordinate; distortion, its one fraction; principal
-  // point, (dcx, dcy); focal length, (dfx, dfy); target points, one per target coordinate.
-  std::vector<Eigen::Triplet<double>> noise, distortion_shift, principal_point_shift, focal_shift, target_shift;
-  for (int i = 0; i < n; ++i) {
+  PixelShifts shifts;
+  for (size_t i = 0; i < pixels.size(); ++i) {
     const Eigen::Vector2d from_center = pixels[i] - principal_point;
-    // Seed eq. 20: dk = dX / Tz, taken to pixels through the camera model at k_i.
     const Eigen::Matrix2d target_block =
-        PixelFromNormalizedJacobian(camera, (*normalized)[i]) * (errors.target_points_mm / depth_mm);
+        PixelFromNormalizedJacobian(camera, normalized[i]) * (errors.target_points_mm / depth_mm);
     for (int axis = 0; axis < 2; ++axis) {
-      const int row = 2 * i + axis;
-      noise.emplace_back(row, row, errors.image_noise_px);
-      distortion_shift.emplace_back(row, 0, distortion * from_center(axis));
-      principal_point_shift.emplace_back(row, axis, -errors.principal_point_px(axis));
-      focal_shift.emplace_back(row, axis, -focal * from_center(axis));
-      for (int c = 0; c < 2; ++c) target_shift.emplace_back(row, 2 * i + c, target_block(axis, c));
+      const int row = 2 * static_cast<int>(i) + axis;
+      shifts.noise.emplace_back(row, row, errors.image_noise_px);
+      shifts.distortion.emplace_back(row, 0, distortion * from_center(axis));
+      shifts.principal_point.emplace_back(row, axis, -errors.principal_point_px(axis));
+      shifts.focal.emplace_back(row, axis, -focal * from_center(axis));
+      for (int c = 0; c < 2; ++c) shifts.target.emplace_back(row, 2 * static_cast<int>(i) + c, target_block(axis, c));
     }
   }
-  auto sparse = [&](int cols, const std::vector<Eigen::Triplet<double>>& entries) {
-    Eigen::SparseMatrix<double> m(2 * n, cols);
-    m.setFromTriplets(entries.begin(), entries.end());
-    return m;
-  };
+  return shifts;
+}
 
+Eigen::SparseMatrix<double> Sparse(int rows, int cols, const std::vector<Eigen::Triplet<double>>& entries) {
+  Eigen::SparseMatrix<double> m(rows, cols);
+  m.setFromTriplets(entries.begin(), entries.end());
+  return m;
+}
+
+// The total of the independent sources (seed eq. 22: root sum of squares; worst case: sum); an
+// error when any term is not finite.
+Status AddTotal(std::vector<BudgetTerm>* terms) {
+  BudgetTerm total;
+  total.source = BudgetSource::kTotal;
+  for (const BudgetTerm& term : *terms) {
+    if (term.source == BudgetSource::kTargetPointsSeed) continue;  // not a sixth source
+    total.first_order += term.first_order.cwiseAbs2();
+    total.worst_case += term.worst_case;
+  }
+  total.first_order = total.first_order.cwiseSqrt();
+  terms->push_back(total);
+  for (const BudgetTerm& term : *terms) {
+    if (!term.first_order.allFinite() || !term.worst_case.allFinite()) {
+      return Status::Error(std::string("the ") + BudgetSourceName(term.source) +
+                           " term is not finite: the error sizes are beyond any first-order budget");
+    }
+  }
+  return Status::Ok();
+}
+
+StatusOr<Budget> ComputeBudgetOrThrow(Estimator estimator, const Intrinsics& camera,
+                               const PlanarTarget& target, const Pose& camera_from_target,
+                               const ErrorSources& errors) {
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  if (Status s = errors.Validate(); !s.ok()) return s.WithContext("error sources");
+  StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedTargetImage(camera_from_target, target);
+  if (!normalized.ok()) return normalized.status();
+  StatusOr<std::vector<Eigen::Vector2d>> pixels = VisiblePixels(camera, *normalized);
+  if (!pixels.ok()) return pixels.status();
+  StatusOr<Matrix6Xd> sensitivity = PoseSensitivity(estimator, camera, target, *pixels);
+  if (!sensitivity.ok()) return sensitivity.status();
+  const Matrix6Xd& s = *sensitivity;
+  const int n = target.size();
+  const PixelShifts shifts = ShiftsOfErrors(camera, errors, *pixels, *normalized, camera_from_target.translation_mm(2));
   Budget budget;
   budget.estimator = estimator;
   budget.n_points = n;
   budget.nominal_attitude = AttitudeFromRotation(camera_from_target.rotation);
   budget.nominal_translation_mm = camera_from_target.translation_mm;
   budget.terms = {
-      Term(BudgetSource::kImageNoise, s, sparse(2 * n, noise)),
-      Term(BudgetSource::kDistortion, s, sparse(1, distortion_shift)),
-      Term(BudgetSource::kPrincipalPoint, s, sparse(2, principal_point_shift)),
-      Term(BudgetSource::kFocalLength, s, sparse(2, focal_shift)),
+      Term(BudgetSource::kImageNoise, s, Sparse(2 * n, 2 * n, shifts.noise)),
+      Term(BudgetSource::kDistortion, s, Sparse(2 * n, 1, shifts.distortion)),
+      Term(BudgetSource::kPrincipalPoint, s, Sparse(2 * n, 2, shifts.principal_point)),
+      Term(BudgetSource::kFocalLength, s, Sparse(2 * n, 2, shifts.focal)),
   };
   if (estimator == Estimator::kRefined) {
     // Exact: the residuals' own dependence on the target coordinates.
@@ -156,26 +194,12 @@ StatusOr<Budget> ComputeBudgetOrThrow(Estimator estimator, const Intrinsics& cam
     if (!lin.ok()) return lin.status();
     std::vector<Eigen::Triplet<double>> target_noise;
     for (int row = 0; row < 2 * n; ++row) target_noise.emplace_back(row, row, errors.target_points_mm);
-    budget.terms.push_back(Term(BudgetSource::kTargetPoints, lin->target_points, sparse(2 * n, target_noise)));
-    budget.terms.push_back(Term(BudgetSource::kTargetPointsSeed, s, sparse(2 * n, target_shift)));
+    budget.terms.push_back(Term(BudgetSource::kTargetPoints, lin->target_points, Sparse(2 * n, 2 * n, target_noise)));
+    budget.terms.push_back(Term(BudgetSource::kTargetPointsSeed, s, Sparse(2 * n, 2 * n, shifts.target)));
   } else {
-    budget.terms.push_back(Term(BudgetSource::kTargetPoints, s, sparse(2 * n, target_shift)));
+    budget.terms.push_back(Term(BudgetSource::kTargetPoints, s, Sparse(2 * n, 2 * n, shifts.target)));
   }
-  BudgetTerm total;
-  total.source = BudgetSource::kTotal;
-  for (const BudgetTerm& term : budget.terms) {
-    if (term.source == BudgetSource::kTargetPointsSeed) continue;  // not a sixth source
-    total.first_order += term.first_order.cwiseAbs2();
-    total.worst_case += term.worst_case;
-  }
-  total.first_order = total.first_order.cwiseSqrt();  // seed eq. 22
-  budget.terms.push_back(total);
-  for (const BudgetTerm& term : budget.terms) {
-    if (!term.first_order.allFinite() || !term.worst_case.allFinite()) {
-      return Status::Error(std::string("the ") + BudgetSourceName(term.source) +
-                           " term is not finite: the error sizes are beyond any first-order budget");
-    }
-  }
+  if (Status status = AddTotal(&budget.terms); !status.ok()) return status;
   return budget;
 }
 

@@ -7,6 +7,7 @@
 
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/estimators/estimator.h"
 #include "base/parallel.h"
 
 namespace p4pcal {
@@ -215,23 +216,9 @@ struct RunningMoments {
 
 namespace {
 
-StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
-                                              const SimulateOptions& options) {
-  if (Status s = options.Validate(); !s.ok()) return s;
-  std::vector<BudgetSource> sources = options.sources;
-  if (sources.empty()) {
-    sources = {BudgetSource::kImageNoise,     BudgetSource::kDistortion,
-               BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
-               BudgetSource::kTargetPoints,   BudgetSource::kTotal};
-  }
-  // The target estimated against is the same in every trial: its geometry is checked once.
-  if (Status s = CheckTargetGeometry(design.target); !s.ok()) return s.WithContext("target");
-  // Every row and its prediction first; then all trials of all rows as one sequence, so that the
-  // threads start once per chunk of that sequence, not once per row (a thread's start and its
-  // cold caches cost a tenth of a row of 2000 closed-form trials on two threads).
-  std::vector<SimulationRow> rows;
-  std::vector<RowTrials> row_trials;
-  long long total_trials = 0;
+// Every row with its prediction, and where its trials start in the one sequence of all trials.
+Status PlanRows(const SystemDesign& design, const SimulateOptions& options, const std::vector<BudgetSource>& sources,
+                std::vector<SimulationRow>* rows, std::vector<RowTrials>* row_trials, long long* total_trials) {
   for (size_t a = 0; a < design.attitudes.size(); ++a) {
     const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
     Vector6d truth_q;
@@ -253,20 +240,25 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
         row.source = source;
         row.predicted = budget->term(source).first_order;
         row.trials = TrialCount(source, options);
-        rows.push_back(row);
+        rows->push_back(row);
         const uint64_t row_seed = SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16));
-        row_trials.push_back({truth, truth_q, estimator_options, source, row_seed, total_trials});
-        total_trials += row.trials;
+        row_trials->push_back({truth, truth_q, estimator_options, source, row_seed, *total_trials});
+        *total_trials += row.trials;
       }
     }
   }
+  return Status::Ok();
+}
+
+// All trials of all rows; failures and maxima into the rows, the moments into *moments.
+void RunTrials(const SystemDesign& design, const SimulateOptions& options, const std::vector<RowTrials>& row_trials,
+               long long total_trials, std::vector<SimulationRow>* rows, std::vector<RunningMoments>* moments) {
   // In chunks of a fixed size, each run on the threads and reduced in trial order: bounded
   // memory, and the same numbers whatever the thread count.
   constexpr long long kChunk = 65536;
   std::vector<Vector6d> errors(static_cast<size_t>(std::min(kChunk, total_trials)));
   std::vector<char> ok(errors.size(), 0);
-  std::vector<RunningMoments> moments(rows.size());
-  size_t reduce_row = 0;
+    size_t reduce_row = 0;
   for (long long chunk = 0; chunk < total_trials; chunk += kChunk) {
     const int size = static_cast<int>(std::min(kChunk, total_trials - chunk));
     // Everything a trial reads by value, outputs by raw pointer: a worker reading the caller's
@@ -290,16 +282,38 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
           if (options.progress) options.progress(chunk + done, total_trials);
         });
     for (int i = 0; i < size; ++i) {
-      while (chunk + i >= row_trials[reduce_row].first + rows[reduce_row].trials) ++reduce_row;
-      SimulationRow& row = rows[reduce_row];
+      while (chunk + i >= row_trials[reduce_row].first + (*rows)[reduce_row].trials) ++reduce_row;
+      SimulationRow& row = (*rows)[reduce_row];
       if (!ok[i]) {
         ++row.failures;
         continue;
       }
-      moments[reduce_row].Add(errors[i]);
+      (*moments)[reduce_row].Add(errors[i]);
       row.max_abs = row.max_abs.cwiseMax(errors[i].cwiseAbs());
     }
   }
+}
+
+StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
+                                              const SimulateOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  std::vector<BudgetSource> sources = options.sources;
+  if (sources.empty()) {
+    sources = {BudgetSource::kImageNoise,     BudgetSource::kDistortion,
+               BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
+               BudgetSource::kTargetPoints,   BudgetSource::kTotal};
+  }
+  // The target estimated against is the same in every trial: its geometry is checked once.
+  if (Status s = CheckTargetGeometry(design.target); !s.ok()) return s.WithContext("target");
+  // Every row and its prediction first; then all trials of all rows as one sequence, so that the
+  // threads start once per chunk of that sequence, not once per row (a thread's start and its
+  // cold caches cost a tenth of a row of 2000 closed-form trials on two threads).
+  std::vector<SimulationRow> rows;
+  std::vector<RowTrials> row_trials;
+  long long total_trials = 0;
+  if (Status s = PlanRows(design, options, sources, &rows, &row_trials, &total_trials); !s.ok()) return s;
+  std::vector<RunningMoments> moments(rows.size());
+  RunTrials(design, options, row_trials, total_trials, &rows, &moments);
   for (size_t r = 0; r < rows.size(); ++r) {
     if (moments[r].count == 0) continue;
     rows[r].mean = moments[r].mean;

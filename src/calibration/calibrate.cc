@@ -94,22 +94,107 @@ Eigen::VectorXd Calibration::StdDev() const {
 
 namespace {
 
-StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px, int height_px,
-                                const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
+Status CheckCalibrationInputs(const PlanarTarget& target, int width_px, int height_px,
+                              const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = CheckImageSize(width_px, height_px); !s.ok()) return s;
   if (Status s = CheckPointsInImage(views, width_px, height_px); !s.ok()) return s;
-  using Clock = std::chrono::steady_clock;
-  const Clock::time_point started = Clock::now();
-  auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
   if (target.size() < 4) return Status::Error("the target has fewer than 4 points");
   for (int i = 0; i < target.size(); ++i) {
     if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
   }
+  return Status::Ok();
+}
+
+// Fewer than 3 usable views: the error, with the first reason a view was not used.
+Status TooFewViews(const std::vector<CalibratedView>& listed, int usable, size_t given) {
+  std::string why;
+  for (const CalibratedView& v : listed) {
+    if (!v.used && v.status == "not_used") {
+      why = " (" + v.name + ": " + v.message + ")";
+      break;
+    }
+  }
+  return Status::Error("only " + std::to_string(usable) + " usable view" + (usable == 1 ? "" : "s") + " of " +
+                       std::to_string(given) + ": calibration needs at least 3" + why);
+}
+
+// The solve from the start: the rational model in two stages, then the warp, then the outlier
+// passes.
+Status SolveFromStart(const CalibrateOptions& options, Problem* problem, Calibration* result) {
+  auto solve = [&](const std::vector<bool>& free) -> Status {
+    const SolveSummary s = Solve(problem, free, options.max_iterations, options.threads);
+    result->iterations += s.iterations;
+    if (!s.usable) return Status::Error("the solver failed: " + s.message);
+    return Status::Ok();
+  };
+  if (options.model == CameraModel::kOpenCv8) {
+    std::vector<bool> stage = problem->free;
+    for (int i = 8; i < kIntr; ++i) stage[i] = false;
+    if (Status s = solve(stage); !s.ok()) return s;
+  }
+  if (Status s = solve(problem->free); !s.ok()) return s;
+  if (options.board_warp) {
+    result->rms_without_warp_px = std::sqrt(SquaredSum(ResidualNorms(*problem)) / problem->NumPoints());
+    problem->board_warp = true;
+    if (Status s = solve(problem->free); !s.ok()) return s;
+  }
+  if (options.outlier_sigma <= 0) return Status::Ok();
+  const int n_global = problem->FreeIntrinsics() + (problem->board_warp ? kWarp : 0);
+  return RejectOutliers(options, n_global, problem, result, [&] { return solve(problem->free); });
+}
+
+// The uncertainty at the solution: sigma (given or estimated), the intrinsics' and every view's
+// covariance, the camera, and the projection-uncertainty grids at the range and at infinity.
+Status FillUncertainty(const CalibrateOptions& options, const Problem& problem, int width_px, int height_px,
+                       Calibration* result) {
+  StatusOr<Normal> normal = BuildNormal(problem);
+  if (!normal.ok()) return normal.status();
+  const int n_global = problem.FreeIntrinsics() + (problem.board_warp ? kWarp : 0);
+  result->n_points = problem.NumPoints();
+  result->n_parameters = n_global + kPose * static_cast<int>(problem.points.size());
+  result->degrees_of_freedom = 2 * result->n_points - result->n_parameters;
+  if (options.pixel_sigma_px > 0) {
+    result->sigma_px = options.pixel_sigma_px;
+  } else {
+    if (result->degrees_of_freedom <= 0) {
+      return Status::Error("cannot estimate the pixel sigma: " + std::to_string(result->degrees_of_freedom) +
+                           " degrees of freedom (give a pixel sigma or more views)");
+    }
+    result->sigma_px = std::sqrt(normal->ssr / result->degrees_of_freedom);  // ssr whitened
+    result->sigma_estimated = true;
+  }
+  const double s2 = result->sigma_px * result->sigma_px;
+  FillCovariance(problem, *normal, s2, result);
+  result->camera = problem.Camera(width_px, height_px);
+  if (Status s = result->camera.Validate(); !s.ok()) {
+    return Status::Error("the calibrated camera is not a camera: " + s.message() +
+                         " (are the points in pixels, of images of this size?)");
+  }
+  result->board_warp_mm = Eigen::Vector2d(problem.warp[0], problem.warp[1]);
+  FillViews(problem, *normal, s2, result);
+  std::vector<double> ranges;
+  for (const CalibratedView& v : result->views) {
+    if (v.used) ranges.push_back(v.camera_from_target.translation_mm.norm());
+  }
+  const double range = options.uncertainty_range_mm > 0 ? options.uncertainty_range_mm : Median(ranges);
+  for (double r : {range, std::numeric_limits<double>::infinity()}) {
+    result->projection_uncertainty.push_back(ProjectionUncertaintyGrid(
+        problem, *normal, result->camera, result->sigma_px, r, options.uncertainty_grid_cols,
+        options.uncertainty_grid_rows));
+  }
+  return Status::Ok();
+}
+
+StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px, int height_px,
+                                const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
+  if (Status s = CheckCalibrationInputs(target, width_px, height_px, views, options); !s.ok()) return s;
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
   Calibration result;
   result.model = options.model;
   result.parameters = ModelParameters(options.model);
-
   Problem problem;
   problem.free = FreeParameters(options);
   problem.fix_aspect = options.fix_aspect_ratio;
@@ -117,88 +202,15 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
     return Status::Error(std::string("every parameter of the ") + CameraModelName(options.model) +
                          " model is held fixed: nothing to calibrate");
   }
-
   const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, &problem, &result.views);
   const int usable = static_cast<int>(problem.points.size());
-  if (usable < 3) {
-    std::string why;
-    for (const CalibratedView& v : result.views) {
-      if (!v.used && v.status == "not_used") {
-        why = " (" + v.name + ": " + v.message + ")";
-        break;
-      }
-    }
-    return Status::Error("only " + std::to_string(usable) + " usable view" + (usable == 1 ? "" : "s") +
-                         " of " + std::to_string(views.size()) + ": calibration needs at least 3" + why);
-  }
+  if (usable < 3) return TooFewViews(result.views, usable, views.size());
   problem.poses.resize(usable);
-
   if (Status s = ChooseStart(options, homographies, width_px, height_px, &problem, &result.start); !s.ok()) return s;
-
-  // The solve: the rational model in two stages, then the warp, then the outlier passes.
-  auto solve = [&](const std::vector<bool>& free) -> Status {
-    const SolveSummary s = Solve(&problem, free, options.max_iterations, options.threads);
-    result.iterations += s.iterations;
-    if (!s.usable) return Status::Error("the solver failed: " + s.message);
-    return Status::Ok();
-  };
-  if (options.model == CameraModel::kOpenCv8) {
-    std::vector<bool> stage = problem.free;
-    for (int i = 8; i < kIntr; ++i) stage[i] = false;
-    if (Status s = solve(stage); !s.ok()) return s;
-  }
-  if (Status s = solve(problem.free); !s.ok()) return s;
-  if (options.board_warp) {
-    result.rms_without_warp_px = std::sqrt(SquaredSum(ResidualNorms(problem)) / problem.NumPoints());
-    problem.board_warp = true;
-    if (Status s = solve(problem.free); !s.ok()) return s;
-  }
-  const int n_global = problem.FreeIntrinsics() + (problem.board_warp ? kWarp : 0);
-  if (options.outlier_sigma > 0) {
-    if (Status s = RejectOutliers(options, n_global, &problem, &result, [&] { return solve(problem.free); }); !s.ok()) {
-      return s;
-    }
-  }
-
-  // The uncertainty.
+  if (Status s = SolveFromStart(options, &problem, &result); !s.ok()) return s;
   result.solve_seconds = seconds(started);
   const Clock::time_point uncertainty_started = Clock::now();
-  StatusOr<Normal> normal = BuildNormal(problem);
-  if (!normal.ok()) return normal.status();
-  result.n_points = problem.NumPoints();
-  result.n_parameters = n_global + kPose * static_cast<int>(problem.points.size());
-  result.degrees_of_freedom = 2 * result.n_points - result.n_parameters;
-  const double ssr = normal->ssr;  // whitened
-  if (options.pixel_sigma_px > 0) {
-    result.sigma_px = options.pixel_sigma_px;
-  } else {
-    if (result.degrees_of_freedom <= 0) {
-      return Status::Error("cannot estimate the pixel sigma: " + std::to_string(result.degrees_of_freedom) +
-                           " degrees of freedom (give a pixel sigma or more views)");
-    }
-    result.sigma_px = std::sqrt(ssr / result.degrees_of_freedom);
-    result.sigma_estimated = true;
-  }
-  const double s2 = result.sigma_px * result.sigma_px;
-  FillCovariance(problem, *normal, s2, &result);
-  result.camera = problem.Camera(width_px, height_px);
-  if (Status s = result.camera.Validate(); !s.ok()) {
-    return Status::Error("the calibrated camera is not a camera: " + s.message() +
-                         " (are the points in pixels, of images of this size?)");
-  }
-  result.board_warp_mm = Eigen::Vector2d(problem.warp[0], problem.warp[1]);
-  FillViews(problem, *normal, s2, &result);
-  std::vector<double> ranges;
-  for (const CalibratedView& v : result.views) {
-    if (v.used) ranges.push_back(v.camera_from_target.translation_mm.norm());
-  }
-
-  const double range = options.uncertainty_range_mm > 0 ? options.uncertainty_range_mm : Median(ranges);
-  for (double r : {range, std::numeric_limits<double>::infinity()}) {
-    result.projection_uncertainty.push_back(ProjectionUncertaintyGrid(
-        problem, *normal, result.camera, result.sigma_px, r, options.uncertainty_grid_cols,
-        options.uncertainty_grid_rows));
-  }
+  if (Status s = FillUncertainty(options, problem, width_px, height_px, &result); !s.ok()) return s;
   result.uncertainty_seconds = seconds(uncertainty_started);
   return result;
 }

@@ -38,6 +38,39 @@ int SameDetections(const Problem& problem, const ViewPoints& p) {
   return -1;
 }
 
+// The usable points of one view into *p (with mrcal's warp basis: the target scaled to [-1, 1]
+// about `mid` by `half`); why the view is not usable, or empty.
+std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, const Eigen::Vector2d& mid,
+                         const Eigen::Vector2d& half, ViewPoints* p) {
+  if (static_cast<int>(in.pixels_px.size()) != target.size()) {
+    return "has " + std::to_string(in.pixels_px.size()) + " points, the target " + std::to_string(target.size());
+  }
+  if (!in.relative_sigma.empty() && in.relative_sigma.size() != in.pixels_px.size()) {
+    return "relative sigmas do not match the points";
+  }
+  for (int i = 0; i < target.size(); ++i) {
+    const double s = in.relative_sigma.empty() ? 1.0 : in.relative_sigma[i];
+    if (!(s > 0) || !std::isfinite(s) || !in.pixels_px[i].allFinite()) continue;
+    const Eigen::Vector2d xr = (target.points_mm[i] - mid).cwiseQuotient(half);
+    p->index.push_back(i);
+    p->xy_mm.push_back(target.points_mm[i]);
+    p->warp_basis.emplace_back(1 - xr(0) * xr(0), 1 - xr(1) * xr(1));
+    p->pixels_px.push_back(in.pixels_px[i]);
+    p->inverse_sigma.push_back(1.0 / s);
+  }
+  if (p->size() < 4) return "fewer than 4 usable points";
+  Eigen::Vector2d lo_px = p->pixels_px[0], hi_px = p->pixels_px[0];
+  for (const Eigen::Vector2d& x : p->pixels_px) {
+    lo_px = lo_px.cwiseMin(x);
+    hi_px = hi_px.cwiseMax(x);
+  }
+  if ((hi_px - lo_px).maxCoeff() < kMinViewSpanPx) {
+    return "its " + std::to_string(p->size()) + " points span only " + FormatNumber((hi_px - lo_px).maxCoeff(), 3) +
+           " px: no detector resolves them within " + FormatNumber(kMinViewSpanPx) + " px (are they in pixels?)";
+  }
+  return "";
+}
+
 std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                           Problem* problem, std::vector<CalibratedView>* out_views) {
   Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
@@ -59,39 +92,8 @@ std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std:
     out.status = "not_used";
     out.residuals_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
     out.points_px = out.residuals_px;
-    if (static_cast<int>(in.pixels_px.size()) != target.size()) {
-      out.message = "has " + std::to_string(in.pixels_px.size()) + " points, the target " + std::to_string(target.size());
-      continue;
-    }
-    if (!in.relative_sigma.empty() && in.relative_sigma.size() != in.pixels_px.size()) {
-      out.message = "relative sigmas do not match the points";
-      continue;
-    }
     ViewPoints p;
-    for (int i = 0; i < target.size(); ++i) {
-      const double s = in.relative_sigma.empty() ? 1.0 : in.relative_sigma[i];
-      if (!(s > 0) || !std::isfinite(s) || !in.pixels_px[i].allFinite()) continue;
-      const Eigen::Vector2d xr = (target.points_mm[i] - mid).cwiseQuotient(half);
-      p.index.push_back(i);
-      p.xy_mm.push_back(target.points_mm[i]);
-      p.warp_basis.emplace_back(1 - xr(0) * xr(0), 1 - xr(1) * xr(1));
-      p.pixels_px.push_back(in.pixels_px[i]);
-      p.inverse_sigma.push_back(1.0 / s);
-    }
-    if (p.size() < 4) {
-      out.message = "fewer than 4 usable points";
-      continue;
-    }
-    Eigen::Vector2d lo_px = p.pixels_px[0], hi_px = p.pixels_px[0];
-    for (const Eigen::Vector2d& x : p.pixels_px) {
-      lo_px = lo_px.cwiseMin(x);
-      hi_px = hi_px.cwiseMax(x);
-    }
-    if ((hi_px - lo_px).maxCoeff() < kMinViewSpanPx) {
-      out.message = "its " + std::to_string(p.size()) + " points span only " + FormatNumber((hi_px - lo_px).maxCoeff(), 3) +
-                    " px: no detector resolves them within " + FormatNumber(kMinViewSpanPx) + " px (are they in pixels?)";
-      continue;
-    }
+    if (out.message = UsablePoints(in, target, mid, half, &p); !out.message.empty()) continue;
     if (const int copy = SameDetections(*problem, p); copy >= 0) {
       out.message = "the same detections as " + views[problem->view[copy]].name +
                     " (a copy of one view adds no information, and would count its noise twice)";

@@ -252,81 +252,12 @@ void PoseFromHomography(ClosedFormVariant variant, const Mat3<T>& image_from_tar
   *rotation = variant == ClosedFormVariant::kPaper ? m : NearestRotation(m);
 }
 
-// Target points closer than `separation` to another: the first such pair found (1-based), or
-// none. The points sorted by cell of a grid `separation` wide: a close pair lies in the same or
-// adjacent cells, found by three binary searches per point, O(n log n) for any target with
-// one allocation (up to 16 points, all pairs).
-std::optional<std::pair<int, int>> CoincidentPoints(const std::vector<Eigen::Vector2d>& points, double separation) {
-  struct Cell {
-    long long x, y;
-    int index;
-    bool operator<(const Cell& o) const { return x != o.x ? x < o.x : y < o.y; }
-  };
-  // Few points (the 4-point square): every pair directly, without allocating.
-  if (points.size() <= 16) {
-    for (size_t i = 0; i < points.size(); ++i) {
-      for (size_t j = i + 1; j < points.size(); ++j) {
-        if ((points[i] - points[j]).norm() < separation) return std::pair{static_cast<int>(i) + 1, static_cast<int>(j) + 1};
-      }
-    }
-    return std::nullopt;
-  }
-  std::vector<Cell> cells(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    cells[i] = {static_cast<long long>(std::floor(points[i](0) / separation)),
-                static_cast<long long>(std::floor(points[i](1) / separation)), static_cast<int>(i)};
-  }
-  std::sort(cells.begin(), cells.end());
-  for (const Cell& c : cells) {
-    for (long long dx = -1; dx <= 1; ++dx) {
-      for (auto it = std::lower_bound(cells.begin(), cells.end(), Cell{c.x + dx, c.y - 1, 0});
-           it != cells.end() && it->x == c.x + dx && it->y <= c.y + 1; ++it) {
-        if (it->index > c.index && (points[it->index] - points[c.index]).norm() < separation) {
-          return std::pair{c.index + 1, it->index + 1};
-        }
-      }
-    }
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 Status ClosedFormOptions::Validate() const {
   if (!(max_condition_number > 1.0)) return Status::Error("max_condition_number must be > 1");
   if (!(min_relative_separation > 0.0 && min_relative_separation < 1.0)) {
     return Status::Error("min_relative_separation must be in (0, 1)");
-  }
-  return Status::Ok();
-}
-
-Status CheckTargetGeometry(const PlanarTarget& target, double min_relative_separation) {
-  const int n = target.size();
-  if (n < 4) return Status::Error("need at least 4 target points, got " + std::to_string(n));
-  for (int i = 0; i < n; ++i) {
-    if (!target.points_mm[i].allFinite()) return Status::Error("target point " + std::to_string(i + 1) + " is not finite");
-  }
-  // Target geometry: extent from the principal axes of the centred points.
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const auto& p : target.points_mm) mean += p;
-  mean /= n;
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (const auto& p : target.points_mm) scatter += (p - mean) * (p - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> principal(scatter / n);
-  const double major = std::sqrt(std::max(principal.eigenvalues()(1), 0.0));
-  const double minor = std::sqrt(std::max(principal.eigenvalues()(0), 0.0));
-  if (!(major > 0)) return Status::Error("all target points coincide");
-  const double min_separation = min_relative_separation * major;
-  // Relative to the centroid, so that the grid's cell indices stay small.
-  std::vector<Eigen::Vector2d> centred(n);
-  for (int i = 0; i < n; ++i) centred[i] = target.points_mm[i] - mean;
-  if (const auto pair = CoincidentPoints(centred, min_separation)) {
-    return Status::Error("target points " + std::to_string(pair->first) + " and " + std::to_string(pair->second) +
-                         " coincide");
-  }
-  if (minor < min_separation) {
-    return Status::Error("target points are collinear (extent ratio " +
-                         FormatNumber(minor / major, 6) + ")");
   }
   return Status::Ok();
 }

@@ -6,33 +6,9 @@
 
 
 #include "p4pcal/base/io.h"
-#include "p4pcal/base/names.h"
 #include "p4pcal/estimators/sensitivity.h"
 
 namespace p4pcal {
-
-constexpr NamedValue<Estimator> kEstimatorNames[] = {
-    {Estimator::kPaper, "paper"},
-    {Estimator::kClosedForm, "closed_form"},
-    {Estimator::kRefined, "refined"},
-};
-
-const char* EstimatorName(Estimator value) { return NameOf(kEstimatorNames, value); }
-
-StatusOr<Estimator> ParseEstimator(const std::string& name) { return ParseName(kEstimatorNames, name, "estimator"); }
-
-StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names) {
-  std::vector<Estimator> estimators;
-  std::stringstream stream(names);
-  std::string name;
-  while (std::getline(stream, name, ',')) {
-    StatusOr<Estimator> e = ParseEstimator(name);
-    if (!e.ok()) return e.status();
-    estimators.push_back(*e);
-  }
-  if (estimators.empty()) return Status::Error("empty estimator list");
-  return estimators;
-}
 
 Vector6d PoseEstimate::Quantities() const {
   Vector6d q;

@@ -12,6 +12,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
 #include "base/projection.h"
+#include "estimators/levenberg_marquardt.h"
 
 namespace p4pcal {
 namespace {
@@ -26,217 +27,77 @@ struct Solved {
   double ssr_px2 = 0.0;  // unweighted sum of squared residuals, px^2
 };
 
-// Levenberg-Marquardt as ceres::TinySolver (Ceres 2.1, tiny_solver.h) runs it: Jacobi scaling
-// of the columns fixed at the start, damping u * clamp(diag J^T J), u from the gain ratio, and
-// its stopping rules; here on normal equations accumulated point by point in fixed size
-// (AllPointsResiduals::Accumulate, the Jacobian analytic), so nothing of size n is stored or
-// allocated. A step that puts a point behind the camera is rejected.
-enum class LmStatus { kGradientTooSmall, kStepTooSmall, kCostTooSmall, kCostChangeTooSmall, kMaxIterations, kNotEvaluated };
-
-const char* LmStatusName(LmStatus status) {
-  switch (status) {
-    case LmStatus::kGradientTooSmall: return "gradient tolerance reached";
-    case LmStatus::kStepTooSmall: return "parameter tolerance reached";
-    case LmStatus::kCostTooSmall: return "cost below threshold";
-    case LmStatus::kCostChangeTooSmall: return "function tolerance reached";
-    case LmStatus::kMaxIterations: return "maximum number of iterations reached";
-    case LmStatus::kNotEvaluated: return "a target point is behind the camera at the start";
-  }
-  return "unknown";
-}
-
-// x = A^-1 b for a symmetric positive definite 6 x 6 A, by an unpivoted LDL^T in fixed-size
-// loops unrolled in full (Eigen's LLT runs dynamic-size blocks here, 15 % of a refined Monte
-// Carlo trial; GCC left these loops rolled, 98 ns a solve against 33 ns unrolled); false when A
-// is not positive definite.
-bool SolveLdlt6(const Matrix6d& a, const Vector6d& b, Vector6d* x) {
-  // A = L D L^T with unit L: no square roots, one division per column.
-  double l[6][6], d[6], inverse_d[6];
-#pragma GCC unroll 6
-  for (int j = 0; j < 6; ++j) {
-    double ld[6];  // row j of L D
-    double dj = a(j, j);
-#pragma GCC unroll 6
-    for (int k = 0; k < j; ++k) {
-      ld[k] = l[j][k] * d[k];
-      dj -= l[j][k] * ld[k];
-    }
-    if (!(dj > 0)) return false;
-    d[j] = dj;
-    inverse_d[j] = 1.0 / dj;
-#pragma GCC unroll 6
-    for (int i = j + 1; i < 6; ++i) {
-      double v = a(i, j);
-#pragma GCC unroll 6
-      for (int k = 0; k < j; ++k) v -= l[i][k] * ld[k];
-      l[i][j] = v * inverse_d[j];
-    }
-  }
-  double y[6];
-#pragma GCC unroll 6
-  for (int i = 0; i < 6; ++i) {
-    double v = b(i);
-#pragma GCC unroll 6
-    for (int k = 0; k < i; ++k) v -= l[i][k] * y[k];
-    y[i] = v;
-  }
-  double z[6];  // x, in locals the compiler keeps in registers
-#pragma GCC unroll 6
-  for (int i = 5; i >= 0; --i) {
-    double v = y[i] * inverse_d[i];
-#pragma GCC unroll 6
-    for (int k = i + 1; k < 6; ++k) v -= l[k][i] * z[k];
-    z[i] = v;
-  }
-  *x = Eigen::Map<const Vector6d>(z);
-  return true;
-}
-
-struct LmSummary {
-  double initial_cost = std::numeric_limits<double>::infinity();
-  double final_cost = std::numeric_limits<double>::infinity();
-  double final_pixel_squared_error = std::numeric_limits<double>::infinity();  // px^2
-  int iterations = 0;
-  LmStatus status = LmStatus::kMaxIterations;
-};
-
-LmSummary LevenbergMarquardt(const internal::AllPointsResiduals& residuals, const RefineOptions& options,
-                             double function_tolerance, Vector6d* x) {
-  constexpr double kCostThreshold = std::numeric_limits<double>::epsilon();  // TinySolver's default
-  LmSummary summary;
-  // The normal equations at x and at the trial point, swapped (not copied) when a step is taken.
-  internal::NormalEquations buffers[2];
-  internal::NormalEquations* normal = &buffers[0];
-  internal::NormalEquations* at_new = &buffers[1];
-  if (!residuals.Accumulate(x->data(), normal)) {
-    summary.status = LmStatus::kNotEvaluated;
-    return summary;
-  }
-  // Column norms of J are the square roots of J^T J's diagonal.
-  const Vector6d scaling = (1.0 + normal->jtj.diagonal().array().sqrt()).inverse();
-  Matrix6d jtj;  // of the scaled Jacobian
-  Vector6d g;    // -J^T r, scaled
-  double cost = 0;
-  auto update = [&] {
-    jtj = scaling.asDiagonal() * normal->jtj * scaling.asDiagonal();
-    g = -(scaling.array() * normal->jtr.array()).matrix();
-    cost = normal->cost;
-  };
-  auto finish = [&](LmStatus status) {
-    summary.status = status;
-    summary.final_cost = normal->cost;
-    summary.final_pixel_squared_error = normal->pixel_squared_error;
-    return summary;
-  };
-  update();
-  summary.initial_cost = cost;
-  if (g.cwiseAbs().maxCoeff() < options.gradient_tolerance) return finish(LmStatus::kGradientTooSmall);
-  double u = 1.0 / 1e4, v = 2;  // 1 / TinySolver's initial trust-region radius
-  // The damped matrix is positive definite by the damping; TinySolver factors it by a pivoting
-  // LDLT, the same solution to rounding. A failure is a rejected step.
-  for (summary.iterations = 1; summary.iterations < options.max_iterations; ++summary.iterations) {
-    // TinySolver adds the square of sqrt(u clamp(diagonal)): the same to an ulp, without the root.
-    Matrix6d damped = jtj;
-    for (int i = 0; i < 6; ++i) damped(i, i) += u * std::min(std::max(jtj(i, i), 1e-6), 1e32);
-    Vector6d step;
-    if (!SolveLdlt6(damped, g, &step)) {
-      u *= v;
-      v *= 2;
-      continue;
-    }
-    const Vector6d dx = scaling.asDiagonal() * step;
-    if (dx.norm() < options.parameter_tolerance * (x->norm() + options.parameter_tolerance)) {
-      return finish(LmStatus::kStepTooSmall);
-    }
-    const Vector6d x_new = *x + dx;
-    // The normal equations at the new point with its cost, in one pass: steps are rarely
-    // rejected near the optimum, where the refinement starts.
-    const double cost_new =
-        residuals.Accumulate(x_new.data(), at_new) ? at_new->cost : std::numeric_limits<double>::infinity();
-    const double cost_change = 2 * cost - 2 * cost_new;
-    const double model_cost_change = step.dot(2 * g - jtj * step);
-    const double rho = cost_change / model_cost_change;
-    if (rho > 0) {
-      *x = x_new;
-      std::swap(normal, at_new);
-      if (std::abs(cost_change) < function_tolerance) return finish(LmStatus::kCostChangeTooSmall);
-      update();
-      if (g.cwiseAbs().maxCoeff() < options.gradient_tolerance) return finish(LmStatus::kGradientTooSmall);
-      if (cost < kCostThreshold) return finish(LmStatus::kCostTooSmall);
-      const double t = 2 * rho - 1;
-      u *= std::max(1.0 / 3.0, 1.0 - t * t * t);
-      v = 2;
-    } else {
-      if (std::abs(cost_change) < function_tolerance) return finish(LmStatus::kCostChangeTooSmall);
-      u *= v;
-      v *= 2;
-    }
-  }
-  return finish(LmStatus::kMaxIterations);
-}
-
-// Least squares (no robust loss): LevenbergMarquardt above on all points at once, a few
+// Least squares (no robust loss): LevenbergMarquardt (levenberg_marquardt.h) on all points at once, a few
 // microseconds per solve. With a robust loss: a ceres::Problem with one residual block (and loss) per point.
 // `residuals`: every point's, whitened by its sigma.
+// LevenbergMarquardt from x; the unweighted squared residuals at the result in *pixel_squared_error.
+RefineSummary SolveLeastSquares(const internal::AllPointsResiduals& residuals, const RefineOptions& options,
+                                std::array<double, kNumPoseParameters>* x, double* pixel_squared_error) {
+  // The cost is ~n at the optimum in sigma units: the function tolerance is relative to it
+  // (TinySolver's, whose rules these are, is absolute).
+  const int n = residuals.size() / 2;
+  Vector6d parameters = Eigen::Map<const Vector6d>(x->data());
+  const internal::LmSummary summary = LevenbergMarquardt(residuals, options, options.function_tolerance * n, &parameters);
+  Eigen::Map<Vector6d>(x->data()) = parameters;
+  RefineSummary run;
+  run.initial_cost = summary.initial_cost;
+  run.final_cost = summary.final_cost;
+  run.iterations = summary.iterations;
+  run.converged = summary.status != internal::LmStatus::kMaxIterations && summary.status != internal::LmStatus::kNotEvaluated;
+  run.termination = summary.status == internal::LmStatus::kNotEvaluated ? RefineTermination::kFailure
+                    : run.converged                                   ? RefineTermination::kConvergence
+                                                                      : RefineTermination::kNoConvergence;
+  run.message = internal::LmStatusName(summary.status);
+  *pixel_squared_error = summary.final_pixel_squared_error;
+  return run;
+}
+
+// A ceres::Problem with one residual block and loss per point, from x.
+RefineSummary SolveRobust(const internal::AllPointsResiduals& residuals, const RefineOptions& options,
+                          std::array<double, kNumPoseParameters>* x) {
+  ceres::Problem problem;
+  for (const ReprojectionResidual& point : residuals.points()) {
+    const double scale = options.loss_scale_px * point.inverse_sigma;  // in whitened units
+    ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
+                                    ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(scale))
+                                    : new ceres::CauchyLoss(scale);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(new ReprojectionResidual(point)),
+        loss, x->data());
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
+  solver_options.gradient_tolerance = options.gradient_tolerance;
+  solver_options.parameter_tolerance = options.parameter_tolerance;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  RefineSummary run;
+  run.initial_cost = summary.initial_cost;
+  run.final_cost = summary.final_cost;
+  run.iterations = static_cast<int>(summary.iterations.size());
+  run.converged = summary.termination_type == ceres::CONVERGENCE;
+  run.termination = run.converged ? RefineTermination::kConvergence
+                    : summary.termination_type == ceres::NO_CONVERGENCE ? RefineTermination::kNoConvergence
+                                                                        : RefineTermination::kFailure;
+  run.message = summary.message;
+  return run;
+}
+
 Solved Solve(const internal::AllPointsResiduals& residuals, const Pose& start, const RefineOptions& options) {
   std::array<double, kNumPoseParameters> x = PoseParameters(start);
   const int n = residuals.size() / 2;
-  RefineSummary run;
   // Unweighted residuals for the RMS and sigma_hat: from the least-squares path's last
   // evaluation, at x (every point then in front of the camera), else evaluated below.
   double lm_pixel_squared_error = std::numeric_limits<double>::infinity();
-  if (options.loss == RobustLoss::kNone) {
-    // The cost is ~n at the optimum in sigma units: the function tolerance is relative to it
-    // (TinySolver's, whose rules these are, is absolute).
-    Vector6d parameters = Eigen::Map<const Vector6d>(x.data());
-    const LmSummary summary =
-        LevenbergMarquardt(residuals, options, options.function_tolerance * n, &parameters);
-    Eigen::Map<Vector6d>(x.data()) = parameters;
-    run.initial_cost = summary.initial_cost;
-    run.final_cost = summary.final_cost;
-    run.iterations = summary.iterations;
-    run.converged = summary.status != LmStatus::kMaxIterations && summary.status != LmStatus::kNotEvaluated;
-    run.termination = summary.status == LmStatus::kNotEvaluated ? RefineTermination::kFailure
-                      : run.converged                         ? RefineTermination::kConvergence
-                                                              : RefineTermination::kNoConvergence;
-    run.message = LmStatusName(summary.status);
-    lm_pixel_squared_error = summary.final_pixel_squared_error;
-  } else {
-    ceres::Problem problem;
-    for (const ReprojectionResidual& point : residuals.points()) {
-      const double scale = options.loss_scale_px * point.inverse_sigma;  // in whitened units
-      ceres::LossFunction* loss = options.loss == RobustLoss::kHuber
-                                      ? static_cast<ceres::LossFunction*>(new ceres::HuberLoss(scale))
-                                      : new ceres::CauchyLoss(scale);
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, kNumPoseParameters>(
-              new ReprojectionResidual(point)),
-          loss, x.data());
-    }
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
-    solver_options.max_num_iterations = options.max_iterations;
-    solver_options.function_tolerance = options.function_tolerance;
-    solver_options.gradient_tolerance = options.gradient_tolerance;
-    solver_options.parameter_tolerance = options.parameter_tolerance;
-    solver_options.num_threads = 1;
-    solver_options.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    run.initial_cost = summary.initial_cost;
-    run.final_cost = summary.final_cost;
-    run.iterations = static_cast<int>(summary.iterations.size());
-    run.converged = summary.termination_type == ceres::CONVERGENCE;
-    run.termination = run.converged ? RefineTermination::kConvergence
-                      : summary.termination_type == ceres::NO_CONVERGENCE ? RefineTermination::kNoConvergence
-                                                                          : RefineTermination::kFailure;
-    run.message = summary.message;
-  }
-
   Solved solved;
+  solved.summary = options.loss == RobustLoss::kNone ? SolveLeastSquares(residuals, options, &x, &lm_pixel_squared_error)
+                                                     : SolveRobust(residuals, options, &x);
   solved.pose.rotation = RotationFromRvec(Eigen::Vector3d(x[0], x[1], x[2]));
   solved.pose.translation_mm = Eigen::Vector3d(x[3], x[4], x[5]);
-  solved.summary = run;
   int behind = -1;
   solved.ssr_px2 = std::isfinite(lm_pixel_squared_error) ? lm_pixel_squared_error
                                                           : residuals.PixelSquaredError(x.data(), &behind);
@@ -300,10 +161,11 @@ Pose MirrorPose(const Pose& camera_from_target) {
   return {turn.toRotationMatrix() * camera_from_target.rotation, camera_from_target.translation_mm};
 }
 
-StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& target,
-                                 const std::vector<Eigen::Vector2d>& pixels, const Pose& initial,
-                                 const RefineOptions& options,
-                                 const std::vector<double>* sigmas_px) {
+namespace {
+
+Status CheckRefineInputs(const Intrinsics& camera, const PlanarTarget& target,
+                         const std::vector<Eigen::Vector2d>& pixels, const Pose& initial,
+                         const RefineOptions& options, const std::vector<double>* sigmas_px) {
   if (Status s = options.Validate(); !s.ok()) return s.WithContext("refine options");
   if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
   const int n = target.size();
@@ -326,6 +188,26 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
       }
     }
   }
+  return Status::Ok();
+}
+
+// A mirror start that falls back into the same minimum means there is no second solution
+// (small tilts relative to the noise): same rotation to 1e-6 rad and translation to 1e-6
+// of the distance, far below any precision the data carry (>= 1e-5 rad at 0.01 px) and
+// far above the solver's convergence (~1e-9 rad at the default tolerances).
+bool DistinctPoses(const Pose& a, const Pose& b) {
+  return Eigen::AngleAxisd(a.rotation.transpose() * b.rotation).angle() > 1e-6 ||
+         (a.translation_mm - b.translation_mm).norm() > 1e-6 * a.translation_mm.norm();
+}
+
+}  // namespace
+
+StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& target,
+                                 const std::vector<Eigen::Vector2d>& pixels, const Pose& initial,
+                                 const RefineOptions& options,
+                                 const std::vector<double>* sigmas_px) {
+  if (Status s = CheckRefineInputs(camera, target, pixels, initial, options, sigmas_px); !s.ok()) return s;
+  const int n = target.size();
   const double uniform_sigma_px = options.pixel_sigma_px > 0 ? options.pixel_sigma_px : 1.0;
 
   std::vector<ReprojectionResidual> points;
@@ -359,15 +241,7 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   if (options.refine_mirror &&
       (options.loss != RobustLoss::kNone || result.mirror_start_chi2 < options.mirror_contender_chi2)) {
     Solved mirror = Solve(residuals, mirror_start, options);
-    // A mirror start that falls back into the same minimum means there is no second solution
-    // (small tilts relative to the noise): same rotation to 1e-6 rad and translation to 1e-6
-    // of the distance, far below any precision the data carry (>= 1e-5 rad at 0.01 px) and
-    // far above the solver's convergence (~1e-9 rad at the default tolerances).
-    const bool distinct =
-        Eigen::AngleAxisd(main.pose.rotation.transpose() * mirror.pose.rotation).angle() > 1e-6 ||
-        (main.pose.translation_mm - mirror.pose.translation_mm).norm() >
-            1e-6 * main.pose.translation_mm.norm();
-    if (std::isfinite(mirror.ssr_px2) && distinct) {
+    if (std::isfinite(mirror.ssr_px2) && DistinctPoses(main.pose, mirror.pose)) {
       if (mirror.summary.final_cost < main.summary.final_cost) {
         std::swap(main, mirror);
         result.started_on_mirror = true;

@@ -17,6 +17,39 @@ bool ParseNumber(const std::string& text, double* value) {
   return !text.empty() && *end == '\0' && std::isfinite(*value);
 }
 
+// The end of an image's block: a block of dashes only is no detection; a detection must have
+// every corner of the target. `where` is "file:line: ".
+Status CloseImage(int points_per_image, const std::string& where, CornersFileImage* last) {
+  if (!last->detected) {
+    last->view.pixels_px.clear();
+    last->view.relative_sigma.clear();
+  }
+  const int n = static_cast<int>(last->view.pixels_px.size());
+  if (last->detected && n != points_per_image) {
+    return Status::Error(where + "image " + last->filename + " has " + std::to_string(n) + " corners, the target has " +
+                         std::to_string(points_per_image));
+  }
+  return Status::Ok();
+}
+
+// One row's corner (x, y, level; '-' for a corner not detected or ignored) into the image's view:
+// relative sigma 2^level, 0 when ignored.
+Status AddCorner(const std::vector<std::string>& f, bool dashes, const std::string& where, CornersFileImage* image) {
+  const bool ignored = dashes || (f.size() == 4 && f[3] == "-");
+  double x = std::numeric_limits<double>::quiet_NaN(), y = x, level = 0;
+  if (!(ignored && f[1] == "-" && f[2] == "-")) {
+    if (!ParseNumber(f[1], &x) || !ParseNumber(f[2], &y)) {
+      return Status::Error(where + "x and y must be finite numbers (or '-'), got '" + f[1] + "' '" + f[2] + "'");
+    }
+  }
+  if (f.size() == 4 && !ignored && (!ParseNumber(f[3], &level) || level < 0 || level > 30)) {
+    return Status::Error(where + "level must be a number in 0..30 or '-', got '" + f[3] + "'");
+  }
+  image->view.pixels_px.emplace_back(x, y);
+  image->view.relative_sigma.push_back(ignored ? 0.0 : std::pow(2.0, level));
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text, const std::string& source,
@@ -27,18 +60,8 @@ StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text
   auto where = [&](int line) { return source + ":" + std::to_string(line) + ": "; };
   auto close = [&](int line) -> Status {
     if (images.empty()) return Status::Ok();
-    CornersFileImage& last = images.back();
-    if (!last.detected) {
-      last.view.pixels_px.clear();
-      last.view.relative_sigma.clear();
-    }
-    const int n = static_cast<int>(last.view.pixels_px.size());
-    if (last.detected && n != points_per_image) {
-      return Status::Error(where(line) + "image " + last.filename + " has " + std::to_string(n) +
-                           " corners, the target has " + std::to_string(points_per_image));
-    }
-    finished.insert(last.filename);
-    return Status::Ok();
+    finished.insert(images.back().filename);
+    return CloseImage(points_per_image, where(line), &images.back());
   };
   std::istringstream in(text);
   std::string line;
@@ -74,18 +97,7 @@ StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text
       return Status::Error(where(number) + "image " + f[0] + " has more than " + std::to_string(points_per_image) +
                            " corners (the target's count)");
     }
-    const bool ignored = dashes || (f.size() == 4 && f[3] == "-");
-    double x = std::numeric_limits<double>::quiet_NaN(), y = x, level = 0;
-    if (!(ignored && f[1] == "-" && f[2] == "-")) {
-      if (!ParseNumber(f[1], &x) || !ParseNumber(f[2], &y)) {
-        return Status::Error(where(number) + "x and y must be finite numbers (or '-'), got '" + f[1] + "' '" + f[2] + "'");
-      }
-    }
-    if (f.size() == 4 && !ignored && (!ParseNumber(f[3], &level) || level < 0 || level > 30)) {
-      return Status::Error(where(number) + "level must be a number in 0..30 or '-', got '" + f[3] + "'");
-    }
-    image.view.pixels_px.emplace_back(x, y);
-    image.view.relative_sigma.push_back(ignored ? 0.0 : std::pow(2.0, level));
+    if (Status s = AddCorner(f, dashes, where(number), &image); !s.ok()) return s;
     last_line = number;
   }
   if (Status s = close(last_line + 1); !s.ok()) return s;

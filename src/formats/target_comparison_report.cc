@@ -64,10 +64,18 @@ void GroupSection(const TargetComparison& c, const std::string& group, std::ostr
 
 }  // namespace
 
-std::string TargetComparisonSvg(const TargetComparison& comparison) {
-  const std::vector<TargetComparisonEntry>& entries = comparison.entries;
-  const std::vector<std::string>& groups = comparison.groups;
-  // Log-log axes: n from 3 to 150, sigma from the data's range.
+namespace {
+
+// Log-log axes of the plot: n from 3 to 150 across, sigma (deg) from lo to hi up.
+struct LogAxes {
+  double lo = 1, hi = 10;
+  double w = 760, h = 480, left = 70, right = 220, top = 36, bottom = 50;
+  double X(double n) const { return left + (std::log(n) - std::log(3.0)) / (std::log(150.0) - std::log(3.0)) * (w - left - right); }
+  double Y(double s) const { return top + (std::log(hi) - std::log(s)) / (std::log(hi) - std::log(lo)) * (h - top - bottom); }
+};
+
+// The range of every predicted and Monte Carlo sigma of azimuth and pitch, deg, with a margin.
+LogAxes AxesFor(const std::vector<TargetComparisonEntry>& entries) {
   double lo = 1e9, hi = 0;
   for (const TargetComparisonEntry& e : entries) {
     for (const SimulationRow& r : e.rows) {
@@ -77,31 +85,43 @@ std::string TargetComparisonSvg(const TargetComparison& comparison) {
       }
     }
   }
-  lo = DegFromRad(lo) / 1.5;
-  hi = DegFromRad(hi) * 1.5;
-  const double w = 760, h = 480, left = 70, right = 220, top = 36, bottom = 50;
-  auto px = [&](double n) { return left + (std::log(n) - std::log(3.0)) / (std::log(150.0) - std::log(3.0)) * (w - left - right); };
-  auto py = [&](double s) { return top + (std::log(hi) - std::log(s)) / (std::log(hi) - std::log(lo)) * (h - top - bottom); };
-  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
-  std::ostringstream svg;
-  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h
+  LogAxes axes;
+  axes.lo = DegFromRad(lo) / 1.5;
+  axes.hi = DegFromRad(hi) * 1.5;
+  return axes;
+}
+
+// The title, the grid lines at n = 4 .. 150 and at 1-2-5 decades of sigma, and their labels.
+void DrawAxes(const LogAxes& a, std::ostringstream& svg) {
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << a.w << "' height='" << a.h
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
-  svg << "<text x='" << left << "' y='14'>1-sigma attitude error (deg) against number of points</text>\n"
-      << "<text x='" << left << "' y='27' font-size='10'>lines: refined covariance; dashed: paper "
+  svg << "<text x='" << a.left << "' y='14'>1-sigma attitude error (deg) against number of points</text>\n"
+      << "<text x='" << a.left << "' y='27' font-size='10'>lines: refined covariance; dashed: paper "
          "budget; dots: refined Monte Carlo</text>\n";
   for (double n : {4.0, 9.0, 25.0, 54.0, 88.0, 150.0}) {
-    svg << "<line x1='" << px(n) << "' y1='" << top << "' x2='" << px(n) << "' y2='" << h - bottom
-        << "' stroke='#ddd'/><text x='" << px(n) - 8 << "' y='" << h - bottom + 16 << "'>" << n << "</text>\n";
+    svg << "<line x1='" << a.X(n) << "' y1='" << a.top << "' x2='" << a.X(n) << "' y2='" << a.h - a.bottom
+        << "' stroke='#ddd'/><text x='" << a.X(n) - 8 << "' y='" << a.h - a.bottom + 16 << "'>" << n << "</text>\n";
   }
-  for (double s = std::pow(10.0, std::floor(std::log10(lo))); s < hi; s *= 10) {
+  for (double s = std::pow(10.0, std::floor(std::log10(a.lo))); s < a.hi; s *= 10) {
     for (double m : {1.0, 2.0, 5.0}) {
       const double v = s * m;
-      if (v < lo || v > hi) continue;
-      svg << "<line x1='" << left << "' y1='" << py(v) << "' x2='" << w - right << "' y2='" << py(v)
-          << "' stroke='#ddd'/><text x='4' y='" << py(v) + 4 << "'>" << FormatNumber(v, 3) << "</text>\n";
+      if (v < a.lo || v > a.hi) continue;
+      svg << "<line x1='" << a.left << "' y1='" << a.Y(v) << "' x2='" << a.w - a.right << "' y2='" << a.Y(v)
+          << "' stroke='#ddd'/><text x='4' y='" << a.Y(v) + 4 << "'>" << FormatNumber(v, 3) << "</text>\n";
     }
   }
-  svg << "<text x='" << (w - right) / 2 << "' y='" << h - 12 << "'>points n</text>\n";
+  svg << "<text x='" << (a.w - a.right) / 2 << "' y='" << a.h - 12 << "'>points n</text>\n";
+}
+
+}  // namespace
+
+std::string TargetComparisonSvg(const TargetComparison& comparison) {
+  const std::vector<TargetComparisonEntry>& entries = comparison.entries;
+  const std::vector<std::string>& groups = comparison.groups;
+  const LogAxes axes = AxesFor(entries);
+  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+  std::ostringstream svg;
+  DrawAxes(axes, svg);
   int legend = 0;
   for (size_t g = 0; g < groups.size(); ++g) {
     for (int q : {0, 1}) {
@@ -112,20 +132,20 @@ std::string TargetComparisonSvg(const TargetComparison& comparison) {
         std::ostringstream path;
         for (const TargetComparisonEntry& en : entries) {
           if (en.group != groups[g]) continue;
-          path << (path.tellp() == 0 ? "M" : " L") << px(en.target.size()) << " "
-               << py(DegFromRad(en.rows[est].predicted(q)));
+          path << (path.tellp() == 0 ? "M" : " L") << axes.X(en.target.size()) << " "
+               << axes.Y(DegFromRad(en.rows[est].predicted(q)));
         }
         svg << "<path d='" << path.str() << "' fill='none' stroke='" << colors[(2 * g + q) % 4]
             << "' stroke-width='1.5'" << (e == Estimator::kPaper ? " stroke-dasharray='5,4'" : "") << "/>\n";
         if (e == Estimator::kRefined) {
           for (const TargetComparisonEntry& en : entries) {
             if (en.group != groups[g]) continue;
-            svg << "<circle cx='" << px(en.target.size()) << "' cy='" << py(DegFromRad(en.rows[est].std_dev(q)))
+            svg << "<circle cx='" << axes.X(en.target.size()) << "' cy='" << axes.Y(DegFromRad(en.rows[est].std_dev(q)))
                 << "' r='3' fill='" << colors[(2 * g + q) % 4] << "'/>\n";
           }
         }
       }
-      svg << "<text x='" << w - right + 10 << "' y='" << top + 20 + 18 * legend++ << "' fill='"
+      svg << "<text x='" << axes.w - axes.right + 10 << "' y='" << axes.top + 20 + 18 * legend++ << "' fill='"
           << colors[(2 * g + q) % 4] << "'>" << name << ", " << groups[g] << "</text>\n";
     }
   }

@@ -29,50 +29,41 @@ std::vector<std::string> Split(const std::string& text, char separator) {
   return parts;
 }
 
-}  // namespace
-
-StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
-  const std::vector<std::string> parts = Split(spec, ':');
-  const std::string kind = parts.empty() ? "" : parts[0];
-  const bool grid = kind == "checkerboard" || kind == "circles" || kind == "acircles";
-  if (grid || kind == "square") {
-    auto bad = [&](const std::string& why) {
-      return Status::Error("target spec '" + spec + "': " + why);
-    };
-    if (kind == "square") {
-      double side = 0, marker = 0;
-      if (parts.size() < 2 || parts.size() > 3 || !PositiveNumber(parts[1], &side)) {
-        return bad("expected square:SIDE_MM[:MARKER_DIAMETER_MM]");
-      }
-      if (parts.size() == 3 && !PositiveNumber(parts[2], &marker)) return bad("bad marker diameter");
-      StatusOr<PlanarTarget> t = MakeSquareTarget(side, marker);
-      return t.ok() ? t : bad(t.status().message());
-    }
-    double pitch = 0;
-    const std::vector<std::string> size = parts.size() == 3 ? Split(parts[1], 'x') : std::vector<std::string>();
-    if (size.size() != 2 || !PositiveNumber(parts[2], &pitch)) {
-      return bad("expected " + kind + ":COLSxROWS:PITCH_MM");
-    }
-    double cols = 0, rows = 0;
-    if (!PositiveNumber(size[0], &cols) || !PositiveNumber(size[1], &rows) || cols != std::floor(cols) ||
-        rows != std::floor(rows)) {
-      return bad("COLS and ROWS must be positive integers");
-    }
-    if (cols * rows > static_cast<double>(kMaxTargetPoints)) {
-      return bad(size[0] + " x " + size[1] + " points is more than the largest supported target (" +
-                 std::to_string(kMaxTargetPoints) + " points)");
-    }
-    // OpenCV's chessboard detectors need at least 3 inner corners each way.
-    if (kind == "checkerboard" && (cols < 3 || rows < 3)) {
-      return bad("a checkerboard needs at least 3 x 3 inner corners to be detected");
-    }
-    StatusOr<PlanarTarget> t =
-        kind == "checkerboard" ? MakeCheckerboardTarget(int(cols), int(rows), pitch, false)
-        : kind == "circles"    ? MakeCirclesTarget(int(cols), int(rows), pitch, false)
-                               : MakeAsymmetricCirclesTarget(int(cols), int(rows), pitch, false);
-    return t.ok() ? t : bad(t.status().message());
+// A grid spec, KIND:COLSxROWS:PITCH_MM, split at ':' into `parts`; the error says why not.
+StatusOr<PlanarTarget> ParseGridSpec(const std::string& kind, const std::vector<std::string>& parts) {
+  double pitch = 0;
+  const std::vector<std::string> size = parts.size() == 3 ? Split(parts[1], 'x') : std::vector<std::string>();
+  if (size.size() != 2 || !PositiveNumber(parts[2], &pitch)) return Status::Error("expected " + kind + ":COLSxROWS:PITCH_MM");
+  double cols = 0, rows = 0;
+  if (!PositiveNumber(size[0], &cols) || !PositiveNumber(size[1], &rows) || cols != std::floor(cols) ||
+      rows != std::floor(rows)) {
+    return Status::Error("COLS and ROWS must be positive integers");
   }
-  // A YAML target file.
+  if (cols * rows > static_cast<double>(kMaxTargetPoints)) {
+    return Status::Error(size[0] + " x " + size[1] + " points is more than the largest supported target (" +
+                         std::to_string(kMaxTargetPoints) + " points)");
+  }
+  // OpenCV's chessboard detectors need at least 3 inner corners each way.
+  if (kind == "checkerboard" && (cols < 3 || rows < 3)) {
+    return Status::Error("a checkerboard needs at least 3 x 3 inner corners to be detected");
+  }
+  return kind == "checkerboard" ? MakeCheckerboardTarget(int(cols), int(rows), pitch, false)
+         : kind == "circles"    ? MakeCirclesTarget(int(cols), int(rows), pitch, false)
+                                : MakeAsymmetricCirclesTarget(int(cols), int(rows), pitch, false);
+}
+
+// square:SIDE_MM[:MARKER_DIAMETER_MM], split at ':' into `parts`.
+StatusOr<PlanarTarget> ParseSquareSpec(const std::vector<std::string>& parts) {
+  double side = 0, marker = 0;
+  if (parts.size() < 2 || parts.size() > 3 || !PositiveNumber(parts[1], &side)) {
+    return Status::Error("expected square:SIDE_MM[:MARKER_DIAMETER_MM]");
+  }
+  if (parts.size() == 3 && !PositiveNumber(parts[2], &marker)) return Status::Error("bad marker diameter");
+  return MakeSquareTarget(side, marker);
+}
+
+// A YAML file with a `target:` map.
+StatusOr<PlanarTarget> LoadTargetFile(const std::string& spec) {
   StatusOr<std::string> text = ReadFile(spec);
   if (!text.ok()) {
     return Status::Error("target spec '" + spec +
@@ -83,15 +74,24 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
     StatusOr<YAML::Node> document = internal::LoadSingleDocument(*text, spec);
     if (!document.ok()) return document.status();
     const YAML::Node root = *document;
-    if (!root.IsMap() || !root["target"].IsDefined()) {
-      return Status::Error(spec + ": target: missing");
-    }
+    if (!root.IsMap() || !root["target"].IsDefined()) return Status::Error(spec + ": target: missing");
     PlanarTarget target;
     if (Status s = internal::ParseTarget(internal::Reader(spec), root["target"], &target); !s.ok()) return s;
     return target;
   } catch (const YAML::Exception& e) {
     return internal::YamlError(spec, e);
   }
+}
+
+}  // namespace
+
+StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
+  const std::vector<std::string> parts = Split(spec, ':');
+  const std::string kind = parts.empty() ? "" : parts[0];
+  const bool grid = kind == "checkerboard" || kind == "circles" || kind == "acircles";
+  if (!grid && kind != "square") return LoadTargetFile(spec);
+  StatusOr<PlanarTarget> t = grid ? ParseGridSpec(kind, parts) : ParseSquareSpec(parts);
+  return t.ok() ? t : t.status().WithContext("target spec '" + spec + "'");
 }
 
 }  // namespace p4pcal

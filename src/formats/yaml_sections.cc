@@ -57,6 +57,50 @@ Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
   return Status::Ok();
 }
 
+namespace {
+
+StatusOr<PlanarTarget> ParseGridSection(const Reader& r, const YAML::Node& node, const std::string& key, TargetType type) {
+  int cols = 0, rows = 0;
+  double pitch = 0;
+  bool centered = true;
+  if (Status s = r.Integer(node["cols"], key + ".cols", &cols); !s.ok()) return s;
+  if (Status s = r.Integer(node["rows"], key + ".rows", &rows); !s.ok()) return s;
+  if (Status s = r.PositiveNumber(node["pitch_mm"], key + ".pitch_mm", &pitch); !s.ok()) return s;
+  if (node["centered"].IsDefined()) {
+    try {
+      centered = node["centered"].as<bool>();
+    } catch (const YAML::Exception&) {
+      return r.Error(key + ".centered", "must be true or false");
+    }
+  }
+  StatusOr<PlanarTarget> made = type == TargetType::kCheckerboard ? MakeCheckerboardTarget(cols, rows, pitch, centered)
+                                : type == TargetType::kCircles    ? MakeCirclesTarget(cols, rows, pitch, centered)
+                                                                  : MakeAsymmetricCirclesTarget(cols, rows, pitch, centered);
+  if (!made.ok()) return r.Error(key, made.status().message());
+  return made;
+}
+
+StatusOr<PlanarTarget> ParsePointsSection(const Reader& r, const YAML::Node& node, const std::string& key) {
+  const YAML::Node points = node["points_mm"];
+  if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
+  if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
+  if (static_cast<long long>(points.size()) > kMaxTargetPoints) {
+    return r.Error(key + ".points_mm", std::to_string(points.size()) + " points is more than the largest supported target (" +
+                                           std::to_string(kMaxTargetPoints) + " points)");
+  }
+  std::vector<Eigen::Vector2d> list;
+  for (size_t i = 0; i < points.size(); ++i) {
+    std::vector<double> xy;
+    if (Status s = r.Numbers(points[i], key + ".points_mm[" + std::to_string(i) + "]", 2, &xy); !s.ok()) return s;
+    list.emplace_back(xy[0], xy[1]);
+  }
+  StatusOr<PlanarTarget> made = MakePointsTarget(std::move(list));
+  if (!made.ok()) return r.Error(key, made.status().message());
+  return made;
+}
+
+}  // namespace
+
 Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target,
                    const std::string& key, const std::set<std::string>& extra) {
   std::set<std::string> allowed = {"type", "side_mm", "cols", "rows", "pitch_mm", "points_mm",
@@ -69,55 +113,19 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
   if (!type.ok()) return r.Error(key + ".type", type.status().message());
   double marker_mm = 0;
   if (node["marker_diameter_mm"].IsDefined()) {
-    if (Status s = r.Number(node["marker_diameter_mm"], key + ".marker_diameter_mm", &marker_mm);
-        !s.ok()) {
-      return s;
-    }
+    if (Status s = r.Number(node["marker_diameter_mm"], key + ".marker_diameter_mm", &marker_mm); !s.ok()) return s;
   }
   StatusOr<PlanarTarget> made = Status::Error("unset");
   if (*type == TargetType::kSquare) {
     double side = 0;
     if (Status s = r.PositiveNumber(node["side_mm"], key + ".side_mm", &side); !s.ok()) return s;
     made = MakeSquareTarget(side, marker_mm);
-  } else if (*type != TargetType::kPoints) {
-    int cols = 0, rows = 0;
-    double pitch = 0;
-    bool centered = true;
-    if (Status s = r.Integer(node["cols"], key + ".cols", &cols); !s.ok()) return s;
-    if (Status s = r.Integer(node["rows"], key + ".rows", &rows); !s.ok()) return s;
-    if (Status s = r.PositiveNumber(node["pitch_mm"], key + ".pitch_mm", &pitch); !s.ok()) return s;
-    if (node["centered"].IsDefined()) {
-      try {
-        centered = node["centered"].as<bool>();
-      } catch (const YAML::Exception&) {
-        return r.Error(key + ".centered", "must be true or false");
-      }
-    }
-    made = *type == TargetType::kCheckerboard ? MakeCheckerboardTarget(cols, rows, pitch, centered)
-           : *type == TargetType::kCircles    ? MakeCirclesTarget(cols, rows, pitch, centered)
-                                              : MakeAsymmetricCirclesTarget(cols, rows, pitch, centered);
-    if (made.ok()) made->marker_diameter_mm = marker_mm;
+    if (!made.ok()) return r.Error(key, made.status().message());
   } else {
-    const YAML::Node points = node["points_mm"];
-    if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
-    if (!points.IsSequence()) return r.Error(key + ".points_mm", "must be a list of [x, y]");
-    if (static_cast<long long>(points.size()) > kMaxTargetPoints) {
-      return r.Error(key + ".points_mm", std::to_string(points.size()) + " points is more than the largest supported target (" +
-                                             std::to_string(kMaxTargetPoints) + " points)");
-    }
-    std::vector<Eigen::Vector2d> list;
-    for (size_t i = 0; i < points.size(); ++i) {
-      std::vector<double> xy;
-      if (Status s = r.Numbers(points[i], key + ".points_mm[" + std::to_string(i) + "]", 2, &xy);
-          !s.ok()) {
-        return s;
-      }
-      list.emplace_back(xy[0], xy[1]);
-    }
-    made = MakePointsTarget(std::move(list));
-    if (made.ok()) made->marker_diameter_mm = marker_mm;
+    made = *type == TargetType::kPoints ? ParsePointsSection(r, node, key) : ParseGridSection(r, node, key, *type);
+    if (!made.ok()) return made.status();
+    made->marker_diameter_mm = marker_mm;
   }
-  if (!made.ok()) return r.Error(key, made.status().message());
   *target = std::move(*made);
   return Status::Ok();
 }

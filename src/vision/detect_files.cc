@@ -1,6 +1,7 @@
 // Detection from image files: reading, decoding and the size check, one image or a batch.
 #include <cstdint>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -250,29 +251,20 @@ namespace internal {
 
 namespace {
 
-Detection DetectTargetInFileOrThrow(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
-                                    int expected_width, int expected_height, DecodeBuffers* buffers,
-                                    std::pair<int, int>* size) {
-  StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
-  if (!bytes.ok()) return Failed(DetectionStatus::kUnreadable, bytes.status().message());
-  if (bytes->empty()) return Failed(DetectionStatus::kUnreadable, "empty file");
-  if (bytes->size() < 8) {
-    return Failed(DetectionStatus::kUnreadable, "cannot decode: " + std::to_string(bytes->size()) +
+// What is refused before decoding: a file too short to be an image, a JPEG without its
+// end-of-image marker (libjpeg would decode it partly, and warn on stderr), a header that declares
+// more pixels than the limit (not decoded to find out) or another size than the camera's.
+std::optional<Detection> RefusedBeforeDecoding(const std::string& bytes, int expected_width, int expected_height) {
+  if (bytes.empty()) return Failed(DetectionStatus::kUnreadable, "empty file");
+  if (bytes.size() < 8) {
+    return Failed(DetectionStatus::kUnreadable, "cannot decode: " + std::to_string(bytes.size()) +
                                                     " bytes is too short to be an image");
   }
-  // A JPEG without its end-of-image marker is truncated: libjpeg would decode it partly (and
-  // warn on stderr), so it is refused here with a clear reason.
-  const bool jpeg = bytes->size() >= 2 && static_cast<unsigned char>((*bytes)[0]) == 0xFF &&
-                    static_cast<unsigned char>((*bytes)[1]) == 0xD8;
-  if (jpeg) {
-    const size_t tail = bytes->size() > 64 ? bytes->size() - 64 : 0;
-    if (bytes->find("\xFF\xD9", tail) == std::string::npos) {
-      return Failed(DetectionStatus::kUnreadable, "truncated JPEG (no end-of-image marker)");
-    }
+  const bool jpeg = static_cast<unsigned char>(bytes[0]) == 0xFF && static_cast<unsigned char>(bytes[1]) == 0xD8;
+  if (jpeg && bytes.find("\xFF\xD9", bytes.size() > 64 ? bytes.size() - 64 : 0) == std::string::npos) {
+    return Failed(DetectionStatus::kUnreadable, "truncated JPEG (no end-of-image marker)");
   }
-  // The declared size is checked before decoding: a header claiming 30000 x 30000 px is not
-  // decoded to find out.
-  const auto [declared_width, declared_height] = HeaderSize(*bytes);
+  const auto [declared_width, declared_height] = HeaderSize(bytes);
   // (Each side first: two 32-bit PNG sides overflow a 64-bit product.)
   if (declared_width > kMaxImagePixels || declared_height > kMaxImagePixels ||
       declared_width * declared_height > kMaxImagePixels) {
@@ -286,29 +278,47 @@ Detection DetectTargetInFileOrThrow(const std::string& path, const PlanarTarget&
                   "image is " + std::to_string(declared_width) + "x" + std::to_string(declared_height) +
                       ", camera file says " + std::to_string(expected_width) + "x" + std::to_string(expected_height));
   }
-  cv::Mat image;
-  std::string jpeg_note;
-  const bool png = bytes->compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
-  if (png && !DecodeGrayPng(*bytes, &buffers->png, &image)) {
+  return std::nullopt;
+}
+
+// The decoded image: 8-bit gray PNGs by p4pcal's own decoder, other PNGs by libpng, JPEGs by
+// libjpeg (a recoverable warning in *jpeg_note), anything else, or what those refuse, by OpenCV.
+std::optional<Detection> Decode(const std::string& bytes, DecodeBuffers* buffers, cv::Mat* image, std::string* jpeg_note) {
+  const bool png = bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+  if (png && !DecodeGrayPng(bytes, &buffers->png, image)) {
     std::string error;
-    if (DecodePng(*bytes, &image, &error) == PngOutcome::kCorrupt) {
+    if (DecodePng(bytes, image, &error) == PngOutcome::kCorrupt) {
       return Failed(DetectionStatus::kUnreadable, "corrupt PNG: " + error);
     }
   }
-  if (jpeg) {
+  if (static_cast<unsigned char>(bytes[0]) == 0xFF && static_cast<unsigned char>(bytes[1]) == 0xD8) {
     std::string warning;
-    switch (DecodeJpeg(*bytes, &buffers->jpeg, &warning)) {
+    switch (DecodeJpeg(bytes, &buffers->jpeg, &warning)) {
       case JpegOutcome::kDataLost: return Failed(DetectionStatus::kUnreadable, "corrupt JPEG: " + warning);
-      case JpegOutcome::kWarning: jpeg_note = "; JPEG: " + warning; image = buffers->jpeg; break;
+      case JpegOutcome::kWarning: *jpeg_note = "; JPEG: " + warning; *image = buffers->jpeg; break;
       case JpegOutcome::kFailed: break;  // OpenCV's decoder tries below
-      case JpegOutcome::kClean: image = buffers->jpeg; break;
+      case JpegOutcome::kClean: *image = buffers->jpeg; break;
     }
   }
-  if (image.empty()) {
-    if (std::string error = DecodeWithOpenCv(*bytes, &image); !error.empty()) {
+  if (image->empty()) {
+    if (std::string error = DecodeWithOpenCv(bytes, image); !error.empty()) {
       return Failed(DetectionStatus::kUnreadable, error);
     }
   }
+  return std::nullopt;
+}
+
+Detection DetectTargetInFileOrThrow(const std::string& path, const PlanarTarget& target, const DetectOptions& options,
+                                    int expected_width, int expected_height, DecodeBuffers* buffers,
+                                    std::pair<int, int>* size) {
+  StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
+  if (!bytes.ok()) return Failed(DetectionStatus::kUnreadable, bytes.status().message());
+  if (std::optional<Detection> refused = RefusedBeforeDecoding(*bytes, expected_width, expected_height)) {
+    return *refused;
+  }
+  cv::Mat image;
+  std::string jpeg_note;
+  if (std::optional<Detection> failed = Decode(*bytes, buffers, &image, &jpeg_note)) return *failed;
   if (size != nullptr) *size = {image.cols, image.rows};
   if (expected_width > 0 && (image.cols != expected_width || image.rows != expected_height)) {
     return Failed(DetectionStatus::kSizeMismatch,

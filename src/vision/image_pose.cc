@@ -148,6 +148,44 @@ ImagePose EstimateImagePose(const std::string& image_path, const Intrinsics& cam
   return PoseFromFile(image_path, camera, target, options, &buffers);
 }
 
+namespace {
+
+// The reprojection of the target at `at` and its RMS against the points.
+void Reproject(const Intrinsics& camera, const PlanarTarget& target, const Pose& at, ImagePose* pose) {
+  StatusOr<std::vector<Eigen::Vector2d>> reprojected = ProjectTarget(camera, at, target);
+  if (!reprojected.ok()) return;
+  pose->reprojected = *reprojected;
+  double ssr = 0;
+  for (size_t i = 0; i < pose->points_px.size(); ++i) ssr += (pose->reprojected[i] - pose->points_px[i]).squaredNorm();
+  pose->rms_px = std::sqrt(ssr / pose->points_px.size());
+}
+
+// The image noise's covariance, and the intrinsics' share when the options carry one; what was
+// done, appended to *note.
+void AddCovariance(const Intrinsics& camera, const PlanarTarget& target, const ImagePoseOptions& options,
+                   const PoseCovariance& covariance, ImagePose* pose, std::string* note) {
+  pose->has_covariance = true;
+  pose->covariance = covariance;
+  pose->pixels_covariance = pose->covariance.quantities;
+  if (options.intrinsics_covariance) {
+    StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, pose->refined.camera_from_target,
+                                                             *options.intrinsics_covariance);
+    if (added.ok()) {
+      pose->has_intrinsics_covariance = true;
+      pose->intrinsics_covariance = *added;
+      pose->covariance.quantities += *added;
+    } else {
+      *note += "; intrinsics covariance not propagated: " + added.status().message();
+    }
+  }
+  if (pose->covariance.sigma_estimated) {
+    *note = "; pixel sigma " + FormatNumber(pose->covariance.sigma_px, 4) + " px estimated" + *note;
+  }
+  if (pose->has_intrinsics_covariance) *note += "; intrinsics covariance included";
+}
+
+}  // namespace
+
 ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target, Detection detection,
                             const ImagePoseOptions& options, const std::string& image) {
   ImagePose pose;
@@ -174,30 +212,9 @@ ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target
   pose.refined = *estimate->refined;
   // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
   const Pose at{NearestRotation(pose.estimate.camera_from_target.rotation), pose.estimate.camera_from_target.translation_mm};
-  StatusOr<std::vector<Eigen::Vector2d>> reprojected = ProjectTarget(camera, at, target);
-  if (reprojected.ok()) {
-    pose.reprojected = *reprojected;
-    double ssr = 0;
-    for (size_t i = 0; i < pixels.size(); ++i) ssr += (pose.reprojected[i] - pixels[i]).squaredNorm();
-    pose.rms_px = std::sqrt(ssr / pixels.size());
-  }
+  Reproject(camera, target, at, &pose);
   if (estimate->covariance) {
-    pose.has_covariance = true;
-    pose.covariance = *estimate->covariance;
-    pose.pixels_covariance = pose.covariance.quantities;
-    if (options.intrinsics_covariance) {
-      StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, pose.refined.camera_from_target,
-                                                               *options.intrinsics_covariance);
-      if (added.ok()) {
-        pose.has_intrinsics_covariance = true;
-        pose.intrinsics_covariance = *added;
-        pose.covariance.quantities += *added;
-      } else {
-        note += "; intrinsics covariance not propagated: " + added.status().message();
-      }
-    }
-    if (pose.covariance.sigma_estimated) note = "; pixel sigma " + FormatNumber(pose.covariance.sigma_px, 4) + " px estimated" + note;
-    if (pose.has_intrinsics_covariance) note += "; intrinsics covariance included";
+    AddCovariance(camera, target, options, *estimate->covariance, &pose, &note);
   } else {
     note = "; no covariance: " + estimate->covariance_error;
   }

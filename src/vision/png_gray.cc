@@ -66,14 +66,11 @@ struct DecompressorDeleter {
   void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
 };
 
-}  // namespace
-
-bool DecodeGrayPng(const std::string& bytes, cv::Mat* storage, cv::Mat* image) {
-  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
-  const size_t n = bytes.size();
-  if (n < 8 || std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) != 0) return false;
-  uint32_t width = 0, height = 0;
-  std::vector<unsigned char> stream;  // the IDAT chunks' data, concatenated
+// The chunks of an 8-bit gray PNG: its size and its IDAT data concatenated (a zlib stream).
+// False for anything else: another colour type or depth, interlacing, a chunk that changes the
+// samples, a bad CRC, a file cut short.
+bool ReadGrayChunks(const unsigned char* b, size_t n, uint32_t* width, uint32_t* height,
+                    std::vector<unsigned char>* stream) {
   bool seen_header = false, seen_data = false, data_ended = false, seen_end = false;
   for (size_t at = 8; !seen_end;) {
     if (n - at < 12) return false;
@@ -88,13 +85,13 @@ bool DecodeGrayPng(const std::string& bytes, cv::Mat* storage, cv::Mat* image) {
           data[12] != 0) {
         return false;
       }
-      width = BigEndian32(data);
-      height = BigEndian32(data + 4);
-      if (width == 0 || height == 0 || width > 0x7FFFFFFFu || height > 0x7FFFFFFFu) return false;
+      *width = BigEndian32(data);
+      *height = BigEndian32(data + 4);
+      if (*width == 0 || *height == 0 || *width > 0x7FFFFFFFu || *height > 0x7FFFFFFFu) return false;
       seen_header = true;
     } else if (Is(type, "IDAT")) {
       if (data_ended) return false;  // IDAT chunks must be consecutive
-      stream.insert(stream.end(), data, data + length);
+      stream->insert(stream->end(), data, data + length);
       seen_data = true;
     } else {
       data_ended = seen_data;
@@ -107,7 +104,18 @@ bool DecodeGrayPng(const std::string& bytes, cv::Mat* storage, cv::Mat* image) {
     }
     at += 12 + size_t{length};
   }
-  if (!seen_data) return false;
+  return seen_data;
+}
+
+}  // namespace
+
+bool DecodeGrayPng(const std::string& bytes, cv::Mat* storage, cv::Mat* image) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const size_t n = bytes.size();
+  if (n < 8 || std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) != 0) return false;
+  uint32_t width = 0, height = 0;
+  std::vector<unsigned char> stream;  // the IDAT chunks' data, concatenated
+  if (!ReadGrayChunks(b, n, &width, &height, &stream)) return false;
   // Inflated into one buffer, then unfiltered in place: row y's samples move to y * width, never
   // past a filtered byte not yet read (that of row y, column x, is at y * (width + 1) + 1 + x).
   const size_t row_bytes = size_t{width} + 1;  // the filter byte, then the samples

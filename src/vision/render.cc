@@ -144,64 +144,79 @@ class RayToTarget {
   Eigen::Matrix3d inv_;
 };
 
-// The image in DN (float), before blur and noise: each pixel the mean of its supersamples, a
-// whole block or pixel at once where the pattern is uniform over it.
-cv::Mat ShadeDn(const RayToTarget& rays, const Pattern& pattern, const RenderOptions& options, int w, int h) {
-  const auto target_point = [&](double x, double y, Eigen::Vector2d* X) { return rays.TargetPoint(x, y, X); };
-  // Reflectance label (0 dark, 1 light, 0.5 background) to DN; pixels average DN, not labels.
-  auto dn_of = [&](double label) {
-    return label == 0.0 ? options.dark_dn : label == 1.0 ? options.light_dn : options.background_dn;
-  };
-  const int n = options.supersampling;
+// The DN of the scene at image points: the pattern's reflectance through the rays, supersampled.
+class Shader {
+ public:
+  Shader(const RayToTarget& rays, const Pattern& pattern, const RenderOptions& options)
+      : rays_(rays), pattern_(pattern), options_(options) {}
+
   // The value at (x, y) if the pattern is uniform over a square of half-size `half` px around
   // it: the edge distance exceeds the square's footprint on the target (twice the distance to
   // its corners, generously). Returns false where it is not uniform.
-  auto uniform = [&](double x, double y, double half, double* value) {
+  bool Uniform(double x, double y, double half, double* value) const {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    const bool centre_hits = target_point(x, y, &centre);
+    const bool centre_hits = rays_.TargetPoint(x, y, &centre);
     double footprint = 0;
     const double dx[4] = {-half, half, -half, half}, dy[4] = {-half, -half, half, half};
     for (int c = 0; c < 4; ++c) {
       Eigen::Vector2d corner = Eigen::Vector2d::Zero();
-      if (target_point(x + dx[c], y + dy[c], &corner) != centre_hits) return false;  // the horizon
+      if (rays_.TargetPoint(x + dx[c], y + dy[c], &corner) != centre_hits) return false;  // the horizon
       if (centre_hits) footprint = std::max(footprint, 2.0 * (corner - centre).norm());
     }
     if (!centre_hits) {
-      *value = options.background_dn;
+      *value = options_.background_dn;
       return true;
     }
     double edge = 0;
-    *value = dn_of(pattern.Value(centre, &edge));
+    *value = Dn(pattern_.Value(centre, &edge));
     return edge > footprint;
-  };
+  }
+
+  // The mean DN of pixel (u, v)'s n x n supersamples.
+  double Supersampled(int u, int v) const {
+    const int n = options_.supersampling;
+    double sum = 0;
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        Eigen::Vector2d X;
+        double unused = 0;
+        sum += rays_.TargetPoint(u - 0.5 + (i + 0.5) / n, v - 0.5 + (j + 0.5) / n, &X) ? Dn(pattern_.Value(X, &unused))
+                                                                                     : options_.background_dn;
+      }
+    }
+    return sum / (n * n);
+  }
+
+ private:
+  // Reflectance label (0 dark, 1 light, 0.5 background) to DN; pixels average DN, not labels.
+  double Dn(double label) const {
+    return label == 0.0 ? options_.dark_dn : label == 1.0 ? options_.light_dn : options_.background_dn;
+  }
+
+  const RayToTarget& rays_;
+  const Pattern& pattern_;
+  const RenderOptions& options_;
+};
+
+// The image in DN (float), before blur and noise: each pixel the mean of its supersamples, a
+// whole block or pixel at once where the pattern is uniform over it.
+cv::Mat ShadeDn(const RayToTarget& rays, const Pattern& pattern, const RenderOptions& options, int w, int h) {
+  const Shader shader(rays, pattern, options);
   cv::Mat dn(h, w, CV_32F);
   constexpr int kBlock = 8;  // blocks of pixels that lie wholly on one colour are filled at once
   for (int by = 0; by < h; by += kBlock) {
     for (int bx = 0; bx < w; bx += kBlock) {
       const int bw = std::min(kBlock, w - bx), bh = std::min(kBlock, h - by);
       double block_value = 0;
-      if (uniform(bx + 0.5 * (bw - 1), by + 0.5 * (bh - 1), 0.5 * std::max(bw, bh), &block_value)) {
+      if (shader.Uniform(bx + 0.5 * (bw - 1), by + 0.5 * (bh - 1), 0.5 * std::max(bw, bh), &block_value)) {
         dn(cv::Rect(bx, by, bw, bh)).setTo(block_value);
         continue;
       }
       for (int v = by; v < by + bh; ++v) {
         for (int u = bx; u < bx + bw; ++u) {
           double pixel_value = 0;
-          if (uniform(u, v, 0.5, &pixel_value)) {
-            dn.at<float>(v, u) = static_cast<float>(pixel_value);
-            continue;
-          }
-          double sum = 0;
-          for (int j = 0; j < n; ++j) {
-            for (int i = 0; i < n; ++i) {
-              Eigen::Vector2d X;
-              double unused = 0;
-              sum += target_point(u - 0.5 + (i + 0.5) / n, v - 0.5 + (j + 0.5) / n, &X)
-                         ? dn_of(pattern.Value(X, &unused))
-                         : options.background_dn;
-            }
-          }
-          dn.at<float>(v, u) = static_cast<float>(sum / (n * n));
+          dn.at<float>(v, u) = static_cast<float>(shader.Uniform(u, v, 0.5, &pixel_value) ? pixel_value
+                                                                                          : shader.Supersampled(u, v));
         }
       }
     }

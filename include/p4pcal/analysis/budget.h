@@ -31,7 +31,8 @@
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
-#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/estimator_names.h"
+#include "p4pcal/estimators/refine.h"  // kMaxPixelSigmaPx
 
 namespace p4pcal {
 

@@ -12,7 +12,7 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/target.h"
-#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/estimator_names.h"
 
 namespace p4pcal {
 

@@ -15,7 +15,7 @@
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/error.h"
-#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/estimators/estimator_names.h"
 
 namespace p4pcal {
 

@@ -53,6 +53,11 @@ StatusOr<TargetType> ParseTargetType(const std::string& name);
 // checkerboards and point lists.
 double MarkerRadiusMm(const PlanarTarget& target);
 
+// The target's own geometry, as every closed-form solve checks it unless told it
+// is checked (closed_form.h): at least 4
+// finite points, none coinciding with another and not all collinear (relative to its extent).
+Status CheckTargetGeometry(const PlanarTarget& target, double min_relative_separation = 1e-6);
+
 // One image point per target point: an error naming both counts otherwise.
 Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points);
 

@@ -51,10 +51,6 @@ struct ClosedFormSolution {
   double condition_number = 0.0;
 };
 
-// The target's own geometry, as every solve checks it unless told it is checked: at least 4
-// finite points, none coinciding with another and not all collinear (relative to its extent).
-Status CheckTargetGeometry(const PlanarTarget& target, double min_relative_separation = 1e-6);
-
 // Solves camera_from_target from the undistorted normalized image coordinates of the target
 // points (same order as target.points_mm). Errors name the problem: fewer than 4 points,
 // counts that differ, non-finite values, duplicate or collinear target points, a degenerate

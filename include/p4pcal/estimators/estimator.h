@@ -16,20 +16,11 @@
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/closed_form.h"
 #include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/estimator_names.h"
 #include "p4pcal/estimators/refine.h"
 
 namespace p4pcal {
 
-enum class Estimator {
-  kPaper,       // the seed's eq. 7-11 as printed (closed_form.h, kPaper)
-  kClosedForm,  // the same, projected onto the nearest rotation
-  kRefined,     // Ceres refinement of the reprojection error from closed_form (refine.h)
-};
-
-const char* EstimatorName(Estimator estimator);  // "paper", "closed_form", "refined"
-StatusOr<Estimator> ParseEstimator(const std::string& name);
-// A comma-separated list such as "paper,closed_form"; names the unknown entry on error.
-StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names);
 // The closed form an estimator starts from (kPaper: as printed; else the nearest rotation).
 ClosedFormVariant ClosedFormVariantOf(Estimator estimator);
 
