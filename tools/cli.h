@@ -17,7 +17,7 @@ inline constexpr int kExitOk = 0;       // success (for batches: at least one it
 inline constexpr int kExitFailure = 1;  // bad input file, no result, nothing succeeded
 inline constexpr int kExitUsage = 2;    // bad flags or arguments
 
-// The target spec grammar of --target (target.h, ParseTargetSpec), for help texts.
+// The target spec grammar of --target (formats/target_spec.h, ParseTargetSpec), for help texts.
 inline constexpr const char* kTargetSpecHelp =
     "checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
     "acircles:COLSxROWS:PITCH_MM (OpenCV asymmetric grid), square:SIDE_MM[:MARKER_DIAMETER_MM], "
