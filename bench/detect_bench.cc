@@ -10,6 +10,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/design_file.h"
 #include "p4pcal/vision/detect.h"

@@ -24,6 +24,7 @@
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/calibration/calibrate.h"

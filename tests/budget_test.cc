@@ -4,6 +4,10 @@
 
 #include <tuple>
 
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/covariance.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/estimators/sensitivity.h"

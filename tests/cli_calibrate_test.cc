@@ -16,7 +16,9 @@
 
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/design_file.h"

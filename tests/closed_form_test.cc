@@ -4,6 +4,9 @@
 
 #include <Eigen/Dense>
 
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/estimators/sensitivity.h"
 #include "test_scenes.h"

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/formats/design_file.h"
 
 namespace p4pcal {

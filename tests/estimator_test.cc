@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/covariance.h"
 #include "p4pcal/estimators/refine.h"
 #include "p4pcal/estimators/sensitivity.h"

@@ -17,8 +17,10 @@
 
 #include "fuzz/fuzz_entries.h"
 #include "p4pcal/analysis/budget.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/formats/calibration_views.h"

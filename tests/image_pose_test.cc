@@ -8,7 +8,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/pose_report.h"
 #include "p4pcal/formats/target_spec.h"

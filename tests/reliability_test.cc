@@ -12,6 +12,8 @@
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/covariance.h"
 #include "p4pcal/formats/camera_file.h"

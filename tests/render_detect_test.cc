@@ -4,6 +4,10 @@
 
 #include <algorithm>
 
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/vision/detect.h"
 #include "p4pcal/vision/image_pose.h"

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/estimators/sensitivity.h"
 #include "test_scenes.h"

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "p4pcal/analysis/design.h"
 #include "p4pcal/estimators/covariance.h"
 
 #include <gtest/gtest.h>

@@ -10,6 +10,7 @@
 
 #include <unistd.h>
 
+#include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/estimators/refine.h"

@@ -9,7 +9,9 @@
 
 #include "commands.h"
 #include "p4pcal/base/attitude.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/formats/calibration_report.h"
 #include "p4pcal/formats/calibration_views.h"

@@ -13,6 +13,7 @@
 
 #include "commands.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/pose_report.h"
 #include "p4pcal/formats/target_spec.h"

@@ -9,7 +9,10 @@
 
 #include "commands.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/render_truth.h"
 #include "p4pcal/formats/target_spec.h"

@@ -6,8 +6,11 @@
 
 #include <Eigen/SparseCore>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/estimators/sensitivity.h"
 

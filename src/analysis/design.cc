@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
 
 namespace p4pcal {
 namespace {

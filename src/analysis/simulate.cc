@@ -5,8 +5,12 @@
 #include <random>
 #include <sstream>
 
+#include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
 #include "base/parallel.h"
 

@@ -7,7 +7,9 @@
 #include <sstream>
 #include <utility>
 
+#include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 
 namespace p4pcal {
 namespace {

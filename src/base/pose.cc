@@ -3,7 +3,9 @@
 #include <cmath>
 #include <string>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "base/projection.h"
 
 namespace p4pcal {

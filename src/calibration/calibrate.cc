@@ -17,6 +17,7 @@
 
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
 #include "base/projection.h"
 #include "calibration/problem.h"

@@ -1,5 +1,6 @@
 #include "p4pcal/calibration/calibration_record.h"
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal {

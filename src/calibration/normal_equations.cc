@@ -13,7 +13,10 @@
 
 #include <Eigen/Dense>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal::internal {
 

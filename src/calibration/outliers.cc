@@ -13,6 +13,7 @@
 
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal::internal {
 

@@ -15,6 +15,7 @@
 #include <ceres/rotation.h>
 #include <Eigen/Dense>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 
 namespace p4pcal::internal {

@@ -16,7 +16,11 @@
 
 #include "p4pcal/estimators/estimator.h"
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal::internal {
 

@@ -14,6 +14,8 @@
 #include <Eigen/Dense>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal::internal {
 

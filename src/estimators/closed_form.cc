@@ -12,6 +12,7 @@
 
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 
 namespace p4pcal {
 namespace {

@@ -9,7 +9,10 @@
 #include <Eigen/Dense>
 
 #include "p4pcal/base/attitude.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/sensitivity.h"
 #include "base/projection.h"
 

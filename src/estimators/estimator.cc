@@ -5,7 +5,10 @@
 #include <sstream>
 
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/sensitivity.h"
 
 namespace p4pcal {

@@ -9,8 +9,11 @@
 #include <ceres/ceres.h>
 
 #include "p4pcal/base/attitude.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "base/projection.h"
 #include "estimators/levenberg_marquardt.h"
 

@@ -1,4 +1,7 @@
 #include "p4pcal/estimators/sensitivity.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 
 #include <string>
 

@@ -6,7 +6,10 @@
 #include <sstream>
 
 #include "p4pcal/base/attitude.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal {
 namespace {

@@ -3,6 +3,8 @@
 #include <map>
 #include <utility>
 
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/formats/corners_file.h"
 
 namespace p4pcal {

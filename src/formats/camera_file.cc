@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "formats/yaml_sections.h"
 

@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
 #include "formats/yaml_sections.h"
 

@@ -7,6 +7,7 @@
 #include "base/projection.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
 
 namespace p4pcal {
 

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
 
 namespace p4pcal {

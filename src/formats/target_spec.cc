@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal {

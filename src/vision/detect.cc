@@ -6,7 +6,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/names.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "vision/detect_internal.h"
 
 namespace p4pcal {

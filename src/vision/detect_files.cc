@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
 #include "p4pcal/vision/detect.h"
 #include "vision/detect_internal.h"
 #include "base/parallel.h"

@@ -7,6 +7,7 @@
 
 #include "vision/detect_internal.h"
 #include "p4pcal/base/attitude.h"
+#include "p4pcal/base/target.h"
 
 namespace p4pcal::internal {
 namespace {

@@ -10,7 +10,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
 #include "vision/detect_internal.h"
 #include "base/parallel.h"
 

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/camera.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/estimators/estimator.h"

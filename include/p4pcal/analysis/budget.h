@@ -29,12 +29,13 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
-#include "p4pcal/base/pose.h"
-#include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator_names.h"
 #include "p4pcal/estimators/refine.h"  // kMaxPixelSigmaPx
 
 namespace p4pcal {
+
+struct PlanarTarget;
+struct Pose;
 
 // The largest error sizes a design may give: beyond them no image holds the target (noise, a
 // principal point off by more than a large sensor), the lens model is no lens (a radial

@@ -13,11 +13,12 @@
 #include <vector>
 
 #include "p4pcal/analysis/budget.h"
-#include "p4pcal/analysis/design.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/estimators/estimator_names.h"
 
 namespace p4pcal {
+
+struct SystemDesign;
 
 // Every model has standard deviation sigma: N(0, sigma^2), U(-sqrt(3) sigma, +sqrt(3) sigma),
 // or +-sigma with random sign (the seed's section 4.2 test).

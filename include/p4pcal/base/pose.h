@@ -7,11 +7,12 @@
 #include <Eigen/Core>
 
 #include "p4pcal/base/attitude.h"
-#include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
-#include "p4pcal/base/target.h"
 
 namespace p4pcal {
+
+struct Intrinsics;
+struct PlanarTarget;
 
 // Pose quantities q = (azimuth, pitch, roll [rad], tx, ty, tz [mm]) and their matrices.
 using Vector6d = Eigen::Matrix<double, 6, 1>;

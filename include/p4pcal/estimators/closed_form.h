@@ -22,9 +22,10 @@
 
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
-#include "p4pcal/base/target.h"
 
 namespace p4pcal {
+
+struct PlanarTarget;
 
 enum class ClosedFormVariant { kPaper, kNearestRotation };
 

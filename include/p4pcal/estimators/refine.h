@@ -23,12 +23,13 @@
 
 #include <Eigen/Core>
 
-#include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
-#include "p4pcal/base/target.h"
 
 namespace p4pcal {
+
+struct Intrinsics;
+struct PlanarTarget;
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
 const char* RobustLossName(RobustLoss loss);

@@ -10,10 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "p4pcal/base/target.h"
-#include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal {
+
+struct Calibration;
+struct PlanarTarget;
 
 struct ReportFile {
   std::string name;      // file name inside the report directory

@@ -6,9 +6,10 @@
 
 #include <Eigen/Core>
 
-#include "p4pcal/base/pose.h"
 
 namespace p4pcal {
+
+struct Pose;
 
 // The ground truth of a rendered image as YAML: pose, attitude (deg) and true points (px).
 std::string RenderTruthYaml(const std::string& image, const Pose& camera_from_target,

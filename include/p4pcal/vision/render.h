@@ -19,12 +19,13 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
-#include "p4pcal/base/pose.h"
-#include "p4pcal/base/target.h"
 
 namespace p4pcal {
+
+struct Intrinsics;
+struct PlanarTarget;
+struct Pose;
 
 inline constexpr double kMaxBlurSigmaPx = 50.0;  // a lens blur beyond this is no image of a target
 

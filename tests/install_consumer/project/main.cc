@@ -5,6 +5,7 @@
 
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/formats/design_file.h"
 
