@@ -16,6 +16,7 @@ set(P4PCAL_BASE_SOURCES
   base/signals.cc
   base/pose.cc
   base/target.cc
+  base/statistics.cc
   ${PROJECT_BINARY_DIR}/generated/version.cc)
 # Closed form -> refinement -> sensitivity -> covariance -> EstimatePose.
 set(P4PCAL_ESTIMATORS_SOURCES
@@ -25,6 +26,7 @@ set(P4PCAL_ESTIMATORS_SOURCES
   estimators/sensitivity.cc
   estimators/covariance.cc
   estimators/estimator_names.cc
+  estimators/pose_requirement.cc
   estimators/estimator.cc)
 # Image decoding, detection per target family, render, the pose of an image.
 set(P4PCAL_VISION_SOURCES
@@ -45,6 +47,7 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/normal_equations.cc
   calibration/outliers.cc
   calibration/projection_uncertainty.cc
+  calibration/residual_tests.cc
   calibration/calibrate.cc
   calibration/calibration_record.cc)
 # The first-order budget, designs, Monte Carlo, target comparison.
@@ -52,7 +55,10 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/budget.cc
   analysis/design.cc
   analysis/simulate.cc
-  analysis/target_comparison.cc)
+  analysis/target_comparison.cc
+  analysis/verdict.cc
+  analysis/verdict_uncertainty.cc
+  analysis/verdict_views.cc)
 # Every reader and writer: YAML, camera files, corners files, CSV, SVG, Markdown.
 set(P4PCAL_FORMATS_SOURCES
   formats/yaml_sections.cc

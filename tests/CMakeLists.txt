@@ -27,7 +27,9 @@ set(P4PCAL_TESTS
   cli_calibrate_test
   cli_reliability_test
   cli_hostile_test
-  cli_shell_test)
+  cli_shell_test
+  verdict_test
+  cli_verdict_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
@@ -48,6 +50,8 @@ target_link_libraries(cli_test PRIVATE yaml-cpp)
 add_dependencies(cli_reliability_test p4pcal_cli)
 add_dependencies(cli_hostile_test p4pcal_cli)
 target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
+add_dependencies(cli_verdict_test p4pcal_cli)
+target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)
 
 # The source tree's rules (layers, includes, file and function lengths: docs/architecture.md),
 # and a self-test that they catch violations planted for it.

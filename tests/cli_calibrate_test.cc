@@ -147,7 +147,7 @@ TEST(CliCalibrate, BadInputIsRefusedWithItsReason) {
   }
   Write(dir + "/parallel.vnl", parallel.str());
   r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/parallel.vnl --image-size 640x480" + out);
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 4);  // the views do not determine the calibration (calibrate --help)
   EXPECT_NE(r.output.find("degenerate"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fx"), std::string::npos) << r.output;
   // Collinear points: only the first row of every view.

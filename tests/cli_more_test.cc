@@ -86,7 +86,7 @@ TEST(CliPose, RealSetCsvYamlOverlaysAndExitCodes) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "image,status,n_points,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,sigma_azimuth_deg,"
             "sigma_pitch_deg,sigma_roll_deg,sigma_tx_mm,sigma_ty_mm,sigma_tz_mm,rms_px,rvec_x,rvec_y,"
-            "rvec_z,ambiguous,message");
+            "rvec_z,ambiguous,meets,message");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 14);
   EXPECT_NE(p4pcal::ReadFile(dir + "/p.yaml").value().find("covariance:"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/overlays/left02_overlay.png"));

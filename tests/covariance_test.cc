@@ -136,6 +136,29 @@ TEST(Covariance, DegenerateGeometryIsReported) {
   EXPECT_NE(cov.status().message().find("degenerate geometry"), std::string::npos) << cov.status().message();
 }
 
+// Noise-free points (exact projections: the residuals are rounding, ~1e-10 px): the estimated
+// sigma would be ~0 and the covariance with it; it is an error naming the cause and what to give,
+// not "J^T J is singular" (before: the whitening divided by a zero sigma) nor a covariance of 0.
+// A given sigma gives the covariance of that sigma.
+TEST(Covariance, NoiseFreePointsNameTheMissingSigma) {
+  const SystemDesign seed = testing::Seed();
+  for (const PlanarTarget& target : {seed.target, testing::Grid(9, 6, 50)}) {
+    const Pose pose = testing::SeedPose(5, 3, 3);
+    const auto pixels = testing::Pixels(seed.camera, pose, target);
+    for (RobustLoss loss : {RobustLoss::kNone, RobustLoss::kHuber}) {
+      CovarianceOptions options;
+      options.loss = loss;
+      const StatusOr<PoseCovariance> cov = ComputePoseCovariance(seed.camera, target, pixels, pose, options);
+      ASSERT_FALSE(cov.ok()) << target.size();
+      EXPECT_NE(cov.status().message().find("noise-free"), std::string::npos) << cov.status().message();
+      EXPECT_NE(cov.status().message().find("give the pixel sigma"), std::string::npos) << cov.status().message();
+      EXPECT_EQ(cov.status().message().find("singular"), std::string::npos) << cov.status().message();
+    }
+    const PoseCovariance given = ComputePoseCovariance(seed.camera, target, pixels, pose, 0.2).value();
+    EXPECT_GT(given.Sigmas().minCoeff(), 0.0);
+  }
+}
+
 // Linearisation against central differences of the refinement itself. h = 1e-3 px, 1e-3 mm and
 // 1e-6 relative for intrinsics; the refinement converges to ~1e-12 relative, so the difference
 // quotient carries ~1e-12 |q| / h of noise: 1e-5 of each row's largest entry.

@@ -16,6 +16,7 @@ namespace p4pcal::cli {
 inline constexpr int kExitOk = 0;       // success (for batches: at least one item succeeded)
 inline constexpr int kExitFailure = 1;  // bad input file, no result, nothing succeeded
 inline constexpr int kExitUsage = 2;    // bad flags or arguments
+inline constexpr int kExitRequirementNotMet = 3;  // a result, but not the precision asked for
 
 // The target spec grammar of --target (formats/target_spec.h, ParseTargetSpec), for help texts.
 inline constexpr const char* kTargetSpecHelp =

@@ -8,11 +8,13 @@
 #include <vector>
 
 #include "commands.h"
+#include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/refine.h"
 #include "p4pcal/formats/calibration_report.h"
 #include "p4pcal/formats/calibration_views.h"
 #include "p4pcal/formats/camera_file.h"
@@ -25,6 +27,11 @@ namespace p4pcal::cli {
 namespace {
 
 constexpr const char* kCommand = "calibrate";
+// Exit statuses beyond cli.h's: kExitRequirementNotMet when the projection uncertainty at the
+// working range exceeds --max-uncertainty (every file written, the verdict in them); this one
+// when the views do not determine the calibration (no camera file written; --csv, --report,
+// --save-corners are).
+constexpr int kExitNotDetermined = 4;
 
 std::vector<std::string> SplitList(const std::string& text) {
   std::vector<std::string> items;
@@ -60,10 +67,13 @@ void PrintSummary(const Calibration& c) {
               c.sigma_px, c.sigma_estimated ? "estimated" : "given", c.degrees_of_freedom);
   const IntrinsicParameters p = c.camera.Parameters();
   const Eigen::VectorXd sd = c.StdDev();
+  const bool no_sigma = c.sigma_px < kMinPixelSigmaPx;  // noise-free input: no standard deviation exists
   std::printf("%-4s %16s %12s\n", "", "value", "1-sigma");
   for (size_t i = 0; i < c.parameters.size(); ++i) {
     const int k = c.parameters[i];
-    if (c.free[i]) {
+    if (c.free[i] && no_sigma) {
+      std::printf("%-4s %16.8g %12s\n", IntrinsicParameterName(k), p[k], "n/a");
+    } else if (c.free[i]) {
       std::printf("%-4s %16.8g %12.4g\n", IntrinsicParameterName(k), p[k], sd(i));
     } else {
       std::printf("%-4s %16.8g %12s\n", IntrinsicParameterName(k), p[k], "held");
@@ -75,6 +85,7 @@ void PrintSummary(const Calibration& c) {
                 c.rms_without_warp_px);
   }
   for (const ProjectionUncertainty& u : c.projection_uncertainty) {
+    if (no_sigma) break;
     const auto [lo, hi] = u.Range();
     std::printf("projection uncertainty %s: %.3g .. %.3g px\n",
                 std::isfinite(u.range_mm) ? ("at " + FormatNumber(u.range_mm, 4) + " mm").c_str() : "at infinity", lo, hi);
@@ -86,7 +97,9 @@ struct CalibrateFlags {
   std::string target_spec, images, corners, image_size, output, model = "opencv5", fixed, sigma_text = "auto", csv,
       report, detector = "auto", ros, save_corners;
   bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, quiet = false;
-  double outlier_sigma = 0;
+  double outlier_sigma = 0, working_range_mm = 0, max_uncertainty_px = 0, max_relative_sigma_percent = 5,
+         significance = 0.01;
+  bool keep_duplicates = false;
   int threads = 1;
   std::vector<std::string> more_images;  // plain arguments after the flags
 
@@ -113,7 +126,12 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
   flags->AddInt("threads", &f->threads, "worker threads for detection and the solve");
   flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+  flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
+  flags->AddDouble("working-range", &f->working_range_mm, "range of the projection-uncertainty map the verdict judges, mm (0: the median board range)");
+  flags->AddDouble("max-uncertainty", &f->max_uncertainty_px, "required projection uncertainty at the working range, px: above it anywhere, exit 3 (0: no requirement)");
+  flags->AddDouble("max-relative-sigma", &f->max_relative_sigma_percent, "a focal length or principal point with a sigma above this share of its value (or image size) is not determined, %: exit 4");
+  flags->AddDouble("significance", &f->significance, "significance level of the verdict's residual tests");
+  flags->AddBool("keep-duplicates", &f->keep_duplicates, "use every copy of a view with the same points (default: once; copies count their noise again)");
 }
 
 // Which flags go together; a usage error naming them otherwise.
@@ -129,7 +147,7 @@ Status CheckFlagCombination(const CalibrateFlags& f) {
   return Status::Ok();
 }
 
-Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOptions* detect) {
+Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOptions* detect, VerdictOptions* verdict) {
   StatusOr<CameraModel> m = ParseCameraModel(f.model);
   if (!m.ok()) return m.status().WithContext("--model");
   options->model = *m;
@@ -140,6 +158,18 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   options->board_warp = f.warp;
   options->outlier_sigma = f.outlier_sigma;
   options->threads = f.threads;
+  options->keep_duplicate_views = f.keep_duplicates;
+  options->uncertainty_range_mm = f.working_range_mm;
+  if (!(f.working_range_mm >= 0) || !std::isfinite(f.working_range_mm)) {
+    return Status::Error("--working-range: must be >= 0 mm (0: the median board range)");
+  }
+  verdict->max_uncertainty_px = f.max_uncertainty_px;
+  verdict->max_relative_sigma = f.max_relative_sigma_percent / 100;
+  verdict->warn_relative_sigma = std::min(verdict->warn_relative_sigma, verdict->max_relative_sigma);
+  verdict->significance = f.significance;
+  if (Status s = verdict->Validate(); !s.ok()) {
+    return Status::Error("--max-uncertainty, --max-relative-sigma (0..100 %) or --significance: " + s.message());
+  }
   if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
   if (Status s = options->Validate(); !s.ok()) return s;
   StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
@@ -201,13 +231,16 @@ StatusOr<std::vector<CalibrationView>> ReadViews(const CalibrateFlags& f, const 
   return views;
 }
 
-// Every output file's path and contents.
+// Every output file's path and contents; no camera file when the views do not determine it.
 std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlags& f, const Calibration& c,
-                                                             const PlanarTarget& target,
+                                                             const Verdict& verdict, const PlanarTarget& target,
                                                              const std::vector<CalibrationView>& views) {
   const CameraCalibrationInfo info = c.Info();
-  std::vector<std::pair<std::string, std::string>> files = {{f.output, OpenCvCameraYaml(c.camera, &info)}};
-  if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()));
+  std::vector<std::pair<std::string, std::string>> files;
+  if (verdict.Failed("determined_parameters") == nullptr) {
+    files.emplace_back(f.output, OpenCvCameraYaml(c.camera, &info, &verdict));
+    if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()));
+  }
   if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));
   if (!f.save_corners.empty()) {
     std::vector<CornersFileImage> detected;
@@ -215,11 +248,50 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
     files.emplace_back(f.save_corners, CornersFileText(detected));
   }
   if (!f.report.empty()) {
-    for (const ReportFile& file : CalibrationReport(c, target)) {
+    for (const ReportFile& file : CalibrationReport(c, target, &verdict)) {
       files.emplace_back((std::filesystem::path(f.report) / file.name).string(), file.contents);
     }
   }
   return files;
+}
+
+// The verdict block: the headline, then every finding that is not ok with its action.
+void PrintVerdict(const Verdict& verdict) {
+  std::printf("verdict: %s\n", verdict.headline.c_str());
+  int ok = 0;
+  for (const Finding& finding : verdict.findings) {
+    if (finding.severity == Severity::kOk) {
+      ++ok;
+      continue;
+    }
+    std::printf("  %-7s %s: %s\n          -> %s\n", SeverityName(finding.severity), finding.check.c_str(),
+                finding.summary.c_str(), finding.action.c_str());
+  }
+  std::printf("  %d of %zu checks ok\n", ok, verdict.findings.size());
+}
+
+// Judges the calibration, writes the outputs, prints the summary and the verdict; the exit status.
+int Finish(const CalibrateFlags& f, const Calibration& c, const VerdictOptions& verdict_options,
+           const PlanarTarget& target, const std::vector<CalibrationView>& views) {
+  for (const CalibratedView& v : c.views) {
+    if (v.status == "not_used") std::fprintf(stderr, "p4pcal calibrate: %s: not used: %s\n", v.name.c_str(), v.message.c_str());
+  }
+  StatusOr<Verdict> verdict = JudgeCalibration(c, verdict_options);
+  if (!verdict.ok()) return Fail(kCommand, verdict.status().message(), kExitFailure);
+  if (Status s = WriteFilesAtomically(OutputFiles(f, c, *verdict, target, views)); !s.ok()) {
+    return Fail(kCommand, s.message(), kExitFailure);
+  }
+  if (!f.quiet) {
+    PrintSummary(c);
+    PrintVerdict(*verdict);
+  }
+  if (const Finding* failed = verdict->Failed("determined_parameters")) {
+    return Fail(kCommand, failed->summary + " (no camera file written): " + failed->action, kExitNotDetermined);
+  }
+  if (const Finding* failed = verdict->Failed("projection_uncertainty")) {
+    return Fail(kCommand, "requirement not met: " + failed->summary, kExitRequirementNotMet);
+  }
+  return kExitOk;
 }
 
 }  // namespace
@@ -232,14 +304,20 @@ int RunCalibrate(const std::vector<std::string>& args) {
                    "(the poses marginalised). Writes an OpenCV FileStorage camera file that `p4pcal pose`\n"
                    "and cv::FileStorage read, with the covariance that `pose` and `budget` carry on.\n"
                    "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
-                   "Exit status: 0 calibrated; 1 nothing could be calibrated (reason on stderr); 2 bad flags.");
+                   "Ends with a verdict: is the calibration good enough, and if not, what to do (docs/verdict.md);\n"
+                   "the camera file carries it as `verdict`.\n"
+                   "Exit status: 0 calibrated (the verdict may warn); 1 nothing could be calibrated (reason on\n"
+                   "stderr); 2 bad flags; 3 calibrated, but the projection uncertainty at the working range\n"
+                   "exceeds --max-uncertainty (every file written); 4 the views do not determine the focal\n"
+                   "length or principal point (no camera file written; --csv and --report are).");
   AddFlags(&flags, &f);
   if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   if (Status s = CheckFlagCombination(f); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   CalibrateOptions options;
   DetectOptions detect;
-  if (Status s = ParseOptions(f, &options, &detect); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  VerdictOptions verdict_options;
+  if (Status s = ParseOptions(f, &options, &detect, &verdict_options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   int width = 0, height = 0;
   if (!f.image_size.empty()) {
     if (Status s = ParseImageSize(f.image_size, &width, &height); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
@@ -258,15 +336,8 @@ int RunCalibrate(const std::vector<std::string>& args) {
   StatusOr<std::vector<CalibrationView>> views = ReadViews(f, image_files, *target, detect, &width, &height);
   if (!views.ok()) return Fail(kCommand, views.status().message(), kExitFailure);
   StatusOr<Calibration> c = Calibrate(*target, width, height, *views, options);
-  if (!c.ok()) return Fail(kCommand, c.status().message(), kExitFailure);
-  for (const CalibratedView& v : c->views) {
-    if (v.status == "not_used") std::fprintf(stderr, "p4pcal calibrate: %s: not used: %s\n", v.name.c_str(), v.message.c_str());
-  }
-  if (Status s = WriteFilesAtomically(OutputFiles(f, *c, *target, *views)); !s.ok()) {
-    return Fail(kCommand, s.message(), kExitFailure);
-  }
-  if (!f.quiet) PrintSummary(*c);
-  return kExitOk;
+  if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
+  return Finish(f, *c, verdict_options, *target, *views);
 }
 
 }  // namespace p4pcal::cli

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,8 +13,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
+#include "p4pcal/estimators/pose_requirement.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/pose_report.h"
 #include "p4pcal/formats/target_spec.h"
@@ -58,6 +61,7 @@ struct PoseFlags {
   int threads = 1;
   double fallback_sigma = 0.3, gain = 50;
   bool quiet = false;
+  std::string required_sigma;
   std::vector<std::string> more_images;
 };
 
@@ -94,22 +98,36 @@ int ReportImages(const std::vector<ImagePose>& poses, const PoseFlags& f) {
   return succeeded;
 }
 
-void PrintTable(const std::vector<ImagePose>& poses, int succeeded) {
-  std::printf("%-28s %-14s %9s %9s %9s %9s %9s %9s %8s\n", "image", "status", "azimuth", "pitch", "roll", "sigma_az",
-              "sigma_pi", "sigma_ro", "rms_px");
+// One row per image: the attitude and translation with their 1-sigma, the RMS, and (with a
+// requirement) whether it is met; a failed image's row carries its reason. Then the summary.
+void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRequirement* requirement) {
+  std::printf("%-24s %-9s %9s %9s %9s %10s %10s %10s %9s %9s %9s %8s %8s %8s %7s%s\n", "image", "status", "azimuth",
+              "pitch", "roll", "tx", "ty", "tz", "sigma_az", "sigma_pi", "sigma_ro", "sigma_tx", "sigma_ty", "sigma_tz",
+              "rms_px", requirement != nullptr ? "  meets" : "");
+  int met = 0;
   for (const ImagePose& p : poses) {
     const std::string name = std::filesystem::path(p.image).filename().string();
+    const std::string unmet = requirement != nullptr ? UnmetRequirement(p, *requirement) : "";
+    met += requirement != nullptr && unmet.empty();
     if (!p.ok()) {
-      std::printf("%-28s %-14s\n", name.c_str(), p.StatusName());
+      std::printf("%-24s %-9s %s%s\n", name.c_str(), p.StatusName(), p.message.c_str(), requirement != nullptr ? "  (meets: no)" : "");
       continue;
     }
     const Attitude& a = p.estimate.attitude;
-    const Vector6d s = p.has_covariance ? p.covariance.Sigmas() : Vector6d::Zero();
-    std::printf("%-28s %-14s %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", name.c_str(), "ok",
-                DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad), DegFromRad(s(0)),
-                DegFromRad(s(1)), DegFromRad(s(2)), p.rms_px);
+    const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
+    std::printf("%-24s %-9s %9.4f %9.4f %9.4f %10.3f %10.3f %10.3f ", name.c_str(), "ok", DegFromRad(a.azimuth_rad),
+                DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad), t(0), t(1), t(2));
+    if (p.has_covariance) {
+      const Vector6d s = p.covariance.Sigmas();
+      std::printf("%9.4f %9.4f %9.4f %8.3f %8.3f %8.3f ", DegFromRad(s(0)), DegFromRad(s(1)), DegFromRad(s(2)), s(3),
+                  s(4), s(5));
+    } else {  // no standard deviation exists (the message says why): none is printed
+      std::printf("%9s %9s %9s %8s %8s %8s ", "-", "-", "-", "-", "-", "-");
+    }
+    std::printf("%7.3f%s\n", p.rms_px, requirement == nullptr ? "" : unmet.empty() ? "  yes" : ("  no: " + unmet).c_str());
   }
-  std::printf("%d of %zu images succeeded (angles and sigmas in deg)\n", succeeded, poses.size());
+  std::printf("%d of %zu images succeeded (angles and their sigmas in deg, translations in mm)\n", succeeded, poses.size());
+  if (requirement != nullptr) std::printf("%d of %zu images meet the required sigma\n", met, poses.size());
 }
 
 void AddFlags(FlagParser* flags, PoseFlags* f) {
@@ -128,6 +146,9 @@ void AddFlags(FlagParser* flags, PoseFlags* f) {
   flags->AddString("save-overlays", &f->overlays, "directory for overlays: detected, reprojected, residuals magnified");
   flags->AddDouble("overlay-gain", &f->gain, "residual magnification in overlays");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+  flags->AddString("required-sigma", &f->required_sigma,
+                   "AZ,PITCH,ROLL[,TX,TY,TZ]: the largest acceptable 1-sigma, deg and mm; a meets column, and exit 3 "
+                   "when an image does not meet it");
 }
 
 // Every output is checked before any work: writable, and neither an input nor another output.
@@ -157,7 +178,9 @@ int RunPose(const std::vector<std::string>& args) {
                    "the target's unit, mm) and their 1-sigma, the RMS reprojection error (px).\n"
                    "Images: files, directories (sorted) or quoted glob patterns, after --images.\n"
                    "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
-                   "Exit status: 0 when at least one image succeeded, 1 when none did.");
+                   "Exit status: 0 when at least one image succeeded (and, with --required-sigma, every image\n"
+                   "meets it); 1 when none did; 2 bad flags; 3 with --required-sigma, some image does not meet\n"
+                   "it (an image without a pose or covariance does not).");
   AddFlags(&flags, &f);
   if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
@@ -166,6 +189,12 @@ int RunPose(const std::vector<std::string>& args) {
   }
   ImagePoseOptions options;
   if (Status s = OptionsFromFlags(f, &options); !s.ok()) return Fail("pose", s.message(), kExitUsage);
+  std::optional<PoseRequirement> requirement;
+  if (!f.required_sigma.empty()) {
+    StatusOr<PoseRequirement> parsed = PoseRequirement::Parse(f.required_sigma);
+    if (!parsed.ok()) return Fail("pose", "--required-sigma: " + parsed.status().message(), kExitUsage);
+    requirement = *parsed;
+  }
   StatusOr<CameraFile> camera_file = LoadCameraFileWithCalibration(f.camera_path);
   if (!camera_file.ok()) return Fail("pose", camera_file.status().message(), kExitFailure);
   if (camera_file->calibration && f.intrinsics_covariance == "on") {
@@ -183,11 +212,16 @@ int RunPose(const std::vector<std::string>& args) {
 
   const int succeeded = ReportImages(poses, f);
   std::vector<std::pair<std::string, std::string>> outputs;
-  if (!f.csv.empty()) outputs.emplace_back(f.csv, ImagePosesCsv(poses));
+  const PoseRequirement* required = requirement ? &*requirement : nullptr;
+  if (!f.csv.empty()) outputs.emplace_back(f.csv, ImagePosesCsv(poses, required));
   if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(poses));
   if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  if (!f.quiet) PrintTable(poses, succeeded);
-  return succeeded > 0 ? kExitOk : kExitFailure;
+  if (!f.quiet) PrintTable(poses, succeeded, required);
+  if (succeeded == 0) return kExitFailure;
+  for (const ImagePose& p : poses) {
+    if (required != nullptr && !UnmetRequirement(p, *required).empty()) return kExitRequirementNotMet;
+  }
+  return kExitOk;
 }
 
 }  // namespace p4pcal::cli

@@ -174,6 +174,9 @@ Status FillUncertainty(const CalibrateOptions& options, const Problem& problem, 
   }
   result->board_warp_mm = Eigen::Vector2d(problem.warp[0], problem.warp[1]);
   FillViews(problem, *normal, s2, result);
+  result->information_conditioning = normal->conditioning;
+  result->weakest_parameters = normal->weakest;
+  result->residual_tests = TestResiduals(problem, *normal, result->camera);
   std::vector<double> ranges;
   for (const CalibratedView& v : result->views) {
     if (v.used) ranges.push_back(v.camera_from_target.translation_mm.norm());
@@ -203,7 +206,7 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
     return Status::Error(std::string("every parameter of the ") + CameraModelName(options.model) +
                          " model is held fixed: nothing to calibrate");
   }
-  const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, &problem, &result.views);
+  const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, options.keep_duplicate_views, &problem, &result.views);
   const int usable = static_cast<int>(problem.points.size());
   if (usable < 3) return TooFewViews(result.views, usable, views.size());
   problem.poses.resize(usable);

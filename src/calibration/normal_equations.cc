@@ -34,6 +34,14 @@ std::string ColumnName(int column) {
   return column < kIntr ? IntrinsicParameterName(column) : (column == kIntr ? "warp_x" : "warp_y");
 }
 
+Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns) {
+  Eigen::MatrixXd jg(j.residuals.size(), columns.size());
+  for (size_t c = 0; c < columns.size(); ++c) {
+    jg.col(c) = columns[c] < kIntr ? Eigen::VectorXd(j.intrinsics.col(columns[c])) : Eigen::VectorXd(j.warp.col(columns[c] - kIntr));
+  }
+  return jg;
+}
+
 StatusOr<Normal> BuildNormal(const Problem& problem) {
   Normal normal;
   normal.columns = GlobalColumns(problem);
@@ -45,15 +53,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     if (!Linearize(problem, v, &j)) {
       return Status::Error("a target point is behind the camera in view " + std::to_string(problem.view[v] + 1));
     }
-    Eigen::MatrixXd jg(j.residuals.size(), g);
-    for (int c = 0; c < g; ++c) {
-      const int col = normal.columns[c];
-      if (col < kIntr) {
-        jg.col(c) = j.intrinsics.col(col);
-      } else {
-        jg.col(c) = j.warp.col(col - kIntr);
-      }
-    }
+    const Eigen::MatrixXd jg = GlobalJacobian(j, normal.columns);
     const Eigen::Matrix<double, 6, 6> vv = j.pose.transpose() * j.pose;
     Eigen::Matrix<double, 6, 6> vi = vv.inverse();
     if (!vi.allFinite()) return Status::Error("the pose of view " + std::to_string(problem.view[v] + 1) + " is not determined");
@@ -83,9 +83,14 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     for (int c = 0; c < g; ++c) {
       if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c]);
     }
-    return Status::Error("degenerate set of views: the data cannot determine " + names +
+    return Status::Error(std::string(kUndeterminedViews) + ": the views do not determine " + names +
                          " (e.g. every view parallel to the image plane leaves the focal length "
-                         "unobservable; tilt the target in some views)");
+                         "unobservable): tilt the board 20-50 deg about both axes in several views");
+  }
+  normal.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues()(g - 1);
+  const Eigen::VectorXd weakest = eigen.eigenvectors().col(0);
+  for (int c = 0; c < g; ++c) {
+    if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c]));
   }
   normal.schur_inverse = normal.schur.inverse();
   return normal;

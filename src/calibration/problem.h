@@ -17,6 +17,7 @@
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/calibration/residual_tests.h"
 #include "base/projection.h"
 
 namespace p4pcal::internal {
@@ -83,6 +84,8 @@ struct ViewJacobian {
 struct Normal {
   std::vector<int> columns;
   Eigen::MatrixXd u, schur, schur_inverse;
+  double conditioning = 0.0;         // smallest / largest eigenvalue of S in correlation form
+  std::vector<std::string> weakest;  // the parameters of its eigenvector (|component| > 0.25)
   std::vector<Eigen::MatrixXd> w;
   std::vector<Eigen::Matrix<double, 6, 6>> v_inverse;
   double ssr = 0.0;
@@ -109,6 +112,8 @@ double SquaredSum(const std::vector<std::vector<double>>& norms);
 // normal_equations.cc:
 std::vector<int> GlobalColumns(const Problem& problem);
 std::string ColumnName(int column);
+// The columns of the global parameters (GlobalColumns) of a view's Jacobian.
+Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns);
 StatusOr<Normal> BuildNormal(const Problem& problem);
 void FillViews(const Problem& problem, const Normal& normal, double s2, Calibration* result);
 void FillCovariance(const Problem& problem, const Normal& normal, double s2, Calibration* result);
@@ -125,13 +130,17 @@ ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const No
                                                 const Intrinsics& camera, double sigma, double range_mm,
                                                 int cols, int rows);
 
+// residual_tests.cc: the tests of residual_tests.h at the solution.
+ResidualTests TestResiduals(const Problem& problem, const Normal& normal, const Intrinsics& camera);
+
 // outliers.cc:
 Status RejectOutliers(const CalibrateOptions& options, int n_global, Problem* problem, Calibration* result,
                       const std::function<Status()>& solve);
 
 // views.cc:
 std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
-                                          Problem* problem, std::vector<CalibratedView>* out_views);
+                                          bool keep_duplicates, Problem* problem,
+                                          std::vector<CalibratedView>* out_views);
 Status CheckImageSize(int width_px, int height_px);
 Status CheckPointsInImage(const std::vector<CalibrationView>& views, int width_px, int height_px);
 

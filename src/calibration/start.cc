@@ -190,8 +190,9 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
     }
   }
   if (!std::isfinite(best_rms)) {
-    return Status::Error("degenerate set of views: the homographies do not determine the focal length fx, fy "
-                         "(every view parallel to the image plane? tilt the target in some views)");
+    return Status::Error(std::string(kUndeterminedViews) +
+                         ": the views do not determine the focal length fx, fy (no homography start: every view "
+                         "parallel to the image plane?): tilt the board 20-50 deg about both axes in several views");
   }
   *problem = std::move(best);
   return Status::Ok();

@@ -74,7 +74,7 @@ std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, 
 }
 
 std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
-                                          Problem* problem, std::vector<CalibratedView>* out_views) {
+                                          bool keep_duplicates, Problem* problem, std::vector<CalibratedView>* out_views) {
   Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
   for (const Eigen::Vector2d& p : target.points_mm) {
     lo = lo.cwiseMin(p);
@@ -96,8 +96,9 @@ std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std:
     out.points_px = out.residuals_px;
     ViewPoints p;
     if (out.message = UsablePoints(in, target, mid, half, &p); !out.message.empty()) continue;
-    if (const int copy = SameDetections(*problem, p); copy >= 0) {
-      out.message = "the same detections as " + views[problem->view[copy]].name +
+    if (const int copy = keep_duplicates ? -1 : SameDetections(*problem, p); copy >= 0) {
+      out.duplicate_of = problem->view[copy];
+      out.message = "the same detections as " + views[out.duplicate_of].name +
                     " (a copy of one view adds no information, and would count its noise twice)";
       continue;
     }

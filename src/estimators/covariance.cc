@@ -120,6 +120,12 @@ StatusOr<double> PixelScale(const Eigen::VectorXd& residuals, int n, const Covar
     std::nth_element(absolute.begin(), absolute.begin() + n, absolute.end());
     scale = 1.4826 * absolute[n] * std::sqrt(2.0 * n / cov->degrees_of_freedom);
   }
+  // No noise at all (a noise-free render, or points computed by projection): the covariance would
+  // be 0, which is no standard deviation; the sigma must be given.
+  if (!(scale >= kMinPixelSigmaPx)) {
+    return Status::Error("the residuals are " + FormatNumber(scale, 2) +
+                         " px (noise-free input?): no pixel sigma can be estimated from them; give the pixel sigma");
+  }
   cov->sigma_px = scale;
   cov->sigma_estimated = true;
   return scale;

@@ -1,5 +1,7 @@
 #include "p4pcal/formats/calibration_report.h"
 
+#include "p4pcal/analysis/verdict.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/refine.h"
 
 namespace p4pcal {
 namespace {
@@ -238,7 +241,25 @@ std::string ViewRms(const Calibration& c) {
 
 }  // namespace
 
-std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarget& target) {
+namespace {
+
+// The verdict's section of report.md: the headline, then one row per finding.
+std::string VerdictMarkdown(const Verdict& verdict) {
+  std::string md = "## Verdict: " + verdict.headline + "\n\n| severity | check | finding | action |\n|---|---|---|---|\n";
+  auto cell = [](std::string text) {
+    for (size_t at = text.find('|'); at != std::string::npos; at = text.find('|', at + 2)) text.replace(at, 1, "\\|");
+    return text;
+  };
+  for (const Finding& f : verdict.findings) {
+    md += std::string("| ") + SeverityName(f.severity) + " | " + f.check + " | " + cell(f.summary) + " | " +
+          cell(f.action) + " |\n";
+  }
+  return md + "\n";
+}
+
+}  // namespace
+
+std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarget& target, const Verdict* verdict) {
   double gain = 1;
   std::vector<ReportFile> files = {{kCalibrationReportFiles[0], Residuals(c, &gain)},
                                    {kCalibrationReportFiles[1], Histogram(c)},
@@ -252,6 +273,7 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
      << "Model `" << CameraModelName(c.model) << "`, target " << target.Describe() << ", " << used << " of "
      << c.views.size() << " views, " << c.n_points << " points"
      << (c.n_outliers > 0 ? ", " + std::to_string(c.n_outliers) + " outliers dropped" : std::string()) << ".\n\n"
+     << (verdict != nullptr ? VerdictMarkdown(*verdict) : std::string())
      << "- RMS reprojection error: " << N(c.rms_px) << " px\n"
      << "- pixel sigma: " << N(c.sigma_px) << " px (" << (c.sigma_estimated ? "estimated, " : "given, ")
      << c.degrees_of_freedom << " degrees of freedom = 2N - P, N = " << c.n_points << ", P = " << c.n_parameters << ")\n";
@@ -265,7 +287,7 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   const Eigen::VectorXd sd = c.StdDev();
   for (size_t i = 0; i < c.parameters.size(); ++i) {
     md << "| " << IntrinsicParameterName(c.parameters[i]) << " | " << FormatNumber(p[c.parameters[i]], 8) << " | "
-       << (c.free[i] ? N(sd(i)) : std::string("held")) << " |\n";
+       << (!c.free[i] ? std::string("held") : c.sigma_px < kMinPixelSigmaPx ? std::string("n/a (noise-free)") : N(sd(i))) << " |\n";
   }
   md << "\nProjection uncertainty (worst direction, px):";
   for (const ProjectionUncertainty& u : c.projection_uncertainty) {

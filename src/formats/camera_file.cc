@@ -1,5 +1,7 @@
 #include "p4pcal/formats/camera_file.h"
 
+#include "p4pcal/analysis/verdict.h"
+
 #include <sstream>
 #include <vector>
 
@@ -280,7 +282,7 @@ std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera) {
   return Coefficients(camera, camera.distortion.IsRational());
 }
 
-std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info) {
+std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info, const Verdict* verdict) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   fs << "image_width" << c.width_px << "image_height" << c.height_px;
   fs << "camera_matrix" << cv::Mat(cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1));
@@ -302,6 +304,15 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
       for (int j = 0; j < n; ++j) cov.at<double>(i, j) = info->intrinsics_covariance(i, j);
     }
     fs << "intrinsics_std_dev" << sd << "intrinsics_covariance" << cov;
+  }
+  if (verdict != nullptr) {
+    fs << "verdict" << "{" << "headline" << verdict->headline << "severity" << SeverityName(verdict->severity());
+    fs << "findings" << "[";
+    for (const Finding& f : verdict->findings) {
+      fs << "{" << "check" << f.check << "severity" << SeverityName(f.severity) << "figure" << f.figure << "threshold"
+         << f.threshold << "unit" << f.unit << "}";
+    }
+    fs << "]" << "}";
   }
   return fs.releaseAndGetString();
 }

@@ -11,7 +11,13 @@
 
 namespace p4pcal {
 
-std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
+std::string UnmetRequirement(const ImagePose& pose, const PoseRequirement& requirement) {
+  if (!pose.ok()) return std::string("no pose: ") + pose.StatusName();
+  if (!pose.has_covariance) return "no covariance";
+  return requirement.Unmet(pose.covariance.Sigmas());
+}
+
+std::string ImagePosesCsv(const std::vector<ImagePose>& poses, const PoseRequirement* requirement) {
   std::ostringstream out;
   out << kPoseCsvHeader << "\n";
   for (const ImagePose& p : poses) {
@@ -34,6 +40,7 @@ std::string ImagePosesCsv(const std::vector<ImagePose>& poses) {
     } else {
       out << ",,,,,,,,,,,,,,,,,";
     }
+    out << ',' << (requirement == nullptr ? "" : UnmetRequirement(p, *requirement).empty() ? "yes" : "no");
     out << ',' << CsvField(p.message) << "\n";
   }
   return out.str();

@@ -33,6 +33,7 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibration_record.h"
+#include "p4pcal/calibration/residual_tests.h"
 
 namespace p4pcal {
 
@@ -74,6 +75,10 @@ struct CalibrateOptions {
   double pixel_sigma_px = 0.0;       // > 0: fixed; 0: estimated from the residuals
   int max_iterations = 200;
   int threads = 1;
+  // A view whose points equal an earlier view's (within 1e-3 px: the same image read twice, or a
+  // copy) is left out by default: its noise is the same noise, and counting it again would
+  // shrink every standard deviation by sqrt(copies). true: every copy is used.
+  bool keep_duplicate_views = false;
   // The projection-uncertainty grid: cells across the image, and the range of the points
   // (mm from the camera; 0: the median distance of the views' target origins).
   int uncertainty_grid_cols = 32;
@@ -88,6 +93,7 @@ struct CalibratedView {
   bool used = false;      // false: not in the solve (status and message say why)
   std::string status;     // "ok", the input's status, or "not_used"
   std::string message;
+  int duplicate_of = -1;  // not used as a copy of this view (index in the input), or -1
   Pose camera_from_target;
   int n_points = 0;       // points used in the final solve
   std::vector<int> outliers;  // target point indices (0-based) dropped as outliers
@@ -128,6 +134,12 @@ struct Calibration {
   int n_parameters = 0;         // P
   int degrees_of_freedom = 0;   // 2N - P
   int n_outliers = 0;
+  // Observability: the smallest over the largest eigenvalue of the information matrix of the
+  // free intrinsics (and warp), the poses marginalised, in correlation form; and the parameters
+  // of its eigenvector (those with |component| > 0.25): the combination the views determine worst.
+  double information_conditioning = 0.0;
+  std::vector<std::string> weakest_parameters;
+  ResidualTests residual_tests;  // residual_tests.h
   std::vector<CalibratedView> views;  // one per input view, in input order
   std::vector<ProjectionUncertainty> projection_uncertainty;  // at the range, then at infinity
   int iterations = 0;
@@ -147,6 +159,13 @@ struct Calibration {
 StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
                                 const std::vector<CalibrationView>& views,
                                 const CalibrateOptions& options = {});
+
+// The error of a set of views that cannot determine a parameter (exactly degenerate) begins
+// with this; a near-degenerate set calibrates and its verdict fails (analysis/verdict.h).
+inline constexpr const char* kUndeterminedViews = "degenerate set of views";
+inline bool IsUndeterminedViews(const Status& status) {
+  return !status.ok() && status.message().rfind(kUndeterminedViews, 0) == 0;
+}
 
 
 }  // namespace p4pcal

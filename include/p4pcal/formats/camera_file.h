@@ -22,6 +22,8 @@
 
 namespace p4pcal {
 
+struct Verdict;
+
 struct CameraFile {
   Intrinsics camera;
   std::optional<CameraCalibrationInfo> calibration;  // present when the file carries a covariance
@@ -45,7 +47,10 @@ std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera);
 // OpenCV FileStorage YAML (written by cv::FileStorage), with the calibration record when given.
 // The distortion vector has 5 coefficients, or 8 when k4..k6 are not all zero (or `info`
 // names k4).
-std::string OpenCvCameraYaml(const Intrinsics& camera, const CameraCalibrationInfo* info = nullptr);
+// With a verdict (analysis/verdict.h): a `verdict` map (headline, severity, and `findings`, a
+// sequence of maps: check, severity, figure, threshold, unit) after the record.
+std::string OpenCvCameraYaml(const Intrinsics& camera, const CameraCalibrationInfo* info = nullptr,
+                             const Verdict* verdict = nullptr);
 // ROS camera_info YAML (camera_calibration_parsers' layout), `camera_name` as given.
 std::string RosCameraInfoYaml(const Intrinsics& camera, const std::string& camera_name);
 Status SaveCameraFile(const std::string& path, const Intrinsics& camera,

@@ -1,0 +1,76 @@
+// Is a calibration good enough, and if not, what to do: a list of findings, each the check, the
+// measured figure, the threshold (and the option that sets it), a severity and one sentence of
+// action. The checks, in order (docs/verdict.md says each one's reasoning):
+//   determined_parameters      the focal lengths' and principal point's relative standard
+//                              deviation, and the conditioning of the information matrix
+//   projection_uncertainty     at the working range, and at infinity: the share of the image at
+//                              <= 0.1 px, <= 1 px and above, and where the worst region is
+//   coverage                   image cells (8 x 6) with no observation
+//   view_rms                   views whose RMS is above twice the median
+//   view_count                 fewer views than recommended
+//   duplicate_views            copies of a view left out, or identical views used
+//   same_pose_views            views whose every point is within a pixel of another view's
+//   residual_distribution      the residuals against N(0, sigma) (residual_tests.h)
+//   lens_model                 a radial pattern: the model too simple (residual_tests.h)
+//   residual_pattern           a pattern over the image cells (residual_tests.h)
+//   pixel_sigma                an estimated sigma of 0: no uncertainty exists
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "p4pcal/base/error.h"
+
+namespace p4pcal {
+
+struct Calibration;
+
+enum class Severity { kOk, kWarning, kFailure };
+const char* SeverityName(Severity severity);  // ok, warning, failure
+
+struct Finding {
+  std::string check;                   // one of the names above
+  Severity severity = Severity::kOk;
+  double figure = std::numeric_limits<double>::quiet_NaN();     // the measured figure, in `unit`
+  double threshold = std::numeric_limits<double>::quiet_NaN();  // the figure's limit, in `unit`
+  std::string unit;                    // px, %, views, cells, p-value, ...
+  std::string option;                  // the option that sets the threshold, and its default
+  std::string summary;                 // what was found, with the numbers
+  std::string action;                  // what to do (empty when ok)
+};
+
+struct VerdictOptions {
+  // The projection uncertainty at the working range: above `max_uncertainty_px` anywhere in the
+  // image a failure (0: no requirement), above `warn_uncertainty_px` a warning.
+  double max_uncertainty_px = 0.0;
+  double warn_uncertainty_px = 1.0;
+  // A focal length (or principal point, relative to the image size) whose standard deviation is
+  // above this share of its value is not determined by the views: a failure; above the warning
+  // share, a warning.
+  double max_relative_sigma = 0.05;
+  double warn_relative_sigma = 0.01;
+  double significance = 0.01;   // of the residual tests
+  // A residual pattern whose largest fitted offset is under this (px) is not reported, however
+  // significant: it is below the 0.1 px the projection uncertainty is reported against.
+  double min_pattern_px = 0.1;
+  int min_views = 10;           // fewer: a warning
+  double view_rms_factor = 2.0; // a view's RMS above this times the median: a warning
+  double same_pose_px = 1.0;    // two views whose points differ by at most this RMS: one pose
+
+  Status Validate() const;  // names the offending field
+};
+
+struct Verdict {
+  std::vector<Finding> findings;  // every check, in the order above
+  std::string headline;           // one line: the overall judgement first, then the main finding
+
+  Severity severity() const;      // the worst of the findings
+  // The finding of `check` that is a failure, or nullptr.
+  const Finding* Failed(const std::string& check) const;
+};
+
+// Judges `calibration` (its uncertainty maps, residual tests and views) by `options`.
+StatusOr<Verdict> JudgeCalibration(const Calibration& calibration, const VerdictOptions& options = {});
+
+}  // namespace p4pcal

@@ -1,0 +1,150 @@
+// The verdict on a calibration: the checks in order and the headline (verdict.h).
+#include "p4pcal/analysis/verdict.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/names.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "analysis/verdict_internal.h"
+
+namespace p4pcal {
+
+namespace {
+
+constexpr NamedValue<Severity> kSeverityNames[] = {
+    {Severity::kOk, "ok"}, {Severity::kWarning, "warning"}, {Severity::kFailure, "failure"}};
+
+// "usable", "usable, with warnings", or what the first failure means.
+std::string Judgement(const Verdict& verdict) {
+  if (verdict.Failed("determined_parameters") != nullptr) return "not usable";
+  if (verdict.Failed("projection_uncertainty") != nullptr) return "does not meet the requirement";
+  return verdict.severity() == Severity::kWarning ? "usable, with warnings" : "usable";
+}
+
+std::string Headline(const Verdict& verdict) {
+  std::string line = Judgement(verdict);
+  const Finding* worst = nullptr;
+  for (const Finding& f : verdict.findings) {
+    if (f.severity != Severity::kOk && (worst == nullptr || f.severity > worst->severity)) worst = &f;
+  }
+  const bool sigma_missing = std::any_of(verdict.findings.begin(), verdict.findings.end(), [](const Finding& f) {
+    return f.check == "pixel_sigma" && f.severity != Severity::kOk;
+  });
+  if (!sigma_missing && (worst == nullptr || worst->check != "projection_uncertainty")) {
+    for (const Finding& f : verdict.findings) {
+      if (f.check == "projection_uncertainty") line += ": " + f.summary;
+      if (f.check == "projection_uncertainty") break;
+    }
+  }
+  if (worst != nullptr) line += (line.find(": ") == std::string::npos ? ": " : "; ") + worst->summary + ": " + worst->action;
+  return line;
+}
+
+}  // namespace
+
+const char* SeverityName(Severity severity) { return NameOf(kSeverityNames, severity); }
+
+Status VerdictOptions::Validate() const {
+  if (!(max_uncertainty_px >= 0) || !std::isfinite(max_uncertainty_px)) {
+    return Status::Error("max uncertainty must be >= 0 px (0: no requirement)");
+  }
+  if (!(warn_uncertainty_px > 0) || !std::isfinite(warn_uncertainty_px)) return Status::Error("warning uncertainty must be > 0 px");
+  if (!(warn_relative_sigma > 0 && warn_relative_sigma <= max_relative_sigma && max_relative_sigma < 1)) {
+    return Status::Error("relative sigma thresholds must satisfy 0 < warning <= failure < 1");
+  }
+  if (!(significance > 0 && significance < 0.5)) return Status::Error("significance must be in (0, 0.5)");
+  if (min_views < 3 || min_views > 100000) return Status::Error("minimum views must be in 3..100000");
+  if (!(view_rms_factor > 1) || !std::isfinite(view_rms_factor)) return Status::Error("view RMS factor must be > 1");
+  if (!(same_pose_px >= 0) || !std::isfinite(same_pose_px)) return Status::Error("same-pose distance must be >= 0 px");
+  if (!(min_pattern_px >= 0) || !std::isfinite(min_pattern_px)) return Status::Error("minimum pattern must be >= 0 px");
+  return Status::Ok();
+}
+
+Severity Verdict::severity() const {
+  Severity worst = Severity::kOk;
+  for (const Finding& f : findings) worst = std::max(worst, f.severity);
+  return worst;
+}
+
+const Finding* Verdict::Failed(const std::string& check) const {
+  for (const Finding& f : findings) {
+    if (f.check == check && f.severity == Severity::kFailure) return &f;
+  }
+  return nullptr;
+}
+
+StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  using namespace internal;
+  Verdict verdict;
+  const bool no_noise = c.sigma_px < kMinPixelSigmaPx;
+  verdict.findings.push_back(CheckPixelSigma(c));
+  if (!no_noise) {  // every uncertainty is 0: nothing to judge
+    verdict.findings.push_back(CheckDeterminedParameters(c, options));
+    for (size_t i = 0; i < c.projection_uncertainty.size(); ++i) {
+      verdict.findings.push_back(CheckProjectionUncertainty(c, c.projection_uncertainty[i], options, i == 0));
+    }
+  }
+  verdict.findings.push_back(CheckCoverage(c));
+  verdict.findings.push_back(CheckViewRms(c, options));
+  verdict.findings.push_back(CheckViewCount(c, options));
+  verdict.findings.push_back(CheckDuplicateViews(c));
+  verdict.findings.push_back(CheckSamePoseViews(c, options));
+  if (!no_noise) {
+    verdict.findings.push_back(CheckResidualDistribution(c, options));
+    verdict.findings.push_back(CheckLensModel(c, options));
+    verdict.findings.push_back(CheckResidualPattern(c, options));
+  }
+  verdict.headline = Headline(verdict);
+  return verdict;
+}
+
+namespace internal {
+
+Finding MakeFinding(const std::string& check, double figure, double threshold, const std::string& unit,
+                    const std::string& option) {
+  Finding f;
+  f.check = check;
+  f.figure = figure;
+  f.threshold = threshold;
+  f.unit = unit;
+  f.option = option;
+  return f;
+}
+
+std::string ImageRegion(const Eigen::Vector2d& px, int width_px, int height_px) {
+  const int col = std::clamp(static_cast<int>(3 * px(0) / width_px), 0, 2);
+  const int row = std::clamp(static_cast<int>(3 * px(1) / height_px), 0, 2);
+  static const char* const kNames[3][3] = {{"top-left corner", "top edge", "top-right corner"},
+                                           {"left edge", "centre", "right edge"},
+                                           {"bottom-left corner", "bottom edge", "bottom-right corner"}};
+  return kNames[row][col];
+}
+
+std::string ListRegions(const std::vector<std::string>& regions) {
+  std::vector<std::string> corners, others;
+  for (const std::string& r : regions) {
+    std::vector<std::string>& list = r.find("corner") != std::string::npos ? corners : others;
+    if (std::find(list.begin(), list.end(), r) == list.end()) list.push_back(r);
+  }
+  std::vector<std::string> parts;
+  if (corners.size() + others.size() >= 7) return "most of the image";
+  if (corners.size() == 4) {
+    parts.push_back("the four image corners");
+  } else {
+    for (const std::string& r : corners) parts.push_back("the " + r);
+  }
+  for (const std::string& r : others) parts.push_back(r == "centre" ? "the centre" : "the " + r);
+  std::string text;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    text += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  }
+  return text;
+}
+
+}  // namespace internal
+}  // namespace p4pcal

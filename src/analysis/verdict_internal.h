@@ -1,0 +1,38 @@
+// The checks of the verdict (verdict.h), one function each, shared by verdict.cc (the order and
+// the headline), verdict_uncertainty.cc (parameters, projection uncertainty, coverage) and
+// verdict_views.cc (views, residuals, sigma).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "p4pcal/analysis/verdict.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/refine.h"  // kMinPixelSigmaPx: below it, no noise at all
+
+namespace p4pcal::internal {
+
+// A finding of `check`, ok until a check says otherwise.
+Finding MakeFinding(const std::string& check, double figure, double threshold, const std::string& unit,
+                    const std::string& option);
+
+// The region of the image (3 x 3: "top-left corner", "top edge", ..., "centre") of pixel `px`.
+std::string ImageRegion(const Eigen::Vector2d& px, int width_px, int height_px);
+// The regions listed ("the top-left and bottom-right corners", "the image corners", ...).
+std::string ListRegions(const std::vector<std::string>& regions);
+
+Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& options);
+Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncertainty& map,
+                                   const VerdictOptions& options, bool working_range);
+Finding CheckCoverage(const Calibration& c);
+
+Finding CheckViewRms(const Calibration& c, const VerdictOptions& options);
+Finding CheckViewCount(const Calibration& c, const VerdictOptions& options);
+Finding CheckDuplicateViews(const Calibration& c);
+Finding CheckSamePoseViews(const Calibration& c, const VerdictOptions& options);
+Finding CheckResidualDistribution(const Calibration& c, const VerdictOptions& options);
+Finding CheckLensModel(const Calibration& c, const VerdictOptions& options);
+Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options);
+Finding CheckPixelSigma(const Calibration& c);
+
+}  // namespace p4pcal::internal

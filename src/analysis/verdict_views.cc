@@ -1,0 +1,204 @@
+// The verdict's checks of the views and the residuals (verdict.h, residual_tests.h).
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "p4pcal/analysis/verdict.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/calibration/residual_tests.h"
+#include "analysis/verdict_internal.h"
+
+namespace p4pcal::internal {
+
+namespace {
+
+// The first `limit` names, then "and N more".
+std::string NameList(const std::vector<std::string>& names, size_t limit = 4) {
+  std::string text;
+  for (size_t i = 0; i < names.size() && i < limit; ++i) text += (i == 0 ? "" : ", ") + names[i];
+  if (names.size() > limit) text += " and " + std::to_string(names.size() - limit) + " more";
+  return text;
+}
+
+// The RMS distance (px) between the points two views both observe; infinity when they share
+// fewer than 4.
+double PointDistanceRms(const CalibratedView& a, const CalibratedView& b) {
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < a.points_px.size() && i < b.points_px.size(); ++i) {
+    if (!a.points_px[i].allFinite() || !b.points_px[i].allFinite()) continue;
+    sum += (a.points_px[i] - b.points_px[i]).squaredNorm();
+    ++n;
+  }
+  return n < 4 ? std::numeric_limits<double>::infinity() : std::sqrt(sum / n);
+}
+
+// The model with more freedom than `model`, as an option.
+std::string NextModel(CameraModel model, bool board_warp) {
+  switch (model) {
+    case CameraModel::kPinhole:
+    case CameraModel::kOpenCv4: return "--model opencv5";
+    case CameraModel::kOpenCv5: return board_warp ? "--model opencv8" : "--model opencv8, or --board-warp";
+    case CameraModel::kOpenCv8: return board_warp ? "a model with more freedom" : "--board-warp";
+  }
+  return "a model with more freedom";
+}
+
+}  // namespace
+
+Finding CheckViewRms(const Calibration& c, const VerdictOptions& options) {
+  std::vector<double> rms;
+  for (const CalibratedView& v : c.views) {
+    if (v.used) rms.push_back(v.rms_px);
+  }
+  std::vector<double> sorted = rms;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
+  std::vector<std::string> high;
+  double worst = 0;
+  for (const CalibratedView& v : c.views) {
+    if (!v.used || !(v.rms_px > options.view_rms_factor * median)) continue;
+    high.push_back(v.name + " (" + FormatNumber(v.rms_px, 3) + " px)");
+    worst = std::max(worst, v.rms_px / median);
+  }
+  Finding f = MakeFinding("view_rms", worst, options.view_rms_factor, "x median", "");
+  f.summary = "median view RMS " + FormatNumber(median, 3) + " px";
+  if (high.empty()) return f;
+  f.severity = Severity::kWarning;
+  f.summary += "; " + std::to_string(high.size()) + " view" + (high.size() == 1 ? "" : "s") + " above " +
+               FormatNumber(options.view_rms_factor, 3) + "x it: " + NameList(high);
+  f.action = "look at their overlays (a misdetection, motion blur or a board that moved or bent): drop them, or "
+             "use --outlier-sigma 4";
+  return f;
+}
+
+Finding CheckViewCount(const Calibration& c, const VerdictOptions& options) {
+  int used = 0;
+  for (const CalibratedView& v : c.views) used += v.used ? 1 : 0;
+  Finding f = MakeFinding("view_count", used, options.min_views, "views", "");
+  f.summary = std::to_string(used) + " views used";
+  if (used >= options.min_views) return f;
+  f.severity = Severity::kWarning;
+  f.summary += ", fewer than " + std::to_string(options.min_views);
+  f.action = "add views of varied tilt and position: the standard deviations fall about as 1 / sqrt(views) "
+             "(twice the views, about 0.7 times the uncertainty), faster where new views fill empty regions";
+  return f;
+}
+
+Finding CheckDuplicateViews(const Calibration& c) {
+  std::vector<std::string> copies;
+  for (const CalibratedView& v : c.views) {
+    if (v.duplicate_of >= 0) copies.push_back(v.name + " = " + c.views[v.duplicate_of].name);
+  }
+  for (size_t a = 0; a < c.views.size(); ++a) {  // copies used (kept on request)
+    for (size_t b = a + 1; b < c.views.size() && c.views[a].used; ++b) {
+      if (c.views[b].used && PointDistanceRms(c.views[a], c.views[b]) <= 1e-3) {
+        copies.push_back(c.views[b].name + " = " + c.views[a].name + " (used)");
+      }
+    }
+  }
+  Finding f = MakeFinding("duplicate_views", static_cast<double>(copies.size()), 0, "views", "--keep-duplicates");
+  f.summary = "no view is a copy of another";
+  if (copies.empty()) return f;
+  f.severity = Severity::kWarning;
+  f.summary = std::to_string(copies.size()) + " view" + (copies.size() == 1 ? " is a copy" : "s are copies") +
+              " of another: " + NameList(copies);
+  f.action = "a copy adds no information: each is used once unless --keep-duplicates, which counts its noise again";
+  return f;
+}
+
+Finding CheckSamePoseViews(const Calibration& c, const VerdictOptions& options) {
+  std::vector<std::string> pairs;
+  for (size_t a = 0; a < c.views.size(); ++a) {
+    for (size_t b = a + 1; b < c.views.size() && c.views[a].used; ++b) {
+      if (!c.views[b].used) continue;
+      const double d = PointDistanceRms(c.views[a], c.views[b]);
+      if (d > 1e-3 && d <= options.same_pose_px) {
+        pairs.push_back(c.views[a].name + " ~ " + c.views[b].name + " (" + FormatNumber(d, 2) + " px)");
+      }
+    }
+  }
+  Finding f = MakeFinding("same_pose_views", static_cast<double>(pairs.size()), 0, "pairs", "");
+  f.summary = "no two views show the board in the same pose (within " + FormatNumber(options.same_pose_px, 3) + " px RMS)";
+  if (pairs.empty()) return f;
+  f.severity = Severity::kWarning;
+  f.summary = std::to_string(pairs.size()) + " pair" + (pairs.size() == 1 ? " of views shows" : "s of views show") +
+              " one pose: " + NameList(pairs);
+  f.action = "move the board between exposures: the covariance counts their noise as independent, which a static "
+             "scene's detection error is not, so the standard deviations are too small";
+  return f;
+}
+
+Finding CheckResidualDistribution(const Calibration& c, const VerdictOptions& options) {
+  const ResidualDistributionTest& t = c.residual_tests.distribution;
+  // Two tests of one question: each at half the significance (Bonferroni).
+  const double kurtosis_z = t.excess_kurtosis / t.kurtosis_standard_error;
+  const double kurtosis_p = std::erfc(std::abs(kurtosis_z) / std::sqrt(2.0));
+  const double p = std::min(1.0, 2 * std::min(t.ks_p_value, kurtosis_p));
+  Finding f = MakeFinding("residual_distribution", p, options.significance, "p-value", "--significance (default 0.01)");
+  f.summary = "residuals against N(0, sigma): Kolmogorov-Smirnov D " + FormatNumber(t.ks_statistic, 3) + " (p " +
+              FormatNumber(t.ks_p_value, 2) + "), excess kurtosis " + FormatNumber(t.excess_kurtosis, 3) + " +- " +
+              FormatNumber(t.kurtosis_standard_error, 2);
+  // Significant, and large enough to matter: tails as heavy as Student's t with 10 degrees of
+  // freedom (excess kurtosis 1), or a distribution function 5 % off somewhere.
+  const bool material = std::abs(t.excess_kurtosis) >= 1.0 || t.ks_statistic >= 0.05;
+  if (!(p < options.significance) || !material) return f;
+  f.severity = Severity::kWarning;
+  f.summary = "the residuals are not Gaussian: " + f.summary.substr(f.summary.find(": ") + 2);
+  f.action = t.excess_kurtosis > 0 ? "heavy tails are misdetections, outliers or a model too simple: look at the "
+                                     "worst views, or use --outlier-sigma 4 (the covariance assumes Gaussian noise)"
+                                   : "a distribution narrower than Gaussian: are the points rounded (integer "
+                                     "pixels)? the covariance assumes Gaussian noise";
+  return f;
+}
+
+namespace {
+
+// A structure test's finding: significant, and a fitted offset of at least `min_pattern_px`.
+Finding StructureFinding(const std::string& check, const ResidualStructureTest& t, const VerdictOptions& options) {
+  const double p = std::isfinite(t.p_value) ? t.p_value : 1.0;
+  Finding f = MakeFinding(check, p, options.significance, "p-value",
+                          "--significance (default 0.01; a pattern under 0.1 px is not reported)");
+  f.summary = std::string("residual offsets ") + (t.binning == "radius" ? "by radius" : "over the image (8 x 6 cells)") +
+              ": F " + FormatNumber(t.f_statistic, 3) + " (p " + FormatNumber(t.p_value, 2) + "), RMS " +
+              FormatNumber(t.pattern_rms_px, 2) + " px, largest " + FormatNumber(t.worst_offset_px, 2) + " px" +
+              (t.worst_bin.empty() ? "" : " in " + t.worst_bin);
+  if (p < options.significance && t.worst_offset_px >= options.min_pattern_px) f.severity = Severity::kWarning;
+  return f;
+}
+
+}  // namespace
+
+Finding CheckLensModel(const Calibration& c, const VerdictOptions& options) {
+  Finding f = StructureFinding("lens_model", c.residual_tests.radius, options);
+  if (f.severity == Severity::kOk) return f;
+  f.summary = std::string("the ") + CameraModelName(c.model) + " model does not capture the radial distortion: " + f.summary;
+  f.action = "try " + NextModel(c.model, c.rms_without_warp_px > 0);
+  return f;
+}
+
+Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options) {
+  Finding f = StructureFinding("residual_pattern", c.residual_tests.image_cells, options);
+  if (f.severity == Severity::kOk) return f;
+  f.summary = "the residuals have a pattern fixed in the image: " + f.summary;
+  const bool warp = c.rms_without_warp_px > 0;
+  f.action = std::string("the projection there is off by about that much, beyond its uncertainty: ") +
+             (c.model == CameraModel::kOpenCv8 ? "" : "try --model opencv8; ") +
+             (warp ? "" : "try --board-warp (a board not flat); ") +
+             "else a detector bias or a lens beyond the OpenCV models (mrcal's splined models)";
+  return f;
+}
+
+Finding CheckPixelSigma(const Calibration& c) {
+  Finding f = MakeFinding("pixel_sigma", c.sigma_px, kMinPixelSigmaPx, "px", "--pixel-sigma");
+  f.summary = "pixel sigma " + FormatNumber(c.sigma_px, 3) + " px (" + (c.sigma_estimated ? "estimated" : "given") + ")";
+  if (!(c.sigma_px < kMinPixelSigmaPx)) return f;
+  f.severity = Severity::kWarning;
+  f.summary = "the residuals are 0 (noise-free input): no uncertainty can be estimated from them";
+  f.action = "give --pixel-sigma PX (the detector's noise, e.g. 0.1-0.3 px) for the standard deviations";
+  return f;
+}
+
+}  // namespace p4pcal::internal

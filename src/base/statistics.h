@@ -1,0 +1,20 @@
+// Distribution functions for the tests of a calibration's residuals: the F distribution (through
+// the regularised incomplete beta function) and Kolmogorov's limit distribution.
+#pragma once
+
+namespace p4pcal::internal {
+
+// I_x(a, b), the regularised incomplete beta function, a, b > 0, x in [0, 1]: Lentz's continued
+// fraction (DLMF 8.17.22), with the symmetry I_x(a, b) = 1 - I_{1-x}(b, a) where it converges slowly.
+double RegularizedIncompleteBeta(double a, double b, double x);
+
+// P(F > f) for F ~ F(d1, d2): I_{d2 / (d2 + d1 f)}(d2 / 2, d1 / 2).
+double FDistributionUpperTail(double f, double d1, double d2);
+
+// P(sqrt(n) D_n > t) in the limit n -> infinity: 2 sum_k (-1)^(k-1) exp(-2 k^2 t^2) (Kolmogorov).
+double KolmogorovUpperTail(double t);
+
+// The standard normal distribution function.
+double NormalCdf(double x);
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,178 @@
+// The tests of a calibration's residuals (residual_tests.h says the math).
+#include "p4pcal/calibration/residual_tests.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/io.h"
+#include "base/statistics.h"
+#include "calibration/problem.h"
+
+namespace p4pcal::internal {
+
+namespace {
+
+constexpr int kCellCols = 8, kCellRows = 6, kRings = 8;
+
+ResidualDistributionTest TestDistribution(const Problem& problem, const Normal& normal) {
+  std::vector<double> z;
+  ViewJacobian j;
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    if (!Linearize(problem, v, &j)) continue;
+    for (int i = 0; i < j.residuals.size(); ++i) z.push_back(j.residuals(i));
+  }
+  ResidualDistributionTest t;
+  t.n = static_cast<int>(z.size());
+  if (t.n < 8 || !(normal.ssr > 0)) return t;
+  const double rms = std::sqrt(normal.ssr / t.n);
+  double m4 = 0;
+  for (double& x : z) {
+    x /= rms;
+    m4 += x * x * x * x;
+  }
+  t.excess_kurtosis = m4 / t.n - 3.0;
+  t.kurtosis_standard_error = std::sqrt(24.0 / t.n);
+  std::sort(z.begin(), z.end());
+  double d = 0;
+  for (int i = 0; i < t.n; ++i) {
+    const double phi = NormalCdf(z[i]);
+    d = std::max({d, (i + 1.0) / t.n - phi, phi - static_cast<double>(i) / t.n});
+  }
+  t.ks_statistic = d;
+  t.ks_p_value = KolmogorovUpperTail(std::sqrt(static_cast<double>(t.n)) * d);
+  return t;
+}
+
+// The bins' regressors of one point: (bin column, px offset along x, along y) per entry.
+struct Regressor {
+  int column;
+  double dx, dy;
+};
+
+// Image cells: an x and a y offset column per cell. Rings: a radial offset column per ring.
+std::vector<Regressor> PointRegressors(bool rings, const Eigen::Vector2d& px, const Intrinsics& camera,
+                                       double max_radius_px) {
+  if (!rings) {
+    const int col = std::clamp(static_cast<int>(px(0) / camera.width_px * kCellCols), 0, kCellCols - 1);
+    const int row = std::clamp(static_cast<int>(px(1) / camera.height_px * kCellRows), 0, kCellRows - 1);
+    const int cell = row * kCellCols + col;
+    return {{2 * cell, 1, 0}, {2 * cell + 1, 0, 1}};
+  }
+  const Eigen::Vector2d d = px - Eigen::Vector2d(camera.cx_px, camera.cy_px);
+  const double r = d.norm();
+  if (!(r > 1e-9)) return {};
+  const int ring = std::clamp(static_cast<int>(r / max_radius_px * kRings), 0, kRings - 1);
+  return {{ring, d(0) / r, d(1) / r}};
+}
+
+std::string BinName(bool rings, int bin, double max_radius_px) {
+  if (rings) {
+    const double w = max_radius_px / kRings;
+    return "radius " + FormatNumber(bin * w, 3) + ".." + FormatNumber((bin + 1) * w, 3) + " px";
+  }
+  const int cell = bin / 2;
+  return "cell (col " + std::to_string(cell % kCellCols + 1) + ", row " + std::to_string(cell / kCellCols + 1) +
+         ") of " + std::to_string(kCellCols) + " x " + std::to_string(kCellRows);
+}
+
+// The nested fit's normal matrix M = Z^T (I - H) Z (H by the Schur complement: the poses
+// eliminated per view) and Z^T r, over the problem's views; false when a view cannot be evaluated.
+bool BinnedNormal(const Problem& problem, const Normal& normal, const Intrinsics& camera, bool rings,
+                  double max_radius_px, Eigen::MatrixXd* ztz, Eigen::MatrixXd* m, Eigen::VectorXd* ztr) {
+  const int k = rings ? kRings : 2 * kCellCols * kCellRows;
+  const int g = static_cast<int>(normal.columns.size());
+  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(k, k), e = Eigen::MatrixXd::Zero(k, g);
+  *ztz = Eigen::MatrixXd::Zero(k, k);
+  *ztr = Eigen::VectorXd::Zero(k);
+  ViewJacobian j;
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    if (!Linearize(problem, v, &j)) return false;
+    const ViewPoints& p = problem.points[v];
+    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(2 * p.size(), k);
+    for (int i = 0; i < p.size(); ++i) {
+      for (const Regressor& r : PointRegressors(rings, p.pixels_px[i], camera, max_radius_px)) {
+        z(2 * i, r.column) += r.dx * p.inverse_sigma[i];  // whitened, as the residuals
+        z(2 * i + 1, r.column) += r.dy * p.inverse_sigma[i];
+      }
+    }
+    const Eigen::MatrixXd b_pose = z.transpose() * j.pose;  // k x 6
+    *ztz += z.transpose() * z;
+    *ztr += z.transpose() * j.residuals;
+    q += b_pose * normal.v_inverse[v] * b_pose.transpose();
+    e += z.transpose() * GlobalJacobian(j, normal.columns) - b_pose * normal.v_inverse[v] * normal.w[v].transpose();
+  }
+  *m = *ztz - q - e * normal.schur_inverse * e.transpose();
+  return true;
+}
+
+// The offsets' size per bin with points (px: the regressors are px offsets): RMS and worst.
+void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::MatrixXd& ztz, bool rings, double max_radius_px,
+                 ResidualStructureTest* t) {
+  double sum = 0;
+  int bins = 0;
+  for (int b = 0; b < offsets.size(); b += rings ? 1 : 2) {
+    if (!(ztz(b, b) > 0)) continue;
+    const double size = rings ? std::abs(offsets(b)) : std::hypot(offsets(b), offsets(b + 1));
+    sum += size * size;
+    ++bins;
+    if (size > t->worst_offset_px) {
+      t->worst_offset_px = size;
+      t->worst_bin = BinName(rings, b, max_radius_px);
+    }
+  }
+  t->pattern_rms_px = bins > 0 ? std::sqrt(sum / bins) : 0.0;
+}
+
+ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal, const Intrinsics& camera, bool rings) {
+  double max_radius_px = 1e-9;
+  for (const ViewPoints& p : problem.points) {
+    for (const Eigen::Vector2d& x : p.pixels_px) {
+      max_radius_px = std::max(max_radius_px, (x - Eigen::Vector2d(camera.cx_px, camera.cy_px)).norm() * (1 + 1e-9));
+    }
+  }
+  ResidualStructureTest t;
+  t.binning = rings ? "radius" : "image_cells";
+  Eigen::MatrixXd ztz, m;
+  Eigen::VectorXd ztr;
+  if (!BinnedNormal(problem, normal, camera, rings, max_radius_px, &ztz, &m, &ztr)) return t;
+  // dSSR and the offsets on M's range (bins without points, or whose offset the model absorbs,
+  // leave M rank-deficient).
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(m);
+  const Eigen::VectorXd lambda = eigen.eigenvalues();
+  const double floor = 1e-9 * std::max(lambda.maxCoeff(), 1e-300);
+  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(m.rows());
+  double dssr = 0;
+  for (int c = 0; c < m.rows(); ++c) {
+    if (!(lambda(c) > floor)) continue;
+    const Eigen::VectorXd u = eigen.eigenvectors().col(c);
+    const double a = u.dot(ztr) / lambda(c);
+    offsets += a * u;
+    dssr += a * u.dot(ztr);
+    ++t.dof_pattern;
+  }
+  const int dof = 2 * problem.NumPoints() - static_cast<int>(normal.columns.size()) -
+                  kPose * static_cast<int>(problem.points.size());
+  t.dof_residual = dof - t.dof_pattern;
+  if (t.dof_pattern == 0 || t.dof_residual <= 0 || !(normal.ssr > dssr)) return t;
+  t.f_statistic = (dssr / t.dof_pattern) / ((normal.ssr - dssr) / t.dof_residual);
+  t.p_value = FDistributionUpperTail(t.f_statistic, t.dof_pattern, t.dof_residual);
+  OffsetSizes(offsets, ztz, rings, max_radius_px, &t);
+  return t;
+}
+
+}  // namespace
+
+ResidualTests TestResiduals(const Problem& problem, const Normal& normal, const Intrinsics& camera) {
+  ResidualTests tests;
+  tests.distribution = TestDistribution(problem, normal);
+  tests.image_cells = TestStructure(problem, normal, camera, false);
+  tests.radius = TestStructure(problem, normal, camera, true);
+  return tests;
+}
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,123 @@
+// Calibration scenes shared by the tests: a synthetic distorted camera with random views of a
+// board, noisy observations, seeded Monte Carlo calibrations, and the real chessboard set.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/vision/detect.h"
+#include "test_scenes.h"
+
+namespace p4pcal::testing {
+
+inline const std::string kRealSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
+
+inline std::vector<std::string> RealFiles() {
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(kRealSet)) {
+    if (e.path().extension() == ".jpg") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The real set's corners by p4pcal's detector, one view per image.
+inline std::vector<CalibrationView> RealViews(const PlanarTarget& board) {
+  std::vector<CalibrationView> views;
+  for (const std::string& f : RealFiles()) {
+    const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), board);
+    EXPECT_EQ(d.status, DetectionStatus::kOk) << f;
+    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, "ok", ""});
+  }
+  return views;
+}
+
+// A synthetic camera with distortion and views that keep the whole board inside the image.
+struct Scene {
+  Intrinsics camera;
+  PlanarTarget board;
+  std::vector<Pose> poses;
+};
+
+inline Intrinsics SyntheticCamera() {
+  Intrinsics c;
+  c.fx_px = 1000.0;
+  c.fy_px = 1002.0;
+  c.cx_px = 645.3;
+  c.cy_px = 478.1;
+  c.width_px = 1280;
+  c.height_px = 960;
+  c.distortion = {-0.25, 0.08, 0.0008, -0.0005, -0.01};
+  return c;
+}
+
+// Random views: the board tilted up to `max_tilt_deg` about an in-plane axis, spun about its
+// normal, at `min_mm`..`max_mm`, placed so that every point is at least 20 px inside the image.
+inline std::vector<Pose> RandomViews(const Intrinsics& camera, const PlanarTarget& board, int count, double max_tilt_deg,
+                              double min_mm, double max_mm, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> tilt(-max_tilt_deg, max_tilt_deg), spin(-30, 30), depth(min_mm, max_mm),
+      unit(-1, 1);
+  std::vector<Pose> poses;
+  while (static_cast<int>(poses.size()) < count) {
+    const double z = depth(rng);
+    const Eigen::Matrix3d r =
+        (Eigen::AngleAxisd(tilt(rng) * M_PI / 180, Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(tilt(rng) * M_PI / 180, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(spin(rng) * M_PI / 180, Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
+    const Eigen::Vector3d t(unit(rng) * 0.45 * z * camera.width_px / camera.fx_px,
+                            unit(rng) * 0.45 * z * camera.height_px / camera.fy_px, z);
+    const Pose pose{r, t};
+    StatusOr<std::vector<Eigen::Vector2d>> px = ProjectTarget(camera, pose, board);
+    if (!px.ok()) continue;
+    bool inside = true;
+    for (const Eigen::Vector2d& p : *px) {
+      inside = inside && p(0) > 20 && p(1) > 20 && p(0) < camera.width_px - 21 && p(1) < camera.height_px - 21;
+    }
+    if (inside) poses.push_back(pose);
+  }
+  return poses;
+}
+
+inline std::vector<CalibrationView> NoisyViews(const Scene& s, double sigma_px, std::mt19937_64& rng) {
+  std::normal_distribution<double> noise(0.0, sigma_px);
+  std::vector<CalibrationView> views;
+  for (size_t v = 0; v < s.poses.size(); ++v) {
+    std::vector<Eigen::Vector2d> px = Pixels(s.camera, s.poses[v], s.board);
+    for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    views.push_back({"view" + std::to_string(v + 1), px, {}, "ok", ""});
+  }
+  return views;
+}
+
+// Runs `trials` seeded calibrations on two threads; result m from stream m, whatever the order.
+inline std::vector<Calibration> MonteCarlo(const Scene& scene, int trials, double sigma_px, const CalibrateOptions& options,
+                                    const std::string& name) {
+  std::vector<Calibration> results(trials);
+  auto work = [&](int first) {
+    for (int m = first; m < trials; m += 2) {
+      std::mt19937_64 rng = MakeRng(name, m);
+      results[m] = Calibrate(scene.board, scene.camera.width_px, scene.camera.height_px,
+                             NoisyViews(scene, sigma_px, rng), options)
+                       .value();
+    }
+  };
+  std::thread other(work, 1);
+  work(0);
+  other.join();
+  return results;
+}
+
+}  // namespace p4pcal::testing

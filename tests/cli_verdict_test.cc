@@ -1,0 +1,167 @@
+// p4pcal calibrate's verdict as users and scripts meet it: the exit statuses, the camera file's
+// `verdict` section, the report, and the quoted failures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/corners_file.h"
+#include "calibration_scenes.h"
+#include "test_cli.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+using testing::P4pcal;
+using testing::RunResult;
+using testing::TempDir;
+
+const std::string kSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
+
+// The set as a corners file: six views of a 9 x 6 board (30 mm) parallel to the image
+// plane at 600-1000 mm, 0.2 px noise, 1280 x 960; the first two tilted by `tilt_deg`.
+std::string ParallelCorners(const std::filesystem::path& dir, double tilt_deg) {
+  const Intrinsics camera = testing::SyntheticCamera();
+  const PlanarTarget board = testing::Grid(9, 6, 30);
+  std::mt19937_64 rng = testing::MakeRng("CliVerdictParallel");
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<CornersFileImage> images;
+  for (int v = 0; v < 6; ++v) {
+    Eigen::Matrix3d r = Eigen::AngleAxisd(0.3 * v, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    if (v < 2) r = Eigen::AngleAxisd(tilt_deg * M_PI / 180, v == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * r;
+    std::vector<Eigen::Vector2d> px = testing::Pixels(camera, {r, Eigen::Vector3d(-120.0 + 25 * v, -80.0 + 10 * v, 600.0 + 80 * v)}, board);
+    for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    const std::string name = "v" + std::to_string(v + 1) + ".png";
+    images.push_back({name, true, {name, px, {}, "ok", ""}});
+  }
+  const std::string path = (dir / ("parallel" + std::to_string(static_cast<int>(tilt_deg)) + ".vnl")).string();
+  std::ofstream(path) << CornersFileText(images);
+  return path;
+}
+
+// Before: exit 0 with fx 23960 +- 2.3e4 (opencv5) and fx 10864 +- 6266 (pinhole). Now: exit 4
+// naming the focal length and the cause, no camera file; tilting two views calibrates.
+TEST(CliVerdict, FrontoParallelViewsExitNamingTheFocalLength) {
+  const std::filesystem::path dir = TempDir("verdict_parallel");
+  const std::string parallel = ParallelCorners(dir, 0), tilted = ParallelCorners(dir, 30);
+  for (const char* model : {"opencv5", "pinhole"}) {
+    const std::string camera = (dir / (std::string(model) + ".yaml")).string();
+    const RunResult r = P4pcal("calibrate --target checkerboard:9x6:30 --corners " + parallel +
+                               " --image-size 1280x960 --model " + model + " --output " + camera);
+    EXPECT_EQ(r.exit_code, 4) << model << "\n" << r.output;
+    // Exactly or nearly degenerate (the corners file's rounding decides which): one exit status,
+    // the focal length and the cause named either way.
+    EXPECT_NE(r.output.find("do not determine"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("fx"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("parallel to the image plane"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("tilt the board"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(camera)) << model;
+    const RunResult ok = P4pcal("calibrate --target checkerboard:9x6:30 --corners " + tilted +
+                                " --image-size 1280x960 --model " + model + " --output " + camera);
+    EXPECT_EQ(ok.exit_code, 0) << model << "\n" << ok.output;
+    EXPECT_TRUE(std::filesystem::exists(camera)) << model;
+  }
+}
+
+// --max-uncertainty: a production gate. The real set's uncertainty at its median range reaches
+// 9.6 px in a corner: 1 px is not met (exit 3, every file written, the verdict a failure); 50 px is.
+TEST(CliVerdict, MaxUncertaintyGatesWithItsOwnExitStatus) {
+  const std::filesystem::path dir = TempDir("verdict_gate");
+  const std::string camera = (dir / "cam.yaml").string();
+  const std::string common = "calibrate --target checkerboard:9x6:25 --images " + kSet + " --threads 2 --output " + camera;
+  RunResult r = P4pcal(common + " --max-uncertainty 1 --report " + (dir / "report").string());
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("requirement not met"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("verdict: does not meet the requirement"), std::string::npos) << r.output;
+  const YAML::Node written = YAML::LoadFile(camera);  // FileStorage's %YAML:1.0 header is yaml-cpp's too
+  EXPECT_EQ(written["verdict"]["severity"].as<std::string>(), "failure");
+  bool found = false;
+  for (const YAML::Node& f : written["verdict"]["findings"]) {
+    if (f["check"].as<std::string>() != "projection_uncertainty") continue;
+    found = true;
+    EXPECT_EQ(f["severity"].as<std::string>(), "failure");
+    EXPECT_EQ(f["threshold"].as<double>(), 1.0);
+    EXPECT_GT(f["figure"].as<double>(), 1.0);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_TRUE(LoadCameraFile(camera).ok());  // p4pcal reads its own file with the verdict in it
+  cv::FileStorage fs(camera, cv::FileStorage::READ);
+  EXPECT_EQ(static_cast<std::string>(fs["verdict"]["severity"]), "failure");
+  std::ifstream md(dir / "report" / "report.md");
+  const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("## Verdict: does not meet the requirement"), std::string::npos) << report;
+
+  r = P4pcal(common + " --max-uncertainty 50");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(YAML::LoadFile(camera)["verdict"]["severity"].as<std::string>(), "warning");
+  r = P4pcal(common + " --max-uncertainty -1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--max-uncertainty"), std::string::npos) << r.output;
+}
+
+// pose against a requirement: the seed square's Table 4 renders at 0.3 px give attitude sigmas
+// of about 0.1-0.5 deg (the budget's); 5 deg is met by every image, 0.01 deg by none (exit 3).
+// The table carries the translation and its sigma; a failed image's row its reason; with every
+// image failed the CSV is still written, a row per image.
+TEST(CliVerdict, PoseAgainstARequiredSigma) {
+  const std::filesystem::path dir = TempDir("verdict_pose");
+  const std::string set = std::string(P4PCAL_SOURCE_DIR) + "/data/seed-square-table4";
+  const std::string images = set + "/table4_01.png " + set + "/table4_06.png " + set + "/table4_09.png";
+  const std::string common = "pose --camera " + set + "/camera.yaml --target square:450:40 --images " + images + " --pixel-sigma 0.3";
+  RunResult r = P4pcal(common + " --required-sigma 5,5,5 --csv " + (dir / "met.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("sigma_tz"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("  meets"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("3 of 3 images meet the required sigma"), std::string::npos) << r.output;
+  std::ifstream met(dir / "met.csv");
+  std::string header, row;
+  std::getline(met, header);
+  std::getline(met, row);
+  EXPECT_NE(header.find(",meets,message"), std::string::npos) << header;
+  EXPECT_NE(row.find(",yes,"), std::string::npos) << row;
+
+  r = P4pcal(common + " --required-sigma 0.01,0.01,0.01,1,1,1");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("no: sigma_"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0 of 3 images meet the required sigma"), std::string::npos) << r.output;
+  r = P4pcal(common + " --required-sigma 0.1,0");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--required-sigma"), std::string::npos) << r.output;
+
+  // Every image fails (the wrong target): the CSV is written all the same, with each one's status.
+  const std::string csv = (dir / "failed.csv").string();
+  r = P4pcal("pose --camera " + set + "/camera.yaml --target checkerboard:9x6:25 --images " + images +
+             " --required-sigma 5,5,5 --csv " + csv);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("not_found"), std::string::npos) << r.output;
+  std::ifstream failed(csv);
+  int rows = 0;
+  for (std::string line; std::getline(failed, line);) rows += line.find(",not_found,") != std::string::npos;
+  EXPECT_EQ(rows, 3);
+}
+
+TEST(CliVerdict, HelpDocumentsEveryExitStatus) {
+  const RunResult r = P4pcal("calibrate --help");
+  ASSERT_EQ(r.exit_code, 0);
+  for (const char* text : {"0 calibrated", "1 nothing", "2 bad flags", "3 calibrated, but", "4 the views do not",
+                           "--max-uncertainty", "--working-range", "--keep-duplicates"}) {
+    EXPECT_NE(r.output.find(text), std::string::npos) << text;
+  }
+  const RunResult pose = P4pcal("pose --help");
+  EXPECT_NE(pose.output.find("3 with --required-sigma"), std::string::npos) << pose.output;
+}
+
+}  // namespace
+}  // namespace p4pcal

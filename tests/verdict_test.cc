@@ -1,0 +1,282 @@
+// The verdict on a calibration (analysis/verdict.h) and the residual tests it judges by
+// (calibration/residual_tests.h): the issue's cases, the real sets, and the tests' own
+// significance by Monte Carlo.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "p4pcal/analysis/verdict.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/vision/detect.h"
+#include "../src/base/statistics.h"
+#include "calibration_scenes.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+using testing::NoisyViews;
+using testing::RandomViews;
+using testing::Scene;
+using testing::SyntheticCamera;
+
+std::vector<CalibrationView> ImageViews(const std::string& set, const PlanarTarget& target, size_t limit = 1000) {
+  std::vector<CalibrationView> views;
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(P4PCAL_SOURCE_DIR) + "/data/" + set)) {
+    if (e.path().extension() == ".jpg") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
+    if (views.size() >= limit) break;
+    const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), target);
+    if (d.status == DetectionStatus::kOk) views.push_back({f.substr(f.rfind('/') + 1), d.pixels, {}, "ok", ""});
+  }
+  return views;
+}
+
+const Finding& Get(const Verdict& v, const std::string& check) {
+  for (const Finding& f : v.findings) {
+    if (f.check == check) return f;
+  }
+  static const Finding none;
+  ADD_FAILURE() << "no finding " << check;
+  return none;
+}
+
+std::string Describe(const Verdict& v) {
+  std::string text = v.headline + "\n";
+  for (const Finding& f : v.findings) text += std::string("  [") + SeverityName(f.severity) + "] " + f.check + ": " + f.summary + "\n";
+  return text;
+}
+
+// Six views parallel to the image plane (the issue's set), 0.2 px noise.
+std::vector<CalibrationView> ParallelViews(double tilt_deg_of_two, std::mt19937_64& rng) {
+  const Intrinsics camera = SyntheticCamera();
+  const PlanarTarget board = testing::Grid(9, 6, 30);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<CalibrationView> views;
+  for (int v = 0; v < 6; ++v) {
+    Eigen::Matrix3d r = Eigen::AngleAxisd(0.3 * v, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    if (v < 2) r = Eigen::AngleAxisd(tilt_deg_of_two * M_PI / 180, v == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * r;
+    const Pose pose{r, Eigen::Vector3d(-120.0 + 25 * v, -80.0 + 10 * v, 600.0 + 80 * v)};
+    std::vector<Eigen::Vector2d> px = testing::Pixels(camera, pose, board);
+    for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    views.push_back({"p" + std::to_string(v + 1), px, {}, "ok", ""});
+  }
+  return views;
+}
+
+// The issue's set: six views parallel to the image plane. The focal length trades against the
+// distance; with noise the normal matrix is only near-singular, so the calibration converges
+// somewhere (fx ~ 1e4 +- 1e4 px) and the verdict must say that the views do not determine it.
+// Tilting two of the views by 30 deg determines it (fx to about 1 %).
+TEST(Verdict, FrontoParallelViewsDoNotDetermineTheFocalLength) {
+  const PlanarTarget board = testing::Grid(9, 6, 30);
+  for (CameraModel model : {CameraModel::kPinhole, CameraModel::kOpenCv5}) {
+    CalibrateOptions o;
+    o.model = model;
+    std::mt19937_64 rng = testing::MakeRng("VerdictParallel");
+    StatusOr<Calibration> c = Calibrate(board, 1280, 960, ParallelViews(0, rng), o);
+    if (!c.ok()) {  // exactly singular: an error naming it (calibrate.h)
+      EXPECT_NE(c.status().message().find("fx"), std::string::npos) << c.status().message();
+      continue;
+    }
+    const Verdict v = JudgeCalibration(*c).value();
+    const Finding& f = Get(v, "determined_parameters");
+    EXPECT_EQ(f.severity, Severity::kFailure) << CameraModelName(model) << "\n" << Describe(v);
+    EXPECT_NE(f.summary.find("fx"), std::string::npos) << f.summary;
+    EXPECT_NE(f.summary.find("parallel to the image plane"), std::string::npos) << f.summary;
+    EXPECT_NE(f.action.find("tilt"), std::string::npos) << f.action;
+    EXPECT_EQ(v.headline.rfind("not usable", 0), 0u) << v.headline;
+
+    rng = testing::MakeRng("VerdictParallel");
+    const Verdict tilted = JudgeCalibration(Calibrate(board, 1280, 960, ParallelViews(30, rng), o).value()).value();
+    EXPECT_NE(tilted.severity(), Severity::kFailure) << CameraModelName(model) << "\n" << Describe(tilted);
+    EXPECT_NE(Get(tilted, "determined_parameters").severity, Severity::kFailure);
+  }
+}
+
+// The real sets calibrate with no failure; three views of the chessboard set warn with the
+// uncertainty in the corners and an action naming them; all 13 say where it exceeds 1 px.
+TEST(Verdict, RealSetsHaveNoFailureAndSayWhereTheUncertaintyIsHigh) {
+  const PlanarTarget chess = testing::Grid(9, 6, 25);
+  const std::vector<CalibrationView> views = ImageViews("opencv-chessboard-9x6-left", chess);
+  ASSERT_EQ(views.size(), 13u);
+  const Verdict all = JudgeCalibration(Calibrate(chess, 640, 480, views).value()).value();
+  EXPECT_NE(all.severity(), Severity::kFailure) << Describe(all);
+  const Finding& u = Get(all, "projection_uncertainty");
+  EXPECT_EQ(u.severity, Severity::kWarning) << Describe(all);
+  EXPECT_GT(u.figure, 1.0);
+  EXPECT_NE(u.summary.find("above 1 px in"), std::string::npos) << u.summary;
+  EXPECT_NE(u.action.find("corner"), std::string::npos) << u.action;
+
+  const std::vector<CalibrationView> three(views.begin(), views.begin() + 3);
+  const Verdict few = JudgeCalibration(Calibrate(chess, 640, 480, three).value()).value();
+  EXPECT_NE(few.severity(), Severity::kOk) << Describe(few);
+  EXPECT_EQ(Get(few, "view_count").severity, Severity::kWarning);
+  const Finding& corners = Get(few, "projection_uncertainty");
+  EXPECT_GT(corners.figure, 1.0);
+  EXPECT_NE(corners.summary.find("corner"), std::string::npos) << corners.summary;
+  EXPECT_NE(corners.action.find("corners"), std::string::npos) << corners.action;
+  EXPECT_NE(few.headline.find(corners.action), std::string::npos) << few.headline;
+
+  const PlanarTarget circles = MakeAsymmetricCirclesTarget(4, 11, 20, false).value();
+  const std::vector<CalibrationView> circle_views = ImageViews("circles-asym-4x11-left", circles);
+  ASSERT_EQ(circle_views.size(), 25u);
+  const Verdict circle = JudgeCalibration(Calibrate(circles, 640, 512, circle_views).value()).value();
+  EXPECT_NE(circle.severity(), Severity::kFailure) << Describe(circle);
+}
+
+// The radial test fires when the model is too simple for the lens (pinhole on the real sets)
+// and is quiet for the model that fits them (opencv5).
+TEST(Verdict, LensModelFindingFiresForPinholeOnRealSets) {
+  const PlanarTarget chess = testing::Grid(9, 6, 25);
+  const std::vector<CalibrationView> views = ImageViews("opencv-chessboard-9x6-left", chess);
+  CalibrateOptions pinhole;
+  pinhole.model = CameraModel::kPinhole;
+  const Verdict simple = JudgeCalibration(Calibrate(chess, 640, 480, views, pinhole).value()).value();
+  const Finding& fired = Get(simple, "lens_model");
+  EXPECT_EQ(fired.severity, Severity::kWarning) << Describe(simple);
+  EXPECT_NE(fired.action.find("--model opencv5"), std::string::npos) << fired.action;
+  const Verdict fitted = JudgeCalibration(Calibrate(chess, 640, 480, views).value()).value();
+  EXPECT_EQ(Get(fitted, "lens_model").severity, Severity::kOk) << Describe(fitted);
+  const PlanarTarget circles = MakeAsymmetricCirclesTarget(4, 11, 20, false).value();
+  const std::vector<CalibrationView> circle_views = ImageViews("circles-asym-4x11-left", circles);
+  EXPECT_EQ(Get(JudgeCalibration(Calibrate(circles, 640, 512, circle_views, pinhole).value()).value(), "lens_model").severity,
+            Severity::kWarning);
+  EXPECT_EQ(Get(JudgeCalibration(Calibrate(circles, 640, 512, circle_views).value()).value(), "lens_model").severity,
+            Severity::kOk);
+}
+
+// Eight copies of each of the 25 real circle-grid views: the copies are left out, so the
+// intrinsics and their standard deviations are the 25 views' (the same solve: to rounding), with
+// a warning naming the copies. Kept on request, every sigma shrinks by about sqrt(8).
+TEST(Verdict, CopiesOfViewsAreUsedOnceWithAWarning) {
+  const PlanarTarget circles = MakeAsymmetricCirclesTarget(4, 11, 20, false).value();
+  const std::vector<CalibrationView> views = ImageViews("circles-asym-4x11-left", circles);
+  std::vector<CalibrationView> copies;
+  for (int k = 0; k < 8; ++k) {
+    for (CalibrationView v : views) {
+      v.name += "#" + std::to_string(k);
+      copies.push_back(v);
+    }
+  }
+  const Calibration once = Calibrate(circles, 640, 512, views).value();
+  const Calibration deduplicated = Calibrate(circles, 640, 512, copies).value();
+  const Eigen::VectorXd sd = once.StdDev(), sd_copies = deduplicated.StdDev();
+  for (int i = 0; i < sd.size(); ++i) {
+    EXPECT_NEAR(deduplicated.camera.Parameters()[i], once.camera.Parameters()[i], 1e-9 * (1 + std::abs(once.camera.Parameters()[i])));
+    EXPECT_NEAR(sd_copies(i), sd(i), 1e-9 * sd(i)) << i;
+  }
+  const Finding& f = Get(JudgeCalibration(deduplicated).value(), "duplicate_views");
+  EXPECT_EQ(f.severity, Severity::kWarning);
+  EXPECT_EQ(f.figure, 175);
+  EXPECT_NE(f.summary.find("left01.jpg#1 = left01.jpg#0"), std::string::npos) << f.summary;
+
+  CalibrateOptions keep;
+  keep.keep_duplicate_views = true;
+  const Calibration kept = Calibrate(circles, 640, 512, copies, keep).value();
+  // 8x the information; the estimated sigma from 8x the degrees of freedom of the same residuals.
+  EXPECT_NEAR(kept.StdDev()(0) / sd(0), 1 / std::sqrt(8.0), 0.05);
+  EXPECT_EQ(Get(JudgeCalibration(kept).value(), "duplicate_views").severity, Severity::kWarning);
+}
+
+// Two renders of one pose with independent noise: the same-pose warning.
+TEST(Verdict, TwoExposuresOfOnePoseWarn) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("VerdictSamePose");
+  scene.poses = RandomViews(scene.camera, scene.board, 12, 35, 500, 900, rng);
+  scene.poses.push_back(scene.poses[3]);
+  const Verdict v = JudgeCalibration(Calibrate(scene.board, 1280, 960, NoisyViews(scene, 0.2, rng)).value()).value();
+  const Finding& f = Get(v, "same_pose_views");
+  EXPECT_EQ(f.severity, Severity::kWarning) << Describe(v);
+  EXPECT_EQ(f.figure, 1);
+  EXPECT_NE(f.summary.find("view4 ~ view13"), std::string::npos) << f.summary;
+  EXPECT_EQ(Get(v, "duplicate_views").severity, Severity::kOk);
+}
+
+// Noise-free input: the estimated sigma is 0; the verdict names it with the action and judges
+// no uncertainty (every one would be 0).
+TEST(Verdict, NoiseFreeInputNamesTheMissingSigma) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("VerdictNoiseFree");
+  scene.poses = RandomViews(scene.camera, scene.board, 12, 35, 500, 900, rng);
+  const Verdict v = JudgeCalibration(Calibrate(scene.board, 1280, 960, NoisyViews(scene, 0.0, rng)).value()).value();
+  const Finding& f = Get(v, "pixel_sigma");
+  EXPECT_EQ(f.severity, Severity::kWarning);
+  EXPECT_NE(f.action.find("--pixel-sigma"), std::string::npos);
+  for (const Finding& g : v.findings) EXPECT_NE(g.check, "projection_uncertainty");
+  EXPECT_NE(v.headline.find("noise-free"), std::string::npos) << v.headline;
+}
+
+// The residual tests' false-alarm rate is their significance level: on synthetic sets whose
+// model is right (opencv5 truth and fit, Gaussian 0.3 px) the F tests' p-values are uniform to
+// first order. M = 300 calibrations: the rejection rate at 0.05 has a binomial standard error of
+// sqrt(0.05 * 0.95 / 300) = 0.0126, so [0.05 - 3.5 se, 0.05 + 3.5 se] = [0.006, 0.094]; the
+// Kolmogorov-Smirnov distance of the p-values from uniform stays below 1.95 / sqrt(300) = 0.113
+// (its 0.1 % critical value). The verdict, which also asks for a 0.1 px effect, fires less.
+TEST(Verdict, ResidualTestsFalseAlarmRateIsTheirSignificance) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("VerdictFalseAlarmViews");
+  scene.poses = RandomViews(scene.camera, scene.board, 10, 40, 500, 900, rng);
+  CalibrateOptions options;
+  options.uncertainty_grid_cols = 4;
+  options.uncertainty_grid_rows = 3;
+  const int trials = 300;
+  const std::vector<Calibration> runs = testing::MonteCarlo(scene, trials, 0.3, options, "VerdictFalseAlarm");
+  for (const char* binning : {"image_cells", "radius"}) {
+    std::vector<double> p;
+    int verdict_alarms = 0;
+    for (const Calibration& c : runs) {
+      const ResidualStructureTest& t = std::string(binning) == "radius" ? c.residual_tests.radius : c.residual_tests.image_cells;
+      ASSERT_TRUE(std::isfinite(t.p_value)) << binning;
+      p.push_back(t.p_value);
+      const Verdict v = JudgeCalibration(c).value();
+      verdict_alarms += Get(v, std::string(binning) == "radius" ? "lens_model" : "residual_pattern").severity != Severity::kOk;
+    }
+    std::sort(p.begin(), p.end());
+    double d = 0;
+    for (int i = 0; i < trials; ++i) d = std::max({d, (i + 1.0) / trials - p[i], p[i] - double(i) / trials});
+    const double rate = std::count_if(p.begin(), p.end(), [](double x) { return x < 0.05; }) / double(trials);
+    EXPECT_GE(rate, 0.006) << binning;
+    EXPECT_LE(rate, 0.094) << binning;
+    EXPECT_LT(d, 0.113) << binning;
+    // At the default 0.01: at most 0.01 + 3.5 sqrt(0.01 * 0.99 / 300) = 0.030.
+    EXPECT_LE(verdict_alarms / double(trials), 0.030) << binning;
+  }
+}
+
+// The distribution functions the residual tests use, against closed forms: for d1 = 2,
+// P(F > f) = (1 + 2 f / d2)^(-d2 / 2); I_x(a, 1) = x^a and I_x(1, b) = 1 - (1 - x)^b; and
+// Kolmogorov's tabulated critical values 1.3581 (5 %) and 1.6276 (1 %), to their 4 digits.
+TEST(Statistics, DistributionFunctionsMatchClosedForms) {
+  using internal::FDistributionUpperTail;
+  using internal::RegularizedIncompleteBeta;
+  for (double d2 : {3.0, 10.0, 57.0, 1234.0}) {
+    for (double f : {0.01, 0.5, 1.0, 2.7, 9.0}) {
+      const double exact = std::pow(1 + 2 * f / d2, -d2 / 2);
+      EXPECT_NEAR(FDistributionUpperTail(f, 2, d2), exact, 1e-12 * std::max(1.0, exact)) << f << " " << d2;
+    }
+  }
+  for (double x : {0.001, 0.2, 0.5, 0.93}) {
+    for (double a : {0.5, 3.0, 40.0}) {
+      EXPECT_NEAR(RegularizedIncompleteBeta(a, 1, x), std::pow(x, a), 1e-12) << a << " " << x;
+      EXPECT_NEAR(RegularizedIncompleteBeta(1, a, x), 1 - std::pow(1 - x, a), 1e-12) << a << " " << x;
+    }
+  }
+  EXPECT_NEAR(internal::KolmogorovUpperTail(1.3581), 0.05, 5e-5);
+  EXPECT_NEAR(internal::KolmogorovUpperTail(1.6276), 0.01, 5e-5);
+  EXPECT_NEAR(internal::NormalCdf(1.959963984540054), 0.975, 1e-15);
+}
+
+}  // namespace
+}  // namespace p4pcal
