@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -27,11 +29,48 @@ TEST(CliSimulate, CsvHeaderAndReproducibility) {
   const std::string csv = p4pcal::ReadFile(dir + "/a.csv").value();
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "estimator,n_points,azimuth_deg,pitch_deg,roll_deg,quantity,source,noise_model,trials,"
-            "predicted,mc_mean,mc_std,mc_max_abs,unit");
+            "predicted,mc_mean,mc_std,mc_max_abs,unit,mc_rms,mc_rms_over_predicted,predicted_bias");
   EXPECT_EQ(csv, p4pcal::ReadFile(dir + "/b.csv").value());
   // 9 attitudes x 6 sources x 6 quantities + header.
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9 * 6 * 6 + 1);
   EXPECT_NE(csv.find(",image_noise,gaussian,200,"), std::string::npos);
+}
+
+// Like with like (issue 18): the seed's total rows predict 20.1 mm for tz beside an mc_std of
+// 0.45 mm, because the prediction includes the systematic sources' bias (18 mm), which Monte
+// Carlo shows in mc_mean. Each row now carries mc_rms = sqrt(mc_mean^2 + mc_std^2) (checked here
+// against its own columns to the 17 digits FormatNumber writes: 1e-12 relative), the ratio, and
+// the bias share; the terminal table shows all six quantities with units, marks the rows whose
+// prediction includes a bias, and ends with one summary line.
+TEST(CliSimulate, RowsCompareLikeWithLike) {
+  const std::string dir = TempDir("simulate_rms").string();
+  const RunResult r = P4pcal("simulate --trials 300 --estimators paper --threads 2 --csv " + dir + "/s.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("total*"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" tz       mm "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the budget is within +-10 % of Monte Carlo (mc_rms / predicted) on "), std::string::npos);
+  std::istringstream csv(p4pcal::ReadFile(dir + "/s.csv").value());
+  std::string line;
+  std::getline(csv, line);
+  int totals = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream fields(line);
+    for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+    ASSERT_GE(f.size(), 16u) << line;
+    const double predicted = std::stod(f[9]), mean = std::stod(f[10]), sd = std::stod(f[11]), rms = std::stod(f[14]);
+    EXPECT_NEAR(rms, std::hypot(mean, sd), 1e-12 * (rms + 1e-300)) << line;
+    if (f[6] != "total" || f[5] != "tz") continue;
+    ++totals;
+    const double bias = std::stod(f[16]);
+    EXPECT_GT(std::abs(bias), 10.0) << line;       // the seed's 18 mm of systematic tz error
+    EXPECT_GT(predicted / sd, 10.0) << line;       // the issue's "50x off"
+    EXPECT_NEAR(std::stod(f[15]), rms / predicted, 1e-12) << line;
+    // Like with like: within 20 %. The total is the RSS of the sources (eq. 22), Monte Carlo's
+    // the signed sum of their biases: where they partly cancel the RSS is larger (0.88-0.90 here).
+    EXPECT_GT(rms / predicted, 0.8) << line;
+  }
+  EXPECT_EQ(totals, 9);
 }
 
 TEST(CliSimulate, FlagsAreChecked) {

@@ -1,4 +1,5 @@
 // p4pcal simulate: Monte Carlo of a system design against the first-order budget.
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -15,25 +16,35 @@ namespace p4pcal::cli {
 
 namespace {
 
-// The rows as a table on stdout: angles in deg.
+// The rows as a table on stdout, every quantity with its unit, then how well the budget did.
 void PrintRows(const std::vector<SimulationRow>& rows) {
-  std::printf("%-12s %-22s %-16s %7s %-8s %12s %12s %12s %12s\n", "estimator", "attitude (deg)",
-              "source", "trials", "quantity", "predicted", "mc_mean", "mc_std", "mc_max_abs");
+  std::printf("%-12s %-18s %-16s %7s %-8s %-4s %11s %11s %11s %11s %11s %6s\n", "estimator", "attitude (deg)", "source",
+              "trials", "quantity", "unit", "predicted", "mc_mean", "mc_std", "mc_rms", "mc_max_abs", "ratio");
+  static const char* const kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
+  bool any_bias = false;
   for (const SimulationRow& r : rows) {
     char attitude[64];
     std::snprintf(attitude, sizeof(attitude), "(%g, %g, %g)", DegFromRad(r.attitude.azimuth_rad),
                   DegFromRad(r.attitude.pitch_rad), DegFromRad(r.attitude.roll_rad));
-    const char* names[3] = {"azimuth", "pitch", "roll"};
-    for (int q = 0; q < 3; ++q) {
-      std::printf("%-12s %-22s %-16s %7d %-8s %12.6f %12.6f %12.6f %12.6f\n",
-                  EstimatorName(r.estimator), attitude, BudgetSourceName(r.source), r.trials,
-                  names[q], DegFromRad(r.predicted(q)), DegFromRad(r.mean(q)),
-                  DegFromRad(r.std_dev(q)), DegFromRad(r.max_abs(q)));
+    const Vector6d rms = r.McRms();
+    const std::string source = std::string(BudgetSourceName(r.source)) + (r.PredictionIncludesBias() ? "*" : "");
+    any_bias = any_bias || r.PredictionIncludesBias();
+    for (int q = 0; q < 6; ++q) {
+      const double f = q < 3 ? DegFromRad(1.0) : 1.0;
+      std::printf("%-12s %-18s %-16s %7d %-8s %-4s %11.6f %11.6f %11.6f %11.6f %11.6f %6s\n", EstimatorName(r.estimator),
+                  attitude, source.c_str(), r.trials, kNames[q], q < 3 ? "deg" : "mm", f * r.predicted(q), f * r.mean(q),
+                  f * r.std_dev(q), f * rms(q), f * r.max_abs(q),
+                  std::isfinite(r.mc_rms_over_predicted(q)) ? FormatNumber(r.mc_rms_over_predicted(q), 3).c_str() : "-");
     }
     if (r.failures > 0) {
       std::printf("  note: %d trials failed to estimate and are excluded\n", r.failures);
     }
   }
+  if (any_bias) {
+    std::printf("* the prediction includes a bias (systematic sources), which Monte Carlo shows in mc_mean: "
+                "compare predicted with mc_rms = sqrt(mc_mean^2 + mc_std^2); ratio = mc_rms / predicted\n");
+  }
+  std::printf("%s\n", CompareWithBudget(rows).Summary().c_str());
 }
 
 }  // namespace
@@ -45,8 +56,10 @@ int RunSimulate(const std::vector<std::string>& args) {
                    "Monte Carlo of a rig design: for each attitude, each error source alone and all\n"
                    "together, and each estimator, synthesises observations with the error applied,\n"
                    "estimates, and compares with the truth. Prints, per row, the budget's prediction\n"
-                   "beside the Monte Carlo mean (bias), standard deviation and largest error, in deg\n"
-                   "for angles and mm for translations. Without --config: the seed's Tables 1-2.");
+                   "beside the Monte Carlo mean (bias), standard deviation, RMS (sqrt(mean^2 + std^2), what\n"
+                   "the prediction predicts) and largest error, in deg for angles and mm for translations,\n"
+                   "and ends with how many values the budget predicts within +-10 %.\n"
+                   "Without --config: the seed's Tables 1-2.");
   flags.AddString("config", &config, "system-design YAML (docs/config.md); default: built-in seed design");
   flags.AddString("estimators", &estimators,
                   "comma-separated estimators overriding the file's list: paper, closed_form, refined");

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
+#include <string>
 
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
@@ -188,6 +191,18 @@ Status SimulateOptions::Validate() const {
 
 namespace {
 
+// SimulationRow::predicted_bias of `source`'s row.
+Vector6d PredictedBias(const Budget& budget, BudgetSource source) {
+  if (source != BudgetSource::kTotal) return IsRandomSource(source) ? Vector6d::Zero() : budget.term(source).first_order;
+  Vector6d bias = Vector6d::Zero();
+  for (const BudgetTerm& t : budget.terms) {
+    if (t.source != BudgetSource::kTotal && t.source != BudgetSource::kTargetPointsSeed && !IsRandomSource(t.source)) {
+      bias += t.first_order;
+    }
+  }
+  return bias;
+}
+
 // Random sources and all together draw `trials`; a systematic source is one fixed offset.
 int TrialCount(BudgetSource source, const SimulateOptions& options) {
   return IsRandomSource(source) || source == BudgetSource::kTotal ? options.trials : 1;
@@ -243,6 +258,7 @@ Status PlanRows(const SystemDesign& design, const SimulateOptions& options, cons
         row.attitude = design.attitudes[a];
         row.source = source;
         row.predicted = budget->term(source).first_order;
+        row.predicted_bias = PredictedBias(*budget, source);
         row.trials = TrialCount(source, options);
         rows->push_back(row);
         const uint64_t row_seed = SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16));
@@ -298,6 +314,22 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
   }
 }
 
+// mc_rms / predicted per row and quantity, where the prediction is more than rounding: at least
+// 1e-9 of the largest prediction of that quantity in the run (a source with no first-order effect
+// on a quantity predicts ~1e-17 deg, and Monte Carlo shows ~1e-15 deg of rounding).
+void SetRatios(std::vector<SimulationRow>* rows) {
+  Vector6d largest = Vector6d::Zero();
+  for (const SimulationRow& r : *rows) largest = largest.cwiseMax(r.predicted);
+  for (SimulationRow& r : *rows) {
+    const Vector6d rms = r.McRms();
+    for (int q = 0; q < 6; ++q) {
+      r.mc_rms_over_predicted(q) = r.predicted(q) > 1e-9 * largest(q) && r.predicted(q) > 0
+                                       ? rms(q) / r.predicted(q)
+                                       : std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+}
+
 StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
                                               const SimulateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
@@ -323,6 +355,7 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
     rows[r].mean = moments[r].mean;
     rows[r].std_dev = (moments[r].m2 / moments[r].count).cwiseMax(0.0).cwiseSqrt();
   }
+  SetRatios(&rows);
   return rows;
 }
 
@@ -335,5 +368,33 @@ StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
   });
 }
 
+
+SimulationAgreement CompareWithBudget(const std::vector<SimulationRow>& rows, double tolerance) {
+  static const char* const kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
+  SimulationAgreement a;
+  a.tolerance = tolerance;
+  for (const SimulationRow& r : rows) {
+    for (int q = 0; q < 6; ++q) {
+      const double ratio = r.mc_rms_over_predicted(q);
+      if (!std::isfinite(ratio)) continue;
+      ++a.compared;
+      a.within += std::abs(ratio - 1) <= tolerance;
+      if (a.worst.empty() || std::abs(std::log(ratio)) > std::abs(std::log(a.worst_ratio))) {
+        a.worst_ratio = ratio;
+        a.worst = std::string(EstimatorName(r.estimator)) + " (" + FormatNumber(DegFromRad(r.attitude.azimuth_rad), 6) +
+                  ", " + FormatNumber(DegFromRad(r.attitude.pitch_rad), 6) + ", " +
+                  FormatNumber(DegFromRad(r.attitude.roll_rad), 6) + ") deg " + BudgetSourceName(r.source) + " " + kNames[q];
+      }
+    }
+  }
+  return a;
+}
+
+std::string SimulationAgreement::Summary() const {
+  if (compared == 0) return "no prediction to compare with Monte Carlo";
+  return "the budget is within +-" + FormatNumber(100 * tolerance, 3) + " % of Monte Carlo (mc_rms / predicted) on " +
+         std::to_string(within) + " of " + std::to_string(compared) + " values; worst: " + worst + ", ratio " +
+         FormatNumber(worst_ratio, 3);
+}
 
 }  // namespace p4pcal

@@ -14,6 +14,7 @@ std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel mod
   std::ostringstream out;
   out << kSimulationCsvHeader << "\n";
   for (const SimulationRow& r : rows) {
+    const Vector6d rms = r.McRms();
     for (int q = 0; q < 6; ++q) {
       const double f = q < 3 ? DegFromRad(1.0) : 1.0;
       out << EstimatorName(r.estimator) << ',' << r.n_points << ','
@@ -23,7 +24,9 @@ std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel mod
           << BudgetSourceName(r.source) << ',' << NoiseModelName(model) << ',' << r.trials << ','
           << FormatNumber(f * r.predicted(q)) << ',' << FormatNumber(f * r.mean(q)) << ','
           << FormatNumber(f * r.std_dev(q)) << ',' << FormatNumber(f * r.max_abs(q)) << ','
-          << (q < 3 ? "deg" : "mm") << "\n";
+          << (q < 3 ? "deg" : "mm") << ',' << FormatNumber(f * rms(q)) << ','
+          << (std::isfinite(r.mc_rms_over_predicted(q)) ? FormatNumber(r.mc_rms_over_predicted(q)) : std::string()) << ','
+          << FormatNumber(f * r.predicted_bias(q)) << "\n";
     }
   }
   return out.str();

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,14 +50,37 @@ struct SimulationRow {
   BudgetSource source = BudgetSource::kTotal;  // kTotal: all sources together
   int trials = 0;
   Vector6d predicted = Vector6d::Zero();  // the budget's first-order value
+  // The share of `predicted` that is a bias, not a spread: a systematic source's whole value;
+  // for the total, the signed sum of the systematic sources' values (0 for a random source).
+  // Monte Carlo shows it in `mean`: compare `predicted` with McRms(), not with `std_dev`.
+  Vector6d predicted_bias = Vector6d::Zero();
   Vector6d mean = Vector6d::Zero();       // mean error (bias); q order, rad and mm
   Vector6d std_dev = Vector6d::Zero();
   Vector6d max_abs = Vector6d::Zero();
   int failures = 0;  // trials whose estimate failed (excluded from the statistics)
+  // McRms() / predicted; NaN where the prediction is rounding (below 1e-9 of the run's largest
+  // prediction of that quantity: a source without a first-order effect on it).
+  Vector6d mc_rms_over_predicted = Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
+
+  // sqrt(mean^2 + std^2): the root-mean-square error, what the first-order value predicts.
+  Vector6d McRms() const { return (mean.cwiseProduct(mean) + std_dev.cwiseProduct(std_dev)).cwiseSqrt(); }
+  bool PredictionIncludesBias() const { return predicted_bias.cwiseAbs().maxCoeff() > 0; }
 };
 
 StatusOr<std::vector<SimulationRow>> Simulate(const SystemDesign& design,
                                               const SimulateOptions& options);
+
+// How well the budget predicts Monte Carlo: over every row's quantities with a prediction > 0,
+// the ratio mc_rms / predicted (SimulationRow::mc_rms_over_predicted, where defined), how many
+// are within 1 +- tolerance, and the worst.
+struct SimulationAgreement {
+  double tolerance = 0.1;
+  int within = 0, compared = 0;
+  double worst_ratio = 1.0;
+  std::string worst;  // e.g. "closed_form (5, 3, 3) deg total pitch"
+  std::string Summary() const;  // "the budget is within +-10 % of Monte Carlo on N of M values; worst: ..."
+};
+SimulationAgreement CompareWithBudget(const std::vector<SimulationRow>& rows, double tolerance = 0.1);
 
 
 }  // namespace p4pcal

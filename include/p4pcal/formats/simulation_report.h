@@ -1,5 +1,7 @@
 // Monte Carlo rows (analysis/simulate.h) as CSV, one row per estimator, attitude, quantity and
-// error source.
+// error source. mc_rms = sqrt(mc_mean^2 + mc_std^2) is what `predicted` predicts;
+// predicted_bias is the share of the prediction that is a bias (systematic sources), which
+// Monte Carlo shows in mc_mean.
 #pragma once
 
 #include <string>
@@ -11,7 +13,7 @@ namespace p4pcal {
 
 inline constexpr const char* kSimulationCsvHeader =
     "estimator,n_points,azimuth_deg,pitch_deg,roll_deg,quantity,source,noise_model,trials,"
-    "predicted,mc_mean,mc_std,mc_max_abs,unit";
+    "predicted,mc_mean,mc_std,mc_max_abs,unit,mc_rms,mc_rms_over_predicted,predicted_bias";
 std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model);
 
 }  // namespace p4pcal
