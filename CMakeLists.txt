@@ -62,6 +62,7 @@ add_executable(p4pcal_cli
   tools/cmd_calibrate.cc
   tools/cmd_simulate.cc
   tools/cmd_compare_targets.cc
+  tools/cmd_diff.cc
   tools/cmd_pose.cc
   tools/cmd_render.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)

@@ -7,7 +7,9 @@ packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-
           libbenchmark-dev libjpeg-dev libpng-dev libdeflate-dev clang libclang-rt-14-dev python3
           # the Python module and its tests (python/), the man pages, the .deb (dpkg-shlibdeps)
           python3-dev pybind11-dev python3-numpy python3-pytest python3-opencv python3-pandas
-          help2man dpkg-dev)
+          help2man dpkg-dev
+          # the report's test in a real browser (tests/report_browser_test.py)
+          chromium chromium-driver python3-selenium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

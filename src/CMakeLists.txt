@@ -56,12 +56,15 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/design.cc
   analysis/simulate.cc
   analysis/target_comparison.cc
+  analysis/projection_diff.cc
   analysis/verdict.cc
   analysis/verdict_uncertainty.cc
   analysis/verdict_views.cc)
 # Every reader and writer: YAML, camera files, corners files, CSV, SVG, Markdown.
 set(P4PCAL_FORMATS_SOURCES
   formats/yaml_sections.cc
+  formats/svg_plot.cc
+  formats/projection_diff_report.cc
   formats/target_spec.cc
   formats/design_file.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc

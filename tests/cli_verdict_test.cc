@@ -152,6 +152,62 @@ TEST(CliVerdict, PoseAgainstARequiredSigma) {
   EXPECT_EQ(rows, 3);
 }
 
+// p4pcal diff on the cases: the real set's odd and even views calibrated apart are
+// consistent (exit 0); the full set's camera against itself with fx 0.5 % longer is not (exit 3);
+// OpenCV's own published result (no covariance) is reported without significance (exit 0).
+TEST(CliVerdict, DiffJudgesTwoCalibrations) {
+  const std::filesystem::path dir = TempDir("verdict_diff");
+  std::vector<std::string> odd, even;
+  for (int i = 1; i <= 14; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "/left%02d.jpg", i);
+    if (!std::filesystem::exists(kSet + name)) continue;
+    (odd.size() <= even.size() ? odd : even).push_back(kSet + name);
+  }
+  auto calibrate = [&](const std::vector<std::string>& images, const std::string& out) {
+    std::string list;
+    for (const std::string& i : images) list += " " + i;
+    const RunResult r = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --output " + out + " --images" + list);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  };
+  const std::string a = (dir / "odd.yaml").string(), b = (dir / "even.yaml").string(), all = (dir / "all.yaml").string();
+  calibrate(odd, a);
+  calibrate(even, b);
+  calibrate({kSet}, all);
+  const std::string csv = (dir / "diff.csv").string(), svg = (dir / "diff.svg").string();
+  RunResult r = P4pcal("diff " + a + " " + b + " --range 300 --csv " + csv + " --svg " + svg);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("consistent within uncertainty", 0), 0u) << r.output;
+  std::ifstream rows(csv);
+  std::string header;
+  std::getline(rows, header);
+  EXPECT_EQ(header, "range_mm,col,row,x_px,y_px,dx_px,dy_px,difference_px,sigma_px,sigmas");
+  int lines = 0;
+  for (std::string line; std::getline(rows, line);) ++lines;
+  EXPECT_EQ(lines, 2 * 32 * 24);  // at 300 mm and at infinity
+  EXPECT_TRUE(std::filesystem::file_size(svg) > 1000);
+
+  // fx 0.5 % longer, the rest of the file (covariance included) as it is.
+  CameraFile camera = LoadCameraFileWithCalibration(all).value();
+  camera.camera.fx_px *= 1.005;
+  const std::string longer = (dir / "longer.yaml").string();
+  ASSERT_TRUE(SaveCameraFile(longer, camera.camera, &*camera.calibration).ok());
+  r = P4pcal("diff " + all + " " + longer);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("differ beyond their uncertainty"), std::string::npos) << r.output;
+
+  r = P4pcal("diff " + all + " " + kSet + "/opencv_left_intrinsics.yml");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no covariance in opencv_left_intrinsics.yml: the significance is unknown"), std::string::npos)
+      << r.output;
+
+  EXPECT_EQ(P4pcal("diff " + all).exit_code, 2);
+  EXPECT_EQ(P4pcal("diff " + all + " " + all + " --grid 3").exit_code, 2);
+  r = P4pcal("diff " + all + " /nonexistent.yaml");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("/nonexistent.yaml"), std::string::npos) << r.output;
+}
+
 TEST(CliVerdict, HelpDocumentsEveryExitStatus) {
   const RunResult r = P4pcal("calibrate --help");
   ASSERT_EQ(r.exit_code, 0);

@@ -12,6 +12,7 @@ int RunBudget(const std::vector<std::string>& args);
 int RunCalibrate(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
 int RunCompareTargets(const std::vector<std::string>& args);
+int RunDiff(const std::vector<std::string>& args);
 int RunPose(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 

@@ -36,6 +36,8 @@ const Command kCommands[] = {
      "images of a target at a design's nominal poses, with ground truth"},
     {"compare-targets", &p4pcal::cli::RunCompareTargets,
      "attitude precision of alternative targets (e.g. 4 points against grids), plotted"},
+    {"diff", &p4pcal::cli::RunDiff,
+     "are two calibrations of one camera the same? their projection difference, in px and sigma"},
 };
 
 void PrintUsage(std::FILE* out) {
@@ -47,7 +49,9 @@ void PrintUsage(std::FILE* out) {
                "commands:\n");
   for (const Command& c : kCommands) std::fprintf(out, "  %-16s %s\n", c.name, c.summary);
   std::fprintf(out,
-               "\nexit status: 0 success, 1 bad input or no result, 2 bad flags or arguments\n\n"
+               "\nexit status: 0 success, 1 bad input or no result, 2 bad flags or arguments, 3 a result\n"
+               "that does not meet the precision asked for (calibrate, pose, diff), 4 views that do not\n"
+               "determine the calibration (calibrate); each command's --help says which it uses\n\n"
                "p4pcal %s\n", p4pcal::Version());
 }
 

@@ -1,0 +1,302 @@
+// The projection difference of two calibrations (projection_diff.h says the method).
+#include "p4pcal/analysis/projection_diff.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/io.h"
+#include "analysis/verdict_internal.h"
+
+namespace p4pcal {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The point A sees at pixel p (range along the ray; infinity: the unit direction), or NaN.
+Eigen::Vector3d PointOf(const Intrinsics& a, const Eigen::Vector2d& p, double range_mm) {
+  const StatusOr<Eigen::Vector2d> n = NormalizedFromPixel(a, p);
+  if (!n.ok()) return Eigen::Vector3d::Constant(kNaN);
+  const Eigen::Vector3d ray = Eigen::Vector3d(n->x(), n->y(), 1.0).normalized();
+  return std::isfinite(range_mm) ? Eigen::Vector3d(range_mm * ray) : ray;
+}
+
+// B's pixel of a point in B's frame minus p, or NaN behind the camera.
+Eigen::Vector2d Difference(const Intrinsics& b, const Eigen::Vector3d& x_b, const Eigen::Vector2d& p) {
+  if (!(x_b.z() > 0)) return Eigen::Vector2d::Constant(kNaN);
+  return PixelFromNormalized(b, Eigen::Vector2d(x_b.x() / x_b.z(), x_b.y() / x_b.z())) - p;
+}
+
+struct Transform {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Vector3d Apply(const Eigen::Vector3d& x) const { return rotation * x + translation; }
+  Transform Moved(const Eigen::Matrix<double, 6, 1>& step) const {
+    Transform t = *this;
+    const double angle = step.head<3>().norm();
+    if (angle > 0) t.rotation = Eigen::AngleAxisd(angle, step.head<3>() / angle).toRotationMatrix() * rotation;
+    t.translation += step.tail<3>();
+    return t;
+  }
+};
+
+// Gauss-Newton on the weighted squared differences over the cells (central differences).
+Transform FitTransform(const Intrinsics& b, const std::vector<Eigen::Vector3d>& points,
+                       const std::vector<Eigen::Vector2d>& pixels, const std::vector<double>& weights, bool translation) {
+  Transform t;
+  const int n = translation ? 6 : 3;
+  for (int iteration = 0; iteration < 10; ++iteration) {
+    Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);
+    Eigen::VectorXd jtr = Eigen::VectorXd::Zero(n);
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (!(weights[i] > 0)) continue;
+      const Eigen::Vector2d d = Difference(b, t.Apply(points[i]), pixels[i]);
+      if (!d.allFinite()) continue;
+      Eigen::Matrix<double, 2, Eigen::Dynamic> j(2, n);
+      for (int k = 0; k < n; ++k) {
+        Eigen::Matrix<double, 6, 1> h = Eigen::Matrix<double, 6, 1>::Zero();
+        h(k) = k < 3 ? 1e-7 : 1e-4;
+        j.col(k) = (Difference(b, t.Moved(h).Apply(points[i]), pixels[i]) -
+                    Difference(b, t.Moved(-h).Apply(points[i]), pixels[i])) / (2 * h(k));
+      }
+      if (!j.allFinite()) continue;
+      jtj += weights[i] * j.transpose() * j;
+      jtr += weights[i] * j.transpose() * d;
+    }
+    const Eigen::VectorXd step = -jtj.ldlt().solve(jtr);
+    if (!step.allFinite()) break;
+    Eigen::Matrix<double, 6, 1> full = Eigen::Matrix<double, 6, 1>::Zero();
+    full.head(n) = step;
+    t = t.Moved(full);
+    if (step.head<3>().norm() < 1e-13 && (!translation || step.tail<3>().norm() < 1e-10)) break;
+  }
+  return t;
+}
+
+// The cells' differences at transform t, stacked (2 per cell; NaN where a cell cannot project).
+Eigen::VectorXd Differences(const Intrinsics& a, const Intrinsics& b, const Transform& t,
+                            const std::vector<Eigen::Vector2d>& pixels, double range_mm) {
+  Eigen::VectorXd d(2 * pixels.size());
+  for (size_t i = 0; i < pixels.size(); ++i) d.segment<2>(2 * i) = Difference(b, t.Apply(PointOf(a, pixels[i], range_mm)), pixels[i]);
+  return d;
+}
+
+// The intrinsics' share of the differences' uncertainty: G = d(differences) / d(the parameters of
+// A, then of B, that have a variance), by central differences at 1e-3 of each one's sigma, and
+// their covariance (A's and B's blocks; the calibrations are independent).
+struct ParameterSensitivity {
+  Eigen::MatrixXd g, covariance;
+};
+
+ParameterSensitivity Sensitivity(const Intrinsics& a, const IntrinsicsCovariance& ca, const Intrinsics& b,
+                                 const IntrinsicsCovariance& cb, const Transform& t,
+                                 const std::vector<Eigen::Vector2d>& pixels, double range_mm) {
+  std::vector<std::pair<int, int>> columns;  // (calibration, parameter)
+  for (int which = 0; which < 2; ++which) {
+    for (int k = 0; k < kNumIntrinsicParameters; ++k) {
+      if ((which == 0 ? ca : cb)(k, k) > 0) columns.emplace_back(which, k);
+    }
+  }
+  ParameterSensitivity s;
+  s.g.resize(2 * pixels.size(), columns.size());
+  s.covariance = Eigen::MatrixXd::Zero(columns.size(), columns.size());
+  for (size_t c = 0; c < columns.size(); ++c) {
+    const auto [which, k] = columns[c];
+    const IntrinsicsCovariance& cov = which == 0 ? ca : cb;
+    const double h = 1e-3 * std::sqrt(cov(k, k));
+    Eigen::VectorXd side[2];
+    for (int sign = 0; sign < 2; ++sign) {
+      Intrinsics aa = a, bb = b;
+      IntrinsicParameters q = (which == 0 ? a : b).Parameters();
+      q[k] += sign == 0 ? h : -h;
+      (which == 0 ? aa : bb).SetParameters(q);
+      side[sign] = Differences(aa, bb, t, pixels, range_mm);
+    }
+    s.g.col(c) = (side[0] - side[1]) / (2 * h);
+    for (size_t e = 0; e < columns.size(); ++e) {
+      if (columns[e].first == which) s.covariance(c, e) = cov(k, columns[e].second);
+    }
+  }
+  return s;
+}
+
+// Each cell's 2 x 2 covariance of the difference. With `fit` (the fitted transform's Jacobian
+// over the cells, and their weights) the parameters' effect is taken after the refit: the part
+// of G the transform absorbs, J (J^T W J)^-1 J^T W G, is removed first.
+std::vector<Eigen::Matrix2d> CellCovariances(ParameterSensitivity s, const Eigen::MatrixXd* fit_jacobian,
+                                             const Eigen::VectorXd* weights) {
+  for (int r = 0; r < s.g.rows(); ++r) {
+    if (!s.g.row(r).allFinite()) s.g.row(r).setZero();
+  }
+  if (fit_jacobian != nullptr) {
+    const Eigen::MatrixXd wj = weights->asDiagonal() * *fit_jacobian;
+    s.g -= *fit_jacobian * (fit_jacobian->transpose() * wj).ldlt().solve(wj.transpose() * s.g);
+  }
+  std::vector<Eigen::Matrix2d> c(s.g.rows() / 2);
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::MatrixXd gi = s.g.middleRows(2 * i, 2);
+    c[i] = gi * s.covariance * gi.transpose();
+  }
+  return c;
+}
+
+// The transform's Jacobian over the cells (rows as Differences, columns rotation then
+// translation), zero where a cell cannot project.
+Eigen::MatrixXd TransformJacobian(const Intrinsics& a, const Intrinsics& b, const Transform& t,
+                                  const std::vector<Eigen::Vector2d>& pixels, double range_mm, int n) {
+  Eigen::MatrixXd j(2 * pixels.size(), n);
+  for (int k = 0; k < n; ++k) {
+    Eigen::Matrix<double, 6, 1> h = Eigen::Matrix<double, 6, 1>::Zero();
+    h(k) = k < 3 ? 1e-7 : 1e-4;
+    j.col(k) = (Differences(a, b, t.Moved(h), pixels, range_mm) - Differences(a, b, t.Moved(-h), pixels, range_mm)) / (2 * h(k));
+  }
+  for (int r = 0; r < j.rows(); ++r) {
+    if (!j.row(r).allFinite()) j.row(r).setZero();
+  }
+  return j;
+}
+
+double Percentile(std::vector<double> values, double share) {
+  if (values.empty()) return kNaN;
+  const size_t k = std::min(values.size() - 1, static_cast<size_t>(share * (values.size() - 1) + 0.5));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
+}
+
+}  // namespace
+
+Status ProjectionDiffOptions::Validate() const {
+  if (!(range_mm >= 0) || std::isinf(range_mm) || std::isnan(range_mm)) {
+    return Status::Error("range must be >= 0 mm (0: infinity only)");
+  }
+  if (cols < 2 || rows < 2 || cols > 1000 || rows > 1000) return Status::Error("the grid must have 2..1000 cells per axis");
+  if (!(max_sigmas > 0) || !std::isfinite(max_sigmas)) return Status::Error("the consistency limit must be > 0 sigma");
+  return Status::Ok();
+}
+
+namespace {
+
+// One map: the cells, the fitted transform, the differences and their uncertainty.
+ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, const Intrinsics& b,
+                          const IntrinsicsCovariance* cb, double range_mm, const ProjectionDiffOptions& options) {
+  ProjectionDiffMap map;
+  map.range_mm = range_mm;
+  map.cols = options.cols;
+  map.rows = options.rows;
+  for (int r = 0; r < map.rows; ++r) {
+    for (int c = 0; c < map.cols; ++c) {
+      map.pixels_px.emplace_back((c + 0.5) * a.width_px / map.cols - 0.5, (r + 0.5) * a.height_px / map.rows - 0.5);
+    }
+  }
+  const bool uncertain = ca != nullptr && cb != nullptr;
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::Vector2d& p : map.pixels_px) points.push_back(PointOf(a, p, range_mm));
+  // The fit's weights: 1 / variance before the fit (from the identity), else equal.
+  std::vector<Eigen::Matrix2d> before;
+  if (uncertain) before = CellCovariances(Sensitivity(a, *ca, b, *cb, {}, map.pixels_px, range_mm), nullptr, nullptr);
+  std::vector<double> weights;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double w = !points[i].allFinite() ? 0.0 : uncertain ? 1.0 / std::max(1e-12, before[i].trace()) : 1.0;
+    weights.push_back(std::isfinite(w) ? w : 0.0);
+  }
+  const bool translation = std::isfinite(range_mm);
+  const Transform t = FitTransform(b, points, map.pixels_px, weights, translation);
+  map.b_from_a_rotation = t.rotation;
+  map.b_from_a_translation_mm = t.translation;
+  std::vector<Eigen::Matrix2d> after;
+  if (uncertain) {
+    const Eigen::MatrixXd j = TransformJacobian(a, b, t, map.pixels_px, range_mm, translation ? 6 : 3);
+    Eigen::VectorXd w(2 * weights.size());
+    for (size_t i = 0; i < weights.size(); ++i) w.segment<2>(2 * i).setConstant(weights[i]);
+    after = CellCovariances(Sensitivity(a, *ca, b, *cb, t, map.pixels_px, range_mm), &j, &w);
+  }
+  std::vector<double> sizes, sigmas;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d& p = map.pixels_px[i];
+    const Eigen::Vector2d d = points[i].allFinite() ? Difference(b, t.Apply(points[i]), p) : Eigen::Vector2d::Constant(kNaN);
+    map.difference_px.push_back(d);
+    map.sigma_px.push_back(kNaN);
+    map.sigmas.push_back(kNaN);
+    if (!d.allFinite()) continue;
+    sizes.push_back(d.norm());
+    if (d.norm() > map.max_px) {
+      map.max_px = d.norm();
+      map.max_at_px = p;
+    }
+    if (!uncertain) continue;
+    const Eigen::Matrix2d c = after[i] + 1e-18 * Eigen::Matrix2d::Identity();
+    const Eigen::Vector2d u = d.norm() > 0 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d(1, 0);
+    map.sigma_px.back() = std::sqrt(u.dot(c * u));
+    map.sigmas.back() = std::sqrt(d.dot(c.ldlt().solve(d)));
+    sigmas.push_back(map.sigmas.back());
+    if (!(map.sigmas.back() <= map.max_sigmas)) {
+      map.max_sigmas = map.sigmas.back();
+      map.max_sigmas_at_px = p;
+    }
+  }
+  map.median_px = Percentile(sizes, 0.5);
+  map.sigmas_p95 = Percentile(sigmas, 0.95);
+  return map;
+}
+
+std::string Where(const ProjectionDiffMap& m) {
+  return std::isfinite(m.range_mm) ? "at " + FormatNumber(m.range_mm, 4) + " mm" : "at infinity";
+}
+
+std::string MapSummary(const ProjectionDiffMap& m, const Intrinsics& a, bool uncertain) {
+  std::string text = Where(m) + " the projections differ by " + FormatNumber(m.median_px, 2) + " px (median), " +
+                     FormatNumber(m.max_px, 2) + " px at most, in the " + internal::ImageRegion(m.max_at_px, a.width_px, a.height_px);
+  if (uncertain) {
+    text += "; 95 % of the image within " + FormatNumber(m.sigmas_p95, 2) + " sigma (at most " +
+            FormatNumber(m.max_sigmas, 2) + " sigma, in the " +
+            internal::ImageRegion(m.max_sigmas_at_px, a.width_px, a.height_px) + ")";
+  }
+  return text;
+}
+
+}  // namespace
+
+StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCovariance* a_covariance,
+                                         const Intrinsics& b, const IntrinsicsCovariance* b_covariance,
+                                         const ProjectionDiffOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (Status s = a.Validate(); !s.ok()) return s.WithContext("A");
+  if (Status s = b.Validate(); !s.ok()) return s.WithContext("B");
+  if (a.width_px != b.width_px || a.height_px != b.height_px) {
+    return Status::Error("the calibrations are of different image sizes: A " + std::to_string(a.width_px) + "x" +
+                         std::to_string(a.height_px) + " px, B " + std::to_string(b.width_px) + "x" +
+                         std::to_string(b.height_px) + " px");
+  }
+  ProjectionDiff diff;
+  diff.with_uncertainty = a_covariance != nullptr && b_covariance != nullptr;
+  std::vector<double> ranges = {std::numeric_limits<double>::infinity()};
+  if (options.range_mm > 0) ranges.insert(ranges.begin(), options.range_mm);
+  std::string details;
+  for (double range : ranges) {
+    diff.maps.push_back(MakeMap(a, a_covariance, b, b_covariance, range, options));
+    const ProjectionDiffMap& m = diff.maps.back();
+    if (m.median_px != m.median_px) return Status::Error("the calibrations share no cell where both project " + Where(m));
+    if (diff.with_uncertainty && !(m.sigmas_p95 <= options.max_sigmas)) diff.consistent = false;
+    details += (details.empty() ? "" : "; ") + MapSummary(m, a, diff.with_uncertainty);
+  }
+  if (!diff.with_uncertainty) {
+    diff.summary = details + "; no covariance in " +
+                   std::string(a_covariance == nullptr && b_covariance == nullptr ? "either calibration"
+                               : a_covariance == nullptr                          ? "A"
+                                                                                  : "B") +
+                   ": the significance is unknown";
+  } else {
+    diff.summary = std::string(diff.consistent ? "consistent within uncertainty (95 % of the image within " :
+                                                 "the calibrations differ beyond their uncertainty (limit: 95 % of the image within ") +
+                   FormatNumber(options.max_sigmas, 3) + " sigma): " + details;
+  }
+  return diff;
+}
+
+}  // namespace p4pcal

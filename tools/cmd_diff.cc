@@ -1,0 +1,104 @@
+// p4pcal diff: are two calibrations of one camera the same? Their projection difference across
+// the image with the best-fitting motion between the camera frames taken out, in px and, with
+// both covariances, in units of its own uncertainty (analysis/projection_diff.h).
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.h"
+#include "p4pcal/analysis/projection_diff.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/projection_diff_report.h"
+
+namespace p4pcal::cli {
+
+namespace {
+
+constexpr const char* kCommand = "diff";
+
+struct DiffFlags {
+  std::string csv, svg, grid = "32x24";
+  double range_mm = 0, max_sigmas = 3;
+  bool quiet = false;
+  std::vector<std::string> files;
+};
+
+Status ParseGrid(const std::string& text, ProjectionDiffOptions* options) {
+  const size_t x = text.find('x');
+  try {
+    size_t used = 0;
+    if (x != std::string::npos) {
+      options->cols = std::stoi(text.substr(0, x), &used);
+      const bool cols_ok = used == x;
+      options->rows = std::stoi(text.substr(x + 1), &used);
+      if (cols_ok && used == text.size() - x - 1) return Status::Ok();
+    }
+  } catch (const std::exception&) {
+  }
+  return Status::Error("--grid: expected COLSxROWS, got '" + text + "'");
+}
+
+// The camera and, when its file carries one, its covariance.
+StatusOr<CameraFile> Load(const std::string& path) { return LoadCameraFileWithCalibration(path); }
+
+}  // namespace
+
+int RunDiff(const std::vector<std::string>& args) {
+  DiffFlags f;
+  FlagParser flags(kCommand,
+                   "p4pcal diff A.yaml B.yaml: are two calibrations of one camera the same (after a lens\n"
+                   "was touched, between two runs, between two tools)? For each cell of a grid over the\n"
+                   "image, the point A sees there is moved into B's frame by the best-fitting rotation (at\n"
+                   "infinity) or rotation and translation (at --range) and projected by B; the difference is\n"
+                   "B's pixel minus A's. With both files' covariances (p4pcal calibrate writes them) it is\n"
+                   "also given in units of its own standard deviation, and the calibrations are consistent\n"
+                   "when 95 % of the image is within --max-sigmas. Reads p4pcal's, OpenCV's (cv::FileStorage)\n"
+                   "and ROS camera files, of any model.\n"
+                   "Exit status: 0 consistent (or no covariance to judge by: the summary says so); 1 bad\n"
+                   "input; 2 bad flags; 3 the calibrations differ beyond their uncertainty.");
+  flags.AddDouble("range", &f.range_mm, "also compare at this range from the camera, mm (0: at infinity only)");
+  flags.AddString("grid", &f.grid, "cells across and down the image, COLSxROWS");
+  flags.AddDouble("max-sigmas", &f.max_sigmas, "consistent when 95 % of the cells differ by at most this many sigma");
+  flags.AddString("csv", &f.csv, "write one row per map and cell here (px, sigma)");
+  flags.AddString("svg", &f.svg, "write the maps (px, and sigma with covariances) here");
+  flags.AddBool("quiet", &f.quiet, "no summary on stdout");
+  if (Status s = flags.Parse(args, &f.files); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  if (flags.help_requested()) return flags.PrintHelp();
+  if (f.files.size() != 2) return Fail(kCommand, "expected two camera files, A and B (see p4pcal diff --help)", kExitUsage);
+  ProjectionDiffOptions options;
+  options.range_mm = f.range_mm;
+  options.max_sigmas = f.max_sigmas;
+  if (Status s = ParseGrid(f.grid, &options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, "--range, --grid or --max-sigmas: " + s.message(), kExitUsage);
+  std::vector<NamedFile> outputs;
+  if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
+  if (!f.svg.empty()) outputs.push_back({"--svg", f.svg});
+  if (Status s = CheckOutputFiles({{"A", f.files[0]}, {"B", f.files[1]}}, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  StatusOr<CameraFile> a = Load(f.files[0]), b = Load(f.files[1]);
+  if (!a.ok()) return Fail(kCommand, a.status().message(), kExitFailure);
+  if (!b.ok()) return Fail(kCommand, b.status().message(), kExitFailure);
+  const IntrinsicsCovariance ca = a->calibration ? a->calibration->FullCovariance() : IntrinsicsCovariance::Zero();
+  const IntrinsicsCovariance cb = b->calibration ? b->calibration->FullCovariance() : IntrinsicsCovariance::Zero();
+  StatusOr<ProjectionDiff> diff = DiffProjections(a->camera, a->calibration ? &ca : nullptr, b->camera,
+                                                  b->calibration ? &cb : nullptr, options);
+  if (!diff.ok()) return Fail(kCommand, f.files[0] + " against " + f.files[1] + ": " + diff.status().message(), kExitFailure);
+  const std::string a_name = std::filesystem::path(f.files[0]).filename().string();
+  const std::string b_name = std::filesystem::path(f.files[1]).filename().string();
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!f.csv.empty()) files.emplace_back(f.csv, ProjectionDiffCsv(*diff));
+  if (!f.svg.empty()) files.emplace_back(f.svg, ProjectionDiffSvg(*diff, a->camera.width_px, a->camera.height_px, a_name, b_name));
+  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  std::string summary = diff->summary;
+  for (const auto& [letter, name] : {std::pair<std::string, std::string>{"A", a_name}, {"B", b_name}}) {
+    const std::string key = "no covariance in " + letter;
+    if (const size_t at = summary.find(key); at != std::string::npos) summary.replace(at, key.size(), "no covariance in " + name);
+  }
+  if (!f.quiet) std::printf("%s (A %s, B %s)\n", summary.c_str(), a_name.c_str(), b_name.c_str());
+  return diff->with_uncertainty && !diff->consistent ? kExitRequirementNotMet : kExitOk;
+}
+
+}  // namespace p4pcal::cli
