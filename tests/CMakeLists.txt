@@ -58,6 +58,12 @@ target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)
 # and a self-test that they catch violations planted for it.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME structure COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/structure_test.py ${PROJECT_SOURCE_DIR})
+# The calibration report in a real browser (headless Chromium through Selenium, Debian's
+# chromium, chromium-driver and python3-selenium for Debian's interpreter: scripts/install-deps.sh).
+set(P4PCAL_BROWSER_PYTHON /usr/bin/python3)
+add_test(NAME report_browser COMMAND ${P4PCAL_BROWSER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py
+         $<TARGET_FILE:p4pcal_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(report_browser PROPERTIES TIMEOUT 300)
 add_test(NAME structure_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/structure_test.py --self-test)
 
 # Installs into a temporary prefix (and, in a plain build, packages and unpacks the .deb), then

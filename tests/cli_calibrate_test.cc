@@ -75,10 +75,15 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
   ASSERT_EQ(csv.size(), 14u);
   EXPECT_EQ(csv[0], "image,status,n_points,n_outliers,rms_px,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,message");
   EXPECT_NE(csv[1].find("left01.jpg,ok,54,0,"), std::string::npos) << csv[1];
-  // The report: every picture linked from report.md, each an SVG.
+  // The report: every picture linked from report.md, each an SVG, and all inline in report.html
+  // (tests/report_browser_test.py opens it in Chromium).
   const std::string md = p4pcal::ReadFile(dir + "/report/report.md").value();
-  for (const char* name : {"residuals.svg", "residual_histogram.svg", "coverage.svg", "projection_uncertainty.svg",
+  const std::string html = p4pcal::ReadFile(dir + "/report/report.html").value();
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  for (const char* name : {"residuals.svg", "residuals_worst_views.svg", "residual_histogram.svg", "coverage.svg",
+                           "projection_uncertainty.svg", "projection_uncertainty_infinity.svg", "distortion.svg",
                            "view_rms.svg"}) {
+    EXPECT_NE(html.find(std::string("(") + name + ")</figcaption>"), std::string::npos) << name;
     EXPECT_NE(md.find(name), std::string::npos) << name;
     EXPECT_EQ(p4pcal::ReadFile(dir + "/report/" + name).value().rfind("<svg", 0), 0u) << name;
   }

@@ -59,10 +59,11 @@ int RunCompareTargets(const std::vector<std::string>& args) {
       plot);
   std::vector<std::pair<std::string, std::string>> files;
   if (!markdown.empty()) files.emplace_back(markdown, md);
-  if (!svg_path.empty()) files.emplace_back(svg_path, TargetComparisonSvg(*comparison));
+  if (!svg_path.empty()) files.emplace_back(svg_path, TargetComparisonSvg(*comparison, config));
   if (!csv.empty()) files.emplace_back(csv, SimulationCsv(comparison->Rows(), options.noise_model));
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   if (markdown.empty()) std::fputs(md.c_str(), stdout);
+  for (const auto& [path, contents] : files) std::fprintf(stderr, "p4pcal compare-targets: wrote %s\n", path.c_str());
   return kExitOk;
 }
 

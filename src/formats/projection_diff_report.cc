@@ -71,22 +71,7 @@ std::string ProjectionDiffSvg(const ProjectionDiff& diff, int width_px, int heig
                              "sigma"));
     }
   }
-  // The panels stacked, each its own nested <svg>.
-  double y = 0, width = 0;
-  std::string body;
-  for (const std::string& panel : panels) {
-    const auto number = [&](const char* key) {
-      const size_t at = panel.find(key) + std::string(key).size();
-      return std::stod(panel.substr(at, panel.find('"', at) - at));
-    };
-    const double w = number("width=\""), h = number("height=\"");
-    body += "<g transform=\"translate(0," + FormatNumber(y, 6) + ")\">\n" + panel + "</g>\n";
-    y += h;
-    width = std::max(width, w);
-  }
-  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + FormatNumber(width, 6) + "\" height=\"" +
-         FormatNumber(y, 6) + "\" viewBox=\"0 0 " + FormatNumber(width, 6) + " " + FormatNumber(y, 6) + "\">\n" + body +
-         "</svg>\n";
+  return internal::ComposePanels(panels, 1);
 }
 
 }  // namespace p4pcal

@@ -98,21 +98,28 @@ double SvgFigure::Y(double y) const {
   return kTop + (y_down_ ? t : 1 - t) * height_;
 }
 
-void SvgFigure::Axes(const std::string& x_label, const std::string& y_label) {
-  out_ << "<rect x=\"" << N(kLeft) << "\" y=\"" << N(kTop) << "\" width=\"" << N(width_) << "\" height=\"" << N(height_)
-       << "\" fill=\"none\" stroke=\"#333\"/>\n";
+void SvgFigure::Axes(const std::string& x_label, const std::string& y_label, bool y_ticks) {
   const std::vector<double> xt = NiceTicks(x0_, x1_, std::max(3, static_cast<int>(width_ / 90)));
   const std::vector<double> yt = NiceTicks(y0_, y1_, std::max(3, static_cast<int>(height_ / 60)));
   const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1, ys = yt.size() > 1 ? yt[1] - yt[0] : 1;
-  for (double t : xt) {
+  Ticks x_ticks, y_ticks_given;
+  for (double t : xt) x_ticks.emplace_back(t, TickLabel(t, xs));
+  for (double t : y_ticks ? yt : std::vector<double>{}) y_ticks_given.emplace_back(t, TickLabel(t, ys));
+  Axes(x_ticks, y_ticks_given, x_label, y_label);
+}
+
+void SvgFigure::Axes(const Ticks& x_ticks, const Ticks& y_ticks, const std::string& x_label, const std::string& y_label) {
+  out_ << "<rect x=\"" << N(kLeft) << "\" y=\"" << N(kTop) << "\" width=\"" << N(width_) << "\" height=\"" << N(height_)
+       << "\" fill=\"none\" stroke=\"#333\"/>\n";
+  for (const auto& [t, label] : x_ticks) {
     const double x = X(t), y = kTop + height_;
     out_ << "<line x1=\"" << N(x) << "\" y1=\"" << N(y) << "\" x2=\"" << N(x) << "\" y2=\"" << N(y + 5) << "\" stroke=\"#333\"/>\n"
-         << "<text x=\"" << N(x) << "\" y=\"" << N(y + 17) << "\" text-anchor=\"middle\">" << TickLabel(t, xs) << "</text>\n";
+         << "<text x=\"" << N(x) << "\" y=\"" << N(y + 17) << "\" text-anchor=\"middle\">" << EscapeXml(label) << "</text>\n";
   }
-  for (double t : yt) {
+  for (const auto& [t, label] : y_ticks) {
     const double y = Y(t);
     out_ << "<line x1=\"" << N(kLeft - 5) << "\" y1=\"" << N(y) << "\" x2=\"" << N(kLeft) << "\" y2=\"" << N(y) << "\" stroke=\"#333\"/>\n"
-         << "<text x=\"" << N(kLeft - 8) << "\" y=\"" << N(y + 4) << "\" text-anchor=\"end\">" << TickLabel(t, ys) << "</text>\n";
+         << "<text x=\"" << N(kLeft - 8) << "\" y=\"" << N(y + 4) << "\" text-anchor=\"end\">" << EscapeXml(label) << "</text>\n";
   }
   out_ << "<text x=\"" << N(kLeft + width_ / 2) << "\" y=\"" << N(kTop + height_ + 38) << "\" text-anchor=\"middle\">"
        << EscapeXml(x_label) << "</text>\n"
@@ -155,8 +162,11 @@ void SvgFigure::Colourbar(double lo, double hi, bool log, const std::string& lab
 }
 
 void SvgFigure::Legend(const std::vector<std::array<std::string, 3>>& entries) {
-  const double x = kLeft + width_ - 170, y = kTop + 8;
-  out_ << "<rect x=\"" << N(x - 6) << "\" y=\"" << N(y - 4) << "\" width=\"172\" height=\"" << N(18 * entries.size() + 6)
+  size_t longest = 0;
+  for (const auto& entry : entries) longest = std::max(longest, entry[1].size());
+  const double box = 34 + 6.4 * longest;  // 11 px sans-serif: about 6.4 px per character
+  const double x = kLeft + width_ - box + 2, y = kTop + 8;
+  out_ << "<rect x=\"" << N(x - 6) << "\" y=\"" << N(y - 4) << "\" width=\"" << N(box) << "\" height=\"" << N(18 * entries.size() + 6)
        << "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#999\"/>\n";
   for (size_t i = 0; i < entries.size(); ++i) {
     const auto& [colour, label, kind] = entries[i];
@@ -244,6 +254,30 @@ void SvgFigure::Contour(const std::vector<Eigen::Vector2d>& pixels, const std::v
 }
 
 std::string SvgFigure::Finish() { return out_.str() + "</svg>\n"; }
+
+std::string ComposePanels(const std::vector<std::string>& panels, int columns) {
+  auto number = [](const std::string& panel, const std::string& key) {
+    const size_t at = panel.find(key + "=\"") + key.size() + 2;
+    return std::stod(panel.substr(at, panel.find('"', at) - at));
+  };
+  std::vector<double> widths(columns, 0.0), heights((panels.size() + columns - 1) / columns, 0.0);
+  for (size_t i = 0; i < panels.size(); ++i) {
+    widths[i % columns] = std::max(widths[i % columns], number(panels[i], "width"));
+    heights[i / columns] = std::max(heights[i / columns], number(panels[i], "height"));
+  }
+  std::string body;
+  double total_w = 0, total_h = 0;
+  for (double w : widths) total_w += w;
+  for (double h : heights) total_h += h;
+  for (size_t i = 0; i < panels.size(); ++i) {
+    double x = 0, y = 0;
+    for (size_t c = 0; c < i % columns; ++c) x += widths[c];
+    for (size_t r = 0; r < i / columns; ++r) y += heights[r];
+    body += "<g transform=\"translate(" + N(x) + "," + N(y) + ")\">\n" + panels[i] + "</g>\n";
+  }
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + N(total_w) + "\" height=\"" + N(total_h) +
+         "\" viewBox=\"0 0 " + N(total_w) + " " + N(total_h) + "\">\n" + body + "</svg>\n";
+}
 
 SvgFigure ImageFigure(int width_px, int height_px, const std::string& title, double across) {
   const double scale = across / std::max(width_px, height_px);

@@ -33,7 +33,10 @@ class SvgFigure {
   double Y(double y) const;
 
   // The frame, ticks at round values on both axes, their labels, and the axis titles.
-  void Axes(const std::string& x_label, const std::string& y_label);
+  void Axes(const std::string& x_label, const std::string& y_label, bool y_ticks = true);
+  // The same with the ticks given: (data value, label) per tick (e.g. a log axis).
+  using Ticks = std::vector<std::pair<double, std::string>>;
+  void Axes(const Ticks& x_ticks, const Ticks& y_ticks, const std::string& x_label, const std::string& y_label);
   // A bar on the right: the colours of [lo, hi] (log10 scale when `log`), with ticks and label.
   void Colourbar(double lo, double hi, bool log, const std::string& label);
   // Entries (colour, label, "line" | "box" | "dot") in the top-right corner of the plot area.
@@ -63,6 +66,9 @@ class SvgFigure {
   bool y_down_ = false;
   std::ostringstream out_;
 };
+
+// Figures (each a whole <svg>, as Finish returns) laid out in a grid of `columns`, one SVG.
+std::string ComposePanels(const std::vector<std::string>& panels, int columns);
 
 // The image (width x height px) in a figure of about 640 SVG px across, pixel axes set.
 SvgFigure ImageFigure(int width_px, int height_px, const std::string& title, double across = 640);

@@ -12,6 +12,8 @@
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
 
+#include "formats/svg_plot.h"
+
 namespace p4pcal {
 
 namespace {
@@ -67,94 +69,80 @@ void GroupSection(const TargetComparison& c, const std::string& group, std::ostr
 
 namespace {
 
-// Log-log axes of the plot: n from 3 to 150 across, sigma (deg) from lo to hi up.
-struct LogAxes {
-  double lo = 1, hi = 10;
-  double w = 760, h = 480, left = 70, right = 220, top = 36, bottom = 50;
-  double X(double n) const { return left + (std::log(n) - std::log(3.0)) / (std::log(150.0) - std::log(3.0)) * (w - left - right); }
-  double Y(double s) const { return top + (std::log(hi) - std::log(s)) / (std::log(hi) - std::log(lo)) * (h - top - bottom); }
-};
-
-// The range of every predicted and Monte Carlo sigma of azimuth and pitch, deg, with a margin.
-LogAxes AxesFor(const std::vector<TargetComparisonEntry>& entries) {
-  double lo = 1e9, hi = 0;
-  for (const TargetComparisonEntry& e : entries) {
+// The figure's log10 coordinates: x = log10(n), y = log10(sigma in deg); the range of every
+// predicted and Monte Carlo sigma plotted, with a margin.
+internal::SvgFigure ComparisonFigure(const TargetComparison& comparison, const std::string& design_name, double* y0,
+                                     double* y1) {
+  double lo = 1e300, hi = 0, n_lo = 1e300, n_hi = 0;
+  for (const TargetComparisonEntry& e : comparison.entries) {
+    n_lo = std::min<double>(n_lo, e.target.size());
+    n_hi = std::max<double>(n_hi, e.target.size());
     for (const SimulationRow& r : e.rows) {
-      for (int q : {0, 1}) {
-        lo = std::min({lo, r.predicted(q), r.std_dev(q)});
-        hi = std::max({hi, r.predicted(q), r.std_dev(q)});
+      for (int q : {0, 1, 2}) {
+        lo = std::min({lo, DegFromRad(r.predicted(q)), DegFromRad(r.std_dev(q))});
+        hi = std::max({hi, DegFromRad(r.predicted(q)), DegFromRad(r.std_dev(q))});
       }
     }
   }
-  LogAxes axes;
-  axes.lo = DegFromRad(lo) / 1.5;
-  axes.hi = DegFromRad(hi) * 1.5;
-  return axes;
+  internal::SvgFigure figure(560, 380, "1-sigma attitude error against the number of points, " + design_name);
+  *y0 = std::log10(std::max(lo, 1e-12)) - 0.15;
+  *y1 = std::log10(std::max(hi, 1e-12)) + 0.15;
+  figure.SetRange(std::log10(n_lo) - 0.08, std::log10(n_hi) + 0.08, *y0, *y1, false);
+  return figure;
 }
 
-// The title, the grid lines at n = 4 .. 150 and at 1-2-5 decades of sigma, and their labels.
-void DrawAxes(const LogAxes& a, std::ostringstream& svg) {
-  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << a.w << "' height='" << a.h
-      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
-  svg << "<text x='" << a.left << "' y='14'>1-sigma attitude error (deg) against number of points</text>\n"
-      << "<text x='" << a.left << "' y='27' font-size='10'>lines: refined covariance; dashed: paper "
-         "budget; dots: refined Monte Carlo</text>\n";
-  for (double n : {4.0, 9.0, 25.0, 54.0, 88.0, 150.0}) {
-    svg << "<line x1='" << a.X(n) << "' y1='" << a.top << "' x2='" << a.X(n) << "' y2='" << a.h - a.bottom
-        << "' stroke='#ddd'/><text x='" << a.X(n) - 8 << "' y='" << a.h - a.bottom + 16 << "'>" << n << "</text>\n";
-  }
-  for (double s = std::pow(10.0, std::floor(std::log10(a.lo))); s < a.hi; s *= 10) {
+// The log axes' ticks: x at every n the design has, y at 1-2-5 of each decade (deg), with grid lines.
+void LogAxes(const TargetComparison& comparison, const std::string& x_label, internal::SvgFigure* figure,
+             double y0, double y1) {
+  std::vector<int> ns;
+  for (const TargetComparisonEntry& e : comparison.entries) ns.push_back(e.target.size());
+  std::sort(ns.begin(), ns.end());
+  ns.erase(std::unique(ns.begin(), ns.end()), ns.end());
+  internal::SvgFigure::Ticks x_ticks, y_ticks;
+  for (int n : ns) x_ticks.emplace_back(std::log10(n), std::to_string(n));
+  for (double e = std::floor(y0); e <= y1; e += 1) {
     for (double m : {1.0, 2.0, 5.0}) {
-      const double v = s * m;
-      if (v < a.lo || v > a.hi) continue;
-      svg << "<line x1='" << a.left << "' y1='" << a.Y(v) << "' x2='" << a.w - a.right << "' y2='" << a.Y(v)
-          << "' stroke='#ddd'/><text x='4' y='" << a.Y(v) + 4 << "'>" << FormatNumber(v, 3) << "</text>\n";
+      const double y = e + std::log10(m);
+      if (y >= y0 && y <= y1) y_ticks.emplace_back(y, FormatNumber(std::pow(10.0, y), 2));
     }
   }
-  svg << "<text x='" << (a.w - a.right) / 2 << "' y='" << a.h - 12 << "'>points n</text>\n";
+  figure->Axes(x_ticks, y_ticks, x_label, "1-sigma (deg, log scale)");
 }
 
 }  // namespace
 
-std::string TargetComparisonSvg(const TargetComparison& comparison) {
+std::string TargetComparisonSvg(const TargetComparison& comparison, const std::string& design_name) {
   const std::vector<TargetComparisonEntry>& entries = comparison.entries;
-  const std::vector<std::string>& groups = comparison.groups;
-  const LogAxes axes = AxesFor(entries);
-  const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
-  std::ostringstream svg;
-  DrawAxes(axes, svg);
-  int legend = 0;
-  for (size_t g = 0; g < groups.size(); ++g) {
-    for (int q : {0, 1}) {
-      const char* name = q == 0 ? "azimuth" : "pitch";
+  double figure_y0 = 0, figure_y1 = 0;
+  internal::SvgFigure figure = ComparisonFigure(comparison, design_name, &figure_y0, &figure_y1);
+  static const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  static const char* const kNames[3] = {"azimuth", "pitch", "roll"};
+  std::vector<std::array<std::string, 3>> legend;
+  int series = 0;
+  for (const std::string& group : comparison.groups) {
+    for (int q : {0, 1, 2}) {
+      const std::string colour = kColours[series++ % 6];
       for (size_t est = 0; est < entries.front().rows.size(); ++est) {
         const Estimator e = entries.front().rows[est].estimator;
         if (e != Estimator::kPaper && e != Estimator::kRefined) continue;
-        std::ostringstream path;
+        std::vector<Eigen::Vector2d> line;
         for (const TargetComparisonEntry& en : entries) {
-          if (en.group != groups[g]) continue;
-          path << (path.tellp() == 0 ? "M" : " L") << axes.X(en.target.size()) << " "
-               << axes.Y(DegFromRad(en.rows[est].predicted(q)));
-        }
-        svg << "<path d='" << path.str() << "' fill='none' stroke='" << colors[(2 * g + q) % 4]
-            << "' stroke-width='1.5'" << (e == Estimator::kPaper ? " stroke-dasharray='5,4'" : "") << "/>\n";
-        if (e == Estimator::kRefined) {
-          for (const TargetComparisonEntry& en : entries) {
-            if (en.group != groups[g]) continue;
-            svg << "<circle cx='" << axes.X(en.target.size()) << "' cy='" << axes.Y(DegFromRad(en.rows[est].std_dev(q)))
-                << "' r='3' fill='" << colors[(2 * g + q) % 4] << "'/>\n";
+          if (en.group != group) continue;
+          line.emplace_back(std::log10(en.target.size()), std::log10(DegFromRad(en.rows[est].predicted(q))));
+          if (e == Estimator::kRefined) {
+            figure.Dot(line.back()(0), std::log10(DegFromRad(en.rows[est].std_dev(q))), 3, colour);
           }
         }
+        figure.Polyline(line, colour, e == Estimator::kPaper ? 1.0 : 1.8);
       }
-      svg << "<text x='" << axes.w - axes.right + 10 << "' y='" << axes.top + 20 + 18 * legend++ << "' fill='"
-          << colors[(2 * g + q) % 4] << "'>" << name << ", " << groups[g] << "</text>\n";
+      legend.push_back({colour, std::string(kNames[q]) + ", " + group, "line"});
     }
   }
-  svg << "</svg>\n";
-  return svg.str();
+  LogAxes(comparison, "points n (log scale); thick: refined covariance, thin: paper budget, dots: refined Monte Carlo",
+          &figure, figure_y0, figure_y1);
+  figure.Legend(legend);
+  return figure.Finish();
 }
-
-
 
 std::string TargetComparisonMarkdown(const TargetComparison& c, const std::string& design_name,
                                      const std::string& generated_by, const std::string& plot_file) {

@@ -1,10 +1,14 @@
-// The pictures people look at after a calibration, as SVG, and a short report.md linking them
-// with the verdict and the key numbers:
-//   residuals.svg               every point's residual vector over the image (all views), magnified
-//   residual_histogram.svg      the x and y residuals against the Gaussian N(0, sigma) the covariance assumes
-//   coverage.svg                where the points fell in the image, per view
-//   projection_uncertainty.svg  the projection uncertainty grid at the views' range, with contours
-//   view_rms.svg                per-view RMS bars
+// The pictures people look at after a calibration, as SVG (pixel axes with round ticks, a
+// colourbar or legend wherever colour means something), report.md linking them with the verdict
+// and the key numbers, and report.html: one self-contained page with all of it inline.
+//   residuals.svg                        every residual vector, coloured by length, magnified, a scale arrow
+//   residuals_worst_views.svg            the same for the four views of the largest RMS
+//   residual_histogram.svg               the x and y residuals against N(0, sigma), which the covariance assumes
+//   coverage.svg                         observations per image cell, with the points
+//   projection_uncertainty.svg           at the working range: log colour, labelled contours, observations
+//   projection_uncertainty_infinity.svg  the same at infinity
+//   distortion.svg                       how far the lens model moves each pixel from the pinhole projection
+//   view_rms.svg                         per-view RMS, the median, the views above twice it marked
 #pragma once
 
 #include <string>
@@ -24,8 +28,10 @@ struct ReportFile {
 
 // The files CalibrationReport writes, in its order: known before any work, so that a command can
 // check them as outputs first.
-inline constexpr const char* kCalibrationReportFiles[] = {"residuals.svg", "residual_histogram.svg", "coverage.svg",
-                                                          "projection_uncertainty.svg", "view_rms.svg", "report.md"};
+inline constexpr const char* kCalibrationReportFiles[] = {
+    "residuals.svg",   "residuals_worst_views.svg", "residual_histogram.svg", "coverage.svg",
+    "projection_uncertainty.svg", "projection_uncertainty_infinity.svg", "distortion.svg", "view_rms.svg",
+    "report.md",       "report.html"};
 
 // With a verdict (analysis/verdict.h), report.md opens with it: the headline and every finding.
 std::vector<ReportFile> CalibrationReport(const Calibration& calibration, const PlanarTarget& target,

@@ -14,8 +14,9 @@ namespace p4pcal {
 // (may be empty) the SVG it links.
 std::string TargetComparisonMarkdown(const TargetComparison& comparison, const std::string& design_name,
                                      const std::string& generated_by, const std::string& plot_file);
-// Sigma (deg) of azimuth and pitch against n on log-log axes: refined covariance (lines), paper
-// budget (dashed), refined Monte Carlo (dots).
-std::string TargetComparisonSvg(const TargetComparison& comparison);
+// Sigma (deg) of azimuth, pitch and roll against n on log-log axes (ticks at the design's n):
+// refined covariance (thick lines), paper budget (thin), refined Monte Carlo (dots); the title
+// names `design_name`.
+std::string TargetComparisonSvg(const TargetComparison& comparison, const std::string& design_name);
 
 }  // namespace p4pcal

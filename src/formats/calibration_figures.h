@@ -1,0 +1,26 @@
+// Private: the figures of the calibration report (calibration_report.h lists the files), each a
+// whole SVG drawn by svg_plot.h's rules.
+#pragma once
+
+#include <string>
+
+#include "p4pcal/calibration/calibrate.h"
+
+namespace p4pcal::internal {
+
+// Every residual vector over the image, coloured by its length, magnified, with a scale arrow.
+std::string ResidualsFigure(const Calibration& c);
+// The same, one panel per view, for the (up to) four views of the largest RMS.
+std::string WorstViewsFigure(const Calibration& c);
+// The x and y residuals' histogram against N(0, sigma).
+std::string HistogramFigure(const Calibration& c);
+// The observations' density over the image (points per cell), with the points.
+std::string CoverageFigure(const Calibration& c);
+// A projection-uncertainty map on a log colour scale, labelled contours, the observations.
+std::string UncertaintyFigure(const Calibration& c, const ProjectionUncertainty& u);
+// How far the lens moves each pixel from the pinhole projection (px).
+std::string DistortionFigure(const Calibration& c);
+// Per-view RMS bars, the median, and the views above `flag_factor` times it marked.
+std::string ViewRmsFigure(const Calibration& c, double flag_factor);
+
+}  // namespace p4pcal::internal

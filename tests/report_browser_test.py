@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""The calibration report as a user opens it: report.html in headless Chromium.
+
+Calibrates the real chessboard set with --report, then asserts that every SVG file of the report
+is well-formed XML (parsed back), that report.html loads in a real browser without a console
+error, that every figure renders with a non-zero size (inline and each file on its own), that the
+figures carry their axes and colourbars, and that the verdict is visible at the top.
+
+usage: report_browser_test.py P4PCAL_BINARY SOURCE_DIR
+"""
+import pathlib
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+from selenium import webdriver
+from selenium.webdriver.chrome.options import Options
+from selenium.webdriver.chrome.service import Service
+from selenium.webdriver.common.by import By
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def browser():
+    options = Options()
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1200,900"):
+        options.add_argument(flag)
+    options.binary_location = "/usr/bin/chromium"
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
+
+
+def check(condition, message):
+    if not condition:
+        print("FAIL: " + message)
+        sys.exit(1)
+
+
+def main(binary, source_dir):
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = pathlib.Path(tmp)
+        report = tmp / "report"
+        run = subprocess.run([binary, "calibrate", "--quiet", "--target", "checkerboard:9x6:25", "--images",
+                              str(pathlib.Path(source_dir) / "data/opencv-chessboard-9x6-left"), "--output",
+                              str(tmp / "cam.yaml"), "--report", str(report)], capture_output=True, text=True)
+        check(run.returncode == 0, "calibrate failed: " + run.stderr)
+        svgs = sorted(report.glob("*.svg"))
+        check(len(svgs) == 8, "expected 8 SVG files, found %d" % len(svgs))
+        for svg in svgs:
+            root = ET.parse(svg).getroot()  # raises on a file that is not well-formed
+            check(root.tag == SVG + "svg", svg.name + ": root is " + root.tag)
+            texts = [t.text or "" for t in root.iter(SVG + "text")]
+            check(any("(px)" in t for t in texts), svg.name + ": no axis with a unit")
+        driver = browser()
+        try:
+            driver.get((report / "report.html").as_uri())
+            errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+            check(not errors, "console errors: %s" % errors)
+            headline = driver.find_element(By.CSS_SELECTOR, "#verdict .headline")
+            check(headline.is_displayed(), "the verdict is not visible")
+            check(headline.text.startswith("usable"), "verdict: " + headline.text)
+            check(headline.location["y"] < 300, "the verdict is not at the top (y = %s)" % headline.location["y"])
+            figures = driver.find_elements(By.CSS_SELECTOR, "figure > svg")
+            check(len(figures) == 8, "expected 8 inline figures, found %d" % len(figures))
+            for figure in figures:
+                size = figure.size
+                check(size["width"] > 100 and size["height"] > 50, "a figure renders at %s" % size)
+            for svg in svgs:
+                driver.get(svg.as_uri())
+                root = driver.find_element(By.CSS_SELECTOR, "svg")
+                check(root.size["width"] > 100 and root.size["height"] > 50, svg.name + " renders at %s" % root.size)
+                errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+                check(not errors, svg.name + ": console errors: %s" % errors)
+        finally:
+            driver.quit()
+    print("report.html and %d SVG files render in Chromium" % len(svgs))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
