@@ -20,7 +20,9 @@
 
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/analysis/projection_diff.h"
 #include "p4pcal/analysis/simulate.h"
+#include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
@@ -280,7 +282,70 @@ py::object CovarianceOrNone(const PoseResult& r, const Matrix6d& q, bool present
 struct CalibrationResult {
   Calibration calibration;
   PlanarTarget target;
+  Verdict verdict;
 };
+
+// The verdict's findings as dicts with the fields of analysis/verdict.h.
+py::list FindingsList(const Verdict& verdict) {
+  py::list findings;
+  for (const Finding& f : verdict.findings) {
+    py::dict d;
+    d["check"] = f.check;
+    d["severity"] = SeverityName(f.severity);
+    d["figure"] = f.figure;
+    d["threshold"] = f.threshold;
+    d["unit"] = f.unit;
+    d["option"] = f.option;
+    d["summary"] = f.summary;
+    d["action"] = f.action;
+    findings.append(d);
+  }
+  return findings;
+}
+
+// A projection diff as a dict: the judgement and, per map, its grids as arrays (rows x cols).
+py::dict DiffDict(const ProjectionDiff& diff) {
+  py::dict out;
+  out["consistent"] = diff.consistent;
+  out["with_uncertainty"] = diff.with_uncertainty;
+  out["summary"] = diff.summary;
+  py::list maps;
+  for (const ProjectionDiffMap& m : diff.maps) {
+    Eigen::MatrixXd dx(m.rows, m.cols), dy(m.rows, m.cols), sigma(m.rows, m.cols), sigmas(m.rows, m.cols);
+    for (int i = 0; i < m.rows * m.cols; ++i) {
+      dx(i / m.cols, i % m.cols) = m.difference_px[i](0);
+      dy(i / m.cols, i % m.cols) = m.difference_px[i](1);
+      sigma(i / m.cols, i % m.cols) = m.sigma_px[i];
+      sigmas(i / m.cols, i % m.cols) = m.sigmas[i];
+    }
+    py::dict g;
+    g["range_mm"] = m.range_mm;
+    g["dx_px"] = ToArray(dx);
+    g["dy_px"] = ToArray(dy);
+    g["sigma_px"] = ToArray(sigma);
+    g["sigmas"] = ToArray(sigmas);
+    g["pixels_px"] = PointsArray(m.pixels_px);
+    g["median_px"] = m.median_px;
+    g["max_px"] = m.max_px;
+    g["sigmas_p95"] = m.sigmas_p95;
+    maps.append(g);
+  }
+  out["maps"] = maps;
+  return out;
+}
+
+py::dict DiffBinding(const Camera& a, const Camera& b, double range_mm, const std::pair<int, int>& grid,
+                     double max_sigmas) {
+  ProjectionDiffOptions options;
+  options.range_mm = range_mm;
+  options.cols = grid.first;
+  options.rows = grid.second;
+  options.max_sigmas = max_sigmas;
+  const std::optional<IntrinsicsCovariance> ca = a.Covariance(), cb = b.Covariance();
+  return DiffDict(Take(WithoutGil([&] {
+    return DiffProjections(a.intrinsics(), ca ? &*ca : nullptr, b.intrinsics(), cb ? &*cb : nullptr, options);
+  })));
+}
 
 // ---- options from keyword arguments -------------------------------------------------------
 
@@ -411,7 +476,8 @@ CalibrationResult CalibrateBinding(const Target& target, const py::object& image
                                    const py::object& views, const py::object& image_size, const std::string& model,
                                    bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
                                    const std::vector<std::string>& fix, bool board_warp, double outlier_sigma,
-                                   const py::object& pixel_sigma, int threads, const std::string& detector) {
+                                   const py::object& pixel_sigma, int threads, const std::string& detector,
+                                   double working_range_mm, double max_uncertainty_px, bool keep_duplicates) {
   const int sources = !images.is_none() + !corners.is_none() + !views.is_none();
   if (sources != 1) throw py::value_error("calibrate: give exactly one of images, corners or views");
   CalibrateOptions options;
@@ -424,7 +490,12 @@ CalibrationResult CalibrateBinding(const Target& target, const py::object& image
   options.outlier_sigma = outlier_sigma;
   options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
   options.threads = threads;
+  options.uncertainty_range_mm = working_range_mm;
+  options.keep_duplicate_views = keep_duplicates;
   Check(options.Validate());
+  VerdictOptions verdict_options;
+  verdict_options.max_uncertainty_px = max_uncertainty_px;
+  Check(verdict_options.Validate());
   CalibrationInput input;
   if (!images.is_none()) {
     if (!image_size.is_none()) throw py::value_error("image_size: goes with corners or views (images carry their size)");
@@ -455,9 +526,10 @@ CalibrationResult CalibrateBinding(const Target& target, const py::object& image
       }
     }
   }
-  return CalibrationResult{
-      Take(WithoutGil([&] { return Calibrate(target.target, input.width_px, input.height_px, input.views, options); })),
-      target.target};
+  Calibration calibration =
+      Take(WithoutGil([&] { return Calibrate(target.target, input.width_px, input.height_px, input.views, options); }));
+  Verdict verdict = Take(JudgeCalibration(calibration, verdict_options));
+  return CalibrationResult{std::move(calibration), target.target, std::move(verdict)};
 }
 
 const char* kEstimatePoseDoc = R"(The pose camera_from_target (x_camera = R x_target + t) of a planar target from its observed,
@@ -693,6 +765,13 @@ PYBIND11_MODULE(p4pcal, m) {
         return ToArray(r.calibration.Info().intrinsics_covariance);
       }, "covariance in intrinsics_names order, the views' poses marginalised")
       .def_property_readonly("board_warp_mm", [](const CalibrationResult& r) { return ToVector(r.calibration.board_warp_mm); })
+      .def_property_readonly("verdict", [](const CalibrationResult& r) { return FindingsList(r.verdict); },
+                             "is it good enough: one dict per check (check, severity ok|warning|failure, figure, "
+                             "threshold, unit, option, summary, action), as `p4pcal calibrate` prints them")
+      .def_property_readonly("verdict_headline", [](const CalibrationResult& r) { return r.verdict.headline; },
+                             "the verdict in one line, the overall judgement first")
+      .def_property_readonly("verdict_severity", [](const CalibrationResult& r) { return SeverityName(r.verdict.severity()); },
+                             "the worst finding's severity: ok, warning or failure")
       .def_property_readonly("views", [](const CalibrationResult& r) { return RowsFromCsv(CalibrationViewsCsv(r.calibration)); },
                              "one dict per view with the columns of `p4pcal calibrate --csv`")
       .def_property_readonly("projection_uncertainty", [](const CalibrationResult& r) {
@@ -716,10 +795,20 @@ PYBIND11_MODULE(p4pcal, m) {
         py::arg("model") = "opencv5", py::arg("fix_aspect_ratio") = false, py::arg("fix_principal_point") = false,
         py::arg("zero_tangent") = false, py::arg("fix") = std::vector<std::string>{}, py::arg("board_warp") = false,
         py::arg("outlier_sigma") = 0.0, py::arg("pixel_sigma") = py::none(), py::arg("threads") = 1,
-        py::arg("detector") = "auto",
+        py::arg("detector") = "auto", py::arg("working_range_mm") = 0.0, py::arg("max_uncertainty_px") = 0.0,
+        py::arg("keep_duplicates") = false,
         "`p4pcal calibrate`: intrinsics and their covariance from images (paths, directories or globs), a corners "
         "file in mrcal's format (with image_size=(width, height) px), or views (a list of n x 2 pixel arrays, None "
         "for a view without detection, with image_size). model: pinhole, opencv4, opencv5 or opencv8; "
         "fix: parameter names held at their start; outlier_sigma K > 0 drops points beyond K sigma; pixel_sigma px "
-        "or None (estimated).");
+        "or None (estimated); working_range_mm: the range of the projection-uncertainty map the verdict judges "
+        "(0: the median board range); max_uncertainty_px > 0: the verdict fails above it; keep_duplicates: use "
+        "every copy of a view (default: once). The result's verdict says whether it is good enough.");
+  m.def("diff", &DiffBinding, py::arg("a"), py::arg("b"), py::kw_only(), py::arg("range_mm") = 0.0,
+        py::arg("grid") = std::pair<int, int>{32, 24}, py::arg("max_sigmas") = 3.0,
+        "`p4pcal diff`: are two calibrations (p4pcal.Camera) of one camera the same? Their projection difference "
+        "over a grid of cells (cols, rows) with the best-fitting rotation (at infinity; and rotation and translation "
+        "at range_mm > 0) taken out, in px and, when both carry a covariance, in units of its uncertainty. Returns "
+        "a dict: consistent, with_uncertainty, summary, and maps (per range: dx_px, dy_px, sigma_px, sigmas as rows x "
+        "cols arrays, pixels_px, median_px, max_px, sigmas_p95).");
 }

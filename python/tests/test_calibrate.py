@@ -91,3 +91,41 @@ def test_bad_calibration_input_is_an_error(target, chessboard_images):
         p4pcal.calibrate(target, chessboard_images, model="fisheye")
     with pytest.raises(p4pcal.Error, match="view 1: .*54 points but 4"):
         p4pcal.calibrate(target, views=[np.zeros((54, 2)), np.zeros((4, 2))], image_size=(640, 480))
+
+
+def test_calibration_carries_the_verdict(calibration, cli_calibration):
+    # The same findings as the camera file's verdict section, which the tool wrote from the same solve.
+    fs = cv2.FileStorage(str(cli_calibration / "camera.yaml"), cv2.FILE_STORAGE_READ)
+    node = fs.getNode("verdict").getNode("findings")
+    written = [(node.at(i).getNode("check").string(), node.at(i).getNode("severity").string()) for i in range(node.size())]
+    assert [(f["check"], f["severity"]) for f in calibration.verdict] == written
+    assert calibration.verdict_severity == fs.getNode("verdict").getNode("severity").string()
+    assert calibration.verdict_headline.startswith("usable")
+    for finding in calibration.verdict:
+        assert set(finding) == {"check", "severity", "figure", "threshold", "unit", "option", "summary", "action"}
+        assert finding["severity"] in ("ok", "warning", "failure")
+        assert (finding["action"] == "") == (finding["severity"] == "ok")
+
+
+def test_max_uncertainty_fails_the_verdict(target, chessboard_images):
+    strict = p4pcal.calibrate(target, chessboard_images, max_uncertainty_px=1.0)
+    assert strict.verdict_severity == "failure"
+    failed = [f for f in strict.verdict if f["severity"] == "failure"]
+    assert [f["check"] for f in failed] == ["projection_uncertainty"]
+    assert failed[0]["threshold"] == 1.0 and failed[0]["figure"] > 1.0
+
+
+def test_diff_of_two_halves_and_of_a_changed_focal_length(target, chessboard_images, calibration):
+    odd = p4pcal.calibrate(target, chessboard_images[0::2])
+    even = p4pcal.calibrate(target, chessboard_images[1::2])
+    d = p4pcal.diff(odd.camera, even.camera, range_mm=300)
+    assert d["with_uncertainty"] and d["consistent"], d["summary"]
+    assert [m["range_mm"] for m in d["maps"]] == [300, float("inf")]
+    assert d["maps"][0]["dx_px"].shape == (24, 32)
+    K = calibration.camera.K.copy()
+    K[0, 0] *= 1.005
+    longer = p4pcal.Camera.from_opencv(K, calibration.camera.dist, (640, 480))
+    d = p4pcal.diff(calibration.camera, longer)
+    assert not d["with_uncertainty"] and "significance is unknown" in d["summary"]
+    # The focal length's 0.5 % at the left edge: 0.005 * cx.
+    assert abs(d["maps"][0]["max_px"] - 0.005 * K[0, 2]) < 0.3

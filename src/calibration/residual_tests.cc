@@ -19,11 +19,9 @@ namespace {
 
 constexpr int kCellCols = 8, kCellRows = 6, kRings = 8;
 
-ResidualDistributionTest TestDistribution(const Problem& problem, const Normal& normal) {
+ResidualDistributionTest TestDistribution(const Normal& normal, const std::vector<ViewJacobian>& jacobians) {
   std::vector<double> z;
-  ViewJacobian j;
-  for (size_t v = 0; v < problem.points.size(); ++v) {
-    if (!Linearize(problem, v, &j)) continue;
+  for (const ViewJacobian& j : jacobians) {
     for (int i = 0; i < j.residuals.size(); ++i) z.push_back(j.residuals(i));
   }
   ResidualDistributionTest t;
@@ -81,33 +79,37 @@ std::string BinName(bool rings, int bin, double max_radius_px) {
 }
 
 // The nested fit's normal matrix M = Z^T (I - H) Z (H by the Schur complement: the poses
-// eliminated per view) and Z^T r, over the problem's views; false when a view cannot be evaluated.
-bool BinnedNormal(const Problem& problem, const Normal& normal, const Intrinsics& camera, bool rings,
-                  double max_radius_px, Eigen::MatrixXd* ztz, Eigen::MatrixXd* m, Eigen::VectorXd* ztr) {
+// eliminated per view) and Z^T r over the views, from their Jacobians. Z is sparse (a point is in
+// one bin): its products are accumulated per point.
+void BinnedNormal(const Problem& problem, const Normal& normal, const std::vector<ViewJacobian>& jacobians,
+                  const Intrinsics& camera, bool rings, double max_radius_px, Eigen::MatrixXd* ztz, Eigen::MatrixXd* m,
+                  Eigen::VectorXd* ztr) {
   const int k = rings ? kRings : 2 * kCellCols * kCellRows;
   const int g = static_cast<int>(normal.columns.size());
   Eigen::MatrixXd q = Eigen::MatrixXd::Zero(k, k), e = Eigen::MatrixXd::Zero(k, g);
   *ztz = Eigen::MatrixXd::Zero(k, k);
   *ztr = Eigen::VectorXd::Zero(k);
-  ViewJacobian j;
   for (size_t v = 0; v < problem.points.size(); ++v) {
-    if (!Linearize(problem, v, &j)) return false;
+    const ViewJacobian& j = jacobians[v];
     const ViewPoints& p = problem.points[v];
-    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(2 * p.size(), k);
+    const Eigen::MatrixXd jg = GlobalJacobian(j, normal.columns);
+    Eigen::MatrixXd b_pose = Eigen::MatrixXd::Zero(k, kPose), b_global = Eigen::MatrixXd::Zero(k, g);
     for (int i = 0; i < p.size(); ++i) {
-      for (const Regressor& r : PointRegressors(rings, p.pixels_px[i], camera, max_radius_px)) {
-        z(2 * i, r.column) += r.dx * p.inverse_sigma[i];  // whitened, as the residuals
-        z(2 * i + 1, r.column) += r.dy * p.inverse_sigma[i];
+      const std::vector<Regressor> regressors = PointRegressors(rings, p.pixels_px[i], camera, max_radius_px);
+      for (const Regressor& r : regressors) {
+        const double wx = r.dx * p.inverse_sigma[i], wy = r.dy * p.inverse_sigma[i];  // whitened, as the residuals
+        b_pose.row(r.column) += wx * j.pose.row(2 * i) + wy * j.pose.row(2 * i + 1);
+        b_global.row(r.column) += wx * jg.row(2 * i) + wy * jg.row(2 * i + 1);
+        (*ztr)(r.column) += wx * j.residuals(2 * i) + wy * j.residuals(2 * i + 1);
+        for (const Regressor& s : regressors) {
+          (*ztz)(r.column, s.column) += (wx * s.dx + wy * s.dy) * p.inverse_sigma[i];
+        }
       }
     }
-    const Eigen::MatrixXd b_pose = z.transpose() * j.pose;  // k x 6
-    *ztz += z.transpose() * z;
-    *ztr += z.transpose() * j.residuals;
     q += b_pose * normal.v_inverse[v] * b_pose.transpose();
-    e += z.transpose() * GlobalJacobian(j, normal.columns) - b_pose * normal.v_inverse[v] * normal.w[v].transpose();
+    e += b_global - b_pose * normal.v_inverse[v] * normal.w[v].transpose();
   }
   *m = *ztz - q - e * normal.schur_inverse * e.transpose();
-  return true;
 }
 
 // The offsets' size per bin with points (px: the regressors are px offsets): RMS and worst.
@@ -128,7 +130,8 @@ void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::MatrixXd& ztz, boo
   t->pattern_rms_px = bins > 0 ? std::sqrt(sum / bins) : 0.0;
 }
 
-ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal, const Intrinsics& camera, bool rings) {
+ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal,
+                                    const std::vector<ViewJacobian>& jacobians, const Intrinsics& camera, bool rings) {
   double max_radius_px = 1e-9;
   for (const ViewPoints& p : problem.points) {
     for (const Eigen::Vector2d& x : p.pixels_px) {
@@ -139,7 +142,7 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
   t.binning = rings ? "radius" : "image_cells";
   Eigen::MatrixXd ztz, m;
   Eigen::VectorXd ztr;
-  if (!BinnedNormal(problem, normal, camera, rings, max_radius_px, &ztz, &m, &ztr)) return t;
+  BinnedNormal(problem, normal, jacobians, camera, rings, max_radius_px, &ztz, &m, &ztr);
   // dSSR and the offsets on M's range (bins without points, or whose offset the model absorbs,
   // leave M rank-deficient).
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(m);
@@ -169,9 +172,13 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
 
 ResidualTests TestResiduals(const Problem& problem, const Normal& normal, const Intrinsics& camera) {
   ResidualTests tests;
-  tests.distribution = TestDistribution(problem, normal);
-  tests.image_cells = TestStructure(problem, normal, camera, false);
-  tests.radius = TestStructure(problem, normal, camera, true);
+  std::vector<ViewJacobian> jacobians(problem.points.size());
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    if (!Linearize(problem, v, &jacobians[v])) return tests;  // BuildNormal evaluated every view: not reached
+  }
+  tests.distribution = TestDistribution(normal, jacobians);
+  tests.image_cells = TestStructure(problem, normal, jacobians, camera, false);
+  tests.radius = TestStructure(problem, normal, jacobians, camera, true);
   return tests;
 }
 
