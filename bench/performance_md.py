@@ -178,7 +178,9 @@ def main(pose_json, detect_json, calibrate_json, output):
         w(f"| {label} | {fmt(ours)} | {fmt(cv)} | {ours / cv:.3g} | {fmt(ext)} | {ours / ext:.3g} |")
     w("")
     w("p4pcal's time includes what OpenCV does not compute: the intrinsics' covariance with the poses")
-    w("marginalised, every view's pose covariance and two 32x24 projection-uncertainty grids. The solve uses")
+    w("marginalised, every view's pose covariance, two 32x24 projection-uncertainty grids and the verdict's")
+    w("residual tests (calibration/residual_tests.h: about a tenth of the time, 85 -> 94 ms on synthetic120")
+    w("when they came in, OpenCV's own time unchanged). The solve uses")
     w("Ceres' dense Schur complement over the views' poses, linear in the number of views; OpenCV 4.6's")
     w("`calibrateCamera` solves the full normal equations, cubic in it.\n")
 

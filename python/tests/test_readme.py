@@ -14,5 +14,9 @@ def test_readme_example_runs():
     done = subprocess.run([sys.executable, "-c", blocks[0]], cwd=SOURCE_DIR, capture_output=True, text=True,
                           env=dict(os.environ))
     assert done.returncode == 0, done.stderr
-    # It prints the attitude, its sigma, the translation and its sigma: numbers, on two lines.
-    assert len(done.stdout.strip().splitlines()) == 2
+    # It prints the attitude, its sigma, the translation and its sigma: numbers, on two lines; then the
+    # calibration's verdict and the diff of two calibrations, a line each.
+    lines = done.stdout.strip().splitlines()
+    assert len(lines) == 4, lines
+    assert lines[2].startswith("usable"), lines[2]
+    assert lines[3].startswith("False ") or lines[3].startswith("True "), lines[3]

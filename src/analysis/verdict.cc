@@ -34,7 +34,8 @@ std::string Headline(const Verdict& verdict) {
   const bool sigma_missing = std::any_of(verdict.findings.begin(), verdict.findings.end(), [](const Finding& f) {
     return f.check == "pixel_sigma" && f.severity != Severity::kOk;
   });
-  if (!sigma_missing && (worst == nullptr || worst->check != "projection_uncertainty")) {
+  const bool failed = worst != nullptr && worst->severity == Severity::kFailure;
+  if (!sigma_missing && !failed && (worst == nullptr || worst->check != "projection_uncertainty")) {
     for (const Finding& f : verdict.findings) {
       if (f.check == "projection_uncertainty") line += ": " + f.summary;
       if (f.check == "projection_uncertainty") break;
