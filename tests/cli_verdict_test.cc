@@ -122,7 +122,10 @@ TEST(CliVerdict, PoseAgainstARequiredSigma) {
   const std::string common = "pose --camera " + set + "/camera.yaml --target square:450:40 --images " + images + " --pixel-sigma 0.3";
   RunResult r = P4pcal(common + " --required-sigma 5,5,5 --csv " + (dir / "met.csv").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("sigma_tz"), std::string::npos) << r.output;
+  // Headers whole (before: sigma_az, sigma_pi, sigma_ro; no translation at all).
+  for (const char* header : {"sigma_azimuth", "sigma_pitch", "sigma_roll", " tx ", "sigma_tz"}) {
+    EXPECT_NE(r.output.find(header), std::string::npos) << header << "\n" << r.output;
+  }
   EXPECT_NE(r.output.find("  meets"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("3 of 3 images meet the required sigma"), std::string::npos) << r.output;
   std::ifstream met(dir / "met.csv");

@@ -177,7 +177,8 @@ TEST(Verdict, CopiesOfViewsAreUsedOnceWithAWarning) {
     EXPECT_NEAR(deduplicated.camera.Parameters()[i], once.camera.Parameters()[i], 1e-9 * (1 + std::abs(once.camera.Parameters()[i])));
     EXPECT_NEAR(sd_copies(i), sd(i), 1e-9 * sd(i)) << i;
   }
-  const Finding& f = Get(JudgeCalibration(deduplicated).value(), "duplicate_views");
+  const Verdict verdict = JudgeCalibration(deduplicated).value();
+  const Finding& f = Get(verdict, "duplicate_views");
   EXPECT_EQ(f.severity, Severity::kWarning);
   EXPECT_EQ(f.figure, 175);
   EXPECT_NE(f.summary.find("left01.jpg#1 = left01.jpg#0"), std::string::npos) << f.summary;

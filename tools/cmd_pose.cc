@@ -101,9 +101,9 @@ int ReportImages(const std::vector<ImagePose>& poses, const PoseFlags& f) {
 // One row per image: the attitude and translation with their 1-sigma, the RMS, and (with a
 // requirement) whether it is met; a failed image's row carries its reason. Then the summary.
 void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRequirement* requirement) {
-  std::printf("%-24s %-9s %9s %9s %9s %10s %10s %10s %9s %9s %9s %8s %8s %8s %7s%s\n", "image", "status", "azimuth",
-              "pitch", "roll", "tx", "ty", "tz", "sigma_az", "sigma_pi", "sigma_ro", "sigma_tx", "sigma_ty", "sigma_tz",
-              "rms_px", requirement != nullptr ? "  meets" : "");
+  std::printf("%-24s %-9s %9s %9s %9s %10s %10s %10s %13s %11s %10s %8s %8s %8s %7s%s\n", "image", "status", "azimuth",
+              "pitch", "roll", "tx", "ty", "tz", "sigma_azimuth", "sigma_pitch", "sigma_roll", "sigma_tx", "sigma_ty",
+              "sigma_tz", "rms_px", requirement != nullptr ? "  meets" : "");
   int met = 0;
   for (const ImagePose& p : poses) {
     const std::string name = std::filesystem::path(p.image).filename().string();
@@ -119,10 +119,10 @@ void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRe
                 DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad), t(0), t(1), t(2));
     if (p.has_covariance) {
       const Vector6d s = p.covariance.Sigmas();
-      std::printf("%9.4f %9.4f %9.4f %8.3f %8.3f %8.3f ", DegFromRad(s(0)), DegFromRad(s(1)), DegFromRad(s(2)), s(3),
-                  s(4), s(5));
+      std::printf("%13.4f %11.4f %10.4f %8.3f %8.3f %8.3f ", DegFromRad(s(0)), DegFromRad(s(1)), DegFromRad(s(2)),
+                  s(3), s(4), s(5));
     } else {  // no standard deviation exists (the message says why): none is printed
-      std::printf("%9s %9s %9s %8s %8s %8s ", "-", "-", "-", "-", "-", "-");
+      std::printf("%13s %11s %10s %8s %8s %8s ", "-", "-", "-", "-", "-", "-");
     }
     std::printf("%7.3f%s\n", p.rms_px, requirement == nullptr ? "" : unmet.empty() ? "  yes" : ("  no: " + unmet).c_str());
   }
