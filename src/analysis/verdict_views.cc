@@ -184,10 +184,11 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
   if (f.severity == Severity::kOk) return f;
   f.summary = "the residuals have a pattern fixed in the image: " + f.summary;
   const bool warp = c.rms_without_warp_px > 0;
-  f.action = std::string("the projection there is off by about that much, beyond its uncertainty: ") +
-             (c.model == CameraModel::kOpenCv8 ? "" : "try --model opencv8; ") +
-             (warp ? "" : "try --board-warp (a board not flat); ") +
-             "else a detector bias or a lens beyond the OpenCV models (mrcal's splined models)";
+  std::string tries = c.model == CameraModel::kOpenCv8 ? "" : "--model opencv8";
+  if (!warp) tries += std::string(tries.empty() ? "" : " and ") + "--board-warp (a board not flat)";
+  f.action = "the projection there is off by about that much, beyond its uncertainty: " +
+             (tries.empty() ? std::string() : "compare with " + tries + "; ") +
+             "a pattern that stays is a detector bias or a lens beyond the OpenCV models (mrcal's splined models)";
   return f;
 }
 
