@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -118,6 +119,25 @@ inline std::vector<Calibration> MonteCarlo(const Scene& scene, int trials, doubl
   work(0);
   other.join();
   return results;
+}
+
+
+// The issue-18 set: six views of a 9 x 6 board (30 mm) parallel to the image plane at 600-1000 mm,
+// 0.2 px noise, by SyntheticCamera (1280 x 960); the first two tilted by `tilt_deg` about x and y.
+// Named v1.png .. v6.png.
+inline std::vector<CalibrationView> FrontoParallelViews(double tilt_deg, std::mt19937_64& rng) {
+  const Intrinsics camera = SyntheticCamera();
+  const PlanarTarget board = Grid(9, 6, 30);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<CalibrationView> views;
+  for (int v = 0; v < 6; ++v) {
+    Eigen::Matrix3d r = Eigen::AngleAxisd(0.3 * v, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    if (v < 2) r = Eigen::AngleAxisd(tilt_deg * M_PI / 180, v == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * r;
+    std::vector<Eigen::Vector2d> px = Pixels(camera, {r, Eigen::Vector3d(-120.0 + 25 * v, -80.0 + 10 * v, 600.0 + 80 * v)}, board);
+    for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
+    views.push_back({"v" + std::to_string(v + 1) + ".png", px, {}, "ok", ""});
+  }
+  return views;
 }
 
 }  // namespace p4pcal::testing

@@ -30,22 +30,11 @@ using testing::TempDir;
 
 const std::string kSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
 
-// The set as a corners file: six views of a 9 x 6 board (30 mm) parallel to the image
-// plane at 600-1000 mm, 0.2 px noise, 1280 x 960; the first two tilted by `tilt_deg`.
+// The set (calibration_scenes.h) as a corners file; the first two views tilted by `tilt_deg`.
 std::string ParallelCorners(const std::filesystem::path& dir, double tilt_deg) {
-  const Intrinsics camera = testing::SyntheticCamera();
-  const PlanarTarget board = testing::Grid(9, 6, 30);
   std::mt19937_64 rng = testing::MakeRng("CliVerdictParallel");
-  std::normal_distribution<double> noise(0.0, 0.2);
   std::vector<CornersFileImage> images;
-  for (int v = 0; v < 6; ++v) {
-    Eigen::Matrix3d r = Eigen::AngleAxisd(0.3 * v, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    if (v < 2) r = Eigen::AngleAxisd(tilt_deg * M_PI / 180, v == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * r;
-    std::vector<Eigen::Vector2d> px = testing::Pixels(camera, {r, Eigen::Vector3d(-120.0 + 25 * v, -80.0 + 10 * v, 600.0 + 80 * v)}, board);
-    for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
-    const std::string name = "v" + std::to_string(v + 1) + ".png";
-    images.push_back({name, true, {name, px, {}, "ok", ""}});
-  }
+  for (const CalibrationView& v : testing::FrontoParallelViews(tilt_deg, rng)) images.push_back({v.name, true, v});
   const std::string path = (dir / ("parallel" + std::to_string(static_cast<int>(tilt_deg)) + ".vnl")).string();
   std::ofstream(path) << CornersFileText(images);
   return path;

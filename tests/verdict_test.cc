@@ -58,23 +58,6 @@ std::string Describe(const Verdict& v) {
   return text;
 }
 
-// Six views parallel to the image plane (the set), 0.2 px noise.
-std::vector<CalibrationView> ParallelViews(double tilt_deg_of_two, std::mt19937_64& rng) {
-  const Intrinsics camera = SyntheticCamera();
-  const PlanarTarget board = testing::Grid(9, 6, 30);
-  std::normal_distribution<double> noise(0.0, 0.2);
-  std::vector<CalibrationView> views;
-  for (int v = 0; v < 6; ++v) {
-    Eigen::Matrix3d r = Eigen::AngleAxisd(0.3 * v, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    if (v < 2) r = Eigen::AngleAxisd(tilt_deg_of_two * M_PI / 180, v == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * r;
-    const Pose pose{r, Eigen::Vector3d(-120.0 + 25 * v, -80.0 + 10 * v, 600.0 + 80 * v)};
-    std::vector<Eigen::Vector2d> px = testing::Pixels(camera, pose, board);
-    for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
-    views.push_back({"p" + std::to_string(v + 1), px, {}, "ok", ""});
-  }
-  return views;
-}
-
 // The set: six views parallel to the image plane. The focal length trades against the
 // distance; with noise the normal matrix is only near-singular, so the calibration converges
 // somewhere (fx ~ 1e4 +- 1e4 px) and the verdict must say that the views do not determine it.
@@ -85,7 +68,7 @@ TEST(Verdict, FrontoParallelViewsDoNotDetermineTheFocalLength) {
     CalibrateOptions o;
     o.model = model;
     std::mt19937_64 rng = testing::MakeRng("VerdictParallel");
-    StatusOr<Calibration> c = Calibrate(board, 1280, 960, ParallelViews(0, rng), o);
+    StatusOr<Calibration> c = Calibrate(board, 1280, 960, testing::FrontoParallelViews(0, rng), o);
     if (!c.ok()) {  // exactly singular: an error naming it (calibrate.h)
       EXPECT_NE(c.status().message().find("fx"), std::string::npos) << c.status().message();
       continue;
@@ -99,7 +82,7 @@ TEST(Verdict, FrontoParallelViewsDoNotDetermineTheFocalLength) {
     EXPECT_EQ(v.headline.rfind("not usable", 0), 0u) << v.headline;
 
     rng = testing::MakeRng("VerdictParallel");
-    const Verdict tilted = JudgeCalibration(Calibrate(board, 1280, 960, ParallelViews(30, rng), o).value()).value();
+    const Verdict tilted = JudgeCalibration(Calibrate(board, 1280, 960, testing::FrontoParallelViews(30, rng), o).value()).value();
     EXPECT_NE(tilted.severity(), Severity::kFailure) << CameraModelName(model) << "\n" << Describe(tilted);
     EXPECT_NE(Get(tilted, "determined_parameters").severity, Severity::kFailure);
   }
