@@ -22,7 +22,7 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs aruco)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 # libjpeg and libpng directly for JPEG and 8-bit PNG files: their warnings and errors become

@@ -16,6 +16,7 @@ set(P4PCAL_BASE_SOURCES
   base/signals.cc
   base/pose.cc
   base/target.cc
+  base/coded_target.cc
   base/statistics.cc
   ${PROJECT_BINARY_DIR}/generated/version.cc)
 # Closed form -> refinement -> sensitivity -> covariance -> EstimatePose.
@@ -34,6 +35,8 @@ set(P4PCAL_VISION_SOURCES
   vision/detect.cc
   vision/detect_blobs.cc
   vision/detect_chessboard.cc
+  vision/detect_coded.cc
+  vision/marker_decode.cc
   vision/detect_circles.cc
   vision/detect_square.cc
   vision/detect_files.cc

@@ -99,6 +99,8 @@ constexpr NamedValue<TargetType> kTargetTypeNames[] = {
     {TargetType::kCircles, "circles"},
     {TargetType::kAsymmetricCircles, "acircles"},
     {TargetType::kPoints, "points"},
+    {TargetType::kCharuco, "charuco"},
+    {TargetType::kAprilGrid, "aprilgrid"},
 };
 
 const char* TargetTypeName(TargetType value) { return NameOf(kTargetTypeNames, value); }
@@ -125,6 +127,12 @@ std::string PlanarTarget::Describe() const {
     out << ", side " << spacing_mm << " mm";
   } else if (type == TargetType::kPoints) {
     out << ", " << size() << " points";
+  } else if (type == TargetType::kCharuco) {
+    out << " " << board_cols << "x" << board_rows << " squares of " << spacing_mm << " mm, markers " << marker_mm
+        << " mm, " << dictionary << (legacy_layout ? ", legacy layout" : "") << ", " << size() << " corners";
+  } else if (type == TargetType::kAprilGrid) {
+    out << " " << board_cols << "x" << board_rows << " tags of " << marker_mm << " mm, spacing " << tag_spacing_ratio
+        << ", " << size() << " corners";
   } else {
     out << " " << cols << "x" << rows << ", pitch " << spacing_mm << " mm";
   }
@@ -213,6 +221,24 @@ Status CheckTargetGeometry(const PlanarTarget& target, double min_relative_separ
                          FormatNumber(minor / major, 6) + ")");
   }
   return Status::Ok();
+}
+
+StatusOr<PlanarTarget> SubTarget(const PlanarTarget& target, const std::vector<int>& ids) {
+  std::vector<Eigen::Vector2d> points;
+  std::vector<bool> seen(target.points_mm.size(), false);
+  for (int id : ids) {
+    if (id < 0 || id >= target.size()) {
+      return Status::Error("point id " + std::to_string(id) + " is not on the target (ids 0.." + std::to_string(target.size() - 1) + ")");
+    }
+    if (seen[id]) return Status::Error("point id " + std::to_string(id) + " is given twice");
+    seen[id] = true;
+    points.push_back(target.points_mm[id]);
+  }
+  PlanarTarget sub;
+  sub.type = TargetType::kPoints;
+  sub.points_mm = std::move(points);
+  sub.spacing_mm = target.spacing_mm;
+  return sub;
 }
 
 Status CheckImagePointCount(const PlanarTarget& target, size_t n_image_points) {

@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "p4pcal/base/coded_target.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
 #include "formats/yaml_sections.h"
@@ -53,6 +54,48 @@ StatusOr<PlanarTarget> ParseGridSpec(const std::string& kind, const std::vector<
                                 : MakeAsymmetricCirclesTarget(int(cols), int(rows), pitch, false);
 }
 
+// COLSxROWS as two positive integers.
+bool GridSize(const std::string& text, int* cols, int* rows) {
+  const std::vector<std::string> size = Split(text, 'x');
+  double c = 0, r = 0;
+  if (size.size() != 2 || !PositiveNumber(size[0], &c) || !PositiveNumber(size[1], &r) || c != std::floor(c) ||
+      r != std::floor(r) || c > 1e6 || r > 1e6) {
+    return false;
+  }
+  *cols = static_cast<int>(c);
+  *rows = static_cast<int>(r);
+  return true;
+}
+
+// charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT[:LAYOUT] (squares across and down).
+StatusOr<PlanarTarget> ParseCharucoSpec(const std::vector<std::string>& parts) {
+  const char* form = "expected charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT[:legacy] (squares across and down)";
+  int cols = 0, rows = 0;
+  double square = 0, marker = 0;
+  if (parts.size() < 5 || parts.size() > 6 || !GridSize(parts[1], &cols, &rows)) return Status::Error(form);
+  if (!PositiveNumber(parts[2], &square)) return Status::Error("SQUARE_MM '" + parts[2] + "' must be a positive number");
+  if (!PositiveNumber(parts[3], &marker)) return Status::Error("MARKER_MM '" + parts[3] + "' must be a positive number");
+  CharucoLayout layout = CharucoLayout::kOpenCv;
+  if (parts.size() == 6) {
+    StatusOr<CharucoLayout> l = ParseCharucoLayout(parts[5]);
+    if (!l.ok()) return l.status();
+    layout = *l;
+  }
+  return MakeCharucoTarget(cols, rows, square, marker, parts[4], layout);
+}
+
+// aprilgrid:COLSxROWS:TAG_MM:SPACING_RATIO (tags across and down, Kalibr's tagSpacing).
+StatusOr<PlanarTarget> ParseAprilGridSpec(const std::vector<std::string>& parts) {
+  int cols = 0, rows = 0;
+  double tag = 0, ratio = 0;
+  if (parts.size() != 4 || !GridSize(parts[1], &cols, &rows)) {
+    return Status::Error("expected aprilgrid:COLSxROWS:TAG_MM:SPACING_RATIO (tags across and down)");
+  }
+  if (!PositiveNumber(parts[2], &tag)) return Status::Error("TAG_MM '" + parts[2] + "' must be a positive number");
+  if (!PositiveNumber(parts[3], &ratio)) return Status::Error("SPACING_RATIO '" + parts[3] + "' must be a positive number");
+  return MakeAprilGridTarget(cols, rows, tag, ratio);
+}
+
 // square:SIDE_MM[:MARKER_DIAMETER_MM], split at ':' into `parts`.
 StatusOr<PlanarTarget> ParseSquareSpec(const std::vector<std::string>& parts) {
   double side = 0, marker = 0;
@@ -68,14 +111,17 @@ StatusOr<PlanarTarget> LoadTargetFile(const std::string& spec) {
   StatusOr<std::string> text = ReadFile(spec);
   if (!text.ok()) {
     return Status::Error("target spec '" + spec +
-                         "' is neither a spec string (checkerboard:, circles:, acircles:, square:) nor a readable file: " +
+                         "' is neither a spec string (checkerboard:, circles:, acircles:, square:, charuco:, aprilgrid:) nor a readable file: " +
                          text.status().message());
   }
   try {
     StatusOr<YAML::Node> document = internal::LoadSingleDocument(*text, spec);
     if (!document.ok()) return document.status();
     const YAML::Node root = *document;
-    if (!root.IsMap() || !root["target"].IsDefined()) return Status::Error(spec + ": target: missing");
+    if (root.IsMap() && root["target_type"].IsDefined()) return internal::ParseKalibrTarget(internal::Reader(spec), root);
+    if (!root.IsMap() || !root["target"].IsDefined()) {
+      return Status::Error(spec + ": target: missing (nor is it a Kalibr target file: target_type: missing)");
+    }
     PlanarTarget target;
     if (Status s = internal::ParseTarget(internal::Reader(spec), root["target"], &target); !s.ok()) return s;
     return target;
@@ -90,8 +136,18 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
   const std::vector<std::string> parts = Split(spec, ':');
   const std::string kind = parts.empty() ? "" : parts[0];
   const bool grid = kind == "checkerboard" || kind == "circles" || kind == "acircles";
-  if (!grid && kind != "square") return LoadTargetFile(spec);
-  StatusOr<PlanarTarget> t = grid ? ParseGridSpec(kind, parts) : ParseSquareSpec(parts);
+  StatusOr<PlanarTarget> t = Status::Error("unset");
+  if (grid) {
+    t = ParseGridSpec(kind, parts);
+  } else if (kind == "square") {
+    t = ParseSquareSpec(parts);
+  } else if (kind == "charuco") {
+    t = ParseCharucoSpec(parts);
+  } else if (kind == "aprilgrid") {
+    t = ParseAprilGridSpec(parts);
+  } else {
+    return LoadTargetFile(spec);
+  }
   return t.ok() ? t : t.status().WithContext("target spec '" + spec + "'");
 }
 

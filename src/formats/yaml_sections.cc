@@ -5,6 +5,8 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
+#include "p4pcal/base/coded_target.h"
+
 namespace p4pcal::internal {
 
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
@@ -80,6 +82,35 @@ StatusOr<PlanarTarget> ParseGridSection(const Reader& r, const YAML::Node& node,
   return made;
 }
 
+// type: charuco (cols, rows: squares; square_mm, marker_mm, dictionary, layout) or aprilgrid
+// (cols, rows: tags; tag_mm, spacing_ratio).
+StatusOr<PlanarTarget> ParseCodedSection(const Reader& r, const YAML::Node& node, const std::string& key, TargetType type) {
+  int cols = 0, rows = 0;
+  if (Status s = r.Integer(node["cols"], key + ".cols", &cols); !s.ok()) return s;
+  if (Status s = r.Integer(node["rows"], key + ".rows", &rows); !s.ok()) return s;
+  StatusOr<PlanarTarget> made = Status::Error("unset");
+  if (type == TargetType::kCharuco) {
+    double square = 0, marker = 0;
+    if (Status s = r.PositiveNumber(node["square_mm"], key + ".square_mm", &square); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["marker_mm"], key + ".marker_mm", &marker); !s.ok()) return s;
+    if (!node["dictionary"].IsDefined() || !node["dictionary"].IsScalar()) return r.Error(key + ".dictionary", "missing");
+    CharucoLayout layout = CharucoLayout::kOpenCv;
+    if (node["layout"].IsDefined()) {
+      StatusOr<CharucoLayout> l = ParseCharucoLayout(node["layout"].Scalar());
+      if (!l.ok()) return r.Error(key + ".layout", l.status().message());
+      layout = *l;
+    }
+    made = MakeCharucoTarget(cols, rows, square, marker, node["dictionary"].Scalar(), layout);
+  } else {
+    double tag = 0, ratio = 0;
+    if (Status s = r.PositiveNumber(node["tag_mm"], key + ".tag_mm", &tag); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(node["spacing_ratio"], key + ".spacing_ratio", &ratio); !s.ok()) return s;
+    made = MakeAprilGridTarget(cols, rows, tag, ratio);
+  }
+  if (!made.ok()) return r.Error(key, made.status().message());
+  return made;
+}
+
 StatusOr<PlanarTarget> ParsePointsSection(const Reader& r, const YAML::Node& node, const std::string& key) {
   const YAML::Node points = node["points_mm"];
   if (!points.IsDefined()) return r.Error(key + ".points_mm", "missing");
@@ -104,7 +135,8 @@ StatusOr<PlanarTarget> ParsePointsSection(const Reader& r, const YAML::Node& nod
 Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target,
                    const std::string& key, const std::set<std::string>& extra) {
   std::set<std::string> allowed = {"type", "side_mm", "cols", "rows", "pitch_mm", "points_mm",
-                                   "marker_diameter_mm", "centered"};
+                                   "marker_diameter_mm", "centered", "square_mm", "marker_mm",
+                                   "dictionary", "layout", "tag_mm", "spacing_ratio"};
   allowed.insert(extra.begin(), extra.end());
   if (Status s = r.CheckMap(node, key, allowed); !s.ok()) return s;
   const YAML::Node type_node = node["type"];
@@ -121,6 +153,9 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
     if (Status s = r.PositiveNumber(node["side_mm"], key + ".side_mm", &side); !s.ok()) return s;
     made = MakeSquareTarget(side, marker_mm);
     if (!made.ok()) return r.Error(key, made.status().message());
+  } else if (*type == TargetType::kCharuco || *type == TargetType::kAprilGrid) {
+    made = ParseCodedSection(r, node, key, *type);
+    if (!made.ok()) return made.status();
   } else {
     made = *type == TargetType::kPoints ? ParsePointsSection(r, node, key) : ParseGridSection(r, node, key, *type);
     if (!made.ok()) return made.status();
@@ -128,6 +163,64 @@ Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target
   }
   *target = std::move(*made);
   return Status::Ok();
+}
+
+StatusOr<PlanarTarget> ParseKalibrTarget(const Reader& r, const YAML::Node& root) {
+  const YAML::Node type = root["target_type"];
+  if (!type.IsScalar()) return r.Error("target_type", "must be aprilgrid, checkerboard or circlegrid");
+  const std::string kind = type.Scalar();
+  // Kalibr's lengths are in metres.
+  auto metres = [&](const char* name, double* mm) -> Status {
+    if (Status s = r.PositiveNumber(root[name], name, mm); !s.ok()) return s;
+    *mm *= 1000.0;
+    return Status::Ok();
+  };
+  int cols = 0, rows = 0;
+  StatusOr<PlanarTarget> made = Status::Error("unset");
+  if (kind == "aprilgrid") {
+    double tag = 0, ratio = 0;
+    if (Status s = r.CheckMap(root, "", {"target_type", "tagCols", "tagRows", "tagSize", "tagSpacing"}); !s.ok()) return s;
+    if (Status s = r.Integer(root["tagCols"], "tagCols", &cols); !s.ok()) return s;
+    if (Status s = r.Integer(root["tagRows"], "tagRows", &rows); !s.ok()) return s;
+    if (Status s = metres("tagSize", &tag); !s.ok()) return s;
+    if (Status s = r.PositiveNumber(root["tagSpacing"], "tagSpacing", &ratio); !s.ok()) return s;
+    made = MakeAprilGridTarget(cols, rows, tag, ratio);
+  } else if (kind == "checkerboard") {
+    double row_mm = 0, col_mm = 0;
+    if (Status s = r.CheckMap(root, "", {"target_type", "targetCols", "targetRows", "rowSpacingMeters", "colSpacingMeters"});
+        !s.ok()) {
+      return s;
+    }
+    if (Status s = r.Integer(root["targetCols"], "targetCols", &cols); !s.ok()) return s;
+    if (Status s = r.Integer(root["targetRows"], "targetRows", &rows); !s.ok()) return s;
+    if (Status s = metres("rowSpacingMeters", &row_mm); !s.ok()) return s;
+    if (Status s = metres("colSpacingMeters", &col_mm); !s.ok()) return s;
+    if (std::abs(row_mm - col_mm) > 1e-9 * std::max(row_mm, col_mm)) {
+      return r.Error("colSpacingMeters", "differs from rowSpacingMeters: p4pcal's checkerboards have square cells");
+    }
+    made = MakeCheckerboardTarget(cols, rows, row_mm, false);
+  } else if (kind == "circlegrid") {
+    double pitch = 0;
+    bool asymmetric = false;
+    if (Status s = r.CheckMap(root, "", {"target_type", "targetCols", "targetRows", "spacingMeters", "asymmetricGrid"}); !s.ok()) {
+      return s;
+    }
+    if (Status s = r.Integer(root["targetCols"], "targetCols", &cols); !s.ok()) return s;
+    if (Status s = r.Integer(root["targetRows"], "targetRows", &rows); !s.ok()) return s;
+    if (Status s = metres("spacingMeters", &pitch); !s.ok()) return s;
+    if (root["asymmetricGrid"].IsDefined()) {
+      try {
+        asymmetric = root["asymmetricGrid"].as<bool>();
+      } catch (const YAML::Exception&) {
+        return r.Error("asymmetricGrid", "must be true or false");
+      }
+    }
+    made = asymmetric ? MakeAsymmetricCirclesTarget(cols, rows, pitch, false) : MakeCirclesTarget(cols, rows, pitch, false);
+  } else {
+    return r.Error("target_type", "'" + kind + "' is not a Kalibr target type (aprilgrid, checkerboard, circlegrid)");
+  }
+  if (!made.ok()) return r.Error("target_type", made.status().message());
+  return made;
 }
 
 namespace {

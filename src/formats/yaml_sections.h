@@ -114,6 +114,10 @@ StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::stri
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
                    const std::string& key = "camera");
 
+// A Kalibr target file (target_type: aprilgrid | checkerboard | circlegrid, lengths in metres) at
+// its top level; an error names the missing or unknown key.
+StatusOr<PlanarTarget> ParseKalibrTarget(const Reader& r, const YAML::Node& root);
+
 // The target map at `key` ("target", "alternative_targets[2]"); `extra` keys are allowed too.
 Status ParseTarget(const Reader& r, const YAML::Node& node, PlanarTarget* target,
                    const std::string& key = "target", const std::set<std::string>& extra = {});

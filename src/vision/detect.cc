@@ -36,8 +36,20 @@ cv::Point2f AtFullResolution(const cv::Point2f& reduced, double scale) {
 }  // namespace internal
 
 using internal::DetectChessboard;
+using internal::DetectCodedTarget;
 using internal::DetectCircleGrid;
 using internal::DetectSquareMarkers;
+
+namespace {
+
+Detection Unsupported(const PlanarTarget& target) {
+  Detection d;
+  d.status = DetectionStatus::kUnsupported;
+  d.message = std::string("no detector for ") + TargetTypeName(target.type) + " targets";
+  return d;
+}
+
+}  // namespace
 
 constexpr NamedValue<ChessboardDetector> kChessboardDetectorNames[] = {
     {ChessboardDetector::kAuto, "auto"},
@@ -57,6 +69,7 @@ constexpr NamedValue<DetectionStatus> kDetectionStatusNames[] = {
     {DetectionStatus::kSizeMismatch, "size_mismatch"},
     {DetectionStatus::kUnsupported, "unsupported"},
     {DetectionStatus::kFailed, "failed"},
+    {DetectionStatus::kDuplicateIds, "duplicate_ids"},
 };
 
 const char* DetectionStatusName(DetectionStatus value) { return NameOf(kDetectionStatusNames, value); }
@@ -90,11 +103,16 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
     } else {
       cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
     }
-    if (target.type == TargetType::kCheckerboard) return DetectChessboard(gray, target, options);
-    if (target.type == TargetType::kCircles || target.type == TargetType::kAsymmetricCircles) {
-      return DetectCircleGrid(gray, target, options);
+    if (target.coded()) return DetectCodedTarget(gray, target, options);
+    Detection whole = target.type == TargetType::kCheckerboard ? DetectChessboard(gray, target, options)
+                      : target.type == TargetType::kCircles || target.type == TargetType::kAsymmetricCircles
+                          ? DetectCircleGrid(gray, target, options)
+                      : target.type == TargetType::kSquare ? DetectSquareMarkers(gray, target, options)
+                                                           : Unsupported(target);
+    if (whole.status == DetectionStatus::kOk && whole.ids.empty()) {
+      for (int i = 0; i < static_cast<int>(whole.pixels.size()); ++i) whole.ids.push_back(i);
     }
-    if (target.type == TargetType::kSquare) return DetectSquareMarkers(gray, target, options);
+    return whole;
   } catch (const std::bad_alloc&) {
     d.status = DetectionStatus::kFailed;
     d.message = internal::kOutOfMemory;
@@ -104,9 +122,14 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
     d.message = e.code == cv::Error::StsNoMem ? std::string(internal::kOutOfMemory) : std::string("OpenCV: ") + e.err;
     return d;
   }
-  d.status = DetectionStatus::kUnsupported;
-  d.message = std::string("no detector for ") + TargetTypeName(target.type) + " targets yet";
-  return d;
+}
+
+std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int n_points) {
+  std::vector<Eigen::Vector2d> all(std::max(n_points, 0), Eigen::Vector2d::Constant(std::nan("")));
+  for (size_t k = 0; k < detection.ids.size() && k < detection.pixels.size(); ++k) {
+    if (detection.ids[k] >= 0 && detection.ids[k] < n_points) all[detection.ids[k]] = detection.pixels[k];
+  }
+  return all;
 }
 
 StatusOr<std::vector<Eigen::Vector2d>> CircleCentreBias(const Intrinsics& camera, const PlanarTarget& target,

@@ -1,5 +1,5 @@
 // Private: the detectors of detect.h, one file per target family (detect_chessboard.cc,
-// detect_circles.cc, detect_square.cc), and the blob-centre measurement the last two share
+// detect_circles.cc, detect_square.cc, detect_coded.cc), and the blob-centre measurement the last two share
 // (detect_blobs.cc). DetectTarget (detect.cc) dispatches on the target type.
 #pragma once
 
@@ -23,6 +23,7 @@ inline constexpr const char* kOutOfMemory = "out of memory while decoding or det
 Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 Detection DetectCircleGrid(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
+Detection DetectCodedTarget(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
 
 // The image a detector searches: `gray` itself up to kMaxSearchPixels (detect.h), else its
 // area-averaged reduction to that many pixels; *scale = reduced / full size.

@@ -13,8 +13,13 @@ namespace p4pcal {
 //   circles:COLSxROWS:PITCH_MM        symmetric circle grid
 //   acircles:COLSxROWS:PITCH_MM       asymmetric circle grid, OpenCV's convention
 //   square:SIDE_MM[:MARKER_DIAMETER_MM]  the seed's 4-marker square
-// or the path of a YAML file with a `target:` map (docs/config.md). Grids from spec strings are
-// not centred: point 1 is the origin, as OpenCV's samples place it.
+//   charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT[:legacy]  ChArUco, squares across and down,
+//                                     e.g. charuco:5x7:40:20:DICT_6X6_250 (coded_target.h)
+//   aprilgrid:COLSxROWS:TAG_MM:SPACING_RATIO  Kalibr's AprilGrid, tags across and down
+// or the path of a YAML file: p4pcal's `target:` map (docs/config.md), or Kalibr's target file
+// (target_type: aprilgrid | checkerboard | circlegrid, lengths in metres). Grids from spec
+// strings are not centred: point 1 is the origin, as OpenCV's samples place it; coded targets
+// are in OpenCV's (ChArUco) and Kalibr's (AprilGrid) frames.
 StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec);
 
 }  // namespace p4pcal

@@ -50,6 +50,7 @@ enum class DetectionStatus {
   kSizeMismatch,   // the image size differs from the camera file's
   kUnsupported,    // no detector for this target type yet
   kFailed,         // decoding or detection could not finish (out of memory); the message says why
+  kDuplicateIds,   // a coded target's marker seen twice (two copies of the board): no points taken
 };
 const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unreadable, ...
 
@@ -79,11 +80,34 @@ struct DetectOptions {
 struct Detection {
   DetectionStatus status = DetectionStatus::kNotFound;
   std::string message;
-  std::vector<Eigen::Vector2d> pixels;  // one per target point, in target order
+  // The points found: ids[k] (0-based target point id, ascending) is at pixels[k]. Whole-target
+  // detectors (checkerboards, circle grids, the square) find every point, ids 0..n-1; coded
+  // targets (ChArUco, AprilGrid) any subset.
+  std::vector<int> ids;
+  std::vector<Eigen::Vector2d> pixels;
   std::string method;                   // "sb", "classic", "centroid", "ellipse_fit"
   bool circles = false;                 // centres of circles: CorrectCircleCentres applies
+  // Coded targets: markers decoded (those found by prediction included), and markers and points
+  // dropped because they disagreed with the board's geometry.
+  int markers_found = 0;
+  int markers_predicted = 0;
+  int dropped = 0;
+
+  bool whole(int n_points) const { return static_cast<int>(ids.size()) == n_points; }
 };
 
+// One pixel per target point, in target order: the detection's, NaN where it has none.
+std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int n_points);
+
+// Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector, each checked against
+// its decoded neighbours (the homography of each neighbour must put it where it is); the board's
+// missing markers predicted from their decoded neighbours and decoded at that place (the expected
+// id, orientation and border, within a few bits); then the points: ChArUco corners predicted from
+// their two adjacent markers (both decoded, or the corner is not taken), AprilGrid tag corners at
+// the marker corners; each refined by cornerSubPix with a window inside the squares it joins (the
+// marker's margin, the tag's border), and dropped when refinement moved it more than a quarter of
+// its window from the prediction. A marker id seen twice: kDuplicateIds.
+//
 // Detects `target` in an 8-bit grey or colour image.
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
                        const DetectOptions& options = {});
