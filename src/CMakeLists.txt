@@ -36,7 +36,10 @@ set(P4PCAL_VISION_SOURCES
   vision/detect_blobs.cc
   vision/detect_chessboard.cc
   vision/detect_coded.cc
+  vision/coded_markers.cc
   vision/marker_decode.cc
+  vision/marker_edges.cc
+  vision/coded_pattern.cc
   vision/detect_circles.cc
   vision/detect_square.cc
   vision/detect_files.cc

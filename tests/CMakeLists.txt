@@ -31,7 +31,8 @@ set(P4PCAL_TESTS
   verdict_test
   cli_verdict_test
   projection_diff_test
-  coded_target_test)
+  coded_target_test
+  coded_render_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

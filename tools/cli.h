@@ -21,8 +21,10 @@ inline constexpr int kExitRequirementNotMet = 3;  // a result, but not the preci
 // The target spec grammar of --target (formats/target_spec.h, ParseTargetSpec), for help texts.
 inline constexpr const char* kTargetSpecHelp =
     "checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
-    "acircles:COLSxROWS:PITCH_MM (OpenCV asymmetric grid), square:SIDE_MM[:MARKER_DIAMETER_MM], "
-    "or a YAML file with a target: map";  // square, checkerboard, circles, acircles, points
+    "acircles:COLSxROWS:PITCH_MM (OpenCV asymmetric grid), square:SIDE_MM[:MARKER_DIAMETER_MM] "
+    "(these four must be seen whole), charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT[:legacy] (squares across "
+    "and down, e.g. charuco:5x7:40:20:DICT_6X6_250), aprilgrid:COLSxROWS:TAG_MM:SPACING_RATIO (Kalibr's; "
+    "these two may be seen in part), a YAML file with a target: map, or a Kalibr target YAML";
 
 class FlagParser {
  public:

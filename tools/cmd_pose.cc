@@ -9,15 +9,15 @@
 #include <vector>
 
 #include <unistd.h>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "commands.h"
+#include "overlay.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/pose_requirement.h"
 #include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/pose_report.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/image_pose.h"
@@ -25,38 +25,9 @@
 namespace p4pcal::cli {
 namespace {
 
-// Detected points (green), reprojected points (red) and residuals magnified `gain` times
-// (yellow), written as DIR/<image stem>_overlay.png, whole or not at all.
-Status SaveOverlay(const ImagePose& pose, const std::string& dir, double gain) {
-  cv::Mat image = cv::imread(pose.image, cv::IMREAD_COLOR);
-  if (image.empty()) return Status::Error(pose.image + ": cannot read for the overlay");
-  const int r = std::max(2, image.cols / 400);
-  for (size_t i = 0; i < pose.points_px.size(); ++i) {
-    const cv::Point2d d(pose.points_px[i](0), pose.points_px[i](1));
-    cv::circle(image, d, r + 1, cv::Scalar(0, 200, 0), 1, cv::LINE_AA);
-    if (i < pose.reprojected.size()) {
-      const cv::Point2d p(pose.reprojected[i](0), pose.reprojected[i](1));
-      cv::drawMarker(image, p, cv::Scalar(0, 0, 255), cv::MARKER_CROSS, 2 * r + 2, 1, cv::LINE_AA);
-      cv::line(image, d, d + gain * (d - p), cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
-    }
-  }
-  const std::string label = "rms " + FormatNumber(pose.rms_px, 3) + " px, residuals x" + FormatNumber(gain);
-  cv::putText(image, label, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
-  const std::filesystem::path stem = std::filesystem::path(pose.image).stem();
-  const std::string path = (std::filesystem::path(dir) / (stem.string() + "_overlay.png")).string();
-  std::vector<unsigned char> png;
-  try {
-    if (!cv::imencode(".png", image, png)) return Status::Error(path + ": cannot encode the overlay");
-  } catch (const cv::Exception& e) {
-    return Status::Error(path + ": " + e.err);
-  }
-  return WriteFilesAtomically({{path, std::string(png.begin(), png.end())}});
-}
-
-
 // The flags' values, as given.
 struct PoseFlags {
-  std::string camera_path, target_spec, images, csv, output, sigma_text = "auto", estimator = "refined", overlays,
+  std::string camera_path, target_spec, images, corners, csv, output, sigma_text = "auto", estimator = "refined", overlays,
       detector = "auto", intrinsics_covariance = "on";
   int threads = 1;
   double fallback_sigma = 0.3, gain = 50;
@@ -92,7 +63,9 @@ int ReportImages(const std::vector<ImagePose>& poses, const PoseFlags& f) {
     }
     ++succeeded;
     if (!f.overlays.empty()) {
-      if (Status s = SaveOverlay(p, f.overlays, f.gain); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
+      const Overlay overlay{p.image, p.detection.ids, p.points_px, p.reprojected, f.gain,
+                            "rms " + FormatNumber(p.rms_px, 3) + " px, residuals x" + FormatNumber(f.gain)};
+      if (Status s = SaveOverlay(overlay, f.overlays); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
     }
   }
   return succeeded;
@@ -133,7 +106,9 @@ void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRe
 void AddFlags(FlagParser* flags, PoseFlags* f) {
   flags->AddString("camera", &f->camera_path, "camera file: OpenCV FileStorage YAML, ROS camera_info YAML or p4pcal YAML (required)");
   flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
-  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments (required)");
+  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
+  flags->AddString("corners", &f->corners,
+                   "instead of --images: detections in mrcal's corners-cache format (p4pcal detect --corners)");
   flags->AddString("csv", &f->csv, "write one row per image here (angles deg, lengths mm, px)");
   flags->AddString("output", &f->output, "write YAML with the full 6x6 covariance, points and mirror pose here");
   flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
@@ -154,7 +129,7 @@ void AddFlags(FlagParser* flags, PoseFlags* f) {
 // Every output is checked before any work: writable, and neither an input nor another output.
 // Creates the overlay directory.
 Status CheckOutputs(const PoseFlags& f, const std::vector<std::string>& image_files) {
-  std::vector<NamedFile> inputs = {{"--camera", f.camera_path}, {"--target", f.target_spec}};
+  std::vector<NamedFile> inputs = {{"--camera", f.camera_path}, {"--target", f.target_spec}, {"--corners", f.corners}};
   for (const std::string& image : image_files) inputs.push_back({"--images", image});
   std::vector<NamedFile> output_files;
   if (!f.csv.empty()) output_files.push_back({"--csv", f.csv});
@@ -166,6 +141,28 @@ Status CheckOutputs(const PoseFlags& f, const std::vector<std::string>& image_fi
     if (ec) return Status::Error(f.overlays + ": cannot create directory: " + ec.message());
   }
   return Status::Ok();
+}
+
+// The poses of the images, or of the corners file's detections.
+StatusOr<std::vector<ImagePose>> EstimatePoses(const PoseFlags& f, const Intrinsics& camera, const PlanarTarget& target,
+                                               ImagePoseOptions options) {
+  if (f.corners.empty()) {
+    std::vector<std::string> paths = f.more_images;
+    if (!f.images.empty()) paths.insert(paths.begin(), f.images);
+    StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
+    if (!files.ok()) return files.status();
+    if (Status s = CheckOutputs(f, *files); !s.ok()) return s;
+    options.progress = TerminalProgress("pose", "images");
+    return EstimateImagePoses(*files, camera, target, options);
+  }
+  if (Status s = CheckOutputs(f, {}); !s.ok()) return s;
+  StatusOr<std::vector<CornersFileImage>> images = LoadCornersFile(f.corners, target.size());
+  if (!images.ok()) return images.status();
+  std::vector<ImagePose> poses;
+  for (const CornersFileImage& image : *images) {
+    poses.push_back(PoseFromDetection(camera, target, DetectionFromCorners(image), options, image.filename));
+  }
+  return poses;
 }
 
 }  // namespace
@@ -184,8 +181,10 @@ int RunPose(const std::vector<std::string>& args) {
   AddFlags(&flags, &f);
   if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
-  if (f.camera_path.empty() || f.target_spec.empty() || (f.images.empty() && f.more_images.empty())) {
-    return Fail("pose", "--camera, --target and --images are required (see p4pcal pose --help)", kExitUsage);
+  const bool from_images = !f.images.empty() || !f.more_images.empty();
+  if (f.camera_path.empty() || f.target_spec.empty() || from_images == !f.corners.empty()) {
+    return Fail("pose", "--camera, --target and one of --images or --corners are required (see p4pcal pose --help)",
+                kExitUsage);
   }
   ImagePoseOptions options;
   if (Status s = OptionsFromFlags(f, &options); !s.ok()) return Fail("pose", s.message(), kExitUsage);
@@ -202,23 +201,17 @@ int RunPose(const std::vector<std::string>& args) {
   }
   StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
-  std::vector<std::string> paths = f.more_images;
-  if (!f.images.empty()) paths.insert(paths.begin(), f.images);
-  StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
-  if (!files.ok()) return Fail("pose", files.status().message(), kExitFailure);
-  if (Status s = CheckOutputs(f, *files); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  options.progress = TerminalProgress("pose", "images");
-  const std::vector<ImagePose> poses = EstimateImagePoses(*files, camera_file->camera, *target, options);
-
-  const int succeeded = ReportImages(poses, f);
+  StatusOr<std::vector<ImagePose>> poses = EstimatePoses(f, camera_file->camera, *target, options);
+  if (!poses.ok()) return Fail("pose", poses.status().message(), kExitFailure);
+  const int succeeded = ReportImages(*poses, f);
   std::vector<std::pair<std::string, std::string>> outputs;
   const PoseRequirement* required = requirement ? &*requirement : nullptr;
-  if (!f.csv.empty()) outputs.emplace_back(f.csv, ImagePosesCsv(poses, required));
-  if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(poses));
+  if (!f.csv.empty()) outputs.emplace_back(f.csv, ImagePosesCsv(*poses, required));
+  if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(*poses));
   if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail("pose", s.message(), kExitFailure);
-  if (!f.quiet) PrintTable(poses, succeeded, required);
+  if (!f.quiet) PrintTable(*poses, succeeded, required);
   if (succeeded == 0) return kExitFailure;
-  for (const ImagePose& p : poses) {
+  for (const ImagePose& p : *poses) {
     if (required != nullptr && !UnmetRequirement(p, *required).empty()) return kExitRequirementNotMet;
   }
   return kExitOk;

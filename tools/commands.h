@@ -15,5 +15,6 @@ int RunCompareTargets(const std::vector<std::string>& args);
 int RunDiff(const std::vector<std::string>& args);
 int RunPose(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
+int RunDetect(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

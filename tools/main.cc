@@ -30,6 +30,8 @@ const Command kCommands[] = {
      "Monte Carlo of a rig design beside the budget's prediction, per source"},
     {"calibrate", &p4pcal::cli::RunCalibrate,
      "intrinsics and their covariance from images (or corners) of a planar target"},
+    {"detect", &p4pcal::cli::RunDetect,
+     "a target's points with their ids in each image, as a corners file (mrcal's format)"},
     {"pose", &p4pcal::cli::RunPose,
      "attitude, translation and their uncertainty for each image of a planar target"},
     {"render", &p4pcal::cli::RunRender,

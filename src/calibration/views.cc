@@ -61,6 +61,12 @@ std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, 
     p->inverse_sigma.push_back(1.0 / s);
   }
   if (p->size() < 4) return "fewer than 4 usable points";
+  // A partial view's points on one line determine no homography (nor the view's pose).
+  PlanarTarget seen;
+  seen.points_mm = p->xy_mm;
+  if (Status s = CheckTargetGeometry(seen); !s.ok()) {
+    return "its " + std::to_string(p->size()) + " usable points: " + s.message() + " (a view needs 4 not on one line)";
+  }
   Eigen::Vector2d lo_px = p->pixels_px[0], hi_px = p->pixels_px[0];
   for (const Eigen::Vector2d& x : p->pixels_px) {
     lo_px = lo_px.cwiseMin(x);

@@ -41,7 +41,7 @@ StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::str
     CalibrationView view;
     view.name = files[i];
     if (detections[i].status == DetectionStatus::kOk) {
-      view.pixels_px = detections[i].pixels;
+      view.pixels_px = PixelsByTargetPoint(detections[i], target.size());  // NaN: not seen (partial views)
     } else {
       view.status = DetectionStatusName(detections[i].status);
       view.message = detections[i].message;

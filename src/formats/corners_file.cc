@@ -111,6 +111,25 @@ StatusOr<std::vector<CornersFileImage>> LoadCornersFile(const std::string& path,
   return ParseCornersFile(*text, path, points_per_image);
 }
 
+Detection DetectionFromCorners(const CornersFileImage& image) {
+  Detection d;
+  d.method = "corners file";
+  if (!image.detected) {
+    d.status = DetectionStatus::kNotFound;
+    d.message = "no detection in the corners file";
+    return d;
+  }
+  for (size_t i = 0; i < image.view.pixels_px.size(); ++i) {
+    const double s = image.view.relative_sigma.empty() ? 1.0 : image.view.relative_sigma[i];
+    if (!(s > 0) || !image.view.pixels_px[i].allFinite()) continue;
+    d.ids.push_back(static_cast<int>(i));
+    d.pixels.push_back(image.view.pixels_px[i]);
+  }
+  d.status = DetectionStatus::kOk;
+  d.message = std::to_string(d.ids.size()) + " points from the corners file";
+  return d;
+}
+
 std::string CornersFileText(const std::vector<CornersFileImage>& images) {
   std::ostringstream out;
   out << "# filename x y level\n";

@@ -125,6 +125,7 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
 }
 
 std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int n_points) {
+  if (detection.ids.empty() && detection.whole(n_points)) return detection.pixels;
   std::vector<Eigen::Vector2d> all(std::max(n_points, 0), Eigen::Vector2d::Constant(std::nan("")));
   for (size_t k = 0; k < detection.ids.size() && k < detection.pixels.size(); ++k) {
     if (detection.ids[k] >= 0 && detection.ids[k] < n_points) all[detection.ids[k]] = detection.pixels[k];

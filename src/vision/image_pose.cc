@@ -189,6 +189,12 @@ void AddCovariance(const Intrinsics& camera, const PlanarTarget& target, const I
 
 }  // namespace
 
+namespace {
+// The pose of `pose`'s points (one per point of `target`, in its order).
+ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, const ImagePoseOptions& options,
+                         ImagePose pose);
+}  // namespace
+
 ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target, Detection detection,
                             const ImagePoseOptions& options, const std::string& image) {
   ImagePose pose;
@@ -198,6 +204,24 @@ ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target
     return Failed(pose, PoseStatus::kDetectionFailed, pose.detection.message);
   }
   pose.points_px = pose.detection.pixels;
+  // A partial view (coded targets): the pose from the points seen, as a target of their own.
+  StatusOr<PlanarTarget> seen = pose.detection.whole(target.size()) ? StatusOr<PlanarTarget>(target)
+                                                                    : SubTarget(target, pose.detection.ids);
+  if (!seen.ok()) return Failed(pose, PoseStatus::kEstimationFailed, seen.status().message());
+  if (seen->size() < target.size()) {
+    const std::string count = std::to_string(seen->size()) + " of the target's " + std::to_string(target.size()) + " points seen";
+    if (seen->size() < 4) return Failed(pose, PoseStatus::kEstimationFailed, count + ": a pose needs at least 4, not on one line");
+    if (Status s = CheckTargetGeometry(*seen); !s.ok()) {
+      return Failed(pose, PoseStatus::kEstimationFailed, count + ", and " + s.message() + ": a pose needs 4 not on one line");
+    }
+  }
+  return PoseFromPoints(camera, *seen, options, std::move(pose));
+}
+
+namespace {
+
+ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, const ImagePoseOptions& options,
+                         ImagePose pose) {
   if (pose.detection.circles) RemoveCircleBias(camera, target, options, &pose);
   const std::vector<Eigen::Vector2d>& pixels = pose.points_px;
   // The chosen estimator with its covariance; the refinement runs for every estimator (the
@@ -235,6 +259,8 @@ ImagePose PoseFromDetection(const Intrinsics& camera, const PlanarTarget& target
   }
   return pose;
 }
+
+}  // namespace
 
 std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_paths,
                                           const Intrinsics& camera, const PlanarTarget& target,

@@ -8,10 +8,7 @@
 #include "p4pcal/base/coded_target.h"
 
 namespace p4pcal::internal {
-namespace {
-
-// Bilinear grey level at (x, y); false outside the image.
-bool Sample(const cv::Mat& gray, double x, double y, double* value) {
+bool SampleBilinear(const cv::Mat& gray, double x, double y, double* value) {
   if (!(x >= 0 && y >= 0 && x <= gray.cols - 1.001 && y <= gray.rows - 1.001)) return false;
   const int i = static_cast<int>(x), j = static_cast<int>(y);
   const double a = x - i, b = y - j;
@@ -21,6 +18,8 @@ bool Sample(const cv::Mat& gray, double x, double y, double* value) {
   return true;
 }
 
+namespace {
+
 // The mean grey level over the central half of the cell at (u, v) (cell units, the marker's
 // top-left corner at (0, 0)), through h; false when part of it is outside the image.
 bool CellMean(const cv::Mat& gray, const cv::Matx33d& h, double u, double v, double* mean) {
@@ -29,7 +28,7 @@ bool CellMean(const cv::Mat& gray, const cv::Matx33d& h, double u, double v, dou
     for (int b = 0; b < 3; ++b) {
       const cv::Vec3d p = h * cv::Vec3d(u + 0.25 + 0.25 * a, v + 0.25 + 0.25 * b, 1.0);
       double value = 0;
-      if (!Sample(gray, p[0] / p[2], p[1] / p[2], &value)) return false;
+      if (!SampleBilinear(gray, p[0] / p[2], p[1] / p[2], &value)) return false;
       sum += value;
     }
   }

@@ -30,11 +30,24 @@ struct MarkerCodebook {
 
 StatusOr<MarkerCodebook> LoadCodebook(const PlanarTarget& target);
 
+// The bilinear grey level of an 8-bit image at (x, y); false outside it.
+bool SampleBilinear(const cv::Mat& gray, double x, double y, double* value);
+
 // Whether the image at `quad` (the marker's corners in the order of TargetMarker) shows marker
 // `marker` of the target upright: every border cell dark, at most bits^2 / 10 data cells wrong
 // (1 of 16, 3 of 36), a light surround, and contrast of at least 10 DN between the two. `out`
 // receives the quad.
 bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes, int marker,
                std::array<cv::Point2f, 4>* out);
+
+// The marker's outer corners as the intersections of its edges, each a line fitted to sub-pixel
+// edge points (where the grey level across the side, within +-reach_px of it, is halfway between
+// dark and light) along the middle 70 % of the side: a symmetric blur keeps a step edge's
+// halfway point at the step, and a whole side's points average the noise that a corner window's
+// few pixels keep (marker_edges.cc). `quad` must be within reach_px of the corners. A corner is
+// replaced (and marked in `refined`) where both its sides were found (at least 5 edge points on
+// a line within 0.3 px RMS) and it moves by at most reach_px; returns how many were.
+int RefineMarkerEdges(const cv::Mat& gray, double reach_px, std::array<cv::Point2f, 4>* quad,
+                      std::array<bool, 4>* refined);
 
 }  // namespace p4pcal::internal

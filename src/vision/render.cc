@@ -1,6 +1,7 @@
 #include "p4pcal/vision/render.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include <Eigen/Dense>
@@ -11,6 +12,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
+#include "vision/coded_pattern.h"
 
 namespace p4pcal {
 namespace {
@@ -19,8 +21,11 @@ namespace {
 // the distance (mm) from (x, y) to the nearest edge of the pattern.
 class Pattern {
  public:
-  Pattern(const PlanarTarget& target) : target_(target) {
-    if (target.type == TargetType::kCheckerboard) {
+  // `codes`: LoadCodebook(target) for a coded target, else null; it must outlive the pattern.
+  Pattern(const PlanarTarget& target, const internal::MarkerCodebook* codes) : target_(target) {
+    if (codes != nullptr) {
+      coded_.emplace(target, *codes);
+    } else if (target.type == TargetType::kCheckerboard) {
       origin_ = target.points_mm.front();
       pitch_ = target.points_mm[1](0) - target.points_mm[0](0);
     } else if (target.type == TargetType::kSquare) {
@@ -43,6 +48,7 @@ class Pattern {
   }
 
   double Value(const Eigen::Vector2d& x, double* edge_distance) const {
+    if (coded_) return coded_->Value(x, edge_distance);
     if (target_.type == TargetType::kCheckerboard) {
       // Squares (i, j) span origin + [i, i + 1] x [j, j + 1] pitch: the board is i in [-1, cols - 1],
       // j in [-1, rows - 1]; one light square of plate around it; background beyond.
@@ -77,6 +83,7 @@ class Pattern {
 
  private:
   const PlanarTarget& target_;
+  std::optional<internal::CodedPattern> coded_;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
   double pitch_ = 1.0, radius_ = 0.0;
   Eigen::Vector2d plate_lo_ = Eigen::Vector2d::Zero(), plate_hi_ = Eigen::Vector2d::Zero();
@@ -250,7 +257,13 @@ StatusOr<RenderedImage> RenderUnguarded(const Intrinsics& camera, const PlanarTa
   out.truth_px = *truth;
   const int w = camera.width_px, h = camera.height_px;
   const RayToTarget rays(camera, camera_from_target);
-  const Pattern pattern(target);
+  std::optional<internal::MarkerCodebook> codes;
+  if (target.coded()) {
+    StatusOr<internal::MarkerCodebook> loaded = internal::LoadCodebook(target);
+    if (!loaded.ok()) return loaded.status();
+    codes = std::move(*loaded);
+  }
+  const Pattern pattern(target, codes ? &*codes : nullptr);
   cv::Mat dn = ShadeDn(rays, pattern, options, w, h);
   AddBlurAndNoise(options, dn);
   dn.convertTo(out.image, CV_8U);  // rounds and saturates to 0..255

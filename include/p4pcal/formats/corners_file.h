@@ -16,6 +16,7 @@
 
 #include "p4pcal/base/error.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/vision/detect.h"
 
 namespace p4pcal {
 
@@ -29,6 +30,11 @@ struct CornersFileImage {
 StatusOr<std::vector<CornersFileImage>> ParseCornersFile(const std::string& text, const std::string& source,
                                                          int points_per_image);
 StatusOr<std::vector<CornersFileImage>> LoadCornersFile(const std::string& path, int points_per_image);
+
+// An image's rows as a detection: the points with a level (x y given, level not '-') with their
+// ids; kNotFound for an image without a detection. Levels are not weights here (pose weighs
+// every point alike).
+Detection DetectionFromCorners(const CornersFileImage& image);
 
 // The same format from views (for detections p4pcal made, to compare elsewhere).
 std::string CornersFileText(const std::vector<CornersFileImage>& images);

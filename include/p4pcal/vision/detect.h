@@ -93,10 +93,15 @@ struct Detection {
   int markers_predicted = 0;
   int dropped = 0;
 
-  bool whole(int n_points) const { return static_cast<int>(ids.size()) == n_points; }
+  // Every target point found, in target order (a detection made by hand with pixels and no ids,
+  // one per target point, is taken as whole too).
+  bool whole(int n_points) const {
+    return static_cast<int>(ids.size()) == n_points || (ids.empty() && static_cast<int>(pixels.size()) == n_points);
+  }
 };
 
-// One pixel per target point, in target order: the detection's, NaN where it has none.
+// One pixel per target point, in target order: the detection's, NaN where it has none (a whole
+// detection without ids: its pixels as they are).
 std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int n_points);
 
 // Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector, each checked against

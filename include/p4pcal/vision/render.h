@@ -9,8 +9,9 @@
 //
 // Patterns: checkerboards (the inner corners are the target points, with one square of light
 // border beyond the outer squares); circle grids (dark disks on light); the seed's square
-// (light disks on a dark plate); disk radii from MarkerRadiusMm (target.h). Everything else
-// is mid-grey.
+// (light disks on a dark plate); disk radii from MarkerRadiusMm (target.h); ChArUco boards
+// (one square of light plate around) and AprilGrids (their crossing squares, half a tag of
+// plate) with their markers as OpenCV draws them (coded_target.h). Everything else is mid-grey.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,246 @@
+// The markers of a coded target in an image (coded_markers.h).
+#include "vision/coded_markers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "p4pcal/base/coded_target.h"
+#include "vision/detect_internal.h"
+
+namespace p4pcal::internal {
+
+cv::Point2f ToCv(const Eigen::Vector2d& p) { return cv::Point2f(static_cast<float>(p(0)), static_cast<float>(p(1))); }
+
+cv::Point2f Apply(const cv::Matx33d& h, const cv::Point2f& p) {
+  const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
+  return cv::Point2f(static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2]));
+}
+
+bool FitMarkers(const PlanarTarget& t, const BoardMarkers& b, const std::vector<int>& markers, cv::Matx33d* h) {
+  std::vector<cv::Point2f> from, to;
+  for (int m : markers) {
+    for (int k = 0; k < 4; ++k) {
+      from.push_back(ToCv(t.markers[m].corners_mm[k]));
+      to.push_back(b.quads[m][k]);
+    }
+  }
+  if (from.size() < 4) return false;
+  const cv::Mat fitted = cv::findHomography(from, to, 0);
+  if (fitted.empty()) return false;
+  *h = cv::Matx33d(fitted);
+  return std::isfinite((*h)(2, 2)) && std::abs((*h)(2, 2)) > 1e-12;
+}
+
+namespace {
+
+// The largest corner distance (px) between marker m's image corners and their prediction by h.
+double PredictionError(const PlanarTarget& t, const BoardMarkers& b, int m, const cv::Matx33d& h) {
+  double worst = 0;
+  for (int k = 0; k < 4; ++k) worst = std::max(worst, static_cast<double>(cv::norm(Apply(h, ToCv(t.markers[m].corners_mm[k])) - b.quads[m][k])));
+  return worst;
+}
+
+cv::Point2f Centre(const Quad& q) { return (q[0] + q[1] + q[2] + q[3]) * 0.25f; }
+
+// Markers within two squares or tags of each other (Chebyshev distance on the grid).
+std::vector<std::vector<int>> Neighbours(const PlanarTarget& t) {
+  std::vector<std::pair<int, int>> at(t.markers.size());
+  for (size_t m = 0; m < at.size(); ++m) at[m] = MarkerGridPosition(t, static_cast<int>(m));
+  std::map<std::pair<int, int>, int> index;
+  for (size_t m = 0; m < at.size(); ++m) index[at[m]] = static_cast<int>(m);
+  std::vector<std::vector<int>> near(at.size());
+  for (size_t m = 0; m < at.size(); ++m) {
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = -2; dx <= 2; ++dx) {
+        const auto it = index.find({at[m].first + dx, at[m].second + dy});
+        if (it != index.end() && it->second != static_cast<int>(m)) near[m].push_back(it->second);
+      }
+    }
+  }
+  return near;
+}
+
+// Keeps the markers that agree with the board's geometry: two neighbours agree when each one's
+// homography puts the other's corners within a quarter of their distance (a mis-decoded marker
+// is at least a square or tag pitch from where its id belongs); the largest group of markers
+// linked by agreement is kept. Returns the number dropped.
+int KeepConsistent(const PlanarTarget& t, const std::vector<std::vector<int>>& near, BoardMarkers* b) {
+  const int n = static_cast<int>(t.markers.size());
+  std::vector<cv::Matx33d> own(n);
+  std::vector<bool> fitted(n, false);
+  for (int m = 0; m < n; ++m) fitted[m] = b->found[m] && FitMarkers(t, *b, {m}, &own[m]);
+  std::vector<int> group(n, -1);
+  std::vector<int> size;
+  for (int m = 0; m < n; ++m) {
+    if (!fitted[m] || group[m] >= 0) continue;
+    const int g = static_cast<int>(size.size());
+    size.push_back(0);
+    std::vector<int> stack = {m};
+    group[m] = g;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      ++size[g];
+      for (int j : near[i]) {
+        if (!fitted[j] || group[j] >= 0) continue;
+        const double tol = 0.25 * cv::norm(Centre(b->quads[i]) - Centre(b->quads[j]));
+        if (PredictionError(t, *b, j, own[i]) < tol && PredictionError(t, *b, i, own[j]) < tol) {
+          group[j] = g;
+          stack.push_back(j);
+        }
+      }
+    }
+  }
+  const int best = size.empty() ? -1 : static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+  int dropped = 0;
+  for (int m = 0; m < n; ++m) {
+    if (!b->found[m]) continue;
+    if (group[m] != best || best < 0 || size[best] < 2) {
+      b->found[m] = false;
+      ++dropped;
+    }
+  }
+  return dropped;
+}
+
+}  // namespace
+
+int HalfWindow(double distance_px, double fraction, const DetectOptions& options) {
+  return std::max(options.min_window_px, static_cast<int>(fraction * distance_px));
+}
+
+bool Refine(const cv::Mat& gray, int half, cv::Point2f* p) {
+  const cv::Point2f start = *p;
+  if (start.x < half + 1 || start.y < half + 1 || start.x > gray.cols - half - 2 || start.y > gray.rows - half - 2) return false;
+  std::vector<cv::Point2f> one = {start};
+  cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+  // cornerSubPix leaves a point where its window holds no corner (the gradients' matrix is
+  // singular): not moved at all is not refined.
+  const double moved = cv::norm(one[0] - start);
+  if (!(moved <= half) || moved == 0) return false;
+  *p = one[0];
+  return true;
+}
+
+double QuadWindowFraction(const PlanarTarget& t, const MarkerCodebook& codes) {
+  const double border = static_cast<double>(codes.border_bits) / codes.cells();
+  const double surround = (t.type == TargetType::kAprilGrid ? t.tag_spacing_ratio * t.marker_mm
+                                                            : (t.spacing_mm - t.marker_mm) / 2) / t.marker_mm;
+  return 0.8 * std::min(border, surround);
+}
+
+double CellHeight(const cv::Point2f& u, const cv::Point2f& v) {
+  const double area = std::abs(static_cast<double>(u.x) * v.y - static_cast<double>(u.y) * v.x);
+  return area / std::max({cv::norm(u), cv::norm(v), 1e-9});
+}
+
+namespace {
+
+// Corner k's half-window in quad q: `fraction` of the marker's height there.
+int QuadCornerWindow(const Quad& q, int k, double fraction, const DetectOptions& options) {
+  return HalfWindow(CellHeight(q[(k + 1) % 4] - q[k], q[(k + 3) % 4] - q[k]), fraction, options);
+}
+
+}  // namespace
+
+Quad RefineQuad(const cv::Mat& image, const Quad& q, double fraction, const DetectOptions& options,
+                std::array<bool, 4>* refined) {
+  Quad out = q;
+  double height = 1e30;
+  for (int k = 0; k < 4; ++k) {
+    cv::Point2f p = q[k];
+    (*refined)[k] = Refine(image, QuadCornerWindow(q, k, fraction, options), &p);
+    if ((*refined)[k]) out[k] = p;
+    height = std::min(height, CellHeight(q[(k + 1) % 4] - q[k], q[(k + 3) % 4] - q[k]));
+  }
+  // Then the edges' intersections, searched for within most of the corner window's reach.
+  RefineMarkerEdges(image, std::clamp(0.6 * fraction * height, 1.0, 3.0), &out, refined);
+  return out;
+}
+
+namespace {
+
+// Missing markers predicted from at least two decoded neighbours and decoded there; repeated
+// while markers are added (each pass reaches further). Returns the number added.
+int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vector<std::vector<int>>& near,
+                   const MarkerCodebook& codes, const DetectOptions& options, BoardMarkers* b) {
+  const double fraction = QuadWindowFraction(t, codes);
+  int added = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+    int this_pass = 0;
+    for (size_t m = 0; m < t.markers.size(); ++m) {
+      if (b->found[m]) continue;
+      std::vector<int> known;
+      for (int j : near[m]) {
+        if (b->found[j]) known.push_back(j);
+      }
+      cv::Matx33d h;
+      if (known.size() < 2 || !FitMarkers(t, *b, known, &h)) continue;
+      Quad q;
+      for (int k = 0; k < 4; ++k) q[k] = Apply(h, ToCv(t.markers[m].corners_mm[k]));
+      std::array<bool, 4> refined{};
+      q = RefineQuad(search, q, fraction, options, &refined);
+      if (!DecodesAs(search, q, codes, static_cast<int>(m), &q)) continue;
+      b->refined[m] = refined;
+      b->found[m] = true;
+      b->predicted[m] = true;
+      b->quads[m] = q;
+      ++this_pass;
+    }
+    added += this_pass;
+    if (this_pass == 0) break;
+  }
+  return added;
+}
+
+// Markers of the board as OpenCV's detector finds them, or the duplicated id when one is found
+// twice among the markers that agree with the board (two boards in view).
+int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes, BoardMarkers* b) {
+  cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
+  params->markerBorderBits = t.marker_border_bits;
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+  std::vector<std::vector<cv::Point2f>> corners, rejected;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(search, codes.dictionary, corners, ids, params, rejected);
+  const int n = static_cast<int>(t.markers.size());
+  b->found.assign(n, false);
+  b->predicted.assign(n, false);
+  b->quads.assign(n, Quad{});
+  b->refined.assign(n, {false, false, false, false});
+  std::vector<int> seen(n, 0);
+  for (size_t k = 0; k < ids.size(); ++k) {
+    if (ids[k] < 0 || ids[k] >= n || corners[k].size() != 4) continue;  // markers ids 0..n-1 (coded_target.h)
+    if (seen[ids[k]]++ > 0) continue;
+    b->found[ids[k]] = true;
+    for (int c = 0; c < 4; ++c) b->quads[ids[k]][c] = corners[k][c];
+  }
+  for (int m = 0; m < n; ++m) {
+    if (seen[m] > 1) return m;
+  }
+  return -1;
+}
+
+}  // namespace
+
+BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes,
+                              const DetectOptions& options) {
+  BoardMarkers b;
+  b.duplicate = DetectBoardMarkers(search, t, codes, &b);
+  if (b.duplicate >= 0) return b;
+  const double fraction = QuadWindowFraction(t, codes);
+  for (size_t m = 0; m < t.markers.size(); ++m) {
+    if (b.found[m]) b.quads[m] = RefineQuad(search, b.quads[m], fraction, options, &b.refined[m]);
+  }
+  const std::vector<std::vector<int>> near = Neighbours(t);
+  b.dropped = KeepConsistent(t, near, &b);
+  b.predicted_count = PredictMissing(search, t, near, codes, options, &b);
+  return b;
+}
+
+}  // namespace p4pcal::internal

@@ -1,0 +1,137 @@
+// p4pcal detect: the target's points in each image, alone: a corners file in mrcal's format, a
+// per-image summary, overlays with the point ids.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.h"
+#include "overlay.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/formats/corners_file.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
+
+namespace p4pcal::cli {
+namespace {
+
+constexpr const char* kCommand = "detect";
+
+struct DetectFlags {
+  std::string target_spec, images, corners, overlays, csv, detector = "auto";
+  int threads = 1;
+  bool quiet = false;
+  std::vector<std::string> more_images;
+};
+
+void AddFlags(FlagParser* flags, DetectFlags* f) {
+  flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. charuco:5x7:40:20:DICT_6X6_250 (mm) (required)");
+  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments (required)");
+  flags->AddString("corners", &f->corners,
+                   "write every image's points here in mrcal's corners-cache format (# filename x y level; '-' for a "
+                   "point not seen, 'filename - - -' for an image without a detection)");
+  flags->AddString("csv", &f->csv, "write the per-image summary here (image,status,n_points,markers,message)");
+  flags->AddString("overlays", &f->overlays, "directory for overlays: the points found, labelled with their ids");
+  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddInt("threads", &f->threads, "worker threads (results keep the input order)");
+  flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+}
+
+Status CheckOutputs(const DetectFlags& f, const std::vector<std::string>& image_files) {
+  std::vector<NamedFile> inputs = {{"--target", f.target_spec}};
+  for (const std::string& image : image_files) inputs.push_back({"--images", image});
+  std::vector<NamedFile> outputs;
+  if (!f.corners.empty()) outputs.push_back({"--corners", f.corners});
+  if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
+  if (!f.corners.empty()) {
+    for (const std::string& image : image_files) {
+      if (image.find_first_of(" \t\n\r") != std::string::npos) {
+        return Status::Error(image + ": --corners: the corners-cache format cannot hold a file name with whitespace");
+      }
+    }
+  }
+  if (!f.overlays.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(f.overlays, ec);
+    if (ec) return Status::Error(f.overlays + ": cannot create directory: " + ec.message());
+  }
+  return CheckOutputFiles(inputs, outputs);
+}
+
+std::string SummaryCsv(const std::vector<std::string>& files, const std::vector<Detection>& detections) {
+  std::string out = "image,status,n_points,markers,message\n";
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Detection& d = detections[i];
+    out += CsvField(files[i]) + ',' + DetectionStatusName(d.status) + ',' + std::to_string(d.ids.size()) + ',' +
+           std::to_string(d.markers_found) + ',' + CsvField(d.message) + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+int RunDetect(const std::vector<std::string>& args) {
+  DetectFlags f;
+  FlagParser flags(kCommand,
+                   "Detects the target in each image, alone (no camera needed): the points found with their\n"
+                   "ids (0-based target point ids: OpenCV's ChArUco corner ids, Kalibr's AprilGrid corner ids,\n"
+                   "row-major for grids), as a corners file that calibrate --corners, pose --corners and mrcal\n"
+                   "read, and a summary per image on stdout (points found, status, reason).\n"
+                   "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
+                   "Exit status: 0 when the target was found in at least one image; 1 when in none; 2 bad flags.");
+  AddFlags(&flags, &f);
+  if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  if (flags.help_requested()) return flags.PrintHelp();
+  if (f.target_spec.empty() || (f.images.empty() && f.more_images.empty())) {
+    return Fail(kCommand, "--target and --images are required (see p4pcal detect --help)", kExitUsage);
+  }
+  if (f.threads < 1) return Fail(kCommand, "--threads must be at least 1", kExitUsage);
+  DetectOptions options;
+  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
+  if (!chessboard.ok()) return Fail(kCommand, "--detector: " + chessboard.status().message(), kExitUsage);
+  options.chessboard = *chessboard;
+  StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
+  if (!target.ok()) return Fail(kCommand, "--target: " + target.status().message(), kExitUsage);
+  std::vector<std::string> paths = f.more_images;
+  if (!f.images.empty()) paths.insert(paths.begin(), f.images);
+  StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
+  if (!files.ok()) return Fail(kCommand, files.status().message(), kExitFailure);
+  if (Status s = CheckOutputs(f, *files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  const std::vector<Detection> detections =
+      DetectTargetInFiles(*files, *target, options, f.threads, TerminalProgress(kCommand, "images"));
+  int found = 0;
+  std::vector<CornersFileImage> corners;
+  for (size_t i = 0; i < files->size(); ++i) {
+    const Detection& d = detections[i];
+    const bool ok = d.status == DetectionStatus::kOk;
+    found += ok;
+    if (!ok) std::fprintf(stderr, "p4pcal detect: %s: %s: %s\n", (*files)[i].c_str(), DetectionStatusName(d.status), d.message.c_str());
+    CornersFileImage image{(*files)[i], ok, {}};
+    image.view.name = (*files)[i];
+    if (ok) image.view.pixels_px = PixelsByTargetPoint(d, target->size());
+    corners.push_back(std::move(image));
+    if (ok && !f.overlays.empty()) {
+      const Overlay overlay{(*files)[i], d.ids, d.pixels, {}, 1.0, std::to_string(d.ids.size()) + " points: " + d.message};
+      if (Status s = SaveOverlay(overlay, f.overlays); !s.ok()) std::fprintf(stderr, "p4pcal detect: %s\n", s.message().c_str());
+    }
+  }
+  std::vector<std::pair<std::string, std::string>> outputs;
+  if (!f.corners.empty()) outputs.emplace_back(f.corners, CornersFileText(corners));
+  if (!f.csv.empty()) outputs.emplace_back(f.csv, SummaryCsv(*files, detections));
+  if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  if (!f.quiet) {
+    std::printf("%-32s %-14s %8s %8s  %s\n", "image", "status", "points", "markers", "message");
+    for (size_t i = 0; i < files->size(); ++i) {
+      const Detection& d = detections[i];
+      std::printf("%-32s %-14s %8zu %8d  %s\n", std::filesystem::path((*files)[i]).filename().string().c_str(),
+                  DetectionStatusName(d.status), d.ids.size(), d.markers_found, d.message.c_str());
+    }
+    std::printf("target found in %d of %zu images (%s)\n", found, files->size(), target->Describe().c_str());
+  }
+  return found > 0 ? kExitOk : kExitFailure;
+}
+
+}  // namespace p4pcal::cli
