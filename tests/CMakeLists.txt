@@ -32,7 +32,8 @@ set(P4PCAL_TESTS
   cli_verdict_test
   projection_diff_test
   coded_target_test
-  coded_render_test)
+  coded_render_test
+  calibrate_coded_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -117,8 +118,86 @@ Start ZhangCentred(const std::vector<Eigen::Matrix3d>& homographies, double cx, 
 
 }  // namespace
 
-// Each view's pose by the closed form at `camera`, and the RMS reprojection error of them all
-// (infinite when a view has no pose).
+namespace {
+
+// A start that needs no homography: the focal length (fx = fy, the principal point at the
+// centre, no distortion) whose closed-form poses reproject the views best, over 0.2-5 image
+// widths (48 log-spaced values, then a golden-section search on the bracket). Zhang's
+// homographies assume a pinhole: views that reach the image's distorted corners, as partial views
+// of a coded board do, can make both Zhang starts fail (a negative 1 / f^2); this one does not.
+Start FocalSearch(const Problem& problem, int width_px, int height_px) {
+  const double cx = (width_px - 1) / 2.0, cy = (height_px - 1) / 2.0, size = std::max(width_px, height_px);
+  auto rms = [&](double f) {
+    Problem candidate = problem;
+    candidate.intrinsics.fill(0.0);
+    candidate.intrinsics[0] = candidate.intrinsics[1] = f;
+    candidate.intrinsics[2] = cx;
+    candidate.intrinsics[3] = cy;
+    candidate.aspect = 1.0;
+    return StartPoses(candidate.Camera(width_px, height_px), &candidate);
+  };
+  constexpr int kSteps = 48;
+  const double lo = std::log(0.2 * size), hi = std::log(5.0 * size), step = (hi - lo) / (kSteps - 1);
+  double best_rms = std::numeric_limits<double>::infinity();
+  int best = -1;
+  for (int k = 0; k < kSteps; ++k) {
+    const double r = rms(std::exp(lo + k * step));
+    if (r < best_rms) {
+      best_rms = r;
+      best = k;
+    }
+  }
+  Start s;
+  if (best < 0) return s;
+  double a = lo + (best - 1) * step, b = lo + (best + 1) * step;
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int i = 0; i < 30; ++i) {
+    const double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    if (rms(std::exp(x1)) < rms(std::exp(x2))) {
+      b = x2;
+    } else {
+      a = x1;
+    }
+  }
+  s.fx = s.fy = std::exp((a + b) / 2);
+  s.cx = cx;
+  s.cy = cy;
+  s.ok = std::isfinite(s.fx);
+  return s;
+}
+
+}  // namespace
+
+namespace {
+
+// A view's pose at `camera` when the closed form finds none (a point behind the camera: a view
+// reaching the image's distorted corners, seen through a start without distortion): OpenCV's
+// IPPE on the undistorted normalised points, the better of its two planar solutions.
+std::optional<Pose> IppePose(const Intrinsics& camera, const ViewPoints& p) {
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (int i = 0; i < p.size(); ++i) {
+    StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, p.pixels_px[i]);
+    if (!k.ok()) return std::nullopt;
+    object.emplace_back(p.xy_mm[i](0), p.xy_mm[i](1), 0.0);
+    image.emplace_back((*k)(0), (*k)(1));
+  }
+  cv::Mat rvec, tvec;
+  try {
+    if (!cv::solvePnP(object, image, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE)) {
+      return std::nullopt;
+    }
+  } catch (const cv::Exception&) {
+    return std::nullopt;
+  }
+  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  return Pose{RotationFromRvec(r), Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2))};
+}
+
+}  // namespace
+
+// Each view's pose by the closed form at `camera` (IPPE where it has none), and the RMS
+// reprojection error of them all (infinite when a view has no pose).
 double StartPoses(const Intrinsics& camera, Problem* problem) {
   double ssr = 0;
   int n = 0;
@@ -129,9 +208,10 @@ double StartPoses(const Intrinsics& camera, Problem* problem) {
     sub.points_mm = p.xy_mm;
     // The start `pose` uses: the one pose entry point with the closed form (estimator.h).
     StatusOr<PoseEstimate> s = EstimatePose(camera, sub, p.pixels_px, EstimatorOptionsFor(Estimator::kClosedForm));
-    if (!s.ok()) return std::numeric_limits<double>::infinity();
-    problem->poses[v] = internal::PoseParameters(s->camera_from_target);
-    StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, s->camera_from_target, sub);
+    const std::optional<Pose> pose = s.ok() ? std::optional<Pose>(s->camera_from_target) : IppePose(camera, p);
+    if (!pose) return std::numeric_limits<double>::infinity();
+    problem->poses[v] = internal::PoseParameters(*pose);
+    StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, *pose, sub);
     if (!projected.ok()) return std::numeric_limits<double>::infinity();
     for (int i = 0; i < p.size(); ++i) ssr += ((*projected)[i] - p.pixels_px[i]).squaredNorm();
     n += p.size();
@@ -139,8 +219,8 @@ double StartPoses(const Intrinsics& camera, Problem* problem) {
   return std::sqrt(ssr / std::max(n, 1));
 }
 
-// The start: Zhang with the principal point free and at the centre (the better one is kept), or
-// the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
+// The start: Zhang with the principal point free and at the centre, and the focal-length search
+// (the one whose poses reproject best is kept), or the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
 Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
                    int height_px, Problem* problem, std::string* start_name) {
   const int model_size = static_cast<int>(ModelParameters(options.model).size());
@@ -148,6 +228,7 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
   std::vector<std::pair<std::string, Start>> starts;
   if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
   starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
+  starts.emplace_back("focal_search", FocalSearch(*problem, width_px, height_px));
   double best_rms = std::numeric_limits<double>::infinity();
   Problem best = *problem;
   if (options.initial) {
@@ -191,8 +272,8 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
   }
   if (!std::isfinite(best_rms)) {
     return Status::Error(std::string(kUndeterminedViews) +
-                         ": the views do not determine the focal length fx, fy (no homography start: every view "
-                         "parallel to the image plane?): tilt the board 20-50 deg about both axes in several views");
+                         ": the views do not determine the focal length fx, fy (no start: every view parallel to the "
+                         "image plane?): tilt the board 20-50 deg about both axes in several views");
   }
   *problem = std::move(best);
   return Status::Ok();

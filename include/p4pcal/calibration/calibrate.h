@@ -1,8 +1,9 @@
 // Intrinsic calibration from views of a planar target, with the uncertainty of every result.
 //
-// Start: Zhang's closed form from the per-view homographies (zero skew), and the same with the
-// principal point at the image centre ((w - 1) / 2, (h - 1) / 2, OpenCV's start); the one whose
-// views reproject better is kept. Each view's pose then comes from p4pcal's closed form
+// Start: Zhang's closed form from the per-view homographies (zero skew), the same with the
+// principal point at the image centre ((w - 1) / 2, (h - 1) / 2, OpenCV's start), and a search
+// for the focal length whose closed-form poses reproject best (no homography: for views in the
+// distorted corners, as partial views are); the one whose views reproject best is kept. Each view's pose then comes from p4pcal's closed form
 // (closed_form.h) on the normalised points, as `pose` starts. Then one Ceres problem over the
 // intrinsics, the optional board warp and every view's pose (rvec, t), Levenberg-Marquardt with
 // the dense Schur complement (the poses are eliminated: views are independent given the
@@ -143,7 +144,7 @@ struct Calibration {
   std::vector<CalibratedView> views;  // one per input view, in input order
   std::vector<ProjectionUncertainty> projection_uncertainty;  // at the range, then at infinity
   int iterations = 0;
-  std::string start;            // which start was kept: zhang, zhang_centred_principal_point, given
+  std::string start;            // which start was kept: zhang, zhang_centred_principal_point, focal_search, given
   double solve_seconds = 0.0;        // wall time of the start and the solves
   double uncertainty_seconds = 0.0;  // of the covariances and the projection-uncertainty grids
 
