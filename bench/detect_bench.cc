@@ -4,6 +4,8 @@
 // Batch/seed_square_opencv_blobs.
 #include <benchmark/benchmark.h>
 
+#include <opencv2/aruco.hpp>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -15,6 +17,7 @@
 #include "p4pcal/base/target.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/detect.h"
 #include "p4pcal/vision/image_pose.h"
 #include "p4pcal/vision/render.h"
@@ -118,6 +121,95 @@ const std::string kSeedSet = P4PCAL_SOURCE_DIR "/data/seed-square-table4";
 
 // `pose` over the nine 4096 x 4096 seed-square images (decoding included), against nine bare
 // blob detections on the decoded images (decoding excluded).
+// Coded targets on the real frames in data/ against the OpenCV calls a user would make: ChArUco
+// by detectMarkers + interpolateCornersCharuco, AprilGrid by detectMarkers with DICT_APRILTAG_36h11
+// and a 2-bit border. And chessboards at 4096 x 3072 and 6016 x 4016 (left01 scaled up) against
+// findChessboardCorners (which finds nothing there: opencv 23558).
+struct Coded {
+  cv::Mat charuco, euroc, tum_vi, chess_4096, chess_6016;
+  PlanarTarget charuco_target, aprilgrid, board;
+};
+
+const Coded& GetCoded() {
+  static const Coded coded = [] {
+    Coded c;
+    c.charuco = cv::imread(P4PCAL_SOURCE_DIR "/data/charuco-5x7-tutorial/img_00.jpg", cv::IMREAD_GRAYSCALE);
+    c.euroc = cv::imread(P4PCAL_SOURCE_DIR "/data/aprilgrid-6x6-frames/EuRoC.png", cv::IMREAD_GRAYSCALE);
+    c.tum_vi = cv::imread(P4PCAL_SOURCE_DIR "/data/aprilgrid-6x6-frames/TUM_VI.png", cv::IMREAD_GRAYSCALE);
+    const cv::Mat left01 = cv::imread(kSet + "/left01.jpg", cv::IMREAD_GRAYSCALE);
+    cv::resize(left01, c.chess_4096, cv::Size(4096, 3072), 0, 0, cv::INTER_CUBIC);
+    cv::resize(left01, c.chess_6016, cv::Size(6016, 4016), 0, 0, cv::INTER_CUBIC);
+    c.charuco_target = ParseTargetSpec("charuco:5x7:40:20:DICT_6X6_250").value();
+    c.aprilgrid = ParseTargetSpec("aprilgrid:6x6:88:0.3").value();
+    c.board = MakeCheckerboardTarget(9, 6, 25, false).value();
+    return c;
+  }();
+  return coded;
+}
+
+const cv::Mat& CodedImage(int which) {
+  const Coded& c = GetCoded();
+  return which == 0 ? c.charuco : which == 1 ? c.euroc : which == 2 ? c.tum_vi : which == 3 ? c.chess_4096 : c.chess_6016;
+}
+
+const PlanarTarget& CodedTarget(int which) {
+  const Coded& c = GetCoded();
+  return which == 0 ? c.charuco_target : which <= 2 ? c.aprilgrid : c.board;
+}
+
+void BM_P4pcalCoded(benchmark::State& state, int which) {
+  const Detection check = DetectTarget(CodedImage(which), CodedTarget(which));
+  if (check.status != DetectionStatus::kOk) {
+    state.SkipWithError(("detection failed: " + check.message).c_str());
+    return;
+  }
+  state.counters["points"] = static_cast<double>(check.ids.size());
+  for (auto _ : state) benchmark::DoNotOptimize(DetectTarget(CodedImage(which), CodedTarget(which)));
+}
+
+void BM_OpenCvCharuco(benchmark::State& state) {
+  const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
+  const cv::Ptr<cv::aruco::CharucoBoard> board = cv::aruco::CharucoBoard::create(5, 7, 40.f, 20.f, dict);
+  size_t points = 0;
+  for (auto _ : state) {
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(CodedImage(0), dict, corners, ids);
+    std::vector<cv::Point2f> charuco;
+    std::vector<int> charuco_ids;
+    if (!ids.empty()) cv::aruco::interpolateCornersCharuco(corners, ids, CodedImage(0), board, charuco, charuco_ids);
+    points = charuco_ids.size();
+    benchmark::DoNotOptimize(charuco.data());
+  }
+  state.counters["points"] = static_cast<double>(points);
+}
+
+void BM_OpenCvAprilGrid(benchmark::State& state, int which) {
+  const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
+  params->markerBorderBits = 2;
+  size_t tags = 0;
+  for (auto _ : state) {
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(CodedImage(which), dict, corners, ids, params);
+    tags = ids.size();
+    benchmark::DoNotOptimize(corners.data());
+  }
+  state.counters["points"] = static_cast<double>(4 * tags);
+}
+
+void BM_OpenCvLargeChessboard(benchmark::State& state, int which) {
+  bool found = false;
+  for (auto _ : state) {
+    std::vector<cv::Point2f> corners;
+    found = cv::findChessboardCorners(CodedImage(which), cv::Size(9, 6), corners,
+                                      cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    benchmark::DoNotOptimize(corners.data());
+  }
+  state.counters["points"] = found ? 54 : 0;
+}
+
 void BM_SeedBatch(benchmark::State& state) {
   const Intrinsics camera = LoadCameraFile(kSeedSet + "/camera.yaml").value();
   const std::vector<std::string> images = ExpandImagePaths({kSeedSet}).value();
@@ -171,6 +263,16 @@ BENCHMARK_CAPTURE(BM_P4pcal, circles, 1)->Name("Detect/circles7x5/p4pcal")->Unit
 BENCHMARK(BM_OpenCvCircles)->Name("Detect/circles7x5/opencv_findcirclesgrid")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_P4pcal, square, 2)->Name("Detect/seed_square/p4pcal")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvBlobs)->Name("Detect/seed_square/opencv_blobs")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcalCoded, charuco, 0)->Name("Detect/charuco/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OpenCvCharuco)->Name("Detect/charuco/opencv_aruco_interpolate")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcalCoded, euroc, 1)->Name("Detect/aprilgrid_euroc/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvAprilGrid, euroc, 1)->Name("Detect/aprilgrid_euroc/opencv_aruco_2bit")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcalCoded, tum_vi, 2)->Name("Detect/aprilgrid_tum_vi/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvAprilGrid, tum_vi, 2)->Name("Detect/aprilgrid_tum_vi/opencv_aruco_2bit")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcalCoded, chess4096, 3)->Name("Detect/checkerboard_4096x3072/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvLargeChessboard, chess4096, 3)->Name("Detect/checkerboard_4096x3072/opencv_classic")->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcalCoded, chess6016, 4)->Name("Detect/checkerboard_6016x4016/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvLargeChessboard, chess6016, 4)->Name("Detect/checkerboard_6016x4016/opencv_classic")->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SeedBatch)->Name("Batch/seed_square_pose")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SeedBlobs)->Name("Batch/seed_square_opencv_blobs")->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Batch)->Name("Batch/pose")->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);

@@ -396,9 +396,15 @@ PoseResult EstimatePoseBinding(const Camera& camera, const Target& target, const
                                bool intrinsics_covariance) {
   Detection detection;
   detection.status = DetectionStatus::kOk;
-  detection.pixels = PixelsArg(pixels, "pixels");
+  const std::vector<Eigen::Vector2d> all = PixelsArg(pixels, "pixels");
+  Check(CheckImagePointCount(target.target, all.size()).WithContext("pixels"));
+  // A NaN row is a point not seen (a partial view of a coded target, as detect returns it).
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (!all[i].allFinite()) continue;
+    detection.ids.push_back(static_cast<int>(i));
+    detection.pixels.push_back(all[i]);
+  }
   detection.circles = circles;
-  Check(CheckImagePointCount(target.target, detection.pixels.size()).WithContext("pixels"));
   const ImagePoseOptions options = PoseOptions(camera, estimator, pixel_sigma, intrinsics_covariance, "auto", 1);
   PoseResult result{WithoutGil([&] {
     return PoseFromDetection(camera.intrinsics(), target.target, std::move(detection), options, "pixels");
@@ -407,7 +413,7 @@ PoseResult EstimatePoseBinding(const Camera& camera, const Target& target, const
   return result;
 }
 
-py::array_t<double> DetectBinding(const py::array& image, const Target& target, const std::string& detector) {
+py::object DetectBinding(const py::array& image, const Target& target, const std::string& detector, bool return_ids) {
   if (image.dtype().kind() != 'u' || image.itemsize() != 1) {
     throw py::value_error("image: expected an 8-bit image (uint8), got dtype " + py::str(image.dtype()).cast<std::string>());
   }
@@ -427,7 +433,10 @@ py::array_t<double> DetectBinding(const py::array& image, const Target& target, 
   if (detection.status != DetectionStatus::kOk) {
     throw DetectionFailure(DetectionStatusName(detection.status), detection.message);
   }
-  return PointsArray(detection.pixels);
+  if (!return_ids) return PointsArray(PixelsByTargetPoint(detection, target.target.size()));
+  py::array_t<int> ids(static_cast<py::ssize_t>(detection.ids.size()));
+  std::copy(detection.ids.begin(), detection.ids.end(), ids.mutable_data());
+  return py::make_tuple(ids, PointsArray(detection.pixels));
 }
 
 py::object PoseImagesBinding(const Camera& camera, const Target& target, const py::object& paths, int threads,
@@ -639,8 +648,9 @@ PYBIND11_MODULE(p4pcal, m) {
       .def("__repr__", [](const Target& t) { return "<p4pcal.Target " + t.target.Describe() + ">"; });
   m.def("target", [](const std::string& spec) { return Target{Take(ParseTargetSpec(spec))}; }, py::arg("spec"),
         "target(spec) -> Target: checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
-        "acircles:COLSxROWS:PITCH_MM, square:SIDE_MM[:MARKER_DIAMETER_MM], or a YAML target file (lengths in mm; "
-        "docs/config.md).");
+        "acircles:COLSxROWS:PITCH_MM, square:SIDE_MM[:MARKER_DIAMETER_MM], charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT"
+        "[:legacy], aprilgrid:COLSxROWS:TAG_MM:SPACING_RATIO, a YAML target file (lengths in mm; docs/config.md) "
+        "or a Kalibr target YAML.");
 
   py::class_<PoseResult>(m, "Pose", "A pose camera_from_target with its uncertainty (angles deg, lengths mm).")
       .def_property_readonly("ok", &PoseResult::ok)
@@ -695,7 +705,11 @@ PYBIND11_MODULE(p4pcal, m) {
         py::arg("estimator") = "refined", py::arg("pixel_sigma") = py::none(), py::arg("circles") = false,
         py::arg("intrinsics_covariance") = true, kEstimatePoseDoc);
   m.def("detect", &DetectBinding, py::arg("image"), py::arg("target"), py::arg("detector") = "auto",
-        "The target's pixels in an image: n x 2 float64, px, in target order.\n\n"
+        py::arg("return_ids") = false,
+        "The target's pixels in an image: n x 2 float64, px, one row per target point in target order; a row "
+        "of NaN is a point not seen (ChArUco and AprilGrid boards may be seen in part; estimate_pose and "
+        "calibrate take such rows). return_ids=True: (ids, pixels) of the points found only, ids the 0-based "
+        "target point ids (OpenCV's ChArUco corner ids, Kalibr's AprilGrid corner ids).\n\n"
         "image: a uint8 numpy image, height x width gray or height x width x 3 BGR (cv2.imread's). detector: "
         "checkerboards' auto (classic, then sector-based), sb or classic. Circle centres are as measured (pass "
         "circles=True to estimate_pose to remove their perspective bias). Raises p4pcal.DetectionError (status, "

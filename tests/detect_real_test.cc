@@ -200,3 +200,75 @@ TEST(DetectReal, PngDepthsAndColoursDecodeAlike) {
 
 }  // namespace
 }  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// Issue 19, section 3: chessboards at full sensor resolution, where OpenCV 4.6's
+// findChessboardCorners finds nothing (opencv 23558: left01 scaled to 4096 x 3072, 3.4 s; 6016 x
+// 4016, 7.2 s). The real view scaled up is found, its corners where the 640 x 480 ones scale to.
+// In px of the 640 x 480 image: the two measure the same corner through windows 6-9 times as
+// many px wide on an interpolated copy, so they differ by the small image's corner noise, a part
+// of the 0.15-0.23 px RMS that this set's views fit to (detect.h): every corner within 0.3 px
+// (observed at most 0.21 px) and their RMS within 0.1 px (observed 0.08 px).
+TEST(DetectReal, ChessboardAtFullSensorResolution) {
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25, false).value();
+  const cv::Mat small = cv::imread(std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left/left01.jpg",
+                                   cv::IMREAD_GRAYSCALE);
+  const Detection reference = DetectTarget(small, board);
+  ASSERT_EQ(reference.status, DetectionStatus::kOk) << reference.message;
+  for (const cv::Size size : {cv::Size(4096, 3072), cv::Size(6016, 4016)}) {
+    cv::Mat large;
+    cv::resize(small, large, size, 0, 0, cv::INTER_CUBIC);
+    const Detection d = DetectTarget(large, board);
+    ASSERT_EQ(d.status, DetectionStatus::kOk) << size << ": " << d.message;
+    const double sx = static_cast<double>(size.width) / small.cols, sy = static_cast<double>(size.height) / small.rows;
+    double sum_sq = 0;
+    for (int i = 0; i < board.size(); ++i) {
+      const Eigen::Vector2d back((d.pixels[i](0) + 0.5) / sx - 0.5, (d.pixels[i](1) + 0.5) / sy - 0.5);
+      EXPECT_LT((back - reference.pixels[i]).norm(), 0.3) << size << " corner " << i;
+      sum_sq += (back - reference.pixels[i]).squaredNorm();
+    }
+    const double rms = std::sqrt(sum_sq / board.size());
+    std::printf("%dx%d: corners %.3f px (of 640x480) RMS from the 640x480 ones\n", size.width, size.height, rms);
+    EXPECT_LT(rms, 0.1);
+  }
+}
+
+// Renders at 640 x 480 and 8192 x 6144 of the same scene (the focal length and the blur in px
+// scaled with the image): the corner RMS against truth, in px of each image, no worse at the
+// large size than at the small one (within the RMS's own sampling spread, about 10 % for 54
+// corners: 1 / sqrt(2 x 54)).
+TEST(DetectReal, ChessboardRenderAt8192x6144AsAccurateAsAt640x480) {
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25, false).value();
+  const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(10, 20, -25), {-100, -60, 600});
+  double rms[2] = {0, 0};
+  int k = 0;
+  for (const double scale : {1.0, 12.8}) {
+    Intrinsics camera;
+    camera.fx_px = camera.fy_px = 700 * scale;
+    camera.width_px = static_cast<int>(640 * scale);
+    camera.height_px = static_cast<int>(480 * scale);
+    camera.cx_px = (camera.width_px - 1) / 2.0;
+    camera.cy_px = (camera.height_px - 1) / 2.0;
+    RenderOptions options;
+    options.blur_sigma_px = 0.7 * std::max(1.0, scale / 4);  // a lens that does not resolve the finer pixels
+    options.noise_dn = 2;
+    options.supersampling = 4;
+    const RenderedImage r = RenderTarget(camera, board, pose, options).value();
+    const Detection d = DetectTarget(r.image, board);
+    ASSERT_EQ(d.status, DetectionStatus::kOk) << camera.width_px << ": " << d.message;
+    double sum_sq = 0;
+    for (int i = 0; i < board.size(); ++i) {
+      double best = 1e30;  // the detector's numbering is its own (detect.h): nearest true corner
+      for (int j = 0; j < board.size(); ++j) best = std::min(best, (d.pixels[i] - r.truth_px[j]).squaredNorm());
+      sum_sq += best;
+    }
+    rms[k++] = std::sqrt(sum_sq / board.size());
+    std::printf("%dx%d render: corner RMS %.4f px\n", camera.width_px, camera.height_px, rms[k - 1]);
+  }
+  EXPECT_LE(rms[1], 1.1 * rms[0]);
+}
+
+}  // namespace
+}  // namespace p4pcal

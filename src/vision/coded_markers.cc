@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 
+#include <Eigen/Dense>
+
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -15,6 +17,49 @@
 namespace p4pcal::internal {
 
 cv::Point2f ToCv(const Eigen::Vector2d& p) { return cv::Point2f(static_cast<float>(p(0)), static_cast<float>(p(1))); }
+
+namespace {
+
+// Hartley's normalisation: the points centred and scaled to a mean distance of sqrt(2).
+Eigen::Matrix3d Normalisation(const std::vector<cv::Point2f>& p) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const cv::Point2f& q : p) mean += Eigen::Vector2d(q.x, q.y);
+  mean /= static_cast<double>(p.size());
+  double spread = 0;
+  for (const cv::Point2f& q : p) spread += (Eigen::Vector2d(q.x, q.y) - mean).norm();
+  const double s = spread > 0 ? std::sqrt(2.0) * p.size() / spread : 1.0;
+  Eigen::Matrix3d t;
+  t << s, 0, -s * mean(0), 0, s, -s * mean(1), 0, 0, 1;
+  return t;
+}
+
+}  // namespace
+
+bool FitHomography(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to, cv::Matx33d* h) {
+  if (from.size() < 4 || from.size() != to.size()) return false;
+  const Eigen::Matrix3d tf = Normalisation(from), tt = Normalisation(to);
+  Eigen::Matrix<double, 9, 9> ata = Eigen::Matrix<double, 9, 9>::Zero();
+  for (size_t i = 0; i < from.size(); ++i) {
+    const Eigen::Vector3d x = tf * Eigen::Vector3d(from[i].x, from[i].y, 1);
+    const Eigen::Vector3d y = tt * Eigen::Vector3d(to[i].x, to[i].y, 1);
+    Eigen::Matrix<double, 2, 9> a;
+    a << 0, 0, 0, -x.transpose(), y(1) * x.transpose(), x.transpose(), 0, 0, 0, -y(0) * x.transpose();
+    ata += a.transpose() * a;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> solver(ata);
+  if (solver.info() != Eigen::Success) return false;
+  // The smallest eigenvalue must be alone: a second near-zero one is a degenerate configuration.
+  if (!(solver.eigenvalues()(1) > 1e-10 * solver.eigenvalues()(8))) return false;
+  const Eigen::Matrix<double, 9, 1> v = solver.eigenvectors().col(0);
+  Eigen::Matrix3d hn;
+  hn << v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7), v(8);
+  const Eigen::Matrix3d m = tt.inverse() * hn * tf;
+  if (!m.allFinite() || std::abs(m(2, 2)) < 1e-12) return false;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) (*h)(r, c) = m(r, c) / m(2, 2);
+  }
+  return true;
+}
 
 cv::Point2f Apply(const cv::Matx33d& h, const cv::Point2f& p) {
   const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
@@ -29,11 +74,7 @@ bool FitMarkers(const PlanarTarget& t, const BoardMarkers& b, const std::vector<
       to.push_back(b.quads[m][k]);
     }
   }
-  if (from.size() < 4) return false;
-  const cv::Mat fitted = cv::findHomography(from, to, 0);
-  if (fitted.empty()) return false;
-  *h = cv::Matx33d(fitted);
-  return std::isfinite((*h)(2, 2)) && std::abs((*h)(2, 2)) > 1e-12;
+  return FitHomography(from, to, h);
 }
 
 namespace {

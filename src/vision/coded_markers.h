@@ -32,6 +32,10 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
                               const DetectOptions& options);
 
 cv::Point2f ToCv(const Eigen::Vector2d& p);
+// The homography taking `from` to `to` (least squares, at least 4 pairs): the DLT on
+// Hartley-normalised points, its null vector by a 9 x 9 eigen-decomposition (the hot loops' few
+// points; cv::findHomography costs several times as much there). False when degenerate.
+bool FitHomography(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to, cv::Matx33d* h);
 cv::Point2f Apply(const cv::Matx33d& h, const cv::Point2f& p);
 // The homography taking the board corners of `markers` to their image corners (least squares
 // over all of them); false when it cannot be fitted.

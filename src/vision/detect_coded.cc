@@ -101,38 +101,50 @@ Points AprilGridCorners(const cv::Mat& gray, double scale, const PlanarTarget& t
 // beyond that is dropped and the rest tested again, so that one bad corner does not drag its
 // neighbours' fits. Returns the number dropped.
 int DropInconsistent(const PlanarTarget& t, double pitch_mm, Points* points) {
+  const size_t n = points->ids.size();
+  std::vector<bool> kept(n, true);
+  // Each point's excess over its tolerance (<= 0: consistent), recomputed after a drop only for
+  // the points whose neighbourhood held the dropped one.
+  auto excess = [&](size_t i) {
+    const Eigen::Vector2d& p = t.points_mm[points->ids[i]];
+    std::vector<cv::Point2f> from, to;
+    for (size_t j = 0; j < n; ++j) {
+      if (j == i || !kept[j] || (t.points_mm[points->ids[j]] - p).norm() > 1.5 * pitch_mm) continue;
+      from.push_back(ToCv(t.points_mm[points->ids[j]]));
+      to.push_back(points->pixels[j]);
+    }
+    cv::Matx33d h;
+    if (from.size() < 5 || !FitHomography(from, to, &h)) return 0.0;
+    const cv::Point2f predicted = Apply(h, ToCv(p));
+    const double pitch_px = cv::norm(Apply(h, ToCv(p) + cv::Point2f(static_cast<float>(pitch_mm), 0)) - predicted);
+    return cv::norm(predicted - points->pixels[i]) - (0.5 + 0.05 * pitch_px);
+  };
+  std::vector<double> over(n);
+  for (size_t i = 0; i < n; ++i) over[i] = excess(i);
   int dropped = 0;
   for (;;) {
-    const size_t n = points->ids.size();
-    double worst_excess = 0;
     size_t worst = n;
     for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector2d& p = t.points_mm[points->ids[i]];
-      std::vector<cv::Point2f> from, to;
-      for (size_t j = 0; j < n; ++j) {
-        if (j == i || (t.points_mm[points->ids[j]] - p).norm() > 1.5 * pitch_mm) continue;
-        from.push_back(ToCv(t.points_mm[points->ids[j]]));
-        to.push_back(points->pixels[j]);
-      }
-      if (from.size() < 5) continue;
-      const cv::Mat fitted = cv::findHomography(from, to, 0);
-      if (fitted.empty()) continue;
-      const cv::Matx33d h(fitted);
-      const cv::Point2f predicted = Apply(h, ToCv(p));
-      const double pitch_px = cv::norm(Apply(h, ToCv(p) + cv::Point2f(static_cast<float>(pitch_mm), 0)) - predicted);
-      const double excess = cv::norm(predicted - points->pixels[i]) - (0.5 + 0.05 * pitch_px);
-      if (excess > worst_excess) {
-        worst_excess = excess;
-        worst = i;
-      }
+      if (kept[i] && over[i] > 0 && (worst == n || over[i] > over[worst])) worst = i;
     }
-    if (worst == n) return dropped;
-    points->ids.erase(points->ids.begin() + static_cast<long>(worst));
-    points->pixels.erase(points->pixels.begin() + static_cast<long>(worst));
+    if (worst == n) break;
+    kept[worst] = false;
     ++dropped;
+    const Eigen::Vector2d& w = t.points_mm[points->ids[worst]];
+    for (size_t i = 0; i < n; ++i) {
+      if (kept[i] && (t.points_mm[points->ids[i]] - w).norm() <= 1.5 * pitch_mm) over[i] = excess(i);
+    }
   }
+  Points out;
+  for (size_t i = 0; i < n; ++i) {
+    if (!kept[i]) continue;
+    out.ids.push_back(points->ids[i]);
+    out.pixels.push_back(points->pixels[i]);
+  }
+  out.dropped = points->dropped;
+  *points = std::move(out);
+  return dropped;
 }
-
 
 }  // namespace
 

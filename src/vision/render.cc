@@ -285,4 +285,56 @@ StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarge
 }
 
 
+StatusOr<cv::Mat> RenderSheet(const PlanarTarget& target, double dots_per_mm, const std::string& caption) {
+  if (!(dots_per_mm > 0 && dots_per_mm <= 100)) return Status::Error("dots per mm must be in (0, 100]");
+  if (target.size() < 1) return Status::Error("the target has no points");
+  Eigen::Vector2d lo = target.points_mm.front(), hi = lo;
+  for (const Eigen::Vector2d& p : target.points_mm) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  // The margin holds the plate each pattern draws around its points (render.h), and a little white.
+  const double margin = target.type == TargetType::kSquare      ? target.spacing_mm * 0.6
+                        : target.type == TargetType::kAprilGrid ? target.spacing_mm * 1.1
+                                                                : target.spacing_mm * 2.2;
+  lo -= Eigen::Vector2d::Constant(margin);
+  hi += Eigen::Vector2d::Constant(margin);
+  const double caption_mm = 14;
+  const Eigen::Vector2d size_mm = hi - lo;
+  const double width = std::ceil(size_mm(0) * dots_per_mm), height = std::ceil((size_mm(1) + caption_mm) * dots_per_mm);
+  if (width > 20000 || height > 20000) {
+    return Status::Error("a " + FormatNumber(size_mm(0), 4) + " x " + FormatNumber(size_mm(1) + caption_mm, 4) +
+                         " mm sheet at " + FormatNumber(dots_per_mm * 25.4, 4) + " dpi is " + FormatNumber(width, 6) +
+                         " x " + FormatNumber(height, 6) + " px, more than 20000 a side: use a lower dpi");
+  }
+  // A face-on pinhole camera 1000 mm away whose pixel is 1 / dots_per_mm mm on the target.
+  Intrinsics camera;
+  camera.fx_px = camera.fy_px = 1000 * dots_per_mm;
+  camera.width_px = static_cast<int>(width);
+  camera.height_px = static_cast<int>(std::ceil(size_mm(1) * dots_per_mm));
+  camera.cx_px = camera.cy_px = 0;
+  const bool y_up = target.type == TargetType::kAprilGrid;  // Kalibr's frame: y up the printed sheet
+  Pose pose;
+  pose.rotation = Eigen::Vector3d(1, y_up ? -1 : 1, y_up ? -1 : 1).asDiagonal();
+  // The sheet's top-left corner (lo.x, lo.y, or hi.y with y up) images at pixel (-0.5, -0.5).
+  const Eigen::Vector3d corner(lo(0), y_up ? hi(1) : lo(1), 0);
+  pose.translation_mm = Eigen::Vector3d(-0.5 / dots_per_mm, -0.5 / dots_per_mm, 1000) - pose.rotation * corner;
+  RenderOptions options;
+  options.dark_dn = 0;
+  options.light_dn = options.background_dn = 255;
+  StatusOr<RenderedImage> sheet = RenderTarget(camera, target, pose, options);
+  if (!sheet.ok()) return sheet.status();
+  cv::Mat out(static_cast<int>(height), static_cast<int>(width), CV_8U, cv::Scalar(255));
+  sheet->image.copyTo(out(cv::Rect(0, 0, sheet->image.cols, sheet->image.rows)));
+  // The caption strip: the text, and a bar exactly 50 mm long.
+  const int top = sheet->image.rows, bar = static_cast<int>(std::lround(50 * dots_per_mm));
+  const double font = std::max(0.3, 3.0 * dots_per_mm / 22.0);
+  const int x0 = static_cast<int>(5 * dots_per_mm);
+  cv::rectangle(out, cv::Rect(x0, top + static_cast<int>(2 * dots_per_mm), bar, std::max(1, static_cast<int>(dots_per_mm))),
+                cv::Scalar(0), cv::FILLED);
+  cv::putText(out, caption, cv::Point(x0, top + static_cast<int>(9 * dots_per_mm)), cv::FONT_HERSHEY_SIMPLEX, font,
+              cv::Scalar(0), std::max(1, static_cast<int>(dots_per_mm / 6)), cv::LINE_AA);
+  return out;
+}
+
 }  // namespace p4pcal

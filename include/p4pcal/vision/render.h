@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -49,6 +50,12 @@ struct RenderedImage {
 
 StatusOr<RenderedImage> RenderTarget(const Intrinsics& camera, const PlanarTarget& target,
                                      const Pose& camera_from_target, const RenderOptions& options = {});
+
+// A printable sheet: the target face-on at `dots_per_mm` (one pixel is 1 / dots_per_mm mm), black
+// on white, its printed side up (an AprilGrid with Kalibr's y up the sheet), with its plate and a
+// little white around; then a caption strip: `caption` and a 50 mm scale bar
+// to check the print's scale. At most 20000 px a side (an error names the size).
+StatusOr<cv::Mat> RenderSheet(const PlanarTarget& target, double dots_per_mm, const std::string& caption);
 
 
 }  // namespace p4pcal
