@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
 # The one version number: the library (p4pcal::Version(), version.h), `p4pcal --version`, the
 # Python module's __version__, the CMake and pkg-config packages and the Debian package.
-project(p4pcal VERSION 0.4.0 LANGUAGES CXX
+project(p4pcal VERSION 0.5.0 LANGUAGES CXX
         DESCRIPTION "Camera attitude and intrinsic calibration from planar targets, with honest uncertainty")
 
 # C++17 is a usage requirement of the library (target_compile_features in src/), so everything

@@ -137,6 +137,36 @@ def main(pose_json, detect_json, calibrate_json, output):
     w("measurement is the difference in time. On the real set's harder views the first attempt takes")
     w("about half the time of the default flags (the batch below).\n")
 
+    w("## Coded targets and full-resolution chessboards, ms per image (CPU time) and points found\n")
+    w("Real frames in `data/`; the OpenCV calls a user would otherwise make, in the same binary. Floors")
+    w("(issue 19): coded targets no slower than OpenCV while finding more; chessboards at 4096 x 3072 and")
+    w("6016 x 4016 within 200 ms on one thread.\n")
+    w("| target and image | p4pcal | points | OpenCV | its points | ratio | floor |")
+    w("|---|---|---|---|---|---|---|")
+    for key, label, cv_key, cv_what, floor in [
+            ("charuco", "ChArUco 5x7, tutorial img_00 (640x480)", "opencv_aruco_interpolate",
+             "`detectMarkers` + `interpolateCornersCharuco`", "ratio"),
+            ("aprilgrid_euroc", "AprilGrid 6x6, EuRoC (752x480)", "opencv_aruco_2bit", "`detectMarkers`, 36h11, 2-bit border", "ratio"),
+            ("aprilgrid_tum_vi", "AprilGrid 6x6, TUM-VI 16-bit fisheye (1024x1024)", "opencv_aruco_2bit",
+             "`detectMarkers`, 36h11, 2-bit border", "ratio"),
+            ("checkerboard_4096x3072", "checkerboard 9x6, left01 scaled to 4096x3072", "opencv_classic/iterations:1",
+             "`findChessboardCorners` (default flags)", "200"),
+            ("checkerboard_6016x4016", "checkerboard 9x6, left01 scaled to 6016x4016", "opencv_classic/iterations:1",
+             "`findChessboardCorners` (default flags)", "200")]:
+        ours_b = detect.get(f"Detect/{key}/p4pcal")
+        theirs_b = detect.get(f"Detect/{key}/{cv_key}")
+        if not ours_b or not theirs_b:
+            continue
+        ours, theirs = us(ours_b) / 1e3, us(theirs_b) / 1e3
+        ratio = ours / theirs
+        met = (ratio <= 1 and ours_b.get("points", 0) >= theirs_b.get("points", 0)) if floor == "ratio" else ours <= 200
+        w(f"| {label} | {fmt(ours)} | {ours_b.get('points', 0):.0f} | {fmt(theirs)} {cv_what} | "
+          f"{theirs_b.get('points', 0):.0f} | {ratio:.2f} | {'met' if met else 'NOT met'} |")
+    w("")
+    w("p4pcal's coded-target detection is OpenCV's `detectMarkers` (the same call) followed by the checks,")
+    w("the prediction and decoding of missing markers and the sub-pixel corners: its time is OpenCV's plus")
+    w("that work. Chessboards: the search on a reduction to 2^20 px, the corners measured at full resolution.\n")
+
     w("## Batch pose (detection + pose + covariance, real time)\n")
     w("| set | threads | images/s | against |")
     w("|---|---|---|---|")

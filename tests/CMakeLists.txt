@@ -33,7 +33,8 @@ set(P4PCAL_TESTS
   projection_diff_test
   coded_target_test
   coded_render_test
-  calibrate_coded_test)
+  calibrate_coded_test
+  cli_detect_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
@@ -55,6 +56,7 @@ add_dependencies(cli_reliability_test p4pcal_cli)
 add_dependencies(cli_hostile_test p4pcal_cli)
 target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
 add_dependencies(cli_verdict_test p4pcal_cli)
+add_dependencies(cli_detect_test p4pcal_cli)
 target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)
 
 # The source tree's rules (layers, includes, file and function lengths: docs/architecture.md),

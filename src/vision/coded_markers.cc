@@ -152,11 +152,14 @@ int KeepConsistent(const PlanarTarget& t, const std::vector<std::vector<int>>& n
 }  // namespace
 
 int HalfWindow(double distance_px, double fraction, const DetectOptions& options) {
-  return std::max(options.min_window_px, static_cast<int>(fraction * distance_px));
+  // (A distance from a point near the horizon can be huge or not finite: no window then.)
+  if (!std::isfinite(distance_px)) return options.min_window_px;
+  return std::max(options.min_window_px, static_cast<int>(std::min(fraction * distance_px, 1e4)));
 }
 
 bool Refine(const cv::Mat& gray, int half, cv::Point2f* p) {
   const cv::Point2f start = *p;
+  if (!std::isfinite(start.x) || !std::isfinite(start.y)) return false;
   if (start.x < half + 1 || start.y < half + 1 || start.x > gray.cols - half - 2 || start.y > gray.rows - half - 2) return false;
   std::vector<cv::Point2f> one = {start};
   cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1),
@@ -224,7 +227,12 @@ int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vect
       cv::Matx33d h;
       if (known.size() < 2 || !FitMarkers(t, *b, known, &h)) continue;
       Quad q;
-      for (int k = 0; k < 4; ++k) q[k] = Apply(h, ToCv(t.markers[m].corners_mm[k]));
+      bool finite = true;
+      for (int k = 0; k < 4; ++k) {
+        q[k] = Apply(h, ToCv(t.markers[m].corners_mm[k]));
+        finite = finite && std::isfinite(q[k].x) && std::isfinite(q[k].y) && std::abs(q[k].x) < 1e6 && std::abs(q[k].y) < 1e6;
+      }
+      if (!finite) continue;  // beyond the horizon of the neighbours' plane
       std::array<bool, 4> refined{};
       q = RefineQuad(search, q, fraction, options, &refined);
       if (!DecodesAs(search, q, codes, static_cast<int>(m), &q)) continue;
