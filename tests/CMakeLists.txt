@@ -44,7 +44,15 @@ foreach(name ${P4PCAL_TESTS})
   target_compile_definitions(${name} PRIVATE
     P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     P4PCAL_BINARY="$<TARGET_FILE:p4pcal_cli>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # image_pose_test decodes non-images through OpenCV's imgcodecs, which leaves a dynamic TLS block
+  # of libgdal behind; since the aruco module is linked too, LeakSanitizer's tracer crashes on it at
+  # process exit ("Tracer caught signal 11" after every test passed). Its leak check is off for that
+  # binary alone under the sanitizers; ASan's and UBSan's other checks stay on.
+  set(properties "")
+  if(P4PCAL_SANITIZE AND name STREQUAL "image_pose_test")
+    set(properties PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${properties})
 endforeach()
 target_link_libraries(png_test PRIVATE PNG::PNG)
 add_dependencies(cli_test p4pcal_cli)

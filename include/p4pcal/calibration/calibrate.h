@@ -3,8 +3,9 @@
 // Start: Zhang's closed form from the per-view homographies (zero skew), the same with the
 // principal point at the image centre ((w - 1) / 2, (h - 1) / 2, OpenCV's start), and a search
 // for the focal length whose closed-form poses reproject best (no homography: for views in the
-// distorted corners, as partial views are); the one whose views reproject best is kept. Each view's pose then comes from p4pcal's closed form
-// (closed_form.h) on the normalised points, as `pose` starts. Then one Ceres problem over the
+// distorted corners, as partial views are); the one whose views reproject best is kept. Each
+// view's pose then comes from p4pcal's closed form (closed_form.h) on the normalised points, as
+// `pose` starts (OpenCV's IPPE for a view where it has none). Then one Ceres problem over the
 // intrinsics, the optional board warp and every view's pose (rvec, t), Levenberg-Marquardt with
 // the dense Schur complement (the poses are eliminated: views are independent given the
 // intrinsics). The rational model is solved in two stages (k1 k2 p1 p2 first, then all), which

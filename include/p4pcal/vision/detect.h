@@ -104,14 +104,19 @@ struct Detection {
 // detection without ids: its pixels as they are).
 std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int n_points);
 
-// Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector, each checked against
-// its decoded neighbours (the homography of each neighbour must put it where it is); the board's
-// missing markers predicted from their decoded neighbours and decoded at that place (the expected
-// id, orientation and border, within a few bits); then the points: ChArUco corners predicted from
-// their two adjacent markers (both decoded, or the corner is not taken), AprilGrid tag corners at
-// the marker corners; each refined by cornerSubPix with a window inside the squares it joins (the
-// marker's margin, the tag's border), and dropped when refinement moved it more than a quarter of
-// its window from the prediction. A marker id seen twice: kDuplicateIds.
+// Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector; each marker's
+// corners refined (cornerSubPix with a window inside its border and surround, then the
+// intersections of its four edges, each a line through sub-pixel edge points along the side);
+// each marker checked against its decoded neighbours (the homography of each must put the other
+// within a quarter of their distance; the largest agreeing group is kept); the board's missing
+// markers predicted from at least two decoded neighbours and decoded at that place (the expected
+// id, orientation and border, within bits^2 / 10 cells); then the points: ChArUco corners
+// predicted from their two adjacent markers (both decoded, or the corner is not taken) and
+// refined by cornerSubPix inside the markers' margins, AprilGrid points the tags' refined
+// corners. A corner that cannot be refined is dropped, and so is a point that disagrees with the
+// homography of its neighbours within 1.5 pitches (0.5 px + 5 % of the pitch); `dropped` counts
+// both. A marker id seen twice: kDuplicateIds, no points. Images over kMaxSearchPixels: markers
+// on the reduction, points at full resolution.
 //
 // Detects `target` in an 8-bit grey or colour image.
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
