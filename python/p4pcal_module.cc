@@ -23,6 +23,7 @@
 #include "p4pcal/analysis/projection_diff.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/analysis/verdict.h"
+#include "p4pcal/analysis/visibility.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
@@ -389,6 +390,15 @@ void ApplyEstimators(const py::object& estimators, SystemDesign* design) {
   design->estimators = Take(ParseEstimatorList(names));
 }
 
+// visibility: None keeps the design's, else a spec (visibility.h: "all", "in_image:5", "points:0-11").
+void ApplyVisibility(const py::object& visibility, SystemDesign* design) {
+  if (visibility.is_none()) return;
+  StatusOr<Visibility> parsed = Visibility::Parse(visibility.cast<std::string>());
+  Check(parsed.status().WithContext("visibility"));
+  design->visibility = *parsed;
+  Check(design->visibility.Validate(design->target).WithContext("visibility"));
+}
+
 // ---- the functions ---------------------------------------------------------------------------
 
 PoseResult EstimatePoseBinding(const Camera& camera, const Target& target, const py::object& pixels,
@@ -453,9 +463,11 @@ py::object PoseImagesBinding(const Camera& camera, const Target& target, const p
   return results;
 }
 
-py::list BudgetBinding(const Design& design, const py::object& estimators, const py::object& camera) {
+py::list BudgetBinding(const Design& design, const py::object& estimators, const py::object& camera,
+                       const py::object& visibility) {
   SystemDesign d = design.design;
   ApplyEstimators(estimators, &d);
+  ApplyVisibility(visibility, &d);
   if (!camera.is_none()) {
     const Camera& c = camera.cast<const Camera&>();
     if (!c.Covariance()) throw StatusError("camera: has no intrinsics covariance (a camera from p4pcal calibrate)");
@@ -467,9 +479,10 @@ py::list BudgetBinding(const Design& design, const py::object& estimators, const
 }
 
 py::list SimulateBinding(const Design& design, int trials, uint64_t seed, int threads, const std::string& noise_model,
-                         const py::object& estimators) {
+                         const py::object& estimators, const py::object& visibility) {
   SystemDesign d = design.design;
   ApplyEstimators(estimators, &d);
+  ApplyVisibility(visibility, &d);
   SimulateOptions options;
   options.trials = trials;
   options.seed = seed;
@@ -731,6 +744,8 @@ PYBIND11_MODULE(p4pcal, m) {
         return ToArray(a);
       }, "nominal attitudes, one (azimuth, pitch, roll) per row, deg")
       .def_property_readonly("translation_mm", [](const Design& d) { return ToVector(d.design.translation_mm); })
+      .def_property_readonly("visibility", [](const Design& d) { return d.design.visibility.Spec(); },
+                             "the target points each nominal pose sees (docs/config.md visibility)")
       .def_property_readonly("estimators", [](const Design& d) {
         std::vector<std::string> names;
         for (Estimator e : d.design.estimators) names.push_back(EstimatorName(e));
@@ -741,15 +756,19 @@ PYBIND11_MODULE(p4pcal, m) {
   m.def("seed_design", [] { return Design{SeedDesign()}; },
         "seed_design() -> Design: the seed's Tables 1-2 (Zhu et al. 2018), data/zhu2018_table1.yaml.");
   m.def("budget", &BudgetBinding, py::arg("design"), py::arg("estimators") = py::none(), py::arg("camera") = py::none(),
+        py::arg("visibility") = py::none(),
         "The first-order error budget (seed eq. 12-22) per estimator, attitude, quantity and source: the rows of "
         "`p4pcal budget --csv` as dicts (angles deg, lengths mm). estimators: names overriding the design's "
         "(\"paper\", \"closed_form\", \"refined\"); camera: a calibrated camera whose standard deviations of cx, cy "
-        "(px) and fx, fy (%) replace the design's principal-point and focal-length errors.");
+        "(px) and fx, fy (%) replace the design's principal-point and focal-length errors; visibility: the points "
+        "each pose sees, overriding the design's (\"all\", \"in_image\", \"in_image:MARGIN_PX\", \"points:0-11,24\"; "
+        "n_points says how many).");
   m.def("simulate", &SimulateBinding, py::arg("design"), py::arg("trials") = 10000, py::arg("seed") = 1,
         py::arg("threads") = 1, py::arg("noise_model") = "gaussian", py::arg("estimators") = py::none(),
+        py::arg("visibility") = py::none(),
         "Monte Carlo of the design beside the budget's prediction: the rows of `p4pcal simulate --csv` as dicts "
         "(angles deg, lengths mm). The same seed gives the same numbers at any thread count; noise_model gaussian, "
-        "uniform or random_sign.");
+        "uniform or random_sign; visibility as for budget.");
 
   py::class_<CalibrationResult>(m, "Calibration", "Intrinsics with their covariance, and every view's pose.")
       .def_property_readonly("camera", [](const CalibrationResult& r) {

@@ -61,6 +61,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/budget.cc
   analysis/design.cc
   analysis/simulate.cc
+  analysis/visibility.cc
   analysis/target_comparison.cc
   analysis/projection_diff.cc
   analysis/verdict.cc

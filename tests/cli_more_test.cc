@@ -82,6 +82,40 @@ TEST(CliSimulate, FlagsAreChecked) {
   EXPECT_EQ(P4pcal("simulate --config /nonexistent.yaml").exit_code, 1);
 }
 
+// A board larger than the field of view (issue 19): budget and simulate refused it, naming the
+// first point outside the image; with a visibility they study the points seen.
+TEST(CliSimulate, VisibilityStudiesAPartlySeenBoard) {
+  const std::string dir = TempDir("visibility").string();
+  const std::string design =
+      "camera: {fx_px: 1000, fy_px: 1000, principal_point_px: [499.5, 399.5], resolution_px: [1000, 800]}\n"
+      "target: {type: checkerboard, cols: 11, rows: 8, pitch_mm: 50}\n"
+      "nominal: {translation_mm: [310, 20, 1000], attitudes_deg: [[0, 0, 0], [10, 20, -15]]}\n"
+      "errors: {image_noise_px: 0.3}\nestimators: [closed_form, refined]\n";
+  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/wide.yaml", design).ok());
+  const std::string config = " --config " + dir + "/wide.yaml";
+  const RunResult whole = P4pcal("budget" + config);
+  EXPECT_EQ(whole.exit_code, 1) << whole.output;
+  EXPECT_NE(whole.output.find("target point 10 (id 9) images at (1009.5, 244.5) px"), std::string::npos) << whole.output;
+  const RunResult seen = P4pcal("budget" + config + " --visibility in_image --output " + dir + "/b.yaml");
+  ASSERT_EQ(seen.exit_code, 0) << seen.output;
+  // u = X + 310 + 499.5 <= 999.5 px: the columns X = -250 .. 150 mm (9 of 11) of all 8 rows at (0, 0, 0).
+  EXPECT_NE(seen.output.find("refined, 72 points of 88 seen (ids 0-8,11-19,22-30,33-41,44-52,55-63,66-74,77-85)"), std::string::npos) << seen.output;
+  const std::string yaml = p4pcal::ReadFile(dir + "/b.yaml").value();
+  EXPECT_NE(yaml.find("target_points: 88"), std::string::npos) << yaml;
+  const RunResult simulated = P4pcal("simulate" + config + " --visibility in_image --trials 300 --estimators refined");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  EXPECT_NE(simulated.output.find("72 of the target's 88 points seen at this attitude (ids 0-8,11-19,"), std::string::npos)
+      << simulated.output;
+  const RunResult listed = P4pcal("budget" + config + " --visibility points:0-3,11-14 --estimators refined --quiet");
+  EXPECT_EQ(listed.exit_code, 0) << listed.output;
+  const RunResult bad = P4pcal("simulate" + config + " --visibility sometimes");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--visibility: 'sometimes': expected all, in_image"), std::string::npos) << bad.output;
+  const RunResult off = P4pcal("budget" + config + " --visibility points:0-88");
+  EXPECT_EQ(off.exit_code, 1) << off.output;
+  EXPECT_NE(off.output.find("--visibility: point id 88 is not on the target"), std::string::npos) << off.output;
+}
+
 TEST(CliCompareTargets, WritesMarkdownAndSvg) {
   const std::string dir = TempDir("compare").string();
   const RunResult r = P4pcal("compare-targets --config " P4PCAL_SOURCE_DIR

@@ -157,17 +157,39 @@ int FlagParser::PrintHelp() const {
   return kExitOk;
 }
 
-StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const std::string& config,
-                                       const std::string& estimators, int* exit_code) {
+void AddDesignFlags(FlagParser* flags, DesignFlags* values) {
+  flags->AddString("config", &values->config,
+                   "system-design YAML (docs/config.md); default: the built-in seed design, "
+                   "data/zhu2018_table1.yaml");
+  flags->AddString("estimators", &values->estimators,
+                   "comma-separated estimators overriding the file's list: paper, closed_form, refined");
+  flags->AddString("visibility", &values->visibility,
+                   "the target points each nominal pose sees, overriding the file's: all (each must image "
+                   "inside the image), in_image[:MARGIN_PX] (those imaging at least MARGIN_PX px inside the "
+                   "image's edge, in front of the camera), points:IDS (ids 0-based, e.g. 0-11,24)");
+}
+
+StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlags& values, int* exit_code) {
   *exit_code = kExitUsage;
-  if (flags.WasSet("config") && config.empty()) return Status::Error("--config: empty file name");
+  if (flags.WasSet("config") && values.config.empty()) return Status::Error("--config: empty file name");
   *exit_code = kExitFailure;
-  StatusOr<SystemDesign> design = config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(config);
-  if (!design.ok() || !flags.WasSet("estimators")) return design;
+  StatusOr<SystemDesign> design =
+      values.config.empty() ? StatusOr<SystemDesign>(SeedDesign()) : LoadSystemDesign(values.config);
+  if (!design.ok()) return design;
   *exit_code = kExitUsage;
-  StatusOr<std::vector<Estimator>> list = ParseEstimatorList(estimators);
-  if (!list.ok()) return list.status().WithContext("--estimators");
-  design->estimators = *list;
+  if (flags.WasSet("estimators")) {
+    StatusOr<std::vector<Estimator>> list = ParseEstimatorList(values.estimators);
+    if (!list.ok()) return list.status().WithContext("--estimators");
+    design->estimators = *list;
+  }
+  if (flags.WasSet("visibility")) {
+    StatusOr<Visibility> visibility = Visibility::Parse(values.visibility);
+    if (!visibility.ok()) return visibility.status().WithContext("--visibility");
+    *exit_code = kExitFailure;
+    if (Status s = visibility->Validate(design->target); !s.ok()) return s.WithContext("--visibility");
+    design->visibility = *visibility;
+  }
+  *exit_code = kExitFailure;
   return design;
 }
 

@@ -76,9 +76,15 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px);
 std::function<void(long long done, long long total)> TerminalProgress(const std::string& command,
                                                                       const std::string& noun);
 
+// --config, --estimators and --visibility of the commands that study a design (budget, simulate).
+struct DesignFlags {
+  std::string config, estimators, visibility;
+};
+void AddDesignFlags(FlagParser* flags, DesignFlags* values);
+
 // The design of --config (the built-in seed design without it), with the estimators of
-// --estimators when that flag is set. On error *exit_code says usage (an empty --config, a bad
-// estimator list) or failure (a file that cannot be read).
-StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const std::string& config,
-                                       const std::string& estimators, int* exit_code);
+// --estimators and the visibility of --visibility when those flags are set. On error *exit_code
+// says usage (an empty --config, a bad estimator list or visibility) or failure (a file that
+// cannot be read, a visibility naming a point the target does not have).
+StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlags& values, int* exit_code);
 }  // namespace p4pcal::cli

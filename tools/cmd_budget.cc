@@ -31,18 +31,15 @@ StatusOr<std::string> ApplyCalibratedCamera(const std::string& camera_path, Syst
 }  // namespace
 
 int RunBudget(const std::vector<std::string>& args) {
-  std::string config, estimators, csv, output, camera_path;
+  DesignFlags design_flags;
+  std::string csv, output, camera_path;
   bool quiet = false;
   FlagParser flags("budget",
                    "Predicts, before a rig is built, how image noise (px), distortion (%),\n"
                    "principal point error (px), focal length error (%) and target point error\n"
                    "(mm) become errors in azimuth, pitch, roll (deg) and translation (mm), per\n"
                    "estimator and nominal attitude. Without --config: the seed's Tables 1-2.");
-  flags.AddString("config", &config,
-                  "system-design YAML (docs/config.md); default: the built-in seed design, "
-                  "data/zhu2018_table1.yaml");
-  flags.AddString("estimators", &estimators,
-                  "comma-separated estimators overriding the file's list: paper, closed_form, refined");
+  AddDesignFlags(&flags, &design_flags);
   flags.AddString("camera", &camera_path,
                   "camera file from p4pcal calibrate: its standard deviations of cx, cy (px) and fx, fy (%) "
                   "replace the design's principal_point_px and focal_length_percent errors");
@@ -54,7 +51,8 @@ int RunBudget(const std::vector<std::string>& args) {
   if (flags.help_requested()) return flags.PrintHelp();
 
   int exit_code = kExitFailure;
-  StatusOr<SystemDesign> design = DesignFromFlags(flags, config, estimators, &exit_code);
+  StatusOr<SystemDesign> design = DesignFromFlags(flags, design_flags, &exit_code);
+  const std::string& config = design_flags.config;
   if (!design.ok()) return Fail("budget", design.status().message(), exit_code);
   std::string measured;
   if (!camera_path.empty()) {

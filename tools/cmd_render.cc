@@ -25,7 +25,7 @@ namespace {
 // The design (DesignFromFlags) with the camera and target the flags override.
 StatusOr<SystemDesign> RenderDesign(const FlagParser& flags, const std::string& config, const std::string& camera_path,
                                     const std::string& target_spec, int* exit_code) {
-  StatusOr<SystemDesign> design = DesignFromFlags(flags, config, "", exit_code);
+  StatusOr<SystemDesign> design = DesignFromFlags(flags, DesignFlags{config, "", ""}, exit_code);
   if (!design.ok()) return design.status();
   *exit_code = kExitFailure;
   if (!camera_path.empty()) {

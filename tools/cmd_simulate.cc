@@ -22,7 +22,13 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
               "trials", "quantity", "unit", "predicted", "mc_mean", "mc_std", "mc_rms", "mc_max_abs", "ratio");
   static const char* const kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
   bool any_bias = false;
+  const std::vector<int>* noted_ids = nullptr;
   for (const SimulationRow& r : rows) {
+    if (r.n_points < r.target_points && (!noted_ids || *noted_ids != r.point_ids)) {
+      std::printf("%d of the target's %d points seen at this attitude (ids %s)\n", r.n_points, r.target_points,
+                  FormatPointIds(r.point_ids).c_str());
+      noted_ids = &r.point_ids;
+    }
     char attitude[64];
     std::snprintf(attitude, sizeof(attitude), "(%g, %g, %g)", DegFromRad(r.attitude.azimuth_rad),
                   DegFromRad(r.attitude.pitch_rad), DegFromRad(r.attitude.roll_rad));
@@ -50,7 +56,8 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
-  std::string config, estimators, noise_model = "gaussian", csv;
+  DesignFlags design_flags;
+  std::string noise_model = "gaussian", csv;
   int trials = 10000, seed = 1, threads = 1;
   FlagParser flags("simulate",
                    "Monte Carlo of a rig design: for each attitude, each error source alone and all\n"
@@ -60,9 +67,7 @@ int RunSimulate(const std::vector<std::string>& args) {
                    "the prediction predicts) and largest error, in deg for angles and mm for translations,\n"
                    "and ends with how many values the budget predicts within +-10 %.\n"
                    "Without --config: the seed's Tables 1-2.");
-  flags.AddString("config", &config, "system-design YAML (docs/config.md); default: built-in seed design");
-  flags.AddString("estimators", &estimators,
-                  "comma-separated estimators overriding the file's list: paper, closed_form, refined");
+  AddDesignFlags(&flags, &design_flags);
   flags.AddInt("trials", &trials, "trials per (attitude, random source, estimator)");
   flags.AddInt("seed", &seed, "random seed; the same seed gives the same numbers at any --threads");
   flags.AddInt("threads", &threads, "worker threads");
@@ -81,12 +86,12 @@ int RunSimulate(const std::vector<std::string>& args) {
   if (Status s = options.Validate(); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
 
   if (!csv.empty()) {
-    if (Status s = CheckOutputFiles({{"--config", config}}, {{"--csv", csv}}); !s.ok()) {
+    if (Status s = CheckOutputFiles({{"--config", design_flags.config}}, {{"--csv", csv}}); !s.ok()) {
       return Fail("simulate", s.message(), kExitFailure);
     }
   }
   int exit_code = kExitFailure;
-  StatusOr<SystemDesign> design = DesignFromFlags(flags, config, estimators, &exit_code);
+  StatusOr<SystemDesign> design = DesignFromFlags(flags, design_flags, &exit_code);
   if (!design.ok()) return Fail("simulate", design.status().message(), exit_code);
   options.progress = TerminalProgress("simulate", "trials");
   StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, options);

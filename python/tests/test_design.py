@@ -67,3 +67,31 @@ def test_design_errors_name_the_file_and_key(tmp_path):
         p4pcal.simulate(p4pcal.seed_design(), trials=1)
     with pytest.raises(p4pcal.Error, match="noise"):
         p4pcal.simulate(p4pcal.seed_design(), noise_model="pink")
+
+
+WIDE_DESIGN = """camera: {fx_px: 1000, fy_px: 1000, principal_point_px: [499.5, 399.5], resolution_px: [1000, 800]}
+target: {type: checkerboard, cols: 11, rows: 8, pitch_mm: 50}
+nominal: {translation_mm: [310, 20, 1000], attitudes_deg: [[0, 0, 0]]}
+errors: {image_noise_px: 0.3}
+estimators: [refined]
+"""
+
+
+def test_visibility_of_a_board_larger_than_the_view(tmp_path):
+    path = tmp_path / "wide.yaml"
+    path.write_text(WIDE_DESIGN)
+    design = p4pcal.load_design(str(path))
+    assert design.visibility == "all"
+    with pytest.raises(p4pcal.Error, match=r"target point 10 \(id 9\) images at"):
+        p4pcal.budget(design)
+    csv_path = tmp_path / "budget.csv"
+    run_cli("budget", "--quiet", "--config", path, "--visibility", "in_image", "--csv", csv_path)
+    header, cli_rows = read_csv(csv_path)
+    rows = p4pcal.budget(design, visibility="in_image")
+    assert_rows_equal(rows, header, cli_rows)
+    # u = X + 310 + 499.5 px <= 999.5: 9 of the 11 columns, all 8 rows.
+    assert {int(r["n_points"]) for r in rows} == {72}
+    simulated = p4pcal.simulate(design, trials=200, visibility="points:0-3,11-14")
+    assert {int(r["n_points"]) for r in simulated} == {8}
+    with pytest.raises(p4pcal.Error, match="visibility: .sometimes."):
+        p4pcal.budget(design, visibility="sometimes")

@@ -6,6 +6,7 @@
 
 #include <Eigen/SparseCore>
 
+#include "p4pcal/analysis/visibility.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/names.h"
@@ -91,23 +92,6 @@ const BudgetTerm& Budget::term(BudgetSource source) const {
 
 namespace {
 
-// The pixels of the target's normalized image; an error when a point images outside the sensor
-// (OpenCV's convention: [-0.5, size - 0.5]): a budget for points the camera does not see is none.
-StatusOr<std::vector<Eigen::Vector2d>> VisiblePixels(const Intrinsics& camera,
-                                                     const std::vector<Eigen::Vector2d>& normalized) {
-  std::vector<Eigen::Vector2d> pixels;
-  for (const Eigen::Vector2d& k : normalized) pixels.push_back(PixelFromNormalized(camera, k));
-  for (size_t i = 0; i < pixels.size(); ++i) {
-    const Eigen::Vector2d& p = pixels[i];
-    if (!(p(0) >= -0.5 && p(1) >= -0.5 && p(0) <= camera.width_px - 0.5 && p(1) <= camera.height_px - 0.5)) {
-      return Status::Error("target point " + std::to_string(i + 1) + " images at (" + FormatNumber(p(0), 6) + ", " +
-                           FormatNumber(p(1), 6) + ") px, outside the " + std::to_string(camera.width_px) + "x" +
-                           std::to_string(camera.height_px) + " image");
-    }
-  }
-  return pixels;
-}
-
 // How each error source moves the pixels (2n rows): image noise, one parameter per coordinate;
 // distortion, its one fraction; principal point, (dcx, dcy); focal length, (dfx, dfy); target
 // points, one per target coordinate (seed eq. 20: dk = dX / Tz, taken to pixels through the
@@ -173,16 +157,21 @@ StatusOr<Budget> ComputeBudgetOrThrow(Estimator estimator, const Intrinsics& cam
   if (Status s = errors.Validate(); !s.ok()) return s.WithContext("error sources");
   StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedTargetImage(camera_from_target, target);
   if (!normalized.ok()) return normalized.status();
-  StatusOr<std::vector<Eigen::Vector2d>> pixels = VisiblePixels(camera, *normalized);
-  if (!pixels.ok()) return pixels.status();
-  StatusOr<Matrix6Xd> sensitivity = PoseSensitivity(estimator, camera, target, *pixels);
+  // A budget for points the camera does not see is none.
+  if (Status s = VisibleTargetAt(Visibility{}, camera, target, camera_from_target).status(); !s.ok()) return s;
+  std::vector<Eigen::Vector2d> pixels;
+  for (const Eigen::Vector2d& k : *normalized) pixels.push_back(PixelFromNormalized(camera, k));
+  StatusOr<Matrix6Xd> sensitivity = PoseSensitivity(estimator, camera, target, pixels);
   if (!sensitivity.ok()) return sensitivity.status();
   const Matrix6Xd& s = *sensitivity;
   const int n = target.size();
-  const PixelShifts shifts = ShiftsOfErrors(camera, errors, *pixels, *normalized, camera_from_target.translation_mm(2));
+  const PixelShifts shifts = ShiftsOfErrors(camera, errors, pixels, *normalized, camera_from_target.translation_mm(2));
   Budget budget;
   budget.estimator = estimator;
   budget.n_points = n;
+  budget.target_points = n;
+  budget.point_ids.resize(n);
+  for (int i = 0; i < n; ++i) budget.point_ids[i] = i;
   budget.nominal_attitude = AttitudeFromRotation(camera_from_target.rotation);
   budget.nominal_translation_mm = camera_from_target.translation_mm;
   budget.terms = {

@@ -15,99 +15,15 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
+#include "analysis/trial_noise.h"
 #include "base/parallel.h"
 
 namespace p4pcal {
 namespace {
 
-uint64_t SplitMix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using internal::SplitMix;
+using internal::TrialNoise;
 
-// Standard normal deviates by Marsaglia & Tsang's ziggurat (J. Stat. Softw. 5(8), 2000), 256
-// layers in double precision: 99% of draws cost one 64-bit draw, a multiply and a compare, where
-// std::normal_distribution's polar method spent a logarithm and a square root on every pair (a
-// fifth of a Monte Carlo trial). Exact in distribution: the layers cover the density, the
-// wedges are accepted against the density itself and the tail (|x| > R) is sampled exactly.
-class Ziggurat {
- public:
-  static const Ziggurat& Tables() {
-    static const Ziggurat tables;
-    return tables;
-  }
-
-  template <typename Engine>
-  double operator()(Engine& engine) const {
-    for (;;) {
-      const uint64_t bits = engine();
-      const int i = static_cast<int>(bits & 0xff);
-      const double u = 2.0 * static_cast<double>(bits >> 11) * 0x1.0p-53 - 1.0;  // [-1, 1)
-      const double x = u * x_[i];
-      if (std::abs(x) < x_[i + 1]) return x;  // inside the layer's rectangle under the next one
-      if (i == 0) return Tail(engine, u < 0);
-      const double y = f_[i + 1] + (f_[i] - f_[i + 1]) * Uniform(engine);
-      if (y < std::exp(-0.5 * x * x)) return x;
-    }
-  }
-
- private:
-  static constexpr double kR = 3.6541528853610088;       // where the tail starts
-  static constexpr double kArea = 0.00492867323399;     // of each layer (unnormalised density)
-
-  Ziggurat() {
-    const auto f = [](double x) { return std::exp(-0.5 * x * x); };
-    x_[0] = kArea / f(kR);  // the base layer: a rectangle of the same area, the tail beyond R
-    x_[1] = kR;
-    for (int i = 2; i < 256; ++i) x_[i] = std::sqrt(-2.0 * std::log(kArea / x_[i - 1] + f(x_[i - 1])));
-    x_[256] = 0.0;
-    for (int i = 0; i <= 256; ++i) f_[i] = f(x_[i]);
-  }
-  template <typename Engine>
-  static double Uniform(Engine& engine) {
-    return static_cast<double>(engine() >> 11) * 0x1.0p-53;  // [0, 1)
-  }
-  // Marsaglia's tail method: R + x with x ~ Exp(R), accepted with probability exp(-x^2 / 2).
-  template <typename Engine>
-  static double Tail(Engine& engine, bool negative) {
-    for (;;) {
-      const double x = -std::log1p(-Uniform(engine)) / kR;
-      const double y = -std::log1p(-Uniform(engine));
-      if (2.0 * y >= x * x) return negative ? -(kR + x) : kR + x;
-    }
-  }
-
-  double x_[257];
-  double f_[257];
-};
-
-// One trial's random stream: SplitMix64 (Steele, Lea & Flood 2014) from the trial's seed, a
-// UniformRandomBitGenerator that costs one add and three multiply-xor-shifts per draw and
-// nothing to seed (a std::mt19937_64 per trial spent a third of the Monte Carlo seeding its
-// 312-word state). Gaussian draws by the ziggurat above.
-class TrialNoise {
- public:
-  using result_type = uint64_t;
-  static constexpr result_type min() { return 0; }
-  static constexpr result_type max() { return ~result_type{0}; }
-  explicit TrialNoise(uint64_t seed) : state_(seed) {}
-  result_type operator()() { return SplitMix(state_ += 0x9E3779B97F4A7C15ull); }
-
-  double Draw(NoiseModel model, double sigma) {
-    switch (model) {
-      case NoiseModel::kGaussian: return sigma * Ziggurat::Tables()(*this);
-      case NoiseModel::kUniform:
-        return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(*this);
-      case NoiseModel::kRandomSign: return ((*this)() & 1) ? sigma : -sigma;
-    }
-    return 0.0;
-  }
-
- private:
-  uint64_t state_;
-};
 
 // The sources a row can apply, alone or (kTotal) together.
 bool Applies(BudgetSource row, BudgetSource source) {
@@ -124,19 +40,19 @@ double WrapAngle(double a) {
 
 // One trial: observations of `truth` with the row's errors applied, estimated; the error of
 // the estimate in `error` (q order). The target is copied only when its points are perturbed.
-bool Trial(const SystemDesign& d, const Pose& truth, const Vector6d& truth_q, const EstimatorOptions& estimator,
+bool Trial(const SystemDesign& d, const PlanarTarget& target, const Pose& truth, const Vector6d& truth_q, const EstimatorOptions& estimator,
            BudgetSource row, NoiseModel model, TrialNoise& noise, Vector6d* error) {
   const ErrorSources& e = d.errors;
   StatusOr<std::vector<Eigen::Vector2d>> pixels = Status::Error("");
   if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
-    PlanarTarget observed_target = d.target;
+    PlanarTarget observed_target = target;
     for (auto& p : observed_target.points_mm) {
       p(0) += noise.Draw(model, e.target_points_mm);
       p(1) += noise.Draw(model, e.target_points_mm);
     }
     pixels = ProjectTarget(d.camera, truth, observed_target);
   } else {
-    pixels = ProjectTarget(d.camera, truth, d.target);
+    pixels = ProjectTarget(d.camera, truth, target);
   }
   if (!pixels.ok()) return false;
   const Eigen::Vector2d center(d.camera.cx_px, d.camera.cy_px);
@@ -156,7 +72,7 @@ bool Trial(const SystemDesign& d, const Pose& truth, const Vector6d& truth_q, co
     model_camera.fx_px *= 1.0 + e.focal_length_percent / 100.0;
     model_camera.fy_px *= 1.0 + e.focal_length_percent / 100.0;
   }
-  StatusOr<PoseEstimate> estimate = EstimatePose(model_camera, d.target, *pixels, estimator);
+  StatusOr<PoseEstimate> estimate = EstimatePose(model_camera, target, *pixels, estimator);
   if (!estimate.ok()) return false;
   *error = estimate->Quantities() - truth_q;
   for (int q = 0; q < 3; ++q) (*error)(q) = WrapAngle((*error)(q));
@@ -215,6 +131,7 @@ struct RowTrials {
   Vector6d truth_q;
   EstimatorOptions estimator;
   BudgetSource source = BudgetSource::kTotal;
+  size_t target = 0;  // the attitude's: its points seen (RunTrials' `targets`)
   uint64_t seed = 0;
   long long first = 0;  // the row's first trial in the run's sequence
 };
@@ -236,25 +153,33 @@ struct RunningMoments {
 namespace {
 
 // Every row with its prediction, and where its trials start in the one sequence of all trials.
+// `targets` gets each attitude's target of the points seen there.
 Status PlanRows(const SystemDesign& design, const SimulateOptions& options, const std::vector<BudgetSource>& sources,
-                std::vector<SimulationRow>* rows, std::vector<RowTrials>* row_trials, long long* total_trials) {
+                std::vector<SimulationRow>* rows, std::vector<RowTrials>* row_trials, std::vector<PlanarTarget>* targets,
+                long long* total_trials) {
   for (size_t a = 0; a < design.attitudes.size(); ++a) {
+    const std::string context = "attitude " + std::to_string(a + 1) + " of the design";
     const Pose truth = Pose::FromAttitude(design.attitudes[a], design.translation_mm);
+    StatusOr<VisibleTarget> visible = DesignVisibleTarget(design, a);
+    if (!visible.ok()) return visible.status().WithContext(context);
+    // The target estimated against is the same in every trial: its geometry is checked once.
+    if (Status s = CheckTargetGeometry(visible->target); !s.ok()) return s.WithContext(context + ": target");
+    targets->push_back(visible->target);
     Vector6d truth_q;
     truth_q << AttitudeFromRotation(truth.rotation).Vector(), truth.translation_mm;
     for (Estimator estimator : design.estimators) {
       EstimatorOptions estimator_options = EstimatorOptionsFor(estimator);
       estimator_options.closed_form.target_checked = true;
       StatusOr<Budget> budget =
-          ComputeBudget(estimator, design.camera, design.target, truth, design.errors);
-      if (!budget.ok()) {
-        return budget.status().WithContext("attitude " + std::to_string(a + 1) + " of the design");
-      }
+          ComputeBudget(estimator, design.camera, visible->target, truth, design.errors);
+      if (!budget.ok()) return budget.status().WithContext(context);
       for (const BudgetSource source : sources) {
         const int s = static_cast<int>(source);  // the stream id: stable whatever the list
         SimulationRow row;
         row.estimator = estimator;
-        row.n_points = design.target.size();
+        row.n_points = visible->target.size();
+        row.point_ids = visible->point_ids;
+        row.target_points = design.target.size();
         row.attitude = design.attitudes[a];
         row.source = source;
         row.predicted = budget->term(source).first_order;
@@ -262,7 +187,7 @@ Status PlanRows(const SystemDesign& design, const SimulateOptions& options, cons
         row.trials = TrialCount(source, options);
         rows->push_back(row);
         const uint64_t row_seed = SplitMix(SplitMix(SplitMix(options.seed) ^ a) ^ (s + 16));
-        row_trials->push_back({truth, truth_q, estimator_options, source, row_seed, *total_trials});
+        row_trials->push_back({truth, truth_q, estimator_options, source, a, row_seed, *total_trials});
         *total_trials += row.trials;
       }
     }
@@ -272,7 +197,7 @@ Status PlanRows(const SystemDesign& design, const SimulateOptions& options, cons
 
 // All trials of all rows; failures and maxima into the rows, the moments into *moments.
 void RunTrials(const SystemDesign& design, const SimulateOptions& options, const std::vector<RowTrials>& row_trials,
-               long long total_trials, std::vector<SimulationRow>* rows, std::vector<RunningMoments>* moments) {
+               const std::vector<PlanarTarget>& targets, long long total_trials, std::vector<SimulationRow>* rows, std::vector<RunningMoments>* moments) {
   // In chunks of a fixed size, each run on the threads and reduced in trial order: bounded
   // memory, and the same numbers whatever the thread count.
   constexpr long long kChunk = 65536;
@@ -290,13 +215,13 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
     char* const ok_out = ok.data();
     internal::ParallelFor(
         size, options.threads,
-        [design, row_trials, model, chunk, error_out, ok_out](int i) {
+        [design, targets, row_trials, model, chunk, error_out, ok_out](int i) {
           const long long trial = chunk + i;
           const auto next_row = std::upper_bound(row_trials.begin(), row_trials.end(), trial,
                                                  [](long long t, const RowTrials& r) { return t < r.first; });
           const RowTrials& r = *(next_row - 1);
           TrialNoise noise(r.seed ^ SplitMix(static_cast<uint64_t>(trial - r.first)));
-          ok_out[i] = Trial(design, r.truth, r.truth_q, r.estimator, r.source, model, noise, &error_out[i]);
+          ok_out[i] = Trial(design, targets[r.target], r.truth, r.truth_q, r.estimator, r.source, model, noise, &error_out[i]);
         },
         [&](int done, int) {
           if (options.progress) options.progress(chunk + done, total_trials);
@@ -339,17 +264,16 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
                BudgetSource::kPrincipalPoint, BudgetSource::kFocalLength,
                BudgetSource::kTargetPoints,   BudgetSource::kTotal};
   }
-  // The target estimated against is the same in every trial: its geometry is checked once.
-  if (Status s = CheckTargetGeometry(design.target); !s.ok()) return s.WithContext("target");
   // Every row and its prediction first; then all trials of all rows as one sequence, so that the
   // threads start once per chunk of that sequence, not once per row (a thread's start and its
   // cold caches cost a tenth of a row of 2000 closed-form trials on two threads).
   std::vector<SimulationRow> rows;
   std::vector<RowTrials> row_trials;
+  std::vector<PlanarTarget> targets;
   long long total_trials = 0;
-  if (Status s = PlanRows(design, options, sources, &rows, &row_trials, &total_trials); !s.ok()) return s;
+  if (Status s = PlanRows(design, options, sources, &rows, &row_trials, &targets, &total_trials); !s.ok()) return s;
   std::vector<RunningMoments> moments(rows.size());
-  RunTrials(design, options, row_trials, total_trials, &rows, &moments);
+  RunTrials(design, options, row_trials, targets, total_trials, &rows, &moments);
   for (size_t r = 0; r < rows.size(); ++r) {
     if (moments[r].count == 0) continue;
     rows[r].mean = moments[r].mean;

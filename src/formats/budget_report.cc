@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "p4pcal/analysis/visibility.h"
 #include "p4pcal/base/io.h"
 
 namespace p4pcal {
@@ -63,6 +64,10 @@ std::string BudgetYaml(const std::vector<Budget>& budgets) {
     out << YAML::BeginMap;
     out << YAML::Key << "estimator" << YAML::Value << EstimatorName(budget.estimator);
     out << YAML::Key << "n_points" << YAML::Value << budget.n_points;
+    if (budget.n_points < budget.target_points) {
+      out << YAML::Key << "target_points" << YAML::Value << budget.target_points;
+      out << YAML::Key << "point_ids" << YAML::Value << FormatPointIds(budget.point_ids);
+    }
     out << YAML::Key << "attitude_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
         << std::stod(AngleDeg(a.azimuth_rad)) << std::stod(AngleDeg(a.pitch_rad)) << std::stod(AngleDeg(a.roll_rad))
         << YAML::EndSeq;
@@ -88,11 +93,11 @@ std::string BudgetYaml(const std::vector<Budget>& budgets) {
 }
 
 std::string BudgetTable(const std::vector<Budget>& budgets) {
-  // Group by (estimator, n_points) in order of first appearance.
+  // Group by (estimator, points seen) in order of first appearance.
   std::vector<std::vector<const Budget*>> groups;
-  std::map<std::pair<int, int>, size_t> index;
+  std::map<std::pair<int, std::vector<int>>, size_t> index;
   for (const Budget& b : budgets) {
-    const auto key = std::make_pair(static_cast<int>(b.estimator), b.n_points);
+    const auto key = std::make_pair(static_cast<int>(b.estimator), b.point_ids);
     auto [it, inserted] = index.emplace(key, groups.size());
     if (inserted) groups.emplace_back();
     groups[it->second].push_back(&b);
@@ -102,8 +107,11 @@ std::string BudgetTable(const std::vector<Budget>& budgets) {
     const Budget& first = *group.front();
     for (int q = 0; q < 6; ++q) {
       const int decimals = IsAngle(q) ? 5 : 4;
-      out << EstimatorName(first.estimator) << ", " << first.n_points << " points: error in "
-          << kQuantityNames[q] << " (" << Unit(q) << ")\n";
+      out << EstimatorName(first.estimator) << ", " << first.n_points << " points";
+      if (first.n_points < first.target_points) {
+        out << " of " << first.target_points << " seen (ids " << FormatPointIds(first.point_ids) << ")";
+      }
+      out << ": error in " << kQuantityNames[q] << " (" << Unit(q) << ")\n";
       const char* angle_rows[3] = {"A_Z (deg)", "A_X (deg)", "A_Y (deg)"};
       for (int r = 0; r < 3; ++r) {
         char label[32];

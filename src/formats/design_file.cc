@@ -42,6 +42,17 @@ Status ParseNominal(const Reader& r, const YAML::Node& node, SystemDesign* desig
   return Status::Ok();
 }
 
+// `visibility: SPEC` (visibility.h), default all.
+Status ParseVisibility(const Reader& r, const YAML::Node& node, const PlanarTarget& target, Visibility* visibility) {
+  if (!node.IsDefined()) return Status::Ok();
+  if (!node.IsScalar()) return r.Error("visibility", "must be all, in_image, in_image:MARGIN_PX or points:IDS");
+  StatusOr<Visibility> parsed = Visibility::Parse(node.Scalar());
+  if (!parsed.ok()) return r.Error("visibility", parsed.status().message());
+  if (Status s = parsed->Validate(target); !s.ok()) return r.Error("visibility", s.message());
+  *visibility = std::move(*parsed);
+  return Status::Ok();
+}
+
 Status ParseErrors(const Reader& r, const YAML::Node& node, ErrorSources* errors) {
   if (!node.IsDefined()) return Status::Ok();  // every source defaults to zero
   if (Status s = r.CheckMap(node, "errors",
@@ -123,7 +134,7 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
     if (!document.ok()) return document.status();
     const YAML::Node root = *document;
     if (Status s = r.CheckMap(root, "",
-                              {"description", "camera", "target", "nominal", "errors", "estimators",
+                              {"description", "camera", "target", "nominal", "visibility", "errors", "estimators",
                                "alternative_targets"});
         !s.ok()) {
       return s;
@@ -136,6 +147,7 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
     if (Status s = design.camera.Validate(); !s.ok()) return r.Error("camera", s.message());
     if (Status s = ParseTarget(r, root["target"], &design.target); !s.ok()) return s;
     if (Status s = ParseNominal(r, root["nominal"], &design); !s.ok()) return s;
+    if (Status s = ParseVisibility(r, root["visibility"], design.target, &design.visibility); !s.ok()) return s;
     if (Status s = ParseErrors(r, root["errors"], &design.errors); !s.ok()) return s;
     if (Status s = ParseEstimators(r, root["estimators"], &design.estimators); !s.ok()) return s;
     if (Status s = ParseAlternativeTargets(r, root["alternative_targets"], design.target.size(),

@@ -80,6 +80,10 @@ struct BudgetTerm {
 struct Budget {
   Estimator estimator = Estimator::kPaper;
   int n_points = 0;
+  // The points the budget is of, ids of the design's target of `target_points` points (a design's
+  // visibility may leave some unseen: visibility.h).
+  std::vector<int> point_ids;
+  int target_points = 0;
   Attitude nominal_attitude;
   Eigen::Vector3d nominal_translation_mm = Eigen::Vector3d::Zero();
   // One per BudgetSource in enum order, total last; kTargetPointsSeed only for kRefined.

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "p4pcal/analysis/budget.h"
+#include "p4pcal/analysis/visibility.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
@@ -31,13 +32,17 @@ struct SystemDesign {
   PlanarTarget target;
   Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
   std::vector<Attitude> attitudes;
+  Visibility visibility;  // which target points each nominal pose sees; default all
   ErrorSources errors;
   std::vector<Estimator> estimators;
   std::vector<TargetVariant> alternative_targets;  // optional; for `p4pcal compare-targets`
 };
 
-// The budget (budget.h) of each of the design's estimators at each nominal attitude, estimators
-// outer. An error names the attitude ("attitude 3 of 4 (refined): ...").
+// The target points the design's camera sees at nominal attitude `index` (its visibility).
+StatusOr<VisibleTarget> DesignVisibleTarget(const SystemDesign& design, size_t index);
+
+// The budget (budget.h) of each of the design's estimators at each nominal attitude, of the points
+// seen there, estimators outer. An error names the attitude ("attitude 3 of 4 (refined): ...").
 StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design);
 
 }  // namespace p4pcal

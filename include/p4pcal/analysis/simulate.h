@@ -46,6 +46,8 @@ struct SimulateOptions {
 struct SimulationRow {
   Estimator estimator = Estimator::kPaper;
   int n_points = 0;
+  std::vector<int> point_ids;  // the points seen (the design's visibility), of target_points
+  int target_points = 0;
   Attitude attitude;
   BudgetSource source = BudgetSource::kTotal;  // kTotal: all sources together
   int trials = 0;
