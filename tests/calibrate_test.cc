@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <string>
 #include <thread>
@@ -384,6 +385,48 @@ TEST(Calibrate, OutlierRejectionDropsGrossErrors) {
   const Calibration polluted = Calibrate(board, 1280, 960, dirty).value();
   EXPECT_GT(polluted.rms_px, 1.2 * c.rms_px);
   EXPECT_LT(c.rms_px, 0.5);
+}
+
+// A view no start can pose (issue 19): its points are the board's image through the plane of a
+// camera that looks along the board (turned 70 deg, 100 mm from it), those imaging inside the
+// image kept, so that some lie behind the camera: every pose that reproduces them puts a point
+// behind it. The calibration failed to start ("degenerate set of views"); now the view is not
+// used, its listing says why, and the rest calibrate to what they give without it (the same
+// data: the same minimum, within a thousandth of a sigma).
+TEST(Calibrate, AViewWithoutAStartPoseIsDroppedNamingWhy) {
+  const Intrinsics camera = SyntheticCamera();
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25, /*centered=*/false).value();  // X 0..200 mm
+  std::mt19937_64 rng = testing::MakeRng("CalibrateNoStartPose");
+  Scene scene{camera, board, RandomViews(camera, board, 8, 40, 300, 700, rng)};
+  const std::vector<CalibrationView> good = NoisyViews(scene, 0.2, rng);
+  std::vector<CalibrationView> views = good;
+  CalibrationView through{"through_the_plane", {}, {}, "ok", ""};
+  const Pose along = Pose::FromAttitude(Attitude::FromDegrees(0, 0, 70), Eigen::Vector3d(-30, -60, 100));
+  int behind = 0, in_front = 0;
+  for (const Eigen::Vector2d& xy : board.points_mm) {
+    const Eigen::Vector3d x = along.Apply(Eigen::Vector3d(xy(0), xy(1), 0));
+    Eigen::Vector2d p = PixelFromNormalized(camera, x.head<2>() / x(2));
+    if (p(0) > 0 && p(1) > 0 && p(0) < camera.width_px - 1 && p(1) < camera.height_px - 1) {
+      ++(x(2) < 0 ? behind : in_front);
+    } else {
+      p.setConstant(std::numeric_limits<double>::quiet_NaN());  // not seen
+    }
+    through.pixels_px.push_back(p);
+  }
+  ASSERT_GE(behind, 4);
+  ASSERT_GE(in_front, 4);
+  views.push_back(through);
+  const StatusOr<Calibration> c = Calibrate(board, camera.width_px, camera.height_px, views);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  ASSERT_EQ(c->views.size(), views.size());
+  EXPECT_FALSE(c->views.back().used);
+  EXPECT_EQ(c->views.back().status, "not_used");
+  EXPECT_NE(c->views.back().message.find("no start pose"), std::string::npos) << c->views.back().message;
+  const Calibration reference = Calibrate(board, camera.width_px, camera.height_px, good).value();
+  const IntrinsicParameters a = c->camera.Parameters(), b = reference.camera.Parameters();
+  const Eigen::VectorXd sd = reference.StdDev();
+  for (int i = 0; i < 9; ++i) EXPECT_LT(std::abs(a[i] - b[i]), 1e-3 * sd(i)) << IntrinsicParameterName(i);
+  EXPECT_EQ(c->n_points, reference.n_points);
 }
 
 // A bowed board (mrcal's model, 1.5 mm and -0.8 mm): the fit recovers it within 3 sigma and

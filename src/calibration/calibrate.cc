@@ -210,7 +210,11 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
   const int usable = static_cast<int>(problem.points.size());
   if (usable < 3) return TooFewViews(result.views, usable, views.size());
   problem.poses.resize(usable);
-  if (Status s = ChooseStart(options, homographies, width_px, height_px, &problem, &result.start); !s.ok()) return s;
+  if (Status s = ChooseStart(options, homographies, width_px, height_px, &problem, &result.start, &result.views);
+      !s.ok()) {
+    return s;
+  }
+  if (problem.points.size() < 3) return TooFewViews(result.views, static_cast<int>(problem.points.size()), views.size());
   if (Status s = SolveFromStart(options, &problem, &result); !s.ok()) return s;
   result.solve_seconds = seconds(started);
   const Clock::time_point uncertainty_started = Clock::now();

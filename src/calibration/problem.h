@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -121,9 +122,21 @@ void FillCovariance(const Problem& problem, const Normal& normal, double s2, Cal
 // start.cc:
 // Homography target (X, Y) -> pixel of one view, or empty when the points are degenerate.
 Eigen::Matrix3d Homography(const ViewPoints& p);
-double StartPoses(const Intrinsics& camera, Problem* problem);
+// How the closed-form start poses at a camera reproject: the RMS over the views with a pose, the
+// views without one (neither the closed form nor IPPE puts their points in front of the camera),
+// and the score that ranks starts: the RMS over the best three quarters of the views (infinite if
+// one of those has no pose), so that one mislabelled view cannot choose the start (an absurd focal
+// length that poses it beside one that does not).
+struct StartFit {
+  double rms_px = std::numeric_limits<double>::infinity();
+  std::vector<int> without_pose;  // problem view indices
+  double score = std::numeric_limits<double>::infinity();
+};
+StartFit StartPoses(const Intrinsics& camera, Problem* problem);
+// The start (calibrate.h): Zhang's, a focal-length search or the given intrinsics, whichever
+// poses reproject best; views without a start pose at it are dropped, `listed` saying why.
 Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
-                   int height_px, Problem* problem, std::string* start_name);
+                   int height_px, Problem* problem, std::string* start_name, std::vector<CalibratedView>* listed);
 
 // projection_uncertainty.cc:
 ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const Normal& normal,

@@ -134,7 +134,7 @@ Start FocalSearch(const Problem& problem, int width_px, int height_px) {
     candidate.intrinsics[2] = cx;
     candidate.intrinsics[3] = cy;
     candidate.aspect = 1.0;
-    return StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    return StartPoses(candidate.Camera(width_px, height_px), &candidate).score;
   };
   constexpr int kSteps = 48;
   const double lo = std::log(0.2 * size), hi = std::log(5.0 * size), step = (hi - lo) / (kSteps - 1);
@@ -196,11 +196,16 @@ std::optional<Pose> IppePose(const Intrinsics& camera, const ViewPoints& p) {
 
 }  // namespace
 
-// Each view's pose by the closed form at `camera` (IPPE where it has none), and the RMS
-// reprojection error of them all (infinite when a view has no pose).
-double StartPoses(const Intrinsics& camera, Problem* problem) {
-  double ssr = 0;
-  int n = 0;
+// Each view's pose by the closed form at `camera` (IPPE where it has none), and how well they
+// reproject.
+StartFit StartPoses(const Intrinsics& camera, Problem* problem) {
+  StartFit fit;
+  struct ViewFit {
+    double ssr = std::numeric_limits<double>::infinity();
+    int n = 0;
+    double Rms() const { return n > 0 ? std::sqrt(ssr / n) : ssr; }
+  };
+  std::vector<ViewFit> views(problem->points.size());
   for (size_t v = 0; v < problem->points.size(); ++v) {
     const ViewPoints& p = problem->points[v];
     PlanarTarget sub;
@@ -209,27 +214,68 @@ double StartPoses(const Intrinsics& camera, Problem* problem) {
     // The start `pose` uses: the one pose entry point with the closed form (estimator.h).
     StatusOr<PoseEstimate> s = EstimatePose(camera, sub, p.pixels_px, EstimatorOptionsFor(Estimator::kClosedForm));
     const std::optional<Pose> pose = s.ok() ? std::optional<Pose>(s->camera_from_target) : IppePose(camera, p);
-    if (!pose) return std::numeric_limits<double>::infinity();
+    StatusOr<std::vector<Eigen::Vector2d>> projected =
+        pose ? ProjectTarget(camera, *pose, sub) : StatusOr<std::vector<Eigen::Vector2d>>(Status::Error(""));
+    if (!projected.ok()) {
+      fit.without_pose.push_back(static_cast<int>(v));
+      continue;
+    }
     problem->poses[v] = internal::PoseParameters(*pose);
-    StatusOr<std::vector<Eigen::Vector2d>> projected = ProjectTarget(camera, *pose, sub);
-    if (!projected.ok()) return std::numeric_limits<double>::infinity();
-    for (int i = 0; i < p.size(); ++i) ssr += ((*projected)[i] - p.pixels_px[i]).squaredNorm();
-    n += p.size();
+    views[v] = {0.0, p.size()};
+    for (int i = 0; i < p.size(); ++i) views[v].ssr += ((*projected)[i] - p.pixels_px[i]).squaredNorm();
   }
-  return std::sqrt(ssr / std::max(n, 1));
+  auto rms = [](const std::vector<ViewFit>& list) {
+    double ssr = 0;
+    int n = 0;
+    for (const ViewFit& f : list) {
+      if (!std::isfinite(f.ssr)) return std::numeric_limits<double>::infinity();
+      ssr += f.ssr;
+      n += f.n;
+    }
+    return std::sqrt(ssr / std::max(n, 1));
+  };
+  std::vector<ViewFit> posed;
+  for (const ViewFit& f : views) {
+    if (std::isfinite(f.ssr)) posed.push_back(f);
+  }
+  if (!posed.empty()) fit.rms_px = rms(posed);
+  std::sort(views.begin(), views.end(), [](const ViewFit& a, const ViewFit& b) { return a.Rms() < b.Rms(); });
+  views.resize(views.size() - views.size() / 4);
+  fit.score = rms(views);
+  return fit;
 }
+
+namespace {
+
+// Drops the problem's views without a start pose; their listing says why.
+void DropViewsWithoutPose(const std::vector<int>& without_pose, const Intrinsics& camera, Problem* problem,
+                          std::vector<CalibratedView>* listed) {
+  for (auto v = without_pose.rbegin(); v != without_pose.rend(); ++v) {
+    CalibratedView& view = (*listed)[problem->view[*v]];
+    view.used = false;
+    view.status = "not_used";
+    view.message = "no start pose: at the start intrinsics (fx " + FormatNumber(camera.fx_px, 6) + ", fy " +
+                   FormatNumber(camera.fy_px, 6) + " px) neither the closed form nor IPPE puts the points in front "
+                   "of the camera (points mislabelled, or a view the other views' start cannot explain)";
+    problem->points.erase(problem->points.begin() + *v);
+    problem->poses.erase(problem->poses.begin() + *v);
+    problem->view.erase(problem->view.begin() + *v);
+  }
+}
+
+}  // namespace
 
 // The start: Zhang with the principal point free and at the centre, and the focal-length search
 // (the one whose poses reproject best is kept), or the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
 Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
-                   int height_px, Problem* problem, std::string* start_name) {
+                   int height_px, Problem* problem, std::string* start_name, std::vector<CalibratedView>* listed) {
   const int model_size = static_cast<int>(ModelParameters(options.model).size());
   const double cx0 = (width_px - 1) / 2.0, cy0 = (height_px - 1) / 2.0;
   std::vector<std::pair<std::string, Start>> starts;
   if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
   starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
   starts.emplace_back("focal_search", FocalSearch(*problem, width_px, height_px));
-  double best_rms = std::numeric_limits<double>::infinity();
+  StartFit best_fit;
   Problem best = *problem;
   if (options.initial) {
     starts.clear();
@@ -247,7 +293,7 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
       }
     }
     candidate.aspect = p[1] / p[0];
-    best_rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    best_fit = StartPoses(candidate.Camera(width_px, height_px), &candidate);
     best = std::move(candidate);
     *start_name = "given";
   }
@@ -263,19 +309,20 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
     candidate.intrinsics[2] = start.cx;
     candidate.intrinsics[3] = start.cy;
     candidate.aspect = start.fy / start.fx;
-    const double rms = StartPoses(candidate.Camera(width_px, height_px), &candidate);
-    if (rms < best_rms) {
-      best_rms = rms;
+    const StartFit fit = StartPoses(candidate.Camera(width_px, height_px), &candidate);
+    if (fit.score < best_fit.score) {
+      best_fit = fit;
       best = std::move(candidate);
       *start_name = name;
     }
   }
-  if (!std::isfinite(best_rms)) {
+  if (!std::isfinite(best_fit.rms_px)) {
     return Status::Error(std::string(kUndeterminedViews) +
                          ": the views do not determine the focal length fx, fy (no start: every view parallel to the "
                          "image plane?): tilt the board 20-50 deg about both axes in several views");
   }
   *problem = std::move(best);
+  DropViewsWithoutPose(best_fit.without_pose, problem->Camera(width_px, height_px), problem, listed);
   return Status::Ok();
 }
 
