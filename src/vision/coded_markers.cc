@@ -248,47 +248,94 @@ int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vect
   return added;
 }
 
-// Markers of the board as OpenCV's detector finds them, or the duplicated id when one is found
-// twice among the markers that agree with the board (two boards in view).
-int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes, BoardMarkers* b) {
+// The board's markers as OpenCV's detector finds them with adaptive-threshold windows of
+// `window_min`..`window_max` px (step 10), added to *b where it has none (`added` lists them).
+// Returns a marker found twice, or -1: twice in one pass, or in this pass at least half its side
+// away from where an earlier one found it (two boards in view).
+int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes, int window_min,
+                       int window_max, BoardMarkers* b, std::vector<int>* added) {
   cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
   params->markerBorderBits = t.marker_border_bits;
   params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+  params->adaptiveThreshWinSizeMin = window_min;
+  params->adaptiveThreshWinSizeMax = window_max;
   std::vector<std::vector<cv::Point2f>> corners, rejected;
   std::vector<int> ids;
   cv::aruco::detectMarkers(search, codes.dictionary, corners, ids, params, rejected);
   const int n = static_cast<int>(t.markers.size());
-  b->found.assign(n, false);
-  b->predicted.assign(n, false);
-  b->quads.assign(n, Quad{});
-  b->refined.assign(n, {false, false, false, false});
   std::vector<int> seen(n, 0);
   for (size_t k = 0; k < ids.size(); ++k) {
-    if (ids[k] < 0 || ids[k] >= n || corners[k].size() != 4) continue;  // markers ids 0..n-1 (coded_target.h)
-    if (seen[ids[k]]++ > 0) continue;
-    b->found[ids[k]] = true;
-    for (int c = 0; c < 4; ++c) b->quads[ids[k]][c] = corners[k][c];
-  }
-  for (int m = 0; m < n; ++m) {
-    if (seen[m] > 1) return m;
+    const int m = ids[k];
+    if (m < 0 || m >= n || corners[k].size() != 4) continue;  // markers ids 0..n-1 (coded_target.h)
+    if (seen[m]++ > 0) return m;
+    Quad q;
+    for (int c = 0; c < 4; ++c) q[c] = corners[k][c];
+    if (b->found[m]) {
+      const double side = cv::norm(b->quads[m][1] - b->quads[m][0]);
+      if (cv::norm(Centre(q) - Centre(b->quads[m])) > 0.5 * side) return m;
+      continue;
+    }
+    b->found[m] = true;
+    b->quads[m] = q;
+    added->push_back(m);
   }
   return -1;
 }
 
+// Whether a marker the board's markers put inside the image (the homography of all those found)
+// is not found: occluded, or missed by the detector.
+bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const BoardMarkers& b) {
+  std::vector<int> found;
+  for (size_t m = 0; m < t.markers.size(); ++m) {
+    if (b.found[m]) found.push_back(static_cast<int>(m));
+  }
+  cv::Matx33d h;
+  if (found.size() < 2 || !FitMarkers(t, b, found, &h)) return true;  // nothing to predict from
+  for (size_t m = 0; m < t.markers.size(); ++m) {
+    if (b.found[m]) continue;
+    bool inside = true;
+    for (const Eigen::Vector2d& corner : t.markers[m].corners_mm) {
+      const cv::Point2f p = Apply(h, ToCv(corner));
+      inside = inside && p.x >= 0 && p.y >= 0 && p.x <= search.cols - 1 && p.y <= search.rows - 1;
+    }
+    if (inside) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
+// OpenCV's detector with its smallest adaptive-threshold window first (3 px: a local edge
+// detector that on the real sets finds every marker the default's three windows find, in a third
+// of the time); its markers refined, checked and the missing ones predicted; then, only where a
+// marker the board puts inside the image is still missing, the default's other windows (13 and
+// 23 px), and the same steps for what they add.
 BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes,
                               const DetectOptions& options) {
+  const int n = static_cast<int>(t.markers.size());
   BoardMarkers b;
-  b.duplicate = DetectBoardMarkers(search, t, codes, &b);
-  if (b.duplicate >= 0) return b;
+  b.found.assign(n, false);
+  b.predicted.assign(n, false);
+  b.quads.assign(n, Quad{});
+  b.refined.assign(n, {false, false, false, false});
   const double fraction = QuadWindowFraction(t, codes);
-  for (size_t m = 0; m < t.markers.size(); ++m) {
-    if (b.found[m]) b.quads[m] = RefineQuad(search, b.quads[m], fraction, options, &b.refined[m]);
-  }
   const std::vector<std::vector<int>> near = Neighbours(t);
-  b.dropped = KeepConsistent(t, near, &b);
-  b.predicted_count = PredictMissing(search, t, near, codes, options, &b);
+  std::vector<bool> dropped(n, false);
+  for (const auto& [window_min, window_max] : {std::pair{3, 3}, std::pair{13, 23}}) {
+    if (window_min > 3 && !MarkerMissingInView(search, t, b)) break;
+    std::vector<int> added;
+    b.duplicate = DetectBoardMarkers(search, t, codes, window_min, window_max, &b, &added);
+    if (b.duplicate >= 0) return b;
+    for (int m : added) b.quads[m] = RefineQuad(search, b.quads[m], fraction, options, &b.refined[m]);
+    const std::vector<bool> before = b.found;
+    KeepConsistent(t, near, &b);
+    for (int m = 0; m < n; ++m) dropped[m] = dropped[m] || (before[m] && !b.found[m]);
+    PredictMissing(search, t, near, codes, options, &b);
+  }
+  for (int m = 0; m < n; ++m) {
+    b.dropped += dropped[m] && !b.found[m];
+    b.predicted_count += b.predicted[m] && b.found[m];
+  }
   return b;
 }
 
