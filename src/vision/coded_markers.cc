@@ -38,21 +38,26 @@ Eigen::Matrix3d Normalisation(const std::vector<cv::Point2f>& p) {
 bool FitHomography(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to, cv::Matx33d* h) {
   if (from.size() < 4 || from.size() != to.size()) return false;
   const Eigen::Matrix3d tf = Normalisation(from), tt = Normalisation(to);
-  Eigen::Matrix<double, 9, 9> ata = Eigen::Matrix<double, 9, 9>::Zero();
+  // In Hartley's coordinates the centroid of `from` is the origin, which the homography takes to
+  // a finite point: h33 != 0, so h33 = 1 and the other eight are the linear least squares
+  // solution (8 x 8 normal equations, a fifth of the 9 x 9 eigen-decomposition's cost).
+  Eigen::Matrix<double, 8, 8> ata = Eigen::Matrix<double, 8, 8>::Zero();
+  Eigen::Matrix<double, 8, 1> atb = Eigen::Matrix<double, 8, 1>::Zero();
   for (size_t i = 0; i < from.size(); ++i) {
     const Eigen::Vector3d x = tf * Eigen::Vector3d(from[i].x, from[i].y, 1);
     const Eigen::Vector3d y = tt * Eigen::Vector3d(to[i].x, to[i].y, 1);
-    Eigen::Matrix<double, 2, 9> a;
-    a << 0, 0, 0, -x.transpose(), y(1) * x.transpose(), x.transpose(), 0, 0, 0, -y(0) * x.transpose();
+    Eigen::Matrix<double, 2, 8> a;
+    a << x(0), x(1), 1, 0, 0, 0, -y(0) * x(0), -y(0) * x(1),  //
+        0, 0, 0, x(0), x(1), 1, -y(1) * x(0), -y(1) * x(1);
     ata += a.transpose() * a;
+    atb += a.transpose() * Eigen::Vector2d(y(0), y(1));
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> solver(ata);
-  if (solver.info() != Eigen::Success) return false;
-  // The smallest eigenvalue must be alone: a second near-zero one is a degenerate configuration.
-  if (!(solver.eigenvalues()(1) > 1e-10 * solver.eigenvalues()(8))) return false;
-  const Eigen::Matrix<double, 9, 1> v = solver.eigenvectors().col(0);
+  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(ata);
+  // A degenerate configuration (collinear points, coincident ones) leaves the equations singular.
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-10)) return false;
+  const Eigen::Matrix<double, 8, 1> v = ldlt.solve(atb);
   Eigen::Matrix3d hn;
-  hn << v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7), v(8);
+  hn << v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7), 1.0;
   const Eigen::Matrix3d m = tt.inverse() * hn * tf;
   if (!m.allFinite() || std::abs(m(2, 2)) < 1e-12) return false;
   for (int r = 0; r < 3; ++r) {
