@@ -126,7 +126,7 @@ const std::string kSeedSet = P4PCAL_SOURCE_DIR "/data/seed-square-table4";
 // and a 2-bit border. And chessboards at 4096 x 3072 and 6016 x 4016 (left01 scaled up) against
 // findChessboardCorners (which finds nothing there: opencv 23558).
 struct Coded {
-  cv::Mat charuco, euroc, tum_vi, chess_4096, chess_6016;
+  cv::Mat charuco, euroc, tum_vi, chess_4096, chess_6016, charuco_occluded;
   PlanarTarget charuco_target, aprilgrid, board;
 };
 
@@ -134,6 +134,8 @@ const Coded& GetCoded() {
   static const Coded coded = [] {
     Coded c;
     c.charuco = cv::imread(P4PCAL_SOURCE_DIR "/data/charuco-5x7-tutorial/img_00.jpg", cv::IMREAD_GRAYSCALE);
+    c.charuco_occluded =
+        cv::imread(P4PCAL_SOURCE_DIR "/data/charuco-5x7-tutorial/chocclusion_original.jpg", cv::IMREAD_GRAYSCALE);
     c.euroc = cv::imread(P4PCAL_SOURCE_DIR "/data/aprilgrid-6x6-frames/EuRoC.png", cv::IMREAD_GRAYSCALE);
     c.tum_vi = cv::imread(P4PCAL_SOURCE_DIR "/data/aprilgrid-6x6-frames/TUM_VI.png", cv::IMREAD_GRAYSCALE);
     const cv::Mat left01 = cv::imread(kSet + "/left01.jpg", cv::IMREAD_GRAYSCALE);
@@ -149,12 +151,13 @@ const Coded& GetCoded() {
 
 const cv::Mat& CodedImage(int which) {
   const Coded& c = GetCoded();
-  return which == 0 ? c.charuco : which == 1 ? c.euroc : which == 2 ? c.tum_vi : which == 3 ? c.chess_4096 : c.chess_6016;
+  const cv::Mat* images[] = {&c.charuco, &c.euroc, &c.tum_vi, &c.chess_4096, &c.chess_6016, &c.charuco_occluded};
+  return *images[which];
 }
 
 const PlanarTarget& CodedTarget(int which) {
   const Coded& c = GetCoded();
-  return which == 0 ? c.charuco_target : which <= 2 ? c.aprilgrid : c.board;
+  return which == 0 || which == 5 ? c.charuco_target : which <= 2 ? c.aprilgrid : c.board;
 }
 
 void BM_P4pcalCoded(benchmark::State& state, int which) {
@@ -167,17 +170,17 @@ void BM_P4pcalCoded(benchmark::State& state, int which) {
   for (auto _ : state) benchmark::DoNotOptimize(DetectTarget(CodedImage(which), CodedTarget(which)));
 }
 
-void BM_OpenCvCharuco(benchmark::State& state) {
+void BM_OpenCvCharuco(benchmark::State& state, int which) {
   const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
   const cv::Ptr<cv::aruco::CharucoBoard> board = cv::aruco::CharucoBoard::create(5, 7, 40.f, 20.f, dict);
   size_t points = 0;
   for (auto _ : state) {
     std::vector<std::vector<cv::Point2f>> corners;
     std::vector<int> ids;
-    cv::aruco::detectMarkers(CodedImage(0), dict, corners, ids);
+    cv::aruco::detectMarkers(CodedImage(which), dict, corners, ids);
     std::vector<cv::Point2f> charuco;
     std::vector<int> charuco_ids;
-    if (!ids.empty()) cv::aruco::interpolateCornersCharuco(corners, ids, CodedImage(0), board, charuco, charuco_ids);
+    if (!ids.empty()) cv::aruco::interpolateCornersCharuco(corners, ids, CodedImage(which), board, charuco, charuco_ids);
     points = charuco_ids.size();
     benchmark::DoNotOptimize(charuco.data());
   }
@@ -264,7 +267,11 @@ BENCHMARK(BM_OpenCvCircles)->Name("Detect/circles7x5/opencv_findcirclesgrid")->U
 BENCHMARK_CAPTURE(BM_P4pcal, square, 2)->Name("Detect/seed_square/p4pcal")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OpenCvBlobs)->Name("Detect/seed_square/opencv_blobs")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_P4pcalCoded, charuco, 0)->Name("Detect/charuco/p4pcal")->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_OpenCvCharuco)->Name("Detect/charuco/opencv_aruco_interpolate")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvCharuco, charuco, 0)->Name("Detect/charuco/opencv_aruco_interpolate")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_P4pcalCoded, charuco_occluded, 5)->Name("Detect/charuco_occluded/p4pcal")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_OpenCvCharuco, charuco_occluded, 5)
+    ->Name("Detect/charuco_occluded/opencv_aruco_interpolate")
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_P4pcalCoded, euroc, 1)->Name("Detect/aprilgrid_euroc/p4pcal")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_OpenCvAprilGrid, euroc, 1)->Name("Detect/aprilgrid_euroc/opencv_aruco_2bit")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_P4pcalCoded, tum_vi, 2)->Name("Detect/aprilgrid_tum_vi/p4pcal")->Unit(benchmark::kMillisecond);

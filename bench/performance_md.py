@@ -146,6 +146,8 @@ def main(pose_json, detect_json, calibrate_json, output):
     for key, label, cv_key, cv_what, floor in [
             ("charuco", "ChArUco 5x7, tutorial img_00 (640x480)", "opencv_aruco_interpolate",
              "`detectMarkers` + `interpolateCornersCharuco`", "ratio"),
+            ("charuco_occluded", "ChArUco 5x7, tutorial chocclusion_original (640x480, occluded)",
+             "opencv_aruco_interpolate", "`detectMarkers` + `interpolateCornersCharuco`", "ratio"),
             ("aprilgrid_euroc", "AprilGrid 6x6, EuRoC (752x480)", "opencv_aruco_2bit", "`detectMarkers`, 36h11, 2-bit border", "ratio"),
             ("aprilgrid_tum_vi", "AprilGrid 6x6, TUM-VI 16-bit fisheye (1024x1024)", "opencv_aruco_2bit",
              "`detectMarkers`, 36h11, 2-bit border", "ratio"),
@@ -163,9 +165,13 @@ def main(pose_json, detect_json, calibrate_json, output):
         w(f"| {label} | {fmt(ours)} | {ours_b.get('points', 0):.0f} | {fmt(theirs)} {cv_what} | "
           f"{theirs_b.get('points', 0):.0f} | {ratio:.2f} | {'met' if met else 'NOT met'} |")
     w("")
-    w("p4pcal's coded-target detection is OpenCV's `detectMarkers` (the same call) followed by the checks,")
-    w("the prediction and decoding of missing markers and the sub-pixel corners: its time is OpenCV's plus")
-    w("that work. Chessboards: the search on a reduction to 2^20 px, the corners measured at full resolution.\n")
+    w("p4pcal's coded-target detection runs OpenCV's `detectMarkers` with its smallest threshold window")
+    w("(3 px) alone, then the checks, the prediction and decoding of missing markers and the sub-pixel")
+    w("corners; the default's other windows (13 and 23 px) run only while a marker the board puts inside")
+    w("the image is still missing. A whole board in view costs one window; an occluded one (the second")
+    w("row) all three and that work, so there p4pcal is slower than OpenCV's call while finding as many")
+    w("points or more. Chessboards: the search on a reduction to 2^20 px, the corners measured at full")
+    w("resolution.\n")
 
     w("## Batch pose (detection + pose + covariance, real time)\n")
     w("| set | threads | images/s | against |")

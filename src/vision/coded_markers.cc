@@ -218,7 +218,8 @@ namespace {
 // Missing markers predicted from at least two decoded neighbours and decoded there; repeated
 // while markers are added (each pass reaches further). Returns the number added.
 int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vector<std::vector<int>>& near,
-                   const MarkerCodebook& codes, const DetectOptions& options, BoardMarkers* b) {
+                   const MarkerCodebook& codes, const DetectOptions& options, BoardMarkers* b,
+                   std::vector<bool>* tried) {
   const double fraction = QuadWindowFraction(t, codes);
   int added = 0;
   for (int pass = 0; pass < 4; ++pass) {
@@ -238,6 +239,7 @@ int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vect
         finite = finite && std::isfinite(q[k].x) && std::isfinite(q[k].y) && std::abs(q[k].x) < 1e6 && std::abs(q[k].y) < 1e6;
       }
       if (!finite) continue;  // beyond the horizon of the neighbours' plane
+      tried->at(m) = true;
       std::array<bool, 4> refined{};
       q = RefineQuad(search, q, fraction, options, &refined);
       if (!DecodesAs(search, q, codes, static_cast<int>(m), &q)) continue;
@@ -288,8 +290,11 @@ int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const Marke
 }
 
 // Whether a marker the board's markers put inside the image (the homography of all those found)
-// is not found: occluded, or missed by the detector.
-bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const BoardMarkers& b) {
+// is not found and was not `tried` at its predicted place: missed by the detector, out of the
+// prediction's reach. (One tried and not decoded there is occluded, or unreadable: the detector's
+// other windows would not read it either.)
+bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const BoardMarkers& b,
+                         const std::vector<bool>& tried) {
   std::vector<int> found;
   for (size_t m = 0; m < t.markers.size(); ++m) {
     if (b.found[m]) found.push_back(static_cast<int>(m));
@@ -297,7 +302,7 @@ bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const Boa
   cv::Matx33d h;
   if (found.size() < 2 || !FitMarkers(t, b, found, &h)) return true;  // nothing to predict from
   for (size_t m = 0; m < t.markers.size(); ++m) {
-    if (b.found[m]) continue;
+    if (b.found[m] || tried[m]) continue;
     bool inside = true;
     for (const Eigen::Vector2d& corner : t.markers[m].corners_mm) {
       const cv::Point2f p = Apply(h, ToCv(corner));
@@ -325,9 +330,9 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
   b.refined.assign(n, {false, false, false, false});
   const double fraction = QuadWindowFraction(t, codes);
   const std::vector<std::vector<int>> near = Neighbours(t);
-  std::vector<bool> dropped(n, false);
+  std::vector<bool> dropped(n, false), tried(n, false);
   for (const auto& [window_min, window_max] : {std::pair{3, 3}, std::pair{13, 23}}) {
-    if (window_min > 3 && !MarkerMissingInView(search, t, b)) break;
+    if (window_min > 3 && !MarkerMissingInView(search, t, b, tried)) break;
     std::vector<int> added;
     b.duplicate = DetectBoardMarkers(search, t, codes, window_min, window_max, &b, &added);
     if (b.duplicate >= 0) return b;
@@ -335,7 +340,7 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
     const std::vector<bool> before = b.found;
     KeepConsistent(t, near, &b);
     for (int m = 0; m < n; ++m) dropped[m] = dropped[m] || (before[m] && !b.found[m]);
-    PredictMissing(search, t, near, codes, options, &b);
+    PredictMissing(search, t, near, codes, options, &b, &tried);
   }
   for (int m = 0; m < n; ++m) {
     b.dropped += dropped[m] && !b.found[m];
