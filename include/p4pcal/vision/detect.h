@@ -104,7 +104,9 @@ struct Detection {
 // detection without ids: its pixels as they are).
 std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int n_points);
 
-// Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector; each marker's
+// Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector (its 3 px threshold
+// window; its 13 and 23 px windows too when a marker the found ones put in view is out of the
+// prediction's reach, or fewer than 2 are found); each marker's
 // corners refined (cornerSubPix with a window inside its border and surround, then the
 // intersections of its four edges, each a line through sub-pixel edge points along the side);
 // each marker checked against its decoded neighbours (the homography of each must put the other
