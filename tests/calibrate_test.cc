@@ -168,7 +168,9 @@ TEST(Calibrate, ReportedUncertaintyMatchesMonteCarlo) {
   options.uncertainty_grid_cols = 4;
   options.uncertainty_grid_rows = 3;
   options.uncertainty_range_mm = 700;
-  const int trials = 1000;
+  // 100 under the sanitizers (test_scenes.h): the same paths; the statistics below are the
+  // Release suite's, whose tolerances are derived for 1000.
+  const int trials = testing::kSanitized ? 100 : 1000;
   const std::vector<Calibration> runs = MonteCarlo(scene, trials, 0.3, options, "CalibrateMonteCarlo");
 
   const IntrinsicParameters truth = scene.camera.Parameters();
@@ -214,6 +216,7 @@ TEST(Calibrate, ReportedUncertaintyMatchesMonteCarlo) {
       q_predicted[cell] += c.projection_uncertainty[0].sigma_px[cell];
     }
   }
+  if (testing::kSanitized) return;
   double mean_sigma = 0;
   for (const Calibration& c : runs) mean_sigma += c.sigma_px / trials;
   std::printf("mean estimated pixel sigma %.4f px (0.3 simulated)\n", mean_sigma);

@@ -25,13 +25,9 @@
 namespace p4pcal {
 namespace {
 
-// Under the sanitizers (10-20 times slower) the same paths run on fewer renders; the statistics
-// (the accuracy comparison, the 500 renders) are the Release suite's.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+// Fewer renders under the sanitizers (test_scenes.h): the accuracy comparison and the 500 renders
+// are the Release suite's.
+using testing::kSanitized;
 constexpr int kAccuracyViews = kSanitized ? 4 : 25;
 constexpr int kIdentityRenders = kSanitized ? 30 : 250;  // per target type: 500 in all
 

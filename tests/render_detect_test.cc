@@ -74,7 +74,8 @@ TEST(RenderDetect, CheckerboardCornersWithin005Px) {
   std::uniform_real_distribution<double> u(-1, 1);
   double sum_sq = 0;
   int n = 0;
-  for (int i = 0; i < 25; ++i) {
+  // 5 views under the sanitizers (test_scenes.h), whose threshold is the Release suite's.
+  for (int i = 0; i < (testing::kSanitized ? 5 : 25); ++i) {
     const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(20 * u(rng), 30 * u(rng), 30 * u(rng)),
                                          {30 * u(rng), 20 * u(rng), 550 + 100 * u(rng)});
     const RenderedImage r = RenderTarget(camera, board, pose, Realistic(i)).value();
@@ -87,7 +88,7 @@ TEST(RenderDetect, CheckerboardCornersWithin005Px) {
   }
   const double rms = std::sqrt(sum_sq / n);
   std::printf("checkerboard corner RMS error %.4f px over %d corners\n", rms, n);
-  EXPECT_LE(rms, 0.05);
+  if (!testing::kSanitized) EXPECT_LE(rms, 0.05);
 }
 
 struct CircleResult {
@@ -95,14 +96,18 @@ struct CircleResult {
   int found;
 };
 
+// Ten views each; three under the sanitizers (test_scenes.h: the same paths, the bias model's
+// integration 20 times slower there), whose accuracy thresholds are the Release suite's.
+constexpr int kCircleViews = testing::kSanitized ? 3 : 10;
+
 CircleResult CircleGridError(const PlanarTarget& target, CircleCentre method, const std::string& name) {
   const Intrinsics camera = TestCamera();
   auto rng = testing::MakeRng(name);
   std::uniform_real_distribution<double> u(-1, 1);
   double raw = 0, corrected = 0;
   int n = 0, found = 0;
-  for (int i = 0; i < 10; ++i) {
-    const double tilt = 30 + 20 * i / 9.0;  // 30 to 50 deg
+  for (int i = 0; i < kCircleViews; ++i) {
+    const double tilt = 30 + 20.0 * i / (kCircleViews - 1);  // 30 to 50 deg
     const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(10 * u(rng), (i % 2 ? 1 : -1) * tilt, 10 * u(rng)),
                                          {20 * u(rng), 20 * u(rng), 600});
     const RenderedImage r = RenderTarget(camera, target, pose, Realistic(i)).value();
@@ -130,10 +135,11 @@ TEST(RenderDetect, CircleGridCentresWithBiasCorrection) {
   for (const PlanarTarget& grid : grids) {
     for (CircleCentre method : {CircleCentre::kEllipseFit, CircleCentre::kCentroid}) {
       const CircleResult r = CircleGridError(grid, method, std::string("circles") + TargetTypeName(grid.type));
-      std::printf("%s, %s: %d of 10 views found; centre RMS %.4f px uncorrected, %.4f px corrected\n",
+      std::printf("%s, %s: %d of %d views found; centre RMS %.4f px uncorrected, %.4f px corrected\n",
                   TargetTypeName(grid.type), method == CircleCentre::kCentroid ? "centroid" : "ellipse fit",
-                  r.found, r.raw_rms, r.corrected_rms);
-      EXPECT_GE(r.found, 9);
+                  r.found, kCircleViews, r.raw_rms, r.corrected_rms);
+      EXPECT_GE(r.found, kCircleViews - 1);
+      if (testing::kSanitized) continue;
       EXPECT_LE(r.corrected_rms, 0.03);
       EXPECT_GT(r.raw_rms, r.corrected_rms);
     }
@@ -198,7 +204,8 @@ TEST(RenderDetect, ReportedCovarianceIsHonest) {
   double sum = 0;
   int n = 0;
   std::vector<double> nees;
-  for (int i = 0; i < 120; ++i) {
+  // 12 views under the sanitizers (test_scenes.h): the statistics are the Release suite's.
+  for (int i = 0; i < (testing::kSanitized ? 12 : 120); ++i) {
     const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(25 * u(rng), 25 * u(rng), 25 * u(rng)),
                                           {15 * u(rng), 10 * u(rng), 450 + 60 * u(rng)});
     const RenderedImage r = RenderTarget(camera, board, truth, Realistic(1000 + i)).value();
@@ -216,6 +223,7 @@ TEST(RenderDetect, ReportedCovarianceIsHonest) {
   }
   const double mean = sum / n;
   std::printf("mean 6-DOF normalised squared error %.3f over %d views (6 expected)\n", mean, n);
+  if (testing::kSanitized) return;
   EXPECT_NEAR(mean, 6.0, 0.15 * 6.0);
   // The whole distribution, not only its mean: Kolmogorov-Smirnov against chi-square with 6
   // degrees of freedom, CDF 1 - exp(-x/2) (1 + x/2 + x^2/8). At the 1 % level the critical

@@ -17,6 +17,14 @@
 
 namespace p4pcal::testing {
 
+// Under the sanitizers (10-20 times slower) the render-heavy tests run the same paths on fewer
+// renders; their statistics (accuracy against thresholds) are the Release suite's.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 // A random stream per (test name, index): reproducible and independent of test order.
 inline std::mt19937_64 MakeRng(const std::string& name, uint64_t index = 0) {
   uint64_t seed = 1469598103934665603ull;  // FNV-1a of the name
