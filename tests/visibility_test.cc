@@ -66,6 +66,9 @@ TEST(Visibility, SpecsRoundTripAndBadSpecsAreNamed) {
     EXPECT_FALSE(v.ok()) << spec;
     if (!v.ok()) EXPECT_TRUE(Contains(v.status(), "'")) << v.status().message();
   }
+  std::string many = "points:0-9999";
+  for (int i = 0; i < 1000; ++i) many += ",0-9999";
+  EXPECT_TRUE(Contains(Visibility::Parse(many).status(), "more than 10000 point ids"));
   Visibility twice = Visibility::Parse("points:0-5,3").value();
   EXPECT_TRUE(Contains(twice.Validate(testing::Grid(4, 4, 10)), "point id 3 is given twice"));
   EXPECT_TRUE(Contains(Visibility::Parse("points:16").value().Validate(testing::Grid(4, 4, 10)),

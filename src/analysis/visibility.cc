@@ -68,10 +68,11 @@ StatusOr<std::vector<int>> ParsePointIds(const std::string& text) {
     if (ends.size() > 2 || !ParseId(ends.front(), &first) || !ParseId(ends.back(), &last) || last < first) {
       return Status::Error("'" + field + "' is not a point id or a range FIRST-LAST of ids (0-based, as in '0-11,24')");
     }
+    // Bounded as it grows: "0-9999" a thousand times is not ten million ids.
+    if (static_cast<long long>(ids.size()) + (last - first + 1) > kMaxTargetPoints) {
+      return Status::Error("more than " + std::to_string(kMaxTargetPoints) + " point ids, the most a target has");
+    }
     for (int id = first; id <= last; ++id) ids.push_back(id);
-  }
-  if (static_cast<long long>(ids.size()) > kMaxTargetPoints) {
-    return Status::Error("more than " + std::to_string(kMaxTargetPoints) + " point ids");
   }
   return ids;
 }
