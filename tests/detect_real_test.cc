@@ -49,7 +49,8 @@ bool BareOpenCv(const cv::Mat& gray, const PlanarTarget& target) {
 TEST(DetectReal, NeverFewerViewsThanBareOpenCvOnTheRealSets) {
   const std::pair<const char*, PlanarTarget> sets[] = {
       {"circles-asym-4x11-left", MakeAsymmetricCirclesTarget(4, 11, 20, false).value()},
-      {"opencv-chessboard-9x6-left", MakeCheckerboardTarget(9, 6, 25, false).value()}};
+      {"opencv-chessboard-9x6-left", MakeCheckerboardTarget(9, 6, 25, false).value()},
+      {"fisheye-chessboard-9x6-left", MakeCheckerboardTarget(9, 6, 24.23, false).value()}};
   for (const auto& [set, target] : sets) {
     int ours = 0, bare = 0;
     for (const std::string& f : Images(set)) {
