@@ -11,6 +11,7 @@ configure_file(base/version.cc.in ${PROJECT_BINARY_DIR}/generated/version.cc @ON
 # Status, files, attitude, camera models, targets, poses, the projection core, the thread loop.
 set(P4PCAL_BASE_SOURCES
   base/attitude.cc
+  base/lens_models.cc
   base/camera.cc
   base/io.cc
   base/signals.cc

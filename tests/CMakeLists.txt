@@ -35,7 +35,8 @@ set(P4PCAL_TESTS
   coded_render_test
   calibrate_coded_test
   cli_detect_test
-  visibility_test)
+  visibility_test
+  lens_models_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
