@@ -24,7 +24,6 @@ namespace {
 using internal::SplitMix;
 using internal::TrialNoise;
 
-
 // The sources a row can apply, alone or (kTotal) together.
 bool Applies(BudgetSource row, BudgetSource source) {
   return row == BudgetSource::kTotal || row == source;
@@ -39,9 +38,10 @@ double WrapAngle(double a) {
 }
 
 // One trial: observations of `truth` with the row's errors applied, estimated; the error of
-// the estimate in `error` (q order). The target is copied only when its points are perturbed.
-bool Trial(const SystemDesign& d, const PlanarTarget& target, const Pose& truth, const Vector6d& truth_q, const EstimatorOptions& estimator,
-           BudgetSource row, NoiseModel model, TrialNoise& noise, Vector6d* error) {
+// the estimate in `error` (q order). `target` holds the points seen at the attitude (the
+// design's visibility); it is copied only when its points are perturbed.
+bool Trial(const SystemDesign& d, const PlanarTarget& target, const Pose& truth, const Vector6d& truth_q,
+           const EstimatorOptions& estimator, BudgetSource row, NoiseModel model, TrialNoise& noise, Vector6d* error) {
   const ErrorSources& e = d.errors;
   StatusOr<std::vector<Eigen::Vector2d>> pixels = Status::Error("");
   if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
@@ -197,7 +197,8 @@ Status PlanRows(const SystemDesign& design, const SimulateOptions& options, cons
 
 // All trials of all rows; failures and maxima into the rows, the moments into *moments.
 void RunTrials(const SystemDesign& design, const SimulateOptions& options, const std::vector<RowTrials>& row_trials,
-               const std::vector<PlanarTarget>& targets, long long total_trials, std::vector<SimulationRow>* rows, std::vector<RunningMoments>* moments) {
+               const std::vector<PlanarTarget>& targets, long long total_trials, std::vector<SimulationRow>* rows,
+               std::vector<RunningMoments>* moments) {
   // In chunks of a fixed size, each run on the threads and reduced in trial order: bounded
   // memory, and the same numbers whatever the thread count.
   constexpr long long kChunk = 65536;

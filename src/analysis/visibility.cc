@@ -58,6 +58,20 @@ std::string ImageName(const Intrinsics& camera) {
   return std::to_string(camera.width_px) + "x" + std::to_string(camera.height_px) + " image";
 }
 
+// Why target point `id` is not seen, for an error that names it.
+std::string NotSeen(const Intrinsics& camera, const Pose& camera_from_target, const PlanarTarget& target, int id) {
+  const Eigen::Vector2d& xy = target.points_mm[id];
+  const Eigen::Vector3d x = camera_from_target.Apply(Eigen::Vector3d(xy(0), xy(1), 0.0));
+  std::string where = "is behind the camera";
+  if (x(2) > 0) {
+    const Eigen::Vector2d p = PixelFromNormalized(camera, x.head<2>() / x(2));
+    where = "images at (" + FormatNumber(p(0), 6) + ", " + FormatNumber(p(1), 6) + ") px, outside the " +
+            ImageName(camera) + " or beyond the lens model's range";
+  }
+  return "target point " + std::to_string(id + 1) + " (id " + std::to_string(id) + ") " + where +
+         " (visibility in_image takes only the points seen)";
+}
+
 }  // namespace
 
 StatusOr<std::vector<int>> ParsePointIds(const std::string& text) {
@@ -124,13 +138,17 @@ std::string Visibility::Spec() const {
 }
 
 Status Visibility::Validate(const PlanarTarget& target) const {
-  if (!std::isfinite(margin_px) || margin_px < 0) return Status::Error("the margin must be a non-negative number of px");
+  if (!std::isfinite(margin_px) || margin_px < 0) {
+    return Status::Error("the margin must be a non-negative number of px");
+  }
   return mode == Mode::kPoints ? SubTarget(target, point_ids).status() : Status::Ok();
 }
 
 StatusOr<VisibleTarget> VisibleTargetAt(const Visibility& visibility, const Intrinsics& camera,
                                         const PlanarTarget& target, const Pose& camera_from_target) {
   if (Status s = visibility.Validate(target); !s.ok()) return s.WithContext("visibility");
+  if (Status s = camera.Validate(); !s.ok()) return s.WithContext("camera");
+  if (Status s = camera_from_target.Validate(); !s.ok()) return s.WithContext("pose");
   std::vector<int> candidates = visibility.point_ids;
   std::sort(candidates.begin(), candidates.end());
   if (visibility.mode != Visibility::Mode::kPoints) {
@@ -142,15 +160,7 @@ StatusOr<VisibleTarget> VisibleTargetAt(const Visibility& visibility, const Intr
     if (Seen(camera, camera_from_target, target.points_mm[id], visibility.margin_px)) {
       visible.point_ids.push_back(id);
     } else if (visibility.mode != Visibility::Mode::kInImage) {
-      const Eigen::Vector3d x = camera_from_target.Apply(Eigen::Vector3d(target.points_mm[id](0), target.points_mm[id](1), 0.0));
-      std::string where = "is behind the camera";
-      if (x(2) > 0) {
-        const Eigen::Vector2d p = PixelFromNormalized(camera, x.head<2>() / x(2));
-        where = "images at (" + FormatNumber(p(0), 6) + ", " + FormatNumber(p(1), 6) + ") px, outside the " +
-                ImageName(camera) + " or beyond the lens model's range";
-      }
-      return Status::Error("target point " + std::to_string(id + 1) + " (id " + std::to_string(id) + ") " + where +
-                           " (visibility in_image takes only the points seen)");
+      return Status::Error(NotSeen(camera, camera_from_target, target, id));
     }
   }
   if (visible.point_ids.size() == target.points_mm.size()) {
