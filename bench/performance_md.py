@@ -98,6 +98,21 @@ def main(pose_json, detect_json, calibrate_json, output):
           .replace(",", " "))
     w("")
 
+    lens = [(name, label) for name, label in [("Lens/kb4/p4pcal", "kb4 `ProjectKb4`"),
+                                              ("Lens/kb4/opencv_fisheye_projectPoints", "kb4 `cv::fisheye::projectPoints`"),
+                                              ("Lens/ds/p4pcal", "double sphere `ProjectDs`")] if name in pose]
+    if lens:
+        w("## Fisheye projection per point (`Lens/<model>/...`, ns; 1000 points up to 89 deg off the axis)\n")
+        w("Issue 20's lens core (base/lens_models.h), not yet used by calibrate or pose: the real fisheye")
+        w("set's kb4 intrinsics against OpenCV's projection of the same points, and a double-sphere lens.\n")
+        w("| projection | ns per point | ratio to OpenCV |")
+        w("|---|---|---|")
+        opencv = us(pose["Lens/kb4/opencv_fisheye_projectPoints"]) if "Lens/kb4/opencv_fisheye_projectPoints" in pose else None
+        for name, label in lens:
+            t = us(pose[name])  # us per call of 1000 points: ns per point
+            w(f"| {label} | {t:.1f} | {t / opencv:.2f} |" if opencv else f"| {label} | {t:.1f} | |")
+        w("")
+
     w("## Budget cost against the number of points (`Budget/<estimator>/side:<s>`, ms)\n")
     w("A side x side checkerboard over the seed square's 450 mm (side 2: the seed square itself), one")
     w("attitude; Google Benchmark's O(n) fit gives the cost per point.\n")

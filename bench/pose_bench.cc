@@ -1,6 +1,8 @@
 // Per-call cost of p4pcal's estimators against OpenCV's solvePnP on the same points, and
 // Monte Carlo throughput. Names: Pose/<method>/<target>, target in {square4, grid9x6};
-// Simulate/<estimator>/threads:<T>. Run with --benchmark_format=json for machine output.
+// Simulate/<estimator>/threads:<T>; Lens/<model>/<p4pcal|opencv>: projection of 1000 points off
+// the axis up to 89 deg (cv::fisheye's field) per call. Run with --benchmark_format=json for
+// machine output.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -12,6 +14,7 @@
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/camera.h"
+#include "p4pcal/base/lens_models.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/closed_form.h"
@@ -185,9 +188,61 @@ void Register() {
   }
 }
 
+// 1000 points 0.2-5 m away, up to 89 deg off the axis, and the real fisheye set's kb4 intrinsics
+// (data/fisheye-chessboard-9x6-left/README.md) and a double-sphere lens.
+const std::vector<Eigen::Vector3d>& LensPoints() {
+  static const std::vector<Eigen::Vector3d> points = [] {
+    std::mt19937_64 rng(20);
+    std::uniform_real_distribution<double> theta(0, 89 * kPi / 180), phi(-kPi, kPi), depth(0.2, 5);
+    std::vector<Eigen::Vector3d> p;
+    for (int i = 0; i < 1000; ++i) {
+      const double t = theta(rng), f = phi(rng);
+      p.push_back(depth(rng) * Eigen::Vector3d(std::sin(t) * std::cos(f), std::sin(t) * std::sin(f), std::cos(t)));
+    }
+    return p;
+  }();
+  return points;
+}
+const double kKb4[kKb4Parameters] = {227.438, 226.608, 471.412, 305.757, 0.02538, -0.02553, 0.02230, -0.00797};
+const double kDs[kDsParameters] = {313.2, 313.0, 480.1, 301.7, -0.18, 0.59};
+
+void BM_LensP4pcal(benchmark::State& state, int model) {
+  const std::vector<Eigen::Vector3d>& points = LensPoints();
+  std::vector<Eigen::Vector2d> pixels(points.size());
+  const double max_theta = Kb4MaxTheta(kKb4);
+  for (auto _ : state) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (model == 0) ProjectKb4(kKb4, points[i], max_theta, &pixels[i]);
+      else ProjectDs(kDs, points[i], &pixels[i]);
+    }
+    benchmark::DoNotOptimize(pixels.data());
+  }
+  state.SetItemsProcessed(state.iterations() * points.size());
+}
+
+void BM_LensOpenCvFisheye(benchmark::State& state) {
+  std::vector<cv::Point3d> points;
+  for (const Eigen::Vector3d& p : LensPoints()) points.emplace_back(p(0), p(1), p(2));
+  const cv::Matx33d k(kKb4[0], 0, kKb4[2], 0, kKb4[1], kKb4[3], 0, 0, 1);
+  const cv::Vec4d d(kKb4[4], kKb4[5], kKb4[6], kKb4[7]);
+  std::vector<cv::Point2d> pixels;
+  for (auto _ : state) {
+    cv::fisheye::projectPoints(points, pixels, cv::Vec3d::all(0), cv::Vec3d::all(0), k, d);
+    benchmark::DoNotOptimize(pixels.data());
+  }
+  state.SetItemsProcessed(state.iterations() * points.size());
+}
+
+void RegisterLens() {
+  benchmark::RegisterBenchmark("Lens/kb4/p4pcal", BM_LensP4pcal, 0)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Lens/kb4/opencv_fisheye_projectPoints", BM_LensOpenCvFisheye)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Lens/ds/p4pcal", BM_LensP4pcal, 1)->Unit(benchmark::kMicrosecond);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  RegisterLens();
   Register();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -50,7 +50,7 @@ TEST(LensModels, Kb4IsOpenCvsFisheyeInFrontOfTheCamera) {
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d x(points[i].x, points[i].y, points[i].z);
     Eigen::Vector2d pixel;
-    ASSERT_TRUE(ProjectKb4(kKb4, x, &pixel)) << i;
+    ASSERT_TRUE(ProjectKb4(kKb4, x, Kb4MaxTheta(kKb4), &pixel)) << i;
     EXPECT_NEAR(pixel(0), opencv[i].x, 1e-9) << i;
     EXPECT_NEAR(pixel(1), opencv[i].y, 1e-9) << i;
     Eigen::Vector3d bearing;
@@ -69,7 +69,7 @@ TEST(LensModels, Kb4PastNinetyDegreesAndItsValidField) {
   for (double deg = 1; deg <= 179; deg += 1) {
     const Eigen::Vector3d x = 2.0 * Direction(deg * kPi / 180, 0.7);
     Eigen::Vector2d pixel;
-    ASSERT_TRUE(ProjectKb4(kWide, x, &pixel)) << deg;
+    ASSERT_TRUE(ProjectKb4(kWide, x, Kb4MaxTheta(kWide), &pixel)) << deg;
     const double radius = std::hypot((pixel(0) - kWide[2]) / kWide[0], (pixel(1) - kWide[3]) / kWide[1]);
     EXPECT_GT(radius, last_radius) << deg;
     last_radius = radius;
@@ -90,13 +90,13 @@ TEST(LensModels, Kb4PastNinetyDegreesAndItsValidField) {
   const double max_theta = Kb4MaxTheta(turning);
   EXPECT_NEAR(max_theta, 1 / std::sqrt(0.9), 1e-9);
   Eigen::Vector2d pixel;
-  EXPECT_TRUE(ProjectKb4(turning, Direction(max_theta - 1e-6, 0.3), &pixel));
-  EXPECT_FALSE(ProjectKb4(turning, Direction(max_theta + 1e-3, 0.3), &pixel));
+  EXPECT_TRUE(ProjectKb4(turning, Direction(max_theta - 1e-6, 0.3), max_theta, &pixel));
+  EXPECT_FALSE(ProjectKb4(turning, Direction(max_theta + 1e-3, 0.3), max_theta, &pixel));
   const double rim = internal::Kb4Radius(turning, max_theta);
   Eigen::Vector3d bearing;
   EXPECT_TRUE(UnprojectKb4(turning, Eigen::Vector2d(500 + 300 * (rim - 1e-6), 400), &bearing));
   EXPECT_FALSE(UnprojectKb4(turning, Eigen::Vector2d(500 + 300 * (rim + 1e-3), 400), &bearing));
-  EXPECT_FALSE(ProjectKb4(kKb4, Eigen::Vector3d(0, 0, -1), &pixel));  // straight behind
+  EXPECT_FALSE(ProjectKb4(kKb4, Eigen::Vector3d(0, 0, -1), Kb4MaxTheta(kKb4), &pixel));  // straight behind
 }
 
 // Double sphere: xi = 0, alpha = 0 is the pinhole; xi = 0, alpha = 0.5 is the stereographic
@@ -187,7 +187,7 @@ TEST(LensModels, JetDerivativesMatchFiniteDifferences) {
   for (double deg : {0.0, 20.0, 85.0, 100.0, 160.0}) {
     const Eigen::Vector3d x = 1.7 * Direction(deg * kPi / 180, 0.9);
     ExpectJetsMatchDifferences<kKb4Parameters>(kWide, x, [](const auto* p, const auto& point, auto* pixel) {
-      return ProjectKb4(p, point, pixel);
+      return ProjectKb4(p, point, kPi, pixel);  // kWide's field is the whole sphere
     });
     if (deg <= 100) {
       ExpectJetsMatchDifferences<kDsParameters>(kDs, x, [](const auto* p, const auto& point, auto* pixel) {

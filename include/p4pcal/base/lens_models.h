@@ -20,7 +20,6 @@
 #pragma once
 
 #include <cmath>
-#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -48,10 +47,10 @@ T Kb4Radius(const P* p, const T& theta, T* derivative = nullptr) {
 // is twice it. At most pi.
 double Kb4MaxTheta(const double* parameters);
 
-// kb4: false (pixel untouched) where the point is outside the valid field (checked where the
-// parameters are doubles; a Ceres problem over them keeps its points inside).
+// kb4: false (pixel untouched) where the point is more than `max_theta` off the axis: the valid
+// field, Kb4MaxTheta(p), computed once per set of parameters (it costs a scan; a projection, 40 ns).
 template <typename T, typename P = T>
-bool ProjectKb4(const P* p, const Eigen::Matrix<T, 3, 1>& x, Eigen::Matrix<T, 2, 1>* pixel) {
+bool ProjectKb4(const P* p, const Eigen::Matrix<T, 3, 1>& x, double max_theta, Eigen::Matrix<T, 2, 1>* pixel) {
   using std::atan2;
   using std::sqrt;
   const T r2 = x(0) * x(0) + x(1) * x(1);
@@ -63,9 +62,7 @@ bool ProjectKb4(const P* p, const Eigen::Matrix<T, 3, 1>& x, Eigen::Matrix<T, 2,
   }
   const T rho = sqrt(r2);
   const T theta = atan2(rho, x(2));
-  if constexpr (std::is_same_v<P, double>) {
-    if (!(theta <= T(Kb4MaxTheta(p)))) return false;
-  }
+  if (!(theta <= T(max_theta))) return false;
   const T scale = internal::Kb4Radius(p, theta) / rho;
   *pixel << p[0] * scale * x(0) + p[2], p[1] * scale * x(1) + p[3];
   return true;
