@@ -36,7 +36,8 @@ set(P4PCAL_TESTS
   calibrate_coded_test
   cli_detect_test
   visibility_test
-  lens_models_test)
+  lens_models_test
+  fisheye_camera_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

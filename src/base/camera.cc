@@ -56,7 +56,14 @@ Status Intrinsics::Validate() const {
       !Finite(d.k4) || !Finite(d.k5) || !Finite(d.k6)) {
     return Status::Error("distortion coefficients must be finite");
   }
+  if (lens == LensModel::kKannalaBrandt && (d.p1 != 0 || d.p2 != 0 || d.k5 != 0 || d.k6 != 0)) {
+    return Status::Error("a Kannala-Brandt lens has k1 k2 k3 k4 only: p1, p2, k5 and k6 must be zero");
+  }
   return Status::Ok();
+}
+
+const char* LensModelName(LensModel lens) {
+  return lens == LensModel::kKannalaBrandt ? "kannala_brandt" : "brown_conrady";
 }
 
 IntrinsicParameters Intrinsics::Parameters() const {
@@ -74,7 +81,7 @@ void Intrinsics::SetParameters(const IntrinsicParameters& p) {
 
 Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k) {
   const IntrinsicParameters p = camera.Parameters();
-  return PixelFromNormalized(p.data(), k);
+  return PixelFromNormalized(p.data(), k, camera.lens);
 }
 
 Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eigen::Vector2d& k) {
@@ -83,7 +90,7 @@ Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eige
   Jet pj[kNumIntrinsicParameters];
   for (int i = 0; i < kNumIntrinsicParameters; ++i) pj[i] = Jet(p[i]);
   const Eigen::Matrix<Jet, 2, 1> kj(Jet(k(0), 0), Jet(k(1), 1));
-  const Eigen::Matrix<Jet, 2, 1> pixel = PixelFromNormalized(pj, kj);
+  const Eigen::Matrix<Jet, 2, 1> pixel = PixelFromNormalized(pj, kj, camera.lens);
   Eigen::Matrix2d jacobian;
   jacobian.row(0) = pixel(0).v.transpose();
   jacobian.row(1) = pixel(1).v.transpose();
@@ -95,6 +102,20 @@ StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
   if (!pixel.allFinite()) return Status::Error("pixel coordinate is not finite");
   const Eigen::Vector2d distorted((pixel(0) - camera.cx_px) / camera.fx_px,
                                   (pixel(1) - camera.cy_px) / camera.fy_px);
+  if (camera.lens == LensModel::kKannalaBrandt) {
+    const IntrinsicParameters p = camera.Parameters();
+    const double kb4[kKb4Parameters] = {p[0], p[1], p[2], p[3], p[4], p[5], p[8], p[9]};
+    Eigen::Vector3d bearing;
+    if (!UnprojectKb4(kb4, pixel, &bearing)) {
+      return Status::Error("cannot unproject pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) +
+                           "): beyond the fisheye model's field");
+    }
+    if (!(bearing(2) > 1e-9)) {
+      return Status::Error("pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) +
+                           ") looks 90 deg or more off the axis: no normalized coordinate");
+    }
+    return Eigen::Vector2d(bearing(0) / bearing(2), bearing(1) / bearing(2));
+  }
   if (camera.distortion.IsZero()) return distorted;
   // Newton's method on distort(k) = distorted, from k = distorted. Converges quadratically in
   // the model's invertible region; the tolerance is far below any pixel noise (1e-14 in k is

@@ -33,12 +33,12 @@ inline constexpr int kNumPoseParameters = 6;
 // Pixel of target point (X, Y, 0). Returns false when the point is not in front of the camera.
 // Pixel of target point (X, Y, 0) seen with rotation `r` (row-major 3x3) and translation `t`.
 template <typename T, typename P = T>
-bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, const T* target_xy, T* pixel) {
+bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel) {
   T camera[3];
   for (int i = 0; i < 3; ++i) camera[i] = r[3 * i] * target_xy[0] + r[3 * i + 1] * target_xy[1] + t[i];
   if (!(camera[2] > T(0.0))) return false;
   const Eigen::Matrix<T, 2, 1> k(camera[0] / camera[2], camera[1] / camera[2]);
-  const Eigen::Matrix<T, 2, 1> p = PixelFromNormalized<T, P>(intrinsics, k);
+  const Eigen::Matrix<T, 2, 1> p = PixelFromNormalized<T, P>(intrinsics, k, lens);
   pixel[0] = p(0);
   pixel[1] = p(1);
   return true;
@@ -96,10 +96,10 @@ inline void RotationOfPose(const double* pose, double* r) {
 
 // The intrinsics may be plain doubles (P = double) while the pose carries Jets.
 template <typename T, typename P = T>
-bool ProjectTargetPoint(const T* pose, const P* intrinsics, const T* target_xy, T* pixel) {
+bool ProjectTargetPoint(const T* pose, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel) {
   T r[9];
   RotationOfPose(pose, r);
-  return ProjectWithRotation<T, P>(r, pose + 3, intrinsics, target_xy, pixel);
+  return ProjectWithRotation<T, P>(r, pose + 3, intrinsics, lens, target_xy, pixel);
 }
 
 // The rotation of a pose's rvec with J_l, the left Jacobian of SO(3) at rvec:
@@ -143,9 +143,9 @@ inline std::array<double, kNumPoseParameters> PoseParameters(const Pose& pose) {
 
 // Whitened reprojection residual of one target point: (projection - pixel) / sigma.
 struct ReprojectionResidual {
-  ReprojectionResidual(const IntrinsicParameters& intrinsics, const Eigen::Vector2d& target_xy,
+  ReprojectionResidual(const IntrinsicParameters& intrinsics, LensModel lens, const Eigen::Vector2d& target_xy,
                        const Eigen::Vector2d& pixel, double sigma_px)
-      : intrinsics(intrinsics), target_xy(target_xy), pixel(pixel), inverse_sigma(1.0 / sigma_px) {}
+      : intrinsics(intrinsics), lens(lens), target_xy(target_xy), pixel(pixel), inverse_sigma(1.0 / sigma_px) {}
 
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
@@ -167,14 +167,16 @@ struct ReprojectionResidual {
     const Eigen::Vector2d k(camera(0) * inverse_z, camera(1) * inverse_z);
     Eigen::Matrix2d d_pixel_d_k;
     Eigen::Vector2d projected;
-    if (intrinsics[4] == 0.0 && intrinsics[5] == 0.0 && intrinsics[6] == 0.0 && intrinsics[7] == 0.0 &&
+    // All-zero coefficients are the pinhole for Brown-Conrady only (kb4's are the equidistant lens).
+    if (lens == LensModel::kBrownConrady && intrinsics[4] == 0.0 && intrinsics[5] == 0.0 && intrinsics[6] == 0.0 &&
+        intrinsics[7] == 0.0 &&
         intrinsics[8] == 0.0 && intrinsics[9] == 0.0 && intrinsics[10] == 0.0 && intrinsics[11] == 0.0) {
       projected << intrinsics[0] * k(0) + intrinsics[2], intrinsics[1] * k(1) + intrinsics[3];
       d_pixel_d_k << intrinsics[0], 0.0, 0.0, intrinsics[1];
     } else {
       using Jet2 = ceres::Jet<double, 2>;
       const Eigen::Matrix<Jet2, 2, 1> p =
-          PixelFromNormalized<Jet2, double>(intrinsics.data(), Eigen::Matrix<Jet2, 2, 1>(Jet2(k(0), 0), Jet2(k(1), 1)));
+          PixelFromNormalized<Jet2, double>(intrinsics.data(), Eigen::Matrix<Jet2, 2, 1>(Jet2(k(0), 0), Jet2(k(1), 1)), lens);
       projected << p(0).a, p(1).a;
       d_pixel_d_k.row(0) = p(0).v.transpose();
       d_pixel_d_k.row(1) = p(1).v.transpose();
@@ -205,13 +207,14 @@ struct ReprojectionResidual {
   bool WithRotation(const T* r, const T* t, T* residual) const {
     const T xy[2] = {T(target_xy(0)), T(target_xy(1))};
     T projected[2];
-    if (!ProjectWithRotation<T, double>(r, t, intrinsics.data(), xy, projected)) return false;
+    if (!ProjectWithRotation<T, double>(r, t, intrinsics.data(), lens, xy, projected)) return false;
     residual[0] = (projected[0] - pixel(0)) * inverse_sigma;
     residual[1] = (projected[1] - pixel(1)) * inverse_sigma;
     return true;
   }
 
   IntrinsicParameters intrinsics;
+  LensModel lens;
   Eigen::Vector2d target_xy;
   Eigen::Vector2d pixel;
   double inverse_sigma;

@@ -98,6 +98,10 @@ namespace {
 Status CheckCalibrationInputs(const PlanarTarget& target, int width_px, int height_px,
                               const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
+  if (options.initial && options.initial->lens != LensModel::kBrownConrady) {
+    return Status::Error(std::string("the initial camera is a ") + LensModelName(options.initial->lens) +
+                         " lens: calibration fits OpenCV's Brown-Conrady models only (fisheye models: issue 20)");
+  }
   if (Status s = CheckImageSize(width_px, height_px); !s.ok()) return s;
   if (Status s = CheckPointsInImage(views, width_px, height_px); !s.ok()) return s;
   if (target.size() < 4) return Status::Error("the target has fewer than 4 points");

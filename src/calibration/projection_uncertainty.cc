@@ -30,7 +30,7 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   for (int i = 0; i < kIntr; ++i) kj[i] = Jet(intrinsics[i], 3 + i);
   if (problem.fix_aspect) kj[1] = kj[0] * problem.aspect;
   const Eigen::Matrix<Jet, 2, 1> n(pj[0] / pj[2], pj[1] / pj[2]);
-  const Eigen::Matrix<Jet, 2, 1> qj = PixelFromNormalized<Jet, Jet>(kj, n);
+  const Eigen::Matrix<Jet, 2, 1> qj = PixelFromNormalized<Jet, Jet>(kj, n, LensModel::kBrownConrady);  // CameraModel
   const int g = static_cast<int>(normal.columns.size());
   *a_g = Eigen::MatrixXd::Zero(2, g);
   for (int axis = 0; axis < 2; ++axis) {

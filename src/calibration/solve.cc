@@ -47,7 +47,8 @@ class ViewCost : public ceres::CostFunction {
       for (int i = 0; i < 3; ++i) camera[i] = r[3 * i] * xy(0) + r[3 * i + 1] * xy(1) + r[3 * i + 2] * z + pose[3 + i];
       if (!(camera[2] > T(0.0))) return false;
       const Eigen::Matrix<T, 2, 1> n(camera[0] / camera[2], camera[1] / camera[2]);
-      const Eigen::Matrix<T, 2, 1> pixel = PixelFromNormalized<T, T>(k, n);
+      // The calibration models are Brown-Conrady (CameraModel): a fisheye lens is not calibrated yet.
+      const Eigen::Matrix<T, 2, 1> pixel = PixelFromNormalized<T, T>(k, n, LensModel::kBrownConrady);
       residuals[2 * p] = (pixel(0) - points_->pixels_px[p](0)) * points_->inverse_sigma[p];
       residuals[2 * p + 1] = (pixel(1) - points_->pixels_px[p](1)) * points_->inverse_sigma[p];
     }

@@ -193,7 +193,7 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   // refinement minimises.
   const IntrinsicParameters intrinsics = camera.Parameters();
   std::vector<ReprojectionResidual> points;
-  for (int i = 0; i < n; ++i) points.emplace_back(intrinsics, target.points_mm[i], pixels[i], 1.0);
+  for (int i = 0; i < n; ++i) points.emplace_back(intrinsics, camera.lens, target.points_mm[i], pixels[i], 1.0);
   std::array<double, kNumPoseParameters> x = Parameters(optimum);
   Eigen::VectorXd residuals(2 * n);
   Eigen::Matrix<double, Eigen::Dynamic, kNumPoseParameters, Eigen::RowMajor> jacobian(2 * n, kNumPoseParameters);

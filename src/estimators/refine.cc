@@ -217,7 +217,7 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   points.reserve(n);
   const IntrinsicParameters intrinsics = camera.Parameters();
   for (int i = 0; i < n; ++i) {
-    points.emplace_back(intrinsics, target.points_mm[i], pixels[i],
+    points.emplace_back(intrinsics, camera.lens, target.points_mm[i], pixels[i],
                         sigmas_px != nullptr ? (*sigmas_px)[i] : uniform_sigma_px);
   }
   const internal::AllPointsResiduals residuals(std::move(points));

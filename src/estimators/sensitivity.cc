@@ -32,7 +32,7 @@ StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
     const Jet xy[2] = {Jet(target.points_mm[i](0), kPose + kIntr),
                        Jet(target.points_mm[i](1), kPose + kIntr + 1)};
     Jet pixel[2];
-    if (!internal::ProjectTargetPoint(pose, k, xy, pixel)) {
+    if (!internal::ProjectTargetPoint(pose, k, camera.lens, xy, pixel)) {
       return Status::Error("target point " + std::to_string(i + 1) + " is behind the camera");
     }
     for (int axis = 0; axis < 2; ++axis) {

@@ -37,6 +37,22 @@ Status FromCoefficients(const std::vector<double>& c, const std::string& source,
   return Status::Ok();
 }
 
+// cv::fisheye's four coefficients (k1 k2 k3 k4): a Kannala-Brandt lens (camera.h).
+Status FromKb4Coefficients(const std::vector<double>& c, const std::string& source, const std::string& key,
+                           Intrinsics* camera) {
+  if (c.size() != 4) {
+    return Error(source, key, "a kb4 (Kannala-Brandt, cv::fisheye) lens has 4 coefficients k1 k2 k3 k4, got " +
+                                  std::to_string(c.size()));
+  }
+  camera->lens = LensModel::kKannalaBrandt;
+  camera->distortion = {};
+  camera->distortion.k1 = c[0];
+  camera->distortion.k2 = c[1];
+  camera->distortion.k3 = c[2];
+  camera->distortion.k4 = c[3];
+  return Status::Ok();
+}
+
 // An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
 // malformed `rows` once asked for 48 GB).
 Status ReadMatrix(const cv::FileStorage& fs, const char* key, long long max_elements, const std::string& source,
@@ -139,7 +155,10 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
       if (Status s = ReadMatrix(fs, "distortion_coefficients", 14, source, &d); !s.ok()) return s;
       d.convertTo(d, CV_64F);
       std::vector<double> c(d.begin<double>(), d.end<double>());
-      if (Status s = FromCoefficients(c, source, "distortion_coefficients", &camera.distortion); !s.ok()) {
+      const bool kb4 = fs["model"].isString() && fs["model"].string() == "kb4";
+      if (Status s = kb4 ? FromKb4Coefficients(c, source, "distortion_coefficients", &camera)
+                         : FromCoefficients(c, source, "distortion_coefficients", &camera.distortion);
+          !s.ok()) {
         return s;
       }
     }
@@ -158,6 +177,54 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
   return file;
 }
 
+// ROS camera_info: camera_matrix, distortion_model (plumb_bob, rational_polynomial, or equidistant:
+// cv::fisheye's kb4), distortion_coefficients, image_width and image_height.
+Status ParseRosCameraInfo(const internal::Reader& r, const YAML::Node& root, const std::string& source,
+                          Intrinsics* out) {
+  Intrinsics& camera = *out;
+  std::vector<double> k, d;
+  bool equidistant = false;  // ROS's name for cv::fisheye's model (kb4)
+  if (!root["camera_matrix"].IsMap()) return Error(source, "camera_matrix", "must be a map with data: [...]");
+  if (Status s = r.Numbers(root["camera_matrix"]["data"], "camera_matrix.data", 9, &k); !s.ok()) {
+    return s;
+  }
+  if (Status s = FromMatrix(k.data(), source, "camera_matrix", &camera); !s.ok()) return s;
+  if (root["distortion_model"].IsDefined() && root["distortion_model"].IsScalar()) {
+    const std::string model = root["distortion_model"].as<std::string>();
+    if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant") {
+      return Error(source, "distortion_model",
+                   "'" + model + "' is not supported (plumb_bob, rational_polynomial, equidistant)");
+    }
+    equidistant = model == "equidistant";
+  }
+  const YAML::Node block = root["distortion_coefficients"];
+  if (block.IsDefined()) {
+    if (!block.IsMap() || !block["data"].IsDefined() || !block["data"].IsSequence()) {
+      return Error(source, "distortion_coefficients", "must be a map with data: [...]");
+    }
+    const YAML::Node coefficients = block["data"];
+    for (size_t i = 0; i < coefficients.size(); ++i) {
+      double v = 0;
+      if (Status s = r.Number(coefficients[i], "distortion_coefficients.data[" + std::to_string(i) + "]", &v);
+          !s.ok()) {
+        return s;
+      }
+      d.push_back(v);
+    }
+  }
+  if (Status s = equidistant ? FromKb4Coefficients(d, source, "distortion_coefficients", &camera)
+                             : FromCoefficients(d, source, "distortion_coefficients", &camera.distortion);
+      !s.ok()) {
+    return s;
+  }
+  int width = 0, height = 0;
+  if (Status s = r.Integer(root["image_width"], "image_width", &width); !s.ok()) return s;
+  if (Status s = r.Integer(root["image_height"], "image_height", &height); !s.ok()) return s;
+  camera.width_px = width;
+  camera.height_px = height;
+  return Status::Ok();
+}
+
 StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& source) {
   const internal::Reader r(source);
   Intrinsics camera;
@@ -169,42 +236,7 @@ StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& sourc
     if (root["camera"].IsDefined()) {  // p4pcal
       if (Status s = internal::ParseCamera(r, root["camera"], &camera); !s.ok()) return s;
     } else if (root["camera_matrix"].IsDefined()) {  // ROS camera_info
-      std::vector<double> k, d;
-      if (!root["camera_matrix"].IsMap()) return Error(source, "camera_matrix", "must be a map with data: [...]");
-      if (Status s = r.Numbers(root["camera_matrix"]["data"], "camera_matrix.data", 9, &k); !s.ok()) {
-        return s;
-      }
-      if (Status s = FromMatrix(k.data(), source, "camera_matrix", &camera); !s.ok()) return s;
-      if (root["distortion_model"].IsDefined() && root["distortion_model"].IsScalar()) {
-        const std::string model = root["distortion_model"].as<std::string>();
-        if (model != "plumb_bob" && model != "rational_polynomial") {
-          return Error(source, "distortion_model",
-                       "'" + model + "' is not supported (plumb_bob, rational_polynomial)");
-        }
-      }
-      const YAML::Node block = root["distortion_coefficients"];
-      if (block.IsDefined()) {
-        if (!block.IsMap() || !block["data"].IsDefined() || !block["data"].IsSequence()) {
-          return Error(source, "distortion_coefficients", "must be a map with data: [...]");
-        }
-        const YAML::Node coefficients = block["data"];
-        for (size_t i = 0; i < coefficients.size(); ++i) {
-          double v = 0;
-          if (Status s = r.Number(coefficients[i], "distortion_coefficients.data[" + std::to_string(i) + "]", &v);
-              !s.ok()) {
-            return s;
-          }
-          d.push_back(v);
-        }
-      }
-      if (Status s = FromCoefficients(d, source, "distortion_coefficients", &camera.distortion); !s.ok()) {
-        return s;
-      }
-      int width = 0, height = 0;
-      if (Status s = r.Integer(root["image_width"], "image_width", &width); !s.ok()) return s;
-      if (Status s = r.Integer(root["image_height"], "image_height", &height); !s.ok()) return s;
-      camera.width_px = width;
-      camera.height_px = height;
+      if (Status s = ParseRosCameraInfo(r, root, source, &camera); !s.ok()) return s;
     } else {
       return Status::Error(source + ": not a camera file (no camera_matrix or camera key)");
     }
@@ -249,6 +281,7 @@ namespace {
 
 std::vector<double> Coefficients(const Intrinsics& c, bool eight) {
   const Distortion& d = c.distortion;
+  if (c.lens == LensModel::kKannalaBrandt) return {d.k1, d.k2, d.k3, d.k4};  // cv::fisheye's D
   std::vector<double> v = {d.k1, d.k2, d.p1, d.p2, d.k3};
   if (eight) v.insert(v.end(), {d.k4, d.k5, d.k6});
   return v;
@@ -288,8 +321,10 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
   fs << "camera_matrix" << cv::Mat(cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1));
   const std::vector<double> d = Coefficients(c, WantsEight(c, info));
   fs << "distortion_coefficients" << cv::Mat(d, true).reshape(1, 1);
+  // A fisheye lens says so: four coefficients alone would read as OpenCV's k1 k2 p1 p2.
+  if (c.lens == LensModel::kKannalaBrandt) fs << "model" << "kb4";
   if (info != nullptr) {
-    fs << "model" << info->model;
+    if (c.lens == LensModel::kBrownConrady) fs << "model" << info->model;
     fs << "avg_reprojection_error" << info->avg_reprojection_error_px;
     fs << "pixel_sigma" << info->pixel_sigma_px;
     fs << "n_views" << info->n_views << "n_points" << info->n_points;
@@ -334,7 +369,8 @@ std::string RosCameraInfoYaml(const Intrinsics& c, const std::string& camera_nam
   out << YAML::Key << "image_height" << YAML::Value << c.height_px;
   out << YAML::Key << "camera_name" << YAML::Value << camera_name;
   matrix(out, "camera_matrix", 3, 3, {c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1});
-  out << YAML::Key << "distortion_model" << YAML::Value << (eight ? "rational_polynomial" : "plumb_bob");
+  out << YAML::Key << "distortion_model" << YAML::Value
+      << (c.lens == LensModel::kKannalaBrandt ? "equidistant" : eight ? "rational_polynomial" : "plumb_bob");
   matrix(out, "distortion_coefficients", 1, static_cast<int>(d.size()), d);
   matrix(out, "rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
   matrix(out, "projection_matrix", 3, 4, {c.fx_px, 0, c.cx_px, 0, 0, c.fy_px, c.cy_px, 0, 0, 0, 1, 0});

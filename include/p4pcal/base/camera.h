@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/lens_models.h"
 
 namespace p4pcal {
 
@@ -46,7 +47,15 @@ int IntrinsicParameterIndex(const std::string& name);
 // decoded for detection, a calibration's image size.
 inline constexpr long long kMaxImagePixels = 1ll << 28;
 
+// The lens model the coefficients belong to. kBrownConrady: OpenCV's model above.
+// kKannalaBrandt: OpenCV's cv::fisheye (lens_models.h kb4), its k1 k2 k3 k4 in the Distortion
+// fields of those names (slots 4, 5, 8, 9 of the parameter order below; p1 p2 k5 k6 zero). For
+// kKannalaBrandt zero coefficients are the equidistant lens (r = f theta), not the pinhole.
+enum class LensModel { kBrownConrady, kKannalaBrandt };
+const char* LensModelName(LensModel lens);  // brown_conrady, kannala_brandt
+
 struct Intrinsics {
+  LensModel lens = LensModel::kBrownConrady;
   double fx_px = 0.0;
   double fy_px = 0.0;
   double cx_px = 0.0;
@@ -100,7 +109,15 @@ Eigen::Matrix<T, 2, 1> Distort(const P* parameters, const Eigen::Matrix<T, 2, 1>
 
 // Pixel of a normalized coordinate through the full model; `parameters` in the order above.
 template <typename T, typename P = T>
-Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Matrix<T, 2, 1>& k) {
+Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Matrix<T, 2, 1>& k, LensModel lens) {
+  if (lens == LensModel::kKannalaBrandt) {
+    const P kb4[kKb4Parameters] = {parameters[0], parameters[1], parameters[2], parameters[3],
+                                   parameters[4], parameters[5], parameters[8], parameters[9]};
+    Eigen::Matrix<T, 2, 1> pixel;
+    // (k, 1) is in front of the camera, less than 90 deg off the axis: within any field.
+    ProjectKb4<T, P>(kb4, Eigen::Matrix<T, 3, 1>(k(0), k(1), T(1.0)), 4.0, &pixel);
+    return pixel;
+  }
   const Eigen::Matrix<T, 2, 1> d = Distort<T, P>(parameters, k);
   return Eigen::Matrix<T, 2, 1>(parameters[0] * d(0) + parameters[2],
                                 parameters[1] * d(1) + parameters[3]);

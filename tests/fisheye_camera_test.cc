@@ -1,0 +1,161 @@
+// A Kannala-Brandt (cv::fisheye) camera through Intrinsics (issue 20): the projection primitives,
+// pose with its covariance, camera files, and calibration refusing what it cannot fit yet.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <opencv2/calib3d.hpp>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/lens_models.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/estimators/covariance.h"
+#include "p4pcal/estimators/estimator.h"
+#include "p4pcal/formats/camera_file.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+// The real fisheye set's cv::fisheye::calibrate result (data/fisheye-chessboard-9x6-left/README.md).
+Intrinsics Fisheye() {
+  Intrinsics c;
+  c.lens = LensModel::kKannalaBrandt;
+  c.fx_px = 227.438;
+  c.fy_px = 226.608;
+  c.cx_px = 471.412;
+  c.cy_px = 305.757;
+  c.width_px = 960;
+  c.height_px = 600;
+  c.distortion.k1 = 0.02538;
+  c.distortion.k2 = -0.02553;
+  c.distortion.k3 = 0.02230;
+  c.distortion.k4 = -0.00797;
+  return c;
+}
+
+// PixelFromNormalized is kb4 at (k, 1) (lens_models.h: cv::fisheye's projection there),
+// NormalizedFromPixel its inverse, and the Jacobian the derivative (central differences, step
+// 1e-6: truncation ~1e-12, rounding ~1e-10 relative).
+TEST(FisheyeCamera, PrimitivesAreTheLensModel) {
+  const Intrinsics c = Fisheye();
+  ASSERT_TRUE(c.Validate().ok());
+  const double kb4[kKb4Parameters] = {c.fx_px, c.fy_px, c.cx_px, c.cy_px, 0.02538, -0.02553, 0.02230, -0.00797};
+  const cv::Matx33d k_cv(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1);
+  const cv::Vec4d d_cv(kb4[4], kb4[5], kb4[6], kb4[7]);
+  for (double deg = 0; deg < 85; deg += 7) {
+    const double r = std::tan(deg * kPi / 180);
+    const Eigen::Vector2d k(r * std::cos(0.6), r * std::sin(0.6));
+    const Eigen::Vector2d pixel = PixelFromNormalized(c, k);
+    Eigen::Vector2d expected;
+    ASSERT_TRUE(ProjectKb4(kb4, Eigen::Vector3d(k(0), k(1), 1.0), Kb4MaxTheta(kb4), &expected));
+    EXPECT_LT((pixel - expected).norm(), 1e-9) << deg;
+    std::vector<cv::Point2d> opencv;
+    cv::fisheye::projectPoints(std::vector<cv::Point3d>{{k(0), k(1), 1.0}}, opencv, cv::Vec3d::all(0),
+                               cv::Vec3d::all(0), k_cv, d_cv);
+    EXPECT_LT((pixel - Eigen::Vector2d(opencv[0].x, opencv[0].y)).norm(), 1e-9) << deg;
+    const StatusOr<Eigen::Vector2d> back = NormalizedFromPixel(c, pixel);
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    EXPECT_LT((*back - k).norm(), 1e-10 * (1 + k.norm())) << deg;
+    const Eigen::Matrix2d jacobian = PixelFromNormalizedJacobian(c, k);
+    for (int axis = 0; axis < 2; ++axis) {
+      Eigen::Vector2d h = Eigen::Vector2d::Zero();
+      h(axis) = 1e-6;
+      const Eigen::Vector2d numeric = (PixelFromNormalized(c, k + h) - PixelFromNormalized(c, k - h)) / 2e-6;
+      EXPECT_LT((jacobian.col(axis) - numeric).norm(), 1e-6 * (1 + numeric.norm())) << deg << " " << axis;
+    }
+  }
+  // Zero coefficients are the equidistant lens (r = f theta), not the pinhole.
+  Intrinsics equidistant = c;
+  equidistant.distortion = {};
+  const Eigen::Vector2d at_45 = PixelFromNormalized(equidistant, Eigen::Vector2d(1, 0));
+  EXPECT_NEAR(at_45(0), c.cx_px + c.fx_px * kPi / 4, 1e-9);
+  Intrinsics tangential = c;
+  tangential.distortion.p1 = 1e-3;
+  EXPECT_FALSE(tangential.Validate().ok());
+}
+
+// A board seen 30-65 deg off the axis through the fisheye: the refined pose recovers the truth
+// from exact pixels, and with 0.3 px noise its reported standard deviations match the spread of
+// 1000 seeded trials (a standard deviation's standard error is 1 / sqrt(2000) = 2.2 %: 10 % is
+// 4.5 of them).
+// The same for the equidistant lens (zero coefficients), which a pinhole shortcut would break.
+TEST(FisheyeCamera, PoseAndItsCovarianceOffTheAxis) {
+  Intrinsics equidistant = Fisheye();
+  equidistant.distortion = {};
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
+  auto rng = testing::MakeRng("FisheyePose");
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (const Intrinsics& c : {Fisheye(), equidistant})
+  for (double off_axis_deg : {30.0, 50.0, 65.0}) {
+    const double a = off_axis_deg * kPi / 180;
+    const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(10, 20, -15),
+                                          Eigen::Vector3d(400 * std::sin(a), 60, 400 * std::cos(a)));
+    const std::vector<Eigen::Vector2d> exact = testing::Pixels(c, truth, board);
+    for (const Eigen::Vector2d& p : exact) {
+      ASSERT_TRUE(p(0) > 0 && p(1) > 0 && p(0) < c.width_px - 1 && p(1) < c.height_px - 1) << off_axis_deg;
+    }
+    const PoseEstimate e = EstimatePose(c, board, exact, EstimatorOptionsFor(Estimator::kRefined)).value();
+    EXPECT_LT((e.camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-6) << off_axis_deg;
+    EXPECT_LT((e.camera_from_target.rotation - truth.rotation).norm(), 1e-9) << off_axis_deg;
+    const PoseCovariance reported = ComputePoseCovariance(c, board, exact, truth, 0.3).value();
+    Vector6d sum = Vector6d::Zero(), square = Vector6d::Zero();
+    const int trials = 1000;
+    for (int t = 0; t < trials; ++t) {
+      std::vector<Eigen::Vector2d> noisy = exact;
+      for (Eigen::Vector2d& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
+      const PoseEstimate n = EstimatePose(c, board, noisy, EstimatorOptionsFor(Estimator::kRefined)).value();
+      Vector6d q;
+      q << n.camera_from_target.attitude().Vector(), n.camera_from_target.translation_mm;
+      sum += q;
+      square += q.cwiseProduct(q);
+    }
+    const Vector6d mean = sum / trials;
+    const Vector6d spread = (square / trials - mean.cwiseProduct(mean)).cwiseSqrt();
+    for (int q = 0; q < 6; ++q) {
+      EXPECT_NEAR(spread(q), reported.Sigmas()(q), 0.10 * reported.Sigmas()(q)) << off_axis_deg << " quantity " << q;
+    }
+  }
+}
+
+// Camera files say the lens: OpenCV's YAML with `model: kb4` and cv::fisheye's four coefficients,
+// ROS camera_info with `distortion_model: equidistant`; both read back as the same camera.
+TEST(FisheyeCamera, CameraFilesCarryTheLens) {
+  const Intrinsics c = Fisheye();
+  const std::string opencv = OpenCvCameraYaml(c);
+  EXPECT_NE(opencv.find("model: kb4"), std::string::npos) << opencv;
+  const std::string ros = RosCameraInfoYaml(c, "fisheye");
+  EXPECT_NE(ros.find("distortion_model: equidistant"), std::string::npos) << ros;
+  for (const auto& [text, name] : {std::pair{opencv, "opencv.yaml"}, std::pair{ros, "ros.yaml"}}) {
+    const StatusOr<Intrinsics> back = ParseCameraFile(text, name);
+    ASSERT_TRUE(back.ok()) << name << ": " << back.status().message();
+    EXPECT_EQ(back->lens, LensModel::kKannalaBrandt) << name;
+    EXPECT_EQ(back->Parameters(), c.Parameters()) << name;
+  }
+  const std::string bad = "%YAML:1.0\n---\nimage_width: 960\nimage_height: 600\ncamera_matrix: !!opencv-matrix\n"
+                          "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 227., 0., 471., 0., 226., 305., 0., 0., 1. ]\n"
+                          "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+                          "   data: [ 0.1, 0., 0., 0., 0. ]\nmodel: kb4\n";
+  const StatusOr<Intrinsics> refused = ParseCameraFile(bad, "five.yaml");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("five.yaml: distortion_coefficients: a kb4"), std::string::npos)
+      << refused.status().message();
+}
+
+TEST(FisheyeCamera, CalibrationRefusesAFisheyeStartItCannotFit) {
+  CalibrateOptions options;
+  options.initial = Fisheye();
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
+  std::vector<CalibrationView> views(3, CalibrationView{"v", testing::Pixels(Fisheye(), testing::SeedPose(0, 0, 0), board)});
+  const StatusOr<Calibration> c = Calibrate(board, 960, 600, views, options);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("kannala_brandt lens"), std::string::npos) << c.status().message();
+}
+
+}  // namespace
+}  // namespace p4pcal
