@@ -1,8 +1,10 @@
 // Intrinsic calibration, the solve alone (detection excluded), against cv::calibrateCamera on
 // the same corners with the same model (opencv5: OpenCV's default flags). Names:
-//   Calibrate/<p4pcal|opencv|opencv_extended>/<left13|synthetic120>
+//   Calibrate/<p4pcal|opencv|opencv_extended>/<left13|synthetic120|fisheye29>
 // left13: the real 9x6 set's corners (p4pcal's detector); synthetic120: 120 views of a 9x6
-// board by a 1280x960 camera with distortion, 0.3 px noise. p4pcal's time includes its
+// board by a 1280x960 camera with distortion, 0.3 px noise; fisheye29: the real fisheye set's
+// corners (p4pcal's detector), p4pcal's kb4 against cv::fisheye::calibrate (FIX_SKEW,
+// RECOMPUTE_EXTRINSIC; opencv_extended: the same, it has no standard deviations to add). p4pcal's time includes its
 // covariance and projection-uncertainty grids (counter `uncertainty_share`); OpenCV's
 // calibrateCamera returns no uncertainty, calibrateCameraExtended its standard deviations.
 // Every p4pcal result is checked against OpenCV's outside the timed loop.
@@ -33,6 +35,7 @@ namespace {
 using namespace p4pcal;
 
 struct Set {
+  bool fisheye = false;
   PlanarTarget board;
   int width = 0, height = 0;
   std::vector<CalibrationView> views;
@@ -51,13 +54,13 @@ void FillOpenCv(Set* s) {
   }
 }
 
-Set Left13() {
+Set RealSet(const std::string& name, double square_mm, int width, int height) {
   Set s;
-  s.board = MakeCheckerboardTarget(9, 6, 25).value();
-  s.width = 640;
-  s.height = 480;
+  s.board = MakeCheckerboardTarget(9, 6, square_mm).value();
+  s.width = width;
+  s.height = height;
   std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left")) {
+  for (const auto& e : std::filesystem::directory_iterator(std::string(P4PCAL_SOURCE_DIR) + "/data/" + name)) {
     if (e.path().extension() == ".jpg") files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
@@ -103,12 +106,29 @@ Set Synthetic(int count) {
   return s;
 }
 
+Set Fisheye29() {
+  Set s = RealSet("fisheye-chessboard-9x6-left", 24.23, 960, 600);
+  s.fisheye = true;
+  return s;
+}
+
 const Set& GetSet(int which) {
-  static const Set sets[2] = {Left13(), Synthetic(120)};
+  static const Set sets[3] = {RealSet("opencv-chessboard-9x6-left", 25, 640, 480), Synthetic(120), Fisheye29()};
   return sets[which];
 }
 
+CalibrateOptions OptionsFor(const Set& s) {
+  CalibrateOptions o;
+  if (s.fisheye) o.model = CameraModel::kKb4;
+  return o;
+}
+
 double OpenCv(const Set& s, cv::Mat* k, cv::Mat* dist, bool extended) {
+  if (s.fisheye) {
+    std::vector<cv::Vec3d> rvecs, tvecs;
+    return cv::fisheye::calibrate(s.object, s.image, cv::Size(s.width, s.height), *k, *dist, rvecs, tvecs,
+                                  cv::fisheye::CALIB_FIX_SKEW | cv::fisheye::CALIB_RECOMPUTE_EXTRINSIC);
+  }
   std::vector<cv::Mat> rvecs, tvecs;
   if (!extended) return cv::calibrateCamera(s.object, s.image, cv::Size(s.width, s.height), *k, *dist, rvecs, tvecs);
   cv::Mat sd_i, sd_e, errors;
@@ -123,7 +143,7 @@ void BM_P4pcal(benchmark::State& state, int set) {
   // a standard deviation).
   {
     const auto first = std::chrono::steady_clock::now();
-    const Calibration c = Calibrate(s.board, s.width, s.height, s.views).value();
+    const Calibration c = Calibrate(s.board, s.width, s.height, s.views, OptionsFor(s)).value();
     state.counters["first_call_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
     cv::Mat k, d;
     const double rms = OpenCv(s, &k, &d, false);
@@ -135,7 +155,7 @@ void BM_P4pcal(benchmark::State& state, int set) {
   }
   double total = 0, uncertainty = 0;
   for (auto _ : state) {
-    const StatusOr<Calibration> c = Calibrate(s.board, s.width, s.height, s.views);
+    const StatusOr<Calibration> c = Calibrate(s.board, s.width, s.height, s.views, OptionsFor(s));
     benchmark::DoNotOptimize(c.ok());
     total += c->solve_seconds + c->uncertainty_seconds;
     uncertainty += c->uncertainty_seconds;
@@ -170,9 +190,9 @@ void BM_OpenCvExtended(benchmark::State& state, int set) {
 int main(int argc, char** argv) {
   const std::pair<const char*, void (*)(benchmark::State&, int)> methods[] = {
       {"p4pcal", BM_P4pcal}, {"opencv", BM_OpenCv}, {"opencv_extended", BM_OpenCvExtended}};
-  const char* sets[] = {"left13", "synthetic120"};
+  const char* sets[] = {"left13", "synthetic120", "fisheye29"};
   for (const auto& [method, function] : methods) {
-    for (int set = 0; set < 2; ++set) {
+    for (int set = 0; set < 3; ++set) {
       benchmark::RegisterBenchmark((std::string("Calibrate/") + method + "/" + sets[set]).c_str(),
                                    [function = function, set](benchmark::State& state) { function(state, set); })
           ->Unit(benchmark::kMillisecond);

@@ -219,10 +219,14 @@ def main(pose_json, detect_json, calibrate_json, output):
     w("Detection excluded: both solvers get the same corners (left13: the real 9x6 set's 13 views as p4pcal")
     w("detects them; synthetic120: 120 views of a 9x6 board by a 1280x960 camera with distortion, 0.3 px")
     w("noise). Model `opencv5`, OpenCV's default flags and stopping rule; the benchmark first checks that")
-    w("both reach the same minimum (RMS to 1e-5 relative, fx within a standard deviation).\n")
+    w("both reach the same minimum (RMS to 1e-5 relative, fx within a standard deviation). fisheye29: the")
+    w("real fisheye set's 29 views as p4pcal detects them, model `kb4` against `cv::fisheye::calibrate`")
+    w("(FIX_SKEW, RECOMPUTE_EXTRINSIC; it computes no standard deviations, so its extended column is the")
+    w("same call); p4pcal's time includes its focal-length search start.\n")
     w("| set | p4pcal `Calibrate` | `cv::calibrateCamera` | ratio | extended (std devs) | ratio |")
     w("|---|---|---|---|---|---|")
-    for s, label in (("left13", "left13 (702 points)"), ("synthetic120", "synthetic120 (6480 points)")):
+    for s, label in (("left13", "left13 (702 points)"), ("synthetic120", "synthetic120 (6480 points)"),
+                     ("fisheye29", "fisheye29, kb4 (1566 points)")):
         ours = us(calib[f"Calibrate/p4pcal/{s}"]) / 1e3
         cv = us(calib[f"Calibrate/opencv/{s}"]) / 1e3
         ext = us(calib[f"Calibrate/opencv_extended/{s}"]) / 1e3

@@ -240,16 +240,27 @@ struct Camera {
   }
 };
 
-Camera CameraFromOpenCv(const py::object& k, const py::object& dist, const std::pair<int, int>& image_size) {
+Camera CameraFromOpenCvLens(const py::object& k, const py::object& dist, const std::pair<int, int>& image_size,
+                            bool fisheye) {
   const Eigen::Matrix3d camera_matrix = MatrixArg(k, "K", 3, 3);
-  const Eigen::MatrixXd coefficients = MatrixArg(dist, "dist", 1, -1);
+  const Eigen::MatrixXd coefficients = MatrixArg(dist, fisheye ? "D" : "dist", 1, -1);
   std::vector<double> d(coefficients.data(), coefficients.data() + coefficients.size());
   const auto [width, height] = image_size;
   if (width <= 0 || height <= 0) {
     throw py::value_error("image_size: expected (width, height) in px, both positive, got (" + std::to_string(width) +
                           ", " + std::to_string(height) + ")");
   }
-  return Camera{{Take(IntrinsicsFromOpenCv(camera_matrix, d, width, height)), std::nullopt}};
+  return Camera{{Take(fisheye ? IntrinsicsFromOpenCvFisheye(camera_matrix, d, width, height)
+                              : IntrinsicsFromOpenCv(camera_matrix, d, width, height)),
+                 std::nullopt}};
+}
+
+Camera CameraFromOpenCv(const py::object& k, const py::object& dist, const std::pair<int, int>& image_size) {
+  return CameraFromOpenCvLens(k, dist, image_size, false);
+}
+
+Camera CameraFromOpenCvFisheye(const py::object& k, const py::object& d, const std::pair<int, int>& image_size) {
+  return CameraFromOpenCvLens(k, d, image_size, true);
 }
 
 struct Target {
@@ -608,11 +619,16 @@ PYBIND11_MODULE(p4pcal, m) {
     }
   });
 
-  py::class_<Camera>(m, "Camera", "A camera's intrinsics (OpenCV's pinhole model with distortion), px.")
+  py::class_<Camera>(m, "Camera", "A camera's intrinsics, px: OpenCV's pinhole model with distortion, or a fisheye lens (lens).")
       .def_static("from_opencv", &CameraFromOpenCv, py::arg("K"), py::arg("dist"), py::arg("image_size"),
                   "Camera.from_opencv(K, dist, image_size): K the 3 x 3 camera matrix [fx 0 cx; 0 fy cy; 0 0 1] "
                   "(px), dist OpenCV's 4, 5, 8 (or 12, 14 with zero tail) distortion coefficients, image_size "
                   "(width, height) px.")
+      .def_static("from_opencv_fisheye", &CameraFromOpenCvFisheye, py::arg("K"), py::arg("D"), py::arg("image_size"),
+                  "Camera.from_opencv_fisheye(K, D, image_size): a Kannala-Brandt lens as cv::fisheye has it: K the "
+                  "3 x 3 camera matrix (px), D its 4 coefficients k1 k2 k3 k4, image_size (width, height) px.")
+      .def_property_readonly("lens", [](const Camera& c) { return LensModelName(c.intrinsics().lens); },
+                             "the lens model: brown_conrady, kannala_brandt (cv::fisheye's) or double_sphere")
       .def_property_readonly("K", [](const Camera& c) {
         const Intrinsics& i = c.intrinsics();
         Eigen::Matrix3d k;
@@ -622,7 +638,8 @@ PYBIND11_MODULE(p4pcal, m) {
       .def_property_readonly("dist", [](const Camera& c) {
         const std::vector<double> d = OpenCvDistortionCoefficients(c.intrinsics());
         return ToVector(Eigen::Map<const Eigen::VectorXd>(d.data(), d.size()));
-      }, "OpenCV distortion coefficients: k1 k2 p1 p2 k3 (and k4 k5 k6 when not all zero)")
+      }, "the lens's coefficients: OpenCV's k1 k2 p1 p2 k3 (and k4 k5 k6 when not all zero); cv::fisheye's "
+         "k1 k2 k3 k4 (kannala_brandt); xi alpha (double_sphere)")
       .def_property_readonly("image_size", [](const Camera& c) {
         return std::make_pair(c.intrinsics().width_px, c.intrinsics().height_px);
       }, "(width, height), px")
@@ -646,7 +663,7 @@ PYBIND11_MODULE(p4pcal, m) {
   m.def("load_camera", [](const std::string& path) { return Camera{Take(LoadCameraFileWithCalibration(path))}; },
         py::arg("path"),
         "load_camera(path) -> Camera: an OpenCV FileStorage YAML (with p4pcal calibrate's covariance when present), "
-        "a ROS camera_info YAML or p4pcal's own camera YAML, as `p4pcal pose --camera` reads.");
+        "a ROS camera_info YAML, a Kalibr camchain (cam0) or p4pcal's own camera YAML, as `p4pcal pose --camera` reads.");
 
   py::class_<Target>(m, "Target", "A planar target: numbered points in its Z = 0 plane, mm.")
       .def_property_readonly("points_mm", [](const Target& t) {
@@ -780,11 +797,15 @@ PYBIND11_MODULE(p4pcal, m) {
       .def_property_readonly("pixel_sigma_px", [](const CalibrationResult& r) { return r.calibration.sigma_px; })
       .def_property_readonly("n_points", [](const CalibrationResult& r) { return r.calibration.n_points; })
       .def_property_readonly("degrees_of_freedom", [](const CalibrationResult& r) { return r.calibration.degrees_of_freedom; })
+      .def_property_readonly("note", [](const CalibrationResult& r) { return r.calibration.note; },
+                             "what the calibration held that was asked free, or an ambiguity it found, and why; "
+                             "empty when none (a double sphere's xi at its singular point 0, or a second fit within "
+                             "the noise)")
       .def_property_readonly("intrinsics_names", [](const CalibrationResult& r) { return r.calibration.Info().intrinsics_names; })
       .def_property_readonly("intrinsics", [](const CalibrationResult& r) {
         const IntrinsicParameters p = r.calibration.camera.Parameters();
         py::dict d;
-        for (int k : r.calibration.parameters) d[IntrinsicParameterName(k)] = p[k];
+        for (int k : r.calibration.parameters) d[IntrinsicParameterName(k, r.calibration.camera.lens)] = p[k];
         return d;
       }, "the model's parameters by name (px, unitless)")
       .def_property_readonly("intrinsics_std_dev", [](const CalibrationResult& r) {
@@ -832,7 +853,7 @@ PYBIND11_MODULE(p4pcal, m) {
         py::arg("keep_duplicates") = false,
         "`p4pcal calibrate`: intrinsics and their covariance from images (paths, directories or globs), a corners "
         "file in mrcal's format (with image_size=(width, height) px), or views (a list of n x 2 pixel arrays, None "
-        "for a view without detection, with image_size). model: pinhole, opencv4, opencv5 or opencv8; "
+        "for a view without detection, with image_size). model: pinhole, opencv4, opencv5, opencv8, kb4 or ds; "
         "fix: parameter names held at their start; outlier_sigma K > 0 drops points beyond K sigma; pixel_sigma px "
         "or None (estimated); working_range_mm: the range of the projection-uncertainty map the verdict judges "
         "(0: the median board range); max_uncertainty_px > 0: the verdict fails above it; keep_duplicates: use "

@@ -151,12 +151,12 @@ TEST(CameraFile, RationalModelRoundTrips) {
   c.width_px = 1280;
   c.height_px = 720;
   c.distortion = {0.1, 0.01, 0.0003, -0.0002, 0.002, 0.5, 0.02, 0.001};
-  for (const std::string& text : {OpenCvCameraYaml(c), RosCameraInfoYaml(c, "wide")}) {
+  for (const std::string& text : {OpenCvCameraYaml(c), RosCameraInfoYaml(c, "wide").value()}) {
     const Intrinsics back = ParseCameraFile(text, "cam.yaml").value();
     EXPECT_EQ(back.Parameters(), c.Parameters()) << text;
     EXPECT_EQ(back.width_px, 1280);
   }
-  EXPECT_NE(RosCameraInfoYaml(c, "wide").find("rational_polynomial"), std::string::npos);
+  EXPECT_NE(RosCameraInfoYaml(c, "wide").value().find("rational_polynomial"), std::string::npos);
   cv::FileStorage fs(OpenCvCameraYaml(c), cv::FileStorage::READ | cv::FileStorage::MEMORY);
   cv::Mat d;
   fs["distortion_coefficients"] >> d;

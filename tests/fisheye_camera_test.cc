@@ -1,5 +1,5 @@
 // A Kannala-Brandt (cv::fisheye) camera through Intrinsics (issue 20): the projection primitives,
-// pose with its covariance, camera files, and calibration refusing what it cannot fit yet.
+// pose with its covariance, camera files (OpenCV, ROS, Kalibr), and a start of another lens refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -129,7 +129,7 @@ TEST(FisheyeCamera, CameraFilesCarryTheLens) {
   const Intrinsics c = Fisheye();
   const std::string opencv = OpenCvCameraYaml(c);
   EXPECT_NE(opencv.find("model: kb4"), std::string::npos) << opencv;
-  const std::string ros = RosCameraInfoYaml(c, "fisheye");
+  const std::string ros = RosCameraInfoYaml(c, "fisheye").value();
   EXPECT_NE(ros.find("distortion_model: equidistant"), std::string::npos) << ros;
   for (const auto& [text, name] : {std::pair{opencv, "opencv.yaml"}, std::pair{ros, "ros.yaml"}}) {
     const StatusOr<Intrinsics> back = ParseCameraFile(text, name);
@@ -147,14 +147,74 @@ TEST(FisheyeCamera, CameraFilesCarryTheLens) {
       << refused.status().message();
 }
 
-TEST(FisheyeCamera, CalibrationRefusesAFisheyeStartItCannotFit) {
+// Kalibr's camchain and OpenCV's YAML carry every lens both read: kb4 as Kalibr's pinhole +
+// equidistant, the double sphere as Kalibr's ds (intrinsics [xi, alpha, fu, fv, pu, pv]) and as
+// OpenCV YAML with `model: ds`; each reads back as the same camera. A camchain as Kalibr writes
+// it (with T_cam_imu, rostopic, cam1) is read as its cam0.
+TEST(FisheyeCamera, KalibrCamchainAndDoubleSphereFiles) {
+  Intrinsics ds;
+  ds.lens = LensModel::kDoubleSphere;
+  ds.fx_px = 156.5;
+  ds.fy_px = 156.2;
+  ds.cx_px = 471.0;
+  ds.cy_px = 305.2;
+  ds.width_px = 960;
+  ds.height_px = 600;
+  ds.distortion.xi = -0.21;
+  ds.distortion.alpha = 0.56;
+  const std::string opencv_ds = OpenCvCameraYaml(ds);
+  EXPECT_NE(opencv_ds.find("model: ds"), std::string::npos) << opencv_ds;
+  for (const Intrinsics& c : {Fisheye(), ds}) {
+    const StatusOr<std::string> kalibr = KalibrCamchainYaml(c);
+    ASSERT_TRUE(kalibr.ok()) << kalibr.status().message();
+    for (const auto& [text, name] : {std::pair{*kalibr, "camchain.yaml"}, std::pair{OpenCvCameraYaml(c), "opencv.yaml"}}) {
+      const StatusOr<Intrinsics> back = ParseCameraFile(text, name);
+      ASSERT_TRUE(back.ok()) << name << ": " << back.status().message() << "\n" << text;
+      EXPECT_EQ(back->lens, c.lens) << name;
+      EXPECT_EQ(back->Parameters(), c.Parameters()) << name;
+    }
+  }
+  EXPECT_NE(KalibrCamchainYaml(ds).value().find("camera_model: ds"), std::string::npos);
+  EXPECT_NE(KalibrCamchainYaml(Fisheye()).value().find("distortion_model: equidistant"), std::string::npos);
+  EXPECT_FALSE(RosCameraInfoYaml(ds, "ds").ok());
+  const std::string written_by_kalibr =
+      "cam0:\n  T_cam_imu:\n  - [1, 0, 0, 0]\n  - [0, 1, 0, 0]\n  - [0, 0, 1, 0]\n  - [0, 0, 0, 1]\n"
+      "  cam_overlaps: [1]\n  camera_model: ds\n  distortion_coeffs: []\n  distortion_model: none\n"
+      "  intrinsics: [-0.2, 0.57, 158.1, 158.0, 254.9, 256.7]\n  resolution: [512, 512]\n  rostopic: /cam0/image_raw\n"
+      "cam1:\n  camera_model: pinhole\n  intrinsics: [190.9, 190.9, 254.9, 256.9]\n  distortion_model: equidistant\n"
+      "  distortion_coeffs: [0.0034, 0.0007, -0.0020, 0.0002]\n  resolution: [512, 512]\n";
+  const StatusOr<Intrinsics> tum = ParseCameraFile(written_by_kalibr, "camchain-tumvi.yaml");
+  ASSERT_TRUE(tum.ok()) << tum.status().message();
+  EXPECT_EQ(tum->lens, LensModel::kDoubleSphere);
+  EXPECT_EQ(tum->distortion.alpha, 0.57);
+  EXPECT_EQ(tum->fx_px, 158.1);
+  EXPECT_EQ(tum->width_px, 512);
+  // Errors name the file and the key.
+  const StatusOr<Intrinsics> omni = ParseCameraFile("cam0:\n  camera_model: omni\n  intrinsics: [1, 2, 3, 4, 5]\n", "o.yaml");
+  ASSERT_FALSE(omni.ok());
+  EXPECT_NE(omni.status().message().find("o.yaml: cam0.camera_model: 'omni' is not supported"), std::string::npos)
+      << omni.status().message();
+  const StatusOr<Intrinsics> short_ds = ParseCameraFile("cam0:\n  camera_model: ds\n  intrinsics: [1, 2, 3]\n", "d.yaml");
+  ASSERT_FALSE(short_ds.ok());
+  EXPECT_NE(short_ds.status().message().find("d.yaml: cam0.intrinsics: must be a list of 6 numbers"), std::string::npos)
+      << short_ds.status().message();
+  Intrinsics k3 = Fisheye();
+  k3.lens = LensModel::kBrownConrady;
+  EXPECT_FALSE(KalibrCamchainYaml(k3).ok());  // k3 = 0.0223: Kalibr's radtan has none
+}
+
+// The initial camera of a calibration is of the model's lens.
+TEST(FisheyeCamera, CalibrationRefusesAStartOfAnotherLens) {
   CalibrateOptions options;
   options.initial = Fisheye();
   const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
-  std::vector<CalibrationView> views(3, CalibrationView{"v", testing::Pixels(Fisheye(), testing::SeedPose(0, 0, 0), board)});
+  std::vector<CalibrationView> views(3, CalibrationView{"v", testing::Pixels(Fisheye(), testing::SeedPose(0, 0, 0), board), {}, "ok", ""});
   const StatusOr<Calibration> c = Calibrate(board, 960, 600, views, options);
   ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.status().message().find("kannala_brandt lens"), std::string::npos) << c.status().message();
+  EXPECT_NE(c.status().message().find("the initial camera is a kannala_brandt lens: the opencv5 model is a "
+                                      "brown_conrady lens"),
+            std::string::npos)
+      << c.status().message();
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST(LensModels, Kb4IsOpenCvsFisheyeInFrontOfTheCamera) {
     EXPECT_NEAR(pixel(0), opencv[i].x, 1e-9) << i;
     EXPECT_NEAR(pixel(1), opencv[i].y, 1e-9) << i;
     Eigen::Vector3d bearing;
-    ASSERT_TRUE(UnprojectKb4(kKb4, pixel, &bearing)) << i;
+    ASSERT_TRUE(UnprojectKb4(kKb4, pixel, Kb4MaxTheta(kKb4), &bearing)) << i;
     // OpenCV returns (X / Z, Y / Z) after its 10 Newton steps; 1e-7 covers its convergence there.
     const Eigen::Vector3d theirs = Eigen::Vector3d(undistorted[i].x, undistorted[i].y, 1).normalized();
     EXPECT_LT((bearing - theirs).norm(), 1e-7) << i;
@@ -74,7 +74,7 @@ TEST(LensModels, Kb4PastNinetyDegreesAndItsValidField) {
     EXPECT_GT(radius, last_radius) << deg;
     last_radius = radius;
     Eigen::Vector3d bearing;
-    ASSERT_TRUE(UnprojectKb4(kWide, pixel, &bearing)) << deg;
+    ASSERT_TRUE(UnprojectKb4(kWide, pixel, Kb4MaxTheta(kWide), &bearing)) << deg;
     EXPECT_LT((bearing - x.normalized()).norm(), 1e-11) << deg;
   }
   EXPECT_EQ(Kb4MaxTheta(kWide), kPi);
@@ -94,8 +94,8 @@ TEST(LensModels, Kb4PastNinetyDegreesAndItsValidField) {
   EXPECT_FALSE(ProjectKb4(turning, Direction(max_theta + 1e-3, 0.3), max_theta, &pixel));
   const double rim = internal::Kb4Radius(turning, max_theta);
   Eigen::Vector3d bearing;
-  EXPECT_TRUE(UnprojectKb4(turning, Eigen::Vector2d(500 + 300 * (rim - 1e-6), 400), &bearing));
-  EXPECT_FALSE(UnprojectKb4(turning, Eigen::Vector2d(500 + 300 * (rim + 1e-3), 400), &bearing));
+  EXPECT_TRUE(UnprojectKb4(turning, Eigen::Vector2d(500 + 300 * (rim - 1e-6), 400), max_theta, &bearing));
+  EXPECT_FALSE(UnprojectKb4(turning, Eigen::Vector2d(500 + 300 * (rim + 1e-3), 400), max_theta, &bearing));
   EXPECT_FALSE(ProjectKb4(kKb4, Eigen::Vector3d(0, 0, -1), Kb4MaxTheta(kKb4), &pixel));  // straight behind
 }
 

@@ -65,6 +65,7 @@ void PrintSummary(const Calibration& c) {
               c.views.size(), c.n_points, c.n_outliers);
   std::printf("RMS reprojection error %.4f px; pixel sigma %.4f px (%s, %d degrees of freedom)\n", c.rms_px,
               c.sigma_px, c.sigma_estimated ? "estimated" : "given", c.degrees_of_freedom);
+  if (!c.note.empty()) std::printf("note: %s\n", c.note.c_str());
   const IntrinsicParameters p = c.camera.Parameters();
   const Eigen::VectorXd sd = c.StdDev();
   const bool no_sigma = c.sigma_px < kMinPixelSigmaPx;  // noise-free input: no standard deviation exists
@@ -72,11 +73,11 @@ void PrintSummary(const Calibration& c) {
   for (size_t i = 0; i < c.parameters.size(); ++i) {
     const int k = c.parameters[i];
     if (c.free[i] && no_sigma) {
-      std::printf("%-4s %16.8g %12s\n", IntrinsicParameterName(k), p[k], "n/a");
+      std::printf("%-4s %16.8g %12s\n", IntrinsicParameterName(k, c.camera.lens), p[k], "n/a");
     } else if (c.free[i]) {
-      std::printf("%-4s %16.8g %12.4g\n", IntrinsicParameterName(k), p[k], sd(i));
+      std::printf("%-4s %16.8g %12.4g\n", IntrinsicParameterName(k, c.camera.lens), p[k], sd(i));
     } else {
-      std::printf("%-4s %16.8g %12s\n", IntrinsicParameterName(k), p[k], "held");
+      std::printf("%-4s %16.8g %12s\n", IntrinsicParameterName(k, c.camera.lens), p[k], "held");
     }
   }
   if (c.rms_without_warp_px > 0) {
@@ -95,7 +96,7 @@ void PrintSummary(const Calibration& c) {
 // The flags' values, as given.
 struct CalibrateFlags {
   std::string target_spec, images, corners, image_size, output, model = "opencv5", fixed, sigma_text = "auto", csv,
-      report, detector = "auto", ros, save_corners;
+      report, detector = "auto", ros, kalibr, save_corners;
   bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, quiet = false;
   double outlier_sigma = 0, working_range_mm = 0, max_uncertainty_px = 0, max_relative_sigma_percent = 5,
          significance = 0.01;
@@ -112,12 +113,13 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
   flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px");
   flags->AddString("output", &f->output, "camera file to write, OpenCV FileStorage YAML (required)");
-  flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here");
-  flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3) or opencv8 (+k4 k5 k6, rational)");
+  flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here (not for ds)");
+  flags->AddString("kalibr", &f->kalibr, "also write a Kalibr camchain YAML here (cam0; pinhole, opencv4, kb4 or ds)");
+  flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
   flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
   flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
-  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6");
+  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 (ds: xi, alpha)");
   flags->AddBool("board-warp", &f->warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
   flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off");
   flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)");
@@ -151,6 +153,13 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   StatusOr<CameraModel> m = ParseCameraModel(f.model);
   if (!m.ok()) return m.status().WithContext("--model");
   options->model = *m;
+  if (!f.ros.empty() && *m == CameraModel::kDs) {
+    return Status::Error("--ros: ROS camera_info has no double sphere model (write --output's OpenCV YAML or --kalibr)");
+  }
+  if (!f.kalibr.empty() && (*m == CameraModel::kOpenCv5 || *m == CameraModel::kOpenCv8)) {
+    return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.model +
+                         " model more (calibrate with --model opencv4, kb4 or ds)");
+  }
   options->fix_aspect_ratio = f.fix_aspect;
   options->fix_principal_point = f.fix_pp;
   options->zero_tangent = f.zero_tangent;
@@ -239,7 +248,9 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
   std::vector<std::pair<std::string, std::string>> files;
   if (verdict.Failed("determined_parameters") == nullptr) {
     files.emplace_back(f.output, OpenCvCameraYaml(c.camera, &info, &verdict));
-    if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()));
+    // ParseOptions refused the models these files cannot hold.
+    if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()).value());
+    if (!f.kalibr.empty()) files.emplace_back(f.kalibr, KalibrCamchainYaml(c.camera).value());
   }
   if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));
   if (!f.save_corners.empty()) {

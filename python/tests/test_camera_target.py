@@ -32,6 +32,25 @@ def test_from_opencv_round_trips():
     assert p4pcal.Camera.from_opencv(K.tolist(), list(dist), (640, 480)).image_size == (640, 480)
 
 
+def test_from_opencv_fisheye_projects_as_cv2_fisheye():
+    K = np.array([[227.438, 0, 471.412], [0, 226.608, 305.757], [0, 0, 1]])
+    D = np.array([0.02538, -0.02553, 0.02230, -0.00797])
+    camera = p4pcal.Camera.from_opencv_fisheye(K, D, (960, 600))
+    assert camera.lens == "kannala_brandt"
+    np.testing.assert_array_equal(camera.K, K)
+    np.testing.assert_array_equal(camera.dist, D)
+    # A board seen 60 deg off the axis: the pose from cv2.fisheye's own pixels is the truth
+    # (noise-free: to the closed form's and refinement's rounding).
+    board = p4pcal.target("checkerboard:9x6:24.23")
+    obj = board.points_mm.reshape(-1, 1, 3)
+    rvec, tvec = np.array([[0.2], [-0.9], [0.1]]), np.array([[300.0], [0.0], [250.0]])
+    pixels, _ = cv2.fisheye.projectPoints(obj, rvec, tvec, K, D)
+    pose = p4pcal.estimate_pose(camera, board, pixels.reshape(-1, 2))
+    np.testing.assert_allclose(pose.translation_mm, tvec.ravel(), atol=1e-6)
+    with pytest.raises(p4pcal.Error, match="^D: .*4 coefficients"):
+        p4pcal.Camera.from_opencv_fisheye(K, D[:3], (960, 600))
+
+
 def test_from_opencv_names_the_bad_argument():
     K = np.eye(3) * 500
     K[2, 2] = 1

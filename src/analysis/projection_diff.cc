@@ -20,17 +20,17 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The point A sees at pixel p (range along the ray; infinity: the unit direction), or NaN.
-Eigen::Vector3d PointOf(const Intrinsics& a, const Eigen::Vector2d& p, double range_mm) {
-  const StatusOr<Eigen::Vector2d> n = NormalizedFromPixel(a, p);
-  if (!n.ok()) return Eigen::Vector3d::Constant(kNaN);
-  const Eigen::Vector3d ray = Eigen::Vector3d(n->x(), n->y(), 1.0).normalized();
-  return std::isfinite(range_mm) ? Eigen::Vector3d(range_mm * ray) : ray;
+Eigen::Vector3d PointOf(const CameraProjection& a, const Eigen::Vector2d& p, double range_mm) {
+  const StatusOr<Eigen::Vector3d> ray = a.Bearing(p);  // a fisheye's rays pass 90 deg
+  if (!ray.ok()) return Eigen::Vector3d::Constant(kNaN);
+  return std::isfinite(range_mm) ? Eigen::Vector3d(range_mm * *ray) : *ray;
 }
 
-// B's pixel of a point in B's frame minus p, or NaN behind the camera.
-Eigen::Vector2d Difference(const Intrinsics& b, const Eigen::Vector3d& x_b, const Eigen::Vector2d& p) {
-  if (!(x_b.z() > 0)) return Eigen::Vector2d::Constant(kNaN);
-  return PixelFromNormalized(b, Eigen::Vector2d(x_b.x() / x_b.z(), x_b.y() / x_b.z())) - p;
+// B's pixel of a point in B's frame minus p, or NaN where B does not image it.
+Eigen::Vector2d Difference(const CameraProjection& b, const Eigen::Vector3d& x_b, const Eigen::Vector2d& p) {
+  Eigen::Vector2d pixel;
+  if (!b.Project(x_b, &pixel)) return Eigen::Vector2d::Constant(kNaN);
+  return pixel - p;
 }
 
 struct Transform {
@@ -47,7 +47,7 @@ struct Transform {
 };
 
 // Gauss-Newton on the weighted squared differences over the cells (central differences).
-Transform FitTransform(const Intrinsics& b, const std::vector<Eigen::Vector3d>& points,
+Transform FitTransform(const CameraProjection& b, const std::vector<Eigen::Vector3d>& points,
                        const std::vector<Eigen::Vector2d>& pixels, const std::vector<double>& weights, bool translation) {
   Transform t;
   const int n = translation ? 6 : 3;
@@ -83,7 +83,8 @@ Transform FitTransform(const Intrinsics& b, const std::vector<Eigen::Vector3d>& 
 Eigen::VectorXd Differences(const Intrinsics& a, const Intrinsics& b, const Transform& t,
                             const std::vector<Eigen::Vector2d>& pixels, double range_mm) {
   Eigen::VectorXd d(2 * pixels.size());
-  for (size_t i = 0; i < pixels.size(); ++i) d.segment<2>(2 * i) = Difference(b, t.Apply(PointOf(a, pixels[i], range_mm)), pixels[i]);
+  const CameraProjection pa(a), pb(b);
+  for (size_t i = 0; i < pixels.size(); ++i) d.segment<2>(2 * i) = Difference(pb, t.Apply(PointOf(pa, pixels[i], range_mm)), pixels[i]);
   return d;
 }
 
@@ -182,6 +183,15 @@ Status ProjectionDiffOptions::Validate() const {
 
 namespace {
 
+// The centres of a cols x rows grid of cells over the camera's image, row-major.
+std::vector<Eigen::Vector2d> CellCentres(const Intrinsics& a, int cols, int rows) {
+  std::vector<Eigen::Vector2d> centres;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) centres.emplace_back((c + 0.5) * a.width_px / cols - 0.5, (r + 0.5) * a.height_px / rows - 0.5);
+  }
+  return centres;
+}
+
 // One map: the cells, the fitted transform, the differences and their uncertainty.
 ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, const Intrinsics& b,
                           const IntrinsicsCovariance* cb, double range_mm, const ProjectionDiffOptions& options) {
@@ -189,14 +199,11 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
   map.range_mm = range_mm;
   map.cols = options.cols;
   map.rows = options.rows;
-  for (int r = 0; r < map.rows; ++r) {
-    for (int c = 0; c < map.cols; ++c) {
-      map.pixels_px.emplace_back((c + 0.5) * a.width_px / map.cols - 0.5, (r + 0.5) * a.height_px / map.rows - 0.5);
-    }
-  }
+  map.pixels_px = CellCentres(a, map.cols, map.rows);
   const bool uncertain = ca != nullptr && cb != nullptr;
   std::vector<Eigen::Vector3d> points;
-  for (const Eigen::Vector2d& p : map.pixels_px) points.push_back(PointOf(a, p, range_mm));
+  const CameraProjection pa(a), pb(b);
+  for (const Eigen::Vector2d& p : map.pixels_px) points.push_back(PointOf(pa, p, range_mm));
   // The fit's weights: 1 / variance before the fit (from the identity), else equal.
   std::vector<Eigen::Matrix2d> before;
   if (uncertain) before = CellCovariances(Sensitivity(a, *ca, b, *cb, {}, map.pixels_px, range_mm), nullptr, nullptr);
@@ -206,7 +213,7 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
     weights.push_back(std::isfinite(w) ? w : 0.0);
   }
   const bool translation = std::isfinite(range_mm);
-  const Transform t = FitTransform(b, points, map.pixels_px, weights, translation);
+  const Transform t = FitTransform(pb, points, map.pixels_px, weights, translation);
   map.b_from_a_rotation = t.rotation;
   map.b_from_a_translation_mm = t.translation;
   std::vector<Eigen::Matrix2d> after;
@@ -219,7 +226,7 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
   std::vector<double> sizes, sigmas;
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector2d& p = map.pixels_px[i];
-    const Eigen::Vector2d d = points[i].allFinite() ? Difference(b, t.Apply(points[i]), p) : Eigen::Vector2d::Constant(kNaN);
+    const Eigen::Vector2d d = points[i].allFinite() ? Difference(pb, t.Apply(points[i]), p) : Eigen::Vector2d::Constant(kNaN);
     map.difference_px.push_back(d);
     map.sigma_px.push_back(kNaN);
     map.sigmas.push_back(kNaN);

@@ -49,7 +49,7 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
       worst = sd(i) / scale;
       worst_sd = sd(i);
       worst_value = p[k];
-      name = IntrinsicParameterName(k);
+      name = IntrinsicParameterName(k, c.camera.lens);
     }
   }
   Finding f = MakeFinding("determined_parameters", 100 * worst, 100 * options.max_relative_sigma, "%",

@@ -42,6 +42,9 @@ std::string NextModel(CameraModel model, bool board_warp) {
     case CameraModel::kOpenCv4: return "--model opencv5";
     case CameraModel::kOpenCv5: return board_warp ? "--model opencv8" : "--model opencv8, or --board-warp";
     case CameraModel::kOpenCv8: return board_warp ? "a model with more freedom" : "--board-warp";
+    // The fisheye models: the other one (the double sphere has 2 coefficients, kb4 4).
+    case CameraModel::kDs: return board_warp ? "--model kb4" : "--model kb4, or --board-warp";
+    case CameraModel::kKb4: return board_warp ? "a model with more freedom" : "--board-warp";
   }
   return "a model with more freedom";
 }
@@ -184,11 +187,13 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
   if (f.severity == Severity::kOk) return f;
   f.summary = "the residuals have a pattern fixed in the image: " + f.summary;
   const bool warp = c.rms_without_warp_px > 0;
-  std::string tries = c.model == CameraModel::kOpenCv8 ? "" : "--model opencv8";
+  const bool fisheye = LensOf(c.model) != LensModel::kBrownConrady;
+  const bool richest = c.model == CameraModel::kOpenCv8 || c.model == CameraModel::kKb4;
+  std::string tries = richest ? "" : fisheye ? "--model kb4" : "--model opencv8";
   if (!warp) tries += std::string(tries.empty() ? "" : " and ") + "--board-warp (a board not flat)";
   f.action = "the projection there is off by about that much, beyond its uncertainty: " +
              (tries.empty() ? std::string() : "compare with " + tries + "; ") +
-             "a pattern that stays is a detector bias or a lens beyond the OpenCV models (mrcal's splined models)";
+             "a pattern that stays is a detector bias or a lens beyond these models (mrcal's splined models)";
   return f;
 }
 

@@ -40,14 +40,15 @@ std::vector<std::string> Split(const std::string& text, char separator) {
 bool Seen(const Intrinsics& camera, const Pose& camera_from_target, const Eigen::Vector2d& point_mm,
           double margin_px) {
   const Eigen::Vector3d x = camera_from_target.Apply(Eigen::Vector3d(point_mm(0), point_mm(1), 0.0));
-  if (!(x(2) > 0)) return false;
-  const Eigen::Vector2d k = x.head<2>() / x(2);
-  const Eigen::Vector2d p = PixelFromNormalized(camera, k);
+  Eigen::Vector2d p;
+  if (!PixelFromCamera(camera, x, &p)) return false;  // behind, or outside a fisheye's field
   const double lo = -0.5 + margin_px;
   if (!(p(0) >= lo && p(1) >= lo && p(0) <= camera.width_px - 0.5 - margin_px &&
         p(1) <= camera.height_px - 0.5 - margin_px)) {
     return false;
   }
+  if (camera.lens != LensModel::kBrownConrady) return true;  // one to one within the field
+  const Eigen::Vector2d k = x.head<2>() / x(2);
   if (camera.distortion.IsZero()) return true;
   StatusOr<Eigen::Vector2d> back = NormalizedFromPixel(camera, p);
   // 1e-9 in k is 1e-5 px at a focal length of 1e4 px, far above the undistortion's 1e-14.
@@ -62,9 +63,8 @@ std::string ImageName(const Intrinsics& camera) {
 std::string NotSeen(const Intrinsics& camera, const Pose& camera_from_target, const PlanarTarget& target, int id) {
   const Eigen::Vector2d& xy = target.points_mm[id];
   const Eigen::Vector3d x = camera_from_target.Apply(Eigen::Vector3d(xy(0), xy(1), 0.0));
-  std::string where = "is behind the camera";
-  if (x(2) > 0) {
-    const Eigen::Vector2d p = PixelFromNormalized(camera, x.head<2>() / x(2));
+  std::string where = camera.lens == LensModel::kBrownConrady ? "is behind the camera" : "is outside the lens's field";
+  if (Eigen::Vector2d p; PixelFromCamera(camera, x, &p)) {
     where = "images at (" + FormatNumber(p(0), 6) + ", " + FormatNumber(p(1), 6) + ") px, outside the " +
             ImageName(camera) + " or beyond the lens model's range";
   }

@@ -18,13 +18,14 @@ constexpr const char* kParameterNames[kNumIntrinsicParameters] = {
 
 }  // namespace
 
-const char* IntrinsicParameterName(int index) {
+const char* IntrinsicParameterName(int index, LensModel lens) {
+  if (lens == LensModel::kDoubleSphere && (index == 4 || index == 5)) return index == 4 ? "xi" : "alpha";
   return index >= 0 && index < kNumIntrinsicParameters ? kParameterNames[index] : "?";
 }
 
 int IntrinsicParameterIndex(const std::string& name) {
   for (int i = 0; i < kNumIntrinsicParameters; ++i) {
-    if (name == kParameterNames[i]) return i;
+    if (name == IntrinsicParameterName(i) || name == IntrinsicParameterName(i, LensModel::kDoubleSphere)) return i;
   }
   return -1;
 }
@@ -53,21 +54,38 @@ Status Intrinsics::Validate() const {
   }
   const Distortion& d = distortion;
   if (!Finite(d.k1) || !Finite(d.k2) || !Finite(d.p1) || !Finite(d.p2) || !Finite(d.k3) ||
-      !Finite(d.k4) || !Finite(d.k5) || !Finite(d.k6)) {
+      !Finite(d.k4) || !Finite(d.k5) || !Finite(d.k6) || !Finite(d.xi) || !Finite(d.alpha)) {
     return Status::Error("distortion coefficients must be finite");
   }
   if (lens == LensModel::kKannalaBrandt && (d.p1 != 0 || d.p2 != 0 || d.k5 != 0 || d.k6 != 0)) {
     return Status::Error("a Kannala-Brandt lens has k1 k2 k3 k4 only: p1, p2, k5 and k6 must be zero");
   }
+  if (lens == LensModel::kDoubleSphere) {
+    if (!(d.k1 == 0 && d.k2 == 0 && d.p1 == 0 && d.p2 == 0 && d.k3 == 0 && d.k4 == 0 && d.k5 == 0 && d.k6 == 0)) {
+      return Status::Error("a double sphere lens has xi and alpha only: k1..k6, p1 and p2 must be zero");
+    }
+    // The paper's ranges: alpha in [0, 1]; xi in [-1, 1] (the model's two spheres).
+    if (!(d.alpha >= 0 && d.alpha <= 1)) return Status::Error("double sphere alpha " + FormatNumber(d.alpha, 6) + ": must be in [0, 1]");
+    if (!(d.xi >= -1 && d.xi <= 1)) return Status::Error("double sphere xi " + FormatNumber(d.xi, 6) + ": must be in [-1, 1]");
+  } else if (d.xi != 0 || d.alpha != 0) {
+    return Status::Error(std::string("xi and alpha are double sphere parameters: a ") + LensModelName(lens) +
+                         " lens has none");
+  }
   return Status::Ok();
 }
 
 const char* LensModelName(LensModel lens) {
-  return lens == LensModel::kKannalaBrandt ? "kannala_brandt" : "brown_conrady";
+  switch (lens) {
+    case LensModel::kKannalaBrandt: return "kannala_brandt";
+    case LensModel::kDoubleSphere: return "double_sphere";
+    case LensModel::kBrownConrady: break;
+  }
+  return "brown_conrady";
 }
 
 IntrinsicParameters Intrinsics::Parameters() const {
   const Distortion& d = distortion;
+  if (lens == LensModel::kDoubleSphere) return {fx_px, fy_px, cx_px, cy_px, d.xi, d.alpha, 0, 0, 0, 0, 0, 0};
   return {fx_px, fy_px, cx_px, cy_px, d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6};
 }
 
@@ -76,7 +94,13 @@ void Intrinsics::SetParameters(const IntrinsicParameters& p) {
   fy_px = p[1];
   cx_px = p[2];
   cy_px = p[3];
-  distortion = {p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
+  distortion = Distortion{};
+  if (lens == LensModel::kDoubleSphere) {
+    distortion.xi = p[4];
+    distortion.alpha = p[5];
+  } else {
+    distortion = {p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
+  }
 }
 
 Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k) {
@@ -97,19 +121,58 @@ Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eige
   return jacobian;
 }
 
+CameraProjection::CameraProjection(const Intrinsics& camera)
+    : camera_(camera), parameters_(camera.Parameters()), max_theta_(M_PI) {
+  if (camera.lens == LensModel::kKannalaBrandt) {
+    const IntrinsicParameters& p = parameters_;
+    const double kb4[kKb4Parameters] = {p[0], p[1], p[2], p[3], p[4], p[5], p[8], p[9]};
+    max_theta_ = Kb4MaxTheta(kb4);
+  }
+}
+
+bool CameraProjection::Project(const Eigen::Vector3d& x, Eigen::Vector2d* pixel) const {
+  return PixelFromCamera<double, double>(parameters_.data(), x, camera_.lens, pixel, max_theta_);
+}
+
+StatusOr<Eigen::Vector3d> CameraProjection::Bearing(const Eigen::Vector2d& pixel) const {
+  if (!pixel.allFinite()) return Status::Error("pixel coordinate is not finite");
+  const IntrinsicParameters& p = parameters_;
+  Eigen::Vector3d bearing;
+  bool ok = false;
+  if (camera_.lens == LensModel::kKannalaBrandt) {
+    const double kb4[kKb4Parameters] = {p[0], p[1], p[2], p[3], p[4], p[5], p[8], p[9]};
+    ok = UnprojectKb4(kb4, pixel, max_theta_, &bearing);
+  } else if (camera_.lens == LensModel::kDoubleSphere) {
+    ok = UnprojectDs(p.data(), pixel, &bearing);
+  } else {
+    StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera_, pixel);
+    if (!k.ok()) return k.status();
+    return Eigen::Vector3d(k->x(), k->y(), 1.0).normalized();
+  }
+  if (!ok) {
+    return Status::Error("cannot unproject pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) +
+                         "): beyond the " + LensModelName(camera_.lens) + " model's field");
+  }
+  return bearing;
+}
+
+bool PixelFromCamera(const Intrinsics& camera, const Eigen::Vector3d& x, Eigen::Vector2d* pixel) {
+  return CameraProjection(camera).Project(x, pixel);
+}
+
+StatusOr<Eigen::Vector3d> BearingFromPixel(const Intrinsics& camera, const Eigen::Vector2d& pixel) {
+  return CameraProjection(camera).Bearing(pixel);
+}
+
 StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
                                               const Eigen::Vector2d& pixel) {
   if (!pixel.allFinite()) return Status::Error("pixel coordinate is not finite");
   const Eigen::Vector2d distorted((pixel(0) - camera.cx_px) / camera.fx_px,
                                   (pixel(1) - camera.cy_px) / camera.fy_px);
-  if (camera.lens == LensModel::kKannalaBrandt) {
-    const IntrinsicParameters p = camera.Parameters();
-    const double kb4[kKb4Parameters] = {p[0], p[1], p[2], p[3], p[4], p[5], p[8], p[9]};
-    Eigen::Vector3d bearing;
-    if (!UnprojectKb4(kb4, pixel, &bearing)) {
-      return Status::Error("cannot unproject pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) +
-                           "): beyond the fisheye model's field");
-    }
+  if (camera.lens != LensModel::kBrownConrady) {
+    StatusOr<Eigen::Vector3d> b = BearingFromPixel(camera, pixel);
+    if (!b.ok()) return b.status();
+    const Eigen::Vector3d& bearing = *b;
     if (!(bearing(2) > 1e-9)) {
       return Status::Error("pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) +
                            ") looks 90 deg or more off the axis: no normalized coordinate");

@@ -29,7 +29,7 @@ double Kb4MaxTheta(const double* p) {
   return kPi;
 }
 
-bool UnprojectKb4(const double* p, const Eigen::Vector2d& pixel, Eigen::Vector3d* bearing) {
+bool UnprojectKb4(const double* p, const Eigen::Vector2d& pixel, double max_theta, Eigen::Vector3d* bearing) {
   const Eigen::Vector2d m((pixel(0) - p[2]) / p[0], (pixel(1) - p[3]) / p[1]);
   const double theta_d = m.norm();
   if (!std::isfinite(theta_d)) return false;
@@ -37,7 +37,6 @@ bool UnprojectKb4(const double* p, const Eigen::Vector2d& pixel, Eigen::Vector3d
     *bearing = Eigen::Vector3d(m(0), m(1), 1.0).normalized();
     return true;
   }
-  const double max_theta = Kb4MaxTheta(p);
   if (theta_d > internal::Kb4Radius(p, max_theta)) return false;  // beyond the valid field's rim
   // Newton from theta = theta_d (no distortion); theta_d is increasing on [0, max_theta], so the
   // root is unique there. 1e-15 rad is far below any pixel (1e-12 px at f = 1000 px).

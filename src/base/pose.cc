@@ -56,6 +56,20 @@ StatusOr<std::vector<Eigen::Vector2d>> NormalizedTargetImage(const Pose& camera_
 StatusOr<std::vector<Eigen::Vector2d>> ProjectTarget(const Intrinsics& camera,
                                                      const Pose& camera_from_target,
                                                      const PlanarTarget& target) {
+  if (camera.lens != LensModel::kBrownConrady) {  // a fisheye images points 90 deg and more off the axis
+    if (Status s = camera_from_target.Validate(); !s.ok()) return s;
+    std::vector<Eigen::Vector2d> image(target.points_mm.size());
+    const CameraProjection projection(camera);
+    for (int i = 0; i < target.size(); ++i) {
+      const Eigen::Vector3d x = camera_from_target.Apply({target.points_mm[i](0), target.points_mm[i](1), 0.0});
+      if (!projection.Project(x, &image[i])) {
+        const double theta = std::atan2(x.head<2>().norm(), x(2)) * 180 / M_PI;
+        return Status::Error("target point " + std::to_string(i + 1) + " is outside the " + LensModelName(camera.lens) +
+                             " model's field (" + FormatNumber(theta, 4) + " deg off the axis)");
+      }
+    }
+    return image;
+  }
   return MapTargetImage(camera_from_target, target,
                         [&camera](const Eigen::Vector2d& k) { return PixelFromNormalized(camera, k); });
 }

@@ -34,11 +34,10 @@ inline constexpr int kNumPoseParameters = 6;
 // Pixel of target point (X, Y, 0) seen with rotation `r` (row-major 3x3) and translation `t`.
 template <typename T, typename P = T>
 bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel) {
-  T camera[3];
-  for (int i = 0; i < 3; ++i) camera[i] = r[3 * i] * target_xy[0] + r[3 * i + 1] * target_xy[1] + t[i];
-  if (!(camera[2] > T(0.0))) return false;
-  const Eigen::Matrix<T, 2, 1> k(camera[0] / camera[2], camera[1] / camera[2]);
-  const Eigen::Matrix<T, 2, 1> p = PixelFromNormalized<T, P>(intrinsics, k, lens);
+  Eigen::Matrix<T, 3, 1> camera;
+  for (int i = 0; i < 3; ++i) camera(i) = r[3 * i] * target_xy[0] + r[3 * i + 1] * target_xy[1] + t[i];
+  Eigen::Matrix<T, 2, 1> p;
+  if (!PixelFromCamera<T, P>(intrinsics, camera, lens, &p)) return false;
   pixel[0] = p(0);
   pixel[1] = p(1);
   return true;
@@ -162,32 +161,47 @@ struct ReprojectionResidual {
                          Eigen::Matrix<double, 2, kNumPoseParameters>* local) const {
     const Eigen::Vector3d rotated = rotation.col(0) * target_xy(0) + rotation.col(1) * target_xy(1);
     const Eigen::Vector3d camera = rotated + Eigen::Vector3d(t[0], t[1], t[2]);
-    if (!(camera(2) > 0.0)) return false;
-    const double inverse_z = 1.0 / camera(2);
-    const Eigen::Vector2d k(camera(0) * inverse_z, camera(1) * inverse_z);
-    Eigen::Matrix2d d_pixel_d_k;
+    // a = d residual / d camera (2 x 3).
+    Eigen::Matrix<double, 2, 3> a;
     Eigen::Vector2d projected;
-    // All-zero coefficients are the pinhole for Brown-Conrady only (kb4's are the equidistant lens).
-    if (lens == LensModel::kBrownConrady && intrinsics[4] == 0.0 && intrinsics[5] == 0.0 && intrinsics[6] == 0.0 &&
-        intrinsics[7] == 0.0 &&
-        intrinsics[8] == 0.0 && intrinsics[9] == 0.0 && intrinsics[10] == 0.0 && intrinsics[11] == 0.0) {
-      projected << intrinsics[0] * k(0) + intrinsics[2], intrinsics[1] * k(1) + intrinsics[3];
-      d_pixel_d_k << intrinsics[0], 0.0, 0.0, intrinsics[1];
-    } else {
-      using Jet2 = ceres::Jet<double, 2>;
-      const Eigen::Matrix<Jet2, 2, 1> p =
-          PixelFromNormalized<Jet2, double>(intrinsics.data(), Eigen::Matrix<Jet2, 2, 1>(Jet2(k(0), 0), Jet2(k(1), 1)), lens);
+    if (lens != LensModel::kBrownConrady) {
+      // A fisheye lens sees points 90 deg and more off the axis: through the camera-frame point.
+      using Jet3 = ceres::Jet<double, 3>;
+      Eigen::Matrix<Jet3, 2, 1> p;
+      if (!PixelFromCamera<Jet3, double>(intrinsics.data(),
+                                         Eigen::Matrix<Jet3, 3, 1>(Jet3(camera(0), 0), Jet3(camera(1), 1), Jet3(camera(2), 2)),
+                                         lens, &p)) {
+        return false;
+      }
       projected << p(0).a, p(1).a;
-      d_pixel_d_k.row(0) = p(0).v.transpose();
-      d_pixel_d_k.row(1) = p(1).v.transpose();
+      a.row(0) = p(0).v.transpose() * inverse_sigma;
+      a.row(1) = p(1).v.transpose() * inverse_sigma;
+    } else {
+      if (!(camera(2) > 0.0)) return false;
+      const double inverse_z = 1.0 / camera(2);
+      const Eigen::Vector2d k(camera(0) * inverse_z, camera(1) * inverse_z);
+      Eigen::Matrix2d d_pixel_d_k;
+      // All-zero coefficients are the pinhole.
+      if (intrinsics[4] == 0.0 && intrinsics[5] == 0.0 && intrinsics[6] == 0.0 && intrinsics[7] == 0.0 &&
+          intrinsics[8] == 0.0 && intrinsics[9] == 0.0 && intrinsics[10] == 0.0 && intrinsics[11] == 0.0) {
+        projected << intrinsics[0] * k(0) + intrinsics[2], intrinsics[1] * k(1) + intrinsics[3];
+        d_pixel_d_k << intrinsics[0], 0.0, 0.0, intrinsics[1];
+      } else {
+        using Jet2 = ceres::Jet<double, 2>;
+        const Eigen::Matrix<Jet2, 2, 1> p = PixelFromNormalized<Jet2, double>(
+            intrinsics.data(), Eigen::Matrix<Jet2, 2, 1>(Jet2(k(0), 0), Jet2(k(1), 1)), lens);
+        projected << p(0).a, p(1).a;
+        d_pixel_d_k.row(0) = p(0).v.transpose();
+        d_pixel_d_k.row(1) = p(1).v.transpose();
+      }
+      // d k / d camera = [I_2 | -k] / z.
+      a.leftCols<2>() = d_pixel_d_k * (inverse_z * inverse_sigma);
+      a.col(2) = -a.leftCols<2>() * k;
     }
     residual[0] = (projected(0) - pixel(0)) * inverse_sigma;
     residual[1] = (projected(1) - pixel(1)) * inverse_sigma;
-    // d k / d camera = [I_2 | -k] / z; d camera / d t = I; d camera / d d = -[R X]x, so the
-    // rotation columns of each row are -a_row [R X]x = (R X) x a_row.
-    Eigen::Matrix<double, 2, 3> a;
-    a.leftCols<2>() = d_pixel_d_k * (inverse_z * inverse_sigma);
-    a.col(2) = -a.leftCols<2>() * k;
+    // d camera / d t = I; d camera / d d = -[R X]x, so the rotation columns of each row are
+    // -a_row [R X]x = (R X) x a_row.
     for (int row = 0; row < 2; ++row) {
       local->block<1, 3>(row, 0) = rotated.cross(a.row(row).transpose()).transpose();
     }

@@ -33,7 +33,7 @@ std::vector<bool> FreeParameters(const CalibrateOptions& options) {
   for (int i : ModelParameters(options.model)) free[i] = true;
   if (options.fix_aspect_ratio) free[1] = false;  // fy = aspect fx
   if (options.fix_principal_point) free[2] = free[3] = false;
-  if (options.zero_tangent) free[6] = free[7] = false;
+  if (options.zero_tangent && LensOf(options.model) == LensModel::kBrownConrady) free[6] = free[7] = false;
   for (const std::string& name : options.fixed) free[IntrinsicParameterIndex(name)] = false;
   return free;
 }
@@ -45,13 +45,23 @@ constexpr NamedValue<CameraModel> kCameraModelNames[] = {
     {CameraModel::kOpenCv4, "opencv4"},
     {CameraModel::kOpenCv5, "opencv5"},
     {CameraModel::kOpenCv8, "opencv8"},
+    {CameraModel::kKb4, "kb4"},
+    {CameraModel::kDs, "ds"},
 };
 
 const char* CameraModelName(CameraModel value) { return NameOf(kCameraModelNames, value); }
 
 StatusOr<CameraModel> ParseCameraModel(const std::string& name) { return ParseName(kCameraModelNames, name, "camera model"); }
 
+LensModel LensOf(CameraModel model) {
+  if (model == CameraModel::kKb4) return LensModel::kKannalaBrandt;
+  if (model == CameraModel::kDs) return LensModel::kDoubleSphere;
+  return LensModel::kBrownConrady;
+}
+
 std::vector<int> ModelParameters(CameraModel model) {
+  if (model == CameraModel::kKb4) return {0, 1, 2, 3, 4, 5, 8, 9};  // k1 k2 k3 k4 in slots 4, 5, 8, 9
+  if (model == CameraModel::kDs) return {0, 1, 2, 3, 4, 5};        // xi alpha in slots 4, 5
   const int count = model == CameraModel::kPinhole ? 4 : model == CameraModel::kOpenCv4 ? 8
                     : model == CameraModel::kOpenCv5 ? 9 : 12;
   std::vector<int> indices(count);
@@ -75,10 +85,20 @@ Status CalibrateOptions::Validate() const {
     if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
   }
   const std::vector<int> model_parameters = ModelParameters(model);
+  const LensModel lens = LensOf(model);
+  if (initial && initial->lens != lens) {
+    return Status::Error(std::string("the initial camera is a ") + LensModelName(initial->lens) + " lens: the " +
+                         CameraModelName(model) + " model is a " + LensModelName(lens) + " lens (choose the model of the camera's file)");
+  }
   for (const std::string& name : fixed) {
     const int index = IntrinsicParameterIndex(name);
-    if (index < 0) return Status::Error("cannot fix '" + name + "': not a parameter name (fx fy cx cy k1 k2 p1 p2 k3 k4 k5 k6)");
-    if (index >= static_cast<int>(model_parameters.size())) {
+    if (index < 0 || name != IntrinsicParameterName(index, lens)) {
+      std::string names;
+      for (int i : model_parameters) names += std::string(names.empty() ? "" : " ") + IntrinsicParameterName(i, lens);
+      return Status::Error("cannot fix '" + name + "': not a parameter of the " + CameraModelName(model) + " model (" +
+                           names + ")");
+    }
+    if (std::find(model_parameters.begin(), model_parameters.end(), index) == model_parameters.end()) {
       return Status::Error("cannot fix '" + name + "': the " + CameraModelName(model) + " model has no such parameter");
     }
   }
@@ -98,10 +118,6 @@ namespace {
 Status CheckCalibrationInputs(const PlanarTarget& target, int width_px, int height_px,
                               const std::vector<CalibrationView>& views, const CalibrateOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  if (options.initial && options.initial->lens != LensModel::kBrownConrady) {
-    return Status::Error(std::string("the initial camera is a ") + LensModelName(options.initial->lens) +
-                         " lens: calibration fits OpenCV's Brown-Conrady models only (fisheye models: issue 20)");
-  }
   if (Status s = CheckImageSize(width_px, height_px); !s.ok()) return s;
   if (Status s = CheckPointsInImage(views, width_px, height_px); !s.ok()) return s;
   if (target.size() < 4) return Status::Error("the target has fewer than 4 points");
@@ -147,6 +163,59 @@ Status SolveFromStart(const CalibrateOptions& options, Problem* problem, Calibra
   if (options.outlier_sigma <= 0) return Status::Ok();
   const int n_global = problem->FreeIntrinsics() + (problem->board_warp ? kWarp : 0);
   return RejectOutliers(options, n_global, problem, result, [&] { return solve(problem->free); });
+}
+
+// The solve, for the double sphere from three starts along the valley its xi, focal lengths and
+// alpha share (calibrate.h, `note`): xi = 0 at the start's focal length f0, and xi = -0.3, +0.3 at
+// f0 (1 + xi) (the same focal length on the axis, where the lens images as f / (1 + xi)); the
+// lowest cost is kept. From xi = 0 alone the solve takes either branch of the valley: on a
+// synthetic 190 deg lens (xi -0.18, alpha 0.59) it ended at xi 0.21, RMS 0.412 px against the
+// truth's 0.30 px noise.
+Status SolveFromStarts(const CalibrateOptions& options, Problem* problem, Calibration* result) {
+  if (problem->lens != LensModel::kDoubleSphere || !problem->free[4] || options.initial) {
+    return SolveFromStart(options, problem, result);
+  }
+  Problem best;
+  Calibration best_result;
+  double best_ssr = std::numeric_limits<double>::infinity();
+  Status last = Status::Ok();
+  std::vector<std::pair<double, double>> ends;  // (SSR, xi) of every solve
+  for (double xi : {0.0, -0.3, 0.3}) {
+    Problem candidate = *problem;
+    Calibration solved = *result;
+    candidate.intrinsics[4] = xi;
+    candidate.intrinsics[0] *= 1 + xi;
+    candidate.intrinsics[1] *= 1 + xi;
+    if (Status s = SolveFromStart(options, &candidate, &solved); !s.ok()) {
+      last = s;
+      continue;
+    }
+    const double ssr = SquaredSum(ResidualNorms(candidate));
+    ends.emplace_back(ssr, candidate.intrinsics[4]);
+    if (ssr < best_ssr) {
+      best_ssr = ssr;
+      best = std::move(candidate);
+      best_result = std::move(solved);
+    }
+  }
+  if (!std::isfinite(best_ssr)) return last;
+  *problem = std::move(best);
+  *result = std::move(best_result);
+  // Another branch whose cost is within 9 sigma^2 of this one's (a likelihood ratio of e^4.5):
+  // the data cannot tell the two apart, and the covariance describes this one only.
+  const int dof = 2 * problem->NumPoints() - problem->FreeIntrinsics() - kPose * static_cast<int>(problem->points.size());
+  const double sigma2 = dof > 0 ? best_ssr / dof : 0.0;
+  for (const auto& [ssr, xi] : ends) {
+    if (std::abs(xi - problem->intrinsics[4]) > 0.05 && ssr - best_ssr < 9 * sigma2) {
+      result->note = "a second double sphere fit (xi " + FormatNumber(xi, 3) + ", RMS " +
+                     FormatNumber(std::sqrt(ssr / problem->NumPoints()), 4) + " px) is within the noise of this one (xi " +
+                     FormatNumber(problem->intrinsics[4], 3) +
+                     "): the views cannot tell the two apart, and the standard deviations describe this one only; "
+                     "views reaching nearer the image circle's rim separate them";
+      break;
+    }
+  }
+  return Status::Ok();
 }
 
 // The uncertainty at the solution: sigma (given or estimated), the intrinsics' and every view's
@@ -205,6 +274,7 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
   result.parameters = ModelParameters(options.model);
   Problem problem;
   problem.free = FreeParameters(options);
+  problem.lens = LensOf(options.model);
   problem.fix_aspect = options.fix_aspect_ratio;
   if (problem.FreeIntrinsics() == 0) {
     return Status::Error(std::string("every parameter of the ") + CameraModelName(options.model) +
@@ -219,10 +289,28 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
     return s;
   }
   if (problem.points.size() < 3) return TooFewViews(result.views, static_cast<int>(problem.points.size()), views.size());
-  if (Status s = SolveFromStart(options, &problem, &result); !s.ok()) return s;
+  const Problem started_problem = problem;
+  const Calibration started_result = result;
+  if (Status s = SolveFromStarts(options, &problem, &result); !s.ok()) return s;
   result.solve_seconds = seconds(started);
   const Clock::time_point uncertainty_started = Clock::now();
-  if (Status s = FillUncertainty(options, problem, width_px, height_px, &result); !s.ok()) return s;
+  Status uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
+  if (IsUndeterminedViews(uncertainty) && problem.lens == LensModel::kDoubleSphere && problem.free[4] &&
+      std::abs(problem.intrinsics[4]) < 0.05) {
+    // The double sphere's singular point (calibrate.h, `note`): the solve drifts to xi = 0 along
+    // a valley whose bottom is flat to first order. Solved again from the start with xi at 0.
+    const double xi = problem.intrinsics[4];
+    problem = started_problem;
+    problem.intrinsics[4] = 0.0;
+    problem.free[4] = false;
+    result = started_result;
+    result.note = "xi held at 0: the fit went to xi = " + FormatNumber(xi, 3) +
+                  ", where the double sphere's xi, focal lengths and alpha move together to first order (no "
+                  "data can determine xi there)";
+    if (Status s = SolveFromStart(options, &problem, &result); !s.ok()) return s;
+    uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
+  }
+  if (!uncertainty.ok()) return uncertainty;
   result.uncertainty_seconds = seconds(uncertainty_started);
   return result;
 }

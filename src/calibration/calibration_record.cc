@@ -27,7 +27,7 @@ CameraCalibrationInfo Calibration::Info() const {
   const int n = static_cast<int>(parameters.size());
   info.intrinsics_covariance.resize(n, n);
   for (int i = 0; i < n; ++i) {
-    info.intrinsics_names.push_back(IntrinsicParameterName(parameters[i]));
+    info.intrinsics_names.push_back(IntrinsicParameterName(parameters[i], camera.lens));
     for (int j = 0; j < n; ++j) info.intrinsics_covariance(i, j) = covariance(parameters[i], parameters[j]);
   }
   return info;

@@ -30,8 +30,8 @@ std::vector<int> GlobalColumns(const Problem& problem) {
   return columns;
 }
 
-std::string ColumnName(int column) {
-  return column < kIntr ? IntrinsicParameterName(column) : (column == kIntr ? "warp_x" : "warp_y");
+std::string ColumnName(int column, LensModel lens) {
+  return column < kIntr ? IntrinsicParameterName(column, lens) : (column == kIntr ? "warp_x" : "warp_y");
 }
 
 Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns) {
@@ -72,7 +72,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   // cancel), a 100-degree synthetic lens with opencv8 7e-11.
   const Eigen::VectorXd d = normal.schur.diagonal();
   for (int c = 0; c < g; ++c) {
-    if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c]));
+    if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c], problem.lens));
   }
   const Eigen::VectorXd scale = d.cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd correlation = scale.asDiagonal() * normal.schur * scale.asDiagonal();
@@ -81,7 +81,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     std::string names;
     const Eigen::VectorXd null = eigen.eigenvectors().col(0);
     for (int c = 0; c < g; ++c) {
-      if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c]);
+      if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c], problem.lens);
     }
     return Status::Error(std::string(kUndeterminedViews) + ": the views do not determine " + names +
                          " (e.g. every view parallel to the image plane leaves the focal length "
@@ -90,7 +90,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   normal.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues()(g - 1);
   const Eigen::VectorXd weakest = eigen.eigenvectors().col(0);
   for (int c = 0; c < g; ++c) {
-    if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c]));
+    if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c], problem.lens));
   }
   normal.schur_inverse = normal.schur.inverse();
   return normal;

@@ -45,6 +45,7 @@ struct Problem {
   std::vector<std::array<double, kPose>> poses;
   std::vector<ViewPoints> points;
   std::vector<bool> free;  // per camera.h parameter: estimated
+  LensModel lens = LensModel::kBrownConrady;  // LensOf(the model)
   bool fix_aspect = false;
   double aspect = 1.0;
   bool board_warp = false;
@@ -57,6 +58,7 @@ struct Problem {
   }
   Intrinsics Camera(int width, int height) const {
     Intrinsics c;
+    c.lens = lens;
     IntrinsicParameters p;
     std::copy(intrinsics.begin(), intrinsics.end(), p.begin());
     if (fix_aspect) p[1] = p[0] * aspect;
@@ -112,7 +114,7 @@ double SquaredSum(const std::vector<std::vector<double>>& norms);
 
 // normal_equations.cc:
 std::vector<int> GlobalColumns(const Problem& problem);
-std::string ColumnName(int column);
+std::string ColumnName(int column, LensModel lens);
 // The columns of the global parameters (GlobalColumns) of a view's Jacobian.
 Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns);
 StatusOr<Normal> BuildNormal(const Problem& problem);

@@ -29,8 +29,8 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   for (int i = 0; i < 3; ++i) pj[i] = Jet(p(i), i);
   for (int i = 0; i < kIntr; ++i) kj[i] = Jet(intrinsics[i], 3 + i);
   if (problem.fix_aspect) kj[1] = kj[0] * problem.aspect;
-  const Eigen::Matrix<Jet, 2, 1> n(pj[0] / pj[2], pj[1] / pj[2]);
-  const Eigen::Matrix<Jet, 2, 1> qj = PixelFromNormalized<Jet, Jet>(kj, n, LensModel::kBrownConrady);  // CameraModel
+  Eigen::Matrix<Jet, 2, 1> qj;
+  PixelFromCamera<Jet, Jet>(kj, Eigen::Matrix<Jet, 3, 1>(pj[0], pj[1], pj[2]), problem.lens, &qj);  // the pixel's own bearing
   const int g = static_cast<int>(normal.columns.size());
   *a_g = Eigen::MatrixXd::Zero(2, g);
   for (int axis = 0; axis < 2; ++axis) {
@@ -96,17 +96,19 @@ ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const No
   grid.rows = rows;
   const bool infinite = !std::isfinite(range_mm);
   const IntrinsicParameters intrinsics = camera.Parameters();
+  const CameraProjection projection(camera);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       const Eigen::Vector2d q((c + 0.5) * camera.width_px / cols - 0.5, (r + 0.5) * camera.height_px / rows - 0.5);
       grid.pixels_px.push_back(q);
-      StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, q);
-      if (!k.ok()) {
+      // A pixel outside the model's field (beyond a fisheye's image circle, or where the
+      // distortion folds back) has no direction: NaN, not reported.
+      StatusOr<Eigen::Vector3d> bearing = projection.Bearing(q);
+      if (!bearing.ok()) {
         grid.sigma_px.push_back(std::numeric_limits<double>::quiet_NaN());
         continue;
       }
-      Eigen::Vector3d p(k->x(), k->y(), 1.0);
-      p = p.normalized() * (infinite ? 1.0 : range_mm);
+      const Eigen::Vector3d p = *bearing * (infinite ? 1.0 : range_mm);
       grid.sigma_px.push_back(PointSigmaPx(problem, normal, intrinsics, p, infinite, sigma));
     }
   }

@@ -22,12 +22,13 @@ namespace p4pcal::internal {
 namespace {
 
 // Whitened residuals of one view: (projection - observation) / s_i, through the full camera
-// model with the board point lifted off the plane by the warp. With a fixed aspect ratio fy is
+// model (PixelFromCamera: a fisheye lens images points 90 deg and more off the axis) with the
+// board point lifted off the plane by the warp. With a fixed aspect ratio fy is
 // fx * aspect (the fy slot of the block is then ignored and held constant).
 class ViewCost : public ceres::CostFunction {
  public:
-  ViewCost(const ViewPoints* points, bool fix_aspect, double aspect)
-      : points_(points), fix_aspect_(fix_aspect), aspect_(aspect) {
+  ViewCost(const ViewPoints* points, LensModel lens, bool fix_aspect, double aspect)
+      : points_(points), lens_(lens), fix_aspect_(fix_aspect), aspect_(aspect) {
     set_num_residuals(2 * points->size());
     *mutable_parameter_block_sizes() = {kIntr, kPose, kWarp};
   }
@@ -45,10 +46,8 @@ class ViewCost : public ceres::CostFunction {
       const T z = warp[0] * basis(0) + warp[1] * basis(1);
       T camera[3];
       for (int i = 0; i < 3; ++i) camera[i] = r[3 * i] * xy(0) + r[3 * i + 1] * xy(1) + r[3 * i + 2] * z + pose[3 + i];
-      if (!(camera[2] > T(0.0))) return false;
-      const Eigen::Matrix<T, 2, 1> n(camera[0] / camera[2], camera[1] / camera[2]);
-      // The calibration models are Brown-Conrady (CameraModel): a fisheye lens is not calibrated yet.
-      const Eigen::Matrix<T, 2, 1> pixel = PixelFromNormalized<T, T>(k, n, LensModel::kBrownConrady);
+      Eigen::Matrix<T, 2, 1> pixel;
+      if (!PixelFromCamera<T, T>(k, Eigen::Matrix<T, 3, 1>(camera[0], camera[1], camera[2]), lens_, &pixel)) return false;
       residuals[2 * p] = (pixel(0) - points_->pixels_px[p](0)) * points_->inverse_sigma[p];
       residuals[2 * p + 1] = (pixel(1) - points_->pixels_px[p](1)) * points_->inverse_sigma[p];
     }
@@ -77,6 +76,7 @@ class ViewCost : public ceres::CostFunction {
 
  private:
   const ViewPoints* points_;
+  LensModel lens_;
   bool fix_aspect_;
   double aspect_;
 };
@@ -89,7 +89,7 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
   ceres::Problem ceres_problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t v = 0; v < problem->points.size(); ++v) {
-    ceres_problem.AddResidualBlock(new ViewCost(&problem->points[v], problem->fix_aspect, problem->aspect),
+    ceres_problem.AddResidualBlock(new ViewCost(&problem->points[v], problem->lens, problem->fix_aspect, problem->aspect),
                                    nullptr, problem->intrinsics.data(), problem->poses[v].data(),
                                    problem->warp.data());
     ordering->AddElementToGroup(problem->poses[v].data(), 0);
@@ -124,7 +124,7 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
 }
 
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {
-  const ViewCost cost(&problem.points[v], problem.fix_aspect, problem.aspect);
+  const ViewCost cost(&problem.points[v], problem.lens, problem.fix_aspect, problem.aspect);
   const int rows = cost.num_residuals();
   j->intrinsics.resize(rows, kIntr);
   j->pose.resize(rows, kPose);
@@ -140,7 +140,7 @@ bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {
 std::vector<std::vector<double>> ResidualNorms(const Problem& problem) {
   std::vector<std::vector<double>> norms;
   for (size_t v = 0; v < problem.points.size(); ++v) {
-    const ViewCost cost(&problem.points[v], problem.fix_aspect, problem.aspect);
+    const ViewCost cost(&problem.points[v], problem.lens, problem.fix_aspect, problem.aspect);
     std::vector<double> r(cost.num_residuals());
     const double* parameters[3] = {problem.intrinsics.data(), problem.poses[v].data(), problem.warp.data()};
     std::vector<double> n(problem.points[v].size(), std::numeric_limits<double>::infinity());

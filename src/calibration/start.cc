@@ -120,24 +120,38 @@ Start ZhangCentred(const std::vector<Eigen::Matrix3d>& homographies, double cx, 
 
 namespace {
 
+// The start's intrinsics: focal lengths and principal point, the lens's coefficients at its zero
+// (FocalSearch says which).
+void SetStartIntrinsics(double fx, double fy, double cx, double cy, Problem* candidate) {
+  candidate->intrinsics.fill(0.0);
+  candidate->intrinsics[0] = fx;
+  candidate->intrinsics[1] = fy;
+  candidate->intrinsics[2] = cx;
+  candidate->intrinsics[3] = cy;
+  if (candidate->lens == LensModel::kDoubleSphere) candidate->intrinsics[5] = 0.5;  // alpha
+  candidate->aspect = fy / fx;
+}
+
 // A start that needs no homography: the focal length (fx = fy, the principal point at the
 // centre, no distortion) whose closed-form poses reproject the views best, over 0.2-5 image
 // widths (48 log-spaced values, then a golden-section search on the bracket). Zhang's
 // homographies assume a pinhole: views that reach the image's distorted corners, as partial views
 // of a coded board do, can make both Zhang starts fail (a negative 1 / f^2); this one does not.
+// Fisheye lenses (kb4, ds) start here alone, as Kalibr and Basalt do: their coefficients at the
+// lens's own zero (kb4: the equidistant lens r = f theta; ds: xi = 0, alpha = 0.5, the
+// stereographic lens r = 2 f tan(theta / 2)), and a focal length as short as 0.05 image widths (a
+// 190 deg circular fisheye in a 4:3 frame has f of about 0.2 widths).
 Start FocalSearch(const Problem& problem, int width_px, int height_px) {
   const double cx = (width_px - 1) / 2.0, cy = (height_px - 1) / 2.0, size = std::max(width_px, height_px);
+  const bool fisheye = problem.lens != LensModel::kBrownConrady;
   auto rms = [&](double f) {
     Problem candidate = problem;
-    candidate.intrinsics.fill(0.0);
-    candidate.intrinsics[0] = candidate.intrinsics[1] = f;
-    candidate.intrinsics[2] = cx;
-    candidate.intrinsics[3] = cy;
-    candidate.aspect = 1.0;
+    SetStartIntrinsics(f, f, cx, cy, &candidate);
     return StartPoses(candidate.Camera(width_px, height_px), &candidate).score;
   };
   constexpr int kSteps = 48;
-  const double lo = std::log(0.2 * size), hi = std::log(5.0 * size), step = (hi - lo) / (kSteps - 1);
+  const double lo = std::log((fisheye ? 0.05 : 0.2) * size), hi = std::log((fisheye ? 2.0 : 5.0) * size);
+  const double step = (hi - lo) / (kSteps - 1);
   double best_rms = std::numeric_limits<double>::infinity();
   int best = -1;
   for (int k = 0; k < kSteps; ++k) {
@@ -269,16 +283,17 @@ void DropViewsWithoutPose(const std::vector<int>& without_pose, const Intrinsics
 // (the one whose poses reproject best is kept), or the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
 Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
                    int height_px, Problem* problem, std::string* start_name, std::vector<CalibratedView>* listed) {
-  const int model_size = static_cast<int>(ModelParameters(options.model).size());
+  const std::vector<int> in_model = ModelParameters(options.model);
   const double cx0 = (width_px - 1) / 2.0, cy0 = (height_px - 1) / 2.0;
   std::vector<std::pair<std::string, Start>> starts;
-  if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
-  starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
-  starts.emplace_back("focal_search", FocalSearch(*problem, width_px, height_px));
+  if (problem->lens == LensModel::kBrownConrady && !options.initial) {  // Zhang's homographies assume a pinhole
+    if (!options.fix_principal_point) starts.emplace_back("zhang", ZhangFull(homographies));
+    starts.emplace_back("zhang_centred_principal_point", ZhangCentred(homographies, cx0, cy0, options.fix_aspect_ratio));
+  }
+  if (!options.initial) starts.emplace_back("focal_search", FocalSearch(*problem, width_px, height_px));
   StartFit best_fit;
   Problem best = *problem;
   if (options.initial) {
-    starts.clear();
     Problem candidate = *problem;
     const IntrinsicParameters p = options.initial->Parameters();
     std::copy(p.begin(), p.end(), candidate.intrinsics.begin());
@@ -287,8 +302,9 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
       candidate.intrinsics[3] = cy0;
     }
     for (int i = 4; i < kIntr; ++i) {  // distortion outside the model or held: zero
-      if (!problem->free[i] && (i >= static_cast<int>(model_size) ||
-                               (options.zero_tangent && (i == 6 || i == 7)))) {
+      if (!problem->free[i] && (std::find(in_model.begin(), in_model.end(), i) == in_model.end() ||
+                               (options.zero_tangent && problem->lens == LensModel::kBrownConrady &&
+                                (i == 6 || i == 7)))) {
         candidate.intrinsics[i] = 0.0;
       }
     }
@@ -303,12 +319,7 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
     // A principal point outside the image is not a start worth refining.
     if (start.cx < 0 || start.cx > width_px - 1 || start.cy < 0 || start.cy > height_px - 1) continue;
     Problem candidate = *problem;
-    candidate.intrinsics.fill(0.0);
-    candidate.intrinsics[0] = start.fx;
-    candidate.intrinsics[1] = start.fy;
-    candidate.intrinsics[2] = start.cx;
-    candidate.intrinsics[3] = start.cy;
-    candidate.aspect = start.fy / start.fx;
+    SetStartIntrinsics(start.fx, start.fy, start.cx, start.cy, &candidate);
     const StartFit fit = StartPoses(candidate.Camera(width_px, height_px), &candidate);
     if (fit.score < best_fit.score) {
       best_fit = fit;

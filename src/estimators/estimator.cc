@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Geometry>
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
@@ -85,16 +86,58 @@ Status CheckNotCollinear(const std::vector<Eigen::Vector2d>& pixels) {
 
 namespace {
 
+// The closed form through a fisheye lens, whose points may lie 90 deg and more off the axis
+// where no normalized coordinate X / Z exists: on the points' bearings turned into a virtual
+// pinhole camera looking along their mean direction (a board spans far less than 180 deg of it),
+// the pose then turned back into the camera's frame.
+StatusOr<ClosedFormSolution> SolveClosedFormOnBearings(ClosedFormVariant variant, const Intrinsics& camera,
+                                                       const PlanarTarget& target,
+                                                       const std::vector<Eigen::Vector2d>& pixels,
+                                                       const ClosedFormOptions& options) {
+  std::vector<Eigen::Vector3d> bearings;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const CameraProjection projection(camera);
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    StatusOr<Eigen::Vector3d> b = projection.Bearing(pixels[i]);
+    if (!b.ok()) return b.status().WithContext("image point " + std::to_string(i + 1));
+    bearings.push_back(*b);
+    mean += *b;
+  }
+  if (!(mean.norm() > 1e-9)) return Status::Error("the image points' bearings cancel: no pose");
+  // virtual_from_camera takes the mean bearing to the virtual camera's axis.
+  const Eigen::Matrix3d virtual_from_camera =
+      Eigen::Quaterniond::FromTwoVectors(mean.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Eigen::Vector2d> normalized;
+  for (size_t i = 0; i < bearings.size(); ++i) {
+    const Eigen::Vector3d v = virtual_from_camera * bearings[i];
+    if (!(v(2) > 1e-6)) {
+      return Status::Error("image point " + std::to_string(i + 1) +
+                           " is 90 deg or more from the points' mean direction: the target spans too wide a field");
+    }
+    normalized.emplace_back(v(0) / v(2), v(1) / v(2));
+  }
+  StatusOr<ClosedFormSolution> solution = SolveClosedForm(variant, target, normalized, options);
+  if (!solution.ok()) return solution;
+  Pose& pose = solution->camera_from_target;
+  pose = {virtual_from_camera.transpose() * pose.rotation, virtual_from_camera.transpose() * pose.translation_mm};
+  return solution;
+}
+
 StatusOr<PoseEstimate> EstimatePoseOrThrow(const Intrinsics& camera, const PlanarTarget& target,
                                     const std::vector<Eigen::Vector2d>& pixels,
                                     const EstimatorOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
   if (Status s = CheckNotCollinear(pixels); !s.ok()) return s;
-  StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
-  if (!normalized.ok()) return normalized.status();
-  StatusOr<ClosedFormSolution> solution =
-      SolveClosedForm(ClosedFormVariantOf(options.estimator), target, *normalized, options.closed_form);
+  StatusOr<ClosedFormSolution> solution = Status::Error("");
+  if (camera.lens == LensModel::kBrownConrady) {
+    StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
+    if (!normalized.ok()) return normalized.status();
+    solution = SolveClosedForm(ClosedFormVariantOf(options.estimator), target, *normalized, options.closed_form);
+  } else {
+    solution = SolveClosedFormOnBearings(ClosedFormVariantOf(options.estimator), camera, target, pixels,
+                                         options.closed_form);
+  }
   if (!solution.ok()) return solution.status();
   PoseEstimate estimate;
   estimate.estimator = options.estimator;

@@ -72,7 +72,7 @@ std::vector<std::array<std::string, 3>> ParameterRows(const Calibration& c) {
   const IntrinsicParameters p = c.camera.Parameters();
   const Eigen::VectorXd sd = c.StdDev();
   for (size_t i = 0; i < c.parameters.size(); ++i) {
-    rows.push_back({IntrinsicParameterName(c.parameters[i]), FormatNumber(p[c.parameters[i]], 8),
+    rows.push_back({IntrinsicParameterName(c.parameters[i], c.camera.lens), FormatNumber(p[c.parameters[i]], 8),
                     !c.free[i] ? std::string("held") : c.sigma_px < kMinPixelSigmaPx ? std::string("n/a (noise-free)") : N(sd(i))});
   }
   return rows;

@@ -9,10 +9,11 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "formats/camera_file_internal.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal {
-namespace {
+namespace internal {
 
 Status Error(const std::string& source, const std::string& key, const std::string& what) {
   return Status::Error((source.empty() ? "" : source + ": ") + key + ": " + what);
@@ -37,9 +38,20 @@ Status FromCoefficients(const std::vector<double>& c, const std::string& source,
   return Status::Ok();
 }
 
-// cv::fisheye's four coefficients (k1 k2 k3 k4): a Kannala-Brandt lens (camera.h).
+// cv::fisheye's four coefficients (k1 k2 k3 k4): a Kannala-Brandt lens (camera.h); with `ds`,
+// the double sphere's xi alpha.
 Status FromKb4Coefficients(const std::vector<double>& c, const std::string& source, const std::string& key,
-                           Intrinsics* camera) {
+                           Intrinsics* camera, bool ds) {
+  if (ds) {
+    if (c.size() != 2) {
+      return Error(source, key, "a ds (double sphere) lens has 2 coefficients xi alpha, got " + std::to_string(c.size()));
+    }
+    camera->lens = LensModel::kDoubleSphere;
+    camera->distortion = {};
+    camera->distortion.xi = c[0];
+    camera->distortion.alpha = c[1];
+    return Status::Ok();
+  }
   if (c.size() != 4) {
     return Error(source, key, "a kb4 (Kannala-Brandt, cv::fisheye) lens has 4 coefficients k1 k2 k3 k4, got " +
                                   std::to_string(c.size()));
@@ -52,6 +64,27 @@ Status FromKb4Coefficients(const std::vector<double>& c, const std::string& sour
   camera->distortion.k4 = c[3];
   return Status::Ok();
 }
+
+Status FromMatrix(const double* k, const std::string& source, const std::string& key,
+                  Intrinsics* camera) {
+  if (k[1] != 0.0 || k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0 || k[8] != 1.0) {
+    return Error(source, key, "expected [fx 0 cx; 0 fy cy; 0 0 1] (skew is not supported)");
+  }
+  camera->fx_px = k[0];
+  camera->cx_px = k[2];
+  camera->fy_px = k[4];
+  camera->cy_px = k[5];
+  return Status::Ok();
+}
+
+}  // namespace internal
+
+namespace {
+
+using internal::Error;
+using internal::FromCoefficients;
+using internal::FromKb4Coefficients;
+using internal::FromMatrix;
 
 // An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
 // malformed `rows` once asked for 48 GB).
@@ -125,18 +158,6 @@ Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
   return Status::Ok();
 }
 
-Status FromMatrix(const double* k, const std::string& source, const std::string& key,
-                  Intrinsics* camera) {
-  if (k[1] != 0.0 || k[3] != 0.0 || k[6] != 0.0 || k[7] != 0.0 || k[8] != 1.0) {
-    return Error(source, key, "expected [fx 0 cx; 0 fy cy; 0 0 1] (skew is not supported)");
-  }
-  camera->fx_px = k[0];
-  camera->cx_px = k[2];
-  camera->fy_px = k[4];
-  camera->cy_px = k[5];
-  return Status::Ok();
-}
-
 StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& source) {
   CameraFile file;
   Intrinsics& camera = file.camera;
@@ -155,8 +176,9 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
       if (Status s = ReadMatrix(fs, "distortion_coefficients", 14, source, &d); !s.ok()) return s;
       d.convertTo(d, CV_64F);
       std::vector<double> c(d.begin<double>(), d.end<double>());
-      const bool kb4 = fs["model"].isString() && fs["model"].string() == "kb4";
-      if (Status s = kb4 ? FromKb4Coefficients(c, source, "distortion_coefficients", &camera)
+      const std::string model = fs["model"].isString() ? fs["model"].string() : "";
+      if (Status s = model == "kb4" || model == "ds"
+                         ? FromKb4Coefficients(c, source, "distortion_coefficients", &camera, model == "ds")
                          : FromCoefficients(c, source, "distortion_coefficients", &camera.distortion);
           !s.ok()) {
         return s;
@@ -177,54 +199,6 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
   return file;
 }
 
-// ROS camera_info: camera_matrix, distortion_model (plumb_bob, rational_polynomial, or equidistant:
-// cv::fisheye's kb4), distortion_coefficients, image_width and image_height.
-Status ParseRosCameraInfo(const internal::Reader& r, const YAML::Node& root, const std::string& source,
-                          Intrinsics* out) {
-  Intrinsics& camera = *out;
-  std::vector<double> k, d;
-  bool equidistant = false;  // ROS's name for cv::fisheye's model (kb4)
-  if (!root["camera_matrix"].IsMap()) return Error(source, "camera_matrix", "must be a map with data: [...]");
-  if (Status s = r.Numbers(root["camera_matrix"]["data"], "camera_matrix.data", 9, &k); !s.ok()) {
-    return s;
-  }
-  if (Status s = FromMatrix(k.data(), source, "camera_matrix", &camera); !s.ok()) return s;
-  if (root["distortion_model"].IsDefined() && root["distortion_model"].IsScalar()) {
-    const std::string model = root["distortion_model"].as<std::string>();
-    if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant") {
-      return Error(source, "distortion_model",
-                   "'" + model + "' is not supported (plumb_bob, rational_polynomial, equidistant)");
-    }
-    equidistant = model == "equidistant";
-  }
-  const YAML::Node block = root["distortion_coefficients"];
-  if (block.IsDefined()) {
-    if (!block.IsMap() || !block["data"].IsDefined() || !block["data"].IsSequence()) {
-      return Error(source, "distortion_coefficients", "must be a map with data: [...]");
-    }
-    const YAML::Node coefficients = block["data"];
-    for (size_t i = 0; i < coefficients.size(); ++i) {
-      double v = 0;
-      if (Status s = r.Number(coefficients[i], "distortion_coefficients.data[" + std::to_string(i) + "]", &v);
-          !s.ok()) {
-        return s;
-      }
-      d.push_back(v);
-    }
-  }
-  if (Status s = equidistant ? FromKb4Coefficients(d, source, "distortion_coefficients", &camera)
-                             : FromCoefficients(d, source, "distortion_coefficients", &camera.distortion);
-      !s.ok()) {
-    return s;
-  }
-  int width = 0, height = 0;
-  if (Status s = r.Integer(root["image_width"], "image_width", &width); !s.ok()) return s;
-  if (Status s = r.Integer(root["image_height"], "image_height", &height); !s.ok()) return s;
-  camera.width_px = width;
-  camera.height_px = height;
-  return Status::Ok();
-}
-
 StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& source) {
   const internal::Reader r(source);
   Intrinsics camera;
@@ -236,9 +210,11 @@ StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& sourc
     if (root["camera"].IsDefined()) {  // p4pcal
       if (Status s = internal::ParseCamera(r, root["camera"], &camera); !s.ok()) return s;
     } else if (root["camera_matrix"].IsDefined()) {  // ROS camera_info
-      if (Status s = ParseRosCameraInfo(r, root, source, &camera); !s.ok()) return s;
+      if (Status s = internal::ParseRosCameraInfo(r, root, source, &camera); !s.ok()) return s;
+    } else if (internal::IsKalibrCamchain(root)) {
+      if (Status s = internal::ParseKalibrCamera(r, root, &camera); !s.ok()) return s;
     } else {
-      return Status::Error(source + ": not a camera file (no camera_matrix or camera key)");
+      return Status::Error(source + ": not a camera file (no camera_matrix, camera or Kalibr cam0 key)");
     }
   } catch (const YAML::Exception& e) {
     return internal::YamlError(source, e);
@@ -277,15 +253,22 @@ StatusOr<Intrinsics> LoadCameraFile(const std::string& path) {
   return file->camera;
 }
 
-namespace {
+namespace internal {
 
 std::vector<double> Coefficients(const Intrinsics& c, bool eight) {
   const Distortion& d = c.distortion;
   if (c.lens == LensModel::kKannalaBrandt) return {d.k1, d.k2, d.k3, d.k4};  // cv::fisheye's D
+  if (c.lens == LensModel::kDoubleSphere) return {d.xi, d.alpha};
   std::vector<double> v = {d.k1, d.k2, d.p1, d.p2, d.k3};
   if (eight) v.insert(v.end(), {d.k4, d.k5, d.k6});
   return v;
 }
+
+}  // namespace internal
+
+namespace {
+
+using internal::Coefficients;
 
 bool WantsEight(const Intrinsics& c, const CameraCalibrationInfo* info) {
   if (c.distortion.IsRational()) return true;
@@ -311,6 +294,18 @@ StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
   return camera;
 }
 
+StatusOr<Intrinsics> IntrinsicsFromOpenCvFisheye(const Eigen::Matrix3d& camera_matrix, const std::vector<double>& d,
+                                                 int width_px, int height_px) {
+  Intrinsics camera;
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> k = camera_matrix;
+  if (Status s = FromMatrix(k.data(), "", "K", &camera); !s.ok()) return s;
+  if (Status s = FromKb4Coefficients(d, "", "D", &camera); !s.ok()) return s;
+  camera.width_px = width_px;
+  camera.height_px = height_px;
+  if (Status s = camera.Validate(); !s.ok()) return s;
+  return camera;
+}
+
 std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera) {
   return Coefficients(camera, camera.distortion.IsRational());
 }
@@ -323,6 +318,7 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
   fs << "distortion_coefficients" << cv::Mat(d, true).reshape(1, 1);
   // A fisheye lens says so: four coefficients alone would read as OpenCV's k1 k2 p1 p2.
   if (c.lens == LensModel::kKannalaBrandt) fs << "model" << "kb4";
+  if (c.lens == LensModel::kDoubleSphere) fs << "model" << "ds";
   if (info != nullptr) {
     if (c.lens == LensModel::kBrownConrady) fs << "model" << info->model;
     fs << "avg_reprojection_error" << info->avg_reprojection_error_px;
@@ -350,32 +346,6 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
     fs << "]" << "}";
   }
   return fs.releaseAndGetString();
-}
-
-std::string RosCameraInfoYaml(const Intrinsics& c, const std::string& camera_name) {
-  const bool eight = c.distortion.IsRational();
-  const std::vector<double> d = Coefficients(c, eight);
-  auto matrix = [](YAML::Emitter& out, const char* key, int rows, int cols, const std::vector<double>& data) {
-    out << YAML::Key << key << YAML::Value << YAML::BeginMap << YAML::Key << "rows" << YAML::Value << rows
-        << YAML::Key << "cols" << YAML::Value << cols << YAML::Key << "data" << YAML::Value << YAML::Flow
-        << YAML::BeginSeq;
-    for (double v : data) out << v;
-    out << YAML::EndSeq << YAML::EndMap;
-  };
-  YAML::Emitter out;
-  out.SetDoublePrecision(17);
-  out << YAML::BeginMap;
-  out << YAML::Key << "image_width" << YAML::Value << c.width_px;
-  out << YAML::Key << "image_height" << YAML::Value << c.height_px;
-  out << YAML::Key << "camera_name" << YAML::Value << camera_name;
-  matrix(out, "camera_matrix", 3, 3, {c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1});
-  out << YAML::Key << "distortion_model" << YAML::Value
-      << (c.lens == LensModel::kKannalaBrandt ? "equidistant" : eight ? "rational_polynomial" : "plumb_bob");
-  matrix(out, "distortion_coefficients", 1, static_cast<int>(d.size()), d);
-  matrix(out, "rectification_matrix", 3, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1});
-  matrix(out, "projection_matrix", 3, 4, {c.fx_px, 0, c.cx_px, 0, 0, c.fy_px, c.cy_px, 0, 0, 0, 1, 0});
-  out << YAML::EndMap;
-  return std::string(out.c_str()) + "\n";
 }
 
 Status SaveCameraFile(const std::string& path, const Intrinsics& camera, const CameraCalibrationInfo* info) {

@@ -9,11 +9,51 @@
 
 namespace p4pcal::internal {
 
+namespace {
+
+// The camera map's `lens` and `distortion` (the lens's coefficients in its own order).
+Status ParseLens(const Reader& r, const YAML::Node& node, const std::string& key, Intrinsics* camera) {
+  std::vector<double> v;
+  if (node["lens"].IsDefined()) {
+    const std::string lens = node["lens"].IsScalar() ? node["lens"].Scalar() : "";
+    if (lens == "kb4" || lens == "kannala_brandt") {
+      camera->lens = LensModel::kKannalaBrandt;
+    } else if (lens == "ds" || lens == "double_sphere") {
+      camera->lens = LensModel::kDoubleSphere;
+    } else if (lens != "brown_conrady") {
+      return r.Error(key + ".lens", "must be brown_conrady, kb4 (Kannala-Brandt, cv::fisheye's) or ds (double sphere)");
+    }
+  }
+  if (node["distortion"].IsDefined()) {
+    // Brown-Conrady: k1 k2 p1 p2 k3; kb4: k1 k2 k3 k4; ds: xi alpha.
+    const size_t count = camera->lens == LensModel::kBrownConrady ? 5 : camera->lens == LensModel::kKannalaBrandt ? 4 : 2;
+    if (Status s = r.Numbers(node["distortion"], key + ".distortion", count, &v); !s.ok()) return s;
+    Distortion& d = camera->distortion;
+    d = {};
+    if (count == 5) {
+      d = {v[0], v[1], v[2], v[3], v[4]};
+    } else if (count == 4) {
+      d.k1 = v[0];
+      d.k2 = v[1];
+      d.k3 = v[2];
+      d.k4 = v[3];
+    } else {
+      d.xi = v[0];
+      d.alpha = v[1];
+    }
+  } else if (camera->lens == LensModel::kDoubleSphere) {
+    return r.Error(key + ".distortion", "missing: a ds lens needs [xi, alpha]");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
                    const std::string& key) {
   if (Status s = r.CheckMap(node, key,
                             {"focal_length_mm", "pixel_size_um", "fx_px", "fy_px",
-                             "principal_point_px", "resolution_px", "distortion"});
+                             "principal_point_px", "resolution_px", "lens", "distortion"});
       !s.ok()) {
     return s;
   }
@@ -52,9 +92,9 @@ Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
   }
   camera->width_px = static_cast<int>(v[0]);
   camera->height_px = static_cast<int>(v[1]);
-  if (node["distortion"].IsDefined()) {
-    if (Status s = r.Numbers(node["distortion"], key + ".distortion", 5, &v); !s.ok()) return s;
-    camera->distortion = {v[0], v[1], v[2], v[3], v[4]};
+  if (Status s = ParseLens(r, node, key, camera); !s.ok()) return s;
+  if (camera->lens != LensModel::kBrownConrady) {  // the fisheye coefficients' ranges
+    if (Status s = camera->Validate(); !s.ok()) return r.Error(key, s.message());
   }
   return Status::Ok();
 }

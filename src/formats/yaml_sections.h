@@ -114,6 +114,11 @@ StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::stri
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
                    const std::string& key = "camera");
 
+// A Kalibr camchain file (a map of cam0, cam1, ... each with a camera_model), and its first
+// camera (cam0): kalibr_camchain.cc.
+bool IsKalibrCamchain(const YAML::Node& root);
+Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* camera);
+
 // A Kalibr target file (target_type: aprilgrid | checkerboard | circlegrid, lengths in metres) at
 // its top level; an error names the missing or unknown key.
 StatusOr<PlanarTarget> ParseKalibrTarget(const Reader& r, const YAML::Node& root);

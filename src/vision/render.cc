@@ -117,10 +117,21 @@ class RayToTarget {
   RayToTarget(const Intrinsics& camera, const Pose& camera_from_target)
       : gw_((camera.width_px + kStep) / kStep + 1), gh_((camera.height_px + kStep) / kStep + 1),
         grid_(static_cast<size_t>(gw_) * gh_) {
+    // A fisheye lens's rays pass 90 deg off the axis: its grid holds unit bearings (NaN beyond the
+    // model's field: the image circle's outside sees background); a pinhole's holds (k, 1),
+    // affine in the pixel without distortion.
+    const CameraProjection projection(camera);
+    const bool pinhole = camera.lens == LensModel::kBrownConrady;
     for (int j = 0; j < gh_; ++j) {
       for (int i = 0; i < gw_; ++i) {
-        StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, {i * kStep - 0.5, j * kStep - 0.5});
-        grid_[j * gw_ + i] = k.ok() ? *k : Eigen::Vector2d(NAN, NAN);
+        const Eigen::Vector2d pixel(i * kStep - 0.5, j * kStep - 0.5);
+        Eigen::Vector3d ray = Eigen::Vector3d::Constant(NAN);
+        if (pinhole) {
+          if (StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera, pixel); k.ok()) ray << *k, 1.0;
+        } else if (StatusOr<Eigen::Vector3d> b = projection.Bearing(pixel); b.ok()) {
+          ray = *b;
+        }
+        grid_[j * gw_ + i] = ray;
       }
     }
     Eigen::Matrix3d hom;
@@ -128,20 +139,19 @@ class RayToTarget {
     inv_ = hom.inverse();
   }
 
-  // k at any image position (x, y) (pixel-centre coordinates), interpolated on the grid.
-  Eigen::Vector2d KAt(double x, double y) const {
+  // The ray at any image position (x, y) (pixel-centre coordinates), interpolated on the grid.
+  Eigen::Vector3d RayAt(double x, double y) const {
     const double gx = std::clamp((x + 0.5) / kStep, 0.0, gw_ - 1.000001);
     const double gy = std::clamp((y + 0.5) / kStep, 0.0, gh_ - 1.000001);
     const int i = static_cast<int>(gx), j = static_cast<int>(gy);
     const double a = gx - i, b = gy - j;
-    return Eigen::Vector2d((1 - a) * (1 - b) * grid_[j * gw_ + i] + a * (1 - b) * grid_[j * gw_ + i + 1] +
+    return Eigen::Vector3d((1 - a) * (1 - b) * grid_[j * gw_ + i] + a * (1 - b) * grid_[j * gw_ + i + 1] +
                            (1 - a) * b * grid_[(j + 1) * gw_ + i] + a * b * grid_[(j + 1) * gw_ + i + 1]);
   }
-  // Target coordinates of a ray: X ~ H^-1 (k, 1) with H = [r1 r2 t]; rays that meet the plane
+  // Target coordinates of a ray: X ~ H^-1 ray with H = [r1 r2 t]; rays that meet the plane
   // behind the camera see background.
   bool TargetPoint(double x, double y, Eigen::Vector2d* X) const {
-    const Eigen::Vector2d k = KAt(x, y);
-    const Eigen::Vector3d p = inv_ * Eigen::Vector3d(k(0), k(1), 1.0);
+    const Eigen::Vector3d p = inv_ * RayAt(x, y);
     if (!(p(2) > 0) || !p.allFinite()) return false;  // depth along the ray must be positive
     *X = p.head<2>() / p(2);
     return true;
@@ -150,7 +160,7 @@ class RayToTarget {
  private:
   static constexpr int kStep = 2;
   int gw_, gh_;
-  std::vector<Eigen::Vector2d> grid_;
+  std::vector<Eigen::Vector3d> grid_;
   Eigen::Matrix3d inv_;
 };
 

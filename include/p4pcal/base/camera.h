@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -23,25 +24,26 @@ namespace p4pcal {
 
 // Brown-Conrady distortion in OpenCV's coefficient order, with OpenCV's rational model
 // (k4 k5 k6 in the denominator; all zero for the usual five-coefficient model).
+// The double sphere lens (LensModel::kDoubleSphere) has xi and alpha instead (slots 4 and 5 of the
+// parameter order below); they are zero for the other lenses.
 struct Distortion {
   double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;
   double k4 = 0.0, k5 = 0.0, k6 = 0.0;
+  double xi = 0.0, alpha = 0.0;
   bool IsZero() const {
-    return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0 && k4 == 0 && k5 == 0 && k6 == 0;
+    return k1 == 0 && k2 == 0 && p1 == 0 && p2 == 0 && k3 == 0 && k4 == 0 && k5 == 0 && k6 == 0 && xi == 0 &&
+           alpha == 0;
   }
   bool IsRational() const { return k4 != 0 || k5 != 0 || k6 != 0; }
 };
 
 // The number of intrinsic parameters and their order in every parameter vector and
-// covariance: fx, fy, cx, cy (px), k1, k2, p1, p2, k3, k4, k5, k6 (OpenCV's order).
+// covariance: fx, fy, cx, cy (px), k1, k2, p1, p2, k3, k4, k5, k6 (OpenCV's order); for the
+// double sphere lens xi, alpha in slots 4 and 5 (the rest zero).
 inline constexpr int kNumIntrinsicParameters = 12;
 using IntrinsicParameters = std::array<double, kNumIntrinsicParameters>;
 using IntrinsicsCovariance = Eigen::Matrix<double, kNumIntrinsicParameters, kNumIntrinsicParameters>;
 
-// "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6" (index in the order above).
-const char* IntrinsicParameterName(int index);
-// The index of a name above; -1 when it is none of them.
-int IntrinsicParameterIndex(const std::string& name);
 
 // The largest image p4pcal takes, px (2^28, e.g. 16384 x 16384): a camera's image size, an image
 // decoded for detection, a calibration's image size.
@@ -51,8 +53,15 @@ inline constexpr long long kMaxImagePixels = 1ll << 28;
 // kKannalaBrandt: OpenCV's cv::fisheye (lens_models.h kb4), its k1 k2 k3 k4 in the Distortion
 // fields of those names (slots 4, 5, 8, 9 of the parameter order below; p1 p2 k5 k6 zero). For
 // kKannalaBrandt zero coefficients are the equidistant lens (r = f theta), not the pinhole.
-enum class LensModel { kBrownConrady, kKannalaBrandt };
-const char* LensModelName(LensModel lens);  // brown_conrady, kannala_brandt
+// kDoubleSphere: lens_models.h ds, xi and alpha in slots 4 and 5 (Distortion::xi, alpha).
+enum class LensModel { kBrownConrady, kKannalaBrandt, kDoubleSphere };
+const char* LensModelName(LensModel lens);  // brown_conrady, kannala_brandt, double_sphere
+
+// "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6" (index in the order
+// above); for the double sphere lens "xi" and "alpha" at 4 and 5.
+const char* IntrinsicParameterName(int index, LensModel lens = LensModel::kBrownConrady);
+// The index of a name above, of any lens ("xi" is 4, as "k1" is); -1 when it is none of them.
+int IntrinsicParameterIndex(const std::string& name);
 
 struct Intrinsics {
   LensModel lens = LensModel::kBrownConrady;
@@ -118,12 +127,60 @@ Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Mat
     ProjectKb4<T, P>(kb4, Eigen::Matrix<T, 3, 1>(k(0), k(1), T(1.0)), 4.0, &pixel);
     return pixel;
   }
+  if (lens == LensModel::kDoubleSphere) {
+    Eigen::Matrix<T, 2, 1> pixel(T(std::numeric_limits<double>::quiet_NaN()), T(std::numeric_limits<double>::quiet_NaN()));
+    ProjectDs<T, P>(parameters, Eigen::Matrix<T, 3, 1>(k(0), k(1), T(1.0)), &pixel);  // NaN outside its region
+    return pixel;
+  }
   const Eigen::Matrix<T, 2, 1> d = Distort<T, P>(parameters, k);
   return Eigen::Matrix<T, 2, 1>(parameters[0] * d(0) + parameters[2],
                                 parameters[1] * d(1) + parameters[3]);
 }
 
 Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k);
+
+// Pixel of a point x in the camera frame through the full model: false (pixel untouched) where
+// the model does not image it: not in front of the image plane (Brown-Conrady), more than
+// `max_theta` rad off the axis (Kannala-Brandt: pass Kb4MaxTheta for its valid field; the default
+// is every direction but the back pole), outside the projection region (double sphere). This is
+// how every estimate sees a point: a fisheye lens images points 90 deg and more off the axis,
+// which no normalized coordinate X / Z reaches.
+template <typename T, typename P = T>
+bool PixelFromCamera(const P* parameters, const Eigen::Matrix<T, 3, 1>& x, LensModel lens,
+                     Eigen::Matrix<T, 2, 1>* pixel, double max_theta = 3.14159265358979) {
+  if (lens == LensModel::kKannalaBrandt) {
+    const P kb4[kKb4Parameters] = {parameters[0], parameters[1], parameters[2], parameters[3],
+                                   parameters[4], parameters[5], parameters[8], parameters[9]};
+    return ProjectKb4<T, P>(kb4, x, max_theta, pixel);
+  }
+  if (lens == LensModel::kDoubleSphere) return ProjectDs<T, P>(parameters, x, pixel);
+  if (!(x(2) > T(0.0))) return false;
+  *pixel = PixelFromNormalized<T, P>(parameters, Eigen::Matrix<T, 2, 1>(x(0) / x(2), x(1) / x(2)), lens);
+  return true;
+}
+
+// A camera's projection and unprojection within its lens's valid field, with what that costs
+// to find done once (a Kannala-Brandt lens's field, Kb4MaxTheta: a scan of its polynomial): for
+// loops over many points or pixels.
+class CameraProjection {
+ public:
+  explicit CameraProjection(const Intrinsics& camera);
+  // PixelFromCamera within the field.
+  bool Project(const Eigen::Vector3d& x, Eigen::Vector2d* pixel) const;
+  // The unit bearing (camera frame) of a pixel: the inverse of Project, for every lens
+  // (Brown-Conrady by NormalizedFromPixel). Fails, naming the pixel, outside the model's field.
+  StatusOr<Eigen::Vector3d> Bearing(const Eigen::Vector2d& pixel) const;
+  double max_theta_rad() const { return max_theta_; }  // the field's half angle (pi: no limit)
+
+ private:
+  Intrinsics camera_;
+  IntrinsicParameters parameters_;
+  double max_theta_;
+};
+
+// One-off forms of CameraProjection's.
+bool PixelFromCamera(const Intrinsics& camera, const Eigen::Vector3d& x, Eigen::Vector2d* pixel);
+StatusOr<Eigen::Vector3d> BearingFromPixel(const Intrinsics& camera, const Eigen::Vector2d& pixel);
 
 // d pixel / d k at k (2x2), through the distortion.
 Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eigen::Vector2d& k);

@@ -69,8 +69,8 @@ bool ProjectKb4(const P* p, const Eigen::Matrix<T, 3, 1>& x, double max_theta, E
 }
 
 // The unit bearing of `pixel` under kb4 (Newton on theta_d(theta), as OpenCV's undistortPoints);
-// false where no angle within the valid field gives its radius.
-bool UnprojectKb4(const double* parameters, const Eigen::Vector2d& pixel, Eigen::Vector3d* bearing);
+// false where no angle within `max_theta` (Kb4MaxTheta(p): the valid field) gives its radius.
+bool UnprojectKb4(const double* parameters, const Eigen::Vector2d& pixel, double max_theta, Eigen::Vector3d* bearing);
 
 // ds: false (pixel untouched) outside the valid projection region.
 template <typename T, typename P = T>

@@ -41,12 +41,18 @@ namespace p4pcal {
 
 // Camera models in OpenCV's parameter order and meaning (camera.h):
 //   pinhole  fx fy cx cy;  opencv4  + k1 k2 p1 p2;  opencv5  + k3 (OpenCV's default);
-//   opencv8  + k4 k5 k6 (CALIB_RATIONAL_MODEL).
-enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8 };
+//   opencv8  + k4 k5 k6 (CALIB_RATIONAL_MODEL);
+//   kb4      fx fy cx cy k1 k2 k3 k4: Kannala-Brandt, cv::fisheye's model (lens_models.h);
+//   ds       fx fy cx cy xi alpha: double sphere (lens_models.h).
+// The fisheye models start from a focal-length search (FocalSearch in start.cc) instead of
+// Zhang's homographies, which assume a pinhole.
+enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8, kKb4, kDs };
 const char* CameraModelName(CameraModel model);
 StatusOr<CameraModel> ParseCameraModel(const std::string& name);
 // Indices (camera.h order) of the model's parameters.
 std::vector<int> ModelParameters(CameraModel model);
+// The lens the model's coefficients belong to (camera.h).
+LensModel LensOf(CameraModel model);
 
 // One view of the target: a pixel per target point, in target order.
 struct CalibrationView {
@@ -64,7 +70,7 @@ struct CalibrationView {
 struct CalibrateOptions {
   CameraModel model = CameraModel::kOpenCv5;
   // A start instead of the closed form (OpenCV's CALIB_USE_INTRINSIC_GUESS): its intrinsics,
-  // distortion included; the views' poses still come from the closed form at it.
+  // distortion included, of the model's lens; the views' poses still come from the closed form at it.
   std::optional<Intrinsics> initial;
   bool fix_aspect_ratio = false;     // fy / fx held at its start: 1, or the initial camera's
                                      // (OpenCV's CALIB_FIX_ASPECT_RATIO with a unit or given matrix)
@@ -146,6 +152,10 @@ struct Calibration {
   std::vector<ProjectionUncertainty> projection_uncertainty;  // at the range, then at infinity
   int iterations = 0;
   std::string start;            // which start was kept: zhang, zhang_centred_principal_point, focal_search, given
+  // What the calibration held that was asked free, and why, or empty. The double sphere's
+  // Jacobian is rank deficient at xi = 0 for any data (d/dxi = -fx d/dfx - fy d/dfy +
+  // (1 - 2 alpha) d/dalpha there): a lens whose best fit is there has xi held at 0.
+  std::string note;
   double solve_seconds = 0.0;        // wall time of the start and the solves
   double uncertainty_seconds = 0.0;  // of the covariances and the projection-uncertainty grids
 

@@ -5,9 +5,14 @@
 //  - ROS `camera_info` YAML (camera_calibration_parsers: `image_width`, `image_height`,
 //    `camera_matrix: {rows, cols, data}`, `distortion_model: plumb_bob` or
 //    `rational_polynomial`, `distortion_coefficients: {rows, cols, data}`);
+//    and `equidistant` (cv::fisheye's kb4);
+//  - Kalibr's camchain YAML (`cam0: {camera_model: pinhole | ds, intrinsics, distortion_model:
+//    radtan | equidistant | none, distortion_coeffs, resolution}`), its first camera;
 //  - p4pcal's own YAML: a `camera:` map with the keys of docs/config.md.
 // Distortion: OpenCV's 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]); the thin-prism
-// and tilt coefficients of 12- and 14-element vectors are an error unless they are zero.
+// and tilt coefficients of 12- and 14-element vectors are an error unless they are zero. A
+// fisheye lens in OpenCV's YAML says so with `model`: `kb4` (cv::fisheye's k1 k2 k3 k4) or `ds`
+// (the double sphere's xi alpha).
 #pragma once
 
 #include <optional>
@@ -41,6 +46,9 @@ StatusOr<Intrinsics> LoadCameraFile(const std::string& path);
 StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
                                           const std::vector<double>& distortion_coefficients, int width_px,
                                           int height_px);
+// A Kannala-Brandt camera from cv::fisheye's K and D (k1 k2 k3 k4, exactly 4).
+StatusOr<Intrinsics> IntrinsicsFromOpenCvFisheye(const Eigen::Matrix3d& camera_matrix, const std::vector<double>& d,
+                                                 int width_px, int height_px);
 // OpenCV's distortion vector of a camera: k1 k2 p1 p2 k3, and k4 k5 k6 when they are not all zero.
 std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera);
 
@@ -51,8 +59,12 @@ std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera);
 // sequence of maps: check, severity, figure, threshold, unit) after the record.
 std::string OpenCvCameraYaml(const Intrinsics& camera, const CameraCalibrationInfo* info = nullptr,
                              const Verdict* verdict = nullptr);
-// ROS camera_info YAML (camera_calibration_parsers' layout), `camera_name` as given.
-std::string RosCameraInfoYaml(const Intrinsics& camera, const std::string& camera_name);
+// ROS camera_info YAML (camera_calibration_parsers' layout), `camera_name` as given. ROS has no
+// double sphere model: an error for that lens.
+StatusOr<std::string> RosCameraInfoYaml(const Intrinsics& camera, const std::string& camera_name);
+// Kalibr's camchain YAML with the camera as cam0; an error for a lens Kalibr's models cannot
+// hold (Brown-Conrady with k3..k6).
+StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& camera);
 Status SaveCameraFile(const std::string& path, const Intrinsics& camera,
                       const CameraCalibrationInfo* info = nullptr);  // atomic
 
