@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "p4pcal/base/camera.h"
+#include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
 #include "test_cli.h"
 
@@ -71,6 +72,33 @@ TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
                                "/x.yaml --ros " + dir + "/ros.yaml");
   EXPECT_EQ(ros.exit_code, 2) << ros.output;
   EXPECT_NE(ros.output.find("--ros: ROS camera_info has no double sphere model"), std::string::npos) << ros.output;
+}
+
+// A design with a fisheye camera (camera.lens, the lens's own coefficients): budget and simulate
+// take it; a lens they do not know, or coefficients of the wrong count, name the key.
+TEST(CliFisheye, BudgetAndSimulateTakeAFisheyeDesign) {
+  const std::string dir = TempDir("fisheye_design").string();
+  std::string design = p4pcal::ReadFile(std::string(P4PCAL_SOURCE_DIR) + "/data/zhu2018_table1.yaml").value();
+  const std::string pinhole = "  distortion: [0, 0, 0, 0, 0]\n";
+  ASSERT_NE(design.find(pinhole), std::string::npos);
+  design.replace(design.find(pinhole), pinhole.size(), "  lens: kb4\n  distortion: [0.02, -0.01, 0.003, -0.0005]\n");
+  design.replace(design.find("focal_length_mm: 35"), 19, "focal_length_mm: 2.5");
+  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/fisheye.yaml", design).ok());
+  const RunResult budget = P4pcal("budget --config " + dir + "/fisheye.yaml --csv " + dir + "/budget.csv");
+  EXPECT_EQ(budget.exit_code, 0) << budget.output;
+  const RunResult simulate = P4pcal("simulate --config " + dir + "/fisheye.yaml --trials 500 --estimators refined");
+  EXPECT_EQ(simulate.exit_code, 0) << simulate.output;
+  std::string bad = design;
+  bad.replace(bad.find("lens: kb4"), 9, "lens: omni");
+  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/bad.yaml", bad).ok());
+  const RunResult refused = P4pcal("budget --config " + dir + "/bad.yaml");
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;  // a bad input file, as every design error
+  EXPECT_NE(refused.output.find("bad.yaml: camera.lens: must be brown_conrady, kb4"), std::string::npos) << refused.output;
+  std::string short_kb4 = design;
+  short_kb4.replace(short_kb4.find("[0.02, -0.01, 0.003, -0.0005]"), 29, "[0.02, -0.01, 0, 0, 0]");
+  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/five.yaml", short_kb4).ok());
+  const RunResult five = P4pcal("budget --config " + dir + "/five.yaml");
+  EXPECT_NE(five.output.find("five.yaml: camera.distortion: must be a list of 4 numbers"), std::string::npos) << five.output;
 }
 
 }  // namespace
