@@ -28,6 +28,10 @@ TEST(CliFisheye, CalibrateKb4WritesFilesEveryToolReads) {
                              "/report --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("model kb4, 29 of 29 views"), std::string::npos) << r.output;
+  // The boards never reached the image circle's rim: the verdict says where to add views there
+  // (it said "most of the image", the centre included, before it knew a rim).
+  EXPECT_NE(r.output.find("add views with the board in the image's rim (every edge and corner"), std::string::npos)
+      << r.output;
   // OpenCV reads K and D as cv::fisheye takes them; the file says its model.
   cv::FileStorage fs(dir + "/kb4.yaml", cv::FileStorage::READ);
   ASSERT_TRUE(fs.isOpened());

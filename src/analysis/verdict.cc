@@ -133,6 +133,17 @@ std::string ListRegions(const std::vector<std::string>& regions) {
     if (std::find(list.begin(), list.end(), r) == list.end()) list.push_back(r);
   }
   std::vector<std::string> parts;
+  // Seven or eight regions but not the centre: the rim (a fisheye's periphery beyond the boards'
+  // reach), with the one region missing named.
+  const bool centre = std::find(others.begin(), others.end(), "centre") != others.end();
+  if (corners.size() + others.size() >= 7 && !centre) {
+    std::string missing;
+    for (const char* r : {"top-left corner", "top edge", "top-right corner", "left edge", "right edge",
+                          "bottom-left corner", "bottom edge", "bottom-right corner"}) {
+      if (std::find(regions.begin(), regions.end(), r) == regions.end()) missing = std::string(" but the ") + r;
+    }
+    return "the image's rim (every edge and corner" + missing + ")";
+  }
   if (corners.size() + others.size() >= 7) return "most of the image";
   if (corners.size() == 4) {
     parts.push_back("the four image corners");
