@@ -29,6 +29,11 @@ def load(path):
     return data["context"], medians, singles
 
 
+# OpenCV's solvePnP IPPE on the seed square (Pose/opencv_ippe/square4, µs) on the machine the
+# absolute floors were measured on (docs/performance.md of 2026-12-18).
+REFERENCE_IPPE_SQUARE4_US = 13.9
+
+
 def us(b, real=False):
     """Time per call in microseconds."""
     scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[b["time_unit"]]
@@ -55,6 +60,12 @@ def main(pose_json, detect_json, calibrate_json, output):
     w("OpenCV runs in the same binary on the same input. Every benchmark first checks, outside the timed")
     w("loop, that its result equals the reference path (pose to 1e-9, covariance equal to")
     w("`ceres::Covariance` to 1e-9, detections complete) and reports an error instead of a time otherwise.\n")
+    # The floors in absolute rates (trials/s, images/s, ms) were set on the machine of 2026-12-18;
+    # the same-binary ratios to OpenCV do not depend on the machine, those rates do.
+    speed = us(pose["Pose/opencv_ippe/square4"]) / REFERENCE_IPPE_SQUARE4_US
+    w(f"This machine ran OpenCV's `solvePnP` IPPE (square4) in {speed:.2g} times the time of the machine the")
+    w("absolute floors below were set on (2026-12-18, 13.9 µs): judge the ratios to OpenCV first, and an")
+    w("absolute floor (trials/s, images/s, ms) on a machine whose factor is near 1.\n")
 
     w("## Pose per call, µs (CPU time)\n")
     w("Scene: the seed camera (f = 6363.6 px, 4096 x 4096) at (30, 5, 5) deg, T = (100, 100, 2000) mm,")

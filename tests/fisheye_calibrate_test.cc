@@ -205,8 +205,9 @@ std::vector<Pose> FieldViews(const Intrinsics& camera, const PlanarTarget& board
   return poses;
 }
 
-// A 200 deg kb4 lens (theta_d of 100 deg reaches 1.64 f: f 290 px puts the rim at r = 476 px of
-// a 1280 x 960 frame) and a 190 deg double sphere lens of about the same image circle.
+// A kb4 lens of a 200 deg circle (100 deg off the axis images at theta_d 1.75 rad, r = 506 px at
+// f 290 px: past the 480 px half-height of its 1280 x 960 frame, inside the 640 px half-width),
+// and a double sphere lens whose 100 deg images at r = 423 px.
 Intrinsics Kb4Lens() {
   Intrinsics c;
   c.lens = LensModel::kKannalaBrandt;
