@@ -78,6 +78,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/design_file.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   formats/camera_file.cc
+  formats/basalt_calibration.cc
   formats/kalibr_camchain.cc
   formats/ros_camera_info.cc
   formats/corners_file.cc

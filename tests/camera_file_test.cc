@@ -93,6 +93,16 @@ TEST(CameraFile, ErrorsNameFileAndKey) {
        "skew"},
       {"image_width: 640\nimage_height: 480\ncamera_matrix: {data: [-5, 0, 320, 0, 500, 240, 0, 0, 1]}\n", "fx"},
       {"%YAML:1.0\n---\nimage_width: [", "cam.yaml"},
+      // Kalibr and Basalt files with keys missing (an absent key's node once threw "invalid node").
+      {"cam0:\n  camera_model: ds\n", "cam.yaml: cam0.intrinsics: missing"},
+      {"cam0:\n  camera_model: pinhole\n  intrinsics: [1, 1, 0, 0]\n", "cam.yaml: cam0.resolution: missing"},
+      {"{\"value0\": {\"intrinsics\": []}}", "cam.yaml: value0.intrinsics: holds no camera"},
+      {"{\"value0\": {\"intrinsics\": [{\"camera_type\": \"kb4\"}]}}", "cam.yaml: value0.intrinsics[0].intrinsics: must be a map"},
+      {"{\"value0\": {\"intrinsics\": [{\"camera_type\": \"ds\", \"intrinsics\": {\"fx\": 1}}]}}",
+       "cam.yaml: value0.intrinsics[0].intrinsics.fy: missing"},
+      {"{\"value0\": {\"intrinsics\": [{\"camera_type\": \"pinhole\", \"intrinsics\": {\"fx\": 100, \"fy\": 100, "
+       "\"cx\": 1, \"cy\": 1}}]}}",
+       "cam.yaml: value0.resolution: missing"},
   };
   for (const auto& [text, expected] : cases) {
     const StatusOr<Intrinsics> r = ParseCameraFile(text, "cam.yaml");

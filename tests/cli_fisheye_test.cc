@@ -58,13 +58,18 @@ TEST(CliFisheye, CalibrateKb4WritesFilesEveryToolReads) {
 TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
   const std::string dir = TempDir("fisheye_ds").string();
   const RunResult ds = P4pcal("calibrate" + kTarget + "--images " + kSet + " --model ds --output " + dir +
-                              "/ds.yaml --kalibr " + dir + "/camchain.yaml --threads 2");
+                              "/ds.yaml --kalibr " + dir + "/camchain.yaml --basalt " + dir + "/calibration.json --threads 2");
   ASSERT_EQ(ds.exit_code, 0) << ds.output;
   EXPECT_NE(ds.output.find("xi "), std::string::npos) << ds.output;
   EXPECT_NE(ds.output.find("alpha "), std::string::npos) << ds.output;
   const p4pcal::StatusOr<p4pcal::Intrinsics> camchain = p4pcal::LoadCameraFile(dir + "/camchain.yaml");
   ASSERT_TRUE(camchain.ok()) << camchain.status().message();
   EXPECT_EQ(camchain->lens, p4pcal::LensModel::kDoubleSphere);
+  const p4pcal::StatusOr<p4pcal::Intrinsics> basalt = p4pcal::LoadCameraFile(dir + "/calibration.json");
+  ASSERT_TRUE(basalt.ok()) << basalt.status().message();
+  EXPECT_EQ(basalt->Parameters(), camchain->Parameters());
+  // The fit goes to the double sphere's singular point on this lens: the tool says so.
+  EXPECT_NE(ds.output.find("note: xi held at 0"), std::string::npos) << ds.output;
   ASSERT_EQ(P4pcal("calibrate" + kTarget + "--images " + kSet + " --model kb4 --quiet --output " + dir + "/kb4.yaml")
                 .exit_code,
             0);
@@ -76,6 +81,10 @@ TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
                                "/x.yaml --ros " + dir + "/ros.yaml");
   EXPECT_EQ(ros.exit_code, 2) << ros.output;
   EXPECT_NE(ros.output.find("--ros: ROS camera_info has no double sphere model"), std::string::npos) << ros.output;
+  const RunResult basalt_brown = P4pcal("calibrate" + kTarget + "--images " + kSet + " --output " + dir +
+                                        "/x.yaml --basalt " + dir + "/b.json");
+  EXPECT_EQ(basalt_brown.exit_code, 2) << basalt_brown.output;
+  EXPECT_NE(basalt_brown.output.find("--basalt: Basalt has no Brown-Conrady"), std::string::npos) << basalt_brown.output;
 }
 
 // A design with a fisheye camera (camera.lens, the lens's own coefficients): budget and simulate

@@ -246,6 +246,45 @@ TEST(FisheyeCamera, KalibrCamchainAndDoubleSphereFiles) {
   Intrinsics k3 = Fisheye();
   k3.lens = LensModel::kBrownConrady;
   EXPECT_FALSE(KalibrCamchainYaml(k3).ok());  // k3 = 0.0223: Kalibr's radtan has none
+  EXPECT_FALSE(BasaltCalibrationJson(k3).ok());  // Basalt has no Brown-Conrady model
+}
+
+// Basalt's calibration JSON: written for both fisheye lenses and read back; a file as Basalt's
+// TUM-VI calibration has it (two ds cameras, IMU keys) read as its first camera.
+TEST(FisheyeCamera, BasaltCalibrationFiles) {
+  Intrinsics ds = Fisheye();
+  ds.lens = LensModel::kDoubleSphere;
+  ds.distortion = {};
+  ds.distortion.xi = -0.17;
+  ds.distortion.alpha = 0.59;
+  for (const Intrinsics& c : {Fisheye(), ds}) {
+    const StatusOr<std::string> json = BasaltCalibrationJson(c);
+    ASSERT_TRUE(json.ok()) << json.status().message();
+    const StatusOr<Intrinsics> back = ParseCameraFile(*json, "calibration.json");
+    ASSERT_TRUE(back.ok()) << back.status().message() << "\n" << *json;
+    EXPECT_EQ(back->lens, c.lens);
+    EXPECT_EQ(back->Parameters(), c.Parameters());
+  }
+  const std::string tum =
+      "{\n  \"value0\": {\n    \"T_imu_cam\": [{\"px\": 0.045, \"py\": -0.071, \"pz\": -0.046, \"qx\": -0.013, "
+      "\"qy\": -0.694, \"qz\": 0.719, \"qw\": 0.007}],\n    \"intrinsics\": [{\"camera_type\": \"ds\", \"intrinsics\": "
+      "{\"fx\": 158.28, \"fy\": 158.27, \"cx\": 254.96, \"cy\": 256.88, \"xi\": -0.172, \"alpha\": 0.593}}, "
+      "{\"camera_type\": \"ds\", \"intrinsics\": {\"fx\": 157.91, \"fy\": 157.89, \"cx\": 252.56, \"cy\": 255.02, "
+      "\"xi\": -0.171, \"alpha\": 0.592}}],\n    \"resolution\": [[512, 512], [512, 512]],\n    "
+      "\"imu_update_rate\": 200.0\n  }\n}\n";
+  const StatusOr<Intrinsics> c = ParseCameraFile(tum, "basalt.json");
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->lens, LensModel::kDoubleSphere);
+  EXPECT_EQ(c->distortion.xi, -0.172);
+  EXPECT_EQ(c->fx_px, 158.28);
+  EXPECT_EQ(c->height_px, 512);
+  std::string eucm = tum;
+  eucm.replace(eucm.find("\"ds\""), 4, "\"eucm\"");
+  const StatusOr<Intrinsics> refused = ParseCameraFile(eucm, "e.json");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("e.json: value0.intrinsics[0].camera_type: 'eucm' is not supported"),
+            std::string::npos)
+      << refused.status().message();
 }
 
 // The initial camera of a calibration is of the model's lens.

@@ -96,7 +96,7 @@ void PrintSummary(const Calibration& c) {
 // The flags' values, as given.
 struct CalibrateFlags {
   std::string target_spec, images, corners, image_size, output, model = "opencv5", fixed, sigma_text = "auto", csv,
-      report, detector = "auto", ros, kalibr, save_corners;
+      report, detector = "auto", ros, kalibr, basalt, save_corners;
   bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, quiet = false;
   double outlier_sigma = 0, working_range_mm = 0, max_uncertainty_px = 0, max_relative_sigma_percent = 5,
          significance = 0.01;
@@ -115,6 +115,7 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("output", &f->output, "camera file to write, OpenCV FileStorage YAML (required)");
   flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here (not for ds)");
   flags->AddString("kalibr", &f->kalibr, "also write a Kalibr camchain YAML here (cam0; pinhole, opencv4, kb4 or ds)");
+  flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds)");
   flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
   flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
@@ -155,6 +156,9 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   options->model = *m;
   if (!f.ros.empty() && *m == CameraModel::kDs) {
     return Status::Error("--ros: ROS camera_info has no double sphere model (write --output's OpenCV YAML or --kalibr)");
+  }
+  if (!f.basalt.empty() && *m != CameraModel::kPinhole && LensOf(*m) == LensModel::kBrownConrady) {
+    return Status::Error("--basalt: Basalt has no Brown-Conrady distortion (calibrate with --model kb4, ds or pinhole)");
   }
   if (!f.kalibr.empty() && (*m == CameraModel::kOpenCv5 || *m == CameraModel::kOpenCv8)) {
     return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.model +
@@ -251,6 +255,7 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
     // ParseOptions refused the models these files cannot hold.
     if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()).value());
     if (!f.kalibr.empty()) files.emplace_back(f.kalibr, KalibrCamchainYaml(c.camera).value());
+    if (!f.basalt.empty()) files.emplace_back(f.basalt, BasaltCalibrationJson(c.camera).value());
   }
   if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));
   if (!f.save_corners.empty()) {

@@ -169,8 +169,8 @@ Status SolveFromStart(const CalibrateOptions& options, Problem* problem, Calibra
 // alpha share (calibrate.h, `note`): xi = 0 at the start's focal length f0, and xi = -0.3, +0.3 at
 // f0 (1 + xi) (the same focal length on the axis, where the lens images as f / (1 + xi)); the
 // lowest cost is kept. From xi = 0 alone the solve takes either branch of the valley: on a
-// synthetic 190 deg lens (xi -0.18, alpha 0.59) it ended at xi 0.21, RMS 0.412 px against the
-// truth's 0.30 px noise.
+// synthetic lens of xi -0.18, alpha 0.59 it ended at xi +0.21, where the noise-free views fit to
+// 0.032 px (the truth: 0).
 Status SolveFromStarts(const CalibrateOptions& options, Problem* problem, Calibration* result) {
   if (problem->lens != LensModel::kDoubleSphere || !problem->free[4] || options.initial) {
     return SolveFromStart(options, problem, result);
@@ -293,7 +293,7 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
   const Calibration started_result = result;
   if (Status s = SolveFromStarts(options, &problem, &result); !s.ok()) return s;
   result.solve_seconds = seconds(started);
-  const Clock::time_point uncertainty_started = Clock::now();
+  Clock::time_point uncertainty_started = Clock::now();
   Status uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
   if (IsUndeterminedViews(uncertainty) && problem.lens == LensModel::kDoubleSphere && problem.free[4] &&
       std::abs(problem.intrinsics[4]) < 0.05) {
@@ -308,6 +308,8 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
                   ", where the double sphere's xi, focal lengths and alpha move together to first order (no "
                   "data can determine xi there)";
     if (Status s = SolveFromStart(options, &problem, &result); !s.ok()) return s;
+    result.solve_seconds = seconds(started);
+    uncertainty_started = Clock::now();
     uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
   }
   if (!uncertainty.ok()) return uncertainty;

@@ -213,8 +213,10 @@ StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& sourc
       if (Status s = internal::ParseRosCameraInfo(r, root, source, &camera); !s.ok()) return s;
     } else if (internal::IsKalibrCamchain(root)) {
       if (Status s = internal::ParseKalibrCamera(r, root, &camera); !s.ok()) return s;
+    } else if (internal::IsBasaltCalibration(root)) {
+      if (Status s = internal::ParseBasaltCamera(r, root, &camera); !s.ok()) return s;
     } else {
-      return Status::Error(source + ": not a camera file (no camera_matrix, camera or Kalibr cam0 key)");
+      return Status::Error(source + ": not a camera file (no camera_matrix, camera, Kalibr cam0 or Basalt value0 key)");
     }
   } catch (const YAML::Exception& e) {
     return internal::YamlError(source, e);

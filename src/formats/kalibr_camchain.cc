@@ -75,6 +75,7 @@ Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
   }
   const YAML::Node cam = root[key];
   if (!cam["camera_model"].IsScalar()) return r.Error(key + ".camera_model", "must be a name");
+  if (!cam["intrinsics"].IsDefined()) return r.Error(key + ".intrinsics", "missing");
   const std::string model = cam["camera_model"].as<std::string>();
   std::vector<double> in;
   if (model == "pinhole") {

@@ -118,6 +118,10 @@ Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,
 // camera (cam0): kalibr_camchain.cc.
 bool IsKalibrCamchain(const YAML::Node& root);
 Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* camera);
+// Basalt's calibration JSON ({"value0": {"intrinsics": [...], "resolution": [...]}}) and its first
+// camera: basalt_calibration.cc.
+bool IsBasaltCalibration(const YAML::Node& root);
+Status ParseBasaltCamera(const Reader& r, const YAML::Node& root, Intrinsics* camera);
 
 // A Kalibr target file (target_type: aprilgrid | checkerboard | circlegrid, lengths in metres) at
 // its top level; an error names the missing or unknown key.

@@ -8,6 +8,8 @@
 //    and `equidistant` (cv::fisheye's kb4);
 //  - Kalibr's camchain YAML (`cam0: {camera_model: pinhole | ds, intrinsics, distortion_model:
 //    radtan | equidistant | none, distortion_coeffs, resolution}`), its first camera;
+//  - Basalt's calibration JSON (`value0.intrinsics[0]`: camera_type pinhole | kb4 | ds with its
+//    named parameters, `value0.resolution[0]`), its first camera;
 //  - p4pcal's own YAML: a `camera:` map with the keys of docs/config.md.
 // Distortion: OpenCV's 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]); the thin-prism
 // and tilt coefficients of 12- and 14-element vectors are an error unless they are zero. A
@@ -65,6 +67,9 @@ StatusOr<std::string> RosCameraInfoYaml(const Intrinsics& camera, const std::str
 // Kalibr's camchain YAML with the camera as cam0; an error for a lens Kalibr's models cannot
 // hold (Brown-Conrady with k3..k6).
 StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& camera);
+// Basalt's calibration JSON with the camera as its only one (T_imu_cam the identity); an error for
+// a Brown-Conrady lens with distortion (Basalt has none).
+StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& camera);
 Status SaveCameraFile(const std::string& path, const Intrinsics& camera,
                       const CameraCalibrationInfo* info = nullptr);  // atomic
 
