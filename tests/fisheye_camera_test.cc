@@ -81,59 +81,63 @@ TEST(FisheyeCamera, PrimitivesAreTheLensModel) {
   EXPECT_FALSE(tangential.Validate().ok());
 }
 
-// A board seen 30-65 deg off the axis through the fisheye: the refined pose recovers the truth
-// from exact pixels, and with 0.3 px noise its reported standard deviations match the spread of
-// 1000 seeded trials (a standard deviation's standard error is 1 / sqrt(2000) = 2.2 %: 10 % is
-// 4.5 of them).
+// The refined pose through camera c recovers `truth` from exact pixels (all inside the image), and
+// with 0.3 px noise its reported standard deviations match the spread of 1000 seeded trials (a
+// standard deviation's standard error is 1 / sqrt(2000) = 2.2 %: 10 % is 4.5 of them).
+void CheckPose(const Intrinsics& c, const PlanarTarget& board, const Pose& truth, double off_axis_deg,
+               std::mt19937_64* rng) {
+  std::normal_distribution<double> noise(0.0, 0.3);
+  const std::vector<Eigen::Vector2d> exact = testing::Pixels(c, truth, board);
+  for (const Eigen::Vector2d& p : exact) {
+    ASSERT_TRUE(p(0) > 0 && p(1) > 0 && p(0) < c.width_px - 1 && p(1) < c.height_px - 1) << off_axis_deg;
+  }
+  const PoseEstimate e = EstimatePose(c, board, exact, EstimatorOptionsFor(Estimator::kRefined)).value();
+  EXPECT_LT((e.camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-6) << off_axis_deg;
+  EXPECT_LT((e.camera_from_target.rotation - truth.rotation).norm(), 1e-9) << off_axis_deg;
+  const PoseCovariance reported = ComputePoseCovariance(c, board, exact, truth, 0.3).value();
+  Vector6d sum = Vector6d::Zero(), square = Vector6d::Zero();
+  const int trials = 1000;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<Eigen::Vector2d> noisy = exact;
+    for (Eigen::Vector2d& p : noisy) p += Eigen::Vector2d(noise(*rng), noise(*rng));
+    const PoseEstimate n = EstimatePose(c, board, noisy, EstimatorOptionsFor(Estimator::kRefined)).value();
+    Vector6d q;
+    q << n.camera_from_target.attitude().Vector(), n.camera_from_target.translation_mm;
+    sum += q;
+    square += q.cwiseProduct(q);
+  }
+  const Vector6d mean = sum / trials;
+  const Vector6d spread = (square / trials - mean.cwiseProduct(mean)).cwiseSqrt();
+  for (int q = 0; q < 6; ++q) {
+    EXPECT_NEAR(spread(q), reported.Sigmas()(q), 0.10 * reported.Sigmas()(q)) << off_axis_deg << " quantity " << q;
+  }
+}
+
+// A board seen 30-65 deg off the axis through the fisheye (CheckPose).
 // The same for the equidistant lens (zero coefficients), which a pinhole shortcut would break.
 TEST(FisheyeCamera, PoseAndItsCovarianceOffTheAxis) {
   Intrinsics equidistant = Fisheye();
   equidistant.distortion = {};
   const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
   auto rng = testing::MakeRng("FisheyePose");
-  std::normal_distribution<double> noise(0.0, 0.3);
   for (const Intrinsics& c : {Fisheye(), equidistant})
   for (double off_axis_deg : {30.0, 50.0, 65.0}) {
     const double a = off_axis_deg * kPi / 180;
     const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(10, 20, -15),
                                           Eigen::Vector3d(400 * std::sin(a), 60, 400 * std::cos(a)));
-    const std::vector<Eigen::Vector2d> exact = testing::Pixels(c, truth, board);
-    for (const Eigen::Vector2d& p : exact) {
-      ASSERT_TRUE(p(0) > 0 && p(1) > 0 && p(0) < c.width_px - 1 && p(1) < c.height_px - 1) << off_axis_deg;
-    }
-    const PoseEstimate e = EstimatePose(c, board, exact, EstimatorOptionsFor(Estimator::kRefined)).value();
-    EXPECT_LT((e.camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-6) << off_axis_deg;
-    EXPECT_LT((e.camera_from_target.rotation - truth.rotation).norm(), 1e-9) << off_axis_deg;
-    const PoseCovariance reported = ComputePoseCovariance(c, board, exact, truth, 0.3).value();
-    Vector6d sum = Vector6d::Zero(), square = Vector6d::Zero();
-    const int trials = 1000;
-    for (int t = 0; t < trials; ++t) {
-      std::vector<Eigen::Vector2d> noisy = exact;
-      for (Eigen::Vector2d& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
-      const PoseEstimate n = EstimatePose(c, board, noisy, EstimatorOptionsFor(Estimator::kRefined)).value();
-      Vector6d q;
-      q << n.camera_from_target.attitude().Vector(), n.camera_from_target.translation_mm;
-      sum += q;
-      square += q.cwiseProduct(q);
-    }
-    const Vector6d mean = sum / trials;
-    const Vector6d spread = (square / trials - mean.cwiseProduct(mean)).cwiseSqrt();
-    for (int q = 0; q < 6; ++q) {
-      EXPECT_NEAR(spread(q), reported.Sigmas()(q), 0.10 * reported.Sigmas()(q)) << off_axis_deg << " quantity " << q;
-    }
+    CheckPose(c, board, truth, off_axis_deg, &rng);
   }
 }
 
 // Past the pinhole's reach: a board facing the camera 80 and 100 deg off the axis through the
 // equidistant lens (its field is the whole sphere but the back pole). The closed form starts from
 // the bearings in a virtual camera looking at the board (estimator.cc); the refined pose recovers
-// the truth from exact pixels, and its covariance matches 1000 noisy trials as above.
+// the truth and its covariance is honest (CheckPose).
 TEST(FisheyeCamera, PoseEightyAndHundredDegreesOffTheAxis) {
   Intrinsics c = Fisheye();
   c.distortion = {};
   const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
   auto rng = testing::MakeRng("FisheyePoseWide");
-  std::normal_distribution<double> noise(0.0, 0.3);
   for (double off_axis_deg : {80.0, 100.0}) {
     const double a = off_axis_deg * kPi / 180;
     const Eigen::Vector3d direction(-std::sin(a), 0.0, std::cos(a));  // to the image's left
@@ -141,30 +145,7 @@ TEST(FisheyeCamera, PoseEightyAndHundredDegreesOffTheAxis) {
         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), direction).toRotationMatrix() *
         Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
     const Pose truth{facing, 400 * direction};
-    const std::vector<Eigen::Vector2d> exact = testing::Pixels(c, truth, board);
-    for (const Eigen::Vector2d& p : exact) {
-      ASSERT_TRUE(p(0) > 0 && p(1) > 0 && p(0) < c.width_px - 1 && p(1) < c.height_px - 1) << off_axis_deg;
-    }
-    const PoseEstimate e = EstimatePose(c, board, exact, EstimatorOptionsFor(Estimator::kRefined)).value();
-    EXPECT_LT((e.camera_from_target.translation_mm - truth.translation_mm).norm(), 1e-6) << off_axis_deg;
-    EXPECT_LT((e.camera_from_target.rotation - truth.rotation).norm(), 1e-9) << off_axis_deg;
-    const PoseCovariance reported = ComputePoseCovariance(c, board, exact, truth, 0.3).value();
-    Vector6d sum = Vector6d::Zero(), square = Vector6d::Zero();
-    const int trials = 1000;
-    for (int t = 0; t < trials; ++t) {
-      std::vector<Eigen::Vector2d> noisy = exact;
-      for (Eigen::Vector2d& p : noisy) p += Eigen::Vector2d(noise(rng), noise(rng));
-      const PoseEstimate n = EstimatePose(c, board, noisy, EstimatorOptionsFor(Estimator::kRefined)).value();
-      Vector6d q;
-      q << n.camera_from_target.attitude().Vector(), n.camera_from_target.translation_mm;
-      sum += q;
-      square += q.cwiseProduct(q);
-    }
-    const Vector6d mean = sum / trials;
-    const Vector6d spread = (square / trials - mean.cwiseProduct(mean)).cwiseSqrt();
-    for (int q = 0; q < 6; ++q) {
-      EXPECT_NEAR(spread(q), reported.Sigmas()(q), 0.10 * reported.Sigmas()(q)) << off_axis_deg << " quantity " << q;
-    }
+    CheckPose(c, board, truth, off_axis_deg, &rng);
   }
 }
 
