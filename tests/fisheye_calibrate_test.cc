@@ -355,13 +355,15 @@ TEST(FisheyeCalibrate, ViewsPastNinetyDegreesAreUsed) {
 // Rendered fisheye images (blur, sensor noise) with known kb4 and ds intrinsics: p4pcal's
 // detection, then calibration; every intrinsic within 3 reported sigma of the truth. The views
 // reach 80 deg off the axis (the chessboard detector's reach on boards this curved); a view
-// the detector misses is left out (at least 10 of 14 kept). (With the views of the seed name
+// the detector misses is left out (at least 10 of 14 kept, 6 of 10 under the sanitizers). (With the views of the seed name
 // "FisheyeRenderDs", OpenCV's findChessboardCorners spent 50 s on view 4, which it then found:
 // OpenCV's detector, not the lens, and not what this test is about.)
 void CheckRendered(const Intrinsics& lens, CameraModel model, const std::string& name) {
   const PlanarTarget board = testing::Grid(9, 6, 30);
   std::mt19937_64 rng = testing::MakeRng(name);
-  const std::vector<Pose> poses = FieldViews(lens, board, 14, 80, rng);
+  // 10 under the sanitizers (test_scenes.h): the same paths, at a third less of their slowest test.
+  const int count = testing::kSanitized ? 10 : 14;
+  const std::vector<Pose> poses = FieldViews(lens, board, count, 80, rng);
   std::vector<CalibrationView> views;
   for (size_t i = 0; i < poses.size(); ++i) {
     RenderOptions options;
@@ -373,7 +375,7 @@ void CheckRendered(const Intrinsics& lens, CameraModel model, const std::string&
     if (d.status == DetectionStatus::kOk) views.push_back({"render" + std::to_string(i), d.pixels, {}, "ok", ""});
   }
   std::printf("%s: %zu of %zu renders detected\n", name.c_str(), views.size(), poses.size());
-  ASSERT_GE(views.size(), 10u);
+  ASSERT_GE(static_cast<int>(views.size()), count - 4);
   const StatusOr<Calibration> c = Calibrate(board, lens.width_px, lens.height_px, views, Model(model));
   ASSERT_TRUE(c.ok()) << c.status().message();
   const IntrinsicParameters truth = lens.Parameters(), estimate = c->camera.Parameters();
