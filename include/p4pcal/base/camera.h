@@ -128,7 +128,8 @@ Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Mat
     return pixel;
   }
   if (lens == LensModel::kDoubleSphere) {
-    Eigen::Matrix<T, 2, 1> pixel(T(std::numeric_limits<double>::quiet_NaN()), T(std::numeric_limits<double>::quiet_NaN()));
+    const T nan = T(std::numeric_limits<double>::quiet_NaN());
+    Eigen::Matrix<T, 2, 1> pixel(nan, nan);
     ProjectDs<T, P>(parameters, Eigen::Matrix<T, 3, 1>(k(0), k(1), T(1.0)), &pixel);  // NaN outside its region
     return pixel;
   }
