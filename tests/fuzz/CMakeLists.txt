@@ -1,4 +1,4 @@
-# libFuzzer targets (clang), built with -DP4PCAL_FUZZ=ON: `make fuzz` builds them in build-fuzz/
+# libFuzzer targets (clang), built with -DP4PCAL_FUZZ=ON: `make fuzz` builds them in build-asan/ (the sanitize build)
 # and runs each on its corpus for a fixed number of runs (FUZZ_RUNS); docs/reliability.md says
 # how to run them longer.
 foreach(name fuzz_design fuzz_camera_file fuzz_target_spec fuzz_corners_file fuzz_image_detect)
