@@ -66,6 +66,7 @@ add_executable(p4pcal_cli
   tools/cmd_pose.cc
   tools/cmd_render.cc
   tools/cmd_detect.cc
+  tools/cmd_design.cc
   tools/overlay.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
 target_link_libraries(p4pcal_cli PRIVATE p4pcal ${OpenCV_LIBS})

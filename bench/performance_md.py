@@ -109,6 +109,16 @@ def main(pose_json, detect_json, calibrate_json, output):
           .replace(",", " "))
     w("")
 
+    if "Design/seed_square/real_time" in pose:
+        t = us(pose["Design/seed_square/real_time"], real=True) / 1e6  # s
+        w("## Design search (`Design/seed_square`: `p4pcal design` on the seed's case, one thread)\n")
+        w("61 squares (200-800 mm) by the budget at 9 attitudes and 2 estimators, then the Monte Carlo")
+        w("confirmation of the one found (10 000 trials per attitude and estimator): docs/design.md.\n")
+        w("| search | s | floor |")
+        w("|---|---|---|")
+        w(f"| seed square, 0.022, 0.165, 0.165 deg | {t:.3f} | 10 s: {'met' if t <= 10 else 'NOT met'} |")
+        w("")
+
     lens = [(name, label) for name, label in [("Lens/kb4/p4pcal", "kb4 `ProjectKb4`"),
                                               ("Lens/kb4/opencv_fisheye_projectPoints", "kb4 `cv::fisheye::projectPoints`"),
                                               ("Lens/ds/p4pcal", "double sphere `ProjectDs`")] if name in pose]

@@ -1,6 +1,7 @@
 // Per-call cost of p4pcal's estimators against OpenCV's solvePnP on the same points, and
 // Monte Carlo throughput. Names: Pose/<method>/<target>, target in {square4, grid9x6};
-// Simulate/<estimator>/threads:<T>; Lens/<model>/<p4pcal|opencv>: projection of 1000 points off
+// Simulate/<estimator>/threads:<T>; Design/seed_square: `p4pcal design`'s search on the seed's case
+// (91 squares, Monte Carlo confirmation included); Lens/<model>/<p4pcal|opencv>: projection of 1000 points off
 // the axis up to 89 deg (cv::fisheye's field) per call. Run with --benchmark_format=json for
 // machine output.
 #include <benchmark/benchmark.h>
@@ -12,6 +13,7 @@
 
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/analysis/design_search.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/lens_models.h"
@@ -160,7 +162,24 @@ void BM_Budget(benchmark::State& state, Estimator estimator) {
   state.SetComplexityN(target.size());
 }
 
+// The seed's case of docs/design.md: the square's side over 200-800 mm in 10 mm steps against
+// 0.022, 0.165, 0.165 deg (the seed's worst, rounded up), with its Monte Carlo of 10 000 trials per attitude and estimator, one thread.
+void BM_DesignSeed(benchmark::State& state) {
+  DesignSearchOptions options;
+  options.vary = {DesignVariable::Parse("target.side_mm=200:800:10").value()};
+  options.requirement = PoseRequirement::Parse("0.022,0.165,0.165").value();
+  const DesignBuilder build = DesignTextBuilder(SeedDesignYaml(), "seed", {"target.side_mm"});
+  for (auto _ : state) {
+    StatusOr<DesignSearchResult> r = SearchDesigns(build, options);
+    if (!r.ok() || !r->met) {
+      state.SkipWithError("the seed's case was not met");
+      return;
+    }
+  }
+}
+
 void Register() {
+  benchmark::RegisterBenchmark("Design/seed_square", BM_DesignSeed)->Unit(benchmark::kMillisecond)->UseRealTime();
   for (Estimator e : {Estimator::kClosedForm, Estimator::kRefined}) {
     benchmark::RegisterBenchmark((std::string("Budget/") + EstimatorName(e)).c_str(), BM_Budget, e)
         ->ArgName("side")->Arg(2)->Arg(4)->Arg(10)->Arg(30)->Arg(100)->Complexity(benchmark::oN)

@@ -61,6 +61,7 @@ set(P4PCAL_CALIBRATION_SOURCES
 set(P4PCAL_ANALYSIS_SOURCES
   analysis/budget.cc
   analysis/design.cc
+  analysis/design_search.cc
   analysis/simulate.cc
   analysis/visibility.cc
   analysis/target_comparison.cc

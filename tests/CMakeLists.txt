@@ -39,7 +39,8 @@ set(P4PCAL_TESTS
   lens_models_test
   fisheye_camera_test
   fisheye_calibrate_test
-  cli_fisheye_test)
+  cli_fisheye_test
+  design_search_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
@@ -71,6 +72,7 @@ target_link_libraries(cli_reliability_test PRIVATE yaml-cpp)
 add_dependencies(cli_verdict_test p4pcal_cli)
 add_dependencies(cli_detect_test p4pcal_cli)
 add_dependencies(cli_fisheye_test p4pcal_cli)
+add_dependencies(design_search_test p4pcal_cli)
 target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)
 
 # The source tree's rules (layers, includes, file and function lengths: docs/architecture.md),

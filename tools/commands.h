@@ -16,5 +16,6 @@ int RunDiff(const std::vector<std::string>& args);
 int RunPose(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunDetect(const std::vector<std::string>& args);
+int RunDesign(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

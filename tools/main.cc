@@ -36,6 +36,8 @@ const Command kCommands[] = {
      "attitude, translation and their uncertainty for each image of a planar target"},
     {"render", &p4pcal::cli::RunRender,
      "images of a target at a design's nominal poses, with ground truth"},
+    {"design", &p4pcal::cli::RunDesign,
+     "the cheapest rig design (target size, points, distance) that meets a required precision"},
     {"compare-targets", &p4pcal::cli::RunCompareTargets,
      "attitude precision of alternative targets (e.g. 4 points against grids), plotted"},
     {"diff", &p4pcal::cli::RunDiff,
@@ -52,7 +54,7 @@ void PrintUsage(std::FILE* out) {
   for (const Command& c : kCommands) std::fprintf(out, "  %-16s %s\n", c.name, c.summary);
   std::fprintf(out,
                "\nexit status: 0 success, 1 bad input or no result, 2 bad flags or arguments, 3 a result\n"
-               "that does not meet the precision asked for (calibrate, pose, diff), 4 views that do not\n"
+               "that does not meet the precision asked for (calibrate, pose, diff, design), 4 views that do not\n"
                "determine the calibration (calibrate); each command's --help says which it uses\n\n"
                "p4pcal %s\n", p4pcal::Version());
 }

@@ -16,6 +16,8 @@ constexpr const char* kQuantities[6] = {"azimuth", "pitch", "roll", "tx", "ty", 
 
 }  // namespace
 
+const char* PoseQuantityName(int index) { return index >= 0 && index < 6 ? kQuantities[index] : "?"; }
+
 StatusOr<PoseRequirement> PoseRequirement::Parse(const std::string& text) {
   PoseRequirement r;
   std::stringstream in(text);

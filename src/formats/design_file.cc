@@ -1,8 +1,11 @@
 #include "p4pcal/formats/design_file.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -125,6 +128,64 @@ Status ParseEstimators(const Reader& r, const YAML::Node& node, std::vector<Esti
   return Status::Ok();
 }
 
+// Sets `key` (a.b[i].c) in `root` to `value`; false with *error when its parent is not there.
+bool SetKey(YAML::Node root, const std::string& key, const std::string& value, std::string* error) {
+  YAML::Node node;
+  node.reset(root);  // rebinds: `node = root` would assign into the tree
+  size_t at = 0;
+  while (at < key.size()) {
+    const size_t end = std::min(key.find('.', at), key.size());
+    std::string segment = key.substr(at, end - at);
+    const bool last = end == key.size();
+    std::vector<long> indices;
+    for (size_t open = segment.find('['); open != std::string::npos; open = segment.find('[')) {
+      const size_t close = segment.find(']', open);
+      char* stop = nullptr;
+      const long index = std::strtol(segment.c_str() + open + 1, &stop, 10);
+      if (close == std::string::npos || stop != segment.c_str() + close || index < 0) {
+        *error = "'" + segment + "' is not NAME or NAME[INDEX]";
+        return false;
+      }
+      indices.push_back(index);
+      segment.erase(open, close - open + 1);
+    }
+    if (!segment.empty()) {
+      if (!node.IsMap()) {
+        *error = "'" + segment + "' is inside something that is not a map";
+        return false;
+      }
+      if (last && indices.empty()) {
+        node[segment] = value;
+        return true;
+      }
+      if (!node[segment].IsDefined()) {
+        *error = "'" + segment + "' is not in the file";
+        return false;
+      }
+      node.reset(node[segment]);
+    }
+    for (size_t i = 0; i < indices.size(); ++i) {
+      if (!node.IsSequence() || indices[i] >= static_cast<long>(node.size())) {
+        *error = "the file has no entry [" + std::to_string(indices[i]) + "] there";
+        return false;
+      }
+      if (last && i + 1 == indices.size()) {
+        node[indices[i]] = value;
+        return true;
+      }
+      node.reset(node[indices[i]]);
+    }
+    at = end + 1;
+  }
+  *error = "empty key";
+  return false;
+}
+
+std::string ValueText(double value) {
+  return value == std::round(value) && std::abs(value) < 1e15 ? std::to_string(static_cast<long long>(value))
+                                                              : FormatNumber(value, 12);
+}
+
 }  // namespace
 
 StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std::string& source) {
@@ -166,6 +227,37 @@ StatusOr<SystemDesign> LoadSystemDesign(const std::string& path) {
   StatusOr<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();
   return ParseSystemDesign(*text, path);
+}
+
+StatusOr<std::string> SetDesignValues(const std::string& yaml_text, const std::string& source,
+                                      const std::vector<std::string>& keys, const std::vector<double>& values) {
+  if (keys.size() != values.size()) return Status::Error(source + ": vary: " + std::to_string(keys.size()) + " keys, " + std::to_string(values.size()) + " values");
+  try {
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(yaml_text, source);
+    if (!document.ok()) return document.status();
+    for (size_t i = 0; i < keys.size(); ++i) {
+      std::string error;
+      if (!SetKey(*document, keys[i], ValueText(values[i]), &error)) {
+        return Status::Error(source + ": vary: " + keys[i] + ": " + error);
+      }
+    }
+    YAML::Emitter out;
+    out << *document;
+    return std::string(out.c_str()) + "\n";
+  } catch (const YAML::Exception& e) {
+    return internal::YamlError(source, e);
+  }
+}
+
+DesignBuilder DesignTextBuilder(std::string yaml_text, std::string source, std::vector<std::string> keys) {
+  return [text = std::move(yaml_text), source = std::move(source),
+          keys = std::move(keys)](const std::vector<double>& values) -> StatusOr<SystemDesign> {
+    StatusOr<std::string> varied = SetDesignValues(text, source, keys, values);
+    if (!varied.ok()) return varied.status();
+    std::string named = source + " with";
+    for (size_t i = 0; i < keys.size(); ++i) named += (i ? ", " : " ") + keys[i] + " = " + ValueText(values[i]);
+    return ParseSystemDesign(*varied, named);
+  };
 }
 
 SystemDesign SeedDesign() {

@@ -4,6 +4,7 @@
 // crash, a hang or unbounded memory.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -23,7 +24,17 @@
 
 namespace p4pcal::fuzz {
 
-inline void Design(const std::string& text) { (void)ParseSystemDesign(text, "fuzz.yaml"); }
+// The text as a design, and as the base of `p4pcal design`'s varied designs: a few keys and the
+// text's first line as a key, set and read back.
+inline void Design(const std::string& text) {
+  (void)ParseSystemDesign(text, "fuzz.yaml");
+  const std::string first_line = text.substr(0, std::min<size_t>(text.find('\n'), 200));
+  for (const std::string& key : {std::string("target.side_mm"), std::string("nominal.translation_mm[2]"),
+                                 std::string("a.b[0][1].c"), first_line}) {
+    StatusOr<std::string> varied = SetDesignValues(text, "fuzz.yaml", {key}, {1.5});
+    if (varied.ok()) (void)ParseSystemDesign(*varied, "varied.yaml");
+  }
+}
 
 inline void CameraFile(const std::string& text) { (void)ParseCameraFileWithCalibration(text, "fuzz.yaml"); }
 

@@ -10,6 +10,9 @@
 
 namespace p4pcal {
 
+// The pose quantities' names in their order: azimuth, pitch, roll, tx, ty, tz (index 0..5).
+const char* PoseQuantityName(int index);
+
 struct PoseRequirement {
   // Per quantity (azimuth, pitch, roll [rad], tx, ty, tz [mm]); infinity: no requirement.
   Vector6d max_sigma = Vector6d::Constant(std::numeric_limits<double>::infinity());
