@@ -56,6 +56,7 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/projection_uncertainty.cc
   calibration/residual_tests.cc
   calibration/calibrate.cc
+  calibration/next_view.cc
   calibration/calibration_record.cc)
 # The first-order budget, designs, Monte Carlo, target comparison.
 set(P4PCAL_ANALYSIS_SOURCES

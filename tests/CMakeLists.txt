@@ -40,7 +40,8 @@ set(P4PCAL_TESTS
   fisheye_camera_test
   fisheye_calibrate_test
   cli_fisheye_test
-  design_search_test)
+  design_search_test
+  next_view_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

@@ -1,0 +1,236 @@
+// The first-order effect of one more view on a calibration (next_view.h).
+#include "p4pcal/calibration/next_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "p4pcal/base/io.h"
+#include "p4pcal/base/names.h"
+#include "p4pcal/estimators/estimator.h"
+#include "calibration/problem.h"
+
+namespace p4pcal {
+
+using namespace internal;  // the steps of calibration/problem.h
+
+struct NextViewPlanner::State {
+  PlanarTarget target;
+  Intrinsics camera;
+  std::vector<int> parameters;  // the model's (Calibration::parameters)
+  double sigma_px = 0.0;
+  double range_mm = 0.0;
+  NextViewOptions next;
+  // The calibration's configuration and poses, without its points: the frames a projected point
+  // is held in (ProjectionUncertaintyGrid), and the template of a candidate's one-view problem.
+  Problem frames;
+  Normal normal;
+  ViewOutlook current;
+};
+
+namespace {
+
+constexpr NamedValue<NextViewObjective> kObjectiveNames[] = {
+    {NextViewObjective::kWorstProjection, "worst"},
+    {NextViewObjective::kMeanProjection, "mean"},
+};
+
+// The problem of `calibration`: its configuration, the points of the views it used (outliers
+// left out) and their poses.
+StatusOr<Problem> CalibratedProblem(const PlanarTarget& target, const std::vector<CalibrationView>& views,
+                                    const CalibrateOptions& options, const Calibration& calibration) {
+  if (calibration.views.size() != views.size() || calibration.free.size() != calibration.parameters.size()) {
+    return Status::Error("the calibration is not of these views (" + std::to_string(calibration.views.size()) +
+                         " calibrated, " + std::to_string(views.size()) + " given)");
+  }
+  Problem all;
+  all.lens = LensOf(options.model);
+  all.fix_aspect = options.fix_aspect_ratio;
+  all.aspect = calibration.camera.fy_px / calibration.camera.fx_px;
+  all.board_warp = options.board_warp;
+  all.warp = {calibration.board_warp_mm(0), calibration.board_warp_mm(1)};
+  const IntrinsicParameters k = calibration.camera.Parameters();
+  std::copy(k.begin(), k.end(), all.intrinsics.begin());
+  all.free.assign(kIntr, false);
+  for (size_t i = 0; i < calibration.parameters.size(); ++i) all.free[calibration.parameters[i]] = calibration.free[i];
+  if (all.fix_aspect) all.free[1] = false;  // estimated through fx
+  std::vector<CalibratedView> listed;
+  CollectViews(target, views, options.keep_duplicate_views, &all, &listed);
+  Problem problem = all;
+  problem.view.clear();
+  problem.points.clear();
+  for (size_t u = 0; u < all.view.size(); ++u) {
+    const CalibratedView& calibrated = calibration.views[all.view[u]];
+    if (!calibrated.used) continue;
+    ViewPoints p;
+    const ViewPoints& q = all.points[u];
+    for (int i = 0; i < q.size(); ++i) {
+      if (std::find(calibrated.outliers.begin(), calibrated.outliers.end(), q.index[i]) != calibrated.outliers.end()) continue;
+      p.index.push_back(q.index[i]);
+      p.xy_mm.push_back(q.xy_mm[i]);
+      p.warp_basis.push_back(q.warp_basis[i]);
+      p.pixels_px.push_back(q.pixels_px[i]);
+      p.inverse_sigma.push_back(q.inverse_sigma[i]);
+    }
+    problem.view.push_back(all.view[u]);
+    problem.points.push_back(std::move(p));
+    problem.poses.push_back(PoseParameters(calibrated.camera_from_target));
+  }
+  if (problem.points.empty()) return Status::Error("the calibration used none of these views");
+  return problem;
+}
+
+// The outlook of a calibration whose information is `normal`, its poses those of `frames`.
+ViewOutlook Outlook(const NextViewPlanner::State& state, const Problem& frames, Normal* normal) {
+  ViewOutlook outlook;
+  normal->schur_inverse = normal->schur.inverse();
+  Calibration covariance;
+  covariance.parameters = state.parameters;
+  FillCovariance(frames, *normal, state.sigma_px * state.sigma_px, &covariance);
+  outlook.covariance = covariance.covariance;
+  outlook.projection_uncertainty = ProjectionUncertaintyGrid(frames, *normal, state.camera, state.sigma_px,
+                                                             state.range_mm, state.next.grid_cols, state.next.grid_rows);
+  double sum = 0;
+  int n = 0;
+  for (double s : outlook.projection_uncertainty.sigma_px) {
+    if (!std::isfinite(s)) continue;
+    sum += s;
+    ++n;
+  }
+  outlook.objective_px = state.next.objective == NextViewObjective::kWorstProjection
+                             ? outlook.projection_uncertainty.Range().second
+                             : (n > 0 ? sum / n : std::numeric_limits<double>::infinity());
+  return outlook;
+}
+
+}  // namespace
+
+const char* NextViewObjectiveName(NextViewObjective objective) { return NameOf(kObjectiveNames, objective); }
+
+StatusOr<NextViewObjective> ParseNextViewObjective(const std::string& name) {
+  return ParseName(kObjectiveNames, name, "objective");
+}
+
+Status NextViewOptions::Validate() const {
+  if (!(range_mm >= 0)) return Status::Error("range_mm: must be >= 0 mm (0: the calibration's)");
+  if (grid_cols < 1 || grid_rows < 1 || grid_cols > 1000 || grid_rows > 1000) {
+    return Status::Error("grid: 1 to 1000 cells across and down");
+  }
+  if (!(margin_px >= 0) || !std::isfinite(margin_px)) return Status::Error("margin_px: must be >= 0 px");
+  return Status::Ok();
+}
+
+Eigen::VectorXd ViewOutlook::StdDev(const std::vector<int>& parameters) const {
+  Eigen::VectorXd s(parameters.size());
+  for (size_t i = 0; i < parameters.size(); ++i) s(i) = std::sqrt(covariance(parameters[i], parameters[i]));
+  return s;
+}
+
+StatusOr<NextViewPlanner> NextViewPlanner::Create(const PlanarTarget& target, const std::vector<CalibrationView>& views,
+                                                  const CalibrateOptions& options, const Calibration& calibration,
+                                                  const NextViewOptions& next) {
+  if (Status s = next.Validate(); !s.ok()) return s;
+  return NoThrow("next view", [&]() -> StatusOr<NextViewPlanner> {
+    StatusOr<Problem> problem = CalibratedProblem(target, views, options, calibration);
+    if (!problem.ok()) return problem.status();
+    StatusOr<Normal> normal = BuildNormal(*problem);
+    if (!normal.ok()) return normal.status();
+    auto state = std::make_shared<State>();
+    state->target = target;
+    state->camera = calibration.camera;
+    state->parameters = calibration.parameters;
+    state->sigma_px = calibration.sigma_px;
+    state->next = next;
+    state->range_mm = next.range_mm > 0 ? next.range_mm
+                      : calibration.projection_uncertainty.empty() ? 0.0
+                                                                   : calibration.projection_uncertainty[0].range_mm;
+    if (!(state->range_mm > 0)) return Status::Error("no working range: give range_mm");
+    state->frames = std::move(*problem);
+    state->frames.points.clear();  // the poses are the frames; the points are in the normal
+    state->normal = std::move(*normal);
+    state->current = Outlook(*state, state->frames, &state->normal);
+    return NextViewPlanner(std::move(state));
+  });
+}
+
+const ViewOutlook& NextViewPlanner::current() const { return state_->current; }
+
+StatusOr<ViewOutlook> NextViewPlanner::WithPose(const Pose& camera_from_target, const std::vector<int>& points) const {
+  if (Status s = camera_from_target.Validate(); !s.ok()) return s;
+  const State& state = *state_;
+  const PlanarTarget& target = state.target;
+  for (int i : points) {
+    if (i < 0 || i >= target.size()) return Status::Error("point " + std::to_string(i) + " is not a target point");
+  }
+  // The candidate as a view whose points are where the calibrated camera projects them, those
+  // inside the image (its one-view problem has the calibration's warp basis: CollectViews).
+  CalibrationView candidate;
+  candidate.name = "candidate";
+  candidate.pixels_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  const CameraProjection projection(state.camera);
+  const double m = state.next.margin_px;
+  for (int i = 0; i < target.size(); ++i) {
+    if (!points.empty() && std::find(points.begin(), points.end(), i) == points.end()) continue;
+    Eigen::Vector2d q;
+    const Eigen::Vector3d x = camera_from_target.Apply(Eigen::Vector3d(target.points_mm[i](0), target.points_mm[i](1), 0));
+    if (!projection.Project(x, &q)) continue;
+    if (q(0) < m - 0.5 || q(1) < m - 0.5 || q(0) > state.camera.width_px - 0.5 - m ||
+        q(1) > state.camera.height_px - 0.5 - m) {
+      continue;
+    }
+    candidate.pixels_px[i] = q;
+  }
+  Problem one = state.frames;
+  one.poses.clear();
+  std::vector<CalibratedView> listed;
+  CollectViews(target, {candidate}, true, &one, &listed);
+  if (one.points.empty()) return Status::Error("the view " + listed[0].message);
+  one.poses = {PoseParameters(camera_from_target)};
+  ViewJacobian j;
+  if (!Linearize(one, 0, &j)) return Status::Error("a point of the view is behind the camera");
+  Normal normal = state.normal;
+  const Eigen::MatrixXd jg = GlobalJacobian(j, normal.columns);
+  const Eigen::Matrix<double, 6, 6> vi = (j.pose.transpose() * j.pose).inverse();
+  if (!vi.allFinite()) return Status::Error("the view's pose is not determined by its points");
+  const Eigen::MatrixXd w = jg.transpose() * j.pose;
+  normal.schur += jg.transpose() * jg - w * vi * w.transpose();
+  normal.w.push_back(w);
+  normal.v_inverse.push_back(vi);
+  Problem frames = state.frames;
+  frames.poses.push_back(one.poses[0]);
+  ViewOutlook outlook = Outlook(state, frames, &normal);
+  outlook.n_points = one.points[0].size();
+  return outlook;
+}
+
+StatusOr<ViewOutlook> NextViewPlanner::WithView(const CalibrationView& view) const {
+  const PlanarTarget& target = state_->target;
+  if (view.status != "ok") return Status::Error(view.name + ": " + view.status + (view.message.empty() ? "" : ": " + view.message));
+  if (static_cast<int>(view.pixels_px.size()) != target.size()) {
+    return Status::Error(view.name + ": has " + std::to_string(view.pixels_px.size()) + " points, the target " +
+                         std::to_string(target.size()));
+  }
+  PlanarTarget seen;
+  seen.type = TargetType::kPoints;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<int> points;
+  for (int i = 0; i < target.size(); ++i) {
+    const bool used = view.relative_sigma.empty() || (i < static_cast<int>(view.relative_sigma.size()) && view.relative_sigma[i] > 0);
+    if (!used || !view.pixels_px[i].allFinite()) continue;
+    seen.points_mm.push_back(target.points_mm[i]);
+    pixels.push_back(view.pixels_px[i]);
+    points.push_back(i);
+  }
+  StatusOr<PoseEstimate> pose = EstimatePose(state_->camera, seen, pixels, EstimatorOptionsFor(Estimator::kRefined));
+  if (!pose.ok()) return pose.status().WithContext(view.name);
+  StatusOr<ViewOutlook> outlook = WithPose(pose->camera_from_target, points);
+  if (!outlook.ok()) return outlook.status().WithContext(view.name);
+  return outlook;
+}
+
+}  // namespace p4pcal
