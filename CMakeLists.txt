@@ -37,6 +37,10 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(Libdeflate REQUIRED)
 
 set(P4PCAL_WARNINGS -Wall -Wextra -Wpedantic)
+# clang: UBSan is not applied inside Eigen's and Ceres' headers (tests/ubsan.ignorelist says why).
+if((P4PCAL_SANITIZE OR P4PCAL_FUZZ) AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  add_compile_options(-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tests/ubsan.ignorelist)
+endif()
 if(P4PCAL_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "P4PCAL_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")

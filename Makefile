@@ -39,8 +39,10 @@ test: build
 SANITIZE_BUILD = build-asan
 SANITIZE_CMAKE = -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_FLAGS=-O1 \
   -DP4PCAL_SANITIZE=ON -DP4PCAL_FUZZ=ON -DP4PCAL_BUILD_BENCH=OFF -DP4PCAL_PYTHON=OFF
-SANITIZE_SKIP = UncertaintyMatchesMonteCarlo|NoMisidentifiedPoint|CornerAccuracyAgainstChessboard|ReportedCovarianceIsHonest|\
-CircleGridCentresWithBiasCorrection|OnClutteredRenders|FalseAlarmRate|RenderedDoubleSphereImages
+# (One alternative per line: make joins continued lines with a space, which a regex would keep.)
+SANITIZE_SKIP := UncertaintyMatchesMonteCarlo|NoMisidentifiedPoint|CornerAccuracyAgainstChessboard
+SANITIZE_SKIP := $(SANITIZE_SKIP)|ReportedCovarianceIsHonest|CircleGridCentresWithBiasCorrection
+SANITIZE_SKIP := $(SANITIZE_SKIP)|OnClutteredRenders|FalseAlarmRate|RenderedDoubleSphereImages
 sanitize-build: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -G Ninja $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)
