@@ -13,6 +13,7 @@
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 
+#include "sanitized.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
@@ -28,7 +29,7 @@
 namespace p4pcal {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef P4PCAL_SANITIZED
 constexpr int kViews = 10;  // the same paths; the sanitizers are 10-20 times slower
 #else
 constexpr int kViews = 16;

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "sanitized.h"
 #include "p4pcal/base/io.h"
 #include "test_cli.h"
 
@@ -174,7 +175,7 @@ TEST(CliHostile, ABlankImageAtTheSizeCapIsNotFoundPromptly) {
 // Out of memory while decoding an image was "internal error: OpenCV ... Failed to allocate",
 // nothing named, and the batch ended. A 16384 x 16384 PNG under a 700 MB address-space limit.
 TEST(CliHostile, OutOfMemoryOnOneImageIsThatImagesStatus) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef P4PCAL_SANITIZED
   GTEST_SKIP() << "a sanitizer reserves more address space than the limit this test sets";
 #endif
   const fs::path dir = TempDir("hostile_oom");

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include "sanitized.h"
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
@@ -19,7 +20,7 @@ namespace p4pcal::testing {
 
 // Under the sanitizers (10-20 times slower) the render-heavy tests run the same paths on fewer
 // renders; their statistics (accuracy against thresholds) are the Release suite's.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#ifdef P4PCAL_SANITIZED
 inline constexpr bool kSanitized = true;
 #else
 inline constexpr bool kSanitized = false;
