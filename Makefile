@@ -43,6 +43,7 @@ SANITIZE_CMAKE = -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CX
 SANITIZE_SKIP := UncertaintyMatchesMonteCarlo|NoMisidentifiedPoint|CornerAccuracyAgainstChessboard
 SANITIZE_SKIP := $(SANITIZE_SKIP)|ReportedCovarianceIsHonest|CircleGridCentresWithBiasCorrection
 SANITIZE_SKIP := $(SANITIZE_SKIP)|OnClutteredRenders|FalseAlarmRate|RenderedDoubleSphereImages
+SANITIZE_SKIP := $(SANITIZE_SKIP)|GuidedNeedsFewerViewsThanRandomOrders|GuidedSelectionBeatsRandomSelection
 sanitize-build: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -G Ninja $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)

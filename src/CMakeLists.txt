@@ -57,6 +57,8 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/residual_tests.cc
   calibration/calibrate.cc
   calibration/next_view.cc
+  calibration/next_view_objective.cc
+  calibration/next_view_search.cc
   calibration/calibration_record.cc)
 # The first-order budget, designs, Monte Carlo, target comparison.
 set(P4PCAL_ANALYSIS_SOURCES
@@ -88,6 +90,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/calibration_report.cc
   formats/budget_report.cc
   formats/pose_report.cc
+  formats/next_view_report.cc
   formats/simulation_report.cc
   formats/target_comparison_report.cc
   formats/render_truth.cc)

@@ -41,7 +41,9 @@ set(P4PCAL_TESTS
   fisheye_calibrate_test
   cli_fisheye_test
   design_search_test
-  next_view_test)
+  next_view_test
+  next_view_search_test
+  next_view_replay_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

@@ -9,60 +9,12 @@
 
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/calibration/next_view.h"
-#include "calibration_scenes.h"
+#include "next_view_scenes.h"
 
 namespace p4pcal {
 namespace {
 
-using testing::NoisyViews;
-using testing::RandomViews;
-using testing::Scene;
-
-constexpr double kSigmaPx = 0.3;
-constexpr double kRangeMm = 700;
-
-// calibration_scenes.h's distorted 1280 x 960 camera and a 9 x 6 board of 30 mm, views tilted
-// up to 45 deg at 400-1000 mm with the whole board at least 20 px inside the image.
-const Scene& Pool() {
-  static const Scene scene = [] {
-    Scene s{testing::SyntheticCamera(), testing::Grid(9, 6, 30), {}};
-    std::mt19937_64 rng(21);
-    s.poses = RandomViews(s.camera, s.board, 240, 45, 400, 1000, rng);
-    return s;
-  }();
-  return scene;
-}
-
-// Views of poses [first, first + count) of the pool, with N(0, kSigmaPx^2) noise.
-std::vector<CalibrationView> Observe(int first, int count, std::mt19937_64* rng) {
-  Scene part = Pool();
-  part.poses.assign(Pool().poses.begin() + first, Pool().poses.begin() + first + count);
-  return NoisyViews(part, kSigmaPx, *rng);
-}
-
-CalibrateOptions Options() {
-  CalibrateOptions o;
-  o.model = CameraModel::kOpenCv5;
-  o.pixel_sigma_px = kSigmaPx;  // given, so that prediction and realisation share it
-  o.uncertainty_range_mm = kRangeMm;
-  o.uncertainty_grid_cols = 16;
-  o.uncertainty_grid_rows = 12;
-  return o;
-}
-
-NextViewOptions PlannerOptions() {
-  NextViewOptions n;
-  n.range_mm = kRangeMm;
-  return n;
-}
-
-Calibration Calibrated(const std::vector<CalibrationView>& views) {
-  return Calibrate(Pool().board, Pool().camera.width_px, Pool().camera.height_px, views, Options()).value();
-}
-
-NextViewPlanner Planner(const std::vector<CalibrationView>& views, const Calibration& c) {
-  return NextViewPlanner::Create(Pool().board, views, Options(), c, PlannerOptions()).value();
-}
+using namespace next_view_scenes;  // NOLINT: the scene of every test here
 
 TEST(NextView, TheCurrentOutlookIsTheCalibrationsOwn) {
   std::mt19937_64 rng(1);
@@ -74,7 +26,7 @@ TEST(NextView, TheCurrentOutlookIsTheCalibrationsOwn) {
     EXPECT_NEAR(planner.current().covariance(i, i), c.covariance(i, i), 1e-9 * c.covariance(i, i)) << i;
   }
   ASSERT_EQ(planner.current().projection_uncertainty.sigma_px.size(), c.projection_uncertainty[0].sigma_px.size());
-  EXPECT_NEAR(planner.current().objective_px, c.projection_uncertainty[0].Range().second,
+  EXPECT_NEAR(planner.current().objective, c.projection_uncertainty[0].Range().second,
               1e-9 * c.projection_uncertainty[0].Range().second);
 }
 
@@ -101,7 +53,7 @@ TEST(NextView, FirstOrderPredictionIsTheCalibrationWithTheView) {
       EXPECT_NEAR(p(i) / r(i), 1, 0.10) << "parameter " << c.parameters[i] << ", candidate " << k;
       if (std::abs(p(i) / r(i) - 1) > std::abs(worst_sigma_ratio - 1)) worst_sigma_ratio = p(i) / r(i);
     }
-    const double o = predicted.objective_px / realised.projection_uncertainty[0].Range().second;
+    const double o = predicted.objective / realised.projection_uncertainty[0].Range().second;
     EXPECT_NEAR(o, 1, 0.15) << "candidate " << k;
     if (std::abs(o - 1) > std::abs(worst_objective_ratio - 1)) worst_objective_ratio = o;
     // Information only adds: no intrinsic's variance grows. (The projection uncertainty may: the
@@ -115,12 +67,12 @@ TEST(NextView, FirstOrderPredictionIsTheCalibrationWithTheView) {
 // A pool of 200 feasible views of a known camera: from 3 views, ten chosen one at a time by the
 // planner (each scored as an observed view, WithView) reach a worst projection uncertainty at
 // least 25 % below the median of 21 random ten-view selections from the same pool (the issue's
-// synthetic acceptance); the prediction of the last step within 15 % of the calibration run.
+// synthetic acceptance); the prediction of every step within 15 % of the calibration run with it.
 TEST(NextView, GuidedSelectionBeatsRandomSelection) {
   std::mt19937_64 rng(3);
   const std::vector<CalibrationView> observed = Observe(40, 200, &rng);
   std::vector<int> chosen = {0, 1, 2};
-  double predicted = 0;
+  double predicted = 0, realised = 0, worst_step_ratio = 0;
   while (chosen.size() < 10) {
     std::vector<CalibrationView> views;
     for (int i : chosen) views.push_back(observed[i]);
@@ -128,18 +80,19 @@ TEST(NextView, GuidedSelectionBeatsRandomSelection) {
     int best = -1;
     for (int i = 0; i < static_cast<int>(observed.size()); ++i) {
       if (std::find(chosen.begin(), chosen.end(), i) != chosen.end()) continue;
-      const double objective = planner.WithView(observed[i]).value().objective_px;
+      const double objective = planner.WithView(observed[i]).value().objective;
       if (best < 0 || objective < predicted) {
         best = i;
         predicted = objective;
       }
     }
     chosen.push_back(best);
+    views.push_back(observed[best]);
+    realised = Calibrated(views).projection_uncertainty[0].Range().second;
+    EXPECT_NEAR(predicted / realised, 1, 0.15) << "step " << chosen.size();
+    worst_step_ratio = std::max(worst_step_ratio, std::abs(predicted / realised - 1));
   }
-  std::vector<CalibrationView> guided_views;
-  for (int i : chosen) guided_views.push_back(observed[i]);
-  const double guided = Calibrated(guided_views).projection_uncertainty[0].Range().second;
-  EXPECT_NEAR(predicted / guided, 1, 0.15);
+  const double guided = realised;
 
   std::vector<double> random;
   std::vector<int> order(observed.size());
@@ -155,6 +108,7 @@ TEST(NextView, GuidedSelectionBeatsRandomSelection) {
   EXPECT_LE(guided, 0.75 * median) << "guided " << guided << " px, random median " << median << " px";
   RecordProperty("guided_px", std::to_string(guided));
   RecordProperty("random_median_px", std::to_string(median));
+  RecordProperty("worst_step_prediction_error", std::to_string(worst_step_ratio));
 }
 
 TEST(NextView, BadCandidatesAreErrors) {
@@ -173,8 +127,18 @@ TEST(NextView, BadCandidatesAreErrors) {
   NextViewOptions bad;
   bad.grid_cols = 0;
   EXPECT_FALSE(NextViewPlanner::Create(Pool().board, views, Options(), c, bad).ok());
-  EXPECT_EQ(ParseNextViewObjective("mean").value(), NextViewObjective::kMeanProjection);
-  EXPECT_FALSE(ParseNextViewObjective("best").ok());
+  NextViewOptions parsed;
+  ASSERT_TRUE(ParseNextViewObjective("mean", CameraModel::kOpenCv5, &parsed).ok());
+  EXPECT_EQ(parsed.objective, NextViewObjective::kMeanProjection);
+  ASSERT_TRUE(ParseNextViewObjective("fx=0.5,k1", CameraModel::kOpenCv5, &parsed).ok());
+  EXPECT_EQ(parsed.objective, NextViewObjective::kParameters);
+  EXPECT_EQ(parsed.parameters, (std::vector<int>{0, 4}));
+  EXPECT_EQ(parsed.required_sigma, (std::vector<double>{0.5, 0.0}));
+  EXPECT_FALSE(ParseNextViewObjective("best", CameraModel::kOpenCv5, &parsed).ok());
+  EXPECT_FALSE(ParseNextViewObjective("k4", CameraModel::kOpenCv5, &parsed).ok());  // not of the model
+  EXPECT_FALSE(ParseNextViewObjective("xi", CameraModel::kOpenCv5, &parsed).ok());
+  EXPECT_FALSE(ParseNextViewObjective("fx=-1", CameraModel::kOpenCv5, &parsed).ok());
+  EXPECT_FALSE(ParseNextViewObjective("fx,fx", CameraModel::kOpenCv5, &parsed).ok());
 }
 
 }  // namespace

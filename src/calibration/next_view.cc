@@ -11,8 +11,8 @@
 #include <Eigen/Dense>
 
 #include "p4pcal/base/io.h"
-#include "p4pcal/base/names.h"
 #include "p4pcal/estimators/estimator.h"
+#include "calibration/next_view_objective.h"
 #include "calibration/problem.h"
 
 namespace p4pcal {
@@ -30,15 +30,13 @@ struct NextViewPlanner::State {
   // is held in (ProjectionUncertaintyGrid), and the template of a candidate's one-view problem.
   Problem frames;
   Normal normal;
+  ProjectionGrid grid;  // of `frames` at the range
+  std::vector<Pose> view_poses;
+  ObjectiveTerms terms;  // what the objective needs of the calibration
   ViewOutlook current;
 };
 
 namespace {
-
-constexpr NamedValue<NextViewObjective> kObjectiveNames[] = {
-    {NextViewObjective::kWorstProjection, "worst"},
-    {NextViewObjective::kMeanProjection, "mean"},
-};
 
 // The problem of `calibration`: its configuration, the points of the views it used (outliers
 // left out) and their poses.
@@ -85,51 +83,22 @@ StatusOr<Problem> CalibratedProblem(const PlanarTarget& target, const std::vecto
   return problem;
 }
 
-// The outlook of a calibration whose information is `normal`, its poses those of `frames`.
-ViewOutlook Outlook(const NextViewPlanner::State& state, const Problem& frames, Normal* normal) {
+// The outlook of a calibration whose information is `schur` (its poses the state's, and `extra`).
+ViewOutlook Outlook(const NextViewPlanner::State& state, const Eigen::MatrixXd& schur, const ExtraView* extra) {
   ViewOutlook outlook;
-  normal->schur_inverse = normal->schur.inverse();
+  Normal normal;
+  normal.columns = state.normal.columns;
+  normal.schur_inverse = schur.inverse();
   Calibration covariance;
   covariance.parameters = state.parameters;
-  FillCovariance(frames, *normal, state.sigma_px * state.sigma_px, &covariance);
+  FillCovariance(state.frames, normal, state.sigma_px * state.sigma_px, &covariance);
   outlook.covariance = covariance.covariance;
-  outlook.projection_uncertainty = ProjectionUncertaintyGrid(frames, *normal, state.camera, state.sigma_px,
-                                                             state.range_mm, state.next.grid_cols, state.next.grid_rows);
-  double sum = 0;
-  int n = 0;
-  for (double s : outlook.projection_uncertainty.sigma_px) {
-    if (!std::isfinite(s)) continue;
-    sum += s;
-    ++n;
-  }
-  outlook.objective_px = state.next.objective == NextViewObjective::kWorstProjection
-                             ? outlook.projection_uncertainty.Range().second
-                             : (n > 0 ? sum / n : std::numeric_limits<double>::infinity());
+  outlook.projection_uncertainty = EvaluateProjectionGrid(state.grid, normal.schur_inverse, state.sigma_px, extra);
+  ScoreOutlook(state.next, state.terms, &outlook);
   return outlook;
 }
 
 }  // namespace
-
-const char* NextViewObjectiveName(NextViewObjective objective) { return NameOf(kObjectiveNames, objective); }
-
-StatusOr<NextViewObjective> ParseNextViewObjective(const std::string& name) {
-  return ParseName(kObjectiveNames, name, "objective");
-}
-
-Status NextViewOptions::Validate() const {
-  if (!(range_mm >= 0)) return Status::Error("range_mm: must be >= 0 mm (0: the calibration's)");
-  if (grid_cols < 1 || grid_rows < 1 || grid_cols > 1000 || grid_rows > 1000) {
-    return Status::Error("grid: 1 to 1000 cells across and down");
-  }
-  if (!(margin_px >= 0) || !std::isfinite(margin_px)) return Status::Error("margin_px: must be >= 0 px");
-  return Status::Ok();
-}
-
-Eigen::VectorXd ViewOutlook::StdDev(const std::vector<int>& parameters) const {
-  Eigen::VectorXd s(parameters.size());
-  for (size_t i = 0; i < parameters.size(); ++i) s(i) = std::sqrt(covariance(parameters[i], parameters[i]));
-  return s;
-}
 
 StatusOr<NextViewPlanner> NextViewPlanner::Create(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                                   const CalibrateOptions& options, const Calibration& calibration,
@@ -153,12 +122,24 @@ StatusOr<NextViewPlanner> NextViewPlanner::Create(const PlanarTarget& target, co
     state->frames = std::move(*problem);
     state->frames.points.clear();  // the poses are the frames; the points are in the normal
     state->normal = std::move(*normal);
-    state->current = Outlook(*state, state->frames, &state->normal);
+    state->grid = PrecomputeProjectionGrid(state->frames, state->normal, state->camera, state->range_mm,
+                                           next.grid_cols, next.grid_rows);
+    for (const CalibratedView& v : calibration.views) {
+      if (v.used) state->view_poses.push_back(v.camera_from_target);
+    }
+    StatusOr<ObjectiveTerms> terms = PrepareObjective(target, calibration, state->range_mm, next);
+    if (!terms.ok()) return terms.status();
+    state->terms = std::move(*terms);
+    state->current = Outlook(*state, state->normal.schur, nullptr);
     return NextViewPlanner(std::move(state));
   });
 }
 
 const ViewOutlook& NextViewPlanner::current() const { return state_->current; }
+const Intrinsics& NextViewPlanner::camera() const { return state_->camera; }
+const PlanarTarget& NextViewPlanner::target() const { return state_->target; }
+std::vector<Pose> NextViewPlanner::view_poses() const { return state_->view_poses; }
+const NextViewOptions& NextViewPlanner::options() const { return state_->next; }
 
 StatusOr<ViewOutlook> NextViewPlanner::WithPose(const Pose& camera_from_target, const std::vector<int>& points) const {
   if (Status s = camera_from_target.Validate(); !s.ok()) return s;
@@ -193,18 +174,16 @@ StatusOr<ViewOutlook> NextViewPlanner::WithPose(const Pose& camera_from_target, 
   one.poses = {PoseParameters(camera_from_target)};
   ViewJacobian j;
   if (!Linearize(one, 0, &j)) return Status::Error("a point of the view is behind the camera");
-  Normal normal = state.normal;
-  const Eigen::MatrixXd jg = GlobalJacobian(j, normal.columns);
-  const Eigen::Matrix<double, 6, 6> vi = (j.pose.transpose() * j.pose).inverse();
-  if (!vi.allFinite()) return Status::Error("the view's pose is not determined by its points");
-  const Eigen::MatrixXd w = jg.transpose() * j.pose;
-  normal.schur += jg.transpose() * jg - w * vi * w.transpose();
-  normal.w.push_back(w);
-  normal.v_inverse.push_back(vi);
-  Problem frames = state.frames;
-  frames.poses.push_back(one.poses[0]);
-  ViewOutlook outlook = Outlook(state, frames, &normal);
+  const Eigen::MatrixXd jg = GlobalJacobian(j, state.normal.columns);
+  ExtraView extra;
+  extra.pose = one.poses[0];
+  extra.v_inverse = (j.pose.transpose() * j.pose).inverse();
+  if (!extra.v_inverse.allFinite()) return Status::Error("the view's pose is not determined by its points");
+  extra.w = jg.transpose() * j.pose;
+  const Eigen::MatrixXd schur = state.normal.schur + jg.transpose() * jg - extra.w * extra.v_inverse * extra.w.transpose();
+  ViewOutlook outlook = Outlook(state, schur, &extra);
   outlook.n_points = one.points[0].size();
+  outlook.camera_from_target = camera_from_target;
   return outlook;
 }
 

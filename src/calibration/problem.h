@@ -144,6 +144,40 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
 ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const Normal& normal,
                                                 const Intrinsics& camera, double sigma, double range_mm,
                                                 int cols, int rows);
+// The grid's terms that stay when views are added (next_view.cc scores its candidates with them):
+// per cell the point, dq/dp, a_g, and over the problem's views the sums of W_v V_v^-1 a_v^T and
+// a_v V_v^-1 a_v^T, with a_v the pixel's derivative by view v's pose without the mean frame's 1/V.
+struct ProjectionGrid {
+  // Sized by g, at most kIntr + kWarp: on the stack, and multiplied without the general product.
+  using GlobalByTwo = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::ColMajor, kIntr + kWarp, 2>;
+  using TwoByGlobal = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor, 2, kIntr + kWarp>;
+  using GlobalBySix = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::ColMajor, kIntr + kWarp, 6>;
+  using GlobalSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kIntr + kWarp, kIntr + kWarp>;
+  struct Cell {
+    bool valid = false;  // the pixel has a bearing
+    Eigen::Vector3d point = Eigen::Vector3d::Zero();
+    Eigen::Matrix<double, 2, 3> dq_dp = Eigen::Matrix<double, 2, 3>::Zero();
+    TwoByGlobal a_g;
+    GlobalByTwo sum_wva;
+    Eigen::Matrix2d sum_ava = Eigen::Matrix2d::Zero();
+  };
+  ProjectionUncertainty layout;  // range, cells and pixels; no sigmas
+  bool infinite = false;
+  int views = 0;
+  std::vector<Cell> cells;  // one per layout pixel
+};
+ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& normal, const Intrinsics& camera,
+                                        double range_mm, int cols, int rows);
+// One view beyond the grid's: its pose and its Schur blocks.
+struct ExtraView {
+  std::array<double, kPose> pose{};
+  Eigen::MatrixXd w;  // g x 6
+  Eigen::Matrix<double, 6, 6> v_inverse;
+};
+// The grid's sigmas (px) at the information whose inverse Schur complement is `schur_inverse`,
+// with `extra` (null: none) among the frames.
+ProjectionUncertainty EvaluateProjectionGrid(const ProjectionGrid& grid, const Eigen::MatrixXd& schur_inverse,
+                                             double sigma, const ExtraView* extra);
 
 // residual_tests.cc: the tests of residual_tests.h at the solution.
 ResidualTests TestResiduals(const Problem& problem, const Normal& normal, const Intrinsics& camera);

@@ -23,7 +23,7 @@ namespace {
 
 // dq / d(point) and dq / d(global parameters g) of the pixel of camera-frame point p.
 void ProjectionJacobians(const Problem& problem, const Normal& normal, const IntrinsicParameters& intrinsics,
-                         const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* dq_dp, Eigen::MatrixXd* a_g) {
+                         const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* dq_dp, ProjectionGrid::TwoByGlobal* a_g) {
   using Jet = ceres::Jet<double, 3 + kIntr>;
   Jet pj[3], kj[kIntr];
   for (int i = 0; i < 3; ++i) pj[i] = Jet(p(i), i);
@@ -32,7 +32,7 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   Eigen::Matrix<Jet, 2, 1> qj;
   PixelFromCamera<Jet, Jet>(kj, Eigen::Matrix<Jet, 3, 1>(pj[0], pj[1], pj[2]), problem.lens, &qj);  // the pixel's own bearing
   const int g = static_cast<int>(normal.columns.size());
-  *a_g = Eigen::MatrixXd::Zero(2, g);
+  *a_g = ProjectionGrid::TwoByGlobal::Zero(2, g);
   for (int axis = 0; axis < 2; ++axis) {
     dq_dp->row(axis) = qj(axis).v.head<3>().transpose();
     for (int col = 0; col < g; ++col) {
@@ -41,78 +41,115 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   }
 }
 
-// d(camera-frame point) / d(pose_v) when the point is held in view v's frame: (d(R_v p_v) / d rvec_v, I)
-// (the translation drops out at infinity).
-Eigen::Matrix<double, 3, 6> PointPoseJacobian(const std::array<double, kPose>& x, const Eigen::Vector3d& p,
-                                              bool infinite) {
-  Eigen::Matrix3d rotation;
-  ceres::AngleAxisToRotationMatrix(x.data(), ceres::ColumnMajorAdapter3x3(rotation.data()));
-  const Eigen::Vector3d t(x[3], x[4], x[5]);
-  const Eigen::Vector3d p_view = rotation.transpose() * (infinite ? p : Eigen::Vector3d(p - t));
-  using Jet3 = ceres::Jet<double, 3>;
-  const Jet3 rv[3] = {Jet3(x[0], 0), Jet3(x[1], 1), Jet3(x[2], 2)};
-  const Jet3 pv[3] = {Jet3(p_view(0)), Jet3(p_view(1)), Jet3(p_view(2))};
-  Jet3 rotated[3];
-  ceres::AngleAxisRotatePoint(rv, pv, rotated);
+// d(camera-frame point p) / d(pose_v) when the point is held in view v's frame, p = R_v p_v + t_v:
+// (-[p - t_v]x J_l, I) with J_l the left Jacobian of SO(3) at rvec_v (projection.h); at infinity
+// p = R_v p_v is a direction, (-[p]x J_l, 0).
+Eigen::Matrix<double, 3, 6> PointPoseJacobian(const Eigen::Matrix3d& left_jacobian, const Eigen::Vector3d& t,
+                                              const Eigen::Vector3d& p, bool infinite) {
+  const Eigen::Vector3d x = infinite ? p : Eigen::Vector3d(p - t);
+  Eigen::Matrix3d skew;
+  skew << 0, -x(2), x(1), x(2), 0, -x(0), -x(1), x(0), 0;
   Eigen::Matrix<double, 3, 6> dp = Eigen::Matrix<double, 3, 6>::Zero();
-  for (int i = 0; i < 3; ++i) dp.block<1, 3>(i, 0) = rotated[i].v.transpose();
-  if (!infinite) dp.block<3, 3>(0, 3).setIdentity();
+  dp.leftCols<3>() = -skew * left_jacobian;
+  if (!infinite) dp.rightCols<3>().setIdentity();
   return dp;
 }
 
-// The standard deviation (px, worst direction) of the pixel of camera-frame point p, held in the
-// views' frames: the camera-frame point is the mean over views, dp / d(pose_i) / V. With
-// a = (a_g, a_1 .. a_V), a^T Lambda^-1 a by the Schur blocks:
-//   (a_g - sum W_i V_i^-1 a_i)^T S^-1 (...) + sum a_i^T V_i^-1 a_i.
-double PointSigmaPx(const Problem& problem, const Normal& normal, const IntrinsicParameters& intrinsics,
-                    const Eigen::Vector3d& p, bool infinite, double sigma) {
-  Eigen::Matrix<double, 2, 3> dq_dp;
-  Eigen::MatrixXd a_g;
-  ProjectionJacobians(problem, normal, intrinsics, p, &dq_dp, &a_g);
-  const int views = static_cast<int>(problem.poses.size());
-  Eigen::MatrixXd reduced = a_g;
-  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
-  for (int v = 0; v < views; ++v) {
-    const Eigen::Matrix<double, 2, 6> a_v = dq_dp * PointPoseJacobian(problem.poses[v], p, infinite) / views;
-    const Eigen::Matrix<double, 6, 2> vi_a = normal.v_inverse[v] * a_v.transpose();
-    reduced -= (normal.w[v] * vi_a).transpose();
-    covariance += a_v * vi_a;
-  }
-  covariance += reduced * normal.schur_inverse * reduced.transpose();
-  covariance *= sigma * sigma;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(covariance);
-  return std::sqrt(std::max(0.0, eigen.eigenvalues()(1)));
+Eigen::Matrix3d LeftJacobian(const std::array<double, kPose>& pose) {
+  return RotationAndJacobianOfPose(pose.data()).left_jacobian;
+}
+
+// The largest standard deviation (px) of a 2 x 2 pixel covariance.
+double WorstSigmaPx(const Eigen::Matrix2d& covariance) {
+  const double mean = 0.5 * (covariance(0, 0) + covariance(1, 1)), half = 0.5 * (covariance(0, 0) - covariance(1, 1));
+  const double off = 0.5 * (covariance(0, 1) + covariance(1, 0));
+  return std::sqrt(std::max(0.0, mean + std::sqrt(half * half + off * off)));
 }
 
 }  // namespace
+
+ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& normal, const Intrinsics& camera,
+                                        double range_mm, int cols, int rows) {
+  ProjectionGrid grid;
+  grid.layout.range_mm = range_mm;
+  grid.layout.cols = cols;
+  grid.layout.rows = rows;
+  grid.infinite = !std::isfinite(range_mm);
+  grid.views = static_cast<int>(problem.poses.size());
+  const IntrinsicParameters intrinsics = camera.Parameters();
+  const CameraProjection projection(camera);
+  std::vector<Eigen::Matrix3d> left_jacobians;
+  for (const auto& pose : problem.poses) left_jacobians.push_back(LeftJacobian(pose));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const Eigen::Vector2d q((c + 0.5) * camera.width_px / cols - 0.5, (r + 0.5) * camera.height_px / rows - 0.5);
+      grid.layout.pixels_px.push_back(q);
+      ProjectionGrid::Cell cell;
+      // A pixel outside the model's field (beyond a fisheye's image circle, or where the
+      // distortion folds back) has no direction: NaN, not reported.
+      StatusOr<Eigen::Vector3d> bearing = projection.Bearing(q);
+      if (bearing.ok()) {
+        cell.valid = true;
+        cell.point = *bearing * (grid.infinite ? 1.0 : range_mm);
+        ProjectionJacobians(problem, normal, intrinsics, cell.point, &cell.dq_dp, &cell.a_g);
+        cell.sum_wva = ProjectionGrid::GlobalByTwo::Zero(cell.a_g.cols(), 2);
+        for (int v = 0; v < grid.views; ++v) {
+          const Eigen::Vector3d t(problem.poses[v][3], problem.poses[v][4], problem.poses[v][5]);
+          const Eigen::Matrix<double, 2, 6> a_v = cell.dq_dp * PointPoseJacobian(left_jacobians[v], t, cell.point, grid.infinite);
+          const Eigen::Matrix<double, 6, 2> vi_a = normal.v_inverse[v] * a_v.transpose();
+          cell.sum_wva += normal.w[v] * vi_a;
+          cell.sum_ava += a_v * vi_a;
+        }
+      }
+      grid.cells.push_back(std::move(cell));
+    }
+  }
+  return grid;
+}
+
+// The pixel of a cell's point, held in the views' frames: the camera-frame point is the mean over
+// the V views, dp / d(pose_v) / V. With a = (a_g, a_1 .. a_V), a^T Lambda^-1 a by the Schur blocks:
+//   (a_g - sum W_v V_v^-1 a_v)^T S^-1 (...) + sum a_v^T V_v^-1 a_v.
+ProjectionUncertainty EvaluateProjectionGrid(const ProjectionGrid& grid, const Eigen::MatrixXd& schur_inverse,
+                                             double sigma, const ExtraView* extra) {
+  ProjectionUncertainty out = grid.layout;
+  const double views = grid.views + (extra != nullptr ? 1 : 0);
+  Eigen::Matrix3d extra_left_jacobian;
+  Eigen::Vector3d extra_t = Eigen::Vector3d::Zero();
+  ProjectionGrid::GlobalBySix extra_w;
+  if (extra != nullptr) {
+    extra_left_jacobian = LeftJacobian(extra->pose);
+    extra_w = extra->w;
+    extra_t = Eigen::Vector3d(extra->pose[3], extra->pose[4], extra->pose[5]);
+  }
+  const ProjectionGrid::GlobalSquare s_inverse = schur_inverse;
+  for (const ProjectionGrid::Cell& cell : grid.cells) {
+    if (!cell.valid) {
+      out.sigma_px.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    ProjectionGrid::GlobalByTwo sum_wva = cell.sum_wva;
+    Eigen::Matrix2d sum_ava = cell.sum_ava;
+    if (extra != nullptr) {
+      const Eigen::Matrix<double, 2, 6> a_v = cell.dq_dp * PointPoseJacobian(extra_left_jacobian, extra_t, cell.point, grid.infinite);
+      const Eigen::Matrix<double, 6, 2> vi_a = extra->v_inverse * a_v.transpose();
+      sum_wva.noalias() += extra_w.lazyProduct(vi_a);
+      sum_ava.noalias() += a_v * vi_a;
+    }
+    const ProjectionGrid::TwoByGlobal reduced = cell.a_g - sum_wva.transpose() / views;
+    const ProjectionGrid::TwoByGlobal reduced_s = reduced.lazyProduct(s_inverse);
+    const Eigen::Matrix2d covariance = sum_ava / (views * views) + reduced_s.lazyProduct(reduced.transpose());
+    out.sigma_px.push_back(WorstSigmaPx(covariance * sigma * sigma));
+  }
+  return out;
+}
 
 // mrcal-style projection uncertainty over a grid (see calibrate.h).
 ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const Normal& normal,
                                                 const Intrinsics& camera, double sigma, double range_mm,
                                                 int cols, int rows) {
-  ProjectionUncertainty grid;
-  grid.range_mm = range_mm;
-  grid.cols = cols;
-  grid.rows = rows;
-  const bool infinite = !std::isfinite(range_mm);
-  const IntrinsicParameters intrinsics = camera.Parameters();
-  const CameraProjection projection(camera);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const Eigen::Vector2d q((c + 0.5) * camera.width_px / cols - 0.5, (r + 0.5) * camera.height_px / rows - 0.5);
-      grid.pixels_px.push_back(q);
-      // A pixel outside the model's field (beyond a fisheye's image circle, or where the
-      // distortion folds back) has no direction: NaN, not reported.
-      StatusOr<Eigen::Vector3d> bearing = projection.Bearing(q);
-      if (!bearing.ok()) {
-        grid.sigma_px.push_back(std::numeric_limits<double>::quiet_NaN());
-        continue;
-      }
-      const Eigen::Vector3d p = *bearing * (infinite ? 1.0 : range_mm);
-      grid.sigma_px.push_back(PointSigmaPx(problem, normal, intrinsics, p, infinite, sigma));
-    }
-  }
-  return grid;
+  return EvaluateProjectionGrid(PrecomputeProjectionGrid(problem, normal, camera, range_mm, cols, rows),
+                                normal.schur_inverse, sigma, nullptr);
 }
 
 }  // namespace p4pcal::internal

@@ -210,6 +210,12 @@ void SvgFigure::Polyline(const std::vector<Eigen::Vector2d>& points, const std::
   out_ << "\"/>\n";
 }
 
+void SvgFigure::Image(const std::string& href, double x0, double y0, double x1, double y1, double opacity) {
+  out_ << "<image href=\"" << EscapeXml(href) << "\" x=\"" << N(std::min(X(x0), X(x1))) << "\" y=\""
+       << N(std::min(Y(y0), Y(y1))) << "\" width=\"" << N(std::abs(X(x1) - X(x0))) << "\" height=\""
+       << N(std::abs(Y(y1) - Y(y0))) << "\" preserveAspectRatio=\"none\" opacity=\"" << N(opacity) << "\"/>\n";
+}
+
 void SvgFigure::ScaleArrow(double x, double y, double length_svg, const std::string& label) {
   const double ax = X(x), ay = Y(y);
   out_ << "<line x1=\"" << N(ax) << "\" y1=\"" << N(ay) << "\" x2=\"" << N(ax + length_svg) << "\" y2=\"" << N(ay)

@@ -48,6 +48,8 @@ class SvgFigure {
   void Rect(double x0, double y0, double x1, double y1, const std::string& colour, double opacity = 1);
   void Text(double x, double y, const std::string& text, const std::string& anchor = "middle", int size = 11);
   void Polyline(const std::vector<Eigen::Vector2d>& points, const std::string& colour, double width = 1.5);
+  // An image file (referenced by `href`, not embedded) filling [x0, x1] x [y0, y1].
+  void Image(const std::string& href, double x0, double y0, double x1, double y1, double opacity = 1);
   // An arrow from (x, y) by (dx, dy) SVG px, with a label: a scale of the vectors.
   void ScaleArrow(double x, double y, double length_svg, const std::string& label);
 
