@@ -62,6 +62,7 @@ add_subdirectory(src)  # the library, layer by layer (docs/architecture.md)
 add_executable(p4pcal_cli
   tools/main.cc
   tools/cli.cc
+  tools/calibration_input.cc
   tools/cmd_budget.cc
   tools/cmd_calibrate.cc
   tools/cmd_simulate.cc
@@ -71,6 +72,7 @@ add_executable(p4pcal_cli
   tools/cmd_render.cc
   tools/cmd_detect.cc
   tools/cmd_design.cc
+  tools/cmd_next_view.cc
   tools/overlay.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
 target_link_libraries(p4pcal_cli PRIVATE p4pcal ${OpenCV_LIBS})

@@ -43,6 +43,7 @@ set(P4PCAL_TESTS
   design_search_test
   next_view_test
   next_view_search_test
+  cli_next_view_test
   next_view_replay_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)

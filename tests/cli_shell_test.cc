@@ -16,7 +16,7 @@ using p4pcal::testing::P4pcal;
 using p4pcal::testing::RunResult;
 using p4pcal::testing::Shell;
 
-const std::string kCommands[] = {"budget", "simulate", "calibrate", "pose", "render", "compare-targets", "design"};
+const std::string kCommands[] = {"budget", "simulate", "calibrate", "pose", "render", "compare-targets", "design", "next-view"};
 
 TEST(CliShell, VersionEverywhereIsTheLibrarys) {
   const std::string version = p4pcal::Version();

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "calibration_input.h"
 #include "commands.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
@@ -32,31 +33,6 @@ constexpr const char* kCommand = "calibrate";
 // when the views do not determine the calibration (no camera file written; --csv, --report,
 // --save-corners are).
 constexpr int kExitNotDetermined = 4;
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) items.push_back(item);
-  }
-  return items;
-}
-
-Status ParseImageSize(const std::string& text, int* width, int* height) {
-  const size_t x = text.find('x');
-  char* end = nullptr;
-  if (x != std::string::npos) {
-    const long w = std::strtol(text.c_str(), &end, 10);
-    const bool w_ok = end == text.c_str() + x;
-    const long h = std::strtol(text.c_str() + x + 1, &end, 10);
-    if (w_ok && *end == '\0' && x > 0 && x + 1 < text.size() && w > 0 && h > 0 && w <= 100000 && h <= 100000) {
-      *width = static_cast<int>(w);
-      *height = static_cast<int>(h);
-      return Status::Ok();
-    }
-  }
-  return Status::Error("--image-size: expected WIDTHxHEIGHT in px (each 1..100000), got '" + text + "'");
-}
 
 void PrintSummary(const Calibration& c) {
   int used = 0;
@@ -95,86 +71,46 @@ void PrintSummary(const Calibration& c) {
 
 // The flags' values, as given.
 struct CalibrateFlags {
-  std::string target_spec, images, corners, image_size, output, model = "opencv5", fixed, sigma_text = "auto", csv,
-      report, detector = "auto", ros, kalibr, basalt, save_corners;
-  bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, quiet = false;
-  double outlier_sigma = 0, working_range_mm = 0, max_uncertainty_px = 0, max_relative_sigma_percent = 5,
-         significance = 0.01;
-  bool keep_duplicates = false;
-  int threads = 1;
-  std::vector<std::string> more_images;  // plain arguments after the flags
-
-  bool from_images() const { return !images.empty() || !more_images.empty(); }
+  CalibrationInputFlags input;
+  std::string output, csv, report, ros, kalibr, basalt, save_corners;
+  bool quiet = false;
+  double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01;
 };
 
 void AddFlags(FlagParser* flags, CalibrateFlags* f) {
-  flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
-  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
-  flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
-  flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px");
+  AddCalibrationInputFlags(flags, &f->input);
   flags->AddString("output", &f->output, "camera file to write, OpenCV FileStorage YAML (required)");
   flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here (not for ds)");
   flags->AddString("kalibr", &f->kalibr, "also write a Kalibr camchain YAML here (cam0; pinhole, opencv4, kb4 or ds)");
   flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds)");
-  flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
-  flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
-  flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
-  flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
-  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 (ds: xi, alpha)");
-  flags->AddBool("board-warp", &f->warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
-  flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off");
-  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)");
   flags->AddString("csv", &f->csv, "write one row per view here (angles deg, lengths mm, px)");
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
-  flags->AddInt("threads", &f->threads, "worker threads for detection and the solve");
-  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
   flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
-  flags->AddDouble("working-range", &f->working_range_mm, "range of the projection-uncertainty map the verdict judges, mm (0: the median board range)");
   flags->AddDouble("max-uncertainty", &f->max_uncertainty_px, "required projection uncertainty at the working range, px: above it anywhere, exit 3 (0: no requirement)");
   flags->AddDouble("max-relative-sigma", &f->max_relative_sigma_percent, "a focal length or principal point with a sigma above this share of its value (or image size) is not determined, %: exit 4");
   flags->AddDouble("significance", &f->significance, "significance level of the verdict's residual tests");
-  flags->AddBool("keep-duplicates", &f->keep_duplicates, "use every copy of a view with the same points (default: once; copies count their noise again)");
 }
 
 // Which flags go together; a usage error naming them otherwise.
 Status CheckFlagCombination(const CalibrateFlags& f) {
-  if (f.from_images() && !f.corners.empty()) {
-    return Status::Error("--images and --corners exclude each other: give the images, or the corners detected in them");
-  }
-  if (f.target_spec.empty() || f.output.empty() || (!f.from_images() && f.corners.empty())) {
-    return Status::Error("--target, --output and one of --images or --corners are required (see p4pcal calibrate --help)");
-  }
-  if (!f.corners.empty() && f.image_size.empty()) return Status::Error("--corners needs --image-size WIDTHxHEIGHT");
-  if (f.from_images() && !f.image_size.empty()) return Status::Error("--image-size goes with --corners (images carry their size)");
+  if (Status s = CheckCalibrationInputFlags(kCommand, f.input); !s.ok()) return s;
+  if (f.output.empty()) return Status::Error("--output is required (see p4pcal calibrate --help)");
   return Status::Ok();
 }
 
 Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOptions* detect, VerdictOptions* verdict) {
-  StatusOr<CameraModel> m = ParseCameraModel(f.model);
-  if (!m.ok()) return m.status().WithContext("--model");
-  options->model = *m;
-  if (!f.ros.empty() && *m == CameraModel::kDs) {
+  if (Status s = ParseCalibrationInputOptions(f.input, options, detect); !s.ok()) return s;
+  const CameraModel m = options->model;
+  if (!f.ros.empty() && m == CameraModel::kDs) {
     return Status::Error("--ros: ROS camera_info has no double sphere model (write --output's OpenCV YAML or --kalibr)");
   }
-  if (!f.basalt.empty() && *m != CameraModel::kPinhole && LensOf(*m) == LensModel::kBrownConrady) {
+  if (!f.basalt.empty() && m != CameraModel::kPinhole && LensOf(m) == LensModel::kBrownConrady) {
     return Status::Error("--basalt: Basalt has no Brown-Conrady distortion (calibrate with --model kb4, ds or pinhole)");
   }
-  if (!f.kalibr.empty() && (*m == CameraModel::kOpenCv5 || *m == CameraModel::kOpenCv8)) {
-    return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.model +
+  if (!f.kalibr.empty() && (m == CameraModel::kOpenCv5 || m == CameraModel::kOpenCv8)) {
+    return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.input.model +
                          " model more (calibrate with --model opencv4, kb4 or ds)");
-  }
-  options->fix_aspect_ratio = f.fix_aspect;
-  options->fix_principal_point = f.fix_pp;
-  options->zero_tangent = f.zero_tangent;
-  options->fixed = SplitList(f.fixed);
-  options->board_warp = f.warp;
-  options->outlier_sigma = f.outlier_sigma;
-  options->threads = f.threads;
-  options->keep_duplicate_views = f.keep_duplicates;
-  options->uncertainty_range_mm = f.working_range_mm;
-  if (!(f.working_range_mm >= 0) || !std::isfinite(f.working_range_mm)) {
-    return Status::Error("--working-range: must be >= 0 mm (0: the median board range)");
   }
   verdict->max_uncertainty_px = f.max_uncertainty_px;
   verdict->max_relative_sigma = f.max_relative_sigma_percent / 100;
@@ -183,18 +119,13 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   if (Status s = verdict->Validate(); !s.ok()) {
     return Status::Error("--max-uncertainty, --max-relative-sigma (0..100 %) or --significance: " + s.message());
   }
-  if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
-  if (Status s = options->Validate(); !s.ok()) return s;
-  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
-  if (!chessboard.ok()) return chessboard.status().WithContext("--detector");
-  detect->chessboard = *chessboard;
   return Status::Ok();
 }
 
 // Every output is checked before any work (writable, neither an input nor another output), and
 // all are written together at the end. Creates the report directory.
 Status CheckOutputs(const CalibrateFlags& f, const std::vector<std::string>& image_files) {
-  std::vector<NamedFile> inputs = {{"--target", f.target_spec}, {"--corners", f.corners}};
+  std::vector<NamedFile> inputs = {{"--target", f.input.target_spec}, {"--corners", f.input.corners}};
   for (const std::string& image : image_files) inputs.push_back({"--images", image});
   std::vector<NamedFile> outputs = {{"--output", f.output}};
   if (!f.ros.empty()) outputs.push_back({"--ros", f.ros});
@@ -218,30 +149,6 @@ Status CheckOutputs(const CalibrateFlags& f, const std::vector<std::string>& ima
     }
   }
   return CheckOutputFiles(inputs, outputs);
-}
-
-// The views, from the images (detected, with their common size) or from the corners file; the
-// views that could not be used are reported on stderr.
-StatusOr<std::vector<CalibrationView>> ReadViews(const CalibrateFlags& f, const std::vector<std::string>& image_files,
-                                                 const PlanarTarget& target, const DetectOptions& detect, int* width,
-                                                 int* height) {
-  std::vector<CalibrationView> views;
-  if (f.from_images()) {
-    StatusOr<CalibrationInput> input =
-        CalibrationViewsFromImages(image_files, target, detect, f.threads, TerminalProgress(kCommand, "images"));
-    if (!input.ok()) return input.status();
-    views = std::move(input->views);
-    *width = input->width_px;
-    *height = input->height_px;
-  } else {
-    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(f.corners, target);
-    if (!read.ok()) return read.status();
-    views = std::move(*read);
-  }
-  for (const CalibrationView& v : views) {
-    if (v.status != "ok") std::fprintf(stderr, "p4pcal calibrate: %s: %s: %s\n", v.name.c_str(), v.status.c_str(), v.message.c_str());
-  }
-  return views;
 }
 
 // Every output file's path and contents; no camera file when the views do not determine it.
@@ -327,33 +234,21 @@ int RunCalibrate(const std::vector<std::string>& args) {
                    "exceeds --max-uncertainty (every file written); 4 the views do not determine the focal\n"
                    "length or principal point (no camera file written; --csv and --report are).");
   AddFlags(&flags, &f);
-  if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  if (Status s = flags.Parse(args, &f.input.more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   if (Status s = CheckFlagCombination(f); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   CalibrateOptions options;
   DetectOptions detect;
   VerdictOptions verdict_options;
   if (Status s = ParseOptions(f, &options, &detect, &verdict_options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  int width = 0, height = 0;
-  if (!f.image_size.empty()) {
-    if (Status s = ParseImageSize(f.image_size, &width, &height); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  }
-  std::vector<std::string> image_files;
-  if (f.from_images()) {
-    std::vector<std::string> paths = f.more_images;
-    if (!f.images.empty()) paths.insert(paths.begin(), f.images);
-    StatusOr<std::vector<std::string>> expanded = ExpandImagePaths(paths);
-    if (!expanded.ok()) return Fail(kCommand, expanded.status().message(), kExitFailure);
-    image_files = std::move(*expanded);
-  }
-  if (Status s = CheckOutputs(f, image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
-  if (!target.ok()) return Fail(kCommand, "--target: " + target.status().message(), kExitUsage);
-  StatusOr<std::vector<CalibrationView>> views = ReadViews(f, image_files, *target, detect, &width, &height);
-  if (!views.ok()) return Fail(kCommand, views.status().message(), kExitFailure);
-  StatusOr<Calibration> c = Calibrate(*target, width, height, *views, options);
+  int exit_code = kExitFailure;
+  StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);
+  if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);
+  if (Status s = CheckOutputs(f, source->image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  if (Status s = ReadCalibrationViews(kCommand, f.input, detect, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  StatusOr<Calibration> c = Calibrate(source->target, source->width_px, source->height_px, source->views, options);
   if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
-  return Finish(f, *c, verdict_options, *target, *views);
+  return Finish(f, *c, verdict_options, source->target, source->views);
 }
 
 }  // namespace p4pcal::cli

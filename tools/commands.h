@@ -17,5 +17,6 @@ int RunPose(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunDetect(const std::vector<std::string>& args);
 int RunDesign(const std::vector<std::string>& args);
+int RunNextView(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

@@ -36,6 +36,8 @@ const Command kCommands[] = {
      "attitude, translation and their uncertainty for each image of a planar target"},
     {"render", &p4pcal::cli::RunRender,
      "images of a target at a design's nominal poses, with ground truth"},
+    {"next-view", &p4pcal::cli::RunNextView,
+     "which view to take next: candidate poses (or frames) ranked by the calibration they would give"},
     {"design", &p4pcal::cli::RunDesign,
      "the cheapest rig design (target size, points, distance) that meets a required precision"},
     {"compare-targets", &p4pcal::cli::RunCompareTargets,

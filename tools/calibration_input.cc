@@ -1,0 +1,145 @@
+// The flags and steps `calibrate` and `next-view` share (calibration_input.h).
+#include "calibration_input.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/image_pose.h"
+
+namespace p4pcal::cli {
+namespace {
+
+Status ParseImageSize(const std::string& text, int* width, int* height) {
+  const size_t x = text.find('x');
+  char* end = nullptr;
+  if (x != std::string::npos) {
+    const long w = std::strtol(text.c_str(), &end, 10);
+    const bool w_ok = end == text.c_str() + x;
+    const long h = std::strtol(text.c_str() + x + 1, &end, 10);
+    if (w_ok && *end == '\0' && x > 0 && x + 1 < text.size() && w > 0 && h > 0 && w <= 100000 && h <= 100000) {
+      *width = static_cast<int>(w);
+      *height = static_cast<int>(h);
+      return Status::Ok();
+    }
+  }
+  return Status::Error("--image-size: expected WIDTHxHEIGHT in px (each 1..100000), got '" + text + "'");
+}
+
+}  // namespace
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
+  flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
+  flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
+  flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
+  flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px");
+  flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
+  flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
+  flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
+  flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
+  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 (ds: xi, alpha)");
+  flags->AddBool("board-warp", &f->warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
+  flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off");
+  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)");
+  flags->AddInt("threads", &f->threads, "worker threads for detection and the solve");
+  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddDouble("working-range", &f->working_range_mm, "range of the projection-uncertainty map, mm (0: the median board range)");
+  flags->AddBool("keep-duplicates", &f->keep_duplicates, "use every copy of a view with the same points (default: once; copies count their noise again)");
+}
+
+Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f) {
+  if (f.from_images() && !f.corners.empty()) {
+    return Status::Error("--images and --corners exclude each other: give the images, or the corners detected in them");
+  }
+  if (f.target_spec.empty() || (!f.from_images() && f.corners.empty())) {
+    return Status::Error("--target and one of --images or --corners are required (see p4pcal " + command + " --help)");
+  }
+  if (!f.corners.empty() && f.image_size.empty()) return Status::Error("--corners needs --image-size WIDTHxHEIGHT");
+  if (f.from_images() && !f.image_size.empty()) return Status::Error("--image-size goes with --corners (images carry their size)");
+  return Status::Ok();
+}
+
+Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect) {
+  StatusOr<CameraModel> m = ParseCameraModel(f.model);
+  if (!m.ok()) return m.status().WithContext("--model");
+  options->model = *m;
+  options->fix_aspect_ratio = f.fix_aspect;
+  options->fix_principal_point = f.fix_pp;
+  options->zero_tangent = f.zero_tangent;
+  options->fixed = SplitList(f.fixed);
+  options->board_warp = f.warp;
+  options->outlier_sigma = f.outlier_sigma;
+  options->threads = f.threads;
+  options->keep_duplicate_views = f.keep_duplicates;
+  options->uncertainty_range_mm = f.working_range_mm;
+  if (!(f.working_range_mm >= 0) || !std::isfinite(f.working_range_mm)) {
+    return Status::Error("--working-range: must be >= 0 mm (0: the median board range)");
+  }
+  if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
+  if (Status s = options->Validate(); !s.ok()) return s;
+  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
+  if (!chessboard.ok()) return chessboard.status().WithContext("--detector");
+  detect->chessboard = *chessboard;
+  return Status::Ok();
+}
+
+StatusOr<CalibrationSource> PrepareCalibrationSource(const CalibrationInputFlags& f, int* exit_code) {
+  CalibrationSource source;
+  *exit_code = kExitUsage;
+  if (!f.image_size.empty()) {
+    if (Status s = ParseImageSize(f.image_size, &source.width_px, &source.height_px); !s.ok()) return s;
+  }
+  StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
+  if (!target.ok()) return target.status().WithContext("--target");
+  source.target = std::move(*target);
+  if (f.from_images()) {
+    std::vector<std::string> paths = f.more_images;
+    if (!f.images.empty()) paths.insert(paths.begin(), f.images);
+    StatusOr<std::vector<std::string>> expanded = ExpandImagePaths(paths);
+    if (!expanded.ok()) {
+      *exit_code = kExitFailure;
+      return expanded.status();
+    }
+    source.image_files = std::move(*expanded);
+  }
+  return source;
+}
+
+Status ReadCalibrationViews(const std::string& command, const CalibrationInputFlags& f, const DetectOptions& detect,
+                            CalibrationSource* source) {
+  if (f.from_images()) {
+    StatusOr<CalibrationInput> input = CalibrationViewsFromImages(source->image_files, source->target, detect, f.threads,
+                                                                  TerminalProgress(command, "images"));
+    if (!input.ok()) return input.status();
+    source->views = std::move(input->views);
+    source->width_px = input->width_px;
+    source->height_px = input->height_px;
+  } else {
+    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(f.corners, source->target);
+    if (!read.ok()) return read.status();
+    source->views = std::move(*read);
+  }
+  for (const CalibrationView& v : source->views) {
+    if (v.status != "ok") {
+      std::fprintf(stderr, "p4pcal %s: %s: %s: %s\n", command.c_str(), v.name.c_str(), v.status.c_str(), v.message.c_str());
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace p4pcal::cli

@@ -1,0 +1,55 @@
+// The flags and steps `calibrate` and `next-view` share: the views (from images or a corners
+// file), the target, and the calibration's options.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/vision/detect.h"
+
+namespace p4pcal::cli {
+
+// The flags' values, as given.
+struct CalibrationInputFlags {
+  std::string target_spec, images, corners, image_size, model = "opencv5", fixed, sigma_text = "auto",
+      detector = "auto";
+  bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, keep_duplicates = false;
+  double outlier_sigma = 0, working_range_mm = 0;
+  int threads = 1;
+  std::vector<std::string> more_images;  // plain arguments after the flags
+
+  bool from_images() const { return !images.empty() || !more_images.empty(); }
+};
+
+void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f);
+
+// --target and one of --images or --corners (with --image-size); a usage error naming them.
+Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f);
+
+// The calibration's and detection's options of the flags; the error names the flag.
+Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect);
+
+// "a,b,,c" -> {a, b, c}.
+std::vector<std::string> SplitList(const std::string& text);
+
+// The input as read: the image files (expanded), the target, and the views with the image size.
+struct CalibrationSource {
+  std::vector<std::string> image_files;
+  PlanarTarget target;
+  std::vector<CalibrationView> views;
+  int width_px = 0, height_px = 0;
+};
+
+// Expands --images, parses --target and --image-size: the views are not read yet. *exit_code
+// says usage or failure on error.
+StatusOr<CalibrationSource> PrepareCalibrationSource(const CalibrationInputFlags& f, int* exit_code);
+// Reads the views: detected in the images (their common size) or from the corners file; the
+// views that could not be used are reported on stderr as "p4pcal COMMAND: VIEW: STATUS: MESSAGE".
+Status ReadCalibrationViews(const std::string& command, const CalibrationInputFlags& f, const DetectOptions& detect,
+                            CalibrationSource* source);
+
+}  // namespace p4pcal::cli
