@@ -31,6 +31,7 @@
 #include "p4pcal/base/target.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/calibration/next_view.h"
 #include "p4pcal/estimators/estimator.h"
 #include "p4pcal/formats/budget_report.h"
 #include "p4pcal/formats/calibration_report.h"
@@ -295,6 +296,8 @@ struct CalibrationResult {
   Calibration calibration;
   PlanarTarget target;
   Verdict verdict;
+  std::vector<CalibrationView> views;  // as given: next_view rebuilds the calibration's problem from them
+  CalibrateOptions options;
 };
 
 // The verdict's findings as dicts with the fields of analysis/verdict.h.
@@ -562,7 +565,67 @@ CalibrationResult CalibrateBinding(const Target& target, const py::object& image
   Calibration calibration =
       Take(WithoutGil([&] { return Calibrate(target.target, input.width_px, input.height_px, input.views, options); }));
   Verdict verdict = Take(JudgeCalibration(calibration, verdict_options));
-  return CalibrationResult{std::move(calibration), target.target, std::move(verdict)};
+  return CalibrationResult{std::move(calibration), target.target, std::move(verdict), std::move(input.views), options};
+}
+
+// One ranked candidate as a dict: `p4pcal next-view --output`'s fields.
+py::dict CandidateDict(int rank, const std::string& image, const ViewOutlook& o, const NextViewPlanner& planner) {
+  py::dict d;
+  d["rank"] = rank;
+  d["image"] = image;
+  d["expected_objective"] = o.objective;
+  d["met"] = o.met;
+  d["n_points"] = o.n_points;
+  double distance = 0, tilt = 0;
+  TargetGeometry(planner.target(), o.camera_from_target, &distance, &tilt);
+  d["distance_mm"] = distance;
+  d["tilt_deg"] = tilt;
+  const Attitude a = o.camera_from_target.attitude();
+  d["attitude_deg"] = ToVector(Eigen::Vector3d(DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad)));
+  d["translation_mm"] = ToVector(o.camera_from_target.translation_mm);
+  d["outline_px"] = PointsArray(TargetOutlinePx(planner.camera(), planner.target(), o.camera_from_target));
+  return d;
+}
+
+py::dict NextViewBinding(const CalibrationResult& r, const Target& target, const std::string& objective,
+                         const py::object& candidates, int count, int samples, double min_distance_mm,
+                         double max_distance_mm, double max_tilt_deg, int seed, double max_uncertainty_px) {
+  if (target.target.points_mm != r.target.points_mm) throw py::value_error("target: not the calibration's target");
+  NextViewOptions next;
+  Check(ParseNextViewObjective(objective, r.calibration.model, &next));
+  next.required_px = max_uncertainty_px;
+  next.range_mm = r.calibration.projection_uncertainty.empty() ? 0.0 : r.calibration.projection_uncertainty[0].range_mm;
+  const NextViewPlanner planner = Take(NextViewPlanner::Create(r.target, r.views, r.options, r.calibration, next));
+  std::vector<std::pair<std::string, ViewOutlook>> ranked;
+  if (!candidates.is_none()) {
+    int index = 0;
+    for (const py::handle& v : candidates) {
+      CalibrationView view;
+      view.name = "candidate " + std::to_string(index);
+      view.pixels_px = PixelsArg(v, ("candidates[" + std::to_string(index++) + "]").c_str());
+      ranked.emplace_back(view.name, Take(planner.WithView(view)));
+    }
+    std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second.objective < b.second.objective; });
+    if (count > 0 && static_cast<int>(ranked.size()) > count) ranked.resize(count);
+  } else {
+    FeasiblePoses feasible;
+    feasible.samples = samples;
+    feasible.min_distance_mm = min_distance_mm;
+    feasible.max_distance_mm = max_distance_mm;
+    feasible.max_tilt_deg = max_tilt_deg;
+    feasible.seed = static_cast<unsigned>(seed);
+    const ViewSuggestions suggested = Take(WithoutGil([&] { return SuggestViews(planner, feasible, count > 0 ? count : 5); }));
+    for (const SuggestedView& v : suggested.views) ranked.emplace_back("sampled", v.outlook);
+  }
+  py::dict d;
+  d["objective"] = NextViewObjectiveName(next.objective);
+  d["unit"] = NextViewObjectiveUnit(next.objective);
+  d["current_objective"] = planner.current().objective;
+  d["met"] = planner.current().met;
+  py::list list;
+  for (size_t i = 0; i < ranked.size(); ++i) list.append(CandidateDict(static_cast<int>(i) + 1, ranked[i].first, ranked[i].second, planner));
+  d["candidates"] = list;
+  return d;
 }
 
 const char* kEstimatePoseDoc = R"(The pose camera_from_target (x_camera = R x_target + t) of a planar target from its observed,
@@ -858,6 +921,19 @@ PYBIND11_MODULE(p4pcal, m) {
         "or None (estimated); working_range_mm: the range of the projection-uncertainty map the verdict judges "
         "(0: the median board range); max_uncertainty_px > 0: the verdict fails above it; keep_duplicates: use "
         "every copy of a view (default: once). The result's verdict says whether it is good enough.");
+  m.def("next_view", &NextViewBinding, py::arg("calibration"), py::arg("target"), py::kw_only(),
+        py::arg("objective") = "worst", py::arg("candidates") = py::none(), py::arg("count") = 0,
+        py::arg("samples") = 1000, py::arg("min_distance_mm") = 0.0, py::arg("max_distance_mm") = 0.0,
+        py::arg("max_tilt_deg") = 50.0, py::arg("seed") = 1, py::arg("max_uncertainty_px") = 0.0,
+        "`p4pcal next-view`: which view to take next after `calibration` (p4pcal.calibrate's result) of `target`. "
+        "objective: worst or mean (projection uncertainty at the calibration's working range, px), or parameter "
+        "names with optional required sigmas ('fx,cx', 'fx=0.5,k1=0.002': the largest sigma over its requirement "
+        "or its current value). candidates: a list of n x 2 pixel arrays (frames not yet used) to rank, or None: "
+        "`samples` feasible poses (target centre min_distance_mm..max_distance_mm away, 0: from the views; tilt up "
+        "to max_tilt_deg) refined by local search. count: how many to return (0: 5 sampled, or every candidate). "
+        "Returns a dict: objective, unit, current_objective, met (with max_uncertainty_px > 0, or required "
+        "sigmas), and candidates best first (rank, image, expected_objective, met, n_points, distance_mm, tilt_deg, "
+        "attitude_deg, translation_mm, outline_px: where the target should appear, px).");
   m.def("diff", &DiffBinding, py::arg("a"), py::arg("b"), py::kw_only(), py::arg("range_mm") = 0.0,
         py::arg("grid") = std::pair<int, int>{32, 24}, py::arg("max_sigmas") = 3.0,
         "`p4pcal diff`: are two calibrations (p4pcal.Camera) of one camera the same? Their projection difference "

@@ -15,8 +15,11 @@ def test_readme_example_runs():
                           env=dict(os.environ))
     assert done.returncode == 0, done.stderr
     # It prints the attitude, its sigma, the translation and its sigma: numbers, on two lines; then the
-    # calibration's verdict and the diff of two calibrations, a line each.
+    # calibration's verdict, the next view's expected objective and the diff of two calibrations, a
+    # line each.
     lines = done.stdout.strip().splitlines()
-    assert len(lines) == 4, lines
+    assert len(lines) == 5, lines
     assert lines[2].startswith("usable"), lines[2]
-    assert lines[3].startswith("False ") or lines[3].startswith("True "), lines[3]
+    objective, unit = lines[3].split()
+    assert float(objective) > 0 and unit == "px", lines[3]
+    assert lines[4].startswith("False ") or lines[4].startswith("True "), lines[4]
