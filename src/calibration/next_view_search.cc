@@ -1,6 +1,7 @@
 // Sampled next views and their local search (next_view.h, SuggestViews).
 #include <algorithm>
 #include <array>
+#include <functional>
 #include <cmath>
 #include <random>
 #include <string>
@@ -69,7 +70,7 @@ bool Score(const Search& search, const Coordinates& x, SuggestedView* out) {
       ++inside;
     }
   }
-  if (f.whole_target ? inside < target.size() : 2 * inside < target.size()) return false;
+  if (f.whole_target || !target.coded() ? inside < target.size() : 2 * inside < target.size()) return false;
   ++search.scored;
   StatusOr<ViewOutlook> outlook = search.planner.WithPose(pose);
   if (!outlook.ok()) return false;
@@ -139,7 +140,8 @@ Status FeasiblePoses::Validate() const {
   return Status::Ok();
 }
 
-StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const FeasiblePoses& feasible, int count) {
+StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const FeasiblePoses& feasible, int count,
+                                       const std::function<void(long long done, long long total)>& progress) {
   if (Status s = feasible.Validate(); !s.ok()) return s;
   if (count < 1) return Status::Error("count: at least 1");
   const Intrinsics& camera = planner.camera();
@@ -158,12 +160,14 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double cos_max = std::cos(RadFromDeg(feasible.max_tilt_deg));
   std::vector<std::pair<Coordinates, SuggestedView>> sampled;
+  const long long total = static_cast<long long>(feasible.samples) + feasible.refined;
   for (int i = 0; i < feasible.samples; ++i) {
     const Coordinates x = {unit(random) * camera.width_px - 0.5, unit(random) * camera.height_px - 0.5,
                            search.min_distance_mm + unit(random) * (search.max_distance_mm - search.min_distance_mm),
                            std::acos(1 - unit(random) * (1 - cos_max)), unit(random) * 2 * kPi, unit(random) * 2 * kPi};
     SuggestedView view;
     if (Score(search, x, &view)) sampled.emplace_back(x, std::move(view));
+    if (progress) progress(i + 1, total);
   }
   if (sampled.empty()) {
     return Status::Error("none of " + std::to_string(feasible.samples) +
@@ -171,7 +175,10 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
   }
   auto better = [](const auto& a, const auto& b) { return a.second.outlook.objective < b.second.outlook.objective; };
   std::sort(sampled.begin(), sampled.end(), better);
-  for (int i = 0; i < std::min<int>(feasible.refined, sampled.size()); ++i) Refine(search, &sampled[i].first, &sampled[i].second);
+  for (int i = 0; i < std::min<int>(feasible.refined, sampled.size()); ++i) {
+    Refine(search, &sampled[i].first, &sampled[i].second);
+    if (progress) progress(feasible.samples + i + 1, total);
+  }
   std::sort(sampled.begin(), sampled.end(), better);
   ViewSuggestions result;
   result.sampled = feasible.samples;

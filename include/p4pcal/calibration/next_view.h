@@ -12,6 +12,7 @@
 // parameters' sigmas, or a pose's at a working pose, over their requirements.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -115,8 +116,9 @@ struct FeasiblePoses {
   // 1.25 x the farthest view's.
   double min_distance_mm = 0.0, max_distance_mm = 0.0;
   double max_tilt_deg = 50.0;  // of the target's normal from the line of sight to its centre
-  // Every point inside the image (targets that must be seen whole); false: at least half of them.
-  bool whole_target = true;
+  // A target that must be seen whole (not coded: target.h) has every point inside the image; a
+  // coded one (ChArUco, AprilGrid) at least half of them, or all with `whole_target`.
+  bool whole_target = false;
   // Inside means at least this share of the image's smaller side from its edge (where the lens
   // model is least known and detectors lose points).
   double margin_fraction = 0.02;
@@ -147,7 +149,9 @@ struct ViewSuggestions {
   int feasible = 0;  // of them feasible, each scored
   int scored = 0;    // outlooks computed, the local search's included
 };
-StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const FeasiblePoses& feasible, int count);
+// `progress`, when set, is called after each sampled pose and each refined one (done, total).
+StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const FeasiblePoses& feasible, int count,
+                                       const std::function<void(long long done, long long total)>& progress = nullptr);
 
 // Where a pose holds the target: the distance of its points' centre from the camera (mm) and the
 // tilt of its normal from the line of sight to that centre (deg).
