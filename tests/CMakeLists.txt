@@ -44,7 +44,8 @@ set(P4PCAL_TESTS
   next_view_test
   next_view_search_test
   cli_next_view_test
-  next_view_replay_test)
+  next_view_replay_test
+  cli_papercuts_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
@@ -77,6 +78,7 @@ add_dependencies(cli_verdict_test p4pcal_cli)
 add_dependencies(cli_detect_test p4pcal_cli)
 add_dependencies(cli_fisheye_test p4pcal_cli)
 add_dependencies(design_search_test p4pcal_cli)
+add_dependencies(cli_next_view_test p4pcal_cli)
 target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)
 
 # The source tree's rules (layers, includes, file and function lengths: docs/architecture.md),
@@ -110,3 +112,4 @@ foreach(mode ${P4PCAL_CONSUMER_MODES})
   set_tests_properties(${mode}_consumer PROPERTIES TIMEOUT 900)
 endforeach()
 add_dependencies(cli_shell_test p4pcal_cli)
+add_dependencies(cli_papercuts_test p4pcal_cli)

@@ -219,12 +219,23 @@ TEST(CliCalibrate, PoseCarriesTheIntrinsicsCovariance) {
 TEST(CliCalibrate, BudgetTakesMeasuredIntrinsicErrors) {
   const std::string dir = TempDir("calibrate_budget").string();
   ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, 0);
-  const RunResult r = P4pcal("budget --camera " + dir + "/cam.yaml --estimators refined --csv " + dir + "/b.csv");
+  // The 640 x 480 camera's sigmas (px) are not the seed's 4096 x 4096 camera's: refused, naming both
+  // (issue 22: they were applied without a word).
+  const RunResult mismatch = P4pcal("budget --camera " + dir + "/cam.yaml --estimators refined");
+  EXPECT_EQ(mismatch.exit_code, 1) << mismatch.output;
+  EXPECT_NE(mismatch.output.find("a 640 x 480 px camera, the design's is 4096 x 4096 px"), std::string::npos) << mismatch.output;
+  // A design of that camera's size: the seed's rig with a 640 x 480 sensor (f 636 px).
+  std::ofstream(dir + "/vga.yaml") << "camera:\n  focal_length_mm: 3.5\n  pixel_size_um: [5.5, 5.5]\n"
+                                      "  principal_point_px: [320, 240]\n  resolution_px: [640, 480]\n"
+                                      "target:\n  type: square\n  side_mm: 450\n"
+                                      "nominal:\n  translation_mm: [100, 100, 2000]\n  attitudes_deg: [[0, 0, 0]]\n";
+  const RunResult r = P4pcal("budget --config " + dir + "/vga.yaml --camera " + dir + "/cam.yaml --estimators refined --csv " +
+                             dir + "/b.csv");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("measured by the calibration"), std::string::npos) << r.output;
   // Against the library with those error sizes.
   const p4pcal::CameraFile cam = p4pcal::LoadCameraFileWithCalibration(dir + "/cam.yaml").value();
-  p4pcal::SystemDesign seed = p4pcal::SeedDesign();
+  p4pcal::SystemDesign seed = p4pcal::LoadSystemDesign(dir + "/vga.yaml").value();
   p4pcal::SetIntrinsicErrorsFromCovariance(cam.camera, cam.calibration->FullCovariance(), &seed.errors);
   const double sd_cx = std::sqrt(cam.calibration->FullCovariance()(2, 2));
   EXPECT_EQ(seed.errors.principal_point_px(0), sd_cx);

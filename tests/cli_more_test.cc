@@ -106,7 +106,7 @@ TEST(CliSimulate, VisibilityStudiesAPartlySeenBoard) {
   ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
   EXPECT_NE(simulated.output.find("72 of the target's 88 points seen at this attitude (ids 0-8,11-19,"), std::string::npos)
       << simulated.output;
-  const RunResult listed = P4pcal("budget" + config + " --visibility points:0-3,11-14 --estimators refined --quiet");
+  const RunResult listed = P4pcal("budget" + config + " --visibility points:0-3,11-14 --estimators refined");
   EXPECT_EQ(listed.exit_code, 0) << listed.output;
   const RunResult bad = P4pcal("simulate" + config + " --visibility sometimes");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;

@@ -87,6 +87,21 @@ TEST(CliShell, BashCompletesCommandsAndFlags) {
   }
 }
 
+// The values of an enumerated flag, not file names (issue 22: --model, --estimator, --detector and
+// --noise-model offered files); a flag that takes a file still gets files.
+TEST(CliShell, BashCompletesEnumeratedValues) {
+  const std::string tool = P4PCAL_BINARY;
+  EXPECT_EQ(Complete(tool + " calibrate --model \"\""), "pinhole\nopencv4\nopencv5\nopencv8\nkb4\nds\n");
+  EXPECT_EQ(Complete(tool + " calibrate --model open"), "opencv4\nopencv5\nopencv8\n");
+  EXPECT_EQ(Complete(tool + " pose --estimator \"\""), "paper\nclosed_form\nrefined\n");
+  EXPECT_EQ(Complete(tool + " detect --detector s"), "sb\n");
+  EXPECT_EQ(Complete(tool + " simulate --noise-model=u"), "--noise-model=uniform\n");
+  EXPECT_EQ(Complete(tool + " simulate --noise-model = u"), "uniform\n");  // as bash splits it at the =
+  EXPECT_EQ(Complete(tool + " next-view --objective \"\""), "worst\nmean\npose\n");
+  const std::string files = Complete(tool + " calibrate --output " + std::string(P4PCAL_SOURCE_DIR) + "/READ");
+  EXPECT_NE(files.find("README.md"), std::string::npos) << files;
+}
+
 TEST(CliShell, ProgressOnATerminalOnly) {
   const std::string data = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
   const std::string pose = std::string(P4PCAL_BINARY) + " pose --camera " + data + "/camera.yaml --target checkerboard:9x6:25 --images " + data;

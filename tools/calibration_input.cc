@@ -47,17 +47,17 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
   flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
   flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
-  flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px");
-  flags->AddString("model", &f->model, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
+  flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px", "WxH");
+  flags->AddChoice("model", &f->model, EnumNames(CameraModelName, CameraModel::kDs), "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
   flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
   flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
-  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 (ds: xi, alpha)");
+  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 (ds: xi, alpha)", "NAMES");
   flags->AddBool("board-warp", &f->warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
-  flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off");
-  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)");
-  flags->AddInt("threads", &f->threads, "worker threads for detection and the solve");
-  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off", "K");
+  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)", "PX|auto");
+  flags->AddInt("threads", &f->threads, "worker threads for detection, 0: every core (the solve runs on one, so that the numbers do not depend on it)");
+  flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
   flags->AddDouble("working-range", &f->working_range_mm, "range of the projection-uncertainty map, mm (0: the median board range)");
   flags->AddBool("keep-duplicates", &f->keep_duplicates, "use every copy of a view with the same points (default: once; copies count their noise again)");
 }
@@ -84,12 +84,13 @@ Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOpt
   options->fixed = SplitList(f.fixed);
   options->board_warp = f.warp;
   options->outlier_sigma = f.outlier_sigma;
-  options->threads = f.threads;
+  options->threads = 1;  // Ceres' threaded Schur elimination sums in a varying order: one thread, the same numbers
   options->keep_duplicate_views = f.keep_duplicates;
   options->uncertainty_range_mm = f.working_range_mm;
   if (!(f.working_range_mm >= 0) || !std::isfinite(f.working_range_mm)) {
     return Status::Error("--working-range: must be >= 0 mm (0: the median board range)");
   }
+  if (StatusOr<int> threads = ResolveThreads(f.threads); !threads.ok()) return threads.status();
   if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
   if (Status s = options->Validate(); !s.ok()) return s;
   StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
@@ -123,7 +124,9 @@ StatusOr<CalibrationSource> PrepareCalibrationSource(const CalibrationInputFlags
 Status ReadCalibrationViews(const std::string& command, const CalibrationInputFlags& f, const DetectOptions& detect,
                             CalibrationSource* source) {
   if (f.from_images()) {
-    StatusOr<CalibrationInput> input = CalibrationViewsFromImages(source->image_files, source->target, detect, f.threads,
+    StatusOr<int> threads = ResolveThreads(f.threads);
+    if (!threads.ok()) return threads.status();
+    StatusOr<CalibrationInput> input = CalibrationViewsFromImages(source->image_files, source->target, detect, *threads,
                                                                   TerminalProgress(command, "images"));
     if (!input.ok()) return input.status();
     source->views = std::move(input->views);

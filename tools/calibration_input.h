@@ -19,7 +19,7 @@ struct CalibrationInputFlags {
       detector = "auto";
   bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, keep_duplicates = false;
   double outlier_sigma = 0, working_range_mm = 0;
-  int threads = 1;
+  int threads = 0;  // detection (ResolveThreads); the solve runs on one thread
   std::vector<std::string> more_images;  // plain arguments after the flags
 
   bool from_images() const { return !images.empty() || !more_images.empty(); }

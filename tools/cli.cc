@@ -1,5 +1,7 @@
 #include "cli.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <memory>
@@ -7,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <thread>
 
 #include <unistd.h>
 
@@ -21,17 +24,105 @@ namespace p4pcal::cli {
 FlagParser::FlagParser(std::string command, std::string summary)
     : command_(std::move(command)), summary_(std::move(summary)) {}
 
-void FlagParser::AddString(const std::string& name, std::string* value, const std::string& help) {
-  flags_.push_back({name, Kind::kString, value, help, value->empty() ? "" : *value});
+void FlagParser::AddString(const std::string& name, std::string* value, const std::string& help,
+                           const std::string& placeholder) {
+  flags_.push_back({name, Kind::kString, value, help, value->empty() ? "" : *value, false, {}, placeholder});
 }
-void FlagParser::AddInt(const std::string& name, int* value, const std::string& help) {
-  flags_.push_back({name, Kind::kInt, value, help, std::to_string(*value)});
+void FlagParser::AddInt(const std::string& name, int* value, const std::string& help, const std::string& placeholder) {
+  flags_.push_back({name, Kind::kInt, value, help, std::to_string(*value), false, {}, placeholder});
 }
-void FlagParser::AddDouble(const std::string& name, double* value, const std::string& help) {
-  flags_.push_back({name, Kind::kDouble, value, help, FormatNumber(*value)});
+void FlagParser::AddDouble(const std::string& name, double* value, const std::string& help,
+                           const std::string& placeholder) {
+  flags_.push_back({name, Kind::kDouble, value, help, FormatNumber(*value), false, {}, placeholder});
 }
 void FlagParser::AddBool(const std::string& name, bool* value, const std::string& help) {
   flags_.push_back({name, Kind::kBool, value, help, *value ? "true" : "false"});
+}
+
+void FlagParser::AddChoice(const std::string& name, std::string* value, const std::vector<std::string>& choices,
+                           const std::string& help) {
+  flags_.push_back({name, Kind::kString, value, help, *value, false, choices});
+}
+
+namespace {
+
+bool Mentions(const std::string& help, const std::string& word) {
+  for (size_t at = help.find(word); at != std::string::npos; at = help.find(word, at + 1)) {
+    const bool left = at == 0 || !std::isalnum(static_cast<unsigned char>(help[at - 1]));
+    const size_t end = at + word.size();
+    const bool right = end >= help.size() || !std::isalnum(static_cast<unsigned char>(help[end]));
+    if (left && right) return true;
+  }
+  return false;
+}
+
+// The help's leading upper-case token ("AZ,PITCH,ROLL[,TX,TY,TZ] (deg, mm): ..."), or empty.
+std::string LeadingPlaceholder(const std::string& help) {
+  size_t end = 0;
+  int upper = 0;
+  while (end < help.size() && help[end] != ' ') {
+    const unsigned char c = static_cast<unsigned char>(help[end]);
+    if (std::islower(c)) return "";
+    upper += std::isupper(c) ? 1 : 0;
+    ++end;
+  }
+  if (end > 0 && help[end - 1] == ':') --end;
+  return upper >= 2 ? help.substr(0, end) : "";
+}
+
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t next = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = row[j];
+      row[j] = next;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+std::string FlagParser::Placeholder(const Flag& flag) {
+  if (!flag.choices.empty()) {
+    std::string text;
+    for (const std::string& c : flag.choices) text += (text.empty() ? "" : "|") + c;
+    return text;
+  }
+  if (!flag.placeholder.empty()) return flag.placeholder;
+  const std::string& help = flag.help;
+  if (std::string lead = LeadingPlaceholder(help); !lead.empty()) return lead;
+  switch (flag.kind) {
+    case Kind::kBool:
+      return "";
+    case Kind::kInt:
+      return "N";
+    case Kind::kDouble:
+      for (const char* unit : {"px", "mm", "deg"}) {
+        if (Mentions(help, unit)) return std::string(unit) == "px" ? "PX" : std::string(unit) == "mm" ? "MM" : "DEG";
+      }
+      return help.find('%') != std::string::npos ? "PERCENT" : "X";
+    case Kind::kString:
+      if (flag.name.find("target") != std::string::npos) return "SPEC";
+      if (flag.name == "images") return "PATH";
+      return Mentions(help, "directory") ? "DIR" : "FILE";
+  }
+  return "";
+}
+
+std::string FlagParser::Nearest(const std::string& name) const {
+  std::string best;
+  size_t best_distance = std::string::npos;
+  for (const Flag& flag : flags_) {
+    const size_t d = EditDistance(name, flag.name);
+    if (d < best_distance) best_distance = d, best = flag.name;
+  }
+  // A typo: at most 2 edits, and fewer than a third of the name's letters.
+  return best_distance <= 2 && 3 * best_distance < std::max<size_t>(name.size(), 3) ? best : "";
 }
 
 FlagParser::Flag* FlagParser::Find(const std::string& name) {
@@ -53,6 +144,9 @@ Status FlagParser::Assign(Flag* flag, const std::string& text) {
   flag->set = true;
   switch (flag->kind) {
     case Kind::kString:
+      if (!flag->choices.empty() && std::find(flag->choices.begin(), flag->choices.end(), text) == flag->choices.end()) {
+        return Status::Error(where + ": '" + text + "' is not one of " + Placeholder(*flag));
+      }
       *static_cast<std::string*>(flag->value) = text;
       return Status::Ok();
     case Kind::kInt: {
@@ -116,7 +210,9 @@ Status FlagParser::Parse(const std::vector<std::string>& args,
       }
     }
     if (flag == nullptr) {
-      return Status::Error("unknown flag --" + name + " (see p4pcal " + command_ + " --help)");
+      const std::string nearest = Nearest(name);
+      return Status::Error("unknown flag --" + name + (nearest.empty() ? "" : "; did you mean --" + nearest + "?") +
+                           " (see p4pcal " + command_ + " --help)");
     }
     if (eq != std::string::npos) {
       if (Status s = Assign(flag, arg.substr(eq + 1)); !s.ok()) return s;
@@ -136,7 +232,7 @@ std::string FlagParser::Help() const {
   out << "usage: p4pcal " << command_ << " [flags]\n\n" << summary_ << "\n\nflags:\n";
   for (const Flag& flag : flags_) {
     std::string head = "  --" + flag.name;
-    if (flag.kind != Kind::kBool) head += "=" + std::string(flag.kind == Kind::kString ? "S" : "N");
+    if (flag.kind != Kind::kBool) head += "=" + Placeholder(flag);
     out << head << "\n      " << flag.help;
     if (!flag.default_text.empty()) out << " (default: " << flag.default_text << ")";
     out << "\n";
@@ -162,11 +258,12 @@ void AddDesignFlags(FlagParser* flags, DesignFlags* values) {
                    "system-design YAML (docs/config.md); default: the built-in seed design, "
                    "data/zhu2018_table1.yaml");
   flags->AddString("estimators", &values->estimators,
-                   "comma-separated estimators overriding the file's list: paper, closed_form, refined");
+                   "comma-separated estimators overriding the file's list: paper, closed_form, refined", "LIST");
   flags->AddString("visibility", &values->visibility,
                    "the target points each nominal pose sees, overriding the file's: all (each must image "
                    "inside the image), in_image[:MARGIN_PX] (those imaging at least MARGIN_PX px inside the "
-                   "image's edge, in front of the camera), points:IDS (ids 0-based, e.g. 0-11,24)");
+                   "image's edge, in front of the camera), points:IDS (ids 0-based, e.g. 0-11,24)",
+                   "all|in_image[:MARGIN_PX]|points:IDS");
 }
 
 StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlags& values, int* exit_code) {
@@ -191,6 +288,26 @@ StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlag
   }
   *exit_code = kExitFailure;
   return design;
+}
+
+StatusOr<Shard> ParseShard(const std::string& text) {
+  const size_t slash = text.find('/');
+  char* end = nullptr;
+  if (slash != std::string::npos && slash > 0) {
+    const long k = std::strtol(text.c_str(), &end, 10);
+    const bool k_ok = end == text.c_str() + slash;
+    const long n = std::strtol(text.c_str() + slash + 1, &end, 10);
+    if (k_ok && *end == '\0' && slash + 1 < text.size() && n >= 1 && n <= 100000 && k >= 1 && k <= n) {
+      return Shard{static_cast<int>(k - 1), static_cast<int>(n)};
+    }
+  }
+  return Status::Error("--shard: expected K/N with 1 <= K <= N <= 100000, got '" + text + "'");
+}
+
+StatusOr<int> ResolveThreads(int threads) {
+  if (threads < 0 || threads > 256) return Status::Error("--threads: 0 (every core) to 256, got " + std::to_string(threads));
+  if (threads > 0) return threads;
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
 }
 
 int Fail(const std::string& command, const std::string& message, int code) {

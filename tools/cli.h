@@ -18,6 +18,15 @@ inline constexpr int kExitFailure = 1;  // bad input file, no result, nothing su
 inline constexpr int kExitUsage = 2;    // bad flags or arguments
 inline constexpr int kExitRequirementNotMet = 3;  // a result, but not the precision asked for
 
+// The names of an enum's values 0 .. `last` by its library Name function: the values of --model,
+// --detector, --estimator and --noise-model (AddChoice), as the library spells them.
+template <typename Enum>
+std::vector<std::string> EnumNames(const char* (*name)(Enum), Enum last) {
+  std::vector<std::string> names;
+  for (int i = 0; i <= static_cast<int>(last); ++i) names.push_back(name(static_cast<Enum>(i)));
+  return names;
+}
+
 // The target spec grammar of --target (formats/target_spec.h, ParseTargetSpec), for help texts.
 inline constexpr const char* kTargetSpecHelp =
     "checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
@@ -30,11 +39,21 @@ class FlagParser {
  public:
   FlagParser(std::string command, std::string summary);
 
-  // Each flag binds to a variable that holds its default; `help` says what and in which unit.
-  void AddString(const std::string& name, std::string* value, const std::string& help);
-  void AddInt(const std::string& name, int* value, const std::string& help);
-  void AddDouble(const std::string& name, double* value, const std::string& help);
+  // Each flag binds to a variable that holds its default; `help` says what and in which unit. The
+  // help's value placeholder names the kind of value: a help text that starts with one (an
+  // upper-case token such as AZ,PITCH,ROLL[,TX,TY,TZ]) gives it; else SPEC (a target), PATH
+  // (images), DIR or FILE for strings, PX, MM, DEG or PERCENT for numbers by the unit the help
+  // names (else X), N for integers.
+  // `placeholder`, when given, names the value in the help instead.
+  void AddString(const std::string& name, std::string* value, const std::string& help,
+                 const std::string& placeholder = "");
+  void AddInt(const std::string& name, int* value, const std::string& help, const std::string& placeholder = "");
+  void AddDouble(const std::string& name, double* value, const std::string& help,
+                 const std::string& placeholder = "");
   void AddBool(const std::string& name, bool* value, const std::string& help);
+  // A string that must be one of `choices` (the placeholder lists them; shell completion offers them).
+  void AddChoice(const std::string& name, std::string* value, const std::vector<std::string>& choices,
+                 const std::string& help);
 
   // Parses --name=value, --name value and (bools) --name / --noname. Positional arguments go
   // to `positional` when given, else are errors. Sets help_requested() on --help, -h or
@@ -55,7 +74,12 @@ class FlagParser {
     std::string help;
     std::string default_text;
     bool set = false;
+    std::vector<std::string> choices;  // AddChoice's
+    std::string placeholder;           // given; else derived
   };
+  static std::string Placeholder(const Flag& flag);
+  // The flag name nearest to `name` by edit distance, when it is near enough to be a typo; else empty.
+  std::string Nearest(const std::string& name) const;
   Flag* Find(const std::string& name);
   Status Assign(Flag* flag, const std::string& text);
 
@@ -68,6 +92,27 @@ class FlagParser {
 
 // Prints "p4pcal <command>: <message>" on stderr and returns `code`.
 int Fail(const std::string& command, const std::string& message, int code);
+
+// --threads: 0 (every flag's default) is every core; 1 to 256 as given. Every command's numbers
+// are the same at any count (the batches keep their input order, the Monte Carlo seeds each trial
+// by its index, and calibrate's solve runs on one thread).
+inline constexpr const char* kThreadsHelp = "worker threads, 0: every core (the results do not depend on it)";
+StatusOr<int> ResolveThreads(int threads);
+
+// --shard K/N: the K-th of N contiguous, nearly equal blocks of a batch's inputs in their order, so
+// that the outputs of shards 1..N, concatenated, are the unsharded output (a scheduler without
+// Python, e.g. a Slurm array or GNU parallel, runs one shard per task).
+struct Shard {
+  int index = 0;  // K - 1
+  int count = 1;  // N
+  // Inputs [first, last) of n.
+  size_t First(size_t n) const { return n * static_cast<size_t>(index) / static_cast<size_t>(count); }
+  size_t Last(size_t n) const { return n * static_cast<size_t>(index + 1) / static_cast<size_t>(count); }
+};
+StatusOr<Shard> ParseShard(const std::string& text);  // "K/N", 1 <= K <= N <= 100000
+inline constexpr const char* kShardHelp =
+    "K/N: process the K-th of N contiguous shares of the inputs (their order as without it); the CSVs of "
+    "shards 1..N concatenate to the unsharded one (shards 2..N write no header line)";
 
 // --pixel-sigma: "auto" is 0 (estimated), else a positive number of px.
 Status ParsePixelSigma(const std::string& text, double* sigma_px);

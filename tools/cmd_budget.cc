@@ -22,6 +22,14 @@ StatusOr<std::string> ApplyCalibratedCamera(const std::string& camera_path, Syst
   if (!camera->calibration) {
     return Status::Error(camera_path + ": intrinsics_covariance: missing (write the file with p4pcal calibrate)");
   }
+  const Intrinsics& c = camera->camera;
+  const Intrinsics& d = design->camera;
+  if (c.width_px > 0 && c.height_px > 0 && (c.width_px != d.width_px || c.height_px != d.height_px)) {
+    return Status::Error(camera_path + ": a " + std::to_string(c.width_px) + " x " + std::to_string(c.height_px) +
+                         " px camera, the design's is " + std::to_string(d.width_px) + " x " + std::to_string(d.height_px) +
+                         " px: its standard deviations (px) are not the design camera's (calibrate that camera, or "
+                         "give the design its size)");
+  }
   SetIntrinsicErrorsFromCovariance(camera->camera, camera->calibration->FullCovariance(), &design->errors);
   return "principal point error (" + FormatNumber(design->errors.principal_point_px(0), 3) + ", " +
          FormatNumber(design->errors.principal_point_px(1), 3) + ") px and focal length error " +
@@ -49,6 +57,9 @@ int RunBudget(const std::vector<std::string>& args) {
   flags.AddBool("quiet", &quiet, "do not print the table on stdout");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("budget", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
+  if (quiet && csv.empty() && output.empty()) {
+    return Fail("budget", "--quiet with neither --csv nor --output: nothing would be written", kExitUsage);
+  }
 
   int exit_code = kExitFailure;
   StatusOr<SystemDesign> design = DesignFromFlags(flags, design_flags, &exit_code);

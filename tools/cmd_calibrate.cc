@@ -89,7 +89,7 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
   flags->AddDouble("max-uncertainty", &f->max_uncertainty_px, "required projection uncertainty at the working range, px: above it anywhere, exit 3 (0: no requirement)");
   flags->AddDouble("max-relative-sigma", &f->max_relative_sigma_percent, "a focal length or principal point with a sigma above this share of its value (or image size) is not determined, %: exit 4");
-  flags->AddDouble("significance", &f->significance, "significance level of the verdict's residual tests");
+  flags->AddDouble("significance", &f->significance, "significance level of the verdict's residual tests", "ALPHA");
 }
 
 // Which flags go together; a usage error naming them otherwise.

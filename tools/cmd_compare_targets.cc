@@ -20,7 +20,7 @@ namespace p4pcal::cli {
 int RunCompareTargets(const std::vector<std::string>& args) {
   constexpr const char* kCommand = "compare-targets";
   std::string config, markdown, svg_path, csv;
-  int trials = 4000, seed = 1, threads = 1;
+  int trials = 4000, seed = 1, threads = 0;
   FlagParser flags(kCommand,
                    "Attitude precision of the design's alternative_targets (docs/config.md) under its\n"
                    "image noise only, at its first nominal attitude: per target and estimator the\n"
@@ -29,7 +29,7 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   flags.AddString("config", &config, "system-design YAML with alternative_targets (required)");
   flags.AddInt("trials", &trials, "Monte Carlo trials per target and estimator");
   flags.AddInt("seed", &seed, "random seed");
-  flags.AddInt("threads", &threads, "worker threads");
+  flags.AddInt("threads", &threads, kThreadsHelp);
   flags.AddString("markdown", &markdown, "write a Markdown report here");
   flags.AddString("svg", &svg_path, "write an SVG plot of sigma (deg) against n here");
   flags.AddString("csv", &csv, "write all rows as CSV here (the simulate header)");
@@ -44,7 +44,9 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   SimulateOptions options;
   options.trials = trials;
   options.seed = static_cast<uint64_t>(seed);
-  options.threads = threads;
+  StatusOr<int> resolved = ResolveThreads(threads);
+  if (!resolved.ok()) return Fail(kCommand, resolved.status().message(), kExitUsage);
+  options.threads = *resolved;
   if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   StatusOr<SystemDesign> design = LoadSystemDesign(config);
   if (!design.ok()) return Fail(kCommand, design.status().message(), kExitFailure);

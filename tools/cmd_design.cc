@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "p4pcal/analysis/design_search.h"
+#include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/design_file.h"
@@ -54,24 +55,25 @@ void PrintResult(const DesignSearchOptions& options, const DesignSearchResult& r
 struct DesignArgs {
   DesignFlags design;
   std::string required, vary, cost, output, noise_model = "gaussian";
-  int trials = 10000, seed = 1, threads = 1;
+  int trials = 10000, seed = 1, threads = 0;
 };
 
 void AddFlags(FlagParser* flags, DesignArgs* a) {
   AddDesignFlags(flags, &a->design);
   flags->AddString("required-sigma", &a->required,
-                   "AZ,PITCH,ROLL (deg) or AZ,PITCH,ROLL,TX,TY,TZ (deg, mm): the largest acceptable 1-sigma of each");
+                   "AZ,PITCH,ROLL (deg) or AZ,PITCH,ROLL,TX,TY,TZ (deg, mm): the largest acceptable 1-sigma of each",
+                   "AZ,PITCH,ROLL[,TX,TY,TZ]");
   flags->AddString("vary", &a->vary,
                    "KEY=MIN:MAX[:STEP],... the design file's keys that may vary (e.g. target.side_mm=100:1000:10, "
                    "target.cols=3:12:1, nominal.translation_mm[2]=1000:3000:250); mm, px or counts as the key's own");
   flags->AddString("cost", &a->cost,
                    "what to minimise: target_extent_mm (the target points' largest extent, default), "
-                   "target_points, or a varied KEY");
+                   "target_points, or a varied KEY", "NAME");
   flags->AddString("output", &a->output, "write the design found as YAML here (the closest one when none meets)");
   flags->AddInt("trials", &a->trials, "Monte Carlo trials per attitude and estimator confirming the design");
   flags->AddInt("seed", &a->seed, "random seed of the Monte Carlo");
-  flags->AddInt("threads", &a->threads, "worker threads of the Monte Carlo");
-  flags->AddString("noise-model", &a->noise_model, "gaussian, uniform or random_sign, as simulate's");
+  flags->AddInt("threads", &a->threads, std::string(kThreadsHelp) + ", for the Monte Carlo");
+  flags->AddChoice("noise-model", &a->noise_model, EnumNames(NoiseModelName, NoiseModel::kRandomSign), "gaussian, uniform or random_sign, as simulate's");
 }
 
 Status ParseOptions(const DesignArgs& a, DesignSearchOptions* options) {
@@ -93,7 +95,9 @@ Status ParseOptions(const DesignArgs& a, DesignSearchOptions* options) {
   options->noise_model = *model;
   options->trials = a.trials;
   options->seed = static_cast<uint64_t>(a.seed);
-  options->threads = a.threads;
+  StatusOr<int> threads = ResolveThreads(a.threads);
+  if (!threads.ok()) return threads.status();
+  options->threads = *threads;
   return options->Validate();
 }
 

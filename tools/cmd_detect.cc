@@ -22,7 +22,7 @@ constexpr const char* kCommand = "detect";
 
 struct DetectFlags {
   std::string target_spec, images, corners, overlays, csv, detector = "auto";
-  int threads = 1;
+  int threads = 0;
   bool quiet = false;
   std::vector<std::string> more_images;
 };
@@ -35,8 +35,8 @@ void AddFlags(FlagParser* flags, DetectFlags* f) {
                    "point not seen, 'filename - - -' for an image without a detection)");
   flags->AddString("csv", &f->csv, "write the per-image summary here (image,status,n_points,markers,message)");
   flags->AddString("overlays", &f->overlays, "directory for overlays: the points found, labelled with their ids");
-  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags->AddInt("threads", &f->threads, "worker threads (results keep the input order)");
+  flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
 }
 
@@ -88,7 +88,8 @@ int RunDetect(const std::vector<std::string>& args) {
   if (f.target_spec.empty() || (f.images.empty() && f.more_images.empty())) {
     return Fail(kCommand, "--target and --images are required (see p4pcal detect --help)", kExitUsage);
   }
-  if (f.threads < 1) return Fail(kCommand, "--threads must be at least 1", kExitUsage);
+  StatusOr<int> threads = ResolveThreads(f.threads);
+  if (!threads.ok()) return Fail(kCommand, threads.status().message(), kExitUsage);
   DetectOptions options;
   StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
   if (!chessboard.ok()) return Fail(kCommand, "--detector: " + chessboard.status().message(), kExitUsage);
@@ -101,7 +102,7 @@ int RunDetect(const std::vector<std::string>& args) {
   if (!files.ok()) return Fail(kCommand, files.status().message(), kExitFailure);
   if (Status s = CheckOutputs(f, *files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   const std::vector<Detection> detections =
-      DetectTargetInFiles(*files, *target, options, f.threads, TerminalProgress(kCommand, "images"));
+      DetectTargetInFiles(*files, *target, options, *threads, TerminalProgress(kCommand, "images"));
   int found = 0;
   std::vector<CornersFileImage> corners;
   for (size_t i = 0; i < files->size(); ++i) {

@@ -61,8 +61,8 @@ int RunDiff(const std::vector<std::string>& args) {
                    "Exit status: 0 consistent (or no covariance to judge by: the summary says so); 1 bad\n"
                    "input; 2 bad flags; 3 the calibrations differ beyond their uncertainty.");
   flags.AddDouble("range", &f.range_mm, "also compare at this range from the camera, mm (0: at infinity only)");
-  flags.AddString("grid", &f.grid, "cells across and down the image, COLSxROWS");
-  flags.AddDouble("max-sigmas", &f.max_sigmas, "consistent when 95 % of the cells differ by at most this many sigma");
+  flags.AddString("grid", &f.grid, "cells across and down the image, COLSxROWS", "COLSxROWS");
+  flags.AddDouble("max-sigmas", &f.max_sigmas, "consistent when 95 % of the cells differ by at most this many sigma", "SIGMAS");
   flags.AddString("csv", &f.csv, "write one row per map and cell here (px, sigma)");
   flags.AddString("svg", &f.svg, "write the maps (px, and sigma with covariances) here");
   flags.AddBool("quiet", &f.quiet, "no summary on stdout");

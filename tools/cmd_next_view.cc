@@ -38,7 +38,8 @@ void AddFlags(FlagParser* flags, NextViewFlags* f) {
   AddCalibrationInputFlags(flags, &f->input);
   flags->AddString("objective", &f->objective,
                    "worst or mean (projection uncertainty at the working range, px), pose (with --required-sigma), "
-                   "or parameters with optional required sigmas: fx,cx or fx=0.5,k1=0.002 (their units)");
+                   "or parameters with optional required sigmas: fx,cx or fx=0.5,k1=0.002 (their units)",
+                   "worst|mean|pose|PARAM[=SIGMA],...");
   flags->AddDouble("max-uncertainty", &f->max_uncertainty_px,
                    "required projection uncertainty at the working range, px, as calibrate's: met, exit 0; not yet, exit 3 (0: none)");
   flags->AddString("required-sigma", &f->required_sigma,

@@ -15,11 +15,13 @@
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
+#include "p4pcal/estimators/estimator_names.h"
 #include "p4pcal/estimators/pose_requirement.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/pose_report.h"
 #include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
 #include "p4pcal/vision/image_pose.h"
 
 namespace p4pcal::cli {
@@ -28,8 +30,8 @@ namespace {
 // The flags' values, as given.
 struct PoseFlags {
   std::string camera_path, target_spec, images, corners, csv, output, sigma_text = "auto", estimator = "refined", overlays,
-      detector = "auto", intrinsics_covariance = "on";
-  int threads = 1;
+      detector = "auto", intrinsics_covariance = "on", shard;
+  int threads = 0;
   double fallback_sigma = 0.3, gain = 50;
   bool quiet = false;
   std::string required_sigma;
@@ -38,7 +40,9 @@ struct PoseFlags {
 
 // The estimation options from the flags; a usage error names the flag.
 Status OptionsFromFlags(const PoseFlags& f, ImagePoseOptions* options) {
-  options->threads = f.threads;
+  StatusOr<int> threads = ResolveThreads(f.threads);
+  if (!threads.ok()) return threads.status();
+  options->threads = *threads;
   options->fallback_sigma_px = f.fallback_sigma;
   if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
   StatusOr<Estimator> e = ParseEstimator(f.estimator);
@@ -113,14 +117,15 @@ void AddFlags(FlagParser* flags, PoseFlags* f) {
   flags->AddString("output", &f->output, "write YAML with the full 6x6 covariance, points and mirror pose here");
   flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
   flags->AddDouble("fallback-sigma", &f->fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
-  flags->AddString("estimator", &f->estimator, "refined, closed_form or paper");
-  flags->AddString("intrinsics-covariance", &f->intrinsics_covariance,
+  flags->AddChoice("estimator", &f->estimator, EnumNames(EstimatorName, Estimator::kRefined), "refined, closed_form or paper");
+  flags->AddChoice("intrinsics-covariance", &f->intrinsics_covariance, {"on", "off"},
                    "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
-  flags->AddString("detector", &f->detector, "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags->AddInt("threads", &f->threads, "worker threads (results keep the input order)");
+  flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
+  flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddString("save-overlays", &f->overlays, "directory for overlays: detected, reprojected, residuals magnified");
-  flags->AddDouble("overlay-gain", &f->gain, "residual magnification in overlays");
+  flags->AddDouble("overlay-gain", &f->gain, "residual magnification in overlays", "GAIN");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+  flags->AddString("shard", &f->shard, kShardHelp, "K/N");
   flags->AddString("required-sigma", &f->required_sigma,
                    "AZ,PITCH,ROLL[,TX,TY,TZ]: the largest acceptable 1-sigma, deg and mm; a meets column, and exit 3 "
                    "when an image does not meet it");
@@ -143,23 +148,25 @@ Status CheckOutputs(const PoseFlags& f, const std::vector<std::string>& image_fi
   return Status::Ok();
 }
 
-// The poses of the images, or of the corners file's detections.
+// The poses of the images, or of the corners file's detections (of `shard`'s share).
 StatusOr<std::vector<ImagePose>> EstimatePoses(const PoseFlags& f, const Intrinsics& camera, const PlanarTarget& target,
-                                               ImagePoseOptions options) {
+                                               ImagePoseOptions options, const Shard& shard) {
   if (f.corners.empty()) {
     std::vector<std::string> paths = f.more_images;
     if (!f.images.empty()) paths.insert(paths.begin(), f.images);
     StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
     if (!files.ok()) return files.status();
+    const std::vector<std::string> share(files->begin() + shard.First(files->size()), files->begin() + shard.Last(files->size()));
     if (Status s = CheckOutputs(f, *files); !s.ok()) return s;
     options.progress = TerminalProgress("pose", "images");
-    return EstimateImagePoses(*files, camera, target, options);
+    return EstimateImagePoses(share, camera, target, options);
   }
   if (Status s = CheckOutputs(f, {}); !s.ok()) return s;
   StatusOr<std::vector<CornersFileImage>> images = LoadCornersFile(f.corners, target.size());
   if (!images.ok()) return images.status();
   std::vector<ImagePose> poses;
-  for (const CornersFileImage& image : *images) {
+  for (size_t i = shard.First(images->size()); i < shard.Last(images->size()); ++i) {
+    const CornersFileImage& image = (*images)[i];
     poses.push_back(PoseFromDetection(camera, target, DetectionFromCorners(image), options, image.filename));
   }
   return poses;
@@ -201,16 +208,29 @@ int RunPose(const std::vector<std::string>& args) {
   }
   StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
-  StatusOr<std::vector<ImagePose>> poses = EstimatePoses(f, camera_file->camera, *target, options);
+  Shard shard;
+  if (!f.shard.empty()) {
+    StatusOr<Shard> parsed = ParseShard(f.shard);
+    if (!parsed.ok()) return Fail("pose", parsed.status().message(), kExitUsage);
+    shard = *parsed;
+  }
+  StatusOr<std::vector<ImagePose>> poses = EstimatePoses(f, camera_file->camera, *target, options, shard);
   if (!poses.ok()) return Fail("pose", poses.status().message(), kExitFailure);
+  if (poses->empty()) {  // more shards than inputs: an empty share is not a failure of the batch
+    std::fprintf(stderr, "p4pcal pose: --shard %s: no input falls in this share\n", f.shard.c_str());
+  }
   const int succeeded = ReportImages(*poses, f);
   std::vector<std::pair<std::string, std::string>> outputs;
   const PoseRequirement* required = requirement ? &*requirement : nullptr;
-  if (!f.csv.empty()) outputs.emplace_back(f.csv, ImagePosesCsv(*poses, required));
+  if (!f.csv.empty()) {
+    std::string csv = ImagePosesCsv(*poses, required);
+    if (shard.index > 0) csv.erase(0, csv.find('\n') + 1);  // the header is shard 1's
+    outputs.emplace_back(f.csv, std::move(csv));
+  }
   if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(*poses));
   if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail("pose", s.message(), kExitFailure);
   if (!f.quiet) PrintTable(*poses, succeeded, required);
-  if (succeeded == 0) return kExitFailure;
+  if (succeeded == 0 && !poses->empty()) return kExitFailure;
   for (const ImagePose& p : *poses) {
     if (required != nullptr && !UnmetRequirement(p, *required).empty()) return kExitRequirementNotMet;
   }

@@ -139,13 +139,13 @@ int RunRender(const std::vector<std::string>& args) {
   flags.AddString("camera", &camera_path, "camera file overriding the design's camera (OpenCV/ROS/p4pcal YAML)");
   flags.AddString("target", &target_spec, "target spec overriding the design's target: " + std::string(kTargetSpecHelp));
   flags.AddString("output-dir", &output_dir, "directory for the images and truth files (required)");
-  flags.AddString("prefix", &prefix, "file name prefix");
+  flags.AddString("prefix", &prefix, "file name prefix", "TEXT");
   flags.AddInt("supersampling", &options.supersampling, "samples per axis in pixels an edge crosses");
   flags.AddDouble("blur", &options.blur_sigma_px, "Gaussian blur sigma, px");
-  flags.AddDouble("noise", &options.noise_dn, "sensor noise sigma, DN (8-bit)");
+  flags.AddDouble("noise", &options.noise_dn, "sensor noise sigma, DN (8-bit)", "DN");
   flags.AddInt("seed", &seed, "noise seed (view i uses seed + i)");
   flags.AddString("print", &print_path, "write a printable sheet of the target here (.png or .svg) instead");
-  flags.AddDouble("dpi", &dpi, "with --print: dots per inch of the sheet");
+  flags.AddDouble("dpi", &dpi, "with --print: dots per inch of the sheet", "DPI");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("render", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   if (!print_path.empty()) {

@@ -58,7 +58,7 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
 int RunSimulate(const std::vector<std::string>& args) {
   DesignFlags design_flags;
   std::string noise_model = "gaussian", csv;
-  int trials = 10000, seed = 1, threads = 1;
+  int trials = 10000, seed = 1, threads = 0;
   FlagParser flags("simulate",
                    "Monte Carlo of a rig design: for each attitude, each error source alone and all\n"
                    "together, and each estimator, synthesises observations with the error applied,\n"
@@ -70,8 +70,8 @@ int RunSimulate(const std::vector<std::string>& args) {
   AddDesignFlags(&flags, &design_flags);
   flags.AddInt("trials", &trials, "trials per (attitude, random source, estimator)");
   flags.AddInt("seed", &seed, "random seed; the same seed gives the same numbers at any --threads");
-  flags.AddInt("threads", &threads, "worker threads");
-  flags.AddString("noise-model", &noise_model,
+  flags.AddInt("threads", &threads, kThreadsHelp);
+  flags.AddChoice("noise-model", &noise_model, EnumNames(NoiseModelName, NoiseModel::kRandomSign),
                   "gaussian, uniform or random_sign (+-sigma), all with the design's sigma (px, mm)");
   flags.AddString("csv", &csv, "write the results as CSV here (angles in deg, translations in mm)");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
@@ -79,7 +79,9 @@ int RunSimulate(const std::vector<std::string>& args) {
   SimulateOptions options;
   options.trials = trials;
   options.seed = static_cast<uint64_t>(seed);
-  options.threads = threads;
+  StatusOr<int> resolved = ResolveThreads(threads);
+  if (!resolved.ok()) return Fail("simulate", resolved.status().message(), kExitUsage);
+  options.threads = *resolved;
   StatusOr<NoiseModel> model = ParseNoiseModel(noise_model);
   if (!model.ok()) return Fail("simulate", "--noise-model: " + model.status().message(), kExitUsage);
   options.noise_model = *model;

@@ -1,0 +1,129 @@
+// The command line's papercuts of issue 22, each as it was met: placeholders that said S and N, no
+// "did you mean", --threads defaulting to 1, a budget --quiet that did nothing.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "test_cli.h"
+
+namespace {
+
+using p4pcal::testing::P4pcal;
+using p4pcal::testing::RunResult;
+using p4pcal::testing::TempDir;
+
+const std::string kSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
+const char* const kCommands[] = {"budget", "simulate", "calibrate", "detect", "pose", "render",
+                                 "next-view", "design", "compare-targets", "diff"};
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Every value flag's placeholder names its kind; none is the old S.
+TEST(CliPapercuts, PlaceholdersNameTheKindOfValue) {
+  for (const char* command : kCommands) {
+    const RunResult help = P4pcal(std::string(command) + " --help");
+    ASSERT_EQ(help.exit_code, 0) << command;
+    EXPECT_FALSE(std::regex_search(help.output, std::regex("=S\n"))) << command << "\n" << help.output;
+  }
+  const std::string calibrate = P4pcal("calibrate --help").output;
+  for (const char* expected : {"--target=SPEC\n", "--output=FILE\n", "--report=DIR\n", "--images=PATH\n",
+                               "--image-size=WxH\n", "--working-range=MM\n", "--max-uncertainty=PX\n",
+                               "--model=pinhole|opencv4|opencv5|opencv8|kb4|ds\n", "--detector=auto|sb|classic\n",
+                               "--threads=N\n", "--pixel-sigma=PX|auto\n"}) {
+    EXPECT_NE(calibrate.find(expected), std::string::npos) << expected;
+  }
+  const std::string next = P4pcal("next-view --help").output;
+  for (const char* expected : {"--max-tilt=DEG\n", "--required-sigma=AZ,PITCH,ROLL[,TX,TY,TZ]\n", "--candidates=FILE\n"}) {
+    EXPECT_NE(next.find(expected), std::string::npos) << expected;
+  }
+  EXPECT_NE(P4pcal("simulate --help").output.find("--noise-model=gaussian|uniform|random_sign\n"), std::string::npos);
+  EXPECT_NE(P4pcal("pose --help").output.find("--estimator=paper|closed_form|refined\n"), std::string::npos);
+}
+
+TEST(CliPapercuts, MistypedFlagGetsTheNearestOne) {
+  const RunResult typo = P4pcal("calibrate --taget checkerboard:9x6:25");
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_EQ(typo.output, "p4pcal calibrate: unknown flag --taget; did you mean --target? (see p4pcal calibrate --help)\n");
+  EXPECT_NE(P4pcal("pose --thread 2").output.find("did you mean --threads?"), std::string::npos);
+  // Nothing near: no guess.
+  const RunResult far = P4pcal("budget --frobnicate");
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_EQ(far.output.find("did you mean"), std::string::npos) << far.output;
+}
+
+TEST(CliPapercuts, EnumeratedValuesAreCheckedAtTheFlag) {
+  const RunResult bad = P4pcal("pose --estimator magic");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.output, "p4pcal pose: --estimator: 'magic' is not one of paper|closed_form|refined\n");
+}
+
+// --threads defaults to every core, and the numbers do not depend on it: calibrate's camera file
+// and simulate's CSV are byte for byte those of --threads 1.
+TEST(CliPapercuts, ThreadsDefaultToEveryCoreWithTheSameNumbers) {
+  const std::string dir = TempDir("papercuts_threads").string();
+  EXPECT_NE(P4pcal("simulate --help").output.find("--threads=N\n      worker threads, 0: every core"), std::string::npos);
+  const std::string calibrate = "calibrate --target checkerboard:9x6:25 --quiet --images " + kSet + " --output ";
+  ASSERT_EQ(P4pcal(calibrate + dir + "/one.yaml --threads 1").exit_code, 0);
+  ASSERT_EQ(P4pcal(calibrate + dir + "/all.yaml").exit_code, 0);
+  ASSERT_EQ(P4pcal(calibrate + dir + "/two.yaml --threads 2").exit_code, 0);
+  EXPECT_EQ(Read(dir + "/one.yaml"), Read(dir + "/all.yaml"));
+  EXPECT_EQ(Read(dir + "/one.yaml"), Read(dir + "/two.yaml"));
+  ASSERT_EQ(P4pcal("simulate --trials 2000 --csv " + dir + "/one.csv --threads 1").exit_code, 0);
+  ASSERT_EQ(P4pcal("simulate --trials 2000 --csv " + dir + "/all.csv").exit_code, 0);
+  EXPECT_EQ(Read(dir + "/one.csv"), Read(dir + "/all.csv"));
+  const RunResult negative = P4pcal("simulate --threads -1");
+  EXPECT_EQ(negative.exit_code, 2);
+  EXPECT_EQ(negative.output, "p4pcal simulate: --threads: 0 (every core) to 256, got -1\n");
+}
+
+TEST(CliPapercuts, QuietBudgetWithoutAnOutputIsAnError) {
+  const RunResult quiet = P4pcal("budget --quiet");
+  EXPECT_EQ(quiet.exit_code, 2);
+  EXPECT_EQ(quiet.output, "p4pcal budget: --quiet with neither --csv nor --output: nothing would be written\n");
+  const std::string dir = TempDir("papercuts_quiet").string();
+  const RunResult written = P4pcal("budget --quiet --csv " + dir + "/b.csv");
+  EXPECT_EQ(written.exit_code, 0) << written.output;
+  EXPECT_EQ(written.output, "");
+}
+
+}  // namespace
+
+namespace {
+
+// pose --shard K/N: the shards' CSVs, concatenated in order, are the unsharded CSV byte for byte,
+// from images and from a corners file; more shards than images leave some empty, not failed.
+TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
+  const std::string dir = TempDir("shard").string();
+  const std::string pose = "pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --quiet ";
+  for (const std::string& input : {"--images " + kSet, "--corners " + dir + "/all.corners"}) {
+    if (input.rfind("--corners", 0) == 0) {
+      ASSERT_EQ(P4pcal("detect --target checkerboard:9x6:25 --quiet --corners " + dir + "/all.corners --images " + kSet).exit_code, 0);
+    }
+    ASSERT_EQ(P4pcal(pose + input + " --csv " + dir + "/whole.csv").exit_code, 0);
+    for (int n : {1, 3, 5, 20}) {
+      std::string joined;
+      for (int k = 1; k <= n; ++k) {
+        const std::string part = dir + "/part" + std::to_string(k) + ".csv";
+        const RunResult r = P4pcal(pose + input + " --shard " + std::to_string(k) + "/" + std::to_string(n) + " --csv " + part);
+        ASSERT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
+        joined += Read(part);
+      }
+      EXPECT_EQ(joined, Read(dir + "/whole.csv")) << input << ", " << n << " shards";
+    }
+  }
+  for (const char* bad : {"0/3", "4/3", "3", "1/0", "a/b", "1/3x"}) {
+    const RunResult r = P4pcal(pose + "--images " + kSet + " --shard " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.output.find("--shard: expected K/N"), std::string::npos) << r.output;
+  }
+}
+
+}  // namespace
