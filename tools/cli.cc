@@ -36,12 +36,12 @@ void FlagParser::AddDouble(const std::string& name, double* value, const std::st
   flags_.push_back({name, Kind::kDouble, value, help, FormatNumber(*value), false, {}, placeholder});
 }
 void FlagParser::AddBool(const std::string& name, bool* value, const std::string& help) {
-  flags_.push_back({name, Kind::kBool, value, help, *value ? "true" : "false"});
+  flags_.push_back({name, Kind::kBool, value, help, *value ? "true" : "false", false, {}, ""});
 }
 
 void FlagParser::AddChoice(const std::string& name, std::string* value, const std::vector<std::string>& choices,
                            const std::string& help) {
-  flags_.push_back({name, Kind::kString, value, help, *value, false, choices});
+  flags_.push_back({name, Kind::kString, value, help, *value, false, choices, ""});
 }
 
 namespace {
