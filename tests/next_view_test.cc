@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "p4pcal/calibration/calibrate.h"
@@ -64,20 +65,24 @@ TEST(NextView, FirstOrderPredictionIsTheCalibrationWithTheView) {
   RecordProperty("worst_objective_ratio", std::to_string(worst_objective_ratio));
 }
 
-// A pool of 200 feasible views of a known camera: from 3 views, ten chosen one at a time by the
-// planner (each scored as an observed view, WithView) reach a worst projection uncertainty at
-// least 25 % below the median of 21 random ten-view selections from the same pool (the issue's
-// synthetic acceptance); the prediction of every step within 15 % of the calibration run with it.
-TEST(NextView, GuidedSelectionBeatsRandomSelection) {
-  std::mt19937_64 rng(3);
-  const std::vector<CalibrationView> observed = Observe(40, 200, &rng);
+struct Selection {
+  double guided_px = 0, random_median_px = 0, worst_step_error = 0;
+};
+
+// From the pool's 200 views from `first` on, observed with noise seed `seed`: 3 to start and 7
+// chosen one at a time, each step's prediction against the calibration run with it; and the median
+// of 21 random ten-view selections.
+Selection GuidedAndRandom(int first, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  const std::vector<CalibrationView> observed = Observe(first, 200, &rng);
   std::vector<int> chosen = {0, 1, 2};
-  double predicted = 0, realised = 0, worst_step_ratio = 0;
+  Selection result;
   while (chosen.size() < 10) {
     std::vector<CalibrationView> views;
     for (int i : chosen) views.push_back(observed[i]);
     const NextViewPlanner planner = Planner(views, Calibrated(views));
     int best = -1;
+    double predicted = 0;
     for (int i = 0; i < static_cast<int>(observed.size()); ++i) {
       if (std::find(chosen.begin(), chosen.end(), i) != chosen.end()) continue;
       const double objective = planner.WithView(observed[i]).value().objective;
@@ -88,12 +93,10 @@ TEST(NextView, GuidedSelectionBeatsRandomSelection) {
     }
     chosen.push_back(best);
     views.push_back(observed[best]);
-    realised = Calibrated(views).projection_uncertainty[0].Range().second;
-    EXPECT_NEAR(predicted / realised, 1, 0.15) << "step " << chosen.size();
-    worst_step_ratio = std::max(worst_step_ratio, std::abs(predicted / realised - 1));
+    result.guided_px = Calibrated(views).projection_uncertainty[0].Range().second;
+    EXPECT_NEAR(predicted / result.guided_px, 1, 0.15) << "seed " << seed << ", step " << chosen.size();
+    result.worst_step_error = std::max(result.worst_step_error, std::abs(predicted / result.guided_px - 1));
   }
-  const double guided = realised;
-
   std::vector<double> random;
   std::vector<int> order(observed.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
@@ -104,11 +107,26 @@ TEST(NextView, GuidedSelectionBeatsRandomSelection) {
     random.push_back(Calibrated(views).projection_uncertainty[0].Range().second);
   }
   std::nth_element(random.begin(), random.begin() + 10, random.end());
-  const double median = random[10];
-  EXPECT_LE(guided, 0.75 * median) << "guided " << guided << " px, random median " << median << " px";
-  RecordProperty("guided_px", std::to_string(guided));
-  RecordProperty("random_median_px", std::to_string(median));
-  RecordProperty("worst_step_prediction_error", std::to_string(worst_step_ratio));
+  result.random_median_px = random[10];
+  return result;
+}
+
+// A pool of 200 feasible views of a known camera: ten views chosen by the planner (each scored as
+// an observed view, WithView) reach a worst projection uncertainty at least 25 % below the median
+// of random ten-view selections from the same pool (the synthetic acceptance), for each of
+// three pools and noise seeds; every step's prediction within 15 % of the calibration run with it.
+TEST(NextView, GuidedSelectionBeatsRandomSelection) {
+  double worst_ratio = 0;
+  for (const auto& [first, seed] : std::vector<std::pair<int, unsigned>>{{40, 3}, {0, 13}, {20, 23}}) {
+    const Selection s = GuidedAndRandom(first, seed);
+    EXPECT_LE(s.guided_px, 0.75 * s.random_median_px)
+        << "seed " << seed << ": guided " << s.guided_px << " px, random median " << s.random_median_px << " px";
+    worst_ratio = std::max(worst_ratio, s.guided_px / s.random_median_px);
+    RecordProperty("guided_px_seed" + std::to_string(seed), std::to_string(s.guided_px));
+    RecordProperty("random_median_px_seed" + std::to_string(seed), std::to_string(s.random_median_px));
+    RecordProperty("worst_step_prediction_error_seed" + std::to_string(seed), std::to_string(s.worst_step_error));
+  }
+  RecordProperty("worst_guided_over_random_median", std::to_string(worst_ratio));
 }
 
 TEST(NextView, BadCandidatesAreErrors) {

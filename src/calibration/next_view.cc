@@ -166,12 +166,12 @@ StatusOr<ViewOutlook> NextViewPlanner::WithPose(const Pose& camera_from_target, 
     }
     candidate.pixels_px[i] = q;
   }
-  Problem one = state.frames;
-  one.poses.clear();
-  std::vector<CalibratedView> listed;
-  CollectViews(target, {candidate}, true, &one, &listed);
-  if (one.points.empty()) return Status::Error("the view " + listed[0].message);
+  Problem one = state.frames;  // its configuration; the candidate its one view (no homography: its pose is given)
   one.poses = {PoseParameters(camera_from_target)};
+  one.points.assign(1, ViewPoints());
+  if (std::string why = UsablePoints(candidate, target, BoardFrameOf(target), &one.points[0]); !why.empty()) {
+    return Status::Error("the view " + why);
+  }
   ViewJacobian j;
   if (!Linearize(one, 0, &j)) return Status::Error("a point of the view is behind the camera");
   const Eigen::MatrixXd jg = GlobalJacobian(j, state.normal.columns);

@@ -187,6 +187,14 @@ Status RejectOutliers(const CalibrateOptions& options, int n_global, Problem* pr
                       const std::function<Status()>& solve);
 
 // views.cc:
+// The frame of mrcal's warp basis: the target's points' bounding-box centre and half extent (mm).
+struct BoardFrame {
+  Eigen::Vector2d mid, half;
+};
+BoardFrame BoardFrameOf(const PlanarTarget& target);
+// The usable points of one view into *p (with the warp basis of the target scaled to [-1, 1] in
+// `frame`); why the view is not usable (too few points, on one line, spanning too few px), or empty.
+std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, const BoardFrame& frame, ViewPoints* p);
 std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                           bool keep_duplicates, Problem* problem,
                                           std::vector<CalibratedView>* out_views);

@@ -40,10 +40,18 @@ int SameDetections(const Problem& problem, const ViewPoints& p) {
   return -1;
 }
 
-// The usable points of one view into *p (with mrcal's warp basis: the target scaled to [-1, 1]
-// about `mid` by `half`); why the view is not usable, or empty.
-std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, const Eigen::Vector2d& mid,
-                         const Eigen::Vector2d& half, ViewPoints* p) {
+BoardFrame BoardFrameOf(const PlanarTarget& target) {
+  Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
+  for (const Eigen::Vector2d& p : target.points_mm) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return {(hi + lo) / 2, ((hi - lo) / 2).cwiseMax(1e-300)};
+}
+
+std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, const BoardFrame& frame, ViewPoints* p) {
+  const Eigen::Vector2d& mid = frame.mid;
+  const Eigen::Vector2d& half = frame.half;
   if (static_cast<int>(in.pixels_px.size()) != target.size()) {
     return "has " + std::to_string(in.pixels_px.size()) + " points, the target " + std::to_string(target.size());
   }
@@ -81,13 +89,7 @@ std::string UsablePoints(const CalibrationView& in, const PlanarTarget& target, 
 
 std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                           bool keep_duplicates, Problem* problem, std::vector<CalibratedView>* out_views) {
-  Eigen::Vector2d lo = target.points_mm[0], hi = target.points_mm[0];
-  for (const Eigen::Vector2d& p : target.points_mm) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const Eigen::Vector2d half = ((hi - lo) / 2).cwiseMax(1e-300);
-  const Eigen::Vector2d mid = (hi + lo) / 2;
+  const BoardFrame frame = BoardFrameOf(target);
   out_views->resize(views.size());
   std::vector<Eigen::Matrix3d> homographies;
   for (size_t v = 0; v < views.size(); ++v) {
@@ -101,7 +103,7 @@ std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std:
     out.residuals_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
     out.points_px = out.residuals_px;
     ViewPoints p;
-    if (out.message = UsablePoints(in, target, mid, half, &p); !out.message.empty()) continue;
+    if (out.message = UsablePoints(in, target, frame, &p); !out.message.empty()) continue;
     if (const int copy = keep_duplicates ? -1 : SameDetections(*problem, p); copy >= 0) {
       out.duplicate_of = problem->view[copy];
       out.message = "the same detections as " + views[out.duplicate_of].name +
