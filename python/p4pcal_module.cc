@@ -485,7 +485,7 @@ py::list BudgetBinding(const Design& design, const py::object& estimators, const
   if (!camera.is_none()) {
     const Camera& c = camera.cast<const Camera&>();
     if (!c.Covariance()) throw StatusError("camera: has no intrinsics covariance (a camera from p4pcal calibrate)");
-    SetIntrinsicErrorsFromCovariance(c.intrinsics(), *c.Covariance(), &d.errors);
+    Check(ApplyCalibratedCamera(c.intrinsics(), *c.Covariance(), &d).WithContext("camera"));
   }
   const StatusOr<std::vector<Budget>> budgets = WithoutGil([&] { return ComputeDesignBudgets(d); });
   Check(budgets.status());

@@ -22,15 +22,9 @@ StatusOr<std::string> ApplyCalibratedCamera(const std::string& camera_path, Syst
   if (!camera->calibration) {
     return Status::Error(camera_path + ": intrinsics_covariance: missing (write the file with p4pcal calibrate)");
   }
-  const Intrinsics& c = camera->camera;
-  const Intrinsics& d = design->camera;
-  if (c.width_px > 0 && c.height_px > 0 && (c.width_px != d.width_px || c.height_px != d.height_px)) {
-    return Status::Error(camera_path + ": a " + std::to_string(c.width_px) + " x " + std::to_string(c.height_px) +
-                         " px camera, the design's is " + std::to_string(d.width_px) + " x " + std::to_string(d.height_px) +
-                         " px: its standard deviations (px) are not the design camera's (calibrate that camera, or "
-                         "give the design its size)");
+  if (Status s = ApplyCalibratedCamera(camera->camera, camera->calibration->FullCovariance(), design); !s.ok()) {
+    return s.WithContext(camera_path);
   }
-  SetIntrinsicErrorsFromCovariance(camera->camera, camera->calibration->FullCovariance(), &design->errors);
   return "principal point error (" + FormatNumber(design->errors.principal_point_px(0), 3) + ", " +
          FormatNumber(design->errors.principal_point_px(1), 3) + ") px and focal length error " +
          FormatNumber(design->errors.focal_length_percent, 3) + " % measured by the calibration in " + camera_path;

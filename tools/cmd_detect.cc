@@ -91,9 +91,7 @@ int RunDetect(const std::vector<std::string>& args) {
   StatusOr<int> threads = ResolveThreads(f.threads);
   if (!threads.ok()) return Fail(kCommand, threads.status().message(), kExitUsage);
   DetectOptions options;
-  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
-  if (!chessboard.ok()) return Fail(kCommand, "--detector: " + chessboard.status().message(), kExitUsage);
-  options.chessboard = *chessboard;
+  options.chessboard = ParseChessboardDetector(f.detector).value();  // AddChoice took only its names
   StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail(kCommand, "--target: " + target.status().message(), kExitUsage);
   std::vector<std::string> paths = f.more_images;

@@ -208,13 +208,9 @@ int RunPose(const std::vector<std::string>& args) {
   }
   StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
-  Shard shard;
-  if (!f.shard.empty()) {
-    StatusOr<Shard> parsed = ParseShard(f.shard);
-    if (!parsed.ok()) return Fail("pose", parsed.status().message(), kExitUsage);
-    shard = *parsed;
-  }
-  StatusOr<std::vector<ImagePose>> poses = EstimatePoses(f, camera_file->camera, *target, options, shard);
+  const StatusOr<Shard> shard = f.shard.empty() ? StatusOr<Shard>(Shard{}) : ParseShard(f.shard);
+  if (!shard.ok()) return Fail("pose", shard.status().message(), kExitUsage);
+  StatusOr<std::vector<ImagePose>> poses = EstimatePoses(f, camera_file->camera, *target, options, *shard);
   if (!poses.ok()) return Fail("pose", poses.status().message(), kExitFailure);
   if (poses->empty()) {  // more shards than inputs: an empty share is not a failure of the batch
     std::fprintf(stderr, "p4pcal pose: --shard %s: no input falls in this share\n", f.shard.c_str());
@@ -224,7 +220,7 @@ int RunPose(const std::vector<std::string>& args) {
   const PoseRequirement* required = requirement ? &*requirement : nullptr;
   if (!f.csv.empty()) {
     std::string csv = ImagePosesCsv(*poses, required);
-    if (shard.index > 0) csv.erase(0, csv.find('\n') + 1);  // the header is shard 1's
+    if (shard->index > 0) csv.erase(0, csv.find('\n') + 1);  // the header is shard 1's
     outputs.emplace_back(f.csv, std::move(csv));
   }
   if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(*poses));

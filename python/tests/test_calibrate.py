@@ -67,10 +67,17 @@ def test_calibrated_camera_carries_its_covariance_into_poses(target, calibration
     without = p4pcal.estimate_pose(camera, target, pixels, intrinsics_covariance=False)
     assert without.covariance_intrinsics is None
     np.testing.assert_allclose(without.covariance, pose.covariance_pixels, rtol=1e-12)
-    # The budget takes the measured intrinsic errors from such a camera, as `budget --camera`.
-    code, _, _ = run_cli("budget", "--quiet", "--camera", path, "--csv", tmp_path / "b.csv")
+    # The budget takes the measured intrinsic errors from such a camera, as `budget --camera`, for a
+    # design of its size (the seed's rig with a 640 x 480 sensor); another size is an error.
+    design = tmp_path / "vga.yaml"
+    design.write_text("camera:\n  focal_length_mm: 3.5\n  pixel_size_um: [5.5, 5.5]\n  principal_point_px: [320, 240]\n"
+                      "  resolution_px: [640, 480]\ntarget:\n  type: square\n  side_mm: 450\n"
+                      "nominal:\n  translation_mm: [100, 100, 2000]\n  attitudes_deg: [[0, 0, 0], [5, 3, 3]]\n")
+    code, _, _ = run_cli("budget", "--quiet", "--config", design, "--camera", path, "--csv", tmp_path / "b.csv")
     header, cli_rows = read_csv(tmp_path / "b.csv")
-    assert_rows_equal(p4pcal.budget(p4pcal.seed_design(), camera=camera), header, cli_rows)
+    assert_rows_equal(p4pcal.budget(p4pcal.load_design(str(design)), camera=camera), header, cli_rows)
+    with pytest.raises(p4pcal.Error, match="640 x 480 px camera, the design's is 4096 x 4096"):
+        p4pcal.budget(p4pcal.seed_design(), camera=camera)
 
 
 def test_projection_uncertainty_grids(calibration):

@@ -48,4 +48,17 @@ StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design) {
   });
 }
 
+Status ApplyCalibratedCamera(const Intrinsics& calibrated, const IntrinsicsCovariance& covariance, SystemDesign* design) {
+  const Intrinsics& d = design->camera;
+  if (calibrated.width_px > 0 && calibrated.height_px > 0 &&
+      (calibrated.width_px != d.width_px || calibrated.height_px != d.height_px)) {
+    return Status::Error("a " + std::to_string(calibrated.width_px) + " x " + std::to_string(calibrated.height_px) +
+                         " px camera, the design's is " + std::to_string(d.width_px) + " x " + std::to_string(d.height_px) +
+                         " px: its standard deviations (px) are not the design camera's (calibrate that camera, or "
+                         "give the design its size)");
+  }
+  SetIntrinsicErrorsFromCovariance(calibrated, covariance, &design->errors);
+  return Status::Ok();
+}
+
 }  // namespace p4pcal

@@ -45,4 +45,9 @@ StatusOr<VisibleTarget> DesignVisibleTarget(const SystemDesign& design, size_t i
 // seen there, estimators outer. An error names the attitude ("attitude 3 of 4 (refined): ...").
 StatusOr<std::vector<Budget>> ComputeDesignBudgets(const SystemDesign& design);
 
+// The design's principal-point and focal-length errors from a calibration of its camera
+// (SetIntrinsicErrorsFromCovariance). An error when the calibrated camera's image size is not the
+// design's: its standard deviations in px belong to another camera.
+Status ApplyCalibratedCamera(const Intrinsics& calibrated, const IntrinsicsCovariance& covariance, SystemDesign* design);
+
 }  // namespace p4pcal
