@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <string>
 #include <utility>
@@ -28,6 +29,7 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/calibration/next_view.h"
 #include "p4pcal/vision/detect.h"
 
 namespace {
@@ -185,6 +187,85 @@ void BM_OpenCvExtended(benchmark::State& state, int set) {
   }
 }
 
+// 1000 feasible candidate poses of left13's board for its calibrated camera: tilted up to 45 deg,
+// 250-700 mm away, every point inside the image.
+std::vector<Pose> Candidates(const Set& s, const Intrinsics& camera) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> tilt(-45, 45), spin(-180, 180), depth(250, 700), unit(-1, 1);
+  std::vector<Pose> poses;
+  while (poses.size() < 1000) {
+    const double z = depth(rng);
+    const Pose pose{(Eigen::AngleAxisd(tilt(rng) * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                     Eigen::AngleAxisd(tilt(rng) * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(spin(rng) * M_PI / 180, Eigen::Vector3d::UnitZ()))
+                        .toRotationMatrix(),
+                    Eigen::Vector3d(unit(rng) * 0.3 * z - 100, unit(rng) * 0.3 * z - 60, z)};
+    StatusOr<std::vector<Eigen::Vector2d>> px = ProjectTarget(camera, pose, s.board);
+    if (!px.ok()) continue;
+    bool inside = true;
+    for (const Eigen::Vector2d& p : *px) inside = inside && p(0) > 5 && p(1) > 5 && p(0) < s.width - 6 && p(1) < s.height - 6;
+    if (inside) poses.push_back(pose);
+  }
+  return poses;
+}
+
+// next-view after the calibration of left13 (13 views of the 9 x 6 board), one thread: its planner
+// built, 1000 candidate poses scored and the best found.
+void BM_NextView(benchmark::State& state) {
+  const Set& s = GetSet(0);
+  const CalibrateOptions options = OptionsFor(s);
+  const Calibration c = Calibrate(s.board, s.width, s.height, s.views, options).value();
+  const std::vector<Pose> candidates = Candidates(s, c.camera);
+  auto run = [&] {
+    const NextViewPlanner planner = NextViewPlanner::Create(s.board, s.views, options, c).value();
+    double best = std::numeric_limits<double>::infinity();
+    for (const Pose& pose : candidates) best = std::min(best, planner.WithPose(pose).value().objective);
+    return best;
+  };
+  {
+    const auto first = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(run());
+    state.counters["first_call_ms"] = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - first).count();
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(run());
+  state.SetItemsProcessed(state.iterations() * 1000);
+}
+
+// `p4pcal next-view`'s search for the same calibration: SuggestViews' defaults (1000 poses
+// sampled, the best 8 refined by 60 steps each); counters: how many were feasible and scored.
+void BM_NextViewSearch(benchmark::State& state) {
+  const Set& s = GetSet(0);
+  const CalibrateOptions options = OptionsFor(s);
+  const Calibration c = Calibrate(s.board, s.width, s.height, s.views, options).value();
+  ViewSuggestions last;
+  for (auto _ : state) {
+    const NextViewPlanner planner = NextViewPlanner::Create(s.board, s.views, options, c).value();
+    last = SuggestViews(planner, FeasiblePoses(), 5).value();
+  }
+  state.counters["feasible"] = last.feasible;
+  state.counters["scored"] = last.scored;
+}
+
+// What a user would otherwise do to score a candidate frame: cv::calibrateCamera (the extended
+// form, for its standard deviations) of left13 with the frame added; 10 candidates (left13's own
+// views again) per iteration, items/s is candidates/s.
+void BM_NextViewByRecalibration(benchmark::State& state) {
+  const Set& s = GetSet(0);
+  for (auto _ : state) {
+    for (int k = 0; k < 10; ++k) {
+      std::vector<std::vector<cv::Point3f>> object = s.object;
+      std::vector<std::vector<cv::Point2f>> image = s.image;
+      object.push_back(s.object[0]);
+      image.push_back(s.image[(k + 1) % s.image.size()]);
+      cv::Mat camera, distortion, sd_i, sd_e, errors;
+      std::vector<cv::Mat> rvecs, tvecs;
+      benchmark::DoNotOptimize(cv::calibrateCamera(object, image, cv::Size(s.width, s.height), camera, distortion, rvecs,
+                                                   tvecs, sd_i, sd_e, errors));
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * 10);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -198,6 +279,9 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond);
     }
   }
+  benchmark::RegisterBenchmark("NextView/1000", BM_NextView)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("NextView/search", BM_NextViewSearch)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("NextView/opencv_recalibrate_10", BM_NextViewByRecalibration)->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   return 0;

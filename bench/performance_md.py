@@ -260,6 +260,27 @@ def main(pose_json, detect_json, calibrate_json, output):
     w("Ceres' dense Schur complement over the views' poses, linear in the number of views; OpenCV 4.6's")
     w("`calibrateCamera` solves the full normal equations, cubic in it.\n")
 
+    if "NextView/1000" in calib:
+        one = us(calib["NextView/1000"]) / 1e3  # ms
+        search = calib["NextView/search"]
+        recal = calib["NextView/opencv_recalibrate_10"]
+        per_candidate_cv = 1e3 / recal["items_per_second"]  # ms per candidate
+        w("## Which view next (`NextView/...`: after the left13 calibration, one thread)\n")
+        w("`NextView/1000`: the planner built from the 13-view 9 x 6 calibration and 1000 feasible candidate")
+        w("poses scored (the worst projection uncertainty at the working range with each, first order);")
+        w("`NextView/search`: `SuggestViews`' defaults (1000 poses sampled, those feasible scored, the best 8")
+        w("refined by 60 steps each); `NextView/opencv_recalibrate_10`: what a user would otherwise do,")
+        w("`cv::calibrateCamera` (extended, for its standard deviations) with each candidate added. docs/next-view.md.\n")
+        w("| call | ms | per candidate, ms | ratio to OpenCV per candidate | floor |")
+        w("|---|---|---|---|---|")
+        w(f"| NextView/1000 | {fmt(one)} | {one / 1000:.3g} | {(one / 1000) / per_candidate_cv:.2g} | 500 ms: "
+          f"{'met' if one <= 500 else 'NOT met'} |")
+        scored = search.get("scored", 0)
+        w(f"| NextView/search ({search.get('feasible', 0):.0f} feasible, {scored:.0f} scored) | {fmt(us(search) / 1e3)} | "
+          f"{(us(search) / 1e3) / max(scored, 1):.3g} | | |")
+        w(f"| opencv recalibration | {fmt(10 * per_candidate_cv)} (10) | {per_candidate_cv:.3g} | 1 | |")
+        w(f"\nFirst call of NextView/1000 in the process: {calib['NextView/1000'].get('first_call_ms', 0):.0f} ms.\n")
+
     w("## Where the time goes (perf record, one thread)\n")
     w("Shares of samples by function, measured with `perf record -g` on the benchmark named, 2026-12-12:\n")
     w("- `Pose/closed_form/grid9x6` (earlier, normal equations by Eigen's outer product): the 8 x 8")
