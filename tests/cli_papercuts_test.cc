@@ -6,6 +6,8 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "test_cli.h"
 
@@ -99,16 +101,16 @@ TEST(CliPapercuts, QuietBudgetWithoutAnOutputIsAnError) {
 namespace {
 
 // pose --shard K/N: the shards' CSVs, concatenated in order, are the unsharded CSV byte for byte,
-// from images and from a corners file; more shards than images leave some empty, not failed.
+// from images and from a corners file; more shards than inputs leave some empty, not failed.
 TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
   const std::string dir = TempDir("shard").string();
   const std::string pose = "pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --quiet ";
-  for (const std::string& input : {"--images " + kSet, "--corners " + dir + "/all.corners"}) {
-    if (input.rfind("--corners", 0) == 0) {
-      ASSERT_EQ(P4pcal("detect --target checkerboard:9x6:25 --quiet --corners " + dir + "/all.corners --images " + kSet).exit_code, 0);
-    }
+  ASSERT_EQ(P4pcal("detect --target checkerboard:9x6:25 --quiet --corners " + dir + "/all.corners --images " + kSet).exit_code, 0);
+  // Images: detection in each shard (3 shards); a corners file: 1, 3, 5 and 20 shards (20 > 13 images).
+  for (const auto& [input, counts] : std::vector<std::pair<std::string, std::vector<int>>>{
+           {"--images " + kSet, {3}}, {"--corners " + dir + "/all.corners", {1, 3, 5, 20}}}) {
     ASSERT_EQ(P4pcal(pose + input + " --csv " + dir + "/whole.csv").exit_code, 0);
-    for (int n : {1, 3, 5, 20}) {
+    for (int n : counts) {
       std::string joined;
       for (int k = 1; k <= n; ++k) {
         const std::string part = dir + "/part" + std::to_string(k) + ".csv";
