@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -91,6 +92,11 @@ TEST(NextViewSearch, LocalSearchImprovesAndIsDeterministic) {
   FeasiblePoses bad;
   bad.max_tilt_deg = 95;
   EXPECT_FALSE(SuggestViews(planner, bad, 1).ok());
+  FeasiblePoses inverted;  // a farthest distance below the default nearest (0.8 x the nearest view's)
+  inverted.max_distance_mm = 10;
+  const StatusOr<ViewSuggestions> none = SuggestViews(planner, inverted, 1);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("exceeds the farthest, 10 mm"), std::string::npos) << none.status().message();
 }
 
 // Named parameters: the objective is the largest sigma over its reference (the current sigma when

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "p4pcal/base/attitude.h"
+#include "p4pcal/base/io.h"
 #include "p4pcal/calibration/next_view.h"
 
 namespace p4pcal {
@@ -156,6 +157,11 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
   const auto [nearest, farthest] = std::minmax_element(distances.begin(), distances.end());
   if (search.min_distance_mm == 0) search.min_distance_mm = 0.8 * *nearest;
   if (search.max_distance_mm == 0) search.max_distance_mm = std::max(search.min_distance_mm, 1.25 * *farthest);
+  if (search.min_distance_mm > search.max_distance_mm) {
+    return Status::Error("distance range: the nearest, " + FormatNumber(search.min_distance_mm, 4) +
+                         " mm (--min-distance, or 0.8 x the nearest view's), exceeds the farthest, " +
+                         FormatNumber(search.max_distance_mm, 4) + " mm");
+  }
   std::mt19937 random(feasible.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double cos_max = std::cos(RadFromDeg(feasible.max_tilt_deg));
