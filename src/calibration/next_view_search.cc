@@ -126,6 +126,23 @@ double OutlineDistancePx(const std::vector<Eigen::Vector2d>& a, const std::vecto
   return best;
 }
 
+// The distance range: the options' bounds, or (0) 0.8 x the nearest and 1.25 x the farthest view's distance.
+Status ResolveDistanceRange(const NextViewPlanner& planner, Search* search) {
+  std::vector<double> distances;
+  for (const Pose& pose : planner.view_poses()) {
+    distances.push_back(pose.Apply(Eigen::Vector3d(search->centre_mm(0), search->centre_mm(1), 0.0)).norm());
+  }
+  const auto [nearest, farthest] = std::minmax_element(distances.begin(), distances.end());
+  if (search->min_distance_mm == 0) search->min_distance_mm = 0.8 * *nearest;
+  if (search->max_distance_mm == 0) search->max_distance_mm = std::max(search->min_distance_mm, 1.25 * *farthest);
+  if (search->min_distance_mm > search->max_distance_mm) {
+    return Status::Error("distance range: the nearest, " + FormatNumber(search->min_distance_mm, 4) +
+                         " mm (--min-distance, or 0.8 x the nearest view's), exceeds the farthest, " +
+                         FormatNumber(search->max_distance_mm, 4) + " mm");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status FeasiblePoses::Validate() const {
@@ -150,18 +167,7 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
   Search search{planner, feasible, feasible.min_distance_mm, feasible.max_distance_mm, Eigen::Vector2d::Zero(),
                 CameraProjection(camera)};
   for (const Eigen::Vector2d& p : target.points_mm) search.centre_mm += p / target.size();
-  std::vector<double> distances;
-  for (const Pose& pose : planner.view_poses()) {
-    distances.push_back(pose.Apply(Eigen::Vector3d(search.centre_mm(0), search.centre_mm(1), 0.0)).norm());
-  }
-  const auto [nearest, farthest] = std::minmax_element(distances.begin(), distances.end());
-  if (search.min_distance_mm == 0) search.min_distance_mm = 0.8 * *nearest;
-  if (search.max_distance_mm == 0) search.max_distance_mm = std::max(search.min_distance_mm, 1.25 * *farthest);
-  if (search.min_distance_mm > search.max_distance_mm) {
-    return Status::Error("distance range: the nearest, " + FormatNumber(search.min_distance_mm, 4) +
-                         " mm (--min-distance, or 0.8 x the nearest view's), exceeds the farthest, " +
-                         FormatNumber(search.max_distance_mm, 4) + " mm");
-  }
+  if (Status s = ResolveDistanceRange(planner, &search); !s.ok()) return s;
   std::mt19937 random(feasible.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double cos_max = std::cos(RadFromDeg(feasible.max_tilt_deg));
