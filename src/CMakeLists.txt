@@ -74,6 +74,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/verdict_views.cc)
 # Every reader and writer: YAML, camera files, corners files, CSV, SVG, Markdown.
 set(P4PCAL_FORMATS_SOURCES
+  formats/table.cc
   formats/yaml_sections.cc
   formats/svg_plot.cc
   formats/calibration_figures.cc

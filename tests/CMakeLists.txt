@@ -45,7 +45,8 @@ set(P4PCAL_TESTS
   next_view_search_test
   cli_next_view_test
   next_view_replay_test
-  cli_papercuts_test)
+  cli_papercuts_test
+  cancel_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

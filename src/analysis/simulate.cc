@@ -204,8 +204,8 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
   constexpr long long kChunk = 65536;
   std::vector<Vector6d> errors(static_cast<size_t>(std::min(kChunk, total_trials)));
   std::vector<char> ok(errors.size(), 0);
-    size_t reduce_row = 0;
-  for (long long chunk = 0; chunk < total_trials; chunk += kChunk) {
+  size_t reduce_row = 0;
+  for (long long chunk = 0; chunk < total_trials && !Cancelled(options.cancel); chunk += kChunk) {
     const int size = static_cast<int>(std::min(kChunk, total_trials - chunk));
     // Everything a trial reads by value, outputs by raw pointer: a worker reading the caller's
     // variables (and the design's points) through references shared cache lines with the
@@ -226,7 +226,8 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
         },
         [&](int done, int) {
           if (options.progress) options.progress(chunk + done, total_trials);
-        });
+        },
+        INT_MAX, options.cancel);
     for (int i = 0; i < size; ++i) {
       while (chunk + i >= row_trials[reduce_row].first + (*rows)[reduce_row].trials) ++reduce_row;
       SimulationRow& row = (*rows)[reduce_row];
@@ -275,6 +276,7 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
   if (Status s = PlanRows(design, options, sources, &rows, &row_trials, &targets, &total_trials); !s.ok()) return s;
   std::vector<RunningMoments> moments(rows.size());
   RunTrials(design, options, row_trials, targets, total_trials, &rows, &moments);
+  if (Cancelled(options.cancel)) return Status::Interrupted("simulation interrupted");
   for (size_t r = 0; r < rows.size(); ++r) {
     if (moments[r].count == 0) continue;
     rows[r].mean = moments[r].mean;

@@ -30,7 +30,7 @@ Status WriteTemporary(const std::string& path, const std::string& contents, mode
   temp.insert(temp.end(), suffix.begin(), suffix.end());
   temp.push_back('\0');
   const int fd = mkstemp(temp.data());
-  if (fd < 0) return Status::Error(path + ": cannot create file: " + std::strerror(errno));
+  if (fd < 0) return Status::FileError(path + ": cannot create file: " + std::strerror(errno));
   const std::string temp_path(temp.data());
   size_t written = 0;
   while (written < contents.size()) {
@@ -40,7 +40,7 @@ Status WriteTemporary(const std::string& path, const std::string& contents, mode
       const std::string reason = std::strerror(errno);
       ::close(fd);
       std::remove(temp_path.c_str());
-      return Status::Error(path + ": write failed: " + reason);
+      return Status::FileError(path + ": write failed: " + reason);
     }
     written += static_cast<size_t>(n);
   }
@@ -48,7 +48,7 @@ Status WriteTemporary(const std::string& path, const std::string& contents, mode
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     const std::string reason = std::strerror(errno);
     std::remove(temp_path.c_str());
-    return Status::Error(path + ": write failed: " + reason);
+    return Status::FileError(path + ": write failed: " + reason);
   }
   *temp_path_out = temp_path;
   return Status::Ok();
@@ -84,7 +84,7 @@ StatusOr<OutputTarget> ResolveOutput(const std::string& path) {
   for (int hops = 0;; ++hops) {
     struct stat st {};
     if (::lstat(out.path.c_str(), &st) != 0) {
-      if (errno != ENOENT) return Status::Error(path + ": " + std::strerror(errno));
+      if (errno != ENOENT) return Status::FileError(path + ": " + std::strerror(errno));
       const mode_t mask = umask(0);
       umask(mask);
       out.mode = 0666 & ~mask;
@@ -94,7 +94,7 @@ StatusOr<OutputTarget> ResolveOutput(const std::string& path) {
       if (hops >= 40) return Status::Error(path + ": too many levels of symbolic links");
       std::vector<char> target(4096);
       const ssize_t n = ::readlink(out.path.c_str(), target.data(), target.size() - 1);
-      if (n < 0) return Status::Error(path + ": " + std::strerror(errno));
+      if (n < 0) return Status::FileError(path + ": " + std::strerror(errno));
       std::string next(target.data(), static_cast<size_t>(n));
       const size_t slash = out.path.find_last_of('/');
       if (next[0] != '/' && slash != std::string::npos) next = out.path.substr(0, slash + 1) + next;
@@ -105,8 +105,8 @@ StatusOr<OutputTarget> ResolveOutput(const std::string& path) {
       out.device = true;
       return out;
     }
-    if (S_ISDIR(st.st_mode)) return Status::Error(path + ": is a directory, not a file");
-    if (!S_ISREG(st.st_mode)) return Status::Error(path + ": exists and is not a regular file");
+    if (S_ISDIR(st.st_mode)) return Status::FileError(path + ": is a directory, not a file");
+    if (!S_ISREG(st.st_mode)) return Status::FileError(path + ": exists and is not a regular file");
     out.mode = st.st_mode & 07777;
     return out;
   }
@@ -116,7 +116,7 @@ Status WriteDevice(const OutputTarget& target, const std::string& name, const st
   // Without blocking at the open: a pipe nobody reads is an error, not a wait.
   const int fd = ::open(target.path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    return Status::Error(name + ": cannot open: " + (errno == ENXIO ? std::string("a pipe with no reader") : std::strerror(errno)));
+    return Status::FileError(name + ": cannot open: " + (errno == ENXIO ? std::string("a pipe with no reader") : std::strerror(errno)));
   }
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   size_t written = 0;
@@ -126,7 +126,7 @@ Status WriteDevice(const OutputTarget& target, const std::string& name, const st
     if (n < 0) {
       const std::string reason = std::strerror(errno);
       ::close(fd);
-      return Status::Error(name + ": write failed: " + reason);
+      return Status::FileError(name + ": write failed: " + reason);
     }
     written += static_cast<size_t>(n);
   }
@@ -224,7 +224,7 @@ Status WriteFilesAtomically(const std::vector<std::pair<std::string, std::string
     if (std::rename(temps[i].c_str(), targets[i].path.c_str()) != 0) {
       const std::string reason = std::strerror(errno);
       remove_all(i);
-      return Status::Error(files[i].first + ": cannot replace file: " + reason);
+      return Status::FileError(files[i].first + ": cannot replace file: " + reason);
     }
     temps[i].clear();
   }
@@ -238,22 +238,25 @@ Status CheckOutputPath(const std::string& path_given) {
   if (target->device) return Status::Ok();
   const std::string& path = target->path;
   struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Status::Error(path_given + ": is a directory, not a file");
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return Status::FileError(path_given + ": is a directory, not a file");
   const size_t slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return Status::Error(path_given + ": directory " + dir + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) return Status::Error(path_given + ": directory " + dir + " is not writable");
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) return Status::FileNotFound(path_given + ": directory " + dir + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0) return Status::FileError(path_given + ": directory " + dir + " is not writable");
   return Status::Ok();
 }
 
 StatusOr<std::string> ReadFile(const std::string& path, long long max_bytes) {
   // Opened without blocking (a FIFO would wait for a writer), then checked to be a regular file.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return Status::Error(path + ": cannot open: " + std::strerror(errno));
+  if (fd < 0) {
+    const std::string message = path + ": cannot open: " + std::strerror(errno);
+    return errno == ENOENT || errno == ENOTDIR ? Status::FileNotFound(message) : Status::FileError(message);
+  }
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    return Status::Error(path + ": not a regular file");
+    return Status::FileError(path + ": not a regular file");
   }
   if (st.st_size > max_bytes) {
     ::close(fd);
@@ -277,7 +280,7 @@ StatusOr<std::string> ReadFile(const std::string& path, long long max_bytes) {
     if (n < 0) {
       const std::string reason = std::strerror(errno);
       ::close(fd);
-      return Status::Error(path + ": read failed: " + reason);
+      return Status::FileError(path + ": read failed: " + reason);
     }
     if (n == 0) break;
     done += static_cast<size_t>(n);

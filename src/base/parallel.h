@@ -1,4 +1,4 @@
-// Private: the one thread loop of the library. Items are taken in order, in blocks, by the
+// Private: the one thread loop of the library. With `cancel` set, no thread takes another block. Items are taken in order, in blocks, by the
 // calling thread and `threads - 1` workers; only the calling thread reports progress, after each
 // block it finishes, with the count finished so far (and once more at the end when it missed it).
 // Each thread calls its own copy of `body`: state a body holds by value (a mutable lambda's
@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include "p4pcal/base/cancel.h"
+
 namespace p4pcal::internal {
 
 // Guided self-scheduling (Polychronopoulos & Kuck 1987): each grab takes a quarter of a thread's
@@ -22,7 +24,7 @@ namespace p4pcal::internal {
 // take very different times (images) pass max_block = 1.
 inline void ParallelFor(int n, int threads, const std::function<void(int)>& body,
                         const std::function<void(int done, int total)>& progress = nullptr,
-                        int max_block = INT_MAX) {
+                        int max_block = INT_MAX, const CancelFlag* cancel = nullptr) {
   threads = std::max(threads, 1);
   max_block = std::max(max_block, 1);
   std::atomic<int> next{0}, done{0};
@@ -36,10 +38,10 @@ inline void ParallelFor(int n, int threads, const std::function<void(int)>& body
       int first = next.load(std::memory_order_relaxed);
       int last = first;
       do {
-        if (first >= n) break;
+        if (first >= n || Cancelled(cancel)) break;
         last = first + std::min(max_block, std::max(1, (n - first) / (4 * threads)));
       } while (!next.compare_exchange_weak(first, last, std::memory_order_relaxed));
-      if (first >= n) break;
+      if (first >= n || Cancelled(cancel)) break;
       for (int i = first; i < last; ++i) local_body(i);
       const int finished = done.fetch_add(last - first) + (last - first);
       if (report && progress) progress(reported = finished, n);
@@ -49,7 +51,7 @@ inline void ParallelFor(int n, int threads, const std::function<void(int)>& body
   for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work, false);
   work(true);
   for (auto& t : pool) t.join();
-  if (progress && n > 0 && reported != n) progress(n, n);
+  if (progress && n > 0 && reported != n && !Cancelled(cancel)) progress(n, n);
 }
 
 }  // namespace p4pcal::internal

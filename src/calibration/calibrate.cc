@@ -70,7 +70,9 @@ std::vector<int> ModelParameters(CameraModel model) {
 }
 
 Status CalibrateOptions::Validate() const {
-  if (!(outlier_sigma >= 0) || !std::isfinite(outlier_sigma)) return Status::Error("outlier sigma must be >= 0 (0: off)");
+  if (!(outlier_sigma >= 0) || !std::isfinite(outlier_sigma)) {
+    return Status::Error("outlier sigma must be a finite number >= 0 (0: off), got " + FormatNumber(outlier_sigma));
+  }
   if (outlier_sigma > 0 && outlier_sigma < 1) return Status::Error("outlier sigma must be at least 1 (or 0: off)");
   if (max_outlier_passes < 1 || max_outlier_passes > 100) return Status::Error("outlier passes must be in 1..100");
   if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
@@ -80,7 +82,10 @@ Status CalibrateOptions::Validate() const {
       uncertainty_grid_rows > 1000) {
     return Status::Error("uncertainty grid must have 1..1000 cells per axis");
   }
-  if (!(uncertainty_range_mm >= 0)) return Status::Error("uncertainty range must be >= 0 mm (0: median view range)");
+  if (!(uncertainty_range_mm >= 0) || !std::isfinite(uncertainty_range_mm)) {
+    return Status::Error("uncertainty range must be a finite number >= 0 mm (0: median view range), got " +
+                         FormatNumber(uncertainty_range_mm));
+  }
   if (initial) {
     if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
   }
@@ -144,8 +149,9 @@ Status TooFewViews(const std::vector<CalibratedView>& listed, int usable, size_t
 // passes.
 Status SolveFromStart(const CalibrateOptions& options, Problem* problem, Calibration* result) {
   auto solve = [&](const std::vector<bool>& free) -> Status {
-    const SolveSummary s = Solve(problem, free, options.max_iterations, options.threads);
+    const SolveSummary s = Solve(problem, free, options.max_iterations, options.threads, options.cancel);
     result->iterations += s.iterations;
+    if (Cancelled(options.cancel)) return Status::Interrupted("calibration interrupted");
     if (!s.usable) return Status::Error("the solver failed: " + s.message);
     return Status::Ok();
   };

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/target.h"
@@ -102,7 +103,8 @@ inline double Median(std::vector<double> values) {
 }
 
 // solve.cc: Levenberg-Marquardt over the free parameters (Ceres, dense Schur).
-SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads);
+SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
+                   const CancelFlag* cancel = nullptr);
 
 // The Jacobian of view v at the current state; false when a point is behind the camera.
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j);

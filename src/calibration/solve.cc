@@ -81,9 +81,22 @@ class ViewCost : public ceres::CostFunction {
   double aspect_;
 };
 
+// Ends the solve at the iteration after the caller's cancel flag is set (base/cancel.h).
+class StopWhenCancelled : public ceres::IterationCallback {
+ public:
+  explicit StopWhenCancelled(const CancelFlag* cancel) : cancel_(cancel) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return Cancelled(cancel_) ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const CancelFlag* cancel_;
+};
+
 }  // namespace
 
-SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads) {
+SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
+                   const CancelFlag* cancel) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem ceres_problem(problem_options);
@@ -118,6 +131,8 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
   // At most the machine's cores: Ceres bounds it so itself, but warns on stderr through glog.
   options.num_threads = std::max(1, std::min<int>(threads, static_cast<int>(std::thread::hardware_concurrency())));
   options.logging_type = ceres::SILENT;
+  StopWhenCancelled stop(cancel);
+  options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
   ceres::Solve(options, &ceres_problem, &summary);
   return {static_cast<int>(summary.iterations.size()), summary.IsSolutionUsable(), summary.message};

@@ -23,7 +23,8 @@ double ToOutput(int quantity, double value) {
 
 // A nominal angle in degrees to 12 significant digits (hides the last-bit rounding of the
 // degree -> radian -> rotation -> radian -> degree round trip).
-std::string AngleDeg(double rad) { return FormatNumber(DegFromRad(rad), 12); }
+Number AngleDeg(double rad) { return Number{DegFromRad(rad), 12}; }
+double Rounded(const Number& n) { return std::stod(FormatNumber(n.value, n.digits)); }
 
 std::string Fixed(double value, int decimals) {
   char buffer[64];
@@ -35,23 +36,24 @@ std::string Fixed(double value, int decimals) {
 
 }  // namespace
 
-std::string BudgetCsv(const std::vector<Budget>& budgets) {
-  std::ostringstream out;
-  out << kBudgetCsvHeader << "\n";
+Table BudgetCells(const std::vector<Budget>& budgets) {
+  Table table{ColumnsOfHeader(kBudgetCsvHeader), {}};
   for (const Budget& budget : budgets) {
     const Attitude& a = budget.nominal_attitude;
     for (int q = 0; q < 6; ++q) {
       for (const BudgetTerm& term : budget.terms) {
-        out << EstimatorName(budget.estimator) << ',' << budget.n_points << ','
-            << AngleDeg(a.azimuth_rad) << ',' << AngleDeg(a.pitch_rad) << ',' << AngleDeg(a.roll_rad)
-            << ',' << kQuantityNames[q] << ',' << BudgetSourceName(term.source) << ','
-            << FormatNumber(ToOutput(q, term.first_order(q))) << ','
-            << FormatNumber(ToOutput(q, term.worst_case(q))) << ',' << Unit(q) << "\n";
+        table.rows.push_back({std::string(EstimatorName(budget.estimator)), static_cast<long long>(budget.n_points),
+                              AngleDeg(a.azimuth_rad), AngleDeg(a.pitch_rad), AngleDeg(a.roll_rad),
+                              std::string(kQuantityNames[q]), std::string(BudgetSourceName(term.source)),
+                              Number{ToOutput(q, term.first_order(q))}, Number{ToOutput(q, term.worst_case(q))},
+                              std::string(Unit(q))});
       }
     }
   }
-  return out.str();
+  return table;
 }
+
+std::string BudgetCsv(const std::vector<Budget>& budgets) { return CsvText(BudgetCells(budgets)); }
 
 std::string BudgetYaml(const std::vector<Budget>& budgets) {
   YAML::Emitter out;
@@ -69,7 +71,7 @@ std::string BudgetYaml(const std::vector<Budget>& budgets) {
       out << YAML::Key << "point_ids" << YAML::Value << FormatPointIds(budget.point_ids);
     }
     out << YAML::Key << "attitude_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << std::stod(AngleDeg(a.azimuth_rad)) << std::stod(AngleDeg(a.pitch_rad)) << std::stod(AngleDeg(a.roll_rad))
+        << Rounded(AngleDeg(a.azimuth_rad)) << Rounded(AngleDeg(a.pitch_rad)) << Rounded(AngleDeg(a.roll_rad))
         << YAML::EndSeq;
     out << YAML::Key << "translation_mm" << YAML::Value << YAML::Flow << YAML::BeginSeq << t(0) << t(1) << t(2)
         << YAML::EndSeq;

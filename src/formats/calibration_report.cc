@@ -153,23 +153,27 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   return files;
 }
 
-std::string CalibrationViewsCsv(const Calibration& c) {
-  std::ostringstream out;
-  out << kCalibrationCsvHeader << "\n";
+Table CalibrationViewCells(const Calibration& c) {
+  Table table{ColumnsOfHeader(kCalibrationCsvHeader), {}};
   for (const CalibratedView& v : c.views) {
-    out << CsvField(v.name) << ',' << v.status << ',' << v.n_points << ',' << v.outliers.size() << ',';
+    std::vector<Cell> row(table.columns.size());
+    row[0] = v.name;
+    row[1] = v.status;
+    row[2] = static_cast<long long>(v.n_points);
+    row[3] = static_cast<long long>(v.outliers.size());
     if (v.used) {
       const Attitude a = v.camera_from_target.attitude();
       const Eigen::Vector3d& t = v.camera_from_target.translation_mm;
-      out << FormatNumber(v.rms_px) << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ','
-          << FormatNumber(DegFromRad(a.pitch_rad)) << ',' << FormatNumber(DegFromRad(a.roll_rad)) << ','
-          << FormatNumber(t(0)) << ',' << FormatNumber(t(1)) << ',' << FormatNumber(t(2));
-    } else {
-      out << ",,,,,,";
+      const double values[7] = {v.rms_px, DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad),
+                                t(0), t(1), t(2)};
+      for (int i = 0; i < 7; ++i) row[4 + i] = Number{values[i]};
     }
-    out << ',' << CsvField(v.message) << "\n";
+    row[11] = v.message;
+    table.rows.push_back(std::move(row));
   }
-  return out.str();
+  return table;
 }
+
+std::string CalibrationViewsCsv(const Calibration& c) { return CsvText(CalibrationViewCells(c)); }
 
 }  // namespace p4pcal

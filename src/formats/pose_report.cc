@@ -17,33 +17,37 @@ std::string UnmetRequirement(const ImagePose& pose, const PoseRequirement& requi
   return requirement.Unmet(pose.covariance.Sigmas());
 }
 
-std::string ImagePosesCsv(const std::vector<ImagePose>& poses, const PoseRequirement* requirement) {
-  std::ostringstream out;
-  out << kPoseCsvHeader << "\n";
+Table ImagePosesTable(const std::vector<ImagePose>& poses, const PoseRequirement* requirement) {
+  Table table{ColumnsOfHeader(kPoseCsvHeader), {}};
   for (const ImagePose& p : poses) {
-    out << CsvField(p.image) << ',' << p.StatusName() << ',' << (p.ok() ? std::to_string(p.points_px.size()) : "0");
+    std::vector<Cell> row(table.columns.size());
+    row[0] = p.image;
+    row[1] = std::string(p.StatusName());
+    row[2] = static_cast<long long>(p.ok() ? p.points_px.size() : 0);
     if (p.ok()) {
       const Attitude& a = p.estimate.attitude;
       const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
-      out << ',' << FormatNumber(DegFromRad(a.azimuth_rad)) << ',' << FormatNumber(DegFromRad(a.pitch_rad))
-          << ',' << FormatNumber(DegFromRad(a.roll_rad)) << ',' << FormatNumber(t(0)) << ','
-          << FormatNumber(t(1)) << ',' << FormatNumber(t(2));
+      const double values[6] = {DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad),
+                                t(0), t(1), t(2)};
+      for (int q = 0; q < 6; ++q) row[3 + q] = Number{values[q]};
       if (p.has_covariance) {
         const Vector6d s = p.covariance.Sigmas();
-        for (int q = 0; q < 6; ++q) out << ',' << FormatNumber(q < 3 ? DegFromRad(s(q)) : s(q));
-      } else {
-        out << ",,,,,,";
+        for (int q = 0; q < 6; ++q) row[9 + q] = Number{q < 3 ? DegFromRad(s(q)) : s(q)};
       }
       const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.camera_from_target.rotation));
-      out << ',' << FormatNumber(p.rms_px) << ',' << FormatNumber(rvec(0)) << ',' << FormatNumber(rvec(1))
-          << ',' << FormatNumber(rvec(2)) << ',' << (p.refined.ambiguous ? "true" : "false");
-    } else {
-      out << ",,,,,,,,,,,,,,,,,";
+      row[15] = Number{p.rms_px};
+      for (int i = 0; i < 3; ++i) row[16 + i] = Number{rvec(i)};
+      row[19] = p.refined.ambiguous;
     }
-    out << ',' << (requirement == nullptr ? "" : UnmetRequirement(p, *requirement).empty() ? "yes" : "no");
-    out << ',' << CsvField(p.message) << "\n";
+    if (requirement != nullptr) row[20] = std::string(UnmetRequirement(p, *requirement).empty() ? "yes" : "no");
+    row[21] = p.message;
+    table.rows.push_back(std::move(row));
   }
-  return out.str();
+  return table;
+}
+
+std::string ImagePosesCsv(const std::vector<ImagePose>& poses, const PoseRequirement* requirement) {
+  return CsvText(ImagePosesTable(poses, requirement));
 }
 
 namespace {

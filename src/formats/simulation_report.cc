@@ -9,27 +9,29 @@
 
 namespace p4pcal {
 
-std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model) {
+Table SimulationCells(const std::vector<SimulationRow>& rows, NoiseModel model) {
   static const char* kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
-  std::ostringstream out;
-  out << kSimulationCsvHeader << "\n";
+  Table table{ColumnsOfHeader(kSimulationCsvHeader), {}};
   for (const SimulationRow& r : rows) {
     const Vector6d rms = r.McRms();
     for (int q = 0; q < 6; ++q) {
       const double f = q < 3 ? DegFromRad(1.0) : 1.0;
-      out << EstimatorName(r.estimator) << ',' << r.n_points << ','
-          << FormatNumber(DegFromRad(r.attitude.azimuth_rad), 12) << ','
-          << FormatNumber(DegFromRad(r.attitude.pitch_rad), 12) << ','
-          << FormatNumber(DegFromRad(r.attitude.roll_rad), 12) << ',' << kNames[q] << ','
-          << BudgetSourceName(r.source) << ',' << NoiseModelName(model) << ',' << r.trials << ','
-          << FormatNumber(f * r.predicted(q)) << ',' << FormatNumber(f * r.mean(q)) << ','
-          << FormatNumber(f * r.std_dev(q)) << ',' << FormatNumber(f * r.max_abs(q)) << ','
-          << (q < 3 ? "deg" : "mm") << ',' << FormatNumber(f * rms(q)) << ','
-          << (std::isfinite(r.mc_rms_over_predicted(q)) ? FormatNumber(r.mc_rms_over_predicted(q)) : std::string()) << ','
-          << FormatNumber(f * r.predicted_bias(q)) << "\n";
+      const double ratio = r.mc_rms_over_predicted(q);
+      table.rows.push_back({std::string(EstimatorName(r.estimator)), static_cast<long long>(r.n_points),
+                            Number{DegFromRad(r.attitude.azimuth_rad), 12}, Number{DegFromRad(r.attitude.pitch_rad), 12},
+                            Number{DegFromRad(r.attitude.roll_rad), 12}, std::string(kNames[q]),
+                            std::string(BudgetSourceName(r.source)), std::string(NoiseModelName(model)),
+                            static_cast<long long>(r.trials), Number{f * r.predicted(q)}, Number{f * r.mean(q)},
+                            Number{f * r.std_dev(q)}, Number{f * r.max_abs(q)}, std::string(q < 3 ? "deg" : "mm"),
+                            Number{f * rms(q)}, std::isfinite(ratio) ? Cell(Number{ratio}) : Cell(),
+                            Number{f * r.predicted_bias(q)}});
     }
   }
-  return out.str();
+  return table;
+}
+
+std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model) {
+  return CsvText(SimulationCells(rows, model));
 }
 
 }  // namespace p4pcal

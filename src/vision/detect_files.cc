@@ -369,7 +369,7 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
 std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths, const PlanarTarget& target,
                                            const DetectOptions& options, int threads,
                                            const std::function<void(int done, int total)>& progress,
-                                           std::vector<std::pair<int, int>>* sizes) {
+                                           std::vector<std::pair<int, int>>* sizes, const CancelFlag* cancel) {
   std::vector<Detection> detections(paths.size());
   std::vector<std::pair<int, int>> found(paths.size(), {0, 0});
   // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers; images
@@ -379,7 +379,7 @@ std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths
       [&, buffers = internal::DecodeBuffers{}](int i) mutable {
         detections[i] = internal::DetectTargetInFile(paths[i], target, options, 0, 0, &buffers, &found[i]);
       },
-      progress, /*max_block=*/1);
+      progress, /*max_block=*/1, cancel);
   if (sizes != nullptr) *sizes = std::move(found);
   return detections;
 }

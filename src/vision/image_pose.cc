@@ -75,11 +75,11 @@ StatusOr<std::vector<std::string>> ExpandImagePaths(const std::vector<std::strin
       std::vector<std::string> found;
       for (size_t i = 0; rc == 0 && i < matches.gl_pathc; ++i) found.push_back(matches.gl_pathv[i]);
       globfree(&matches);
-      if (found.empty()) return Status::Error(path + ": pattern matches no file");
+      if (found.empty()) return Status::FileNotFound(path + ": pattern matches no file");
       std::sort(found.begin(), found.end());
       images.insert(images.end(), found.begin(), found.end());
     } else {
-      return Status::Error(path + ": " + (ec ? ec.message() : std::string("no such file or directory")));
+      return Status::FileNotFound(path + ": " + (ec ? ec.message() : std::string("no such file or directory")));
     }
   }
   return images;
@@ -273,7 +273,7 @@ std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_
       [&, buffers = internal::DecodeBuffers{}](int i) mutable {
         poses[i] = PoseFromFile(image_paths[i], camera, target, options, &buffers);
       },
-      options.progress, /*max_block=*/1);
+      options.progress, /*max_block=*/1, options.cancel);
   return poses;
 }
 

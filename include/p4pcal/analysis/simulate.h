@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/estimators/estimator_names.h"
@@ -39,6 +40,8 @@ struct SimulateOptions {
   std::vector<BudgetSource> sources;
   // Called from the calling thread after each block of trials with the trials done and in all.
   std::function<void(long long done, long long total)> progress;
+  // Set: the run stops within a block of trials and returns Interrupted (base/cancel.h).
+  const CancelFlag* cancel = nullptr;
 
   Status Validate() const;
 };

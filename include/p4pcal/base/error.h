@@ -19,25 +19,40 @@ namespace p4pcal {
   std::abort();
 }
 
+// What kind of failure a Status is, for callers that map it onto their own errors (Python's
+// ValueError, FileNotFoundError, OSError, KeyboardInterrupt); the message says the rest.
+enum class StatusKind {
+  kOk,
+  kInvalidInput,  // a value, key, point or option the call cannot use
+  kFileNotFound,  // a path that names nothing
+  kFileError,     // a file that exists but cannot be read or written
+  kInterrupted,   // the caller asked the call to stop (options' `cancel`)
+};
+
 class Status {
  public:
   Status() = default;
   static Status Ok() { return Status(); }
-  static Status Error(std::string message) {
+  static Status Error(std::string message) { return Failure(StatusKind::kInvalidInput, std::move(message)); }
+  static Status FileNotFound(std::string message) { return Failure(StatusKind::kFileNotFound, std::move(message)); }
+  static Status FileError(std::string message) { return Failure(StatusKind::kFileError, std::move(message)); }
+  static Status Interrupted(std::string message) { return Failure(StatusKind::kInterrupted, std::move(message)); }
+  static Status Failure(StatusKind kind, std::string message) {
     Status status;
-    status.ok_ = false;
+    status.kind_ = kind == StatusKind::kOk ? StatusKind::kInvalidInput : kind;
     status.message_ = std::move(message);
     return status;
   }
-  bool ok() const { return ok_; }
+  bool ok() const { return kind_ == StatusKind::kOk; }
+  StatusKind kind() const { return kind_; }
   const std::string& message() const { return message_; }
-  // Returns a copy whose message is prefixed by `context: ` (e.g. a file name).
+  // Returns a copy whose message is prefixed by `context: ` (e.g. a file name), of the same kind.
   Status WithContext(const std::string& context) const {
-    return ok_ ? *this : Error(context + ": " + message_);
+    return ok() ? *this : Failure(kind_, context + ": " + message_);
   }
 
  private:
-  bool ok_ = true;
+  StatusKind kind_ = StatusKind::kOk;
   std::string message_;
 };
 

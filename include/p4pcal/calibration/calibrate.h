@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
@@ -83,6 +84,8 @@ struct CalibrateOptions {
   double pixel_sigma_px = 0.0;       // > 0: fixed; 0: estimated from the residuals
   int max_iterations = 200;
   int threads = 1;
+  // Set: the solve stops at its next iteration and Calibrate returns Interrupted (base/cancel.h).
+  const CancelFlag* cancel = nullptr;
   // A view whose points equal an earlier view's (within 1e-3 px: the same image read twice, or a
   // copy) is left out by default: its noise is the same noise, and counting it again would
   // shrink every standard deviation by sqrt(copies). true: every copy is used.

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/formats/table.h"
 
 namespace p4pcal {
 
@@ -41,5 +42,6 @@ inline constexpr const char* kCalibrationCsvHeader =
     "image,status,n_points,n_outliers,rms_px,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,message";
 // One row per view (angles deg, lengths mm, px), in input order.
 std::string CalibrationViewsCsv(const Calibration& calibration);
+Table CalibrationViewCells(const Calibration& calibration);  // the same as cells (table.h)
 
 }  // namespace p4pcal

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
@@ -22,11 +23,13 @@ struct CalibrationInput {
 // calling thread after each image). A failed detection is a view with its status and message
 // and no points. The image size is the most common among the images where the target was found;
 // an image with the target in another size is an error naming it (one calibration is one camera),
-// one without it keeps its own status. An error too when no image could be read.
+// one without it keeps its own status. An error too when no image could be read; Interrupted when
+// `cancel` was set (base/cancel.h).
 StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
                                                       const PlanarTarget& target, const DetectOptions& detect,
                                                       int threads,
-                                                      const std::function<void(int done, int total)>& progress = nullptr);
+                                                      const std::function<void(int done, int total)>& progress = nullptr,
+                                                      const CancelFlag* cancel = nullptr);
 
 // The views of a corners file (corners_file.h); an image without a detection is a view with
 // status "not_found". Errors name the file and the line.

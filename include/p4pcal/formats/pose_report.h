@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "p4pcal/estimators/pose_requirement.h"
+#include "p4pcal/formats/table.h"
 #include "p4pcal/vision/image_pose.h"
 
 namespace p4pcal {
@@ -14,6 +15,8 @@ inline constexpr const char* kPoseCsvHeader =
     "image,status,n_points,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,sigma_azimuth_deg,"
     "sigma_pitch_deg,sigma_roll_deg,sigma_tx_mm,sigma_ty_mm,sigma_tz_mm,rms_px,rvec_x,rvec_y,"
     "rvec_z,ambiguous,meets,message";
+// The CSV as cells (table.h).
+Table ImagePosesTable(const std::vector<ImagePose>& poses, const PoseRequirement* requirement = nullptr);
 // `meets`: with a requirement, yes or no (no for an image without a pose or covariance); else empty.
 std::string ImagePosesCsv(const std::vector<ImagePose>& poses, const PoseRequirement* requirement = nullptr);
 // Whether `pose` meets `requirement`: empty when it does, else why not.

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "p4pcal/analysis/simulate.h"
+#include "p4pcal/formats/table.h"
 
 namespace p4pcal {
 
@@ -15,5 +16,6 @@ inline constexpr const char* kSimulationCsvHeader =
     "estimator,n_points,azimuth_deg,pitch_deg,roll_deg,quantity,source,noise_model,trials,"
     "predicted,mc_mean,mc_std,mc_max_abs,unit,mc_rms,mc_rms_over_predicted,predicted_bias";
 std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model);
+Table SimulationCells(const std::vector<SimulationRow>& rows, NoiseModel model);  // the same as cells (table.h)
 
 }  // namespace p4pcal

@@ -35,6 +35,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
@@ -152,11 +153,13 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
 
 // The same for many files on `threads` threads, one result per path in input order;
 // `progress`, when set, is called from the calling thread after each image it finishes.
-// `sizes`, when not null, receives each image's (width, height) (0, 0 when unreadable).
+// `sizes`, when not null, receives each image's (width, height) (0, 0 when unreadable). With
+// `cancel` set (base/cancel.h) no further image is begun; the rest stay kNotFound.
 std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths, const PlanarTarget& target,
                                            const DetectOptions& options, int threads,
                                            const std::function<void(int done, int total)>& progress = nullptr,
-                                           std::vector<std::pair<int, int>>* sizes = nullptr);
+                                           std::vector<std::pair<int, int>>* sizes = nullptr,
+                                           const CancelFlag* cancel = nullptr);
 
 // The perspective bias of measured circle centres at `camera_from_target`: for each circle, the
 // true image of its centre minus what the measurement method returns for the image of the

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/target.h"
@@ -36,6 +37,8 @@ struct ImagePoseOptions {
   RefineOptions refine;
   int threads = 1;
   std::function<void(int done, int total)> progress;  // called from the calling thread
+  // Set: no further image is begun (base/cancel.h); the images not reached have no name.
+  const CancelFlag* cancel = nullptr;
 
   Status Validate() const;
 };

@@ -1,0 +1,94 @@
+// Cancellation (base/cancel.h), the kinds of a failed Status (base/error.h) and the typed cells
+// of the reports (formats/table.h): what the Python module maps onto KeyboardInterrupt,
+// ValueError / FileNotFoundError / OSError, and numbers instead of CSV text.
+#include <atomic>
+#include <filesystem>
+
+#include "p4pcal/analysis/simulate.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/formats/table.h"
+#include "p4pcal/vision/image_pose.h"
+
+#include <gtest/gtest.h>
+
+#include "calibration_scenes.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+TEST(Cancel, SimulateStopsWithinABlockAndSaysInterrupted) {
+  SystemDesign design = testing::Seed();
+  SimulateOptions options;
+  options.trials = 10000000;  // 10^7 per row: minutes if it did not stop
+  CancelFlag cancel{false};
+  options.cancel = &cancel;
+  long long last = 0;
+  options.progress = [&](long long done, long long) {
+    last = done;
+    cancel = true;  // after the first block
+  };
+  const StatusOr<std::vector<SimulationRow>> rows = Simulate(design, options);
+  ASSERT_FALSE(rows.ok());
+  EXPECT_EQ(rows.status().kind(), StatusKind::kInterrupted);
+  // One block of trials per thread at most after the flag (parallel.h: no thread takes another).
+  EXPECT_LT(last, 1000000);
+}
+
+TEST(Cancel, ABatchOfImagesBeginsNoImageOnceSet) {
+  const std::vector<std::string> files = testing::RealFiles();
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
+  ImagePoseOptions options;
+  CancelFlag cancel{true};
+  options.cancel = &cancel;
+  const std::vector<ImagePose> poses = EstimateImagePoses(files, testing::SyntheticCamera(), board, options);
+  ASSERT_EQ(poses.size(), files.size());
+  for (const ImagePose& p : poses) EXPECT_TRUE(p.image.empty());  // none reached
+  const StatusOr<CalibrationInput> views = CalibrationViewsFromImages(files, board, {}, 2, nullptr, &cancel);
+  ASSERT_FALSE(views.ok());
+  EXPECT_EQ(views.status().kind(), StatusKind::kInterrupted);
+}
+
+TEST(Cancel, CalibrateStopsAtTheSolveAndAnUnsetFlagChangesNothing) {
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
+  const std::vector<CalibrationView> views = testing::RealViews(board);
+  CalibrateOptions options;
+  const Calibration plain = Calibrate(board, 640, 480, views, options).value();
+  CancelFlag cancel{false};
+  options.cancel = &cancel;
+  const Calibration watched = Calibrate(board, 640, 480, views, options).value();
+  EXPECT_EQ(watched.camera.Parameters(), plain.camera.Parameters());  // bit for bit
+  cancel = true;
+  const StatusOr<Calibration> stopped = Calibrate(board, 640, 480, views, options);
+  ASSERT_FALSE(stopped.ok());
+  EXPECT_EQ(stopped.status().kind(), StatusKind::kInterrupted);
+}
+
+TEST(StatusKinds, FilesSayWhetherTheyAreMissingOrUnreadable) {
+  const std::string dir = ::testing::TempDir() + "/status_kinds";
+  std::filesystem::create_directories(dir);
+  const StatusOr<std::string> missing = ReadFile(dir + "/nothing.yaml");
+  EXPECT_EQ(missing.status().kind(), StatusKind::kFileNotFound);
+  EXPECT_EQ(ReadFile(dir + "/nothing/below.yaml").status().kind(), StatusKind::kFileNotFound);
+  EXPECT_EQ(ReadFile(dir).status().kind(), StatusKind::kFileError);  // a directory
+  EXPECT_EQ(ExpandImagePaths({dir + "/nothing.jpg"}).status().kind(), StatusKind::kFileNotFound);
+  EXPECT_EQ(ExpandImagePaths({dir + "/*.png"}).status().kind(), StatusKind::kFileNotFound);
+  // Context keeps the kind; a value error is kInvalidInput.
+  const Status wrapped = missing.status().WithContext("--camera");
+  EXPECT_EQ(wrapped.kind(), StatusKind::kFileNotFound);
+  EXPECT_EQ(wrapped.message().rfind("--camera: " + dir + "/nothing.yaml: cannot open", 0), 0u) << wrapped.message();
+  EXPECT_EQ(Status::Error("x").kind(), StatusKind::kInvalidInput);
+  EXPECT_TRUE(Status::Ok().ok());
+  EXPECT_EQ(Status::Ok().kind(), StatusKind::kOk);
+}
+
+TEST(Table, CellsAreWrittenAsTheCsvHasThem) {
+  const Table table{ColumnsOfHeader("a,b,c,d,e"),
+                    {{std::string("x,y"), Number{0.1}, 42LL, true, Cell()}, {std::string("plain"), Number{4.999999999999999, 12}, -1LL, false, Number{1e300}}}};
+  EXPECT_EQ(table.columns.size(), 5u);
+  EXPECT_EQ(CsvText(table), "a,b,c,d,e\n\"x,y\",0.1,42,true,\nplain,5,-1,false,1e+300\n");
+}
+
+}  // namespace
+}  // namespace p4pcal
