@@ -15,20 +15,33 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 
+# The package p4pcal/: __init__.py (configured with the interpreter the module is built for), the
+# type stubs and py.typed beside the compiled p4pcal._p4pcal, in the build tree as installed.
 # NO_EXTRAS: no link-time optimisation (it tripled the build time for no measurable gain: the
 # work is in libp4pcal).
-pybind11_add_module(p4pcal_python NO_EXTRAS p4pcal_module.cc)
+pybind11_add_module(p4pcal_python NO_EXTRAS
+  src/module.cc src/errors.cc src/interrupt.cc src/arguments.cc src/tables.cc
+  src/camera.cc src/target.cc src/pose.cc src/detection.cc src/calibration.cc src/next_view.cc src/design.cc)
 set(P4PCAL_PYTHON_INTERPRETER ${Python_EXECUTABLE} CACHE INTERNAL "the interpreter the module is built for")
+set(P4PCAL_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/p4pcal)
 set_target_properties(p4pcal_python PROPERTIES
-  OUTPUT_NAME p4pcal
-  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+  OUTPUT_NAME _p4pcal
+  LIBRARY_OUTPUT_DIRECTORY ${P4PCAL_PACKAGE_DIR})
 target_link_libraries(p4pcal_python PRIVATE p4pcal ${OpenCV_LIBS})
 target_compile_options(p4pcal_python PRIVATE ${P4PCAL_WARNINGS})
+# FindPython names CPython "Python"; sys.implementation (the ImportError's other half) says CPython.
+string(REPLACE "Python" "CPython" P4PCAL_PYTHON_ID "${Python_INTERPRETER_ID}")
+set(P4PCAL_PYTHON_BUILT_FOR "${P4PCAL_PYTHON_ID} ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}")
+configure_file(p4pcal/__init__.py.in ${P4PCAL_PACKAGE_DIR}/__init__.py @ONLY)
+configure_file(p4pcal/_p4pcal.pyi ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi COPYONLY)
+configure_file(p4pcal/py.typed ${P4PCAL_PACKAGE_DIR}/py.typed COPYONLY)
 # Debian's directory for modules of every Python 3 (relative to the prefix: /usr/lib/python3/
 # dist-packages in the package).
 set(P4PCAL_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
-    "where the Python module is installed, relative to the prefix")
-install(TARGETS p4pcal_python LIBRARY DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR})
+    "where the Python package is installed, relative to the prefix")
+install(TARGETS p4pcal_python LIBRARY DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR}/p4pcal)
+install(FILES ${P4PCAL_PACKAGE_DIR}/__init__.py ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi ${P4PCAL_PACKAGE_DIR}/py.typed
+        DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR}/p4pcal)
 
 if(P4PCAL_BUILD_TESTS)
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy"

@@ -6,9 +6,9 @@
 2. A public header (include/p4pcal/) includes public headers only, never one of src/.
 3. The CLI (tools/), the benchmarks and the Python module include public headers only (tests may
    test a private header, by its path in src/).
-4. No library or CLI file over MAX_FILE_LINES lines, no function body over MAX_FUNCTION_LINES
-   (from the line of its opening brace to that of its closing one). The Python binding (python/)
-   and the tests are not held to these.
+4. No library, CLI or Python-binding file over MAX_FILE_LINES lines, no function body over
+   MAX_FUNCTION_LINES (from the line of its opening brace to that of its closing one). The tests
+   are not held to these.
 
 Usage: structure_test.py SOURCE_DIR. Exit 0 when every rule holds, else 1 with one line per
 violation naming the file, the line and the rule.
@@ -142,7 +142,7 @@ def check(root):
                 layer, is_public = layer_of_include(m.group(1))
                 if layer is not None and not is_public:
                     errors.append(f"{path}:{number}: includes the library's private \"{m.group(1)}\"")
-    for path in library + list(source_files(root, ["tools"])):
+    for path in library + list(source_files(root, ["tools", "python"])):
         text = open(os.path.join(root, path), encoding="utf-8").read()
         lines = text.count("\n")
         if lines > MAX_FILE_LINES:

@@ -34,7 +34,7 @@ def same_cell(value, text):
     """Whether a binding's row value is the CSV cell `text` (numbers to the last bit: both come from
     the same double printed in its shortest round-trip form)."""
     if text == "":
-        return value is None
+        return value is None or value == ""
     if isinstance(value, bool):
         return text == ("true" if value else "false")
     if isinstance(value, (int, float)):
@@ -43,11 +43,26 @@ def same_cell(value, text):
 
 
 def assert_rows_equal(rows, header, cli_rows):
+    """Bound rows (to_dict(): the CSV's columns) against the tool's CSV, cell for cell."""
     assert len(rows) == len(cli_rows)
-    for row, cli_row in zip(rows, cli_rows):
+    for bound, cli_row in zip(rows, cli_rows):
+        row = bound.to_dict()
         assert list(row.keys()) == header
         for key in header:
             assert same_cell(row[key], cli_row[key]), (key, row[key], cli_row[key])
+
+
+@pytest.fixture(scope="session")
+def camera():
+    """The real set's camera file (OpenCV's calibration of it)."""
+    import p4pcal
+    return p4pcal.load_camera(str(CHESSBOARD / "camera.yaml"))
+
+
+@pytest.fixture(scope="session")
+def target():
+    import p4pcal
+    return p4pcal.target(TARGET_SPEC)
 
 
 @pytest.fixture(scope="session")

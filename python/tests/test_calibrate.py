@@ -8,11 +8,6 @@ from conftest import TARGET_SPEC, assert_rows_equal, read_csv, run_cli
 
 
 @pytest.fixture(scope="module")
-def target():
-    return p4pcal.target(TARGET_SPEC)
-
-
-@pytest.fixture(scope="module")
 def calibration(target, chessboard_images):
     # One thread, as the tool's default: the same sums in the same order, so the same numbers.
     return p4pcal.calibrate(target, chessboard_images, threads=1)
@@ -49,7 +44,7 @@ def test_calibration_from_given_views_is_the_same(target, calibration, chessboar
     views = [p4pcal.detect(cv2.imread(p), target) for p in chessboard_images]
     views[3] = None  # a view without detection is listed and left out
     from_views = p4pcal.calibrate(target, views=views, image_size=(640, 480))
-    assert [v["status"] for v in from_views.views].count("not_found") == 1
+    assert [v.status for v in from_views.views].count("not_found") == 1
     # One view fewer: the same camera within its standard deviation, not to the bit.
     for name, value in calibration.intrinsics.items():
         assert abs(from_views.intrinsics[name] - value) < 2 * calibration.intrinsics_std_dev[name], name
@@ -96,7 +91,7 @@ def test_bad_calibration_input_is_an_error(target, chessboard_images):
         p4pcal.calibrate(target, views=[np.zeros((54, 2))] * 3)
     with pytest.raises(p4pcal.Error, match="model"):
         p4pcal.calibrate(target, chessboard_images, model="fisheye")
-    with pytest.raises(p4pcal.Error, match="view 1: .*54 points but 4"):
+    with pytest.raises(p4pcal.Error, match=r"^views\[1\]: .*54 points but 4"):
         p4pcal.calibrate(target, views=[np.zeros((54, 2)), np.zeros((4, 2))], image_size=(640, 480))
 
 
@@ -105,21 +100,21 @@ def test_calibration_carries_the_verdict(calibration, cli_calibration):
     fs = cv2.FileStorage(str(cli_calibration / "camera.yaml"), cv2.FILE_STORAGE_READ)
     node = fs.getNode("verdict").getNode("findings")
     written = [(node.at(i).getNode("check").string(), node.at(i).getNode("severity").string()) for i in range(node.size())]
-    assert [(f["check"], f["severity"]) for f in calibration.verdict] == written
+    assert [(f.check, f.severity) for f in calibration.verdict] == written
     assert calibration.verdict_severity == fs.getNode("verdict").getNode("severity").string()
     assert calibration.verdict_headline.startswith("usable")
     for finding in calibration.verdict:
-        assert set(finding) == {"check", "severity", "figure", "threshold", "unit", "option", "summary", "action"}
-        assert finding["severity"] in ("ok", "warning", "failure")
-        assert (finding["action"] == "") == (finding["severity"] == "ok")
+        assert set(finding.to_dict()) == {"check", "severity", "figure", "threshold", "unit", "option", "summary", "action"}
+        assert finding.severity in ("ok", "warning", "failure")
+        assert (finding.action == "") == (finding.severity == "ok")
 
 
 def test_max_uncertainty_fails_the_verdict(target, chessboard_images):
     strict = p4pcal.calibrate(target, chessboard_images, max_uncertainty_px=1.0)
     assert strict.verdict_severity == "failure"
-    failed = [f for f in strict.verdict if f["severity"] == "failure"]
-    assert [f["check"] for f in failed] == ["projection_uncertainty"]
-    assert failed[0]["threshold"] == 1.0 and failed[0]["figure"] > 1.0
+    failed = [f for f in strict.verdict if f.severity == "failure"]
+    assert [f.check for f in failed] == ["projection_uncertainty"]
+    assert failed[0].threshold == 1.0 and failed[0].figure > 1.0
 
 
 def test_diff_of_two_halves_and_of_a_changed_focal_length(target, chessboard_images, calibration):

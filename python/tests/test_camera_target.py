@@ -56,7 +56,7 @@ def test_from_opencv_names_the_bad_argument():
     K[2, 2] = 1
     with pytest.raises(ValueError, match="^K: .*3 x 3.*shape \\(2, 3\\)"):
         p4pcal.Camera.from_opencv(K[:2], np.zeros(5), (640, 480))
-    with pytest.raises(ValueError, match="^K: "):
+    with pytest.raises(TypeError, match="^K: expected an array of real numbers"):
         p4pcal.Camera.from_opencv("not a matrix", np.zeros(5), (640, 480))
     skewed = K.copy()
     skewed[0, 1] = 1.0

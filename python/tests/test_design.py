@@ -31,9 +31,10 @@ def test_budget_estimators_override_the_design(tmp_path):
     run_cli("budget", "--quiet", "--estimators", "refined", "--config", SEED_DESIGN, "--csv", csv_path)
     header, cli_rows = read_csv(csv_path)
     rows = p4pcal.budget(p4pcal.load_design(SEED_DESIGN), estimators=["refined"])
-    assert {r["estimator"] for r in rows} == {"refined"}
+    assert {r.estimator for r in rows} == {"refined"}
     assert_rows_equal(rows, header, cli_rows)
-    assert p4pcal.budget(p4pcal.seed_design(), estimators="refined") == rows
+    again = p4pcal.budget(p4pcal.seed_design(), estimators="refined")
+    assert [r.to_dict() for r in again] == [r.to_dict() for r in rows]
 
 
 def test_simulate_rows_are_the_tools_csv(tmp_path):
@@ -48,7 +49,8 @@ def test_simulate_rows_are_the_tools_csv(tmp_path):
 
 def test_pandas_takes_budget_and_simulate_rows():
     pandas = pytest.importorskip("pandas")
-    frame = pandas.DataFrame(p4pcal.budget(p4pcal.seed_design()))
+    frame = pandas.DataFrame(p4pcal.budget(p4pcal.seed_design(), as_columns=True))
+    assert frame.equals(pandas.DataFrame(p4pcal.columns(p4pcal.budget(p4pcal.seed_design()))))
     assert frame["first_order"].dtype == np.float64
     image_noise = frame[(frame.source == "image_noise") & (frame.quantity == "azimuth")]
     assert (image_noise.first_order > 0).all()
@@ -90,8 +92,8 @@ def test_visibility_of_a_board_larger_than_the_view(tmp_path):
     rows = p4pcal.budget(design, visibility="in_image")
     assert_rows_equal(rows, header, cli_rows)
     # u = X + 310 + 499.5 px <= 999.5: 9 of the 11 columns, all 8 rows.
-    assert {int(r["n_points"]) for r in rows} == {72}
+    assert {r.n_points for r in rows} == {72}
     simulated = p4pcal.simulate(design, trials=200, visibility="points:0-3,11-14")
-    assert {int(r["n_points"]) for r in simulated} == {8}
+    assert {r.n_points for r in simulated} == {8}
     with pytest.raises(p4pcal.Error, match="visibility: .sometimes."):
         p4pcal.budget(design, visibility="sometimes")

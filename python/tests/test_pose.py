@@ -14,16 +14,6 @@ CAMERA = str(CHESSBOARD / "camera.yaml")
 
 
 @pytest.fixture(scope="module")
-def camera():
-    return p4pcal.load_camera(CAMERA)
-
-
-@pytest.fixture(scope="module")
-def target():
-    return p4pcal.target(TARGET_SPEC)
-
-
-@pytest.fixture(scope="module")
 def cli_poses(tmp_path_factory, chessboard_images):
     csv_path = tmp_path_factory.mktemp("pose") / "poses.csv"
     run_cli("pose", "--camera", CAMERA, "--target", TARGET_SPEC, "--csv", csv_path, *chessboard_images)
@@ -39,13 +29,13 @@ def test_pose_images_rows_are_the_tools_csv(camera, target, chessboard_images, c
 def test_pose_images_takes_a_directory_and_threads_change_nothing(camera, target, chessboard_images):
     one = p4pcal.pose_images(camera, target, str(CHESSBOARD), threads=1)
     two = p4pcal.pose_images(camera, target, [str(CHESSBOARD)], threads=2)
-    assert [r["image"] for r in one] == chessboard_images
-    assert one == two
+    assert [r.image for r in one] == chessboard_images
+    assert [r.to_dict() for r in one] == [r.to_dict() for r in two]
 
 
 def test_pandas_takes_the_rows_with_the_csv_columns(camera, target, chessboard_images, cli_poses):
     pandas = pytest.importorskip("pandas")
-    frame = pandas.DataFrame(p4pcal.pose_images(camera, target, chessboard_images[:3]))
+    frame = pandas.DataFrame(p4pcal.pose_images(camera, target, chessboard_images[:3], as_columns=True))
     assert list(frame.columns) == cli_poses[0]
     assert frame["n_points"].dtype.kind == "i" and frame["ambiguous"].dtype == bool
 
@@ -131,9 +121,11 @@ def test_a_bad_image_in_a_batch_is_reported_and_the_rest_go_on(camera, target, c
     corrupt = tmp_path / "corrupt.jpg"
     corrupt.write_bytes(open(chessboard_images[0], "rb").read()[:2000])
     rows = p4pcal.pose_images(camera, target, [chessboard_images[0], str(corrupt), chessboard_images[1]])
-    assert [r["status"] for r in rows] == ["ok", "unreadable", "ok"]
-    assert "JPEG" in rows[1]["message"] and rows[1]["azimuth_deg"] is None
-    poses = p4pcal.pose_images(camera, target, [str(corrupt)], as_rows=False)
+    assert [r.status for r in rows] == ["ok", "unreadable", "ok"]
+    assert "JPEG" in rows[1].message and rows[1].to_dict()["azimuth_deg"] is None
+    columns = p4pcal.pose_images(camera, target, [chessboard_images[0], str(corrupt)], as_columns=True)
+    assert np.isnan(columns["azimuth_deg"][1]) and columns["status"].tolist() == ["ok", "unreadable"]
+    poses = p4pcal.pose_images(camera, target, [str(corrupt)])
     assert not poses[0].ok and poses[0].status == "unreadable"
     with pytest.raises(p4pcal.Error, match="corrupt.jpg: unreadable"):
         poses[0].attitude_deg
@@ -144,7 +136,7 @@ def test_shapes_and_dtypes_are_checked(camera, target):
         p4pcal.estimate_pose(camera, target, np.zeros((54, 3)))
     with pytest.raises(ValueError, match="^pixels: .*shape \\(108,\\)"):
         p4pcal.estimate_pose(camera, target, np.zeros(108))
-    with pytest.raises(ValueError, match="^image: .*uint8.*float64"):
+    with pytest.raises(TypeError, match="^image: .*uint8.*float64"):
         p4pcal.detect(np.zeros((480, 640)), target)
     with pytest.raises(ValueError, match="^image: .*shape \\(480, 640, 2\\)"):
         p4pcal.detect(np.zeros((480, 640, 2), np.uint8), target)
@@ -186,5 +178,5 @@ def test_a_short_file_in_a_batch_is_its_own_status(camera, target, chessboard_im
     stub = tmp_path / "stub.jpg"
     stub.write_bytes(b"RIFF")
     rows = p4pcal.pose_images(camera, target, [chessboard_images[0], str(stub)])
-    assert [r["status"] for r in rows] == ["ok", "unreadable"]
-    assert "too short to be an image" in rows[1]["message"]
+    assert [r.status for r in rows] == ["ok", "unreadable"]
+    assert "too short to be an image" in rows[1].message

@@ -1,0 +1,158 @@
+// Private to the Python module: what its concept files (camera.cc, target.cc, pose.cc,
+// detection.cc, calibration.cc, next_view.cc, design.cc) share. The conventions of every file:
+//   - a failed Status is raised as p4pcal.Error of its kind (errors.cc): InvalidInputError is
+//     also a ValueError, MissingFileError a FileNotFoundError, FileError an OSError;
+//   - arguments are converted here (arguments.cc), never by hand in a binding: arrays as numpy
+//     holds them (cv2's shapes, any real dtype, any strides), strings without NUL, numbers with
+//     a message in Python's words;
+//   - every call that can take long runs through Interruptible (Ctrl-C is KeyboardInterrupt
+//     within a tenth of a second of the library's next item);
+//   - tables are the library's own cells (formats/table.h): lists of bound rows, or columns.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "p4pcal/analysis/verdict.h"
+#include "p4pcal/base/cancel.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/design_file.h"
+#include "p4pcal/formats/table.h"
+#include "p4pcal/vision/image_pose.h"
+
+namespace p4pcal::python {
+
+namespace py = pybind11;
+
+// ---- errors.cc ---------------------------------------------------------------------------------
+
+// A failed Status on its way to Python, raised as the exception class of its kind.
+struct StatusError : std::exception {
+  explicit StatusError(Status s) : status(std::move(s)) {}
+  const char* what() const noexcept override { return status.message().c_str(); }
+  Status status;
+};
+// A failed detection: p4pcal.DetectionError with `status` and `reason`.
+struct DetectionFailure : std::exception {
+  DetectionFailure(std::string status_name, std::string why)
+      : status(std::move(status_name)), reason(std::move(why)), text(status + ": " + reason) {}
+  const char* what() const noexcept override { return text.c_str(); }
+  std::string status, reason, text;
+};
+
+inline void Check(const Status& status) {
+  if (!status.ok()) throw StatusError(status);
+}
+template <typename T>
+T Take(StatusOr<T>&& value) {
+  Check(value.status());
+  return std::move(value).value();
+}
+// An invalid argument (p4pcal.InvalidInputError, a ValueError) named by the caller.
+[[noreturn]] inline void InvalidArgument(const std::string& message) { throw StatusError(Status::Error(message)); }
+
+void BindErrors(py::module_& m);
+
+// ---- interrupt.cc -------------------------------------------------------------------------------
+
+// Runs `work(cancel)` on a worker thread with the GIL released while this thread watches for
+// signals every 0.1 s; on Ctrl-C it sets the flag, waits for the library to stop at its next item,
+// and raises KeyboardInterrupt (or whatever the signal handler raised). `work` touches no Python
+// object.
+class Interruptible {
+ public:
+  template <typename F>
+  static auto Run(F work) {
+    using Result = decltype(work(static_cast<const CancelFlag*>(nullptr)));
+    std::optional<Result> result;
+    RunErased([&](const CancelFlag* cancel) { result.emplace(work(cancel)); });
+    return std::move(*result);
+  }
+
+ private:
+  static void RunErased(const std::function<void(const CancelFlag*)>& work);
+};
+
+// ---- arguments.cc -------------------------------------------------------------------------------
+
+// Points as n x 2 (or n x 3) float64 from what numpy and cv2 users hold: (n, k), (n, 1, k),
+// (1, n, k) or a flat (2,) for one point; any real dtype, any strides (a list of pairs too). A
+// complex, string or object array is a TypeError, a wrong shape a ValueError naming `name`.
+Eigen::MatrixXd PointsArg(const py::handle& object, const std::string& name, int k = 2);
+std::vector<Eigen::Vector2d> PixelsArg(const py::handle& object, const std::string& name);
+// A matrix of fixed shape (rows, cols; -1 any), same rules; a 1-D array is one row when rows == 1.
+Eigen::MatrixXd MatrixArg(const py::handle& object, const std::string& name, long rows, long cols);
+// A string, bytes or os.PathLike without an embedded NUL (a TypeError names `name` otherwise).
+std::string StringArg(const py::handle& object, const std::string& name);
+// One path or a sequence of paths (directories and glob patterns are expanded by the library).
+std::vector<std::string> PathsArg(const py::handle& paths, const std::string& name);
+// threads: 0 (every core) to 256.
+int ThreadsArg(int threads);
+// pixel_sigma: a positive number of px, or None (estimated: 0).
+double PixelSigmaArg(const py::handle& value);
+// A finite number in [min, max] (max < min: no upper bound), Python's words in the message.
+double NumberArg(const py::handle& value, const std::string& name, double min, double max, const std::string& meaning);
+// An image as detection takes it (8-bit gray or BGR), from a uint8 or uint16 array, gray, BGR or
+// BGRA; None is a TypeError asking whether cv2.imread failed; more pixels than the CLI takes is
+// a ValueError before anything is copied.
+struct ImageArgument {
+  py::array pixels;  // contiguous uint8, kept alive while `mat` is used
+  int rows = 0, cols = 0, channels = 1;
+};
+ImageArgument ImageArg(const py::handle& image);
+std::string ShapeText(const py::array& a);
+
+// ---- the bound values ---------------------------------------------------------------------------
+
+struct Camera {
+  CameraFile file;
+  const Intrinsics& intrinsics() const { return file.camera; }
+  std::optional<IntrinsicsCovariance> Covariance() const {
+    if (!file.calibration) return std::nullopt;
+    return file.calibration->FullCovariance();
+  }
+};
+struct Target {
+  PlanarTarget target;
+};
+struct Design {
+  SystemDesign design;
+};
+// One image's (or one set of pixels') pose with its uncertainty.
+struct PoseResult {
+  ImagePose pose;
+  bool ok() const { return pose.ok(); }
+  void RequireOk() const;
+};
+struct CalibrationResult {
+  Calibration calibration;
+  PlanarTarget target;
+  Verdict verdict;
+  std::vector<CalibrationView> views;  // as given: next_view rebuilds the calibration's problem from them
+  CalibrateOptions options;
+};
+
+// ---- tables.h: the library's tables as bound rows or numpy columns -------------------------------
+
+// ---- the concept files --------------------------------------------------------------------------
+
+void BindCamera(py::module_& m);       // camera.cc: Camera, load_camera, diff
+void BindTarget(py::module_& m);       // target.cc: Target, target
+void BindPose(py::module_& m);         // pose.cc: Pose, estimate_pose, pose_images
+void BindDetection(py::module_& m);    // detection.cc: detect
+void BindCalibration(py::module_& m);  // calibration.cc: Calibration, CalibrationView, calibrate
+void BindNextView(py::module_& m);     // next_view.cc: next_view
+void BindDesign(py::module_& m);       // design.cc: Design, budget, simulate and their rows
+
+}  // namespace p4pcal::python

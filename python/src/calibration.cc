@@ -1,0 +1,314 @@
+// p4pcal.Calibration (with its views, residuals and verdict), Finding, CalibrationView, calibrate.
+#include <filesystem>
+#include <system_error>
+
+#include "binding.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/formats/calibration_report.h"
+#include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/vision/detect.h"
+#include "tables.h"
+
+namespace p4pcal::python {
+namespace {
+
+struct CalibrationViewKind {};
+
+// Per view, n x 2 (target order; NaN for a point not used), px.
+py::list PerView(const Calibration& c, std::vector<Eigen::Vector2d> CalibratedView::*field) {
+  py::list out;
+  for (const CalibratedView& v : c.views) {
+    const std::vector<Eigen::Vector2d>& points = v.*field;
+    Eigen::MatrixXd m(points.size(), 2);
+    for (size_t i = 0; i < points.size(); ++i) m.row(i) = points[i].transpose();
+    out.append(m);
+  }
+  return out;
+}
+
+py::dict FindingDict(const Finding& f) {
+  py::dict d;
+  d["check"] = f.check;
+  d["severity"] = SeverityName(f.severity);
+  d["figure"] = f.figure;
+  d["threshold"] = f.threshold;
+  d["unit"] = f.unit;
+  d["option"] = f.option;
+  d["summary"] = f.summary;
+  d["action"] = f.action;
+  return d;
+}
+
+void Write(const CalibrationResult& r, const py::object& path) {
+  if (const Finding* f = r.verdict.Failed("determined_parameters")) {
+    throw StatusError(Status::Error("no camera file: " + f->summary + " (" + f->action + ")"));
+  }
+  const CameraCalibrationInfo info = r.calibration.Info();
+  Check(WriteFilesAtomically({{StringArg(path, "path"), OpenCvCameraYaml(r.calibration.camera, &info, &r.verdict)}}));
+}
+
+void WriteReport(const CalibrationResult& r, const py::object& directory) {
+  const std::filesystem::path dir(StringArg(directory, "directory"));
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw StatusError(Status::FileError(dir.string() + ": cannot create the directory: " + ec.message()));
+  std::vector<std::pair<std::string, std::string>> files;
+  for (const ReportFile& file : CalibrationReport(r.calibration, r.target, &r.verdict)) {
+    files.emplace_back((dir / file.name).string(), file.contents);
+  }
+  Check(WriteFilesAtomically(files));
+}
+
+CalibrateOptions Options(const py::object& model, bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
+                         const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
+                         const py::object& pixel_sigma, int threads, const py::object& working_range_mm,
+                         bool keep_duplicates) {
+  CalibrateOptions options;
+  options.model = Take(ParseCameraModel(StringArg(model, "model")));
+  options.fix_aspect_ratio = fix_aspect_ratio;
+  options.fix_principal_point = fix_principal_point;
+  options.zero_tangent = zero_tangent;
+  options.fixed = fix;
+  options.board_warp = board_warp;
+  options.outlier_sigma = NumberArg(outlier_sigma, "outlier_sigma", 0, -1, "a finite number >= 1 of sigmas, or 0 (off)");
+  options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
+  options.threads = ThreadsArg(threads);
+  options.uncertainty_range_mm =
+      NumberArg(working_range_mm, "working_range_mm", 0, -1, "a finite range >= 0 mm (0: the median board range)");
+  options.keep_duplicate_views = keep_duplicates;
+  Check(options.Validate());
+  return options;
+}
+
+// The views from exactly one of images (files), corners (a corners file) or views (pixel arrays).
+CalibrationInput Input(const Target& target, const py::object& images, const py::object& corners,
+                       const py::object& views, const py::object& image_size, const py::object& detector, int threads) {
+  const int sources = !images.is_none() + !corners.is_none() + !views.is_none();
+  if (sources != 1) InvalidArgument("calibrate: give exactly one of images, corners or views");
+  if (!images.is_none()) {
+    if (!image_size.is_none()) InvalidArgument("image_size: goes with corners or views (images carry their size)");
+    DetectOptions detect;
+    detect.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
+    const std::vector<std::string> files = Take(ExpandImagePaths(PathsArg(images, "images")));
+    return Take(Interruptible::Run([&](const CancelFlag* cancel) {
+      return CalibrationViewsFromImages(files, target.target, detect, ThreadsArg(threads), nullptr, cancel);
+    }));
+  }
+  if (image_size.is_none()) InvalidArgument("image_size: (width, height) in px is needed with corners or views");
+  const Eigen::MatrixXd size = MatrixArg(image_size, "image_size", 1, 2);
+  CalibrationInput input;
+  input.width_px = static_cast<int>(size(0));
+  input.height_px = static_cast<int>(size(1));
+  if (!corners.is_none()) {
+    input.views = Take(CalibrationViewsFromCornersFile(StringArg(corners, "corners"), target.target));
+    return input;
+  }
+  for (const py::handle& v : views) {
+    CalibrationView view;
+    const std::string name = "views[" + std::to_string(input.views.size()) + "]";
+    view.name = "view " + std::to_string(input.views.size());
+    if (v.is_none()) {
+      view.status = "not_found";
+      view.message = "no detection given";
+    } else {
+      view.pixels_px = PixelsArg(v, name);
+      Check(CheckImagePointCount(target.target, view.pixels_px.size()).WithContext(name));
+    }
+    input.views.push_back(std::move(view));
+  }
+  return input;
+}
+
+CalibrationResult CalibrateBinding(const Target& target, const py::object& images, const py::object& corners,
+                                   const py::object& views, const py::object& image_size, const py::object& model,
+                                   bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
+                                   const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
+                                   const py::object& pixel_sigma, int threads, const py::object& detector,
+                                   const py::object& working_range_mm, const py::object& max_uncertainty_px,
+                                   bool keep_duplicates) {
+  CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
+                                     outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
+  // One solve thread: the same numbers at any thread count (Ceres' threaded Schur elimination
+  // differs in the last digits); the threads go to detection, as in `p4pcal calibrate`.
+  options.threads = 1;
+  VerdictOptions verdict_options;
+  verdict_options.max_uncertainty_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1,
+                                                 "a finite number >= 0 px (0: no requirement)");
+  Check(verdict_options.Validate());
+  CalibrationInput input = Input(target, images, corners, views, image_size, detector, threads);
+  Calibration calibration = Take(Interruptible::Run([&](const CancelFlag* cancel) {
+    CalibrateOptions run = options;
+    run.cancel = cancel;
+    return Calibrate(target.target, input.width_px, input.height_px, input.views, run);
+  }));
+  Verdict verdict = Take(JudgeCalibration(calibration, verdict_options));
+  return CalibrationResult{std::move(calibration), target.target, std::move(verdict), std::move(input.views), options};
+}
+
+std::string CalibrationRepr(const CalibrationResult& r) {
+  const Calibration& c = r.calibration;
+  int used = 0;
+  for (const CalibratedView& v : c.views) used += v.used;
+  return "<p4pcal.Calibration " + std::string(CameraModelName(c.model)) + " " + std::to_string(c.camera.width_px) +
+         "x" + std::to_string(c.camera.height_px) + " fx=" + FormatNumber(c.camera.fx_px, 8) + " rms_px=" +
+         FormatNumber(c.rms_px, 4) + " views=" + std::to_string(used) + "/" + std::to_string(c.views.size()) +
+         " verdict=" + SeverityName(r.verdict.severity()) + ">";
+}
+
+using CalibrationClass = py::class_<CalibrationResult>;
+
+void BindFindingAndView(py::module_& m) {
+  py::class_<Finding>(m, "Finding", "One check of a calibration's verdict, as `p4pcal calibrate` prints it.")
+      .def_readonly("check", &Finding::check, "the check's name (docs/verdict.md)")
+      .def_property_readonly("severity", [](const Finding& f) { return SeverityName(f.severity); }, "ok, warning or failure")
+      .def_readonly("figure", &Finding::figure, "the measured figure, in `unit` (NaN when none)")
+      .def_readonly("threshold", &Finding::threshold, "the figure's limit, in `unit` (NaN when none)")
+      .def_readonly("unit", &Finding::unit, "px, %, views, cells, p-value, ...")
+      .def_readonly("option", &Finding::option, "the option that sets the threshold, and its default")
+      .def_readonly("summary", &Finding::summary, "what was found, with the numbers")
+      .def_readonly("action", &Finding::action, "what to do (empty when ok)")
+      .def("to_dict", &FindingDict, "The finding as a dict keyed by its fields.")
+      .def("__repr__", [](const Finding& f) {
+        return "<p4pcal.Finding " + f.check + " " + SeverityName(f.severity) + ": " + f.summary + ">";
+      });
+  BindRowClass<CalibrationViewKind>(
+      m, "CalibrationView", "One view of a calibration: a row of `p4pcal calibrate --csv`.",
+      {{"image", "the image (or view) name"},
+       {"status", "ok, the detection's status, or not_used (message says why)"},
+       {"n_points", "points used in the final solve"},
+       {"n_outliers", "points dropped as outliers"},
+       {"rms_px", "RMS reprojection error over the points used, px (None: not used)"},
+       {"azimuth_deg", "the view's camera_from_target azimuth, deg"},
+       {"pitch_deg", "pitch, deg"},
+       {"roll_deg", "roll, deg"},
+       {"tx_mm", "translation x, mm"},
+       {"ty_mm", "translation y, mm"},
+       {"tz_mm", "translation z, mm"},
+       {"message", "why a view was not used, or empty"}});
+}
+
+// The solution: camera, model, fit, parameters and their uncertainty.
+void AddSolution(CalibrationClass& cls) {
+  cls.def_property_readonly("camera", [](const CalibrationResult& r) {
+        return Camera{{r.calibration.camera, r.calibration.Info()}};
+      }, "the calibrated Camera, with its covariance (save() writes the OpenCV camera file)")
+      .def_property_readonly("model", [](const CalibrationResult& r) { return CameraModelName(r.calibration.model); },
+                             "the camera model: pinhole, opencv4, opencv5, opencv8, kb4 or ds")
+      .def_property_readonly("rms_px", [](const CalibrationResult& r) { return r.calibration.rms_px; },
+                             "RMS reprojection error per point, px (OpenCV's)")
+      .def_property_readonly("pixel_sigma_px", [](const CalibrationResult& r) { return r.calibration.sigma_px; },
+                             "the image noise the covariance is scaled by, px (estimated unless given)")
+      .def_property_readonly("n_points", [](const CalibrationResult& r) { return r.calibration.n_points; },
+                             "the observations used, points (each 2 residuals)")
+      .def_property_readonly("degrees_of_freedom", [](const CalibrationResult& r) { return r.calibration.degrees_of_freedom; },
+                             "2 n_points minus the free parameters (intrinsics, poses, warp)")
+      .def_property_readonly("note", [](const CalibrationResult& r) { return r.calibration.note; },
+                             "what the calibration held that was asked free, or an ambiguity it found, and why; "
+                             "empty when none")
+      .def_property_readonly("intrinsics_names", [](const CalibrationResult& r) { return r.calibration.Info().intrinsics_names; },
+                             "the calibrated parameters' names, in the covariance's order")
+      .def_property_readonly("intrinsics", [](const CalibrationResult& r) {
+        const IntrinsicParameters p = r.calibration.camera.Parameters();
+        py::dict d;
+        for (int k : r.calibration.parameters) d[IntrinsicParameterName(k, r.calibration.camera.lens)] = p[k];
+        return d;
+      }, "the model's parameters by name (fx, fy, cx, cy px; distortion unitless)")
+      .def_property_readonly("intrinsics_std_dev", [](const CalibrationResult& r) {
+        const CameraCalibrationInfo info = r.calibration.Info();
+        const Eigen::VectorXd sd = info.StdDev();
+        py::dict d;
+        for (size_t i = 0; i < info.intrinsics_names.size(); ++i) d[py::str(info.intrinsics_names[i])] = sd(i);
+        return d;
+      }, "1-sigma of each parameter by name, in its unit (0 for a held one)")
+      .def_property_readonly("intrinsics_covariance", [](const CalibrationResult& r) {
+        return r.calibration.Info().intrinsics_covariance;
+      }, "covariance in intrinsics_names order, the views' poses marginalised")
+      .def_property_readonly("board_warp_mm", [](const CalibrationResult& r) -> Eigen::Vector2d { return r.calibration.board_warp_mm; },
+                             "(k_x, k_y): mrcal's board flatness model, mm (zero without board_warp)");
+}
+
+// What the solution says and what a user keeps of it: verdict, views, residuals, files.
+void AddOutputs(CalibrationClass& cls) {
+  cls.def_property_readonly("verdict", [](const CalibrationResult& r) { return r.verdict.findings; },
+                             "is it good enough: one Finding per check, as `p4pcal calibrate` prints them")
+      .def_property_readonly("verdict_headline", [](const CalibrationResult& r) { return r.verdict.headline; },
+                             "the verdict in one line, the overall judgement first")
+      .def_property_readonly("verdict_severity", [](const CalibrationResult& r) { return SeverityName(r.verdict.severity()); },
+                             "the worst finding's severity: ok, warning or failure")
+      .def_property_readonly("views", [](const CalibrationResult& r) {
+        return TableObject<CalibrationViewKind>(CalibrationViewCells(r.calibration), false);
+      }, "one CalibrationView per view in input order (p4pcal.columns(views) for numpy columns)")
+      .def_property_readonly("residuals_px", [](const CalibrationResult& r) {
+        return PerView(r.calibration, &CalibratedView::residuals_px);
+      }, "per view, n x 2 projection minus observation in target order, px (NaN for a point not used)")
+      .def_property_readonly("points_px", [](const CalibrationResult& r) {
+        return PerView(r.calibration, &CalibratedView::points_px);
+      }, "per view, n x 2 observations in target order, px (NaN for a point not used)")
+      .def_property_readonly("projection_uncertainty", [](const CalibrationResult& r) {
+        py::list grids;
+        for (const ProjectionUncertainty& u : r.calibration.projection_uncertainty) {
+          using Grid = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+          Eigen::MatrixXd pixels(u.pixels_px.size(), 2);
+          for (size_t i = 0; i < u.pixels_px.size(); ++i) pixels.row(i) = u.pixels_px[i].transpose();
+          py::dict g;
+          g["range_mm"] = u.range_mm;
+          g["sigma_px"] = Grid(Eigen::Map<const Grid>(u.sigma_px.data(), u.rows, u.cols));
+          g["pixels_px"] = pixels;
+          grids.append(g);
+        }
+        return grids;
+      }, "per range (the median board range, then infinity; range_mm): sigma_px (rows x cols grid over the image, "
+         "px) and the cells' pixels_px")
+      .def("write", &Write, py::arg("path"),
+           "Writes the OpenCV camera YAML `p4pcal calibrate --output` writes (with the covariance and the verdict), "
+           "atomically; refused when the verdict says the parameters are not determined.")
+      .def("write_report", &WriteReport, py::arg("directory"),
+           "Writes `p4pcal calibrate --report`'s figures, report.md and report.html into `directory` (created if "
+           "missing), each file atomically.")
+      .def("to_dict", [](const CalibrationResult& r) {
+        py::dict d;
+        d["model"] = CameraModelName(r.calibration.model);
+        d["image_size"] = std::make_pair(r.calibration.camera.width_px, r.calibration.camera.height_px);
+        d["rms_px"] = r.calibration.rms_px;
+        d["pixel_sigma_px"] = r.calibration.sigma_px;
+        d["n_points"] = r.calibration.n_points;
+        d["degrees_of_freedom"] = r.calibration.degrees_of_freedom;
+        d["intrinsics"] = py::cast(r).attr("intrinsics");
+        d["intrinsics_std_dev"] = py::cast(r).attr("intrinsics_std_dev");
+        d["verdict_severity"] = SeverityName(r.verdict.severity());
+        d["verdict_headline"] = r.verdict.headline;
+        py::list views;
+        for (const auto& row : CalibrationViewCells(r.calibration).rows) views.append(RowDict(ColumnsOfHeader(kCalibrationCsvHeader), row));
+        d["views"] = views;
+        return d;
+      }, "model, image_size, rms_px, pixel_sigma_px, n_points, degrees_of_freedom, intrinsics, intrinsics_std_dev, "
+         "verdict_severity, verdict_headline, views (as dicts)")
+      .def("__repr__", &CalibrationRepr);
+}
+
+}  // namespace
+
+void BindCalibration(py::module_& m) {
+  BindFindingAndView(m);
+  CalibrationClass cls(m, "Calibration", "Intrinsics with their covariance, every view's pose and residuals, and the verdict.");
+  AddSolution(cls);
+  AddOutputs(cls);
+  m.def("calibrate", &CalibrateBinding, py::arg("target"), py::arg("images") = py::none(), py::kw_only(),
+        py::arg("corners") = py::none(), py::arg("views") = py::none(), py::arg("image_size") = py::none(),
+        py::arg("model") = "opencv5", py::arg("fix_aspect_ratio") = false, py::arg("fix_principal_point") = false,
+        py::arg("zero_tangent") = false, py::arg("fix") = std::vector<std::string>{}, py::arg("board_warp") = false,
+        py::arg("outlier_sigma") = 0.0, py::arg("pixel_sigma") = py::none(), py::arg("threads") = 0,
+        py::arg("detector") = "auto", py::arg("working_range_mm") = 0.0, py::arg("max_uncertainty_px") = 0.0,
+        py::arg("keep_duplicates") = false,
+        "`p4pcal calibrate`: intrinsics and their covariance from images (paths, directories or globs), a corners "
+        "file in mrcal's format (with image_size=(width, height) px), or views (a list of pixel arrays as detect "
+        "returns them, (n, 2) or cv2's (n, 1, 2); None for a view without detection; with image_size). model: "
+        "pinhole, opencv4, opencv5, opencv8, kb4 or ds; fix: parameter names held at their start; outlier_sigma "
+        "K >= 1 drops points beyond K sigma (0: off); pixel_sigma px or None (estimated); threads: detection's "
+        "(0: every core); working_range_mm: the range of the projection-uncertainty map the verdict judges (0: the "
+        "median board range); max_uncertainty_px > 0: the verdict fails above it; keep_duplicates: use every copy "
+        "of a view (default: once). The result's verdict says whether it is good enough. Ctrl-C stops it "
+        "(KeyboardInterrupt).");
+}
+
+}  // namespace p4pcal::python
