@@ -22,7 +22,9 @@ include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs aruco)
+# The OpenCV modules p4pcal uses (also what p4pcal.pc and the CMake package name).
+set(P4PCAL_OPENCV_MODULES aruco calib3d features2d imgcodecs imgproc core)
+find_package(OpenCV REQUIRED COMPONENTS ${P4PCAL_OPENCV_MODULES})
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 # libjpeg and libpng directly for JPEG and 8-bit PNG files: their warnings and errors become
@@ -99,65 +101,6 @@ if(P4PCAL_BUILD_BENCH)
   endif()
 endif()
 
-# Installation: headers, library, the p4pcal binary and a CMake package config.
-install(DIRECTORY include/p4pcal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS p4pcal EXPORT p4pcalTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS p4pcal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(EXPORT p4pcalTargets NAMESPACE p4pcal::
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
-include(CMakePackageConfigHelpers)
-configure_package_config_file(cmake/p4pcalConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/p4pcalConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
-install(FILES ${PROJECT_BINARY_DIR}/p4pcalConfig.cmake
-              ${PROJECT_BINARY_DIR}/p4pcalConfigVersion.cmake
-              cmake/FindLibdeflate.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/p4pcal)
-install(FILES data/zhu2018_table1.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal)
-
-# pkg-config beside the CMake package, for Makefile users: relocatable (its prefix is found from
-# its own directory), so the same file serves `cmake --install --prefix` and the Debian package.
-file(RELATIVE_PATH P4PCAL_PC_PREFIX_FROM_PCFILEDIR /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
-configure_file(cmake/p4pcal.pc.in ${PROJECT_BINARY_DIR}/p4pcal.pc @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/p4pcal.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
-
-# bash completion, read from the tool itself (tools/shell/p4pcal.bash).
-install(FILES tools/shell/p4pcal.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
-        RENAME p4pcal)
-
-# Man pages from the --help texts (help2man), at build time: p4pcal(1) and p4pcal-<command>(1).
-find_program(HELP2MAN help2man)
-if(HELP2MAN)
-  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/p4pcal.1
-    COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:p4pcal_cli> -DHELP2MAN=${HELP2MAN}
-            -DOUTPUT_DIR=${PROJECT_BINARY_DIR}/man -P ${PROJECT_SOURCE_DIR}/cmake/man_pages.cmake
-    DEPENDS p4pcal_cli ${PROJECT_SOURCE_DIR}/cmake/man_pages.cmake
-    COMMENT "Man pages from p4pcal --help (help2man)")
-  add_custom_target(p4pcal_man ALL DEPENDS ${PROJECT_BINARY_DIR}/man/p4pcal.1)
-  install(DIRECTORY ${PROJECT_BINARY_DIR}/man/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 FILES_MATCHING PATTERN "*.1")
-else()
-  message(STATUS "help2man not found: no man pages")
-endif()
-
-# `make package`: one Debian package with the tool, the library, the headers, the CMake and
-# pkg-config packages, the Python module, the man pages and the completion. Runtime library
-# dependencies come from dpkg-shlibdeps; the -dev packages are what the headers and the static
-# library need to be used.
-set(CPACK_GENERATOR DEB)
-set(CPACK_PACKAGE_NAME p4pcal)
-set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY ${PROJECT_DESCRIPTION})
-set(CPACK_PACKAGE_CONTACT "p4pcal developers <p4pcal@users.noreply.github.com>")
-set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
-set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_DEBIAN_PACKAGE_SECTION science)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "python3, python3-numpy, libceres-dev, libeigen3-dev, libopencv-dev, libyaml-cpp-dev, libjpeg-dev, libpng-dev, libdeflate-dev")
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-opencv, python3-pandas")
-include(CPack)
+# Installation and the two Debian packages (cmake/install.cmake): p4pcal (component runtime) and
+# libp4pcal-dev (component dev).
+include(cmake/install.cmake)

@@ -104,8 +104,9 @@ seed-square-data: build
 	  --blur 0.7 --prefix table4_ >/dev/null
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
-# The Debian package (CPack): build/p4pcal_<version>_<arch>.deb; install it with apt install ./<file>.
+# The Debian packages (CPack): build/p4pcal_<version>_<arch>.deb (the tool, the Python module, docs,
+# examples) and build/libp4pcal-dev_<version>_<arch>.deb; install them with apt install ./<file>.
 package: build
-	@cd $(BUILD) && cpack -G DEB | tail -1
+	@cd $(BUILD) && cpack -G DEB | tail -2
 clean:
 	rm -rf build build-asan build-tsan

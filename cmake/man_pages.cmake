@@ -1,7 +1,9 @@
 # Writes the man pages, one per command, from the tool's own --help and --version texts with
 # help2man: p4pcal.1 and p4pcal-<command>.1 for each line of `p4pcal --commands` ("name<TAB>
 # summary"). Run at build time:
-#   cmake -DTOOL=path/to/p4pcal -DHELP2MAN=path/to/help2man -DOUTPUT_DIR=dir -P man_pages.cmake
+#   cmake -DTOOL=path/to/p4pcal -DHELP2MAN=path/to/help2man -DOUTPUT_DIR=dir -DDOC_DIR=/usr/share/doc/p4pcal
+#         -P man_pages.cmake
+# Each page is written gzipped (p4pcal.1.gz); SEE ALSO names the other pages and DOC_DIR.
 file(MAKE_DIRECTORY ${OUTPUT_DIR})
 execute_process(COMMAND ${TOOL} --commands OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
@@ -23,7 +25,7 @@ foreach(line ${lines})
   endif()
 endforeach()
 set(include_file ${OUTPUT_DIR}/see_also.h2m)
-file(WRITE ${include_file} "[SEE ALSO]\n.BR p4pcal (1),\n${see_also}and docs/ in the source tree (conventions.md, config.md).\n")
+file(WRITE ${include_file} "[SEE ALSO]\n.BR p4pcal (1),\n${see_also}and the documentation in ${DOC_DIR} (the Debian package's; PREFIX/share/doc/p4pcal when installed elsewhere): README.md and docs/ (conventions.md: frames, angles and covariance order; config.md: the design file; verdict.md; reliability.md).\n")
 # One page; a command's page is retitled p4pcal-<command> (help2man names it after the binary).
 function(write_page page name)
   set(output ${OUTPUT_DIR}/${page}.1)
@@ -38,6 +40,11 @@ function(write_page page name)
   string(REGEX REPLACE "\n\\.TH P4PCAL " "\n.TH ${title} " text "${text}")
   string(REGEX REPLACE "\n\\.SH NAME\np4pcal " "\n.SH NAME\n${page} " text "${text}")
   file(WRITE ${output} "${text}")
+  # Installed gzipped at the best compression, without name or time (reproducible; Debian policy 12.1).
+  execute_process(COMMAND gzip -9nf ${output} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "gzip ${output} failed: ${rc}")
+  endif()
 endfunction()
 write_page(p4pcal "camera attitude and intrinsic calibration from planar targets, with uncertainty")
 foreach(command ${commands})

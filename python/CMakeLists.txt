@@ -39,9 +39,9 @@ configure_file(p4pcal/py.typed ${P4PCAL_PACKAGE_DIR}/py.typed COPYONLY)
 # dist-packages in the package).
 set(P4PCAL_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
     "where the Python package is installed, relative to the prefix")
-install(TARGETS p4pcal_python LIBRARY DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR}/p4pcal)
+install(TARGETS p4pcal_python LIBRARY DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR}/p4pcal COMPONENT runtime)
 install(FILES ${P4PCAL_PACKAGE_DIR}/__init__.py ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi ${P4PCAL_PACKAGE_DIR}/py.typed
-        DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR}/p4pcal)
+        DESTINATION ${P4PCAL_PYTHON_INSTALL_DIR}/p4pcal COMPONENT runtime)
 
 if(P4PCAL_BUILD_TESTS)
   execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy"

@@ -98,6 +98,7 @@ add_test(NAME structure_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_S
 # builds a consumer project against it with CMake and with pkg-config (install_consumer/run.cmake).
 set(P4PCAL_CONSUMER_MODES install)
 find_program(P4PCAL_DPKG_DEB dpkg-deb)
+find_program(P4PCAL_LINTIAN lintian)  # the packages' check (scripts/install-deps.sh installs it)
 if(P4PCAL_DPKG_DEB AND NOT P4PCAL_SANITIZE)
   list(APPEND P4PCAL_CONSUMER_MODES package)
 endif()
@@ -107,7 +108,7 @@ foreach(mode ${P4PCAL_CONSUMER_MODES})
       -DMODE=${mode} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${mode}_consumer
       -DGENERATOR=${CMAKE_GENERATOR} -DVERSION=${PROJECT_VERSION} -DCXX=${CMAKE_CXX_COMPILER}
-      -DCPACK=${CMAKE_CPACK_COMMAND} "-DPYTHON=$<$<TARGET_EXISTS:p4pcal_python>:${P4PCAL_PYTHON_INTERPRETER}>"
+      -DCPACK=${CMAKE_CPACK_COMMAND} "-DLINTIAN=$<$<BOOL:${P4PCAL_LINTIAN}>:${P4PCAL_LINTIAN}>" "-DPYTHON=$<$<TARGET_EXISTS:p4pcal_python>:${P4PCAL_PYTHON_INTERPRETER}>"
       "-DCONSUMER_LINK_FLAGS=$<$<BOOL:${P4PCAL_SANITIZE}>:-fsanitize=address,undefined>"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
   set_tests_properties(${mode}_consumer PROPERTIES TIMEOUT 900)

@@ -44,13 +44,23 @@ TEST(CliShell, VersionEverywhereIsTheLibrarys) {
   }
 }
 
+// A gzipped man page's text (the pages are built and installed gzipped, Debian policy 12.1).
+std::string ManPage(const std::filesystem::path& path) {
+  const RunResult r = Shell("gzip -dc " + path.string());
+  EXPECT_EQ(r.exit_code, 0) << path;
+  return r.output;
+}
+
 TEST(CliShell, ManPagesCoverEveryCommandAndFlag) {
   const std::filesystem::path man = std::filesystem::path(P4PCAL_BINARY).parent_path() / "man";
-  if (!std::filesystem::exists(man / "p4pcal.1")) GTEST_SKIP() << "help2man was not found at configure time";
-  const std::string main_page = p4pcal::ReadFile((man / "p4pcal.1").string()).value();
+  if (!std::filesystem::exists(man / "p4pcal.1.gz")) GTEST_SKIP() << "help2man was not found at configure time";
+  const std::string main_page = ManPage(man / "p4pcal.1.gz");
   EXPECT_NE(main_page.find(".TH P4PCAL "), std::string::npos);
+  // SEE ALSO: the other pages and the installed documentation.
+  EXPECT_NE(main_page.find(".BR p4pcal-pose (1)"), std::string::npos) << main_page;
+  EXPECT_NE(main_page.find("/usr/share/doc/p4pcal"), std::string::npos);
   for (const std::string& command : kCommands) {
-    const std::string page = p4pcal::ReadFile((man / ("p4pcal-" + command + ".1")).string()).value();
+    const std::string page = ManPage(man / ("p4pcal-" + command + ".1.gz"));
     EXPECT_NE(main_page.find(command), std::string::npos) << command;
     EXPECT_NE(page.find("p4pcal-" + command + " \\-"), std::string::npos) << command;
     // Every flag of the command's --help is on its page (roff escapes '-' as '\-').
