@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: deps configure build demo test sanitize-build sanitize tsan fuzz bench install package clean beyond-four-points seed-square-data
+.PHONY: deps configure build demo test sanitize-build sanitize tsan fuzz bench scale install package clean beyond-four-points seed-square-data
 deps:
 	@./scripts/install-deps.sh
 configure: deps
@@ -96,6 +96,10 @@ bench: build
 	@python3 bench/performance_md.py $(BUILD)/bench-results/pose.json $(BUILD)/bench-results/detect.json \
 	  $(BUILD)/bench-results/calibrate.json docs/performance.md
 	@echo "docs/performance.md regenerated"
+# docs/scale.md: pose and simulate throughput at 1 and 2 workers, shards, Dask (bench/scale.py).
+scale: build
+	@/usr/bin/python3 bench/scale.py $(BUILD) docs/scale.md
+	@echo "docs/scale.md regenerated"
 beyond-four-points: build
 	@$(BUILD)/p4pcal compare-targets --config data/beyond_four_points.yaml --trials 4000 --threads $(JOBS) \
 	  --markdown docs/beyond-four-points.md --svg docs/beyond-four-points.svg

@@ -15,6 +15,7 @@ set(P4PCAL_BASE_SOURCES
   base/camera.cc
   base/io.cc
   base/signals.cc
+  base/shard.cc
   base/pose.cc
   base/target.cc
   base/coded_target.cc

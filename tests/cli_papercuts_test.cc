@@ -128,4 +128,26 @@ TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
   }
 }
 
+// simulate --shard splits the rows (estimator, attitude, source): 2 attitudes x 1 estimator x 6
+// sources = 12 rows; 1, 5 and 15 shards (15 > 12: three shares are empty).
+TEST(CliShard, SimulateShardsConcatenateToTheUnshardedCsv) {
+  const std::string dir = TempDir("simulate_shard").string();
+  const std::string simulate = "simulate --trials 500 --seed 3 --estimators closed_form --visibility all ";
+  ASSERT_EQ(P4pcal(simulate + "--csv " + dir + "/whole.csv").exit_code, 0);
+  const std::string whole = Read(dir + "/whole.csv");
+  for (int n : {1, 5, 15}) {
+    std::string joined;
+    for (int k = 1; k <= n; ++k) {
+      const std::string part = dir + "/part" + std::to_string(k) + ".csv";
+      const RunResult r = P4pcal(simulate + "--shard " + std::to_string(k) + "/" + std::to_string(n) + " --csv " + part);
+      ASSERT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
+      joined += Read(part);
+    }
+    EXPECT_EQ(joined, whole) << n << " shards";
+  }
+  const RunResult bad = P4pcal(simulate + "--shard 2/1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--shard: expected K/N"), std::string::npos) << bad.output;
+}
+
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/estimators/covariance.h"
+#include "p4pcal/formats/simulation_report.h"
 
 #include <gtest/gtest.h>
 
@@ -17,6 +18,28 @@ SystemDesign SmallDesign() {
   d.attitudes = {d.attitudes[5]};
   d.estimators = {Estimator::kPaper, Estimator::kClosedForm};
   return d;
+}
+
+// A share of the rows is the whole run's rows to the last bit: each row keeps its seed and the
+// whole run's threshold for its ratio; the shares in order are the whole (CSV text compared).
+TEST(Simulate, SharesOfTheRowsAreTheWholeRunsRows) {
+  SimulateOptions options;
+  options.trials = 200;
+  options.seed = 11;
+  options.threads = 2;
+  const std::vector<SimulationRow> whole = Simulate(SmallDesign(), options).value();
+  ASSERT_EQ(whole.size(), 12u);  // 1 attitude x 2 estimators x 6 sources
+  for (int n : {2, 5, 12, 30}) {
+    std::vector<SimulationRow> joined;
+    for (int k = 0; k < n; ++k) {
+      options.shard = Shard{k, n};
+      const std::vector<SimulationRow> part = Simulate(SmallDesign(), options).value();
+      joined.insert(joined.end(), part.begin(), part.end());
+    }
+    EXPECT_EQ(SimulationCsv(joined, options.noise_model), SimulationCsv(whole, options.noise_model)) << n;
+  }
+  options.shard = Shard{3, 3};
+  EXPECT_FALSE(Simulate(SmallDesign(), options).ok());
 }
 
 TEST(Simulate, SameSeedSameNumbersWhateverTheThreadCount) {

@@ -291,17 +291,15 @@ StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlag
 }
 
 StatusOr<Shard> ParseShard(const std::string& text) {
-  const size_t slash = text.find('/');
-  char* end = nullptr;
-  if (slash != std::string::npos && slash > 0) {
-    const long k = std::strtol(text.c_str(), &end, 10);
-    const bool k_ok = end == text.c_str() + slash;
-    const long n = std::strtol(text.c_str() + slash + 1, &end, 10);
-    if (k_ok && *end == '\0' && slash + 1 < text.size() && n >= 1 && n <= 100000 && k >= 1 && k <= n) {
-      return Shard{static_cast<int>(k - 1), static_cast<int>(n)};
-    }
-  }
-  return Status::Error("--shard: expected K/N with 1 <= K <= N <= 100000, got '" + text + "'");
+  if (text.empty()) return Shard{};
+  StatusOr<Shard> shard = Shard::Parse(text);
+  if (!shard.ok()) return shard.status().WithContext("--shard");
+  return shard;
+}
+
+std::string ShardCsv(std::string csv, const Shard& shard) {
+  if (shard.index > 0) csv.erase(0, csv.find('\n') + 1);
+  return csv;
 }
 
 StatusOr<int> ResolveThreads(int threads) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/base/shard.h"
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/vision/detect.h"
@@ -102,14 +103,10 @@ StatusOr<int> ResolveThreads(int threads);
 // --shard K/N: the K-th of N contiguous, nearly equal blocks of a batch's inputs in their order, so
 // that the outputs of shards 1..N, concatenated, are the unsharded output (a scheduler without
 // Python, e.g. a Slurm array or GNU parallel, runs one shard per task).
-struct Shard {
-  int index = 0;  // K - 1
-  int count = 1;  // N
-  // Inputs [first, last) of n.
-  size_t First(size_t n) const { return n * static_cast<size_t>(index) / static_cast<size_t>(count); }
-  size_t Last(size_t n) const { return n * static_cast<size_t>(index + 1) / static_cast<size_t>(count); }
-};
-StatusOr<Shard> ParseShard(const std::string& text);  // "K/N", 1 <= K <= N <= 100000
+// --shard K/N (base/shard.h): the whole batch without it.
+StatusOr<Shard> ParseShard(const std::string& text);
+// A CSV of `shard`'s share: its header only in share 1, so that `cat` of the shares is the whole.
+std::string ShardCsv(std::string csv, const Shard& shard);
 inline constexpr const char* kShardHelp =
     "K/N: process the K-th of N contiguous shares of the inputs (their order as without it); the CSVs of "
     "shards 1..N concatenate to the unsharded one (shards 2..N write no header line)";

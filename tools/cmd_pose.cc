@@ -208,7 +208,7 @@ int RunPose(const std::vector<std::string>& args) {
   }
   StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail("pose", "--target: " + target.status().message(), kExitUsage);
-  const StatusOr<Shard> shard = f.shard.empty() ? StatusOr<Shard>(Shard{}) : ParseShard(f.shard);
+  const StatusOr<Shard> shard = ParseShard(f.shard);
   if (!shard.ok()) return Fail("pose", shard.status().message(), kExitUsage);
   StatusOr<std::vector<ImagePose>> poses = EstimatePoses(f, camera_file->camera, *target, options, *shard);
   if (!poses.ok()) return Fail("pose", poses.status().message(), kExitFailure);
@@ -219,9 +219,7 @@ int RunPose(const std::vector<std::string>& args) {
   std::vector<std::pair<std::string, std::string>> outputs;
   const PoseRequirement* required = requirement ? &*requirement : nullptr;
   if (!f.csv.empty()) {
-    std::string csv = ImagePosesCsv(*poses, required);
-    if (shard->index > 0) csv.erase(0, csv.find('\n') + 1);  // the header is shard 1's
-    outputs.emplace_back(f.csv, std::move(csv));
+    outputs.emplace_back(f.csv, ShardCsv(ImagePosesCsv(*poses, required), *shard));
   }
   if (!f.output.empty()) outputs.emplace_back(f.output, ImagePosesYaml(*poses));
   if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail("pose", s.message(), kExitFailure);

@@ -53,12 +53,35 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
   std::printf("%s\n", CompareWithBudget(rows).Summary().c_str());
 }
 
+
+// The flags' values that make the options (a usage error names the flag).
+struct SimulateFlags {
+  std::string noise_model = "gaussian", csv, shard;
+  int trials = 10000, seed = 1, threads = 0;
+};
+
+StatusOr<SimulateOptions> OptionsOf(const SimulateFlags& f) {
+  SimulateOptions options;
+  options.trials = f.trials;
+  options.seed = static_cast<uint64_t>(f.seed);
+  StatusOr<int> resolved = ResolveThreads(f.threads);
+  if (!resolved.ok()) return resolved.status();
+  options.threads = *resolved;
+  StatusOr<NoiseModel> model = ParseNoiseModel(f.noise_model);
+  if (!model.ok()) return model.status().WithContext("--noise-model");
+  options.noise_model = *model;
+  StatusOr<Shard> shard = ParseShard(f.shard);
+  if (!shard.ok()) return shard.status();
+  options.shard = *shard;
+  if (Status s = options.Validate(); !s.ok()) return s;
+  return options;
+}
+
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
   DesignFlags design_flags;
-  std::string noise_model = "gaussian", csv;
-  int trials = 10000, seed = 1, threads = 0;
+  SimulateFlags f;
   FlagParser flags("simulate",
                    "Monte Carlo of a rig design: for each attitude, each error source alone and all\n"
                    "together, and each estimator, synthesises observations with the error applied,\n"
@@ -68,40 +91,40 @@ int RunSimulate(const std::vector<std::string>& args) {
                    "and ends with how many values the budget predicts within +-10 %.\n"
                    "Without --config: the seed's Tables 1-2.");
   AddDesignFlags(&flags, &design_flags);
-  flags.AddInt("trials", &trials, "trials per (attitude, random source, estimator)");
-  flags.AddInt("seed", &seed, "random seed; the same seed gives the same numbers at any --threads");
-  flags.AddInt("threads", &threads, kThreadsHelp);
-  flags.AddChoice("noise-model", &noise_model, EnumNames(NoiseModelName, NoiseModel::kRandomSign),
+  flags.AddInt("trials", &f.trials, "trials per (attitude, random source, estimator)");
+  flags.AddInt("seed", &f.seed, "random seed; the same seed gives the same numbers at any --threads");
+  flags.AddInt("threads", &f.threads, kThreadsHelp);
+  flags.AddChoice("noise-model", &f.noise_model, EnumNames(NoiseModelName, NoiseModel::kRandomSign),
                   "gaussian, uniform or random_sign (+-sigma), all with the design's sigma (px, mm)");
-  flags.AddString("csv", &csv, "write the results as CSV here (angles in deg, translations in mm)");
+  flags.AddString("csv", &f.csv, "write the results as CSV here (angles in deg, translations in mm)");
+  flags.AddString("shard", &f.shard,
+                  "K/N: simulate the K-th of N contiguous shares of the rows (estimator, attitude, source), each "
+                  "row with the numbers it has in the whole run; the CSVs of shards 1..N concatenate to the "
+                  "unsharded one (shards 2..N write no header line)",
+                  "K/N");
   if (Status s = flags.Parse(args); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
-  SimulateOptions options;
-  options.trials = trials;
-  options.seed = static_cast<uint64_t>(seed);
-  StatusOr<int> resolved = ResolveThreads(threads);
-  if (!resolved.ok()) return Fail("simulate", resolved.status().message(), kExitUsage);
-  options.threads = *resolved;
-  StatusOr<NoiseModel> model = ParseNoiseModel(noise_model);
-  if (!model.ok()) return Fail("simulate", "--noise-model: " + model.status().message(), kExitUsage);
-  options.noise_model = *model;
-  if (Status s = options.Validate(); !s.ok()) return Fail("simulate", s.message(), kExitUsage);
-
-  if (!csv.empty()) {
-    if (Status s = CheckOutputFiles({{"--config", design_flags.config}}, {{"--csv", csv}}); !s.ok()) {
+  StatusOr<SimulateOptions> options = OptionsOf(f);
+  if (!options.ok()) return Fail("simulate", options.status().message(), kExitUsage);
+  if (!f.csv.empty()) {
+    if (Status s = CheckOutputFiles({{"--config", design_flags.config}}, {{"--csv", f.csv}}); !s.ok()) {
       return Fail("simulate", s.message(), kExitFailure);
     }
   }
   int exit_code = kExitFailure;
   StatusOr<SystemDesign> design = DesignFromFlags(flags, design_flags, &exit_code);
   if (!design.ok()) return Fail("simulate", design.status().message(), exit_code);
-  options.progress = TerminalProgress("simulate", "trials");
-  StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, options);
+  options->progress = TerminalProgress("simulate", "trials");
+  StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, *options);
   if (!rows.ok()) return Fail("simulate", rows.status().message(), kExitFailure);
-  if (!csv.empty()) {
-    if (Status s = WriteFileAtomically(csv, SimulationCsv(*rows, *model)); !s.ok()) {
+  if (!f.csv.empty()) {
+    if (Status s = WriteFileAtomically(f.csv, ShardCsv(SimulationCsv(*rows, options->noise_model), options->shard)); !s.ok()) {
       return Fail("simulate", s.message(), kExitFailure);
     }
+  }
+  if (rows->empty()) {  // more shards than rows: an empty share is not a failure
+    std::fprintf(stderr, "p4pcal simulate: --shard %s: no row falls in this share\n", f.shard.c_str());
+    return kExitOk;
   }
   PrintRows(*rows);
   return kExitOk;

@@ -97,6 +97,7 @@ Status SimulateOptions::Validate() const {
     return Status::Error("trials must be at most " + std::to_string(kMaxSimulationTrials) + " (p4pcal's cap per row)");
   }
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (Status s = shard.Validate(); !s.ok()) return s;
   for (BudgetSource s : sources) {
     if (s == BudgetSource::kTargetPointsSeed) {
       return Status::Error("target_points_seed is a prediction, not a source to simulate");
@@ -195,6 +196,21 @@ Status PlanRows(const SystemDesign& design, const SimulateOptions& options, cons
   return Status::Ok();
 }
 
+// Keeps `shard`'s rows; their trials renumbered from 0 in the run's one sequence (a trial's noise
+// depends on its row's seed and its index in the row only).
+void ShareOfRows(const Shard& shard, std::vector<SimulationRow>* rows, std::vector<RowTrials>* row_trials,
+                 long long* total_trials) {
+  if (shard.whole()) return;
+  const size_t first = shard.First(rows->size()), last = shard.Last(rows->size());
+  rows->assign(rows->begin() + first, rows->begin() + last);
+  row_trials->assign(row_trials->begin() + first, row_trials->begin() + last);
+  *total_trials = 0;
+  for (size_t r = 0; r < rows->size(); ++r) {
+    (*row_trials)[r].first = *total_trials;
+    *total_trials += (*rows)[r].trials;
+  }
+}
+
 // All trials of all rows; failures and maxima into the rows, the moments into *moments.
 void RunTrials(const SystemDesign& design, const SimulateOptions& options, const std::vector<RowTrials>& row_trials,
                const std::vector<PlanarTarget>& targets, long long total_trials, std::vector<SimulationRow>* rows,
@@ -242,11 +258,10 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
 }
 
 // mc_rms / predicted per row and quantity, where the prediction is more than rounding: at least
-// 1e-9 of the largest prediction of that quantity in the run (a source with no first-order effect
-// on a quantity predicts ~1e-17 deg, and Monte Carlo shows ~1e-15 deg of rounding).
-void SetRatios(std::vector<SimulationRow>* rows) {
-  Vector6d largest = Vector6d::Zero();
-  for (const SimulationRow& r : *rows) largest = largest.cwiseMax(r.predicted);
+// 1e-9 of the largest prediction of that quantity in the run, `largest` (a source with no
+// first-order effect on a quantity predicts ~1e-17 deg, and Monte Carlo shows ~1e-15 deg of
+// rounding).
+void SetRatios(const Vector6d& largest, std::vector<SimulationRow>* rows) {
   for (SimulationRow& r : *rows) {
     const Vector6d rms = r.McRms();
     for (int q = 0; q < 6; ++q) {
@@ -274,6 +289,9 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
   std::vector<PlanarTarget> targets;
   long long total_trials = 0;
   if (Status s = PlanRows(design, options, sources, &rows, &row_trials, &targets, &total_trials); !s.ok()) return s;
+  Vector6d largest = Vector6d::Zero();  // of the whole run, whatever the share
+  for (const SimulationRow& r : rows) largest = largest.cwiseMax(r.predicted);
+  ShareOfRows(options.shard, &rows, &row_trials, &total_trials);
   std::vector<RunningMoments> moments(rows.size());
   RunTrials(design, options, row_trials, targets, total_trials, &rows, &moments);
   if (Cancelled(options.cancel)) return Status::Interrupted("simulation interrupted");
@@ -282,7 +300,7 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
     rows[r].mean = moments[r].mean;
     rows[r].std_dev = (moments[r].m2 / moments[r].count).cwiseMax(0.0).cwiseSqrt();
   }
-  SetRatios(&rows);
+  SetRatios(largest, &rows);
   return rows;
 }
 

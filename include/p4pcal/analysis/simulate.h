@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "p4pcal/base/cancel.h"
+#include "p4pcal/base/shard.h"
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/estimators/estimator_names.h"
@@ -40,6 +41,10 @@ struct SimulateOptions {
   std::vector<BudgetSource> sources;
   // Called from the calling thread after each block of trials with the trials done and in all.
   std::function<void(long long done, long long total)> progress;
+  // One share of the rows (base/shard.h): the rows of share K of N, each with the numbers it has
+  // in the whole run (its seed and its ratio's threshold are the whole run's), so that the
+  // shares' rows in order are the whole run's rows, to the last bit.
+  Shard shard;
   // Set: the run stops within a block of trials and returns Interrupted (base/cancel.h).
   const CancelFlag* cancel = nullptr;
 
