@@ -133,6 +133,10 @@ being independent per image and per Monte Carlo row.
   unsharded CSV byte for byte (tested for 1 to 20 shards). A Slurm array:
   `p4pcal pose ... --shard $((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT --csv part_$SLURM_ARRAY_TASK_ID.csv`;
   GNU parallel: `parallel p4pcal pose ... --shard {{}}/8 --csv part{{}}.csv ::: $(seq 8)`.
+- **Calibration's detection: `p4pcal detect --shard K/N --corners part_K.corners`**, then one
+  `p4pcal calibrate --corners` on the concatenated files (shards 2..N write no header line): the
+  same corners file as one detect over every image, so the same camera file (tested with 4 and 20
+  shards). The solve itself is one problem over all views (seconds), not a batch.
 - **Monte Carlo: `p4pcal simulate --shard K/N`.** The unit is a row (estimator, attitude, source):
   each row's trials are seeded by the row and the trial's index, and its ratio's threshold is the whole
   run's, so a shard's rows are the whole run's rows to the last bit and `cat` of the shards' CSVs is

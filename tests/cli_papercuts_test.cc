@@ -128,6 +128,32 @@ TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
   }
 }
 
+// calibrate's detection split across machines: detect --shard K/N, the corners files
+// concatenated, then one calibrate --corners: the same corners file, and so the same camera file,
+// as one detect over every image (4 shards of 13 images; 20 shards: 7 empty).
+TEST(CliShard, DetectShardsFeedOneCalibration) {
+  const std::string dir = TempDir("detect_shard").string();
+  const std::string detect = "detect --target checkerboard:9x6:25 --quiet --images " + kSet + " ";
+  ASSERT_EQ(P4pcal(detect + "--corners " + dir + "/whole.corners").exit_code, 0);
+  std::string four;  // the 4 shards' files, concatenated
+  for (int n : {4, 20}) {
+    std::string joined;
+    for (int k = 1; k <= n; ++k) {
+      const std::string part = dir + "/part" + std::to_string(k) + ".corners";
+      const RunResult r = P4pcal(detect + "--shard " + std::to_string(k) + "/" + std::to_string(n) + " --corners " + part);
+      ASSERT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
+      joined += Read(part);
+    }
+    EXPECT_EQ(joined, Read(dir + "/whole.corners")) << n << " shards";
+    if (n == 4) four = joined;
+  }
+  std::ofstream(dir + "/joined.corners") << four;
+  const std::string calibrate = "calibrate --target checkerboard:9x6:25 --image-size 640x480 --quiet ";
+  ASSERT_EQ(P4pcal(calibrate + "--corners " + dir + "/joined.corners --output " + dir + "/a.yaml").exit_code, 0);
+  ASSERT_EQ(P4pcal(calibrate + "--corners " + dir + "/whole.corners --output " + dir + "/b.yaml").exit_code, 0);
+  EXPECT_EQ(Read(dir + "/a.yaml"), Read(dir + "/b.yaml"));
+}
+
 // simulate --shard splits the rows (estimator, attitude, source): 2 attitudes x 1 estimator x 6
 // sources = 12 rows; 1, 5 and 15 shards (15 > 12: three shares are empty).
 TEST(CliShard, SimulateShardsConcatenateToTheUnshardedCsv) {

@@ -21,7 +21,7 @@ namespace {
 constexpr const char* kCommand = "detect";
 
 struct DetectFlags {
-  std::string target_spec, images, corners, overlays, csv, detector = "auto";
+  std::string target_spec, images, corners, overlays, csv, detector = "auto", shard;
   int threads = 0;
   bool quiet = false;
   std::vector<std::string> more_images;
@@ -38,6 +38,8 @@ void AddFlags(FlagParser* flags, DetectFlags* f) {
   flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
   flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+  flags->AddString("shard", &f->shard, std::string(kShardHelp) + "; the same for --corners (calibrate --corners reads the whole)",
+                   "K/N");
 }
 
 Status CheckOutputs(const DetectFlags& f, const std::vector<std::string>& image_files) {
@@ -71,6 +73,39 @@ std::string SummaryCsv(const std::vector<std::string>& files, const std::vector<
   return out;
 }
 
+// Each image's corners-file entry (its points in target order, or none); overlays when asked;
+// `found` counts the images with the target.
+std::vector<CornersFileImage> Corners(const DetectFlags& f, const std::vector<std::string>& files,
+                                      const std::vector<Detection>& detections, const PlanarTarget& target, int* found) {
+  std::vector<CornersFileImage> corners;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Detection& d = detections[i];
+    const bool ok = d.status == DetectionStatus::kOk;
+    *found += ok;
+    if (!ok) std::fprintf(stderr, "p4pcal detect: %s: %s: %s\n", files[i].c_str(), DetectionStatusName(d.status), d.message.c_str());
+    CornersFileImage image{files[i], ok, {}};
+    image.view.name = files[i];
+    if (ok) image.view.pixels_px = PixelsByTargetPoint(d, target.size());
+    corners.push_back(std::move(image));
+    if (ok && !f.overlays.empty()) {
+      const Overlay overlay{files[i], d.ids, d.pixels, {}, 1.0, std::to_string(d.ids.size()) + " points: " + d.message};
+      if (Status s = SaveOverlay(overlay, f.overlays); !s.ok()) std::fprintf(stderr, "p4pcal detect: %s\n", s.message().c_str());
+    }
+  }
+  return corners;
+}
+
+void PrintSummary(const std::vector<std::string>& files, const std::vector<Detection>& detections,
+                  const PlanarTarget& target, int found) {
+  std::printf("%-32s %-14s %8s %8s  %s\n", "image", "status", "points", "markers", "message");
+  for (size_t i = 0; i < files.size(); ++i) {
+    const Detection& d = detections[i];
+    std::printf("%-32s %-14s %8zu %8d  %s\n", std::filesystem::path(files[i]).filename().string().c_str(),
+                DetectionStatusName(d.status), d.ids.size(), d.markers_found, d.message.c_str());
+  }
+  std::printf("target found in %d of %zu images (%s)\n", found, files.size(), target.Describe().c_str());
+}
+
 }  // namespace
 
 int RunDetect(const std::vector<std::string>& args) {
@@ -99,37 +134,22 @@ int RunDetect(const std::vector<std::string>& args) {
   StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
   if (!files.ok()) return Fail(kCommand, files.status().message(), kExitFailure);
   if (Status s = CheckOutputs(f, *files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  const StatusOr<Shard> shard = ParseShard(f.shard);
+  if (!shard.ok()) return Fail(kCommand, shard.status().message(), kExitUsage);
+  files->assign(files->begin() + shard->First(files->size()), files->begin() + shard->Last(files->size()));
   const std::vector<Detection> detections =
       DetectTargetInFiles(*files, *target, options, *threads, TerminalProgress(kCommand, "images"));
   int found = 0;
-  std::vector<CornersFileImage> corners;
-  for (size_t i = 0; i < files->size(); ++i) {
-    const Detection& d = detections[i];
-    const bool ok = d.status == DetectionStatus::kOk;
-    found += ok;
-    if (!ok) std::fprintf(stderr, "p4pcal detect: %s: %s: %s\n", (*files)[i].c_str(), DetectionStatusName(d.status), d.message.c_str());
-    CornersFileImage image{(*files)[i], ok, {}};
-    image.view.name = (*files)[i];
-    if (ok) image.view.pixels_px = PixelsByTargetPoint(d, target->size());
-    corners.push_back(std::move(image));
-    if (ok && !f.overlays.empty()) {
-      const Overlay overlay{(*files)[i], d.ids, d.pixels, {}, 1.0, std::to_string(d.ids.size()) + " points: " + d.message};
-      if (Status s = SaveOverlay(overlay, f.overlays); !s.ok()) std::fprintf(stderr, "p4pcal detect: %s\n", s.message().c_str());
-    }
-  }
+  const std::vector<CornersFileImage> corners = Corners(f, *files, detections, *target, &found);
   std::vector<std::pair<std::string, std::string>> outputs;
-  if (!f.corners.empty()) outputs.emplace_back(f.corners, CornersFileText(corners));
-  if (!f.csv.empty()) outputs.emplace_back(f.csv, SummaryCsv(*files, detections));
+  if (!f.corners.empty()) outputs.emplace_back(f.corners, ShardCsv(CornersFileText(corners), *shard));
+  if (!f.csv.empty()) outputs.emplace_back(f.csv, ShardCsv(SummaryCsv(*files, detections), *shard));
   if (Status s = WriteFilesAtomically(outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  if (!f.quiet) {
-    std::printf("%-32s %-14s %8s %8s  %s\n", "image", "status", "points", "markers", "message");
-    for (size_t i = 0; i < files->size(); ++i) {
-      const Detection& d = detections[i];
-      std::printf("%-32s %-14s %8zu %8d  %s\n", std::filesystem::path((*files)[i]).filename().string().c_str(),
-                  DetectionStatusName(d.status), d.ids.size(), d.markers_found, d.message.c_str());
-    }
-    std::printf("target found in %d of %zu images (%s)\n", found, files->size(), target->Describe().c_str());
+  if (files->empty()) {  // more shards than images: an empty share is not a failure
+    std::fprintf(stderr, "p4pcal detect: --shard %s: no image falls in this share\n", f.shard.c_str());
+    return kExitOk;
   }
+  if (!f.quiet) PrintSummary(*files, detections, *target, found);
   return found > 0 ? kExitOk : kExitFailure;
 }
 
