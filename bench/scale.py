@@ -140,7 +140,7 @@ being independent per image and per Monte Carlo row.
 - **Monte Carlo: `p4pcal simulate --shard K/N`.** The unit is a row (estimator, attitude, source):
   each row's trials are seeded by the row and the trial's index, and its ratio's threshold is the whole
   run's, so a shard's rows are the whole run's rows to the last bit and `cat` of the shards' CSVs is
-  the unsharded CSV (tested for 1, 5 and 15 shards of 12 rows). More shards than rows leaves shares
+  the unsharded CSV (tested for 1, 5 and 60 shards of 54 rows). More shards than rows leaves shares
   empty; a study of one row with many trials is split by seeds instead (`--seed`), whose results are
   independent runs, not one run's.
 """

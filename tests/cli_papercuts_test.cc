@@ -100,6 +100,19 @@ TEST(CliPapercuts, QuietBudgetWithoutAnOutputIsAnError) {
 
 namespace {
 
+// Runs `command --shard K/N OUTPUT_FLAG DIR/part_K` for K = 1..n (each must succeed); their
+// outputs concatenated in order.
+std::string JoinedShards(const std::string& command, const std::string& output_flag, const std::string& dir, int n) {
+  std::string joined;
+  for (int k = 1; k <= n; ++k) {
+    const std::string part = dir + "/part_" + std::to_string(k);
+    const RunResult r = P4pcal(command + " --shard " + std::to_string(k) + "/" + std::to_string(n) + " " + output_flag + " " + part);
+    EXPECT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
+    joined += Read(part);
+  }
+  return joined;
+}
+
 // pose --shard K/N: the shards' CSVs, concatenated in order, are the unsharded CSV byte for byte,
 // from images and from a corners file; more shards than inputs leave some empty, not failed.
 TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
@@ -111,14 +124,7 @@ TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
            {"--images " + kSet, {3}}, {"--corners " + dir + "/all.corners", {1, 3, 5, 20}}}) {
     ASSERT_EQ(P4pcal(pose + input + " --csv " + dir + "/whole.csv").exit_code, 0);
     for (int n : counts) {
-      std::string joined;
-      for (int k = 1; k <= n; ++k) {
-        const std::string part = dir + "/part" + std::to_string(k) + ".csv";
-        const RunResult r = P4pcal(pose + input + " --shard " + std::to_string(k) + "/" + std::to_string(n) + " --csv " + part);
-        ASSERT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
-        joined += Read(part);
-      }
-      EXPECT_EQ(joined, Read(dir + "/whole.csv")) << input << ", " << n << " shards";
+      EXPECT_EQ(JoinedShards(pose + input, "--csv", dir, n), Read(dir + "/whole.csv")) << input << ", " << n << " shards";
     }
   }
   for (const char* bad : {"0/3", "4/3", "3", "1/0", "a/b", "1/3x"}) {
@@ -133,17 +139,11 @@ TEST(CliShard, ShardsConcatenateToTheUnshardedCsv) {
 // as one detect over every image (4 shards of 13 images; 20 shards: 7 empty).
 TEST(CliShard, DetectShardsFeedOneCalibration) {
   const std::string dir = TempDir("detect_shard").string();
-  const std::string detect = "detect --target checkerboard:9x6:25 --quiet --images " + kSet + " ";
-  ASSERT_EQ(P4pcal(detect + "--corners " + dir + "/whole.corners").exit_code, 0);
+  const std::string detect = "detect --target checkerboard:9x6:25 --quiet --images " + kSet;
+  ASSERT_EQ(P4pcal(detect + " --corners " + dir + "/whole.corners").exit_code, 0);
   std::string four;  // the 4 shards' files, concatenated
   for (int n : {4, 20}) {
-    std::string joined;
-    for (int k = 1; k <= n; ++k) {
-      const std::string part = dir + "/part" + std::to_string(k) + ".corners";
-      const RunResult r = P4pcal(detect + "--shard " + std::to_string(k) + "/" + std::to_string(n) + " --corners " + part);
-      ASSERT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
-      joined += Read(part);
-    }
+    const std::string joined = JoinedShards(detect, "--corners", dir, n);
     EXPECT_EQ(joined, Read(dir + "/whole.corners")) << n << " shards";
     if (n == 4) four = joined;
   }
@@ -154,24 +154,15 @@ TEST(CliShard, DetectShardsFeedOneCalibration) {
   EXPECT_EQ(Read(dir + "/a.yaml"), Read(dir + "/b.yaml"));
 }
 
-// simulate --shard splits the rows (estimator, attitude, source): 2 attitudes x 1 estimator x 6
-// sources = 12 rows; 1, 5 and 15 shards (15 > 12: three shares are empty).
+// simulate --shard splits the rows (estimator, attitude, source): the seed's 9 attitudes x 1
+// estimator x 6 sources = 54 rows; 1, 5 and 60 shards (60 > 54: six shares are empty).
 TEST(CliShard, SimulateShardsConcatenateToTheUnshardedCsv) {
   const std::string dir = TempDir("simulate_shard").string();
-  const std::string simulate = "simulate --trials 500 --seed 3 --estimators closed_form --visibility all ";
-  ASSERT_EQ(P4pcal(simulate + "--csv " + dir + "/whole.csv").exit_code, 0);
+  const std::string simulate = "simulate --trials 500 --seed 3 --estimators closed_form --visibility all";
+  ASSERT_EQ(P4pcal(simulate + " --csv " + dir + "/whole.csv").exit_code, 0);
   const std::string whole = Read(dir + "/whole.csv");
-  for (int n : {1, 5, 15}) {
-    std::string joined;
-    for (int k = 1; k <= n; ++k) {
-      const std::string part = dir + "/part" + std::to_string(k) + ".csv";
-      const RunResult r = P4pcal(simulate + "--shard " + std::to_string(k) + "/" + std::to_string(n) + " --csv " + part);
-      ASSERT_EQ(r.exit_code, 0) << k << "/" << n << ": " << r.output;
-      joined += Read(part);
-    }
-    EXPECT_EQ(joined, whole) << n << " shards";
-  }
-  const RunResult bad = P4pcal(simulate + "--shard 2/1");
+  for (int n : {1, 5, 60}) EXPECT_EQ(JoinedShards(simulate, "--csv", dir, n), whole) << n << " shards";
+  const RunResult bad = P4pcal(simulate + " --shard 2/1");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--shard: expected K/N"), std::string::npos) << bad.output;
 }
