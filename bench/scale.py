@@ -123,9 +123,10 @@ being independent per image and per Monte Carlo row.
 ## How to split a batch
 
 - **Images, with Python on the workers: Dask.** Map `p4pcal.pose_images` over a `dask.bag` of paths,
-  each partition one call (the library's threads inside it, or `threads=1` and more workers); return
-  `[p.to_dict() for p in poses]` (the bound results do not pickle; the dicts are the CSV's columns and
-  values). `dask.bag` keeps the input order, so the merged list is the single-process CSV row for row
+  each partition one call (the library's threads inside it, or `threads=1` and more workers), with the
+  `Camera` and `Target` as arguments (they pickle: a camera as its OpenCV file, to the bit, a target as
+  its spec); return `[p.to_dict() for p in poses]` (a `Pose` stays in its worker; the dicts are the
+  CSV's columns and values). `dask.bag` keeps the input order, so the merged list is the single-process CSV row for row
   (`python/tests/test_cluster.py` runs it on a 2-worker `LocalCluster`). `pandas.DataFrame(rows)`
   takes it.
 - **Images, without Python: `p4pcal pose --shard K/N`.** Share K of N contiguous shares of the

@@ -125,6 +125,7 @@ struct Camera {
 };
 struct Target {
   PlanarTarget target;
+  std::string spec;  // what made it (pickling re-parses it); empty: a design's, not picklable
 };
 struct Design {
   SystemDesign design;

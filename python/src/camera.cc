@@ -130,6 +130,16 @@ void BindCamera(py::module_& m) {
         const CameraCalibrationInfo* info = c.file.calibration ? &*c.file.calibration : nullptr;
         Check(SaveCameraFile(StringArg(path, "path"), c.intrinsics(), info));
       }, py::arg("path"), "Writes an OpenCV FileStorage YAML camera file (with the calibration record), atomically.")
+      // Pickled as its OpenCV camera file (17 digits, with the calibration record), so that Dask
+      // and multiprocessing send cameras to their workers.
+      .def(py::pickle(
+          [](const Camera& c) {
+            const CameraCalibrationInfo* info = c.file.calibration ? &*c.file.calibration : nullptr;
+            return py::make_tuple(OpenCvCameraYaml(c.intrinsics(), info));
+          },
+          [](const py::tuple& state) {
+            return Camera{Take(ParseCameraFileWithCalibration(StringArg(state[0], "state"), "a pickled camera"))};
+          }))
       .def("to_dict", &CameraDict, "image_size, lens, K, dist, intrinsics_names, intrinsics_covariance (None uncalibrated)")
       .def("__repr__", &CameraRepr);
   m.def("load_camera", [](const py::object& path) {

@@ -26,8 +26,22 @@ void BindTarget(py::module_& m) {
         return d;
       }, "type, description, spacing_mm, points_mm (n x 2, mm)")
       .def("__len__", [](const Target& t) { return t.target.size(); })
+      // Pickled as its spec (Dask and multiprocessing send targets so): a spec string travels
+      // whole; a target file's path is read again where it is unpickled.
+      .def(py::pickle(
+          [](const Target& t) {
+            if (t.spec.empty()) throw py::type_error("a design's target cannot be pickled: pickle p4pcal.target(spec)");
+            return py::make_tuple(t.spec);
+          },
+          [](const py::tuple& state) {
+            const std::string spec = StringArg(state[0], "spec");
+            return Target{Take(ParseTargetSpec(spec)), spec};
+          }))
       .def("__repr__", [](const Target& t) { return "<p4pcal.Target " + t.target.Describe() + ">"; });
-  m.def("target", [](const py::object& spec) { return Target{Take(ParseTargetSpec(StringArg(spec, "spec")))}; },
+  m.def("target", [](const py::object& spec) {
+    const std::string text = StringArg(spec, "spec");
+    return Target{Take(ParseTargetSpec(text)), text};
+  },
         py::arg("spec"),
         "target(spec) -> Target: checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
         "acircles:COLSxROWS:PITCH_MM, square:SIDE_MM[:MARKER_DIAMETER_MM], charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT"

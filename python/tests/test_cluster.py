@@ -8,12 +8,12 @@ from conftest import CHESSBOARD, TARGET_SPEC, assert_rows_equal, read_csv, run_c
 CAMERA = str(CHESSBOARD / "camera.yaml")
 
 
-def pose_partition(paths):
-    """What each worker runs on its share: the library's batch call, rows as dicts (the bound
-    results stay in the worker; dicts of numbers and strings travel)."""
+def pose_partition(paths, camera, target):
+    """What each worker runs on its share: the library's batch call, rows as dicts (the results
+    stay in the worker; dicts of numbers and strings travel). The camera and the target travel
+    pickled (a camera as its OpenCV file, a target as its spec)."""
     import p4pcal
-    poses = p4pcal.pose_images(p4pcal.load_camera(CAMERA), p4pcal.target(TARGET_SPEC), list(paths), threads=1)
-    return [p.to_dict() for p in poses]
+    return [p.to_dict() for p in p4pcal.pose_images(camera, target, list(paths), threads=1)]
 
 
 class Row:
@@ -27,6 +27,7 @@ class Row:
 
 
 def test_dask_bag_on_a_local_cluster_equals_the_cli_csv(chessboard_images, tmp_path):
+    import p4pcal
     bag = pytest.importorskip("dask.bag")
     distributed = pytest.importorskip("distributed")
     csv_path = tmp_path / "poses.csv"
@@ -36,7 +37,8 @@ def test_dask_bag_on_a_local_cluster_equals_the_cli_csv(chessboard_images, tmp_p
     paths = chessboard_images * 3
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   local_directory=str(tmp_path)) as cluster, distributed.Client(cluster) as client:
-        rows = bag.from_sequence(paths, npartitions=6).map_partitions(pose_partition).compute()
+        camera, target = p4pcal.load_camera(CAMERA), p4pcal.target(TARGET_SPEC)
+        rows = bag.from_sequence(paths, npartitions=6).map_partitions(pose_partition, camera, target).compute()
         assert len(client.scheduler_info()["workers"]) == 2
     # A bag keeps its order: the merged table is the CLI's, three times, row for row.
     assert_rows_equal([Row(r) for r in rows], header, cli_rows * 3)

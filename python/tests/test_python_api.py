@@ -139,6 +139,23 @@ def test_results_have_repr_and_to_dict(camera, target, chessboard_images, gray):
     assert columns["rms_px"].dtype == np.float64 and columns["n_points"].dtype == np.int64
 
 
+def test_cameras_and_targets_pickle_for_workers(camera, target, chessboard_images, tmp_path):
+    import pickle
+    calibrated = p4pcal.calibrate(target, chessboard_images[:5]).camera
+    for original in (camera, calibrated):
+        copy = pickle.loads(pickle.dumps(original))
+        # The OpenCV file's 17 significant digits: every double back to the bit.
+        np.testing.assert_array_equal(copy.K, original.K)
+        np.testing.assert_array_equal(copy.dist, original.dist)
+        assert copy.intrinsics_names == original.intrinsics_names
+        if original.intrinsics_covariance is not None:
+            np.testing.assert_array_equal(copy.intrinsics_covariance, original.intrinsics_covariance)
+    board = pickle.loads(pickle.dumps(target))
+    np.testing.assert_array_equal(board.points_mm, target.points_mm)
+    with pytest.raises(TypeError, match="a design's target cannot be pickled"):
+        pickle.dumps(p4pcal.seed_design().target)
+
+
 def test_calibration_writes_and_residuals(target, chessboard_images, tmp_path):
     # Issue 22: Python could not write the calibration report or get the residuals.
     calibration = p4pcal.calibrate(target, chessboard_images)

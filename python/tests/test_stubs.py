@@ -98,14 +98,15 @@ def test_class_members_match():
         cls = getattr(_p4pcal, class_name)
         if issubclass(cls, BaseException):
             continue
-        actual = {n: v for n, v in vars(cls).items() if not n.startswith("_") or n == "__len__"}
+        actual = {n: v for n, v in vars(cls).items()
+                  if not n.startswith("_") or n in ("__len__", "__getstate__", "__setstate__")}
         assert set(actual) == set(members), class_name
         for name, (kind, node) in members.items():
             if kind == "property":
                 assert isinstance(actual[name], property), f"{class_name}.{name}"
             else:
                 assert not isinstance(actual[name], property), f"{class_name}.{name}"
-                if name != "__len__":
+                if name not in ("__len__", "__getstate__", "__setstate__"):
                     assert module_signature(getattr(cls, name)) == stub_signature(node), f"{class_name}.{name}"
 
 
