@@ -8,8 +8,8 @@ packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-
           # the Python module and its tests (python/), the man pages, the .deb (dpkg-shlibdeps)
           python3-dev pybind11-dev python3-numpy python3-pytest python3-opencv python3-pandas
           help2man dpkg-dev
-          # the packages' check (lintian) and the cluster test (Dask's bag on a distributed LocalCluster)
-          lintian python3-dask python3-distributed
+          # the packages' check (lintian), the cluster test (Dask's bag on a distributed LocalCluster), the venv test
+          lintian python3-dask python3-distributed python3-venv
           # the report's test in a real browser (tests/report_browser_test.py)
           chromium chromium-driver python3-selenium)
 missing=()
