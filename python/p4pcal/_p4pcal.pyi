@@ -22,6 +22,7 @@ class DetectionError(Error):
     reason: str
 
 class Camera:
+    def __init__(self, path: PathLike) -> None: ...
     @staticmethod
     def from_opencv(K: ArrayLike, dist: ArrayLike, image_size: Tuple[int, int]) -> Camera: ...
     @staticmethod
@@ -48,6 +49,7 @@ def diff(a: Camera, b: Camera, *, range_mm: float = ..., grid: Tuple[int, int] =
          max_sigmas: float = ...) -> Dict[str, Any]: ...
 
 class Target:
+    def __init__(self, spec: PathLike) -> None: ...
     @property
     def points_mm(self) -> np.ndarray: ...
     @property
@@ -104,13 +106,13 @@ class Pose:
     def reprojected_px(self) -> np.ndarray: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-def estimate_pose(camera: Camera, target: Target, pixels: ArrayLike, estimator: str = ...,
+def estimate_pose(camera: Union[Camera, str], target: Union[Target, str], pixels: ArrayLike, estimator: str = ...,
                   pixel_sigma: Optional[float] = ..., circles: bool = ...,
                   intrinsics_covariance: bool = ...) -> Pose: ...
-def pose_images(camera: Camera, target: Target, paths: Paths, threads: int = ..., estimator: str = ...,
+def pose_images(camera: Union[Camera, str], target: Union[Target, str], paths: Paths, threads: int = ..., estimator: str = ...,
                 pixel_sigma: Optional[float] = ..., detector: str = ..., intrinsics_covariance: bool = ...,
                 as_columns: bool = ...) -> Union[List[Pose], Columns]: ...
-def detect(image: Union[ArrayLike, PathLike], target: Target, detector: str = ...,
+def detect(image: Union[ArrayLike, PathLike], target: Union[Target, str], detector: str = ...,
            return_ids: bool = ...) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]: ...
 
 class Finding:
@@ -202,7 +204,7 @@ class Calibration:
     def write_report(self, directory: PathLike) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-def calibrate(target: Target, images: Optional[Paths] = ..., *, corners: Optional[PathLike] = ...,
+def calibrate(target: Union[Target, str], images: Optional[Paths] = ..., *, corners: Optional[PathLike] = ...,
               views: Optional[Sequence[Optional[ArrayLike]]] = ..., image_size: Optional[Tuple[int, int]] = ...,
               model: str = ..., fix_aspect_ratio: bool = ..., fix_principal_point: bool = ...,
               zero_tangent: bool = ..., fix: List[str] = ..., board_warp: bool = ..., outlier_sigma: float = ...,

@@ -6,6 +6,8 @@
 #include "binding.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/target_spec.h"
 
 namespace p4pcal::python {
 namespace {
@@ -125,6 +127,23 @@ double NumberArg(const py::handle& value, const std::string& name, double min, d
 int ThreadsArg(int threads) {
   if (threads < 0 || threads > 256) InvalidArgument("threads: expected 0 (every core) to 256, got " + std::to_string(threads));
   return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+Target TargetArg(const py::handle& object) {
+  if (py::isinstance<Target>(object)) return object.cast<Target>();
+  if (!py::isinstance<py::str>(object) && !py::hasattr(object, "__fspath__")) {
+    WrongType("target: expected a p4pcal.Target or a target spec (str), got " + TypeName(object));
+  }
+  const std::string spec = StringArg(object, "target");
+  return Target{Take(ParseTargetSpec(spec)), spec};
+}
+
+Camera CameraArg(const py::handle& object) {
+  if (py::isinstance<Camera>(object)) return object.cast<Camera>();
+  if (!py::isinstance<py::str>(object) && !py::hasattr(object, "__fspath__")) {
+    WrongType("camera: expected a p4pcal.Camera or a camera file's path (str), got " + TypeName(object));
+  }
+  return Camera{Take(LoadCameraFileWithCalibration(StringArg(object, "camera")))};
 }
 
 double PixelSigmaArg(const py::handle& value) {

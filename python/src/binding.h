@@ -144,6 +144,11 @@ struct CalibrationResult {
   CalibrateOptions options;
 };
 
+// A Target, or a target spec (str: a spec string or a target file's path), for `target`; a Camera,
+// or a camera file's path, for `camera` (arguments.cc). A TypeError for anything else.
+Target TargetArg(const py::handle& object);
+Camera CameraArg(const py::handle& object);
+
 // ---- tables.h: the library's tables as bound rows or numpy columns -------------------------------
 
 // ---- the concept files --------------------------------------------------------------------------

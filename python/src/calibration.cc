@@ -119,13 +119,14 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
   return input;
 }
 
-CalibrationResult CalibrateBinding(const Target& target, const py::object& images, const py::object& corners,
+CalibrationResult CalibrateBinding(const py::object& target_arg, const py::object& images, const py::object& corners,
                                    const py::object& views, const py::object& image_size, const py::object& model,
                                    bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
                                    const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
                                    const py::object& pixel_sigma, int threads, const py::object& detector,
                                    const py::object& working_range_mm, const py::object& max_uncertainty_px,
                                    bool keep_duplicates) {
+  const Target target = TargetArg(target_arg);
   CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
                                      outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
   // One solve thread: the same numbers at any thread count (Ceres' threaded Schur elimination

@@ -97,6 +97,11 @@ py::dict CameraDict(const Camera& c) {
 
 void BindCamera(py::module_& m) {
   py::class_<Camera>(m, "Camera", "A camera's intrinsics, px: OpenCV's pinhole model with distortion, or a fisheye lens (lens).")
+      .def(py::init([](const py::object& path) {
+             return Camera{Take(LoadCameraFileWithCalibration(StringArg(path, "path")))};
+           }),
+           py::arg("path"), "Camera(path): as p4pcal.load_camera(path); a camera file's path (str) is taken wherever a "
+           "Camera is")
       .def_static("from_opencv", [](const py::object& k, const py::object& dist, const py::object& size) {
         return FromOpenCv(k, dist, size, false);
       }, py::arg("K"), py::arg("dist"), py::arg("image_size"),

@@ -29,7 +29,8 @@ Detection DetectInFile(const std::string& path, const Target& target, const Dete
   return detection;
 }
 
-py::object Detect(const py::object& image, const Target& target, const py::object& detector, bool return_ids) {
+py::object Detect(const py::object& image, const py::object& target_arg, const py::object& detector, bool return_ids) {
+  const Target target = TargetArg(target_arg);
   DetectOptions options;
   options.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
   Detection detection;

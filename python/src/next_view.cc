@@ -30,10 +30,11 @@ py::dict CandidateDict(int rank, const std::string& image, const ViewOutlook& o,
   return d;
 }
 
-py::dict NextViewBinding(const CalibrationResult& r, const Target& target, const py::object& objective,
+py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_arg, const py::object& objective,
                          const py::object& candidates, int count, int samples, const py::object& min_distance_mm,
                          const py::object& max_distance_mm, const py::object& max_tilt_deg, int seed,
                          const py::object& max_uncertainty_px) {
+  const Target target = TargetArg(target_arg);
   if (target.target.points_mm != r.target.points_mm) InvalidArgument("target: not the calibration's target");
   NextViewOptions next;
   Check(ParseNextViewObjective(StringArg(objective, "objective"), r.calibration.model, &next));

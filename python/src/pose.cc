@@ -45,9 +45,11 @@ ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, 
   return options;
 }
 
-PoseResult EstimatePoseBinding(const Camera& camera, const Target& target, const py::object& pixels,
+PoseResult EstimatePoseBinding(const py::object& camera_arg, const py::object& target_arg, const py::object& pixels,
                                const py::object& estimator, const py::object& pixel_sigma, bool circles,
                                bool intrinsics_covariance) {
+  const Camera camera = CameraArg(camera_arg);
+  const Target target = TargetArg(target_arg);
   Detection detection;
   detection.status = DetectionStatus::kOk;
   const std::vector<Eigen::Vector2d> all = PixelsArg(pixels, "pixels");
@@ -68,9 +70,11 @@ PoseResult EstimatePoseBinding(const Camera& camera, const Target& target, const
   return result;
 }
 
-py::object PoseImagesBinding(const Camera& camera, const Target& target, const py::object& paths, int threads,
-                             const py::object& estimator, const py::object& pixel_sigma, const py::object& detector,
-                             bool intrinsics_covariance, bool as_columns) {
+py::object PoseImagesBinding(const py::object& camera_arg, const py::object& target_arg, const py::object& paths,
+                             int threads, const py::object& estimator, const py::object& pixel_sigma,
+                             const py::object& detector, bool intrinsics_covariance, bool as_columns) {
+  const Camera camera = CameraArg(camera_arg);
+  const Target target = TargetArg(target_arg);
   ImagePoseOptions options = PoseOptions(camera, estimator, pixel_sigma, intrinsics_covariance, detector, threads);
   const std::vector<std::string> files = Take(ExpandImagePaths(PathsArg(paths, "paths")));
   std::vector<ImagePose> poses = Interruptible::Run([&](const CancelFlag* cancel) {

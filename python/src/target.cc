@@ -6,6 +6,11 @@ namespace p4pcal::python {
 
 void BindTarget(py::module_& m) {
   py::class_<Target>(m, "Target", "A planar target: numbered points in its Z = 0 plane, mm.")
+      .def(py::init([](const py::object& spec) {
+             const std::string text = StringArg(spec, "spec");
+             return Target{Take(ParseTargetSpec(text)), text};
+           }),
+           py::arg("spec"), "Target(spec): as p4pcal.target(spec); a spec string is taken wherever a Target is")
       .def_property_readonly("points_mm", [](const Target& t) {
         Eigen::MatrixXd p = Eigen::MatrixXd::Zero(t.target.size(), 3);
         for (int i = 0; i < t.target.size(); ++i) p.row(i).head<2>() = t.target.points_mm[i].transpose();

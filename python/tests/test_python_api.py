@@ -139,6 +139,18 @@ def test_results_have_repr_and_to_dict(camera, target, chessboard_images, gray):
     assert columns["rms_px"].dtype == np.float64 and columns["n_points"].dtype == np.int64
 
 
+def test_a_spec_or_a_path_is_taken_where_a_target_or_camera_is(camera, target, gray):
+    pixels = p4pcal.detect(gray, TARGET_SPEC)
+    np.testing.assert_array_equal(pixels, p4pcal.detect(gray, target))
+    by_name = p4pcal.estimate_pose(CAMERA_FILE, TARGET_SPEC, pixels)
+    np.testing.assert_array_equal(by_name.attitude_deg, p4pcal.estimate_pose(camera, target, pixels).attitude_deg)
+    assert len(p4pcal.Target(TARGET_SPEC)) == 54 and p4pcal.Camera(CAMERA_FILE).image_size == (640, 480)
+    with pytest.raises(ValueError, match="checkerboard:9y6"):
+        p4pcal.detect(gray, "checkerboard:9y6:25")
+    with pytest.raises(TypeError, match="^target: expected a p4pcal.Target or a target spec"):
+        p4pcal.detect(gray, 54)
+
+
 def test_cameras_and_targets_pickle_for_workers(camera, target, chessboard_images, tmp_path):
     import pickle
     calibrated = p4pcal.calibrate(target, chessboard_images[:5]).camera

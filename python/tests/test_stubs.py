@@ -98,15 +98,17 @@ def test_class_members_match():
         cls = getattr(_p4pcal, class_name)
         if issubclass(cls, BaseException):
             continue
+        # __init__ when the class has a constructor (pybind11 lists object's own otherwise).
         actual = {n: v for n, v in vars(cls).items()
-                  if not n.startswith("_") or n in ("__len__", "__getstate__", "__setstate__")}
+                  if not n.startswith("_") or n in ("__len__", "__getstate__", "__setstate__")
+                  or (n == "__init__" and not (v.__doc__ or "").startswith("Initialize self"))}
         assert set(actual) == set(members), class_name
         for name, (kind, node) in members.items():
             if kind == "property":
                 assert isinstance(actual[name], property), f"{class_name}.{name}"
             else:
                 assert not isinstance(actual[name], property), f"{class_name}.{name}"
-                if name not in ("__len__", "__getstate__", "__setstate__"):
+                if name not in ("__len__", "__getstate__", "__setstate__"):  # (object's protocol)
                     assert module_signature(getattr(cls, name)) == stub_signature(node), f"{class_name}.{name}"
 
 
