@@ -143,7 +143,11 @@ Camera CameraArg(const py::handle& object) {
   if (!py::isinstance<py::str>(object) && !py::hasattr(object, "__fspath__")) {
     WrongType("camera: expected a p4pcal.Camera or a camera file's path (str), got " + TypeName(object));
   }
-  return Camera{Take(LoadCameraFileWithCalibration(StringArg(object, "camera")))};
+  return CameraFromFile(object, "camera");
+}
+
+Camera CameraFromFile(const py::handle& path, const std::string& name) {
+  return Camera{Take(LoadCameraFileWithCalibration(StringArg(path, name)))};
 }
 
 double PixelSigmaArg(const py::handle& value) {

@@ -148,6 +148,7 @@ struct CalibrationResult {
 // or a camera file's path, for `camera` (arguments.cc). A TypeError for anything else.
 Target TargetArg(const py::handle& object);
 Camera CameraArg(const py::handle& object);
+Camera CameraFromFile(const py::handle& path, const std::string& name);  // load_camera's reading
 
 // ---- tables.h: the library's tables as bound rows or numpy columns -------------------------------
 

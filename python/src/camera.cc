@@ -93,13 +93,11 @@ py::dict CameraDict(const Camera& c) {
   return d;
 }
 
-}  // namespace
+using CameraClass = py::class_<Camera>;
 
-void BindCamera(py::module_& m) {
-  py::class_<Camera>(m, "Camera", "A camera's intrinsics, px: OpenCV's pinhole model with distortion, or a fisheye lens (lens).")
-      .def(py::init([](const py::object& path) {
-             return Camera{Take(LoadCameraFileWithCalibration(StringArg(path, "path")))};
-           }),
+// Camera(path), from_opencv, from_opencv_fisheye, and pickling.
+void AddMaking(CameraClass& cls) {
+  cls.def(py::init([](const py::object& path) { return CameraFromFile(path, "path"); }),
            py::arg("path"), "Camera(path): as p4pcal.load_camera(path); a camera file's path (str) is taken wherever a "
            "Camera is")
       .def_static("from_opencv", [](const py::object& k, const py::object& dist, const py::object& size) {
@@ -112,7 +110,24 @@ void BindCamera(py::module_& m) {
       }, py::arg("K"), py::arg("D"), py::arg("image_size"),
          "Camera.from_opencv_fisheye(K, D, image_size): a Kannala-Brandt lens as cv::fisheye has it: K the 3 x 3 "
          "camera matrix (px), D its 4 coefficients k1 k2 k3 k4, image_size (width, height) px.")
-      .def_property_readonly("lens", [](const Camera& c) { return LensModelName(c.intrinsics().lens); },
+      // Pickled as its OpenCV camera file (17 digits, with the calibration record), so that Dask
+      // and multiprocessing send cameras to their workers.
+      .def(py::pickle(
+          [](const Camera& c) {
+            const CameraCalibrationInfo* info = c.file.calibration ? &*c.file.calibration : nullptr;
+            return py::make_tuple(OpenCvCameraYaml(c.intrinsics(), info));
+          },
+          [](const py::tuple& state) {
+            return Camera{Take(ParseCameraFileWithCalibration(StringArg(state[0], "state"), "a pickled camera"))};
+          }));
+}
+
+}  // namespace
+
+void BindCamera(py::module_& m) {
+  CameraClass cls(m, "Camera", "A camera's intrinsics, px: OpenCV's pinhole model with distortion, or a fisheye lens (lens).");
+  AddMaking(cls);
+  cls.def_property_readonly("lens", [](const Camera& c) { return LensModelName(c.intrinsics().lens); },
                              "the lens model: brown_conrady, kannala_brandt (cv::fisheye's) or double_sphere")
       .def_property_readonly("K", [](const Camera& c) { return CameraMatrix(c.intrinsics()); },
                              "3 x 3 camera matrix, px")
@@ -135,21 +150,9 @@ void BindCamera(py::module_& m) {
         const CameraCalibrationInfo* info = c.file.calibration ? &*c.file.calibration : nullptr;
         Check(SaveCameraFile(StringArg(path, "path"), c.intrinsics(), info));
       }, py::arg("path"), "Writes an OpenCV FileStorage YAML camera file (with the calibration record), atomically.")
-      // Pickled as its OpenCV camera file (17 digits, with the calibration record), so that Dask
-      // and multiprocessing send cameras to their workers.
-      .def(py::pickle(
-          [](const Camera& c) {
-            const CameraCalibrationInfo* info = c.file.calibration ? &*c.file.calibration : nullptr;
-            return py::make_tuple(OpenCvCameraYaml(c.intrinsics(), info));
-          },
-          [](const py::tuple& state) {
-            return Camera{Take(ParseCameraFileWithCalibration(StringArg(state[0], "state"), "a pickled camera"))};
-          }))
       .def("to_dict", &CameraDict, "image_size, lens, K, dist, intrinsics_names, intrinsics_covariance (None uncalibrated)")
       .def("__repr__", &CameraRepr);
-  m.def("load_camera", [](const py::object& path) {
-    return Camera{Take(LoadCameraFileWithCalibration(StringArg(path, "path")))};
-  }, py::arg("path"),
+  m.def("load_camera", [](const py::object& path) { return CameraFromFile(path, "path"); }, py::arg("path"),
         "load_camera(path) -> Camera: an OpenCV FileStorage YAML (with p4pcal calibrate's covariance when present), "
         "a ROS camera_info YAML, a Kalibr camchain (cam0) or p4pcal's own camera YAML, as `p4pcal pose --camera` reads.");
   m.def("diff", &Diff, py::arg("a"), py::arg("b"), py::kw_only(), py::arg("range_mm") = 0.0,
