@@ -60,6 +60,12 @@ Eigen::MatrixXd PointsArg(const py::handle& object, const std::string& name, int
   return AsMatrix(a, n, k);
 }
 
+Eigen::MatrixXd PointsArray(const std::vector<Eigen::Vector2d>& points) {
+  Eigen::MatrixXd m(points.size(), 2);
+  for (size_t i = 0; i < points.size(); ++i) m.row(i) = points[i].transpose();
+  return m;
+}
+
 std::vector<Eigen::Vector2d> PixelsArg(const py::handle& object, const std::string& name) {
   const Eigen::MatrixXd m = PointsArg(object, name, 2);
   std::vector<Eigen::Vector2d> pixels(m.rows());

@@ -112,6 +112,8 @@ struct ImageArgument {
 };
 ImageArgument ImageArg(const py::handle& image);
 std::string ShapeText(const py::array& a);
+// Points out: n x 2 (numpy's float64 through pybind11's Eigen caster).
+Eigen::MatrixXd PointsArray(const std::vector<Eigen::Vector2d>& points);
 
 // ---- the bound values ---------------------------------------------------------------------------
 

@@ -18,10 +18,7 @@ struct CalibrationViewKind {};
 py::list PerView(const Calibration& c, std::vector<Eigen::Vector2d> CalibratedView::*field) {
   py::list out;
   for (const CalibratedView& v : c.views) {
-    const std::vector<Eigen::Vector2d>& points = v.*field;
-    Eigen::MatrixXd m(points.size(), 2);
-    for (size_t i = 0; i < points.size(); ++i) m.row(i) = points[i].transpose();
-    out.append(m);
+    out.append(PointsArray(v.*field));
   }
   return out;
 }
@@ -249,12 +246,10 @@ void AddOutputs(CalibrationClass& cls) {
         py::list grids;
         for (const ProjectionUncertainty& u : r.calibration.projection_uncertainty) {
           using Grid = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-          Eigen::MatrixXd pixels(u.pixels_px.size(), 2);
-          for (size_t i = 0; i < u.pixels_px.size(); ++i) pixels.row(i) = u.pixels_px[i].transpose();
           py::dict g;
           g["range_mm"] = u.range_mm;
           g["sigma_px"] = Grid(Eigen::Map<const Grid>(u.sigma_px.data(), u.rows, u.cols));
-          g["pixels_px"] = pixels;
+          g["pixels_px"] = PointsArray(u.pixels_px);
           grids.append(g);
         }
         return grids;

@@ -37,19 +37,17 @@ py::dict DiffDict(const ProjectionDiff& diff) {
   for (const ProjectionDiffMap& m : diff.maps) {
     using Grid = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     Grid dx(m.rows, m.cols), dy(m.rows, m.cols);
-    Eigen::MatrixXd pixels(m.pixels_px.size(), 2);
     for (int i = 0; i < m.rows * m.cols; ++i) {
       dx(i / m.cols, i % m.cols) = m.difference_px[i](0);
       dy(i / m.cols, i % m.cols) = m.difference_px[i](1);
     }
-    for (size_t i = 0; i < m.pixels_px.size(); ++i) pixels.row(i) = m.pixels_px[i].transpose();
     py::dict g;
     g["range_mm"] = m.range_mm;
     g["dx_px"] = dx;
     g["dy_px"] = dy;
     g["sigma_px"] = Grid(Eigen::Map<const Grid>(m.sigma_px.data(), m.rows, m.cols));
     g["sigmas"] = Grid(Eigen::Map<const Grid>(m.sigmas.data(), m.rows, m.cols));
-    g["pixels_px"] = pixels;
+    g["pixels_px"] = PointsArray(m.pixels_px);
     g["median_px"] = m.median_px;
     g["max_px"] = m.max_px;
     g["sigmas_p95"] = m.sigmas_p95;

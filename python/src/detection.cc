@@ -9,12 +9,6 @@
 namespace p4pcal::python {
 namespace {
 
-Eigen::MatrixXd PointsArray(const std::vector<Eigen::Vector2d>& points) {
-  Eigen::MatrixXd m(points.size(), 2);
-  for (size_t i = 0; i < points.size(); ++i) m.row(i) = points[i].transpose();
-  return m;
-}
-
 bool IsPath(const py::handle& object) {
   return py::isinstance<py::str>(object) || py::isinstance<py::bytes>(object) || py::hasattr(object, "__fspath__");
 }

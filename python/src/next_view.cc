@@ -24,9 +24,7 @@ py::dict CandidateDict(int rank, const std::string& image, const ViewOutlook& o,
   d["attitude_deg"] = Eigen::Vector3d(DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad));
   d["translation_mm"] = Eigen::Vector3d(o.camera_from_target.translation_mm);
   const std::vector<Eigen::Vector2d> outline = TargetOutlinePx(planner.camera(), planner.target(), o.camera_from_target);
-  Eigen::MatrixXd outline_px(outline.size(), 2);
-  for (size_t i = 0; i < outline.size(); ++i) outline_px.row(i) = outline[i].transpose();
-  d["outline_px"] = outline_px;
+  d["outline_px"] = PointsArray(outline);
   return d;
 }
 

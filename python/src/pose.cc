@@ -27,11 +27,6 @@ py::object CovarianceOrNone(const PoseResult& r, const Matrix6d& q, bool present
   if (!r.ok() || !present) return py::none();
   return py::cast(DegreesCovariance(q));
 }
-Eigen::MatrixXd PointsArray(const std::vector<Eigen::Vector2d>& points) {
-  Eigen::MatrixXd m(points.size(), 2);
-  for (size_t i = 0; i < points.size(); ++i) m.row(i) = points[i].transpose();
-  return m;
-}
 
 ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, const py::object& pixel_sigma,
                              bool intrinsics_covariance, const py::object& detector, int threads) {
