@@ -1,6 +1,7 @@
-// Private: the one thread loop of the library. With `cancel` set, no thread takes another block. Items are taken in order, in blocks, by the
+// Private: the one thread loop of the library. Items are taken in order, in blocks, by the
 // calling thread and `threads - 1` workers; only the calling thread reports progress, after each
 // block it finishes, with the count finished so far (and once more at the end when it missed it).
+// With `cancel` set (base/cancel.h), no thread takes another block.
 // Each thread calls its own copy of `body`: state a body holds by value (a mutable lambda's
 // buffers) is per thread.
 #pragma once
