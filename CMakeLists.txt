@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.20)
 # The one version number: the library (p4pcal::Version(), version.h), `p4pcal --version`, the
 # Python module's __version__, the CMake and pkg-config packages and the Debian package.
@@ -75,7 +76,8 @@ add_executable(p4pcal_cli
   tools/cmd_detect.cc
   tools/cmd_design.cc
   tools/cmd_next_view.cc
-  tools/overlay.cc)
+  tools/overlay.cc
+  tools/terminal.cc)
 set_target_properties(p4pcal_cli PROPERTIES OUTPUT_NAME p4pcal)
 target_link_libraries(p4pcal_cli PRIVATE p4pcal ${OpenCV_LIBS})
 target_compile_options(p4pcal_cli PRIVATE ${P4PCAL_WARNINGS})

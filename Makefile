@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Thin wrapper: every target installs what is missing, configures with Ninja (Release) and builds.
 BUILD ?= build
 JOBS ?= $(shell nproc)

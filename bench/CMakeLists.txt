@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 add_executable(pose_bench pose_bench.cc)
 target_link_libraries(pose_bench PRIVATE p4pcal benchmark::benchmark ${OpenCV_LIBS})
 target_include_directories(pose_bench PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Intrinsic calibration, the solve alone (detection excluded), against cv::calibrateCamera on
 // the same corners with the same model (opencv5: OpenCV's default flags). Names:
 //   Calibrate/<p4pcal|opencv|opencv_extended>/<left13|synthetic120|fisheye29>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Detection per image against the bare OpenCV functions, and batch throughput of the pose
 // pipeline. Names: Cold/<target>/p4pcal (the first call in the process), Detect/<target>/
 // <p4pcal|opencv_...>, Batch/pose/threads:<T>, Batch/seed_square_pose/threads:<T> against

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes docs/performance.md from the JSON of one run of the three benchmarks (make bench).
 
 Every figure is the median of the repetitions (CPU time per call for single-threaded calls,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Per-call cost of p4pcal's estimators against OpenCV's solvePnP on the same points, and
 // Monte Carlo throughput. Names: Pose/<method>/<target>, target in {square4, grid9x6};
 // Simulate/<estimator>/threads:<T>; Design/seed_square: `p4pcal design`'s search on the seed's case

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes docs/scale.md: throughput of the two batch kinds as workers are added on this machine,
 and what splitting them costs. Each figure is the median wall time of REPEAT runs (cold caches
 are not separated: every run is a new process, as a cluster's task would be).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Finds libdeflate (Debian's libdeflate-dev has no CMake package of its own) and defines the
 # imported target Libdeflate::Libdeflate. Installed beside p4pcalConfig.cmake, which finds it with
 # find_dependency(Libdeflate): p4pcal is a static library, so its users link libdeflate too.

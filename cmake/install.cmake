@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Installation, in two components that CPack makes two Debian packages of:
 #   runtime -> p4pcal: the tool, the Python package, man pages, bash completion, the docs
 #              (/usr/share/doc/p4pcal) and the example sets (/usr/share/p4pcal/data), depending on
@@ -41,8 +42,10 @@ install(FILES ${PROJECT_BINARY_DIR}/p4pcal.pc DESTINATION ${CMAKE_INSTALL_LIBDIR
 install(TARGETS p4pcal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(FILES data/zhu2018_table1.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal COMPONENT runtime)
 # The sets the README's examples use, under /usr/share/p4pcal/data (README: "From the package").
-install(DIRECTORY data/opencv-chessboard-9x6-left data/charuco-5x7-tutorial
+# The fisheye and circle-grid sets are not shipped: their sources state no licence (cmake/debian/copyright).
+install(DIRECTORY data/opencv-chessboard-9x6-left data/charuco-5x7-tutorial data/seed-square-table4
         DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal/data COMPONENT runtime)
+install(FILES data/beyond_four_points.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/p4pcal/data COMPONENT runtime)
 # bash completion, read from the tool itself (tools/shell/p4pcal.bash).
 install(FILES tools/shell/p4pcal.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
         RENAME p4pcal COMPONENT runtime)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Writes the man pages, one per command, from the tool's own --help and --version texts with
 # help2man: p4pcal.1 and p4pcal-<command>.1 for each line of `p4pcal --commands` ("name<TAB>
 # summary"). Run at build time:

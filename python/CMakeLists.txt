@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # `import p4pcal`: the pybind11 module (p4pcal_module.cc), built when pybind11 and the Python
 # development files are found; its pytest suite runs under ctest.
 #

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the Debian packages p4pcal builds against, only those that are missing.
 # Idempotent; runs apt-get as root, through sudo otherwise.
 set -euo pipefail

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The library, one list per layer in layer order (docs/architecture.md): a file of a layer
 # includes headers of its own layer and of the layers before it only (tests/structure_test.py).
 

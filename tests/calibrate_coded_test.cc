@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Calibration from ChArUco views (issue 19, section 4): renders with known intrinsics, views
 // that each show part of the board, and the tutorial's real views against OpenCV's
 // calibrateCameraCharuco on the same corners.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Intrinsic calibration: against OpenCV on the real chessboard set, honest uncertainty by Monte
 // Carlo, rendered images with known intrinsics, a wide-angle rational lens, and bad input.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Calibration scenes shared by the tests: a synthetic distorted camera with random views of a
 // board, noisy observations, seeded Monte Carlo calibrations, and the real chessboard set.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/camera_file.h"
 
 #include <gtest/gtest.h>
@@ -7,7 +8,10 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/formats/calibration_views.h"
 #include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/image_pose.h"
 #include "test_cli.h"
 #include "test_scenes.h"
 
@@ -181,6 +185,97 @@ TEST(CameraFile, RationalModelRoundTrips) {
     EXPECT_NEAR(p(0), opencv[i].x, 1e-9);
     EXPECT_NEAR(p(1), opencv[i].y, 1e-9);
   }
+}
+
+// Issue 30: an opencv8 calibration of either real pinhole set was written with its 12 x 12
+// covariance asymmetric by 1.3e-8 of its largest entry, and every reader refused the file
+// ("intrinsics_covariance: must be symmetric"). Every model x board warp through every writer
+// (p4pcal's OpenCV file with its calibration record, ROS, Kalibr, Basalt, where the model is
+// theirs) and back through the one reader every command and Python use: the same parameters, the
+// same size, and the covariance symmetric and equal to the calibration's.
+struct RoundTripSet {
+  std::string dir, spec;
+  std::vector<CameraModel> models;
+};
+
+TEST(CameraFile, EveryModelAndWarpRoundTripsThroughEveryWriter) {
+  const std::vector<RoundTripSet> sets = {
+      {"opencv-chessboard-9x6-left", "checkerboard:9x6:25",
+       {CameraModel::kPinhole, CameraModel::kOpenCv4, CameraModel::kOpenCv5, CameraModel::kOpenCv8}},
+      {"circles-asym-4x11-left", "acircles:4x11:20", {CameraModel::kOpenCv8}},
+      {"fisheye-chessboard-9x6-left", "checkerboard:9x6:24.23", {CameraModel::kKb4, CameraModel::kDs}}};
+  for (const RoundTripSet& set : sets) {
+    const PlanarTarget board = ParseTargetSpec(set.spec).value();
+    const std::vector<std::string> files =
+        ExpandImagePaths({std::string(P4PCAL_SOURCE_DIR) + "/data/" + set.dir}).value();
+    CalibrationInput input = CalibrationViewsFromImages(files, board, DetectOptions(), 2).value();
+    std::vector<CalibrationView> views;
+    for (CalibrationView& v : input.views) {
+      if (v.status == "ok") views.push_back(std::move(v));
+    }
+    for (CameraModel model : set.models) {
+      for (bool warp : {false, true}) {
+        const std::string label = set.dir + " " + CameraModelName(model) + (warp ? " --board-warp" : "");
+        CalibrateOptions options;
+        options.model = model;
+        options.board_warp = warp;
+        options.uncertainty_grid_cols = 8;  // the grids are not written: the smallest the options take
+        options.uncertainty_grid_rows = 6;
+        const Calibration c = Calibrate(board, input.width_px, input.height_px, views, options).value();
+        const CameraCalibrationInfo info = c.Info();
+        std::vector<std::pair<std::string, std::string>> texts = {{"opencv", OpenCvCameraYaml(c.camera, &info)}};
+        for (auto [name, text] : {std::pair{"ros", RosCameraInfoYaml(c.camera, "cam")},
+                                  std::pair{"kalibr", KalibrCamchainYaml(c.camera)},
+                                  std::pair{"basalt", BasaltCalibrationJson(c.camera)}}) {
+          if (text.ok()) texts.emplace_back(name, *text);
+        }
+        for (const auto& [writer, text] : texts) {
+          const StatusOr<CameraFile> back = ParseCameraFileWithCalibration(text, writer + ".yaml");
+          ASSERT_TRUE(back.ok()) << label << " through " << writer << ": " << back.status().message();
+          EXPECT_EQ(back->camera.lens, c.camera.lens) << label << " " << writer;
+          EXPECT_EQ(back->camera.width_px, c.camera.width_px);
+          EXPECT_EQ(back->camera.height_px, c.camera.height_px);
+          // Every writer prints doubles to 16 or more significant digits: 1e-15 of each value.
+          const IntrinsicParameters p = c.camera.Parameters(), q = back->camera.Parameters();
+          for (int k = 0; k < kNumIntrinsicParameters; ++k) {
+            EXPECT_NEAR(q[k], p[k], 1e-15 * std::max(1.0, std::abs(p[k]))) << label << " " << writer << " parameter " << k;
+          }
+          if (writer != "opencv") continue;  // only p4pcal's file carries the covariance
+          ASSERT_TRUE(back->calibration.has_value()) << label;
+          const Eigen::MatrixXd& read = back->calibration->intrinsics_covariance;
+          EXPECT_EQ(read, read.transpose()) << label;
+          const double scale = info.intrinsics_covariance.cwiseAbs().maxCoeff();
+          EXPECT_LE((read - info.intrinsics_covariance).cwiseAbs().maxCoeff(), 1e-15 * scale) << label;
+        }
+      }
+    }
+  }
+}
+
+// A caller's covariance that carries rounding (as a general inverse leaves it) is written
+// symmetric; one asymmetric beyond rounding is still refused, naming the key.
+TEST(CameraFile, CovarianceRoundingIsSymmetrisedAndAWrongEntryRefused) {
+  CameraCalibrationInfo info;
+  info.model = "opencv5";
+  info.intrinsics_names = {"fx", "fy"};
+  info.intrinsics_covariance.resize(2, 2);
+  info.intrinsics_covariance << 4.0, 1.0, 1.0 + 4e-8, 9.0;
+  const std::string text = OpenCvCameraYaml(Sample(), &info);
+  const CameraFile back = ParseCameraFileWithCalibration(text, "rounded.yaml").value();
+  EXPECT_EQ(back.calibration->intrinsics_covariance(0, 1), back.calibration->intrinsics_covariance(1, 0));
+  EXPECT_DOUBLE_EQ(back.calibration->intrinsics_covariance(0, 1), 1.0 + 2e-8);
+  // Written by another tool with rounding (1e-8 of the largest entry): read, and symmetrised.
+  std::string rounded = text;
+  const size_t at = rounded.find("1.0000000199999999e+00");
+  ASSERT_NE(at, std::string::npos) << text;
+  rounded.replace(at, 22, "1.0000000900000000e+00");
+  const CameraFile read = ParseCameraFileWithCalibration(rounded, "other.yaml").value();
+  EXPECT_EQ(read.calibration->intrinsics_covariance(0, 1), read.calibration->intrinsics_covariance(1, 0));
+  // An entry that is wrong (1.5 for 1.0): not a covariance.
+  std::string wrong = text;
+  wrong.replace(wrong.find("1.0000000199999999e+00"), 22, "1.5000000000000000e+00");
+  const Status s = ParseCameraFileWithCalibration(wrong, "wrong.yaml").status();
+  EXPECT_NE(s.message().find("wrong.yaml: intrinsics_covariance: must be symmetric"), std::string::npos) << s.message();
 }
 
 }  // namespace

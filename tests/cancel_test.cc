@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Cancellation (base/cancel.h), the kinds of a failed Status (base/error.h) and the typed cells
 // of the reports (formats/table.h): what the Python module maps onto KeyboardInterrupt,
 // ValueError / FileNotFoundError / OSError, and numbers instead of CSV text.

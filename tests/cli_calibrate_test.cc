@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal calibrate as users and scripts meet it, and the calibration carried into pose and budget.
 #include <gtest/gtest.h>
 
@@ -168,7 +169,7 @@ TEST(CliCalibrate, BadInputIsRefusedWithItsReason) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("collinear"), std::string::npos) << r.output;
   // Flags.
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model fisheye" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model fishy" + out).exit_code, 2);
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --fix k9" + out).exit_code, 2);
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl" + out).exit_code, 2);
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl --image-size 640" + out).exit_code, 2);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal detect and the partial views it writes, read back by calibrate --corners and pose
 // --corners (issue 19, section 2); bad input named.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fisheye lens models from the command line (issue 20): calibrate --model kb4 | ds on the
 // real fisheye set, the camera files OpenCV, ROS and Kalibr read, pose with that camera, and diff
 // between the two models.

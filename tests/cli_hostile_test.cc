@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Issue 16, the second round of hostile input, as a user meets the tool: each command here once
 // lost or clobbered a file, crashed, hung, exited 0 with nonsense or blamed the wrong cause. Each
 // now keeps every file, names the cause in one line of p4pcal's own, and exits as scripts expect.
@@ -298,6 +299,110 @@ TEST(CliHostile, MessagesNameTheRealCause) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_FALSE(Has(r, "no corners")) << r.output;
   EXPECT_TRUE(Has(r, "/proc/self/status:1: expected 'filename x y level'")) << r.output;
+}
+
+// ---- Issue 30: the third round ---------------------------------------------------------------
+
+// Loss: --kalibr and --basalt were outside the collision check (the corners file replaced, exit 0);
+// overlays collided with inputs, the target file, each other and --csv; render --print replaced
+// its own --target file.
+TEST(CliHostile, EveryOutputIsCheckedAgainstInputsAndOutputs) {
+  const fs::path dir = TempDir("hostile3_collide");
+  const std::string c = SavedCorners(dir), before = Read(c);
+  const std::string x = (dir / "x.yaml").string();
+  ExpectOneLine(P4pcal(kCal + " --model opencv4 --corners " + c + " --output " + x + " --kalibr " + c), 1,
+                "--kalibr " + c + " would overwrite the input --corners " + c);
+  ExpectOneLine(P4pcal(kCal + " --model kb4 --corners " + c + " --output " + x + " --basalt " + c), 1,
+                "--basalt " + c + " would overwrite the input --corners " + c);
+  ExpectOneLine(P4pcal(kCal + " --model opencv4 --corners " + c + " --output " + x + " --kalibr " + x), 1,
+                "--output " + x + " and --kalibr " + x + " are one file");
+  EXPECT_EQ(Read(c), before);
+  EXPECT_FALSE(fs::exists(x));
+  // Overlays: an input named like an overlay, two images with one stem, the target file, --csv.
+  const fs::path images = dir / "images";
+  fs::create_directories(images / "a");
+  fs::create_directories(images / "b");
+  fs::copy_file(kSet + "/left01.jpg", images / "a" / "x.jpg");
+  fs::copy_file(kSet + "/left02.jpg", images / "b" / "x.jpg");
+  fs::copy_file(kSet + "/left03.jpg", images / "y.jpg");
+  cv::imwrite((images / "y.png").string(), cv::imread(kSet + "/left04.jpg"));
+  const std::string overlays = (dir / "overlays").string();
+  RunResult r = P4pcal("detect --target checkerboard:9x6:25 --images " + (images / "a" / "x.jpg").string() + " " +
+                       (images / "b" / "x.jpg").string() + " " + (images / "y.jpg").string() + " " +
+                       (images / "y.png").string() + " --overlays " + overlays);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  int written = 0;
+  for (const auto& e : fs::directory_iterator(overlays)) written += e.path().extension() == ".png";
+  EXPECT_EQ(written, 4) << r.output;  // one overlay per image
+  fs::copy_file(kSet + "/left05.jpg", images / "left05.jpg");
+  cv::imwrite((images / "left05_overlay.png").string(), cv::imread(kSet + "/left06.jpg"));
+  const std::string decoy = Read(images / "left05_overlay.png");
+  ExpectOneLine(P4pcal("detect --target checkerboard:9x6:25 --images " + (images / "left05.jpg").string() + " " +
+                       (images / "left05_overlay.png").string() + " --overlays " + images.string()),
+                1, "would overwrite the input --images");
+  EXPECT_EQ(Read(images / "left05_overlay.png"), decoy);
+  ExpectOneLine(P4pcal("detect --target checkerboard:9x6:25 --images " + (images / "y.jpg").string() + " --overlays " +
+                       overlays + " --csv " + overlays + "/y_overlay.png"),
+                1, "are one file");
+  // render --print onto its own target file.
+  const std::string t = (dir / "t.svg").string();
+  Write(t, "target_type: checkerboard\ntargetCols: 6\ntargetRows: 4\nrowSpacingMeters: 0.03\ncolSpacingMeters: 0.03\n");
+  const std::string target = Read(t);
+  ExpectOneLine(P4pcal("render --target " + t + " --print " + t), 1, "would overwrite the input --target");
+  EXPECT_EQ(Read(t), target);
+  EXPECT_EQ(Temporaries(dir), 0);
+}
+
+// Nonsense and unclear: an empty --shard ran the whole batch; a sheet of 0.001 mm squares was
+// printed as 0.08 mm ones; control characters in a file name reached the terminal raw.
+TEST(CliHostile, EmptyValuesTinySheetsAndControlCharacters) {
+  const fs::path dir = TempDir("hostile3_values");
+  ExpectOneLine(P4pcal("simulate --trials 10 --shard ''"), 2, "--shard: an empty value");
+  ExpectOneLine(P4pcal("budget --csv ''"), 2, "--csv: an empty value");
+  ExpectOneLine(P4pcal("render --target checkerboard:9x6:0.001 --print " + (dir / "s.png").string()), 1,
+                "features are below 4 dots at 300 dpi");
+  EXPECT_FALSE(fs::exists(dir / "s.png"));
+  const std::string name = std::string("x\x1b[2J\x1b]0;PWN\x07.jpg");
+  Write(dir / name, "not an image");
+  const RunResult r = P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --quiet --images '" +
+                             (dir / name).string() + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\x07'), std::string::npos) << r.output;
+  EXPECT_TRUE(Has(r, "x\\x1b[2J\\x1b]0;PWN\\x07.jpg")) << r.output;
+}
+
+// Injection: report.md carried raw HTML from file names (report.html and the SVGs escape it).
+TEST(CliHostile, ReportMarkdownEscapesNames) {
+  const fs::path dir = TempDir("hostile3_markdown");
+  const fs::path images = dir / "<img src=x onerror=alert(1)>";
+  fs::create_directories(images);
+  for (const auto& e : fs::directory_iterator(kSet)) {
+    if (e.path().extension() == ".jpg") fs::copy_file(e.path(), images / ("|<b>" + e.path().filename().string()));
+  }
+  // One view duplicated, so that a finding quotes file names.
+  fs::copy_file(images / "|<b>left01.jpg", images / "|<b>copy.jpg");
+  const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images '" + images.string() + "' --output " +
+                             (dir / "cam.yaml").string() + " --report " + (dir / "rep").string() + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = Read(dir / "rep" / "report.md");
+  EXPECT_EQ(md.find("<img"), std::string::npos) << md;
+  EXPECT_EQ(md.find("<b>"), std::string::npos) << md;
+  EXPECT_NE(md.find("&lt;b&gt;"), std::string::npos) << md;
+  // compare-targets: a group name and the design's path.
+  std::string design = Read(std::string(P4PCAL_SOURCE_DIR) + "/data/beyond_four_points.yaml");
+  for (size_t at; (at = design.find("group: same 450 mm extent")) != std::string::npos;) {
+    design.replace(at, 25, "group: '<img src=x onerror=alert(1)>'");
+  }
+  const fs::path rig = dir / "<svg onload=alert(1)>.yaml";
+  Write(rig, design);
+  const RunResult c = P4pcal("compare-targets --config '" + rig.string() + "' --trials 20 --markdown " +
+                             (dir / "c.md").string());
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const std::string compared = Read(dir / "c.md");
+  EXPECT_EQ(compared.find("<img"), std::string::npos) << compared;
+  EXPECT_NE(compared.find("## &lt;img src=x onerror=alert(1)&gt;"), std::string::npos) << compared;
+  EXPECT_NE(compared.find("`" + rig.string() + "`"), std::string::npos) << compared;  // a code span: no HTML
 }
 
 }  // namespace

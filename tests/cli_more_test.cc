@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // simulate and compare-targets as users and scripts meet them.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal next-view from the command line: the ranking's files, the listed candidates, the stop rule
 // against calibrate's verdict, and bad input.
 #include <gtest/gtest.h>

@@ -1,7 +1,10 @@
+// SPDX-License-Identifier: Apache-2.0
 // The command line's papercuts of issue 22, each as it was met: placeholders that said S and N, no
 // "did you mean", --threads defaulting to 1, a budget --quiet that did nothing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -38,7 +41,7 @@ TEST(CliPapercuts, PlaceholdersNameTheKindOfValue) {
   const std::string calibrate = P4pcal("calibrate --help").output;
   for (const char* expected : {"--target=SPEC\n", "--output=FILE\n", "--report=DIR\n", "--images=PATH\n",
                                "--image-size=WxH\n", "--working-range=MM\n", "--max-uncertainty=PX\n",
-                               "--model=pinhole|opencv4|opencv5|opencv8|kb4|ds\n", "--detector=auto|sb|classic\n",
+                               "--model=pinhole|opencv4|opencv5|opencv8|kb4|ds|fisheye\n", "--detector=auto|sb|classic\n",
                                "--threads=N\n", "--pixel-sigma=PX|auto\n"}) {
     EXPECT_NE(calibrate.find(expected), std::string::npos) << expected;
   }
@@ -94,6 +97,54 @@ TEST(CliPapercuts, QuietBudgetWithoutAnOutputIsAnError) {
   const RunResult written = P4pcal("budget --quiet --csv " + dir + "/b.csv");
   EXPECT_EQ(written.exit_code, 0) << written.output;
   EXPECT_EQ(written.output, "");
+}
+
+// Issue 30's vocabulary: OpenCV's names and a user's slips, each answered as they mean it.
+TEST(CliPapercuts, OpenCvsNamesAndCommonSlips) {
+  // A mistyped command: "did you mean".
+  const RunResult typo = P4pcal("calbrate --target checkerboard:9x6:25");
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_EQ(typo.output.rfind("p4pcal: unknown command 'calbrate'; did you mean calibrate?\n", 0), 0u) << typo.output;
+  // --model fisheye is cv::fisheye's name for kb4.
+  const std::string dir = TempDir("papercuts_vocabulary").string();
+  const std::string fisheye = std::string(P4PCAL_SOURCE_DIR) + "/data/fisheye-chessboard-9x6-left";
+  const RunResult kb4 = P4pcal("calibrate --target checkerboard:9x6:24.23 --images " + fisheye + " --model fisheye --output " +
+                               dir + "/f.yaml --quiet");
+  EXPECT_EQ(kb4.exit_code, 0) << kb4.output;
+  EXPECT_NE(Read(dir + "/f.yaml").find("model: kb4"), std::string::npos);
+  // The board's squares given for its inner corners.
+  const RunResult squares = P4pcal("calibrate --target checkerboard:10x7:25 --images " + kSet + " --output " + dir +
+                                   "/c.yaml --quiet");
+  EXPECT_EQ(squares.exit_code, 1) << squares.output;
+  EXPECT_NE(squares.output.find("the images hold a 9x6 inner-corner board, not 10x7 (a checkerboard spec counts inner "
+                                "corners = squares - 1): --target checkerboard:9x6:25"),
+            std::string::npos)
+      << squares.output;
+  // A camera file with cv2's K and D keys.
+  std::ofstream(dir + "/cv2.yaml") << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                                      "K: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                      "   data: [ 532.8, 0., 342.5, 0., 532.9, 233.9, 0., 0., 1. ]\n"
+                                      "D: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+                                      "   data: [ -0.28, 0.02, 0.001, -0.0001, 0.13 ]\n";
+  const RunResult pose = P4pcal("pose --camera " + dir + "/cv2.yaml --target checkerboard:9x6:25 --images " + kSet +
+                                "/left01.jpg");
+  EXPECT_EQ(pose.exit_code, 0) << pose.output;
+}
+
+// calibrate --quiet with 175 copies of one view printed 175 lines: one line says them all.
+TEST(CliPapercuts, QuietCalibrationSaysSkippedViewsInOneLine) {
+  const std::filesystem::path dir = TempDir("papercuts_copies");
+  for (const auto& e : std::filesystem::directory_iterator(kSet)) {
+    if (e.path().extension() == ".jpg") std::filesystem::copy_file(e.path(), dir / e.path().filename());
+  }
+  for (int i = 0; i < 20; ++i) std::filesystem::copy_file(kSet + "/left01.jpg", dir / ("copy" + std::to_string(i) + ".jpg"));
+  const std::string calibrate = "calibrate --target checkerboard:9x6:25 --images " + dir.string() + " --output " +
+                                (dir / "c.yaml").string();
+  const RunResult quiet = P4pcal(calibrate + " --quiet");
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_EQ(std::count(quiet.output.begin(), quiet.output.end(), '\n'), 1) << quiet.output;
+  EXPECT_NE(quiet.output.find("20 views: "), std::string::npos) << quiet.output;
+  EXPECT_NE(quiet.output.find("and 19 more (--csv lists each)"), std::string::npos) << quiet.output;
 }
 
 }  // namespace

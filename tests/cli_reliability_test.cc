@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Issue 8's acceptance list as a hostile user meets the tool: each command here once aborted,
 // hung, lost a file or exited 0 with nonsense. Each now exits non-zero with one line naming why,
 // and leaves earlier outputs as they were.

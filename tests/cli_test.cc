@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The p4pcal binary as users and scripts meet it: exit codes, messages, files.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal calibrate's verdict as users and scripts meet it: the exit statuses, the camera file's
 // `verdict` section, the report, and the quoted failures.
 #include <gtest/gtest.h>

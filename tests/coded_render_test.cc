@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coded targets on renders with truth (issue 19, section 4): corner accuracy against p4pcal's
 // chessboard corners under the same conditions, and no misidentified point over 500 renders
 // tilted to 60 deg, blurred, noisy, partly outside the image and partly occluded.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coded targets (issue 19): ChArUco and AprilGrid layouts against OpenCV's and Kalibr's
 // definitions, their specs and files, and detection on the real frames in data/.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal design: the cheapest design that meets a requirement (analysis/design_search.h), its
 // varied design files (formats/design_file.h) and the command.
 #include <gtest/gtest.h>
@@ -77,6 +78,33 @@ TEST(DesignVariable, ValuesEndAtMaxAndErrorsNameTheKey) {
   }
   EXPECT_NE(DesignVariable::Parse("k=5:1").status().message().find("k:"), std::string::npos);
   EXPECT_NE(DesignVariable::ParseList("a=1:2,a=3:4").status().message().find("varied twice"), std::string::npos);
+}
+
+// Issue 30: "--vary target.side_mm=100:1000" (no step) evaluated 100 and 1000 alone, so the seed's
+// own requirement, which 450 mm meets, found nothing. Without a step: 100 intervals, integers for
+// the integer keys.
+TEST(DesignVariable, NoStepIsAGridNotTheTwoEnds) {
+  const DesignVariable side = DesignVariable::Parse("target.side_mm=100:1000").value();
+  ASSERT_EQ(side.count(), kDefaultDesignIntervals + 1);
+  EXPECT_DOUBLE_EQ(side.value(1), 109);
+  EXPECT_DOUBLE_EQ(side.value(39), 451);
+  EXPECT_EQ(side.value(100), 1000);
+  const DesignVariable cols = DesignVariable::Parse("target.cols=3:12").value();
+  ASSERT_EQ(cols.count(), 10);  // 3, 4, ..., 12
+  for (int i = 0; i < cols.count(); ++i) EXPECT_EQ(cols.value(i), 3 + i);
+  const DesignVariable wide = DesignVariable::Parse("camera.resolution_px[0]=640:4096").value();
+  EXPECT_EQ(wide.step, 35);  // ceil(3456 / 100): whole pixels
+  for (int i = 0; i < wide.count(); ++i) EXPECT_EQ(wide.value(i), std::round(wide.value(i))) << i;
+  EXPECT_EQ(DesignVariable::Parse("target.side_mm=450:450").value().count(), 1);
+}
+
+TEST(CliDesign, NoStepFindsWhatTheStepFinds) {
+  const std::string design = "design --required-sigma 0.05,0.2,0.2 --trials 2000 --vary target.side_mm=100:1000";
+  const RunResult stepped = P4pcal(design + ":9");
+  const RunResult unstepped = P4pcal(design);
+  ASSERT_EQ(stepped.exit_code, 0) << stepped.output;
+  EXPECT_EQ(unstepped.exit_code, 0) << unstepped.output;
+  EXPECT_EQ(unstepped.output, stepped.output);
 }
 
 TEST(DesignFile, SetValuesChangesOnlyTheKeysNamed) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Detection never finds fewer views than the bare OpenCV call with its default parameters, on
 // the real sets in data/ and on rendered views with clutter and noise (issue 8, section 5).
 #include <gtest/gtest.h>

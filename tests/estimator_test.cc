@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The one pose entry point (issue 9): every option reaches the stage it belongs to, and the
 // covariance it returns is the one covariance.h and sensitivity.h give for the same inputs.
 #include "p4pcal/estimators/estimator.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fisheye calibration (issue 20): the kb4 (cv::fisheye) and double sphere models through
 // Calibrate, against cv::fisheye::calibrate on the real fisheye set, honest uncertainty by Monte
 // Carlo on synthetic 190-200 deg lenses, and the two models against each other.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A Kannala-Brandt (cv::fisheye) camera through Intrinsics (issue 20): the projection primitives,
 // pose with its covariance, camera files (OpenCV, ROS, Kalibr), and a start of another lens refused.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Issue 16, the second round of hostile input, at the library's public entries: each case here
 // once threw, hung, or returned a number for nonsense. Each now returns an error naming the cause
 // (or, for a batch, that image's status), and no exception leaves the library.
@@ -389,6 +390,75 @@ TEST(HostileInput, OutputCollisionsAreFoundThroughLinksAndSpellings) {
   // The writer refuses the same: nothing is written.
   EXPECT_FALSE(WriteFilesAtomically({{a, "1"}, {a2, "2"}}).ok());
   EXPECT_FALSE(fs::exists(a));
+}
+
+// ---- Issue 30: the third round ---------------------------------------------------------------
+
+// Files that were read as something they are not: a camchain without cam0 used cam7 silently; a
+// Basalt pinhole camera with k1..k4 dropped them; a Kalibr target of 1e308 m squares was
+// accepted as inf mm (and a tag of 1e308 m was blamed on target_type).
+TEST(HostileInput, FilesAreReadAsWhatTheySayOrRefused) {
+  const std::string corpus = kSource + "/tests/fuzz/corpus/camera_file/";
+  EXPECT_TRUE(Contains(LoadCameraFile(corpus + "regression_kalibr_no_cam0.yaml").status(),
+                       "cam0: missing (the camchain holds cam7, cam3)"));
+  EXPECT_TRUE(Contains(LoadCameraFile(corpus + "regression_basalt_pinhole_k1.json").status(),
+                       "value0.intrinsics[0].intrinsics.k1: a pinhole camera has no such parameter"));
+  const fs::path dir = TempDir("round3_kalibr_target");
+  const std::string board = (dir / "board.yaml").string(), grid = (dir / "grid.yaml").string();
+  Write(board, "target_type: checkerboard\ntargetCols: 6\ntargetRows: 4\nrowSpacingMeters: 1e308\ncolSpacingMeters: 1e308\n");
+  EXPECT_TRUE(Contains(ParseTargetSpec(board).status(), "rowSpacingMeters: must be at most 1000 m"));
+  Write(grid, "target_type: aprilgrid\ntagCols: 6\ntagRows: 6\ntagSize: 1e308\ntagSpacing: 0.3\n");
+  EXPECT_TRUE(Contains(ParseTargetSpec(grid).status(), "tagSize: must be at most 1000 m"));
+}
+
+// A pose was "ok" at residuals no detector makes: a camera file with k1 = 1e15 (an estimated
+// pixel sigma of 3044 px) or fx = 5 px (45.8 px). The true camera's pose of the same points is ok.
+TEST(HostileInput, APoseAtResidualsNoDetectorMakesIsNotOk) {
+  Intrinsics truth = testing::DistortedCamera();
+  truth.distortion = Distortion{};
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 100).value();
+  const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(10, 40, -30), Eigen::Vector3d(-100, -50, 1500));
+  Detection d;
+  d.status = DetectionStatus::kOk;
+  d.pixels = ProjectTarget(truth, pose, board).value();
+  for (int i = 0; i < board.size(); ++i) d.ids.push_back(i);
+  EXPECT_TRUE(PoseFromDetection(truth, board, d, {}, "truth").ok());
+  Intrinsics folded = truth, tiny = truth;
+  folded.distortion.k1 = 1e15;
+  tiny.fx_px = tiny.fy_px = 5;
+  // k1 = 1e15 folds every one of these points (no undistortion): refused before the fit.
+  EXPECT_EQ(PoseFromDetection(folded, board, d, {}, "folded").status, PoseStatus::kEstimationFailed);
+  const ImagePose p = PoseFromDetection(tiny, board, d, {}, "tiny");
+  EXPECT_EQ(p.status, PoseStatus::kEstimationFailed) << p.message;
+  EXPECT_NE(p.message.find("px RMS, more than any detector's error (limit 5 px)"), std::string::npos) << p.message;
+  ImagePoseOptions unlimited;
+  unlimited.max_rms_px = 0;
+  EXPECT_TRUE(PoseFromDetection(tiny, board, d, unlimited, "tiny").ok());
+}
+
+// pose --target square:450 on uniform noise said ok with sigmas of 0.2-0.4 deg (5 of 5 images,
+// and on 4096 x 4096 binary noise): blobs that a threshold cuts out of noise are not markers.
+TEST(HostileInput, NoiseHoldsNoSquare) {
+  const PlanarTarget square = MakeSquareTarget(450).value();
+  cv::RNG rng(20261223);
+  for (int i = 0; i < 5; ++i) {
+    cv::Mat noise(480, 640, CV_8U);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    const Detection d = DetectTarget(noise, square);
+    EXPECT_NE(d.status, DetectionStatus::kOk) << "uniform noise " << i << ": " << d.message;
+  }
+  cv::Mat binary(1024, 1024, CV_8U);
+  rng.fill(binary, cv::RNG::UNIFORM, 0, 2);
+  binary *= 255;
+  EXPECT_NE(DetectTarget(binary, square).status, DetectionStatus::kOk);
+  // The seed's rendered square is still found (the renders of data/seed-square-table4).
+  const std::vector<std::string> renders =
+      ExpandImagePaths({kSource + "/data/seed-square-table4"}).value();
+  ASSERT_FALSE(renders.empty());
+  for (const std::string& f : renders) {
+    EXPECT_EQ(DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), MakeSquareTarget(450, 40).value()).status,
+              DetectionStatus::kOk) << f;
+  }
 }
 
 }  // namespace

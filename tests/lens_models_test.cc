@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fisheye lens models of lens_models.h (issue 20): kb4 against OpenCV's cv::fisheye, both
 // models past 90 deg off the axis, their valid regions, special cases with closed forms, and the
 // derivatives Ceres takes through them against finite differences.

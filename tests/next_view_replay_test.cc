@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The replay of issue 21 on the real sets of data/: from each set's first 3 views, views are added
 // one at a time in the order next-view ranks the remaining real views (each scored by its expected
 // objective before it is used: NextViewPlanner::WithView, as `next-view --candidates`), against the

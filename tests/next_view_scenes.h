@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The scene of the next-view tests: a pool of feasible views of calibration_scenes.h's camera, and
 // the calibration and planner of a set of them.
 #pragma once

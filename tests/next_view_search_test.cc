@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sampled next views (SuggestViews) and the parameter and pose objectives of calibration/next_view.h,
 // against the calibrations actually run and a Monte Carlo of the pose.
 #include <gtest/gtest.h>

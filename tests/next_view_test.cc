@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The first-order effect of one more view on a calibration (calibration/next_view.h), against the
 // calibrations actually run with the view.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fast 8-bit gray PNG decoder (src/vision/png_gray.cc) against libpng through OpenCV, to the bit:
 // every filter type libpng writes, odd sizes, a stream split over many IDAT chunks, the seed's
 // 4096 x 4096 renders; and every PNG it must leave to libpng (colour, 16-bit, gamma, palette,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Projection diff of two calibrations (analysis/projection_diff.h): the issue's acceptance cases
 // on the real chessboard set, and the method against constructed cases with known answers.
 #include <cmath>
@@ -93,6 +94,37 @@ TEST(ProjectionDiff, KnownAnswersForAPinholeCamera) {
     EXPECT_LT((m.difference_px[i] - expected).norm(), 1e-6) << i;
   }
   EXPECT_LT((m.b_from_a_rotation - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+}
+
+// Issue 30: the diff of a fisheye's kb4 fit and an opencv5 fit printed "2.6e+21 px ... 3e12 sigma":
+// beyond the radius where the opencv5 polynomial folds back (k1 = -0.4: r (1 - 0.4 r^2) turns at
+// r = 0.91, 42 deg off the axis) its pixel is no projection. Such cells are left out, as
+// visibility leaves such points out; the cells inside the fold still compare.
+TEST(ProjectionDiff, CellsWhereAModelFoldsBackAreLeftOut) {
+  Intrinsics fisheye;
+  fisheye.lens = LensModel::kKannalaBrandt;
+  fisheye.fx_px = fisheye.fy_px = 300;
+  fisheye.cx_px = 639.5;
+  fisheye.cy_px = 479.5;
+  fisheye.width_px = 1280;
+  fisheye.height_px = 960;
+  Intrinsics folding = fisheye;
+  folding.lens = LensModel::kBrownConrady;
+  folding.distortion = {-0.4, 0, 0, 0, 0};
+  const ProjectionDiff d = DiffProjections(fisheye, nullptr, folding, nullptr).value();
+  const ProjectionDiffMap& m = d.maps.front();
+  int left_out = 0, compared = 0;
+  for (size_t i = 0; i < m.pixels_px.size(); ++i) {
+    const bool seen = m.difference_px[i].allFinite();
+    (seen ? compared : left_out) += 1;
+    // Inside the fold the two differ by tens of px (at 42 deg: f theta = 220 px from the centre
+    // against f tan(theta) (1 - 0.4 tan^2 theta) = 182 px); a projection is no farther off than
+    // the image's diagonal (1600 px), where a folded one was 1e21 px off.
+    if (seen) EXPECT_LT(m.difference_px[i].norm(), 1600) << m.pixels_px[i].transpose();
+  }
+  EXPECT_GT(left_out, 0);
+  EXPECT_GT(compared, 0);
+  EXPECT_LT(m.max_px, 1600) << d.summary;
 }
 
 // OpenCV's own published result for the real set (left_intrinsics.yml from Debian's opencv-doc,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Issue 8's acceptance list for the library: each input here once crashed, hung or passed
 // silently; each now gets an error that names it.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Rendered images with known truth: the renderer itself, detection accuracy against truth, and
 // the honesty of the reported covariance.
 #include <gtest/gtest.h>

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The calibration report as a user opens it: report.html in headless Chromium.
 
 Calibrates the real chessboard set with --report, then asserts that every SVG file of the report

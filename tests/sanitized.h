@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // P4PCAL_SANITIZED: defined when this translation unit is built under AddressSanitizer or
 // ThreadSanitizer, by GCC (__SANITIZE_ADDRESS__, __SANITIZE_THREAD__) or clang (__has_feature,
 // which defines neither of GCC's macros: the tests that skip or shrink under the sanitizers ran

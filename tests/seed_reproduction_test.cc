@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The seed paper's printed numbers (Zhu et al. 2018), as tests. See docs/reproduction.md for
 // the rows of Table 3 that do not follow from the paper's own equations.
 #include <gtest/gtest.h>

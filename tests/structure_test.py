@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """The source tree's rules (docs/architecture.md), checked on the files as they are.
 
 1. Layers: the library's folders are ordered; a file in include/p4pcal/<layer>/ or src/<layer>/

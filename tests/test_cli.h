@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Runs the p4pcal binary for the command-line tests: exit code and combined output.
 #pragma once
 

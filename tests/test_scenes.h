@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Shared scenes for the tests: the seed's rig, grids, seeded random poses and noise.
 #pragma once
 

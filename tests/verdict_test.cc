@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The verdict on a calibration (analysis/verdict.h) and the residual tests it judges by
 // (calibration/residual_tests.h): the cases, the real sets, and the tests' own
 // significance by Monte Carlo.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A design's visibility (issue 19): budgets and simulations of the points a camera sees at each
 // nominal pose, a listed subset, or the whole target as before.
 #include "p4pcal/analysis/visibility.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The flags and steps `calibrate` and `next-view` share (calibration_input.h).
 #include "calibration_input.h"
 
@@ -48,7 +49,9 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
   flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
   flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px", "WxH");
-  flags->AddChoice("model", &f->model, EnumNames(CameraModelName, CameraModel::kDs), "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4) or ds (double sphere xi alpha)");
+  std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kDs);
+  models.push_back("fisheye");
+  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha)");
   flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
   flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
@@ -121,8 +124,19 @@ StatusOr<CalibrationSource> PrepareCalibrationSource(const CalibrationInputFlags
   return source;
 }
 
+void ReportViews(const std::string& command, const std::vector<ViewNote>& notes, bool quiet) {
+  if (quiet && notes.size() > 1) {
+    std::fprintf(stderr, "p4pcal %s: %zu views: %s: %s, and %zu more (--csv lists each)\n", command.c_str(), notes.size(),
+                 Printable(notes[0].view).c_str(), Printable(notes[0].note).c_str(), notes.size() - 1);
+    return;
+  }
+  for (const ViewNote& n : notes) {
+    std::fprintf(stderr, "p4pcal %s: %s: %s\n", command.c_str(), Printable(n.view).c_str(), Printable(n.note).c_str());
+  }
+}
+
 Status ReadCalibrationViews(const std::string& command, const CalibrationInputFlags& f, const DetectOptions& detect,
-                            CalibrationSource* source) {
+                            bool quiet, CalibrationSource* source) {
   if (f.from_images()) {
     StatusOr<int> threads = ResolveThreads(f.threads);
     if (!threads.ok()) return threads.status();
@@ -137,11 +151,11 @@ Status ReadCalibrationViews(const std::string& command, const CalibrationInputFl
     if (!read.ok()) return read.status();
     source->views = std::move(*read);
   }
+  std::vector<ViewNote> failed;
   for (const CalibrationView& v : source->views) {
-    if (v.status != "ok") {
-      std::fprintf(stderr, "p4pcal %s: %s: %s: %s\n", command.c_str(), v.name.c_str(), v.status.c_str(), v.message.c_str());
-    }
+    if (v.status != "ok") failed.push_back({v.name, v.status + ": " + v.message});
   }
+  ReportViews(command, failed, quiet);
   return Status::Ok();
 }
 

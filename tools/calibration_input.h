@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The flags and steps `calibrate` and `next-view` share: the views (from images or a corners
 // file), the target, and the calibration's options.
 #pragma once
@@ -48,8 +49,16 @@ struct CalibrationSource {
 // says usage or failure on error.
 StatusOr<CalibrationSource> PrepareCalibrationSource(const CalibrationInputFlags& f, int* exit_code);
 // Reads the views: detected in the images (their common size) or from the corners file; the
-// views that could not be used are reported on stderr as "p4pcal COMMAND: VIEW: STATUS: MESSAGE".
+// views that could not be used are reported on stderr (ReportViews).
 Status ReadCalibrationViews(const std::string& command, const CalibrationInputFlags& f, const DetectOptions& detect,
-                            CalibrationSource* source);
+                            bool quiet, CalibrationSource* source);
+
+// A view (image) name with what became of it: "STATUS: MESSAGE".
+struct ViewNote {
+  std::string view, note;
+};
+// On stderr, "p4pcal COMMAND: VIEW: NOTE" per view; with `quiet`, one line for them all (the count,
+// the first, and that --csv lists them), so that 175 copies of one view print one line, not 175.
+void ReportViews(const std::string& command, const std::vector<ViewNote>& notes, bool quiet);
 
 }  // namespace p4pcal::cli

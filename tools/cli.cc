@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "cli.h"
 
 #include <algorithm>
@@ -115,11 +116,17 @@ std::string FlagParser::Placeholder(const Flag& flag) {
 }
 
 std::string FlagParser::Nearest(const std::string& name) const {
+  std::vector<std::string> names;
+  for (const Flag& flag : flags_) names.push_back(flag.name);
+  return NearestName(name, names);
+}
+
+std::string NearestName(const std::string& name, const std::vector<std::string>& names) {
   std::string best;
   size_t best_distance = std::string::npos;
-  for (const Flag& flag : flags_) {
-    const size_t d = EditDistance(name, flag.name);
-    if (d < best_distance) best_distance = d, best = flag.name;
+  for (const std::string& candidate : names) {
+    const size_t d = EditDistance(name, candidate);
+    if (d < best_distance) best_distance = d, best = candidate;
   }
   // A typo: at most 2 edits, and fewer than a third of the name's letters.
   return best_distance <= 2 && 3 * best_distance < std::max<size_t>(name.size(), 3) ? best : "";
@@ -144,6 +151,8 @@ Status FlagParser::Assign(Flag* flag, const std::string& text) {
   flag->set = true;
   switch (flag->kind) {
     case Kind::kString:
+      // An empty value would read as the flag left out (--shard '' ran the whole batch).
+      if (text.empty()) return Status::Error(where + ": an empty value (give " + Placeholder(*flag) + ", or leave the flag out)");
       if (!flag->choices.empty() && std::find(flag->choices.begin(), flag->choices.end(), text) == flag->choices.end()) {
         return Status::Error(where + ": '" + text + "' is not one of " + Placeholder(*flag));
       }
@@ -308,8 +317,18 @@ StatusOr<int> ResolveThreads(int threads) {
   return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
 }
 
+Status FlagError(const Status& status, const std::vector<std::pair<std::string, std::string>>& fields,
+                 const std::string& fallback) {
+  if (status.ok()) return status;
+  const std::string& message = status.message();
+  for (const auto& [field, flag] : fields) {
+    if (message.rfind(field + ":", 0) == 0) return Status::Error(flag + message.substr(field.size()));
+  }
+  return status.WithContext(fallback);
+}
+
 int Fail(const std::string& command, const std::string& message, int code) {
-  std::fprintf(stderr, "p4pcal %s: %s\n", command.c_str(), message.c_str());
+  std::fprintf(stderr, "p4pcal %s: %s\n", command.c_str(), Printable(message).c_str());
   return code;
 }
 
@@ -326,52 +345,6 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px) {
   if (Status s = CheckPixelSigma(value, "--pixel-sigma", false); !s.ok()) return s;
   *sigma_px = value;
   return Status::Ok();
-}
-
-namespace {
-
-// One progress line, rewritten in place: what is done, the rate and the time left, at most ten
-// times a second (and always at the end).
-class ProgressLine {
- public:
-  explicit ProgressLine(std::string command) : command_(std::move(command)), start_(Clock::now()) {}
-
-  // `done_text` such as "12 / 100 images"; `fraction` in [0, 1]; `rate_text` such as "35.2 images/s".
-  void Show(double fraction, const std::string& done_text, double done_units, const std::string& unit) {
-    const Clock::time_point now = Clock::now();
-    const bool finished = fraction >= 1.0;
-    if (!finished && shown_ && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    shown_ = true;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    std::string line = "\rp4pcal " + command_ + ": " + done_text;
-    if (elapsed > 0 && done_units > 0) {
-      line += ", " + FormatNumber(done_units / elapsed, 3) + " " + unit + "/s";
-      if (!finished && fraction > 0) line += ", " + FormatNumber(elapsed * (1 - fraction) / fraction, 2) + " s left";
-      if (finished) line += ", " + FormatNumber(elapsed, 3) + " s";
-    }
-    line += "\x1b[K";  // clear what a longer earlier line left
-    std::fputs(line.c_str(), stderr);
-    if (finished) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  std::string command_;
-  Clock::time_point start_, last_;
-  bool shown_ = false;
-};
-
-}  // namespace
-
-std::function<void(long long, long long)> TerminalProgress(const std::string& command, const std::string& noun) {
-  if (!isatty(STDERR_FILENO)) return nullptr;
-  auto line = std::make_shared<ProgressLine>(command);
-  return [line, noun](long long done, long long total) {
-    line->Show(total > 0 ? static_cast<double>(done) / total : 1.0,
-               std::to_string(done) + " / " + std::to_string(total) + " " + noun, static_cast<double>(done), noun);
-  };
 }
 
 }  // namespace p4pcal::cli

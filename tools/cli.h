@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A small flag parser for the p4pcal subcommands: each subcommand owns its flags (no global
 // registry, so two subcommands may both have --config), and --help lists them with units.
 #pragma once
@@ -10,6 +11,7 @@
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/vision/detect.h"
+#include "terminal.h"
 
 namespace p4pcal::cli {
 
@@ -91,7 +93,18 @@ class FlagParser {
   bool version_requested_ = false;
 };
 
-// Prints "p4pcal <command>: <message>" on stderr and returns `code`.
+// An options struct's failed Validate, whose message starts with the field at fault
+// ("samples: 1 to 10^7"), with the field named as the user typed it ("--samples: 1 to 10^7");
+// `fields` pairs each field with its flag. A message that names none of them gets `fallback` as
+// context (the flags that could be at fault).
+Status FlagError(const Status& status, const std::vector<std::pair<std::string, std::string>>& fields,
+                 const std::string& fallback);
+
+// The one of `names` that `name` is a typo of (at most 2 edits, under a third of its letters),
+// or "": "did you mean ...?" for flags and commands.
+std::string NearestName(const std::string& name, const std::vector<std::string>& names);
+
+// Prints "p4pcal <command>: <message>" (Printable) on stderr and returns `code`.
 int Fail(const std::string& command, const std::string& message, int code);
 
 // --threads: 0 (every flag's default) is every core; 1 to 256 as given. Every command's numbers
@@ -113,10 +126,6 @@ inline constexpr const char* kShardHelp =
 
 // --pixel-sigma: "auto" is 0 (estimated), else a positive number of px.
 Status ParsePixelSigma(const std::string& text, double* sigma_px);
-// A progress line on stderr when it is a terminal: count, rate and time left ("12 / 100 images,
-// 35.2 images/s, 2.5 s left"); null (silent) when stderr is not a terminal. Called from one thread.
-std::function<void(long long done, long long total)> TerminalProgress(const std::string& command,
-                                                                      const std::string& noun);
 
 // --config, --estimators and --visibility of the commands that study a design (budget, simulate).
 struct DesignFlags {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal budget: the seed's first-order error budget (section 3) for a system design.
 #include <cstdio>
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal calibrate: intrinsics with their covariance from images (or corners) of a planar target.
 #include <cstdio>
 #include <cstdlib>
@@ -113,11 +114,18 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
                          " model more (calibrate with --model opencv4, kb4 or ds)");
   }
   verdict->max_uncertainty_px = f.max_uncertainty_px;
+  if (!(f.max_relative_sigma_percent > 0 && f.max_relative_sigma_percent < 100)) {
+    return Status::Error("--max-relative-sigma: must be above 0 and below 100 % (a sigma as large as its value "
+                         "determines nothing), got " + FormatNumber(f.max_relative_sigma_percent));
+  }
   verdict->max_relative_sigma = f.max_relative_sigma_percent / 100;
   verdict->warn_relative_sigma = std::min(verdict->warn_relative_sigma, verdict->max_relative_sigma);
   verdict->significance = f.significance;
-  if (Status s = verdict->Validate(); !s.ok()) {
-    return Status::Error("--max-uncertainty, --max-relative-sigma (0..100 %) or --significance: " + s.message());
+  if (Status s = FlagError(verdict->Validate(),
+                           {{"max_uncertainty_px", "--max-uncertainty"}, {"significance", "--significance"}},
+                           "--max-uncertainty, --max-relative-sigma (0..100 %) or --significance");
+      !s.ok()) {
+    return s;
   }
   return Status::Ok();
 }
@@ -129,6 +137,8 @@ Status CheckOutputs(const CalibrateFlags& f, const std::vector<std::string>& ima
   for (const std::string& image : image_files) inputs.push_back({"--images", image});
   std::vector<NamedFile> outputs = {{"--output", f.output}};
   if (!f.ros.empty()) outputs.push_back({"--ros", f.ros});
+  if (!f.kalibr.empty()) outputs.push_back({"--kalibr", f.kalibr});
+  if (!f.basalt.empty()) outputs.push_back({"--basalt", f.basalt});
   if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
   if (!f.save_corners.empty()) outputs.push_back({"--save-corners", f.save_corners});
   if (!f.report.empty()) {
@@ -180,7 +190,7 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
 
 // The verdict block: the headline, then every finding that is not ok with its action.
 void PrintVerdict(const Verdict& verdict) {
-  std::printf("verdict: %s\n", verdict.headline.c_str());
+  std::printf("verdict: %s\n", Printable(verdict.headline).c_str());
   int ok = 0;
   for (const Finding& finding : verdict.findings) {
     if (finding.severity == Severity::kOk) {
@@ -188,7 +198,7 @@ void PrintVerdict(const Verdict& verdict) {
       continue;
     }
     std::printf("  %-7s %s: %s\n          -> %s\n", SeverityName(finding.severity), finding.check.c_str(),
-                finding.summary.c_str(), finding.action.c_str());
+                Printable(finding.summary).c_str(), Printable(finding.action).c_str());
   }
   std::printf("  %d of %zu checks ok\n", ok, verdict.findings.size());
 }
@@ -196,9 +206,11 @@ void PrintVerdict(const Verdict& verdict) {
 // Judges the calibration, writes the outputs, prints the summary and the verdict; the exit status.
 int Finish(const CalibrateFlags& f, const Calibration& c, const VerdictOptions& verdict_options,
            const PlanarTarget& target, const std::vector<CalibrationView>& views) {
+  std::vector<ViewNote> unused;
   for (const CalibratedView& v : c.views) {
-    if (v.status == "not_used") std::fprintf(stderr, "p4pcal calibrate: %s: not used: %s\n", v.name.c_str(), v.message.c_str());
+    if (v.status == "not_used") unused.push_back({v.name, "not used: " + v.message});
   }
+  ReportViews(kCommand, unused, f.quiet);
   StatusOr<Verdict> verdict = JudgeCalibration(c, verdict_options);
   if (!verdict.ok()) return Fail(kCommand, verdict.status().message(), kExitFailure);
   if (Status s = WriteFilesAtomically(OutputFiles(f, c, *verdict, target, views)); !s.ok()) {
@@ -245,7 +257,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);
   if (Status s = CheckOutputs(f, source->image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  if (Status s = ReadCalibrationViews(kCommand, f.input, detect, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  if (Status s = ReadCalibrationViews(kCommand, f.input, detect, f.quiet, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   StatusOr<Calibration> c = Calibrate(source->target, source->width_px, source->height_px, source->views, options);
   if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
   return Finish(f, *c, verdict_options, source->target, source->views);

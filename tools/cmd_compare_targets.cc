@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal compare-targets: attitude precision of alternative targets under image noise, from
 // the first-order budget (paper, closed_form), the Jacobian covariance (refined) and Monte
 // Carlo; as a table, Markdown and an SVG plot of sigma against the number of points.
@@ -55,9 +56,9 @@ int RunCompareTargets(const std::vector<std::string>& args) {
 
   const std::string plot = svg_path.substr(svg_path.find_last_of('/') + 1);
   const std::string md = TargetComparisonMarkdown(
-      *comparison, "`" + config + "`",
-      "`p4pcal compare-targets --config " + config + " --trials " + std::to_string(trials) +
-          " --markdown <this file> --svg <plot>` (`make beyond-four-points`)",
+      *comparison, config,
+      "p4pcal compare-targets --config " + config + " --trials " + std::to_string(trials) +
+          " --markdown <this file> --svg <plot>",
       plot);
   std::vector<std::pair<std::string, std::string>> files;
   if (!markdown.empty()) files.emplace_back(markdown, md);

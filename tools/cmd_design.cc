@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal design: the cheapest rig design that meets a required attitude (and translation) precision.
 #include <cmath>
 #include <cstdio>
@@ -65,7 +66,8 @@ void AddFlags(FlagParser* flags, DesignArgs* a) {
                    "AZ,PITCH,ROLL[,TX,TY,TZ]");
   flags->AddString("vary", &a->vary,
                    "KEY=MIN:MAX[:STEP],... the design file's keys that may vary (e.g. target.side_mm=100:1000:10, "
-                   "target.cols=3:12:1, nominal.translation_mm[2]=1000:3000:250); mm, px or counts as the key's own");
+                   "target.cols=3:12:1, nominal.translation_mm[2]=1000:3000:250); mm, px or counts as the key's own; without "
+                   "STEP, 100 equal intervals (every integer for target.cols, target.rows, camera.resolution_px)");
   flags->AddString("cost", &a->cost,
                    "what to minimise: target_extent_mm (the target points' largest extent, default), "
                    "target_points, or a varied KEY", "NAME");

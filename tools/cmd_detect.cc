@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal detect: the target's points in each image, alone: a corners file in mrcal's format, a
 // per-image summary, overlays with the point ids.
 #include <cstdio>
@@ -60,6 +61,7 @@ Status CheckOutputs(const DetectFlags& f, const std::vector<std::string>& image_
     std::filesystem::create_directories(f.overlays, ec);
     if (ec) return Status::Error(f.overlays + ": cannot create directory: " + ec.message());
   }
+  for (NamedFile& overlay : OverlayOutputs(image_files, f.overlays, "--overlays")) outputs.push_back(std::move(overlay));
   return CheckOutputFiles(inputs, outputs);
 }
 
@@ -78,18 +80,19 @@ std::string SummaryCsv(const std::vector<std::string>& files, const std::vector<
 std::vector<CornersFileImage> Corners(const DetectFlags& f, const std::vector<std::string>& files,
                                       const std::vector<Detection>& detections, const PlanarTarget& target, int* found) {
   std::vector<CornersFileImage> corners;
+  const std::vector<std::string> overlays = f.overlays.empty() ? files : OverlayPaths(files, f.overlays);
   for (size_t i = 0; i < files.size(); ++i) {
     const Detection& d = detections[i];
     const bool ok = d.status == DetectionStatus::kOk;
     *found += ok;
-    if (!ok) std::fprintf(stderr, "p4pcal detect: %s: %s: %s\n", files[i].c_str(), DetectionStatusName(d.status), d.message.c_str());
+    if (!ok) std::fprintf(stderr, "p4pcal detect: %s: %s: %s\n", Printable(files[i]).c_str(), DetectionStatusName(d.status), Printable(d.message).c_str());
     CornersFileImage image{files[i], ok, {}};
     image.view.name = files[i];
     if (ok) image.view.pixels_px = PixelsByTargetPoint(d, target.size());
     corners.push_back(std::move(image));
     if (ok && !f.overlays.empty()) {
       const Overlay overlay{files[i], d.ids, d.pixels, {}, 1.0, std::to_string(d.ids.size()) + " points: " + d.message};
-      if (Status s = SaveOverlay(overlay, f.overlays); !s.ok()) std::fprintf(stderr, "p4pcal detect: %s\n", s.message().c_str());
+      if (Status s = SaveOverlay(overlay, overlays[i]); !s.ok()) std::fprintf(stderr, "p4pcal detect: %s\n", Printable(s.message()).c_str());
     }
   }
   return corners;
@@ -100,7 +103,7 @@ void PrintSummary(const std::vector<std::string>& files, const std::vector<Detec
   std::printf("%-32s %-14s %8s %8s  %s\n", "image", "status", "points", "markers", "message");
   for (size_t i = 0; i < files.size(); ++i) {
     const Detection& d = detections[i];
-    std::printf("%-32s %-14s %8zu %8d  %s\n", std::filesystem::path(files[i]).filename().string().c_str(),
+    std::printf("%-32s %-14s %8zu %8d  %s\n", Printable(std::filesystem::path(files[i]).filename().string()).c_str(),
                 DetectionStatusName(d.status), d.ids.size(), d.markers_found, d.message.c_str());
   }
   std::printf("target found in %d of %zu images (%s)\n", found, files.size(), target.Describe().c_str());

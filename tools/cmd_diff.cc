@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal diff: are two calibrations of one camera the same? Their projection difference across
 // the image with the best-fitting motion between the camera frames taken out, in px and, with
 // both covariances, in units of its own uncertainty (analysis/projection_diff.h).
@@ -73,7 +74,11 @@ int RunDiff(const std::vector<std::string>& args) {
   options.range_mm = f.range_mm;
   options.max_sigmas = f.max_sigmas;
   if (Status s = ParseGrid(f.grid, &options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, "--range, --grid or --max-sigmas: " + s.message(), kExitUsage);
+  if (Status s = FlagError(options.Validate(), {{"range_mm", "--range"}, {"grid", "--grid"}, {"max_sigmas", "--max-sigmas"}},
+                           "--range, --grid or --max-sigmas");
+      !s.ok()) {
+    return Fail(kCommand, s.message(), kExitUsage);
+  }
   std::vector<NamedFile> outputs;
   if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
   if (!f.svg.empty()) outputs.push_back({"--svg", f.svg});

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal next-view: which view to take next, from the views so far (calibration/next_view.h).
 #include <algorithm>
 #include <cmath>
@@ -96,7 +97,11 @@ Status ParseOptions(const NextViewFlags& f, CalibrateOptions* calibrate, DetectO
     next->pose_target = *target;
   }
   next->required_px = f.max_uncertainty_px;
-  if (Status s = next->Validate(); !s.ok()) return s.WithContext("--objective, --max-uncertainty or --working-pose");
+  if (Status s = FlagError(next->Validate(), {{"required_px", "--max-uncertainty"}},
+                           "--objective, --max-uncertainty or --working-pose");
+      !s.ok()) {
+    return s;
+  }
   if (f.count < 0) return Status::Error("--count: must be >= 0 (0: the default)");
   feasible->min_distance_mm = f.min_distance_mm;
   feasible->max_distance_mm = f.max_distance_mm;
@@ -104,7 +109,13 @@ Status ParseOptions(const NextViewFlags& f, CalibrateOptions* calibrate, DetectO
   feasible->samples = f.samples;
   feasible->refined = std::min(feasible->refined, std::max(0, f.samples));
   feasible->seed = static_cast<unsigned>(f.seed);
-  if (Status s = feasible->Validate(); !s.ok()) return s.WithContext("--min-distance, --max-distance, --max-tilt or --samples");
+  if (Status s = FlagError(feasible->Validate(),
+                           {{"min_distance_mm", "--min-distance"}, {"max_distance_mm", "--max-distance"},
+                            {"max_tilt_deg", "--max-tilt"}, {"samples", "--samples"}},
+                           "--min-distance, --max-distance, --max-tilt or --samples");
+      !s.ok()) {
+    return s;
+  }
   return Status::Ok();
 }
 
@@ -186,7 +197,7 @@ void Print(const NextViewReport& r) {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
     for (const Eigen::Vector2d& q : v.outline_px) centre += q / std::max<double>(1, v.outline_px.size());
     const double gain = r.current.objective > 0 ? 100 * (1 - v.outlook.objective / r.current.objective) : 0;
-    std::printf("%4zu %-24s %9s %-2s %6.1f %% %7.0f mm %4.0f deg (%6.0f, %6.0f) px%s\n", i + 1, v.image.c_str(),
+    std::printf("%4zu %-24s %9s %-2s %6.1f %% %7.0f mm %4.0f deg (%6.0f, %6.0f) px%s\n", i + 1, Printable(v.image).c_str(),
                 FormatNumber(v.outlook.objective, 4).c_str(), unit, gain, v.distance_mm, v.tilt_deg, centre(0), centre(1),
                 v.outlook.met ? "  meets" : "");
   }
@@ -287,7 +298,7 @@ int RunNextView(const std::vector<std::string>& args) {
   StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);
   if (Status s = CheckOutputs(f, source->image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  if (Status s = ReadCalibrationViews(kCommand, f.input, detect, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  if (Status s = ReadCalibrationViews(kCommand, f.input, detect, f.quiet, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   return Rank(f, calibrate, next, feasible, *source);
 }
 

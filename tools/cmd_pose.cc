@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal pose: per image of a target, the seed's attitude, the translation and their
 // uncertainty.
 #include <cstdio>
@@ -60,16 +61,20 @@ Status OptionsFromFlags(const PoseFlags& f, ImagePoseOptions* options) {
 // Failed images on stderr, overlays of the others; the number that succeeded.
 int ReportImages(const std::vector<ImagePose>& poses, const PoseFlags& f) {
   int succeeded = 0;
-  for (const ImagePose& p : poses) {
+  std::vector<std::string> images;
+  for (const ImagePose& p : poses) images.push_back(p.image);
+  const std::vector<std::string> overlays = f.overlays.empty() ? images : OverlayPaths(images, f.overlays);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const ImagePose& p = poses[i];
     if (!p.ok()) {
-      std::fprintf(stderr, "p4pcal pose: %s: %s: %s\n", p.image.c_str(), p.StatusName(), p.message.c_str());
+      std::fprintf(stderr, "p4pcal pose: %s: %s: %s\n", Printable(p.image).c_str(), p.StatusName(), Printable(p.message).c_str());
       continue;
     }
     ++succeeded;
     if (!f.overlays.empty()) {
       const Overlay overlay{p.image, p.detection.ids, p.points_px, p.reprojected, f.gain,
                             "rms " + FormatNumber(p.rms_px, 3) + " px, residuals x" + FormatNumber(f.gain)};
-      if (Status s = SaveOverlay(overlay, f.overlays); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", s.message().c_str());
+      if (Status s = SaveOverlay(overlay, overlays[i]); !s.ok()) std::fprintf(stderr, "p4pcal pose: %s\n", Printable(s.message()).c_str());
     }
   }
   return succeeded;
@@ -83,11 +88,11 @@ void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRe
               "sigma_tz", "rms_px", requirement != nullptr ? "  meets" : "");
   int met = 0;
   for (const ImagePose& p : poses) {
-    const std::string name = std::filesystem::path(p.image).filename().string();
+    const std::string name = Printable(std::filesystem::path(p.image).filename().string());
     const std::string unmet = requirement != nullptr ? UnmetRequirement(p, *requirement) : "";
     met += requirement != nullptr && unmet.empty();
     if (!p.ok()) {
-      std::printf("%-24s %-9s %s%s\n", name.c_str(), p.StatusName(), p.message.c_str(), requirement != nullptr ? "  (meets: no)" : "");
+      std::printf("%-24s %-9s %s%s\n", name.c_str(), p.StatusName(), Printable(p.message).c_str(), requirement != nullptr ? "  (meets: no)" : "");
       continue;
     }
     const Attitude& a = p.estimate.attitude;
@@ -133,19 +138,22 @@ void AddFlags(FlagParser* flags, PoseFlags* f) {
 
 // Every output is checked before any work: writable, and neither an input nor another output.
 // Creates the overlay directory.
-Status CheckOutputs(const PoseFlags& f, const std::vector<std::string>& image_files) {
+// `share`: the images this run poses (a shard's), whose overlays it writes.
+Status CheckOutputs(const PoseFlags& f, const std::vector<std::string>& image_files, const std::vector<std::string>& share) {
   std::vector<NamedFile> inputs = {{"--camera", f.camera_path}, {"--target", f.target_spec}, {"--corners", f.corners}};
   for (const std::string& image : image_files) inputs.push_back({"--images", image});
   std::vector<NamedFile> output_files;
   if (!f.csv.empty()) output_files.push_back({"--csv", f.csv});
   if (!f.output.empty()) output_files.push_back({"--output", f.output});
-  if (Status s = CheckOutputFiles(inputs, output_files); !s.ok()) return s;
   if (!f.overlays.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(f.overlays, ec);
     if (ec) return Status::Error(f.overlays + ": cannot create directory: " + ec.message());
   }
-  return Status::Ok();
+  for (NamedFile& overlay : OverlayOutputs(share, f.overlays, "--save-overlays")) {
+    output_files.push_back(std::move(overlay));
+  }
+  return CheckOutputFiles(inputs, output_files);
 }
 
 // The poses of the images, or of the corners file's detections (of `shard`'s share).
@@ -157,11 +165,11 @@ StatusOr<std::vector<ImagePose>> EstimatePoses(const PoseFlags& f, const Intrins
     StatusOr<std::vector<std::string>> files = ExpandImagePaths(paths);
     if (!files.ok()) return files.status();
     const std::vector<std::string> share(files->begin() + shard.First(files->size()), files->begin() + shard.Last(files->size()));
-    if (Status s = CheckOutputs(f, *files); !s.ok()) return s;
+    if (Status s = CheckOutputs(f, *files, share); !s.ok()) return s;
     options.progress = TerminalProgress("pose", "images");
     return EstimateImagePoses(share, camera, target, options);
   }
-  if (Status s = CheckOutputs(f, {}); !s.ok()) return s;
+  if (Status s = CheckOutputs(f, {}, {}); !s.ok()) return s;
   StatusOr<std::vector<CornersFileImage>> images = LoadCornersFile(f.corners, target.size());
   if (!images.ok()) return images.status();
   std::vector<ImagePose> poses;
@@ -189,6 +197,7 @@ int RunPose(const std::vector<std::string>& args) {
   if (Status s = flags.Parse(args, &f.more_images); !s.ok()) return Fail("pose", s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   const bool from_images = !f.images.empty() || !f.more_images.empty();
+  if (from_images && !f.corners.empty()) return Fail("pose", "--images and --corners exclude each other", kExitUsage);
   if (f.camera_path.empty() || f.target_spec.empty() || from_images == !f.corners.empty()) {
     return Fail("pose", "--camera, --target and one of --images or --corners are required (see p4pcal pose --help)",
                 kExitUsage);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal render: images of a target at a design's nominal poses, with their ground truth.
 #include <cstdio>
 #include <filesystem>
@@ -92,10 +93,22 @@ std::string Base64(const std::string& bytes) {
 
 // render --print: the target's sheet at `dpi` as PNG, or as SVG whose width and height are in mm
 // (the same raster inside, so that a printer at 100 % keeps the scale).
-int PrintSheet(const PlanarTarget& target, const std::string& path, double dpi) {
+// The smallest printed feature is at least kMinFeatureDots printer dots: below that, a square or
+// a marker's bit is not its size on paper (a 0.001 mm checkerboard printed as 0.08 mm squares).
+constexpr double kMinFeatureDots = 4;
+
+int PrintSheet(const PlanarTarget& target, const std::string& path, double dpi, const std::vector<NamedFile>& inputs) {
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext != ".png" && ext != ".svg") return Fail("render", "--print: " + path + ": the sheet is .png or .svg", kExitUsage);
   if (!(dpi >= 50 && dpi <= 2400)) return Fail("render", "--dpi: must be in 50..2400", kExitUsage);
+  const double feature_mm = target.marker_mm > 0 ? std::min(target.spacing_mm, target.marker_mm) : target.spacing_mm;
+  const double min_mm = kMinFeatureDots * 25.4 / dpi;
+  if (feature_mm > 0 && feature_mm < min_mm) {
+    return Fail("render", "--print: the target's " + FormatNumber(feature_mm, 4) + " mm features are below " +
+                              FormatNumber(kMinFeatureDots) + " dots at " + FormatNumber(dpi, 5) + " dpi (" +
+                              FormatNumber(min_mm, 3) + " mm): give the target in mm, or a higher --dpi",
+                kExitFailure);
+  }
   const std::string caption = "p4pcal " + target.Describe() + " | " + FormatNumber(dpi, 5) +
                               " dpi; print at 100 %: the bar is 50 mm";
   StatusOr<cv::Mat> sheet = RenderSheet(target, dpi / 25.4, caption);
@@ -110,7 +123,7 @@ int PrintSheet(const PlanarTarget& target, const std::string& path, double dpi) 
                "</title>\n<image width=\"" + std::to_string(sheet->cols) + "\" height=\"" + std::to_string(sheet->rows) +
                "\" style=\"image-rendering:pixelated\" href=\"data:image/png;base64," + Base64(contents) + "\"/>\n</svg>\n";
   }
-  if (Status s = CheckOutputFiles({}, {{"--print", path}}); !s.ok()) return Fail("render", s.message(), kExitFailure);
+  if (Status s = CheckOutputFiles(inputs, {{"--print", path}}); !s.ok()) return Fail("render", s.message(), kExitFailure);
   if (Status s = WriteFilesAtomically({{path, contents}}); !s.ok()) return Fail("render", s.message(), kExitFailure);
   std::printf("%s: %d x %d px, %s x %s mm at %s dpi\n", path.c_str(), sheet->cols, sheet->rows,
               FormatNumber(sheet->cols * 25.4 / dpi, 5).c_str(), FormatNumber(sheet->rows * 25.4 / dpi, 5).c_str(),
@@ -152,7 +165,8 @@ int RunRender(const std::vector<std::string>& args) {
     int exit_code = kExitFailure;
     StatusOr<SystemDesign> design = RenderDesign(flags, config, camera_path, target_spec, &exit_code);
     if (!design.ok()) return Fail("render", design.status().message(), exit_code);
-    return PrintSheet(design->target, print_path, dpi);
+    return PrintSheet(design->target, print_path, dpi,
+                      {{"--config", config}, {"--camera", camera_path}, {"--target", target_spec}});
   }
   if (output_dir.empty()) return Fail("render", "--output-dir is required", kExitUsage);
   if (Status s = options.Validate(); !s.ok()) return Fail("render", s.message(), kExitUsage);

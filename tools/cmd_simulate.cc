@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal simulate: Monte Carlo of a system design against the first-order budget.
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,7 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
               "trials", "quantity", "unit", "predicted", "mc_mean", "mc_std", "mc_rms", "mc_max_abs", "ratio");
   static const char* const kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};
   bool any_bias = false;
+  int zero_rows = 0;
   const std::vector<int>* noted_ids = nullptr;
   for (const SimulationRow& r : rows) {
     if (r.n_points < r.target_points && (!noted_ids || *noted_ids != r.point_ids)) {
@@ -36,6 +38,11 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
     const std::string source = std::string(BudgetSourceName(r.source)) + (r.PredictionIncludesBias() ? "*" : "");
     any_bias = any_bias || r.PredictionIncludesBias();
     for (int q = 0; q < 6; ++q) {
+      // A quantity the source does not move at all (zero predicted and in every trial): CSV only.
+      if (r.predicted(q) == 0 && r.mean(q) == 0 && r.std_dev(q) == 0 && r.max_abs(q) == 0) {
+        ++zero_rows;
+        continue;
+      }
       const double f = q < 3 ? DegFromRad(1.0) : 1.0;
       std::printf("%-12s %-18s %-16s %7d %-8s %-4s %11.6f %11.6f %11.6f %11.6f %11.6f %6s\n", EstimatorName(r.estimator),
                   attitude, source.c_str(), r.trials, kNames[q], q < 3 ? "deg" : "mm", f * r.predicted(q), f * r.mean(q),
@@ -46,6 +53,7 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
       std::printf("  note: %d trials failed to estimate and are excluded\n", r.failures);
     }
   }
+  if (zero_rows > 0) std::printf("(%d rows exactly zero in every column, in the CSV only)\n", zero_rows);
   if (any_bias) {
     std::printf("* the prediction includes a bias (systematic sources), which Monte Carlo shows in mc_mean: "
                 "compare predicted with mc_rms = sqrt(mc_mean^2 + mc_std^2); ratio = mc_rms / predicted\n");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The subcommands' entry points; each returns a process exit code (cli.h).
 #pragma once
 

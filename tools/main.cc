@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal: camera attitude calibration from planar targets, with honest uncertainty.
 // A table of subcommands, one cmd_<name>.cc each; the library does all the work.
 #include <cstdio>
@@ -124,7 +125,11 @@ int main(int argc, char** argv) {
     }
     return p4pcal::cli::kExitFailure;
   }
-  std::fprintf(stderr, "p4pcal: unknown command '%s'\n", name.c_str());
+  std::vector<std::string> names;
+  for (const Command& c : kCommands) names.push_back(c.name);
+  const std::string nearest = p4pcal::cli::NearestName(name, names);
+  std::fprintf(stderr, "p4pcal: unknown command '%s'%s\n", p4pcal::cli::Printable(name).c_str(),
+               nearest.empty() ? "" : ("; did you mean " + nearest + "?").c_str());
   PrintUsage(stderr);
   return p4pcal::cli::kExitUsage;
 }

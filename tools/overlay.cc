@@ -1,7 +1,9 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "overlay.h"
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,7 +14,46 @@ namespace p4pcal::cli {
 
 // Detected points (green, with their ids), reprojected points (red) and residuals magnified
 // (yellow).
-Status SaveOverlay(const Overlay& o, const std::string& dir) {
+std::vector<std::string> OverlayPaths(const std::vector<std::string>& images, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::vector<std::function<std::string(size_t)>> namings = {
+      [&](size_t i) { return fs::path(images[i]).stem().string(); },
+      [&](size_t i) {
+        std::string name = fs::path(images[i]).filename().string();
+        std::replace(name.begin(), name.end(), '.', '_');
+        return name;
+      }};
+  namings.push_back([&](size_t i) { return namings[1](i) + "_" + std::to_string(i + 1); });
+  std::vector<std::string> names(images.size());
+  for (size_t i = 0; i < images.size(); ++i) {
+    for (const auto& naming : namings) {
+      names[i] = naming(i);
+      const bool shared = std::any_of(images.begin(), images.end(), [&](const std::string& other) {
+        return &other != &images[i] && other != images[i] && naming(&other - images.data()) == names[i];
+      });
+      if (!shared) break;
+    }
+  }
+  std::vector<std::string> paths;
+  for (const std::string& name : names) paths.push_back((fs::path(dir) / (name + "_overlay.png")).string());
+  return paths;
+}
+
+std::vector<NamedFile> OverlayOutputs(const std::vector<std::string>& images, const std::string& dir,
+                                      const std::string& flag) {
+  std::vector<NamedFile> outputs;
+  if (dir.empty()) return outputs;
+  const std::vector<std::string> paths = OverlayPaths(images, dir);
+  for (size_t i = 0; i < images.size(); ++i) {
+    // The same image twice (calibrate uses it once) has one overlay, not two colliding outputs.
+    if (std::find(images.begin(), images.begin() + i, images[i]) == images.begin() + i) {
+      outputs.push_back({flag, paths[i]});
+    }
+  }
+  return outputs;
+}
+
+Status SaveOverlay(const Overlay& o, const std::string& path) {
   cv::Mat image = cv::imread(o.image, cv::IMREAD_COLOR);
   if (image.empty()) return Status::Error(o.image + ": cannot read for the overlay");
   const int r = std::max(2, image.cols / 400);
@@ -31,8 +72,6 @@ Status SaveOverlay(const Overlay& o, const std::string& dir) {
     }
   }
   cv::putText(image, o.label, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 220, 255), 1, cv::LINE_AA);
-  const std::filesystem::path stem = std::filesystem::path(o.image).stem();
-  const std::string path = (std::filesystem::path(dir) / (stem.string() + "_overlay.png")).string();
   std::vector<unsigned char> png;
   try {
     if (!cv::imencode(".png", image, png)) return Status::Error(path + ": cannot encode the overlay");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Overlays of detections for `detect` and `pose`: each point circled and labelled with its id,
 // optionally the reprojection (a cross) and the residual magnified, written whole or not at all.
 #pragma once
@@ -8,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/io.h"
 
 namespace p4pcal::cli {
 
@@ -20,7 +22,16 @@ struct Overlay {
   std::string label;                          // the first line of text
 };
 
-// Writes DIR/<image stem>_overlay.png.
-Status SaveOverlay(const Overlay& overlay, const std::string& dir);
+// Each image's overlay path in `dir`: <stem>_overlay.png; where two images of the batch share a
+// stem (y.png and y.jpg), <name with '.' as '_'>_overlay.png; where they share that too (a/x.jpg
+// and b/x.jpg), with _<1-based index in the batch> before _overlay. The caller checks them against
+// its inputs and other outputs (CheckOutputFiles) before any work.
+std::vector<std::string> OverlayPaths(const std::vector<std::string>& images, const std::string& dir);
+// The batch's overlays as outputs for CheckOutputFiles, named by `flag`.
+std::vector<NamedFile> OverlayOutputs(const std::vector<std::string>& images, const std::string& dir,
+                                      const std::string& flag);
+
+// Writes the overlay to `path` (OverlayPaths).
+Status SaveOverlay(const Overlay& overlay, const std::string& path);
 
 }  // namespace p4pcal::cli

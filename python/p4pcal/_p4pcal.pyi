@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Type stubs of p4pcal's compiled module (python/src/*.cc). tests/test_stubs.py checks every
 # function, class, method and property here against the module's own signatures.
 import os

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Arguments from what Python users hold (binding.h says the rules).
 #include <algorithm>
 #include <cmath>
@@ -69,7 +70,16 @@ Eigen::MatrixXd PointsArray(const std::vector<Eigen::Vector2d>& points) {
 std::vector<Eigen::Vector2d> PixelsArg(const py::handle& object, const std::string& name) {
   const Eigen::MatrixXd m = PointsArg(object, name, 2);
   std::vector<Eigen::Vector2d> pixels(m.rows());
-  for (Eigen::Index i = 0; i < m.rows(); ++i) pixels[i] = m.row(i).transpose();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    pixels[i] = m.row(i).transpose();
+    // (NaN, NaN) is a point not seen (detect's rows); anything else not finite is no pixel (the
+    // CLI's corners file refuses it too), and would be dropped as not seen.
+    const bool unseen = std::isnan(pixels[i](0)) && std::isnan(pixels[i](1));
+    if (!unseen && !pixels[i].allFinite()) {
+      InvalidArgument(name + "[" + std::to_string(i) + "]: (" + FormatNumber(pixels[i](0)) + ", " +
+                      FormatNumber(pixels[i](1)) + ") is not a pixel (a point not seen is (nan, nan))");
+    }
+  }
   return pixels;
 }
 
@@ -140,8 +150,14 @@ Target TargetArg(const py::handle& object) {
   if (!py::isinstance<py::str>(object) && !py::hasattr(object, "__fspath__")) {
     WrongType("target: expected a p4pcal.Target or a target spec (str), got " + TypeName(object));
   }
-  const std::string spec = StringArg(object, "target");
-  return Target{Take(ParseTargetSpec(spec)), spec};
+  return TargetFromSpec(StringArg(object, "target"));
+}
+
+Target TargetFromSpec(const std::string& spec) {
+  if (!NamesTargetFile(spec)) return Target{Take(ParseTargetSpec(spec)), spec, ""};
+  StatusOr<std::string> text = ReadFile(spec);
+  if (!text.ok()) return Target{Take(ParseTargetSpec(spec)), spec, ""};  // ParseTargetSpec's error names it
+  return Target{Take(ParseTargetFile(*text, spec)), spec, *text};
 }
 
 Camera CameraArg(const py::handle& object) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private to the Python module: what its concept files (camera.cc, target.cc, pose.cc,
 // detection.cc, calibration.cc, next_view.cc, design.cc) share. The conventions of every file:
 //   - a failed Status is raised as p4pcal.Error of its kind (errors.cc): InvalidInputError is
@@ -11,6 +12,7 @@
 #pragma once
 
 #include <memory>
+#include <typeinfo>
 #include <optional>
 #include <string>
 #include <utility>
@@ -127,7 +129,8 @@ struct Camera {
 };
 struct Target {
   PlanarTarget target;
-  std::string spec;  // what made it (pickling re-parses it); empty: a design's, not picklable
+  std::string spec;       // what made it; empty: a design's, not picklable
+  std::string file_text;  // when `spec` names a file: its text as parsed (pickled with the spec)
 };
 struct Design {
   SystemDesign design;
@@ -146,9 +149,45 @@ struct CalibrationResult {
   CalibrateOptions options;
 };
 
+}  // namespace p4pcal::python
+
+// ---- never-initialised instances ----------------------------------------------------------------
+// pybind11 hands a method an instance whose __init__ never ran (Target.__new__(Target), a pickle's
+// NEWOBJ without its state, a __setstate__ that raised) as freshly allocated, never constructed
+// memory: garbage or SIGSEGV. Every bound class's caster refuses such an instance with a TypeError
+// before the method sees it (P4PCAL_INITIALISED_CASTER below, one line per bound class; the
+// constructors and __setstate__ take the instance by value_and_holder, not through this caster).
+namespace p4pcal::python {
+void RequireInitialised(py::handle object, const std::type_info& type);  // errors.cc
+template <typename T>
+class InitialisedCaster : public py::detail::type_caster_base<T> {
+ public:
+  bool load(py::handle src, bool convert) {
+    RequireInitialised(src, typeid(T));
+    return py::detail::type_caster_base<T>::load(src, convert);
+  }
+};
+}  // namespace p4pcal::python
+#define P4PCAL_INITIALISED_CASTER(...)                                                             \
+  namespace pybind11::detail {                                                                    \
+  template <>                                                                                     \
+  class type_caster<__VA_ARGS__> : public p4pcal::python::InitialisedCaster<__VA_ARGS__> {};      \
+  }
+P4PCAL_INITIALISED_CASTER(p4pcal::python::Camera)
+P4PCAL_INITIALISED_CASTER(p4pcal::python::Target)
+P4PCAL_INITIALISED_CASTER(p4pcal::python::Design)
+P4PCAL_INITIALISED_CASTER(p4pcal::python::PoseResult)
+P4PCAL_INITIALISED_CASTER(p4pcal::python::CalibrationResult)
+P4PCAL_INITIALISED_CASTER(p4pcal::Finding)
+
+namespace p4pcal::python {
+
 // A Target, or a target spec (str: a spec string or a target file's path), for `target`; a Camera,
 // or a camera file's path, for `camera` (arguments.cc). A TypeError for anything else.
 Target TargetArg(const py::handle& object);
+// The target a spec string or a target file's path makes; a file is read once, and its text kept
+// (a pickled Target is the target parsed here, wherever it is unpickled).
+Target TargetFromSpec(const std::string& spec);
 Camera CameraArg(const py::handle& object);
 Camera CameraFromFile(const py::handle& path, const std::string& name);  // load_camera's reading
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.Calibration (with its views, residuals and verdict), Finding, CalibrationView, calibrate.
 #include <filesystem>
 #include <system_error>

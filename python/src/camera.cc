@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.Camera, load_camera, diff.
 #include "binding.h"
 #include "p4pcal/analysis/projection_diff.h"
@@ -30,7 +31,8 @@ Camera FromOpenCv(const py::object& k, const py::object& dist, const py::object&
 // A projection diff as a dict: the judgement and, per map, its grids as arrays (rows x cols).
 py::dict DiffDict(const ProjectionDiff& diff) {
   py::dict out;
-  out["consistent"] = diff.consistent;
+  // Without both covariances nothing can be judged: None, not True.
+  out["consistent"] = diff.with_uncertainty ? py::object(py::bool_(diff.consistent)) : py::object(py::none());
   out["with_uncertainty"] = diff.with_uncertainty;
   out["summary"] = diff.summary;
   py::list maps;
@@ -57,15 +59,24 @@ py::dict DiffDict(const ProjectionDiff& diff) {
   return out;
 }
 
-py::dict Diff(const Camera& a, const Camera& b, const py::object& range_mm, std::pair<int, int> grid,
+py::dict Diff(const py::object& a_arg, const py::object& b_arg, const py::object& range_mm, const py::object& grid,
               const py::object& max_sigmas) {
+  const Camera a = CameraArg(a_arg), b = CameraArg(b_arg);
   ProjectionDiffOptions options;
   options.range_mm = NumberArg(range_mm, "range_mm", 0, -1, "a range >= 0 mm (0: infinity only)");
-  options.cols = grid.first;
-  options.rows = grid.second;
+  const Eigen::MatrixXd cells = MatrixArg(grid, "grid", 1, 2);
+  for (int k = 0; k < 2; ++k) {
+    if (!(cells(k) >= 2 && cells(k) <= 1000) || cells(k) != std::floor(cells(k))) {
+      InvalidArgument("grid: expected (cols, rows), whole numbers of cells from 2 to 1000, got (" +
+                      FormatNumber(cells(0)) + ", " + FormatNumber(cells(1)) + ")");
+    }
+  }
+  options.cols = static_cast<int>(cells(0));
+  options.rows = static_cast<int>(cells(1));
   options.max_sigmas = NumberArg(max_sigmas, "max_sigmas", 0, -1, "a positive number of standard deviations");
   const std::optional<IntrinsicsCovariance> ca = a.Covariance(), cb = b.Covariance();
-  return DiffDict(Take(Interruptible::Run([&](const CancelFlag*) {
+  return DiffDict(Take(Interruptible::Run([&](const CancelFlag* cancel) {
+    options.cancel = cancel;
     return DiffProjections(a.intrinsics(), ca ? &*ca : nullptr, b.intrinsics(), cb ? &*cb : nullptr, options);
   })));
 }
@@ -154,11 +165,12 @@ void BindCamera(py::module_& m) {
         "load_camera(path) -> Camera: an OpenCV FileStorage YAML (with p4pcal calibrate's covariance when present), "
         "a ROS camera_info YAML, a Kalibr camchain (cam0) or p4pcal's own camera YAML, as `p4pcal pose --camera` reads.");
   m.def("diff", &Diff, py::arg("a"), py::arg("b"), py::kw_only(), py::arg("range_mm") = 0.0,
-        py::arg("grid") = std::pair<int, int>{32, 24}, py::arg("max_sigmas") = 3.0,
-        "`p4pcal diff`: are two calibrations (p4pcal.Camera) of one camera the same? Their projection difference "
+        py::arg("grid") = py::make_tuple(32, 24), py::arg("max_sigmas") = 3.0,
+        "`p4pcal diff`: are two calibrations (p4pcal.Camera or camera file paths) of one camera the same? Their "
+        "projection difference "
         "over a grid of cells (cols, rows) with the best-fitting rotation (at infinity; and rotation and translation "
         "at range_mm > 0, mm) taken out, in px and, when both carry a covariance, in units of its uncertainty. Returns "
-        "a dict: consistent, with_uncertainty, summary, and maps (per range: dx_px, dy_px, sigma_px, sigmas as rows x "
+        "a dict: consistent (None when either carries no covariance: nothing to judge), with_uncertainty, summary, and maps (per range: dx_px, dy_px, sigma_px, sigmas as rows x "
         "cols arrays, pixels_px, median_px, max_px, sigmas_p95).");
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.Design, load_design, seed_design, budget (BudgetRow), simulate (SimulationRow).
 #include "binding.h"
 #include "p4pcal/analysis/budget.h"
@@ -86,7 +87,7 @@ void BindDesignClass(py::module_& m) {
   py::class_<Design>(m, "Design", "A rig design: camera, target, nominal poses, error sources (docs/config.md).")
       .def_property_readonly("camera", [](const Design& d) { return Camera{{d.design.camera, std::nullopt}}; },
                              "the design's camera (px)")
-      .def_property_readonly("target", [](const Design& d) { return Target{d.design.target, ""}; },
+      .def_property_readonly("target", [](const Design& d) { return Target{d.design.target, "", ""}; },
                              "the design's target (mm)")
       .def_property_readonly("attitudes_deg", [](const Design& d) {
         Eigen::MatrixXd a(d.design.attitudes.size(), 3);

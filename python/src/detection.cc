@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.detect: a target's pixels in an image (a numpy array or a file).
 #include <sys/stat.h>
 

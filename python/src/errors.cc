@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal's exceptions: Error (a RuntimeError) is the base; a failed Status of kind
 // kInvalidInput is also a ValueError, kFileNotFound a FileNotFoundError, kFileError an OSError,
 // kInterrupted a KeyboardInterrupt (the Ctrl-C Interruptible did not see itself).
@@ -41,6 +42,18 @@ PyObject* ClassOf(StatusKind kind) {
 }
 
 }  // namespace
+
+void RequireInitialised(py::handle object, const std::type_info& type) {
+  const py::detail::type_info* info = py::detail::get_type_info(type);
+  if (!object || info == nullptr || !PyObject_TypeCheck(object.ptr(), info->type)) return;  // not ours: the caster says
+  const py::detail::value_and_holder v_h =
+      reinterpret_cast<py::detail::instance*>(object.ptr())->get_value_and_holder(info, false);
+  if (v_h && v_h.holder_constructed()) return;
+  const std::string name = py::str(py::type::handle_of(object).attr("__name__"));
+  throw py::type_error("p4pcal." + name +
+                       ": this instance was never initialised (made by __new__ without __init__, or its unpickling "
+                       "failed); make it with its constructor or a p4pcal function");
+}
 
 void BindErrors(py::module_& m) {
   ExceptionClasses& c = Classes();

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // `import p4pcal`: the compiled module p4pcal._p4pcal, which the package's __init__.py
 // re-exports. One file per concept a user names (binding.h).
 #include "binding.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.next_view: which view to take next after a calibration.
 #include <algorithm>
 
@@ -57,7 +58,10 @@ py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_ar
     feasible.max_distance_mm = NumberArg(max_distance_mm, "max_distance_mm", 0, -1, "a distance >= 0 mm (0: from the views)");
     feasible.max_tilt_deg = NumberArg(max_tilt_deg, "max_tilt_deg", 0, 89.999, "a tilt of 0 to less than 90 deg");
     feasible.seed = static_cast<unsigned>(seed);
-    const ViewSuggestions suggested = Take(Interruptible::Run([&](const CancelFlag*) { return SuggestViews(planner, feasible, count > 0 ? count : 5); }));
+    const ViewSuggestions suggested = Take(Interruptible::Run([&](const CancelFlag* cancel) {
+      feasible.cancel = cancel;
+      return SuggestViews(planner, feasible, count > 0 ? count : 5);
+    }));
     for (const SuggestedView& v : suggested.views) ranked.emplace_back("sampled", v.outlook);
   }
   py::dict d;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.Pose, estimate_pose, pose_images.
 #include "binding.h"
 #include "p4pcal/base/attitude.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private to the Python module: a library table (formats/table.h) as a list of bound rows, each a
 // class whose read-only properties are the table's columns (the CSV's names, so that a row's
 // to_dict() is the CSV's row), or as a dict of numpy columns that pandas.DataFrame takes.
@@ -18,6 +19,15 @@ struct Row {
   std::shared_ptr<const std::vector<std::string>> columns;
   std::vector<Cell> cells;
 };
+
+}  // namespace p4pcal::python
+
+namespace pybind11::detail {  // a row never initialised is refused (binding.h)
+template <typename Kind>
+class type_caster<p4pcal::python::Row<Kind>> : public p4pcal::python::InitialisedCaster<p4pcal::python::Row<Kind>> {};
+}  // namespace pybind11::detail
+
+namespace p4pcal::python {
 
 py::object CellObject(const Cell& cell);  // None, float, int, bool or str
 py::dict RowDict(const std::vector<std::string>& columns, const std::vector<Cell>& cells);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // p4pcal.Target, target.
 #include "binding.h"
 #include "p4pcal/formats/target_spec.h"
@@ -6,10 +7,7 @@ namespace p4pcal::python {
 
 void BindTarget(py::module_& m) {
   py::class_<Target>(m, "Target", "A planar target: numbered points in its Z = 0 plane, mm.")
-      .def(py::init([](const py::object& spec) {
-             const std::string text = StringArg(spec, "spec");
-             return Target{Take(ParseTargetSpec(text)), text};
-           }),
+      .def(py::init([](const py::object& spec) { return TargetFromSpec(StringArg(spec, "spec")); }),
            py::arg("spec"), "Target(spec): as p4pcal.target(spec); a spec string is taken wherever a Target is")
       .def_property_readonly("points_mm", [](const Target& t) {
         Eigen::MatrixXd p = Eigen::MatrixXd::Zero(t.target.size(), 3);
@@ -31,22 +29,22 @@ void BindTarget(py::module_& m) {
         return d;
       }, "type, description, spacing_mm, points_mm (n x 2, mm)")
       .def("__len__", [](const Target& t) { return t.target.size(); })
-      // Pickled as its spec (Dask and multiprocessing send targets so): a spec string travels
-      // whole; a target file's path is read again where it is unpickled.
+      // Pickled as its spec and, for a target file, the file's text as it was parsed (Dask and
+      // multiprocessing send targets so): a worker in another folder, or after the file changed,
+      // unpickles the same target.
       .def(py::pickle(
           [](const Target& t) {
             if (t.spec.empty()) throw py::type_error("a design's target cannot be pickled: pickle p4pcal.target(spec)");
-            return py::make_tuple(t.spec);
+            return py::make_tuple(t.spec, t.file_text);
           },
           [](const py::tuple& state) {
-            const std::string spec = StringArg(state[0], "spec");
-            return Target{Take(ParseTargetSpec(spec)), spec};
+            if (state.size() != 2) throw py::type_error("a pickled Target holds (spec, file text)");
+            const std::string spec = StringArg(state[0], "spec"), text = StringArg(state[1], "file text");
+            if (text.empty()) return Target{Take(ParseTargetSpec(spec)), spec, ""};
+            return Target{Take(ParseTargetFile(text, spec)), spec, text};
           }))
       .def("__repr__", [](const Target& t) { return "<p4pcal.Target " + t.target.Describe() + ">"; });
-  m.def("target", [](const py::object& spec) {
-    const std::string text = StringArg(spec, "spec");
-    return Target{Take(ParseTargetSpec(text)), text};
-  },
+  m.def("target", [](const py::object& spec) { return TargetFromSpec(StringArg(spec, "spec")); },
         py::arg("spec"),
         "target(spec) -> Target: checkerboard:COLSxROWS:PITCH_MM (inner corners), circles:COLSxROWS:PITCH_MM, "
         "acircles:COLSxROWS:PITCH_MM, square:SIDE_MM[:MARKER_DIAMETER_MM], charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared fixtures: the source tree, the p4pcal binary (the C++ results the bindings are checked
 against) and the real chessboard set in data/. ctest sets P4PCAL_SOURCE_DIR, P4PCAL_BINARY and
 PYTHONPATH (python/CMakeLists.txt)."""

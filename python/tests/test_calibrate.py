@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """calibrate against the C++ tool on the real chessboard set, and the calibrated camera carried on."""
 import cv2
 import numpy as np
@@ -90,7 +91,7 @@ def test_bad_calibration_input_is_an_error(target, chessboard_images):
     with pytest.raises(ValueError, match="image_size"):
         p4pcal.calibrate(target, views=[np.zeros((54, 2))] * 3)
     with pytest.raises(p4pcal.Error, match="model"):
-        p4pcal.calibrate(target, chessboard_images, model="fisheye")
+        p4pcal.calibrate(target, chessboard_images, model="fishy")
     with pytest.raises(p4pcal.Error, match=r"^views\[1\]: .*54 points but 4"):
         p4pcal.calibrate(target, views=[np.zeros((54, 2)), np.zeros((4, 2))], image_size=(640, 480))
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Camera, target and version bindings against the files and the C++ tool."""
 import re
 

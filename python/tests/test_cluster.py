@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """A batch split across workers with an existing engine: p4pcal.pose_images mapped over a
 dask.bag of image paths on a distributed.LocalCluster of two worker processes; the merged
 table equals the single-process CLI's CSV row for row (docs/scale.md)."""

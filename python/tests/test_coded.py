@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """ChArUco and AprilGrid from Python (issue 19): detect gives one row per target point (NaN for a
 point not seen) or, with return_ids, the ids and pixels of the points found; estimate_pose and
 calibrate take the NaN rows; the same points as `p4pcal detect`."""

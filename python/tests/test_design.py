@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """budget, simulate and designs against the C++ tool's CSV."""
 import numpy as np
 import pytest

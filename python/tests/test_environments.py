@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Which interpreters import p4pcal: a venv made from the module's own interpreter with
 --system-site-packages sees Debian's dist-packages, where the package installs it, and imports
 it; an interpreter the compiled module was not built for gets an ImportError that says so."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """next_view against `p4pcal next-view` on the real chessboard set: the views not yet used ranked
 alike, and sampled poses returned best first."""
 import cv2

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """estimate_pose, detect and pose_images against the C++ tool on the real chessboard set, against
 cv2.solvePnP on the same pixels, and their error mapping, shapes and GIL."""
 import threading

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Issue 22's Python half, each quoted failure a test: cv2's arrays and dtypes, images as numpy
 arrays of uint8 or uint16 or as paths, None from a failed cv2.imread, exceptions that are also
 ValueError / FileNotFoundError, bound results with __repr__ and to_dict, the calibration's

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The README's Python example runs as written, from the source tree."""
 import os
 import re
@@ -22,4 +23,5 @@ def test_readme_example_runs():
     assert lines[2].startswith("usable"), lines[2]
     objective, unit = lines[3].split()
     assert float(objective) > 0 and unit == "px", lines[3]
-    assert lines[4].startswith("False ") or lines[4].startswith("True "), lines[4]
+    # The data set's camera.yaml is OpenCV's, without a covariance: nothing to judge by (issue 30).
+    assert lines[4].startswith("None ") and "the significance is unknown" in lines[4], lines[4]

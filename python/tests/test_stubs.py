@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The package's type stubs (p4pcal/_p4pcal.pyi) against the compiled module's own signatures:
 every public name is in both, every function and method has the same parameters in the same
 order with the same keyword-only marker and the same defaults present, every property is a

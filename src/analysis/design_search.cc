@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/analysis/design_search.h"
 
 #include <algorithm>
@@ -140,6 +141,22 @@ Status ConfirmCheapest(const DesignBuilder& build, const DesignSearchOptions& op
 
 }  // namespace
 
+namespace {
+
+// The design file's keys that hold integers (docs/config.md): grid counts and the image size.
+bool IsIntegerKey(const std::string& key) {
+  return key == "target.cols" || key == "target.rows" || key.rfind("camera.resolution_px", 0) == 0;
+}
+
+// MIN:MAX without a step: 100 equal intervals; an integer key every integer, in whole steps
+// of at least 1 when the range holds more than 100 of them.
+double DefaultStep(const std::string& key, double min, double max) {
+  const double step = (max - min) / kDefaultDesignIntervals;
+  return IsIntegerKey(key) ? std::max(1.0, std::ceil(step - kStepRounding)) : step;
+}
+
+}  // namespace
+
 StatusOr<DesignVariable> DesignVariable::Parse(const std::string& text) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos || eq == 0) return Status::Error("'" + text + "': must be KEY=MIN:MAX[:STEP]");
@@ -153,6 +170,7 @@ StatusOr<DesignVariable> DesignVariable::Parse(const std::string& text) {
     *fields[i] = std::strtod(parts[i].c_str(), &end);
     if (parts[i].empty() || *end != '\0') return Status::Error(v.key + ": '" + parts[i] + "' is not a number");
   }
+  if (parts.size() == 2 && v.min < v.max) v.step = DefaultStep(v.key, v.min, v.max);
   if (Status s = v.Validate(); !s.ok()) return s;
   return v;
 }

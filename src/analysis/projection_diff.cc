@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The projection difference of two calibrations (projection_diff.h says the method).
 #include "p4pcal/analysis/projection_diff.h"
 
@@ -31,6 +32,18 @@ Eigen::Vector2d Difference(const CameraProjection& b, const Eigen::Vector3d& x_b
   Eigen::Vector2d pixel;
   if (!b.Project(x_b, &pixel)) return Eigen::Vector2d::Constant(kNaN);
   return pixel - p;
+}
+
+// Whether B images the direction of x_b one to one: its pixel's bearing is x_b's. Beyond the
+// radius where a distortion polynomial folds back, the formula still gives a pixel (1e21 px off
+// for an opencv5 fit of a fisheye's field), which is not where the lens puts the point: such a
+// cell is left out, as visibility.h leaves such points out. 1e-6 rad is 1e-3 px at 1000 px focal
+// length, far above the bearing's Newton tolerance and far below any fold.
+bool OneToOne(const CameraProjection& b, const Eigen::Vector3d& x_b) {
+  Eigen::Vector2d pixel;
+  if (!x_b.allFinite() || !b.Project(x_b, &pixel)) return false;
+  const StatusOr<Eigen::Vector3d> back = b.Bearing(pixel);
+  return back.ok() && (*back - x_b.normalized()).norm() <= 1e-6;
 }
 
 struct Transform {
@@ -174,10 +187,10 @@ double Percentile(std::vector<double> values, double share) {
 
 Status ProjectionDiffOptions::Validate() const {
   if (!(range_mm >= 0) || std::isinf(range_mm) || std::isnan(range_mm)) {
-    return Status::Error("range must be >= 0 mm (0: infinity only)");
+    return Status::Error("range_mm: must be >= 0 mm (0: infinity only)");
   }
-  if (cols < 2 || rows < 2 || cols > 1000 || rows > 1000) return Status::Error("the grid must have 2..1000 cells per axis");
-  if (!(max_sigmas > 0) || !std::isfinite(max_sigmas)) return Status::Error("the consistency limit must be > 0 sigma");
+  if (cols < 2 || rows < 2 || cols > 1000 || rows > 1000) return Status::Error("grid: 2..1000 cells per axis");
+  if (!(max_sigmas > 0) || !std::isfinite(max_sigmas)) return Status::Error("max_sigmas: the consistency limit must be > 0 sigma");
   return Status::Ok();
 }
 
@@ -192,6 +205,9 @@ std::vector<Eigen::Vector2d> CellCentres(const Intrinsics& a, int cols, int rows
   return centres;
 }
 
+void FillDifferences(const CameraProjection& pb, const Transform& t, const std::vector<Eigen::Vector3d>& points,
+                     const std::vector<Eigen::Matrix2d>* after, ProjectionDiffMap* out);
+
 // One map: the cells, the fitted transform, the differences and their uncertainty.
 ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, const Intrinsics& b,
                           const IntrinsicsCovariance* cb, double range_mm, const ProjectionDiffOptions& options) {
@@ -203,8 +219,12 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
   const bool uncertain = ca != nullptr && cb != nullptr;
   std::vector<Eigen::Vector3d> points;
   const CameraProjection pa(a), pb(b);
-  for (const Eigen::Vector2d& p : map.pixels_px) points.push_back(PointOf(pa, p, range_mm));
+  for (const Eigen::Vector2d& p : map.pixels_px) {
+    points.push_back(PointOf(pa, p, range_mm));
+    if (!OneToOne(pb, points.back())) points.back().setConstant(kNaN);  // B folds back there
+  }
   // The fit's weights: 1 / variance before the fit (from the identity), else equal.
+  if (Cancelled(options.cancel)) return map;
   std::vector<Eigen::Matrix2d> before;
   if (uncertain) before = CellCovariances(Sensitivity(a, *ca, b, *cb, {}, map.pixels_px, range_mm), nullptr, nullptr);
   std::vector<double> weights;
@@ -213,7 +233,9 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
     weights.push_back(std::isfinite(w) ? w : 0.0);
   }
   const bool translation = std::isfinite(range_mm);
+  if (Cancelled(options.cancel)) return map;
   const Transform t = FitTransform(pb, points, map.pixels_px, weights, translation);
+  if (Cancelled(options.cancel)) return map;
   map.b_from_a_rotation = t.rotation;
   map.b_from_a_translation_mm = t.translation;
   std::vector<Eigen::Matrix2d> after;
@@ -223,10 +245,20 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
     for (size_t i = 0; i < weights.size(); ++i) w.segment<2>(2 * i).setConstant(weights[i]);
     after = CellCovariances(Sensitivity(a, *ca, b, *cb, t, map.pixels_px, range_mm), &j, &w);
   }
+  FillDifferences(pb, t, points, uncertain ? &after : nullptr, &map);
+  return map;
+}
+
+// The map's differences at the fitted transform, their sizes in px and, with the cells'
+// covariances `after`, in sigma; the median, the largest and the 95th percentile.
+void FillDifferences(const CameraProjection& pb, const Transform& t, const std::vector<Eigen::Vector3d>& points,
+                     const std::vector<Eigen::Matrix2d>* after, ProjectionDiffMap* out) {
+  ProjectionDiffMap& map = *out;
   std::vector<double> sizes, sigmas;
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector2d& p = map.pixels_px[i];
-    const Eigen::Vector2d d = points[i].allFinite() ? Difference(pb, t.Apply(points[i]), p) : Eigen::Vector2d::Constant(kNaN);
+    const bool seen = points[i].allFinite() && OneToOne(pb, t.Apply(points[i]));
+    const Eigen::Vector2d d = seen ? Difference(pb, t.Apply(points[i]), p) : Eigen::Vector2d::Constant(kNaN);
     map.difference_px.push_back(d);
     map.sigma_px.push_back(kNaN);
     map.sigmas.push_back(kNaN);
@@ -236,8 +268,8 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
       map.max_px = d.norm();
       map.max_at_px = p;
     }
-    if (!uncertain) continue;
-    const Eigen::Matrix2d c = after[i] + 1e-18 * Eigen::Matrix2d::Identity();
+    if (after == nullptr) continue;
+    const Eigen::Matrix2d c = (*after)[i] + 1e-18 * Eigen::Matrix2d::Identity();
     const Eigen::Vector2d u = d.norm() > 0 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d(1, 0);
     map.sigma_px.back() = std::sqrt(u.dot(c * u));
     map.sigmas.back() = std::sqrt(d.dot(c.ldlt().solve(d)));
@@ -249,7 +281,6 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, c
   }
   map.median_px = Percentile(sizes, 0.5);
   map.sigmas_p95 = Percentile(sigmas, 0.95);
-  return map;
 }
 
 std::string Where(const ProjectionDiffMap& m) {
@@ -287,6 +318,7 @@ StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCo
   std::string details;
   for (double range : ranges) {
     diff.maps.push_back(MakeMap(a, a_covariance, b, b_covariance, range, options));
+    if (Cancelled(options.cancel)) return Status::Interrupted("diff: interrupted");
     const ProjectionDiffMap& m = diff.maps.back();
     if (m.median_px != m.median_px) return Status::Error("the calibrations share no cell where both project " + Where(m));
     if (diff.with_uncertainty && !(m.sigmas_p95 <= options.max_sigmas)) diff.consistent = false;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The random streams of Monte Carlo trials: SplitMix64 seeds and draws, standard normal deviates
 // by a ziggurat, and the three noise models of simulate.h, all header-only so that a trial's
 // draws inline into its loop.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The verdict on a calibration: the checks in order and the headline (verdict.h).
 #include "p4pcal/analysis/verdict.h"
 
@@ -51,13 +52,13 @@ const char* SeverityName(Severity severity) { return NameOf(kSeverityNames, seve
 
 Status VerdictOptions::Validate() const {
   if (!(max_uncertainty_px >= 0) || !std::isfinite(max_uncertainty_px)) {
-    return Status::Error("max uncertainty must be >= 0 px (0: no requirement)");
+    return Status::Error("max_uncertainty_px: must be >= 0 px (0: no requirement)");
   }
   if (!(warn_uncertainty_px > 0) || !std::isfinite(warn_uncertainty_px)) return Status::Error("warning uncertainty must be > 0 px");
   if (!(warn_relative_sigma > 0 && warn_relative_sigma <= max_relative_sigma && max_relative_sigma < 1)) {
     return Status::Error("relative sigma thresholds must satisfy 0 < warning <= failure < 1");
   }
-  if (!(significance > 0 && significance < 0.5)) return Status::Error("significance must be in (0, 0.5)");
+  if (!(significance > 0 && significance < 0.5)) return Status::Error("significance: must be in (0, 0.5)");
   if (min_views < 3 || min_views > 100000) return Status::Error("minimum views must be in 3..100000");
   if (!(view_rms_factor > 1) || !std::isfinite(view_rms_factor)) return Status::Error("view RMS factor must be > 1");
   if (!(same_pose_px >= 0) || !std::isfinite(same_pose_px)) return Status::Error("same-pose distance must be >= 0 px");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The checks of the verdict (verdict.h), one function each, shared by verdict.cc (the order and
 // the headline), verdict_uncertainty.cc (parameters, projection uncertainty, coverage) and
 // verdict_views.cc (views, residuals, sigma).

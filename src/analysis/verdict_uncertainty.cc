@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The verdict's checks of what the views determine: the parameters, the projection uncertainty
 // and the image's coverage (verdict.h).
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The verdict's checks of the views and the residuals (verdict.h, residual_tests.h).
 #include <algorithm>
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the one thread loop of the library. Items are taken in order, in blocks, by the
 // calling thread and `threads - 1` workers; only the calling thread reports progress, after each
 // block it finishes, with the count finished so far (and once more at the end when it missed it).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the projection of one target point at a pose parameterised as (rvec, t), for
 // scalars and Ceres Jets. The one place the refinement, its covariance and its sensitivities
 // evaluate the camera model.

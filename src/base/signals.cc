@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Termination signals and the writes they wait for (io.h: InstallTerminationHandlers,
 // WriteFilesAtomically).
 #include <atomic>

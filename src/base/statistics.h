@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Distribution functions for the tests of a calibration's residuals: the F distribution (through
 // the regularised incomplete beta function) and Kolmogorov's limit distribution.
 #pragma once

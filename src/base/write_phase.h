@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The signal side of writing output files (io.h): shared by io.cc, which writes, and
 // signals.cc, which handles termination signals.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/calibration/calibrate.h"
 
 #include <algorithm>
@@ -51,7 +52,10 @@ constexpr NamedValue<CameraModel> kCameraModelNames[] = {
 
 const char* CameraModelName(CameraModel value) { return NameOf(kCameraModelNames, value); }
 
-StatusOr<CameraModel> ParseCameraModel(const std::string& name) { return ParseName(kCameraModelNames, name, "camera model"); }
+StatusOr<CameraModel> ParseCameraModel(const std::string& name) {
+  if (name == "fisheye") return CameraModel::kKb4;  // OpenCV's name for it (cv::fisheye)
+  return ParseName(kCameraModelNames, name, "camera model");
+}
 
 LensModel LensOf(CameraModel model) {
   if (model == CameraModel::kKb4) return LensModel::kKannalaBrandt;

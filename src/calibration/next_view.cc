@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The first-order effect of one more view on a calibration (next_view.h).
 #include "p4pcal/calibration/next_view.h"
 
@@ -88,7 +89,7 @@ ViewOutlook Outlook(const NextViewPlanner::State& state, const Eigen::MatrixXd& 
   ViewOutlook outlook;
   Normal normal;
   normal.columns = state.normal.columns;
-  normal.schur_inverse = schur.inverse();
+  normal.schur_inverse = SymmetricInverse(schur);
   Calibration covariance;
   covariance.parameters = state.parameters;
   FillCovariance(state.frames, normal, state.sigma_px * state.sigma_px, &covariance);

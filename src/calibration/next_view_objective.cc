@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The objectives of next_view.h: their names, parsing, validation and scores.
 #include "calibration/next_view_objective.h"
 

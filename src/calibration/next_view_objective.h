@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The objectives of next_view.h: what each needs from the calibration, and the score of an outlook.
 #pragma once
 

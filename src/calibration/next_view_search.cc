@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Sampled next views and their local search (next_view.h, SuggestViews).
 #include <algorithm>
 #include <array>
@@ -148,7 +149,9 @@ Status ResolveDistanceRange(const NextViewPlanner& planner, Search* search) {
 Status FeasiblePoses::Validate() const {
   if (!(min_distance_mm >= 0) || !(max_distance_mm >= 0) || !std::isfinite(min_distance_mm) ||
       !std::isfinite(max_distance_mm) || (max_distance_mm > 0 && max_distance_mm < min_distance_mm)) {
-    return Status::Error("distance range: 0 <= min <= max mm (0: from the views)");
+    return Status::Error(!(min_distance_mm >= 0) || !std::isfinite(min_distance_mm)
+                             ? "min_distance_mm: 0 <= min <= max mm (0: from the views)"
+                             : "max_distance_mm: 0 <= min <= max mm (0: from the views)");
   }
   if (!(max_tilt_deg >= 0 && max_tilt_deg < 90)) return Status::Error("max_tilt_deg: 0 to less than 90 deg");
   if (samples < 1 || samples > 10000000) return Status::Error("samples: 1 to 10^7");
@@ -180,6 +183,7 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
     SuggestedView view;
     if (Score(search, x, &view)) sampled.emplace_back(x, std::move(view));
     if (progress) progress(i + 1, total);
+    if (Cancelled(feasible.cancel)) return Status::Interrupted("next-view: interrupted");
   }
   if (sampled.empty()) {
     return Status::Error("none of " + std::to_string(feasible.samples) +
@@ -190,6 +194,7 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
   for (int i = 0; i < std::min<int>(feasible.refined, sampled.size()); ++i) {
     Refine(search, &sampled[i].first, &sampled[i].second);
     if (progress) progress(feasible.samples + i + 1, total);
+    if (Cancelled(feasible.cancel)) return Status::Interrupted("next-view: interrupted");
   }
   std::sort(sampled.begin(), sampled.end(), better);
   ViewSuggestions result;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The normal equations in Schur form, and from them every covariance of a calibration (calibrate.h).
 #include "calibration/problem.h"
 
@@ -92,7 +93,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   for (int c = 0; c < g; ++c) {
     if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c], problem.lens));
   }
-  normal.schur_inverse = normal.schur.inverse();
+  normal.schur_inverse = SymmetricInverse(normal.schur);
   return normal;
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Outlier passes of a calibration: points beyond K sigma leave the solve.
 #include "calibration/problem.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The state of one intrinsic calibration and the steps that work on it, shared by the files of
 // src/calibration/: the solve (solve.cc), the Schur normal equations and covariance
 // (normal_equations.cc), Zhang's start (start.cc), outlier passes (outliers.cc), the views'
@@ -100,6 +101,14 @@ inline double Median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
   return values[values.size() / 2];
+}
+
+// The inverse of a symmetric positive definite `information`, exactly symmetric: a general inverse
+// of a badly conditioned matrix (opencv8's 12 intrinsics) differs from its transpose by 1e-8 of its
+// largest entry, which every covariance derived from it would carry into the files.
+inline Eigen::MatrixXd SymmetricInverse(const Eigen::MatrixXd& information) {
+  const Eigen::MatrixXd inverse = information.inverse();
+  return 0.5 * (inverse + inverse.transpose());
 }
 
 // solve.cc: Levenberg-Marquardt over the free parameters (Ceres, dense Schur).

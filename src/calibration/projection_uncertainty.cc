@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The projection-uncertainty grid of a calibration (calibrate.h, ProjectionUncertainty).
 #include "calibration/problem.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The tests of a calibration's residuals (residual_tests.h says the math).
 #include "p4pcal/calibration/residual_tests.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The Ceres problem of a calibration: the cost of one view and the solve (calibrate.h).
 #include "calibration/problem.h"
 

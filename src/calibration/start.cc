@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The start of a calibration: Zhang's closed form from the views' homographies, or the given camera.
 #include "calibration/problem.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The least-squares refinement's solver (refine.cc, no robust loss).
 #pragma once
 

@@ -1,8 +1,10 @@
+// SPDX-License-Identifier: Apache-2.0
 // Basalt's calibration JSON (camera_file.h): its first camera read, one camera written.
 //   {"value0": {"T_imu_cam": [...], "intrinsics": [{"camera_type": "kb4" | "ds" | "pinhole",
 //     "intrinsics": {"fx": .., "fy": .., "cx": .., "cy": .., "k1".."k4" | "xi", "alpha"}}],
 //     "resolution": [[width, height]], ...}}
 // JSON is read by yaml-cpp (a JSON document is YAML). Basalt's own IMU keys are left alone.
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 #include <string>
@@ -42,6 +44,15 @@ Status ParseBasaltCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
     names.insert(names.end(), {"xi", "alpha"});
   } else if (type != "pinhole") {
     return r.Error(key + ".camera_type", "'" + type + "' is not supported (pinhole, kb4, ds)");
+  }
+  // A key the camera type does not have (a pinhole's k1..k4) is an error, not dropped.
+  std::string known;
+  for (const std::string& n : names) known += (known.empty() ? "" : " ") + n;
+  for (const auto& entry : first["intrinsics"]) {
+    const std::string name = entry.first.as<std::string>();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      return r.Error(key + ".intrinsics." + name, "a " + type + " camera has no such parameter (it has " + known + ")");
+    }
   }
   IntrinsicParameters p{};
   for (const std::string& name : names) {

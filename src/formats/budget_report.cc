@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/budget_report.h"
 
 #include <cmath>
@@ -133,16 +134,21 @@ std::string BudgetTable(const std::vector<Budget>& budgets) {
         }
         out << "\n";
       }
-      out << "  total, worst case   ";
-      for (const Budget* b : group) {
-        out << Fixed(ToOutput(q, b->term(BudgetSource::kTotal).worst_case(q)), decimals);
+      // The worst case sums every coordinate's term with an adverse sign: the seed's bound for its
+      // 4 points (8 coordinates); for a grid (a 54-point board's 108) a bound no error reaches.
+      if (first.n_points <= 4) {
+        out << "  total, worst case   ";
+        for (const Budget* b : group) {
+          out << Fixed(ToOutput(q, b->term(BudgetSource::kTotal).worst_case(q)), decimals);
+        }
+        out << "\n";
       }
-      out << "\n\n";
+      out << "\n";
     }
   }
   out << "first order: root-sum-square for random sources (image_noise, target_points), signed\n"
          "sum for systematic ones; total = root-sum-square of the five (seed eq. 22). Worst\n"
-         "case: every term's sign adverse, summed.\n";
+         "case (4-point targets; the CSV has it for every target): every term's sign adverse, summed.\n";
   return out.str();
 }
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The calibration report's figures (calibration_figures.h).
 #include "formats/calibration_figures.h"
 

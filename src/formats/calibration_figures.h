@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the figures of the calibration report (calibration_report.h lists the files), each a
 // whole SVG drawn by svg_plot.h's rules.
 #pragma once

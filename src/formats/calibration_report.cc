@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/calibration_report.h"
 
 #include <array>
@@ -78,29 +79,26 @@ std::vector<std::array<std::string, 3>> ParameterRows(const Calibration& c) {
   return rows;
 }
 
-std::string MarkdownCell(std::string text) {
-  for (size_t at = text.find('|'); at != std::string::npos; at = text.find('|', at + 2)) text.replace(at, 1, "\\|");
-  return text;
-}
-
 std::string Markdown(const Calibration& c, const PlanarTarget& target, const Verdict* verdict,
                      const std::vector<Figure>& figures) {
   std::ostringstream md;
   md << "# Calibration report\n\n";
   if (verdict != nullptr) {
-    md << "## Verdict: " << verdict->headline << "\n\n| severity | check | finding | action |\n|---|---|---|---|\n";
+    md << "## Verdict: " << internal::EscapeMarkdown(verdict->headline) << "\n\n| severity | check | finding | action |\n|---|---|---|---|\n";
     for (const Finding& f : verdict->findings) {
-      md << "| " << SeverityName(f.severity) << " | " << f.check << " | " << MarkdownCell(f.summary) << " | "
-         << MarkdownCell(f.action) << " |\n";
+      md << "| " << SeverityName(f.severity) << " | " << f.check << " | " << internal::EscapeMarkdown(f.summary) << " | "
+         << internal::EscapeMarkdown(f.action) << " |\n";
     }
     md << "\n";
   }
   md << "## Key numbers\n\n";
-  for (const auto& [label, value] : KeyNumbers(c, target)) md << "- " << label << ": " << value << "\n";
+  for (const auto& [label, value] : KeyNumbers(c, target)) {
+    md << "- " << internal::EscapeMarkdown(label) << ": " << internal::EscapeMarkdown(value) << "\n";
+  }
   md << "\n| parameter | value | 1-sigma |\n|---|---|---|\n";
   for (const auto& [name, value, sigma] : ParameterRows(c)) md << "| " << name << " | " << value << " | " << sigma << " |\n";
   md << "\n## Figures\n\nreport.html shows them inline, with the per-view table.\n\n";
-  for (const Figure& f : figures) md << "![" << f.caption << "](" << f.file << ")\n\n";
+  for (const Figure& f : figures) md << "![" << internal::EscapeMarkdown(f.caption) << "](" << f.file << ")\n\n";
   return md.str();
 }
 

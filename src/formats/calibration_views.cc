@@ -1,13 +1,37 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/calibration_views.h"
 
 #include <map>
 #include <utility>
 
+#include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/formats/corners_file.h"
 
 namespace p4pcal {
+namespace {
+
+// A checkerboard found in none of the images: the commonest slip is the board's squares for its
+// inner corners (10x7 for a 9x6 board). When the first readable image holds a board of one corner
+// fewer each way, that is the error, naming the spec to give.
+Status CheckSquaresForCorners(const std::vector<std::string>& files, const std::vector<std::pair<int, int>>& sizes,
+                              const PlanarTarget& target, const DetectOptions& detect) {
+  if (target.type != TargetType::kCheckerboard || target.cols < 3 || target.rows < 3) return Status::Ok();
+  StatusOr<PlanarTarget> smaller = MakeCheckerboardTarget(target.cols - 1, target.rows - 1, target.spacing_mm);
+  for (size_t i = 0; i < files.size() && smaller.ok(); ++i) {
+    if (sizes[i].first == 0) continue;
+    if (DetectTargetInFile(files[i], *smaller, detect).status != DetectionStatus::kOk) break;
+    const std::string found = std::to_string(smaller->cols) + "x" + std::to_string(smaller->rows);
+    return Status::Error(files[i] + ": the images hold a " + found + " inner-corner board, not " +
+                         std::to_string(target.cols) + "x" + std::to_string(target.rows) +
+                         " (a checkerboard spec counts inner corners = squares - 1): --target checkerboard:" + found +
+                         ":" + FormatNumber(target.spacing_mm));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
                                                       const PlanarTarget& target, const DetectOptions& detect,
@@ -50,6 +74,9 @@ StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::str
       view.message = detections[i].message;
     }
     input.views.push_back(std::move(view));
+  }
+  if (count.empty()) {
+    if (Status s = CheckSquaresForCorners(files, sizes, target, detect); !s.ok()) return s;
   }
   return input;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/camera_file.h"
 
 #include "p4pcal/analysis/verdict.h"
@@ -88,7 +89,7 @@ using internal::FromMatrix;
 
 // An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
 // malformed `rows` once asked for 48 GB).
-Status ReadMatrix(const cv::FileStorage& fs, const char* key, long long max_elements, const std::string& source,
+Status ReadMatrix(const cv::FileStorage& fs, const std::string& key, long long max_elements, const std::string& source,
                   cv::Mat* out) {
   const cv::FileNode node = fs[key];
   if (!node.isMap()) return Error(source, key, "must be an !!opencv-matrix (rows, cols, dt, data)");
@@ -145,10 +146,16 @@ Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
       return Error(source, "intrinsics_covariance", "negative variance of " + info.intrinsics_names[i]);
     }
   }
-  if ((info.intrinsics_covariance - info.intrinsics_covariance.transpose()).cwiseAbs().maxCoeff() >
-      1e-9 * info.intrinsics_covariance.cwiseAbs().maxCoeff()) {
+  // A covariance inverted from badly conditioned normal equations (opencv8's 12 x 12: condition
+  // about 1e8) differs from its transpose by about 1e-8 of its largest entry where it was not
+  // symmetrised; 1e-6 admits such rounding from any writer and refuses a matrix that is not a
+  // covariance (an asymmetry of that size is a wrong entry, not rounding), and what is read is
+  // symmetrised.
+  const Eigen::MatrixXd& read = info.intrinsics_covariance;
+  if ((read - read.transpose()).cwiseAbs().maxCoeff() > 1e-6 * read.cwiseAbs().maxCoeff()) {
     return Error(source, "intrinsics_covariance", "must be symmetric");
   }
+  info.intrinsics_covariance = 0.5 * (read + read.transpose()).eval();
   if (!fs["model"].empty() && fs["model"].isString()) info.model = fs["model"].string();
   if (!fs["avg_reprojection_error"].empty()) info.avg_reprojection_error_px = static_cast<double>(fs["avg_reprojection_error"]);
   if (!fs["pixel_sigma"].empty()) info.pixel_sigma_px = static_cast<double>(fs["pixel_sigma"]);
@@ -158,28 +165,51 @@ Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
   return Status::Ok();
 }
 
+// The one of `keys` the file has ("" when none); two of them are an error naming both.
+StatusOr<std::string> OneKey(const cv::FileStorage& fs, const std::vector<std::string>& keys, const std::string& source) {
+  std::string found;
+  for (const std::string& key : keys) {
+    if (fs[key].empty()) continue;
+    if (!found.empty()) return Error(source, key, "given with " + found + ": one of them");
+    found = key;
+  }
+  return found;
+}
+
 StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& source) {
   CameraFile file;
   Intrinsics& camera = file.camera;
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return Status::Error(source + ": not a readable OpenCV FileStorage file");
-    for (const char* key : {"camera_matrix", "image_width", "image_height"}) {
-      if (fs[key].empty()) return Error(source, key, "missing");
+    // p4pcal's and OpenCV's sample keys, and the names cv2 scripts write (K and D, as
+    // cv2.fisheye names them; cameraMatrix and distCoeffs, as calibrateCamera's arguments).
+    StatusOr<std::string> k_key = OneKey(fs, {"camera_matrix", "K", "cameraMatrix"}, source);
+    StatusOr<std::string> d_key = OneKey(fs, {"distortion_coefficients", "D", "distCoeffs", "dist_coeffs"}, source);
+    if (!k_key.ok()) return k_key.status();
+    if (!d_key.ok()) return d_key.status();
+    if (k_key->empty()) return Error(source, "camera_matrix", "missing (nor K or cameraMatrix)");
+    for (const char* key : {"image_width", "image_height"}) {
+      if (fs[key].empty()) return Error(source, key, "missing (a camera file gives the image size it was calibrated at)");
     }
     cv::Mat k, d;
-    if (Status s = ReadMatrix(fs, "camera_matrix", 9, source, &k); !s.ok()) return s;
-    if (k.rows != 3 || k.cols != 3) return Error(source, "camera_matrix", "must be 3x3");
+    if (Status s = ReadMatrix(fs, *k_key, 9, source, &k); !s.ok()) return s;
+    if (k.rows != 3 || k.cols != 3) return Error(source, *k_key, "must be 3x3");
     k.convertTo(k, CV_64F);
-    if (Status s = FromMatrix(k.ptr<double>(), source, "camera_matrix", &camera); !s.ok()) return s;
-    if (!fs["distortion_coefficients"].empty()) {
-      if (Status s = ReadMatrix(fs, "distortion_coefficients", 14, source, &d); !s.ok()) return s;
+    if (Status s = FromMatrix(k.ptr<double>(), source, *k_key, &camera); !s.ok()) return s;
+    if (!d_key->empty()) {
+      if (Status s = ReadMatrix(fs, *d_key, 14, source, &d); !s.ok()) return s;
       d.convertTo(d, CV_64F);
       std::vector<double> c(d.begin<double>(), d.end<double>());
-      const std::string model = fs["model"].isString() ? fs["model"].string() : "";
-      if (Status s = model == "kb4" || model == "ds"
-                         ? FromKb4Coefficients(c, source, "distortion_coefficients", &camera, model == "ds")
-                         : FromCoefficients(c, source, "distortion_coefficients", &camera.distortion);
+      std::string model = fs["model"].isString() ? fs["model"].string() : "";
+      if (model == "fisheye") model = "kb4";  // cv::fisheye's name
+      // Four coefficients under cv2.fisheye's name D are its k1..k4 or OpenCV's k1 k2 p1 p2: not a guess.
+      if (*d_key == "D" && c.size() == 4 && model.empty()) {
+        return Error(source, "D", "4 coefficients are cv::fisheye's k1 k2 k3 k4 or OpenCV's k1 k2 p1 p2: add model: kb4 "
+                                  "or model: opencv4");
+      }
+      if (Status s = model == "kb4" || model == "ds" ? FromKb4Coefficients(c, source, *d_key, &camera, model == "ds")
+                                                     : FromCoefficients(c, source, *d_key, &camera.distortion);
           !s.ok()) {
         return s;
       }
@@ -334,7 +364,9 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
     const Eigen::VectorXd s = info->StdDev();
     for (int i = 0; i < n; ++i) {
       sd.at<double>(i) = s(i);
-      for (int j = 0; j < n; ++j) cov.at<double>(i, j) = info->intrinsics_covariance(i, j);
+      for (int j = 0; j < n; ++j) {  // symmetric as written, whatever rounding the caller's matrix carries
+        cov.at<double>(i, j) = 0.5 * (info->intrinsics_covariance(i, j) + info->intrinsics_covariance(j, i));
+      }
     }
     fs << "intrinsics_std_dev" << sd << "intrinsics_covariance" << cov;
   }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the pieces camera_file.cc shares with the ROS reader and writer (ros_camera_info.cc).
 #pragma once
 

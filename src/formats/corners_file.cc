@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/corners_file.h"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Kalibr's camchain YAML (camera_file.h): one camera of it read, one written.
 //   cam0:
 //     camera_model: pinhole | ds          intrinsics: [fu, fv, pu, pv] | [xi, alpha, fu, fv, pu, pv]
@@ -66,12 +67,18 @@ Status KalibrDistortion(const Reader& r, const YAML::Node& cam, const std::strin
 
 }  // namespace
 
-// The first camera (cam0, or the first cam* key in the file's order).
+// The reference camera, cam0. A camchain whose cameras do not include cam0 (cam3 and cam7) is an
+// error naming them: which one is meant is the user's to say, not the file order's.
 Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* camera) {
-  std::string key;
+  std::string key, names;
   for (const auto& entry : root) {
     const std::string name = entry.first.as<std::string>();
-    if (entry.second.IsMap() && entry.second["camera_model"].IsDefined() && (key.empty() || name == "cam0")) key = name;
+    if (!entry.second.IsMap() || !entry.second["camera_model"].IsDefined()) continue;
+    names += (names.empty() ? "" : ", ") + name;
+    if (name == "cam0") key = name;
+  }
+  if (key.empty()) {
+    return r.Error("cam0", "missing (the camchain holds " + names + "): p4pcal reads one camera, cam0");
   }
   const YAML::Node cam = root[key];
   if (!cam["camera_model"].IsScalar()) return r.Error(key + ".camera_model", "must be a name");

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // next-view's CSV, YAML and SVG (next_view_report.h).
 #include "p4pcal/formats/next_view_report.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // ROS camera_info (camera_file.h): read and written.
 #include <string>
 #include <vector>

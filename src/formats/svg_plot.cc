@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "formats/svg_plot.h"
 
 #include <algorithm>
@@ -47,16 +48,55 @@ std::string TickLabel(double value, double spacing) {
   return buffer;
 }
 
+namespace {
+
+// XML's entity for one of & < > " (in text and attributes), or nullptr.
+const char* XmlEntity(char c) {
+  switch (c) {
+    case '&': return "&amp;";
+    case '<': return "&lt;";
+    case '>': return "&gt;";
+    case '"': return "&quot;";
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
+std::string EscapeMarkdown(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (const char* entity = XmlEntity(c); entity != nullptr && c != '"') {
+      out += entity;
+    } else if (std::string("|\\`*_[]").find(c) != std::string::npos) {
+      out += '\\';
+      out += c;
+    } else {
+      out += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
+    }
+  }
+  return out;
+}
+
+std::string MarkdownCode(const std::string& text) {
+  std::string plain;
+  size_t run = 0, longest = 0;
+  for (char c : text) {
+    run = c == '`' ? run + 1 : 0;
+    longest = std::max(longest, run);
+    plain += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
+  }
+  const std::string fence(longest + 1, '`');
+  // A span that starts or ends with a backtick needs a space inside its fence (CommonMark).
+  const bool pad = !plain.empty() && (plain.front() == '`' || plain.back() == '`');
+  return fence + (pad ? " " : "") + plain + (pad ? " " : "") + fence;
+}
+
 std::string EscapeXml(const std::string& text) {
   std::string out;
   for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
+    const char* entity = XmlEntity(c);
+    out += entity != nullptr ? std::string(entity) : std::string(1, c);
   }
   return out;
 }

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the figures of p4pcal's reports as SVG, by one set of rules: every plot has axes with
 // ticks at round values and units, the image frame drawn where the data is an image, and a
 // colourbar or legend wherever colour means something (calibration_report.cc, the diff map).
@@ -20,6 +21,14 @@ std::string TickLabel(double value, double spacing);
 // A round value near `value` (1, 2 or 5 times a power of ten, not above it).
 double RoundDown125(double value);
 std::string EscapeXml(const std::string& text);
+// Text from a user's files (names, groups, findings that quote them) in Markdown, as text: '&',
+// '<' and '>' as HTML's entities (a Markdown renderer passes raw HTML through, <img onerror=...>
+// with it), '|' escaped (a table cell), '\\', '`', '*', '_', '[', ']' escaped (no emphasis, code or
+// link made from a name), control characters and line breaks as spaces.
+std::string EscapeMarkdown(const std::string& text);
+// Text as a Markdown code span (nothing inside is markup or HTML): in as many backticks as it
+// never holds in a row, plus one; control characters and line breaks as spaces.
+std::string MarkdownCode(const std::string& text);
 // A perceptual colour map (viridis, interpolated) for t in [0, 1]; grey for NaN.
 std::string ColourMap(double t);
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/target_spec.h"
 
 #include <cmath>
@@ -114,23 +115,36 @@ StatusOr<PlanarTarget> LoadTargetFile(const std::string& spec) {
                          "' is neither a spec string (checkerboard:, circles:, acircles:, square:, charuco:, aprilgrid:) nor a readable file: " +
                          text.status().message());
   }
-  try {
-    StatusOr<YAML::Node> document = internal::LoadSingleDocument(*text, spec);
-    if (!document.ok()) return document.status();
-    const YAML::Node root = *document;
-    if (root.IsMap() && root["target_type"].IsDefined()) return internal::ParseKalibrTarget(internal::Reader(spec), root);
-    if (!root.IsMap() || !root["target"].IsDefined()) {
-      return Status::Error(spec + ": target: missing (nor is it a Kalibr target file: target_type: missing)");
-    }
-    PlanarTarget target;
-    if (Status s = internal::ParseTarget(internal::Reader(spec), root["target"], &target); !s.ok()) return s;
-    return target;
-  } catch (const YAML::Exception& e) {
-    return internal::YamlError(spec, e);
-  }
+  return ParseTargetFile(*text, spec);
 }
 
 }  // namespace
+
+StatusOr<PlanarTarget> ParseTargetFile(const std::string& text, const std::string& source) {
+  try {
+    StatusOr<YAML::Node> document = internal::LoadSingleDocument(text, source);
+    if (!document.ok()) return document.status();
+    const YAML::Node root = *document;
+    if (root.IsMap() && root["target_type"].IsDefined()) return internal::ParseKalibrTarget(internal::Reader(source), root);
+    if (!root.IsMap() || !root["target"].IsDefined()) {
+      return Status::Error(source + ": target: missing (nor is it a Kalibr target file: target_type: missing)");
+    }
+    PlanarTarget target;
+    if (Status s = internal::ParseTarget(internal::Reader(source), root["target"], &target); !s.ok()) return s;
+    return target;
+  } catch (const YAML::Exception& e) {
+    return internal::YamlError(source, e);
+  }
+}
+
+bool NamesTargetFile(const std::string& spec) {
+  const std::vector<std::string> parts = Split(spec, ':');
+  const std::string kind = parts.empty() ? "" : parts[0];
+  for (const char* known : {"checkerboard", "circles", "acircles", "square", "charuco", "aprilgrid"}) {
+    if (kind == known) return false;
+  }
+  return true;
+}
 
 StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
   const std::vector<std::string> parts = Split(spec, ':');
@@ -146,7 +160,7 @@ StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec) {
   } else if (kind == "aprilgrid") {
     t = ParseAprilGridSpec(parts);
   } else {
-    return LoadTargetFile(spec);
+    return LoadTargetFile(spec);  // NamesTargetFile
   }
   return t.ok() ? t : t.status().WithContext("target spec '" + spec + "'");
 }

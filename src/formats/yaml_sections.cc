@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "formats/yaml_sections.h"
 
 #include <sstream>
@@ -6,6 +7,7 @@
 #include <yaml-cpp/parser.h>
 
 #include "p4pcal/base/coded_target.h"
+#include "p4pcal/base/io.h"
 
 namespace p4pcal::internal {
 
@@ -209,9 +211,10 @@ StatusOr<PlanarTarget> ParseKalibrTarget(const Reader& r, const YAML::Node& root
   const YAML::Node type = root["target_type"];
   if (!type.IsScalar()) return r.Error("target_type", "must be aprilgrid, checkerboard or circlegrid");
   const std::string kind = type.Scalar();
-  // Kalibr's lengths are in metres.
+  // Kalibr's lengths are in metres, up to 1 km (1e308 m is infinite in mm: not a board).
   auto metres = [&](const char* name, double* mm) -> Status {
     if (Status s = r.PositiveNumber(root[name], name, mm); !s.ok()) return s;
+    if (*mm > 1000.0) return r.Error(name, "must be at most 1000 m, got " + FormatNumber(*mm) + " m");
     *mm *= 1000.0;
     return Status::Ok();
   };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: typed, key-naming readers for the YAML sections that several files share (the
 // camera and target maps of designs, camera files and target files).
 #pragma once

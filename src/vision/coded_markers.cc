@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The markers of a coded target in an image (coded_markers.h).
 #include "vision/coded_markers.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: a coded target's markers in an image (detect_coded.cc): OpenCV's marker detector,
 // each marker's corners refined, checked against its neighbours, and the missing ones predicted
 // and decoded; with the geometry helpers the points' refinement shares.

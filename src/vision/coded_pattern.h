@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the reflectance of a coded target (ChArUco, AprilGrid) in its plane, for render.cc
 // (images with truth) and the printable sheet: 0 dark, 1 light, 0.5 outside the plate.
 #pragma once

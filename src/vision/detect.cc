@@ -1,6 +1,8 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/vision/detect.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <new>
 
@@ -92,6 +94,13 @@ Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const D
   if (image.empty() || image.depth() != CV_8U) {
     d.status = DetectionStatus::kUnreadable;
     d.message = "not an 8-bit image";
+    return d;
+  }
+  // OpenCV's detectors index pixels in 16 bits (a 1 x 65535 image met an assertion on SHRT_MAX).
+  if (image.cols > SHRT_MAX || image.rows > SHRT_MAX) {
+    d.status = DetectionStatus::kUnsupported;
+    d.message = std::to_string(image.cols) + " x " + std::to_string(image.rows) + " px: a side longer than " +
+                std::to_string(SHRT_MAX) + " px, which OpenCV's detectors cannot index";
     return d;
   }
   // Nothing is thrown (detect.h): an allocation that cannot be met is kFailed, any other OpenCV

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coded targets (ChArUco, AprilGrid): detect.h says what is done; coded_target.h the layouts.
 #include <algorithm>
 #include <array>

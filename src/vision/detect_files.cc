@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Detection from image files: reading, decoding and the size check, one image or a batch.
 #include <cstdint>
 #include <cstdlib>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the detectors of detect.h, one file per target family (detect_chessboard.cc,
 // detect_circles.cc, detect_square.cc, detect_coded.cc), and the blob-centre measurement the last two share
 // (detect_blobs.cc). DetectTarget (detect.cc) dispatches on the target type.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -65,6 +66,47 @@ std::optional<std::array<int, 4>> FindSquare(const std::vector<cv::KeyPoint>& bl
   return best;
 }
 
+// How far a bright blob stands out: the mean of its core (within 0.7 of its radius) less the mean
+// of the ring from 1.5 to 2.5 radii around it, over the ring's standard deviation. A printed
+// marker stands out by tens (white on black, the ring's spread its noise); a blob that a threshold
+// cuts out of noise or texture by about one (its ring is as spread as it is bright): uniform noise
+// 1, binary noise 1.4.
+double BlobContrast(const cv::Mat& gray, const cv::KeyPoint& blob) {
+  const double r = std::max(1.0, 0.5 * blob.size);
+  double core = 0, ring = 0, ring2 = 0;
+  int n_core = 0, n_ring = 0;
+  const int reach = static_cast<int>(std::ceil(2.5 * r));
+  const int cx = static_cast<int>(std::lround(blob.pt.x)), cy = static_cast<int>(std::lround(blob.pt.y));
+  for (int y = std::max(0, cy - reach); y <= std::min(gray.rows - 1, cy + reach); ++y) {
+    for (int x = std::max(0, cx - reach); x <= std::min(gray.cols - 1, cx + reach); ++x) {
+      const double d = std::hypot(x - blob.pt.x, y - blob.pt.y) / r;
+      const double v = gray.at<uchar>(y, x);
+      if (d <= 0.7 || (x == cx && y == cy)) {
+        core += v;
+        ++n_core;
+      } else if (d >= 1.5 && d <= 2.5) {
+        ring += v;
+        ring2 += v * v;
+        ++n_ring;
+      }
+    }
+  }
+  if (n_core == 0 || n_ring < 8) return 0.0;  // at the image's edge: not judged a marker
+  const double mean = ring / n_ring;
+  const double spread = std::sqrt(std::max(0.0, ring2 / n_ring - mean * mean));
+  return (core / n_core - mean) / std::max(spread, 2.0);  // 2 DN: an 8-bit sensor's least noise
+}
+
+// The blobs that stand out as markers do (BlobContrast at least kMinMarkerContrast).
+constexpr double kMinMarkerContrast = 4.0;
+std::vector<cv::KeyPoint> Markers(const cv::Mat& gray, const std::vector<cv::KeyPoint>& blobs) {
+  std::vector<cv::KeyPoint> markers;
+  for (const cv::KeyPoint& blob : blobs) {
+    if (BlobContrast(gray, blob) >= kMinMarkerContrast) markers.push_back(blob);
+  }
+  return markers;
+}
+
 }  // namespace
 
 // The seed's 4-marker square among clutter (detect.h): the fast blobs first, OpenCV's
@@ -73,7 +115,7 @@ std::optional<std::array<int, 4>> FindSquare(const std::vector<cv::KeyPoint>& bl
 Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options) {
   const double expected_ratio =
       target.marker_diameter_mm > 0 ? target.marker_diameter_mm / target.spacing_mm : 0.0;  // diameter / side
-  std::vector<cv::KeyPoint> blobs = FastBlobs(gray, false);
+  std::vector<cv::KeyPoint> blobs = Markers(gray, FastBlobs(gray, false));
   std::optional<std::array<int, 4>> square = FindSquare(blobs, expected_ratio);
   if (!square) {  // on at most kMaxSearchPixels (detect.h); the centres are measured at full resolution
     blobs.clear();
@@ -84,12 +126,13 @@ Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, c
       blob.pt = AtFullResolution(blob.pt, scale);
       blob.size /= static_cast<float>(scale);
     }
+    blobs = Markers(gray, blobs);
     square = FindSquare(blobs, expected_ratio);
   }
   if (!square) {
     Detection d;
     d.status = blobs.size() < 4 ? DetectionStatus::kTooFewPoints : DetectionStatus::kNotFound;
-    d.message = "no four markers forming the square (" + std::to_string(blobs.size()) + " bright blobs)";
+    d.message = "no four markers forming the square (" + std::to_string(blobs.size()) + " bright blobs that stand out as markers)";
     return d;
   }
   // Point 1 nearest the top-left direction (-135 deg with y down), then clockwise.

@@ -1,7 +1,9 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/vision/image_pose.h"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <sstream>
 #include <utility>
@@ -40,6 +42,7 @@ ImagePose Failed(ImagePose pose, PoseStatus status, const std::string& message) 
 Status ImagePoseOptions::Validate() const {
   if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
   if (Status s = CheckPixelSigma(fallback_sigma_px, "fallback sigma", false); !s.ok()) return s;
+  if (!(max_rms_px >= 0) || std::isinf(max_rms_px)) return Status::Error("max_rms_px: must be >= 0 px (0: no limit)");
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
   if (Status s = detect.Validate(); !s.ok()) return s;
   return refine.Validate();
@@ -240,6 +243,18 @@ ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, c
   // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
   const Pose at{NearestRotation(pose.estimate.camera_from_target.rotation), pose.estimate.camera_from_target.translation_mm};
   Reproject(camera, target, at, &pose);
+  if (options.max_rms_px > 0) {
+    ImagePose refined;
+    refined.points_px = pose.points_px;
+    refined.rms_px = std::numeric_limits<double>::infinity();  // stays so where the points do not project
+    Reproject(camera, target, pose.refined.camera_from_target, &refined);
+    if (!(refined.rms_px <= options.max_rms_px)) {
+      return Failed(pose, PoseStatus::kEstimationFailed,
+                    "the points miss the target's best pose by " + FormatNumber(refined.rms_px, 4) +
+                        " px RMS, more than any detector's error (limit " + FormatNumber(options.max_rms_px) +
+                        " px): the camera file or the target does not describe this image");
+    }
+  }
   if (estimate->covariance) {
     AddCovariance(camera, target, options, *estimate->covariance, &pose, &note);
   } else {

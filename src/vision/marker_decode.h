@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: the bit patterns of a coded target's markers, and reading one marker at a place where
 // the board's geometry says it must be (detect_coded.cc), or drawing it (render.cc).
 #pragma once

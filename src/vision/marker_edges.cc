@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The corners of a marker's black square as the intersections of its four edges, each a line
 // fitted to sub-pixel edge points sampled along the whole side (marker_decode.h).
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The 8-bit gray PNG path of png_gray.h. libdeflate inflates a highly compressible 4096 x 4096
 // image (the seed square's renders) in 5 ms where zlib's inflate, inside libpng, takes 37 ms, and
 // decoding was most of `pose` on such images (docs/performance.md).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Private: fast decoding of the commonest machine-vision PNG (detect_files.cc).
 #pragma once
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer targets (clang), built with -DP4PCAL_FUZZ=ON: `make fuzz` builds them in build-asan/ (the sanitize build)
 # and runs each on its corpus for a fixed number of runs (FUZZ_RUNS); docs/reliability.md says
 # how to run them longer.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: camera files (camera_file.h): OpenCV FileStorage, ROS and p4pcal YAML.
 #include <cstddef>
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: mrcal corners-cache files (corners_file.h), for a 4x3 and a 9x6 board, and
 // the views of a parsed file through EstimatePose and Calibrate (fuzz_entries.h).
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: system-design YAML (design.h). Any input gives a design or an error, never a
 // crash, a hang or unbounded memory.
 #include <cstddef>

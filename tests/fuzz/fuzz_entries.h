@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // What each libFuzzer target does with one input, shared by the targets (fuzz_*.cc) and by the
 // suite's replay of their corpora (hostile_input_test.cc), so that both drive the same public
 // entries. Each returns nothing: an input gives a result or an error, never an exception, a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: image decoding and detection (detect.h) through DetectTargetInFile, on a
 // file written once per input: a checkerboard (classic detector), an asymmetric circle grid and
 // the 4-marker square. Inputs up to 16 KiB (small images: detection on large noise images runs

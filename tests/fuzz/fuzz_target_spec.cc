@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: target spec strings (target.h). Inputs that are no spec are read as file
 // names; only strings without '/' are tried, so the fuzzer cannot wander the file system.
 #include <cstddef>

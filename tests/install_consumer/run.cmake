@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Installs p4pcal into a temporary root and builds the consumer project in this folder against
 # it, twice: with find_package(p4pcal CONFIG) and with pkg-config (as a Makefile would). MODE:
 #   install  `cmake --install` into WORK_DIR/prefix

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # bash completion for p4pcal: subcommands, then each subcommand's flags and the values of those
 # whose help lists them (--model=pinhole|opencv4|...). All are read from the tool itself
 # (`p4pcal --commands`, `p4pcal <command> --help`), so they cannot drift from it.

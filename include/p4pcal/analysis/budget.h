@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The seed's first-order error budget (section 3, eq. 12-22), for any estimator and all six
 // pose quantities. Each source is expressed as a perturbation of the observed pixels and
 // pushed through the estimator's sensitivity S = d(quantities)/d(pixels) (estimator.h):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A system design: the camera, the target, the nominal poses and the error sources of a
 // calibration rig (read from the YAML file of docs/config.md by formats/design_file.h).
 #pragma once

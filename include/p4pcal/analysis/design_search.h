@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The inverse of the budget: the cheapest design that meets a required precision (`p4pcal
 // design`). The quantities that may vary are keys of the design file, each over a range; every
 // combination on their grid is built, its first-order budget (budget.h) computed at each nominal
@@ -22,12 +23,18 @@ namespace p4pcal {
 // The most designs one search builds (the product of the variables' value counts).
 inline constexpr long long kMaxDesignCandidates = 1000000;
 
+// The intervals of a varied key given without a step (MIN:MAX).
+inline constexpr int kDefaultDesignIntervals = 100;
+
 // A design file key (e.g. target.side_mm, nominal.translation_mm[2]) over min, min + step, ... max.
 struct DesignVariable {
   std::string key;
   double min = 0, max = 0, step = 0;  // step 0: min and max only (or min alone when they are equal)
 
   // "KEY=MIN:MAX[:STEP]" (a comma-separated list of them in ParseList); the error names the entry.
+  // Without STEP: kDefaultDesignIntervals equal intervals; for an integer key (target.cols,
+  // target.rows, camera.resolution_px[i]) every integer, or whole steps when there are more than
+  // kDefaultDesignIntervals + 1 of them.
   static StatusOr<DesignVariable> Parse(const std::string& text);
   static StatusOr<std::vector<DesignVariable>> ParseList(const std::string& text);
   Status Validate() const;  // finite, min <= max, step >= 0; names the key

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Are two calibrations of one camera the same? The difference of their projections across the
 // image, with the best-fitting motion between the two camera frames taken out, as mrcal's
 // projection diff: for the centre p of each cell of a grid over A's image, the point A sees there
@@ -22,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "p4pcal/base/camera.h"
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/error.h"
 
 namespace p4pcal {
@@ -30,6 +32,7 @@ struct ProjectionDiffOptions {
   double range_mm = 0.0;  // > 0: a map at this range besides the one at infinity
   int cols = 32, rows = 24;
   double max_sigmas = 3.0;
+  const CancelFlag* cancel = nullptr;  // read per grid row: Status::Interrupted
 
   Status Validate() const;
 };

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Monte Carlo of a system design: for each nominal attitude, each error source alone and all
 // together, and each estimator, synthesise observations with the error applied, estimate, and
 // compare with the truth. Random sources draw fresh errors every trial; systematic sources are

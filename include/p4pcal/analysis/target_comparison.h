@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How the attitude precision of one view grows with the target: the design's alternative
 // targets under its image noise only, at its first nominal attitude, each by the first-order
 // prediction (paper, closed_form), the Jacobian covariance (refined) and Monte Carlo. The study

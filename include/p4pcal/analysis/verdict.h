@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Is a calibration good enough, and if not, what to do: a list of findings, each the check, the
 // measured figure, the threshold (and the option that sets it), a severity and one sentence of
 // action. The checks, in order (docs/verdict.md says each one's reasoning):

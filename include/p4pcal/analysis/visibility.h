@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which of a target's points a design's camera sees at a nominal pose: all of them (the seed's
 // design: a point outside the image is an error), a listed subset (a board partly occluded or cut
 // off by the rig), or whatever the image contains at that pose (a design study of a board larger

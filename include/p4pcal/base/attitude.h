@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The seed's attitude angles and every conversion between rotation representations. This is
 // the one place rotations change representation (see docs/conventions.md).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Camera intrinsics and the projection model (seed eq. 1-2 plus Brown-Conrady distortion).
 //
 //   k = (X_c / Z_c, Y_c / Z_c)                     normalized image coordinate (seed eq. 2)

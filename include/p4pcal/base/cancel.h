@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A caller's request that a long call stop: the call reads the flag between its items (an image,
 // a block of Monte Carlo trials, a solver iteration) and returns Status::Interrupted, or for a
 // batch that returns per-item results, leaves the items not reached with status "interrupted".

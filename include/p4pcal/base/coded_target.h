@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Coded targets: boards whose markers name their points, so that a view showing part of the board
 // still gives identified points (partial views).
 //

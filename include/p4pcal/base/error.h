@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Errors as values: every library call that can fail on user input returns a Status or a
 // StatusOr<T> whose message is one line naming the offending item (file, key, point).
 // The library never prints, throws, or aborts on user input.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Wide-angle and fisheye lens models (issue 20), from a point in the camera frame to a pixel and
 // from a pixel back to a bearing, each with its valid region:
 //

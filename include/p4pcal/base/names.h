@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The names of p4pcal's enums in files and on the command line. Each enum has one table of
 // (value, name) pairs; its Name and Parse functions are NameOf and ParseName over that table,
 // so a name is written once and an unknown name's error lists every known one:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pose of a target in the camera frame, `camera_from_target` (seed eq. 3):
 //   x_camera = R * x_target + t      (t in the target's length unit, mm by convention)
 #pragma once

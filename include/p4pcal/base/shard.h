@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One of N contiguous shares of a batch, for splitting it across machines (a Slurm array, GNU
 // parallel): share K of N holds the items [n K / N, n (K + 1) / N) of n, in their order, so that
 // the shares' outputs, concatenated in order, are the whole batch's.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Planar targets: numbered points in the target's Z = 0 plane, in mm (or the target's length
 // unit). Point i of the list is target point number i + 1; its id (detections, corners files,
 // overlays) is i, as OpenCV numbers ChArUco corners and Kalibr numbers AprilGrid corners.

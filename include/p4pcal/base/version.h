@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The version of p4pcal, from the one number in CMakeLists.txt (project(p4pcal VERSION ...)),
 // which the tool (`p4pcal --version`), the Python module (`p4pcal.__version__`), the CMake and
 // pkg-config packages and the Debian package all carry.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Intrinsic calibration from views of a planar target, with the uncertainty of every result.
 //
 // Start: Zhang's closed form from the per-view homographies (zero skew), the same with the
@@ -49,7 +50,7 @@ namespace p4pcal {
 // Zhang's homographies, which assume a pinhole.
 enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8, kKb4, kDs };
 const char* CameraModelName(CameraModel model);
-StatusOr<CameraModel> ParseCameraModel(const std::string& name);
+StatusOr<CameraModel> ParseCameraModel(const std::string& name);  // the names above; "fisheye" is kb4 (OpenCV's)
 // Indices (camera.h order) of the model's parameters.
 std::vector<int> ModelParameters(CameraModel model);
 // The lens the model's coefficients belong to (camera.h).

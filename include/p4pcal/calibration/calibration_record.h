@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The record of a calibration that camera files carry beside the intrinsics: the model, the fit
 // and the intrinsics' covariance (formats/camera_file.h reads and writes it;
 // Calibration::Info() makes it).

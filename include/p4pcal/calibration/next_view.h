@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Which view to take next (`p4pcal next-view`, docs/next-view.md): the first-order effect of one
 // more view on a calibration, and the feasible poses that improve it most. The calibration's
 // information about its global parameters (the free intrinsics, and the board warp when fitted)
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "p4pcal/base/camera.h"
+#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
@@ -126,6 +128,7 @@ struct FeasiblePoses {
   int refined = 8;     // the best of them refined by local search
   int steps = 60;      // local-search evaluations per refined pose
   unsigned seed = 1;
+  const CancelFlag* cancel = nullptr;  // read after each sampled and each refined pose
 
   Status Validate() const;
 };

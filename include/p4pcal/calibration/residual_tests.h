@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Are a calibration's residuals what its noise model says? Two tests, computed by Calibrate at
 // the solution (calibrate.h) and judged by the verdict (analysis/verdict.h).
 //

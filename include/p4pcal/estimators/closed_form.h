@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The seed's closed-form P4P (eq. 7-11), generalised to n >= 4 coplanar points.
 //
 // With target points (X_i, Y_i, 0) and normalized image coordinates k_i (seed eq. 2), the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The covariance of a refined pose from the problem Jacobian, and its transformation to the
 // seed's attitude and translation.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pose estimators p4pcal offers by name, and the one entry point that runs any of them on
 // observed pixels. Order of every pose-quantity vector and matrix in p4pcal:
 //   (azimuth, pitch, roll [rad], tx, ty, tz [mm])   -- see docs/conventions.md.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pose estimators by name, for designs, budgets and Monte Carlo rows that name an estimator
 // without running one (estimator.h runs them).
 #pragma once

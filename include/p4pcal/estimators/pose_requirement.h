@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A required precision of a pose: the largest acceptable 1-sigma of each quantity, and whether
 // a pose's covariance meets it (`p4pcal pose --required-sigma`).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Ceres refinement of camera_from_target over n >= 4 coplanar points.
 //
 // Minimises  sum_i rho(|(pixel(R, t; X_i) - x_i) / sigma_i|^2)  over the rotation, as an

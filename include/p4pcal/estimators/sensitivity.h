@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // How an estimated pose responds, to first order, to its inputs: the observed pixels, the target
 // points and the intrinsics, for every estimator. The budget (seed eq. 12-22), the closed
 // forms' covariance S Sigma S^T and the intrinsics' share of a pose's covariance all use it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Budgets as CSV, YAML and a readable table shaped like the seed's Table 3.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The pictures people look at after a calibration, as SVG (pixel axes with round ticks, a
 // colourbar or legend wherever colour means something), report.md linking them with the verdict
 // and the key numbers, and report.html: one self-contained page with all of it inline.

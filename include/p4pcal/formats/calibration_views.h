@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The views a calibration starts from: detections in image files, or a corners file made
 // elsewhere (corners_file.h). `p4pcal calibrate` and the Python module both read them here.
 #pragma once
@@ -23,7 +24,9 @@ struct CalibrationInput {
 // calling thread after each image). A failed detection is a view with its status and message
 // and no points. The image size is the most common among the images where the target was found;
 // an image with the target in another size is an error naming it (one calibration is one camera),
-// one without it keeps its own status. An error too when no image could be read; Interrupted when
+// one without it keeps its own status. An error too when no image could be read, and when a
+// checkerboard is found in none but the first image holds one of a corner fewer each way (its
+// squares given for its inner corners: the error names the spec to give); Interrupted when
 // `cancel` was set (base/cancel.h).
 StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
                                                       const PlanarTarget& target, const DetectOptions& detect,

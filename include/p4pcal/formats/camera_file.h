@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Camera files users already have, read and written:
 //  - OpenCV FileStorage YAML (`%YAML:1.0`, `camera_matrix` and `distortion_coefficients` as
 //    `!!opencv-matrix`, `image_width`, `image_height`), as OpenCV's calibration sample writes;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Detections made elsewhere: mrcal's corners-cache format (a vnlog), read as calibration views.
 //
 //   # filename x y level

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Design files: the YAML of docs/config.md, read into a SystemDesign (analysis/design.h), the
 // seed's own design built in, and a file's text with some of its keys set (the designs that
 // `p4pcal design` searches, analysis/design_search.h).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ranking of `p4pcal next-view` as CSV (one row per candidate, best first, for a spreadsheet or
 // pandas), YAML (for a capture script) and SVG (where the target should appear in the image).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The poses of a batch of images (vision/image_pose.h) as CSV, one row per image, and as YAML
 // with the full covariance, the detected points and the mirror solution.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A projection diff (analysis/projection_diff.h) as CSV (one row per map and cell) and as an SVG
 // of its maps: the difference in px, and with covariances the difference in sigma, each with
 // pixel axes, a colourbar and labelled contours.

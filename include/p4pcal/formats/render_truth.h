@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The ground truth of a rendered image (vision/render.h), written beside it as YAML.
 #pragma once
 

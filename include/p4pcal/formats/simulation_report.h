@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Monte Carlo rows (analysis/simulate.h) as CSV, one row per estimator, attitude, quantity and
 // error source. mc_rms = sqrt(mc_mean^2 + mc_std^2) is what `predicted` predicts;
 // predicted_bias is the share of the prediction that is a bias (systematic sources), which

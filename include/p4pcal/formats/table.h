@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A table of typed cells: what a report's CSV holds before it is text. The CLI writes it as CSV
 // (CsvText); Python hands the same cells over as numbers, booleans and strings, so that the two
 // cannot disagree on a column (formats/*_report.h build the tables).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Targets as users name them: spec strings on the command line and target YAML files.
 #pragma once
 
@@ -21,5 +22,11 @@ namespace p4pcal {
 // strings are not centred: point 1 is the origin, as OpenCV's samples place it; coded targets
 // are in OpenCV's (ChArUco) and Kalibr's (AprilGrid) frames.
 StatusOr<PlanarTarget> ParseTargetSpec(const std::string& spec);
+
+// Whether ParseTargetSpec reads `spec` as a file's path (it starts with none of the kinds above).
+bool NamesTargetFile(const std::string& spec);
+// A target file's text, as ParseTargetSpec reads the file; `source` names it in errors. What a
+// caller that keeps the file's contents (Python's pickled Target) parses again.
+StatusOr<PlanarTarget> ParseTargetFile(const std::string& text, const std::string& source);
 
 }  // namespace p4pcal

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Target detection in images: the pixels of a target's points, in the target's numbering.
 //
 // Checkerboards (inner corners, cols x rows): OpenCV's findChessboardCornersSB, or the classic

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Images in, attitude with uncertainty out: detection, closed form, refinement and covariance
 // for each image of a batch. A bad image gets its status and reason; the others are unaffected.
 #pragma once
@@ -29,6 +30,12 @@ struct ImagePoseOptions {
   double pixel_sigma_px = 0.0;
   int min_dof_for_sigma = 10;
   double fallback_sigma_px = 0.3;
+  // A pose whose refined reprojection RMS exceeds this (px) is not a result: no detector
+  // localises a target's points that badly, so the camera (a wrong focal length, a distortion
+  // that folds the image) or the target does not describe the image, and its covariance, scaled
+  // by that residual, would be a precision of nothing. Such a view is kEstimationFailed, naming
+  // the RMS. 0: no limit.
+  double max_rms_px = 5.0;
   // The covariance of the camera's intrinsics (camera.h order), e.g. from `p4pcal calibrate`:
   // when set, its first-order effect on each pose, S_I Cov_I S_I^T with S_I = d(pose)/d(intrinsics)
   // at the view's points (covariance.h), is added to the pose covariance.

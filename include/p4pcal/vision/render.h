@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Images of a target with known truth, through the full camera model (distortion included):
 // for tests, and for users checking a rig design before building it.
 //

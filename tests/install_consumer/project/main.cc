@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A metrology program linking the installed p4pcal: the seed's zero-attitude budget, and the
 // version it was built against.
 #include <cstdio>

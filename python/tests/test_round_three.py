@@ -1,0 +1,89 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Issue 30's Python cases, each a quoted failure: instances whose C++ object was never made,
+diff's verdict when it cannot judge and its paths, a Target from a file pickled as what was
+parsed, and Ctrl-C in diff."""
+import pickle
+
+import numpy as np
+import pytest
+
+import p4pcal
+from conftest import CHESSBOARD, SOURCE_DIR, TARGET_SPEC
+
+CAMERA_FILE = str(CHESSBOARD / "camera.yaml")
+
+
+@pytest.mark.parametrize("use", [
+    lambda t: t.points_mm,
+    lambda t: len(t),
+    lambda t: t.to_dict(),
+    lambda t: pickle.dumps(t),
+])
+def test_a_target_never_initialised_is_a_type_error(use):
+    # Issue 30: pickle's NEWOBJ without state made a Target whose points were garbage (or SIGSEGV).
+    half = pickle.loads(b"\x80\x02cp4pcal._p4pcal\nTarget\n)\x81.")
+    with pytest.raises(TypeError, match="never initialised"):
+        use(half)
+
+
+def test_every_class_refuses_an_instance_never_initialised(camera):
+    # Camera.__new__(Camera).__getstate__() and estimate_pose(Camera.__new__(Camera), ...) crashed.
+    cam = p4pcal.Camera.__new__(p4pcal.Camera)
+    with pytest.raises(TypeError, match="p4pcal.Camera: this instance was never initialised"):
+        cam.__getstate__()
+    with pytest.raises(TypeError, match="never initialised"):
+        p4pcal.estimate_pose(cam, TARGET_SPEC, np.zeros((54, 2)))
+    for cls in (p4pcal.Design, p4pcal.Pose, p4pcal.Calibration, p4pcal.Target):
+        half = cls.__new__(cls)
+        with pytest.raises(TypeError, match="never initialised"):
+            repr(half)
+    # A __setstate__ that raises leaves nothing usable behind.
+    board = p4pcal.Target.__new__(p4pcal.Target)
+    with pytest.raises(Exception):
+        board.__setstate__(("no such target", ""))
+    with pytest.raises(TypeError, match="never initialised"):
+        board.points_mm
+
+
+def test_diff_cannot_judge_without_covariance_and_takes_paths(camera, tmp_path):
+    # Issue 30: diff returned consistent: True for a file without covariance, and diff(path, path)
+    # was pybind11's "incompatible function arguments".
+    plain = tmp_path / "plain.yaml"
+    p4pcal.Camera.from_opencv(camera.K, camera.dist, camera.image_size).save(plain)
+    d = p4pcal.diff(str(plain), str(plain))
+    assert d["consistent"] is None
+    assert d["with_uncertainty"] is False
+    assert "the significance is unknown" in d["summary"]
+    circles = str(SOURCE_DIR / "data" / "circles-asym-4x11-left" / "camera.yaml")  # p4pcal's, with its covariance
+    calibrated = p4pcal.diff(circles, circles)
+    assert calibrated["consistent"] is True
+    with pytest.raises(ValueError, match=r"grid: expected \(cols, rows\), whole numbers of cells from 2 to 1000"):
+        p4pcal.diff(CAMERA_FILE, CAMERA_FILE, grid=(1, 1))
+
+
+def test_a_target_file_pickles_as_what_was_parsed(tmp_path, monkeypatch):
+    # Issue 30: a Target from a file pickled as its path; a worker in another folder (or after the
+    # file changed) got another target, silently.
+    (tmp_path / "board.yaml").write_text(
+        "target_type: checkerboard\ntargetCols: 6\ntargetRows: 4\nrowSpacingMeters: 0.03\ncolSpacingMeters: 0.03\n")
+    monkeypatch.chdir(tmp_path)
+    board = p4pcal.Target("board.yaml")
+    state = pickle.dumps(board)
+    (tmp_path / "board.yaml").write_text(
+        "target_type: checkerboard\ntargetCols: 9\ntargetRows: 6\nrowSpacingMeters: 0.025\ncolSpacingMeters: 0.025\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    back = pickle.loads(state)
+    assert len(back) == 24
+    np.testing.assert_array_equal(back.points_mm, board.points_mm)
+
+
+def test_a_pixel_that_is_not_finite_is_refused(camera, target):
+    # Issue 30: estimate_pose with an inf pixel dropped the point silently (the CLI refuses it).
+    pixels = p4pcal.detect(str(CHESSBOARD / "left01.jpg"), target)
+    pixels[7, 0] = np.inf
+    with pytest.raises(ValueError, match=r"pixels\[7\]: \(inf, .*\) is not a pixel"):
+        p4pcal.estimate_pose(camera, target, pixels)
+    pixels[7] = np.nan  # a point not seen: the pose of the others
+    assert p4pcal.estimate_pose(camera, target, pixels).ok
