@@ -433,6 +433,39 @@ TEST(Calibrate, AViewWithoutAStartPoseIsDroppedNamingWhy) {
   EXPECT_EQ(c->n_points, reference.n_points);
 }
 
+// Issue 30: a view whose ids are mislabelled but that a start can still pose (ids shuffled) was
+// used and pulled the solve to an RMS of 41-60 px. It is left out at the start, naming why, and
+// the rest calibrate as they do without it (the same data: within a thousandth of a sigma). (A
+// board numbered in mirror, as one seen through its plane, is a reflection of the board: an
+// affine map, so a pose of the board seen from behind reproduces it exactly; residuals cannot
+// tell it, and it is no error of the geometry.)
+TEST(Calibrate, MislabelledViewsAreLeftOutAtTheStart) {
+  const Intrinsics camera = SyntheticCamera();
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
+  std::mt19937_64 rng = testing::MakeRng("CalibrateMislabelled");
+  Scene scene{camera, board, RandomViews(camera, board, 10, 40, 300, 700, rng)};
+  const std::vector<CalibrationView> good = NoisyViews(scene, 0.2, rng);
+  std::vector<CalibrationView> views = good;
+  for (int k = 0; k < 2; ++k) {
+    CalibrationView shuffled = good[k];
+    shuffled.name = "shuffled" + std::to_string(k);
+    std::shuffle(shuffled.pixels_px.begin(), shuffled.pixels_px.end(), rng);
+    views.push_back(shuffled);
+  }
+  const StatusOr<Calibration> c = Calibrate(board, camera.width_px, camera.height_px, views);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  for (size_t v = good.size(); v < views.size(); ++v) {
+    EXPECT_FALSE(c->views[v].used) << views[v].name;
+    EXPECT_NE(c->views[v].message.find("its points fit no pose of the board at the start"), std::string::npos)
+        << views[v].name << ": " << c->views[v].message;
+  }
+  EXPECT_LT(c->rms_px, 0.3);  // the views' own noise, 0.2 px
+  const Calibration reference = Calibrate(board, camera.width_px, camera.height_px, good).value();
+  const IntrinsicParameters a = c->camera.Parameters(), b = reference.camera.Parameters();
+  const Eigen::VectorXd sd = reference.StdDev();
+  for (int i = 0; i < 9; ++i) EXPECT_LT(std::abs(a[i] - b[i]), 1e-3 * sd(i)) << IntrinsicParameterName(i);
+}
+
 // A bowed board (mrcal's model, 1.5 mm and -0.8 mm): the fit recovers it within 3 sigma and
 // lowers the RMS; without the warp the camera absorbs it.
 TEST(Calibrate, BoardWarpIsFittedAndReported) {

@@ -179,6 +179,40 @@ void NoMisidentifiedPoint(const PlanarTarget& t, int renders, const std::string&
   EXPECT_GT(views, renders / 2);
 }
 
+// Issue 30: a board split by an occluder into two parts kept only the larger. A band across a
+// ChArUco board two squares high (an arm) leaves the markers above and below it more than two
+// squares apart, so that no neighbour links the parts: both are the board's (the larger part's
+// homography puts the other where it is) and both are kept, every point where the render has it.
+TEST(CodedRender, BothPartsOfABoardSplitByAnOccluderAreKept) {
+  const PlanarTarget board = *ParseTargetSpec("charuco:8x6:30:22:DICT_4X4_50");
+  const Intrinsics camera = Camera();
+  const Eigen::Vector2d c = Centre(board);
+  const Pose pose = Pose::FromAttitude(Attitude::FromDegrees(5, 15, -10), Eigen::Vector3d(-c(0), -c(1), 500));
+  RenderedImage r = RenderTarget(camera, board, pose, Realistic(7)).value();
+  // The band over squares rows 2 and 3 (y 60 .. 120 mm), a little wider than the board.
+  std::vector<cv::Point> band;
+  for (const Eigen::Vector2d& xy : {Eigen::Vector2d(-20, 58), Eigen::Vector2d(260, 58), Eigen::Vector2d(260, 122),
+                                    Eigen::Vector2d(-20, 122)}) {
+    const Eigen::Vector3d x = pose.Apply(Eigen::Vector3d(xy(0), xy(1), 0));
+    Eigen::Vector2d p;
+    ASSERT_TRUE(PixelFromCamera(camera, x, &p));
+    band.emplace_back(static_cast<int>(p(0)), static_cast<int>(p(1)));
+  }
+  cv::fillConvexPoly(r.image, band, cv::Scalar(150));
+  const Detection d = DetectTarget(r.image, board);
+  ASSERT_EQ(d.status, DetectionStatus::kOk) << d.message;
+  int above = 0, below = 0;
+  for (size_t k = 0; k < d.ids.size(); ++k) {
+    EXPECT_LT((d.pixels[k] - r.truth_px[d.ids[k]]).norm(), 1.0) << "point " << d.ids[k];  // none misidentified
+    const double y = board.points_mm[d.ids[k]](1);
+    above += y < 60;
+    below += y > 120;
+  }
+  // The inner corners at y = 30 mm and at y = 150 mm, 7 a row, whole on either side of the band.
+  EXPECT_EQ(above, 7) << d.message;
+  EXPECT_EQ(below, 7) << d.message;
+}
+
 TEST(CodedRender, NoMisidentifiedPointCharuco) {
   NoMisidentifiedPoint(*ParseTargetSpec("charuco:8x6:30:22:DICT_4X4_50"), kIdentityRenders, "charuco_renders");
 }

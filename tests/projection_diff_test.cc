@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Projection diff of two calibrations (analysis/projection_diff.h): the issue's acceptance cases
 // on the real chessboard set, and the method against constructed cases with known answers.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -13,6 +14,7 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/formats/camera_file.h"
+#include "p4pcal/formats/projection_diff_report.h"
 #include "calibration_scenes.h"
 #include "test_scenes.h"
 
@@ -96,21 +98,31 @@ TEST(ProjectionDiff, KnownAnswersForAPinholeCamera) {
   EXPECT_LT((m.b_from_a_rotation - Eigen::Matrix3d::Identity()).norm(), 1e-9);
 }
 
+// An equidistant lens (kb4 with zero coefficients), 1280 x 960 at f = 300 px, and opencv5 on the
+// same core with k1 = -0.4, which folds back at r = 0.91 (42 deg off the axis).
+Intrinsics EquidistantLens() {
+  Intrinsics c;
+  c.lens = LensModel::kKannalaBrandt;
+  c.fx_px = c.fy_px = 300;
+  c.cx_px = 639.5;
+  c.cy_px = 479.5;
+  c.width_px = 1280;
+  c.height_px = 960;
+  return c;
+}
+Intrinsics FoldingLens() {
+  Intrinsics c = EquidistantLens();
+  c.lens = LensModel::kBrownConrady;
+  c.distortion = {-0.4, 0, 0, 0, 0};
+  return c;
+}
+
 // Issue 30: the diff of a fisheye's kb4 fit and an opencv5 fit printed "2.6e+21 px ... 3e12 sigma":
 // beyond the radius where the opencv5 polynomial folds back (k1 = -0.4: r (1 - 0.4 r^2) turns at
 // r = 0.91, 42 deg off the axis) its pixel is no projection. Such cells are left out, as
 // visibility leaves such points out; the cells inside the fold still compare.
 TEST(ProjectionDiff, CellsWhereAModelFoldsBackAreLeftOut) {
-  Intrinsics fisheye;
-  fisheye.lens = LensModel::kKannalaBrandt;
-  fisheye.fx_px = fisheye.fy_px = 300;
-  fisheye.cx_px = 639.5;
-  fisheye.cy_px = 479.5;
-  fisheye.width_px = 1280;
-  fisheye.height_px = 960;
-  Intrinsics folding = fisheye;
-  folding.lens = LensModel::kBrownConrady;
-  folding.distortion = {-0.4, 0, 0, 0, 0};
+  const Intrinsics fisheye = EquidistantLens(), folding = FoldingLens();
   const ProjectionDiff d = DiffProjections(fisheye, nullptr, folding, nullptr).value();
   const ProjectionDiffMap& m = d.maps.front();
   int left_out = 0, compared = 0;
@@ -125,6 +137,29 @@ TEST(ProjectionDiff, CellsWhereAModelFoldsBackAreLeftOut) {
   EXPECT_GT(left_out, 0);
   EXPECT_GT(compared, 0);
   EXPECT_LT(m.max_px, 1600) << d.summary;
+}
+
+// Issue 30: diff --grid 1000x1000 --range 500 --svg ran 60-70 s and wrote a 292 MB SVG, each map
+// a linear scale that one corner cell dominated. The figure is drawn on at most 128 x 96 cells
+// (the CSV keeps all), on a log scale with contours at 0.1, 0.2, 0.5, 1 px, and keys the cells
+// with no projection.
+TEST(ProjectionDiff, TheFigureIsBoundedAndLogScaled) {
+  const Intrinsics fisheye = EquidistantLens(), folding = FoldingLens();
+  ProjectionDiffOptions options;
+  options.cols = 400;
+  options.rows = 300;
+  const ProjectionDiff d = DiffProjections(fisheye, nullptr, folding, nullptr, options).value();
+  const std::string svg = ProjectionDiffSvg(d, fisheye.width_px, fisheye.height_px, "a.yaml", "b.yaml");
+  size_t rects = 0;
+  for (size_t at = svg.find("<rect"); at != std::string::npos; at = svg.find("<rect", at + 1)) ++rects;
+  EXPECT_LE(rects, 128u * 96u + 200u);  // the cells, and the colourbar's and legend's few
+  EXPECT_LT(svg.size(), 4u << 20) << svg.size();
+  for (const char* label : {">0.1 px<", ">0.2 px<", ">0.5 px<", ">1 px<", "no projection (outside a model's range)"}) {
+    EXPECT_NE(svg.find(label), std::string::npos) << label;
+  }
+  // The CSV keeps every cell.
+  const std::string csv = ProjectionDiffCsv(d);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 400 * 300);
 }
 
 // OpenCV's own published result for the real set (left_intrinsics.yml from Debian's opencv-doc,

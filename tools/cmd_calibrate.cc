@@ -65,8 +65,9 @@ void PrintSummary(const Calibration& c) {
   for (const ProjectionUncertainty& u : c.projection_uncertainty) {
     if (no_sigma) break;
     const auto [lo, hi] = u.Range();
-    std::printf("projection uncertainty %s: %.3g .. %.3g px\n",
-                std::isfinite(u.range_mm) ? ("at " + FormatNumber(u.range_mm, 4) + " mm").c_str() : "at infinity", lo, hi);
+    std::printf("projection uncertainty %s: %.3g .. %.3g px over %d x %d cells\n",
+                std::isfinite(u.range_mm) ? ("at " + FormatNumber(u.range_mm, 4) + " mm").c_str() : "at infinity", lo, hi,
+                u.cols, u.rows);
   }
 }
 

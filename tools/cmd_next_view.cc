@@ -185,7 +185,9 @@ void Print(const NextViewReport& r) {
   std::printf("%d views used; objective %s: now %s %s", r.views, NextViewObjectiveName(r.options.objective),
               FormatNumber(r.current.objective, 4).c_str(), unit);
   if (r.options.objective == NextViewObjective::kWorstProjection || r.options.objective == NextViewObjective::kMeanProjection) {
-    std::printf(" at %s mm", FormatNumber(r.range_mm, 5).c_str());
+    // The grid is said: calibrate's map has its own (32 x 24 cells by default), whose worst cell differs.
+    std::printf(" at %s mm, over %d x %d cells", FormatNumber(r.range_mm, 5).c_str(), r.options.grid_cols,
+                r.options.grid_rows);
   }
   std::printf("\n");
   if (!r.requirement.empty()) {

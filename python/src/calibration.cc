@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "binding.h"
+#include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/calibration_report.h"
 #include "p4pcal/formats/calibration_views.h"
@@ -78,12 +79,39 @@ CalibrateOptions Options(const py::object& model, bool fix_aspect_ratio, bool fi
   return options;
 }
 
+// A (3, 1) array, as cv2 gives rvec and tvec.
+py::array_t<double> ColumnVector(const Eigen::Vector3d& v) {
+  py::array_t<double> a({3, 1});
+  for (int i = 0; i < 3; ++i) a.mutable_at(i, 0) = v(i);
+  return a;
+}
+
+// calibrate(target, [array, ...]): images are paths. A list of arrays is pixels (views=) or
+// decoded images (detect each); the error says which argument takes it.
+void RefuseArraysAsImages(const py::object& images) {
+  if (py::isinstance<py::str>(images) || py::hasattr(images, "__fspath__") || !py::isinstance<py::iterable>(images)) return;
+  int index = 0;
+  for (const py::handle& item : images) {
+    if (py::isinstance<py::array>(item)) {
+      const py::array a = py::reinterpret_borrow<py::array>(item);
+      const bool pixels = a.ndim() >= 2 && a.shape(a.ndim() - 1) == 2 && a.dtype().kind() == 'f';
+      throw py::type_error("images[" + std::to_string(index) + "]: " +
+                           (pixels ? std::string("a pixel array: pass the views' pixels as views=[...], with "
+                                                 "image_size=(width, height) px")
+                                   : std::string("an image array: images are paths; detect each with "
+                                                 "p4pcal.detect(image, target) and pass views=[...], image_size=(w, h)")));
+    }
+    ++index;
+  }
+}
+
 // The views from exactly one of images (files), corners (a corners file) or views (pixel arrays).
 CalibrationInput Input(const Target& target, const py::object& images, const py::object& corners,
                        const py::object& views, const py::object& image_size, const py::object& detector, int threads) {
   const int sources = !images.is_none() + !corners.is_none() + !views.is_none();
   if (sources != 1) InvalidArgument("calibrate: give exactly one of images, corners or views");
   if (!images.is_none()) {
+    RefuseArraysAsImages(images);
     if (!image_size.is_none()) InvalidArgument("image_size: goes with corners or views (images carry their size)");
     DetectOptions detect;
     detect.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
@@ -170,7 +198,7 @@ void BindFindingAndView(py::module_& m) {
       .def("__repr__", [](const Finding& f) {
         return "<p4pcal.Finding " + f.check + " " + SeverityName(f.severity) + ": " + f.summary + ">";
       });
-  BindRowClass<CalibrationViewKind>(
+  auto view_class = BindRowClass<CalibrationViewKind>(
       m, "CalibrationView", "One view of a calibration: a row of `p4pcal calibrate --csv`.",
       {{"image", "the image (or view) name"},
        {"status", "ok, the detection's status, or not_used (message says why)"},
@@ -184,6 +212,20 @@ void BindFindingAndView(py::module_& m) {
        {"ty_mm", "translation y, mm"},
        {"tz_mm", "translation z, mm"},
        {"message", "why a view was not used, or empty"}});
+  // cv2.calibrateCamera's rvecs and tvecs, per view: camera_from_target as a (3, 1) Rodrigues
+  // vector (rad) and translation (mm), from the row's attitude and translation (None: not used).
+  view_class
+      .def_property_readonly("rvec", [](const Row<CalibrationViewKind>& r) -> py::object {
+        const Eigen::Vector3d deg(CellNumber(r.cells.at(5)), CellNumber(r.cells.at(6)), CellNumber(r.cells.at(7)));
+        if (!deg.allFinite()) return py::none();
+        const Attitude a = Attitude::FromDegrees(deg(0), deg(1), deg(2));
+        return ColumnVector(RvecFromRotation(RotationFromAttitude(a)));
+      }, "camera_from_target rotation as cv2's (3, 1) Rodrigues vector, rad (None: not used)")
+      .def_property_readonly("tvec", [](const Row<CalibrationViewKind>& r) -> py::object {
+        const Eigen::Vector3d t(CellNumber(r.cells.at(8)), CellNumber(r.cells.at(9)), CellNumber(r.cells.at(10)));
+        if (!t.allFinite()) return py::none();
+        return ColumnVector(t);
+      }, "camera_from_target translation as cv2's (3, 1) tvec, mm (None: not used)");
 }
 
 // The solution: camera, model, fit, parameters and their uncertainty.

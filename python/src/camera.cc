@@ -151,6 +151,10 @@ void BindCamera(py::module_& m) {
       .def_property_readonly("intrinsics_names", [](const Camera& c) {
         return c.file.calibration ? c.file.calibration->intrinsics_names : std::vector<std::string>{};
       }, "names of the calibrated parameters, in the covariance's order (empty without a calibration)")
+      .def_property_readonly("intrinsics_std_dev", [](const Camera& c) -> py::object {
+        if (!c.file.calibration) return py::none();
+        return py::cast(Eigen::VectorXd(c.file.calibration->StdDev()));
+      }, "1-sigma of the calibrated intrinsics in intrinsics_names order (px, unitless), or None")
       .def_property_readonly("intrinsics_covariance", [](const Camera& c) -> py::object {
         if (!c.file.calibration) return py::none();
         return py::cast(c.file.calibration->intrinsics_covariance);

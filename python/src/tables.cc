@@ -29,6 +29,10 @@ struct ToPython {
 
 py::object CellObject(const Cell& cell) { return std::visit(ToPython{}, cell); }
 
+double CellNumber(const Cell& cell) {
+  return std::holds_alternative<Number>(cell) ? std::get<Number>(cell).value : std::numeric_limits<double>::quiet_NaN();
+}
+
 py::dict RowDict(const std::vector<std::string>& columns, const std::vector<Cell>& cells) {
   py::dict d;
   for (size_t i = 0; i < columns.size() && i < cells.size(); ++i) d[py::str(columns[i])] = CellObject(cells[i]);

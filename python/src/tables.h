@@ -30,6 +30,7 @@ class type_caster<p4pcal::python::Row<Kind>> : public p4pcal::python::Initialise
 namespace p4pcal::python {
 
 py::object CellObject(const Cell& cell);  // None, float, int, bool or str
+double CellNumber(const Cell& cell);      // a number cell's value; NaN for any other
 py::dict RowDict(const std::vector<std::string>& columns, const std::vector<Cell>& cells);
 std::string RowRepr(const char* name, const std::vector<std::string>& columns, const std::vector<Cell>& cells);
 // dict of numpy columns from rows that have to_dict(): numbers (None: NaN) as float64, integers as
@@ -47,8 +48,8 @@ py::object TableObject(const Table& table, bool as_columns) {
 
 // The class `name`: one property per (column, docstring) in table order, to_dict(), __repr__.
 template <typename Kind>
-void BindRowClass(py::module_& m, const char* name, const char* doc,
-                  const std::vector<std::pair<const char*, const char*>>& columns) {
+py::class_<Row<Kind>> BindRowClass(py::module_& m, const char* name, const char* doc,
+                                   const std::vector<std::pair<const char*, const char*>>& columns) {
   py::class_<Row<Kind>> cls(m, name, doc);
   for (size_t i = 0; i < columns.size(); ++i) {
     cls.def_property_readonly(
@@ -57,6 +58,7 @@ void BindRowClass(py::module_& m, const char* name, const char* doc,
   cls.def("to_dict", [](const Row<Kind>& r) { return RowDict(*r.columns, r.cells); },
           "The row as a dict keyed by its columns (the CSV's names and values).");
   cls.def("__repr__", [name](const Row<Kind>& r) { return RowRepr(name, *r.columns, r.cells); });
+  return cls;
 }
 
 }  // namespace p4pcal::python

@@ -87,3 +87,31 @@ def test_a_pixel_that_is_not_finite_is_refused(camera, target):
         p4pcal.estimate_pose(camera, target, pixels)
     pixels[7] = np.nan  # a point not seen: the pose of the others
     assert p4pcal.estimate_pose(camera, target, pixels).ok
+
+
+def test_calibration_views_carry_cv2s_rvec_and_tvec(target, chessboard_images):
+    # Issue 30: CalibrationView had no rvec/tvec; cv2.projectPoints with them gives the
+    # calibration's own projections (observation + residual), to its printed precision.
+    import cv2
+    calibration = p4pcal.calibrate(target, chessboard_images[:6])
+    camera = calibration.camera
+    object_points = target.points_mm.astype(np.float64)
+    for view, observed, residual in zip(calibration.views, calibration.points_px, calibration.residuals_px):
+        assert view.rvec.shape == (3, 1) and view.tvec.shape == (3, 1)
+        projected, _ = cv2.projectPoints(object_points, view.rvec, view.tvec, camera.K, camera.dist)
+        np.testing.assert_allclose(projected.reshape(-1, 2), observed + residual, atol=1e-6)
+    # The camera's standard deviations beside K and dist, in intrinsics_names order.
+    sd = calibration.camera.intrinsics_std_dev
+    assert sd.shape == (len(calibration.camera.intrinsics_names),)
+    np.testing.assert_allclose(sd ** 2, np.diag(calibration.camera.intrinsics_covariance))
+
+
+def test_arrays_given_as_images_say_where_they_go(target, chessboard_images):
+    # Issue 30: calibrate(target, [ndarray, ...]) was "expected a str".
+    pixels = p4pcal.detect(chessboard_images[0], target)
+    with pytest.raises(TypeError, match=r"images\[0\]: a pixel array: pass the views' pixels as views="):
+        p4pcal.calibrate(target, [pixels, pixels, pixels])
+    import cv2
+    image = cv2.imread(chessboard_images[0])
+    with pytest.raises(TypeError, match=r"images\[0\]: an image array: images are paths"):
+        p4pcal.calibrate(target, [image])

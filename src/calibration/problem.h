@@ -142,12 +142,14 @@ Eigen::Matrix3d Homography(const ViewPoints& p);
 // length that poses it beside one that does not).
 struct StartFit {
   double rms_px = std::numeric_limits<double>::infinity();
+  std::vector<double> view_rms;   // per problem view, px (infinite: no start pose)
   std::vector<int> without_pose;  // problem view indices
   double score = std::numeric_limits<double>::infinity();
 };
 StartFit StartPoses(const Intrinsics& camera, Problem* problem);
 // The start (calibrate.h): Zhang's, a focal-length search or the given intrinsics, whichever
-// poses reproject best; views without a start pose at it are dropped, `listed` saying why.
+// poses reproject best; views whose points fit no pose at it (mislabelled ids) are dropped and
+// the start chosen again without them, then views without a start pose; `listed` says why.
 Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
                    int height_px, Problem* problem, std::string* start_name, std::vector<CalibratedView>* listed);
 

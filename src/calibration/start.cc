@@ -251,6 +251,7 @@ StartFit StartPoses(const Intrinsics& camera, Problem* problem) {
   };
   std::vector<ViewFit> posed;
   for (const ViewFit& f : views) {
+    fit.view_rms.push_back(f.Rms());
     if (std::isfinite(f.ssr)) posed.push_back(f);
   }
   if (!posed.empty()) fit.rms_px = rms(posed);
@@ -280,10 +281,13 @@ void DropViewsWithoutPose(const std::vector<int>& without_pose, const Intrinsics
 
 }  // namespace
 
+namespace {
+
 // The start: Zhang with the principal point free and at the centre, and the focal-length search
-// (the one whose poses reproject best is kept), or the given intrinsics; each view's pose by the closed form at it. Names the start in *name.
-Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
-                   int height_px, Problem* problem, std::string* start_name, std::vector<CalibratedView>* listed) {
+// (the one whose poses reproject best is kept), or the given intrinsics; each view's pose by the
+// closed form at it. *problem becomes the best candidate, *start_name names it, *best_fit its fit.
+Status PickStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
+                 int height_px, Problem* problem, std::string* start_name, StartFit* best_fit_out) {
   const std::vector<int> in_model = ModelParameters(options.model);
   const double cx0 = (width_px - 1) / 2.0, cy0 = (height_px - 1) / 2.0;
   std::vector<std::pair<std::string, Start>> starts;
@@ -334,7 +338,57 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
                          "image plane?): tilt the board 20-50 deg about both axes in several views");
   }
   *problem = std::move(best);
-  DropViewsWithoutPose(best_fit.without_pose, problem->Camera(width_px, height_px), problem, listed);
+  *best_fit_out = std::move(best_fit);
+  return Status::Ok();
+}
+
+// The views whose start pose misses their own points by more than kMislabelledFactor times the
+// views' median start RMS and kMislabelledMinPx: points whose ids are mislabelled (shuffled, a
+// board seen through its plane) fit no pose of the board, where a good view at the start
+// intrinsics misses by what the start's missing distortion makes (the median's scale; a wide
+// lens's corner views a few times it). Problem view indices, ascending.
+constexpr double kMislabelledFactor = 10, kMislabelledMinPx = 10;
+std::vector<int> MislabelledViews(const StartFit& fit, double* median) {
+  std::vector<double> finite;
+  for (double rms : fit.view_rms) {
+    if (std::isfinite(rms)) finite.push_back(rms);
+  }
+  std::vector<int> views;
+  if (finite.size() < 3) return views;
+  *median = Median(finite);
+  const double limit = std::max(kMislabelledMinPx, kMislabelledFactor * *median);
+  for (size_t v = 0; v < fit.view_rms.size(); ++v) {
+    if (std::isfinite(fit.view_rms[v]) && fit.view_rms[v] > limit) views.push_back(static_cast<int>(v));
+  }
+  return views;
+}
+
+}  // namespace
+
+Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Matrix3d>& homographies, int width_px,
+                   int height_px, Problem* problem, std::string* start_name, std::vector<CalibratedView>* listed) {
+  StartFit fit;
+  if (Status s = PickStart(options, homographies, width_px, height_px, problem, start_name, &fit); !s.ok()) return s;
+  double median = 0;
+  const std::vector<int> mislabelled = MislabelledViews(fit, &median);
+  if (!mislabelled.empty() && problem->points.size() >= mislabelled.size() + 3) {
+    // Left out, and the start chosen again without them (Zhang's homographies included theirs).
+    std::vector<Eigen::Matrix3d> kept = homographies;
+    for (auto v = mislabelled.rbegin(); v != mislabelled.rend(); ++v) {
+      CalibratedView& view = (*listed)[problem->view[*v]];
+      view.used = false;
+      view.status = "not_used";
+      view.message = "its points fit no pose of the board at the start (RMS " + FormatNumber(fit.view_rms[*v], 4) +
+                     " px, the views' median " + FormatNumber(median, 3) +
+                     " px): point ids mislabelled (shuffled, or the board seen through its plane), or another board";
+      problem->points.erase(problem->points.begin() + *v);
+      problem->poses.erase(problem->poses.begin() + *v);
+      problem->view.erase(problem->view.begin() + *v);
+      kept.erase(kept.begin() + *v);
+    }
+    if (Status s = PickStart(options, kept, width_px, height_px, problem, start_name, &fit); !s.ok()) return s;
+  }
+  DropViewsWithoutPose(fit.without_pose, problem->Camera(width_px, height_px), problem, listed);
   return Status::Ok();
 }
 

@@ -17,27 +17,86 @@ namespace {
 
 std::string Cell(double v) { return std::isfinite(v) ? FormatNumber(v) : std::string(); }
 
-// One map's panel: `values` (per cell) as colour on a linear scale from 0, labelled contours.
+// A map's values on a grid of at most kMaxFigureCols x kMaxFigureRows cells, each the mean of
+// the finite values of the map's cells it covers (NaN where none): a 1000 x 1000 grid's figure is
+// drawn at this size (it was a 292 MB SVG); the CSV keeps every cell.
+constexpr int kMaxFigureCols = 128, kMaxFigureRows = 96;
+struct FigureGrid {
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<double> values;
+  int cols = 0, rows = 0;
+};
+FigureGrid Rebin(const ProjectionDiffMap& m, const std::vector<double>& values) {
+  const int fx = (m.cols + kMaxFigureCols - 1) / kMaxFigureCols, fy = (m.rows + kMaxFigureRows - 1) / kMaxFigureRows;
+  FigureGrid g;
+  g.cols = (m.cols + fx - 1) / fx;
+  g.rows = (m.rows + fy - 1) / fy;
+  for (int r = 0; r < g.rows; ++r) {
+    for (int c = 0; c < g.cols; ++c) {
+      Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+      double sum = 0;
+      int cells = 0, finite = 0;
+      for (int y = r * fy; y < std::min(m.rows, (r + 1) * fy); ++y) {
+        for (int x = c * fx; x < std::min(m.cols, (c + 1) * fx); ++x) {
+          centre += m.pixels_px[y * m.cols + x];
+          ++cells;
+          const double v = values[y * m.cols + x];
+          if (std::isfinite(v)) sum += v, ++finite;
+        }
+      }
+      g.pixels.push_back(centre / cells);
+      g.values.push_back(finite > 0 ? sum / finite : NAN);
+    }
+  }
+  return g;
+}
+
+// One map's panel: `values` (per cell) as colour, labelled contours, and a key for the cells
+// where either model has no projection. `log`: a log10 scale from kLogFloor (a difference in px,
+// which one corner cell of hundreds of px would otherwise turn the rest of the map one colour),
+// contours at 0.1, 0.2, 0.5, 1, 2, 5, ... px; else linear from 0 with round contours.
+constexpr double kLogFloor = 0.01;
 std::string Panel(const ProjectionDiffMap& m, const std::vector<double>& values, int width_px, int height_px,
-                  const std::string& title, const std::string& unit) {
+                  const std::string& title, const std::string& unit, bool log) {
   internal::SvgFigure figure = internal::ImageFigure(width_px, height_px, title, 560);
+  const FigureGrid g = Rebin(m, values);
   double top = 0;
-  for (double v : values) {
+  bool missing = false;
+  for (double v : g.values) {
     if (std::isfinite(v)) top = std::max(top, v);
+    missing = missing || !std::isfinite(v);
   }
-  const std::vector<double> ticks = internal::NiceTicks(0, top > 0 ? top : 1, 5);
-  const double high = std::max(top > 0 ? top : 1.0, ticks.back());
-  const double cw = static_cast<double>(width_px) / m.cols, ch = static_cast<double>(height_px) / m.rows;
-  for (size_t i = 0; i < values.size(); ++i) {
-    const Eigen::Vector2d& p = m.pixels_px[i];
-    figure.Rect(p(0) - cw / 2, p(1) - ch / 2, p(0) + cw / 2, p(1) + ch / 2,
-                internal::ColourMap(std::isfinite(values[i]) ? values[i] / high : NAN));
+  std::vector<double> levels = internal::NiceTicks(0, top > 0 ? top : 1, 5);
+  double low = 0, high = std::max(top > 0 ? top : 1.0, levels.back());
+  if (log) {
+    low = kLogFloor;
+    high = std::max(top, 10 * kLogFloor);
+    levels.clear();
+    for (double decade = 0.1; decade < high; decade *= 10) {
+      for (double k : {1.0, 2.0, 5.0}) {
+        if (k * decade < high) levels.push_back(k * decade);
+      }
+    }
+  } else {
+    levels = std::vector<double>(levels.begin() + 1, levels.end() - 1);
   }
-  for (size_t k = 1; k + 1 < ticks.size(); ++k) {
-    figure.Contour(m.pixels_px, values, m.cols, m.rows, ticks[k], internal::TickLabel(ticks[k], ticks[1] - ticks[0]) + " " + unit);
+  auto shade = [&](double v) -> double {
+    if (!std::isfinite(v)) return NAN;
+    if (!log) return v / high;
+    return (std::log10(std::clamp(v, low, high)) - std::log10(low)) / (std::log10(high) - std::log10(low));
+  };
+  const double cw = static_cast<double>(width_px) / g.cols, ch = static_cast<double>(height_px) / g.rows;
+  for (size_t i = 0; i < g.values.size(); ++i) {
+    const Eigen::Vector2d& p = g.pixels[i];
+    figure.Rect(p(0) - cw / 2, p(1) - ch / 2, p(0) + cw / 2, p(1) + ch / 2, internal::ColourMap(shade(g.values[i])));
+  }
+  for (double level : levels) {
+    const double spacing = levels.size() > 1 ? levels[1] - levels[0] : level;
+    figure.Contour(g.pixels, g.values, g.cols, g.rows, level, internal::TickLabel(level, log ? level : spacing) + " " + unit);
   }
   figure.Axes("x (px)", "y (px)");
-  figure.Colourbar(0, high, false, unit);
+  figure.Colourbar(low, high, log, unit);
+  if (missing) figure.Legend({{internal::ColourMap(NAN), "no projection (outside a model's range)", "box"}});
   return figure.Finish();
 }
 
@@ -66,10 +125,10 @@ std::string ProjectionDiffSvg(const ProjectionDiff& diff, int width_px, int heig
                                                         : "at infinity (rotation fitted)";
     std::vector<double> size;
     for (const Eigen::Vector2d& d : m.difference_px) size.push_back(d.norm());
-    panels.push_back(Panel(m, size, width_px, height_px, b_name + " - " + a_name + " projection, " + where, "px"));
+    panels.push_back(Panel(m, size, width_px, height_px, b_name + " - " + a_name + " projection, " + where, "px", true));
     if (diff.with_uncertainty) {
       panels.push_back(Panel(m, m.sigmas, width_px, height_px, "The same difference in units of its uncertainty, " + where,
-                             "sigma"));
+                             "sigma", false));
     }
   }
   return internal::ComposePanels(panels, 1);

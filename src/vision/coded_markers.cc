@@ -3,6 +3,7 @@
 #include "vision/coded_markers.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <map>
 
@@ -112,10 +113,43 @@ std::vector<std::vector<int>> Neighbours(const PlanarTarget& t) {
   return near;
 }
 
+// The groups (other than `best`, each of at least two markers) that the largest group's geometry
+// connects: its homography puts each of their markers within half the distance to that marker's
+// nearest neighbour in its own group. A board split by an occluder leaves two groups that no
+// neighbour links, both the board's; a mis-decoded marker is a pitch or more from its place, and
+// a second board anywhere else.
+std::vector<bool> ConnectedGroups(const PlanarTarget& t, const BoardMarkers& b, const std::vector<int>& group,
+                                  const std::vector<int>& size, int best) {
+  std::vector<bool> keep(size.size(), false);
+  if (best < 0) return keep;
+  keep[best] = true;
+  std::vector<int> members;
+  for (size_t m = 0; m < group.size(); ++m) {
+    if (group[m] == best) members.push_back(static_cast<int>(m));
+  }
+  cv::Matx33d h;
+  if (members.size() < 2 || !FitMarkers(t, b, members, &h)) return keep;
+  for (size_t g = 0; g < size.size(); ++g) {
+    if (static_cast<int>(g) == best || size[g] < 2) continue;
+    bool agrees = true;
+    for (size_t m = 0; m < group.size() && agrees; ++m) {
+      if (group[m] != static_cast<int>(g)) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (size_t o = 0; o < group.size(); ++o) {
+        if (o != m && group[o] == static_cast<int>(g)) nearest = std::min(nearest, cv::norm(Centre(b.quads[m]) - Centre(b.quads[o])));
+      }
+      agrees = PredictionError(t, b, static_cast<int>(m), h) < 0.5 * nearest;
+    }
+    keep[g] = agrees;
+  }
+  return keep;
+}
+
 // Keeps the markers that agree with the board's geometry: two neighbours agree when each one's
 // homography puts the other's corners within a quarter of their distance (a mis-decoded marker
 // is at least a square or tag pitch from where its id belongs); the largest group of markers
-// linked by agreement is kept. Returns the number dropped.
+// linked by agreement is kept, with every other group it connects (ConnectedGroups). Returns the
+// number dropped.
 int KeepConsistent(const PlanarTarget& t, const std::vector<std::vector<int>>& near, BoardMarkers* b) {
   const int n = static_cast<int>(t.markers.size());
   std::vector<cv::Matx33d> own(n);
@@ -144,10 +178,11 @@ int KeepConsistent(const PlanarTarget& t, const std::vector<std::vector<int>>& n
     }
   }
   const int best = size.empty() ? -1 : static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+  const std::vector<bool> keep = ConnectedGroups(t, *b, group, size, best);
   int dropped = 0;
   for (int m = 0; m < n; ++m) {
     if (!b->found[m]) continue;
-    if (group[m] != best || best < 0 || size[best] < 2) {
+    if (best < 0 || size[best] < 2 || group[m] < 0 || !keep[group[m]]) {
       b->found[m] = false;
       ++dropped;
     }

@@ -113,6 +113,34 @@ run(${CXX} -std=c++17 -O1 ${SOURCE_DIR}/tests/install_consumer/project/main.cc -
 run(${WORK_DIR}/consumer_pc)
 message(STATUS "pkg-config consumer: ${out}")
 
+# Every C++ snippet of the README compiles and links as written (its #include lines at the top,
+# the rest in main) against the installed library: issue 30's example did not (SeedDesign needs
+# formats/design_file.h). The text is searched, not split into a CMake list: code holds ';'.
+file(READ ${SOURCE_DIR}/README.md readme_text)
+set(snippets 0)
+foreach(attempt RANGE 100)  # (a script without a policy version has no while(TRUE))
+  string(FIND "${readme_text}" "```cpp\n" start)
+  if(start EQUAL -1)
+    break()
+  endif()
+  math(EXPR start "${start} + 7")
+  string(SUBSTRING "${readme_text}" ${start} -1 readme_text)
+  string(FIND "${readme_text}" "```" end)
+  string(SUBSTRING "${readme_text}" 0 ${end} code)
+  string(SUBSTRING "${readme_text}" ${end} -1 readme_text)
+  string(REGEX MATCHALL "#include [^\n]*" includes "${code}")
+  string(REPLACE ";" "\n" includes "${includes}")
+  string(REGEX REPLACE "#include [^\n]*\n" "" body "${code}")
+  math(EXPR snippets "${snippets} + 1")
+  file(WRITE ${WORK_DIR}/readme_snippet_${snippets}.cc "${includes}\nint main() {\n${body}  return 0;\n}\n")
+  run(${CXX} -std=c++17 -O0 ${WORK_DIR}/readme_snippet_${snippets}.cc -o ${WORK_DIR}/readme_snippet_${snippets}
+      ${pc_flags} ${link_flags})
+endforeach()
+if(snippets EQUAL 0)
+  message(FATAL_ERROR "README.md has no C++ snippet")
+endif()
+message(STATUS "the README's ${snippets} C++ snippets compile and link")
+
 if(MODE STREQUAL "package")
   run(${prefix}/bin/p4pcal --version)
   if(NOT out STREQUAL "p4pcal ${VERSION}\n")
