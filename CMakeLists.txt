@@ -19,6 +19,12 @@ option(P4PCAL_TSAN "Build with ThreadSanitizer (the threaded tests: make tsan)" 
 option(P4PCAL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan and UBSan)" OFF)
 option(P4PCAL_PYTHON "Build the Python module (python/, pybind11) when pybind11 is found" ON)
 
+# Libraries, the CMake package and p4pcal.pc under Debian's multiarch directory
+# (lib/x86_64-linux-gnu), whatever the prefix: GNUInstallDirs picks it for /usr alone, and the
+# packages are made with a /usr/local build's paths. -DCMAKE_INSTALL_LIBDIR=lib keeps the old one.
+if(NOT DEFINED CMAKE_INSTALL_LIBDIR AND CMAKE_LIBRARY_ARCHITECTURE)
+  set(CMAKE_INSTALL_LIBDIR "lib/${CMAKE_LIBRARY_ARCHITECTURE}" CACHE PATH "object code libraries (lib/<multiarch>)")
+endif()
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -98,9 +98,21 @@ set(CPACK_DEBIAN_RUNTIME_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_DEV_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
-# Runtime libraries from dpkg-shlibdeps (the tool and the module link libp4pcal statically).
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "python3, python3-numpy")
+# Runtime libraries from dpkg-shlibdeps on the tool and the module (they link libp4pcal
+# statically), BLAS and LAPACK by their virtual names (cmake/runtime_depends.cmake.in).
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS OFF)
+if(P4PCAL_PYTHON_DEPENDS)  # python/CMakeLists.txt: the module's CPython version
+  set(P4PCAL_RUNTIME_DEPENDS "${P4PCAL_PYTHON_DEPENDS}, python3-numpy")
+else()
+  set(P4PCAL_RUNTIME_DEPENDS "python3, python3-numpy")
+endif()
+set(P4PCAL_RUNTIME_BINARIES $<TARGET_FILE:p4pcal_cli>)
+if(TARGET p4pcal_python)
+  list(APPEND P4PCAL_RUNTIME_BINARIES $<TARGET_FILE:p4pcal_python>)
+endif()
+configure_file(cmake/runtime_depends.cmake.in ${PROJECT_BINARY_DIR}/runtime_depends.cmake.in @ONLY)
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/runtime_depends.cmake INPUT ${PROJECT_BINARY_DIR}/runtime_depends.cmake.in)
+set(CPACK_PROJECT_CONFIG_FILE ${PROJECT_BINARY_DIR}/runtime_depends.cmake)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SUGGESTS "python3-opencv, python3-pandas, python3-dask, python3-distributed")
 # The headers include Eigen and OpenCV's core; the static library links Ceres, glog, yaml-cpp,
 # libjpeg, libpng, libdeflate and the OpenCV modules of P4PCAL_OPENCV_MODULES; the CMake package

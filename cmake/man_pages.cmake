@@ -26,7 +26,21 @@ foreach(line ${lines})
   endif()
 endforeach()
 set(include_file ${OUTPUT_DIR}/see_also.h2m)
-file(WRITE ${include_file} "[SEE ALSO]\n.BR p4pcal (1),\n${see_also}and the documentation in ${DOC_DIR} (the Debian package's; PREFIX/share/doc/p4pcal when installed elsewhere): README.md and docs/ (conventions.md: frames, angles and covariance order; config.md: the design file; verdict.md; reliability.md).\n")
+# EXAMPLES: what the README's package example runs, on the example sets the package ships.
+set(examples "[EXAMPLES]\n"
+    "The example sets are in /usr/share/p4pcal/data (the Debian package's).\n.PP\n"
+    "The first-order error budget of the seed's design (the extended Table 3):\n.IP\np4pcal budget\n.PP\n"
+    "Intrinsics and their covariance from a chessboard set, with the verdict:\n.IP\n"
+    "p4pcal calibrate \\-\\-target checkerboard:9x6:25 \\-\\-images /usr/share/p4pcal/data/opencv-chessboard-9x6-left \\-\\-output camera.yaml\n.PP\n"
+    "Each image's attitude and translation with their uncertainty, the intrinsics' included:\n.IP\n"
+    "p4pcal pose \\-\\-camera camera.yaml \\-\\-target checkerboard:9x6:25 \\-\\-images /usr/share/p4pcal/data/opencv-chessboard-9x6-left \\-\\-csv poses.csv\n.PP\n"
+    "A ChArUco board's corners as a corners file:\n.IP\n"
+    "p4pcal detect \\-\\-target charuco:5x7:40:20:DICT_6X6_250 \\-\\-images /usr/share/p4pcal/data/charuco-5x7-tutorial \\-\\-corners charuco.corners\n.PP\n"
+    "Where to hold the board next, and whether two calibrations agree:\n.IP\n"
+    "p4pcal next\\-view \\-\\-target checkerboard:9x6:25 \\-\\-images /usr/share/p4pcal/data/opencv-chessboard-9x6-left\n.br\n"
+    "p4pcal diff camera.yaml other.yaml\n")
+string(REPLACE ";" "" examples "${examples}")
+file(WRITE ${include_file} "${examples}[SEE ALSO]\n.BR p4pcal (1),\n${see_also}and the documentation in ${DOC_DIR} (the Debian package's; PREFIX/share/doc/p4pcal when installed elsewhere): README.md and docs/ (conventions.md: frames, angles and covariance order; config.md: the design file; verdict.md; reliability.md).\n")
 # One page; a command's page is retitled p4pcal-<command> (help2man names it after the binary).
 function(write_page page name)
   set(output ${OUTPUT_DIR}/${page}.1)

@@ -24,6 +24,11 @@ pybind11_add_module(p4pcal_python NO_EXTRAS
   src/module.cc src/errors.cc src/interrupt.cc src/arguments.cc src/tables.cc
   src/camera.cc src/target.cc src/pose.cc src/detection.cc src/calibration.cc src/next_view.cc src/design.cc)
 set(P4PCAL_PYTHON_INTERPRETER ${Python_EXECUTABLE} CACHE INTERNAL "the interpreter the module is built for")
+# The package's Depends: the module is built for this CPython's ABI (cpython-3XY) alone.
+math(EXPR p4pcal_python_next "${Python_VERSION_MINOR} + 1")
+set(P4PCAL_PYTHON_DEPENDS
+    "python3 (>= ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}~), python3 (<< ${Python_VERSION_MAJOR}.${p4pcal_python_next})"
+    CACHE INTERNAL "the Debian dependency on the Python the module is built for")
 set(P4PCAL_PACKAGE_DIR ${PROJECT_BINARY_DIR}/python/p4pcal)
 set_target_properties(p4pcal_python PROPERTIES
   OUTPUT_NAME _p4pcal

@@ -59,8 +59,11 @@ TEST(CliFisheye, CalibrateKb4WritesFilesEveryToolReads) {
 TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
   const std::string dir = TempDir("fisheye_ds").string();
   const RunResult ds = P4pcal("calibrate" + kTarget + "--images " + kSet + " --model ds --output " + dir +
-                              "/ds.yaml --kalibr " + dir + "/camchain.yaml --basalt " + dir + "/calibration.json --threads 2");
+                              "/ds.yaml --kalibr " + dir + "/camchain.yaml --kalibr-topic /cam0/image_raw --basalt " + dir +
+                              "/calibration.json --threads 2");
   ASSERT_EQ(ds.exit_code, 0) << ds.output;
+  // Issue 30: Kalibr's IMU-camera tool reads the camera's topic from the camchain.
+  EXPECT_NE(p4pcal::ReadFile(dir + "/camchain.yaml").value().find("rostopic: /cam0/image_raw"), std::string::npos);
   EXPECT_NE(ds.output.find("xi "), std::string::npos) << ds.output;
   EXPECT_NE(ds.output.find("alpha "), std::string::npos) << ds.output;
   const p4pcal::StatusOr<p4pcal::Intrinsics> camchain = p4pcal::LoadCameraFile(dir + "/camchain.yaml");

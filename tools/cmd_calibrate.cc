@@ -74,7 +74,7 @@ void PrintSummary(const Calibration& c) {
 // The flags' values, as given.
 struct CalibrateFlags {
   CalibrationInputFlags input;
-  std::string output, csv, report, ros, kalibr, basalt, save_corners;
+  std::string output, csv, report, ros, kalibr, kalibr_topic, basalt, save_corners;
   bool quiet = false;
   double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01;
 };
@@ -84,6 +84,9 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("output", &f->output, "camera file to write, OpenCV FileStorage YAML (required)");
   flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here (not for ds)");
   flags->AddString("kalibr", &f->kalibr, "also write a Kalibr camchain YAML here (cam0; pinhole, opencv4, kb4 or ds)");
+  flags->AddString("kalibr-topic", &f->kalibr_topic,
+                   "with --kalibr: the camera's ROS topic, written as cam0's rostopic (Kalibr's IMU-camera tool "
+                   "reads it), e.g. /cam0/image_raw", "TOPIC");
   flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds)");
   flags->AddString("csv", &f->csv, "write one row per view here (angles deg, lengths mm, px)");
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
@@ -110,6 +113,7 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   if (!f.basalt.empty() && m != CameraModel::kPinhole && LensOf(m) == LensModel::kBrownConrady) {
     return Status::Error("--basalt: Basalt has no Brown-Conrady distortion (calibrate with --model kb4, ds or pinhole)");
   }
+  if (!f.kalibr_topic.empty() && f.kalibr.empty()) return Status::Error("--kalibr-topic: goes with --kalibr");
   if (!f.kalibr.empty() && (m == CameraModel::kOpenCv5 || m == CameraModel::kOpenCv8)) {
     return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.input.model +
                          " model more (calibrate with --model opencv4, kb4 or ds)");
@@ -172,7 +176,7 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
     files.emplace_back(f.output, OpenCvCameraYaml(c.camera, &info, &verdict));
     // ParseOptions refused the models these files cannot hold.
     if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()).value());
-    if (!f.kalibr.empty()) files.emplace_back(f.kalibr, KalibrCamchainYaml(c.camera).value());
+    if (!f.kalibr.empty()) files.emplace_back(f.kalibr, KalibrCamchainYaml(c.camera, f.kalibr_topic).value());
     if (!f.basalt.empty()) files.emplace_back(f.basalt, BasaltCalibrationJson(c.camera).value());
   }
   if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));

@@ -113,7 +113,7 @@ Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
 
 }  // namespace internal
 
-StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& c) {
+StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& c, const std::string& rostopic) {
   if (Status s = c.Validate(); !s.ok()) return s;
   const Distortion& d = c.distortion;
   std::vector<double> intrinsics = {c.fx_px, c.fy_px, c.cx_px, c.cy_px}, coefficients;
@@ -140,6 +140,7 @@ StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& c) {
   out << YAML::Key << "distortion_model" << YAML::Value << distortion;
   out << YAML::Key << "distortion_coeffs" << YAML::Value << YAML::Flow << coefficients;
   out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << std::vector<int>{c.width_px, c.height_px};
+  if (!rostopic.empty()) out << YAML::Key << "rostopic" << YAML::Value << rostopic;  // Kalibr's IMU-camera tool reads it
   out << YAML::EndMap << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

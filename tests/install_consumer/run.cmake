@@ -28,13 +28,18 @@ if(MODE STREQUAL "package")
   # The tool's package depends on runtime libraries only; the -dev package on the -dev packages and p4pcal.
   run(dpkg-deb --field ${runtime_deb} Depends)
   message(STATUS "p4pcal Depends: ${out}")
-  foreach(needed libopencv-core libyaml-cpp python3-numpy libc6)  # (Ceres is linked statically)
+  # The module's own CPython (issue 30: any python3 was accepted, whose ABI may not be the module's).
+  foreach(needed libopencv-core libyaml-cpp python3-numpy libc6 "python3 \\(>= 3\\.[0-9]+~\\), python3 \\(<< 3\\.[0-9]+\\)")
     if(NOT out MATCHES "${needed}")
       message(FATAL_ERROR "p4pcal does not depend on ${needed}: ${out}")
     endif()
   endforeach()
   if(out MATCHES "-dev")
     message(FATAL_ERROR "p4pcal depends on a -dev package: ${out}")
+  endif()
+  # BLAS by its virtual name, not the building machine's implementation (issue 30: libatlas3-base).
+  if(NOT out MATCHES "libblas3 \\| libblas\\.so\\.3" OR out MATCHES "atlas|openblas|blis")
+    message(FATAL_ERROR "p4pcal's BLAS dependency is not libblas3 | libblas.so.3: ${out}")
   endif()
   run(dpkg-deb --field ${dev_deb} Depends)
   message(STATUS "libp4pcal-dev Depends: ${out}")
@@ -67,9 +72,11 @@ else()
 endif()
 
 file(GLOB_RECURSE pc_files ${prefix}/*/p4pcal.pc)
-foreach(path include/p4pcal/analysis/budget.h include/p4pcal/base/version.h bin/p4pcal lib/cmake/p4pcal/p4pcalConfig.cmake
-             lib/cmake/p4pcal/FindLibdeflate.cmake
-             lib/cmake/p4pcal/p4pcalConfigVersion.cmake share/bash-completion/completions/p4pcal)
+# The library, its CMake package and p4pcal.pc under the multiarch directory (LIBDIR, e.g.
+# lib/x86_64-linux-gnu: issue 30 found the .pc under lib/pkgconfig).
+foreach(path include/p4pcal/analysis/budget.h include/p4pcal/base/version.h bin/p4pcal ${LIBDIR}/cmake/p4pcal/p4pcalConfig.cmake
+             ${LIBDIR}/cmake/p4pcal/FindLibdeflate.cmake ${LIBDIR}/libp4pcal.a ${LIBDIR}/pkgconfig/p4pcal.pc
+             ${LIBDIR}/cmake/p4pcal/p4pcalConfigVersion.cmake share/bash-completion/completions/p4pcal)
   if(NOT EXISTS ${prefix}/${path})
     message(FATAL_ERROR "not installed: ${path}")
   endif()
@@ -154,6 +161,10 @@ if(MODE STREQUAL "package")
       message(FATAL_ERROR "not in the packages: ${path}")
     endif()
   endforeach()
+  run(gzip -dc ${prefix}/share/man/man1/p4pcal.1.gz)
+  if(NOT out MATCHES "\n\\.SH EXAMPLES\n")
+    message(FATAL_ERROR "man p4pcal has no EXAMPLES section")
+  endif()
   # The README's examples from the installed package and its example set (README: "From the
   # package"): the shell block with the package's tool first on PATH, then the Python block in
   # /usr/share/p4pcal with the package's module.

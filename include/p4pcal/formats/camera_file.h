@@ -65,9 +65,10 @@ std::string OpenCvCameraYaml(const Intrinsics& camera, const CameraCalibrationIn
 // ROS camera_info YAML (camera_calibration_parsers' layout), `camera_name` as given. ROS has no
 // double sphere model: an error for that lens.
 StatusOr<std::string> RosCameraInfoYaml(const Intrinsics& camera, const std::string& camera_name);
-// Kalibr's camchain YAML with the camera as cam0; an error for a lens Kalibr's models cannot
-// hold (Brown-Conrady with k3..k6).
-StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& camera);
+// Kalibr's camchain YAML with the camera as cam0 (and its `rostopic`, which Kalibr's IMU-camera
+// tool reads, when given); an error for a lens Kalibr's models cannot hold (Brown-Conrady with
+// k3..k6).
+StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& camera, const std::string& rostopic = "");
 // Basalt's calibration JSON with the camera as its only one (T_imu_cam the identity); an error for
 // a Brown-Conrady lens with distortion (Basalt has none).
 StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& camera);
