@@ -171,7 +171,21 @@ TEST(CliCalibrate, BadInputIsRefusedWithItsReason) {
   // Flags.
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model fishy" + out).exit_code, 2);
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --fix k9" + out).exit_code, 2);
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl" + out).exit_code, 2);
+  // --corners without --image-size: the size is read from the file's first image that is here
+  // (issue 30); none is here (p0.png ...): an error saying so.
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/parallel.vnl" + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("parallel.vnl needs --image-size WIDTHxHEIGHT: none of its 5 images (p0.png, ...) is here"),
+            std::string::npos) << r.output;
+  std::ostringstream here;
+  here << "# filename x y level\n";
+  for (const std::string& line : Lines(p4pcal::ReadFile(dir + "/parallel.vnl").value())) {
+    if (line[0] != '#') here << dir << "/" << line << "\n";
+  }
+  Write(dir + "/here.vnl", here.str());
+  cv::imwrite(dir + "/p0.png", cv::Mat(480, 640, CV_8U, cv::Scalar(0)));
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/here.vnl" + out);
+  EXPECT_EQ(r.exit_code, 4) << r.output;  // read as 640x480, and then the degenerate views, as with --image-size
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl --image-size 640" + out).exit_code, 2);
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet).exit_code, 2);
   EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --outlier-sigma 0.5" + out).exit_code, 2);

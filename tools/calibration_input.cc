@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -48,7 +49,9 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");
   flags->AddString("images", &f->images, "image file, directory or glob; more may follow as plain arguments");
   flags->AddString("corners", &f->corners, "instead of --images: detections in mrcal's corners-cache format (# filename x y level)");
-  flags->AddString("image-size", &f->image_size, "with --corners: WIDTHxHEIGHT of the images, px", "WxH");
+  flags->AddString("image-size", &f->image_size,
+                   "with --corners: WIDTHxHEIGHT of the images, px (default: read from the first of the corners "
+                   "file's images that is here)", "WxH");
   std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kDs);
   models.push_back("fisheye");
   flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha)");
@@ -72,7 +75,6 @@ Status CheckCalibrationInputFlags(const std::string& command, const CalibrationI
   if (f.target_spec.empty() || (!f.from_images() && f.corners.empty())) {
     return Status::Error("--target and one of --images or --corners are required (see p4pcal " + command + " --help)");
   }
-  if (!f.corners.empty() && f.image_size.empty()) return Status::Error("--corners needs --image-size WIDTHxHEIGHT");
   if (f.from_images() && !f.image_size.empty()) return Status::Error("--image-size goes with --corners (images carry their size)");
   return Status::Ok();
 }
@@ -135,6 +137,24 @@ void ReportViews(const std::string& command, const std::vector<ViewNote>& notes,
   }
 }
 
+// --corners without --image-size: the size of the first of the corners file's images that is
+// here to read (its header), said on stderr; an error when none is.
+Status ImageSizeFromViews(const std::string& corners, CalibrationSource* source) {
+  for (const CalibrationView& v : source->views) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(v.name, ec)) continue;
+    StatusOr<std::pair<int, int>> size = ImageFileSize(v.name);
+    if (!size.ok()) continue;
+    source->width_px = size->first;
+    source->height_px = size->second;
+    return Status::Ok();
+  }
+  return Status::Error("--corners " + corners + " needs --image-size WIDTHxHEIGHT: none of its " +
+                       std::to_string(source->views.size()) + " images" +
+                       (source->views.empty() ? std::string() : " (" + source->views.front().name + ", ...)") +
+                       " is here to read the size from");
+}
+
 Status ReadCalibrationViews(const std::string& command, const CalibrationInputFlags& f, const DetectOptions& detect,
                             bool quiet, CalibrationSource* source) {
   if (f.from_images()) {
@@ -150,6 +170,9 @@ Status ReadCalibrationViews(const std::string& command, const CalibrationInputFl
     StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(f.corners, source->target);
     if (!read.ok()) return read.status();
     source->views = std::move(*read);
+    if (source->width_px == 0) {
+      if (Status s = ImageSizeFromViews(f.corners, source); !s.ok()) return s;
+    }
   }
   std::vector<ViewNote> failed;
   for (const CalibrationView& v : source->views) {

@@ -140,8 +140,24 @@ double NumberArg(const py::handle& value, const std::string& name, double min, d
   return x;
 }
 
-int ThreadsArg(int threads) {
-  if (threads < 0 || threads > 256) InvalidArgument("threads: expected 0 (every core) to 256, got " + std::to_string(threads));
+long long IntegerArg(const py::handle& value, const std::string& name, long long min, long long max) {
+  const std::string range = std::to_string(min) + " to " + std::to_string(max);
+  if (value.is_none() || py::isinstance<py::bool_>(value) || !py::hasattr(value, "__index__")) {
+    WrongType(name + ": expected a whole number from " + range + ", got " +
+              (value.is_none() ? std::string("None") : TypeName(value) + " " + std::string(py::repr(value))));
+  }
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+  if (!index) throw py::error_already_set();
+  int overflow = 0;
+  const long long x = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow != 0 || x < min || x > max) {
+    InvalidArgument(name + ": expected a whole number from " + range + ", got " + std::string(py::str(index)));
+  }
+  return x;
+}
+
+int ThreadsArg(const py::handle& value) {
+  const int threads = static_cast<int>(IntegerArg(value, "threads", 0, 256));  // 0: every core
   return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 

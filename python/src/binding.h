@@ -100,7 +100,10 @@ std::string StringArg(const py::handle& object, const std::string& name);
 // One path or a sequence of paths (directories and glob patterns are expanded by the library).
 std::vector<std::string> PathsArg(const py::handle& paths, const std::string& name);
 // threads: 0 (every core) to 256.
-int ThreadsArg(int threads);
+int ThreadsArg(const py::handle& threads);
+// A whole number in [min, max] (a Python int or a numpy integer, not a bool), Python's words in the
+// message, the range said (pybind11's own conversion answers "incompatible function arguments").
+long long IntegerArg(const py::handle& value, const std::string& name, long long min, long long max);
 // pixel_sigma: a positive number of px, or None (estimated: 0).
 double PixelSigmaArg(const py::handle& value);
 // A finite number in [min, max] (max < min: no upper bound), Python's words in the message.

@@ -60,7 +60,7 @@ void WriteReport(const CalibrationResult& r, const py::object& directory) {
 
 CalibrateOptions Options(const py::object& model, bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
                          const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
-                         const py::object& pixel_sigma, int threads, const py::object& working_range_mm,
+                         const py::object& pixel_sigma, const py::object& threads, const py::object& working_range_mm,
                          bool keep_duplicates) {
   CalibrateOptions options;
   options.model = Take(ParseCameraModel(StringArg(model, "model")));
@@ -107,7 +107,8 @@ void RefuseArraysAsImages(const py::object& images) {
 
 // The views from exactly one of images (files), corners (a corners file) or views (pixel arrays).
 CalibrationInput Input(const Target& target, const py::object& images, const py::object& corners,
-                       const py::object& views, const py::object& image_size, const py::object& detector, int threads) {
+                       const py::object& views, const py::object& image_size, const py::object& detector,
+                       const py::object& threads) {
   const int sources = !images.is_none() + !corners.is_none() + !views.is_none();
   if (sources != 1) InvalidArgument("calibrate: give exactly one of images, corners or views");
   if (!images.is_none()) {
@@ -116,8 +117,9 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
     DetectOptions detect;
     detect.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
     const std::vector<std::string> files = Take(ExpandImagePaths(PathsArg(images, "images")));
+    const int workers = ThreadsArg(threads);  // (Python's objects are read here, with the GIL held)
     return Take(Interruptible::Run([&](const CancelFlag* cancel) {
-      return CalibrationViewsFromImages(files, target.target, detect, ThreadsArg(threads), nullptr, cancel);
+      return CalibrationViewsFromImages(files, target.target, detect, workers, nullptr, cancel);
     }));
   }
   if (image_size.is_none()) InvalidArgument("image_size: (width, height) in px is needed with corners or views");
@@ -149,7 +151,7 @@ CalibrationResult CalibrateBinding(const py::object& target_arg, const py::objec
                                    const py::object& views, const py::object& image_size, const py::object& model,
                                    bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
                                    const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
-                                   const py::object& pixel_sigma, int threads, const py::object& detector,
+                                   const py::object& pixel_sigma, const py::object& threads, const py::object& detector,
                                    const py::object& working_range_mm, const py::object& max_uncertainty_px,
                                    bool keep_duplicates) {
   const Target target = TargetArg(target_arg);

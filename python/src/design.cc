@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // p4pcal.Design, load_design, seed_design, budget (BudgetRow), simulate (SimulationRow).
+#include <limits>
+
 #include "binding.h"
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
@@ -52,14 +54,15 @@ py::object Budget(const Design& design, const py::object& estimators, const py::
   return TableObject<BudgetRowKind>(BudgetCells(budgets), as_columns);
 }
 
-py::object Simulate(const Design& design, int trials, uint64_t seed, int threads, const py::object& noise_model,
+py::object Simulate(const Design& design, const py::object& trials, const py::object& seed, const py::object& threads,
+                    const py::object& noise_model,
                     const py::object& estimators, const py::object& visibility, bool as_columns) {
   SystemDesign d = design.design;
   ApplyEstimators(estimators, &d);
   ApplyVisibility(visibility, &d);
   SimulateOptions options;
-  options.trials = trials;
-  options.seed = seed;
+  options.trials = static_cast<int>(IntegerArg(trials, "trials", 2, kMaxSimulationTrials));
+  options.seed = static_cast<uint64_t>(IntegerArg(seed, "seed", 0, std::numeric_limits<long long>::max()));
   options.threads = ThreadsArg(threads);
   options.noise_model = Take(ParseNoiseModel(StringArg(noise_model, "noise_model")));
   Check(options.Validate());

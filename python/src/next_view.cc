@@ -2,6 +2,8 @@
 // p4pcal.next_view: which view to take next after a calibration.
 #include <algorithm>
 
+#include <limits>
+
 #include "binding.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/calibration/next_view.h"
@@ -30,11 +32,13 @@ py::dict CandidateDict(int rank, const std::string& image, const ViewOutlook& o,
 }
 
 py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_arg, const py::object& objective,
-                         const py::object& candidates, int count, int samples, const py::object& min_distance_mm,
-                         const py::object& max_distance_mm, const py::object& max_tilt_deg, int seed,
+                         const py::object& candidates, const py::object& count_arg, const py::object& samples,
+                         const py::object& min_distance_mm,
+                         const py::object& max_distance_mm, const py::object& max_tilt_deg, const py::object& seed,
                          const py::object& max_uncertainty_px) {
   const Target target = TargetArg(target_arg);
   if (target.target.points_mm != r.target.points_mm) InvalidArgument("target: not the calibration's target");
+  const int count = static_cast<int>(IntegerArg(count_arg, "count", 0, 1000000));  // 0: the default
   NextViewOptions next;
   Check(ParseNextViewObjective(StringArg(objective, "objective"), r.calibration.model, &next));
   next.required_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1, "a finite number >= 0 px (0: none)");
@@ -53,11 +57,11 @@ py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_ar
     if (count > 0 && static_cast<int>(ranked.size()) > count) ranked.resize(count);
   } else {
     FeasiblePoses feasible;
-    feasible.samples = samples;
+    feasible.samples = static_cast<int>(IntegerArg(samples, "samples", 1, 10000000));
     feasible.min_distance_mm = NumberArg(min_distance_mm, "min_distance_mm", 0, -1, "a distance >= 0 mm (0: from the views)");
     feasible.max_distance_mm = NumberArg(max_distance_mm, "max_distance_mm", 0, -1, "a distance >= 0 mm (0: from the views)");
     feasible.max_tilt_deg = NumberArg(max_tilt_deg, "max_tilt_deg", 0, 89.999, "a tilt of 0 to less than 90 deg");
-    feasible.seed = static_cast<unsigned>(seed);
+    feasible.seed = static_cast<unsigned>(IntegerArg(seed, "seed", 0, std::numeric_limits<unsigned>::max()));
     const ViewSuggestions suggested = Take(Interruptible::Run([&](const CancelFlag* cancel) {
       feasible.cancel = cancel;
       return SuggestViews(planner, feasible, count > 0 ? count : 5);

@@ -30,7 +30,7 @@ py::object CovarianceOrNone(const PoseResult& r, const Matrix6d& q, bool present
 }
 
 ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, const py::object& pixel_sigma,
-                             bool intrinsics_covariance, const py::object& detector, int threads) {
+                             bool intrinsics_covariance, const py::object& detector, const py::object& threads) {
   ImagePoseOptions options;
   options.estimator = Take(ParseEstimator(StringArg(estimator, "estimator")));
   options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
@@ -58,7 +58,7 @@ PoseResult EstimatePoseBinding(const py::object& camera_arg, const py::object& t
   }
   detection.circles = circles;
   const ImagePoseOptions options =
-      PoseOptions(camera, estimator, pixel_sigma, intrinsics_covariance, py::str("auto"), 1);
+      PoseOptions(camera, estimator, pixel_sigma, intrinsics_covariance, py::str("auto"), py::int_(1));
   PoseResult result{Interruptible::Run([&](const CancelFlag*) {
     return PoseFromDetection(camera.intrinsics(), target.target, std::move(detection), options, "pixels");
   })};
@@ -67,7 +67,7 @@ PoseResult EstimatePoseBinding(const py::object& camera_arg, const py::object& t
 }
 
 py::object PoseImagesBinding(const py::object& camera_arg, const py::object& target_arg, const py::object& paths,
-                             int threads, const py::object& estimator, const py::object& pixel_sigma,
+                             const py::object& threads, const py::object& estimator, const py::object& pixel_sigma,
                              const py::object& detector, bool intrinsics_covariance, bool as_columns) {
   const Camera camera = CameraArg(camera_arg);
   const Target target = TargetArg(target_arg);

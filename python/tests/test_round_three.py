@@ -115,3 +115,14 @@ def test_arrays_given_as_images_say_where_they_go(target, chessboard_images):
     image = cv2.imread(chessboard_images[0])
     with pytest.raises(TypeError, match=r"images\[0\]: an image array: images are paths"):
         p4pcal.calibrate(target, [image])
+
+
+def test_out_of_range_integers_say_their_range(target, chessboard_images):
+    # Issue 30: an int out of a C++ int's range got pybind11's "incompatible function arguments".
+    with pytest.raises(ValueError, match="threads: expected a whole number from 0 to 256, got 100000000000000000000"):
+        p4pcal.pose_images(CAMERA_FILE, target, chessboard_images[:1], threads=10 ** 20)
+    with pytest.raises(ValueError, match="trials: expected a whole number from 2 to 100000000, got -5"):
+        p4pcal.simulate(p4pcal.seed_design(), trials=-5)
+    with pytest.raises(TypeError, match="seed: expected a whole number from 0 to .*, got float 1.5"):
+        p4pcal.simulate(p4pcal.seed_design(), trials=10, seed=1.5)
+    assert len(p4pcal.simulate(p4pcal.seed_design(), trials=10, seed=np.int64(3), threads=np.int32(1))) > 0

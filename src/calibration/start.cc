@@ -343,8 +343,8 @@ Status PickStart(const CalibrateOptions& options, const std::vector<Eigen::Matri
 }
 
 // The views whose start pose misses their own points by more than kMislabelledFactor times the
-// views' median start RMS and kMislabelledMinPx: points whose ids are mislabelled (shuffled, a
-// board seen through its plane) fit no pose of the board, where a good view at the start
+// views' median start RMS and kMislabelledMinPx: points whose ids are mislabelled (shuffled)
+// fit no pose of the board, where a good view at the start
 // intrinsics misses by what the start's missing distortion makes (the median's scale; a wide
 // lens's corner views a few times it). Problem view indices, ascending.
 constexpr double kMislabelledFactor = 10, kMislabelledMinPx = 10;
@@ -380,7 +380,7 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
       view.status = "not_used";
       view.message = "its points fit no pose of the board at the start (RMS " + FormatNumber(fit.view_rms[*v], 4) +
                      " px, the views' median " + FormatNumber(median, 3) +
-                     " px): point ids mislabelled (shuffled, or the board seen through its plane), or another board";
+                     " px): point ids mislabelled (shuffled), or another board";
       problem->points.erase(problem->points.begin() + *v);
       problem->poses.erase(problem->poses.begin() + *v);
       problem->view.erase(problem->view.begin() + *v);

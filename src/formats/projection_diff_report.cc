@@ -77,7 +77,7 @@ std::string Panel(const ProjectionDiffMap& m, const std::vector<double>& values,
         if (k * decade < high) levels.push_back(k * decade);
       }
     }
-  } else {
+  } else if (levels.size() >= 2) {  // the inner ticks
     levels = std::vector<double>(levels.begin() + 1, levels.end() - 1);
   }
   auto shade = [&](double v) -> double {

@@ -359,6 +359,16 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
 
 }  // namespace internal
 
+StatusOr<std::pair<int, int>> ImageFileSize(const std::string& path) {
+  StatusOr<std::string> bytes = ReadFile(path, kMaxImageFileBytes);
+  if (!bytes.ok()) return bytes.status();
+  const auto [width, height] = HeaderSize(*bytes);
+  if (width > 0 && height > 0 && width <= kMaxImagePixels && height <= kMaxImagePixels) {
+    return std::pair<int, int>(static_cast<int>(width), static_cast<int>(height));
+  }
+  return Status::FileError(path + ": no PNG or JPEG header to read the image size from");
+}
+
 void LimitOpenCvImageSize() { setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(kMaxImagePixels).c_str(), 0); }
 
 Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target, const DetectOptions& options,

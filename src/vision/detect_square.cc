@@ -69,8 +69,8 @@ std::optional<std::array<int, 4>> FindSquare(const std::vector<cv::KeyPoint>& bl
 // How far a bright blob stands out: the mean of its core (within 0.7 of its radius) less the mean
 // of the ring from 1.5 to 2.5 radii around it, over the ring's standard deviation. A printed
 // marker stands out by tens (white on black, the ring's spread its noise); a blob that a threshold
-// cuts out of noise or texture by about one (its ring is as spread as it is bright): uniform noise
-// 1, binary noise 1.4.
+// cuts out of noise or texture by about one (its core is bright by selection, its ring about as
+// spread as the core is bright: about 1 on uniform noise, 1.4 on binary noise).
 double BlobContrast(const cv::Mat& gray, const cv::KeyPoint& blob) {
   const double r = std::max(1.0, 0.5 * blob.size);
   double core = 0, ring = 0, ring2 = 0;

@@ -152,6 +152,10 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
                              const DetectOptions& options = {}, int expected_width_px = 0,
                              int expected_height_px = 0);
 
+// An image file's (width, height) in px from its PNG or JPEG header, without decoding; an error
+// naming the file for another format, or one that cannot be read.
+StatusOr<std::pair<int, int>> ImageFileSize(const std::string& path);
+
 // The same for many files on `threads` threads, one result per path in input order;
 // `progress`, when set, is called from the calling thread after each image it finishes.
 // `sizes`, when not null, receives each image's (width, height) (0, 0 when unreadable). With
