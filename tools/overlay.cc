@@ -3,7 +3,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <functional>
+#include <map>
+#include <set>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,26 +17,26 @@ namespace p4pcal::cli {
 // (yellow).
 std::vector<std::string> OverlayPaths(const std::vector<std::string>& images, const std::string& dir) {
   namespace fs = std::filesystem;
-  std::vector<std::function<std::string(size_t)>> namings = {
-      [&](size_t i) { return fs::path(images[i]).stem().string(); },
-      [&](size_t i) {
-        std::string name = fs::path(images[i]).filename().string();
-        std::replace(name.begin(), name.end(), '.', '_');
-        return name;
-      }};
-  namings.push_back([&](size_t i) { return namings[1](i) + "_" + std::to_string(i + 1); });
-  std::vector<std::string> names(images.size());
-  for (size_t i = 0; i < images.size(); ++i) {
-    for (const auto& naming : namings) {
-      names[i] = naming(i);
-      const bool shared = std::any_of(images.begin(), images.end(), [&](const std::string& other) {
-        return &other != &images[i] && other != images[i] && naming(&other - images.data()) == names[i];
-      });
-      if (!shared) break;
+  // The name at each level: the stem; the file name with '.' as '_'; that and the index. An image
+  // moves to the next level while another image (not the same path) shares its name there.
+  auto name_at = [&](size_t i, int level) {
+    if (level == 0) return fs::path(images[i]).stem().string();
+    std::string name = fs::path(images[i]).filename().string();
+    std::replace(name.begin(), name.end(), '.', '_');
+    return level == 1 ? name : name + "_" + std::to_string(i + 1);
+  };
+  std::vector<int> level(images.size(), 0);
+  for (int l = 0; l < 2; ++l) {
+    std::map<std::string, std::set<std::string>> images_named;
+    for (size_t i = 0; i < images.size(); ++i) {
+      if (level[i] == l) images_named[name_at(i, l)].insert(images[i]);
+    }
+    for (size_t i = 0; i < images.size(); ++i) {
+      if (level[i] == l && images_named[name_at(i, l)].size() > 1) level[i] = l + 1;
     }
   }
   std::vector<std::string> paths;
-  for (const std::string& name : names) paths.push_back((fs::path(dir) / (name + "_overlay.png")).string());
+  for (size_t i = 0; i < images.size(); ++i) paths.push_back((fs::path(dir) / (name_at(i, level[i]) + "_overlay.png")).string());
   return paths;
 }
 

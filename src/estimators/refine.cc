@@ -204,6 +204,21 @@ bool DistinctPoses(const Pose& a, const Pose& b) {
          (a.translation_mm - b.translation_mm).norm() > 1e-6 * a.translation_mm.norm();
 }
 
+// Every point's whitened reprojection residual: by its own sigma, else the given one, else 1 px.
+internal::AllPointsResiduals PointResiduals(const Intrinsics& camera, const PlanarTarget& target,
+                                            const std::vector<Eigen::Vector2d>& pixels, const RefineOptions& options,
+                                            const std::vector<double>* sigmas_px) {
+  const double uniform_sigma_px = options.pixel_sigma_px > 0 ? options.pixel_sigma_px : 1.0;
+  std::vector<ReprojectionResidual> points;
+  points.reserve(target.size());
+  const IntrinsicParameters intrinsics = camera.Parameters();
+  for (int i = 0; i < target.size(); ++i) {
+    points.emplace_back(intrinsics, camera.lens, target.points_mm[i], pixels[i],
+                        sigmas_px != nullptr ? (*sigmas_px)[i] : uniform_sigma_px);
+  }
+  return internal::AllPointsResiduals(std::move(points));
+}
+
 }  // namespace
 
 StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& target,
@@ -212,16 +227,7 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
                                  const std::vector<double>* sigmas_px) {
   if (Status s = CheckRefineInputs(camera, target, pixels, initial, options, sigmas_px); !s.ok()) return s;
   const int n = target.size();
-  const double uniform_sigma_px = options.pixel_sigma_px > 0 ? options.pixel_sigma_px : 1.0;
-
-  std::vector<ReprojectionResidual> points;
-  points.reserve(n);
-  const IntrinsicParameters intrinsics = camera.Parameters();
-  for (int i = 0; i < n; ++i) {
-    points.emplace_back(intrinsics, camera.lens, target.points_mm[i], pixels[i],
-                        sigmas_px != nullptr ? (*sigmas_px)[i] : uniform_sigma_px);
-  }
-  const internal::AllPointsResiduals residuals(std::move(points));
+  const internal::AllPointsResiduals residuals = PointResiduals(camera, target, pixels, options, sigmas_px);
   Solved main = Solve(residuals, initial, options);
   if (!std::isfinite(main.ssr_px2)) {
     return Status::Error("refinement failed: " + main.summary.message);

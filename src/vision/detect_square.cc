@@ -13,13 +13,15 @@
 namespace p4pcal::internal {
 namespace {
 
+constexpr size_t kSquareCandidates = 40;  // the blobs FindSquare looks at, largest first
+
 // Among the convex quadrilaterals of similar blobs (the first 40), the one whose blobs are most
 // alike and whose blob size best matches the side (when `expected_ratio`, the marker diameter
 // over the side, is known), else the largest; in clockwise image order.
 std::optional<std::array<int, 4>> FindSquare(const std::vector<cv::KeyPoint>& blobs, double expected_ratio) {
   double best_score = 1e30;
   std::optional<std::array<int, 4>> best;
-  const int n = static_cast<int>(std::min<size_t>(blobs.size(), 40));
+  const int n = static_cast<int>(std::min(blobs.size(), kSquareCandidates));
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
       for (int c = b + 1; c < n; ++c) {
@@ -97,12 +99,13 @@ double BlobContrast(const cv::Mat& gray, const cv::KeyPoint& blob) {
   return (core / n_core - mean) / std::max(spread, 2.0);  // 2 DN: an 8-bit sensor's least noise
 }
 
-// The blobs that stand out as markers do (BlobContrast at least kMinMarkerContrast).
+// The blobs that stand out as markers do (BlobContrast at least kMinMarkerContrast), in the
+// blobs' order, up to the kSquareCandidates that FindSquare looks at (noise holds thousands).
 constexpr double kMinMarkerContrast = 4.0;
 std::vector<cv::KeyPoint> Markers(const cv::Mat& gray, const std::vector<cv::KeyPoint>& blobs) {
   std::vector<cv::KeyPoint> markers;
-  for (const cv::KeyPoint& blob : blobs) {
-    if (BlobContrast(gray, blob) >= kMinMarkerContrast) markers.push_back(blob);
+  for (size_t i = 0; i < blobs.size() && markers.size() < kSquareCandidates; ++i) {
+    if (BlobContrast(gray, blobs[i]) >= kMinMarkerContrast) markers.push_back(blobs[i]);
   }
   return markers;
 }
@@ -132,7 +135,8 @@ Detection DetectSquareMarkers(const cv::Mat& gray, const PlanarTarget& target, c
   if (!square) {
     Detection d;
     d.status = blobs.size() < 4 ? DetectionStatus::kTooFewPoints : DetectionStatus::kNotFound;
-    d.message = "no four markers forming the square (" + std::to_string(blobs.size()) + " bright blobs that stand out as markers)";
+    d.message = "no four markers forming the square (" + std::to_string(blobs.size()) +
+                (blobs.size() == kSquareCandidates ? " or more" : "") + " bright blobs that stand out as markers)";
     return d;
   }
   // Point 1 nearest the top-left direction (-135 deg with y down), then clockwise.
