@@ -7,6 +7,7 @@
 #include <string>
 
 #include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
@@ -63,7 +64,7 @@ TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
                               "/calibration.json --threads 2");
   ASSERT_EQ(ds.exit_code, 0) << ds.output;
   // Issue 30: Kalibr's IMU-camera tool reads the camera's topic from the camchain.
-  EXPECT_NE(p4pcal::ReadFile(dir + "/camchain.yaml").value().find("rostopic: /cam0/image_raw"), std::string::npos);
+  EXPECT_EQ(YAML::LoadFile(dir + "/camchain.yaml")["cam0"]["rostopic"].as<std::string>(), "/cam0/image_raw");
   EXPECT_NE(ds.output.find("xi "), std::string::npos) << ds.output;
   EXPECT_NE(ds.output.find("alpha "), std::string::npos) << ds.output;
   const p4pcal::StatusOr<p4pcal::Intrinsics> camchain = p4pcal::LoadCameraFile(dir + "/camchain.yaml");

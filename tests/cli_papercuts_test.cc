@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "p4pcal/formats/camera_file.h"
 #include "test_cli.h"
 
 namespace {
@@ -111,7 +112,9 @@ TEST(CliPapercuts, OpenCvsNamesAndCommonSlips) {
   const RunResult kb4 = P4pcal("calibrate --target checkerboard:9x6:24.23 --images " + fisheye + " --model fisheye --output " +
                                dir + "/f.yaml --quiet");
   EXPECT_EQ(kb4.exit_code, 0) << kb4.output;
-  EXPECT_NE(Read(dir + "/f.yaml").find("model: kb4"), std::string::npos);
+  const p4pcal::StatusOr<p4pcal::Intrinsics> kb4_camera = p4pcal::LoadCameraFile(dir + "/f.yaml");
+  ASSERT_TRUE(kb4_camera.ok()) << kb4_camera.status().message();
+  EXPECT_EQ(kb4_camera->lens, p4pcal::LensModel::kKannalaBrandt);
   // The board's squares given for its inner corners.
   const RunResult squares = P4pcal("calibrate --target checkerboard:10x7:25 --images " + kSet + " --output " + dir +
                                    "/c.yaml --quiet");
