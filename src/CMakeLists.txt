@@ -42,6 +42,7 @@ set(P4PCAL_VISION_SOURCES
   vision/coded_markers.cc
   vision/marker_decode.cc
   vision/marker_edges.cc
+  vision/marker_geometry.cc
   vision/coded_pattern.cc
   vision/detect_circles.cc
   vision/detect_square.cc

@@ -47,7 +47,8 @@ set(P4PCAL_TESTS
   cli_next_view_test
   next_view_replay_test
   cli_papercuts_test
-  cancel_test)
+  cancel_test
+  fisheye_aprilgrid_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

@@ -6,6 +6,7 @@
 #include <limits>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 #include <Eigen/Dense>
 
@@ -17,61 +18,6 @@
 #include "vision/detect_internal.h"
 
 namespace p4pcal::internal {
-
-cv::Point2f ToCv(const Eigen::Vector2d& p) { return cv::Point2f(static_cast<float>(p(0)), static_cast<float>(p(1))); }
-
-namespace {
-
-// Hartley's normalisation: the points centred and scaled to a mean distance of sqrt(2).
-Eigen::Matrix3d Normalisation(const std::vector<cv::Point2f>& p) {
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (const cv::Point2f& q : p) mean += Eigen::Vector2d(q.x, q.y);
-  mean /= static_cast<double>(p.size());
-  double spread = 0;
-  for (const cv::Point2f& q : p) spread += (Eigen::Vector2d(q.x, q.y) - mean).norm();
-  const double s = spread > 0 ? std::sqrt(2.0) * p.size() / spread : 1.0;
-  Eigen::Matrix3d t;
-  t << s, 0, -s * mean(0), 0, s, -s * mean(1), 0, 0, 1;
-  return t;
-}
-
-}  // namespace
-
-bool FitHomography(const std::vector<cv::Point2f>& from, const std::vector<cv::Point2f>& to, cv::Matx33d* h) {
-  if (from.size() < 4 || from.size() != to.size()) return false;
-  const Eigen::Matrix3d tf = Normalisation(from), tt = Normalisation(to);
-  // In Hartley's coordinates the centroid of `from` is the origin, which the homography takes to
-  // a finite point: h33 != 0, so h33 = 1 and the other eight are the linear least squares
-  // solution (8 x 8 normal equations, a fifth of the 9 x 9 eigen-decomposition's cost).
-  Eigen::Matrix<double, 8, 8> ata = Eigen::Matrix<double, 8, 8>::Zero();
-  Eigen::Matrix<double, 8, 1> atb = Eigen::Matrix<double, 8, 1>::Zero();
-  for (size_t i = 0; i < from.size(); ++i) {
-    const Eigen::Vector3d x = tf * Eigen::Vector3d(from[i].x, from[i].y, 1);
-    const Eigen::Vector3d y = tt * Eigen::Vector3d(to[i].x, to[i].y, 1);
-    Eigen::Matrix<double, 2, 8> a;
-    a << x(0), x(1), 1, 0, 0, 0, -y(0) * x(0), -y(0) * x(1),  //
-        0, 0, 0, x(0), x(1), 1, -y(1) * x(0), -y(1) * x(1);
-    ata += a.transpose() * a;
-    atb += a.transpose() * Eigen::Vector2d(y(0), y(1));
-  }
-  const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(ata);
-  // A degenerate configuration (collinear points, coincident ones) leaves the equations singular.
-  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-10)) return false;
-  const Eigen::Matrix<double, 8, 1> v = ldlt.solve(atb);
-  Eigen::Matrix3d hn;
-  hn << v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7), 1.0;
-  const Eigen::Matrix3d m = tt.inverse() * hn * tf;
-  if (!m.allFinite() || std::abs(m(2, 2)) < 1e-12) return false;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) (*h)(r, c) = m(r, c) / m(2, 2);
-  }
-  return true;
-}
-
-cv::Point2f Apply(const cv::Matx33d& h, const cv::Point2f& p) {
-  const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
-  return cv::Point2f(static_cast<float>(q[0] / q[2]), static_cast<float>(q[1] / q[2]));
-}
 
 bool FitMarkers(const PlanarTarget& t, const BoardMarkers& b, const std::vector<int>& markers, cv::Matx33d* h) {
   std::vector<cv::Point2f> from, to;
@@ -192,62 +138,6 @@ int KeepConsistent(const PlanarTarget& t, const std::vector<std::vector<int>>& n
 
 }  // namespace
 
-int HalfWindow(double distance_px, double fraction, const DetectOptions& options) {
-  // (A distance from a point near the horizon can be huge or not finite: no window then.)
-  if (!std::isfinite(distance_px)) return options.min_window_px;
-  return std::max(options.min_window_px, static_cast<int>(std::min(fraction * distance_px, 1e4)));
-}
-
-bool Refine(const cv::Mat& gray, int half, cv::Point2f* p) {
-  const cv::Point2f start = *p;
-  if (!std::isfinite(start.x) || !std::isfinite(start.y)) return false;
-  if (start.x < half + 1 || start.y < half + 1 || start.x > gray.cols - half - 2 || start.y > gray.rows - half - 2) return false;
-  std::vector<cv::Point2f> one = {start};
-  cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
-  // cornerSubPix leaves a point where its window holds no corner (the gradients' matrix is
-  // singular): not moved at all is not refined.
-  const double moved = cv::norm(one[0] - start);
-  if (!(moved <= half) || moved == 0) return false;
-  *p = one[0];
-  return true;
-}
-
-double QuadWindowFraction(const PlanarTarget& t, const MarkerCodebook& codes) {
-  const double border = static_cast<double>(codes.border_bits) / codes.cells();
-  const double surround = (t.type == TargetType::kAprilGrid ? t.tag_spacing_ratio * t.marker_mm
-                                                            : (t.spacing_mm - t.marker_mm) / 2) / t.marker_mm;
-  return 0.8 * std::min(border, surround);
-}
-
-double CellHeight(const cv::Point2f& u, const cv::Point2f& v) {
-  const double area = std::abs(static_cast<double>(u.x) * v.y - static_cast<double>(u.y) * v.x);
-  return area / std::max({cv::norm(u), cv::norm(v), 1e-9});
-}
-
-namespace {
-
-// Corner k's half-window in quad q: `fraction` of the marker's height there.
-int QuadCornerWindow(const Quad& q, int k, double fraction, const DetectOptions& options) {
-  return HalfWindow(CellHeight(q[(k + 1) % 4] - q[k], q[(k + 3) % 4] - q[k]), fraction, options);
-}
-
-}  // namespace
-
-Quad RefineQuad(const cv::Mat& image, const Quad& q, double fraction, const DetectOptions& options,
-                std::array<bool, 4>* refined) {
-  Quad out = q;
-  double height = 1e30;
-  for (int k = 0; k < 4; ++k) {
-    cv::Point2f p = q[k];
-    (*refined)[k] = Refine(image, QuadCornerWindow(q, k, fraction, options), &p);
-    if ((*refined)[k]) out[k] = p;
-    height = std::min(height, CellHeight(q[(k + 1) % 4] - q[k], q[(k + 3) % 4] - q[k]));
-  }
-  // Then the edges' intersections, searched for within most of the corner window's reach.
-  RefineMarkerEdges(image, std::clamp(0.6 * fraction * height, 1.0, 3.0), &out, refined);
-  return out;
-}
 
 namespace {
 
@@ -292,11 +182,13 @@ int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vect
 }
 
 // The board's markers as OpenCV's detector finds them with adaptive-threshold windows of
-// `window_min`..`window_max` px (step 10), added to *b where it has none (`added` lists them).
+// `window_min`..`window_max` px (step 10), added to *b where it has none (`added` lists them);
+// the quads it rejected, and with `read_ids` false those it read too, go to `candidates`.
 // Returns a marker found twice, or -1: twice in one pass, or in this pass at least half its side
 // away from where an earlier one found it (two boards in view).
 int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes, int window_min,
-                       int window_max, BoardMarkers* b, std::vector<int>* added) {
+                       int window_max, bool read_ids, BoardMarkers* b, std::vector<int>* added,
+                       std::vector<Quad>* candidates) {
   cv::Ptr<cv::aruco::DetectorParameters> params = cv::aruco::DetectorParameters::create();
   params->markerBorderBits = t.marker_border_bits;
   params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
@@ -305,14 +197,22 @@ int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const Marke
   std::vector<std::vector<cv::Point2f>> corners, rejected;
   std::vector<int> ids;
   cv::aruco::detectMarkers(search, codes.dictionary, corners, ids, params, rejected);
+  const auto to_quad = [](const std::vector<cv::Point2f>& c) { return Quad{c[0], c[1], c[2], c[3]}; };
+  for (const std::vector<cv::Point2f>& c : rejected) {
+    if (c.size() == 4) candidates->push_back(to_quad(c));
+  }
   const int n = static_cast<int>(t.markers.size());
   std::vector<int> seen(n, 0);
   for (size_t k = 0; k < ids.size(); ++k) {
+    if (corners[k].size() != 4) continue;
+    if (!read_ids) {
+      candidates->push_back(to_quad(corners[k]));
+      continue;
+    }
     const int m = ids[k];
-    if (m < 0 || m >= n || corners[k].size() != 4) continue;  // markers ids 0..n-1 (coded_target.h)
+    if (m < 0 || m >= n) continue;  // markers ids 0..n-1 (coded_target.h)
     if (seen[m]++ > 0) return m;
-    Quad q;
-    for (int c = 0; c < 4; ++c) q[c] = corners[k][c];
+    const Quad q = to_quad(corners[k]);
     if (b->found[m]) {
       const double side = cv::norm(b->quads[m][1] - b->quads[m][0]);
       if (cv::norm(Centre(q) - Centre(b->quads[m])) > 0.5 * side) return m;
@@ -325,10 +225,31 @@ int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const Marke
   return -1;
 }
 
+// The candidates that, refined, read as one of the board's markers not yet found
+// (IdentifyMarker): added to *b with their refined corners.
+void IdentifyCandidates(const cv::Mat& search, const MarkerCodebook& codes, const std::vector<Quad>& candidates,
+                        double fraction, const DetectOptions& options, BoardMarkers* b) {
+  for (const Quad& c : candidates) {
+    std::array<bool, 4> refined{};
+    const Quad q = RefineQuad(search, c, fraction, options, &refined);
+    Quad read;
+    const int m = IdentifyMarker(search, q, codes, &read);
+    if (m < 0 || b->found[m]) continue;
+    // The refinement's flags follow the corners into the marker's order.
+    for (int k = 0; k < 4; ++k) {
+      for (int j = 0; j < 4; ++j) {
+        if (read[k] == q[j]) b->refined[m][k] = refined[j];
+      }
+    }
+    b->found[m] = true;
+    b->quads[m] = read;
+  }
+}
+
 // Whether a marker the board's markers put inside the image (the homography of all those found)
 // is not found and was not `tried` at its predicted place: missed by the detector, out of the
 // prediction's reach. (One tried and not decoded there is occluded, or unreadable: the detector's
-// other windows would not read it either.)
+// other windows would not read it either.) With `tried` empty: whether one is not found.
 bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const BoardMarkers& b,
                          const std::vector<bool>& tried) {
   std::vector<int> found;
@@ -338,7 +259,7 @@ bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const Boa
   cv::Matx33d h;
   if (found.size() < 2 || !FitMarkers(t, b, found, &h)) return true;  // nothing to predict from
   for (size_t m = 0; m < t.markers.size(); ++m) {
-    if (b.found[m] || tried[m]) continue;
+    if (b.found[m] || (!tried.empty() && tried[m])) continue;
     bool inside = true;
     for (const Eigen::Vector2d& corner : t.markers[m].corners_mm) {
       const cv::Point2f p = Apply(h, ToCv(corner));
@@ -355,7 +276,15 @@ bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const Boa
 // detector that on the real sets finds every marker the default's three windows find, in a third
 // of the time); its markers refined, checked and the missing ones predicted; then, only where a
 // marker the board puts inside the image is still missing, the default's other windows (13 and
-// 23 px), and the same steps for what they add.
+// 23 px), and the same steps for what they add. The quads it rejects are read by p4pcal
+// (IdentifyMarker) before the check.
+//
+// Then, where markers are still missing, the same on the image with its dark parts thinned by a
+// pixel (a 3 x 3 grey-level dilation): an AprilGrid's tags touch the crossing squares at their
+// corners, and in a small or steep view the blur joins every tag and square into one dark
+// contour, in which OpenCV finds no quad. The thinning parts them; it also thins the tags' dark
+// bits, so that OpenCV's reading of them is not used: its quads, refined on the image itself, are
+// read by p4pcal there.
 BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes,
                               const DetectOptions& options) {
   const int n = static_cast<int>(t.markers.size());
@@ -367,12 +296,18 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
   const double fraction = QuadWindowFraction(t, codes);
   const std::vector<std::vector<int>> near = Neighbours(t);
   std::vector<bool> dropped(n, false), tried(n, false);
-  for (const auto& [window_min, window_max] : {std::pair{3, 3}, std::pair{13, 23}}) {
-    if (window_min > 3 && !MarkerMissingInView(search, t, b, tried)) break;
+  cv::Mat thinned;
+  for (const auto& [window_min, window_max, thin] :
+       {std::tuple{3, 3, false}, std::tuple{13, 23, false}, std::tuple{3, 3, true}, std::tuple{13, 23, true}}) {
+    // (A prediction in a curved image can miss a marker that the thinned image's quads find.)
+    if ((window_min > 3 || thin) && !MarkerMissingInView(search, t, b, thin ? std::vector<bool>{} : tried)) continue;
+    if (thin && thinned.empty()) cv::dilate(search, thinned, cv::Mat());
     std::vector<int> added;
-    b.duplicate = DetectBoardMarkers(search, t, codes, window_min, window_max, &b, &added);
+    std::vector<Quad> candidates;
+    b.duplicate = DetectBoardMarkers(thin ? thinned : search, t, codes, window_min, window_max, !thin, &b, &added, &candidates);
     if (b.duplicate >= 0) return b;
     for (int m : added) b.quads[m] = RefineQuad(search, b.quads[m], fraction, options, &b.refined[m]);
+    IdentifyCandidates(search, codes, candidates, fraction, options, &b);
     const std::vector<bool> before = b.found;
     KeepConsistent(t, near, &b);
     for (int m = 0; m < n; ++m) dropped[m] = dropped[m] || (before[m] && !b.found[m]);

@@ -6,6 +6,8 @@
 #include <map>
 #include <numeric>
 
+#include <Eigen/Dense>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -94,11 +96,41 @@ Points AprilGridCorners(const cv::Mat& gray, double scale, const PlanarTarget& t
   return out;
 }
 
-// The points that agree with their neighbours on the board: each point's pixel against the
-// homography of the points within 1.5 pitches of it on the board (itself left out; at least 5),
-// within 0.5 px plus 5 % of the local pitch in px (a homography is exact for a plane under
-// perspective; lens distortion bends it, most for a point on the board's edge whose neighbours
-// are all on one side: 3 % dropped a good outer corner of the real EuRoC frame). The worst point
+// Where the neighbours (board mm -> image px) put the board point `p`, and the image length of
+// one `pitch_mm` along the board's x there: a quadratic in the board's coordinates when at least
+// 8 neighbours determine it, else their homography (at least 5). A homography is exact for a
+// plane under perspective; a lens bends it, and through a fisheye near the image circle's edge by
+// more than a pixel across 1.5 pitches, which a quadratic follows (perspective, to its second
+// order, too). False when neither can be fitted.
+bool PredictFromNeighbours(const std::vector<cv::Point2f>& from_mm, const std::vector<cv::Point2f>& to_px,
+                           const cv::Point2f& p, double pitch_mm, cv::Point2f* predicted, double* pitch_px) {
+  if (from_mm.size() >= 8) {
+    Eigen::MatrixXd a(from_mm.size(), 6);
+    Eigen::MatrixXd b(from_mm.size(), 2);
+    for (size_t j = 0; j < from_mm.size(); ++j) {
+      const double x = (from_mm[j].x - p.x) / pitch_mm, y = (from_mm[j].y - p.y) / pitch_mm;
+      a.row(j) << 1, x, y, x * x, x * y, y * y;
+      b.row(j) << to_px[j].x, to_px[j].y;
+    }
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+    if (qr.rank() == 6) {
+      const Eigen::MatrixXd c = qr.solve(b);
+      *predicted = cv::Point2f(static_cast<float>(c(0, 0)), static_cast<float>(c(0, 1)));
+      *pitch_px = std::hypot(c(1, 0), c(1, 1));
+      return true;
+    }
+  }
+  cv::Matx33d h;
+  if (from_mm.size() < 5 || !FitHomography(from_mm, to_px, &h)) return false;
+  *predicted = Apply(h, p);
+  *pitch_px = cv::norm(Apply(h, p + cv::Point2f(static_cast<float>(pitch_mm), 0)) - *predicted);
+  return true;
+}
+
+// The points that agree with their neighbours on the board: each point's pixel against where
+// the points within 1.5 pitches of it on the board (itself left out) put it
+// (PredictFromNeighbours), within 0.5 px plus 5 % of the local pitch in px (3 % dropped a good
+// outer corner of the real EuRoC frame, whose neighbours are all on one side). The worst point
 // beyond that is dropped and the rest tested again, so that one bad corner does not drag its
 // neighbours' fits. Returns the number dropped.
 int DropInconsistent(const PlanarTarget& t, double pitch_mm, Points* points) {
@@ -114,10 +146,9 @@ int DropInconsistent(const PlanarTarget& t, double pitch_mm, Points* points) {
       from.push_back(ToCv(t.points_mm[points->ids[j]]));
       to.push_back(points->pixels[j]);
     }
-    cv::Matx33d h;
-    if (from.size() < 5 || !FitHomography(from, to, &h)) return 0.0;
-    const cv::Point2f predicted = Apply(h, ToCv(p));
-    const double pitch_px = cv::norm(Apply(h, ToCv(p) + cv::Point2f(static_cast<float>(pitch_mm), 0)) - predicted);
+    cv::Point2f predicted;
+    double pitch_px = 0;
+    if (!PredictFromNeighbours(from, to, ToCv(p), pitch_mm, &predicted, &pitch_px)) return 0.0;
     return cv::norm(predicted - points->pixels[i]) - (0.5 + 0.05 * pitch_px);
   };
   std::vector<double> over(n);

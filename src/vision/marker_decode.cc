@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -63,30 +64,72 @@ StatusOr<MarkerCodebook> LoadCodebook(const PlanarTarget& target) {
   return codes;
 }
 
-bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes, int marker,
-               std::array<cv::Point2f, 4>* out) {
+namespace {
+
+using Quad = std::array<cv::Point2f, 4>;
+
+// The mean grey level of every cell of the marker at `quad` (row-major, border included), and of
+// its light surround: one sample per border cell of each side, outside the marker. False when
+// part of either is outside the image.
+bool ReadCells(const cv::Mat& gray, const Quad& quad, const MarkerCodebook& codes, std::vector<double>* mean,
+               double* light) {
   const int n = codes.cells();
-  const std::array<cv::Point2f, 4> unit = {cv::Point2f(0, 0), cv::Point2f(n, 0), cv::Point2f(n, n), cv::Point2f(0, n)};
+  const Quad unit = {cv::Point2f(0, 0), cv::Point2f(n, 0), cv::Point2f(n, n), cv::Point2f(0, n)};
   const cv::Matx33d h(cv::getPerspectiveTransform(unit.data(), quad.data()));
-  std::vector<double> mean(n * n);
+  mean->assign(n * n, 0.0);
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
-      if (!CellMean(gray, h, c, r, &mean[r * n + c])) return false;
+      if (!CellMean(gray, h, c, r, &(*mean)[r * n + c])) return false;
     }
   }
-  // The light surround: one sample per border cell of each side, outside the marker.
-  double light = 0;
+  double sum = 0;
   int count = 0;
   const double o = codes.surround_cells;
   for (int k = 1; k + 1 < n; ++k) {
     for (const cv::Point2d& p : {cv::Point2d(k, -o - 0.5), cv::Point2d(k, n + o - 0.5), cv::Point2d(-o - 0.5, k), cv::Point2d(n + o - 0.5, k)}) {
       double v = 0;
       if (!CellMean(gray, h, p.x, p.y, &v)) return false;
-      light += v;
+      sum += v;
       ++count;
     }
   }
-  light /= count;
+  *light = sum / count;
+  return true;
+}
+
+bool Border(const MarkerCodebook& codes, int r, int c) {
+  const int b = codes.border_bits, n = codes.cells();
+  return r < b || c < b || r >= n - b || c >= n - b;
+}
+
+// The data cells of `marker` that the cells' means read against `threshold` get wrong; -1 when a
+// border cell reads light.
+int WrongCells(const MarkerCodebook& codes, int marker, const std::vector<double>& mean, double threshold) {
+  const int n = codes.cells();
+  int wrong = 0;
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const bool light_cell = mean[r * n + c] > threshold;
+      if (Border(codes, r, c)) {
+        if (light_cell) return -1;
+      } else if (light_cell != codes.Light(marker, r, c)) {
+        ++wrong;
+      }
+    }
+  }
+  return wrong;
+}
+
+int MaxWrongCells(const MarkerCodebook& codes) { return codes.bits * codes.bits / 10; }
+
+}  // namespace
+
+bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes, int marker,
+               std::array<cv::Point2f, 4>* out) {
+  std::vector<double> mean;
+  double light = 0;
+  if (!ReadCells(gray, quad, codes, &mean, &light)) return false;
+  const int n = codes.cells();
   double dark = 0;
   int dark_cells = 0;
   for (int r = 0; r < n; ++r) {
@@ -99,19 +142,52 @@ bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, cons
   }
   dark /= dark_cells;
   if (!(light - dark >= 10)) return false;
-  const double threshold = (light + dark) / 2;
-  int wrong = 0;
-  for (int r = 0; r < n; ++r) {
-    for (int c = 0; c < n; ++c) {
-      const bool border = r < codes.border_bits || c < codes.border_bits || r >= n - codes.border_bits || c >= n - codes.border_bits;
-      const bool light_cell = mean[r * n + c] > threshold;
-      if (border && light_cell) return false;
-      if (!border && light_cell != codes.Light(marker, r, c)) ++wrong;
-    }
-  }
-  if (wrong > codes.bits * codes.bits / 10) return false;
+  const int wrong = WrongCells(codes, marker, mean, (light + dark) / 2);
+  if (wrong < 0 || wrong > MaxWrongCells(codes)) return false;
   *out = quad;
   return true;
+}
+
+int IdentifyMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes,
+                   std::array<cv::Point2f, 4>* out) {
+  const int n = codes.cells();
+  int best = -1, best_wrong = n * n, second_wrong = n * n;
+  Quad best_quad;
+  // Rotations only: a marker seen from its printed side keeps its winding in the image (OpenCV's
+  // quads are ordered as the markers' corners run), and a dictionary's distances hold between
+  // rotations, not between mirror images.
+  for (int start = 0; start < 4; ++start) {
+    const Quad q = {quad[start], quad[(start + 1) % 4], quad[(start + 2) % 4], quad[(start + 3) % 4]};
+    std::vector<double> mean;
+    double light = 0;
+    if (!ReadCells(gray, q, codes, &mean, &light)) return -1;
+    double dark = 0;  // the border's mean: every marker's border is dark
+    int border_cells = 0;
+    for (int k = 0; k < n * n; ++k) {
+      if (!Border(codes, k / n, k % n)) continue;
+      dark += mean[k];
+      ++border_cells;
+    }
+    dark /= border_cells;
+    if (!(light - dark >= 10)) return -1;
+    for (size_t m = 0; m < codes.marker_bits.size(); ++m) {
+      const int wrong = WrongCells(codes, static_cast<int>(m), mean, (light + dark) / 2);
+      if (wrong < 0) break;  // a light border cell: no marker in this reading
+      if (wrong < best_wrong) {
+        second_wrong = best_wrong;
+        best_wrong = wrong;
+        best = static_cast<int>(m);
+        best_quad = q;
+      } else if (wrong < second_wrong) {
+        second_wrong = wrong;
+      }
+    }
+  }
+  // One reading within the tolerance and every other one beyond it (a dictionary's codes, in
+  // every rotation, are further apart than twice the tolerance); then the test every marker at a
+  // predicted place passes.
+  if (best < 0 || best_wrong > MaxWrongCells(codes) || second_wrong <= MaxWrongCells(codes)) return -1;
+  return DecodesAs(gray, best_quad, codes, best, out) ? best : -1;
 }
 
 }  // namespace p4pcal::internal

@@ -41,6 +41,14 @@ bool SampleBilinear(const cv::Mat& gray, double x, double y, double* value);
 bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes, int marker,
                std::array<cv::Point2f, 4>* out);
 
+// Which of the target's markers (its index in codes.marker_bits) the image at `quad` shows, in
+// any of the quad's four rotations (its winding kept: OpenCV's quads run as a marker's corners
+// do): the one reading that DecodesAs accepts, with every other marker and rotation beyond its
+// tolerance; -1 when none or more than one.
+// `out` receives the quad in the marker's corner order.
+int IdentifyMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes,
+                   std::array<cv::Point2f, 4>* out);
+
 // The marker's outer corners as the intersections of its edges, each a line fitted to sub-pixel
 // edge points (where the grey level across the side, within +-reach_px of it, is halfway between
 // dark and light) along the middle 70 % of the side: a symmetric blur keeps a step edge's

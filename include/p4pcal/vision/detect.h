@@ -108,19 +108,25 @@ std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int
 
 // Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector (its 3 px threshold
 // window; its 13 and 23 px windows too when a marker the found ones put in view is out of the
-// prediction's reach, or fewer than 2 are found); each marker's
-// corners refined (cornerSubPix with a window inside its border and surround, then the
+// prediction's reach, or fewer than 2 are found), the quads it rejects read by p4pcal against
+// the board's own markers (any rotation, within bits^2 / 10 cells, every other marker and
+// rotation beyond that); when a marker the found ones put in view is still missing, the same on
+// the image with its dark parts thinned by a pixel (an AprilGrid's tags and crossing squares
+// touch at the tags' corners, and in a small or steep view blur joins them into one contour:
+// OpenCV's readings there are not used, its quads are read by p4pcal on the image itself); each
+// marker's corners refined (cornerSubPix with a window inside its border and surround, then the
 // intersections of its four edges, each a line through sub-pixel edge points along the side);
 // each marker checked against its decoded neighbours (the homography of each must put the other
-// within a quarter of their distance; the largest agreeing group is kept); the board's missing
-// markers predicted from at least two decoded neighbours and decoded at that place (the expected
-// id, orientation and border, within bits^2 / 10 cells); then the points: ChArUco corners
-// predicted from their two adjacent markers (both decoded, or the corner is not taken) and
-// refined by cornerSubPix inside the markers' margins, AprilGrid points the tags' refined
-// corners. A corner that cannot be refined is dropped, and so is a point that disagrees with the
-// homography of its neighbours within 1.5 pitches (0.5 px + 5 % of the pitch); `dropped` counts
-// both. A marker id seen twice: kDuplicateIds, no points. Images over kMaxSearchPixels: markers
-// on the reduction, points at full resolution.
+// within a quarter of their distance; the largest agreeing group is kept, with every other group
+// it connects); the board's missing markers predicted from at least two decoded neighbours and
+// decoded at that place (the expected id, orientation and border, within bits^2 / 10 cells);
+// then the points: ChArUco corners predicted from their two adjacent markers (both decoded, or
+// the corner is not taken) and refined by cornerSubPix inside the markers' margins, AprilGrid
+// points the tags' refined corners. A corner that cannot be refined is dropped, and so is a
+// point that disagrees with where its neighbours within 1.5 pitches put it (a quadratic in the
+// board's coordinates from 8 or more, which follows a fisheye's curve; else their homography;
+// 0.5 px + 5 % of the pitch); `dropped` counts both. A marker id seen twice: kDuplicateIds, no
+// points. Images over kMaxSearchPixels: markers on the reduction, points at full resolution.
 //
 // Detects `target` in an 8-bit grey or colour image.
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target,
