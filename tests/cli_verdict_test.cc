@@ -65,6 +65,34 @@ TEST(CliVerdict, FrontoParallelViewsExitNamingTheFocalLength) {
   }
 }
 
+// Issue 30: one corner of 702 failed a set (exit 4) with "tilt the board 20-50 deg" alone, while
+// the view that holds it was named only in the full verdict; here one corner of 8 of the real
+// set's views (432 corners), which fail with it and calibrate without it.
+// The estimated pixel sigma it inflates scales every standard deviation: the exit names the view
+// and --outlier-sigma, and with --outlier-sigma 4 the same corners calibrate.
+TEST(CliVerdict, AnOutlierThatFailsTheSetIsNamedWithTheCure) {
+  const std::filesystem::path dir = TempDir("verdict_outlier");
+  const PlanarTarget board = *MakeCheckerboardTarget(9, 6, 25);
+  std::vector<CornersFileImage> images;
+  for (const CalibrationView& v : testing::RealViews(board)) images.push_back({v.name, true, v});
+  ASSERT_EQ(images.size(), 13u);
+  images.resize(8);
+  // 150 px across, inside the image: under the start's test of a view (10 x the median start RMS).
+  Eigen::Vector2d& moved = images[4].view.pixels_px[20];
+  moved(0) += moved(0) < 320 ? 150 : -150;
+  const std::string corners = (dir / "outlier.vnl").string(), camera = (dir / "camera.yaml").string();
+  std::ofstream(corners) << CornersFileText(images);
+  const std::string run = "calibrate --target checkerboard:9x6:25 --corners " + corners + " --image-size 640x480 --output " + camera;
+  const RunResult r = P4pcal(run);
+  ASSERT_EQ(r.exit_code, 4) << r.output;
+  const std::string last = r.output.substr(r.output.rfind("p4pcal calibrate:"));
+  EXPECT_NE(last.find("first the outlying view " + images[4].filename), std::string::npos) << last;
+  EXPECT_NE(last.find("--outlier-sigma 4"), std::string::npos) << last;
+  EXPECT_FALSE(std::filesystem::exists(camera));
+  const RunResult cured = P4pcal(run + " --outlier-sigma 4");
+  EXPECT_EQ(cured.exit_code, 0) << cured.output;
+}
+
 // --max-uncertainty: a production gate. The real set's uncertainty at its median range reaches
 // 9.6 px in a corner: 1 px is not met (exit 3, every file written, the verdict a failure); 50 px is.
 TEST(CliVerdict, MaxUncertaintyGatesWithItsOwnExitStatus) {

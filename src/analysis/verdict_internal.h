@@ -22,6 +22,17 @@ std::string ImageRegion(const Eigen::Vector2d& px, int width_px, int height_px);
 // The regions listed ("the top-left and bottom-right corners", "the image corners", ...).
 std::string ListRegions(const std::vector<std::string>& regions);
 
+// The views whose RMS exceeds options.view_rms_factor times the median view RMS (`median_px`),
+// each as "name (RMS px)", worst first; and the worst ratio to the median.
+struct OutlyingViews {
+  double median_px = 0;
+  double worst_ratio = 0;
+  std::vector<std::string> names;
+};
+OutlyingViews FindOutlyingViews(const Calibration& c, const VerdictOptions& options);
+// The first `limit` names, then "and N more".
+std::string NameList(const std::vector<std::string>& names, size_t limit = 4);
+
 Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& options);
 Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncertainty& map,
                                    const VerdictOptions& options, bool working_range);

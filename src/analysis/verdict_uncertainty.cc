@@ -75,6 +75,17 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
   f.severity = failed ? Severity::kFailure : Severity::kWarning;
   f.summary = std::string(failed ? "the views do not determine " : "the views determine poorly ") + f.summary + ": " + cause;
   f.action = "tilt the board 20-50 deg about both axes in several views, and fill the image with it in some";
+  // An estimated pixel sigma that outlying views inflate scales every standard deviation with it:
+  // those views first (one bad corner of 702 failed a set whose other views determine it).
+  const OutlyingViews high = FindOutlyingViews(c, options);
+  if (c.sigma_estimated && !high.names.empty()) {
+    const bool one = high.names.size() == 1;
+    f.action = "first the outlying view" + std::string(one ? " " : "s ") + NameList(high.names) + ", above " +
+               FormatNumber(options.view_rms_factor, 3) + "x the median view RMS (" + FormatNumber(high.median_px, 3) +
+               " px): " + (one ? "it inflates" : "they inflate") + " the estimated pixel sigma (" +
+               FormatNumber(c.sigma_px, 3) + " px) that scales every standard deviation; drop " + (one ? "it" : "them") +
+               " or use --outlier-sigma 4, and calibrate again; if it still fails, " + f.action;
+  }
   return f;
 }
 

@@ -15,14 +15,6 @@ namespace p4pcal::internal {
 
 namespace {
 
-// The first `limit` names, then "and N more".
-std::string NameList(const std::vector<std::string>& names, size_t limit = 4) {
-  std::string text;
-  for (size_t i = 0; i < names.size() && i < limit; ++i) text += (i == 0 ? "" : ", ") + names[i];
-  if (names.size() > limit) text += " and " + std::to_string(names.size() - limit) + " more";
-  return text;
-}
-
 // The RMS distance (px) between the points two views both observe; infinity when they share
 // fewer than 4.
 double PointDistanceRms(const CalibratedView& a, const CalibratedView& b) {
@@ -52,27 +44,40 @@ std::string NextModel(CameraModel model, bool board_warp) {
 
 }  // namespace
 
-Finding CheckViewRms(const Calibration& c, const VerdictOptions& options) {
+std::string NameList(const std::vector<std::string>& names, size_t limit) {
+  std::string text;
+  for (size_t i = 0; i < names.size() && i < limit; ++i) text += (i == 0 ? "" : ", ") + names[i];
+  if (names.size() > limit) text += " and " + std::to_string(names.size() - limit) + " more";
+  return text;
+}
+
+OutlyingViews FindOutlyingViews(const Calibration& c, const VerdictOptions& options) {
   std::vector<double> rms;
   for (const CalibratedView& v : c.views) {
     if (v.used) rms.push_back(v.rms_px);
   }
-  std::vector<double> sorted = rms;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted.empty() ? 0.0 : sorted[sorted.size() / 2];
-  std::vector<std::string> high;
-  double worst = 0;
+  std::sort(rms.begin(), rms.end());
+  OutlyingViews out;
+  out.median_px = rms.empty() ? 0.0 : rms[rms.size() / 2];
+  std::vector<std::pair<double, std::string>> high;
   for (const CalibratedView& v : c.views) {
-    if (!v.used || !(v.rms_px > options.view_rms_factor * median)) continue;
-    high.push_back(v.name + " (" + FormatNumber(v.rms_px, 3) + " px)");
-    worst = std::max(worst, v.rms_px / median);
+    if (!v.used || !(v.rms_px > options.view_rms_factor * out.median_px)) continue;
+    high.emplace_back(v.rms_px, v.name + " (" + FormatNumber(v.rms_px, 3) + " px)");
+    out.worst_ratio = std::max(out.worst_ratio, v.rms_px / out.median_px);
   }
-  Finding f = MakeFinding("view_rms", worst, options.view_rms_factor, "x median", "");
-  f.summary = "median view RMS " + FormatNumber(median, 3) + " px";
-  if (high.empty()) return f;
+  std::stable_sort(high.begin(), high.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& h : high) out.names.push_back(h.second);
+  return out;
+}
+
+Finding CheckViewRms(const Calibration& c, const VerdictOptions& options) {
+  const OutlyingViews high = FindOutlyingViews(c, options);
+  Finding f = MakeFinding("view_rms", high.worst_ratio, options.view_rms_factor, "x median", "");
+  f.summary = "median view RMS " + FormatNumber(high.median_px, 3) + " px";
+  if (high.names.empty()) return f;
   f.severity = Severity::kWarning;
-  f.summary += "; " + std::to_string(high.size()) + " view" + (high.size() == 1 ? "" : "s") + " above " +
-               FormatNumber(options.view_rms_factor, 3) + "x it: " + NameList(high);
+  f.summary += "; " + std::to_string(high.names.size()) + " view" + (high.names.size() == 1 ? "" : "s") + " above " +
+               FormatNumber(options.view_rms_factor, 3) + "x it: " + NameList(high.names);
   f.action = "look at their overlays (a misdetection, motion blur or a board that moved or bent): drop them, or "
              "use --outlier-sigma 4";
   return f;
