@@ -176,6 +176,11 @@ Target TargetFromSpec(const std::string& spec) {
   return Target{Take(ParseTargetFile(*text, spec)), spec, *text};
 }
 
+Target TargetFromState(const std::string& spec, const std::string& file_text) {
+  if (file_text.empty()) return Target{Take(ParseTargetSpec(spec)), spec, ""};
+  return Target{Take(ParseTargetFile(file_text, spec)), spec, file_text};
+}
+
 Camera CameraArg(const py::handle& object) {
   if (py::isinstance<Camera>(object)) return object.cast<Camera>();
   if (!py::isinstance<py::str>(object) && !py::hasattr(object, "__fspath__")) {

@@ -150,7 +150,23 @@ struct CalibrationResult {
   Verdict verdict;
   std::vector<CalibrationView> views;  // as given: next_view rebuilds the calibration's problem from them
   CalibrateOptions options;
+  // The rest of what made it, for pickling (calibration_state.cc): the target as given, the verdict's options.
+  std::string target_spec, target_file_text;
+  VerdictOptions verdict_options;
 };
+
+// ---- calibration_state.cc -----------------------------------------------------------------------
+
+// Calibrates `views` (one solve thread: the same numbers at any thread count) and judges the
+// result; Ctrl-C stops it.
+CalibrationResult SolveCalibration(const Target& target, int width_px, int height_px, std::vector<CalibrationView> views,
+                                   const CalibrateOptions& options, const VerdictOptions& verdict_options);
+// A Calibration pickles as what made it (the target's spec and text, the image size, the views,
+// the options) and unpickles by calibrating again: the same result, bit for bit, in a fraction of
+// the detection's time, where the alternative (every field of the result and its views) would
+// have to follow each field added to them.
+py::tuple CalibrationState(const CalibrationResult& r);
+CalibrationResult CalibrationFromState(const py::tuple& state);
 
 }  // namespace p4pcal::python
 
@@ -191,6 +207,8 @@ Target TargetArg(const py::handle& object);
 // The target a spec string or a target file's path makes; a file is read once, and its text kept
 // (a pickled Target is the target parsed here, wherever it is unpickled).
 Target TargetFromSpec(const std::string& spec);
+// A pickled target's: the spec and the file text it was parsed from (empty: a spec string).
+Target TargetFromState(const std::string& spec, const std::string& file_text);
 Camera CameraArg(const py::handle& object);
 Camera CameraFromFile(const py::handle& path, const std::string& name);  // load_camera's reading
 

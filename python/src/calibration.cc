@@ -155,23 +155,14 @@ CalibrationResult CalibrateBinding(const py::object& target_arg, const py::objec
                                    const py::object& working_range_mm, const py::object& max_uncertainty_px,
                                    bool keep_duplicates) {
   const Target target = TargetArg(target_arg);
-  CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
-                                     outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
-  // One solve thread: the same numbers at any thread count (Ceres' threaded Schur elimination
-  // differs in the last digits); the threads go to detection, as in `p4pcal calibrate`.
-  options.threads = 1;
+  const CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
+                                           outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
   VerdictOptions verdict_options;
   verdict_options.max_uncertainty_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1,
                                                  "a finite number >= 0 px (0: no requirement)");
   Check(verdict_options.Validate());
   CalibrationInput input = Input(target, images, corners, views, image_size, detector, threads);
-  Calibration calibration = Take(Interruptible::Run([&](const CancelFlag* cancel) {
-    CalibrateOptions run = options;
-    run.cancel = cancel;
-    return Calibrate(target.target, input.width_px, input.height_px, input.views, run);
-  }));
-  Verdict verdict = Take(JudgeCalibration(calibration, verdict_options));
-  return CalibrationResult{std::move(calibration), target.target, std::move(verdict), std::move(input.views), options};
+  return SolveCalibration(target, input.width_px, input.height_px, std::move(input.views), options, verdict_options);
 }
 
 std::string CalibrationRepr(const CalibrationResult& r) {
@@ -324,6 +315,7 @@ void AddOutputs(CalibrationClass& cls) {
         return d;
       }, "model, image_size, rms_px, pixel_sigma_px, n_points, degrees_of_freedom, intrinsics, intrinsics_std_dev, "
          "verdict_severity, verdict_headline, views (as dicts)")
+      .def(py::pickle(&CalibrationState, &CalibrationFromState))
       .def("__repr__", &CalibrationRepr);
 }
 

@@ -39,9 +39,7 @@ void BindTarget(py::module_& m) {
           },
           [](const py::tuple& state) {
             if (state.size() != 2) throw py::type_error("a pickled Target holds (spec, file text)");
-            const std::string spec = StringArg(state[0], "spec"), text = StringArg(state[1], "file text");
-            if (text.empty()) return Target{Take(ParseTargetSpec(spec)), spec, ""};
-            return Target{Take(ParseTargetFile(text, spec)), spec, text};
+            return TargetFromState(StringArg(state[0], "spec"), StringArg(state[1], "file text"));
           }))
       .def("__repr__", [](const Target& t) { return "<p4pcal.Target " + t.target.Describe() + ">"; });
   m.def("target", [](const py::object& spec) { return TargetFromSpec(StringArg(spec, "spec")); },

@@ -126,3 +126,32 @@ def test_out_of_range_integers_say_their_range(target, chessboard_images):
     with pytest.raises(TypeError, match="seed: expected a whole number from 0 to .*, got float 1.5"):
         p4pcal.simulate(p4pcal.seed_design(), trials=10, seed=1.5)
     assert len(p4pcal.simulate(p4pcal.seed_design(), trials=10, seed=np.int64(3), threads=np.int32(1))) > 0
+
+
+def test_a_calibration_pickles(target, chessboard_images, tmp_path):
+    # Issue 30: a Calibration could not be pickled ("cannot pickle 'p4pcal._p4pcal.Calibration'"),
+    # so that Dask and multiprocessing could not return one from a worker. It pickles as what made
+    # it and unpickles by calibrating again: the same numbers to the last bit, in another folder.
+    calibration = p4pcal.calibrate(target, chessboard_images[:6], model="opencv4", board_warp=True,
+                                   outlier_sigma=3, max_uncertainty_px=0.5)
+    data = pickle.dumps(calibration)
+    back = pickle.loads(data)
+    np.testing.assert_array_equal(back.intrinsics, calibration.intrinsics)
+    np.testing.assert_array_equal(back.intrinsics_covariance, calibration.intrinsics_covariance)
+    np.testing.assert_array_equal(back.board_warp_mm, calibration.board_warp_mm)
+    assert back.model == "opencv4" and back.rms_px == calibration.rms_px
+    assert back.verdict_headline == calibration.verdict_headline
+    assert [v.image for v in back.views] == [v.image for v in calibration.views]
+    for a, b in zip(back.residuals_px, calibration.residuals_px):
+        np.testing.assert_array_equal(a, b)
+    # A target file's calibration unpickles with the file gone.
+    spec = tmp_path / "board.yaml"
+    spec.write_text("target:\n  type: checkerboard\n  cols: 9\n  rows: 6\n  pitch_mm: 25\n")
+    from_file = p4pcal.calibrate(str(spec), views=[v for v in calibration.points_px], image_size=(640, 480))
+    data = pickle.dumps(from_file)
+    spec.unlink()
+    np.testing.assert_array_equal(pickle.loads(data).intrinsics, from_file.intrinsics)
+    # A state that is not a Calibration's is a TypeError naming what it should hold.
+    half = p4pcal.Calibration.__new__(p4pcal.Calibration)
+    with pytest.raises(TypeError, match="not a pickled p4pcal Calibration of this version"):
+        half.__setstate__((99,))
