@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <vector>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +16,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sys/stat.h>
+#include <cstdio>
+#include <jpeglib.h>
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/io.h"
@@ -197,6 +201,59 @@ TEST(CliReliability, CorruptImagesAreOneLineOfP4pcals) {
   EXPECT_NE(others.output.find("cut.tif: unreadable: corrupt TIFF"), std::string::npos) << others.output;
   EXPECT_EQ(others.output.find("libpng"), std::string::npos) << others.output;
   EXPECT_EQ(others.output.find("TIFFRead"), std::string::npos) << others.output;
+}
+
+// A CMYK JPEG of the real set's first image (as Photoshop writes them: inverted, Adobe's way),
+// written with libjpeg itself (OpenCV writes none).
+std::string CmykJpeg(const cv::Mat& gray) {
+  jpeg_compress_struct info{};
+  jpeg_error_mgr error{};
+  info.err = jpeg_std_error(&error);
+  jpeg_create_compress(&info);
+  unsigned char* buffer = nullptr;
+  unsigned long size = 0;
+  jpeg_mem_dest(&info, &buffer, &size);
+  info.image_width = gray.cols;
+  info.image_height = gray.rows;
+  info.input_components = 4;
+  info.in_color_space = JCS_CMYK;
+  jpeg_set_defaults(&info);
+  jpeg_start_compress(&info, TRUE);
+  std::vector<unsigned char> row(4 * gray.cols);
+  while (info.next_scanline < info.image_height) {
+    for (int x = 0; x < gray.cols; ++x) {  // K alone: 255 - gray, stored inverted (Adobe): gray
+      row[4 * x] = row[4 * x + 1] = row[4 * x + 2] = 255;
+      row[4 * x + 3] = gray.at<unsigned char>(static_cast<int>(info.next_scanline), x);
+    }
+    JSAMPROW r = row.data();
+    jpeg_write_scanlines(&info, &r, 1);
+  }
+  jpeg_finish_compress(&info);
+  jpeg_destroy_compress(&info);
+  std::string out(reinterpret_cast<const char*>(buffer), size);
+  std::free(buffer);
+  return out;
+}
+
+// Issue 30: a JPEG with one flipped byte (its start-of-scan marker) printed libjpeg's own line
+// twice ("Corrupt JPEG data: 27696 extraneous bytes before marker 0xd9", OpenCV's decoder's
+// two tries) and was then "not an image format p4pcal reads". libjpeg's error is the reason
+// now; a CMYK JPEG, which libjpeg cannot turn gray, still goes to OpenCV's decoder and is found.
+TEST(CliReliability, AJpegWithAFlippedByteIsOneLineNamingIt) {
+  const std::string dir = TempDir("rel_jpeg_flip").string();
+  std::string jpeg = p4pcal::ReadFile(kSet + "/left01.jpg").value();
+  const size_t sos = jpeg.find("\xff\xda");
+  ASSERT_NE(sos, std::string::npos);
+  jpeg[sos] = '\x00';
+  Write(dir + "/flipped.jpg", jpeg);
+  Write(dir + "/cmyk.jpg", CmykJpeg(cv::imread(kSet + "/left01.jpg", cv::IMREAD_GRAYSCALE)));
+  const RunResult r = P4pcal("detect --target checkerboard:9x6:25 --images " + dir + "/flipped.jpg " + dir + "/cmyk.jpg");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("flipped.jpg: unreadable: corrupt JPEG: Invalid JPEG file structure: missing SOS marker"),
+            std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Corrupt JPEG data"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cmyk.jpg "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("checkerboard corners by"), std::string::npos) << r.output;  // the CMYK file's row
 }
 
 TEST(CliReliability, PoseYamlWithHostileImageNamesParsesBack) {

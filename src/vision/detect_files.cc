@@ -94,9 +94,11 @@ void JpegWarning(j_common_ptr info, int level) {
 }
 
 // A JPEG decoded to 8-bit gray by libjpeg itself, into *image. The outcome: decoded cleanly,
-// decoded with data lost (a corrupt file: `warning` says how), decoded with another warning, or
-// not decoded (`warning` holds libjpeg's error; OpenCV's decoder may still read it, a CMYK file).
-enum class JpegOutcome { kClean, kDataLost, kWarning, kFailed };
+// decoded with data lost (a corrupt file: `warning` says how), decoded with another warning, not
+// decoded because libjpeg has no conversion of its colour space to gray (a CMYK file: OpenCV's
+// decoder converts it), or not decoded (`warning` holds libjpeg's error: OpenCV's decoder, on the
+// same libjpeg, would fail too, and print libjpeg's warnings on stderr on the way).
+enum class JpegOutcome { kClean, kDataLost, kWarning, kNoGrayConversion, kFailed };
 JpegOutcome DecodeJpeg(const std::string& bytes, cv::Mat* image, std::string* warning) {
   JpegMessages messages{};
   jpeg_decompress_struct info{};
@@ -107,8 +109,9 @@ JpegOutcome DecodeJpeg(const std::string& bytes, cv::Mat* image, std::string* wa
     char text[JMSG_LENGTH_MAX];
     info.err->format_message(reinterpret_cast<j_common_ptr>(&info), text);
     *warning = text;
+    const bool conversion = info.err->msg_code == JERR_CONVERSION_NOTIMPL;
     jpeg_destroy_decompress(&info);
-    return JpegOutcome::kFailed;
+    return conversion ? JpegOutcome::kNoGrayConversion : JpegOutcome::kFailed;
   }
   jpeg_create_decompress(&info);
   jpeg_mem_src(&info, reinterpret_cast<const unsigned char*>(bytes.data()), static_cast<unsigned long>(bytes.size()));
@@ -298,7 +301,8 @@ std::optional<Detection> Decode(const std::string& bytes, DecodeBuffers* buffers
     switch (DecodeJpeg(bytes, &buffers->jpeg, &warning)) {
       case JpegOutcome::kDataLost: return Failed(DetectionStatus::kUnreadable, "corrupt JPEG: " + warning);
       case JpegOutcome::kWarning: *jpeg_note = "; JPEG: " + warning; *image = buffers->jpeg; break;
-      case JpegOutcome::kFailed: break;  // OpenCV's decoder tries below
+      case JpegOutcome::kFailed: return Failed(DetectionStatus::kUnreadable, "corrupt JPEG: " + warning);
+      case JpegOutcome::kNoGrayConversion: break;  // OpenCV's decoder converts it below
       case JpegOutcome::kClean: *image = buffers->jpeg; break;
     }
   }
