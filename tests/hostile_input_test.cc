@@ -411,6 +411,35 @@ TEST(HostileInput, FilesAreReadAsWhatTheySayOrRefused) {
   EXPECT_TRUE(Contains(ParseTargetSpec(grid).status(), "tagSize: must be at most 1000 m"));
 }
 
+// Issue 30: a too-deep Kalibr, Basalt or design file said "line 1: bad file" (yaml-cpp's message
+// at its 500 levels), a too-large one "not a p4pcal file". Each names the file, the line and the
+// limit now, and the file kinds alike.
+TEST(HostileInput, DeepAndLargeFilesSayWhatIsWrong) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  std::string dashes;  // a sequence in a sequence ..., 100 000 deep, on one line
+  for (int k = 0; k < 100000; ++k) dashes += "- ";
+  for (const auto& [name, text] : {std::pair<std::string, std::string>{"camchain.yaml", "cam0:\n  camera_model: pinhole\n  intrinsics: " + deep + "\n"},
+                                   {"calib.json", "{\"value0\": {\"intrinsics\": " + deep + "}}"},
+                                   // OpenCV's FileStorage recursed to a stack overflow (SIGSEGV) on these two.
+                                   {"camera.yaml", "%YAML:1.0\n---\ncamera_matrix: " + deep + "\n"},
+                                   {"dashes.yaml", "%YAML:1.0\n---\ncamera_matrix:\n" + dashes + "1\n"}}) {
+    const Status s = ParseCameraFile(text, name).status();
+    EXPECT_TRUE(Contains(s, name + ": line ")) << s.message();
+    EXPECT_TRUE(Contains(s, " levels deep: deeper than any file p4pcal reads")) << s.message();
+  }
+  const Status design = ParseSystemDesign("camera: " + deep + "\n", "design.yaml").status();
+  EXPECT_TRUE(Contains(design, "design.yaml: line 1: nested 500 or more levels deep")) << design.message();
+  // 2^20 aliased nodes in a camchain.
+  std::string bomb = "a: &a [1, 1]\n";
+  for (int level = 0; level < 20; ++level) {
+    bomb += "l" + std::to_string(level) + ": &l" + std::to_string(level) + " [*" + (level == 0 ? std::string("a") : "l" + std::to_string(level - 1)) +
+            ", *" + (level == 0 ? std::string("a") : "l" + std::to_string(level - 1)) + "]\n";
+  }
+  const Status large = ParseCameraFile("cam0:\n  camera_model: pinhole\n" + bomb, "bomb-camchain.yaml").status();
+  EXPECT_TRUE(Contains(large, "bomb-camchain.yaml: more than 200000 YAML nodes (aliases included): larger than any file p4pcal reads"))
+      << large.message();
+}
+
 // A pose was "ok" at residuals no detector makes: a camera file with k1 = 1e15 (an estimated
 // pixel sigma of 3044 px) or fx = 5 px (45.8 px). The true camera's pose of the same points is ok.
 TEST(HostileInput, APoseAtResidualsNoDetectorMakesIsNotOk) {

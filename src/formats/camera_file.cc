@@ -179,6 +179,7 @@ StatusOr<std::string> OneKey(const cv::FileStorage& fs, const std::vector<std::s
 StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& source) {
   CameraFile file;
   Intrinsics& camera = file.camera;
+  if (Status s = internal::CheckNestingDepth(text, source, 64); !s.ok()) return s;  // OpenCV's parser has no limit
   try {
     cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     if (!fs.isOpened()) return Status::Error(source + ": not a readable OpenCV FileStorage file");

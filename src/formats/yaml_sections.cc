@@ -2,7 +2,9 @@
 #include "formats/yaml_sections.h"
 
 #include <sstream>
+#include <vector>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
@@ -276,7 +278,7 @@ Status CheckDuplicateKeys(const YAML::Node& node, const std::string& source, int
   if (depth > 256) return Status::Error(source + ": nested more than 256 levels deep");
   if (++*visited > kMaxVisitedNodes) {
     return Status::Error(source + ": more than " + std::to_string(kMaxVisitedNodes) +
-                         " YAML nodes (aliases included): not a p4pcal file");
+                         " YAML nodes (aliases included): larger than any file p4pcal reads");
   }
   if (node.IsMap()) {
     std::set<std::string> seen;
@@ -314,7 +316,9 @@ class DocumentStarts : public YAML::EventHandler {
 
 }  // namespace
 
-StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source) {
+namespace {
+
+StatusOr<YAML::Node> LoadSingleDocumentOrThrow(const std::string& text, const std::string& source) {
   // Not YAML::LoadAll: in yaml-cpp 0.7 it loops forever, allocating, on some malformed input
   // (yaml-cpp PR 1319: a document with an error that consumes no token is returned again and
   // again; a 913-byte design took 22 GB). Parsing stops after the second document's start.
@@ -333,6 +337,56 @@ StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::stri
   long visited = 0;
   if (Status s = CheckDuplicateKeys(root, source, 0, &visited); !s.ok()) return s;
   return root;
+}
+
+}  // namespace
+
+StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source) {
+  // yaml-cpp stops at 500 levels of nesting with its message for an unreadable file ("bad file").
+  try {
+    return LoadSingleDocumentOrThrow(text, source);
+  } catch (const YAML::DeepRecursion& e) {
+    return Status::Error(source + ": line " + std::to_string(e.mark.line + 1) + ": nested " + std::to_string(e.depth()) +
+                         " or more levels deep: deeper than any file p4pcal reads");
+  }
+}
+
+Status CheckNestingDepth(const std::string& text, const std::string& source, int max_depth) {
+  std::vector<size_t> blocks;  // the columns of the block levels open
+  int flow = 0, line = 1;
+  size_t column = 0;
+  bool indenting = true, comment = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      indenting = true;
+      comment = false;
+      continue;
+    }
+    if (indenting) {
+      if (c == ' ') {
+        ++column;
+        continue;
+      }
+      if (flow == 0 && c != '#') {  // a block level at this column, closing those at or right of it
+        while (!blocks.empty() && blocks.back() >= column) blocks.pop_back();
+        blocks.push_back(column);
+      }
+      const bool dash = c == '-' && i + 1 < text.size() && text[i + 1] == ' ';
+      indenting = dash;  // a dash's item begins further in
+      ++column;
+    }
+    comment = comment || c == '#';
+    if (!comment && (c == '[' || c == '{')) ++flow;
+    if (!comment && (c == ']' || c == '}') && flow > 0) --flow;
+    if (flow + static_cast<int>(blocks.size()) > max_depth) {
+      return Status::Error(source + ": line " + std::to_string(line) + ": nested more than " + std::to_string(max_depth) +
+                           " levels deep: deeper than any file p4pcal reads");
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace p4pcal::internal

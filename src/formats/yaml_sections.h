@@ -107,9 +107,16 @@ inline Status YamlError(const std::string& source, const YAML::Exception& e) {
 }
 
 // The one YAML document of `text`. Duplicate keys in any map (yaml-cpp keeps the first
-// silently) and a second document are errors naming the line. Throws YAML::Exception on a
-// syntax error, as YAML::Load does.
+// silently), a second document, nesting past yaml-cpp's limit (500 levels) or more than
+// 200 000 nodes are errors naming the line. Throws YAML::Exception on a syntax error, as
+// YAML::Load does.
 StatusOr<YAML::Node> LoadSingleDocument(const std::string& text, const std::string& source);
+
+// Whether `text`, read as YAML, nests at most `max_depth` levels (flow brackets, block
+// indentation and block sequence dashes; brackets in quotes counted too): an error naming the
+// line where it goes deeper. For parsers that recurse without a limit: OpenCV's FileStorage
+// overflowed its stack on a camera matrix in 100 000 brackets.
+Status CheckNestingDepth(const std::string& text, const std::string& source, int max_depth);
 
 // The camera map (keys of docs/config.md `camera.*`) at `key`.
 Status ParseCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera,

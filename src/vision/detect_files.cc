@@ -1,16 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
 // Detection from image files: reading, decoding and the size check, one image or a batch.
+#include <csetjmp>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <iostream>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <cstdio>
-#include <csetjmp>
-#include <iostream>
-#include <mutex>
 
 #include <jpeglib.h>
 #include <jerror.h>
@@ -93,11 +92,10 @@ void JpegWarning(j_common_ptr info, int level) {
   ++info->err->num_warnings;
 }
 
-// A JPEG decoded to 8-bit gray by libjpeg itself, into *image. The outcome: decoded cleanly,
-// decoded with data lost (a corrupt file: `warning` says how), decoded with another warning, not
-// decoded because libjpeg has no conversion of its colour space to gray (a CMYK file: OpenCV's
-// decoder converts it), or not decoded (`warning` holds libjpeg's error: OpenCV's decoder, on the
-// same libjpeg, would fail too, and print libjpeg's warnings on stderr on the way).
+// A JPEG decoded to 8-bit gray by libjpeg itself, into *image: cleanly, with data lost (corrupt:
+// `warning` says how), with another warning, not at all for want of a conversion to gray (CMYK:
+// OpenCV's decoder converts it), or not at all (`warning`: libjpeg's error; OpenCV's decoder,
+// on the same libjpeg, would fail too, printing libjpeg's warnings on stderr).
 enum class JpegOutcome { kClean, kDataLost, kWarning, kNoGrayConversion, kFailed };
 JpegOutcome DecodeJpeg(const std::string& bytes, cv::Mat* image, std::string* warning) {
   JpegMessages messages{};
