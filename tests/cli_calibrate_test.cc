@@ -83,11 +83,15 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   for (const char* name : {"residuals.svg", "residuals_worst_views.svg", "residual_histogram.svg", "coverage.svg",
                            "projection_uncertainty.svg", "projection_uncertainty_infinity.svg", "distortion.svg",
-                           "view_rms.svg"}) {
+                           "view_rms.svg", "residual_pattern.svg"}) {
     EXPECT_NE(html.find(std::string("(") + name + ")</figcaption>"), std::string::npos) << name;
     EXPECT_NE(md.find(name), std::string::npos) << name;
     EXPECT_EQ(p4pcal::ReadFile(dir + "/report/" + name).value().rfind("<svg", 0), 0u) << name;
   }
+  // Issue 30: "--model" was broken across lines in report.html: each flag with its value is
+  // one code span that does not wrap (the real set's residual pattern advises opencv8).
+  EXPECT_NE(html.find("<code class=\"flag\">--model opencv8</code>"), std::string::npos);
+  EXPECT_NE(html.find("code.flag{white-space:nowrap}"), std::string::npos);
   // The saved corners calibrate to the same camera.
   const RunResult again = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir +
                                  "/corners.vnl --image-size 640x480 --output " + dir + "/cam2.yaml");

@@ -4,6 +4,7 @@
 // between the two models.
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -51,6 +52,20 @@ TEST(CliFisheye, CalibrateKb4WritesFilesEveryToolReads) {
     EXPECT_EQ(c->lens, p4pcal::LensModel::kKannalaBrandt) << file;
     EXPECT_NEAR(c->fx_px, k.at<double>(0, 0), 1e-9 * k.at<double>(0, 0)) << file;
   }
+  // Issue 30: the distortion figure ran to 1 000 000 px (the pinhole's difference towards 90 deg),
+  // the disc one colour and its labels stacked: it is the difference from the equidistant base,
+  // a few px at this rim, on a log scale. The coverage figure's cells are the coverage check's.
+  const std::string distortion = p4pcal::ReadFile(dir + "/report/distortion.svg").value();
+  EXPECT_NE(distortion.find("displacement from the equidistant r = f theta (px, log scale)"), std::string::npos);
+  const std::regex label(">([0-9.e+-]+) px<");
+  int labels = 0;
+  for (auto it = std::sregex_iterator(distortion.begin(), distortion.end(), label); it != std::sregex_iterator(); ++it) {
+    EXPECT_LE(std::stod((*it)[1]), 100.0) << (*it)[0];
+    ++labels;
+  }
+  EXPECT_GE(labels, 2);
+  EXPECT_NE(p4pcal::ReadFile(dir + "/report/coverage.svg").value().find("(8 x 6)"), std::string::npos);
+  EXPECT_NE(p4pcal::ReadFile(dir + "/report/report.md").value().find("image cells (8 x 6)"), std::string::npos);
   // pose with the fisheye camera: every view posed, its intrinsics' covariance included.
   const RunResult pose = P4pcal("pose --camera " + dir + "/kb4.yaml" + kTarget + "--images " + kSet);
   EXPECT_EQ(pose.exit_code, 0) << pose.output;

@@ -122,6 +122,25 @@ TEST(CliNextView, SampledPosesRankedIntoEveryFile) {
   EXPECT_NE(picture.find("polyline"), std::string::npos);
 }
 
+// Issue 30: the picture referenced the last image by path (not whole when moved, and none in a
+// browser for a relative path elsewhere), and used it even when it was unreadable. The last image
+// whose view was used is embedded as a JPEG.
+TEST(CliNextView, ThePictureEmbedsTheLastUsedImage) {
+  const std::filesystem::path dir = testing::TempDir("next_view_picture");
+  const std::string set = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left/";
+  std::ofstream(dir / "zz_unreadable.jpg") << Read(set + "left14.jpg").substr(0, 2000);
+  std::string images;
+  for (const char* name : {"left01.jpg", "left02.jpg", "left03.jpg", "left04.jpg", "left05.jpg", "left06.jpg"}) images += set + name + " ";
+  const auto svg = dir / "picture.svg";
+  const auto r = P4pcal("next-view --target checkerboard:9x6:25 --images " + images + (dir / "zz_unreadable.jpg").string() +
+                        " --count 1 --samples 200 --picture " + svg.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string picture = Read(svg);
+  EXPECT_NE(picture.find("href=\"data:image/jpeg;base64,/9j/"), std::string::npos);  // a JPEG's first bytes
+  EXPECT_EQ(picture.find("zz_unreadable"), std::string::npos);
+  EXPECT_EQ(picture.find("left06.jpg"), std::string::npos);  // embedded, not referenced
+}
+
 // --candidates: every new view scored (the used one left out), best first, in the library's order.
 TEST(CliNextView, ListedCandidatesInTheLibrarysOrder) {
   const Files& f = Scene();

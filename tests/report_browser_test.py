@@ -47,7 +47,7 @@ def main(binary, source_dir):
                               str(tmp / "cam.yaml"), "--report", str(report)], capture_output=True, text=True)
         check(run.returncode == 0, "calibrate failed: " + run.stderr)
         svgs = sorted(report.glob("*.svg"))
-        check(len(svgs) == 8, "expected 8 SVG files, found %d" % len(svgs))
+        check(len(svgs) == 9, "expected 9 SVG files, found %d" % len(svgs))
         for svg in svgs:
             root = ET.parse(svg).getroot()  # raises on a file that is not well-formed
             check(root.tag == SVG + "svg", svg.name + ": root is " + root.tag)
@@ -63,7 +63,7 @@ def main(binary, source_dir):
             check(headline.text.startswith("usable"), "verdict: " + headline.text)
             check(headline.location["y"] < 300, "the verdict is not at the top (y = %s)" % headline.location["y"])
             figures = driver.find_elements(By.CSS_SELECTOR, "figure > svg")
-            check(len(figures) == 8, "expected 8 inline figures, found %d" % len(figures))
+            check(len(figures) == 9, "expected 9 inline figures, found %d" % len(figures))
             for figure in figures:
                 size = figure.size
                 check(size["width"] > 100 and size["height"] > 50, "a figure renders at %s" % size)

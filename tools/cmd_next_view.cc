@@ -9,6 +9,9 @@
 #include <utility>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "calibration_input.h"
 #include "commands.h"
 #include "p4pcal/analysis/verdict.h"
@@ -58,7 +61,7 @@ void AddFlags(FlagParser* flags, NextViewFlags* f) {
   flags->AddInt("seed", &f->seed, "random seed of the sampled poses");
   flags->AddString("csv", &f->csv, "write the ranking here: rank,image,expected_objective,unit,... (deg, mm, px)");
   flags->AddString("output", &f->output, "write the ranking as YAML here (poses, outlines), for a capture script");
-  flags->AddString("picture", &f->picture, "write an SVG of where the target should appear in the image (over the last image when --images)");
+  flags->AddString("picture", &f->picture, "write an SVG of where the target should appear in the image (over the last image used, embedded in the SVG, when --images)");
   flags->AddBool("quiet", &f->quiet, "nothing on stdout");
 }
 
@@ -205,6 +208,22 @@ void Print(const NextViewReport& r) {
   }
 }
 
+// The picture's background: the last image whose view the calibration used (an unreadable or
+// undetected last image is no picture of the scene), in the SVG itself as a JPEG data: URI at
+// most 1280 px wide, so that the SVG is whole wherever it is moved; empty without images.
+std::string BackgroundImage(const CalibrationSource& source, const Calibration& c) {
+  for (size_t i = std::min(source.image_files.size(), c.views.size()); i-- > 0;) {
+    if (!c.views[i].used) continue;
+    cv::Mat image = cv::imread(source.image_files[i], cv::IMREAD_GRAYSCALE);
+    if (image.empty()) continue;
+    if (image.cols > 1280) cv::resize(image, image, cv::Size(), 1280.0 / image.cols, 1280.0 / image.cols, cv::INTER_AREA);
+    std::vector<unsigned char> jpeg;
+    if (!cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85})) continue;
+    return "data:image/jpeg;base64," + Base64(std::string(jpeg.begin(), jpeg.end()));
+  }
+  return "";
+}
+
 // The report of the ranking, with the outlines of every view and candidate.
 NextViewReport BuildReport(const NextViewFlags& f, const Calibration& c, const NextViewPlanner& planner,
                            const CalibrationSource& source, std::vector<RankedView> ranked) {
@@ -224,12 +243,7 @@ NextViewReport BuildReport(const NextViewFlags& f, const Calibration& c, const N
   r.ranked = std::move(ranked);
   for (const Pose& pose : planner.view_poses()) r.view_outlines.push_back(TargetOutlinePx(r.camera, planner.target(), pose));
   r.views = static_cast<int>(r.view_outlines.size());
-  if (!f.picture.empty() && !source.image_files.empty()) {
-    const std::filesystem::path dir = std::filesystem::absolute(f.picture).parent_path();
-    std::error_code ec;
-    const std::filesystem::path image = std::filesystem::relative(std::filesystem::absolute(source.image_files.back()), dir, ec);
-    r.background_image = ec ? std::filesystem::absolute(source.image_files.back()).string() : image.string();
-  }
+  if (!f.picture.empty()) r.background_image = BackgroundImage(source, c);
   return r;
 }
 

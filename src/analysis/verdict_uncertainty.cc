@@ -129,7 +129,7 @@ Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncerta
 }
 
 Finding CheckCoverage(const Calibration& c) {
-  constexpr int kCols = 8, kRows = 6;
+  constexpr int kCols = kCoverageCols, kRows = kCoverageRows;
   std::vector<bool> seen(kCols * kRows, false);
   for (const CalibratedView& v : c.views) {
     if (!v.used) continue;
@@ -148,7 +148,7 @@ Finding CheckCoverage(const Calibration& c) {
   }
   Finding f = MakeFinding("coverage", static_cast<double>(empty.size()), 0, "cells", "");
   f.summary = std::to_string(kCols * kRows - empty.size()) + " of " + std::to_string(kCols * kRows) +
-              " image cells (8 x 6) hold observations";
+              " image cells (" + std::to_string(kCols) + " x " + std::to_string(kRows) + ") hold observations";
   if (empty.empty()) return f;
   f.severity = Severity::kWarning;
   f.summary += "; " + std::to_string(empty.size()) + " empty, in " + ListRegions(empty);

@@ -7,9 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/calibration/residual_tests.h"
 #include "formats/svg_plot.h"
 
 namespace p4pcal::internal {
@@ -133,7 +135,7 @@ std::string HistogramFigure(const Calibration& c) {
 }
 
 std::string CoverageFigure(const Calibration& c) {
-  constexpr int kCols = 16, kRows = 12;
+  constexpr int kCols = kCoverageCols, kRows = kCoverageRows;  // the coverage check's cells
   std::vector<int> counts(kCols * kRows, 0);
   int most = 1;
   for (size_t v : UsedViews(c)) {
@@ -191,6 +193,70 @@ std::string UncertaintyFigure(const Calibration& c, const ProjectionUncertainty&
   return figure.Finish();
 }
 
+std::string ResidualPatternFigure(const Calibration& c) {
+  // The residual-pattern test's cells (residual_tests.h): the mean residual of each, pooled over
+  // the views, from its centre; the magnification makes the largest mean 40 % of a cell.
+  constexpr int kCols = 8, kRows = 6;
+  std::vector<Eigen::Vector2d> sum(kCols * kRows, Eigen::Vector2d::Zero());
+  std::vector<int> count(kCols * kRows, 0);
+  for (size_t v : UsedViews(c)) {
+    for (size_t i = 0; i < c.views[v].points_px.size(); ++i) {
+      const Eigen::Vector2d& p = c.views[v].points_px[i];
+      const Eigen::Vector2d& r = c.views[v].residuals_px[i];
+      if (!p.allFinite() || !r.allFinite()) continue;
+      const int col = std::clamp(static_cast<int>(p(0) / c.camera.width_px * kCols), 0, kCols - 1);
+      const int row = std::clamp(static_cast<int>(p(1) / c.camera.height_px * kRows), 0, kRows - 1);
+      sum[row * kCols + col] += r;
+      ++count[row * kCols + col];
+    }
+  }
+  double largest = 1e-12;
+  for (int k = 0; k < kCols * kRows; ++k) {
+    if (count[k] > 0) largest = std::max(largest, (sum[k] / count[k]).norm());
+  }
+  const double cw = static_cast<double>(c.camera.width_px) / kCols, ch = static_cast<double>(c.camera.height_px) / kRows;
+  const double gain = 0.4 * std::min(cw, ch) / largest, top = RoundDown125(largest) * 2;
+  const ResidualStructureTest& t = c.residual_tests.image_cells;
+  SvgFigure figure = ImageFigure(c.camera.width_px, c.camera.height_px,
+                                 "Residual pattern: the mean residual of each cell (" + std::to_string(kCols) + " x " +
+                                     std::to_string(kRows) + "), drawn " + N(gain) + " times longer; F " + N(t.f_statistic) +
+                                     ", p " + N(t.p_value, 2));
+  for (int k = 0; k < kCols * kRows; ++k) {
+    const double x = (k % kCols + 0.5) * cw - 0.5, y = (k / kCols + 0.5) * ch - 0.5;
+    figure.Rect(x - cw / 2, y - ch / 2, x + cw / 2, y + ch / 2, count[k] == 0 ? "#f0f0f0" : "#ffffff");
+    if (count[k] == 0) continue;
+    const Eigen::Vector2d m = sum[k] / count[k];
+    figure.Line(x, y, x + gain * m(0), y + gain * m(1), ColourMap(m.norm() / top), 2.0);
+    figure.Dot(x, y, 2.0, "#333");
+  }
+  figure.Axes("x (px)", "y (px)");
+  figure.Colourbar(0, top, false, "mean residual (px)");
+  const double arrow = RoundDown125(largest / 2);
+  figure.ScaleArrow(0.03 * c.camera.width_px, 0.96 * c.camera.height_px, figure.X(gain * arrow) - figure.X(0), N(arrow) + " px");
+  return figure.Finish();
+}
+
+namespace {
+
+// Where the lens's base projection puts the ray through `pixel`: the pinhole's, or for a fisheye
+// the equidistant r = f theta (kb4 is r = f theta_d; the double sphere is near it), whose
+// difference from the pinhole grows without bound towards 90 deg. NaN outside the model.
+Eigen::Vector2d BasePixel(const Intrinsics& camera, const Eigen::Vector2d& pixel) {
+  const StatusOr<Eigen::Vector3d> ray = BearingFromPixel(camera, pixel);
+  if (!ray.ok()) return Eigen::Vector2d::Constant(NAN);
+  const Eigen::Vector3d& b = *ray;
+  Eigen::Vector2d m(b(0) / b(2), b(1) / b(2));  // the pinhole's
+  if (camera.lens != LensModel::kBrownConrady) {
+    const double r = b.head<2>().norm();
+    m = r > 0 ? Eigen::Vector2d(b.head<2>() / r * std::atan2(r, b(2))) : Eigen::Vector2d::Zero();
+  } else if (!(b(2) > 0)) {
+    return Eigen::Vector2d::Constant(NAN);
+  }
+  return Eigen::Vector2d(camera.fx_px * m(0) + camera.cx_px, camera.fy_px * m(1) + camera.cy_px);
+}
+
+}  // namespace
+
 std::string DistortionFigure(const Calibration& c) {
   constexpr int kCols = 48, kRows = 36;
   std::vector<Eigen::Vector2d> pixels;
@@ -199,29 +265,39 @@ std::string DistortionFigure(const Calibration& c) {
   for (int r = 0; r < kRows; ++r) {
     for (int col = 0; col < kCols; ++col) {
       const Eigen::Vector2d p((col + 0.5) * c.camera.width_px / kCols - 0.5, (r + 0.5) * c.camera.height_px / kRows - 0.5);
-      const StatusOr<Eigen::Vector2d> n = NormalizedFromPixel(c.camera, p);
-      const double d = n.ok() ? (p - Eigen::Vector2d(c.camera.fx_px * n->x() + c.camera.cx_px,
-                                                     c.camera.fy_px * n->y() + c.camera.cy_px)).norm()
-                              : NAN;
+      const double d = (p - BasePixel(c.camera, p)).norm();
       pixels.push_back(p);
       moved.push_back(d);
       if (std::isfinite(d)) top = std::max(top, d);
     }
   }
-  const std::vector<double> ticks = NiceTicks(0, std::max(top, 1e-9), 5);
-  const double high = std::max(top, ticks.back());
+  const bool fisheye = c.camera.lens != LensModel::kBrownConrady;
   SvgFigure figure = ImageFigure(c.camera.width_px, c.camera.height_px,
-                                 "Lens distortion: how far the model moves each pixel from the pinhole projection (px)");
+                                 fisheye ? "Lens distortion: displacement from the equidistant r = f theta (px, log scale)"
+                                         : "Lens distortion: how far the model moves each pixel from the pinhole projection (px)");
   const double cw = static_cast<double>(c.camera.width_px) / kCols, ch = static_cast<double>(c.camera.height_px) / kRows;
+  // A fisheye's difference spans decades: a log scale from 1e-4 of the largest (at least 0.01 px),
+  // clipped there; a pinhole lens's a linear one.
+  const std::vector<double> ticks = NiceTicks(0, std::max(top, 1e-9), 5);
+  const double high = fisheye ? std::max(top, 0.1) : std::max(top, ticks.back());
+  const double low = std::max(high * 1e-4, 0.01);
   for (size_t i = 0; i < pixels.size(); ++i) {
+    const double t = fisheye ? (std::log10(std::max(moved[i], low)) - std::log10(low)) / (std::log10(high) - std::log10(low))
+                             : moved[i] / high;
     figure.Rect(pixels[i](0) - cw / 2, pixels[i](1) - ch / 2, pixels[i](0) + cw / 2, pixels[i](1) + ch / 2,
-                ColourMap(moved[i] / high));
+                ColourMap(std::isfinite(moved[i]) ? t : NAN));
   }
-  for (size_t k = 1; k + 1 < ticks.size(); ++k) {
-    figure.Contour(pixels, moved, kCols, kRows, ticks[k], TickLabel(ticks[k], ticks[1] - ticks[0]) + " px");
+  if (fisheye) {
+    for (double decade = 0.01; decade < high; decade *= 10) {  // decades only: 1-2-5 labels stack at the centre
+      if (decade > low) figure.Contour(pixels, moved, kCols, kRows, decade, N(decade, 2) + " px");
+    }
+  } else {
+    for (size_t k = 1; k + 1 < ticks.size(); ++k) {
+      figure.Contour(pixels, moved, kCols, kRows, ticks[k], TickLabel(ticks[k], ticks[1] - ticks[0]) + " px");
+    }
   }
   figure.Axes("x (px)", "y (px)");
-  figure.Colourbar(0, high, false, "displacement (px)");
+  figure.Colourbar(fisheye ? low : 0, high, fisheye, "displacement (px)");
   return figure.Finish();
 }
 
@@ -245,8 +321,9 @@ std::string ViewRmsFigure(const Calibration& c, double flag_factor) {
   figure.Line(median, 0, median, n, "#222", 1.5);
   figure.Line(flag_factor * median, 0, flag_factor * median, n, "#d62728", 1);
   figure.Axes("RMS (px)", "view", false);
-  figure.Legend({{{"#4c78a8", "view RMS", "box"}}, {{"#d62728", "above " + N(flag_factor) + "x median", "box"}},
-                 {{"#222", "median " + N(median) + " px", "line"}}});
+  figure.Legend({{{"#4c78a8", "view RMS", "box"}}, {{"#d62728", "view RMS above the threshold", "box"}},
+                 {{"#222", "median " + N(median) + " px", "line"}},
+                 {{"#d62728", "threshold " + N(flag_factor) + "x median = " + N(flag_factor * median) + " px", "line"}}});
   return figure.Finish();
 }
 

@@ -21,6 +21,9 @@ std::string CoverageFigure(const Calibration& c);
 std::string UncertaintyFigure(const Calibration& c, const ProjectionUncertainty& u);
 // How far the lens moves each pixel from the pinhole projection (px).
 std::string DistortionFigure(const Calibration& c);
+// The mean residual per cell of the residual-pattern test (8 x 6), as a vector field, with the
+// test's F and p.
+std::string ResidualPatternFigure(const Calibration& c);
 // Per-view RMS bars, the median, and the views above `flag_factor` times it marked.
 std::string ViewRmsFigure(const Calibration& c, double flag_factor);
 

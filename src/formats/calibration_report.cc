@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -37,7 +38,9 @@ std::vector<Figure> Figures(const Calibration& c) {
           {kCalibrationReportFiles[4], "Projection uncertainty at the working range", UncertaintyFigure(c, c.projection_uncertainty.front())},
           {kCalibrationReportFiles[5], "Projection uncertainty at infinity", UncertaintyFigure(c, c.projection_uncertainty.back())},
           {kCalibrationReportFiles[6], "Lens distortion", DistortionFigure(c)},
-          {kCalibrationReportFiles[7], "RMS per view", ViewRmsFigure(c, flag)}};
+          {kCalibrationReportFiles[7], "RMS per view", ViewRmsFigure(c, flag)},
+          {kCalibrationReportFiles[8], "Residual pattern: the mean residual per image cell, which the residual_pattern check tests",
+           ResidualPatternFigure(c)}};
 }
 
 // The key numbers, as (label, value) rows.
@@ -102,6 +105,14 @@ std::string Markdown(const Calibration& c, const PlanarTarget& target, const Ver
   return md.str();
 }
 
+// Escaped text with each flag and its value ("--model opencv8", "--outlier-sigma 4") in a code
+// span that does not wrap: a line broken inside one reads as two words, or after "--" as none.
+std::string HtmlWithFlags(const std::string& text) {
+  static const std::regex flag("--[a-z][a-z0-9-]*( [A-Za-z0-9_.:]+)?");
+  const std::string escaped = internal::EscapeXml(text);
+  return std::regex_replace(escaped, flag, "<code class=\"flag\">$&</code>");
+}
+
 std::string Html(const Calibration& c, const PlanarTarget& target, const Verdict* verdict, const std::vector<Figure>& figures) {
   using internal::EscapeXml;
   std::ostringstream h;
@@ -110,13 +121,14 @@ std::string Html(const Calibration& c, const PlanarTarget& target, const Verdict
     << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left;"
     << "vertical-align:top}th{background:#f2f2f2}.ok{color:#2a7d2a}.warning{color:#b36b00}.failure{color:#c62828}"
     << "#verdict .headline{font-size:1.2em;font-weight:bold}figure{margin:1.5em 0}figure svg{max-width:100%;height:auto}"
+    << "code.flag{white-space:nowrap}"
     << "</style>\n</head>\n<body>\n<h1>Calibration report</h1>\n";
   if (verdict != nullptr) {
     h << "<section id=\"verdict\">\n<h2>Verdict</h2>\n<p class=\"headline " << SeverityName(verdict->severity()) << "\">"
-      << EscapeXml(verdict->headline) << "</p>\n<table>\n<tr><th>severity</th><th>check</th><th>finding</th><th>action</th></tr>\n";
+      << HtmlWithFlags(verdict->headline) << "</p>\n<table>\n<tr><th>severity</th><th>check</th><th>finding</th><th>action</th></tr>\n";
     for (const Finding& f : verdict->findings) {
       h << "<tr><td class=\"" << SeverityName(f.severity) << "\">" << SeverityName(f.severity) << "</td><td>" << f.check
-        << "</td><td>" << EscapeXml(f.summary) << "</td><td>" << EscapeXml(f.action) << "</td></tr>\n";
+        << "</td><td>" << HtmlWithFlags(f.summary) << "</td><td>" << HtmlWithFlags(f.action) << "</td></tr>\n";
     }
     h << "</table>\n</section>\n";
   }
@@ -146,8 +158,8 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   const std::vector<Figure> figures = Figures(c);
   std::vector<ReportFile> files;
   for (const Figure& f : figures) files.push_back({f.file, f.svg});
-  files.push_back({kCalibrationReportFiles[8], Markdown(c, target, verdict, figures)});
-  files.push_back({kCalibrationReportFiles[9], Html(c, target, verdict, figures)});
+  files.push_back({kCalibrationReportFiles[9], Markdown(c, target, verdict, figures)});
+  files.push_back({kCalibrationReportFiles[10], Html(c, target, verdict, figures)});
   return files;
 }
 

@@ -41,6 +41,9 @@ struct Finding {
   std::string action;                  // what to do (empty when ok)
 };
 
+// The coverage check's cells over the image (the calibration report's coverage figure draws the same).
+inline constexpr int kCoverageCols = 8, kCoverageRows = 6;
+
 struct VerdictOptions {
   // The projection uncertainty at the working range: above `max_uncertainty_px` anywhere in the
   // image a failure (0: no requirement), above `warn_uncertainty_px` a warning.

@@ -34,7 +34,7 @@ struct NextViewReport {
   std::string requirement;      // e.g. "--max-uncertainty 0.5 px"; empty: none
   std::vector<RankedView> ranked;                         // best first
   std::vector<std::vector<Eigen::Vector2d>> view_outlines;  // the views so far
-  std::string background_image;                           // drawn under the picture; empty: none
+  std::string background_image;  // the href drawn under the picture (a path or a data: URI); empty: none
 };
 
 // rank,image,expected_objective,unit,gain_percent,met,n_points,distance_mm,tilt_deg,azimuth_deg,
