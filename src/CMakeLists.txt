@@ -81,6 +81,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/yaml_sections.cc
   formats/svg_plot.cc
   formats/calibration_figures.cc
+  formats/board_poses_figure.cc
   formats/projection_diff_report.cc
   formats/target_spec.cc
   formats/design_file.cc

@@ -83,7 +83,7 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   for (const char* name : {"residuals.svg", "residuals_worst_views.svg", "residual_histogram.svg", "coverage.svg",
                            "projection_uncertainty.svg", "projection_uncertainty_infinity.svg", "distortion.svg",
-                           "view_rms.svg", "residual_pattern.svg"}) {
+                           "view_rms.svg", "residual_pattern.svg", "board_poses.svg"}) {
     EXPECT_NE(html.find(std::string("(") + name + ")</figcaption>"), std::string::npos) << name;
     EXPECT_NE(md.find(name), std::string::npos) << name;
     EXPECT_EQ(p4pcal::ReadFile(dir + "/report/" + name).value().rfind("<svg", 0), 0u) << name;

@@ -47,12 +47,12 @@ def main(binary, source_dir):
                               str(tmp / "cam.yaml"), "--report", str(report)], capture_output=True, text=True)
         check(run.returncode == 0, "calibrate failed: " + run.stderr)
         svgs = sorted(report.glob("*.svg"))
-        check(len(svgs) == 9, "expected 9 SVG files, found %d" % len(svgs))
+        check(len(svgs) == 10, "expected 10 SVG files, found %d" % len(svgs))
         for svg in svgs:
             root = ET.parse(svg).getroot()  # raises on a file that is not well-formed
             check(root.tag == SVG + "svg", svg.name + ": root is " + root.tag)
             texts = [t.text or "" for t in root.iter(SVG + "text")]
-            check(any("(px)" in t for t in texts), svg.name + ": no axis with a unit")
+            check(any("(px)" in t or "(mm)" in t for t in texts), svg.name + ": no axis with a unit")
         driver = browser()
         try:
             driver.get((report / "report.html").as_uri())
@@ -63,7 +63,7 @@ def main(binary, source_dir):
             check(headline.text.startswith("usable"), "verdict: " + headline.text)
             check(headline.location["y"] < 300, "the verdict is not at the top (y = %s)" % headline.location["y"])
             figures = driver.find_elements(By.CSS_SELECTOR, "figure > svg")
-            check(len(figures) == 9, "expected 9 inline figures, found %d" % len(figures))
+            check(len(figures) == 10, "expected 10 inline figures, found %d" % len(figures))
             for figure in figures:
                 size = figure.size
                 check(size["width"] > 100 and size["height"] > 50, "a figure renders at %s" % size)

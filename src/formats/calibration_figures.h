@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 
 namespace p4pcal::internal {
@@ -24,6 +25,9 @@ std::string DistortionFigure(const Calibration& c);
 // The mean residual per cell of the residual-pattern test (8 x 6), as a vector field, with the
 // test's F and p.
 std::string ResidualPatternFigure(const Calibration& c);
+// The boards' outlines in the camera frame from above (x, z) and from the side (z, y), numbered as
+// the views, with the camera's field of view (MATLAB's showExtrinsics, in two orthographic views).
+std::string BoardPosesFigure(const Calibration& c, const PlanarTarget& target);
 // Per-view RMS bars, the median, and the views above `flag_factor` times it marked.
 std::string ViewRmsFigure(const Calibration& c, double flag_factor);
 

@@ -28,7 +28,7 @@ struct Figure {
   std::string file, caption, svg;
 };
 
-std::vector<Figure> Figures(const Calibration& c) {
+std::vector<Figure> Figures(const Calibration& c, const PlanarTarget& target) {
   using namespace internal;
   const double flag = VerdictOptions{}.view_rms_factor;
   return {{kCalibrationReportFiles[0], "Residuals of every view over the image, coloured by length", ResidualsFigure(c)},
@@ -40,7 +40,8 @@ std::vector<Figure> Figures(const Calibration& c) {
           {kCalibrationReportFiles[6], "Lens distortion", DistortionFigure(c)},
           {kCalibrationReportFiles[7], "RMS per view", ViewRmsFigure(c, flag)},
           {kCalibrationReportFiles[8], "Residual pattern: the mean residual per image cell, which the residual_pattern check tests",
-           ResidualPatternFigure(c)}};
+           ResidualPatternFigure(c)},
+          {kCalibrationReportFiles[9], "The board poses in the camera frame", BoardPosesFigure(c, target)}};
 }
 
 // The key numbers, as (label, value) rows.
@@ -155,11 +156,11 @@ std::string Html(const Calibration& c, const PlanarTarget& target, const Verdict
 }  // namespace
 
 std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarget& target, const Verdict* verdict) {
-  const std::vector<Figure> figures = Figures(c);
+  const std::vector<Figure> figures = Figures(c, target);
   std::vector<ReportFile> files;
   for (const Figure& f : figures) files.push_back({f.file, f.svg});
-  files.push_back({kCalibrationReportFiles[9], Markdown(c, target, verdict, figures)});
-  files.push_back({kCalibrationReportFiles[10], Html(c, target, verdict, figures)});
+  files.push_back({kCalibrationReportFiles[10], Markdown(c, target, verdict, figures)});
+  files.push_back({kCalibrationReportFiles[11], Html(c, target, verdict, figures)});
   return files;
 }
 
