@@ -150,6 +150,33 @@ TEST(CliPapercuts, QuietCalibrationSaysSkippedViewsInOneLine) {
   EXPECT_NE(quiet.output.find("and 19 more (--csv lists each)"), std::string::npos) << quiet.output;
 }
 
+// Issue 30: the tables' image column was 24 or 32 characters whatever the names, so that a long
+// name pushed its row's columns right of the header's. Each column is as wide as its contents.
+TEST(CliPapercuts, TableColumnsFitTheirContents) {
+  const std::filesystem::path dir = TempDir("papercuts_columns");
+  const std::string long_name = "a_file_name_longer_than_any_fixed_column_of_the_tables.jpg";
+  std::filesystem::copy_file(kSet + "/left01.jpg", dir / long_name);
+  std::filesystem::copy_file(kSet + "/left02.jpg", dir / "b.jpg");
+  const auto aligned = [&](const std::string& output, const std::string& header_word, const std::string& row_word) {
+    std::istringstream lines(output);
+    size_t header = std::string::npos, row = std::string::npos;
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind("image ", 0) == 0) header = line.find(header_word);
+      if (line.rfind(long_name, 0) == 0) row = line.find(row_word, long_name.size());
+    }
+    ASSERT_NE(header, std::string::npos) << output;
+    EXPECT_EQ(row, header) << output;
+  };
+  const RunResult detect = P4pcal("detect --target checkerboard:9x6:25 --images " + (dir / long_name).string() + " " +
+                                  (dir / "b.jpg").string());
+  ASSERT_EQ(detect.exit_code, 0) << detect.output;
+  aligned(detect.output, "status", "ok");
+  const RunResult pose = P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " +
+                                (dir / long_name).string() + " " + (dir / "b.jpg").string());
+  ASSERT_EQ(pose.exit_code, 0) << pose.output;
+  aligned(pose.output, "status", "ok");
+}
+
 }  // namespace
 
 namespace {

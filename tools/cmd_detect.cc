@@ -100,11 +100,14 @@ std::vector<CornersFileImage> Corners(const DetectFlags& f, const std::vector<st
 
 void PrintSummary(const std::vector<std::string>& files, const std::vector<Detection>& detections,
                   const PlanarTarget& target, int found) {
-  std::printf("%-32s %-14s %8s %8s  %s\n", "image", "status", "points", "markers", "message");
+  std::vector<std::string> names;
+  for (const std::string& f : files) names.push_back(Printable(std::filesystem::path(f).filename().string()));
+  const int width = ColumnWidth(names, 32);
+  std::printf("%-*s %-14s %8s %8s  %s\n", width, "image", "status", "points", "markers", "message");
   for (size_t i = 0; i < files.size(); ++i) {
     const Detection& d = detections[i];
-    std::printf("%-32s %-14s %8zu %8d  %s\n", Printable(std::filesystem::path(files[i]).filename().string()).c_str(),
-                DetectionStatusName(d.status), d.ids.size(), d.markers_found, d.message.c_str());
+    std::printf("%-*s %-14s %8zu %8d  %s\n", width, names[i].c_str(), DetectionStatusName(d.status), d.ids.size(),
+                d.markers_found, d.message.c_str());
   }
   std::printf("target found in %d of %zu images (%s)\n", found, files.size(), target.Describe().c_str());
 }

@@ -196,13 +196,16 @@ void Print(const NextViewReport& r) {
   if (!r.requirement.empty()) {
     std::printf("%s: %s\n", r.requirement.c_str(), r.met ? "met: no further view is needed" : "not met yet");
   }
-  std::printf("%4s %-24s %12s %7s %10s %7s %17s\n", "rank", "image", "expected", "gain", "distance", "tilt", "centre");
+  std::vector<std::string> names;
+  for (const RankedView& v : r.ranked) names.push_back(Printable(v.image));
+  const int width = ColumnWidth(names, 5);
+  std::printf("%4s %-*s %12s %7s %10s %7s %17s\n", "rank", width, "image", "expected", "gain", "distance", "tilt", "centre");
   for (size_t i = 0; i < r.ranked.size(); ++i) {
     const RankedView& v = r.ranked[i];
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
     for (const Eigen::Vector2d& q : v.outline_px) centre += q / std::max<double>(1, v.outline_px.size());
     const double gain = r.current.objective > 0 ? 100 * (1 - v.outlook.objective / r.current.objective) : 0;
-    std::printf("%4zu %-24s %9s %-2s %6.1f %% %7.0f mm %4.0f deg (%6.0f, %6.0f) px%s\n", i + 1, Printable(v.image).c_str(),
+    std::printf("%4zu %-*s %9s %-2s %6.1f %% %7.0f mm %4.0f deg (%6.0f, %6.0f) px%s\n", i + 1, width, names[i].c_str(),
                 FormatNumber(v.outlook.objective, 4).c_str(), unit, gain, v.distance_mm, v.tilt_deg, centre(0), centre(1),
                 v.outlook.met ? "  meets" : "");
   }

@@ -83,21 +83,25 @@ int ReportImages(const std::vector<ImagePose>& poses, const PoseFlags& f) {
 // One row per image: the attitude and translation with their 1-sigma, the RMS, and (with a
 // requirement) whether it is met; a failed image's row carries its reason. Then the summary.
 void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRequirement* requirement) {
-  std::printf("%-24s %-9s %9s %9s %9s %10s %10s %10s %13s %11s %10s %8s %8s %8s %7s%s\n", "image", "status", "azimuth",
+  std::vector<std::string> names;
+  for (const ImagePose& p : poses) names.push_back(Printable(std::filesystem::path(p.image).filename().string()));
+  const int width = ColumnWidth(names, 24);
+  std::printf("%-*s %-9s %9s %9s %9s %10s %10s %10s %13s %11s %10s %8s %8s %8s %7s%s\n", width, "image", "status", "azimuth",
               "pitch", "roll", "tx", "ty", "tz", "sigma_azimuth", "sigma_pitch", "sigma_roll", "sigma_tx", "sigma_ty",
               "sigma_tz", "rms_px", requirement != nullptr ? "  meets" : "");
   int met = 0;
-  for (const ImagePose& p : poses) {
-    const std::string name = Printable(std::filesystem::path(p.image).filename().string());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const ImagePose& p = poses[i];
+    const std::string& name = names[i];
     const std::string unmet = requirement != nullptr ? UnmetRequirement(p, *requirement) : "";
     met += requirement != nullptr && unmet.empty();
     if (!p.ok()) {
-      std::printf("%-24s %-9s %s%s\n", name.c_str(), p.StatusName(), Printable(p.message).c_str(), requirement != nullptr ? "  (meets: no)" : "");
+      std::printf("%-*s %-9s %s%s\n", width, name.c_str(), p.StatusName(), Printable(p.message).c_str(), requirement != nullptr ? "  (meets: no)" : "");
       continue;
     }
     const Attitude& a = p.estimate.attitude;
     const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
-    std::printf("%-24s %-9s %9.4f %9.4f %9.4f %10.3f %10.3f %10.3f ", name.c_str(), "ok", DegFromRad(a.azimuth_rad),
+    std::printf("%-*s %-9s %9.4f %9.4f %9.4f %10.3f %10.3f %10.3f ", width, name.c_str(), "ok", DegFromRad(a.azimuth_rad),
                 DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad), t(0), t(1), t(2));
     if (p.has_covariance) {
       const Vector6d s = p.covariance.Sigmas();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "terminal.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -80,6 +81,12 @@ std::function<void(long long, long long)> TerminalProgress(const std::string& co
     line->Show(total > 0 ? static_cast<double>(done) / total : 1.0,
                std::to_string(done) + " / " + std::to_string(total) + " " + noun, static_cast<double>(done), noun);
   };
+}
+
+int ColumnWidth(const std::vector<std::string>& cells, int at_least) {
+  size_t width = static_cast<size_t>(std::max(at_least, 0));
+  for (const std::string& cell : cells) width = std::max(width, cell.size());
+  return static_cast<int>(width);
 }
 
 }  // namespace p4pcal::cli
