@@ -225,11 +225,25 @@ int DetectBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const Marke
   return -1;
 }
 
+// Whether the quad's centre lies inside a marker already found (OpenCV rejects the parts of a
+// found marker's bits: most candidates of a board in view).
+bool InsideAFoundMarker(const Quad& q, const BoardMarkers& b) {
+  const cv::Point2f centre = Centre(q);
+  for (size_t m = 0; m < b.found.size(); ++m) {
+    if (!b.found[m]) continue;
+    const std::vector<cv::Point2f> outline(b.quads[m].begin(), b.quads[m].end());
+    if (cv::pointPolygonTest(outline, centre, false) >= 0) return true;
+  }
+  return false;
+}
+
 // The candidates that, refined, read as one of the board's markers not yet found
-// (IdentifyMarker): added to *b with their refined corners.
+// (IdentifyMarker): added to *b with their refined corners. A candidate inside a found marker, or
+// whose cells do not read as a marker's as they stand (MayBeAMarker), is not refined.
 void IdentifyCandidates(const cv::Mat& search, const MarkerCodebook& codes, const std::vector<Quad>& candidates,
                         double fraction, const DetectOptions& options, BoardMarkers* b) {
   for (const Quad& c : candidates) {
+    if (InsideAFoundMarker(c, *b) || !MayBeAMarker(search, c, codes)) continue;
     std::array<bool, 4> refined{};
     const Quad q = RefineQuad(search, c, fraction, options, &refined);
     Quad read;
@@ -276,8 +290,8 @@ bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const Boa
 // detector that on the real sets finds every marker the default's three windows find, in a third
 // of the time); its markers refined, checked and the missing ones predicted; then, only where a
 // marker the board puts inside the image is still missing, the default's other windows (13 and
-// 23 px), and the same steps for what they add. The quads it rejects are read by p4pcal
-// (IdentifyMarker) before the check.
+// 23 px), and the same steps for what they add. Where markers are still missing, the quads it
+// rejected are read by p4pcal (IdentifyMarker), and the same steps again.
 //
 // Then, where markers are still missing, the same on the image with its dark parts thinned by a
 // pixel (a 3 x 3 grey-level dilation): an AprilGrid's tags touch the crossing squares at their
@@ -300,6 +314,7 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
   for (const auto& [window_min, window_max, thin] :
        {std::tuple{3, 3, false}, std::tuple{13, 23, false}, std::tuple{3, 3, true}, std::tuple{13, 23, true}}) {
     // (A prediction in a curved image can miss a marker that the thinned image's quads find.)
+    if (thin && t.type != TargetType::kAprilGrid) break;  // ChArUco's markers touch no other dark part
     if ((window_min > 3 || thin) && !MarkerMissingInView(search, t, b, thin ? std::vector<bool>{} : tried)) continue;
     if (thin && thinned.empty()) cv::dilate(search, thinned, cv::Mat());
     std::vector<int> added;
@@ -307,11 +322,18 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
     b.duplicate = DetectBoardMarkers(thin ? thinned : search, t, codes, window_min, window_max, !thin, &b, &added, &candidates);
     if (b.duplicate >= 0) return b;
     for (int m : added) b.quads[m] = RefineQuad(search, b.quads[m], fraction, options, &b.refined[m]);
-    IdentifyCandidates(search, codes, candidates, fraction, options, &b);
-    const std::vector<bool> before = b.found;
-    KeepConsistent(t, near, &b);
-    for (int m = 0; m < n; ++m) dropped[m] = dropped[m] || (before[m] && !b.found[m]);
-    PredictMissing(search, t, near, codes, options, &b, &tried);
+    // The rejected quads are read only where the board's geometry left a marker missing (a whole
+    // board's rejected quads are its parts), and checked with the rest.
+    for (bool read_candidates : {false, true}) {
+      if (read_candidates) {
+        if (!MarkerMissingInView(search, t, b, {})) break;
+        IdentifyCandidates(search, codes, candidates, fraction, options, &b);
+      }
+      const std::vector<bool> before = b.found;
+      KeepConsistent(t, near, &b);
+      for (int m = 0; m < n; ++m) dropped[m] = dropped[m] || (before[m] && !b.found[m]);
+      PredictMissing(search, t, near, codes, options, &b, &tried);
+    }
   }
   for (int m = 0; m < n; ++m) {
     b.dropped += dropped[m] && !b.found[m];

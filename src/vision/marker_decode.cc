@@ -60,6 +60,8 @@ StatusOr<MarkerCodebook> LoadCodebook(const PlanarTarget& target) {
   for (const TargetMarker& m : target.markers) {
     if (m.id < 0 || m.id >= codes.dictionary->bytesList.rows) return Status::Error("marker id " + std::to_string(m.id) + " is not in " + target.dictionary);
     codes.marker_bits.push_back(cv::aruco::Dictionary::getBitsFromByteList(codes.dictionary->bytesList.rowRange(m.id, m.id + 1), codes.bits));
+    const int light = cv::countNonZero(codes.marker_bits.back());
+    codes.fewest_light_bits = codes.marker_bits.size() == 1 ? light : std::min(codes.fewest_light_bits, light);
   }
   return codes;
 }
@@ -146,6 +148,28 @@ bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, cons
   if (wrong < 0 || wrong > MaxWrongCells(codes)) return false;
   *out = quad;
   return true;
+}
+
+bool MayBeAMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes) {
+  std::vector<double> mean;
+  double light = 0;
+  if (!ReadCells(gray, quad, codes, &mean, &light)) return false;
+  const int n = codes.cells();
+  double dark = 0;
+  int border_cells = 0;
+  for (int k = 0; k < n * n; ++k) {
+    if (!Border(codes, k / n, k % n)) continue;
+    dark += mean[k];
+    ++border_cells;
+  }
+  dark /= border_cells;
+  if (!(light - dark >= 10)) return false;
+  int light_border = 0, light_data = 0;
+  for (int k = 0; k < n * n; ++k) {
+    const bool light_cell = mean[k] > (light + dark) / 2;
+    (Border(codes, k / n, k % n) ? light_border : light_data) += light_cell;
+  }
+  return 4 * light_border <= border_cells && light_data >= codes.fewest_light_bits - MaxWrongCells(codes);
 }
 
 int IdentifyMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes,

@@ -23,6 +23,7 @@ struct MarkerCodebook {
   double surround_cells = 0.5;
   // Per target marker (target.markers order): bits x bits, 1 = light, row 0 at the top as drawn.
   std::vector<cv::Mat> marker_bits;
+  int fewest_light_bits = 0;  // over the target's markers: the fewest light data cells of one
 
   int cells() const { return bits + 2 * border_bits; }
   // Whether the cell (row, col) of the whole marker (border included) is light.
@@ -40,6 +41,13 @@ bool SampleBilinear(const cv::Mat& gray, double x, double y, double* value);
 // receives the quad.
 bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes, int marker,
                std::array<cv::Point2f, 4>* out);
+
+// A cheap test before refining a candidate: at least three quarters of the border cells read
+// darker than the threshold halfway between the border's mean and the light surround's, with
+// 10 DN between them, and at least as many light data cells as the fewest of any marker, less
+// the tolerance (an AprilGrid's crossing squares are dark throughout). A marker whose corners are
+// a pixel or two off passes; most quads that are no marker do not.
+bool MayBeAMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes);
 
 // Which of the target's markers (its index in codes.marker_bits) the image at `quad` shows, in
 // any of the quad's four rotations (its winding kept: OpenCV's quads run as a marker's corners

@@ -108,12 +108,13 @@ std::vector<Eigen::Vector2d> PixelsByTargetPoint(const Detection& detection, int
 
 // Coded targets (ChArUco, AprilGrid): the markers by OpenCV's aruco detector (its 3 px threshold
 // window; its 13 and 23 px windows too when a marker the found ones put in view is out of the
-// prediction's reach, or fewer than 2 are found), the quads it rejects read by p4pcal against
-// the board's own markers (any rotation, within bits^2 / 10 cells, every other marker and
-// rotation beyond that); when a marker the found ones put in view is still missing, the same on
-// the image with its dark parts thinned by a pixel (an AprilGrid's tags and crossing squares
-// touch at the tags' corners, and in a small or steep view blur joins them into one contour:
-// OpenCV's readings there are not used, its quads are read by p4pcal on the image itself); each
+// prediction's reach, or fewer than 2 are found); where a marker the found ones put in view is
+// still missing after the checks and predictions below, the quads it rejected read by p4pcal
+// against the board's own markers (any rotation, within bits^2 / 10 cells, every other marker and
+// rotation beyond that), and for an AprilGrid the same on the image with its dark parts thinned
+// by a pixel (its tags and crossing squares touch at the tags' corners, and in a small or steep
+// view blur joins them into one contour: OpenCV's readings there are not used, its quads are
+// read by p4pcal on the image itself); each
 // marker's corners refined (cornerSubPix with a window inside its border and surround, then the
 // intersections of its four edges, each a line through sub-pixel edge points along the side);
 // each marker checked against its decoded neighbours (the homography of each must put the other
