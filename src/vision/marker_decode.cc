@@ -124,6 +124,20 @@ int WrongCells(const MarkerCodebook& codes, int marker, const std::vector<double
 
 int MaxWrongCells(const MarkerCodebook& codes) { return codes.bits * codes.bits / 10; }
 
+// The mean of the border cells' means (and their count).
+double BorderMean(const MarkerCodebook& codes, const std::vector<double>& mean, int* count = nullptr) {
+  const int n = codes.cells();
+  double sum = 0;
+  int cells = 0;
+  for (int k = 0; k < n * n; ++k) {
+    if (!Border(codes, k / n, k % n)) continue;
+    sum += mean[k];
+    ++cells;
+  }
+  if (count != nullptr) *count = cells;
+  return sum / cells;
+}
+
 }  // namespace
 
 bool DecodesAs(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, const MarkerCodebook& codes, int marker,
@@ -155,14 +169,8 @@ bool MayBeAMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, c
   double light = 0;
   if (!ReadCells(gray, quad, codes, &mean, &light)) return false;
   const int n = codes.cells();
-  double dark = 0;
   int border_cells = 0;
-  for (int k = 0; k < n * n; ++k) {
-    if (!Border(codes, k / n, k % n)) continue;
-    dark += mean[k];
-    ++border_cells;
-  }
-  dark /= border_cells;
+  const double dark = BorderMean(codes, mean, &border_cells);
   if (!(light - dark >= 10)) return false;
   int light_border = 0, light_data = 0;
   for (int k = 0; k < n * n; ++k) {
@@ -185,14 +193,7 @@ int IdentifyMarker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad, 
     std::vector<double> mean;
     double light = 0;
     if (!ReadCells(gray, q, codes, &mean, &light)) return -1;
-    double dark = 0;  // the border's mean: every marker's border is dark
-    int border_cells = 0;
-    for (int k = 0; k < n * n; ++k) {
-      if (!Border(codes, k / n, k % n)) continue;
-      dark += mean[k];
-      ++border_cells;
-    }
-    dark /= border_cells;
+    const double dark = BorderMean(codes, mean);  // every marker's border is dark
     if (!(light - dark >= 10)) return -1;
     for (size_t m = 0; m < codes.marker_bits.size(); ++m) {
       const int wrong = WrongCells(codes, static_cast<int>(m), mean, (light + dark) / 2);
