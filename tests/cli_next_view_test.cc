@@ -49,7 +49,10 @@ struct Files {
 const Files& Scene() {
   static const Files files = [] {
     Files f;
-    f.dir = testing::TempDir("next_view");
+    // A directory per test: ctest runs each test in its own process, two at a time, and each
+    // process writes the scene (one directory for all raced: a test read another's half-written
+    // CSV).
+    f.dir = testing::TempDir(std::string("next_view_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::mt19937_64 rng(11);
     f.views = Observe(0, 8, &rng);
     f.fresh = Observe(60, 20, &rng);
