@@ -136,11 +136,6 @@ int KeepConsistent(const PlanarTarget& t, const std::vector<std::vector<int>>& n
   return dropped;
 }
 
-}  // namespace
-
-
-namespace {
-
 // Missing markers predicted from at least two decoded neighbours and decoded there; repeated
 // while markers are added (each pass reaches further). Returns the number added.
 int PredictMissing(const cv::Mat& search, const PlanarTarget& t, const std::vector<std::vector<int>>& near,
@@ -293,12 +288,13 @@ bool MarkerMissingInView(const cv::Mat& search, const PlanarTarget& t, const Boa
 // 23 px), and the same steps for what they add. Where markers are still missing, the quads it
 // rejected are read by p4pcal (IdentifyMarker), and the same steps again.
 //
-// Then, where markers are still missing, the same on the image with its dark parts thinned by a
-// pixel (a 3 x 3 grey-level dilation): an AprilGrid's tags touch the crossing squares at their
-// corners, and in a small or steep view the blur joins every tag and square into one dark
-// contour, in which OpenCV finds no quad. The thinning parts them; it also thins the tags' dark
-// bits, so that OpenCV's reading of them is not used: its quads, refined on the image itself, are
-// read by p4pcal there.
+// Then, for an AprilGrid where markers are still missing (a marker in view not found, whether or
+// not a prediction tried it: through a curved lens a prediction can miss), the same on the image
+// with its dark parts thinned by a pixel (a 3 x 3 grey-level dilation): its tags touch the
+// crossing squares at their corners, and in a small or steep view the blur joins every tag and
+// square into one dark contour, in which OpenCV finds no quad. The thinning parts them; it also
+// thins the tags' dark bits, so that OpenCV's reading of them is not used: its quads, refined on
+// the image itself, are read by p4pcal there.
 BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, const MarkerCodebook& codes,
                               const DetectOptions& options) {
   const int n = static_cast<int>(t.markers.size());
@@ -313,7 +309,6 @@ BoardMarkers FindBoardMarkers(const cv::Mat& search, const PlanarTarget& t, cons
   cv::Mat thinned;
   for (const auto& [window_min, window_max, thin] :
        {std::tuple{3, 3, false}, std::tuple{13, 23, false}, std::tuple{3, 3, true}, std::tuple{13, 23, true}}) {
-    // (A prediction in a curved image can miss a marker that the thinned image's quads find.)
     if (thin && t.type != TargetType::kAprilGrid) break;  // ChArUco's markers touch no other dark part
     if ((window_min > 3 || thin) && !MarkerMissingInView(search, t, b, thin ? std::vector<bool>{} : tried)) continue;
     if (thin && thinned.empty()) cv::dilate(search, thinned, cv::Mat());
