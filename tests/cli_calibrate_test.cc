@@ -118,6 +118,45 @@ TEST(CliCalibrate, FailedViewsAreListedAndTheRestCalibrates) {
   EXPECT_NE(r.output.find("4 of 6 views"), std::string::npos) << r.output;
 }
 
+// A degenerate set as a corners file: 5 views of a synthetic camera (f 500 px, 640 x 480), every
+// one parallel to the image plane, named p0.png .. p4.png.
+std::string ParallelCorners() {
+  std::ostringstream parallel;
+  parallel << "# filename x y level\n";
+  for (int v = 0; v < 5; ++v) {
+    const double z = 600 + 50 * v, c = std::cos(0.3 * v), s = std::sin(0.3 * v);
+    for (int row = 0; row < 6; ++row) {
+      for (int col = 0; col < 9; ++col) {
+        const double x = col * 25.0 - 100, y = row * 25.0 - 62;
+        parallel << "p" << v << ".png " << 500 * (c * x - s * y) / z + 320 << " " << 500 * (s * x + c * y) / z + 240 << " 0\n";
+      }
+    }
+  }
+  return parallel.str();
+}
+
+// The same corners file with only the first row (9 points) of each 9 x 6 view: collinear points.
+std::string FirstRowOnly(const std::string& corners) {
+  std::ostringstream row;
+  row << "# filename x y level\n";
+  int index = 0;
+  for (const std::string& line : Lines(corners)) {
+    if (line[0] == '#') continue;
+    row << (index++ % 54 < 9 ? line : line.substr(0, line.rfind(' ')) + " -") << "\n";
+  }
+  return row.str();
+}
+
+// The same corners file with its images' names under `dir`.
+std::string InDirectory(const std::string& corners, const std::string& dir) {
+  std::ostringstream here;
+  here << "# filename x y level\n";
+  for (const std::string& line : Lines(corners)) {
+    if (line[0] != '#') here << dir << "/" << line << "\n";
+  }
+  return here.str();
+}
+
 TEST(CliCalibrate, BadInputIsRefusedWithItsReason) {
   const std::string dir = TempDir("calibrate_bad").string();
   const std::string out = " --output " + dir + "/cam.yaml";
@@ -144,59 +183,39 @@ TEST(CliCalibrate, BadInputIsRefusedWithItsReason) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("held fixed"), std::string::npos) << r.output;
   // A degenerate set: every view parallel to the image plane (corners of a synthetic camera).
-  std::ostringstream parallel;
-  parallel << "# filename x y level\n";
-  for (int v = 0; v < 5; ++v) {
-    const double z = 600 + 50 * v, c = std::cos(0.3 * v), s = std::sin(0.3 * v);
-    for (int row = 0; row < 6; ++row) {
-      for (int col = 0; col < 9; ++col) {
-        const double x = col * 25.0 - 100, y = row * 25.0 - 62;
-        parallel << "p" << v << ".png " << 500 * (c * x - s * y) / z + 320 << " " << 500 * (s * x + c * y) / z + 240 << " 0\n";
-      }
-    }
-  }
-  Write(dir + "/parallel.vnl", parallel.str());
+  Write(dir + "/parallel.vnl", ParallelCorners());
   r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/parallel.vnl --image-size 640x480" + out);
   EXPECT_EQ(r.exit_code, 4);  // the views do not determine the calibration (calibrate --help)
   EXPECT_NE(r.output.find("degenerate"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fx"), std::string::npos) << r.output;
   // Collinear points: only the first row of every view.
-  std::ostringstream row;
-  row << "# filename x y level\n";
-  for (const std::string& line : Lines(p4pcal::ReadFile(dir + "/parallel.vnl").value())) {
-    if (line[0] == '#') continue;
-    static int index = 0;
-    row << (index++ % 54 < 9 ? line : line.substr(0, line.rfind(' ')) + " -") << "\n";
-  }
-  Write(dir + "/row.vnl", row.str());
+  Write(dir + "/row.vnl", FirstRowOnly(p4pcal::ReadFile(dir + "/parallel.vnl").value()));
   r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/row.vnl --image-size 640x480" + out);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("collinear"), std::string::npos) << r.output;
-  // Flags.
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model fishy" + out).exit_code, 2);
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --fix k9" + out).exit_code, 2);
   // --corners without --image-size: the size is read from the file's first image that is here
   // (issue 30); none is here (p0.png ...): an error saying so.
   r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/parallel.vnl" + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("parallel.vnl needs --image-size WIDTHxHEIGHT: none of its 5 images (p0.png, ...) is here"),
             std::string::npos) << r.output;
-  std::ostringstream here;
-  here << "# filename x y level\n";
-  for (const std::string& line : Lines(p4pcal::ReadFile(dir + "/parallel.vnl").value())) {
-    if (line[0] != '#') here << dir << "/" << line << "\n";
-  }
-  Write(dir + "/here.vnl", here.str());
+  Write(dir + "/here.vnl", InDirectory(p4pcal::ReadFile(dir + "/parallel.vnl").value(), dir));
   cv::imwrite(dir + "/p0.png", cv::Mat(480, 640, CV_8U, cv::Scalar(0)));
   r = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir + "/here.vnl" + out);
   EXPECT_EQ(r.exit_code, 4) << r.output;  // read as 640x480, and then the degenerate views, as with --image-size
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl --image-size 640" + out).exit_code, 2);
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet).exit_code, 2);
-  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --outlier-sigma 0.5" + out).exit_code, 2);
   // An output that cannot be written is refused before any work.
   r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output /nonexistent/cam.yaml");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("/nonexistent"), std::string::npos) << r.output;
+}
+
+TEST(CliCalibrate, BadFlagsAreUsageErrorsAndHelpNamesEveryFlag) {
+  const std::string out = " --output " + TempDir("calibrate_flags").string() + "/cam.yaml";
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --model fishy" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --fix k9" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --corners x.vnl --image-size 640" + out).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet).exit_code, 2);
+  EXPECT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --outlier-sigma 0.5" + out).exit_code, 2);
   const RunResult help = P4pcal("calibrate --help");
   EXPECT_EQ(help.exit_code, 0);
   for (const char* flag : {"--model", "--fix-aspect-ratio", "--fix-principal-point", "--zero-tangent", "--fix",

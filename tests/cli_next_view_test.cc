@@ -12,6 +12,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/target_spec.h"
 #include "next_view_scenes.h"
@@ -125,6 +127,24 @@ TEST(CliNextView, SampledPosesRankedIntoEveryFile) {
   EXPECT_NE(picture.find("polyline"), std::string::npos);
 }
 
+// RFC 4648 base64 (padded) back to bytes.
+std::string FromBase64(const std::string& text) {
+  const std::string digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  unsigned bits = 0;
+  int count = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    bits = (bits << 6) | static_cast<unsigned>(digits.find(c));
+    count += 6;
+    if (count >= 8) {
+      count -= 8;
+      out += static_cast<char>((bits >> count) & 0xff);
+    }
+  }
+  return out;
+}
+
 // Issue 30: the picture referenced the last image by path (not whole when moved, and none in a
 // browser for a relative path elsewhere), and used it even when it was unreadable. The last image
 // whose view was used is embedded as a JPEG.
@@ -139,9 +159,18 @@ TEST(CliNextView, ThePictureEmbedsTheLastUsedImage) {
                         " --count 1 --samples 200 --picture " + svg.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string picture = Read(svg);
-  EXPECT_NE(picture.find("href=\"data:image/jpeg;base64,/9j/"), std::string::npos);  // a JPEG's first bytes
   EXPECT_EQ(picture.find("zz_unreadable"), std::string::npos);
   EXPECT_EQ(picture.find("left06.jpg"), std::string::npos);  // embedded, not referenced
+  // The embedded image decodes (OpenCV's decoder) to the set's 640 x 480 frame.
+  const std::string prefix = "href=\"data:image/jpeg;base64,";
+  const size_t start = picture.find(prefix);
+  ASSERT_NE(start, std::string::npos);
+  const size_t begin = start + prefix.size();
+  const std::string jpeg = FromBase64(picture.substr(begin, picture.find('"', begin) - begin));
+  const cv::Mat image = cv::imdecode(std::vector<unsigned char>(jpeg.begin(), jpeg.end()), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(image.cols, 640);
+  EXPECT_EQ(image.rows, 480);
 }
 
 // --candidates: every new view scored (the used one left out), best first, in the library's order.

@@ -135,9 +135,7 @@ Finding CheckCoverage(const Calibration& c) {
     if (!v.used) continue;
     for (const Eigen::Vector2d& x : v.points_px) {
       if (!x.allFinite()) continue;
-      const int col = std::clamp(static_cast<int>(x(0) / c.camera.width_px * kCols), 0, kCols - 1);
-      const int row = std::clamp(static_cast<int>(x(1) / c.camera.height_px * kRows), 0, kRows - 1);
-      seen[row * kCols + col] = true;
+      seen[ImageCell(x, c.camera.width_px, c.camera.height_px, kCols, kRows)] = true;
     }
   }
   std::vector<std::string> empty;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/base/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -204,6 +205,12 @@ StatusOr<Eigen::Vector2d> NormalizedFromPixel(const Intrinsics& camera,
   }
   return Status::Error("cannot undistort pixel (" + FormatNumber(pixel(0), 6) + ", " +
                        FormatNumber(pixel(1), 6) + "): outside the distortion model's range");
+}
+
+int ImageCell(const Eigen::Vector2d& px, int width_px, int height_px, int cols, int rows) {
+  const int col = std::clamp(static_cast<int>(px(0) / width_px * cols), 0, cols - 1);
+  const int row = std::clamp(static_cast<int>(px(1) / height_px * rows), 0, rows - 1);
+  return row * cols + col;
 }
 
 }  // namespace p4pcal

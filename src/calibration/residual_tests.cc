@@ -18,7 +18,7 @@ namespace p4pcal::internal {
 
 namespace {
 
-constexpr int kCellCols = 8, kCellRows = 6, kRings = 8;
+constexpr int kCellCols = kResidualCellCols, kCellRows = kResidualCellRows, kRings = 8;
 
 ResidualDistributionTest TestDistribution(const Normal& normal, const std::vector<ViewJacobian>& jacobians) {
   std::vector<double> z;
@@ -57,9 +57,7 @@ struct Regressor {
 std::vector<Regressor> PointRegressors(bool rings, const Eigen::Vector2d& px, const Intrinsics& camera,
                                        double max_radius_px) {
   if (!rings) {
-    const int col = std::clamp(static_cast<int>(px(0) / camera.width_px * kCellCols), 0, kCellCols - 1);
-    const int row = std::clamp(static_cast<int>(px(1) / camera.height_px * kCellRows), 0, kCellRows - 1);
-    const int cell = row * kCellCols + col;
+    const int cell = ImageCell(px, camera.width_px, camera.height_px, kCellCols, kCellRows);
     return {{2 * cell, 1, 0}, {2 * cell + 1, 0, 1}};
   }
   const Eigen::Vector2d d = px - Eigen::Vector2d(camera.cx_px, camera.cy_px);

@@ -141,9 +141,7 @@ std::string CoverageFigure(const Calibration& c) {
   for (size_t v : UsedViews(c)) {
     for (const Eigen::Vector2d& p : c.views[v].points_px) {
       if (!p.allFinite()) continue;
-      const int col = std::clamp(static_cast<int>(p(0) / c.camera.width_px * kCols), 0, kCols - 1);
-      const int row = std::clamp(static_cast<int>(p(1) / c.camera.height_px * kRows), 0, kRows - 1);
-      most = std::max(most, ++counts[row * kCols + col]);
+      most = std::max(most, ++counts[ImageCell(p, c.camera.width_px, c.camera.height_px, kCols, kRows)]);
     }
   }
   SvgFigure figure = ImageFigure(c.camera.width_px, c.camera.height_px,
@@ -196,7 +194,7 @@ std::string UncertaintyFigure(const Calibration& c, const ProjectionUncertainty&
 std::string ResidualPatternFigure(const Calibration& c) {
   // The residual-pattern test's cells (residual_tests.h): the mean residual of each, pooled over
   // the views, from its centre; the magnification makes the largest mean 40 % of a cell.
-  constexpr int kCols = 8, kRows = 6;
+  constexpr int kCols = kResidualCellCols, kRows = kResidualCellRows;
   std::vector<Eigen::Vector2d> sum(kCols * kRows, Eigen::Vector2d::Zero());
   std::vector<int> count(kCols * kRows, 0);
   for (size_t v : UsedViews(c)) {
@@ -204,10 +202,9 @@ std::string ResidualPatternFigure(const Calibration& c) {
       const Eigen::Vector2d& p = c.views[v].points_px[i];
       const Eigen::Vector2d& r = c.views[v].residuals_px[i];
       if (!p.allFinite() || !r.allFinite()) continue;
-      const int col = std::clamp(static_cast<int>(p(0) / c.camera.width_px * kCols), 0, kCols - 1);
-      const int row = std::clamp(static_cast<int>(p(1) / c.camera.height_px * kRows), 0, kRows - 1);
-      sum[row * kCols + col] += r;
-      ++count[row * kCols + col];
+      const int cell = ImageCell(p, c.camera.width_px, c.camera.height_px, kCols, kRows);
+      sum[cell] += r;
+      ++count[cell];
     }
   }
   double largest = 1e-12;

@@ -180,6 +180,11 @@ class CameraProjection {
   double max_theta_;
 };
 
+// The cell (row-major) of an image of width x height px cut into cols x rows equal cells that holds
+// pixel `px`, pixels beyond the edges in the edge cells: the coverage check, the residual-pattern
+// test and their figures bin alike.
+int ImageCell(const Eigen::Vector2d& px, int width_px, int height_px, int cols, int rows);
+
 // One-off forms of CameraProjection's.
 bool PixelFromCamera(const Intrinsics& camera, const Eigen::Vector3d& x, Eigen::Vector2d* pixel);
 StatusOr<Eigen::Vector3d> BearingFromPixel(const Intrinsics& camera, const Eigen::Vector2d& pixel);

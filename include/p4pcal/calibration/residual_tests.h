@@ -31,6 +31,9 @@ struct ResidualDistributionTest {
   double kurtosis_standard_error = std::numeric_limits<double>::quiet_NaN();
 };
 
+// The image cells of the residual-pattern test (its figure draws the same).
+inline constexpr int kResidualCellCols = 8, kResidualCellRows = 6;
+
 struct ResidualStructureTest {
   std::string binning;        // "image_cells" (8 x 6) or "radius" (8 rings)
   int dof_pattern = 0;        // q
