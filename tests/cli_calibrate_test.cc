@@ -27,6 +27,7 @@
 
 namespace {
 
+using p4pcal::testing::kChessboardSetExit;
 using p4pcal::testing::P4pcal;
 using p4pcal::testing::RunResult;
 using p4pcal::testing::TempDir;
@@ -47,7 +48,7 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
   const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir +
                              "/cam.yaml --csv " + dir + "/views.csv --ros " + dir + "/ros.yaml --report " + dir +
                              "/report --save-corners " + dir + "/corners.vnl --threads 2");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
   EXPECT_NE(r.output.find("13 of 13 views"), std::string::npos) << r.output;
   // OpenCV reads the camera file; p4pcal reads its covariance.
   cv::FileStorage fs(dir + "/cam.yaml", cv::FileStorage::READ);
@@ -95,7 +96,7 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
   // The saved corners calibrate to the same camera.
   const RunResult again = P4pcal("calibrate --target checkerboard:9x6:25 --corners " + dir +
                                  "/corners.vnl --image-size 640x480 --output " + dir + "/cam2.yaml");
-  ASSERT_EQ(again.exit_code, 0) << again.output;
+  ASSERT_EQ(again.exit_code, kChessboardSetExit) << again.output;
   const p4pcal::Intrinsics cam2 = p4pcal::LoadCameraFile(dir + "/cam2.yaml").value();
   EXPECT_NEAR(cam2.fx_px, cam.camera.fx_px, 1e-6);
   EXPECT_NEAR(cam2.distortion.k1, cam.camera.distortion.k1, 1e-8);
@@ -110,7 +111,7 @@ TEST(CliCalibrate, FailedViewsAreListedAndTheRestCalibrates) {
   Write(dir + "/broken.png", "not an image");
   const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + dir + " --output " + dir +
                              "/cam.yaml --csv " + dir + "/v.csv");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
   EXPECT_NE(r.output.find("blank.png: not_found"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("broken.png: unreadable"), std::string::npos) << r.output;
   const std::string csv = p4pcal::ReadFile(dir + "/v.csv").value();
@@ -227,7 +228,7 @@ TEST(CliCalibrate, BadFlagsAreUsageErrorsAndHelpNamesEveryFlag) {
 
 TEST(CliCalibrate, PoseCarriesTheIntrinsicsCovariance) {
   const std::string dir = TempDir("calibrate_pose").string();
-  ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, 0);
+  ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, kChessboardSetExit);
   const std::string pose = "pose --camera " + dir + "/cam.yaml --target checkerboard:9x6:25 --images " + kSet +
                            "/left01.jpg --pixel-sigma 0.2 ";
   ASSERT_EQ(P4pcal(pose + "--output " + dir + "/with.yaml --csv " + dir + "/with.csv").exit_code, 0);
@@ -256,7 +257,7 @@ TEST(CliCalibrate, PoseCarriesTheIntrinsicsCovariance) {
 
 TEST(CliCalibrate, BudgetTakesMeasuredIntrinsicErrors) {
   const std::string dir = TempDir("calibrate_budget").string();
-  ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, 0);
+  ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, kChessboardSetExit);
   // The 640 x 480 camera's sigmas (px) are not the seed's 4096 x 4096 camera's: refused, naming both
   // (issue 22: they were applied without a word).
   const RunResult mismatch = P4pcal("budget --camera " + dir + "/cam.yaml --estimators refined");

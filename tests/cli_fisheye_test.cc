@@ -17,6 +17,7 @@
 
 namespace {
 
+using p4pcal::testing::kFisheyeSetExit;
 using p4pcal::testing::P4pcal;
 using p4pcal::testing::RunResult;
 using p4pcal::testing::TempDir;
@@ -29,7 +30,7 @@ TEST(CliFisheye, CalibrateKb4WritesFilesEveryToolReads) {
   const RunResult r = P4pcal("calibrate" + kTarget + "--images " + kSet + " --model kb4 --output " + dir +
                              "/kb4.yaml --ros " + dir + "/ros.yaml --kalibr " + dir + "/camchain.yaml --report " + dir +
                              "/report --threads 2");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, kFisheyeSetExit) << r.output;
   EXPECT_NE(r.output.find("model kb4, 29 of 29 views"), std::string::npos) << r.output;
   // The boards never reached the image circle's rim: the verdict says where to add views there
   // (it said "most of the image", the centre included, before it knew a rim).
@@ -77,7 +78,7 @@ TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
   const RunResult ds = P4pcal("calibrate" + kTarget + "--images " + kSet + " --model ds --output " + dir +
                               "/ds.yaml --kalibr " + dir + "/camchain.yaml --kalibr-topic /cam0/image_raw --basalt " + dir +
                               "/calibration.json --threads 2");
-  ASSERT_EQ(ds.exit_code, 0) << ds.output;
+  ASSERT_EQ(ds.exit_code, kFisheyeSetExit) << ds.output;
   // Issue 30: Kalibr's IMU-camera tool reads the camera's topic from the camchain.
   EXPECT_EQ(YAML::LoadFile(dir + "/camchain.yaml")["cam0"]["rostopic"].as<std::string>(), "/cam0/image_raw");
   EXPECT_NE(ds.output.find("xi "), std::string::npos) << ds.output;
@@ -92,7 +93,7 @@ TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
   EXPECT_NE(ds.output.find("note: xi held at 0"), std::string::npos) << ds.output;
   ASSERT_EQ(P4pcal("calibrate" + kTarget + "--images " + kSet + " --model kb4 --quiet --output " + dir + "/kb4.yaml")
                 .exit_code,
-            0);
+            kFisheyeSetExit);
   const RunResult diff = P4pcal("diff " + dir + "/kb4.yaml " + dir + "/ds.yaml");
   EXPECT_TRUE(diff.exit_code == 0 || diff.exit_code == 3) << diff.output;
   EXPECT_NE(diff.output.find("px"), std::string::npos) << diff.output;

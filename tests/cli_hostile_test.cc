@@ -21,6 +21,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using p4pcal::testing::kChessboardSetExit;
 using p4pcal::testing::P4pcal;
 using p4pcal::testing::RunResult;
 using p4pcal::testing::Shell;
@@ -55,7 +56,7 @@ std::string SavedCorners(const fs::path& dir) {
   const std::string corners = (dir / "C.txt").string();
   const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " +
                              (dir / "cam.yaml").string() + " --save-corners " + corners + " --quiet");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.exit_code, kChessboardSetExit) << r.output;
   return corners;
 }
 
@@ -151,8 +152,8 @@ TEST(CliHostile, ARiffStubAmongGoodImagesIsOneBadImage) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(Has(r, "left00.jpg: unreadable: cannot decode: 4 bytes is too short to be an image")) << r.output;
   r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + dir.string() + " --output " + (dir / "c.yaml").string() + " --quiet");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_EQ(r.exit_code, kChessboardSetExit) << r.output;
+  EXPECT_EQ(Lines(r.output), 2) << r.output;
   EXPECT_TRUE(Has(r, "left00.jpg: unreadable")) << r.output;
 }
 
@@ -267,9 +268,9 @@ TEST(CliHostile, MessagesNameTheRealCause) {
   }
   ASSERT_TRUE(cv::imwrite((images / "0000.png").string(), cv::Mat(1, 1, CV_8U, cv::Scalar(0))));
   RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + images.string() + out + " --quiet");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.exit_code, kChessboardSetExit) << r.output;
   EXPECT_TRUE(Has(r, "0000.png: not_found")) << r.output;
-  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_EQ(Lines(r.output), 2) << r.output;
   // A valid float32 TIFF was "corrupt TIFF"; truncated BMP and PGM files and 2-byte BM/P5 files
   // printed OpenCV's "imdecode_('')" lines before p4pcal's.
   cv::Mat gray = cv::imread(kSet + "/left01.jpg", cv::IMREAD_GRAYSCALE), f32;
@@ -290,8 +291,9 @@ TEST(CliHostile, MessagesNameTheRealCause) {
   }
   // Two glog warnings from Ceres for more threads than cores.
   r = P4pcal(kCal + " --corners " + c + out + " --threads 64 --quiet");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(r.output, "");
+  EXPECT_EQ(r.exit_code, kChessboardSetExit) << r.output;
+  EXPECT_EQ(Lines(r.output), 1) << r.output;  // the verdict's one line: no glog line beside it
+  EXPECT_TRUE(Has(r, "p4pcal calibrate: not usable yet: ")) << r.output;
   // --corners and --images together: "one of --images or --corners are required".
   ExpectOneLine(P4pcal(kCal + " --corners " + c + " --images " + kSet + out), 2, "--images and --corners exclude each other");
   // A file the kernel sizes as 0 was read as empty: "no corners".
@@ -384,7 +386,7 @@ TEST(CliHostile, ReportMarkdownEscapesNames) {
   fs::copy_file(images / "|<b>left01.jpg", images / "|<b>copy.jpg");
   const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images '" + images.string() + "' --output " +
                              (dir / "cam.yaml").string() + " --report " + (dir / "rep").string() + " --quiet");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
   const std::string md = Read(dir / "rep" / "report.md");
   EXPECT_EQ(md.find("<img"), std::string::npos) << md;
   EXPECT_EQ(md.find("<b>"), std::string::npos) << md;

@@ -17,6 +17,7 @@
 
 namespace {
 
+using p4pcal::testing::kChessboardSetExit;
 using p4pcal::testing::P4pcal;
 using p4pcal::testing::RunResult;
 using p4pcal::testing::TempDir;
@@ -77,9 +78,9 @@ TEST(CliPapercuts, ThreadsDefaultToEveryCoreWithTheSameNumbers) {
   const std::string dir = TempDir("papercuts_threads").string();
   EXPECT_NE(P4pcal("simulate --help").output.find("--threads=N\n      worker threads, 0: every core"), std::string::npos);
   const std::string calibrate = "calibrate --target checkerboard:9x6:25 --quiet --images " + kSet + " --output ";
-  ASSERT_EQ(P4pcal(calibrate + dir + "/one.yaml --threads 1").exit_code, 0);
-  ASSERT_EQ(P4pcal(calibrate + dir + "/all.yaml").exit_code, 0);
-  ASSERT_EQ(P4pcal(calibrate + dir + "/two.yaml --threads 2").exit_code, 0);
+  ASSERT_EQ(P4pcal(calibrate + dir + "/one.yaml --threads 1").exit_code, kChessboardSetExit);
+  ASSERT_EQ(P4pcal(calibrate + dir + "/all.yaml").exit_code, kChessboardSetExit);
+  ASSERT_EQ(P4pcal(calibrate + dir + "/two.yaml --threads 2").exit_code, kChessboardSetExit);
   EXPECT_EQ(Read(dir + "/one.yaml"), Read(dir + "/all.yaml"));
   EXPECT_EQ(Read(dir + "/one.yaml"), Read(dir + "/two.yaml"));
   ASSERT_EQ(P4pcal("simulate --trials 2000 --csv " + dir + "/one.csv --threads 1").exit_code, 0);
@@ -111,7 +112,7 @@ TEST(CliPapercuts, OpenCvsNamesAndCommonSlips) {
   const std::string fisheye = std::string(P4PCAL_SOURCE_DIR) + "/data/fisheye-chessboard-9x6-left";
   const RunResult kb4 = P4pcal("calibrate --target checkerboard:9x6:24.23 --images " + fisheye + " --model fisheye --output " +
                                dir + "/f.yaml --quiet");
-  EXPECT_EQ(kb4.exit_code, 0) << kb4.output;
+  EXPECT_EQ(kb4.exit_code, p4pcal::testing::kFisheyeSetExit) << kb4.output;
   const p4pcal::StatusOr<p4pcal::Intrinsics> kb4_camera = p4pcal::LoadCameraFile(dir + "/f.yaml");
   ASSERT_TRUE(kb4_camera.ok()) << kb4_camera.status().message();
   EXPECT_EQ(kb4_camera->lens, p4pcal::LensModel::kKannalaBrandt);
@@ -144,8 +145,9 @@ TEST(CliPapercuts, QuietCalibrationSaysSkippedViewsInOneLine) {
   const std::string calibrate = "calibrate --target checkerboard:9x6:25 --images " + dir.string() + " --output " +
                                 (dir / "c.yaml").string();
   const RunResult quiet = P4pcal(calibrate + " --quiet");
-  EXPECT_EQ(quiet.exit_code, 0) << quiet.output;
-  EXPECT_EQ(std::count(quiet.output.begin(), quiet.output.end(), '\n'), 1) << quiet.output;
+  EXPECT_EQ(quiet.exit_code, kChessboardSetExit) << quiet.output;
+  // The skipped views' line and the verdict's "not usable yet".
+  EXPECT_EQ(std::count(quiet.output.begin(), quiet.output.end(), '\n'), 2) << quiet.output;
   EXPECT_NE(quiet.output.find("20 views: "), std::string::npos) << quiet.output;
   EXPECT_NE(quiet.output.find("and 19 more (--csv lists each)"), std::string::npos) << quiet.output;
 }
@@ -230,8 +232,8 @@ TEST(CliShard, DetectShardsFeedOneCalibration) {
   }
   std::ofstream(dir + "/joined.corners") << four;
   const std::string calibrate = "calibrate --target checkerboard:9x6:25 --image-size 640x480 --quiet ";
-  ASSERT_EQ(P4pcal(calibrate + "--corners " + dir + "/joined.corners --output " + dir + "/a.yaml").exit_code, 0);
-  ASSERT_EQ(P4pcal(calibrate + "--corners " + dir + "/whole.corners --output " + dir + "/b.yaml").exit_code, 0);
+  ASSERT_EQ(P4pcal(calibrate + "--corners " + dir + "/joined.corners --output " + dir + "/a.yaml").exit_code, kChessboardSetExit);
+  ASSERT_EQ(P4pcal(calibrate + "--corners " + dir + "/whole.corners --output " + dir + "/b.yaml").exit_code, kChessboardSetExit);
   EXPECT_EQ(Read(dir + "/a.yaml"), Read(dir + "/b.yaml"));
 }
 

@@ -25,6 +25,7 @@
 namespace p4pcal {
 namespace {
 
+using testing::kChessboardSetExit;
 using testing::P4pcal;
 using testing::RunResult;
 using testing::TempDir;
@@ -60,7 +61,11 @@ TEST(CliVerdict, FrontoParallelViewsExitNamingTheFocalLength) {
     EXPECT_FALSE(std::filesystem::exists(camera)) << model;
     const RunResult ok = P4pcal("calibrate --target checkerboard:9x6:30 --corners " + tilted +
                                 " --image-size 1280x960 --model " + model + " --output " + camera);
-    EXPECT_EQ(ok.exit_code, 0) << model << "\n" << ok.output;
+    // Determined, with a camera file, but not usable yet (exit 5): two tilted views of six leave the
+    // projection uncertainty above 1 px over more than half the image (opencv5), and the pinhole
+    // misses the scene's distortion by more than 3 times its uncertainty.
+    EXPECT_EQ(ok.exit_code, 5) << model << "\n" << ok.output;
+    EXPECT_NE(ok.output.find("not usable yet"), std::string::npos) << ok.output;
     EXPECT_TRUE(std::filesystem::exists(camera)) << model;
   }
 }
@@ -90,7 +95,7 @@ TEST(CliVerdict, AnOutlierThatFailsTheSetIsNamedWithTheCure) {
   EXPECT_NE(last.find("--outlier-sigma 4"), std::string::npos) << last;
   EXPECT_FALSE(std::filesystem::exists(camera));
   const RunResult cured = P4pcal(run + " --outlier-sigma 4");
-  EXPECT_EQ(cured.exit_code, 0) << cured.output;
+  EXPECT_EQ(cured.exit_code, kChessboardSetExit) << cured.output;
 }
 
 // --max-uncertainty: a production gate. The real set's uncertainty at its median range reaches
@@ -102,7 +107,8 @@ TEST(CliVerdict, MaxUncertaintyGatesWithItsOwnExitStatus) {
   RunResult r = P4pcal(common + " --max-uncertainty 1 --report " + (dir / "report").string());
   ASSERT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("requirement not met"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("verdict: does not meet the requirement"), std::string::npos) << r.output;
+  // The headline says the worse failure: the residual pattern beyond the uncertainty (test_cli.h).
+  EXPECT_NE(r.output.find("verdict: not usable yet"), std::string::npos) << r.output;
   const YAML::Node written = YAML::LoadFile(camera);  // FileStorage's %YAML:1.0 header is yaml-cpp's too
   EXPECT_EQ(written["verdict"]["severity"].as<std::string>(), "failure");
   bool found = false;
@@ -119,11 +125,11 @@ TEST(CliVerdict, MaxUncertaintyGatesWithItsOwnExitStatus) {
   EXPECT_EQ(static_cast<std::string>(fs["verdict"]["severity"]), "failure");
   std::ifstream md(dir / "report" / "report.md");
   const std::string report((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
-  EXPECT_NE(report.find("## Verdict: does not meet the requirement"), std::string::npos) << report;
+  EXPECT_NE(report.find("## Verdict: not usable yet"), std::string::npos) << report;
 
-  r = P4pcal(common + " --max-uncertainty 50");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(YAML::LoadFile(camera)["verdict"]["severity"].as<std::string>(), "warning");
+  r = P4pcal(common + " --max-uncertainty 50");  // met: the exit is the pattern's
+  EXPECT_EQ(r.exit_code, kChessboardSetExit) << r.output;
+  EXPECT_EQ(r.output.find("requirement not met"), std::string::npos) << r.output;
   r = P4pcal(common + " --max-uncertainty -1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--max-uncertainty"), std::string::npos) << r.output;
@@ -189,7 +195,7 @@ TEST(CliVerdict, DiffJudgesTwoCalibrations) {
     std::string list;
     for (const std::string& i : images) list += " " + i;
     const RunResult r = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --output " + out + " --images" + list);
-    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;  // each half's pattern too
   };
   const std::string a = (dir / "odd.yaml").string(), b = (dir / "even.yaml").string(), all = (dir / "all.yaml").string();
   calibrate(odd, a);
@@ -233,7 +239,7 @@ TEST(CliVerdict, HelpDocumentsEveryExitStatus) {
   const RunResult r = P4pcal("calibrate --help");
   ASSERT_EQ(r.exit_code, 0);
   for (const char* text : {"0 calibrated", "1 nothing", "2 bad flags", "3 calibrated, but", "4 the views do not",
-                           "--max-uncertainty", "--working-range", "--keep-duplicates"}) {
+                           "5 calibrated, but\nnot usable yet", "--max-uncertain-share", "--max-uncertainty", "--working-range", "--keep-duplicates"}) {
     EXPECT_NE(r.output.find(text), std::string::npos) << text;
   }
   const RunResult pose = P4pcal("pose --help");

@@ -45,7 +45,8 @@ def main(binary, source_dir):
         run = subprocess.run([binary, "calibrate", "--quiet", "--target", "checkerboard:9x6:25", "--images",
                               str(pathlib.Path(source_dir) / "data/opencv-chessboard-9x6-left"), "--output",
                               str(tmp / "cam.yaml"), "--report", str(report)], capture_output=True, text=True)
-        check(run.returncode == 0, "calibrate failed: " + run.stderr)
+        # 5: calibrated, every file written, not usable yet (the set's residual pattern: tests/test_cli.h)
+        check(run.returncode == 5, "calibrate failed: " + run.stderr)
         svgs = sorted(report.glob("*.svg"))
         check(len(svgs) == 10, "expected 10 SVG files, found %d" % len(svgs))
         for svg in svgs:
@@ -60,7 +61,7 @@ def main(binary, source_dir):
             check(not errors, "console errors: %s" % errors)
             headline = driver.find_element(By.CSS_SELECTOR, "#verdict .headline")
             check(headline.is_displayed(), "the verdict is not visible")
-            check(headline.text.startswith("usable"), "verdict: " + headline.text)
+            check(headline.text.startswith("not usable yet"), "verdict: " + headline.text)
             check(headline.location["y"] < 300, "the verdict is not at the top (y = %s)" % headline.location["y"])
             figures = driver.find_elements(By.CSS_SELECTOR, "figure > svg")
             check(len(figures) == 10, "expected 10 inline figures, found %d" % len(figures))

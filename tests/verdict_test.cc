@@ -16,6 +16,7 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/detect.h"
 #include "../src/base/statistics.h"
 #include "calibration_scenes.h"
@@ -39,7 +40,9 @@ std::vector<CalibrationView> ImageViews(const std::string& set, const PlanarTarg
   for (const std::string& f : files) {
     if (views.size() >= limit) break;
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), target);
-    if (d.status == DetectionStatus::kOk) views.push_back({f.substr(f.rfind('/') + 1), d.pixels, {}, "ok", ""});
+    if (d.status == DetectionStatus::kOk) {
+      views.push_back({f.substr(f.rfind('/') + 1), PixelsByTargetPoint(d, target.size()), {}, "ok", ""});
+    }
   }
   return views;
 }
@@ -84,19 +87,28 @@ TEST(Verdict, FrontoParallelViewsDoNotDetermineTheFocalLength) {
 
     rng = testing::MakeRng("VerdictParallel");
     const Verdict tilted = JudgeCalibration(Calibrate(board, 1280, 960, testing::FrontoParallelViews(30, rng), o).value()).value();
-    EXPECT_NE(tilted.severity(), Severity::kFailure) << CameraModelName(model) << "\n" << Describe(tilted);
+    // Determined (not "not usable"); two tilted views of six leave the uncertainty above 1 px over
+    // more than half the image: "not usable yet", a failure with its action.
+    EXPECT_NE(tilted.usability(), Usability::kNotUsable) << CameraModelName(model) << "\n" << Describe(tilted);
     EXPECT_NE(Get(tilted, "determined_parameters").severity, Severity::kFailure);
   }
 }
 
-// The real sets calibrate with no failure; three views of the chessboard set warn with the
-// uncertainty in the corners and an action naming them; all 13 say where it exceeds 1 px.
-TEST(Verdict, RealSetsHaveNoFailureAndSayWhereTheUncertaintyIsHigh) {
+// The real sets say where the uncertainty exceeds 1 px; three views of the chessboard set warn
+// with the uncertainty in the corners and an action naming them. The chessboard set's opencv5
+// model leaves a pattern whose offset exceeds 3 times the projection uncertainty in a corner (issue
+// 31: F 3.66, 0.35 px in one cell): "not usable yet" there; the circle grid's does not.
+TEST(Verdict, RealSetsSayWhereTheUncertaintyIsHighAndWhereTheModelMisses) {
   const PlanarTarget chess = testing::Grid(9, 6, 25);
   const std::vector<CalibrationView> views = ImageViews("opencv-chessboard-9x6-left", chess);
   ASSERT_EQ(views.size(), 13u);
   const Verdict all = JudgeCalibration(Calibrate(chess, 640, 480, views).value()).value();
-  EXPECT_NE(all.severity(), Severity::kFailure) << Describe(all);
+  EXPECT_EQ(all.usability(), Usability::kNotUsableYet) << Describe(all);
+  const Finding& miss = Get(all, "residual_pattern");
+  EXPECT_EQ(miss.severity, Severity::kFailure) << Describe(all);
+  EXPECT_NE(miss.summary.find("is not valid in the"), std::string::npos) << miss.summary;
+  EXPECT_GT(miss.figure, 3.0);
+  EXPECT_EQ(all.headline.rfind("not usable yet: the projection uncertainty", 0), 0u) << all.headline;
   const Finding& u = Get(all, "projection_uncertainty");
   EXPECT_EQ(u.severity, Severity::kWarning) << Describe(all);
   EXPECT_GT(u.figure, 1.0);
@@ -105,7 +117,7 @@ TEST(Verdict, RealSetsHaveNoFailureAndSayWhereTheUncertaintyIsHigh) {
 
   const std::vector<CalibrationView> three(views.begin(), views.begin() + 3);
   const Verdict few = JudgeCalibration(Calibrate(chess, 640, 480, three).value()).value();
-  EXPECT_NE(few.severity(), Severity::kOk) << Describe(few);
+  EXPECT_EQ(few.severity(), Severity::kWarning) << Describe(few);
   EXPECT_EQ(Get(few, "view_count").severity, Severity::kWarning);
   const Finding& corners = Get(few, "projection_uncertainty");
   EXPECT_GT(corners.figure, 1.0);
@@ -120,6 +132,39 @@ TEST(Verdict, RealSetsHaveNoFailureAndSayWhereTheUncertaintyIsHigh) {
   EXPECT_NE(circle.severity(), Severity::kFailure) << Describe(circle);
 }
 
+// The issue's quoted cases. Three ChArUco views said "usable, with warnings" with the projection
+// uncertainty <= 1 px over 2.7 % of the image (worst 40.9 px): not usable yet, one sentence with
+// the worst figure and the action. The chessboard set's opencv5 k3 = 0.095 +- 0.080 passed
+// unremarked: Wald's F for k3 = 0 is (0.095 / 0.080)^2 = 1.4, p 0.23, so opencv4 fits as well.
+TEST(Verdict, UncertaintyOverMostOfTheImageAndUnneededTermsAreNamed) {
+  const PlanarTarget charuco = ParseTargetSpec("charuco:5x7:40:20:DICT_6X6_250").value();
+  const std::vector<CalibrationView> views = ImageViews("charuco-5x7-tutorial", charuco);
+  ASSERT_EQ(views.size(), 3u);
+  const Verdict three = JudgeCalibration(Calibrate(charuco, 640, 480, views).value()).value();
+  EXPECT_EQ(three.usability(), Usability::kNotUsableYet) << Describe(three);
+  const Finding& u = Get(three, "projection_uncertainty");
+  EXPECT_EQ(u.severity, Severity::kFailure);
+  EXPECT_GT(u.figure, 10.0);
+  EXPECT_EQ(three.headline, "not usable yet: " + u.summary + ": " + u.action);
+  EXPECT_NE(u.summary.find("above 1 px over 9"), std::string::npos) << u.summary;  // over 9x %
+  VerdictOptions lenient;
+  lenient.max_uncertain_share = 1.0;  // the share gate off: the warning it was
+  EXPECT_EQ(Get(JudgeCalibration(Calibrate(charuco, 640, 480, views).value(), lenient).value(), "projection_uncertainty").severity,
+            Severity::kWarning);
+
+  const PlanarTarget chess = testing::Grid(9, 6, 25);
+  const Verdict all = JudgeCalibration(Calibrate(chess, 640, 480, ImageViews("opencv-chessboard-9x6-left", chess)).value()).value();
+  const Finding& terms = Get(all, "distortion_terms");
+  EXPECT_EQ(terms.severity, Severity::kWarning) << Describe(all);
+  EXPECT_NE(terms.summary.find("k3 = 0.095"), std::string::npos) << terms.summary;
+  EXPECT_NEAR(terms.figure, 0.23, 0.01);
+  EXPECT_NE(terms.action.find("--model opencv4"), std::string::npos) << terms.action;
+  CalibrateOptions lean;
+  lean.model = CameraModel::kOpenCv4;  // p1 and p2 are needed: no leaner model named
+  const Verdict four = JudgeCalibration(Calibrate(chess, 640, 480, ImageViews("opencv-chessboard-9x6-left", chess), lean).value()).value();
+  EXPECT_EQ(Get(four, "distortion_terms").severity, Severity::kOk) << Describe(four);
+}
+
 // The radial test fires when the model is too simple for the lens (pinhole on the real sets)
 // and is quiet for the model that fits them (opencv5).
 TEST(Verdict, LensModelFindingFiresForPinholeOnRealSets) {
@@ -129,14 +174,16 @@ TEST(Verdict, LensModelFindingFiresForPinholeOnRealSets) {
   pinhole.model = CameraModel::kPinhole;
   const Verdict simple = JudgeCalibration(Calibrate(chess, 640, 480, views, pinhole).value()).value();
   const Finding& fired = Get(simple, "lens_model");
-  EXPECT_EQ(fired.severity, Severity::kWarning) << Describe(simple);
+  // The pinhole misses the lens by 5 px, 16 times the uncertainty there: a failure.
+  EXPECT_EQ(fired.severity, Severity::kFailure) << Describe(simple);
+  EXPECT_NE(fired.summary.find("the pinhole model misses by"), std::string::npos) << fired.summary;
   EXPECT_NE(fired.action.find("--model opencv5"), std::string::npos) << fired.action;
   const Verdict fitted = JudgeCalibration(Calibrate(chess, 640, 480, views).value()).value();
   EXPECT_EQ(Get(fitted, "lens_model").severity, Severity::kOk) << Describe(fitted);
   const PlanarTarget circles = MakeAsymmetricCirclesTarget(4, 11, 20, false).value();
   const std::vector<CalibrationView> circle_views = ImageViews("circles-asym-4x11-left", circles);
-  EXPECT_EQ(Get(JudgeCalibration(Calibrate(circles, 640, 512, circle_views, pinhole).value()).value(), "lens_model").severity,
-            Severity::kWarning);
+  EXPECT_NE(Get(JudgeCalibration(Calibrate(circles, 640, 512, circle_views, pinhole).value()).value(), "lens_model").severity,
+            Severity::kOk);
   EXPECT_EQ(Get(JudgeCalibration(Calibrate(circles, 640, 512, circle_views).value()).value(), "lens_model").severity,
             Severity::kOk);
 }
@@ -235,8 +282,50 @@ TEST(Verdict, ResidualTestsFalseAlarmRateIsTheirSignificance) {
     EXPECT_GE(rate, 0.006) << binning;
     EXPECT_LE(rate, 0.094) << binning;
     EXPECT_LT(d, 0.113) << binning;
-    // At the default 0.01: at most 0.01 + 3.5 sqrt(0.01 * 0.99 / 300) = 0.030.
+    // At the default 0.01: at most 0.01 + 3.5 sqrt(0.01 * 0.99 / 300) = 0.030. A failure of the
+    // uncertainty claim is one of these alarms (the pattern significant first), so rarer still.
     EXPECT_LE(verdict_alarms / double(trials), 0.030) << binning;
+  }
+  // distortion_terms: Wald's F for the term opencv4 drops (k3), on a lens whose k3 is 0. Its
+  // p-values are uniform to first order: "needed" (p < 0.05) at the rate bounds above.
+  Scene lean = scene;
+  lean.camera.distortion.k3 = 0.0;
+  std::vector<double> p;
+  for (const Calibration& c : testing::MonteCarlo(lean, trials, 0.3, options, "VerdictFalseAlarmK3")) {
+    p.push_back(Get(JudgeCalibration(c).value(), "distortion_terms").figure);
+  }
+  std::sort(p.begin(), p.end());
+  double d = 0;
+  for (int i = 0; i < trials; ++i) d = std::max({d, (i + 1.0) / trials - p[i], p[i] - double(i) / trials});
+  const double rate = std::count_if(p.begin(), p.end(), [](double x) { return x < 0.05; }) / double(trials);
+  EXPECT_GE(rate, 0.006);
+  EXPECT_LE(rate, 0.094);
+  EXPECT_LT(d, 0.113);
+}
+
+// A lens no parametric model has: the synthetic opencv5 lens plus a smooth bump of 1.5 px (a
+// Gaussian of 120 px radius in the top-right corner, pointing along (1, 1) / sqrt 2), 0.3 px noise,
+// 100 views. opencv5 cannot follow it: the cell's fitted offset, 0.36-0.5 px, is 3.3-4.9 times the
+// projection uncertainty there (0.09-0.11 px; 8 seeds tried): the failure fires in every seed, in
+// that corner.
+// (Without the bump the same fit fires at most at the significance: the false-alarm test above.
+// opencv8 is no answer: on these views its k1, k2, k4 and k5 trade against each other.)
+TEST(Verdict, AModelThatMissesBeyondItsUncertaintyFails) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  const CalibrateOptions options;  // opencv5: the lens's own model, but for the bump
+  const Eigen::Vector2d centre(1030, 220), direction = Eigen::Vector2d(1, 1).normalized();
+  for (int seed = 0; seed < 5; ++seed) {
+    std::mt19937_64 rng = testing::MakeRng("VerdictBump", seed);
+    scene.poses = RandomViews(scene.camera, scene.board, 100, 45, 450, 900, rng);
+    std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
+    for (CalibrationView& v : views) {
+      for (Eigen::Vector2d& q : v.pixels_px) q += 1.5 * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
+    }
+    const Verdict verdict = JudgeCalibration(Calibrate(scene.board, 1280, 960, views, options).value()).value();
+    const Finding& miss = Get(verdict, "residual_pattern");
+    EXPECT_EQ(miss.severity, Severity::kFailure) << seed << "\n" << Describe(verdict);
+    EXPECT_NE(miss.summary.find("not valid in the top-right corner"), std::string::npos) << miss.summary;
+    EXPECT_EQ(verdict.usability(), Usability::kNotUsableYet);
   }
 }
 

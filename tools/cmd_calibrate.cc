@@ -34,6 +34,7 @@ constexpr const char* kCommand = "calibrate";
 // when the views do not determine the calibration (no camera file written; --csv, --report,
 // --save-corners are).
 constexpr int kExitNotDetermined = 4;
+constexpr int kExitNotUsableYet = 5;  // calibrated, but its uncertainty fails the user (verdict.h Usability)
 
 void PrintSummary(const Calibration& c) {
   int used = 0;
@@ -76,7 +77,7 @@ struct CalibrateFlags {
   CalibrationInputFlags input;
   std::string output, csv, report, ros, kalibr, kalibr_topic, basalt, save_corners;
   bool quiet = false;
-  double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01;
+  double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01, max_uncertain_share_percent = 50;
 };
 
 void AddFlags(FlagParser* flags, CalibrateFlags* f) {
@@ -93,6 +94,9 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
   flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
   flags->AddDouble("max-uncertainty", &f->max_uncertainty_px, "required projection uncertainty at the working range, px: above it anywhere, exit 3 (0: no requirement)");
+  flags->AddDouble("max-uncertain-share", &f->max_uncertain_share_percent,
+                   "the projection uncertainty at the working range above 1 px over more than this share of the "
+                   "image: not usable yet, exit 5, %", "PERCENT");
   flags->AddDouble("max-relative-sigma", &f->max_relative_sigma_percent, "a focal length or principal point with a sigma above this share of its value (or image size) is not determined, %: exit 4");
   flags->AddDouble("significance", &f->significance, "significance level of the verdict's residual tests", "ALPHA");
 }
@@ -126,8 +130,10 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   verdict->max_relative_sigma = f.max_relative_sigma_percent / 100;
   verdict->warn_relative_sigma = std::min(verdict->warn_relative_sigma, verdict->max_relative_sigma);
   verdict->significance = f.significance;
+  verdict->max_uncertain_share = f.max_uncertain_share_percent / 100;
   if (Status s = FlagError(verdict->Validate(),
-                           {{"max_uncertainty_px", "--max-uncertainty"}, {"significance", "--significance"}},
+                           {{"max_uncertainty_px", "--max-uncertainty"}, {"significance", "--significance"},
+                            {"max_uncertain_share", "--max-uncertain-share (0..100 %)"}},
                            "--max-uncertainty, --max-relative-sigma (0..100 %) or --significance");
       !s.ok()) {
     return s;
@@ -228,8 +234,16 @@ int Finish(const CalibrateFlags& f, const Calibration& c, const VerdictOptions& 
   if (const Finding* failed = verdict->Failed("determined_parameters")) {
     return Fail(kCommand, failed->summary + " (no camera file written): " + failed->action, kExitNotDetermined);
   }
-  if (const Finding* failed = verdict->Failed("projection_uncertainty")) {
+  if (const Finding* failed = verdict->Failed("projection_uncertainty"); failed && failed->failure_means == Usability::kRequirementNotMet) {
     return Fail(kCommand, "requirement not met: " + failed->summary, kExitRequirementNotMet);
+  }
+  // The user's own gate above answers first; then a failure of the uncertainty claim.
+  if (verdict->usability() == Usability::kNotUsableYet) {
+    for (const Finding& failed : verdict->findings) {
+      if (failed.severity == Severity::kFailure && failed.failure_means == Usability::kNotUsableYet) {
+        return Fail(kCommand, "not usable yet: " + failed.summary + ": " + failed.action, kExitNotUsableYet);
+      }
+    }
   }
   return kExitOk;
 }
@@ -249,7 +263,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
                    "Exit status: 0 calibrated (the verdict may warn); 1 nothing could be calibrated (reason on\n"
                    "stderr); 2 bad flags; 3 calibrated, but the projection uncertainty at the working range\n"
                    "exceeds --max-uncertainty (every file written); 4 the views do not determine the focal\n"
-                   "length or principal point (no camera file written; --csv and --report are).");
+                   "length or principal point (no camera file written; --csv and --report are); 5 calibrated, but\n"
+                   "not usable yet: the projection uncertainty is above 1 px over most of the image, or the model\n"
+                   "misses by more than 3 times it somewhere (every file written; the verdict says what to do).");
   AddFlags(&flags, &f);
   if (Status s = flags.Parse(args, &f.input.more_images); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();

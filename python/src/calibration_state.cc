@@ -64,12 +64,13 @@ CalibrateOptions OptionsFromState(const py::handle& state) {
 
 py::tuple VerdictOptionsState(const VerdictOptions& o) {
   return py::make_tuple(o.max_uncertainty_px, o.warn_uncertainty_px, o.max_relative_sigma, o.warn_relative_sigma,
-                        o.significance, o.min_pattern_px, o.min_views, o.view_rms_factor, o.same_pose_px);
+                        o.significance, o.min_pattern_px, o.min_views, o.view_rms_factor, o.same_pose_px,
+                        o.max_uncertain_share);
 }
 
 VerdictOptions VerdictOptionsFromState(const py::handle& state) {
   const py::tuple t = py::cast<py::tuple>(state);
-  if (t.size() != 9) throw py::type_error("a pickled Calibration's verdict options hold 9 fields");
+  if (t.size() != 10) throw py::type_error("a pickled Calibration's verdict options hold 10 fields");
   VerdictOptions o;
   o.max_uncertainty_px = py::cast<double>(t[0]);
   o.warn_uncertainty_px = py::cast<double>(t[1]);
@@ -80,6 +81,7 @@ VerdictOptions VerdictOptionsFromState(const py::handle& state) {
   o.min_views = py::cast<int>(t[6]);
   o.view_rms_factor = py::cast<double>(t[7]);
   o.same_pose_px = py::cast<double>(t[8]);
+  o.max_uncertain_share = py::cast<double>(t[9]);
   Check(o.Validate());
   return o;
 }

@@ -16,10 +16,16 @@ CHESSBOARD = SOURCE_DIR / "data" / "opencv-chessboard-9x6-left"
 TARGET_SPEC = "checkerboard:9x6:25"
 
 
-def run_cli(*args, check=True):
-    """Runs the p4pcal tool; returns (exit code, stdout, stderr)."""
+# calibrate's exit status on the chessboard set: 5, not usable yet (every file written). Its opencv5
+# model leaves a pattern fixed in the image whose offset in the top-right corner is 3.8 times the
+# projection uncertainty there (tests/test_cli.h says the numbers).
+CHESSBOARD_EXIT = 5
+
+
+def run_cli(*args, check=True, expect=0):
+    """Runs the p4pcal tool; returns (exit code, stdout, stderr). With check, an exit other than expect fails."""
     done = subprocess.run([BINARY, *map(str, args)], capture_output=True, text=True)
-    if check and done.returncode != 0:
+    if check and done.returncode != expect:
         raise AssertionError(f"p4pcal {' '.join(map(str, args))} exited {done.returncode}: {done.stderr}")
     return done.returncode, done.stdout, done.stderr
 

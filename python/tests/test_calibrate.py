@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import p4pcal
-from conftest import TARGET_SPEC, assert_rows_equal, read_csv, run_cli
+from conftest import CHESSBOARD_EXIT, TARGET_SPEC, assert_rows_equal, read_csv, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -18,7 +18,7 @@ def calibration(target, chessboard_images):
 def cli_calibration(tmp_path_factory, chessboard_images):
     out = tmp_path_factory.mktemp("calibrate")
     run_cli("calibrate", "--target", TARGET_SPEC, "--output", out / "camera.yaml", "--csv", out / "views.csv",
-            "--quiet", *chessboard_images)
+            "--quiet", *chessboard_images, expect=CHESSBOARD_EXIT)
     return out
 
 
@@ -103,7 +103,7 @@ def test_calibration_carries_the_verdict(calibration, cli_calibration):
     written = [(node.at(i).getNode("check").string(), node.at(i).getNode("severity").string()) for i in range(node.size())]
     assert [(f.check, f.severity) for f in calibration.verdict] == written
     assert calibration.verdict_severity == fs.getNode("verdict").getNode("severity").string()
-    assert calibration.verdict_headline.startswith("usable")
+    assert calibration.verdict_headline.startswith("not usable yet: the projection uncertainty")
     for finding in calibration.verdict:
         assert set(finding.to_dict()) == {"check", "severity", "figure", "threshold", "unit", "option", "summary", "action"}
         assert finding.severity in ("ok", "warning", "failure")
@@ -114,7 +114,8 @@ def test_max_uncertainty_fails_the_verdict(target, chessboard_images):
     strict = p4pcal.calibrate(target, chessboard_images, max_uncertainty_px=1.0)
     assert strict.verdict_severity == "failure"
     failed = [f for f in strict.verdict if f.severity == "failure"]
-    assert [f.check for f in failed] == ["projection_uncertainty"]
+    # The requirement, and the residual pattern beyond the uncertainty that fails the set anyway.
+    assert [f.check for f in failed] == ["projection_uncertainty", "residual_pattern"]
     assert failed[0].threshold == 1.0 and failed[0].figure > 1.0
 
 

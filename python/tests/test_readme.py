@@ -20,7 +20,7 @@ def test_readme_example_runs():
     # line each.
     lines = done.stdout.strip().splitlines()
     assert len(lines) == 5, lines
-    assert lines[2].startswith("usable"), lines[2]
+    assert lines[2].startswith("not usable yet: "), lines[2]  # the chessboard set's pattern (conftest.py)
     objective, unit = lines[3].split()
     assert float(objective) > 0 and unit == "px", lines[3]
     # The data set's camera.yaml is OpenCV's, without a covariance: nothing to judge by (issue 30).

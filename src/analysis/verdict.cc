@@ -19,42 +19,46 @@ namespace {
 constexpr NamedValue<Severity> kSeverityNames[] = {
     {Severity::kOk, "ok"}, {Severity::kWarning, "warning"}, {Severity::kFailure, "failure"}};
 
-// "usable", "usable, with warnings", or what the first failure means.
-std::string Judgement(const Verdict& verdict) {
-  if (verdict.Failed("determined_parameters") != nullptr) return "not usable";
-  if (verdict.Failed("projection_uncertainty") != nullptr) return "does not meet the requirement";
-  return verdict.severity() == Severity::kWarning ? "usable, with warnings" : "usable";
-}
+constexpr NamedValue<Usability> kUsabilityNames[] = {{Usability::kUsable, "usable"},
+                                                     {Usability::kRequirementNotMet, "does not meet the requirement"},
+                                                     {Usability::kNotUsableYet, "not usable yet"},
+                                                     {Usability::kNotUsable, "not usable"}};
 
+// One sentence: the judgement ("usable", "usable, with warnings", or what the worst failure means),
+// then the first of the worst findings and its action; with nothing to report, the projection
+// uncertainty.
 std::string Headline(const Verdict& verdict) {
-  std::string line = Judgement(verdict);
+  const Usability usability = verdict.usability();
   const Finding* worst = nullptr;
   for (const Finding& f : verdict.findings) {
-    if (f.severity != Severity::kOk && (worst == nullptr || f.severity > worst->severity)) worst = &f;
+    if (f.severity == Severity::kOk) continue;
+    const bool worse = worst == nullptr || f.severity > worst->severity ||
+                       (f.severity == Severity::kFailure && f.failure_means > worst->failure_means);
+    if (worse) worst = &f;
   }
-  const bool sigma_missing = std::any_of(verdict.findings.begin(), verdict.findings.end(), [](const Finding& f) {
-    return f.check == "pixel_sigma" && f.severity != Severity::kOk;
-  });
-  const bool failed = worst != nullptr && worst->severity == Severity::kFailure;
-  if (!sigma_missing && !failed && (worst == nullptr || worst->check != "projection_uncertainty")) {
+  if (worst == nullptr) {
     for (const Finding& f : verdict.findings) {
-      if (f.check == "projection_uncertainty") line += ": " + f.summary;
-      if (f.check == "projection_uncertainty") break;
+      if (f.check == "projection_uncertainty") return "usable: " + f.summary;
     }
+    return "usable";
   }
-  if (worst != nullptr) line += (line.find(": ") == std::string::npos ? ": " : "; ") + worst->summary + ": " + worst->action;
-  return line;
+  const std::string judgement = usability != Usability::kUsable ? UsabilityName(usability) : "usable, with warnings";
+  return judgement + ": " + worst->summary + ": " + worst->action;
 }
 
 }  // namespace
 
 const char* SeverityName(Severity severity) { return NameOf(kSeverityNames, severity); }
+const char* UsabilityName(Usability usability) { return NameOf(kUsabilityNames, usability); }
 
 Status VerdictOptions::Validate() const {
   if (!(max_uncertainty_px >= 0) || !std::isfinite(max_uncertainty_px)) {
     return Status::Error("max_uncertainty_px: must be >= 0 px (0: no requirement)");
   }
   if (!(warn_uncertainty_px > 0) || !std::isfinite(warn_uncertainty_px)) return Status::Error("warning uncertainty must be > 0 px");
+  if (!(max_uncertain_share > 0 && max_uncertain_share <= 1)) {
+    return Status::Error("max_uncertain_share: must be in (0, 1] (the share of the image above 1 px that is not usable)");
+  }
   if (!(warn_relative_sigma > 0 && warn_relative_sigma <= max_relative_sigma && max_relative_sigma < 1)) {
     return Status::Error("relative sigma thresholds must satisfy 0 < warning <= failure < 1");
   }
@@ -69,6 +73,14 @@ Status VerdictOptions::Validate() const {
 Severity Verdict::severity() const {
   Severity worst = Severity::kOk;
   for (const Finding& f : findings) worst = std::max(worst, f.severity);
+  return worst;
+}
+
+Usability Verdict::usability() const {
+  Usability worst = Usability::kUsable;
+  for (const Finding& f : findings) {
+    if (f.severity == Severity::kFailure) worst = std::max(worst, f.failure_means);
+  }
   return worst;
 }
 
@@ -100,6 +112,7 @@ StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& o
     verdict.findings.push_back(CheckResidualDistribution(c, options));
     verdict.findings.push_back(CheckLensModel(c, options));
     verdict.findings.push_back(CheckResidualPattern(c, options));
+    verdict.findings.push_back(CheckDistortionTerms(c, options));
   }
   verdict.headline = Headline(verdict);
   return verdict;

@@ -34,6 +34,7 @@ OutlyingViews FindOutlyingViews(const Calibration& c, const VerdictOptions& opti
 std::string NameList(const std::vector<std::string>& names, size_t limit = 4);
 
 Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& options);
+Finding CheckDistortionTerms(const Calibration& c, const VerdictOptions& options);
 Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncertainty& map,
                                    const VerdictOptions& options, bool working_range);
 Finding CheckCoverage(const Calibration& c);

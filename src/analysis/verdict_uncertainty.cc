@@ -3,6 +3,7 @@
 // and the image's coverage (verdict.h).
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "analysis/verdict_internal.h"
+#include "base/statistics.h"
 
 namespace p4pcal::internal {
 
@@ -73,6 +75,7 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
                        "tilt, as estimated, " + tilt + " deg)";
   const bool failed = worst > options.max_relative_sigma;
   f.severity = failed ? Severity::kFailure : Severity::kWarning;
+  f.failure_means = Usability::kNotUsable;
   f.summary = std::string(failed ? "the views do not determine " : "the views determine poorly ") + f.summary + ": " + cause;
   f.action = "tilt the board 20-50 deg about both axes in several views, and fill the image with it in some";
   // An estimated pixel sigma that outlying views inflate scales every standard deviation with it:
@@ -89,11 +92,80 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
   return f;
 }
 
+namespace {
+
+// The terms a leaner model drops from `model` (camera.h indices), and the option that fits it.
+struct LeanerModel {
+  std::vector<int> dropped;
+  std::string option;
+};
+
+std::optional<LeanerModel> Leaner(CameraModel model) {
+  switch (model) {
+    case CameraModel::kOpenCv8: return LeanerModel{{9, 10, 11}, "--model opencv5"};
+    case CameraModel::kOpenCv5: return LeanerModel{{8}, "--model opencv4"};
+    case CameraModel::kOpenCv4: return LeanerModel{{6, 7}, "--zero-tangent"};
+    case CameraModel::kKb4: return LeanerModel{{9}, "--fix k4"};
+    default: return std::nullopt;
+  }
+}
+
+}  // namespace
+
+Finding CheckDistortionTerms(const Calibration& c, const VerdictOptions& options) {
+  const IntrinsicParameters p = c.camera.Parameters();
+  const Eigen::VectorXd sd = c.StdDev();
+  std::vector<std::string> undetermined;  // terms whose sigma exceeds their value
+  std::vector<int> free_dropped;
+  const std::optional<LeanerModel> leaner = Leaner(c.model);
+  std::string dropped_text;
+  for (size_t i = 0; i < c.parameters.size(); ++i) {
+    const int k = c.parameters[i];
+    if (k < 4 || !c.free[i]) continue;
+    const std::string term = std::string(IntrinsicParameterName(k, c.camera.lens)) + " = " + FormatNumber(p[k], 3) +
+                             " +- " + FormatNumber(sd(i), 2);
+    if (sd(i) > std::abs(p[k])) undetermined.push_back(term);
+    if (leaner && std::find(leaner->dropped.begin(), leaner->dropped.end(), k) != leaner->dropped.end()) {
+      free_dropped.push_back(k);
+      dropped_text += (dropped_text.empty() ? "" : ", ") + term;
+    }
+  }
+  Finding f = MakeFinding("distortion_terms", 1.0, options.significance, "p-value", "--significance (default 0.01)");
+  f.summary = undetermined.empty() ? "every distortion term is larger than its sigma"
+                                   : "sigma above the value: " + NameList(undetermined);
+  if (free_dropped.empty() || c.degrees_of_freedom <= 0) return f;
+  // Wald's test that the terms a leaner model drops are 0: F = theta^T Sigma^-1 theta / q against
+  // F(q, 2N - P), Sigma sigma^2-scaled by the residuals (the nested F test's first-order form).
+  const int q = static_cast<int>(free_dropped.size());
+  Eigen::VectorXd theta(q);
+  Eigen::MatrixXd sigma(q, q);
+  for (int a = 0; a < q; ++a) {
+    theta(a) = p[free_dropped[a]];
+    for (int b = 0; b < q; ++b) sigma(a, b) = c.covariance(free_dropped[a], free_dropped[b]);
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(sigma);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) return f;
+  const double fstat = theta.dot(ldlt.solve(theta)) / q;
+  f.figure = FDistributionUpperTail(fstat, q, c.degrees_of_freedom);
+  const std::string test = "F " + FormatNumber(fstat, 3) + " on " + std::to_string(q) + " and " +
+                           std::to_string(c.degrees_of_freedom) + ", p " + FormatNumber(f.figure, 2);
+  if (f.figure < options.significance) {
+    f.summary += "; the terms " + leaner->option + " drops are needed (" + test + ")";
+    return f;
+  }
+  f.severity = Severity::kWarning;
+  f.summary = std::string(CameraModelName(c.model)) + "'s " + dropped_text + (q == 1 ? " is" : " are") +
+              " not distinguishable from 0 (" + test + ")" + (undetermined.empty() ? "" : "; " + f.summary);
+  f.action = leaner->option + " fits these views as well with fewer parameters, and its projection uncertainty where "
+             "the views do not reach is smaller: calibrate with it and compare";
+  return f;
+}
+
 Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncertainty& map,
                                    const VerdictOptions& options, bool working_range) {
   const bool gated = working_range && options.max_uncertainty_px > 0;
   const std::string where = std::isfinite(map.range_mm) ? "at " + FormatNumber(map.range_mm, 4) + " mm" : "at infinity";
-  int finite = 0, below_tenth = 0, below_one = 0;
+  int finite = 0, below_tenth = 0, below_one = 0, above_warn = 0;
   double worst = 0;
   Eigen::Vector2d worst_px(0, 0);
   std::vector<std::string> above;
@@ -104,6 +176,7 @@ Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncerta
     ++finite;
     below_tenth += s <= 0.1;
     below_one += s <= 1.0;
+    above_warn += s > options.warn_uncertainty_px;
     if (s > warn) above.push_back(ImageRegion(map.pixels_px[i], c.camera.width_px, c.camera.height_px));
     if (s > worst) {
       worst = s;
@@ -122,9 +195,21 @@ Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncerta
               ImageRegion(worst_px, c.camera.width_px, c.camera.height_px) + ")";
   if (above.empty()) return f;
   f.severity = gated && worst > options.max_uncertainty_px ? Severity::kFailure : Severity::kWarning;
+  f.failure_means = Usability::kRequirementNotMet;
   f.summary += "; above " + FormatNumber(warn, 3) + " px in " + ListRegions(above);
   f.action = "add views with the board in " + ListRegions(above) +
              (working_range ? ", at about " + FormatNumber(map.range_mm, 3) + " mm" : ", and some views farther away");
+  // Over most of the image the uncertainty fails any user, asked or not.
+  const double share = static_cast<double>(above_warn) / finite;
+  if (working_range && share > options.max_uncertain_share) {
+    f.severity = Severity::kFailure;
+    f.failure_means = Usability::kNotUsableYet;
+    f.summary = "the projection uncertainty " + where + " is above " + FormatNumber(options.warn_uncertainty_px, 3) +
+                " px over " + Percent(share) + " of the image (worst " + FormatNumber(worst, 3) + " px, in the " +
+                ImageRegion(worst_px, c.camera.width_px, c.camera.height_px) + ")";
+    f.action = "add views: more of them, tilted 20-50 deg about both axes, with the board in " + ListRegions(above) +
+               " at about " + FormatNumber(map.range_mm, 3) + " mm";
+  }
   return f;
 }
 

@@ -2,6 +2,7 @@
 // The verdict's checks of the views and the residuals (verdict.h, residual_tests.h).
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -180,11 +181,76 @@ Finding StructureFinding(const std::string& check, const ResidualStructureTest& 
 
 }  // namespace
 
+namespace {
+
+// The bin where the fitted offset of test `t` is largest among those that exceed kMissFactor times
+// the projection uncertainty at the working range there (the RMS of the bin's map pixels)
+// and kMissFactor of their own standard errors: there the uncertainty map understates the error.
+constexpr double kMissFactor = 3.0;
+struct ModelMiss {
+  double offset_px = 0, uncertainty_px = 0;
+  std::string where;
+};
+
+std::optional<ModelMiss> FindModelMiss(const Calibration& c, const ResidualStructureTest& t, const VerdictOptions& options) {
+  if (c.projection_uncertainty.empty() || t.bin_offset_px.empty()) return std::nullopt;
+  const ProjectionUncertainty& map = c.projection_uncertainty[0];
+  const Intrinsics& k = c.camera;
+  std::vector<double> uncertainty(t.bin_offset_px.size(), 0.0);
+  std::vector<int> count(uncertainty.size(), 0);
+  for (size_t i = 0; i < map.sigma_px.size(); ++i) {
+    const int b = ResidualBin(t, map.pixels_px[i], k.width_px, k.height_px, k.cx_px, k.cy_px);
+    if (b < 0 || !std::isfinite(map.sigma_px[i])) continue;
+    uncertainty[b] += map.sigma_px[i] * map.sigma_px[i];
+    ++count[b];
+  }
+  for (size_t b = 0; b < uncertainty.size(); ++b) uncertainty[b] = count[b] > 0 ? std::sqrt(uncertainty[b] / count[b]) : 0.0;
+  std::optional<ModelMiss> miss;
+  for (size_t b = 0; b < uncertainty.size(); ++b) {
+    const double offset = t.bin_offset_px[b];
+    if (!(offset >= options.min_pattern_px && offset > kMissFactor * t.bin_offset_sigma_px[b]) || !(uncertainty[b] > 0) ||
+        !(offset > kMissFactor * uncertainty[b]) || (miss && miss->offset_px >= offset)) {
+      continue;
+    }
+    miss = ModelMiss{offset, uncertainty[b], ""};
+    if (t.binning == "radius") {
+      const double w = t.max_radius_px / static_cast<double>(uncertainty.size());
+      miss->where = "ring " + FormatNumber(b * w, 3) + ".." + FormatNumber((b + 1) * w, 3) + " px from the principal point";
+    } else {
+      const int cols = kResidualCellCols, rows = kResidualCellRows;
+      const Eigen::Vector2d centre((b % cols + 0.5) * k.width_px / cols, (b / cols + 0.5) * k.height_px / rows);
+      miss->where = ImageRegion(centre, k.width_px, k.height_px);
+    }
+  }
+  return miss;
+}
+
+// A structure finding whose pattern exceeds the projection uncertainty somewhere becomes a
+// failure of the uncertainty claim there.
+void FailWhereTheModelMisses(const Calibration& c, const ResidualStructureTest& t, const VerdictOptions& options,
+                             Finding* f) {
+  if (f->severity == Severity::kOk) return;
+  const std::optional<ModelMiss> miss = FindModelMiss(c, t, options);
+  if (!miss) return;
+  f->severity = Severity::kFailure;
+  f->figure = miss->offset_px / miss->uncertainty_px;
+  f->threshold = kMissFactor;
+  f->unit = "x uncertainty";
+  f->summary = "the projection uncertainty " + FormatNumber(miss->uncertainty_px, 2) + " px is not valid in the " +
+               miss->where + ": the " + CameraModelName(c.model) + " model misses by " + FormatNumber(miss->offset_px, 2) +
+               " px there (" + FormatNumber(f->figure, 2) + "x; F " + FormatNumber(t.f_statistic, 3) + ", p " +
+               FormatNumber(t.p_value, 2) + ")";
+  f->action += "; until it is gone, the projection there is uncertain by the miss, not by the uncertainty map";
+}
+
+}  // namespace
+
 Finding CheckLensModel(const Calibration& c, const VerdictOptions& options) {
   Finding f = StructureFinding("lens_model", c.residual_tests.radius, options);
   if (f.severity == Severity::kOk) return f;
   f.summary = std::string("the ") + CameraModelName(c.model) + " model does not capture the radial distortion: " + f.summary;
   f.action = "try " + NextModel(c.model, c.rms_without_warp_px > 0);
+  FailWhereTheModelMisses(c, c.residual_tests.radius, options, &f);
   return f;
 }
 
@@ -197,9 +263,9 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
   const bool richest = c.model == CameraModel::kOpenCv8 || c.model == CameraModel::kKb4;
   std::string tries = richest ? "" : fisheye ? "--model kb4" : "--model opencv8";
   if (!warp) tries += std::string(tries.empty() ? "" : " and ") + "--board-warp (a board not flat)";
-  f.action = "the projection there is off by about that much, beyond its uncertainty: " +
-             (tries.empty() ? std::string() : "compare with " + tries + "; ") +
-             "a pattern that stays is a detector bias or a lens beyond these models (mrcal's splined models)";
+  f.action = (tries.empty() ? std::string() : "compare with " + tries + "; ") +
+             "a pattern that stays is a detector bias or a lens beyond p4pcal's parametric models";
+  FailWhereTheModelMisses(c, c.residual_tests.image_cells, options, &f);
   return f;
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,11 @@ namespace p4pcal::internal {
 namespace {
 
 constexpr int kCellCols = kResidualCellCols, kCellRows = kResidualCellRows, kRings = 8;
+
+// The ring of radius r (px) within `max_radius_px`, the outer ring's points at its edge included.
+int RingOf(double r, double max_radius_px) {
+  return std::clamp(static_cast<int>(r / max_radius_px * kRings), 0, kRings - 1);
+}
 
 ResidualDistributionTest TestDistribution(const Normal& normal, const std::vector<ViewJacobian>& jacobians) {
   std::vector<double> z;
@@ -63,8 +69,7 @@ std::vector<Regressor> PointRegressors(bool rings, const Eigen::Vector2d& px, co
   const Eigen::Vector2d d = px - Eigen::Vector2d(camera.cx_px, camera.cy_px);
   const double r = d.norm();
   if (!(r > 1e-9)) return {};
-  const int ring = std::clamp(static_cast<int>(r / max_radius_px * kRings), 0, kRings - 1);
-  return {{ring, d(0) / r, d(1) / r}};
+  return {{RingOf(r, max_radius_px), d(0) / r, d(1) / r}};
 }
 
 std::string BinName(bool rings, int bin, double max_radius_px) {
@@ -111,19 +116,26 @@ void BinnedNormal(const Problem& problem, const Normal& normal, const std::vecto
   *m = *ztz - q - e * normal.schur_inverse * e.transpose();
 }
 
-// The offsets' size per bin with points (px: the regressors are px offsets): RMS and worst.
-void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::MatrixXd& ztz, bool rings, double max_radius_px,
-                 ResidualStructureTest* t) {
+// The offsets' size per bin with points (px: the regressors are px offsets): RMS, worst, and per
+// bin with its standard error from `variance` (diag of sigma^2 M^+).
+void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::VectorXd& variance, const Eigen::MatrixXd& ztz,
+                 bool rings, ResidualStructureTest* t) {
+  const int step = rings ? 1 : 2;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  t->bin_offset_px.assign(offsets.size() / step, nan);
+  t->bin_offset_sigma_px.assign(offsets.size() / step, nan);
   double sum = 0;
   int bins = 0;
-  for (int b = 0; b < offsets.size(); b += rings ? 1 : 2) {
+  for (int b = 0; b < offsets.size(); b += step) {
     if (!(ztz(b, b) > 0)) continue;
     const double size = rings ? std::abs(offsets(b)) : std::hypot(offsets(b), offsets(b + 1));
+    t->bin_offset_px[b / step] = size;
+    t->bin_offset_sigma_px[b / step] = std::sqrt(rings ? variance(b) : 0.5 * (variance(b) + variance(b + 1)));
     sum += size * size;
     ++bins;
     if (size > t->worst_offset_px) {
       t->worst_offset_px = size;
-      t->worst_bin = BinName(rings, b, max_radius_px);
+      t->worst_bin = BinName(rings, b, t->max_radius_px);
     }
   }
   t->pattern_rms_px = bins > 0 ? std::sqrt(sum / bins) : 0.0;
@@ -139,6 +151,7 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
   }
   ResidualStructureTest t;
   t.binning = rings ? "radius" : "image_cells";
+  t.max_radius_px = rings ? max_radius_px : 0.0;
   Eigen::MatrixXd ztz, m;
   Eigen::VectorXd ztr;
   BinnedNormal(problem, normal, jacobians, camera, rings, max_radius_px, &ztz, &m, &ztr);
@@ -147,13 +160,14 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(m);
   const Eigen::VectorXd lambda = eigen.eigenvalues();
   const double floor = 1e-9 * std::max(lambda.maxCoeff(), 1e-300);
-  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(m.rows());
+  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(m.rows()), pseudo_inverse_diagonal = offsets;
   double dssr = 0;
   for (int c = 0; c < m.rows(); ++c) {
     if (!(lambda(c) > floor)) continue;
     const Eigen::VectorXd u = eigen.eigenvectors().col(c);
     const double a = u.dot(ztr) / lambda(c);
     offsets += a * u;
+    pseudo_inverse_diagonal += u.cwiseAbs2() / lambda(c);
     dssr += a * u.dot(ztr);
     ++t.dof_pattern;
   }
@@ -163,7 +177,8 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
   if (t.dof_pattern == 0 || t.dof_residual <= 0 || !(normal.ssr > dssr)) return t;
   t.f_statistic = (dssr / t.dof_pattern) / ((normal.ssr - dssr) / t.dof_residual);
   t.p_value = FDistributionUpperTail(t.f_statistic, t.dof_pattern, t.dof_residual);
-  OffsetSizes(offsets, ztz, rings, max_radius_px, &t);
+  const double s2 = (normal.ssr - dssr) / t.dof_residual;
+  OffsetSizes(offsets, s2 * pseudo_inverse_diagonal, ztz, rings, &t);
   return t;
 }
 
@@ -182,3 +197,15 @@ ResidualTests TestResiduals(const Problem& problem, const Normal& normal, const 
 }
 
 }  // namespace p4pcal::internal
+
+namespace p4pcal {
+
+int ResidualBin(const ResidualStructureTest& t, const Eigen::Vector2d& px, int width_px, int height_px, double cx_px,
+                double cy_px) {
+  if (t.binning != "radius") return ImageCell(px, width_px, height_px, internal::kCellCols, internal::kCellRows);
+  const double r = (px - Eigen::Vector2d(cx_px, cy_px)).norm();
+  if (!(t.max_radius_px > 0) || !(r <= t.max_radius_px)) return -1;
+  return internal::RingOf(r, t.max_radius_px);
+}
+
+}  // namespace p4pcal

@@ -5,7 +5,8 @@
 //   determined_parameters      the focal lengths' and principal point's relative standard
 //                              deviation, and the conditioning of the information matrix
 //   projection_uncertainty     at the working range, and at infinity: the share of the image at
-//                              <= 0.1 px, <= 1 px and above, and where the worst region is
+//                              <= 0.1 px, <= 1 px and above, and where the worst region is; above
+//                              1 px over more than half the image at the working range: a failure
 //   coverage                   image cells (8 x 6) with no observation
 //   view_rms                   views whose RMS is above twice the median
 //   view_count                 fewer views than recommended
@@ -13,7 +14,11 @@
 //   same_pose_views            views whose every point is within a pixel of another view's
 //   residual_distribution      the residuals against N(0, sigma) (residual_tests.h)
 //   lens_model                 a radial pattern: the model too simple (residual_tests.h)
-//   residual_pattern           a pattern over the image cells (residual_tests.h)
+//   residual_pattern           a pattern over the image cells (residual_tests.h); either a
+//                              failure where the pattern exceeds 3 times the projection uncertainty
+//                              there (the uncertainty understated by the model's error)
+//   distortion_terms           terms whose sigma exceeds their value, and Wald's F test of the terms
+//                              a leaner model drops: not distinguishable from 0, a warning naming it
 //   pixel_sigma                an estimated sigma of 0: no uncertainty exists
 #pragma once
 
@@ -30,6 +35,14 @@ struct Calibration;
 enum class Severity { kOk, kWarning, kFailure };
 const char* SeverityName(Severity severity);  // ok, warning, failure
 
+// What a failure means for the calibration as a whole, mildest first: the projection uncertainty
+// above --max-uncertainty (kRequirementNotMet); a calibration whose uncertainty fails the user
+// (above 1 px over most of the image, or understated where the model misses by more: kNotUsableYet,
+// with an action); the focal length or principal point not determined (kNotUsable).
+enum class Usability { kUsable, kRequirementNotMet, kNotUsableYet, kNotUsable };
+// "usable", "does not meet the requirement", "not usable yet", "not usable"
+const char* UsabilityName(Usability usability);
+
 struct Finding {
   std::string check;                   // one of the names above
   Severity severity = Severity::kOk;
@@ -39,6 +52,7 @@ struct Finding {
   std::string option;                  // the option that sets the threshold, and its default
   std::string summary;                 // what was found, with the numbers
   std::string action;                  // what to do (empty when ok)
+  Usability failure_means = Usability::kNotUsableYet;  // when severity is kFailure
 };
 
 // The coverage check's cells over the image (the calibration report's coverage figure draws the same).
@@ -49,6 +63,9 @@ struct VerdictOptions {
   // image a failure (0: no requirement), above `warn_uncertainty_px` a warning.
   double max_uncertainty_px = 0.0;
   double warn_uncertainty_px = 1.0;
+  // Above warn_uncertainty_px over more than this share of the image at the working range: not
+  // usable yet (a failure), whatever max_uncertainty_px says.
+  double max_uncertain_share = 0.5;
   // A focal length (or principal point, relative to the image size) whose standard deviation is
   // above this share of its value is not determined by the views: a failure; above the warning
   // share, a warning.
@@ -70,6 +87,7 @@ struct Verdict {
   std::string headline;           // one line: the overall judgement first, then the main finding
 
   Severity severity() const;      // the worst of the findings
+  Usability usability() const;    // the worst failure's meaning; kUsable without a failure
   // The finding of `check` that is a failure, or nullptr.
   const Finding* Failed(const std::string& check) const;
 };

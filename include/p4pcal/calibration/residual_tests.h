@@ -20,6 +20,9 @@
 
 #include <limits>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 namespace p4pcal {
 
@@ -43,7 +46,18 @@ struct ResidualStructureTest {
   double pattern_rms_px = 0;  // RMS over the bins of the fitted offset (px): the effect's size
   double worst_offset_px = 0; // the largest fitted offset (px), in
   std::string worst_bin;      // e.g. "cell (col 8, row 1) of 8 x 6", "radius 480..540 px"
+  // Per bin (cells row-major; rings from the centre out): the size of the fitted offset (px) and
+  // its standard error, sigma sqrt(diag M^+) with sigma^2 = (SSR - dSSR) / (2N - P - q) (for a
+  // cell's (x, y) offset the RMS of the two components'); NaN where the bin holds no point or the
+  // test could not be made. The verdict compares them with the projection uncertainty there.
+  std::vector<double> bin_offset_px, bin_offset_sigma_px;
+  double max_radius_px = 0;   // rings: the outer radius from the principal point (px)
 };
+
+// The bin of `px` in test `t` (its binning, and for rings the principal point of `cx_px`, `cy_px`):
+// the cell or ring index into bin_offset_px; -1 outside every ring.
+int ResidualBin(const ResidualStructureTest& t, const Eigen::Vector2d& px, int width_px, int height_px, double cx_px,
+                double cy_px);
 
 struct ResidualTests {
   ResidualDistributionTest distribution;
