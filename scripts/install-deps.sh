@@ -12,7 +12,9 @@ packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-
           # the packages' check (lintian), the cluster test (Dask's bag on a distributed LocalCluster), the venv test
           lintian python3-dask python3-distributed python3-venv
           # the report's test in a real browser (tests/report_browser_test.py)
-          chromium chromium-driver python3-selenium)
+          chromium chromium-driver python3-selenium
+          # mrcal as the oracle of the .cameramodel files (python/tests/test_mrcal_oracle.py); never linked
+          mrcal python3-mrcal)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

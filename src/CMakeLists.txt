@@ -89,6 +89,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/camera_file.cc
   formats/basalt_calibration.cc
   formats/kalibr_camchain.cc
+  formats/mrcal_cameramodel.cc
   formats/ros_camera_info.cc
   formats/corners_file.cc
   formats/calibration_views.cc

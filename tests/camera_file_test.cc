@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
@@ -276,6 +277,91 @@ TEST(CameraFile, CovarianceRoundingIsSymmetrisedAndAWrongEntryRefused) {
   wrong.replace(wrong.find("1.0000000199999999e+00"), 22, "1.5000000000000000e+00");
   const Status s = ParseCameraFileWithCalibration(wrong, "wrong.yaml").status();
   EXPECT_NE(s.message().find("wrong.yaml: intrinsics_covariance: must be symmetric"), std::string::npos) << s.message();
+}
+
+// mrcal's .cameramodel, as mrcal 2.2's cameramodel.write wrote it (a note, a valid-intrinsics
+// region, extrinsics), with an optimization_inputs bytes literal of the base85 characters that are
+// punctuation elsewhere ({}[]#,: and quotes escaped).
+constexpr const char* kMrcalOpenCv5 = R"(# a note
+# of two lines
+{
+    'lensmodel':  'LENSMODEL_OPENCV5',
+
+    # intrinsics are fx,fy,cx,cy,distortion0,distortion1,....
+    'intrinsics': [ 536.07, 536.02, 342.37, 235.54, -0.2651, -0.0467, 0.00183, -0.00031, 0.2523,],
+
+    'valid_intrinsics_region': [
+    [ 10, 10 ],
+    [ 630, 10 ],
+    [ 630, 470 ],
+    [ 10, 470 ],
+    [ 10, 10 ],
+],
+
+    # extrinsics are rt_fromref
+    'extrinsics': [ 0.01, -0.02, 0.03, 10, -20, 5,],
+
+    'imagersize': [ 640, 480,],
+
+    'icam_intrinsics': 0,
+
+    'optimization_inputs': b'00Db_TU{e8IsgHCeOp~4EII%I#,:[]}\'"dwpA7BP==',
+
+}
+)";
+
+TEST(CameraFile, MrcalCameramodelsReadAndWrite) {
+  const CameraFile file = ParseCameraFileWithCalibration(kMrcalOpenCv5, "o5.cameramodel").value();
+  const IntrinsicParameters p = file.camera.Parameters();
+  const IntrinsicParameters expected = {536.07, 536.02, 342.37, 235.54, -0.2651, -0.0467, 0.00183, -0.00031, 0.2523, 0, 0, 0};
+  EXPECT_EQ(p, expected);
+  EXPECT_EQ(file.camera.width_px, 640);
+  EXPECT_EQ(file.camera.height_px, 480);
+  EXPECT_FALSE(file.calibration.has_value());
+  ASSERT_TRUE(file.camera_from_reference.has_value());
+  EXPECT_NEAR((RvecFromRotation(file.camera_from_reference->rotation) - Eigen::Vector3d(0.01, -0.02, 0.03)).norm(), 0, 1e-15);
+  EXPECT_EQ(file.camera_from_reference->translation_mm, Eigen::Vector3d(10, -20, 5));
+
+  // Written and read back exactly (17 digits), with the leanest model that holds the coefficients.
+  Intrinsics camera = Sample();
+  for (const char* lens : {"LENSMODEL_PINHOLE", "LENSMODEL_OPENCV4", "LENSMODEL_OPENCV5", "LENSMODEL_OPENCV8"}) {
+    const std::string name = lens;
+    Distortion& d = camera.distortion;
+    d = {-0.2651, 0.0467, 0.00183, -0.00031, 0.2523, 0.01, -0.002, 0.0003};
+    if (name != "LENSMODEL_OPENCV8") d.k4 = d.k5 = d.k6 = 0;
+    if (name == "LENSMODEL_OPENCV4" || name == "LENSMODEL_PINHOLE") d.k3 = 0;
+    if (name == "LENSMODEL_PINHOLE") d = {};
+    const std::string text = MrcalCameramodelText(camera).value();
+    EXPECT_NE(text.find("'lensmodel':  '" + name + "'"), std::string::npos) << text;
+    const CameraFile back = ParseCameraFileWithCalibration(text, "p4pcal.cameramodel").value();
+    ExpectSame(back.camera, camera);
+    EXPECT_FALSE(back.camera_from_reference.has_value());
+  }
+  Intrinsics fisheye = Sample();
+  fisheye.lens = LensModel::kKannalaBrandt;
+  EXPECT_NE(MrcalCameramodelText(fisheye).status().message().find("mrcal has no kannala_brandt model"), std::string::npos);
+
+  // Bad files: one line naming the file, its line or key.
+  const std::string ok = kMrcalOpenCv5;
+  auto error = [](const std::string& text) { return ParseCameraFile(text, "m.cameramodel").status().message(); };
+  auto replace = [&](const std::string& from, const std::string& to) {
+    std::string t = ok;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  EXPECT_EQ(error(replace("LENSMODEL_OPENCV5", "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=100")),
+            "m.cameramodel: lensmodel: LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=100 is not a model "
+            "p4pcal has (it reads LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, LENSMODEL_OPENCV5 and LENSMODEL_OPENCV8)");
+  EXPECT_EQ(error(replace(" 0.2523,", "")), "m.cameramodel: intrinsics: expected 9 numbers, got 8");
+  EXPECT_EQ(error(replace("'imagersize': [ 640, 480,]", "'imagersize': [ 640, -480,]")),
+            "m.cameramodel: imagersize: must be two positive integers");
+  EXPECT_EQ(error(replace("'intrinsics'", "'intrinsic'")), "m.cameramodel: intrinsics: missing");
+  EXPECT_EQ(error(replace("    'imagersize': [ 640, 480,],", "    'imagersize': [ 640, 480,]")),
+            "m.cameramodel: line 22: expected ',' or '}'");  // at the next key
+  EXPECT_EQ(error(replace("b'00Db", "b'00\nDb")), "m.cameramodel: line 24: a string runs past the end of its line");
+  EXPECT_EQ(error("{'lensmodel': " + std::string(100, '[') + std::string(100, ']') + "}"),
+            "m.cameramodel: line 1: nested more than 64 levels deep: not an mrcal model");
+  EXPECT_EQ(error(replace("536.07", "5x6")), "m.cameramodel: line 7: '5x6' is not a number");
 }
 
 }  // namespace

@@ -102,6 +102,11 @@ TEST(CliFisheye, DoubleSphereAndKb4AreDiffed) {
                                "/x.yaml --ros " + dir + "/ros.yaml");
   EXPECT_EQ(ros.exit_code, 2) << ros.output;
   EXPECT_NE(ros.output.find("--ros: ROS camera_info has no double sphere model"), std::string::npos) << ros.output;
+  const RunResult mrcal = P4pcal("calibrate" + kTarget + "--images " + kSet + " --model kb4 --output " + dir +
+                                 "/x.yaml --mrcal " + dir + "/x.cameramodel");
+  EXPECT_EQ(mrcal.exit_code, 2) << mrcal.output;
+  EXPECT_NE(mrcal.output.find("--mrcal: mrcal has no kb4 model"), std::string::npos) << mrcal.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.cameramodel"));
   const RunResult basalt_brown = P4pcal("calibrate" + kTarget + "--images " + kSet + " --output " + dir +
                                         "/x.yaml --basalt " + dir + "/b.json");
   EXPECT_EQ(basalt_brown.exit_code, 2) << basalt_brown.output;

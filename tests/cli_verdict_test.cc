@@ -181,7 +181,7 @@ TEST(CliVerdict, PoseAgainstARequiredSigma) {
 
 // p4pcal diff on the cases: the real set's odd and even views calibrated apart are
 // consistent (exit 0); the full set's camera against itself with fx 0.5 % longer is not (exit 3);
-// OpenCV's own published result (no covariance) is reported without significance (exit 0).
+// OpenCV's own published result (no covariance) is judged by p4pcal's uncertainty alone (exit 3).
 TEST(CliVerdict, DiffJudgesTwoCalibrations) {
   const std::filesystem::path dir = TempDir("verdict_diff");
   std::vector<std::string> odd, even;
@@ -223,9 +223,11 @@ TEST(CliVerdict, DiffJudgesTwoCalibrations) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("differ beyond their uncertainty"), std::string::npos) << r.output;
 
+  // OpenCV's published result (no covariance) is judged by p4pcal's uncertainty alone: 13 px in
+  // the bottom-left corner, where p4pcal's is 9.6 px (projection_diff_test.cc): beyond it.
   r = P4pcal("diff " + all + " " + kSet + "/opencv_left_intrinsics.yml");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("no covariance in opencv_left_intrinsics.yml: the significance is unknown"), std::string::npos)
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("no covariance in opencv_left_intrinsics.yml: A's uncertainty alone is used"), std::string::npos)
       << r.output;
 
   EXPECT_EQ(P4pcal("diff " + all).exit_code, 2);

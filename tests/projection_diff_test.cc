@@ -163,15 +163,20 @@ TEST(ProjectionDiff, TheFigureIsBoundedAndLogScaled) {
 }
 
 // OpenCV's own published result for the real set (left_intrinsics.yml from Debian's opencv-doc,
-// CALIB_FIX_ASPECT_RATIO, no covariance) against p4pcal's opencv5: reported without
-// significance. Measured: 1.4 px median at infinity, 13 px at most in the bottom-left corner
-// (where neither calibration has data: their k3 differ, 0.24 against 0.10).
+// CALIB_FIX_ASPECT_RATIO, no covariance) against p4pcal's opencv5: judged by p4pcal's uncertainty
+// alone, and said so. Measured: 1.4 px median at infinity, 13 px at most in the bottom-left corner
+// (where neither calibration has data: their k3 differ, 0.24 against 0.10), beyond 3 sigma of
+// p4pcal's uncertainty over more than 5 % of the image: they differ.
 TEST(ProjectionDiff, OpenCvsPublishedResultIsReported) {
   const Calibration& c = RealHalves().all;
   const Intrinsics opencv = LoadCameraFile(kOpenCvResult).value();
   const ProjectionDiff d = DiffProjections(c.camera, &c.covariance, opencv, nullptr).value();
-  EXPECT_FALSE(d.with_uncertainty);
-  EXPECT_NE(d.summary.find("no covariance in B"), std::string::npos) << d.summary;
+  EXPECT_TRUE(d.with_uncertainty);
+  EXPECT_FALSE(d.consistent) << d.summary;
+  EXPECT_NE(d.summary.find("no covariance in B: A's uncertainty alone is used"), std::string::npos) << d.summary;
+  // The other way round, the same words for A.
+  const ProjectionDiff swapped = DiffProjections(opencv, nullptr, c.camera, &c.covariance).value();
+  EXPECT_NE(swapped.summary.find("no covariance in A: B's uncertainty alone is used"), std::string::npos) << swapped.summary;
   EXPECT_GT(d.maps.front().median_px, 0.1);
   EXPECT_LT(d.maps.front().median_px, 5.0);
 }

@@ -75,7 +75,7 @@ void PrintSummary(const Calibration& c) {
 // The flags' values, as given.
 struct CalibrateFlags {
   CalibrationInputFlags input;
-  std::string output, csv, report, ros, kalibr, kalibr_topic, basalt, save_corners;
+  std::string output, csv, report, ros, kalibr, kalibr_topic, basalt, mrcal, save_corners;
   bool quiet = false;
   double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01, max_uncertain_share_percent = 50;
 };
@@ -89,6 +89,7 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
                    "with --kalibr: the camera's ROS topic, written as cam0's rostopic (Kalibr's IMU-camera tool "
                    "reads it), e.g. /cam0/image_raw", "TOPIC");
   flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds)");
+  flags->AddString("mrcal", &f->mrcal, "also write an mrcal .cameramodel here (pinhole, opencv4, opencv5 or opencv8)");
   flags->AddString("csv", &f->csv, "write one row per view here (angles deg, lengths mm, px)");
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
@@ -116,6 +117,10 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   }
   if (!f.basalt.empty() && m != CameraModel::kPinhole && LensOf(m) == LensModel::kBrownConrady) {
     return Status::Error("--basalt: Basalt has no Brown-Conrady distortion (calibrate with --model kb4, ds or pinhole)");
+  }
+  if (!f.mrcal.empty() && LensOf(m) != LensModel::kBrownConrady) {
+    return Status::Error(std::string("--mrcal: mrcal has no ") + f.input.model +
+                         " model (calibrate with --model pinhole, opencv4, opencv5 or opencv8)");
   }
   if (!f.kalibr_topic.empty() && f.kalibr.empty()) return Status::Error("--kalibr-topic: goes with --kalibr");
   if (!f.kalibr.empty() && (m == CameraModel::kOpenCv5 || m == CameraModel::kOpenCv8)) {
@@ -150,6 +155,7 @@ Status CheckOutputs(const CalibrateFlags& f, const std::vector<std::string>& ima
   if (!f.ros.empty()) outputs.push_back({"--ros", f.ros});
   if (!f.kalibr.empty()) outputs.push_back({"--kalibr", f.kalibr});
   if (!f.basalt.empty()) outputs.push_back({"--basalt", f.basalt});
+  if (!f.mrcal.empty()) outputs.push_back({"--mrcal", f.mrcal});
   if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
   if (!f.save_corners.empty()) outputs.push_back({"--save-corners", f.save_corners});
   if (!f.report.empty()) {
@@ -184,6 +190,7 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
     if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()).value());
     if (!f.kalibr.empty()) files.emplace_back(f.kalibr, KalibrCamchainYaml(c.camera, f.kalibr_topic).value());
     if (!f.basalt.empty()) files.emplace_back(f.basalt, BasaltCalibrationJson(c.camera).value());
+    if (!f.mrcal.empty()) files.emplace_back(f.mrcal, MrcalCameramodelText(c.camera).value());
   }
   if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));
   if (!f.save_corners.empty()) {

@@ -55,10 +55,11 @@ int RunDiff(const std::vector<std::string>& args) {
                    "was touched, between two runs, between two tools)? For each cell of a grid over the\n"
                    "image, the point A sees there is moved into B's frame by the best-fitting rotation (at\n"
                    "infinity) or rotation and translation (at --range) and projected by B; the difference is\n"
-                   "B's pixel minus A's. With both files' covariances (p4pcal calibrate writes them) it is\n"
-                   "also given in units of its own standard deviation, and the calibrations are consistent\n"
-                   "when 95 % of the image is within --max-sigmas. Reads p4pcal's, OpenCV's (cv::FileStorage)\n"
-                   "and ROS camera files, of any model.\n"
+                   "B's pixel minus A's. With the files' covariances (p4pcal calibrate writes them; with one\n"
+                   "file's only, that one's alone, said) it is also given in units of its own standard\n"
+                   "deviation, and the calibrations are consistent when 95 % of the image is within\n"
+                   "--max-sigmas. Reads p4pcal's, OpenCV's (cv::FileStorage), ROS, Kalibr, Basalt and mrcal\n"
+                   "(.cameramodel) camera files, of any model.\n"
                    "Exit status: 0 consistent (or no covariance to judge by: the summary says so); 1 bad\n"
                    "input; 2 bad flags; 3 the calibrations differ beyond their uncertainty.");
   flags.AddDouble("range", &f.range_mm, "also compare at this range from the camera, mm (0: at infinity only)");

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // p4pcal.Camera, load_camera, diff.
+#include <limits>
+
 #include "binding.h"
 #include "p4pcal/analysis/projection_diff.h"
 #include "p4pcal/base/io.h"
@@ -163,11 +165,24 @@ void BindCamera(py::module_& m) {
         const CameraCalibrationInfo* info = c.file.calibration ? &*c.file.calibration : nullptr;
         Check(SaveCameraFile(StringArg(path, "path"), c.intrinsics(), info));
       }, py::arg("path"), "Writes an OpenCV FileStorage YAML camera file (with the calibration record), atomically.")
+      .def("project", [](const Camera& c, const py::object& points) {
+        const Eigen::MatrixXd x = MatrixArg(points, "points_camera", -1, 3);
+        const CameraProjection projection(c.intrinsics());
+        Eigen::MatrixXd pixels(x.rows(), 2);
+        for (Eigen::Index i = 0; i < x.rows(); ++i) {
+          Eigen::Vector2d q;
+          if (!projection.Project(x.row(i).transpose(), &q)) q.setConstant(std::numeric_limits<double>::quiet_NaN());
+          pixels.row(i) = q.transpose();
+        }
+        return pixels;
+      }, py::arg("points_camera"),
+           "project(points_camera) -> (N, 2) pixels (px, OpenCV's convention) of (N, 3) points in the camera frame, "
+           "NaN where the model does not image a point")
       .def("to_dict", &CameraDict, "image_size, lens, K, dist, intrinsics_names, intrinsics_covariance (None uncalibrated)")
       .def("__repr__", &CameraRepr);
   m.def("load_camera", [](const py::object& path) { return CameraFromFile(path, "path"); }, py::arg("path"),
         "load_camera(path) -> Camera: an OpenCV FileStorage YAML (with p4pcal calibrate's covariance when present), "
-        "a ROS camera_info YAML, a Kalibr camchain (cam0) or p4pcal's own camera YAML, as `p4pcal pose --camera` reads.");
+        "a ROS camera_info YAML, a Kalibr camchain (cam0), a Basalt calibration, an mrcal .cameramodel or p4pcal's own camera YAML, as `p4pcal pose --camera` reads.");
   m.def("diff", &Diff, py::arg("a"), py::arg("b"), py::kw_only(), py::arg("range_mm") = 0.0,
         py::arg("grid") = py::make_tuple(32, 24), py::arg("max_sigmas") = 3.0,
         "`p4pcal diff`: are two calibrations (p4pcal.Camera or camera file paths) of one camera the same? Their "

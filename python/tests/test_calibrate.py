@@ -130,6 +130,7 @@ def test_diff_of_two_halves_and_of_a_changed_focal_length(target, chessboard_ima
     K[0, 0] *= 1.005
     longer = p4pcal.Camera.from_opencv(K, calibration.camera.dist, (640, 480))
     d = p4pcal.diff(calibration.camera, longer)
-    assert not d["with_uncertainty"] and "significance is unknown" in d["summary"]
+    # `longer` has no covariance: the calibration's alone judges, and 0.5 % of fx is far beyond it.
+    assert d["with_uncertainty"] and d["consistent"] is False and "A's uncertainty alone is used" in d["summary"]
     # The focal length's 0.5 % at the left edge: 0.005 * cx.
     assert abs(d["maps"][0]["max_px"] - 0.005 * K[0, 2]) < 0.3

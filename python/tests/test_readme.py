@@ -23,5 +23,5 @@ def test_readme_example_runs():
     assert lines[2].startswith("not usable yet: "), lines[2]  # the chessboard set's pattern (conftest.py)
     objective, unit = lines[3].split()
     assert float(objective) > 0 and unit == "px", lines[3]
-    # The data set's camera.yaml is OpenCV's, without a covariance: nothing to judge by (issue 30).
-    assert lines[4].startswith("None ") and "the significance is unknown" in lines[4], lines[4]
+    # The data set's camera.yaml is OpenCV's, without a covariance: p4pcal's uncertainty alone judges.
+    assert lines[4].startswith(("True ", "False ")) and "A's uncertainty alone is used" in lines[4], lines[4]

@@ -312,6 +312,12 @@ StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCo
                          std::to_string(b.height_px) + " px");
   }
   ProjectionDiff diff;
+  // One side without a covariance (OpenCV's or mrcal's file): the other side's uncertainty alone.
+  const IntrinsicsCovariance zero = IntrinsicsCovariance::Zero();
+  const char* missing = a_covariance == nullptr && b_covariance != nullptr   ? "A"
+                        : b_covariance == nullptr && a_covariance != nullptr ? "B"
+                                                                             : nullptr;
+  if (missing != nullptr) (a_covariance == nullptr ? a_covariance : b_covariance) = &zero;
   diff.with_uncertainty = a_covariance != nullptr && b_covariance != nullptr;
   std::vector<double> ranges = {std::numeric_limits<double>::infinity()};
   if (options.range_mm > 0) ranges.insert(ranges.begin(), options.range_mm);
@@ -325,15 +331,15 @@ StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCo
     details += (details.empty() ? "" : "; ") + MapSummary(m, a, diff.with_uncertainty);
   }
   if (!diff.with_uncertainty) {
-    diff.summary = details + "; no covariance in " +
-                   std::string(a_covariance == nullptr && b_covariance == nullptr ? "either calibration"
-                               : a_covariance == nullptr                          ? "A"
-                                                                                  : "B") +
-                   ": the significance is unknown";
+    diff.summary = details + "; no covariance in either calibration: the significance is unknown";
   } else {
     diff.summary = std::string(diff.consistent ? "consistent within uncertainty (95 % of the image within " :
                                                  "the calibrations differ beyond their uncertainty (limit: 95 % of the image within ") +
                    FormatNumber(options.max_sigmas, 3) + " sigma): " + details;
+    if (missing != nullptr) {
+      diff.summary += std::string("; no covariance in ") + missing + ": " + (missing[0] == 'A' ? "B" : "A") +
+                      "'s uncertainty alone is used";
+    }
   }
   return diff;
 }

@@ -247,7 +247,7 @@ StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& sourc
     } else if (internal::IsBasaltCalibration(root)) {
       if (Status s = internal::ParseBasaltCamera(r, root, &camera); !s.ok()) return s;
     } else {
-      return Status::Error(source + ": not a camera file (no camera_matrix, camera, Kalibr cam0 or Basalt value0 key)");
+      return Status::Error(source + ": not a camera file (no camera_matrix, camera, Kalibr cam0, Basalt value0 or mrcal lensmodel key)");
     }
   } catch (const YAML::Exception& e) {
     return internal::YamlError(source, e);
@@ -263,6 +263,7 @@ StatusOr<Intrinsics> ParseYaml(const std::string& text, const std::string& sourc
 StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, const std::string& source) {
   const bool opencv = text.rfind("%YAML:1.", 0) == 0 || text.find("!!opencv-matrix") != std::string::npos;
   if (opencv) return ParseOpenCv(text, source);
+  if (internal::IsMrcalCameramodel(text)) return internal::ParseMrcalCameramodel(text, source);
   StatusOr<Intrinsics> camera = ParseYaml(text, source);
   if (!camera.ok()) return camera.status();
   return CameraFile{*camera, std::nullopt};

@@ -9,6 +9,7 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/formats/camera_file.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal::internal {
@@ -24,6 +25,9 @@ Status FromKb4Coefficients(const std::vector<double>& c, const std::string& sour
 Status FromMatrix(const double* k, const std::string& source, const std::string& key, Intrinsics* camera);
 // The lens's coefficients as OpenCV's files hold them (Brown-Conrady: 5, or 8 with `eight`).
 std::vector<double> Coefficients(const Intrinsics& c, bool eight);
+// mrcal's .cameramodel text (mrcal_cameramodel.cc): a dict literal with a 'lensmodel' key.
+bool IsMrcalCameramodel(const std::string& text);
+StatusOr<CameraFile> ParseMrcalCameramodel(const std::string& text, const std::string& source);
 // A ROS camera_info map at the root.
 Status ParseRosCameraInfo(const Reader& r, const YAML::Node& root, const std::string& source, Intrinsics* out);
 

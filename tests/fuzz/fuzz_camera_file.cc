@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// libFuzzer target: camera files (camera_file.h): OpenCV FileStorage, ROS and p4pcal YAML.
+// libFuzzer target: camera files (camera_file.h): OpenCV FileStorage, ROS, Kalibr, Basalt, mrcal and p4pcal.
 #include <cstddef>
 #include <cstdint>
 #include <string>

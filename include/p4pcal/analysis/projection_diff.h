@@ -55,13 +55,14 @@ struct ProjectionDiffMap {
 
 struct ProjectionDiff {
   std::vector<ProjectionDiffMap> maps;  // at the range (when asked), then at infinity
-  bool with_uncertainty = false;        // both calibrations carry a covariance
+  bool with_uncertainty = false;        // at least one calibration carries a covariance
   bool consistent = true;               // with_uncertainty: every map's sigmas_p95 <= max_sigmas
   std::string summary;                  // one line: the judgement and where the difference is largest
 };
 
-// A and B of the same image size; a null covariance: that calibration carries none (then no
-// significance, and the summary says so).
+// A and B of the same image size; a null covariance: that calibration carries none. With one of
+// the two, that one's uncertainty alone judges (the other's taken as 0, which understates the
+// difference's uncertainty: the summary says so); with neither, no significance.
 StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCovariance* a_covariance,
                                          const Intrinsics& b, const IntrinsicsCovariance* b_covariance,
                                          const ProjectionDiffOptions& options = {});

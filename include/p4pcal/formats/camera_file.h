@@ -11,6 +11,9 @@
 //    radtan | equidistant | none, distortion_coeffs, resolution}`), its first camera;
 //  - Basalt's calibration JSON (`value0.intrinsics[0]`: camera_type pinhole | kb4 | ds with its
 //    named parameters, `value0.resolution[0]`), its first camera;
+//  - mrcal's .cameramodel (a Python dict literal: `lensmodel` LENSMODEL_PINHOLE or
+//    LENSMODEL_OPENCV4, 5, 8, `intrinsics`, `imagersize`, `extrinsics` rt_fromref; its
+//    `optimization_inputs` skipped);
 //  - p4pcal's own YAML: a `camera:` map with the keys of docs/config.md.
 // Distortion: OpenCV's 4, 5 or 8 coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]); the thin-prism
 // and tilt coefficients of 12- and 14-element vectors are an error unless they are zero. A
@@ -26,6 +29,7 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/calibration/calibration_record.h"
 
 namespace p4pcal {
@@ -35,6 +39,9 @@ struct Verdict;
 struct CameraFile {
   Intrinsics camera;
   std::optional<CameraCalibrationInfo> calibration;  // present when the file carries a covariance
+  // An mrcal model's extrinsics (rt_fromref) when they are not the identity; the translation in
+  // the units of the calibration that made it.
+  std::optional<Pose> camera_from_reference;
 };
 
 // Errors are one line naming the file and the key ("cam.yaml: camera_matrix: missing").
@@ -72,6 +79,11 @@ StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& camera, const std::st
 // Basalt's calibration JSON with the camera as its only one (T_imu_cam the identity); an error for
 // a Brown-Conrady lens with distortion (Basalt has none).
 StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& camera);
+// mrcal's .cameramodel with the leanest of LENSMODEL_PINHOLE, OPENCV4, 5 or 8 that holds the
+// coefficients (each projects as camera.h does), 17 significant digits, extrinsics
+// `camera_from_reference` (null: the identity); an error for a fisheye lens (mrcal has no kb4 or
+// double sphere model).
+StatusOr<std::string> MrcalCameramodelText(const Intrinsics& camera, const Pose* camera_from_reference = nullptr);
 Status SaveCameraFile(const std::string& path, const Intrinsics& camera,
                       const CameraCalibrationInfo* info = nullptr);  // atomic
 

@@ -1,0 +1,71 @@
+# SPDX-License-Identifier: Apache-2.0
+"""mrcal as the oracle of p4pcal's .cameramodel files (Debian's python3-mrcal, which
+scripts/install-deps.sh installs; skipped where it is not installed): a file p4pcal writes, read by
+mrcal.cameramodel, projects as p4pcal projects; a file mrcal writes, read by p4pcal, projects as
+mrcal.project does. Both to 1e-6 px over the image: the files carry 17 significant digits (p4pcal)
+and mrcal's 10 (mrcal's own writer, whose rounding is then the same on both sides)."""
+import numpy as np
+import pytest
+
+import p4pcal
+from conftest import CHESSBOARD, CHESSBOARD_EXIT, TARGET_SPEC, run_cli
+
+mrcal = pytest.importorskip("mrcal")
+
+
+def points_over_the_image(camera, n=400, seed=31):
+    """Camera-frame points whose pixels cover the image (unprojected by OpenCV's model through p4pcal's
+    own projection would be circular: random directions within the field instead), 0.5 .. 5 m away."""
+    rng = np.random.default_rng(seed)
+    (w, h), k = camera.image_size, camera.K
+    x = (rng.uniform(0, w, n) - k[0, 2]) / k[0, 0]
+    y = (rng.uniform(0, h, n) - k[1, 2]) / k[1, 1]
+    z = rng.uniform(500, 5000, n)
+    return np.stack([x * z, y * z, z], axis=1)
+
+
+@pytest.mark.parametrize("model", ["pinhole", "opencv4", "opencv5", "opencv8"])
+def test_a_model_p4pcal_writes_projects_the_same_in_mrcal(tmp_path, model):
+    out = tmp_path / "camera.cameramodel"
+    run_cli("calibrate", "--target", TARGET_SPEC, "--images", CHESSBOARD, "--model", model, "--quiet",
+            "--output", tmp_path / "camera.yaml", "--mrcal", out, expect=CHESSBOARD_EXIT)  # every model misses the set
+    mine = p4pcal.load_camera(tmp_path / "camera.yaml")
+    theirs = mrcal.cameramodel(str(out))
+    assert theirs.imagersize().tolist() == list(mine.image_size)
+    assert theirs.intrinsics()[0] == {"pinhole": "LENSMODEL_PINHOLE"}.get(model, "LENSMODEL_" + model.upper())
+    points = points_over_the_image(mine)
+    np.testing.assert_allclose(mrcal.project(points, *theirs.intrinsics()), mine.project(points), rtol=0, atol=1e-6)
+    # And p4pcal reads its own .cameramodel to the same camera.
+    back = p4pcal.load_camera(out)
+    np.testing.assert_array_equal(back.K, mine.K)
+    np.testing.assert_array_equal(back.dist[:len(mine.dist)], mine.dist)
+
+
+@pytest.mark.parametrize("lensmodel,distortion", [
+    ("LENSMODEL_PINHOLE", []),
+    ("LENSMODEL_OPENCV4", [-0.27, 0.09, 0.0012, -0.0008]),
+    ("LENSMODEL_OPENCV5", [-0.27, 0.09, 0.0012, -0.0008, -0.02]),
+    ("LENSMODEL_OPENCV8", [0.61, -0.12, 0.0012, -0.0008, 0.003, 0.88, 0.05, -0.002]),
+])
+def test_a_model_mrcal_writes_projects_the_same_in_p4pcal(tmp_path, lensmodel, distortion):
+    intrinsics = np.array([1402.5, 1399.25, 958.125, 603.5] + distortion)
+    model = mrcal.cameramodel(intrinsics=(lensmodel, intrinsics), imagersize=(1920, 1200),
+                              extrinsics_rt_fromref=np.array([0.01, -0.02, 0.03, 100.0, -20.0, 5.0]))
+    path = tmp_path / "theirs.cameramodel"
+    model.write(str(path), note="written by mrcal for p4pcal's test")
+    mine = p4pcal.load_camera(path)
+    assert mine.image_size == (1920, 1200)
+    points = points_over_the_image(mine)
+    np.testing.assert_allclose(mine.project(points), mrcal.project(points, *mrcal.cameramodel(str(path)).intrinsics()),
+                               rtol=0, atol=1e-6)
+
+
+def test_diff_across_the_tools(tmp_path):
+    """p4pcal diff of its calibration against the same camera as an mrcal file: the mrcal side has no
+    covariance, so p4pcal's uncertainty alone judges, and the two agree (the same numbers)."""
+    yaml, cameramodel = tmp_path / "mine.yaml", tmp_path / "theirs.cameramodel"
+    run_cli("calibrate", "--target", TARGET_SPEC, "--images", CHESSBOARD, "--quiet", "--output", yaml,
+            "--mrcal", cameramodel, expect=CHESSBOARD_EXIT)
+    code, out, err = run_cli("diff", yaml, cameramodel, "--range", "300")
+    assert code == 0, err
+    assert "consistent" in out and "theirs.cameramodel" in out, out
