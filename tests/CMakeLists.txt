@@ -48,7 +48,8 @@ set(P4PCAL_TESTS
   next_view_replay_test
   cli_papercuts_test
   cancel_test
-  fisheye_aprilgrid_test)
+  fisheye_aprilgrid_test
+  model_choice_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

@@ -54,7 +54,8 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
                    "file's images that is here)", "WxH");
   std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kDs);
   models.push_back("fisheye");
-  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha)");
+  models.push_back("auto");
+  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); auto (calibrate only): pinhole, opencv4, opencv5 and opencv8 calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better");
   flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
   flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
@@ -76,11 +77,15 @@ Status CheckCalibrationInputFlags(const std::string& command, const CalibrationI
     return Status::Error("--target and one of --images or --corners are required (see p4pcal " + command + " --help)");
   }
   if (f.from_images() && !f.image_size.empty()) return Status::Error("--image-size goes with --corners (images carry their size)");
+  if (f.model == "auto" && command != "calibrate") {
+    return Status::Error("--model auto: calibrate chooses models; give " + command + " the one calibrate kept");
+  }
   return Status::Ok();
 }
 
 Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect) {
-  StatusOr<CameraModel> m = ParseCameraModel(f.model);
+  // auto: calibrate's candidates replace the model (analysis/model_choice.h); opencv5 checks the rest.
+  StatusOr<CameraModel> m = ParseCameraModel(f.model == "auto" ? "opencv5" : f.model);
   if (!m.ok()) return m.status().WithContext("--model");
   options->model = *m;
   options->fix_aspect_ratio = f.fix_aspect;

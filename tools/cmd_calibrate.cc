@@ -10,6 +10,7 @@
 
 #include "calibration_input.h"
 #include "commands.h"
+#include "p4pcal/analysis/model_choice.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
@@ -117,6 +118,10 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
   }
   if (!f.basalt.empty() && m != CameraModel::kPinhole && LensOf(m) == LensModel::kBrownConrady) {
     return Status::Error("--basalt: Basalt has no Brown-Conrady distortion (calibrate with --model kb4, ds or pinhole)");
+  }
+  if (f.input.model == "auto" && (!f.kalibr.empty() || !f.basalt.empty())) {
+    return Status::Error(std::string(f.kalibr.empty() ? "--basalt" : "--kalibr") +
+                         ": with --model auto the kept model may have coefficients that file cannot hold (give the model)");
   }
   if (!f.mrcal.empty() && LensOf(m) != LensModel::kBrownConrady) {
     return Status::Error(std::string("--mrcal: mrcal has no ") + f.input.model +
@@ -255,6 +260,34 @@ int Finish(const CalibrateFlags& f, const Calibration& c, const VerdictOptions& 
   return kExitOk;
 }
 
+// --model auto: the candidates' comparison on stdout (model_choice.h), the kept one's calibration.
+StatusOr<Calibration> CalibrateAuto(const CalibrateFlags& f, const CalibrationSource& source, const CalibrateOptions& options,
+                                    const VerdictOptions& verdict) {
+  StatusOr<ModelChoice> choice = ChooseCameraModel(source.target, source.width_px, source.height_px, source.views, options,
+                                                   verdict.significance);
+  if (!choice.ok()) return choice.status();
+  if (!f.quiet) {
+    std::printf("model     parameters  RMS px    sigma px  worst uncertainty px  F test against the next richer  diff from kept (median px, p95 sigma)\n");
+    for (size_t i = 0; i < choice->candidates.size(); ++i) {
+      const ModelCandidate& m = choice->candidates[i];
+      if (!m.calibration) {
+        std::printf("%-9s not calibrated: %s\n", CameraModelName(m.model), Printable(m.status.message()).c_str());
+        continue;
+      }
+      const Calibration& c = *m.calibration;
+      const std::string test = m.p_against_richer.empty() ? "-" : "F " + FormatNumber(m.f_against_richer[0], 3) + ", p " +
+                                                                      FormatNumber(m.p_against_richer[0], 2);
+      const std::string diff = static_cast<int>(i) == choice->chosen ? "kept" : FormatNumber(m.diff_median_px, 2) + ", " +
+                                                                                   FormatNumber(m.diff_p95_sigmas, 2);
+      std::printf("%-9s %-11d %-9s %-9s %-21s %-31s %s\n", CameraModelName(m.model), c.n_parameters,
+                  FormatNumber(c.rms_px, 4).c_str(), FormatNumber(c.sigma_px, 4).c_str(),
+                  FormatNumber(m.worst_uncertainty_px, 3).c_str(), test.c_str(), diff.c_str());
+    }
+    std::printf("%s\n\n", Printable(choice->summary).c_str());
+  }
+  return std::move(*choice->candidates[choice->chosen].calibration);
+}
+
 }  // namespace
 
 int RunCalibrate(const std::vector<std::string>& args) {
@@ -286,7 +319,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);
   if (Status s = CheckOutputs(f, source->image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   if (Status s = ReadCalibrationViews(kCommand, f.input, detect, f.quiet, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  StatusOr<Calibration> c = Calibrate(source->target, source->width_px, source->height_px, source->views, options);
+  StatusOr<Calibration> c = f.input.model == "auto"
+                                ? CalibrateAuto(f, *source, options, verdict_options)
+                                : Calibrate(source->target, source->width_px, source->height_px, source->views, options);
   if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
   return Finish(f, *c, verdict_options, source->target, source->views);
 }
