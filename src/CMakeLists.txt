@@ -73,6 +73,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/target_comparison.cc
   analysis/projection_diff.cc
   analysis/model_choice.cc
+  analysis/cross_validation.cc
   analysis/verdict.cc
   analysis/verdict_uncertainty.cc
   analysis/verdict_views.cc)

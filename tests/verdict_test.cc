@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "p4pcal/analysis/cross_validation.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/pose.h"
@@ -248,6 +249,45 @@ TEST(Verdict, NoiseFreeInputNamesTheMissingSigma) {
   EXPECT_NE(f.action.find("--pixel-sigma"), std::string::npos);
   for (const Finding& g : v.findings) EXPECT_NE(g.check, "projection_uncertainty");
   EXPECT_NE(v.headline.find("noise-free"), std::string::npos) << v.headline;
+}
+
+// Cross-validation by alternate halves. The real chessboard set's halves (7 and 6 views) agree
+// (95 % of the image within 2.5 sigma). A capture whose focal length changed by 1 % between
+// alternate views (a zoom touched every other frame: 0.3 px noise, 30 views), calibrated as one,
+// averages the two; its halves differ far beyond their uncertainty (fx's sigma is about 0.1 %): a
+// warning naming the cause to look for.
+TEST(Verdict, AlternateHalvesAgreeOrSayTheUncertaintyIsTooSmall) {
+  const PlanarTarget chess = testing::Grid(9, 6, 25);
+  const std::vector<CalibrationView> real = ImageViews("opencv-chessboard-9x6-left", chess);
+  const Calibration all = Calibrate(chess, 640, 480, real).value();
+  const Finding agree = CrossValidationFinding(chess, 640, 480, real, {}, all);
+  EXPECT_EQ(agree.severity, Severity::kOk) << agree.summary;
+  EXPECT_LT(agree.figure, 3.0);
+  EXPECT_NE(agree.summary.find("alternate halves of the views (7 and 6 views): consistent"), std::string::npos) << agree.summary;
+  EXPECT_NE(agree.summary.find("agreement does not prove the model"), std::string::npos) << agree.summary;
+
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("VerdictHalves");
+  scene.poses = RandomViews(scene.camera, scene.board, 30, 45, 450, 900, rng);
+  std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
+  Scene zoomed = scene;
+  zoomed.camera.fx_px *= 1.01;
+  zoomed.camera.fy_px *= 1.01;
+  const std::vector<CalibrationView> other = NoisyViews(zoomed, 0.3, rng);
+  for (size_t v = 1; v < views.size(); v += 2) views[v].pixels_px = other[v].pixels_px;
+  const Calibration mixed = Calibrate(scene.board, 1280, 960, views).value();
+  const Finding differ = CrossValidationFinding(scene.board, 1280, 960, views, {}, mixed);
+  EXPECT_EQ(differ.severity, Severity::kWarning) << differ.summary;
+  EXPECT_GT(differ.figure, 3.0);
+  EXPECT_NE(differ.action.find("a lens or focus that changed between views"), std::string::npos) << differ.action;
+  // Passed to the verdict, it is one of its findings (and its headline's worst, here).
+  const Verdict v = JudgeCalibration(mixed, {}, {differ}).value();
+  EXPECT_EQ(v.findings.back().check, "cross_validation");
+  // Five views: not made, and said.
+  const std::vector<CalibrationView> five(real.begin(), real.begin() + 5);
+  const Finding few = CrossValidationFinding(chess, 640, 480, five, {}, Calibrate(chess, 640, 480, five).value());
+  EXPECT_EQ(few.severity, Severity::kOk);
+  EXPECT_NE(few.summary.find("fewer than 6"), std::string::npos) << few.summary;
 }
 
 // The residual tests' false-alarm rate is their significance level: on synthetic sets whose

@@ -10,6 +10,7 @@
 
 #include "calibration_input.h"
 #include "commands.h"
+#include "p4pcal/analysis/cross_validation.h"
 #include "p4pcal/analysis/model_choice.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
@@ -77,7 +78,7 @@ void PrintSummary(const Calibration& c) {
 struct CalibrateFlags {
   CalibrationInputFlags input;
   std::string output, csv, report, ros, kalibr, kalibr_topic, basalt, mrcal, save_corners;
-  bool quiet = false;
+  bool quiet = false, skip_cross_validation = false;
   double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01, max_uncertain_share_percent = 50;
 };
 
@@ -95,6 +96,8 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
   flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
+  flags->AddBool("skip-cross-validation", &f->skip_cross_validation,
+                 "no cross_validation finding (it calibrates the alternate halves of the views again: twice the time)");
   flags->AddDouble("max-uncertainty", &f->max_uncertainty_px, "required projection uncertainty at the working range, px: above it anywhere, exit 3 (0: no requirement)");
   flags->AddDouble("max-uncertain-share", &f->max_uncertain_share_percent,
                    "the projection uncertainty at the working range above 1 px over more than this share of the "
@@ -227,14 +230,15 @@ void PrintVerdict(const Verdict& verdict) {
 }
 
 // Judges the calibration, writes the outputs, prints the summary and the verdict; the exit status.
-int Finish(const CalibrateFlags& f, const Calibration& c, const VerdictOptions& verdict_options,
-           const PlanarTarget& target, const std::vector<CalibrationView>& views) {
+int Finish(const CalibrateFlags& f, const Calibration& c, const CalibrateOptions& options,
+           const VerdictOptions& verdict_options, const PlanarTarget& target, const std::vector<CalibrationView>& views) {
   std::vector<ViewNote> unused;
   for (const CalibratedView& v : c.views) {
     if (v.status == "not_used") unused.push_back({v.name, "not used: " + v.message});
   }
   ReportViews(kCommand, unused, f.quiet);
-  StatusOr<Verdict> verdict = JudgeCalibration(c, verdict_options);
+  StatusOr<Verdict> verdict = f.skip_cross_validation ? JudgeCalibration(c, verdict_options)
+                                                      : JudgeWithCrossValidation(target, views, options, c, verdict_options);
   if (!verdict.ok()) return Fail(kCommand, verdict.status().message(), kExitFailure);
   if (Status s = WriteFilesAtomically(OutputFiles(f, c, *verdict, target, views)); !s.ok()) {
     return Fail(kCommand, s.message(), kExitFailure);
@@ -323,7 +327,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
                                 ? CalibrateAuto(f, *source, options, verdict_options)
                                 : Calibrate(source->target, source->width_px, source->height_px, source->views, options);
   if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
-  return Finish(f, *c, verdict_options, source->target, source->views);
+  return Finish(f, *c, options, verdict_options, source->target, source->views);
 }
 
 }  // namespace p4pcal::cli

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "binding.h"
+#include "p4pcal/analysis/cross_validation.h"
 
 namespace p4pcal::python {
 namespace {
@@ -99,7 +100,7 @@ CalibrationResult SolveCalibration(const Target& target, int width_px, int heigh
     run.cancel = cancel;
     return Calibrate(target.target, width_px, height_px, views, run);
   }));
-  Verdict verdict = Take(JudgeCalibration(calibration, verdict_options));
+  Verdict verdict = Take(JudgeWithCrossValidation(target.target, views, solve, calibration, verdict_options));
   return CalibrationResult{std::move(calibration), target.target, std::move(verdict), std::move(views), solve,
                            target.spec, target.file_text, verdict_options};
 }

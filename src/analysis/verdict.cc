@@ -91,7 +91,7 @@ const Finding* Verdict::Failed(const std::string& check) const {
   return nullptr;
 }
 
-StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& options) {
+StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& options, const std::vector<Finding>& more) {
   if (Status s = options.Validate(); !s.ok()) return s;
   using namespace internal;
   Verdict verdict;
@@ -114,6 +114,7 @@ StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& o
     verdict.findings.push_back(CheckResidualPattern(c, options));
     verdict.findings.push_back(CheckDistortionTerms(c, options));
   }
+  verdict.findings.insert(verdict.findings.end(), more.begin(), more.end());
   verdict.headline = Headline(verdict);
   return verdict;
 }

@@ -20,6 +20,8 @@
 //   distortion_terms           terms whose sigma exceeds their value, and Wald's F test of the terms
 //                              a leaner model drops: not distinguishable from 0, a warning naming it
 //   pixel_sigma                an estimated sigma of 0: no uncertainty exists
+//   cross_validation           alternate halves of the views against each other (cross_validation.h;
+//                              computed by the caller from the views, passed as `more`)
 #pragma once
 
 #include <limits>
@@ -92,7 +94,9 @@ struct Verdict {
   const Finding* Failed(const std::string& check) const;
 };
 
-// Judges `calibration` (its uncertainty maps, residual tests and views) by `options`.
-StatusOr<Verdict> JudgeCalibration(const Calibration& calibration, const VerdictOptions& options = {});
+// Judges `calibration` (its uncertainty maps, residual tests and views) by `options`; `more`, the
+// findings of checks that need the views themselves (cross_validation.h), after the others.
+StatusOr<Verdict> JudgeCalibration(const Calibration& calibration, const VerdictOptions& options = {},
+                                   const std::vector<Finding>& more = {});
 
 }  // namespace p4pcal
