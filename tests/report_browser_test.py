@@ -48,7 +48,7 @@ def main(binary, source_dir):
         # 5: calibrated, every file written, not usable yet (the set's residual pattern: tests/test_cli.h)
         check(run.returncode == 5, "calibrate failed: " + run.stderr)
         svgs = sorted(report.glob("*.svg"))
-        check(len(svgs) == 10, "expected 10 SVG files, found %d" % len(svgs))
+        check(len(svgs) == 11, "expected 11 SVG files, found %d" % len(svgs))
         for svg in svgs:
             root = ET.parse(svg).getroot()  # raises on a file that is not well-formed
             check(root.tag == SVG + "svg", svg.name + ": root is " + root.tag)
@@ -64,7 +64,7 @@ def main(binary, source_dir):
             check(headline.text.startswith("not usable yet"), "verdict: " + headline.text)
             check(headline.location["y"] < 300, "the verdict is not at the top (y = %s)" % headline.location["y"])
             figures = driver.find_elements(By.CSS_SELECTOR, "figure > svg")
-            check(len(figures) == 10, "expected 10 inline figures, found %d" % len(figures))
+            check(len(figures) == 11, "expected 11 inline figures, found %d" % len(figures))
             for figure in figures:
                 size = figure.size
                 check(size["width"] > 100 and size["height"] > 50, "a figure renders at %s" % size)

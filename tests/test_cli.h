@@ -28,8 +28,8 @@ inline RunResult Shell(const std::string& command_line) {
 
 // calibrate's exit status on the real chessboard set (data/opencv-chessboard-9x6-left) with the
 // default model, opencv5: 5, not usable yet, every file written. The model leaves a pattern fixed
-// in the image (F 3.66, p 2e-19) whose offset in the top-right corner, 0.24 px, is 3.8 times the
-// projection uncertainty there (0.062 px): the uncertainty is understated there (verdict.h).
+// in the image (F 3.66, p 2e-19) whose offset in the top-right corner, 0.24 px, is 6 times the
+// projection uncertainty there (0.039 px): the uncertainty is understated there (verdict.h).
 inline constexpr int kChessboardSetExit = 5;
 // The same on the fisheye set (data/fisheye-chessboard-9x6-left, 24.23 mm squares), kb4 and ds
 // alike: offsets of 0.43 and 0.42 px in the top-left corner, 3.2 and 3.4 times the uncertainty.

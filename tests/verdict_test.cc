@@ -175,7 +175,7 @@ TEST(Verdict, LensModelFindingFiresForPinholeOnRealSets) {
   pinhole.model = CameraModel::kPinhole;
   const Verdict simple = JudgeCalibration(Calibrate(chess, 640, 480, views, pinhole).value()).value();
   const Finding& fired = Get(simple, "lens_model");
-  // The pinhole misses the lens by 5 px, 16 times the uncertainty there: a failure.
+  // The pinhole misses the lens by 5 px, 23 times the uncertainty there: a failure.
   EXPECT_EQ(fired.severity, Severity::kFailure) << Describe(simple);
   EXPECT_NE(fired.summary.find("the pinhole model misses by"), std::string::npos) << fired.summary;
   EXPECT_NE(fired.action.find("--model opencv5"), std::string::npos) << fired.action;

@@ -224,7 +224,7 @@ void BindFindingAndView(py::module_& m) {
 // The solution: camera, model, fit, parameters and their uncertainty.
 void AddSolution(CalibrationClass& cls) {
   cls.def_property_readonly("camera", [](const CalibrationResult& r) {
-        return Camera{{r.calibration.camera, r.calibration.Info()}};
+        return Camera{{r.calibration.camera, r.calibration.Info(), std::nullopt}};
       }, "the calibrated Camera, with its covariance (save() writes the OpenCV camera file)")
       .def_property_readonly("model", [](const CalibrationResult& r) { return CameraModelName(r.calibration.model); },
                              "the camera model: pinhole, opencv4, opencv5, opencv8, kb4 or ds")

@@ -17,7 +17,7 @@ TARGET_SPEC = "checkerboard:9x6:25"
 
 
 # calibrate's exit status on the chessboard set: 5, not usable yet (every file written). Its opencv5
-# model leaves a pattern fixed in the image whose offset in the top-right corner is 3.8 times the
+# model leaves a pattern fixed in the image whose offset in the top-right corner is 6 times the
 # projection uncertainty there (tests/test_cli.h says the numbers).
 CHESSBOARD_EXIT = 5
 

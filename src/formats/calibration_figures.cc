@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -215,9 +216,9 @@ std::string ResidualPatternFigure(const Calibration& c) {
   const double gain = 0.4 * std::min(cw, ch) / largest, top = RoundDown125(largest) * 2;
   const ResidualStructureTest& t = c.residual_tests.image_cells;
   SvgFigure figure = ImageFigure(c.camera.width_px, c.camera.height_px,
-                                 "Residual pattern: the mean residual of each cell (" + std::to_string(kCols) + " x " +
-                                     std::to_string(kRows) + "), drawn " + N(gain) + " times longer; F " + N(t.f_statistic) +
-                                     ", p " + N(t.p_value, 2));
+                                 "Mean residual per cell (" + std::to_string(kCols) + " x " + std::to_string(kRows) + "), " +
+                                     N(gain) + "x longer; z: fitted offset / its sigma; F " + N(t.f_statistic) + ", p " +
+                                     N(t.p_value, 2));
   for (int k = 0; k < kCols * kRows; ++k) {
     const double x = (k % kCols + 0.5) * cw - 0.5, y = (k / kCols + 0.5) * ch - 0.5;
     figure.Rect(x - cw / 2, y - ch / 2, x + cw / 2, y + ch / 2, count[k] == 0 ? "#f0f0f0" : "#ffffff");
@@ -225,11 +226,50 @@ std::string ResidualPatternFigure(const Calibration& c) {
     const Eigen::Vector2d m = sum[k] / count[k];
     figure.Line(x, y, x + gain * m(0), y + gain * m(1), ColourMap(m.norm() / top), 2.0);
     figure.Dot(x, y, 2.0, "#333");
+    if (static_cast<size_t>(k) < t.bin_offset_px.size() && t.bin_offset_sigma_px[k] > 0) {
+      figure.Text(x, y + 0.4 * ch, "z " + N(t.bin_offset_px[k] / t.bin_offset_sigma_px[k], 2), "middle", 9);
+    }
   }
   figure.Axes("x (px)", "y (px)");
   figure.Colourbar(0, top, false, "mean residual (px)");
   const double arrow = RoundDown125(largest / 2);
   figure.ScaleArrow(0.03 * c.camera.width_px, 0.96 * c.camera.height_px, figure.X(gain * arrow) - figure.X(0), N(arrow) + " px");
+  return figure.Finish();
+}
+
+namespace {
+
+// A colour of hue `angle` (rad; 0 red, 2 pi / 3 green, 4 pi / 3 blue), saturated.
+std::string HueColour(double angle) {
+  const double h = std::fmod(angle / (2 * M_PI) + 1.0, 1.0) * 6.0;
+  const double x = 1.0 - std::abs(std::fmod(h, 2.0) - 1.0);
+  const double rgb[6][3] = {{1, x, 0}, {x, 1, 0}, {0, 1, x}, {0, x, 1}, {x, 0, 1}, {1, 0, x}};
+  const double* c = rgb[std::min(5, static_cast<int>(h))];
+  char hex[8];
+  std::snprintf(hex, sizeof(hex), "#%02x%02x%02x", static_cast<int>(40 + 190 * c[0]), static_cast<int>(40 + 190 * c[1]),
+                static_cast<int>(40 + 190 * c[2]));
+  return hex;
+}
+
+}  // namespace
+
+std::string ResidualDirectionFigure(const Calibration& c) {
+  // Schoeps et al. (CVPR 2020): each observation coloured by the direction of its residual.
+  // Noise gives neighbours unrelated colours; a model error paints regions of one colour.
+  SvgFigure figure = ImageFigure(c.camera.width_px, c.camera.height_px,
+                                 "Residual directions: random where the model fits, one colour per region where not");
+  for (size_t v : UsedViews(c)) {
+    for (size_t i = 0; i < c.views[v].points_px.size(); ++i) {
+      const Eigen::Vector2d& p = c.views[v].points_px[i];
+      const Eigen::Vector2d& r = c.views[v].residuals_px[i];
+      if (p.allFinite() && r.allFinite() && r.norm() > 0) figure.Dot(p(0), p(1), 2.5, HueColour(std::atan2(r(1), r(0))));
+    }
+  }
+  figure.Axes("x (px)", "y (px)");
+  figure.Legend({{{HueColour(0), "residual to the right (+x)", "dot"}},
+                 {{HueColour(M_PI / 2), "down (+y)", "dot"}},
+                 {{HueColour(M_PI), "left", "dot"}},
+                 {{HueColour(-M_PI / 2), "up", "dot"}}});
   return figure.Finish();
 }
 

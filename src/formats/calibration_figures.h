@@ -25,6 +25,8 @@ std::string DistortionFigure(const Calibration& c);
 // The mean residual per cell of the residual-pattern test (8 x 6), as a vector field, with the
 // test's F and p.
 std::string ResidualPatternFigure(const Calibration& c);
+// Every observation coloured by the direction of its residual (Schoeps et al., CVPR 2020).
+std::string ResidualDirectionFigure(const Calibration& c);
 // The boards' outlines in the camera frame from above (x, z) and from the side (z, y), numbered as
 // the views, with the camera's field of view (MATLAB's showExtrinsics, in two orthographic views).
 std::string BoardPosesFigure(const Calibration& c, const PlanarTarget& target);

@@ -41,7 +41,9 @@ std::vector<Figure> Figures(const Calibration& c, const PlanarTarget& target) {
           {kCalibrationReportFiles[7], "RMS per view", ViewRmsFigure(c, flag)},
           {kCalibrationReportFiles[8], "Residual pattern: the mean residual per image cell, which the residual_pattern check tests",
            ResidualPatternFigure(c)},
-          {kCalibrationReportFiles[9], "The board poses in the camera frame", BoardPosesFigure(c, target)}};
+          {kCalibrationReportFiles[9], "The board poses in the camera frame", BoardPosesFigure(c, target)},
+          {kCalibrationReportFiles[10], "Residual directions: random where the model fits, coherent regions where it does not",
+           ResidualDirectionFigure(c)}};
 }
 
 // The key numbers, as (label, value) rows.
@@ -159,8 +161,8 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   const std::vector<Figure> figures = Figures(c, target);
   std::vector<ReportFile> files;
   for (const Figure& f : figures) files.push_back({f.file, f.svg});
-  files.push_back({kCalibrationReportFiles[10], Markdown(c, target, verdict, figures)});
-  files.push_back({kCalibrationReportFiles[11], Html(c, target, verdict, figures)});
+  files.push_back({kCalibrationReportFiles[11], Markdown(c, target, verdict, figures)});
+  files.push_back({kCalibrationReportFiles[12], Html(c, target, verdict, figures)});
   return files;
 }
 

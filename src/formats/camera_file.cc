@@ -266,7 +266,7 @@ StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, con
   if (internal::IsMrcalCameramodel(text)) return internal::ParseMrcalCameramodel(text, source);
   StatusOr<Intrinsics> camera = ParseYaml(text, source);
   if (!camera.ok()) return camera.status();
-  return CameraFile{*camera, std::nullopt};
+  return CameraFile{*camera, std::nullopt, std::nullopt};
 }
 
 StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path) {

@@ -33,7 +33,7 @@ struct ReportFile {
 inline constexpr const char* kCalibrationReportFiles[] = {
     "residuals.svg",   "residuals_worst_views.svg", "residual_histogram.svg", "coverage.svg",
     "projection_uncertainty.svg", "projection_uncertainty_infinity.svg", "distortion.svg", "view_rms.svg",
-    "residual_pattern.svg", "board_poses.svg", "report.md", "report.html"};
+    "residual_pattern.svg", "board_poses.svg", "residual_directions.svg", "report.md", "report.html"};
 
 // With a verdict (analysis/verdict.h), report.md opens with it: the headline and every finding.
 std::vector<ReportFile> CalibrationReport(const Calibration& calibration, const PlanarTarget& target,
