@@ -13,6 +13,7 @@ configure_file(base/version.cc.in ${PROJECT_BINARY_DIR}/generated/version.cc @ON
 set(P4PCAL_BASE_SOURCES
   base/attitude.cc
   base/lens_models.cc
+  base/splined_model.cc
   base/camera.cc
   base/io.cc
   base/signals.cc

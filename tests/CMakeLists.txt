@@ -49,7 +49,8 @@ set(P4PCAL_TESTS
   cli_papercuts_test
   cancel_test
   fisheye_aprilgrid_test
-  model_choice_test)
+  model_choice_test
+  splined_model_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

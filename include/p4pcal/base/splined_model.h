@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: Apache-2.0
+// mrcal's splined stereographic lens model (LENSMODEL_SPLINED_STEREOGRAPHIC_order=O_Nx=X_Ny=Y_fov_x_deg=F,
+// mrcal's doc/splined-models.org), projected as mrcal 2.2 projects it. A point p in the camera frame:
+//   u = 2 p_xy / (|p| + p_z)                      the stereographic projection, 2 tan(theta / 2) along p_xy
+//   i = u s + ((X - 1) / 2, (Y - 1) / 2)           its position on the knot grid, s = (X - 1 - m) / (2 u_edge)
+//                                                  knots per unit of u, u_edge = 2 tan(F / 4) (the field's
+//                                                  edge), m = 2 for order 3 and 1 for order 2; one spacing
+//                                                  in x and y
+//   Delta u = sum_jk B_j(i_x - i_x0) B_k(i_y - i_y0) c_jk   two uniform B-spline surfaces (x and y) of order
+//                                                  O over the X x Y control points c (interleaved (x, y),
+//                                                  row by row): order 3, the 4 x 4 from (i_x0 - 1, i_y0 - 1)
+//                                                  with i_0 = trunc(i) clamped to [1, X - 3]; order 2, the
+//                                                  3 x 3 with i_0 = trunc(i + 1/2) clamped to [1, X - 2]
+//   q = f (u + Delta u) + c                        (fx, fy, cx, cy) first in the parameters, then the knots
+// Beyond the knots the nearest patch is extrapolated (continuous, soon meaningless): unprojection
+// refuses a pixel whose ray is outside them. Pixels are OpenCV's and mrcal's (camera.h).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/error.h"
+
+namespace p4pcal {
+
+struct SplinedModel {
+  int order = 3;       // 2 or 3
+  int nx = 0, ny = 0;  // knots across and down
+  double fov_x_deg = 0;
+
+  // mrcal's name, LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=30_Ny=20_fov_x_deg=170.
+  std::string Name() const;
+  static StatusOr<SplinedModel> Parse(const std::string& mrcal_name);
+  // Order 2 or 3, at least order + 1 knots each way (mrcal's minimum) and at most 1000, a field of
+  // (0, 360) deg. Names the field.
+  Status Validate() const;
+  int NumParameters() const { return 4 + 2 * nx * ny; }
+  double KnotsPerU() const {
+    return (nx - 1 - (order == 3 ? 2 : 1)) / (4 * std::tan(fov_x_deg * M_PI / 720));
+  }
+};
+
+namespace internal {
+
+inline double ScalarOf(double x) { return x; }
+template <typename Jet>
+double ScalarOf(const Jet& x) {
+  return x.a;  // a Ceres Jet's value
+}
+
+// The uniform B-spline weights of order 3 at t in [0, 1) (control points i0 - 1 .. i0 + 2) or of
+// order 2 at t in [-1/2, 1/2) (i0 - 1 .. i0 + 1).
+template <typename T>
+void BsplineWeights(int order, const T& t, T* w) {
+  const T t2 = t * t;
+  if (order == 3) {
+    const T t3 = t2 * t;
+    w[0] = (-t3 + T(3.0) * t2 - T(3.0) * t + T(1.0)) / T(6.0);
+    w[1] = (T(1.5) * t3 - T(3.0) * t2 + T(2.0)) / T(3.0);
+    w[2] = (T(-3.0) * t3 + T(3.0) * t2 + T(3.0) * t + T(1.0)) / T(6.0);
+    w[3] = t3 / T(6.0);
+  } else {
+    w[0] = (T(4.0) * t2 - T(4.0) * t + T(1.0)) / T(8.0);
+    w[1] = (T(3.0) - T(4.0) * t2) / T(4.0);
+    w[2] = (T(4.0) * t2 + T(4.0) * t + T(1.0)) / T(8.0);
+  }
+}
+
+// The first control point of the patch and the position in it, for one axis of `n` knots.
+inline int PatchStart(int order, double i, int n) {
+  const double clamped = std::min(std::max(i, -1e6), 1e6);  // a cast beyond int is undefined
+  const int i0 = order == 3 ? static_cast<int>(clamped) : static_cast<int>(clamped + 0.5);
+  return std::min(std::max(i0, 1), n - (order == 3 ? 3 : 2));
+}
+
+}  // namespace internal
+
+// The pixel of camera-frame point `x` (false, pixel untouched, at the back pole |p| + p_z = 0).
+// Templated so that Ceres Jets pass through (T carries the derivatives of P when both are Jets).
+template <typename T, typename P = T>
+bool ProjectSplined(const SplinedModel& model, const P* parameters, const Eigen::Matrix<T, 3, 1>& x,
+                    Eigen::Matrix<T, 2, 1>* pixel) {
+  using std::sqrt;
+  const T denominator = sqrt(x.squaredNorm()) + x(2);
+  if (!(internal::ScalarOf(denominator) > 0)) return false;
+  const T ux = T(2.0) * x(0) / denominator, uy = T(2.0) * x(1) / denominator;
+  const double s = model.KnotsPerU();
+  const T ix = ux * s + T((model.nx - 1) / 2.0), iy = uy * s + T((model.ny - 1) / 2.0);
+  const int x0 = internal::PatchStart(model.order, internal::ScalarOf(ix), model.nx);
+  const int y0 = internal::PatchStart(model.order, internal::ScalarOf(iy), model.ny);
+  T wx[4], wy[4];
+  internal::BsplineWeights(model.order, T(ix - T(x0)), wx);
+  internal::BsplineWeights(model.order, T(iy - T(y0)), wy);
+  const int n = model.order + 1;
+  T du[2] = {T(0.0), T(0.0)};
+  for (int row = 0; row < n; ++row) {
+    const P* c = parameters + 4 + 2 * ((y0 - 1 + row) * model.nx + (x0 - 1));
+    T along[2] = {T(0.0), T(0.0)};
+    for (int col = 0; col < n; ++col) {
+      along[0] += wx[col] * c[2 * col];
+      along[1] += wx[col] * c[2 * col + 1];
+    }
+    du[0] += wy[row] * along[0];
+    du[1] += wy[row] * along[1];
+  }
+  *pixel << parameters[0] * (ux + du[0]) + parameters[2], parameters[1] * (uy + du[1]) + parameters[3];
+  return true;
+}
+
+// The unit bearing of `pixel`: Newton's method on q(u) = f (u + Delta u(u)) + c from the
+// stereographic u of the pixel, then the inverse stereographic projection. Fails, naming the pixel,
+// where the iteration does not converge or its ray lies outside the knots (extrapolated there).
+StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* parameters, const Eigen::Vector2d& pixel);
+
+}  // namespace p4pcal

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: Apache-2.0
+// The splined stereographic model's name, limits and unprojection (splined_model.h).
+#include "p4pcal/base/splined_model.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "p4pcal/base/io.h"
+
+namespace p4pcal {
+
+namespace {
+
+constexpr const char* kPrefix = "LENSMODEL_SPLINED_STEREOGRAPHIC_";
+
+// The pixel at stereographic coordinate u: ProjectSplined of the unit point whose projection is u,
+// (4 u, 4 - |u|^2) / (4 + |u|^2).
+Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* p, const Eigen::Vector2d& u) {
+  const double n2 = u.squaredNorm();
+  const Eigen::Vector3d x(4 * u(0), 4 * u(1), 4 - n2);
+  Eigen::Vector2d q;
+  ProjectSplined<double>(model, p, Eigen::Vector3d(x / (4 + n2)), &q);
+  return q;
+}
+
+}  // namespace
+
+std::string SplinedModel::Name() const {
+  return std::string(kPrefix) + "order=" + std::to_string(order) + "_Nx=" + std::to_string(nx) + "_Ny=" +
+         std::to_string(ny) + "_fov_x_deg=" + FormatNumber(fov_x_deg, 12);
+}
+
+StatusOr<SplinedModel> SplinedModel::Parse(const std::string& name) {
+  SplinedModel m;
+  char tail = 0;
+  if (name.rfind(kPrefix, 0) != 0 ||
+      std::sscanf(name.c_str() + std::string(kPrefix).size(), "order=%d_Nx=%d_Ny=%d_fov_x_deg=%lf%c", &m.order, &m.nx, &m.ny,
+                  &m.fov_x_deg, &tail) != 4) {
+    return Status::Error("'" + name + "' is not a splined model (LENSMODEL_SPLINED_STEREOGRAPHIC_order=O_Nx=X_Ny=Y_fov_x_deg=F)");
+  }
+  if (Status s = m.Validate(); !s.ok()) return s.WithContext(name);
+  return m;
+}
+
+Status SplinedModel::Validate() const {
+  if (order != 2 && order != 3) return Status::Error("order: must be 2 or 3, got " + std::to_string(order));
+  if (nx < order + 1 || ny < order + 1 || nx > 1000 || ny > 1000) {
+    return Status::Error("Nx, Ny: must be " + std::to_string(order + 1) + "..1000 for order " + std::to_string(order) +
+                         ", got " + std::to_string(nx) + " x " + std::to_string(ny));
+  }
+  if (!(fov_x_deg > 0 && fov_x_deg < 360)) return Status::Error("fov_x_deg: must be in (0, 360) deg, got " + FormatNumber(fov_x_deg));
+  return Status::Ok();
+}
+
+StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* p, const Eigen::Vector2d& pixel) {
+  const std::string where = "pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) + ")";
+  Eigen::Vector2d u((pixel(0) - p[2]) / p[0], (pixel(1) - p[3]) / p[1]);  // the stereographic base's
+  constexpr double kStep = 1e-6;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const Eigen::Vector2d r = PixelOfU(model, p, u) - pixel;
+    if (!r.allFinite()) break;
+    if (r.norm() < 1e-10) {
+      // Inside the knots: the patch the ray falls on must be the one at its own position.
+      const double s = model.KnotsPerU(), ix = u(0) * s + (model.nx - 1) / 2.0, iy = u(1) * s + (model.ny - 1) / 2.0;
+      const double margin = model.order == 3 ? 1.0 : 0.5;
+      if (ix < margin || iy < margin || ix > model.nx - 1 - margin || iy > model.ny - 1 - margin) {
+        return Status::Error(where + " is outside the splined model's knots (" + model.Name() + "): extrapolated there");
+      }
+      const double n2 = u.squaredNorm();
+      return Eigen::Vector3d(Eigen::Vector3d(4 * u(0), 4 * u(1), 4 - n2) / (4 + n2));
+    }
+    // dq/du by central differences: within a patch q is a cubic in u, so a step of 1e-6 is exact
+    // to about 1e-12 of it (Newton's convergence does not need more).
+    Eigen::Matrix2d j;
+    for (int k = 0; k < 2; ++k) {
+      Eigen::Vector2d a = u, b = u;
+      a(k) += kStep;
+      b(k) -= kStep;
+      j.col(k) = (PixelOfU(model, p, a) - PixelOfU(model, p, b)) / (2 * kStep);
+    }
+    const Eigen::Vector2d step = j.partialPivLu().solve(r);
+    if (!step.allFinite()) break;
+    u -= step;
+  }
+  return Status::Error(where + ": the splined model's unprojection does not converge (a pixel its model folds)");
+}
+
+}  // namespace p4pcal
