@@ -179,10 +179,6 @@ Finding StructureFinding(const std::string& check, const ResidualStructureTest& 
   return f;
 }
 
-}  // namespace
-
-namespace {
-
 // The bin where the fitted offset of test `t` is largest among those that exceed kMissFactor times
 // the projection uncertainty at the working range there (the RMS of the bin's map pixels)
 // and kMissFactor of their own standard errors: there the uncertainty map understates the error.
