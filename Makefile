@@ -45,6 +45,7 @@ SANITIZE_SKIP := UncertaintyMatchesMonteCarlo|NoMisidentifiedPoint|CornerAccurac
 SANITIZE_SKIP := $(SANITIZE_SKIP)|ReportedCovarianceIsHonest|CircleGridCentresWithBiasCorrection
 SANITIZE_SKIP := $(SANITIZE_SKIP)|OnClutteredRenders|FalseAlarmRate|RenderedDoubleSphereImages
 SANITIZE_SKIP := $(SANITIZE_SKIP)|GuidedNeedsFewerViewsThanRandomOrders|GuidedSelectionBeatsRandomSelection
+SANITIZE_SKIP := $(SANITIZE_SKIP)|AutoKeepsTheLensOwnModel
 sanitize-build: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -G Ninja $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)

@@ -43,17 +43,19 @@ std::vector<CameraModel> KeptModels(const Intrinsics& lens, int seeds, int views
   return kept;
 }
 
-// The floor: the lens's own model in at least 95 % of seeds. A leaner lens's model is
-// wrongly rejected when one of the (up to three) richer candidates' F tests falls below 0.01 by
-// chance: at most 3 % per seed, so 38 or more of 40 seeds keep it (P(3 or more misses) ~ 3 %
-// at the 3 % bound; the seeds are fixed, so the count is too).
+// The floor: the lens's own model in at least 95 % of seeds. A right model is rejected when
+// one of the (up to three) richer candidates' F tests falls below 0.01 / 3 by chance (Bonferroni):
+// at most 1 % per seed. Over 100 seeds the floor allows 5 misses; at the 1 % bound P(6 or more) =
+// 0.06 %. Measured: 2 misses of 100 for each lens (without Bonferroni, at 0.01 per test, 6 of 100
+// for the opencv4 lens, and this test failed on clang's rounding). The seeds are fixed, so the count
+// is too for one compiler. Left out under the sanitizers (SANITIZE_SKIP: statistical repetitions).
 // Not here: an opencv8 lens. On a rational lens beyond opencv5 ((1 - 0.4 x)(1 + 0.2 x)(1 - 0.1 x) /
 // ((1 + 0.5 x)(1 + 0.3 x)(1 + 0.1 x)), x = r^2; 60 views) auto kept opencv8 in 30 of 40 seeds
 // (opencv5 7, opencv4 3): in the rest opencv8's own solve stopped at a residual sum no better than
 // opencv5's (F 0) or did not calibrate, also when started from opencv5's solution. That is the
 // opencv8 solve's defect, not the choice's; it is left open.
 TEST(ModelChoice, AutoKeepsTheLensOwnModel) {
-  const int seeds = 40;
+  const int seeds = 100;
   Intrinsics pinhole = testing::SyntheticCamera(), opencv4 = pinhole;
   pinhole.distortion = {};
   opencv4.distortion.k3 = 0;
@@ -62,7 +64,7 @@ TEST(ModelChoice, AutoKeepsTheLensOwnModel) {
     const int right = static_cast<int>(std::count(kept.begin(), kept.end(), model));
     std::string got;
     for (CameraModel m : kept) got += std::string(" ") + CameraModelName(m);
-    EXPECT_GE(right, 38) << CameraModelName(model) << ":" << got;
+    EXPECT_GE(right, 95) << CameraModelName(model) << ":" << got;
   }
 }
 
@@ -75,7 +77,7 @@ TEST(ModelChoice, TheRealSetPrintsTheComparisonAndSaysWhy) {
   const testing::RunResult r = testing::P4pcal("calibrate --target checkerboard:9x6:25 --images " + std::string(P4PCAL_SOURCE_DIR) +
                                                "/data/opencv-chessboard-9x6-left --model auto --output " + dir + "/c.yaml");
   EXPECT_EQ(r.exit_code, testing::kChessboardSetExit) << r.output;
-  EXPECT_NE(r.output.find("--model auto kept opencv8: no richer candidate calibrated; the leaner ones do not fit as well "
+  EXPECT_NE(r.output.find("--model auto kept opencv8: the richest candidate that calibrated; the leaner ones do not fit as well "
                            "(pinhole against opencv4: F "),
             std::string::npos) << r.output;
   EXPECT_NE(r.output.find("opencv5 against opencv8: F 4.82, p 0.0024"), std::string::npos) << r.output;

@@ -27,7 +27,7 @@ Camera FromOpenCv(const py::object& k, const py::object& dist, const py::object&
   }
   return Camera{{Take(fisheye ? IntrinsicsFromOpenCvFisheye(camera_matrix, d, width, height)
                               : IntrinsicsFromOpenCv(camera_matrix, d, width, height)),
-                 std::nullopt}};
+                 std::nullopt, std::nullopt}};
 }
 
 // A projection diff as a dict: the judgement and, per map, its grids as arrays (rows x cols).

@@ -88,7 +88,7 @@ std::vector<std::pair<const char*, const char*>> RowKey() {
 
 void BindDesignClass(py::module_& m) {
   py::class_<Design>(m, "Design", "A rig design: camera, target, nominal poses, error sources (docs/config.md).")
-      .def_property_readonly("camera", [](const Design& d) { return Camera{{d.design.camera, std::nullopt}}; },
+      .def_property_readonly("camera", [](const Design& d) { return Camera{{d.design.camera, std::nullopt, std::nullopt}}; },
                              "the design's camera (px)")
       .def_property_readonly("target", [](const Design& d) { return Target{d.design.target, "", ""}; },
                              "the design's target (mm)")

@@ -2,6 +2,7 @@
 // The choice of a lens model by nested F tests (model_choice.h).
 #include "p4pcal/analysis/model_choice.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -32,22 +33,26 @@ std::string TestText(const ModelCandidate& lean, const ModelCandidate& rich, siz
          FormatNumber(lean.f_against_richer[k], 3) + ", p " + FormatNumber(lean.p_against_richer[k], 2);
 }
 
-// The leanest candidate that no richer one fits significantly better (every richer one that
-// calibrated tested against it, p >= significance); the summary says why.
+// The leanest candidate that no richer one fits significantly better: every richer one that
+// calibrated tested against it at `significance` over their number (Bonferroni: the chance that
+// any of them rejects a right model stays within the significance); the summary says why.
 void Choose(double significance, ModelChoice* choice) {
   std::vector<ModelCandidate>& c = choice->candidates;
+  auto rejected_by = [&](size_t i, size_t k) {  // NaN (not comparable) rejects too
+    int tests = 0;
+    for (size_t j = i + 1; j < c.size(); ++j) tests += c[j].calibration.has_value();
+    return c[i + 1 + k].calibration && !(c[i].p_against_richer[k] >= significance / std::max(tests, 1));
+  };
   auto kept_by_tests = [&](size_t i) {
     for (size_t k = 0; k < c[i].p_against_richer.size(); ++k) {
-      if (c[i + 1 + k].calibration && !(c[i].p_against_richer[k] >= significance)) return false;  // NaN: not comparable
+      if (rejected_by(i, k)) return false;
     }
     return true;
   };
+  // The richest candidate that calibrated passes (no richer one is tested against it), and one
+  // did (ChooseCameraModel checked): the walk stops at it at the latest.
   size_t i = 0;
-  while (i < c.size() && !(c[i].calibration && kept_by_tests(i))) ++i;
-  if (i == c.size()) {  // the richest that calibrated (one did: ChooseCameraModel checked)
-    while (!c[--i].calibration) {
-    }
-  }
+  while (!(c[i].calibration && kept_by_tests(i))) ++i;
   choice->chosen = static_cast<int>(i);
   std::string why, needed;
   for (size_t k = 0; k < c[i].p_against_richer.size(); ++k) {
@@ -55,15 +60,15 @@ void Choose(double significance, ModelChoice* choice) {
   }
   for (size_t lean = 0; lean < i; ++lean) {  // the first richer model each leaner one is rejected by
     if (!c[lean].calibration) continue;
-    for (size_t k = 0; k + lean + 1 <= i; ++k) {
-      if (c[lean + 1 + k].calibration && !(c[lean].p_against_richer[k] >= significance)) {
+    for (size_t k = 0; k < c[lean].p_against_richer.size(); ++k) {
+      if (rejected_by(lean, k)) {
         needed += "; " + TestText(c[lean], c[lean + 1 + k], k);
         break;
       }
     }
   }
   choice->summary = "--model auto kept " + std::string(CameraModelName(c[i].model)) +
-                    (why.empty() ? std::string(": no richer candidate calibrated")
+                    (why.empty() ? std::string(": the richest candidate that calibrated")
                                  : ": no richer model fits significantly better (" + why + ")") +
                     (needed.empty() ? "" : "; the leaner ones do not fit as well (" + needed.substr(2) + ")");
 }

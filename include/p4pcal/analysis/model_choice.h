@@ -6,7 +6,8 @@
 // sums S = sigma^2 d (sigma the estimated pixel sigma, d = 2N - P the degrees of freedom):
 //   F = ((S_A - S_B) / (d_A - d_B)) / (S_B / d_B),   F(d_A - d_B, d_B) distributed when A is right,
 // the nested F test (exact to first order). The leanest candidate is kept that no richer one fits
-// significantly better (every richer one tested against it, p >= `significance`); a candidate that
+// significantly better (every richer one that calibrated tested against it at `significance` over
+// their number, Bonferroni's bound on the chance that any rejects a right model); a candidate that
 // cannot be calibrated (undetermined views) is left out, and one whose points differ from a richer
 // one's (outliers dropped otherwise) is not comparable, so not kept over it. The tests assume the
 // noise white: where every candidate leaves a pattern fixed in the image (the real sets in data/),
