@@ -16,9 +16,10 @@ demo: build
 	@$(BUILD)/p4pcal budget
 	@echo
 	@echo "p4pcal calibrate on the real chessboard set (data/opencv-chessboard-9x6-left):"
+	@# Exit 5: calibrated, every file written, not usable yet (the set's residual pattern; docs/verdict.md).
 	@$(BUILD)/p4pcal calibrate --target checkerboard:9x6:25 --images data/opencv-chessboard-9x6-left \
 	  --output $(BUILD)/demo/left-camera.yaml --csv $(BUILD)/demo/left-views.csv --report $(BUILD)/demo/report \
-	  --threads $(JOBS)
+	  --threads $(JOBS) || [ $$? -eq 5 ]
 	@echo
 	@echo "p4pcal pose on the same set with that camera (intrinsics covariance included in the sigmas):"
 	@$(BUILD)/p4pcal pose --camera $(BUILD)/demo/left-camera.yaml \

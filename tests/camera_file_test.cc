@@ -340,8 +340,10 @@ TEST(CameraFile, MrcalCameramodelsReadAndWrite) {
   Intrinsics fisheye = Sample();
   fisheye.lens = LensModel::kKannalaBrandt;
   EXPECT_NE(MrcalCameramodelText(fisheye).status().message().find("mrcal has no kannala_brandt model"), std::string::npos);
+}
 
-  // Bad files: one line naming the file, its line or key.
+// Bad mrcal files: one line naming the file, its line or key.
+TEST(CameraFile, BadMrcalCameramodelsNameTheLineOrKey) {
   const std::string ok = kMrcalOpenCv5;
   auto error = [](const std::string& text) { return ParseCameraFile(text, "m.cameramodel").status().message(); };
   auto replace = [&](const std::string& from, const std::string& to) {

@@ -89,17 +89,7 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
     EXPECT_NE(md.find(name), std::string::npos) << name;
     EXPECT_EQ(p4pcal::ReadFile(dir + "/report/" + name).value().rfind("<svg", 0), 0u) << name;
   }
-  // Issue 31: the pattern's cells carry their z-scores (39 cells hold points: 48 less the 9 empty
-  // ones of the coverage figure's corners), and the direction map a dot per observation (702) and
-  // four in its legend.
-  const std::string pattern = p4pcal::ReadFile(dir + "/report/residual_pattern.svg").value();
-  int z = 0;
-  for (size_t at = pattern.find(">z "); at != std::string::npos; at = pattern.find(">z ", at + 1)) ++z;
-  EXPECT_GT(z, 30) << pattern.substr(0, 400);
-  const std::string directions = p4pcal::ReadFile(dir + "/report/residual_directions.svg").value();
-  int dots = 0;
-  for (size_t at = directions.find("<circle"); at != std::string::npos; at = directions.find("<circle", at + 1)) ++dots;
-  EXPECT_EQ(dots, 702 + 4);
+  // The figures' content is checked on the parsed SVG by tests/report_browser_test.py.
   // Issue 30: "--model" was broken across lines in report.html: each flag with its value is
   // one code span that does not wrap (the real set's residual pattern advises opencv8).
   EXPECT_NE(html.find("<code class=\"flag\">--model opencv8</code>"), std::string::npos);

@@ -54,6 +54,15 @@ def main(binary, source_dir):
             check(root.tag == SVG + "svg", svg.name + ": root is " + root.tag)
             texts = [t.text or "" for t in root.iter(SVG + "text")]
             check(any("(px)" in t or "(mm)" in t for t in texts), svg.name + ": no axis with a unit")
+        # Issue 31: the residual pattern's cells carry their z-scores (the 34 of 48 cells that hold
+        # points, as the verdict's coverage check counts them on this set), and the direction map a dot
+        # per observation (13 views x 54) and four in its legend.
+        pattern = ET.parse(report / "residual_pattern.svg").getroot()
+        z = [t.text for t in pattern.iter(SVG + "text") if (t.text or "").startswith("z ")]
+        check(len(z) == 34, "residual_pattern.svg: %d cells with a z-score, expected 34" % len(z))
+        directions = ET.parse(report / "residual_directions.svg").getroot()
+        dots = len(list(directions.iter(SVG + "circle")))
+        check(dots == 13 * 54 + 4, "residual_directions.svg: %d dots, expected %d" % (dots, 13 * 54 + 4))
         driver = browser()
         try:
             driver.get((report / "report.html").as_uri())

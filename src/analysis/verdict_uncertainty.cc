@@ -226,8 +226,8 @@ Finding CheckCoverage(const Calibration& c) {
   std::vector<std::string> empty;
   for (int i = 0; i < kCols * kRows; ++i) {
     if (seen[i]) continue;
-    const Eigen::Vector2d centre((i % kCols + 0.5) * c.camera.width_px / kCols, (i / kCols + 0.5) * c.camera.height_px / kRows);
-    empty.push_back(ImageRegion(centre, c.camera.width_px, c.camera.height_px));
+    empty.push_back(ImageRegion(ImageCellCentre(i, c.camera.width_px, c.camera.height_px, kCols, kRows), c.camera.width_px,
+                                c.camera.height_px));
   }
   Finding f = MakeFinding("coverage", static_cast<double>(empty.size()), 0, "cells", "");
   f.summary = std::to_string(kCols * kRows - empty.size()) + " of " + std::to_string(kCols * kRows) +

@@ -213,8 +213,8 @@ std::optional<ModelMiss> FindModelMiss(const Calibration& c, const ResidualStruc
       const double w = t.max_radius_px / static_cast<double>(uncertainty.size());
       miss->where = "ring " + FormatNumber(b * w, 3) + ".." + FormatNumber((b + 1) * w, 3) + " px from the principal point";
     } else {
-      const int cols = kResidualCellCols, rows = kResidualCellRows;
-      const Eigen::Vector2d centre((b % cols + 0.5) * k.width_px / cols, (b / cols + 0.5) * k.height_px / rows);
+      const Eigen::Vector2d centre =
+          ImageCellCentre(static_cast<int>(b), k.width_px, k.height_px, kResidualCellCols, kResidualCellRows);
       miss->where = ImageRegion(centre, k.width_px, k.height_px);
     }
   }

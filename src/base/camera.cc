@@ -213,4 +213,8 @@ int ImageCell(const Eigen::Vector2d& px, int width_px, int height_px, int cols, 
   return row * cols + col;
 }
 
+Eigen::Vector2d ImageCellCentre(int cell, int width_px, int height_px, int cols, int rows) {
+  return Eigen::Vector2d((cell % cols + 0.5) * width_px / cols, (cell / cols + 0.5) * height_px / rows);
+}
+
 }  // namespace p4pcal

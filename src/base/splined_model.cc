@@ -16,13 +16,16 @@ namespace {
 
 constexpr const char* kPrefix = "LENSMODEL_SPLINED_STEREOGRAPHIC_";
 
-// The pixel at stereographic coordinate u: ProjectSplined of the unit point whose projection is u,
-// (4 u, 4 - |u|^2) / (4 + |u|^2).
-Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* p, const Eigen::Vector2d& u) {
+// The unit point whose stereographic projection is u: (4 u, 4 - |u|^2) / (4 + |u|^2).
+Eigen::Vector3d PointOfStereographic(const Eigen::Vector2d& u) {
   const double n2 = u.squaredNorm();
-  const Eigen::Vector3d x(4 * u(0), 4 * u(1), 4 - n2);
+  return Eigen::Vector3d(4 * u(0), 4 * u(1), 4 - n2) / (4 + n2);
+}
+
+// The pixel at stereographic coordinate u.
+Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* p, const Eigen::Vector2d& u) {
   Eigen::Vector2d q;
-  ProjectSplined<double>(model, p, Eigen::Vector3d(x / (4 + n2)), &q);
+  ProjectSplined<double>(model, p, PointOfStereographic(u), &q);
   return q;
 }
 
@@ -69,8 +72,7 @@ StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const doub
       if (ix < margin || iy < margin || ix > model.nx - 1 - margin || iy > model.ny - 1 - margin) {
         return Status::Error(where + " is outside the splined model's knots (" + model.Name() + "): extrapolated there");
       }
-      const double n2 = u.squaredNorm();
-      return Eigen::Vector3d(Eigen::Vector3d(4 * u(0), 4 * u(1), 4 - n2) / (4 + n2));
+      return PointOfStereographic(u);
     }
     // dq/du by central differences: within a patch q is a cubic in u, so a step of 1e-6 is exact
     // to about 1e-12 of it (Newton's convergence does not need more).

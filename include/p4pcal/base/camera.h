@@ -184,6 +184,8 @@ class CameraProjection {
 // pixel `px`, pixels beyond the edges in the edge cells: the coverage check, the residual-pattern
 // test and their figures bin alike.
 int ImageCell(const Eigen::Vector2d& px, int width_px, int height_px, int cols, int rows);
+// The centre (px, as ImageCell bins: cell k spans [k w / cols, (k + 1) w / cols)) of cell `cell`.
+Eigen::Vector2d ImageCellCentre(int cell, int width_px, int height_px, int cols, int rows);
 
 // One-off forms of CameraProjection's.
 bool PixelFromCamera(const Intrinsics& camera, const Eigen::Vector3d& x, Eigen::Vector2d* pixel);
