@@ -60,6 +60,7 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/projection_uncertainty.cc
   calibration/residual_tests.cc
   calibration/calibrate.cc
+  calibration/splined_fit.cc
   calibration/next_view.cc
   calibration/next_view_objective.cc
   calibration/next_view_search.cc
@@ -90,6 +91,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/design_file.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   formats/camera_file.cc
+  formats/opencv_intrinsics.cc
   formats/basalt_calibration.cc
   formats/kalibr_camchain.cc
   formats/mrcal_cameramodel.cc

@@ -187,12 +187,7 @@ TEST(Calibrate, ReportedUncertaintyMatchesMonteCarlo) {
   std::vector<Eigen::Vector2d> q_mean(cells, Eigen::Vector2d::Zero());
   std::vector<Eigen::Matrix2d> q_square(cells, Eigen::Matrix2d::Zero());
   std::vector<double> q_predicted(cells, 0.0);
-  std::vector<std::vector<Eigen::Vector3d>> in_views(cells);
-  for (int c = 0; c < cells; ++c) {
-    const Eigen::Vector2d k = NormalizedFromPixel(scene.camera, grid0.pixels_px[c]).value();
-    const Eigen::Vector3d p = Eigen::Vector3d(k(0), k(1), 1).normalized() * 700.0;
-    for (const Pose& pose : scene.poses) in_views[c].push_back(pose.rotation.transpose() * (p - pose.translation_mm));
-  }
+  const std::vector<std::vector<Eigen::Vector3d>> in_views = testing::PointsInViews(scene, grid0.pixels_px, 700.0);
   for (const Calibration& c : runs) {
     const IntrinsicParameters estimate = c.camera.Parameters();
     Eigen::VectorXd e(n);
@@ -208,9 +203,7 @@ TEST(Calibrate, ReportedUncertaintyMatchesMonteCarlo) {
     const Pose at = pose.camera_from_target;
     probe_predicted += PropagateIntrinsicsCovariance(c.camera, scene.board, at, c.covariance).value().diagonal().head<3>();
     for (int cell = 0; cell < cells; ++cell) {
-      Eigen::Vector3d p = Eigen::Vector3d::Zero();
-      for (size_t v = 0; v < scene.poses.size(); ++v) p += c.views[v].camera_from_target.Apply(in_views[cell][v]);
-      p /= scene.poses.size();
+      const Eigen::Vector3d p = testing::MeanOverViews(c, in_views[cell]);
       const Eigen::Vector2d q = PixelFromNormalized(c.camera, Eigen::Vector2d(p(0) / p(2), p(1) / p(2)));
       q_mean[cell] += q;
       q_square[cell] += q * q.transpose();

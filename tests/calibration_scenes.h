@@ -104,6 +104,26 @@ inline std::vector<CalibrationView> NoisyViews(const Scene& s, double sigma_px, 
   return views;
 }
 
+// The projection uncertainty's points (calibrate.h): the point at `range_mm` along each of the truth
+// camera's rays through `pixels`, in each view's frame (held there while the calibration varies).
+inline std::vector<std::vector<Eigen::Vector3d>> PointsInViews(const Scene& scene, const std::vector<Eigen::Vector2d>& pixels,
+                                                               double range_mm) {
+  std::vector<std::vector<Eigen::Vector3d>> in_views(pixels.size());
+  for (size_t c = 0; c < pixels.size(); ++c) {
+    const Eigen::Vector2d k = NormalizedFromPixel(scene.camera, pixels[c]).value();
+    const Eigen::Vector3d p = Eigen::Vector3d(k(0), k(1), 1).normalized() * range_mm;
+    for (const Pose& pose : scene.poses) in_views[c].push_back(pose.rotation.transpose() * (p - pose.translation_mm));
+  }
+  return in_views;
+}
+
+// Such a point in a calibration's camera frame: the mean over its views' poses.
+inline Eigen::Vector3d MeanOverViews(const Calibration& c, const std::vector<Eigen::Vector3d>& in_views) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (size_t v = 0; v < in_views.size(); ++v) p += c.views[v].camera_from_target.Apply(in_views[v]);
+  return p / static_cast<double>(in_views.size());
+}
+
 // Runs `trials` seeded calibrations on two threads; result m from stream m, whatever the order.
 inline std::vector<Calibration> MonteCarlo(const Scene& scene, int trials, double sigma_px, const CalibrateOptions& options,
                                     const std::string& name) {

@@ -351,9 +351,16 @@ TEST(CameraFile, BadMrcalCameramodelsNameTheLineOrKey) {
     t.replace(t.find(from), from.size(), to);
     return t;
   };
+  // A splined model is read (issue 31): with the wrong count of knots, the count it needs.
   EXPECT_EQ(error(replace("LENSMODEL_OPENCV5", "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=100")),
-            "m.cameramodel: lensmodel: LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=100 is not a model "
-            "p4pcal has (it reads LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, LENSMODEL_OPENCV5 and LENSMODEL_OPENCV8)");
+            "m.cameramodel: intrinsics: expected 388 numbers, got 9");
+  EXPECT_EQ(error(replace("LENSMODEL_OPENCV5", "LENSMODEL_CAHVORE_linearity=0.00")),
+            "m.cameramodel: lensmodel: LENSMODEL_CAHVORE_linearity=0.00 is not a model p4pcal has (it reads "
+            "LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, LENSMODEL_OPENCV5, LENSMODEL_OPENCV8 and "
+            "LENSMODEL_SPLINED_STEREOGRAPHIC_...)");
+  EXPECT_NE(error(replace("LENSMODEL_OPENCV5", "LENSMODEL_SPLINED_STEREOGRAPHIC_order=5_Nx=16_Ny=12_fov_x_deg=100"))
+                .find("order: must be 2 or 3"),
+            std::string::npos);
   EXPECT_EQ(error(replace(" 0.2523,", "")), "m.cameramodel: intrinsics: expected 9 numbers, got 8");
   EXPECT_EQ(error(replace("'imagersize': [ 640, 480,]", "'imagersize': [ 640, -480,]")),
             "m.cameramodel: imagersize: must be two positive integers");

@@ -256,6 +256,48 @@ TEST(CliCalibrate, PoseCarriesTheIntrinsicsCovariance) {
   EXPECT_NEAR(std::stod(fields[9]), std::sqrt(with["covariance"][0][0].as<double>()), 1e-9);
 }
 
+// The splined model on the real set (issue 31): the pattern every parametric model leaves (opencv5:
+// F 3.66, p 2e-19) is gone (measured F 1.21, p 0.12), the F test against its opencv8 start says the
+// spline is needed, the file holds the grid and knots, pose reads it; the formats that cannot
+// represent it and a grid mrcal cannot name are refused by name.
+TEST(CliCalibrate, SplinedModelOnTheRealSet) {
+  const std::string dir = TempDir("calibrate_splined").string();
+  const std::string calibrate = "calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/sp.yaml ";
+  const RunResult r = P4pcal(calibrate + "--model splined --mrcal " + dir + "/sp.cameramodel");
+  ASSERT_EQ(r.exit_code, 0) << r.output;  // usable, with warnings: the uncertainty in the rim the views do not reach
+  EXPECT_NE(r.output.find("splined grid LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=7_Ny=6_fov_x_deg=82 "
+                          "(--model splined:3:7:6:82), 84 knots; core held at the opencv8 fit"),
+            std::string::npos)
+      << r.output;
+  const YAML::Node file = YAML::Load(p4pcal::ReadFile(dir + "/sp.yaml").value().substr(10));  // past %YAML:1.0 ---
+  EXPECT_EQ(file["model"].as<std::string>(), "splined");
+  EXPECT_EQ(file["splined_knots"]["cols"].as<int>(), 84);
+  EXPECT_FALSE(file["distortion_coefficients"].IsDefined());
+  std::string pattern, terms;
+  for (const YAML::Node& f : file["verdict"]["findings"]) {
+    if (f["check"].as<std::string>() == "residual_pattern") pattern = f["severity"].as<std::string>();
+    if (f["check"].as<std::string>() == "distortion_terms") terms = f["severity"].as<std::string>() + " " + f["figure"].as<std::string>();
+  }
+  EXPECT_EQ(pattern, "ok");
+  EXPECT_EQ(terms.rfind("ok ", 0), 0u) << terms;  // the spline fits better than opencv8 (p 3e-23)
+  const RunResult pose = P4pcal("pose --camera " + dir + "/sp.yaml --target checkerboard:9x6:25 --images " + kSet + "/left01.jpg");
+  EXPECT_EQ(pose.exit_code, 0) << pose.output;
+  // The file holds the knots, not their covariance: diff says it has none (it said "5.9e9 sigma"
+  // from the held core's zero covariance before).
+  const RunResult diff = P4pcal("diff " + dir + "/sp.yaml " + dir + "/sp.cameramodel");
+  EXPECT_EQ(diff.exit_code, 0) << diff.output;
+  EXPECT_NE(diff.output.find("no covariance in either calibration"), std::string::npos) << diff.output;
+  const RunResult ros = P4pcal(calibrate + "--model splined --ros " + dir + "/ros.yaml");
+  EXPECT_EQ(ros.exit_code, 2);
+  EXPECT_NE(ros.output.find("--ros: ROS camera_info has no splined model"), std::string::npos) << ros.output;
+  const RunResult fov = P4pcal(calibrate + "--model splined:3:7:6:81.5");
+  EXPECT_EQ(fov.exit_code, 2);
+  EXPECT_NE(fov.output.find("fov_x_deg: must be a whole number of degrees"), std::string::npos) << fov.output;
+  const RunResult grid = P4pcal(calibrate + "--model splined:3:7");
+  EXPECT_EQ(grid.exit_code, 2);
+  EXPECT_NE(grid.output.find("a splined grid is splined:ORDER:NX:NY:FOV_DEG"), std::string::npos) << grid.output;
+}
+
 TEST(CliCalibrate, BudgetTakesMeasuredIntrinsicErrors) {
   const std::string dir = TempDir("calibrate_budget").string();
   ASSERT_EQ(P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " --output " + dir + "/cam.yaml").exit_code, kChessboardSetExit);

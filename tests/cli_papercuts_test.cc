@@ -43,7 +43,7 @@ TEST(CliPapercuts, PlaceholdersNameTheKindOfValue) {
   const std::string calibrate = P4pcal("calibrate --help").output;
   for (const char* expected : {"--target=SPEC\n", "--output=FILE\n", "--report=DIR\n", "--images=PATH\n",
                                "--image-size=WxH\n", "--working-range=MM\n", "--max-uncertainty=PX\n",
-                               "--model=pinhole|opencv4|opencv5|opencv8|kb4|ds|fisheye|auto\n", "--detector=auto|sb|classic\n",
+                               "--model=pinhole|opencv4|opencv5|opencv8|kb4|ds|splined|fisheye|auto\n", "--detector=auto|sb|classic\n",
                                "--threads=N\n", "--pixel-sigma=PX|auto\n"}) {
     EXPECT_NE(calibrate.find(expected), std::string::npos) << expected;
   }

@@ -102,7 +102,7 @@ TEST(CliShell, BashCompletesCommandsAndFlags) {
 // --noise-model offered files); a flag that takes a file still gets files.
 TEST(CliShell, BashCompletesEnumeratedValues) {
   const std::string tool = P4PCAL_BINARY;
-  EXPECT_EQ(Complete(tool + " calibrate --model \"\""), "pinhole\nopencv4\nopencv5\nopencv8\nkb4\nds\nfisheye\nauto\n");
+  EXPECT_EQ(Complete(tool + " calibrate --model \"\""), "pinhole\nopencv4\nopencv5\nopencv8\nkb4\nds\nsplined\nfisheye\nauto\n");
   EXPECT_EQ(Complete(tool + " calibrate --model open"), "opencv4\nopencv5\nopencv8\n");
   EXPECT_EQ(Complete(tool + " pose --estimator \"\""), "paper\nclosed_form\nrefined\n");
   EXPECT_EQ(Complete(tool + " detect --detector s"), "sb\n");

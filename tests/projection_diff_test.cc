@@ -46,11 +46,12 @@ const std::string kOpenCvResult =
 // measured 95th percentiles (2.5 at infinity, 1.3 at 300 mm) are that; the limit is 3.
 TEST(ProjectionDiff, HalvesOfTheRealSetAreConsistent) {
   const Halves& h = RealHalves();
+  const Eigen::MatrixXd odd_covariance = h.odd.ParameterCovariance(), even_covariance = h.even.ParameterCovariance();
   for (double range : {0.0, 300.0}) {
     ProjectionDiffOptions options;
     options.range_mm = range;
     const ProjectionDiff d =
-        DiffProjections(h.odd.camera, &h.odd.covariance, h.even.camera, &h.even.covariance, options).value();
+        DiffProjections(h.odd.camera, &odd_covariance, h.even.camera, &even_covariance, options).value();
     EXPECT_TRUE(d.with_uncertainty);
     EXPECT_TRUE(d.consistent) << d.summary;
     EXPECT_EQ(d.maps.size(), range > 0 ? 2u : 1u);
@@ -62,9 +63,10 @@ TEST(ProjectionDiff, HalvesOfTheRealSetAreConsistent) {
 // focal length is a scale no rotation takes out: the difference grows from the centre outward.
 TEST(ProjectionDiff, FocalLengthChangedByHalfAPercentIsNotConsistent) {
   const Calibration& c = RealHalves().all;
+  const Eigen::MatrixXd covariance = c.ParameterCovariance();
   Intrinsics changed = c.camera;
   changed.fx_px *= 1.005;
-  const ProjectionDiff d = DiffProjections(c.camera, &c.covariance, changed, &c.covariance).value();
+  const ProjectionDiff d = DiffProjections(c.camera, &covariance, changed, &covariance).value();
   EXPECT_FALSE(d.consistent) << d.summary;
   EXPECT_GT(d.maps.front().sigmas_p95, 3.0);
   EXPECT_NE(d.summary.find("differ beyond their uncertainty"), std::string::npos) << d.summary;
@@ -169,13 +171,14 @@ TEST(ProjectionDiff, TheFigureIsBoundedAndLogScaled) {
 // p4pcal's uncertainty over more than 5 % of the image: they differ.
 TEST(ProjectionDiff, OpenCvsPublishedResultIsReported) {
   const Calibration& c = RealHalves().all;
+  const Eigen::MatrixXd covariance = c.ParameterCovariance();
   const Intrinsics opencv = LoadCameraFile(kOpenCvResult).value();
-  const ProjectionDiff d = DiffProjections(c.camera, &c.covariance, opencv, nullptr).value();
+  const ProjectionDiff d = DiffProjections(c.camera, &covariance, opencv, nullptr).value();
   EXPECT_TRUE(d.with_uncertainty);
   EXPECT_FALSE(d.consistent) << d.summary;
   EXPECT_NE(d.summary.find("no covariance in B: A's uncertainty alone is used"), std::string::npos) << d.summary;
   // The other way round, the same words for A.
-  const ProjectionDiff swapped = DiffProjections(opencv, nullptr, c.camera, &c.covariance).value();
+  const ProjectionDiff swapped = DiffProjections(opencv, nullptr, c.camera, &covariance).value();
   EXPECT_NE(swapped.summary.find("no covariance in A: B's uncertainty alone is used"), std::string::npos) << swapped.summary;
   EXPECT_GT(d.maps.front().median_px, 0.1);
   EXPECT_LT(d.maps.front().median_px, 5.0);

@@ -94,7 +94,7 @@ std::vector<JacobianCase> JacobianCases() {
       const std::vector<Eigen::Vector2d> pixels = testing::Pixels(camera, pose, target);
       std::vector<internal::ReprojectionResidual> points;
       for (int i = 0; i < target.size(); ++i) {
-        points.emplace_back(camera.Parameters(), camera.lens, target.points_mm[i],
+        points.emplace_back(camera, target.points_mm[i],
                             pixels[i] + Eigen::Vector2d(unit(rng), unit(rng)), 0.3);
       }
       const Eigen::Vector3d w = angle * axis;  // the rvec, exactly (RvecFromRotation would round)
@@ -224,7 +224,7 @@ TEST(Refine, SameMinimumAndIterationsAsCeresTinySolver) {
         const StatusOr<RefinedPose> ours = RefinePose(camera, target, pixels, start, options);
         ASSERT_TRUE(ours.ok()) << ours.status().message();
         std::vector<internal::ReprojectionResidual> points;
-        for (int i = 0; i < target.size(); ++i) points.emplace_back(camera.Parameters(), camera.lens, target.points_mm[i], pixels[i], 1.0);
+        for (int i = 0; i < target.size(); ++i) points.emplace_back(camera, target.points_mm[i], pixels[i], 1.0);
         const internal::AllPointsResiduals residuals(std::move(points));
         ceres::TinySolver<TinyJets> tiny;
         tiny.options.max_num_iterations = options.max_iterations;

@@ -125,6 +125,36 @@ TEST(SplinedModel, JetDerivativesMatchFiniteDifferences) {
   }
 }
 
+// The knots' derivatives the calibration uses (SplinedPatchOf's weights: d q_x / d knot = fx w_x w_y
+// at the patch's knots, SplinedKnotIndex) against Ceres Jets through the projection: the same
+// numbers to rounding (both are the same polynomial's coefficients).
+TEST(SplinedModel, KnotDerivativesAreThePatchWeights) {
+  const SplinedModel m{3, 9, 7, 100};
+  std::mt19937_64 rng = testing::MakeRng("SplinedKnotWeights");
+  const std::vector<double> p = Parameters(m, rng);
+  const int n = 2 * m.nx * m.ny;
+  using Jet = ceres::Jet<double, 126>;
+  ASSERT_EQ(n, 126);
+  std::vector<Jet> knots(n);
+  for (int k = 0; k < n; ++k) knots[k] = Jet(p[4 + k], k);
+  for (const Eigen::Vector3d& x : PointsInTheField(m, rng, 50)) {
+    Eigen::Matrix<Jet, 2, 1> q;
+    ASSERT_TRUE((ProjectSplined<Jet, double, Jet>(m, p.data(), knots.data(), x.cast<Jet>(), &q)));
+    SplinedPatch<double> patch;
+    ASSERT_TRUE(SplinedPatchOf(m, x, &patch));
+    Eigen::Matrix<double, 2, 126> expected = Eigen::Matrix<double, 2, 126>::Zero();
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < 4; ++col) {
+        const int k = SplinedKnotIndex(m, patch.x0, patch.y0, col, row);
+        expected(0, k) = p[0] * patch.wx[col] * patch.wy[row];
+        expected(1, k + 1) = p[1] * patch.wx[col] * patch.wy[row];
+      }
+    }
+    EXPECT_LT((expected.row(0) - q(0).v.transpose()).cwiseAbs().maxCoeff(), 1e-12 * p[0]);
+    EXPECT_LT((expected.row(1) - q(1).v.transpose()).cwiseAbs().maxCoeff(), 1e-12 * p[1]);
+  }
+}
+
 TEST(SplinedModel, NamesLimitsAndTheEdgeOfTheKnots) {
   const SplinedModel m = SplinedModel::Parse("LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=30_Ny=20_fov_x_deg=170").value();
   EXPECT_EQ(m.order, 3);
@@ -135,6 +165,10 @@ TEST(SplinedModel, NamesLimitsAndTheEdgeOfTheKnots) {
   EXPECT_FALSE(SplinedModel::Parse("LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=3_Ny=20_fov_x_deg=170").ok());
   EXPECT_FALSE(SplinedModel::Parse("LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=30_Ny=20_fov_x_deg=400").ok());
   EXPECT_FALSE(SplinedModel::Parse("LENSMODEL_OPENCV8").ok());
+  // mrcal's names hold whole degrees: mrcal 2.2 cannot parse fov_x_deg=81.5.
+  EXPECT_NE(SplinedModel::Parse("LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=7_Ny=6_fov_x_deg=81.5").status().message().find(
+                "whole number of degrees"),
+            std::string::npos);
   // A pixel far beyond the field the knots span: a named failure, not an extrapolated ray.
   std::mt19937_64 rng = testing::MakeRng("SplinedEdge");
   const SplinedModel small{3, 16, 12, 60};

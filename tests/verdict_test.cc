@@ -22,6 +22,7 @@
 #include "../src/base/statistics.h"
 #include "calibration_scenes.h"
 #include "test_scenes.h"
+#include "verdict_helpers.h"
 
 namespace p4pcal {
 namespace {
@@ -48,20 +49,8 @@ std::vector<CalibrationView> ImageViews(const std::string& set, const PlanarTarg
   return views;
 }
 
-const Finding& Get(const Verdict& v, const std::string& check) {
-  for (const Finding& f : v.findings) {
-    if (f.check == check) return f;
-  }
-  static const Finding none;
-  ADD_FAILURE() << "no finding " << check;
-  return none;
-}
-
-std::string Describe(const Verdict& v) {
-  std::string text = v.headline + "\n";
-  for (const Finding& f : v.findings) text += std::string("  [") + SeverityName(f.severity) + "] " + f.check + ": " + f.summary + "\n";
-  return text;
-}
+using testing::Describe;
+using testing::Get;
 
 // The set: six views parallel to the image plane. The focal length trades against the
 // distance; with noise the normal matrix is only near-singular, so the calibration converges

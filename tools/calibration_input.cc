@@ -52,10 +52,12 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   flags->AddString("image-size", &f->image_size,
                    "with --corners: WIDTHxHEIGHT of the images, px (default: read from the first of the corners "
                    "file's images that is here)", "WxH");
-  std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kDs);
-  models.push_back("fisheye");
-  models.push_back("auto");
-  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); auto (calibrate only): pinhole, opencv4, opencv5 and opencv8 calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better");
+  std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kSplined);
+  models.insert(models.end(), {"fisheye", "auto"});
+  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); splined[:ORDER:NX:NY:FOV_DEG]: mrcal's splined stereographic model, fitted from --spline-start (default grid: order 3, one knot per 200 px, the field of the image); auto (calibrate only): pinhole, opencv4, opencv5 and opencv8 calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better");
+  std::vector<std::string> lean = EnumNames(CameraModelName, CameraModel::kDs);
+  lean.push_back("fisheye");
+  flags->AddChoice("spline-start", &f->spline_start, lean, "with --model splined: the lean model fitted first, whose core the splined model keeps (opencv8; kb4 for a fisheye)");
   flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
   flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
   flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
@@ -85,9 +87,12 @@ Status CheckCalibrationInputFlags(const std::string& command, const CalibrationI
 
 Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect) {
   // auto: calibrate's candidates replace the model (analysis/model_choice.h); opencv5 checks the rest.
-  StatusOr<CameraModel> m = ParseCameraModel(f.model == "auto" ? "opencv5" : f.model);
+  StatusOr<CameraModel> m = ParseCameraModel(f.model == "auto" ? "opencv5" : f.model, &options->splined);
   if (!m.ok()) return m.status().WithContext("--model");
   options->model = *m;
+  StatusOr<CameraModel> start = ParseCameraModel(f.spline_start);
+  if (!start.ok()) return start.status().WithContext("--spline-start");
+  options->spline_start = *start;
   options->fix_aspect_ratio = f.fix_aspect;
   options->fix_principal_point = f.fix_pp;
   options->zero_tangent = f.zero_tangent;

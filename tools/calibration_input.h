@@ -16,8 +16,8 @@ namespace p4pcal::cli {
 
 // The flags' values, as given.
 struct CalibrationInputFlags {
-  std::string target_spec, images, corners, image_size, model = "opencv5", fixed, sigma_text = "auto",
-      detector = "auto";
+  std::string target_spec, images, corners, image_size, model = "opencv5", spline_start = "opencv8", fixed,
+      sigma_text = "auto", detector = "auto";
   bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, keep_duplicates = false;
   double outlier_sigma = 0, working_range_mm = 0;
   int threads = 0;  // detection (ResolveThreads); the solve runs on one thread

@@ -153,7 +153,9 @@ Status FlagParser::Assign(Flag* flag, const std::string& text) {
     case Kind::kString:
       // An empty value would read as the flag left out (--shard '' ran the whole batch).
       if (text.empty()) return Status::Error(where + ": an empty value (give " + Placeholder(*flag) + ", or leave the flag out)");
-      if (!flag->choices.empty() && std::find(flag->choices.begin(), flag->choices.end(), text) == flag->choices.end()) {
+      // A choice may take parameters after a colon (splined:3:30:20:170): the command parses them.
+      if (!flag->choices.empty() &&
+          std::find(flag->choices.begin(), flag->choices.end(), text.substr(0, text.find(':'))) == flag->choices.end()) {
         return Status::Error(where + ": '" + text + "' is not one of " + Placeholder(*flag));
       }
       *static_cast<std::string*>(flag->value) = text;

@@ -54,7 +54,8 @@ class FlagParser {
   void AddDouble(const std::string& name, double* value, const std::string& help,
                  const std::string& placeholder = "");
   void AddBool(const std::string& name, bool* value, const std::string& help);
-  // A string that must be one of `choices` (the placeholder lists them; shell completion offers them).
+  // A string that must be one of `choices` (the placeholder lists them; shell completion offers them),
+  // or one of them followed by a colon and parameters the command parses.
   void AddChoice(const std::string& name, std::string* value, const std::vector<std::string>& choices,
                  const std::string& help);
 

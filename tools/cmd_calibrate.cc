@@ -46,6 +46,14 @@ void PrintSummary(const Calibration& c) {
   std::printf("RMS reprojection error %.4f px; pixel sigma %.4f px (%s, %d degrees of freedom)\n", c.rms_px,
               c.sigma_px, c.sigma_estimated ? "estimated" : "given", c.degrees_of_freedom);
   if (!c.note.empty()) std::printf("note: %s\n", c.note.c_str());
+  if (c.camera.spline) {
+    const SplinedModel& m = c.camera.spline->model;
+    std::printf("splined grid %s (--model splined:%d:%d:%d:%s), %zu knots; core held at the %s fit (RMS %.4f px); "
+                "regularisation %.2g of the cost\n",
+                m.Name().c_str(), m.order, m.nx, m.ny, FormatNumber(m.fov_x_deg).c_str(), c.camera.spline->knots.size(),
+                c.spline_start ? CameraModelName(c.spline_start->model) : "lean", c.spline_start ? c.spline_start->rms_px : 0.0,
+                c.regularization_share);
+  }
   const IntrinsicParameters p = c.camera.Parameters();
   const Eigen::VectorXd sd = c.StdDev();
   const bool no_sigma = c.sigma_px < kMinPixelSigmaPx;  // noise-free input: no standard deviation exists
@@ -91,7 +99,7 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
                    "with --kalibr: the camera's ROS topic, written as cam0's rostopic (Kalibr's IMU-camera tool "
                    "reads it), e.g. /cam0/image_raw", "TOPIC");
   flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds)");
-  flags->AddString("mrcal", &f->mrcal, "also write an mrcal .cameramodel here (pinhole, opencv4, opencv5 or opencv8)");
+  flags->AddString("mrcal", &f->mrcal, "also write an mrcal .cameramodel here (pinhole, opencv4, opencv5, opencv8 or splined)");
   flags->AddString("csv", &f->csv, "write one row per view here (angles deg, lengths mm, px)");
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
@@ -116,6 +124,10 @@ Status CheckFlagCombination(const CalibrateFlags& f) {
 Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOptions* detect, VerdictOptions* verdict) {
   if (Status s = ParseCalibrationInputOptions(f.input, options, detect); !s.ok()) return s;
   const CameraModel m = options->model;
+  if (m == CameraModel::kSplined && (!f.ros.empty() || !f.kalibr.empty() || !f.basalt.empty())) {
+    return Status::Error(std::string(!f.ros.empty() ? "--ros: ROS camera_info" : !f.kalibr.empty() ? "--kalibr: Kalibr" : "--basalt: Basalt") +
+                         " has no splined model (write --output's p4pcal file or --mrcal)");
+  }
   if (!f.ros.empty() && m == CameraModel::kDs) {
     return Status::Error("--ros: ROS camera_info has no double sphere model (write --output's OpenCV YAML or --kalibr)");
   }
@@ -126,9 +138,9 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
     return Status::Error(std::string(f.kalibr.empty() ? "--basalt" : "--kalibr") +
                          ": with --model auto the kept model may have coefficients that file cannot hold (give the model)");
   }
-  if (!f.mrcal.empty() && LensOf(m) != LensModel::kBrownConrady) {
+  if (!f.mrcal.empty() && LensOf(m) != LensModel::kBrownConrady && m != CameraModel::kSplined) {
     return Status::Error(std::string("--mrcal: mrcal has no ") + f.input.model +
-                         " model (calibrate with --model pinhole, opencv4, opencv5 or opencv8)");
+                         " model (calibrate with --model pinhole, opencv4, opencv5, opencv8 or splined)");
   }
   if (!f.kalibr_topic.empty() && f.kalibr.empty()) return Status::Error("--kalibr-topic: goes with --kalibr");
   if (!f.kalibr.empty() && (m == CameraModel::kOpenCv5 || m == CameraModel::kOpenCv8)) {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <glog/logging.h>
 #include <opencv2/core/utils/logger.hpp>
 
 #include "commands.h"
@@ -86,6 +87,10 @@ int main(int argc, char** argv) {
   p4pcal::LimitOpenCvImageSize();
   // p4pcal says what went wrong in its own one line; OpenCV's log lines would precede it.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  // Ceres' warnings too: a splined lens's near gauge freedom (a uniform correction against the
+  // poses) makes a trial step's Cholesky fail now and then, which Levenberg-Marquardt answers with
+  // more damping, as it should; its glog line would read as a failure.
+  FLAGS_minloglevel = google::GLOG_ERROR;
   if (argc < 2) {
     PrintUsage(stderr);
     return p4pcal::cli::kExitUsage;

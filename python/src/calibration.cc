@@ -63,7 +63,7 @@ CalibrateOptions Options(const py::object& model, bool fix_aspect_ratio, bool fi
                          const py::object& pixel_sigma, const py::object& threads, const py::object& working_range_mm,
                          bool keep_duplicates) {
   CalibrateOptions options;
-  options.model = Take(ParseCameraModel(StringArg(model, "model")));
+  options.model = Take(ParseCameraModel(StringArg(model, "model"), &options.splined));
   options.fix_aspect_ratio = fix_aspect_ratio;
   options.fix_principal_point = fix_principal_point;
   options.zero_tangent = zero_tangent;
@@ -227,7 +227,7 @@ void AddSolution(CalibrationClass& cls) {
         return Camera{{r.calibration.camera, r.calibration.Info(), std::nullopt}};
       }, "the calibrated Camera, with its covariance (save() writes the OpenCV camera file)")
       .def_property_readonly("model", [](const CalibrationResult& r) { return CameraModelName(r.calibration.model); },
-                             "the camera model: pinhole, opencv4, opencv5, opencv8, kb4 or ds")
+                             "the camera model: pinhole, opencv4, opencv5, opencv8, kb4, ds or splined")
       .def_property_readonly("rms_px", [](const CalibrationResult& r) { return r.calibration.rms_px; },
                              "RMS reprojection error per point, px (OpenCV's)")
       .def_property_readonly("pixel_sigma_px", [](const CalibrationResult& r) { return r.calibration.sigma_px; },

@@ -76,7 +76,9 @@ py::dict Diff(const py::object& a_arg, const py::object& b_arg, const py::object
   options.cols = static_cast<int>(cells(0));
   options.rows = static_cast<int>(cells(1));
   options.max_sigmas = NumberArg(max_sigmas, "max_sigmas", 0, -1, "a positive number of standard deviations");
-  const std::optional<IntrinsicsCovariance> ca = a.Covariance(), cb = b.Covariance();
+  std::optional<Eigen::MatrixXd> ca, cb;
+  if (const std::optional<IntrinsicsCovariance> c = a.Covariance()) ca = Eigen::MatrixXd(*c);
+  if (const std::optional<IntrinsicsCovariance> c = b.Covariance()) cb = Eigen::MatrixXd(*c);
   return DiffDict(Take(Interruptible::Run([&](const CancelFlag* cancel) {
     options.cancel = cancel;
     return DiffProjections(a.intrinsics(), ca ? &*ca : nullptr, b.intrinsics(), cb ? &*cb : nullptr, options);
@@ -97,7 +99,8 @@ py::dict CameraDict(const Camera& c) {
   d["image_size"] = std::make_pair(i.width_px, i.height_px);
   d["lens"] = LensModelName(i.lens);
   d["K"] = py::cast(CameraMatrix(i));
-  d["dist"] = py::cast(OpenCvDistortionCoefficients(i));
+  d["dist"] = i.lens == LensModel::kSplined ? py::none() : py::cast(OpenCvDistortionCoefficients(i));
+  d["splined_model"] = i.spline ? py::cast(i.spline->model.Name()) : py::none();
   d["intrinsics_names"] = c.file.calibration ? py::cast(c.file.calibration->intrinsics_names) : py::none();
   d["intrinsics_covariance"] =
       c.file.calibration ? py::cast(c.file.calibration->intrinsics_covariance) : py::none();
@@ -139,14 +142,17 @@ void BindCamera(py::module_& m) {
   CameraClass cls(m, "Camera", "A camera's intrinsics, px: OpenCV's pinhole model with distortion, or a fisheye lens (lens).");
   AddMaking(cls);
   cls.def_property_readonly("lens", [](const Camera& c) { return LensModelName(c.intrinsics().lens); },
-                             "the lens model: brown_conrady, kannala_brandt (cv::fisheye's) or double_sphere")
+                             "the lens model: brown_conrady, kannala_brandt (cv::fisheye's), double_sphere or splined_stereographic")
       .def_property_readonly("K", [](const Camera& c) { return CameraMatrix(c.intrinsics()); },
                              "3 x 3 camera matrix, px")
       .def_property_readonly("dist", [](const Camera& c) {
+        if (c.intrinsics().lens == LensModel::kSplined) {
+          InvalidArgument("a splined lens has no OpenCV coefficients (OpenCV cannot project it): use Camera.project");
+        }
         const std::vector<double> d = OpenCvDistortionCoefficients(c.intrinsics());
         return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(d.data(), d.size()));
       }, "the lens's coefficients (unitless): OpenCV's k1 k2 p1 p2 k3 (and k4 k5 k6 when not all zero); "
-         "cv::fisheye's k1 k2 k3 k4 (kannala_brandt); xi alpha (double_sphere)")
+         "cv::fisheye's k1 k2 k3 k4 (kannala_brandt); xi alpha (double_sphere); a splined lens raises ValueError")
       .def_property_readonly("image_size", [](const Camera& c) {
         return std::make_pair(c.intrinsics().width_px, c.intrinsics().height_px);
       }, "(width, height), px")
@@ -178,7 +184,7 @@ void BindCamera(py::module_& m) {
       }, py::arg("points_camera"),
            "project(points_camera) -> (N, 2) pixels (px, OpenCV's convention) of (N, 3) points in the camera frame, "
            "NaN where the model does not image a point")
-      .def("to_dict", &CameraDict, "image_size, lens, K, dist, intrinsics_names, intrinsics_covariance (None uncalibrated)")
+      .def("to_dict", &CameraDict, "image_size, lens, K, dist (None: splined), splined_model, intrinsics_names, intrinsics_covariance (None uncalibrated)")
       .def("__repr__", &CameraRepr);
   m.def("load_camera", [](const py::object& path) { return CameraFromFile(path, "path"); }, py::arg("path"),
         "load_camera(path) -> Camera: an OpenCV FileStorage YAML (with p4pcal calibrate's covariance when present), "

@@ -69,3 +69,32 @@ def test_diff_across_the_tools(tmp_path):
     code, out, err = run_cli("diff", yaml, cameramodel, "--range", "300")
     assert code == 0, err
     assert "consistent" in out and "theirs.cameramodel" in out, out
+
+
+def test_a_splined_calibration_p4pcal_writes_projects_the_same_in_mrcal(tmp_path):
+    """--model splined on the real set: mrcal reads the .cameramodel (its name, whole degrees of field,
+    and 4 + 2 Nx Ny intrinsics) and projects as p4pcal's own file does; p4pcal reads both back alike."""
+    yaml, cameramodel = tmp_path / "camera.yaml", tmp_path / "camera.cameramodel"
+    code, out, err = run_cli("calibrate", "--target", TARGET_SPEC, "--images", CHESSBOARD, "--model", "splined",
+                             "--output", yaml, "--mrcal", cameramodel, check=False)
+    assert code in (0, CHESSBOARD_EXIT), err
+    assert "splined grid LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=7_Ny=6_fov_x_deg=" in out, out
+    theirs = mrcal.cameramodel(str(cameramodel))
+    assert theirs.intrinsics()[0].startswith("LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=7_Ny=6_")
+    mine = p4pcal.load_camera(yaml)
+    points = points_over_the_image(mine)
+    np.testing.assert_allclose(mrcal.project(points, *theirs.intrinsics()), mine.project(points), rtol=0, atol=1e-6)
+    back = p4pcal.load_camera(cameramodel)
+    np.testing.assert_allclose(back.project(points), mine.project(points), rtol=0, atol=1e-9)
+
+
+def test_a_splined_model_mrcal_writes_projects_the_same_in_p4pcal(tmp_path):
+    rng = np.random.default_rng(7)
+    lensmodel = "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=16_Ny=12_fov_x_deg=120"
+    intrinsics = np.concatenate([[1402.5, 1399.25, 958.125, 603.5], rng.normal(0, 0.01, 2 * 16 * 12)])
+    path = tmp_path / "theirs.cameramodel"
+    mrcal.cameramodel(intrinsics=(lensmodel, intrinsics), imagersize=(1920, 1200)).write(str(path))
+    mine = p4pcal.load_camera(path)
+    points = points_over_the_image(mine)
+    np.testing.assert_allclose(mine.project(points), mrcal.project(points, *mrcal.cameramodel(str(path)).intrinsics()),
+                               rtol=0, atol=1e-6)

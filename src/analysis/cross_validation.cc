@@ -51,7 +51,8 @@ Finding CrossValidationFinding(const PlanarTarget& target, int width_px, int hei
   if (!full.projection_uncertainty.empty() && std::isfinite(full.projection_uncertainty[0].range_mm)) {
     diff_options.range_mm = full.projection_uncertainty[0].range_mm;
   }
-  StatusOr<ProjectionDiff> d = DiffProjections(a->camera, &a->covariance, b->camera, &b->covariance, diff_options);
+  const Eigen::MatrixXd ca = a->ParameterCovariance(), cb = b->ParameterCovariance();
+  StatusOr<ProjectionDiff> d = DiffProjections(a->camera, &ca, b->camera, &cb, diff_options);
   if (!d.ok()) {
     f.summary = "not made: the halves (" + sizes + ") cannot be compared: " + d.status().message();
     return f;

@@ -117,7 +117,8 @@ StatusOr<ModelChoice> ChooseCameraModel(const PlanarTarget& target, int width_px
   const Calibration& kept = *c[choice.chosen].calibration;
   for (ModelCandidate& m : c) {
     if (!m.calibration || &m == &c[choice.chosen]) continue;
-    StatusOr<ProjectionDiff> d = DiffProjections(kept.camera, &kept.covariance, m.calibration->camera, &m.calibration->covariance);
+    const Eigen::MatrixXd ck = kept.ParameterCovariance(), cm = m.calibration->ParameterCovariance();
+    StatusOr<ProjectionDiff> d = DiffProjections(kept.camera, &ck, m.calibration->camera, &cm);
     if (d.ok() && !d->maps.empty()) {
       m.diff_median_px = d->maps.back().median_px;
       m.diff_p95_sigmas = d->maps.back().sigmas_p95;

@@ -108,28 +108,30 @@ struct ParameterSensitivity {
   Eigen::MatrixXd g, covariance;
 };
 
-ParameterSensitivity Sensitivity(const Intrinsics& a, const IntrinsicsCovariance& ca, const Intrinsics& b,
-                                 const IntrinsicsCovariance& cb, const Transform& t,
+ParameterSensitivity Sensitivity(const Intrinsics& a, const Eigen::MatrixXd& ca, const Intrinsics& b,
+                                 const Eigen::MatrixXd& cb, const Transform& t,
                                  const std::vector<Eigen::Vector2d>& pixels, double range_mm) {
   std::vector<std::pair<int, int>> columns;  // (calibration, parameter)
   for (int which = 0; which < 2; ++which) {
-    for (int k = 0; k < kNumIntrinsicParameters; ++k) {
-      if ((which == 0 ? ca : cb)(k, k) > 0) columns.emplace_back(which, k);
+    const Eigen::MatrixXd& cov = which == 0 ? ca : cb;
+    for (int k = 0; k < cov.rows(); ++k) {
+      if (cov(k, k) > 0) columns.emplace_back(which, k);
     }
   }
   ParameterSensitivity s;
   s.g.resize(2 * pixels.size(), columns.size());
   s.covariance = Eigen::MatrixXd::Zero(columns.size(), columns.size());
+  const Eigen::VectorXd parameters[2] = {CameraParameterVector(a), CameraParameterVector(b)};
   for (size_t c = 0; c < columns.size(); ++c) {
     const auto [which, k] = columns[c];
-    const IntrinsicsCovariance& cov = which == 0 ? ca : cb;
+    const Eigen::MatrixXd& cov = which == 0 ? ca : cb;
     const double h = 1e-3 * std::sqrt(cov(k, k));
     Eigen::VectorXd side[2];
     for (int sign = 0; sign < 2; ++sign) {
       Intrinsics aa = a, bb = b;
-      IntrinsicParameters q = (which == 0 ? a : b).Parameters();
-      q[k] += sign == 0 ? h : -h;
-      (which == 0 ? aa : bb).SetParameters(q);
+      Eigen::VectorXd q = parameters[which];
+      q(k) += sign == 0 ? h : -h;
+      SetCameraParameterVector(q, which == 0 ? &aa : &bb);
       side[sign] = Differences(aa, bb, t, pixels, range_mm);
     }
     s.g.col(c) = (side[0] - side[1]) / (2 * h);
@@ -209,8 +211,8 @@ void FillDifferences(const CameraProjection& pb, const Transform& t, const std::
                      const std::vector<Eigen::Matrix2d>* after, ProjectionDiffMap* out);
 
 // One map: the cells, the fitted transform, the differences and their uncertainty.
-ProjectionDiffMap MakeMap(const Intrinsics& a, const IntrinsicsCovariance* ca, const Intrinsics& b,
-                          const IntrinsicsCovariance* cb, double range_mm, const ProjectionDiffOptions& options) {
+ProjectionDiffMap MakeMap(const Intrinsics& a, const Eigen::MatrixXd* ca, const Intrinsics& b,
+                          const Eigen::MatrixXd* cb, double range_mm, const ProjectionDiffOptions& options) {
   ProjectionDiffMap map;
   map.range_mm = range_mm;
   map.cols = options.cols;
@@ -300,8 +302,8 @@ std::string MapSummary(const ProjectionDiffMap& m, const Intrinsics& a, bool unc
 
 }  // namespace
 
-StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCovariance* a_covariance,
-                                         const Intrinsics& b, const IntrinsicsCovariance* b_covariance,
+StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const Eigen::MatrixXd* a_covariance,
+                                         const Intrinsics& b, const Eigen::MatrixXd* b_covariance,
                                          const ProjectionDiffOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = a.Validate(); !s.ok()) return s.WithContext("A");
@@ -312,8 +314,15 @@ StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCo
                          std::to_string(b.height_px) + " px");
   }
   ProjectionDiff diff;
+  // A splined camera's covariance must span its knots (a camera file's 12 x 12 holds its core only,
+  // which the calibration held): without them it has none.
+  auto spanned = [](const Intrinsics& c, const Eigen::MatrixXd* m) {
+    return m != nullptr && (!c.spline || m->rows() == kNumIntrinsicParameters + static_cast<int>(c.spline->knots.size())) ? m : nullptr;
+  };
+  a_covariance = spanned(a, a_covariance);
+  b_covariance = spanned(b, b_covariance);
   // One side without a covariance (OpenCV's or mrcal's file): the other side's uncertainty alone.
-  const IntrinsicsCovariance zero = IntrinsicsCovariance::Zero();
+  const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(1, 1);
   const char* missing = a_covariance == nullptr && b_covariance != nullptr   ? "A"
                         : b_covariance == nullptr && a_covariance != nullptr ? "B"
                                                                              : nullptr;

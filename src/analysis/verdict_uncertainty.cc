@@ -112,7 +112,42 @@ std::optional<LeanerModel> Leaner(CameraModel model) {
 
 }  // namespace
 
+namespace {
+
+// A splined calibration against its lean start on the same points: the nested F test of the
+// spline's extra parameters (P counted as calibrate.h counts them), F = ((SSR_lean - SSR) / dP) /
+// (SSR / (2N - P)) against F(dP, 2N - P). Where it is not significant the lean model suffices.
+Finding SplinedAgainstItsStart(const Calibration& c, const VerdictOptions& options) {
+  Finding f = MakeFinding("distortion_terms", 1.0, options.significance, "p-value", "--significance (default 0.01)");
+  const Calibration::LeanFit& lean = *c.spline_start;
+  const std::string start = CameraModelName(lean.model);
+  const int dp = c.n_parameters - lean.n_parameters;
+  if (lean.n_points != c.n_points || dp <= 0 || c.degrees_of_freedom <= 0 || !(c.ssr > 0)) {
+    f.summary = "the splined model is not compared with its " + start + " start (" +
+                (lean.n_points != c.n_points ? "outliers dropped after it" : "no parameters more") + ")";
+    return f;
+  }
+  const double fstat = std::max(0.0, (lean.ssr - c.ssr) / dp) / (c.ssr / c.degrees_of_freedom);
+  f.figure = FDistributionUpperTail(fstat, dp, c.degrees_of_freedom);
+  const std::string test = "F " + FormatNumber(fstat, 3) + " on " + std::to_string(dp) + " and " +
+                           std::to_string(c.degrees_of_freedom) + ", p " + FormatNumber(f.figure, 2);
+  if (f.figure < options.significance) {
+    f.summary = "the splined model fits these views better than its " + start + " start (RMS " +
+                FormatNumber(c.rms_px, 3) + " against " + FormatNumber(lean.rms_px, 3) + " px; " + test + ")";
+    return f;
+  }
+  f.severity = Severity::kWarning;
+  f.summary = "the splined model fits these views no better than its " + start + " start (RMS " + FormatNumber(c.rms_px, 3) +
+              " against " + FormatNumber(lean.rms_px, 3) + " px; " + test + ")";
+  f.action = "--model " + start + " fits as well with fewer parameters, and its projection uncertainty where the views do "
+             "not reach is smaller: keep it";
+  return f;
+}
+
+}  // namespace
+
 Finding CheckDistortionTerms(const Calibration& c, const VerdictOptions& options) {
+  if (c.model == CameraModel::kSplined && c.spline_start) return SplinedAgainstItsStart(c, options);
   const IntrinsicParameters p = c.camera.Parameters();
   const Eigen::VectorXd sd = c.StdDev();
   std::vector<std::string> undetermined;  // terms whose sigma exceeds their value

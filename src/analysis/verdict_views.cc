@@ -29,18 +29,39 @@ double PointDistanceRms(const CalibratedView& a, const CalibratedView& b) {
   return n < 4 ? std::numeric_limits<double>::infinity() : std::sqrt(sum / n);
 }
 
-// The model with more freedom than `model`, as an option.
-std::string NextModel(CameraModel model, bool board_warp) {
-  switch (model) {
+// The splined model p4pcal would fit to this lens, as options: the default grid of the lean camera
+// (calibrate.h), from kb4 for a fisheye; for a splined calibration, a grid half as fine again.
+std::string SplinedOption(const Calibration& c) {
+  SplinedModel grid;
+  if (c.model == CameraModel::kSplined && c.camera.spline) {
+    grid = c.camera.spline->model;
+    grid.nx = std::min(1000, grid.nx * 3 / 2);
+    grid.ny = std::min(1000, grid.ny * 3 / 2);
+  } else if (StatusOr<SplinedModel> rule = DefaultSplinedGrid(c.camera); rule.ok()) {
+    grid = *rule;
+  } else {
+    return "--model splined";
+  }
+  std::string option = "--model splined:" + std::to_string(grid.order) + ":" + std::to_string(grid.nx) + ":" +
+                       std::to_string(grid.ny) + ":" + FormatNumber(grid.fov_x_deg, 4);
+  const bool fisheye = c.model == CameraModel::kKb4 || c.model == CameraModel::kDs ||
+                       (c.spline_start && (c.spline_start->model == CameraModel::kKb4 || c.spline_start->model == CameraModel::kDs));
+  return fisheye ? option + " --spline-start kb4" : option;
+}
+
+// The model with more freedom than the calibration's, as an option.
+std::string NextModel(const Calibration& c, bool board_warp) {
+  switch (c.model) {
     case CameraModel::kPinhole:
     case CameraModel::kOpenCv4: return "--model opencv5";
     case CameraModel::kOpenCv5: return board_warp ? "--model opencv8" : "--model opencv8, or --board-warp";
-    case CameraModel::kOpenCv8: return board_warp ? "a model with more freedom" : "--board-warp";
+    case CameraModel::kOpenCv8: return board_warp ? SplinedOption(c) : "--board-warp, or " + SplinedOption(c);
     // The fisheye models: the other one (the double sphere has 2 coefficients, kb4 4).
     case CameraModel::kDs: return board_warp ? "--model kb4" : "--model kb4, or --board-warp";
-    case CameraModel::kKb4: return board_warp ? "a model with more freedom" : "--board-warp";
+    case CameraModel::kKb4: return board_warp ? SplinedOption(c) : "--board-warp, or " + SplinedOption(c);
+    case CameraModel::kSplined: return board_warp ? SplinedOption(c) : "--board-warp, or " + SplinedOption(c);
   }
-  return "a model with more freedom";
+  return SplinedOption(c);
 }
 
 }  // namespace
@@ -245,7 +266,7 @@ Finding CheckLensModel(const Calibration& c, const VerdictOptions& options) {
   Finding f = StructureFinding("lens_model", c.residual_tests.radius, options);
   if (f.severity == Severity::kOk) return f;
   f.summary = std::string("the ") + CameraModelName(c.model) + " model does not capture the radial distortion: " + f.summary;
-  f.action = "try " + NextModel(c.model, c.rms_without_warp_px > 0);
+  f.action = "try " + NextModel(c, c.rms_without_warp_px > 0);
   FailWhereTheModelMisses(c, c.residual_tests.radius, options, &f);
   return f;
 }
@@ -256,11 +277,13 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
   f.summary = "the residuals have a pattern fixed in the image: " + f.summary;
   const bool warp = c.rms_without_warp_px > 0;
   const bool fisheye = LensOf(c.model) != LensModel::kBrownConrady;
-  const bool richest = c.model == CameraModel::kOpenCv8 || c.model == CameraModel::kKb4;
-  std::string tries = richest ? "" : fisheye ? "--model kb4" : "--model opencv8";
-  if (!warp) tries += std::string(tries.empty() ? "" : " and ") + "--board-warp (a board not flat)";
-  f.action = (tries.empty() ? std::string() : "compare with " + tries + "; ") +
-             "a pattern that stays is a detector bias or a lens beyond p4pcal's parametric models";
+  const bool richest = c.model == CameraModel::kOpenCv8 || c.model == CameraModel::kKb4 || c.model == CameraModel::kSplined;
+  std::string tries = richest ? SplinedOption(c) : fisheye ? "--model kb4" : "--model opencv8";
+  if (!warp) tries += " and --board-warp (a board not flat)";
+  if (!richest) tries += ", then " + SplinedOption(c);
+  f.action = "compare with " + tries + "; a pattern that stays " +
+             (c.model == CameraModel::kSplined ? "with a finer grid is a detector bias"
+                                               : "with the splined model is a detector bias or a grid too coarse");
   FailWhereTheModelMisses(c, c.residual_tests.image_cells, options, &f);
   return f;
 }

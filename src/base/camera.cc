@@ -69,6 +69,18 @@ Status Intrinsics::Validate() const {
     // The paper's ranges: alpha in [0, 1]; xi in [-1, 1] (the model's two spheres).
     if (!(d.alpha >= 0 && d.alpha <= 1)) return Status::Error("double sphere alpha " + FormatNumber(d.alpha, 6) + ": must be in [0, 1]");
     if (!(d.xi >= -1 && d.xi <= 1)) return Status::Error("double sphere xi " + FormatNumber(d.xi, 6) + ": must be in [-1, 1]");
+  } else if (lens == LensModel::kSplined) {
+    if (!d.IsZero()) return Status::Error("a splined lens has knots, not distortion coefficients: they must be zero");
+    if (!spline) return Status::Error("a splined lens needs its knot grid and knots");
+    if (Status s = spline->model.Validate(); !s.ok()) return s.WithContext("splined model");
+    const size_t n = spline->model.NumParameters() - 4;
+    if (spline->knots.size() != n) {
+      return Status::Error("a " + spline->model.Name() + " lens has " + std::to_string(n) + " knots, got " +
+                           std::to_string(spline->knots.size()));
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (!Finite(spline->knots[i])) return Status::Error("knot " + std::to_string(i) + " is not finite");
+    }
   } else if (d.xi != 0 || d.alpha != 0) {
     return Status::Error(std::string("xi and alpha are double sphere parameters: a ") + LensModelName(lens) +
                          " lens has none");
@@ -80,6 +92,7 @@ const char* LensModelName(LensModel lens) {
   switch (lens) {
     case LensModel::kKannalaBrandt: return "kannala_brandt";
     case LensModel::kDoubleSphere: return "double_sphere";
+    case LensModel::kSplined: return "splined_stereographic";
     case LensModel::kBrownConrady: break;
   }
   return "brown_conrady";
@@ -88,6 +101,7 @@ const char* LensModelName(LensModel lens) {
 IntrinsicParameters Intrinsics::Parameters() const {
   const Distortion& d = distortion;
   if (lens == LensModel::kDoubleSphere) return {fx_px, fy_px, cx_px, cy_px, d.xi, d.alpha, 0, 0, 0, 0, 0, 0};
+  if (lens == LensModel::kSplined) return {fx_px, fy_px, cx_px, cy_px, 0, 0, 0, 0, 0, 0, 0, 0};
   return {fx_px, fy_px, cx_px, cy_px, d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6};
 }
 
@@ -100,12 +114,35 @@ void Intrinsics::SetParameters(const IntrinsicParameters& p) {
   if (lens == LensModel::kDoubleSphere) {
     distortion.xi = p[4];
     distortion.alpha = p[5];
-  } else {
+  } else if (lens != LensModel::kSplined) {
     distortion = {p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
   }
 }
 
+Eigen::VectorXd CameraParameterVector(const Intrinsics& camera) {
+  const size_t knots = camera.spline ? camera.spline->knots.size() : 0;
+  Eigen::VectorXd v(kNumIntrinsicParameters + knots);
+  const IntrinsicParameters p = camera.Parameters();
+  for (int i = 0; i < kNumIntrinsicParameters; ++i) v(i) = p[i];
+  for (size_t i = 0; i < knots; ++i) v(kNumIntrinsicParameters + i) = camera.spline->knots[i];
+  return v;
+}
+
+void SetCameraParameterVector(const Eigen::VectorXd& v, Intrinsics* camera) {
+  IntrinsicParameters p;
+  for (int i = 0; i < kNumIntrinsicParameters; ++i) p[i] = v(i);
+  camera->SetParameters(p);
+  if (!camera->spline) return;
+  SplineSurface surface{camera->spline->model, std::vector<double>(v.data() + kNumIntrinsicParameters, v.data() + v.size())};
+  camera->spline = std::make_shared<const SplineSurface>(std::move(surface));
+}
+
 Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vector2d& k) {
+  if (camera.lens == LensModel::kSplined) {
+    Eigen::Vector2d pixel = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    PixelFromCamera(camera, Eigen::Vector3d(k(0), k(1), 1.0), &pixel);
+    return pixel;
+  }
   const IntrinsicParameters p = camera.Parameters();
   return PixelFromNormalized(p.data(), k, camera.lens);
 }
@@ -116,7 +153,11 @@ Eigen::Matrix2d PixelFromNormalizedJacobian(const Intrinsics& camera, const Eige
   Jet pj[kNumIntrinsicParameters];
   for (int i = 0; i < kNumIntrinsicParameters; ++i) pj[i] = Jet(p[i]);
   const Eigen::Matrix<Jet, 2, 1> kj(Jet(k(0), 0), Jet(k(1), 1));
-  const Eigen::Matrix<Jet, 2, 1> pixel = PixelFromNormalized(pj, kj, camera.lens);
+  Eigen::Matrix<Jet, 2, 1> pixel = PixelFromNormalized(pj, kj, camera.lens);
+  if (camera.lens == LensModel::kSplined) {
+    PixelFromCamera<Jet, Jet>(pj, Eigen::Matrix<Jet, 3, 1>(kj(0), kj(1), Jet(1.0)), camera.lens, &pixel, M_PI,
+                              camera.spline.get());
+  }
   Eigen::Matrix2d jacobian;
   jacobian.row(0) = pixel(0).v.transpose();
   jacobian.row(1) = pixel(1).v.transpose();
@@ -133,7 +174,7 @@ CameraProjection::CameraProjection(const Intrinsics& camera)
 }
 
 bool CameraProjection::Project(const Eigen::Vector3d& x, Eigen::Vector2d* pixel) const {
-  return PixelFromCamera<double, double>(parameters_.data(), x, camera_.lens, pixel, max_theta_);
+  return PixelFromCamera<double, double>(parameters_.data(), x, camera_.lens, pixel, max_theta_, camera_.spline.get());
 }
 
 StatusOr<Eigen::Vector3d> CameraProjection::Bearing(const Eigen::Vector2d& pixel) const {
@@ -146,6 +187,9 @@ StatusOr<Eigen::Vector3d> CameraProjection::Bearing(const Eigen::Vector2d& pixel
     ok = UnprojectKb4(kb4, pixel, max_theta_, &bearing);
   } else if (camera_.lens == LensModel::kDoubleSphere) {
     ok = UnprojectDs(p.data(), pixel, &bearing);
+  } else if (camera_.lens == LensModel::kSplined) {
+    if (!camera_.spline) return Status::Error("a splined lens without its knots cannot unproject");
+    return UnprojectSplined(camera_.spline->model, p.data(), camera_.spline->knots.data(), pixel);
   } else {
     StatusOr<Eigen::Vector2d> k = NormalizedFromPixel(camera_, pixel);
     if (!k.ok()) return k.status();

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,12 +34,14 @@ inline constexpr int kNumPoseParameters = 6;
 
 // Pixel of target point (X, Y, 0). Returns false when the point is not in front of the camera.
 // Pixel of target point (X, Y, 0) seen with rotation `r` (row-major 3x3) and translation `t`.
+// `spline`: a splined lens's knots (camera.h), else null.
 template <typename T, typename P = T>
-bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel) {
+bool ProjectWithRotation(const T* r, const T* t, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel,
+                         const SplineSurface* spline = nullptr) {
   Eigen::Matrix<T, 3, 1> camera;
   for (int i = 0; i < 3; ++i) camera(i) = r[3 * i] * target_xy[0] + r[3 * i + 1] * target_xy[1] + t[i];
   Eigen::Matrix<T, 2, 1> p;
-  if (!PixelFromCamera<T, P>(intrinsics, camera, lens, &p)) return false;
+  if (!PixelFromCamera<T, P>(intrinsics, camera, lens, &p, M_PI, spline)) return false;
   pixel[0] = p(0);
   pixel[1] = p(1);
   return true;
@@ -96,10 +99,11 @@ inline void RotationOfPose(const double* pose, double* r) {
 
 // The intrinsics may be plain doubles (P = double) while the pose carries Jets.
 template <typename T, typename P = T>
-bool ProjectTargetPoint(const T* pose, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel) {
+bool ProjectTargetPoint(const T* pose, const P* intrinsics, LensModel lens, const T* target_xy, T* pixel,
+                        const SplineSurface* spline = nullptr) {
   T r[9];
   RotationOfPose(pose, r);
-  return ProjectWithRotation<T, P>(r, pose + 3, intrinsics, lens, target_xy, pixel);
+  return ProjectWithRotation<T, P>(r, pose + 3, intrinsics, lens, target_xy, pixel, spline);
 }
 
 // The rotation of a pose's rvec with J_l, the left Jacobian of SO(3) at rvec:
@@ -143,9 +147,10 @@ inline std::array<double, kNumPoseParameters> PoseParameters(const Pose& pose) {
 
 // Whitened reprojection residual of one target point: (projection - pixel) / sigma.
 struct ReprojectionResidual {
-  ReprojectionResidual(const IntrinsicParameters& intrinsics, LensModel lens, const Eigen::Vector2d& target_xy,
-                       const Eigen::Vector2d& pixel, double sigma_px)
-      : intrinsics(intrinsics), lens(lens), target_xy(target_xy), pixel(pixel), inverse_sigma(1.0 / sigma_px) {}
+  ReprojectionResidual(const Intrinsics& camera, const Eigen::Vector2d& target_xy, const Eigen::Vector2d& pixel,
+                       double sigma_px)
+      : intrinsics(camera.Parameters()), lens(camera.lens), spline(camera.spline), target_xy(target_xy), pixel(pixel),
+        inverse_sigma(1.0 / sigma_px) {}
 
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
@@ -171,7 +176,7 @@ struct ReprojectionResidual {
       Eigen::Matrix<Jet3, 2, 1> p;
       if (!PixelFromCamera<Jet3, double>(intrinsics.data(),
                                          Eigen::Matrix<Jet3, 3, 1>(Jet3(camera(0), 0), Jet3(camera(1), 1), Jet3(camera(2), 2)),
-                                         lens, &p)) {
+                                         lens, &p, M_PI, spline.get())) {
         return false;
       }
       projected << p(0).a, p(1).a;
@@ -222,7 +227,7 @@ struct ReprojectionResidual {
   bool WithRotation(const T* r, const T* t, T* residual) const {
     const T xy[2] = {T(target_xy(0)), T(target_xy(1))};
     T projected[2];
-    if (!ProjectWithRotation<T, double>(r, t, intrinsics.data(), lens, xy, projected)) return false;
+    if (!ProjectWithRotation<T, double>(r, t, intrinsics.data(), lens, xy, projected, spline.get())) return false;
     residual[0] = (projected[0] - pixel(0)) * inverse_sigma;
     residual[1] = (projected[1] - pixel(1)) * inverse_sigma;
     return true;
@@ -230,6 +235,7 @@ struct ReprojectionResidual {
 
   IntrinsicParameters intrinsics;
   LensModel lens;
+  std::shared_ptr<const SplineSurface> spline;  // a splined lens's knots, else null
   Eigen::Vector2d target_xy;
   Eigen::Vector2d pixel;
   double inverse_sigma;

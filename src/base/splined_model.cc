@@ -23,9 +23,9 @@ Eigen::Vector3d PointOfStereographic(const Eigen::Vector2d& u) {
 }
 
 // The pixel at stereographic coordinate u.
-Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* p, const Eigen::Vector2d& u) {
+Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* core, const double* knots, const Eigen::Vector2d& u) {
   Eigen::Vector2d q;
-  ProjectSplined<double>(model, p, PointOfStereographic(u), &q);
+  ProjectSplined<double, double, double>(model, core, knots, PointOfStereographic(u), &q);
   return q;
 }
 
@@ -54,16 +54,19 @@ Status SplinedModel::Validate() const {
     return Status::Error("Nx, Ny: must be " + std::to_string(order + 1) + "..1000 for order " + std::to_string(order) +
                          ", got " + std::to_string(nx) + " x " + std::to_string(ny));
   }
-  if (!(fov_x_deg > 0 && fov_x_deg < 360)) return Status::Error("fov_x_deg: must be in (0, 360) deg, got " + FormatNumber(fov_x_deg));
+  if (!(fov_x_deg > 0 && fov_x_deg < 360) || fov_x_deg != std::floor(fov_x_deg)) {
+    return Status::Error("fov_x_deg: must be a whole number of degrees (mrcal's) in 1..359, got " + FormatNumber(fov_x_deg));
+  }
   return Status::Ok();
 }
 
-StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* p, const Eigen::Vector2d& pixel) {
+StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* p, const double* knots,
+                                           const Eigen::Vector2d& pixel) {
   const std::string where = "pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) + ")";
   Eigen::Vector2d u((pixel(0) - p[2]) / p[0], (pixel(1) - p[3]) / p[1]);  // the stereographic base's
   constexpr double kStep = 1e-6;
   for (int iteration = 0; iteration < 50; ++iteration) {
-    const Eigen::Vector2d r = PixelOfU(model, p, u) - pixel;
+    const Eigen::Vector2d r = PixelOfU(model, p, knots, u) - pixel;
     if (!r.allFinite()) break;
     if (r.norm() < 1e-10) {
       // Inside the knots: the patch the ray falls on must be the one at its own position.
@@ -81,7 +84,7 @@ StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const doub
       Eigen::Vector2d a = u, b = u;
       a(k) += kStep;
       b(k) -= kStep;
-      j.col(k) = (PixelOfU(model, p, a) - PixelOfU(model, p, b)) / (2 * kStep);
+      j.col(k) = (PixelOfU(model, p, knots, a) - PixelOfU(model, p, knots, b)) / (2 * kStep);
     }
     const Eigen::Vector2d step = j.partialPivLu().solve(r);
     if (!step.allFinite()) break;

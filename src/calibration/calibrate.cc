@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <numeric>
@@ -31,6 +32,7 @@ namespace {
 // Per camera.h parameter: estimated (in the model, not held by a flag or by name).
 std::vector<bool> FreeParameters(const CalibrateOptions& options) {
   std::vector<bool> free(kIntr, false);
+  if (options.model == CameraModel::kSplined) return free;  // the core held at the lean fit's: the knots are free
   for (int i : ModelParameters(options.model)) free[i] = true;
   if (options.fix_aspect_ratio) free[1] = false;  // fy = aspect fx
   if (options.fix_principal_point) free[2] = free[3] = false;
@@ -48,25 +50,37 @@ constexpr NamedValue<CameraModel> kCameraModelNames[] = {
     {CameraModel::kOpenCv8, "opencv8"},
     {CameraModel::kKb4, "kb4"},
     {CameraModel::kDs, "ds"},
+    {CameraModel::kSplined, "splined"},
 };
 
 const char* CameraModelName(CameraModel value) { return NameOf(kCameraModelNames, value); }
 
-StatusOr<CameraModel> ParseCameraModel(const std::string& name) {
+StatusOr<CameraModel> ParseCameraModel(const std::string& name, SplinedModel* splined) {
   if (name == "fisheye") return CameraModel::kKb4;  // OpenCV's name for it (cv::fisheye)
+  if (name.rfind("splined:", 0) == 0) {
+    SplinedModel m;
+    char tail = 0;
+    if (std::sscanf(name.c_str(), "splined:%d:%d:%d:%lf%c", &m.order, &m.nx, &m.ny, &m.fov_x_deg, &tail) != 4) {
+      return Status::Error("camera model '" + name + "': a splined grid is splined:ORDER:NX:NY:FOV_DEG, e.g. splined:3:30:20:170");
+    }
+    if (Status s = m.Validate(); !s.ok()) return s.WithContext("camera model '" + name + "'");
+    if (splined != nullptr) *splined = m;
+    return CameraModel::kSplined;
+  }
   return ParseName(kCameraModelNames, name, "camera model");
 }
 
 LensModel LensOf(CameraModel model) {
   if (model == CameraModel::kKb4) return LensModel::kKannalaBrandt;
   if (model == CameraModel::kDs) return LensModel::kDoubleSphere;
+  if (model == CameraModel::kSplined) return LensModel::kSplined;
   return LensModel::kBrownConrady;
 }
 
 std::vector<int> ModelParameters(CameraModel model) {
   if (model == CameraModel::kKb4) return {0, 1, 2, 3, 4, 5, 8, 9};  // k1 k2 k3 k4 in slots 4, 5, 8, 9
   if (model == CameraModel::kDs) return {0, 1, 2, 3, 4, 5};        // xi alpha in slots 4, 5
-  const int count = model == CameraModel::kPinhole ? 4 : model == CameraModel::kOpenCv4 ? 8
+  const int count = model == CameraModel::kPinhole || model == CameraModel::kSplined ? 4 : model == CameraModel::kOpenCv4 ? 8
                     : model == CameraModel::kOpenCv5 ? 9 : 12;
   std::vector<int> indices(count);
   std::iota(indices.begin(), indices.end(), 0);
@@ -92,6 +106,21 @@ Status CalibrateOptions::Validate() const {
   }
   if (initial) {
     if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
+  }
+  if (model == CameraModel::kSplined) {
+    if (spline_start == CameraModel::kSplined) return Status::Error("the splined model's start must be a lean model (e.g. opencv8, kb4)");
+    if (splined.nx != 0) {
+      if (Status s = splined.Validate(); !s.ok()) return s.WithContext("splined grid");
+    }
+    // The knots' covariance is dense: 2 nx ny <= 5000 keeps it (and the solve's Schur complement) at
+    // most 200 MB.
+    if (2 * splined.nx * splined.ny > 5000) {
+      return Status::Error("splined grid " + std::to_string(splined.nx) + " x " + std::to_string(splined.ny) +
+                           ": at most 2500 knots (2 nx ny <= 5000 parameters)");
+    }
+    CalibrateOptions lean = *this;
+    lean.model = spline_start;
+    return lean.Validate().WithContext("the splined model's start (" + std::string(CameraModelName(spline_start)) + ")");
   }
   const std::vector<int> model_parameters = ModelParameters(model);
   const LensModel lens = LensOf(model);
@@ -171,8 +200,19 @@ Status SolveFromStart(const CalibrateOptions& options, Problem* problem, Calibra
     if (Status s = solve(problem->free); !s.ok()) return s;
   }
   if (options.outlier_sigma <= 0) return Status::Ok();
-  const int n_global = problem->FreeIntrinsics() + (problem->board_warp ? kWarp : 0);
-  return RejectOutliers(options, n_global, problem, result, [&] { return solve(problem->free); });
+  return RejectOutliers(options, problem->NumGlobal(), problem, result, [&] { return solve(problem->free); });
+}
+
+// The splined model from the lean fit in *problem (calibrate.h): its core held, the knots started
+// on the lean model, then solved again (warp and outliers as for every model).
+Status SplinedFromLean(const CalibrateOptions& options, int width_px, int height_px, Problem* problem,
+                       Calibration* result) {
+  result->spline_start = LeanFitOf(*problem, options.spline_start);
+  if (Status s = ConvertToSplined(options.splined, width_px, height_px, problem); !s.ok()) return s;
+  problem->free = FreeParameters(options);
+  result->model = options.model;
+  result->parameters = ModelParameters(options.model);
+  return SolveFromStart(options, problem, result);
 }
 
 // The solve, for the double sphere from three starts along the valley its xi, focal lengths and
@@ -234,8 +274,10 @@ Status FillUncertainty(const CalibrateOptions& options, const Problem& problem, 
                        Calibration* result) {
   StatusOr<Normal> normal = BuildNormal(problem);
   if (!normal.ok()) return normal.status();
-  const int n_global = problem.FreeIntrinsics() + (problem.board_warp ? kWarp : 0);
+  const int n_global = static_cast<int>(std::lround(normal->effective_globals));
   result->n_points = problem.NumPoints();
+  result->regularization_share = normal->regularization_ssr / (normal->ssr + normal->regularization_ssr);
+  result->ssr = normal->ssr;
   result->n_parameters = n_global + kPose * static_cast<int>(problem.points.size());
   result->degrees_of_freedom = 2 * result->n_points - result->n_parameters;
   if (options.pixel_sigma_px > 0) {
@@ -279,29 +321,35 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
   using Clock = std::chrono::steady_clock;
   const Clock::time_point started = Clock::now();
   auto seconds = [](Clock::time_point from) { return std::chrono::duration<double>(Clock::now() - from).count(); };
+  // A splined model starts from its lean model's calibration (calibrate.h).
+  CalibrateOptions first = options;
+  if (options.model == CameraModel::kSplined) first.model = options.spline_start;
   Calibration result;
-  result.model = options.model;
-  result.parameters = ModelParameters(options.model);
+  result.model = first.model;
+  result.parameters = ModelParameters(first.model);
   Problem problem;
-  problem.free = FreeParameters(options);
-  problem.lens = LensOf(options.model);
+  problem.free = FreeParameters(first);
+  problem.lens = LensOf(first.model);
   problem.fix_aspect = options.fix_aspect_ratio;
   if (problem.FreeIntrinsics() == 0) {
-    return Status::Error(std::string("every parameter of the ") + CameraModelName(options.model) +
+    return Status::Error(std::string("every parameter of the ") + CameraModelName(first.model) +
                          " model is held fixed: nothing to calibrate");
   }
   const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, options.keep_duplicate_views, &problem, &result.views);
   const int usable = static_cast<int>(problem.points.size());
   if (usable < 3) return TooFewViews(result.views, usable, views.size());
   problem.poses.resize(usable);
-  if (Status s = ChooseStart(options, homographies, width_px, height_px, &problem, &result.start, &result.views);
+  if (Status s = ChooseStart(first, homographies, width_px, height_px, &problem, &result.start, &result.views);
       !s.ok()) {
     return s;
   }
   if (problem.points.size() < 3) return TooFewViews(result.views, static_cast<int>(problem.points.size()), views.size());
   const Problem started_problem = problem;
   const Calibration started_result = result;
-  if (Status s = SolveFromStarts(options, &problem, &result); !s.ok()) return s;
+  if (Status s = SolveFromStarts(first, &problem, &result); !s.ok()) return s;
+  if (options.model == CameraModel::kSplined) {
+    if (Status s = SplinedFromLean(options, width_px, height_px, &problem, &result); !s.ok()) return s;
+  }
   result.solve_seconds = seconds(started);
   Clock::time_point uncertainty_started = Clock::now();
   Status uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);

@@ -55,6 +55,10 @@ StatusOr<Problem> CalibratedProblem(const PlanarTarget& target, const std::vecto
   all.warp = {calibration.board_warp_mm(0), calibration.board_warp_mm(1)};
   const IntrinsicParameters k = calibration.camera.Parameters();
   std::copy(k.begin(), k.end(), all.intrinsics.begin());
+  if (calibration.camera.spline) {
+    all.spline = calibration.camera.spline->model;
+    all.knots = calibration.camera.spline->knots;
+  }
   all.free.assign(kIntr, false);
   for (size_t i = 0; i < calibration.parameters.size(); ++i) all.free[calibration.parameters[i]] = calibration.free[i];
   if (all.fix_aspect) all.free[1] = false;  // estimated through fx

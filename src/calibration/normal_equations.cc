@@ -28,20 +28,64 @@ std::vector<int> GlobalColumns(const Problem& problem) {
     if (problem.free[i]) columns.push_back(i);
   }
   if (problem.board_warp) columns.insert(columns.end(), {kIntr, kIntr + 1});
+  for (int k = 0; k < problem.NumKnots(); ++k) columns.push_back(kIntr + kWarp + k);
   return columns;
 }
 
-std::string ColumnName(int column, LensModel lens) {
-  return column < kIntr ? IntrinsicParameterName(column, lens) : (column == kIntr ? "warp_x" : "warp_y");
+std::string ColumnName(int column, LensModel lens, int nx) {
+  if (column < kIntr) return IntrinsicParameterName(column, lens);
+  if (column < kIntr + kWarp) return column == kIntr ? "warp_x" : "warp_y";
+  const int k = column - kIntr - kWarp, knot = k / 2;  // (x, y) per knot, row by row
+  return std::string("knot(") + std::to_string(knot % std::max(nx, 1)) + "," + std::to_string(knot / std::max(nx, 1)) +
+         (k % 2 == 0 ? ").du_x" : ").du_y");
 }
 
 Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns) {
   Eigen::MatrixXd jg(j.residuals.size(), columns.size());
   for (size_t c = 0; c < columns.size(); ++c) {
-    jg.col(c) = columns[c] < kIntr ? Eigen::VectorXd(j.intrinsics.col(columns[c])) : Eigen::VectorXd(j.warp.col(columns[c] - kIntr));
+    const int column = columns[c];
+    jg.col(c) = column < kIntr           ? Eigen::VectorXd(j.intrinsics.col(column))
+                : column < kIntr + kWarp ? Eigen::VectorXd(j.warp.col(column - kIntr))
+                                         : Eigen::VectorXd(j.knots.col(column - kIntr - kWarp));
   }
   return jg;
 }
+
+Eigen::MatrixXd SplineRegularization(const SplinedModel& model) {
+  const int knots = model.nx * model.ny;
+  constexpr double kRadial = 0.01, kTangential = 0.1;  // mrcal's 0.1 px / 10 and ten times that across
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2 * knots, 2 * knots);
+  for (int iy = 0; iy < model.ny; ++iy) {
+    for (int ix = 0; ix < model.nx; ++ix) {
+      const int k = 2 * (iy * model.nx + ix);
+      Eigen::Vector2d radial(2 * ix - model.nx + 1, 2 * iy - model.ny + 1);
+      const bool centre = radial.squaredNorm() == 0;
+      radial = centre ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(radial.normalized());
+      const double across = centre ? kRadial : kTangential;
+      j.block<1, 2>(k, k) = kRadial * radial.transpose();
+      j.block<1, 2>(k + 1, k) = across * Eigen::Vector2d(radial(1), -radial(0)).transpose();
+    }
+  }
+  return j;
+}
+
+namespace {
+
+// A splined lens's regularisation added to U and S (its rows touch the knots' columns, last in g);
+// returns S without it (empty for any other lens).
+Eigen::MatrixXd AddRegularization(const Problem& problem, Normal* normal) {
+  if (problem.NumKnots() == 0) return {};
+  const Eigen::MatrixXd r = SplineRegularization(problem.spline);
+  const int k = problem.NumKnots();
+  const Eigen::MatrixXd rtr = r.transpose() * r;
+  Eigen::MatrixXd data_schur = normal->schur;
+  normal->u.bottomRightCorner(k, k) += rtr;
+  normal->schur.bottomRightCorner(k, k) += rtr;
+  normal->regularization_ssr = (r * Eigen::Map<const Eigen::VectorXd>(problem.knots.data(), k)).squaredNorm();
+  return data_schur;
+}
+
+}  // namespace
 
 StatusOr<Normal> BuildNormal(const Problem& problem) {
   Normal normal;
@@ -65,6 +109,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     normal.v_inverse.push_back(vi);
     normal.ssr += j.residuals.squaredNorm();
   }
+  const Eigen::MatrixXd data_schur = AddRegularization(problem, &normal);
   // Observability: S in correlation form (unit diagonal); an eigenvalue below 1e-13 of the
   // largest is a direction the data do not determine. Exactly degenerate sets (every view
   // parallel to the image plane: focal length against distance) leave rounding, ~1e-16;
@@ -73,7 +118,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   // cancel), a 100-degree synthetic lens with opencv8 7e-11.
   const Eigen::VectorXd d = normal.schur.diagonal();
   for (int c = 0; c < g; ++c) {
-    if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c], problem.lens));
+    if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c], problem.lens, problem.spline.nx));
   }
   const Eigen::VectorXd scale = d.cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd correlation = scale.asDiagonal() * normal.schur * scale.asDiagonal();
@@ -82,7 +127,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     std::string names;
     const Eigen::VectorXd null = eigen.eigenvectors().col(0);
     for (int c = 0; c < g; ++c) {
-      if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c], problem.lens);
+      if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c], problem.lens, problem.spline.nx);
     }
     return Status::Error(std::string(kUndeterminedViews) + ": the views do not determine " + names +
                          " (e.g. every view parallel to the image plane leaves the focal length "
@@ -91,9 +136,10 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   normal.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues()(g - 1);
   const Eigen::VectorXd weakest = eigen.eigenvectors().col(0);
   for (int c = 0; c < g; ++c) {
-    if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c], problem.lens));
+    if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c], problem.lens, problem.spline.nx));
   }
   normal.schur_inverse = SymmetricInverse(normal.schur);
+  normal.effective_globals = data_schur.size() == 0 ? g : (normal.schur_inverse * data_schur).trace();
   return normal;
 }
 
@@ -137,11 +183,14 @@ void FillViews(const Problem& problem, const Normal& normal, double s2, Calibrat
 void FillCovariance(const Problem& problem, const Normal& normal, double s2, Calibration* result) {
   const Eigen::MatrixXd cov_g = s2 * normal.schur_inverse;
   const std::vector<int>& columns = normal.columns;
+  result->knots_covariance = Eigen::MatrixXd::Zero(problem.NumKnots(), problem.NumKnots());
   for (size_t a = 0; a < columns.size(); ++a) {
     for (size_t b = 0; b < columns.size(); ++b) {
       if (columns[a] < kIntr && columns[b] < kIntr) {
         result->covariance(columns[a], columns[b]) = cov_g(a, b);
-      } else if (columns[a] >= kIntr && columns[b] >= kIntr) {
+      } else if (columns[a] >= kIntr + kWarp && columns[b] >= kIntr + kWarp) {
+        result->knots_covariance(columns[a] - kIntr - kWarp, columns[b] - kIntr - kWarp) = cov_g(a, b);
+      } else if (columns[a] >= kIntr && columns[b] >= kIntr && columns[a] < kIntr + kWarp && columns[b] < kIntr + kWarp) {
         result->board_warp_covariance(columns[a] - kIntr, columns[b] - kIntr) = cov_g(a, b);
       }
     }

@@ -18,6 +18,7 @@
 #include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/splined_model.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/calibration/residual_tests.h"
@@ -39,10 +40,14 @@ struct ViewPoints {
   int size() const { return static_cast<int>(index.size()); }
 };
 
-// The state of the solve: intrinsics, warp, and the usable views' poses and points.
+// The state of the solve: intrinsics, warp, and the usable views' poses and points. A splined lens
+// (lens kSplined) has its core in intrinsics[0..3] and its knots apart (2 nx ny, mrcal's order):
+// global columns kIntr + kWarp + k (GlobalColumns).
 struct Problem {
   std::array<double, kIntr> intrinsics{};
   std::array<double, kWarp> warp{};
+  SplinedModel spline;        // kSplined only
+  std::vector<double> knots;  // kSplined only
   std::vector<int> view;  // input view index of each usable view
   std::vector<std::array<double, kPose>> poses;
   std::vector<ViewPoints> points;
@@ -53,6 +58,9 @@ struct Problem {
   bool board_warp = false;
 
   int FreeIntrinsics() const { return static_cast<int>(std::count(free.begin(), free.end(), true)); }
+  int NumKnots() const { return static_cast<int>(knots.size()); }
+  // The global parameters the solve estimates: free intrinsics, the warp when fitted, the knots.
+  int NumGlobal() const { return FreeIntrinsics() + (board_warp ? kWarp : 0) + NumKnots(); }
   int NumPoints() const {
     int n = 0;
     for (const ViewPoints& p : points) n += p.size();
@@ -67,6 +75,7 @@ struct Problem {
     c.SetParameters(p);
     c.width_px = width;
     c.height_px = height;
+    if (lens == LensModel::kSplined) c.spline = std::make_shared<const SplineSurface>(SplineSurface{spline, knots});
     return c;
   }
 };
@@ -77,11 +86,12 @@ struct SolveSummary {
   std::string message;
 };
 
-// Per view: J = d(whitened residuals) / d(intrinsics 12, pose 6, warp 2) and the residuals.
+// Per view: J = d(whitened residuals) / d(intrinsics 12, pose 6, warp 2, knots) and the residuals.
 struct ViewJacobian {
   Eigen::Matrix<double, Eigen::Dynamic, kIntr, Eigen::RowMajor> intrinsics;
   Eigen::Matrix<double, Eigen::Dynamic, kPose, Eigen::RowMajor> pose;
   Eigen::Matrix<double, Eigen::Dynamic, kWarp, Eigen::RowMajor> warp;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> knots;  // no columns but a splined lens's
   Eigen::VectorXd residuals;
 };
 
@@ -93,8 +103,18 @@ struct Normal {
   std::vector<std::string> weakest;  // the parameters of its eigenvector (|component| > 0.25)
   std::vector<Eigen::MatrixXd> w;
   std::vector<Eigen::Matrix<double, 6, 6>> v_inverse;
-  double ssr = 0.0;
+  double ssr = 0.0;                 // of the observations (whitened)
+  double regularization_ssr = 0.0;  // of a splined lens's regularisation (SplineRegularization)
+  // The global parameters the observations determine: trace(S^-1 S_data), S_data the Schur complement
+  // without the regularisation (the count of free globals when there is none).
+  double effective_globals = 0.0;
 };
+
+// mrcal's regularisation of a splined lens (mrcal.c): per knot, its correction Delta u along the
+// knot's radial direction times 0.01 and across it times 0.1 (curl costs ten times more), as
+// residuals beside the whitened pixel residuals; at the centre knot both times 0.01. The rows of J
+// (2 per knot, over the knots) are constant: the regularisation is linear in the knots.
+Eigen::MatrixXd SplineRegularization(const SplinedModel& model);
 
 // The median of `values` (copied: nth_element reorders them).
 inline double Median(std::vector<double> values) {
@@ -125,7 +145,8 @@ double SquaredSum(const std::vector<std::vector<double>>& norms);
 
 // normal_equations.cc:
 std::vector<int> GlobalColumns(const Problem& problem);
-std::string ColumnName(int column, LensModel lens);
+// A global column's name: the intrinsic's, warp_x, warp_y, or knot(ix,iy).du_x / .du_y (a grid `nx` wide).
+std::string ColumnName(int column, LensModel lens, int nx = 0);
 // The columns of the global parameters (GlobalColumns) of a view's Jacobian.
 Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns);
 StatusOr<Normal> BuildNormal(const Problem& problem);
@@ -161,11 +182,11 @@ ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const No
 // per cell the point, dq/dp, a_g, and over the problem's views the sums of W_v V_v^-1 a_v^T and
 // a_v V_v^-1 a_v^T, with a_v the pixel's derivative by view v's pose without the mean frame's 1/V.
 struct ProjectionGrid {
-  // Sized by g, at most kIntr + kWarp: on the stack, and multiplied without the general product.
-  using GlobalByTwo = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::ColMajor, kIntr + kWarp, 2>;
-  using TwoByGlobal = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor, 2, kIntr + kWarp>;
-  using GlobalBySix = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::ColMajor, kIntr + kWarp, 6>;
-  using GlobalSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kIntr + kWarp, kIntr + kWarp>;
+  // Sized by g (a splined lens's knots included).
+  using GlobalByTwo = Eigen::Matrix<double, Eigen::Dynamic, 2>;
+  using TwoByGlobal = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>;
+  using GlobalBySix = Eigen::Matrix<double, Eigen::Dynamic, 6>;
+  using GlobalSquare = Eigen::MatrixXd;
   struct Cell {
     bool valid = false;  // the pixel has a bearing
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
@@ -191,6 +212,13 @@ struct ExtraView {
 // with `extra` (null: none) among the frames.
 ProjectionUncertainty EvaluateProjectionGrid(const ProjectionGrid& grid, const Eigen::MatrixXd& schur_inverse,
                                              double sigma, const ExtraView* extra);
+
+// splined_fit.cc: the lean fit in *problem made a splined lens of grid `grid` (nx 0: DefaultSplinedGrid
+// of the lean camera): the core kept, the knots fitted by least squares to the lean model's projection
+// over the image, the warp cleared (SolveFromStart fits it again in its own stage).
+Status ConvertToSplined(const SplinedModel& grid, int width_px, int height_px, Problem* problem);
+// The lean fit in *problem, for the F test of the splined model against it (verdict.h).
+Calibration::LeanFit LeanFitOf(const Problem& problem, CameraModel model);
 
 // residual_tests.cc: the tests of residual_tests.h at the solution.
 ResidualTests TestResiduals(const Problem& problem, const Normal& normal, const Intrinsics& camera);

@@ -31,13 +31,27 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   for (int i = 0; i < kIntr; ++i) kj[i] = Jet(intrinsics[i], 3 + i);
   if (problem.fix_aspect) kj[1] = kj[0] * problem.aspect;
   Eigen::Matrix<Jet, 2, 1> qj;
-  PixelFromCamera<Jet, Jet>(kj, Eigen::Matrix<Jet, 3, 1>(pj[0], pj[1], pj[2]), problem.lens, &qj);  // the pixel's own bearing
+  const SplineSurface surface{problem.spline, problem.knots};
+  PixelFromCamera<Jet, Jet>(kj, Eigen::Matrix<Jet, 3, 1>(pj[0], pj[1], pj[2]), problem.lens, &qj, M_PI,
+                            &surface);  // the pixel's own bearing
   const int g = static_cast<int>(normal.columns.size());
   *a_g = ProjectionGrid::TwoByGlobal::Zero(2, g);
   for (int axis = 0; axis < 2; ++axis) {
     dq_dp->row(axis) = qj(axis).v.head<3>().transpose();
     for (int col = 0; col < g; ++col) {
       if (normal.columns[col] < kIntr) (*a_g)(axis, col) = qj(axis).v(3 + normal.columns[col]);
+    }
+  }
+  SplinedPatch<double> patch;
+  if (problem.NumKnots() == 0 || !SplinedPatchOf(problem.spline, p, &patch)) return;
+  // The knots' columns are the last g - k: dq / d knot = f w_x w_y at the patch's knots.
+  const int first = g - problem.NumKnots(), n = problem.spline.order + 1;
+  const double f[2] = {kj[0].a, kj[1].a};
+  for (int row = 0; row < n; ++row) {
+    for (int col = 0; col < n; ++col) {
+      const int knot = SplinedKnotIndex(problem.spline, patch.x0, patch.y0, col, row);
+      (*a_g)(0, first + knot) = f[0] * patch.wx[col] * patch.wy[row];
+      (*a_g)(1, first + knot + 1) = f[1] * patch.wx[col] * patch.wy[row];
     }
   }
 }

@@ -25,17 +25,23 @@ namespace {
 // Whitened residuals of one view: (projection - observation) / s_i, through the full camera
 // model (PixelFromCamera: a fisheye lens images points 90 deg and more off the axis) with the
 // board point lifted off the plane by the warp. With a fixed aspect ratio fy is
-// fx * aspect (the fy slot of the block is then ignored and held constant).
+// fx * aspect (the fy slot of the block is then ignored and held constant). A splined lens has a
+// fourth block, its knots: their derivatives are the B-spline weights (f w_x w_y at the 16 knots of
+// the point's patch, splined_model.h), not Jets, so that a Jet stays 20 wide whatever the grid.
 class ViewCost : public ceres::CostFunction {
  public:
-  ViewCost(const ViewPoints* points, LensModel lens, bool fix_aspect, double aspect)
-      : points_(points), lens_(lens), fix_aspect_(fix_aspect), aspect_(aspect) {
-    set_num_residuals(2 * points->size());
+  explicit ViewCost(const Problem& problem, size_t v)
+      : points_(&problem.points[v]), lens_(problem.lens), fix_aspect_(problem.fix_aspect), aspect_(problem.aspect),
+        spline_(problem.spline) {
+    set_num_residuals(2 * points_->size());
     *mutable_parameter_block_sizes() = {kIntr, kPose, kWarp};
+    if (lens_ == LensModel::kSplined) mutable_parameter_block_sizes()->push_back(problem.NumKnots());
   }
 
+  // `patches` (not null): each point's patch of the knot grid, for the knots' derivatives.
   template <typename T>
-  bool Residuals(const T* intrinsics, const T* pose, const T* warp, T* residuals) const {
+  bool Residuals(const T* intrinsics, const T* pose, const T* warp, const double* knots, T* residuals,
+                 std::vector<SplinedPatch<double>>* patches = nullptr) const {
     T k[kIntr];
     std::copy(intrinsics, intrinsics + kIntr, k);
     if (fix_aspect_) k[1] = k[0] * aspect_;
@@ -45,10 +51,18 @@ class ViewCost : public ceres::CostFunction {
       const Eigen::Vector2d& xy = points_->xy_mm[p];
       const Eigen::Vector2d& basis = points_->warp_basis[p];
       const T z = warp[0] * basis(0) + warp[1] * basis(1);
-      T camera[3];
-      for (int i = 0; i < 3; ++i) camera[i] = r[3 * i] * xy(0) + r[3 * i + 1] * xy(1) + r[3 * i + 2] * z + pose[3 + i];
+      Eigen::Matrix<T, 3, 1> camera;
+      for (int i = 0; i < 3; ++i) camera(i) = r[3 * i] * xy(0) + r[3 * i + 1] * xy(1) + r[3 * i + 2] * z + pose[3 + i];
       Eigen::Matrix<T, 2, 1> pixel;
-      if (!PixelFromCamera<T, T>(k, Eigen::Matrix<T, 3, 1>(camera[0], camera[1], camera[2]), lens_, &pixel)) return false;
+      if (lens_ == LensModel::kSplined) {
+        if (!ProjectSplined<T, T, double>(spline_, k, knots, camera, &pixel)) return false;
+        if (patches != nullptr) {
+          const Eigen::Vector3d x(ScalarOf(camera(0)), ScalarOf(camera(1)), ScalarOf(camera(2)));
+          SplinedPatchOf(spline_, x, &(*patches)[p]);
+        }
+      } else if (!PixelFromCamera<T, T>(k, camera, lens_, &pixel)) {
+        return false;
+      }
       residuals[2 * p] = (pixel(0) - points_->pixels_px[p](0)) * points_->inverse_sigma[p];
       residuals[2 * p + 1] = (pixel(1) - points_->pixels_px[p](1)) * points_->inverse_sigma[p];
     }
@@ -56,14 +70,17 @@ class ViewCost : public ceres::CostFunction {
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    if (jacobians == nullptr) return Residuals(parameters[0], parameters[1], parameters[2], residuals);
+    const double* knots = lens_ == LensModel::kSplined ? parameters[3] : nullptr;
+    if (lens_ == LensModel::kSplined && (knots == nullptr || spline_.nx == 0)) return false;  // a splined lens without knots
+    if (jacobians == nullptr) return Residuals(parameters[0], parameters[1], parameters[2], knots, residuals);
     using Jet = ceres::Jet<double, kIntr + kPose + kWarp>;
     Jet x[kIntr + kPose + kWarp];
     for (int i = 0; i < kIntr; ++i) x[i] = Jet(parameters[0][i], i);
     for (int i = 0; i < kPose; ++i) x[kIntr + i] = Jet(parameters[1][i], kIntr + i);
     for (int i = 0; i < kWarp; ++i) x[kIntr + kPose + i] = Jet(parameters[2][i], kIntr + kPose + i);
     std::vector<Jet> r(num_residuals());
-    if (!Residuals(x, x + kIntr, x + kIntr + kPose, r.data())) return false;
+    std::vector<SplinedPatch<double>> patches(knots != nullptr ? points_->size() : 0);
+    if (!Residuals(x, x + kIntr, x + kIntr + kPose, knots, r.data(), knots != nullptr ? &patches : nullptr)) return false;
     const int sizes[3] = {kIntr, kPose, kWarp}, offsets[3] = {0, kIntr, kIntr + kPose};
     for (int row = 0; row < num_residuals(); ++row) {
       residuals[row] = r[row].a;
@@ -72,14 +89,53 @@ class ViewCost : public ceres::CostFunction {
         for (int c = 0; c < sizes[b]; ++c) jacobians[b][row * sizes[b] + c] = r[row].v(offsets[b] + c);
       }
     }
+    if (knots != nullptr && jacobians[3] != nullptr) KnotJacobian(parameters[0], patches, jacobians[3]);
     return true;
   }
 
  private:
+  // d residuals / d knots, row-major: f w_x w_y / s_i at the patch's knots, zero elsewhere.
+  void KnotJacobian(const double* intrinsics, const std::vector<SplinedPatch<double>>& patches, double* jacobian) const {
+    const int columns = parameter_block_sizes()[3], n = spline_.order + 1;
+    std::fill(jacobian, jacobian + static_cast<size_t>(num_residuals()) * columns, 0.0);
+    const double f[2] = {intrinsics[0], fix_aspect_ ? intrinsics[0] * aspect_ : intrinsics[1]};
+    for (int p = 0; p < points_->size(); ++p) {
+      const SplinedPatch<double>& patch = patches[p];
+      for (int row = 0; row < n; ++row) {
+        for (int col = 0; col < n; ++col) {
+          const int knot = SplinedKnotIndex(spline_, patch.x0, patch.y0, col, row);
+          const double w = patch.wx[col] * patch.wy[row] * points_->inverse_sigma[p];
+          jacobian[static_cast<size_t>(2 * p) * columns + knot] = f[0] * w;
+          jacobian[static_cast<size_t>(2 * p + 1) * columns + knot + 1] = f[1] * w;
+        }
+      }
+    }
+  }
+
   const ViewPoints* points_;
   LensModel lens_;
   bool fix_aspect_;
   double aspect_;
+  SplinedModel spline_;
+};
+
+// The regularisation of a splined lens's knots (SplineRegularization): residuals J c.
+class SplineRegularizationCost : public ceres::CostFunction {
+ public:
+  explicit SplineRegularizationCost(const SplinedModel& model) : j_(SplineRegularization(model)) {
+    set_num_residuals(static_cast<int>(j_.rows()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(j_.cols()));
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    Eigen::Map<Eigen::VectorXd>(residuals, j_.rows()) = j_ * Eigen::Map<const Eigen::VectorXd>(parameters[0], j_.cols());
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jacobians[0], j_.rows(), j_.cols()) = j_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd j_;
 };
 
 // Ends the solve at the iteration after the caller's cancel flag is set (base/cancel.h).
@@ -103,13 +159,17 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
   ceres::Problem ceres_problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t v = 0; v < problem->points.size(); ++v) {
-    ceres_problem.AddResidualBlock(new ViewCost(&problem->points[v], problem->lens, problem->fix_aspect, problem->aspect),
-                                   nullptr, problem->intrinsics.data(), problem->poses[v].data(),
-                                   problem->warp.data());
+    std::vector<double*> blocks = {problem->intrinsics.data(), problem->poses[v].data(), problem->warp.data()};
+    if (problem->lens == LensModel::kSplined) blocks.push_back(problem->knots.data());
+    ceres_problem.AddResidualBlock(new ViewCost(*problem, v), nullptr, blocks);
     ordering->AddElementToGroup(problem->poses[v].data(), 0);
   }
   ordering->AddElementToGroup(problem->intrinsics.data(), 1);
   ordering->AddElementToGroup(problem->warp.data(), 1);
+  if (problem->lens == LensModel::kSplined) {
+    ceres_problem.AddResidualBlock(new SplineRegularizationCost(problem->spline), nullptr, problem->knots.data());
+    ordering->AddElementToGroup(problem->knots.data(), 1);
+  }
   std::vector<int> constant;
   for (int i = 0; i < kIntr; ++i) {
     if (!free[i]) constant.push_back(i);
@@ -140,14 +200,16 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
 }
 
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {
-  const ViewCost cost(&problem.points[v], problem.lens, problem.fix_aspect, problem.aspect);
+  const ViewCost cost(problem, v);
   const int rows = cost.num_residuals();
   j->intrinsics.resize(rows, kIntr);
   j->pose.resize(rows, kPose);
   j->warp.resize(rows, kWarp);
+  j->knots.resize(rows, problem.NumKnots());
   j->residuals.resize(rows);
-  const double* parameters[3] = {problem.intrinsics.data(), problem.poses[v].data(), problem.warp.data()};
-  double* jacobians[3] = {j->intrinsics.data(), j->pose.data(), j->warp.data()};
+  const double* parameters[4] = {problem.intrinsics.data(), problem.poses[v].data(), problem.warp.data(),
+                                 problem.knots.data()};
+  double* jacobians[4] = {j->intrinsics.data(), j->pose.data(), j->warp.data(), j->knots.data()};
   return cost.Evaluate(parameters, j->residuals.data(), jacobians);
 }
 
@@ -156,9 +218,10 @@ bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {
 std::vector<std::vector<double>> ResidualNorms(const Problem& problem) {
   std::vector<std::vector<double>> norms;
   for (size_t v = 0; v < problem.points.size(); ++v) {
-    const ViewCost cost(&problem.points[v], problem.lens, problem.fix_aspect, problem.aspect);
+    const ViewCost cost(problem, v);
     std::vector<double> r(cost.num_residuals());
-    const double* parameters[3] = {problem.intrinsics.data(), problem.poses[v].data(), problem.warp.data()};
+    const double* parameters[4] = {problem.intrinsics.data(), problem.poses[v].data(), problem.warp.data(),
+                                   problem.knots.data()};
     std::vector<double> n(problem.points[v].size(), std::numeric_limits<double>::infinity());
     if (cost.Evaluate(parameters, r.data(), nullptr)) {
       for (size_t i = 0; i < n.size(); ++i) n[i] = std::hypot(r[2 * i], r[2 * i + 1]);

@@ -192,9 +192,8 @@ StatusOr<PoseCovariance> ComputePoseCovariance(const Intrinsics& camera, const P
   const int n = target.size();
   // Residuals (px) and J = d residual / d(rvec, t) at the optimum, from the cost the
   // refinement minimises.
-  const IntrinsicParameters intrinsics = camera.Parameters();
   std::vector<ReprojectionResidual> points;
-  for (int i = 0; i < n; ++i) points.emplace_back(intrinsics, camera.lens, target.points_mm[i], pixels[i], 1.0);
+  for (int i = 0; i < n; ++i) points.emplace_back(camera, target.points_mm[i], pixels[i], 1.0);
   std::array<double, kNumPoseParameters> x = Parameters(optimum);
   Eigen::VectorXd residuals(2 * n);
   Eigen::Matrix<double, Eigen::Dynamic, kNumPoseParameters, Eigen::RowMajor> jacobian(2 * n, kNumPoseParameters);

@@ -211,9 +211,8 @@ internal::AllPointsResiduals PointResiduals(const Intrinsics& camera, const Plan
   const double uniform_sigma_px = options.pixel_sigma_px > 0 ? options.pixel_sigma_px : 1.0;
   std::vector<ReprojectionResidual> points;
   points.reserve(target.size());
-  const IntrinsicParameters intrinsics = camera.Parameters();
   for (int i = 0; i < target.size(); ++i) {
-    points.emplace_back(intrinsics, camera.lens, target.points_mm[i], pixels[i],
+    points.emplace_back(camera, target.points_mm[i], pixels[i],
                         sigmas_px != nullptr ? (*sigmas_px)[i] : uniform_sigma_px);
   }
   return internal::AllPointsResiduals(std::move(points));

@@ -18,7 +18,8 @@ using internal::kNumPoseParameters;
 StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
                                                   const PlanarTarget& target,
                                                   const Pose& optimum) {
-  // One Jet over (pose 6, intrinsics 12, target point 2) per point.
+  // One Jet over (pose 6, intrinsics 12, target point 2) per point (a splined lens's knots are
+  // constants here: their share is not among the intrinsics').
   constexpr int kPose = kNumPoseParameters, kIntr = kNumIntrinsicParameters;
   using Jet = ceres::Jet<double, kPose + kIntr + 2>;
   const int n = target.size();
@@ -33,7 +34,7 @@ StatusOr<RefinedSensitivity> LinearizeRefinedPose(const Intrinsics& camera,
     const Jet xy[2] = {Jet(target.points_mm[i](0), kPose + kIntr),
                        Jet(target.points_mm[i](1), kPose + kIntr + 1)};
     Jet pixel[2];
-    if (!internal::ProjectTargetPoint(pose, k, camera.lens, xy, pixel)) {
+    if (!internal::ProjectTargetPoint(pose, k, camera.lens, xy, pixel, camera.spline.get())) {
       return Status::Error("target point " + std::to_string(i + 1) + " is behind the camera");
     }
     for (int axis = 0; axis < 2; ++axis) {

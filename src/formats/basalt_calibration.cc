@@ -78,6 +78,7 @@ Status ParseBasaltCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
 }  // namespace internal
 
 StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& c) {
+  if (c.lens == LensModel::kSplined) return Status::Error("Basalt's calibration has no splined model (write p4pcal's camera file or mrcal's)");
   if (Status s = c.Validate(); !s.ok()) return s;
   std::vector<std::string> names = {"fx", "fy", "cx", "cy"};
   std::string type = "pinhole";

@@ -165,6 +165,19 @@ Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
   return Status::Ok();
 }
 
+// A splined lens (model: splined): its grid by mrcal's name and its knots (camera.h order).
+Status ReadSplined(const cv::FileStorage& fs, const std::string& source, Intrinsics* camera) {
+  if (!fs["splined_model"].isString()) return Error(source, "splined_model", "missing (mrcal's LENSMODEL_SPLINED_... name)");
+  StatusOr<SplinedModel> model = SplinedModel::Parse(fs["splined_model"].string());
+  if (!model.ok()) return Error(source, "splined_model", model.status().message());
+  cv::Mat knots;
+  if (Status s = ReadMatrix(fs, "splined_knots", model->NumParameters() - 4, source, &knots); !s.ok()) return s;
+  knots.convertTo(knots, CV_64F);
+  camera->lens = LensModel::kSplined;
+  camera->spline = std::make_shared<const SplineSurface>(SplineSurface{*model, std::vector<double>(knots.begin<double>(), knots.end<double>())});
+  return Status::Ok();
+}
+
 // The one of `keys` the file has ("" when none); two of them are an error naming both.
 StatusOr<std::string> OneKey(const cv::FileStorage& fs, const std::vector<std::string>& keys, const std::string& source) {
   std::string found;
@@ -220,6 +233,9 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
     }
     camera.width_px = static_cast<int>(fs["image_width"]);
     camera.height_px = static_cast<int>(fs["image_height"]);
+    if (fs["model"].isString() && fs["model"].string() == "splined") {
+      if (Status s = ReadSplined(fs, source, &camera); !s.ok()) return s;
+    }
     if (Status s = ReadCalibrationInfo(fs, source, &file.calibration); !s.ok()) return s;
   } catch (const cv::Exception& e) {
     return Status::Error(source + ": " + e.err);
@@ -315,42 +331,18 @@ bool WantsEight(const Intrinsics& c, const CameraCalibrationInfo* info) {
 
 }  // namespace
 
-StatusOr<Intrinsics> IntrinsicsFromOpenCv(const Eigen::Matrix3d& camera_matrix,
-                                          const std::vector<double>& distortion_coefficients, int width_px,
-                                          int height_px) {
-  Intrinsics camera;
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> k = camera_matrix;
-  if (Status s = FromMatrix(k.data(), "", "K", &camera); !s.ok()) return s;
-  if (Status s = FromCoefficients(distortion_coefficients, "", "dist", &camera.distortion); !s.ok()) return s;
-  camera.width_px = width_px;
-  camera.height_px = height_px;
-  if (Status s = camera.Validate(); !s.ok()) return s;
-  return camera;
-}
-
-StatusOr<Intrinsics> IntrinsicsFromOpenCvFisheye(const Eigen::Matrix3d& camera_matrix, const std::vector<double>& d,
-                                                 int width_px, int height_px) {
-  Intrinsics camera;
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> k = camera_matrix;
-  if (Status s = FromMatrix(k.data(), "", "K", &camera); !s.ok()) return s;
-  if (Status s = FromKb4Coefficients(d, "", "D", &camera); !s.ok()) return s;
-  camera.width_px = width_px;
-  camera.height_px = height_px;
-  if (Status s = camera.Validate(); !s.ok()) return s;
-  return camera;
-}
-
-std::vector<double> OpenCvDistortionCoefficients(const Intrinsics& camera) {
-  return Coefficients(camera, camera.distortion.IsRational());
-}
-
 std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info, const Verdict* verdict) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   fs << "image_width" << c.width_px << "image_height" << c.height_px;
   fs << "camera_matrix" << cv::Mat(cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1));
-  const std::vector<double> d = Coefficients(c, WantsEight(c, info));
-  fs << "distortion_coefficients" << cv::Mat(d, true).reshape(1, 1);
-  // A fisheye lens says so: four coefficients alone would read as OpenCV's k1 k2 p1 p2.
+  // A fisheye lens says so: four coefficients alone would read as OpenCV's k1 k2 p1 p2. A splined
+  // lens has no distortion coefficients (an OpenCV reader finds none rather than a wrong zero).
+  if (c.lens == LensModel::kSplined) {
+    fs << "model" << "splined" << "splined_model" << c.spline->model.Name();
+    fs << "splined_knots" << cv::Mat(c.spline->knots, true).reshape(1, 1);
+  } else {
+    fs << "distortion_coefficients" << cv::Mat(Coefficients(c, WantsEight(c, info)), true).reshape(1, 1);
+  }
   if (c.lens == LensModel::kKannalaBrandt) fs << "model" << "kb4";
   if (c.lens == LensModel::kDoubleSphere) fs << "model" << "ds";
   if (info != nullptr) {

@@ -114,6 +114,7 @@ Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
 }  // namespace internal
 
 StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& c, const std::string& rostopic) {
+  if (c.lens == LensModel::kSplined) return Status::Error("Kalibr's camchain has no splined model (write p4pcal's camera file or mrcal's)");
   if (Status s = c.Validate(); !s.ok()) return s;
   const Distortion& d = c.distortion;
   std::vector<double> intrinsics = {c.fx_px, c.fy_px, c.cx_px, c.cy_px}, coefficients;

@@ -15,6 +15,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -205,11 +206,14 @@ StatusOr<CameraFile> ParseMrcalCameramodel(const std::string& text, const std::s
   if (document->kind != Literal::Kind::kDict) return Status::Error(source + ": not an mrcal model (expected a dict)");
   const Literal* lensmodel = document->Find("lensmodel");
   if (lensmodel == nullptr || lensmodel->kind != Literal::Kind::kString) return Error(source, "lensmodel", "missing");
-  const int n = OpenCvCoefficientsOf(lensmodel->text);
+  const StatusOr<SplinedModel> splined = SplinedModel::Parse(lensmodel->text);
+  const bool is_splined = lensmodel->text.rfind("LENSMODEL_SPLINED_STEREOGRAPHIC_", 0) == 0;
+  if (is_splined && !splined.ok()) return Error(source, "lensmodel", splined.status().message());
+  const int n = is_splined ? splined->NumParameters() - 4 : OpenCvCoefficientsOf(lensmodel->text);
   if (n < 0) {
     return Error(source, "lensmodel",
                  lensmodel->text + " is not a model p4pcal has (it reads LENSMODEL_PINHOLE, LENSMODEL_OPENCV4, "
-                                   "LENSMODEL_OPENCV5 and LENSMODEL_OPENCV8)");
+                                   "LENSMODEL_OPENCV5, LENSMODEL_OPENCV8 and LENSMODEL_SPLINED_STEREOGRAPHIC_...)");
   }
   CameraFile file;
   std::vector<double> p, size, rt;
@@ -220,7 +224,11 @@ StatusOr<CameraFile> ParseMrcalCameramodel(const std::string& text, const std::s
   }
   Intrinsics& c = file.camera;
   c.fx_px = p[0], c.fy_px = p[1], c.cx_px = p[2], c.cy_px = p[3];
-  if (Status s = FromCoefficients(std::vector<double>(p.begin() + 4, p.end()), source, "intrinsics", &c.distortion); !s.ok()) {
+  if (is_splined) {
+    c.lens = LensModel::kSplined;
+    c.spline = std::make_shared<const SplineSurface>(SplineSurface{*splined, std::vector<double>(p.begin() + 4, p.end())});
+  } else if (Status s = FromCoefficients(std::vector<double>(p.begin() + 4, p.end()), source, "intrinsics", &c.distortion);
+             !s.ok()) {
     return s;
   }
   c.width_px = static_cast<int>(size[0]);
@@ -239,16 +247,23 @@ StatusOr<CameraFile> ParseMrcalCameramodel(const std::string& text, const std::s
 }  // namespace internal
 
 StatusOr<std::string> MrcalCameramodelText(const Intrinsics& camera, const Pose* camera_from_reference) {
-  if (camera.lens != LensModel::kBrownConrady) {
+  if (camera.lens != LensModel::kBrownConrady && camera.lens != LensModel::kSplined) {
     return Status::Error(std::string("mrcal has no ") + LensModelName(camera.lens) +
                          " model (its fisheye models are splined or CAHVORE): write the OpenCV YAML instead");
   }
+  if (Status s = camera.Validate(); !s.ok()) return s;
   const Distortion& d = camera.distortion;
   const std::vector<double> eight = {d.k1, d.k2, d.p1, d.p2, d.k3, d.k4, d.k5, d.k6};
   // The leanest of mrcal's models that holds the coefficients: each projects as camera.h does.
   const int n = d.IsRational() ? 8 : d.k3 != 0 ? 5 : d.IsZero() ? 0 : 4;
   std::vector<double> intrinsics = {camera.fx_px, camera.fy_px, camera.cx_px, camera.cy_px};
-  intrinsics.insert(intrinsics.end(), eight.begin(), eight.begin() + n);
+  std::string lensmodel = n == 0 ? "LENSMODEL_PINHOLE" : "LENSMODEL_OPENCV" + std::to_string(n);
+  if (camera.lens == LensModel::kSplined) {
+    lensmodel = camera.spline->model.Name();
+    intrinsics.insert(intrinsics.end(), camera.spline->knots.begin(), camera.spline->knots.end());
+  } else {
+    intrinsics.insert(intrinsics.end(), eight.begin(), eight.begin() + n);
+  }
   std::vector<double> rt(6, 0.0);
   if (camera_from_reference != nullptr) {
     const Eigen::Vector3d r = RvecFromRotation(camera_from_reference->rotation);
@@ -261,7 +276,7 @@ StatusOr<std::string> MrcalCameramodelText(const Intrinsics& camera, const Pose*
     return s + "]";
   };
   std::ostringstream out;
-  out << "# written by p4pcal\n{\n    'lensmodel':  '" << (n == 0 ? "LENSMODEL_PINHOLE" : "LENSMODEL_OPENCV" + std::to_string(n))
+  out << "# written by p4pcal\n{\n    'lensmodel':  '" << lensmodel
       << "',\n\n    # intrinsics are fx,fy,cx,cy,distortion0,distortion1,....\n    'intrinsics': " << list(intrinsics)
       << ",\n\n    # extrinsics are rt_fromref\n    'extrinsics': " << list(rt) << ",\n\n    'imagersize': [ "
       << camera.width_px << ", " << camera.height_px << ",],\n}\n";

@@ -64,6 +64,7 @@ Status ParseRosCameraInfo(const Reader& r, const YAML::Node& root, const std::st
 }  // namespace internal
 
 StatusOr<std::string> RosCameraInfoYaml(const Intrinsics& c, const std::string& camera_name) {
+  if (c.lens == LensModel::kSplined) return Status::Error("ROS camera_info has no splined model (write p4pcal's camera file or mrcal's)");
   if (c.lens == LensModel::kDoubleSphere) {
     return Status::Error("ROS camera_info has no double sphere model (write OpenCV's YAML or Kalibr's camchain)");
   }

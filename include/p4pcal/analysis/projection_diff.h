@@ -60,11 +60,13 @@ struct ProjectionDiff {
   std::string summary;                  // one line: the judgement and where the difference is largest
 };
 
-// A and B of the same image size; a null covariance: that calibration carries none. With one of
+// A and B of the same image size; a covariance is over CameraParameterVector's order (camera.h: the 12
+// intrinsics, then a splined lens's knots: a splined camera's covariance without them counts as none);
+// a null one: that calibration carries none. With one of
 // the two, that one's uncertainty alone judges (the other's taken as 0, which understates the
 // difference's uncertainty: the summary says so); with neither, no significance.
-StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const IntrinsicsCovariance* a_covariance,
-                                         const Intrinsics& b, const IntrinsicsCovariance* b_covariance,
+StatusOr<ProjectionDiff> DiffProjections(const Intrinsics& a, const Eigen::MatrixXd* a_covariance,
+                                         const Intrinsics& b, const Eigen::MatrixXd* b_covariance,
                                          const ProjectionDiffOptions& options = {});
 
 }  // namespace p4pcal

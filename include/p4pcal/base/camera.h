@@ -13,13 +13,16 @@
 
 #include <array>
 #include <limits>
+#include <memory>
 #include <string>
+#include <vector>
 #include <type_traits>
 
 #include <Eigen/Core>
 
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/lens_models.h"
+#include "p4pcal/base/splined_model.h"
 
 namespace p4pcal {
 
@@ -55,8 +58,18 @@ inline constexpr long long kMaxImagePixels = 1ll << 28;
 // fields of those names (slots 4, 5, 8, 9 of the parameter order below; p1 p2 k5 k6 zero). For
 // kKannalaBrandt zero coefficients are the equidistant lens (r = f theta), not the pinhole.
 // kDoubleSphere: lens_models.h ds, xi and alpha in slots 4 and 5 (Distortion::xi, alpha).
-enum class LensModel { kBrownConrady, kKannalaBrandt, kDoubleSphere };
-const char* LensModelName(LensModel lens);  // brown_conrady, kannala_brandt, double_sphere
+// kSplined: mrcal's splined stereographic model (splined_model.h), its core (fx, fy, cx, cy) in
+// slots 0-3 (the rest zero) and its knot grid and knots in Intrinsics::spline.
+enum class LensModel { kBrownConrady, kKannalaBrandt, kDoubleSphere, kSplined };
+// brown_conrady, kannala_brandt, double_sphere, splined_stereographic
+const char* LensModelName(LensModel lens);
+
+// A splined lens's knot grid and its 2 nx ny knots (Delta u_x, Delta u_y interleaved, row by row:
+// mrcal's order), shared by the copies of a camera (a camera is copied often; 1200 knots are not).
+struct SplineSurface {
+  SplinedModel model;
+  std::vector<double> knots;
+};
 
 // "fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3", "k4", "k5", "k6" (index in the order
 // above); for the double sphere lens "xi" and "alpha" at 4 and 5.
@@ -73,6 +86,7 @@ struct Intrinsics {
   int width_px = 0;
   int height_px = 0;
   Distortion distortion;
+  std::shared_ptr<const SplineSurface> spline;  // kSplined only
 
   // From the lens focal length and the pixel pitch: fx = f / pixel_width.
   static Intrinsics FromFocalLength(double focal_length_mm, double pixel_width_um,
@@ -80,12 +94,18 @@ struct Intrinsics {
                                     int width_px, int height_px);
 
   // Focal lengths of at least 1 px, finite; an image size of positive sides and at most
-  // kMaxImagePixels; finite principal point and coefficients. Names the field.
+  // kMaxImagePixels; finite principal point and coefficients; a splined lens's grid valid and its
+  // 2 nx ny knots finite, and no distortion coefficients. Names the field.
   Status Validate() const;
 
   IntrinsicParameters Parameters() const;
   void SetParameters(const IntrinsicParameters& parameters);
 };
+
+// A camera's parameters as one vector, the order of every covariance that spans them: the 12 of
+// IntrinsicParameters, then a splined lens's knots (2 nx ny). Setting them copies the knots anew.
+Eigen::VectorXd CameraParameterVector(const Intrinsics& camera);
+void SetCameraParameterVector(const Eigen::VectorXd& parameters, Intrinsics* camera);
 
 // Applies the distortion to a normalized coordinate k (templated so Ceres Jets pass through;
 // the parameters may be plain doubles while k carries derivatives).
@@ -117,7 +137,8 @@ Eigen::Matrix<T, 2, 1> Distort(const P* parameters, const Eigen::Matrix<T, 2, 1>
                                 y * radial + p1 * (r2 + T(2.0) * y * y) + p2 * xy2);
 }
 
-// Pixel of a normalized coordinate through the full model; `parameters` in the order above.
+// Pixel of a normalized coordinate through the full model; `parameters` in the order above (NaN for
+// a splined lens, whose knots are not among them: PixelFromNormalized(camera, k) takes them).
 template <typename T, typename P = T>
 Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Matrix<T, 2, 1>& k, LensModel lens) {
   if (lens == LensModel::kKannalaBrandt) {
@@ -128,8 +149,9 @@ Eigen::Matrix<T, 2, 1> PixelFromNormalized(const P* parameters, const Eigen::Mat
     ProjectKb4<T, P>(kb4, Eigen::Matrix<T, 3, 1>(k(0), k(1), T(1.0)), 4.0, &pixel);
     return pixel;
   }
-  if (lens == LensModel::kDoubleSphere) {
+  if (lens == LensModel::kDoubleSphere || lens == LensModel::kSplined) {  // a splined lens needs its knots: NaN
     const T nan = T(std::numeric_limits<double>::quiet_NaN());
+    if (lens == LensModel::kSplined) return Eigen::Matrix<T, 2, 1>(nan, nan);
     Eigen::Matrix<T, 2, 1> pixel(nan, nan);
     ProjectDs<T, P>(parameters, Eigen::Matrix<T, 3, 1>(k(0), k(1), T(1.0)), &pixel);  // NaN outside its region
     return pixel;
@@ -147,9 +169,15 @@ Eigen::Vector2d PixelFromNormalized(const Intrinsics& camera, const Eigen::Vecto
 // is every direction but the back pole), outside the projection region (double sphere). This is
 // how every estimate sees a point: a fisheye lens images points 90 deg and more off the axis,
 // which no normalized coordinate X / Z reaches.
+// A splined lens (kSplined) needs its `spline` (false without it): the knots are constants here,
+// and their derivatives come from SplinedPatchOf's weights.
 template <typename T, typename P = T>
 bool PixelFromCamera(const P* parameters, const Eigen::Matrix<T, 3, 1>& x, LensModel lens,
-                     Eigen::Matrix<T, 2, 1>* pixel, double max_theta = 3.14159265358979) {
+                     Eigen::Matrix<T, 2, 1>* pixel, double max_theta = 3.14159265358979,
+                     const SplineSurface* spline = nullptr) {
+  if (lens == LensModel::kSplined) {
+    return spline != nullptr && ProjectSplined<T, P, double>(spline->model, parameters, spline->knots.data(), x, pixel);
+  }
   if (lens == LensModel::kKannalaBrandt) {
     const P kb4[kKb4Parameters] = {parameters[0], parameters[1], parameters[2], parameters[3],
                                    parameters[4], parameters[5], parameters[8], parameters[9]};

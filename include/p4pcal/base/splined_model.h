@@ -35,7 +35,7 @@ struct SplinedModel {
   std::string Name() const;
   static StatusOr<SplinedModel> Parse(const std::string& mrcal_name);
   // Order 2 or 3, at least order + 1 knots each way (mrcal's minimum) and at most 1000, a field of
-  // (0, 360) deg. Names the field.
+  // whole number of degrees in 1..359 (mrcal's names hold an integer). Names the field.
   Status Validate() const;
   int NumParameters() const { return 4 + 2 * nx * ny; }
   double KnotsPerU() const {
@@ -78,41 +78,78 @@ inline int PatchStart(int order, double i, int n) {
 
 }  // namespace internal
 
-// The pixel of camera-frame point `x` (false, pixel untouched, at the back pole |p| + p_z = 0).
-// Templated so that Ceres Jets pass through (T carries the derivatives of P when both are Jets).
-template <typename T, typename P = T>
-bool ProjectSplined(const SplinedModel& model, const P* parameters, const Eigen::Matrix<T, 3, 1>& x,
-                    Eigen::Matrix<T, 2, 1>* pixel) {
+// Where camera-frame point `x` falls on the knot grid: its stereographic u, the patch's first control
+// point (x0 - 1, y0 - 1) and the B-spline weights along x and y (order + 1 each). False at the back
+// pole |p| + p_z = 0. Templated so that Ceres Jets pass through.
+template <typename T>
+struct SplinedPatch {
+  T ux, uy;
+  int x0 = 0, y0 = 0;
+  T wx[4], wy[4];
+};
+
+template <typename T>
+bool SplinedPatchOf(const SplinedModel& model, const Eigen::Matrix<T, 3, 1>& x, SplinedPatch<T>* patch) {
   using std::sqrt;
   const T denominator = sqrt(x.squaredNorm()) + x(2);
   if (!(internal::ScalarOf(denominator) > 0)) return false;
-  const T ux = T(2.0) * x(0) / denominator, uy = T(2.0) * x(1) / denominator;
+  patch->ux = T(2.0) * x(0) / denominator;
+  patch->uy = T(2.0) * x(1) / denominator;
   const double s = model.KnotsPerU();
-  const T ix = ux * s + T((model.nx - 1) / 2.0), iy = uy * s + T((model.ny - 1) / 2.0);
-  const int x0 = internal::PatchStart(model.order, internal::ScalarOf(ix), model.nx);
-  const int y0 = internal::PatchStart(model.order, internal::ScalarOf(iy), model.ny);
-  T wx[4], wy[4];
-  internal::BsplineWeights(model.order, T(ix - T(x0)), wx);
-  internal::BsplineWeights(model.order, T(iy - T(y0)), wy);
+  const T ix = patch->ux * s + T((model.nx - 1) / 2.0), iy = patch->uy * s + T((model.ny - 1) / 2.0);
+  patch->x0 = internal::PatchStart(model.order, internal::ScalarOf(ix), model.nx);
+  patch->y0 = internal::PatchStart(model.order, internal::ScalarOf(iy), model.ny);
+  internal::BsplineWeights(model.order, T(ix - T(patch->x0)), patch->wx);
+  internal::BsplineWeights(model.order, T(iy - T(patch->y0)), patch->wy);
+  return true;
+}
+
+// The index in the knots (2 nx ny, interleaved (x, y), row by row) of the x correction of the patch's
+// control point (col, row); the y correction follows it. d q_x / d knot = fx wy[row] wx[col] there.
+inline int SplinedKnotIndex(const SplinedModel& model, int x0, int y0, int col, int row) {
+  return 2 * ((y0 - 1 + row) * model.nx + (x0 - 1 + col));
+}
+
+// The pixel of camera-frame point `x` (false, pixel untouched, at the back pole |p| + p_z = 0) with
+// the core (fx, fy, cx, cy) and the knots apart. Templated so that Ceres Jets pass through (T carries
+// the derivatives of P or K when they are Jets; plain-double knots are constants).
+template <typename T, typename P, typename K>
+bool ProjectSplined(const SplinedModel& model, const P* core, const K* knots, const Eigen::Matrix<T, 3, 1>& x,
+                    Eigen::Matrix<T, 2, 1>* pixel) {
+  SplinedPatch<T> patch;
+  if (!SplinedPatchOf(model, x, &patch)) return false;
   const int n = model.order + 1;
   T du[2] = {T(0.0), T(0.0)};
   for (int row = 0; row < n; ++row) {
-    const P* c = parameters + 4 + 2 * ((y0 - 1 + row) * model.nx + (x0 - 1));
+    const K* c = knots + SplinedKnotIndex(model, patch.x0, patch.y0, 0, row);
     T along[2] = {T(0.0), T(0.0)};
     for (int col = 0; col < n; ++col) {
-      along[0] += wx[col] * c[2 * col];
-      along[1] += wx[col] * c[2 * col + 1];
+      along[0] += patch.wx[col] * c[2 * col];
+      along[1] += patch.wx[col] * c[2 * col + 1];
     }
-    du[0] += wy[row] * along[0];
-    du[1] += wy[row] * along[1];
+    du[0] += patch.wy[row] * along[0];
+    du[1] += patch.wy[row] * along[1];
   }
-  *pixel << parameters[0] * (ux + du[0]) + parameters[2], parameters[1] * (uy + du[1]) + parameters[3];
+  *pixel << core[0] * (patch.ux + du[0]) + core[2], core[1] * (patch.uy + du[1]) + core[3];
   return true;
+}
+
+// The same with mrcal's parameter vector: (fx, fy, cx, cy) then the knots.
+template <typename T, typename P = T>
+bool ProjectSplined(const SplinedModel& model, const P* parameters, const Eigen::Matrix<T, 3, 1>& x,
+                    Eigen::Matrix<T, 2, 1>* pixel) {
+  return ProjectSplined<T, P, P>(model, parameters, parameters + 4, x, pixel);
 }
 
 // The unit bearing of `pixel`: Newton's method on q(u) = f (u + Delta u(u)) + c from the
 // stereographic u of the pixel, then the inverse stereographic projection. Fails, naming the pixel,
 // where the iteration does not converge or its ray lies outside the knots (extrapolated there).
-StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* parameters, const Eigen::Vector2d& pixel);
+StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* core, const double* knots,
+                                           const Eigen::Vector2d& pixel);
+// The same with mrcal's parameter vector: (fx, fy, cx, cy) then the knots.
+inline StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* parameters,
+                                                  const Eigen::Vector2d& pixel) {
+  return UnprojectSplined(model, parameters, parameters + 4, pixel);
+}
 
 }  // namespace p4pcal

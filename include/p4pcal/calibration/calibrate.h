@@ -48,9 +48,20 @@ namespace p4pcal {
 //   ds       fx fy cx cy xi alpha: double sphere (lens_models.h).
 // The fisheye models start from a focal-length search (FocalSearch in start.cc) instead of
 // Zhang's homographies, which assume a pinhole.
-enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8, kKb4, kDs };
+//   splined  mrcal's splined stereographic model (splined_model.h): the core fx fy cx cy and
+//            2 nx ny knots. Fitted as mrcal fits it: the lean model `spline_start` first (opencv8,
+//            or kb4 for a fisheye), its core then held, the knots started by least squares on the
+//            lean model's projection and solved with the views' poses (and warp) under mrcal's
+//            regularisation (SplineRegularization in src/calibration/problem.h). The grid, when
+//            not given (`splined.nx` 0), is the default rule: order 3; the field F the lean
+//            camera's horizontal stereographic extent of the image (its boundary's largest |u_x|,
+//            5 % more); one knot interval per 200 px of image width (at least 2), the same spacing
+//            down the image's vertical extent, plus the order's knots beyond the edges.
+enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8, kKb4, kDs, kSplined };
 const char* CameraModelName(CameraModel model);
-StatusOr<CameraModel> ParseCameraModel(const std::string& name);  // the names above; "fisheye" is kb4 (OpenCV's)
+// The names above; "fisheye" is kb4 (OpenCV's); "splined:O:NX:NY:FOV_DEG" is splined with that grid
+// (into *splined when not null; "splined" alone leaves it at nx = 0, the default rule).
+StatusOr<CameraModel> ParseCameraModel(const std::string& name, SplinedModel* splined = nullptr);
 // Indices (camera.h order) of the model's parameters.
 std::vector<int> ModelParameters(CameraModel model);
 // The lens the model's coefficients belong to (camera.h).
@@ -71,6 +82,8 @@ struct CalibrationView {
 
 struct CalibrateOptions {
   CameraModel model = CameraModel::kOpenCv5;
+  SplinedModel splined;                          // model splined: the grid (nx 0: the default rule)
+  CameraModel spline_start = CameraModel::kOpenCv8;  // model splined: the lean model fitted first
   // A start instead of the closed form (OpenCV's CALIB_USE_INTRINSIC_GUESS): its intrinsics,
   // distortion included, of the model's lens; the views' poses still come from the closed form at it.
   std::optional<Intrinsics> initial;
@@ -137,13 +150,27 @@ struct Calibration {
   IntrinsicsCovariance covariance = IntrinsicsCovariance::Zero();  // camera.h order, sigma^2 scaled
   Eigen::Vector2d board_warp_mm = Eigen::Vector2d::Zero();  // (k_x, k_y) when board_warp
   Eigen::Matrix2d board_warp_covariance = Eigen::Matrix2d::Zero();
+  // A splined lens: the knots' covariance (2 nx ny square, camera.spline's order, sigma^2 scaled:
+  // the regularisation's information included, so that knots no observation reaches have the
+  // large variance the regularisation alone leaves them), the regularisation's share of the cost,
+  // and the lean calibration it started from.
+  Eigen::MatrixXd knots_covariance;
+  double regularization_share = 0.0;
+  struct LeanFit {  // the lean calibration a splined one started from, on its points
+    CameraModel model = CameraModel::kOpenCv8;
+    double rms_px = 0.0, ssr = 0.0;  // ssr whitened, as Calibration::ssr
+    int n_parameters = 0, n_points = 0;
+  };
+  std::optional<LeanFit> spline_start;
   double rms_without_warp_px = 0.0;  // the same solve without the warp (board_warp only)
 
   double rms_px = 0.0;          // sqrt(SSR / N) in px: OpenCV's avg_reprojection_error
+  double ssr = 0.0;             // the whitened residuals' sum of squares (point i divided by s_i)
   double sigma_px = 0.0;        // sigma the covariance is scaled by
   bool sigma_estimated = false;
   int n_points = 0;             // N
-  int n_parameters = 0;         // P
+  int n_parameters = 0;         // P (a splined lens: its knots counted as the observations determine them,
+                                // trace(S^-1 S_data), rounded)
   int degrees_of_freedom = 0;   // 2N - P
   int n_outliers = 0;
   // Observability: the smallest over the largest eigenvalue of the information matrix of the
@@ -164,6 +191,9 @@ struct Calibration {
   double uncertainty_seconds = 0.0;  // of the covariances and the projection-uncertainty grids
 
   Eigen::VectorXd StdDev() const;  // per entry of `parameters`
+  // `covariance` and a splined lens's knots_covariance as one, over CameraParameterVector's order
+  // (camera.h); the core and knots do not covary (the core is held).
+  Eigen::MatrixXd ParameterCovariance() const;
   // The calibration record camera files carry (calibration_record.h).
   CameraCalibrationInfo Info() const;
 };
@@ -175,6 +205,10 @@ struct Calibration {
 StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int height_px,
                                 const std::vector<CalibrationView>& views,
                                 const CalibrateOptions& options = {});
+
+// The splined grid of calibrate.h's default rule for `camera` (a lean calibration of the lens): fails
+// where the camera unprojects none of its image's boundary.
+StatusOr<SplinedModel> DefaultSplinedGrid(const Intrinsics& camera);
 
 // The error of a set of views that cannot determine a parameter (exactly degenerate) begins
 // with this; a near-degenerate set calibrates and its verdict fails (analysis/verdict.h).

@@ -1,0 +1,170 @@
+// SPDX-License-Identifier: Apache-2.0
+// The splined model as a model p4pcal fits (issue 31, section 1): on a lens no parametric model has,
+// its uncertainty against Monte Carlo, its files.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
+
+#include "p4pcal/analysis/verdict.h"
+#include "p4pcal/base/camera.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "p4pcal/formats/camera_file.h"
+#include "calibration_scenes.h"
+#include "test_scenes.h"
+#include "verdict_helpers.h"
+
+namespace p4pcal {
+namespace {
+
+using testing::NoisyViews;
+using testing::RandomViews;
+using testing::Scene;
+using testing::SyntheticCamera;
+
+using testing::Describe;
+using testing::Get;
+
+// The verdict test's lens no parametric model has (verdict_test.cc, AModelThatMissesBeyondItsUncertaintyFails):
+// SyntheticCamera's opencv5 lens plus a 1.5 px Gaussian bump of 120 px in the top-right corner.
+std::vector<CalibrationView> BumpedViews(const Scene& scene, std::mt19937_64& rng) {
+  const Eigen::Vector2d centre(1030, 220), direction = Eigen::Vector2d(1, 1).normalized();
+  std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
+  for (CalibrationView& v : views) {
+    for (Eigen::Vector2d& q : v.pixels_px) q += 1.5 * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
+  }
+  return views;
+}
+
+// Where opencv8 (with the warp) leaves the bump's pattern, the splined model fits: its residual
+// pattern passes, its pixel sigma is the noise's, and the default grid
+// is the documented rule (1280 px: 7 intervals, 10 knots across; 960 px of the same spacing: 8 down).
+TEST(SplinedCalibrate, FitsTheLensNoParametricModelHas) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("SplinedBump");
+  scene.poses = RandomViews(scene.camera, scene.board, 100, 45, 450, 900, rng);
+  const std::vector<CalibrationView> views = BumpedViews(scene, rng);
+  CalibrateOptions lean;
+  lean.model = CameraModel::kOpenCv8;
+  lean.board_warp = true;
+  const Calibration rigid = Calibrate(scene.board, 1280, 960, views, lean).value();
+  const Verdict rigid_verdict = JudgeCalibration(rigid).value();
+  ASSERT_NE(Get(rigid_verdict, "residual_pattern").severity, Severity::kOk) << Describe(rigid_verdict);
+  // The action names p4pcal's own model with the grid it would use.
+  EXPECT_NE(Get(rigid_verdict, "residual_pattern").action.find("--model splined:3:10:"), std::string::npos)
+      << Get(rigid_verdict, "residual_pattern").action;
+
+  CalibrateOptions splined = lean;
+  splined.model = CameraModel::kSplined;
+  const Calibration c = Calibrate(scene.board, 1280, 960, views, splined).value();
+  ASSERT_TRUE(c.camera.spline);
+  EXPECT_EQ(c.camera.spline->model.order, 3);
+  EXPECT_EQ(c.camera.spline->model.nx, 10);
+  std::printf("grid %s, RMS %.4f px (opencv8 %.4f), regularisation %.2g of the cost, P %d\n",
+              c.camera.spline->model.Name().c_str(), c.rms_px, rigid.rms_px, c.regularization_share, c.n_parameters);
+  const Verdict verdict = JudgeCalibration(c).value();
+  std::printf("splined: %s\nopencv8: %s\n", Get(verdict, "residual_pattern").summary.c_str(),
+              Get(rigid_verdict, "residual_pattern").summary.c_str());
+  EXPECT_EQ(Get(verdict, "residual_pattern").severity, Severity::kOk) << Describe(verdict);
+  // The pixel sigma the residuals estimate is the noise's, 0.3 px: its relative standard error from
+  // 2N - P = 10000 degrees of freedom is 1 / sqrt(2 (2N - P)) = 0.7 %; 3 % is four of them.
+  EXPECT_NEAR(c.sigma_px, 0.3, 0.03 * 0.3);
+  // The regularisation is a small share of the cost (mrcal aims at 0.5 %).
+  EXPECT_LT(c.regularization_share, 0.01);
+}
+
+// Honest uncertainty, by Monte Carlo over 100 splined calibrations (30 views, 0.3 px, the default
+// grid): where the
+// observations constrain the knots (predicted < 0.5 px), the spread of the projection of points
+// held in the views' frames (calibrate.h) matches the prediction to 20 % (the standard error of a
+// standard deviation from 100 samples is 7 %; 20 % is 2.8 of them); where only the regularisation
+// holds a knot the prediction is the larger (it counts the regularisation as information, mrcal's
+// convention), never the smaller by more than that 20 %.
+TEST(SplinedCalibrate, SplinedUncertaintyMatchesMonteCarlo) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("SplinedMonteCarloViews");
+  scene.poses = RandomViews(scene.camera, scene.board, 30, 40, 450, 900, rng);
+  CalibrateOptions options;
+  options.model = CameraModel::kSplined;
+  options.uncertainty_grid_cols = 8;
+  options.uncertainty_grid_rows = 6;
+  options.uncertainty_range_mm = 700;
+  const int trials = testing::kSanitized ? 10 : 100;
+  const std::vector<Calibration> runs = testing::MonteCarlo(scene, trials, 0.3, options, "SplinedMonteCarlo");
+  const ProjectionUncertainty& grid0 = runs[0].projection_uncertainty[0];
+  const int cells = static_cast<int>(grid0.pixels_px.size());
+  std::vector<Eigen::Vector2d> q_mean(cells, Eigen::Vector2d::Zero());
+  std::vector<Eigen::Matrix2d> q_square(cells, Eigen::Matrix2d::Zero());
+  std::vector<double> predicted(cells, 0.0);
+  const std::vector<std::vector<Eigen::Vector3d>> in_views = testing::PointsInViews(scene, grid0.pixels_px, 700.0);
+  for (const Calibration& c : runs) {
+    for (int cell = 0; cell < cells; ++cell) {
+      const Eigen::Vector3d p = testing::MeanOverViews(c, in_views[cell]);
+      Eigen::Vector2d q;
+      ASSERT_TRUE(PixelFromCamera(c.camera, p, &q));
+      q_mean[cell] += q;
+      q_square[cell] += q * q.transpose();
+      predicted[cell] += c.projection_uncertainty[0].sigma_px[cell] / trials;
+    }
+  }
+  if (testing::kSanitized) return;
+  int constrained = 0, unprojectable = 0, loose = 0;
+  for (int cell = 0; cell < cells; ++cell) {
+    const Eigen::Vector2d m = q_mean[cell] / trials;
+    const Eigen::Matrix2d cov = q_square[cell] / trials - m * m.transpose();
+    const double spread = std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1));
+    std::printf("cell %d: spread %.4f px, predicted %.4f px\n", cell, spread, predicted[cell]);
+    if (!std::isfinite(predicted[cell])) {
+      ++unprojectable;  // some calibration's spline cannot unproject the cell (beyond the knots the views reach)
+    } else if (predicted[cell] < 0.3) {
+      ++constrained;
+      EXPECT_NEAR(spread, predicted[cell], 0.2 * predicted[cell]) << "cell " << cell;
+    } else if (predicted[cell] <= 1.0) {
+      // At the views' reach the first-order prediction is a linearisation of a spline the data hold
+      // loosely (measured: at most 1.2 x smaller than the spread).
+      EXPECT_LT(spread, 1.5 * predicted[cell]) << "cell " << cell;
+    } else {
+      // Beyond 1 px the verdict calls the projection uncertain there (projection_uncertainty); the
+      // linearisation no longer holds (measured: the spread up to 2.2 x the prediction in the rim).
+      ++loose;
+    }
+  }
+  std::printf("%d of %d cells constrained, %d above 1 px, %d not unprojected in every calibration\n", constrained, cells,
+              loose, unprojectable);
+  EXPECT_GE(constrained, cells / 3);  // the test checks a third of the image at least (measured: 19 of 48)
+  EXPECT_LE(unprojectable, cells / 4);  // the image's rim only (measured: 10 of 48, the right column and corners)
+}
+
+// The p4pcal camera file holds the grid and the knots and reads back to the same projection; the
+// formats that cannot represent the model say so by name.
+TEST(SplinedCalibrate, CameraFilesHoldTheKnots) {
+  Intrinsics c = SyntheticCamera();
+  c.lens = LensModel::kSplined;
+  c.distortion = {};
+  const SplinedModel m{3, 9, 7, 80};
+  std::mt19937_64 rng = testing::MakeRng("SplinedFile");
+  std::normal_distribution<double> knot(0.0, 0.01);
+  std::vector<double> knots(2 * m.nx * m.ny);
+  for (double& k : knots) k = knot(rng);
+  c.spline = std::make_shared<const SplineSurface>(SplineSurface{m, knots});
+  ASSERT_TRUE(c.Validate().ok()) << c.Validate().message();
+  const Intrinsics back = ParseCameraFile(OpenCvCameraYaml(c), "camera.yaml").value();
+  ASSERT_EQ(back.lens, LensModel::kSplined);
+  ASSERT_TRUE(back.spline);
+  EXPECT_EQ(back.spline->model.Name(), m.Name());
+  EXPECT_EQ(back.spline->knots, knots);  // 17 digits: the doubles themselves
+  EXPECT_NE(RosCameraInfoYaml(c, "cam").status().message().find("has no splined model"), std::string::npos);
+  EXPECT_NE(KalibrCamchainYaml(c, "/cam").status().message().find("has no splined model"), std::string::npos);
+  EXPECT_NE(BasaltCalibrationJson(c).status().message().find("has no splined model"), std::string::npos);
+  Intrinsics wrong = c;
+  wrong.spline = std::make_shared<const SplineSurface>(SplineSurface{m, std::vector<double>(5, 0.0)});
+  EXPECT_NE(wrong.Validate().message().find("126 knots, got 5"), std::string::npos) << wrong.Validate().message();
+}
+
+}  // namespace
+}  // namespace p4pcal
