@@ -84,7 +84,7 @@ TEST(SplinedCalibrate, FitsTheLensNoParametricModelHas) {
 // held in the views' frames (calibrate.h) matches the prediction to 20 % (the standard error of a
 // standard deviation from 100 samples is 7 %; 20 % is 2.8 of them); where only the regularisation
 // holds a knot the prediction is the larger (it counts the regularisation as information, mrcal's
-// convention), never the smaller by more than that 20 %.
+// convention), never the smaller by more than that 20 %; and the mean over the trials is the truth.
 TEST(SplinedCalibrate, SplinedUncertaintyMatchesMonteCarlo) {
   Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
   std::mt19937_64 rng = testing::MakeRng("SplinedMonteCarloViews");
@@ -124,6 +124,13 @@ TEST(SplinedCalibrate, SplinedUncertaintyMatchesMonteCarlo) {
     } else if (predicted[cell] < 0.3) {
       ++constrained;
       EXPECT_NEAR(spread, predicted[cell], 0.2 * predicted[cell]) << "cell " << cell;
+      // Truth: the held point projects through the true camera at the cell's pixel. The spline
+      // recovers it: the mean over the trials (standard error predicted / 10) within half a sigma
+      // of one calibration (the regularisation's bias and the spline's approximation of the
+      // opencv5 lens included; measured below).
+      const double bias = (m - grid0.pixels_px[cell]).norm();
+      std::printf("  bias %.4f px (%.2f sigma)\n", bias, bias / predicted[cell]);
+      EXPECT_LT(bias, 0.5 * predicted[cell]) << "cell " << cell;
     } else if (predicted[cell] <= 1.0) {
       // At the views' reach the first-order prediction is a linearisation of a spline the data hold
       // loosely (measured: at most 1.2 x smaller than the spread).
