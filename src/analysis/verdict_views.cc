@@ -196,6 +196,8 @@ Finding StructureFinding(const std::string& check, const ResidualStructureTest& 
               ": F " + FormatNumber(t.f_statistic, 3) + " (p " + FormatNumber(t.p_value, 2) + "), RMS " +
               FormatNumber(t.pattern_rms_px, 2) + " px, largest " + FormatNumber(t.worst_offset_px, 2) + " px" +
               (t.worst_bin.empty() ? "" : " in " + t.worst_bin);
+  // Where the model nearly spans the bin (a spline), the offset's error is as large as itself: said.
+  if (t.worst_offset_sigma_px > 0.5 * t.worst_offset_px) f.summary += " (+- " + FormatNumber(t.worst_offset_sigma_px, 2) + " px)";
   if (p < options.significance && t.worst_offset_px >= options.min_pattern_px) f.severity = Severity::kWarning;
   return f;
 }

@@ -117,7 +117,9 @@ void BinnedNormal(const Problem& problem, const Normal& normal, const std::vecto
 }
 
 // The offsets' size per bin with points (px: the regressors are px offsets): RMS, worst, and per
-// bin with its standard error from `variance` (diag of sigma^2 M^+).
+// bin with its standard error from `variance` (diag of sigma^2 M^+), the worst's too: where the model
+// itself nearly spans a bin (a splined lens's knots can take up a bin's offset) the offset is large
+// and so is its error (a fisheye set's spline: 5.1 px beside 0.16 px residuals).
 void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::VectorXd& variance, const Eigen::MatrixXd& ztz,
                  bool rings, ResidualStructureTest* t) {
   const int step = rings ? 1 : 2;
@@ -135,6 +137,7 @@ void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::VectorXd& variance
     ++bins;
     if (size > t->worst_offset_px) {
       t->worst_offset_px = size;
+      t->worst_offset_sigma_px = t->bin_offset_sigma_px[b / step];
       t->worst_bin = BinName(rings, b, t->max_radius_px);
     }
   }
@@ -171,7 +174,7 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
     dssr += a * u.dot(ztr);
     ++t.dof_pattern;
   }
-  const int dof = 2 * problem.NumPoints() - static_cast<int>(normal.columns.size()) -
+  const int dof = 2 * problem.NumPoints() - static_cast<int>(std::lround(normal.effective_globals)) -
                   kPose * static_cast<int>(problem.points.size());
   t.dof_residual = dof - t.dof_pattern;
   if (t.dof_pattern == 0 || t.dof_residual <= 0 || !(normal.ssr > dssr)) return t;

@@ -2,6 +2,7 @@
 // The splined model's grid rule and its start from a lean calibration (calibrate.h, model splined).
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,17 +18,35 @@ namespace {
 
 constexpr double kKnotIntervalPx = 200.0;  // the default rule's knot spacing across the image
 
-// The stereographic u of every pixel of the image's boundary (16 per side) that `camera` unprojects.
+// The stereographic u of the image's boundary (16 pixels per side) as `camera` sees it: of each
+// boundary pixel, or, where the lens model does not reach it (a fisheye's image circle), of the
+// farthest pixel towards it from the principal point that it does (bisection to 1/256 of the way).
 std::vector<Eigen::Vector2d> BoundaryU(const Intrinsics& camera) {
   const CameraProjection projection(camera);
   std::vector<Eigen::Vector2d> u;
   const double w = camera.width_px - 1.0, h = camera.height_px - 1.0;
+  const Eigen::Vector2d c(camera.cx_px, camera.cy_px);
+  auto u_of = [&](const Eigen::Vector2d& px) -> std::optional<Eigen::Vector2d> {
+    const StatusOr<Eigen::Vector3d> b = projection.Bearing(px);
+    if (!b.ok()) return std::nullopt;
+    return Eigen::Vector2d(2.0 * b->head<2>() / (b->norm() + (*b)(2)));
+  };
   for (int i = 0; i <= 16; ++i) {
     const double t = i / 16.0;
     for (const Eigen::Vector2d& px : {Eigen::Vector2d(t * w, 0), Eigen::Vector2d(t * w, h), Eigen::Vector2d(0, t * h),
                                       Eigen::Vector2d(w, t * h)}) {
-      const StatusOr<Eigen::Vector3d> b = projection.Bearing(px);
-      if (b.ok()) u.push_back(2.0 * b->head<2>() / (b->norm() + (*b)(2)));
+      std::optional<Eigen::Vector2d> edge = u_of(px);
+      double inside = 0, outside = 1;
+      for (int step = 0; !edge && step < 8; ++step) {
+        const double mid = 0.5 * (inside + outside);
+        if (std::optional<Eigen::Vector2d> m = u_of(c + mid * (px - c))) {
+          inside = mid;
+        } else {
+          outside = mid;
+        }
+      }
+      if (!edge && inside > 0) edge = u_of(c + inside * (px - c));
+      if (edge) u.push_back(*edge);
     }
   }
   return u;

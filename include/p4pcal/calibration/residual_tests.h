@@ -45,6 +45,7 @@ struct ResidualStructureTest {
   double p_value = std::numeric_limits<double>::quiet_NaN();
   double pattern_rms_px = 0;  // RMS over the bins of the fitted offset (px): the effect's size
   double worst_offset_px = 0; // the largest fitted offset (px), in
+  double worst_offset_sigma_px = 0;  // its standard error (large where the model nearly spans the bin)
   std::string worst_bin;      // e.g. "cell (col 8, row 1) of 8 x 6", "radius 480..540 px"
   // Per bin (cells row-major; rings from the centre out): the size of the fitted offset (px) and
   // its standard error, sigma sqrt(diag M^+) with sigma^2 = (SSR - dSSR) / (2N - P - q) (for a
