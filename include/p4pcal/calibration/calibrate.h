@@ -55,8 +55,12 @@ namespace p4pcal {
 //            regularisation (SplineRegularization in src/calibration/problem.h). The grid, when
 //            not given (`splined.nx` 0), is the default rule: order 3; the field F the lean
 //            camera's horizontal stereographic extent of the image (its boundary's largest |u_x|,
-//            5 % more); one knot interval per 200 px of image width (at least 2), the same spacing
-//            down the image's vertical extent, plus the order's knots beyond the edges.
+//            or where the lens does not reach the boundary, as a fisheye's image circle, its field's
+//            edge towards it; 5 % more, in whole degrees as mrcal names it); one knot interval per
+//            200 px of image width (at least 2), the same spacing down the image's vertical extent,
+//            plus the order's knots beyond the edges. The grid's fit is not checked against the
+//            number of observations per knot: knots no observation reaches are held by the
+//            regularisation alone, and the projection uncertainty there says so.
 enum class CameraModel { kPinhole, kOpenCv4, kOpenCv5, kOpenCv8, kKb4, kDs, kSplined };
 const char* CameraModelName(CameraModel model);
 // The names above; "fisheye" is kb4 (OpenCV's); "splined:O:NX:NY:FOV_DEG" is splined with that grid
