@@ -258,7 +258,10 @@ void AddSolution(CalibrationClass& cls) {
         return r.calibration.Info().intrinsics_covariance;
       }, "covariance in intrinsics_names order, the views' poses marginalised")
       .def_property_readonly("board_warp_mm", [](const CalibrationResult& r) -> Eigen::Vector2d { return r.calibration.board_warp_mm; },
-                             "(k_x, k_y): mrcal's board flatness model, mm (zero without board_warp)");
+                             "(k_x, k_y): mrcal's board flatness model, mm (zero without board_warp)")
+      .def_property_readonly("board_warp_covariance", [](const CalibrationResult& r) -> Eigen::Matrix2d {
+        return r.calibration.board_warp_covariance;
+      }, "the 2 x 2 covariance of board_warp_mm, mm^2");
 }
 
 // What the solution says and what a user keeps of it: verdict, views, residuals, files.

@@ -98,3 +98,48 @@ def test_a_splined_model_mrcal_writes_projects_the_same_in_p4pcal(tmp_path):
     points = points_over_the_image(mine)
     np.testing.assert_allclose(mine.project(points), mrcal.project(points, *mrcal.cameramodel(str(path)).intrinsics()),
                                rtol=0, atol=1e-6)
+
+
+def test_the_splined_fit_against_mrcal_calibrate_cameras(tmp_path):
+    """mrcal-calibrate-cameras (Debian's mrcal 2.2) on p4pcal's corners of the real set, the same splined
+    spec, board warp, no outlier rejection; mrcal holds its core too (its optimization_inputs say
+    do_optimize_intrinsics_core False), at its own stereographic fit, where p4pcal holds opencv8's.
+    Measured: p4pcal's pixel RMS 1.4 % below mrcal's (0.1524 against 0.1546 px per point), the warps
+    within one of p4pcal's sigmas, the projection uncertainties 5 % apart at the centre and 15 % at (550, 130)."""
+    import shutil
+    import subprocess
+    if shutil.which("mrcal-calibrate-cameras") is None:
+        pytest.skip("mrcal-calibrate-cameras is not installed: scripts/install-deps.sh installs mrcal")
+    spec = "splined:3:7:6:82"
+    corners = tmp_path / "corners.vnl"
+    run_cli("calibrate", "--target", TARGET_SPEC, "--images", CHESSBOARD, "--quiet", "--output", tmp_path / "c.yaml",
+            "--save-corners", corners, expect=CHESSBOARD_EXIT)
+    done = subprocess.run(["mrcal-calibrate-cameras", "--corners-cache", str(corners), "--lensmodel",
+                           "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=7_Ny=6_fov_x_deg=82", "--focal", "530",
+                           "--object-spacing", "25", "--object-width-n", "9", "--object-height-n", "6",
+                           "--imagersize", "640", "480", "--skip-outlier-rejection", "--outdir", str(tmp_path),
+                           str(CHESSBOARD / "left*.jpg")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    theirs = mrcal.cameramodel(str(tmp_path / "camera-0.cameramodel"))
+    inputs = theirs.optimization_inputs()
+    assert not inputs["do_optimize_intrinsics_core"]
+    # mrcal's printed RMS counts its regularisation terms among the measurements: the pixels' alone.
+    x = mrcal.optimizer_callback(**inputs, no_jacobian=True)[1]
+    pixel = x[:mrcal.num_measurements_boards(**inputs)]
+    mrcal_rms_px = np.sqrt(2 * np.mean(pixel ** 2))  # per point, as p4pcal's
+    ours = p4pcal.calibrate(TARGET_SPEC, corners=corners, image_size=(640, 480), model=spec, board_warp=True)
+    print(f"RMS p4pcal {ours.rms_px:.4f} px, mrcal {mrcal_rms_px:.4f} px")
+    # Both hold a core and fit the same knots: neither should fit worse than the other by 1 %.
+    assert ours.rms_px < 1.01 * mrcal_rms_px
+    warp, warp_sigma = np.array(ours.board_warp_mm), np.sqrt(np.diag(ours.board_warp_covariance))
+    np.testing.assert_array_less(np.abs(warp - inputs["calobject_warp"]), 3 * warp_sigma)
+    # The projection uncertainty at the map's range, at the cell nearest the centre and at one the views
+    # reach in the top-right (the splined model's own map; mrcal's worst direction at the same point).
+    grid = ours.projection_uncertainty[0]
+    sigma = grid["sigma_px"].reshape(-1)
+    for target_px in [(320, 240), (540, 120)]:
+        cell = int(np.argmin(np.linalg.norm(grid["pixels_px"] - np.array(target_px), axis=1)))
+        v = mrcal.unproject(np.ascontiguousarray(grid["pixels_px"][cell], dtype=float), *theirs.intrinsics(), normalize=True)
+        theirs_sigma = mrcal.projection_uncertainty(v * grid["range_mm"], theirs, what="worstdirection-stdev")
+        print(f"at {grid['pixels_px'][cell]}: p4pcal {sigma[cell]:.4f} px, mrcal {float(theirs_sigma):.4f} px")
+        assert abs(sigma[cell] - theirs_sigma) < 0.2 * theirs_sigma
