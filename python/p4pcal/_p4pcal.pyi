@@ -238,7 +238,7 @@ def calibrate(target: Union[Target, str], images: Optional[Paths] = ..., *, corn
               zero_tangent: bool = ..., fix: List[str] = ..., board_warp: bool = ..., outlier_sigma: float = ...,
               pixel_sigma: Optional[float] = ..., threads: int = ..., detector: str = ...,
               working_range_mm: float = ..., max_uncertainty_px: float = ...,
-              keep_duplicates: bool = ...) -> Calibration: ...
+              keep_duplicates: bool = ..., spline_start: str = ...) -> Calibration: ...
 def next_view(calibration: Calibration, target: Target, *, objective: str = ...,
               candidates: Optional[Sequence[ArrayLike]] = ..., count: int = ..., samples: int = ...,
               min_distance_mm: float = ..., max_distance_mm: float = ..., max_tilt_deg: float = ...,

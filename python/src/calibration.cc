@@ -153,10 +153,12 @@ CalibrationResult CalibrateBinding(const py::object& target_arg, const py::objec
                                    const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
                                    const py::object& pixel_sigma, const py::object& threads, const py::object& detector,
                                    const py::object& working_range_mm, const py::object& max_uncertainty_px,
-                                   bool keep_duplicates) {
+                                   bool keep_duplicates, const py::object& spline_start) {
   const Target target = TargetArg(target_arg);
-  const CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
-                                           outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
+  CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
+                                     outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
+  options.spline_start = Take(ParseCameraModel(StringArg(spline_start, "spline_start")));
+  Check(options.Validate());
   VerdictOptions verdict_options;
   verdict_options.max_uncertainty_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1,
                                                  "a finite number >= 0 px (0: no requirement)");
@@ -335,11 +337,12 @@ void BindCalibration(py::module_& m) {
         py::arg("zero_tangent") = false, py::arg("fix") = std::vector<std::string>{}, py::arg("board_warp") = false,
         py::arg("outlier_sigma") = 0.0, py::arg("pixel_sigma") = py::none(), py::arg("threads") = 0,
         py::arg("detector") = "auto", py::arg("working_range_mm") = 0.0, py::arg("max_uncertainty_px") = 0.0,
-        py::arg("keep_duplicates") = false,
+        py::arg("keep_duplicates") = false, py::arg("spline_start") = "opencv8",
         "`p4pcal calibrate`: intrinsics and their covariance from images (paths, directories or globs), a corners "
         "file in mrcal's format (with image_size=(width, height) px), or views (a list of pixel arrays as detect "
         "returns them, (n, 2) or cv2's (n, 1, 2); None for a view without detection; with image_size). model: "
-        "pinhole, opencv4, opencv5, opencv8, kb4 or ds; fix: parameter names held at their start; outlier_sigma "
+        "pinhole, opencv4, opencv5, opencv8, kb4, ds or splined[:O:NX:NY:FOV] (from spline_start, e.g. kb4 for a "
+        "fisheye); fix: parameter names held at their start; outlier_sigma "
         "K >= 1 drops points beyond K sigma (0: off); pixel_sigma px or None (estimated); threads: detection's "
         "(0: every core); working_range_mm: the range of the projection-uncertainty map the verdict judges (0: the "
         "median board range); max_uncertainty_px > 0: the verdict fails above it; keep_duplicates: use every copy "

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "binding.h"
+#include "p4pcal/base/io.h"
 #include "p4pcal/analysis/cross_validation.h"
 
 namespace p4pcal::python {
@@ -35,17 +36,24 @@ CalibrationView ViewFromState(const py::handle& state) {
 
 py::tuple OptionsState(const CalibrateOptions& o) {
   if (o.initial) throw py::type_error("a Calibration started from a given camera cannot be pickled");
-  return py::make_tuple(CameraModelName(o.model), o.fix_aspect_ratio, o.fix_principal_point, o.zero_tangent, o.fixed,
+  // A splined model's grid when given (nx 0: the default rule, which the same views give again).
+  std::string model = CameraModelName(o.model);
+  if (o.model == CameraModel::kSplined && o.splined.nx != 0) {
+    model += ":" + std::to_string(o.splined.order) + ":" + std::to_string(o.splined.nx) + ":" + std::to_string(o.splined.ny) +
+             ":" + FormatNumber(o.splined.fov_x_deg);
+  }
+  return py::make_tuple(model, o.fix_aspect_ratio, o.fix_principal_point, o.zero_tangent, o.fixed,
                         o.board_warp, o.outlier_sigma, o.max_outlier_passes, o.pixel_sigma_px, o.max_iterations,
                         o.keep_duplicate_views, o.uncertainty_grid_cols, o.uncertainty_grid_rows,
-                        o.uncertainty_range_mm);
+                        o.uncertainty_range_mm, CameraModelName(o.spline_start));
 }
 
 CalibrateOptions OptionsFromState(const py::handle& state) {
   const py::tuple t = py::cast<py::tuple>(state);
-  if (t.size() != 14) throw py::type_error("a pickled Calibration's options hold 14 fields");
+  if (t.size() != 15) throw py::type_error("a pickled Calibration's options hold 15 fields");
   CalibrateOptions o;
-  o.model = Take(ParseCameraModel(StringArg(t[0], "model")));
+  o.model = Take(ParseCameraModel(StringArg(t[0], "model"), &o.splined));
+  o.spline_start = Take(ParseCameraModel(StringArg(t[14], "spline_start")));
   o.fix_aspect_ratio = py::cast<bool>(t[1]);
   o.fix_principal_point = py::cast<bool>(t[2]);
   o.zero_tangent = py::cast<bool>(t[3]);

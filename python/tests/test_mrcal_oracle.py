@@ -143,3 +143,22 @@ def test_the_splined_fit_against_mrcal_calibrate_cameras(tmp_path):
         theirs_sigma = mrcal.projection_uncertainty(v * grid["range_mm"], theirs, what="worstdirection-stdev")
         print(f"at {grid['pixels_px'][cell]}: p4pcal {sigma[cell]:.4f} px, mrcal {float(theirs_sigma):.4f} px")
         assert abs(sigma[cell] - theirs_sigma) < 0.2 * theirs_sigma
+
+
+def test_a_splined_calibration_keeps_its_grid_and_start_through_pickle(target, chessboard_images):
+    """A splined calibration from Python: the grid given and the lean start named (the CLI's --spline-start),
+    pickled as what made it and calibrated again to the same knots (a grid dropped on the way would
+    silently give the default rule's)."""
+    import pickle
+    calibration = p4pcal.calibrate(target, chessboard_images, model="splined:3:6:5:84", spline_start="opencv5")
+    assert calibration.model == "splined" and calibration.camera.lens == "splined_stereographic"
+    assert calibration.camera.to_dict()["splined_model"] == "LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=6_Ny=5_fov_x_deg=84"
+    with pytest.raises(ValueError, match="no OpenCV coefficients"):
+        calibration.camera.dist
+    back = pickle.loads(pickle.dumps(calibration))
+    assert back.camera.to_dict()["splined_model"] == calibration.camera.to_dict()["splined_model"]
+    assert back.rms_px == calibration.rms_px
+    points = points_over_the_image(calibration.camera)
+    np.testing.assert_array_equal(back.camera.project(points), calibration.camera.project(points))
+    with pytest.raises(ValueError, match="spline start: must be a lean model"):
+        p4pcal.calibrate(target, chessboard_images, model="splined", spline_start="splined")

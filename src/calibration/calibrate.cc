@@ -108,7 +108,7 @@ Status CalibrateOptions::Validate() const {
     if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
   }
   if (model == CameraModel::kSplined) {
-    if (spline_start == CameraModel::kSplined) return Status::Error("the splined model's start must be a lean model (e.g. opencv8, kb4)");
+    if (spline_start == CameraModel::kSplined) return Status::Error("spline start: must be a lean model (e.g. opencv8, kb4), not splined");
     if (splined.nx != 0) {
       if (Status s = splined.Validate(); !s.ok()) return s.WithContext("splined grid");
     }
