@@ -102,9 +102,17 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     const Eigen::Matrix<double, 6, 6> vv = j.pose.transpose() * j.pose;
     Eigen::Matrix<double, 6, 6> vi = vv.inverse();
     if (!vi.allFinite()) return Status::Error("the pose of view " + std::to_string(problem.view[v] + 1) + " is not determined");
-    const Eigen::MatrixXd w = jg.transpose() * j.pose;
-    normal.u += jg.transpose() * jg;
-    normal.schur += jg.transpose() * jg - w * vi * w.transpose();
+    // The products over the columns the view touches (a splined lens's view sees a patch of the
+    // knots): the same sums, at t^2 instead of g^2 per row.
+    std::vector<int> touched;
+    for (int c = 0; c < g; ++c) {
+      if (jg.col(c).squaredNorm() > 0) touched.push_back(c);
+    }
+    const Eigen::MatrixXd jt = jg(Eigen::all, touched), wt = jt.transpose() * j.pose, jtj = jt.transpose() * jt;
+    normal.u(touched, touched) += jtj;
+    normal.schur(touched, touched) += jtj - wt * vi * wt.transpose();
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(g, kPose);
+    w(touched, Eigen::all) = wt;
     normal.w.push_back(w);
     normal.v_inverse.push_back(vi);
     normal.ssr += j.residuals.squaredNorm();
