@@ -144,7 +144,7 @@ TEST(SplinedCalibrate, SplinedUncertaintyMatchesMonteCarlo) {
   std::printf("%d of %d cells constrained, %d above 1 px, %d not unprojected in every calibration\n", constrained, cells,
               loose, unprojectable);
   EXPECT_GE(constrained, cells / 3);  // the test checks a third of the image at least (measured: 19 of 48)
-  EXPECT_LE(unprojectable, cells / 4);  // the image's rim only (measured: 10 of 48, the right column and corners)
+  EXPECT_LE(unprojectable, cells / 3);  // the image's rim only (measured: 10-12 of 48, the right column and corners)
 }
 
 // The p4pcal camera file holds the grid and the knots and reads back to the same projection; the

@@ -51,22 +51,22 @@ Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& co
   return jg;
 }
 
-Eigen::MatrixXd SplineRegularization(const SplinedModel& model) {
-  const int knots = model.nx * model.ny;
+std::vector<Eigen::Matrix2d> SplineRegularization(const SplinedModel& model) {
   constexpr double kRadial = 0.01, kTangential = 0.1;  // mrcal's 0.1 px / 10 and ten times that across
-  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2 * knots, 2 * knots);
+  std::vector<Eigen::Matrix2d> blocks;
   for (int iy = 0; iy < model.ny; ++iy) {
     for (int ix = 0; ix < model.nx; ++ix) {
-      const int k = 2 * (iy * model.nx + ix);
       Eigen::Vector2d radial(2 * ix - model.nx + 1, 2 * iy - model.ny + 1);
       const bool centre = radial.squaredNorm() == 0;
       radial = centre ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(radial.normalized());
       const double across = centre ? kRadial : kTangential;
-      j.block<1, 2>(k, k) = kRadial * radial.transpose();
-      j.block<1, 2>(k + 1, k) = across * Eigen::Vector2d(radial(1), -radial(0)).transpose();
+      Eigen::Matrix2d b;
+      b.row(0) = kRadial * radial.transpose();
+      b.row(1) = across * Eigen::Vector2d(radial(1), -radial(0)).transpose();
+      blocks.push_back(b);
     }
   }
-  return j;
+  return blocks;
 }
 
 namespace {
@@ -75,13 +75,16 @@ namespace {
 // returns S without it (empty for any other lens).
 Eigen::MatrixXd AddRegularization(const Problem& problem, Normal* normal) {
   if (problem.NumKnots() == 0) return {};
-  const Eigen::MatrixXd r = SplineRegularization(problem.spline);
-  const int k = problem.NumKnots();
-  const Eigen::MatrixXd rtr = r.transpose() * r;
   Eigen::MatrixXd data_schur = normal->schur;
-  normal->u.bottomRightCorner(k, k) += rtr;
-  normal->schur.bottomRightCorner(k, k) += rtr;
-  normal->regularization_ssr = (r * Eigen::Map<const Eigen::VectorXd>(problem.knots.data(), k)).squaredNorm();
+  const int first = static_cast<int>(normal->columns.size()) - problem.NumKnots();
+  const std::vector<Eigen::Matrix2d> blocks = SplineRegularization(problem.spline);
+  for (size_t knot = 0; knot < blocks.size(); ++knot) {
+    const int c = first + 2 * static_cast<int>(knot);
+    const Eigen::Matrix2d btb = blocks[knot].transpose() * blocks[knot];
+    normal->u.block<2, 2>(c, c) += btb;
+    normal->schur.block<2, 2>(c, c) += btb;
+    normal->regularization_ssr += (blocks[knot] * Eigen::Map<const Eigen::Vector2d>(&problem.knots[2 * knot])).squaredNorm();
+  }
   return data_schur;
 }
 

@@ -112,9 +112,9 @@ struct Normal {
 
 // mrcal's regularisation of a splined lens (mrcal.c): per knot, its correction Delta u along the
 // knot's radial direction times 0.01 and across it times 0.1 (curl costs ten times more), as
-// residuals beside the whitened pixel residuals; at the centre knot both times 0.01. The rows of J
-// (2 per knot, over the knots) are constant: the regularisation is linear in the knots.
-Eigen::MatrixXd SplineRegularization(const SplinedModel& model);
+// residuals beside the whitened pixel residuals; at the centre knot both times 0.01. Linear and
+// per knot: the 2 x 2 block B_k of each knot (residuals B_k (Delta u_x, Delta u_y)), knots in order.
+std::vector<Eigen::Matrix2d> SplineRegularization(const SplinedModel& model);
 
 // The median of `values` (copied: nth_element reorders them).
 inline double Median(std::vector<double> values) {

@@ -28,14 +28,27 @@ namespace {
 // fx * aspect (the fy slot of the block is then ignored and held constant). A splined lens has a
 // fourth block, its knots: their derivatives are the B-spline weights (f w_x w_y at the 16 knots of
 // the point's patch, splined_model.h), not Jets, so that a Jet stays 20 wide whatever the grid.
+//   The knots are one block (Linearize: its columns are the normal equations') or, with `ring`
+// (Solve), one block of 2 per knot the view may touch: Ceres' Schur elimination then costs the
+// view's knots squared, not the grid's. A point whose patch leaves the ring fails the evaluation.
 class ViewCost : public ceres::CostFunction {
  public:
-  explicit ViewCost(const Problem& problem, size_t v)
+  ViewCost(const Problem& problem, size_t v, const std::vector<int>* ring = nullptr)
       : points_(&problem.points[v]), lens_(problem.lens), fix_aspect_(problem.fix_aspect), aspect_(problem.aspect),
         spline_(problem.spline) {
     set_num_residuals(2 * points_->size());
     *mutable_parameter_block_sizes() = {kIntr, kPose, kWarp};
-    if (lens_ == LensModel::kSplined) mutable_parameter_block_sizes()->push_back(problem.NumKnots());
+    if (lens_ != LensModel::kSplined) return;
+    if (ring == nullptr) {
+      mutable_parameter_block_sizes()->push_back(problem.NumKnots());
+      return;
+    }
+    ring_ = *ring;
+    block_of_knot_.assign(problem.NumKnots() / 2, -1);
+    for (size_t i = 0; i < ring_.size(); ++i) {
+      block_of_knot_[ring_[i]] = static_cast<int>(i);
+      mutable_parameter_block_sizes()->push_back(2);
+    }
   }
 
   // `patches` (not null): each point's patch of the knot grid, for the knots' derivatives.
@@ -55,7 +68,11 @@ class ViewCost : public ceres::CostFunction {
       for (int i = 0; i < 3; ++i) camera(i) = r[3 * i] * xy(0) + r[3 * i + 1] * xy(1) + r[3 * i + 2] * z + pose[3 + i];
       Eigen::Matrix<T, 2, 1> pixel;
       if (lens_ == LensModel::kSplined) {
-        if (!ProjectSplined<T, T, double>(spline_, k, knots, camera, &pixel)) return false;
+        // NaN: a knot beyond the view's ring.
+        if (!ProjectSplined<T, T, double>(spline_, k, knots, camera, &pixel) || !std::isfinite(ScalarOf(pixel(0))) ||
+            !std::isfinite(ScalarOf(pixel(1)))) {
+          return false;
+        }
         if (patches != nullptr) {
           const Eigen::Vector3d x(ScalarOf(camera(0)), ScalarOf(camera(1)), ScalarOf(camera(2)));
           SplinedPatchOf(spline_, x, &(*patches)[p]);
@@ -71,6 +88,15 @@ class ViewCost : public ceres::CostFunction {
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* knots = lens_ == LensModel::kSplined ? parameters[3] : nullptr;
+    std::vector<double> gathered;  // ring blocks: the grid's knots, NaN beyond the ring
+    if (knots != nullptr && !ring_.empty()) {
+      gathered.assign(2 * block_of_knot_.size(), std::numeric_limits<double>::quiet_NaN());
+      for (size_t i = 0; i < ring_.size(); ++i) {
+        gathered[2 * ring_[i]] = parameters[3 + i][0];
+        gathered[2 * ring_[i] + 1] = parameters[3 + i][1];
+      }
+      knots = gathered.data();
+    }
     if (lens_ == LensModel::kSplined && (knots == nullptr || spline_.nx == 0)) return false;  // a splined lens without knots
     if (jacobians == nullptr) return Residuals(parameters[0], parameters[1], parameters[2], knots, residuals);
     using Jet = ceres::Jet<double, kIntr + kPose + kWarp>;
@@ -89,24 +115,32 @@ class ViewCost : public ceres::CostFunction {
         for (int c = 0; c < sizes[b]; ++c) jacobians[b][row * sizes[b] + c] = r[row].v(offsets[b] + c);
       }
     }
-    if (knots != nullptr && jacobians[3] != nullptr) KnotJacobian(parameters[0], patches, jacobians[3]);
+    if (knots != nullptr) KnotJacobian(parameters[0], patches, jacobians + 3);
     return true;
   }
 
  private:
-  // d residuals / d knots, row-major: f w_x w_y / s_i at the patch's knots, zero elsewhere.
-  void KnotJacobian(const double* intrinsics, const std::vector<SplinedPatch<double>>& patches, double* jacobian) const {
-    const int columns = parameter_block_sizes()[3], n = spline_.order + 1;
-    std::fill(jacobian, jacobian + static_cast<size_t>(num_residuals()) * columns, 0.0);
+  // d residuals / d knots, row-major: f w_x w_y / s_i at the patch's knots, zero elsewhere; into the
+  // one block of every knot, or into each ring block that Ceres asks for (`jacobians` from block 3).
+  void KnotJacobian(const double* intrinsics, const std::vector<SplinedPatch<double>>& patches, double** jacobians) const {
+    const int n = spline_.order + 1;
+    const size_t rows = num_residuals(), blocks = ring_.empty() ? 1 : ring_.size();
+    for (size_t b = 0; b < blocks; ++b) {
+      if (jacobians[b] != nullptr) std::fill(jacobians[b], jacobians[b] + rows * parameter_block_sizes()[3 + b], 0.0);
+    }
     const double f[2] = {intrinsics[0], fix_aspect_ ? intrinsics[0] * aspect_ : intrinsics[1]};
     for (int p = 0; p < points_->size(); ++p) {
       const SplinedPatch<double>& patch = patches[p];
       for (int row = 0; row < n; ++row) {
         for (int col = 0; col < n; ++col) {
           const int knot = SplinedKnotIndex(spline_, patch.x0, patch.y0, col, row);
+          // The block and its column of the knot's x correction.
+          const int b = ring_.empty() ? 0 : block_of_knot_[knot / 2];
+          const size_t columns = parameter_block_sizes()[3 + b], column = ring_.empty() ? knot : 0;
+          if (jacobians[b] == nullptr) continue;
           const double w = patch.wx[col] * patch.wy[row] * points_->inverse_sigma[p];
-          jacobian[static_cast<size_t>(2 * p) * columns + knot] = f[0] * w;
-          jacobian[static_cast<size_t>(2 * p + 1) * columns + knot + 1] = f[1] * w;
+          jacobians[b][2 * p * columns + column] = f[0] * w;
+          jacobians[b][(2 * p + 1) * columns + column + 1] = f[1] * w;
         }
       }
     }
@@ -117,26 +151,56 @@ class ViewCost : public ceres::CostFunction {
   bool fix_aspect_;
   double aspect_;
   SplinedModel spline_;
+  std::vector<int> ring_;           // the knots of the ring blocks, or empty
+  std::vector<int> block_of_knot_;  // per knot: its ring block, or -1
 };
 
-// The regularisation of a splined lens's knots (SplineRegularization): residuals J c.
-class SplineRegularizationCost : public ceres::CostFunction {
+// The regularisation of one knot (SplineRegularization): residuals B_k Delta u_k.
+class KnotRegularizationCost : public ceres::SizedCostFunction<2, 2> {
  public:
-  explicit SplineRegularizationCost(const SplinedModel& model) : j_(SplineRegularization(model)) {
-    set_num_residuals(static_cast<int>(j_.rows()));
-    mutable_parameter_block_sizes()->push_back(static_cast<int>(j_.cols()));
-  }
+  explicit KnotRegularizationCost(const Eigen::Matrix2d& b) : b_(b) {}
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    Eigen::Map<Eigen::VectorXd>(residuals, j_.rows()) = j_ * Eigen::Map<const Eigen::VectorXd>(parameters[0], j_.cols());
+    Eigen::Map<Eigen::Vector2d> r(residuals);
+    r = b_ * Eigen::Map<const Eigen::Vector2d>(parameters[0]);
     if (jacobians != nullptr && jacobians[0] != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(jacobians[0], j_.rows(), j_.cols()) = j_;
+      Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> j(jacobians[0]);
+      j = b_;
     }
     return true;
   }
 
  private:
-  Eigen::MatrixXd j_;
+  Eigen::Matrix2d b_;
 };
+
+// Per view, the knots its points' patches reach at the current state, and one knot more each way:
+// the ring its solve may move the points in.
+std::vector<std::vector<int>> KnotRings(const Problem& problem) {
+  std::vector<std::vector<int>> rings(problem.points.size());
+  const SplinedModel& m = problem.spline;
+  const int n = m.order + 1;
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    std::vector<bool> in(m.nx * m.ny, false);
+    double r[9];
+    RotationOfPose(problem.poses[v].data(), r);
+    const ViewPoints& p = problem.points[v];
+    for (int i = 0; i < p.size(); ++i) {
+      const double z = problem.warp[0] * p.warp_basis[i](0) + problem.warp[1] * p.warp_basis[i](1);
+      Eigen::Vector3d x;
+      for (int a = 0; a < 3; ++a) x(a) = r[3 * a] * p.xy_mm[i](0) + r[3 * a + 1] * p.xy_mm[i](1) + r[3 * a + 2] * z + problem.poses[v][3 + a];
+      SplinedPatch<double> patch;
+      if (!SplinedPatchOf(m, x, &patch)) continue;
+      for (int y = std::max(0, patch.y0 - 2); y <= std::min(m.ny - 1, patch.y0 - 1 + n); ++y) {
+        for (int c = std::max(0, patch.x0 - 2); c <= std::min(m.nx - 1, patch.x0 - 1 + n); ++c) in[y * m.nx + c] = true;
+      }
+    }
+    for (int k = 0; k < m.nx * m.ny; ++k) {
+      if (in[k]) rings[v].push_back(k);
+    }
+  }
+  return rings;
+}
+
 
 // Ends the solve at the iteration after the caller's cancel flag is set (base/cancel.h).
 class StopWhenCancelled : public ceres::IterationCallback {
@@ -152,23 +216,28 @@ class StopWhenCancelled : public ceres::IterationCallback {
 
 }  // namespace
 
-SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
-                   const CancelFlag* cancel) {
+// One Ceres solve; a splined lens's views hold the knots of `rings`.
+SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const std::vector<std::vector<int>>& rings,
+                       int max_iterations, int threads, const CancelFlag* cancel) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem ceres_problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
+  const bool splined = problem->lens == LensModel::kSplined;
   for (size_t v = 0; v < problem->points.size(); ++v) {
     std::vector<double*> blocks = {problem->intrinsics.data(), problem->poses[v].data(), problem->warp.data()};
-    if (problem->lens == LensModel::kSplined) blocks.push_back(problem->knots.data());
-    ceres_problem.AddResidualBlock(new ViewCost(*problem, v), nullptr, blocks);
+    for (int k : rings[v]) blocks.push_back(&problem->knots[2 * k]);
+    ceres_problem.AddResidualBlock(new ViewCost(*problem, v, splined ? &rings[v] : nullptr), nullptr, blocks);
     ordering->AddElementToGroup(problem->poses[v].data(), 0);
   }
   ordering->AddElementToGroup(problem->intrinsics.data(), 1);
   ordering->AddElementToGroup(problem->warp.data(), 1);
-  if (problem->lens == LensModel::kSplined) {
-    ceres_problem.AddResidualBlock(new SplineRegularizationCost(problem->spline), nullptr, problem->knots.data());
-    ordering->AddElementToGroup(problem->knots.data(), 1);
+  if (splined) {
+    const std::vector<Eigen::Matrix2d> regularization = SplineRegularization(problem->spline);
+    for (size_t k = 0; k < regularization.size(); ++k) {
+      ceres_problem.AddResidualBlock(new KnotRegularizationCost(regularization[k]), nullptr, &problem->knots[2 * k]);
+      ordering->AddElementToGroup(&problem->knots[2 * k], 1);
+    }
   }
   std::vector<int> constant;
   for (int i = 0; i < kIntr; ++i) {
@@ -197,6 +266,23 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
   ceres::Solver::Summary summary;
   ceres::Solve(options, &ceres_problem, &summary);
   return {static_cast<int>(summary.iterations.size()), summary.IsSolutionUsable(), summary.message};
+}
+
+SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
+                   const CancelFlag* cancel) {
+  // A splined lens: solved again (at most twice) when the solution's points reach knots beyond the
+  // rings they were solved in.
+  SolveSummary total;
+  for (int pass = 0; pass < 3; ++pass) {
+    const bool splined = problem->lens == LensModel::kSplined;
+    const std::vector<std::vector<int>> rings = splined ? KnotRings(*problem) : std::vector<std::vector<int>>(problem->points.size());
+    const SolveSummary s = SolveOnce(problem, free, rings, max_iterations, threads, cancel);
+    total.iterations += s.iterations;
+    total.usable = s.usable;
+    total.message = s.message;
+    if (!s.usable || !splined || Cancelled(cancel) || KnotRings(*problem) == rings) break;
+  }
+  return total;
 }
 
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {
