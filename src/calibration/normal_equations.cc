@@ -88,6 +88,22 @@ Eigen::MatrixXd AddRegularization(const Problem& problem, Normal* normal) {
   return data_schur;
 }
 
+// One view's share of U and S, and its W: the products over the columns the view touches (a
+// splined lens's view sees a patch of the knots), the same sums at t^2 instead of g^2 per row.
+void AccumulateView(const Eigen::MatrixXd& jg, const Eigen::Matrix<double, Eigen::Dynamic, kPose, Eigen::RowMajor>& pose,
+                    const Eigen::Matrix<double, 6, 6>& vi, Normal* normal) {
+  std::vector<int> touched;
+  for (int c = 0; c < jg.cols(); ++c) {
+    if (jg.col(c).squaredNorm() > 0) touched.push_back(c);
+  }
+  const Eigen::MatrixXd jt = jg(Eigen::all, touched), wt = jt.transpose() * pose, jtj = jt.transpose() * jt;
+  normal->u(touched, touched) += jtj;
+  normal->schur(touched, touched) += jtj - wt * vi * wt.transpose();
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(jg.cols(), kPose);
+  w(touched, Eigen::all) = wt;
+  normal->w.push_back(w);
+}
+
 }  // namespace
 
 StatusOr<Normal> BuildNormal(const Problem& problem) {
@@ -105,18 +121,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     const Eigen::Matrix<double, 6, 6> vv = j.pose.transpose() * j.pose;
     Eigen::Matrix<double, 6, 6> vi = vv.inverse();
     if (!vi.allFinite()) return Status::Error("the pose of view " + std::to_string(problem.view[v] + 1) + " is not determined");
-    // The products over the columns the view touches (a splined lens's view sees a patch of the
-    // knots): the same sums, at t^2 instead of g^2 per row.
-    std::vector<int> touched;
-    for (int c = 0; c < g; ++c) {
-      if (jg.col(c).squaredNorm() > 0) touched.push_back(c);
-    }
-    const Eigen::MatrixXd jt = jg(Eigen::all, touched), wt = jt.transpose() * j.pose, jtj = jt.transpose() * jt;
-    normal.u(touched, touched) += jtj;
-    normal.schur(touched, touched) += jtj - wt * vi * wt.transpose();
-    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(g, kPose);
-    w(touched, Eigen::all) = wt;
-    normal.w.push_back(w);
+    AccumulateView(jg, j.pose, vi, &normal);
     normal.v_inverse.push_back(vi);
     normal.ssr += j.residuals.squaredNorm();
   }
