@@ -22,18 +22,18 @@ namespace p4pcal::internal {
 
 namespace {
 
-// dq / d(point) and dq / d(global parameters g) of the pixel of camera-frame point p.
+// dq / d(point) and dq / d(global parameters g) of the pixel of camera-frame point p (`spline`: the
+// camera's knots, the problem's own: the grid is built from its camera, not copied per cell).
 void ProjectionJacobians(const Problem& problem, const Normal& normal, const IntrinsicParameters& intrinsics,
-                         const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* dq_dp, ProjectionGrid::TwoByGlobal* a_g) {
+                         const SplineSurface* spline, const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* dq_dp, ProjectionGrid::TwoByGlobal* a_g) {
   using Jet = ceres::Jet<double, 3 + kIntr>;
   Jet pj[3], kj[kIntr];
   for (int i = 0; i < 3; ++i) pj[i] = Jet(p(i), i);
   for (int i = 0; i < kIntr; ++i) kj[i] = Jet(intrinsics[i], 3 + i);
   if (problem.fix_aspect) kj[1] = kj[0] * problem.aspect;
   Eigen::Matrix<Jet, 2, 1> qj;
-  const SplineSurface surface{problem.spline, problem.knots};
   PixelFromCamera<Jet, Jet>(kj, Eigen::Matrix<Jet, 3, 1>(pj[0], pj[1], pj[2]), problem.lens, &qj, M_PI,
-                            &surface);  // the pixel's own bearing
+                            spline);  // the pixel's own bearing
   const int g = static_cast<int>(normal.columns.size());
   *a_g = ProjectionGrid::TwoByGlobal::Zero(2, g);
   for (int axis = 0; axis < 2; ++axis) {
@@ -106,7 +106,7 @@ ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& no
       if (bearing.ok()) {
         cell.valid = true;
         cell.point = *bearing * (grid.infinite ? 1.0 : range_mm);
-        ProjectionJacobians(problem, normal, intrinsics, cell.point, &cell.dq_dp, &cell.a_g);
+        ProjectionJacobians(problem, normal, intrinsics, camera.spline.get(), cell.point, &cell.dq_dp, &cell.a_g);
         cell.sum_wva = ProjectionGrid::GlobalByTwo::Zero(cell.a_g.cols(), 2);
         for (int v = 0; v < grid.views; ++v) {
           const Eigen::Vector3d t(problem.poses[v][3], problem.poses[v][4], problem.poses[v][5]);
