@@ -55,6 +55,7 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/views.cc
   calibration/start.cc
   calibration/solve.cc
+  calibration/point_groups.cc
   calibration/normal_equations.cc
   calibration/outliers.cc
   calibration/projection_uncertainty.cc

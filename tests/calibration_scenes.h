@@ -104,6 +104,18 @@ inline std::vector<CalibrationView> NoisyViews(const Scene& s, double sigma_px, 
   return views;
 }
 
+// A lens no parametric model has: NoisyViews of SyntheticCamera's opencv5 lens plus a smooth bump of
+// 1.5 px (a Gaussian of 120 px radius in the top-right corner of 1280 x 960, pointing along
+// (1, 1) / sqrt 2).
+inline std::vector<CalibrationView> BumpedViews(const Scene& s, double sigma_px, std::mt19937_64& rng) {
+  const Eigen::Vector2d centre(1030, 220), direction = Eigen::Vector2d(1, 1).normalized();
+  std::vector<CalibrationView> views = NoisyViews(s, sigma_px, rng);
+  for (CalibrationView& v : views) {
+    for (Eigen::Vector2d& q : v.pixels_px) q += 1.5 * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
+  }
+  return views;
+}
+
 // The projection uncertainty's points (calibrate.h): the point at `range_mm` along each of the truth
 // camera's rays through `pixels`, in each view's frame (held there while the calibration varies).
 inline std::vector<std::vector<Eigen::Vector3d>> PointsInViews(const Scene& scene, const std::vector<Eigen::Vector2d>& pixels,

@@ -122,7 +122,7 @@ TEST(HostileInput, CorpusRegressionsAreNamedErrors) {
 // ended `pose --images DIR` with "internal error".
 TEST(HostileInput, ShortFilesAreUnreadableNotExceptions) {
   const fs::path dir = TempDir("short");
-  for (const std::string bytes : {std::string("RIFF"), std::string("BM"), std::string("P5"), std::string("II*\0", 4),
+  for (const std::string& bytes : {std::string("RIFF"), std::string("BM"), std::string("P5"), std::string("II*\0", 4),
                                   std::string("\xFF\xD8", 2), std::string("\x89PNG", 4)}) {
     Write(dir / "x.img", bytes);
     Detection d;
@@ -374,7 +374,7 @@ TEST(HostileInput, OutputCollisionsAreFoundThroughLinksAndSpellings) {
   fs::create_symlink(dir / "in.txt", dir / "link.txt");
   fs::create_hard_link(dir / "in.txt", dir / "hard.txt");
   const std::string in = (dir / "in.txt").string();
-  for (const std::string other : {in, (dir / "link.txt").string(), (dir / "hard.txt").string(),
+  for (const std::string& other : {in, (dir / "link.txt").string(), (dir / "hard.txt").string(),
                                   (dir / "." / "in.txt").string(), (dir / "sub" / ".." / "in.txt").string()}) {
     fs::create_directories(dir / "sub");
     const Status s = CheckOutputFiles({{"--corners", in}}, {{"--output", other}});

@@ -134,7 +134,9 @@ TEST(ProjectionDiff, CellsWhereAModelFoldsBackAreLeftOut) {
     // Inside the fold the two differ by tens of px (at 42 deg: f theta = 220 px from the centre
     // against f tan(theta) (1 - 0.4 tan^2 theta) = 182 px); a projection is no farther off than
     // the image's diagonal (1600 px), where a folded one was 1e21 px off.
-    if (seen) EXPECT_LT(m.difference_px[i].norm(), 1600) << m.pixels_px[i].transpose();
+    if (seen) {
+      EXPECT_LT(m.difference_px[i].norm(), 1600) << m.pixels_px[i].transpose();
+    }
   }
   EXPECT_GT(left_out, 0);
   EXPECT_GT(compared, 0);

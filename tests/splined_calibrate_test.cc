@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>
 
+#include "p4pcal/analysis/projection_diff.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/calibration/calibrate.h"
@@ -30,17 +31,6 @@ using testing::SyntheticCamera;
 using testing::Describe;
 using testing::Get;
 
-// The verdict test's lens no parametric model has (verdict_test.cc, AModelThatMissesBeyondItsUncertaintyFails):
-// SyntheticCamera's opencv5 lens plus a 1.5 px Gaussian bump of 120 px in the top-right corner.
-std::vector<CalibrationView> BumpedViews(const Scene& scene, std::mt19937_64& rng) {
-  const Eigen::Vector2d centre(1030, 220), direction = Eigen::Vector2d(1, 1).normalized();
-  std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
-  for (CalibrationView& v : views) {
-    for (Eigen::Vector2d& q : v.pixels_px) q += 1.5 * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
-  }
-  return views;
-}
-
 // Where opencv8 (with the warp) leaves the bump's pattern, the splined model fits: its residual
 // pattern passes, its pixel sigma is the noise's, and the default grid
 // is the documented rule (1280 px: 7 intervals, 10 knots across; 960 px of the same spacing: 8 down).
@@ -48,7 +38,7 @@ TEST(SplinedCalibrate, FitsTheLensNoParametricModelHas) {
   Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
   std::mt19937_64 rng = testing::MakeRng("SplinedBump");
   scene.poses = RandomViews(scene.camera, scene.board, 100, 45, 450, 900, rng);
-  const std::vector<CalibrationView> views = BumpedViews(scene, rng);
+  const std::vector<CalibrationView> views = testing::BumpedViews(scene, 0.3, rng);
   CalibrateOptions lean;
   lean.model = CameraModel::kOpenCv8;
   lean.board_warp = true;
@@ -76,6 +66,38 @@ TEST(SplinedCalibrate, FitsTheLensNoParametricModelHas) {
   EXPECT_NEAR(c.sigma_px, 0.3, 0.03 * 0.3);
   // The regularisation is a small share of the cost (mrcal aims at 0.5 %).
   EXPECT_LT(c.regularization_share, 0.01);
+}
+
+// On a lens opencv8 represents (SyntheticCamera's opencv5 lens, 100 views, 0.3 px noise) the splined
+// model agrees with opencv8 within their uncertainties (issue 31): p4pcal diff (mrcal's, a rotation
+// fitted) finds 95 % of the image within 3 sigma of the two calibrations' joint uncertainty on
+// every map. Both are fitted to the same points, so the difference's true spread is below the joint
+// sigma (their errors are correlated): a lenient comparison, failed by a spline that bends where the
+// data do not ask it to (or by a lean start the knots misrepresent).
+TEST(SplinedCalibrate, AgreesWithOpencv8WhereOpencv8Fits) {
+  Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
+  std::mt19937_64 rng = testing::MakeRng("SplinedOnOpencv8");
+  scene.poses = RandomViews(scene.camera, scene.board, 100, 45, 450, 900, rng);
+  const std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
+  CalibrateOptions options;
+  options.model = CameraModel::kOpenCv8;
+  const Calibration lean = Calibrate(scene.board, 1280, 960, views, options).value();
+  options.model = CameraModel::kSplined;
+  const Calibration splined = Calibrate(scene.board, 1280, 960, views, options).value();
+  const Eigen::MatrixXd lean_covariance = lean.ParameterCovariance(), splined_covariance = splined.ParameterCovariance();
+  ProjectionDiffOptions diff_options;
+  diff_options.range_mm = 700;
+  const ProjectionDiff diff = DiffProjections(lean.camera, &lean_covariance, splined.camera, &splined_covariance, diff_options).value();
+  std::printf("%s\n", diff.summary.c_str());
+  ASSERT_TRUE(diff.with_uncertainty);
+  for (const ProjectionDiffMap& map : diff.maps) {
+    EXPECT_LE(map.sigmas_p95, 3.0) << map.range_mm << ": " << diff.summary;
+    // And no cell beyond 5 sigma: a consistent cell's squared distance is chi^2 with 2 degrees of
+    // freedom, P(> 25) = exp(-12.5) = 4e-6, at most 0.3 % over the 768 cells. (Before rim cells whose
+    // sensitivity a step of 1e-3 sigma could not evaluate were judged unknown, their rows counted as
+    // zero: 4.7e10 sigma there, and weight 1e12 in the rotation's fit, median 3.8 px instead of 0.33.)
+    EXPECT_LT(map.max_sigmas, 5.0) << map.range_mm << ": " << diff.summary;
+  }
 }
 
 // Honest uncertainty, by Monte Carlo over 100 splined calibrations (30 views, 0.3 px, the default

@@ -332,9 +332,8 @@ TEST(Verdict, ResidualTestsFalseAlarmRateIsTheirSignificance) {
   EXPECT_LT(d, 0.113);
 }
 
-// A lens no parametric model has: the synthetic opencv5 lens plus a smooth bump of 1.5 px (a
-// Gaussian of 120 px radius in the top-right corner, pointing along (1, 1) / sqrt 2), 0.3 px noise,
-// 100 views. opencv5 cannot follow it: the cell's fitted offset, 0.36-0.5 px, is 3.3-4.9 times the
+// A lens no parametric model has (calibration_scenes.h, BumpedViews: the synthetic opencv5 lens plus
+// a smooth bump of 1.5 px in the top-right corner), 0.3 px noise, 100 views. opencv5 cannot follow it: the cell's fitted offset, 0.36-0.5 px, is 3.3-4.9 times the
 // projection uncertainty there (0.09-0.11 px; 8 seeds tried): the failure fires in every seed, in
 // that corner.
 // (Without the bump the same fit fires at most at the significance: the false-alarm test above.
@@ -342,14 +341,10 @@ TEST(Verdict, ResidualTestsFalseAlarmRateIsTheirSignificance) {
 TEST(Verdict, AModelThatMissesBeyondItsUncertaintyFails) {
   Scene scene{SyntheticCamera(), testing::Grid(9, 6, 30), {}};
   const CalibrateOptions options;  // opencv5: the lens's own model, but for the bump
-  const Eigen::Vector2d centre(1030, 220), direction = Eigen::Vector2d(1, 1).normalized();
   for (int seed = 0; seed < 5; ++seed) {
     std::mt19937_64 rng = testing::MakeRng("VerdictBump", seed);
     scene.poses = RandomViews(scene.camera, scene.board, 100, 45, 450, 900, rng);
-    std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
-    for (CalibrationView& v : views) {
-      for (Eigen::Vector2d& q : v.pixels_px) q += 1.5 * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
-    }
+    const std::vector<CalibrationView> views = testing::BumpedViews(scene, 0.3, rng);
     const Verdict verdict = JudgeCalibration(Calibrate(scene.board, 1280, 960, views, options).value()).value();
     const Finding& miss = Get(verdict, "residual_pattern");
     EXPECT_EQ(miss.severity, Severity::kFailure) << seed << "\n" << Describe(verdict);

@@ -54,7 +54,7 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
                    "file's images that is here)", "WxH");
   std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kSplined);
   models.insert(models.end(), {"fisheye", "auto"});
-  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); splined[:ORDER:NX:NY:FOV_DEG]: mrcal's splined stereographic model, fitted from --spline-start (default grid: order 3, one knot per 200 px, the field of the image); auto (calibrate only): pinhole, opencv4, opencv5 and opencv8 calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better");
+  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); splined[:ORDER:NX:NY:FOV_DEG]: mrcal's splined stereographic model, fitted from --spline-start (default grid: order 3, one knot per 200 px, the field of the image); auto (calibrate only): pinhole, opencv4, opencv5, opencv8 and splined (default grid) calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better");
   std::vector<std::string> lean = EnumNames(CameraModelName, CameraModel::kDs);
   lean.push_back("fisheye");
   flags->AddChoice("spline-start", &f->spline_start, lean, "with --model splined: the lean model fitted first, whose core the splined model keeps (opencv8; kb4 for a fisheye)");

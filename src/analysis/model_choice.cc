@@ -76,7 +76,7 @@ void Choose(double significance, ModelChoice* choice) {
 }  // namespace
 
 std::vector<CameraModel> AutoModelCandidates() {
-  return {CameraModel::kPinhole, CameraModel::kOpenCv4, CameraModel::kOpenCv5, CameraModel::kOpenCv8};
+  return {CameraModel::kPinhole, CameraModel::kOpenCv4, CameraModel::kOpenCv5, CameraModel::kOpenCv8, CameraModel::kSplined};
 }
 
 StatusOr<ModelChoice> ChooseCameraModel(const PlanarTarget& target, int width_px, int height_px,
@@ -88,6 +88,7 @@ StatusOr<ModelChoice> ChooseCameraModel(const PlanarTarget& target, int width_px
   each.pixel_sigma_px = 0.0;  // the tests compare estimated sigmas; a given sigma is applied to the kept model below
   for (CameraModel model : AutoModelCandidates()) {
     each.model = model;
+    each.spline_start = CameraModel::kOpenCv8;  // the splined candidate: opencv8's core, knots on its lens
     ModelCandidate candidate;
     candidate.model = model;
     StatusOr<Calibration> c = Calibrate(target, width_px, height_px, views, each);

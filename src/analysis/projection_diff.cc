@@ -125,16 +125,27 @@ ParameterSensitivity Sensitivity(const Intrinsics& a, const Eigen::MatrixXd& ca,
   for (size_t c = 0; c < columns.size(); ++c) {
     const auto [which, k] = columns[c];
     const Eigen::MatrixXd& cov = which == 0 ? ca : cb;
-    const double h = 1e-3 * std::sqrt(cov(k, k));
-    Eigen::VectorXd side[2];
-    for (int sign = 0; sign < 2; ++sign) {
-      Intrinsics aa = a, bb = b;
-      Eigen::VectorXd q = parameters[which];
-      q(k) += sign == 0 ? h : -h;
-      SetCameraParameterVector(q, which == 0 ? &aa : &bb);
-      side[sign] = Differences(aa, bb, t, pixels, range_mm);
+    auto derivative = [&](double h) {
+      Eigen::VectorXd side[2];
+      for (int sign = 0; sign < 2; ++sign) {
+        Intrinsics aa = a, bb = b;
+        Eigen::VectorXd q = parameters[which];
+        q(k) += sign == 0 ? h : -h;
+        SetCameraParameterVector(q, which == 0 ? &aa : &bb);
+        side[sign] = Differences(aa, bb, t, pixels, range_mm);
+      }
+      return Eigen::VectorXd((side[0] - side[1]) / (2 * h));
+    };
+    // A step of 1e-3 sigma can leave a model's field at the rim where a parameter is poorly
+    // determined (an unobserved knot's sigma is the regularisation's, tens of pixels): those cells
+    // again at 1e-6 sigma (the derivative of a smooth model, to ~1e-6 relative in double).
+    s.g.col(c) = derivative(1e-3 * std::sqrt(cov(k, k)));
+    if (!s.g.col(c).allFinite()) {
+      const Eigen::VectorXd fine = derivative(1e-6 * std::sqrt(cov(k, k)));
+      for (int r = 0; r < fine.size(); ++r) {
+        if (!std::isfinite(s.g(r, c))) s.g(r, c) = fine(r);
+      }
     }
-    s.g.col(c) = (side[0] - side[1]) / (2 * h);
     for (size_t e = 0; e < columns.size(); ++e) {
       if (columns[e].first == which) s.covariance(c, e) = cov(k, columns[e].second);
     }
@@ -147,8 +158,11 @@ ParameterSensitivity Sensitivity(const Intrinsics& a, const Eigen::MatrixXd& ca,
 // of G the transform absorbs, J (J^T W J)^-1 J^T W G, is removed first.
 std::vector<Eigen::Matrix2d> CellCovariances(ParameterSensitivity s, const Eigen::MatrixXd* fit_jacobian,
                                              const Eigen::VectorXd* weights) {
+  std::vector<bool> unknown(s.g.rows() / 2, false);  // a cell a parameter's step takes out of a model's field
   for (int r = 0; r < s.g.rows(); ++r) {
-    if (!s.g.row(r).allFinite()) s.g.row(r).setZero();
+    if (s.g.row(r).allFinite()) continue;
+    unknown[r / 2] = true;
+    s.g.row(r).setZero();  // out of the transform's refit too
   }
   if (fit_jacobian != nullptr) {
     const Eigen::MatrixXd wj = weights->asDiagonal() * *fit_jacobian;
@@ -157,7 +171,7 @@ std::vector<Eigen::Matrix2d> CellCovariances(ParameterSensitivity s, const Eigen
   std::vector<Eigen::Matrix2d> c(s.g.rows() / 2);
   for (size_t i = 0; i < c.size(); ++i) {
     const Eigen::MatrixXd gi = s.g.middleRows(2 * i, 2);
-    c[i] = gi * s.covariance * gi.transpose();
+    c[i] = unknown[i] ? Eigen::Matrix2d::Constant(kNaN) : Eigen::Matrix2d(gi * s.covariance * gi.transpose());
   }
   return c;
 }
@@ -225,13 +239,15 @@ ProjectionDiffMap MakeMap(const Intrinsics& a, const Eigen::MatrixXd* ca, const 
     points.push_back(PointOf(pa, p, range_mm));
     if (!OneToOne(pb, points.back())) points.back().setConstant(kNaN);  // B folds back there
   }
-  // The fit's weights: 1 / variance before the fit (from the identity), else equal.
+  // The fit's weights: 1 / variance before the fit (from the identity), else equal; 0 where the
+  // cell's variance is unknown (CellCovariances).
   if (Cancelled(options.cancel)) return map;
   std::vector<Eigen::Matrix2d> before;
   if (uncertain) before = CellCovariances(Sensitivity(a, *ca, b, *cb, {}, map.pixels_px, range_mm), nullptr, nullptr);
   std::vector<double> weights;
   for (size_t i = 0; i < points.size(); ++i) {
-    const double w = !points[i].allFinite() ? 0.0 : uncertain ? 1.0 / std::max(1e-12, before[i].trace()) : 1.0;
+    const bool known = !uncertain || before[i].allFinite();
+    const double w = !points[i].allFinite() || !known ? 0.0 : uncertain ? 1.0 / std::max(1e-12, before[i].trace()) : 1.0;
     weights.push_back(std::isfinite(w) ? w : 0.0);
   }
   const bool translation = std::isfinite(range_mm);
@@ -270,7 +286,7 @@ void FillDifferences(const CameraProjection& pb, const Transform& t, const std::
       map.max_px = d.norm();
       map.max_at_px = p;
     }
-    if (after == nullptr) continue;
+    if (after == nullptr || !(*after)[i].allFinite()) continue;  // no uncertainty: not judged
     const Eigen::Matrix2d c = (*after)[i] + 1e-18 * Eigen::Matrix2d::Identity();
     const Eigen::Vector2d u = d.norm() > 0 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d(1, 0);
     map.sigma_px.back() = std::sqrt(u.dot(c * u));

@@ -7,6 +7,7 @@
 #include <string>
 
 #include <Eigen/Dense>
+#include <ceres/jet.h>
 
 #include "p4pcal/base/io.h"
 
@@ -22,11 +23,19 @@ Eigen::Vector3d PointOfStereographic(const Eigen::Vector2d& u) {
   return Eigen::Vector3d(4 * u(0), 4 * u(1), 4 - n2) / (4 + n2);
 }
 
-// The pixel at stereographic coordinate u.
-Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* core, const double* knots, const Eigen::Vector2d& u) {
-  Eigen::Vector2d q;
-  ProjectSplined<double, double, double>(model, core, knots, PointOfStereographic(u), &q);
-  return q;
+// The pixel at stereographic coordinate u and dq/du: a Jet of u through the inverse stereographic
+// projection and the model (one evaluation where central differences took four more).
+Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* core, const double* knots, const Eigen::Vector2d& u,
+                         Eigen::Matrix2d* dq_du) {
+  using Jet = ceres::Jet<double, 2>;
+  const Jet ux(u(0), 0), uy(u(1), 1);
+  const Jet n2 = ux * ux + uy * uy, scale = Jet(1.0) / (4.0 + n2);
+  const Eigen::Matrix<Jet, 3, 1> x(4.0 * ux * scale, 4.0 * uy * scale, (4.0 - n2) * scale);
+  Eigen::Matrix<Jet, 2, 1> q;
+  if (!ProjectSplined<Jet, double, double>(model, core, knots, x, &q)) return Eigen::Vector2d::Constant(std::nan(""));
+  dq_du->row(0) = q(0).v.transpose();
+  dq_du->row(1) = q(1).v.transpose();
+  return Eigen::Vector2d(q(0).a, q(1).a);
 }
 
 }  // namespace
@@ -62,35 +71,26 @@ Status SplinedModel::Validate() const {
 
 StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* p, const double* knots,
                                            const Eigen::Vector2d& pixel) {
-  const std::string where = "pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) + ")";
+  auto where = [&] { return "pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) + ")"; };
   Eigen::Vector2d u((pixel(0) - p[2]) / p[0], (pixel(1) - p[3]) / p[1]);  // the stereographic base's
-  constexpr double kStep = 1e-6;
   for (int iteration = 0; iteration < 50; ++iteration) {
-    const Eigen::Vector2d r = PixelOfU(model, p, knots, u) - pixel;
+    Eigen::Matrix2d j;
+    const Eigen::Vector2d r = PixelOfU(model, p, knots, u, &j) - pixel;
     if (!r.allFinite()) break;
     if (r.norm() < 1e-10) {
       // Inside the knots: the patch the ray falls on must be the one at its own position.
       const double s = model.KnotsPerU(), ix = u(0) * s + (model.nx - 1) / 2.0, iy = u(1) * s + (model.ny - 1) / 2.0;
       const double margin = model.order == 3 ? 1.0 : 0.5;
       if (ix < margin || iy < margin || ix > model.nx - 1 - margin || iy > model.ny - 1 - margin) {
-        return Status::Error(where + " is outside the splined model's knots (" + model.Name() + "): extrapolated there");
+        return Status::Error(where() + " is outside the splined model's knots (" + model.Name() + "): extrapolated there");
       }
       return PointOfStereographic(u);
-    }
-    // dq/du by central differences: within a patch q is a cubic in u, so a step of 1e-6 is exact
-    // to about 1e-12 of it (Newton's convergence does not need more).
-    Eigen::Matrix2d j;
-    for (int k = 0; k < 2; ++k) {
-      Eigen::Vector2d a = u, b = u;
-      a(k) += kStep;
-      b(k) -= kStep;
-      j.col(k) = (PixelOfU(model, p, knots, a) - PixelOfU(model, p, knots, b)) / (2 * kStep);
     }
     const Eigen::Vector2d step = j.partialPivLu().solve(r);
     if (!step.allFinite()) break;
     u -= step;
   }
-  return Status::Error(where + ": the splined model's unprojection does not converge (a pixel its model folds)");
+  return Status::Error(where() + ": the splined model's unprojection does not converge (a pixel its model folds)");
 }
 
 }  // namespace p4pcal

@@ -104,6 +104,78 @@ void AccumulateView(const Eigen::MatrixXd& jg, const Eigen::Matrix<double, Eigen
   normal->w.push_back(w);
 }
 
+// What the data determine, from S in correlation form C (unit diagonal): the smallest eigenvalue's
+// ratio to the largest and its eigenvector. Up to 64 columns (every parametric model) by the
+// eigendecomposition; a splined lens's 1000 and more by C's Cholesky factor (1216 columns: 0.4 s
+// where the eigendecomposition and an LU inverse took 1.2), whose inverse is then C^-1, and power iteration on C^-1 and on C for the two ends of the spectrum:
+// a direction with lambda below 1e-13 of the largest (rounding, in an exactly degenerate set)
+// either fails the factorisation or stands far out of the rest, where power iteration converges at
+// once; the eigendecomposition then names it.
+struct Observability {
+  bool determined = false;
+  double conditioning = 0;
+  Eigen::VectorXd weakest;
+  Eigen::MatrixXd inverse;  // C^-1 when the Cholesky route computed it, else empty
+};
+
+// The largest eigenvalue of symmetric positive semi-definite m, and its eigenvector: power
+// iteration until the Rayleigh quotient settles to 1e-9 (or 500 steps).
+double LargestEigenvalue(const Eigen::MatrixXd& m, Eigen::VectorXd* vector) {
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(m.rows(), 1.0, 2.0).normalized();
+  double lambda = 0;
+  for (int step = 0; step < 500; ++step) {
+    const Eigen::VectorXd y = m * x;
+    const double next = x.dot(y);
+    x = y.normalized();
+    if (std::abs(next - lambda) <= 1e-9 * std::abs(next)) break;
+    lambda = next;
+  }
+  *vector = x;
+  return x.dot(m * x);
+}
+
+Observability Observe(const Eigen::MatrixXd& correlation) {
+  constexpr double kFloor = 1e-13;
+  const int g = static_cast<int>(correlation.rows());
+  Observability o;
+  if (g > 64) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(correlation);
+    if (llt.info() == Eigen::Success) {
+      Eigen::MatrixXd inverse = llt.solve(Eigen::MatrixXd::Identity(g, g));
+      inverse = 0.5 * (inverse + inverse.transpose());
+      Eigen::VectorXd largest;
+      const double lambda_max = LargestEigenvalue(correlation, &largest);
+      const double lambda_min = 1.0 / LargestEigenvalue(inverse, &o.weakest);
+      o.conditioning = lambda_min / lambda_max;
+      o.determined = inverse.allFinite() && o.conditioning > kFloor;
+      o.inverse = std::move(inverse);
+      if (o.determined) return o;
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation);
+  o.weakest = eigen.eigenvectors().col(0);
+  o.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues()(g - 1);
+  o.determined = eigen.info() == Eigen::Success && o.conditioning > kFloor;
+  o.inverse.resize(0, 0);
+  return o;
+}
+
+// tr((S^-1 R)^2) for the regularisation's information R (2 x 2 blocks on the knots' diagonal, the
+// last columns). A regularised fit's residuals lose P = g - tr((S^-1 R)^2) (+ the poses) degrees of
+// freedom in expectation: with the hat matrix H = J Lambda^-1 J^T, E[SSR] = sigma^2 (2N - tr(2H - H^2))
+// and tr(2H - H^2) = p - tr((Lambda^-1 R)^2), whose knot block is S^-1's (Hastie and Tibshirani's
+// residual degrees of freedom of a smoother). tr(H) = g - tr(S^-1 R) would undercount them: the
+// estimated sigma biased low and the F tests against a lean model rejecting it too often (measured:
+// 11 of 300 at p 0.01 with tr(H), on the right model).
+double RegularizedShare(const Eigen::MatrixXd& schur_inverse, const Eigen::MatrixXd& regularization, int first_knot_column) {
+  const int g = static_cast<int>(schur_inverse.rows());
+  Eigen::MatrixXd m = Eigen::MatrixXd::Zero(g, g);  // S^-1 R, nonzero in R's columns
+  for (int c = first_knot_column; c + 1 < g; c += 2) {
+    m.middleCols<2>(c) = schur_inverse.middleCols<2>(c) * regularization.block<2, 2>(c, c);
+  }
+  return m.cwiseProduct(m.transpose()).sum();
+}
+
 }  // namespace
 
 StatusOr<Normal> BuildNormal(const Problem& problem) {
@@ -137,25 +209,23 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c], problem.lens, problem.spline.nx));
   }
   const Eigen::VectorXd scale = d.cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd correlation = scale.asDiagonal() * normal.schur * scale.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(correlation);
-  if (eigen.info() != Eigen::Success || !(eigen.eigenvalues()(0) > 1e-13 * eigen.eigenvalues()(g - 1))) {
+  const Observability o = Observe(scale.asDiagonal() * normal.schur * scale.asDiagonal());
+  if (!o.determined) {
     std::string names;
-    const Eigen::VectorXd null = eigen.eigenvectors().col(0);
     for (int c = 0; c < g; ++c) {
-      if (std::abs(null(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c], problem.lens, problem.spline.nx);
+      if (std::abs(o.weakest(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c], problem.lens, problem.spline.nx);
     }
     return Status::Error(std::string(kUndeterminedViews) + ": the views do not determine " + names +
                          " (e.g. every view parallel to the image plane leaves the focal length "
                          "unobservable): tilt the board 20-50 deg about both axes in several views");
   }
-  normal.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues()(g - 1);
-  const Eigen::VectorXd weakest = eigen.eigenvectors().col(0);
+  normal.conditioning = o.conditioning;
   for (int c = 0; c < g; ++c) {
-    if (std::abs(weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c], problem.lens, problem.spline.nx));
+    if (std::abs(o.weakest(c)) > 0.25) normal.weakest.push_back(ColumnName(normal.columns[c], problem.lens, problem.spline.nx));
   }
-  normal.schur_inverse = SymmetricInverse(normal.schur);
-  normal.effective_globals = data_schur.size() == 0 ? g : (normal.schur_inverse * data_schur).trace();
+  normal.schur_inverse = o.inverse.size() == 0 ? SymmetricInverse(normal.schur)
+                                               : Eigen::MatrixXd(scale.asDiagonal() * o.inverse * scale.asDiagonal());
+  normal.effective_globals = data_schur.size() == 0 ? g : g - RegularizedShare(normal.schur_inverse, normal.schur - data_schur, g - problem.NumKnots());
   return normal;
 }
 

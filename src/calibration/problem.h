@@ -105,8 +105,8 @@ struct Normal {
   std::vector<Eigen::Matrix<double, 6, 6>> v_inverse;
   double ssr = 0.0;                 // of the observations (whitened)
   double regularization_ssr = 0.0;  // of a splined lens's regularisation (SplineRegularization)
-  // The global parameters the observations determine: trace(S^-1 S_data), S_data the Schur complement
-  // without the regularisation (the count of free globals when there is none).
+  // The global parameters the residuals lose to the fit: g - tr((S^-1 R)^2), R the regularisation's
+  // information (normal_equations.cc; the count of free globals when there is none).
   double effective_globals = 0.0;
 };
 
@@ -179,25 +179,25 @@ ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const No
                                                 const Intrinsics& camera, double sigma, double range_mm,
                                                 int cols, int rows);
 // The grid's terms that stay when views are added (next_view.cc scores its candidates with them):
-// per cell the point, dq/dp, a_g, and over the problem's views the sums of W_v V_v^-1 a_v^T and
-// a_v V_v^-1 a_v^T, with a_v the pixel's derivative by view v's pose without the mean frame's 1/V.
+// per cell the point, dq/dp, a_g by its nonzero columns (a splined lens: the core and the 16 knots of
+// the cell's patch) and the sum over the problem's views of a_v V_v^-1 a_v^T, with a_v the pixel's
+// derivative by view v's pose without the mean frame's 1/V. The sum over views of W_v V_v^-1 a_v^T
+// is linear in the cell's point p: H (1, p_x, p_y, p_z) (x) dq/dp^T, H = sum W_v V_v^-1 PoseBasis_v
+// over the views, g x 12 for the whole grid (projection_uncertainty.cc).
 struct ProjectionGrid {
-  // Sized by g (a splined lens's knots included).
-  using GlobalByTwo = Eigen::Matrix<double, Eigen::Dynamic, 2>;
-  using TwoByGlobal = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>;
-  using GlobalBySix = Eigen::Matrix<double, Eigen::Dynamic, 6>;
-  using GlobalSquare = Eigen::MatrixXd;
+  using GlobalByTwelve = Eigen::Matrix<double, Eigen::Dynamic, 12>;
   struct Cell {
     bool valid = false;  // the pixel has a bearing
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     Eigen::Matrix<double, 2, 3> dq_dp = Eigen::Matrix<double, 2, 3>::Zero();
-    TwoByGlobal a_g;
-    GlobalByTwo sum_wva;
+    std::vector<int> a_columns;                    // of g where a_g is not zero
+    Eigen::Matrix<double, 2, Eigen::Dynamic> a_g;  // those columns
     Eigen::Matrix2d sum_ava = Eigen::Matrix2d::Zero();
   };
   ProjectionUncertainty layout;  // range, cells and pixels; no sigmas
   bool infinite = false;
   int views = 0;
+  GlobalByTwelve h;
   std::vector<Cell> cells;  // one per layout pixel
 };
 ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& normal, const Intrinsics& camera,

@@ -25,7 +25,8 @@ namespace {
 // dq / d(point) and dq / d(global parameters g) of the pixel of camera-frame point p (`spline`: the
 // camera's knots, the problem's own: the grid is built from its camera, not copied per cell).
 void ProjectionJacobians(const Problem& problem, const Normal& normal, const IntrinsicParameters& intrinsics,
-                         const SplineSurface* spline, const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* dq_dp, ProjectionGrid::TwoByGlobal* a_g) {
+                         const SplineSurface* spline, const Eigen::Vector3d& p, Eigen::Matrix<double, 2, 3>* dq_dp,
+                         Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>* a_g) {
   using Jet = ceres::Jet<double, 3 + kIntr>;
   Jet pj[3], kj[kIntr];
   for (int i = 0; i < 3; ++i) pj[i] = Jet(p(i), i);
@@ -35,7 +36,7 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   PixelFromCamera<Jet, Jet>(kj, Eigen::Matrix<Jet, 3, 1>(pj[0], pj[1], pj[2]), problem.lens, &qj, M_PI,
                             spline);  // the pixel's own bearing
   const int g = static_cast<int>(normal.columns.size());
-  *a_g = ProjectionGrid::TwoByGlobal::Zero(2, g);
+  *a_g = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>::Zero(2, g);
   for (int axis = 0; axis < 2; ++axis) {
     dq_dp->row(axis) = qj(axis).v.head<3>().transpose();
     for (int col = 0; col < g; ++col) {
@@ -70,6 +71,28 @@ Eigen::Matrix<double, 3, 6> PointPoseJacobian(const Eigen::Matrix3d& left_jacobi
   return dp;
 }
 
+// PointPoseJacobian(p)^T = PoseBasis (1, p_x, p_y, p_z) (x) I_3: the part from t_v, then p's
+// coefficients, -(E_i J_l)^T over the rotation rows (E_i the cross-product matrix of axis i).
+Eigen::Matrix<double, 6, 12> PoseBasis(const Eigen::Matrix3d& left_jacobian, const Eigen::Vector3d& t, bool infinite) {
+  Eigen::Matrix<double, 6, 12> basis = Eigen::Matrix<double, 6, 12>::Zero();
+  if (!infinite) {
+    basis.block<3, 3>(0, 0) = PointPoseJacobian(left_jacobian, t, Eigen::Vector3d::Zero(), false).leftCols<3>().transpose();
+    basis.block<3, 3>(3, 0).setIdentity();
+  }
+  for (int i = 0; i < 3; ++i) {
+    basis.block<3, 3>(0, 3 + 3 * i) = PointPoseJacobian(left_jacobian, t, Eigen::Vector3d::Unit(i), true).leftCols<3>().transpose();
+  }
+  return basis;
+}
+
+// The coefficients (1, p) (x) dq/dp^T that PoseBasis's H multiplies.
+Eigen::Matrix<double, 12, 2> PointCoefficients(const Eigen::Vector3d& p, const Eigen::Matrix<double, 2, 3>& dq_dp) {
+  Eigen::Matrix<double, 12, 2> c;
+  c.topRows<3>() = dq_dp.transpose();
+  for (int i = 0; i < 3; ++i) c.middleRows<3>(3 + 3 * i) = p(i) * dq_dp.transpose();
+  return c;
+}
+
 Eigen::Matrix3d LeftJacobian(const std::array<double, kPose>& pose) {
   return RotationAndJacobianOfPose(pose.data()).left_jacobian;
 }
@@ -94,7 +117,13 @@ ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& no
   const IntrinsicParameters intrinsics = camera.Parameters();
   const CameraProjection projection(camera);
   std::vector<Eigen::Matrix3d> left_jacobians;
-  for (const auto& pose : problem.poses) left_jacobians.push_back(LeftJacobian(pose));
+  std::vector<Eigen::Vector3d> translations;
+  grid.h = ProjectionGrid::GlobalByTwelve::Zero(static_cast<Eigen::Index>(normal.columns.size()), 12);
+  for (int v = 0; v < grid.views; ++v) {
+    left_jacobians.push_back(LeftJacobian(problem.poses[v]));
+    translations.emplace_back(problem.poses[v][3], problem.poses[v][4], problem.poses[v][5]);
+    grid.h += normal.w[v] * (normal.v_inverse[v] * PoseBasis(left_jacobians[v], translations[v], grid.infinite));
+  }
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       const Eigen::Vector2d q((c + 0.5) * camera.width_px / cols - 0.5, (r + 0.5) * camera.height_px / rows - 0.5);
@@ -106,14 +135,15 @@ ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& no
       if (bearing.ok()) {
         cell.valid = true;
         cell.point = *bearing * (grid.infinite ? 1.0 : range_mm);
-        ProjectionJacobians(problem, normal, intrinsics, camera.spline.get(), cell.point, &cell.dq_dp, &cell.a_g);
-        cell.sum_wva = ProjectionGrid::GlobalByTwo::Zero(cell.a_g.cols(), 2);
+        Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> a_g;
+        ProjectionJacobians(problem, normal, intrinsics, camera.spline.get(), cell.point, &cell.dq_dp, &a_g);
+        for (int col = 0; col < a_g.cols(); ++col) {
+          if (a_g(0, col) != 0 || a_g(1, col) != 0) cell.a_columns.push_back(col);
+        }
+        cell.a_g = a_g(Eigen::all, cell.a_columns);
         for (int v = 0; v < grid.views; ++v) {
-          const Eigen::Vector3d t(problem.poses[v][3], problem.poses[v][4], problem.poses[v][5]);
-          const Eigen::Matrix<double, 2, 6> a_v = cell.dq_dp * PointPoseJacobian(left_jacobians[v], t, cell.point, grid.infinite);
-          const Eigen::Matrix<double, 6, 2> vi_a = normal.v_inverse[v] * a_v.transpose();
-          cell.sum_wva += normal.w[v] * vi_a;
-          cell.sum_ava += a_v * vi_a;
+          const Eigen::Matrix<double, 2, 6> a_v = cell.dq_dp * PointPoseJacobian(left_jacobians[v], translations[v], cell.point, grid.infinite);
+          cell.sum_ava += a_v * normal.v_inverse[v] * a_v.transpose();
         }
       }
       grid.cells.push_back(std::move(cell));
@@ -124,36 +154,39 @@ ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& no
 
 // The pixel of a cell's point, held in the views' frames: the camera-frame point is the mean over
 // the V views, dp / d(pose_v) / V. With a = (a_g, a_1 .. a_V), a^T Lambda^-1 a by the Schur blocks:
-//   (a_g - sum W_v V_v^-1 a_v)^T S^-1 (...) + sum a_v^T V_v^-1 a_v.
+//   (a_g - sum W_v V_v^-1 a_v)^T S^-1 (...) + sum a_v^T V_v^-1 a_v,
+// the first term expanded with sum W_v V_v^-1 a_v^T = H c (ProjectionGrid): a_g S^-1 a_g^T on a_g's
+// nonzero columns, less the cross terms a_g (S^-1 H) c / V, plus c^T (H^T S^-1 H) c / V^2; S^-1 H
+// once per call, so that a cell costs its nonzero columns squared, not g squared.
 ProjectionUncertainty EvaluateProjectionGrid(const ProjectionGrid& grid, const Eigen::MatrixXd& schur_inverse,
                                              double sigma, const ExtraView* extra) {
   ProjectionUncertainty out = grid.layout;
   const double views = grid.views + (extra != nullptr ? 1 : 0);
   Eigen::Matrix3d extra_left_jacobian;
   Eigen::Vector3d extra_t = Eigen::Vector3d::Zero();
-  ProjectionGrid::GlobalBySix extra_w;
+  ProjectionGrid::GlobalByTwelve h = grid.h;
   if (extra != nullptr) {
     extra_left_jacobian = LeftJacobian(extra->pose);
-    extra_w = extra->w;
     extra_t = Eigen::Vector3d(extra->pose[3], extra->pose[4], extra->pose[5]);
+    h += extra->w * (extra->v_inverse * PoseBasis(extra_left_jacobian, extra_t, grid.infinite));
   }
-  const ProjectionGrid::GlobalSquare s_inverse = schur_inverse;
+  const ProjectionGrid::GlobalByTwelve sh = schur_inverse * h;
+  const Eigen::Matrix<double, 12, 12> hsh = h.transpose() * sh;
   for (const ProjectionGrid::Cell& cell : grid.cells) {
     if (!cell.valid) {
       out.sigma_px.push_back(std::numeric_limits<double>::quiet_NaN());
       continue;
     }
-    ProjectionGrid::GlobalByTwo sum_wva = cell.sum_wva;
     Eigen::Matrix2d sum_ava = cell.sum_ava;
     if (extra != nullptr) {
       const Eigen::Matrix<double, 2, 6> a_v = cell.dq_dp * PointPoseJacobian(extra_left_jacobian, extra_t, cell.point, grid.infinite);
-      const Eigen::Matrix<double, 6, 2> vi_a = extra->v_inverse * a_v.transpose();
-      sum_wva.noalias() += extra_w.lazyProduct(vi_a);
-      sum_ava.noalias() += a_v * vi_a;
+      sum_ava.noalias() += a_v * extra->v_inverse * a_v.transpose();
     }
-    const ProjectionGrid::TwoByGlobal reduced = cell.a_g - sum_wva.transpose() / views;
-    const ProjectionGrid::TwoByGlobal reduced_s = reduced.lazyProduct(s_inverse);
-    const Eigen::Matrix2d covariance = sum_ava / (views * views) + reduced_s.lazyProduct(reduced.transpose());
+    const Eigen::Matrix<double, 12, 2> c = PointCoefficients(cell.point, cell.dq_dp);
+    const Eigen::Matrix2d cross = cell.a_g * sh(cell.a_columns, Eigen::all) * c;
+    const Eigen::Matrix2d covariance = sum_ava / (views * views) +
+                                       cell.a_g * schur_inverse(cell.a_columns, cell.a_columns) * cell.a_g.transpose() -
+                                       (cross + cross.transpose()) / views + c.transpose() * hsh * c / (views * views);
     out.sigma_px.push_back(WorstSigmaPx(covariance * sigma * sigma));
   }
   return out;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The Ceres problem of a calibration: the cost of one view and the solve (calibrate.h).
 #include "calibration/problem.h"
+#include "calibration/point_groups.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,27 +29,33 @@ namespace {
 // fx * aspect (the fy slot of the block is then ignored and held constant). A splined lens has a
 // fourth block, its knots: their derivatives are the B-spline weights (f w_x w_y at the 16 knots of
 // the point's patch, splined_model.h), not Jets, so that a Jet stays 20 wide whatever the grid.
-//   The knots are one block (Linearize: its columns are the normal equations') or, with `ring`
-// (Solve), one block of 2 per knot the view may touch: Ceres' Schur elimination then costs the
-// view's knots squared, not the grid's. A point whose patch leaves the ring fails the evaluation.
+//   The knots are one block (Linearize: its columns are the normal equations') or, with a
+// `group` (Solve), the cost holds the group's points only and one block of 2 per knot of the
+// group's ring (point_groups.h): Ceres' Schur elimination then multiplies a few points by their
+// ring's 16-36 knots, not a view by every knot it reaches (mostly zeros). A point whose patch leaves
+// the ring fails the evaluation.
 class ViewCost : public ceres::CostFunction {
  public:
-  ViewCost(const Problem& problem, size_t v, const std::vector<int>* ring = nullptr)
+  ViewCost(const Problem& problem, size_t v, const PointGroup* group = nullptr)
       : points_(&problem.points[v]), lens_(problem.lens), fix_aspect_(problem.fix_aspect), aspect_(problem.aspect),
         spline_(problem.spline) {
-    set_num_residuals(2 * points_->size());
+    if (group != nullptr) {
+      index_ = group->points;
+    } else {
+      index_.resize(points_->size());
+      std::iota(index_.begin(), index_.end(), 0);
+    }
+    set_num_residuals(2 * static_cast<int>(index_.size()));
     *mutable_parameter_block_sizes() = {kIntr, kPose, kWarp};
     if (lens_ != LensModel::kSplined) return;
-    if (ring == nullptr) {
+    if (group == nullptr) {
       mutable_parameter_block_sizes()->push_back(problem.NumKnots());
       return;
     }
-    ring_ = *ring;
-    block_of_knot_.assign(problem.NumKnots() / 2, -1);
-    for (size_t i = 0; i < ring_.size(); ++i) {
-      block_of_knot_[ring_[i]] = static_cast<int>(i);
-      mutable_parameter_block_sizes()->push_back(2);
-    }
+    ring_ = group->ring;
+    group_ = *group;
+    group_.points.clear();
+    for (size_t i = 0; i < ring_.size(); ++i) mutable_parameter_block_sizes()->push_back(2);
   }
 
   // `patches` (not null): each point's patch of the knot grid, for the knots' derivatives.
@@ -60,7 +67,8 @@ class ViewCost : public ceres::CostFunction {
     if (fix_aspect_) k[1] = k[0] * aspect_;
     T r[9];
     internal::RotationOfPose(pose, r);
-    for (int p = 0; p < points_->size(); ++p) {
+    for (size_t q = 0; q < index_.size(); ++q) {
+      const int p = index_[q];
       const Eigen::Vector2d& xy = points_->xy_mm[p];
       const Eigen::Vector2d& basis = points_->warp_basis[p];
       const T z = warp[0] * basis(0) + warp[1] * basis(1);
@@ -75,42 +83,61 @@ class ViewCost : public ceres::CostFunction {
         }
         if (patches != nullptr) {
           const Eigen::Vector3d x(ScalarOf(camera(0)), ScalarOf(camera(1)), ScalarOf(camera(2)));
-          SplinedPatchOf(spline_, x, &(*patches)[p]);
+          SplinedPatchOf(spline_, x, &(*patches)[q]);
         }
       } else if (!PixelFromCamera<T, T>(k, camera, lens_, &pixel)) {
         return false;
       }
-      residuals[2 * p] = (pixel(0) - points_->pixels_px[p](0)) * points_->inverse_sigma[p];
-      residuals[2 * p + 1] = (pixel(1) - points_->pixels_px[p](1)) * points_->inverse_sigma[p];
+      residuals[2 * q] = (pixel(0) - points_->pixels_px[p](0)) * points_->inverse_sigma[p];
+      residuals[2 * q + 1] = (pixel(1) - points_->pixels_px[p](1)) * points_->inverse_sigma[p];
     }
     return true;
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* knots = lens_ == LensModel::kSplined ? parameters[3] : nullptr;
-    std::vector<double> gathered;  // ring blocks: the grid's knots, NaN beyond the ring
-    if (knots != nullptr && !ring_.empty()) {
-      gathered.assign(2 * block_of_knot_.size(), std::numeric_limits<double>::quiet_NaN());
-      for (size_t i = 0; i < ring_.size(); ++i) {
-        gathered[2 * ring_[i]] = parameters[3 + i][0];
-        gathered[2 * ring_[i] + 1] = parameters[3 + i][1];
-      }
-      knots = gathered.data();
+    if (lens_ != LensModel::kSplined || ring_.empty()) {
+      const double* knots = lens_ == LensModel::kSplined ? parameters[3] : nullptr;
+      return Evaluate(parameters, knots, residuals, jacobians);
     }
+    // Ring blocks: the grid's knots, NaN beyond the ring (a per-thread grid, put back after).
+    thread_local std::vector<double> grid;
+    if (grid.size() != 2 * static_cast<size_t>(spline_.nx * spline_.ny)) grid.assign(2 * spline_.nx * spline_.ny, kNaN);
+    for (size_t i = 0; i < ring_.size(); ++i) std::copy(parameters[3 + i], parameters[3 + i] + 2, &grid[2 * ring_[i]]);
+    const bool ok = Evaluate(parameters, grid.data(), residuals, jacobians);
+    for (int k : ring_) grid[2 * k] = grid[2 * k + 1] = kNaN;
+    return ok;
+  }
+
+ private:
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+  bool Evaluate(double const* const* parameters, const double* knots, double* residuals, double** jacobians) const {
     if (lens_ == LensModel::kSplined && (knots == nullptr || spline_.nx == 0)) return false;  // a splined lens without knots
     if (jacobians == nullptr) return Residuals(parameters[0], parameters[1], parameters[2], knots, residuals);
-    using Jet = ceres::Jet<double, kIntr + kPose + kWarp>;
+    // Held intrinsics (a splined lens's core): a Jet of the pose and the warp only.
+    if (jacobians[0] == nullptr) return WithJets<kPose + kWarp>(parameters, knots, residuals, jacobians);
+    return WithJets<kIntr + kPose + kWarp>(parameters, knots, residuals, jacobians);
+  }
+
+  // The residuals and the Jacobians by Jets of width N: the intrinsics, pose and warp (N = 20), or
+  // the pose and warp with the intrinsics as constants (N = 8).
+  template <int N>
+  bool WithJets(double const* const* parameters, const double* knots, double* residuals, double** jacobians) const {
+    using Jet = ceres::Jet<double, N>;
+    const int sizes[3] = {kIntr, kPose, kWarp};
+    const int first = N == kIntr + kPose + kWarp ? 0 : 1;  // the first block with derivatives
+    int offsets[3] = {0, 0, 0};
     Jet x[kIntr + kPose + kWarp];
-    for (int i = 0; i < kIntr; ++i) x[i] = Jet(parameters[0][i], i);
-    for (int i = 0; i < kPose; ++i) x[kIntr + i] = Jet(parameters[1][i], kIntr + i);
-    for (int i = 0; i < kWarp; ++i) x[kIntr + kPose + i] = Jet(parameters[2][i], kIntr + kPose + i);
+    for (int b = 0, at = 0, column = 0; b < 3; at += sizes[b], ++b) {
+      offsets[b] = column;
+      for (int i = 0; i < sizes[b]; ++i) x[at + i] = b < first ? Jet(parameters[b][i]) : Jet(parameters[b][i], column++);
+    }
     std::vector<Jet> r(num_residuals());
-    std::vector<SplinedPatch<double>> patches(knots != nullptr ? points_->size() : 0);
+    std::vector<SplinedPatch<double>> patches(knots != nullptr ? index_.size() : 0);
     if (!Residuals(x, x + kIntr, x + kIntr + kPose, knots, r.data(), knots != nullptr ? &patches : nullptr)) return false;
-    const int sizes[3] = {kIntr, kPose, kWarp}, offsets[3] = {0, kIntr, kIntr + kPose};
     for (int row = 0; row < num_residuals(); ++row) {
       residuals[row] = r[row].a;
-      for (int b = 0; b < 3; ++b) {
+      for (int b = first; b < 3; ++b) {
         if (jacobians[b] == nullptr) continue;
         for (int c = 0; c < sizes[b]; ++c) jacobians[b][row * sizes[b] + c] = r[row].v(offsets[b] + c);
       }
@@ -119,7 +146,6 @@ class ViewCost : public ceres::CostFunction {
     return true;
   }
 
- private:
   // d residuals / d knots, row-major: f w_x w_y / s_i at the patch's knots, zero elsewhere; into the
   // one block of every knot, or into each ring block that Ceres asks for (`jacobians` from block 3).
   void KnotJacobian(const double* intrinsics, const std::vector<SplinedPatch<double>>& patches, double** jacobians) const {
@@ -129,30 +155,36 @@ class ViewCost : public ceres::CostFunction {
       if (jacobians[b] != nullptr) std::fill(jacobians[b], jacobians[b] + rows * parameter_block_sizes()[3 + b], 0.0);
     }
     const double f[2] = {intrinsics[0], fix_aspect_ ? intrinsics[0] * aspect_ : intrinsics[1]};
-    for (int p = 0; p < points_->size(); ++p) {
-      const SplinedPatch<double>& patch = patches[p];
+    for (size_t q = 0; q < index_.size(); ++q) {
+      const SplinedPatch<double>& patch = patches[q];
       for (int row = 0; row < n; ++row) {
         for (int col = 0; col < n; ++col) {
           const int knot = SplinedKnotIndex(spline_, patch.x0, patch.y0, col, row);
           // The block and its column of the knot's x correction.
-          const int b = ring_.empty() ? 0 : block_of_knot_[knot / 2];
+          const int b = ring_.empty() ? 0 : RingBlock(knot / 2);
           const size_t columns = parameter_block_sizes()[3 + b], column = ring_.empty() ? knot : 0;
           if (jacobians[b] == nullptr) continue;
-          const double w = patch.wx[col] * patch.wy[row] * points_->inverse_sigma[p];
-          jacobians[b][2 * p * columns + column] = f[0] * w;
-          jacobians[b][(2 * p + 1) * columns + column + 1] = f[1] * w;
+          const double w = patch.wx[col] * patch.wy[row] * points_->inverse_sigma[index_[q]];
+          jacobians[b][2 * q * columns + column] = f[0] * w;
+          jacobians[b][(2 * q + 1) * columns + column + 1] = f[1] * w;
         }
       }
     }
   }
 
   const ViewPoints* points_;
+  std::vector<int> index_;          // the points of the view this cost holds
   LensModel lens_;
   bool fix_aspect_;
   double aspect_;
   SplinedModel spline_;
-  std::vector<int> ring_;           // the knots of the ring blocks, or empty
-  std::vector<int> block_of_knot_;  // per knot: its ring block, or -1
+  // The ring block of a knot of the ring (row by row over the group's rectangle of knots).
+  int RingBlock(int knot) const {
+    return (knot / spline_.nx - group_.y_first) * (group_.x_last - group_.x_first + 1) + knot % spline_.nx - group_.x_first;
+  }
+
+  std::vector<int> ring_;  // the knots of the ring blocks, or empty
+  PointGroup group_;       // their rectangle
 };
 
 // The regularisation of one knot (SplineRegularization): residuals B_k Delta u_k.
@@ -173,35 +205,6 @@ class KnotRegularizationCost : public ceres::SizedCostFunction<2, 2> {
   Eigen::Matrix2d b_;
 };
 
-// Per view, the knots its points' patches reach at the current state, and one knot more each way:
-// the ring its solve may move the points in.
-std::vector<std::vector<int>> KnotRings(const Problem& problem) {
-  std::vector<std::vector<int>> rings(problem.points.size());
-  const SplinedModel& m = problem.spline;
-  const int n = m.order + 1;
-  for (size_t v = 0; v < problem.points.size(); ++v) {
-    std::vector<bool> in(m.nx * m.ny, false);
-    double r[9];
-    RotationOfPose(problem.poses[v].data(), r);
-    const ViewPoints& p = problem.points[v];
-    for (int i = 0; i < p.size(); ++i) {
-      const double z = problem.warp[0] * p.warp_basis[i](0) + problem.warp[1] * p.warp_basis[i](1);
-      Eigen::Vector3d x;
-      for (int a = 0; a < 3; ++a) x(a) = r[3 * a] * p.xy_mm[i](0) + r[3 * a + 1] * p.xy_mm[i](1) + r[3 * a + 2] * z + problem.poses[v][3 + a];
-      SplinedPatch<double> patch;
-      if (!SplinedPatchOf(m, x, &patch)) continue;
-      for (int y = std::max(0, patch.y0 - 2); y <= std::min(m.ny - 1, patch.y0 - 1 + n); ++y) {
-        for (int c = std::max(0, patch.x0 - 2); c <= std::min(m.nx - 1, patch.x0 - 1 + n); ++c) in[y * m.nx + c] = true;
-      }
-    }
-    for (int k = 0; k < m.nx * m.ny; ++k) {
-      if (in[k]) rings[v].push_back(k);
-    }
-  }
-  return rings;
-}
-
-
 // Ends the solve at the iteration after the caller's cancel flag is set (base/cancel.h).
 class StopWhenCancelled : public ceres::IterationCallback {
  public:
@@ -214,10 +217,8 @@ class StopWhenCancelled : public ceres::IterationCallback {
   const CancelFlag* cancel_;
 };
 
-}  // namespace
-
-// One Ceres solve; a splined lens's views hold the knots of `rings`.
-SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const std::vector<std::vector<int>>& rings,
+// One Ceres solve; a splined lens's views are their groups of points (GroupByPatch).
+SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const std::vector<std::vector<PointGroup>>& groups,
                        int max_iterations, int threads, const CancelFlag* cancel) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -225,9 +226,13 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
   auto* ordering = new ceres::ParameterBlockOrdering;
   const bool splined = problem->lens == LensModel::kSplined;
   for (size_t v = 0; v < problem->points.size(); ++v) {
-    std::vector<double*> blocks = {problem->intrinsics.data(), problem->poses[v].data(), problem->warp.data()};
-    for (int k : rings[v]) blocks.push_back(&problem->knots[2 * k]);
-    ceres_problem.AddResidualBlock(new ViewCost(*problem, v, splined ? &rings[v] : nullptr), nullptr, blocks);
+    const std::vector<double*> blocks = {problem->intrinsics.data(), problem->poses[v].data(), problem->warp.data()};
+    if (!splined) ceres_problem.AddResidualBlock(new ViewCost(*problem, v), nullptr, blocks);
+    for (const PointGroup& g : splined ? groups[v] : std::vector<PointGroup>{}) {
+      std::vector<double*> with_ring = blocks;
+      for (int k : g.ring) with_ring.push_back(&problem->knots[2 * k]);
+      ceres_problem.AddResidualBlock(new ViewCost(*problem, v, &g), nullptr, with_ring);
+    }
     ordering->AddElementToGroup(problem->poses[v].data(), 0);
   }
   ordering->AddElementToGroup(problem->intrinsics.data(), 1);
@@ -253,9 +258,16 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
   options.linear_solver_type = ceres::DENSE_SCHUR;
   options.linear_solver_ordering.reset(ordering);
   options.max_num_iterations = max_iterations;
-  // Far below any pixel noise: a relative cost change of 1e-12 moves no parameter by more than
-  // ~1e-6 of its standard deviation.
-  options.function_tolerance = 1e-12;
+  // A parametric lens: converged far below any pixel noise (a relative cost change of 1e-12 moves
+  // no parameter by more than ~1e-6 of its standard deviation), at no cost that matters. A splined
+  // lens crawls along the valley where a rotation of every pose trades against the knots' mean
+  // correction (held only by the regularisation) at ~0.1 s an iteration on 1000 knots: it stops
+  // when a step changes chi^2 by less than 1e-4. The cost is chi^2 / 2 in units of the residuals'
+  // own sigma (sigma_hat^2 = 2 cost / N), so that is a relative change of 1e-4 / N: a step that short
+  // leaves the solution within about 0.01 standard deviations of the minimum along any direction
+  // (delta chi^2 = d' C^-1 d), and a geometric tail of such steps, at one tenth of the distance left
+  // per step, within 0.03.
+  options.function_tolerance = splined ? 1e-4 / std::max(1, ceres_problem.NumResiduals()) : 1e-12;
   options.gradient_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;
   // At most the machine's cores: Ceres bounds it so itself, but warns on stderr through glog.
@@ -268,19 +280,25 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
   return {static_cast<int>(summary.iterations.size()), summary.IsSolutionUsable(), summary.message};
 }
 
+}  // namespace
+
 SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
                    const CancelFlag* cancel) {
-  // A splined lens: solved again (at most twice) when the solution's points reach knots beyond the
-  // rings they were solved in.
+  if (problem->lens != LensModel::kSplined) return SolveOnce(problem, free, {}, max_iterations, threads, cancel);
+  // A splined lens: solved again (at most twice) when the solution moves a point's patch beyond
+  // the ring it was solved in.
   SolveSummary total;
   for (int pass = 0; pass < 3; ++pass) {
-    const bool splined = problem->lens == LensModel::kSplined;
-    const std::vector<std::vector<int>> rings = splined ? KnotRings(*problem) : std::vector<std::vector<int>>(problem->points.size());
-    const SolveSummary s = SolveOnce(problem, free, rings, max_iterations, threads, cancel);
+    std::vector<std::vector<PointGroup>> groups;
+    size_t failed = 0;
+    if (!GroupByPatch(*problem, &groups, &failed)) {
+      return {total.iterations, false, "a point of view " + std::to_string(problem->view[failed] + 1) + " is behind the splined lens"};
+    }
+    const SolveSummary s = SolveOnce(problem, free, groups, max_iterations, threads, cancel);
     total.iterations += s.iterations;
     total.usable = s.usable;
     total.message = s.message;
-    if (!s.usable || !splined || Cancelled(cancel) || KnotRings(*problem) == rings) break;
+    if (!s.usable || Cancelled(cancel) || PatchesInRings(*problem, groups)) break;
   }
   return total;
 }

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Which lens model do the views support (`calibrate --model auto`)? The candidates, each nested in
-// the next (pinhole, opencv4, opencv5, opencv8: each holds the previous one's parameters at 0), are
-// calibrated on the same views, and the leanest is kept that no richer one fits significantly
-// better. Between nested calibrations A and B (B richer) of the same points, with whitened residual
+// the next (pinhole, opencv4, opencv5, opencv8: each holds the previous one's parameters at 0; then
+// splined with the default grid, calibrate.h, on opencv8's core, whose knots represent opencv8's
+// lens to a small fraction of the noise over the observed field: nested to that approximation, its P
+// the knots as the observations determine them), are calibrated on the same views, and the leanest
+// is kept that no richer one fits significantly better. Between nested calibrations A and B (B richer) of the same points, with whitened residual
 // sums S = sigma^2 d (sigma the estimated pixel sigma, d = 2N - P the degrees of freedom):
 //   F = ((S_A - S_B) / (d_A - d_B)) / (S_B / d_B),   F(d_A - d_B, d_B) distributed when A is right,
 // the nested F test (exact to first order). The leanest candidate is kept that no richer one fits
@@ -10,10 +12,11 @@
 // their number, Bonferroni's bound on the chance that any rejects a right model); a candidate that
 // cannot be calibrated (undetermined views) is left out, and one whose points differ from a richer
 // one's (outliers dropped otherwise) is not comparable, so not kept over it. The tests assume the
-// noise white: where every candidate leaves a pattern fixed in the image (the real sets in data/),
-// the richer terms absorb part of it and test significant (the chessboard set: opencv8 against
-// opencv5 F 4.8, p 0.002, at 116 px of worst uncertainty against opencv4's 1.8): the comparison
-// printed beside the choice says so, and the verdict's residual_pattern says why.
+// noise white: where every parametric candidate leaves a pattern fixed in the image (the real sets in
+// data/), the richer terms absorb part of it and test significant (the chessboard set: opencv8 against
+// opencv5 F 4.8, p 0.002; splined against opencv8 F 4.6, p 2e-22, kept, at 564 px of worst
+// uncertainty in the corners no view reaches): the comparison printed beside the choice says so, and
+// the verdict's residual_pattern and projection_uncertainty say what the kept one leaves.
 #pragma once
 
 #include <limits>
@@ -46,7 +49,7 @@ struct ModelChoice {
   std::string summary;                     // one line: the kept model and why
 };
 
-// pinhole, opencv4, opencv5, opencv8.
+// pinhole, opencv4, opencv5, opencv8, splined.
 std::vector<CameraModel> AutoModelCandidates();
 
 // Calibrates every candidate with `options` (its model replaced) and chooses; an error when no

@@ -173,8 +173,9 @@ struct Calibration {
   double sigma_px = 0.0;        // sigma the covariance is scaled by
   bool sigma_estimated = false;
   int n_points = 0;             // N
-  int n_parameters = 0;         // P (a splined lens: its knots counted as the observations determine them,
-                                // trace(S^-1 S_data), rounded)
+  int n_parameters = 0;         // P (a splined lens: its knots as the degrees of freedom the residuals
+                                // lose to them, g - tr((S^-1 R)^2) with R the regularisation's
+                                // information, rounded: E[SSR] = sigma^2 (2N - P))
   int degrees_of_freedom = 0;   // 2N - P
   int n_outliers = 0;
   // Observability: the smallest over the largest eigenvalue of the information matrix of the
