@@ -46,7 +46,7 @@ SANITIZE_SKIP := UncertaintyMatchesMonteCarlo|NoMisidentifiedPoint|CornerAccurac
 SANITIZE_SKIP := $(SANITIZE_SKIP)|ReportedCovarianceIsHonest|CircleGridCentresWithBiasCorrection
 SANITIZE_SKIP := $(SANITIZE_SKIP)|OnClutteredRenders|FalseAlarmRate|RenderedDoubleSphereImages
 SANITIZE_SKIP := $(SANITIZE_SKIP)|GuidedNeedsFewerViewsThanRandomOrders|GuidedSelectionBeatsRandomSelection
-SANITIZE_SKIP := $(SANITIZE_SKIP)|AutoKeepsTheLensOwnModel
+SANITIZE_SKIP := $(SANITIZE_SKIP)|AutoKeeps
 sanitize-build: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -G Ninja $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)
@@ -90,14 +90,18 @@ fuzz: deps
 	    || { echo "fuzz_$$t failed (exit $$?):"; tail -40 $(FUZZ_DIR)/fuzz_$$t.log; exit 1; }; \
 	  echo "fuzz_$$t: $$(grep -o 'Done [0-9]* runs in [0-9]* second(s)' $(FUZZ_DIR)/fuzz_$$t.log)"; \
 	done
-# Every benchmark, 3 repetitions, then docs/performance.md from their JSON (about 10 minutes).
+# Every benchmark, 3 repetitions, mrcal on the splined benchmark's views (bench/mrcal_splined.py),
+# then docs/performance.md from their JSON (about 12 minutes).
 BENCH_FLAGS = --benchmark_repetitions=3 --benchmark_format=json
 bench: build
 	@mkdir -p $(BUILD)/bench-results
-	@for b in pose detect calibrate; do echo "$${b}_bench ..."; \
+	@for b in pose detect calibrate splined; do echo "$${b}_bench ..."; \
 	  $(BUILD)/bench/$${b}_bench $(BENCH_FLAGS) --benchmark_out=$(BUILD)/bench-results/$$b.json >/dev/null || exit 1; done
+	@echo "mrcal on splined_bench's views ..."
+	@/usr/bin/python3 bench/mrcal_splined.py $(BUILD)/bench/splined_bench $(BUILD)/bench-results/mrcal.json
 	@python3 bench/performance_md.py $(BUILD)/bench-results/pose.json $(BUILD)/bench-results/detect.json \
-	  $(BUILD)/bench-results/calibrate.json docs/performance.md
+	  $(BUILD)/bench-results/calibrate.json $(BUILD)/bench-results/splined.json $(BUILD)/bench-results/mrcal.json \
+	  docs/performance.md
 	@echo "docs/performance.md regenerated"
 # docs/scale.md: pose and simulate throughput at 1 and 2 workers, shards, Dask (bench/scale.py).
 scale: build

@@ -15,3 +15,7 @@ target_link_libraries(calibrate_bench PRIVATE p4pcal benchmark::benchmark ${Open
 target_include_directories(calibrate_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(calibrate_bench PRIVATE ${P4PCAL_WARNINGS})
 target_compile_definitions(calibrate_bench PRIVATE P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(splined_bench splined_bench.cc)
+target_link_libraries(splined_bench PRIVATE p4pcal benchmark::benchmark)
+target_compile_options(splined_bench PRIVATE ${P4PCAL_WARNINGS})

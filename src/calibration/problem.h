@@ -186,12 +186,16 @@ ProjectionUncertainty ProjectionUncertaintyGrid(const Problem& problem, const No
 // over the views, g x 12 for the whole grid (projection_uncertainty.cc).
 struct ProjectionGrid {
   using GlobalByTwelve = Eigen::Matrix<double, Eigen::Dynamic, 12>;
+  // A pixel depends on at most the 12 intrinsics and a splined patch's 16 knots (x and y: 32):
+  // sized on the stack, so that next-view's thousands of evaluations allocate nothing per cell.
+  static constexpr int kMaxColumns = 48;
+  using TwoByColumns = Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor, 2, kMaxColumns>;
   struct Cell {
     bool valid = false;  // the pixel has a bearing
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
     Eigen::Matrix<double, 2, 3> dq_dp = Eigen::Matrix<double, 2, 3>::Zero();
-    std::vector<int> a_columns;                    // of g where a_g is not zero
-    Eigen::Matrix<double, 2, Eigen::Dynamic> a_g;  // those columns
+    std::vector<int> a_columns;  // of g where a_g is not zero
+    TwoByColumns a_g;            // those columns
     Eigen::Matrix2d sum_ava = Eigen::Matrix2d::Zero();
   };
   ProjectionUncertainty layout;  // range, cells and pixels; no sigmas

@@ -137,6 +137,8 @@ ProjectionGrid PrecomputeProjectionGrid(const Problem& problem, const Normal& no
         cell.point = *bearing * (grid.infinite ? 1.0 : range_mm);
         Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor> a_g;
         ProjectionJacobians(problem, normal, intrinsics, camera.spline.get(), cell.point, &cell.dq_dp, &a_g);
+        // ProjectionJacobians sets the free intrinsics' columns and 2 (order + 1)^2 knot columns.
+        static_assert(kIntr + 2 * 16 <= ProjectionGrid::kMaxColumns, "a pixel's columns fit the stack bound");
         for (int col = 0; col < a_g.cols(); ++col) {
           if (a_g(0, col) != 0 || a_g(1, col) != 0) cell.a_columns.push_back(col);
         }
@@ -172,6 +174,10 @@ ProjectionUncertainty EvaluateProjectionGrid(const ProjectionGrid& grid, const E
   }
   const ProjectionGrid::GlobalByTwelve sh = schur_inverse * h;
   const Eigen::Matrix<double, 12, 12> hsh = h.transpose() * sh;
+  // Gathered once per run of cells with the same columns (a parametric lens: every cell).
+  std::vector<int> columns;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, ProjectionGrid::kMaxColumns, ProjectionGrid::kMaxColumns> s_block;
+  Eigen::Matrix<double, Eigen::Dynamic, 12, 0, ProjectionGrid::kMaxColumns, 12> sh_rows;
   for (const ProjectionGrid::Cell& cell : grid.cells) {
     if (!cell.valid) {
       out.sigma_px.push_back(std::numeric_limits<double>::quiet_NaN());
@@ -183,10 +189,18 @@ ProjectionUncertainty EvaluateProjectionGrid(const ProjectionGrid& grid, const E
       sum_ava.noalias() += a_v * extra->v_inverse * a_v.transpose();
     }
     const Eigen::Matrix<double, 12, 2> c = PointCoefficients(cell.point, cell.dq_dp);
-    const Eigen::Matrix2d cross = cell.a_g * sh(cell.a_columns, Eigen::all) * c;
-    const Eigen::Matrix2d covariance = sum_ava / (views * views) +
-                                       cell.a_g * schur_inverse(cell.a_columns, cell.a_columns) * cell.a_g.transpose() -
-                                       (cross + cross.transpose()) / views + c.transpose() * hsh * c / (views * views);
+    if (cell.a_columns != columns) {  // the blocks of S^-1 and S^-1 H this cell's columns take
+      columns = cell.a_columns;
+      s_block = schur_inverse(columns, columns);
+      sh_rows = sh(columns, Eigen::all);
+    }
+    // Small products, coefficient by coefficient (Eigen's GEMM costs more than they do).
+    const Eigen::Matrix<double, 2, 12> a_sh = cell.a_g.lazyProduct(sh_rows);
+    const Eigen::Matrix2d cross = a_sh.lazyProduct(c);
+    const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor, 2, ProjectionGrid::kMaxColumns> a_s = cell.a_g.lazyProduct(s_block);
+    const Eigen::Matrix<double, 2, 12> c_h = c.transpose().lazyProduct(hsh);
+    const Eigen::Matrix2d covariance = sum_ava / (views * views) + a_s.lazyProduct(cell.a_g.transpose()) -
+                                       (cross + cross.transpose()) / views + c_h.lazyProduct(c) / (views * views);
     out.sigma_px.push_back(WorstSigmaPx(covariance * sigma * sigma));
   }
   return out;
