@@ -77,7 +77,8 @@ TEST(ModelChoice, AutoKeepsTheLensOwnModel) {
   pinhole.distortion = {};
   opencv4.distortion.k3 = 0;
   int splined_alarms = 0;
-  for (const auto& [lens, model] : {std::pair{pinhole, CameraModel::kPinhole}, std::pair{opencv4, CameraModel::kOpenCv4}}) {
+  for (const auto& [lens, own] : {std::pair{pinhole, CameraModel::kPinhole}, std::pair{opencv4, CameraModel::kOpenCv4}}) {
+    const CameraModel model = own;  // a lambda below captures it (C++17: not a structured binding)
     const std::vector<Kept> kept = KeptModels(lens, seeds, 20, std::string("ModelChoice") + CameraModelName(model), model);
     const int right = static_cast<int>(std::count_if(kept.begin(), kept.end(), [&](const Kept& k) { return k.model == model; }));
     std::printf("%s lens: its own model kept in %d of %d seeds\n", CameraModelName(model), right, seeds);

@@ -123,7 +123,7 @@ ParameterSensitivity Sensitivity(const Intrinsics& a, const Eigen::MatrixXd& ca,
   s.covariance = Eigen::MatrixXd::Zero(columns.size(), columns.size());
   const Eigen::VectorXd parameters[2] = {CameraParameterVector(a), CameraParameterVector(b)};
   for (size_t c = 0; c < columns.size(); ++c) {
-    const auto [which, k] = columns[c];
+    const int which = columns[c].first, k = columns[c].second;  // not a structured binding: the lambda captures them
     const Eigen::MatrixXd& cov = which == 0 ? ca : cb;
     auto derivative = [&](double h) {
       Eigen::VectorXd side[2];
