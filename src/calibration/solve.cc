@@ -217,13 +217,11 @@ class StopWhenCancelled : public ceres::IterationCallback {
   const CancelFlag* cancel_;
 };
 
-// One Ceres solve; a splined lens's views are their groups of points (GroupByPatch).
-SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const std::vector<std::vector<PointGroup>>& groups,
-                       int max_iterations, int threads, const CancelFlag* cancel) {
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem ceres_problem(problem_options);
-  auto* ordering = new ceres::ParameterBlockOrdering;
+// The residual blocks (a splined lens: one per point group, and its knots' regularisation) and
+// their elimination order (the poses first), the held parameters set constant.
+void AddResiduals(Problem* problem, const std::vector<bool>& free, const std::vector<std::vector<PointGroup>>& groups,
+                  ceres::Problem* ceres_problem_ptr, ceres::ParameterBlockOrdering* ordering) {
+  ceres::Problem& ceres_problem = *ceres_problem_ptr;
   const bool splined = problem->lens == LensModel::kSplined;
   for (size_t v = 0; v < problem->points.size(); ++v) {
     const std::vector<double*> blocks = {problem->intrinsics.data(), problem->poses[v].data(), problem->warp.data()};
@@ -254,6 +252,17 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
     ceres_problem.SetManifold(problem->intrinsics.data(), new ceres::SubsetManifold(kIntr, constant));
   }
   if (!problem->board_warp) ceres_problem.SetParameterBlockConstant(problem->warp.data());
+}
+
+// One Ceres solve; a splined lens's views are their groups of points (GroupByPatch).
+SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const std::vector<std::vector<PointGroup>>& groups,
+                       int max_iterations, int threads, const CancelFlag* cancel) {
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  AddResiduals(problem, free, groups, &ceres_problem, ordering);
+  const bool splined = problem->lens == LensModel::kSplined;
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_SCHUR;
   options.linear_solver_ordering.reset(ordering);
