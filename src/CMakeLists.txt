@@ -86,12 +86,14 @@ set(P4PCAL_FORMATS_SOURCES
   formats/yaml_sections.cc
   formats/svg_plot.cc
   formats/calibration_figures.cc
+  formats/spline_figure.cc
   formats/board_poses_figure.cc
   formats/projection_diff_report.cc
   formats/target_spec.cc
   formats/design_file.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   formats/camera_file.cc
+  formats/opencv_storage.cc
   formats/opencv_intrinsics.cc
   formats/basalt_calibration.cc
   formats/kalibr_camchain.cc

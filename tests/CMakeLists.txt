@@ -51,7 +51,8 @@ set(P4PCAL_TESTS
   fisheye_aprilgrid_test
   model_choice_test
   splined_model_test
-  splined_calibrate_test)
+  splined_calibrate_test
+  splined_real_test)
 foreach(name ${P4PCAL_TESTS})
   add_executable(${name} ${name}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).

@@ -26,19 +26,20 @@ namespace p4pcal::testing {
 
 inline const std::string kRealSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
 
-inline std::vector<std::string> RealFiles() {
+// The JPEGs of a real set (a directory), sorted by name: the chessboard set unless named.
+inline std::vector<std::string> RealFiles(const std::string& set = kRealSet) {
   std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(kRealSet)) {
+  for (const auto& e : std::filesystem::directory_iterator(set)) {
     if (e.path().extension() == ".jpg") files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
   return files;
 }
 
-// The real set's corners by p4pcal's detector, one view per image.
-inline std::vector<CalibrationView> RealViews(const PlanarTarget& board) {
+// A real set's corners by p4pcal's detector, one view per image.
+inline std::vector<CalibrationView> RealViews(const PlanarTarget& board, const std::string& set = kRealSet) {
   std::vector<CalibrationView> views;
-  for (const std::string& f : RealFiles()) {
+  for (const std::string& f : RealFiles(set)) {
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), board);
     EXPECT_EQ(d.status, DetectionStatus::kOk) << f;
     if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, "ok", ""});
@@ -105,13 +106,13 @@ inline std::vector<CalibrationView> NoisyViews(const Scene& s, double sigma_px, 
 }
 
 // A lens no parametric model has: NoisyViews of SyntheticCamera's opencv5 lens plus a smooth bump of
-// 1.5 px (a Gaussian of 120 px radius in the top-right corner of 1280 x 960, pointing along
+// `bump_px` (a Gaussian of 120 px radius in the top-right corner of 1280 x 960, pointing along
 // (1, 1) / sqrt 2).
-inline std::vector<CalibrationView> BumpedViews(const Scene& s, double sigma_px, std::mt19937_64& rng) {
+inline std::vector<CalibrationView> BumpedViews(const Scene& s, double sigma_px, std::mt19937_64& rng, double bump_px = 1.5) {
   const Eigen::Vector2d centre(1030, 220), direction = Eigen::Vector2d(1, 1).normalized();
   std::vector<CalibrationView> views = NoisyViews(s, sigma_px, rng);
   for (CalibrationView& v : views) {
-    for (Eigen::Vector2d& q : v.pixels_px) q += 1.5 * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
+    for (Eigen::Vector2d& q : v.pixels_px) q += bump_px * std::exp(-(q - centre).squaredNorm() / (2 * 120.0 * 120.0)) * direction;
   }
   return views;
 }

@@ -112,7 +112,9 @@ TEST(CliCalibrate, FailedViewsAreListedAndTheRestCalibrates) {
   Write(dir + "/broken.png", "not an image");
   const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + dir + " --output " + dir +
                              "/cam.yaml --csv " + dir + "/v.csv");
-  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
+  // Four views of the set: opencv5's pattern is there (p 1e-6), but its miss, 0.23 px, is within 3
+  // times their larger projection uncertainty: a warning, "usable, with warnings", exit 0.
+  ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("blank.png: not_found"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("broken.png: unreadable"), std::string::npos) << r.output;
   const std::string csv = p4pcal::ReadFile(dir + "/v.csv").value();
@@ -282,11 +284,13 @@ TEST(CliCalibrate, SplinedModelOnTheRealSet) {
   EXPECT_EQ(terms.rfind("ok ", 0), 0u) << terms;  // the spline fits better than opencv8 (p 3e-23)
   const RunResult pose = P4pcal("pose --camera " + dir + "/sp.yaml --target checkerboard:9x6:25 --images " + kSet + "/left01.jpg");
   EXPECT_EQ(pose.exit_code, 0) << pose.output;
-  // The file holds the knots, not their covariance: diff says it has none (it said "5.9e9 sigma"
-  // from the held core's zero covariance before).
+  // The file holds the knots and their covariance (84 x 84 beside the core's held 4 x 4); mrcal's
+  // file holds none, so diff uses the p4pcal file's alone (it said "5.9e9 sigma" from the held
+  // core's zero covariance once, and "no covariance in either" while the knots' was not written).
+  EXPECT_EQ(file["splined_knots_covariance"]["rows"].as<int>(), 84);
   const RunResult diff = P4pcal("diff " + dir + "/sp.yaml " + dir + "/sp.cameramodel");
   EXPECT_EQ(diff.exit_code, 0) << diff.output;
-  EXPECT_NE(diff.output.find("no covariance in either calibration"), std::string::npos) << diff.output;
+  EXPECT_NE(diff.output.find("no covariance in sp.cameramodel: A's uncertainty alone is used"), std::string::npos) << diff.output;
   const RunResult ros = P4pcal(calibrate + "--model splined --ros " + dir + "/ros.yaml");
   EXPECT_EQ(ros.exit_code, 2);
   EXPECT_NE(ros.output.find("--ros: ROS camera_info has no splined model"), std::string::npos) << ros.output;

@@ -190,6 +190,24 @@ TEST(SplinedCalibrate, CameraFilesHoldTheKnots) {
   EXPECT_NE(RosCameraInfoYaml(c, "cam").status().message().find("has no splined model"), std::string::npos);
   EXPECT_NE(KalibrCamchainYaml(c, "/cam").status().message().find("has no splined model"), std::string::npos);
   EXPECT_NE(BasaltCalibrationJson(c).status().message().find("has no splined model"), std::string::npos);
+  // The knots' covariance is written beside the intrinsics' and read back (17 digits), so that diff
+  // of two splined files has both uncertainties (a knot's negative variance is named).
+  CameraCalibrationInfo info;
+  info.model = "splined";
+  info.intrinsics_names = {"fx", "fy", "cx", "cy"};
+  info.intrinsics_covariance = Eigen::MatrixXd::Zero(4, 4);
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(knots.size(), knots.size());
+  info.knots_covariance = 1e-6 * a * a.transpose();
+  const std::string text = OpenCvCameraYaml(c, &info);
+  const CameraFile file = ParseCameraFileWithCalibration(text, "camera.yaml").value();
+  ASSERT_TRUE(file.calibration);
+  EXPECT_LE((file.calibration->knots_covariance - info.knots_covariance).cwiseAbs().maxCoeff(), 1e-15 * info.knots_covariance.cwiseAbs().maxCoeff());
+  EXPECT_EQ(file.calibration->ParameterCovariance().rows(), kNumIntrinsicParameters + static_cast<int>(knots.size()));
+  CameraCalibrationInfo negative = info;
+  negative.knots_covariance(3, 3) = -1;
+  EXPECT_NE(ParseCameraFileWithCalibration(OpenCvCameraYaml(c, &negative), "camera.yaml").status().message().find(
+                "splined_knots_covariance: negative variance of knot parameter 3"),
+            std::string::npos);
   Intrinsics wrong = c;
   wrong.spline = std::make_shared<const SplineSurface>(SplineSurface{m, std::vector<double>(5, 0.0)});
   EXPECT_NE(wrong.Validate().message().find("126 knots, got 5"), std::string::npos) << wrong.Validate().message();

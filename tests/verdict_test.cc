@@ -333,9 +333,11 @@ TEST(Verdict, ResidualTestsFalseAlarmRateIsTheirSignificance) {
 }
 
 // A lens no parametric model has (calibration_scenes.h, BumpedViews: the synthetic opencv5 lens plus
-// a smooth bump of 1.5 px in the top-right corner), 0.3 px noise, 100 views. opencv5 cannot follow it: the cell's fitted offset, 0.36-0.5 px, is 3.3-4.9 times the
-// projection uncertainty there (0.09-0.11 px; 8 seeds tried): the failure fires in every seed, in
-// that corner.
+// a smooth bump of 1.5 px in the top-right corner), 0.3 px noise, 100 views. opencv5 cannot follow
+// it: the calibrated model misses by 0.39-0.54 px at the points of a cell beside the bump, 3.3-5 times
+// the projection uncertainty there (0.09-0.15 px; 5 seeds): the failure fires in every seed, on the
+// image's right side (in the top-right corner, or in the right edge where the model bends towards
+// the bump: residual_tests.h's miss is the calibrated model's error, which the bending spreads).
 // (Without the bump the same fit fires at most at the significance: the false-alarm test above.
 // opencv8 is no answer: on these views its k1, k2, k4 and k5 trade against each other.)
 TEST(Verdict, AModelThatMissesBeyondItsUncertaintyFails) {
@@ -348,7 +350,9 @@ TEST(Verdict, AModelThatMissesBeyondItsUncertaintyFails) {
     const Verdict verdict = JudgeCalibration(Calibrate(scene.board, 1280, 960, views, options).value()).value();
     const Finding& miss = Get(verdict, "residual_pattern");
     EXPECT_EQ(miss.severity, Severity::kFailure) << seed << "\n" << Describe(verdict);
-    EXPECT_NE(miss.summary.find("not valid in the top-right corner"), std::string::npos) << miss.summary;
+    EXPECT_TRUE(miss.summary.find("not valid in the top-right corner") != std::string::npos ||
+                miss.summary.find("not valid in the right edge") != std::string::npos)
+        << miss.summary;
     EXPECT_EQ(verdict.usability(), Usability::kNotUsableYet);
   }
 }

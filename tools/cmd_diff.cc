@@ -87,8 +87,8 @@ int RunDiff(const std::vector<std::string>& args) {
   StatusOr<CameraFile> a = Load(f.files[0]), b = Load(f.files[1]);
   if (!a.ok()) return Fail(kCommand, a.status().message(), kExitFailure);
   if (!b.ok()) return Fail(kCommand, b.status().message(), kExitFailure);
-  const Eigen::MatrixXd ca = a->calibration ? Eigen::MatrixXd(a->calibration->FullCovariance()) : Eigen::MatrixXd();
-  const Eigen::MatrixXd cb = b->calibration ? Eigen::MatrixXd(b->calibration->FullCovariance()) : Eigen::MatrixXd();
+  const Eigen::MatrixXd ca = a->calibration ? a->calibration->ParameterCovariance() : Eigen::MatrixXd();
+  const Eigen::MatrixXd cb = b->calibration ? b->calibration->ParameterCovariance() : Eigen::MatrixXd();
   StatusOr<ProjectionDiff> diff = DiffProjections(a->camera, a->calibration ? &ca : nullptr, b->camera,
                                                   b->calibration ? &cb : nullptr, options);
   if (!diff.ok()) return Fail(kCommand, f.files[0] + " against " + f.files[1] + ": " + diff.status().message(), kExitFailure);

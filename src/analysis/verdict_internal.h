@@ -33,6 +33,13 @@ OutlyingViews FindOutlyingViews(const Calibration& c, const VerdictOptions& opti
 // The first `limit` names, then "and N more".
 std::string NameList(const std::vector<std::string>& names, size_t limit = 4);
 
+// `grid` as options (with --spline-start kb4 after a fisheye model), and when the views do not
+// determine it (SupportOfGrid below kMinPointsPerKnotCell, calibrate.h) the observations it would
+// have per knot cell beside it: the verdict recommends no grid the data cannot determine.
+std::string SplinedGridOption(const Calibration& c, const SplinedModel& grid);
+// The grid with its knots scaled by `factor` each way (at least order + 1 knots).
+SplinedModel ScaledGrid(const SplinedModel& grid, double factor);
+
 Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& options);
 Finding CheckDistortionTerms(const Calibration& c, const VerdictOptions& options);
 Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncertainty& map,

@@ -114,6 +114,28 @@ std::optional<LeanerModel> Leaner(CameraModel model) {
 
 namespace {
 
+// A splined grid the views do not determine (calibrate.h, SupportOfGrid): its knots interpolate
+// the noise where the views reach. A warning, with the first grid two thirds as fine, and again,
+// that they determine.
+Finding GridSupport(const Calibration& c, Finding f) {
+  if (!c.camera.spline) return f;
+  const SplinedGridSupport support = SupportOfGrid(c, c.camera.spline->model);
+  if (support.points_per_cell >= kMinPointsPerKnotCell) return f;
+  SplinedModel coarser = ScaledGrid(c.camera.spline->model, 2.0 / 3.0);
+  for (SplinedModel next = ScaledGrid(coarser, 2.0 / 3.0);
+       SupportOfGrid(c, coarser).points_per_cell < kMinPointsPerKnotCell && next.nx < coarser.nx;
+       next = ScaledGrid(next, 2.0 / 3.0)) {
+    coarser = next;
+  }
+  f.severity = Severity::kWarning;
+  f.summary = "the views do not determine the splined grid's knots: " + FormatNumber(support.points_per_cell, 2) +
+              " observations per knot cell where they reach (median over " + std::to_string(support.cells_observed) +
+              " cells), " + FormatNumber(kMinPointsPerKnotCell, 2) + " needed; " + f.summary;
+  f.action = "a coarser grid, " + SplinedGridOption(c, coarser) +
+             ", or more views: the knots fit the noise where the views reach";
+  return f;
+}
+
 // A splined calibration against its lean start on the same points: the nested F test of the
 // spline's extra parameters (P counted as calibrate.h counts them), F = ((SSR_lean - SSR) / dP) /
 // (SSR / (2N - P)) against F(dP, 2N - P). Where it is not significant the lean model suffices.
@@ -134,7 +156,7 @@ Finding SplinedAgainstItsStart(const Calibration& c, const VerdictOptions& optio
   if (f.figure < options.significance) {
     f.summary = "the splined model fits these views better than its " + start + " start (RMS " +
                 FormatNumber(c.rms_px, 3) + " against " + FormatNumber(lean.rms_px, 3) + " px; " + test + ")";
-    return f;
+    return GridSupport(c, f);
   }
   f.severity = Severity::kWarning;
   f.summary = "the splined model fits these views no better than its " + start + " start (RMS " + FormatNumber(c.rms_px, 3) +

@@ -32,21 +32,9 @@ double PointDistanceRms(const CalibratedView& a, const CalibratedView& b) {
 // The splined model p4pcal would fit to this lens, as options: the default grid of the lean camera
 // (calibrate.h), from kb4 for a fisheye; for a splined calibration, a grid half as fine again.
 std::string SplinedOption(const Calibration& c) {
-  SplinedModel grid;
-  if (c.model == CameraModel::kSplined && c.camera.spline) {
-    grid = c.camera.spline->model;
-    grid.nx = std::min(1000, grid.nx * 3 / 2);
-    grid.ny = std::min(1000, grid.ny * 3 / 2);
-  } else if (StatusOr<SplinedModel> rule = DefaultSplinedGrid(c.camera); rule.ok()) {
-    grid = *rule;
-  } else {
-    return "--model splined";
-  }
-  std::string option = "--model splined:" + std::to_string(grid.order) + ":" + std::to_string(grid.nx) + ":" +
-                       std::to_string(grid.ny) + ":" + FormatNumber(grid.fov_x_deg, 4);
-  const bool fisheye = c.model == CameraModel::kKb4 || c.model == CameraModel::kDs ||
-                       (c.spline_start && (c.spline_start->model == CameraModel::kKb4 || c.spline_start->model == CameraModel::kDs));
-  return fisheye ? option + " --spline-start kb4" : option;
+  if (c.model == CameraModel::kSplined && c.camera.spline) return SplinedGridOption(c, ScaledGrid(c.camera.spline->model, 1.5));
+  if (StatusOr<SplinedModel> rule = DefaultSplinedGrid(c.camera); rule.ok()) return SplinedGridOption(c, *rule);
+  return "--model splined";
 }
 
 // The model with more freedom than the calibration's, as an option.
@@ -65,6 +53,25 @@ std::string NextModel(const Calibration& c, bool board_warp) {
 }
 
 }  // namespace
+
+SplinedModel ScaledGrid(const SplinedModel& grid, double factor) {
+  SplinedModel scaled = grid;
+  scaled.nx = std::clamp(static_cast<int>(std::lround(grid.nx * factor)), grid.order + 1, 1000);
+  scaled.ny = std::clamp(static_cast<int>(std::lround(grid.ny * factor)), grid.order + 1, 1000);
+  return scaled;
+}
+
+std::string SplinedGridOption(const Calibration& c, const SplinedModel& grid) {
+  std::string option = "--model splined:" + std::to_string(grid.order) + ":" + std::to_string(grid.nx) + ":" +
+                       std::to_string(grid.ny) + ":" + FormatNumber(grid.fov_x_deg, 4);
+  const bool fisheye = c.model == CameraModel::kKb4 || c.model == CameraModel::kDs ||
+                       (c.spline_start && (c.spline_start->model == CameraModel::kKb4 || c.spline_start->model == CameraModel::kDs));
+  if (fisheye) option += " --spline-start kb4";
+  const SplinedGridSupport support = SupportOfGrid(c, grid);
+  if (support.points_per_cell >= kMinPointsPerKnotCell) return option;
+  return option + " after more views (the views do not determine its knots: " + FormatNumber(support.points_per_cell, 2) +
+         " observations per knot cell where they reach, " + FormatNumber(kMinPointsPerKnotCell, 2) + " needed)";
+}
 
 std::string NameList(const std::vector<std::string>& names, size_t limit) {
   std::string text;

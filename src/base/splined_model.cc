@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <Eigen/Dense>
@@ -36,6 +37,36 @@ Eigen::Vector2d PixelOfU(const SplinedModel& model, const double* core, const do
   dq_du->row(0) = q(0).v.transpose();
   dq_du->row(1) = q(1).v.transpose();
   return Eigen::Vector2d(q(0).a, q(1).a);
+}
+
+// Newton's method on q(u) = pixel from `u`, to |r| < 1e-10 px; nullopt where it does not converge.
+// Damped: each step halved until it lessens |r| (at most 20 times). From the stereographic base a
+// fisheye's correction is 100 px and more, and a full step can land where the spline's slope differs:
+// of the 1728 pixels of the fisheye set's 18 x 18 model's correction figure the full steps alone
+// failed at 204, the damped ones alone at 113, the full then the damped at 90 (its folds: where the
+// correction falls from the observed knots' 100 px to the regularised ones' 0). The full steps are
+// tried first (they reach a far pixel's extrapolated patch, where the damped ones stop at a local
+// minimum of |r|).
+std::optional<Eigen::Vector2d> NewtonU(const SplinedModel& model, const double* p, const double* knots,
+                                       const Eigen::Vector2d& pixel, Eigen::Vector2d u, bool damped) {
+  Eigen::Matrix2d j;
+  Eigen::Vector2d r = PixelOfU(model, p, knots, u, &j) - pixel;
+  for (int iteration = 0; iteration < (damped ? 100 : 50) && r.allFinite(); ++iteration) {
+    if (r.norm() < 1e-10) return u;
+    Eigen::Vector2d step = j.partialPivLu().solve(r);
+    if (!step.allFinite()) return std::nullopt;
+    Eigen::Matrix2d j_next;
+    Eigen::Vector2d r_next = PixelOfU(model, p, knots, u - step, &j_next) - pixel;
+    for (int halving = 0; damped && halving < 20 && !(r_next.norm() < r.norm()); ++halving) {
+      step *= 0.5;
+      r_next = PixelOfU(model, p, knots, u - step, &j_next) - pixel;
+    }
+    if (damped && !(r_next.norm() < r.norm())) return std::nullopt;
+    u -= step;
+    r = r_next;
+    j = j_next;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -72,25 +103,17 @@ Status SplinedModel::Validate() const {
 StatusOr<Eigen::Vector3d> UnprojectSplined(const SplinedModel& model, const double* p, const double* knots,
                                            const Eigen::Vector2d& pixel) {
   auto where = [&] { return "pixel (" + FormatNumber(pixel(0), 6) + ", " + FormatNumber(pixel(1), 6) + ")"; };
-  Eigen::Vector2d u((pixel(0) - p[2]) / p[0], (pixel(1) - p[3]) / p[1]);  // the stereographic base's
-  for (int iteration = 0; iteration < 50; ++iteration) {
-    Eigen::Matrix2d j;
-    const Eigen::Vector2d r = PixelOfU(model, p, knots, u, &j) - pixel;
-    if (!r.allFinite()) break;
-    if (r.norm() < 1e-10) {
-      // Inside the knots: the patch the ray falls on must be the one at its own position.
-      const double s = model.KnotsPerU(), ix = u(0) * s + (model.nx - 1) / 2.0, iy = u(1) * s + (model.ny - 1) / 2.0;
-      const double margin = model.order == 3 ? 1.0 : 0.5;
-      if (ix < margin || iy < margin || ix > model.nx - 1 - margin || iy > model.ny - 1 - margin) {
-        return Status::Error(where() + " is outside the splined model's knots (" + model.Name() + "): extrapolated there");
-      }
-      return PointOfStereographic(u);
-    }
-    const Eigen::Vector2d step = j.partialPivLu().solve(r);
-    if (!step.allFinite()) break;
-    u -= step;
+  const Eigen::Vector2d base((pixel(0) - p[2]) / p[0], (pixel(1) - p[3]) / p[1]);  // the stereographic base's u
+  std::optional<Eigen::Vector2d> u = NewtonU(model, p, knots, pixel, base, false);
+  if (!u) u = NewtonU(model, p, knots, pixel, base, true);
+  if (!u) return Status::Error(where() + ": the splined model's unprojection does not converge (a pixel its model folds)");
+  // Inside the knots: the patch the ray falls on must be the one at its own position.
+  const double s = model.KnotsPerU(), ix = (*u)(0) * s + (model.nx - 1) / 2.0, iy = (*u)(1) * s + (model.ny - 1) / 2.0;
+  const double margin = model.order == 3 ? 1.0 : 0.5;
+  if (ix < margin || iy < margin || ix > model.nx - 1 - margin || iy > model.ny - 1 - margin) {
+    return Status::Error(where() + " is outside the splined model's knots (" + model.Name() + "): extrapolated there");
   }
-  return Status::Error(where() + ": the splined model's unprojection does not converge (a pixel its model folds)");
+  return PointOfStereographic(*u);
 }
 
 }  // namespace p4pcal

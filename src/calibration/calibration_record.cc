@@ -18,6 +18,16 @@ IntrinsicsCovariance CameraCalibrationInfo::FullCovariance() const {
   return full;
 }
 
+Eigen::MatrixXd CameraCalibrationInfo::ParameterCovariance() const {
+  const int k = static_cast<int>(knots_covariance.rows());
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(kNumIntrinsicParameters + k, kNumIntrinsicParameters + k);
+  c.topLeftCorner(kNumIntrinsicParameters, kNumIntrinsicParameters) = FullCovariance();
+  c.bottomRightCorner(k, k) = knots_covariance;
+  return c;
+}
+
+Eigen::MatrixXd Calibration::ParameterCovariance() const { return Info().ParameterCovariance(); }
+
 CameraCalibrationInfo Calibration::Info() const {
   CameraCalibrationInfo info;
   info.model = CameraModelName(model);
@@ -25,6 +35,7 @@ CameraCalibrationInfo Calibration::Info() const {
   info.pixel_sigma_px = sigma_px;
   info.n_points = n_points;
   for (const CalibratedView& v : views) info.n_views += v.used ? 1 : 0;
+  info.knots_covariance = knots_covariance;
   const int n = static_cast<int>(parameters.size());
   info.intrinsics_covariance.resize(n, n);
   for (int i = 0; i < n; ++i) {

@@ -82,17 +82,32 @@ std::string BinName(bool rings, int bin, double max_radius_px) {
          ") of " + std::to_string(kCellCols) + " x " + std::to_string(kCellRows);
 }
 
-// The nested fit's normal matrix M = Z^T (I - H) Z (H by the Schur complement: the poses
-// eliminated per view) and Z^T r over the views, from their Jacobians. Z is sparse (a point is in
-// one bin): its products are accumulated per point.
-void BinnedNormal(const Problem& problem, const Normal& normal, const std::vector<ViewJacobian>& jacobians,
-                  const Intrinsics& camera, bool rings, double max_radius_px, Eigen::MatrixXd* ztz, Eigen::MatrixXd* m,
-                  Eigen::VectorXd* ztr) {
+// The nested fit's sums over the views, from their Jacobians: Z^T Z, M = Z^T (I - H) Z (H by the
+// Schur complement: the poses eliminated per view), E = sum_v (Z_v^T J_g,v - Z_v^T J_v V_v^-1 W_v^T)
+// (k x g), each view's Z_v^T J_v (k x 6) and Z^T r. Z is sparse (a point is in one bin): its
+// products are accumulated per point.
+struct BinnedSums {
+  Eigen::MatrixXd ztz, m, e;
+  std::vector<Eigen::MatrixXd> z_pose;
+  Eigen::VectorXd ztr;
+};
+
+// A point's rows of Z (whitened, as the residuals): its x and y residual components per bin column.
+Eigen::Matrix<double, 2, Eigen::Dynamic> PointRows(const std::vector<Regressor>& regressors, double inverse_sigma, int k) {
+  Eigen::Matrix<double, 2, Eigen::Dynamic> z = Eigen::Matrix<double, 2, Eigen::Dynamic>::Zero(2, k);
+  for (const Regressor& r : regressors) z.col(r.column) += inverse_sigma * Eigen::Vector2d(r.dx, r.dy);
+  return z;
+}
+
+BinnedSums BinnedNormal(const Problem& problem, const Normal& normal, const std::vector<ViewJacobian>& jacobians,
+                        const Intrinsics& camera, bool rings, double max_radius_px) {
   const int k = rings ? kRings : 2 * kCellCols * kCellRows;
   const int g = static_cast<int>(normal.columns.size());
-  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(k, k), e = Eigen::MatrixXd::Zero(k, g);
-  *ztz = Eigen::MatrixXd::Zero(k, k);
-  *ztr = Eigen::VectorXd::Zero(k);
+  BinnedSums sums;
+  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(k, k);
+  sums.e = Eigen::MatrixXd::Zero(k, g);
+  sums.ztz = Eigen::MatrixXd::Zero(k, k);
+  sums.ztr = Eigen::VectorXd::Zero(k);
   for (size_t v = 0; v < problem.points.size(); ++v) {
     const ViewJacobian& j = jacobians[v];
     const ViewPoints& p = problem.points[v];
@@ -104,44 +119,80 @@ void BinnedNormal(const Problem& problem, const Normal& normal, const std::vecto
         const double wx = r.dx * p.inverse_sigma[i], wy = r.dy * p.inverse_sigma[i];  // whitened, as the residuals
         b_pose.row(r.column) += wx * j.pose.row(2 * i) + wy * j.pose.row(2 * i + 1);
         b_global.row(r.column) += wx * jg.row(2 * i) + wy * jg.row(2 * i + 1);
-        (*ztr)(r.column) += wx * j.residuals(2 * i) + wy * j.residuals(2 * i + 1);
-        for (const Regressor& s : regressors) {
-          (*ztz)(r.column, s.column) += (wx * s.dx + wy * s.dy) * p.inverse_sigma[i];
-        }
+        sums.ztr(r.column) += wx * j.residuals(2 * i) + wy * j.residuals(2 * i + 1);
+        for (const Regressor& s : regressors) sums.ztz(r.column, s.column) += (wx * s.dx + wy * s.dy) * p.inverse_sigma[i];
       }
     }
     q += b_pose * normal.v_inverse[v] * b_pose.transpose();
-    e += b_global - b_pose * normal.v_inverse[v] * normal.w[v].transpose();
+    sums.e += b_global - b_pose * normal.v_inverse[v] * normal.w[v].transpose();
+    sums.z_pose.push_back(std::move(b_pose));
   }
-  *m = *ztz - q - e * normal.schur_inverse * e.transpose();
+  sums.m = sums.ztz - q - sums.e * normal.schur_inverse * sums.e.transpose();
+  return sums;
 }
 
-// The offsets' size per bin with points (px: the regressors are px offsets): RMS, worst, and per
-// bin with its standard error from `variance` (diag of sigma^2 M^+), the worst's too: where the model
-// itself nearly spans a bin (a splined lens's knots can take up a bin's offset) the offset is large
-// and so is its error (a fisheye set's spline: 5.1 px beside 0.16 px residuals).
-void OffsetSizes(const Eigen::VectorXd& offsets, const Eigen::VectorXd& variance, const Eigen::MatrixXd& ztz,
-                 bool rings, ResidualStructureTest* t) {
-  const int step = rings ? 1 : 2;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  t->bin_offset_px.assign(offsets.size() / step, nan);
-  t->bin_offset_sigma_px.assign(offsets.size() / step, nan);
-  double sum = 0;
-  int bins = 0;
-  for (int b = 0; b < offsets.size(); b += step) {
-    if (!(ztz(b, b) > 0)) continue;
-    const double size = rings ? std::abs(offsets(b)) : std::hypot(offsets(b), offsets(b + 1));
-    t->bin_offset_px[b / step] = size;
-    t->bin_offset_sigma_px[b / step] = std::sqrt(rings ? variance(b) : 0.5 * (variance(b) + variance(b + 1)));
-    sum += size * size;
-    ++bins;
-    if (size > t->worst_offset_px) {
-      t->worst_offset_px = size;
-      t->worst_offset_sigma_px = t->bin_offset_sigma_px[b / step];
-      t->worst_bin = BinName(rings, b, t->max_radius_px);
+// The fitted pattern as the residuals see it, per bin with points (px): the largest over the bin's
+// points of |a_i^T delta|, a_i = Z^T (I - H) e_i (k x 2, the point's x and y), the calibrated model's
+// error there to first order (truth minus model is (I - H) Z delta where the pattern is Z delta),
+// with that point's standard error from sigma^2 a_i^T M^+ a_i (per component: over its x and y, or
+// the ring's radial one). By the Schur blocks, C_g = E S^-1 and C_v = (Z_v^T J_v - C_g W_v) V_v^-1,
+// a_i = z_i - C_g J_g,i^T - C_v J_v,i^T. Where the model nearly spans a bin (a splined lens's knots
+// take up a cell's offset) delta is large and poorly determined there, but the miss a_i^T delta is
+// not: its squares sum to at most dSSR over the points, so that no miss exceeds what the residuals
+// hold (a fisheye set's spline: 440 px as delta beside 0.16 px residuals). The largest rather than
+// the RMS: a bump narrower than a cell is missed most at its peak (and a parametric model that bends
+// towards it misses beside it).
+void VisibleOffsets(const Problem& problem, const Normal& normal, const std::vector<ViewJacobian>& jacobians,
+                    const Intrinsics& camera, bool rings, const BinnedSums& sums, const Eigen::VectorXd& delta,
+                    const Eigen::MatrixXd& m_pinv, double s2, ResidualStructureTest* t) {
+  const int k = static_cast<int>(delta.size()), bins = rings ? k : k / 2;
+  const Eigen::MatrixXd c_global = sums.e * normal.schur_inverse;
+  std::vector<double> miss(bins, 0.0), variance(bins, 0.0);
+  std::vector<int> count(bins, 0);
+  for (size_t v = 0; v < problem.points.size(); ++v) {
+    const ViewJacobian& j = jacobians[v];
+    const ViewPoints& p = problem.points[v];
+    const Eigen::MatrixXd c_pose = (sums.z_pose[v] - c_global * normal.w[v]) * normal.v_inverse[v];
+    const Eigen::MatrixXd jg = GlobalJacobian(j, normal.columns);
+    std::vector<int> used;  // a splined lens's view reaches a few of its knots' columns
+    for (int c = 0; c < jg.cols(); ++c) {
+      if (jg.col(c).cwiseAbs().maxCoeff() > 0) used.push_back(c);
+    }
+    const Eigen::MatrixXd hz = jg(Eigen::all, used) * c_global(Eigen::all, used).transpose() + j.pose * c_pose.transpose();
+    for (int i = 0; i < p.size(); ++i) {
+      const std::vector<Regressor> regressors = PointRegressors(rings, p.pixels_px[i], camera, t->max_radius_px);
+      if (regressors.empty()) continue;
+      const Eigen::Matrix<double, 2, Eigen::Dynamic> a =
+          PointRows(regressors, p.inverse_sigma[i], k) - hz.middleRows<2>(2 * i);
+      const int b = rings ? regressors[0].column : regressors[0].column / 2;
+      const double px2 = 1.0 / (p.inverse_sigma[i] * p.inverse_sigma[i]);
+      const double m2 = (a * delta).squaredNorm() * px2;
+      if (m2 >= miss[b]) {
+        miss[b] = m2;
+        variance[b] = (a * m_pinv * a.transpose()).trace() * px2 * s2;
+      }
+      ++count[b];
     }
   }
-  t->pattern_rms_px = bins > 0 ? std::sqrt(sum / bins) : 0.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  t->bin_offset_px.assign(bins, nan);
+  t->bin_offset_sigma_px.assign(bins, nan);
+  double sum = 0;
+  int filled = 0;
+  for (int b = 0; b < bins; ++b) {
+    if (count[b] == 0) continue;
+    const double size = std::sqrt(miss[b]);
+    t->bin_offset_px[b] = size;
+    t->bin_offset_sigma_px[b] = std::sqrt(variance[b] / (rings ? 1.0 : 2.0));
+    sum += size * size;
+    ++filled;
+    if (size > t->worst_offset_px) {
+      t->worst_offset_px = size;
+      t->worst_offset_sigma_px = t->bin_offset_sigma_px[b];
+      t->worst_bin = BinName(rings, rings ? b : 2 * b, t->max_radius_px);
+    }
+  }
+  t->pattern_rms_px = filled > 0 ? std::sqrt(sum / filled) : 0.0;
 }
 
 ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal,
@@ -155,23 +206,22 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
   ResidualStructureTest t;
   t.binning = rings ? "radius" : "image_cells";
   t.max_radius_px = rings ? max_radius_px : 0.0;
-  Eigen::MatrixXd ztz, m;
-  Eigen::VectorXd ztr;
-  BinnedNormal(problem, normal, jacobians, camera, rings, max_radius_px, &ztz, &m, &ztr);
+  const BinnedSums sums = BinnedNormal(problem, normal, jacobians, camera, rings, max_radius_px);
   // dSSR and the offsets on M's range (bins without points, or whose offset the model absorbs,
   // leave M rank-deficient).
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(m);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sums.m);
   const Eigen::VectorXd lambda = eigen.eigenvalues();
   const double floor = 1e-9 * std::max(lambda.maxCoeff(), 1e-300);
-  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(m.rows()), pseudo_inverse_diagonal = offsets;
+  Eigen::VectorXd offsets = Eigen::VectorXd::Zero(sums.m.rows());
+  Eigen::MatrixXd m_pinv = Eigen::MatrixXd::Zero(sums.m.rows(), sums.m.rows());
   double dssr = 0;
-  for (int c = 0; c < m.rows(); ++c) {
+  for (int c = 0; c < sums.m.rows(); ++c) {
     if (!(lambda(c) > floor)) continue;
     const Eigen::VectorXd u = eigen.eigenvectors().col(c);
-    const double a = u.dot(ztr) / lambda(c);
+    const double a = u.dot(sums.ztr) / lambda(c);
     offsets += a * u;
-    pseudo_inverse_diagonal += u.cwiseAbs2() / lambda(c);
-    dssr += a * u.dot(ztr);
+    m_pinv += u * u.transpose() / lambda(c);
+    dssr += a * u.dot(sums.ztr);
     ++t.dof_pattern;
   }
   const int dof = 2 * problem.NumPoints() - static_cast<int>(std::lround(normal.effective_globals)) -
@@ -181,7 +231,7 @@ ResidualStructureTest TestStructure(const Problem& problem, const Normal& normal
   t.f_statistic = (dssr / t.dof_pattern) / ((normal.ssr - dssr) / t.dof_residual);
   t.p_value = FDistributionUpperTail(t.f_statistic, t.dof_pattern, t.dof_residual);
   const double s2 = (normal.ssr - dssr) / t.dof_residual;
-  OffsetSizes(offsets, s2 * pseudo_inverse_diagonal, ztz, rings, &t);
+  VisibleOffsets(problem, normal, jacobians, camera, rings, sums, offsets, m_pinv, s2, &t);
   return t;
 }
 

@@ -54,15 +54,6 @@ std::vector<Eigen::Vector2d> BoundaryU(const Intrinsics& camera) {
 
 }  // namespace
 
-Eigen::MatrixXd Calibration::ParameterCovariance() const {
-  constexpr int kIntr = kNumIntrinsicParameters;
-  const int k = static_cast<int>(knots_covariance.rows());
-  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(kIntr + k, kIntr + k);
-  c.topLeftCorner(kIntr, kIntr) = covariance;
-  c.bottomRightCorner(k, k) = knots_covariance;
-  return c;
-}
-
 StatusOr<SplinedModel> DefaultSplinedGrid(const Intrinsics& camera) {
   const std::vector<Eigen::Vector2d> u = BoundaryU(camera);
   double ux = 0, uy = 0;
@@ -84,6 +75,37 @@ StatusOr<SplinedModel> DefaultSplinedGrid(const Intrinsics& camera) {
   m.ny = std::max(2, static_cast<int>(std::ceil(2.0 * 1.05 * uy / spacing_u))) + 1 + margin;
   if (Status s = m.Validate(); !s.ok()) return s.WithContext("default splined grid");
   return m;
+}
+
+SplinedGridSupport SupportOfGrid(const Calibration& c, const SplinedModel& grid) {
+  const CameraProjection projection(c.camera);
+  const double s = grid.KnotsPerU();
+  std::vector<int> count(static_cast<size_t>(grid.nx + 1) * (grid.ny + 1), 0);
+  SplinedGridSupport support;
+  support.knot_points.assign(static_cast<size_t>(grid.nx) * grid.ny, 0);
+  for (const CalibratedView& v : c.views) {
+    if (!v.used) continue;
+    for (const Eigen::Vector2d& px : v.points_px) {
+      if (!px.allFinite()) continue;
+      const StatusOr<Eigen::Vector3d> b = projection.Bearing(px);
+      SplinedPatch<double> patch;
+      if (!b.ok() || !SplinedPatchOf(grid, *b, &patch)) continue;
+      for (int row = 0; row <= grid.order; ++row) {
+        for (int col = 0; col <= grid.order; ++col) ++support.knot_points[SplinedKnotIndex(grid, patch.x0, patch.y0, col, row) / 2];
+      }
+      const double ix = patch.ux * s + (grid.nx - 1) / 2.0, iy = patch.uy * s + (grid.ny - 1) / 2.0;
+      const int col = static_cast<int>(std::floor(std::clamp(ix, -1.0, grid.nx - 1.0))) + 1;
+      const int row = static_cast<int>(std::floor(std::clamp(iy, -1.0, grid.ny - 1.0))) + 1;
+      ++count[static_cast<size_t>(row) * (grid.nx + 1) + col];
+    }
+  }
+  std::vector<double> held;
+  for (int n : count) {
+    if (n > 0) held.push_back(n);
+  }
+  support.cells_observed = static_cast<int>(held.size());
+  support.points_per_cell = held.empty() ? 0.0 : internal::Median(held);
+  return support;
 }
 
 namespace internal {

@@ -22,6 +22,10 @@ std::string CoverageFigure(const Calibration& c);
 std::string UncertaintyFigure(const Calibration& c, const ProjectionUncertainty& u);
 // How far the lens moves each pixel from the pinhole projection (px).
 std::string DistortionFigure(const Calibration& c);
+// A splined lens (c.camera.spline set): its correction |f Delta u| over the image (px), and its knots
+// where they fall in the image, filled where observations constrain them (SupportOfGrid), open where
+// only the regularisation holds them (spline_figure.cc).
+std::string SplineCorrectionFigure(const Calibration& c);
 // The mean residual per cell of the residual-pattern test (8 x 6), as a vector field, with the
 // test's F and p.
 std::string ResidualPatternFigure(const Calibration& c);

@@ -37,7 +37,9 @@ std::vector<Figure> Figures(const Calibration& c, const PlanarTarget& target) {
           {kCalibrationReportFiles[3], "Coverage of the image by the observations", CoverageFigure(c)},
           {kCalibrationReportFiles[4], "Projection uncertainty at the working range", UncertaintyFigure(c, c.projection_uncertainty.front())},
           {kCalibrationReportFiles[5], "Projection uncertainty at infinity", UncertaintyFigure(c, c.projection_uncertainty.back())},
-          {kCalibrationReportFiles[6], "Lens distortion", DistortionFigure(c)},
+          c.camera.spline ? Figure{kCalibrationReportFiles[6], "Splined correction, and where observations constrain its knots",
+                                   SplineCorrectionFigure(c)}
+                          : Figure{kCalibrationReportFiles[6], "Lens distortion", DistortionFigure(c)},
           {kCalibrationReportFiles[7], "RMS per view", ViewRmsFigure(c, flag)},
           {kCalibrationReportFiles[8], "Residual pattern: the mean residual per image cell, which the residual_pattern check tests",
            ResidualPatternFigure(c)},

@@ -3,6 +3,8 @@
 
 #include "p4pcal/analysis/verdict.h"
 
+#include <functional>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -11,6 +13,7 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "formats/camera_file_internal.h"
+#include "formats/opencv_storage.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal {
@@ -86,97 +89,10 @@ using internal::Error;
 using internal::FromCoefficients;
 using internal::FromKb4Coefficients;
 using internal::FromMatrix;
-
-// An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
-// malformed `rows` once asked for 48 GB).
-Status ReadMatrix(const cv::FileStorage& fs, const std::string& key, long long max_elements, const std::string& source,
-                  cv::Mat* out) {
-  const cv::FileNode node = fs[key];
-  if (!node.isMap()) return Error(source, key, "must be an !!opencv-matrix (rows, cols, dt, data)");
-  const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-  if (!rows.isInt() || !cols.isInt()) return Error(source, key, "rows and cols must be integers");
-  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
-  if (r < 1 || c < 1 || r * c > max_elements) {
-    return Error(source, key, "must have 1 to " + std::to_string(max_elements) + " elements");
-  }
-  if (!data.isSeq() || static_cast<long long>(data.size()) != r * c) {
-    return Error(source, key, "data must hold rows x cols = " + std::to_string(r * c) + " numbers");
-  }
-  node >> *out;
-  if (out->empty()) return Error(source, key, "cannot be read as a matrix");
-  return Status::Ok();
-}
-
-// The calibration record of a p4pcal calibrate file, when it has `intrinsics_covariance`.
-Status ReadCalibrationInfo(const cv::FileStorage& fs, const std::string& source,
-                           std::optional<CameraCalibrationInfo>* out) {
-  if (fs["intrinsics_covariance"].empty()) return Status::Ok();
-  CameraCalibrationInfo info;
-  const cv::FileNode names = fs["intrinsics_names"];
-  if (!names.isSeq()) return Error(source, "intrinsics_names", "missing or not a sequence of names");
-  for (const cv::FileNode& name : names) {
-    if (!name.isString()) return Error(source, "intrinsics_names", "every entry must be a name");
-    const std::string text = name.string();
-    if (IntrinsicParameterIndex(text) < 0) {
-      return Error(source, "intrinsics_names", "unknown parameter '" + text + "'");
-    }
-    for (const std::string& seen : info.intrinsics_names) {
-      if (seen == text) return Error(source, "intrinsics_names", "'" + text + "' appears twice");
-    }
-    info.intrinsics_names.push_back(text);
-  }
-  cv::Mat c;
-  if (Status s = ReadMatrix(fs, "intrinsics_covariance", kNumIntrinsicParameters * kNumIntrinsicParameters, source, &c);
-      !s.ok()) {
-    return s;
-  }
-  const int n = static_cast<int>(info.intrinsics_names.size());
-  if (c.rows != n || c.cols != n) {
-    return Error(source, "intrinsics_covariance",
-                 "must be " + std::to_string(n) + "x" + std::to_string(n) + " (one row per intrinsics_names entry)");
-  }
-  c.convertTo(c, CV_64F);
-  info.intrinsics_covariance.resize(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) info.intrinsics_covariance(i, j) = c.at<double>(i, j);
-  }
-  if (!info.intrinsics_covariance.allFinite()) return Error(source, "intrinsics_covariance", "must be finite");
-  for (int i = 0; i < n; ++i) {
-    if (info.intrinsics_covariance(i, i) < 0) {
-      return Error(source, "intrinsics_covariance", "negative variance of " + info.intrinsics_names[i]);
-    }
-  }
-  // A covariance inverted from badly conditioned normal equations (opencv8's 12 x 12: condition
-  // about 1e8) differs from its transpose by about 1e-8 of its largest entry where it was not
-  // symmetrised; 1e-6 admits such rounding from any writer and refuses a matrix that is not a
-  // covariance (an asymmetry of that size is a wrong entry, not rounding), and what is read is
-  // symmetrised.
-  const Eigen::MatrixXd& read = info.intrinsics_covariance;
-  if ((read - read.transpose()).cwiseAbs().maxCoeff() > 1e-6 * read.cwiseAbs().maxCoeff()) {
-    return Error(source, "intrinsics_covariance", "must be symmetric");
-  }
-  info.intrinsics_covariance = 0.5 * (read + read.transpose()).eval();
-  if (!fs["model"].empty() && fs["model"].isString()) info.model = fs["model"].string();
-  if (!fs["avg_reprojection_error"].empty()) info.avg_reprojection_error_px = static_cast<double>(fs["avg_reprojection_error"]);
-  if (!fs["pixel_sigma"].empty()) info.pixel_sigma_px = static_cast<double>(fs["pixel_sigma"]);
-  if (!fs["n_views"].empty()) info.n_views = static_cast<int>(fs["n_views"]);
-  if (!fs["n_points"].empty()) info.n_points = static_cast<int>(fs["n_points"]);
-  *out = std::move(info);
-  return Status::Ok();
-}
-
-// A splined lens (model: splined): its grid by mrcal's name and its knots (camera.h order).
-Status ReadSplined(const cv::FileStorage& fs, const std::string& source, Intrinsics* camera) {
-  if (!fs["splined_model"].isString()) return Error(source, "splined_model", "missing (mrcal's LENSMODEL_SPLINED_... name)");
-  StatusOr<SplinedModel> model = SplinedModel::Parse(fs["splined_model"].string());
-  if (!model.ok()) return Error(source, "splined_model", model.status().message());
-  cv::Mat knots;
-  if (Status s = ReadMatrix(fs, "splined_knots", model->NumParameters() - 4, source, &knots); !s.ok()) return s;
-  knots.convertTo(knots, CV_64F);
-  camera->lens = LensModel::kSplined;
-  camera->spline = std::make_shared<const SplineSurface>(SplineSurface{*model, std::vector<double>(knots.begin<double>(), knots.end<double>())});
-  return Status::Ok();
-}
+using internal::ReadCalibrationInfo;
+using internal::ReadKnotsCovariance;
+using internal::ReadMatrix;
+using internal::ReadSplined;
 
 // The one of `keys` the file has ("" when none); two of them are an error naming both.
 StatusOr<std::string> OneKey(const cv::FileStorage& fs, const std::vector<std::string>& keys, const std::string& source) {
@@ -237,6 +153,7 @@ StatusOr<CameraFile> ParseOpenCv(const std::string& text, const std::string& sou
       if (Status s = ReadSplined(fs, source, &camera); !s.ok()) return s;
     }
     if (Status s = ReadCalibrationInfo(fs, source, &file.calibration); !s.ok()) return s;
+    if (Status s = ReadKnotsCovariance(fs, source, camera, &file.calibration); !s.ok()) return s;
   } catch (const cv::Exception& e) {
     return Status::Error(source + ": " + e.err);
   } catch (const std::exception& e) {
@@ -363,6 +280,14 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
       }
     }
     fs << "intrinsics_std_dev" << sd << "intrinsics_covariance" << cov;
+    const Eigen::MatrixXd& knots = info->knots_covariance;
+    if (c.lens == LensModel::kSplined && knots.rows() > 0 && knots.rows() == static_cast<int>(c.spline->knots.size())) {
+      cv::Mat kc(static_cast<int>(knots.rows()), static_cast<int>(knots.cols()), CV_64F);
+      for (int i = 0; i < kc.rows; ++i) {
+        for (int j = 0; j < kc.cols; ++j) kc.at<double>(i, j) = 0.5 * (knots(i, j) + knots(j, i));
+      }
+      fs << "splined_knots_covariance" << kc;
+    }
   }
   if (verdict != nullptr) {
     fs << "verdict" << "{" << "headline" << verdict->headline << "severity" << SeverityName(verdict->severity());

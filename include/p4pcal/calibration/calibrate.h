@@ -215,6 +215,23 @@ StatusOr<Calibration> Calibrate(const PlanarTarget& target, int width_px, int he
 // where the camera unprojects none of its image's boundary.
 StatusOr<SplinedModel> DefaultSplinedGrid(const Intrinsics& camera);
 
+// How a calibration's observations cover the knot intervals (the cells between knots, in u) of
+// `grid`: each observation's ray by `c.camera`, its stereographic u on the grid. A grid the data
+// determines has at least kMinPointsPerKnotCell observations in the median cell that holds any:
+// 4 points, 8 residuals for a cell's 2 knot corrections, so that the noise is averaged where the
+// views reach (at 1 point per cell the knots interpolate it); cells no view reaches are the
+// regularisation's, and their uncertainty says so.
+struct SplinedGridSupport {
+  int cells_observed = 0;        // knot cells holding an observation
+  double points_per_cell = 0.0;  // median over those cells of their observations
+  // Per knot (nx ny, row by row): the observations whose patch holds it. 0: no observation
+  // constrains the knot; only the regularisation holds it (mrcal-show-splined-model-correction's
+  // "unconstrained" knots).
+  std::vector<int> knot_points;
+};
+inline constexpr double kMinPointsPerKnotCell = 4.0;
+SplinedGridSupport SupportOfGrid(const Calibration& c, const SplinedModel& grid);
+
 // The error of a set of views that cannot determine a parameter (exactly degenerate) begins
 // with this; a near-degenerate set calibrates and its verdict fails (analysis/verdict.h).
 inline constexpr const char* kUndeterminedViews = "degenerate set of views";

@@ -43,14 +43,17 @@ struct ResidualStructureTest {
   int dof_residual = 0;       // 2N - P - q
   double f_statistic = std::numeric_limits<double>::quiet_NaN();
   double p_value = std::numeric_limits<double>::quiet_NaN();
-  double pattern_rms_px = 0;  // RMS over the bins of the fitted offset (px): the effect's size
-  double worst_offset_px = 0; // the largest fitted offset (px), in
-  double worst_offset_sigma_px = 0;  // its standard error (large where the model nearly spans the bin)
+  double pattern_rms_px = 0;  // RMS over the bins of their miss (px): the effect's size
+  double worst_offset_px = 0; // the largest miss (px), in
+  double worst_offset_sigma_px = 0;  // its standard error
   std::string worst_bin;      // e.g. "cell (col 8, row 1) of 8 x 6", "radius 480..540 px"
-  // Per bin (cells row-major; rings from the centre out): the size of the fitted offset (px) and
-  // its standard error, sigma sqrt(diag M^+) with sigma^2 = (SSR - dSSR) / (2N - P - q) (for a
-  // cell's (x, y) offset the RMS of the two components'); NaN where the bin holds no point or the
-  // test could not be made. The verdict compares them with the projection uncertainty there.
+  // Per bin (cells row-major; rings from the centre out): the miss, the largest over the bin's
+  // points of the fitted offsets' part the model cannot take up ((I - H) Z delta: the calibrated
+  // model's error at the point, to first order; bounded by the residuals, where the offsets delta
+  // themselves are not when the model nearly spans a bin), and its standard error per component,
+  // from sigma^2 Z^T (I - H) M^+ (I - H) Z with sigma^2 = (SSR - dSSR) / (2N - P - q); NaN where
+  // the bin holds no point or the test could not be made. The verdict compares them with the
+  // projection uncertainty there.
   std::vector<double> bin_offset_px, bin_offset_sigma_px;
   double max_radius_px = 0;   // rings: the outer radius from the principal point (px)
 };

@@ -8,7 +8,9 @@
 //   coverage.svg                         observations per image cell, with the points
 //   projection_uncertainty.svg           at the working range: log colour, labelled contours, observations
 //   projection_uncertainty_infinity.svg  the same at infinity
-//   distortion.svg                       how far the lens model moves each pixel from the pinhole projection
+//   distortion.svg                       how far the lens model moves each pixel from the pinhole projection; a
+//                                        splined lens: its correction and its knots, filled where observations
+//                                        constrain them (mrcal-show-splined-model-correction's picture)
 //   view_rms.svg                         per-view RMS, the median, the views above twice it marked
 #pragma once
 
