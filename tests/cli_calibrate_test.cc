@@ -23,6 +23,7 @@
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/design_file.h"
+#include "calibration_scenes.h"
 #include "test_cli.h"
 
 namespace {
@@ -268,7 +269,7 @@ TEST(CliCalibrate, SplinedModelOnTheRealSet) {
   const RunResult r = P4pcal(calibrate + "--model splined --mrcal " + dir + "/sp.cameramodel");
   ASSERT_EQ(r.exit_code, 0) << r.output;  // usable, with warnings: the uncertainty in the rim the views do not reach
   EXPECT_NE(r.output.find("splined grid LENSMODEL_SPLINED_STEREOGRAPHIC_order=3_Nx=7_Ny=6_fov_x_deg=82 "
-                          "(--model splined:3:7:6:82), 84 knots; core held at the opencv8 fit"),
+                          "(--model splined:3:7:6:82), 42 knots (84 parameters); core held at the opencv8 fit"),
             std::string::npos)
       << r.output;
   const YAML::Node file = YAML::Load(p4pcal::ReadFile(dir + "/sp.yaml").value().substr(10));  // past %YAML:1.0 ---
@@ -300,6 +301,45 @@ TEST(CliCalibrate, SplinedModelOnTheRealSet) {
   const RunResult grid = P4pcal(calibrate + "--model splined:3:7");
   EXPECT_EQ(grid.exit_code, 2);
   EXPECT_NE(grid.output.find("a splined grid is splined:ORDER:NX:NY:FOV_DEG"), std::string::npos) << grid.output;
+}
+
+// A splined camera goes where a camera goes: a design's `camera: {file: ...}` takes its file, and
+// simulate and budget run on it; render draws through it. (The synthetic 1280 x 960 lens of
+// calibration_scenes.h with random knots of 0.01 in u: a splined lens a design section cannot state.)
+TEST(CliCalibrate, SplinedCameraInDesignsAndRenders) {
+  const std::string dir = TempDir("calibrate_splined_design").string();
+  p4pcal::Intrinsics camera = p4pcal::testing::SyntheticCamera();
+  camera.lens = p4pcal::LensModel::kSplined;
+  camera.distortion = {};
+  const p4pcal::SplinedModel grid{3, 10, 8, 90};
+  std::vector<double> knots(2 * grid.nx * grid.ny);
+  for (size_t i = 0; i < knots.size(); ++i) knots[i] = 0.01 * std::sin(1.7 * static_cast<double>(i));
+  camera.spline = std::make_shared<const p4pcal::SplineSurface>(p4pcal::SplineSurface{grid, knots});
+  ASSERT_TRUE(p4pcal::SaveCameraFile(dir + "/sp.yaml", camera, nullptr).ok());
+  std::ofstream(dir + "/design.yaml") << "camera: {file: " << dir << "/sp.yaml}\n"
+                                         "target: {type: checkerboard, cols: 9, rows: 6, pitch_mm: 30}\n"
+                                         "nominal:\n  translation_mm: [0, 0, 600]\n  attitudes_deg: [[20, 10, 5]]\n"
+                                         "errors: {image_noise_px: 0.3}\n";
+  const p4pcal::SystemDesign design = p4pcal::LoadSystemDesign(dir + "/design.yaml").value();
+  ASSERT_TRUE(design.camera.spline);
+  EXPECT_EQ(design.camera.spline->knots, knots);
+  const RunResult simulate = P4pcal("simulate --config " + dir + "/design.yaml --trials 200 --estimators refined --csv " + dir + "/s.csv");
+  EXPECT_EQ(simulate.exit_code, 0) << simulate.output;
+  EXPECT_NE(simulate.output.find("the budget is within +-10 % of Monte Carlo (mc_rms / predicted) on "), std::string::npos)
+      << simulate.output;
+  const RunResult budget = P4pcal("budget --config " + dir + "/design.yaml --estimators refined");
+  EXPECT_EQ(budget.exit_code, 0) << budget.output;
+  const RunResult render = P4pcal("render --config " + dir + "/design.yaml --output-dir " + dir + "/render");
+  EXPECT_EQ(render.exit_code, 0) << render.output;
+  const p4pcal::Intrinsics rendered = p4pcal::LoadCameraFile(dir + "/render/camera.yaml").value();  // for p4pcal pose
+  ASSERT_TRUE(rendered.spline);
+  EXPECT_EQ(rendered.spline->knots, knots);
+  // Beside a camera file the section's other keys are an error naming the key.
+  std::ofstream(dir + "/both.yaml") << "camera: {file: " << dir << "/sp.yaml, fx_px: 1000}\n"
+                                       "target: {type: square, side_mm: 450}\nnominal: {translation_mm: [0, 0, 2000]}\n";
+  const RunResult both = P4pcal("budget --config " + dir + "/both.yaml");
+  EXPECT_EQ(both.exit_code, 1) << both.output;
+  EXPECT_NE(both.output.find("camera: file: a camera file replaces the section's other keys"), std::string::npos) << both.output;
 }
 
 TEST(CliCalibrate, BudgetTakesMeasuredIntrinsicErrors) {

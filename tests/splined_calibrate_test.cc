@@ -44,7 +44,9 @@ TEST(SplinedCalibrate, FitsTheLensNoParametricModelHas) {
   lean.board_warp = true;
   const Calibration rigid = Calibrate(scene.board, 1280, 960, views, lean).value();
   const Verdict rigid_verdict = JudgeCalibration(rigid).value();
-  ASSERT_NE(Get(rigid_verdict, "residual_pattern").severity, Severity::kOk) << Describe(rigid_verdict);
+  // The new failure fires: opencv8 misses by 0.44 px in the top-right corner, 3.4 times its 0.13 px
+  // uncertainty there (residual_tests.h's miss: the calibrated model's error at the observations).
+  ASSERT_EQ(Get(rigid_verdict, "residual_pattern").severity, Severity::kFailure) << Describe(rigid_verdict);
   // The action names p4pcal's own model with the grid it would use.
   EXPECT_NE(Get(rigid_verdict, "residual_pattern").action.find("--model splined:3:10:"), std::string::npos)
       << Get(rigid_verdict, "residual_pattern").action;
@@ -210,7 +212,7 @@ TEST(SplinedCalibrate, CameraFilesHoldTheKnots) {
             std::string::npos);
   Intrinsics wrong = c;
   wrong.spline = std::make_shared<const SplineSurface>(SplineSurface{m, std::vector<double>(5, 0.0)});
-  EXPECT_NE(wrong.Validate().message().find("126 knots, got 5"), std::string::npos) << wrong.Validate().message();
+  EXPECT_NE(wrong.Validate().message().find("126 knot values (2 per knot), got 5"), std::string::npos) << wrong.Validate().message();
 }
 
 }  // namespace

@@ -48,9 +48,9 @@ void PrintSummary(const Calibration& c) {
   if (!c.note.empty()) std::printf("note: %s\n", c.note.c_str());
   if (c.camera.spline) {
     const SplinedModel& m = c.camera.spline->model;
-    std::printf("splined grid %s (--model splined:%d:%d:%d:%s), %zu knots; core held at the %s fit (RMS %.4f px); "
-                "regularisation %.2g of the cost\n",
-                m.Name().c_str(), m.order, m.nx, m.ny, FormatNumber(m.fov_x_deg).c_str(), c.camera.spline->knots.size(),
+    std::printf("splined grid %s (--model splined:%d:%d:%d:%s), %d knots (%zu parameters); core held at the %s fit "
+                "(RMS %.4f px); regularisation %.2g of the cost\n",
+                m.Name().c_str(), m.order, m.nx, m.ny, FormatNumber(m.fov_x_deg).c_str(), m.nx * m.ny, c.camera.spline->knots.size(),
                 c.spline_start ? CameraModelName(c.spline_start->model) : "lean", c.spline_start ? c.spline_start->rms_px : 0.0,
                 c.regularization_share);
   }

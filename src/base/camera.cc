@@ -75,7 +75,7 @@ Status Intrinsics::Validate() const {
     if (Status s = spline->model.Validate(); !s.ok()) return s.WithContext("splined model");
     const size_t n = spline->model.NumParameters() - 4;
     if (spline->knots.size() != n) {
-      return Status::Error("a " + spline->model.Name() + " lens has " + std::to_string(n) + " knots, got " +
+      return Status::Error("a " + spline->model.Name() + " lens has " + std::to_string(n) + " knot values (2 per knot), got " +
                            std::to_string(spline->knots.size()));
     }
     for (size_t i = 0; i < n; ++i) {

@@ -13,6 +13,7 @@
 
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/formats/camera_file.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal {
@@ -187,6 +188,19 @@ std::string ValueText(double value) {
                                                               : FormatNumber(value, 12);
 }
 
+// The design's camera: its section (yaml_sections.h), or `camera: {file: CAMERA}`, a camera file of
+// any lens p4pcal has (camera_file.h: a splined or fisheye calibration, mrcal's .cameramodel), its
+// path as given (relative to the current directory, as the command line's paths).
+Status ParseDesignCamera(const Reader& r, const YAML::Node& node, Intrinsics* camera) {
+  if (!node.IsMap() || !node["file"].IsDefined()) return ParseCamera(r, node, camera);
+  if (node.size() != 1) return r.Error("camera", "file: a camera file replaces the section's other keys");
+  if (!node["file"].IsScalar() || node["file"].Scalar().empty()) return r.Error("camera.file", "must be a path");
+  StatusOr<Intrinsics> loaded = LoadCameraFile(node["file"].Scalar());
+  if (!loaded.ok()) return r.Error("camera.file", loaded.status().message());
+  *camera = *std::move(loaded);
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std::string& source) {
@@ -205,7 +219,7 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
     for (const char* section : {"camera", "target", "nominal"}) {
       if (!root[section].IsDefined()) return r.Error(section, "missing");
     }
-    if (Status s = ParseCamera(r, root["camera"], &design.camera); !s.ok()) return s;
+    if (Status s = ParseDesignCamera(r, root["camera"], &design.camera); !s.ok()) return s;
     if (Status s = design.camera.Validate(); !s.ok()) return r.Error("camera", s.message());
     if (Status s = ParseTarget(r, root["target"], &design.target); !s.ok()) return s;
     if (Status s = ParseNominal(r, root["nominal"], &design); !s.ok()) return s;
