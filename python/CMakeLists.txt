@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-# `import p4pcal`: the pybind11 module (p4pcal_module.cc), built when pybind11 and the Python
+# `import p4pcal`: the pybind11 module (src/module.cc and the sources below), built when pybind11 and the Python
 # development files are found; its pytest suite runs under ctest.
 #
 # Debian's interpreter by default: python3-numpy, python3-pybind11 and python3-opencv are packaged

@@ -265,6 +265,29 @@ TEST(Refine, StartOnTheMirrorBranchIsDetected) {
   EXPECT_GT(r->chi2_difference, 9.0);
 }
 
+// The same start with sigma estimated (0.3 px noise): the mirror's solve wins, and sigma_hat and the
+// chi-square difference are the kept solution's, sigma^2 = SSR / (2n - 6) with SSR = n rms^2 (issue
+// 32: they were the first solve's, the worse one's, whose larger SSR shrank the difference towards
+// "ambiguous" and was reported as sigma_px).
+TEST(Refine, AWinningMirrorSetsTheEstimatedSigma) {
+  const SystemDesign seed = testing::Seed();
+  const PlanarTarget grid = testing::Grid(9, 6, 50);
+  const Pose truth = Pose::FromAttitude(Attitude::FromDegrees(10, 25, -15), {100, 50, 1500});
+  auto pixels = testing::Pixels(seed.camera, truth, grid);
+  auto rng = testing::MakeRng("AWinningMirrorSetsTheEstimatedSigma");
+  std::normal_distribution<double> noise(0, 0.3);
+  for (auto& p : pixels) p += Eigen::Vector2d(noise(rng), noise(rng));
+  const StatusOr<RefinedPose> r = RefinePose(seed.camera, grid, pixels, MirrorPose(truth), RefineOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_TRUE(r->started_on_mirror);
+  const int n = grid.size();
+  const double ssr = n * r->summary.rms_px * r->summary.rms_px, mirror_ssr = n * r->mirror_rms_px * r->mirror_rms_px;
+  const double sigma_sq = ssr / (2 * n - 6);
+  EXPECT_NEAR(r->sigma_px, std::sqrt(sigma_sq), 1e-12 * r->sigma_px);
+  EXPECT_NEAR(r->sigma_px, 0.3, 0.3 * 0.25);  // 102 degrees of freedom: sigma_hat within 7 % (1 sd), 25 % is 3.5 sd
+  EXPECT_NEAR(r->chi2_difference, (mirror_ssr - ssr) / sigma_sq, 1e-9 * r->chi2_difference);
+}
+
 // A small target nearly face-on and far away: both planar solutions explain 1 px noise.
 TEST(Refine, FlagsTheAmbiguityOfSmallFaceOnTargets) {
   const SystemDesign seed = testing::Seed();

@@ -13,6 +13,7 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "analysis/verdict_internal.h"
+#include "base/statistics.h"
 
 namespace p4pcal {
 
@@ -192,13 +193,6 @@ Eigen::MatrixXd TransformJacobian(const Intrinsics& a, const Intrinsics& b, cons
   return j;
 }
 
-double Percentile(std::vector<double> values, double share) {
-  if (values.empty()) return kNaN;
-  const size_t k = std::min(values.size() - 1, static_cast<size_t>(share * (values.size() - 1) + 0.5));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
-}
-
 }  // namespace
 
 Status ProjectionDiffOptions::Validate() const {
@@ -297,8 +291,8 @@ void FillDifferences(const CameraProjection& pb, const Transform& t, const std::
       map.max_sigmas_at_px = p;
     }
   }
-  map.median_px = Percentile(sizes, 0.5);
-  map.sigmas_p95 = Percentile(sigmas, 0.95);
+  map.median_px = internal::Median(sizes);
+  map.sigmas_p95 = internal::Percentile(sigmas, 0.95);
 }
 
 std::string Where(const ProjectionDiffMap& m) {

@@ -73,8 +73,6 @@ constexpr NamedValue<CharucoLayout> kCharucoLayoutNames[] = {
     {CharucoLayout::kLegacy, "legacy"},
 };
 
-const char* CharucoLayoutName(CharucoLayout value) { return NameOf(kCharucoLayoutNames, value); }
-
 StatusOr<CharucoLayout> ParseCharucoLayout(const std::string& name) {
   return ParseName(kCharucoLayoutNames, name, "ChArUco layout");
 }

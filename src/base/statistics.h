@@ -3,6 +3,9 @@
 // the regularised incomplete beta function) and Kolmogorov's limit distribution.
 #pragma once
 
+#include <utility>
+#include <vector>
+
 namespace p4pcal::internal {
 
 // I_x(a, b), the regularised incomplete beta function, a, b > 0, x in [0, 1]: Lentz's continued
@@ -17,5 +20,10 @@ double KolmogorovUpperTail(double t);
 
 // The standard normal distribution function.
 double NormalCdf(double x);
+
+// The value of rank round(share (n - 1)) among `values` (copied: nth_element reorders them), NaN
+// when there is none; the median at share 0.5 (of an even count, the upper of the middle two).
+double Percentile(std::vector<double> values, double share);
+inline double Median(std::vector<double> values) { return Percentile(std::move(values), 0.5); }
 
 }  // namespace p4pcal::internal

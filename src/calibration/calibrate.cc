@@ -22,6 +22,7 @@
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator.h"
 #include "base/projection.h"
+#include "base/statistics.h"
 #include "calibration/problem.h"
 
 namespace p4pcal {

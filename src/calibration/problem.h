@@ -116,13 +116,6 @@ struct Normal {
 // per knot: the 2 x 2 block B_k of each knot (residuals B_k (Delta u_x, Delta u_y)), knots in order.
 std::vector<Eigen::Matrix2d> SplineRegularization(const SplinedModel& model);
 
-// The median of `values` (copied: nth_element reorders them).
-inline double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
 // The inverse of a symmetric positive definite `information`, exactly symmetric: a general inverse
 // of a badly conditioned matrix (opencv8's 12 intrinsics) differs from its transpose by 1e-8 of its
 // largest entry, which every covariance derived from it would carry into the files.

@@ -11,6 +11,7 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "base/statistics.h"
 #include "calibration/problem.h"
 
 namespace p4pcal {

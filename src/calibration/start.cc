@@ -23,6 +23,7 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
+#include "base/statistics.h"
 
 namespace p4pcal::internal {
 

@@ -16,6 +16,7 @@
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/sensitivity.h"
 #include "base/projection.h"
+#include "base/statistics.h"
 
 namespace p4pcal {
 namespace {
@@ -118,8 +119,7 @@ StatusOr<double> PixelScale(const Eigen::VectorXd& residuals, int n, const Covar
     // noise whatever the outliers (up to half), with the least-squares dof correction.
     std::vector<double> absolute(residuals.data(), residuals.data() + residuals.size());
     for (double& a : absolute) a = std::abs(a);
-    std::nth_element(absolute.begin(), absolute.begin() + n, absolute.end());
-    scale = 1.4826 * absolute[n] * std::sqrt(2.0 * n / cov->degrees_of_freedom);
+    scale = 1.4826 * internal::Median(std::move(absolute)) * std::sqrt(2.0 * n / cov->degrees_of_freedom);
   }
   // No noise at all (a noise-free render, or points computed by projection): the covariance would
   // be 0, which is no standard deviation; the sigma must be given.

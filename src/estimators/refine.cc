@@ -124,14 +124,6 @@ constexpr NamedValue<RobustLoss> kRobustLossNames[] = {
 
 const char* RobustLossName(RobustLoss value) { return NameOf(kRobustLossNames, value); }
 
-constexpr NamedValue<RefineTermination> kRefineTerminationNames[] = {
-    {RefineTermination::kConvergence, "convergence"},
-    {RefineTermination::kNoConvergence, "no_convergence"},
-    {RefineTermination::kFailure, "failure"},
-};
-
-const char* RefineTerminationName(RefineTermination value) { return NameOf(kRefineTerminationNames, value); }
-
 StatusOr<RobustLoss> ParseRobustLoss(const std::string& name) { return ParseName(kRobustLossNames, name, "robust loss"); }
 
 Status CheckPixelSigma(double sigma_px, const std::string& what, bool zero_estimates) {
@@ -235,11 +227,14 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   const int dof = 2 * n - 6;
   // chi2 in units of the weights when sigmas are known, else of sigma_hat.
   const bool known = options.pixel_sigma_px > 0 || sigmas_px != nullptr;
-  const double sigma_hat_sq = dof > 0 ? main.ssr_px2 / dof : 0.0;
+  // Of the solution kept so far: when the mirror's solve wins, `main` becomes it, and so do sigma_hat
+  // and the chi2 scale (they were the first solve's, the worse one's, which understated the chi-square
+  // difference towards "ambiguous" and was reported as sigma_px).
+  auto sigma_hat_sq = [&] { return dof > 0 ? main.ssr_px2 / dof : 0.0; };
   auto chi2_above_main = [&](double cost) {
     const double weighted_difference = 2.0 * (cost - main.summary.final_cost);
     return known ? weighted_difference
-                 : (sigma_hat_sq > 0 ? weighted_difference / sigma_hat_sq : std::numeric_limits<double>::infinity());
+                 : (sigma_hat_sq() > 0 ? weighted_difference / sigma_hat_sq() : std::numeric_limits<double>::infinity());
   };
   const Pose mirror_start = MirrorPose(main.pose);
   // 1/2 sum |r_i / sigma_i|^2 at the mirror's start (least squares), inf when a point is behind.
@@ -263,7 +258,7 @@ StatusOr<RefinedPose> RefinePose(const Intrinsics& camera, const PlanarTarget& t
   }
   result.camera_from_target = main.pose;
   // The given sigma; 0 for per-point sigmas (no single value); else the estimate.
-  result.sigma_px = sigmas_px != nullptr ? 0.0 : known ? options.pixel_sigma_px : std::sqrt(sigma_hat_sq);
+  result.sigma_px = sigmas_px != nullptr ? 0.0 : known ? options.pixel_sigma_px : std::sqrt(sigma_hat_sq());
   if (result.has_mirror) {
     // With estimated sigma: (SSR_m - SSR) / sigma_hat^2 (weights were 1 px).
     result.chi2_difference = chi2_above_main(result.mirror_cost);

@@ -45,7 +45,6 @@ const std::vector<MarkerDictionary>& MarkerDictionaries();
 StatusOr<MarkerDictionary> FindMarkerDictionary(const std::string& name);
 
 enum class CharucoLayout { kOpenCv, kLegacy };
-const char* CharucoLayoutName(CharucoLayout layout);  // opencv, legacy
 StatusOr<CharucoLayout> ParseCharucoLayout(const std::string& name);
 
 StatusOr<PlanarTarget> MakeCharucoTarget(int squares_x, int squares_y, double square_mm, double marker_mm,

@@ -15,7 +15,7 @@ namespace p4pcal {
 
 // What `p4pcal calibrate` writes beside the intrinsics, under these key names.
 struct CameraCalibrationInfo {
-  std::string model;                       // pinhole, opencv4, opencv5, opencv8
+  std::string model;                       // CameraModelName: pinhole, opencv4, opencv5, opencv8, kb4, ds, splined
   double avg_reprojection_error_px = 0.0;  // RMS per point (OpenCV's definition)
   double pixel_sigma_px = 0.0;             // the sigma the covariance is scaled by
   int n_views = 0;

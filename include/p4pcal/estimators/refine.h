@@ -70,7 +70,6 @@ struct RefineOptions {
 // kFailure when it could not be evaluated (a point behind the camera at the start) or Ceres
 // failed.
 enum class RefineTermination { kConvergence, kNoConvergence, kFailure };
-const char* RefineTerminationName(RefineTermination termination);  // convergence, no_convergence, failure
 
 struct RefineSummary {
   double initial_cost = 0.0;  // Ceres cost 1/2 sum r^2 (r in sigma units)

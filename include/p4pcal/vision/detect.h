@@ -18,7 +18,7 @@
 // seed's "centroid method") or an ellipse fit to the sub-pixel iso-contour. The image of a
 // circle's centre is not the centre of its image ellipse (perspective; OpenCV issue #7312):
 // the pose-dependent offset is computed by projecting the circle's outline through the full
-// camera model and is removed by CorrectCircleCentres, iterating with the pose.
+// camera model (CircleCentreBias, below) and added to the measured centres, iterating with the pose.
 //
 // The seed's square (light circular markers on a dark plate, section 4.3): bright blobs among
 // clutter; of the convex quadrilaterals of blobs within 1.6x of one size, the one whose blobs
@@ -88,7 +88,7 @@ struct Detection {
   std::vector<int> ids;
   std::vector<Eigen::Vector2d> pixels;
   std::string method;                   // "sb", "classic", "centroid", "ellipse_fit"
-  bool circles = false;                 // centres of circles: CorrectCircleCentres applies
+  bool circles = false;                 // centres of circles: CircleCentreBias applies
   // Coded targets: markers decoded (those found by prediction included), and markers and points
   // dropped because they disagreed with the board's geometry.
   int markers_found = 0;
