@@ -26,10 +26,10 @@ std::string SplineCorrectionFigure(const Calibration& c) {
     for (int col = 0; col < kCols; ++col) {
       const Eigen::Vector2d p((col + 0.5) * k.width_px / kCols - 0.5, (r + 0.5) * k.height_px / kRows - 0.5);
       const StatusOr<Eigen::Vector3d> b = projection.Bearing(p);
+      SplinedPatch<double> patch;  // its stereographic u (splined_model.h)
       double d = NAN;
-      if (b.ok() && b->norm() + (*b)(2) > 0) {
-        const Eigen::Vector2d u = 2.0 * b->head<2>() / (b->norm() + (*b)(2));
-        d = (p - Eigen::Vector2d(k.fx_px * u(0) + k.cx_px, k.fy_px * u(1) + k.cy_px)).norm();
+      if (b.ok() && SplinedPatchOf(grid, *b, &patch)) {
+        d = (p - Eigen::Vector2d(k.fx_px * patch.ux + k.cx_px, k.fy_px * patch.uy + k.cy_px)).norm();
         top = std::max(top, d);
       }
       pixels.push_back(p);
