@@ -19,6 +19,7 @@ set(P4PCAL_BASE_SOURCES
   base/signals.cc
   base/shard.cc
   base/pose.cc
+  base/projection.cc
   base/target.cc
   base/coded_target.cc
   base/statistics.cc
@@ -61,6 +62,7 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/projection_uncertainty.cc
   calibration/residual_tests.cc
   calibration/calibrate.cc
+  calibration/calibration.cc
   calibration/splined_fit.cc
   calibration/next_view.cc
   calibration/next_view_objective.cc
@@ -77,6 +79,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/projection_diff.cc
   analysis/model_choice.cc
   analysis/cross_validation.cc
+  analysis/judged_calibration.cc
   analysis/verdict.cc
   analysis/verdict_uncertainty.cc
   analysis/verdict_views.cc)

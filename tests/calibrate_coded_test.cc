@@ -148,7 +148,7 @@ TEST(CalibrateCoded, PartialViewsRecoverTheCameraAndCountWhatWasSeen) {
   ASSERT_TRUE(verdict.ok()) << verdict.status().message();
   const Finding* coverage = nullptr;
   for (const Finding& f : verdict->findings) {
-    if (f.check == "coverage") coverage = &f;
+    if (f.check == VerdictCheck::kCoverage) coverage = &f;
   }
   ASSERT_NE(coverage, nullptr);
   EXPECT_EQ(coverage->figure, 48.0 - cells.size());

@@ -10,6 +10,12 @@
 4. No library, CLI or Python-binding file over MAX_FILE_LINES lines, no function body over
    MAX_FUNCTION_LINES (from the line of its opening brace to that of its closing one). The tests
    are not held to these.
+5. No include cycle among the library's modules (a module: a header with its source, by file stem
+   within a layer, x_internal.h counted with x): a change on one side of a cycle needs the other
+   read. A header may be shared by many sources; its module includes none of theirs back.
+6. Every public header is in docs/architecture.md's table, and every CamelCase name a header's
+   comment uses exists in the code (a renamed or deleted function leaves no comment naming it),
+   but for the words of other projects in EXTERNAL_NAMES.
 
 Usage: structure_test.py SOURCE_DIR. Exit 0 when every rule holds, else 1 with one line per
 violation naming the file, the line and the rule.
@@ -22,6 +28,10 @@ LAYERS = ["base", "estimators", "vision", "calibration", "analysis", "formats"]
 MAX_FILE_LINES = 400
 MAX_FUNCTION_LINES = 60
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+# CamelCase words of other projects and languages that headers' comments may use.
+EXTERNAL_NAMES = {"ChArUco", "OpenCV", "NaN", "P4P", "AprilGrids", "SplitMix64", "UniformRandomBitGenerator",
+                  "DataFrame", "PathLike", "TypeError", "ValueError", "KeyboardInterrupt", "FileNotFoundError", "DeprecationWarning"}
+CAMEL = re.compile(r"\b[A-Z][a-z0-9]+(?:[A-Z][a-z0-9]*)+\b")
 
 
 def layer_of_include(include):
@@ -99,6 +109,89 @@ def functions(text):
     return found
 
 
+def module_of(path):
+    """A module's name: the file's stem within its layer (include/p4pcal/L/x.h and src/L/x.cc
+    are module L/x; src/L/x_internal.h too)."""
+    parts = path.split(os.sep)
+    layer = parts[2] if parts[0] == "include" else parts[1]
+    stem = os.path.splitext(parts[-1])[0]
+    return layer + "/" + re.sub(r"_internal$", "", stem)
+
+
+def include_targets(root, path, text):
+    """Project files that `path`'s quoted includes name, as paths relative to root."""
+    found = []
+    for m in INCLUDE.finditer(text):
+        name = m.group(1)
+        for candidate in (os.path.join("include", name), os.path.join("src", name),
+                          os.path.join(os.path.dirname(path), name)):
+            if os.path.isfile(os.path.join(root, candidate)):
+                found.append(os.path.normpath(candidate))
+                break
+    return found
+
+
+def module_graph(root, paths):
+    """{module: set of the other modules its files include}."""
+    modules = {}
+    for path in paths:
+        mine = modules.setdefault(module_of(path), set())
+        for target in include_targets(root, path, open(os.path.join(root, path), encoding="utf-8").read()):
+            if module_of(target) != module_of(path):
+                mine.add(module_of(target))
+    return modules
+
+
+def strongly_connected(graph):
+    """Tarjan's strongly connected components of {node: set(successors)}, each sorted."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            out.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def comment_names(root, headers, code_folders):
+    """(header, line, name) of each CamelCase name in a header's comments that no code defines or
+    uses (comments and strings stripped), EXTERNAL_NAMES aside."""
+    words = set()
+    for path in source_files(root, code_folders):
+        words.update(re.findall(r"\w+", strip_comments_and_strings(open(os.path.join(root, path)).read())))
+    for path in source_files(root, ["python"], (".py", ".py.in", ".pyi")):  # the binding's Python names
+        words.update(re.findall(r"\w+", open(os.path.join(root, path), encoding="utf-8").read()))
+    missing = []
+    for path in headers:
+        for number, line in enumerate(open(os.path.join(root, path), encoding="utf-8").read().split("\n"), 1):
+            comment = line.find("//")
+            if comment < 0:
+                continue
+            for name in CAMEL.findall(line[comment:]):
+                if name not in words and name not in EXTERNAL_NAMES:
+                    missing.append((path, number, name))
+    return missing
+
+
 def source_files(root, folders, extensions=(".h", ".cc")):
     for folder in folders:
         for directory, _, names in os.walk(os.path.join(root, folder)):
@@ -143,6 +236,18 @@ def check(root):
                 layer, is_public = layer_of_include(m.group(1))
                 if layer is not None and not is_public:
                     errors.append(f"{path}:{number}: includes the library's private \"{m.group(1)}\"")
+    for component in strongly_connected(module_graph(root, library)):
+        if len(component) > 1:
+            errors.append(f"{component[0]}: an include cycle among the modules {', '.join(component)}")
+    architecture = os.path.join(root, "docs", "architecture.md")
+    table = open(architecture, encoding="utf-8").read() if os.path.isfile(architecture) else ""
+    for path in library:
+        if path.startswith("include" + os.sep) and path[len("include/"):] not in table \
+                and os.path.basename(path) not in table:
+            errors.append(f"{path}: a public header docs/architecture.md does not list")
+    headers = [p for p in library + list(source_files(root, ["tools", "python"])) if p.endswith(".h")]
+    for path, number, name in comment_names(root, headers, ["include", "src", "tools", "python", "tests", "bench"]):
+        errors.append(f"{path}:{number}: the comment names {name}, which the code does not have")
     for path in library + list(source_files(root, ["tools", "python"])):
         text = open(os.path.join(root, path), encoding="utf-8").read()
         lines = text.count("\n")
@@ -165,9 +270,17 @@ def self_test():
         "src/estimators/long.cc": "int F() {\n" + "  ;\n" * 60 + "}\n",     # 62 lines
         "src/estimators/ok.cc": '#include "p4pcal/base/a.h"\nint G() {\n  return 1;\n}\n',
         "tools/cli.cc": '#include "base/private.h"\n',                         # private from the CLI
+        # a cycle: estimators/loop (its header and source) and estimators/back include each other
+        "src/estimators/loop.h": "",
+        "src/estimators/loop.cc": '#include "estimators/back.h"\n',
+        "src/estimators/back.h": '#include "estimators/loop.h"\n',
+        "include/p4pcal/vision/unlisted.h": "",                                 # not in the table
+        "include/p4pcal/vision/named.h": "// See DeletedFunction().\n",         # names what is gone
+        "docs/architecture.md": "| a.h | b.h | named.h |\n",
     }
     expected = ["include/p4pcal/base/a.h:1", "include/p4pcal/formats/b.h:1", "src/estimators/long.cc:1",
-                "tools/cli.cc:1"]
+                "tools/cli.cc:1", "estimators/back", "include/p4pcal/vision/unlisted.h",
+                "include/p4pcal/vision/named.h:1"]
     with tempfile.TemporaryDirectory() as root:
         for path, text in planted.items():
             os.makedirs(os.path.dirname(os.path.join(root, path)), exist_ok=True)

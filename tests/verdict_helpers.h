@@ -12,7 +12,7 @@ namespace p4pcal::testing {
 
 inline const Finding& Get(const Verdict& v, const std::string& check) {
   for (const Finding& f : v.findings) {
-    if (f.check == check) return f;
+    if (f.name() == check) return f;
   }
   static const Finding none;
   ADD_FAILURE() << "no finding " << check;
@@ -21,7 +21,7 @@ inline const Finding& Get(const Verdict& v, const std::string& check) {
 
 inline std::string Describe(const Verdict& v) {
   std::string text = v.headline + "\n";
-  for (const Finding& f : v.findings) text += std::string("  [") + SeverityName(f.severity) + "] " + f.check + ": " + f.summary + "\n";
+  for (const Finding& f : v.findings) text += std::string("  [") + SeverityName(f.severity) + "] " + f.name() + ": " + f.summary + "\n";
   return text;
 }
 

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "p4pcal/analysis/cross_validation.h"
+#include "p4pcal/analysis/judged_calibration.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/pose.h"
@@ -236,7 +237,7 @@ TEST(Verdict, NoiseFreeInputNamesTheMissingSigma) {
   const Finding& f = Get(v, "pixel_sigma");
   EXPECT_EQ(f.severity, Severity::kWarning);
   EXPECT_NE(f.action.find("--pixel-sigma"), std::string::npos);
-  for (const Finding& g : v.findings) EXPECT_NE(g.check, "projection_uncertainty");
+  for (const Finding& g : v.findings) EXPECT_NE(g.check, VerdictCheck::kProjectionUncertainty);
   EXPECT_NE(v.headline.find("noise-free"), std::string::npos) << v.headline;
 }
 
@@ -271,7 +272,7 @@ TEST(Verdict, AlternateHalvesAgreeOrSayTheUncertaintyIsTooSmall) {
   EXPECT_NE(differ.action.find("a lens or focus that changed between views"), std::string::npos) << differ.action;
   // Passed to the verdict, it is one of its findings (and its headline's worst, here).
   const Verdict v = JudgeCalibration(mixed, {}, {differ}).value();
-  EXPECT_EQ(v.findings.back().check, "cross_validation");
+  EXPECT_EQ(v.findings.back().check, VerdictCheck::kCrossValidation);
   // Five views: not made, and said.
   const std::vector<CalibrationView> five(real.begin(), real.begin() + 5);
   const Finding few = CrossValidationFinding(chess, 640, 480, five, {}, Calibrate(chess, 640, 480, five).value());
@@ -378,6 +379,65 @@ TEST(Statistics, DistributionFunctionsMatchClosedForms) {
   EXPECT_NEAR(internal::KolmogorovUpperTail(1.3581), 0.05, 5e-5);
   EXPECT_NEAR(internal::KolmogorovUpperTail(1.6276), 0.01, 5e-5);
   EXPECT_NEAR(internal::NormalCdf(1.959963984540054), 0.975, 1e-15);
+}
+
+// Issue 32: "undetermined" is a Status kind, not a message prefix that callers match. Six views
+// parallel to the image plane leave the focal length undetermined: the error's kind is
+// kUndetermined (the CLI's exit 4, Python's UndeterminedError); before, it was kInvalidInput and
+// only its first words said so. A bad option stays kInvalidInput.
+TEST(JudgedCalibration, UndeterminedIsAKindOfError) {
+  const PlanarTarget board = testing::Grid(9, 6, 30);
+  std::mt19937_64 rng = testing::MakeRng("VerdictParallel");
+  const std::vector<CalibrationView> views = testing::FrontoParallelViews(0, rng);
+  CalibrateOptions o;
+  o.model = CameraModel::kPinhole;
+  o.pixel_sigma_px = 0.2;
+  const StatusOr<Calibration> c = Calibrate(board, 1280, 960, views, o);
+  ASSERT_FALSE(c.ok());  // S singular in fx, fy in correlation form (calibrate.h): an error, not a verdict
+  EXPECT_EQ(c.status().kind(), StatusKind::kUndetermined) << c.status().message();
+  EXPECT_EQ(c.status().message().rfind(kUndeterminedViews, 0), 0u) << c.status().message();
+  o.max_iterations = 0;
+  EXPECT_EQ(Calibrate(board, 1280, 960, views, o).status().kind(), StatusKind::kInvalidInput);
+}
+
+// Calibrate-then-judge is one library call, the one the CLI and Python make: the same numbers as
+// Calibrate followed by JudgeWithCrossValidation (exactly: one thread, the same inputs), and without
+// the halves when asked.
+TEST(JudgedCalibration, CalibrateAndJudgeIsCalibrateThenTheVerdictWithHalves) {
+  const PlanarTarget chess = testing::Grid(9, 6, 25);
+  const std::vector<CalibrationView> real = ImageViews("opencv-chessboard-9x6-left", chess);
+  const JudgedCalibration judged = CalibrateAndJudge(chess, 640, 480, real).value();
+  const Calibration c = Calibrate(chess, 640, 480, real).value();
+  const Verdict v = JudgeWithCrossValidation(chess, real, {}, c).value();
+  EXPECT_EQ(judged.calibration.camera.Parameters(), c.camera.Parameters());
+  EXPECT_EQ(judged.verdict.headline, v.headline);
+  ASSERT_EQ(judged.verdict.findings.size(), v.findings.size());
+  EXPECT_EQ(judged.verdict.findings.back().check, VerdictCheck::kCrossValidation);
+  const JudgedCalibration alone = CalibrateAndJudge(chess, 640, 480, real, {}, {}, false).value();
+  EXPECT_EQ(alone.verdict.findings.size(), v.findings.size() - 1);
+  for (const Finding& f : alone.verdict.findings) EXPECT_NE(f.check, VerdictCheck::kCrossValidation);
+  VerdictOptions bad;
+  bad.significance = 2;  // checked before the solve
+  EXPECT_EQ(CalibrateAndJudge(chess, 640, 480, real, {}, bad).status().kind(), StatusKind::kInvalidInput);
+}
+
+// "May this calibration be written" is one rule: not when the parameters are not determined (a
+// failure of determined_parameters, not a warning), with one message for the CLI and Python.
+TEST(JudgedCalibration, NoCameraFileWhereTheParametersAreNotDetermined) {
+  Verdict v;
+  Finding f;
+  f.check = VerdictCheck::kDeterminedParameters;
+  f.severity = Severity::kWarning;
+  f.summary = "fx sigma 2 % of its value";
+  f.action = "tilt the board";
+  v.findings = {f};
+  EXPECT_TRUE(CameraFileAllowed(v).ok());
+  v.findings[0].severity = Severity::kFailure;
+  const Status refused = CameraFileAllowed(v);
+  EXPECT_EQ(refused.kind(), StatusKind::kUndetermined);
+  EXPECT_EQ(refused.message(), "fx sigma 2 % of its value (no camera file written): tilt the board");
+  v.findings[0].check = VerdictCheck::kCoverage;  // another check's failure does not refuse the file
+  EXPECT_TRUE(CameraFileAllowed(v).ok());
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 
 #include "calibration_input.h"
 #include "commands.h"
-#include "p4pcal/analysis/cross_validation.h"
+#include "p4pcal/analysis/judged_calibration.h"
 #include "p4pcal/analysis/model_choice.h"
 #include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/attitude.h"
@@ -204,7 +204,7 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
                                                              const std::vector<CalibrationView>& views) {
   const CameraCalibrationInfo info = c.Info();
   std::vector<std::pair<std::string, std::string>> files;
-  if (verdict.Failed("determined_parameters") == nullptr) {
+  if (CameraFileAllowed(verdict).ok()) {
     files.emplace_back(f.output, OpenCvCameraYaml(c.camera, &info, &verdict));
     // ParseOptions refused the models these files cannot hold.
     if (!f.ros.empty()) files.emplace_back(f.ros, RosCameraInfoYaml(c.camera, std::filesystem::path(f.output).stem().string()).value());
@@ -235,39 +235,34 @@ void PrintVerdict(const Verdict& verdict) {
       ++ok;
       continue;
     }
-    std::printf("  %-7s %s: %s\n          -> %s\n", SeverityName(finding.severity), finding.check.c_str(),
+    std::printf("  %-7s %s: %s\n          -> %s\n", SeverityName(finding.severity), finding.name(),
                 Printable(finding.summary).c_str(), Printable(finding.action).c_str());
   }
   std::printf("  %d of %zu checks ok\n", ok, verdict.findings.size());
 }
 
-// Judges the calibration, writes the outputs, prints the summary and the verdict; the exit status.
-int Finish(const CalibrateFlags& f, const Calibration& c, const CalibrateOptions& options,
-           const VerdictOptions& verdict_options, const PlanarTarget& target, const std::vector<CalibrationView>& views) {
+// Writes the outputs, prints the summary and the verdict; the exit status.
+int Finish(const CalibrateFlags& f, const Calibration& c, const Verdict& verdict, const PlanarTarget& target,
+           const std::vector<CalibrationView>& views) {
   std::vector<ViewNote> unused;
   for (const CalibratedView& v : c.views) {
     if (v.status == "not_used") unused.push_back({v.name, "not used: " + v.message});
   }
   ReportViews(kCommand, unused, f.quiet);
-  StatusOr<Verdict> verdict = f.skip_cross_validation ? JudgeCalibration(c, verdict_options)
-                                                      : JudgeWithCrossValidation(target, views, options, c, verdict_options);
-  if (!verdict.ok()) return Fail(kCommand, verdict.status().message(), kExitFailure);
-  if (Status s = WriteFilesAtomically(OutputFiles(f, c, *verdict, target, views)); !s.ok()) {
+  if (Status s = WriteFilesAtomically(OutputFiles(f, c, verdict, target, views)); !s.ok()) {
     return Fail(kCommand, s.message(), kExitFailure);
   }
   if (!f.quiet) {
     PrintSummary(c);
-    PrintVerdict(*verdict);
+    PrintVerdict(verdict);
   }
-  if (const Finding* failed = verdict->Failed("determined_parameters")) {
-    return Fail(kCommand, failed->summary + " (no camera file written): " + failed->action, kExitNotDetermined);
-  }
-  if (const Finding* failed = verdict->Failed("projection_uncertainty"); failed && failed->failure_means == Usability::kRequirementNotMet) {
+  if (Status s = CameraFileAllowed(verdict); !s.ok()) return Fail(kCommand, s.message(), kExitNotDetermined);
+  if (const Finding* failed = verdict.Failed(VerdictCheck::kProjectionUncertainty); failed && failed->failure_means == Usability::kRequirementNotMet) {
     return Fail(kCommand, "requirement not met: " + failed->summary, kExitRequirementNotMet);
   }
   // The user's own gate above answers first; then a failure of the uncertainty claim.
-  if (verdict->usability() == Usability::kNotUsableYet) {
-    for (const Finding& failed : verdict->findings) {
+  if (verdict.usability() == Usability::kNotUsableYet) {
+    for (const Finding& failed : verdict.findings) {
       if (failed.severity == Severity::kFailure && failed.failure_means == Usability::kNotUsableYet) {
         return Fail(kCommand, "not usable yet: " + failed.summary + ": " + failed.action, kExitNotUsableYet);
       }
@@ -277,7 +272,7 @@ int Finish(const CalibrateFlags& f, const Calibration& c, const CalibrateOptions
 }
 
 // --model auto: the candidates' comparison on stdout (model_choice.h), the kept one's calibration.
-StatusOr<Calibration> CalibrateAuto(const CalibrateFlags& f, const CalibrationSource& source, const CalibrateOptions& options,
+StatusOr<JudgedCalibration> CalibrateAuto(const CalibrateFlags& f, const CalibrationSource& source, const CalibrateOptions& options,
                                     const VerdictOptions& verdict) {
   StatusOr<ModelChoice> choice = ChooseCameraModel(source.target, source.width_px, source.height_px, source.views, options,
                                                    verdict.significance);
@@ -301,7 +296,10 @@ StatusOr<Calibration> CalibrateAuto(const CalibrateFlags& f, const CalibrationSo
     }
     std::printf("%s\n\n", Printable(choice->summary).c_str());
   }
-  return std::move(*choice->candidates[choice->chosen].calibration);
+  Calibration kept = std::move(*choice->candidates[choice->chosen].calibration);
+  StatusOr<Verdict> judged = JudgeCalibrationOf(source.target, source.views, options, kept, verdict, !f.skip_cross_validation);
+  if (!judged.ok()) return judged.status();
+  return JudgedCalibration{std::move(kept), std::move(*judged)};
 }
 
 }  // namespace
@@ -335,11 +333,12 @@ int RunCalibrate(const std::vector<std::string>& args) {
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);
   if (Status s = CheckOutputs(f, source->image_files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   if (Status s = ReadCalibrationViews(kCommand, f.input, detect, f.quiet, &*source); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
-  StatusOr<Calibration> c = f.input.model == "auto"
-                                ? CalibrateAuto(f, *source, options, verdict_options)
-                                : Calibrate(source->target, source->width_px, source->height_px, source->views, options);
-  if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
-  return Finish(f, *c, options, verdict_options, source->target, source->views);
+  StatusOr<JudgedCalibration> c = f.input.model == "auto"
+                                       ? CalibrateAuto(f, *source, options, verdict_options)
+                                       : CalibrateAndJudge(source->target, source->width_px, source->height_px,
+                                                           source->views, options, verdict_options, !f.skip_cross_validation);
+  if (!c.ok()) return Fail(kCommand, c.status().message(), c.status().kind() == StatusKind::kUndetermined ? kExitNotDetermined : kExitFailure);
+  return Finish(f, c->calibration, c->verdict, source->target, source->views);
 }
 
 }  // namespace p4pcal::cli

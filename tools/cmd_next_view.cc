@@ -174,7 +174,7 @@ bool Met(const NextViewFlags& f, const Calibration& c, const NextViewPlanner& pl
     VerdictOptions options;
     options.max_uncertainty_px = f.max_uncertainty_px;
     StatusOr<Verdict> verdict = JudgeCalibration(c, options);
-    return verdict.ok() && verdict->Failed("projection_uncertainty") == nullptr;
+    return verdict.ok() && verdict->Failed(VerdictCheck::kProjectionUncertainty) == nullptr;
   }
   if (objective == NextViewObjective::kPose) *requirement = "--required-sigma " + f.required_sigma;
   if (objective == NextViewObjective::kParameters && f.objective.find('=') != std::string::npos) {
@@ -265,7 +265,7 @@ Status CheckOutputs(const NextViewFlags& f, const std::vector<std::string>& imag
 int Rank(const NextViewFlags& f, const CalibrateOptions& calibrate, NextViewOptions next, const FeasiblePoses& feasible,
          const CalibrationSource& source) {
   StatusOr<Calibration> c = Calibrate(source.target, source.width_px, source.height_px, source.views, calibrate);
-  if (!c.ok()) return Fail(kCommand, c.status().message(), IsUndeterminedViews(c.status()) ? kExitNotDetermined : kExitFailure);
+  if (!c.ok()) return Fail(kCommand, c.status().message(), c.status().kind() == StatusKind::kUndetermined ? kExitNotDetermined : kExitFailure);
   if (!(c->sigma_px >= kMinPixelSigmaPx)) {
     return Fail(kCommand, "the views fit exactly (pixel sigma 0): give --pixel-sigma, the image noise in px", kExitFailure);
   }

@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "binding.h"
+#include "p4pcal/analysis/judged_calibration.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/calibration_report.h"
@@ -27,7 +28,7 @@ py::list PerView(const Calibration& c, std::vector<Eigen::Vector2d> CalibratedVi
 
 py::dict FindingDict(const Finding& f) {
   py::dict d;
-  d["check"] = f.check;
+  d["check"] = f.name();
   d["severity"] = SeverityName(f.severity);
   d["figure"] = f.figure;
   d["threshold"] = f.threshold;
@@ -39,9 +40,7 @@ py::dict FindingDict(const Finding& f) {
 }
 
 void Write(const CalibrationResult& r, const py::object& path) {
-  if (const Finding* f = r.verdict.Failed("determined_parameters")) {
-    throw StatusError(Status::Error("no camera file: " + f->summary + " (" + f->action + ")"));
-  }
+  Check(CameraFileAllowed(r.verdict));
   const CameraCalibrationInfo info = r.calibration.Info();
   Check(WriteFilesAtomically({{StringArg(path, "path"), OpenCvCameraYaml(r.calibration.camera, &info, &r.verdict)}}));
 }
@@ -181,7 +180,7 @@ using CalibrationClass = py::class_<CalibrationResult>;
 
 void BindFindingAndView(py::module_& m) {
   py::class_<Finding>(m, "Finding", "One check of a calibration's verdict, as `p4pcal calibrate` prints it.")
-      .def_readonly("check", &Finding::check, "the check's name (docs/verdict.md)")
+      .def_property_readonly("check", &Finding::name, "the check's name (docs/verdict.md)")
       .def_property_readonly("severity", [](const Finding& f) { return SeverityName(f.severity); }, "ok, warning or failure")
       .def_readonly("figure", &Finding::figure, "the measured figure, in `unit` (NaN when none)")
       .def_readonly("threshold", &Finding::threshold, "the figure's limit, in `unit` (NaN when none)")
@@ -191,7 +190,7 @@ void BindFindingAndView(py::module_& m) {
       .def_readonly("action", &Finding::action, "what to do (empty when ok)")
       .def("to_dict", &FindingDict, "The finding as a dict keyed by its fields.")
       .def("__repr__", [](const Finding& f) {
-        return "<p4pcal.Finding " + f.check + " " + SeverityName(f.severity) + ": " + f.summary + ">";
+        return "<p4pcal.Finding " + std::string(f.name()) + " " + SeverityName(f.severity) + ": " + f.summary + ">";
       });
   auto view_class = BindRowClass<CalibrationViewKind>(
       m, "CalibrationView", "One view of a calibration: a row of `p4pcal calibrate --csv`.",

@@ -4,7 +4,7 @@
 
 #include "binding.h"
 #include "p4pcal/base/io.h"
-#include "p4pcal/analysis/cross_validation.h"
+#include "p4pcal/analysis/judged_calibration.h"
 
 namespace p4pcal::python {
 namespace {
@@ -103,13 +103,12 @@ CalibrationResult SolveCalibration(const Target& target, int width_px, int heigh
   // differs in the last digits); the threads go to detection, as in `p4pcal calibrate`.
   CalibrateOptions solve = options;
   solve.threads = 1;
-  Calibration calibration = Take(Interruptible::Run([&](const CancelFlag* cancel) {
+  JudgedCalibration judged = Take(Interruptible::Run([&](const CancelFlag* cancel) {
     CalibrateOptions run = solve;
     run.cancel = cancel;
-    return Calibrate(target.target, width_px, height_px, views, run);
+    return CalibrateAndJudge(target.target, width_px, height_px, views, run, verdict_options);
   }));
-  Verdict verdict = Take(JudgeWithCrossValidation(target.target, views, solve, calibration, verdict_options));
-  return CalibrationResult{std::move(calibration), target.target, std::move(verdict), std::move(views), solve,
+  return CalibrationResult{std::move(judged.calibration), target.target, std::move(judged.verdict), std::move(views), solve,
                            target.spec, target.file_text, verdict_options};
 }
 

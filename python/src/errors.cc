@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // p4pcal's exceptions: Error (a RuntimeError) is the base; a failed Status of kind
-// kInvalidInput is also a ValueError, kFileNotFound a FileNotFoundError, kFileError an OSError,
-// kInterrupted a KeyboardInterrupt (the Ctrl-C Interruptible did not see itself).
+// kInvalidInput is also a ValueError, kUndetermined an UndeterminedError (an InvalidInputError),
+// kFileNotFound a FileNotFoundError, kFileError an OSError, kInterrupted a KeyboardInterrupt (the
+// Ctrl-C Interruptible did not see itself).
 #include "binding.h"
 
 namespace p4pcal::python {
@@ -11,6 +12,7 @@ namespace {
 struct ExceptionClasses {
   PyObject* error = nullptr;
   PyObject* invalid_input = nullptr;
+  PyObject* undetermined = nullptr;
   PyObject* file_error = nullptr;
   PyObject* missing_file = nullptr;
   PyObject* detection = nullptr;
@@ -33,6 +35,7 @@ PyObject* ClassOf(StatusKind kind) {
   const ExceptionClasses& c = Classes();
   switch (kind) {
     case StatusKind::kInvalidInput: return c.invalid_input;
+    case StatusKind::kUndetermined: return c.undetermined;
     case StatusKind::kFileNotFound: return c.missing_file;
     case StatusKind::kFileError: return c.file_error;
     case StatusKind::kInterrupted: return PyExc_KeyboardInterrupt;
@@ -65,6 +68,10 @@ void BindErrors(py::module_& m) {
   c.invalid_input = NewClass(m, "InvalidInputError",
                              "An argument, option value, key or point p4pcal cannot use (also a ValueError).",
                              py::make_tuple(error, value));
+  c.undetermined = NewClass(m, "UndeterminedError",
+                            "Valid input that cannot determine what was asked: a set of views that does not determine "
+                            "a parameter, named in the message (`p4pcal calibrate` exits 4).",
+                            py::make_tuple(py::handle(c.invalid_input)));
   c.file_error = NewClass(m, "FileError", "A file that cannot be read or written (also an OSError).",
                           py::make_tuple(error, os));
   c.missing_file = NewClass(m, "MissingFileError", "A path that names no file (also a FileNotFoundError).",

@@ -96,6 +96,20 @@ def test_bad_calibration_input_is_an_error(target, chessboard_images):
         p4pcal.calibrate(target, views=[np.zeros((54, 2)), np.zeros((4, 2))], image_size=(640, 480))
 
 
+def test_views_that_do_not_determine_the_focal_length_raise_undetermined(target):
+    # Issue 32: views parallel to the image plane (each a scaled, shifted, turned copy of the board)
+    # cannot determine the focal length; that is its own error class (the CLI's exit 4), still an
+    # InvalidInputError and a ValueError for code written before it.
+    assert issubclass(p4pcal.UndeterminedError, p4pcal.InvalidInputError)
+    xy = np.asarray(target.points_mm)[:, :2]
+    views = []
+    for k, (scale, turn) in enumerate([(1.2, 0.0), (1.0, 0.3), (1.5, -0.2), (1.1, 0.1), (1.3, -0.4)]):
+        c, s = np.cos(turn), np.sin(turn)
+        views.append(scale * xy @ np.array([[c, s], [-s, c]]) + [200 + 10 * k, 150 + 5 * k])
+    with pytest.raises(p4pcal.UndeterminedError, match="^degenerate set of views"):
+        p4pcal.calibrate(target, views=views, image_size=(640, 480), model="pinhole")
+
+
 def test_calibration_carries_the_verdict(calibration, cli_calibration):
     # The same findings as the camera file's verdict section, which the tool wrote from the same solve.
     fs = cv2.FileStorage(str(cli_calibration / "camera.yaml"), cv2.FILE_STORAGE_READ)

@@ -24,7 +24,7 @@ constexpr const char* kCaveat =
 Finding CrossValidationFinding(const PlanarTarget& target, int width_px, int height_px,
                                const std::vector<CalibrationView>& views, const CalibrateOptions& options,
                                const Calibration& full, double max_sigmas) {
-  Finding f = internal::MakeFinding("cross_validation", std::numeric_limits<double>::quiet_NaN(), max_sigmas, "sigma",
+  Finding f = internal::MakeFinding(VerdictCheck::kCrossValidation, std::numeric_limits<double>::quiet_NaN(), max_sigmas, "sigma",
                                     "--skip-cross-validation");
   std::vector<CalibrationView> halves[2];
   int used = 0;

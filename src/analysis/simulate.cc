@@ -30,7 +30,17 @@ bool Applies(BudgetSource row, BudgetSource source) {
   return row == BudgetSource::kTotal || row == source;
 }
 
-// One trial's error in q = (azimuth, pitch, roll, t); false if the estimate failed.
+// One draw of `model` with standard deviation `sigma` (the uniform's half width is sqrt(3) sigma,
+// the random sign's magnitude sigma).
+double Draw(NoiseModel model, double sigma, TrialNoise& noise) {
+  switch (model) {
+    case NoiseModel::kGaussian: return sigma * noise.Gaussian();
+    case NoiseModel::kUniform: return noise.Uniform(std::sqrt(3.0) * sigma);
+    case NoiseModel::kRandomSign: return noise.Bit() ? sigma : -sigma;
+  }
+  return 0.0;
+}
+
 // An angle difference in (-pi, pi]: errors are small, so at most one turn off.
 double WrapAngle(double a) {
   if (a > kPi) return a - 2 * kPi;
@@ -48,8 +58,8 @@ bool Trial(const SystemDesign& d, const PlanarTarget& target, const Pose& truth,
   if (Applies(row, BudgetSource::kTargetPoints) && e.target_points_mm > 0) {
     PlanarTarget observed_target = target;
     for (auto& p : observed_target.points_mm) {
-      p(0) += noise.Draw(model, e.target_points_mm);
-      p(1) += noise.Draw(model, e.target_points_mm);
+      p(0) += Draw(model, e.target_points_mm, noise);
+      p(1) += Draw(model, e.target_points_mm, noise);
     }
     pixels = ProjectTarget(d.camera, truth, observed_target);
   } else {
@@ -60,8 +70,8 @@ bool Trial(const SystemDesign& d, const PlanarTarget& target, const Pose& truth,
   for (auto& p : *pixels) {
     if (Applies(row, BudgetSource::kDistortion)) p += e.distortion_percent / 100.0 * (p - center);
     if (Applies(row, BudgetSource::kImageNoise) && e.image_noise_px > 0) {
-      p(0) += noise.Draw(model, e.image_noise_px);
-      p(1) += noise.Draw(model, e.image_noise_px);
+      p(0) += Draw(model, e.image_noise_px, noise);
+      p(1) += Draw(model, e.image_noise_px, noise);
     }
   }
   Intrinsics model_camera = d.camera;

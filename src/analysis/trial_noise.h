@@ -1,14 +1,12 @@
 // SPDX-License-Identifier: Apache-2.0
 // The random streams of Monte Carlo trials: SplitMix64 seeds and draws, standard normal deviates
-// by a ziggurat, and the three noise models of simulate.h, all header-only so that a trial's
-// draws inline into its loop.
+// by a ziggurat, and the draws simulate.cc's noise models are made of, all header-only so that a
+// trial's draws inline into its loop.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 #include <random>
-
-#include "p4pcal/analysis/simulate.h"
 
 namespace p4pcal::internal {
 
@@ -87,15 +85,11 @@ class TrialNoise {
   explicit TrialNoise(uint64_t seed) : state_(seed) {}
   result_type operator()() { return SplitMix(state_ += 0x9E3779B97F4A7C15ull); }
 
-  double Draw(NoiseModel model, double sigma) {
-    switch (model) {
-      case NoiseModel::kGaussian: return sigma * Ziggurat::Tables()(*this);
-      case NoiseModel::kUniform:
-        return std::uniform_real_distribution<double>(-std::sqrt(3.0) * sigma, std::sqrt(3.0) * sigma)(*this);
-      case NoiseModel::kRandomSign: return ((*this)() & 1) ? sigma : -sigma;
-    }
-    return 0.0;
+  double Gaussian() { return Ziggurat::Tables()(*this); }                    // N(0, 1)
+  double Uniform(double half_width) {                                        // U(-h, h)
+    return std::uniform_real_distribution<double>(-half_width, half_width)(*this);
   }
+  bool Bit() { return ((*this)() & 1) != 0; }
 
  private:
   uint64_t state_;

@@ -19,6 +19,23 @@ namespace {
 constexpr NamedValue<Severity> kSeverityNames[] = {
     {Severity::kOk, "ok"}, {Severity::kWarning, "warning"}, {Severity::kFailure, "failure"}};
 
+constexpr NamedValue<VerdictCheck> kVerdictCheckNames[] = {
+    {VerdictCheck::kDeterminedParameters, "determined_parameters"},
+    {VerdictCheck::kProjectionUncertainty, "projection_uncertainty"},
+    {VerdictCheck::kProjectionUncertaintyAtInfinity, "projection_uncertainty_at_infinity"},
+    {VerdictCheck::kCoverage, "coverage"},
+    {VerdictCheck::kViewRms, "view_rms"},
+    {VerdictCheck::kViewCount, "view_count"},
+    {VerdictCheck::kDuplicateViews, "duplicate_views"},
+    {VerdictCheck::kSamePoseViews, "same_pose_views"},
+    {VerdictCheck::kResidualDistribution, "residual_distribution"},
+    {VerdictCheck::kLensModel, "lens_model"},
+    {VerdictCheck::kResidualPattern, "residual_pattern"},
+    {VerdictCheck::kDistortionTerms, "distortion_terms"},
+    {VerdictCheck::kPixelSigma, "pixel_sigma"},
+    {VerdictCheck::kCrossValidation, "cross_validation"},
+};
+
 constexpr NamedValue<Usability> kUsabilityNames[] = {{Usability::kUsable, "usable"},
                                                      {Usability::kRequirementNotMet, "does not meet the requirement"},
                                                      {Usability::kNotUsableYet, "not usable yet"},
@@ -38,7 +55,7 @@ std::string Headline(const Verdict& verdict) {
   }
   if (worst == nullptr) {
     for (const Finding& f : verdict.findings) {
-      if (f.check == "projection_uncertainty") return "usable: " + f.summary;
+      if (f.check == VerdictCheck::kProjectionUncertainty) return "usable: " + f.summary;
     }
     return "usable";
   }
@@ -50,6 +67,8 @@ std::string Headline(const Verdict& verdict) {
 
 const char* SeverityName(Severity severity) { return NameOf(kSeverityNames, severity); }
 const char* UsabilityName(Usability usability) { return NameOf(kUsabilityNames, usability); }
+const char* VerdictCheckName(VerdictCheck check) { return NameOf(kVerdictCheckNames, check); }
+StatusOr<VerdictCheck> ParseVerdictCheck(const std::string& name) { return ParseName(kVerdictCheckNames, name, "verdict check"); }
 
 Status VerdictOptions::Validate() const {
   if (!(max_uncertainty_px >= 0) || !std::isfinite(max_uncertainty_px)) {
@@ -84,7 +103,7 @@ Usability Verdict::usability() const {
   return worst;
 }
 
-const Finding* Verdict::Failed(const std::string& check) const {
+const Finding* Verdict::Failed(VerdictCheck check) const {
   for (const Finding& f : findings) {
     if (f.check == check && f.severity == Severity::kFailure) return &f;
   }
@@ -121,7 +140,7 @@ StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& o
 
 namespace internal {
 
-Finding MakeFinding(const std::string& check, double figure, double threshold, const std::string& unit,
+Finding MakeFinding(VerdictCheck check, double figure, double threshold, const std::string& unit,
                     const std::string& option) {
   Finding f;
   f.check = check;

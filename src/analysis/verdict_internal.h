@@ -14,7 +14,7 @@
 namespace p4pcal::internal {
 
 // A finding of `check`, ok until a check says otherwise.
-Finding MakeFinding(const std::string& check, double figure, double threshold, const std::string& unit,
+Finding MakeFinding(VerdictCheck check, double figure, double threshold, const std::string& unit,
                     const std::string& option);
 
 // The region of the image (3 x 3: "top-left corner", "top edge", ..., "centre") of pixel `px`.

@@ -55,7 +55,7 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
       name = IntrinsicParameterName(k, c.camera.lens);
     }
   }
-  Finding f = MakeFinding("determined_parameters", 100 * worst, 100 * options.max_relative_sigma, "%",
+  Finding f = MakeFinding(VerdictCheck::kDeterminedParameters, 100 * worst, 100 * options.max_relative_sigma, "%",
                           "--max-relative-sigma (default 5 %; a warning above 1 %)");
   const std::string of = name[0] == 'f' ? " of its value" : std::string(" of the image ") + (name == "cx" ? "width" : "height");
   f.summary = name.empty() ? "no focal length or principal point is estimated"
@@ -140,7 +140,7 @@ Finding GridSupport(const Calibration& c, Finding f) {
 // spline's extra parameters (P counted as calibrate.h counts them), F = ((SSR_lean - SSR) / dP) /
 // (SSR / (2N - P)) against F(dP, 2N - P). Where it is not significant the lean model suffices.
 Finding SplinedAgainstItsStart(const Calibration& c, const VerdictOptions& options) {
-  Finding f = MakeFinding("distortion_terms", 1.0, options.significance, "p-value", "--significance (default 0.01)");
+  Finding f = MakeFinding(VerdictCheck::kDistortionTerms, 1.0, options.significance, "p-value", "--significance (default 0.01)");
   const Calibration::LeanFit& lean = *c.spline_start;
   const std::string start = CameraModelName(lean.model);
   const int dp = c.n_parameters - lean.n_parameters;
@@ -187,7 +187,7 @@ Finding CheckDistortionTerms(const Calibration& c, const VerdictOptions& options
       dropped_text += (dropped_text.empty() ? "" : ", ") + term;
     }
   }
-  Finding f = MakeFinding("distortion_terms", 1.0, options.significance, "p-value", "--significance (default 0.01)");
+  Finding f = MakeFinding(VerdictCheck::kDistortionTerms, 1.0, options.significance, "p-value", "--significance (default 0.01)");
   f.summary = undetermined.empty() ? "every distortion term is larger than its sigma"
                                    : "sigma above the value: " + NameList(undetermined);
   if (free_dropped.empty() || c.degrees_of_freedom <= 0) return f;
@@ -240,7 +240,7 @@ Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncerta
       worst_px = map.pixels_px[i];
     }
   }
-  Finding f = MakeFinding(working_range ? "projection_uncertainty" : "projection_uncertainty_at_infinity", worst,
+  Finding f = MakeFinding(working_range ? VerdictCheck::kProjectionUncertainty : VerdictCheck::kProjectionUncertaintyAtInfinity, worst,
                           gated ? options.max_uncertainty_px : options.warn_uncertainty_px, "px",
                           gated ? "--max-uncertainty" : "--max-uncertainty (default: no requirement; a warning above 1 px)");
   if (finite == 0) {
@@ -286,7 +286,7 @@ Finding CheckCoverage(const Calibration& c) {
     empty.push_back(ImageRegion(ImageCellCentre(i, c.camera.width_px, c.camera.height_px, kCols, kRows), c.camera.width_px,
                                 c.camera.height_px));
   }
-  Finding f = MakeFinding("coverage", static_cast<double>(empty.size()), 0, "cells", "");
+  Finding f = MakeFinding(VerdictCheck::kCoverage, static_cast<double>(empty.size()), 0, "cells", "");
   f.summary = std::to_string(kCols * kRows - empty.size()) + " of " + std::to_string(kCols * kRows) +
               " image cells (" + std::to_string(kCols) + " x " + std::to_string(kRows) + ") hold observations";
   if (empty.empty()) return f;

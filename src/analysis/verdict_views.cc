@@ -101,7 +101,7 @@ OutlyingViews FindOutlyingViews(const Calibration& c, const VerdictOptions& opti
 
 Finding CheckViewRms(const Calibration& c, const VerdictOptions& options) {
   const OutlyingViews high = FindOutlyingViews(c, options);
-  Finding f = MakeFinding("view_rms", high.worst_ratio, options.view_rms_factor, "x median", "");
+  Finding f = MakeFinding(VerdictCheck::kViewRms, high.worst_ratio, options.view_rms_factor, "x median", "");
   f.summary = "median view RMS " + FormatNumber(high.median_px, 3) + " px";
   if (high.names.empty()) return f;
   f.severity = Severity::kWarning;
@@ -115,7 +115,7 @@ Finding CheckViewRms(const Calibration& c, const VerdictOptions& options) {
 Finding CheckViewCount(const Calibration& c, const VerdictOptions& options) {
   int used = 0;
   for (const CalibratedView& v : c.views) used += v.used ? 1 : 0;
-  Finding f = MakeFinding("view_count", used, options.min_views, "views", "");
+  Finding f = MakeFinding(VerdictCheck::kViewCount, used, options.min_views, "views", "");
   f.summary = std::to_string(used) + " views used";
   if (used >= options.min_views) return f;
   f.severity = Severity::kWarning;
@@ -137,7 +137,7 @@ Finding CheckDuplicateViews(const Calibration& c) {
       }
     }
   }
-  Finding f = MakeFinding("duplicate_views", static_cast<double>(copies.size()), 0, "views", "--keep-duplicates");
+  Finding f = MakeFinding(VerdictCheck::kDuplicateViews, static_cast<double>(copies.size()), 0, "views", "--keep-duplicates");
   f.summary = "no view is a copy of another";
   if (copies.empty()) return f;
   f.severity = Severity::kWarning;
@@ -158,7 +158,7 @@ Finding CheckSamePoseViews(const Calibration& c, const VerdictOptions& options) 
       }
     }
   }
-  Finding f = MakeFinding("same_pose_views", static_cast<double>(pairs.size()), 0, "pairs", "");
+  Finding f = MakeFinding(VerdictCheck::kSamePoseViews, static_cast<double>(pairs.size()), 0, "pairs", "");
   f.summary = "no two views show the board in the same pose (within " + FormatNumber(options.same_pose_px, 3) + " px RMS)";
   if (pairs.empty()) return f;
   f.severity = Severity::kWarning;
@@ -175,7 +175,7 @@ Finding CheckResidualDistribution(const Calibration& c, const VerdictOptions& op
   const double kurtosis_z = t.excess_kurtosis / t.kurtosis_standard_error;
   const double kurtosis_p = std::erfc(std::abs(kurtosis_z) / std::sqrt(2.0));
   const double p = std::min(1.0, 2 * std::min(t.ks_p_value, kurtosis_p));
-  Finding f = MakeFinding("residual_distribution", p, options.significance, "p-value", "--significance (default 0.01)");
+  Finding f = MakeFinding(VerdictCheck::kResidualDistribution, p, options.significance, "p-value", "--significance (default 0.01)");
   f.summary = "residuals against N(0, sigma): Kolmogorov-Smirnov D " + FormatNumber(t.ks_statistic, 3) + " (p " +
               FormatNumber(t.ks_p_value, 2) + "), excess kurtosis " + FormatNumber(t.excess_kurtosis, 3) + " +- " +
               FormatNumber(t.kurtosis_standard_error, 2);
@@ -195,7 +195,7 @@ Finding CheckResidualDistribution(const Calibration& c, const VerdictOptions& op
 namespace {
 
 // A structure test's finding: significant, and a fitted offset of at least `min_pattern_px`.
-Finding StructureFinding(const std::string& check, const ResidualStructureTest& t, const VerdictOptions& options) {
+Finding StructureFinding(VerdictCheck check, const ResidualStructureTest& t, const VerdictOptions& options) {
   const double p = std::isfinite(t.p_value) ? t.p_value : 1.0;
   Finding f = MakeFinding(check, p, options.significance, "p-value",
                           "--significance (default 0.01; a pattern under 0.1 px is not reported)");
@@ -272,7 +272,7 @@ void FailWhereTheModelMisses(const Calibration& c, const ResidualStructureTest& 
 }  // namespace
 
 Finding CheckLensModel(const Calibration& c, const VerdictOptions& options) {
-  Finding f = StructureFinding("lens_model", c.residual_tests.radius, options);
+  Finding f = StructureFinding(VerdictCheck::kLensModel, c.residual_tests.radius, options);
   if (f.severity == Severity::kOk) return f;
   f.summary = std::string("the ") + CameraModelName(c.model) + " model does not capture the radial distortion: " + f.summary;
   f.action = "try " + NextModel(c, c.rms_without_warp_px > 0);
@@ -281,7 +281,7 @@ Finding CheckLensModel(const Calibration& c, const VerdictOptions& options) {
 }
 
 Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options) {
-  Finding f = StructureFinding("residual_pattern", c.residual_tests.image_cells, options);
+  Finding f = StructureFinding(VerdictCheck::kResidualPattern, c.residual_tests.image_cells, options);
   if (f.severity == Severity::kOk) return f;
   f.summary = "the residuals have a pattern fixed in the image: " + f.summary;
   const bool warp = c.rms_without_warp_px > 0;
@@ -298,7 +298,7 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
 }
 
 Finding CheckPixelSigma(const Calibration& c) {
-  Finding f = MakeFinding("pixel_sigma", c.sigma_px, kMinPixelSigmaPx, "px", "--pixel-sigma");
+  Finding f = MakeFinding(VerdictCheck::kPixelSigma, c.sigma_px, kMinPixelSigmaPx, "px", "--pixel-sigma");
   f.summary = "pixel sigma " + FormatNumber(c.sigma_px, 3) + " px (" + (c.sigma_estimated ? "estimated" : "given") + ")";
   if (!(c.sigma_px < kMinPixelSigmaPx)) return f;
   f.severity = Severity::kWarning;

@@ -13,12 +13,12 @@
 
 #include "p4pcal/base/io.h"
 #include "p4pcal/estimators/estimator.h"
-#include "calibration/next_view_objective.h"
-#include "calibration/problem.h"
+#include "calibration/next_view_internal.h"
+#include "calibration/calibrate_internal.h"
 
 namespace p4pcal {
 
-using namespace internal;  // the steps of calibration/problem.h
+using namespace internal;  // the steps of calibration/calibrate_internal.h
 
 struct NextViewPlanner::State {
   PlanarTarget target;

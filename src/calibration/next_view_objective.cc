@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The objectives of next_view.h: their names, parsing, validation and scores.
-#include "calibration/next_view_objective.h"
+#include "calibration/next_view_internal.h"
 
 #include <algorithm>
 #include <cmath>

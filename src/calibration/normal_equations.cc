@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The normal equations in Schur form, and from them every covariance of a calibration (calibrate.h).
-#include "calibration/problem.h"
+#include "calibration/calibrate_internal.h"
 
 #include <algorithm>
 #include <cmath>
@@ -204,9 +204,15 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   // determined but strongly correlated sets stay far above: the real 9x6 set gives 7e-4 with
   // opencv5 and 2.5e-10 with opencv8 (numerator and denominator of the rational model nearly
   // cancel), a 100-degree synthetic lens with opencv8 7e-11.
+  // A zero diagonal: the poses take up every effect of that parameter (views that are exact
+  // similarity images of the board leave cx and cy so).
   const Eigen::VectorXd d = normal.schur.diagonal();
   for (int c = 0; c < g; ++c) {
-    if (!(d(c) > 0)) return Status::Error("the data cannot determine " + ColumnName(normal.columns[c], problem.lens, problem.spline.nx));
+    if (!(d(c) > 0)) {
+      return Status::Undetermined(std::string(kUndeterminedViews) + ": the views do not determine " +
+                                  ColumnName(normal.columns[c], problem.lens, problem.spline.nx) +
+                                  " (the views' poses take up all of its effect): " + kTiltAdvice);
+    }
   }
   const Eigen::VectorXd scale = d.cwiseSqrt().cwiseInverse();
   const Observability o = Observe(scale.asDiagonal() * normal.schur * scale.asDiagonal());
@@ -215,9 +221,9 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     for (int c = 0; c < g; ++c) {
       if (std::abs(o.weakest(c)) > 0.25) names += (names.empty() ? "" : ", ") + ColumnName(normal.columns[c], problem.lens, problem.spline.nx);
     }
-    return Status::Error(std::string(kUndeterminedViews) + ": the views do not determine " + names +
-                         " (e.g. every view parallel to the image plane leaves the focal length "
-                         "unobservable): tilt the board 20-50 deg about both axes in several views");
+    return Status::Undetermined(std::string(kUndeterminedViews) + ": the views do not determine " + names +
+                                " (e.g. every view parallel to the image plane leaves the focal length "
+                                "unobservable): " + kTiltAdvice);
   }
   normal.conditioning = o.conditioning;
   for (int c = 0; c < g; ++c) {

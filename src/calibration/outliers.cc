@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // Outlier passes of a calibration: points beyond K sigma leave the solve.
-#include "calibration/problem.h"
+#include "calibration/calibrate_internal.h"
 
 #include <algorithm>
 #include <cmath>

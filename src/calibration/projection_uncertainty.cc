@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The projection-uncertainty grid of a calibration (calibrate.h, ProjectionUncertainty).
-#include "calibration/problem.h"
+#include "calibration/calibrate_internal.h"
 
 #include <algorithm>
 #include <cmath>

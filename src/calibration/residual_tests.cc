@@ -14,6 +14,7 @@
 #include "p4pcal/base/io.h"
 #include "base/statistics.h"
 #include "calibration/problem.h"
+#include "calibration/residual_tests_internal.h"
 
 namespace p4pcal::internal {
 

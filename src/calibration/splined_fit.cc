@@ -12,7 +12,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "base/statistics.h"
-#include "calibration/problem.h"
+#include "calibration/calibrate_internal.h"
 
 namespace p4pcal {
 namespace {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The start of a calibration: Zhang's closed form from the views' homographies, or the given camera.
-#include "calibration/problem.h"
+#include "calibration/calibrate_internal.h"
 
 #include <algorithm>
 #include <cmath>
@@ -334,9 +334,9 @@ Status PickStart(const CalibrateOptions& options, const std::vector<Eigen::Matri
     }
   }
   if (!std::isfinite(best_fit.rms_px)) {
-    return Status::Error(std::string(kUndeterminedViews) +
-                         ": the views do not determine the focal length fx, fy (no start: every view parallel to the "
-                         "image plane?): tilt the board 20-50 deg about both axes in several views");
+    return Status::Undetermined(std::string(kUndeterminedViews) +
+                                ": the views do not determine the focal length fx, fy (no start: every view parallel "
+                                "to the image plane?): " + kTiltAdvice);
   }
   *problem = std::move(best);
   *best_fit_out = std::move(best_fit);

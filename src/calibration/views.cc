@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The views of a calibration: the checks of their points and image size, and their collection into the problem.
-#include "calibration/problem.h"
+#include "calibration/calibrate_internal.h"
 
 #include <algorithm>
 #include <cmath>

@@ -106,8 +106,8 @@ LmSummary Finished(LmSummary summary, LmStatus status, const NormalEquations& no
 
 }  // namespace
 
-LmSummary LevenbergMarquardt(const AllPointsResiduals& residuals, const RefineOptions& options,
-                             double function_tolerance, Vector6d* x) {
+LmSummary LevenbergMarquardt(const AllPointsResiduals& residuals, const LmTolerances& options, Vector6d* x) {
+  const double function_tolerance = options.function_tolerance;
   constexpr double kCostThreshold = std::numeric_limits<double>::epsilon();  // TinySolver's default
   LmSummary summary;
   // The normal equations at x and at the trial point, swapped (not copied) when a step is taken.

@@ -5,7 +5,6 @@
 #include <limits>
 
 #include "p4pcal/base/pose.h"
-#include "p4pcal/estimators/refine.h"
 #include "base/projection.h"
 
 namespace p4pcal::internal {
@@ -26,9 +25,16 @@ struct LmSummary {
   LmStatus status = LmStatus::kMaxIterations;
 };
 
-// Minimises the whitened residuals' cost over x = (rvec, t) from its value; stops when a cost
-// change falls below function_tolerance (absolute), or by the options' other tolerances.
-LmSummary LevenbergMarquardt(const AllPointsResiduals& residuals, const RefineOptions& options,
-                             double function_tolerance, Vector6d* x);
+// When to stop (Ceres's names and rules): after max_iterations, when max |gradient| falls below
+// gradient_tolerance, a step below parameter_tolerance (|x| + parameter_tolerance), or a cost
+// change below function_tolerance (absolute, in the cost's units). No defaults here: the caller's
+// options hold them (refine.cc passes RefineOptions').
+struct LmTolerances {
+  int max_iterations = 0;
+  double gradient_tolerance = 0.0, parameter_tolerance = 0.0, function_tolerance = 0.0;
+};
+
+// Minimises the whitened residuals' cost over x = (rvec, t) from its value.
+LmSummary LevenbergMarquardt(const AllPointsResiduals& residuals, const LmTolerances& tolerances, Vector6d* x);
 
 }  // namespace p4pcal::internal

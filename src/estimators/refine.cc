@@ -41,7 +41,9 @@ RefineSummary SolveLeastSquares(const internal::AllPointsResiduals& residuals, c
   // (TinySolver's, whose rules these are, is absolute).
   const int n = residuals.size() / 2;
   Vector6d parameters = Eigen::Map<const Vector6d>(x->data());
-  const internal::LmSummary summary = LevenbergMarquardt(residuals, options, options.function_tolerance * n, &parameters);
+  const internal::LmTolerances tolerances{options.max_iterations, options.gradient_tolerance,
+                                          options.parameter_tolerance, options.function_tolerance * n};
+  const internal::LmSummary summary = LevenbergMarquardt(residuals, tolerances, &parameters);
   Eigen::Map<Vector6d>(x->data()) = parameters;
   RefineSummary run;
   run.initial_cost = summary.initial_cost;

@@ -94,7 +94,7 @@ std::string Markdown(const Calibration& c, const PlanarTarget& target, const Ver
   if (verdict != nullptr) {
     md << "## Verdict: " << internal::EscapeMarkdown(verdict->headline) << "\n\n| severity | check | finding | action |\n|---|---|---|---|\n";
     for (const Finding& f : verdict->findings) {
-      md << "| " << SeverityName(f.severity) << " | " << f.check << " | " << internal::EscapeMarkdown(f.summary) << " | "
+      md << "| " << SeverityName(f.severity) << " | " << f.name() << " | " << internal::EscapeMarkdown(f.summary) << " | "
          << internal::EscapeMarkdown(f.action) << " |\n";
     }
     md << "\n";
@@ -132,7 +132,7 @@ std::string Html(const Calibration& c, const PlanarTarget& target, const Verdict
     h << "<section id=\"verdict\">\n<h2>Verdict</h2>\n<p class=\"headline " << SeverityName(verdict->severity()) << "\">"
       << HtmlWithFlags(verdict->headline) << "</p>\n<table>\n<tr><th>severity</th><th>check</th><th>finding</th><th>action</th></tr>\n";
     for (const Finding& f : verdict->findings) {
-      h << "<tr><td class=\"" << SeverityName(f.severity) << "\">" << SeverityName(f.severity) << "</td><td>" << f.check
+      h << "<tr><td class=\"" << SeverityName(f.severity) << "\">" << SeverityName(f.severity) << "</td><td>" << f.name()
         << "</td><td>" << HtmlWithFlags(f.summary) << "</td><td>" << HtmlWithFlags(f.action) << "</td></tr>\n";
     }
     h << "</table>\n</section>\n";

@@ -19,10 +19,6 @@
 namespace p4pcal {
 namespace internal {
 
-Status Error(const std::string& source, const std::string& key, const std::string& what) {
-  return Status::Error((source.empty() ? "" : source + ": ") + key + ": " + what);
-}
-
 // The first eight coefficients of an OpenCV/ROS distortion vector; the rest must be zero.
 Status FromCoefficients(const std::vector<double>& c, const std::string& source,
                         const std::string& key, Distortion* d) {
@@ -293,7 +289,7 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
     fs << "verdict" << "{" << "headline" << verdict->headline << "severity" << SeverityName(verdict->severity());
     fs << "findings" << "[";
     for (const Finding& f : verdict->findings) {
-      fs << "{" << "check" << f.check << "severity" << SeverityName(f.severity) << "figure" << f.figure << "threshold"
+      fs << "{" << "check" << f.name() << "severity" << SeverityName(f.severity) << "figure" << f.figure << "threshold"
          << f.threshold << "unit" << f.unit << "}";
     }
     fs << "]" << "}";

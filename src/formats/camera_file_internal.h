@@ -15,7 +15,6 @@
 namespace p4pcal::internal {
 
 // "source: key: what" (no source: "key: what").
-Status Error(const std::string& source, const std::string& key, const std::string& what);
 // OpenCV's 4, 5, 8, 12 or 14 distortion coefficients (the tail beyond 8 zero).
 Status FromCoefficients(const std::vector<double>& c, const std::string& source, const std::string& key, Distortion* d);
 // cv::fisheye's 4 coefficients, a kb4 lens; with `ds`, the double sphere's xi alpha.

@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-#include "formats/camera_file_internal.h"
+#include "formats/yaml_sections.h"
 
 namespace p4pcal::internal {
 

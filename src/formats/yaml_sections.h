@@ -16,13 +16,18 @@
 
 namespace p4pcal::internal {
 
+// "SOURCE: KEY: WHAT" (no "SOURCE: " when source is empty): the one shape of a file's key error.
+inline Status Error(const std::string& source, const std::string& key, const std::string& what) {
+  return Status::Error((source.empty() ? "" : source + ": ") + key + ": " + what);
+}
+
 // Reads typed values out of a YAML tree; every error names the key's full path.
 class Reader {
  public:
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   Status Error(const std::string& key, const std::string& what) const {
-    return Status::Error(source_ + ": " + key + ": " + what);
+    return internal::Error(source_, key, what);
   }
 
   // The map at `node`, with every key among `allowed` (typos are errors, not ignored).

@@ -45,9 +45,31 @@ enum class Usability { kUsable, kRequirementNotMet, kNotUsableYet, kNotUsable };
 // "usable", "does not meet the requirement", "not usable yet", "not usable"
 const char* UsabilityName(Usability usability);
 
+// The checks above; VerdictCheckName gives each one's name (as above, and
+// projection_uncertainty_at_infinity for the second map).
+enum class VerdictCheck {
+  kDeterminedParameters,
+  kProjectionUncertainty,
+  kProjectionUncertaintyAtInfinity,
+  kCoverage,
+  kViewRms,
+  kViewCount,
+  kDuplicateViews,
+  kSamePoseViews,
+  kResidualDistribution,
+  kLensModel,
+  kResidualPattern,
+  kDistortionTerms,
+  kPixelSigma,
+  kCrossValidation,
+};
+const char* VerdictCheckName(VerdictCheck check);
+StatusOr<VerdictCheck> ParseVerdictCheck(const std::string& name);
+
 struct Finding {
-  std::string check;                   // one of the names above
+  VerdictCheck check = VerdictCheck::kDeterminedParameters;
   Severity severity = Severity::kOk;
+  const char* name() const { return VerdictCheckName(check); }  // the check's name
   double figure = std::numeric_limits<double>::quiet_NaN();     // the measured figure, in `unit`
   double threshold = std::numeric_limits<double>::quiet_NaN();  // the figure's limit, in `unit`
   std::string unit;                    // px, %, views, cells, p-value, ...
@@ -91,7 +113,7 @@ struct Verdict {
   Severity severity() const;      // the worst of the findings
   Usability usability() const;    // the worst failure's meaning; kUsable without a failure
   // The finding of `check` that is a failure, or nullptr.
-  const Finding* Failed(const std::string& check) const;
+  const Finding* Failed(VerdictCheck check) const;
 };
 
 // Judges `calibration` (its uncertainty maps, residual tests and views) by `options`; `more`, the

@@ -21,13 +21,15 @@ namespace p4pcal {
 }
 
 // What kind of failure a Status is, for callers that map it onto their own errors (Python's
-// ValueError, FileNotFoundError, OSError, KeyboardInterrupt); the message says the rest.
+// ValueError, FileNotFoundError, OSError, KeyboardInterrupt; the CLI's exit codes); the message
+// says the rest.
 enum class StatusKind {
   kOk,
   kInvalidInput,  // a value, key, point or option the call cannot use
   kFileNotFound,  // a path that names nothing
   kFileError,     // a file that exists but cannot be read or written
   kInterrupted,   // the caller asked the call to stop (options' `cancel`)
+  kUndetermined,  // valid input that cannot determine what was asked (a degenerate set of views)
 };
 
 class Status {
@@ -38,6 +40,7 @@ class Status {
   static Status FileNotFound(std::string message) { return Failure(StatusKind::kFileNotFound, std::move(message)); }
   static Status FileError(std::string message) { return Failure(StatusKind::kFileError, std::move(message)); }
   static Status Interrupted(std::string message) { return Failure(StatusKind::kInterrupted, std::move(message)); }
+  static Status Undetermined(std::string message) { return Failure(StatusKind::kUndetermined, std::move(message)); }
   static Status Failure(StatusKind kind, std::string message) {
     Status status;
     status.kind_ = kind == StatusKind::kOk ? StatusKind::kInvalidInput : kind;

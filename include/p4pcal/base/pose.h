@@ -40,6 +40,9 @@ struct Pose {
 // significant digits passes, a scaled or sheared matrix does not.
 inline constexpr double kRotationTolerance = 1e-6;
 
+// The functions below project through a camera (src/base/projection.cc, beside the projection
+// they share).
+
 // Pixels of the target points seen at `camera_from_target` through the full camera model.
 // Fails, naming the point, when a point is not in front of the camera.
 StatusOr<std::vector<Eigen::Vector2d>> ProjectTarget(const Intrinsics& camera,

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The objectives of next_view.h: what each needs from the calibration, and the score of an outlook.
+// Private to next_view.h: the objectives' terms (next_view_objective.cc) that the planner (next_view.cc)
+// scores an outlook with: what each objective needs from the calibration, and the score of an outlook.
 #pragma once
 
 #include <vector>
