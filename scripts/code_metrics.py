@@ -155,7 +155,7 @@ def main():
     print(f"include cycles among modules (strongly connected sets): {len(cycles)}" + "".join(f"\n  {' -> '.join(c)}" for c in cycles))
 
     flags = [(p, n) for p in library for n, line in enumerate(read(root, p).split("\n"), 1)
-             if re.search(r'"[^"\n]*--[a-z][^"\n]*"', line)]
+             if re.search(r'"[^"\n]*--[a-z][^"\n]*"', line.split("//")[0])]  # code, not comments
     print(f"library lines whose strings name a CLI flag: {len(flags)} in {len({p for p, _ in flags})} files")
 
     runs = repeated_blocks(root, code)

@@ -18,6 +18,7 @@ set(P4PCAL_BASE_SOURCES
   base/io.cc
   base/signals.cc
   base/shard.cc
+  base/option_fields.cc
   base/pose.cc
   base/projection.cc
   base/target.cc
@@ -112,20 +113,41 @@ set(P4PCAL_FORMATS_SOURCES
   formats/target_comparison_report.cc
   formats/render_truth.cc)
 
-add_library(p4pcal
-  ${P4PCAL_BASE_SOURCES} ${P4PCAL_ESTIMATORS_SOURCES} ${P4PCAL_VISION_SOURCES}
-  ${P4PCAL_CALIBRATION_SOURCES} ${P4PCAL_ANALYSIS_SOURCES} ${P4PCAL_FORMATS_SOURCES})
-add_library(p4pcal::p4pcal ALIAS p4pcal)
-target_compile_features(p4pcal PUBLIC cxx_std_17)
-target_include_directories(p4pcal
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # private headers as "<layer>/name.h"
+# One object library per layer, compiled once; `p4pcal`, the static library consumers link
+# (p4pcal::p4pcal, -lp4pcal), holds them all.
+set(P4PCAL_LAYERS base estimators vision calibration analysis formats)
 # Eigen and OpenCV's core are in the public headers (detect.h and render.h take cv::Mat); Ceres,
 # yaml-cpp, the other OpenCV modules and the image decoders only in src/.
-target_link_libraries(p4pcal
-  PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE Ceres::ceres yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG Libdeflate::Libdeflate)
-# OpenCV 4.6's imported targets carry no include directories.
-target_include_directories(p4pcal PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
-target_compile_options(p4pcal PRIVATE ${P4PCAL_WARNINGS})
-set_target_properties(p4pcal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set(P4PCAL_PRIVATE_LIBS Ceres::ceres yaml-cpp ${OpenCV_LIBS} Threads::Threads JPEG::JPEG PNG::PNG Libdeflate::Libdeflate)
+function(p4pcal_library_settings target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # private headers as "<layer>/name.h"
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen opencv_core PRIVATE ${P4PCAL_PRIVATE_LIBS})
+  # OpenCV 4.6's imported targets carry no include directories.
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
+  target_compile_options(${target} PRIVATE ${P4PCAL_WARNINGS})
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+set(P4PCAL_OBJECTS "")
+foreach(layer IN LISTS P4PCAL_LAYERS)
+  string(TOUPPER ${layer} upper)
+  add_library(p4pcal_${layer} OBJECT ${P4PCAL_${upper}_SOURCES})
+  p4pcal_library_settings(p4pcal_${layer})
+  list(APPEND P4PCAL_OBJECTS $<TARGET_OBJECTS:p4pcal_${layer}>)
+  # The linker's check of the layer order (docs/architecture.md): the layer's objects with those
+  # of the layers before it, linked as a shared library that may leave no symbol undefined, so
+  # that a call into a later layer fails the build. (Not under the sanitizers, whose runtime is
+  # the executable's.)
+  if(NOT (P4PCAL_SANITIZE OR P4PCAL_FUZZ OR P4PCAL_TSAN))
+    add_library(p4pcal_${layer}_layer_check SHARED ${P4PCAL_OBJECTS})
+    target_link_libraries(p4pcal_${layer}_layer_check PRIVATE ${P4PCAL_PRIVATE_LIBS} Eigen3::Eigen opencv_core)
+    target_link_options(p4pcal_${layer}_layer_check PRIVATE -Wl,--no-undefined)
+  endif()
+endforeach()
+
+add_library(p4pcal STATIC ${P4PCAL_OBJECTS})
+add_library(p4pcal::p4pcal ALIAS p4pcal)
+p4pcal_library_settings(p4pcal)

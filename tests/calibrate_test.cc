@@ -168,7 +168,7 @@ TEST(Calibrate, ReportedUncertaintyMatchesMonteCarlo) {
   CalibrateOptions options;
   options.uncertainty_grid_cols = 4;
   options.uncertainty_grid_rows = 3;
-  options.uncertainty_range_mm = 700;
+  options.working_range_mm = 700;
   // 100 under the sanitizers (test_scenes.h): the same paths; the statistics below are the
   // Release suite's, whose tolerances are derived for 1000.
   const int trials = testing::kSanitized ? 100 : 1000;
@@ -334,16 +334,16 @@ TEST(Calibrate, DegenerateAndBadInputAreErrorsNamingTheCause) {
   // Every parameter held.
   CalibrateOptions held;
   held.model = CameraModel::kPinhole;
-  held.fixed = {"fx", "fy", "cx", "cy"};
+  held.fix = {"fx", "fy", "cx", "cy"};
   c = Calibrate(board, 1280, 960, views, held);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("held fixed"), std::string::npos) << c.status().message();
   // Names that are no parameter of the model.
   CalibrateOptions wrong;
   wrong.model = CameraModel::kOpenCv4;
-  wrong.fixed = {"k3"};
+  wrong.fix = {"k3"};
   EXPECT_NE(Calibrate(board, 1280, 960, views, wrong).status().message().find("no such parameter"), std::string::npos);
-  wrong.fixed = {"f"};
+  wrong.fix = {"f"};
   EXPECT_NE(Calibrate(board, 1280, 960, views, wrong).status().message().find("not a parameter"), std::string::npos);
 }
 

@@ -399,17 +399,17 @@ TEST(FisheyeCalibrate, RenderedDoubleSphereImagesRecoverTheTruth) {
 // The fisheye models refuse what they do not have, naming it.
 TEST(FisheyeCalibrate, OptionsNameTheModelsParameters) {
   CalibrateOptions o = Model(CameraModel::kDs);
-  o.fixed = {"k1"};
+  o.fix = {"k1"};
   ASSERT_FALSE(o.Validate().ok());
   EXPECT_NE(o.Validate().message().find("not a parameter of the ds model (fx fy cx cy xi alpha)"), std::string::npos)
       << o.Validate().message();
-  o.fixed = {"alpha"};
+  o.fix = {"alpha"};
   EXPECT_TRUE(o.Validate().ok()) << o.Validate().message();
   o = Model(CameraModel::kKb4);
-  o.fixed = {"p1"};
+  o.fix = {"p1"};
   EXPECT_FALSE(o.Validate().ok());
   o.initial = DsLens();
-  o.fixed.clear();
+  o.fix.clear();
   ASSERT_FALSE(o.Validate().ok());
   EXPECT_NE(o.Validate().message().find("double_sphere lens: the kb4 model is a kannala_brandt lens"), std::string::npos)
       << o.Validate().message();

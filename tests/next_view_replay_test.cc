@@ -51,7 +51,7 @@ Set Load(const RealSet& real) {
   // Every subset at the full set's pixel sigma and working range: the objectives differ by the
   // views alone, not by how well a few views happen to estimate the noise.
   s.options.pixel_sigma_px = full.sigma_px;
-  s.options.uncertainty_range_mm = full.projection_uncertainty[0].range_mm;
+  s.options.working_range_mm = full.projection_uncertainty[0].range_mm;
   s.full = full.projection_uncertainty[0].Range().second;
   return s;
 }
@@ -82,7 +82,7 @@ std::vector<int> GuidedOrder(const Set& s) {
     for (int i : order) views.push_back(s.views[i]);
     const Calibration c = Calibrate(s.target, s.width, s.height, views, s.options).value();
     NextViewOptions next;
-    next.range_mm = s.options.uncertainty_range_mm;
+    next.range_mm = s.options.working_range_mm;
     const NextViewPlanner planner = NextViewPlanner::Create(s.target, views, s.options, c, next).value();
     int best = -1;
     double best_objective = 0;

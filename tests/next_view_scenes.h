@@ -42,7 +42,7 @@ inline CalibrateOptions Options() {
   CalibrateOptions o;
   o.model = CameraModel::kOpenCv5;
   o.pixel_sigma_px = kSigmaPx;  // given, so that prediction and realisation share it
-  o.uncertainty_range_mm = kRangeMm;
+  o.working_range_mm = kRangeMm;
   o.uncertainty_grid_cols = 16;
   o.uncertainty_grid_rows = 12;
   return o;

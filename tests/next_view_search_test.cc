@@ -126,7 +126,7 @@ TEST(NextViewSearch, ParameterObjective) {
   EXPECT_TRUE(required.current().met);
   ASSERT_TRUE(ParseNextViewObjective("k3", CameraModel::kOpenCv5, &options).ok());
   CalibrateOptions held = Options();
-  held.fixed = {"k3"};
+  held.fix = {"k3"};
   const Calibration without_k3 = Calibrate(Pool().board, Pool().camera.width_px, Pool().camera.height_px, views, held).value();
   EXPECT_FALSE(NextViewPlanner::Create(Pool().board, views, held, without_k3, options).ok());  // k3 is held
 }

@@ -117,7 +117,7 @@ TEST(SplinedCalibrate, SplinedUncertaintyMatchesMonteCarlo) {
   options.model = CameraModel::kSplined;
   options.uncertainty_grid_cols = 8;
   options.uncertainty_grid_rows = 6;
-  options.uncertainty_range_mm = 700;
+  options.working_range_mm = 700;
   const int trials = testing::kSanitized ? 10 : 100;
   const std::vector<Calibration> runs = testing::MonteCarlo(scene, trials, 0.3, options, "SplinedMonteCarlo");
   const ProjectionUncertainty& grid0 = runs[0].projection_uncertainty[0];

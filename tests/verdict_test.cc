@@ -206,7 +206,7 @@ TEST(Verdict, CopiesOfViewsAreUsedOnceWithAWarning) {
   EXPECT_NE(f.summary.find("left01.jpg#1 = left01.jpg#0"), std::string::npos) << f.summary;
 
   CalibrateOptions keep;
-  keep.keep_duplicate_views = true;
+  keep.keep_duplicates = true;
   const Calibration kept = Calibrate(circles, 640, 512, copies, keep).value();
   // 8x the information; the estimated sigma from 8x the degrees of freedom of the same residuals.
   EXPECT_NEAR(kept.StdDev()(0) / sd(0), 1 / std::sqrt(8.0), 0.05);

@@ -58,17 +58,10 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   std::vector<std::string> lean = EnumNames(CameraModelName, CameraModel::kDs);
   lean.push_back("fisheye");
   flags->AddChoice("spline-start", &f->spline_start, lean, "with --model splined: the lean model fitted first, whose core the splined model keeps (opencv8; kb4 for a fisheye)");
-  flags->AddBool("fix-aspect-ratio", &f->fix_aspect, "hold fy = fx (aspect ratio 1)");
-  flags->AddBool("fix-principal-point", &f->fix_pp, "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px");
-  flags->AddBool("zero-tangent", &f->zero_tangent, "hold p1 = p2 = 0");
-  flags->AddString("fix", &f->fixed, "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 (ds: xi, alpha)", "NAMES");
-  flags->AddBool("board-warp", &f->warp, "fit mrcal's board flatness model (two parabolas, mm) and report it");
-  flags->AddDouble("outlier-sigma", &f->outlier_sigma, "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off", "K");
-  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated from the residuals)", "PX|auto");
+  // Every CalibrateOptions field but the two above from its table: flag, help and default together.
+  AddOptionFlags(flags, CalibrateOptionFields(), &f->options, &f->option_text, {"model", "spline_start"});
   flags->AddInt("threads", &f->threads, "worker threads for detection, 0: every core (the solve runs on one, so that the numbers do not depend on it)");
   flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
-  flags->AddDouble("working-range", &f->working_range_mm, "range of the projection-uncertainty map, mm (0: the median board range)");
-  flags->AddBool("keep-duplicates", &f->keep_duplicates, "use every copy of a view with the same points (default: once; copies count their noise again)");
 }
 
 Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f) {
@@ -86,6 +79,7 @@ Status CheckCalibrationInputFlags(const std::string& command, const CalibrationI
 }
 
 Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect) {
+  *options = f.options;
   // auto: calibrate's candidates replace the model (analysis/model_choice.h); opencv5 checks the rest.
   StatusOr<CameraModel> m = ParseCameraModel(f.model == "auto" ? "opencv5" : f.model, &options->splined);
   if (!m.ok()) return m.status().WithContext("--model");
@@ -93,20 +87,9 @@ Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOpt
   StatusOr<CameraModel> start = ParseCameraModel(f.spline_start);
   if (!start.ok()) return start.status().WithContext("--spline-start");
   options->spline_start = *start;
-  options->fix_aspect_ratio = f.fix_aspect;
-  options->fix_principal_point = f.fix_pp;
-  options->zero_tangent = f.zero_tangent;
-  options->fixed = SplitList(f.fixed);
-  options->board_warp = f.warp;
-  options->outlier_sigma = f.outlier_sigma;
+  if (Status s = ApplyOptionFlags(f.option_text, options); !s.ok()) return s;
   options->threads = 1;  // Ceres' threaded Schur elimination sums in a varying order: one thread, the same numbers
-  options->keep_duplicate_views = f.keep_duplicates;
-  options->uncertainty_range_mm = f.working_range_mm;
-  if (!(f.working_range_mm >= 0) || !std::isfinite(f.working_range_mm)) {
-    return Status::Error("--working-range: must be >= 0 mm (0: the median board range)");
-  }
   if (StatusOr<int> threads = ResolveThreads(f.threads); !threads.ok()) return threads.status();
-  if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
   if (Status s = options->Validate(); !s.ok()) return s;
   StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
   if (!chessboard.ok()) return chessboard.status().WithContext("--detector");

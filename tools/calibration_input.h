@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "option_flags.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
@@ -16,10 +17,9 @@ namespace p4pcal::cli {
 
 // The flags' values, as given.
 struct CalibrationInputFlags {
-  std::string target_spec, images, corners, image_size, model = "opencv5", spline_start = "opencv8", fixed,
-      sigma_text = "auto", detector = "auto";
-  bool fix_aspect = false, fix_pp = false, zero_tangent = false, warp = false, keep_duplicates = false;
-  double outlier_sigma = 0, working_range_mm = 0;
+  std::string target_spec, images, corners, image_size, model = "opencv5", spline_start = "opencv8", detector = "auto";
+  CalibrateOptions options;  // the table's flags (CalibrateOptionFields) bind to it
+  OptionFlags<CalibrateOptions> option_text;
   int threads = 0;  // detection (ResolveThreads); the solve runs on one thread
   std::vector<std::string> more_images;  // plain arguments after the flags
 

@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "binding.h"
+#include "options.h"
 #include "p4pcal/analysis/judged_calibration.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
@@ -55,27 +56,6 @@ void WriteReport(const CalibrationResult& r, const py::object& directory) {
     files.emplace_back((dir / file.name).string(), file.contents);
   }
   Check(WriteFilesAtomically(files));
-}
-
-CalibrateOptions Options(const py::object& model, bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
-                         const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
-                         const py::object& pixel_sigma, const py::object& threads, const py::object& working_range_mm,
-                         bool keep_duplicates) {
-  CalibrateOptions options;
-  options.model = Take(ParseCameraModel(StringArg(model, "model"), &options.splined));
-  options.fix_aspect_ratio = fix_aspect_ratio;
-  options.fix_principal_point = fix_principal_point;
-  options.zero_tangent = zero_tangent;
-  options.fixed = fix;
-  options.board_warp = board_warp;
-  options.outlier_sigma = NumberArg(outlier_sigma, "outlier_sigma", 0, -1, "a finite number >= 1 of sigmas, or 0 (off)");
-  options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
-  options.threads = ThreadsArg(threads);
-  options.uncertainty_range_mm =
-      NumberArg(working_range_mm, "working_range_mm", 0, -1, "a finite range >= 0 mm (0: the median board range)");
-  options.keep_duplicate_views = keep_duplicates;
-  Check(options.Validate());
-  return options;
 }
 
 // A (3, 1) array, as cv2 gives rvec and tvec.
@@ -147,17 +127,16 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
 }
 
 CalibrationResult CalibrateBinding(const py::object& target_arg, const py::object& images, const py::object& corners,
-                                   const py::object& views, const py::object& image_size, const py::object& model,
-                                   bool fix_aspect_ratio, bool fix_principal_point, bool zero_tangent,
-                                   const std::vector<std::string>& fix, bool board_warp, const py::object& outlier_sigma,
-                                   const py::object& pixel_sigma, const py::object& threads, const py::object& detector,
-                                   const py::object& working_range_mm, const py::object& max_uncertainty_px,
-                                   bool keep_duplicates, const py::object& spline_start) {
+                                   const py::object& views, const py::object& image_size, const py::object& options_arg,
+                                   const py::object& threads, const py::object& detector,
+                                   const py::object& max_uncertainty_px, const py::kwargs& overrides) {
   const Target target = TargetArg(target_arg);
-  CalibrateOptions options = Options(model, fix_aspect_ratio, fix_principal_point, zero_tangent, fix, board_warp,
-                                     outlier_sigma, pixel_sigma, threads, working_range_mm, keep_duplicates);
-  options.spline_start = Take(ParseCameraModel(StringArg(spline_start, "spline_start")));
-  Check(options.Validate());
+  if (!options_arg.is_none() && !py::isinstance<CalibrateOptions>(options_arg)) {
+    throw py::type_error("options: expected a p4pcal.CalibrateOptions or None");
+  }
+  CalibrateOptions options = options_arg.is_none() ? CalibrateOptions{} : options_arg.cast<CalibrateOptions>();
+  options.threads = ThreadsArg(threads);
+  ApplyKeywords(CalibrateOptionFields(), overrides, "calibrate", &options);
   VerdictOptions verdict_options;
   verdict_options.max_uncertainty_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1,
                                                  "a finite number >= 0 px (0: no requirement)");
@@ -330,23 +309,21 @@ void BindCalibration(py::module_& m) {
   CalibrationClass cls(m, "Calibration", "Intrinsics with their covariance, every view's pose and residuals, and the verdict.");
   AddSolution(cls);
   AddOutputs(cls);
+  BindOptions(m, "CalibrateOptions", CalibrateOptionFields(),
+              "The options of calibrate, one property per field (the CLI's flags are the same names with '-' and "
+              "without the unit: pixel_sigma_px is --pixel-sigma).");
   m.def("calibrate", &CalibrateBinding, py::arg("target"), py::arg("images") = py::none(), py::kw_only(),
         py::arg("corners") = py::none(), py::arg("views") = py::none(), py::arg("image_size") = py::none(),
-        py::arg("model") = "opencv5", py::arg("fix_aspect_ratio") = false, py::arg("fix_principal_point") = false,
-        py::arg("zero_tangent") = false, py::arg("fix") = std::vector<std::string>{}, py::arg("board_warp") = false,
-        py::arg("outlier_sigma") = 0.0, py::arg("pixel_sigma") = py::none(), py::arg("threads") = 0,
-        py::arg("detector") = "auto", py::arg("working_range_mm") = 0.0, py::arg("max_uncertainty_px") = 0.0,
-        py::arg("keep_duplicates") = false, py::arg("spline_start") = "opencv8",
+        py::arg("options") = py::none(), py::arg("threads") = 0, py::arg("detector") = "auto",
+        py::arg("max_uncertainty_px") = 0.0,
         "`p4pcal calibrate`: intrinsics and their covariance from images (paths, directories or globs), a corners "
         "file in mrcal's format (with image_size=(width, height) px), or views (a list of pixel arrays as detect "
         "returns them, (n, 2) or cv2's (n, 1, 2); None for a view without detection; with image_size). model: "
         "pinhole, opencv4, opencv5, opencv8, kb4, ds or splined[:O:NX:NY:FOV] (from spline_start, e.g. kb4 for a "
-        "fisheye); fix: parameter names held at their start; outlier_sigma "
-        "K >= 1 drops points beyond K sigma (0: off); pixel_sigma px or None (estimated); threads: detection's "
-        "(0: every core); working_range_mm: the range of the projection-uncertainty map the verdict judges (0: the "
-        "median board range); max_uncertainty_px > 0: the verdict fails above it; keep_duplicates: use every copy "
-        "of a view (default: once). The result's verdict says whether it is good enough. Ctrl-C stops it "
-        "(KeyboardInterrupt).");
+        "fisheye). options: a CalibrateOptions; any of its fields may also be given as a keyword (model=, fix=, "
+        "outlier_sigma=, pixel_sigma_px= (None: estimated), working_range_mm=, keep_duplicates=, ...), over "
+        "options. threads: detection's (0: every core); max_uncertainty_px > 0: the verdict fails above it. The "
+        "result's verdict says whether it is good enough. Ctrl-C stops it (KeyboardInterrupt).");
 }
 
 }  // namespace p4pcal::python

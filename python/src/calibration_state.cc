@@ -42,10 +42,10 @@ py::tuple OptionsState(const CalibrateOptions& o) {
     model += ":" + std::to_string(o.splined.order) + ":" + std::to_string(o.splined.nx) + ":" + std::to_string(o.splined.ny) +
              ":" + FormatNumber(o.splined.fov_x_deg);
   }
-  return py::make_tuple(model, o.fix_aspect_ratio, o.fix_principal_point, o.zero_tangent, o.fixed,
+  return py::make_tuple(model, o.fix_aspect_ratio, o.fix_principal_point, o.zero_tangent, o.fix,
                         o.board_warp, o.outlier_sigma, o.max_outlier_passes, o.pixel_sigma_px, o.max_iterations,
-                        o.keep_duplicate_views, o.uncertainty_grid_cols, o.uncertainty_grid_rows,
-                        o.uncertainty_range_mm, CameraModelName(o.spline_start));
+                        o.keep_duplicates, o.uncertainty_grid_cols, o.uncertainty_grid_rows,
+                        o.working_range_mm, CameraModelName(o.spline_start));
 }
 
 CalibrateOptions OptionsFromState(const py::handle& state) {
@@ -57,16 +57,16 @@ CalibrateOptions OptionsFromState(const py::handle& state) {
   o.fix_aspect_ratio = py::cast<bool>(t[1]);
   o.fix_principal_point = py::cast<bool>(t[2]);
   o.zero_tangent = py::cast<bool>(t[3]);
-  o.fixed = py::cast<std::vector<std::string>>(t[4]);
+  o.fix = py::cast<std::vector<std::string>>(t[4]);
   o.board_warp = py::cast<bool>(t[5]);
   o.outlier_sigma = py::cast<double>(t[6]);
   o.max_outlier_passes = py::cast<int>(t[7]);
   o.pixel_sigma_px = py::cast<double>(t[8]);
   o.max_iterations = py::cast<int>(t[9]);
-  o.keep_duplicate_views = py::cast<bool>(t[10]);
+  o.keep_duplicates = py::cast<bool>(t[10]);
   o.uncertainty_grid_cols = py::cast<int>(t[11]);
   o.uncertainty_grid_rows = py::cast<int>(t[12]);
-  o.uncertainty_range_mm = py::cast<double>(t[13]);
+  o.working_range_mm = py::cast<double>(t[13]);
   Check(o.Validate());
   return o;
 }

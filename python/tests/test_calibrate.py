@@ -148,3 +148,35 @@ def test_diff_of_two_halves_and_of_a_changed_focal_length(target, chessboard_ima
     assert d["with_uncertainty"] and d["consistent"] is False and "A's uncertainty alone is used" in d["summary"]
     # The focal length's 0.5 % at the left edge: 0.005 * cx.
     assert abs(d["maps"][0]["max_px"] - 0.005 * K[0, 2]) < 0.3
+
+
+def test_calibrate_options_are_one_table_with_the_cli(target, chessboard_images, tmp_path):
+    # Issue 32: calibrate's options were spoken in three dialects (fixed / --fix / fix, pixel_sigma_px /
+    # pixel_sigma). Now one table: each field is a CalibrateOptions property, a keyword of calibrate,
+    # and the CLI flag of its name without the unit; the same bad value gives the same message.
+    import re
+    options = p4pcal.CalibrateOptions()
+    fields = options.to_dict()
+    assert {"pixel_sigma_px", "working_range_mm", "keep_duplicates", "fix", "outlier_sigma"} <= set(fields)
+    _, cli_help, _ = run_cli("calibrate", "--help")
+    for name in fields:
+        assert getattr(type(options), name).__doc__, name
+        assert "--" + re.sub(r"_(px|mm|deg|percent)$", "", name).replace("_", "-") in cli_help, name
+    with pytest.raises(ValueError) as python_error:
+        p4pcal.calibrate(target, chessboard_images, outlier_sigma=0.5)
+    code, _, stderr = run_cli("calibrate", "--target", TARGET_SPEC, "--images", *chessboard_images,
+                              "--outlier-sigma", "0.5", "--output", tmp_path / "c.yaml", check=False)
+    assert code == 2 and stderr.strip() == f"p4pcal calibrate: {python_error.value}"
+    assert str(python_error.value) == "outlier_sigma: expected a finite number >= 1 of sigmas, or 0 (off), got 0.5"
+    held = p4pcal.CalibrateOptions(model="pinhole", fix=["cx", "cy"], pixel_sigma_px=None)
+    assert held.fix == "cx,cy" and held.model == "pinhole" and held.pixel_sigma_px == 0
+    assert repr(held) == "<p4pcal.CalibrateOptions model=pinhole fix=cx,cy>"
+    with pytest.raises(TypeError, match="calibrate\\(\\) got an unexpected keyword argument 'pixel_sigma_pxx'"):
+        p4pcal.calibrate(target, chessboard_images, pixel_sigma_pxx=0.3)
+    with pytest.raises(TypeError, match="^keep_duplicates: expected True or False, got int"):
+        p4pcal.CalibrateOptions(keep_duplicates=1)
+    with pytest.warns(DeprecationWarning, match="pixel_sigma is now pixel_sigma_px"):
+        assert p4pcal.CalibrateOptions(pixel_sigma=0.3).pixel_sigma_px == 0.3
+    with pytest.raises(ValueError, match="^max_iterations: expected 1 to 100000 iterations, got 0"):
+        held.max_iterations = 0
+    assert held.max_iterations == 200  # a refused value leaves the options as they were

@@ -59,6 +59,8 @@ def stub_signature(node):
     if args.kwonlyargs:
         params.append(("*", False))
         params += [(a.arg, d is not None) for a, d in zip(args.kwonlyargs, args.kw_defaults)]
+    if args.kwarg:
+        params.append(("**" + args.kwarg.arg, False))
     return params
 
 
@@ -73,6 +75,9 @@ def load_stub():
             for item in node.body:
                 if isinstance(item, ast.FunctionDef):
                     decorators = [d.id for d in item.decorator_list if isinstance(d, ast.Name)]
+                    setter = any(isinstance(d, ast.Attribute) and d.attr == "setter" for d in item.decorator_list)
+                    if setter:  # a settable property: its getter is the member
+                        continue
                     members[item.name] = ("property" if "property" in decorators else "method", item)
             classes[node.name] = members
     return functions, classes

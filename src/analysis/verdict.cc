@@ -140,6 +140,10 @@ StatusOr<Verdict> JudgeCalibration(const Calibration& c, const VerdictOptions& o
 
 namespace internal {
 
+std::string CalibrateFlag(const char* field, const std::string& value) {
+  return OptionFlag(CalibrateOptionFields(), field, value);
+}
+
 Finding MakeFinding(VerdictCheck check, double figure, double threshold, const std::string& unit,
                     const std::string& option) {
   Finding f;

@@ -17,6 +17,11 @@ namespace p4pcal::internal {
 Finding MakeFinding(VerdictCheck check, double figure, double threshold, const std::string& unit,
                     const std::string& option);
 
+// The CLI flag of a calibration option, with its value ("--model opencv8"): how an action names what
+// to change, through CalibrateOptionFields (a field the table lacks is a contract violation).
+// Python's keyword is the field itself (docs/architecture.md).
+std::string CalibrateFlag(const char* field, const std::string& value = "");
+
 // The region of the image (3 x 3: "top-left corner", "top edge", ..., "centre") of pixel `px`.
 std::string ImageRegion(const Eigen::Vector2d& px, int width_px, int height_px);
 // The regions listed ("the top-left and bottom-right corners", "the image corners", ...).

@@ -87,7 +87,7 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
                FormatNumber(options.view_rms_factor, 3) + "x the median view RMS (" + FormatNumber(high.median_px, 3) +
                " px): " + (one ? "it inflates" : "they inflate") + " the estimated pixel sigma (" +
                FormatNumber(c.sigma_px, 3) + " px) that scales every standard deviation; drop " + (one ? "it" : "them") +
-               " or use --outlier-sigma 4, and calibrate again; if it still fails, " + f.action;
+               " or use " + CalibrateFlag("outlier_sigma", "4") + ", and calibrate again; if it still fails, " + f.action;
   }
   return f;
 }
@@ -102,10 +102,10 @@ struct LeanerModel {
 
 std::optional<LeanerModel> Leaner(CameraModel model) {
   switch (model) {
-    case CameraModel::kOpenCv8: return LeanerModel{{9, 10, 11}, "--model opencv5"};
-    case CameraModel::kOpenCv5: return LeanerModel{{8}, "--model opencv4"};
-    case CameraModel::kOpenCv4: return LeanerModel{{6, 7}, "--zero-tangent"};
-    case CameraModel::kKb4: return LeanerModel{{9}, "--fix k4"};
+    case CameraModel::kOpenCv8: return LeanerModel{{9, 10, 11}, CalibrateFlag("model", "opencv5")};
+    case CameraModel::kOpenCv5: return LeanerModel{{8}, CalibrateFlag("model", "opencv4")};
+    case CameraModel::kOpenCv4: return LeanerModel{{6, 7}, CalibrateFlag("zero_tangent")};
+    case CameraModel::kKb4: return LeanerModel{{9}, CalibrateFlag("fix", "k4")};
     default: return std::nullopt;
   }
 }
@@ -161,7 +161,7 @@ Finding SplinedAgainstItsStart(const Calibration& c, const VerdictOptions& optio
   f.severity = Severity::kWarning;
   f.summary = "the splined model fits these views no better than its " + start + " start (RMS " + FormatNumber(c.rms_px, 3) +
               " against " + FormatNumber(lean.rms_px, 3) + " px; " + test + ")";
-  f.action = "--model " + start + " fits as well with fewer parameters, and its projection uncertainty where the views do "
+  f.action = CalibrateFlag("model", start) + " fits as well with fewer parameters, and its projection uncertainty where the views do "
              "not reach is smaller: keep it";
   return f;
 }

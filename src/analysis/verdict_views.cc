@@ -34,20 +34,20 @@ double PointDistanceRms(const CalibratedView& a, const CalibratedView& b) {
 std::string SplinedOption(const Calibration& c) {
   if (c.model == CameraModel::kSplined && c.camera.spline) return SplinedGridOption(c, ScaledGrid(c.camera.spline->model, 1.5));
   if (StatusOr<SplinedModel> rule = DefaultSplinedGrid(c.camera); rule.ok()) return SplinedGridOption(c, *rule);
-  return "--model splined";
+  return CalibrateFlag("model", "splined");
 }
 
 // The model with more freedom than the calibration's, as an option.
 std::string NextModel(const Calibration& c, bool board_warp) {
   switch (c.model) {
     case CameraModel::kPinhole:
-    case CameraModel::kOpenCv4: return "--model opencv5";
-    case CameraModel::kOpenCv5: return board_warp ? "--model opencv8" : "--model opencv8, or --board-warp";
-    case CameraModel::kOpenCv8: return board_warp ? SplinedOption(c) : "--board-warp, or " + SplinedOption(c);
+    case CameraModel::kOpenCv4: return CalibrateFlag("model", "opencv5");
+    case CameraModel::kOpenCv5: return CalibrateFlag("model", "opencv8") + (board_warp ? "" : ", or " + CalibrateFlag("board_warp"));
+    case CameraModel::kOpenCv8: return board_warp ? SplinedOption(c) : CalibrateFlag("board_warp") + ", or " + SplinedOption(c);
     // The fisheye models: the other one (the double sphere has 2 coefficients, kb4 4).
-    case CameraModel::kDs: return board_warp ? "--model kb4" : "--model kb4, or --board-warp";
-    case CameraModel::kKb4: return board_warp ? SplinedOption(c) : "--board-warp, or " + SplinedOption(c);
-    case CameraModel::kSplined: return board_warp ? SplinedOption(c) : "--board-warp, or " + SplinedOption(c);
+    case CameraModel::kDs: return CalibrateFlag("model", "kb4") + (board_warp ? "" : ", or " + CalibrateFlag("board_warp"));
+    case CameraModel::kKb4: return board_warp ? SplinedOption(c) : CalibrateFlag("board_warp") + ", or " + SplinedOption(c);
+    case CameraModel::kSplined: return board_warp ? SplinedOption(c) : CalibrateFlag("board_warp") + ", or " + SplinedOption(c);
   }
   return SplinedOption(c);
 }
@@ -62,11 +62,10 @@ SplinedModel ScaledGrid(const SplinedModel& grid, double factor) {
 }
 
 std::string SplinedGridOption(const Calibration& c, const SplinedModel& grid) {
-  std::string option = "--model splined:" + std::to_string(grid.order) + ":" + std::to_string(grid.nx) + ":" +
-                       std::to_string(grid.ny) + ":" + FormatNumber(grid.fov_x_deg, 4);
+  std::string option = CalibrateFlag("model", CameraModelSpec(CameraModel::kSplined, grid));
   const bool fisheye = c.model == CameraModel::kKb4 || c.model == CameraModel::kDs ||
                        (c.spline_start && (c.spline_start->model == CameraModel::kKb4 || c.spline_start->model == CameraModel::kDs));
-  if (fisheye) option += " --spline-start kb4";
+  if (fisheye) option += " " + CalibrateFlag("spline_start", "kb4");
   const SplinedGridSupport support = SupportOfGrid(c, grid);
   if (support.points_per_cell >= kMinPointsPerKnotCell) return option;
   return option + " after more views (the views do not determine its knots: " + FormatNumber(support.points_per_cell, 2) +
@@ -108,7 +107,7 @@ Finding CheckViewRms(const Calibration& c, const VerdictOptions& options) {
   f.summary += "; " + std::to_string(high.names.size()) + " view" + (high.names.size() == 1 ? "" : "s") + " above " +
                FormatNumber(options.view_rms_factor, 3) + "x it: " + NameList(high.names);
   f.action = "look at their overlays (a misdetection, motion blur or a board that moved or bent): drop them, or "
-             "use --outlier-sigma 4";
+             "use " + CalibrateFlag("outlier_sigma", "4");
   return f;
 }
 
@@ -137,13 +136,14 @@ Finding CheckDuplicateViews(const Calibration& c) {
       }
     }
   }
-  Finding f = MakeFinding(VerdictCheck::kDuplicateViews, static_cast<double>(copies.size()), 0, "views", "--keep-duplicates");
+  Finding f = MakeFinding(VerdictCheck::kDuplicateViews, static_cast<double>(copies.size()), 0, "views", CalibrateFlag("keep_duplicates"));
   f.summary = "no view is a copy of another";
   if (copies.empty()) return f;
   f.severity = Severity::kWarning;
   f.summary = std::to_string(copies.size()) + " view" + (copies.size() == 1 ? " is a copy" : "s are copies") +
               " of another: " + NameList(copies);
-  f.action = "a copy adds no information: each is used once unless --keep-duplicates, which counts its noise again";
+  f.action = "a copy adds no information: each is used once unless " + CalibrateFlag("keep_duplicates") +
+             ", which counts its noise again";
   return f;
 }
 
@@ -186,7 +186,8 @@ Finding CheckResidualDistribution(const Calibration& c, const VerdictOptions& op
   f.severity = Severity::kWarning;
   f.summary = "the residuals are not Gaussian: " + f.summary.substr(f.summary.find(": ") + 2);
   f.action = t.excess_kurtosis > 0 ? "heavy tails are misdetections, outliers or a model too simple: look at the "
-                                     "worst views, or use --outlier-sigma 4 (the covariance assumes Gaussian noise)"
+                                     "worst views, or use " + CalibrateFlag("outlier_sigma", "4") +
+                                     " (the covariance assumes Gaussian noise)"
                                    : "a distribution narrower than Gaussian: are the points rounded (integer "
                                      "pixels)? the covariance assumes Gaussian noise";
   return f;
@@ -287,8 +288,8 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
   const bool warp = c.rms_without_warp_px > 0;
   const bool fisheye = LensOf(c.model) != LensModel::kBrownConrady;
   const bool richest = c.model == CameraModel::kOpenCv8 || c.model == CameraModel::kKb4 || c.model == CameraModel::kSplined;
-  std::string tries = richest ? SplinedOption(c) : fisheye ? "--model kb4" : "--model opencv8";
-  if (!warp) tries += " and --board-warp (a board not flat)";
+  std::string tries = richest ? SplinedOption(c) : CalibrateFlag("model", fisheye ? "kb4" : "opencv8");
+  if (!warp) tries += " and " + CalibrateFlag("board_warp") + " (a board not flat)";
   if (!richest) tries += ", then " + SplinedOption(c);
   f.action = "compare with " + tries + "; a pattern that stays " +
              (c.model == CameraModel::kSplined ? "with a finer grid is a detector bias"
@@ -298,12 +299,12 @@ Finding CheckResidualPattern(const Calibration& c, const VerdictOptions& options
 }
 
 Finding CheckPixelSigma(const Calibration& c) {
-  Finding f = MakeFinding(VerdictCheck::kPixelSigma, c.sigma_px, kMinPixelSigmaPx, "px", "--pixel-sigma");
+  Finding f = MakeFinding(VerdictCheck::kPixelSigma, c.sigma_px, kMinPixelSigmaPx, "px", CalibrateFlag("pixel_sigma_px"));
   f.summary = "pixel sigma " + FormatNumber(c.sigma_px, 3) + " px (" + (c.sigma_estimated ? "estimated" : "given") + ")";
   if (!(c.sigma_px < kMinPixelSigmaPx)) return f;
   f.severity = Severity::kWarning;
   f.summary = "the residuals are 0 (noise-free input): no uncertainty can be estimated from them";
-  f.action = "give --pixel-sigma PX (the detector's noise, e.g. 0.1-0.3 px) for the standard deviations";
+  f.action = "give " + CalibrateFlag("pixel_sigma_px", "PX") + " (the detector's noise, e.g. 0.1-0.3 px) for the standard deviations";
   return f;
 }
 

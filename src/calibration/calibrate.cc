@@ -39,7 +39,7 @@ std::vector<bool> FreeParameters(const CalibrateOptions& options) {
   if (options.fix_aspect_ratio) free[1] = false;  // fy = aspect fx
   if (options.fix_principal_point) free[2] = free[3] = false;
   if (options.zero_tangent && LensOf(options.model) == LensModel::kBrownConrady) free[6] = free[7] = false;
-  for (const std::string& name : options.fixed) free[IntrinsicParameterIndex(name)] = false;
+  for (const std::string& name : options.fix) free[IntrinsicParameterIndex(name)] = false;
   return free;
 }
 
@@ -202,7 +202,7 @@ Status FillUncertainty(const CalibrateOptions& options, const Problem& problem, 
   for (const CalibratedView& v : result->views) {
     if (v.used) ranges.push_back(v.camera_from_target.translation_mm.norm());
   }
-  const double range = options.uncertainty_range_mm > 0 ? options.uncertainty_range_mm : Median(ranges);
+  const double range = options.working_range_mm > 0 ? options.working_range_mm : Median(ranges);
   for (double r : {range, std::numeric_limits<double>::infinity()}) {
     result->projection_uncertainty.push_back(ProjectionUncertaintyGrid(
         problem, *normal, result->camera, result->sigma_px, r, options.uncertainty_grid_cols,
@@ -231,7 +231,7 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
     return Status::Error(std::string("every parameter of the ") + CameraModelName(first.model) +
                          " model is held fixed: nothing to calibrate");
   }
-  const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, options.keep_duplicate_views, &problem, &result.views);
+  const std::vector<Eigen::Matrix3d> homographies = CollectViews(target, views, options.keep_duplicates, &problem, &result.views);
   const int usable = static_cast<int>(problem.points.size());
   if (usable < 3) return TooFewViews(result.views, usable, views.size());
   problem.poses.resize(usable);

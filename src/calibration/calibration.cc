@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -57,23 +59,98 @@ std::vector<int> ModelParameters(CameraModel model) {
   return indices;
 }
 
+std::string CameraModelSpec(CameraModel model, const SplinedModel& grid) {
+  if (model != CameraModel::kSplined || grid.nx == 0) return CameraModelName(model);
+  return "splined:" + std::to_string(grid.order) + ":" + std::to_string(grid.nx) + ":" + std::to_string(grid.ny) + ":" +
+         FormatNumber(grid.fov_x_deg, 4);
+}
+
+namespace {
+
+Status ParseModelField(const std::string& text, CalibrateOptions* o) {
+  StatusOr<CameraModel> model = ParseCameraModel(text, &o->splined);
+  if (!model.ok()) return model.status().WithContext("model");
+  o->model = *model;
+  return Status::Ok();
+}
+std::string FormatModelField(const CalibrateOptions& o) { return CameraModelSpec(o.model, o.splined); }
+
+Status ParseSplineStartField(const std::string& text, CalibrateOptions* o) {
+  StatusOr<CameraModel> model = ParseCameraModel(text);
+  if (!model.ok()) return model.status().WithContext("spline_start");
+  o->spline_start = *model;
+  return Status::Ok();
+}
+std::string FormatSplineStartField(const CalibrateOptions& o) { return CameraModelName(o.spline_start); }
+
+Status ParseFixField(const std::string& text, CalibrateOptions* o) {
+  o->fix.clear();
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) o->fix.push_back(item);
+  }
+  return Status::Ok();
+}
+std::string FormatFixField(const CalibrateOptions& o) {
+  std::string text;
+  for (const std::string& name : o.fix) text += (text.empty() ? "" : ",") + name;
+  return text;
+}
+
+std::vector<OptionField<CalibrateOptions>> MakeCalibrateOptionFields() {
+  using O = CalibrateOptions;
+  return {
+      TextField<O>("model", ParseModelField, FormatModelField,
+                   "pinhole, opencv4, opencv5, opencv8, kb4 (fisheye), ds or splined[:ORDER:NX:NY:FOV_DEG]"),
+      TextField<O>("spline_start", ParseSplineStartField, FormatSplineStartField,
+                   "with model splined: the lean model fitted first, whose core the splined model keeps "
+                   "(opencv8; kb4 for a fisheye)"),
+      BoolField<O>("fix_aspect_ratio", &O::fix_aspect_ratio, "hold fy = fx (aspect ratio 1)"),
+      BoolField<O>("fix_principal_point", &O::fix_principal_point,
+                   "hold (cx, cy) at the image centre ((w-1)/2, (h-1)/2) px"),
+      BoolField<O>("zero_tangent", &O::zero_tangent, "hold p1 = p2 = 0"),
+      TextField<O>("fix", ParseFixField, FormatFixField,
+                   "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 "
+                   "(ds: xi, alpha)")
+          .WithPlaceholder("NAMES"),
+      BoolField<O>("board_warp", &O::board_warp, "fit mrcal's board flatness model (two parabolas, mm) and report it"),
+      NumberField<O>("outlier_sigma", &O::outlier_sigma, 1, std::numeric_limits<double>::infinity(), "off",
+                     "a finite number >= 1 of sigmas, or 0 (off)",
+                     "K > 0: drop points whose residual exceeds K sigma and re-solve; 0: off")
+          .WithPlaceholder("K"),
+      IntField<O>("max_outlier_passes", &O::max_outlier_passes, 1, 100, "1 to 100 passes",
+                  "at most this many outlier passes (drop, re-solve)"),
+      NumberField<O>("pixel_sigma_px", &O::pixel_sigma_px, kMinPixelSigmaPx, kMaxPixelSigmaPx,
+                     "estimated from the residuals", "a pixel sigma in [1e-6, 1000] px, or 0 (estimated)",
+                     "image noise for the covariance, px, or auto (estimated from the residuals)")
+          .WithZeroWord("auto")
+          .WithPlaceholder("PX|auto")
+          .WithFormerName("pixel_sigma")
+          .WithCheck([](double sigma_px, const char* name) { return CheckPixelSigma(sigma_px, name); }),
+      IntField<O>("max_iterations", &O::max_iterations, 1, 100000, "1 to 100000 iterations",
+                  "at most this many Levenberg-Marquardt iterations per solve"),
+      IntField<O>("uncertainty_grid_cols", &O::uncertainty_grid_cols, 1, 1000, "1 to 1000 cells",
+                  "cells across the image of the projection-uncertainty map"),
+      IntField<O>("uncertainty_grid_rows", &O::uncertainty_grid_rows, 1, 1000, "1 to 1000 cells",
+                  "cells down the image of the projection-uncertainty map"),
+      NumberField<O>("working_range_mm", &O::working_range_mm, 0, std::numeric_limits<double>::infinity(), "",
+                     "a finite range >= 0 mm (0: the median board range)",
+                     "range of the projection-uncertainty map, mm (0: the median board range)"),
+      BoolField<O>("keep_duplicates", &O::keep_duplicates,
+                   "use every copy of a view with the same points (default: once; copies count their noise again)"),
+  };
+}
+
+}  // namespace
+
+const std::vector<OptionField<CalibrateOptions>>& CalibrateOptionFields() {
+  static const std::vector<OptionField<CalibrateOptions>> fields = MakeCalibrateOptionFields();
+  return fields;
+}
+
 Status CalibrateOptions::Validate() const {
-  if (!(outlier_sigma >= 0) || !std::isfinite(outlier_sigma)) {
-    return Status::Error("outlier sigma must be a finite number >= 0 (0: off), got " + FormatNumber(outlier_sigma));
-  }
-  if (outlier_sigma > 0 && outlier_sigma < 1) return Status::Error("outlier sigma must be at least 1 (or 0: off)");
-  if (max_outlier_passes < 1 || max_outlier_passes > 100) return Status::Error("outlier passes must be in 1..100");
-  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
-  if (max_iterations < 1 || max_iterations > 100000) return Status::Error("max iterations must be in 1..100000");
+  if (Status s = CheckFields(CalibrateOptionFields(), *this); !s.ok()) return s;
   if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
-  if (uncertainty_grid_cols < 1 || uncertainty_grid_rows < 1 || uncertainty_grid_cols > 1000 ||
-      uncertainty_grid_rows > 1000) {
-    return Status::Error("uncertainty grid must have 1..1000 cells per axis");
-  }
-  if (!(uncertainty_range_mm >= 0) || !std::isfinite(uncertainty_range_mm)) {
-    return Status::Error("uncertainty range must be a finite number >= 0 mm (0: median view range), got " +
-                         FormatNumber(uncertainty_range_mm));
-  }
   if (initial) {
     if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
   }
@@ -98,7 +175,7 @@ Status CalibrateOptions::Validate() const {
     return Status::Error(std::string("the initial camera is a ") + LensModelName(initial->lens) + " lens: the " +
                          CameraModelName(model) + " model is a " + LensModelName(lens) + " lens (choose the model of the camera's file)");
   }
-  for (const std::string& name : fixed) {
+  for (const std::string& name : fix) {
     const int index = IntrinsicParameterIndex(name);
     if (index < 0 || name != IntrinsicParameterName(index, lens)) {
       std::string names;

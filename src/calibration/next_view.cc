@@ -63,7 +63,7 @@ StatusOr<Problem> CalibratedProblem(const PlanarTarget& target, const std::vecto
   for (size_t i = 0; i < calibration.parameters.size(); ++i) all.free[calibration.parameters[i]] = calibration.free[i];
   if (all.fix_aspect) all.free[1] = false;  // estimated through fx
   std::vector<CalibratedView> listed;
-  CollectViews(target, views, options.keep_duplicate_views, &all, &listed);
+  CollectViews(target, views, options.keep_duplicates, &all, &listed);
   Problem problem = all;
   problem.view.clear();
   problem.points.clear();

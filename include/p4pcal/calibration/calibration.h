@@ -15,6 +15,7 @@
 #include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/option_fields.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibration_record.h"
@@ -47,6 +48,8 @@ const char* CameraModelName(CameraModel model);
 // The names above; "fisheye" is kb4 (OpenCV's); "splined:O:NX:NY:FOV_DEG" is splined with that grid
 // (into *splined when not null; "splined" alone leaves it at nx = 0, the default rule).
 StatusOr<CameraModel> ParseCameraModel(const std::string& name, SplinedModel* splined = nullptr);
+// The text ParseCameraModel reads back: the model's name, with a splined grid "splined:O:NX:NY:FOV".
+std::string CameraModelSpec(CameraModel model, const SplinedModel& grid = {});
 // Indices (camera.h order) of the model's parameters.
 std::vector<int> ModelParameters(CameraModel model);
 // The lens the model's coefficients belong to (camera.h).
@@ -76,7 +79,7 @@ struct CalibrateOptions {
                                      // (OpenCV's CALIB_FIX_ASPECT_RATIO with a unit or given matrix)
   bool fix_principal_point = false;  // (cx, cy) held at the image centre
   bool zero_tangent = false;         // p1 = p2 = 0
-  std::vector<std::string> fixed;    // parameter names held at their start (distortion: 0)
+  std::vector<std::string> fix;      // parameter names held at their start (distortion: 0)
   bool board_warp = false;           // mrcal's board flatness model (two parabolas, mm)
   double outlier_sigma = 0.0;        // K > 0: drop points beyond K sigma, re-solve; 0: off
   int max_outlier_passes = 10;
@@ -88,15 +91,19 @@ struct CalibrateOptions {
   // A view whose points equal an earlier view's (within 1e-3 px: the same image read twice, or a
   // copy) is left out by default: its noise is the same noise, and counting it again would
   // shrink every standard deviation by sqrt(copies). true: every copy is used.
-  bool keep_duplicate_views = false;
+  bool keep_duplicates = false;
   // The projection-uncertainty grid: cells across the image, and the range of the points
   // (mm from the camera; 0: the median distance of the views' target origins).
   int uncertainty_grid_cols = 32;
   int uncertainty_grid_rows = 24;
-  double uncertainty_range_mm = 0.0;
+  double working_range_mm = 0.0;
 
   Status Validate() const;  // names the offending field or parameter
 };
+
+// CalibrateOptions' fields as the CLI's flags and Python's keywords name them (option_fields.h):
+// every field but `initial`, `splined` (given with `model`), `threads` and `cancel` (the caller's).
+const std::vector<OptionField<CalibrateOptions>>& CalibrateOptionFields();
 
 struct CalibratedView {
   std::string name;

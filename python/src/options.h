@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: Apache-2.0
+// Private to the Python module: an options struct bound from its field table
+// (p4pcal/base/option_fields.h), as the CLI's flags are. A class whose properties are the table's
+// fields (keyword = field name, with its unit), and the keywords of a call applied onto an
+// options value by name: the same names, help and range checks (Validate()) as the CLI's.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "binding.h"
+#include "p4pcal/base/option_fields.h"
+
+namespace p4pcal::python {
+
+// Sets field `f` of *o from a Python value: a bool for a bool (not 1 or 0), an int for an int, a
+// real number for a number (None for 0 when the field has a zero word: "estimated"), and for a
+// text field a str or a sequence of str (joined by commas, as a parameter list is written).
+template <typename O>
+void SetField(const OptionField<O>& f, const py::handle& value, O* o) {
+  const std::string type = py::str(py::type::handle_of(value).attr("__name__"));
+  auto refuse = [&](const char* expected) {
+    throw py::type_error(std::string(f.name) + ": expected " + expected + ", got " + type);
+  };
+  switch (f.kind) {
+    case FieldKind::kBool:
+      if (!py::isinstance<py::bool_>(value)) refuse("True or False");
+      o->*f.boolean = value.cast<bool>();
+      return;
+    case FieldKind::kInt:
+      if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) refuse(f.meaning);
+      o->*f.integer = static_cast<int>(std::max<long long>(std::min<long long>(value.cast<long long>(), 1LL << 31), -(1LL << 31)));
+      return;
+    case FieldKind::kDouble:
+      if (value.is_none() && *f.zero_word) {
+        o->*f.number = 0.0;
+        return;
+      }
+      if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value))) {
+        refuse(*f.zero_word ? (std::string(f.meaning) + " (None: " + f.zero_means + ")").c_str() : f.meaning);
+      }
+      o->*f.number = value.cast<double>();
+      return;
+    case FieldKind::kText: {
+      std::string text;
+      if (py::isinstance<py::str>(value)) {
+        text = StringArg(value, f.name);
+      } else if (py::isinstance<py::sequence>(value)) {
+        for (const py::handle& item : value) text += (text.empty() ? "" : ",") + StringArg(item, f.name);
+      } else {
+        refuse("a str");
+      }
+      Check(f.parse(text, o));
+      return;
+    }
+  }
+}
+
+// The field's value as Python holds it (text fields as their text).
+template <typename O>
+py::object GetField(const OptionField<O>& f, const O& o) {
+  switch (f.kind) {
+    case FieldKind::kBool: return py::bool_(o.*f.boolean);
+    case FieldKind::kInt: return py::int_(o.*f.integer);
+    case FieldKind::kDouble: return py::float_(o.*f.number);
+    case FieldKind::kText: return py::str(f.format(o));
+  }
+  return py::none();
+}
+
+// Applies `keywords` onto *o by field name (a former name with a DeprecationWarning); a keyword
+// that names no field is a TypeError naming the function and the fields. Then Validate().
+template <typename O>
+void ApplyKeywords(const std::vector<OptionField<O>>& fields, const py::kwargs& keywords, const char* function, O* o) {
+  for (const auto& [key, value] : keywords) {
+    const std::string name = py::str(key);
+    const OptionField<O>* f = FindField(fields, name, true);
+    if (f == nullptr) {
+      std::string names;
+      for (const OptionField<O>& g : fields) names += (names.empty() ? "" : ", ") + std::string(g.name);
+      throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" + name + "' (its options: " +
+                           names + ")");
+    }
+    if (name != f->name) {
+      PyErr_WarnEx(PyExc_DeprecationWarning, (name + " is now " + f->name).c_str(), 1);
+    }
+    SetField(*f, value, o);
+  }
+  Check(o->Validate());
+}
+
+// The options class: a constructor taking the fields as keywords, one property per field
+// (its help as the docstring), __repr__ and to_dict.
+template <typename O>
+py::class_<O> BindOptions(py::module_& m, const char* name, const std::vector<OptionField<O>>& fields, const char* doc) {
+  py::class_<O> cls(m, name, doc);
+  cls.def(py::init([&fields, name](const py::kwargs& keywords) {
+            O o;
+            ApplyKeywords(fields, keywords, name, &o);
+            return o;
+          }),
+          "Every field as a keyword (default: the struct's own).");
+  for (const OptionField<O>& f : fields) {
+    cls.def_property(
+        f.name, [&f](const O& o) { return GetField(f, o); },
+        [&f](O& o, const py::handle& value) {
+          O changed = o;
+          SetField(f, value, &changed);
+          Check(changed.Validate());
+          o = changed;
+        },
+        f.help);
+  }
+  cls.def("to_dict", [&fields](const O& o) {
+    py::dict d;
+    for (const OptionField<O>& f : fields) d[f.name] = GetField(f, o);
+    return d;
+  }, "The options as a dict keyed by field name.");
+  cls.def("__repr__", [&fields, name](const O& o) {
+    std::string text = std::string("<p4pcal.") + name;
+    const O defaults;
+    for (const OptionField<O>& f : fields) {
+      const std::string value = FieldText(f, o);
+      if (value != FieldText(f, defaults)) text += " " + std::string(f.name) + "=" + value;
+    }
+    return text + ">";
+  });
+  return cls;
+}
+
+}  // namespace p4pcal::python
