@@ -36,14 +36,6 @@ Status ParseImageSize(const std::string& text, int* width, int* height) {
 
 }  // namespace
 
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) items.push_back(item);
-  }
-  return items;
-}
 
 void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   flags->AddString("target", &f->target_spec, "target spec or YAML file, e.g. checkerboard:9x6:25 (mm) (required)");

@@ -34,8 +34,6 @@ Status CheckCalibrationInputFlags(const std::string& command, const CalibrationI
 // The calibration's and detection's options of the flags; the error names the flag.
 Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect);
 
-// "a,b,,c" -> {a, b, c}.
-std::vector<std::string> SplitList(const std::string& text);
 
 // The input as read: the image files (expanded), the target, and the views with the image size.
 struct CalibrationSource {

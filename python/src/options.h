@@ -5,6 +5,8 @@
 // options value by name: the same names, help and range checks (Validate()) as the CLI's.
 #pragma once
 
+#include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -29,7 +31,10 @@ void SetField(const OptionField<O>& f, const py::handle& value, O* o) {
       return;
     case FieldKind::kInt:
       if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) refuse(f.meaning);
-      o->*f.integer = static_cast<int>(std::max<long long>(std::min<long long>(value.cast<long long>(), 1LL << 31), -(1LL << 31)));
+      // Through a double, clamped to int's range: a value beyond it stays beyond the field's range,
+      // which Validate() then names (a Python int of any size, without overflow).
+      o->*f.integer = static_cast<int>(std::clamp(value.cast<double>(), static_cast<double>(std::numeric_limits<int>::min()),
+                                                  static_cast<double>(std::numeric_limits<int>::max())));
       return;
     case FieldKind::kDouble:
       if (value.is_none() && *f.zero_word) {

@@ -180,3 +180,5 @@ def test_calibrate_options_are_one_table_with_the_cli(target, chessboard_images,
     with pytest.raises(ValueError, match="^max_iterations: expected 1 to 100000 iterations, got 0"):
         held.max_iterations = 0
     assert held.max_iterations == 200  # a refused value leaves the options as they were
+    with pytest.raises(ValueError, match="^max_iterations: expected 1 to 100000 iterations, got "):
+        held.max_iterations = 2 ** 40  # beyond a C int: the range's error, not an overflow

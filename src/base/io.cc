@@ -305,6 +305,15 @@ std::string CsvField(const std::string& field) {
   return quoted + "\"";
 }
 
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
 std::string FormatNumber(double value, int max_significant_digits) {
   // std::to_chars and std::from_chars: the same digits as printf's %g, whatever the C locale.
   char buffer[64];

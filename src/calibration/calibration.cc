@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -84,11 +83,7 @@ Status ParseSplineStartField(const std::string& text, CalibrateOptions* o) {
 std::string FormatSplineStartField(const CalibrateOptions& o) { return CameraModelName(o.spline_start); }
 
 Status ParseFixField(const std::string& text, CalibrateOptions* o) {
-  o->fix.clear();
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) o->fix.push_back(item);
-  }
+  o->fix = SplitList(text);
   return Status::Ok();
 }
 std::string FormatFixField(const CalibrateOptions& o) {

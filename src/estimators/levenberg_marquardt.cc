@@ -107,7 +107,6 @@ LmSummary Finished(LmSummary summary, LmStatus status, const NormalEquations& no
 }  // namespace
 
 LmSummary LevenbergMarquardt(const AllPointsResiduals& residuals, const LmTolerances& options, Vector6d* x) {
-  const double function_tolerance = options.function_tolerance;
   constexpr double kCostThreshold = std::numeric_limits<double>::epsilon();  // TinySolver's default
   LmSummary summary;
   // The normal equations at x and at the trial point, swapped (not copied) when a step is taken.
@@ -147,14 +146,14 @@ LmSummary LevenbergMarquardt(const AllPointsResiduals& residuals, const LmTolera
     if (rho > 0) {
       *x = x_new;
       std::swap(normal, at_new);
-      if (std::abs(cost_change) < function_tolerance) return Finished(summary, LmStatus::kCostChangeTooSmall, *normal);
+      if (std::abs(cost_change) < options.function_tolerance) return Finished(summary, LmStatus::kCostChangeTooSmall, *normal);
       ScaledSystem(*normal, scaling, &jtj, &g);
       cost = normal->cost;
       if (g.cwiseAbs().maxCoeff() < options.gradient_tolerance) return Finished(summary, LmStatus::kGradientTooSmall, *normal);
       if (cost < kCostThreshold) return Finished(summary, LmStatus::kCostTooSmall, *normal);
       StepTaken(rho, &u, &v);
     } else {
-      if (std::abs(cost_change) < function_tolerance) return Finished(summary, LmStatus::kCostChangeTooSmall, *normal);
+      if (std::abs(cost_change) < options.function_tolerance) return Finished(summary, LmStatus::kCostChangeTooSmall, *normal);
       StepRejected(&u, &v);
     }
   }

@@ -71,6 +71,8 @@ std::string CsvField(const std::string& field);
 // `max_significant_digits` (17 keeps every double; 12 hides rounding such as 5.000000000000001
 // from a degree-radian-degree round trip).
 std::string FormatNumber(double value, int max_significant_digits = 17);
+// "a,b,,c" -> {a, b, c}: a comma-separated list, empty items dropped (parameter names, flags' lists).
+std::vector<std::string> SplitList(const std::string& text);
 // Bytes in base64 (RFC 4648, padded): an image inside an SVG, as a data: URI.
 std::string Base64(const std::string& bytes);
 
