@@ -218,7 +218,7 @@ void BM_NextView(benchmark::State& state) {
   const Calibration c = Calibrate(s.board, s.width, s.height, s.views, options).value();
   const std::vector<Pose> candidates = Candidates(s, c.camera);
   auto run = [&] {
-    const NextViewPlanner planner = NextViewPlanner::Create(s.board, s.views, options, c).value();
+    const NextViewPlanner planner = NextViewPlanner::Create(c).value();
     double best = std::numeric_limits<double>::infinity();
     for (const Pose& pose : candidates) best = std::min(best, planner.WithPose(pose).value().objective);
     return best;
@@ -240,7 +240,7 @@ void BM_NextViewSearch(benchmark::State& state) {
   const Calibration c = Calibrate(s.board, s.width, s.height, s.views, options).value();
   ViewSuggestions last;
   for (auto _ : state) {
-    const NextViewPlanner planner = NextViewPlanner::Create(s.board, s.views, options, c).value();
+    const NextViewPlanner planner = NextViewPlanner::Create(c).value();
     last = SuggestViews(planner, FeasiblePoses(), 5).value();
   }
   state.counters["feasible"] = last.feasible;

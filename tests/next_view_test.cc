@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string>
 #include <random>
 #include <utility>
 #include <vector>
@@ -30,6 +32,28 @@ TEST(NextView, TheCurrentOutlookIsTheCalibrationsOwn) {
   ASSERT_EQ(planner.current().projection_uncertainty.sigma_px.size(), c.projection_uncertainty[0].sigma_px.size());
   EXPECT_NEAR(planner.current().objective, c.projection_uncertainty[0].Range().second,
               1e-9 * c.projection_uncertainty[0].Range().second);
+}
+
+// The result owns its solve state: a planner made from a copy of the calibration alone (the views,
+// target and options gone with the original) is the planner of the checked form, to the bit, as
+// both read the one state; a Calibration that Calibrate did not make has none, and says so.
+TEST(NextView, TheCalibrationAloneIsEnough) {
+  std::mt19937_64 rng(1);
+  const std::vector<CalibrationView> views = Observe(0, 6, &rng);
+  std::optional<Calibration> original = Calibrated(views);
+  const Calibration copy = *original;
+  const NextViewPlanner checked = Planner(views, *original);
+  original.reset();
+  const NextViewPlanner planner = NextViewPlanner::Create(copy, PlannerOptions()).value();
+  EXPECT_EQ(planner.current().objective, checked.current().objective);
+  EXPECT_EQ(planner.view_poses().size(), copy.views.size());
+  const Pose& candidate = Pool().poses[10];
+  EXPECT_EQ(planner.WithPose(candidate).value().objective, checked.WithPose(candidate).value().objective);
+  Calibration by_hand = copy;
+  by_hand.state = nullptr;
+  const StatusOr<NextViewPlanner> none = NextViewPlanner::Create(by_hand, PlannerOptions());
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("no solve state"), std::string::npos) << none.status().message();
 }
 
 // The acceptance: for 20 candidate views, the predicted standard deviation of every

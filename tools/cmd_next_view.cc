@@ -270,7 +270,7 @@ int Rank(const NextViewFlags& f, const CalibrateOptions& calibrate, NextViewOpti
     return Fail(kCommand, "the views fit exactly (pixel sigma 0): give --pixel-sigma, the image noise in px", kExitFailure);
   }
   next.range_mm = c->projection_uncertainty.empty() ? 0.0 : c->projection_uncertainty[0].range_mm;
-  StatusOr<NextViewPlanner> planner = NextViewPlanner::Create(source.target, source.views, calibrate, *c, next);
+  StatusOr<NextViewPlanner> planner = NextViewPlanner::Create(*c, next);
   if (!planner.ok()) return Fail(kCommand, planner.status().message(), kExitFailure);
   StatusOr<std::vector<RankedView>> ranked = Status::Error("");
   if (!f.candidates.empty()) {

@@ -148,7 +148,7 @@ struct CalibrationResult {
   Calibration calibration;
   PlanarTarget target;
   Verdict verdict;
-  std::vector<CalibrationView> views;  // as given: next_view rebuilds the calibration's problem from them
+  std::vector<CalibrationView> views;  // as given, for pickling (the calibration holds its solve state)
   CalibrateOptions options;
   // The rest of what made it, for pickling (calibration_state.cc): the target as given, the verdict's options.
   std::string target_spec, target_file_text;

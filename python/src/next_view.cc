@@ -43,7 +43,7 @@ py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_ar
   Check(ParseNextViewObjective(StringArg(objective, "objective"), r.calibration.model, &next));
   next.required_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1, "a finite number >= 0 px (0: none)");
   next.range_mm = r.calibration.projection_uncertainty.empty() ? 0.0 : r.calibration.projection_uncertainty[0].range_mm;
-  const NextViewPlanner planner = Take(NextViewPlanner::Create(r.target, r.views, r.options, r.calibration, next));
+  const NextViewPlanner planner = Take(NextViewPlanner::Create(r.calibration, next));
   std::vector<std::pair<std::string, ViewOutlook>> ranked;
   if (!candidates.is_none()) {
     int index = 0;

@@ -165,11 +165,12 @@ Status SolveFromStarts(const CalibrateOptions& options, Problem* problem, Calibr
 }
 
 // The uncertainty at the solution: sigma (given or estimated), the intrinsics' and every view's
-// covariance, the camera, and the projection-uncertainty grids at the range and at infinity.
-Status FillUncertainty(const CalibrateOptions& options, const Problem& problem, int width_px, int height_px,
-                       Calibration* result) {
+// covariance, the camera, and the projection-uncertainty grids at the range and at infinity; the
+// normal equations they came from.
+StatusOr<Normal> FillUncertainty(const CalibrateOptions& options, const Problem& problem, int width_px, int height_px,
+                                 Calibration* result) {
   StatusOr<Normal> normal = BuildNormal(problem);
-  if (!normal.ok()) return normal.status();
+  if (!normal.ok()) return normal;
   const int n_global = static_cast<int>(std::lround(normal->effective_globals));
   result->n_points = problem.NumPoints();
   result->regularization_share = normal->regularization_ssr / (normal->ssr + normal->regularization_ssr);
@@ -208,7 +209,19 @@ Status FillUncertainty(const CalibrateOptions& options, const Problem& problem, 
         problem, *normal, result->camera, result->sigma_px, r, options.uncertainty_grid_cols,
         options.uncertainty_grid_rows));
   }
-  return Status::Ok();
+  return normal;
+}
+
+// What the result keeps of its solve (Calibration::state).
+std::shared_ptr<const CalibrationState> SolveState(const PlanarTarget& target, const CalibrateOptions& options,
+                                                   Problem problem, Normal normal) {
+  auto state = std::make_shared<CalibrationState>();
+  state->target = target;
+  state->options = options;
+  state->options.cancel = nullptr;  // the caller's, gone with the call
+  state->problem = std::move(problem);
+  state->normal = std::move(normal);
+  return state;
 }
 
 StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px, int height_px,
@@ -248,8 +261,8 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
   }
   result.solve_seconds = seconds(started);
   Clock::time_point uncertainty_started = Clock::now();
-  Status uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
-  if (uncertainty.kind() == StatusKind::kUndetermined && problem.lens == LensModel::kDoubleSphere && problem.free[4] &&
+  StatusOr<Normal> uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
+  if (uncertainty.status().kind() == StatusKind::kUndetermined && problem.lens == LensModel::kDoubleSphere && problem.free[4] &&
       std::abs(problem.intrinsics[4]) < 0.05) {
     // The double sphere's singular point (calibrate.h, `note`): the solve drifts to xi = 0 along
     // a valley whose bottom is flat to first order. Solved again from the start with xi at 0.
@@ -266,8 +279,9 @@ StatusOr<Calibration> CalibrateOrThrow(const PlanarTarget& target, int width_px,
     uncertainty_started = Clock::now();
     uncertainty = FillUncertainty(options, problem, width_px, height_px, &result);
   }
-  if (!uncertainty.ok()) return uncertainty;
+  if (!uncertainty.ok()) return uncertainty.status();
   result.uncertainty_seconds = seconds(uncertainty_started);
+  result.state = SolveState(target, options, std::move(problem), std::move(*uncertainty));
   return result;
 }
 

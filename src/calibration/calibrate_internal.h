@@ -20,6 +20,18 @@
 #include "p4pcal/calibration/calibration.h"
 #include "calibration/problem.h"
 
+namespace p4pcal {
+
+// calibration.h: what Calibrate leaves in Calibration::state.
+struct CalibrationState {
+  PlanarTarget target;
+  CalibrateOptions options;  // as given, without the caller's cancel flag
+  internal::Problem problem;  // at the solution, of the views used
+  internal::Normal normal;    // of `problem`
+};
+
+}  // namespace p4pcal
+
 namespace p4pcal::internal {
 
 // normal_equations.cc: each view's pose and covariance, and the intrinsics' (and warp's and knots')

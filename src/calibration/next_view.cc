@@ -39,55 +39,6 @@ struct NextViewPlanner::State {
 
 namespace {
 
-// The problem of `calibration`: its configuration, the points of the views it used (outliers
-// left out) and their poses.
-StatusOr<Problem> CalibratedProblem(const PlanarTarget& target, const std::vector<CalibrationView>& views,
-                                    const CalibrateOptions& options, const Calibration& calibration) {
-  if (calibration.views.size() != views.size() || calibration.free.size() != calibration.parameters.size()) {
-    return Status::Error("the calibration is not of these views (" + std::to_string(calibration.views.size()) +
-                         " calibrated, " + std::to_string(views.size()) + " given)");
-  }
-  Problem all;
-  all.lens = LensOf(options.model);
-  all.fix_aspect = options.fix_aspect_ratio;
-  all.aspect = calibration.camera.fy_px / calibration.camera.fx_px;
-  all.board_warp = options.board_warp;
-  all.warp = {calibration.board_warp_mm(0), calibration.board_warp_mm(1)};
-  const IntrinsicParameters k = calibration.camera.Parameters();
-  std::copy(k.begin(), k.end(), all.intrinsics.begin());
-  if (calibration.camera.spline) {
-    all.spline = calibration.camera.spline->model;
-    all.knots = calibration.camera.spline->knots;
-  }
-  all.free.assign(kIntr, false);
-  for (size_t i = 0; i < calibration.parameters.size(); ++i) all.free[calibration.parameters[i]] = calibration.free[i];
-  if (all.fix_aspect) all.free[1] = false;  // estimated through fx
-  std::vector<CalibratedView> listed;
-  CollectViews(target, views, options.keep_duplicates, &all, &listed);
-  Problem problem = all;
-  problem.view.clear();
-  problem.points.clear();
-  for (size_t u = 0; u < all.view.size(); ++u) {
-    const CalibratedView& calibrated = calibration.views[all.view[u]];
-    if (!calibrated.used) continue;
-    ViewPoints p;
-    const ViewPoints& q = all.points[u];
-    for (int i = 0; i < q.size(); ++i) {
-      if (std::find(calibrated.outliers.begin(), calibrated.outliers.end(), q.index[i]) != calibrated.outliers.end()) continue;
-      p.index.push_back(q.index[i]);
-      p.xy_mm.push_back(q.xy_mm[i]);
-      p.warp_basis.push_back(q.warp_basis[i]);
-      p.pixels_px.push_back(q.pixels_px[i]);
-      p.inverse_sigma.push_back(q.inverse_sigma[i]);
-    }
-    problem.view.push_back(all.view[u]);
-    problem.points.push_back(std::move(p));
-    problem.poses.push_back(PoseParameters(calibrated.camera_from_target));
-  }
-  if (problem.points.empty()) return Status::Error("the calibration used none of these views");
-  return problem;
-}
-
 // The outlook of a calibration whose information is `schur` (its poses the state's, and `extra`).
 ViewOutlook Outlook(const NextViewPlanner::State& state, const Eigen::MatrixXd& schur, const ExtraView* extra) {
   ViewOutlook outlook;
@@ -105,17 +56,15 @@ ViewOutlook Outlook(const NextViewPlanner::State& state, const Eigen::MatrixXd& 
 
 }  // namespace
 
-StatusOr<NextViewPlanner> NextViewPlanner::Create(const PlanarTarget& target, const std::vector<CalibrationView>& views,
-                                                  const CalibrateOptions& options, const Calibration& calibration,
-                                                  const NextViewOptions& next) {
+StatusOr<NextViewPlanner> NextViewPlanner::Create(const Calibration& calibration, const NextViewOptions& next) {
   if (Status s = next.Validate(); !s.ok()) return s;
+  if (!calibration.state) {
+    return Status::Error("the calibration holds no solve state (one that Calibrate made does): calibrate the views");
+  }
+  const CalibrationState& solved = *calibration.state;
   return NoThrow("next view", [&]() -> StatusOr<NextViewPlanner> {
-    StatusOr<Problem> problem = CalibratedProblem(target, views, options, calibration);
-    if (!problem.ok()) return problem.status();
-    StatusOr<Normal> normal = BuildNormal(*problem);
-    if (!normal.ok()) return normal.status();
     auto state = std::make_shared<State>();
-    state->target = target;
+    state->target = solved.target;
     state->camera = calibration.camera;
     state->parameters = calibration.parameters;
     state->sigma_px = calibration.sigma_px;
@@ -124,20 +73,33 @@ StatusOr<NextViewPlanner> NextViewPlanner::Create(const PlanarTarget& target, co
                       : calibration.projection_uncertainty.empty() ? 0.0
                                                                    : calibration.projection_uncertainty[0].range_mm;
     if (!(state->range_mm > 0)) return Status::Error("no working range: give range_mm");
-    state->frames = std::move(*problem);
+    state->frames = solved.problem;
     state->frames.points.clear();  // the poses are the frames; the points are in the normal
-    state->normal = std::move(*normal);
+    state->normal = solved.normal;
     state->grid = PrecomputeProjectionGrid(state->frames, state->normal, state->camera, state->range_mm,
                                            next.grid_cols, next.grid_rows);
     for (const CalibratedView& v : calibration.views) {
       if (v.used) state->view_poses.push_back(v.camera_from_target);
     }
-    StatusOr<ObjectiveTerms> terms = PrepareObjective(target, calibration, state->range_mm, next);
+    StatusOr<ObjectiveTerms> terms = PrepareObjective(solved.target, calibration, state->range_mm, next);
     if (!terms.ok()) return terms.status();
     state->terms = std::move(*terms);
     state->current = Outlook(*state, state->normal.schur, nullptr);
     return NextViewPlanner(std::move(state));
   });
+}
+
+StatusOr<NextViewPlanner> NextViewPlanner::Create(const PlanarTarget& target, const std::vector<CalibrationView>& views,
+                                                  const CalibrateOptions& options, const Calibration& calibration,
+                                                  const NextViewOptions& next) {
+  if (calibration.state && (calibration.views.size() != views.size() ||
+                            calibration.state->target.points_mm != target.points_mm ||
+                            calibration.state->options.model != options.model)) {
+    return Status::Error("the calibration is not of these views, target and model (" +
+                         std::to_string(calibration.views.size()) + " views calibrated, " + std::to_string(views.size()) +
+                         " given)");
+  }
+  return Create(calibration, next);
 }
 
 const ViewOutlook& NextViewPlanner::current() const { return state_->current; }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -134,6 +135,12 @@ struct ProjectionUncertainty {
   std::pair<double, double> Range() const;
 };
 
+// The solve as it ended: the problem of the views used (their points, outliers left out, and
+// poses), its normal equations, the target and the options. Opaque (src/calibration/); Calibrate
+// makes it, and what reasons about the calibration to first order (next_view.h) reads it, so
+// that a result is all they need.
+struct CalibrationState;
+
 struct Calibration {
   CameraModel model = CameraModel::kOpenCv5;
   Intrinsics camera;
@@ -182,6 +189,9 @@ struct Calibration {
   std::string note;
   double solve_seconds = 0.0;        // wall time of the start and the solves
   double uncertainty_seconds = 0.0;  // of the covariances and the projection-uncertainty grids
+  // Calibrate's solve state at the solution (shared by copies: it is never changed); null for a
+  // Calibration made otherwise.
+  std::shared_ptr<const CalibrationState> state;
 
   Eigen::VectorXd StdDev() const;  // per entry of `parameters`
   // `covariance` and a splined lens's knots_covariance as one, over CameraParameterVector's order

@@ -82,8 +82,11 @@ struct ViewOutlook {
 
 class NextViewPlanner {
  public:
-  // For `calibration`, the result of Calibrate(target, width, height, views, options): its views'
-  // points (those it used, outliers left out), poses, intrinsics and sigma.
+  // For `calibration`, a result of Calibrate: its solve state (Calibration::state) holds the target,
+  // the points of the views it used (outliers left out) and their poses; the result, the
+  // intrinsics and sigma. An error for a Calibration without one.
+  static StatusOr<NextViewPlanner> Create(const Calibration& calibration, const NextViewOptions& next = {});
+  // The same, checked to be the result of Calibrate(target, width, height, views, options).
   static StatusOr<NextViewPlanner> Create(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                           const CalibrateOptions& options, const Calibration& calibration,
                                           const NextViewOptions& next = {});
@@ -105,7 +108,7 @@ class NextViewPlanner {
   std::vector<Pose> view_poses() const;
   const NextViewOptions& options() const;
 
-  struct State;  // opaque: the calibration's problem and normal equations (src/calibration/)
+  struct State;  // opaque: the calibration's frames, normal equations and grid (src/calibration/)
 
  private:
   explicit NextViewPlanner(std::shared_ptr<const State> state) : state_(std::move(state)) {}
