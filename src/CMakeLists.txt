@@ -28,6 +28,7 @@ set(P4PCAL_BASE_SOURCES
 # Closed form -> refinement -> sensitivity -> covariance -> EstimatePose.
 set(P4PCAL_ESTIMATORS_SOURCES
   estimators/closed_form.cc
+  estimators/closed_form_frame.cc
   estimators/levenberg_marquardt.cc
   estimators/refine.cc
   estimators/sensitivity.cc

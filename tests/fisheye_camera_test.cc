@@ -3,6 +3,7 @@
 // pose with its covariance, camera files (OpenCV, ROS, Kalibr), and a start of another lens refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -147,6 +148,43 @@ TEST(FisheyeCamera, PoseEightyAndHundredDegreesOffTheAxis) {
         Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
     const Pose truth{facing, 400 * direction};
     CheckPose(c, board, truth, off_axis_deg, &rng);
+  }
+}
+
+// The closed forms' sensitivity is of the estimate they make: through the fisheye, where the
+// closed form solves the points' bearings in a virtual pinhole (closed_form_frame.h),
+// PoseSensitivity equals central differences of EstimatePose's closed-form quantities, 30 to 100
+// deg off the axis. It was the closed form of the camera's own frame on undistorted X / Z: another
+// weighting of eq. 8, whose response differs beyond 4 points (its largest error 21 % and 61 % of
+// the largest entry at 30 and 65 deg), and which has no X / Z past 90 deg (an error at 100).
+// Exact pixels, step h = 1e-3 px: truncation h^2 / 6 q''' is about 1e-7 of an entry, rounding
+// 1e-16 |q| / h about 1e-10 mm; 1e-5 of the largest entry is above both by 100 times.
+TEST(FisheyeCamera, ClosedFormSensitivityIsOfTheEstimate) {
+  Intrinsics equidistant = Fisheye();
+  equidistant.distortion = {};
+  const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
+  for (Estimator estimator : {Estimator::kClosedForm, Estimator::kPaper})
+  for (double off_axis_deg : {30.0, 65.0, 100.0}) {
+    const Intrinsics& c = off_axis_deg > 90 ? equidistant : Fisheye();
+    const double a = off_axis_deg * kPi / 180;
+    const Eigen::Vector3d direction(-std::sin(a), 0.0, std::cos(a));
+    const Eigen::Matrix3d facing =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), direction).toRotationMatrix() *
+        Eigen::AngleAxisd(0.35, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+    const std::vector<Eigen::Vector2d> exact = testing::Pixels(c, {facing, 400 * direction}, board);
+    const EstimatorOptions options = EstimatorOptionsFor(estimator);
+    const Matrix6Xd s = PoseSensitivity(estimator, c, board, exact).value();
+    const double h = 1e-3;
+    double worst = 0;
+    for (int k = 0; k < 2 * board.size(); ++k) {
+      std::vector<Eigen::Vector2d> plus = exact, minus = exact;
+      plus[k / 2](k % 2) += h;
+      minus[k / 2](k % 2) -= h;
+      const Vector6d d = (EstimatePose(c, board, plus, options).value().Quantities() -
+                          EstimatePose(c, board, minus, options).value().Quantities()) / (2 * h);
+      worst = std::max(worst, (d - s.col(k)).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(worst, 1e-5 * s.cwiseAbs().maxCoeff()) << EstimatorName(estimator) << " " << off_axis_deg << " deg";
   }
 }
 

@@ -307,7 +307,7 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
 }
 
 Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& target,
-                                const std::vector<Eigen::Vector2d>& normalized) {
+                                const std::vector<Eigen::Vector2d>& normalized, const Eigen::Matrix3d& camera_from_frame) {
   // q = Phi(g) with g the 8 unknowns of G, which solves N g = sum_j a_j b_j in raw k
   // (SolveLinear). By the implicit-function theorem, with r_j = a_j . g - b_j and e = d a / d k
   // of one row, dg/dk = -N^-1 (e r + a (e . g - 1)) for that row's k: O(1) per point.
@@ -334,6 +334,10 @@ Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& t
   Mat3<Jet> rotation;
   Eigen::Matrix<Jet, 3, 1> translation;
   PoseFromHomography<Jet>(variant, g_jet, tn, &rotation, &translation);
+  // Into the camera's frame (the identity's products are exact: a pinhole's numbers are unchanged).
+  const Mat3<Jet> turn = camera_from_frame.cast<Jet>();
+  rotation = (turn * rotation).eval();
+  translation = (turn * translation).eval();
   const Eigen::Matrix<Jet, 3, 1> angles = AttitudeAnglesFromRotation(rotation);
   Eigen::Matrix<double, 6, 8> d_phi;
   for (int q = 0; q < 3; ++q) {

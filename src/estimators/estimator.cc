@@ -12,6 +12,7 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/sensitivity.h"
+#include "estimators/closed_form_frame.h"
 
 namespace p4pcal {
 
@@ -36,11 +37,12 @@ Status EstimatorOptions::Validate() const {
 
 namespace {
 
-// The closed forms' covariance S Sigma S^T, Sigma the pixels' (one sigma, or one per point).
+// The closed forms' covariance S Sigma S^T, Sigma the pixels' (one sigma, or one per point), S the
+// sensitivity of the solution solved in `frame`.
 StatusOr<Matrix6d> ClosedFormCovariance(Estimator estimator, const Intrinsics& camera, const PlanarTarget& target,
-                                        const std::vector<Eigen::Vector2d>& pixels,
+                                        const internal::ClosedFormFrame& frame,
                                         const std::vector<double>& point_sigmas_px, double sigma_px) {
-  StatusOr<Matrix6Xd> s = ClosedFormPixelSensitivity(ClosedFormVariantOf(estimator), camera, target, pixels);
+  StatusOr<Matrix6Xd> s = internal::ClosedFormPixelSensitivityInFrame(ClosedFormVariantOf(estimator), camera, target, frame);
   if (!s.ok()) return s.status();
   Eigen::VectorXd variances(2 * target.size());
   for (int i = 0; i < target.size(); ++i) {
@@ -87,58 +89,16 @@ Status CheckNotCollinear(const std::vector<Eigen::Vector2d>& pixels) {
 
 namespace {
 
-// The closed form through a fisheye lens, whose points may lie 90 deg and more off the axis
-// where no normalized coordinate X / Z exists: on the points' bearings turned into a virtual
-// pinhole camera looking along their mean direction (a board spans far less than 180 deg of it),
-// the pose then turned back into the camera's frame.
-StatusOr<ClosedFormSolution> SolveClosedFormOnBearings(ClosedFormVariant variant, const Intrinsics& camera,
-                                                       const PlanarTarget& target,
-                                                       const std::vector<Eigen::Vector2d>& pixels,
-                                                       const ClosedFormOptions& options) {
-  std::vector<Eigen::Vector3d> bearings;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  const CameraProjection projection(camera);
-  for (size_t i = 0; i < pixels.size(); ++i) {
-    StatusOr<Eigen::Vector3d> b = projection.Bearing(pixels[i]);
-    if (!b.ok()) return b.status().WithContext("image point " + std::to_string(i + 1));
-    bearings.push_back(*b);
-    mean += *b;
-  }
-  if (!(mean.norm() > 1e-9)) return Status::Error("the image points' bearings cancel: no pose");
-  // virtual_from_camera takes the mean bearing to the virtual camera's axis.
-  const Eigen::Matrix3d virtual_from_camera =
-      Eigen::Quaterniond::FromTwoVectors(mean.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  std::vector<Eigen::Vector2d> normalized;
-  for (size_t i = 0; i < bearings.size(); ++i) {
-    const Eigen::Vector3d v = virtual_from_camera * bearings[i];
-    if (!(v(2) > 1e-6)) {
-      return Status::Error("image point " + std::to_string(i + 1) +
-                           " is 90 deg or more from the points' mean direction: the target spans too wide a field");
-    }
-    normalized.emplace_back(v(0) / v(2), v(1) / v(2));
-  }
-  StatusOr<ClosedFormSolution> solution = SolveClosedForm(variant, target, normalized, options);
-  if (!solution.ok()) return solution;
-  Pose& pose = solution->camera_from_target;
-  pose = {virtual_from_camera.transpose() * pose.rotation, virtual_from_camera.transpose() * pose.translation_mm};
-  return solution;
-}
-
 StatusOr<PoseEstimate> EstimatePoseOrThrow(const Intrinsics& camera, const PlanarTarget& target,
                                     const std::vector<Eigen::Vector2d>& pixels,
                                     const EstimatorOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
   if (Status s = CheckNotCollinear(pixels); !s.ok()) return s;
-  StatusOr<ClosedFormSolution> solution = Status::Error("");
-  if (camera.lens == LensModel::kBrownConrady) {
-    StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
-    if (!normalized.ok()) return normalized.status();
-    solution = SolveClosedForm(ClosedFormVariantOf(options.estimator), target, *normalized, options.closed_form);
-  } else {
-    solution = SolveClosedFormOnBearings(ClosedFormVariantOf(options.estimator), camera, target, pixels,
-                                         options.closed_form);
-  }
+  StatusOr<internal::ClosedFormFrame> frame = internal::ClosedFormFrameOf(camera, pixels);
+  if (!frame.ok()) return frame.status();
+  StatusOr<ClosedFormSolution> solution =
+      internal::SolveClosedFormInFrame(ClosedFormVariantOf(options.estimator), target, *frame, options.closed_form);
   if (!solution.ok()) return solution.status();
   PoseEstimate estimate;
   estimate.estimator = options.estimator;
@@ -163,7 +123,7 @@ StatusOr<PoseEstimate> EstimatePoseOrThrow(const Intrinsics& camera, const Plana
         ComputePoseCovariance(camera, target, pixels, estimate.refined->camera_from_target,
                               CovarianceOptionsFor(options.refine, point_sigmas));
     if (covariance.ok() && options.estimator != Estimator::kRefined) {
-      StatusOr<Matrix6d> closed = ClosedFormCovariance(options.estimator, camera, target, pixels,
+      StatusOr<Matrix6d> closed = ClosedFormCovariance(options.estimator, camera, target, *frame,
                                                        options.point_sigmas_px, covariance->sigma_px);
       if (closed.ok()) {
         covariance->quantities = *closed;

@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include "base/projection.h"
+#include "estimators/closed_form_frame.h"
 
 namespace p4pcal {
 
@@ -65,22 +66,13 @@ StatusOr<Matrix6Xd> ClosedFormPixelSensitivity(ClosedFormVariant variant, const 
                                                const PlanarTarget& target,
                                                const std::vector<Eigen::Vector2d>& pixels) {
   if (Status s = CheckImagePointCount(target, pixels.size()); !s.ok()) return s;
-  StatusOr<std::vector<Eigen::Vector2d>> normalized = NormalizedFromPixels(camera, pixels);
-  if (!normalized.ok()) return normalized.status();
+  StatusOr<internal::ClosedFormFrame> frame = internal::ClosedFormFrameOf(camera, pixels);
+  if (!frame.ok()) return frame.status();
   // Validates the geometry before differentiating.
-  if (StatusOr<ClosedFormSolution> s = SolveClosedForm(variant, target, *normalized);
-      !s.ok()) {
+  if (StatusOr<ClosedFormSolution> s = internal::SolveClosedFormInFrame(variant, target, *frame, {}); !s.ok()) {
     return s.status();
   }
-  const Matrix6Xd d_quantities_d_k = ClosedFormSensitivity(variant, target, *normalized);
-  // Chain rule through the undistortion: dk/dx = (dx/dk)^-1 per point.
-  Matrix6Xd sensitivity(6, 2 * target.size());
-  for (int i = 0; i < target.size(); ++i) {
-    const Eigen::Matrix2d d_k_d_pixel =
-        PixelFromNormalizedJacobian(camera, (*normalized)[i]).inverse();
-    sensitivity.middleCols<2>(2 * i) = d_quantities_d_k.middleCols<2>(2 * i) * d_k_d_pixel;
-  }
-  return sensitivity;
+  return internal::ClosedFormPixelSensitivityInFrame(variant, camera, target, *frame);
 }
 
 }  // namespace p4pcal

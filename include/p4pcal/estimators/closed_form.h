@@ -64,8 +64,11 @@ StatusOr<ClosedFormSolution> SolveClosedForm(ClosedFormVariant variant,
 
 // The closed form's dq / d(k_x1, k_y1, k_x2, ...) of the undistorted normalized coordinates,
 // q = (azimuth, pitch, roll, tx, ty, tz): 6 x 2n, by the implicit-function theorem on eq. 8
-// (sensitivity.h). Inputs must be valid for SolveClosedForm.
+// (sensitivity.h). Inputs must be valid for SolveClosedForm. The coordinates may be of a frame
+// turned from the camera's (a fisheye's virtual pinhole, estimator.cc): q is then of the pose
+// camera_from_frame * (the solution), the camera's.
 Matrix6Xd ClosedFormSensitivity(ClosedFormVariant variant, const PlanarTarget& target,
-                                const std::vector<Eigen::Vector2d>& normalized);
+                                const std::vector<Eigen::Vector2d>& normalized,
+                                const Eigen::Matrix3d& camera_from_frame = Eigen::Matrix3d::Identity());
 
 }  // namespace p4pcal

@@ -26,8 +26,10 @@
 namespace p4pcal {
 
 // The closed form's d(azimuth, pitch, roll, tx, ty, tz) / d(x_1, y_1, x_2, y_2, ...) of the
-// observed pixels, through the undistortion (dk/dx = (dx/dk)^-1 per point): 6 x 2n. The
-// estimator-level dispatch over both kinds is PoseSensitivity (estimator.h).
+// observed pixels, through the undistortion (dk/dx = (dx/dk)^-1 per point): 6 x 2n. Of the
+// estimate EstimatePose makes: in its frame (a fisheye's points as bearings in a virtual pinhole
+// looking along their mean direction, estimator.h). The estimator-level dispatch over both kinds
+// is PoseSensitivity (estimator.h).
 StatusOr<Matrix6Xd> ClosedFormPixelSensitivity(ClosedFormVariant variant, const Intrinsics& camera,
                                                const PlanarTarget& target,
                                                const std::vector<Eigen::Vector2d>& pixels);
