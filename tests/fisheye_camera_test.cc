@@ -156,7 +156,7 @@ TEST(FisheyeCamera, PoseEightyAndHundredDegreesOffTheAxis) {
 // PoseSensitivity equals central differences of EstimatePose's closed-form quantities, 30 to 100
 // deg off the axis. It was the closed form of the camera's own frame on undistorted X / Z: another
 // weighting of eq. 8, whose response differs beyond 4 points (its largest error 21 % and 61 % of
-// the largest entry at 30 and 65 deg), and which has no X / Z past 90 deg (an error at 100).
+// the largest entry at 30 and 65 deg), and which has no X / Z past 90 deg (no sensitivity at 100, an error).
 // Exact pixels, step h = 1e-3 px: truncation h^2 / 6 q''' is about 1e-7 of an entry, rounding
 // 1e-16 |q| / h about 1e-10 mm; 1e-5 of the largest entry is above both by 100 times.
 TEST(FisheyeCamera, ClosedFormSensitivityIsOfTheEstimate) {

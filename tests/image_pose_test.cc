@@ -63,8 +63,8 @@ TEST(ImagePose, RealSetMatchesOpenCvSolvePnP) {
     EXPECT_NEAR(DegFromRad(p.estimate.attitude.pitch_rad), DegFromRad(expected.pitch_rad), 1e-4) << p.image;
     EXPECT_NEAR(DegFromRad(p.estimate.attitude.roll_rad), DegFromRad(expected.roll_rad), 1e-4) << p.image;
     EXPECT_LT(p.rms_px, 0.5) << p.image;
-    EXPECT_TRUE(p.has_covariance);
-    EXPECT_TRUE(p.covariance.sigma_estimated);
+    ASSERT_TRUE(p.covariance);
+    EXPECT_TRUE(p.covariance->sigma_estimated);
   }
 }
 
@@ -164,11 +164,11 @@ TEST(ImagePose, CovarianceOfTheChosenEstimator) {
   refined.estimator = Estimator::kRefined;
   const ImagePose a = EstimateImagePose(kSet + "/left03.jpg", camera, Board(), paper);
   const ImagePose b = EstimateImagePose(kSet + "/left03.jpg", camera, Board(), refined);
-  ASSERT_TRUE(a.has_covariance && b.has_covariance);
-  EXPECT_EQ(a.covariance.sigma_px, 0.2);
-  EXPECT_FALSE(a.covariance.sigma_estimated);
+  ASSERT_TRUE(a.covariance && b.covariance);
+  EXPECT_EQ(a.covariance->sigma_px, 0.2);
+  EXPECT_FALSE(a.covariance->sigma_estimated);
   // The refined covariance is the Cramer-Rao bound: no unbiased linear estimator does better.
-  for (int q = 0; q < 6; ++q) EXPECT_GE(a.covariance.quantities(q, q), b.covariance.quantities(q, q) * (1 - 1e-9));
+  for (int q = 0; q < 6; ++q) EXPECT_GE(a.covariance->quantities(q, q), b.covariance->quantities(q, q) * (1 - 1e-9));
 }
 
 }  // namespace

@@ -214,11 +214,11 @@ TEST(RenderDetect, ReportedCovarianceIsHonest) {
     ASSERT_TRUE(cv::imwrite(path, r.image));
     const ImagePose p = EstimateImagePose(path, camera, board, {});
     ASSERT_TRUE(p.ok()) << "view " << i << ": " << p.message;
-    ASSERT_TRUE(p.has_covariance);
+    ASSERT_TRUE(p.covariance);
     Vector6d truth_q;
     truth_q << truth.attitude().Vector(), truth.translation_mm;
     const Vector6d e = p.estimate.Quantities() - truth_q;
-    nees.push_back(e.dot(p.covariance.quantities.ldlt().solve(e)));
+    nees.push_back(e.dot(p.covariance->quantities.ldlt().solve(e)));
     sum += nees.back();
     ++n;
   }

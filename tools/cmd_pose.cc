@@ -103,8 +103,8 @@ void PrintTable(const std::vector<ImagePose>& poses, int succeeded, const PoseRe
     const Eigen::Vector3d& t = p.estimate.camera_from_target.translation_mm;
     std::printf("%-*s %-9s %9.4f %9.4f %9.4f %10.3f %10.3f %10.3f ", width, name.c_str(), "ok", DegFromRad(a.azimuth_rad),
                 DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad), t(0), t(1), t(2));
-    if (p.has_covariance) {
-      const Vector6d s = p.covariance.Sigmas();
+    if (p.covariance) {
+      const Vector6d s = p.covariance->Sigmas();
       std::printf("%13.4f %11.4f %10.4f %8.3f %8.3f %8.3f ", DegFromRad(s(0)), DegFromRad(s(1)), DegFromRad(s(2)),
                   s(3), s(4), s(5));
     } else {  // no standard deviation exists (the message says why): none is printed

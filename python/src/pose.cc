@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // p4pcal.Pose, estimate_pose, pose_images.
+#include <optional>
+
 #include "binding.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
@@ -24,9 +26,17 @@ Matrix6d DegreesCovariance(const Matrix6d& q) {
   scale << DegFromRad(1.0), DegFromRad(1.0), DegFromRad(1.0), 1.0, 1.0, 1.0;
   return scale.asDiagonal() * q * scale.asDiagonal();
 }
-py::object CovarianceOrNone(const PoseResult& r, const Matrix6d& q, bool present) {
-  if (!r.ok() || !present) return py::none();
-  return py::cast(DegreesCovariance(q));
+py::object CovarianceOrNone(const PoseResult& r, const std::optional<Matrix6d>& q) {
+  if (!r.ok() || !q) return py::none();
+  return py::cast(DegreesCovariance(*q));
+}
+
+// The total covariance's quantities, and the image-noise share's (image_pose.h).
+std::optional<Matrix6d> Total(const ImagePose& p) {
+  return p.covariance ? std::optional<Matrix6d>(p.covariance->quantities) : std::nullopt;
+}
+std::optional<Matrix6d> PixelsShare(const ImagePose& p) {
+  return p.covariance ? std::optional<Matrix6d>(p.estimate.covariance->quantities) : std::nullopt;
 }
 
 ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, const py::object& pixel_sigma,
@@ -153,23 +163,23 @@ void AddPoseValues(PoseClass& cls) {
 // The pose's uncertainty, fit and points; to_dict, __repr__.
 void AddPoseUncertainty(PoseClass& cls) {
   cls.def_property_readonly("covariance", [](const PoseResult& r) {
-        return CovarianceOrNone(r, r.pose.covariance.quantities, r.pose.has_covariance);
+        return CovarianceOrNone(r, Total(r.pose));
       }, "6 x 6 covariance of (azimuth, pitch, roll [deg], tx, ty, tz [mm]): image noise plus, when included, the "
          "intrinsics' share; None when it could not be computed (message says why)")
       .def_property_readonly("covariance_pixels", [](const PoseResult& r) {
-        return CovarianceOrNone(r, r.pose.pixels_covariance, r.pose.has_covariance);
+        return CovarianceOrNone(r, PixelsShare(r.pose));
       }, "the image-noise share of covariance (deg, mm)")
       .def_property_readonly("covariance_intrinsics", [](const PoseResult& r) {
-        return CovarianceOrNone(r, r.pose.intrinsics_covariance, r.pose.has_intrinsics_covariance);
+        return CovarianceOrNone(r, r.pose.intrinsics_covariance);
       }, "the intrinsics' share of covariance (deg, mm), or None")
       .def_property_readonly("sigma", [](const PoseResult& r) -> py::object {
-        if (!r.ok() || !r.pose.has_covariance) return py::none();
-        return py::cast(Vector6d(DegreesCovariance(r.pose.covariance.quantities).diagonal().cwiseSqrt()));
+        if (!r.ok() || !r.pose.covariance) return py::none();
+        return py::cast(Vector6d(DegreesCovariance(r.pose.covariance->quantities).diagonal().cwiseSqrt()));
       }, "1-sigma of (azimuth, pitch, roll [deg], tx, ty, tz [mm]), or None")
-      .def_property_readonly("pixel_sigma_px", [](const PoseResult& r) { return r.pose.covariance.sigma_px; },
+      .def_property_readonly("pixel_sigma_px", [](const PoseResult& r) { return r.pose.covariance ? r.pose.covariance->sigma_px : 0.0; },
                              "the image noise the covariance is scaled by, px")
       .def_property_readonly("rms_px", [](const PoseResult& r) { return r.pose.rms_px; }, "RMS reprojection error, px")
-      .def_property_readonly("ambiguous", [](const PoseResult& r) { return r.pose.refined.ambiguous; },
+      .def_property_readonly("ambiguous", [](const PoseResult& r) { return r.pose.estimate.refined && r.pose.estimate.refined->ambiguous; },
                              "the mirror pose (the other planar solution) is not excluded by the chi-square test")
       .def_property_readonly("near_gimbal_limit", [](const PoseResult& r) { return r.pose.near_gimbal_limit; },
                              "pitch within 1 deg of +-90 deg: azimuth and roll are not separately determined")

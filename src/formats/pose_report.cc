@@ -14,8 +14,8 @@ namespace p4pcal {
 
 std::string UnmetRequirement(const ImagePose& pose, const PoseRequirement& requirement) {
   if (!pose.ok()) return std::string("no pose: ") + pose.StatusName();
-  if (!pose.has_covariance) return "no covariance";
-  return requirement.Unmet(pose.covariance.Sigmas());
+  if (!pose.covariance) return "no covariance";
+  return requirement.Unmet(pose.covariance->Sigmas());
 }
 
 Table ImagePosesTable(const std::vector<ImagePose>& poses, const PoseRequirement* requirement) {
@@ -31,14 +31,14 @@ Table ImagePosesTable(const std::vector<ImagePose>& poses, const PoseRequirement
       const double values[6] = {DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad),
                                 t(0), t(1), t(2)};
       for (int q = 0; q < 6; ++q) row[3 + q] = Number{values[q]};
-      if (p.has_covariance) {
-        const Vector6d s = p.covariance.Sigmas();
+      if (p.covariance) {
+        const Vector6d s = p.covariance->Sigmas();
         for (int q = 0; q < 6; ++q) row[9 + q] = Number{q < 3 ? DegFromRad(s(q)) : s(q)};
       }
       const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.camera_from_target.rotation));
       row[15] = Number{p.rms_px};
       for (int i = 0; i < 3; ++i) row[16 + i] = Number{rvec(i)};
-      row[19] = p.refined.ambiguous;
+      row[19] = p.estimate.refined->ambiguous;
     }
     if (requirement != nullptr) row[20] = std::string(UnmetRequirement(p, *requirement).empty() ? "yes" : "no");
     row[21] = p.message;
@@ -89,22 +89,23 @@ std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
       EmitTriple(out, "attitude_deg", DegFromRad(a.azimuth_rad), DegFromRad(a.pitch_rad), DegFromRad(a.roll_rad));
       EmitTriple(out, "translation_mm", t(0), t(1), t(2));
       out << YAML::Key << "rms_px" << YAML::Value << p.rms_px;
-      if (p.has_covariance) {
-        out << YAML::Key << "pixel_sigma_px" << YAML::Value << p.covariance.sigma_px;
-        out << YAML::Key << "pixel_sigma_estimated" << YAML::Value << p.covariance.sigma_estimated;
-        out << YAML::Key << "degrees_of_freedom" << YAML::Value << p.covariance.degrees_of_freedom;
-        EmitCovariance(out, "covariance", p.covariance.quantities);
-        EmitCovariance(out, "covariance_pixels", p.pixels_covariance);
-        if (p.has_intrinsics_covariance) EmitCovariance(out, "covariance_intrinsics", p.intrinsics_covariance);
+      if (p.covariance) {
+        out << YAML::Key << "pixel_sigma_px" << YAML::Value << p.covariance->sigma_px;
+        out << YAML::Key << "pixel_sigma_estimated" << YAML::Value << p.covariance->sigma_estimated;
+        out << YAML::Key << "degrees_of_freedom" << YAML::Value << p.covariance->degrees_of_freedom;
+        EmitCovariance(out, "covariance", p.covariance->quantities);
+        EmitCovariance(out, "covariance_pixels", p.estimate.covariance->quantities);
+        if (p.intrinsics_covariance) EmitCovariance(out, "covariance_intrinsics", *p.intrinsics_covariance);
       }
-      out << YAML::Key << "ambiguous" << YAML::Value << p.refined.ambiguous;
+      const RefinedPose& refined = *p.estimate.refined;
+      out << YAML::Key << "ambiguous" << YAML::Value << refined.ambiguous;
       out << YAML::Key << "near_gimbal_limit" << YAML::Value << p.near_gimbal_limit;
-      if (p.refined.has_mirror) {
-        const Attitude m = AttitudeFromRotation(p.refined.mirror.rotation);
+      if (refined.has_mirror) {
+        const Attitude m = AttitudeFromRotation(refined.mirror.rotation);
         out << YAML::Key << "mirror" << YAML::Value << YAML::BeginMap;
         EmitTriple(out, "attitude_deg", DegFromRad(m.azimuth_rad), DegFromRad(m.pitch_rad), DegFromRad(m.roll_rad));
-        out << YAML::Key << "rms_px" << YAML::Value << p.refined.mirror_rms_px;
-        out << YAML::Key << "chi2_difference" << YAML::Value << p.refined.chi2_difference;
+        out << YAML::Key << "rms_px" << YAML::Value << refined.mirror_rms_px;
+        out << YAML::Key << "chi2_difference" << YAML::Value << refined.chi2_difference;
         out << YAML::EndMap;
       }
       out << YAML::Key << "points_px" << YAML::Value << YAML::BeginSeq;

@@ -170,24 +170,21 @@ void Reproject(const Intrinsics& camera, const PlanarTarget& target, const Pose&
 // done, appended to *note.
 void AddCovariance(const Intrinsics& camera, const PlanarTarget& target, const ImagePoseOptions& options,
                    const PoseCovariance& covariance, ImagePose* pose, std::string* note) {
-  pose->has_covariance = true;
   pose->covariance = covariance;
-  pose->pixels_covariance = pose->covariance.quantities;
   if (options.intrinsics_covariance) {
-    StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, pose->refined.camera_from_target,
+    StatusOr<Matrix6d> added = PropagateIntrinsicsCovariance(camera, target, pose->estimate.refined->camera_from_target,
                                                              *options.intrinsics_covariance);
     if (added.ok()) {
-      pose->has_intrinsics_covariance = true;
       pose->intrinsics_covariance = *added;
-      pose->covariance.quantities += *added;
+      pose->covariance->quantities += *added;
     } else {
       *note += "; intrinsics covariance not propagated: " + added.status().message();
     }
   }
-  if (pose->covariance.sigma_estimated) {
-    *note = "; pixel sigma " + FormatNumber(pose->covariance.sigma_px, 4) + " px estimated" + *note;
+  if (pose->covariance->sigma_estimated) {
+    *note = "; pixel sigma " + FormatNumber(pose->covariance->sigma_px, 4) + " px estimated" + *note;
   }
-  if (pose->has_intrinsics_covariance) *note += "; intrinsics covariance included";
+  if (pose->intrinsics_covariance) *note += "; intrinsics covariance included";
 }
 
 }  // namespace
@@ -238,8 +235,8 @@ ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, c
   estimator.covariance = true;
   StatusOr<PoseEstimate> estimate = EstimatePose(camera, target, pixels, estimator);
   if (!estimate.ok()) return Failed(pose, PoseStatus::kEstimationFailed, estimate.status().message());
-  pose.estimate = *estimate;
-  pose.refined = *estimate->refined;
+  pose.estimate = std::move(*estimate);
+  const RefinedPose& refinement = *pose.estimate.refined;  // covariance = true: always run
   // Reprojection at the estimate (for `paper` its rotation is not orthonormal: use the nearest).
   const Pose at{NearestRotation(pose.estimate.camera_from_target.rotation), pose.estimate.camera_from_target.translation_mm};
   Reproject(camera, target, at, &pose);
@@ -247,7 +244,7 @@ ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, c
     ImagePose refined;
     refined.points_px = pose.points_px;
     refined.rms_px = std::numeric_limits<double>::infinity();  // stays so where the points do not project
-    Reproject(camera, target, pose.refined.camera_from_target, &refined);
+    Reproject(camera, target, refinement.camera_from_target, &refined);
     if (!(refined.rms_px <= options.max_rms_px)) {
       return Failed(pose, PoseStatus::kEstimationFailed,
                     "the points miss the target's best pose by " + FormatNumber(refined.rms_px, 4) +
@@ -255,10 +252,10 @@ ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, c
                         " px): the camera file or the target does not describe this image");
     }
   }
-  if (estimate->covariance) {
-    AddCovariance(camera, target, options, *estimate->covariance, &pose, &note);
+  if (pose.estimate.covariance) {
+    AddCovariance(camera, target, options, *pose.estimate.covariance, &pose, &note);
   } else {
-    note = "; no covariance: " + estimate->covariance_error;
+    note = "; no covariance: " + pose.estimate.covariance_error;
   }
   if (pose.detection.circles) {
     note += "; perspective bias of circle centres removed (largest " + FormatNumber(pose.circle_bias_px, 3) + " px)";
@@ -266,8 +263,8 @@ ImagePose PoseFromPoints(const Intrinsics& camera, const PlanarTarget& target, c
   pose.status = PoseStatus::kOk;
   pose.message = pose.detection.message.empty() && note.rfind("; ", 0) == 0 ? note.substr(2)
                                                                            : pose.detection.message + note;
-  if (pose.refined.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
-                                               FormatNumber(pose.refined.chi2_difference, 3) + ")";
+  if (refinement.ambiguous) pose.message += "; mirror pose not excluded (chi2 difference " +
+                                            FormatNumber(refinement.chi2_difference, 3) + ")";
   AttitudeFromRotation(at.rotation, &pose.near_gimbal_limit, kGimbalReportCosine);
   if (pose.near_gimbal_limit) {
     pose.message += "; pitch within 1 deg of +-90: azimuth and roll are not separately determined (gimbal limit)";

@@ -61,16 +61,16 @@ struct ImagePose {
   Detection detection;                   // as measured
   std::vector<Eigen::Vector2d> points_px;  // as used: circle centres with the perspective bias removed
   double circle_bias_px = 0.0;             // largest bias removed (circles only)
-  PoseEstimate estimate;        // valid when status == kOk
-  bool has_covariance = false;
-  // quantities: the total, image noise plus (when given) the intrinsics' share. The image-noise
-  // share is the chosen estimator's (refined: the Jacobian covariance; paper and closed_form:
-  // sigma^2 S S^T, their first-order propagation); parameters: the refined pose's, image noise only.
-  PoseCovariance covariance;
-  Matrix6d pixels_covariance = Matrix6d::Zero();      // the image-noise share (q order)
-  bool has_intrinsics_covariance = false;
-  Matrix6d intrinsics_covariance = Matrix6d::Zero();  // the intrinsics' share (q order)
-  RefinedPose refined;          // refinement details (mirror, summary), for kRefined
+  // Valid when status == kOk. Its refinement (estimate.refined: the mirror test, the summary) runs
+  // for every estimator; its covariance (estimate.covariance) is the image-noise share, the chosen
+  // estimator's (refined: the Jacobian covariance; paper and closed_form: sigma^2 S S^T, their
+  // first-order propagation).
+  PoseEstimate estimate;
+  // The total: estimate.covariance with (when given) the intrinsics' share added to its quantities;
+  // its parameters the refined pose's, image noise only. None when no covariance could be computed
+  // (`message` says why).
+  std::optional<PoseCovariance> covariance;
+  std::optional<Matrix6d> intrinsics_covariance;  // the intrinsics' share (q order), when propagated
   double rms_px = 0.0;          // RMS reprojection error of the estimate
   // |pitch| within 1 deg of 90 (cos(pitch) < kGimbalReportCosine): azimuth and roll are not
   // separately determined; said in `message` and the YAML.
