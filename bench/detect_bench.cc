@@ -218,7 +218,7 @@ void BM_SeedBatch(benchmark::State& state) {
   const Intrinsics camera = LoadCameraFile(kSeedSet + "/camera.yaml").value();
   const std::vector<std::string> images = ExpandImagePaths({kSeedSet}).value();
   ImagePoseOptions options;
-  options.threads = static_cast<int>(state.range(0));
+  options.run.threads = static_cast<int>(state.range(0));
   options.pixel_sigma_px = 0.3;
   const PlanarTarget square = MakeSquareTarget(450, 40).value();
   for (const ImagePose& p : EstimateImagePoses(images, camera, square, options)) {
@@ -252,7 +252,7 @@ void BM_Batch(benchmark::State& state) {
   const Intrinsics camera = LoadCameraFile(kSet + "/camera.yaml").value();
   const std::vector<std::string> images = ExpandImagePaths({kSet}).value();
   ImagePoseOptions options;
-  options.threads = static_cast<int>(state.range(0));
+  options.run.threads = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(EstimateImagePoses(images, camera, Get().board, options));
   state.SetItemsProcessed(state.iterations() * images.size());
 }

@@ -141,7 +141,7 @@ void BM_Simulate(benchmark::State& state, Estimator estimator) {
   design.errors.image_noise_px = 0.3;
   SimulateOptions options;
   options.trials = 2000;
-  options.threads = static_cast<int>(state.range(0));
+  options.run.threads = static_cast<int>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(Simulate(design, options));
   // Trials per row: image_noise, target_points and total run `trials`, the three systematic 1.
   state.SetItemsProcessed(state.iterations() * (3 * options.trials + 3));

@@ -18,6 +18,7 @@ set(P4PCAL_BASE_SOURCES
   base/io.cc
   base/signals.cc
   base/shard.cc
+  base/run_control.cc
   base/option_fields.cc
   base/pose.cc
   base/projection.cc

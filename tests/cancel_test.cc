@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
-// Cancellation (base/cancel.h), the kinds of a failed Status (base/error.h) and the typed cells
+// How long calls run (base/run_control.h: threads, progress, cancellation), the kinds of a failed Status (base/error.h) and the typed cells
 // of the reports (formats/table.h): what the Python module maps onto KeyboardInterrupt,
 // ValueError / FileNotFoundError / OSError, and numbers instead of CSV text.
 #include <atomic>
 #include <filesystem>
+#include <string>
 
+#include "p4pcal/analysis/design_search.h"
 #include "p4pcal/analysis/simulate.h"
+#include "p4pcal/base/run_control.h"
+#include "p4pcal/calibration/calibration.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/calibration_views.h"
 #include "p4pcal/formats/table.h"
@@ -19,14 +23,43 @@
 namespace p4pcal {
 namespace {
 
+// One thread rule for every options struct that runs on threads: 1 to 256, the same message; the
+// design search took any count from 1 before, the others 1..256 with "threads must be in 1..256".
+// 0 (every core) is the CLI's and Python's, made a count by ThreadsOrEveryCore.
+template <typename Options>
+void ExpectTheThreadRule(Options options, const char* name) {
+  for (int threads : {0, -1, kMaxThreads + 1}) {
+    options.run.threads = threads;
+    EXPECT_EQ(options.Validate().message(), "threads: expected 1 to 256, got " + std::to_string(threads)) << name;
+  }
+  for (int threads : {1, kMaxThreads}) {
+    options.run.threads = threads;
+    EXPECT_TRUE(options.Validate().ok()) << name << " " << threads << ": " << options.Validate().message();
+  }
+}
+
+TEST(RunControl, OneThreadRuleEverywhere) {
+  ExpectTheThreadRule(ImagePoseOptions(), "ImagePoseOptions");
+  ExpectTheThreadRule(SimulateOptions(), "SimulateOptions");
+  DesignSearchOptions search;  // a valid search but for its threads
+  search.requirement.max_sigma(0) = 1e-3;
+  search.vary = DesignVariable::ParseList("target.side_mm=50:100").value();
+  ExpectTheThreadRule(search, "DesignSearchOptions");
+  ExpectTheThreadRule(CalibrateOptions(), "CalibrateOptions");
+  EXPECT_EQ(ThreadsOrEveryCore(5), 5);
+  EXPECT_EQ(ThreadsOrEveryCore(kMaxThreads + 1), kMaxThreads);
+  const int every = ThreadsOrEveryCore(0);
+  EXPECT_TRUE(every >= 1 && every <= kMaxThreads) << every;
+}
+
 TEST(Cancel, SimulateStopsWithinABlockAndSaysInterrupted) {
   SystemDesign design = testing::Seed();
   SimulateOptions options;
   options.trials = 10000000;  // 10^7 per row: minutes if it did not stop
   CancelFlag cancel{false};
-  options.cancel = &cancel;
+  options.run.cancel = &cancel;
   long long last = 0;
-  options.progress = [&](long long done, long long) {
+  options.run.progress = [&](long long done, long long) {
     last = done;
     cancel = true;  // after the first block
   };
@@ -42,11 +75,11 @@ TEST(Cancel, ABatchOfImagesBeginsNoImageOnceSet) {
   const PlanarTarget board = MakeCheckerboardTarget(9, 6, 25).value();
   ImagePoseOptions options;
   CancelFlag cancel{true};
-  options.cancel = &cancel;
+  options.run.cancel = &cancel;
   const std::vector<ImagePose> poses = EstimateImagePoses(files, testing::SyntheticCamera(), board, options);
   ASSERT_EQ(poses.size(), files.size());
   for (const ImagePose& p : poses) EXPECT_TRUE(p.image.empty());  // none reached
-  const StatusOr<CalibrationInput> views = CalibrationViewsFromImages(files, board, {}, 2, nullptr, &cancel);
+  const StatusOr<CalibrationInput> views = CalibrationViewsFromImages(files, board, {}, {2, nullptr, &cancel});
   ASSERT_FALSE(views.ok());
   EXPECT_EQ(views.status().kind(), StatusKind::kInterrupted);
 }
@@ -57,7 +90,7 @@ TEST(Cancel, CalibrateStopsAtTheSolveAndAnUnsetFlagChangesNothing) {
   CalibrateOptions options;
   const Calibration plain = Calibrate(board, 640, 480, views, options).value();
   CancelFlag cancel{false};
-  options.cancel = &cancel;
+  options.run.cancel = &cancel;
   const Calibration watched = Calibrate(board, 640, 480, views, options).value();
   EXPECT_EQ(watched.camera.Parameters(), plain.camera.Parameters());  // bit for bit
   cancel = true;

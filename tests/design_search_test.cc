@@ -25,7 +25,7 @@ std::vector<SimulationRow> MonteCarlo(const SystemDesign& design, int trials) {
   SimulateOptions options;
   options.trials = trials;
   options.seed = 20261220;
-  options.threads = 2;
+  options.run.threads = 2;
   options.sources = {BudgetSource::kTotal};
   return Simulate(design, options).value();
 }

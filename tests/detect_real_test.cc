@@ -161,7 +161,7 @@ TEST(DetectReal, ThreadsKeepOrderAndResults) {
   std::vector<int> progress;
   const std::vector<Detection> one = DetectTargetInFiles(files, board, {}, 1);
   const std::vector<Detection> two =
-      DetectTargetInFiles(files, board, {}, 2, [&](int done, int total) { progress.push_back(done * 1000 + total); });
+      DetectTargetInFiles(files, board, {}, {2, [&](int done, int total) { progress.push_back(done * 1000 + total); }});
   ASSERT_EQ(one.size(), files.size());
   ASSERT_EQ(two.size(), files.size());
   for (size_t i = 0; i < files.size(); ++i) {

@@ -339,7 +339,7 @@ TEST(HostileInput, ABadImageNeverEndsABatch) {
   Write(files[1], "RIFF");
   const Intrinsics camera = LoadCameraFile(kSet + "/camera.yaml").value();
   ImagePoseOptions options;
-  options.threads = 2;
+  options.run.threads = 2;
   const std::vector<ImagePose> poses = EstimateImagePoses(files, camera, Board(), options);
   ASSERT_EQ(poses.size(), 3u);
   EXPECT_TRUE(poses[0].ok());

@@ -87,7 +87,7 @@ TEST(ImagePose, EdgeCornersOfLeft02AndLeft13) {
 TEST(ImagePose, ThreadsKeepOrderAndResults) {
   const Intrinsics camera = SetCamera();
   ImagePoseOptions two;
-  two.threads = 2;
+  two.run.threads = 2;
   const auto a = EstimateImagePoses(SetImages(), camera, Board(), {});
   const auto b = EstimateImagePoses(SetImages(), camera, Board(), two);
   ASSERT_EQ(a.size(), b.size());

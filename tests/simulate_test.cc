@@ -27,7 +27,7 @@ TEST(Simulate, SharesOfTheRowsAreTheWholeRunsRows) {
   SimulateOptions options;
   options.trials = 200;
   options.seed = 11;
-  options.threads = 2;
+  options.run.threads = 2;
   const std::vector<SimulationRow> whole = Simulate(SmallDesign(), options).value();
   ASSERT_EQ(whole.size(), 12u);  // 1 attitude x 2 estimators x 6 sources
   for (int n : {2, 5, 12, 30}) {
@@ -48,7 +48,7 @@ TEST(Simulate, SameSeedSameNumbersWhateverTheThreadCount) {
   one.trials = 300;
   one.seed = 7;
   SimulateOptions two = one;
-  two.threads = 2;
+  two.run.threads = 2;
   const auto a = Simulate(SmallDesign(), one).value();
   const auto b = Simulate(SmallDesign(), two).value();
   ASSERT_EQ(a.size(), b.size());
@@ -108,7 +108,7 @@ TEST(SimulateAcceptance, ClosedFormsMatchTheirBudgetAtTheSeedAttitudes) {
   design.estimators = {Estimator::kPaper, Estimator::kClosedForm};
   SimulateOptions options;
   options.trials = 20000;
-  options.threads = 2;
+  options.run.threads = 2;
   options.sources = {BudgetSource::kImageNoise, BudgetSource::kPrincipalPoint, BudgetSource::kTotal};
   const std::vector<SimulationRow> rows = Simulate(design, options).value();
   ASSERT_EQ(rows.size(), 9u * 2 * 3);

@@ -80,7 +80,7 @@ Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOpt
   if (!start.ok()) return start.status().WithContext("--spline-start");
   options->spline_start = *start;
   if (Status s = ApplyOptionFlags(f.option_text, options); !s.ok()) return s;
-  options->threads = 1;  // Ceres' threaded Schur elimination sums in a varying order: one thread, the same numbers
+  options->run.threads = 1;  // Ceres' threaded Schur elimination sums in a varying order: one thread, the same numbers
   if (StatusOr<int> threads = ResolveThreads(f.threads); !threads.ok()) return threads.status();
   if (Status s = options->Validate(); !s.ok()) return s;
   StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
@@ -145,8 +145,8 @@ Status ReadCalibrationViews(const std::string& command, const CalibrationInputFl
   if (f.from_images()) {
     StatusOr<int> threads = ResolveThreads(f.threads);
     if (!threads.ok()) return threads.status();
-    StatusOr<CalibrationInput> input = CalibrationViewsFromImages(source->image_files, source->target, detect, *threads,
-                                                                  TerminalProgress(command, "images"));
+    StatusOr<CalibrationInput> input = CalibrationViewsFromImages(source->image_files, source->target, detect,
+                                                                  {*threads, TerminalProgress(command, "images")});
     if (!input.ok()) return input.status();
     source->views = std::move(input->views);
     source->width_px = input->width_px;

@@ -10,12 +10,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
-#include <thread>
 
 #include <unistd.h>
 
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/estimators/refine.h"
 #include "p4pcal/formats/design_file.h"
@@ -314,9 +314,10 @@ std::string ShardCsv(std::string csv, const Shard& shard) {
 }
 
 StatusOr<int> ResolveThreads(int threads) {
-  if (threads < 0 || threads > 256) return Status::Error("--threads: 0 (every core) to 256, got " + std::to_string(threads));
-  if (threads > 0) return threads;
-  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 256);
+  if (threads < 0 || threads > kMaxThreads) {
+    return Status::Error("--threads: 0 (every core) to " + std::to_string(kMaxThreads) + ", got " + std::to_string(threads));
+  }
+  return ThreadsOrEveryCore(threads);
 }
 
 Status FlagError(const Status& status, const std::vector<std::pair<std::string, std::string>>& fields,

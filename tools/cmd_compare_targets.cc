@@ -47,7 +47,7 @@ int RunCompareTargets(const std::vector<std::string>& args) {
   options.seed = static_cast<uint64_t>(seed);
   StatusOr<int> resolved = ResolveThreads(threads);
   if (!resolved.ok()) return Fail(kCommand, resolved.status().message(), kExitUsage);
-  options.threads = *resolved;
+  options.run.threads = *resolved;
   if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   StatusOr<SystemDesign> design = LoadSystemDesign(config);
   if (!design.ok()) return Fail(kCommand, design.status().message(), kExitFailure);

@@ -99,7 +99,7 @@ Status ParseOptions(const DesignArgs& a, DesignSearchOptions* options) {
   options->seed = static_cast<uint64_t>(a.seed);
   StatusOr<int> threads = ResolveThreads(a.threads);
   if (!threads.ok()) return threads.status();
-  options->threads = *threads;
+  options->run.threads = *threads;
   return options->Validate();
 }
 
@@ -156,7 +156,7 @@ int RunDesign(const std::vector<std::string>& args) {
     }
     return design;
   };
-  options.progress = TerminalProgress("design", "designs");
+  options.run.progress = TerminalProgress("design", "designs");
   StatusOr<DesignSearchResult> result = SearchDesigns(build, options);
   if (!result.ok()) return Fail("design", result.status().message(), kExitFailure);
   if (!a.output.empty()) {

@@ -144,7 +144,7 @@ int RunDetect(const std::vector<std::string>& args) {
   if (!shard.ok()) return Fail(kCommand, shard.status().message(), kExitUsage);
   files->assign(files->begin() + shard->First(files->size()), files->begin() + shard->Last(files->size()));
   const std::vector<Detection> detections =
-      DetectTargetInFiles(*files, *target, options, *threads, TerminalProgress(kCommand, "images"));
+      DetectTargetInFiles(*files, *target, options, {*threads, TerminalProgress(kCommand, "images")});
   int found = 0;
   const std::vector<CornersFileImage> corners = Corners(f, *files, detections, *target, &found);
   std::vector<std::pair<std::string, std::string>> outputs;

@@ -277,7 +277,7 @@ int Rank(const NextViewFlags& f, const CalibrateOptions& calibrate, NextViewOpti
     ranked = RankListed(f, *planner, source.views);
   } else {
     StatusOr<ViewSuggestions> suggested = SuggestViews(*planner, feasible, f.count > 0 ? f.count : 5,
-                                                         TerminalProgress(kCommand, "poses"));
+                                                         {1, TerminalProgress(kCommand, "poses")});
     ranked = suggested.ok() ? StatusOr<std::vector<RankedView>>(FromSuggestions(std::move(*suggested))) : suggested.status();
   }
   if (!ranked.ok()) return Fail(kCommand, ranked.status().message(), kExitFailure);

@@ -43,7 +43,7 @@ struct PoseFlags {
 Status OptionsFromFlags(const PoseFlags& f, ImagePoseOptions* options) {
   StatusOr<int> threads = ResolveThreads(f.threads);
   if (!threads.ok()) return threads.status();
-  options->threads = *threads;
+  options->run.threads = *threads;
   options->fallback_sigma_px = f.fallback_sigma;
   if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
   StatusOr<Estimator> e = ParseEstimator(f.estimator);
@@ -170,7 +170,7 @@ StatusOr<std::vector<ImagePose>> EstimatePoses(const PoseFlags& f, const Intrins
     if (!files.ok()) return files.status();
     const std::vector<std::string> share(files->begin() + shard.First(files->size()), files->begin() + shard.Last(files->size()));
     if (Status s = CheckOutputs(f, *files, share); !s.ok()) return s;
-    options.progress = TerminalProgress("pose", "images");
+    options.run.progress = TerminalProgress("pose", "images");
     return EstimateImagePoses(share, camera, target, options);
   }
   if (Status s = CheckOutputs(f, {}, {}); !s.ok()) return s;

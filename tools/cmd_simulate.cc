@@ -74,7 +74,7 @@ StatusOr<SimulateOptions> OptionsOf(const SimulateFlags& f) {
   options.seed = static_cast<uint64_t>(f.seed);
   StatusOr<int> resolved = ResolveThreads(f.threads);
   if (!resolved.ok()) return resolved.status();
-  options.threads = *resolved;
+  options.run.threads = *resolved;
   StatusOr<NoiseModel> model = ParseNoiseModel(f.noise_model);
   if (!model.ok()) return model.status().WithContext("--noise-model");
   options.noise_model = *model;
@@ -122,7 +122,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   int exit_code = kExitFailure;
   StatusOr<SystemDesign> design = DesignFromFlags(flags, design_flags, &exit_code);
   if (!design.ok()) return Fail("simulate", design.status().message(), exit_code);
-  options->progress = TerminalProgress("simulate", "trials");
+  options->run.progress = TerminalProgress("simulate", "trials");
   StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, *options);
   if (!rows.ok()) return Fail("simulate", rows.status().message(), kExitFailure);
   if (!f.csv.empty()) {

@@ -2,11 +2,11 @@
 // Arguments from what Python users hold (binding.h says the rules).
 #include <algorithm>
 #include <cmath>
-#include <thread>
 
 #include "binding.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/target_spec.h"
 
@@ -157,8 +157,7 @@ long long IntegerArg(const py::handle& value, const std::string& name, long long
 }
 
 int ThreadsArg(const py::handle& value) {
-  const int threads = static_cast<int>(IntegerArg(value, "threads", 0, 256));  // 0: every core
-  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return ThreadsOrEveryCore(static_cast<int>(IntegerArg(value, "threads", 0, kMaxThreads)));  // 0: every core
 }
 
 Target TargetArg(const py::handle& object) {

@@ -98,7 +98,7 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
     const std::vector<std::string> files = Take(ExpandImagePaths(PathsArg(images, "images")));
     const int workers = ThreadsArg(threads);  // (Python's objects are read here, with the GIL held)
     return Take(Interruptible::Run([&](const CancelFlag* cancel) {
-      return CalibrationViewsFromImages(files, target.target, detect, workers, nullptr, cancel);
+      return CalibrationViewsFromImages(files, target.target, detect, {workers, nullptr, cancel});
     }));
   }
   if (image_size.is_none()) InvalidArgument("image_size: (width, height) in px is needed with corners or views");
@@ -135,7 +135,7 @@ CalibrationResult CalibrateBinding(const py::object& target_arg, const py::objec
     throw py::type_error("options: expected a p4pcal.CalibrateOptions or None");
   }
   CalibrateOptions options = options_arg.is_none() ? CalibrateOptions{} : options_arg.cast<CalibrateOptions>();
-  options.threads = ThreadsArg(threads);
+  options.run.threads = ThreadsArg(threads);
   ApplyKeywords(CalibrateOptionFields(), overrides, "calibrate", &options);
   VerdictOptions verdict_options;
   verdict_options.max_uncertainty_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1,

@@ -102,11 +102,11 @@ CalibrationResult SolveCalibration(const Target& target, int width_px, int heigh
   // One solve thread: the same numbers at any thread count (Ceres' threaded Schur elimination
   // differs in the last digits); the threads go to detection, as in `p4pcal calibrate`.
   CalibrateOptions solve = options;
-  solve.threads = 1;
+  solve.run.threads = 1;
   JudgedCalibration judged = Take(Interruptible::Run([&](const CancelFlag* cancel) {
-    CalibrateOptions run = solve;
-    run.cancel = cancel;
-    return CalibrateAndJudge(target.target, width_px, height_px, views, run, verdict_options);
+    CalibrateOptions watched = solve;
+    watched.run.cancel = cancel;
+    return CalibrateAndJudge(target.target, width_px, height_px, views, watched, verdict_options);
   }));
   return CalibrationResult{std::move(judged.calibration), target.target, std::move(judged.verdict), std::move(views), solve,
                            target.spec, target.file_text, verdict_options};

@@ -63,13 +63,13 @@ py::object Simulate(const Design& design, const py::object& trials, const py::ob
   SimulateOptions options;
   options.trials = static_cast<int>(IntegerArg(trials, "trials", 2, kMaxSimulationTrials));
   options.seed = static_cast<uint64_t>(IntegerArg(seed, "seed", 0, std::numeric_limits<long long>::max()));
-  options.threads = ThreadsArg(threads);
+  options.run.threads = ThreadsArg(threads);
   options.noise_model = Take(ParseNoiseModel(StringArg(noise_model, "noise_model")));
   Check(options.Validate());
   const std::vector<SimulationRow> rows = Take(Interruptible::Run([&](const CancelFlag* cancel) {
-    SimulateOptions run = options;
-    run.cancel = cancel;
-    return p4pcal::Simulate(d, run);
+    SimulateOptions watched = options;
+    watched.run.cancel = cancel;
+    return p4pcal::Simulate(d, watched);
   }));
   return TableObject<SimulationRowKind>(SimulationCells(rows, options.noise_model), as_columns);
 }

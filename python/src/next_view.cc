@@ -63,8 +63,7 @@ py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_ar
     feasible.max_tilt_deg = NumberArg(max_tilt_deg, "max_tilt_deg", 0, 89.999, "a tilt of 0 to less than 90 deg");
     feasible.seed = static_cast<unsigned>(IntegerArg(seed, "seed", 0, std::numeric_limits<unsigned>::max()));
     const ViewSuggestions suggested = Take(Interruptible::Run([&](const CancelFlag* cancel) {
-      feasible.cancel = cancel;
-      return SuggestViews(planner, feasible, count > 0 ? count : 5);
+      return SuggestViews(planner, feasible, count > 0 ? count : 5, {1, nullptr, cancel});
     }));
     for (const SuggestedView& v : suggested.views) ranked.emplace_back("sampled", v.outlook);
   }

@@ -46,7 +46,7 @@ ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, 
   options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
   if (intrinsics_covariance) options.intrinsics_covariance = camera.Covariance();
   options.detect.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
-  options.threads = ThreadsArg(threads);
+  options.run.threads = ThreadsArg(threads);
   Check(options.Validate());
   return options;
 }
@@ -84,7 +84,7 @@ py::object PoseImagesBinding(const py::object& camera_arg, const py::object& tar
   ImagePoseOptions options = PoseOptions(camera, estimator, pixel_sigma, intrinsics_covariance, detector, threads);
   const std::vector<std::string> files = Take(ExpandImagePaths(PathsArg(paths, "paths")));
   std::vector<ImagePose> poses = Interruptible::Run([&](const CancelFlag* cancel) {
-    options.cancel = cancel;
+    options.run.cancel = cancel;
     return EstimateImagePoses(files, camera.intrinsics(), target.target, options);
   });
   if (as_columns) {

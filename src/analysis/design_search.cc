@@ -119,7 +119,7 @@ Status ConfirmCheapest(const DesignBuilder& build, const DesignSearchOptions& op
   SimulateOptions simulate;
   simulate.trials = options.trials;
   simulate.seed = options.seed;
-  simulate.threads = options.threads;
+  simulate.run.threads = options.run.threads;
   simulate.noise_model = options.noise_model;
   simulate.sources = {BudgetSource::kTotal};
   for (size_t i = 0; i < meeting.size() && i < static_cast<size_t>(options.max_confirmations); ++i) {
@@ -258,7 +258,7 @@ Status DesignSearchOptions::Validate() const {
   if (trials < 2 || trials > kMaxSimulationTrials) {
     return Status::Error("trials: must be within 2 .. " + std::to_string(kMaxSimulationTrials));
   }
-  if (threads < 1) return Status::Error("threads: must be at least 1");
+  if (Status s = run.Validate(); !s.ok()) return s;
   if (max_confirmations < 1) return Status::Error("max_confirmations: must be at least 1");
   return Status::Ok();
 }
@@ -273,7 +273,7 @@ StatusOr<DesignSearchResult> SearchDesigns(const DesignBuilder& build, const Des
   bool have_closest = false;
   DesignCandidate closest;
   for (long long index = 0; index < total; ++index) {
-    if (options.progress && index % 64 == 0) options.progress(index, total);
+    if (index % 64 == 0) options.run.Report(index, total);
     const std::vector<double> values = ValuesAt(options.vary, index);
     StatusOr<SystemDesign> design = build(values);
     StatusOr<std::vector<Budget>> budgets =
@@ -297,7 +297,7 @@ StatusOr<DesignSearchResult> SearchDesigns(const DesignBuilder& build, const Des
       have_closest = true;
     }
   }
-  if (options.progress) options.progress(total, total);
+  options.run.Report(total, total);
   if (result.evaluated == 0) return Status::Error("no design of the grid could be built: " + result.first_invalid);
   result.meeting_budget = static_cast<int>(meeting.size());
 

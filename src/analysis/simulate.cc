@@ -107,7 +107,7 @@ Status SimulateOptions::Validate() const {
   if (trials > kMaxSimulationTrials) {
     return Status::Error("trials must be at most " + std::to_string(kMaxSimulationTrials) + " (p4pcal's cap per row)");
   }
-  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (Status s = run.Validate(); !s.ok()) return s;
   if (Status s = shard.Validate(); !s.ok()) return s;
   for (BudgetSource s : sources) {
     if (s == BudgetSource::kTargetPointsSeed) {
@@ -232,7 +232,7 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
   std::vector<Vector6d> errors(static_cast<size_t>(std::min(kChunk, total_trials)));
   std::vector<char> ok(errors.size(), 0);
   size_t reduce_row = 0;
-  for (long long chunk = 0; chunk < total_trials && !Cancelled(options.cancel); chunk += kChunk) {
+  for (long long chunk = 0; chunk < total_trials && !options.run.cancelled(); chunk += kChunk) {
     const int size = static_cast<int>(std::min(kChunk, total_trials - chunk));
     // Everything a trial reads by value, outputs by raw pointer: a worker reading the caller's
     // variables (and the design's points) through references shared cache lines with the
@@ -241,8 +241,10 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
     const NoiseModel model = options.noise_model;
     Vector6d* const error_out = errors.data();
     char* const ok_out = ok.data();
+    const RunControl run(options.run.threads, [&](long long done, long long) { options.run.Report(chunk + done, total_trials); },
+                         options.run.cancel);
     internal::ParallelFor(
-        size, options.threads,
+        size, run,
         [design, targets, row_trials, model, chunk, error_out, ok_out](int i) {
           const long long trial = chunk + i;
           const auto next_row = std::upper_bound(row_trials.begin(), row_trials.end(), trial,
@@ -250,11 +252,7 @@ void RunTrials(const SystemDesign& design, const SimulateOptions& options, const
           const RowTrials& r = *(next_row - 1);
           TrialNoise noise(r.seed ^ SplitMix(static_cast<uint64_t>(trial - r.first)));
           ok_out[i] = Trial(design, targets[r.target], r.truth, r.truth_q, r.estimator, r.source, model, noise, &error_out[i]);
-        },
-        [&](int done, int) {
-          if (options.progress) options.progress(chunk + done, total_trials);
-        },
-        INT_MAX, options.cancel);
+        });
     for (int i = 0; i < size; ++i) {
       while (chunk + i >= row_trials[reduce_row].first + (*rows)[reduce_row].trials) ++reduce_row;
       SimulationRow& row = (*rows)[reduce_row];
@@ -305,7 +303,7 @@ StatusOr<std::vector<SimulationRow>> SimulateOrThrow(const SystemDesign& design,
   ShareOfRows(options.shard, &rows, &row_trials, &total_trials);
   std::vector<RunningMoments> moments(rows.size());
   RunTrials(design, options, row_trials, targets, total_trials, &rows, &moments);
-  if (Cancelled(options.cancel)) return Status::Interrupted("simulation interrupted");
+  if (options.run.cancelled()) return Status::Interrupted("simulation interrupted");
   for (size_t r = 0; r < rows.size(); ++r) {
     if (moments[r].count == 0) continue;
     rows[r].mean = moments[r].mean;

@@ -39,7 +39,7 @@ StatusOr<TargetComparison> CompareTargetsOrThrow(const SystemDesign& design, Sim
                                           const std::function<void(long long done, long long total)>& progress) {
   if (design.alternative_targets.empty()) return Status::Error("alternative_targets: missing or empty");
   options.sources = {BudgetSource::kImageNoise};
-  options.progress = nullptr;
+  options.run.progress = nullptr;
   if (Status s = options.Validate(); !s.ok()) return s;
   TargetComparison c;
   c.trials = options.trials;

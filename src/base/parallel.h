@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // Private: the one thread loop of the library. Items are taken in order, in blocks, by the
-// calling thread and `threads - 1` workers; only the calling thread reports progress, after each
-// block it finishes, with the count finished so far (and once more at the end when it missed it).
-// With `cancel` set (base/cancel.h), no thread takes another block.
+// calling thread and `run.threads - 1` workers; only the calling thread reports progress, after
+// each block it finishes, with the count finished so far (and once more at the end when it missed
+// it). With `run.cancel` set (base/cancel.h), no thread takes another block.
 // Each thread calls its own copy of `body`: state a body holds by value (a mutable lambda's
 // buffers) is per thread.
 #pragma once
@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "p4pcal/base/cancel.h"
+#include "p4pcal/base/run_control.h"
 
 namespace p4pcal::internal {
 
@@ -24,10 +24,9 @@ namespace p4pcal::internal {
 // thread idle for up to a block at the end of each Monte Carlo batch, and a fixed small block paid
 // a shared atomic per few trials); about 4 * threads * ln(n) grabs in all. Callers whose items
 // take very different times (images) pass max_block = 1.
-inline void ParallelFor(int n, int threads, const std::function<void(int)>& body,
-                        const std::function<void(int done, int total)>& progress = nullptr,
-                        int max_block = INT_MAX, const CancelFlag* cancel = nullptr) {
-  threads = std::max(threads, 1);
+inline void ParallelFor(int n, const RunControl& run, const std::function<void(int)>& body, int max_block = INT_MAX) {
+  const int threads = std::max(run.threads, 1);
+  const CancelFlag* const cancel = run.cancel;
   max_block = std::max(max_block, 1);
   std::atomic<int> next{0}, done{0};
   int reported = 0;
@@ -46,14 +45,14 @@ inline void ParallelFor(int n, int threads, const std::function<void(int)>& body
       if (first >= n || Cancelled(cancel)) break;
       for (int i = first; i < last; ++i) local_body(i);
       const int finished = done.fetch_add(last - first) + (last - first);
-      if (report && progress) progress(reported = finished, n);
+      if (report) run.Report(reported = finished, n);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work, false);
   work(true);
   for (auto& t : pool) t.join();
-  if (progress && n > 0 && reported != n && !Cancelled(cancel)) progress(n, n);
+  if (n > 0 && reported != n && !Cancelled(cancel)) run.Report(n, n);
 }
 
 }  // namespace p4pcal::internal

@@ -78,9 +78,9 @@ Status TooFewViews(const std::vector<CalibratedView>& listed, int usable, size_t
 // passes.
 Status SolveFromStart(const CalibrateOptions& options, Problem* problem, Calibration* result) {
   auto solve = [&](const std::vector<bool>& free) -> Status {
-    const SolveSummary s = Solve(problem, free, options.max_iterations, options.threads, options.cancel);
+    const SolveSummary s = Solve(problem, free, options.max_iterations, options.run.threads, options.run.cancel);
     result->iterations += s.iterations;
-    if (Cancelled(options.cancel)) return Status::Interrupted("calibration interrupted");
+    if (options.run.cancelled()) return Status::Interrupted("calibration interrupted");
     if (!s.usable) return Status::Error("the solver failed: " + s.message);
     return Status::Ok();
   };
@@ -218,7 +218,7 @@ std::shared_ptr<const CalibrationState> SolveState(const PlanarTarget& target, c
   auto state = std::make_shared<CalibrationState>();
   state->target = target;
   state->options = options;
-  state->options.cancel = nullptr;  // the caller's, gone with the call
+  state->options.run = {};  // the caller's, gone with the call
   state->problem = std::move(problem);
   state->normal = std::move(normal);
   return state;

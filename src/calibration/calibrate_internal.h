@@ -25,7 +25,7 @@ namespace p4pcal {
 // calibration.h: what Calibrate leaves in Calibration::state.
 struct CalibrationState {
   PlanarTarget target;
-  CalibrateOptions options;  // as given, without the caller's cancel flag
+  CalibrateOptions options;  // as given, without the caller's run control
   internal::Problem problem;  // at the solution, of the views used
   internal::Normal normal;    // of `problem`
 };

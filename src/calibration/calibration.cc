@@ -145,7 +145,7 @@ const std::vector<OptionField<CalibrateOptions>>& CalibrateOptionFields() {
 
 Status CalibrateOptions::Validate() const {
   if (Status s = CheckFields(CalibrateOptionFields(), *this); !s.ok()) return s;
-  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (Status s = run.Validate(); !s.ok()) return s;
   if (initial) {
     if (Status s = initial->Validate(); !s.ok()) return Status::Error("initial intrinsics: " + s.message());
   }

@@ -162,7 +162,7 @@ Status FeasiblePoses::Validate() const {
 }
 
 StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const FeasiblePoses& feasible, int count,
-                                       const std::function<void(long long done, long long total)>& progress) {
+                                       const RunControl& run) {
   if (Status s = feasible.Validate(); !s.ok()) return s;
   if (count < 1) return Status::Error("count: at least 1");
   const Intrinsics& camera = planner.camera();
@@ -182,8 +182,8 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
                            std::acos(1 - unit(random) * (1 - cos_max)), unit(random) * 2 * kPi, unit(random) * 2 * kPi};
     SuggestedView view;
     if (Score(search, x, &view)) sampled.emplace_back(x, std::move(view));
-    if (progress) progress(i + 1, total);
-    if (Cancelled(feasible.cancel)) return Status::Interrupted("next-view: interrupted");
+    run.Report(i + 1, total);
+    if (run.cancelled()) return Status::Interrupted("next-view: interrupted");
   }
   if (sampled.empty()) {
     return Status::Error("none of " + std::to_string(feasible.samples) +
@@ -193,8 +193,8 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
   std::sort(sampled.begin(), sampled.end(), better);
   for (int i = 0; i < std::min<int>(feasible.refined, sampled.size()); ++i) {
     Refine(search, &sampled[i].first, &sampled[i].second);
-    if (progress) progress(feasible.samples + i + 1, total);
-    if (Cancelled(feasible.cancel)) return Status::Interrupted("next-view: interrupted");
+    run.Report(feasible.samples + i + 1, total);
+    if (run.cancelled()) return Status::Interrupted("next-view: interrupted");
   }
   std::sort(sampled.begin(), sampled.end(), better);
   ViewSuggestions result;

@@ -35,13 +35,10 @@ Status CheckSquaresForCorners(const std::vector<std::string>& files, const std::
 
 StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
                                                       const PlanarTarget& target, const DetectOptions& detect,
-                                                      int threads,
-                                                      const std::function<void(int done, int total)>& progress,
-                                                      const CancelFlag* cancel) {
+                                                      const RunControl& run) {
   std::vector<std::pair<int, int>> sizes;
-  const std::vector<Detection> detections =
-      DetectTargetInFiles(files, target, detect, threads, progress, &sizes, cancel);
-  if (Cancelled(cancel)) return Status::Interrupted("detection interrupted");
+  const std::vector<Detection> detections = DetectTargetInFiles(files, target, detect, run, &sizes);
+  if (run.cancelled()) return Status::Interrupted("detection interrupted");
   CalibrationInput input;
   // The camera's image size is the most common one among the images where the target was found
   // (the first such on a tie): an image without the target (a stray thumbnail) only gets its

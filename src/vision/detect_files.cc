@@ -380,19 +380,18 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
 }
 
 std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths, const PlanarTarget& target,
-                                           const DetectOptions& options, int threads,
-                                           const std::function<void(int done, int total)>& progress,
-                                           std::vector<std::pair<int, int>>* sizes, const CancelFlag* cancel) {
+                                           const DetectOptions& options, const RunControl& run,
+                                           std::vector<std::pair<int, int>>* sizes) {
   std::vector<Detection> detections(paths.size());
   std::vector<std::pair<int, int>> found(paths.size(), {0, 0});
   // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers; images
   // are taken one at a time, their costs differ by orders of magnitude.
   internal::ParallelFor(
-      static_cast<int>(paths.size()), threads,
+      static_cast<int>(paths.size()), run,
       [&, buffers = internal::DecodeBuffers{}](int i) mutable {
         detections[i] = internal::DetectTargetInFile(paths[i], target, options, 0, 0, &buffers, &found[i]);
       },
-      progress, /*max_block=*/1, cancel);
+      /*max_block=*/1);
   if (sizes != nullptr) *sizes = std::move(found);
   return detections;
 }

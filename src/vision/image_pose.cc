@@ -43,7 +43,7 @@ Status ImagePoseOptions::Validate() const {
   if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
   if (Status s = CheckPixelSigma(fallback_sigma_px, "fallback sigma", false); !s.ok()) return s;
   if (!(max_rms_px >= 0) || std::isinf(max_rms_px)) return Status::Error("max_rms_px: must be >= 0 px (0: no limit)");
-  if (threads < 1 || threads > 256) return Status::Error("threads must be in 1..256");
+  if (Status s = run.Validate(); !s.ok()) return s;
   if (Status s = detect.Validate(); !s.ok()) return s;
   return refine.Validate();
 }
@@ -281,11 +281,11 @@ std::vector<ImagePose> EstimateImagePoses(const std::vector<std::string>& image_
   // Each thread calls its own copy of the body (parallel.h), and so keeps its own buffers; images
   // are taken one at a time, their costs differ by orders of magnitude.
   internal::ParallelFor(
-      static_cast<int>(image_paths.size()), options.threads,
+      static_cast<int>(image_paths.size()), options.run,
       [&, buffers = internal::DecodeBuffers{}](int i) mutable {
         poses[i] = PoseFromFile(image_paths[i], camera, target, options, &buffers);
       },
-      options.progress, /*max_block=*/1, options.cancel);
+      /*max_block=*/1);
   return poses;
 }
 

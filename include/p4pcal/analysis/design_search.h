@@ -16,6 +16,7 @@
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/estimators/pose_requirement.h"
 
 namespace p4pcal {
@@ -63,11 +64,10 @@ struct DesignSearchOptions {
   // the estimate's own noise.
   int trials = 10000;
   uint64_t seed = 1;
-  int threads = 1;
   NoiseModel noise_model = NoiseModel::kGaussian;
   int max_confirmations = 5;  // designs tried by Monte Carlo before the search gives up
-  // Called from the calling thread as designs are evaluated (done, total).
-  std::function<void(long long done, long long total)> progress;
+  // The Monte Carlo's threads; progress as designs are evaluated (done, total); cancel: not read.
+  RunControl run;
 
   Status Validate() const;
 };

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "p4pcal/base/cancel.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/shard.h"
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/base/error.h"
@@ -36,18 +36,16 @@ inline constexpr int kMaxSimulationTrials = 100000000;
 struct SimulateOptions {
   int trials = 10000;  // 2 .. kMaxSimulationTrials
   uint64_t seed = 1;
-  int threads = 1;
   NoiseModel noise_model = NoiseModel::kGaussian;
   // The rows to simulate; empty: every source alone and all together (kTotal).
   std::vector<BudgetSource> sources;
-  // Called from the calling thread after each block of trials with the trials done and in all.
-  std::function<void(long long done, long long total)> progress;
+  // Threads; progress after each block of trials, with the trials done and in all; with cancel
+  // set, the run stops within a block of trials and returns Interrupted.
+  RunControl run;
   // One share of the rows (base/shard.h): the rows of share K of N, each with the numbers it has
   // in the whole run (its seed and its ratio's threshold are the whole run's), so that the
   // shares' rows in order are the whole run's rows, to the last bit.
   Shard shard;
-  // Set: the run stops within a block of trials and returns Interrupted (base/cancel.h).
-  const CancelFlag* cancel = nullptr;
 
   Status Validate() const;
 };

@@ -13,11 +13,11 @@
 
 #include <Eigen/Core>
 
-#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/option_fields.h"
 #include "p4pcal/base/pose.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibration_record.h"
 #include "p4pcal/calibration/residual_tests.h"
@@ -86,9 +86,9 @@ struct CalibrateOptions {
   int max_outlier_passes = 10;
   double pixel_sigma_px = 0.0;       // > 0: fixed; 0: estimated from the residuals
   int max_iterations = 200;
-  int threads = 1;
-  // Set: the solve stops at its next iteration and Calibrate returns Interrupted (base/cancel.h).
-  const CancelFlag* cancel = nullptr;
+  // The solve's threads (the numbers do not depend on them); with cancel set the solve stops at its
+  // next iteration and Calibrate returns Interrupted; progress: not called.
+  RunControl run;
   // A view whose points equal an earlier view's (within 1e-3 px: the same image read twice, or a
   // copy) is left out by default: its noise is the same noise, and counting it again would
   // shrink every standard deviation by sqrt(copies). true: every copy is used.
@@ -103,7 +103,7 @@ struct CalibrateOptions {
 };
 
 // CalibrateOptions' fields as the CLI's flags and Python's keywords name them (option_fields.h):
-// every field but `initial`, `splined` (given with `model`), `threads` and `cancel` (the caller's).
+// every field but `initial`, `splined` (given with `model`) and `run` (the caller's).
 const std::vector<OptionField<CalibrateOptions>>& CalibrateOptionFields();
 
 struct CalibratedView {

@@ -13,16 +13,15 @@
 // parameters' sigmas, or a pose's at a working pose, over their requirements.
 #pragma once
 
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "p4pcal/base/camera.h"
-#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/estimators/pose_requirement.h"
@@ -131,7 +130,6 @@ struct FeasiblePoses {
   int refined = 8;     // the best of them refined by local search
   int steps = 60;      // local-search evaluations per refined pose
   unsigned seed = 1;
-  const CancelFlag* cancel = nullptr;  // read after each sampled and each refined pose
 
   Status Validate() const;
 };
@@ -155,9 +153,10 @@ struct ViewSuggestions {
   int feasible = 0;  // of them feasible, each scored
   int scored = 0;    // outlooks computed, the local search's included
 };
-// `progress`, when set, is called after each sampled pose and each refined one (done, total).
+// `run`: progress after each sampled pose and each refined one (done, total); with its cancel set,
+// Interrupted after the pose at hand; its threads: one (the search is sequential).
 StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const FeasiblePoses& feasible, int count,
-                                       const std::function<void(long long done, long long total)>& progress = nullptr);
+                                       const RunControl& run = {});
 
 // Where a pose holds the target: the distance of its points' centre from the camera (mm) and the
 // tilt of its normal from the line of sight to that centre (deg).

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibrate.h"
 #include "p4pcal/vision/detect.h"
@@ -20,19 +20,16 @@ struct CalibrationInput {
   int width_px = 0, height_px = 0;     // the images' common size
 };
 
-// Detects `target` in each file on `threads` threads (`progress`, when set, is called from the
-// calling thread after each image). A failed detection is a view with its status and message
-// and no points. The image size is the most common among the images where the target was found;
-// an image with the target in another size is an error naming it (one calibration is one camera),
-// one without it keeps its own status. An error too when no image could be read, and when a
-// checkerboard is found in none but the first image holds one of a corner fewer each way (its
-// squares given for its inner corners: the error names the spec to give); Interrupted when
-// `cancel` was set (base/cancel.h).
+// Detects `target` in each file (DetectTargetInFiles: `run`'s threads, progress after each
+// image). A failed detection is a view with its status and message and no points. The image size
+// is the most common among the images where the target was found; an image with the target in
+// another size is an error naming it (one calibration is one camera), one without it keeps its own
+// status. An error too when no image could be read, and when a checkerboard is found in none but
+// the first image holds one of a corner fewer each way (its squares given for its inner corners:
+// the error names the spec to give); Interrupted when `run.cancel` was set.
 StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::string>& files,
                                                       const PlanarTarget& target, const DetectOptions& detect,
-                                                      int threads,
-                                                      const std::function<void(int done, int total)>& progress = nullptr,
-                                                      const CancelFlag* cancel = nullptr);
+                                                      const RunControl& run = {});
 
 // The views of a corners file (corners_file.h); an image without a detection is a view with
 // status "not_found". Errors name the file and the line.

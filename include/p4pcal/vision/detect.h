@@ -36,10 +36,10 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/base/pose.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
 
 namespace p4pcal {
@@ -163,15 +163,12 @@ Detection DetectTargetInFile(const std::string& path, const PlanarTarget& target
 // naming the file for another format, or one that cannot be read.
 StatusOr<std::pair<int, int>> ImageFileSize(const std::string& path);
 
-// The same for many files on `threads` threads, one result per path in input order;
-// `progress`, when set, is called from the calling thread after each image it finishes.
-// `sizes`, when not null, receives each image's (width, height) (0, 0 when unreadable). With
-// `cancel` set (base/cancel.h) no further image is begun; the rest stay kNotFound.
+// The same for many files on `run.threads` threads, one result per path in input order; progress
+// after each image (run_control.h). `sizes`, when not null, receives each image's (width, height)
+// (0, 0 when unreadable). With `run.cancel` set no further image is begun; the rest stay kNotFound.
 std::vector<Detection> DetectTargetInFiles(const std::vector<std::string>& paths, const PlanarTarget& target,
-                                           const DetectOptions& options, int threads,
-                                           const std::function<void(int done, int total)>& progress = nullptr,
-                                           std::vector<std::pair<int, int>>* sizes = nullptr,
-                                           const CancelFlag* cancel = nullptr);
+                                           const DetectOptions& options, const RunControl& run = {},
+                                           std::vector<std::pair<int, int>>* sizes = nullptr);
 
 // The perspective bias of measured circle centres at `camera_from_target`: for each circle, the
 // true image of its centre minus what the measurement method returns for the image of the

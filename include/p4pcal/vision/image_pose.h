@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "p4pcal/base/cancel.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/covariance.h"
 #include "p4pcal/estimators/estimator.h"
@@ -42,10 +42,9 @@ struct ImagePoseOptions {
   std::optional<IntrinsicsCovariance> intrinsics_covariance;
   DetectOptions detect;
   RefineOptions refine;
-  int threads = 1;
-  std::function<void(int done, int total)> progress;  // called from the calling thread
-  // Set: no further image is begun (base/cancel.h); the images not reached have no name.
-  const CancelFlag* cancel = nullptr;
+  // EstimateImagePoses' threads and progress (per image); with its cancel set, no further image is
+  // begun, and the images not reached have no name.
+  RunControl run;
 
   Status Validate() const;
 };
