@@ -40,13 +40,14 @@ StatusOr<ClosedFormFrame> ClosedFormFrameOf(const Intrinsics& camera, const std:
     frame.normalized.emplace_back(v(0) / v(2), v(1) / v(2));
   }
   frame.camera_from_frame = frame_from_camera.transpose();
+  frame.turned = true;
   return frame;
 }
 
 StatusOr<ClosedFormSolution> SolveClosedFormInFrame(ClosedFormVariant variant, const PlanarTarget& target,
                                                     const ClosedFormFrame& frame, const ClosedFormOptions& options) {
   StatusOr<ClosedFormSolution> solution = SolveClosedForm(variant, target, frame.normalized, options);
-  if (!solution.ok()) return solution;
+  if (!solution.ok() || !frame.turned) return solution;  // a pinhole's pose as solved (the per-trial path)
   Pose& pose = solution->camera_from_target;
   pose = {frame.camera_from_frame * pose.rotation, frame.camera_from_frame * pose.translation_mm};
   return solution;

@@ -24,6 +24,7 @@ namespace p4pcal::internal {
 struct ClosedFormFrame {
   std::vector<Eigen::Vector2d> normalized;
   Eigen::Matrix3d camera_from_frame = Eigen::Matrix3d::Identity();
+  bool turned = false;  // camera_from_frame is not the identity (the solution is turned back)
 };
 StatusOr<ClosedFormFrame> ClosedFormFrameOf(const Intrinsics& camera, const std::vector<Eigen::Vector2d>& pixels);
 
