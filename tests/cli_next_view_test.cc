@@ -230,6 +230,7 @@ TEST(CliNextView, BadInputIsAClearErrorAndLosesNothing) {
       {"--objective best", 2, "--objective"},
       {"--objective k4", 2, "k4"},
       {"--working-pose 1,2 --required-sigma 0.1,0.1,0.1", 2, "--working-pose"},
+      {"--objective pose", 2, "--required-sigma: the pose objective needs one"},
       {"--max-tilt 95", 2, "--max-tilt"},
       {"--candidates " + (f.dir / "missing.corners").string(), 1, "missing.corners"},
       {"--min-distance 10 --max-distance 20", 1, "feasible"},

@@ -100,7 +100,8 @@ Status ParseOptions(const NextViewFlags& f, CalibrateOptions* calibrate, DetectO
     next->pose_target = *target;
   }
   next->required_px = f.max_uncertainty_px;
-  if (Status s = FlagError(next->Validate(), {{"required_px", "--max-uncertainty"}},
+  if (Status s = FlagError(next->Validate(),
+                           {{"required_px", "--max-uncertainty"}, {"pose_requirement", "--required-sigma"}},
                            "--objective, --max-uncertainty or --working-pose");
       !s.ok()) {
     return s;

@@ -90,7 +90,7 @@ Status NextViewOptions::Validate() const {
     }
   }
   if (objective == NextViewObjective::kPose && pose_requirement.empty()) {
-    return Status::Error("the pose objective needs a pose requirement (--required-sigma)");
+    return Status::Error("pose_requirement: the pose objective needs one (a required sigma per quantity)");
   }
   if (working_pose) {
     if (Status s = working_pose->Validate(); !s.ok()) return s.WithContext("working pose");

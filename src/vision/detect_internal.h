@@ -18,7 +18,7 @@
 namespace p4pcal::internal {
 
 // The reason of a kFailed detection that ran out of memory.
-inline constexpr const char* kOutOfMemory = "out of memory while decoding or detecting (free memory, or use fewer --threads)";
+inline constexpr const char* kOutOfMemory = "out of memory while decoding or detecting (free memory, or use fewer threads)";
 
 // The detectors, on an 8-bit gray image.
 Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, const DetectOptions& options);
