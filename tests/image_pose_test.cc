@@ -171,5 +171,23 @@ TEST(ImagePose, CovarianceOfTheChosenEstimator) {
   for (int q = 0; q < 6; ++q) EXPECT_GE(a.covariance->quantities(q, q), b.covariance->quantities(q, q) * (1 - 1e-9));
 }
 
+// An ImagePose made by hand (a pose from elsewhere, status ok) has no refinement and no covariance:
+// its CSV row and YAML say so (not ambiguous, no sigmas). Before, the writers dereferenced the empty
+// refinement: undefined behaviour that read zeros in a release build (so this passed there too) and
+// aborts under _GLIBCXX_ASSERTIONS.
+TEST(ImagePose, AHandMadePoseWritesWithoutARefinement) {
+  ImagePose p;
+  p.image = "given";
+  p.status = PoseStatus::kOk;
+  p.estimate.camera_from_target = Pose::FromAttitude(Attitude::FromDegrees(10, 20, 30), Eigen::Vector3d(1, 2, 300));
+  p.estimate.attitude = p.estimate.camera_from_target.attitude();
+  p.points_px = {{1, 2}, {3, 4}, {5, 6}, {7, 8}};
+  const std::string csv = ImagePosesCsv({p});
+  EXPECT_NE(csv.find("given,ok,4,"), std::string::npos) << csv;
+  const std::string yaml = ImagePosesYaml({p});
+  EXPECT_NE(yaml.find("ambiguous: false"), std::string::npos) << yaml;
+  EXPECT_EQ(yaml.find("pixel_sigma_px"), std::string::npos) << yaml;  // no covariance block
+}
+
 }  // namespace
 }  // namespace p4pcal

@@ -38,7 +38,7 @@ Table ImagePosesTable(const std::vector<ImagePose>& poses, const PoseRequirement
       const Eigen::Vector3d rvec = RvecFromRotation(NearestRotation(p.estimate.camera_from_target.rotation));
       row[15] = Number{p.rms_px};
       for (int i = 0; i < 3; ++i) row[16 + i] = Number{rvec(i)};
-      row[19] = p.estimate.refined->ambiguous;
+      row[19] = p.estimate.refined && p.estimate.refined->ambiguous;
     }
     if (requirement != nullptr) row[20] = std::string(UnmetRequirement(p, *requirement).empty() ? "yes" : "no");
     row[21] = p.message;
@@ -97,7 +97,8 @@ std::string ImagePosesYaml(const std::vector<ImagePose>& poses) {
         EmitCovariance(out, "covariance_pixels", p.estimate.covariance->quantities);
         if (p.intrinsics_covariance) EmitCovariance(out, "covariance_intrinsics", *p.intrinsics_covariance);
       }
-      const RefinedPose& refined = *p.estimate.refined;
+      // PoseFromDetection always refines; an ImagePose made otherwise may not have.
+      const RefinedPose refined = p.estimate.refined.value_or(RefinedPose());
       out << YAML::Key << "ambiguous" << YAML::Value << refined.ambiguous;
       out << YAML::Key << "near_gimbal_limit" << YAML::Value << p.near_gimbal_limit;
       if (refined.has_mirror) {
