@@ -17,6 +17,7 @@
 
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/analysis/verdict.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/option_fields.h"
@@ -26,6 +27,7 @@
 #include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/design_file.h"
 #include "calibration_scenes.h"
+#include "option_table_checks.h"
 #include "test_cli.h"
 
 namespace {
@@ -232,38 +234,24 @@ TEST(CliCalibrate, BadFlagsAreUsageErrorsAndHelpNamesEveryFlag) {
   }
 }
 
-// Issue 32: the options are one table (CalibrateOptionFields): each field's flag is its name
-// without the unit, with '-' (FlagOfField), its --help line the table's help, and a value outside
-// its range the table's message, "NAME: expected MEANING, got VALUE", exit 2. The test walks the
-// table, so renaming a field renames its flag and help line or fails here (and Python's keyword:
-// python/tests/test_calibrate.py, which compares the two messages).
+// Issue 32: the options are one table (CalibrateOptionFields, and the verdict's thresholds,
+// VerdictOptionFields): each field's flag is its name without the unit, with '-' (FlagOfField), its
+// --help line the table's help, and a value outside its range the table's message, "NAME: expected
+// MEANING, got VALUE", exit 2. The test walks the tables, so renaming a field renames its flag and
+// help line or fails here (and Python's keyword: python/tests/test_calibrate.py, which compares the
+// two messages).
 TEST(CliCalibrate, EveryOptionFieldIsAFlagWithItsHelpAndRange) {
   using namespace p4pcal;
   const RunResult help = P4pcal("calibrate --help");
   ASSERT_EQ(help.exit_code, 0);
   const std::string out = " --output " + TempDir("calibrate_fields").string() + "/cam.yaml";
-  int checked = 0;
-  for (const OptionField<CalibrateOptions>& f : CalibrateOptionFields()) {
-    const std::string flag = FlagOfField(f.name);
-    if (std::string(f.name) != "model" && std::string(f.name) != "spline_start") {  // the CLI's own choices
-      const size_t at = help.output.find("\n  " + flag + "=");
-      const size_t bool_at = help.output.find("\n  " + flag + "\n");
-      EXPECT_TRUE(at != std::string::npos || bool_at != std::string::npos) << flag << "\n" << help.output;
-      EXPECT_NE(help.output.find(std::string(f.help).substr(0, 30)), std::string::npos) << f.name;
-    }
-    if (f.kind != FieldKind::kInt && f.kind != FieldKind::kDouble) continue;
-    if (!std::isfinite(f.min)) continue;
-    // Below the range (and not the 0 a field may allow outside it): an int's min - 1, a number's half.
-    const std::string below = FormatNumber(f.kind == FieldKind::kInt || f.min <= 0 ? f.min - 1 : f.min / 2, 6);
-    const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " " + flag + "=" + below + out);
-    EXPECT_EQ(r.exit_code, 2) << flag << "\n" << r.output;
-    // The range's message, or the field's own check's (the pixel sigma's, shared with pose), naming both.
-    const std::string message = f.check ? std::string(f.name) + " " + below : std::string(f.name) + ": expected " +
-                                                                                  f.meaning + ", got " + below;
-    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
-    ++checked;
-  }
-  EXPECT_GE(checked, 7);  // outlier_sigma, pixel_sigma_px, the iteration and grid counts, working_range_mm
+  auto run = [&](const std::string& option) {
+    return P4pcal("calibrate --target checkerboard:9x6:25 --images " + kSet + " " + option + out);
+  };
+  // outlier_sigma, pixel_sigma_px, the iteration and grid counts, working_range_mm
+  EXPECT_GE(p4pcal::testing::ExpectFlagsOfTable(CalibrateOptionFields(), help.output, run, {"model", "spline_start"}), 7);
+  // every number of the verdict's ten
+  EXPECT_EQ(p4pcal::testing::ExpectFlagsOfTable(VerdictOptionFields(), help.output, run), 10);
 }
 
 TEST(CliCalibrate, PoseCarriesTheIntrinsicsCovariance) {

@@ -16,7 +16,9 @@
 
 #include "p4pcal/formats/corners_file.h"
 #include "p4pcal/formats/target_spec.h"
+#include "p4pcal/calibration/next_view.h"
 #include "next_view_scenes.h"
+#include "option_table_checks.h"
 #include "test_cli.h"
 
 namespace p4pcal {
@@ -231,7 +233,7 @@ TEST(CliNextView, BadInputIsAClearErrorAndLosesNothing) {
       {"--objective k4", 2, "k4"},
       {"--working-pose 1,2 --required-sigma 0.1,0.1,0.1", 2, "--working-pose"},
       {"--objective pose", 2, "--required-sigma: the pose objective needs one"},
-      {"--max-tilt 95", 2, "--max-tilt"},
+      {"--max-tilt 95", 2, "max_tilt_deg: expected a tilt of 0 to less than 90 deg, got 95"},
       {"--candidates " + (f.dir / "missing.corners").string(), 1, "missing.corners"},
       {"--min-distance 10 --max-distance 20", 1, "feasible"},
       {"--count -1", 2, "--count"},
@@ -245,6 +247,17 @@ TEST(CliNextView, BadInputIsAClearErrorAndLosesNothing) {
   }
   const auto same = P4pcal(f.Common() + "--csv " + (f.dir / "views.corners").string());
   EXPECT_EQ(same.exit_code, 1) << same.output;
+}
+
+// The sampled poses' bounds are one table (FeasiblePosesFields), as calibrate's options: flag,
+// --help line and range message made from it (option_table_checks.h), Python's keywords too.
+TEST(CliNextView, EveryFeasiblePoseFieldIsAFlagWithItsHelpAndRange) {
+  const Files& f = Scene();
+  const testing::RunResult help = P4pcal("next-view --help");
+  ASSERT_EQ(help.exit_code, 0);
+  auto run = [&](const std::string& option) { return P4pcal(f.Common() + option); };
+  // the two distances, the tilt, the margin and the four counts
+  EXPECT_EQ(p4pcal::testing::ExpectFlagsOfTable(FeasiblePosesFields(), help.output, run), 8);
 }
 
 }  // namespace

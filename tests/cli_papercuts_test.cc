@@ -121,7 +121,7 @@ TEST(CliPapercuts, OpenCvsNamesAndCommonSlips) {
                                    "/c.yaml --quiet");
   EXPECT_EQ(squares.exit_code, 1) << squares.output;
   EXPECT_NE(squares.output.find("the images hold a 9x6 inner-corner board, not 10x7 (a checkerboard spec counts inner "
-                                "corners = squares - 1): --target checkerboard:9x6:25"),
+                                "corners = squares - 1): its spec is checkerboard:9x6:25"),
             std::string::npos)
       << squares.output;
   // A camera file with cv2's K and D keys.

@@ -132,7 +132,8 @@ TEST(CliVerdict, MaxUncertaintyGatesWithItsOwnExitStatus) {
   EXPECT_EQ(r.output.find("requirement not met"), std::string::npos) << r.output;
   r = P4pcal(common + " --max-uncertainty -1");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--max-uncertainty"), std::string::npos) << r.output;
+  // The table's message, Python's for the same value (VerdictOptionFields): the field with its unit.
+  EXPECT_NE(r.output.find("max_uncertainty_px: expected"), std::string::npos) << r.output;
 }
 
 // pose against a requirement: the seed square's Table 4 renders at 0.3 px give attitude sigmas

@@ -192,6 +192,9 @@ def comment_names(root, headers, code_folders):
     return missing
 
 
+FLAG_IN_STRING = re.compile(r'"[^"\n]*--[a-z][^"\n]*"')
+
+
 def source_files(root, folders, extensions=(".h", ".cc")):
     for folder in folders:
         for directory, _, names in os.walk(os.path.join(root, folder)):
@@ -248,6 +251,10 @@ def check(root):
     headers = [p for p in library + list(source_files(root, ["tools", "python"])) if p.endswith(".h")]
     for path, number, name in comment_names(root, headers, ["include", "src", "tools", "python", "tests", "bench"]):
         errors.append(f"{path}:{number}: the comment names {name}, which the code does not have")
+    for path in library:  # the library names a CLI flag only through an options table (OptionFlag)
+        for number, line in enumerate(open(os.path.join(root, path), encoding="utf-8").read().split("\n"), 1):
+            if FLAG_IN_STRING.search(line.split("//")[0]):
+                errors.append(f"{path}:{number}: a string names a CLI flag (name it through its options table)")
     for path in library + list(source_files(root, ["tools", "python"])):
         text = open(os.path.join(root, path), encoding="utf-8").read()
         lines = text.count("\n")
@@ -277,10 +284,11 @@ def self_test():
         "include/p4pcal/vision/unlisted.h": "",                                 # not in the table
         "include/p4pcal/vision/named.h": "// See DeletedFunction().\n",         # names what is gone
         "docs/architecture.md": "| a.h | b.h | named.h |\n",
+        "src/vision/advice.cc": '// "--flag" in a comment is fine\nconst char* kAdvice = "use --threads 1";\n',
     }
     expected = ["include/p4pcal/base/a.h:1", "include/p4pcal/formats/b.h:1", "src/estimators/long.cc:1",
                 "tools/cli.cc:1", "estimators/back", "include/p4pcal/vision/unlisted.h",
-                "include/p4pcal/vision/named.h:1"]
+                "include/p4pcal/vision/named.h:1", "src/vision/advice.cc:2"]
     with tempfile.TemporaryDirectory() as root:
         for path, text in planted.items():
             os.makedirs(os.path.dirname(os.path.join(root, path)), exist_ok=True)

@@ -139,7 +139,7 @@ TEST(Verdict, UncertaintyOverMostOfTheImageAndUnneededTermsAreNamed) {
   EXPECT_EQ(three.headline, "not usable yet: " + u.summary + ": " + u.action);
   EXPECT_NE(u.summary.find("above 1 px over 9"), std::string::npos) << u.summary;  // over 9x %
   VerdictOptions lenient;
-  lenient.max_uncertain_share = 1.0;  // the share gate off: the warning it was
+  lenient.max_uncertain_share_percent = 100;  // the share gate off: the warning it was
   EXPECT_EQ(Get(JudgeCalibration(Calibrate(charuco, 640, 480, views).value(), lenient).value(), "projection_uncertainty").severity,
             Severity::kWarning);
 
@@ -413,7 +413,9 @@ TEST(JudgedCalibration, CalibrateAndJudgeIsCalibrateThenTheVerdictWithHalves) {
   EXPECT_EQ(judged.verdict.headline, v.headline);
   ASSERT_EQ(judged.verdict.findings.size(), v.findings.size());
   EXPECT_EQ(judged.verdict.findings.back().check, VerdictCheck::kCrossValidation);
-  const JudgedCalibration alone = CalibrateAndJudge(chess, 640, 480, real, {}, {}, false).value();
+  VerdictOptions no_halves;
+  no_halves.skip_cross_validation = true;
+  const JudgedCalibration alone = CalibrateAndJudge(chess, 640, 480, real, {}, no_halves).value();
   EXPECT_EQ(alone.verdict.findings.size(), v.findings.size() - 1);
   for (const Finding& f : alone.verdict.findings) EXPECT_NE(f.check, VerdictCheck::kCrossValidation);
   VerdictOptions bad;

@@ -86,8 +86,9 @@ void PrintSummary(const Calibration& c) {
 struct CalibrateFlags {
   CalibrationInputFlags input;
   std::string output, csv, report, ros, kalibr, kalibr_topic, basalt, mrcal, save_corners;
-  bool quiet = false, skip_cross_validation = false;
-  double max_uncertainty_px = 0, max_relative_sigma_percent = 5, significance = 0.01, max_uncertain_share_percent = 50;
+  bool quiet = false;
+  VerdictOptions verdict;  // the table's flags (VerdictOptionFields) bind to it
+  OptionFlags<VerdictOptions> verdict_text;
 };
 
 void AddFlags(FlagParser* flags, CalibrateFlags* f) {
@@ -104,14 +105,8 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
   flags->AddString("save-corners", &f->save_corners, "write the detections in mrcal's corners-cache format here");
   flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
-  flags->AddBool("skip-cross-validation", &f->skip_cross_validation,
-                 "no cross_validation finding (it calibrates the alternate halves of the views again: twice the time)");
-  flags->AddDouble("max-uncertainty", &f->max_uncertainty_px, "required projection uncertainty at the working range, px: above it anywhere, exit 3 (0: no requirement)");
-  flags->AddDouble("max-uncertain-share", &f->max_uncertain_share_percent,
-                   "the projection uncertainty at the working range above 1 px over more than this share of the "
-                   "image: not usable yet, exit 5, %", "PERCENT");
-  flags->AddDouble("max-relative-sigma", &f->max_relative_sigma_percent, "a focal length or principal point with a sigma above this share of its value (or image size) is not determined, %: exit 4");
-  flags->AddDouble("significance", &f->significance, "significance level of the verdict's residual tests", "ALPHA");
+  // The verdict's thresholds from its table: flag, help and default together.
+  AddOptionFlags(flags, VerdictOptionFields(), &f->verdict, &f->verdict_text);
 }
 
 // Which flags go together; a usage error naming them otherwise.
@@ -147,23 +142,9 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
     return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.input.model +
                          " model more (calibrate with --model opencv4, kb4 or ds)");
   }
-  verdict->max_uncertainty_px = f.max_uncertainty_px;
-  if (!(f.max_relative_sigma_percent > 0 && f.max_relative_sigma_percent < 100)) {
-    return Status::Error("--max-relative-sigma: must be above 0 and below 100 % (a sigma as large as its value "
-                         "determines nothing), got " + FormatNumber(f.max_relative_sigma_percent));
-  }
-  verdict->max_relative_sigma = f.max_relative_sigma_percent / 100;
-  verdict->warn_relative_sigma = std::min(verdict->warn_relative_sigma, verdict->max_relative_sigma);
-  verdict->significance = f.significance;
-  verdict->max_uncertain_share = f.max_uncertain_share_percent / 100;
-  if (Status s = FlagError(verdict->Validate(),
-                           {{"max_uncertainty_px", "--max-uncertainty"}, {"significance", "--significance"},
-                            {"max_uncertain_share", "--max-uncertain-share (0..100 %)"}},
-                           "--max-uncertainty, --max-relative-sigma (0..100 %) or --significance");
-      !s.ok()) {
-    return s;
-  }
-  return Status::Ok();
+  *verdict = f.verdict;
+  if (Status s = ApplyOptionFlags(f.verdict_text, verdict); !s.ok()) return s;
+  return verdict->Validate();  // the message Python gives for the same value
 }
 
 // Every output is checked before any work (writable, neither an input nor another output), and
@@ -297,7 +278,7 @@ StatusOr<JudgedCalibration> CalibrateAuto(const CalibrateFlags& f, const Calibra
     std::printf("%s\n\n", Printable(choice->summary).c_str());
   }
   Calibration kept = std::move(*choice->candidates[choice->chosen].calibration);
-  StatusOr<Verdict> judged = JudgeCalibrationOf(source.target, source.views, options, kept, verdict, !f.skip_cross_validation);
+  StatusOr<Verdict> judged = JudgeCalibrationOf(source.target, source.views, options, kept, verdict);
   if (!judged.ok()) return judged.status();
   return JudgedCalibration{std::move(kept), std::move(*judged)};
 }
@@ -336,7 +317,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   StatusOr<JudgedCalibration> c = f.input.model == "auto"
                                        ? CalibrateAuto(f, *source, options, verdict_options)
                                        : CalibrateAndJudge(source->target, source->width_px, source->height_px,
-                                                           source->views, options, verdict_options, !f.skip_cross_validation);
+                                                           source->views, options, verdict_options);
   if (!c.ok()) return Fail(kCommand, c.status().message(), c.status().kind() == StatusKind::kUndetermined ? kExitNotDetermined : kExitFailure);
   return Finish(f, c->calibration, c->verdict, source->target, source->views);
 }

@@ -33,9 +33,11 @@ constexpr int kExitNotDetermined = 4;  // as calibrate's: the views do not deter
 struct NextViewFlags {
   CalibrationInputFlags input;
   std::string objective = "worst", required_sigma, working_pose, pose_target, candidates, csv, output, picture;
-  double max_uncertainty_px = 0, min_distance_mm = 0, max_distance_mm = 0, max_tilt_deg = 50;
-  int count = 0, samples = 1000, seed = 1;
+  double max_uncertainty_px = 0;
+  int count = 0;
   bool quiet = false;
+  FeasiblePoses feasible;  // the table's flags (FeasiblePosesFields) bind to it
+  OptionFlags<FeasiblePoses> feasible_text;
 };
 
 void AddFlags(FlagParser* flags, NextViewFlags* f) {
@@ -54,11 +56,8 @@ void AddFlags(FlagParser* flags, NextViewFlags* f) {
   flags->AddString("candidates", &f->candidates,
                    "score and rank the views of this corners file (views not yet used) instead of sampled poses");
   flags->AddInt("count", &f->count, "candidates to list, best first (0: 5 sampled, or every listed candidate)");
-  flags->AddInt("samples", &f->samples, "random feasible poses scored before the best are refined by local search");
-  flags->AddDouble("min-distance", &f->min_distance_mm, "nearest distance of the target's centre, mm (0: 0.8 x the nearest view's)");
-  flags->AddDouble("max-distance", &f->max_distance_mm, "farthest distance of the target's centre, mm (0: 1.25 x the farthest view's)");
-  flags->AddDouble("max-tilt", &f->max_tilt_deg, "largest tilt of the target from facing the camera, deg");
-  flags->AddInt("seed", &f->seed, "random seed of the sampled poses");
+  // The sampled poses' bounds from their table: flag, help and default together.
+  AddOptionFlags(flags, FeasiblePosesFields(), &f->feasible, &f->feasible_text);
   flags->AddString("csv", &f->csv, "write the ranking here: rank,image,expected_objective,unit,... (deg, mm, px)");
   flags->AddString("output", &f->output, "write the ranking as YAML here (poses, outlines), for a capture script");
   flags->AddString("picture", &f->picture, "write an SVG of where the target should appear in the image (over the last image used, embedded in the SVG, when --images)");
@@ -107,20 +106,9 @@ Status ParseOptions(const NextViewFlags& f, CalibrateOptions* calibrate, DetectO
     return s;
   }
   if (f.count < 0) return Status::Error("--count: must be >= 0 (0: the default)");
-  feasible->min_distance_mm = f.min_distance_mm;
-  feasible->max_distance_mm = f.max_distance_mm;
-  feasible->max_tilt_deg = f.max_tilt_deg;
-  feasible->samples = f.samples;
-  feasible->refined = std::min(feasible->refined, std::max(0, f.samples));
-  feasible->seed = static_cast<unsigned>(f.seed);
-  if (Status s = FlagError(feasible->Validate(),
-                           {{"min_distance_mm", "--min-distance"}, {"max_distance_mm", "--max-distance"},
-                            {"max_tilt_deg", "--max-tilt"}, {"samples", "--samples"}},
-                           "--min-distance, --max-distance, --max-tilt or --samples");
-      !s.ok()) {
-    return s;
-  }
-  return Status::Ok();
+  *feasible = f.feasible;
+  if (Status s = ApplyOptionFlags(f.feasible_text, feasible); !s.ok()) return s;
+  return feasible->Validate();  // the message Python gives for the same value
 }
 
 // The listed candidates of --candidates, scored and ranked; those already used or that cannot be

@@ -128,19 +128,20 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
 
 CalibrationResult CalibrateBinding(const py::object& target_arg, const py::object& images, const py::object& corners,
                                    const py::object& views, const py::object& image_size, const py::object& options_arg,
-                                   const py::object& threads, const py::object& detector,
-                                   const py::object& max_uncertainty_px, const py::kwargs& overrides) {
+                                   const py::object& verdict_arg, const py::object& threads, const py::object& detector,
+                                   const py::kwargs& overrides) {
   const Target target = TargetArg(target_arg);
-  if (!options_arg.is_none() && !py::isinstance<CalibrateOptions>(options_arg)) {
-    throw py::type_error("options: expected a p4pcal.CalibrateOptions or None");
-  }
-  CalibrateOptions options = options_arg.is_none() ? CalibrateOptions{} : options_arg.cast<CalibrateOptions>();
+  CalibrateOptions options = OptionsArg<CalibrateOptions>(options_arg, "options", "CalibrateOptions");
+  VerdictOptions verdict_options = OptionsArg<VerdictOptions>(verdict_arg, "verdict", "VerdictOptions");
   options.run.threads = ThreadsArg(threads);
-  ApplyKeywords(CalibrateOptionFields(), overrides, "calibrate", &options);
-  VerdictOptions verdict_options;
-  verdict_options.max_uncertainty_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1,
-                                                 "a finite number >= 0 px (0: no requirement)");
-  Check(verdict_options.Validate());
+  // Each keyword to the table that has it: the calibration's options, or the verdict's.
+  py::dict calibrate_keywords, verdict_keywords;
+  for (const auto& [key, value] : overrides) {
+    const bool verdict = FindField(VerdictOptionFields(), py::str(key), true) != nullptr;
+    (verdict ? verdict_keywords : calibrate_keywords)[key] = value;
+  }
+  ApplyKeywords(CalibrateOptionFields(), calibrate_keywords, "calibrate", &options, FieldNames(VerdictOptionFields()));
+  ApplyKeywords(VerdictOptionFields(), verdict_keywords, "calibrate", &verdict_options);
   CalibrationInput input = Input(target, images, corners, views, image_size, detector, threads);
   return SolveCalibration(target, input.width_px, input.height_px, std::move(input.views), options, verdict_options);
 }
@@ -312,17 +313,21 @@ void BindCalibration(py::module_& m) {
   BindOptions(m, "CalibrateOptions", CalibrateOptionFields(),
               "The options of calibrate, one property per field (the CLI's flags are the same names with '-' and "
               "without the unit: pixel_sigma_px is --pixel-sigma).");
+  BindOptions(m, "VerdictOptions", VerdictOptionFields(),
+              "The thresholds of calibrate's verdict, one property per field (the CLI's flags as for "
+              "CalibrateOptions: max_relative_sigma_percent is --max-relative-sigma).");
   m.def("calibrate", &CalibrateBinding, py::arg("target"), py::arg("images") = py::none(), py::kw_only(),
         py::arg("corners") = py::none(), py::arg("views") = py::none(), py::arg("image_size") = py::none(),
-        py::arg("options") = py::none(), py::arg("threads") = 0, py::arg("detector") = "auto",
-        py::arg("max_uncertainty_px") = 0.0,
+        py::arg("options") = py::none(), py::arg("verdict") = py::none(), py::arg("threads") = 0,
+        py::arg("detector") = "auto",
         "`p4pcal calibrate`: intrinsics and their covariance from images (paths, directories or globs), a corners "
         "file in mrcal's format (with image_size=(width, height) px), or views (a list of pixel arrays as detect "
         "returns them, (n, 2) or cv2's (n, 1, 2); None for a view without detection; with image_size). model: "
         "pinhole, opencv4, opencv5, opencv8, kb4, ds or splined[:O:NX:NY:FOV] (from spline_start, e.g. kb4 for a "
         "fisheye). options: a CalibrateOptions; any of its fields may also be given as a keyword (model=, fix=, "
         "outlier_sigma=, pixel_sigma_px= (None: estimated), working_range_mm=, keep_duplicates=, ...), over "
-        "options. threads: detection's (0: every core); max_uncertainty_px > 0: the verdict fails above it. The "
+        "options. verdict: a VerdictOptions, its fields also as keywords (max_uncertainty_px > 0: the verdict fails "
+        "above it; max_relative_sigma_percent, significance, ...). threads: detection's (0: every core). The "
         "result's verdict says whether it is good enough. Ctrl-C stops it (KeyboardInterrupt).");
 }
 

@@ -3,13 +3,14 @@
 #include <utility>
 
 #include "binding.h"
+#include "options.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/analysis/judged_calibration.h"
 
 namespace p4pcal::python {
 namespace {
 
-constexpr int kStateVersion = 1;
+constexpr int kStateVersion = 2;  // 2: the options as dicts of their table's fields
 
 py::tuple ViewState(const CalibrationView& v) {
   py::list pixels;  // x0, y0, x1, y1, ...: doubles pickle exactly
@@ -34,65 +35,9 @@ CalibrationView ViewFromState(const py::handle& state) {
   return v;
 }
 
-py::tuple OptionsState(const CalibrateOptions& o) {
+py::dict OptionsState(const CalibrateOptions& o) {
   if (o.initial) throw py::type_error("a Calibration started from a given camera cannot be pickled");
-  // A splined model's grid when given (nx 0: the default rule, which the same views give again).
-  std::string model = CameraModelName(o.model);
-  if (o.model == CameraModel::kSplined && o.splined.nx != 0) {
-    model += ":" + std::to_string(o.splined.order) + ":" + std::to_string(o.splined.nx) + ":" + std::to_string(o.splined.ny) +
-             ":" + FormatNumber(o.splined.fov_x_deg);
-  }
-  return py::make_tuple(model, o.fix_aspect_ratio, o.fix_principal_point, o.zero_tangent, o.fix,
-                        o.board_warp, o.outlier_sigma, o.max_outlier_passes, o.pixel_sigma_px, o.max_iterations,
-                        o.keep_duplicates, o.uncertainty_grid_cols, o.uncertainty_grid_rows,
-                        o.working_range_mm, CameraModelName(o.spline_start));
-}
-
-CalibrateOptions OptionsFromState(const py::handle& state) {
-  const py::tuple t = py::cast<py::tuple>(state);
-  if (t.size() != 15) throw py::type_error("a pickled Calibration's options hold 15 fields");
-  CalibrateOptions o;
-  o.model = Take(ParseCameraModel(StringArg(t[0], "model"), &o.splined));
-  o.spline_start = Take(ParseCameraModel(StringArg(t[14], "spline_start")));
-  o.fix_aspect_ratio = py::cast<bool>(t[1]);
-  o.fix_principal_point = py::cast<bool>(t[2]);
-  o.zero_tangent = py::cast<bool>(t[3]);
-  o.fix = py::cast<std::vector<std::string>>(t[4]);
-  o.board_warp = py::cast<bool>(t[5]);
-  o.outlier_sigma = py::cast<double>(t[6]);
-  o.max_outlier_passes = py::cast<int>(t[7]);
-  o.pixel_sigma_px = py::cast<double>(t[8]);
-  o.max_iterations = py::cast<int>(t[9]);
-  o.keep_duplicates = py::cast<bool>(t[10]);
-  o.uncertainty_grid_cols = py::cast<int>(t[11]);
-  o.uncertainty_grid_rows = py::cast<int>(t[12]);
-  o.working_range_mm = py::cast<double>(t[13]);
-  Check(o.Validate());
-  return o;
-}
-
-py::tuple VerdictOptionsState(const VerdictOptions& o) {
-  return py::make_tuple(o.max_uncertainty_px, o.warn_uncertainty_px, o.max_relative_sigma, o.warn_relative_sigma,
-                        o.significance, o.min_pattern_px, o.min_views, o.view_rms_factor, o.same_pose_px,
-                        o.max_uncertain_share);
-}
-
-VerdictOptions VerdictOptionsFromState(const py::handle& state) {
-  const py::tuple t = py::cast<py::tuple>(state);
-  if (t.size() != 10) throw py::type_error("a pickled Calibration's verdict options hold 10 fields");
-  VerdictOptions o;
-  o.max_uncertainty_px = py::cast<double>(t[0]);
-  o.warn_uncertainty_px = py::cast<double>(t[1]);
-  o.max_relative_sigma = py::cast<double>(t[2]);
-  o.warn_relative_sigma = py::cast<double>(t[3]);
-  o.significance = py::cast<double>(t[4]);
-  o.min_pattern_px = py::cast<double>(t[5]);
-  o.min_views = py::cast<int>(t[6]);
-  o.view_rms_factor = py::cast<double>(t[7]);
-  o.same_pose_px = py::cast<double>(t[8]);
-  o.max_uncertain_share = py::cast<double>(t[9]);
-  Check(o.Validate());
-  return o;
+  return FieldsState(CalibrateOptionFields(), o);
 }
 
 }  // namespace
@@ -118,7 +63,7 @@ py::tuple CalibrationState(const CalibrationResult& r) {
   for (const CalibrationView& v : r.views) views.append(ViewState(v));
   return py::make_tuple(kStateVersion, py::make_tuple(r.target_spec, r.target_file_text),
                         py::make_tuple(r.calibration.camera.width_px, r.calibration.camera.height_px), views,
-                        OptionsState(r.options), VerdictOptionsState(r.verdict_options));
+                        OptionsState(r.options), FieldsState(VerdictOptionFields(), r.verdict_options));
 }
 
 CalibrationResult CalibrationFromState(const py::tuple& state) {
@@ -133,7 +78,8 @@ CalibrationResult CalibrationFromState(const py::tuple& state) {
   std::vector<CalibrationView> views;
   for (const py::handle& v : py::cast<py::list>(state[3])) views.push_back(ViewFromState(v));
   return SolveCalibration(target, py::cast<int>(size[0]), py::cast<int>(size[1]), std::move(views),
-                          OptionsFromState(state[4]), VerdictOptionsFromState(state[5]));
+                          FieldsFromState(CalibrateOptionFields(), state[4], "a pickled Calibration's options"),
+                          FieldsFromState(VerdictOptionFields(), state[5], "a pickled Calibration's verdict options"));
 }
 
 }  // namespace p4pcal::python

@@ -2,9 +2,8 @@
 // p4pcal.next_view: which view to take next after a calibration.
 #include <algorithm>
 
-#include <limits>
-
 #include "binding.h"
+#include "options.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/calibration/next_view.h"
 
@@ -32,13 +31,13 @@ py::dict CandidateDict(int rank, const std::string& image, const ViewOutlook& o,
 }
 
 py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_arg, const py::object& objective,
-                         const py::object& candidates, const py::object& count_arg, const py::object& samples,
-                         const py::object& min_distance_mm,
-                         const py::object& max_distance_mm, const py::object& max_tilt_deg, const py::object& seed,
-                         const py::object& max_uncertainty_px) {
+                         const py::object& candidates, const py::object& count_arg, const py::object& max_uncertainty_px,
+                         const py::object& feasible_arg, const py::kwargs& overrides) {
   const Target target = TargetArg(target_arg);
   if (target.target.points_mm != r.target.points_mm) InvalidArgument("target: not the calibration's target");
   const int count = static_cast<int>(IntegerArg(count_arg, "count", 0, 1000000));  // 0: the default
+  FeasiblePoses feasible = OptionsArg<FeasiblePoses>(feasible_arg, "feasible", "FeasiblePoses");
+  ApplyKeywords(FeasiblePosesFields(), overrides, "next_view", &feasible);
   NextViewOptions next;
   Check(ParseNextViewObjective(StringArg(objective, "objective"), r.calibration.model, &next));
   next.required_px = NumberArg(max_uncertainty_px, "max_uncertainty_px", 0, -1, "a finite number >= 0 px (0: none)");
@@ -56,12 +55,6 @@ py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_ar
     std::stable_sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) { return a.second.objective < b.second.objective; });
     if (count > 0 && static_cast<int>(ranked.size()) > count) ranked.resize(count);
   } else {
-    FeasiblePoses feasible;
-    feasible.samples = static_cast<int>(IntegerArg(samples, "samples", 1, 10000000));
-    feasible.min_distance_mm = NumberArg(min_distance_mm, "min_distance_mm", 0, -1, "a distance >= 0 mm (0: from the views)");
-    feasible.max_distance_mm = NumberArg(max_distance_mm, "max_distance_mm", 0, -1, "a distance >= 0 mm (0: from the views)");
-    feasible.max_tilt_deg = NumberArg(max_tilt_deg, "max_tilt_deg", 0, 89.999, "a tilt of 0 to less than 90 deg");
-    feasible.seed = static_cast<unsigned>(IntegerArg(seed, "seed", 0, std::numeric_limits<unsigned>::max()));
     const ViewSuggestions suggested = Take(Interruptible::Run([&](const CancelFlag* cancel) {
       return SuggestViews(planner, feasible, count > 0 ? count : 5, {1, nullptr, cancel});
     }));
@@ -81,16 +74,18 @@ py::dict NextViewBinding(const CalibrationResult& r, const py::object& target_ar
 }  // namespace
 
 void BindNextView(py::module_& m) {
+  BindOptions(m, "FeasiblePoses", FeasiblePosesFields(),
+              "The poses next_view samples from (the CLI's flags: the same names with '-' and without the unit, "
+              "max_tilt_deg is --max-tilt).");
   m.def("next_view", &NextViewBinding, py::arg("calibration"), py::arg("target"), py::kw_only(),
         py::arg("objective") = "worst", py::arg("candidates") = py::none(), py::arg("count") = 0,
-        py::arg("samples") = 1000, py::arg("min_distance_mm") = 0.0, py::arg("max_distance_mm") = 0.0,
-        py::arg("max_tilt_deg") = 50.0, py::arg("seed") = 1, py::arg("max_uncertainty_px") = 0.0,
+        py::arg("max_uncertainty_px") = 0.0, py::arg("feasible") = py::none(),
         "`p4pcal next-view`: which view to take next after `calibration` (p4pcal.calibrate's result) of `target`. "
         "objective: worst or mean (projection uncertainty at the calibration's working range, px), or parameter "
         "names with optional required sigmas ('fx,cx', 'fx=0.5,k1=0.002': the largest sigma over its requirement "
         "or its current value). candidates: a list of n x 2 pixel arrays (frames not yet used) to rank, or None: "
         "`samples` feasible poses (target centre min_distance_mm..max_distance_mm away, 0: from the views; tilt up "
-        "to max_tilt_deg) refined by local search. count: how many to return (0: 5 sampled, or every candidate). "
+        "to max_tilt_deg) refined by local search: a FeasiblePoses as feasible=, its fields also as keywords. count: how many to return (0: 5 sampled, or every candidate). "
         "Returns a dict: objective, unit, current_objective, met (with max_uncertainty_px > 0, or required "
         "sigmas), and candidates best first (rank, image, expected_objective, met, n_points, distance_mm, tilt_deg, "
         "attitude_deg, translation_mm, outline_px: where the target should appear, px).");

@@ -15,6 +15,14 @@
 
 namespace p4pcal::python {
 
+// The fields' names, comma-separated.
+template <typename O>
+std::string FieldNames(const std::vector<OptionField<O>>& fields) {
+  std::string names;
+  for (const OptionField<O>& f : fields) names += (names.empty() ? "" : ", ") + std::string(f.name);
+  return names;
+}
+
 // Sets field `f` of *o from a Python value: a bool for a bool (not 1 or 0), an int for an int, a
 // real number for a number (None for 0 when the field has a zero word: "estimated"), and for a
 // text field a str or a sequence of str (joined by commas, as a parameter list is written).
@@ -74,15 +82,17 @@ py::object GetField(const OptionField<O>& f, const O& o) {
 }
 
 // Applies `keywords` onto *o by field name (a former name with a DeprecationWarning); a keyword
-// that names no field is a TypeError naming the function and the fields. Then Validate().
+// that names no field is a TypeError naming the function and the fields (and `also`, the names
+// another table of the same call takes). Then Validate().
 template <typename O>
-void ApplyKeywords(const std::vector<OptionField<O>>& fields, const py::kwargs& keywords, const char* function, O* o) {
+void ApplyKeywords(const std::vector<OptionField<O>>& fields, const py::dict& keywords, const char* function, O* o,
+                   const std::string& also = "") {
   for (const auto& [key, value] : keywords) {
     const std::string name = py::str(key);
     const OptionField<O>* f = FindField(fields, name, true);
     if (f == nullptr) {
-      std::string names;
-      for (const OptionField<O>& g : fields) names += (names.empty() ? "" : ", ") + std::string(g.name);
+      std::string names = FieldNames(fields);
+      if (!also.empty()) names += ", " + also;
       throw py::type_error(std::string(function) + "() got an unexpected keyword argument '" + name + "' (its options: " +
                            names + ")");
     }
@@ -92,6 +102,30 @@ void ApplyKeywords(const std::vector<OptionField<O>>& fields, const py::kwargs& 
     SetField(*f, value, o);
   }
   Check(o->Validate());
+}
+
+// An options argument: an instance of the bound class `type` (p4pcal.TYPE), or None for the defaults.
+template <typename O>
+O OptionsArg(const py::object& value, const char* name, const char* type) {
+  if (value.is_none()) return O{};
+  if (!py::isinstance<O>(value)) throw py::type_error(std::string(name) + ": expected a p4pcal." + type + " or None");
+  return value.cast<O>();
+}
+
+// An options value as a pickle holds it: {field name: value} (exact: floats as floats), and back.
+template <typename O>
+py::dict FieldsState(const std::vector<OptionField<O>>& fields, const O& o) {
+  py::dict d;
+  for (const OptionField<O>& f : fields) d[f.name] = GetField(f, o);
+  return d;
+}
+
+template <typename O>
+O FieldsFromState(const std::vector<OptionField<O>>& fields, const py::handle& state, const char* what) {
+  if (!py::isinstance<py::dict>(state)) throw py::type_error(std::string(what) + ": a pickle holds a dict of fields");
+  O o;
+  ApplyKeywords(fields, py::reinterpret_borrow<py::dict>(state), what, &o);
+  return o;
 }
 
 // The options class: a constructor taking the fields as keywords, one property per field
@@ -116,11 +150,7 @@ py::class_<O> BindOptions(py::module_& m, const char* name, const std::vector<Op
         },
         f.help);
   }
-  cls.def("to_dict", [&fields](const O& o) {
-    py::dict d;
-    for (const OptionField<O>& f : fields) d[f.name] = GetField(f, o);
-    return d;
-  }, "The options as a dict keyed by field name.");
+  cls.def("to_dict", [&fields](const O& o) { return FieldsState(fields, o); }, "The options as a dict keyed by field name.");
   cls.def("__repr__", [&fields, name](const O& o) {
     std::string text = std::string("<p4pcal.") + name;
     const O defaults;

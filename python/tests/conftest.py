@@ -6,6 +6,7 @@ import csv
 import io
 import os
 import pathlib
+import re
 import subprocess
 
 import pytest
@@ -28,6 +29,25 @@ def run_cli(*args, check=True, expect=0):
     if check and done.returncode != expect:
         raise AssertionError(f"p4pcal {' '.join(map(str, args))} exited {done.returncode}: {done.stderr}")
     return done.returncode, done.stdout, done.stderr
+
+
+def assert_fields_are_flags(options, command):
+    """Each field of an options class (p4pcal.CalibrateOptions, ...) is a documented property and a
+    flag of `p4pcal COMMAND`: its name without the unit, '-' for '_' (base/option_fields.h)."""
+    _, cli_help, _ = run_cli(command, "--help")
+    for name in options.to_dict():
+        assert getattr(type(options), name).__doc__, name
+        assert "--" + re.sub(r"_(px|mm|deg|percent)$", "", name).replace("_", "-") in cli_help, name
+
+
+def same_refusal(python_call, *cli_args):
+    """The ValueError text of python_call(), which `p4pcal CLI_ARGS...` must print as its one line of
+    stderr with exit 2: the same message for the same bad option."""
+    with pytest.raises(ValueError) as python_error:
+        python_call()
+    code, _, stderr = run_cli(*cli_args, check=False)
+    assert code == 2 and stderr.strip() == f"p4pcal {cli_args[0]}: {python_error.value}"
+    return str(python_error.value)
 
 
 def read_csv(path):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import p4pcal
-from conftest import CHESSBOARD_EXIT, TARGET_SPEC, assert_rows_equal, read_csv, run_cli
+from conftest import CHESSBOARD_EXIT, TARGET_SPEC, assert_fields_are_flags, assert_rows_equal, read_csv, run_cli, same_refusal
 
 
 @pytest.fixture(scope="module")
@@ -154,20 +154,14 @@ def test_calibrate_options_are_one_table_with_the_cli(target, chessboard_images,
     # Issue 32: calibrate's options were spoken in three dialects (fixed / --fix / fix, pixel_sigma_px /
     # pixel_sigma). Now one table: each field is a CalibrateOptions property, a keyword of calibrate,
     # and the CLI flag of its name without the unit; the same bad value gives the same message.
-    import re
     options = p4pcal.CalibrateOptions()
     fields = options.to_dict()
     assert {"pixel_sigma_px", "working_range_mm", "keep_duplicates", "fix", "outlier_sigma"} <= set(fields)
-    _, cli_help, _ = run_cli("calibrate", "--help")
-    for name in fields:
-        assert getattr(type(options), name).__doc__, name
-        assert "--" + re.sub(r"_(px|mm|deg|percent)$", "", name).replace("_", "-") in cli_help, name
-    with pytest.raises(ValueError) as python_error:
-        p4pcal.calibrate(target, chessboard_images, outlier_sigma=0.5)
-    code, _, stderr = run_cli("calibrate", "--target", TARGET_SPEC, "--images", *chessboard_images,
-                              "--outlier-sigma", "0.5", "--output", tmp_path / "c.yaml", check=False)
-    assert code == 2 and stderr.strip() == f"p4pcal calibrate: {python_error.value}"
-    assert str(python_error.value) == "outlier_sigma: expected a finite number >= 1 of sigmas, or 0 (off), got 0.5"
+    assert_fields_are_flags(options, "calibrate")
+    message = same_refusal(lambda: p4pcal.calibrate(target, chessboard_images, outlier_sigma=0.5),
+                           "calibrate", "--target", TARGET_SPEC, "--images", *chessboard_images,
+                           "--outlier-sigma", "0.5", "--output", tmp_path / "c.yaml")
+    assert message == "outlier_sigma: expected a finite number >= 1 of sigmas, or 0 (off), got 0.5"
     held = p4pcal.CalibrateOptions(model="pinhole", fix=["cx", "cy"], pixel_sigma_px=None)
     assert held.fix == "cx,cy" and held.model == "pinhole" and held.pixel_sigma_px == 0
     assert repr(held) == "<p4pcal.CalibrateOptions model=pinhole fix=cx,cy>"
@@ -182,3 +176,24 @@ def test_calibrate_options_are_one_table_with_the_cli(target, chessboard_images,
     assert held.max_iterations == 200  # a refused value leaves the options as they were
     with pytest.raises(ValueError, match="^max_iterations: expected 1 to 100000 iterations, got "):
         held.max_iterations = 2 ** 40  # beyond a C int: the range's error, not an overflow
+
+
+def test_verdict_options_are_one_table_with_the_cli(target, chessboard_images, tmp_path):
+    # Issue 32: the verdict's thresholds were shares in the library, percents at the CLI, and only
+    # max_uncertainty_px reached Python. Now VerdictOptions' table makes calibrate's flags and
+    # Python's keywords alike, percent in the names, with the same message for the same bad value.
+    fields = p4pcal.VerdictOptions().to_dict()
+    assert fields["max_relative_sigma_percent"] == 5 and fields["max_uncertain_share_percent"] == 50
+    assert_fields_are_flags(p4pcal.VerdictOptions(), "calibrate")
+    message = same_refusal(lambda: p4pcal.calibrate(target, chessboard_images, significance=0.7),
+                           "calibrate", "--target", TARGET_SPEC, "--images", *chessboard_images,
+                           "--significance", "0.7", "--output", tmp_path / "c.yaml")
+    assert message == "significance: expected a level above 0 and below 0.5, got 0.7"
+    # A keyword of either table: unknown names list both.
+    with pytest.raises(TypeError, match="its options: model, .*max_uncertainty_px, .*skip_cross_validation"):
+        p4pcal.calibrate(target, chessboard_images, significant=0.1)
+    # The verdict's options reach the verdict: without the halves there is no cross_validation finding.
+    quick = p4pcal.calibrate(target, chessboard_images[:8], verdict=p4pcal.VerdictOptions(skip_cross_validation=True))
+    assert "cross_validation" not in [f.check for f in quick.verdict]
+    both = p4pcal.calibrate(target, chessboard_images[:8])
+    assert [f.check for f in both.verdict][-1] == "cross_validation"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import p4pcal
-from conftest import TARGET_SPEC, read_csv, run_cli
+from conftest import TARGET_SPEC, assert_fields_are_flags, read_csv, run_cli, same_refusal
 
 
 @pytest.fixture(scope="module")
@@ -50,3 +50,22 @@ def test_bad_objective_and_target_are_errors(calibration):
         p4pcal.next_view(calibration, p4pcal.target(TARGET_SPEC), objective="best")
     with pytest.raises(ValueError, match="target"):
         p4pcal.next_view(calibration, p4pcal.target("checkerboard:8x6:25"))
+
+
+def test_feasible_poses_are_one_table_with_the_cli(calibration, chessboard_images):
+    # Issue 32: next_view's sampled-pose bounds were keywords checked with their own messages
+    # ("a tilt of 0 to less than 90 deg" here, "--max-tilt: ..." there). Now FeasiblePoses' table
+    # makes both: the same names (CLI: without the unit), the same message for the same bad value.
+    target = p4pcal.target(TARGET_SPEC)
+    assert {"min_distance_mm", "max_distance_mm", "max_tilt_deg", "samples", "seed"} <= set(p4pcal.FeasiblePoses().to_dict())
+    assert_fields_are_flags(p4pcal.FeasiblePoses(), "next-view")
+    message = same_refusal(lambda: p4pcal.next_view(calibration, target, max_tilt_deg=95.0),
+                           "next-view", "--target", TARGET_SPEC, "--max-tilt", "95", *chessboard_images[:8])
+    assert message == "max_tilt_deg: expected a tilt of 0 to less than 90 deg, got 95"
+    # An options value and a keyword over it; a name of neither table is refused with the names.
+    feasible = p4pcal.FeasiblePoses(samples=200, seed=3)
+    a = p4pcal.next_view(calibration, target, count=1, feasible=feasible)
+    b = p4pcal.next_view(calibration, target, count=1, samples=200, seed=3)
+    assert a["candidates"][0]["expected_objective"] == b["candidates"][0]["expected_objective"]
+    with pytest.raises(TypeError, match="next_view\\(\\) got an unexpected keyword argument 'tilt'"):
+        p4pcal.next_view(calibration, target, tilt=10)

@@ -25,7 +25,7 @@ Finding CrossValidationFinding(const PlanarTarget& target, int width_px, int hei
                                const std::vector<CalibrationView>& views, const CalibrateOptions& options,
                                const Calibration& full, double max_sigmas) {
   Finding f = internal::MakeFinding(VerdictCheck::kCrossValidation, std::numeric_limits<double>::quiet_NaN(), max_sigmas, "sigma",
-                                    "--skip-cross-validation");
+                                    OptionFlag(VerdictOptionFields(), "skip_cross_validation"));
   std::vector<CalibrationView> halves[2];
   int used = 0;
   for (size_t i = 0; i < views.size(); ++i) {

@@ -9,19 +9,18 @@ namespace p4pcal {
 
 StatusOr<Verdict> JudgeCalibrationOf(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                      const CalibrateOptions& options, const Calibration& calibration,
-                                     const VerdictOptions& verdict_options, bool cross_validate) {
-  return cross_validate ? JudgeWithCrossValidation(target, views, options, calibration, verdict_options)
-                        : JudgeCalibration(calibration, verdict_options);
+                                     const VerdictOptions& verdict_options) {
+  return verdict_options.skip_cross_validation ? JudgeCalibration(calibration, verdict_options)
+                                               : JudgeWithCrossValidation(target, views, options, calibration, verdict_options);
 }
 
 StatusOr<JudgedCalibration> CalibrateAndJudge(const PlanarTarget& target, int width_px, int height_px,
                                               const std::vector<CalibrationView>& views,
-                                              const CalibrateOptions& options, const VerdictOptions& verdict_options,
-                                              bool cross_validate) {
+                                              const CalibrateOptions& options, const VerdictOptions& verdict_options) {
   if (Status s = verdict_options.Validate(); !s.ok()) return s;
   StatusOr<Calibration> calibration = Calibrate(target, width_px, height_px, views, options);
   if (!calibration.ok()) return calibration.status();
-  StatusOr<Verdict> verdict = JudgeCalibrationOf(target, views, options, *calibration, verdict_options, cross_validate);
+  StatusOr<Verdict> verdict = JudgeCalibrationOf(target, views, options, *calibration, verdict_options);
   if (!verdict.ok()) return verdict.status();
   return JudgedCalibration{std::move(*calibration), std::move(*verdict)};
 }

@@ -67,7 +67,7 @@ void Choose(double significance, ModelChoice* choice) {
       }
     }
   }
-  choice->summary = "--model auto kept " + std::string(CameraModelName(c[i].model)) +
+  choice->summary = OptionFlag(CalibrateOptionFields(), "model", "auto") + " kept " + std::string(CameraModelName(c[i].model)) +
                     (why.empty() ? std::string(": the richest candidate that calibrated")
                                  : ": no richer model fits significantly better (" + why + ")") +
                     (needed.empty() ? "" : "; the leaner ones do not fit as well (" + needed.substr(2) + ")");
@@ -113,7 +113,8 @@ StatusOr<ModelChoice> ChooseCameraModel(const PlanarTarget& target, int width_px
   }
   int calibrated = 0;
   for (const ModelCandidate& m : c) calibrated += m.calibration.has_value();
-  if (calibrated == 0) return c.front().status.WithContext("--model auto: no candidate calibrates; pinhole");
+  if (calibrated == 0) return c.front().status.WithContext(OptionFlag(CalibrateOptionFields(), "model", "auto") +
+                                                                 ": no candidate calibrates; pinhole");
   Choose(significance, &choice);
   const Calibration& kept = *c[choice.chosen].calibration;
   for (ModelCandidate& m : c) {

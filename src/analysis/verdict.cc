@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -70,24 +71,60 @@ const char* UsabilityName(Usability usability) { return NameOf(kUsabilityNames, 
 const char* VerdictCheckName(VerdictCheck check) { return NameOf(kVerdictCheckNames, check); }
 StatusOr<VerdictCheck> ParseVerdictCheck(const std::string& name) { return ParseName(kVerdictCheckNames, name, "verdict check"); }
 
-Status VerdictOptions::Validate() const {
-  if (!(max_uncertainty_px >= 0) || !std::isfinite(max_uncertainty_px)) {
-    return Status::Error("max_uncertainty_px: must be >= 0 px (0: no requirement)");
-  }
-  if (!(warn_uncertainty_px > 0) || !std::isfinite(warn_uncertainty_px)) return Status::Error("warning uncertainty must be > 0 px");
-  if (!(max_uncertain_share > 0 && max_uncertain_share <= 1)) {
-    return Status::Error("max_uncertain_share: must be in (0, 1] (the share of the image above 1 px that is not usable)");
-  }
-  if (!(warn_relative_sigma > 0 && warn_relative_sigma <= max_relative_sigma && max_relative_sigma < 1)) {
-    return Status::Error("relative sigma thresholds must satisfy 0 < warning <= failure < 1");
-  }
-  if (!(significance > 0 && significance < 0.5)) return Status::Error("significance: must be in (0, 0.5)");
-  if (min_views < 3 || min_views > 100000) return Status::Error("minimum views must be in 3..100000");
-  if (!(view_rms_factor > 1) || !std::isfinite(view_rms_factor)) return Status::Error("view RMS factor must be > 1");
-  if (!(same_pose_px >= 0) || !std::isfinite(same_pose_px)) return Status::Error("same-pose distance must be >= 0 px");
-  if (!(min_pattern_px >= 0) || !std::isfinite(min_pattern_px)) return Status::Error("minimum pattern must be >= 0 px");
-  return Status::Ok();
+namespace {
+
+// (min, max]-style bounds as the table's closed ranges: the next number past an open end.
+constexpr double kInf = std::numeric_limits<double>::infinity();
+double Above(double x) { return std::nextafter(x, kInf); }
+double Below(double x) { return std::nextafter(x, -kInf); }
+
+std::vector<OptionField<VerdictOptions>> MakeVerdictOptionFields() {
+  using O = VerdictOptions;
+  return {
+      NumberField<O>("max_uncertainty_px", &O::max_uncertainty_px, 0, kInf, "", "a finite uncertainty >= 0 px (0: no requirement)",
+                     "required projection uncertainty at the working range, px: above it anywhere a failure "
+                     "(requirement not met); 0: no requirement"),
+      NumberField<O>("warn_uncertainty_px", &O::warn_uncertainty_px, Above(0), kInf, "", "a finite uncertainty > 0 px",
+                     "projection uncertainty at the working range above which the verdict warns, px"),
+      NumberField<O>("max_uncertain_share_percent", &O::max_uncertain_share_percent, Above(0), 100, "",
+                     "a share above 0 and at most 100 %",
+                     "the projection uncertainty at the working range above the warning level over more than this "
+                     "share of the image: not usable yet, %")
+          .WithPlaceholder("PERCENT"),
+      NumberField<O>("max_relative_sigma_percent", &O::max_relative_sigma_percent, Above(0), Below(100), "",
+                     "a share above 0 and below 100 % (a sigma as large as its value determines nothing)",
+                     "a focal length or principal point with a sigma above this share of its value (or image size) "
+                     "is not determined, %")
+          .WithPlaceholder("PERCENT"),
+      NumberField<O>("warn_relative_sigma_percent", &O::warn_relative_sigma_percent, Above(0), Below(100), "",
+                     "a share above 0 and below 100 %",
+                     "above this share (or the failure's, if smaller) a focal length or principal point is poorly "
+                     "determined: a warning, %")
+          .WithPlaceholder("PERCENT"),
+      NumberField<O>("significance", &O::significance, Above(0), Below(0.5), "", "a level above 0 and below 0.5",
+                     "significance level of the verdict's residual tests")
+          .WithPlaceholder("ALPHA"),
+      NumberField<O>("min_pattern_px", &O::min_pattern_px, 0, kInf, "", "a finite offset >= 0 px",
+                     "a residual pattern whose largest fitted offset is under this is not reported, px"),
+      IntField<O>("min_views", &O::min_views, 3, 100000, "3 to 100000 views", "fewer views used: a warning"),
+      NumberField<O>("view_rms_factor", &O::view_rms_factor, Above(1), kInf, "", "a finite factor > 1",
+                     "a view whose RMS is above this times the median view's: a warning")
+          .WithPlaceholder("FACTOR"),
+      NumberField<O>("same_pose_px", &O::same_pose_px, 0, kInf, "", "a finite distance >= 0 px",
+                     "two views whose points differ by at most this RMS are one pose, px"),
+      BoolField<O>("skip_cross_validation", &O::skip_cross_validation,
+                   "no cross_validation finding (it calibrates the alternate halves of the views again: twice the time)"),
+  };
 }
+
+}  // namespace
+
+const std::vector<OptionField<VerdictOptions>>& VerdictOptionFields() {
+  static const std::vector<OptionField<VerdictOptions>> fields = MakeVerdictOptionFields();
+  return fields;
+}
+
+Status VerdictOptions::Validate() const { return CheckFields(VerdictOptionFields(), *this); }
 
 Severity Verdict::severity() const {
   Severity worst = Severity::kOk;
@@ -142,6 +179,20 @@ namespace internal {
 
 std::string CalibrateFlag(const char* field, const std::string& value) {
   return OptionFlag(CalibrateOptionFields(), field, value);
+}
+
+std::string VerdictDefault(const char* field) {
+  const OptionField<VerdictOptions>* f = FindField(VerdictOptionFields(), field);
+  if (f == nullptr) ContractViolation("no verdict option named", field);
+  const std::string name = field;
+  auto ends = [&](const std::string& suffix) {
+    return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  return FieldText(*f, VerdictOptions{}) + (ends("_percent") ? " %" : ends("_px") ? " px" : "");
+}
+
+std::string VerdictOption(const char* field, const std::string& then) {
+  return OptionFlag(VerdictOptionFields(), field) + " (default " + VerdictDefault(field) + then + ")";
 }
 
 Finding MakeFinding(VerdictCheck check, double figure, double threshold, const std::string& unit,

@@ -21,6 +21,10 @@ Finding MakeFinding(VerdictCheck check, double figure, double threshold, const s
 // to change, through CalibrateOptionFields (a field the table lacks is a contract violation).
 // Python's keyword is the field itself (docs/architecture.md).
 std::string CalibrateFlag(const char* field, const std::string& value = "");
+// The CLI flag of a verdict option with its default and `then` ("--significance (default 0.01)"),
+// through VerdictOptionFields; the default alone, with its unit, is VerdictDefault ("1 px").
+std::string VerdictOption(const char* field, const std::string& then = "");
+std::string VerdictDefault(const char* field);
 
 // The region of the image (3 x 3: "top-left corner", "top edge", ..., "centre") of pixel `px`.
 std::string ImageRegion(const Eigen::Vector2d& px, int width_px, int height_px);

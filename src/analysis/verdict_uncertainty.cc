@@ -55,15 +55,16 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
       name = IntrinsicParameterName(k, c.camera.lens);
     }
   }
-  Finding f = MakeFinding(VerdictCheck::kDeterminedParameters, 100 * worst, 100 * options.max_relative_sigma, "%",
-                          "--max-relative-sigma (default 5 %; a warning above 1 %)");
+  Finding f = MakeFinding(VerdictCheck::kDeterminedParameters, 100 * worst, options.max_relative_sigma_percent, "%",
+                          VerdictOption("max_relative_sigma_percent",
+                                        "; a warning above " + VerdictDefault("warn_relative_sigma_percent")));
   const std::string of = name[0] == 'f' ? " of its value" : std::string(" of the image ") + (name == "cx" ? "width" : "height");
   f.summary = name.empty() ? "no focal length or principal point is estimated"
                            : name + " " + FormatNumber(worst_value, 6) + " +- " + FormatNumber(worst_sd, 3) + " px (" +
                                  Percent(worst) + of + "); the least determined combination is " +
                                  Joined(c.weakest_parameters) + " (conditioning " +
                                  FormatNumber(c.information_conditioning, 2) + ")";
-  if (worst <= options.warn_relative_sigma) return f;
+  if (100 * worst <= std::min(options.warn_relative_sigma_percent, options.max_relative_sigma_percent)) return f;
   // The focal length is seen only through perspective foreshortening, the principal point only
   // through views tilted in different directions (the tilt is as estimated: with an undetermined
   // focal length it is itself uncertain).
@@ -73,7 +74,7 @@ Finding CheckDeterminedParameters(const Calibration& c, const VerdictOptions& op
                        "the image plane (the largest tilt, as estimated, " + tilt + " deg), where it trades against the distance"
                      : "the principal point is seen only through views tilted in different directions (the largest "
                        "tilt, as estimated, " + tilt + " deg)";
-  const bool failed = worst > options.max_relative_sigma;
+  const bool failed = 100 * worst > options.max_relative_sigma_percent;
   f.severity = failed ? Severity::kFailure : Severity::kWarning;
   f.failure_means = Usability::kNotUsable;
   f.summary = std::string(failed ? "the views do not determine " : "the views determine poorly ") + f.summary + ": " + cause;
@@ -140,7 +141,7 @@ Finding GridSupport(const Calibration& c, Finding f) {
 // spline's extra parameters (P counted as calibrate.h counts them), F = ((SSR_lean - SSR) / dP) /
 // (SSR / (2N - P)) against F(dP, 2N - P). Where it is not significant the lean model suffices.
 Finding SplinedAgainstItsStart(const Calibration& c, const VerdictOptions& options) {
-  Finding f = MakeFinding(VerdictCheck::kDistortionTerms, 1.0, options.significance, "p-value", "--significance (default 0.01)");
+  Finding f = MakeFinding(VerdictCheck::kDistortionTerms, 1.0, options.significance, "p-value", VerdictOption("significance"));
   const Calibration::LeanFit& lean = *c.spline_start;
   const std::string start = CameraModelName(lean.model);
   const int dp = c.n_parameters - lean.n_parameters;
@@ -187,7 +188,7 @@ Finding CheckDistortionTerms(const Calibration& c, const VerdictOptions& options
       dropped_text += (dropped_text.empty() ? "" : ", ") + term;
     }
   }
-  Finding f = MakeFinding(VerdictCheck::kDistortionTerms, 1.0, options.significance, "p-value", "--significance (default 0.01)");
+  Finding f = MakeFinding(VerdictCheck::kDistortionTerms, 1.0, options.significance, "p-value", VerdictOption("significance"));
   f.summary = undetermined.empty() ? "every distortion term is larger than its sigma"
                                    : "sigma above the value: " + NameList(undetermined);
   if (free_dropped.empty() || c.degrees_of_freedom <= 0) return f;
@@ -242,7 +243,8 @@ Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncerta
   }
   Finding f = MakeFinding(working_range ? VerdictCheck::kProjectionUncertainty : VerdictCheck::kProjectionUncertaintyAtInfinity, worst,
                           gated ? options.max_uncertainty_px : options.warn_uncertainty_px, "px",
-                          gated ? "--max-uncertainty" : "--max-uncertainty (default: no requirement; a warning above 1 px)");
+                          OptionFlag(VerdictOptionFields(), "max_uncertainty_px") +
+                              (gated ? "" : " (default: no requirement; a warning above " + VerdictDefault("warn_uncertainty_px") + ")"));
   if (finite == 0) {
     f.summary = "no projection uncertainty " + where + ": the model unprojects no cell";
     return f;
@@ -258,7 +260,7 @@ Finding CheckProjectionUncertainty(const Calibration& c, const ProjectionUncerta
              (working_range ? ", at about " + FormatNumber(map.range_mm, 3) + " mm" : ", and some views farther away");
   // Over most of the image the uncertainty fails any user, asked or not.
   const double share = static_cast<double>(above_warn) / finite;
-  if (working_range && share > options.max_uncertain_share) {
+  if (working_range && 100 * share > options.max_uncertain_share_percent) {
     f.severity = Severity::kFailure;
     f.failure_means = Usability::kNotUsableYet;
     f.summary = "the projection uncertainty " + where + " is above " + FormatNumber(options.warn_uncertainty_px, 3) +

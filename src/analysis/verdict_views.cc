@@ -175,7 +175,7 @@ Finding CheckResidualDistribution(const Calibration& c, const VerdictOptions& op
   const double kurtosis_z = t.excess_kurtosis / t.kurtosis_standard_error;
   const double kurtosis_p = std::erfc(std::abs(kurtosis_z) / std::sqrt(2.0));
   const double p = std::min(1.0, 2 * std::min(t.ks_p_value, kurtosis_p));
-  Finding f = MakeFinding(VerdictCheck::kResidualDistribution, p, options.significance, "p-value", "--significance (default 0.01)");
+  Finding f = MakeFinding(VerdictCheck::kResidualDistribution, p, options.significance, "p-value", VerdictOption("significance"));
   f.summary = "residuals against N(0, sigma): Kolmogorov-Smirnov D " + FormatNumber(t.ks_statistic, 3) + " (p " +
               FormatNumber(t.ks_p_value, 2) + "), excess kurtosis " + FormatNumber(t.excess_kurtosis, 3) + " +- " +
               FormatNumber(t.kurtosis_standard_error, 2);
@@ -199,7 +199,7 @@ namespace {
 Finding StructureFinding(VerdictCheck check, const ResidualStructureTest& t, const VerdictOptions& options) {
   const double p = std::isfinite(t.p_value) ? t.p_value : 1.0;
   Finding f = MakeFinding(check, p, options.significance, "p-value",
-                          "--significance (default 0.01; a pattern under 0.1 px is not reported)");
+                          VerdictOption("significance", "; a pattern under " + VerdictDefault("min_pattern_px") + " is not reported"));
   f.summary = std::string("residual offsets ") + (t.binning == "radius" ? "by radius" : "over the image (8 x 6 cells)") +
               ": F " + FormatNumber(t.f_statistic, 3) + " (p " + FormatNumber(t.p_value, 2) + "), RMS " +
               FormatNumber(t.pattern_rms_px, 2) + " px, largest " + FormatNumber(t.worst_offset_px, 2) + " px" +

@@ -61,7 +61,7 @@ std::vector<int> ModelParameters(CameraModel model) {
 std::string CameraModelSpec(CameraModel model, const SplinedModel& grid) {
   if (model != CameraModel::kSplined || grid.nx == 0) return CameraModelName(model);
   return "splined:" + std::to_string(grid.order) + ":" + std::to_string(grid.nx) + ":" + std::to_string(grid.ny) + ":" +
-         FormatNumber(grid.fov_x_deg, 4);
+         FormatNumber(grid.fov_x_deg);
 }
 
 namespace {

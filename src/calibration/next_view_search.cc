@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <functional>
+#include <limits>
 #include <cmath>
 #include <random>
 #include <string>
@@ -138,7 +139,7 @@ Status ResolveDistanceRange(const NextViewPlanner& planner, Search* search) {
   if (search->max_distance_mm == 0) search->max_distance_mm = std::max(search->min_distance_mm, 1.25 * *farthest);
   if (search->min_distance_mm > search->max_distance_mm) {
     return Status::Error("distance range: the nearest, " + FormatNumber(search->min_distance_mm, 4) +
-                         " mm (--min-distance, or 0.8 x the nearest view's), exceeds the farthest, " +
+                         " mm (" + OptionFlag(FeasiblePosesFields(), "min_distance_mm") + ", or 0.8 x the nearest view's), exceeds the farthest, " +
                          FormatNumber(search->max_distance_mm, 4) + " mm");
   }
   return Status::Ok();
@@ -146,18 +147,49 @@ Status ResolveDistanceRange(const NextViewPlanner& planner, Search* search) {
 
 }  // namespace
 
+namespace {
+
+std::vector<OptionField<FeasiblePoses>> MakeFeasiblePosesFields() {
+  using F = FeasiblePoses;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  return {
+      NumberField<F>("min_distance_mm", &F::min_distance_mm, 0, kInf, "",
+                     "a finite distance >= 0 mm (0: 0.8 x the nearest view's)",
+                     "nearest distance of the target's centre, mm (0: 0.8 x the nearest view's)"),
+      NumberField<F>("max_distance_mm", &F::max_distance_mm, 0, kInf, "",
+                     "a finite distance >= 0 mm (0: 1.25 x the farthest view's)",
+                     "farthest distance of the target's centre, mm (0: 1.25 x the farthest view's)"),
+      NumberField<F>("max_tilt_deg", &F::max_tilt_deg, 0, std::nextafter(90.0, 0.0), "",
+                     "a tilt of 0 to less than 90 deg", "largest tilt of the target from facing the camera, deg"),
+      BoolField<F>("whole_target", &F::whole_target,
+                   "every point of a coded target (ChArUco, AprilGrid) inside the image (default: half of them; "
+                   "other targets always whole)"),
+      NumberField<F>("margin_fraction", &F::margin_fraction, 0, std::nextafter(0.5, 0.0), "",
+                     "a share of 0 to less than 0.5",
+                     "a point is inside when at least this share of the image's smaller side from its edge")
+          .WithPlaceholder("SHARE"),
+      IntField<F>("samples", &F::samples, 1, 10000000, "1 to 10^7 poses",
+                  "random feasible poses scored before the best are refined by local search"),
+      IntField<F>("refined", &F::refined, 0, 10000000, "0 to 10^7 poses",
+                  "the best sampled poses (at most all) refined by local search"),
+      IntField<F>("steps", &F::steps, 0, 100000, "0 to 100000 evaluations", "local-search evaluations per refined pose"),
+      IntField<F>("seed", &F::seed, 0, std::numeric_limits<int>::max(), "a seed >= 0",
+                  "random seed of the sampled poses"),
+  };
+}
+
+}  // namespace
+
+const std::vector<OptionField<FeasiblePoses>>& FeasiblePosesFields() {
+  static const std::vector<OptionField<FeasiblePoses>> fields = MakeFeasiblePosesFields();
+  return fields;
+}
+
 Status FeasiblePoses::Validate() const {
-  if (!(min_distance_mm >= 0) || !(max_distance_mm >= 0) || !std::isfinite(min_distance_mm) ||
-      !std::isfinite(max_distance_mm) || (max_distance_mm > 0 && max_distance_mm < min_distance_mm)) {
-    return Status::Error(!(min_distance_mm >= 0) || !std::isfinite(min_distance_mm)
-                             ? "min_distance_mm: 0 <= min <= max mm (0: from the views)"
-                             : "max_distance_mm: 0 <= min <= max mm (0: from the views)");
+  if (Status s = CheckFields(FeasiblePosesFields(), *this); !s.ok()) return s;
+  if (max_distance_mm > 0 && max_distance_mm < min_distance_mm) {
+    return FieldError("max_distance_mm", "a distance >= min_distance_mm or 0", FormatNumber(max_distance_mm, 6));
   }
-  if (!(max_tilt_deg >= 0 && max_tilt_deg < 90)) return Status::Error("max_tilt_deg: 0 to less than 90 deg");
-  if (samples < 1 || samples > 10000000) return Status::Error("samples: 1 to 10^7");
-  if (refined < 0 || refined > samples) return Status::Error("refined: 0 to the number of samples");
-  if (steps < 0 || steps > 100000) return Status::Error("steps: 0 to 100000");
-  if (!(margin_fraction >= 0 && margin_fraction < 0.5)) return Status::Error("margin_fraction: 0 to less than 0.5");
   return Status::Ok();
 }
 
@@ -171,11 +203,11 @@ StatusOr<ViewSuggestions> SuggestViews(const NextViewPlanner& planner, const Fea
                 CameraProjection(camera)};
   for (const Eigen::Vector2d& p : target.points_mm) search.centre_mm += p / target.size();
   if (Status s = ResolveDistanceRange(planner, &search); !s.ok()) return s;
-  std::mt19937 random(feasible.seed);
+  std::mt19937 random(static_cast<unsigned>(feasible.seed));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double cos_max = std::cos(RadFromDeg(feasible.max_tilt_deg));
   std::vector<std::pair<Coordinates, SuggestedView>> sampled;
-  const long long total = static_cast<long long>(feasible.samples) + feasible.refined;
+  const long long total = static_cast<long long>(feasible.samples) + std::min(feasible.refined, feasible.samples);
   for (int i = 0; i < feasible.samples; ++i) {
     const Coordinates x = {unit(random) * camera.width_px - 0.5, unit(random) * camera.height_px - 0.5,
                            search.min_distance_mm + unit(random) * (search.max_distance_mm - search.min_distance_mm),

@@ -13,6 +13,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/camera.h"
+#include "p4pcal/base/option_fields.h"
+#include "p4pcal/calibration/calibration.h"
 #include "p4pcal/formats/camera_file.h"
 #include "formats/yaml_sections.h"
 
@@ -89,7 +91,8 @@ StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& c) {
     type = "ds";
     names.insert(names.end(), {"xi", "alpha"});
   } else if (!c.distortion.IsZero()) {
-    return Status::Error("Basalt has no Brown-Conrady model: calibrate with --model kb4 or ds (or pinhole)");
+    return Status::Error("Basalt has no Brown-Conrady model: calibrate with " +
+                         OptionFlag(CalibrateOptionFields(), "model", "kb4") + " or ds (or pinhole)");
   }
   const IntrinsicParameters p = c.Parameters();
   std::ostringstream out;

@@ -25,7 +25,7 @@ Status CheckSquaresForCorners(const std::vector<std::string>& files, const std::
     const std::string found = std::to_string(smaller->cols) + "x" + std::to_string(smaller->rows);
     return Status::Error(files[i] + ": the images hold a " + found + " inner-corner board, not " +
                          std::to_string(target.cols) + "x" + std::to_string(target.rows) +
-                         " (a checkerboard spec counts inner corners = squares - 1): --target checkerboard:" + found +
+                         " (a checkerboard spec counts inner corners = squares - 1): its spec is checkerboard:" + found +
                          ":" + FormatNumber(target.spacing_mm));
   }
   return Status::Ok();

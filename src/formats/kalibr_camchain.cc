@@ -13,6 +13,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/camera.h"
+#include "p4pcal/base/option_fields.h"
+#include "p4pcal/calibration/calibration.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
 #include "formats/yaml_sections.h"
@@ -128,7 +130,8 @@ StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& c, const std::string&
   } else if (!d.IsZero()) {
     if (d.k3 != 0 || d.IsRational()) {
       return Status::Error("Kalibr's radtan model has k1 k2 p1 p2 only: this camera's k3..k6 (" + FormatNumber(d.k3, 6) +
-                           ", ...) cannot be written (calibrate with --model opencv4)");
+                           ", ...) cannot be written (calibrate with " +
+                           OptionFlag(CalibrateOptionFields(), "model", "opencv4") + ")");
     }
     distortion = "radtan";
     coefficients = {d.k1, d.k2, d.p1, d.p2};

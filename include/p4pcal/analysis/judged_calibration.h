@@ -19,17 +19,16 @@ struct JudgedCalibration {
 };
 
 // The verdict on `calibration` (made from `views` with `options`): JudgeWithCrossValidation, or
-// without the halves' finding when `cross_validate` is false (cross_validation.h).
+// without the halves' finding with verdict_options.skip_cross_validation (cross_validation.h).
 StatusOr<Verdict> JudgeCalibrationOf(const PlanarTarget& target, const std::vector<CalibrationView>& views,
                                      const CalibrateOptions& options, const Calibration& calibration,
-                                     const VerdictOptions& verdict_options, bool cross_validate = true);
+                                     const VerdictOptions& verdict_options);
 
 // Calibrate (calibrate.h), then JudgeCalibrationOf. The verdict options are checked before the solve.
 StatusOr<JudgedCalibration> CalibrateAndJudge(const PlanarTarget& target, int width_px, int height_px,
                                               const std::vector<CalibrationView>& views,
                                               const CalibrateOptions& options = {},
-                                              const VerdictOptions& verdict_options = {},
-                                              bool cross_validate = true);
+                                              const VerdictOptions& verdict_options = {});
 
 // Whether a camera file may be written for a calibration with this verdict: not when the views do
 // not determine the focal length or principal point (the determined_parameters failure), an

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/option_fields.h"
 
 namespace p4pcal {
 
@@ -87,14 +88,14 @@ struct VerdictOptions {
   // image a failure (0: no requirement), above `warn_uncertainty_px` a warning.
   double max_uncertainty_px = 0.0;
   double warn_uncertainty_px = 1.0;
-  // Above warn_uncertainty_px over more than this share of the image at the working range: not
+  // Above warn_uncertainty_px over more than this share of the image (%) at the working range: not
   // usable yet (a failure), whatever max_uncertainty_px says.
-  double max_uncertain_share = 0.5;
+  double max_uncertain_share_percent = 50.0;
   // A focal length (or principal point, relative to the image size) whose standard deviation is
-  // above this share of its value is not determined by the views: a failure; above the warning
-  // share, a warning.
-  double max_relative_sigma = 0.05;
-  double warn_relative_sigma = 0.01;
+  // above this share of its value (%) is not determined by the views: a failure; above the warning
+  // share (or the failure's, if smaller), a warning.
+  double max_relative_sigma_percent = 5.0;
+  double warn_relative_sigma_percent = 1.0;
   double significance = 0.01;   // of the residual tests
   // A residual pattern whose largest fitted offset is under this (px) is not reported, however
   // significant: it is below the 0.1 px the projection uncertainty is reported against.
@@ -102,9 +103,16 @@ struct VerdictOptions {
   int min_views = 10;           // fewer: a warning
   double view_rms_factor = 2.0; // a view's RMS above this times the median: a warning
   double same_pose_px = 1.0;    // two views whose points differ by at most this RMS: one pose
+  // CalibrateAndJudge (judged_calibration.h): no cross_validation finding, which calibrates the
+  // alternate halves of the views again (twice the time).
+  bool skip_cross_validation = false;
 
-  Status Validate() const;  // names the offending field
+  Status Validate() const;  // names the offending field (VerdictOptionFields' ranges)
 };
+
+// The field table of VerdictOptions (base/option_fields.h): the CLI's flags of calibrate's verdict
+// and Python's keywords are made from it.
+const std::vector<OptionField<VerdictOptions>>& VerdictOptionFields();
 
 struct Verdict {
   std::vector<Finding> findings;  // every check, in the order above

@@ -20,6 +20,7 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/option_fields.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
@@ -127,12 +128,15 @@ struct FeasiblePoses {
   // model is least known and detectors lose points).
   double margin_fraction = 0.02;
   int samples = 1000;  // random poses scored
-  int refined = 8;     // the best of them refined by local search
+  int refined = 8;     // the best of them (at most all) refined by local search
   int steps = 60;      // local-search evaluations per refined pose
-  unsigned seed = 1;
+  int seed = 1;        // of the sampled poses, >= 0
 
-  Status Validate() const;
+  Status Validate() const;  // the ranges of FeasiblePosesFields, then min <= max distance
 };
+
+// The field table of FeasiblePoses (base/option_fields.h): next-view's flags and Python's keywords.
+const std::vector<OptionField<FeasiblePoses>>& FeasiblePosesFields();
 
 struct SuggestedView {
   Pose camera_from_target;
