@@ -128,7 +128,7 @@ being independent per image and per Monte Carlo row.
   `Camera` and `Target` as arguments (they pickle: a camera as its OpenCV file, to the bit, a target as
   its spec); return `[p.to_dict() for p in poses]` (a `Pose` stays in its worker; the dicts are the
   CSV's columns and values). `dask.bag` keeps the input order, so the merged list is the single-process CSV row for row
-  (`python/tests/test_cluster.py` runs it on a 2-worker `LocalCluster`). `pandas.DataFrame(rows)`
+  (`tests/python/test_cluster.py` runs it on a 2-worker `LocalCluster`). `pandas.DataFrame(rows)`
   takes it.
 - **Images, without Python: `p4pcal pose --shard K/N`.** Share K of N contiguous shares of the
   inputs, in their order; shards 2..N write no CSV header, so `cat` of the shards' CSVs is the

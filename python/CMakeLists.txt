@@ -57,7 +57,7 @@ if(P4PCAL_BUILD_TESTS)
                     "(scripts/install-deps.sh installs them)")
     return()
   endif()
-  file(GLOB P4PCAL_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  file(GLOB P4PCAL_PYTHON_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
   foreach(test_file ${P4PCAL_PYTHON_TESTS})
     get_filename_component(test_name ${test_file} NAME_WE)
     add_test(NAME python.${test_name}

@@ -11,9 +11,9 @@ packages=(cmake ninja-build g++ pkg-config libeigen3-dev libceres-dev libopencv-
           help2man dpkg-dev
           # the packages' check (lintian), the cluster test (Dask's bag on a distributed LocalCluster), the venv test
           lintian python3-dask python3-distributed python3-venv
-          # the report's test in a real browser (tests/report_browser_test.py)
+          # the report's test in a real browser (tests/formats/report_browser_test.py)
           chromium chromium-driver python3-selenium
-          # mrcal as the oracle of the .cameramodel files (python/tests/test_mrcal_oracle.py); never linked
+          # mrcal as the oracle of the .cameramodel files (tests/python/test_mrcal_oracle.py); never linked
           mrcal python3-mrcal)
 missing=()
 for p in "${packages[@]}"; do

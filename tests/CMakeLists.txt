@@ -2,59 +2,70 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# One folder per layer of the library (docs/architecture.md), each test named by the concept it
+# proves, and cli/ for the tool as users meet it (python/ holds the binding's, python/CMakeLists.txt
+# runs them). A test's executable is its file's name; cli/'s are prefixed cli_ (cli_calibrate_test).
 set(P4PCAL_TESTS
-  attitude_test
-  budget_test
-  calibrate_test
-  camera_test
-  camera_file_test
-  closed_form_test
-  covariance_test
-  estimator_test
-  refine_test
-  reliability_test
-  render_detect_test
-  design_test
-  detect_real_test
-  image_pose_test
-  io_test
-  hostile_input_test
-  png_test
-  seed_reproduction_test
-  simulate_test
-  target_test
-  cli_test
-  cli_more_test
-  cli_calibrate_test
-  cli_reliability_test
-  cli_hostile_test
-  cli_shell_test
-  verdict_test
-  cli_verdict_test
-  projection_diff_test
-  coded_target_test
-  coded_render_test
-  calibrate_coded_test
-  cli_detect_test
-  visibility_test
-  lens_models_test
-  fisheye_camera_test
-  fisheye_calibrate_test
-  cli_fisheye_test
-  design_search_test
-  next_view_test
-  next_view_search_test
-  cli_next_view_test
-  next_view_replay_test
-  cli_papercuts_test
-  cancel_test
-  fisheye_aprilgrid_test
-  model_choice_test
-  splined_model_test
-  splined_calibrate_test
-  splined_real_test)
-foreach(name ${P4PCAL_TESTS})
-  add_executable(${name} ${name}.cc)
+  base/attitude_test
+  base/camera_test
+  base/lens_models_test
+  base/splined_model_test
+  base/io_test
+  base/target_test
+  base/run_control_test
+  estimators/closed_form_test
+  estimators/refine_test
+  estimators/covariance_test
+  estimators/estimator_test
+  estimators/fisheye_camera_test
+  vision/png_test
+  vision/render_detect_test
+  vision/detect_real_test
+  vision/coded_target_test
+  vision/coded_render_test
+  vision/image_pose_test
+  vision/fisheye_aprilgrid_test
+  calibration/calibrate_test
+  calibration/calibrate_coded_test
+  calibration/fisheye_calibrate_test
+  calibration/splined_calibrate_test
+  calibration/splined_real_test
+  calibration/next_view_test
+  calibration/next_view_search_test
+  calibration/next_view_replay_test
+  analysis/budget_test
+  analysis/seed_reproduction_test
+  analysis/design_test
+  analysis/design_search_test
+  analysis/simulate_test
+  analysis/verdict_test
+  analysis/projection_diff_test
+  analysis/visibility_test
+  analysis/model_choice_test
+  formats/camera_file_test
+  formats/table_test
+  formats/bad_input_test
+  formats/limits_test
+  cli/basics_test
+  cli/calibrate_test
+  cli/compare_targets_test
+  cli/detect_test
+  cli/fisheye_test
+  cli/next_view_test
+  cli/pose_test
+  cli/simulate_test
+  cli/verdict_test
+  cli/shell_test
+  cli/bad_input_test
+  cli/limits_test
+  cli/flags_test)
+foreach(source ${P4PCAL_TESTS})
+  get_filename_component(folder ${source} DIRECTORY)
+  get_filename_component(name ${source} NAME)
+  if(folder STREQUAL "cli")
+    set(name cli_${name})
+  endif()
+  add_executable(${name} ${source}.cc)
   # Ceres directly: tests compare with ceres::Covariance and Ceres' rotations (p4pcal links it privately).
   target_link_libraries(${name} PRIVATE p4pcal Ceres::ceres GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
   target_include_directories(${name} PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
@@ -62,6 +73,10 @@ foreach(name ${P4PCAL_TESTS})
   target_compile_definitions(${name} PRIVATE
     P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     P4PCAL_BINARY="$<TARGET_FILE:p4pcal_cli>")
+  # The command-line tests run the tool.
+  if(folder STREQUAL "cli")
+    add_dependencies(${name} p4pcal_cli)
+  endif()
   # image_pose_test decodes non-images through OpenCV's imgcodecs, which leaves a dynamic TLS block
   # of libgdal behind; since the aruco module is linked too, LeakSanitizer's tracer crashes on it at
   # process exit ("Tracer caught signal 11" after every test passed). Its leak check is off for that
@@ -73,20 +88,11 @@ foreach(name ${P4PCAL_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${properties})
 endforeach()
 target_link_libraries(png_test PRIVATE PNG::PNG)
-add_dependencies(cli_test p4pcal_cli)
-add_dependencies(cli_more_test p4pcal_cli)
-add_dependencies(cli_calibrate_test p4pcal_cli)
 target_link_libraries(cli_calibrate_test PRIVATE yaml-cpp)
-target_link_libraries(cli_test PRIVATE yaml-cpp)
+target_link_libraries(cli_basics_test PRIVATE yaml-cpp)
 target_link_libraries(cli_fisheye_test PRIVATE yaml-cpp)
-add_dependencies(cli_reliability_test p4pcal_cli)
-add_dependencies(cli_hostile_test p4pcal_cli)
-target_link_libraries(cli_reliability_test PRIVATE yaml-cpp JPEG::JPEG)
-add_dependencies(cli_verdict_test p4pcal_cli)
-add_dependencies(cli_detect_test p4pcal_cli)
-add_dependencies(cli_fisheye_test p4pcal_cli)
+target_link_libraries(cli_limits_test PRIVATE yaml-cpp JPEG::JPEG)
 add_dependencies(design_search_test p4pcal_cli)
-add_dependencies(cli_next_view_test p4pcal_cli)
 target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)
 
 # The source tree's rules (layers, includes, file and function lengths: docs/architecture.md),
@@ -96,7 +102,7 @@ add_test(NAME structure COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}
 # The calibration report in a real browser (headless Chromium through Selenium, Debian's
 # chromium, chromium-driver and python3-selenium for Debian's interpreter: scripts/install-deps.sh).
 set(P4PCAL_BROWSER_PYTHON /usr/bin/python3)
-add_test(NAME report_browser COMMAND ${P4PCAL_BROWSER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py
+add_test(NAME report_browser COMMAND ${P4PCAL_BROWSER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/formats/report_browser_test.py
          $<TARGET_FILE:p4pcal_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(report_browser PROPERTIES TIMEOUT 300)
 add_test(NAME structure_self_test COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/structure_test.py --self-test)
@@ -120,5 +126,3 @@ foreach(mode ${P4PCAL_CONSUMER_MODES})
       -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
   set_tests_properties(${mode}_consumer PROPERTIES TIMEOUT 900)
 endforeach()
-add_dependencies(cli_shell_test p4pcal_cli)
-add_dependencies(cli_papercuts_test p4pcal_cli)

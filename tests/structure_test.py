@@ -251,6 +251,10 @@ def check(root):
     headers = [p for p in library + list(source_files(root, ["tools", "python"])) if p.endswith(".h")]
     for path, number, name in comment_names(root, headers, ["include", "src", "tools", "python", "tests", "bench"]):
         errors.append(f"{path}:{number}: the comment names {name}, which the code does not have")
+    for path in source_files(root, ["tests"], ("_test.cc",)):  # tests follow the layers
+        folder = path.split(os.sep)[1] if path.count(os.sep) >= 2 else ""
+        if folder not in LAYERS + ["cli", "python", "fuzz"]:
+            errors.append(f"{path}: a test outside tests/<layer>/, tests/cli/ and tests/python/")
     for path in library:  # the library names a CLI flag only through an options table (OptionFlag)
         for number, line in enumerate(open(os.path.join(root, path), encoding="utf-8").read().split("\n"), 1):
             if FLAG_IN_STRING.search(line.split("//")[0]):
@@ -285,10 +289,14 @@ def self_test():
         "include/p4pcal/vision/named.h": "// See DeletedFunction().\n",         # names what is gone
         "docs/architecture.md": "| a.h | b.h | named.h |\n",
         "src/vision/advice.cc": '// "--flag" in a comment is fine\nconst char* kAdvice = "use --threads 1";\n',
+        "tests/issue_8_test.cc": "",                                             # a test filed by history
+        "tests/vision/detect_test.cc": "",
+        "tests/cli/pose_test.cc": "",
     }
     expected = ["include/p4pcal/base/a.h:1", "include/p4pcal/formats/b.h:1", "src/estimators/long.cc:1",
                 "tools/cli.cc:1", "estimators/back", "include/p4pcal/vision/unlisted.h",
-                "include/p4pcal/vision/named.h:1", "src/vision/advice.cc:2"]
+                "include/p4pcal/vision/named.h:1", "src/vision/advice.cc:2",
+                "tests/issue_8_test.cc"]
     with tempfile.TemporaryDirectory() as root:
         for path, text in planted.items():
             os.makedirs(os.path.dirname(os.path.join(root, path)), exist_ok=True)

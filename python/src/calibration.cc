@@ -173,19 +173,7 @@ void BindFindingAndView(py::module_& m) {
         return "<p4pcal.Finding " + std::string(f.name()) + " " + SeverityName(f.severity) + ": " + f.summary + ">";
       });
   auto view_class = BindRowClass<CalibrationViewKind>(
-      m, "CalibrationView", "One view of a calibration: a row of `p4pcal calibrate --csv`.",
-      {{"image", "the image (or view) name"},
-       {"status", "ok, the detection's status, or not_used (message says why)"},
-       {"n_points", "points used in the final solve"},
-       {"n_outliers", "points dropped as outliers"},
-       {"rms_px", "RMS reprojection error over the points used, px (None: not used)"},
-       {"azimuth_deg", "the view's camera_from_target azimuth, deg"},
-       {"pitch_deg", "pitch, deg"},
-       {"roll_deg", "roll, deg"},
-       {"tx_mm", "translation x, mm"},
-       {"ty_mm", "translation y, mm"},
-       {"tz_mm", "translation z, mm"},
-       {"message", "why a view was not used, or empty"}});
+      m, "CalibrationView", "One view of a calibration: a row of `p4pcal calibrate --csv`.", CalibrationViewColumns());
   // cv2.calibrateCamera's rvecs and tvecs, per view: camera_from_target as a (3, 1) Rodrigues
   // vector (rad) and translation (mm), from the row's attitude and translation (None: not used).
   view_class
@@ -294,7 +282,8 @@ void AddOutputs(CalibrationClass& cls) {
         d["verdict_severity"] = SeverityName(r.verdict.severity());
         d["verdict_headline"] = r.verdict.headline;
         py::list views;
-        for (const auto& row : CalibrationViewCells(r.calibration).rows) views.append(RowDict(ColumnsOfHeader(kCalibrationCsvHeader), row));
+        const Table table = CalibrationViewCells(r.calibration);
+        for (const auto& row : table.rows) views.append(RowDict(table.columns, row));
         d["views"] = views;
         return d;
       }, "model, image_size, rms_px, pixel_sigma_px, n_points, degrees_of_freedom, intrinsics, intrinsics_std_dev, "

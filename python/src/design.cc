@@ -75,16 +75,6 @@ py::object Simulate(const Design& design, const py::object& trials, const py::ob
 }
 
 // The columns both tables open with.
-std::vector<std::pair<const char*, const char*>> RowKey() {
-  return {{"estimator", "paper, closed_form or refined"},
-          {"n_points", "the target points the pose sees"},
-          {"azimuth_deg", "the nominal attitude's azimuth, deg"},
-          {"pitch_deg", "its pitch, deg"},
-          {"roll_deg", "its roll, deg"},
-          {"quantity", "azimuth, pitch, roll (deg) or tx, ty, tz (mm)"},
-          {"source", "the error source: image_noise, distortion, principal_point, focal_length, target_points "
-                     "or total"}};
-}
 
 void BindDesignClass(py::module_& m) {
   py::class_<Design>(m, "Design", "A rig design: camera, target, nominal poses, error sources (docs/config.md).")
@@ -122,28 +112,10 @@ void BindDesign(py::module_& m) {
   m.def("seed_design", [] { return Design{SeedDesign()}; },
         "seed_design() -> Design: the seed's Tables 1-2 (Zhu et al. 2018), data/zhu2018_table1.yaml.");
 
-  std::vector<std::pair<const char*, const char*>> budget_columns = RowKey();
-  budget_columns.insert(budget_columns.end(),
-                        {{"first_order", "the source's first-order 1-sigma effect on the quantity, in `unit`"},
-                         {"worst_case", "its worst case (every error at its bound with the worst sign), in `unit`"},
-                         {"unit", "deg or mm"}});
   BindRowClass<BudgetRowKind>(m, "BudgetRow", "A row of `p4pcal budget --csv`: one estimator, attitude, quantity and source.",
-                              budget_columns);
-  std::vector<std::pair<const char*, const char*>> simulation_columns = RowKey();
-  simulation_columns.insert(
-      simulation_columns.end(),
-      {{"noise_model", "gaussian, uniform or random_sign"},
-       {"trials", "the Monte Carlo trials"},
-       {"predicted", "the first-order budget's prediction, in `unit`"},
-       {"mc_mean", "the Monte Carlo mean error, in `unit`"},
-       {"mc_std", "its standard deviation, in `unit`"},
-       {"mc_max_abs", "the largest error seen, in `unit`"},
-       {"unit", "deg or mm"},
-       {"mc_rms", "sqrt(mc_mean^2 + mc_std^2): what `predicted` predicts, in `unit`"},
-       {"mc_rms_over_predicted", "mc_rms / predicted (None where the prediction is rounding)"},
-       {"predicted_bias", "the share of the prediction that is a bias (systematic sources), in `unit`"}});
+                              BudgetColumns());
   BindRowClass<SimulationRowKind>(m, "SimulationRow", "A row of `p4pcal simulate --csv`: Monte Carlo beside the budget.",
-                                  simulation_columns);
+                                  SimulationColumns());
 
   m.def("budget", &Budget, py::arg("design"), py::arg("estimators") = py::none(), py::arg("camera") = py::none(),
         py::arg("visibility") = py::none(), py::arg("as_columns") = false,

@@ -46,14 +46,15 @@ py::object TableObject(const Table& table, bool as_columns) {
   return std::move(rows);
 }
 
-// The class `name`: one property per (column, docstring) in table order, to_dict(), __repr__.
+// The class `name`: one property per column of the report's table (formats/table.h, its help the
+// docstring) in table order, to_dict(), __repr__.
 template <typename Kind>
 py::class_<Row<Kind>> BindRowClass(py::module_& m, const char* name, const char* doc,
-                                   const std::vector<std::pair<const char*, const char*>>& columns) {
+                                   const std::vector<TableColumn>& columns) {
   py::class_<Row<Kind>> cls(m, name, doc);
   for (size_t i = 0; i < columns.size(); ++i) {
     cls.def_property_readonly(
-        columns[i].first, [i](const Row<Kind>& r) { return CellObject(r.cells.at(i)); }, columns[i].second);
+        columns[i].name.c_str(), [i](const Row<Kind>& r) { return CellObject(r.cells.at(i)); }, columns[i].help.c_str());
   }
   cls.def("to_dict", [](const Row<Kind>& r) { return RowDict(*r.columns, r.cells); },
           "The row as a dict keyed by its columns (the CSV's names and values).");

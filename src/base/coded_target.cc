@@ -153,7 +153,7 @@ StatusOr<PlanarTarget> MakeAprilGridTarget(int tag_cols, int tag_rows, double ta
     const Eigen::Vector2d lower_left((id % tag_cols) * t.spacing_mm, (id / tag_cols) * t.spacing_mm);
     // Kalibr's tags are OpenCV's tag36h11 images turned 180 degrees in its frame (x right, y up
     // the sheet): the image's top-left corner is the tag's lower-right one (the real frames in
-    // data/aprilgrid-6x6-frames decode so, tests/coded_target_test.cc).
+    // data/aprilgrid-6x6-frames decode so, tests/vision/coded_target_test.cc).
     t.markers.push_back(SquareMarker(id, lower_left + Eigen::Vector2d(tag_mm, 0), tag_mm, -1.0));
   }
   for (int r = 0; r < t.rows; ++r) {

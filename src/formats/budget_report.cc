@@ -10,6 +10,7 @@
 
 #include "p4pcal/analysis/visibility.h"
 #include "p4pcal/base/io.h"
+#include "formats/row_key.h"
 
 namespace p4pcal {
 namespace {
@@ -36,6 +37,13 @@ std::string Fixed(double value, int decimals) {
 }
 
 }  // namespace
+
+std::vector<TableColumn> BudgetColumns() {
+  std::vector<const char*> help = internal::AttitudeRowKeyHelp();
+  help.insert(help.end(), {"the source's first-order 1-sigma effect on the quantity, in `unit`",
+                           "its worst case (every error at its bound with the worst sign), in `unit`", "deg or mm"});
+  return DocumentedColumns(kBudgetCsvHeader, help);
+}
 
 Table BudgetCells(const std::vector<Budget>& budgets) {
   Table table{ColumnsOfHeader(kBudgetCsvHeader), {}};

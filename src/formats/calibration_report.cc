@@ -168,6 +168,16 @@ std::vector<ReportFile> CalibrationReport(const Calibration& c, const PlanarTarg
   return files;
 }
 
+std::vector<TableColumn> CalibrationViewColumns() {
+  return DocumentedColumns(kCalibrationCsvHeader,
+                           {"the image (or view) name", "ok, the detection's status, or not_used (message says why)",
+                            "points used in the final solve", "points dropped as outliers",
+                            "RMS reprojection error over the points used, px (None: not used)",
+                            "the view's camera_from_target azimuth, deg", "pitch, deg", "roll, deg",
+                            "translation x, mm", "translation y, mm", "translation z, mm",
+                            "why a view was not used, or empty"});
+}
+
 Table CalibrationViewCells(const Calibration& c) {
   Table table{ColumnsOfHeader(kCalibrationCsvHeader), {}};
   for (const CalibratedView& v : c.views) {

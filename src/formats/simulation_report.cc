@@ -7,8 +7,20 @@
 #include <vector>
 
 #include "p4pcal/base/io.h"
+#include "formats/row_key.h"
 
 namespace p4pcal {
+
+std::vector<TableColumn> SimulationColumns() {
+  std::vector<const char*> help = internal::AttitudeRowKeyHelp();
+  help.insert(help.end(), {"gaussian, uniform or random_sign", "the Monte Carlo trials",
+                           "the first-order budget's prediction, in `unit`", "the Monte Carlo mean error, in `unit`",
+                           "its standard deviation, in `unit`", "the largest error seen, in `unit`", "deg or mm",
+                           "sqrt(mc_mean^2 + mc_std^2): what `predicted` predicts, in `unit`",
+                           "mc_rms / predicted (None where the prediction is rounding)",
+                           "the share of the prediction that is a bias (systematic sources), in `unit`"});
+  return DocumentedColumns(kSimulationCsvHeader, help);
+}
 
 Table SimulationCells(const std::vector<SimulationRow>& rows, NoiseModel model) {
   static const char* kNames[6] = {"azimuth", "pitch", "roll", "tx", "ty", "tz"};

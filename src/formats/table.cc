@@ -3,6 +3,7 @@
 
 #include <sstream>
 
+#include "p4pcal/base/error.h"
 #include "p4pcal/base/io.h"
 
 namespace p4pcal {
@@ -16,6 +17,14 @@ std::vector<std::string> ColumnsOfHeader(const std::string& header) {
       columns.back() += c;
     }
   }
+  return columns;
+}
+
+std::vector<TableColumn> DocumentedColumns(const std::string& header, const std::vector<const char*>& help) {
+  const std::vector<std::string> names = ColumnsOfHeader(header);
+  if (names.size() != help.size()) ContractViolation("a table's column help does not match its header", header);
+  std::vector<TableColumn> columns;
+  for (size_t i = 0; i < names.size(); ++i) columns.push_back({names[i], help[i]});
   return columns;
 }
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // What each libFuzzer target does with one input, shared by the targets (fuzz_*.cc) and by the
-// suite's replay of their corpora (hostile_input_test.cc), so that both drive the same public
+// suite's replay of their corpora (tests/formats/bad_input_test.cc), so that both drive the same public
 // entries. Each returns nothing: an input gives a result or an error, never an exception, a
 // crash, a hang or unbounded memory.
 #pragma once

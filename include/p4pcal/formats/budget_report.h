@@ -18,6 +18,7 @@ inline constexpr const char* kBudgetCsvHeader =
 // One row per (budget, quantity, source); angles in degrees, translations in mm.
 std::string BudgetCsv(const std::vector<Budget>& budgets);
 Table BudgetCells(const std::vector<Budget>& budgets);  // the same as cells (table.h)
+std::vector<TableColumn> BudgetColumns();                 // its columns, each with its help
 std::string BudgetYaml(const std::vector<Budget>& budgets);
 // For each estimator and quantity, sources down and attitudes across (the seed's Table 3).
 std::string BudgetTable(const std::vector<Budget>& budgets);

@@ -46,5 +46,6 @@ inline constexpr const char* kCalibrationCsvHeader =
 // One row per view (angles deg, lengths mm, px), in input order.
 std::string CalibrationViewsCsv(const Calibration& calibration);
 Table CalibrationViewCells(const Calibration& calibration);  // the same as cells (table.h)
+std::vector<TableColumn> CalibrationViewColumns();             // its columns, each with its help
 
 }  // namespace p4pcal

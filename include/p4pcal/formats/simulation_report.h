@@ -18,5 +18,6 @@ inline constexpr const char* kSimulationCsvHeader =
     "predicted,mc_mean,mc_std,mc_max_abs,unit,mc_rms,mc_rms_over_predicted,predicted_bias";
 std::string SimulationCsv(const std::vector<SimulationRow>& rows, NoiseModel model);
 Table SimulationCells(const std::vector<SimulationRow>& rows, NoiseModel model);  // the same as cells (table.h)
+std::vector<TableColumn> SimulationColumns();  // its columns, each with its help
 
 }  // namespace p4pcal

@@ -25,6 +25,16 @@ struct Table {
 
 // The names of a CSV header line ("a,b,c").
 std::vector<std::string> ColumnsOfHeader(const std::string& header);
+
+// A column with what it holds, in its unit: Python's row properties and their docstrings are
+// made from these (a report's *Columns()), the names from the report's CSV header.
+struct TableColumn {
+  std::string name;
+  std::string help;
+};
+// The names of `header` with `help` in the same order; a count that differs is a contract
+// violation (a column added to the header without its help).
+std::vector<TableColumn> DocumentedColumns(const std::string& header, const std::vector<const char*>& help);
 // The header line, then one line per row (RFC 4180).
 std::string CsvText(const Table& table);
 

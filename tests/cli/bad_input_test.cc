@@ -170,7 +170,7 @@ TEST(CliHostile, ABlankImageAtTheSizeCapIsNotFoundPromptly) {
                              (dir / "blank.png").string() + " --quiet");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ExpectOneLine(r, 1, "blank.png: not_found");
-  EXPECT_LT(seconds, 45.0);  // 2.2 s measured (Release, 2 cores); hostile_input_test says why 45
+  EXPECT_LT(seconds, 45.0);  // 2.2 s measured (Release, 2 cores); tests/formats/bad_input_test.cc says why 45
   fs::remove_all(dir);
 }
 

@@ -83,7 +83,7 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
   EXPECT_EQ(csv[0], "image,status,n_points,n_outliers,rms_px,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,message");
   EXPECT_NE(csv[1].find("left01.jpg,ok,54,0,"), std::string::npos) << csv[1];
   // The report: every picture linked from report.md, each an SVG, and all inline in report.html
-  // (tests/report_browser_test.py opens it in Chromium).
+  // (tests/formats/report_browser_test.py opens it in Chromium).
   const std::string md = p4pcal::ReadFile(dir + "/report/report.md").value();
   const std::string html = p4pcal::ReadFile(dir + "/report/report.html").value();
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
@@ -94,7 +94,7 @@ TEST(CliCalibrate, RealSetWritesEveryOutput) {
     EXPECT_NE(md.find(name), std::string::npos) << name;
     EXPECT_EQ(p4pcal::ReadFile(dir + "/report/" + name).value().rfind("<svg", 0), 0u) << name;
   }
-  // The figures' content is checked on the parsed SVG by tests/report_browser_test.py.
+  // The figures' content is checked on the parsed SVG by tests/formats/report_browser_test.py.
   // Issue 30: "--model" was broken across lines in report.html: each flag with its value is
   // one code span that does not wrap (the real set's residual pattern advises opencv8).
   EXPECT_NE(html.find("<code class=\"flag\">--model opencv8</code>"), std::string::npos);
@@ -238,7 +238,7 @@ TEST(CliCalibrate, BadFlagsAreUsageErrorsAndHelpNamesEveryFlag) {
 // VerdictOptionFields): each field's flag is its name without the unit, with '-' (FlagOfField), its
 // --help line the table's help, and a value outside its range the table's message, "NAME: expected
 // MEANING, got VALUE", exit 2. The test walks the tables, so renaming a field renames its flag and
-// help line or fails here (and Python's keyword: python/tests/test_calibrate.py, which compares the
+// help line or fails here (and Python's keyword: tests/python/test_calibrate.py, which compares the
 // two messages).
 TEST(CliCalibrate, EveryOptionFieldIsAFlagWithItsHelpAndRange) {
   using namespace p4pcal;

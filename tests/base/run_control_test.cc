@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// How long calls run (base/run_control.h: threads, progress, cancellation), the kinds of a failed Status (base/error.h) and the typed cells
-// of the reports (formats/table.h): what the Python module maps onto KeyboardInterrupt,
-// ValueError / FileNotFoundError / OSError, and numbers instead of CSV text.
+// How long calls run (base/run_control.h: threads, progress, cancellation) and the kinds of a
+// failed Status (base/error.h): what the Python module maps onto KeyboardInterrupt and
+// ValueError / FileNotFoundError / OSError.
 #include <atomic>
 #include <filesystem>
 #include <string>
@@ -12,7 +12,6 @@
 #include "p4pcal/calibration/calibration.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/calibration_views.h"
-#include "p4pcal/formats/table.h"
 #include "p4pcal/vision/image_pose.h"
 
 #include <gtest/gtest.h>
@@ -115,13 +114,6 @@ TEST(StatusKinds, FilesSayWhetherTheyAreMissingOrUnreadable) {
   EXPECT_EQ(Status::Error("x").kind(), StatusKind::kInvalidInput);
   EXPECT_TRUE(Status::Ok().ok());
   EXPECT_EQ(Status::Ok().kind(), StatusKind::kOk);
-}
-
-TEST(Table, CellsAreWrittenAsTheCsvHasThem) {
-  const Table table{ColumnsOfHeader("a,b,c,d,e"),
-                    {{std::string("x,y"), Number{0.1}, 42LL, true, Cell()}, {std::string("plain"), Number{4.999999999999999, 12}, -1LL, false, Number{1e300}}}};
-  EXPECT_EQ(table.columns.size(), 5u);
-  EXPECT_EQ(CsvText(table), "a,b,c,d,e\n\"x,y\",0.1,42,true,\nplain,5,-1,false,1e+300\n");
 }
 
 }  // namespace

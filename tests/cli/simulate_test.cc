@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// simulate and compare-targets as users and scripts meet them.
+// p4pcal simulate as users and scripts meet it: the CSV, like-with-like rows, flags, visibility.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -115,85 +115,6 @@ TEST(CliSimulate, VisibilityStudiesAPartlySeenBoard) {
   const RunResult off = P4pcal("budget" + config + " --visibility points:0-88");
   EXPECT_EQ(off.exit_code, 1) << off.output;
   EXPECT_NE(off.output.find("--visibility: point id 88 is not on the target"), std::string::npos) << off.output;
-}
-
-TEST(CliCompareTargets, WritesMarkdownAndSvg) {
-  const std::string dir = TempDir("compare").string();
-  const RunResult r = P4pcal("compare-targets --config " P4PCAL_SOURCE_DIR
-                             "/data/beyond_four_points.yaml --trials 100 --markdown " + dir +
-                             "/b.md --svg " + dir + "/b.svg");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string md = p4pcal::ReadFile(dir + "/b.md").value();
-  EXPECT_NE(md.find("| 88 | checkerboard 11x8"), std::string::npos);
-  EXPECT_NE(md.find("## Scaling"), std::string::npos);
-  EXPECT_EQ(p4pcal::ReadFile(dir + "/b.svg").value().rfind("<svg", 0), 0u);
-  // The report describes the design it was given, not "the seed's rig" whatever --config named
-  // (issue 9): another camera in another file is named and its focal length reported.
-  const std::string other = p4pcal::ReadFile(P4PCAL_SOURCE_DIR "/data/beyond_four_points.yaml").value();
-  const size_t f = other.find("focal_length_mm:");
-  ASSERT_NE(f, std::string::npos);
-  const std::string changed = other.substr(0, f) + "focal_length_mm: 20 #" + other.substr(f + 16);
-  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/other_rig.yaml", changed).ok());
-  const RunResult o = P4pcal("compare-targets --config " + dir + "/other_rig.yaml --trials 50 --markdown " + dir + "/o.md");
-  ASSERT_EQ(o.exit_code, 0) << o.output;
-  const std::string other_md = p4pcal::ReadFile(dir + "/o.md").value();
-  EXPECT_EQ(other_md.find("seed's rig"), std::string::npos);
-  EXPECT_NE(other_md.find("of the design `" + dir + "/other_rig.yaml`"), std::string::npos);
-  EXPECT_NE(other_md.find("f = 3636.36 px"), std::string::npos) << other_md.substr(0, 600);  // 20 mm / 5.5 um
-  EXPECT_EQ(P4pcal("compare-targets").exit_code, 2);
-  // The seed design has no alternative targets.
-  const RunResult none = P4pcal("compare-targets --config " P4PCAL_SOURCE_DIR "/data/zhu2018_table1.yaml");
-  EXPECT_EQ(none.exit_code, 1);
-  EXPECT_NE(none.output.find("alternative_targets"), std::string::npos);
-}
-
-const std::string kSet = P4PCAL_SOURCE_DIR "/data/opencv-chessboard-9x6-left";
-
-TEST(CliPose, RealSetCsvYamlOverlaysAndExitCodes) {
-  const std::string dir = TempDir("pose").string();
-  const RunResult r = P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " +
-                             kSet + " --threads 2 --csv " + dir + "/p.csv --output " + dir +
-                             "/p.yaml --save-overlays " + dir + "/overlays");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("13 of 13 images succeeded"), std::string::npos) << r.output;
-  const std::string csv = p4pcal::ReadFile(dir + "/p.csv").value();
-  EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "image,status,n_points,azimuth_deg,pitch_deg,roll_deg,tx_mm,ty_mm,tz_mm,sigma_azimuth_deg,"
-            "sigma_pitch_deg,sigma_roll_deg,sigma_tx_mm,sigma_ty_mm,sigma_tz_mm,rms_px,rvec_x,rvec_y,"
-            "rvec_z,ambiguous,meets,message");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 14);
-  EXPECT_NE(p4pcal::ReadFile(dir + "/p.yaml").value().find("covariance:"), std::string::npos);
-  EXPECT_TRUE(std::filesystem::exists(dir + "/overlays/left02_overlay.png"));
-  EXPECT_NE(P4pcal("pose --help").output.find("checkerboard:COLSxROWS:PITCH_MM"), std::string::npos);
-}
-
-TEST(CliPose, FailuresAndUsage) {
-  const std::string dir = TempDir("pose_bad").string();
-  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/text.png", "not a png").ok());
-  // No image succeeds: exit 1, the image named with its status.
-  const RunResult none = P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " +
-                                dir + "/text.png --csv " + dir + "/p.csv");
-  EXPECT_EQ(none.exit_code, 1);
-  EXPECT_NE(none.output.find("text.png: unreadable"), std::string::npos) << none.output;
-  EXPECT_TRUE(std::filesystem::exists(dir + "/p.csv"));  // the failure rows are written too
-  // One of two succeeds: exit 0.
-  EXPECT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + dir +
-                   "/text.png " + kSet + "/left01.jpg")
-                .exit_code,
-            0);
-  // A camera file with a missing key: exit 1, one line naming file and key.
-  std::string camera = p4pcal::ReadFile(kSet + "/camera.yaml").value();
-  camera.erase(camera.find("image_height"), camera.find("camera_matrix") - camera.find("image_height"));
-  ASSERT_TRUE(p4pcal::WriteFileAtomically(dir + "/cam.yaml", camera).ok());
-  const RunResult bad_camera = P4pcal("pose --camera " + dir + "/cam.yaml --target checkerboard:9x6:25 --images " + kSet);
-  EXPECT_EQ(bad_camera.exit_code, 1);
-  EXPECT_NE(bad_camera.output.find("image_height: missing"), std::string::npos) << bad_camera.output;
-  // Usage errors: exit 2.
-  EXPECT_EQ(P4pcal("pose --target checkerboard:9x6:25 --images " + kSet).exit_code, 2);
-  EXPECT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target hexagon:1 --images " + kSet).exit_code, 2);
-  EXPECT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --pixel-sigma -1 --images " + kSet).exit_code, 2);
-  // A directory without images: exit 1.
-  EXPECT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + TempDir("pose_empty").string()).exit_code, 1);
 }
 
 }  // namespace
