@@ -39,7 +39,16 @@ target_compile_options(p4pcal_python PRIVATE ${P4PCAL_WARNINGS})
 string(REPLACE "Python" "CPython" P4PCAL_PYTHON_ID "${Python_INTERPRETER_ID}")
 set(P4PCAL_PYTHON_BUILT_FOR "${P4PCAL_PYTHON_ID} ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}")
 configure_file(p4pcal/__init__.py.in ${P4PCAL_PACKAGE_DIR}/__init__.py @ONLY)
-configure_file(p4pcal/_p4pcal.pyi ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi COPYONLY)
+# The stubs: the template with each options class written from its table by the built module
+# (stubgen.py), again whenever the module or the template changes.
+add_custom_command(OUTPUT ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+          ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stubgen.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/p4pcal/_p4pcal.pyi.in ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi
+  DEPENDS p4pcal_python ${CMAKE_CURRENT_SOURCE_DIR}/stubgen.py ${CMAKE_CURRENT_SOURCE_DIR}/p4pcal/_p4pcal.pyi.in
+  COMMENT "p4pcal/_p4pcal.pyi: the options classes from their tables"
+  VERBATIM)
+add_custom_target(p4pcal_python_stubs ALL DEPENDS ${P4PCAL_PACKAGE_DIR}/_p4pcal.pyi)
 configure_file(p4pcal/py.typed ${P4PCAL_PACKAGE_DIR}/py.typed COPYONLY)
 # Debian's directory for modules of every Python 3 (relative to the prefix: /usr/lib/python3/
 # dist-packages in the package).

@@ -178,7 +178,7 @@ def comment_names(root, headers, code_folders):
     words = set()
     for path in source_files(root, code_folders):
         words.update(re.findall(r"\w+", strip_comments_and_strings(open(os.path.join(root, path)).read())))
-    for path in source_files(root, ["python"], (".py", ".py.in", ".pyi")):  # the binding's Python names
+    for path in source_files(root, ["python"], (".py", ".py.in", ".pyi", ".pyi.in")):  # the binding's Python names
         words.update(re.findall(r"\w+", open(os.path.join(root, path), encoding="utf-8").read()))
     missing = []
     for path in headers:

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "binding.h"
@@ -25,7 +26,7 @@ std::string FieldNames(const std::vector<OptionField<O>>& fields) {
 
 // Sets field `f` of *o from a Python value: a bool for a bool (not 1 or 0), an int for an int, a
 // real number for a number (None for 0 when the field has a zero word: "estimated"), and for a
-// text field a str or a sequence of str (joined by commas, as a parameter list is written).
+// text field a str, or for a list field a sequence of str too (joined by commas, as the CLI takes it).
 template <typename O>
 void SetField(const OptionField<O>& f, const py::handle& value, O* o) {
   const std::string type = py::str(py::type::handle_of(value).attr("__name__"));
@@ -58,10 +59,10 @@ void SetField(const OptionField<O>& f, const py::handle& value, O* o) {
       std::string text;
       if (py::isinstance<py::str>(value)) {
         text = StringArg(value, f.name);
-      } else if (py::isinstance<py::sequence>(value)) {
+      } else if (f.list && py::isinstance<py::sequence>(value)) {
         for (const py::handle& item : value) text += (text.empty() ? "" : ",") + StringArg(item, f.name);
       } else {
-        refuse("a str");
+        refuse(f.list ? "a str or a sequence of str" : "a str");
       }
       Check(f.parse(text, o));
       return;
@@ -79,6 +80,19 @@ py::object GetField(const OptionField<O>& f, const O& o) {
     case FieldKind::kText: return py::str(f.format(o));
   }
   return py::none();
+}
+
+// The Python types of a field as it reads and as it is set (SetField): None for 0 with a zero word,
+// a sequence of str for a list.
+template <typename O>
+std::pair<const char*, const char*> FieldTypes(const OptionField<O>& f) {
+  switch (f.kind) {
+    case FieldKind::kBool: return {"bool", "bool"};
+    case FieldKind::kInt: return {"int", "int"};
+    case FieldKind::kDouble: return {"float", *f.zero_word ? "Optional[float]" : "float"};
+    case FieldKind::kText: return {"str", f.list ? "Union[str, Sequence[str]]" : "str"};
+  }
+  return {"Any", "Any"};
 }
 
 // Applies `keywords` onto *o by field name (a former name with a DeprecationWarning); a keyword
@@ -151,6 +165,13 @@ py::class_<O> BindOptions(py::module_& m, const char* name, const std::vector<Op
         f.help);
   }
   cls.def("to_dict", [&fields](const O& o) { return FieldsState(fields, o); }, "The options as a dict keyed by field name.");
+  // For python/stubgen.py, which writes the class's stub from its table: (name, the type a field
+  // reads as, the type it takes).
+  cls.def_static("_field_types", [&fields]() {
+    py::list types;
+    for (const OptionField<O>& f : fields) types.append(py::make_tuple(f.name, FieldTypes(f).first, FieldTypes(f).second));
+    return types;
+  });
   cls.def("__repr__", [&fields, name](const O& o) {
     std::string text = std::string("<p4pcal.") + name;
     const O defaults;

@@ -107,7 +107,8 @@ std::vector<OptionField<CalibrateOptions>> MakeCalibrateOptionFields() {
       TextField<O>("fix", ParseFixField, FormatFixField,
                    "comma-separated parameters to hold at their start (distortion at 0): fx,fy,cx,cy,k1,...,k6 "
                    "(ds: xi, alpha)")
-          .WithPlaceholder("NAMES"),
+          .WithPlaceholder("NAMES")
+          .AsList(),
       BoolField<O>("board_warp", &O::board_warp, "fit mrcal's board flatness model (two parabolas, mm) and report it"),
       NumberField<O>("outlier_sigma", &O::outlier_sigma, 1, std::numeric_limits<double>::infinity(), "off",
                      "a finite number >= 1 of sigmas, or 0 (off)",

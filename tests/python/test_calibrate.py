@@ -189,6 +189,11 @@ def test_verdict_options_are_one_table_with_the_cli(target, chessboard_images, t
                            "calibrate", "--target", TARGET_SPEC, "--images", *chessboard_images,
                            "--significance", "0.7", "--output", tmp_path / "c.yaml")
     assert message == "significance: expected a level above 0 and below 0.5, got 0.7"
+    # A list field takes a sequence of str, another text field a str only (model=["pinhole"] was
+    # joined into "pinhole" before, and ["a", "b"] into a model named "a,b").
+    assert p4pcal.CalibrateOptions(fix=("cx", "cy")).fix == "cx,cy"
+    with pytest.raises(TypeError, match="^model: expected a str, got list"):
+        p4pcal.CalibrateOptions(model=["pinhole"])
     # A keyword of either table: unknown names list both.
     with pytest.raises(TypeError, match="its options: model, .*max_uncertainty_px, .*skip_cross_validation"):
         p4pcal.calibrate(target, chessboard_images, significant=0.1)

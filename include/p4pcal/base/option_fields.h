@@ -43,6 +43,7 @@ struct OptionField {
   const char* meaning = "";      // completes "expected ...": "a finite number >= 1 of sigmas"
   const char* former_name = "";  // a name Python still accepts, with a DeprecationWarning
   const char* placeholder = "";  // how --help names the value (else the CLI's rule by the help's unit)
+  bool list = false;  // kText: a comma-separated list (Python takes a sequence of str too)
   // A number's own check instead of the range's message (one shared with other options: the pixel
   // sigma's everywhere), given the value and the field's name.
   Status (*check)(double value, const char* name) = nullptr;
@@ -50,6 +51,11 @@ struct OptionField {
   OptionField WithPlaceholder(const char* p) const { return With(&OptionField::placeholder, p); }
   OptionField WithZeroWord(const char* w) const { return With(&OptionField::zero_word, w); }
   OptionField WithFormerName(const char* n) const { return With(&OptionField::former_name, n); }
+  OptionField AsList() const {
+    OptionField f = *this;
+    f.list = true;
+    return f;
+  }
   OptionField WithCheck(Status (*c)(double, const char*)) const {
     OptionField f = *this;
     f.check = c;
