@@ -53,7 +53,7 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   // Every CalibrateOptions field but the two above from its table: flag, help and default together.
   AddOptionFlags(flags, CalibrateOptionFields(), &f->options, &f->option_text, {"model", "spline_start"});
   flags->AddInt("threads", &f->threads, "worker threads for detection, 0: every core (the solve runs on one, so that the numbers do not depend on it)");
-  flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
+  AddDetectorFlag(flags, &f->detector);
 }
 
 Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f) {

@@ -335,6 +335,11 @@ int Fail(const std::string& command, const std::string& message, int code) {
   return code;
 }
 
+void AddDetectorFlag(FlagParser* flags, std::string* detector) {
+  flags->AddChoice("detector", detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic),
+                   "checkerboard detector: auto (classic, then SB), sb or classic");
+}
+
 Status ParsePixelSigma(const std::string& text, double* sigma_px) {
   if (text == "auto") {
     *sigma_px = 0.0;

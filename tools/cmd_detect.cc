@@ -36,7 +36,7 @@ void AddFlags(FlagParser* flags, DetectFlags* f) {
                    "point not seen, 'filename - - -' for an image without a detection)");
   flags->AddString("csv", &f->csv, "write the per-image summary here (image,status,n_points,markers,message)");
   flags->AddString("overlays", &f->overlays, "directory for overlays: the points found, labelled with their ids");
-  flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
+  AddDetectorFlag(flags, &f->detector);
   flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
   flags->AddString("shard", &f->shard, std::string(kShardHelp) + "; the same for --corners (calibrate --corners reads the whole)",

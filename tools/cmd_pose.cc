@@ -129,7 +129,7 @@ void AddFlags(FlagParser* flags, PoseFlags* f) {
   flags->AddChoice("estimator", &f->estimator, EnumNames(EstimatorName, Estimator::kRefined), "refined, closed_form or paper");
   flags->AddChoice("intrinsics-covariance", &f->intrinsics_covariance, {"on", "off"},
                    "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
-  flags->AddChoice("detector", &f->detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic), "checkerboard detector: auto (classic, then SB), sb or classic");
+  AddDetectorFlag(flags, &f->detector);
   flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddString("save-overlays", &f->overlays, "directory for overlays: detected, reprojected, residuals magnified");
   flags->AddDouble("overlay-gain", &f->gain, "residual magnification in overlays", "GAIN");

@@ -160,6 +160,10 @@ int ThreadsArg(const py::handle& value) {
   return ThreadsOrEveryCore(static_cast<int>(IntegerArg(value, "threads", 0, kMaxThreads)));  // 0: every core
 }
 
+ChessboardDetector DetectorArg(const py::handle& detector) {
+  return Take(ParseChessboardDetector(StringArg(detector, "detector")));
+}
+
 Target TargetArg(const py::handle& object) {
   if (py::isinstance<Target>(object)) return object.cast<Target>();
   if (!py::isinstance<py::str>(object) && !py::hasattr(object, "__fspath__")) {

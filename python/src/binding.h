@@ -104,6 +104,8 @@ int ThreadsArg(const py::handle& threads);
 // A whole number in [min, max] (a Python int or a numpy integer, not a bool), Python's words in the
 // message, the range said (pybind11's own conversion answers "incompatible function arguments").
 long long IntegerArg(const py::handle& value, const std::string& name, long long min, long long max);
+// detector: "auto", "sb" or "classic" (the checkerboard detector).
+ChessboardDetector DetectorArg(const py::handle& detector);
 // pixel_sigma: a positive number of px, or None (estimated: 0).
 double PixelSigmaArg(const py::handle& value);
 // A finite number in [min, max] (max < min: no upper bound), Python's words in the message.

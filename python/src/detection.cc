@@ -27,7 +27,7 @@ Detection DetectInFile(const std::string& path, const Target& target, const Dete
 py::object Detect(const py::object& image, const py::object& target_arg, const py::object& detector, bool return_ids) {
   const Target target = TargetArg(target_arg);
   DetectOptions options;
-  options.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
+  options.chessboard = DetectorArg(detector);
   Detection detection;
   if (IsPath(image)) {
     detection = DetectInFile(StringArg(image, "image"), target, options);

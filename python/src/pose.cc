@@ -45,7 +45,7 @@ ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, 
   options.estimator = Take(ParseEstimator(StringArg(estimator, "estimator")));
   options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
   if (intrinsics_covariance) options.intrinsics_covariance = camera.Covariance();
-  options.detect.chessboard = Take(ParseChessboardDetector(StringArg(detector, "detector")));
+  options.detect.chessboard = DetectorArg(detector);
   options.run.threads = ThreadsArg(threads);
   Check(options.Validate());
   return options;
