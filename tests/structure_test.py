@@ -203,10 +203,9 @@ def source_files(root, folders, extensions=(".h", ".cc")):
                     yield os.path.relpath(os.path.join(directory, name), root)
 
 
-def check(root):
-    """Every violation of the rules in `root`, one line each."""
+def layer_errors(root, library):
+    """Files outside the layer folders, and includes of a later layer or of a private header."""
     errors = []
-    library = list(source_files(root, ["include/p4pcal", "src"]))
     for path in library:
         parts = path.split(os.sep)
         public = parts[0] == "include"
@@ -239,9 +238,12 @@ def check(root):
                 layer, is_public = layer_of_include(m.group(1))
                 if layer is not None and not is_public:
                     errors.append(f"{path}:{number}: includes the library's private \"{m.group(1)}\"")
-    for component in strongly_connected(module_graph(root, library)):
-        if len(component) > 1:
-            errors.append(f"{component[0]}: an include cycle among the modules {', '.join(component)}")
+    return errors
+
+
+def documentation_errors(root, library):
+    """Public headers docs/architecture.md does not list; names a header comment has that the code lacks."""
+    errors = []
     architecture = os.path.join(root, "docs", "architecture.md")
     table = open(architecture, encoding="utf-8").read() if os.path.isfile(architecture) else ""
     for path in library:
@@ -251,14 +253,26 @@ def check(root):
     headers = [p for p in library + list(source_files(root, ["tools", "python"])) if p.endswith(".h")]
     for path, number, name in comment_names(root, headers, ["include", "src", "tools", "python", "tests", "bench"]):
         errors.append(f"{path}:{number}: the comment names {name}, which the code does not have")
-    for path in source_files(root, ["tests"], ("_test.cc",)):  # tests follow the layers
+    return errors
+
+
+def placement_errors(root, library):
+    """Tests outside the layers' folders; library strings that name a CLI flag (OptionFlag does)."""
+    errors = []
+    for path in source_files(root, ["tests"], ("_test.cc",)):
         folder = path.split(os.sep)[1] if path.count(os.sep) >= 2 else ""
         if folder not in LAYERS + ["cli", "python", "fuzz"]:
             errors.append(f"{path}: a test outside tests/<layer>/, tests/cli/ and tests/python/")
-    for path in library:  # the library names a CLI flag only through an options table (OptionFlag)
+    for path in library:
         for number, line in enumerate(open(os.path.join(root, path), encoding="utf-8").read().split("\n"), 1):
             if FLAG_IN_STRING.search(line.split("//")[0]):
                 errors.append(f"{path}:{number}: a string names a CLI flag (name it through its options table)")
+    return errors
+
+
+def size_errors(root, library):
+    """Files over MAX_FILE_LINES and functions over MAX_FUNCTION_LINES (library, CLI, binding)."""
+    errors = []
     for path in library + list(source_files(root, ["tools", "python"])):
         text = open(os.path.join(root, path), encoding="utf-8").read()
         lines = text.count("\n")
@@ -268,6 +282,15 @@ def check(root):
             if length > MAX_FUNCTION_LINES:
                 errors.append(f"{path}:{first}: {name} is {length} lines (at most {MAX_FUNCTION_LINES})")
     return errors
+
+
+def check(root):
+    """Every violation of the rules in `root`, one line each."""
+    library = list(source_files(root, ["include/p4pcal", "src"]))
+    cycles = [f"{c[0]}: an include cycle among the modules {', '.join(c)}"
+              for c in strongly_connected(module_graph(root, library)) if len(c) > 1]
+    return (layer_errors(root, library) + cycles + documentation_errors(root, library) +
+            placement_errors(root, library) + size_errors(root, library))
 
 
 def self_test():

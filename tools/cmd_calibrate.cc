@@ -142,9 +142,7 @@ Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOp
     return Status::Error(std::string("--kalibr: Kalibr's radtan model has k1 k2 p1 p2 only, the ") + f.input.model +
                          " model more (calibrate with --model opencv4, kb4 or ds)");
   }
-  *verdict = f.verdict;
-  if (Status s = ApplyOptionFlags(f.verdict_text, verdict); !s.ok()) return s;
-  return verdict->Validate();  // the message Python gives for the same value
+  return OptionsOfFlags(f.verdict, f.verdict_text, verdict);
 }
 
 // Every output is checked before any work (writable, neither an input nor another output), and

@@ -106,9 +106,7 @@ Status ParseOptions(const NextViewFlags& f, CalibrateOptions* calibrate, DetectO
     return s;
   }
   if (f.count < 0) return Status::Error("--count: must be >= 0 (0: the default)");
-  *feasible = f.feasible;
-  if (Status s = ApplyOptionFlags(f.feasible_text, feasible); !s.ok()) return s;
-  return feasible->Validate();  // the message Python gives for the same value
+  return OptionsOfFlags(f.feasible, f.feasible_text, feasible);
 }
 
 // The listed candidates of --candidates, scored and ranked; those already used or that cannot be

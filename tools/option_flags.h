@@ -52,4 +52,13 @@ Status ApplyOptionFlags(const OptionFlags<O>& bound, O* options) {
   return Status::Ok();
 }
 
+// The options as the flags left them: `given` (the struct the flags bound), its text-bound fields
+// applied, then Validate() (the message Python gives for the same value).
+template <typename O>
+Status OptionsOfFlags(const O& given, const OptionFlags<O>& bound, O* options) {
+  *options = given;
+  if (Status s = ApplyOptionFlags(bound, options); !s.ok()) return s;
+  return options->Validate();
+}
+
 }  // namespace p4pcal::cli

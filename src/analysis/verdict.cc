@@ -184,11 +184,8 @@ std::string CalibrateFlag(const char* field, const std::string& value) {
 std::string VerdictDefault(const char* field) {
   const OptionField<VerdictOptions>* f = FindField(VerdictOptionFields(), field);
   if (f == nullptr) ContractViolation("no verdict option named", field);
-  const std::string name = field;
-  auto ends = [&](const std::string& suffix) {
-    return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-  };
-  return FieldText(*f, VerdictOptions{}) + (ends("_percent") ? " %" : ends("_px") ? " px" : "");
+  const std::string unit = UnitOfField(field);
+  return FieldText(*f, VerdictOptions{}) + (unit.empty() ? "" : " " + unit);
 }
 
 std::string VerdictOption(const char* field, const std::string& then) {

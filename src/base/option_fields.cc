@@ -7,17 +7,35 @@
 
 namespace p4pcal {
 
-std::string FlagOfField(const std::string& name) {
-  std::string flag = name;
-  for (const char* unit : {"_px", "_mm", "_deg", "_percent"}) {
-    const std::string suffix(unit);
-    if (flag.size() > suffix.size() && flag.compare(flag.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      flag.resize(flag.size() - suffix.size());
-      break;
-    }
+namespace {
+
+struct UnitSuffix {
+  const char* suffix;
+  const char* unit;
+};
+constexpr UnitSuffix kUnitSuffixes[] = {{"_px", "px"}, {"_mm", "mm"}, {"_deg", "deg"}, {"_percent", "%"}};
+
+// The suffix of `name` that names its unit, or nullptr.
+const UnitSuffix* UnitSuffixOf(const std::string& name) {
+  for (const UnitSuffix& u : kUnitSuffixes) {
+    const std::string suffix(u.suffix);
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return &u;
   }
+  return nullptr;
+}
+
+}  // namespace
+
+std::string FlagOfField(const std::string& name) {
+  const UnitSuffix* u = UnitSuffixOf(name);
+  std::string flag = u ? name.substr(0, name.size() - std::string(u->suffix).size()) : name;
   for (char& c : flag) c = c == '_' ? '-' : c;
   return "--" + flag;
+}
+
+std::string UnitOfField(const std::string& name) {
+  const UnitSuffix* u = UnitSuffixOf(name);
+  return u ? u->unit : "";
 }
 
 Status FieldError(const char* name, const char* meaning, const std::string& got) {

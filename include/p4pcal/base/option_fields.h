@@ -127,6 +127,8 @@ OptionField<O> TextField(const char* name, Status (*parse)(const std::string&, O
 // The CLI flag of a field: its name without a unit suffix (_px, _mm, _deg, _percent), '-' for '_',
 // after "--".
 std::string FlagOfField(const std::string& name);
+// The unit its name ends in: "px", "mm", "deg", "%", or "" (a count, a factor).
+std::string UnitOfField(const std::string& name);
 
 // "NAME: expected MEANING, got VALUE".
 Status FieldError(const char* name, const char* meaning, const std::string& got);
