@@ -70,7 +70,9 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/next_view.cc
   calibration/next_view_objective.cc
   calibration/next_view_search.cc
-  calibration/calibration_record.cc)
+  calibration/calibration_record.cc
+  calibration/rig.cc
+  calibration/rig_solve.cc)
 # The first-order budget, designs, Monte Carlo, target comparison.
 set(P4PCAL_ANALYSIS_SOURCES
   analysis/budget.cc

@@ -33,6 +33,7 @@ set(P4PCAL_TESTS
   calibration/next_view_test
   calibration/next_view_search_test
   calibration/next_view_replay_test
+  calibration/rig_test
   analysis/budget_test
   analysis/seed_reproduction_test
   analysis/design_test

@@ -9,6 +9,7 @@
 #include <array>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,11 @@
 #include "p4pcal/base/splined_model.h"
 #include "p4pcal/base/target.h"
 #include "base/projection.h"
+
+namespace ceres {
+class CostFunction;
+class Problem;
+}  // namespace ceres
 
 namespace p4pcal::internal {
 
@@ -124,6 +130,12 @@ inline Eigen::MatrixXd SymmetricInverse(const Eigen::MatrixXd& information) {
 // solve.cc: Levenberg-Marquardt over the free parameters (Ceres, dense Schur).
 SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
                    const CancelFlag* cancel = nullptr);
+
+// The whitened residuals of view v (a parametric lens: blocks intrinsics, pose, warp), as Solve
+// adds them; the rig's solve (rig_solve.cc) composes each camera's pose in front of it.
+std::unique_ptr<ceres::CostFunction> ViewCostOf(const Problem& problem, size_t v);
+// The intrinsics' block held where `free` (per camera.h parameter) is false.
+void HoldIntrinsics(const std::vector<bool>& free, double* intrinsics, ceres::Problem* ceres_problem);
 
 // The Jacobian of view v at the current state; false when a point is behind the camera.
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j);

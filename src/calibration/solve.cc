@@ -242,15 +242,7 @@ void AddResiduals(Problem* problem, const std::vector<bool>& free, const std::ve
       ordering->AddElementToGroup(&problem->knots[2 * k], 1);
     }
   }
-  std::vector<int> constant;
-  for (int i = 0; i < kIntr; ++i) {
-    if (!free[i]) constant.push_back(i);
-  }
-  if (static_cast<int>(constant.size()) == kIntr) {
-    ceres_problem.SetParameterBlockConstant(problem->intrinsics.data());
-  } else if (!constant.empty()) {
-    ceres_problem.SetManifold(problem->intrinsics.data(), new ceres::SubsetManifold(kIntr, constant));
-  }
+  HoldIntrinsics(free, problem->intrinsics.data(), &ceres_problem);
   if (!problem->board_warp) ceres_problem.SetParameterBlockConstant(problem->warp.data());
 }
 
@@ -310,6 +302,22 @@ SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iter
     if (!s.usable || Cancelled(cancel) || PatchesInRings(*problem, groups)) break;
   }
   return total;
+}
+
+void HoldIntrinsics(const std::vector<bool>& free, double* intrinsics, ceres::Problem* ceres_problem) {
+  std::vector<int> constant;
+  for (int i = 0; i < kIntr; ++i) {
+    if (!free[i]) constant.push_back(i);
+  }
+  if (static_cast<int>(constant.size()) == kIntr) {
+    ceres_problem->SetParameterBlockConstant(intrinsics);
+  } else if (!constant.empty()) {
+    ceres_problem->SetManifold(intrinsics, new ceres::SubsetManifold(kIntr, constant));
+  }
+}
+
+std::unique_ptr<ceres::CostFunction> ViewCostOf(const Problem& problem, size_t v) {
+  return std::make_unique<ViewCost>(problem, v);
 }
 
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {

@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: Apache-2.0
+// A rig: two or more cameras fixed to each other, calibrated together from frames in which they
+// see one planar target. One camera is a rig of one: each camera is first calibrated as Calibrate
+// (calibrate.h) calibrates it, with its own options (model, holds, outliers, warp), and those
+// solves are then joined into one problem with more cameras:
+//   x_c = R_c (R_f X + t_f) + t_c  projected through camera c's intrinsics,
+// for every observation of target point X by camera c in frame f, where (R_c, t_c) =
+// camera_from_reference of camera c (camera 0, the reference, is the identity) and (R_f, t_f) =
+// reference_from_target of frame f. Every camera's free intrinsics, every camera's pose but the
+// reference's, one target pose per frame and the board warp (when each camera's options ask for
+// it) are estimated together by Levenberg-Marquardt on the whitened residuals (the points and
+// outliers of each camera's own calibration).
+//   Start: each camera's own calibration; along a spanning tree of the cameras that share frames
+// (breadth first from the reference), the component-wise median over the shared frames of
+// camera_c_from_target * inverse(camera_p_from_target); each frame's target pose from the first
+// camera that sees it.
+//   Uncertainty: the joint covariance of every free intrinsic, every camera pose and the warp, the
+// frames' target poses marginalised (the inverse of J^T J over all free parameters, the rows and
+// columns of the poses dropped: their cross terms with the rest are kept in what remains), scaled
+// by sigma^2 = SSR / (2N - P) (P every free parameter, target poses included) or by the given
+// pixel sigma.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "p4pcal/base/camera.h"
+#include "p4pcal/base/error.h"
+#include "p4pcal/base/pose.h"
+#include "p4pcal/base/run_control.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/calibration.h"
+
+namespace p4pcal {
+
+// One camera of a rig: its images' size, its views and the frame each view belongs to (views of
+// different cameras with the same frame saw the target in one place), and the options its own
+// calibration uses (its `run` is ignored: the rig's).
+struct RigCamera {
+  std::string name;
+  int width_px = 0, height_px = 0;
+  std::vector<CalibrationView> views;
+  std::vector<std::string> frames;  // one per view
+  CalibrateOptions options;
+};
+
+struct RigOptions {
+  int max_iterations = 200;  // of the joint solve
+  // The pixel sigma of every camera (> 0: fixed; 0: estimated from the joint residuals).
+  double pixel_sigma_px = 0.0;
+  RunControl run;  // threads of every solve; cancel stops the next one
+
+  Status Validate() const;  // names the offending field
+};
+
+struct RigCalibration {
+  std::vector<std::string> names;  // cameras, the reference first
+  // Each camera's own calibration (the joint solve's start): its verdict, views and outliers.
+  std::vector<Calibration> cameras;
+  // The joint solution: each camera's intrinsics and camera_from_reference (the reference's the
+  // identity); each frame's name and reference_from_target (frames no camera used are left out).
+  std::vector<Intrinsics> intrinsics;
+  std::vector<Pose> camera_from_reference;
+  std::vector<std::string> frames;
+  std::vector<Pose> reference_from_target;
+  Eigen::Vector2d board_warp_mm = Eigen::Vector2d::Zero();
+
+  // The joint covariance (sigma^2 scaled) over `parameter_names`: each camera's free intrinsics in
+  // camera.h order ("left.fx"), then each camera but the reference's pose as camera_from_reference
+  // rotation vector (rad) and translation (target units): "right.rx" .. "right.rz", "right.tx" ..
+  // "right.tz", then the warp ("warp_x", "warp_y") when fitted.
+  std::vector<std::string> parameter_names;
+  Eigen::MatrixXd covariance;
+
+  double rms_px = 0.0;  // sqrt(SSR / N) over every camera's points (OpenCV's stereoCalibrate RMS)
+  std::vector<double> camera_rms_px;  // per camera, in the joint solution
+  double ssr = 0.0;                   // whitened
+  double sigma_px = 0.0;
+  bool sigma_estimated = false;
+  int n_points = 0, n_parameters = 0, degrees_of_freedom = 0;
+  int iterations = 0;
+  // The smallest over the largest eigenvalue of the globals' information (frames marginalised) in
+  // correlation form, as Calibration's.
+  double information_conditioning = 0.0;
+  // shared_frames(a, b): frames in which cameras a and b both have a used view (a == b: the
+  // camera's used views).
+  Eigen::MatrixXi shared_frames;
+
+  int CameraIndex(const std::string& name) const;  // -1 when there is none
+  // The index in `covariance` of parameter `name`, or -1 (held or unknown).
+  int ParameterIndex(const std::string& name) const;
+  // Camera c's pose covariance, (rotation vector [rad], translation) as `covariance` orders it:
+  // zero for the reference.
+  Matrix6d PoseCovariance(int c) const;
+  // |t| of camera c's camera_from_reference (the distance between the optical centres: the
+  // reference's centre in camera c's frame) and its standard deviation to first order.
+  double Baseline(int c) const;
+  double BaselineStdDev(int c) const;
+};
+
+// Calibrates a rig (above). Errors: fewer than two cameras, a camera without a name or with a
+// name used twice, a view without a frame, a camera that shares no frame with the others (named:
+// the rig's poses would be undetermined), a splined lens (not yet for rigs), and what Calibrate
+// says of a camera's own calibration (prefixed with its name).
+StatusOr<RigCalibration> CalibrateRig(const PlanarTarget& target, const std::vector<RigCamera>& cameras,
+                                      const RigOptions& options = {});
+
+}  // namespace p4pcal

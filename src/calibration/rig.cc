@@ -1,0 +1,281 @@
+// SPDX-License-Identifier: Apache-2.0
+// A rig's calibration (rig.h): each camera's own, the start along the cameras' shared frames, the
+// joint solve and its covariance (rig_solve.cc).
+#include "p4pcal/calibration/rig.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "p4pcal/base/attitude.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/calibration/calibrate.h"
+#include "base/statistics.h"
+#include "calibration/calibrate_internal.h"
+#include "calibration/rig_internal.h"
+
+namespace p4pcal {
+namespace {
+
+using internal::kPose;
+using PoseParameters = std::array<double, kPose>;
+
+PoseParameters Inverse(const PoseParameters& a_from_b) {
+  const Eigen::Matrix3d r = RotationFromRvec(Eigen::Vector3d(a_from_b[0], a_from_b[1], a_from_b[2]));
+  const Eigen::Vector3d t = -r.transpose() * Eigen::Vector3d(a_from_b[3], a_from_b[4], a_from_b[5]);
+  return {-a_from_b[0], -a_from_b[1], -a_from_b[2], t(0), t(1), t(2)};
+}
+
+Pose PoseOf(const PoseParameters& p) {
+  return {RotationFromRvec(Eigen::Vector3d(p[0], p[1], p[2])), Eigen::Vector3d(p[3], p[4], p[5])};
+}
+
+Status CheckRigInputs(const std::vector<RigCamera>& cameras, const RigOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  if (cameras.size() < 2) return Status::Error("a rig needs two or more cameras, got " + std::to_string(cameras.size()));
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    const RigCamera& camera = cameras[c];
+    if (camera.name.empty() || camera.name.find_first_of(".:= ") != std::string::npos) {
+      return Status::Error("camera " + std::to_string(c + 1) + ": a name without '.', ':', '=' or spaces is needed, got '" +
+                           camera.name + "'");
+    }
+    for (size_t d = 0; d < c; ++d) {
+      if (cameras[d].name == camera.name) return Status::Error("camera " + camera.name + ": the name is used twice");
+    }
+    if (camera.frames.size() != camera.views.size()) {
+      return Status::Error("camera " + camera.name + ": " + std::to_string(camera.views.size()) + " views but " +
+                           std::to_string(camera.frames.size()) + " frames");
+    }
+    std::map<std::string, size_t> seen;
+    for (size_t v = 0; v < camera.frames.size(); ++v) {
+      if (camera.frames[v].empty()) return Status::Error("camera " + camera.name + ": view " + camera.views[v].name + " has no frame");
+      if (!seen.emplace(camera.frames[v], v).second) {
+        return Status::Error("camera " + camera.name + ": frame " + camera.frames[v] + " twice (" +
+                             camera.views[seen[camera.frames[v]]].name + ", " + camera.views[v].name + ")");
+      }
+    }
+    if (camera.options.model == CameraModel::kSplined) {
+      return Status::Error("camera " + camera.name + ": a splined lens is not calibrated in a rig yet");
+    }
+    if (camera.options.board_warp != cameras[0].options.board_warp) {
+      return Status::Error("camera " + camera.name + ": the board warp is fitted for some cameras and not others (one board, one warp)");
+    }
+  }
+  return Status::Ok();
+}
+
+// The frames the cameras' own calibrations used, by name; per camera and problem view its frame.
+std::vector<std::string> UsedFrames(const std::vector<RigCamera>& cameras, const std::vector<Calibration>& own,
+                                    internal::RigProblem* rig) {
+  std::vector<std::string> names;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    for (int input : own[c].state->problem.view) names.push_back(cameras[c].frames[input]);
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    rig->cameras.push_back(own[c].state->problem);
+    std::vector<int> frames;
+    for (int input : own[c].state->problem.view) {
+      frames.push_back(static_cast<int>(std::lower_bound(names.begin(), names.end(), cameras[c].frames[input]) - names.begin()));
+    }
+    rig->frame_of_view.push_back(frames);
+  }
+  return names;
+}
+
+// The start of every camera's pose (rig.h), breadth first from the reference; a camera the search
+// does not reach is named.
+Status StartPoses(const std::vector<RigCamera>& cameras, const Eigen::MatrixXi& shared, internal::RigProblem* rig) {
+  const size_t n = cameras.size();
+  // Per camera: frame -> its view's pose (camera_from_target).
+  std::vector<std::map<int, PoseParameters>> seen(n);
+  for (size_t c = 0; c < n; ++c) {
+    for (size_t v = 0; v < rig->cameras[c].poses.size(); ++v) seen[c][rig->frame_of_view[c][v]] = rig->cameras[c].poses[v];
+  }
+  rig->camera_from_reference.assign(n, PoseParameters{});
+  std::vector<bool> reached(n, false);
+  reached[0] = true;
+  std::queue<size_t> next;
+  next.push(0);
+  while (!next.empty()) {
+    const size_t p = next.front();
+    next.pop();
+    for (size_t c = 0; c < n; ++c) {
+      if (reached[c] || shared(p, c) == 0) continue;
+      std::array<std::vector<double>, kPose> components;
+      for (const auto& [frame, c_from_target] : seen[c]) {
+        auto at = seen[p].find(frame);
+        if (at == seen[p].end()) continue;
+        const PoseParameters c_from_p = internal::ComposePoses(c_from_target, Inverse(at->second));
+        for (int i = 0; i < kPose; ++i) components[i].push_back(c_from_p[i]);
+      }
+      PoseParameters c_from_p{};
+      for (int i = 0; i < kPose; ++i) c_from_p[i] = internal::Median(components[i]);
+      rig->camera_from_reference[c] = internal::ComposePoses(c_from_p, rig->camera_from_reference[p]);
+      reached[c] = true;
+      next.push(c);
+    }
+  }
+  for (size_t c = 0; c < n; ++c) {
+    if (!reached[c]) {
+      return Status::Undetermined("camera " + cameras[c].name + " shares no frame with " + cameras[0].name +
+                                  " or a camera that does: its pose in the rig is undetermined");
+    }
+  }
+  // Each frame's target pose from the first camera that saw it.
+  rig->reference_from_target.assign(rig->reference_from_target.size(), PoseParameters{});
+  std::vector<bool> started(rig->reference_from_target.size(), false);
+  for (size_t c = 0; c < n; ++c) {
+    for (const auto& [frame, c_from_target] : seen[c]) {
+      if (started[frame]) continue;
+      rig->reference_from_target[frame] = internal::ComposePoses(Inverse(rig->camera_from_reference[c]), c_from_target);
+      started[frame] = true;
+    }
+  }
+  return Status::Ok();
+}
+
+// The combination of globals the frames determine worst: the smallest eigenvalue of S in
+// correlation form (Calibration's information_conditioning, relative to the largest) and the
+// parameters of its eigenvector with |component| > 0.25, as Calibration's weakest_parameters.
+struct Weakest {
+  double conditioning = 0.0;
+  std::string names;
+};
+Weakest WeakestOf(const Eigen::MatrixXd& s, const std::vector<std::string>& names) {
+  const Eigen::VectorXd scale = s.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scale.asDiagonal() * s * scale.asDiagonal());
+  Weakest out;
+  out.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues().maxCoeff();
+  for (int i = 0; i < eigen.eigenvectors().rows(); ++i) {
+    if (std::abs(eigen.eigenvectors()(i, 0)) > 0.25) out.names += (out.names.empty() ? "" : ", ") + names[i];
+  }
+  return out;
+}
+
+StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& rig, const RigOptions& options,
+                                                  RigCalibration* out) {
+  RigCalibration& result = *out;
+  StatusOr<internal::RigInformation> information = internal::RigInformationOf(rig, result.names);
+  if (!information.ok()) return information;
+  StatusOr<Eigen::MatrixXd> schur = information->Schur();
+  if (!schur.ok()) return schur.status();
+  // Below 1e-12 the combination's standard deviation is a million times its parameters' own
+  // scale: rounding, not information (as for one camera, DegenerateMessage).
+  const Weakest weakest = WeakestOf(*schur, information->names);
+  if (!(weakest.conditioning > 1e-12)) {
+    return Status::Undetermined("the rig's frames do not determine " + weakest.names + " (conditioning " +
+                                FormatNumber(weakest.conditioning, 2) + ")");
+  }
+  result.information_conditioning = weakest.conditioning;
+  result.parameter_names = information->names;
+  result.ssr = information->ssr;
+  result.n_points = rig.NumPoints();
+  result.n_parameters = static_cast<int>(result.parameter_names.size()) + kPose * static_cast<int>(result.frames.size());
+  result.degrees_of_freedom = 2 * result.n_points - result.n_parameters;
+  if (options.pixel_sigma_px > 0) {
+    result.sigma_px = options.pixel_sigma_px;
+  } else {
+    if (result.degrees_of_freedom <= 0) return Status::Error("cannot estimate the pixel sigma: no degrees of freedom");
+    result.sigma_px = std::sqrt(result.ssr / result.degrees_of_freedom);
+    result.sigma_estimated = true;
+  }
+  result.covariance = result.sigma_px * result.sigma_px * internal::SymmetricInverse(*schur);
+  return information;
+}
+
+StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const std::vector<RigCamera>& cameras,
+                                             const RigOptions& options) {
+  if (Status s = CheckRigInputs(cameras, options); !s.ok()) return s;
+  RigCalibration result;
+  const size_t n = cameras.size();
+  for (size_t c = 0; c < n; ++c) {
+    result.names.push_back(cameras[c].name);
+    CalibrateOptions own = cameras[c].options;
+    own.run = options.run;
+    own.run.progress = nullptr;
+    StatusOr<Calibration> calibration = Calibrate(target, cameras[c].width_px, cameras[c].height_px, cameras[c].views, own);
+    if (!calibration.ok()) return calibration.status().WithContext("camera " + cameras[c].name);
+    result.cameras.push_back(std::move(*calibration));
+    options.run.Report(static_cast<long long>(c + 1), static_cast<long long>(n + 1));
+  }
+  internal::RigProblem rig;
+  result.frames = UsedFrames(cameras, result.cameras, &rig);
+  rig.reference_from_target.resize(result.frames.size());
+  result.shared_frames = Eigen::MatrixXi::Zero(n, n);
+  for (size_t a = 0; a < n; ++a) {
+    for (size_t b = 0; b < n; ++b) {
+      for (int fa : rig.frame_of_view[a]) {
+        result.shared_frames(a, b) += static_cast<int>(std::count(rig.frame_of_view[b].begin(), rig.frame_of_view[b].end(), fa));
+      }
+    }
+  }
+  if (Status s = StartPoses(cameras, result.shared_frames, &rig); !s.ok()) return s;
+  rig.board_warp = cameras[0].options.board_warp;
+  rig.warp = rig.cameras[0].warp;
+  const internal::SolveSummary solved =
+      internal::SolveRig(&rig, options.max_iterations, options.run.threads, options.run.cancel);
+  if (options.run.cancelled()) return Status::Interrupted("the rig's calibration was cancelled");
+  if (!solved.usable) return Status::Error("the rig's joint solve failed: " + solved.message);
+  result.iterations = solved.iterations;
+  options.run.Report(static_cast<long long>(n + 1), static_cast<long long>(n + 1));
+  StatusOr<internal::RigInformation> information = FillCovariance(rig, options, &result);
+  if (!information.ok()) return information.status();
+  result.rms_px = std::sqrt(result.ssr / result.n_points);
+  for (size_t c = 0; c < n; ++c) {
+    result.intrinsics.push_back(rig.cameras[c].Camera(cameras[c].width_px, cameras[c].height_px));
+    result.camera_from_reference.push_back(PoseOf(rig.camera_from_reference[c]));
+    result.camera_rms_px.push_back(std::sqrt(information->camera_ssr[c] / std::max(1, information->camera_points[c])));
+  }
+  for (const PoseParameters& p : rig.reference_from_target) result.reference_from_target.push_back(PoseOf(p));
+  result.board_warp_mm = Eigen::Vector2d(rig.warp[0], rig.warp[1]);
+  return result;
+}
+
+}  // namespace
+
+Status RigOptions::Validate() const {
+  if (max_iterations < 1) return Status::Error("max_iterations must be at least 1, got " + std::to_string(max_iterations));
+  if (!std::isfinite(pixel_sigma_px) || pixel_sigma_px < 0) {
+    return Status::Error("pixel_sigma_px must be 0 (estimated) or a positive number of px");
+  }
+  return run.Validate();
+}
+
+int RigCalibration::CameraIndex(const std::string& name) const {
+  const auto at = std::find(names.begin(), names.end(), name);
+  return at == names.end() ? -1 : static_cast<int>(at - names.begin());
+}
+
+int RigCalibration::ParameterIndex(const std::string& name) const {
+  const auto at = std::find(parameter_names.begin(), parameter_names.end(), name);
+  return at == parameter_names.end() ? -1 : static_cast<int>(at - parameter_names.begin());
+}
+
+Matrix6d RigCalibration::PoseCovariance(int c) const {
+  const int first = c > 0 && c < static_cast<int>(names.size()) ? ParameterIndex(names[c] + ".rx") : -1;
+  if (first < 0) return Matrix6d::Zero();
+  return covariance.block<6, 6>(first, first);
+}
+
+double RigCalibration::Baseline(int c) const { return camera_from_reference[c].translation_mm.norm(); }
+
+double RigCalibration::BaselineStdDev(int c) const {
+  const double b = Baseline(c);
+  if (b <= 0) return 0.0;
+  const Eigen::Vector3d g = camera_from_reference[c].translation_mm / b;
+  return std::sqrt(g.dot(PoseCovariance(c).bottomRightCorner<3, 3>() * g));
+}
+
+StatusOr<RigCalibration> CalibrateRig(const PlanarTarget& target, const std::vector<RigCamera>& cameras,
+                                      const RigOptions& options) {
+  return NoThrow("rig calibration", [&]() -> StatusOr<RigCalibration> { return CalibrateRigOrError(target, cameras, options); });
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: Apache-2.0
+// A rig's calibration (rig.h): OpenCV's stereoCalibrate on its own stereo sample, the joint
+// covariance against Monte Carlo, and the rigs whose poses the frames cannot determine.
+#include "p4pcal/calibration/rig.h"
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "p4pcal/formats/target_spec.h"
+#include "calibration_scenes.h"
+#include "rig_scenes.h"
+#include "test_scenes.h"
+
+namespace p4pcal {
+namespace {
+
+using testing::MakeRng;
+
+const std::string kStereo = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-stereo-9x6/";
+
+// The corners of OpenCV's stereo_calib.cpp: findChessboardCorners (adaptive threshold, normalised)
+// and cornerSubPix 11 x 11 (30 iterations or 0.01 px).
+std::vector<cv::Point2f> SampleCorners(const std::string& file) {
+  const cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
+  std::vector<cv::Point2f> corners;
+  if (image.empty() || !cv::findChessboardCorners(image, cv::Size(9, 6), corners,
+                                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    return {};
+  }
+  cv::cornerSubPix(image, corners, cv::Size(11, 11), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
+  return corners;
+}
+
+CalibrationView ViewOf(const std::string& name, const std::vector<cv::Point2f>& corners) {
+  CalibrationView v;
+  v.name = name;
+  for (const cv::Point2f& p : corners) v.pixels_px.emplace_back(p.x, p.y);
+  return v;
+}
+
+// Every intrinsic free from each camera's own calibration, outliers and warp off: the problem
+// cv::stereoCalibrate with CALIB_USE_INTRINSIC_GUESS solves (5 distortion coefficients, one board
+// pose per pair), so both must reach the same minimum. OpenCV is given a tight criterion (300
+// iterations or a step of 1e-12) so that its stop is not what differs; the floors are the issue's:
+// T within 0.01 mm (1e-4 of the 83 mm baseline), rotation within 0.001 deg, RMS no worse (to 1e-6 px,
+// the rounding of a converged RMS).
+TEST(RigTest, MatchesOpenCvStereoCalibrateOnItsSample) {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> left, right;
+  RigCamera l{"left", 640, 480, {}, {}, {}}, r{"right", 640, 480, {}, {}, {}};
+  std::vector<cv::Point3f> board;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 9; ++j) board.emplace_back(25.0f * j, 25.0f * i, 0.0f);
+  }
+  for (const char* frame : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
+    const std::vector<cv::Point2f> a = SampleCorners(kStereo + "left" + frame + ".jpg");
+    const std::vector<cv::Point2f> b = SampleCorners(kStereo + "right" + frame + ".jpg");
+    if (a.empty() || b.empty()) continue;  // as stereo_calib.cpp: a pair is used when both are found
+    object.push_back(board);
+    left.push_back(a);
+    right.push_back(b);
+    l.views.push_back(ViewOf(std::string("left") + frame, a));
+    l.frames.push_back(frame);
+    r.views.push_back(ViewOf(std::string("right") + frame, b));
+    r.frames.push_back(frame);
+  }
+  ASSERT_GE(object.size(), 10u);
+  const cv::Size size(640, 480);
+  cv::Mat k1, d1, k2, d2, rotation, t, e, f;
+  std::vector<cv::Mat> rv, tv;
+  cv::calibrateCamera(object, left, size, k1, d1, rv, tv);
+  cv::calibrateCamera(object, right, size, k2, d2, rv, tv);
+  const double opencv_rms =
+      cv::stereoCalibrate(object, left, right, k1, d1, k2, d2, size, rotation, t, e, f, cv::CALIB_USE_INTRINSIC_GUESS,
+                          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 300, 1e-12));
+  const StatusOr<PlanarTarget> target = ParseTargetSpec("checkerboard:9x6:25");
+  ASSERT_TRUE(target.ok());
+  const StatusOr<RigCalibration> rig = CalibrateRig(*target, {l, r});
+  ASSERT_TRUE(rig.ok()) << rig.status().message();
+  const Pose& right_from_left = rig->camera_from_reference[1];
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(right_from_left.translation_mm(i), t.at<double>(i), 0.01) << i;
+  Eigen::Matrix3d opencv_rotation;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) opencv_rotation(i, j) = rotation.at<double>(i, j);
+  }
+  const double angle_deg = Eigen::AngleAxisd(opencv_rotation.transpose() * right_from_left.rotation).angle() * 180 / M_PI;
+  EXPECT_LT(angle_deg, 0.001);
+  EXPECT_LE(rig->rms_px, opencv_rms + 1e-6);
+  EXPECT_EQ(rig->shared_frames(0, 1), static_cast<int>(object.size()));
+  // The baseline's sigma is a fraction of a millimetre (the joint solve: t_z's about 0.135
+  // mm): finite and positive, and far below the 83 mm it measures.
+  EXPECT_GT(rig->BaselineStdDev(1), 0.0);
+  EXPECT_LT(rig->BaselineStdDev(1), 1.0);
+  std::printf("p4pcal T = (%.4f, %.4f, %.4f) mm, RMS %.4f px; OpenCV T = (%.4f, %.4f, %.4f), RMS %.4f; baseline %.3f +- %.4f mm\n",
+              right_from_left.translation_mm(0), right_from_left.translation_mm(1), right_from_left.translation_mm(2),
+              rig->rms_px, t.at<double>(0), t.at<double>(1), t.at<double>(2), opencv_rms, rig->Baseline(1),
+              rig->BaselineStdDev(1));
+}
+
+// Monte Carlo of `trials` rigs: for every camera but the reference, each of its pose's six
+// parameters (rotation vector, translation) spreads over the trials as the RMS of its reported
+// sigma says, and the pose's NEES (e^T C^-1 e, C each trial's own covariance) averages 6.
+//   Tolerances from the trials' count M: a sample standard deviation's relative standard error is
+// 1 / sqrt(2 (M - 1)), the mean NEES's sqrt(2 * 6 / M) / 6 (chi^2 with 6 degrees of freedom); each
+// check allows three of them (at M = 450: 10 % for the spread, 6 % for the NEES).
+void ExpectHonest(const testing::RigScene& scene, const std::vector<RigCalibration>& runs) {
+  const double m = static_cast<double>(runs.size());
+  const double spread_tolerance = 3.0 / std::sqrt(2.0 * (m - 1)), nees_tolerance = 3.0 * std::sqrt(2.0 * 6 / m) / 6;
+  for (size_t c = 1; c < scene.cameras.size(); ++c) {
+    const Pose& truth = scene.camera_from_reference[c];
+    const Eigen::Vector3d truth_rvec = RvecFromRotation(truth.rotation);
+    Vector6d sum = Vector6d::Zero(), sum_sq = Vector6d::Zero(), variance = Vector6d::Zero();
+    double nees = 0;
+    for (const RigCalibration& r : runs) {
+      const Pose& p = r.camera_from_reference[c];
+      Vector6d e;
+      e << RvecFromRotation(p.rotation) - truth_rvec, p.translation_mm - truth.translation_mm;
+      sum += e;
+      sum_sq += e.cwiseProduct(e);
+      const Matrix6d cov = r.PoseCovariance(static_cast<int>(c));
+      variance += cov.diagonal();
+      nees += e.dot(cov.ldlt().solve(e));
+    }
+    const Vector6d mean = sum / m, spread = ((sum_sq - m * mean.cwiseProduct(mean)) / (m - 1)).cwiseSqrt();
+    const Vector6d reported = (variance / m).cwiseSqrt();
+    for (int i = 0; i < 6; ++i) {
+      EXPECT_NEAR(spread(i) / reported(i), 1.0, spread_tolerance) << "camera " << c << " parameter " << i;
+    }
+    EXPECT_NEAR(nees / m / 6, 1.0, nees_tolerance) << "camera " << c;
+    std::printf("camera %zu: spread / sigma = %.3f %.3f %.3f %.3f %.3f %.3f, NEES %.3f (of 6)\n", c, spread(0) / reported(0),
+                spread(1) / reported(1), spread(2) / reported(2), spread(3) / reported(3), spread(4) / reported(4),
+                spread(5) / reported(5), nees / m);
+  }
+}
+
+// The Monte Carlo's trials: 450 meet the 10 % on a spread at three standard errors
+// (ExpectHonest); a sanitized build checks the same with its wider tolerances.
+const int kTrials = testing::kSanitized ? 40 : 450;
+
+// Two cameras 200 mm apart, toed in 5 deg, the opencv5 lens of SyntheticCamera; 15 frames, 0.3 px.
+TEST(RigTest, TwoCameraCovarianceMatchesMonteCarlo) {
+  std::mt19937_64 rng = MakeRng("rig_two_scene");
+  testing::RigScene scene;
+  scene.board = testing::Grid(9, 6, 30);
+  scene.cameras = {testing::SyntheticCamera(), testing::SyntheticCamera()};
+  scene.cameras[1].fx_px = 1010;
+  scene.cameras[1].cx_px = 630;
+  scene.camera_from_reference = {Pose{}, testing::CameraAt(200, 5)};
+  scene.AddFrames(15, 0, {0, 1}, rng);
+  ExpectHonest(scene, testing::RigMonteCarlo(scene, kTrials, 0.3, {}, "rig_two"));
+}
+
+// Three pinhole cameras in a row, 200 mm apart; the outer two share no frame (12 frames with the
+// middle one each): their poses are joined through it.
+TEST(RigTest, ThreeCamerasWithoutACommonFrameMatchMonteCarlo) {
+  std::mt19937_64 rng = MakeRng("rig_three_scene");
+  testing::RigScene scene;
+  scene.board = testing::Grid(9, 6, 30);
+  Intrinsics pinhole = testing::SyntheticCamera();
+  pinhole.distortion = {};
+  scene.cameras = {pinhole, pinhole, pinhole};
+  scene.camera_from_reference = {Pose{}, testing::CameraAt(200, 0), testing::CameraAt(400, 0)};
+  scene.AddFrames(12, 0, {0, 1}, rng);
+  scene.AddFrames(12, 2, {1, 2}, rng);
+  CalibrateOptions options;
+  options.model = CameraModel::kPinhole;
+  const std::vector<RigCalibration> runs = testing::RigMonteCarlo(scene, kTrials, 0.3, options, "rig_three");
+  EXPECT_EQ(runs[0].shared_frames(0, 2), 0);
+  ExpectHonest(scene, runs);
+}
+
+// A camera that shares no frame with the others: its pose is undetermined, and the error names it.
+TEST(RigTest, ACameraSharingNoFrameIsNamed) {
+  std::mt19937_64 rng = MakeRng("rig_disconnected");
+  testing::RigScene scene;
+  scene.board = testing::Grid(9, 6, 30);
+  scene.cameras = {testing::SyntheticCamera(), testing::SyntheticCamera(), testing::SyntheticCamera()};
+  scene.camera_from_reference = {Pose{}, testing::CameraAt(200, 0), testing::CameraAt(400, 0)};
+  scene.AddFrames(8, 0, {0, 1}, rng);
+  scene.AddFrames(8, 2, {2}, rng);
+  const StatusOr<RigCalibration> rig = CalibrateRig(scene.board, scene.Noisy(0.3, rng));
+  ASSERT_FALSE(rig.ok());
+  EXPECT_EQ(rig.status().kind(), StatusKind::kUndetermined);
+  EXPECT_NE(rig.status().message().find("camera cam2 shares no frame"), std::string::npos) << rig.status().message();
+}
+
+}  // namespace
+}  // namespace p4pcal
