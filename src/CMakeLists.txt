@@ -72,7 +72,8 @@ set(P4PCAL_CALIBRATION_SOURCES
   calibration/next_view_search.cc
   calibration/calibration_record.cc
   calibration/rig.cc
-  calibration/rig_solve.cc)
+  calibration/rig_solve.cc
+  calibration/rig_start.cc)
 # The first-order budget, designs, Monte Carlo, target comparison.
 set(P4PCAL_ANALYSIS_SOURCES
   analysis/budget.cc
@@ -101,6 +102,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/design_file.cc
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   formats/camera_file.cc
+  formats/rig_file.cc
   formats/opencv_storage.cc
   formats/opencv_intrinsics.cc
   formats/basalt_calibration.cc

@@ -59,7 +59,8 @@ set(P4PCAL_TESTS
   cli/shell_test
   cli/bad_input_test
   cli/limits_test
-  cli/flags_test)
+  cli/flags_test
+  cli/rig_test)
 foreach(source ${P4PCAL_TESTS})
   get_filename_component(folder ${source} DIRECTORY)
   get_filename_component(name ${source} NAME)

@@ -16,7 +16,6 @@
 #include "p4pcal/vision/image_pose.h"
 
 namespace p4pcal::cli {
-namespace {
 
 Status ParseImageSize(const std::string& text, int* width, int* height) {
   const size_t x = text.find('x');
@@ -33,8 +32,6 @@ Status ParseImageSize(const std::string& text, int* width, int* height) {
   }
   return Status::Error("--image-size: expected WIDTHxHEIGHT in px (each 1..100000), got '" + text + "'");
 }
-
-}  // namespace
 
 
 void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {

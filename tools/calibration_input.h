@@ -28,6 +28,9 @@ struct CalibrationInputFlags {
 
 void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f);
 
+// --image-size WIDTHxHEIGHT (px); the error names the flag.
+Status ParseImageSize(const std::string& text, int* width, int* height);
+
 // --target and one of --images or --corners (with --image-size); a usage error naming them.
 Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f);
 

@@ -29,6 +29,10 @@ void FlagParser::AddString(const std::string& name, std::string* value, const st
                            const std::string& placeholder) {
   flags_.push_back({name, Kind::kString, value, help, value->empty() ? "" : *value, false, {}, placeholder});
 }
+void FlagParser::AddStrings(const std::string& name, std::vector<std::string>* values, const std::string& help,
+                            const std::string& placeholder) {
+  flags_.push_back({name, Kind::kStrings, values, help, "", false, {}, placeholder});
+}
 void FlagParser::AddInt(const std::string& name, int* value, const std::string& help, const std::string& placeholder) {
   flags_.push_back({name, Kind::kInt, value, help, std::to_string(*value), false, {}, placeholder});
 }
@@ -100,6 +104,8 @@ std::string FlagParser::Placeholder(const Flag& flag) {
   switch (flag.kind) {
     case Kind::kBool:
       return "";
+    case Kind::kStrings:
+      return "VALUE";
     case Kind::kInt:
       return "N";
     case Kind::kDouble:
@@ -159,6 +165,10 @@ Status FlagParser::Assign(Flag* flag, const std::string& text) {
         return Status::Error(where + ": '" + text + "' is not one of " + Placeholder(*flag));
       }
       *static_cast<std::string*>(flag->value) = text;
+      return Status::Ok();
+    case Kind::kStrings:
+      if (text.empty()) return Status::Error(where + ": an empty value (give " + Placeholder(*flag) + ", or leave the flag out)");
+      static_cast<std::vector<std::string>*>(flag->value)->push_back(text);
       return Status::Ok();
     case Kind::kInt: {
       char* end = nullptr;

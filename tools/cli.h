@@ -50,6 +50,9 @@ class FlagParser {
   // `placeholder`, when given, names the value in the help instead.
   void AddString(const std::string& name, std::string* value, const std::string& help,
                  const std::string& placeholder = "");
+  // A flag that may be given more than once: each value appended, in order.
+  void AddStrings(const std::string& name, std::vector<std::string>* values, const std::string& help,
+                  const std::string& placeholder);
   void AddInt(const std::string& name, int* value, const std::string& help, const std::string& placeholder = "");
   void AddDouble(const std::string& name, double* value, const std::string& help,
                  const std::string& placeholder = "");
@@ -70,7 +73,7 @@ class FlagParser {
   std::string Help() const;
 
  private:
-  enum class Kind { kString, kInt, kDouble, kBool };
+  enum class Kind { kString, kStrings, kInt, kDouble, kBool };
   struct Flag {
     std::string name;
     Kind kind;

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "calibrate_rig.h"
 #include "calibration_input.h"
 #include "commands.h"
 #include "p4pcal/analysis/judged_calibration.h"
@@ -89,6 +90,9 @@ struct CalibrateFlags {
   bool quiet = false;
   VerdictOptions verdict;  // the table's flags (VerdictOptionFields) bind to it
   OptionFlags<VerdictOptions> verdict_text;
+  RigFlags rig;
+
+  bool is_rig() const { return !rig.cameras.empty(); }
 };
 
 void AddFlags(FlagParser* flags, CalibrateFlags* f) {
@@ -107,13 +111,24 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   flags->AddBool("quiet", &f->quiet, "no summary and no verdict on stdout");
   // The verdict's thresholds from its table: flag, help and default together.
   AddOptionFlags(flags, VerdictOptionFields(), &f->verdict, &f->verdict_text);
+  AddRigFlags(flags, &f->rig);
 }
 
 // Which flags go together; a usage error naming them otherwise.
 Status CheckFlagCombination(const CalibrateFlags& f) {
-  if (Status s = CheckCalibrationInputFlags(kCommand, f.input); !s.ok()) return s;
   if (f.output.empty()) return Status::Error("--output is required (see p4pcal calibrate --help)");
-  return Status::Ok();
+  if (f.is_rig()) {
+    for (const auto& [flag, value] : std::vector<std::pair<const char*, std::string>>{
+             {"--ros", f.ros}, {"--kalibr", f.kalibr}, {"--basalt", f.basalt}, {"--mrcal", f.mrcal}, {"--csv", f.csv},
+             {"--report", f.report}, {"--save-corners", f.save_corners}}) {
+      if (!value.empty()) return Status::Error(std::string(flag) + ": not written for a rig yet (--output and --opencv-stereo are)");
+    }
+    if (f.input.model == "auto") return Status::Error("--model auto: not for a rig yet (give the model)");
+    if (f.input.target_spec.empty()) return Status::Error("--target is required (see p4pcal calibrate --help)");
+    return Status::Ok();
+  }
+  if (!f.rig.opencv_stereo.empty()) return Status::Error("--opencv-stereo: goes with two --camera");
+  return CheckCalibrationInputFlags(kCommand, f.input);
 }
 
 Status ParseOptions(const CalibrateFlags& f, CalibrateOptions* options, DetectOptions* detect, VerdictOptions* verdict) {
@@ -293,6 +308,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
                    "Target specs: " + std::string(kTargetSpecHelp) + ".\n"
                    "Ends with a verdict: is the calibration good enough, and if not, what to do (docs/verdict.md);\n"
                    "the camera file carries it as `verdict`.\n"
+                   "A rig: --camera NAME=GLOB twice or more (the reference first) calibrates every camera, then all\n"
+                   "together with each camera's pose from the reference and their joint covariance (--output: the\n"
+                   "rig file; docs/rig.md).\n"
                    "Exit status: 0 calibrated (the verdict may warn); 1 nothing could be calibrated (reason on\n"
                    "stderr); 2 bad flags; 3 calibrated, but the projection uncertainty at the working range\n"
                    "exceeds --max-uncertainty (every file written); 4 the views do not determine the focal\n"
@@ -307,6 +325,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   DetectOptions detect;
   VerdictOptions verdict_options;
   if (Status s = ParseOptions(f, &options, &detect, &verdict_options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
+  if (f.is_rig()) return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, f.output, f.quiet);
   int exit_code = kExitFailure;
   StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);

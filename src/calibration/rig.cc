@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <queue>
 #include <string>
 #include <vector>
 
@@ -15,7 +13,6 @@
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/calibrate.h"
-#include "base/statistics.h"
 #include "calibration/calibrate_internal.h"
 #include "calibration/rig_internal.h"
 
@@ -24,12 +21,6 @@ namespace {
 
 using internal::kPose;
 using PoseParameters = std::array<double, kPose>;
-
-PoseParameters Inverse(const PoseParameters& a_from_b) {
-  const Eigen::Matrix3d r = RotationFromRvec(Eigen::Vector3d(a_from_b[0], a_from_b[1], a_from_b[2]));
-  const Eigen::Vector3d t = -r.transpose() * Eigen::Vector3d(a_from_b[3], a_from_b[4], a_from_b[5]);
-  return {-a_from_b[0], -a_from_b[1], -a_from_b[2], t(0), t(1), t(2)};
-}
 
 Pose PoseOf(const PoseParameters& p) {
   return {RotationFromRvec(Eigen::Vector3d(p[0], p[1], p[2])), Eigen::Vector3d(p[3], p[4], p[5])};
@@ -87,58 +78,6 @@ std::vector<std::string> UsedFrames(const std::vector<RigCamera>& cameras, const
     rig->frame_of_view.push_back(frames);
   }
   return names;
-}
-
-// The start of every camera's pose (rig.h), breadth first from the reference; a camera the search
-// does not reach is named.
-Status StartPoses(const std::vector<RigCamera>& cameras, const Eigen::MatrixXi& shared, internal::RigProblem* rig) {
-  const size_t n = cameras.size();
-  // Per camera: frame -> its view's pose (camera_from_target).
-  std::vector<std::map<int, PoseParameters>> seen(n);
-  for (size_t c = 0; c < n; ++c) {
-    for (size_t v = 0; v < rig->cameras[c].poses.size(); ++v) seen[c][rig->frame_of_view[c][v]] = rig->cameras[c].poses[v];
-  }
-  rig->camera_from_reference.assign(n, PoseParameters{});
-  std::vector<bool> reached(n, false);
-  reached[0] = true;
-  std::queue<size_t> next;
-  next.push(0);
-  while (!next.empty()) {
-    const size_t p = next.front();
-    next.pop();
-    for (size_t c = 0; c < n; ++c) {
-      if (reached[c] || shared(p, c) == 0) continue;
-      std::array<std::vector<double>, kPose> components;
-      for (const auto& [frame, c_from_target] : seen[c]) {
-        auto at = seen[p].find(frame);
-        if (at == seen[p].end()) continue;
-        const PoseParameters c_from_p = internal::ComposePoses(c_from_target, Inverse(at->second));
-        for (int i = 0; i < kPose; ++i) components[i].push_back(c_from_p[i]);
-      }
-      PoseParameters c_from_p{};
-      for (int i = 0; i < kPose; ++i) c_from_p[i] = internal::Median(components[i]);
-      rig->camera_from_reference[c] = internal::ComposePoses(c_from_p, rig->camera_from_reference[p]);
-      reached[c] = true;
-      next.push(c);
-    }
-  }
-  for (size_t c = 0; c < n; ++c) {
-    if (!reached[c]) {
-      return Status::Undetermined("camera " + cameras[c].name + " shares no frame with " + cameras[0].name +
-                                  " or a camera that does: its pose in the rig is undetermined");
-    }
-  }
-  // Each frame's target pose from the first camera that saw it.
-  rig->reference_from_target.assign(rig->reference_from_target.size(), PoseParameters{});
-  std::vector<bool> started(rig->reference_from_target.size(), false);
-  for (size_t c = 0; c < n; ++c) {
-    for (const auto& [frame, c_from_target] : seen[c]) {
-      if (started[frame]) continue;
-      rig->reference_from_target[frame] = internal::ComposePoses(Inverse(rig->camera_from_reference[c]), c_from_target);
-      started[frame] = true;
-    }
-  }
-  return Status::Ok();
 }
 
 // The combination of globals the frames determine worst: the smallest eigenvalue of S in
@@ -216,7 +155,7 @@ StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const s
       }
     }
   }
-  if (Status s = StartPoses(cameras, result.shared_frames, &rig); !s.ok()) return s;
+  if (Status s = internal::StartRig(cameras, target, result.shared_frames, &rig); !s.ok()) return s;
   rig.board_warp = cameras[0].options.board_warp;
   rig.warp = rig.cameras[0].warp;
   const internal::SolveSummary solved =
@@ -271,6 +210,21 @@ double RigCalibration::BaselineStdDev(int c) const {
   if (b <= 0) return 0.0;
   const Eigen::Vector3d g = camera_from_reference[c].translation_mm / b;
   return std::sqrt(g.dot(PoseCovariance(c).bottomRightCorner<3, 3>() * g));
+}
+
+CameraCalibrationInfo RigCalibration::CameraInfo(int c) const {
+  CameraCalibrationInfo info = cameras[c].Info();
+  info.avg_reprojection_error_px = camera_rms_px[c];
+  info.pixel_sigma_px = sigma_px;
+  const int n = static_cast<int>(info.intrinsics_names.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const int a = ParameterIndex(names[c] + "." + info.intrinsics_names[i]);
+      const int b = ParameterIndex(names[c] + "." + info.intrinsics_names[j]);
+      info.intrinsics_covariance(i, j) = a >= 0 && b >= 0 ? covariance(a, b) : 0.0;
+    }
+  }
+  return info;
 }
 
 StatusOr<RigCalibration> CalibrateRig(const PlanarTarget& target, const std::vector<RigCamera>& cameras,

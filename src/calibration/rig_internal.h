@@ -12,6 +12,8 @@
 
 #include "p4pcal/base/cancel.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/target.h"
+#include "p4pcal/calibration/rig.h"
 #include "calibration/problem.h"
 
 namespace p4pcal::internal {
@@ -33,6 +35,12 @@ struct RigProblem {
 // The pose of camera c's view of frame f: camera_from_reference[c] * reference_from_target[f].
 std::array<double, kPose> ComposePoses(const std::array<double, kPose>& a_from_b,
                                        const std::array<double, kPose>& b_from_c);
+
+// rig_start.cc: every camera's pose from the reference and every frame's target pose (rig.h's
+// start), views of a half-turn symmetric target relabelled to their frame's labelling; a camera the
+// frames do not connect to the reference is named. `shared` as RigCalibration::shared_frames.
+Status StartRig(const std::vector<RigCamera>& cameras, const PlanarTarget& target, const Eigen::MatrixXi& shared,
+                RigProblem* rig);
 
 SolveSummary SolveRig(RigProblem* rig, int max_iterations, int threads, const CancelFlag* cancel);
 

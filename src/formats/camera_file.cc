@@ -244,8 +244,8 @@ bool WantsEight(const Intrinsics& c, const CameraCalibrationInfo* info) {
 
 }  // namespace
 
-std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info, const Verdict* verdict) {
-  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+void internal::WriteOpenCvCamera(const Intrinsics& c, const CameraCalibrationInfo* info, const Verdict* verdict,
+                                 cv::FileStorage& fs) {
   fs << "image_width" << c.width_px << "image_height" << c.height_px;
   fs << "camera_matrix" << cv::Mat(cv::Matx33d(c.fx_px, 0, c.cx_px, 0, c.fy_px, c.cy_px, 0, 0, 1));
   // A fisheye lens says so: four coefficients alone would read as OpenCV's k1 k2 p1 p2. A splined
@@ -294,6 +294,11 @@ std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* i
     }
     fs << "]" << "}";
   }
+}
+
+std::string OpenCvCameraYaml(const Intrinsics& c, const CameraCalibrationInfo* info, const Verdict* verdict) {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  internal::WriteOpenCvCamera(c, info, verdict, fs);
   return fs.releaseAndGetString();
 }
 

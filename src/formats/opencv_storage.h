@@ -13,7 +13,16 @@
 #include "p4pcal/base/error.h"
 #include "p4pcal/calibration/calibration_record.h"
 
+namespace p4pcal {
+struct Verdict;
+}  // namespace p4pcal
+
 namespace p4pcal::internal {
+
+// A camera file's keys (OpenCvCameraYaml, camera_file.h) into `fs`, at its top level or inside a
+// map the caller opened (a rig file's camera).
+void WriteOpenCvCamera(const Intrinsics& camera, const CameraCalibrationInfo* info, const Verdict* verdict,
+                       cv::FileStorage& fs);
 
 // An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
 // malformed `rows` once asked for 48 GB).

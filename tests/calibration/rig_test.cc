@@ -3,6 +3,7 @@
 // covariance against Monte Carlo, and the rigs whose poses the frames cannot determine.
 #include "p4pcal/calibration/rig.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -54,10 +55,15 @@ CalibrationView ViewOf(const std::string& name, const std::vector<cv::Point2f>& 
 // iterations or a step of 1e-12) so that its stop is not what differs; the floors are the issue's:
 // T within 0.01 mm (1e-4 of the 83 mm baseline), rotation within 0.001 deg, RMS no worse (to 1e-6 px,
 // the rounding of a converged RMS).
-TEST(RigTest, MatchesOpenCvStereoCalibrateOnItsSample) {
+struct StereoSample {
   std::vector<std::vector<cv::Point3f>> object;
   std::vector<std::vector<cv::Point2f>> left, right;
   RigCamera l{"left", 640, 480, {}, {}, {}}, r{"right", 640, 480, {}, {}, {}};
+};
+
+StereoSample LoadStereoSample() {
+  StereoSample sample;
+  auto& [object, left, right, l, r] = sample;
   std::vector<cv::Point3f> board;
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 9; ++j) board.emplace_back(25.0f * j, 25.0f * i, 0.0f);
@@ -74,6 +80,12 @@ TEST(RigTest, MatchesOpenCvStereoCalibrateOnItsSample) {
     r.views.push_back(ViewOf(std::string("right") + frame, b));
     r.frames.push_back(frame);
   }
+  return sample;
+}
+
+TEST(RigTest, MatchesOpenCvStereoCalibrateOnItsSample) {
+  StereoSample sample = LoadStereoSample();
+  auto& [object, left, right, l, r] = sample;
   ASSERT_GE(object.size(), 10u);
   const cv::Size size(640, 480);
   cv::Mat k1, d1, k2, d2, rotation, t, e, f;
@@ -105,6 +117,23 @@ TEST(RigTest, MatchesOpenCvStereoCalibrateOnItsSample) {
               right_from_left.translation_mm(0), right_from_left.translation_mm(1), right_from_left.translation_mm(2),
               rig->rms_px, t.at<double>(0), t.at<double>(1), t.at<double>(2), opencv_rms, rig->Baseline(1),
               rig->BaselineStdDev(1));
+}
+
+// A detector may label a checkerboard's corners either way round (a half turn maps the corners onto
+// each other, point k onto point 53 - k), and p4pcal's classic detector does so on this set (left02's
+// first corner is at the bottom, right02's at the top). The right camera's views of three frames
+// relabelled so: the rig is the same, to the solve's convergence (1e-6 mm and deg).
+TEST(RigTest, AViewLabelledTheOtherWayRoundIsTheSameRig) {
+  StereoSample sample = LoadStereoSample();
+  const PlanarTarget target = ParseTargetSpec("checkerboard:9x6:25").value();
+  const RigCalibration as_is = CalibrateRig(target, {sample.l, sample.r}).value();
+  for (int v : {1, 4, 9}) std::reverse(sample.r.views[v].pixels_px.begin(), sample.r.views[v].pixels_px.end());
+  const StatusOr<RigCalibration> turned = CalibrateRig(target, {sample.l, sample.r});
+  ASSERT_TRUE(turned.ok()) << turned.status().message();
+  EXPECT_NEAR(turned->rms_px, as_is.rms_px, 1e-9);
+  EXPECT_LT((turned->camera_from_reference[1].translation_mm - as_is.camera_from_reference[1].translation_mm).norm(), 1e-6);
+  EXPECT_LT(Eigen::AngleAxisd(turned->camera_from_reference[1].rotation.transpose() * as_is.camera_from_reference[1].rotation)
+                    .angle() * 180 / M_PI, 1e-6);
 }
 
 // Monte Carlo of `trials` rigs: for every camera but the reference, each of its pose's six

@@ -13,7 +13,10 @@
 //   Start: each camera's own calibration; along a spanning tree of the cameras that share frames
 // (breadth first from the reference), the component-wise median over the shared frames of
 // camera_c_from_target * inverse(camera_p_from_target); each frame's target pose from the first
-// camera that sees it.
+// camera that sees it. A target that a half turn in its plane maps onto itself, point k onto point
+// N-1-k (a checkerboard's or circle grid's), may be labelled either way round by a detector: each
+// pair's relative pose is taken from the labelling most shared frames agree on, and a view labelled
+// the other way round from its frame is relabelled (src/calibration/rig_start.cc).
 //   Uncertainty: the joint covariance of every free intrinsic, every camera pose and the warp, the
 // frames' target poses marginalised (the inverse of J^T J over all free parameters, the rows and
 // columns of the poses dropped: their cross terms with the rest are kept in what remains), scaled
@@ -98,6 +101,9 @@ struct RigCalibration {
   // reference's centre in camera c's frame) and its standard deviation to first order.
   double Baseline(int c) const;
   double BaselineStdDev(int c) const;
+  // Camera c's calibration record as a camera file carries it (calibration_record.h), from the joint
+  // solution: its RMS in it, the rig's sigma, and its intrinsics' block of `covariance`.
+  CameraCalibrationInfo CameraInfo(int c) const;
 };
 
 // Calibrates a rig (above). Errors: fewer than two cameras, a camera without a name or with a

@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: Apache-2.0
+// A rig's files (calibration/rig.h): p4pcal's rig file, and OpenCV's stereo file for two cameras.
+#pragma once
+
+#include <string>
+
+#include "p4pcal/base/error.h"
+#include "p4pcal/calibration/rig.h"
+
+namespace p4pcal {
+
+// The rig file, OpenCV FileStorage YAML: `reference` and `cameras` (names, the reference first);
+// per camera a map under its name with every key of its camera file (camera_file.h; its
+// intrinsics_covariance the joint covariance's block, so that it includes what the other cameras'
+// frames taught it) and its camera_from_reference as `rotation` (3 x 3), `rvec` (rad) and
+// `translation` (target units) with `rotation_std_dev_deg`, `translation_std_dev` and `baseline`,
+// `baseline_std_dev`; then the joint `parameter_names` and `covariance` (rig.h's order), and the fit:
+// `avg_reprojection_error` (px), `pixel_sigma` (px), `n_points`, `n_frames`, `shared_frames`.
+std::string RigYaml(const RigCalibration& rig);
+
+// cv::stereoCalibrate's results under its sample's names, for a rig of two cameras (camera 1 from
+// the reference): M1 D1 M2 D2 (camera matrices and distortion), R T (right from left, T in the
+// target's units), E = [T]x R, F = M2^-T E M1^-1; and what stereoCalibrate does not give:
+// `rotation_std_dev_deg` (of the rotation vector's three components), `translation_std_dev` and
+// `extrinsics_covariance` (6 x 6: rotation vector in rad, then translation). An error for another
+// number of cameras or a lens OpenCV's matrices cannot hold (ds, splined).
+StatusOr<std::string> OpenCvStereoYaml(const RigCalibration& rig);
+
+}  // namespace p4pcal

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "p4pcal/formats/rig_file.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "p4pcal/formats/camera_file.h"
+#include "formats/opencv_storage.h"
+
+namespace p4pcal {
+namespace {
+
+cv::Mat MatOf(const Eigen::MatrixXd& m) {
+  cv::Mat out(static_cast<int>(m.rows()), static_cast<int>(m.cols()), CV_64F);
+  for (int i = 0; i < out.rows; ++i) {
+    for (int j = 0; j < out.cols; ++j) out.at<double>(i, j) = m(i, j);
+  }
+  return out;
+}
+
+// The sigmas of a pose covariance's rotation vector (deg) and translation.
+std::pair<cv::Mat, cv::Mat> PoseStdDevs(const Matrix6d& covariance) {
+  const Eigen::VectorXd sd = covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  return {MatOf((sd.head<3>() * 180.0 / M_PI).transpose()), MatOf(sd.tail<3>().transpose())};
+}
+
+cv::Mat RvecOf(const Eigen::Matrix3d& rotation) { return MatOf(RvecFromRotation(rotation).transpose()); }
+
+}  // namespace
+
+std::string RigYaml(const RigCalibration& rig) {
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  fs << "reference" << rig.names[0] << "cameras" << "[";
+  for (const std::string& n : rig.names) fs << n;
+  fs << "]";
+  for (size_t c = 0; c < rig.names.size(); ++c) {
+    const CameraCalibrationInfo info = rig.CameraInfo(static_cast<int>(c));
+    const Pose& pose = rig.camera_from_reference[c];
+    fs << rig.names[c] << "{";
+    internal::WriteOpenCvCamera(rig.intrinsics[c], &info, nullptr, fs);
+    const auto [rotation_sd, translation_sd] = PoseStdDevs(rig.PoseCovariance(static_cast<int>(c)));
+    fs << "rotation" << MatOf(pose.rotation) << "rvec" << RvecOf(pose.rotation)
+       << "translation" << MatOf(pose.translation_mm.transpose()) << "rotation_std_dev_deg" << rotation_sd
+       << "translation_std_dev" << translation_sd << "baseline" << rig.Baseline(static_cast<int>(c))
+       << "baseline_std_dev" << rig.BaselineStdDev(static_cast<int>(c)) << "}";
+  }
+  fs << "parameter_names" << "[";
+  for (const std::string& n : rig.parameter_names) fs << n;
+  fs << "]" << "covariance" << MatOf(rig.covariance);
+  fs << "avg_reprojection_error" << rig.rms_px << "pixel_sigma" << rig.sigma_px << "n_points" << rig.n_points
+     << "n_frames" << static_cast<int>(rig.frames.size());
+  fs << "shared_frames" << MatOf(rig.shared_frames.cast<double>());
+  return fs.releaseAndGetString();
+}
+
+StatusOr<std::string> OpenCvStereoYaml(const RigCalibration& rig) {
+  if (rig.names.size() != 2) {
+    return Status::Error("OpenCV's stereo file holds two cameras, the rig has " + std::to_string(rig.names.size()));
+  }
+  cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  Eigen::Matrix3d k[2];
+  for (int c = 0; c < 2; ++c) {
+    const Intrinsics& camera = rig.intrinsics[c];
+    if (camera.lens != LensModel::kBrownConrady && camera.lens != LensModel::kKannalaBrandt) {
+      return Status::Error("camera " + rig.names[c] + ": OpenCV's stereo file has no " +
+                           (camera.lens == LensModel::kSplined ? "splined" : "double sphere") + " model");
+    }
+    k[c] << camera.fx_px, 0, camera.cx_px, 0, camera.fy_px, camera.cy_px, 0, 0, 1;
+    const std::vector<double> d = OpenCvDistortionCoefficients(camera);
+    fs << "M" + std::to_string(c + 1) << MatOf(k[c]) << "D" + std::to_string(c + 1) << cv::Mat(d, true).reshape(1, 1);
+  }
+  const Pose& right_from_left = rig.camera_from_reference[1];
+  const Eigen::Vector3d& t = right_from_left.translation_mm;
+  Eigen::Matrix3d skew;
+  skew << 0, -t(2), t(1), t(2), 0, -t(0), -t(1), t(0), 0;
+  const Eigen::Matrix3d e = skew * right_from_left.rotation;
+  const Eigen::Matrix3d f = k[1].inverse().transpose() * e * k[0].inverse();
+  fs << "R" << MatOf(right_from_left.rotation) << "T" << MatOf(t) << "E" << MatOf(e) << "F" << MatOf(f);
+  const Matrix6d covariance = rig.PoseCovariance(1);
+  const auto [rotation_sd, translation_sd] = PoseStdDevs(covariance);
+  fs << "rotation_std_dev_deg" << rotation_sd << "translation_std_dev" << translation_sd
+     << "extrinsics_covariance" << MatOf(covariance);
+  return fs.releaseAndGetString();
+}
+
+}  // namespace p4pcal

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: Apache-2.0
+// calibrate with two or more --camera: a rig from each camera's images, its files, and the flags it
+// refuses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "test_cli.h"
+
+namespace p4pcal::testing {
+namespace {
+
+const std::string kStereo = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-stereo-9x6/";
+
+cv::Mat Read(const cv::FileStorage& fs, const std::string& key) {
+  cv::Mat m;
+  fs[key] >> m;
+  return m;
+}
+
+// OpenCV's stereo sample through p4pcal's own detector. p4pcal's classic detector labels some of
+// the right camera's boards the other way round from the left's (calibration/rig_test.cc); before
+// the rig relabelled them this run gave a 292 mm baseline at 40 px RMS. OpenCV's corners give
+// 83.45 mm (cv::stereoCalibrate, calibration/rig_test.cc); p4pcal's corners differ from those by
+// about 0.1 px, which moves the baseline by a few of its 0.04 mm sigmas: 1 mm is a gross check.
+TEST(CliRig, StereoSampleWritesTheRigAndOpenCvsFile) {
+  const auto dir = TempDir("rig_stereo");
+  const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
+                             kStereo + "right*.jpg' --output " + (dir / "rig.yaml").string() + " --opencv-stereo " +
+                             (dir / "stereo.yml").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("frames shared with left: 13"), std::string::npos) << r.output;
+  cv::FileStorage stereo((dir / "stereo.yml").string(), cv::FileStorage::READ);
+  cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(stereo.isOpened() && rig.isOpened());
+  const cv::Mat t = Read(stereo, "T"), rotation = Read(stereo, "R"), e = Read(stereo, "E"), cov = Read(stereo, "extrinsics_covariance");
+  ASSERT_EQ(t.total(), 3u);
+  EXPECT_NEAR(cv::norm(t), 83.45, 1.0);
+  // The two files say the same pose; E = [T]x R; the covariance's sigmas are the files' sigmas.
+  cv::Mat rig_t;
+  rig["right"]["translation"] >> rig_t;
+  EXPECT_LT(cv::norm(rig_t.reshape(1, 3) - t), 1e-9);
+  const cv::Mat skew = (cv::Mat_<double>(3, 3) << 0, -t.at<double>(2), t.at<double>(1), t.at<double>(2), 0, -t.at<double>(0),
+                        -t.at<double>(1), t.at<double>(0), 0);
+  EXPECT_LT(cv::norm(skew * rotation - e), 1e-9 * cv::norm(e));
+  const cv::Mat sd = Read(stereo, "translation_std_dev");
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(sd.at<double>(i), std::sqrt(cov.at<double>(3 + i, 3 + i)), 1e-12);
+  EXPECT_GT(sd.at<double>(2), 0.0);
+  EXPECT_LT(sd.at<double>(2), 1.0);
+  cv::Mat joint;
+  rig["covariance"] >> joint;
+  EXPECT_EQ(joint.rows, static_cast<int>(rig["parameter_names"].size()));
+}
+
+TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {
+  const auto dir = TempDir("rig_bad");
+  const std::string out = " --output " + (dir / "rig.yaml").string();
+  const std::string left = " --camera left='" + kStereo + "left*.jpg'";
+  RunResult r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right=" + kStereo + "right01.jpg" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--camera: expected NAME=GLOB with one *"), std::string::npos) << r.output;
+  r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "nothing*.jpg'" + out);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("--camera right"), std::string::npos) << r.output;
+  r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "right*.jpg' --camera third='" +
+             kStereo + "right*.jpg' --opencv-stereo " + (dir / "s.yml").string() + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--opencv-stereo: needs two --camera"), std::string::npos) << r.output;
+  r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "right*.jpg' --report " +
+             (dir / "report").string() + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--report: not written for a rig yet"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "rig.yaml"));
+}
+
+}  // namespace
+}  // namespace p4pcal::testing

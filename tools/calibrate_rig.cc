@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "calibrate_rig.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fnmatch.h>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "terminal.h"
+#include "p4pcal/base/attitude.h"
+#include "p4pcal/base/io.h"
+#include "p4pcal/calibration/rig.h"
+#include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/formats/rig_file.h"
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/image_pose.h"
+
+namespace p4pcal::cli {
+namespace {
+
+constexpr int kExitNotDetermined = 4;  // as one camera's calibrate
+
+struct CameraGlob {
+  std::string name, glob, prefix, suffix;  // the glob split at its one '*'
+};
+
+StatusOr<std::vector<CameraGlob>> ParseCameras(const std::vector<std::string>& specs) {
+  std::vector<CameraGlob> out;
+  for (const std::string& spec : specs) {
+    const size_t eq = spec.find('=');
+    CameraGlob c;
+    if (eq != std::string::npos) c = {spec.substr(0, eq), spec.substr(eq + 1), "", ""};
+    const size_t star = c.glob.find('*');
+    if (c.name.empty() || star == std::string::npos || c.glob.find('*', star + 1) != std::string::npos ||
+        c.glob.find_first_of("?[") != std::string::npos) {
+      return Status::Error("--camera: expected NAME=GLOB with one * (the frame: left07.jpg and right07.jpg are frame "
+                           "07), got '" + spec + "'");
+    }
+    c.prefix = c.glob.substr(0, star);
+    c.suffix = c.glob.substr(star + 1);
+    out.push_back(c);
+  }
+  if (out.size() < 2) return Status::Error("--camera: a rig needs two or more, got " + std::to_string(out.size()));
+  return out;
+}
+
+// The text the glob's * matched in `path`, or empty when the glob does not match it.
+std::string FrameOf(const CameraGlob& c, const std::string& path) {
+  if (path.size() < c.prefix.size() + c.suffix.size() + 1 || path.compare(0, c.prefix.size(), c.prefix) != 0 ||
+      path.compare(path.size() - c.suffix.size(), c.suffix.size(), c.suffix) != 0) {
+    return "";
+  }
+  return path.substr(c.prefix.size(), path.size() - c.prefix.size() - c.suffix.size());
+}
+
+// --image-size with a rig: WxH for every camera, or NAME=WxH,NAME=WxH.
+Status ImageSizes(const std::string& text, std::vector<RigCamera>* cameras) {
+  std::stringstream items(text);
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    const size_t eq = item.find('=');
+    int w = 0, h = 0;
+    if (Status s = ParseImageSize(eq == std::string::npos ? item : item.substr(eq + 1), &w, &h); !s.ok()) return s;
+    bool named = false;
+    for (RigCamera& c : *cameras) {
+      if (eq != std::string::npos && c.name != item.substr(0, eq)) continue;
+      c.width_px = w, c.height_px = h;
+      named = true;
+    }
+    if (!named) return Status::Error("--image-size: no --camera is named '" + item.substr(0, eq) + "'");
+  }
+  for (const RigCamera& c : *cameras) {
+    if (c.width_px == 0) return Status::Error("--image-size: camera " + c.name + " has no size (NAME=WIDTHxHEIGHT)");
+  }
+  return Status::Ok();
+}
+
+// Each camera's views and frames: detected in its glob's images, or its glob's images of --corners.
+StatusOr<std::vector<RigCamera>> ReadCameras(const std::string& command, const std::vector<CameraGlob>& globs,
+                                             const CalibrationInputFlags& input, const PlanarTarget& target,
+                                             const DetectOptions& detect, const CalibrateOptions& options) {
+  std::vector<RigCamera> cameras;
+  for (const CameraGlob& g : globs) cameras.push_back({g.name, 0, 0, {}, {}, options});
+  std::vector<CalibrationView> cached;
+  if (!input.corners.empty()) {
+    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(input.corners, target);
+    if (!read.ok()) return read.status();
+    cached = std::move(*read);
+    if (input.image_size.empty()) return Status::Error("--corners with --camera needs --image-size (WxH or NAME=WxH,...)");
+    if (Status s = ImageSizes(input.image_size, &cameras); !s.ok()) return s;
+  }
+  StatusOr<int> threads = ResolveThreads(input.threads);
+  if (!threads.ok()) return threads.status();
+  for (size_t c = 0; c < globs.size(); ++c) {
+    std::vector<CalibrationView> views;
+    if (input.corners.empty()) {
+      StatusOr<std::vector<std::string>> files = ExpandImagePaths({globs[c].glob});
+      if (!files.ok()) return files.status().WithContext("--camera " + globs[c].name);
+      StatusOr<CalibrationInput> detected =
+          CalibrationViewsFromImages(*files, target, detect, {*threads, TerminalProgress(command, globs[c].name + " images")});
+      if (!detected.ok()) return detected.status().WithContext("--camera " + globs[c].name);
+      views = std::move(detected->views);
+      cameras[c].width_px = detected->width_px;
+      cameras[c].height_px = detected->height_px;
+    } else {
+      for (const CalibrationView& v : cached) {
+        if (fnmatch(globs[c].glob.c_str(), v.name.c_str(), 0) == 0) views.push_back(v);
+      }
+    }
+    for (CalibrationView& v : views) {
+      const std::string frame = FrameOf(globs[c], v.name);
+      if (frame.empty()) continue;
+      cameras[c].frames.push_back(frame);
+      cameras[c].views.push_back(std::move(v));
+    }
+    if (cameras[c].views.empty()) return Status::Error("--camera " + globs[c].name + ": '" + globs[c].glob + "' matches no view");
+  }
+  return cameras;
+}
+
+void PrintRig(const RigCalibration& rig) {
+  std::printf("rig of %zu cameras, %zu frames, %d points; RMS reprojection error %.4f px; pixel sigma %.4f px (%s)\n",
+              rig.names.size(), rig.frames.size(), rig.n_points, rig.rms_px, rig.sigma_px,
+              rig.sigma_estimated ? "estimated" : "given");
+  for (size_t c = 0; c < rig.names.size(); ++c) {
+    const CameraCalibrationInfo info = rig.CameraInfo(static_cast<int>(c));
+    const Eigen::VectorXd sd = info.StdDev();
+    const IntrinsicParameters p = rig.intrinsics[c].Parameters();
+    std::printf("%s: %s, %d of %zu views, RMS %.4f px\n", rig.names[c].c_str(), info.model.c_str(),
+                rig.shared_frames(c, c), rig.cameras[c].views.size(), rig.camera_rms_px[c]);
+    for (size_t i = 0; i < info.intrinsics_names.size(); ++i) {
+      const int k = IntrinsicParameterIndex(info.intrinsics_names[i]);
+      std::printf("  %-4s %16.8g +- %.4g\n", info.intrinsics_names[i].c_str(), p[k], sd(i));
+    }
+    if (c == 0) continue;
+    const Pose& pose = rig.camera_from_reference[c];
+    const Eigen::Vector3d rvec = RvecFromRotation(pose.rotation) * 180 / M_PI;
+    const Matrix6d cov = rig.PoseCovariance(static_cast<int>(c));
+    std::printf("  from %s: rotation vector (deg)", rig.names[0].c_str());
+    for (int i = 0; i < 3; ++i) std::printf(" %.5f +- %.2g", rvec(i), std::sqrt(cov(i, i)) * 180 / M_PI);
+    std::printf("\n  translation (target units)");
+    for (int i = 0; i < 3; ++i) std::printf(" %.4f +- %.2g", pose.translation_mm(i), std::sqrt(cov(3 + i, 3 + i)));
+    std::printf("\n  baseline %.4f +- %.2g; frames shared with %s: %d\n", rig.Baseline(static_cast<int>(c)),
+                rig.BaselineStdDev(static_cast<int>(c)), rig.names[0].c_str(), rig.shared_frames(0, c));
+  }
+}
+
+}  // namespace
+
+void AddRigFlags(FlagParser* flags, RigFlags* f) {
+  flags->AddStrings("camera", &f->cameras,
+                    "a rig's camera and its images, given twice or more, the reference first: the text * matches is "
+                    "the frame (left07.jpg and right07.jpg are frame 07); with --corners the glob matches its image "
+                    "names; --output is then the rig file",
+                    "NAME=GLOB");
+  flags->AddString("opencv-stereo", &f->opencv_stereo,
+                   "with two --camera: also write cv::stereoCalibrate's file here (M1 D1 M2 D2 R T E F, with "
+                   "the extrinsics' covariance)");
+}
+
+int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const CalibrationInputFlags& input,
+                        const CalibrateOptions& options, const DetectOptions& detect, const std::string& output,
+                        bool quiet) {
+  StatusOr<std::vector<CameraGlob>> globs = ParseCameras(flags.cameras);
+  if (!globs.ok()) return Fail(command, globs.status().message(), kExitUsage);
+  if (!input.images.empty() || !input.more_images.empty()) return Fail(command, "--images: give each camera's with --camera", kExitUsage);
+  if (!flags.opencv_stereo.empty() && globs->size() != 2) return Fail(command, "--opencv-stereo: needs two --camera", kExitUsage);
+  StatusOr<PlanarTarget> target = ParseTargetSpec(input.target_spec);
+  if (!target.ok()) return Fail(command, target.status().WithContext("--target").message(), kExitUsage);
+  std::vector<NamedFile> outputs = {{"--output", output}};
+  if (!flags.opencv_stereo.empty()) outputs.push_back({"--opencv-stereo", flags.opencv_stereo});
+  if (Status s = CheckOutputFiles({{"--target", input.target_spec}, {"--corners", input.corners}}, outputs); !s.ok()) {
+    return Fail(command, s.message(), kExitFailure);
+  }
+  StatusOr<std::vector<RigCamera>> cameras = ReadCameras(command, *globs, input, *target, detect, options);
+  if (!cameras.ok()) return Fail(command, cameras.status().message(), kExitFailure);
+  RigOptions rig_options;
+  rig_options.pixel_sigma_px = options.pixel_sigma_px;
+  StatusOr<RigCalibration> rig = CalibrateRig(*target, *cameras, rig_options);
+  if (!rig.ok()) {
+    return Fail(command, rig.status().message(),
+                rig.status().kind() == StatusKind::kUndetermined ? kExitNotDetermined : kExitFailure);
+  }
+  std::vector<std::pair<std::string, std::string>> files = {{output, RigYaml(*rig)}};
+  if (!flags.opencv_stereo.empty()) {
+    StatusOr<std::string> stereo = OpenCvStereoYaml(*rig);
+    if (!stereo.ok()) return Fail(command, stereo.status().WithContext("--opencv-stereo").message(), kExitFailure);
+    files.emplace_back(flags.opencv_stereo, *stereo);
+  }
+  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(command, s.message(), kExitFailure);
+  if (!quiet) PrintRig(*rig);
+  return kExitOk;
+}
+
+}  // namespace p4pcal::cli

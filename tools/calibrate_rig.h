@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: Apache-2.0
+// `calibrate` with two or more --camera NAME=GLOB: a rig (calibration/rig.h), its views from each
+// camera's images (or a corners file's), its files and its summary.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "calibration_input.h"
+#include "cli.h"
+
+namespace p4pcal::cli {
+
+struct RigFlags {
+  std::vector<std::string> cameras;  // NAME=GLOB, the reference first
+  std::string opencv_stereo;         // cv::stereoCalibrate's file (two cameras)
+};
+
+void AddRigFlags(FlagParser* flags, RigFlags* f);
+
+// The rig from the flags: --target, the input's options for every camera, --output the rig file;
+// the exit status (4: the frames do not determine the rig, no file written).
+int CalibrateRigCommand(const std::string& command, const RigFlags& rig, const CalibrationInputFlags& input,
+                        const CalibrateOptions& options, const DetectOptions& detect, const std::string& output,
+                        bool quiet);
+
+}  // namespace p4pcal::cli
