@@ -75,6 +75,7 @@ add_executable(p4pcal_cli
   tools/cmd_budget.cc
   tools/cmd_calibrate.cc
   tools/calibrate_rig.cc
+  tools/cmd_triangulate.cc
   tools/cmd_simulate.cc
   tools/cmd_compare_targets.cc
   tools/cmd_diff.cc

@@ -81,6 +81,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/design_search.cc
   analysis/simulate.cc
   analysis/visibility.cc
+  analysis/triangulate.cc
   analysis/target_comparison.cc
   analysis/projection_diff.cc
   analysis/model_choice.cc
@@ -103,6 +104,7 @@ set(P4PCAL_FORMATS_SOURCES
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   formats/camera_file.cc
   formats/rig_file.cc
+  formats/triangulation_report.cc
   formats/opencv_storage.cc
   formats/opencv_intrinsics.cc
   formats/basalt_calibration.cc

@@ -42,6 +42,7 @@ set(P4PCAL_TESTS
   analysis/verdict_test
   analysis/projection_diff_test
   analysis/visibility_test
+  analysis/triangulate_test
   analysis/model_choice_test
   formats/camera_file_test
   formats/table_test

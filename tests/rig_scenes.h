@@ -78,6 +78,20 @@ struct RigScene {
   }
 };
 
+// Two cameras 200 mm apart, the second toed in 5 deg, SyntheticCamera's opencv5 lens (the second's
+// fx 1010, cx 630); 15 frames both see whole.
+inline RigScene TwoCameraScene() {
+  std::mt19937_64 rng = MakeRng("rig_two_scene");
+  RigScene scene;
+  scene.board = Grid(9, 6, 30);
+  scene.cameras = {SyntheticCamera(), SyntheticCamera()};
+  scene.cameras[1].fx_px = 1010;
+  scene.cameras[1].cx_px = 630;
+  scene.camera_from_reference = {Pose{}, CameraAt(200, 5)};
+  scene.AddFrames(15, 0, {0, 1}, rng);
+  return scene;
+}
+
 // `trials` seeded rig calibrations on two threads; result m from stream m, whatever the order.
 inline std::vector<RigCalibration> RigMonteCarlo(const RigScene& scene, int trials, double sigma_px,
                                                  const CalibrateOptions& options, const std::string& name) {

@@ -19,5 +19,6 @@ int RunRender(const std::vector<std::string>& args);
 int RunDetect(const std::vector<std::string>& args);
 int RunDesign(const std::vector<std::string>& args);
 int RunNextView(const std::vector<std::string>& args);
+int RunTriangulate(const std::vector<std::string>& args);
 
 }  // namespace p4pcal::cli

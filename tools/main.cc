@@ -40,6 +40,8 @@ const Command kCommands[] = {
      "images of a target at a design's nominal poses, with ground truth"},
     {"next-view", &p4pcal::cli::RunNextView,
      "which view to take next: candidate poses (or frames) ranked by the calibration they would give"},
+    {"triangulate", &p4pcal::cli::RunTriangulate,
+     "3D points, lengths and depth precision from a calibrated rig, with the calibration's and the pixels' parts"},
     {"design", &p4pcal::cli::RunDesign,
      "the cheapest rig design (target size, points, distance) that meets a required precision"},
     {"compare-targets", &p4pcal::cli::RunCompareTargets,

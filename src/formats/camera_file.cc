@@ -3,6 +3,7 @@
 
 #include "p4pcal/analysis/verdict.h"
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <sstream>
@@ -199,6 +200,17 @@ StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, con
 }
 
 StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path) {
+  // FILE:NAME, with no file of that name: camera NAME of a rig file (rig_file.h).
+  const size_t colon = path.rfind(':');
+  std::error_code ec;
+  if (colon != std::string::npos && colon > 0 && !std::filesystem::exists(path, ec) &&
+      std::filesystem::is_regular_file(path.substr(0, colon), ec)) {
+    StatusOr<std::string> rig = ReadFile(path.substr(0, colon));
+    if (!rig.ok()) return rig.status();
+    StatusOr<std::string> camera = internal::MapAsFileText(*rig, path.substr(0, colon), path.substr(colon + 1));
+    if (!camera.ok()) return camera.status();
+    return ParseCameraFileWithCalibration(*camera, path);
+  }
   StatusOr<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();
   return ParseCameraFileWithCalibration(*text, path);

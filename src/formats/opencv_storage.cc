@@ -123,4 +123,41 @@ Status ReadKnotsCovariance(const cv::FileStorage& fs, const std::string& source,
   return Status::Ok();
 }
 
+namespace {
+
+// `node` written into `out` as it is (under `name`, or as a sequence's element when empty).
+void CopyNode(const cv::FileNode& node, const std::string& name, cv::FileStorage& out) {
+  if (!name.empty()) out << name;
+  if (node.isMap() && !node["dt"].empty() && !node["data"].empty()) {
+    cv::Mat m;
+    node >> m;
+    out << m;
+  } else if (node.isMap() || node.isSeq()) {
+    out << (node.isMap() ? "{" : "[");
+    for (const cv::FileNode& child : node) CopyNode(child, node.isMap() ? child.name() : "", out);
+    out << (node.isMap() ? "}" : "]");
+  } else if (node.isInt()) {
+    out << static_cast<int>(node);
+  } else if (node.isReal()) {
+    out << static_cast<double>(node);
+  } else {
+    out << static_cast<std::string>(node);
+  }
+}
+
+}  // namespace
+
+StatusOr<std::string> MapAsFileText(const std::string& text, const std::string& source, const std::string& key) {
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    const cv::FileNode node = fs[key];
+    if (!fs.isOpened() || node.empty() || !node.isMap()) return Status::Error(source + ": no camera '" + key + "'");
+    cv::FileStorage out(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    for (const cv::FileNode& child : node) CopyNode(child, child.name(), out);
+    return out.releaseAndGetString();
+  } catch (const cv::Exception& e) {
+    return Status::Error(source + ": not an OpenCV FileStorage file (" + e.msg + ")");
+  }
+}
+
 }  // namespace p4pcal::internal

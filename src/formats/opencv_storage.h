@@ -19,6 +19,9 @@ struct Verdict;
 
 namespace p4pcal::internal {
 
+// The map under `key` of an OpenCV FileStorage text, as a file of its own (a rig file's camera,
+// rig_file.h, read as a camera file); the error names `source` and the key.
+StatusOr<std::string> MapAsFileText(const std::string& text, const std::string& source, const std::string& key);
 // A camera file's keys (OpenCvCameraYaml, camera_file.h) into `fs`, at its top level or inside a
 // map the caller opened (a rig file's camera).
 void WriteOpenCvCamera(const Intrinsics& camera, const CameraCalibrationInfo* info, const Verdict* verdict,

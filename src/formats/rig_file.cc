@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
 #include "formats/opencv_storage.h"
 
@@ -28,6 +29,38 @@ std::pair<cv::Mat, cv::Mat> PoseStdDevs(const Matrix6d& covariance) {
 }
 
 cv::Mat RvecOf(const Eigen::Matrix3d& rotation) { return MatOf(RvecFromRotation(rotation).transpose()); }
+
+Status Error(const std::string& source, const std::string& what) { return Status::Error(source + ": " + what); }
+
+// A matrix under `key` of `node` with the given shape (rows, cols; -1 any), every element finite.
+StatusOr<Eigen::MatrixXd> MatrixAt(const cv::FileNode& node, const std::string& key, int rows, int cols,
+                                   const std::string& source) {
+  cv::Mat m;
+  if (node[key].empty()) return Error(source, key + ": missing");
+  node[key] >> m;
+  if (m.empty() || m.channels() != 1 || (rows >= 0 && m.rows * m.cols != rows * std::max(cols, 1)) ||
+      (rows < 0 && m.rows != m.cols)) {
+    return Error(source, key + ": a matrix of the wrong shape");
+  }
+  m.convertTo(m, CV_64F);
+  if (rows >= 0 && cols >= 0) m = m.reshape(1, rows);
+  Eigen::MatrixXd out(m.rows, m.cols);
+  for (int i = 0; i < m.rows; ++i) {
+    for (int j = 0; j < m.cols; ++j) out(i, j) = m.at<double>(i, j);
+  }
+  if (!out.allFinite()) return Error(source, key + ": an element that is not a number");
+  return out;
+}
+
+StatusOr<cv::FileStorage> OpenText(const std::string& text, const std::string& source) {
+  try {
+    cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    if (!fs.isOpened() || fs["cameras"].empty() || !fs["cameras"].isSeq()) return Error(source, "not a rig file (no cameras:)");
+    return fs;
+  } catch (const cv::Exception& e) {
+    return Error(source, "not a rig file (" + e.msg + ")");
+  }
+}
 
 }  // namespace
 
@@ -84,6 +117,56 @@ StatusOr<std::string> OpenCvStereoYaml(const RigCalibration& rig) {
   fs << "rotation_std_dev_deg" << rotation_sd << "translation_std_dev" << translation_sd
      << "extrinsics_covariance" << MatOf(covariance);
   return fs.releaseAndGetString();
+}
+
+StatusOr<std::string> RigCameraText(const std::string& text, const std::string& source, const std::string& camera) {
+  if (Status s = OpenText(text, source).status(); !s.ok()) return s;
+  return internal::MapAsFileText(text, source, camera);
+}
+
+StatusOr<RigCalibration> ParseRigFile(const std::string& text, const std::string& source) {
+  StatusOr<cv::FileStorage> fs = OpenText(text, source);
+  if (!fs.ok()) return fs.status();
+  RigCalibration rig;
+  for (const cv::FileNode& n : (*fs)["cameras"]) rig.names.push_back(static_cast<std::string>(n));
+  if (rig.names.size() < 2) return Error(source, "cameras: a rig has two or more");
+  for (const std::string& name : rig.names) {
+    const std::string where = source + ":" + name;
+    StatusOr<std::string> camera_text = RigCameraText(text, source, name);
+    if (!camera_text.ok()) return camera_text.status();
+    StatusOr<Intrinsics> camera = ParseCameraFile(*camera_text, where);
+    if (!camera.ok()) return camera.status();
+    rig.intrinsics.push_back(*camera);
+    const cv::FileNode node = (*fs)[name];
+    StatusOr<Eigen::MatrixXd> rotation = MatrixAt(node, "rotation", 3, 3, where);
+    StatusOr<Eigen::MatrixXd> translation = MatrixAt(node, "translation", 3, 1, where);
+    if (!rotation.ok()) return rotation.status();
+    if (!translation.ok()) return translation.status();
+    const Pose pose{*rotation, translation->col(0)};
+    if (Status s = pose.Validate(); !s.ok()) return s.WithContext(where + ": rotation");
+    rig.camera_from_reference.push_back(pose);
+  }
+  for (const cv::FileNode& n : (*fs)["parameter_names"]) rig.parameter_names.push_back(static_cast<std::string>(n));
+  StatusOr<Eigen::MatrixXd> covariance = MatrixAt(fs->root(), "covariance", -1, -1, source);
+  if (!covariance.ok()) return covariance.status();
+  if (covariance->rows() != static_cast<int>(rig.parameter_names.size())) {
+    return Error(source, "covariance: " + std::to_string(covariance->rows()) + " rows for " +
+                             std::to_string(rig.parameter_names.size()) + " parameter_names");
+  }
+  if (!covariance->isApprox(covariance->transpose(), 1e-9) || (covariance->diagonal().array() < 0).any()) {
+    return Error(source, "covariance: not symmetric with a non-negative diagonal");
+  }
+  rig.covariance = *covariance;
+  rig.sigma_px = static_cast<double>((*fs)["pixel_sigma"]);
+  rig.rms_px = static_cast<double>((*fs)["avg_reprojection_error"]);
+  if (!(rig.sigma_px >= 0) || !std::isfinite(rig.sigma_px)) return Error(source, "pixel_sigma: expected a number of px");
+  return rig;
+}
+
+StatusOr<RigCalibration> LoadRigFile(const std::string& path) {
+  StatusOr<std::string> text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  return ParseRigFile(*text, path);
 }
 
 }  // namespace p4pcal

@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "p4pcal/formats/rig_file.h"
 #include "p4pcal/formats/target_spec.h"
 #include "calibration_scenes.h"
 #include "rig_scenes.h"
@@ -113,6 +114,15 @@ TEST(RigTest, MatchesOpenCvStereoCalibrateOnItsSample) {
   // mm): finite and positive, and far below the 83 mm it measures.
   EXPECT_GT(rig->BaselineStdDev(1), 0.0);
   EXPECT_LT(rig->BaselineStdDev(1), 1.0);
+  // The rig file reads back as written: cameras, poses and the joint covariance to the 16 digits
+  // FileStorage writes (1e-12 relative).
+  const StatusOr<RigCalibration> read = ParseRigFile(RigYaml(*rig), "rig.yaml");
+  ASSERT_TRUE(read.ok()) << read.status().message();
+  EXPECT_EQ(read->names, rig->names);
+  EXPECT_EQ(read->parameter_names, rig->parameter_names);
+  EXPECT_LT((read->covariance - rig->covariance).norm(), 1e-12 * rig->covariance.norm());
+  EXPECT_LT((read->camera_from_reference[1].translation_mm - right_from_left.translation_mm).norm(), 1e-12 * 100);
+  EXPECT_EQ(read->intrinsics[1].Parameters(), rig->intrinsics[1].Parameters());
   std::printf("p4pcal T = (%.4f, %.4f, %.4f) mm, RMS %.4f px; OpenCV T = (%.4f, %.4f, %.4f), RMS %.4f; baseline %.3f +- %.4f mm\n",
               right_from_left.translation_mm(0), right_from_left.translation_mm(1), right_from_left.translation_mm(2),
               rig->rms_px, t.at<double>(0), t.at<double>(1), t.at<double>(2), opencv_rms, rig->Baseline(1),
@@ -176,16 +186,9 @@ void ExpectHonest(const testing::RigScene& scene, const std::vector<RigCalibrati
 // (ExpectHonest); a sanitized build checks the same with its wider tolerances.
 const int kTrials = testing::kSanitized ? 40 : 450;
 
-// Two cameras 200 mm apart, toed in 5 deg, the opencv5 lens of SyntheticCamera; 15 frames, 0.3 px.
+// testing::TwoCameraScene: two opencv5 cameras, 15 frames, 0.3 px.
 TEST(RigTest, TwoCameraCovarianceMatchesMonteCarlo) {
-  std::mt19937_64 rng = MakeRng("rig_two_scene");
-  testing::RigScene scene;
-  scene.board = testing::Grid(9, 6, 30);
-  scene.cameras = {testing::SyntheticCamera(), testing::SyntheticCamera()};
-  scene.cameras[1].fx_px = 1010;
-  scene.cameras[1].cx_px = 630;
-  scene.camera_from_reference = {Pose{}, testing::CameraAt(200, 5)};
-  scene.AddFrames(15, 0, {0, 1}, rng);
+  const testing::RigScene scene = testing::TwoCameraScene();
   ExpectHonest(scene, testing::RigMonteCarlo(scene, kTrials, 0.3, {}, "rig_two"));
 }
 

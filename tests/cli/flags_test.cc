@@ -24,7 +24,7 @@ using p4pcal::testing::TempDir;
 
 const std::string kSet = std::string(P4PCAL_SOURCE_DIR) + "/data/opencv-chessboard-9x6-left";
 const char* const kCommands[] = {"budget", "simulate", "calibrate", "detect", "pose", "render",
-                                 "next-view", "design", "compare-targets", "diff"};
+                                 "next-view", "design", "compare-targets", "diff", "triangulate"};
 
 std::string Read(const std::string& path) {
   std::ifstream in(path);

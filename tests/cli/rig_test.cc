@@ -6,8 +6,13 @@
 #include <cmath>
 #include <string>
 
-#include <opencv2/core.hpp>
+#include <fstream>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "p4pcal/formats/target_spec.h"
+#include "p4pcal/vision/detect.h"
 #include "test_cli.h"
 
 namespace p4pcal::testing {
@@ -53,6 +58,54 @@ TEST(CliRig, StereoSampleWritesTheRigAndOpenCvsFile) {
   cv::Mat joint;
   rig["covariance"] >> joint;
   EXPECT_EQ(joint.rows, static_cast<int>(rig["parameter_names"].size()));
+}
+
+// The rig measures its own target: frame 01's 54 corners, detected in both images, triangulated.
+// The rig's scale is the target's (25 mm squares), so the board's 200 mm row (c0-c8), 125 mm column
+// (c0-c45) and 236 mm diagonal (c0-c53) must come out within 3 of their sigmas (the corners'
+// errors in one image are independent to first order; 3 sigma: 99.7 %). A camera file read out of
+// the rig (FILE:NAME) poses a view.
+TEST(CliRig, TheRigMeasuresItsOwnBoard) {
+  const auto dir = TempDir("rig_triangulate");
+  const std::string rig = (dir / "rig.yaml").string();
+  ASSERT_EQ(P4pcal("calibrate --quiet --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
+                   kStereo + "right*.jpg' --output " + rig).exit_code, 0);
+  const PlanarTarget board = ParseTargetSpec("checkerboard:9x6:25").value();
+  std::ofstream pixels(dir / "pixels.csv");
+  pixels << "point,camera,x_px,y_px\n";
+  for (const char* camera : {"left", "right"}) {
+    const Detection d = DetectTarget(cv::imread(kStereo + camera + "01.jpg", cv::IMREAD_GRAYSCALE), board);
+    ASSERT_EQ(d.status, DetectionStatus::kOk);
+    for (size_t i = 0; i < d.pixels.size(); ++i) pixels << "c" << i << "," << camera << "," << d.pixels[i](0) << "," << d.pixels[i](1) << "\n";
+  }
+  pixels.close();
+  const RunResult r = P4pcal("triangulate --rig " + rig + " --pixels " + (dir / "pixels.csv").string() + " --csv " +
+                             (dir / "points.csv").string() + " --output " + (dir / "t.yaml").string() +
+                             " --lengths c0-c8,c0-c45,c0-c53 --depths-mm 500,1000");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  cv::FileStorage t((dir / "t.yaml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(t.isOpened());
+  const double nominal[3] = {200.0, 125.0, std::hypot(200.0, 125.0)};
+  int k = 0;
+  for (const cv::FileNode& l : t["lengths"]) {
+    const double length = l["length_mm"], sigma = l["sigma_mm"];
+    EXPECT_GT(sigma, 0.0);
+    EXPECT_NEAR(length, nominal[k], 3 * sigma) << k;
+    ++k;
+  }
+  EXPECT_EQ(k, 3);
+  cv::Mat cross;
+  t["calibration_cross_covariance"] >> cross;
+  EXPECT_EQ(cross.rows, 3 * 54);
+  EXPECT_NE(r.output.find("on the reference axis at 1000 mm"), std::string::npos) << r.output;
+  const RunResult pose = P4pcal("pose --camera " + rig + ":right --target checkerboard:9x6:25 " + kStereo + "right01.jpg");
+  EXPECT_EQ(pose.exit_code, 0) << pose.output;
+  const RunResult missing = P4pcal("pose --camera " + rig + ":middle --target checkerboard:9x6:25 " + kStereo + "right01.jpg");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.output.find("no camera 'middle'"), std::string::npos) << missing.output;
+  const RunResult one = P4pcal("triangulate --rig " + rig + " --pixels " + (dir / "pixels.csv").string() + " --lengths c0-c99");
+  EXPECT_EQ(one.exit_code, 1);
+  EXPECT_NE(one.output.find("--lengths c0-c99: length c0-c99: no point c99"), std::string::npos) << one.output;
 }
 
 TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {

@@ -44,7 +44,8 @@ struct CameraFile {
   std::optional<Pose> camera_from_reference;
 };
 
-// Errors are one line naming the file and the key ("cam.yaml: camera_matrix: missing").
+// Errors are one line naming the file and the key ("cam.yaml: camera_matrix: missing"). The Load
+// forms take "RIG.yaml:NAME" (no file of that name) as camera NAME of a rig file (rig_file.h).
 StatusOr<CameraFile> ParseCameraFileWithCalibration(const std::string& text, const std::string& source);
 StatusOr<CameraFile> LoadCameraFileWithCalibration(const std::string& path);
 StatusOr<Intrinsics> ParseCameraFile(const std::string& text, const std::string& source);

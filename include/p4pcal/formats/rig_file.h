@@ -26,4 +26,12 @@ std::string RigYaml(const RigCalibration& rig);
 // number of cameras or a lens OpenCV's matrices cannot hold (ds, splined).
 StatusOr<std::string> OpenCvStereoYaml(const RigCalibration& rig);
 
+// A rig file as RigYaml writes it: names, intrinsics, camera_from_reference, the joint covariance
+// with its names and the fit's sigma (the cameras' own calibrations and the frames are not in it).
+// Errors name the file and the key (a camera "FILE:NAME").
+StatusOr<RigCalibration> ParseRigFile(const std::string& text, const std::string& source);
+StatusOr<RigCalibration> LoadRigFile(const std::string& path);
+// One camera of a rig file as its own camera file's text (camera_file.h reads it).
+StatusOr<std::string> RigCameraText(const std::string& text, const std::string& source, const std::string& camera);
+
 }  // namespace p4pcal
