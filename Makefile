@@ -95,13 +95,13 @@ fuzz: deps
 BENCH_FLAGS = --benchmark_repetitions=3 --benchmark_format=json
 bench: build
 	@mkdir -p $(BUILD)/bench-results
-	@for b in pose detect calibrate splined; do echo "$${b}_bench ..."; \
+	@for b in pose detect calibrate splined rig; do echo "$${b}_bench ..."; \
 	  $(BUILD)/bench/$${b}_bench $(BENCH_FLAGS) --benchmark_out=$(BUILD)/bench-results/$$b.json >/dev/null || exit 1; done
 	@echo "mrcal on splined_bench's views ..."
 	@/usr/bin/python3 bench/mrcal_splined.py $(BUILD)/bench/splined_bench $(BUILD)/bench-results/mrcal.json
 	@python3 bench/performance_md.py $(BUILD)/bench-results/pose.json $(BUILD)/bench-results/detect.json \
 	  $(BUILD)/bench-results/calibrate.json $(BUILD)/bench-results/splined.json $(BUILD)/bench-results/mrcal.json \
-	  docs/performance.md
+	  docs/performance.md $(BUILD)/bench-results/rig.json
 	@echo "docs/performance.md regenerated"
 # docs/scale.md: pose and simulate throughput at 1 and 2 workers, shards, Dask (bench/scale.py).
 scale: build

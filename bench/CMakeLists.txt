@@ -19,3 +19,9 @@ target_compile_definitions(calibrate_bench PRIVATE P4PCAL_SOURCE_DIR="${PROJECT_
 add_executable(splined_bench splined_bench.cc)
 target_link_libraries(splined_bench PRIVATE p4pcal benchmark::benchmark)
 target_compile_options(splined_bench PRIVATE ${P4PCAL_WARNINGS})
+
+add_executable(rig_bench rig_bench.cc)
+target_link_libraries(rig_bench PRIVATE p4pcal benchmark::benchmark ${OpenCV_LIBS})
+target_include_directories(rig_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_options(rig_bench PRIVATE ${P4PCAL_WARNINGS})
+target_compile_definitions(rig_bench PRIVATE P4PCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,8 +2,9 @@
 // Triangulation with the rig's uncertainty (triangulate.h).
 #include "p4pcal/analysis/triangulate.h"
 
+#include <algorithm>
 #include <cmath>
-#include <map>
+#include <unordered_map>
 #include <string>
 #include <vector>
 
@@ -46,17 +47,21 @@ std::vector<RigCameraTerms> TermsOf(const RigCalibration& rig) {
   return out;
 }
 
-// The pixel of X in camera c and its derivatives by the camera's intrinsics, pose and X.
+// The pixel of X in camera c and its derivatives: by the camera's intrinsics, pose and X (N = kJet),
+// or by X alone (N = 3, the Gauss-Newton steps').
+template <int N>
 bool ProjectWithJacobian(const RigCameraTerms& c, const Eigen::Vector3d& x, Eigen::Vector2d* pixel,
-                         Eigen::Matrix<double, 2, kJet>* jacobian) {
-  Jet k[kIntr], pose[6], point[3], in_camera[3];
-  for (int i = 0; i < kIntr; ++i) k[i] = Jet(c.intrinsics[i], i);
-  for (int i = 0; i < 6; ++i) pose[i] = Jet(c.pose[i], kIntr + i);
-  for (int i = 0; i < 3; ++i) point[i] = Jet(x(i), kIntr + 6 + i);
+                         Eigen::Matrix<double, 2, N>* jacobian) {
+  using J = ceres::Jet<double, N>;
+  const int first = N - 3;  // the point's first derivative
+  J k[kIntr], pose[6], point[3], in_camera[3];
+  for (int i = 0; i < kIntr; ++i) k[i] = N == kJet ? J(c.intrinsics[i], i) : J(c.intrinsics[i]);
+  for (int i = 0; i < 6; ++i) pose[i] = N == kJet ? J(c.pose[i], kIntr + i) : J(c.pose[i]);
+  for (int i = 0; i < 3; ++i) point[i] = J(x(i), first + i);
   ceres::AngleAxisRotatePoint(pose, point, in_camera);
-  const Eigen::Matrix<Jet, 3, 1> xc(in_camera[0] + pose[3], in_camera[1] + pose[4], in_camera[2] + pose[5]);
-  Eigen::Matrix<Jet, 2, 1> p;
-  if (!PixelFromCamera<Jet, Jet>(k, xc, c.lens, &p)) return false;
+  const Eigen::Matrix<J, 3, 1> xc(in_camera[0] + pose[3], in_camera[1] + pose[4], in_camera[2] + pose[5]);
+  Eigen::Matrix<J, 2, 1> p;
+  if (!PixelFromCamera<J, J>(k, xc, c.lens, &p)) return false;
   for (int r = 0; r < 2; ++r) {
     (*pixel)(r) = p(r).a;
     jacobian->row(r) = p(r).v.transpose();
@@ -104,24 +109,38 @@ StatusOr<TriangulatedPoint> TriangulatePoint(const RigCalibration& rig, const st
   const int rows = 2 * out.n_cameras, n_theta = static_cast<int>(rig.parameter_names.size());
   Eigen::MatrixXd jx(rows, 3), jtheta = Eigen::MatrixXd::Zero(rows, n_theta);
   Eigen::VectorXd r(rows);
-  for (int iteration = 0; iteration <= options.max_iterations; ++iteration) {
-    jtheta.setZero();
+  // The residuals and J_X at x (and J_theta with `full`); false: behind camera i.
+  auto linearize = [&](bool full, int* behind) {
     for (int i = 0; i < out.n_cameras; ++i) {
       const RigCameraTerms& c = terms[o.cameras[i]];
       Eigen::Vector2d pixel;
-      Eigen::Matrix<double, 2, kJet> j;
-      if (!ProjectWithJacobian(c, x, &pixel, &j)) {
-        return Status::Undetermined("point " + name + ": the solution is behind camera " + rig.names[o.cameras[i]]);
+      bool ok;
+      if (full) {
+        Eigen::Matrix<double, 2, kJet> j;
+        ok = ProjectWithJacobian<kJet>(c, x, &pixel, &j);
+        jx.middleRows<2>(2 * i) = j.rightCols<3>();
+        for (int k = 0; ok && k < kIntr + 6; ++k) {
+          if (c.column[k] >= 0) jtheta.block<2, 1>(2 * i, c.column[k]) = j.col(k);
+        }
+      } else {
+        Eigen::Matrix<double, 2, 3> j;
+        ok = ProjectWithJacobian<3>(c, x, &pixel, &j);
+        jx.middleRows<2>(2 * i) = j;
       }
+      if (!ok) return *behind = o.cameras[i], false;
       r.segment<2>(2 * i) = pixel - o.pixels[i];
-      jx.middleRows<2>(2 * i) = j.rightCols<3>();
-      for (int k = 0; k < kIntr + 6; ++k) {
-        if (c.column[k] >= 0) jtheta.block<2, 1>(2 * i, c.column[k]) = j.col(k);
-      }
     }
+    return true;
+  };
+  int behind = -1;
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    if (!linearize(false, &behind)) break;
     const Eigen::Vector3d step = -(jx.transpose() * jx).ldlt().solve(jx.transpose() * r);
-    if (iteration == options.max_iterations || step.norm() <= 1e-12 * std::max(1.0, x.norm())) break;
     x += step;
+    if (step.norm() <= 1e-12 * std::max(1.0, x.norm())) break;
+  }
+  if (behind >= 0 || !linearize(true, &behind)) {
+    return Status::Undetermined("point " + name + ": the solution is behind camera " + rig.names[behind]);
   }
   const Eigen::Matrix3d information = jx.transpose() * jx;
   const Eigen::Matrix3d inverse = information.inverse();
@@ -161,7 +180,7 @@ StatusOr<Triangulation> Triangulate(const RigCalibration& rig, const std::vector
     return Status::Error("the rig has no covariance over its parameters");
   }
   std::vector<std::string> order;
-  std::map<std::string, PointObservations> by_point;
+  std::unordered_map<std::string, PointObservations> by_point;
   for (const RigObservation& o : observations) {
     const int c = rig.CameraIndex(o.camera);
     if (c < 0) return Status::Error("point " + o.point + ": the rig has no camera '" + o.camera + "'");
@@ -178,6 +197,7 @@ StatusOr<Triangulation> Triangulate(const RigCalibration& rig, const std::vector
   out.observation_sigma_px = options.observation_sigma_px > 0 ? options.observation_sigma_px : rig.sigma_px;
   out.parameter_covariance = rig.covariance;
   const std::vector<RigCameraTerms> terms = TermsOf(rig);
+  out.points.reserve(order.size());
   for (const std::string& name : order) {
     const PointObservations& p = by_point[name];
     if (p.cameras.size() < 2) {
