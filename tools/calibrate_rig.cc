@@ -15,6 +15,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/rig.h"
 #include "p4pcal/formats/calibration_views.h"
+#include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/rig_file.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/image_pose.h"
@@ -122,6 +123,31 @@ StatusOr<std::vector<RigCamera>> ReadCameras(const std::string& command, const s
   return cameras;
 }
 
+// --intrinsics-prior NAME=FILE into the cameras: each file's intrinsics, covariance and model.
+Status ReadPriors(const std::vector<std::string>& specs, std::vector<RigCamera>* cameras) {
+  for (const std::string& spec : specs) {
+    const size_t eq = spec.find('=');
+    const std::string name = eq == std::string::npos ? "" : spec.substr(0, eq), path = eq == std::string::npos ? "" : spec.substr(eq + 1);
+    RigCamera* camera = nullptr;
+    for (RigCamera& c : *cameras) camera = c.name == name ? &c : camera;
+    if (camera == nullptr || path.empty()) {
+      return Status::Error("--intrinsics-prior: expected NAME=FILE with NAME a --camera, got '" + spec + "'");
+    }
+    StatusOr<CameraFile> file = LoadCameraFileWithCalibration(path);
+    if (!file.ok()) return file.status().WithContext("--intrinsics-prior " + name);
+    if (!file->calibration) {
+      return Status::Error("--intrinsics-prior " + name + ": " + path +
+                           " carries no intrinsics_covariance (p4pcal calibrate's camera file does)");
+    }
+    StatusOr<CameraModel> model = ParseCameraModel(file->calibration->model);
+    if (!model.ok()) return model.status().WithContext("--intrinsics-prior " + name + ": " + path);
+    camera->options.model = *model;
+    camera->prior = file->camera;
+    camera->prior_covariance = file->calibration->FullCovariance();
+  }
+  return Status::Ok();
+}
+
 void PrintRig(const RigCalibration& rig) {
   std::printf("rig of %zu cameras, %zu frames, %d points; RMS reprojection error %.4f px; pixel sigma %.4f px (%s)\n",
               rig.names.size(), rig.frames.size(), rig.n_points, rig.rms_px, rig.sigma_px,
@@ -157,6 +183,14 @@ void AddRigFlags(FlagParser* flags, RigFlags* f) {
                     "the frame (left07.jpg and right07.jpg are frame 07); with --corners the glob matches its image "
                     "names; --output is then the rig file",
                     "NAME=GLOB");
+  flags->AddStrings("intrinsics-prior", &f->priors,
+                    "with --camera: a camera's intrinsics and their covariance from a camera file (calibrate's "
+                    "--output) as a prior, so that the poses' sigmas include the intrinsics' uncertainty; the "
+                    "camera's model is the file's",
+                    "NAME=FILE");
+  flags->AddBool("hold-intrinsics", &f->hold_intrinsics,
+                 "with --camera: hold every camera's intrinsics exactly (at its prior, or its own calibration): the "
+                 "poses' sigmas are then conditional (labelled so); a prior is the honest form");
   flags->AddString("opencv-stereo", &f->opencv_stereo,
                    "with two --camera: also write cv::stereoCalibrate's file here (M1 D1 M2 D2 R T E F, with "
                    "the extrinsics' covariance)");
@@ -178,8 +212,10 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   }
   StatusOr<std::vector<RigCamera>> cameras = ReadCameras(command, *globs, input, *target, detect, options);
   if (!cameras.ok()) return Fail(command, cameras.status().message(), kExitFailure);
+  if (Status s = ReadPriors(flags.priors, &*cameras); !s.ok()) return Fail(command, s.message(), kExitFailure);
   RigOptions rig_options;
   rig_options.pixel_sigma_px = options.pixel_sigma_px;
+  rig_options.hold_intrinsics = flags.hold_intrinsics;
   StatusOr<RigCalibration> rig = CalibrateRig(*target, *cameras, rig_options);
   if (!rig.ok()) {
     return Fail(command, rig.status().message(),
@@ -193,6 +229,7 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   }
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(command, s.message(), kExitFailure);
   if (!quiet) PrintRig(*rig);
+  if (rig->conditional) std::fprintf(stderr, "p4pcal %s: warning: %s\n", command.c_str(), rig->note.c_str());
   return kExitOk;
 }
 

@@ -14,6 +14,8 @@ namespace p4pcal::cli {
 struct RigFlags {
   std::vector<std::string> cameras;  // NAME=GLOB, the reference first
   std::string opencv_stereo;         // cv::stereoCalibrate's file (two cameras)
+  std::vector<std::string> priors;   // NAME=CAMERA_FILE
+  bool hold_intrinsics = false;
 };
 
 void AddRigFlags(FlagParser* flags, RigFlags* f);

@@ -119,6 +119,7 @@ int RunTriangulate(const std::vector<std::string>& args) {
   if (Status s = CheckOutputFiles({{"--rig", f.rig}, {"--pixels", f.pixels}}, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   StatusOr<RigCalibration> rig = LoadRigFile(f.rig);
   if (!rig.ok()) return Fail(kCommand, rig.status().message(), kExitFailure);
+  if (rig->conditional) std::fprintf(stderr, "p4pcal %s: warning: %s: %s\n", kCommand, f.rig.c_str(), rig->note.c_str());
   std::optional<Triangulation> t;
   std::vector<MeasuredLength> lengths;
   if (!f.pixels.empty()) {

@@ -53,6 +53,18 @@ Status CheckRigInputs(const std::vector<RigCamera>& cameras, const RigOptions& o
     if (camera.options.model == CameraModel::kSplined) {
       return Status::Error("camera " + camera.name + ": a splined lens is not calibrated in a rig yet");
     }
+    if (camera.prior) {
+      const IntrinsicsCovariance& p = camera.prior_covariance;
+      if (camera.prior->lens != LensOf(camera.options.model)) {
+        return Status::Error("camera " + camera.name + ": the prior's lens is not the " +
+                             CameraModelName(camera.options.model) + " model's");
+      }
+      if (!p.allFinite() || !p.isApprox(p.transpose(), 1e-9) || (p.diagonal().array() < 0).any() ||
+          p.diagonal().maxCoeff() <= 0) {
+        return Status::Error("camera " + camera.name + ": the prior's covariance is not a covariance (symmetric, "
+                             "a positive diagonal where a parameter is free)");
+      }
+    }
     if (camera.options.board_warp != cameras[0].options.board_warp) {
       return Status::Error("camera " + camera.name + ": the board warp is fitted for some cameras and not others (one board, one warp)");
     }
@@ -98,7 +110,7 @@ Weakest WeakestOf(const Eigen::MatrixXd& s, const std::vector<std::string>& name
   return out;
 }
 
-StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& rig, const RigOptions& options,
+StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& rig, double fixed_sigma_px,
                                                   RigCalibration* out) {
   RigCalibration& result = *out;
   StatusOr<internal::RigInformation> information = internal::RigInformationOf(rig, result.names);
@@ -118,8 +130,8 @@ StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& ri
   result.n_points = rig.NumPoints();
   result.n_parameters = static_cast<int>(result.parameter_names.size()) + kPose * static_cast<int>(result.frames.size());
   result.degrees_of_freedom = 2 * result.n_points - result.n_parameters;
-  if (options.pixel_sigma_px > 0) {
-    result.sigma_px = options.pixel_sigma_px;
+  if (fixed_sigma_px > 0) {
+    result.sigma_px = fixed_sigma_px;
   } else {
     if (result.degrees_of_freedom <= 0) return Status::Error("cannot estimate the pixel sigma: no degrees of freedom");
     result.sigma_px = std::sqrt(result.ssr / result.degrees_of_freedom);
@@ -127,6 +139,54 @@ StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& ri
   }
   result.covariance = result.sigma_px * result.sigma_px * internal::SymmetricInverse(*schur);
   return information;
+}
+
+// The intrinsics held (RigOptions::hold_intrinsics) or their priors (RigCamera::prior) into the
+// joint problem; the pixel sigma fixed before the solve (0: estimated after it).
+double HoldOrPriors(const std::vector<RigCamera>& cameras, const RigOptions& options, const std::vector<Calibration>& own,
+                    internal::RigProblem* rig, RigCalibration* result) {
+  double ssr = 0, dof = 0;
+  bool priors = false;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    ssr += own[c].ssr;
+    dof += own[c].degrees_of_freedom;
+    priors = priors || cameras[c].prior.has_value();
+  }
+  const double sigma = options.pixel_sigma_px > 0 ? options.pixel_sigma_px : priors && dof > 0 ? std::sqrt(ssr / dof) : 0.0;
+  rig->prior_mean.assign(cameras.size(), IntrinsicParameters{});
+  rig->prior_information.assign(cameras.size(), Eigen::Matrix<double, internal::kIntr, internal::kIntr>::Zero());
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    internal::Problem& camera = rig->cameras[c];
+    if (options.hold_intrinsics) {
+      if (cameras[c].prior) {
+        const IntrinsicParameters p = cameras[c].prior->Parameters();
+        std::copy(p.begin(), p.end(), camera.intrinsics.begin());
+      }
+      camera.free.assign(camera.free.size(), false);
+      continue;
+    }
+    if (!cameras[c].prior) continue;
+    std::vector<int> free;
+    for (int i = 0; i < internal::kIntr; ++i) {
+      camera.free[i] = camera.free[i] && cameras[c].prior_covariance(i, i) > 0;
+      if (camera.free[i]) free.push_back(i);
+    }
+    Eigen::MatrixXd block(free.size(), free.size());
+    for (size_t a = 0; a < free.size(); ++a) {
+      for (size_t b = 0; b < free.size(); ++b) block(a, b) = cameras[c].prior_covariance(free[a], free[b]);
+    }
+    const Eigen::MatrixXd information = internal::SymmetricInverse(block);
+    rig->prior_mean[c] = cameras[c].prior->Parameters();
+    for (size_t a = 0; a < free.size(); ++a) {
+      for (size_t b = 0; b < free.size(); ++b) rig->prior_information[c](free[a], free[b]) = sigma * sigma * information(a, b);
+    }
+  }
+  if (options.hold_intrinsics) {
+    result->conditional = true;
+    result->note = "the intrinsics were held exactly: the poses' sigmas are conditional on them and ignore their "
+                   "uncertainty (give each camera's intrinsics as a prior instead)";
+  }
+  return sigma;
 }
 
 StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const std::vector<RigCamera>& cameras,
@@ -138,6 +198,11 @@ StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const s
     result.names.push_back(cameras[c].name);
     CalibrateOptions own = cameras[c].options;
     own.run = options.run;
+    if (cameras[c].prior) {
+      own.initial = *cameras[c].prior;
+      own.initial->width_px = cameras[c].width_px;
+      own.initial->height_px = cameras[c].height_px;
+    }
     own.run.progress = nullptr;
     StatusOr<Calibration> calibration = Calibrate(target, cameras[c].width_px, cameras[c].height_px, cameras[c].views, own);
     if (!calibration.ok()) return calibration.status().WithContext("camera " + cameras[c].name);
@@ -156,6 +221,7 @@ StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const s
     }
   }
   if (Status s = internal::StartRig(cameras, target, result.shared_frames, &rig); !s.ok()) return s;
+  const double fixed_sigma = HoldOrPriors(cameras, options, result.cameras, &rig, &result);
   rig.board_warp = cameras[0].options.board_warp;
   rig.warp = rig.cameras[0].warp;
   const internal::SolveSummary solved =
@@ -164,7 +230,7 @@ StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const s
   if (!solved.usable) return Status::Error("the rig's joint solve failed: " + solved.message);
   result.iterations = solved.iterations;
   options.run.Report(static_cast<long long>(n + 1), static_cast<long long>(n + 1));
-  StatusOr<internal::RigInformation> information = FillCovariance(rig, options, &result);
+  StatusOr<internal::RigInformation> information = FillCovariance(rig, fixed_sigma, &result);
   if (!information.ok()) return information.status();
   result.rms_px = std::sqrt(result.ssr / result.n_points);
   for (size_t c = 0; c < n; ++c) {

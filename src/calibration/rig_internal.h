@@ -28,6 +28,10 @@ struct RigProblem {
   std::vector<std::array<double, kPose>> reference_from_target;  // per frame
   std::array<double, kWarp> warp{};
   bool board_warp = false;
+  // Per camera: a prior's mean (camera.h order) and weighted information (s^2 times the prior's
+  // information over the free intrinsics, zero elsewhere; all zero: no prior). rig.h, RigCamera.
+  std::vector<IntrinsicParameters> prior_mean;
+  std::vector<Eigen::Matrix<double, kIntr, kIntr>> prior_information;
 
   int NumPoints() const;
 };

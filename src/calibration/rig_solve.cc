@@ -74,6 +74,48 @@ class RigViewCost : public ceres::CostFunction {
   std::unique_ptr<ceres::CostFunction> view_;
 };
 
+// A camera's prior (rig_internal.h): residuals M (theta - mean), M^T M its weighted information,
+// M the Cholesky factor of the information's block over the parameters it has (the rest zero).
+class PriorCost : public ceres::CostFunction {
+ public:
+  PriorCost(const IntrinsicParameters& mean, const Eigen::Matrix<double, kIntr, kIntr>& information) : mean_(mean) {
+    std::vector<int> held;
+    for (int i = 0; i < kIntr; ++i) {
+      if (information(i, i) > 0) index_.push_back(i);
+    }
+    const int k = static_cast<int>(index_.size());
+    Eigen::MatrixXd block(k, k);
+    for (int a = 0; a < k; ++a) {
+      for (int b = 0; b < k; ++b) block(a, b) = information(index_[a], index_[b]);
+    }
+    const Eigen::MatrixXd upper = block.llt().matrixU();
+    m_ = Eigen::MatrixXd::Zero(k, kIntr);
+    for (int a = 0; a < k; ++a) {
+      for (int b = 0; b < k; ++b) m_(a, index_[b]) = upper(a, b);
+    }
+    set_num_residuals(k);
+    *mutable_parameter_block_sizes() = {kIntr};
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    Eigen::Matrix<double, kIntr, 1> d;
+    for (int i = 0; i < kIntr; ++i) d(i) = parameters[0][i] - mean_[i];
+    Eigen::Map<Eigen::VectorXd>(residuals, m_.rows()) = m_ * d;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, kIntr, Eigen::RowMajor>>(jacobians[0], m_.rows(), kIntr) = m_;
+    }
+    return true;
+  }
+
+ private:
+  IntrinsicParameters mean_;
+  std::vector<int> index_;
+  Eigen::MatrixXd m_;
+};
+
+bool HasPrior(const RigProblem& rig, size_t c) {
+  return c < rig.prior_information.size() && rig.prior_information[c].diagonal().maxCoeff() > 0;
+}
+
 // The cost of camera c's view v and its parameter blocks (the reference's: the frame's pose alone).
 struct RigTerm {
   std::unique_ptr<ceres::CostFunction> cost;
@@ -144,6 +186,10 @@ SolveSummary SolveRig(RigProblem* rig, int max_iterations, int threads, const Ca
     for (size_t v = 0; v < rig->cameras[c].points.size(); ++v) {
       RigTerm term = TermOf(rig, c, v);
       problem.AddResidualBlock(term.cost.release(), nullptr, term.blocks);
+    }
+    if (HasPrior(*rig, c)) {
+      problem.AddResidualBlock(new PriorCost(rig->prior_mean[c], rig->prior_information[c]), nullptr,
+                               rig->cameras[c].intrinsics.data());
     }
     HoldIntrinsics(rig->cameras[c].free, rig->cameras[c].intrinsics.data(), &problem);
     ordering->AddElementToGroup(rig->cameras[c].intrinsics.data(), 1);
@@ -225,6 +271,15 @@ StatusOr<RigInformation> RigInformationOf(const RigProblem& rig_in, const std::v
     }
   }
   for (double s : out.camera_ssr) out.ssr += s;
+  for (size_t c = 0; c < n_cameras; ++c) {  // a prior's information, on the free intrinsics it has
+    for (int a = 0; HasPrior(rig, c) && a < kIntr; ++a) {
+      for (int b = 0; b < kIntr; ++b) {
+        if (intrinsic_column[c][a] >= 0 && intrinsic_column[c][b] >= 0) {
+          out.u(intrinsic_column[c][a], intrinsic_column[c][b]) += rig.prior_information[c](a, b);
+        }
+      }
+    }
+  }
   return out;
 }
 

@@ -66,7 +66,9 @@ StatusOr<cv::FileStorage> OpenText(const std::string& text, const std::string& s
 
 std::string RigYaml(const RigCalibration& rig) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  fs << "reference" << rig.names[0] << "cameras" << "[";
+  fs << "reference" << rig.names[0];
+  if (rig.conditional) fs << "conditional" << 1 << "note" << rig.note;
+  fs << "cameras" << "[";
   for (const std::string& n : rig.names) fs << n;
   fs << "]";
   for (size_t c = 0; c < rig.names.size(); ++c) {
@@ -158,6 +160,8 @@ StatusOr<RigCalibration> ParseRigFile(const std::string& text, const std::string
   }
   rig.covariance = *covariance;
   rig.sigma_px = static_cast<double>((*fs)["pixel_sigma"]);
+  rig.conditional = static_cast<int>((*fs)["conditional"]) != 0;
+  rig.note = static_cast<std::string>((*fs)["note"]);
   rig.rms_px = static_cast<double>((*fs)["avg_reprojection_error"]);
   if (!(rig.sigma_px >= 0) || !std::isfinite(rig.sigma_px)) return Error(source, "pixel_sigma: expected a number of px");
   return rig;

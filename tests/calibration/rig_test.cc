@@ -211,6 +211,59 @@ TEST(RigTest, ThreeCamerasWithoutACommonFrameMatchMonteCarlo) {
   ExpectHonest(scene, runs);
 }
 
+// Extrinsics from known intrinsics: each camera first calibrated alone on its own 15 views
+// (independent noise per trial), its intrinsics and covariance then a prior for a rig of 6 frames.
+// Over the whole procedure's trials the poses' spread matches the prior's sigmas (ExpectHonest's
+// tolerances); held exactly instead, the sigmas are conditional: smaller than that spread (by more
+// than three standard errors of the spread) and labelled so.
+TEST(RigTest, IntrinsicsPriorIsHonestAndHoldingThemIsConditional) {
+  std::mt19937_64 rng = MakeRng("rig_prior_scene");
+  testing::RigScene scene = testing::TwoCameraScene();
+  scene.reference_from_target.resize(6);
+  scene.seen_by.resize(6);
+  std::vector<testing::Scene> alone(2);
+  for (int c = 0; c < 2; ++c) {
+    alone[c] = {scene.cameras[c], scene.board, testing::RandomViews(scene.cameras[c], scene.board, 15, 40, 500, 1000, rng)};
+  }
+  const int trials = kTrials;
+  std::vector<RigCalibration> with_prior(trials), held(trials);
+  auto work = [&](int first) {
+    for (int m = first; m < trials; m += 2) {
+      std::mt19937_64 noise = MakeRng("rig_prior", m);
+      std::vector<RigCamera> cameras = scene.Noisy(0.3, noise);
+      for (int c = 0; c < 2; ++c) {
+        const Calibration own = Calibrate(scene.board, 1280, 960, testing::NoisyViews(alone[c], 0.3, noise)).value();
+        cameras[c].prior = own.camera;
+        cameras[c].prior_covariance = own.covariance;
+      }
+      with_prior[m] = CalibrateRig(scene.board, cameras).value();
+      RigOptions hold;
+      hold.hold_intrinsics = true;
+      held[m] = CalibrateRig(scene.board, cameras, hold).value();
+    }
+  };
+  std::thread other(work, 1);
+  work(0);
+  other.join();
+  ExpectHonest(scene, with_prior);
+  EXPECT_TRUE(held[0].conditional);
+  EXPECT_NE(held[0].note.find("conditional"), std::string::npos);
+  const Pose& truth = scene.camera_from_reference[1];
+  Vector6d sum = Vector6d::Zero(), sum_sq = Vector6d::Zero(), variance = Vector6d::Zero();
+  for (const RigCalibration& r : held) {
+    Vector6d e;
+    e << RvecFromRotation(r.camera_from_reference[1].rotation) - RvecFromRotation(truth.rotation),
+        r.camera_from_reference[1].translation_mm - truth.translation_mm;
+    sum += e, sum_sq += e.cwiseProduct(e), variance += r.PoseCovariance(1).diagonal();
+  }
+  const double m = trials;
+  const Vector6d spread = ((sum_sq - sum.cwiseProduct(sum) / m) / (m - 1)).cwiseSqrt(), reported = (variance / m).cwiseSqrt();
+  std::printf("held: spread / conditional sigma = %.3f %.3f %.3f %.3f %.3f %.3f\n", spread(0) / reported(0),
+              spread(1) / reported(1), spread(2) / reported(2), spread(3) / reported(3), spread(4) / reported(4),
+              spread(5) / reported(5));
+  for (int i = 0; i < 6; ++i) EXPECT_GT(spread(i) / reported(i), 1 + 3 / std::sqrt(2 * (m - 1))) << i;
+}
+
 // A camera that shares no frame with the others: its pose is undetermined, and the error names it.
 TEST(RigTest, ACameraSharingNoFrameIsNamed) {
   std::mt19937_64 rng = MakeRng("rig_disconnected");

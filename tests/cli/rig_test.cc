@@ -108,6 +108,37 @@ TEST(CliRig, TheRigMeasuresItsOwnBoard) {
   EXPECT_NE(one.output.find("--lengths c0-c99: length c0-c99: no point c99"), std::string::npos) << one.output;
 }
 
+// --intrinsics-prior from each camera's own calibrate file; --hold-intrinsics labelled conditional
+// in the file and on stderr. A camera file without a covariance (OpenCV's own) is no prior.
+TEST(CliRig, PriorsAndHeldIntrinsics) {
+  const auto dir = TempDir("rig_prior");
+  const std::string cameras = " --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" + kStereo +
+                              "right*.jpg'";
+  for (const char* c : {"left", "right"}) {
+    const RunResult own = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --images '" + kStereo + c + "*.jpg' --output " +
+                                 (dir / (std::string(c) + ".yaml")).string());
+    ASSERT_EQ(own.exit_code, kChessboardSetExit) << own.output;
+  }
+  const std::string priors = " --intrinsics-prior left=" + (dir / "left.yaml").string() + " --intrinsics-prior right=" +
+                             (dir / "right.yaml").string();
+  const RunResult prior = P4pcal("calibrate --quiet" + cameras + priors + " --output " + (dir / "prior.yaml").string());
+  ASSERT_EQ(prior.exit_code, 0) << prior.output;
+  EXPECT_EQ(prior.output.find("conditional"), std::string::npos) << prior.output;
+  const RunResult held = P4pcal("calibrate --quiet" + cameras + priors + " --hold-intrinsics --output " + (dir / "held.yaml").string());
+  ASSERT_EQ(held.exit_code, 0) << held.output;
+  EXPECT_NE(held.output.find("warning: the intrinsics were held exactly: the poses' sigmas are conditional"), std::string::npos)
+      << held.output;
+  cv::FileStorage file((dir / "held.yaml").string(), cv::FileStorage::READ);
+  EXPECT_EQ(static_cast<int>(file["conditional"]), 1);
+  const RunResult none = P4pcal("calibrate --quiet" + cameras + " --intrinsics-prior left=" + std::string(P4PCAL_SOURCE_DIR) +
+                                "/data/opencv-chessboard-9x6-left/opencv_left_intrinsics.yml --output " + (dir / "x.yaml").string());
+  EXPECT_EQ(none.exit_code, 1) << none.output;
+  EXPECT_NE(none.output.find("carries no intrinsics_covariance"), std::string::npos) << none.output;
+  const RunResult who = P4pcal("calibrate --quiet" + cameras + " --intrinsics-prior middle=" + (dir / "left.yaml").string() +
+                               " --output " + (dir / "x.yaml").string());
+  EXPECT_NE(who.output.find("--intrinsics-prior: expected NAME=FILE with NAME a --camera"), std::string::npos) << who.output;
+}
+
 TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {
   const auto dir = TempDir("rig_bad");
   const std::string out = " --output " + (dir / "rig.yaml").string();

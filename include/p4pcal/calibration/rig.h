@@ -24,6 +24,7 @@
 // pixel sigma.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,11 +48,25 @@ struct RigCamera {
   std::vector<CalibrationView> views;
   std::vector<std::string> frames;  // one per view
   CalibrateOptions options;
+  // Intrinsics known beforehand (e.g. a camera file from this camera's own calibration on other
+  // views) with their covariance (camera.h order, sigma^2 scaled): a Gaussian prior on the camera's
+  // free intrinsics in the joint solve, residuals s M (theta - theta_prior) with M^T M the prior's
+  // information and s the rig's pixel sigma (fixed, below), so that the poses' sigmas include the
+  // intrinsics' uncertainty. Its own calibration starts from them (options.initial); a parameter
+  // whose prior variance is 0 is held. The lens must be the options' model's.
+  std::optional<Intrinsics> prior;
+  IntrinsicsCovariance prior_covariance = IntrinsicsCovariance::Zero();
 };
 
 struct RigOptions {
   int max_iterations = 200;  // of the joint solve
-  // The pixel sigma of every camera (> 0: fixed; 0: estimated from the joint residuals).
+  // Every camera's intrinsics held exactly (at its prior, or at its own calibration) in the joint
+  // solve: the poses' covariance is then conditional on them, smaller than their true uncertainty
+  // (RigCalibration::conditional says so). A prior is the honest form.
+  bool hold_intrinsics = false;
+  // The pixel sigma of every camera (> 0: fixed; 0: estimated from the joint residuals, or with a
+  // prior from the cameras' own calibrations: sqrt(sum SSR_c / sum (2 N_c - P_c)), fixed before the
+  // solve that weighs the prior by it).
   double pixel_sigma_px = 0.0;
   RunControl run;  // threads of every solve; cancel stops the next one
 
@@ -76,6 +91,11 @@ struct RigCalibration {
   // "right.tz", then the warp ("warp_x", "warp_y") when fitted.
   std::vector<std::string> parameter_names;
   Eigen::MatrixXd covariance;
+
+  // true: the intrinsics were held exactly (RigOptions::hold_intrinsics): `covariance` is conditional
+  // on them and `note` says so.
+  bool conditional = false;
+  std::string note;
 
   double rms_px = 0.0;  // sqrt(SSR / N) over every camera's points (OpenCV's stereoCalibrate RMS)
   std::vector<double> camera_rms_px;  // per camera, in the joint solution
