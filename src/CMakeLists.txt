@@ -82,6 +82,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/simulate.cc
   analysis/visibility.cc
   analysis/triangulate.cc
+  analysis/rig_verdict.cc
   analysis/target_comparison.cc
   analysis/projection_diff.cc
   analysis/model_choice.cc

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "terminal.h"
+#include "p4pcal/analysis/rig_verdict.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/calibration/rig.h"
@@ -23,7 +24,6 @@
 namespace p4pcal::cli {
 namespace {
 
-constexpr int kExitNotDetermined = 4;  // as one camera's calibrate
 
 struct CameraGlob {
   std::string name, glob, prefix, suffix;  // the glob split at its one '*'
@@ -175,6 +175,22 @@ void PrintRig(const RigCalibration& rig) {
   }
 }
 
+// The verdict block: the headline, each camera's findings that are not ok, the rig's.
+void PrintRigVerdict(const RigCalibration& rig, const RigVerdict& verdict) {
+  std::printf("verdict: %s\n", Printable(verdict.headline).c_str());
+  for (size_t c = 0; c < verdict.cameras.size(); ++c) {
+    for (const Finding& f : verdict.cameras[c].findings) {
+      if (f.severity == Severity::kOk) continue;
+      std::printf("  %-7s %s %s: %s\n          -> %s\n", SeverityName(f.severity), rig.names[c].c_str(), f.name(),
+                  Printable(f.summary).c_str(), Printable(f.action).c_str());
+    }
+  }
+  for (const RigFinding& f : verdict.findings) {
+    std::printf("  %-7s rig %s: %s\n", SeverityName(f.severity), f.check.c_str(), Printable(f.summary).c_str());
+    if (!f.action.empty()) std::printf("          -> %s\n", Printable(f.action).c_str());
+  }
+}
+
 }  // namespace
 
 void AddRigFlags(FlagParser* flags, RigFlags* f) {
@@ -197,8 +213,8 @@ void AddRigFlags(FlagParser* flags, RigFlags* f) {
 }
 
 int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const CalibrationInputFlags& input,
-                        const CalibrateOptions& options, const DetectOptions& detect, const std::string& output,
-                        bool quiet) {
+                        const CalibrateOptions& options, const DetectOptions& detect, const VerdictOptions& verdict_options,
+                        const std::string& output, bool quiet) {
   StatusOr<std::vector<CameraGlob>> globs = ParseCameras(flags.cameras);
   if (!globs.ok()) return Fail(command, globs.status().message(), kExitUsage);
   if (!input.images.empty() || !input.more_images.empty()) return Fail(command, "--images: give each camera's with --camera", kExitUsage);
@@ -221,15 +237,24 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
     return Fail(command, rig.status().message(),
                 rig.status().kind() == StatusKind::kUndetermined ? kExitNotDetermined : kExitFailure);
   }
-  std::vector<std::pair<std::string, std::string>> files = {{output, RigYaml(*rig)}};
+  StatusOr<RigVerdict> verdict = JudgeRig(*target, *cameras, *rig, verdict_options);
+  if (!verdict.ok()) return Fail(command, verdict.status().message(), kExitFailure);
+  std::vector<std::pair<std::string, std::string>> files = {{output, RigYaml(*rig, &*verdict)}};
   if (!flags.opencv_stereo.empty()) {
     StatusOr<std::string> stereo = OpenCvStereoYaml(*rig);
     if (!stereo.ok()) return Fail(command, stereo.status().WithContext("--opencv-stereo").message(), kExitFailure);
     files.emplace_back(flags.opencv_stereo, *stereo);
   }
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(command, s.message(), kExitFailure);
-  if (!quiet) PrintRig(*rig);
+  if (!quiet) {
+    PrintRig(*rig);
+    PrintRigVerdict(*rig, *verdict);
+  }
   if (rig->conditional) std::fprintf(stderr, "p4pcal %s: warning: %s\n", command.c_str(), rig->note.c_str());
+  const Usability usability = verdict->usability();
+  if (usability == Usability::kNotUsableYet || usability == Usability::kRequirementNotMet) {
+    return Fail(command, verdict->headline, usability == Usability::kNotUsableYet ? kExitNotUsableYet : kExitRequirementNotMet);
+  }
   return kExitOk;
 }
 

@@ -8,6 +8,7 @@
 
 #include "calibration_input.h"
 #include "cli.h"
+#include "p4pcal/analysis/verdict.h"
 
 namespace p4pcal::cli {
 
@@ -21,9 +22,10 @@ struct RigFlags {
 void AddRigFlags(FlagParser* flags, RigFlags* f);
 
 // The rig from the flags: --target, the input's options for every camera, --output the rig file;
-// the exit status (4: the frames do not determine the rig, no file written).
+// the verdict (rig_verdict.h); the exit status as one camera's: 4 the frames do not determine the rig
+// (no file written), 3 a camera misses --max-uncertainty, 5 a camera is not usable yet (files written).
 int CalibrateRigCommand(const std::string& command, const RigFlags& rig, const CalibrationInputFlags& input,
-                        const CalibrateOptions& options, const DetectOptions& detect, const std::string& output,
-                        bool quiet);
+                        const CalibrateOptions& options, const DetectOptions& detect, const VerdictOptions& verdict,
+                        const std::string& output, bool quiet);
 
 }  // namespace p4pcal::cli

@@ -15,6 +15,13 @@
 
 namespace p4pcal::cli {
 
+// calibrate's and next-view's exit statuses beyond cli.h's (with kExitRequirementNotMet when the
+// projection uncertainty at the working range exceeds --max-uncertainty: every file written, the
+// verdict in them): the views do not determine the calibration (no camera file written; --csv,
+// --report, --save-corners are), and calibrated but not usable yet (verdict.h Usability).
+inline constexpr int kExitNotDetermined = 4;
+inline constexpr int kExitNotUsableYet = 5;
+
 // The flags' values, as given.
 struct CalibrationInputFlags {
   std::string target_spec, images, corners, image_size, model = "opencv5", spline_start = "opencv8", detector = "auto";

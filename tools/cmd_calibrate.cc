@@ -32,12 +32,6 @@ namespace p4pcal::cli {
 namespace {
 
 constexpr const char* kCommand = "calibrate";
-// Exit statuses beyond cli.h's: kExitRequirementNotMet when the projection uncertainty at the
-// working range exceeds --max-uncertainty (every file written, the verdict in them); this one
-// when the views do not determine the calibration (no camera file written; --csv, --report,
-// --save-corners are).
-constexpr int kExitNotDetermined = 4;
-constexpr int kExitNotUsableYet = 5;  // calibrated, but its uncertainty fails the user (verdict.h Usability)
 
 void PrintSummary(const Calibration& c) {
   int used = 0;
@@ -325,7 +319,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   DetectOptions detect;
   VerdictOptions verdict_options;
   if (Status s = ParseOptions(f, &options, &detect, &verdict_options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  if (f.is_rig()) return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, f.output, f.quiet);
+  if (f.is_rig()) return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, verdict_options, f.output, f.quiet);
   int exit_code = kExitFailure;
   StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);

@@ -28,7 +28,6 @@ namespace p4pcal::cli {
 namespace {
 
 constexpr const char* kCommand = "next-view";
-constexpr int kExitNotDetermined = 4;  // as calibrate's: the views do not determine the calibration
 
 struct NextViewFlags {
   CalibrationInputFlags input;

@@ -64,7 +64,7 @@ StatusOr<cv::FileStorage> OpenText(const std::string& text, const std::string& s
 
 }  // namespace
 
-std::string RigYaml(const RigCalibration& rig) {
+std::string RigYaml(const RigCalibration& rig, const RigVerdict* verdict) {
   cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   fs << "reference" << rig.names[0];
   if (rig.conditional) fs << "conditional" << 1 << "note" << rig.note;
@@ -75,7 +75,7 @@ std::string RigYaml(const RigCalibration& rig) {
     const CameraCalibrationInfo info = rig.CameraInfo(static_cast<int>(c));
     const Pose& pose = rig.camera_from_reference[c];
     fs << rig.names[c] << "{";
-    internal::WriteOpenCvCamera(rig.intrinsics[c], &info, nullptr, fs);
+    internal::WriteOpenCvCamera(rig.intrinsics[c], &info, verdict != nullptr ? &verdict->cameras[c] : nullptr, fs);
     const auto [rotation_sd, translation_sd] = PoseStdDevs(rig.PoseCovariance(static_cast<int>(c)));
     fs << "rotation" << MatOf(pose.rotation) << "rvec" << RvecOf(pose.rotation)
        << "translation" << MatOf(pose.translation_mm.transpose()) << "rotation_std_dev_deg" << rotation_sd
@@ -88,6 +88,14 @@ std::string RigYaml(const RigCalibration& rig) {
   fs << "avg_reprojection_error" << rig.rms_px << "pixel_sigma" << rig.sigma_px << "n_points" << rig.n_points
      << "n_frames" << static_cast<int>(rig.frames.size());
   fs << "shared_frames" << MatOf(rig.shared_frames.cast<double>());
+  if (verdict != nullptr) {
+    fs << "rig_verdict" << "{" << "headline" << verdict->headline << "severity" << SeverityName(verdict->severity())
+       << "usability" << UsabilityName(verdict->usability()) << "findings" << "[";
+    for (const RigFinding& f : verdict->findings) {
+      fs << "{" << "check" << f.check << "severity" << SeverityName(f.severity) << "summary" << f.summary << "}";
+    }
+    fs << "]" << "}";
+  }
   return fs.releaseAndGetString();
 }
 

@@ -36,8 +36,12 @@ TEST(CliRig, StereoSampleWritesTheRigAndOpenCvsFile) {
   const RunResult r = P4pcal("calibrate --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
                              kStereo + "right*.jpg' --output " + (dir / "rig.yaml").string() + " --opencv-stereo " +
                              (dir / "stereo.yml").string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Each camera's own verdict is the rig's: opencv5 misses both cameras' data as it misses the left
+  // set's alone (kChessboardSetExit), every file written.
+  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
   EXPECT_NE(r.output.find("frames shared with left: 13"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("failure right residual_pattern"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("rig point_precision: a point at"), std::string::npos) << r.output;
   cv::FileStorage stereo((dir / "stereo.yml").string(), cv::FileStorage::READ);
   cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
   ASSERT_TRUE(stereo.isOpened() && rig.isOpened());
@@ -69,7 +73,7 @@ TEST(CliRig, TheRigMeasuresItsOwnBoard) {
   const auto dir = TempDir("rig_triangulate");
   const std::string rig = (dir / "rig.yaml").string();
   ASSERT_EQ(P4pcal("calibrate --quiet --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
-                   kStereo + "right*.jpg' --output " + rig).exit_code, 0);
+                   kStereo + "right*.jpg' --output " + rig).exit_code, kChessboardSetExit);
   const PlanarTarget board = ParseTargetSpec("checkerboard:9x6:25").value();
   std::ofstream pixels(dir / "pixels.csv");
   pixels << "point,camera,x_px,y_px\n";
@@ -122,10 +126,10 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   const std::string priors = " --intrinsics-prior left=" + (dir / "left.yaml").string() + " --intrinsics-prior right=" +
                              (dir / "right.yaml").string();
   const RunResult prior = P4pcal("calibrate --quiet" + cameras + priors + " --output " + (dir / "prior.yaml").string());
-  ASSERT_EQ(prior.exit_code, 0) << prior.output;
+  ASSERT_EQ(prior.exit_code, kChessboardSetExit) << prior.output;
   EXPECT_EQ(prior.output.find("conditional"), std::string::npos) << prior.output;
   const RunResult held = P4pcal("calibrate --quiet" + cameras + priors + " --hold-intrinsics --output " + (dir / "held.yaml").string());
-  ASSERT_EQ(held.exit_code, 0) << held.output;
+  ASSERT_EQ(held.exit_code, kChessboardSetExit) << held.output;
   EXPECT_NE(held.output.find("warning: the intrinsics were held exactly: the poses' sigmas are conditional"), std::string::npos)
       << held.output;
   cv::FileStorage file((dir / "held.yaml").string(), cv::FileStorage::READ);

@@ -14,7 +14,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import SOURCE_DIR, TARGET_SPEC, run_cli
+from conftest import CHESSBOARD_EXIT, SOURCE_DIR, TARGET_SPEC, run_cli
 
 mrcal = pytest.importorskip("mrcal")
 cv2 = pytest.importorskip("cv2")
@@ -45,7 +45,8 @@ def test_rig_baseline_and_triangulation_match_mrcal(tmp_path):
     left, right = str(STEREO / "left*.jpg"), str(STEREO / "right*.jpg")
     rig = tmp_path / "rig.yaml"
     run_cli("calibrate", "--quiet", "--target", TARGET_SPEC, "--corners", corners, "--camera", f"left={left}",
-            "--camera", f"right={right}", "--image-size", "640x480", "--board-warp", "--output", rig)
+            "--camera", f"right={right}", "--image-size", "640x480", "--board-warp", "--output", rig,
+            expect=CHESSBOARD_EXIT)  # opencv5 misses these cameras as it misses the left set alone: every file written
     done = subprocess.run(["mrcal-calibrate-cameras", "--corners-cache", str(corners), "--lensmodel", "LENSMODEL_OPENCV5",
                            "--focal", "530", "--object-spacing", "25", "--object-width-n", "9", "--object-height-n", "6",
                            "--imagersize", "640", "480", "--skip-outlier-rejection", "--skip-regularization",

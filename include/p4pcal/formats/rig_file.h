@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "p4pcal/analysis/rig_verdict.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/calibration/rig.h"
 
@@ -16,7 +17,9 @@ namespace p4pcal {
 // `translation` (target units) with `rotation_std_dev_deg`, `translation_std_dev` and `baseline`,
 // `baseline_std_dev`; then the joint `parameter_names` and `covariance` (rig.h's order), and the fit:
 // `avg_reprojection_error` (px), `pixel_sigma` (px), `n_points`, `n_frames`, `shared_frames`.
-std::string RigYaml(const RigCalibration& rig);
+// With `verdict` (not null): each camera's own verdict in its map (as its camera file has it) and the
+// rig's findings as `rig_verdict` (headline, severity, per finding check, severity, summary).
+std::string RigYaml(const RigCalibration& rig, const RigVerdict* verdict = nullptr);
 
 // cv::stereoCalibrate's results under its sample's names, for a rig of two cameras (camera 1 from
 // the reference): M1 D1 M2 D2 (camera matrices and distortion), R T (right from left, T in the

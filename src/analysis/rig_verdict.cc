@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "p4pcal/analysis/rig_verdict.h"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "p4pcal/analysis/judged_calibration.h"
+#include "p4pcal/analysis/triangulate.h"
+#include "p4pcal/base/io.h"
+#include "base/statistics.h"
+
+namespace p4pcal {
+namespace {
+
+// The frames two cameras' used views share.
+std::vector<std::string> SharedFrames(const RigCamera& a, const Calibration& own_a, const RigCamera& b, const Calibration& own_b) {
+  auto used = [](const RigCamera& c, const Calibration& own) {
+    std::vector<std::string> frames;
+    for (size_t v = 0; v < own.views.size() && v < c.frames.size(); ++v) {
+      if (own.views[v].used) frames.push_back(c.frames[v]);
+    }
+    std::sort(frames.begin(), frames.end());
+    return frames;
+  };
+  const std::vector<std::string> fa = used(a, own_a), fb = used(b, own_b);
+  std::vector<std::string> both;
+  std::set_intersection(fa.begin(), fa.end(), fb.begin(), fb.end(), std::back_inserter(both));
+  return both;
+}
+
+RigFinding PointPrecision(const std::vector<RigCamera>& cameras, const RigCalibration& rig) {
+  double range = cameras[0].options.working_range_mm;
+  if (!(range > 0)) {
+    std::vector<double> distances;
+    for (const Pose& p : rig.reference_from_target) distances.push_back(p.translation_mm.norm());
+    range = internal::Median(distances);
+  }
+  RigFinding f{"point_precision", Severity::kOk, "", ""};
+  const StatusOr<AxisPrecision> p = PrecisionOnAxis(rig, range);
+  if (!p.ok()) {
+    f.severity = Severity::kWarning;
+    f.summary = "no point precision at the working range: " + p.status().message();
+    f.action = "give the working range where the cameras overlap";
+    return f;
+  }
+  f.summary = "a point at " + FormatNumber(range, 4) + " mm on " + rig.names[0] + "'s axis: sigma_z " +
+              FormatNumber(std::hypot(p->calibration_sigma_mm(2), p->observation_sigma_mm(2)), 3) + " mm (calibration " +
+              FormatNumber(p->calibration_sigma_mm(2), 3) + " mm, observation " + FormatNumber(p->observation_sigma_mm(2), 3) +
+              " mm at " + FormatNumber(rig.sigma_px, 3) + " px); averaging " +
+              FormatNumber(p->observations_until_calibration_dominates, 3) +
+              " observations leaves the calibration's part the larger";
+  if (p->nearly_parallel) {
+    f.severity = Severity::kWarning;
+    f.action = "the rays are nearly parallel there (sigma_z above a tenth of the range): a wider baseline";
+  }
+  return f;
+}
+
+}  // namespace
+
+Severity RigVerdict::severity() const {
+  Severity worst = Severity::kOk;
+  for (const Verdict& v : cameras) worst = std::max(worst, v.severity());
+  for (const RigFinding& f : findings) worst = std::max(worst, f.severity);
+  return worst;
+}
+
+Usability RigVerdict::usability() const {
+  Usability worst = Usability::kUsable;
+  for (const Verdict& v : cameras) worst = std::max(worst, v.usability());
+  return worst;
+}
+
+StatusOr<RigVerdict> JudgeRig(const PlanarTarget& target, const std::vector<RigCamera>& cameras,
+                              const RigCalibration& rig, const VerdictOptions& options) {
+  if (cameras.size() != rig.names.size() || rig.cameras.size() != rig.names.size()) {
+    return Status::Error("the rig's cameras are not the ones it was calibrated from");
+  }
+  RigVerdict out;
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    StatusOr<Verdict> v = JudgeCalibrationOf(target, cameras[c].views, cameras[c].options, rig.cameras[c], options);
+    if (!v.ok()) return v.status().WithContext("camera " + rig.names[c]);
+    out.cameras.push_back(std::move(*v));
+  }
+  for (size_t a = 0; a < cameras.size(); ++a) {
+    for (size_t b = a + 1; b < cameras.size(); ++b) {
+      const std::vector<std::string> both = SharedFrames(cameras[a], rig.cameras[a], cameras[b], rig.cameras[b]);
+      if (both.size() != 1) continue;
+      out.findings.push_back({"shared_frames", Severity::kWarning,
+                              "cameras " + rig.names[a] + " and " + rig.names[b] + " share one frame (" + both[0] +
+                                  "): their relative pose rests on one view of the board",
+                              "take more frames that both see, the board tilted and in different places"});
+    }
+  }
+  if (rig.conditional) {
+    out.findings.push_back({"conditional", Severity::kWarning, rig.note,
+                            "give each camera's intrinsics as a prior (with their covariance) instead of holding them"});
+  }
+  out.findings.push_back(PointPrecision(cameras, rig));
+  // The headline: the worst camera's when it is not usable, else the rig's first warning, a
+  // camera's warnings, or the point precision.
+  const Usability usability = out.usability();
+  for (size_t c = 0; c < out.cameras.size() && out.headline.empty(); ++c) {
+    if (usability != Usability::kUsable && out.cameras[c].usability() == usability) out.headline = rig.names[c] + ": " + out.cameras[c].headline;
+  }
+  for (const RigFinding& f : out.findings) {
+    if (out.headline.empty() && f.severity != Severity::kOk) out.headline = "usable, with warnings: " + f.summary;
+  }
+  for (size_t c = 0; c < out.cameras.size() && out.headline.empty(); ++c) {
+    if (out.cameras[c].severity() != Severity::kOk) out.headline = rig.names[c] + ": " + out.cameras[c].headline;
+  }
+  if (out.headline.empty()) out.headline = "usable: " + out.findings.back().summary;
+  return out;
+}
+
+}  // namespace p4pcal
