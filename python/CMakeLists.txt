@@ -22,7 +22,7 @@ endif()
 # work is in libp4pcal).
 pybind11_add_module(p4pcal_python NO_EXTRAS
   src/module.cc src/errors.cc src/interrupt.cc src/arguments.cc src/tables.cc
-  src/camera.cc src/target.cc src/pose.cc src/detection.cc src/calibration.cc src/calibration_state.cc src/next_view.cc src/design.cc)
+  src/camera.cc src/target.cc src/pose.cc src/detection.cc src/calibration.cc src/calibration_state.cc src/next_view.cc src/design.cc src/rig.cc)
 set(P4PCAL_PYTHON_INTERPRETER ${Python_EXECUTABLE} CACHE INTERNAL "the interpreter the module is built for")
 # The package's Depends: the module is built for this CPython's ABI (cpython-3XY) alone.
 math(EXPR p4pcal_python_next "${Python_VERSION_MINOR} + 1")

@@ -105,6 +105,7 @@ set(P4PCAL_FORMATS_SOURCES
   ${PROJECT_BINARY_DIR}/generated/seed_design.cc
   formats/camera_file.cc
   formats/rig_file.cc
+  formats/rig_views.cc
   formats/triangulation_report.cc
   formats/opencv_storage.cc
   formats/opencv_intrinsics.cc

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fnmatch.h>
 #include <map>
 #include <sstream>
 #include <string>
@@ -18,6 +17,7 @@
 #include "p4pcal/formats/calibration_views.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/rig_file.h"
+#include "p4pcal/formats/rig_views.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/image_pose.h"
 
@@ -25,41 +25,20 @@ namespace p4pcal::cli {
 namespace {
 
 
-struct CameraGlob {
-  std::string name, glob, prefix, suffix;  // the glob split at its one '*'
-};
-
-StatusOr<std::vector<CameraGlob>> ParseCameras(const std::vector<std::string>& specs) {
-  std::vector<CameraGlob> out;
+StatusOr<std::vector<RigCameraGlob>> ParseCameras(const std::vector<std::string>& specs) {
+  std::vector<RigCameraGlob> out;
   for (const std::string& spec : specs) {
-    const size_t eq = spec.find('=');
-    CameraGlob c;
-    if (eq != std::string::npos) c = {spec.substr(0, eq), spec.substr(eq + 1), "", ""};
-    const size_t star = c.glob.find('*');
-    if (c.name.empty() || star == std::string::npos || c.glob.find('*', star + 1) != std::string::npos ||
-        c.glob.find_first_of("?[") != std::string::npos) {
-      return Status::Error("--camera: expected NAME=GLOB with one * (the frame: left07.jpg and right07.jpg are frame "
-                           "07), got '" + spec + "'");
-    }
-    c.prefix = c.glob.substr(0, star);
-    c.suffix = c.glob.substr(star + 1);
-    out.push_back(c);
+    StatusOr<RigCameraGlob> c = ParseRigCameraGlob(spec);
+    if (!c.ok()) return c.status().WithContext("--camera");
+    out.push_back(*c);
   }
   if (out.size() < 2) return Status::Error("--camera: a rig needs two or more, got " + std::to_string(out.size()));
   return out;
 }
 
-// The text the glob's * matched in `path`, or empty when the glob does not match it.
-std::string FrameOf(const CameraGlob& c, const std::string& path) {
-  if (path.size() < c.prefix.size() + c.suffix.size() + 1 || path.compare(0, c.prefix.size(), c.prefix) != 0 ||
-      path.compare(path.size() - c.suffix.size(), c.suffix.size(), c.suffix) != 0) {
-    return "";
-  }
-  return path.substr(c.prefix.size(), path.size() - c.prefix.size() - c.suffix.size());
-}
-
-// --image-size with a rig: WxH for every camera, or NAME=WxH,NAME=WxH.
-Status ImageSizes(const std::string& text, std::vector<RigCamera>* cameras) {
+// --image-size with a rig: WxH for every camera, or NAME=WxH,NAME=WxH; in the cameras' order.
+StatusOr<std::vector<std::pair<int, int>>> ImageSizes(const std::string& text, const std::vector<RigCameraGlob>& cameras) {
+  std::vector<std::pair<int, int>> sizes(cameras.size(), {0, 0});
   std::stringstream items(text);
   std::string item;
   while (std::getline(items, item, ',')) {
@@ -67,60 +46,32 @@ Status ImageSizes(const std::string& text, std::vector<RigCamera>* cameras) {
     int w = 0, h = 0;
     if (Status s = ParseImageSize(eq == std::string::npos ? item : item.substr(eq + 1), &w, &h); !s.ok()) return s;
     bool named = false;
-    for (RigCamera& c : *cameras) {
-      if (eq != std::string::npos && c.name != item.substr(0, eq)) continue;
-      c.width_px = w, c.height_px = h;
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      if (eq != std::string::npos && cameras[c].name != item.substr(0, eq)) continue;
+      sizes[c] = {w, h};
       named = true;
     }
     if (!named) return Status::Error("--image-size: no --camera is named '" + item.substr(0, eq) + "'");
   }
-  for (const RigCamera& c : *cameras) {
-    if (c.width_px == 0) return Status::Error("--image-size: camera " + c.name + " has no size (NAME=WIDTHxHEIGHT)");
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    if (sizes[c].first == 0) return Status::Error("--image-size: camera " + cameras[c].name + " has no size (NAME=WIDTHxHEIGHT)");
   }
-  return Status::Ok();
+  return sizes;
 }
 
 // Each camera's views and frames: detected in its glob's images, or its glob's images of --corners.
-StatusOr<std::vector<RigCamera>> ReadCameras(const std::string& command, const std::vector<CameraGlob>& globs,
+StatusOr<std::vector<RigCamera>> ReadCameras(const std::string& command, const std::vector<RigCameraGlob>& globs,
                                              const CalibrationInputFlags& input, const PlanarTarget& target,
                                              const DetectOptions& detect, const CalibrateOptions& options) {
-  std::vector<RigCamera> cameras;
-  for (const CameraGlob& g : globs) cameras.push_back({g.name, 0, 0, {}, {}, options});
-  std::vector<CalibrationView> cached;
   if (!input.corners.empty()) {
-    StatusOr<std::vector<CalibrationView>> read = CalibrationViewsFromCornersFile(input.corners, target);
-    if (!read.ok()) return read.status();
-    cached = std::move(*read);
     if (input.image_size.empty()) return Status::Error("--corners with --camera needs --image-size (WxH or NAME=WxH,...)");
-    if (Status s = ImageSizes(input.image_size, &cameras); !s.ok()) return s;
+    StatusOr<std::vector<std::pair<int, int>>> sizes = ImageSizes(input.image_size, globs);
+    if (!sizes.ok()) return sizes.status();
+    return RigCamerasFromCornersFile(globs, input.corners, target, *sizes, options);
   }
   StatusOr<int> threads = ResolveThreads(input.threads);
   if (!threads.ok()) return threads.status();
-  for (size_t c = 0; c < globs.size(); ++c) {
-    std::vector<CalibrationView> views;
-    if (input.corners.empty()) {
-      StatusOr<std::vector<std::string>> files = ExpandImagePaths({globs[c].glob});
-      if (!files.ok()) return files.status().WithContext("--camera " + globs[c].name);
-      StatusOr<CalibrationInput> detected =
-          CalibrationViewsFromImages(*files, target, detect, {*threads, TerminalProgress(command, globs[c].name + " images")});
-      if (!detected.ok()) return detected.status().WithContext("--camera " + globs[c].name);
-      views = std::move(detected->views);
-      cameras[c].width_px = detected->width_px;
-      cameras[c].height_px = detected->height_px;
-    } else {
-      for (const CalibrationView& v : cached) {
-        if (fnmatch(globs[c].glob.c_str(), v.name.c_str(), 0) == 0) views.push_back(v);
-      }
-    }
-    for (CalibrationView& v : views) {
-      const std::string frame = FrameOf(globs[c], v.name);
-      if (frame.empty()) continue;
-      cameras[c].frames.push_back(frame);
-      cameras[c].views.push_back(std::move(v));
-    }
-    if (cameras[c].views.empty()) return Status::Error("--camera " + globs[c].name + ": '" + globs[c].glob + "' matches no view");
-  }
-  return cameras;
+  return RigCamerasFromImages(globs, target, detect, options, {*threads, TerminalProgress(command, "images")});
 }
 
 // --intrinsics-prior NAME=FILE into the cameras: each file's intrinsics, covariance and model.
@@ -215,7 +166,7 @@ void AddRigFlags(FlagParser* flags, RigFlags* f) {
 int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const CalibrationInputFlags& input,
                         const CalibrateOptions& options, const DetectOptions& detect, const VerdictOptions& verdict_options,
                         const std::string& output, bool quiet) {
-  StatusOr<std::vector<CameraGlob>> globs = ParseCameras(flags.cameras);
+  StatusOr<std::vector<RigCameraGlob>> globs = ParseCameras(flags.cameras);
   if (!globs.ok()) return Fail(command, globs.status().message(), kExitUsage);
   if (!input.images.empty() || !input.more_images.empty()) return Fail(command, "--images: give each camera's with --camera", kExitUsage);
   if (!flags.opencv_stereo.empty() && globs->size() != 2) return Fail(command, "--opencv-stereo: needs two --camera", kExitUsage);

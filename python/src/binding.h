@@ -157,6 +157,11 @@ struct CalibrationResult {
   VerdictOptions verdict_options;
 };
 
+// calibrate's and calibrate_rig's keywords (calibration.cc): each to the table that has it, the
+// calibration's options or the verdict's; an unknown keyword lists both tables' names.
+void ApplyCalibrationKeywords(const py::kwargs& overrides, const char* function, CalibrateOptions* options,
+                              VerdictOptions* verdict_options);
+
 // ---- calibration_state.cc -----------------------------------------------------------------------
 
 // Calibrates `views` (one solve thread: the same numbers at any thread count) and judges the
@@ -225,5 +230,6 @@ void BindDetection(py::module_& m);    // detection.cc: detect
 void BindCalibration(py::module_& m);  // calibration.cc: Calibration, CalibrationView, calibrate
 void BindNextView(py::module_& m);     // next_view.cc: next_view
 void BindDesign(py::module_& m);       // design.cc: Design, budget, simulate and their rows
+void BindRig(py::module_& m);          // rig.cc: Rig, calibrate_rig, load_rig, triangulate
 
 }  // namespace p4pcal::python

@@ -126,6 +126,22 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
   return input;
 }
 
+}  // namespace
+
+void ApplyCalibrationKeywords(const py::kwargs& overrides, const char* function, CalibrateOptions* options,
+                              VerdictOptions* verdict_options) {
+  // Each keyword to the table that has it: the calibration's options, or the verdict's.
+  py::dict calibrate_keywords, verdict_keywords;
+  for (const auto& [key, value] : overrides) {
+    const bool verdict = FindField(VerdictOptionFields(), py::str(key), true) != nullptr;
+    (verdict ? verdict_keywords : calibrate_keywords)[key] = value;
+  }
+  ApplyKeywords(CalibrateOptionFields(), calibrate_keywords, function, options, FieldNames(VerdictOptionFields()));
+  ApplyKeywords(VerdictOptionFields(), verdict_keywords, function, verdict_options);
+}
+
+namespace {
+
 CalibrationResult CalibrateBinding(const py::object& target_arg, const py::object& images, const py::object& corners,
                                    const py::object& views, const py::object& image_size, const py::object& options_arg,
                                    const py::object& verdict_arg, const py::object& threads, const py::object& detector,
@@ -134,14 +150,7 @@ CalibrationResult CalibrateBinding(const py::object& target_arg, const py::objec
   CalibrateOptions options = OptionsArg<CalibrateOptions>(options_arg, "options", "CalibrateOptions");
   VerdictOptions verdict_options = OptionsArg<VerdictOptions>(verdict_arg, "verdict", "VerdictOptions");
   options.run.threads = ThreadsArg(threads);
-  // Each keyword to the table that has it: the calibration's options, or the verdict's.
-  py::dict calibrate_keywords, verdict_keywords;
-  for (const auto& [key, value] : overrides) {
-    const bool verdict = FindField(VerdictOptionFields(), py::str(key), true) != nullptr;
-    (verdict ? verdict_keywords : calibrate_keywords)[key] = value;
-  }
-  ApplyKeywords(CalibrateOptionFields(), calibrate_keywords, "calibrate", &options, FieldNames(VerdictOptionFields()));
-  ApplyKeywords(VerdictOptionFields(), verdict_keywords, "calibrate", &verdict_options);
+  ApplyCalibrationKeywords(overrides, "calibrate", &options, &verdict_options);
   CalibrationInput input = Input(target, images, corners, views, image_size, detector, threads);
   return SolveCalibration(target, input.width_px, input.height_px, std::move(input.views), options, verdict_options);
 }

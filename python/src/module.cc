@@ -25,6 +25,7 @@ PYBIND11_MODULE(_p4pcal, m) {
   BindCalibration(m);
   BindNextView(m);
   BindDesign(m);
+  BindRig(m);
   m.def("columns", [](const py::sequence& rows) { return Columns(rows); }, py::arg("rows"),
         "A dict of numpy columns from a list of p4pcal results (Pose, BudgetRow, SimulationRow, CalibrationView, "
         "Finding: anything with to_dict()), which pandas.DataFrame takes: numbers as float64 (NaN where empty), "

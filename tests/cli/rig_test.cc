@@ -152,7 +152,7 @@ TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {
   EXPECT_NE(r.output.find("--camera: expected NAME=GLOB with one *"), std::string::npos) << r.output;
   r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "nothing*.jpg'" + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("--camera right"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("camera right: "), std::string::npos) << r.output;
   r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "right*.jpg' --camera third='" +
              kStereo + "right*.jpg' --opencv-stereo " + (dir / "s.yml").string() + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -1,0 +1,55 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Rigs from Python (p4pcal.calibrate_rig, load_rig, triangulate): the same rig as `p4pcal
+calibrate --camera`, its file read back, and what it measures."""
+import numpy as np
+import pytest
+
+import p4pcal
+from conftest import SOURCE_DIR, TARGET_SPEC, run_cli, CHESSBOARD_EXIT
+
+STEREO = SOURCE_DIR / "data" / "opencv-stereo-9x6"
+CAMERAS = {"left": str(STEREO / "left*.jpg"), "right": str(STEREO / "right*.jpg")}
+
+
+def test_the_rig_is_the_clis_and_reads_back(tmp_path):
+    rig = p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS)
+    assert rig.names == ["left", "right"]
+    run_cli("calibrate", "--quiet", "--target", TARGET_SPEC, "--camera", f"left={CAMERAS['left']}", "--camera",
+            f"right={CAMERAS['right']}", "--output", tmp_path / "cli.yaml", expect=CHESSBOARD_EXIT)
+    cli = p4pcal.load_rig(tmp_path / "cli.yaml")
+    # The same inputs and the same solve: the same numbers to the file's 16 digits.
+    r, t = rig.camera_from_reference("right")
+    r_cli, t_cli = cli.camera_from_reference("right")
+    np.testing.assert_allclose(t, t_cli, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(rig.covariance, cli.covariance, rtol=1e-9, atol=0)
+    assert rig.verdict_severity == "failure" and rig.verdict_headline.startswith("left: not usable yet")
+    length, sigma = rig.baseline_mm("right")
+    assert abs(length - np.linalg.norm(t)) < 1e-9 and 0 < sigma < 1
+    assert rig.pose_covariance("right").shape == (6, 6)
+    right = rig.camera("right")
+    assert right.image_size == (640, 480) and right.intrinsics_covariance is not None
+    rig.write(tmp_path / "py.yaml")
+    again = p4pcal.load_rig(tmp_path / "py.yaml")
+    np.testing.assert_array_equal(again.covariance, rig.covariance)
+    with pytest.raises(ValueError, match="the rig has no camera 'middle'"):
+        rig.camera("middle")
+
+
+def test_triangulate_splits_the_sigma(tmp_path):
+    rig = p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS)
+    target = p4pcal.target(TARGET_SPEC)
+    rows = []
+    for camera in ("left", "right"):
+        pixels = p4pcal.detect(STEREO / f"{camera}01.jpg", target)
+        for i, (x, y) in enumerate(pixels):
+            rows.append((f"c{i}", camera, float(x), float(y)))
+    result = p4pcal.triangulate(rig, rows, lengths=[("c0", "c8")])
+    assert result["position_mm"].shape == (54, 3)
+    total = result["covariance"]
+    np.testing.assert_allclose(total, result["calibration_covariance"] + result["observation_covariance"], rtol=1e-12, atol=1e-15)
+    (length,) = result["lengths"]
+    # The board's 200 mm row within 3 sigma (tests/cli/rig_test.cc says why).
+    assert abs(length["length_mm"] - 200) < 3 * length["sigma_mm"]
+    assert length["expanded_uncertainty_mm"] == pytest.approx(2 * length["sigma_mm"])
+    with pytest.raises(ValueError, match="seen by 1 camera"):
+        p4pcal.triangulate(rig, rows[:1] + [("lonely", "left", 10.0, 10.0)])
