@@ -83,6 +83,7 @@ set(P4PCAL_ANALYSIS_SOURCES
   analysis/visibility.cc
   analysis/triangulate.cc
   analysis/rig_verdict.cc
+  analysis/rig_diff.cc
   analysis/target_comparison.cc
   analysis/projection_diff.cc
   analysis/model_choice.cc

@@ -10,10 +10,12 @@
 
 #include "commands.h"
 #include "p4pcal/analysis/projection_diff.h"
+#include "p4pcal/analysis/rig_diff.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/projection_diff_report.h"
+#include "p4pcal/formats/rig_file.h"
 
 namespace p4pcal::cli {
 
@@ -46,6 +48,39 @@ Status ParseGrid(const std::string& text, ProjectionDiffOptions* options) {
 // The camera and, when its file carries one, its covariance.
 StatusOr<CameraFile> Load(const std::string& path) { return LoadCameraFileWithCalibration(path); }
 
+void AddFlags(FlagParser* flags, DiffFlags* f) {
+  flags->AddDouble("range", &f->range_mm, "also compare at this range from the camera, mm (0: at infinity only)");
+  flags->AddString("grid", &f->grid, "cells across and down the image, COLSxROWS", "COLSxROWS");
+  flags->AddDouble("max-sigmas", &f->max_sigmas, "consistent when 95 % of the cells differ by at most this many sigma", "SIGMAS");
+  flags->AddString("csv", &f->csv, "write one row per map and cell here (px, sigma)");
+  flags->AddString("svg", &f->svg, "write the maps (px, and sigma with covariances) here");
+  flags->AddBool("quiet", &f->quiet, "no summary on stdout");
+}
+
+// Two rig files: each camera both have, its projection difference (FILE:NAME, its joint block as
+// its covariance) and its pose change (rig_diff.h); exit 3 when any differs beyond the uncertainty.
+int DiffRigs(const DiffFlags& f, const ProjectionDiffOptions& options, const RigCalibration& a, const RigCalibration& b) {
+  if (!f.csv.empty() || !f.svg.empty()) return Fail(kCommand, std::string(f.csv.empty() ? "--svg" : "--csv") + ": not written for rigs yet", kExitUsage);
+  bool differ = false;
+  for (const std::string& name : a.names) {
+    if (b.CameraIndex(name) < 0) continue;
+    StatusOr<CameraFile> ca = Load(f.files[0] + ":" + name), cb = Load(f.files[1] + ":" + name);
+    if (!ca.ok()) return Fail(kCommand, ca.status().message(), kExitFailure);
+    if (!cb.ok()) return Fail(kCommand, cb.status().message(), kExitFailure);
+    const Eigen::MatrixXd va = ca->calibration->ParameterCovariance(), vb = cb->calibration->ParameterCovariance();
+    StatusOr<ProjectionDiff> diff = DiffProjections(ca->camera, &va, cb->camera, &vb, options);
+    if (!diff.ok()) return Fail(kCommand, "camera " + name + ": " + diff.status().message(), kExitFailure);
+    differ = differ || (diff->with_uncertainty && !diff->consistent);
+    if (!f.quiet) std::printf("camera %s: %s\n", name.c_str(), diff->summary.c_str());
+  }
+  StatusOr<RigPoseDiff> poses = DiffRigPoses(a, b);
+  if (!poses.ok()) return Fail(kCommand, poses.status().message(), kExitFailure);
+  for (const CameraPoseChange& c : poses->cameras) {
+    if (!f.quiet) std::printf("%s\n", c.summary.c_str());
+  }
+  return differ || poses->moved ? kExitRequirementNotMet : kExitOk;
+}
+
 }  // namespace
 
 int RunDiff(const std::vector<std::string>& args) {
@@ -59,15 +94,12 @@ int RunDiff(const std::vector<std::string>& args) {
                    "file's only, that one's alone, said) it is also given in units of its own standard\n"
                    "deviation, and the calibrations are consistent when 95 % of the image is within\n"
                    "--max-sigmas. Reads p4pcal's, OpenCV's (cv::FileStorage), ROS, Kalibr, Basalt and mrcal\n"
-                   "(.cameramodel) camera files, of any model.\n"
+                   "(.cameramodel) camera files, of any model. Two rig files (calibrate --camera): each camera's\n"
+                   "projection difference, and each camera's pose change from the reference against both rigs'\n"
+                   "uncertainty (a z-score per component, the Mahalanobis distance and its p-value).\n"
                    "Exit status: 0 consistent (or no covariance to judge by: the summary says so); 1 bad\n"
                    "input; 2 bad flags; 3 the calibrations differ beyond their uncertainty.");
-  flags.AddDouble("range", &f.range_mm, "also compare at this range from the camera, mm (0: at infinity only)");
-  flags.AddString("grid", &f.grid, "cells across and down the image, COLSxROWS", "COLSxROWS");
-  flags.AddDouble("max-sigmas", &f.max_sigmas, "consistent when 95 % of the cells differ by at most this many sigma", "SIGMAS");
-  flags.AddString("csv", &f.csv, "write one row per map and cell here (px, sigma)");
-  flags.AddString("svg", &f.svg, "write the maps (px, and sigma with covariances) here");
-  flags.AddBool("quiet", &f.quiet, "no summary on stdout");
+  AddFlags(&flags, &f);
   if (Status s = flags.Parse(args, &f.files); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (flags.help_requested()) return flags.PrintHelp();
   if (f.files.size() != 2) return Fail(kCommand, "expected two camera files, A and B (see p4pcal diff --help)", kExitUsage);
@@ -84,6 +116,11 @@ int RunDiff(const std::vector<std::string>& args) {
   if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
   if (!f.svg.empty()) outputs.push_back({"--svg", f.svg});
   if (Status s = CheckOutputFiles({{"A", f.files[0]}, {"B", f.files[1]}}, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
+  if (StatusOr<RigCalibration> ra = LoadRigFile(f.files[0]), rb = LoadRigFile(f.files[1]); ra.ok() || rb.ok()) {
+    if (ra.ok() && rb.ok()) return DiffRigs(f, options, *ra, *rb);
+    return Fail(kCommand, f.files[ra.ok() ? 0 : 1] + " is a rig file, " + f.files[ra.ok() ? 1 : 0] +
+                              " is not: give two rig files, or one camera of the rig as RIG.yaml:NAME", kExitFailure);
+  }
   StatusOr<CameraFile> a = Load(f.files[0]), b = Load(f.files[1]);
   if (!a.ok()) return Fail(kCommand, a.status().message(), kExitFailure);
   if (!b.ok()) return Fail(kCommand, b.status().message(), kExitFailure);

@@ -134,6 +134,16 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
       << held.output;
   cv::FileStorage file((dir / "held.yaml").string(), cv::FileStorage::READ);
   EXPECT_EQ(static_cast<int>(file["conditional"]), 1);
+  // diff of two rigs: each camera's projection difference and its pose change against both sigmas.
+  const RunResult diff = P4pcal("diff " + (dir / "prior.yaml").string() + " " + (dir / "held.yaml").string());
+  EXPECT_TRUE(diff.exit_code == 0 || diff.exit_code == 3) << diff.output;
+  EXPECT_NE(diff.output.find("camera left: "), std::string::npos) << diff.output;
+  EXPECT_NE(diff.output.find("camera right "), std::string::npos) << diff.output;
+  EXPECT_NE(diff.output.find("Mahalanobis"), std::string::npos) << diff.output;
+  const RunResult mixed = P4pcal("diff " + (dir / "prior.yaml").string() + " " + (dir / "left.yaml").string());
+  EXPECT_EQ(mixed.exit_code, 1) << mixed.output;
+  EXPECT_NE(mixed.output.find("prior.yaml is a rig file, "), std::string::npos) << mixed.output;
+  EXPECT_EQ(P4pcal("diff " + (dir / "prior.yaml").string() + ":left " + (dir / "left.yaml").string()).exit_code, 0);
   const RunResult none = P4pcal("calibrate --quiet" + cameras + " --intrinsics-prior left=" + std::string(P4PCAL_SOURCE_DIR) +
                                 "/data/opencv-chessboard-9x6-left/opencv_left_intrinsics.yml --output " + (dir / "x.yaml").string());
   EXPECT_EQ(none.exit_code, 1) << none.output;
