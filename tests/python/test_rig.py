@@ -17,11 +17,15 @@ def test_the_rig_is_the_clis_and_reads_back(tmp_path):
     run_cli("calibrate", "--quiet", "--target", TARGET_SPEC, "--camera", f"left={CAMERAS['left']}", "--camera",
             f"right={CAMERAS['right']}", "--output", tmp_path / "cli.yaml", expect=CHESSBOARD_EXIT)
     cli = p4pcal.load_rig(tmp_path / "cli.yaml")
-    # The same inputs and the same solve: the same numbers to the file's 16 digits.
+    # The same inputs and the same solve: the same numbers but for rounding (the file's 16 digits, and
+    # the solves' last bits, which another machine's vector code may order differently): 1e-9 of the
+    # largest element, since a rounding error in one element is of the matrix's scale, not its own
+    # (an element near zero differed by 4e-8 of itself, 5e-13 absolute, on the CI machine).
     r, t = rig.camera_from_reference("right")
     r_cli, t_cli = cli.camera_from_reference("right")
     np.testing.assert_allclose(t, t_cli, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(rig.covariance, cli.covariance, rtol=1e-9, atol=0)
+    scale = np.abs(cli.covariance).max()
+    np.testing.assert_allclose(rig.covariance, cli.covariance, rtol=0, atol=1e-9 * scale)
     assert rig.verdict_severity == "failure" and rig.verdict_headline.startswith("left: not usable yet")
     length, sigma = rig.baseline_mm("right")
     assert abs(length - np.linalg.norm(t)) < 1e-9 and 0 < sigma < 1
