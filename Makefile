@@ -47,6 +47,9 @@ SANITIZE_SKIP := $(SANITIZE_SKIP)|ReportedCovarianceIsHonest|CircleGridCentresWi
 SANITIZE_SKIP := $(SANITIZE_SKIP)|OnClutteredRenders|FalseAlarmRate|RenderedDoubleSphereImages
 SANITIZE_SKIP := $(SANITIZE_SKIP)|GuidedNeedsFewerViewsThanRandomOrders|GuidedSelectionBeatsRandomSelection
 SANITIZE_SKIP := $(SANITIZE_SKIP)|AutoKeeps
+SANITIZE_SKIP := $(SANITIZE_SKIP)|TwoCameraCovarianceMatchesMonteCarlo|ThreeCamerasWithoutACommonFrameMatchMonteCarlo
+SANITIZE_SKIP := $(SANITIZE_SKIP)|IntrinsicsPriorIsHonest|BothPartsOfThePointsSigmaMatchMonteCarlo
+SANITIZE_SKIP := $(SANITIZE_SKIP)|IndependentCalibrationsOfOneRigAgree
 sanitize-build: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -G Ninja $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)

@@ -24,8 +24,10 @@ constexpr int kJet = kIntr + 6 + 3;  // a camera's intrinsics, its pose, the poi
 using Jet = ceres::Jet<double, kJet>;
 
 // Per camera: its parameters, pose as (rvec, t), and where they are in the rig's covariance (-1:
-// held, or the reference's pose).
+// held, or the reference's pose); its unprojection for the start.
 struct RigCameraTerms {
+  explicit RigCameraTerms(const Intrinsics& camera) : projection(camera) {}
+  CameraProjection projection;
   IntrinsicParameters intrinsics{};
   LensModel lens = LensModel::kBrownConrady;
   double pose[6] = {0, 0, 0, 0, 0, 0};
@@ -33,9 +35,9 @@ struct RigCameraTerms {
 };
 
 std::vector<RigCameraTerms> TermsOf(const RigCalibration& rig) {
-  std::vector<RigCameraTerms> out(rig.names.size());
+  std::vector<RigCameraTerms> out;
   for (size_t c = 0; c < rig.names.size(); ++c) {
-    RigCameraTerms& t = out[c];
+    RigCameraTerms& t = out.emplace_back(rig.intrinsics[c]);
     t.intrinsics = rig.intrinsics[c].Parameters();
     t.lens = rig.intrinsics[c].lens;
     const Eigen::Vector3d rvec = RvecFromRotation(rig.camera_from_reference[c].rotation);
@@ -75,12 +77,13 @@ struct PointObservations {
 };
 
 // The midpoint of the observations' rays: min sum |(I - d d^T)(X - C)|^2.
-StatusOr<Eigen::Vector3d> Midpoint(const RigCalibration& rig, const std::string& name, const PointObservations& o) {
+StatusOr<Eigen::Vector3d> Midpoint(const RigCalibration& rig, const std::vector<RigCameraTerms>& terms,
+                                   const std::string& name, const PointObservations& o) {
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < o.cameras.size(); ++i) {
     const int c = o.cameras[i];
-    StatusOr<Eigen::Vector3d> bearing = BearingFromPixel(rig.intrinsics[c], o.pixels[i]);
+    StatusOr<Eigen::Vector3d> bearing = terms[c].projection.Bearing(o.pixels[i]);
     if (!bearing.ok()) return bearing.status().WithContext("point " + name + ", camera " + rig.names[c]);
     const Pose& pose = rig.camera_from_reference[c];
     const Eigen::Vector3d d = (pose.rotation.transpose() * *bearing).normalized();
@@ -100,7 +103,7 @@ StatusOr<Eigen::Vector3d> Midpoint(const RigCalibration& rig, const std::string&
 StatusOr<TriangulatedPoint> TriangulatePoint(const RigCalibration& rig, const std::vector<RigCameraTerms>& terms,
                                              const std::string& name, const PointObservations& o,
                                              const TriangulateOptions& options, double sigma_px) {
-  StatusOr<Eigen::Vector3d> start = Midpoint(rig, name, o);
+  StatusOr<Eigen::Vector3d> start = Midpoint(rig, terms, name, o);
   if (!start.ok()) return start.status();
   TriangulatedPoint out;
   out.name = name;

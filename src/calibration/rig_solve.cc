@@ -79,7 +79,6 @@ class RigViewCost : public ceres::CostFunction {
 class PriorCost : public ceres::CostFunction {
  public:
   PriorCost(const IntrinsicParameters& mean, const Eigen::Matrix<double, kIntr, kIntr>& information) : mean_(mean) {
-    std::vector<int> held;
     for (int i = 0; i < kIntr; ++i) {
       if (information(i, i) > 0) index_.push_back(i);
     }
@@ -116,17 +115,21 @@ bool HasPrior(const RigProblem& rig, size_t c) {
   return c < rig.prior_information.size() && rig.prior_information[c].diagonal().maxCoeff() > 0;
 }
 
-// The cost of camera c's view v and its parameter blocks (the reference's: the frame's pose alone).
+// The cost of camera c's view v and its parameter blocks (the reference's: the frame's pose alone),
+// as const as the rig they point into: the solve's to change, the information's to read.
+template <typename Pointer>
 struct RigTerm {
   std::unique_ptr<ceres::CostFunction> cost;
-  std::vector<double*> blocks;
+  std::vector<Pointer> blocks;
 };
-RigTerm TermOf(RigProblem* rig, size_t c, size_t v) {
-  Problem& camera = rig->cameras[c];
-  double* frame = rig->reference_from_target[rig->frame_of_view[c][v]].data();
-  if (c == 0) return {ViewCostOf(camera, v), {camera.intrinsics.data(), frame, rig->warp.data()}};
-  return {std::make_unique<RigViewCost>(ViewCostOf(camera, v)),
-          {camera.intrinsics.data(), rig->camera_from_reference[c].data(), frame, rig->warp.data()}};
+template <typename Rig>
+auto TermOf(Rig& rig, size_t c, size_t v) {
+  using Pointer = decltype(rig.warp.data());
+  auto& camera = rig.cameras[c];
+  const Pointer frame = rig.reference_from_target[rig.frame_of_view[c][v]].data();
+  if (c == 0) return RigTerm<Pointer>{ViewCostOf(camera, v), {camera.intrinsics.data(), frame, rig.warp.data()}};
+  return RigTerm<Pointer>{std::make_unique<RigViewCost>(ViewCostOf(camera, v)),
+                          {camera.intrinsics.data(), rig.camera_from_reference[c].data(), frame, rig.warp.data()}};
 }
 
 // One view's J^T J into the Schur blocks: its Jacobian blocks (intrinsics, [pose], frame, warp),
@@ -184,7 +187,7 @@ SolveSummary SolveRig(RigProblem* rig, int max_iterations, int threads, const Ca
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (size_t c = 0; c < rig->cameras.size(); ++c) {
     for (size_t v = 0; v < rig->cameras[c].points.size(); ++v) {
-      RigTerm term = TermOf(rig, c, v);
+      auto term = TermOf(*rig, c, v);
       problem.AddResidualBlock(term.cost.release(), nullptr, term.blocks);
     }
     if (HasPrior(*rig, c)) {
@@ -223,8 +226,7 @@ SolveSummary SolveRig(RigProblem* rig, int max_iterations, int threads, const Ca
   return {static_cast<int>(summary.iterations.size()), summary.IsSolutionUsable(), summary.message};
 }
 
-StatusOr<RigInformation> RigInformationOf(const RigProblem& rig_in, const std::vector<std::string>& camera_names) {
-  RigProblem rig = rig_in;  // TermOf takes the blocks' addresses; nothing is changed
+StatusOr<RigInformation> RigInformationOf(const RigProblem& rig, const std::vector<std::string>& camera_names) {
   RigInformation out;
   // The global columns: each camera's free intrinsics, each pose from the reference, the warp;
   // then the frames'. column[c][i]: camera c's intrinsic i, or -1 when held.
@@ -254,7 +256,7 @@ StatusOr<RigInformation> RigInformationOf(const RigProblem& rig_in, const std::v
   out.camera_points.assign(n_cameras, 0);
   for (size_t c = 0; c < n_cameras; ++c) {
     for (size_t v = 0; v < rig.cameras[c].points.size(); ++v) {
-      RigTerm term = TermOf(&rig, c, v);
+      auto term = TermOf(rig, c, v);
       const int rows = term.cost->num_residuals();
       std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> blocks;
       for (int32_t size : term.cost->parameter_block_sizes()) blocks.emplace_back(rows, size);

@@ -9,10 +9,17 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core/eigen.hpp>
 
 #include "formats/yaml_sections.h"
 
 namespace p4pcal::internal {
+
+cv::Mat MatOf(const Eigen::MatrixXd& m) {
+  cv::Mat out;
+  cv::eigen2cv(m, out);
+  return out;
+}
 
 // An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
 // malformed `rows` once asked for 48 GB).

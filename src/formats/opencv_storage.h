@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "p4pcal/base/camera.h"
@@ -27,6 +28,8 @@ StatusOr<std::string> MapAsFileText(const std::string& text, const std::string& 
 void WriteOpenCvCamera(const Intrinsics& camera, const CameraCalibrationInfo* info, const Verdict* verdict,
                        cv::FileStorage& fs);
 
+// An Eigen matrix as a CV_64F cv::Mat of its shape, to write with `fs << key << MatOf(m)`.
+cv::Mat MatOf(const Eigen::MatrixXd& m);
 // An !!opencv-matrix of at most `max_elements`, its size checked before OpenCV allocates it (a
 // malformed `rows` once asked for 48 GB).
 Status ReadMatrix(const cv::FileStorage& fs, const std::string& key, long long max_elements, const std::string& source,

@@ -14,13 +14,7 @@
 namespace p4pcal {
 namespace {
 
-cv::Mat MatOf(const Eigen::MatrixXd& m) {
-  cv::Mat out(static_cast<int>(m.rows()), static_cast<int>(m.cols()), CV_64F);
-  for (int i = 0; i < out.rows; ++i) {
-    for (int j = 0; j < out.cols; ++j) out.at<double>(i, j) = m(i, j);
-  }
-  return out;
-}
+using internal::MatOf;
 
 // The sigmas of a pose covariance's rotation vector (deg) and translation.
 std::pair<cv::Mat, cv::Mat> PoseStdDevs(const Matrix6d& covariance) {

@@ -10,9 +10,12 @@
 
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/table.h"
+#include "formats/opencv_storage.h"
 
 namespace p4pcal {
 namespace {
+
+using internal::MatOf;
 
 // The fields of one CSV line (RFC 4180 quotes).
 std::vector<std::string> Fields(const std::string& line) {
@@ -30,14 +33,6 @@ std::vector<std::string> Fields(const std::string& line) {
     } else if (c != '\r') {
       out.back() += c;
     }
-  }
-  return out;
-}
-
-cv::Mat MatOf(const Eigen::MatrixXd& m) {
-  cv::Mat out(static_cast<int>(m.rows()), static_cast<int>(m.cols()), CV_64F);
-  for (int i = 0; i < out.rows; ++i) {
-    for (int j = 0; j < out.cols; ++j) out.at<double>(i, j) = m(i, j);
   }
   return out;
 }
