@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <sstream>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,9 +39,7 @@ StatusOr<std::vector<RigCameraGlob>> ParseCameras(const std::vector<std::string>
 // --image-size with a rig: WxH for every camera, or NAME=WxH,NAME=WxH; in the cameras' order.
 StatusOr<std::vector<std::pair<int, int>>> ImageSizes(const std::string& text, const std::vector<RigCameraGlob>& cameras) {
   std::vector<std::pair<int, int>> sizes(cameras.size(), {0, 0});
-  std::stringstream items(text);
-  std::string item;
-  while (std::getline(items, item, ',')) {
+  for (const std::string& item : CommaItems(text)) {
     const size_t eq = item.find('=');
     int w = 0, h = 0;
     if (Status s = ParseImageSize(eq == std::string::npos ? item : item.substr(eq + 1), &w, &h); !s.ok()) return s;
@@ -74,8 +72,28 @@ StatusOr<std::vector<RigCamera>> ReadCameras(const std::string& command, const s
   return RigCamerasFromImages(globs, target, detect, options, {*threads, TerminalProgress(command, "images")});
 }
 
-// --intrinsics-prior NAME=FILE into the cameras: each file's intrinsics, covariance and model.
-Status ReadPriors(const std::vector<std::string>& specs, std::vector<RigCamera>* cameras) {
+// --model's NAME=M items into their cameras (the others keep the common model); the names given.
+StatusOr<std::set<std::string>> ApplyCameraModels(const std::string& model_flag, std::vector<RigCamera>* cameras) {
+  std::set<std::string> named;
+  for (const std::string& item : CommaItems(model_flag)) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) continue;
+    const std::string name = item.substr(0, eq), model = item.substr(eq + 1);
+    RigCamera* camera = nullptr;
+    for (RigCamera& c : *cameras) camera = c.name == name ? &c : camera;
+    if (camera == nullptr) return Status::Error("--model " + item + ": no --camera is named '" + name + "'");
+    if (!named.insert(name).second) return Status::Error("--model: camera " + name + " is given two models");
+    if (model == "auto") return Status::Error("--model " + item + ": auto is not for a rig yet (give the model)");
+    StatusOr<CameraModel> m = ParseCameraModel(model, &camera->options.splined);
+    if (!m.ok()) return m.status().WithContext("--model " + name);
+    camera->options.model = *m;
+  }
+  return named;
+}
+
+// --intrinsics-prior NAME=FILE into the cameras: each file's intrinsics, covariance and model (a
+// camera whose --model is in `named` must have the file's).
+Status ReadPriors(const std::vector<std::string>& specs, const std::set<std::string>& named, std::vector<RigCamera>* cameras) {
   for (const std::string& spec : specs) {
     const size_t eq = spec.find('=');
     const std::string name = eq == std::string::npos ? "" : spec.substr(0, eq), path = eq == std::string::npos ? "" : spec.substr(eq + 1);
@@ -92,6 +110,11 @@ Status ReadPriors(const std::vector<std::string>& specs, std::vector<RigCamera>*
     }
     StatusOr<CameraModel> model = ParseCameraModel(file->calibration->model);
     if (!model.ok()) return model.status().WithContext("--intrinsics-prior " + name + ": " + path);
+    if (named.count(name) && *model != camera->options.model) {
+      return Status::Error("--model " + name + "=" + CameraModelName(camera->options.model) + ": --intrinsics-prior " +
+                           name + "'s file " + path + " is " + CameraModelName(*model) + " (give the file's model, or no --model " +
+                           name + "=)");
+    }
     camera->options.model = *model;
     camera->prior = file->camera;
     camera->prior_covariance = file->calibration->FullCovariance();
@@ -179,7 +202,9 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   }
   StatusOr<std::vector<RigCamera>> cameras = ReadCameras(command, *globs, input, *target, detect, options);
   if (!cameras.ok()) return Fail(command, cameras.status().message(), kExitFailure);
-  if (Status s = ReadPriors(flags.priors, &*cameras); !s.ok()) return Fail(command, s.message(), kExitFailure);
+  StatusOr<std::set<std::string>> named = ApplyCameraModels(input.model, &*cameras);
+  if (!named.ok()) return Fail(command, named.status().message(), kExitUsage);
+  if (Status s = ReadPriors(flags.priors, *named, &*cameras); !s.ok()) return Fail(command, s.message(), kExitFailure);
   RigOptions rig_options;
   rig_options.pixel_sigma_px = options.pixel_sigma_px;
   rig_options.hold_intrinsics = flags.hold_intrinsics;

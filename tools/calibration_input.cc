@@ -43,7 +43,7 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
                    "file's images that is here)", "WxH");
   std::vector<std::string> models = EnumNames(CameraModelName, CameraModel::kSplined);
   models.insert(models.end(), {"fisheye", "auto"});
-  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); splined[:ORDER:NX:NY:FOV_DEG]: mrcal's splined stereographic model, fitted from --spline-start (default grid: order 3, one knot per 200 px, the field of the image); auto (calibrate only): pinhole, opencv4, opencv5, opencv8 and splined (default grid) calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better");
+  flags->AddChoice("model", &f->model, models, "pinhole, opencv4 (k1 k2 p1 p2), opencv5 (+k3), opencv8 (+k4 k5 k6, rational); fisheye: kb4 (cv::fisheye's k1 k2 k3 k4; also named fisheye, as OpenCV does) or ds (double sphere xi alpha); splined[:ORDER:NX:NY:FOV_DEG]: mrcal's splined stereographic model, fitted from --spline-start (default grid: order 3, one knot per 200 px, the field of the image); auto (calibrate only): pinhole, opencv4, opencv5, opencv8 and splined (default grid) calibrated and compared by nested F tests, the leanest kept that no richer one fits significantly better; with --camera, per camera as NAME=M,NAME=M (an item without NAME= for the others: kb4,left=opencv5)", /*per_name=*/true);
   std::vector<std::string> lean = EnumNames(CameraModelName, CameraModel::kDs);
   lean.push_back("fisheye");
   flags->AddChoice("spline-start", &f->spline_start, lean, "with --model splined: the lean model fitted first, whose core the splined model keeps (opencv8; kb4 for a fisheye)");
@@ -61,16 +61,28 @@ Status CheckCalibrationInputFlags(const std::string& command, const CalibrationI
     return Status::Error("--target and one of --images or --corners are required (see p4pcal " + command + " --help)");
   }
   if (f.from_images() && !f.image_size.empty()) return Status::Error("--image-size goes with --corners (images carry their size)");
+  if (f.model.find_first_of("=,") != std::string::npos) {
+    return Status::Error("--model " + f.model + ": NAME=M per camera goes with --camera (a rig); give one model");
+  }
   if (f.model == "auto" && command != "calibrate") {
     return Status::Error("--model auto: calibrate chooses models; give " + command + " the one calibrate kept");
   }
   return Status::Ok();
 }
 
+std::string CommonModel(const std::string& model_flag) {
+  std::string common = CalibrationInputFlags{}.model;
+  for (const std::string& item : CommaItems(model_flag)) {
+    if (item.find('=') == std::string::npos) common = item;
+  }
+  return common;
+}
+
 Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect) {
   *options = f.options;
   // auto: calibrate's candidates replace the model (analysis/model_choice.h); opencv5 checks the rest.
-  StatusOr<CameraModel> m = ParseCameraModel(f.model == "auto" ? "opencv5" : f.model, &options->splined);
+  const std::string model = CommonModel(f.model);
+  StatusOr<CameraModel> m = ParseCameraModel(model == "auto" ? "opencv5" : model, &options->splined);
   if (!m.ok()) return m.status().WithContext("--model");
   options->model = *m;
   StatusOr<CameraModel> start = ParseCameraModel(f.spline_start);

@@ -41,6 +41,10 @@ Status ParseImageSize(const std::string& text, int* width, int* height);
 // --target and one of --images or --corners (with --image-size); a usage error naming them.
 Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f);
 
+// --model's one model for every camera: its item without NAME= (a rig's --model may name cameras'
+// own), else the flag's default.
+std::string CommonModel(const std::string& model_flag);
+
 // The calibration's and detection's options of the flags; the error names the flag.
 Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOptions* options, DetectOptions* detect);
 

@@ -27,26 +27,26 @@ FlagParser::FlagParser(std::string command, std::string summary)
 
 void FlagParser::AddString(const std::string& name, std::string* value, const std::string& help,
                            const std::string& placeholder) {
-  flags_.push_back({name, Kind::kString, value, help, value->empty() ? "" : *value, false, {}, placeholder});
+  flags_.push_back({name, Kind::kString, value, help, value->empty() ? "" : *value, false, {}, false, placeholder});
 }
 void FlagParser::AddStrings(const std::string& name, std::vector<std::string>* values, const std::string& help,
                             const std::string& placeholder) {
-  flags_.push_back({name, Kind::kStrings, values, help, "", false, {}, placeholder});
+  flags_.push_back({name, Kind::kStrings, values, help, "", false, {}, false, placeholder});
 }
 void FlagParser::AddInt(const std::string& name, int* value, const std::string& help, const std::string& placeholder) {
-  flags_.push_back({name, Kind::kInt, value, help, std::to_string(*value), false, {}, placeholder});
+  flags_.push_back({name, Kind::kInt, value, help, std::to_string(*value), false, {}, false, placeholder});
 }
 void FlagParser::AddDouble(const std::string& name, double* value, const std::string& help,
                            const std::string& placeholder) {
-  flags_.push_back({name, Kind::kDouble, value, help, FormatNumber(*value), false, {}, placeholder});
+  flags_.push_back({name, Kind::kDouble, value, help, FormatNumber(*value), false, {}, false, placeholder});
 }
 void FlagParser::AddBool(const std::string& name, bool* value, const std::string& help) {
-  flags_.push_back({name, Kind::kBool, value, help, *value ? "true" : "false", false, {}, ""});
+  flags_.push_back({name, Kind::kBool, value, help, *value ? "true" : "false", false, {}, false, ""});
 }
 
 void FlagParser::AddChoice(const std::string& name, std::string* value, const std::vector<std::string>& choices,
-                           const std::string& help) {
-  flags_.push_back({name, Kind::kString, value, help, *value, false, choices, ""});
+                           const std::string& help, bool per_name) {
+  flags_.push_back({name, Kind::kString, value, help, *value, false, choices, per_name, ""});
 }
 
 namespace {
@@ -160,9 +160,13 @@ Status FlagParser::Assign(Flag* flag, const std::string& text) {
       // An empty value would read as the flag left out (--shard '' ran the whole batch).
       if (text.empty()) return Status::Error(where + ": an empty value (give " + Placeholder(*flag) + ", or leave the flag out)");
       // A choice may take parameters after a colon (splined:3:30:20:170): the command parses them.
-      if (!flag->choices.empty() &&
-          std::find(flag->choices.begin(), flag->choices.end(), text.substr(0, text.find(':'))) == flag->choices.end()) {
-        return Status::Error(where + ": '" + text + "' is not one of " + Placeholder(*flag));
+      if (!flag->choices.empty()) {
+        for (std::string item : flag->per_name ? CommaItems(text) : std::vector<std::string>{text}) {
+          if (const size_t eq = item.find('='); flag->per_name && eq != std::string::npos) item = item.substr(eq + 1);
+          if (std::find(flag->choices.begin(), flag->choices.end(), item.substr(0, item.find(':'))) == flag->choices.end()) {
+            return Status::Error(where + ": '" + item + "' is not one of " + Placeholder(*flag));
+          }
+        }
       }
       *static_cast<std::string*>(flag->value) = text;
       return Status::Ok();
@@ -338,6 +342,13 @@ Status FlagError(const Status& status, const std::vector<std::pair<std::string, 
     if (message.rfind(field + ":", 0) == 0) return Status::Error(flag + message.substr(field.size()));
   }
   return status.WithContext(fallback);
+}
+
+std::vector<std::string> CommaItems(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) out.push_back(item);
+  return out;
 }
 
 int Fail(const std::string& command, const std::string& message, int code) {

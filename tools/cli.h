@@ -58,9 +58,10 @@ class FlagParser {
                  const std::string& placeholder = "");
   void AddBool(const std::string& name, bool* value, const std::string& help);
   // A string that must be one of `choices` (the placeholder lists them; shell completion offers them),
-  // or one of them followed by a colon and parameters the command parses.
+  // or one of them followed by a colon and parameters the command parses. `per_name`: also a list
+  // NAME=CHOICE,NAME=CHOICE (one item may omit NAME=), which the command splits (a rig's cameras).
   void AddChoice(const std::string& name, std::string* value, const std::vector<std::string>& choices,
-                 const std::string& help);
+                 const std::string& help, bool per_name = false);
 
   // Parses --name=value, --name value and (bools) --name / --noname. Positional arguments go
   // to `positional` when given, else are errors. Sets help_requested() on --help, -h or
@@ -82,6 +83,7 @@ class FlagParser {
     std::string default_text;
     bool set = false;
     std::vector<std::string> choices;  // AddChoice's
+    bool per_name = false;             // AddChoice's
     std::string placeholder;           // given; else derived
   };
   static std::string Placeholder(const Flag& flag);
@@ -107,6 +109,9 @@ Status FlagError(const Status& status, const std::vector<std::pair<std::string, 
 // The one of `names` that `name` is a typo of (at most 2 edits, under a third of its letters),
 // or "": "did you mean ...?" for flags and commands.
 std::string NearestName(const std::string& name, const std::vector<std::string>& names);
+
+// The items of a flag's comma-separated list (--lengths A-B,C-D; --model left=kb4,right=opencv5).
+std::vector<std::string> CommaItems(const std::string& text);
 
 // Prints "p4pcal <command>: <message>" (Printable) on stderr and returns `code`.
 int Fail(const std::string& command, const std::string& message, int code);

@@ -117,7 +117,7 @@ Status CheckFlagCombination(const CalibrateFlags& f) {
              {"--report", f.report}, {"--save-corners", f.save_corners}}) {
       if (!value.empty()) return Status::Error(std::string(flag) + ": not written for a rig yet (--output and --opencv-stereo are)");
     }
-    if (f.input.model == "auto") return Status::Error("--model auto: not for a rig yet (give the model)");
+    if (CommonModel(f.input.model) == "auto") return Status::Error("--model auto: not for a rig yet (give the model)");
     if (f.input.target_spec.empty()) return Status::Error("--target is required (see p4pcal calibrate --help)");
     return Status::Ok();
   }

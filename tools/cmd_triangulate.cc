@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -27,16 +26,8 @@ struct TriangulateFlags {
   bool quiet = false;
 };
 
-std::vector<std::string> Items(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
-}
-
 Status ParseDepths(const std::string& text, std::vector<double>* depths) {
-  for (const std::string& item : Items(text)) {
+  for (const std::string& item : CommaItems(text)) {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0' || !(v > 0) || !std::isfinite(v)) {
@@ -128,7 +119,7 @@ int RunTriangulate(const std::vector<std::string>& args) {
     StatusOr<Triangulation> done = Triangulate(*rig, *observations, options);
     if (!done.ok()) return Fail(kCommand, done.status().WithContext(f.pixels).message(), kExitFailure);
     t = std::move(*done);
-    for (const std::string& item : Items(f.lengths)) {
+    for (const std::string& item : CommaItems(f.lengths)) {
       const size_t dash = item.find('-');
       StatusOr<MeasuredLength> l = dash == std::string::npos ? StatusOr<MeasuredLength>(Status::Error("expected A-B"))
                                                              : LengthBetween(*t, item.substr(0, dash), item.substr(dash + 1));

@@ -2,6 +2,7 @@
 // Rigs (calibration/rig.h) and what they measure (analysis/triangulate.h): Rig, calibrate_rig,
 // load_rig, triangulate.
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,8 +52,44 @@ std::vector<RigCameraGlob> GlobsArg(const py::handle& cameras) {
   return globs;
 }
 
+// models: name -> model, the rest keep options' (CLI: --model NAME=M); priors: name -> Camera
+// with its intrinsics' covariance, whose model the camera takes.
+void CamerasModelsAndPriors(const py::object& models, const py::object& priors, std::vector<RigCamera>* cameras) {
+  auto camera = [&](const std::string& name, const char* what) {
+    auto at = std::find_if(cameras->begin(), cameras->end(), [&](const RigCamera& c) { return c.name == name; });
+    if (at == cameras->end()) InvalidArgument(std::string(what) + ": no camera '" + name + "' in cameras");
+    return at;
+  };
+  std::set<std::string> named;
+  if (!models.is_none()) {
+    for (const auto& [name, model] : py::reinterpret_borrow<py::dict>(models)) {
+      const std::string n = StringArg(name, "models");
+      const auto at = camera(n, "models");
+      at->options.model = Take(ParseCameraModel(StringArg(model, "models[" + n + "]"), &at->options.splined));
+      named.insert(n);
+    }
+  }
+  if (!priors.is_none()) {
+    for (const auto& [name, camera_arg] : py::reinterpret_borrow<py::dict>(priors)) {
+      const std::string n = StringArg(name, "priors");
+      const Camera prior = CameraArg(camera_arg);
+      if (!prior.file.calibration) InvalidArgument("priors[" + n + "]: the camera carries no intrinsics covariance");
+      const auto at = camera(n, "priors");
+      const CameraModel model = Take(ParseCameraModel(prior.file.calibration->model));
+      if (named.count(n) && model != at->options.model) {
+        InvalidArgument("models[" + n + "]: the prior's camera is " + CameraModelName(model) + ", not " +
+                        CameraModelName(at->options.model));
+      }
+      at->options.model = model;
+      at->prior = prior.file.camera;
+      at->prior_covariance = prior.file.calibration->FullCovariance();
+    }
+  }
+}
+
 RigResult CalibrateRigBinding(const py::object& target_arg, const py::object& cameras_arg, const py::object& corners,
-                              const py::object& image_size, const py::object& priors, bool hold_intrinsics,
+                              const py::object& image_size, const py::object& models, const py::object& priors,
+                              bool hold_intrinsics,
                               const py::object& options_arg, const py::object& verdict_arg, const py::object& threads,
                               const py::object& detector, const py::kwargs& overrides) {
   const Target target = TargetArg(target_arg);
@@ -74,18 +111,7 @@ RigResult CalibrateRigBinding(const py::object& target_arg, const py::object& ca
       return RigCamerasFromImages(globs, target.target, detect, options, {workers, nullptr, cancel});
     }));
   }
-  if (!priors.is_none()) {
-    for (const auto& [name, camera_arg] : py::reinterpret_borrow<py::dict>(priors)) {
-      const std::string n = StringArg(name, "priors");
-      const Camera prior = CameraArg(camera_arg);
-      if (!prior.file.calibration) InvalidArgument("priors[" + n + "]: the camera carries no intrinsics covariance");
-      auto at = std::find_if(cameras.begin(), cameras.end(), [&](const RigCamera& c) { return c.name == n; });
-      if (at == cameras.end()) InvalidArgument("priors: no camera '" + n + "' in cameras");
-      at->options.model = Take(ParseCameraModel(prior.file.calibration->model));
-      at->prior = prior.file.camera;
-      at->prior_covariance = prior.file.calibration->FullCovariance();
-    }
-  }
+  CamerasModelsAndPriors(models, priors, &cameras);
   RigOptions rig_options;
   rig_options.hold_intrinsics = hold_intrinsics;
   rig_options.pixel_sigma_px = options.pixel_sigma_px;
@@ -229,12 +255,13 @@ void BindRigClass(py::module_& m) {
 void BindRig(py::module_& m) {
   BindRigClass(m);
   m.def("calibrate_rig", &CalibrateRigBinding, py::arg("target"), py::arg("cameras"), py::kw_only(),
-        py::arg("corners") = py::none(), py::arg("image_size") = py::none(), py::arg("priors") = py::none(),
+        py::arg("corners") = py::none(), py::arg("image_size") = py::none(), py::arg("models") = py::none(),
+        py::arg("priors") = py::none(),
         py::arg("hold_intrinsics") = false, py::arg("options") = py::none(), py::arg("verdict") = py::none(),
         py::arg("threads") = 0, py::arg("detector") = "auto",
         "`p4pcal calibrate --camera`: cameras a dict name -> glob with one * (the frame: left07.jpg and right07.jpg are "
         "frame 07), the reference first; corners: one corners file for every camera, with image_size (width, height) "
-        "px; priors: name -> Camera (or a camera file's path) carrying its intrinsics' covariance; hold_intrinsics: "
+        "px; models: name -> model for that camera (the others options' model); priors: name -> Camera (or a camera file's path) carrying its intrinsics' covariance; hold_intrinsics: "
         "the sigmas then conditional. options, verdict and keywords as calibrate's, for every camera.");
   m.def("load_rig", &LoadRig, py::arg("path"), "load_rig(path) -> Rig: a rig file as `p4pcal calibrate --camera` writes it.");
   m.def("triangulate", &TriangulateBinding, py::arg("rig"), py::arg("pixels"), py::kw_only(),

@@ -3,8 +3,11 @@
 // refuses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <fstream>
 
@@ -151,6 +154,37 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   const RunResult who = P4pcal("calibrate --quiet" + cameras + " --intrinsics-prior middle=" + (dir / "left.yaml").string() +
                                " --output " + (dir / "x.yaml").string());
   EXPECT_NE(who.output.find("--intrinsics-prior: expected NAME=FILE with NAME a --camera"), std::string::npos) << who.output;
+}
+
+// --model NAME=M per camera: the named camera gets its model, the others the item without NAME=.
+// Before --model took names the flag refused "right=opencv4" as no model at all.
+TEST(CliRig, EachCameraItsOwnModel) {
+  const auto dir = TempDir("rig_models");
+  const std::string cameras = " --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" + kStereo +
+                              "right*.jpg' --output " + (dir / "rig.yaml").string();
+  const RunResult r = P4pcal("calibrate --quiet --model opencv5,right=opencv4" + cameras);
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == kChessboardSetExit) << r.output;
+  cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(rig.isOpened());
+  EXPECT_EQ(rig["left"]["model"].string(), "opencv5");
+  EXPECT_EQ(rig["right"]["model"].string(), "opencv4");
+  std::vector<std::string> names;
+  rig["parameter_names"] >> names;
+  EXPECT_NE(std::find(names.begin(), names.end(), "left.k3"), names.end());
+  EXPECT_EQ(std::find(names.begin(), names.end(), "right.k3"), names.end());
+  for (const auto& [flags, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--model middle=kb4", "--model middle=kb4: no --camera is named 'middle'"},
+           {"--model right=kb4,right=ds", "--model: camera right is given two models"},
+           {"--model right=auto", "--model right=auto: auto is not for a rig yet"},
+           {"--model right=kb5", "--model: 'kb5' is not one of"}}) {
+    const RunResult bad = P4pcal("calibrate --quiet " + flags + cameras);
+    EXPECT_EQ(bad.exit_code, 2) << flags << ": " << bad.output;
+    EXPECT_NE(bad.output.find(message), std::string::npos) << bad.output;
+  }
+  const RunResult one = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --images '" + kStereo +
+                               "left*.jpg' --model left=kb4 --output " + (dir / "one.yaml").string());
+  EXPECT_EQ(one.exit_code, 2) << one.output;
+  EXPECT_NE(one.output.find("NAME=M per camera goes with --camera"), std::string::npos) << one.output;
 }
 
 TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {

@@ -39,6 +39,15 @@ def test_the_rig_is_the_clis_and_reads_back(tmp_path):
         rig.camera("middle")
 
 
+def test_each_camera_its_own_model():
+    # models= is --model NAME=M: the named camera's model, the others options' (opencv5 by default).
+    rig = p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS, models={"right": "opencv4"})
+    assert "left.k3" in rig.parameter_names and "right.k3" not in rig.parameter_names
+    assert "right.p2" in rig.parameter_names
+    with pytest.raises(ValueError, match="models: no camera 'middle'"):
+        p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS, models={"middle": "kb4"})
+
+
 def test_triangulate_splits_the_sigma(tmp_path):
     rig = p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS)
     target = p4pcal.target(TARGET_SPEC)
