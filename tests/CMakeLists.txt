@@ -50,6 +50,7 @@ set(P4PCAL_TESTS
   formats/table_test
   formats/bad_input_test
   formats/limits_test
+  formats/rig_exports_test
   cli/basics_test
   cli/calibrate_test
   cli/compare_targets_test
@@ -96,6 +97,8 @@ target_link_libraries(png_test PRIVATE PNG::PNG)
 target_link_libraries(cli_calibrate_test PRIVATE yaml-cpp)
 target_link_libraries(cli_basics_test PRIVATE yaml-cpp)
 target_link_libraries(cli_fisheye_test PRIVATE yaml-cpp)
+target_link_libraries(cli_rig_test PRIVATE yaml-cpp)
+target_link_libraries(rig_exports_test PRIVATE yaml-cpp)
 target_link_libraries(cli_limits_test PRIVATE yaml-cpp JPEG::JPEG)
 add_dependencies(design_search_test p4pcal_cli)
 target_link_libraries(cli_verdict_test PRIVATE yaml-cpp)

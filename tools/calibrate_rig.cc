@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -188,15 +189,18 @@ void AddRigFlags(FlagParser* flags, RigFlags* f) {
 
 int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const CalibrationInputFlags& input,
                         const CalibrateOptions& options, const DetectOptions& detect, const VerdictOptions& verdict_options,
-                        const std::string& output, bool quiet) {
+                        const RigOutputs& files_to_write, bool quiet) {
   StatusOr<std::vector<RigCameraGlob>> globs = ParseCameras(flags.cameras);
   if (!globs.ok()) return Fail(command, globs.status().message(), kExitUsage);
   if (!input.images.empty() || !input.more_images.empty()) return Fail(command, "--images: give each camera's with --camera", kExitUsage);
   if (!flags.opencv_stereo.empty() && globs->size() != 2) return Fail(command, "--opencv-stereo: needs two --camera", kExitUsage);
   StatusOr<PlanarTarget> target = ParseTargetSpec(input.target_spec);
   if (!target.ok()) return Fail(command, target.status().WithContext("--target").message(), kExitUsage);
-  std::vector<NamedFile> outputs = {{"--output", output}};
-  if (!flags.opencv_stereo.empty()) outputs.push_back({"--opencv-stereo", flags.opencv_stereo});
+  std::vector<NamedFile> outputs = {{"--output", files_to_write.rig}};
+  for (const auto& [flag, path] : {std::pair<const char*, std::string>{"--opencv-stereo", flags.opencv_stereo},
+                                   {"--kalibr", files_to_write.kalibr}, {"--basalt", files_to_write.basalt}}) {
+    if (!path.empty()) outputs.push_back({flag, path});
+  }
   if (Status s = CheckOutputFiles({{"--target", input.target_spec}, {"--corners", input.corners}}, outputs); !s.ok()) {
     return Fail(command, s.message(), kExitFailure);
   }
@@ -215,11 +219,16 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   }
   StatusOr<RigVerdict> verdict = JudgeRig(*target, *cameras, *rig, verdict_options);
   if (!verdict.ok()) return Fail(command, verdict.status().message(), kExitFailure);
-  std::vector<std::pair<std::string, std::string>> files = {{output, RigYaml(*rig, &*verdict)}};
-  if (!flags.opencv_stereo.empty()) {
-    StatusOr<std::string> stereo = OpenCvStereoYaml(*rig);
-    if (!stereo.ok()) return Fail(command, stereo.status().WithContext("--opencv-stereo").message(), kExitFailure);
-    files.emplace_back(flags.opencv_stereo, *stereo);
+  std::vector<std::pair<std::string, std::string>> files = {{files_to_write.rig, RigYaml(*rig, &*verdict)}};
+  for (const auto& [flag, path, writer] :
+       {std::tuple<const char*, std::string, StatusOr<std::string> (*)(const RigCalibration&)>{
+            "--opencv-stereo", flags.opencv_stereo, &OpenCvStereoYaml},
+        {"--kalibr", files_to_write.kalibr, &KalibrRigCamchainYaml},
+        {"--basalt", files_to_write.basalt, &BasaltRigCalibrationJson}}) {
+    if (path.empty()) continue;
+    StatusOr<std::string> text = writer(*rig);
+    if (!text.ok()) return Fail(command, text.status().WithContext(flag).message(), kExitFailure);
+    files.emplace_back(path, *text);
   }
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(command, s.message(), kExitFailure);
   if (!quiet) {

@@ -21,11 +21,16 @@ struct RigFlags {
 
 void AddRigFlags(FlagParser* flags, RigFlags* f);
 
-// The rig from the flags: --target, the input's options for every camera, --output the rig file;
+// calibrate's files a rig writes: --output (the rig file), --kalibr and --basalt (every camera).
+struct RigOutputs {
+  std::string rig, kalibr, basalt;
+};
+
+// The rig from the flags: --target, the input's options for every camera, its files;
 // the verdict (rig_verdict.h); the exit status as one camera's: 4 the frames do not determine the rig
 // (no file written), 3 a camera misses --max-uncertainty, 5 a camera is not usable yet (files written).
 int CalibrateRigCommand(const std::string& command, const RigFlags& rig, const CalibrationInputFlags& input,
                         const CalibrateOptions& options, const DetectOptions& detect, const VerdictOptions& verdict,
-                        const std::string& output, bool quiet);
+                        const RigOutputs& outputs, bool quiet);
 
 }  // namespace p4pcal::cli

@@ -93,11 +93,11 @@ void AddFlags(FlagParser* flags, CalibrateFlags* f) {
   AddCalibrationInputFlags(flags, &f->input);
   flags->AddString("output", &f->output, "camera file to write, OpenCV FileStorage YAML (required)");
   flags->AddString("ros", &f->ros, "also write a ROS camera_info YAML here (not for ds)");
-  flags->AddString("kalibr", &f->kalibr, "also write a Kalibr camchain YAML here (cam0; pinhole, opencv4, kb4 or ds)");
+  flags->AddString("kalibr", &f->kalibr, "also write a Kalibr camchain YAML here (cam0; pinhole, opencv4, kb4 or ds); with --camera every camera, T_cn_cnm1 in metres");
   flags->AddString("kalibr-topic", &f->kalibr_topic,
                    "with --kalibr: the camera's ROS topic, written as cam0's rostopic (Kalibr's IMU-camera tool "
                    "reads it), e.g. /cam0/image_raw", "TOPIC");
-  flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds)");
+  flags->AddString("basalt", &f->basalt, "also write a Basalt calibration JSON here (pinhole, kb4 or ds); with --camera every camera, T_imu_cam in metres from the reference");
   flags->AddString("mrcal", &f->mrcal, "also write an mrcal .cameramodel here (pinhole, opencv4, opencv5, opencv8 or splined)");
   flags->AddString("csv", &f->csv, "write one row per view here (angles deg, lengths mm, px)");
   flags->AddString("report", &f->report, "directory for the report: residuals, histogram, coverage, uncertainty map (SVG), report.md");
@@ -113,9 +113,11 @@ Status CheckFlagCombination(const CalibrateFlags& f) {
   if (f.output.empty()) return Status::Error("--output is required (see p4pcal calibrate --help)");
   if (f.is_rig()) {
     for (const auto& [flag, value] : std::vector<std::pair<const char*, std::string>>{
-             {"--ros", f.ros}, {"--kalibr", f.kalibr}, {"--basalt", f.basalt}, {"--mrcal", f.mrcal}, {"--csv", f.csv},
+             {"--ros", f.ros}, {"--kalibr-topic", f.kalibr_topic}, {"--mrcal", f.mrcal}, {"--csv", f.csv},
              {"--report", f.report}, {"--save-corners", f.save_corners}}) {
-      if (!value.empty()) return Status::Error(std::string(flag) + ": not written for a rig yet (--output and --opencv-stereo are)");
+      if (!value.empty()) {
+        return Status::Error(std::string(flag) + ": not written for a rig yet (--output, --opencv-stereo, --kalibr and --basalt are)");
+      }
     }
     if (CommonModel(f.input.model) == "auto") return Status::Error("--model auto: not for a rig yet (give the model)");
     if (f.input.target_spec.empty()) return Status::Error("--target is required (see p4pcal calibrate --help)");
@@ -319,7 +321,9 @@ int RunCalibrate(const std::vector<std::string>& args) {
   DetectOptions detect;
   VerdictOptions verdict_options;
   if (Status s = ParseOptions(f, &options, &detect, &verdict_options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  if (f.is_rig()) return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, verdict_options, f.output, f.quiet);
+  if (f.is_rig()) {
+    return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, verdict_options, {f.output, f.kalibr, f.basalt}, f.quiet);
+  }
   int exit_code = kExitFailure;
   StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);
   if (!source.ok()) return Fail(kCommand, source.status().message(), exit_code);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Basalt's calibration JSON (camera_file.h): its first camera read, one camera written.
+// Basalt's calibration JSON (camera_file.h, rig_file.h): its first camera read, a camera or a rig
+// written.
 //   {"value0": {"T_imu_cam": [...], "intrinsics": [{"camera_type": "kb4" | "ds" | "pinhole",
 //     "intrinsics": {"fx": .., "fy": .., "cx": .., "cy": .., "k1".."k4" | "xi", "alpha"}}],
 //     "resolution": [[width, height]], ...}}
@@ -12,10 +13,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/option_fields.h"
 #include "p4pcal/calibration/calibration.h"
 #include "p4pcal/formats/camera_file.h"
+#include "formats/chain_files.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal {
@@ -79,31 +82,54 @@ Status ParseBasaltCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
 
 }  // namespace internal
 
-StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& c) {
-  if (c.lens == LensModel::kSplined) return Status::Error("Basalt's calibration has no splined model (write p4pcal's camera file or mrcal's)");
-  if (Status s = c.Validate(); !s.ok()) return s;
-  std::vector<std::string> names = {"fx", "fy", "cx", "cy"};
-  std::string type = "pinhole";
-  if (c.lens == LensModel::kKannalaBrandt) {
-    type = "kb4";
-    names.insert(names.end(), {"k1", "k2", "k3", "k4"});
-  } else if (c.lens == LensModel::kDoubleSphere) {
-    type = "ds";
-    names.insert(names.end(), {"xi", "alpha"});
-  } else if (!c.distortion.IsZero()) {
-    return Status::Error("Basalt has no Brown-Conrady model: calibrate with " +
-                         OptionFlag(CalibrateOptionFields(), "model", "kb4") + " or ds (or pinhole)");
+namespace internal {
+
+StatusOr<std::string> BasaltCalibrationText(const std::vector<ChainCamera>& chain) {
+  std::ostringstream poses, intrinsics, resolutions;
+  for (std::ostringstream* o : {&poses, &intrinsics, &resolutions}) *o << std::setprecision(17);
+  for (size_t n = 0; n < chain.size(); ++n) {
+    const Intrinsics& c = chain[n].camera;
+    const std::string who = chain[n].name.empty() ? "" : "camera " + chain[n].name + ": ";
+    if (c.lens == LensModel::kSplined) {
+      return Status::Error(who + "Basalt's calibration has no splined model (write p4pcal's camera file or mrcal's)");
+    }
+    if (Status s = c.Validate(); !s.ok()) return chain[n].name.empty() ? s : s.WithContext("camera " + chain[n].name);
+    std::vector<std::string> names = {"fx", "fy", "cx", "cy"};
+    std::string type = "pinhole";
+    if (c.lens == LensModel::kKannalaBrandt) {
+      type = "kb4";
+      names.insert(names.end(), {"k1", "k2", "k3", "k4"});
+    } else if (c.lens == LensModel::kDoubleSphere) {
+      type = "ds";
+      names.insert(names.end(), {"xi", "alpha"});
+    } else if (!c.distortion.IsZero()) {
+      return Status::Error(who + "Basalt has no Brown-Conrady model: calibrate with " +
+                           OptionFlag(CalibrateOptionFields(), "model", "kb4") + " or ds (or pinhole)");
+    }
+    // Basalt's T_imu_cam: x_imu = T x_cam, metres, the quaternion (x, y, z, w); the reference is the IMU.
+    const Pose& camera_from_reference = chain[n].camera_from_reference;
+    const Eigen::Matrix3d r = camera_from_reference.rotation.transpose();
+    const Eigen::Vector3d p = -r * camera_from_reference.translation_mm / 1000.0;
+    const Eigen::Quaterniond q = QuaternionFromRotation(r);
+    const char* sep = n == 0 ? "" : ", ";
+    poses << sep << "{\"px\": " << p(0) << ", \"py\": " << p(1) << ", \"pz\": " << p(2) << ", \"qx\": " << q.x()
+          << ", \"qy\": " << q.y() << ", \"qz\": " << q.z() << ", \"qw\": " << q.w() << "}";
+    const IntrinsicParameters k = c.Parameters();
+    intrinsics << sep << "{\"camera_type\": \"" << type << "\", \"intrinsics\": {";
+    for (size_t i = 0; i < names.size(); ++i) {
+      intrinsics << (i == 0 ? "" : ", ") << "\"" << names[i] << "\": " << k[IntrinsicParameterIndex(names[i])];
+    }
+    intrinsics << "}}";
+    resolutions << sep << "[" << c.width_px << ", " << c.height_px << "]";
   }
-  const IntrinsicParameters p = c.Parameters();
-  std::ostringstream out;
-  out << std::setprecision(17);
-  out << "{\n  \"value0\": {\n    \"T_imu_cam\": [{\"px\": 0.0, \"py\": 0.0, \"pz\": 0.0, \"qx\": 0.0, \"qy\": 0.0, \"qz\": 0.0, "
-         "\"qw\": 1.0}],\n    \"intrinsics\": [{\"camera_type\": \"" << type << "\", \"intrinsics\": {";
-  for (size_t i = 0; i < names.size(); ++i) {
-    out << (i == 0 ? "" : ", ") << "\"" << names[i] << "\": " << p[IntrinsicParameterIndex(names[i])];
-  }
-  out << "}}],\n    \"resolution\": [[" << c.width_px << ", " << c.height_px << "]]\n  }\n}\n";
-  return out.str();
+  return "{\n  \"value0\": {\n    \"T_imu_cam\": [" + poses.str() + "],\n    \"intrinsics\": [" + intrinsics.str() +
+         "],\n    \"resolution\": [" + resolutions.str() + "]\n  }\n}\n";
+}
+
+}  // namespace internal
+
+StatusOr<std::string> BasaltCalibrationJson(const Intrinsics& camera) {
+  return internal::BasaltCalibrationText({{"", camera, Pose{}, {}, ""}});
 }
 
 }  // namespace p4pcal

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Kalibr's camchain YAML (camera_file.h): one camera of it read, one written.
+// Kalibr's camchain YAML (camera_file.h, rig_file.h): one camera of it read, a camera or a rig's
+// chain written.
 //   cam0:
 //     camera_model: pinhole | ds          intrinsics: [fu, fv, pu, pv] | [xi, alpha, fu, fv, pu, pv]
 //     distortion_model: radtan | equidistant | none
@@ -17,6 +18,7 @@
 #include "p4pcal/calibration/calibration.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
+#include "formats/chain_files.h"
 #include "formats/yaml_sections.h"
 
 namespace p4pcal {
@@ -115,38 +117,70 @@ Status ParseKalibrCamera(const Reader& r, const YAML::Node& root, Intrinsics* ca
 
 }  // namespace internal
 
-StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& c, const std::string& rostopic) {
-  if (c.lens == LensModel::kSplined) return Status::Error("Kalibr's camchain has no splined model (write p4pcal's camera file or mrcal's)");
-  if (Status s = c.Validate(); !s.ok()) return s;
-  const Distortion& d = c.distortion;
-  std::vector<double> intrinsics = {c.fx_px, c.fy_px, c.cx_px, c.cy_px}, coefficients;
-  std::string model = "pinhole", distortion = "none";
-  if (c.lens == LensModel::kDoubleSphere) {
-    model = "ds";
-    intrinsics.insert(intrinsics.begin(), {d.xi, d.alpha});
-  } else if (c.lens == LensModel::kKannalaBrandt) {
-    distortion = "equidistant";
-    coefficients = {d.k1, d.k2, d.k3, d.k4};
-  } else if (!d.IsZero()) {
-    if (d.k3 != 0 || d.IsRational()) {
-      return Status::Error("Kalibr's radtan model has k1 k2 p1 p2 only: this camera's k3..k6 (" + FormatNumber(d.k3, 6) +
-                           ", ...) cannot be written (calibrate with " +
-                           OptionFlag(CalibrateOptionFields(), "model", "opencv4") + ")");
-    }
-    distortion = "radtan";
-    coefficients = {d.k1, d.k2, d.p1, d.p2};
-  }
+namespace internal {
+
+StatusOr<std::string> KalibrCamchainText(const std::vector<ChainCamera>& chain) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);
-  out << YAML::BeginMap << YAML::Key << "cam0" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "camera_model" << YAML::Value << model;
-  out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << intrinsics;
-  out << YAML::Key << "distortion_model" << YAML::Value << distortion;
-  out << YAML::Key << "distortion_coeffs" << YAML::Value << YAML::Flow << coefficients;
-  out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << std::vector<int>{c.width_px, c.height_px};
-  if (!rostopic.empty()) out << YAML::Key << "rostopic" << YAML::Value << rostopic;  // Kalibr's IMU-camera tool reads it
-  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::BeginMap;
+  for (size_t n = 0; n < chain.size(); ++n) {
+    const Intrinsics& c = chain[n].camera;
+    const std::string key = "cam" + std::to_string(n);
+    const std::string who = chain[n].name.empty() ? "" : "camera " + chain[n].name + ": ";
+    if (c.lens == LensModel::kSplined) {
+      return Status::Error(who + "Kalibr's camchain has no splined model (write p4pcal's camera file or mrcal's)");
+    }
+    if (Status s = c.Validate(); !s.ok()) return chain[n].name.empty() ? s : s.WithContext("camera " + chain[n].name);
+    const Distortion& d = c.distortion;
+    std::vector<double> intrinsics = {c.fx_px, c.fy_px, c.cx_px, c.cy_px}, coefficients;
+    std::string model = "pinhole", distortion = "none";
+    if (c.lens == LensModel::kDoubleSphere) {
+      model = "ds";
+      intrinsics.insert(intrinsics.begin(), {d.xi, d.alpha});
+    } else if (c.lens == LensModel::kKannalaBrandt) {
+      distortion = "equidistant";
+      coefficients = {d.k1, d.k2, d.k3, d.k4};
+    } else if (!d.IsZero()) {
+      if (d.k3 != 0 || d.IsRational()) {
+        return Status::Error(who + "Kalibr's radtan model has k1 k2 p1 p2 only: this camera's k3..k6 (" +
+                             FormatNumber(d.k3, 6) + ", ...) cannot be written (calibrate with " +
+                             OptionFlag(CalibrateOptionFields(), "model", "opencv4") + ")");
+      }
+      distortion = "radtan";
+      coefficients = {d.k1, d.k2, d.p1, d.p2};
+    }
+    out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    if (n > 0) {
+      // Kalibr's T_cn_cnm1: x_cam(n) = T x_cam(n-1), 4 x 4, metres.
+      const Pose& a = chain[n].camera_from_reference;
+      const Pose& b = chain[n - 1].camera_from_reference;
+      const Pose t = {a.rotation * b.rotation.transpose(), a.translation_mm - a.rotation * b.rotation.transpose() * b.translation_mm};
+      out << YAML::Key << "T_cn_cnm1" << YAML::Value << YAML::BeginSeq;
+      for (int row = 0; row < 4; ++row) {
+        std::vector<double> r = {0.0, 0.0, 0.0, 1.0};
+        if (row < 3) r = {t.rotation(row, 0), t.rotation(row, 1), t.rotation(row, 2), t.translation_mm(row) / 1000.0};
+        out << YAML::Flow << r;
+      }
+      out << YAML::EndSeq;
+    }
+    if (!chain[n].overlaps.empty()) out << YAML::Key << "cam_overlaps" << YAML::Value << YAML::Flow << chain[n].overlaps;
+    out << YAML::Key << "camera_model" << YAML::Value << model;
+    out << YAML::Key << "intrinsics" << YAML::Value << YAML::Flow << intrinsics;
+    out << YAML::Key << "distortion_model" << YAML::Value << distortion;
+    out << YAML::Key << "distortion_coeffs" << YAML::Value << YAML::Flow << coefficients;
+    out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << std::vector<int>{c.width_px, c.height_px};
+    // Kalibr's IMU-camera tool reads rostopic.
+    if (!chain[n].rostopic.empty()) out << YAML::Key << "rostopic" << YAML::Value << chain[n].rostopic;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace internal
+
+StatusOr<std::string> KalibrCamchainYaml(const Intrinsics& camera, const std::string& rostopic) {
+  return internal::KalibrCamchainText({{"", camera, Pose{}, {}, rostopic}});
 }
 
 }  // namespace p4pcal

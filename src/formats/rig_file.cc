@@ -9,6 +9,7 @@
 
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
+#include "formats/chain_files.h"
 #include "formats/opencv_storage.h"
 
 namespace p4pcal {
@@ -173,6 +174,30 @@ StatusOr<RigCalibration> LoadRigFile(const std::string& path) {
   StatusOr<std::string> text = ReadFile(path);
   if (!text.ok()) return text.status();
   return ParseRigFile(*text, path);
+}
+
+namespace {
+
+std::vector<internal::ChainCamera> ChainOf(const RigCalibration& rig) {
+  std::vector<internal::ChainCamera> chain;
+  for (size_t c = 0; c < rig.names.size(); ++c) {
+    internal::ChainCamera& camera = chain.emplace_back();
+    camera.name = rig.names[c];
+    camera.camera = rig.intrinsics[c];
+    camera.camera_from_reference = rig.camera_from_reference[c];
+    for (size_t d = 0; d < rig.names.size(); ++d) {
+      if (d != c && rig.shared_frames(c, d) > 0) camera.overlaps.push_back(static_cast<int>(d));
+    }
+  }
+  return chain;
+}
+
+}  // namespace
+
+StatusOr<std::string> KalibrRigCamchainYaml(const RigCalibration& rig) { return internal::KalibrCamchainText(ChainOf(rig)); }
+
+StatusOr<std::string> BasaltRigCalibrationJson(const RigCalibration& rig) {
+  return internal::BasaltCalibrationText(ChainOf(rig));
 }
 
 }  // namespace p4pcal

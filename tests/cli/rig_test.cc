@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/detect.h"
@@ -156,9 +157,10 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   EXPECT_NE(who.output.find("--intrinsics-prior: expected NAME=FILE with NAME a --camera"), std::string::npos) << who.output;
 }
 
-// --model NAME=M per camera: the named camera gets its model, the others the item without NAME=.
+// --model NAME=M per camera: the named camera gets its model, the others the item without NAME=;
+// with --kalibr, every camera in Kalibr's camchain.
 // Before --model took names the flag refused "right=opencv4" as no model at all.
-TEST(CliRig, EachCameraItsOwnModel) {
+TEST(CliRig, EachCameraItsOwnModelAndKalibrsChain) {
   const auto dir = TempDir("rig_models");
   const std::string cameras = " --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" + kStereo +
                               "right*.jpg' --output " + (dir / "rig.yaml").string();
@@ -181,6 +183,21 @@ TEST(CliRig, EachCameraItsOwnModel) {
     EXPECT_EQ(bad.exit_code, 2) << flags << ": " << bad.output;
     EXPECT_NE(bad.output.find(message), std::string::npos) << bad.output;
   }
+  // Kalibr's camchain of the rig: cam1's T_cn_cnm1 is the rig file's right pose in metres; a camera
+  // whose named model Kalibr cannot hold fails the run, naming it, and writes nothing.
+  const RunResult kalibr = P4pcal("calibrate --quiet --model opencv4 --kalibr " + (dir / "chain.yaml").string() + cameras);
+  ASSERT_TRUE(kalibr.exit_code == 0 || kalibr.exit_code == kChessboardSetExit) << kalibr.output;
+  cv::FileStorage rig4((dir / "rig.yaml").string(), cv::FileStorage::READ);
+  cv::Mat t;
+  rig4["right"]["translation"] >> t;
+  const YAML::Node chain = YAML::LoadFile((dir / "chain.yaml").string());
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(1000 * chain["cam1"]["T_cn_cnm1"][i][3].as<double>(), t.at<double>(i), 1e-9);
+  std::filesystem::remove(dir / "rig.yaml");
+  const RunResult refused = P4pcal("calibrate --quiet --model opencv4,right=opencv5 --kalibr " + (dir / "chain5.yaml").string() + cameras);
+  EXPECT_EQ(refused.exit_code, 1) << refused.output;
+  EXPECT_NE(refused.output.find("--kalibr: camera right: Kalibr's radtan model has k1 k2 p1 p2 only"), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "rig.yaml"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "chain5.yaml"));
   const RunResult one = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --images '" + kStereo +
                                "left*.jpg' --model left=kb4 --output " + (dir / "one.yaml").string());
   EXPECT_EQ(one.exit_code, 2) << one.output;

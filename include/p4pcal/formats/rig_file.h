@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// A rig's files (calibration/rig.h): p4pcal's rig file, and OpenCV's stereo file for two cameras.
+// A rig's files (calibration/rig.h): p4pcal's rig file, OpenCV's stereo file for two cameras,
+// Kalibr's camchain and Basalt's calibration.
 #pragma once
 
 #include <string>
@@ -28,6 +29,17 @@ std::string RigYaml(const RigCalibration& rig, const RigVerdict* verdict = nullp
 // `extrinsics_covariance` (6 x 6: rotation vector in rad, then translation). An error for another
 // number of cameras or a lens OpenCV's matrices cannot hold (ds, splined).
 StatusOr<std::string> OpenCvStereoYaml(const RigCalibration& rig);
+
+// Kalibr's camchain of the rig: cam0 (the reference), cam1, ... in the rig's order, each with its
+// intrinsics as KalibrCamchainYaml (camera_file.h) writes them, `T_cn_cnm1` for n > 0 (camera n from
+// camera n - 1, 4 x 4, metres: the target's mm / 1000) and `cam_overlaps` (the cameras it shares
+// frames with). Kalibr's camchain has no uncertainty: the rig file keeps it. An error naming the
+// camera whose lens Kalibr cannot hold (radtan has k1 k2 p1 p2 only; no splined model).
+StatusOr<std::string> KalibrRigCamchainYaml(const RigCalibration& rig);
+// Basalt's calibration JSON of the rig: per camera `T_imu_cam` (the camera's pose in the reference,
+// x_reference = T x_camera, metres, quaternion x y z w; the reference is the identity), its intrinsics
+// and resolution. An error naming the camera with a Brown-Conrady or splined lens.
+StatusOr<std::string> BasaltRigCalibrationJson(const RigCalibration& rig);
 
 // A rig file as RigYaml writes it: names, intrinsics, camera_from_reference, the joint covariance
 // with its names and the fit's sigma (the cameras' own calibrations and the frames are not in it).
