@@ -211,6 +211,35 @@ TEST(RigTest, ThreeCamerasWithoutACommonFrameMatchMonteCarlo) {
   ExpectHonest(scene, runs);
 }
 
+// Four kb4 (fisheye model) cameras at the corners of a 200 mm square, the right pair turned 4 deg
+// in; frames shared around the square only (0-1, 1-3, 3-2, 2-0; 7 each, 28 in all), so that the
+// diagonals 0-3 and 1-2 share none: every pose is joined through the sides.
+TEST(RigTest, FourFisheyeCamerasAroundASquareMatchMonteCarlo) {
+  std::mt19937_64 rng = MakeRng("rig_four_scene");
+  testing::RigScene scene;
+  scene.board = testing::Grid(9, 6, 30);
+  Intrinsics kb4 = testing::SyntheticCamera();
+  kb4.lens = LensModel::kKannalaBrandt;
+  kb4.distortion = {};
+  kb4.distortion.k1 = 0.05;
+  kb4.distortion.k2 = -0.01;
+  kb4.distortion.k3 = 0.002;
+  kb4.distortion.k4 = -0.0005;
+  scene.cameras = {kb4, kb4, kb4, kb4};
+  scene.cameras[3].fx_px = scene.cameras[3].fy_px = 990;
+  const Pose below = {Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -200, 0)};
+  scene.camera_from_reference = {Pose{}, testing::CameraAt(200, 4), below, testing::Compose(testing::CameraAt(200, 4), below)};
+  for (const auto& [host, other] : std::vector<std::pair<int, int>>{{0, 1}, {1, 3}, {3, 2}, {2, 0}}) {
+    scene.AddFrames(7, host, {host, other}, rng);
+  }
+  CalibrateOptions options;
+  options.model = CameraModel::kKb4;
+  const std::vector<RigCalibration> runs = testing::RigMonteCarlo(scene, kTrials, 0.3, options, "rig_four");
+  EXPECT_EQ(runs[0].shared_frames(0, 3), 0);
+  EXPECT_EQ(runs[0].shared_frames(1, 2), 0);
+  ExpectHonest(scene, runs);
+}
+
 // Extrinsics from known intrinsics: each camera first calibrated alone on its own 15 views
 // (independent noise per trial), its intrinsics and covariance then a prior for a rig of 6 frames.
 // Over the whole procedure's trials the poses' spread matches the prior's sigmas (ExpectHonest's
