@@ -23,7 +23,7 @@ namespace p4pcal::python {
 // calibrate --camera --output` does; load_rig keeps the file's) from which its cameras are read.
 struct RigResult {
   RigCalibration rig;
-  std::optional<RigVerdict> verdict;
+  std::string verdict_headline, verdict_severity;  // calibrate_rig's (and its pickle's); empty when loaded
   std::string text;
 
   int Index(const py::handle& name) const {
@@ -40,6 +40,8 @@ P4PCAL_INITIALISED_CASTER(p4pcal::python::RigResult)
 
 namespace p4pcal::python {
 namespace {
+
+constexpr int kRigStateVersion = 1;
 
 std::vector<RigCameraGlob> GlobsArg(const py::handle& cameras) {
   if (!py::isinstance<py::dict>(cameras)) {
@@ -121,8 +123,11 @@ RigResult CalibrateRigBinding(const py::object& target_arg, const py::object& ca
     o.run = {1, nullptr, cancel};
     return CalibrateRig(target.target, cameras, o);
   }));
-  out.verdict = Take(Interruptible::Run([&](const CancelFlag*) { return JudgeRig(target.target, cameras, out.rig, verdict_options); }));
-  out.text = RigYaml(out.rig, &*out.verdict);
+  const RigVerdict verdict =
+      Take(Interruptible::Run([&](const CancelFlag*) { return JudgeRig(target.target, cameras, out.rig, verdict_options); }));
+  out.verdict_headline = verdict.headline;
+  out.verdict_severity = SeverityName(verdict.severity());
+  out.text = RigYaml(out.rig, &verdict);
   return out;
 }
 
@@ -218,11 +223,8 @@ void BindRigClass(py::module_& m) {
       .def_property_readonly("conditional", [](const RigResult& r) { return r.rig.conditional; },
                              "True: the intrinsics were held exactly and the sigmas ignore their uncertainty")
       .def_property_readonly("note", [](const RigResult& r) { return r.rig.note; }, "why the sigmas are conditional, or empty")
-      .def_property_readonly("verdict_headline", [](const RigResult& r) { return r.verdict ? r.verdict->headline : std::string(); },
-                             "the verdict in one line (empty for a loaded rig)")
-      .def_property_readonly("verdict_severity", [](const RigResult& r) {
-        return r.verdict ? std::string(SeverityName(r.verdict->severity())) : std::string();
-      }, "ok, warning or failure (empty for a loaded rig)")
+      .def_readonly("verdict_headline", &RigResult::verdict_headline, "the verdict in one line (empty for a loaded rig)")
+      .def_readonly("verdict_severity", &RigResult::verdict_severity, "ok, warning or failure (empty for a loaded rig)")
       .def("camera", [](const RigResult& r, const py::object& name) {
         const int c = r.Index(name);
         return Camera{Take(ParseCameraFileWithCalibration(Take(RigCameraText(r.text, "rig", r.rig.names[c])), r.rig.names[c]))};
@@ -243,6 +245,28 @@ void BindRigClass(py::module_& m) {
       .def("write_opencv_stereo", [](const RigResult& r, const py::object& path) {
         Check(WriteFilesAtomically({{StringArg(path, "path"), Take(OpenCvStereoYaml(r.rig))}}));
       }, py::arg("path"), "Writes cv::stereoCalibrate's file (two cameras) with the extrinsics' covariance, atomically.")
+      .def("write_kalibr", [](const RigResult& r, const py::object& path) {
+        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(KalibrRigCamchainYaml(r.rig))}}));
+      }, py::arg("path"), "Writes Kalibr's camchain of every camera (T_cn_cnm1 in metres), atomically.")
+      .def("write_basalt", [](const RigResult& r, const py::object& path) {
+        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(BasaltRigCalibrationJson(r.rig))}}));
+      }, py::arg("path"), "Writes Basalt's calibration of every camera (T_imu_cam in metres), atomically.")
+      // Pickled as its rig file (what load_rig reads back) and its verdict's headline and severity.
+      .def(py::pickle([](const RigResult& r) {
+                        return py::make_tuple(kRigStateVersion, r.text, r.verdict_headline, r.verdict_severity);
+                      },
+                      [](const py::tuple& state) {
+                        if (state.size() != 4 || py::cast<int>(state[0]) != kRigStateVersion) {
+                          throw py::type_error("a pickled Rig holds (" + std::to_string(kRigStateVersion) +
+                                               ", rig file text, verdict headline, verdict severity)");
+                        }
+                        RigResult out;
+                        out.text = py::cast<std::string>(state[1]);
+                        out.rig = Take(ParseRigFile(out.text, "pickled Rig"));
+                        out.verdict_headline = py::cast<std::string>(state[2]);
+                        out.verdict_severity = py::cast<std::string>(state[3]);
+                        return out;
+                      }))
       .def("__repr__", [](const RigResult& r) {
         std::string names;
         for (const std::string& n : r.rig.names) names += (names.empty() ? "" : ",") + n;

@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Rigs from Python (p4pcal.calibrate_rig, load_rig, triangulate): the same rig as `p4pcal
 calibrate --camera`, its file read back, and what it measures."""
+import pickle
+
 import numpy as np
 import pytest
 
@@ -37,6 +39,18 @@ def test_the_rig_is_the_clis_and_reads_back(tmp_path):
     np.testing.assert_array_equal(again.covariance, rig.covariance)
     with pytest.raises(ValueError, match="the rig has no camera 'middle'"):
         rig.camera("middle")
+    # A pickled rig (multiprocessing, caches) is the same rig, its verdict's headline kept.
+    back = pickle.loads(pickle.dumps(rig))
+    np.testing.assert_array_equal(back.covariance, rig.covariance)
+    assert back.names == rig.names and back.parameter_names == rig.parameter_names
+    assert back.verdict_headline == rig.verdict_headline and back.verdict_severity == "failure"
+    np.testing.assert_array_equal(back.camera_from_reference("right")[1], t)
+    # Kalibr's and Basalt's files of it: Kalibr's radtan cannot hold opencv5's k3, Basalt no Brown-Conrady.
+    with pytest.raises(ValueError, match="camera left: Kalibr's radtan model"):
+        rig.write_kalibr(tmp_path / "chain.yaml")
+    with pytest.raises(ValueError, match="camera left: Basalt has no Brown-Conrady"):
+        rig.write_basalt(tmp_path / "basalt.json")
+    assert not (tmp_path / "chain.yaml").exists()
 
 
 def test_each_camera_its_own_model():
