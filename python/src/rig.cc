@@ -207,9 +207,42 @@ py::dict TriangulateBinding(const RigResult& rig, const py::object& pixels, cons
   return out;
 }
 
+// The Rig's files and its pickle.
+void AddRigOutputs(py::class_<RigResult>& cls) {
+  cls.def("write", [](const RigResult& r, const py::object& path) {
+        Check(WriteFilesAtomically({{StringArg(path, "path"), r.text}}));
+      }, py::arg("path"), "Writes the rig file `p4pcal calibrate --camera ... --output` writes, atomically.")
+      .def("write_opencv_stereo", [](const RigResult& r, const py::object& path) {
+        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(OpenCvStereoYaml(r.rig))}}));
+      }, py::arg("path"), "Writes cv::stereoCalibrate's file (two cameras) with the extrinsics' covariance, atomically.")
+      .def("write_kalibr", [](const RigResult& r, const py::object& path) {
+        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(KalibrRigCamchainYaml(r.rig))}}));
+      }, py::arg("path"), "Writes Kalibr's camchain of every camera (T_cn_cnm1 in metres), atomically.")
+      .def("write_basalt", [](const RigResult& r, const py::object& path) {
+        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(BasaltRigCalibrationJson(r.rig))}}));
+      }, py::arg("path"), "Writes Basalt's calibration of every camera (T_imu_cam in metres), atomically.")
+      // Pickled as its rig file (what load_rig reads back) and its verdict's headline and severity.
+      .def(py::pickle([](const RigResult& r) {
+                        return py::make_tuple(kRigStateVersion, r.text, r.verdict_headline, r.verdict_severity);
+                      },
+                      [](const py::tuple& state) {
+                        if (state.size() != 4 || py::cast<int>(state[0]) != kRigStateVersion) {
+                          throw py::type_error("a pickled Rig holds (" + std::to_string(kRigStateVersion) +
+                                               ", rig file text, verdict headline, verdict severity)");
+                        }
+                        RigResult out;
+                        out.text = py::cast<std::string>(state[1]);
+                        out.rig = Take(ParseRigFile(out.text, "pickled Rig"));
+                        out.verdict_headline = py::cast<std::string>(state[2]);
+                        out.verdict_severity = py::cast<std::string>(state[3]);
+                        return out;
+                      }));
+}
+
 void BindRigClass(py::module_& m) {
-  py::class_<RigResult>(m, "Rig", "Two or more cameras calibrated together: each camera's intrinsics and pose from the "
-                                  "reference (the first), their joint covariance, the verdict.")
+  py::class_<RigResult> cls(m, "Rig", "Two or more cameras calibrated together: each camera's intrinsics and pose from the "
+                                  "reference (the first), their joint covariance, the verdict.");
+  cls
       .def_property_readonly("names", [](const RigResult& r) { return r.rig.names; }, "the cameras, the reference first")
       .def_property_readonly("rms_px", [](const RigResult& r) { return r.rig.rms_px; },
                              "RMS reprojection error per point over every camera, px")
@@ -239,39 +272,12 @@ void BindRigClass(py::module_& m) {
         const int c = r.Index(name);
         return std::make_pair(r.rig.Baseline(c), r.rig.BaselineStdDev(c));
       }, py::arg("name"), "(length, sigma) of the distance between the camera's optical centre and the reference's, mm")
-      .def("write", [](const RigResult& r, const py::object& path) {
-        Check(WriteFilesAtomically({{StringArg(path, "path"), r.text}}));
-      }, py::arg("path"), "Writes the rig file `p4pcal calibrate --camera ... --output` writes, atomically.")
-      .def("write_opencv_stereo", [](const RigResult& r, const py::object& path) {
-        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(OpenCvStereoYaml(r.rig))}}));
-      }, py::arg("path"), "Writes cv::stereoCalibrate's file (two cameras) with the extrinsics' covariance, atomically.")
-      .def("write_kalibr", [](const RigResult& r, const py::object& path) {
-        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(KalibrRigCamchainYaml(r.rig))}}));
-      }, py::arg("path"), "Writes Kalibr's camchain of every camera (T_cn_cnm1 in metres), atomically.")
-      .def("write_basalt", [](const RigResult& r, const py::object& path) {
-        Check(WriteFilesAtomically({{StringArg(path, "path"), Take(BasaltRigCalibrationJson(r.rig))}}));
-      }, py::arg("path"), "Writes Basalt's calibration of every camera (T_imu_cam in metres), atomically.")
-      // Pickled as its rig file (what load_rig reads back) and its verdict's headline and severity.
-      .def(py::pickle([](const RigResult& r) {
-                        return py::make_tuple(kRigStateVersion, r.text, r.verdict_headline, r.verdict_severity);
-                      },
-                      [](const py::tuple& state) {
-                        if (state.size() != 4 || py::cast<int>(state[0]) != kRigStateVersion) {
-                          throw py::type_error("a pickled Rig holds (" + std::to_string(kRigStateVersion) +
-                                               ", rig file text, verdict headline, verdict severity)");
-                        }
-                        RigResult out;
-                        out.text = py::cast<std::string>(state[1]);
-                        out.rig = Take(ParseRigFile(out.text, "pickled Rig"));
-                        out.verdict_headline = py::cast<std::string>(state[2]);
-                        out.verdict_severity = py::cast<std::string>(state[3]);
-                        return out;
-                      }))
       .def("__repr__", [](const RigResult& r) {
         std::string names;
         for (const std::string& n : r.rig.names) names += (names.empty() ? "" : ",") + n;
         return "<p4pcal.Rig " + names + " rms_px=" + FormatNumber(r.rig.rms_px, 4) + ">";
       });
+  AddRigOutputs(cls);
 }
 
 }  // namespace
