@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // p4pcal triangulate: 3D points, lengths and depth precision from a calibrated rig, with their
 // uncertainty split into the calibration's part and the observations' part.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -21,7 +22,7 @@ namespace {
 constexpr const char* kCommand = "triangulate";
 
 struct TriangulateFlags {
-  std::string rig, pixels, csv, output, lengths, depths;
+  std::string rig, pixels, csv, output, lengths, depths, depth_plot;
   double observation_sigma_px = 0.0;
   bool quiet = false;
 };
@@ -36,6 +37,22 @@ Status ParseDepths(const std::string& text, std::vector<double>* depths) {
     depths->push_back(v);
   }
   return Status::Ok();
+}
+
+// --depth-plot: PrecisionOnAxis at 48 ranges spaced evenly in log from a third below the least asked
+// range to a quarter above the greatest, the asked ones as dots.
+StatusOr<std::string> DepthPlot(const RigCalibration& rig, const std::vector<double>& depths, const TriangulateOptions& options,
+                                const std::vector<AxisPrecision>& asked) {
+  const double lo = std::log(*std::min_element(depths.begin(), depths.end()) / 1.5);
+  const double hi = std::log(*std::max_element(depths.begin(), depths.end()) * 1.25);
+  std::vector<AxisPrecision> curve;
+  const int n = 48;
+  for (int i = 0; i < n; ++i) {
+    StatusOr<AxisPrecision> a = PrecisionOnAxis(rig, std::exp(lo + (hi - lo) * i / (n - 1)), options);
+    if (!a.ok()) return a.status();
+    curve.push_back(*a);
+  }
+  return DepthPrecisionSvg(curve, asked);
 }
 
 void PrintResults(const Triangulation* t, const std::vector<MeasuredLength>& lengths, const std::vector<AxisPrecision>& axis) {
@@ -74,11 +91,33 @@ void AddFlags(FlagParser* flags, TriangulateFlags* f) {
   flags->AddString("csv", &f->csv, "write one row per point here (mm: position, sigmas and their two parts)");
   flags->AddString("output", &f->output, "write every covariance here (YAML: per point, the points' cross covariance, lengths)");
   flags->AddString("lengths", &f->lengths, "A-B,C-D: distances between points of --pixels with their sigma (mm)", "A-B,...");
+  flags->AddString("depth-plot", &f->depth_plot,
+                   "with --depths-mm: an SVG of sigma_z (mm) against the range (mm) from a third below the least to a "
+                   "quarter above the greatest, split as the CSV is, the asked ranges as dots",
+                   "FILE.svg");
   flags->AddString("depths-mm", &f->depths, "ranges on the reference camera's axis (mm) whose sigma to give, e.g. 500,1000,2000",
                   "MM,...");
   flags->AddDouble("observation-sigma", &f->observation_sigma_px,
                   "the pixels' sigma (px per coordinate); 0: the rig's calibration sigma");
   flags->AddBool("quiet", &f->quiet, "nothing on stdout");
+}
+
+// --pixels' points and --lengths' distances between them.
+Status MeasurePixels(const TriangulateFlags& f, const RigCalibration& rig, const TriangulateOptions& options, std::optional<Triangulation>* t,
+                     std::vector<MeasuredLength>* lengths) {
+  StatusOr<std::vector<RigObservation>> observations = LoadRigObservationsCsv(f.pixels);
+  if (!observations.ok()) return observations.status();
+  StatusOr<Triangulation> done = Triangulate(rig, *observations, options);
+  if (!done.ok()) return done.status().WithContext(f.pixels);
+  *t = std::move(*done);
+  for (const std::string& item : CommaItems(f.lengths)) {
+    const size_t dash = item.find('-');
+    StatusOr<MeasuredLength> l = dash == std::string::npos ? StatusOr<MeasuredLength>(Status::Error("expected A-B"))
+                                                           : LengthBetween(**t, item.substr(0, dash), item.substr(dash + 1));
+    if (!l.ok()) return Status::Error("--lengths " + item + ": " + l.status().message());
+    lengths->push_back(*l);
+  }
+  return Status::Ok();
 }
 
 }  // namespace
@@ -99,6 +138,7 @@ int RunTriangulate(const std::vector<std::string>& args) {
   if (f.pixels.empty() && f.depths.empty()) return Fail(kCommand, "give --pixels, --depths-mm or both", kExitUsage);
   if (!f.lengths.empty() && f.pixels.empty()) return Fail(kCommand, "--lengths: goes with --pixels", kExitUsage);
   if (!f.csv.empty() && f.pixels.empty()) return Fail(kCommand, "--csv: goes with --pixels", kExitUsage);
+  if (!f.depth_plot.empty() && f.depths.empty()) return Fail(kCommand, "--depth-plot: goes with --depths-mm", kExitUsage);
   TriangulateOptions options;
   options.observation_sigma_px = f.observation_sigma_px;
   if (Status s = options.Validate(); !s.ok()) return Fail(kCommand, "--observation-sigma: expected 0 or a positive number of px", kExitUsage);
@@ -107,6 +147,7 @@ int RunTriangulate(const std::vector<std::string>& args) {
   std::vector<NamedFile> outputs;
   if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
   if (!f.output.empty()) outputs.push_back({"--output", f.output});
+  if (!f.depth_plot.empty()) outputs.push_back({"--depth-plot", f.depth_plot});
   if (Status s = CheckOutputFiles({{"--rig", f.rig}, {"--pixels", f.pixels}}, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   StatusOr<RigCalibration> rig = LoadRigFile(f.rig);
   if (!rig.ok()) return Fail(kCommand, rig.status().message(), kExitFailure);
@@ -114,18 +155,7 @@ int RunTriangulate(const std::vector<std::string>& args) {
   std::optional<Triangulation> t;
   std::vector<MeasuredLength> lengths;
   if (!f.pixels.empty()) {
-    StatusOr<std::vector<RigObservation>> observations = LoadRigObservationsCsv(f.pixels);
-    if (!observations.ok()) return Fail(kCommand, observations.status().message(), kExitFailure);
-    StatusOr<Triangulation> done = Triangulate(*rig, *observations, options);
-    if (!done.ok()) return Fail(kCommand, done.status().WithContext(f.pixels).message(), kExitFailure);
-    t = std::move(*done);
-    for (const std::string& item : CommaItems(f.lengths)) {
-      const size_t dash = item.find('-');
-      StatusOr<MeasuredLength> l = dash == std::string::npos ? StatusOr<MeasuredLength>(Status::Error("expected A-B"))
-                                                             : LengthBetween(*t, item.substr(0, dash), item.substr(dash + 1));
-      if (!l.ok()) return Fail(kCommand, "--lengths " + item + ": " + l.status().message(), kExitFailure);
-      lengths.push_back(*l);
-    }
+    if (Status st = MeasurePixels(f, *rig, options, &t, &lengths); !st.ok()) return Fail(kCommand, st.message(), kExitFailure);
   }
   std::vector<AxisPrecision> axis;
   for (double range : depths) {
@@ -134,6 +164,11 @@ int RunTriangulate(const std::vector<std::string>& args) {
     axis.push_back(*a);
   }
   std::vector<std::pair<std::string, std::string>> files;
+  if (!f.depth_plot.empty()) {
+    StatusOr<std::string> svg = DepthPlot(*rig, depths, options, axis);
+    if (!svg.ok()) return Fail(kCommand, "--depth-plot: " + svg.status().message(), kExitFailure);
+    files.emplace_back(f.depth_plot, *svg);
+  }
   if (!f.csv.empty()) files.emplace_back(f.csv, TriangulationCsv(*t));
   if (!f.output.empty()) files.emplace_back(f.output, TriangulationYaml(t ? *t : Triangulation{}, lengths, axis));
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);

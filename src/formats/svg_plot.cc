@@ -138,6 +138,17 @@ double SvgFigure::Y(double y) const {
   return kTop + (y_down_ ? t : 1 - t) * height_;
 }
 
+std::vector<std::pair<double, std::string>> LogTicks(double log_lo, double log_hi) {
+  std::vector<std::pair<double, std::string>> ticks;
+  for (double e = std::floor(log_lo); e <= log_hi; e += 1) {
+    for (double m : {1.0, 2.0, 5.0}) {
+      const double y = e + std::log10(m);
+      if (y >= log_lo && y <= log_hi) ticks.emplace_back(y, FormatNumber(std::pow(10.0, y), 2));
+    }
+  }
+  return ticks;
+}
+
 void SvgFigure::Axes(const std::string& x_label, const std::string& y_label, bool y_ticks) {
   const std::vector<double> xt = NiceTicks(x0_, x1_, std::max(3, static_cast<int>(width_ / 90)));
   const std::vector<double> yt = NiceTicks(y0_, y1_, std::max(3, static_cast<int>(height_ / 60)));

@@ -16,6 +16,8 @@ namespace p4pcal::internal {
 
 // Round tick values (1, 2 or 5 times a power of ten apart) covering [lo, hi], about `target` of them.
 std::vector<double> NiceTicks(double lo, double hi, int target = 6);
+// Ticks of a log10 axis spanning [log_lo, log_hi]: at 1, 2 and 5 of each decade, labelled by value.
+std::vector<std::pair<double, std::string>> LogTicks(double log_lo, double log_hi);
 // A tick value written to the precision its spacing needs ("0.25", "-0.5", "1e-05").
 std::string TickLabel(double value, double spacing);
 // A round value near `value` (1, 2 or 5 times a power of ten, not above it).

@@ -100,15 +100,9 @@ void LogAxes(const TargetComparison& comparison, const std::string& x_label, int
   for (const TargetComparisonEntry& e : comparison.entries) ns.push_back(e.target.size());
   std::sort(ns.begin(), ns.end());
   ns.erase(std::unique(ns.begin(), ns.end()), ns.end());
-  internal::SvgFigure::Ticks x_ticks, y_ticks;
+  internal::SvgFigure::Ticks x_ticks;
   for (int n : ns) x_ticks.emplace_back(std::log10(n), std::to_string(n));
-  for (double e = std::floor(y0); e <= y1; e += 1) {
-    for (double m : {1.0, 2.0, 5.0}) {
-      const double y = e + std::log10(m);
-      if (y >= y0 && y <= y1) y_ticks.emplace_back(y, FormatNumber(std::pow(10.0, y), 2));
-    }
-  }
-  figure->Axes(x_ticks, y_ticks, x_label, "1-sigma (deg, log scale)");
+  figure->Axes(x_ticks, internal::LogTicks(y0, y1), x_label, "1-sigma (deg, log scale)");
 }
 
 }  // namespace

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "p4pcal/formats/triangulation_report.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
+#include <utility>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -11,6 +15,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/table.h"
 #include "formats/opencv_storage.h"
+#include "formats/svg_plot.h"
 
 namespace p4pcal {
 namespace {
@@ -138,6 +143,47 @@ std::string TriangulationYaml(const Triangulation& t, const std::vector<Measured
   }
   fs << "]";
   return fs.releaseAndGetString();
+}
+
+std::string DepthPrecisionSvg(const std::vector<AxisPrecision>& curve, const std::vector<AxisPrecision>& marked) {
+  auto total = [](const AxisPrecision& a) { return std::hypot(a.calibration_sigma_mm(2), a.observation_sigma_mm(2)); };
+  double x_lo = 1e300, x_hi = 0, y_lo = 1e300, y_hi = 0;
+  for (const std::vector<AxisPrecision>* set : {&curve, &marked}) {
+    for (const AxisPrecision& a : *set) {
+      x_lo = std::min(x_lo, a.range_mm), x_hi = std::max(x_hi, a.range_mm);
+      for (double y : {total(a), a.calibration_sigma_mm(2), a.observation_sigma_mm(2)}) {
+        if (y > 0) y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+      }
+    }
+  }
+  if (!(x_hi > 0) || !(y_hi > 0)) return "";
+  const double lx0 = std::log10(x_lo) - 0.05, lx1 = std::log10(x_hi) + 0.05;
+  const double ly0 = std::log10(y_lo) - 0.15, ly1 = std::max(std::log10(y_hi), std::log10(x_hi / 10)) + 0.15;
+  internal::SvgFigure figure(560, 380, "sigma_z of a point on the reference camera's axis against its range");
+  figure.SetRange(lx0, lx1, ly0, ly1, false);
+  figure.Axes(internal::LogTicks(lx0, lx1), internal::LogTicks(ly0, ly1), "range (mm, log scale)", "sigma_z (mm, log scale)");
+  const std::array<std::pair<const char*, std::function<double(const AxisPrecision&)>>, 3> series = {{
+      {"#000000", total},
+      {"#1f77b4", [](const AxisPrecision& a) { return a.calibration_sigma_mm(2); }},
+      {"#d62728", [](const AxisPrecision& a) { return a.observation_sigma_mm(2); }}}};
+  for (const auto& [colour, sigma] : series) {
+    std::vector<Eigen::Vector2d> line;
+    for (const AxisPrecision& a : curve) {
+      if (sigma(a) > 0) line.emplace_back(std::log10(a.range_mm), std::log10(sigma(a)));
+    }
+    figure.Polyline(line, colour);
+    for (const AxisPrecision& a : marked) {
+      if (sigma(a) > 0) figure.Dot(std::log10(a.range_mm), std::log10(sigma(a)), 3, colour);
+    }
+  }
+  // sigma_z = range / 10: a straight line of slope 1 on log-log axes, within the plot area.
+  const double a = std::max(lx0, ly0 + 1), b = std::min(lx1, ly1 + 1);
+  if (a < b) figure.Line(a, a - 1, b, b - 1, "#999999");
+  figure.Legend({{"#000000", "total", "line"},
+                 {"#1f77b4", "calibration (does not average out)", "line"},
+                 {"#d62728", "observation (one measurement)", "line"},
+                 {"#999999", "range / 10: rays nearly parallel above", "line"}});
+  return figure.Finish();
 }
 
 }  // namespace p4pcal

@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "p4pcal/base/io.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/detect.h"
 #include "test_cli.h"
@@ -89,8 +90,22 @@ TEST(CliRig, TheRigMeasuresItsOwnBoard) {
   pixels.close();
   const RunResult r = P4pcal("triangulate --rig " + rig + " --pixels " + (dir / "pixels.csv").string() + " --csv " +
                              (dir / "points.csv").string() + " --output " + (dir / "t.yaml").string() +
-                             " --lengths c0-c8,c0-c45,c0-c53 --depths-mm 500,1000");
+                             " --lengths c0-c8,c0-c45,c0-c53 --depths-mm 500,1000 --depth-plot " +
+                             (dir / "depth.svg").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The plot: three curves (total, calibration, observation), each asked range a dot on each, and
+  // the range / 10 line, each named in the legend.
+  const std::string svg = ReadFile((dir / "depth.svg").string()).value();
+  auto count = [&](const std::string& what) {
+    size_t n = 0;
+    for (size_t at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<polyline"), 3u);
+  EXPECT_EQ(count("<circle"), 3u * 2);
+  EXPECT_EQ(count("range / 10: rays nearly parallel above"), 1u);
+  EXPECT_EQ(P4pcal("triangulate --rig " + rig + " --depth-plot " + (dir / "x.svg").string() + " --pixels " +
+                   (dir / "pixels.csv").string()).exit_code, 2);
   cv::FileStorage t((dir / "t.yaml").string(), cv::FileStorage::READ);
   ASSERT_TRUE(t.isOpened());
   const double nominal[3] = {200.0, 125.0, std::hypot(200.0, 125.0)};

@@ -27,6 +27,12 @@ std::string TriangulationCsv(const Triangulation& t);
 std::string TriangulationYaml(const Triangulation& t, const std::vector<MeasuredLength>& lengths,
                               const std::vector<AxisPrecision>& axis);
 
+// sigma_z of a point on the reference camera's axis against its range, log-log SVG: the total and its
+// calibration and observation parts along `curve` (ranges in order), `marked` (the asked ranges) as
+// dots, and the line sigma_z = range / 10 above which the rays are nearly parallel and the linear
+// prediction no longer holds.
+std::string DepthPrecisionSvg(const std::vector<AxisPrecision>& curve, const std::vector<AxisPrecision>& marked);
+
 // The coverage factor of a 95 % region of a 3D Gaussian (chi^2 with 3 degrees of freedom: k = 2.796;
 // k = 2 covers 74 % in 3D) and of a length (one dimension, 95.4 %).
 inline constexpr double kPointCoverageFactor95 = 2.796;
