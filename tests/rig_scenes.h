@@ -44,11 +44,12 @@ struct RigScene {
   std::vector<Pose> reference_from_target;  // per frame
   std::vector<std::vector<int>> seen_by;    // per frame: the cameras that observe it
 
-  // `count` frames drawn as RandomViews of camera `host` (tilt 40 deg, 500-1000 mm) that every camera
-  // of `cameras_seeing` images whole.
-  void AddFrames(int count, int host, const std::vector<int>& cameras_seeing, std::mt19937_64& rng) {
+  // `count` frames drawn as RandomViews of camera `host` (tilt 40 deg, min_mm to max_mm) that every
+  // camera of `cameras_seeing` images whole.
+  void AddFrames(int count, int host, const std::vector<int>& cameras_seeing, std::mt19937_64& rng, double min_mm = 500,
+                 double max_mm = 1000) {
     while (count > 0) {
-      const Pose host_from_target = RandomViews(cameras[host], board, 1, 40, 500, 1000, rng)[0];
+      const Pose host_from_target = RandomViews(cameras[host], board, 1, 40, min_mm, max_mm, rng)[0];
       const Pose frame = Compose(Inverse(camera_from_reference[host]), host_from_target);
       bool whole = true;
       for (int c : cameras_seeing) whole = whole && SeesWhole(cameras[c], Compose(camera_from_reference[c], frame), board);

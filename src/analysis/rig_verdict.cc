@@ -2,6 +2,7 @@
 #include "p4pcal/analysis/rig_verdict.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,63 @@ std::vector<std::string> SharedFrames(const RigCamera& a, const Calibration& own
   std::vector<std::string> both;
   std::set_intersection(fa.begin(), fa.end(), fb.begin(), fb.end(), std::back_inserter(both));
   return both;
+}
+
+// Camera c's pose parameter whose sigma is the largest share of its scale (the baseline for a
+// translation, 1 rad for a rotation), and the parameter it is most correlated with.
+RigFinding PoseDetermination(const RigCalibration& rig, int c, const VerdictOptions& options) {
+  static const char* const kPose[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+  const double baseline = rig.Baseline(c);
+  double worst = -1, worst_sigma = 0;
+  int worst_index = -1;
+  bool rotation = false;
+  for (int i = 0; i < 6; ++i) {
+    const int k = rig.ParameterIndex(rig.names[c] + "." + kPose[i]);
+    if (k < 0) continue;
+    const double sigma = std::sqrt(std::max(rig.covariance(k, k), 0.0));
+    const double share = 100 * sigma / (i < 3 ? 1.0 : baseline);
+    if (share > worst) worst = share, worst_sigma = sigma, worst_index = k, rotation = i < 3;
+  }
+  RigFinding f{"pose_determination", Severity::kOk, "", ""};
+  if (worst_index < 0) return f;
+  int partner = -1;
+  double correlation = 0;
+  for (int j = 0; j < rig.covariance.rows(); ++j) {
+    const double denominator = std::sqrt(rig.covariance(worst_index, worst_index) * rig.covariance(j, j));
+    const double r = j == worst_index || !(denominator > 0) ? 0.0 : rig.covariance(worst_index, j) / denominator;
+    if (std::abs(r) > std::abs(correlation)) correlation = r, partner = j;
+  }
+  const std::string& name = rig.parameter_names[worst_index];
+  f.summary = name + " +- " + FormatNumber(rotation ? worst_sigma * 180 / M_PI : worst_sigma, 3) +
+              (rotation ? " deg (" : " (") + FormatNumber(worst, 3) + " % of " +
+              (rotation ? std::string("a radian") : "the " + FormatNumber(baseline, 5) + " baseline") + ")" +
+              (partner >= 0 ? "; most correlated with " + rig.parameter_names[partner] + " (" + FormatNumber(correlation, 3) + ")" : "");
+  if (worst <= std::min(options.warn_relative_sigma_percent, options.max_relative_sigma_percent)) return f;
+  const bool failed = worst > options.max_relative_sigma_percent;
+  f.severity = failed ? Severity::kFailure : Severity::kWarning;
+  f.summary = std::string(failed ? "the frames do not determine " : "the frames determine poorly ") + f.summary +
+              (partner >= 0 && std::abs(correlation) > 0.9 ? ": they trade against each other in these frames" : "");
+  f.action = "take frames that both cameras see with the board tilted 20-50 deg about both axes, near and far";
+  return f;
+}
+
+// How many frames each pair of cameras shares.
+RigFinding FramesPerPair(const RigCalibration& rig) {
+  RigFinding f{"frames_per_pair", Severity::kOk, "", ""};
+  std::string none;
+  for (size_t a = 0; a < rig.names.size(); ++a) {
+    for (size_t b = a + 1; b < rig.names.size(); ++b) {
+      const std::string pair = rig.names[a] + "-" + rig.names[b];
+      const int n = rig.shared_frames(a, b);
+      if (n == 0) {
+        none += (none.empty() ? "" : ", ") + pair;
+      } else {
+        f.summary += (f.summary.empty() ? "" : ", ") + pair + " " + std::to_string(n);
+      }
+    }
+  }
+  f.summary = "frames shared: " + f.summary + (none.empty() ? "" : "; none (joined through the others): " + none);
+  return f;
 }
 
 RigFinding PointPrecision(const std::vector<RigCamera>& cameras, const RigCalibration& rig) {
@@ -69,6 +127,9 @@ Severity RigVerdict::severity() const {
 Usability RigVerdict::usability() const {
   Usability worst = Usability::kUsable;
   for (const Verdict& v : cameras) worst = std::max(worst, v.usability());
+  for (const RigFinding& f : findings) {
+    if (f.severity == Severity::kFailure) worst = std::max(worst, f.failure_means);
+  }
   return worst;
 }
 
@@ -93,6 +154,8 @@ StatusOr<RigVerdict> JudgeRig(const PlanarTarget& target, const std::vector<RigC
                               "take more frames that both see, the board tilted and in different places"});
     }
   }
+  out.findings.push_back(FramesPerPair(rig));
+  for (size_t c = 1; c < cameras.size(); ++c) out.findings.push_back(PoseDetermination(rig, static_cast<int>(c), options));
   if (rig.conditional) {
     out.findings.push_back({"conditional", Severity::kWarning, rig.note,
                             "give each camera's intrinsics as a prior (with their covariance) instead of holding them"});

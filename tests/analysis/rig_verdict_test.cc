@@ -42,6 +42,48 @@ TEST(RigVerdictTest, APairSharingOneFrameIsNamed) {
   EXPECT_GE(verdict->severity(), Severity::kWarning);
 }
 
+RigFinding Find(const RigVerdict& verdict, const std::string& check) {
+  for (const RigFinding& f : verdict.findings) {
+    if (f.check == check) return f;
+  }
+  return {};
+}
+
+// Each camera well calibrated on 12 frames of its own, but the frames both see only 3, at 2.5-3 m
+// where the 240 mm board spans about 90 px: the relative pose is poorly determined, and the verdict
+// names the parameter. The same cameras with 15 shared frames at 0.5-1 m: determined (ok).
+TEST(RigVerdictTest, AFarSharedViewLeavesThePoseUndeterminedByName) {
+  std::mt19937_64 rng = MakeRng("rig_verdict_far");
+  testing::RigScene scene;
+  scene.board = testing::Grid(9, 6, 30);
+  scene.cameras = {testing::SyntheticCamera(), testing::SyntheticCamera()};
+  scene.camera_from_reference = {Pose{}, testing::CameraAt(200, 5)};
+  scene.AddFrames(3, 0, {0, 1}, rng, 2500, 3000);
+  scene.AddFrames(12, 0, {0}, rng);
+  scene.AddFrames(12, 1, {1}, rng);
+  const std::vector<RigCamera> cameras = scene.Noisy(0.3, rng);
+  const StatusOr<RigCalibration> rig = CalibrateRig(scene.board, cameras);
+  ASSERT_TRUE(rig.ok()) << rig.status().message();
+  const StatusOr<RigVerdict> verdict = JudgeRig(scene.board, cameras, *rig);
+  ASSERT_TRUE(verdict.ok()) << verdict.status().message();
+  const RigFinding far = Find(*verdict, "pose_determination");
+  EXPECT_GE(far.severity, Severity::kWarning) << far.summary;
+  std::printf("%s\n", far.summary.c_str());
+  EXPECT_NE(far.summary.find("determine"), std::string::npos) << far.summary;
+  EXPECT_NE(far.summary.find(" cam1.t"), std::string::npos) << far.summary;
+  EXPECT_NE(far.summary.find("% of the "), std::string::npos) << far.summary;
+  EXPECT_NE(far.action.find("tilted"), std::string::npos);
+  EXPECT_NE(Find(*verdict, "frames_per_pair").summary.find("cam0-cam1 3"), std::string::npos);
+
+  const testing::RigScene near = testing::TwoCameraScene();
+  const std::vector<RigCamera> near_cameras = near.Noisy(0.3, rng);
+  const StatusOr<RigCalibration> good = CalibrateRig(near.board, near_cameras);
+  ASSERT_TRUE(good.ok()) << good.status().message();
+  const StatusOr<RigVerdict> good_verdict = JudgeRig(near.board, near_cameras, *good);
+  ASSERT_TRUE(good_verdict.ok());
+  EXPECT_EQ(Find(*good_verdict, "pose_determination").severity, Severity::kOk) << Find(*good_verdict, "pose_determination").summary;
+}
+
 // Every frame parallel to both (parallel) cameras' image planes: the focal length is undetermined,
 // as for one camera, and the error names the camera (cam1 here: cam0's strong distortion, seen at
 // the image's edges, holds its focal length above the one-camera check's threshold).

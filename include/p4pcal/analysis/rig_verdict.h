@@ -4,6 +4,13 @@
 // checks, with the same severities and meanings:
 //   shared_frames    a pair of cameras that shares one frame: their relative pose rests on one view
 //                    of the board (a warning naming the pair and the frame);
+//   pose_determination  per camera, the least determined parameter of its pose from the reference:
+//                    a translation's sigma against the baseline, a rotation's against 1 rad (%),
+//                    judged by max_relative_sigma_percent (a failure, not usable) and
+//                    warn_relative_sigma_percent (a warning) as one camera's focal length is, and
+//                    named with the parameter it trades against (its largest correlation);
+//   frames_per_pair  how many frames each pair of cameras shares (pairs with none are joined
+//                    through the others);
 //   conditional      the intrinsics were held exactly: the poses' sigmas ignore their uncertainty
 //                    (a warning);
 //   point_precision  a point on the reference camera's axis at the working range (each camera's
@@ -23,9 +30,10 @@
 namespace p4pcal {
 
 struct RigFinding {
-  std::string check;  // shared_frames, conditional, point_precision
+  std::string check;  // shared_frames, pose_determination, frames_per_pair, conditional, point_precision
   Severity severity = Severity::kOk;
   std::string summary, action;
+  Usability failure_means = Usability::kNotUsableYet;  // what a failure makes of the rig
 };
 
 struct RigVerdict {
@@ -34,7 +42,7 @@ struct RigVerdict {
   std::string headline;  // the overall judgement first, then the main finding
 
   Severity severity() const;    // the worst of the cameras' and the findings'
-  Usability usability() const;  // the worst of the cameras' (the rig's findings warn only)
+  Usability usability() const;  // the worst of the cameras' and of the failed findings' meanings
 };
 
 // `cameras` and `options` as CalibrateRig took them (each camera's views and its own options).
