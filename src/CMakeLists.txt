@@ -77,6 +77,7 @@ set(P4PCAL_CALIBRATION_SOURCES
 # The first-order budget, designs, Monte Carlo, target comparison.
 set(P4PCAL_ANALYSIS_SOURCES
   analysis/budget.cc
+  analysis/rig_budget.cc
   analysis/design.cc
   analysis/design_search.cc
   analysis/simulate.cc
@@ -118,6 +119,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/calibration_views.cc
   formats/calibration_report.cc
   formats/budget_report.cc
+  formats/rig_budget_report.cc
   formats/pose_report.cc
   formats/next_view_report.cc
   formats/simulation_report.cc

@@ -45,6 +45,7 @@ set(P4PCAL_TESTS
   analysis/triangulate_test
   analysis/rig_verdict_test
   analysis/rig_diff_test
+  analysis/rig_budget_test
   analysis/model_choice_test
   formats/camera_file_test
   formats/table_test

@@ -9,6 +9,7 @@
 
 #include "p4pcal/base/shard.h"
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/calibration/rig.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/vision/detect.h"
 #include "terminal.h"
@@ -151,4 +152,14 @@ void AddDesignFlags(FlagParser* flags, DesignFlags* values);
 // says usage (an empty --config, a bad estimator list or visibility) or failure (a file that
 // cannot be read, a visibility naming a point the target does not have).
 StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlags& values, int* exit_code);
+
+// The rig whose point budget budget and simulate give: the design's rig: section (DesignRig), or
+// --rig's rig file (its cameras, poses and joint covariance); the working points the section's
+// points_mm, else the nominal translation; the design's image noise.
+struct RigBudgetInput {
+  RigCalibration rig;
+  std::vector<Eigen::Vector3d> points_mm;
+  double image_noise_px = 0.0;
+};
+StatusOr<RigBudgetInput> RigBudgetInputOf(const SystemDesign& design, const std::string& rig_path);
 }  // namespace p4pcal::cli

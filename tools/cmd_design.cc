@@ -26,7 +26,7 @@ void PrintResult(const DesignSearchOptions& options, const DesignSearchResult& r
                                                    : "no design of the grid meets the requirement; the closest:");
   std::printf("  %s (%s %s), target %s\n\n", DesignValuesText(options.vary, r.chosen.values).c_str(),
               options.cost.Name().c_str(), FormatNumber(r.chosen.cost, 6).c_str(), r.design.target.Describe().c_str());
-  const bool mc = !r.monte_carlo.empty();
+  const bool mc = !r.monte_carlo.empty() || r.monte_carlo_worst_point_rms_mm > 0;
   std::printf("%-8s %14s %14s %14s %9s\n", "quantity", "required", "budget", mc ? "monte_carlo" : "", "margin");
   for (int q = 0; q < 6; ++q) {
     if (!std::isfinite(options.requirement.max_sigma(q))) continue;
@@ -34,10 +34,21 @@ void PrintResult(const DesignSearchOptions& options, const DesignSearchResult& r
                 Quantity(q, r.chosen.worst_predicted(q)).c_str(), mc ? Quantity(q, r.monte_carlo_worst_rms(q)).c_str() : "",
                 100.0 * (1.0 - r.chosen.ratio(q)));
   }
-  std::printf("(the largest 1-sigma over the %zu nominal attitudes and the design's estimators; margin: 1 - budget / "
-              "required)\n",
-              r.design.attitudes.size());
-  if (!r.met && r.meeting_budget == 0) {
+  if (options.required_point_sigma_mm > 0) {
+    std::printf("%-8s %14s %14s %14s %8.1f%%\n", "point", (FormatNumber(options.required_point_sigma_mm, 4) + " mm").c_str(),
+                (FormatNumber(r.chosen.worst_point_sigma_mm, 4) + " mm").c_str(),
+                mc ? (FormatNumber(r.monte_carlo_worst_point_rms_mm, 4) + " mm").c_str() : "", 100.0 * (1.0 - r.chosen.point_ratio));
+    std::printf("(point: the largest 1-sigma of a triangulated working point's axis, at %s)\n", r.chosen.point_where.c_str());
+  }
+  if (!options.requirement.empty()) {
+    std::printf("(the largest 1-sigma over the %zu nominal attitudes and the design's estimators; margin: 1 - budget / "
+                "required)\n",
+                r.design.attitudes.size());
+  }
+  if (!r.met && r.meeting_budget == 0 && r.chosen.point_ratio >= r.chosen.ratio.maxCoeff()) {
+    std::printf("binding: the point sigma %s mm > %s mm at %s\n", FormatNumber(r.chosen.worst_point_sigma_mm, 4).c_str(),
+                FormatNumber(options.required_point_sigma_mm, 4).c_str(), r.chosen.point_where.c_str());
+  } else if (!r.met && r.meeting_budget == 0) {
     const int q = r.chosen.binding_quantity;
     std::printf("binding: %s %s > %s at %s\n", PoseQuantityName(q), Quantity(q, r.chosen.worst_predicted(q)).c_str(),
                 Quantity(q, options.requirement.max_sigma(q)).c_str(), r.chosen.binding_where.c_str());
@@ -47,15 +58,16 @@ void PrintResult(const DesignSearchOptions& options, const DesignSearchResult& r
   if (r.invalid > 0) std::printf("; %lld refused by the design file (first: %s)", r.invalid, r.first_invalid.c_str());
   std::printf("\n");
   if (mc) {
-    std::printf("Monte Carlo: %d trials per attitude and estimator, all sources together; a requirement is met when the "
-                "RMS error is within it (+3 standard errors of the RMS)\n",
-                options.trials);
+    std::printf("Monte Carlo: %d trials %s, all sources together; a requirement is met when the RMS error is within it "
+                "(+3 standard errors of the RMS)\n",
+                options.trials, options.requirement.empty() ? "of the rig's measurement" : "per attitude and estimator");
   }
 }
 
 struct DesignArgs {
   DesignFlags design;
   std::string required, vary, cost, output, noise_model = "gaussian";
+  double required_point_sigma_mm = 0;
   int trials = 10000, seed = 1, threads = 0;
 };
 
@@ -64,13 +76,17 @@ void AddFlags(FlagParser* flags, DesignArgs* a) {
   flags->AddString("required-sigma", &a->required,
                    "AZ,PITCH,ROLL (deg) or AZ,PITCH,ROLL,TX,TY,TZ (deg, mm): the largest acceptable 1-sigma of each",
                    "AZ,PITCH,ROLL[,TX,TY,TZ]");
+  flags->AddDouble("required-point-sigma-mm", &a->required_point_sigma_mm,
+                   "with the design's rig: section: the largest acceptable 1-sigma (mm) of a triangulated point, every "
+                   "axis of every working point, all sources (image noise, the calibration's intrinsics and poses)",
+                   "MM");
   flags->AddString("vary", &a->vary,
                    "KEY=MIN:MAX[:STEP],... the design file's keys that may vary (e.g. target.side_mm=100:1000:10, "
                    "target.cols=3:12:1, nominal.translation_mm[2]=1000:3000:250); mm, px or counts as the key's own; without "
                    "STEP, 100 equal intervals (every integer for target.cols, target.rows, camera.resolution_px)");
   flags->AddString("cost", &a->cost,
                    "what to minimise: target_extent_mm (the target points' largest extent, default), "
-                   "target_points, or a varied KEY", "NAME");
+                   "target_points, or a varied KEY (with --required-point-sigma-mm alone: the first --vary key)", "NAME");
   flags->AddString("output", &a->output, "write the design found as YAML here (the closest one when none meets)");
   flags->AddInt("trials", &a->trials, "Monte Carlo trials per attitude and estimator confirming the design");
   flags->AddInt("seed", &a->seed, "random seed of the Monte Carlo");
@@ -81,15 +97,23 @@ void AddFlags(FlagParser* flags, DesignArgs* a) {
 Status ParseOptions(const DesignArgs& a, DesignSearchOptions* options) {
   const std::string& required = a.required;
   const std::string& vary = a.vary;
-  if (required.empty()) return Status::Error("--required-sigma: missing (AZ,PITCH,ROLL[,TX,TY,TZ])");
-  StatusOr<PoseRequirement> requirement = PoseRequirement::Parse(required);
-  if (!requirement.ok()) return requirement.status().WithContext("--required-sigma");
-  options->requirement = *requirement;
+  if (required.empty() && a.required_point_sigma_mm == 0) {
+    return Status::Error("--required-sigma (AZ,PITCH,ROLL[,TX,TY,TZ]) or --required-point-sigma-mm: give one or both");
+  }
+  if (!required.empty()) {
+    StatusOr<PoseRequirement> requirement = PoseRequirement::Parse(required);
+    if (!requirement.ok()) return requirement.status().WithContext("--required-sigma");
+    options->requirement = *requirement;
+  }
+  if (!(a.required_point_sigma_mm >= 0)) return Status::Error("--required-point-sigma-mm: expected a positive number of mm");
+  options->required_point_sigma_mm = a.required_point_sigma_mm;
   if (vary.empty()) return Status::Error("--vary: missing (KEY=MIN:MAX[:STEP],...)");
   StatusOr<std::vector<DesignVariable>> variables = DesignVariable::ParseList(vary);
   if (!variables.ok()) return variables.status().WithContext("--vary");
   options->vary = *variables;
-  StatusOr<DesignCostSpec> cost_spec = DesignCostSpec::Parse(a.cost, options->vary);
+  // A rig's point requirement alone: the first varied key is the cost (the smallest baseline).
+  const bool points_only = options->requirement.empty();
+  StatusOr<DesignCostSpec> cost_spec = DesignCostSpec::Parse(a.cost.empty() && points_only ? options->vary[0].key : a.cost, options->vary);
   if (!cost_spec.ok()) return cost_spec.status().WithContext("--cost");
   options->cost = *cost_spec;
   StatusOr<NoiseModel> model = ParseNoiseModel(a.noise_model);
@@ -103,6 +127,13 @@ Status ParseOptions(const DesignArgs& a, DesignSearchOptions* options) {
   return options->Validate();
 }
 
+// "; --required-sigma ... --required-point-sigma-mm ...", the requirements given.
+std::string RequirementText(const std::string& required, const DesignSearchOptions& options) {
+  std::string text = required.empty() ? "" : "; --required-sigma " + required;
+  if (options.required_point_sigma_mm > 0) text += "; --required-point-sigma-mm " + FormatNumber(options.required_point_sigma_mm, 6);
+  return text;
+}
+
 // Writes the design found: the base text with the chosen values, under a comment saying so.
 Status WriteDesign(const std::string& path, const std::string& text, const std::string& source,
                    const std::vector<std::string>& keys, const std::string& required, const DesignSearchOptions& options,
@@ -110,7 +141,7 @@ Status WriteDesign(const std::string& path, const std::string& text, const std::
   StatusOr<std::string> found = SetDesignValues(text, source, keys, result.chosen.values);
   if (!found.ok()) return found.status();
   const std::string header = "# p4pcal design from " + source + ": " + DesignValuesText(options.vary, result.chosen.values) +
-                             "; --required-sigma " + required +
+                             RequirementText(required, options) +
                              (result.met ? " met (budget and Monte Carlo)\n" : " NOT met: the closest design\n");
   return WriteFileAtomically(path, header + *found);
 }
@@ -164,7 +195,7 @@ int RunDesign(const std::vector<std::string>& args) {
       return Fail("design", s.message(), kExitFailure);
     }
   }
-  std::printf("p4pcal design: %s, requirement %s, cost %s\n\n", source.c_str(), a.required.c_str(),
+  std::printf("p4pcal design: %s, requirement%s, cost %s\n\n", source.c_str(), RequirementText(a.required, options).substr(1).c_str(),
               options.cost.Name().c_str());
   PrintResult(options, *result);
   return result->met ? kExitOk : kExitRequirementNotMet;

@@ -11,6 +11,8 @@
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/analysis/rig_budget.h"
+#include "p4pcal/formats/rig_budget_report.h"
 #include "p4pcal/formats/simulation_report.h"
 
 namespace p4pcal::cli {
@@ -64,7 +66,7 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
 
 // The flags' values that make the options (a usage error names the flag).
 struct SimulateFlags {
-  std::string noise_model = "gaussian", csv, shard;
+  std::string noise_model = "gaussian", csv, shard, rig;
   int trials = 10000, seed = 1, threads = 0;
 };
 
@@ -83,6 +85,20 @@ StatusOr<SimulateOptions> OptionsOf(const SimulateFlags& f) {
   options.shard = *shard;
   if (Status s = options.Validate(); !s.ok()) return s;
   return options;
+}
+
+// With a rig (the design's rig: section or --rig): the point budget's Monte Carlo, printed.
+Status SimulateRig(const SystemDesign& design, const SimulateFlags& f, const SimulateOptions& options) {
+  StatusOr<RigBudgetInput> in = RigBudgetInputOf(design, f.rig);
+  if (!in.ok()) return in.status();
+  RigSimulationOptions rig_options;
+  rig_options.trials = options.trials;
+  rig_options.seed = options.seed;
+  rig_options.run = options.run;
+  StatusOr<std::vector<RigPointSimulation>> rows = SimulateRigBudget(in->rig, in->points_mm, in->image_noise_px, rig_options);
+  if (!rows.ok()) return rows.status().WithContext("rig");
+  std::printf("\n%s", RigSimulationTable(*rows).c_str());
+  return Status::Ok();
 }
 
 }  // namespace
@@ -105,6 +121,9 @@ int RunSimulate(const std::vector<std::string>& args) {
   flags.AddChoice("noise-model", &f.noise_model, EnumNames(NoiseModelName, NoiseModel::kRandomSign),
                   "gaussian, uniform or random_sign (+-sigma), all with the design's sigma (px, mm)");
   flags.AddString("csv", &f.csv, "write the results as CSV here (angles in deg, translations in mm)");
+  flags.AddString("rig", &f.rig,
+                  "rig file from p4pcal calibrate --camera: its cameras, poses and joint covariance replace the design's "
+                  "rig: section; with either, --trials rig measurements of the working points (mm) are simulated too");
   flags.AddString("shard", &f.shard,
                   "K/N: simulate the K-th of N contiguous shares of the rows (estimator, attitude, source), each "
                   "row with the numbers it has in the whole run; the CSVs of shards 1..N concatenate to the "
@@ -135,6 +154,9 @@ int RunSimulate(const std::vector<std::string>& args) {
     return kExitOk;
   }
   PrintRows(*rows);
+  if (design->rig || !f.rig.empty()) {
+    if (Status s = SimulateRig(*design, f, *options); !s.ok()) return Fail("simulate", s.message(), kExitFailure);
+  }
   return kExitOk;
 }
 

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "p4pcal/analysis/rig_budget.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 
@@ -84,6 +85,31 @@ DesignCandidate Evaluate(const std::vector<Budget>& budgets, const PoseRequireme
   return c;
 }
 
+// A design against both requirements: the attitude budgets' (when one is required) and the rig's
+// point budget (when a point sigma is).
+StatusOr<DesignCandidate> Evaluate(const SystemDesign& design, const DesignSearchOptions& options) {
+  std::vector<Budget> budgets;
+  if (!options.requirement.empty()) {
+    StatusOr<std::vector<Budget>> computed = ComputeDesignBudgets(design);
+    if (!computed.ok()) return computed.status();
+    budgets = std::move(*computed);
+  }
+  DesignCandidate c = Evaluate(budgets, options.requirement);
+  if (!(options.required_point_sigma_mm > 0)) return c;
+  StatusOr<std::vector<RigPointBudget>> points = ComputeRigBudget(design);
+  if (!points.ok()) return points.status().WithContext("rig");
+  for (size_t i = 0; i < points->size(); ++i) {
+    const Eigen::Vector3d sigma = (*points)[i].Sigma((*points)[i].Total());
+    int axis = 0;
+    if (sigma.maxCoeff(&axis) > c.worst_point_sigma_mm || i == 0) {
+      c.worst_point_sigma_mm = sigma(axis);
+      c.point_where = "point " + std::to_string(i + 1) + ", " + "xyz"[axis];
+    }
+  }
+  c.point_ratio = c.worst_point_sigma_mm / options.required_point_sigma_mm;
+  return c;
+}
+
 // Confirmed when every trial estimated and no row's Monte Carlo RMS exceeds a requirement by more
 // than three standard errors of an RMS of the row's trials (one trial: a systematic error, exact).
 bool ConfirmedByMonteCarlo(const std::vector<SimulationRow>& rows, const PoseRequirement& requirement,
@@ -98,6 +124,29 @@ bool ConfirmedByMonteCarlo(const std::vector<SimulationRow>& rows, const PoseReq
       (*worst_rms)(i) = std::max((*worst_rms)(i), rms(i));
       if (rms(i) > requirement.max_sigma(i) * (1.0 + slack)) confirmed = false;
     }
+  }
+  return confirmed;
+}
+
+// With a point requirement: the rig's Monte Carlo (SimulateRigBudget) within it, every point's
+// every axis, by three standard errors of an RMS; true without one.
+StatusOr<bool> PointsConfirmed(const SystemDesign& design, const DesignSearchOptions& options, double* worst_rms_mm) {
+  *worst_rms_mm = 0;
+  if (!(options.required_point_sigma_mm > 0)) return true;
+  StatusOr<RigCalibration> rig = DesignRig(design);
+  if (!rig.ok()) return rig.status();
+  RigSimulationOptions simulate;
+  simulate.trials = options.trials;
+  simulate.seed = options.seed;
+  simulate.run.threads = options.run.threads;
+  StatusOr<std::vector<RigPointSimulation>> rows =
+      SimulateRigBudget(*rig, design.rig->points_mm, design.errors.image_noise_px, simulate);
+  if (!rows.ok()) return rows.status().WithContext("rig");
+  bool confirmed = true;
+  for (const RigPointSimulation& r : *rows) {
+    *worst_rms_mm = std::max(*worst_rms_mm, r.rms_mm.maxCoeff());
+    if (r.trials < options.trials) confirmed = false;
+    if (r.rms_mm.maxCoeff() > options.required_point_sigma_mm * (1.0 + 3.0 / std::sqrt(2.0 * r.trials))) confirmed = false;
   }
   return confirmed;
 }
@@ -125,12 +174,18 @@ Status ConfirmCheapest(const DesignBuilder& build, const DesignSearchOptions& op
   for (size_t i = 0; i < meeting.size() && i < static_cast<size_t>(options.max_confirmations); ++i) {
     StatusOr<SystemDesign> design = build(meeting[i].values);
     if (!design.ok()) return design.status();
-    StatusOr<std::vector<SimulationRow>> rows = Simulate(*design, simulate);
-    if (!rows.ok()) return rows.status();
+    std::vector<SimulationRow> rows;
+    if (!options.requirement.empty()) {
+      StatusOr<std::vector<SimulationRow>> simulated = Simulate(*design, simulate);
+      if (!simulated.ok()) return simulated.status();
+      rows = std::move(*simulated);
+    }
+    StatusOr<bool> points_confirmed = PointsConfirmed(*design, options, &result->monte_carlo_worst_point_rms_mm);
+    if (!points_confirmed.ok()) return points_confirmed.status();
     result->chosen = meeting[i];
     result->design = std::move(*design);
-    result->monte_carlo = std::move(*rows);
-    if (ConfirmedByMonteCarlo(result->monte_carlo, options.requirement, &result->monte_carlo_worst_rms)) {
+    result->monte_carlo = std::move(rows);
+    if (ConfirmedByMonteCarlo(result->monte_carlo, options.requirement, &result->monte_carlo_worst_rms) && *points_confirmed) {
       result->met = true;
       return Status::Ok();
     }
@@ -245,7 +300,10 @@ std::string DesignCostSpec::Name() const {
 }
 
 Status DesignSearchOptions::Validate() const {
-  if (requirement.empty()) return Status::Error("required sigma: no quantity is required");
+  if (requirement.empty() && !(required_point_sigma_mm > 0)) return Status::Error("required sigma: no quantity is required");
+  if (!std::isfinite(required_point_sigma_mm) || required_point_sigma_mm < 0) {
+    return Status::Error("required_point_sigma_mm: expected 0 (none) or a positive number of mm");
+  }
   if (vary.empty()) return Status::Error("vary: no key to vary");
   long long total = 1;
   for (const DesignVariable& v : vary) {
@@ -276,23 +334,23 @@ StatusOr<DesignSearchResult> SearchDesigns(const DesignBuilder& build, const Des
     if (index % 64 == 0) options.run.Report(index, total);
     const std::vector<double> values = ValuesAt(options.vary, index);
     StatusOr<SystemDesign> design = build(values);
-    StatusOr<std::vector<Budget>> budgets =
-        design.ok() ? ComputeDesignBudgets(*design) : StatusOr<std::vector<Budget>>(design.status());
-    if (!budgets.ok()) {
+    StatusOr<DesignCandidate> evaluated =
+        design.ok() ? Evaluate(*design, options) : StatusOr<DesignCandidate>(design.status());
+    if (!evaluated.ok()) {
       // A build error names its values (DesignBuilder); a budget's is named here.
       if (result.invalid++ == 0) {
-        result.first_invalid = design.ok() ? DesignValuesText(options.vary, values) + ": " + budgets.status().message()
-                                           : budgets.status().message();
+        result.first_invalid = design.ok() ? DesignValuesText(options.vary, values) + ": " + evaluated.status().message()
+                                           : evaluated.status().message();
       }
       continue;
     }
     ++result.evaluated;
-    DesignCandidate candidate = Evaluate(*budgets, options.requirement);
+    DesignCandidate candidate = std::move(*evaluated);
     candidate.values = values;
     candidate.cost = CostOf(options.cost, options.vary, values, *design);
     if (candidate.meets()) {
       meeting.push_back(std::move(candidate));
-    } else if (!have_closest || candidate.ratio.maxCoeff() < closest.ratio.maxCoeff()) {
+    } else if (!have_closest || candidate.WorstRatio() < closest.WorstRatio()) {
       closest = std::move(candidate);
       have_closest = true;
     }
@@ -303,7 +361,7 @@ StatusOr<DesignSearchResult> SearchDesigns(const DesignBuilder& build, const Des
 
   // Cheapest first; of equal cost, the one with the most margin.
   std::stable_sort(meeting.begin(), meeting.end(), [](const DesignCandidate& a, const DesignCandidate& b) {
-    return a.cost != b.cost ? a.cost < b.cost : a.ratio.maxCoeff() < b.ratio.maxCoeff();
+    return a.cost != b.cost ? a.cost < b.cost : a.WorstRatio() < b.WorstRatio();
   });
   if (!meeting.empty()) {
     if (Status s = ConfirmCheapest(build, options, meeting, &result); !s.ok()) return s;

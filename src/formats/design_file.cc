@@ -9,9 +9,11 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/analysis/design.h"
+#include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
 #include "formats/yaml_sections.h"
@@ -86,6 +88,85 @@ Status ParseErrors(const Reader& r, const YAML::Node& node, ErrorSources* errors
   }
   // The limits of physical sense (budget.h), named by the file and the section's key.
   if (Status s = errors->Validate(); !s.ok()) return r.Error("errors", s.message());
+  return Status::Ok();
+}
+
+// rig.cameras: each other camera's name and camera_from_reference (rotation_deg its rotation vector).
+Status ParseRigCameras(const Reader& r, const YAML::Node& node, RigDesign* out) {
+  RigDesign& rig = *out;
+  std::vector<double> v;
+  if (node["toe_in_deg"].IsDefined()) return r.Error("rig.toe_in_deg", "goes with baseline_mm (a camera of the list has its rotation_deg)");
+  const YAML::Node cameras = node["cameras"];
+  if (!cameras.IsSequence() || cameras.size() == 0) return r.Error("rig.cameras", "must be a non-empty list of cameras");
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const std::string key = "rig.cameras[" + std::to_string(i) + "]";
+    if (Status s = r.CheckMap(cameras[i], key, {"name", "rotation_deg", "translation_mm"}); !s.ok()) return s;
+    if (!cameras[i]["name"].IsScalar() || cameras[i]["name"].Scalar().empty()) return r.Error(key + ".name", "missing");
+    const std::string name = cameras[i]["name"].Scalar();
+    if (name == "reference" || std::find(rig.names.begin(), rig.names.end(), name) != rig.names.end()) {
+      return r.Error(key + ".name", "'" + name + "' names another camera (the design's own is 'reference')");
+    }
+    Pose pose;
+    if (Status s = r.Numbers(cameras[i]["translation_mm"], key + ".translation_mm", 3, &v); !s.ok()) return s;
+    pose.translation_mm = Eigen::Vector3d(v[0], v[1], v[2]);
+    if (cameras[i]["rotation_deg"].IsDefined()) {
+      if (Status s = r.Numbers(cameras[i]["rotation_deg"], key + ".rotation_deg", 3, &v); !s.ok()) return s;
+      pose.rotation = RotationFromRvec(Eigen::Vector3d(v[0], v[1], v[2]) * M_PI / 180);
+    }
+    rig.names.push_back(name);
+    rig.camera_from_reference.push_back(pose);
+  }
+  return Status::Ok();
+}
+
+// `rig:` (docs/config.md): the other cameras as a list (name, rotation_deg: the rotation vector of
+// camera_from_reference, translation_mm) or as baseline_mm and toe_in_deg (one camera, "right",
+// baseline_mm along the reference's x and turned toe_in_deg about its y axis towards it); points_mm,
+// the working points (default the nominal translation); calibration: each pose component's sigma.
+Status ParseRig(const Reader& r, const YAML::Node& node, SystemDesign* design) {
+  if (!node.IsDefined()) return Status::Ok();
+  if (Status s = r.CheckMap(node, "rig", {"cameras", "baseline_mm", "toe_in_deg", "points_mm", "calibration"}); !s.ok()) return s;
+  RigDesign rig;
+  if (node["cameras"].IsDefined() == node["baseline_mm"].IsDefined()) {
+    return r.Error("rig", "give the other cameras as cameras (a list) or as baseline_mm, one of them");
+  }
+  std::vector<double> v;
+  if (node["baseline_mm"].IsDefined()) {
+    double baseline = 0, toe_in = 0;
+    if (Status s = r.Number(node["baseline_mm"], "rig.baseline_mm", &baseline); !s.ok()) return s;
+    if (!(baseline > 0)) return r.Error("rig.baseline_mm", "must be positive");
+    if (node["toe_in_deg"].IsDefined()) {
+      if (Status s = r.Number(node["toe_in_deg"], "rig.toe_in_deg", &toe_in); !s.ok()) return s;
+      if (std::abs(toe_in) >= 90) return r.Error("rig.toe_in_deg", "must be within (-90, 90) deg");
+    }
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(-toe_in * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    rig.names.push_back("right");
+    rig.camera_from_reference.push_back({turn, -turn * Eigen::Vector3d(baseline, 0, 0)});
+  } else if (Status s = ParseRigCameras(r, node, &rig); !s.ok()) {
+    return s;
+  }
+  const YAML::Node points = node["points_mm"];
+  if (!points.IsDefined()) {
+    rig.points_mm.push_back(design->translation_mm);
+  } else {
+    if (!points.IsSequence() || points.size() == 0) return r.Error("rig.points_mm", "must be a non-empty list of [x, y, z]");
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (Status s = r.Numbers(points[i], "rig.points_mm[" + std::to_string(i) + "]", 3, &v); !s.ok()) return s;
+      rig.points_mm.emplace_back(v[0], v[1], v[2]);
+    }
+  }
+  const YAML::Node calibration = node["calibration"];
+  if (calibration.IsDefined()) {
+    if (Status s = r.CheckMap(calibration, "rig.calibration", {"rotation_deg", "translation_mm"}); !s.ok()) return s;
+    for (const auto& [key, value] : {std::pair<const char*, double*>{"rotation_deg", &rig.rotation_sigma_deg},
+                                     {"translation_mm", &rig.translation_sigma_mm}}) {
+      if (!calibration[key].IsDefined()) continue;
+      const std::string path = std::string("rig.calibration.") + key;
+      if (Status s = r.Number(calibration[key], path, value); !s.ok()) return s;
+      if (*value < 0) return r.Error(path, "must not be negative");
+    }
+  }
+  design->rig = std::move(rig);
   return Status::Ok();
 }
 
@@ -211,7 +292,7 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
     const YAML::Node root = *document;
     if (Status s = r.CheckMap(root, "",
                               {"description", "camera", "target", "nominal", "visibility", "errors", "estimators",
-                               "alternative_targets"});
+                               "alternative_targets", "rig"});
         !s.ok()) {
       return s;
     }
@@ -231,6 +312,7 @@ StatusOr<SystemDesign> ParseSystemDesign(const std::string& yaml_text, const std
         !s.ok()) {
       return s;
     }
+    if (Status s = ParseRig(r, root["rig"], &design); !s.ok()) return s;
     return design;
   } catch (const YAML::Exception& e) {
     // Syntax errors carry their own line and column.

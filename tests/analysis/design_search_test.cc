@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "p4pcal/analysis/design_search.h"
+#include "p4pcal/analysis/rig_budget.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/design_file.h"
@@ -276,6 +277,46 @@ TEST(CliDesign, WritesADesignBudgetReadsAndExitCodesSayWhetherItWasMet) {
   EXPECT_NE(bad_key.output.find("target.sid_mm"), std::string::npos) << bad_key.output;
   EXPECT_FALSE(std::filesystem::exists(missing));
   EXPECT_EQ(P4pcal("design --required-sigma 0.1,0.1,0.1 --vary target.side_mm=1:2 --cost weight").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace p4pcal
+
+namespace p4pcal {
+namespace {
+
+// The largest total 1-sigma of any axis of any working point of a rig design (rig_budget.h).
+double WorstPointSigma(const SystemDesign& design) {
+  double worst = 0;
+  for (const RigPointBudget& b : ComputeRigBudget(design).value()) worst = std::max(worst, b.Sigma(b.Total()).maxCoeff());
+  return worst;
+}
+
+// A rig's point requirement alone (data/stereo_rig_design.yaml, its 1.5 m point binding): the
+// smallest baseline whose budget meets 4 mm, one step less does not, and an independent Monte Carlo
+// (another seed) confirms it within three standard errors of an RMS.
+TEST(DesignSearch, TheSmallestBaselineThatMeetsAPointSigma) {
+  const std::string path = std::string(P4PCAL_SOURCE_DIR) + "/data/stereo_rig_design.yaml";
+  DesignSearchOptions options;
+  options.required_point_sigma_mm = 4;
+  options.vary = DesignVariable::ParseList("rig.baseline_mm=50:600:10").value();
+  options.cost = DesignCostSpec::Parse("rig.baseline_mm", options.vary).value();
+  options.trials = 4000;
+  const DesignBuilder build = DesignTextBuilder(ReadFile(path).value(), path, {"rig.baseline_mm"});
+  StatusOr<DesignSearchResult> r = SearchDesigns(build, options);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_TRUE(r->met);
+  const double baseline = r->chosen.values[0];
+  EXPECT_LE(WorstPointSigma(r->design), 4.0);
+  EXPECT_GT(WorstPointSigma(build({baseline - 10}).value()), 4.0) << baseline;
+  RigSimulationOptions mc;
+  mc.trials = 4000;
+  mc.seed = 20261225;
+  const std::vector<RigPointSimulation> rows =
+      SimulateRigBudget(DesignRig(r->design).value(), r->design.rig->points_mm, 0.3, mc).value();
+  for (const RigPointSimulation& row : rows) EXPECT_LE(row.rms_mm.maxCoeff(), 4.0 * (1 + 3 / std::sqrt(2.0 * mc.trials)));
+  std::printf("smallest baseline %g mm: worst point sigma %.4f mm (Monte Carlo %.4f)\n", baseline, r->chosen.worst_point_sigma_mm,
+              r->monte_carlo_worst_point_rms_mm);
 }
 
 }  // namespace

@@ -94,7 +94,7 @@ TEST(CliPapercuts, ThreadsDefaultToEveryCoreWithTheSameNumbers) {
 TEST(CliPapercuts, QuietBudgetWithoutAnOutputIsAnError) {
   const RunResult quiet = P4pcal("budget --quiet");
   EXPECT_EQ(quiet.exit_code, 2);
-  EXPECT_EQ(quiet.output, "p4pcal budget: --quiet with neither --csv nor --output: nothing would be written\n");
+  EXPECT_EQ(quiet.output, "p4pcal budget: --quiet with none of --csv, --output and --points-csv: nothing would be written\n");
   const std::string dir = TempDir("papercuts_quiet").string();
   const RunResult written = P4pcal("budget --quiet --csv " + dir + "/b.csv");
   EXPECT_EQ(written.exit_code, 0) << written.output;

@@ -16,6 +16,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/formats/table.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/detect.h"
 #include "test_cli.h"
@@ -217,6 +218,45 @@ TEST(CliRig, EachCameraItsOwnModelAndKalibrsChain) {
                                "left*.jpg' --model left=kb4 --output " + (dir / "one.yaml").string());
   EXPECT_EQ(one.exit_code, 2) << one.output;
   EXPECT_NE(one.output.find("NAME=M per camera goes with --camera"), std::string::npos) << one.output;
+}
+
+// A rig's precision before it is built (data/stereo_rig_design.yaml): budget's point CSV, whose
+// image-noise depth sigma at 1 m on the axis is the rectified pair's Z^2 sqrt(2) sigma / (f B) =
+// 1000^2 * sqrt(2) * 0.3 / (1000 * 200) mm; simulate's Monte Carlo of it; design's smallest
+// baseline for 4 mm, whose file budget reads back; and budget --rig with a calibrated rig file.
+TEST(CliRig, ARigsPrecisionBeforeItIsBuilt) {
+  const auto dir = TempDir("rig_design");
+  const std::string design = std::string(P4PCAL_SOURCE_DIR) + "/data/stereo_rig_design.yaml";
+  const RunResult budget = P4pcal("budget --config " + design + " --points-csv " + (dir / "points.csv").string());
+  ASSERT_EQ(budget.exit_code, 0) << budget.output;
+  EXPECT_NE(budget.output.find("rig point budget: 1-sigma of a triangulated point"), std::string::npos) << budget.output;
+  std::ifstream csv(dir / "points.csv");
+  std::string header, first;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  const std::vector<std::string> columns = ColumnsOfHeader(header);
+  const auto column = std::find(columns.begin(), columns.end(), "sigma_z_image_noise_mm");
+  ASSERT_NE(column, columns.end()) << header;
+  std::vector<std::string> cells = ColumnsOfHeader(first);
+  EXPECT_NEAR(std::stod(cells[column - columns.begin()]), 1e6 * std::sqrt(2.0) * 0.3 / 2e5, 1e-5);
+  const RunResult simulate = P4pcal("simulate --config " + design + " --trials 2000");
+  ASSERT_EQ(simulate.exit_code, 0) << simulate.output;
+  EXPECT_NE(simulate.output.find("rig point budget by Monte Carlo"), std::string::npos) << simulate.output;
+  const RunResult found = P4pcal("design --config " + design + " --vary rig.baseline_mm=50:600:10 --required-point-sigma-mm 4 "
+                                 "--trials 2000 --output " + (dir / "found.yaml").string());
+  ASSERT_EQ(found.exit_code, 0) << found.output;
+  EXPECT_NE(found.output.find("rig.baseline_mm = 360"), std::string::npos) << found.output;
+  EXPECT_EQ(P4pcal("budget --quiet --config " + (dir / "found.yaml").string() + " --points-csv " + (dir / "p2.csv").string()).exit_code, 0);
+  // A calibrated rig's own covariance: OpenCV's stereo sample at the design's working points.
+  const std::string rig = (dir / "rig.yaml").string();
+  ASSERT_EQ(P4pcal("calibrate --quiet --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
+                   kStereo + "right*.jpg' --output " + rig).exit_code, kChessboardSetExit);
+  const RunResult measured = P4pcal("budget --config " + design + " --rig " + rig);
+  ASSERT_EQ(measured.exit_code, 0) << measured.output;
+  EXPECT_NE(measured.output.find("point 1 at (0, 0, 1000) mm, 2 cameras"), std::string::npos) << measured.output;
+  const RunResult none = P4pcal("budget --points-csv " + (dir / "x.csv").string());
+  EXPECT_EQ(none.exit_code, 2) << none.output;
+  EXPECT_NE(none.output.find("--points-csv: the design has no rig: section"), std::string::npos) << none.output;
 }
 
 TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {

@@ -3,6 +3,7 @@
 // calibration rig (read from the YAML file of docs/config.md by formats/design_file.h).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/pose.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/estimators/estimator_names.h"
 
@@ -28,6 +30,18 @@ struct TargetVariant {
 // of the largest supported targets): aliases let a few lines name thousands of large targets.
 inline constexpr long long kMaxDesignTargetPoints = 10 * kMaxTargetPoints;
 
+// A design's rig (the file's `rig:` section, docs/config.md): the design's camera is the reference,
+// each other camera has its intrinsics and a pose from it; the working points where the rig
+// measures, in the reference camera's frame; the calibration's 1-sigma of every pose component (the
+// intrinsics' from the design's errors: focal_length_percent, principal_point_px, as 1-sigma).
+struct RigDesign {
+  std::vector<std::string> names;            // the other cameras
+  std::vector<Pose> camera_from_reference;   // the other cameras'
+  std::vector<Eigen::Vector3d> points_mm;    // the working points
+  double rotation_sigma_deg = 0.0;           // each rotation vector component's
+  double translation_sigma_mm = 0.0;         // each translation component's
+};
+
 struct SystemDesign {
   Intrinsics camera;
   PlanarTarget target;
@@ -37,6 +51,7 @@ struct SystemDesign {
   ErrorSources errors;
   std::vector<Estimator> estimators;
   std::vector<TargetVariant> alternative_targets;  // optional; for `p4pcal compare-targets`
+  std::optional<RigDesign> rig;                    // optional; for the rig's point budget (rig_budget.h)
 };
 
 // The target points the design's camera sees at nominal attitude `index` (its visibility).

@@ -8,6 +8,7 @@
 // smallest worst ratio of predicted to required sigma) is returned with the requirement that binds.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -56,6 +57,9 @@ struct DesignCostSpec {
 
 struct DesignSearchOptions {
   PoseRequirement requirement;  // at every nominal attitude, for every estimator of the design
+  // A rig design's (rig_budget.h): the largest acceptable 1-sigma of a triangulated point, every axis
+  // of every working point, all sources (mm); 0: none. At least one of the two is required.
+  double required_point_sigma_mm = 0.0;
   std::vector<DesignVariable> vary;
   DesignCostSpec cost;
   // Monte Carlo of the chosen design (all sources together, simulate.h). A design is confirmed
@@ -83,7 +87,12 @@ struct DesignCandidate {
   Vector6d ratio = Vector6d::Zero();
   int binding_quantity = 0;
   std::string binding_where;  // the attitude and estimator of the binding value, e.g. "(30, 5, 5) deg, paper"
-  bool meets() const { return ratio.maxCoeff() <= 1.0; }
+  // With required_point_sigma_mm: the largest total 1-sigma of a working point's axis (mm), its
+  // ratio to the requirement, and where ("point 2, z").
+  double worst_point_sigma_mm = 0, point_ratio = 0;
+  std::string point_where;
+  double WorstRatio() const { return std::max(ratio.maxCoeff(), point_ratio); }
+  bool meets() const { return WorstRatio() <= 1.0; }
 };
 
 // Builds the design for the values of the varied keys, in DesignSearchOptions::vary's order.
@@ -95,6 +104,7 @@ struct DesignSearchResult {
   SystemDesign design;
   std::vector<SimulationRow> monte_carlo;  // of `design` (when a design met the budget)
   Vector6d monte_carlo_worst_rms = Vector6d::Zero();  // per quantity, the largest RMS over the rows
+  double monte_carlo_worst_point_rms_mm = 0;  // with required_point_sigma_mm: the largest axis RMS
   long long evaluated = 0;  // designs whose budget was computed
   long long invalid = 0;    // value combinations the design file refused (first_invalid says why)
   std::string first_invalid;
