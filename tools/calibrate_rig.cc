@@ -2,6 +2,7 @@
 #include "calibrate_rig.h"
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -18,6 +19,7 @@
 #include "p4pcal/formats/calibration_views.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/rig_file.h"
+#include "p4pcal/formats/rig_report.h"
 #include "p4pcal/formats/rig_views.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/image_pose.h"
@@ -166,6 +168,27 @@ void PrintRigVerdict(const RigCalibration& rig, const RigVerdict& verdict) {
   }
 }
 
+// --report DIR: the directory and each camera's under it made, every file of the report an output.
+Status AddReportOutputs(const std::string& report, const std::vector<RigCameraGlob>& cameras, std::vector<NamedFile>* outputs) {
+  if (report.empty()) return Status::Ok();
+  std::vector<std::filesystem::path> directories = {report};
+  for (const RigCameraGlob& c : cameras) directories.push_back(std::filesystem::path(report) / c.name);
+  for (const std::filesystem::path& d : directories) {
+    std::error_code ec;
+    std::filesystem::create_directories(d, ec);
+    if (ec || !std::filesystem::is_directory(d)) {
+      return Status::Error(d.string() + ": cannot create the report directory" + (ec ? ": " + ec.message() : std::string()));
+    }
+  }
+  for (const char* name : kRigReportFiles) outputs->push_back({"--report", (std::filesystem::path(report) / name).string()});
+  for (const RigCameraGlob& c : cameras) {
+    for (const char* name : kCalibrationReportFiles) {
+      outputs->push_back({"--report", (std::filesystem::path(report) / c.name / name).string()});
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 void AddRigFlags(FlagParser* flags, RigFlags* f) {
@@ -201,6 +224,7 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
                                    {"--kalibr", files_to_write.kalibr}, {"--basalt", files_to_write.basalt}}) {
     if (!path.empty()) outputs.push_back({flag, path});
   }
+  if (Status s = AddReportOutputs(files_to_write.report, *globs, &outputs); !s.ok()) return Fail(command, s.message(), kExitFailure);
   if (Status s = CheckOutputFiles({{"--target", input.target_spec}, {"--corners", input.corners}}, outputs); !s.ok()) {
     return Fail(command, s.message(), kExitFailure);
   }
@@ -229,6 +253,11 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
     StatusOr<std::string> text = writer(*rig);
     if (!text.ok()) return Fail(command, text.status().WithContext(flag).message(), kExitFailure);
     files.emplace_back(path, *text);
+  }
+  if (!files_to_write.report.empty()) {
+    for (ReportFile& f : RigReport(*rig, *target, &*verdict)) {
+      files.emplace_back((std::filesystem::path(files_to_write.report) / f.name).string(), std::move(f.contents));
+    }
   }
   if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(command, s.message(), kExitFailure);
   if (!quiet) {

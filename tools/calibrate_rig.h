@@ -21,9 +21,10 @@ struct RigFlags {
 
 void AddRigFlags(FlagParser* flags, RigFlags* f);
 
-// calibrate's files a rig writes: --output (the rig file), --kalibr and --basalt (every camera).
+// calibrate's files a rig writes: --output (the rig file), --kalibr and --basalt (every camera),
+// --report (a directory: the rig's figures and each camera's report in NAME/).
 struct RigOutputs {
-  std::string rig, kalibr, basalt;
+  std::string rig, kalibr, basalt, report;
 };
 
 // The rig from the flags: --target, the input's options for every camera, its files;

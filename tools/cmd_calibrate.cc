@@ -114,9 +114,9 @@ Status CheckFlagCombination(const CalibrateFlags& f) {
   if (f.is_rig()) {
     for (const auto& [flag, value] : std::vector<std::pair<const char*, std::string>>{
              {"--ros", f.ros}, {"--kalibr-topic", f.kalibr_topic}, {"--mrcal", f.mrcal}, {"--csv", f.csv},
-             {"--report", f.report}, {"--save-corners", f.save_corners}}) {
+             {"--save-corners", f.save_corners}}) {
       if (!value.empty()) {
-        return Status::Error(std::string(flag) + ": not written for a rig yet (--output, --opencv-stereo, --kalibr and --basalt are)");
+        return Status::Error(std::string(flag) + ": not written for a rig yet (--output, --opencv-stereo, --kalibr, --basalt and --report are)");
       }
     }
     if (CommonModel(f.input.model) == "auto") return Status::Error("--model auto: not for a rig yet (give the model)");
@@ -322,7 +322,7 @@ int RunCalibrate(const std::vector<std::string>& args) {
   VerdictOptions verdict_options;
   if (Status s = ParseOptions(f, &options, &detect, &verdict_options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   if (f.is_rig()) {
-    return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, verdict_options, {f.output, f.kalibr, f.basalt}, f.quiet);
+    return CalibrateRigCommand(kCommand, f.rig, f.input, options, detect, verdict_options, {f.output, f.kalibr, f.basalt, f.report}, f.quiet);
   }
   int exit_code = kExitFailure;
   StatusOr<CalibrationSource> source = PrepareCalibrationSource(f.input, &exit_code);

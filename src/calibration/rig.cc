@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
 
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
@@ -276,6 +278,26 @@ double RigCalibration::BaselineStdDev(int c) const {
   if (b <= 0) return 0.0;
   const Eigen::Vector3d g = camera_from_reference[c].translation_mm / b;
   return std::sqrt(g.dot(PoseCovariance(c).bottomRightCorner<3, 3>() * g));
+}
+
+Eigen::Vector3d RigCalibration::Centre(int c) const {
+  const Pose& p = camera_from_reference[c];
+  return -p.rotation.transpose() * p.translation_mm;
+}
+
+Eigen::Matrix3d RigCalibration::CentreCovariance(int c) const {
+  // C = -R(r)^T t = -(rotation by -r)(t), differentiated by Jets in (r, t), the covariance's order.
+  using Jet = ceres::Jet<double, 6>;
+  const Eigen::Vector3d r = RvecFromRotation(camera_from_reference[c].rotation);
+  Jet minus_r[3], t[3], centre[3];
+  for (int i = 0; i < 3; ++i) {
+    minus_r[i] = -Jet(r(i), i);
+    t[i] = Jet(camera_from_reference[c].translation_mm(i), 3 + i);
+  }
+  ceres::AngleAxisRotatePoint(minus_r, t, centre);
+  Eigen::Matrix<double, 3, 6> j;
+  for (int i = 0; i < 3; ++i) j.row(i) = -centre[i].v.transpose();
+  return j * PoseCovariance(c) * j.transpose();
 }
 
 CameraCalibrationInfo RigCalibration::CameraInfo(int c) const {

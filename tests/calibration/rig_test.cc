@@ -293,6 +293,36 @@ TEST(RigTest, IntrinsicsPriorIsHonestAndHoldingThemIsConditional) {
   for (int i = 0; i < 6; ++i) EXPECT_GT(spread(i) / reported(i), 1 + 3 / std::sqrt(2 * (m - 1))) << i;
 }
 
+// A camera's centre covariance (Jets through -R^T t) against central differences of the centre in
+// the pose's six parameters: the same Jacobian to 1e-7 of its scale (h = 1e-6 rad and mm, the
+// difference's error O(h^2) relative to a unit-sized second derivative).
+TEST(RigTest, CentreCovarianceMatchesFiniteDifferences) {
+  RigCalibration rig;
+  rig.names = {"a", "b"};
+  const Pose b = {Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, -1, 0.2).normalized()).toRotationMatrix(), Eigen::Vector3d(-150, 8, 30)};
+  rig.camera_from_reference = {Pose{}, b};
+  rig.parameter_names = {"b.rx", "b.ry", "b.rz", "b.tx", "b.ty", "b.tz"};
+  Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Random();
+  rig.covariance = m * m.transpose() * 1e-4;
+  auto centre = [&](const Vector6d& q) {
+    const Eigen::Matrix3d r = RotationFromRvec(q.head<3>());
+    return Eigen::Vector3d(-r.transpose() * q.tail<3>());
+  };
+  Vector6d q;
+  q << RvecFromRotation(b.rotation), b.translation_mm;
+  Eigen::Matrix<double, 3, 6> j;
+  const double h = 1e-6;
+  for (int k = 0; k < 6; ++k) {
+    Vector6d plus = q, minus = q;
+    plus(k) += h, minus(k) -= h;
+    j.col(k) = (centre(plus) - centre(minus)) / (2 * h);
+  }
+  const Eigen::Matrix3d expected = j * rig.covariance * j.transpose();
+  EXPECT_LT((rig.CentreCovariance(1) - expected).norm(), 1e-7 * expected.norm());
+  EXPECT_LT((rig.Centre(1) - centre(q)).norm(), 1e-12);
+  EXPECT_EQ(rig.CentreCovariance(0), Eigen::Matrix3d::Zero());
+}
+
 // A camera that shares no frame with the others: its pose is undetermined, and the error names it.
 TEST(RigTest, ACameraSharingNoFrameIsNamed) {
   std::mt19937_64 rng = MakeRng("rig_disconnected");

@@ -259,6 +259,30 @@ TEST(CliRig, ARigsPrecisionBeforeItIsBuilt) {
   EXPECT_NE(none.output.find("--points-csv: the design has no rig: section"), std::string::npos) << none.output;
 }
 
+// --report DIR for a rig: the rig from above and the side with the right camera's 95 % ellipse
+// (one polyline in each figure: the reference has none), report.md with the rig file's baseline and
+// sigma, and each camera's own report under its name.
+TEST(CliRig, TheReportDrawsTheRigAndEveryCamera) {
+  const auto dir = TempDir("rig_report");
+  const RunResult r = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
+                             kStereo + "right*.jpg' --output " + (dir / "rig.yaml").string() + " --report " + (dir / "report").string());
+  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
+  for (const char* view : {"rig_top.svg", "rig_side.svg"}) {
+    const std::string svg = ReadFile((dir / "report" / view).string()).value();
+    size_t polylines = 0;
+    for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++polylines;
+    EXPECT_EQ(polylines, 1u) << view;
+    EXPECT_NE(svg.find("95 % ellipses x"), std::string::npos) << view;
+  }
+  cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
+  const double baseline = rig["right"]["baseline"], sigma = rig["right"]["baseline_std_dev"];
+  const std::string md = ReadFile((dir / "report" / "report.md").string()).value();
+  EXPECT_NE(md.find(FormatNumber(baseline, 6) + " +- " + FormatNumber(sigma, 3)), std::string::npos) << md;
+  EXPECT_NE(md.find("[right](right/report.md)"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "right" / "residuals.svg"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "left" / "report.md"));
+}
+
 TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {
   const auto dir = TempDir("rig_bad");
   const std::string out = " --output " + (dir / "rig.yaml").string();
@@ -273,10 +297,10 @@ TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {
              kStereo + "right*.jpg' --opencv-stereo " + (dir / "s.yml").string() + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--opencv-stereo: needs two --camera"), std::string::npos) << r.output;
-  r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "right*.jpg' --report " +
-             (dir / "report").string() + out);
+  r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "right*.jpg' --save-corners " +
+             (dir / "corners.txt").string() + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("--report: not written for a rig yet"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--save-corners: not written for a rig yet"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "rig.yaml"));
 }
 

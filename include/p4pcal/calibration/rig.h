@@ -121,6 +121,10 @@ struct RigCalibration {
   // reference's centre in camera c's frame) and its standard deviation to first order.
   double Baseline(int c) const;
   double BaselineStdDev(int c) const;
+  // Camera c's optical centre in the reference camera's frame, -R^T t, and its covariance to first
+  // order from PoseCovariance (zero for the reference): where the camera is, and how sure.
+  Eigen::Vector3d Centre(int c) const;
+  Eigen::Matrix3d CentreCovariance(int c) const;
   // Camera c's calibration record as a camera file carries it (calibration_record.h), from the joint
   // solution: its RMS in it, the rig's sigma, and its intrinsics' block of `covariance`.
   CameraCalibrationInfo CameraInfo(int c) const;
