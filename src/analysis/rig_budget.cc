@@ -16,8 +16,6 @@
 namespace p4pcal {
 namespace {
 
-constexpr const char* kPoseNames[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
-
 // "camera.parameter" split at its last dot.
 std::pair<std::string, std::string> SplitName(const std::string& name) {
   const size_t dot = name.rfind('.');
@@ -26,7 +24,7 @@ std::pair<std::string, std::string> SplitName(const std::string& name) {
 
 int PoseIndex(const std::string& parameter) {
   for (int i = 0; i < 6; ++i) {
-    if (parameter == kPoseNames[i]) return i;
+    if (parameter == kRigPoseNames[i]) return i;
   }
   return -1;
 }
@@ -110,7 +108,7 @@ StatusOr<RigCalibration> DesignRig(const SystemDesign& design) {
   const double rotation_rad = d.rotation_sigma_deg * M_PI / 180;
   for (size_t c = 1; c < rig.names.size(); ++c) {
     for (int i = 0; i < 6; ++i) {
-      rig.parameter_names.push_back(rig.names[c] + "." + kPoseNames[i]);
+      rig.parameter_names.push_back(rig.names[c] + "." + kRigPoseNames[i]);
       const double sigma = i < 3 ? rotation_rad : d.translation_sigma_mm;
       variances.push_back(sigma * sigma);
     }

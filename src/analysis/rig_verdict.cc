@@ -33,13 +33,12 @@ std::vector<std::string> SharedFrames(const RigCamera& a, const Calibration& own
 // Camera c's pose parameter whose sigma is the largest share of its scale (the baseline for a
 // translation, 1 rad for a rotation), and the parameter it is most correlated with.
 RigFinding PoseDetermination(const RigCalibration& rig, int c, const VerdictOptions& options) {
-  static const char* const kPose[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
   const double baseline = rig.Baseline(c);
   double worst = -1, worst_sigma = 0;
   int worst_index = -1;
   bool rotation = false;
   for (int i = 0; i < 6; ++i) {
-    const int k = rig.ParameterIndex(rig.names[c] + "." + kPose[i]);
+    const int k = rig.ParameterIndex(rig.names[c] + "." + kRigPoseNames[i]);
     if (k < 0) continue;
     const double sigma = std::sqrt(std::max(rig.covariance(k, k), 0.0));
     const double share = 100 * sigma / (i < 3 ? 1.0 : baseline);

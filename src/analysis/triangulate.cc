@@ -43,8 +43,7 @@ std::vector<RigCameraTerms> TermsOf(const RigCalibration& rig) {
     const Eigen::Vector3d rvec = RvecFromRotation(rig.camera_from_reference[c].rotation);
     for (int i = 0; i < 3; ++i) t.pose[i] = rvec(i), t.pose[3 + i] = rig.camera_from_reference[c].translation_mm(i);
     for (int i = 0; i < kIntr; ++i) t.column[i] = rig.ParameterIndex(rig.names[c] + "." + IntrinsicParameterName(i, t.lens));
-    const char* pose_names[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
-    for (int i = 0; i < 6; ++i) t.column[kIntr + i] = rig.ParameterIndex(rig.names[c] + "." + pose_names[i]);
+    for (int i = 0; i < 6; ++i) t.column[kIntr + i] = rig.ParameterIndex(rig.names[c] + "." + kRigPoseNames[i]);
   }
   return out;
 }

@@ -4,6 +4,7 @@
 #include "p4pcal/calibration/rig.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -33,10 +34,7 @@ Status CheckRigInputs(const std::vector<RigCamera>& cameras, const RigOptions& o
   if (cameras.size() < 2) return Status::Error("a rig needs two or more cameras, got " + std::to_string(cameras.size()));
   for (size_t c = 0; c < cameras.size(); ++c) {
     const RigCamera& camera = cameras[c];
-    if (camera.name.empty() || camera.name.find_first_of(".:= ") != std::string::npos) {
-      return Status::Error("camera " + std::to_string(c + 1) + ": a name without '.', ':', '=' or spaces is needed, got '" +
-                           camera.name + "'");
-    }
+    if (Status s = CheckRigCameraName(camera.name); !s.ok()) return s.WithContext("camera " + std::to_string(c + 1));
     for (size_t d = 0; d < c; ++d) {
       if (cameras[d].name == camera.name) return Status::Error("camera " + camera.name + ": the name is used twice");
     }
@@ -313,6 +311,15 @@ CameraCalibrationInfo RigCalibration::CameraInfo(int c) const {
     }
   }
   return info;
+}
+
+Status CheckRigCameraName(const std::string& name) {
+  const bool first_ok = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
+  const bool rest_ok = std::all_of(name.begin(), name.end(), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
+  });
+  if (first_ok && rest_ok) return Status::Ok();
+  return Status::Error("camera name '" + name + "': letters, digits, _ and - only, a letter or _ first (it is a key of the rig file)");
 }
 
 StatusOr<RigCalibration> CalibrateRig(const PlanarTarget& target, const std::vector<RigCamera>& cameras,

@@ -243,7 +243,7 @@ StatusOr<RigInformation> RigInformationOf(const RigProblem& rig, const std::vect
   std::vector<int> pose_column(n_cameras, -1);
   for (size_t c = 1; c < n_cameras; ++c) {
     pose_column[c] = static_cast<int>(out.names.size());
-    for (const char* n : {"rx", "ry", "rz", "tx", "ty", "tz"}) out.names.push_back(camera_names[c] + "." + n);
+    for (const char* n : kRigPoseNames) out.names.push_back(camera_names[c] + "." + n);
   }
   const int warp_column = rig.board_warp ? static_cast<int>(out.names.size()) : -1;
   if (rig.board_warp) out.names.insert(out.names.end(), {"warp_x", "warp_y"});

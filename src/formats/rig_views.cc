@@ -37,6 +37,7 @@ StatusOr<RigCameraGlob> ParseRigCameraGlob(const std::string& spec) {
     return Status::Error("expected NAME=GLOB with one * (the frame: left07.jpg and right07.jpg are frame 07), got '" +
                          spec + "'");
   }
+  if (Status s = CheckRigCameraName(c.name); !s.ok()) return s;
   return c;
 }
 

@@ -293,6 +293,22 @@ TEST(RigTest, IntrinsicsPriorIsHonestAndHoldingThemIsConditional) {
   for (int i = 0; i < 6; ++i) EXPECT_GT(spread(i) / reported(i), 1 + 3 / std::sqrt(2 * (m - 1))) << i;
 }
 
+// A name the rig file cannot key (cv::FileStorage: a letter or _ first; no ',' or '+') is refused
+// before any work, naming it.
+TEST(RigTest, ANameTheRigFileCannotHoldIsRefused) {
+  const testing::RigScene scene = testing::TwoCameraScene();
+  std::mt19937_64 rng = MakeRng("rig_names");
+  for (const char* name : {"1left", "le,ft", "l+ft", ""}) {
+    std::vector<RigCamera> cameras = scene.Noisy(0.3, rng);
+    cameras[0].name = name;
+    const StatusOr<RigCalibration> rig = CalibrateRig(scene.board, cameras);
+    ASSERT_FALSE(rig.ok()) << name;
+    EXPECT_EQ(rig.status().message().rfind("camera 1: camera name '" + std::string(name) + "': letters, digits", 0), 0u)
+        << rig.status().message();
+  }
+  EXPECT_TRUE(CheckRigCameraName("cam_0-left").ok());
+}
+
 // A camera's centre covariance (Jets through -R^T t) against central differences of the centre in
 // the pose's six parameters: the same Jacobian to 1e-7 of its scale (h = 1e-6 rad and mm, the
 // difference's error O(h^2) relative to a unit-sized second derivative).

@@ -290,6 +290,12 @@ TEST(CliRig, BadCamerasAreRefusedWithTheirReason) {
   RunResult r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right=" + kStereo + "right01.jpg" + out);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--camera: expected NAME=GLOB with one *"), std::string::npos) << r.output;
+  // A name cv::FileStorage cannot key: before, the whole rig was calibrated and writing its file threw
+  // ("internal error: OpenCV(4.6.0) ... Incorrect element name 1left").
+  r = P4pcal("calibrate --target checkerboard:9x6:25 --camera 1left='" + kStereo + "left*.jpg' --camera right='" + kStereo +
+             "right*.jpg'" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--camera: camera name '1left': letters, digits, _ and - only"), std::string::npos) << r.output;
   r = P4pcal("calibrate --target checkerboard:9x6:25" + left + " --camera right='" + kStereo + "nothing*.jpg'" + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("camera right: "), std::string::npos) << r.output;

@@ -73,6 +73,10 @@ struct RigOptions {
   Status Validate() const;  // names the offending field
 };
 
+// A pose's parameters in the covariance, after the camera's name ("right.tz"): camera_from_reference's
+// rotation vector (rad), then its translation (target units).
+inline constexpr const char* kRigPoseNames[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+
 struct RigCalibration {
   std::vector<std::string> names;  // cameras, the reference first
   // Each camera's own calibration (the joint solve's start): its verdict, views and outliers.
@@ -129,6 +133,10 @@ struct RigCalibration {
   // solution: its RMS in it, the rig's sigma, and its intrinsics' block of `covariance`.
   CameraCalibrationInfo CameraInfo(int c) const;
 };
+
+// A camera's name: letters, digits, _ and -, a letter or _ first (a key of the rig file, an item of
+// the CLI's NAME=... lists, the prefix of its parameters' names "right.fx"); the error quotes it.
+Status CheckRigCameraName(const std::string& name);
 
 // Calibrates a rig (above). Errors: fewer than two cameras, a camera without a name or with a
 // name used twice, a view without a frame, a camera that shares no frame with the others (named:
