@@ -121,6 +121,7 @@ set(P4PCAL_FORMATS_SOURCES
   formats/budget_report.cc
   formats/rig_budget_report.cc
   formats/rig_report.cc
+  formats/rig_diff_report.cc
   formats/pose_report.cc
   formats/next_view_report.cc
   formats/simulation_report.cc

@@ -15,6 +15,7 @@
 #include "p4pcal/base/io.h"
 #include "p4pcal/formats/camera_file.h"
 #include "p4pcal/formats/projection_diff_report.h"
+#include "p4pcal/formats/rig_diff_report.h"
 #include "p4pcal/formats/rig_file.h"
 
 namespace p4pcal::cli {
@@ -24,7 +25,7 @@ namespace {
 constexpr const char* kCommand = "diff";
 
 struct DiffFlags {
-  std::string csv, svg, grid = "32x24";
+  std::string csv, svg, poses_csv, grid = "32x24";
   double range_mm = 0, max_sigmas = 3;
   bool quiet = false;
   std::vector<std::string> files;
@@ -54,14 +55,18 @@ void AddFlags(FlagParser* flags, DiffFlags* f) {
   flags->AddDouble("max-sigmas", &f->max_sigmas, "consistent when 95 % of the cells differ by at most this many sigma", "SIGMAS");
   flags->AddString("csv", &f->csv, "write one row per map and cell here (px, sigma)");
   flags->AddString("svg", &f->svg, "write the maps (px, and sigma with covariances) here");
+  flags->AddString("poses-csv", &f->poses_csv,
+                   "two rig files: write one row per camera here, its pose change (deg, mm), z-scores, Mahalanobis "
+                   "distance and p-value");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
 }
 
 // Two rig files: each camera both have, its projection difference (FILE:NAME, its joint block as
 // its covariance) and its pose change (rig_diff.h); exit 3 when any differs beyond the uncertainty.
 int DiffRigs(const DiffFlags& f, const ProjectionDiffOptions& options, const RigCalibration& a, const RigCalibration& b) {
-  if (!f.csv.empty() || !f.svg.empty()) return Fail(kCommand, std::string(f.csv.empty() ? "--svg" : "--csv") + ": not written for rigs yet", kExitUsage);
   bool differ = false;
+  std::vector<std::pair<std::string, ProjectionDiff>> diffs;
+  std::vector<std::pair<int, int>> sizes;
   for (const std::string& name : a.names) {
     if (b.CameraIndex(name) < 0) continue;
     StatusOr<CameraFile> ca = Load(f.files[0] + ":" + name), cb = Load(f.files[1] + ":" + name);
@@ -72,13 +77,33 @@ int DiffRigs(const DiffFlags& f, const ProjectionDiffOptions& options, const Rig
     if (!diff.ok()) return Fail(kCommand, "camera " + name + ": " + diff.status().message(), kExitFailure);
     differ = differ || (diff->with_uncertainty && !diff->consistent);
     if (!f.quiet) std::printf("camera %s: %s\n", name.c_str(), diff->summary.c_str());
+    diffs.emplace_back(name, std::move(*diff));
+    sizes.emplace_back(cb->camera.width_px, cb->camera.height_px);
   }
-  StatusOr<RigPoseDiff> poses = DiffRigPoses(a, b);
+  constexpr double kSignificance = 0.01;
+  StatusOr<RigPoseDiff> poses = DiffRigPoses(a, b, kSignificance);
   if (!poses.ok()) return Fail(kCommand, poses.status().message(), kExitFailure);
+  std::vector<std::pair<std::string, std::string>> files;
+  if (!f.csv.empty()) files.emplace_back(f.csv, RigProjectionDiffCsv(diffs));
+  if (!f.poses_csv.empty()) files.emplace_back(f.poses_csv, RigPoseDiffCsv(*poses, kSignificance));
+  if (!f.svg.empty()) {
+    files.emplace_back(f.svg, RigProjectionDiffSvg(diffs, sizes, std::filesystem::path(f.files[0]).filename().string(),
+                                                   std::filesystem::path(f.files[1]).filename().string()));
+  }
+  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   for (const CameraPoseChange& c : poses->cameras) {
     if (!f.quiet) std::printf("%s\n", c.summary.c_str());
   }
   return differ || poses->moved ? kExitRequirementNotMet : kExitOk;
+}
+
+// --range, --grid and --max-sigmas; the error names the flag.
+Status OptionsOf(const DiffFlags& f, ProjectionDiffOptions* options) {
+  options->range_mm = f.range_mm;
+  options->max_sigmas = f.max_sigmas;
+  if (Status s = ParseGrid(f.grid, options); !s.ok()) return s;
+  return FlagError(options->Validate(), {{"range_mm", "--range"}, {"grid", "--grid"}, {"max_sigmas", "--max-sigmas"}},
+                   "--range, --grid or --max-sigmas");
 }
 
 }  // namespace
@@ -104,26 +129,20 @@ int RunDiff(const std::vector<std::string>& args) {
   if (flags.help_requested()) return flags.PrintHelp();
   if (f.files.size() != 2) return Fail(kCommand, "expected two camera files, A and B (see p4pcal diff --help)", kExitUsage);
   ProjectionDiffOptions options;
-  options.range_mm = f.range_mm;
-  options.max_sigmas = f.max_sigmas;
-  if (Status s = ParseGrid(f.grid, &options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
-  if (Status s = FlagError(options.Validate(), {{"range_mm", "--range"}, {"grid", "--grid"}, {"max_sigmas", "--max-sigmas"}},
-                           "--range, --grid or --max-sigmas");
-      !s.ok()) {
-    return Fail(kCommand, s.message(), kExitUsage);
-  }
+  if (Status s = OptionsOf(f, &options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   std::vector<NamedFile> outputs;
-  if (!f.csv.empty()) outputs.push_back({"--csv", f.csv});
-  if (!f.svg.empty()) outputs.push_back({"--svg", f.svg});
+  for (const NamedFile& o : std::vector<NamedFile>{{"--csv", f.csv}, {"--svg", f.svg}, {"--poses-csv", f.poses_csv}}) {
+    if (!o.path.empty()) outputs.push_back(o);
+  }
   if (Status s = CheckOutputFiles({{"A", f.files[0]}, {"B", f.files[1]}}, outputs); !s.ok()) return Fail(kCommand, s.message(), kExitFailure);
   if (StatusOr<RigCalibration> ra = LoadRigFile(f.files[0]), rb = LoadRigFile(f.files[1]); ra.ok() || rb.ok()) {
     if (ra.ok() && rb.ok()) return DiffRigs(f, options, *ra, *rb);
     return Fail(kCommand, f.files[ra.ok() ? 0 : 1] + " is a rig file, " + f.files[ra.ok() ? 1 : 0] +
                               " is not: give two rig files, or one camera of the rig as RIG.yaml:NAME", kExitFailure);
   }
+  if (!f.poses_csv.empty()) return Fail(kCommand, "--poses-csv: goes with two rig files", kExitUsage);
   StatusOr<CameraFile> a = Load(f.files[0]), b = Load(f.files[1]);
-  if (!a.ok()) return Fail(kCommand, a.status().message(), kExitFailure);
-  if (!b.ok()) return Fail(kCommand, b.status().message(), kExitFailure);
+  if (!a.ok() || !b.ok()) return Fail(kCommand, (a.ok() ? b : a).status().message(), kExitFailure);
   const Eigen::MatrixXd ca = a->calibration ? a->calibration->ParameterCovariance() : Eigen::MatrixXd();
   const Eigen::MatrixXd cb = b->calibration ? b->calibration->ParameterCovariance() : Eigen::MatrixXd();
   StatusOr<ProjectionDiff> diff = DiffProjections(a->camera, a->calibration ? &ca : nullptr, b->camera,

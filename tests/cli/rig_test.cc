@@ -155,11 +155,35 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   cv::FileStorage file((dir / "held.yaml").string(), cv::FileStorage::READ);
   EXPECT_EQ(static_cast<int>(file["conditional"]), 1);
   // diff of two rigs: each camera's projection difference and its pose change against both sigmas.
-  const RunResult diff = P4pcal("diff " + (dir / "prior.yaml").string() + " " + (dir / "held.yaml").string());
+  // Its files: each camera's projection rows after a camera column, each pose change as a row (its
+  // translation change the rig files' difference), both cameras' maps side by side.
+  const RunResult diff = P4pcal("diff " + (dir / "prior.yaml").string() + " " + (dir / "held.yaml").string() + " --csv " +
+                                (dir / "diff.csv").string() + " --poses-csv " + (dir / "poses.csv").string() + " --svg " +
+                                (dir / "diff.svg").string());
   EXPECT_TRUE(diff.exit_code == 0 || diff.exit_code == 3) << diff.output;
   EXPECT_NE(diff.output.find("camera left: "), std::string::npos) << diff.output;
   EXPECT_NE(diff.output.find("camera right "), std::string::npos) << diff.output;
   EXPECT_NE(diff.output.find("Mahalanobis"), std::string::npos) << diff.output;
+  const std::string projection = ReadFile((dir / "diff.csv").string()).value();
+  EXPECT_EQ(projection.rfind("camera,range_mm,col,row,", 0), 0u);
+  EXPECT_NE(projection.find("\nleft,"), std::string::npos);
+  EXPECT_NE(projection.find("\nright,"), std::string::npos);
+  std::ifstream poses(dir / "poses.csv");
+  std::string header, row;
+  std::getline(poses, header);
+  std::getline(poses, row);
+  EXPECT_EQ(header, "camera,d_rx_deg,d_ry_deg,d_rz_deg,d_tx_mm,d_ty_mm,d_tz_mm,z_rx,z_ry,z_rz,z_tx,z_ty,z_tz,mahalanobis,p_value,moved");
+  const std::vector<std::string> cells = ColumnsOfHeader(row);
+  ASSERT_EQ(cells.size(), 16u) << row;
+  EXPECT_EQ(cells[0], "right");
+  cv::Mat ta, tb;
+  cv::FileStorage((dir / "prior.yaml").string(), cv::FileStorage::READ)["right"]["translation"] >> ta;
+  cv::FileStorage((dir / "held.yaml").string(), cv::FileStorage::READ)["right"]["translation"] >> tb;
+  EXPECT_NEAR(std::stod(cells[4]), tb.at<double>(0) - ta.at<double>(0), 1e-6);
+  const std::string svg = ReadFile((dir / "diff.svg").string()).value();
+  EXPECT_NE(svg.find("held.yaml:right - prior.yaml:right"), std::string::npos);
+  EXPECT_EQ(P4pcal("diff " + (dir / "left.yaml").string() + " " + (dir / "left.yaml").string() + " --poses-csv " +
+                   (dir / "p.csv").string()).exit_code, 2);
   const RunResult mixed = P4pcal("diff " + (dir / "prior.yaml").string() + " " + (dir / "left.yaml").string());
   EXPECT_EQ(mixed.exit_code, 1) << mixed.output;
   EXPECT_NE(mixed.output.find("prior.yaml is a rig file, "), std::string::npos) << mixed.output;
