@@ -18,7 +18,6 @@
 #include "p4pcal/base/run_control.h"
 #include "p4pcal/base/version.h"
 #include "p4pcal/estimators/refine.h"
-#include "p4pcal/analysis/rig_budget.h"
 #include "p4pcal/formats/design_file.h"
 #include "p4pcal/formats/rig_file.h"
 
@@ -379,13 +378,10 @@ Status ParsePixelSigma(const std::string& text, double* sigma_px) {
 }
 
 StatusOr<RigBudgetInput> RigBudgetInputOf(const SystemDesign& design, const std::string& rig_path) {
-  RigBudgetInput in;
-  in.points_mm = design.rig ? design.rig->points_mm : std::vector<Eigen::Vector3d>{design.translation_mm};
-  in.image_noise_px = design.errors.image_noise_px;
-  StatusOr<RigCalibration> rig = rig_path.empty() ? DesignRig(design) : LoadRigFile(rig_path);
+  if (rig_path.empty()) return p4pcal::RigBudgetInputOf(design);
+  StatusOr<RigCalibration> rig = LoadRigFile(rig_path);
   if (!rig.ok()) return rig.status();
-  in.rig = std::move(*rig);
-  return in;
+  return p4pcal::RigBudgetInputOf(design, &*rig);
 }
 
 }  // namespace p4pcal::cli

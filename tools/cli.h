@@ -9,7 +9,7 @@
 
 #include "p4pcal/base/shard.h"
 #include "p4pcal/analysis/design.h"
-#include "p4pcal/calibration/rig.h"
+#include "p4pcal/analysis/rig_budget.h"
 #include "p4pcal/base/error.h"
 #include "p4pcal/vision/detect.h"
 #include "terminal.h"
@@ -153,13 +153,7 @@ void AddDesignFlags(FlagParser* flags, DesignFlags* values);
 // cannot be read, a visibility naming a point the target does not have).
 StatusOr<SystemDesign> DesignFromFlags(const FlagParser& flags, const DesignFlags& values, int* exit_code);
 
-// The rig whose point budget budget and simulate give: the design's rig: section (DesignRig), or
-// --rig's rig file (its cameras, poses and joint covariance); the working points the section's
-// points_mm, else the nominal translation; the design's image noise.
-struct RigBudgetInput {
-  RigCalibration rig;
-  std::vector<Eigen::Vector3d> points_mm;
-  double image_noise_px = 0.0;
-};
+// The rig whose point budget budget and simulate give (rig_budget.h): the design's rig: section, or
+// --rig's rig file (loaded) when given.
 StatusOr<RigBudgetInput> RigBudgetInputOf(const SystemDesign& design, const std::string& rig_path);
 }  // namespace p4pcal::cli

@@ -9,6 +9,7 @@
 
 #include "binding.h"
 #include "options.h"
+#include "p4pcal/analysis/rig_budget.h"
 #include "p4pcal/analysis/rig_verdict.h"
 #include "p4pcal/analysis/triangulate.h"
 #include "p4pcal/base/io.h"
@@ -239,6 +240,64 @@ void AddRigOutputs(py::class_<RigResult>& cls) {
                       }));
 }
 
+// The design's rig (or `rig`, a calibrated Rig, instead) at its working points (rig_budget.h).
+RigBudgetInput RigInputArg(const Design& design, const py::object& rig) {
+  if (!rig.is_none() && !py::isinstance<RigResult>(rig)) throw py::type_error("rig: expected a p4pcal.Rig or None");
+  return Take(RigBudgetInputOf(design.design, rig.is_none() ? nullptr : &rig.cast<const RigResult&>().rig));
+}
+
+py::dict RigBudgetBinding(const Design& design, const py::object& rig) {
+  const RigBudgetInput in = RigInputArg(design, rig);
+  const std::vector<RigPointBudget> budget = Take(ComputeRigBudget(in.rig, in.points_mm, in.image_noise_px));
+  const int n = static_cast<int>(budget.size());
+  py::array_t<double> points({n, 3});
+  py::dict out;
+  for (const char* source : {"total", "image_noise", "intrinsics", "extrinsics"}) out[source] = py::array_t<double>({n, 3, 3});
+  for (int i = 0; i < n; ++i) {
+    const RigPointBudget& b = budget[i];
+    for (int r = 0; r < 3; ++r) points.mutable_at(i, r) = b.point_mm(r);
+    const std::pair<const char*, Eigen::Matrix3d> parts[] = {
+        {"total", b.Total()}, {"image_noise", b.image_noise}, {"intrinsics", b.intrinsics}, {"extrinsics", b.extrinsics}};
+    for (const auto& [source, covariance] : parts) {
+      py::array_t<double> a = out[source].cast<py::array_t<double>>();
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) a.mutable_at(i, r, c) = covariance(r, c);
+      }
+    }
+  }
+  out["point_mm"] = points;
+  out["image_noise_px"] = in.image_noise_px;
+  return out;
+}
+
+py::dict RigSimulateBinding(const Design& design, const py::object& rig, int trials, int seed, const py::object& threads) {
+  const RigBudgetInput in = RigInputArg(design, rig);
+  RigSimulationOptions options;
+  options.trials = trials;
+  options.seed = static_cast<uint64_t>(seed);
+  const int workers = ThreadsArg(threads);
+  const std::vector<RigPointSimulation> rows = Take(Interruptible::Run([&](const CancelFlag* cancel) {
+    RigSimulationOptions o = options;
+    o.run = {workers, nullptr, cancel};
+    return SimulateRigBudget(in.rig, in.points_mm, in.image_noise_px, o);
+  }));
+  const int n = static_cast<int>(rows.size());
+  py::array_t<double> points({n, 3}), predicted({n, 3}), rms({n, 3});
+  for (int i = 0; i < n; ++i) {
+    for (int r = 0; r < 3; ++r) {
+      points.mutable_at(i, r) = rows[i].point_mm(r);
+      predicted.mutable_at(i, r) = rows[i].predicted_sigma_mm(r);
+      rms.mutable_at(i, r) = rows[i].rms_mm(r);
+    }
+  }
+  py::dict out;
+  out["point_mm"] = points;
+  out["predicted_sigma_mm"] = predicted;
+  out["rms_mm"] = rms;
+  out["trials"] = trials;
+  return out;
+}
+
 void BindRigClass(py::module_& m) {
   py::class_<RigResult> cls(m, "Rig", "Two or more cameras calibrated together: each camera's intrinsics and pose from the "
                                   "reference (the first), their joint covariance, the verdict.");
@@ -293,6 +352,15 @@ void BindRig(py::module_& m) {
         "frame 07), the reference first; corners: one corners file for every camera, with image_size (width, height) "
         "px; models: name -> model for that camera (the others options' model); priors: name -> Camera (or a camera file's path) carrying its intrinsics' covariance; hold_intrinsics: "
         "the sigmas then conditional. options, verdict and keywords as calibrate's, for every camera.");
+  m.def("rig_budget", &RigBudgetBinding, py::arg("design"), py::kw_only(), py::arg("rig") = py::none(),
+        "`p4pcal budget`'s point budget of a design with a rig: section (or of `rig`, a calibrated Rig, at the design's "
+        "working points): a dict of point_mm (n x 3, the reference camera's frame) and the 3 x 3 covariances (mm^2) "
+        "total, image_noise (one measurement), intrinsics and extrinsics (the calibration's), n x 3 x 3 each.");
+  m.def("rig_simulate", &RigSimulateBinding, py::arg("design"), py::kw_only(), py::arg("rig") = py::none(),
+        py::arg("trials") = 10000, py::arg("seed") = 1, py::arg("threads") = 0,
+        "Monte Carlo of rig_budget: per trial one calibration error from the covariance and one set of noisy pixels; "
+        "a dict of point_mm, predicted_sigma_mm and rms_mm (n x 3) and trials. The same seed, the same numbers at any "
+        "thread count.");
   m.def("load_rig", &LoadRig, py::arg("path"), "load_rig(path) -> Rig: a rig file as `p4pcal calibrate --camera` writes it.");
   m.def("triangulate", &TriangulateBinding, py::arg("rig"), py::arg("pixels"), py::kw_only(),
         py::arg("observation_sigma_px") = py::none(), py::arg("lengths") = py::none(),

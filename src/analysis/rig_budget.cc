@@ -158,6 +158,20 @@ StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const SystemDesign& desig
   return ComputeRigBudget(*rig, design.rig->points_mm, design.errors.image_noise_px);
 }
 
+StatusOr<RigBudgetInput> RigBudgetInputOf(const SystemDesign& design, const RigCalibration* measured) {
+  RigBudgetInput in;
+  in.points_mm = design.rig ? design.rig->points_mm : std::vector<Eigen::Vector3d>{design.translation_mm};
+  in.image_noise_px = design.errors.image_noise_px;
+  if (measured != nullptr) {
+    in.rig = *measured;
+    return in;
+  }
+  StatusOr<RigCalibration> rig = DesignRig(design);
+  if (!rig.ok()) return rig.status();
+  in.rig = std::move(*rig);
+  return in;
+}
+
 Status RigSimulationOptions::Validate() const {
   if (trials < 2 || trials > 10000000) return Status::Error("trials: expected 2 to 10^7, got " + std::to_string(trials));
   return run.Validate();

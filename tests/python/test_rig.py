@@ -80,3 +80,24 @@ def test_triangulate_splits_the_sigma(tmp_path):
     assert length["expanded_uncertainty_mm"] == pytest.approx(2 * length["sigma_mm"])
     with pytest.raises(ValueError, match="seen by 1 camera"):
         p4pcal.triangulate(rig, rows[:1] + [("lonely", "left", 10.0, 10.0)])
+
+
+def test_rig_budget_before_it_is_built():
+    # data/stereo_rig_design.yaml: f = 1000 px, B = 200 mm, 0.3 px; at 1 m on the axis the image noise's
+    # depth sigma is the rectified pair's Z^2 sqrt(2) sigma / (f B).
+    design = p4pcal.load_design(SOURCE_DIR / "data" / "stereo_rig_design.yaml")
+    budget = p4pcal.rig_budget(design)
+    np.testing.assert_allclose(budget["point_mm"][0], [0, 0, 1000])
+    assert np.sqrt(budget["image_noise"][0, 2, 2]) == pytest.approx(1000**2 * np.sqrt(2) * 0.3 / (1000 * 200), rel=1e-9)
+    np.testing.assert_allclose(budget["total"], budget["image_noise"] + budget["intrinsics"] + budget["extrinsics"],
+                               rtol=1e-12, atol=1e-15)
+    # Monte Carlo: 4000 trials' RMS has a relative standard error of 1 / sqrt(8000); three allowed.
+    mc = p4pcal.rig_simulate(design, trials=4000, seed=3, threads=2)
+    ratio = mc["rms_mm"] / mc["predicted_sigma_mm"]
+    assert np.all(np.abs(ratio - 1) < 3 / np.sqrt(8000)), ratio
+    # A calibrated rig's own covariance at the design's points.
+    rig = p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS)
+    measured = p4pcal.rig_budget(design, rig=rig)
+    assert measured["total"].shape == (3, 3, 3) and np.all(np.linalg.eigvalsh(measured["total"]) > 0)
+    with pytest.raises(TypeError, match="rig: expected a p4pcal.Rig"):
+        p4pcal.rig_budget(design, rig="rig.yaml")

@@ -45,6 +45,16 @@ StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const RigCalibration& rig
 // DesignRig's budget at the design's working points.
 StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const SystemDesign& design);
 
+// What a design's point budget is computed from: the design's rig (DesignRig), or a calibrated rig
+// (`measured`, its cameras, poses and joint covariance) instead; the working points the design's
+// rig section's, else its nominal translation; the design's image noise.
+struct RigBudgetInput {
+  RigCalibration rig;
+  std::vector<Eigen::Vector3d> points_mm;
+  double image_noise_px = 0.0;
+};
+StatusOr<RigBudgetInput> RigBudgetInputOf(const SystemDesign& design, const RigCalibration* measured = nullptr);
+
 struct RigPointSimulation {
   Eigen::Vector3d point_mm = Eigen::Vector3d::Zero();
   Eigen::Vector3d predicted_sigma_mm = Eigen::Vector3d::Zero();  // the budget's total
