@@ -7,7 +7,6 @@
 #include <map>
 #include <set>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -107,20 +106,9 @@ Status ReadPriors(const std::vector<std::string>& specs, const std::set<std::str
     }
     StatusOr<CameraFile> file = LoadCameraFileWithCalibration(path);
     if (!file.ok()) return file.status().WithContext("--intrinsics-prior " + name);
-    if (!file->calibration) {
-      return Status::Error("--intrinsics-prior " + name + ": " + path +
-                           " carries no intrinsics_covariance (p4pcal calibrate's camera file does)");
+    if (Status s = SetRigCameraPrior(*file, named.count(name) > 0, camera); !s.ok()) {
+      return s.WithContext("--intrinsics-prior " + name + ": " + path);
     }
-    StatusOr<CameraModel> model = ParseCameraModel(file->calibration->model);
-    if (!model.ok()) return model.status().WithContext("--intrinsics-prior " + name + ": " + path);
-    if (named.count(name) && *model != camera->options.model) {
-      return Status::Error("--model " + name + "=" + CameraModelName(camera->options.model) + ": --intrinsics-prior " +
-                           name + "'s file " + path + " is " + CameraModelName(*model) + " (give the file's model, or no --model " +
-                           name + "=)");
-    }
-    camera->options.model = *model;
-    camera->prior = file->camera;
-    camera->prior_covariance = file->calibration->FullCovariance();
   }
   return Status::Ok();
 }
@@ -189,6 +177,41 @@ Status AddReportOutputs(const std::string& report, const std::vector<RigCameraGl
   return Status::Ok();
 }
 
+// The other tools' files of the rig that were asked for: --opencv-stereo, --kalibr, --basalt.
+struct ExportWriter {
+  const char* flag;
+  std::string path;
+  StatusOr<std::string> (*write)(const RigCalibration&);
+};
+std::vector<ExportWriter> ExportWriters(const RigFlags& flags, const RigOutputs& outputs) {
+  std::vector<ExportWriter> out;
+  for (const ExportWriter& e : {ExportWriter{"--opencv-stereo", flags.opencv_stereo, &OpenCvStereoYaml},
+                                ExportWriter{"--kalibr", outputs.kalibr, &KalibrRigCamchainYaml},
+                                ExportWriter{"--basalt", outputs.basalt, &BasaltRigCalibrationJson}}) {
+    if (!e.path.empty()) out.push_back(e);
+  }
+  return out;
+}
+
+// Every file of the run, path and text: the rig file, the exports, the report's.
+StatusOr<std::vector<std::pair<std::string, std::string>>> RigFiles(const RigCalibration& rig, const RigVerdict& verdict,
+                                                                     const PlanarTarget& target,
+                                                                     const std::vector<ExportWriter>& exports,
+                                                                     const RigOutputs& outputs) {
+  std::vector<std::pair<std::string, std::string>> files = {{outputs.rig, RigYaml(rig, &verdict)}};
+  for (const ExportWriter& e : exports) {
+    StatusOr<std::string> text = e.write(rig);
+    if (!text.ok()) return text.status().WithContext(e.flag);
+    files.emplace_back(e.path, *text);
+  }
+  if (!outputs.report.empty()) {
+    for (ReportFile& f : RigReport(rig, target, &verdict)) {
+      files.emplace_back((std::filesystem::path(outputs.report) / f.name).string(), std::move(f.contents));
+    }
+  }
+  return files;
+}
+
 }  // namespace
 
 void AddRigFlags(FlagParser* flags, RigFlags* f) {
@@ -219,11 +242,9 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   if (!flags.opencv_stereo.empty() && globs->size() != 2) return Fail(command, "--opencv-stereo: needs two --camera", kExitUsage);
   StatusOr<PlanarTarget> target = ParseTargetSpec(input.target_spec);
   if (!target.ok()) return Fail(command, target.status().WithContext("--target").message(), kExitUsage);
+  const std::vector<ExportWriter> exports = ExportWriters(flags, files_to_write);
   std::vector<NamedFile> outputs = {{"--output", files_to_write.rig}};
-  for (const auto& [flag, path] : {std::pair<const char*, std::string>{"--opencv-stereo", flags.opencv_stereo},
-                                   {"--kalibr", files_to_write.kalibr}, {"--basalt", files_to_write.basalt}}) {
-    if (!path.empty()) outputs.push_back({flag, path});
-  }
+  for (const ExportWriter& e : exports) outputs.push_back({e.flag, e.path});
   if (Status s = AddReportOutputs(files_to_write.report, *globs, &outputs); !s.ok()) return Fail(command, s.message(), kExitFailure);
   if (Status s = CheckOutputFiles({{"--target", input.target_spec}, {"--corners", input.corners}}, outputs); !s.ok()) {
     return Fail(command, s.message(), kExitFailure);
@@ -243,23 +264,9 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   }
   StatusOr<RigVerdict> verdict = JudgeRig(*target, *cameras, *rig, verdict_options);
   if (!verdict.ok()) return Fail(command, verdict.status().message(), kExitFailure);
-  std::vector<std::pair<std::string, std::string>> files = {{files_to_write.rig, RigYaml(*rig, &*verdict)}};
-  for (const auto& [flag, path, writer] :
-       {std::tuple<const char*, std::string, StatusOr<std::string> (*)(const RigCalibration&)>{
-            "--opencv-stereo", flags.opencv_stereo, &OpenCvStereoYaml},
-        {"--kalibr", files_to_write.kalibr, &KalibrRigCamchainYaml},
-        {"--basalt", files_to_write.basalt, &BasaltRigCalibrationJson}}) {
-    if (path.empty()) continue;
-    StatusOr<std::string> text = writer(*rig);
-    if (!text.ok()) return Fail(command, text.status().WithContext(flag).message(), kExitFailure);
-    files.emplace_back(path, *text);
-  }
-  if (!files_to_write.report.empty()) {
-    for (ReportFile& f : RigReport(*rig, *target, &*verdict)) {
-      files.emplace_back((std::filesystem::path(files_to_write.report) / f.name).string(), std::move(f.contents));
-    }
-  }
-  if (Status s = WriteFilesAtomically(files); !s.ok()) return Fail(command, s.message(), kExitFailure);
+  StatusOr<std::vector<std::pair<std::string, std::string>>> files = RigFiles(*rig, *verdict, *target, exports, files_to_write);
+  if (!files.ok()) return Fail(command, files.status().message(), kExitFailure);
+  if (Status s = WriteFilesAtomically(*files); !s.ok()) return Fail(command, s.message(), kExitFailure);
   if (!quiet) {
     PrintRig(*rig);
     PrintRigVerdict(*rig, *verdict);

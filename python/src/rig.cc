@@ -76,16 +76,7 @@ void CamerasModelsAndPriors(const py::object& models, const py::object& priors, 
     for (const auto& [name, camera_arg] : py::reinterpret_borrow<py::dict>(priors)) {
       const std::string n = StringArg(name, "priors");
       const Camera prior = CameraArg(camera_arg);
-      if (!prior.file.calibration) InvalidArgument("priors[" + n + "]: the camera carries no intrinsics covariance");
-      const auto at = camera(n, "priors");
-      const CameraModel model = Take(ParseCameraModel(prior.file.calibration->model));
-      if (named.count(n) && model != at->options.model) {
-        InvalidArgument("models[" + n + "]: the prior's camera is " + CameraModelName(model) + ", not " +
-                        CameraModelName(at->options.model));
-      }
-      at->options.model = model;
-      at->prior = prior.file.camera;
-      at->prior_covariance = prior.file.calibration->FullCovariance();
+      Check(SetRigCameraPrior(prior.file, named.count(n) > 0, &*camera(n, "priors")).WithContext("priors[" + n + "]"));
     }
   }
 }

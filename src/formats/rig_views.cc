@@ -96,4 +96,18 @@ StatusOr<std::vector<RigCamera>> RigCamerasFromCornersFile(const std::vector<Rig
   return out;
 }
 
+Status SetRigCameraPrior(const CameraFile& file, bool model_named, RigCamera* camera) {
+  if (!file.calibration) return Status::Error("carries no intrinsics_covariance (p4pcal calibrate's camera file does)");
+  StatusOr<CameraModel> model = ParseCameraModel(file.calibration->model);
+  if (!model.ok()) return model.status();
+  if (model_named && *model != camera->options.model) {
+    return Status::Error("is " + std::string(CameraModelName(*model)) + ", not the camera's model " +
+                         CameraModelName(camera->options.model) + " (give the file's model, or none for the camera)");
+  }
+  camera->options.model = *model;
+  camera->prior = file.camera;
+  camera->prior_covariance = file.calibration->FullCovariance();
+  return Status::Ok();
+}
+
 }  // namespace p4pcal

@@ -13,6 +13,7 @@
 #include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/rig.h"
+#include "p4pcal/formats/camera_file.h"
 #include "p4pcal/vision/detect.h"
 
 namespace p4pcal {
@@ -38,5 +39,10 @@ StatusOr<std::vector<RigCamera>> RigCamerasFromCornersFile(const std::vector<Rig
                                                            const PlanarTarget& target,
                                                            const std::vector<std::pair<int, int>>& sizes_px,
                                                            const CalibrateOptions& options);
+
+// A camera file's intrinsics and their covariance as `camera`'s prior (RigCamera::prior), its model
+// the file's. Errors: a file without a covariance; `model_named` (the user gave the camera a model)
+// and the file's model is another. The error names the model, not the file (the caller adds it).
+Status SetRigCameraPrior(const CameraFile& file, bool model_named, RigCamera* camera);
 
 }  // namespace p4pcal
