@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "p4pcal/base/io.h"
+#include "p4pcal/formats/projection_diff_report.h"
 #include "p4pcal/formats/table.h"
 #include "p4pcal/formats/target_spec.h"
 #include "p4pcal/vision/detect.h"
@@ -94,17 +96,8 @@ TEST(CliRig, TheRigMeasuresItsOwnBoard) {
                              " --lengths c0-c8,c0-c45,c0-c53 --depths-mm 500,1000 --depth-plot " +
                              (dir / "depth.svg").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // The plot: three curves (total, calibration, observation), each asked range a dot on each, and
-  // the range / 10 line, each named in the legend.
-  const std::string svg = ReadFile((dir / "depth.svg").string()).value();
-  auto count = [&](const std::string& what) {
-    size_t n = 0;
-    for (size_t at = svg.find(what); at != std::string::npos; at = svg.find(what, at + 1)) ++n;
-    return n;
-  };
-  EXPECT_EQ(count("<polyline"), 3u);
-  EXPECT_EQ(count("<circle"), 3u * 2);
-  EXPECT_EQ(count("range / 10: rays nearly parallel above"), 1u);
+  // The plot's contents are parsed as SVG by tests/python/test_rig.py.
+  EXPECT_TRUE(std::filesystem::exists(dir / "depth.svg"));
   EXPECT_EQ(P4pcal("triangulate --rig " + rig + " --depth-plot " + (dir / "x.svg").string() + " --pixels " +
                    (dir / "pixels.csv").string()).exit_code, 2);
   cv::FileStorage t((dir / "t.yaml").string(), cv::FileStorage::READ);
@@ -130,6 +123,23 @@ TEST(CliRig, TheRigMeasuresItsOwnBoard) {
   const RunResult one = P4pcal("triangulate --rig " + rig + " --pixels " + (dir / "pixels.csv").string() + " --lengths c0-c99");
   EXPECT_EQ(one.exit_code, 1);
   EXPECT_NE(one.output.find("--lengths c0-c99: length c0-c99: no point c99"), std::string::npos) << one.output;
+}
+
+// A rig diff's projection CSV read back row by row: the header's columns after `camera`, every row
+// as long as it, each camera's rows (a 32 x 24 grid at infinity) under its name.
+void ExpectProjectionRowsOfBothCameras(const std::filesystem::path& path) {
+  std::ifstream csv(path);
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> header = ColumnsOfHeader(line);
+  ASSERT_EQ(header, ColumnsOfHeader(std::string("camera,") + kProjectionDiffCsvHeader));
+  std::map<std::string, int> rows;
+  while (std::getline(csv, line)) {
+    const std::vector<std::string> cells = ColumnsOfHeader(line);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    ++rows[cells[0]];
+  }
+  EXPECT_EQ(rows, (std::map<std::string, int>{{"left", 32 * 24}, {"right", 32 * 24}}));
 }
 
 // --intrinsics-prior from each camera's own calibrate file; --hold-intrinsics labelled conditional
@@ -164,10 +174,7 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   EXPECT_NE(diff.output.find("camera left: "), std::string::npos) << diff.output;
   EXPECT_NE(diff.output.find("camera right "), std::string::npos) << diff.output;
   EXPECT_NE(diff.output.find("Mahalanobis"), std::string::npos) << diff.output;
-  const std::string projection = ReadFile((dir / "diff.csv").string()).value();
-  EXPECT_EQ(projection.rfind("camera,range_mm,col,row,", 0), 0u);
-  EXPECT_NE(projection.find("\nleft,"), std::string::npos);
-  EXPECT_NE(projection.find("\nright,"), std::string::npos);
+  ExpectProjectionRowsOfBothCameras(dir / "diff.csv");
   std::ifstream poses(dir / "poses.csv");
   std::string header, row;
   std::getline(poses, header);
@@ -180,8 +187,7 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   cv::FileStorage((dir / "prior.yaml").string(), cv::FileStorage::READ)["right"]["translation"] >> ta;
   cv::FileStorage((dir / "held.yaml").string(), cv::FileStorage::READ)["right"]["translation"] >> tb;
   EXPECT_NEAR(std::stod(cells[4]), tb.at<double>(0) - ta.at<double>(0), 1e-6);
-  const std::string svg = ReadFile((dir / "diff.svg").string()).value();
-  EXPECT_NE(svg.find("held.yaml:right - prior.yaml:right"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "diff.svg"));  // parsed as SVG by tests/python/test_rig.py
   EXPECT_EQ(P4pcal("diff " + (dir / "left.yaml").string() + " " + (dir / "left.yaml").string() + " --poses-csv " +
                    (dir / "p.csv").string()).exit_code, 2);
   const RunResult mixed = P4pcal("diff " + (dir / "prior.yaml").string() + " " + (dir / "left.yaml").string());
@@ -291,13 +297,8 @@ TEST(CliRig, TheReportDrawsTheRigAndEveryCamera) {
   const RunResult r = P4pcal("calibrate --quiet --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
                              kStereo + "right*.jpg' --output " + (dir / "rig.yaml").string() + " --report " + (dir / "report").string());
   ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
-  for (const char* view : {"rig_top.svg", "rig_side.svg"}) {
-    const std::string svg = ReadFile((dir / "report" / view).string()).value();
-    size_t polylines = 0;
-    for (size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++polylines;
-    EXPECT_EQ(polylines, 1u) << view;
-    EXPECT_NE(svg.find("95 % ellipses x"), std::string::npos) << view;
-  }
+  // The figures' contents are parsed as SVG by tests/python/test_rig.py.
+  for (const char* view : {"rig_top.svg", "rig_side.svg"}) EXPECT_TRUE(std::filesystem::exists(dir / "report" / view)) << view;
   cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
   const double baseline = rig["right"]["baseline"], sigma = rig["right"]["baseline_std_dev"];
   const std::string md = ReadFile((dir / "report" / "report.md").string()).value();

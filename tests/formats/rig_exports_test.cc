@@ -107,6 +107,10 @@ TEST(RigExports, BasaltPutsEveryCameraInTheReference) {
     EXPECT_EQ(value["intrinsics"][c]["camera_type"].as<std::string>(), "kb4");
     EXPECT_EQ(value["intrinsics"][c]["intrinsics"]["k1"].as<double>(), rig.intrinsics[c].distortion.k1);
   }
+  // A camera file reader takes its first camera, the reference.
+  StatusOr<Intrinsics> first = ParseCameraFile(*text, "basalt.json");
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  EXPECT_EQ(first->Parameters(), rig.intrinsics[0].Parameters());
 }
 
 // A lens the tool cannot hold is named by its camera; the one-camera forms' messages are unchanged.

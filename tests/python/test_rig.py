@@ -101,3 +101,28 @@ def test_rig_budget_before_it_is_built():
     assert measured["total"].shape == (3, 3, 3) and np.all(np.linalg.eigvalsh(measured["total"]) > 0)
     with pytest.raises(TypeError, match="rig: expected a p4pcal.Rig"):
         p4pcal.rig_budget(design, rig="rig.yaml")
+
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def test_rig_figures_are_svg_with_what_they_draw(tmp_path):
+    # The rig's figures parsed as XML (not searched as text): the report's views each with one
+    # ellipse (the right camera's; the reference has none), triangulate's depth plot with its three
+    # curves and a dot per asked range on each, and diff's maps titled by both rigs' camera.
+    import xml.etree.ElementTree as ET
+    rig = tmp_path / "rig.yaml"
+    run_cli("calibrate", "--quiet", "--target", TARGET_SPEC, "--camera", f"left={CAMERAS['left']}", "--camera",
+            f"right={CAMERAS['right']}", "--output", rig, "--report", tmp_path / "report", expect=CHESSBOARD_EXIT)
+    for view in ("rig_top.svg", "rig_side.svg"):
+        root = ET.parse(tmp_path / "report" / view).getroot()
+        assert len(root.findall(f"{SVG}polyline")) == 1, view
+        assert "95 % ellipses x" in root.find(f"{SVG}text").text
+    run_cli("triangulate", "--quiet", "--rig", rig, "--depths-mm", "500,1000", "--depth-plot", tmp_path / "depth.svg")
+    root = ET.parse(tmp_path / "depth.svg").getroot()
+    assert len(root.findall(f"{SVG}polyline")) == 3
+    assert len(root.findall(f"{SVG}circle")) == 3 * 2
+    assert sum(t.text == "range / 10: rays nearly parallel above" for t in root.iter(f"{SVG}text")) == 1
+    run_cli("diff", "--quiet", rig, rig, "--svg", tmp_path / "diff.svg")
+    titles = [t.text or "" for t in ET.parse(tmp_path / "diff.svg").getroot().iter(f"{SVG}text")]
+    assert any(t.startswith("rig.yaml:right - rig.yaml:right") for t in titles), titles
