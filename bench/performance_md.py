@@ -114,7 +114,7 @@ def rig_section(w, rig_json):
 
 
 def pose_sections(w, pose):
-    """Pose per call, the ratios to OpenCV, Monte Carlo, the design search, fisheye projection, budget cost."""
+    """Pose per call and the ratios to OpenCV."""
     w("## Pose per call, µs (CPU time)\n")
     w("Scene: the seed camera (f = 6363.6 px, 4096 x 4096) at (30, 5, 5) deg, T = (100, 100, 2000) mm,")
     w("0.3 px Gaussian noise, 64 draws cycled; no distortion.\n")
@@ -147,6 +147,10 @@ def pose_sections(w, pose):
         w(f"| {a} / {b} | {cells[0]} | {cells[1]} | {verdict} |")
     w("")
 
+
+
+def throughput_sections(w, pose):
+    """Monte Carlo throughput, the design search, fisheye projection, budget cost."""
     w("## Monte Carlo throughput (`Simulate/<estimator>`: one attitude, trials per second, real time)\n")
     w("| estimator | 1 thread | 2 threads | speed-up | floor at 2 threads |")
     w("|---|---|---|---|---|")
@@ -199,7 +203,7 @@ def pose_sections(w, pose):
 
 
 def detection_sections(w, detect, cold):
-    """Detection per image, coded targets, batch pose."""
+    """Detection per image."""
     w("## Detection per image, ms (CPU time; first call in the process apart)\n")
     w("| target and image | p4pcal `DetectTarget` | first call | bare OpenCV | ratio |")
     w("|---|---|---|---|---|")
@@ -225,6 +229,10 @@ def detection_sections(w, detect, cold):
     w("measurement is the difference in time. On the real set's harder views the first attempt takes")
     w("about half the time of the default flags (the batch below).\n")
 
+
+
+def coded_section(w, detect):
+    """Coded targets and full-resolution chessboards."""
     w("## Coded targets and full-resolution chessboards, ms per image (CPU time) and points found\n")
     w("Real frames in `data/`; the OpenCV calls a user would otherwise make, in the same binary. Floors")
     w("(issue 19): coded targets no slower than OpenCV while finding more; chessboards at 4096 x 3072 and")
@@ -261,6 +269,10 @@ def detection_sections(w, detect, cold):
     w("view's four) is taken as occluded. Chessboards: the search on a reduction to 2^20 px, the corners")
     w("measured at full resolution.\n")
 
+
+
+def batch_section(w, detect):
+    """Batch pose: detection, pose and covariance, real time."""
     w("## Batch pose (detection + pose + covariance, real time)\n")
     w("| set | threads | images/s | against |")
     w("|---|---|---|---|")
@@ -413,7 +425,10 @@ def main(pose_json, detect_json, calibrate_json, splined_json, mrcal_json, outpu
     w("absolute floor (trials/s, images/s, ms) on a machine whose factor is near 1.\n")
 
     pose_sections(w, pose)
+    throughput_sections(w, pose)
     detection_sections(w, detect, cold)
+    coded_section(w, detect)
+    batch_section(w, detect)
     calibration_section(w, calib)
     splined_section(w, splined_json, mrcal_json)
     if rig_json:
