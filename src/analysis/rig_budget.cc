@@ -57,7 +57,14 @@ StatusOr<std::vector<RigObservation>> ExactObservations(const RigCalibration& ri
 // The rig with its parameters moved by `delta` (in parameter_names' order): a rotation vector's
 // components and the intrinsics additively, as the covariance states them.
 RigCalibration Perturbed(const RigCalibration& rig, const Eigen::VectorXd& delta) {
-  RigCalibration out = rig;
+  RigCalibration out;
+  // What Triangulate reads; not the cameras' own calibrations or the frames (a copy per trial).
+  out.names = rig.names;
+  out.intrinsics = rig.intrinsics;
+  out.camera_from_reference = rig.camera_from_reference;
+  out.parameter_names = rig.parameter_names;
+  out.covariance = rig.covariance;
+  out.sigma_px = rig.sigma_px;
   std::vector<IntrinsicParameters> intrinsics;
   std::vector<Vector6d> poses;
   for (size_t c = 0; c < rig.names.size(); ++c) {
@@ -119,16 +126,17 @@ StatusOr<RigCalibration> DesignRig(const SystemDesign& design) {
   return rig;
 }
 
-StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const RigCalibration& rig, const std::vector<Eigen::Vector3d>& points_mm,
-                                                       double image_noise_px) {
+namespace {
+
+// The budget at `points_mm`, whose exact pixels are `observations` (ExactObservations).
+StatusOr<std::vector<RigPointBudget>> BudgetAt(const RigCalibration& rig, const std::vector<Eigen::Vector3d>& points_mm,
+                                               const std::vector<RigObservation>& observations, double image_noise_px) {
   if (!(image_noise_px > 0) || !std::isfinite(image_noise_px)) {
     return Status::Error("image noise: expected a positive number of px, got " + FormatNumber(image_noise_px, 6));
   }
-  StatusOr<std::vector<RigObservation>> observations = ExactObservations(rig, points_mm);
-  if (!observations.ok()) return observations.status();
   TriangulateOptions options;
   options.observation_sigma_px = image_noise_px;
-  StatusOr<Triangulation> t = Triangulate(rig, *observations, options);
+  StatusOr<Triangulation> t = Triangulate(rig, observations, options);
   if (!t.ok()) return t.status();
   // The covariance of the intrinsics alone (every other row and column zero).
   Eigen::MatrixXd intrinsics_only = rig.covariance;
@@ -150,6 +158,15 @@ StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const RigCalibration& rig
     out.push_back(b);
   }
   return out;
+}
+
+}  // namespace
+
+StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const RigCalibration& rig, const std::vector<Eigen::Vector3d>& points_mm,
+                                                       double image_noise_px) {
+  StatusOr<std::vector<RigObservation>> observations = ExactObservations(rig, points_mm);
+  if (!observations.ok()) return observations.status();
+  return BudgetAt(rig, points_mm, *observations, image_noise_px);
 }
 
 StatusOr<std::vector<RigPointBudget>> ComputeRigBudget(const SystemDesign& design) {
@@ -180,9 +197,10 @@ Status RigSimulationOptions::Validate() const {
 StatusOr<std::vector<RigPointSimulation>> SimulateRigBudget(const RigCalibration& rig, const std::vector<Eigen::Vector3d>& points_mm,
                                                             double image_noise_px, const RigSimulationOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  StatusOr<std::vector<RigPointBudget>> budget = ComputeRigBudget(rig, points_mm, image_noise_px);
+  StatusOr<std::vector<RigObservation>> exact = ExactObservations(rig, points_mm);
+  if (!exact.ok()) return exact.status();
+  StatusOr<std::vector<RigPointBudget>> budget = BudgetAt(rig, points_mm, *exact, image_noise_px);
   if (!budget.ok()) return budget.status();
-  const std::vector<RigObservation> exact = ExactObservations(rig, points_mm).value();
   // C = V D V^T: a draw V sqrt(D) z (a covariance with zero rows, a held term, is semidefinite).
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(rig.covariance);
   const Eigen::MatrixXd root = eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0).cwiseSqrt().asDiagonal();
@@ -193,7 +211,7 @@ StatusOr<std::vector<RigPointSimulation>> SimulateRigBudget(const RigCalibration
     Eigen::VectorXd z(root.cols());
     for (Eigen::Index i = 0; i < z.size(); ++i) z(i) = noise.Gaussian();
     const RigCalibration erring = Perturbed(rig, root * z);
-    std::vector<RigObservation> observed = exact;
+    std::vector<RigObservation> observed = *exact;
     for (RigObservation& o : observed) o.pixel_px += image_noise_px * Eigen::Vector2d(noise.Gaussian(), noise.Gaussian());
     TriangulateOptions triangulate;
     triangulate.observation_sigma_px = image_noise_px;

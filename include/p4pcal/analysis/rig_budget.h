@@ -33,7 +33,8 @@ struct RigPointBudget {
   Eigen::Matrix3d image_noise = Eigen::Matrix3d::Zero(), intrinsics = Eigen::Matrix3d::Zero(),
                   extrinsics = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d Total() const { return image_noise + intrinsics + extrinsics; }
-  Eigen::Vector3d Sigma(const Eigen::Matrix3d& covariance) const { return covariance.diagonal().cwiseMax(0).cwiseSqrt(); }
+  // The sigmas of x, y, z of one of the covariances above.
+  static Eigen::Vector3d Sigma(const Eigen::Matrix3d& covariance) { return covariance.diagonal().cwiseMax(0).cwiseSqrt(); }
 };
 
 // The budget at each of `points_mm` (reference frame) seen by two or more of the rig's cameras (in
