@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "calibrate_rig.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
@@ -38,20 +39,40 @@ StatusOr<std::vector<RigCameraGlob>> ParseCameras(const std::vector<std::string>
   return out;
 }
 
-// --image-size with a rig: WxH for every camera, or NAME=WxH,NAME=WxH; in the cameras' order.
-StatusOr<std::vector<std::pair<int, int>>> ImageSizes(const std::string& text, const std::vector<RigCameraGlob>& cameras) {
-  std::vector<std::pair<int, int>> sizes(cameras.size(), {0, 0});
+// A NAME=VALUE,... list's items: the camera each names (its index in `names`; -1 for an item without
+// NAME=, meant for every camera) and its value. An unknown NAME is an error naming `flag`.
+struct NamedItem {
+  int camera;
+  std::string item, value;
+};
+StatusOr<std::vector<NamedItem>> NamedItems(const std::string& flag, const std::string& text, const std::vector<std::string>& names) {
+  std::vector<NamedItem> out;
   for (const std::string& item : CommaItems(text)) {
     const size_t eq = item.find('=');
-    int w = 0, h = 0;
-    if (Status s = ParseImageSize(eq == std::string::npos ? item : item.substr(eq + 1), &w, &h); !s.ok()) return s;
-    bool named = false;
-    for (size_t c = 0; c < cameras.size(); ++c) {
-      if (eq != std::string::npos && cameras[c].name != item.substr(0, eq)) continue;
-      sizes[c] = {w, h};
-      named = true;
+    if (eq == std::string::npos) {
+      out.push_back({-1, item, item});
+      continue;
     }
-    if (!named) return Status::Error("--image-size: no --camera is named '" + item.substr(0, eq) + "'");
+    const auto at = std::find(names.begin(), names.end(), item.substr(0, eq));
+    if (at == names.end()) return Status::Error(flag + " " + item + ": no --camera is named '" + item.substr(0, eq) + "'");
+    out.push_back({static_cast<int>(at - names.begin()), item, item.substr(eq + 1)});
+  }
+  return out;
+}
+
+// --image-size with a rig: WxH for every camera, or NAME=WxH,NAME=WxH; in the cameras' order.
+StatusOr<std::vector<std::pair<int, int>>> ImageSizes(const std::string& text, const std::vector<RigCameraGlob>& cameras) {
+  std::vector<std::string> names;
+  for (const RigCameraGlob& c : cameras) names.push_back(c.name);
+  StatusOr<std::vector<NamedItem>> items = NamedItems("--image-size", text, names);
+  if (!items.ok()) return items.status();
+  std::vector<std::pair<int, int>> sizes(cameras.size(), {0, 0});
+  for (const NamedItem& item : *items) {
+    int w = 0, h = 0;
+    if (Status s = ParseImageSize(item.value, &w, &h); !s.ok()) return s;
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      if (item.camera < 0 || item.camera == static_cast<int>(c)) sizes[c] = {w, h};
+    }
   }
   for (size_t c = 0; c < cameras.size(); ++c) {
     if (sizes[c].first == 0) return Status::Error("--image-size: camera " + cameras[c].name + " has no size (NAME=WIDTHxHEIGHT)");
@@ -76,19 +97,19 @@ StatusOr<std::vector<RigCamera>> ReadCameras(const std::string& command, const s
 
 // --model's NAME=M items into their cameras (the others keep the common model); the names given.
 StatusOr<std::set<std::string>> ApplyCameraModels(const std::string& model_flag, std::vector<RigCamera>* cameras) {
+  std::vector<std::string> names;
+  for (const RigCamera& c : *cameras) names.push_back(c.name);
+  StatusOr<std::vector<NamedItem>> items = NamedItems("--model", model_flag, names);
+  if (!items.ok()) return items.status();
   std::set<std::string> named;
-  for (const std::string& item : CommaItems(model_flag)) {
-    const size_t eq = item.find('=');
-    if (eq == std::string::npos) continue;
-    const std::string name = item.substr(0, eq), model = item.substr(eq + 1);
-    RigCamera* camera = nullptr;
-    for (RigCamera& c : *cameras) camera = c.name == name ? &c : camera;
-    if (camera == nullptr) return Status::Error("--model " + item + ": no --camera is named '" + name + "'");
-    if (!named.insert(name).second) return Status::Error("--model: camera " + name + " is given two models");
-    if (model == "auto") return Status::Error("--model " + item + ": auto is not for a rig yet (give the model)");
-    StatusOr<CameraModel> m = ParseCameraModel(model, &camera->options.splined);
-    if (!m.ok()) return m.status().WithContext("--model " + name);
-    camera->options.model = *m;
+  for (const NamedItem& item : *items) {
+    if (item.camera < 0) continue;  // the common model, already every camera's
+    RigCamera& camera = (*cameras)[item.camera];
+    if (!named.insert(camera.name).second) return Status::Error("--model: camera " + camera.name + " is given two models");
+    if (item.value == "auto") return Status::Error("--model " + item.item + ": auto is not for a rig yet (give the model)");
+    StatusOr<CameraModel> m = ParseCameraModel(item.value, &camera.options.splined);
+    if (!m.ok()) return m.status().WithContext("--model " + camera.name);
+    camera.options.model = *m;
   }
   return named;
 }
