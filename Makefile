@@ -50,6 +50,7 @@ SANITIZE_SKIP := $(SANITIZE_SKIP)|AutoKeeps
 SANITIZE_SKIP := $(SANITIZE_SKIP)|TwoCameraCovarianceMatchesMonteCarlo|ThreeCamerasWithoutACommonFrameMatchMonteCarlo
 SANITIZE_SKIP := $(SANITIZE_SKIP)|IntrinsicsPriorIsHonest|BothPartsOfThePointsSigmaMatchMonteCarlo
 SANITIZE_SKIP := $(SANITIZE_SKIP)|IndependentCalibrationsOfOneRigAgree|FourFisheyeCamerasAroundASquareMatchMonteCarlo
+SANITIZE_SKIP := $(SANITIZE_SKIP)|ASplinedCameraTriangulatesHonestly
 sanitize-build: deps
 	@cmake -S . -B $(SANITIZE_BUILD) -G Ninja $(SANITIZE_CMAKE) >/dev/null
 	@cmake --build $(SANITIZE_BUILD) -j $(JOBS)

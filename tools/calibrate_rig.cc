@@ -158,6 +158,7 @@ void PrintRig(const RigCalibration& rig) {
     for (int i = 0; i < 3; ++i) std::printf(" %.4f +- %.2g", pose.translation_mm(i), std::sqrt(cov(3 + i, 3 + i)));
     std::printf("\n  baseline %.4f +- %.2g; frames shared with %s: %d\n", rig.Baseline(static_cast<int>(c)),
                 rig.BaselineStdDev(static_cast<int>(c)), rig.names[0].c_str(), rig.shared_frames(0, c));
+    if (rig.PoseAbsorbedByLens(static_cast<int>(c))) std::printf("  the pose's sigmas: %s\n", RigCalibration::kPoseAbsorbedNote);
   }
 }
 
@@ -274,6 +275,13 @@ int CalibrateRigCommand(const std::string& command, const RigFlags& flags, const
   if (!cameras.ok()) return Fail(command, cameras.status().message(), kExitFailure);
   StatusOr<std::set<std::string>> named = ApplyCameraModels(input.model, &*cameras);
   if (!named.ok()) return Fail(command, named.status().message(), kExitUsage);
+  for (const ExportWriter& e : exports) {  // no other tool's file holds a splined lens: refused before the work
+    for (const RigCamera& c : *cameras) {
+      if (!e.path.empty() && c.options.model == CameraModel::kSplined) {
+        return Fail(command, std::string(e.flag) + ": camera " + c.name + "'s splined lens has no form in that file (write --output's rig file)", kExitUsage);
+      }
+    }
+  }
   if (Status s = ReadPriors(flags.priors, *named, &*cameras); !s.ok()) return Fail(command, s.message(), kExitFailure);
   RigOptions rig_options;
   rig_options.pixel_sigma_px = options.pixel_sigma_px;

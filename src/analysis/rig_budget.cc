@@ -17,18 +17,6 @@ namespace p4pcal {
 namespace {
 
 // "camera.parameter" split at its last dot.
-std::pair<std::string, std::string> SplitName(const std::string& name) {
-  const size_t dot = name.rfind('.');
-  return dot == std::string::npos ? std::make_pair(std::string(), name) : std::make_pair(name.substr(0, dot), name.substr(dot + 1));
-}
-
-int PoseIndex(const std::string& parameter) {
-  for (int i = 0; i < 6; ++i) {
-    if (parameter == kRigPoseNames[i]) return i;
-  }
-  return -1;
-}
-
 std::string PointText(const Eigen::Vector3d& p) {
   return "(" + FormatNumber(p(0), 6) + ", " + FormatNumber(p(1), 6) + ", " + FormatNumber(p(2), 6) + ") mm";
 }
@@ -65,27 +53,20 @@ RigCalibration Perturbed(const RigCalibration& rig, const Eigen::VectorXd& delta
   out.parameter_names = rig.parameter_names;
   out.covariance = rig.covariance;
   out.sigma_px = rig.sigma_px;
-  std::vector<IntrinsicParameters> intrinsics;
-  std::vector<Vector6d> poses;
-  for (size_t c = 0; c < rig.names.size(); ++c) {
-    intrinsics.push_back(rig.intrinsics[c].Parameters());
-    Vector6d p;
-    p << RvecFromRotation(rig.camera_from_reference[c].rotation), rig.camera_from_reference[c].translation_mm;
-    poses.push_back(p);
-  }
-  for (size_t k = 0; k < rig.parameter_names.size(); ++k) {
-    const auto [camera, parameter] = SplitName(rig.parameter_names[k]);
-    const int c = rig.CameraIndex(camera);
-    if (c < 0) continue;  // the warp: no part of a triangulation
-    if (const int i = PoseIndex(parameter); i >= 0) {
-      poses[c](i) += delta(k);
-    } else if (const int j = IntrinsicParameterIndex(parameter); j >= 0) {
-      intrinsics[c][j] += delta(k);
+  for (size_t c = 0; c < rig.names.size(); ++c) {  // the warp is no part of a triangulation
+    const std::vector<int> columns = rig.CameraParameterColumns(static_cast<int>(c));
+    Eigen::VectorXd parameters = CameraParameterVector(rig.intrinsics[c]);
+    for (size_t i = 0; i < columns.size(); ++i) {
+      if (columns[i] >= 0) parameters(i) += delta(columns[i]);
     }
-  }
-  for (size_t c = 0; c < rig.names.size(); ++c) {
-    out.intrinsics[c].SetParameters(intrinsics[c]);
-    out.camera_from_reference[c] = {RotationFromRvec(poses[c].head<3>()), poses[c].tail<3>()};
+    SetCameraParameterVector(parameters, &out.intrinsics[c]);
+    Vector6d pose;
+    pose << RvecFromRotation(rig.camera_from_reference[c].rotation), rig.camera_from_reference[c].translation_mm;
+    for (int i = 0; i < 6; ++i) {
+      const int k = rig.ParameterIndex(rig.names[c] + "." + kRigPoseNames[i]);
+      if (k >= 0) pose(i) += delta(k);
+    }
+    out.camera_from_reference[c] = {RotationFromRvec(pose.head<3>()), pose.tail<3>()};
   }
   return out;
 }
@@ -138,11 +119,17 @@ StatusOr<std::vector<RigPointBudget>> BudgetAt(const RigCalibration& rig, const 
   options.observation_sigma_px = image_noise_px;
   StatusOr<Triangulation> t = Triangulate(rig, observations, options);
   if (!t.ok()) return t.status();
-  // The covariance of the intrinsics alone (every other row and column zero).
+  // The covariance of the intrinsics alone (a splined lens's knots with them; every other row and
+  // column zero).
+  std::vector<bool> intrinsic(rig.parameter_names.size(), false);
+  for (size_t c = 0; c < rig.names.size(); ++c) {
+    for (int k : rig.CameraParameterColumns(static_cast<int>(c))) {
+      if (k >= 0) intrinsic[k] = true;
+    }
+  }
   Eigen::MatrixXd intrinsics_only = rig.covariance;
   for (size_t k = 0; k < rig.parameter_names.size(); ++k) {
-    const auto [camera, parameter] = SplitName(rig.parameter_names[k]);
-    if (rig.CameraIndex(camera) >= 0 && PoseIndex(parameter) < 0 && IntrinsicParameterIndex(parameter) >= 0) continue;
+    if (intrinsic[k]) continue;
     intrinsics_only.row(k).setZero();
     intrinsics_only.col(k).setZero();
   }

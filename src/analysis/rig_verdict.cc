@@ -46,6 +46,15 @@ RigFinding PoseDetermination(const RigCalibration& rig, int c, const VerdictOpti
   }
   RigFinding f{"pose_determination", Severity::kOk, "", ""};
   if (worst_index < 0) return f;
+  if (rig.PoseAbsorbedByLens(c)) {
+    f.severity = Severity::kWarning;
+    f.summary = rig.names[c] + "'s pose from " + rig.names[0] + " is " + RigCalibration::kPoseAbsorbedNote +
+                " (point_precision; its rotation sigma " + FormatNumber(worst_sigma * (rotation ? 180 / M_PI : 1.0), 3) +
+                (rotation ? " deg" : "") + " is not a result)";
+    f.action = "measure with the rig's triangulated points and lengths (p4pcal triangulate); for the pose itself, a "
+               "parametric model (opencv8, kb4)";
+    return f;
+  }
   int partner = -1;
   double correlation = 0;
   for (int j = 0; j < rig.covariance.rows(); ++j) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <unordered_map>
 #include <string>
 #include <vector>
@@ -24,14 +25,16 @@ constexpr int kJet = kIntr + 6 + 3;  // a camera's intrinsics, its pose, the poi
 using Jet = ceres::Jet<double, kJet>;
 
 // Per camera: its parameters, pose as (rvec, t), and where they are in the rig's covariance (-1:
-// held, or the reference's pose); its unprojection for the start.
+// held, or the reference's pose), a splined lens's knots and theirs; its unprojection for the start.
 struct RigCameraTerms {
   explicit RigCameraTerms(const Intrinsics& camera) : projection(camera) {}
   CameraProjection projection;
   IntrinsicParameters intrinsics{};
   LensModel lens = LensModel::kBrownConrady;
+  std::shared_ptr<const SplineSurface> spline;
   double pose[6] = {0, 0, 0, 0, 0, 0};
   std::array<int, kIntr + 6> column{};
+  std::vector<int> knot_column;  // per entry of spline->knots
 };
 
 std::vector<RigCameraTerms> TermsOf(const RigCalibration& rig) {
@@ -40,19 +43,23 @@ std::vector<RigCameraTerms> TermsOf(const RigCalibration& rig) {
     RigCameraTerms& t = out.emplace_back(rig.intrinsics[c]);
     t.intrinsics = rig.intrinsics[c].Parameters();
     t.lens = rig.intrinsics[c].lens;
+    t.spline = rig.intrinsics[c].spline;
+    const std::vector<int> columns = rig.CameraParameterColumns(static_cast<int>(c));
+    t.knot_column.assign(columns.begin() + kIntr, columns.end());
     const Eigen::Vector3d rvec = RvecFromRotation(rig.camera_from_reference[c].rotation);
     for (int i = 0; i < 3; ++i) t.pose[i] = rvec(i), t.pose[3 + i] = rig.camera_from_reference[c].translation_mm(i);
-    for (int i = 0; i < kIntr; ++i) t.column[i] = rig.ParameterIndex(rig.names[c] + "." + IntrinsicParameterName(i, t.lens));
+    std::copy(columns.begin(), columns.begin() + kIntr, t.column.begin());
     for (int i = 0; i < 6; ++i) t.column[kIntr + i] = rig.ParameterIndex(rig.names[c] + "." + kRigPoseNames[i]);
   }
   return out;
 }
 
 // The pixel of X in camera c and its derivatives: by the camera's intrinsics, pose and X (N = kJet),
-// or by X alone (N = 3, the Gauss-Newton steps').
+// or by X alone (N = 3, the Gauss-Newton steps'); X in the camera's frame into `in_camera_mm` when
+// not null. A splined lens's knots are constants here (KnotJacobian).
 template <int N>
 bool ProjectWithJacobian(const RigCameraTerms& c, const Eigen::Vector3d& x, Eigen::Vector2d* pixel,
-                         Eigen::Matrix<double, 2, N>* jacobian) {
+                         Eigen::Matrix<double, 2, N>* jacobian, Eigen::Vector3d* in_camera_mm = nullptr) {
   using J = ceres::Jet<double, N>;
   const int first = N - 3;  // the point's first derivative
   J k[kIntr], pose[6], point[3], in_camera[3];
@@ -62,12 +69,32 @@ bool ProjectWithJacobian(const RigCameraTerms& c, const Eigen::Vector3d& x, Eige
   ceres::AngleAxisRotatePoint(pose, point, in_camera);
   const Eigen::Matrix<J, 3, 1> xc(in_camera[0] + pose[3], in_camera[1] + pose[4], in_camera[2] + pose[5]);
   Eigen::Matrix<J, 2, 1> p;
-  if (!PixelFromCamera<J, J>(k, xc, c.lens, &p)) return false;
+  if (c.spline != nullptr ? !ProjectSplined<J, J, double>(c.spline->model, k, c.spline->knots.data(), xc, &p)
+                          : !PixelFromCamera<J, J>(k, xc, c.lens, &p)) {
+    return false;
+  }
+  if (in_camera_mm != nullptr) *in_camera_mm = Eigen::Vector3d(xc(0).a, xc(1).a, xc(2).a);
   for (int r = 0; r < 2; ++r) {
     (*pixel)(r) = p(r).a;
     jacobian->row(r) = p(r).v.transpose();
   }
   return true;
+}
+
+// A splined lens's pixel by its knots at camera-frame point `x_mm` (splined_model.h: f w_x w_y at
+// the 16 knots of its patch) into rows `row`, `row` + 1 of `jtheta`, at the knots' columns.
+void KnotJacobian(const RigCameraTerms& c, const Eigen::Vector3d& x_mm, int row, Eigen::MatrixXd* jtheta) {
+  SplinedPatch<double> patch;
+  if (c.spline == nullptr || !SplinedPatchOf(c.spline->model, x_mm, &patch)) return;
+  const int n = c.spline->model.order + 1;
+  for (int iy = 0; iy < n; ++iy) {
+    for (int ix = 0; ix < n; ++ix) {
+      const int knot = SplinedKnotIndex(c.spline->model, patch.x0, patch.y0, ix, iy);
+      const double w = patch.wx[ix] * patch.wy[iy];
+      if (c.knot_column[knot] >= 0) (*jtheta)(row, c.knot_column[knot]) = c.intrinsics[0] * w;
+      if (c.knot_column[knot + 1] >= 0) (*jtheta)(row + 1, c.knot_column[knot + 1]) = c.intrinsics[1] * w;
+    }
+  }
 }
 
 struct PointObservations {
@@ -119,11 +146,13 @@ StatusOr<TriangulatedPoint> TriangulatePoint(const RigCalibration& rig, const st
       bool ok;
       if (full) {
         Eigen::Matrix<double, 2, kJet> j;
-        ok = ProjectWithJacobian<kJet>(c, x, &pixel, &j);
+        Eigen::Vector3d in_camera;
+        ok = ProjectWithJacobian<kJet>(c, x, &pixel, &j, &in_camera);
         jx.middleRows<2>(2 * i) = j.rightCols<3>();
         for (int k = 0; ok && k < kIntr + 6; ++k) {
           if (c.column[k] >= 0) jtheta.block<2, 1>(2 * i, c.column[k]) = j.col(k);
         }
+        if (ok) KnotJacobian(c, in_camera, 2 * i, &jtheta);
       } else {
         Eigen::Matrix<double, 2, 3> j;
         ok = ProjectWithJacobian<3>(c, x, &pixel, &j);

@@ -35,9 +35,9 @@ std::vector<int> GlobalColumns(const Problem& problem) {
 std::string ColumnName(int column, LensModel lens, int nx) {
   if (column < kIntr) return IntrinsicParameterName(column, lens);
   if (column < kIntr + kWarp) return column == kIntr ? "warp_x" : "warp_y";
-  const int k = column - kIntr - kWarp, knot = k / 2;  // (x, y) per knot, row by row
-  return std::string("knot(") + std::to_string(knot % std::max(nx, 1)) + "," + std::to_string(knot / std::max(nx, 1)) +
-         (k % 2 == 0 ? ").du_x" : ").du_y");
+  SplinedModel grid;
+  grid.nx = nx;
+  return grid.KnotName(column - kIntr - kWarp);
 }
 
 Eigen::MatrixXd GlobalJacobian(const ViewJacobian& j, const std::vector<int>& columns) {
@@ -72,20 +72,20 @@ std::vector<Eigen::Matrix2d> SplineRegularization(const SplinedModel& model) {
 namespace {
 
 // A splined lens's regularisation added to U and S (its rows touch the knots' columns, last in g);
-// returns S without it (empty for any other lens).
-Eigen::MatrixXd AddRegularization(const Problem& problem, Normal* normal) {
-  if (problem.NumKnots() == 0) return {};
-  Eigen::MatrixXd data_schur = normal->schur;
+// returns its blocks (none for any other lens).
+std::vector<KnotRegularization> AddRegularization(const Problem& problem, Normal* normal) {
+  std::vector<KnotRegularization> out;
   const int first = static_cast<int>(normal->columns.size()) - problem.NumKnots();
-  const std::vector<Eigen::Matrix2d> blocks = SplineRegularization(problem.spline);
+  const std::vector<Eigen::Matrix2d> blocks = problem.NumKnots() == 0 ? std::vector<Eigen::Matrix2d>{} : SplineRegularization(problem.spline);
   for (size_t knot = 0; knot < blocks.size(); ++knot) {
     const int c = first + 2 * static_cast<int>(knot);
     const Eigen::Matrix2d btb = blocks[knot].transpose() * blocks[knot];
     normal->u.block<2, 2>(c, c) += btb;
     normal->schur.block<2, 2>(c, c) += btb;
     normal->regularization_ssr += (blocks[knot] * Eigen::Map<const Eigen::Vector2d>(&problem.knots[2 * knot])).squaredNorm();
+    out.push_back({c, btb});
   }
-  return data_schur;
+  return out;
 }
 
 // One view's share of U and S, and its W: the products over the columns the view touches (a
@@ -104,20 +104,6 @@ void AccumulateView(const Eigen::MatrixXd& jg, const Eigen::Matrix<double, Eigen
   normal->w.push_back(w);
 }
 
-// What the data determine, from S in correlation form C (unit diagonal): the smallest eigenvalue's
-// ratio to the largest and its eigenvector. Up to 64 columns (every parametric model) by the
-// eigendecomposition; a splined lens's 1000 and more by C's Cholesky factor (1216 columns: 0.4 s
-// where the eigendecomposition and an LU inverse took 1.2), whose inverse is then C^-1, and power iteration on C^-1 and on C for the two ends of the spectrum:
-// a direction with lambda below 1e-13 of the largest (rounding, in an exactly degenerate set)
-// either fails the factorisation or stands far out of the rest, where power iteration converges at
-// once; the eigendecomposition then names it.
-struct Observability {
-  bool determined = false;
-  double conditioning = 0;
-  Eigen::VectorXd weakest;
-  Eigen::MatrixXd inverse;  // C^-1 when the Cholesky route computed it, else empty
-};
-
 // The largest eigenvalue of symmetric positive semi-definite m, and its eigenvector: power
 // iteration until the Rayleigh quotient settles to 1e-9 (or 500 steps).
 double LargestEigenvalue(const Eigen::MatrixXd& m, Eigen::VectorXd* vector) {
@@ -133,6 +119,8 @@ double LargestEigenvalue(const Eigen::MatrixXd& m, Eigen::VectorXd* vector) {
   *vector = x;
   return x.dot(m * x);
 }
+
+}  // namespace
 
 Observability Observe(const Eigen::MatrixXd& correlation) {
   constexpr double kFloor = 1e-13;
@@ -160,23 +148,12 @@ Observability Observe(const Eigen::MatrixXd& correlation) {
   return o;
 }
 
-// tr((S^-1 R)^2) for the regularisation's information R (2 x 2 blocks on the knots' diagonal, the
-// last columns). A regularised fit's residuals lose P = g - tr((S^-1 R)^2) (+ the poses) degrees of
-// freedom in expectation: with the hat matrix H = J Lambda^-1 J^T, E[SSR] = sigma^2 (2N - tr(2H - H^2))
-// and tr(2H - H^2) = p - tr((Lambda^-1 R)^2), whose knot block is S^-1's (Hastie and Tibshirani's
-// residual degrees of freedom of a smoother). tr(H) = g - tr(S^-1 R) would undercount them: the
-// estimated sigma biased low and the F tests against a lean model rejecting it too often (measured:
-// 11 of 300 at p 0.01 with tr(H), on the right model).
-double RegularizedShare(const Eigen::MatrixXd& schur_inverse, const Eigen::MatrixXd& regularization, int first_knot_column) {
-  const int g = static_cast<int>(schur_inverse.rows());
+double RegularizedShare(const Eigen::MatrixXd& inverse, const std::vector<KnotRegularization>& regularization) {
+  const int g = static_cast<int>(inverse.rows());
   Eigen::MatrixXd m = Eigen::MatrixXd::Zero(g, g);  // S^-1 R, nonzero in R's columns
-  for (int c = first_knot_column; c + 1 < g; c += 2) {
-    m.middleCols<2>(c) = schur_inverse.middleCols<2>(c) * regularization.block<2, 2>(c, c);
-  }
+  for (const KnotRegularization& r : regularization) m.middleCols<2>(r.column) = inverse.middleCols<2>(r.column) * r.information;
   return m.cwiseProduct(m.transpose()).sum();
 }
-
-}  // namespace
 
 StatusOr<Normal> BuildNormal(const Problem& problem) {
   Normal normal;
@@ -197,7 +174,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
     normal.v_inverse.push_back(vi);
     normal.ssr += j.residuals.squaredNorm();
   }
-  const Eigen::MatrixXd data_schur = AddRegularization(problem, &normal);
+  const std::vector<KnotRegularization> regularization = AddRegularization(problem, &normal);
   // Observability: S in correlation form (unit diagonal); an eigenvalue below 1e-13 of the
   // largest is a direction the data do not determine. Exactly degenerate sets (every view
   // parallel to the image plane: focal length against distance) leave rounding, ~1e-16;
@@ -231,7 +208,7 @@ StatusOr<Normal> BuildNormal(const Problem& problem) {
   }
   normal.schur_inverse = o.inverse.size() == 0 ? SymmetricInverse(normal.schur)
                                                : Eigen::MatrixXd(scale.asDiagonal() * o.inverse * scale.asDiagonal());
-  normal.effective_globals = data_schur.size() == 0 ? g : g - RegularizedShare(normal.schur_inverse, normal.schur - data_schur, g - problem.NumKnots());
+  normal.effective_globals = g - RegularizedShare(normal.schur_inverse, regularization);
   return normal;
 }
 

@@ -24,6 +24,9 @@
 
 namespace ceres {
 class CostFunction;
+template <typename T>
+class OrderedGroups;
+using ParameterBlockOrdering = OrderedGroups<double*>;
 class Problem;
 }  // namespace ceres
 
@@ -127,13 +130,54 @@ inline Eigen::MatrixXd SymmetricInverse(const Eigen::MatrixXd& information) {
   return 0.5 * (inverse + inverse.transpose());
 }
 
+// What the data determine, from S in correlation form C (unit diagonal): the smallest eigenvalue's
+// ratio to the largest and its eigenvector. Up to 64 columns (every parametric model) by the
+// eigendecomposition; a splined lens's 1000 and more by C's Cholesky factor (1216 columns: 0.4 s
+// where the eigendecomposition and an LU inverse took 1.2), whose inverse is then C^-1, and power
+// iteration on C^-1 and on C for the two ends of the spectrum: a direction with lambda below 1e-13
+// of the largest (rounding, in an exactly degenerate set) either fails the factorisation or stands
+// far out of the rest, where power iteration converges at once; the eigendecomposition then names
+// it. (normal_equations.cc; a rig's globals too, rig.cc.)
+struct Observability {
+  bool determined = false;
+  double conditioning = 0;
+  Eigen::VectorXd weakest;
+  Eigen::MatrixXd inverse;  // C^-1 when the Cholesky route computed it, else empty
+};
+Observability Observe(const Eigen::MatrixXd& correlation);
+
+// One knot's regularisation information B_k^T B_k (SplineRegularization) at the global column of
+// its x correction (its y correction the next).
+struct KnotRegularization {
+  int column = 0;
+  Eigen::Matrix2d information;
+};
+// tr((S^-1 R)^2) for the regularisation's information R (2 x 2 blocks on the knots' diagonal). A
+// regularised fit's residuals lose P = g - tr((S^-1 R)^2) (+ the poses) degrees of freedom in
+// expectation: with the hat matrix H = J Lambda^-1 J^T, E[SSR] = sigma^2 (2N - tr(2H - H^2)) and
+// tr(2H - H^2) = p - tr((Lambda^-1 R)^2), whose knot block is S^-1's (Hastie and Tibshirani's
+// residual degrees of freedom of a smoother). tr(H) = g - tr(S^-1 R) would undercount them: the
+// estimated sigma biased low and the F tests against a lean model rejecting it too often (measured:
+// 11 of 300 at p 0.01 with tr(H), on the right model). 0 without a regularisation.
+double RegularizedShare(const Eigen::MatrixXd& inverse, const std::vector<KnotRegularization>& regularization);
+
 // solve.cc: Levenberg-Marquardt over the free parameters (Ceres, dense Schur).
 SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
                    const CancelFlag* cancel = nullptr);
 
-// The whitened residuals of view v (a parametric lens: blocks intrinsics, pose, warp), as Solve
+// The whitened residuals of view v (blocks intrinsics, pose, warp; a splined lens's knots then as
+// one block, or with a `group` its points alone and one block of 2 per knot of its ring), as Solve
 // adds them; the rig's solve (rig_solve.cc) composes each camera's pose in front of it.
-std::unique_ptr<ceres::CostFunction> ViewCostOf(const Problem& problem, size_t v);
+struct PointGroup;  // point_groups.h
+std::unique_ptr<ceres::CostFunction> ViewCostOf(const Problem& problem, size_t v, const PointGroup* group = nullptr);
+// A splined lens's regularisation (SplineRegularization), one residual block per knot of 2 (in
+// `ordering`'s group 1).
+void AddKnotRegularization(Problem* problem, ceres::Problem* ceres_problem, ceres::ParameterBlockOrdering* ordering);
+// Levenberg-Marquardt on `ceres_problem` by dense Schur in `ordering` (taken), as every calibration
+// solves: converged far below any pixel noise (a splined lens: to 1e-4 of chi^2, solve.cc), on at
+// most the machine's cores, ended by `cancel`.
+SolveSummary SolveCeres(ceres::Problem* ceres_problem, ceres::ParameterBlockOrdering* ordering, int max_iterations,
+                        int threads, bool splined, const CancelFlag* cancel);
 // The intrinsics' block held where `free` (per camera.h parameter) is false.
 void HoldIntrinsics(const std::vector<bool>& free, double* intrinsics, ceres::Problem* ceres_problem);
 

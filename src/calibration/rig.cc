@@ -50,8 +50,9 @@ Status CheckRigInputs(const std::vector<RigCamera>& cameras, const RigOptions& o
                              camera.views[seen[camera.frames[v]]].name + ", " + camera.views[v].name + ")");
       }
     }
-    if (camera.options.model == CameraModel::kSplined) {
-      return Status::Error("camera " + camera.name + ": a splined lens is not calibrated in a rig yet");
+    if (camera.prior && camera.options.model == CameraModel::kSplined) {
+      return Status::Error("camera " + camera.name + ": a prior on a splined lens is not supported (its knots have "
+                           "no prior yet): hold its intrinsics or leave them free");
     }
     if (camera.prior) {
       const IntrinsicsCovariance& p = camera.prior_covariance;
@@ -92,24 +93,10 @@ std::vector<std::string> UsedFrames(const std::vector<RigCamera>& cameras, const
   return names;
 }
 
-// The combination of globals the frames determine worst: the smallest eigenvalue of S in
-// correlation form (Calibration's information_conditioning, relative to the largest) and the
-// parameters of its eigenvector with |component| > 0.25, as Calibration's weakest_parameters.
-struct Weakest {
-  double conditioning = 0.0;
-  std::string names;
-};
-Weakest WeakestOf(const Eigen::MatrixXd& s, const std::vector<std::string>& names) {
-  const Eigen::VectorXd scale = s.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scale.asDiagonal() * s * scale.asDiagonal());
-  Weakest out;
-  out.conditioning = eigen.eigenvalues()(0) / eigen.eigenvalues().maxCoeff();
-  for (int i = 0; i < eigen.eigenvectors().rows(); ++i) {
-    if (std::abs(eigen.eigenvectors()(i, 0)) > 0.25) out.names += (out.names.empty() ? "" : ", ") + names[i];
-  }
-  return out;
-}
-
+// The globals' information with the frames marginalised (S), what it determines (Observe, below
+// 1e-12 rounding rather than information, as one camera's) and the covariance sigma^2 S^-1, sigma
+// from the residuals' degrees of freedom: a splined lens's knots count as the share of them the
+// regularisation leaves to the data (RegularizedShare).
 StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& rig, double fixed_sigma_px,
                                                   RigCalibration* out) {
   RigCalibration& result = *out;
@@ -117,18 +104,24 @@ StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& ri
   if (!information.ok()) return information;
   StatusOr<Eigen::MatrixXd> schur = information->Schur();
   if (!schur.ok()) return schur.status();
-  // Below 1e-12 the combination's standard deviation is a million times its parameters' own
-  // scale: rounding, not information (as for one camera, DegenerateMessage).
-  const Weakest weakest = WeakestOf(*schur, information->names);
-  if (!(weakest.conditioning > 1e-12)) {
-    return Status::Undetermined("the rig's frames do not determine " + weakest.names + " (conditioning " +
-                                FormatNumber(weakest.conditioning, 2) + ")");
+  const Eigen::VectorXd scale = schur->diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const internal::Observability o = internal::Observe(scale.asDiagonal() * *schur * scale.asDiagonal());
+  if (!o.determined || !(o.conditioning > 1e-12)) {
+    std::string names;
+    for (int i = 0; i < o.weakest.size(); ++i) {
+      if (std::abs(o.weakest(i)) > 0.25) names += (names.empty() ? "" : ", ") + information->names[i];
+    }
+    return Status::Undetermined("the rig's frames do not determine " + names + " (conditioning " +
+                                FormatNumber(o.conditioning, 2) + ")");
   }
-  result.information_conditioning = weakest.conditioning;
+  const Eigen::MatrixXd inverse = o.inverse.size() == 0 ? internal::SymmetricInverse(*schur)
+                                                        : Eigen::MatrixXd(scale.asDiagonal() * o.inverse * scale.asDiagonal());
+  result.information_conditioning = o.conditioning;
   result.parameter_names = information->names;
   result.ssr = information->ssr;
   result.n_points = rig.NumPoints();
-  result.n_parameters = static_cast<int>(result.parameter_names.size()) + kPose * static_cast<int>(result.frames.size());
+  const double globals = static_cast<double>(result.parameter_names.size()) - internal::RegularizedShare(inverse, information->regularization);
+  result.n_parameters = static_cast<int>(std::lround(globals)) + kPose * static_cast<int>(result.frames.size());
   result.degrees_of_freedom = 2 * result.n_points - result.n_parameters;
   if (fixed_sigma_px > 0) {
     result.sigma_px = fixed_sigma_px;
@@ -137,7 +130,7 @@ StatusOr<internal::RigInformation> FillCovariance(const internal::RigProblem& ri
     result.sigma_px = std::sqrt(result.ssr / result.degrees_of_freedom);
     result.sigma_estimated = true;
   }
-  result.covariance = result.sigma_px * result.sigma_px * internal::SymmetricInverse(*schur);
+  result.covariance = result.sigma_px * result.sigma_px * inverse;
   return information;
 }
 
@@ -163,6 +156,7 @@ double HoldOrPriors(const std::vector<RigCamera>& cameras, const RigOptions& opt
         std::copy(p.begin(), p.end(), camera.intrinsics.begin());
       }
       camera.free.assign(camera.free.size(), false);
+      rig->hold_knots = true;
       continue;
     }
     if (!cameras[c].prior) continue;
@@ -225,7 +219,7 @@ StatusOr<RigCalibration> CalibrateRigOrError(const PlanarTarget& target, const s
   rig.board_warp = cameras[0].options.board_warp;
   rig.warp = rig.cameras[0].warp;
   const internal::SolveSummary solved =
-      internal::SolveRig(&rig, options.max_iterations, options.run.threads, options.run.cancel);
+      internal::SolveRig(&rig, result.names, options.max_iterations, options.run.threads, options.run.cancel);
   if (options.run.cancelled()) return Status::Interrupted("the rig's calibration was cancelled");
   if (!solved.usable) return Status::Error("the rig's joint solve failed: " + solved.message);
   result.iterations = solved.iterations;
@@ -298,17 +292,43 @@ Eigen::Matrix3d RigCalibration::CentreCovariance(int c) const {
   return j * PoseCovariance(c) * j.transpose();
 }
 
+std::vector<int> RigCalibration::CameraParameterColumns(int c) const {
+  const Intrinsics& camera = intrinsics[c];
+  const int n_knots = camera.spline ? static_cast<int>(camera.spline->knots.size()) : 0;
+  std::vector<int> columns;
+  for (int i = 0; i < kNumIntrinsicParameters + n_knots; ++i) {
+    const std::string name = i < kNumIntrinsicParameters ? IntrinsicParameterName(i, camera.lens)
+                                                         : camera.spline->model.KnotName(i - kNumIntrinsicParameters);
+    columns.push_back(ParameterIndex(names[c] + "." + name));
+  }
+  return columns;
+}
+
+bool RigCalibration::PoseAbsorbedByLens(int c) const {
+  auto knots_estimated = [this](int camera) {
+    const std::vector<int> columns = CameraParameterColumns(camera);
+    return std::any_of(columns.begin() + kNumIntrinsicParameters, columns.end(), [](int k) { return k >= 0; });
+  };
+  return c > 0 && c < static_cast<int>(names.size()) && (knots_estimated(c) || knots_estimated(0));
+}
+
 CameraCalibrationInfo RigCalibration::CameraInfo(int c) const {
   CameraCalibrationInfo info = cameras[c].Info();
   info.avg_reprojection_error_px = camera_rms_px[c];
   info.pixel_sigma_px = sigma_px;
+  const std::vector<int> columns = CameraParameterColumns(c);
+  auto covariance_of = [&](int a, int b) { return a >= 0 && b >= 0 ? covariance(a, b) : 0.0; };
   const int n = static_cast<int>(info.intrinsics_names.size());
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      const int a = ParameterIndex(names[c] + "." + info.intrinsics_names[i]);
-      const int b = ParameterIndex(names[c] + "." + info.intrinsics_names[j]);
-      info.intrinsics_covariance(i, j) = a >= 0 && b >= 0 ? covariance(a, b) : 0.0;
+      info.intrinsics_covariance(i, j) = covariance_of(ParameterIndex(names[c] + "." + info.intrinsics_names[i]),
+                                                       ParameterIndex(names[c] + "." + info.intrinsics_names[j]));
     }
+  }
+  const int k = static_cast<int>(columns.size()) - kNumIntrinsicParameters;
+  info.knots_covariance.resize(k, k);
+  for (int i = 0; i < k; ++i) {
+    for (int j = 0; j < k; ++j) info.knots_covariance(i, j) = covariance_of(columns[kNumIntrinsicParameters + i], columns[kNumIntrinsicParameters + j]);
   }
   return info;
 }

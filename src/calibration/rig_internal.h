@@ -18,9 +18,10 @@
 
 namespace p4pcal::internal {
 
-// Every camera's solve state (its intrinsics, holds, lens and the points of its used views, whose
-// own poses are not used), the frame of each of those views, the cameras' poses from the reference
-// and the frames' target poses, all as (rvec, t) (problem.h), and the one board warp.
+// Every camera's solve state (its intrinsics, holds, lens, a splined lens's knots and the points of
+// its used views, whose poses are the composition below: SyncViewPoses), the frame of each of those
+// views, the cameras' poses from the reference and the frames' target poses, all as (rvec, t)
+// (problem.h), and the one board warp.
 struct RigProblem {
   std::vector<Problem> cameras;
   std::vector<std::vector<int>> frame_of_view;  // per camera, per problem view
@@ -28,12 +29,15 @@ struct RigProblem {
   std::vector<std::array<double, kPose>> reference_from_target;  // per frame
   std::array<double, kWarp> warp{};
   bool board_warp = false;
+  bool hold_knots = false;  // a splined lens's knots held with its intrinsics (hold_intrinsics)
   // Per camera: a prior's mean (camera.h order) and weighted information (s^2 times the prior's
   // information over the free intrinsics, zero elsewhere; all zero: no prior). rig.h, RigCamera.
   std::vector<IntrinsicParameters> prior_mean;
   std::vector<Eigen::Matrix<double, kIntr, kIntr>> prior_information;
 
   int NumPoints() const;
+  // Each camera's view poses set to camera_from_reference * reference_from_target of its frame.
+  void SyncViewPoses();
 };
 
 // The pose of camera c's view of frame f: camera_from_reference[c] * reference_from_target[f].
@@ -46,13 +50,18 @@ std::array<double, kPose> ComposePoses(const std::array<double, kPose>& a_from_b
 Status StartRig(const std::vector<RigCamera>& cameras, const PlanarTarget& target, const Eigen::MatrixXi& shared,
                 RigProblem* rig);
 
-SolveSummary SolveRig(RigProblem* rig, int max_iterations, int threads, const CancelFlag* cancel);
+// The joint solve; a splined lens's views by groups of points (point_groups.h), solved again (at most
+// twice) when the solution moves a point's patch beyond its group's ring, as one camera's.
+SolveSummary SolveRig(RigProblem* rig, const std::vector<std::string>& camera_names, int max_iterations, int threads,
+                      const CancelFlag* cancel);
 
 // At the current state: the whitened residuals' sum of squares (per camera and their count of
 // points too), and the information J^T J of every free parameter in Schur form: U over the global
-// parameters (`names`), and per frame W_f (globals x its pose) and V_f (its pose's 6 x 6).
+// parameters (`names`), and per frame W_f (globals x its pose) and V_f (its pose's 6 x 6). A splined
+// lens's knots are globals, their regularisation's information in U and listed.
 struct RigInformation {
   std::vector<std::string> names;  // of the global parameters (rig.h's parameter_names)
+  std::vector<KnotRegularization> regularization;
   Eigen::MatrixXd u;
   std::vector<Eigen::MatrixXd> w;
   std::vector<Eigen::Matrix<double, 6, 6>> v;

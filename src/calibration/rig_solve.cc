@@ -15,6 +15,7 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/pose.h"
+#include "calibration/point_groups.h"
 
 namespace p4pcal::internal {
 namespace {
@@ -32,13 +33,16 @@ void Compose(const T* a_from_b, const T* b_from_c, T* a_from_c) {
 }
 
 // A view of a camera but the reference: blocks intrinsics, camera_from_reference,
-// reference_from_target, warp; the view's own cost (blocks intrinsics, pose, warp) at the composed
-// pose, its pose Jacobian carried to the two poses by the composition's (Jets of width 12).
+// reference_from_target, warp (and a splined lens's knot blocks); the view's own cost (blocks
+// intrinsics, pose, warp, knots) at the composed pose, its pose Jacobian carried to the two poses by
+// the composition's (Jets of width 12).
 class RigViewCost : public ceres::CostFunction {
  public:
   explicit RigViewCost(std::unique_ptr<ceres::CostFunction> view) : view_(std::move(view)) {
     set_num_residuals(view_->num_residuals());
-    *mutable_parameter_block_sizes() = {kIntr, kPose, kPose, kWarp};
+    const std::vector<int32_t>& inner = view_->parameter_block_sizes();
+    *mutable_parameter_block_sizes() = {kIntr, kPose, kPose};
+    mutable_parameter_block_sizes()->insert(mutable_parameter_block_sizes()->end(), inner.begin() + 2, inner.end());
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
@@ -51,12 +55,15 @@ class RigViewCost : public ceres::CostFunction {
     Compose(camera, frame, composed);
     double pose[kPose];
     for (int i = 0; i < kPose; ++i) pose[i] = composed[i].a;
-    const double* inner[3] = {parameters[0], pose, parameters[3]};
-    if (jacobians == nullptr) return view_->Evaluate(inner, residuals, nullptr);
+    const size_t n_inner = view_->parameter_block_sizes().size();
+    std::vector<const double*> inner = {parameters[0], pose};
+    for (size_t b = 2; b < n_inner; ++b) inner.push_back(parameters[b + 1]);
+    if (jacobians == nullptr) return view_->Evaluate(inner.data(), residuals, nullptr);
     const bool poses = jacobians[1] != nullptr || jacobians[2] != nullptr;
     std::vector<double> d_pose(poses ? num_residuals() * kPose : 0);
-    double* inner_jacobians[3] = {jacobians[0], poses ? d_pose.data() : nullptr, jacobians[3]};
-    if (!view_->Evaluate(inner, residuals, inner_jacobians)) return false;
+    std::vector<double*> inner_jacobians = {jacobians[0], poses ? d_pose.data() : nullptr};
+    for (size_t b = 2; b < n_inner; ++b) inner_jacobians.push_back(jacobians[b + 1]);
+    if (!view_->Evaluate(inner.data(), residuals, inner_jacobians.data())) return false;
     for (int b = 1; b <= 2; ++b) {
       if (jacobians[b] == nullptr) continue;
       for (int row = 0; row < num_residuals(); ++row) {
@@ -115,7 +122,8 @@ bool HasPrior(const RigProblem& rig, size_t c) {
   return c < rig.prior_information.size() && rig.prior_information[c].diagonal().maxCoeff() > 0;
 }
 
-// The cost of camera c's view v and its parameter blocks (the reference's: the frame's pose alone),
+// The cost of camera c's view v and its parameter blocks (the reference's: the frame's pose alone;
+// a splined lens's knots last, as one block or with a `group` one block of 2 per knot of its ring),
 // as const as the rig they point into: the solve's to change, the information's to read.
 template <typename Pointer>
 struct RigTerm {
@@ -123,45 +131,41 @@ struct RigTerm {
   std::vector<Pointer> blocks;
 };
 template <typename Rig>
-auto TermOf(Rig& rig, size_t c, size_t v) {
+auto TermOf(Rig& rig, size_t c, size_t v, const PointGroup* group = nullptr) {
   using Pointer = decltype(rig.warp.data());
   auto& camera = rig.cameras[c];
   const Pointer frame = rig.reference_from_target[rig.frame_of_view[c][v]].data();
-  if (c == 0) return RigTerm<Pointer>{ViewCostOf(camera, v), {camera.intrinsics.data(), frame, rig.warp.data()}};
-  return RigTerm<Pointer>{std::make_unique<RigViewCost>(ViewCostOf(camera, v)),
-                          {camera.intrinsics.data(), rig.camera_from_reference[c].data(), frame, rig.warp.data()}};
+  RigTerm<Pointer> term{ViewCostOf(camera, v, group), {camera.intrinsics.data(), frame, rig.warp.data()}};
+  if (c > 0) {
+    term.cost = std::make_unique<RigViewCost>(std::move(term.cost));
+    term.blocks.insert(term.blocks.begin() + 1, rig.camera_from_reference[c].data());
+  }
+  if (camera.NumKnots() > 0 && group == nullptr) term.blocks.push_back(camera.knots.data());
+  for (int k : group != nullptr ? group->ring : std::vector<int>{}) term.blocks.push_back(&camera.knots[2 * k]);
+  return term;
 }
 
-// One view's J^T J into the Schur blocks: its Jacobian blocks (intrinsics, [pose], frame, warp),
-// the global columns of its free intrinsics (-1 held), of its camera's pose (-1 the reference) and
-// of the warp (-1 not fitted), and its frame.
+// One view's J^T J into the Schur blocks: per Jacobian block, the global column of each of its
+// columns (-1: none), and the block and index of the view's frame. Only the columns the view touches
+// (a splined lens's view sees a patch of the knots) enter the products.
 template <typename Blocks>
-void AddView(const Blocks& blocks, const std::array<int, kIntr>& intrinsic_column, int pose_column, int warp_column,
-             int f, RigInformation* out) {
-  const int rows = static_cast<int>(blocks[0].rows());
+void AddView(const Blocks& blocks, const std::vector<std::vector<int>>& global, size_t frame_block, int f,
+             RigInformation* out) {
   std::vector<int> columns;
-  std::vector<Eigen::VectorXd> global;
-  for (int i = 0; i < kIntr; ++i) {
-    if (intrinsic_column[i] < 0) continue;
-    columns.push_back(intrinsic_column[i]);
-    global.push_back(blocks[0].col(i));
+  std::vector<std::pair<size_t, int>> source;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    for (size_t k = 0; k < global[b].size(); ++k) {
+      if (global[b][k] < 0 || blocks[b].col(k).squaredNorm() == 0) continue;
+      columns.push_back(global[b][k]);
+      source.emplace_back(b, static_cast<int>(k));
+    }
   }
-  for (int i = 0; pose_column >= 0 && i < kPose; ++i) {
-    columns.push_back(pose_column + i);
-    global.push_back(blocks[1].col(i));
-  }
-  for (int i = 0; warp_column >= 0 && i < kWarp; ++i) {
-    columns.push_back(warp_column + i);
-    global.push_back(blocks.back().col(i));
-  }
-  Eigen::MatrixXd jg(rows, columns.size());
-  for (size_t k = 0; k < columns.size(); ++k) jg.col(k) = global[k];
-  const Eigen::MatrixXd jf = blocks[pose_column < 0 ? 1 : 2];
+  Eigen::MatrixXd jg(blocks[0].rows(), columns.size());
+  for (size_t k = 0; k < columns.size(); ++k) jg.col(k) = blocks[source[k].first].col(source[k].second);
+  const Eigen::MatrixXd jf = blocks[frame_block];
   const Eigen::MatrixXd ug = jg.transpose() * jg, wg = jg.transpose() * jf;
-  for (size_t a = 0; a < columns.size(); ++a) {
-    for (size_t b = 0; b < columns.size(); ++b) out->u(columns[a], columns[b]) += ug(a, b);
-    out->w[f].row(columns[a]) += wg.row(a);
-  }
+  out->u(columns, columns) += ug;
+  out->w[f](columns, Eigen::all) += wg;
   out->v[f] += jf.transpose() * jf;
 }
 
@@ -180,73 +184,140 @@ std::array<double, kPose> ComposePoses(const std::array<double, kPose>& a_from_b
   return a_from_c;
 }
 
-SolveSummary SolveRig(RigProblem* rig, int max_iterations, int threads, const CancelFlag* cancel) {
+void RigProblem::SyncViewPoses() {
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    for (size_t v = 0; v < cameras[c].poses.size(); ++v) {
+      cameras[c].poses[v] = ComposePoses(camera_from_reference[c], reference_from_target[frame_of_view[c][v]]);
+    }
+  }
+}
+
+namespace {
+
+bool FreeKnots(const RigProblem& rig, size_t c) { return rig.cameras[c].NumKnots() > 0 && !rig.hold_knots; }
+
+// One Ceres solve of the rig; groups[c]: camera c's views' point groups (a splined lens with free
+// knots), else empty.
+SolveSummary SolveRigOnce(RigProblem* rig, const std::vector<std::vector<std::vector<PointGroup>>>& groups,
+                          int max_iterations, int threads, const CancelFlag* cancel) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
+  bool splined = false;
   for (size_t c = 0; c < rig->cameras.size(); ++c) {
-    for (size_t v = 0; v < rig->cameras[c].points.size(); ++v) {
-      auto term = TermOf(*rig, c, v);
-      problem.AddResidualBlock(term.cost.release(), nullptr, term.blocks);
+    Problem& camera = rig->cameras[c];
+    for (size_t v = 0; v < camera.points.size(); ++v) {
+      const std::vector<PointGroup>* view_groups = groups[c].empty() ? nullptr : &groups[c][v];
+      for (size_t g = 0; g < (view_groups != nullptr ? view_groups->size() : 1); ++g) {
+        auto term = TermOf(*rig, c, v, view_groups != nullptr ? &(*view_groups)[g] : nullptr);
+        problem.AddResidualBlock(term.cost.release(), nullptr, term.blocks);
+      }
     }
     if (HasPrior(*rig, c)) {
-      problem.AddResidualBlock(new PriorCost(rig->prior_mean[c], rig->prior_information[c]), nullptr,
-                               rig->cameras[c].intrinsics.data());
+      problem.AddResidualBlock(new PriorCost(rig->prior_mean[c], rig->prior_information[c]), nullptr, camera.intrinsics.data());
     }
-    HoldIntrinsics(rig->cameras[c].free, rig->cameras[c].intrinsics.data(), &problem);
-    ordering->AddElementToGroup(rig->cameras[c].intrinsics.data(), 1);
+    HoldIntrinsics(camera.free, camera.intrinsics.data(), &problem);
+    ordering->AddElementToGroup(camera.intrinsics.data(), 1);
     if (c > 0) ordering->AddElementToGroup(rig->camera_from_reference[c].data(), 1);
+    if (FreeKnots(*rig, c)) {
+      AddKnotRegularization(&camera, &problem, ordering);
+      splined = true;
+    } else if (camera.NumKnots() > 0) {
+      problem.SetParameterBlockConstant(camera.knots.data());
+      ordering->AddElementToGroup(camera.knots.data(), 1);
+    }
   }
   for (auto& frame : rig->reference_from_target) {
     if (problem.HasParameterBlock(frame.data())) ordering->AddElementToGroup(frame.data(), 0);
   }
   ordering->AddElementToGroup(rig->warp.data(), 1);
   if (!rig->board_warp) problem.SetParameterBlockConstant(rig->warp.data());
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_SCHUR;
-  options.linear_solver_ordering.reset(ordering);
-  options.max_num_iterations = max_iterations;
-  // As for one camera (solve.cc): converged far below any pixel noise.
-  options.function_tolerance = 1e-12;
-  options.gradient_tolerance = 1e-12;
-  options.parameter_tolerance = 1e-12;
-  options.num_threads = std::max(1, std::min<int>(threads, static_cast<int>(std::thread::hardware_concurrency())));
-  options.logging_type = ceres::SILENT;
-  struct Stop : ceres::IterationCallback {
-    const CancelFlag* cancel;
-    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-      return Cancelled(cancel) ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
-    }
-  } stop;
-  stop.cancel = cancel;
-  options.callbacks.push_back(&stop);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  return {static_cast<int>(summary.iterations.size()), summary.IsSolutionUsable(), summary.message};
+  return SolveCeres(&problem, ordering, max_iterations, threads, splined, cancel);
 }
+
+}  // namespace
+
+SolveSummary SolveRig(RigProblem* rig, const std::vector<std::string>& camera_names, int max_iterations, int threads,
+                      const CancelFlag* cancel) {
+  SolveSummary total;
+  for (int pass = 0; pass < 3; ++pass) {
+    rig->SyncViewPoses();
+    std::vector<std::vector<std::vector<PointGroup>>> groups(rig->cameras.size());
+    for (size_t c = 0; c < rig->cameras.size(); ++c) {
+      size_t failed = 0;
+      if (FreeKnots(*rig, c) && !GroupByPatch(rig->cameras[c], &groups[c], &failed)) {
+        return {total.iterations, false, "camera " + camera_names[c] + ": a point of view " +
+                                             std::to_string(rig->cameras[c].view[failed] + 1) + " is behind the splined lens"};
+      }
+    }
+    const SolveSummary s = SolveRigOnce(rig, groups, max_iterations, threads, cancel);
+    total.iterations += s.iterations;
+    total.usable = s.usable;
+    total.message = s.message;
+    rig->SyncViewPoses();
+    bool in_rings = true;
+    for (size_t c = 0; c < rig->cameras.size(); ++c) in_rings = in_rings && (groups[c].empty() || PatchesInRings(rig->cameras[c], groups[c]));
+    if (!s.usable || Cancelled(cancel) || in_rings) break;
+  }
+  return total;
+}
+
+namespace {
+
+// The global columns of the rig's parameters: each camera's free intrinsics and its free knots, each
+// pose from the reference, the warp; per camera and Jacobian block of its views (TermOf's order)
+// the global column of each of the block's columns (-1: none), and its frame's block.
+struct RigColumns {
+  std::vector<std::vector<std::vector<int>>> block;
+  std::vector<size_t> frame_block;
+};
+RigColumns ColumnsOf(const RigProblem& rig, const std::vector<std::string>& camera_names, RigInformation* out) {
+  const size_t n_cameras = rig.cameras.size();
+  std::vector<std::vector<int>> intrinsics(n_cameras), knots(n_cameras), pose(n_cameras);
+  for (size_t c = 0; c < n_cameras; ++c) {
+    const Problem& camera = rig.cameras[c];
+    for (int i = 0; i < kIntr; ++i) {
+      intrinsics[c].push_back(camera.free[i] ? static_cast<int>(out->names.size()) : -1);
+      if (camera.free[i]) out->names.push_back(camera_names[c] + "." + IntrinsicParameterName(i, camera.lens));
+    }
+    for (int k = 0; k < camera.NumKnots(); ++k) {
+      knots[c].push_back(FreeKnots(rig, c) ? static_cast<int>(out->names.size()) : -1);
+      if (FreeKnots(rig, c)) out->names.push_back(camera_names[c] + "." + camera.spline.KnotName(k));
+    }
+    const std::vector<Eigen::Matrix2d> regularization = FreeKnots(rig, c) ? SplineRegularization(camera.spline) : std::vector<Eigen::Matrix2d>{};
+    for (size_t k = 0; k < regularization.size(); ++k) {
+      out->regularization.push_back({knots[c][2 * k], regularization[k].transpose() * regularization[k]});
+    }
+  }
+  for (size_t c = 1; c < n_cameras; ++c) {
+    for (const char* n : kRigPoseNames) {
+      pose[c].push_back(static_cast<int>(out->names.size()));
+      out->names.push_back(camera_names[c] + "." + n);
+    }
+  }
+  std::vector<int> warp(kWarp, -1);
+  for (int i = 0; rig.board_warp && i < kWarp; ++i) {
+    warp[i] = static_cast<int>(out->names.size());
+    out->names.push_back(i == 0 ? "warp_x" : "warp_y");
+  }
+  RigColumns columns;
+  for (size_t c = 0; c < n_cameras; ++c) {
+    std::vector<std::vector<int>> blocks = {intrinsics[c], std::vector<int>(kPose, -1), warp};
+    if (c > 0) blocks.insert(blocks.begin() + 1, pose[c]);
+    if (rig.cameras[c].NumKnots() > 0) blocks.push_back(knots[c]);
+    columns.block.push_back(blocks);
+    columns.frame_block.push_back(c > 0 ? 2 : 1);
+  }
+  return columns;
+}
+
+}  // namespace
 
 StatusOr<RigInformation> RigInformationOf(const RigProblem& rig, const std::vector<std::string>& camera_names) {
   RigInformation out;
-  // The global columns: each camera's free intrinsics, each pose from the reference, the warp;
-  // then the frames'. column[c][i]: camera c's intrinsic i, or -1 when held.
+  const RigColumns columns = ColumnsOf(rig, camera_names, &out);
   const size_t n_cameras = rig.cameras.size();
-  std::vector<std::array<int, kIntr>> intrinsic_column(n_cameras);
-  for (size_t c = 0; c < n_cameras; ++c) {
-    for (int i = 0; i < kIntr; ++i) {
-      intrinsic_column[c][i] = -1;
-      if (!rig.cameras[c].free[i]) continue;
-      intrinsic_column[c][i] = static_cast<int>(out.names.size());
-      out.names.push_back(camera_names[c] + "." + IntrinsicParameterName(i, rig.cameras[c].lens));
-    }
-  }
-  std::vector<int> pose_column(n_cameras, -1);
-  for (size_t c = 1; c < n_cameras; ++c) {
-    pose_column[c] = static_cast<int>(out.names.size());
-    for (const char* n : kRigPoseNames) out.names.push_back(camera_names[c] + "." + n);
-  }
-  const int warp_column = rig.board_warp ? static_cast<int>(out.names.size()) : -1;
-  if (rig.board_warp) out.names.insert(out.names.end(), {"warp_x", "warp_y"});
   const int n_global = static_cast<int>(out.names.size());
   const size_t n_frames = rig.reference_from_target.size();
   out.u = Eigen::MatrixXd::Zero(n_global, n_global);
@@ -269,16 +340,16 @@ StatusOr<RigInformation> RigInformationOf(const RigProblem& rig, const std::vect
       }
       out.camera_ssr[c] += r.squaredNorm();
       out.camera_points[c] += rig.cameras[c].points[v].size();
-      AddView(blocks, intrinsic_column[c], c > 0 ? pose_column[c] : -1, warp_column, rig.frame_of_view[c][v], &out);
+      AddView(blocks, columns.block[c], columns.frame_block[c], rig.frame_of_view[c][v], &out);
     }
   }
   for (double s : out.camera_ssr) out.ssr += s;
+  for (const KnotRegularization& r : out.regularization) out.u.block<2, 2>(r.column, r.column) += r.information;
   for (size_t c = 0; c < n_cameras; ++c) {  // a prior's information, on the free intrinsics it has
+    const std::vector<int>& column = columns.block[c][0];
     for (int a = 0; HasPrior(rig, c) && a < kIntr; ++a) {
       for (int b = 0; b < kIntr; ++b) {
-        if (intrinsic_column[c][a] >= 0 && intrinsic_column[c][b] >= 0) {
-          out.u(intrinsic_column[c][a], intrinsic_column[c][b]) += rig.prior_information[c](a, b);
-        }
+        if (column[a] >= 0 && column[b] >= 0) out.u(column[a], column[b]) += rig.prior_information[c](a, b);
       }
     }
   }

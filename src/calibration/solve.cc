@@ -235,13 +235,7 @@ void AddResiduals(Problem* problem, const std::vector<bool>& free, const std::ve
   }
   ordering->AddElementToGroup(problem->intrinsics.data(), 1);
   ordering->AddElementToGroup(problem->warp.data(), 1);
-  if (splined) {
-    const std::vector<Eigen::Matrix2d> regularization = SplineRegularization(problem->spline);
-    for (size_t k = 0; k < regularization.size(); ++k) {
-      ceres_problem.AddResidualBlock(new KnotRegularizationCost(regularization[k]), nullptr, &problem->knots[2 * k]);
-      ordering->AddElementToGroup(&problem->knots[2 * k], 1);
-    }
-  }
+  if (splined) AddKnotRegularization(problem, &ceres_problem, ordering);
   HoldIntrinsics(free, problem->intrinsics.data(), &ceres_problem);
   if (!problem->board_warp) ceres_problem.SetParameterBlockConstant(problem->warp.data());
 }
@@ -254,7 +248,21 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
   ceres::Problem ceres_problem(problem_options);
   auto* ordering = new ceres::ParameterBlockOrdering;
   AddResiduals(problem, free, groups, &ceres_problem, ordering);
-  const bool splined = problem->lens == LensModel::kSplined;
+  return SolveCeres(&ceres_problem, ordering, max_iterations, threads, problem->lens == LensModel::kSplined, cancel);
+}
+
+}  // namespace
+
+void AddKnotRegularization(Problem* problem, ceres::Problem* ceres_problem, ceres::ParameterBlockOrdering* ordering) {
+  const std::vector<Eigen::Matrix2d> regularization = SplineRegularization(problem->spline);
+  for (size_t k = 0; k < regularization.size(); ++k) {
+    ceres_problem->AddResidualBlock(new KnotRegularizationCost(regularization[k]), nullptr, &problem->knots[2 * k]);
+    ordering->AddElementToGroup(&problem->knots[2 * k], 1);
+  }
+}
+
+SolveSummary SolveCeres(ceres::Problem* ceres_problem, ceres::ParameterBlockOrdering* ordering, int max_iterations,
+                        int threads, bool splined, const CancelFlag* cancel) {
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_SCHUR;
   options.linear_solver_ordering.reset(ordering);
@@ -268,7 +276,7 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
   // leaves the solution within about 0.01 standard deviations of the minimum along any direction
   // (delta chi^2 = d' C^-1 d), and a geometric tail of such steps, at one tenth of the distance left
   // per step, within 0.03.
-  options.function_tolerance = splined ? 1e-4 / std::max(1, ceres_problem.NumResiduals()) : 1e-12;
+  options.function_tolerance = splined ? 1e-4 / std::max(1, ceres_problem->NumResiduals()) : 1e-12;
   options.gradient_tolerance = 1e-12;
   options.parameter_tolerance = 1e-12;
   // At most the machine's cores: Ceres bounds it so itself, but warns on stderr through glog.
@@ -277,11 +285,9 @@ SolveSummary SolveOnce(Problem* problem, const std::vector<bool>& free, const st
   StopWhenCancelled stop(cancel);
   options.callbacks.push_back(&stop);
   ceres::Solver::Summary summary;
-  ceres::Solve(options, &ceres_problem, &summary);
+  ceres::Solve(options, ceres_problem, &summary);
   return {static_cast<int>(summary.iterations.size()), summary.IsSolutionUsable(), summary.message};
 }
-
-}  // namespace
 
 SolveSummary Solve(Problem* problem, const std::vector<bool>& free, int max_iterations, int threads,
                    const CancelFlag* cancel) {
@@ -316,8 +322,8 @@ void HoldIntrinsics(const std::vector<bool>& free, double* intrinsics, ceres::Pr
   }
 }
 
-std::unique_ptr<ceres::CostFunction> ViewCostOf(const Problem& problem, size_t v) {
-  return std::make_unique<ViewCost>(problem, v);
+std::unique_ptr<ceres::CostFunction> ViewCostOf(const Problem& problem, size_t v, const PointGroup* group) {
+  return std::make_unique<ViewCost>(problem, v, group);
 }
 
 bool Linearize(const Problem& problem, size_t v, ViewJacobian* j) {

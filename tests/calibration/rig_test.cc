@@ -16,6 +16,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "p4pcal/analysis/rig_verdict.h"
+#include "p4pcal/analysis/triangulate.h"
 #include "p4pcal/formats/rig_file.h"
 #include "p4pcal/formats/target_spec.h"
 #include "calibration_scenes.h"
@@ -352,6 +354,124 @@ TEST(RigTest, ACameraSharingNoFrameIsNamed) {
   ASSERT_FALSE(rig.ok());
   EXPECT_EQ(rig.status().kind(), StatusKind::kUndetermined);
   EXPECT_NE(rig.status().message().find("camera cam2 shares no frame"), std::string::npos) << rig.status().message();
+}
+
+// A splined right camera (the default grid) in testing::TwoCameraScene, 200 calibrations: the knots
+// join the joint covariance, and what the rig measures is honest. For exact pixels of four points
+// (0.5 to 2 m) and of a 300 mm length at 1 m, the spread of the triangulated positions and of the
+// length over the trials matches the RMS of the calibration part each trial reports, to three
+// standard errors of a spread (1 / sqrt(2 (M - 1)) each: 15 % at M = 200). The pose alone is not a
+// result, and is said so: a splined lens absorbs a rotation of its camera into its knots, and the
+// spread of the rotation about the optical axis is more than its reported sigma by more than those
+// three standard errors (measured 2.9 times; RigCalibration::PoseAbsorbedByLens).
+TEST(RigTest, ASplinedCameraTriangulatesHonestly) {
+  const testing::RigScene scene = testing::TwoCameraScene();
+  const int trials = 200;
+  std::vector<RigCalibration> runs(trials);
+  std::vector<RigCamera> first;
+  auto work = [&](int start) {
+    for (int m = start; m < trials; m += 2) {
+      std::mt19937_64 rng = MakeRng("rig_splined", m);
+      std::vector<RigCamera> cameras = scene.Noisy(0.3, rng);
+      cameras[1].options.model = CameraModel::kSplined;
+      runs[m] = CalibrateRig(scene.board, cameras).value();
+      if (m == 0) first = cameras;
+    }
+  };
+  std::thread other(work, 1);
+  work(0);
+  other.join();
+  const RigCalibration& rig = runs[0];
+  ASSERT_EQ(rig.intrinsics[1].lens, LensModel::kSplined);
+  EXPECT_GE(rig.ParameterIndex("cam1.knot(4,4).du_y"), 0);
+  EXPECT_TRUE(rig.PoseAbsorbedByLens(1));
+  // The verdict names it; the rig file holds the knots, their joint covariance and the note.
+  const RigVerdict verdict = JudgeRig(scene.board, first, rig).value();
+  const auto pose = std::find_if(verdict.findings.begin(), verdict.findings.end(),
+                                 [](const RigFinding& f) { return f.check == "pose_determination"; });
+  ASSERT_NE(pose, verdict.findings.end());
+  EXPECT_EQ(pose->severity, Severity::kWarning);
+  EXPECT_NE(pose->summary.find("splined lens"), std::string::npos) << pose->summary;
+  const std::string yaml = RigYaml(rig);
+  EXPECT_NE(yaml.find("pose_note"), std::string::npos);
+  const RigCalibration read = ParseRigFile(yaml, "rig.yaml").value();
+  ASSERT_TRUE(read.intrinsics[1].spline);
+  EXPECT_EQ(read.intrinsics[1].spline->knots, rig.intrinsics[1].spline->knots);
+  EXPECT_LT((read.covariance - rig.covariance).norm(), 1e-12 * rig.covariance.norm());
+
+  const std::vector<Eigen::Vector3d> points = {{0, 0, 500}, {100, 50, 1000}, {-150, -80, 2000}, {-50, 30, 800},
+                                               {-150, 0, 1000}, {150, 0, 1000}};
+  std::vector<RigObservation> exact;
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (int c = 0; c < 2; ++c) {
+      Eigen::Vector2d px;
+      ASSERT_TRUE(PixelFromCamera(scene.cameras[c], scene.camera_from_reference[c].Apply(points[i]), &px));
+      exact.push_back({"p" + std::to_string(i), "cam" + std::to_string(c), px});
+    }
+  }
+  // The triangulation's derivatives by the knots against central differences, at pixels the rig
+  // itself projects point 1 to (zero residuals, where the first-order sensitivity is the solution's
+  // exact derivative). The pixel is linear in the knots and the triangulation smooth: the central
+  // difference's truncation over h = 1e-4 (0.03 px) is below 1e-9 of a column, its rounding
+  // (1e-12 of the 1000 mm position, the solve's stop, over 2h) 5e-6 mm per unit, against columns
+  // of hundreds of mm per unit: 1e-6 of the largest column holds both.
+  std::vector<RigObservation> consistent;
+  for (int c = 0; c < 2; ++c) {
+    Eigen::Vector2d px;
+    ASSERT_TRUE(PixelFromCamera(rig.intrinsics[c], rig.camera_from_reference[c].Apply(points[1]), &px));
+    consistent.push_back({"p1", "cam" + std::to_string(c), px});
+  }
+  const Triangulation at = Triangulate(rig, consistent).value();
+  const std::vector<int> columns = rig.CameraParameterColumns(1);
+  const Eigen::MatrixXd& sensitivity = at.points[0].calibration_sensitivity;
+  int checked = 0;
+  for (size_t k = kNumIntrinsicParameters; k < columns.size(); ++k) {
+    if (columns[k] < 0 || sensitivity.col(columns[k]).norm() == 0) continue;
+    Eigen::Vector3d moved[2];
+    for (int side = 0; side < 2; ++side) {
+      RigCalibration copy = rig;
+      Eigen::VectorXd parameters = CameraParameterVector(copy.intrinsics[1]);
+      parameters(k) += side == 0 ? 1e-4 : -1e-4;
+      SetCameraParameterVector(parameters, &copy.intrinsics[1]);
+      moved[side] = Triangulate(copy, consistent).value().points[0].position_mm;
+    }
+    EXPECT_LT((sensitivity.col(columns[k]) - (moved[0] - moved[1]) / 2e-4).norm(), 1e-6 * sensitivity.colwise().norm().maxCoeff())
+        << rig.parameter_names[columns[k]];
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2 * 16);  // both corrections of the 16 knots of the point's patch
+
+  const int n = 3 * 4 + 1;  // four points' coordinates, then the length p4-p5
+  Eigen::MatrixXd error(trials, n);
+  Eigen::VectorXd variance = Eigen::VectorXd::Zero(n);
+  for (int t = 0; t < trials; ++t) {
+    const Triangulation tri = Triangulate(runs[t], exact).value();
+    for (int i = 0; i < 4; ++i) {
+      error.row(t).segment<3>(3 * i) = tri.points[i].position_mm - points[i];
+      variance.segment<3>(3 * i) += tri.points[i].calibration_covariance.diagonal();
+    }
+    const MeasuredLength length = LengthBetween(tri, "p4", "p5").value();
+    error(t, n - 1) = length.length_mm - 300.0;
+    variance(n - 1) += length.calibration_sigma_mm * length.calibration_sigma_mm;
+  }
+  const double tolerance = 3.0 / std::sqrt(2.0 * (trials - 1));
+  const Eigen::RowVectorXd mean = error.colwise().mean();
+  for (int k = 0; k < n; ++k) {
+    const double spread = std::sqrt((error.col(k).array() - mean(k)).square().sum() / (trials - 1));
+    const double ratio = spread / std::sqrt(variance(k) / trials);
+    EXPECT_NEAR(ratio, 1.0, tolerance) << (k < n - 1 ? "point " + std::to_string(k / 3) + " axis " + std::to_string(k % 3) : "length");
+    std::printf("%s: spread / calibration sigma %.3f\n",
+                (k < n - 1 ? "point " + std::to_string(k / 3) + " axis " + std::to_string(k % 3) : std::string("length")).c_str(), ratio);
+  }
+  double sum = 0, sum_sq = 0, rz_variance = 0;
+  const double truth_rz = RvecFromRotation(scene.camera_from_reference[1].rotation)(2);
+  for (const RigCalibration& r : runs) {
+    const double e = RvecFromRotation(r.camera_from_reference[1].rotation)(2) - truth_rz;
+    sum += e, sum_sq += e * e, rz_variance += r.PoseCovariance(1)(2, 2);
+  }
+  const double rz_ratio = std::sqrt((sum_sq - sum * sum / trials) / (trials - 1)) / std::sqrt(rz_variance / trials);
+  std::printf("the pose's rz: spread / sigma %.3f\n", rz_ratio);
+  EXPECT_GT(rz_ratio, 1.0 + tolerance);
 }
 
 }  // namespace

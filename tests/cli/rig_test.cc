@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include <filesystem>
 #include <fstream>
 
 #include <opencv2/core.hpp>
@@ -70,6 +71,38 @@ TEST(CliRig, StereoSampleWritesTheRigAndOpenCvsFile) {
   cv::Mat joint;
   rig["covariance"] >> joint;
   EXPECT_EQ(joint.rows, static_cast<int>(rig["parameter_names"].size()));
+}
+
+// A splined lens in a rig (the stereo sample's right camera, the default grid; the left opencv5):
+// the rig file holds its knots and their joint covariance, its pose is said not to be a result
+// apart from the knots (RigCalibration::PoseAbsorbedByLens; calibration/rig_test.cc measures why),
+// and the rig file triangulates. OpenCV's stereo file has no splined model: refused before the
+// work, nothing written.
+TEST(CliRig, SplinedLensesInARig) {
+  const auto dir = TempDir("rig_splined");
+  const std::string cameras = "calibrate --target checkerboard:9x6:25 --camera left='" + kStereo + "left*.jpg' --camera right='" +
+                              kStereo + "right*.jpg' --model opencv5,right=splined --output " + (dir / "rig.yaml").string();
+  const RunResult refused = P4pcal(cameras + " --opencv-stereo " + (dir / "stereo.yml").string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;  // usage
+  EXPECT_NE(refused.output.find("--opencv-stereo: camera right's splined lens has no form in that file"), std::string::npos) << refused.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "rig.yaml"));
+  const RunResult r = P4pcal(cameras);
+  // The left camera's own verdict is the rig's, as for opencv5 alone (kChessboardSetExit).
+  ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
+  EXPECT_NE(r.output.find("the pose's sigmas: not determined apart from the splined lens's knots"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("warning rig pose_determination: right's pose from left is not determined apart"), std::string::npos) << r.output;
+  cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
+  ASSERT_TRUE(rig.isOpened());
+  EXPECT_FALSE(rig["right"]["pose_note"].empty());
+  std::vector<std::string> names;
+  rig["parameter_names"] >> names;
+  EXPECT_TRUE(std::any_of(names.begin(), names.end(), [](const std::string& n) { return n.rfind("right.knot(", 0) == 0; }));
+  cv::Mat knots;
+  rig["right"]["splined_knots_covariance"] >> knots;
+  EXPECT_GT(knots.rows, 0);
+  const RunResult t = P4pcal("triangulate --rig " + (dir / "rig.yaml").string() + " --depths-mm 500");
+  EXPECT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_NE(t.output.find("on the reference axis at 500 mm (2 cameras)"), std::string::npos) << t.output;
 }
 
 // The rig measures its own target: frame 01's 54 corners, detected in both images, triangulated.

@@ -38,6 +38,12 @@ struct SplinedModel {
   // whole number of degrees in 1..359 (mrcal's names hold an integer). Names the field.
   Status Validate() const;
   int NumParameters() const { return 4 + 2 * nx * ny; }
+  // The name of entry k of the knots (2 nx ny, interleaved (x, y), row by row): knot(ix,iy).du_x or
+  // .du_y, as covariances name it.
+  std::string KnotName(int k) const {
+    const int knot = k / 2, width = nx > 0 ? nx : 1;
+    return "knot(" + std::to_string(knot % width) + "," + std::to_string(knot / width) + (k % 2 == 0 ? ").du_x" : ").du_y");
+  }
   double KnotsPerU() const {
     return (nx - 1 - (order == 3 ? 2 : 1)) / (4 * std::tan(fov_x_deg * M_PI / 720));
   }

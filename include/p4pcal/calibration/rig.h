@@ -90,7 +90,8 @@ struct RigCalibration {
   Eigen::Vector2d board_warp_mm = Eigen::Vector2d::Zero();
 
   // The joint covariance (sigma^2 scaled) over `parameter_names`: each camera's free intrinsics in
-  // camera.h order ("left.fx"), then each camera but the reference's pose as camera_from_reference
+  // camera.h order ("left.fx") and a splined lens's knots ("right.knot(3,2).du_x", SplinedModel::
+  // KnotName; the regularisation's information included), then each camera but the reference's pose as camera_from_reference
   // rotation vector (rad) and translation (target units): "right.rx" .. "right.rz", "right.tx" ..
   // "right.tz", then the warp ("warp_x", "warp_y") when fitted.
   std::vector<std::string> parameter_names;
@@ -129,6 +130,19 @@ struct RigCalibration {
   // order from PoseCovariance (zero for the reference): where the camera is, and how sure.
   Eigen::Vector3d Centre(int c) const;
   Eigen::Matrix3d CentreCovariance(int c) const;
+  // True when camera c or the reference has a splined lens whose knots were estimated: such a lens
+  // absorbs a small rotation of its camera about its centre into its correction (only the
+  // regularisation tells the two apart), so camera c's pose from the reference and its sigmas are not
+  // a result (measured: the pose's spread over a Monte Carlo 2 to 3 times its sigmas), while the
+  // points and lengths the rig triangulates, whose uncertainty carries the knots' with the pose's,
+  // are (tests/calibration/rig_test.cc, ASplinedCameraTriangulatesHonestly).
+  bool PoseAbsorbedByLens(int c) const;
+  static constexpr const char* kPoseAbsorbedNote =
+      "not determined apart from the splined lens's knots (the lens absorbs a rotation of the camera): the "
+      "points and lengths the rig triangulates are";
+  // Per entry of camera c's CameraParameterVector (camera.h: its 12 intrinsics, then a splined lens's
+  // knots) its index in `covariance`, or -1 (held, or not a parameter of the lens).
+  std::vector<int> CameraParameterColumns(int c) const;
   // Camera c's calibration record as a camera file carries it (calibration_record.h), from the joint
   // solution: its RMS in it, the rig's sigma, and its intrinsics' block of `covariance`.
   CameraCalibrationInfo CameraInfo(int c) const;
@@ -140,7 +154,7 @@ Status CheckRigCameraName(const std::string& name);
 
 // Calibrates a rig (above). Errors: fewer than two cameras, a camera without a name or with a
 // name used twice, a view without a frame, a camera that shares no frame with the others (named:
-// the rig's poses would be undetermined), a splined lens (not yet for rigs), and what Calibrate
+// the rig's poses would be undetermined), a prior on a splined lens (its knots have none), and what Calibrate
 // says of a camera's own calibration (prefixed with its name).
 StatusOr<RigCalibration> CalibrateRig(const PlanarTarget& target, const std::vector<RigCamera>& cameras,
                                       const RigOptions& options = {});
