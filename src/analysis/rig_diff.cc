@@ -51,6 +51,14 @@ StatusOr<RigPoseDiff> DiffRigPoses(const RigCalibration& a, const RigCalibration
     CameraPoseChange c;
     c.camera = a.names[ca];
     c.change = PoseVector(b.camera_from_reference[cb]) - PoseVector(a.camera_from_reference[ca]);
+    if (a.PoseAbsorbedByLens(static_cast<int>(ca)) || b.PoseAbsorbedByLens(cb)) {
+      c.judged = false;
+      c.summary = "camera " + c.camera + " changed by " + FormatNumber(c.change.tail<3>().norm(), 3) + " mm and " +
+                  FormatNumber(c.change.head<3>().norm() * 180 / M_PI, 3) + " deg; not judged: its pose is " +
+                  RigCalibration::kPoseAbsorbedNote + " (and its projection difference)";
+      out.cameras.push_back(c);
+      continue;
+    }
     const Matrix6d combined = a.PoseCovariance(static_cast<int>(ca)) + b.PoseCovariance(cb);
     const Eigen::LDLT<Matrix6d> ldlt(combined);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) {

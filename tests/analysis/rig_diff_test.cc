@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "p4pcal/formats/rig_diff_report.h"
 #include "rig_scenes.h"
 
 namespace p4pcal {
@@ -48,6 +49,30 @@ TEST(RigDiffTest, ACameraMovedTwoMillimetresIsNamed) {
   EXPECT_NE(d.cameras[0].summary.find("camera cam1 moved "), std::string::npos) << d.cameras[0].summary;
   EXPECT_NE(d.cameras[0].summary.find("along x"), std::string::npos) << d.cameras[0].summary;
   EXPECT_LT(d.cameras[0].p_value, 0.01);
+}
+
+// A splined camera's pose is not determined apart from its knots (RigCalibration::PoseAbsorbedByLens:
+// its spread is 2 to 3 times its sigmas, calibration/rig_test.cc): two calibrations of the same rig
+// then differ in it by several of those sigmas with nothing moved. The change is given, not judged,
+// and the rig not called moved; the CSV leaves the judgement's cells empty.
+TEST(RigDiffTest, ASplinedCamerasPoseIsNotJudged) {
+  const testing::RigScene scene = testing::TwoCameraScene();
+  std::vector<RigCalibration> runs;
+  for (int m = 0; m < 2; ++m) {
+    std::mt19937_64 rng = testing::MakeRng("rig_diff_splined", m);
+    std::vector<RigCamera> cameras = scene.Noisy(0.3, rng);
+    cameras[1].options.model = CameraModel::kSplined;
+    runs.push_back(CalibrateRig(scene.board, cameras).value());
+  }
+  const RigPoseDiff d = DiffRigPoses(runs[0], runs[1]).value();
+  ASSERT_EQ(d.cameras.size(), 1u);
+  EXPECT_FALSE(d.cameras[0].judged);
+  EXPECT_FALSE(d.moved);
+  EXPECT_GT(d.cameras[0].change.norm(), 0.0);
+  EXPECT_NE(d.cameras[0].summary.find("not judged: its pose is not determined apart from the splined lens's knots"),
+            std::string::npos) << d.cameras[0].summary;
+  const std::string csv = RigPoseDiffCsv(d, 0.01);
+  EXPECT_NE(csv.find(",,,,,,,,,false"), std::string::npos) << csv;
 }
 
 }  // namespace

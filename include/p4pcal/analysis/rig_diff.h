@@ -22,6 +22,10 @@ struct CameraPoseChange {
   Vector6d z = Vector6d::Zero();       // change / its combined sigma, per component
   double mahalanobis = 0.0;
   double p_value = 1.0;
+  // false: the pose is not determined apart from a splined lens's knots in A or B
+  // (RigCalibration::PoseAbsorbedByLens): the change is given, but z, mahalanobis and p_value are
+  // not computed (0, 0, 1) and the camera is never `moved` (its projection difference judges it).
+  bool judged = true;
   // "camera right moved 0.41 mm (3.9 sigma) along x; Mahalanobis 4.2 on 6 parameters, p 0.0012"
   std::string summary;
 };

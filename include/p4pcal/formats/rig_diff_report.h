@@ -19,7 +19,8 @@ inline constexpr const char* kRigPoseDiffCsvHeader =
     "camera,d_rx_deg,d_ry_deg,d_rz_deg,d_tx_mm,d_ty_mm,d_tz_mm,z_rx,z_ry,z_rz,z_tx,z_ty,z_tz,mahalanobis,p_value,moved";
 // One row per camera but the reference: B - A of its pose from the reference (rotation vector in
 // deg, translation in mm), each component's z-score, the Mahalanobis distance, its p-value, and
-// whether it is below `significance` (moved).
+// whether it is below `significance` (moved); a change not judged (CameraPoseChange::judged) has
+// the z, Mahalanobis and p cells empty and moved false.
 std::string RigPoseDiffCsv(const RigPoseDiff& diff, double significance);
 
 // Every camera's projection diff maps (ProjectionDiffSvg), one column per camera.
