@@ -158,7 +158,12 @@ void PrintRig(const RigCalibration& rig) {
     for (int i = 0; i < 3; ++i) std::printf(" %.4f +- %.2g", pose.translation_mm(i), std::sqrt(cov(3 + i, 3 + i)));
     std::printf("\n  baseline %.4f +- %.2g; frames shared with %s: %d\n", rig.Baseline(static_cast<int>(c)),
                 rig.BaselineStdDev(static_cast<int>(c)), rig.names[0].c_str(), rig.shared_frames(0, c));
-    if (rig.PoseAbsorbedByLens(static_cast<int>(c))) std::printf("  the pose's sigmas: %s\n", RigCalibration::kPoseAbsorbedNote);
+    if (!rig.RotationAbsorbedByLens(static_cast<int>(c))) continue;
+    const Eigen::Vector3d centre = rig.Centre(static_cast<int>(c));
+    const Eigen::Matrix3d centre_cov = rig.CentreCovariance(static_cast<int>(c));
+    std::printf("  centre in %s (target units)", rig.names[0].c_str());
+    for (int i = 0; i < 3; ++i) std::printf(" %.4f +- %.2g", centre(i), std::sqrt(centre_cov(i, i)));
+    std::printf("\n  note: %s\n", RigCalibration::kRotationAbsorbedNote);
   }
 }
 

@@ -318,10 +318,11 @@ void BindRigClass(py::module_& m) {
       }, py::arg("name"), "(R, t_mm): x_camera = R x_reference + t, t in the target's units (mm)")
       .def("pose_covariance", [](const RigResult& r, const py::object& name) { return r.rig.PoseCovariance(r.Index(name)); },
            py::arg("name"), "the 6 x 6 covariance of camera_from_reference: rotation vector (rad), then translation (mm)")
-      .def("pose_determined", [](const RigResult& r, const py::object& name) { return !r.rig.PoseAbsorbedByLens(r.Index(name)); },
+      .def("rotation_determined", [](const RigResult& r, const py::object& name) { return !r.rig.RotationAbsorbedByLens(r.Index(name)); },
            py::arg("name"),
            "False when the camera or the reference has a splined lens whose knots were estimated: the lens absorbs a "
-           "rotation of its camera, so the pose and its sigmas are not a result (triangulated points and lengths are)")
+           "rotation of its camera, so its rotation (and t = -R C) and their sigmas are not a result (its centre, the "
+           "baseline and triangulated points and lengths are)")
       .def("baseline_mm", [](const RigResult& r, const py::object& name) {
         const int c = r.Index(name);
         return std::make_pair(r.rig.Baseline(c), r.rig.BaselineStdDev(c));

@@ -12,10 +12,22 @@
 namespace p4pcal {
 namespace {
 
-// The upper tail of chi^2 with 6 degrees of freedom: Q(3, x / 2) = e^(-y) (1 + y + y^2 / 2), y = x / 2.
-double ChiSquare6UpperTail(double x) {
+// The upper tails of chi^2 with 6 and 3 degrees of freedom: Q(3, x / 2) = e^(-y) (1 + y + y^2 / 2),
+// y = x / 2; Q(3 / 2, x / 2) = erfc(sqrt(y)) + sqrt(2 x / pi) e^(-y).
+double ChiSquareUpperTail(double x, int dof) {
   const double y = 0.5 * x;
-  return std::exp(-y) * (1 + y + 0.5 * y * y);
+  return dof == 6 ? std::exp(-y) * (1 + y + 0.5 * y * y) : std::erfc(std::sqrt(y)) + std::sqrt(2 * x / M_PI) * std::exp(-y);
+}
+
+// d = sqrt(v^T C^-1 v) and the components' z-scores; false when C is not positive definite.
+template <int N>
+bool Judge(const Eigen::Matrix<double, N, 1>& v, const Eigen::Matrix<double, N, N>& c, Eigen::Matrix<double, N, 1>* z,
+           double* distance) {
+  const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(c);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) return false;
+  *z = v.cwiseQuotient(c.diagonal().cwiseSqrt());
+  *distance = std::sqrt(v.dot(ldlt.solve(v)));
+  return true;
 }
 
 Vector6d PoseVector(const Pose& p) {
@@ -25,15 +37,25 @@ Vector6d PoseVector(const Pose& p) {
 }
 
 std::string Summary(const std::string& camera, const CameraPoseChange& c) {
+  const char* axis[3] = {"x", "y", "z"};
+  const std::string tail = "; Mahalanobis " + FormatNumber(c.mahalanobis, 3) +
+                           (c.judged_parameters == 3 ? " on its centre's 3 parameters (its rotation is not determined apart "
+                                                       "from a splined lens's knots)"
+                                                     : " on 6 parameters") +
+                           ", p " + FormatNumber(c.p_value, 2);
+  if (c.judged_parameters == 3) {
+    int worst = 0;
+    for (int i = 1; i < 3; ++i) worst = std::abs(c.centre_z(i)) > std::abs(c.centre_z(worst)) ? i : worst;
+    return "camera " + camera + "'s centre moved " + FormatNumber(c.centre_change_mm(worst), 3) + " mm (" +
+           FormatNumber(c.centre_z(worst), 2) + " sigma) along " + axis[worst] + tail;
+  }
   int worst = 0;
   for (int i = 1; i < 6; ++i) worst = std::abs(c.z(i)) > std::abs(c.z(worst)) ? i : worst;
-  const char* axis[3] = {"x", "y", "z"};
   std::string what = worst < 3 ? "turned " + FormatNumber(c.change(worst) * 180 / M_PI, 3) + " deg (" +
                                      FormatNumber(c.z(worst), 2) + " sigma) about " + axis[worst]
                                : "moved " + FormatNumber(c.change(worst), 3) + " mm (" + FormatNumber(c.z(worst), 2) +
                                      " sigma) along " + axis[worst - 3];
-  return "camera " + camera + " " + what + "; Mahalanobis " + FormatNumber(c.mahalanobis, 3) + " on 6 parameters, p " +
-         FormatNumber(c.p_value, 2);
+  return "camera " + camera + " " + what + tail;
 }
 
 }  // namespace
@@ -51,22 +73,15 @@ StatusOr<RigPoseDiff> DiffRigPoses(const RigCalibration& a, const RigCalibration
     CameraPoseChange c;
     c.camera = a.names[ca];
     c.change = PoseVector(b.camera_from_reference[cb]) - PoseVector(a.camera_from_reference[ca]);
-    if (a.PoseAbsorbedByLens(static_cast<int>(ca)) || b.PoseAbsorbedByLens(cb)) {
-      c.judged = false;
-      c.summary = "camera " + c.camera + " changed by " + FormatNumber(c.change.tail<3>().norm(), 3) + " mm and " +
-                  FormatNumber(c.change.head<3>().norm() * 180 / M_PI, 3) + " deg; not judged: its pose is " +
-                  RigCalibration::kPoseAbsorbedNote + " (and its projection difference)";
-      out.cameras.push_back(c);
-      continue;
-    }
-    const Matrix6d combined = a.PoseCovariance(static_cast<int>(ca)) + b.PoseCovariance(cb);
-    const Eigen::LDLT<Matrix6d> ldlt(combined);
-    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) {
-      return Status::Error("camera " + c.camera + ": the rigs carry no covariance of its pose to judge the change by");
-    }
-    c.z = c.change.cwiseQuotient(combined.diagonal().cwiseSqrt());
-    c.mahalanobis = std::sqrt(c.change.dot(ldlt.solve(c.change)));
-    c.p_value = ChiSquare6UpperTail(c.mahalanobis * c.mahalanobis);
+    c.centre_change_mm = b.Centre(cb) - a.Centre(static_cast<int>(ca));
+    const Eigen::Matrix3d centres = a.CentreCovariance(static_cast<int>(ca)) + b.CentreCovariance(cb);
+    c.centre_z = c.centre_change_mm.cwiseQuotient(centres.diagonal().cwiseSqrt());
+    c.judged_parameters = a.RotationAbsorbedByLens(static_cast<int>(ca)) || b.RotationAbsorbedByLens(cb) ? 3 : 6;
+    const bool judged = c.judged_parameters == 3
+                            ? Judge<3>(c.centre_change_mm, centres, &c.centre_z, &c.mahalanobis)
+                            : Judge<6>(c.change, Matrix6d(a.PoseCovariance(static_cast<int>(ca)) + b.PoseCovariance(cb)), &c.z, &c.mahalanobis);
+    if (!judged) return Status::Error("camera " + c.camera + ": the rigs carry no covariance of its pose to judge the change by");
+    c.p_value = ChiSquareUpperTail(c.mahalanobis * c.mahalanobis, c.judged_parameters);
     c.summary = Summary(c.camera, c);
     out.moved = out.moved || c.p_value < significance;
     out.cameras.push_back(c);

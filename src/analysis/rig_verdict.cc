@@ -30,9 +30,29 @@ std::vector<std::string> SharedFrames(const RigCamera& a, const Calibration& own
   return both;
 }
 
+// A camera whose rotation a splined lens absorbs (RigCalibration::RotationAbsorbedByLens): a warning
+// that says so, and its centre's least determined axis against the baseline, with the thresholds of
+// the pose's (a failure above the larger).
+RigFinding CentreDetermination(const RigCalibration& rig, int c, const VerdictOptions& options) {
+  const Eigen::Vector3d sigma = rig.CentreCovariance(c).diagonal().cwiseMax(0.0).cwiseSqrt();
+  int axis = 0;
+  const double worst = sigma.maxCoeff(&axis), baseline = rig.Baseline(c), share = 100 * worst / baseline;
+  const char* axes[3] = {"x", "y", "z"};
+  const bool failed = share > options.max_relative_sigma_percent;
+  RigFinding f{"pose_determination", failed ? Severity::kFailure : Severity::kWarning, "", ""};
+  f.summary = rig.names[c] + " from " + rig.names[0] + ": " + RigCalibration::kRotationAbsorbedNote + "; its centre's " +
+              axes[axis] + " +- " + FormatNumber(worst, 3) + " (" + FormatNumber(share, 3) + " % of the " +
+              FormatNumber(baseline, 5) + " baseline)";
+  f.action = failed ? "take frames that both cameras see with the board tilted 20-50 deg about both axes, near and far"
+                    : "measure with the rig's triangulated points and lengths (p4pcal triangulate) or its centres; for "
+                      "the rotation itself, a parametric model (opencv8, kb4)";
+  return f;
+}
+
 // Camera c's pose parameter whose sigma is the largest share of its scale (the baseline for a
 // translation, 1 rad for a rotation), and the parameter it is most correlated with.
 RigFinding PoseDetermination(const RigCalibration& rig, int c, const VerdictOptions& options) {
+  if (rig.RotationAbsorbedByLens(c)) return CentreDetermination(rig, c, options);
   const double baseline = rig.Baseline(c);
   double worst = -1, worst_sigma = 0;
   int worst_index = -1;
@@ -46,15 +66,6 @@ RigFinding PoseDetermination(const RigCalibration& rig, int c, const VerdictOpti
   }
   RigFinding f{"pose_determination", Severity::kOk, "", ""};
   if (worst_index < 0) return f;
-  if (rig.PoseAbsorbedByLens(c)) {
-    f.severity = Severity::kWarning;
-    f.summary = rig.names[c] + "'s pose from " + rig.names[0] + " is " + RigCalibration::kPoseAbsorbedNote +
-                " (point_precision; its rotation sigma " + FormatNumber(worst_sigma * (rotation ? 180 / M_PI : 1.0), 3) +
-                (rotation ? " deg" : "") + " is not a result)";
-    f.action = "measure with the rig's triangulated points and lengths (p4pcal triangulate); for the pose itself, a "
-               "parametric model (opencv8, kb4)";
-    return f;
-  }
   int partner = -1;
   double correlation = 0;
   for (int j = 0; j < rig.covariance.rows(); ++j) {

@@ -304,7 +304,7 @@ std::vector<int> RigCalibration::CameraParameterColumns(int c) const {
   return columns;
 }
 
-bool RigCalibration::PoseAbsorbedByLens(int c) const {
+bool RigCalibration::RotationAbsorbedByLens(int c) const {
   auto knots_estimated = [this](int camera) {
     const std::vector<int> columns = CameraParameterColumns(camera);
     return std::any_of(columns.begin() + kNumIntrinsicParameters, columns.end(), [](int k) { return k >= 0; });

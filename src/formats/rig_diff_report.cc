@@ -31,11 +31,14 @@ std::string RigPoseDiffCsv(const RigPoseDiff& diff, double significance) {
   for (const CameraPoseChange& c : diff.cameras) {
     std::vector<Cell> row = {c.camera};
     for (int i = 0; i < 6; ++i) row.push_back(Number{i < 3 ? c.change(i) * 180 / M_PI : c.change(i), 8});
-    // A change not judged (CameraPoseChange::judged) has empty z, Mahalanobis and p cells.
-    for (int i = 0; i < 6; ++i) row.push_back(c.judged ? Cell{Number{c.z(i), 4}} : Cell{});
-    row.push_back(c.judged ? Cell{Number{c.mahalanobis, 4}} : Cell{});
-    row.push_back(c.judged ? Cell{Number{c.p_value, 3}} : Cell{});
-    row.push_back(c.judged && c.p_value < significance);
+    // A camera judged by its centre alone (CameraPoseChange::judged_parameters 3) has empty pose z cells.
+    for (int i = 0; i < 6; ++i) row.push_back(c.judged_parameters == 6 ? Cell{Number{c.z(i), 4}} : Cell{});
+    row.push_back(Number{c.mahalanobis, 4});
+    row.push_back(Number{c.p_value, 3});
+    row.push_back(c.p_value < significance);
+    for (int i = 0; i < 3; ++i) row.push_back(Number{c.centre_change_mm(i), 8});
+    for (int i = 0; i < 3; ++i) row.push_back(Number{c.centre_z(i), 4});
+    row.push_back(static_cast<long long>(c.judged_parameters));
     table.rows.push_back(row);
   }
   return CsvText(table);

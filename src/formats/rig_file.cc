@@ -76,7 +76,7 @@ std::string RigYaml(const RigCalibration& rig, const RigVerdict* verdict) {
        << "translation" << MatOf(pose.translation_mm.transpose()) << "rotation_std_dev_deg" << rotation_sd
        << "translation_std_dev" << translation_sd << "baseline" << rig.Baseline(static_cast<int>(c))
        << "baseline_std_dev" << rig.BaselineStdDev(static_cast<int>(c));
-    if (rig.PoseAbsorbedByLens(static_cast<int>(c))) fs << "pose_note" << RigCalibration::kPoseAbsorbedNote;
+    if (rig.RotationAbsorbedByLens(static_cast<int>(c))) fs << "pose_note" << RigCalibration::kRotationAbsorbedNote;
     fs << "}";
   }
   fs << "parameter_names" << "[";

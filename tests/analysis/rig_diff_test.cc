@@ -51,28 +51,36 @@ TEST(RigDiffTest, ACameraMovedTwoMillimetresIsNamed) {
   EXPECT_LT(d.cameras[0].p_value, 0.01);
 }
 
-// A splined camera's pose is not determined apart from its knots (RigCalibration::PoseAbsorbedByLens:
-// its spread is 2 to 3 times its sigmas, calibration/rig_test.cc): two calibrations of the same rig
-// then differ in it by several of those sigmas with nothing moved. The change is given, not judged,
-// and the rig not called moved; the CSV leaves the judgement's cells empty.
-TEST(RigDiffTest, ASplinedCamerasPoseIsNotJudged) {
-  const testing::RigScene scene = testing::TwoCameraScene();
-  std::vector<RigCalibration> runs;
-  for (int m = 0; m < 2; ++m) {
+// A splined camera's rotation is not determined apart from its knots (RigCalibration::
+// RotationAbsorbedByLens: its spread is 2 to 3 times its sigma, calibration/rig_test.cc): two
+// calibrations of one rig may differ in it by several of those sigmas with nothing moved. Its centre
+// is determined (its spread 0.95 to 1.03 times its sigma there), and judges the change: on 3
+// parameters, the pose's z cells of the CSV empty. The same rig: not moved (p above 0.01 for these
+// two draws; a chi^2 on 3 is below 11.3 in 99 % of them); the right camera's centre moved 5 mm along
+// x (about 30 combined sigmas: x's is 0.15 mm per calibration): moved, along x.
+TEST(RigDiffTest, ASplinedCameraIsJudgedByItsCentre) {
+  testing::RigScene scene = testing::TwoCameraScene();
+  auto calibrate = [&](int m) {
     std::mt19937_64 rng = testing::MakeRng("rig_diff_splined", m);
     std::vector<RigCamera> cameras = scene.Noisy(0.3, rng);
     cameras[1].options.model = CameraModel::kSplined;
-    runs.push_back(CalibrateRig(scene.board, cameras).value());
-  }
-  const RigPoseDiff d = DiffRigPoses(runs[0], runs[1]).value();
-  ASSERT_EQ(d.cameras.size(), 1u);
-  EXPECT_FALSE(d.cameras[0].judged);
-  EXPECT_FALSE(d.moved);
-  EXPECT_GT(d.cameras[0].change.norm(), 0.0);
-  EXPECT_NE(d.cameras[0].summary.find("not judged: its pose is not determined apart from the splined lens's knots"),
-            std::string::npos) << d.cameras[0].summary;
-  const std::string csv = RigPoseDiffCsv(d, 0.01);
-  EXPECT_NE(csv.find(",,,,,,,,,false"), std::string::npos) << csv;
+    return CalibrateRig(scene.board, cameras).value();
+  };
+  const RigCalibration first = calibrate(0), again = calibrate(1);
+  const RigPoseDiff same = DiffRigPoses(first, again).value();
+  ASSERT_EQ(same.cameras.size(), 1u);
+  EXPECT_EQ(same.cameras[0].judged_parameters, 3);
+  EXPECT_FALSE(same.moved) << same.cameras[0].summary;
+  EXPECT_NE(same.cameras[0].summary.find("on its centre's 3 parameters (its rotation is not determined apart from a splined lens's knots)"), std::string::npos) << same.cameras[0].summary;
+  const std::string csv = RigPoseDiffCsv(same, 0.01);
+  EXPECT_NE(csv.find(",,,,,,"), std::string::npos) << csv;
+  EXPECT_EQ(csv.substr(csv.size() - 3), ",3\n") << csv;
+  const Eigen::Vector3d centre = -scene.camera_from_reference[1].rotation.transpose() * scene.camera_from_reference[1].translation_mm;
+  scene.camera_from_reference[1].translation_mm = -scene.camera_from_reference[1].rotation * (centre + Eigen::Vector3d(5, 0, 0));
+  const RigPoseDiff moved = DiffRigPoses(first, calibrate(2)).value();
+  EXPECT_TRUE(moved.moved);
+  EXPECT_NE(moved.cameras[0].summary.find("camera cam1's centre moved "), std::string::npos) << moved.cameras[0].summary;
+  EXPECT_NE(moved.cameras[0].summary.find("along x"), std::string::npos) << moved.cameras[0].summary;
 }
 
 }  // namespace

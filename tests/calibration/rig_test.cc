@@ -360,10 +360,11 @@ TEST(RigTest, ACameraSharingNoFrameIsNamed) {
 // join the joint covariance, and what the rig measures is honest. For exact pixels of four points
 // (0.5 to 2 m) and of a 300 mm length at 1 m, the spread of the triangulated positions and of the
 // length over the trials matches the RMS of the calibration part each trial reports, to three
-// standard errors of a spread (1 / sqrt(2 (M - 1)) each: 15 % at M = 200). The pose alone is not a
-// result, and is said so: a splined lens absorbs a rotation of its camera into its knots, and the
-// spread of the rotation about the optical axis is more than its reported sigma by more than those
-// three standard errors (measured 2.9 times; RigCalibration::PoseAbsorbedByLens).
+// standard errors of a spread (1 / sqrt(2 (M - 1)) each: 15 % at M = 200); so do the camera's centre
+// and the baseline. Its rotation is not a result, and is said so: a splined lens absorbs a rotation
+// of its camera into its knots, and the spread of the rotation about the optical axis is more than
+// its reported sigma by more than those three standard errors (measured 2.9 times;
+// RigCalibration::RotationAbsorbedByLens).
 TEST(RigTest, ASplinedCameraTriangulatesHonestly) {
   const testing::RigScene scene = testing::TwoCameraScene();
   const int trials = 200;
@@ -384,7 +385,7 @@ TEST(RigTest, ASplinedCameraTriangulatesHonestly) {
   const RigCalibration& rig = runs[0];
   ASSERT_EQ(rig.intrinsics[1].lens, LensModel::kSplined);
   EXPECT_GE(rig.ParameterIndex("cam1.knot(4,4).du_y"), 0);
-  EXPECT_TRUE(rig.PoseAbsorbedByLens(1));
+  EXPECT_TRUE(rig.RotationAbsorbedByLens(1));
   // The verdict names it; the rig file holds the knots, their joint covariance and the note.
   const RigVerdict verdict = JudgeRig(scene.board, first, rig).value();
   const auto pose = std::find_if(verdict.findings.begin(), verdict.findings.end(),
@@ -471,6 +472,24 @@ TEST(RigTest, ASplinedCameraTriangulatesHonestly) {
   }
   const double rz_ratio = std::sqrt((sum_sq - sum * sum / trials) / (trials - 1)) / std::sqrt(rz_variance / trials);
   std::printf("the pose's rz: spread / sigma %.3f\n", rz_ratio);
+  // What the rotation does not move is determined: the camera's centre in the reference's frame and
+  // the baseline spread as their reported sigmas say (the same tolerance).
+  const Pose& truth_pose = scene.camera_from_reference[1];
+  const Eigen::Vector3d truth_centre = -truth_pose.rotation.transpose() * truth_pose.translation_mm;
+  Eigen::MatrixXd centre_error(trials, 4);
+  Eigen::Vector4d centre_variance = Eigen::Vector4d::Zero();
+  for (int t = 0; t < trials; ++t) {
+    centre_error.row(t) << (runs[t].Centre(1) - truth_centre).transpose(), runs[t].Baseline(1) - truth_centre.norm();
+    centre_variance.head<3>() += runs[t].CentreCovariance(1).diagonal();
+    centre_variance(3) += std::pow(runs[t].BaselineStdDev(1), 2);
+  }
+  const Eigen::RowVectorXd centre_mean = centre_error.colwise().mean();
+  for (int k = 0; k < 4; ++k) {
+    const double spread = std::sqrt((centre_error.col(k).array() - centre_mean(k)).square().sum() / (trials - 1));
+    const double ratio = spread / std::sqrt(centre_variance(k) / trials);
+    EXPECT_NEAR(ratio, 1.0, tolerance) << (k < 3 ? "centre axis " + std::to_string(k) : "baseline");
+    std::printf("%s: spread / sigma %.3f\n", (k < 3 ? "centre axis " + std::to_string(k) : std::string("baseline")).c_str(), ratio);
+  }
   EXPECT_GT(rz_ratio, 1.0 + tolerance);
 }
 

@@ -74,8 +74,9 @@ TEST(CliRig, StereoSampleWritesTheRigAndOpenCvsFile) {
 }
 
 // A splined lens in a rig (the stereo sample's right camera, the default grid; the left opencv5):
-// the rig file holds its knots and their joint covariance, its pose is said not to be a result
-// apart from the knots (RigCalibration::PoseAbsorbedByLens; calibration/rig_test.cc measures why),
+// the rig file holds its knots and their joint covariance, its rotation is said not to be a result
+// apart from the knots, its centre is printed (RigCalibration::RotationAbsorbedByLens;
+// calibration/rig_test.cc measures why),
 // and the rig file triangulates. OpenCV's stereo file has no splined model: refused before the
 // work, nothing written.
 TEST(CliRig, SplinedLensesInARig) {
@@ -89,8 +90,10 @@ TEST(CliRig, SplinedLensesInARig) {
   const RunResult r = P4pcal(cameras);
   // The left camera's own verdict is the rig's, as for opencv5 alone (kChessboardSetExit).
   ASSERT_EQ(r.exit_code, kChessboardSetExit) << r.output;
-  EXPECT_NE(r.output.find("the pose's sigmas: not determined apart from the splined lens's knots"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("warning rig pose_determination: right's pose from left is not determined apart"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("note: the rotation (and the translation t = -R C with it) is not determined apart from the "
+                          "splined lens's knots"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("centre in left (target units)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("warning rig pose_determination: right from left: the rotation"), std::string::npos) << r.output;
   cv::FileStorage rig((dir / "rig.yaml").string(), cv::FileStorage::READ);
   ASSERT_TRUE(rig.isOpened());
   EXPECT_FALSE(rig["right"]["pose_note"].empty());
@@ -212,10 +215,12 @@ TEST(CliRig, PriorsAndHeldIntrinsics) {
   std::string header, row;
   std::getline(poses, header);
   std::getline(poses, row);
-  EXPECT_EQ(header, "camera,d_rx_deg,d_ry_deg,d_rz_deg,d_tx_mm,d_ty_mm,d_tz_mm,z_rx,z_ry,z_rz,z_tx,z_ty,z_tz,mahalanobis,p_value,moved");
+  EXPECT_EQ(header, "camera,d_rx_deg,d_ry_deg,d_rz_deg,d_tx_mm,d_ty_mm,d_tz_mm,z_rx,z_ry,z_rz,z_tx,z_ty,z_tz,mahalanobis,p_value,moved,"
+                    "d_cx_mm,d_cy_mm,d_cz_mm,z_cx,z_cy,z_cz,judged_parameters");
   const std::vector<std::string> cells = ColumnsOfHeader(row);
-  ASSERT_EQ(cells.size(), 16u) << row;
+  ASSERT_EQ(cells.size(), 23u) << row;
   EXPECT_EQ(cells[0], "right");
+  EXPECT_EQ(cells[22], "6");  // opencv5 cameras: the whole pose judged
   cv::Mat ta, tb;
   cv::FileStorage((dir / "prior.yaml").string(), cv::FileStorage::READ)["right"]["translation"] >> ta;
   cv::FileStorage((dir / "held.yaml").string(), cv::FileStorage::READ)["right"]["translation"] >> tb;

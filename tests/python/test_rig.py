@@ -63,12 +63,12 @@ def test_each_camera_its_own_model():
 
 
 def test_a_splined_camera_in_the_rig():
-    # --model right=splined: its knots join the joint covariance; its pose is not a result apart from
-    # them (RigCalibration::PoseAbsorbedByLens), the reference's is; the rig still triangulates.
+    # --model right=splined: its knots join the joint covariance; its rotation is not a result apart
+    # from them (RigCalibration::RotationAbsorbedByLens).
     rig = p4pcal.calibrate_rig(TARGET_SPEC, CAMERAS, models={"right": "splined"})
     assert any(n.startswith("right.knot(") for n in rig.parameter_names)
     assert not any(n.startswith("left.knot(") for n in rig.parameter_names)
-    assert rig.pose_determined("right") is False and rig.pose_determined("left") is True
+    assert rig.rotation_determined("right") is False and rig.rotation_determined("left") is True
     assert rig.camera("right").lens == "splined_stereographic"
 
 

@@ -132,14 +132,16 @@ struct RigCalibration {
   Eigen::Matrix3d CentreCovariance(int c) const;
   // True when camera c or the reference has a splined lens whose knots were estimated: such a lens
   // absorbs a small rotation of its camera about its centre into its correction (only the
-  // regularisation tells the two apart), so camera c's pose from the reference and its sigmas are not
-  // a result (measured: the pose's spread over a Monte Carlo 2 to 3 times its sigmas), while the
-  // points and lengths the rig triangulates, whose uncertainty carries the knots' with the pose's,
-  // are (tests/calibration/rig_test.cc, ASplinedCameraTriangulatesHonestly).
-  bool PoseAbsorbedByLens(int c) const;
-  static constexpr const char* kPoseAbsorbedNote =
-      "not determined apart from the splined lens's knots (the lens absorbs a rotation of the camera): the "
-      "points and lengths the rig triangulates are";
+  // regularisation tells the two apart), so camera c's rotation from the reference, and with it
+  // the translation t = -R C, and their sigmas are not a result (measured: their spread over a Monte
+  // Carlo 2 to 3 times the sigmas). What the rotation does not move is: the camera's centre C
+  // (Centre, CentreCovariance), the baseline, and the points and lengths the rig triangulates
+  // (tests/calibration/rig_test.cc, ASplinedCameraTriangulatesHonestly: 0.95 to 1.09).
+  bool RotationAbsorbedByLens(int c) const;
+  static constexpr const char* kRotationAbsorbedNote =
+      "the rotation (and the translation t = -R C with it) is not determined apart from the splined lens's knots "
+      "(the lens absorbs a rotation of the camera); the centre, the baseline and the points and lengths the rig "
+      "triangulates are";
   // Per entry of camera c's CameraParameterVector (camera.h: its 12 intrinsics, then a splined lens's
   // knots) its index in `covariance`, or -1 (held, or not a parameter of the lens).
   std::vector<int> CameraParameterColumns(int c) const;
