@@ -8,16 +8,10 @@
 
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
+#include "base/statistics.h"
 
 namespace p4pcal {
 namespace {
-
-// The upper tails of chi^2 with 6 and 3 degrees of freedom: Q(3, x / 2) = e^(-y) (1 + y + y^2 / 2),
-// y = x / 2; Q(3 / 2, x / 2) = erfc(sqrt(y)) + sqrt(2 x / pi) e^(-y).
-double ChiSquareUpperTail(double x, int dof) {
-  const double y = 0.5 * x;
-  return dof == 6 ? std::exp(-y) * (1 + y + 0.5 * y * y) : std::erfc(std::sqrt(y)) + std::sqrt(2 * x / M_PI) * std::exp(-y);
-}
 
 // d = sqrt(v^T C^-1 v) and the components' z-scores; false when C is not positive definite.
 template <int N>
@@ -81,7 +75,7 @@ StatusOr<RigPoseDiff> DiffRigPoses(const RigCalibration& a, const RigCalibration
                             ? Judge<3>(c.centre_change_mm, centres, &c.centre_z, &c.mahalanobis)
                             : Judge<6>(c.change, Matrix6d(a.PoseCovariance(static_cast<int>(ca)) + b.PoseCovariance(cb)), &c.z, &c.mahalanobis);
     if (!judged) return Status::Error("camera " + c.camera + ": the rigs carry no covariance of its pose to judge the change by");
-    c.p_value = ChiSquareUpperTail(c.mahalanobis * c.mahalanobis, c.judged_parameters);
+    c.p_value = internal::ChiSquareUpperTail(c.mahalanobis * c.mahalanobis, c.judged_parameters);
     c.summary = Summary(c.camera, c);
     out.moved = out.moved || c.p_value < significance;
     out.cameras.push_back(c);

@@ -86,15 +86,10 @@ bool ProjectWithJacobian(const RigCameraTerms& c, const Eigen::Vector3d& x, Eige
 void KnotJacobian(const RigCameraTerms& c, const Eigen::Vector3d& x_mm, int row, Eigen::MatrixXd* jtheta) {
   SplinedPatch<double> patch;
   if (c.spline == nullptr || !SplinedPatchOf(c.spline->model, x_mm, &patch)) return;
-  const int n = c.spline->model.order + 1;
-  for (int iy = 0; iy < n; ++iy) {
-    for (int ix = 0; ix < n; ++ix) {
-      const int knot = SplinedKnotIndex(c.spline->model, patch.x0, patch.y0, ix, iy);
-      const double w = patch.wx[ix] * patch.wy[iy];
-      if (c.knot_column[knot] >= 0) (*jtheta)(row, c.knot_column[knot]) = c.intrinsics[0] * w;
-      if (c.knot_column[knot + 1] >= 0) (*jtheta)(row + 1, c.knot_column[knot + 1]) = c.intrinsics[1] * w;
-    }
-  }
+  ForEachPatchKnot(c.spline->model, patch, [&](int knot, double w) {
+    if (c.knot_column[knot] >= 0) (*jtheta)(row, c.knot_column[knot]) = c.intrinsics[0] * w;
+    if (c.knot_column[knot + 1] >= 0) (*jtheta)(row + 1, c.knot_column[knot + 1]) = c.intrinsics[1] * w;
+  });
 }
 
 struct PointObservations {

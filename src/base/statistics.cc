@@ -48,6 +48,20 @@ double FDistributionUpperTail(double f, double d1, double d2) {
   return RegularizedIncompleteBeta(d2 / 2.0, d1 / 2.0, d2 / (d2 + d1 * f));
 }
 
+double ChiSquareUpperTail(double x, int k) {
+  if (!(x > 0)) return 1.0;
+  const double y = 0.5 * x;
+  double sum = 0.0;
+  if (k % 2 == 0) {
+    double term = 1.0;  // y^j / j!
+    for (int j = 0; j < k / 2; ++j, term *= y / j) sum += term;
+    return std::clamp(std::exp(-y) * sum, 0.0, 1.0);
+  }
+  double term = std::sqrt(y) / std::tgamma(1.5);  // y^(j - 1/2) / Gamma(j + 1/2) at j = 1
+  for (int j = 1; j <= (k - 1) / 2; ++j, term *= y / (j + 0.5)) sum += term;
+  return std::clamp(std::erfc(std::sqrt(y)) + std::exp(-y) * sum, 0.0, 1.0);
+}
+
 double KolmogorovUpperTail(double t) {
   if (!(t > 0.2)) return 1.0;  // the series' sum is 1 to 1e-10 below 0.2
   double sum = 0.0;

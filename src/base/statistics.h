@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
-// Distribution functions for the tests of a calibration's residuals: the F distribution (through
-// the regularised incomplete beta function) and Kolmogorov's limit distribution.
+// Distribution functions for the tests of a calibration's residuals and of a rig's change: the F
+// distribution (through the regularised incomplete beta function), chi^2 and Kolmogorov's limit
+// distribution.
 #pragma once
 
 #include <utility>
@@ -14,6 +15,10 @@ double RegularizedIncompleteBeta(double a, double b, double x);
 
 // P(F > f) for F ~ F(d1, d2): I_{d2 / (d2 + d1 f)}(d2 / 2, d1 / 2).
 double FDistributionUpperTail(double f, double d1, double d2);
+
+// P(X > x) for X ~ chi^2 with k >= 1 degrees of freedom, y = x / 2, in closed form: even k,
+// e^(-y) sum_{j < k/2} y^j / j!; odd k, erfc(sqrt y) + e^(-y) sum_{j=1}^{(k-1)/2} y^(j-1/2) / Gamma(j + 1/2).
+double ChiSquareUpperTail(double x, int k);
 
 // P(sqrt(n) D_n > t) in the limit n -> infinity: 2 sum_k (-1)^(k-1) exp(-2 k^2 t^2) (Kolmogorov).
 double KolmogorovUpperTail(double t);

@@ -69,21 +69,29 @@ std::vector<Eigen::Matrix2d> SplineRegularization(const SplinedModel& model) {
   return blocks;
 }
 
+std::vector<KnotRegularization> KnotRegularizationsOf(const SplinedModel& model, int first_column) {
+  std::vector<KnotRegularization> out;
+  const std::vector<Eigen::Matrix2d> blocks = SplineRegularization(model);
+  for (size_t k = 0; k < blocks.size(); ++k) {
+    out.push_back({first_column + 2 * static_cast<int>(k), blocks[k].transpose() * blocks[k]});
+  }
+  return out;
+}
+
 namespace {
 
 // A splined lens's regularisation added to U and S (its rows touch the knots' columns, last in g);
 // returns its blocks (none for any other lens).
 std::vector<KnotRegularization> AddRegularization(const Problem& problem, Normal* normal) {
-  std::vector<KnotRegularization> out;
+  if (problem.NumKnots() == 0) return {};
   const int first = static_cast<int>(normal->columns.size()) - problem.NumKnots();
-  const std::vector<Eigen::Matrix2d> blocks = problem.NumKnots() == 0 ? std::vector<Eigen::Matrix2d>{} : SplineRegularization(problem.spline);
-  for (size_t knot = 0; knot < blocks.size(); ++knot) {
-    const int c = first + 2 * static_cast<int>(knot);
-    const Eigen::Matrix2d btb = blocks[knot].transpose() * blocks[knot];
-    normal->u.block<2, 2>(c, c) += btb;
-    normal->schur.block<2, 2>(c, c) += btb;
-    normal->regularization_ssr += (blocks[knot] * Eigen::Map<const Eigen::Vector2d>(&problem.knots[2 * knot])).squaredNorm();
-    out.push_back({c, btb});
+  const std::vector<KnotRegularization> out = KnotRegularizationsOf(problem.spline, first);
+  for (size_t knot = 0; knot < out.size(); ++knot) {
+    const int c = out[knot].column;
+    normal->u.block<2, 2>(c, c) += out[knot].information;
+    normal->schur.block<2, 2>(c, c) += out[knot].information;
+    const Eigen::Map<const Eigen::Vector2d> correction(&problem.knots[2 * knot]);
+    normal->regularization_ssr += correction.dot(out[knot].information * correction);
   }
   return out;
 }

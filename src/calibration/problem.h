@@ -152,6 +152,9 @@ struct KnotRegularization {
   int column = 0;
   Eigen::Matrix2d information;
 };
+// Each knot's regularisation information of `model` (SplineRegularization), the knots' columns
+// consecutive from `first_column` (knot k's x correction at first_column + 2 k).
+std::vector<KnotRegularization> KnotRegularizationsOf(const SplinedModel& model, int first_column);
 // tr((S^-1 R)^2) for the regularisation's information R (2 x 2 blocks on the knots' diagonal). A
 // regularised fit's residuals lose P = g - tr((S^-1 R)^2) (+ the poses) degrees of freedom in
 // expectation: with the hat matrix H = J Lambda^-1 J^T, E[SSR] = sigma^2 (2N - tr(2H - H^2)) and

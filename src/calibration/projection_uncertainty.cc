@@ -46,15 +46,12 @@ void ProjectionJacobians(const Problem& problem, const Normal& normal, const Int
   SplinedPatch<double> patch;
   if (problem.NumKnots() == 0 || !SplinedPatchOf(problem.spline, p, &patch)) return;
   // The knots' columns are the last g - k: dq / d knot = f w_x w_y at the patch's knots.
-  const int first = g - problem.NumKnots(), n = problem.spline.order + 1;
+  const int first = g - problem.NumKnots();
   const double f[2] = {kj[0].a, kj[1].a};
-  for (int row = 0; row < n; ++row) {
-    for (int col = 0; col < n; ++col) {
-      const int knot = SplinedKnotIndex(problem.spline, patch.x0, patch.y0, col, row);
-      (*a_g)(0, first + knot) = f[0] * patch.wx[col] * patch.wy[row];
-      (*a_g)(1, first + knot + 1) = f[1] * patch.wx[col] * patch.wy[row];
-    }
-  }
+  ForEachPatchKnot(problem.spline, patch, [&](int knot, double w) {
+    (*a_g)(0, first + knot) = f[0] * w;
+    (*a_g)(1, first + knot + 1) = f[1] * w;
+  });
 }
 
 // d(camera-frame point p) / d(pose_v) when the point is held in view v's frame, p = R_v p_v + t_v:

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -146,6 +147,7 @@ double HoldOrPriors(const std::vector<RigCamera>& cameras, const RigOptions& opt
     priors = priors || cameras[c].prior.has_value();
   }
   const double sigma = options.pixel_sigma_px > 0 ? options.pixel_sigma_px : priors && dof > 0 ? std::sqrt(ssr / dof) : 0.0;
+  rig->hold_knots = options.hold_intrinsics;
   rig->prior_mean.assign(cameras.size(), IntrinsicParameters{});
   rig->prior_information.assign(cameras.size(), Eigen::Matrix<double, internal::kIntr, internal::kIntr>::Zero());
   for (size_t c = 0; c < cameras.size(); ++c) {
@@ -156,7 +158,6 @@ double HoldOrPriors(const std::vector<RigCamera>& cameras, const RigOptions& opt
         std::copy(p.begin(), p.end(), camera.intrinsics.begin());
       }
       camera.free.assign(camera.free.size(), false);
-      rig->hold_knots = true;
       continue;
     }
     if (!cameras[c].prior) continue;
@@ -293,13 +294,20 @@ Eigen::Matrix3d RigCalibration::CentreCovariance(int c) const {
 }
 
 std::vector<int> RigCalibration::CameraParameterColumns(int c) const {
+  // The camera's parameters by name in one pass over parameter_names (a splined lens has thousands:
+  // ParameterIndex per entry would be quadratic, and the rig budget's Monte Carlo asks per trial).
+  const std::string prefix = names[c] + ".";
+  std::unordered_map<std::string, int> index;
+  for (size_t k = 0; k < parameter_names.size(); ++k) {
+    if (parameter_names[k].compare(0, prefix.size(), prefix) == 0) index.emplace(parameter_names[k].substr(prefix.size()), static_cast<int>(k));
+  }
   const Intrinsics& camera = intrinsics[c];
   const int n_knots = camera.spline ? static_cast<int>(camera.spline->knots.size()) : 0;
   std::vector<int> columns;
   for (int i = 0; i < kNumIntrinsicParameters + n_knots; ++i) {
-    const std::string name = i < kNumIntrinsicParameters ? IntrinsicParameterName(i, camera.lens)
-                                                         : camera.spline->model.KnotName(i - kNumIntrinsicParameters);
-    columns.push_back(ParameterIndex(names[c] + "." + name));
+    const auto at = index.find(i < kNumIntrinsicParameters ? IntrinsicParameterName(i, camera.lens)
+                                                           : camera.spline->model.KnotName(i - kNumIntrinsicParameters));
+    columns.push_back(at == index.end() ? -1 : at->second);
   }
   return columns;
 }

@@ -241,8 +241,8 @@ SolveSummary SolveRigOnce(RigProblem* rig, const std::vector<std::vector<std::ve
 SolveSummary SolveRig(RigProblem* rig, const std::vector<std::string>& camera_names, int max_iterations, int threads,
                       const CancelFlag* cancel) {
   SolveSummary total;
+  rig->SyncViewPoses();
   for (int pass = 0; pass < 3; ++pass) {
-    rig->SyncViewPoses();
     std::vector<std::vector<std::vector<PointGroup>>> groups(rig->cameras.size());
     for (size_t c = 0; c < rig->cameras.size(); ++c) {
       size_t failed = 0;
@@ -285,9 +285,9 @@ RigColumns ColumnsOf(const RigProblem& rig, const std::vector<std::string>& came
       knots[c].push_back(FreeKnots(rig, c) ? static_cast<int>(out->names.size()) : -1);
       if (FreeKnots(rig, c)) out->names.push_back(camera_names[c] + "." + camera.spline.KnotName(k));
     }
-    const std::vector<Eigen::Matrix2d> regularization = FreeKnots(rig, c) ? SplineRegularization(camera.spline) : std::vector<Eigen::Matrix2d>{};
-    for (size_t k = 0; k < regularization.size(); ++k) {
-      out->regularization.push_back({knots[c][2 * k], regularization[k].transpose() * regularization[k]});
+    if (FreeKnots(rig, c)) {
+      const std::vector<KnotRegularization> r = KnotRegularizationsOf(camera.spline, knots[c][0]);
+      out->regularization.insert(out->regularization.end(), r.begin(), r.end());
     }
   }
   for (size_t c = 1; c < n_cameras; ++c) {

@@ -149,26 +149,21 @@ class ViewCost : public ceres::CostFunction {
   // d residuals / d knots, row-major: f w_x w_y / s_i at the patch's knots, zero elsewhere; into the
   // one block of every knot, or into each ring block that Ceres asks for (`jacobians` from block 3).
   void KnotJacobian(const double* intrinsics, const std::vector<SplinedPatch<double>>& patches, double** jacobians) const {
-    const int n = spline_.order + 1;
     const size_t rows = num_residuals(), blocks = ring_.empty() ? 1 : ring_.size();
     for (size_t b = 0; b < blocks; ++b) {
       if (jacobians[b] != nullptr) std::fill(jacobians[b], jacobians[b] + rows * parameter_block_sizes()[3 + b], 0.0);
     }
     const double f[2] = {intrinsics[0], fix_aspect_ ? intrinsics[0] * aspect_ : intrinsics[1]};
     for (size_t q = 0; q < index_.size(); ++q) {
-      const SplinedPatch<double>& patch = patches[q];
-      for (int row = 0; row < n; ++row) {
-        for (int col = 0; col < n; ++col) {
-          const int knot = SplinedKnotIndex(spline_, patch.x0, patch.y0, col, row);
-          // The block and its column of the knot's x correction.
-          const int b = ring_.empty() ? 0 : RingBlock(knot / 2);
-          const size_t columns = parameter_block_sizes()[3 + b], column = ring_.empty() ? knot : 0;
-          if (jacobians[b] == nullptr) continue;
-          const double w = patch.wx[col] * patch.wy[row] * points_->inverse_sigma[index_[q]];
-          jacobians[b][2 * q * columns + column] = f[0] * w;
-          jacobians[b][(2 * q + 1) * columns + column + 1] = f[1] * w;
-        }
-      }
+      ForEachPatchKnot(spline_, patches[q], [&](int knot, double weight) {
+        // The block and its column of the knot's x correction.
+        const int b = ring_.empty() ? 0 : RingBlock(knot / 2);
+        const size_t columns = parameter_block_sizes()[3 + b], column = ring_.empty() ? knot : 0;
+        if (jacobians[b] == nullptr) return;
+        const double w = weight * points_->inverse_sigma[index_[q]];
+        jacobians[b][2 * q * columns + column] = f[0] * w;
+        jacobians[b][(2 * q + 1) * columns + column + 1] = f[1] * w;
+      });
     }
   }
 

@@ -91,9 +91,7 @@ SplinedGridSupport SupportOfGrid(const Calibration& c, const SplinedModel& grid)
       const StatusOr<Eigen::Vector3d> b = projection.Bearing(px);
       SplinedPatch<double> patch;
       if (!b.ok() || !SplinedPatchOf(grid, *b, &patch)) continue;
-      for (int row = 0; row <= grid.order; ++row) {
-        for (int col = 0; col <= grid.order; ++col) ++support.knot_points[SplinedKnotIndex(grid, patch.x0, patch.y0, col, row) / 2];
-      }
+      ForEachPatchKnot(grid, patch, [&](int knot, double) { ++support.knot_points[knot / 2]; });
       const double ix = patch.ux * s + (grid.nx - 1) / 2.0, iy = patch.uy * s + (grid.ny - 1) / 2.0;
       const int col = static_cast<int>(std::floor(std::clamp(ix, -1.0, grid.nx - 1.0))) + 1;
       const int row = static_cast<int>(std::floor(std::clamp(iy, -1.0, grid.ny - 1.0))) + 1;
@@ -139,7 +137,7 @@ Status ConvertToSplined(const SplinedModel& grid, int width_px, int height_px, P
   // weights; a ridge of 1e-9 of the mean diagonal holds the knots no pixel reaches at 0.
   const CameraProjection projection(lean);
   const double core[4] = {lean.fx_px, lean.fy_px, lean.cx_px, lean.cy_px};
-  const int knots = model.nx * model.ny, n = model.order + 1;
+  const int knots = model.nx * model.ny;
   Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(knots, knots);
   Eigen::MatrixXd atb = Eigen::MatrixXd::Zero(knots, 2);
   const double step = std::max(2.0, std::min(width_px, height_px) / (8.0 * std::max(model.nx, model.ny)));
@@ -150,9 +148,7 @@ Status ConvertToSplined(const SplinedModel& grid, int width_px, int height_px, P
       if (!b.ok() || !SplinedPatchOf(model, *b, &patch)) continue;
       const Eigen::Vector2d du((x - core[2]) / core[0] - patch.ux, (y - core[3]) / core[1] - patch.uy);
       std::vector<std::pair<int, double>> w;
-      for (int row = 0; row < n; ++row) {
-        for (int col = 0; col < n; ++col) w.emplace_back(SplinedKnotIndex(model, patch.x0, patch.y0, col, row) / 2, patch.wx[col] * patch.wy[row]);
-      }
+      ForEachPatchKnot(model, patch, [&](int knot, double weight) { w.emplace_back(knot / 2, weight); });
       for (const auto& [i, wi] : w) {
         for (const auto& [j, wj] : w) ata(i, j) += wi * wj;
         atb.row(i) += wi * du.transpose();

@@ -3,13 +3,16 @@
 // whose second camera was moved 2 mm.
 #include "p4pcal/analysis/rig_diff.h"
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "p4pcal/formats/rig_diff_report.h"
+#include "p4pcal/formats/table.h"
 #include "rig_scenes.h"
 
 namespace p4pcal {
@@ -72,9 +75,18 @@ TEST(RigDiffTest, ASplinedCameraIsJudgedByItsCentre) {
   EXPECT_EQ(same.cameras[0].judged_parameters, 3);
   EXPECT_FALSE(same.moved) << same.cameras[0].summary;
   EXPECT_NE(same.cameras[0].summary.find("on its centre's 3 parameters (its rotation is not determined apart from a splined lens's knots)"), std::string::npos) << same.cameras[0].summary;
-  const std::string csv = RigPoseDiffCsv(same, 0.01);
-  EXPECT_NE(csv.find(",,,,,,"), std::string::npos) << csv;
-  EXPECT_EQ(csv.substr(csv.size() - 3), ",3\n") << csv;
+  // The CSV read back: a header and one row, the pose's six z cells empty, judged on 3.
+  std::istringstream csv(RigPoseDiffCsv(same, 0.01));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  const std::vector<std::string> names = ColumnsOfHeader(header), cells = ColumnsOfHeader(row);
+  ASSERT_EQ(cells.size(), names.size()) << row;
+  auto cell = [&](const std::string& name) { return cells[std::find(names.begin(), names.end(), name) - names.begin()]; };
+  for (const char* z : {"z_rx", "z_ry", "z_rz", "z_tx", "z_ty", "z_tz"}) EXPECT_EQ(cell(z), "") << z;
+  EXPECT_EQ(cell("judged_parameters"), "3");
+  EXPECT_EQ(cell("moved"), "false");
+  EXPECT_NEAR(std::stod(cell("d_cx_mm")), same.cameras[0].centre_change_mm(0), 1e-6);
   const Eigen::Vector3d centre = -scene.camera_from_reference[1].rotation.transpose() * scene.camera_from_reference[1].translation_mm;
   scene.camera_from_reference[1].translation_mm = -scene.camera_from_reference[1].rotation * (centre + Eigen::Vector3d(5, 0, 0));
   const RigPoseDiff moved = DiffRigPoses(first, calibrate(2)).value();

@@ -360,7 +360,7 @@ TEST(Verdict, AModelThatMissesBeyondItsUncertaintyFails) {
 
 // The distribution functions the residual tests use, against closed forms: for d1 = 2,
 // P(F > f) = (1 + 2 f / d2)^(-d2 / 2); I_x(a, 1) = x^a and I_x(1, b) = 1 - (1 - x)^b; and
-// Kolmogorov's tabulated critical values 1.3581 (5 %) and 1.6276 (1 %), to their 4 digits.
+// Kolmogorov's tabulated critical values 1.3581 (5 %) and 1.6276 (1 %), to their 4 digits; chi^2's.
 TEST(Statistics, DistributionFunctionsMatchClosedForms) {
   using internal::FDistributionUpperTail;
   using internal::RegularizedIncompleteBeta;
@@ -376,6 +376,14 @@ TEST(Statistics, DistributionFunctionsMatchClosedForms) {
       EXPECT_NEAR(RegularizedIncompleteBeta(1, a, x), 1 - std::pow(1 - x, a), 1e-12) << a << " " << x;
     }
   }
+  // chi^2: k = 2, e^(-x/2); k = 1, 2 (1 - Phi(sqrt x)); the tabulated 99 % points 11.345 (k = 3) and
+  // 16.812 (k = 6), to their 5 digits.
+  for (double x : {0.3, 2.0, 11.0}) {
+    EXPECT_NEAR(internal::ChiSquareUpperTail(x, 2), std::exp(-x / 2), 1e-15) << x;
+    EXPECT_NEAR(internal::ChiSquareUpperTail(x, 1), 2 * (1 - internal::NormalCdf(std::sqrt(x))), 1e-14) << x;
+  }
+  EXPECT_NEAR(internal::ChiSquareUpperTail(11.345, 3), 0.01, 1e-5);
+  EXPECT_NEAR(internal::ChiSquareUpperTail(16.812, 6), 0.01, 1e-5);
   EXPECT_NEAR(internal::KolmogorovUpperTail(1.3581), 0.05, 5e-5);
   EXPECT_NEAR(internal::KolmogorovUpperTail(1.6276), 0.01, 5e-5);
   EXPECT_NEAR(internal::NormalCdf(1.959963984540054), 0.975, 1e-15);

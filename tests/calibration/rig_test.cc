@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -356,6 +357,109 @@ TEST(RigTest, ACameraSharingNoFrameIsNamed) {
   EXPECT_NE(rig.status().message().find("camera cam2 shares no frame"), std::string::npos) << rig.status().message();
 }
 
+// Per column of `errors` (one row per trial, centred by its mean), its spread over the RMS of the
+// reported sigmas whose squares `variance_sum` sums over the trials.
+Eigen::VectorXd SpreadOverSigma(const Eigen::MatrixXd& errors, const Eigen::VectorXd& variance_sum) {
+  const double m = static_cast<double>(errors.rows());
+  const Eigen::MatrixXd centred = errors.rowwise() - errors.colwise().mean();
+  return (centred.colwise().squaredNorm().transpose() / (m - 1)).cwiseSqrt().cwiseQuotient((variance_sum / m).cwiseSqrt());
+}
+
+// The rig says a splined camera's rotation is not a result: the verdict's warning, the rig file's
+// note; and the file holds the knots and their joint covariance, read back.
+void ExpectTheRigSaysWhatItDoesNotDetermine(const PlanarTarget& board, const std::vector<RigCamera>& cameras,
+                                            const RigCalibration& rig) {
+  ASSERT_EQ(rig.intrinsics[1].lens, LensModel::kSplined);
+  EXPECT_GE(rig.ParameterIndex("cam1.knot(4,4).du_y"), 0);
+  EXPECT_TRUE(rig.RotationAbsorbedByLens(1));
+  const RigVerdict verdict = JudgeRig(board, cameras, rig).value();
+  const auto pose = std::find_if(verdict.findings.begin(), verdict.findings.end(),
+                                 [](const RigFinding& f) { return f.check == "pose_determination"; });
+  ASSERT_NE(pose, verdict.findings.end());
+  EXPECT_EQ(pose->severity, Severity::kWarning);
+  EXPECT_NE(pose->summary.find("splined lens"), std::string::npos) << pose->summary;
+  const std::string yaml = RigYaml(rig);
+  cv::FileStorage file(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  EXPECT_EQ(static_cast<std::string>(file["cam1"]["pose_note"]), RigCalibration::kRotationAbsorbedNote);
+  EXPECT_TRUE(file["cam0"]["pose_note"].empty());
+  const RigCalibration read = ParseRigFile(yaml, "rig.yaml").value();
+  ASSERT_TRUE(read.intrinsics[1].spline);
+  EXPECT_EQ(read.intrinsics[1].spline->knots, rig.intrinsics[1].spline->knots);
+  EXPECT_LT((read.covariance - rig.covariance).norm(), 1e-12 * rig.covariance.norm());
+}
+
+// The triangulation's derivatives by camera 1's knots against central differences, at pixels the
+// rig itself projects `point` to (zero residuals, where the first-order sensitivity is the
+// solution's exact derivative). The pixel is linear in the knots and the triangulation smooth: the
+// central difference's truncation over h = 1e-4 (0.03 px) is below 1e-9 of a column, its rounding
+// (1e-12 of the 1000 mm position, the solve's stop, over 2h) 5e-6 mm per unit, against columns of
+// hundreds of mm per unit: 1e-6 of the largest column holds both.
+void ExpectKnotDerivativesMatchCentralDifferences(const RigCalibration& rig, const Eigen::Vector3d& point) {
+  std::vector<RigObservation> consistent;
+  for (int c = 0; c < 2; ++c) {
+    Eigen::Vector2d px;
+    ASSERT_TRUE(PixelFromCamera(rig.intrinsics[c], rig.camera_from_reference[c].Apply(point), &px));
+    consistent.push_back({"p", "cam" + std::to_string(c), px});
+  }
+  const Triangulation at = Triangulate(rig, consistent).value();
+  const std::vector<int> columns = rig.CameraParameterColumns(1);
+  const Eigen::MatrixXd& sensitivity = at.points[0].calibration_sensitivity;
+  int checked = 0;
+  for (size_t k = kNumIntrinsicParameters; k < columns.size(); ++k) {
+    if (columns[k] < 0 || sensitivity.col(columns[k]).norm() == 0) continue;
+    Eigen::Vector3d moved[2];
+    for (int side = 0; side < 2; ++side) {
+      RigCalibration copy = rig;
+      Eigen::VectorXd parameters = CameraParameterVector(copy.intrinsics[1]);
+      parameters(k) += side == 0 ? 1e-4 : -1e-4;
+      SetCameraParameterVector(parameters, &copy.intrinsics[1]);
+      moved[side] = Triangulate(copy, consistent).value().points[0].position_mm;
+    }
+    EXPECT_LT((sensitivity.col(columns[k]) - (moved[0] - moved[1]) / 2e-4).norm(), 1e-6 * sensitivity.colwise().norm().maxCoeff())
+        << rig.parameter_names[columns[k]];
+    ++checked;
+  }
+  EXPECT_EQ(checked, 2 * 16);  // both corrections of the 16 knots of the point's patch
+}
+
+// Per trial, the errors of the triangulated points 0-3 (x, y, z) and of the length p4-p5 (300 mm)
+// from `exact` pixels, into `errors`; their reported calibration variances summed into `variance_sum`.
+void TriangulationErrors(const std::vector<RigCalibration>& runs, const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<RigObservation>& exact, Eigen::MatrixXd* errors, Eigen::VectorXd* variance_sum) {
+  const int n = 3 * 4 + 1;
+  errors->resize(runs.size(), n);
+  *variance_sum = Eigen::VectorXd::Zero(n);
+  for (size_t t = 0; t < runs.size(); ++t) {
+    const Triangulation tri = Triangulate(runs[t], exact).value();
+    for (int i = 0; i < 4; ++i) {
+      errors->row(t).segment<3>(3 * i) = tri.points[i].position_mm - points[i];
+      variance_sum->segment<3>(3 * i) += tri.points[i].calibration_covariance.diagonal();
+    }
+    const MeasuredLength length = LengthBetween(tri, "p4", "p5").value();
+    (*errors)(t, n - 1) = length.length_mm - 300.0;
+    (*variance_sum)(n - 1) += length.calibration_sigma_mm * length.calibration_sigma_mm;
+  }
+}
+
+// Per trial, camera 1's rotation about z, its centre (x, y, z) and the baseline against the truth;
+// their reported variances summed.
+void PoseErrors(const testing::RigScene& scene, const std::vector<RigCalibration>& runs, Eigen::MatrixXd* errors,
+                Eigen::VectorXd* variance_sum) {
+  const Pose& truth = scene.camera_from_reference[1];
+  const Eigen::Vector3d truth_centre = -truth.rotation.transpose() * truth.translation_mm;
+  const double truth_rz = RvecFromRotation(truth.rotation)(2);
+  errors->resize(runs.size(), 5);
+  *variance_sum = Eigen::VectorXd::Zero(5);
+  for (size_t t = 0; t < runs.size(); ++t) {
+    const RigCalibration& r = runs[t];
+    errors->row(t) << RvecFromRotation(r.camera_from_reference[1].rotation)(2) - truth_rz,
+        (r.Centre(1) - truth_centre).transpose(), r.Baseline(1) - truth_centre.norm();
+    (*variance_sum)(0) += r.PoseCovariance(1)(2, 2);
+    variance_sum->segment<3>(1) += r.CentreCovariance(1).diagonal();
+    (*variance_sum)(4) += std::pow(r.BaselineStdDev(1), 2);
+  }
+}
+
 // A splined right camera (the default grid) in testing::TwoCameraScene, 200 calibrations: the knots
 // join the joint covariance, and what the rig measures is honest. For exact pixels of four points
 // (0.5 to 2 m) and of a 300 mm length at 1 m, the spread of the triangulated positions and of the
@@ -382,26 +486,10 @@ TEST(RigTest, ASplinedCameraTriangulatesHonestly) {
   std::thread other(work, 1);
   work(0);
   other.join();
-  const RigCalibration& rig = runs[0];
-  ASSERT_EQ(rig.intrinsics[1].lens, LensModel::kSplined);
-  EXPECT_GE(rig.ParameterIndex("cam1.knot(4,4).du_y"), 0);
-  EXPECT_TRUE(rig.RotationAbsorbedByLens(1));
-  // The verdict names it; the rig file holds the knots, their joint covariance and the note.
-  const RigVerdict verdict = JudgeRig(scene.board, first, rig).value();
-  const auto pose = std::find_if(verdict.findings.begin(), verdict.findings.end(),
-                                 [](const RigFinding& f) { return f.check == "pose_determination"; });
-  ASSERT_NE(pose, verdict.findings.end());
-  EXPECT_EQ(pose->severity, Severity::kWarning);
-  EXPECT_NE(pose->summary.find("splined lens"), std::string::npos) << pose->summary;
-  const std::string yaml = RigYaml(rig);
-  EXPECT_NE(yaml.find("pose_note"), std::string::npos);
-  const RigCalibration read = ParseRigFile(yaml, "rig.yaml").value();
-  ASSERT_TRUE(read.intrinsics[1].spline);
-  EXPECT_EQ(read.intrinsics[1].spline->knots, rig.intrinsics[1].spline->knots);
-  EXPECT_LT((read.covariance - rig.covariance).norm(), 1e-12 * rig.covariance.norm());
-
+  ExpectTheRigSaysWhatItDoesNotDetermine(scene.board, first, runs[0]);
   const std::vector<Eigen::Vector3d> points = {{0, 0, 500}, {100, 50, 1000}, {-150, -80, 2000}, {-50, 30, 800},
                                                {-150, 0, 1000}, {150, 0, 1000}};
+  ExpectKnotDerivativesMatchCentralDifferences(runs[0], points[1]);
   std::vector<RigObservation> exact;
   for (size_t i = 0; i < points.size(); ++i) {
     for (int c = 0; c < 2; ++c) {
@@ -410,87 +498,27 @@ TEST(RigTest, ASplinedCameraTriangulatesHonestly) {
       exact.push_back({"p" + std::to_string(i), "cam" + std::to_string(c), px});
     }
   }
-  // The triangulation's derivatives by the knots against central differences, at pixels the rig
-  // itself projects point 1 to (zero residuals, where the first-order sensitivity is the solution's
-  // exact derivative). The pixel is linear in the knots and the triangulation smooth: the central
-  // difference's truncation over h = 1e-4 (0.03 px) is below 1e-9 of a column, its rounding
-  // (1e-12 of the 1000 mm position, the solve's stop, over 2h) 5e-6 mm per unit, against columns
-  // of hundreds of mm per unit: 1e-6 of the largest column holds both.
-  std::vector<RigObservation> consistent;
-  for (int c = 0; c < 2; ++c) {
-    Eigen::Vector2d px;
-    ASSERT_TRUE(PixelFromCamera(rig.intrinsics[c], rig.camera_from_reference[c].Apply(points[1]), &px));
-    consistent.push_back({"p1", "cam" + std::to_string(c), px});
-  }
-  const Triangulation at = Triangulate(rig, consistent).value();
-  const std::vector<int> columns = rig.CameraParameterColumns(1);
-  const Eigen::MatrixXd& sensitivity = at.points[0].calibration_sensitivity;
-  int checked = 0;
-  for (size_t k = kNumIntrinsicParameters; k < columns.size(); ++k) {
-    if (columns[k] < 0 || sensitivity.col(columns[k]).norm() == 0) continue;
-    Eigen::Vector3d moved[2];
-    for (int side = 0; side < 2; ++side) {
-      RigCalibration copy = rig;
-      Eigen::VectorXd parameters = CameraParameterVector(copy.intrinsics[1]);
-      parameters(k) += side == 0 ? 1e-4 : -1e-4;
-      SetCameraParameterVector(parameters, &copy.intrinsics[1]);
-      moved[side] = Triangulate(copy, consistent).value().points[0].position_mm;
-    }
-    EXPECT_LT((sensitivity.col(columns[k]) - (moved[0] - moved[1]) / 2e-4).norm(), 1e-6 * sensitivity.colwise().norm().maxCoeff())
-        << rig.parameter_names[columns[k]];
-    ++checked;
-  }
-  EXPECT_EQ(checked, 2 * 16);  // both corrections of the 16 knots of the point's patch
-
-  const int n = 3 * 4 + 1;  // four points' coordinates, then the length p4-p5
-  Eigen::MatrixXd error(trials, n);
-  Eigen::VectorXd variance = Eigen::VectorXd::Zero(n);
-  for (int t = 0; t < trials; ++t) {
-    const Triangulation tri = Triangulate(runs[t], exact).value();
-    for (int i = 0; i < 4; ++i) {
-      error.row(t).segment<3>(3 * i) = tri.points[i].position_mm - points[i];
-      variance.segment<3>(3 * i) += tri.points[i].calibration_covariance.diagonal();
-    }
-    const MeasuredLength length = LengthBetween(tri, "p4", "p5").value();
-    error(t, n - 1) = length.length_mm - 300.0;
-    variance(n - 1) += length.calibration_sigma_mm * length.calibration_sigma_mm;
-  }
   const double tolerance = 3.0 / std::sqrt(2.0 * (trials - 1));
-  const Eigen::RowVectorXd mean = error.colwise().mean();
-  for (int k = 0; k < n; ++k) {
-    const double spread = std::sqrt((error.col(k).array() - mean(k)).square().sum() / (trials - 1));
-    const double ratio = spread / std::sqrt(variance(k) / trials);
-    EXPECT_NEAR(ratio, 1.0, tolerance) << (k < n - 1 ? "point " + std::to_string(k / 3) + " axis " + std::to_string(k % 3) : "length");
-    std::printf("%s: spread / calibration sigma %.3f\n",
-                (k < n - 1 ? "point " + std::to_string(k / 3) + " axis " + std::to_string(k % 3) : std::string("length")).c_str(), ratio);
+  Eigen::MatrixXd errors;
+  Eigen::VectorXd variance_sum;
+  TriangulationErrors(runs, points, exact, &errors, &variance_sum);
+  const Eigen::VectorXd measured = SpreadOverSigma(errors, variance_sum);
+  for (int k = 0; k < measured.size(); ++k) {
+    const std::string what = k < 12 ? "point " + std::to_string(k / 3) + " axis " + std::to_string(k % 3) : "length";
+    EXPECT_NEAR(measured(k), 1.0, tolerance) << what;
+    std::printf("%s: spread / calibration sigma %.3f\n", what.c_str(), measured(k));
   }
-  double sum = 0, sum_sq = 0, rz_variance = 0;
-  const double truth_rz = RvecFromRotation(scene.camera_from_reference[1].rotation)(2);
-  for (const RigCalibration& r : runs) {
-    const double e = RvecFromRotation(r.camera_from_reference[1].rotation)(2) - truth_rz;
-    sum += e, sum_sq += e * e, rz_variance += r.PoseCovariance(1)(2, 2);
-  }
-  const double rz_ratio = std::sqrt((sum_sq - sum * sum / trials) / (trials - 1)) / std::sqrt(rz_variance / trials);
-  std::printf("the pose's rz: spread / sigma %.3f\n", rz_ratio);
   // What the rotation does not move is determined: the camera's centre in the reference's frame and
-  // the baseline spread as their reported sigmas say (the same tolerance).
-  const Pose& truth_pose = scene.camera_from_reference[1];
-  const Eigen::Vector3d truth_centre = -truth_pose.rotation.transpose() * truth_pose.translation_mm;
-  Eigen::MatrixXd centre_error(trials, 4);
-  Eigen::Vector4d centre_variance = Eigen::Vector4d::Zero();
-  for (int t = 0; t < trials; ++t) {
-    centre_error.row(t) << (runs[t].Centre(1) - truth_centre).transpose(), runs[t].Baseline(1) - truth_centre.norm();
-    centre_variance.head<3>() += runs[t].CentreCovariance(1).diagonal();
-    centre_variance(3) += std::pow(runs[t].BaselineStdDev(1), 2);
+  // the baseline spread as their reported sigmas say (the same tolerance); the rotation does not.
+  PoseErrors(scene, runs, &errors, &variance_sum);
+  const Eigen::VectorXd pose = SpreadOverSigma(errors, variance_sum);
+  for (int k = 1; k < 5; ++k) {
+    const std::string what = k < 4 ? "centre axis " + std::to_string(k - 1) : "baseline";
+    EXPECT_NEAR(pose(k), 1.0, tolerance) << what;
+    std::printf("%s: spread / sigma %.3f\n", what.c_str(), pose(k));
   }
-  const Eigen::RowVectorXd centre_mean = centre_error.colwise().mean();
-  for (int k = 0; k < 4; ++k) {
-    const double spread = std::sqrt((centre_error.col(k).array() - centre_mean(k)).square().sum() / (trials - 1));
-    const double ratio = spread / std::sqrt(centre_variance(k) / trials);
-    EXPECT_NEAR(ratio, 1.0, tolerance) << (k < 3 ? "centre axis " + std::to_string(k) : "baseline");
-    std::printf("%s: spread / sigma %.3f\n", (k < 3 ? "centre axis " + std::to_string(k) : std::string("baseline")).c_str(), ratio);
-  }
-  EXPECT_GT(rz_ratio, 1.0 + tolerance);
+  std::printf("the pose's rz: spread / sigma %.3f\n", pose(0));
+  EXPECT_GT(pose(0), 1.0 + tolerance);
 }
 
 }  // namespace

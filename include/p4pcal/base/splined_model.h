@@ -116,6 +116,16 @@ inline int SplinedKnotIndex(const SplinedModel& model, int x0, int y0, int col, 
   return 2 * ((y0 - 1 + row) * model.nx + (x0 - 1 + col));
 }
 
+// f(k, w) for each control point of `patch`: k its x correction's index in the knots
+// (SplinedKnotIndex; its y correction's k + 1) and w = wx[col] wy[row], the weight of both
+// (d q_x / d knot k = fx w, d q_y / d knot k + 1 = fy w).
+template <typename F>
+void ForEachPatchKnot(const SplinedModel& model, const SplinedPatch<double>& patch, F&& f) {
+  for (int row = 0; row <= model.order; ++row) {
+    for (int col = 0; col <= model.order; ++col) f(SplinedKnotIndex(model, patch.x0, patch.y0, col, row), patch.wx[col] * patch.wy[row]);
+  }
+}
+
 // The pixel of camera-frame point `x` (false, pixel untouched, at the back pole |p| + p_z = 0) with
 // the core (fx, fy, cx, cy) and the knots apart. Templated so that Ceres Jets pass through (T carries
 // the derivatives of P or K when they are Jets; plain-double knots are constants).
