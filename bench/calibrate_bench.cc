@@ -69,7 +69,7 @@ Set RealSet(const std::string& name, double square_mm, int width, int height) {
   std::sort(files.begin(), files.end());
   for (const std::string& f : files) {
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), s.board);
-    if (d.status == DetectionStatus::kOk) s.views.push_back({f, d.pixels, {}, "ok", ""});
+    if (d.status == DetectionStatus::kOk) s.views.push_back({f, d.pixels, {}, DetectionStatus::kOk, ""});
   }
   FillOpenCv(&s);
   return s;
@@ -103,7 +103,7 @@ Set Synthetic(int count) {
       inside = inside && p(0) > 20 && p(1) > 20 && p(0) < 1259 && p(1) < 939;
       p += Eigen::Vector2d(noise(rng), noise(rng));
     }
-    if (inside) s.views.push_back({"synthetic", *px, {}, "ok", ""});
+    if (inside) s.views.push_back({"synthetic", *px, {}, DetectionStatus::kOk, ""});
   }
   FillOpenCv(&s);
   return s;

@@ -67,7 +67,7 @@ Scene MakeScene() {
       inside = inside && p(0) > 10 && p(1) > 10 && p(0) < kWidth - 10 && p(1) < kHeight - 10;
       p += Eigen::Vector2d(noise(rng), noise(rng));
     }
-    if (inside) s.views.push_back({"frame" + std::to_string(1000 + s.views.size()) + ".png", *px, {}, "ok", ""});
+    if (inside) s.views.push_back({"frame" + std::to_string(1000 + s.views.size()) + ".png", *px, {}, DetectionStatus::kOk, ""});
   }
   return s;
 }

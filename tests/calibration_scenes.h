@@ -42,7 +42,7 @@ inline std::vector<CalibrationView> RealViews(const PlanarTarget& board, const s
   for (const std::string& f : RealFiles(set)) {
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), board);
     EXPECT_EQ(d.status, DetectionStatus::kOk) << f;
-    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, "ok", ""});
+    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, DetectionStatus::kOk, ""});
   }
   return views;
 }
@@ -100,7 +100,7 @@ inline std::vector<CalibrationView> NoisyViews(const Scene& s, double sigma_px, 
   for (size_t v = 0; v < s.poses.size(); ++v) {
     std::vector<Eigen::Vector2d> px = Pixels(s.camera, s.poses[v], s.board);
     for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
-    views.push_back({"view" + std::to_string(v + 1), px, {}, "ok", ""});
+    views.push_back({"view" + std::to_string(v + 1), px, {}, DetectionStatus::kOk, ""});
   }
   return views;
 }
@@ -169,7 +169,7 @@ inline std::vector<CalibrationView> FrontoParallelViews(double tilt_deg, std::mt
     if (v < 2) r = Eigen::AngleAxisd(tilt_deg * M_PI / 180, v == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()) * r;
     std::vector<Eigen::Vector2d> px = Pixels(camera, {r, Eigen::Vector3d(-120.0 + 25 * v, -80.0 + 10 * v, 600.0 + 80 * v)}, board);
     for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
-    views.push_back({"v" + std::to_string(v + 1) + ".png", px, {}, "ok", ""});
+    views.push_back({"v" + std::to_string(v + 1) + ".png", px, {}, DetectionStatus::kOk, ""});
   }
   return views;
 }

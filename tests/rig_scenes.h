@@ -71,7 +71,7 @@ struct RigScene {
       for (int c : seen_by[f]) {
         std::vector<Eigen::Vector2d> px = Pixels(cameras[c], Compose(camera_from_reference[c], reference_from_target[f]), board);
         for (Eigen::Vector2d& p : px) p += Eigen::Vector2d(noise(rng), noise(rng));
-        out[c].views.push_back({"cam" + std::to_string(c) + "_" + std::to_string(f), px, {}, "ok", ""});
+        out[c].views.push_back({"cam" + std::to_string(c) + "_" + std::to_string(f), px, {}, DetectionStatus::kOk, ""});
         out[c].frames.push_back(std::to_string(1000 + f));
       }
     }

@@ -170,7 +170,7 @@ Status ReadCalibrationViews(const std::string& command, const CalibrationInputFl
   }
   std::vector<ViewNote> failed;
   for (const CalibrationView& v : source->views) {
-    if (v.status != "ok") failed.push_back({v.name, v.status + ": " + v.message});
+    if (v.status != DetectionStatus::kOk) failed.push_back({v.name, std::string(DetectionStatusName(v.status)) + ": " + v.message});
   }
   ReportViews(command, failed, quiet);
   return Status::Ok();

@@ -205,7 +205,7 @@ std::vector<std::pair<std::string, std::string>> OutputFiles(const CalibrateFlag
   if (!f.csv.empty()) files.emplace_back(f.csv, CalibrationViewsCsv(c));
   if (!f.save_corners.empty()) {
     std::vector<CornersFileImage> detected;
-    for (const CalibrationView& v : views) detected.push_back({v.name, v.status == "ok", v});
+    for (const CalibrationView& v : views) detected.push_back({v.name, v.status == DetectionStatus::kOk, v});
     files.emplace_back(f.save_corners, CornersFileText(detected));
   }
   if (!f.report.empty()) {
@@ -236,7 +236,7 @@ int Finish(const CalibrateFlags& f, const Calibration& c, const Verdict& verdict
            const std::vector<CalibrationView>& views) {
   std::vector<ViewNote> unused;
   for (const CalibratedView& v : c.views) {
-    if (v.status == "not_used") unused.push_back({v.name, "not used: " + v.message});
+    if (!v.used && v.detection == DetectionStatus::kOk) unused.push_back({v.name, "not used: " + v.message});
   }
   ReportViews(kCommand, unused, f.quiet);
   if (Status s = WriteFilesAtomically(OutputFiles(f, c, verdict, target, views)); !s.ok()) {

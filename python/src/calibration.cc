@@ -115,7 +115,7 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
     const std::string name = "views[" + std::to_string(input.views.size()) + "]";
     view.name = "view " + std::to_string(input.views.size());
     if (v.is_none()) {
-      view.status = "not_found";
+      view.status = DetectionStatus::kNotFound;
       view.message = "no detection given";
     } else {
       view.pixels_px = PixelsArg(v, name);

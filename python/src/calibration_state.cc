@@ -18,7 +18,7 @@ py::tuple ViewState(const CalibrationView& v) {
     pixels.append(p(0));
     pixels.append(p(1));
   }
-  return py::make_tuple(v.name, pixels, v.relative_sigma, v.status, v.message);
+  return py::make_tuple(v.name, pixels, v.relative_sigma, DetectionStatusName(v.status), v.message);
 }
 
 CalibrationView ViewFromState(const py::handle& state) {
@@ -30,7 +30,7 @@ CalibrationView ViewFromState(const py::handle& state) {
   if (xy.size() % 2 != 0) throw py::type_error("a pickled Calibration's view pixels: an odd count of coordinates");
   for (size_t k = 0; k < xy.size(); k += 2) v.pixels_px.emplace_back(xy[k], xy[k + 1]);
   v.relative_sigma = py::cast<std::vector<double>>(t[2]);
-  v.status = StringArg(t[3], "view status");
+  v.status = Take(ParseDetectionStatus(StringArg(t[3], "view status")));
   v.message = StringArg(t[4], "view message");
   return v;
 }

@@ -29,7 +29,7 @@ Finding CrossValidationFinding(const PlanarTarget& target, int width_px, int hei
   std::vector<CalibrationView> halves[2];
   int used = 0;
   for (size_t i = 0; i < views.size(); ++i) {
-    const bool in_solve = full.views.size() == views.size() ? full.views[i].used : views[i].status == "ok";
+    const bool in_solve = full.views.size() == views.size() ? full.views[i].used : views[i].status == DetectionStatus::kOk;
     if (in_solve) halves[used++ % 2].push_back(views[i]);
   }
   if (used < 6) {

@@ -156,7 +156,7 @@ StatusOr<ViewOutlook> NextViewPlanner::WithPose(const Pose& camera_from_target, 
 
 StatusOr<ViewOutlook> NextViewPlanner::WithView(const CalibrationView& view) const {
   const PlanarTarget& target = state_->target;
-  if (view.status != "ok") return Status::Error(view.name + ": " + view.status + (view.message.empty() ? "" : ": " + view.message));
+  if (view.status != DetectionStatus::kOk) return Status::Error(view.name + ": " + DetectionStatusName(view.status) + (view.message.empty() ? "" : ": " + view.message));
   if (static_cast<int>(view.pixels_px.size()) != target.size()) {
     return Status::Error(view.name + ": has " + std::to_string(view.pixels_px.size()) + " points, the target " +
                          std::to_string(target.size()));

@@ -52,7 +52,6 @@ Status RejectOutliers(const CalibrateOptions& options, int n_global, Problem* pr
         if (problem->points[v].size() >= 4) continue;
         CalibratedView& out = result->views[problem->view[v]];
         out.used = false;
-        out.status = "not_used";
         out.message = "fewer than 4 points left after outlier rejection";
         problem->points.erase(problem->points.begin() + v);
         problem->poses.erase(problem->poses.begin() + v);

@@ -270,7 +270,6 @@ void DropViewsWithoutPose(const std::vector<int>& without_pose, const Intrinsics
   for (auto v = without_pose.rbegin(); v != without_pose.rend(); ++v) {
     CalibratedView& view = (*listed)[problem->view[*v]];
     view.used = false;
-    view.status = "not_used";
     view.message = "no start pose: at the start intrinsics (fx " + FormatNumber(camera.fx_px, 6) + ", fy " +
                    FormatNumber(camera.fy_px, 6) + " px) neither the closed form nor IPPE puts the points in front "
                    "of the camera (points mislabelled, or a view the other views' start cannot explain)";
@@ -378,7 +377,6 @@ Status ChooseStart(const CalibrateOptions& options, const std::vector<Eigen::Mat
     for (auto v = mislabelled.rbegin(); v != mislabelled.rend(); ++v) {
       CalibratedView& view = (*listed)[problem->view[*v]];
       view.used = false;
-      view.status = "not_used";
       view.message = "its points fit no pose of the board at the start (RMS " + FormatNumber(fit.view_rms[*v], 4) +
                      " px, the views' median " + FormatNumber(median, 3) +
                      " px): point ids mislabelled (shuffled), or another board";

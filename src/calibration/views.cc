@@ -97,10 +97,9 @@ std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std:
     const CalibrationView& in = views[v];
     CalibratedView& out = (*out_views)[v];
     out.name = in.name;
-    out.status = in.status;
+    out.detection = in.status;
     out.message = in.message;
-    if (in.status != "ok") continue;
-    out.status = "not_used";
+    if (in.status != DetectionStatus::kOk) continue;
     out.residuals_px.assign(target.size(), Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
     out.points_px = out.residuals_px;
     ViewPoints p;
@@ -117,7 +116,6 @@ std::vector<Eigen::Matrix3d> CollectViews(const PlanarTarget& target, const std:
       continue;
     }
     out.used = true;
-    out.status = "ok";
     problem->view.push_back(static_cast<int>(v));
     problem->points.push_back(std::move(p));
     homographies.push_back(h);
@@ -145,7 +143,7 @@ constexpr double kImageMarginPx = 1.0;
 Status CheckPointsInImage(const std::vector<CalibrationView>& views, int width_px, int height_px) {
   const double lo = -0.5 - kImageMarginPx;
   for (const CalibrationView& view : views) {
-    if (view.status != "ok") continue;
+    if (view.status != DetectionStatus::kOk) continue;
     for (size_t i = 0; i < view.pixels_px.size(); ++i) {
       const Eigen::Vector2d& x = view.pixels_px[i];
       const bool used = view.relative_sigma.empty() || (i < view.relative_sigma.size() && view.relative_sigma[i] > 0);

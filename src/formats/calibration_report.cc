@@ -149,7 +149,7 @@ std::string Html(const Calibration& c, const PlanarTarget& target, const Verdict
   h << "</section>\n<section id=\"views\">\n<h2>Views</h2>\n<table>\n<tr><th>view</th><th>status</th><th>points</th>"
     << "<th>RMS (px)</th><th>outliers</th><th>message</th></tr>\n";
   for (const CalibratedView& v : c.views) {
-    h << "<tr><td>" << EscapeXml(v.name) << "</td><td>" << EscapeXml(v.status) << "</td><td>" << v.n_points << "</td><td>"
+    h << "<tr><td>" << EscapeXml(v.name) << "</td><td>" << EscapeXml(v.StatusName()) << "</td><td>" << v.n_points << "</td><td>"
       << (v.used ? N(v.rms_px) : std::string()) << "</td><td>" << v.outliers.size() << "</td><td>" << EscapeXml(v.message)
       << "</td></tr>\n";
   }
@@ -183,7 +183,7 @@ Table CalibrationViewCells(const Calibration& c) {
   for (const CalibratedView& v : c.views) {
     std::vector<Cell> row(table.columns.size());
     row[0] = v.name;
-    row[1] = v.status;
+    row[1] = v.StatusName();
     row[2] = static_cast<long long>(v.n_points);
     row[3] = static_cast<long long>(v.outliers.size());
     if (v.used) {

@@ -67,7 +67,7 @@ StatusOr<CalibrationInput> CalibrationViewsFromImages(const std::vector<std::str
     if (detections[i].status == DetectionStatus::kOk) {
       view.pixels_px = PixelsByTargetPoint(detections[i], target.size());  // NaN: not seen (partial views)
     } else {
-      view.status = DetectionStatusName(detections[i].status);
+      view.status = detections[i].status;
       view.message = detections[i].message;
     }
     input.views.push_back(std::move(view));
@@ -85,7 +85,7 @@ StatusOr<std::vector<CalibrationView>> CalibrationViewsFromCornersFile(const std
   std::vector<CalibrationView> views;
   for (CornersFileImage& image : *images) {
     if (!image.detected) {
-      image.view.status = "not_found";
+      image.view.status = DetectionStatus::kNotFound;
       image.view.message = "no detection in the corners file";
     }
     views.push_back(std::move(image.view));

@@ -114,7 +114,7 @@ StatusOr<std::vector<CornersFileImage>> LoadCornersFile(const std::string& path,
 
 Detection DetectionFromCorners(const CornersFileImage& image) {
   Detection d;
-  d.method = "corners file";
+  d.method = DetectionMethod::kCornersFile;
   if (!image.detected) {
     d.status = DetectionStatus::kNotFound;
     d.message = "no detection in the corners file";

@@ -63,6 +63,34 @@ const char* ChessboardDetectorName(ChessboardDetector value) { return NameOf(kCh
 
 StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name) { return ParseName(kChessboardDetectorNames, name, "chessboard detector"); }
 
+constexpr NamedValue<CircleCentre> kCircleCentreNames[] = {
+    {CircleCentre::kCentroid, "centroid"},
+    {CircleCentre::kEllipseFit, "ellipse_fit"},
+};
+
+const char* CircleCentreName(CircleCentre value) { return NameOf(kCircleCentreNames, value); }
+
+StatusOr<CircleCentre> ParseCircleCentre(const std::string& name) { return ParseName(kCircleCentreNames, name, "circle centre"); }
+
+constexpr NamedValue<DetectionMethod> kDetectionMethodNames[] = {
+    {DetectionMethod::kNone, "none"},
+    {DetectionMethod::kSectorBased, "sb"},
+    {DetectionMethod::kClassic, "classic"},
+    {DetectionMethod::kCentroid, "centroid"},
+    {DetectionMethod::kEllipseFit, "ellipse_fit"},
+    {DetectionMethod::kCharuco, "charuco"},
+    {DetectionMethod::kAprilGrid, "aprilgrid"},
+    {DetectionMethod::kCornersFile, "corners_file"},
+};
+
+const char* DetectionMethodName(DetectionMethod value) { return NameOf(kDetectionMethodNames, value); }
+
+std::string Detection::MethodText() const {
+  std::string text = DetectionMethodName(method);
+  if (searched_cols > 0) text += " on a " + std::to_string(searched_cols) + "x" + std::to_string(searched_rows) + " reduction";
+  return text;
+}
+
 constexpr NamedValue<DetectionStatus> kDetectionStatusNames[] = {
     {DetectionStatus::kOk, "ok"},
     {DetectionStatus::kNotFound, "not_found"},
@@ -75,6 +103,10 @@ constexpr NamedValue<DetectionStatus> kDetectionStatusNames[] = {
 };
 
 const char* DetectionStatusName(DetectionStatus value) { return NameOf(kDetectionStatusNames, value); }
+
+StatusOr<DetectionStatus> ParseDetectionStatus(const std::string& name) {
+  return ParseName(kDetectionStatusNames, name, "detection status");
+}
 
 Status DetectOptions::Validate() const {
   if (!(window_fraction > 0 && window_fraction < 0.5)) {

@@ -114,8 +114,6 @@ bool MeasureCentres(const cv::Mat& gray, bool dark_blobs, CircleCentre method, s
   return true;
 }
 
-const char* CentreMethodName(CircleCentre m) { return m == CircleCentre::kCentroid ? "centroid" : "ellipse_fit"; }
-
 }  // namespace
 
 // OpenCV's blob detector for blobs up to 1/16 of the image (larger "blobs" are the background
@@ -216,9 +214,9 @@ Detection MeasuredBlobs(const cv::Mat& gray, bool dark, const DetectOptions& opt
     return d;
   }
   d.status = DetectionStatus::kOk;
-  d.method = CentreMethodName(options.circle_centre);
+  d.method = options.circle_centre == CircleCentre::kCentroid ? DetectionMethod::kCentroid : DetectionMethod::kEllipseFit;
   d.circles = true;
-  d.message = what + " centres by " + d.method;
+  d.message = what + " centres by " + d.MethodText();
   return d;
 }
 

@@ -85,13 +85,13 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
   // kAuto: classic first (more accurate where it finds the board, see detect.h), then SB.
   if (options.chessboard != ChessboardDetector::kSectorBased) {
     found = FindClassicChessboard(search, size, &corners);
-    if (found) d.method = "classic";
+    if (found) d.method = DetectionMethod::kClassic;
   }
   if (!found && options.chessboard != ChessboardDetector::kClassic) {
     corners.clear();
     found = cv::findChessboardCornersSB(
         search, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
-    if (found) d.method = "sb";
+    if (found) d.method = DetectionMethod::kSectorBased;
   }
   if (!found) {
     d.status = DetectionStatus::kNotFound;
@@ -107,15 +107,16 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
   if (scale < 1.0) {
     // Refined at full resolution, whichever detector found the board.
     for (cv::Point2f& c : corners) c = AtFullResolution(c, scale);
-    d.method += " on a " + std::to_string(search.cols) + "x" + std::to_string(search.rows) + " reduction";
+    d.searched_cols = search.cols;
+    d.searched_rows = search.rows;
   }
-  if (d.method.rfind("classic", 0) == 0 || scale < 1.0) {
+  if (d.method == DetectionMethod::kClassic || scale < 1.0) {
     RefineChessboardCorners(gray, target.cols, target.rows, options, &corners);
   }
   CanonicalOrder(target.cols, target.rows, &corners);
   for (const cv::Point2f& c : corners) d.pixels.emplace_back(c.x, c.y);
   d.status = DetectionStatus::kOk;
-  d.message = "checkerboard corners by " + d.method;
+  d.message = "checkerboard corners by " + d.MethodText();
   return d;
 }
 

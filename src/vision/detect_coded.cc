@@ -182,7 +182,7 @@ int DropInconsistent(const PlanarTarget& t, double pitch_mm, Points* points) {
 
 Detection DetectCodedTarget(const cv::Mat& gray, const PlanarTarget& t, const DetectOptions& options) {
   Detection d;
-  d.method = t.type == TargetType::kCharuco ? "charuco" : "aprilgrid";
+  d.method = t.type == TargetType::kCharuco ? DetectionMethod::kCharuco : DetectionMethod::kAprilGrid;
   StatusOr<MarkerCodebook> codes = LoadCodebook(t);
   if (!codes.ok()) {
     d.status = DetectionStatus::kUnsupported;
@@ -222,7 +222,10 @@ Detection DetectCodedTarget(const cv::Mat& gray, const PlanarTarget& t, const De
   }
   d.status = DetectionStatus::kOk;
   d.message = counts;
-  if (scale < 1.0) d.method += " on a " + std::to_string(search.cols) + "x" + std::to_string(search.rows) + " reduction";
+  if (scale < 1.0) {
+    d.searched_cols = search.cols;
+    d.searched_rows = search.rows;
+  }
   return d;
 }
 

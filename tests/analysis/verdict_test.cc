@@ -44,7 +44,7 @@ std::vector<CalibrationView> ImageViews(const std::string& set, const PlanarTarg
     if (views.size() >= limit) break;
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), target);
     if (d.status == DetectionStatus::kOk) {
-      views.push_back({f.substr(f.rfind('/') + 1), PixelsByTargetPoint(d, target.size()), {}, "ok", ""});
+      views.push_back({f.substr(f.rfind('/') + 1), PixelsByTargetPoint(d, target.size()), {}, DetectionStatus::kOk, ""});
     }
   }
   return views;

@@ -168,7 +168,7 @@ TEST(CalibrateCoded, TutorialViewsMatchCalibrateCameraCharuco) {
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<std::vector<int>> ids;
   for (const CalibrationView& v : input->views) {
-    ASSERT_EQ(v.status, "ok") << v.name << ": " << v.message;
+    ASSERT_EQ(v.status, DetectionStatus::kOk) << v.name << ": " << v.message;
     corners.emplace_back();
     ids.emplace_back();
     for (int i = 0; i < t.size(); ++i) {

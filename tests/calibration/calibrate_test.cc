@@ -256,7 +256,7 @@ TEST(Calibrate, RenderedImagesRecoverTheTruth) {
     const RenderedImage r = RenderTarget(camera, board, poses[i], options).value();
     const Detection d = DetectTarget(r.image, board);
     ASSERT_EQ(d.status, DetectionStatus::kOk) << i;
-    views.push_back({"render" + std::to_string(i), d.pixels, {}, "ok", ""});
+    views.push_back({"render" + std::to_string(i), d.pixels, {}, DetectionStatus::kOk, ""});
   }
   const Calibration c = Calibrate(board, camera.width_px, camera.height_px, views).value();
   const IntrinsicParameters truth = camera.Parameters(), estimate = c.camera.Parameters();
@@ -306,7 +306,7 @@ TEST(Calibrate, DegenerateAndBadInputAreErrorsNamingTheCause) {
   for (int v = 0; v < 6; ++v) {
     const Pose pose{Eigen::AngleAxisd(0.3 * v, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
                     Eigen::Vector3d(-40.0 + 15 * v, 20.0 - 8 * v, 600.0 + 40 * v)};
-    parallel.push_back({"p" + std::to_string(v), testing::Pixels(camera, pose, board), {}, "ok", ""});
+    parallel.push_back({"p" + std::to_string(v), testing::Pixels(camera, pose, board), {}, DetectionStatus::kOk, ""});
   }
   StatusOr<Calibration> c = Calibrate(board, 1280, 960, parallel);
   ASSERT_FALSE(c.ok());
@@ -318,7 +318,7 @@ TEST(Calibrate, DegenerateAndBadInputAreErrorsNamingTheCause) {
   std::vector<CalibrationView> views = NoisyViews(scene, 0.3, rng);
   // Fewer than 3 usable views.
   std::vector<CalibrationView> two(views.begin(), views.begin() + 2);
-  two.push_back({"missing", {}, {}, "not_found", "no board"});
+  two.push_back({"missing", {}, {}, DetectionStatus::kNotFound, "no board"});
   c = Calibrate(board, 1280, 960, two);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("at least 3"), std::string::npos) << c.status().message();
@@ -397,7 +397,7 @@ TEST(Calibrate, AViewWithoutAStartPoseIsDroppedNamingWhy) {
   Scene scene{camera, board, RandomViews(camera, board, 8, 40, 300, 700, rng)};
   const std::vector<CalibrationView> good = NoisyViews(scene, 0.2, rng);
   std::vector<CalibrationView> views = good;
-  CalibrationView through{"through_the_plane", {}, {}, "ok", ""};
+  CalibrationView through{"through_the_plane", {}, {}, DetectionStatus::kOk, ""};
   const Pose along = Pose::FromAttitude(Attitude::FromDegrees(0, 0, 70), Eigen::Vector3d(-30, -60, 100));
   int behind = 0, in_front = 0;
   for (const Eigen::Vector2d& xy : board.points_mm) {
@@ -417,7 +417,7 @@ TEST(Calibrate, AViewWithoutAStartPoseIsDroppedNamingWhy) {
   ASSERT_TRUE(c.ok()) << c.status().message();
   ASSERT_EQ(c->views.size(), views.size());
   EXPECT_FALSE(c->views.back().used);
-  EXPECT_EQ(c->views.back().status, "not_used");
+  EXPECT_STREQ(c->views.back().StatusName(), "not_used");
   EXPECT_NE(c->views.back().message.find("no start pose"), std::string::npos) << c->views.back().message;
   const Calibration reference = Calibrate(board, camera.width_px, camera.height_px, good).value();
   const IntrinsicParameters a = c->camera.Parameters(), b = reference.camera.Parameters();
@@ -477,7 +477,7 @@ TEST(Calibrate, BoardWarpIsFittedAndReported) {
       px.push_back(PixelFromNormalized(camera, Eigen::Vector2d(x(0) / x(2), x(1) / x(2))) +
                    Eigen::Vector2d(noise(rng), noise(rng)));
     }
-    views.push_back({"warped", px, {}, "ok", ""});
+    views.push_back({"warped", px, {}, DetectionStatus::kOk, ""});
   }
   CalibrateOptions options;
   options.board_warp = true;

@@ -64,7 +64,7 @@ std::vector<std::vector<cv::Point2f>> OpenCvCorners() {
 std::vector<CalibrationView> AsViews(const std::vector<std::vector<cv::Point2f>>& corners) {
   std::vector<CalibrationView> views;
   for (size_t v = 0; v < corners.size(); ++v) {
-    CalibrationView view{"view" + std::to_string(v + 1), {}, {}, "ok", ""};
+    CalibrationView view{"view" + std::to_string(v + 1), {}, {}, DetectionStatus::kOk, ""};
     for (const cv::Point2f& p : corners[v]) view.pixels_px.emplace_back(p.x, p.y);
     views.push_back(view);
   }
@@ -141,7 +141,7 @@ TEST(FisheyeCalibrate, OwnDetectionsCalibrateEveryView) {
   for (const std::string& f : FisheyeFiles()) {
     const Detection d = DetectTarget(cv::imread(f, cv::IMREAD_GRAYSCALE), board);
     EXPECT_EQ(d.status, DetectionStatus::kOk) << f;
-    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, "ok", ""});
+    if (d.status == DetectionStatus::kOk) views.push_back({f, d.pixels, {}, DetectionStatus::kOk, ""});
   }
   ASSERT_EQ(views.size(), 29u);
   const StatusOr<Calibration> c = Calibrate(board, 960, 600, views, Model(CameraModel::kKb4));
@@ -310,7 +310,7 @@ TEST(FisheyeCalibrate, DoubleSphereFindsTheRightBranchAndSaysWhenItCannot) {
   std::mt19937_64 rng = testing::MakeRng("FisheyeDsBranches");
   scene.poses = FieldViews(lens, scene.board, 20, 95, rng);
   std::vector<CalibrationView> exact_views;
-  for (const Pose& pose : scene.poses) exact_views.push_back({"v", testing::Pixels(lens, pose, scene.board), {}, "ok", ""});
+  for (const Pose& pose : scene.poses) exact_views.push_back({"v", testing::Pixels(lens, pose, scene.board), {}, DetectionStatus::kOk, ""});
   const StatusOr<Calibration> exact = Calibrate(scene.board, 1280, 960, exact_views, Model(CameraModel::kDs));
   ASSERT_TRUE(exact.ok()) << exact.status().message();
   EXPECT_NEAR(exact->camera.distortion.xi, -0.18, 1e-6);
@@ -373,7 +373,7 @@ void CheckRendered(const Intrinsics& lens, CameraModel model, const std::string&
     options.seed = 200 + i;
     const RenderedImage r = RenderTarget(lens, board, poses[i], options).value();
     const Detection d = DetectTarget(r.image, board);
-    if (d.status == DetectionStatus::kOk) views.push_back({"render" + std::to_string(i), d.pixels, {}, "ok", ""});
+    if (d.status == DetectionStatus::kOk) views.push_back({"render" + std::to_string(i), d.pixels, {}, DetectionStatus::kOk, ""});
   }
   std::printf("%s: %zu of %zu renders detected\n", name.c_str(), views.size(), poses.size());
   ASSERT_GE(static_cast<int>(views.size()), count - 4);

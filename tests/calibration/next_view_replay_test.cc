@@ -40,7 +40,7 @@ Set Load(const RealSet& real) {
   const std::vector<std::string> files = ExpandImagePaths({std::string(P4PCAL_SOURCE_DIR) + "/data/" + real.dir}).value();
   CalibrationInput input = CalibrationViewsFromImages(files, s.target, DetectOptions(), 2).value();
   for (CalibrationView& v : input.views) {
-    if (v.status == "ok") s.views.push_back(std::move(v));
+    if (v.status == DetectionStatus::kOk) s.views.push_back(std::move(v));
   }
   s.width = input.width_px;
   s.height = input.height_px;

@@ -312,7 +312,7 @@ TEST(FisheyeCamera, CalibrationRefusesAStartOfAnotherLens) {
   CalibrateOptions options;
   options.initial = Fisheye();
   const PlanarTarget board = MakeCheckerboardTarget(9, 6, 24.23).value();
-  std::vector<CalibrationView> views(3, CalibrationView{"v", testing::Pixels(Fisheye(), testing::SeedPose(0, 0, 0), board), {}, "ok", ""});
+  std::vector<CalibrationView> views(3, CalibrationView{"v", testing::Pixels(Fisheye(), testing::SeedPose(0, 0, 0), board), {}, DetectionStatus::kOk, ""});
   const StatusOr<Calibration> c = Calibrate(board, 960, 600, views, options);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("the initial camera is a kannala_brandt lens: the opencv5 model is a "

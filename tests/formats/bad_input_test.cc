@@ -200,7 +200,7 @@ TEST(HostileInput, CopiesOfOneViewAreNotNewViews) {
   with_copy.back().name = "again.jpg";
   const Calibration a = Calibrate(Board(), 640, 480, RealViews()).value();
   const Calibration b = Calibrate(Board(), 640, 480, with_copy).value();
-  EXPECT_EQ(b.views.back().status, "not_used");
+  EXPECT_STREQ(b.views.back().StatusName(), "not_used");
   EXPECT_NE(b.views.back().message.find("the same detections as"), std::string::npos);
   EXPECT_EQ(a.camera.fx_px, b.camera.fx_px);
   EXPECT_EQ(a.StdDev()(0), b.StdDev()(0));
@@ -356,7 +356,7 @@ TEST(HostileInput, AStrayImageDoesNotSetTheImageSize) {
   const CalibrationInput input = CalibrationViewsFromImages(files, Board(), {}, 2).value();
   EXPECT_EQ(input.width_px, 640);
   EXPECT_EQ(input.height_px, 480);
-  EXPECT_NE(input.views[0].status, "ok");
+  EXPECT_NE(input.views[0].status, DetectionStatus::kOk);
 }
 
 // Files the kernel sizes as 0 (/proc) were read as empty: "no corners".

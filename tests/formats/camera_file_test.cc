@@ -212,7 +212,7 @@ TEST(CameraFile, EveryModelAndWarpRoundTripsThroughEveryWriter) {
     CalibrationInput input = CalibrationViewsFromImages(files, board, DetectOptions(), 2).value();
     std::vector<CalibrationView> views;
     for (CalibrationView& v : input.views) {
-      if (v.status == "ok") views.push_back(std::move(v));
+      if (v.status == DetectionStatus::kOk) views.push_back(std::move(v));
     }
     for (CameraModel model : set.models) {
       for (bool warp : {false, true}) {

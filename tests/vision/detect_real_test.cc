@@ -138,7 +138,7 @@ TEST(DetectReal, ChessboardCornersDoNotDependOnWhichBinarisationFoundThem) {
       internal::CanonicalOrder(board.cols, board.rows, &reference);
       const Detection d = DetectTarget(gray, board);
       ASSERT_EQ(d.status, DetectionStatus::kOk) << f << " darkening " << darkening << ": " << d.message;
-      ASSERT_EQ(d.method, "classic") << f;
+      ASSERT_EQ(d.MethodText(), "classic") << f;  // found at full resolution
       ++views;
       for (size_t i = 0; i < reference.size(); ++i) {
         const double e = (d.pixels[i] - Eigen::Vector2d(reference[i].x, reference[i].y)).norm();

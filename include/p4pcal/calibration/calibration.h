@@ -21,6 +21,7 @@
 #include "p4pcal/base/target.h"
 #include "p4pcal/calibration/calibration_record.h"
 #include "p4pcal/calibration/residual_tests.h"
+#include "p4pcal/vision/detection_status.h"
 
 namespace p4pcal {
 
@@ -63,9 +64,9 @@ struct CalibrationView {
   // Relative sigma of each point (1 = the common sigma; a corners file's level L gives 2^L);
   // 0 or negative: the point is not used. Empty: every point used with 1.
   std::vector<double> relative_sigma;
-  // Anything but "ok" (e.g. a detection status such as "not_found"): the view has no points and
-  // is only listed in the result, with `message`.
-  std::string status = "ok";
+  // Anything but kOk (the target not found in the image, ...): the view has no points and is only
+  // listed in the result, with `message`.
+  DetectionStatus status = DetectionStatus::kOk;
   std::string message;
 };
 
@@ -108,8 +109,8 @@ const std::vector<OptionField<CalibrateOptions>>& CalibrateOptionFields();
 
 struct CalibratedView {
   std::string name;
-  bool used = false;      // false: not in the solve (status and message say why)
-  std::string status;     // "ok", the input's status, or "not_used"
+  bool used = false;      // false: not in the solve (detection and message say why)
+  DetectionStatus detection = DetectionStatus::kOk;  // the input's: not kOk, the view had no points
   std::string message;
   int duplicate_of = -1;  // not used as a copy of this view (index in the input), or -1
   Pose camera_from_target;
@@ -119,6 +120,10 @@ struct CalibratedView {
   Matrix6d covariance = Matrix6d::Zero();  // (azimuth, pitch, roll [rad], tx, ty, tz [mm]), intrinsics included
   std::vector<Eigen::Vector2d> points_px;     // observations, per target point (NaN if not used)
   std::vector<Eigen::Vector2d> residuals_px;  // projection - observation, per target point (NaN if not used)
+
+  // "ok" (used), the detection's status (no points), or "not_used" (left out of the solve: a copy,
+  // too few points, no start pose, ...; `message` says which): the status column of the views' CSV.
+  const char* StatusName() const { return used ? "ok" : detection != DetectionStatus::kOk ? DetectionStatusName(detection) : "not_used"; }
 };
 
 // Standard deviation (px, along the worst direction) of where a point at `range_mm` from the

@@ -41,20 +41,9 @@
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
+#include "p4pcal/vision/detection_status.h"
 
 namespace p4pcal {
-
-enum class DetectionStatus {
-  kOk,
-  kNotFound,       // the target is not in the image
-  kUnreadable,     // not an image, corrupt, empty
-  kTooFewPoints,   // fewer points found than the target has
-  kSizeMismatch,   // the image size differs from the camera file's
-  kUnsupported,    // no detector for this target type yet
-  kFailed,         // decoding or detection could not finish (out of memory); the message says why
-  kDuplicateIds,   // a coded target's marker seen twice (two copies of the board): no points taken
-};
-const char* DetectionStatusName(DetectionStatus status);  // ok, not_found, unreadable, ...
 
 // kAuto: classic first, then SB. On the real set in data/opencv-chessboard-9x6-left the classic
 // detector with per-corner windows fits its views to 0.15-0.23 px RMS against 0.20-0.36 px for
@@ -64,6 +53,21 @@ const char* ChessboardDetectorName(ChessboardDetector detector);  // auto, sb, c
 StatusOr<ChessboardDetector> ParseChessboardDetector(const std::string& name);
 
 enum class CircleCentre { kCentroid, kEllipseFit };
+const char* CircleCentreName(CircleCentre centre);  // centroid, ellipse_fit
+StatusOr<CircleCentre> ParseCircleCentre(const std::string& name);
+
+// How a detection's points were found and measured.
+enum class DetectionMethod {
+  kNone,         // nothing found
+  kSectorBased,  // findChessboardCornersSB
+  kClassic,      // findChessboardCorners, then cornerSubPix per corner
+  kCentroid,     // circle and marker centres by grey-level centroid
+  kEllipseFit,   // by an ellipse fit to the iso-contour
+  kCharuco,      // coded targets: markers decoded, then their corners
+  kAprilGrid,
+  kCornersFile,  // read from a corners file (formats/corners_file.h)
+};
+const char* DetectionMethodName(DetectionMethod method);  // none, sb, classic, centroid, ellipse_fit, charuco, aprilgrid, corners_file
 
 struct DetectOptions {
   ChessboardDetector chessboard = ChessboardDetector::kAuto;
@@ -87,7 +91,10 @@ struct Detection {
   // targets (ChArUco, AprilGrid) any subset.
   std::vector<int> ids;
   std::vector<Eigen::Vector2d> pixels;
-  std::string method;                   // "sb", "classic", "centroid", "ellipse_fit"
+  DetectionMethod method = DetectionMethod::kNone;
+  // The reduced copy of the image the target was found in (its points then refined at full
+  // resolution), px; 0: the image itself.
+  int searched_cols = 0, searched_rows = 0;
   bool circles = false;                 // centres of circles: CircleCentreBias applies
   // Coded targets: markers decoded (those found by prediction included), and markers and points
   // dropped because they disagreed with the board's geometry.
@@ -95,6 +102,8 @@ struct Detection {
   int markers_predicted = 0;
   int dropped = 0;
 
+  // The method's name, with the reduction searched: "sb on a 1024x768 reduction".
+  std::string MethodText() const;
   // Every target point found, in target order (a detection made by hand with pixels and no ids,
   // one per target point, is taken as whole too).
   bool whole(int n_points) const {
