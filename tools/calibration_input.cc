@@ -50,7 +50,7 @@ void AddCalibrationInputFlags(FlagParser* flags, CalibrationInputFlags* f) {
   // Every CalibrateOptions field but the two above from its table: flag, help and default together.
   AddOptionFlags(flags, CalibrateOptionFields(), &f->options, &f->option_text, {"model", "spline_start"});
   flags->AddInt("threads", &f->threads, "worker threads for detection, 0: every core (the solve runs on one, so that the numbers do not depend on it)");
-  AddDetectorFlag(flags, &f->detector);
+  AddOptionFlags(flags, DetectOptionFields(), &f->detect, &f->detect_text);
 }
 
 Status CheckCalibrationInputFlags(const std::string& command, const CalibrationInputFlags& f) {
@@ -92,10 +92,7 @@ Status ParseCalibrationInputOptions(const CalibrationInputFlags& f, CalibrateOpt
   options->run.threads = 1;  // Ceres' threaded Schur elimination sums in a varying order: one thread, the same numbers
   if (StatusOr<int> threads = ResolveThreads(f.threads); !threads.ok()) return threads.status();
   if (Status s = options->Validate(); !s.ok()) return s;
-  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
-  if (!chessboard.ok()) return chessboard.status().WithContext("--detector");
-  detect->chessboard = *chessboard;
-  return Status::Ok();
+  return OptionsOfFlags(f.detect, f.detect_text, detect);
 }
 
 StatusOr<CalibrationSource> PrepareCalibrationSource(const CalibrationInputFlags& f, int* exit_code) {

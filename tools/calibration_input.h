@@ -24,9 +24,11 @@ inline constexpr int kExitNotUsableYet = 5;
 
 // The flags' values, as given.
 struct CalibrationInputFlags {
-  std::string target_spec, images, corners, image_size, model = "opencv5", spline_start = "opencv8", detector = "auto";
+  std::string target_spec, images, corners, image_size, model = "opencv5", spline_start = "opencv8";
   CalibrateOptions options;  // the table's flags (CalibrateOptionFields) bind to it
   OptionFlags<CalibrateOptions> option_text;
+  DetectOptions detect;  // DetectOptionFields' flags bind to it
+  OptionFlags<DetectOptions> detect_text;
   int threads = 0;  // detection (ResolveThreads); the solve runs on one thread
   std::vector<std::string> more_images;  // plain arguments after the flags
 

@@ -357,26 +357,6 @@ int Fail(const std::string& command, const std::string& message, int code) {
   return code;
 }
 
-void AddDetectorFlag(FlagParser* flags, std::string* detector) {
-  flags->AddChoice("detector", detector, EnumNames(ChessboardDetectorName, ChessboardDetector::kClassic),
-                   "checkerboard detector: auto (classic, then SB), sb or classic");
-}
-
-Status ParsePixelSigma(const std::string& text, double* sigma_px) {
-  if (text == "auto") {
-    *sigma_px = 0.0;
-    return Status::Ok();
-  }
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || !(value > 0) || !std::isfinite(value)) {
-    return Status::Error("--pixel-sigma: expected a positive number of px or auto, got '" + text + "'");
-  }
-  if (Status s = CheckPixelSigma(value, "--pixel-sigma", false); !s.ok()) return s;
-  *sigma_px = value;
-  return Status::Ok();
-}
-
 StatusOr<RigBudgetInput> RigBudgetInputOf(const SystemDesign& design, const std::string& rig_path) {
   if (rig_path.empty()) return p4pcal::RigBudgetInputOf(design);
   StatusOr<RigCalibration> rig = LoadRigFile(rig_path);

@@ -134,13 +134,6 @@ inline constexpr const char* kShardHelp =
     "K/N: process the K-th of N contiguous shares of the inputs (their order as without it); the CSVs of "
     "shards 1..N concatenate to the unsharded one (shards 2..N write no header line)";
 
-// --detector auto|sb|classic: the checkerboard detector of detect, pose, calibrate and next-view
-// (ParseChessboardDetector reads it).
-void AddDetectorFlag(FlagParser* flags, std::string* detector);
-
-// --pixel-sigma: "auto" is 0 (estimated), else a positive number of px.
-Status ParsePixelSigma(const std::string& text, double* sigma_px);
-
 // --config, --estimators and --visibility of the commands that study a design (budget, simulate).
 struct DesignFlags {
   std::string config, estimators, visibility;

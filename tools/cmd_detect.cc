@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "option_flags.h"
 #include "overlay.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/target.h"
@@ -22,9 +23,11 @@ namespace {
 constexpr const char* kCommand = "detect";
 
 struct DetectFlags {
-  std::string target_spec, images, corners, overlays, csv, detector = "auto", shard;
+  std::string target_spec, images, corners, overlays, csv, shard;
   int threads = 0;
   bool quiet = false;
+  DetectOptions detect;  // DetectOptionFields' flags bind to it
+  OptionFlags<DetectOptions> detect_text;
   std::vector<std::string> more_images;
 };
 
@@ -36,7 +39,7 @@ void AddFlags(FlagParser* flags, DetectFlags* f) {
                    "point not seen, 'filename - - -' for an image without a detection)");
   flags->AddString("csv", &f->csv, "write the per-image summary here (image,status,n_points,markers,message)");
   flags->AddString("overlays", &f->overlays, "directory for overlays: the points found, labelled with their ids");
-  AddDetectorFlag(flags, &f->detector);
+  AddOptionFlags(flags, DetectOptionFields(), &f->detect, &f->detect_text);
   flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddBool("quiet", &f->quiet, "no summary on stdout");
   flags->AddString("shard", &f->shard, std::string(kShardHelp) + "; the same for --corners (calibrate --corners reads the whole)",
@@ -132,7 +135,7 @@ int RunDetect(const std::vector<std::string>& args) {
   StatusOr<int> threads = ResolveThreads(f.threads);
   if (!threads.ok()) return Fail(kCommand, threads.status().message(), kExitUsage);
   DetectOptions options;
-  options.chessboard = ParseChessboardDetector(f.detector).value();  // AddChoice took only its names
+  if (Status s = OptionsOfFlags(f.detect, f.detect_text, &options); !s.ok()) return Fail(kCommand, s.message(), kExitUsage);
   StatusOr<PlanarTarget> target = ParseTargetSpec(f.target_spec);
   if (!target.ok()) return Fail(kCommand, "--target: " + target.status().message(), kExitUsage);
   std::vector<std::string> paths = f.more_images;

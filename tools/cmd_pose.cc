@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "commands.h"
+#include "option_flags.h"
 #include "overlay.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
@@ -30,12 +31,14 @@ namespace {
 
 // The flags' values, as given.
 struct PoseFlags {
-  std::string camera_path, target_spec, images, corners, csv, output, sigma_text = "auto", estimator = "refined", overlays,
-      detector = "auto", intrinsics_covariance = "on", shard;
+  std::string camera_path, target_spec, images, corners, csv, output, overlays, intrinsics_covariance = "on", shard;
   int threads = 0;
-  double fallback_sigma = 0.3, gain = 50;
+  double gain = 50;
   bool quiet = false;
   std::string required_sigma;
+  ImagePoseOptions options;  // ImagePoseOptionFields' flags bind to it, and DetectOptionFields' to its `detect`
+  OptionFlags<ImagePoseOptions> option_text;
+  OptionFlags<DetectOptions> detect_text;
   std::vector<std::string> more_images;
 };
 
@@ -43,15 +46,10 @@ struct PoseFlags {
 Status OptionsFromFlags(const PoseFlags& f, ImagePoseOptions* options) {
   StatusOr<int> threads = ResolveThreads(f.threads);
   if (!threads.ok()) return threads.status();
+  *options = f.options;
+  if (Status s = ApplyOptionFlags(f.option_text, options); !s.ok()) return s;
+  if (Status s = ApplyOptionFlags(f.detect_text, &options->detect); !s.ok()) return s;
   options->run.threads = *threads;
-  options->fallback_sigma_px = f.fallback_sigma;
-  if (Status s = ParsePixelSigma(f.sigma_text, &options->pixel_sigma_px); !s.ok()) return s;
-  StatusOr<Estimator> e = ParseEstimator(f.estimator);
-  if (!e.ok()) return e.status().WithContext("--estimator");
-  options->estimator = *e;
-  StatusOr<ChessboardDetector> chessboard = ParseChessboardDetector(f.detector);
-  if (!chessboard.ok()) return chessboard.status().WithContext("--detector");
-  options->detect.chessboard = *chessboard;
   if (f.intrinsics_covariance != "on" && f.intrinsics_covariance != "off") {
     return Status::Error("--intrinsics-covariance: expected on or off, got '" + f.intrinsics_covariance + "'");
   }
@@ -124,12 +122,10 @@ void AddFlags(FlagParser* flags, PoseFlags* f) {
                    "instead of --images: detections in mrcal's corners-cache format (p4pcal detect --corners)");
   flags->AddString("csv", &f->csv, "write one row per image here (angles deg, lengths mm, px)");
   flags->AddString("output", &f->output, "write YAML with the full 6x6 covariance, points and mirror pose here");
-  flags->AddString("pixel-sigma", &f->sigma_text, "image noise for the covariance, px, or auto (estimated per view)");
-  flags->AddDouble("fallback-sigma", &f->fallback_sigma, "px assumed by auto when a view has fewer than 10 degrees of freedom");
-  flags->AddChoice("estimator", &f->estimator, EnumNames(EstimatorName, Estimator::kRefined), "refined, closed_form or paper");
+  AddOptionFlags(flags, ImagePoseOptionFields(), &f->options, &f->option_text);
   flags->AddChoice("intrinsics-covariance", &f->intrinsics_covariance, {"on", "off"},
                    "on: add the camera file's intrinsics_covariance (p4pcal calibrate) to each pose's; off: image noise only");
-  AddDetectorFlag(flags, &f->detector);
+  AddOptionFlags(flags, DetectOptionFields(), &f->options.detect, &f->detect_text);
   flags->AddInt("threads", &f->threads, std::string(kThreadsHelp) + "; results keep the input order");
   flags->AddString("save-overlays", &f->overlays, "directory for overlays: detected, reprojected, residuals magnified");
   flags->AddDouble("overlay-gain", &f->gain, "residual magnification in overlays", "GAIN");

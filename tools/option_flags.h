@@ -32,7 +32,11 @@ void AddOptionFlags(FlagParser* flags, const std::vector<OptionField<O>>& fields
     const std::string flag = FlagOfField(f.name).substr(2);
     if (f.kind == FieldKind::kText || *f.zero_word) {
       bound->text.emplace_back(&f, FieldText(f, *options));
-      flags->AddString(flag, &bound->text.back().second, f.help, f.placeholder);
+      if (f.choices != nullptr) {
+        flags->AddChoice(flag, &bound->text.back().second, f.choices(), f.help);
+      } else {
+        flags->AddString(flag, &bound->text.back().second, f.help, f.placeholder);
+      }
     } else if (f.kind == FieldKind::kBool) {
       flags->AddBool(flag, &(options->*f.boolean), f.help);
     } else if (f.kind == FieldKind::kInt) {

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "binding.h"
+#include "options.h"
+#include "p4pcal/vision/detect.h"
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/run_control.h"
@@ -161,7 +163,9 @@ int ThreadsArg(const py::handle& value) {
 }
 
 ChessboardDetector DetectorArg(const py::handle& detector) {
-  return Take(ParseChessboardDetector(StringArg(detector, "detector")));
+  DetectOptions options;  // through the table's field: its parse, and the message the CLI gives
+  SetField(*FindField(DetectOptionFields(), "detector"), detector, &options);
+  return options.detector;
 }
 
 Target TargetArg(const py::handle& object) {

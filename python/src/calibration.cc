@@ -94,7 +94,7 @@ CalibrationInput Input(const Target& target, const py::object& images, const py:
     RefuseArraysAsImages(images);
     if (!image_size.is_none()) InvalidArgument("image_size: goes with corners or views (images carry their size)");
     DetectOptions detect;
-    detect.chessboard = DetectorArg(detector);
+    detect.detector = DetectorArg(detector);
     const std::vector<std::string> files = Take(ExpandImagePaths(PathsArg(images, "images")));
     const int workers = ThreadsArg(threads);  // (Python's objects are read here, with the GIL held)
     return Take(Interruptible::Run([&](const CancelFlag* cancel) {

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "binding.h"
+#include "options.h"
 #include "p4pcal/vision/detect.h"
 
 namespace p4pcal::python {
@@ -27,7 +28,7 @@ Detection DetectInFile(const std::string& path, const Target& target, const Dete
 py::object Detect(const py::object& image, const py::object& target_arg, const py::object& detector, bool return_ids) {
   const Target target = TargetArg(target_arg);
   DetectOptions options;
-  options.chessboard = DetectorArg(detector);
+  options.detector = DetectorArg(detector);
   Detection detection;
   if (IsPath(image)) {
     detection = DetectInFile(StringArg(image, "image"), target, options);
@@ -47,6 +48,9 @@ py::object Detect(const py::object& image, const py::object& target_arg, const p
 }  // namespace
 
 void BindDetection(py::module_& m) {
+  BindOptions(m, "DetectOptions", DetectOptionFields(),
+              "The detectors' options, one property per field (the CLI's flags are the same names with '-' and "
+              "without the unit: min_window_px is --min-window).");
   m.def("detect", &Detect, py::arg("image"), py::arg("target"), py::arg("detector") = "auto",
         py::arg("return_ids") = false,
         "The target's pixels in an image: n x 2 float64, px, one row per target point in target order; a row "

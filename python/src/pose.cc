@@ -3,6 +3,7 @@
 #include <optional>
 
 #include "binding.h"
+#include "options.h"
 #include "p4pcal/base/attitude.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/estimators/estimator_names.h"
@@ -45,7 +46,7 @@ ImagePoseOptions PoseOptions(const Camera& camera, const py::object& estimator, 
   options.estimator = Take(ParseEstimator(StringArg(estimator, "estimator")));
   options.pixel_sigma_px = PixelSigmaArg(pixel_sigma);
   if (intrinsics_covariance) options.intrinsics_covariance = camera.Covariance();
-  options.detect.chessboard = DetectorArg(detector);
+  options.detect.detector = DetectorArg(detector);
   options.run.threads = ThreadsArg(threads);
   Check(options.Validate());
   return options;
@@ -197,6 +198,9 @@ void AddPoseUncertainty(PoseClass& cls) {
 }  // namespace
 
 void BindPose(py::module_& m) {
+  BindOptions(m, "ImagePoseOptions", ImagePoseOptionFields(),
+              "The options of a pose, one property per field (the CLI's flags of pose are the same names with '-' "
+              "and without the unit: pixel_sigma_px is --pixel-sigma).");
   PoseClass cls(m, "Pose", "A pose camera_from_target with its uncertainty (angles deg, lengths mm).");
   AddPoseValues(cls);
   AddPoseUncertainty(cls);

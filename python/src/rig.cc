@@ -100,7 +100,7 @@ RigResult CalibrateRigBinding(const py::object& target_arg, const py::object& ca
     cameras = Take(RigCamerasFromCornersFile(globs, StringArg(corners, "corners"), target.target, sizes, options));
   } else {
     DetectOptions detect;
-    detect.chessboard = DetectorArg(detector);
+    detect.detector = DetectorArg(detector);
     cameras = Take(Interruptible::Run([&](const CancelFlag* cancel) {
       return RigCamerasFromImages(globs, target.target, detect, options, {workers, nullptr, cancel});
     }));

@@ -108,13 +108,54 @@ StatusOr<DetectionStatus> ParseDetectionStatus(const std::string& name) {
   return ParseName(kDetectionStatusNames, name, "detection status");
 }
 
-Status DetectOptions::Validate() const {
-  if (!(window_fraction > 0 && window_fraction < 0.5)) {
-    return Status::Error("window_fraction must be in (0, 0.5) so windows stay inside the board");
-  }
-  if (min_window_px < 1) return Status::Error("min_window_px must be at least 1");
+namespace {
+
+Status ParseDetectorField(const std::string& text, DetectOptions* o) {
+  StatusOr<ChessboardDetector> detector = ParseChessboardDetector(text);
+  if (!detector.ok()) return detector.status().WithContext("detector");
+  o->detector = *detector;
   return Status::Ok();
 }
+std::string FormatDetectorField(const DetectOptions& o) { return ChessboardDetectorName(o.detector); }
+std::vector<std::string> DetectorChoices() { return NamesOf(kChessboardDetectorNames); }
+
+Status ParseCircleCentreField(const std::string& text, DetectOptions* o) {
+  StatusOr<CircleCentre> centre = ParseCircleCentre(text);
+  if (!centre.ok()) return centre.status().WithContext("circle_centre");
+  o->circle_centre = *centre;
+  return Status::Ok();
+}
+std::string FormatCircleCentreField(const DetectOptions& o) { return CircleCentreName(o.circle_centre); }
+std::vector<std::string> CircleCentreChoices() { return NamesOf(kCircleCentreNames); }
+
+std::vector<OptionField<DetectOptions>> MakeDetectOptionFields() {
+  using O = DetectOptions;
+  return {
+      TextField<O>("detector", ParseDetectorField, FormatDetectorField,
+                   "checkerboard detector: auto (classic, then SB), sb or classic")
+          .WithChoices(DetectorChoices),
+      NumberField<O>("window_fraction", &O::window_fraction, std::nextafter(0.0, 1.0), std::nextafter(0.5, 0.0), "",
+                     "a share in (0, 0.5) of the square (windows stay inside the board)",
+                     "classic detector: each corner's cornerSubPix half-window, a share of its distance to the "
+                     "nearest corner")
+          .WithPlaceholder("SHARE"),
+      IntField<O>("min_window_px", &O::min_window_px, 1, 1000, "a half-window of 1 to 1000 px",
+                  "the smallest cornerSubPix half-window, px"),
+      TextField<O>("circle_centre", ParseCircleCentreField, FormatCircleCentreField,
+                   "circle grids and the square: each centre by centroid (grey-level) or ellipse_fit (the "
+                   "iso-contour's ellipse)")
+          .WithChoices(CircleCentreChoices),
+  };
+}
+
+}  // namespace
+
+const std::vector<OptionField<DetectOptions>>& DetectOptionFields() {
+  static const std::vector<OptionField<DetectOptions>> fields = MakeDetectOptionFields();
+  return fields;
+}
+
+Status DetectOptions::Validate() const { return CheckFields(DetectOptionFields(), *this); }
 
 Detection DetectTarget(const cv::Mat& image, const PlanarTarget& target, const DetectOptions& options) {
   Detection d;

@@ -83,11 +83,11 @@ Detection DetectChessboard(const cv::Mat& gray, const PlanarTarget& target, cons
   const cv::Mat search = SearchImage(gray, &scale);
   bool found = false;
   // kAuto: classic first (more accurate where it finds the board, see detect.h), then SB.
-  if (options.chessboard != ChessboardDetector::kSectorBased) {
+  if (options.detector != ChessboardDetector::kSectorBased) {
     found = FindClassicChessboard(search, size, &corners);
     if (found) d.method = DetectionMethod::kClassic;
   }
-  if (!found && options.chessboard != ChessboardDetector::kClassic) {
+  if (!found && options.detector != ChessboardDetector::kClassic) {
     corners.clear();
     found = cv::findChessboardCornersSB(
         search, size, corners, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);

@@ -15,7 +15,9 @@
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/io.h"
 #include "p4pcal/base/pose.h"
+#include "p4pcal/base/names.h"
 #include "p4pcal/base/target.h"
+#include "p4pcal/estimators/estimator_names.h"
 #include "vision/detect_internal.h"
 #include "base/parallel.h"
 
@@ -39,10 +41,51 @@ ImagePose Failed(ImagePose pose, PoseStatus status, const std::string& message) 
 
 }  // namespace
 
+namespace {
+
+Status ParseEstimatorField(const std::string& text, ImagePoseOptions* o) {
+  StatusOr<Estimator> estimator = ParseEstimator(text);
+  if (!estimator.ok()) return estimator.status().WithContext("estimator");
+  o->estimator = *estimator;
+  return Status::Ok();
+}
+std::string FormatEstimatorField(const ImagePoseOptions& o) { return EstimatorName(o.estimator); }
+std::vector<std::string> EstimatorChoices() {
+  return {EstimatorName(Estimator::kPaper), EstimatorName(Estimator::kClosedForm), EstimatorName(Estimator::kRefined)};
+}
+
+std::vector<OptionField<ImagePoseOptions>> MakeImagePoseOptionFields() {
+  using O = ImagePoseOptions;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  return {
+      TextField<O>("estimator", ParseEstimatorField, FormatEstimatorField, "refined, closed_form or paper")
+          .WithChoices(EstimatorChoices),
+      NumberField<O>("pixel_sigma_px", &O::pixel_sigma_px, kMinPixelSigmaPx, kMaxPixelSigmaPx,
+                     "estimated per view", "a pixel sigma in [1e-6, 1000] px, or 0 (estimated)",
+                     "image noise for the covariance, px, or auto (estimated per view)")
+          .WithZeroWord("auto")
+          .WithPlaceholder("PX|auto")
+          .WithCheck([](double sigma_px, const char* name) { return CheckPixelSigma(sigma_px, name); }),
+      IntField<O>("min_dof_for_sigma", &O::min_dof_for_sigma, 1, 1000000, "1 to 10^6 degrees of freedom",
+                  "auto estimates a view's sigma when it has at least this many degrees of freedom (2n - 6)"),
+      NumberField<O>("fallback_sigma_px", &O::fallback_sigma_px, kMinPixelSigmaPx, kMaxPixelSigmaPx, "",
+                     "a pixel sigma in [1e-6, 1000] px",
+                     "px assumed by auto when a view has fewer degrees of freedom")
+          .WithCheck([](double sigma_px, const char* name) { return CheckPixelSigma(sigma_px, name, false); }),
+      NumberField<O>("max_rms_px", &O::max_rms_px, 0, kInf, "", "a finite RMS >= 0 px (0: no limit)",
+                     "a pose whose reprojection RMS exceeds this is not a result (estimation_failed), px; 0: no limit"),
+  };
+}
+
+}  // namespace
+
+const std::vector<OptionField<ImagePoseOptions>>& ImagePoseOptionFields() {
+  static const std::vector<OptionField<ImagePoseOptions>> fields = MakeImagePoseOptionFields();
+  return fields;
+}
+
 Status ImagePoseOptions::Validate() const {
-  if (Status s = CheckPixelSigma(pixel_sigma_px, "pixel sigma"); !s.ok()) return s;
-  if (Status s = CheckPixelSigma(fallback_sigma_px, "fallback sigma", false); !s.ok()) return s;
-  if (!(max_rms_px >= 0) || std::isinf(max_rms_px)) return Status::Error("max_rms_px: must be >= 0 px (0: no limit)");
+  if (Status s = CheckFields(ImagePoseOptionFields(), *this); !s.ok()) return s;
   if (Status s = run.Validate(); !s.ok()) return s;
   if (Status s = detect.Validate(); !s.ok()) return s;
   return refine.Validate();

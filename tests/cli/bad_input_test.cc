@@ -239,12 +239,13 @@ TEST(CliHostile, NonsenseInputIsRefusedWithItsCause) {
   ExpectOneLine(P4pcal("calibrate --target checkerboard:9x6:25 --images " + copies.string() + out), 1,
                 "only 1 usable view of 5: calibration needs at least 3 (" + (copies / "copy2.jpg").string() +
                     ": the same detections as " + (copies / "copy1.jpg").string());
-  // --pixel-sigma 1e300 (an all-infinite covariance) and 1e-300 (exactly 0).
+  // --pixel-sigma 1e300 (an all-infinite covariance) and 1e-300 (exactly 0). Both commands name the
+  // option by its table's field, as Python's keyword does (issue 32; pose named the flag before).
   for (const std::string sigma : {"1e300", "1e-300"}) {
     ExpectOneLine(P4pcal(kCal + " --corners " + c + out + " --pixel-sigma " + sigma), 2, "px is outside [1e-06, 1000] px");
     ExpectOneLine(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + kSet +
                          " --pixel-sigma " + sigma),
-                  2, "--pixel-sigma");
+                  2, "pixel_sigma_px " + sigma.substr(0, 2));
   }
   // errors.image_noise_px: 1e10 (errors of 4e8 deg, the table's columns run together).
   std::string design = Read(std::string(P4PCAL_SOURCE_DIR) + "/data/zhu2018_table1.yaml");

@@ -6,7 +6,10 @@
 #include <filesystem>
 #include <string>
 
+#include "option_table_checks.h"
 #include "p4pcal/base/io.h"
+#include "p4pcal/vision/detect.h"
+#include "p4pcal/vision/image_pose.h"
 #include "test_cli.h"
 
 namespace {
@@ -62,6 +65,33 @@ TEST(CliPose, FailuresAndUsage) {
   EXPECT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --pixel-sigma -1 --images " + kSet).exit_code, 2);
   // A directory without images: exit 1.
   EXPECT_EQ(P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + TempDir("pose_empty").string()).exit_code, 1);
+}
+
+// Issue 32: pose's options are two tables, the pose's (ImagePoseOptionFields) and the detection's
+// (DetectOptionFields): each field a flag named by FlagOfField with the table's help, and a value
+// below its range exit 2 with the table's message (the one Python's keywords give). Renaming a
+// field renames its flag or fails here. detect takes the detection's table too.
+TEST(CliPose, EveryOptionFieldIsAFlagWithItsHelpAndRange) {
+  using namespace p4pcal;
+  const RunResult help = P4pcal("pose --help");
+  ASSERT_EQ(help.exit_code, 0);
+  auto run = [&](const std::string& option) {
+    return P4pcal("pose --camera " + kSet + "/camera.yaml --target checkerboard:9x6:25 --images " + kSet + "/left01.jpg " + option);
+  };
+  // pixel_sigma_px, min_dof_for_sigma, fallback_sigma_px, max_rms_px
+  EXPECT_EQ(p4pcal::testing::ExpectFlagsOfTable(ImagePoseOptionFields(), help.output, run), 4);
+  // window_fraction, min_window_px
+  EXPECT_EQ(p4pcal::testing::ExpectFlagsOfTable(DetectOptionFields(), help.output, run), 2);
+  const RunResult detect_help = P4pcal("detect --help");
+  auto detect = [&](const std::string& option) {
+    return P4pcal("detect --target checkerboard:9x6:25 --images " + kSet + "/left01.jpg --quiet " + option);
+  };
+  EXPECT_EQ(p4pcal::testing::ExpectFlagsOfTable(DetectOptionFields(), detect_help.output, detect), 2);
+  // The choices of an enum field are the flag's: --help lists them, and another is refused by name.
+  EXPECT_NE(help.output.find("--circle-centre=centroid|ellipse_fit"), std::string::npos) << help.output;
+  const RunResult wrong = run("--estimator magic");
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.output.find("--estimator: 'magic' is not one of paper|closed_form|refined"), std::string::npos) << wrong.output;
 }
 
 }  // namespace

@@ -83,7 +83,7 @@ inline void ImageDetect(const std::string& bytes) {
   static const PlanarTarget targets[] = {MakeCheckerboardTarget(4, 3, 10).value(),
                                          MakeAsymmetricCirclesTarget(4, 5, 10).value(), MakeSquareTarget(100).value()};
   DetectOptions options;
-  options.chessboard = ChessboardDetector::kClassic;
+  options.detector = ChessboardDetector::kClassic;
   if (FILE* f = std::fopen(path.c_str(), "wb")) {
     std::fwrite(bytes.data(), 1, bytes.size(), f);
     std::fclose(f);

@@ -181,3 +181,24 @@ def test_a_short_file_in_a_batch_is_its_own_status(camera, target, chessboard_im
     rows = p4pcal.pose_images(camera, target, [chessboard_images[0], str(stub)])
     assert [r.status for r in rows] == ["ok", "unreadable"]
     assert "too short to be an image" in rows[1].message
+
+
+def test_detect_and_pose_options_are_their_tables(chessboard_images):
+    # Issue 32: DetectOptions and ImagePoseOptions are the C++ tables (DetectOptionFields,
+    # ImagePoseOptionFields): each field a property and a flag of `p4pcal pose`, and the same bad value
+    # the same message from Python's class and the CLI.
+    from conftest import assert_fields_are_flags, same_refusal
+    assert_fields_are_flags(p4pcal.DetectOptions(), "pose")
+    assert_fields_are_flags(p4pcal.DetectOptions(), "detect")
+    assert_fields_are_flags(p4pcal.ImagePoseOptions(), "pose")
+    assert p4pcal.DetectOptions().detector == "auto" and p4pcal.DetectOptions().circle_centre == "ellipse_fit"
+    assert p4pcal.ImagePoseOptions(pixel_sigma_px=None).pixel_sigma_px == 0
+    image = chessboard_images[0]
+    message = same_refusal(lambda: p4pcal.DetectOptions(window_fraction=0.6),
+                           "detect", "--target", TARGET_SPEC, "--images", image, "--window-fraction", "0.6")
+    assert message == "window_fraction: expected a share in (0, 0.5) of the square (windows stay inside the board), got 0.6"
+    message = same_refusal(lambda: p4pcal.ImagePoseOptions(max_rms_px=-1),
+                           "pose", "--camera", CAMERA, "--target", TARGET_SPEC, "--images", image, "--max-rms", "-1")
+    assert message == "max_rms_px: expected a finite RMS >= 0 px (0: no limit), got -1"
+    with pytest.raises(ValueError, match="^detector: unknown chessboard detector 'magic' \\(known: auto, sb, classic\\)"):
+        p4pcal.detect(image, TARGET_SPEC, detector="magic")

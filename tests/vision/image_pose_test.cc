@@ -74,7 +74,7 @@ TEST(ImagePose, RealSetMatchesOpenCvSolvePnP) {
 TEST(ImagePose, EdgeCornersOfLeft02AndLeft13) {
   const Intrinsics camera = SetCamera();
   ImagePoseOptions options;
-  options.detect.chessboard = ChessboardDetector::kClassic;
+  options.detect.detector = ChessboardDetector::kClassic;
   for (const char* name : {"/left02.jpg", "/left13.jpg"}) {
     const ImagePose p = EstimateImagePose(kSet + name, camera, Board(), options);
     ASSERT_TRUE(p.ok()) << p.message;

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "p4pcal/base/error.h"
 
@@ -25,6 +26,14 @@ const char* NameOf(const NamedValue<Enum> (&table)[N], Enum value) {
     if (entry.value == value) return entry.name;
   }
   return "?";
+}
+
+// Every name of `table`, in its order (a flag's choices).
+template <typename Enum, std::size_t N>
+std::vector<std::string> NamesOf(const NamedValue<Enum> (&table)[N]) {
+  std::vector<std::string> names;
+  for (const NamedValue<Enum>& entry : table) names.push_back(entry.name);
+  return names;
 }
 
 // The value named `name` in `table`; otherwise "unknown <what> '<name>' (known: a, b, c)".

@@ -34,6 +34,8 @@ struct OptionField {
   // formatted back (for --help's default and Python's property).
   Status (*parse)(const std::string& text, Options* options) = nullptr;
   std::string (*format)(const Options& options) = nullptr;
+  // kText of an enum: its names (the CLI's choices and completions), or nullptr for free text.
+  std::vector<std::string> (*choices)() = nullptr;
   // kInt, kDouble: the closed range, and what 0 means when 0 is allowed outside it (else empty).
   double min = -std::numeric_limits<double>::infinity();
   double max = std::numeric_limits<double>::infinity();
@@ -54,6 +56,11 @@ struct OptionField {
   OptionField AsList() const {
     OptionField f = *this;
     f.list = true;
+    return f;
+  }
+  OptionField WithChoices(std::vector<std::string> (*c)()) const {
+    OptionField f = *this;
+    f.choices = c;
     return f;
   }
   OptionField WithCheck(Status (*c)(double, const char*)) const {

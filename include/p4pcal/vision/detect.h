@@ -38,6 +38,7 @@
 
 #include "p4pcal/base/camera.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/option_fields.h"
 #include "p4pcal/base/pose.h"
 #include "p4pcal/base/run_control.h"
 #include "p4pcal/base/target.h"
@@ -70,7 +71,7 @@ enum class DetectionMethod {
 const char* DetectionMethodName(DetectionMethod method);  // none, sb, classic, centroid, ellipse_fit, charuco, aprilgrid, corners_file
 
 struct DetectOptions {
-  ChessboardDetector chessboard = ChessboardDetector::kAuto;
+  ChessboardDetector detector = ChessboardDetector::kAuto;  // checkerboards
   // cornerSubPix half-window as a fraction of the local square size (classic detector). 0.3:
   // at 0.4 the outermost corner of the real view left02 (strong foreshortening) moved 2.3 px;
   // at 0.3 and below every corner is within 0.6 px of the sector-based detector's pose.
@@ -82,6 +83,9 @@ struct DetectOptions {
 
   Status Validate() const;
 };
+
+// DetectOptions' fields as the CLI's flags and Python's keywords name them (option_fields.h).
+const std::vector<OptionField<DetectOptions>>& DetectOptionFields();
 
 struct Detection {
   DetectionStatus status = DetectionStatus::kNotFound;

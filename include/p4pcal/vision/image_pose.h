@@ -49,6 +49,10 @@ struct ImagePoseOptions {
   Status Validate() const;
 };
 
+// ImagePoseOptions' own fields as the CLI's flags and Python's keywords name them (option_fields.h):
+// every field but the camera's covariance (a file's), `detect` (DetectOptionFields), `refine` and `run`.
+const std::vector<OptionField<ImagePoseOptions>>& ImagePoseOptionFields();
+
 // What became of one image: a pose, a failed detection (ImagePose::detection.status says how),
 // or a detection from which no pose could be estimated.
 enum class PoseStatus { kOk, kDetectionFailed, kEstimationFailed };
