@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "commands.h"
+#include "option_flags.h"
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
 #include "p4pcal/base/io.h"
@@ -66,20 +67,18 @@ void PrintRows(const std::vector<SimulationRow>& rows) {
 
 // The flags' values that make the options (a usage error names the flag).
 struct SimulateFlags {
-  std::string noise_model = "gaussian", csv, shard, rig;
-  int trials = 10000, seed = 1, threads = 0;
+  std::string csv, shard, rig;
+  int threads = 0;
+  SimulateOptions options;  // SimulateOptionFields' flags bind to it
+  OptionFlags<SimulateOptions> option_text;
 };
 
 StatusOr<SimulateOptions> OptionsOf(const SimulateFlags& f) {
-  SimulateOptions options;
-  options.trials = f.trials;
-  options.seed = static_cast<uint64_t>(f.seed);
+  SimulateOptions options = f.options;
+  if (Status s = ApplyOptionFlags(f.option_text, &options); !s.ok()) return s;
   StatusOr<int> resolved = ResolveThreads(f.threads);
   if (!resolved.ok()) return resolved.status();
   options.run.threads = *resolved;
-  StatusOr<NoiseModel> model = ParseNoiseModel(f.noise_model);
-  if (!model.ok()) return model.status().WithContext("--noise-model");
-  options.noise_model = *model;
   StatusOr<Shard> shard = ParseShard(f.shard);
   if (!shard.ok()) return shard.status();
   options.shard = *shard;
@@ -115,11 +114,8 @@ int RunSimulate(const std::vector<std::string>& args) {
                    "and ends with how many values the budget predicts within +-10 %.\n"
                    "Without --config: the seed's Tables 1-2.");
   AddDesignFlags(&flags, &design_flags);
-  flags.AddInt("trials", &f.trials, "trials per (attitude, random source, estimator)");
-  flags.AddInt("seed", &f.seed, "random seed; the same seed gives the same numbers at any --threads");
+  AddOptionFlags(&flags, SimulateOptionFields(), &f.options, &f.option_text);
   flags.AddInt("threads", &f.threads, kThreadsHelp);
-  flags.AddChoice("noise-model", &f.noise_model, EnumNames(NoiseModelName, NoiseModel::kRandomSign),
-                  "gaussian, uniform or random_sign (+-sigma), all with the design's sigma (px, mm)");
   flags.AddString("csv", &f.csv, "write the results as CSV here (angles in deg, translations in mm)");
   flags.AddString("rig", &f.rig,
                   "rig file from p4pcal calibrate --camera: its cameras, poses and joint covariance replace the design's "

@@ -30,7 +30,7 @@ void AddOptionFlags(FlagParser* flags, const std::vector<OptionField<O>>& fields
     for (const std::string& name : skip) skipped = skipped || name == f.name;
     if (skipped) continue;
     const std::string flag = FlagOfField(f.name).substr(2);
-    if (f.kind == FieldKind::kText || *f.zero_word) {
+    if (f.kind == FieldKind::kText || f.kind == FieldKind::kSeed || *f.zero_word) {
       bound->text.emplace_back(&f, FieldText(f, *options));
       if (f.choices != nullptr) {
         flags->AddChoice(flag, &bound->text.back().second, f.choices(), f.help);

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "binding.h"
+#include "options.h"
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/analysis/design.h"
 #include "p4pcal/analysis/simulate.h"
@@ -60,12 +61,13 @@ py::object Simulate(const Design& design, const py::object& trials, const py::ob
   SystemDesign d = design.design;
   ApplyEstimators(estimators, &d);
   ApplyVisibility(visibility, &d);
-  SimulateOptions options;
-  options.trials = static_cast<int>(IntegerArg(trials, "trials", 2, kMaxSimulationTrials));
-  options.seed = static_cast<uint64_t>(IntegerArg(seed, "seed", 0, std::numeric_limits<long long>::max()));
+  SimulateOptions options;  // through the table: its names, checks and messages, the CLI's
+  py::dict keywords;
+  keywords["trials"] = trials;
+  keywords["seed"] = seed;
+  keywords["noise_model"] = noise_model;
+  ApplyKeywords(SimulateOptionFields(), keywords, "simulate", &options);
   options.run.threads = ThreadsArg(threads);
-  options.noise_model = Take(ParseNoiseModel(StringArg(noise_model, "noise_model")));
-  Check(options.Validate());
   const std::vector<SimulationRow> rows = Take(Interruptible::Run([&](const CancelFlag* cancel) {
     SimulateOptions watched = options;
     watched.run.cancel = cancel;

@@ -24,6 +24,18 @@ std::string FieldNames(const std::vector<OptionField<O>>& fields) {
   return names;
 }
 
+// An int field's value: an int or what indexes as one (numpy's integers), as a double (a Python int
+// of any size, without overflow); else a TypeError naming the field, its meaning and what was given.
+template <typename O>
+double WholeNumber(const OptionField<O>& f, const py::handle& value) {
+  if (value.is_none() || py::isinstance<py::bool_>(value) || !py::hasattr(value, "__index__")) {
+    const std::string type = py::str(py::type::handle_of(value).attr("__name__"));
+    throw py::type_error(std::string(f.name) + ": expected " + f.meaning + ", got " +
+                         (value.is_none() ? std::string("None") : type + " " + std::string(py::repr(value))));
+  }
+  return py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr())).cast<double>();
+}
+
 // Sets field `f` of *o from a Python value: a bool for a bool (not 1 or 0), an int for an int, a
 // real number for a number (None for 0 when the field has a zero word: "estimated"), and for a
 // text field a str, or for a list field a sequence of str too (joined by commas, as the CLI takes it).
@@ -38,13 +50,23 @@ void SetField(const OptionField<O>& f, const py::handle& value, O* o) {
       if (!py::isinstance<py::bool_>(value)) refuse("True or False");
       o->*f.boolean = value.cast<bool>();
       return;
-    case FieldKind::kInt:
-      if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) refuse(f.meaning);
-      // Through a double, clamped to int's range: a value beyond it stays beyond the field's range,
-      // which Validate() then names (a Python int of any size, without overflow).
-      o->*f.integer = static_cast<int>(std::clamp(value.cast<double>(), static_cast<double>(std::numeric_limits<int>::min()),
+    case FieldKind::kInt: {
+      // An int or what indexes as one (numpy's integers). Through a double, clamped to int's range: a
+      // value beyond it stays beyond the field's range, which Validate() then names (a Python int of
+      // any size, without overflow).
+      const double v = WholeNumber(f, value);
+      o->*f.integer = static_cast<int>(std::clamp(v, static_cast<double>(std::numeric_limits<int>::min()),
                                                   static_cast<double>(std::numeric_limits<int>::max())));
       return;
+    }
+    case FieldKind::kSeed: {
+      const double v = WholeNumber(f, value);
+      if (!(v >= 0 && v <= static_cast<double>(kMaxSeed))) {
+        throw py::value_error(FieldError(f.name, f.meaning, py::str(value)).message());
+      }
+      o->*f.seed = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr())).cast<uint64_t>();
+      return;
+    }
     case FieldKind::kDouble:
       if (value.is_none() && *f.zero_word) {
         o->*f.number = 0.0;
@@ -78,6 +100,7 @@ py::object GetField(const OptionField<O>& f, const O& o) {
     case FieldKind::kInt: return py::int_(o.*f.integer);
     case FieldKind::kDouble: return py::float_(o.*f.number);
     case FieldKind::kText: return py::str(f.format(o));
+    case FieldKind::kSeed: return py::int_(o.*f.seed);
   }
   return py::none();
 }
@@ -91,6 +114,7 @@ std::pair<const char*, const char*> FieldTypes(const OptionField<O>& f) {
     case FieldKind::kInt: return {"int", "int"};
     case FieldKind::kDouble: return {"float", *f.zero_word ? "Optional[float]" : "float"};
     case FieldKind::kText: return {"str", f.list ? "Union[str, Sequence[str]]" : "str"};
+    case FieldKind::kSeed: return {"int", "int"};
   }
   return {"Any", "Any"};
 }

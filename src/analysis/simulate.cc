@@ -102,11 +102,49 @@ const char* NoiseModelName(NoiseModel value) { return NameOf(kNoiseModelNames, v
 
 StatusOr<NoiseModel> ParseNoiseModel(const std::string& name) { return ParseName(kNoiseModelNames, name, "noise model"); }
 
-Status SimulateOptions::Validate() const {
-  if (trials < 2) return Status::Error("trials must be at least 2");
+namespace {
+
+Status ParseNoiseModelField(const std::string& text, SimulateOptions* o) {
+  StatusOr<NoiseModel> model = ParseNoiseModel(text);
+  if (!model.ok()) return model.status().WithContext("noise_model");
+  o->noise_model = *model;
+  return Status::Ok();
+}
+std::string FormatNoiseModelField(const SimulateOptions& o) { return NoiseModelName(o.noise_model); }
+std::vector<std::string> NoiseModelChoices() { return NamesOf(kNoiseModelNames); }
+
+// Below 2 the range's message; above the cap, the cap's.
+Status CheckTrials(double trials, const char* name) {
   if (trials > kMaxSimulationTrials) {
-    return Status::Error("trials must be at most " + std::to_string(kMaxSimulationTrials) + " (p4pcal's cap per row)");
+    return Status::Error(std::string(name) + ": at most " + std::to_string(kMaxSimulationTrials) +
+                         " (p4pcal's cap per row, about 2 minutes a row), got " + FormatNumber(trials, 10));
   }
+  if (trials >= 2) return Status::Ok();
+  return FieldError(name, "a whole number from 2 to 100000000", FormatNumber(trials, 10));
+}
+
+std::vector<OptionField<SimulateOptions>> MakeSimulateOptionFields() {
+  using O = SimulateOptions;
+  return {
+      IntField<O>("trials", &O::trials, 2, kMaxSimulationTrials, "a whole number from 2 to 100000000",
+                  "trials per (attitude, random source, estimator); at most 10^8, p4pcal's cap per row")
+          .WithCheck(CheckTrials),
+      SeedField<O>("seed", &O::seed, "random seed; the same seed gives the same numbers at any thread count"),
+      TextField<O>("noise_model", ParseNoiseModelField, FormatNoiseModelField,
+                   "gaussian, uniform or random_sign (+-sigma), all with the design's sigma (px, mm)")
+          .WithChoices(NoiseModelChoices),
+  };
+}
+
+}  // namespace
+
+const std::vector<OptionField<SimulateOptions>>& SimulateOptionFields() {
+  static const std::vector<OptionField<SimulateOptions>> fields = MakeSimulateOptionFields();
+  return fields;
+}
+
+Status SimulateOptions::Validate() const {
+  if (Status s = CheckFields(SimulateOptionFields(), *this); !s.ok()) return s;
   if (Status s = run.Validate(); !s.ok()) return s;
   if (Status s = shard.Validate(); !s.ok()) return s;
   for (BudgetSource s : sources) {

@@ -26,6 +26,15 @@ const UnitSuffix* UnitSuffixOf(const std::string& name) {
 
 }  // namespace
 
+bool ParseFieldSeed(const std::string& text, uint64_t* seed) {
+  if (text.empty() || text.size() > 19 || text.find_first_not_of("0123456789") != std::string::npos) return false;
+  errno = 0;
+  const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+  if (errno != 0 || v > kMaxSeed) return false;
+  *seed = v;
+  return true;
+}
+
 std::string FlagOfField(const std::string& name) {
   const UnitSuffix* u = UnitSuffixOf(name);
   std::string flag = u ? name.substr(0, name.size() - std::string(u->suffix).size()) : name;

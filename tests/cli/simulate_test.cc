@@ -83,6 +83,26 @@ TEST(CliSimulate, FlagsAreChecked) {
   EXPECT_EQ(P4pcal("simulate --config /nonexistent.yaml").exit_code, 1);
 }
 
+// Issue 32: simulate's options are SimulateOptionFields: each a flag with the table's help, and the
+// same bad value the same message as Python's simulate() keywords (tests/python/test_design.py). The
+// seed is a whole number up to 2^63 - 1 in both (the CLI's int flag stopped at 2^31 - 1).
+TEST(CliSimulate, EveryOptionFieldIsAFlagWithItsHelpAndRange) {
+  using namespace p4pcal;
+  const RunResult help = P4pcal("simulate --help");
+  for (const OptionField<SimulateOptions>& f : SimulateOptionFields()) {
+    EXPECT_NE(help.output.find("\n  " + FlagOfField(f.name) + "="), std::string::npos) << f.name << help.output;
+    EXPECT_NE(help.output.find(std::string(f.help).substr(0, 30)), std::string::npos) << f.name;
+  }
+  const RunResult one = P4pcal("simulate --trials 1");
+  EXPECT_EQ(one.exit_code, 2);
+  EXPECT_NE(one.output.find("trials: expected a whole number from 2 to 100000000, got 1"), std::string::npos) << one.output;
+  const RunResult seed = P4pcal("simulate --trials 2 --estimators paper --seed 9223372036854775808");
+  EXPECT_EQ(seed.exit_code, 2);
+  EXPECT_NE(seed.output.find("seed: expected a whole number from 0 to 9223372036854775807, got '9223372036854775808'"),
+            std::string::npos) << seed.output;
+  EXPECT_EQ(P4pcal("simulate --trials 2 --estimators paper --seed 9223372036854775807").exit_code, 0);
+}
+
 // A board larger than the field of view (issue 19): budget and simulate refused it, naming the
 // first point outside the image; with a visibility they study the points seen.
 TEST(CliSimulate, VisibilityStudiesAPartlySeenBoard) {

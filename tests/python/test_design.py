@@ -98,3 +98,18 @@ def test_visibility_of_a_board_larger_than_the_view(tmp_path):
     assert {r.n_points for r in simulated} == {8}
     with pytest.raises(p4pcal.Error, match="visibility: .sometimes."):
         p4pcal.budget(design, visibility="sometimes")
+
+
+def test_simulate_keywords_are_its_table():
+    # Issue 32: trials, seed and noise_model go through SimulateOptionFields, as the CLI's flags do:
+    # the same message for the same bad value, and a seed past a C++ int (2^31 - 1) taken by both.
+    with pytest.raises(ValueError) as error:
+        p4pcal.simulate(p4pcal.seed_design(), trials=1)
+    code, _, stderr = run_cli("simulate", "--trials", "1", check=False)
+    assert code == 2 and stderr.strip() == f"p4pcal simulate: {error.value}"
+    assert str(error.value) == "trials: expected a whole number from 2 to 100000000, got 1"
+    big = 2 ** 40 + 1
+    rows = p4pcal.simulate(p4pcal.seed_design(), trials=2, seed=big, estimators="paper", as_columns=True)
+    code, _, _ = run_cli("simulate", "--trials", "2", "--seed", str(big), "--estimators", "paper", check=False)
+    assert code == 0 and len(rows["mc_rms_over_predicted"]) > 0
+

@@ -18,6 +18,7 @@
 #include "p4pcal/base/shard.h"
 #include "p4pcal/analysis/budget.h"
 #include "p4pcal/base/error.h"
+#include "p4pcal/base/option_fields.h"
 #include "p4pcal/estimators/estimator_names.h"
 
 namespace p4pcal {
@@ -49,6 +50,10 @@ struct SimulateOptions {
 
   Status Validate() const;
 };
+
+// SimulateOptions' fields as the CLI's flags and Python's keywords name them (option_fields.h):
+// trials, seed and noise_model (not `sources`, `run` or `shard`, the caller's).
+const std::vector<OptionField<SimulateOptions>>& SimulateOptionFields();
 
 struct SimulationRow {
   Estimator estimator = Estimator::kPaper;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -20,7 +21,10 @@
 
 namespace p4pcal {
 
-enum class FieldKind { kBool, kInt, kDouble, kText };
+// kSeed: a random seed, any whole number from 0 to kMaxSeed (the CLI reads it as text: an int flag
+// would stop at 2^31 - 1).
+enum class FieldKind { kBool, kInt, kDouble, kText, kSeed };
+inline constexpr uint64_t kMaxSeed = 9223372036854775807ULL;  // 2^63 - 1: a Python int and a YAML int alike
 
 template <typename Options>
 struct OptionField {
@@ -30,6 +34,7 @@ struct OptionField {
   bool Options::*boolean = nullptr;  // kBool
   int Options::*integer = nullptr;   // kInt
   double Options::*number = nullptr; // kDouble
+  uint64_t Options::*seed = nullptr;  // kSeed
   // kText: a value given as text (a model name, a list of names), parsed into the options and
   // formatted back (for --help's default and Python's property).
   Status (*parse)(const std::string& text, Options* options) = nullptr;
@@ -120,6 +125,19 @@ OptionField<O> IntField(const char* name, int O::*member, int min, int max, cons
 }
 
 template <typename O>
+OptionField<O> SeedField(const char* name, uint64_t O::*member, const char* help) {
+  OptionField<O> f;
+  f.name = name;
+  f.kind = FieldKind::kSeed;
+  f.seed = member;
+  f.min = 0;
+  f.max = static_cast<double>(kMaxSeed);
+  f.meaning = "a whole number from 0 to 9223372036854775807";
+  f.help = help;
+  return f;
+}
+
+template <typename O>
 OptionField<O> TextField(const char* name, Status (*parse)(const std::string&, O*), std::string (*format)(const O&),
                          const char* help) {
   OptionField<O> f;
@@ -143,12 +161,16 @@ Status FieldError(const char* name, const char* meaning, const std::string& got)
 // The field's value in its range (numbers), or the error above.
 template <typename O>
 Status CheckField(const OptionField<O>& f, const O& o) {
+  if (f.kind == FieldKind::kSeed) {
+    return o.*f.seed <= kMaxSeed ? Status::Ok() : FieldError(f.name, f.meaning, std::to_string(o.*f.seed));
+  }
   if (f.kind != FieldKind::kInt && f.kind != FieldKind::kDouble) return Status::Ok();
   const double v = f.Value(o);
   if (f.check != nullptr) return f.check(v, f.name);
   if (v == 0 && *f.zero_means) return Status::Ok();
   if (std::isfinite(v) && v >= f.min && v <= f.max) return Status::Ok();
-  return FieldError(f.name, f.meaning, FormatNumber(v, 6));
+  // An int as it is (FormatNumber's 6 digits made 2147483647 read 2147480000).
+  return FieldError(f.name, f.meaning, f.kind == FieldKind::kInt ? std::to_string(o.*f.integer) : FormatNumber(v, 6));
 }
 
 template <typename O>
@@ -176,12 +198,15 @@ std::string FieldText(const OptionField<O>& f, const O& o) {
     case FieldKind::kInt: return std::to_string(o.*f.integer);
     case FieldKind::kDouble: return o.*f.number == 0 && *f.zero_word ? f.zero_word : FormatNumber(o.*f.number, 6);
     case FieldKind::kText: return f.format(o);
+    case FieldKind::kSeed: return std::to_string(o.*f.seed);
   }
   return "";
 }
 
 // The number `text` reads as, strictly (no trailing characters), or false.
 bool ParseFieldNumber(const std::string& text, double* value);
+// The seed `text` reads as: decimal digits only, at most kMaxSeed; or false.
+bool ParseFieldSeed(const std::string& text, uint64_t* seed);
 
 // The CLI flag of `fields`' field `name`, with `value` after it when given ("--model opencv8"): how
 // advice names an option. A name the table lacks is a contract violation (advice naming a field
@@ -197,6 +222,10 @@ std::string OptionFlag(const std::vector<OptionField<O>>& fields, const char* na
 template <typename O>
 Status SetFieldFromText(const OptionField<O>& f, const std::string& text, O* o) {
   if (f.kind == FieldKind::kText) return f.parse(text, o);
+  if (f.kind == FieldKind::kSeed) {
+    if (!ParseFieldSeed(text, &(o->*f.seed))) return FieldError(f.name, f.meaning, "'" + text + "'");
+    return Status::Ok();
+  }
   if (f.kind == FieldKind::kBool) {
     if (text != "true" && text != "false") return FieldError(f.name, "true or false", "'" + text + "'");
     o->*f.boolean = text == "true";
