@@ -236,7 +236,7 @@ int Finish(const CalibrateFlags& f, const Calibration& c, const Verdict& verdict
            const std::vector<CalibrationView>& views) {
   std::vector<ViewNote> unused;
   for (const CalibratedView& v : c.views) {
-    if (!v.used && v.detection == DetectionStatus::kOk) unused.push_back({v.name, "not used: " + v.message});
+    if (v.LeftOut()) unused.push_back({v.name, "not used: " + v.message});
   }
   ReportViews(kCommand, unused, f.quiet);
   if (Status s = WriteFilesAtomically(OutputFiles(f, c, verdict, target, views)); !s.ok()) {

@@ -113,6 +113,8 @@ Status ParseNoiseModelField(const std::string& text, SimulateOptions* o) {
 std::string FormatNoiseModelField(const SimulateOptions& o) { return NoiseModelName(o.noise_model); }
 std::vector<std::string> NoiseModelChoices() { return NamesOf(kNoiseModelNames); }
 
+constexpr const char* kTrialsMeaning = "a whole number from 2 to 100000000";
+
 // Below 2 the range's message; above the cap, the cap's.
 Status CheckTrials(double trials, const char* name) {
   if (trials > kMaxSimulationTrials) {
@@ -120,13 +122,13 @@ Status CheckTrials(double trials, const char* name) {
                          " (p4pcal's cap per row, about 2 minutes a row), got " + FormatNumber(trials, 10));
   }
   if (trials >= 2) return Status::Ok();
-  return FieldError(name, "a whole number from 2 to 100000000", FormatNumber(trials, 10));
+  return FieldError(name, kTrialsMeaning, FormatNumber(trials, 10));
 }
 
 std::vector<OptionField<SimulateOptions>> MakeSimulateOptionFields() {
   using O = SimulateOptions;
   return {
-      IntField<O>("trials", &O::trials, 2, kMaxSimulationTrials, "a whole number from 2 to 100000000",
+      IntField<O>("trials", &O::trials, 2, kMaxSimulationTrials, kTrialsMeaning,
                   "trials per (attitude, random source, estimator); at most 10^8, p4pcal's cap per row")
           .WithCheck(CheckTrials),
       SeedField<O>("seed", &O::seed, "random seed; the same seed gives the same numbers at any thread count"),

@@ -65,7 +65,7 @@ Status CheckCalibrationInputs(const PlanarTarget& target, int width_px, int heig
 Status TooFewViews(const std::vector<CalibratedView>& listed, int usable, size_t given) {
   std::string why;
   for (const CalibratedView& v : listed) {
-    if (!v.used && v.detection == DetectionStatus::kOk) {
+    if (v.LeftOut()) {
       why = " (" + v.name + ": " + v.message + ")";
       break;
     }

@@ -17,6 +17,8 @@ const char* EstimatorName(Estimator value) { return NameOf(kEstimatorNames, valu
 
 StatusOr<Estimator> ParseEstimator(const std::string& name) { return ParseName(kEstimatorNames, name, "estimator"); }
 
+std::vector<std::string> EstimatorNames() { return NamesOf(kEstimatorNames); }
+
 StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names) {
   std::vector<Estimator> estimators;
   std::stringstream stream(names);

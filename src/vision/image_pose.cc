@@ -50,16 +50,13 @@ Status ParseEstimatorField(const std::string& text, ImagePoseOptions* o) {
   return Status::Ok();
 }
 std::string FormatEstimatorField(const ImagePoseOptions& o) { return EstimatorName(o.estimator); }
-std::vector<std::string> EstimatorChoices() {
-  return {EstimatorName(Estimator::kPaper), EstimatorName(Estimator::kClosedForm), EstimatorName(Estimator::kRefined)};
-}
 
 std::vector<OptionField<ImagePoseOptions>> MakeImagePoseOptionFields() {
   using O = ImagePoseOptions;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   return {
       TextField<O>("estimator", ParseEstimatorField, FormatEstimatorField, "refined, closed_form or paper")
-          .WithChoices(EstimatorChoices),
+          .WithChoices(EstimatorNames),
       NumberField<O>("pixel_sigma_px", &O::pixel_sigma_px, kMinPixelSigmaPx, kMaxPixelSigmaPx,
                      "estimated per view", "a pixel sigma in [1e-6, 1000] px, or 0 (estimated)",
                      "image noise for the covariance, px, or auto (estimated per view)")

@@ -121,9 +121,10 @@ struct CalibratedView {
   std::vector<Eigen::Vector2d> points_px;     // observations, per target point (NaN if not used)
   std::vector<Eigen::Vector2d> residuals_px;  // projection - observation, per target point (NaN if not used)
 
-  // "ok" (used), the detection's status (no points), or "not_used" (left out of the solve: a copy,
-  // too few points, no start pose, ...; `message` says which): the status column of the views' CSV.
-  const char* StatusName() const { return used ? "ok" : detection != DetectionStatus::kOk ? DetectionStatusName(detection) : "not_used"; }
+  // Detected, but left out of the solve (a copy, too few points, no start pose, ...; `message` says which).
+  bool LeftOut() const { return !used && detection == DetectionStatus::kOk; }
+  // "ok" (used), "not_used" (LeftOut) or the detection's status (no points): the views CSV's column.
+  const char* StatusName() const { return used ? "ok" : LeftOut() ? "not_used" : DetectionStatusName(detection); }
 };
 
 // Standard deviation (px, along the worst direction) of where a point at `range_mm` from the

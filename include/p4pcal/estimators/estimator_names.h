@@ -18,6 +18,7 @@ enum class Estimator {
 
 const char* EstimatorName(Estimator estimator);  // "paper", "closed_form", "refined"
 StatusOr<Estimator> ParseEstimator(const std::string& name);
+std::vector<std::string> EstimatorNames();  // every name, in the enum's order (a flag's choices)
 // A comma-separated list such as "paper,closed_form"; names the unknown entry on error.
 StatusOr<std::vector<Estimator>> ParseEstimatorList(const std::string& names);
 
